@@ -1,0 +1,68 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""What a response-surface query returns: the contract between surface and monitor.
+
+Units are SI (REP-103): rad/s, N*m, N, Hz. A query never returns NaN: when the
+input is invalid or outside the surface, every number is 0.0 and ``status``
+says why.
+"""
+
+from dataclasses import dataclass
+from typing import Optional, Tuple
+
+STATUS_OK = 'ok'
+STATUS_OUT_OF_RANGE = 'out_of_range'
+STATUS_INVALID = 'invalid'
+
+FLANK_DRIVE = 'drive'
+FLANK_COAST = 'coast'
+FLANK_NONE = 'none'
+
+
+@dataclass(frozen=True)
+class CriticalSpeed:
+    """A pinion speed at which mesh harmonic ``harmonic`` excites mode ``mode_index``."""
+
+    speed_rad_s: float
+    frequency_hz: float
+    mode_index: int
+    mode_label: str
+    harmonic: int
+    # Highest K_v the surface predicts inside the half-power band of this critical speed,
+    # over the torque range of the surface (used to decide whether the band is dangerous).
+    kv_peak: float
+
+
+@dataclass(frozen=True)
+class SurfaceSample:
+    """Result of one (speed, torque) query of the response surface."""
+
+    status: str
+    kv: float
+    peak_force_n: float
+    min_force_n: float
+    static_force_n: float
+    mesh_frequency_hz: float
+    flank: str
+    light_load: bool
+    contact_loss: bool
+    # Pinion mesh-force components at the peak of the cycle: tangential, radial, axial (N).
+    pinion_force_n: Tuple[float, float, float]
+    nearest_critical: Optional[CriticalSpeed]
+
+    @property
+    def ok(self) -> bool:
+        """True when the numbers are a valid in-range lookup."""
+        return self.status == STATUS_OK
