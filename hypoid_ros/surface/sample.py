@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""What a response-surface query returns: the contract between surface and monitor.
+"""
+What a response-surface query returns: the contract between surface and monitor.
 
 Units are SI (REP-103): rad/s, N*m, N, Hz. A query never returns NaN: when the
 input is invalid or outside the surface, every number is 0.0 and ``status``
@@ -64,5 +65,5 @@ class SurfaceSample:
 
     @property
     def ok(self) -> bool:
-        """True when the numbers are a valid in-range lookup."""
+        """Return whether the numbers are a valid in-range lookup."""
         return self.status == STATUS_OK
