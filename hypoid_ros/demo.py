@@ -1,0 +1,27 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The main job of `bash run.sh demo`: the model report for the bundled example gear pair."""
+
+import sys
+
+
+def main(argv=None):
+    """Print the dynamics report of the bundled gear pair; return the exit code."""
+    from hypoid_ros.dynamics import report_cli
+    return report_cli.main(argv)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

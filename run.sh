@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# Copyright 2026 The hypoid_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+#
+# One entry point that sets everything up and then runs a job:
+#   bash run.sh demo            the main job on the bundled example gear pair
+#   bash run.sh test [ARGS]     the whole test suite (ARGS go to pytest)
+#   bash run.sh exec CMD ...    any command inside the prepared environment
+#
+# Set-up is idempotent: a virtual environment in .venv (or $HYPOID_VENV) with pinned ROS 2
+# Jazzy wheels from PyPI, reused when it is complete and repaired when something is missing;
+# then this package is installed into it, share files included, as colcon would install it.
+set -euo pipefail
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+venv=${HYPOID_VENV:-$here/.venv}
+python=${PYTHON:-python3}
+
+log() { printf '[run.sh] %s\n' "$*" >&2; }
+
+ensure_venv() {
+  if [ ! -x "$venv/bin/python" ]; then
+    log "creating virtual environment $venv"
+    "$python" -m venv "$venv"
+  fi
+  local want stamp
+  want=$(sha256sum "$here/requirements.txt" | cut -d' ' -f1)
+  stamp="$venv/.hypoid_requirements.sha256"
+  if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ] \
+      || ! "$venv/bin/python" -c 'import rclpy, std_msgs, numpy, scipy, mcap, pytest' 2>/dev/null; then
+    log "installing pinned requirements (ROS 2 Jazzy wheels, numpy, scipy, mcap, test tools)"
+    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
+      -r "$here/requirements.txt" 2>&1 | grep -v '^WARNING: Location' >&2 || true
+    "$venv/bin/python" -c 'import rclpy, std_msgs, numpy, scipy, mcap, pytest' \
+      || { log "requirements did not install"; exit 1; }
+    echo "$want" > "$stamp"
+  fi
+  # A regular (not editable) install: it is the only kind that also installs the data files
+  # (config, launch, bags, the ament index marker) into $venv/share like a colcon install.
+  (cd "$here" && "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
+    --no-deps --no-build-isolation . 2>&1 | grep -v '^WARNING: Location' >&2 || true)
+  "$venv/bin/python" -c 'import hypoid_ros' || { log "hypoid_ros did not install"; exit 1; }
+}
+
+ros_environment() {
+  # The venv is an ament prefix: installed message definitions and this package's share files.
+  export AMENT_PREFIX_PATH="$venv${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
+  export PATH="$venv/bin:$PATH"
+  export VIRTUAL_ENV="$venv"
+  # DDS stays on loopback, in a domain of its own so parallel runs do not cross-talk.
+  export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+  export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-$(( ($$ % 90) + 10 ))}
+  export MPLBACKEND=Agg
+}
+
+job=${1:-demo}
+[ $# -gt 0 ] && shift
+case "$job" in
+  demo)
+    ensure_venv; ros_environment
+    cd "$here"
+    exec "$venv/bin/python" -m hypoid_ros.demo "$@"
+    ;;
+  test)
+    ensure_venv; ros_environment
+    cd "$here"
+    # The console script, not `python -m pytest`: the tests import the installed package.
+    exec "$venv/bin/pytest" test "$@"
+    ;;
+  exec)
+    ensure_venv; ros_environment
+    exec "$@"
+    ;;
+  *)
+    echo "usage: bash run.sh {demo|test [pytest args]|exec CMD...}" >&2
+    exit 2
+    ;;
+esac

@@ -1,0 +1,64 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Two nodes in two processes exchange messages over DDS on loopback."""
+
+import os
+import subprocess
+import sys
+import textwrap
+import time
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from std_msgs.msg import Float64
+
+TALKER = textwrap.dedent("""
+    import sys, time
+    import rclpy
+    from std_msgs.msg import Float64
+    rclpy.init()
+    node = rclpy.create_node('smoke_talker')
+    pub = node.create_publisher(Float64, 'smoke_chatter', 10)
+    deadline = time.monotonic() + 20.0
+    while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.2)
+    for i in range(20):
+        pub.publish(Float64(data=float(i)))
+        time.sleep(0.02)
+    time.sleep(0.5)
+    node.destroy_node()
+    rclpy.shutdown()
+""")
+
+
+def test_two_nodes_exchange_messages_over_dds():
+    assert os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
+    rclpy.init()
+    try:
+        node = rclpy.create_node('smoke_listener')
+        received = []
+        node.create_subscription(Float64, 'smoke_chatter', lambda m: received.append(m.data), 10)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        talker = subprocess.Popen([sys.executable, '-c', TALKER], env=dict(os.environ))
+        deadline = time.monotonic() + 30.0
+        while len(received) < 20 and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.1)
+        assert talker.wait(timeout=30) == 0
+        assert received == [float(i) for i in range(20)]
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
