@@ -1,0 +1,265 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Monitor configuration: typed, frozen, validated once, shared by the node and offline analysis.
+
+Every field carries its description, unit, accepted range and whether it may change at run
+time in the dataclass field metadata. The node turns that metadata into ROS parameter
+descriptors (hypoid_ros/ros/parameters.py); offline analysis builds the same objects from a
+mapping (``from_mapping``). Validation errors name the field, the value and the accepted
+range.
+"""
+
+from dataclasses import dataclass, field, fields, replace
+import math
+from typing import Any, Mapping, Optional, Tuple
+
+SPEED_UNIT_RAD_S = 'rad_s'
+SPEED_UNIT_RPM = 'rpm'
+
+INPUT_MODE_FLOAT64 = 'float64'
+INPUT_MODE_JOINT_STATE = 'joint_state'
+
+# Topics the node can record, by their relative names (plus the absolute /diagnostics).
+RECORDABLE_TOPICS = (
+    'pinion_speed',
+    'pinion_torque',
+    'joint_states',
+    'dynamic_load_factor',
+    'dynamic_mesh_force',
+    'pinion_mesh_force',
+    'resonance_warning',
+    '/diagnostics',
+)
+
+
+class ConfigError(ValueError):
+    """A configuration value is invalid; the message names the field."""
+
+    def __init__(self, field_name: str, message: str):
+        super().__init__(f'{field_name}: {message}')
+        self.field_name = field_name
+
+
+def _param(default: Any, description: str, *, low: Optional[float] = None,
+           high: Optional[float] = None, read_only: bool = False,
+           choices: Optional[Tuple[str, ...]] = None, subset_of: Optional[Tuple[str, ...]] = None):
+    """Declare a config field with what a parameter descriptor and the validation need."""
+    metadata = {
+        'description': description,
+        'low': low,
+        'high': high,
+        'read_only': read_only,
+        'choices': choices,
+        'subset_of': subset_of,
+    }
+    if isinstance(default, (list, tuple)):
+        return field(default=tuple(default), metadata=metadata)
+    return field(default=default, metadata=metadata)
+
+
+def _check_field(obj: Any, f) -> None:
+    value = getattr(obj, f.name)
+    meta = f.metadata
+    expected = type(f.default)
+    if expected is float and isinstance(value, int) and not isinstance(value, bool):
+        # A YAML or mapping value written as 2 means 2.0; accept it as the float it is.
+        value = float(value)
+        object.__setattr__(obj, f.name, value)
+    if expected is tuple:
+        if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+            raise ConfigError(f.name, f'expected a list of strings, got {value!r}')
+        value = tuple(value)
+        object.__setattr__(obj, f.name, value)
+    elif not isinstance(value, expected) or (expected is not bool and isinstance(value, bool)):
+        raise ConfigError(
+            f.name, f'expected {expected.__name__}, got {type(value).__name__} {value!r}')
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ConfigError(f.name, f'must be finite, got {value!r}')
+    low, high = meta.get('low'), meta.get('high')
+    if low is not None and high is not None and not (low <= value <= high):
+        raise ConfigError(f.name, f'{value!r} is outside the accepted range [{low}, {high}]')
+    choices = meta.get('choices')
+    if choices is not None and value not in choices:
+        raise ConfigError(f.name, f'{value!r} is not one of {", ".join(choices)}')
+    subset = meta.get('subset_of')
+    if subset is not None:
+        unknown = [v for v in value if v not in subset]
+        if unknown:
+            raise ConfigError(
+                f.name, f'unknown entries {unknown!r}; accepted: {", ".join(subset)}')
+
+
+class _Validated:
+    """Shared checks and constructors of the frozen config dataclasses."""
+
+    def __post_init__(self):
+        for f in fields(self):
+            _check_field(self, f)
+        self._check_relations()
+
+    def _check_relations(self) -> None:
+        pass
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any]):
+        """Build from a mapping of field names (e.g. a YAML section); unknown keys are errors."""
+        names = {f.name for f in fields(cls)}
+        for key in values:
+            if key not in names:
+                raise ConfigError(str(key), f'unknown {cls.__name__} field')
+        return cls(**dict(values))
+
+    def with_values(self, **values):
+        """Return a validated copy with some fields changed."""
+        names = {f.name for f in fields(self)}
+        for key in values:
+            if key not in names:
+                raise ConfigError(key, f'unknown {type(self).__name__} field')
+        return replace(self, **values)
+
+
+@dataclass(frozen=True)
+class MonitorConfig(_Validated):
+    """How the monitor core pairs, checks and judges samples. SI units unless the name says."""
+
+    speed_unit: str = _param(
+        SPEED_UNIT_RAD_S, 'Unit of the incoming pinion speed: rad_s (REP-103) or rpm',
+        choices=(SPEED_UNIT_RAD_S, SPEED_UNIT_RPM))
+    max_pairing_age_s: float = _param(
+        0.05, 'Oldest torque sample [s] paired with a new speed sample', low=1e-4, high=10.0)
+    input_timeout_s: float = _param(
+        0.5, 'Input age [s] after which the monitor reports STALE', low=0.01, high=60.0)
+    speed_limit_rad_s: float = _param(
+        2000.0, 'Sensor limit on |pinion speed| [rad/s] after unit conversion; beyond it the '
+        'sample is invalid', low=1e-3, high=1e6)
+    torque_limit_nm: float = _param(
+        20000.0, 'Sensor limit on |pinion torque| [N*m]; beyond it the sample is invalid',
+        low=1e-3, high=1e7)
+    light_load_torque_nm: float = _param(
+        2.0, 'Below this |pinion torque| [N*m] the mesh is lightly loaded (rattle risk) and '
+        'K_v is not defined', low=0.0, high=1e5)
+    kv_warn: float = _param(
+        1.5, 'K_v [-] at which WARN is raised (also marks a critical speed as dangerous)',
+        low=1.0, high=100.0)
+    kv_warn_clear: float = _param(
+        1.4, 'K_v [-] below which a K_v WARN clears (<= kv_warn)', low=1.0, high=100.0)
+    kv_error: float = _param(
+        2.0, 'K_v [-] at which ERROR is raised (> kv_warn)', low=1.0, high=100.0)
+    kv_error_clear: float = _param(
+        1.9, 'K_v [-] below which a K_v ERROR clears (<= kv_error)', low=1.0, high=100.0)
+    band_set_zeta_multiple: float = _param(
+        1.0, 'Critical band half-width for raising, in units of zeta*omega_c (1.0 = the '
+        'half-power band)', low=0.01, high=50.0)
+    band_clear_zeta_multiple: float = _param(
+        1.5, 'Critical band half-width for clearing, in units of zeta*omega_c '
+        '(>= band_set_zeta_multiple)', low=0.01, high=50.0)
+    raise_dwell_s: float = _param(
+        0.1, 'A condition must hold this long [s] before its alert is raised',
+        low=0.0, high=60.0)
+    clear_dwell_s: float = _param(
+        1.0, 'A clear condition must hold this long [s] before an alert clears',
+        low=0.0, high=600.0)
+    trend_horizon_s: float = _param(
+        3.0, 'Early WARN when the speed trend reaches a dangerous critical band within this '
+        'time [s]; 0 disables', low=0.0, high=600.0)
+    trend_window_s: float = _param(
+        0.5, 'Window [s] of the least-squares speed trend', low=0.01, high=60.0)
+    trend_min_rate_rad_s2: float = _param(
+        5.0, 'Speed rates below this |d omega/dt| [rad/s^2] are no trend', low=0.0, high=1e6)
+    decimation: int = _param(
+        1, 'Publish every n-th sample (alerts still see every sample)', low=1, high=10000)
+    warning_period_s: float = _param(
+        1.0, 'Period [s] of resonance_warning repeats while WARN or ERROR is active',
+        low=0.05, high=60.0)
+
+    def _check_relations(self) -> None:
+        if self.kv_warn_clear > self.kv_warn:
+            raise ConfigError(
+                'kv_warn_clear', f'{self.kv_warn_clear} must be <= kv_warn ({self.kv_warn})')
+        if self.kv_error <= self.kv_warn:
+            raise ConfigError(
+                'kv_error', f'{self.kv_error} must be > kv_warn ({self.kv_warn})')
+        if self.kv_error_clear > self.kv_error:
+            raise ConfigError(
+                'kv_error_clear',
+                f'{self.kv_error_clear} must be <= kv_error ({self.kv_error})')
+        if self.band_clear_zeta_multiple < self.band_set_zeta_multiple:
+            raise ConfigError(
+                'band_clear_zeta_multiple',
+                f'{self.band_clear_zeta_multiple} must be >= band_set_zeta_multiple '
+                f'({self.band_set_zeta_multiple})')
+        if self.max_pairing_age_s > self.input_timeout_s:
+            raise ConfigError(
+                'max_pairing_age_s',
+                f'{self.max_pairing_age_s} must be <= input_timeout_s ({self.input_timeout_s})')
+
+
+@dataclass(frozen=True)
+class NodeConfig(_Validated):
+    """What the ROS node wires: inputs, frames, surface files, diagnostics and recording."""
+
+    input_mode: str = _param(
+        INPUT_MODE_FLOAT64, 'float64: pinion_speed and pinion_torque (std_msgs/Float64); '
+        'joint_state: velocity and effort of joint_name on joint_states',
+        read_only=True, choices=(INPUT_MODE_FLOAT64, INPUT_MODE_JOINT_STATE))
+    joint_name: str = _param(
+        'pinion', 'Joint whose velocity and effort are the pinion speed and torque '
+        '(joint_state mode)', read_only=True)
+    frame_id: str = _param(
+        'pinion_mesh', 'frame_id of pinion_mesh_force (x tangential, y radial, z axial)')
+    gear_pair_path: str = _param(
+        '', 'Gear pair YAML; empty: config/gear_pair.yaml of the package share',
+        read_only=True)
+    surface_path: str = _param(
+        '', 'Response surface cache file; empty: next to the gear pair file',
+        read_only=True)
+    allow_build: bool = _param(
+        True, 'Build the surface at start-up when the cache is missing or stale',
+        read_only=True)
+    diagnostics_period_s: float = _param(
+        0.5, 'Period [s] of /diagnostics (at most 1 s so aggregators never see it stale)',
+        low=0.05, high=1.0, read_only=True)
+    mcap_enabled: bool = _param(
+        False, 'Record topics to MCAP files from inside the node', read_only=True)
+    mcap_directory: str = _param(
+        'mcap', 'Directory of the MCAP files (created if missing)', read_only=True)
+    mcap_prefix: str = _param('hypoid_monitor', 'MCAP file name prefix', read_only=True)
+    mcap_topics: Tuple[str, ...] = _param(
+        list(RECORDABLE_TOPICS), 'Topics to record (relative names, plus /diagnostics)',
+        read_only=True, subset_of=RECORDABLE_TOPICS)
+    mcap_flush_period_s: float = _param(
+        1.0, 'Longest time [s] recorded data stays in memory before it is written out',
+        low=0.01, high=3600.0, read_only=True)
+    mcap_queue_size: int = _param(
+        10000, 'Messages the recorder queues before it drops (never blocks the node)',
+        low=1, high=10000000, read_only=True)
+    mcap_max_file_bytes: int = _param(
+        0, 'Rotate to a new MCAP file past this size [bytes]; 0: no size rotation',
+        low=0, high=2 ** 62, read_only=True)
+    mcap_max_file_duration_s: float = _param(
+        0.0, 'Rotate to a new MCAP file after this time [s]; 0: no time rotation',
+        low=0.0, high=1e7, read_only=True)
+
+    def _check_relations(self) -> None:
+        if self.input_mode == INPUT_MODE_JOINT_STATE and not self.joint_name:
+            raise ConfigError('joint_name', 'must name a joint in joint_state mode')
+        if self.mcap_enabled and not self.mcap_directory:
+            raise ConfigError('mcap_directory', 'must be set when mcap_enabled is true')
+
+
+def config_field_names(cls) -> Tuple[str, ...]:
+    """Names of the fields of a config dataclass, in declaration order."""
+    return tuple(f.name for f in fields(cls))

@@ -1,0 +1,454 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The monitor core: plain numbers and time values in, plain results out (no ROS, no clock).
+
+The live node, offline bag analysis and the tests run this same code::
+
+    core = MonitorCore(surface, MonitorConfig())
+    core.on_torque(t, torque_nm)
+    core.on_speed(t, speed)          # in the configured unit (rad/s or rpm)
+    out = core.step(t)               # MonitorOutput, or None when no new speed sample
+    event = core.tick(t)             # periodic: staleness and warning repeats
+    report = core.diagnostics(t)     # DiagnosticReport for /diagnostics
+
+``step`` produces one output per new speed sample (or joint state), so the output rate
+follows the input rate; ``MonitorOutput.publish`` applies the decimation. Everything is
+deterministic in the time values given.
+"""
+
+from dataclasses import dataclass
+from enum import IntEnum
+import math
+from typing import Optional, Protocol, Sequence, Tuple
+
+from hypoid_ros.monitor.alert import (
+    AlertInputs, AlertStateMachine, CriticalIndex, SpeedTrend, time_to_reach)
+from hypoid_ros.monitor.config import MonitorConfig
+from hypoid_ros.monitor.input_pairing import (
+    InputPairing, PAIR_INVALID, PAIR_NO_INPUT, PAIR_OK, PAIR_STALE, RPM_TO_RAD_S)
+from hypoid_ros.surface.sample import (
+    CriticalSpeed, STATUS_INVALID, STATUS_OK, STATUS_OUT_OF_RANGE, SurfaceSample)
+
+
+class Level(IntEnum):
+    """Diagnostic level; the values are those of diagnostic_msgs/DiagnosticStatus."""
+
+    OK = 0
+    WARN = 1
+    ERROR = 2
+    STALE = 3
+
+
+# State codes: which conditions are active. A change of the set (or of the level) is a
+# state change, published on resonance_warning.
+STATE_OK = 'ok'
+STATE_NO_INPUT = 'no_input'
+STATE_STALE = 'stale'
+STATE_INVALID_INPUT = 'invalid_input'
+STATE_SURFACE_INVALID = 'surface_invalid'
+STATE_OUT_OF_RANGE = 'out_of_range'
+STATE_LIGHT_LOAD = 'light_load'
+STATE_CRITICAL_BAND = 'critical_band'
+STATE_APPROACHING = 'approaching_critical'
+STATE_KV_WARN = 'kv_warn'
+STATE_KV_ERROR = 'kv_error'
+STATE_CONTACT_LOSS = 'contact_loss'
+
+_LATCH_STATE = (
+    ('contact_loss', STATE_CONTACT_LOSS, Level.ERROR),
+    ('kv_error', STATE_KV_ERROR, Level.ERROR),
+    ('kv_warn', STATE_KV_WARN, Level.WARN),
+    ('band', STATE_CRITICAL_BAND, Level.WARN),
+    ('approach', STATE_APPROACHING, Level.WARN),
+)
+
+KeyValues = Tuple[Tuple[str, str], ...]
+
+
+class SurfaceLike(Protocol):
+    """What the core needs of hypoid_ros.surface.Surface."""
+
+    critical_speeds: Sequence[CriticalSpeed]
+    zeta: float
+
+    def query(self, speed_rad_s: float, torque_nm: float) -> SurfaceSample:
+        """Look up one (speed, torque) point."""
+
+
+@dataclass(frozen=True)
+class WarningEvent:
+    """A resonance_warning to publish: on a state change or as a periodic repeat."""
+
+    t_s: float
+    level: Level
+    message: str
+    state: Tuple[str, ...]
+    values: KeyValues
+    periodic: bool
+
+
+@dataclass(frozen=True)
+class DiagnosticReport:
+    """The monitor's status for /diagnostics."""
+
+    level: Level
+    message: str
+    state: Tuple[str, ...]
+    values: KeyValues
+
+
+@dataclass(frozen=True)
+class MonitorOutput:
+    """Result of one sample. Published values are None when they are not defined."""
+
+    t_s: float
+    level: Level
+    state: Tuple[str, ...]
+    speed_rad_s: Optional[float]
+    torque_nm: Optional[float]
+    kv: Optional[float]
+    peak_force_n: Optional[float]
+    # Pinion mesh-force components at the peak of the cycle (tangential, radial, axial) [N].
+    pinion_force_n: Optional[Tuple[float, float, float]]
+    sample: Optional[SurfaceSample]
+    publish: bool
+    warning: Optional[WarningEvent]
+
+
+def _fmt(x: Optional[float]) -> str:
+    if x is None:
+        return 'n/a'
+    if math.isinf(x):
+        return 'inf' if x > 0 else '-inf'
+    return f'{x:.6g}'
+
+
+def _finite(*xs: float) -> bool:
+    return all(math.isfinite(x) for x in xs)
+
+
+def _describe(c: CriticalSpeed) -> str:
+    return (f'critical speed {c.speed_rad_s:.4g} rad/s ({c.frequency_hz:.4g} Hz, mode '
+            f'{c.mode_index} "{c.mode_label}", harmonic {c.harmonic})')
+
+
+class MonitorCore:
+    """Pairs inputs, queries the surface, runs the alerts and reports; see the module doc."""
+
+    def __init__(self, surface: SurfaceLike, config: Optional[MonitorConfig] = None):
+        self.surface = surface
+        self.config = config if config is not None else MonitorConfig()
+        self.index = CriticalIndex(surface.critical_speeds, float(surface.zeta))
+        self.pairing = InputPairing(self.config)
+        self.alerts = AlertStateMachine(self.config, self.index)
+        self.trend = SpeedTrend(self.config.trend_window_s)
+        self._new_speed = False
+        self._last_t: Optional[float] = None
+        self._last_ok_t: Optional[float] = None
+        self._sample: Optional[SurfaceSample] = None
+        self._speed: Optional[float] = None
+        self._torque: Optional[float] = None
+        self._rate: Optional[float] = None
+        self._light_load = False
+        self._sample_state: Tuple[str, ...] = ()
+        self._sample_level = Level.OK
+        self._state: Optional[Tuple[Level, Tuple[str, ...]]] = None
+        self._message = ''
+        self._last_warning_t: Optional[float] = None
+        self.samples = 0
+        self.paired = 0
+        self.unpaired = 0
+        self.resets = 0
+
+    # -- configuration ---------------------------------------------------------------------
+
+    def configure(self, config: MonitorConfig) -> None:
+        """Apply a new validated configuration at run time, keeping the current state."""
+        if config.trend_window_s != self.config.trend_window_s:
+            self.trend.reset(config.trend_window_s)
+        self.config = config
+        self.pairing.configure(config)
+        self.alerts.configure(config)
+
+    def reset(self) -> None:
+        """Forget inputs, trend and alerts (e.g. when a replay's clock jumps back)."""
+        self.pairing.reset()
+        self.trend.reset()
+        self.alerts.reset()
+        self._new_speed = False
+        self._last_t = None
+        self._last_ok_t = None
+        self._sample = None
+        self._speed = self._torque = self._rate = None
+        self._sample_state = ()
+        self._sample_level = Level.OK
+        self.resets += 1
+
+    def _advance(self, t_s: float) -> None:
+        # Callbacks of two topics can be a little out of order; a jump back by more than
+        # the pairing age is a restarted clock (a replay that loops), not reordering.
+        if self._last_t is not None and t_s < self._last_t - self.config.max_pairing_age_s:
+            self.reset()
+        if self._last_t is None or t_s > self._last_t:
+            self._last_t = t_s
+
+    # -- inputs ----------------------------------------------------------------------------
+
+    def on_speed(self, t_s: float, value) -> bool:
+        """Pinion speed sample in the configured unit; returns whether it is valid."""
+        self._advance(t_s)
+        self._new_speed = True
+        return self.pairing.on_speed(t_s, value)
+
+    def on_torque(self, t_s: float, value) -> bool:
+        """Pinion torque sample [N*m]; returns whether it is valid."""
+        self._advance(t_s)
+        return self.pairing.on_torque(t_s, value)
+
+    def on_joint_state(self, t_s: float, velocity, effort) -> bool:
+        """Joint velocity (configured unit) and effort [N*m] of one message; None if absent."""
+        self._advance(t_s)
+        self._new_speed = True
+        ok_speed = self.pairing.on_speed(t_s, velocity)
+        ok_torque = self.pairing.on_torque(t_s, effort)
+        return ok_speed and ok_torque
+
+    # -- evaluation ------------------------------------------------------------------------
+
+    def step(self, t_s: float) -> Optional[MonitorOutput]:
+        """Process the newest speed sample at time ``t_s``; None if there was none."""
+        if not self._new_speed:
+            return None
+        self._new_speed = False
+        self.samples += 1
+        pair = self.pairing.pair(t_s)
+        kv = peak = forces = sample = None
+        publish = False
+        if pair.status == PAIR_OK:
+            sample = self._evaluate_sample(t_s, pair.speed_rad_s, pair.torque_nm)
+            if sample is not None:
+                if sample.status == STATUS_OK:
+                    peak = sample.peak_force_n
+                    forces = tuple(sample.pinion_force_n)
+                    if not self._light_load:
+                        kv = sample.kv
+                publish = (self.paired - 1) % self.config.decimation == 0
+        elif pair.status not in (PAIR_NO_INPUT, PAIR_STALE, PAIR_INVALID):
+            self.unpaired += 1
+        warning = self._update_state(t_s)
+        level, state = self._state
+        return MonitorOutput(
+            t_s=t_s, level=level, state=state, speed_rad_s=pair.speed_rad_s,
+            torque_nm=pair.torque_nm, kv=kv, peak_force_n=peak, pinion_force_n=forces,
+            sample=sample, publish=publish and (kv is not None or peak is not None),
+            warning=warning)
+
+    def _evaluate_sample(self, t_s: float, speed: float,
+                         torque: float) -> Optional[SurfaceSample]:
+        cfg = self.config
+        self.paired += 1
+        self._last_ok_t = t_s
+        speed_abs = abs(speed)
+        self.trend.add(t_s, speed_abs)
+        self._rate = self.trend.rate()
+        self._speed = speed
+        self._torque = torque
+        sample = self.surface.query(speed, torque)
+        status = sample.status
+        if status == STATUS_OK and not _finite(
+                sample.kv, sample.peak_force_n, sample.min_force_n, sample.static_force_n,
+                *sample.pinion_force_n):
+            # The surface contract says never NaN; a broken cache must still not leak one.
+            status = STATUS_INVALID
+        self._sample = sample
+        self._light_load = status == STATUS_OK and (
+            sample.light_load or abs(torque) < cfg.light_load_torque_nm)
+        kv_defined = status == STATUS_OK and not self._light_load
+        # At light load contact loss is what rattle is; it is reported as that state.
+        contact_loss = status == STATUS_OK and not self._light_load and sample.contact_loss
+        self.alerts.update(t_s, AlertInputs(
+            speed_abs=speed_abs, kv=sample.kv if kv_defined else None,
+            contact_loss=contact_loss, rate=self._rate))
+        state = []
+        level = Level.OK
+        for latch, code, lvl in _LATCH_STATE:
+            if self.alerts.active(latch):
+                state.append(code)
+                level = max(level, lvl)
+        if status == STATUS_OUT_OF_RANGE:
+            state.append(STATE_OUT_OF_RANGE)
+            level = max(level, Level.WARN)
+        elif status != STATUS_OK:
+            state.append(STATE_SURFACE_INVALID)
+            level = max(level, Level.ERROR)
+        elif self._light_load:
+            state.append(STATE_LIGHT_LOAD)
+            level = max(level, Level.WARN)
+        self._sample_state = tuple(state)
+        self._sample_level = level
+        return sample if status != STATUS_INVALID else None
+
+    def _input_state(self, t_s: float) -> Optional[Tuple[Level, str, str]]:
+        """Level, code and message when the inputs prevent monitoring, else None."""
+        pair = self.pairing.pair(t_s)
+        if pair.status == PAIR_NO_INPUT:
+            return Level.STALE, STATE_NO_INPUT, f'waiting for input: {pair.reason}'
+        if pair.status == PAIR_STALE:
+            return Level.STALE, STATE_STALE, f'input stale: {pair.reason}'
+        if pair.status == PAIR_INVALID:
+            return Level.ERROR, STATE_INVALID_INPUT, f'invalid input: {pair.reason}'
+        if pair.status != PAIR_OK and (
+                self._last_ok_t is None or
+                t_s - self._last_ok_t > self.config.input_timeout_s):
+            return Level.STALE, STATE_STALE, f'no paired sample: {pair.reason}'
+        return None
+
+    def _update_state(self, t_s: float) -> Optional[WarningEvent]:
+        blocked = self._input_state(t_s)
+        if blocked is not None:
+            level, code, message = blocked
+            state = (code,)
+            if level == Level.STALE:
+                # Blind for longer than the timeout: alerts restart from clear on resume.
+                self.alerts.reset()
+                self.trend.reset()
+        else:
+            level, state = self._sample_level, self._sample_state or (STATE_OK,)
+            message = self._alert_message(state)
+        self._message = message
+        new = (level, state)
+        if new != self._state:
+            self._state = new
+            self._last_warning_t = t_s
+            return self._warning(t_s, periodic=False)
+        if level in (Level.WARN, Level.ERROR) and (
+                self._last_warning_t is None or
+                t_s - self._last_warning_t >= self.config.warning_period_s):
+            self._last_warning_t = t_s
+            return self._warning(t_s, periodic=True)
+        return None
+
+    def _alert_message(self, state: Tuple[str, ...]) -> str:
+        cfg = self.config
+        s = self._sample
+        parts = []
+        for code in state:
+            if code == STATE_OK:
+                parts.append('no resonance risk')
+            elif code == STATE_CONTACT_LOSS:
+                parts.append(f'contact loss predicted (min mesh force {s.min_force_n:.4g} N)')
+            elif code == STATE_KV_ERROR:
+                parts.append(f'K_v {s.kv:.3f} reached kv_error {cfg.kv_error:g}')
+            elif code == STATE_KV_WARN:
+                parts.append(f'K_v {s.kv:.3f} reached kv_warn {cfg.kv_warn:g}')
+            elif code == STATE_CRITICAL_BAND:
+                c = self.alerts.band_critical
+                parts.append('in the band of ' + _describe(c) if c else 'leaving a critical band')
+            elif code == STATE_APPROACHING:
+                a = self.alerts.approach
+                parts.append(f'reaching the band of {_describe(a.critical)} in '
+                             f'{a.time_s:.2f} s' if a else 'speed trend towards a critical band')
+            elif code == STATE_OUT_OF_RANGE:
+                lo, hi = getattr(self.surface, 'speed_range_rad_s', (math.nan, math.nan))
+                tlo, thi = getattr(self.surface, 'torque_range_nm', (math.nan, math.nan))
+                parts.append(f'out of range: speed {self._speed:.4g} rad/s, torque '
+                             f'{self._torque:.4g} N*m outside the surface ({lo:.4g}..{hi:.4g} '
+                             f'rad/s, {tlo:.4g}..{thi:.4g} N*m)')
+            elif code == STATE_LIGHT_LOAD:
+                parts.append(f'light load: torque {self._torque:.3g} N*m, rattle risk, K_v '
+                             'not defined')
+            elif code == STATE_SURFACE_INVALID:
+                parts.append('surface query invalid')
+        return '; '.join(parts)
+
+    def tick(self, t_s: float) -> Optional[WarningEvent]:
+        """Advance without a sample: staleness and periodic warning repeats."""
+        self._advance(t_s)
+        return self._update_state(t_s)
+
+    # -- reporting -------------------------------------------------------------------------
+
+    @property
+    def level(self) -> Level:
+        """Return the diagnostic level now (STALE before the first evaluation)."""
+        return Level.STALE if self._state is None else self._state[0]
+
+    def _warning(self, t_s: float, periodic: bool) -> WarningEvent:
+        level, state = self._state
+        return WarningEvent(t_s, level, self._message, state, self.values(t_s), periodic)
+
+    def diagnostics(self, t_s: float) -> DiagnosticReport:
+        """Status for /diagnostics at time ``t_s`` (re-evaluates staleness first)."""
+        if self._state is None or self._input_state(t_s) is not None:
+            self.tick(t_s)
+        level, state = self._state
+        return DiagnosticReport(level, self._message, state, self.values(t_s))
+
+    def values(self, t_s: float) -> KeyValues:
+        """Key/value pairs with units in the keys, from the latest sample."""
+        s = self._sample
+        speed = self._speed
+        speed_abs = abs(speed) if speed is not None else None
+        ok = s is not None and s.status == STATUS_OK
+        kv = s.kv if ok and not self._light_load else None
+        nearest = self.index.nearest(speed_abs) if speed_abs is not None else None
+        v = [
+            ('state', ','.join(self._state[1]) if self._state else STATE_NO_INPUT),
+            ('pinion speed [rad/s]', _fmt(speed)),
+            ('pinion speed [rpm]', _fmt(None if speed is None else speed / RPM_TO_RAD_S)),
+            ('pinion torque [N*m]', _fmt(self._torque)),
+            ('speed rate [rad/s^2]', _fmt(self._rate)),
+            ('surface status', s.status if s is not None else 'n/a'),
+            ('flank', s.flank if ok else 'n/a'),
+            ('light load', str(bool(self._light_load)) if ok else 'n/a'),
+            ('K_v [-]', _fmt(kv)),
+            ('peak mesh force [N]', _fmt(s.peak_force_n if ok else None)),
+            ('static mesh force [N]', _fmt(s.static_force_n if ok else None)),
+            ('min mesh force [N]', _fmt(s.min_force_n if ok else None)),
+            ('contact margin [N]', _fmt(s.min_force_n if ok else None)),
+            ('contact margin [%]', _fmt(
+                100.0 * s.min_force_n / s.static_force_n
+                if ok and s.static_force_n > 0.0 else None)),
+            ('mesh frequency [Hz]', _fmt(s.mesh_frequency_hz if ok else None)),
+        ]
+        if nearest is not None:
+            margin = speed_abs - nearest.speed_rad_s
+            v += [
+                ('nearest critical speed [rad/s]', _fmt(nearest.speed_rad_s)),
+                ('nearest critical speed [rpm]', _fmt(nearest.speed_rad_s / RPM_TO_RAD_S)),
+                ('nearest critical frequency [Hz]', _fmt(nearest.frequency_hz)),
+                ('nearest critical mode', f'{nearest.mode_index} {nearest.mode_label}'),
+                ('nearest critical harmonic', str(nearest.harmonic)),
+                ('nearest critical K_v peak [-]', _fmt(nearest.kv_peak)),
+                ('margin to critical [rad/s]', _fmt(margin)),
+                ('margin to critical [%]', _fmt(100.0 * margin / nearest.speed_rad_s)),
+                ('time to critical [s]', _fmt(
+                    time_to_reach(speed_abs, self._rate, nearest.speed_rad_s))),
+            ]
+        else:
+            v += [('nearest critical speed [rad/s]', 'n/a'), ('time to critical [s]', 'n/a')]
+        a = self.alerts.approach
+        v += [
+            ('time to dangerous band [s]', _fmt(a.time_s if a else math.inf)),
+            ('speed age [s]', _fmt(self.pairing.speed.age(t_s))),
+            ('torque age [s]', _fmt(self.pairing.torque.age(t_s))),
+            ('samples', str(self.samples)),
+            ('paired samples', str(self.paired)),
+            ('unpaired samples', str(self.unpaired)),
+            ('invalid speed samples', str(self.pairing.speed.invalid_count)),
+            ('invalid torque samples', str(self.pairing.torque.invalid_count)),
+        ]
+        return tuple(v)

@@ -1,0 +1,94 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""MonitorConfig / NodeConfig validation: every error names the field."""
+
+from dataclasses import fields
+
+from hypoid_ros.monitor.config import ConfigError, MonitorConfig, NodeConfig
+import pytest
+
+
+def test_defaults_are_valid_and_frozen():
+    cfg = MonitorConfig()
+    assert cfg.kv_warn_clear <= cfg.kv_warn < cfg.kv_error
+    with pytest.raises(AttributeError):
+        cfg.kv_warn = 3.0
+    NodeConfig()
+
+
+@pytest.mark.parametrize('name,value', [
+    ('kv_warn', 0.5),
+    ('input_timeout_s', 0.0),
+    ('decimation', 0),
+    ('raise_dwell_s', -1.0),
+    ('speed_limit_rad_s', float('nan')),
+    ('torque_limit_nm', float('inf')),
+    ('speed_unit', 'deg_s'),
+])
+def test_out_of_range_value_names_field(name, value):
+    with pytest.raises(ConfigError) as err:
+        MonitorConfig().with_values(**{name: value})
+    assert err.value.field_name == name
+    assert str(err.value).startswith(name + ':')
+
+
+@pytest.mark.parametrize('values,field_name', [
+    ({'kv_warn_clear': 1.6}, 'kv_warn_clear'),
+    ({'kv_error': 1.5}, 'kv_error'),
+    ({'kv_error_clear': 2.1}, 'kv_error_clear'),
+    ({'band_clear_zeta_multiple': 0.5}, 'band_clear_zeta_multiple'),
+    ({'max_pairing_age_s': 1.0}, 'max_pairing_age_s'),
+])
+def test_relations_between_fields(values, field_name):
+    with pytest.raises(ConfigError) as err:
+        MonitorConfig().with_values(**values)
+    assert err.value.field_name == field_name
+
+
+def test_types_checked_ints_promoted_bools_refused():
+    assert MonitorConfig(kv_error=3).kv_error == 3.0
+    assert isinstance(MonitorConfig(kv_error=3).kv_error, float)
+    with pytest.raises(ConfigError, match='decimation'):
+        MonitorConfig(decimation=2.0)
+    with pytest.raises(ConfigError, match='kv_warn'):
+        MonitorConfig(kv_warn=True)
+    with pytest.raises(ConfigError, match='input_timeout_s'):
+        MonitorConfig(input_timeout_s='1')
+
+
+def test_from_mapping_refuses_unknown_keys():
+    cfg = MonitorConfig.from_mapping({'kv_warn': 1.6, 'kv_warn_clear': 1.55})
+    assert cfg.kv_warn == 1.6
+    with pytest.raises(ConfigError) as err:
+        MonitorConfig.from_mapping({'kv_wran': 1.6})
+    assert err.value.field_name == 'kv_wran'
+
+
+def test_node_config_checks():
+    with pytest.raises(ConfigError, match='mcap_topics'):
+        NodeConfig(mcap_topics=('pinion_speed', 'cmd_vel'))
+    with pytest.raises(ConfigError, match='joint_name'):
+        NodeConfig(input_mode='joint_state', joint_name='')
+    with pytest.raises(ConfigError, match='input_mode'):
+        NodeConfig(input_mode='twist')
+    assert NodeConfig(mcap_topics=['pinion_speed']).mcap_topics == ('pinion_speed',)
+
+
+def test_every_field_documented_and_ranged():
+    for cls in (MonitorConfig, NodeConfig):
+        for f in fields(cls):
+            assert f.metadata['description'], f.name
+            if f.type in (float, int, 'float', 'int'):
+                assert f.metadata['low'] is not None and f.metadata['high'] is not None, f.name
