@@ -65,7 +65,8 @@ case "$job" in
     ensure_venv; ros_environment
     cd "$here"
     # The console script, not `python -m pytest`: the tests import the installed package.
-    exec "$venv/bin/pytest" test "$@"
+    # With no path arguments pytest runs setup.cfg's testpaths (the whole suite).
+    exec "$venv/bin/pytest" "$@"
     ;;
   exec)
     ensure_venv; ros_environment
