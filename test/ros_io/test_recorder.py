@@ -1,0 +1,253 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""McapRecorder: files as rosbag2 writes them, read back by two independent readers."""
+
+import math
+import os
+import pathlib
+import re
+import threading
+import time
+
+from ament_index_python.packages import get_package_share_directory
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Vector3Stamped
+from hypoid_ros.ros.mcap_recorder import McapRecorder, offered_qos_yaml
+from hypoid_ros.ros.ros2msg_schema import definition_text, SEPARATOR
+from mcap.reader import make_reader
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+import yaml
+
+T0 = 1_700_000_000_000_000_000
+
+
+def _messages():
+    """(topic, message, log time, publish time) covering nesting, strings and arrays."""
+    out = []
+    for i in range(20):
+        stamp = T0 + i * 10_000_000
+        out.append(('/pinion_speed', Float64(data=[0.0, -2.5, 1e300, math.inf][i % 4] + i),
+                    stamp, stamp - 1000))
+        joint = JointState(name=['pinion', 'gear'][: i % 3], position=[0.1 * i] * (i % 4),
+                           velocity=[], effort=[float(i), -float(i)])
+        joint.header.stamp.sec = 1_700_000_000 + i
+        joint.header.stamp.nanosec = 999_999_999 - i
+        joint.header.frame_id = 'pinion_link' if i % 2 else ''
+        out.append(('/joint_states', joint, stamp + 1, stamp - 500))
+        vector = Vector3Stamped()
+        vector.header.frame_id = 'abcd'[: i % 5]
+        vector.vector.x, vector.vector.y, vector.vector.z = i * 1.5, -i * 0.25, 1.0 / (i + 1)
+        out.append(('/mesh_force', vector, stamp + 2, stamp + 2))
+        if i % 5 == 0:
+            array = DiagnosticArray()
+            array.header.stamp.sec = i
+            array.status = [
+                DiagnosticStatus(level=DiagnosticStatus.WARN, name='monitor: K_v',
+                                 message='near résonance', hardware_id='hypoid',
+                                 values=[KeyValue(key='K_v [-]', value=f'{1 + i / 100}')]),
+                DiagnosticStatus(level=DiagnosticStatus.OK, name='monitor: input')]
+            out.append(('/diagnostics', array, stamp + 3, stamp + 3))
+    return out
+
+
+def _record(directory, messages, **options):
+    recorder = McapRecorder(directory, **options)
+    for topic, msg, log_time, publish_time in messages:
+        assert recorder.write(topic, msg, log_time, publish_time)
+    recorder.close()
+    return recorder
+
+
+def test_every_message_reads_back_equal_with_both_readers(tmp_path, ros_io):
+    messages = _messages()
+    recorder = _record(tmp_path, messages)
+    stats = recorder.stats
+    assert (stats.written, stats.dropped, stats.error) == (len(messages), 0, None)
+    assert len(stats.files) == 1 and stats.current_file is None
+    expected = sorted(messages, key=lambda item: item[2])
+
+    decoded = ros_io.read_with_mcap_ros2(stats.files[0])
+    assert [(t, lt, pt) for t, lt, pt, _ in decoded] == [(t, lt, pt) for t, _, lt, pt in expected]
+    assert [ros_io.plain(m, like) for (*_, m), (_, like, _, _) in zip(decoded, expected)] == [
+        ros_io.plain(m) for _, m, _, _ in expected]
+
+    rosbags = ros_io.read_with_rosbags(stats.files[0])
+    assert [(t, lt) for t, lt, _ in rosbags] == [(t, lt) for t, _, lt, _ in expected]
+    assert [ros_io.plain(m, like) for (*_, m), (_, like, _, _) in zip(rosbags, expected)] == [
+        ros_io.plain(m) for _, m, _, _ in expected]
+
+
+def test_file_layout_follows_rosbag2(tmp_path):
+    recorder = McapRecorder(tmp_path, prefix='run')
+    recorder.add_topic('/pinion_speed', Float64, qos_profile_sensor_data)
+    recorder.add_topic('/mesh_force', Vector3Stamped)
+    recorder.write('/pinion_speed', Float64(data=1.0), T0)
+    recorder.write('/mesh_force', Vector3Stamped(), T0 + 1)
+    recorder.close()
+    path = recorder.stats.files[0]
+    assert re.fullmatch(r'run_\d{4}_\d\d_\d\d-\d\d_\d\d_\d\d_0\.mcap', os.path.basename(path))
+    with open(path, 'rb') as stream:
+        reader = make_reader(stream)
+        assert reader.get_header().profile == 'ros2'
+        summary = reader.get_summary()
+    schemas = {s.name: s for s in summary.schemas.values()}
+    assert set(schemas) == {'std_msgs/msg/Float64', 'geometry_msgs/msg/Vector3Stamped'}
+    assert {s.encoding for s in schemas.values()} == {'ros2msg'}
+    channels = {c.topic: c for c in summary.channels.values()}
+    assert {c.message_encoding for c in channels.values()} == {'cdr'}
+    assert summary.statistics.message_count == 2
+    assert summary.statistics.channel_message_counts == {c.id: 1 for c in channels.values()}
+    assert summary.chunk_indexes
+
+    # Own text first, then each nested type once, depth first in sorted order, exactly as
+    # rosbag2 concatenates the installed .msg files.
+    text = schemas['geometry_msgs/msg/Vector3Stamped'].data.decode()
+    parts = text.split('\n' + SEPARATOR + '\n')
+    assert [p.split('\n', 1)[0] for p in parts[1:]] == [
+        'MSG: geometry_msgs/Vector3', 'MSG: std_msgs/Header', 'MSG: builtin_interfaces/Time']
+    sources = [('geometry_msgs', 'Vector3Stamped'), ('geometry_msgs', 'Vector3'),
+               ('std_msgs', 'Header'), ('builtin_interfaces', 'Time')]
+    installed = [pathlib.Path(get_package_share_directory(pkg), 'msg', name + '.msg')
+                 .read_text() for pkg, name in sources]
+    # Each file's text kept whole (its final newline too), then a newline, the separator
+    # line and the MSG: line before the next one.
+    assert [parts[0]] + [p.split('\n', 1)[1] for p in parts[1:]] == installed
+    assert text == definition_text('geometry_msgs/msg/Vector3Stamped')
+
+    qos = channels['/pinion_speed'].metadata['offered_qos_profiles']
+    assert qos == offered_qos_yaml(qos_profile_sensor_data)
+    assert qos == (
+        '- history: keep_last\n  depth: 5\n  reliability: best_effort\n'
+        '  durability: volatile\n  deadline:\n    sec: 9223372036\n    nsec: 854775807\n'
+        '  lifespan:\n    sec: 9223372036\n    nsec: 854775807\n  liveliness: automatic\n'
+        '  liveliness_lease_duration:\n    sec: 9223372036\n    nsec: 854775807\n'
+        '  avoid_ros_namespace_conventions: false')
+    assert yaml.safe_load(channels['/mesh_force'].metadata['offered_qos_profiles'])[0][
+        'reliability'] == 'reliable'
+
+
+def _read_all(ros_io, files):
+    out = []
+    for path in files:
+        out.extend((t, lt, m.data) for t, lt, _, m in ros_io.read_with_mcap_ros2(path))
+    return out
+
+
+def test_rotation_by_size_keeps_every_message(tmp_path, ros_io):
+    messages = [('/pinion_speed', Float64(data=float(i)), T0 + i * 1_000_000, None)
+                for i in range(3000)]
+    recorder = _record(tmp_path, messages, max_file_bytes=40_000, flush_period_s=0.05)
+    files = recorder.stats.files
+    assert len(files) >= 3
+    assert all(os.path.getsize(f) <= 40_000 for f in files)
+    assert _read_all(ros_io, files) == [(t, lt, m.data) for t, m, lt, _ in messages]
+    assert [len(ros_io.read_with_rosbags(f)) for f in files] == [
+        len(ros_io.read_with_mcap_ros2(f)) for f in files]
+
+
+def test_rotation_by_duration_keeps_every_message(tmp_path, ros_io):
+    messages = [('/pinion_speed', Float64(data=float(i)), T0 + i * 10_000_000, None)
+                for i in range(350)]
+    recorder = _record(tmp_path, messages, max_file_duration_s=1.0)
+    files = recorder.stats.files
+    assert len(files) == 4
+    for path in files:
+        times = [lt for _, lt, _, _ in ros_io.read_with_mcap_ros2(path)]
+        assert times[-1] - times[0] < 1_000_000_000
+    assert _read_all(ros_io, files) == [(t, lt, m.data) for t, m, lt, _ in messages]
+
+
+class _StalledRecorder(McapRecorder):
+    """Recorder whose file opening waits for a signal, so the queue cannot drain."""
+
+    def __init__(self, *args, release, **kwargs):
+        self.release = release
+        super().__init__(*args, **kwargs)
+
+    def _open_stream(self, path):
+        self.release.wait(10)
+        return super()._open_stream(path)
+
+
+def test_full_queue_drops_and_counts(tmp_path, ros_io):
+    release = threading.Event()
+    recorder = _StalledRecorder(tmp_path, queue_size=100, release=release)
+    accepted = [recorder.write('/pinion_speed', Float64(data=float(i)), T0 + i)
+                for i in range(150)]
+    assert accepted == [True] * 100 + [False] * 50
+    assert recorder.stats.dropped == 50
+    release.set()
+    recorder.close()
+    stats = recorder.stats
+    assert (stats.written, stats.dropped) == (100, 50)
+    assert [m.data for *_, m in ros_io.read_with_mcap_ros2(stats.files[0])] == [
+        float(i) for i in range(100)]
+
+
+def _wait_for(condition, timeout=5.0):
+    deadline = time.monotonic() + timeout
+    while not condition() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    return condition()
+
+
+def _write_quickly(recorder, count):
+    start = time.perf_counter()
+    results = [recorder.write('/pinion_speed', Float64(data=1.0), T0 + i) for i in range(count)]
+    return results, (time.perf_counter() - start) / count
+
+
+def test_unwritable_directory_reports_error_without_raising(tmp_path):
+    blocker = tmp_path / 'not_a_directory'
+    blocker.write_text('')
+    recorder = McapRecorder(blocker / 'bags')
+    assert _wait_for(lambda: recorder.stats.error is not None)
+    results, seconds_per_write = _write_quickly(recorder, 1000)
+    assert not any(results)
+    assert seconds_per_write < 1e-4
+    recorder.close()
+    stats = recorder.stats
+    assert 'not_a_directory' in stats.error and stats.files == []
+    assert (stats.written, stats.dropped) == (0, 1000)
+
+
+class _FullDiskRecorder(McapRecorder):
+    def _open_stream(self, path):
+        return open('/dev/full', 'wb')
+
+
+def test_full_disk_reports_error_and_keeps_returning(tmp_path):
+    recorder = _FullDiskRecorder(tmp_path, flush_period_s=0.05)
+    recorder.write('/pinion_speed', Float64(data=1.0), T0)
+    assert _wait_for(lambda: recorder.stats.error is not None)
+    assert 'No space left' in recorder.stats.error
+    results, seconds_per_write = _write_quickly(recorder, 1000)
+    assert seconds_per_write < 1e-4 and not any(results)
+    recorder.close()
+    assert recorder.stats.written == 0 and recorder.stats.dropped == 1001
+
+
+def test_write_rejects_without_raising(tmp_path):
+    recorder = McapRecorder(tmp_path)
+    assert recorder.write('/pinion_speed', Float64(data=1.0), T0)
+    # A second type on a topic would not match the channel's schema.
+    assert not recorder.write('/pinion_speed', JointState(), T0 + 1)
+    assert not recorder.write('/other', object(), T0 + 2)
+    recorder.close()
+    assert not recorder.write('/pinion_speed', Float64(data=2.0), T0 + 3)
+    stats = recorder.stats
+    assert (stats.written, stats.dropped, stats.error) == (1, 3, None)
