@@ -229,6 +229,9 @@ class NodeConfig(_Validated):
     allow_build: bool = _param(
         True, 'Build the surface at start-up when the cache is missing or stale',
         read_only=True)
+    log_throttle_s: float = _param(
+        1.0, 'Shortest time [s] between two log lines of the same kind (node clock); 0: no '
+        'throttling', low=0.0, high=3600.0)
     diagnostics_period_s: float = _param(
         0.5, 'Period [s] of /diagnostics (at most 1 s so aggregators never see it stale)',
         low=0.05, high=1.0, read_only=True)

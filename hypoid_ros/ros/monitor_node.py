@@ -1,0 +1,406 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The monitor node: pinion speed and torque in, K_v, mesh forces and resonance alerts out.
+
+A thin adapter around hypoid_ros.monitor.core.MonitorCore: it declares the parameters,
+subscribes, stamps each input with the node clock (so ``use_sim_time`` and replayed bags
+drive it), calls the core and publishes what the core returns.
+
+Topics (relative names, so namespaces and remapping apply):
+
+- in, ``input_mode: float64``: ``pinion_speed``, ``pinion_torque`` (std_msgs/Float64,
+  sensor-data QoS; speed in rad/s, or rpm with ``speed_unit: rpm``; torque in N*m)
+- in, ``input_mode: joint_state``: ``joint_states`` (sensor_msgs/JointState; velocity and
+  effort of ``joint_name``)
+- out: ``dynamic_load_factor`` (std_msgs/Float64, K_v), ``dynamic_mesh_force``
+  (std_msgs/Float64, peak total normal mesh force over a mesh cycle, N),
+  ``pinion_mesh_force`` (geometry_msgs/Vector3Stamped, N: x tangential, y radial, z axial,
+  frame ``frame_id``), ``resonance_warning`` (diagnostic_msgs/DiagnosticStatus, on every
+  state change and every ``warning_period_s`` while WARN or ERROR), ``/diagnostics``.
+
+Run: ``ros2 run hypoid_ros monitor --ros-args --params-file config/monitor.yaml``.
+"""
+
+import os
+import sys
+import threading
+import time
+from typing import Optional
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import Vector3Stamped
+from hypoid_ros.monitor.config import (
+    ConfigError, INPUT_MODE_JOINT_STATE, MonitorConfig, NodeConfig)
+from hypoid_ros.monitor.core import Level, MonitorCore, WarningEvent
+from hypoid_ros.paths import share_path
+from hypoid_ros.ros import diagnostics as diag
+from hypoid_ros.ros.parameters import declare_config, split_updates
+from rcl_interfaces.msg import SetParametersResult
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+NODE_NAME = 'hypoid_monitor'
+TICK_PERIOD_S = 0.1
+
+OUTPUT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+# A late subscriber (a dashboard started after the fact) still gets the current state.
+WARNING_QOS = QoSProfile(
+    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+DIAGNOSTICS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class StartupError(RuntimeError):
+    """Start-up cannot complete (configuration, gear pair or surface); the message says why."""
+
+
+def default_surface_path(gear_pair_path: str) -> str:
+    """Surface cache next to a user's gear pair file, or in the user cache for a shipped one."""
+    stem = os.path.splitext(os.path.basename(gear_pair_path))[0]
+    directory = os.path.dirname(os.path.abspath(gear_pair_path))
+    if not os.access(directory, os.W_OK):
+        # The installed share directory is usually read-only.
+        cache = os.environ.get('XDG_CACHE_HOME') or os.path.join(
+            os.path.expanduser('~'), '.cache')
+        directory = os.path.join(cache, 'hypoid_ros')
+    return os.path.join(directory, stem + '.surface.npz')
+
+
+def load_surface(config: NodeConfig, logger=None):
+    """Load the response surface named by ``config`` (building it where allowed)."""
+    gear_pair_path = config.gear_pair_path or share_path('config', 'gear_pair.yaml')
+    surface_path = config.surface_path or default_surface_path(gear_pair_path)
+    try:
+        # Imported here: the surface store pulls in numpy/scipy, and the node module must
+        # stay importable (parameters, tests with a surface double) without them.
+        from hypoid_ros.surface.store import load_or_build
+    except ImportError as exc:
+        raise StartupError(f'hypoid_ros.surface.store is not available: {exc}') from exc
+    t0 = time.monotonic()
+    try:
+        surface = load_or_build(gear_pair_path, surface_path, allow_build=config.allow_build)
+    except (ValueError, OSError, KeyError) as exc:
+        raise StartupError(
+            f'cannot load the response surface (gear_pair_path={gear_pair_path!r}, '
+            f'surface_path={surface_path!r}, allow_build={config.allow_build}): {exc}'
+        ) from exc
+    if logger is not None:
+        logger.info(f'surface {surface_path} ready in {time.monotonic() - t0:.2f} s '
+                    f'({len(surface.critical_speeds)} critical speeds)')
+    return surface
+
+
+class MonitorNode(Node):
+    """Hypoid mesh dynamics monitor; see the module docstring for the interface."""
+
+    def __init__(self, *, surface=None, node_name: str = NODE_NAME, **node_kwargs):
+        """
+        Declare parameters, load the surface and wire topics.
+
+        :param surface: a Surface (or compatible object) to use instead of loading one from
+            ``gear_pair_path`` / ``surface_path``.
+        :raises ConfigError: a parameter is invalid (the message names it).
+        :raises StartupError: the surface cannot be loaded or built.
+        """
+        super().__init__(node_name, **node_kwargs)
+        self._recorder = None
+        self._recorder_failure: Optional[str] = None
+        try:
+            self._setup(surface)
+        except BaseException:
+            self.destroy_node()
+            raise
+
+    def _setup(self, surface) -> None:
+        self.monitor_config: MonitorConfig = declare_config(self, MonitorConfig)
+        self.node_config: NodeConfig = declare_config(self, NodeConfig)
+        if surface is None:
+            surface = load_surface(self.node_config, self.get_logger())
+        self.surface = surface
+        self.core = MonitorCore(surface, self.monitor_config)
+        # Callbacks of one node share a mutually exclusive group under the usual executors;
+        # the lock also covers parameter updates and executors with more threads.
+        self._lock = threading.Lock()
+        self._status_name = diag.status_name(self.get_name(), diag.TASK_MESH_DYNAMICS)
+        self._recorder_status_name = diag.status_name(self.get_name(), diag.TASK_RECORDER)
+        self.joint_missing = 0
+
+        self._kv_pub = self.create_publisher(Float64, 'dynamic_load_factor', OUTPUT_QOS)
+        self._force_pub = self.create_publisher(Float64, 'dynamic_mesh_force', OUTPUT_QOS)
+        self._vector_pub = self.create_publisher(
+            Vector3Stamped, 'pinion_mesh_force', OUTPUT_QOS)
+        self._warning_pub = self.create_publisher(
+            DiagnosticStatus, 'resonance_warning', WARNING_QOS)
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
+        # Reused messages: publish() serialises at once, so refilling them is safe.
+        self._kv_msg = Float64()
+        self._force_msg = Float64()
+        self._vector_msg = Vector3Stamped()
+
+        subs = []
+        if self.node_config.input_mode == INPUT_MODE_JOINT_STATE:
+            self._joint_sub = self.create_subscription(
+                JointState, 'joint_states', self._on_joint_state, qos_profile_sensor_data)
+            subs.append(('joint_states', self._joint_sub))
+        else:
+            self._speed_sub = self.create_subscription(
+                Float64, 'pinion_speed', self._on_speed, qos_profile_sensor_data)
+            self._torque_sub = self.create_subscription(
+                Float64, 'pinion_torque', self._on_torque, qos_profile_sensor_data)
+            subs += [('pinion_speed', self._speed_sub), ('pinion_torque', self._torque_sub)]
+        self._record = {}
+        if self.node_config.mcap_enabled:
+            self._start_recorder(subs)
+
+        self._diag_timer = self.create_timer(
+            self.node_config.diagnostics_period_s, self._on_diagnostics_timer)
+        # Staleness and warning repeats are checked more often than /diagnostics is sent,
+        # so STALE is raised within about 0.1 s of the timeout.
+        self._tick_timer = self.create_timer(
+            min(TICK_PERIOD_S, self.node_config.diagnostics_period_s), self._on_tick_timer)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        mode = self.node_config.input_mode
+        inputs = ', '.join(s.topic_name for _, s in subs)
+        self.get_logger().info(f'monitoring {inputs} ({mode}); K_v warn/error at '
+                               f'{self.monitor_config.kv_warn:g}/{self.monitor_config.kv_error:g}')
+
+    # -- recording -------------------------------------------------------------------------
+
+    def _start_recorder(self, subs) -> None:
+        cfg = self.node_config
+        wanted = set(cfg.mcap_topics)
+        endpoints = list(subs) + [
+            ('dynamic_load_factor', self._kv_pub),
+            ('dynamic_mesh_force', self._force_pub),
+            ('pinion_mesh_force', self._vector_pub),
+            ('resonance_warning', self._warning_pub),
+            ('/diagnostics', self._diag_pub),
+        ]
+        try:
+            from hypoid_ros.ros.mcap_recorder import McapRecorder
+            recorder = McapRecorder(
+                cfg.mcap_directory, prefix=cfg.mcap_prefix,
+                flush_period_s=cfg.mcap_flush_period_s, queue_size=cfg.mcap_queue_size,
+                max_file_bytes=cfg.mcap_max_file_bytes or None,
+                max_file_duration_s=cfg.mcap_max_file_duration_s or None)
+            for name, endpoint in endpoints:
+                if name in wanted:
+                    qos = getattr(endpoint, 'qos_profile', None)
+                    recorder.add_topic(endpoint.topic_name, endpoint.msg_type, qos)
+                    self._record[name] = endpoint.topic_name
+        except Exception as exc:  # noqa: B902 - recording must never stop the monitoring
+            self._recorder_failure = f'{type(exc).__name__}: {exc}'
+            self.get_logger().error(f'MCAP recording disabled: {self._recorder_failure}')
+            self._record = {}
+            return
+        self._recorder = recorder
+        self.get_logger().info(f'recording {", ".join(sorted(self._record.values()))} to '
+                               f'{cfg.mcap_directory}')
+
+    def _write(self, name: str, msg, t_ns: int) -> None:
+        topic = self._record.get(name)
+        if topic is not None:
+            self._recorder.write(topic, msg, t_ns, t_ns)
+
+    # -- inputs ----------------------------------------------------------------------------
+
+    def _now(self):
+        now = self.get_clock().now()
+        return now, now.nanoseconds
+
+    def _on_speed(self, msg: Float64) -> None:
+        now, t_ns = self._now()
+        t_s = t_ns * 1e-9
+        with self._lock:
+            self.core.on_speed(t_s, msg.data)
+            out = self.core.step(t_s)
+        self._emit(out, now, t_ns)
+        if self._record:
+            self._write('pinion_speed', msg, t_ns)
+
+    def _on_torque(self, msg: Float64) -> None:
+        now, t_ns = self._now()
+        with self._lock:
+            self.core.on_torque(t_ns * 1e-9, msg.data)
+        if self._record:
+            self._write('pinion_torque', msg, t_ns)
+
+    def _on_joint_state(self, msg: JointState) -> None:
+        now, t_ns = self._now()
+        t_s = t_ns * 1e-9
+        try:
+            i = msg.name.index(self.node_config.joint_name)
+        except ValueError:
+            self.joint_missing += 1
+            self._log(Level.WARN, f'joint_states without joint '
+                      f'{self.node_config.joint_name!r} (joints: {list(msg.name)})')
+            if self._record:
+                self._write('joint_states', msg, t_ns)
+            return
+        velocity = msg.velocity[i] if i < len(msg.velocity) else None
+        effort = msg.effort[i] if i < len(msg.effort) else None
+        with self._lock:
+            self.core.on_joint_state(t_s, velocity, effort)
+            out = self.core.step(t_s)
+        self._emit(out, now, t_ns)
+        if self._record:
+            self._write('joint_states', msg, t_ns)
+
+    # -- outputs ---------------------------------------------------------------------------
+
+    def _emit(self, out, now, t_ns: int) -> None:
+        if out is None:
+            return
+        if out.publish:
+            # K_v first: it is what latency-sensitive consumers wait for.
+            if out.kv is not None:
+                self._kv_msg.data = out.kv
+                self._kv_pub.publish(self._kv_msg)
+            if out.peak_force_n is not None:
+                self._force_msg.data = out.peak_force_n
+                self._force_pub.publish(self._force_msg)
+            if out.pinion_force_n is not None:
+                v = self._vector_msg
+                v.header.stamp = now.to_msg()
+                v.header.frame_id = self.node_config.frame_id
+                v.vector.x, v.vector.y, v.vector.z = out.pinion_force_n
+                self._vector_pub.publish(v)
+            if self._record:
+                if out.kv is not None:
+                    self._write('dynamic_load_factor', self._kv_msg, t_ns)
+                if out.peak_force_n is not None:
+                    self._write('dynamic_mesh_force', self._force_msg, t_ns)
+                if out.pinion_force_n is not None:
+                    self._write('pinion_mesh_force', self._vector_msg, t_ns)
+        if out.warning is not None:
+            self._publish_warning(out.warning, t_ns)
+
+    def _publish_warning(self, event: WarningEvent, t_ns: int) -> None:
+        msg = diag.warning_status(self._status_name, self.node_config.frame_id, event)
+        self._warning_pub.publish(msg)
+        if self._record:
+            self._write('resonance_warning', msg, t_ns)
+        if not event.periodic:
+            self._log(event.level, f'{event.level.name}: {event.message}')
+
+    def _log(self, level: Level, text: str) -> None:
+        throttle = self.node_config.log_throttle_s
+        kw = {}
+        if throttle > 0.0:
+            kw = {'throttle_duration_sec': throttle,
+                  'throttle_time_source_type': self.get_clock()}
+        logger = self.get_logger()
+        # One call site per level, so a throttled WARN never hides an ERROR line.
+        if level == Level.ERROR:
+            logger.error(text, **kw)
+        elif level in (Level.WARN, Level.STALE):
+            logger.warning(text, **kw)
+        else:
+            logger.info(text, **kw)
+
+    def _on_tick_timer(self) -> None:
+        now, t_ns = self._now()
+        with self._lock:
+            event = self.core.tick(t_ns * 1e-9)
+        if event is not None:
+            self._publish_warning(event, t_ns)
+
+    def _on_diagnostics_timer(self) -> None:
+        now, t_ns = self._now()
+        t_s = t_ns * 1e-9
+        with self._lock:
+            event = self.core.tick(t_s)
+            report = self.core.diagnostics(t_s)
+        if event is not None:
+            self._publish_warning(event, t_ns)
+        status = diag.report_status(self._status_name, self.node_config.frame_id, report)
+        status.values += diag.key_values((
+            ('input mode', self.node_config.input_mode),
+            ('speed unit', self.monitor_config.speed_unit),
+        ))
+        if self.node_config.input_mode == INPUT_MODE_JOINT_STATE:
+            status.values += diag.key_values(
+                (('joint_states without joint', str(self.joint_missing)),))
+        statuses = [status]
+        if self.node_config.mcap_enabled:
+            stats = self._recorder.stats if self._recorder is not None else None
+            statuses.append(diag.recorder_status(
+                self._recorder_status_name, self.node_config.frame_id, stats,
+                self._recorder_failure))
+        msg = diag.diagnostic_array(now.to_msg(), statuses)
+        self._diag_pub.publish(msg)
+        if self._record:
+            self._write('/diagnostics', msg, t_ns)
+
+    # -- parameters ------------------------------------------------------------------------
+
+    def _on_set_parameters(self, parameters) -> SetParametersResult:
+        monitor_updates, node_updates = split_updates(parameters, (MonitorConfig, NodeConfig))
+        try:
+            monitor_config = self.monitor_config.with_values(**monitor_updates)
+            node_config = self.node_config.with_values(**node_updates)
+        except ConfigError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        with self._lock:
+            self.monitor_config = monitor_config
+            self.node_config = node_config
+            self.core.configure(monitor_config)
+        return SetParametersResult(successful=True)
+
+    # -- shutdown --------------------------------------------------------------------------
+
+    def destroy_node(self):
+        """Finish the MCAP file (summary, statistics), then destroy the node."""
+        recorder, self._recorder = self._recorder, None
+        self._record = {}
+        if recorder is not None:
+            recorder.close()
+        return super().destroy_node()
+
+
+def run(args=None, *, surface=None) -> int:
+    """Init rclpy, spin a MonitorNode until shutdown; return the process exit code."""
+    # SIGINT and SIGTERM both shut the context down, so spin returns and the recorder's
+    # file is finished in destroy_node().
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
+    node = None
+    code = 0
+    try:
+        node = MonitorNode(surface=surface)
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ConfigError, StartupError) as exc:
+        rclpy.logging.get_logger(NODE_NAME).fatal(f'start-up failed: {exc}')
+        code = 2 if isinstance(exc, ConfigError) else 1
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+def main(args=None) -> int:
+    """Console script ``monitor``."""
+    return run(args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,47 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Fixtures for node tests: an rclpy context, the monitor node and a probe node."""
+
+import itertools
+import os
+import sys
+
+import pytest
+
+_HERE = os.path.dirname(os.path.abspath(__file__))
+_MONITOR_TESTS = os.path.join(os.path.dirname(_HERE), 'monitor')
+for _path in (_HERE, _MONITOR_TESTS):
+    if _path not in sys.path:
+        sys.path.insert(0, _path)
+
+_counter = itertools.count()
+
+
+@pytest.fixture
+def ros_context():
+    import rclpy
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        yield context
+    finally:
+        context.try_shutdown()
+
+
+@pytest.fixture
+def namespace():
+    # A namespace per test keeps late DDS traffic of one test out of the next one, and
+    # checks that every topic name is relative.
+    return f'/hypoid_test_{os.getpid()}_{next(_counter)}'
