@@ -1,0 +1,366 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Gear pair data: load, validate once, convert to SI, freeze (docs/theory.md section 2).
+
+The YAML file carries units in its key names (mm, deg, kg, kg_m2, N_per_m, ...); the
+dataclasses here hold SI values only (m, rad, kg, kg m^2, N/m, N m/rad, N m). Any problem
+raises :class:`ConfigError`, which names the field, the value and the accepted range.
+"""
+
+from dataclasses import dataclass
+import math
+import os
+
+import yaml
+
+DOF_MODELS = ('14dof', '10dof', '2dof')
+DAMPING_MODELS = ('element', 'modal')
+RATIO_CHOICES = ('keep', 'derive')
+THRUST_CHOICES = ('away_from_apex', 'toward_apex')
+MAX_HARMONICS = 10
+
+
+class ConfigError(ValueError):
+    """Invalid gear pair data: ``field``, ``value`` and ``accepted`` say what and why."""
+
+    def __init__(self, field, value, accepted, source=None):
+        self.field = field
+        self.value = value
+        self.accepted = accepted
+        self.source = source
+        where = '{}: '.format(source) if source else ''
+        super().__init__('{}{} = {!r}: expected {}'.format(where, field, value, accepted))
+
+
+@dataclass(frozen=True)
+class MemberData:
+    """One member (pinion or gear), SI units; see docs/theory.md section 2."""
+
+    teeth: int
+    mean_radius_m: float
+    pressure_angle_rad: float
+    spiral_angle_rad: float
+    face_cone_angle_rad: float
+    pitch_cone_angle_rad: float
+    root_cone_angle_rad: float
+    cutter_diameter_m: float
+    face_width_m: float
+    accuracy_grade: int
+    mass_kg: float
+    polar_inertia_kg_m2: float
+    # Support stiffness along the member's tangential, radial and axial directions (N/m).
+    support_stiffness_n_per_m: tuple
+    shaft_torsional_stiffness_n_m_per_rad: float
+    # Assumed (not in the article).
+    transverse_inertia_kg_m2: float
+    bearing_span_m: float
+
+
+@dataclass(frozen=True)
+class ExcitationData:
+    """
+    Mesh excitation series (docs/theory.md section 6), harmonics n = 1..N.
+
+    ``te_amplitude_m[n-1]`` and ``te_phase_rad[n-1]`` are c_n and phi_n of
+    TE(t) = sum c_n cos(n w_m t + phi_n); ``stiffness_cos_fraction`` and
+    ``stiffness_sin_fraction`` are a_n / k_m and b_n / k_m of
+    k(t) = k_m + sum a_n cos(n w_m t) + b_n sin(n w_m t).
+    """
+
+    harmonics: int
+    te_amplitude_m: tuple
+    te_phase_rad: tuple
+    stiffness_cos_fraction: tuple
+    stiffness_sin_fraction: tuple
+
+
+@dataclass(frozen=True)
+class Assumption:
+    """One value the article does not give, as written in the file."""
+
+    field: str
+    value: str
+    unit: str
+
+
+@dataclass(frozen=True)
+class GearPairConfig:
+    """The whole validated gear pair file, SI units (docs/theory.md section 2)."""
+
+    pinion: MemberData
+    gear: MemberData
+    offset_m: float
+    shaft_angle_rad: float
+    input_inertia_kg_m2: float
+    output_inertia_kg_m2: float
+    mesh_stiffness_n_per_m: float
+    damping_ratio: float
+    load_torque_n_m: float
+    damping_model: str
+    # +1: drive-flank pinion thrust away from the pinion apex; -1: toward it.
+    spiral_sign: int
+    excitation: ExcitationData
+    light_load_floor_fraction: float
+    dof_model: str
+    ratio_identity: str
+    ratio_tolerance_percent: float
+    assumptions: tuple
+    source: str
+
+
+class _Reader:
+    """Walks one mapping of the file, remembering the dotted path for error messages."""
+
+    def __init__(self, data, path, source):
+        self.source = source
+        self.path = path
+        if not isinstance(data, dict):
+            raise ConfigError(path or '<root>', data, 'a mapping of keys to values', source)
+        self.data = data
+        self.used = set()
+
+    def _name(self, key):
+        return '{}.{}'.format(self.path, key) if self.path else key
+
+    def _raw(self, key):
+        if key not in self.data:
+            raise ConfigError(self._name(key), None, 'a value (the field is missing)',
+                              self.source)
+        self.used.add(key)
+        return self.data[key]
+
+    def child(self, key):
+        return _Reader(self._raw(key), self._name(key), self.source)
+
+    def number(self, key, lo=None, hi=None, lo_open=True, hi_open=True, unit=''):
+        value = self._raw(key)
+        accepted = _range_text(lo, hi, lo_open, hi_open, unit)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            hint = ''
+            if isinstance(value, str):
+                hint = ' (YAML 1.1 reads 5.0e8 as text: write 5.0e+8)'
+            raise ConfigError(self._name(key), value, 'a number ' + accepted + hint,
+                              self.source)
+        value = float(value)
+        if not math.isfinite(value) or not _in_range(value, lo, hi, lo_open, hi_open):
+            raise ConfigError(self._name(key), value, accepted, self.source)
+        return value
+
+    def integer(self, key, lo, hi):
+        value = self._raw(key)
+        accepted = 'an integer in [{}, {}]'.format(lo, hi)
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(self._name(key), value, accepted, self.source)
+        if not lo <= value <= hi:
+            raise ConfigError(self._name(key), value, accepted, self.source)
+        return value
+
+    def choice(self, key, choices):
+        value = self._raw(key)
+        if value not in choices:
+            raise ConfigError(self._name(key), value, 'one of ' + ', '.join(choices),
+                              self.source)
+        return value
+
+    def number_list(self, key, length, lo=None, hi=None, lo_open=False, hi_open=False,
+                    unit=''):
+        value = self._raw(key)
+        accepted = 'a list of {} numbers, each {}'.format(
+            length, _range_text(lo, hi, lo_open, hi_open, unit))
+        if not isinstance(value, list) or len(value) != length:
+            raise ConfigError(self._name(key), value, accepted, self.source)
+        out = []
+        for i, item in enumerate(value):
+            name = '{}[{}]'.format(self._name(key), i)
+            if isinstance(item, bool) or not isinstance(item, (int, float)):
+                raise ConfigError(name, item, accepted, self.source)
+            item = float(item)
+            if not math.isfinite(item) or not _in_range(item, lo, hi, lo_open, hi_open):
+                raise ConfigError(name, item, accepted, self.source)
+            out.append(item)
+        return tuple(out)
+
+    def finish(self):
+        """Reject keys nobody read: a misspelt key must not silently fall back."""
+        for key in self.data:
+            if key not in self.used:
+                raise ConfigError(self._name(key), self.data[key], 'no such field',
+                                  self.source)
+
+
+def _in_range(value, lo, hi, lo_open, hi_open):
+    if lo is not None and (value < lo or (lo_open and value == lo)):
+        return False
+    if hi is not None and (value > hi or (hi_open and value == hi)):
+        return False
+    return True
+
+
+def _range_text(lo, hi, lo_open, hi_open, unit):
+    suffix = ' ' + unit if unit else ''
+    if lo is not None and hi is not None:
+        return 'in {}{}, {}{}{}'.format('(' if lo_open else '[', lo, hi,
+                                        ')' if hi_open else ']', suffix)
+    if lo is not None:
+        return '{} {}{}'.format('>' if lo_open else '>=', lo, suffix)
+    if hi is not None:
+        return '{} {}{}'.format('<' if hi_open else '<=', hi, suffix)
+    return 'finite' + suffix
+
+
+_MM = 1e-3
+_DEG = math.pi / 180.0
+_UM = 1e-6
+
+
+def _member(reader, assumed):
+    teeth = reader.integer('teeth', 5, 200)
+    diameter = reader.number('pitch_diameter_mm', 0.0, 5000.0, unit='mm')
+    pressure = reader.number('pressure_angle_deg', 0.0, 45.0, unit='deg')
+    spiral = reader.number('spiral_angle_deg', 0.0, 60.0, lo_open=False, unit='deg')
+    face_cone = reader.number('face_cone_angle_deg', 0.0, 90.0, unit='deg')
+    pitch_cone = reader.number('pitch_cone_angle_deg', 0.0, 90.0, unit='deg')
+    root_cone = reader.number('root_cone_angle_deg', 0.0, 90.0, unit='deg')
+    # The article's gear has its pitch cone (75 deg) outside [root, face] = [65, 70] deg:
+    # a geometry warning (geometry.geometry_checks), not a load error, since the dynamics
+    # do not use the face and root cones. Root above face cannot be drawn at all.
+    if root_cone > face_cone:
+        raise ConfigError(reader._name('root_cone_angle_deg'), root_cone,
+                          '<= the face cone angle ({} deg)'.format(face_cone), reader.source)
+    cutter = reader.number('cutter_diameter_mm', 0.0, unit='mm')
+    width = reader.number('face_width_mm', 0.0, unit='mm')
+    grade = reader.integer('accuracy_grade', 1, 12)
+    mass = reader.number('mass_kg', 0.0, unit='kg')
+    polar = reader.number('polar_inertia_kg_m2', 0.0, unit='kg m^2')
+    supports = tuple(
+        reader.number('support_stiffness_{}_N_per_m'.format(d), 0.0, unit='N/m')
+        for d in ('tangential', 'radial', 'axial'))
+    shaft = reader.number('shaft_torsional_stiffness_N_m_per_rad', 0.0, unit='N m/rad')
+    reader.finish()
+    transverse = assumed.number('transverse_inertia_kg_m2', 0.0, unit='kg m^2')
+    span = assumed.number('bearing_span_mm', 0.0, 10000.0, unit='mm')
+    assumed.finish()
+    return MemberData(
+        teeth=teeth, mean_radius_m=0.5 * diameter * _MM,
+        pressure_angle_rad=pressure * _DEG, spiral_angle_rad=spiral * _DEG,
+        face_cone_angle_rad=face_cone * _DEG, pitch_cone_angle_rad=pitch_cone * _DEG,
+        root_cone_angle_rad=root_cone * _DEG, cutter_diameter_m=cutter * _MM,
+        face_width_m=width * _MM, accuracy_grade=grade, mass_kg=mass,
+        polar_inertia_kg_m2=polar, support_stiffness_n_per_m=supports,
+        shaft_torsional_stiffness_n_m_per_rad=shaft,
+        transverse_inertia_kg_m2=transverse, bearing_span_m=span * _MM)
+
+
+def _excitation(reader):
+    n = reader.integer('harmonics', 1, MAX_HARMONICS)
+    te = reader.number_list('transmission_error_um', n, 0.0, 1000.0, unit='um')
+    phase = reader.number_list('transmission_error_phase_deg', n, -360.0, 360.0, unit='deg')
+    a = reader.number_list('stiffness_cos_fraction', n, -0.5, 0.5)
+    b = reader.number_list('stiffness_sin_fraction', n, -0.5, 0.5)
+    reader.finish()
+    return ExcitationData(
+        harmonics=n, te_amplitude_m=tuple(v * _UM for v in te),
+        te_phase_rad=tuple(v * _DEG for v in phase),
+        stiffness_cos_fraction=a, stiffness_sin_fraction=b)
+
+
+def _flatten(data, prefix=''):
+    for key, value in data.items():
+        name = '{}.{}'.format(prefix, key) if prefix else key
+        if isinstance(value, dict):
+            yield from _flatten(value, name)
+        else:
+            yield name, value
+
+
+def _unit_of(key):
+    for suffix, unit in (('_mm', 'mm'), ('_deg', 'deg'), ('_kg_m2', 'kg m^2'), ('_um', 'um'),
+                         ('_fraction', '1')):
+        if key.endswith(suffix):
+            return unit
+    return ''
+
+
+def gear_pair_from_dict(data, source='<dict>'):
+    """
+    Validate a parsed gear pair mapping and return a :class:`GearPairConfig`.
+
+    :param data: the mapping as read from YAML (units in key names).
+    :param source: a name for error messages (usually the file path).
+    :raises ConfigError: on any missing, unknown, mistyped or non-physical field.
+    """
+    root = _Reader(data, '', source)
+    assumed = root.child('assumed')
+    pinion = _member(root.child('pinion'), assumed.child('pinion'))
+    gear = _member(root.child('gear'), assumed.child('gear'))
+    pair = root.child('pair')
+    offset = pair.number('offset_mm', 0.0, 5000.0, lo_open=False, unit='mm') * _MM
+    if offset >= gear.mean_radius_m:
+        raise ConfigError('pair.offset_mm', offset / _MM,
+                          'less than the gear mean radius {} mm'.format(
+                              gear.mean_radius_m / _MM), source)
+    shaft_angle = pair.number('shaft_angle_deg', 90.0, 90.0, False, False, unit='deg')
+    input_inertia = pair.number('input_inertia_kg_m2', 0.0, unit='kg m^2')
+    output_inertia = pair.number('output_inertia_kg_m2', 0.0, unit='kg m^2')
+    mesh = pair.number('mesh_stiffness_N_per_m', 0.0, unit='N/m')
+    zeta = pair.number('damping_ratio', 0.0, 1.0, lo_open=False)
+    torque = pair.number('load_torque_N_m', 0.0, unit='N m')
+    pair.finish()
+    thrust = assumed.choice('drive_flank_pinion_thrust', THRUST_CHOICES)
+    damping_model = assumed.choice('damping_model', DAMPING_MODELS)
+    excitation = _excitation(assumed.child('excitation'))
+    floor = assumed.number('light_load_floor_fraction', 0.0, 1.0)
+    assumed.finish()
+    options = root.child('options')
+    dof_model = options.choice('dof_model', DOF_MODELS)
+    ratio = options.choice('ratio_identity', RATIO_CHOICES)
+    tolerance = options.number('ratio_tolerance_percent', 0.0, 100.0, lo_open=False)
+    options.finish()
+    root.finish()
+    assumptions = tuple(
+        Assumption(field='assumed.' + name, value=str(value), unit=_unit_of(name))
+        for name, value in _flatten(data['assumed']))
+    return GearPairConfig(
+        pinion=pinion, gear=gear, offset_m=offset, shaft_angle_rad=shaft_angle * _DEG,
+        input_inertia_kg_m2=input_inertia, output_inertia_kg_m2=output_inertia,
+        mesh_stiffness_n_per_m=mesh, damping_ratio=zeta, load_torque_n_m=torque,
+        damping_model=damping_model, spiral_sign=1 if thrust == THRUST_CHOICES[0] else -1,
+        excitation=excitation,
+        light_load_floor_fraction=floor, dof_model=dof_model, ratio_identity=ratio,
+        ratio_tolerance_percent=tolerance, assumptions=assumptions, source=source)
+
+
+def default_config_path():
+    """Path of the package's ``config/gear_pair.yaml`` (installed share or source tree)."""
+    from hypoid_ros.paths import share_path
+    return share_path('config', 'gear_pair.yaml')
+
+
+def load_gear_pair(path=None):
+    """
+    Read and validate a gear pair YAML file (default: the package's example pair).
+
+    :raises ConfigError: invalid content (field, value, accepted range in the message).
+    :raises OSError: the file cannot be read.
+    """
+    path = default_config_path() if path is None else os.fspath(path)
+    with open(path, 'r', encoding='utf-8') as stream:
+        try:
+            data = yaml.safe_load(stream)
+        except yaml.YAMLError as exc:
+            raise ConfigError('<file>', str(exc).replace('\n', ' '), 'valid YAML',
+                              path) from None
+    return gear_pair_from_dict(data, source=path)
