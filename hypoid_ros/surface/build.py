@@ -1,0 +1,145 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Build a response surface from the dynamics core (docs/theory.md section 12).
+
+The dynamic solve runs once per speed node and flank: in the linear model the mesh-force
+harmonics are ``te_n + F_bar * stiffness_n`` (a transmission-error part independent of
+torque plus a stiffness part proportional to the static force), so every torque node is
+evaluated exactly from the same harmonics; only the cycle extremes are tabulated.
+"""
+
+import math
+import time
+
+from hypoid_ros.dynamics import geometry as geo
+from hypoid_ros.dynamics.analysis import GearPairAnalysis
+from hypoid_ros.dynamics.response import cycle_extrema
+from hypoid_ros.surface.options import SurfaceOptions
+from hypoid_ros.surface.sample import CriticalSpeed
+from hypoid_ros.surface.table import FLANKS, FlankTable, Surface
+import numpy as np
+
+# Speed nodes per dynamics call: bounds memory and paces the progress report.
+_CHUNK = 256
+
+
+def smallest_modal_damping(analysis):
+    """Return the smallest damping ratio -Re(s)/|s| over the poles of both flanks."""
+    ratios = []
+    for flank in FLANKS:
+        poles = analysis.response(flank).poles
+        ratios.append(np.min(-poles.real / np.abs(poles)))
+    return float(min(ratios))
+
+
+def speed_grid(speed_max_rad_s, zeta, points_per_width, low_fraction, extra=()):
+    """
+    Speed nodes (rad/s) from 0 to ``speed_max_rad_s``, docs/theory.md section 12.1.
+
+    Geometric above ``low_fraction * speed_max`` with ratio ``1 + zeta / points_per_width``
+    (constant nodes per half-power band 2 zeta n_crit), uniform below with the first
+    geometric step; ``extra`` nodes (critical speeds) are inserted.
+    """
+    low = low_fraction * speed_max_rad_s
+    ratio = 1.0 + zeta / points_per_width
+    count = int(math.ceil(math.log(speed_max_rad_s / low) / math.log(ratio)))
+    geometric = low * ratio ** np.arange(count + 1)
+    geometric = geometric[geometric < speed_max_rad_s]
+    step = low * (ratio - 1.0)
+    uniform = np.linspace(0.0, low, int(math.ceil(low / step)) + 1)[:-1]
+    nodes = np.concatenate([uniform, geometric, [speed_max_rad_s],
+                            [s for s in extra if 0.0 < s < speed_max_rad_s]])
+    nodes = np.unique(nodes)
+    # Drop near-duplicates that an inserted node creates (they add nothing but round-off).
+    keep = np.concatenate([[True], np.diff(nodes) > 1e-9 * speed_max_rad_s])
+    return nodes[keep]
+
+
+def build_surface(gear_pair, options=None, metadata=None, progress=None):
+    """
+    Build a :class:`~hypoid_ros.surface.table.Surface`.
+
+    :param gear_pair: a GearPairConfig, a path to a gear pair file, or a GearPairAnalysis.
+    :param options: :class:`~hypoid_ros.surface.options.SurfaceOptions` (default: defaults).
+    :param metadata: extra metadata to store (the input hash, sources).
+    :param progress: callable(done, total) called as the build advances.
+    """
+    options = SurfaceOptions() if options is None else options
+    started = time.perf_counter()
+    analysis = (gear_pair if isinstance(gear_pair, GearPairAnalysis)
+                else GearPairAnalysis(gear_pair, warn=False))
+    zeta = smallest_modal_damping(analysis)
+    speed_max = options.speed_max_rad_s()
+    critical = analysis.critical_speeds(
+        (0.0, options.speed_max_rpm), flank=geo.FLANK_DRIVE,
+        min_mesh_energy_fraction=options.min_mesh_energy_fraction)
+    speeds = speed_grid(speed_max, zeta, options.points_per_damping_width,
+                        options.low_speed_fraction, [c.speed_rad_s for c in critical])
+    per_torque = float(analysis.static_force(1.0))
+    floor = float(analysis.floor_force)
+    direction = tuple(float(v) for v in geo.article_split(analysis.config.pinion, 1.0))
+    tables = {}
+    chunks = [speeds[i:i + _CHUNK] for i in range(0, len(speeds), _CHUNK)]
+    total = len(FLANKS) * len(chunks)
+    done = 0
+    for flank in FLANKS:
+        torques = np.linspace(0.0, options.torque_max_n_m(flank), options.torque_nodes)
+        static = per_torque * torques
+        f_max, f_min = [], []
+        for chunk in chunks:
+            harmonics = analysis.harmonics(chunk, flank)
+            extrema = cycle_extrema(harmonics.coefficients(static), static[None, :],
+                                    n_phase=options.phase_samples)
+            f_max.append(extrema.peak)
+            f_min.append(extrema.minimum)
+            done += 1
+            if progress:
+                progress(done, total)
+        tables[flank] = FlankTable(
+            torques_n_m=torques, force_max_n=np.concatenate(f_max),
+            force_min_n=np.concatenate(f_min), static_force_per_torque=per_torque,
+            floor_force_n=floor, pinion_direction=direction)
+    items = _with_band_peaks(critical, speeds, tables, zeta)
+    info = dict(metadata or {})
+    info.update({
+        'build_seconds': time.perf_counter() - started,
+        'options': options.as_dict(),
+        'dof_model': analysis.dof_model,
+        'damping_model': analysis.damping_model,
+    })
+    return Surface(speeds, tables, analysis.pinion_teeth, items, zeta, info)
+
+
+def _with_band_peaks(critical, speeds, tables, zeta):
+    """Attach to each critical speed the highest K_v in its half-power band (any torque)."""
+    items = []
+    for c in critical:
+        band = (speeds >= c.speed_rad_s * (1.0 - zeta)) & (speeds <= c.speed_rad_s * (1.0 + zeta))
+        peak = 1.0
+        for table in tables.values():
+            loaded = table.static_force_per_torque * table.torques_n_m >= table.floor_force_n
+            if not band.any() or not loaded.any():
+                continue
+            static = table.static_force_per_torque * table.torques_n_m[loaded]
+            f_max = table.force_max_n[band][:, loaded]
+            f_min = table.force_min_n[band][:, loaded]
+            kv = np.maximum(f_max, -f_min) / static[None, :]
+            peak = max(peak, float(kv.max()))
+        items.append(CriticalSpeed(
+            speed_rad_s=float(c.speed_rad_s), frequency_hz=float(c.frequency_hz),
+            mode_index=int(c.mode_index), mode_label=str(c.mode_label),
+            harmonic=int(c.harmonic), kv_peak=peak))
+    return items

@@ -1,0 +1,155 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""`build_surface`: build and store the response surface of a gear pair, with a summary."""
+
+import argparse
+import sys
+import time
+
+from hypoid_ros.dynamics.config import ConfigError
+from hypoid_ros.paths import share_path
+from hypoid_ros.surface import store
+from hypoid_ros.surface.options import load_surface_options, RPM_TO_RAD_S, SurfaceOptionsError
+from hypoid_ros.surface.table import FLANKS
+import numpy as np
+
+
+def default_surface_path():
+    """Return the bundled surface of the example gear pair."""
+    return share_path('config', 'gear_pair_surface.npz')
+
+
+def _parser():
+    parser = argparse.ArgumentParser(
+        prog='build_surface',
+        description='Build the K_v / mesh-force response surface of a gear pair over pinion '
+                    'speed x torque and store it in one file.')
+    parser.add_argument('gear_pair', nargs='?', default=None,
+                        help='gear pair YAML file (default: the bundled example pair)')
+    parser.add_argument('--options', default=None,
+                        help='YAML file with a `surface:` block (default: config/surface.yaml)')
+    parser.add_argument('-o', '--output', default=None,
+                        help='surface file to write (default: the bundled surface path)')
+    parser.add_argument('--force', action='store_true',
+                        help='rebuild even when the file is current')
+    parser.add_argument('--plot', metavar='DIR', default=None,
+                        help='write a K_v heatmap and K_v curves as PNG files into DIR')
+    return parser
+
+
+class ProgressBar:
+    """A text progress bar on stderr; on a non-terminal it prints every 25 %."""
+
+    def __init__(self, stream=sys.stderr, width=40):
+        self.stream = stream
+        self.width = width
+        self.tty = stream.isatty()
+        self._last = -1
+
+    def __call__(self, done, total):
+        """Show progress ``done`` of ``total``."""
+        fraction = done / total
+        if self.tty:
+            filled = int(round(self.width * fraction))
+            self.stream.write('\r[{}{}] {:3.0f} %'.format(
+                '#' * filled, '.' * (self.width - filled), 100 * fraction))
+            if done == total:
+                self.stream.write('\n')
+        else:
+            step = int(fraction * 4)
+            if step > self._last:
+                self._last = step
+                self.stream.write('building surface: {:3.0f} %\n'.format(100 * fraction))
+        self.stream.flush()
+
+
+def summary(surface):
+    """Return the human-readable summary lines of a surface."""
+    lines = []
+    n_speed = len(surface.speeds_rad_s)
+    sizes = ', '.join('{} {} x {}'.format(f, n_speed, len(surface.tables[f].torques_n_m))
+                      for f in FLANKS)
+    lines.append('grid: {} (speed x torque nodes)'.format(sizes))
+    lines.append('speed range: 0 .. {:.0f} rpm; torque range: {:.0f} .. {:.0f} N*m'.format(
+        surface.speed_range_rad_s[1] / RPM_TO_RAD_S, *surface.torque_range_n_m))
+    lines.append('smallest modal damping ratio: {:.4f}'.format(surface.zeta))
+    if 'build_seconds' in surface.metadata:
+        lines.append('build time: {:.2f} s'.format(surface.metadata['build_seconds']))
+    for flank in FLANKS:
+        table = surface.tables[flank]
+        static = table.static_force_per_torque * table.torques_n_m
+        loaded = static >= table.floor_force_n
+        kv = (np.maximum(table.force_max_n, -table.force_min_n)[:, loaded]
+              / static[None, loaded])
+        i, j = np.unravel_index(np.argmax(kv), kv.shape)
+        lines.append('{}: max K_v {:.3f} at {:.0f} rpm, {:.1f} N*m'.format(
+            flank, kv[i, j], surface.speeds_rad_s[i] / RPM_TO_RAD_S,
+            table.torques_n_m[loaded][j]))
+        loss = table.force_min_n[:, loaded] < 0.0
+        if loss.any():
+            rows = np.flatnonzero(loss.any(axis=1))
+            cols = np.flatnonzero(loss.any(axis=0))
+            lines.append('  contact loss predicted between {:.0f} and {:.0f} rpm for torques '
+                         '{:.1f} .. {:.1f} N*m ({} grid points)'.format(
+                             surface.speeds_rad_s[rows[0]] / RPM_TO_RAD_S,
+                             surface.speeds_rad_s[rows[-1]] / RPM_TO_RAD_S,
+                             table.torques_n_m[loaded][cols[0]],
+                             table.torques_n_m[loaded][cols[-1]], int(loss.sum())))
+        else:
+            lines.append('  no contact loss above the light-load torque')
+    lines.append('critical speeds (drive flank):')
+    for c in surface.critical_speeds:
+        lines.append(
+            '  {:7.0f} rpm  harmonic {:2d}  mode {:2d} {:<28s} {:8.1f} Hz  band K_v max {:.3f}'
+            .format(c.speed_rad_s / RPM_TO_RAD_S, c.harmonic, c.mode_index, c.mode_label,
+                    c.frequency_hz, c.kv_peak))
+    return lines
+
+
+def main(argv=None):
+    """Build (or reuse) a surface file and print its summary; return the exit code."""
+    args = _parser().parse_args(argv)
+    gear_pair = args.gear_pair or share_path('config', 'gear_pair.yaml')
+    output = args.output or default_surface_path()
+    try:
+        options = load_surface_options(args.options or share_path('config', 'surface.yaml'))
+        started = time.perf_counter()
+        if args.force:
+            surface = store.build_for(gear_pair, options, progress=ProgressBar())
+            store.save_surface(surface, output)
+        else:
+            surface = store.load_or_build(gear_pair, output, True, options,
+                                          log=lambda text: print(text, file=sys.stderr),
+                                          progress=ProgressBar())
+        elapsed = time.perf_counter() - started
+        print('surface: {} ({})'.format(output, surface.metadata.get('origin', 'built')))
+        print('\n'.join(summary(surface)))
+        print('wall time: {:.2f} s'.format(elapsed))
+        if args.plot:
+            from hypoid_ros.surface import plots
+            for path in plots.write_surface_plots(surface, args.plot):
+                print('wrote', path)
+    except (ConfigError, SurfaceOptionsError, store.SurfaceError) as error:
+        print('build_surface: error: {}'.format(error), file=sys.stderr)
+        return 1
+    except OSError as error:
+        print('build_surface: error: {}: {}'.format(error.filename or '', error.strerror),
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

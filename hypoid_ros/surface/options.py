@@ -1,0 +1,127 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What a response surface covers and how finely: loaded from YAML, validated once.
+
+The options are part of the surface's input hash, so a surface built with other options is
+never taken for the current one (docs/theory.md section 12).
+"""
+
+from dataclasses import asdict, dataclass
+import math
+
+import yaml
+
+RPM_TO_RAD_S = 2.0 * math.pi / 60.0
+
+
+class SurfaceOptionsError(ValueError):
+    """An invalid surface option; the message names the field, the value and the range."""
+
+    def __init__(self, field, value, accepted, source=None):
+        self.field = field
+        where = '{}: '.format(source) if source else ''
+        super().__init__('{}{} = {!r}: expected {}'.format(where, field, value, accepted))
+
+
+@dataclass(frozen=True)
+class SurfaceOptions:
+    """Coverage and resolution of a surface; speeds in rpm, torques in N*m (magnitudes)."""
+
+    # Pinion speed range, 0 .. speed_max_rpm; |speed| above it is out of range.
+    speed_max_rpm: float = 10000.0
+    # Torque magnitude ranges per flank (drive: power flows pinion to gear; coast: reverse).
+    drive_torque_max_n_m: float = 500.0
+    coast_torque_max_n_m: float = 250.0
+    # Speed nodes per damping width zeta * n: each resonance peak has a half-power width of
+    # about 2 zeta n_crit, so a geometric grid with ratio 1 + zeta_min / points resolves
+    # every peak equally well wherever it sits.
+    points_per_damping_width: float = 8.0
+    # Below this speed (fraction of speed_max) the grid is uniform: K_v is ~1 there.
+    low_speed_fraction: float = 0.001
+    # Torque nodes per flank between 0 and the flank's maximum.
+    torque_nodes: int = 33
+    # Phase samples per mesh cycle when reconstructing the peak force from the harmonics
+    # (the peak is then refined by Newton steps, so this only needs to find the right lobe).
+    phase_samples: int = 256
+    # Critical speeds of modes whose strain energy lies less than this in the mesh are not
+    # listed: the mesh hardly excites them.
+    min_mesh_energy_fraction: float = 0.01
+
+    def speed_max_rad_s(self):
+        """Return the upper speed limit in rad/s."""
+        return self.speed_max_rpm * RPM_TO_RAD_S
+
+    def torque_max_n_m(self, flank):
+        """Return the torque magnitude limit of ``flank`` ('drive' or 'coast')."""
+        return self.drive_torque_max_n_m if flank == 'drive' else self.coast_torque_max_n_m
+
+    def as_dict(self):
+        """Return the options as a plain dict (for hashing and storage)."""
+        return asdict(self)
+
+
+_LIMITS = {
+    'speed_max_rpm': (100.0, 100000.0),
+    'drive_torque_max_n_m': (1.0e-3, 1.0e6),
+    'coast_torque_max_n_m': (1.0e-3, 1.0e6),
+    'points_per_damping_width': (2.0, 100.0),
+    'low_speed_fraction': (1.0e-5, 0.1),
+    'torque_nodes': (3, 1001),
+    'phase_samples': (32, 8192),
+    'min_mesh_energy_fraction': (0.0, 1.0),
+}
+
+
+def surface_options_from_dict(data, source='<dict>'):
+    """Validate a mapping of option names to values; unknown names are errors."""
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise SurfaceOptionsError('surface', data, 'a mapping of option names', source)
+    defaults = SurfaceOptions()
+    values = {}
+    for name, (lo, hi) in _LIMITS.items():
+        value = data.get(name, getattr(defaults, name))
+        integer = isinstance(getattr(defaults, name), int)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or (
+                integer and not isinstance(value, int)):
+            kind = 'an integer' if integer else 'a number'
+            raise SurfaceOptionsError('surface.' + name, value, kind, source)
+        if not (math.isfinite(value) and lo <= value <= hi):
+            raise SurfaceOptionsError('surface.' + name, value, 'in [{}, {}]'.format(lo, hi),
+                                      source)
+        values[name] = int(value) if integer else float(value)
+    unknown = sorted(set(data) - set(_LIMITS))
+    if unknown:
+        raise SurfaceOptionsError('surface.' + unknown[0], data[unknown[0]],
+                                  'one of ' + ', '.join(sorted(_LIMITS)), source)
+    return SurfaceOptions(**values)
+
+
+def load_surface_options(path):
+    """Load options from the ``surface`` mapping of a YAML file (missing file: an error)."""
+    try:
+        with open(path, encoding='utf-8') as stream:
+            data = yaml.safe_load(stream)
+    except OSError as error:
+        raise SurfaceOptionsError('file', str(path), 'a readable YAML file ({})'.format(
+            error.strerror), None) from None
+    except yaml.YAMLError as error:
+        raise SurfaceOptionsError('file', str(path), 'valid YAML ({})'.format(error),
+                                  None) from None
+    if not isinstance(data, dict) or 'surface' not in data:
+        raise SurfaceOptionsError('surface', None, 'a top-level `surface:` mapping', str(path))
+    return surface_options_from_dict(data['surface'], source=str(path))

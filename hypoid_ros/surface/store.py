@@ -1,0 +1,216 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Surface files: save, load with integrity and input checks, load-or-build (theory 12.3).
+
+A surface file is a numpy ``.npz`` archive (no pickles) holding the grid, the tabulated
+values, the full gear pair and surface options it was built from, a SHA-256 of those inputs
+(with the dynamics source code, so a change of model invalidates it), a SHA-256 of the
+arrays, and a format version. A file whose input hash differs from the current
+configuration is never used silently.
+"""
+
+import dataclasses
+import hashlib
+import json
+import os
+from pathlib import Path
+import tempfile
+import zipfile
+
+from hypoid_ros.dynamics import config as dyn_config
+from hypoid_ros.surface.options import SurfaceOptions
+from hypoid_ros.surface.table import critical_speed_items, FLANKS, FlankTable, Surface
+import numpy as np
+
+FORMAT_NAME = 'hypoid_ros.surface'
+FORMAT_VERSION = 1
+_ARRAYS = ('speeds_rad_s',) + tuple(
+    '{}_{}'.format(f, k) for f in FLANKS for k in ('torques_n_m', 'force_max_n', 'force_min_n'))
+
+
+class SurfaceError(ValueError):
+    """A surface file that cannot be used: missing, truncated, corrupt, foreign or stale."""
+
+
+def _jsonable(value):
+    if dataclasses.is_dataclass(value):
+        return {f.name: _jsonable(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    return value
+
+
+def _dynamics_source_digest():
+    """SHA-256 of the dynamics package's source: a code change is an input change."""
+    digest = hashlib.sha256()
+    folder = Path(dyn_config.__file__).resolve().parent
+    for path in sorted(folder.glob('*.py')):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def input_hash(gear_pair_config, options):
+    """Return the SHA-256 identifying what a surface is built from."""
+    payload = {
+        'format_version': FORMAT_VERSION,
+        'gear_pair': _jsonable(gear_pair_config),
+        'options': options.as_dict(),
+        'dynamics_source': _dynamics_source_digest(),
+    }
+    text = json.dumps(payload, sort_keys=True, separators=(',', ':'))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _arrays_of(surface):
+    arrays = {'speeds_rad_s': surface.speeds_rad_s}
+    for flank in FLANKS:
+        table = surface.tables[flank]
+        arrays[flank + '_torques_n_m'] = table.torques_n_m
+        arrays[flank + '_force_max_n'] = table.force_max_n
+        arrays[flank + '_force_min_n'] = table.force_min_n
+    return {k: np.ascontiguousarray(v, dtype=np.float64) for k, v in arrays.items()}
+
+
+def _array_digest(arrays):
+    digest = hashlib.sha256()
+    for name in _ARRAYS:
+        digest.update(name.encode())
+        digest.update(np.ascontiguousarray(arrays[name], dtype=np.float64).tobytes())
+    return digest.hexdigest()
+
+
+def save_surface(surface, path):
+    """Write ``surface`` to ``path`` atomically (a crash never leaves half a file)."""
+    path = Path(path)
+    arrays = _arrays_of(surface)
+    header = {
+        'format': FORMAT_NAME,
+        'format_version': FORMAT_VERSION,
+        'array_sha256': _array_digest(arrays),
+        'pinion_teeth': surface.pinion_teeth,
+        'zeta': surface.zeta,
+        'critical_speeds': _jsonable(list(surface.critical_speeds)),
+        'flanks': {f: {'static_force_per_torque': surface.tables[f].static_force_per_torque,
+                       'floor_force_n': surface.tables[f].floor_force_n,
+                       'pinion_direction': list(surface.tables[f].pinion_direction)}
+                   for f in FLANKS},
+        'metadata': _jsonable(surface.metadata),
+    }
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temp = tempfile.mkstemp(prefix=path.name, suffix='.tmp', dir=path.parent)
+    try:
+        with os.fdopen(handle, 'wb') as stream:
+            np.savez_compressed(stream, header=np.array(json.dumps(header, sort_keys=True)),
+                                **arrays)
+        os.chmod(temp, 0o644)
+        os.replace(temp, path)
+    except BaseException:
+        if os.path.exists(temp):
+            os.unlink(temp)
+        raise
+
+
+def load_surface(path, expected_hash=None):
+    """
+    Read a surface file; raise :class:`SurfaceError` with a clear reason when unusable.
+
+    ``expected_hash``: when given, a file built from other inputs is an error.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise SurfaceError('surface file {} does not exist'.format(path))
+    try:
+        with np.load(path, allow_pickle=False) as archive:
+            if 'header' not in archive.files:
+                raise SurfaceError('{} is not a hypoid_ros surface file'.format(path))
+            header = json.loads(str(archive['header']))
+            missing = [n for n in _ARRAYS if n not in archive.files]
+            if missing:
+                raise SurfaceError('{} lacks arrays {}'.format(path, ', '.join(missing)))
+            arrays = {name: archive[name] for name in _ARRAYS}
+    except SurfaceError:
+        raise
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError, KeyError) as error:
+        raise SurfaceError('{} is not a readable surface file (truncated or corrupt: {})'
+                           .format(path, error)) from None
+    if header.get('format') != FORMAT_NAME:
+        raise SurfaceError('{} is not a hypoid_ros surface file'.format(path))
+    if header.get('format_version') != FORMAT_VERSION:
+        raise SurfaceError('{} has surface format version {}; this version reads {}'.format(
+            path, header.get('format_version'), FORMAT_VERSION))
+    if _array_digest(arrays) != header.get('array_sha256'):
+        raise SurfaceError('{} is corrupt: its data do not match their checksum'.format(path))
+    metadata = header['metadata']
+    if expected_hash is not None and metadata.get('input_hash') != expected_hash:
+        raise SurfaceError(
+            '{} was built from other inputs (input hash {}..., current configuration {}...): '
+            'rebuild it with `build_surface`'.format(
+                path, str(metadata.get('input_hash'))[:12], expected_hash[:12]))
+    tables = {}
+    for flank in FLANKS:
+        scalars = header['flanks'][flank]
+        tables[flank] = FlankTable(
+            torques_n_m=arrays[flank + '_torques_n_m'],
+            force_max_n=arrays[flank + '_force_max_n'],
+            force_min_n=arrays[flank + '_force_min_n'],
+            static_force_per_torque=float(scalars['static_force_per_torque']),
+            floor_force_n=float(scalars['floor_force_n']),
+            pinion_direction=tuple(float(v) for v in scalars['pinion_direction']))
+    return Surface(arrays['speeds_rad_s'], tables, header['pinion_teeth'],
+                   critical_speed_items(header['critical_speeds']), header['zeta'], metadata)
+
+
+def build_for(gear_pair_path, options=None, progress=None):
+    """Build the surface of a gear pair file, with its input hash and sources recorded."""
+    from hypoid_ros.surface.build import build_surface
+    options = SurfaceOptions() if options is None else options
+    config = dyn_config.load_gear_pair(gear_pair_path)
+    metadata = {'input_hash': input_hash(config, options),
+                'gear_pair_file': str(gear_pair_path),
+                'gear_pair': _jsonable(config)}
+    return build_surface(config, options, metadata=metadata, progress=progress)
+
+
+def load_or_build(gear_pair_path, surface_path, allow_build, options=None, log=None,
+                  progress=None):
+    """
+    Return the surface for a gear pair file, reusing ``surface_path`` when it is current.
+
+    A missing, unreadable or stale file is rebuilt (and saved) when ``allow_build``;
+    otherwise :class:`SurfaceError` says what is wrong. ``log``: callable(str) told what
+    happened. Configuration errors (dynamics ConfigError) propagate as they are.
+    """
+    options = SurfaceOptions() if options is None else options
+    config = dyn_config.load_gear_pair(gear_pair_path)
+    expected = input_hash(config, options)
+    try:
+        surface = load_surface(surface_path, expected_hash=expected)
+        surface.metadata['origin'] = 'loaded'
+        return surface
+    except SurfaceError as error:
+        if not allow_build:
+            raise
+        if log:
+            log('{}; building a new surface'.format(error))
+    surface = build_for(gear_pair_path, options, progress=progress)
+    save_surface(surface, surface_path)
+    surface.metadata['origin'] = 'built'
+    return surface

@@ -1,0 +1,251 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The response surface in memory and its queries (docs/theory.md section 12).
+
+For each flank the surface holds, on a (speed, torque magnitude) grid, the largest and the
+smallest total mesh force over one mesh cycle. A query interpolates both bilinearly and
+derives the rest exactly: K_v = max(F_max, -F_min) / max(F_bar, F_floor), contact loss when
+F_min < 0, light load when F_bar < F_floor. The scalar query is pure Python (a few
+microseconds); the array query is the same arithmetic in numpy, so the node and the offline
+analysis get the same numbers.
+"""
+
+from bisect import bisect_right
+from dataclasses import dataclass
+import math
+
+from hypoid_ros.surface.sample import (
+    CriticalSpeed, FLANK_COAST, FLANK_DRIVE, FLANK_NONE, STATUS_INVALID, STATUS_OK,
+    STATUS_OUT_OF_RANGE, SurfaceSample)
+import numpy as np
+
+FLANKS = (FLANK_DRIVE, FLANK_COAST)
+# Integer codes of the array query.
+CODE_OK, CODE_OUT_OF_RANGE, CODE_INVALID = 0, 1, 2
+CODE_DRIVE, CODE_COAST, CODE_NONE = 0, 1, 2
+STATUS_OF_CODE = (STATUS_OK, STATUS_OUT_OF_RANGE, STATUS_INVALID)
+FLANK_OF_CODE = (FLANK_DRIVE, FLANK_COAST, FLANK_NONE)
+
+
+@dataclass(frozen=True)
+class FlankTable:
+    """Tabulated cycle extremes of one flank; forces in N, torques in N*m."""
+
+    torques_n_m: np.ndarray          # torque magnitudes, ascending, first 0
+    force_max_n: np.ndarray          # [speed, torque] largest total mesh force in a cycle
+    force_min_n: np.ndarray          # [speed, torque] smallest total mesh force in a cycle
+    static_force_per_torque: float   # F_bar / |T| (N per N*m)
+    floor_force_n: float             # light-load reference force F_floor
+    # Pinion mesh-force components per unit normal force: tangential, radial, axial.
+    pinion_direction: tuple
+
+
+@dataclass(frozen=True)
+class SurfaceArrays:
+    """Result of an array query; codes index STATUS_OF_CODE and FLANK_OF_CODE."""
+
+    status: np.ndarray
+    kv: np.ndarray
+    peak_force_n: np.ndarray
+    min_force_n: np.ndarray
+    static_force_n: np.ndarray
+    mesh_frequency_hz: np.ndarray
+    flank: np.ndarray
+    light_load: np.ndarray
+    contact_loss: np.ndarray
+    nearest_critical: np.ndarray     # index into Surface.critical_speeds, -1 when none
+
+
+def _flank_code(speed, torque):
+    """Drive when power flows from pinion to gear (torque and speed of one sign)."""
+    if torque == 0.0:
+        return CODE_NONE
+    if speed == 0.0:
+        return CODE_DRIVE if torque > 0.0 else CODE_COAST
+    return CODE_DRIVE if (torque > 0.0) == (speed > 0.0) else CODE_COAST
+
+
+class Surface:
+    """K_v and mesh-force response surface over pinion speed x torque."""
+
+    def __init__(self, speeds_rad_s, tables, pinion_teeth, critical_speeds, zeta,
+                 metadata):
+        """
+        Hold a built or loaded surface.
+
+        ``speeds_rad_s``: ascending speed nodes from 0; ``tables``: {flank: FlankTable};
+        ``critical_speeds``: CriticalSpeed items sorted by speed; ``zeta``: the smallest
+        modal damping ratio (band widths); ``metadata``: inputs, hash and build facts.
+        """
+        self.speeds_rad_s = np.asarray(speeds_rad_s, dtype=float)
+        self.tables = dict(tables)
+        self.pinion_teeth = int(pinion_teeth)
+        self.critical_speeds = tuple(sorted(critical_speeds, key=lambda c: c.speed_rad_s))
+        self.zeta = float(zeta)
+        self.metadata = dict(metadata)
+        self._speeds = self.speeds_rad_s.tolist()
+        self._critical = [c.speed_rad_s for c in self.critical_speeds]
+        self._flat = {}
+        for code, flank in enumerate(FLANKS):
+            table = self.tables[flank]
+            self._flat[code] = (table.torques_n_m.tolist(), table.force_max_n.tolist(),
+                                table.force_min_n.tolist(), table.static_force_per_torque,
+                                table.floor_force_n, table.pinion_direction)
+        self._flat[CODE_NONE] = self._flat[CODE_DRIVE]
+
+    @property
+    def speed_range_rad_s(self):
+        """Return the covered pinion speed magnitudes (lo, hi) in rad/s."""
+        return (self._speeds[0], self._speeds[-1])
+
+    @property
+    def torque_range_n_m(self):
+        """Return the covered signed torque range (-coast max, drive max) in N*m."""
+        return (-float(self.tables[FLANK_COAST].torques_n_m[-1]),
+                float(self.tables[FLANK_DRIVE].torques_n_m[-1]))
+
+    def nearest_critical(self, speed_rad_s):
+        """Return the critical speed nearest to |speed_rad_s|, or None when there is none."""
+        crit = self._critical
+        if not crit or not math.isfinite(speed_rad_s):
+            return None
+        a = abs(speed_rad_s)
+        i = bisect_right(crit, a)
+        if i == 0:
+            return self.critical_speeds[0]
+        if i == len(crit) or a - crit[i - 1] <= crit[i] - a:
+            return self.critical_speeds[i - 1]
+        return self.critical_speeds[i]
+
+    def query(self, speed_rad_s, torque_n_m):
+        """Return the SurfaceSample at one (speed rad/s, torque N*m); never NaN."""
+        speed = float(speed_rad_s)
+        torque = float(torque_n_m)
+        if not (math.isfinite(speed) and math.isfinite(torque)):
+            return _empty(STATUS_INVALID, FLANK_NONE, None)
+        code = _flank_code(speed, torque)
+        torques, fmax, fmin, per_torque, floor, direction = self._flat[code]
+        a = abs(speed)
+        t = abs(torque)
+        speeds = self._speeds
+        nearest = self.nearest_critical(a)
+        if a > speeds[-1] or t > torques[-1]:
+            return _empty(STATUS_OUT_OF_RANGE, FLANK_OF_CODE[code], nearest)
+        i = min(bisect_right(speeds, a), len(speeds) - 1) - 1
+        j = min(bisect_right(torques, t), len(torques) - 1) - 1
+        ws = (a - speeds[i]) / (speeds[i + 1] - speeds[i])
+        wt = (t - torques[j]) / (torques[j + 1] - torques[j])
+        lo, hi = fmax[i], fmax[i + 1]
+        f_max = ((1.0 - wt) * ((1.0 - ws) * lo[j] + ws * hi[j])
+                 + wt * ((1.0 - ws) * lo[j + 1] + ws * hi[j + 1]))
+        lo, hi = fmin[i], fmin[i + 1]
+        f_min = ((1.0 - wt) * ((1.0 - ws) * lo[j] + ws * hi[j])
+                 + wt * ((1.0 - ws) * lo[j + 1] + ws * hi[j + 1]))
+        static = per_torque * t
+        peak = f_max if f_max >= -f_min else -f_min
+        reference = static if static >= floor else floor
+        return SurfaceSample(
+            status=STATUS_OK, kv=peak / reference, peak_force_n=peak, min_force_n=f_min,
+            static_force_n=static,
+            mesh_frequency_hz=self.pinion_teeth * a / (2.0 * math.pi),
+            flank=FLANK_OF_CODE[code], light_load=static < floor, contact_loss=f_min < 0.0,
+            pinion_force_n=(peak * direction[0], peak * direction[1], peak * direction[2]),
+            nearest_critical=nearest)
+
+    def query_arrays(self, speeds_rad_s, torques_n_m):
+        """Query many points at once (same arithmetic as :meth:`query`)."""
+        speed = np.asarray(speeds_rad_s, dtype=float)
+        torque = np.asarray(torques_n_m, dtype=float)
+        speed, torque = np.broadcast_arrays(speed, torque)
+        shape = speed.shape
+        speed = speed.ravel()
+        torque = torque.ravel()
+        n = speed.size
+        valid = np.isfinite(speed) & np.isfinite(torque)
+        s = np.where(valid, speed, 0.0)
+        q = np.where(valid, torque, 0.0)
+        flank = np.full(n, CODE_NONE, dtype=np.int8)
+        drive = (q != 0.0) & (((q > 0.0) & (s >= 0.0)) | ((q < 0.0) & (s < 0.0)))
+        flank[drive] = CODE_DRIVE
+        flank[(q != 0.0) & ~drive] = CODE_COAST
+        a = np.abs(s)
+        t = np.abs(q)
+        out = {k: np.zeros(n) for k in ('kv', 'peak', 'fmin', 'static')}
+        status = np.where(valid, CODE_OK, CODE_INVALID).astype(np.int8)
+        light = np.zeros(n, dtype=bool)
+        loss = np.zeros(n, dtype=bool)
+        speeds = self.speeds_rad_s
+        for code, flank_name in enumerate(FLANKS):
+            table = self.tables[flank_name]
+            members = valid & ((flank == code) | ((flank == CODE_NONE) & (code == CODE_DRIVE)))
+            outside = members & ((a > speeds[-1]) | (t > table.torques_n_m[-1]))
+            status[outside] = CODE_OUT_OF_RANGE
+            idx = np.flatnonzero(members & ~outside)
+            if idx.size == 0:
+                continue
+            aa, tt = a[idx], t[idx]
+            i = np.minimum(np.searchsorted(speeds, aa, side='right'), speeds.size - 1) - 1
+            torques = table.torques_n_m
+            j = np.minimum(np.searchsorted(torques, tt, side='right'), torques.size - 1) - 1
+            ws = (aa - speeds[i]) / (speeds[i + 1] - speeds[i])
+            wt = (tt - torques[j]) / (torques[j + 1] - torques[j])
+            f_max = _bilinear(table.force_max_n, i, j, ws, wt)
+            f_min = _bilinear(table.force_min_n, i, j, ws, wt)
+            static = table.static_force_per_torque * tt
+            peak = np.where(f_max >= -f_min, f_max, -f_min)
+            reference = np.where(static >= table.floor_force_n, static, table.floor_force_n)
+            out['kv'][idx] = peak / reference
+            out['peak'][idx] = peak
+            out['fmin'][idx] = f_min
+            out['static'][idx] = static
+            light[idx] = static < table.floor_force_n
+            loss[idx] = f_min < 0.0
+        nearest = np.full(n, -1, dtype=np.int64)
+        if self._critical:
+            crit = np.asarray(self._critical)
+            k = np.searchsorted(crit, a, side='right')
+            lower = np.clip(k - 1, 0, crit.size - 1)
+            upper = np.clip(k, 0, crit.size - 1)
+            pick_lower = (k == crit.size) | ((k > 0) & (a - crit[lower] <= crit[upper] - a))
+            nearest = np.where(pick_lower, lower, upper)
+            nearest[~valid] = -1
+        mesh = np.where(status == CODE_OK, self.pinion_teeth * a / (2.0 * math.pi), 0.0)
+        flank[~valid] = CODE_NONE
+        return SurfaceArrays(
+            status=status.reshape(shape), kv=out['kv'].reshape(shape),
+            peak_force_n=out['peak'].reshape(shape), min_force_n=out['fmin'].reshape(shape),
+            static_force_n=out['static'].reshape(shape), mesh_frequency_hz=mesh.reshape(shape),
+            flank=flank.reshape(shape), light_load=light.reshape(shape),
+            contact_loss=loss.reshape(shape), nearest_critical=nearest.reshape(shape))
+
+
+def _bilinear(values, i, j, ws, wt):
+    lo_lo, hi_lo = values[i, j], values[i + 1, j]
+    lo_hi, hi_hi = values[i, j + 1], values[i + 1, j + 1]
+    return ((1.0 - wt) * ((1.0 - ws) * lo_lo + ws * hi_lo)
+            + wt * ((1.0 - ws) * lo_hi + ws * hi_hi))
+
+
+def _empty(status, flank, nearest):
+    return SurfaceSample(
+        status=status, kv=0.0, peak_force_n=0.0, min_force_n=0.0, static_force_n=0.0,
+        mesh_frequency_hz=0.0, flank=flank, light_load=False, contact_loss=False,
+        pinion_force_n=(0.0, 0.0, 0.0), nearest_critical=nearest)
+
+
+def critical_speed_items(items):
+    """Build CriticalSpeed objects from plain dicts (storage form)."""
+    return tuple(CriticalSpeed(**item) for item in items)

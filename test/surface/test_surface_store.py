@@ -1,0 +1,164 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Surface files: round trip, integrity, input hash, load-or-build, bad files."""
+
+import dataclasses
+import os
+from pathlib import Path
+import subprocess
+import sys
+
+from hypoid_ros.dynamics import config as dyn_config
+from hypoid_ros.surface import store
+from hypoid_ros.surface.options import (
+    load_surface_options, surface_options_from_dict, SurfaceOptions, SurfaceOptionsError)
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+GEAR_PAIR = ROOT / 'config' / 'gear_pair.yaml'
+
+
+@pytest.fixture(scope='module')
+def saved(example_surface, tmp_path_factory):
+    path = tmp_path_factory.mktemp('surface') / 'surface.npz'
+    store.save_surface(example_surface, path)
+    return path
+
+
+def test_round_trip_is_exact(example_surface, saved):
+    loaded = store.load_surface(saved, expected_hash=example_surface.metadata['input_hash'])
+    assert np.array_equal(loaded.speeds_rad_s, example_surface.speeds_rad_s)
+    for flank, table in example_surface.tables.items():
+        other = loaded.tables[flank]
+        assert np.array_equal(other.force_max_n, table.force_max_n)
+        assert np.array_equal(other.force_min_n, table.force_min_n)
+        assert other.floor_force_n == table.floor_force_n
+    assert loaded.critical_speeds == example_surface.critical_speeds
+    assert loaded.query(400.0, 120.0) == example_surface.query(400.0, 120.0)
+    # The file carries the full model parameters it was built from.
+    assert loaded.metadata['gear_pair']['mesh_stiffness_n_per_m'] == 5.0e8
+    assert os.stat(saved).st_mode & 0o644 == 0o644
+
+
+def test_input_hash_tracks_configuration_and_options():
+    config = dyn_config.load_gear_pair(GEAR_PAIR)
+    base = store.input_hash(config, SurfaceOptions())
+    assert base == store.input_hash(dyn_config.load_gear_pair(GEAR_PAIR), SurfaceOptions())
+    stiffer = dataclasses.replace(config, mesh_stiffness_n_per_m=6.0e8)
+    assert store.input_hash(stiffer, SurfaceOptions()) != base
+    assert store.input_hash(config, SurfaceOptions(torque_nodes=17)) != base
+
+
+def test_stale_surface_is_never_used_silently(saved):
+    with pytest.raises(store.SurfaceError, match='built from other inputs'):
+        store.load_surface(saved, expected_hash='0' * 64)
+
+
+def test_truncated_corrupt_and_foreign_files(saved, tmp_path):
+    data = saved.read_bytes()
+    truncated = tmp_path / 'truncated.npz'
+    truncated.write_bytes(data[:len(data) // 2])
+    with pytest.raises(store.SurfaceError, match='truncated or corrupt'):
+        store.load_surface(truncated)
+    foreign = tmp_path / 'foreign.npz'
+    foreign.write_bytes(b'not a surface at all\n' * 10)
+    with pytest.raises(store.SurfaceError):
+        store.load_surface(foreign)
+    other_npz = tmp_path / 'other.npz'
+    np.savez(other_npz, x=np.arange(3))
+    with pytest.raises(store.SurfaceError, match='not a hypoid_ros surface'):
+        store.load_surface(other_npz)
+    with pytest.raises(store.SurfaceError, match='does not exist'):
+        store.load_surface(tmp_path / 'missing.npz')
+
+
+def test_tampered_values_fail_the_checksum(example_surface, tmp_path):
+    path = tmp_path / 'tampered.npz'
+    store.save_surface(example_surface, path)
+    with np.load(path, allow_pickle=False) as archive:
+        arrays = {name: archive[name] for name in archive.files}
+    arrays['drive_force_max_n'] = arrays['drive_force_max_n'].copy()
+    arrays['drive_force_max_n'][10, 10] *= 1.01
+    np.savez(path, **arrays)
+    with pytest.raises(store.SurfaceError, match='checksum'):
+        store.load_surface(path)
+
+
+def test_load_or_build(saved, tmp_path):
+    options = load_surface_options(ROOT / 'config' / 'surface.yaml')
+    target = tmp_path / 'built.npz'
+    messages = []
+    with pytest.raises(store.SurfaceError, match='does not exist'):
+        store.load_or_build(GEAR_PAIR, target, allow_build=False, options=options)
+    built = store.load_or_build(GEAR_PAIR, target, True, options, log=messages.append)
+    assert built.metadata['origin'] == 'built' and target.is_file() and messages
+    again = store.load_or_build(GEAR_PAIR, target, False, options)
+    assert again.metadata['origin'] == 'loaded'
+    # Other options make the stored file stale: refused, or rebuilt when allowed.
+    other = dataclasses.replace(options, torque_nodes=9)
+    with pytest.raises(store.SurfaceError, match='other inputs'):
+        store.load_or_build(GEAR_PAIR, target, False, other)
+    rebuilt = store.load_or_build(GEAR_PAIR, target, True, other)
+    assert rebuilt.metadata['origin'] == 'built'
+    assert len(rebuilt.tables['drive'].torques_n_m) == 9
+
+
+def test_bundled_surface_is_current():
+    """The surface shipped in config/ was built from the shipped configuration and code."""
+    options = load_surface_options(ROOT / 'config' / 'surface.yaml')
+    expected = store.input_hash(dyn_config.load_gear_pair(GEAR_PAIR), options)
+    surface = store.load_surface(ROOT / 'config' / 'gear_pair_surface.npz',
+                                 expected_hash=expected)
+    assert surface.critical_speeds
+
+
+@pytest.mark.parametrize('field,value,message', [
+    ('speed_max_rpm', -5.0, 'surface.speed_max_rpm'),
+    ('torque_nodes', 2.5, 'surface.torque_nodes'),
+    ('phase_samples', 4, 'surface.phase_samples'),
+    ('points_per_damping_width', 'dense', 'surface.points_per_damping_width'),
+    ('grid', 3, 'surface.grid'),
+])
+def test_option_errors_name_the_field(field, value, message):
+    with pytest.raises(SurfaceOptionsError, match=message):
+        surface_options_from_dict({field: value})
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, '-m', 'hypoid_ros.surface.build_cli', *args],
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_build_command_summary_and_plots(tmp_path):
+    result = _cli(str(GEAR_PAIR), '-o', str(tmp_path / 's.npz'), '--plot', str(tmp_path))
+    assert result.returncode == 0, result.stderr
+    assert 'grid: drive' in result.stdout and 'max K_v' in result.stdout
+    assert 'critical speeds' in result.stdout and 'build time' in result.stdout
+    assert 'building surface: 100 %' in result.stderr
+    for name in ('surface_kv_heatmap.png', 'surface_kv_curves.png'):
+        assert (tmp_path / name).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    reuse = _cli(str(GEAR_PAIR), '-o', str(tmp_path / 's.npz'))
+    assert reuse.returncode == 0 and '(loaded)' in reuse.stdout
+
+
+def test_build_command_bad_input(tmp_path):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('pinion: {teeth: 3}\n')
+    for args in ([str(tmp_path / 'missing.yaml')], [str(bad)],
+                 [str(GEAR_PAIR), '--options', str(bad)]):
+        result = _cli(*args, '-o', str(tmp_path / 'x.npz'))
+        assert result.returncode != 0
+        assert 'error' in result.stderr and 'Traceback' not in result.stderr
