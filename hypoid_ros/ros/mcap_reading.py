@@ -84,7 +84,8 @@ def iter_messages(path: str, topics=None):
     """
     try:
         with open(path, 'rb') as stream:
-            reader = make_reader(stream)
+            # Chunk CRCs checked: a damaged chunk can still decompress, into wrong messages.
+            reader = make_reader(stream, validate_crcs=True)
             for item in reader.iter_messages(topics=topics, log_time_order=True):
                 yield item
     except _DECODE_ERRORS as exc:
@@ -118,8 +119,7 @@ class LenientScan:
 
 
 def _describe(exc: Exception) -> str:
+    if type(exc).__name__ == 'EndOfFile' or isinstance(exc, (struct.error, EOFError)):
+        return 'record cut short (file truncated or damaged)'
     text = str(exc).strip().splitlines()
-    name = type(exc).__name__
-    if name == 'EndOfFile' or not text:
-        return 'file ends inside a record' if name == 'EndOfFile' else name
-    return f'{name}: {text[0]}'
+    return f'{type(exc).__name__}: {text[0]}' if text else type(exc).__name__

@@ -1,0 +1,170 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""replay over real DDS (loopback, private domains 42-44): order, timing, /clock, errors."""
+
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+from hypoid_ros.ros import make_sample_bags as msb
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64
+
+SAMPLES = 101  # 2 s of bag time at 50 Hz
+
+
+@pytest.fixture(scope='module')
+def small_bag(tmp_path_factory):
+    path = tmp_path_factory.mktemp('replay') / 'small.mcap'
+    values = np.arange(SAMPLES, dtype=float)
+    msb.write_bag(str(path), msb.Trace(values, -values))
+    return path
+
+
+class Listener:
+    """A real rclpy subscriber in its own context, spinning in a thread."""
+
+    def __init__(self, domain_id):
+        self.context = rclpy.context.Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        self.node = rclpy.create_node('replay_listener', context=self.context)
+        self.received = {'/pinion_speed': [], '/pinion_torque': [], '/clock': []}
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+        for topic in ('/pinion_speed', '/pinion_torque'):
+            self.node.create_subscription(Float64, topic, self._saver(topic, 'data'), qos)
+        self.node.create_subscription(Clock, '/clock', self._saver('/clock', 'clock'), qos)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.running = True
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def _saver(self, topic, field):
+        def save(msg):
+            value = getattr(msg, field)
+            if field == 'clock':
+                value = value.sec * 10**9 + value.nanosec
+            self.received[topic].append((time.monotonic(), value))
+        return save
+
+    def _spin(self):
+        while self.running and self.context.ok():
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def close(self):
+        self.running = False
+        self.thread.join(5)
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+def _replay(ros_io, domain_id, *args, **popen):
+    return subprocess.Popen([sys.executable, '-m', 'hypoid_ros.ros.replay_cli', *args],
+                            env=ros_io.ros_env(domain_id), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **popen)
+
+
+def test_replay_delivers_all_in_order_at_rate_with_clock(small_bag, ros_io):
+    listener = Listener(42)
+    try:
+        player = _replay(ros_io, 42, str(small_bag), '--rate', '2', '--clock', '50',
+                         '--wait-for-subscribers', '20')
+        out, err = player.communicate(timeout=60)
+        time.sleep(0.2)
+    finally:
+        listener.close()
+    assert player.returncode == 0, err
+    speed = listener.received['/pinion_speed']
+    torque = listener.received['/pinion_torque']
+    assert [v for _, v in speed] == [float(i) for i in range(SAMPLES)]
+    assert [v for _, v in torque] == [-float(i) for i in range(SAMPLES)]
+    # 2 s of bag time at rate 2: 1 s from first to last sample.
+    assert speed[-1][0] - speed[0][0] == pytest.approx(1.0, abs=0.2)
+    midway = speed[SAMPLES // 2][0] - speed[0][0]
+    assert midway == pytest.approx(0.5, abs=0.15)
+
+    clock = [v for _, v in listener.received['/clock']]
+    # Generated at 50 Hz of wall time (about 50 in 1 s), not the recorded 10 Hz /clock
+    # (21 messages), and following the bag time.
+    assert 35 <= len(clock) <= 70
+    assert clock == sorted(clock)
+    assert msb.EPOCH_NS <= clock[0] < msb.EPOCH_NS + 200_000_000
+    assert clock[-1] == pytest.approx(msb.EPOCH_NS + 2e9, abs=0.3e9)
+    assert 'messages published' in out
+
+
+def test_loop_with_topic_selection_until_interrupted(small_bag, ros_io):
+    listener = Listener(43)
+    try:
+        player = _replay(ros_io, 43, str(small_bag), '--rate', '10', '--loop',
+                         '--topics', '/pinion_speed', '--wait-for-subscribers', '20')
+        deadline = time.monotonic() + 30
+        while (len(listener.received['/pinion_speed']) < 2 * SAMPLES + 10 and
+               time.monotonic() < deadline):
+            time.sleep(0.02)
+        player.send_signal(signal.SIGINT)
+        out, err = player.communicate(timeout=10)
+    finally:
+        listener.close()
+    assert player.returncode == 0, err
+    values = [v for _, v in listener.received['/pinion_speed']]
+    assert values[:2 * SAMPLES] == [float(i) for i in range(SAMPLES)] * 2
+    assert listener.received['/pinion_torque'] == []
+    assert listener.received['/clock'] == []  # recorded /clock not selected
+    assert 'Traceback' not in err
+
+
+def _bad_files(tmp_path, small_bag):
+    data = small_bag.read_bytes()
+    files = {
+        'not_mcap': b'time_s,speed_kmh\n0,0.0\n',
+        'truncated': data[: len(data) // 2],
+        'empty': b'',
+    }
+    # A damaged chunk in an otherwise intact file: found only while playing.
+    broken = bytearray(data)
+    broken[200:260] = bytes(60)
+    files['corrupt_chunk'] = bytes(broken)
+    paths = {}
+    for name, content in files.items():
+        paths[name] = tmp_path / f'{name}.mcap'
+        paths[name].write_bytes(content)
+    paths['missing'] = tmp_path / 'missing.mcap'
+    return paths
+
+
+def test_bad_files_fail_with_one_line(tmp_path, small_bag, ros_io):
+    for name, path in _bad_files(tmp_path, small_bag).items():
+        player = _replay(ros_io, 44, str(path), '--rate', '100')
+        out, err = player.communicate(timeout=30)
+        assert player.returncode == 1, (name, err)
+        assert 'Traceback' not in err, name
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith('replay: '), (name, err)
+        assert str(path) in lines[0], name
+
+
+def test_unknown_topic_and_type_rejected(tmp_path, small_bag, ros_io):
+    player = _replay(ros_io, 44, str(small_bag), '--topics', '/nope')
+    _, err = player.communicate(timeout=30)
+    assert player.returncode == 1 and '/nope' in err and 'Traceback' not in err
