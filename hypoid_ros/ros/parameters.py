@@ -82,7 +82,7 @@ def declare_config(node, cls):
             param = node.declare_parameter(f.name, _default_value(f), descriptor_for(f))
         except InvalidParameterTypeException as exc:
             kind = _TYPES[type(f.default)].name.lower()
-            raise ConfigError(f.name, f'expected a {kind} value ({exc})') from exc
+            raise ConfigError(f.name, f'expected a value of type {kind} ({exc})') from exc
         except (InvalidParameterValueException, ParameterException) as exc:
             raise ConfigError(f.name, str(exc)) from exc
         values[f.name] = param.value

@@ -263,3 +263,44 @@ def test_decimation(harness_factory):
         time.sleep(0.005)
     time.sleep(0.2)
     assert len(h.probe.snapshot('kv')) == 10
+
+
+def test_use_sim_time_drives_timers_and_staleness(harness_factory):
+    from builtin_interfaces.msg import Time
+    from rosgraph_msgs.msg import Clock
+    h = harness_factory(use_sim_time=True, input_timeout_s=2.0)
+    clock_pub = h.probe.create_publisher(Clock, '/clock', 10)
+    assert h.wait_for(lambda: clock_pub.get_subscription_count() > 0, timeout=5.0)
+    sim = [1000.0]
+
+    def advance(dt):
+        sim[0] += dt
+        sec = int(sim[0])
+        clock_pub.publish(Clock(clock=Time(sec=sec, nanosec=int(round((sim[0] - sec) * 1e9)))))
+
+    advance(0.0)
+    time.sleep(0.1)
+    h.probe.prime(150.0)
+    for k in range(50):
+        advance(0.01)
+        h.probe.send(120.0, 150.0)
+        time.sleep(0.005)
+    assert h.wait_for(lambda: h.probe.snapshot('vector'), timeout=3.0)
+    _, vec = h.probe.snapshot('vector')[-1]
+    assert 1000 <= vec.header.stamp.sec <= 1001
+    # Inputs stop; sim time runs 3 s ahead within a fraction of a second of wall time.
+    t_wall = time.monotonic()
+    for k in range(30):
+        advance(0.1)
+        time.sleep(0.005)
+
+    def stale():
+        return [m for _, m in h.probe.snapshot('warnings') if m.level == DiagnosticStatus.STALE
+                and 'stale' in m.message]
+    assert h.wait_for(stale, timeout=2.0)
+    # The timeout is 2 s of sim time: wall time alone could not have made it stale.
+    assert time.monotonic() - t_wall < 2.0
+    name = f'{h.node.get_name()}: mesh dynamics'
+    stamps = [array.header.stamp.sec for _, array in h.probe.snapshot('diagnostics')]
+    assert stamps and all(1000 <= s <= 1004 for s in stamps)
+    assert _levels(h, name)

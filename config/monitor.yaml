@@ -1,0 +1,81 @@
+# Parameters of the hypoid_ros monitor node (ros2 run hypoid_ros monitor --ros-args
+# --params-file config/monitor.yaml, or launch/monitor.launch.py).
+#
+# Every key is a declared parameter with a description and a range: `ros2 param describe
+# /hypoid_monitor <name>` shows them. SI units unless the key says otherwise. Doubles are
+# written with a decimal point (rclpy refuses 2 for a double parameter); large numbers with
+# an explicit exponent sign (1.0e+4): YAML 1.1 reads 1.0e4 as text.
+/**:
+  ros__parameters:
+    # --- inputs (read-only: fixed at start-up) ---
+    # float64: pinion_speed and pinion_torque (std_msgs/Float64);
+    # joint_state: velocity and effort of joint_name on joint_states (sensor_msgs/JointState).
+    input_mode: float64
+    joint_name: pinion
+    # rad_s (REP-103) or rpm, for stacks that publish rpm.
+    speed_unit: rad_s
+    # Oldest torque [s] paired with a new speed sample.
+    max_pairing_age_s: 0.05
+    # STALE when an input is older than this [s].
+    input_timeout_s: 0.5
+    # Sensor limits: samples beyond them are invalid (reported, never published).
+    speed_limit_rad_s: 2000.0
+    torque_limit_nm: 20000.0
+
+    # --- alerts ---
+    # Below this |torque| the mesh is lightly loaded: rattle risk, K_v not defined.
+    light_load_torque_nm: 2.0
+    # K_v thresholds: set / clear (clear <= set) for WARN and ERROR.
+    kv_warn: 1.5
+    kv_warn_clear: 1.4
+    kv_error: 2.0
+    kv_error_clear: 1.9
+    # Band around a critical speed omega_c: +/- multiple * zeta * omega_c (1.0 = half-power).
+    band_set_zeta_multiple: 1.0
+    band_clear_zeta_multiple: 1.5
+    # A condition must hold this long before an alert is raised / cleared [s].
+    raise_dwell_s: 0.1
+    clear_dwell_s: 1.0
+    # Early WARN when the speed trend reaches a dangerous band within the horizon [s]
+    # (0 disables); the trend is a least-squares slope over trend_window_s.
+    trend_horizon_s: 3.0
+    trend_window_s: 0.5
+    trend_min_rate_rad_s2: 5.0
+    # resonance_warning repeat period while WARN or ERROR [s].
+    warning_period_s: 1.0
+
+    # --- outputs ---
+    # Publish every n-th sample (alerts still see every one).
+    decimation: 1
+    frame_id: pinion_mesh
+    # /diagnostics period [s] (at most 1.0).
+    diagnostics_period_s: 0.5
+    log_throttle_s: 1.0
+
+    # --- surface (read-only) ---
+    # Empty: config/gear_pair.yaml of the package share.
+    gear_pair_path: ''
+    # Empty: <gear pair name>.surface.npz next to the gear pair file, or in
+    # ~/.cache/hypoid_ros when that directory is read-only.
+    surface_path: ''
+    # Build the surface at start-up when the cache is missing or stale.
+    allow_build: true
+
+    # --- MCAP recording inside the node (read-only) ---
+    mcap_enabled: false
+    mcap_directory: mcap
+    mcap_prefix: hypoid_monitor
+    mcap_topics:
+      - pinion_speed
+      - pinion_torque
+      - joint_states
+      - dynamic_load_factor
+      - dynamic_mesh_force
+      - pinion_mesh_force
+      - resonance_warning
+      - /diagnostics
+    mcap_flush_period_s: 1.0
+    mcap_queue_size: 10000
+    # 0: no rotation by size / by duration.
+    mcap_max_file_bytes: 0
+    mcap_max_file_duration_s: 0.0

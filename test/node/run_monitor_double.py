@@ -1,0 +1,27 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Run the monitor node as a process with the analytic surface double (for process tests)."""
+
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                'monitor'))
+
+from hypoid_ros.ros.monitor_node import run  # noqa: E402
+from surface_double import SdofSurface  # noqa: E402
+
+if __name__ == '__main__':
+    sys.exit(run(sys.argv, surface=SdofSurface()))

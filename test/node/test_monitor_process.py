@@ -1,0 +1,127 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The monitor as a process: bad configuration exits non-zero, signals close the MCAP file."""
+
+import glob
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from mcap.reader import make_reader
+import pytest
+import rclpy
+from std_msgs.msg import Float64
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+RUNNER = os.path.join(HERE, 'run_monitor_double.py')
+
+
+def _env():
+    env = dict(os.environ)
+    env['PYTHONPATH'] = os.pathsep.join([ROOT] + [p for p in [env.get('PYTHONPATH')] if p])
+    env['PYTHONUNBUFFERED'] = '1'
+    env['RCUTILS_LOGGING_BUFFERED_STREAM'] = '0'
+    return env
+
+
+def _start(*ros_args, module=None):
+    cmd = [sys.executable] + (['-m', module] if module else [RUNNER]) + ['--ros-args'] + list(
+        ros_args)
+    return subprocess.Popen(cmd, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+
+
+@pytest.mark.parametrize('args,field', [
+    (['-p', 'kv_warn:=0.5'], 'kv_warn'),
+    (['-p', 'kv_warn_clear:=1.8'], 'kv_warn_clear'),
+    (['-p', 'decimation:=2.5'], 'decimation'),
+    (['-p', 'input_mode:=twist'], 'input_mode'),
+    (['-p', 'mcap_topics:=[pinion_speed,cmd_vel]'], 'mcap_topics'),
+])
+def test_bad_config_names_field_and_exits_non_zero(args, field):
+    proc = _start(*args)
+    out, _ = proc.communicate(timeout=20)
+    assert proc.returncode == 2, out
+    assert f'start-up failed: {field}:' in out
+
+
+def test_bad_params_file_names_field(tmp_path):
+    params = tmp_path / 'bad.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    input_timeout_s: 0.01\n'
+                      '    max_pairing_age_s: 0.05\n')
+    proc = _start('--params-file', str(params))
+    out, _ = proc.communicate(timeout=20)
+    assert proc.returncode == 2, out
+    assert 'start-up failed: max_pairing_age_s:' in out
+
+
+def _publish_some(namespace, count=50):
+    """Publish speed/torque from a separate context until the node has seen some."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node('feeder', namespace=namespace, context=context)
+        speed = node.create_publisher(Float64, 'pinion_speed', 10)
+        torque = node.create_publisher(Float64, 'pinion_torque', 10)
+        deadline = time.monotonic() + 10.0
+        while speed.get_subscription_count() == 0 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert speed.get_subscription_count() > 0, 'monitor process not discovered'
+        for k in range(count):
+            torque.publish(Float64(data=200.0))
+            speed.publish(Float64(data=90.0 + 0.2 * k))
+            time.sleep(0.01)
+        node.destroy_node()
+    finally:
+        context.try_shutdown()
+
+
+@pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT])
+def test_signal_shuts_down_cleanly_and_finishes_mcap(tmp_path, sig):
+    namespace = f'/proc_{os.getpid()}_{sig.name.lower()}'
+    # The shipped params file first: later overrides win.
+    proc = _start('--params-file', os.path.join(ROOT, 'config', 'monitor.yaml'),
+                  '-r', f'__ns:={namespace}', '-p', 'mcap_enabled:=true',
+                  '-p', f'mcap_directory:={tmp_path}', '-p', 'mcap_flush_period_s:=0.2')
+    try:
+        _publish_some(namespace)
+        time.sleep(0.7)  # at least one /diagnostics
+        proc.send_signal(sig)
+        out, _ = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, out
+    files = glob.glob(str(tmp_path / '**' / '*.mcap'), recursive=True)
+    assert len(files) == 1, (files, out)
+    with open(files[0], 'rb') as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        assert summary is not None and summary.statistics is not None
+        topics = {c.topic for c in summary.channels.values()}
+        counts = {summary.channels[cid].topic: n
+                  for cid, n in summary.statistics.channel_message_counts.items()}
+    for rel in ('pinion_speed', 'pinion_torque', 'dynamic_load_factor', 'dynamic_mesh_force',
+                'pinion_mesh_force', 'resonance_warning'):
+        assert f'{namespace}/{rel}' in topics
+        assert counts.get(f'{namespace}/{rel}', 0) > 0, (rel, counts)
+    assert counts.get('/diagnostics', 0) > 0
+    # Outputs are recorded on publish: one per paired speed sample (the first speed may
+    # arrive before any torque, topics are not ordered with respect to each other).
+    n_speed = counts[f'{namespace}/pinion_speed']
+    assert n_speed - 2 <= counts[f'{namespace}/dynamic_load_factor'] <= n_speed
