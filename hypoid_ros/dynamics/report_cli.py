@@ -1,0 +1,302 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``report``: a gear engineer's report of a hypoid pair (``ros2 run hypoid_ros report``).
+
+Prints the geometry checks, static loads, natural frequencies with labels, critical
+speeds, K_v at the article's speeds side by side with its table, contact-loss flags and
+the assumptions in use; ``--plot DIR`` writes K_v against speed and a Campbell diagram.
+Every number traces to docs/theory.md (section numbers in the headings).
+"""
+
+import argparse
+import math
+import os
+import sys
+
+from hypoid_ros.dynamics import config as cfg
+from hypoid_ros.dynamics import geometry as geo
+from hypoid_ros.dynamics.analysis import GearPairAnalysis, RPM
+import numpy as np
+
+# The article's table: pinion speed (rpm) -> K_v.
+ARTICLE_KV = ((1000.0, 1.05), (2000.0, 1.50), (5000.0, 2.20), (8000.0, 1.80),
+              (10000.0, 1.30))
+# Modes whose mesh strain-energy share is below this are listed but not marked on plots.
+_MARK_MESH_SHARE = 0.01
+# Only the strongest harmonics are marked on the K_v plot (the higher ones crowd it).
+_MARK_HARMONICS = 3
+
+
+class _Parser(argparse.ArgumentParser):
+    """Argument errors as one line on stderr (no usage dump)."""
+
+    def error(self, message):
+        raise _UsageError(message)
+
+
+class _UsageError(Exception):
+    pass
+
+
+def _parser():
+    parser = _Parser(
+        prog='report',
+        description='Dynamic load report of a hypoid gear pair (docs/theory.md).')
+    parser.add_argument('config', nargs='?', default=None,
+                        help='gear pair YAML file (default: the package config/gear_pair.yaml)')
+    parser.add_argument('--dof', choices=cfg.DOF_MODELS, default=None,
+                        help='model size (default: options.dof_model of the file)')
+    parser.add_argument('--damping', choices=cfg.DAMPING_MODELS, default=None,
+                        help='damping reading (default: assumed.damping_model of the file)')
+    parser.add_argument('--ratio', choices=cfg.RATIO_CHOICES, default=None,
+                        help='ratio identity: keep the data or derive the pinion radius')
+    parser.add_argument('--torque', type=float, default=None, metavar='N_M',
+                        help='pinion torque (N m; default: pair.load_torque_N_m)')
+    parser.add_argument('--speed-max', type=float, default=10000.0, metavar='RPM',
+                        help='upper end of the speed range (rpm, default 10000)')
+    parser.add_argument('--plot', metavar='DIR', default=None,
+                        help='write kv_vs_speed.png and campbell.png into DIR')
+    return parser
+
+
+def _line(out, text=''):
+    out.write(text + '\n')
+
+
+def _heading(out, text):
+    _line(out)
+    _line(out, text)
+    _line(out, '-' * len(text))
+
+
+def _geometry_section(out, analysis):
+    src = analysis.source_config
+    check = analysis.ratio
+    _heading(out, 'Geometry checks (theory 3.1, 3.2)')
+    _line(out, 'hypoid ratio identity  z_g/z_p = {:.3f}   r_g cos b_g / (r_p cos b_p) = {:.3f}'
+          '   mismatch {:+.1f} %  [{}]'.format(
+              check.teeth_ratio, check.geometry_ratio, check.mismatch_percent,
+              'ok' if check.consistent else 'WARNING: beyond {:.1f} %'.format(
+                  check.tolerance_percent)))
+    if check.choice == 'derive':
+        _line(out, '  choice: derive -> pinion mean radius {:.3f} mm (data: {:.3f} mm)'.format(
+            check.pinion_radius_from_identity_m * 1e3, src.pinion.mean_radius_m * 1e3))
+    else:
+        _line(out, '  choice: keep -> data used as given (pinion mean radius {:.3f} mm; the '
+              'identity needs {:.3f} mm)'.format(src.pinion.mean_radius_m * 1e3,
+                                                 check.pinion_radius_from_identity_m * 1e3))
+        _line(out, '  consequence: output torque x speed ratio / input torque = {:.3f} '
+              '(power is not conserved by the data)'.format(
+                  check.geometry_ratio / check.teeth_ratio))
+    g = analysis.model('drive').geometry
+    _line(out, 'pitch-plane offset angle b_p - b_g = {:.2f} deg'.format(
+        math.degrees(g.offset_angle_rad)))
+    _line(out, 'gear pitch cone for a 90 deg shaft angle: {:.2f} deg (data {:.2f} deg)'
+          ' [derived, used for the gear bearing frame]'.format(
+              math.degrees(g.gear_pitch_cone_used_rad),
+              math.degrees(src.gear.pitch_cone_angle_rad)))
+    _line(out, 'axis offset implied by the construction: {:.1f} mm (data {:.1f} mm)'.format(
+        g.implied_offset_m * 1e3, src.offset_m * 1e3))
+    for name, m in (('pinion', src.pinion), ('gear', src.gear)):
+        ok = m.root_cone_angle_rad <= m.pitch_cone_angle_rad <= m.face_cone_angle_rad
+        _line(out, '{} cones root/pitch/face = {:.1f}/{:.1f}/{:.1f} deg [{}]'.format(
+            name, math.degrees(m.root_cone_angle_rad), math.degrees(m.pitch_cone_angle_rad),
+            math.degrees(m.face_cone_angle_rad),
+            'ok' if ok else 'WARNING: pitch cone outside [root, face]; not used by the model'))
+
+
+def _static_section(out, analysis, torque):
+    _heading(out, 'Static loads at {:.1f} N m pinion torque (theory 3.4, 3.5, 4.7)'.format(
+        torque))
+    force = float(analysis.static_force(torque))
+    _line(out, 'normal mesh force F_bar = |T| / (r_p cos a cos b_p) = {:.1f} N'.format(force))
+    _line(out, '{:<7} {:<6} {:>12} {:>12} {:>12} {:>14} {:>14}'.format(
+        'flank', 'member', 'F_t (N)', 'F_r (N)', 'F_a (N)', 'radial_b (N)', 'axial_b (N)'))
+    for flank in geo.FLANKS:
+        g = analysis.model(flank).geometry
+        for member in ('pinion', 'gear'):
+            parts = geo.member_forces(g, member, force)
+            _line(out, '{:<7} {:<6} {:>12.1f} {:>12.1f} {:>12.1f} {:>14.1f} {:>14.1f}'.format(
+                flank, member, parts.tooth_tangential, parts.tooth_radial, parts.tooth_axial,
+                parts.bearing_radial, parts.bearing_axial))
+    _line(out, '  F_t, F_r, F_a: article tooth-frame split (F_a signed: + away from apex);')
+    _line(out, '  radial_b (+ separating), axial_b (+ away from apex): bearing frame.')
+    lam_g = analysis.model('drive').geometry.gear_spin_radius_m
+    out_torque = force * lam_g
+    ratio = analysis.config.gear.teeth / analysis.config.pinion.teeth
+    _line(out, 'output torque {:.1f} N m; power out / power in = {:.4f}'.format(
+        out_torque, out_torque / (ratio * abs(torque))))
+
+
+def _modes_section(out, analysis):
+    modes = analysis.modes('drive')
+    _heading(out, 'Natural frequencies, {} model, drive flank (theory 5.1, 5.2)'.format(
+        analysis.dof_model))
+    _line(out, '(rigid-body driveline rotation at 0 Hz excluded)')
+    groups = list(modes.energy)
+    _line(out, '{:>4} {:>10}  {:<36} {}'.format(
+        'mode', 'f (Hz)', 'label', '  '.join('{:>8}'.format(g) for g in groups)))
+    for r in range(modes.count):
+        _line(out, '{:>4} {:>10.1f}  {:<36} {}'.format(
+            r + 1, modes.frequencies_hz[r], modes.labels[r],
+            '  '.join('{:>8.3f}'.format(modes.energy[g][r]) for g in groups)))
+    _line(out, '(columns: strain-energy fraction per element group)')
+    return modes
+
+
+def _critical_section(out, analysis, modes, speed_max):
+    orders = [int(h) for h in analysis.excitation.orders]
+    _heading(out, 'Critical pinion speeds 60 f_r / (z_p h), rpm, 0..{:.0f} rpm '
+             '(theory 5.3)'.format(speed_max))
+    _line(out, '{:>4} {:>9}  '.format('mode', 'mesh E') + ' '.join(
+        '{:>7}'.format('h=' + str(h)) for h in orders))
+    z_p = analysis.pinion_teeth
+    for r in range(modes.count):
+        cells = []
+        for h in orders:
+            rpm = 60.0 * modes.frequencies_hz[r] / (z_p * h)
+            cells.append('{:>7.0f}'.format(rpm) if rpm <= speed_max else '{:>7}'.format('-'))
+        _line(out, '{:>4} {:>9.4f}  '.format(r + 1, modes.energy['mesh'][r]) + ' '.join(cells))
+    _line(out, "(mesh E: share of the mode's strain energy in the mesh; the mesh excites "
+          'a mode in proportion to it)')
+
+
+def _nearest_critical(items, rpm):
+    if not items:
+        return None
+    return min(items, key=lambda c: abs(c.speed_rpm - rpm) / c.speed_rpm)
+
+
+def _kv_section(out, analysis, torque, speed_max):
+    _heading(out, 'Dynamic load factor at {:.1f} N m (theory 8)'.format(torque))
+    rpm = np.array([s for s, _ in ARTICLE_KV])
+    state = analysis.steady_state(rpm * RPM, [torque])
+    marked = analysis.critical_speeds((0.0, speed_max),
+                                      min_mesh_energy_fraction=_MARK_MESH_SHARE)
+    _line(out, '{:>7} {:>9} {:>9} {:>11} {:>11}  {:<7} {:<6}  {}'.format(
+        'rpm', 'article', 'model', 'F_max (N)', 'F_min (N)', 'contact', 'light',
+        'nearest critical (mesh E >= {:.0%})'.format(_MARK_MESH_SHARE)))
+    for i, (speed, kv_article) in enumerate(ARTICLE_KV):
+        near = _nearest_critical(marked, speed)
+        text = ('mode {} h={} at {:.0f} rpm ({})'.format(
+            near.mode_index + 1, near.harmonic, near.speed_rpm, near.mode_label)
+            if near else '-')
+        _line(out, '{:>7.0f} {:>9.2f} {:>9.3f} {:>11.1f} {:>11.1f}  {:<7} {:<6}  {}'.format(
+            speed, kv_article, state.kv[i, 0], state.peak_force[i, 0],
+            state.min_force[i, 0], 'LOST' if state.contact_loss[i, 0] else 'ok',
+            'yes' if state.light_load[i, 0] else 'no', text))
+    sweep = np.linspace(0.0, speed_max, 2001)
+    kv = analysis.kv(sweep, torque)
+    loss = analysis.steady_state(sweep * RPM, [torque]).contact_loss[:, 0]
+    peaks = [j for j in range(1, len(sweep) - 1)
+             if kv[j] >= kv[j - 1] and kv[j] > kv[j + 1] and kv[j] > 1.01]
+    _line(out, 'sweep 0..{:.0f} rpm: max K_v {:.3f} at {:.0f} rpm; contact loss at {} of {} '
+          'speeds'.format(speed_max, kv.max(), sweep[kv.argmax()], int(loss.sum()),
+                          len(sweep)))
+    for j in peaks:
+        near = _nearest_critical(marked, sweep[j])
+        _line(out, '  peak K_v {:.3f} at {:.0f} rpm{}'.format(
+            kv[j], sweep[j], '' if near is None else ' <- mode {} h={} ({})'.format(
+                near.mode_index + 1, near.harmonic, near.mode_label)))
+    _line(out, "The article's excitation amplitudes are unknown: the model uses the "
+          'assumed TE and stiffness series')
+    _line(out, '(not tuned to the article); docs/theory.md section 10 explains the '
+          'differences.')
+    return sweep, kv, marked
+
+
+def _assumption_section(out, analysis):
+    _heading(out, 'Assumptions in use (not given by the article; theory 11)')
+    for item in analysis.source_config.assumptions:
+        _line(out, '  {} = {}{}'.format(item.field, item.value,
+                                        ' ' + item.unit if item.unit not in ('', '1') else ''))
+    _line(out, '  pitch diameters read as mean pitch diameters (ratio identity 5.51)')
+    _line(out, '  gear pitch cone derived for a 90 deg shaft angle (see geometry checks)')
+    _line(out, '  model: {}, damping: {}, ratio identity: {}'.format(
+        analysis.dof_model, analysis.damping_model, analysis.ratio.choice))
+
+
+def write_report(out, analysis, torque, speed_max):
+    """Write the whole report for ``analysis`` to the text stream ``out``."""
+    _line(out, 'Hypoid gear pair dynamic load report')
+    _line(out, 'source: {}'.format(analysis.source_config.source))
+    _geometry_section(out, analysis)
+    _static_section(out, analysis, torque)
+    modes = _modes_section(out, analysis)
+    _critical_section(out, analysis, modes, speed_max)
+    sweep, kv, marked = _kv_section(out, analysis, torque, speed_max)
+    _assumption_section(out, analysis)
+    return modes, sweep, kv, marked
+
+
+def _plots(directory, analysis, modes, sweep, kv, marked, speed_max):
+    from hypoid_ros.dynamics import plots
+    os.makedirs(directory, exist_ok=True)
+    marked = [c for c in marked if c.harmonic <= _MARK_HARMONICS]
+    kv_path = plots.plot_kv(
+        os.path.join(directory, 'kv_vs_speed.png'), sweep, kv, marked,
+        article=([s for s, _ in ARTICLE_KV], [k for _, k in ARTICLE_KV]))
+    campbell = plots.plot_campbell(
+        os.path.join(directory, 'campbell.png'), modes.frequencies_hz, modes.labels,
+        analysis.pinion_teeth, [int(h) for h in analysis.excitation.orders], speed_max)
+    return kv_path, campbell
+
+
+def main(argv=None):
+    """Run the report; returns the process exit code (0 ok, 2 bad arguments or input)."""
+    parser = _parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help
+        return int(exc.code or 0)
+    except _UsageError as exc:
+        sys.stderr.write('report: error: {}\n'.format(exc))
+        return 2
+    try:
+        if not args.speed_max > 0.0 or not math.isfinite(args.speed_max):
+            raise _UsageError('--speed-max must be a positive number of rpm')
+        if args.torque is not None and not math.isfinite(args.torque):
+            raise _UsageError('--torque must be a finite number')
+        config = cfg.load_gear_pair(args.config)
+        if args.ratio:
+            from dataclasses import replace
+            config = replace(config, ratio_identity=args.ratio)
+        analysis = GearPairAnalysis(config, dof_model=args.dof, damping_model=args.damping,
+                                    warn=False)
+        torque = config.load_torque_n_m if args.torque is None else args.torque
+        if torque == 0.0:
+            raise _UsageError('--torque must be non-zero (K_v is referenced to the load)')
+        result = write_report(sys.stdout, analysis, torque, args.speed_max)
+        if args.plot:
+            paths = _plots(args.plot, analysis, *result, speed_max=args.speed_max)
+            _line(sys.stdout)
+            for path in paths:
+                _line(sys.stdout, 'wrote {}'.format(path))
+    except _UsageError as exc:
+        sys.stderr.write('report: error: {}\n'.format(exc))
+        return 2
+    except cfg.ConfigError as exc:
+        sys.stderr.write('report: error: invalid gear pair data: {}\n'.format(exc))
+        return 2
+    except OSError as exc:
+        sys.stderr.write('report: error: {}: {}\n'.format(
+            exc.filename or args.config or args.plot, exc.strerror or exc))
+        return 2
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
