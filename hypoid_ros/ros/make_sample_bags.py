@@ -21,6 +21,8 @@ times, so a node with ``use_sim_time`` follows the replay. Times start at a fixe
 the files are written in one pass with fixed chunking, so a rerun gives the same bytes.
 
     make_sample_bags [--output-dir bags] [--only runup ...] [--dwell-speed-rpm RPM]
+
+The dwell speed defaults to the example pair's main resonance (see main_resonance).
 """
 
 import argparse
@@ -95,6 +97,25 @@ def quantize(values: np.ndarray) -> np.ndarray:
     return np.round(np.asarray(values, dtype=float) / QUANTUM) * QUANTUM
 
 
+def main_resonance(torque_nm: float = DWELL_TORQUE_NM):
+    """
+    Return the main resonance of the example pair (a dynamics CriticalSpeed).
+
+    The gear-pair mesh mode (the mode with the largest share of strain energy in the mesh)
+    at the mesh harmonic that puts it in 0-10,000 rpm with the highest K_v at
+    ``torque_nm``: where the pair's dynamic load peaks over the operating range.
+    """
+    from hypoid_ros.dynamics.analysis import GearPairAnalysis
+    analysis = GearPairAnalysis(warn=False)
+    criticals = analysis.critical_speeds(speed_range_rpm=(0.0, RUNUP_END_RPM))
+    if not criticals:
+        raise ValueError('no critical speed below 10,000 rpm')
+    top = max(c.mesh_energy_fraction for c in criticals)
+    mesh = [c for c in criticals if c.mesh_energy_fraction == top]
+    kv = analysis.kv([c.speed_rpm for c in mesh], torque_nm)
+    return mesh[int(np.argmax(kv))]
+
+
 def write_bag(path: str, trace: Trace) -> int:
     """Write ``trace`` (quantized) as a rosbag2-style MCAP file; return the message count."""
     period_ns = 10**9 // RATE_HZ
@@ -138,7 +159,8 @@ def main(argv=None) -> int:
                                                       'resonance_dwell'),
                         help='write only these bags')
     parser.add_argument('--dwell-speed-rpm', type=float, default=None,
-                        help='pinion speed of the resonance dwell (rpm)')
+                        help='pinion speed of the resonance dwell (rpm; default: the main '
+                        'resonance from hypoid_ros.dynamics)')
     args = parser.parse_args(argv)
     names = args.only or ['wltc_class3b', 'runup', 'resonance_dwell']
     cycle_path = args.drive_cycle or os.path.join(args.output_dir, DRIVE_CYCLE)
@@ -150,8 +172,14 @@ def main(argv=None) -> int:
             traces['runup'] = runup_trace()
         if 'resonance_dwell' in names:
             if args.dwell_speed_rpm is None:
-                raise ValueError('resonance_dwell needs --dwell-speed-rpm')
-            traces['resonance_dwell'] = dwell_trace(args.dwell_speed_rpm * RPM)
+                resonance = main_resonance()
+                speed_rad_s = float(resonance.speed_rad_s)
+                print(f'main resonance: {resonance.speed_rpm:.3f} rpm '
+                      f'({resonance.mode_label}, {resonance.frequency_hz:.1f} Hz, '
+                      f'mesh harmonic {resonance.harmonic})')
+            else:
+                speed_rad_s = args.dwell_speed_rpm * RPM
+            traces['resonance_dwell'] = dwell_trace(speed_rad_s)
         os.makedirs(args.output_dir, exist_ok=True)
         for name, trace in traces.items():
             path = os.path.join(args.output_dir, name + '.mcap')

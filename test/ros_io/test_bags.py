@@ -26,13 +26,14 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
 BAGS = pathlib.Path(__file__).resolve().parents[2] / 'bags'
-NAMES = ['wltc_class3b', 'runup']
-DURATION_S = {'wltc_class3b': 1800.0, 'runup': 200.0}
+NAMES = ['wltc_class3b', 'runup', 'resonance_dwell']
+DURATION_S = {'wltc_class3b': 1800.0, 'runup': 200.0, 'resonance_dwell': 100.0}
 
 
 @pytest.fixture(scope='module')
 def regenerated(tmp_path_factory):
     out = tmp_path_factory.mktemp('bags')
+    # Default dwell speed: the main resonance computed by hypoid_ros.dynamics.
     assert msb.main(['--output-dir', str(out), '--drive-cycle',
                      str(BAGS / msb.DRIVE_CYCLE), '--only', *NAMES]) == 0
     return out
@@ -108,3 +109,20 @@ def test_runup_is_linear_at_constant_torque():
     assert speed[-1] == pytest.approx(10000 * np.pi / 30, abs=msb.QUANTUM)
     assert np.all(np.diff(speed) > 0.0)
     assert np.all(torque == 100.0)
+
+
+def test_dwell_holds_the_main_resonance_for_60_s():
+    from hypoid_ros.dynamics.analysis import GearPairAnalysis
+    series = _series('resonance_dwell', 100.0)
+    speed = np.array([m.data for *_, m in series['/pinion_speed']])
+    resonance = msb.main_resonance()
+    hold = speed == msb.quantize([resonance.speed_rad_s])[0]
+    assert hold.sum() == 60 * 50 + 1
+    assert np.all(np.diff(np.flatnonzero(hold)) == 1)
+    assert resonance.mode_label == 'gear-pair mesh'
+    # Independent of how the critical speed was picked: the dwell sits on the K_v peak of a
+    # dense sweep over the operating range.
+    rpm = np.linspace(100.0, 10000.0, 1981)
+    kv = GearPairAnalysis(warn=False).kv(rpm, msb.DWELL_TORQUE_NM)
+    assert resonance.speed_rpm == pytest.approx(rpm[np.argmax(kv)], rel=0.01)
+    assert all(m.data == 100.0 for *_, m in series['/pinion_torque'])
