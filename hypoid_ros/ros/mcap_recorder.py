@@ -242,6 +242,7 @@ class McapRecorder:
         self._max_file_bytes = max_file_bytes
         self._max_file_ns = (None if max_file_duration_s is None
                              else int(max_file_duration_s * 1e9))
+        self._rotates = max_file_bytes is not None or max_file_duration_s is not None
         self._chunk_size = int(chunk_size)
         self._compression = compression
         self._stamp = time.strftime('%Y_%m_%d-%H_%M_%S')
@@ -250,9 +251,9 @@ class McapRecorder:
 
         self._queue = collections.deque()
         self._topics = {}
+        # topic -> (message class, whether serialize_message may return more bytes than
+        # the CDR stream of that class, see ros2msg_schema.cdr_length).
         self._types = {}
-        # Per type: whether serialize_message may return more bytes than the CDR stream.
-        self._trim = {}
         self._topics_lock = threading.Lock()
         self._counter_lock = threading.Lock()
         self._dropped = 0
@@ -288,13 +289,12 @@ class McapRecorder:
         with self._topics_lock:
             known = self._types.get(topic)
             if known is not None:
-                if known is not msg_type:
-                    raise ValueError(f'topic {topic} already recorded as {known.__name__}')
+                if known[0] is not msg_type:
+                    raise ValueError(f'topic {topic} already recorded as {known[0].__name__}')
                 return
             info = TopicInfo.for_type(topic, msg_type, qos_profile)
-            self._trim[msg_type] = not is_fixed_size(msg_type)
             self._topics[topic] = info
-            self._types[topic] = msg_type
+            self._types[topic] = (msg_type, not is_fixed_size(msg_type))
 
     def write(self, topic: str, msg, log_time_ns: int, publish_time_ns: int | None = None
               ) -> bool:
@@ -307,10 +307,12 @@ class McapRecorder:
             if not self._accepting or len(self._queue) >= self._queue_size:
                 self._count_dropped(1)
                 return False
-            if self._types.get(topic) is not type(msg):
+            entry = self._types.get(topic)
+            if entry is None or entry[0] is not type(msg):
                 self.add_topic(topic, type(msg))
+                entry = self._types[topic]
             data = serialize_message(msg)
-            if self._trim[type(msg)]:
+            if entry[1]:
                 length = cdr_length(msg)
                 if length is not None and length < len(data):
                     data = data[:length]
@@ -434,7 +436,7 @@ class McapRecorder:
         try:
             if self._file_start_ns is None:
                 self._file_start_ns = log_time_ns
-            elif self._rotation_due(len(data), log_time_ns):
+            elif self._rotates and self._rotation_due(len(data), log_time_ns):
                 if not self._finish_file() or not self._open_next():
                     self._count_dropped(1)
                     return
