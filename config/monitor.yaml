@@ -55,9 +55,13 @@
     # --- surface (read-only) ---
     # Empty: config/gear_pair.yaml of the package share.
     gear_pair_path: ''
-    # Empty: <gear pair name>.surface.npz next to the gear pair file, or in
-    # ~/.cache/hypoid_ros when that directory is read-only.
+    # Empty: the bundled surface (config/gear_pair_surface.npz, as build_surface writes it)
+    # for the bundled gear pair, else <gear pair name>_surface.npz next to the gear pair
+    # file; in ~/.cache/hypoid_ros when that directory is read-only.
     surface_path: ''
+    # Empty: config/surface.yaml of the package share (coverage and resolution; part of the
+    # surface's input hash, so other options mean a rebuild).
+    surface_options_path: ''
     # Build the surface at start-up when the cache is missing or stale.
     allow_build: true
 

@@ -224,8 +224,12 @@ class NodeConfig(_Validated):
         '', 'Gear pair YAML; empty: config/gear_pair.yaml of the package share',
         read_only=True)
     surface_path: str = _param(
-        '', 'Response surface cache file; empty: next to the gear pair file',
-        read_only=True)
+        '', 'Response surface file; empty: the bundled surface for the bundled gear pair, '
+        'else <gear pair name>_surface.npz next to the gear pair file (or in '
+        '~/.cache/hypoid_ros when that directory is read-only)', read_only=True)
+    surface_options_path: str = _param(
+        '', 'YAML with the surface: block (coverage, resolution); empty: '
+        'config/surface.yaml of the package share', read_only=True)
     allow_build: bool = _param(
         True, 'Build the surface at start-up when the cache is missing or stale',
         read_only=True)

@@ -152,6 +152,11 @@ class MonitorCore:
         self.surface = surface
         self.config = config if config is not None else MonitorConfig()
         self.index = CriticalIndex(surface.critical_speeds, float(surface.zeta))
+        nan2 = (math.nan, math.nan)
+        self._speed_range = tuple(getattr(surface, 'speed_range_rad_s', nan2))
+        # hypoid_ros.surface.Surface spells it torque_range_n_m.
+        self._torque_range = tuple(getattr(
+            surface, 'torque_range_n_m', getattr(surface, 'torque_range_nm', nan2)))
         self.pairing = InputPairing(self.config)
         self.alerts = AlertStateMachine(self.config, self.index)
         self.trend = SpeedTrend(self.config.trend_window_s)
@@ -362,8 +367,8 @@ class MonitorCore:
                 parts.append(f'reaching the band of {_describe(a.critical)} in '
                              f'{a.time_s:.2f} s' if a else 'speed trend towards a critical band')
             elif code == STATE_OUT_OF_RANGE:
-                lo, hi = getattr(self.surface, 'speed_range_rad_s', (math.nan, math.nan))
-                tlo, thi = getattr(self.surface, 'torque_range_nm', (math.nan, math.nan))
+                lo, hi = self._speed_range
+                tlo, thi = self._torque_range
                 parts.append(f'out of range: speed {self._speed:.4g} rad/s, torque '
                              f'{self._torque:.4g} N*m outside the surface ({lo:.4g}..{hi:.4g} '
                              f'rad/s, {tlo:.4g}..{thi:.4g} N*m)')

@@ -71,39 +71,68 @@ class StartupError(RuntimeError):
     """Start-up cannot complete (configuration, gear pair or surface); the message says why."""
 
 
-def default_surface_path(gear_pair_path: str) -> str:
-    """Surface cache next to a user's gear pair file, or in the user cache for a shipped one."""
-    stem = os.path.splitext(os.path.basename(gear_pair_path))[0]
-    directory = os.path.dirname(os.path.abspath(gear_pair_path))
-    if not os.access(directory, os.W_OK):
-        # The installed share directory is usually read-only.
-        cache = os.environ.get('XDG_CACHE_HOME') or os.path.join(
-            os.path.expanduser('~'), '.cache')
-        directory = os.path.join(cache, 'hypoid_ros')
-    return os.path.join(directory, stem + '.surface.npz')
+def _usable(path: str) -> bool:
+    """Whether ``path`` exists or could be written (a surface build saves it)."""
+    return os.path.exists(path) or os.access(os.path.dirname(path) or '.', os.W_OK)
+
+
+def default_surface_path(gear_pair_path: str, bundled: bool) -> str:
+    """
+    Return where the surface of ``gear_pair_path`` is kept when surface_path is empty.
+
+    The bundled gear pair uses the bundled surface file (the one ``build_surface`` writes);
+    another gear pair file gets ``<name>_surface.npz`` beside it. Where that cannot be
+    written (an installed share directory usually is read-only) and does not exist yet,
+    the user cache directory is used instead.
+    """
+    if bundled:
+        candidate = share_path('config', 'gear_pair_surface.npz')
+    else:
+        stem = os.path.splitext(os.path.basename(gear_pair_path))[0]
+        candidate = os.path.join(os.path.dirname(os.path.abspath(gear_pair_path)),
+                                 stem + '_surface.npz')
+    if _usable(candidate):
+        return candidate
+    cache = os.environ.get('XDG_CACHE_HOME') or os.path.join(os.path.expanduser('~'), '.cache')
+    return os.path.join(cache, 'hypoid_ros', os.path.basename(candidate))
 
 
 def load_surface(config: NodeConfig, logger=None):
     """Load the response surface named by ``config`` (building it where allowed)."""
+    bundled = not config.gear_pair_path
     gear_pair_path = config.gear_pair_path or share_path('config', 'gear_pair.yaml')
-    surface_path = config.surface_path or default_surface_path(gear_pair_path)
+    surface_path = config.surface_path or default_surface_path(gear_pair_path, bundled)
+    options_path = config.surface_options_path or share_path('config', 'surface.yaml')
     try:
-        # Imported here: the surface store pulls in numpy/scipy, and the node module must
-        # stay importable (parameters, tests with a surface double) without them.
+        # Imported here: the surface store pulls in numpy/scipy and the dynamics core, and
+        # the node module must stay importable without them (parameter tooling, tests
+        # with a surface double).
+        from hypoid_ros.surface.options import load_surface_options
         from hypoid_ros.surface.store import load_or_build
     except ImportError as exc:
         raise StartupError(f'hypoid_ros.surface.store is not available: {exc}') from exc
-    t0 = time.monotonic()
     try:
-        surface = load_or_build(gear_pair_path, surface_path, allow_build=config.allow_build)
+        options = load_surface_options(options_path)
+    except (ValueError, OSError) as exc:
+        raise StartupError(f'surface_options_path {options_path!r}: {exc}') from exc
+    if config.allow_build:
+        directory = os.path.dirname(os.path.abspath(surface_path))
+        os.makedirs(directory, exist_ok=True)
+    t0 = time.monotonic()
+    log = logger.info if logger is not None else None
+    try:
+        surface = load_or_build(gear_pair_path, surface_path, config.allow_build, options,
+                                log=log)
     except (ValueError, OSError, KeyError) as exc:
         raise StartupError(
             f'cannot load the response surface (gear_pair_path={gear_pair_path!r}, '
             f'surface_path={surface_path!r}, allow_build={config.allow_build}): {exc}'
         ) from exc
     if logger is not None:
-        logger.info(f'surface {surface_path} ready in {time.monotonic() - t0:.2f} s '
-                    f'({len(surface.critical_speeds)} critical speeds)')
+        origin = getattr(surface, 'metadata', {}).get('origin', 'loaded')
+        logger.info(f'surface {surface_path} {origin} in {time.monotonic() - t0:.2f} s '
+                    f'({len(surface.critical_speeds)} critical speeds, zeta '
+                    f'{surface.zeta:.4f})')
     return surface
 
 
@@ -375,6 +404,17 @@ class MonitorNode(Node):
         return super().destroy_node()
 
 
+def _spin_until_shutdown(node: Node) -> None:
+    try:
+        rclpy.spin(node)
+    except Exception:  # noqa: B902 - re-raised unless it is the shutdown race below
+        # A signal can shut the context down while the executor builds its next wait set;
+        # rclpy then raises an RCLError ("context is not valid") instead of
+        # ExternalShutdownException. After a shutdown that is the normal way out.
+        if node.context.ok():
+            raise
+
+
 def run(args=None, *, surface=None) -> int:
     """Init rclpy, spin a MonitorNode until shutdown; return the process exit code."""
     # SIGINT and SIGTERM both shut the context down, so spin returns and the recorder's
@@ -384,7 +424,7 @@ def run(args=None, *, surface=None) -> int:
     code = 0
     try:
         node = MonitorNode(surface=surface)
-        rclpy.spin(node)
+        _spin_until_shutdown(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ConfigError, StartupError) as exc:

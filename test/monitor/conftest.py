@@ -12,11 +12,20 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Make the surface test double importable (the suite runs in importlib import mode)."""
+"""Test helpers importable (the suite runs in importlib import mode); the real surface."""
 
 import os
 import sys
 
+import pytest
+
 _HERE = os.path.dirname(os.path.abspath(__file__))
 if _HERE not in sys.path:
     sys.path.insert(0, _HERE)
+
+
+@pytest.fixture(scope='session')
+def real_surface(tmp_path_factory):
+    """(path, Surface) of the bundled gear pair, built once per session."""
+    from real_surface import build_once
+    return build_once(tmp_path_factory.mktemp('surface'))

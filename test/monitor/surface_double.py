@@ -51,10 +51,10 @@ class SdofSurface:
 
     def __init__(self, modes: Sequence[Tuple[float, int, str, int, float]] = DEFAULT_MODES,
                  zeta: float = 0.05, speed_range_rad_s=(10.0, 600.0),
-                 torque_range_nm=(-1000.0, 1000.0), light_load_nm: float = 1.0):
+                 torque_range_n_m=(-1000.0, 1000.0), light_load_nm: float = 1.0):
         self.zeta = zeta
         self.speed_range_rad_s = tuple(speed_range_rad_s)
-        self.torque_range_nm = tuple(torque_range_nm)
+        self.torque_range_n_m = tuple(torque_range_n_m)
         self.light_load_nm = light_load_nm
         self._modes = tuple(modes)
         self.queries = 0
@@ -88,7 +88,7 @@ class SdofSurface:
         speed_abs = abs(speed_rad_s)
         nearest = self._nearest(speed_abs)
         lo, hi = self.speed_range_rad_s
-        tlo, thi = self.torque_range_nm
+        tlo, thi = self.torque_range_n_m
         if not (lo <= speed_abs <= hi and tlo <= torque_nm <= thi):
             return _empty(STATUS_OUT_OF_RANGE, nearest)
         kv = self.kv_at(speed_abs)

@@ -223,6 +223,7 @@ def test_out_of_range_speed_warns_without_values():
     assert out.level == Level.WARN and out.state == (STATE_OUT_OF_RANGE,)
     assert out.kv is None and not out.publish
     assert 'out of range' in out.warning.message
+    assert '10..600 rad/s, -1000..1000 N*m' in out.warning.message
     out = feed(core, 0.005, 5.0)
     assert out.state == (STATE_OUT_OF_RANGE,)
 

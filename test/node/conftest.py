@@ -45,3 +45,10 @@ def namespace():
     # A namespace per test keeps late DDS traffic of one test out of the next one, and
     # checks that every topic name is relative.
     return f'/hypoid_test_{os.getpid()}_{next(_counter)}'
+
+
+@pytest.fixture(scope='session')
+def real_surface(tmp_path_factory):
+    """(path, Surface) of the bundled gear pair, built once per session."""
+    from real_surface import build_once
+    return build_once(tmp_path_factory.mktemp('surface'))

@@ -1,0 +1,48 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The bundled gear pair's real response surface, built once per test session."""
+
+import os
+
+from hypoid_ros.paths import share_path
+
+_BUILT = {}
+
+
+def gear_pair_path():
+    return share_path('config', 'gear_pair.yaml')
+
+
+def options_path():
+    return share_path('config', 'surface.yaml')
+
+
+def build_once(directory):
+    """Build (first call) or reuse the surface file; return (path, Surface)."""
+    if 'path' not in _BUILT:
+        from hypoid_ros.surface.options import load_surface_options
+        from hypoid_ros.surface.store import load_or_build
+        path = os.path.join(str(directory), 'gear_pair_surface.npz')
+        surface = load_or_build(gear_pair_path(), path, True,
+                                load_surface_options(options_path()))
+        _BUILT['path'] = path
+        _BUILT['surface'] = surface
+    return _BUILT['path'], _BUILT['surface']
+
+
+def dangerous_critical(surface, kv_warn, low, high):
+    """Return the dangerous critical speeds between ``low`` and ``high`` rad/s."""
+    return [c for c in surface.critical_speeds
+            if c.kv_peak >= kv_warn and low <= c.speed_rad_s <= high]

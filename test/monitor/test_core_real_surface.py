@@ -1,0 +1,83 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""MonitorCore over the real response surface of the bundled gear pair."""
+
+import math
+
+from hypoid_ros.monitor.config import MonitorConfig
+from hypoid_ros.monitor.core import (
+    Level, MonitorCore, STATE_CRITICAL_BAND, STATE_LIGHT_LOAD, STATE_OK, STATE_OUT_OF_RANGE)
+from real_surface import dangerous_critical
+
+RATE_HZ = 500.0
+
+
+def test_kv_and_forces_equal_the_surface(real_surface):
+    _, surface = real_surface
+    core = MonitorCore(surface, MonitorConfig())
+    t = 0.0
+    for speed in (0.0, 50.0, 330.0, 412.0, 700.0, -300.0):
+        for torque in (30.0, 250.0, -120.0):
+            t += 0.002
+            core.on_torque(t, torque)
+            core.on_speed(t, speed)
+            out = core.step(t)
+            ref = surface.query(speed, torque)
+            assert ref.ok
+            assert out.kv == ref.kv and out.peak_force_n == ref.peak_force_n
+            assert out.pinion_force_n == tuple(ref.pinion_force_n)
+            assert dict(core.values(t))['flank'] == ref.flank
+
+
+def test_ramp_through_a_real_critical_speed(real_surface):
+    _, surface = real_surface
+    cfg = MonitorConfig().with_values(trend_horizon_s=0.0, raise_dwell_s=0.05,
+                                      clear_dwell_s=0.3)
+    (crit,) = dangerous_critical(surface, cfg.kv_warn, 360.0, 470.0)
+    half = surface.zeta * crit.speed_rad_s
+    core = MonitorCore(surface, cfg)
+    # 360 -> 470 rad/s at 20 rad/s^2, 100 N*m.
+    n = int(5.5 * RATE_HZ)
+    outs = []
+    for k in range(n + 1):
+        t = k / RATE_HZ
+        core.on_torque(t, 100.0)
+        core.on_speed(t, 360.0 + 20.0 * t)
+        outs.append(core.step(t))
+    band = [o for o in outs if STATE_CRITICAL_BAND in o.state]
+    assert band
+    assert crit.speed_rad_s - half <= band[0].speed_rad_s <= crit.speed_rad_s - half + 2.0
+    assert band[-1].speed_rad_s >= crit.speed_rad_s + cfg.band_clear_zeta_multiple * half
+    assert outs[-1].state == (STATE_OK,)
+    raised = next(o.warning for o in band if o.warning is not None)
+    assert f'harmonic {crit.harmonic}' in raised.message
+    assert crit.mode_label in raised.message
+
+
+def test_standstill_light_load_and_beyond_range(real_surface):
+    _, surface = real_surface
+    core = MonitorCore(surface, MonitorConfig())
+    core.on_torque(0.0, 0.0)
+    core.on_speed(0.0, 0.0)
+    out = core.step(0.0)
+    assert STATE_LIGHT_LOAD in out.state and out.kv is None
+    assert math.isfinite(out.peak_force_n)
+    core.on_torque(0.01, 100.0)
+    core.on_speed(0.01, surface.speed_range_rad_s[1] * 1.1)
+    out = core.step(0.01)
+    assert out.level == Level.WARN and out.state == (STATE_OUT_OF_RANGE,)
+    core.on_torque(0.02, surface.torque_range_n_m[0] * 1.1)
+    core.on_speed(0.02, 300.0)
+    assert core.step(0.02).state == (STATE_OUT_OF_RANGE,)
