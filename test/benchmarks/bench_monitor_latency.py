@@ -1,0 +1,307 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+End-to-end latency and CPU of the monitor node at 1 kHz input, against a bare echo node.
+
+Both nodes run as their own processes, one after the other in the same run, fed by the
+same driver: pinion_torque and pinion_speed (std_msgs/Float64, sensor-data QoS) at
+``--rate`` Hz. The echo node subscribes to both and republishes each speed value on
+dynamic_load_factor; the monitor publishes K_v there. Latency is from the driver's
+publish of a speed sample to the driver's receipt of the answer to it.
+
+Samples are matched by value: the driver cycles through a set of speeds whose answers are
+all different (for the monitor the exact K_v the surface gives, computed in the driver
+from the same surface file), so a lost or late message cannot shift the pairing. CPU is
+the node process's user+system time over the measurement window, in % of one core.
+
+Echo and monitor alternate in ``--rounds`` rounds so that load from other processes falls
+on both alike; the figures pool the rounds, and the p99 ratio of each round is printed too.
+The surface of the bundled gear pair is kept in a private file under the temp directory
+(built there when missing or stale).
+
+Run from the repository root, with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a private
+ROS_DOMAIN_ID (and AMENT_PREFIX_PATH, PYTHONPATH=. as for the tests):
+``python test/benchmarks/bench_monitor_latency.py [--rate 1000] [--seconds 12] [--rounds 3]``
+"""
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64
+
+TORQUE_NM = 120.0
+N_VALUES = 97
+TARGET_RATIO = 1.25
+
+
+class EchoNode(Node):
+    """A bare rclpy node: the speed value back out, nothing else."""
+
+    def __init__(self):
+        super().__init__('echo')
+        self.torque = 0.0
+        self.pub = self.create_publisher(
+            Float64, 'dynamic_load_factor',
+            QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        self.create_subscription(Float64, 'pinion_speed', self.on_speed, qos_profile_sensor_data)
+        self.create_subscription(Float64, 'pinion_torque', self.on_torque,
+                                 qos_profile_sensor_data)
+
+    def on_torque(self, msg):
+        self.torque = msg.data
+
+    def on_speed(self, msg):
+        self.pub.publish(msg)
+
+
+def run_echo():
+    rclpy.init()
+    node = EchoNode()
+    try:
+        rclpy.spin(node)
+    except Exception:  # noqa: B902 - SIGTERM ends the benchmark's echo process
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def _cpu_seconds(pid):
+    with open(f'/proc/{pid}/stat') as f:
+        fields = f.read().rsplit(')', 1)[1].split()
+    ticks = os.sysconf('SC_CLK_TCK')
+    return (int(fields[11]) + int(fields[12])) / ticks
+
+
+def _percentile(sorted_values, q):
+    if not sorted_values:
+        return float('nan')
+    k = min(len(sorted_values) - 1, max(0, int(round(q / 100.0 * (len(sorted_values) - 1)))))
+    return sorted_values[k]
+
+
+class Driver(Node):
+    """Publishes the inputs at a fixed rate and timestamps every answer."""
+
+    def __init__(self, namespace):
+        super().__init__('bench_driver', namespace=namespace)
+        self.speed_pub = self.create_publisher(Float64, 'pinion_speed', qos_profile_sensor_data)
+        self.torque_pub = self.create_publisher(Float64, 'pinion_torque',
+                                                qos_profile_sensor_data)
+        self.received = []
+        self.create_subscription(
+            Float64, 'dynamic_load_factor',
+            lambda m: self.received.append((time.perf_counter_ns(), m.data)),
+            QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+
+    def wait_matched(self, timeout=20.0):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if self.speed_pub.get_subscription_count() and \
+                    self.count_publishers(self.resolve_topic_name('dynamic_load_factor')):
+                return True
+            time.sleep(0.05)
+        return False
+
+
+def measure(driver, pid, speeds, answers, rate_hz, seconds, warmup_s):
+    """Drive one node; return (latencies in us, sent, answered, cpu %)."""
+    index_of = {answer: i for i, answer in enumerate(answers)}
+    sends = []  # (t_ns, index)
+    period_ns = int(1e9 / rate_hz)
+    total = int((warmup_s + seconds) * rate_hz)
+    n_warm = int(warmup_s * rate_hz)
+    driver.received.clear()
+    # Torque first, so the first speed has something to pair with.
+    driver.torque_pub.publish(Float64(data=TORQUE_NM))
+    time.sleep(0.05)
+    speed_msg, torque_msg = Float64(), Float64(data=TORQUE_NM)
+    cpu0 = None
+    t_next = time.perf_counter_ns()
+    for k in range(total):
+        if k == n_warm:
+            cpu0, wall0 = _cpu_seconds(pid), time.perf_counter()
+        t_next += period_ns
+        while True:
+            remaining = t_next - time.perf_counter_ns()
+            if remaining <= 0:
+                break
+            if remaining > 200_000:
+                time.sleep((remaining - 150_000) * 1e-9)
+        i = k % len(speeds)
+        driver.torque_pub.publish(torque_msg)
+        speed_msg.data = speeds[i]
+        t = time.perf_counter_ns()
+        driver.speed_pub.publish(speed_msg)
+        sends.append((t, i))
+    cpu = (_cpu_seconds(pid) - cpu0) / (time.perf_counter() - wall0) * 100.0
+    time.sleep(0.3)
+    # Latest send of each index before a receipt: indices repeat every len(speeds) periods,
+    # far longer than any latency, so the match is unambiguous.
+    last_send = {}
+    latencies = []
+    j = 0
+    t_warm = sends[n_warm][0]
+    answered = 0
+    for t_recv, value in sorted(driver.received):
+        while j < len(sends) and sends[j][0] <= t_recv:
+            last_send[sends[j][1]] = sends[j][0]
+            j += 1
+        i = index_of.get(value)
+        if i is None or i not in last_send:
+            continue
+        t_send = last_send[i]
+        if t_send >= t_warm:
+            latencies.append((t_recv - t_send) / 1000.0)
+            answered += 1
+    return sorted(latencies), total - n_warm, answered, cpu
+
+
+def _spin(executor):
+    try:
+        executor.spin()
+    except Exception:  # noqa: B902 - shutdown at the end of the run
+        pass
+
+
+def _surface():
+    from hypoid_ros.paths import share_path
+    from hypoid_ros.surface.options import load_surface_options
+    from hypoid_ros.surface.store import load_or_build
+    # A private copy: the bundled file may be rebuilt by someone else during the run.
+    directory = os.path.join(tempfile.gettempdir(), 'hypoid_ros_bench')
+    os.makedirs(directory, exist_ok=True)
+    path = os.path.join(directory, 'gear_pair_surface.npz')
+    surface = load_or_build(share_path('config', 'gear_pair.yaml'), path, True,
+                            load_surface_options(share_path('config', 'surface.yaml')))
+    return path, surface
+
+
+def _start(cmd, namespace):
+    env = dict(os.environ)
+    env['PYTHONPATH'] = os.pathsep.join(
+        [os.getcwd()] + [p for p in [env.get('PYTHONPATH')] if p])
+    return subprocess.Popen(cmd + ['-r', f'__ns:={namespace}'], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+
+def _report(name, lat, sent, answered, cpu):
+    print(f'{name:8s} n={answered}/{sent}  p50 {_percentile(lat, 50):7.1f} us  '
+          f'p90 {_percentile(lat, 90):7.1f} us  p99 {_percentile(lat, 99):7.1f} us  '
+          f'max {lat[-1] if lat else float("nan"):8.1f} us  CPU {cpu:5.1f} %')
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--rate', type=float, default=1000.0, help='input rate (Hz)')
+    parser.add_argument('--seconds', type=float, default=12.0,
+                        help='measured time per node (s)')
+    parser.add_argument('--warmup', type=float, default=1.0,
+                        help='unmeasured start of each round (s)')
+    parser.add_argument('--rounds', type=int, default=3,
+                        help='echo/monitor alternations sharing the measured time')
+    parser.add_argument('--echo-node', action='store_true', help=argparse.SUPPRESS)
+    args, _ = parser.parse_known_args(argv)
+    if args.echo_node:
+        return run_echo()
+    if os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE') != 'LOCALHOST':
+        sys.exit('set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (and a private ROS_DOMAIN_ID)')
+
+    surface_path, surface = _surface()
+    # Speeds spread over the surface whose K_v answers are all different.
+    speeds, answers = [], []
+    lo, hi = 20.0, 0.9 * surface.speed_range_rad_s[1]
+    k = 0
+    while len(speeds) < N_VALUES:
+        speed = lo + (hi - lo) * ((k * 0.6180339887) % 1.0)
+        kv = surface.query(speed, TORQUE_NM).kv
+        if kv not in answers:
+            speeds.append(speed)
+            answers.append(kv)
+        k += 1
+
+    rclpy.init()
+    namespace = f'/bench_{os.getpid()}'
+    driver = Driver(namespace)
+    executor = SingleThreadedExecutor()
+    executor.add_node(driver)
+    spinner = threading.Thread(target=_spin, args=(executor,), daemon=True)
+    spinner.start()
+    results = {'echo': ([], 0, 0, []), 'monitor': ([], 0, 0, [])}
+    runs = [
+        ('echo', [sys.executable, os.path.abspath(__file__), '--echo-node', '--ros-args'],
+         speeds),
+        ('monitor', [sys.executable, '-m', 'hypoid_ros.ros.monitor_node', '--ros-args',
+                     '-p', f'surface_path:={surface_path}', '-p', 'allow_build:=true',
+                     '-p', 'input_timeout_s:=2.0', '-p', 'log_throttle_s:=5.0'], answers),
+    ]
+    per_round = []
+    try:
+        # Echo and monitor alternate in rounds, so load from other processes on the machine
+        # falls on both alike.
+        for _ in range(args.rounds):
+            p99 = {}
+            for name, cmd, expected in runs:
+                proc = _start(cmd, namespace)
+                try:
+                    if not driver.wait_matched():
+                        raise RuntimeError(f'{name} did not come up: {proc.stderr.read()}')
+                    time.sleep(0.5)
+                    lat, sent, answered, cpu = measure(
+                        driver, proc.pid, speeds, expected, args.rate,
+                        args.seconds / args.rounds, args.warmup)
+                finally:
+                    proc.terminate()
+                    proc.wait(timeout=20)
+                pooled = results[name]
+                results[name] = (pooled[0] + lat, pooled[1] + sent, pooled[2] + answered,
+                                 pooled[3] + [cpu])
+                p99[name] = _percentile(lat, 99)
+                # Let the graph forget the node before the next one starts.
+                time.sleep(1.0)
+            per_round.append(p99['monitor'] / p99['echo'])
+    finally:
+        executor.shutdown()
+        spinner.join(timeout=5.0)
+        driver.destroy_node()
+        rclpy.try_shutdown()
+    for name in results:
+        lat, sent, answered, cpus = results[name]
+        results[name] = (sorted(lat), sent, answered, sum(cpus) / len(cpus))
+
+    print(f'input {args.rate:g} Hz speed + torque, {args.seconds:g} s measured, '
+          f'{os.cpu_count()} CPUs')
+    for name in ('echo', 'monitor'):
+        _report(name, *results[name])
+    p99_echo = _percentile(results['echo'][0], 99)
+    p99_monitor = _percentile(results['monitor'][0], 99)
+    ratio = p99_monitor / p99_echo
+    verdict = 'meets' if ratio <= TARGET_RATIO else 'misses'
+    print(f'p99 monitor / echo = {ratio:.2f} ({verdict} the <= {TARGET_RATIO:g} target); '
+          f'per round: {", ".join(f"{r:.2f}" for r in per_round)}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
