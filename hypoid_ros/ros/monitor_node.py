@@ -43,7 +43,7 @@ from typing import Optional
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
 from hypoid_ros.monitor.config import (
-    ConfigError, INPUT_MODE_JOINT_STATE, MonitorConfig, NodeConfig)
+    config_field_names, ConfigError, INPUT_MODE_JOINT_STATE, MonitorConfig, NodeConfig)
 from hypoid_ros.monitor.core import Level, MonitorCore, WarningEvent
 from hypoid_ros.paths import share_path
 from hypoid_ros.ros import diagnostics as diag
@@ -158,6 +158,8 @@ class MonitorNode(Node):
             raise
 
     def _setup(self, surface) -> None:
+        # Before the declarations: one of them may fail, and a typo is often the reason.
+        self._warn_unknown_overrides()
         self.monitor_config: MonitorConfig = declare_config(self, MonitorConfig)
         self.node_config: NodeConfig = declare_config(self, NodeConfig)
         if surface is None:
@@ -209,6 +211,19 @@ class MonitorNode(Node):
         inputs = ', '.join(s.topic_name for _, s in subs)
         self.get_logger().info(f'monitoring {inputs} ({mode}); K_v warn/error at '
                                f'{self.monitor_config.kv_warn:g}/{self.monitor_config.kv_error:g}')
+
+    def _warn_unknown_overrides(self) -> None:
+        # A misspelt key in a params file is otherwise ignored without a word. Only a
+        # warning: a `/**` params file shared by a whole stack carries other nodes' keys.
+        # rclpy keeps the overrides in a private attribute; without it there is no check.
+        overrides = getattr(self, '_parameter_overrides', {}) or {}
+        known = set(config_field_names(MonitorConfig)) | set(config_field_names(NodeConfig))
+        unknown = sorted(name for name in overrides
+                         if name not in known and not self.has_parameter(name) and
+                         not name.startswith('qos_overrides.'))
+        if unknown:
+            self.get_logger().warning(
+                f'parameters given but not used by this node: {", ".join(unknown)}')
 
     # -- recording -------------------------------------------------------------------------
 

@@ -304,3 +304,22 @@ def test_use_sim_time_drives_timers_and_staleness(harness_factory):
     stamps = [array.header.stamp.sec for _, array in h.probe.snapshot('diagnostics')]
     assert stamps and all(1000 <= s <= 1004 for s in stamps)
     assert _levels(h, name)
+
+
+def test_recorder_error_is_an_error_status_and_monitoring_goes_on(harness_factory, tmp_path):
+    blocker = tmp_path / 'not_a_directory'
+    blocker.write_text('')
+    h = harness_factory(mcap_enabled=True, mcap_directory=str(blocker / 'mcap'))
+    h.probe.prime(150.0)
+    for k in range(20):
+        h.probe.send(120.0, 150.0)
+        time.sleep(0.01)
+    assert h.wait_for(lambda: len(h.probe.snapshot('kv')) >= 20, timeout=3.0)
+    recorder = f'{h.node.get_name()}: mcap recorder'
+    monitor = f'{h.node.get_name()}: mesh dynamics'
+    assert h.wait_for(lambda: _levels(h, recorder), timeout=3.0)
+    _, level, message, values = _levels(h, recorder)[-1]
+    assert level == DiagnosticStatus.ERROR
+    assert 'not_a_directory' in message and values['error']
+    assert int(values['messages dropped']) >= 0
+    assert _levels(h, monitor)[-1][1] in (DiagnosticStatus.OK, DiagnosticStatus.STALE)

@@ -107,6 +107,8 @@ def test_signal_shuts_down_cleanly_and_finishes_mcap(tmp_path, sig):
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, out
+    # Every key of the shipped params file is a parameter of the node.
+    assert 'not used by this node' not in out
     files = glob.glob(str(tmp_path / '**' / '*.mcap'), recursive=True)
     assert len(files) == 1, (files, out)
     with open(files[0], 'rb') as f:
@@ -125,3 +127,14 @@ def test_signal_shuts_down_cleanly_and_finishes_mcap(tmp_path, sig):
     # arrive before any torque, topics are not ordered with respect to each other).
     n_speed = counts[f'{namespace}/pinion_speed']
     assert n_speed - 2 <= counts[f'{namespace}/dynamic_load_factor'] <= n_speed
+
+
+def test_unknown_parameter_in_params_file_is_named(tmp_path):
+    params = tmp_path / 'typo.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    kv_wran: 1.6\n    input_timeout_s: 0.01\n'
+                      '    max_pairing_age_s: 0.05\n')
+    proc = _start('--params-file', str(params))
+    out, _ = proc.communicate(timeout=20)
+    # The typo is named as unused; the invalid pair of values stops start-up.
+    assert 'parameters given but not used by this node: kv_wran' in out
+    assert proc.returncode == 2, out
