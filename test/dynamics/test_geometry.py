@@ -20,7 +20,7 @@ import warnings
 
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import geometry as geo
-from hypoid_ros.dynamics import model as mdl
+from hypoid_ros.dynamics import validation as val
 import numpy as np
 import pytest
 
@@ -121,39 +121,39 @@ def test_static_force_of_the_article_pair(article):
     assert t == pytest.approx(TORQUE / p.mean_radius_m, rel=1e-12)
 
 
-@pytest.mark.parametrize('dof_model', ['14dof', '10dof'])
-@pytest.mark.parametrize('flank, torque', [('drive', TORQUE), ('coast', -TORQUE)])
-def test_static_solution_equal_and_opposite_forces(article, dof_model, flank, torque):
-    model = mdl.build_model(article, flank, dof_model)
-    q = mdl.static_solution(model, torque)
-    force = model.mesh_stiffness * model.h @ q
-    assert force == pytest.approx(float(geo.static_mesh_force(article, torque)), rel=1e-10)
-    g = model.geometry
-    on_gear = force * g.n
-    on_pinion = -force * g.n
+@pytest.mark.parametrize('dof_model', val.STATIC_DOF_MODELS)
+@pytest.mark.parametrize('flank', geo.FLANKS)
+def test_static_solution_equal_and_opposite_forces(article, dof_model, flank):
+    force = val.static_mesh_force(dof_model, flank, article)
+    assert force.tolerance == 1e-10
+    assert force.measured <= force.tolerance
+    assert force.detail('force N') == pytest.approx(
+        float(geo.static_mesh_force(article, TORQUE)), rel=1e-10)
     # Each body's supports carry exactly the mesh force acting on it.
-    bearing = model.bearing_stiffness * np.einsum('mdq,q->md', model.bearing_map, q)
-    assert g.frame_pinion.T @ bearing[0] == pytest.approx(on_pinion, abs=1e-9 * force)
-    assert g.frame_gear.T @ bearing[1] == pytest.approx(on_gear, abs=1e-9 * force)
-
-
-def _power_ratio(config):
-    model = mdl.build_model(config, 'drive', '14dof')
-    q = mdl.static_solution(model, TORQUE)
-    k_out = config.gear.shaft_torsional_stiffness_n_m_per_rad
-    out_torque = k_out * (q[model.index('theta_g_z')] - q[model.index('theta_out')])
-    speed_ratio = config.pinion.teeth / config.gear.teeth
-    return out_torque * speed_ratio / TORQUE
+    balance = val.static_support_balance(dof_model, flank, article)
+    assert balance.tolerance == 1e-9
+    assert balance.measured <= balance.tolerance
+    assert force.passed and balance.passed
 
 
 def test_power_balance_when_geometry_is_consistent(derived):
-    assert _power_ratio(derived) == pytest.approx(1.0, rel=1e-10)
+    result = val.power_balance_consistent(derived)
+    assert result.tolerance == 1e-10
+    assert result.measured <= result.tolerance
+    assert val.power_ratio(derived) == pytest.approx(1.0, rel=1e-10)
+    assert result.passed
 
 
 def test_power_imbalance_of_the_article_data_equals_the_identity_mismatch(article):
     check = geo.ratio_check(article)
-    assert _power_ratio(article) == pytest.approx(
+    result = val.power_imbalance_of_the_data(article)
+    assert result.tolerance == 1e-10
+    assert result.measured <= result.tolerance
+    assert result.detail('power ratio') == pytest.approx(
         check.geometry_ratio / check.teeth_ratio, rel=1e-10)
+    # The imbalance is real (about 34 %), not a ratio of one against one.
+    assert abs(result.detail('power ratio') - 1.0) > 0.1
+    assert result.passed
 
 
 def test_flank_from_torque_relative_to_speed():

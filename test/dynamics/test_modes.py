@@ -20,6 +20,7 @@ import math
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import model as mdl
 from hypoid_ros.dynamics import modes as mds
+from hypoid_ros.dynamics import validation as val
 import numpy as np
 import pytest
 
@@ -29,37 +30,33 @@ def article():
     return cfg.load_gear_pair()
 
 
-@pytest.mark.parametrize('dof_model', ['14dof', '10dof', '2dof'])
+@pytest.mark.parametrize('dof_model', val.MODAL_DOF_MODELS)
 def test_modal_identities(article, dof_model):
-    model = mdl.build_model(article, 'drive', dof_model)
-    modes = mds.modes(model)
-    phi = np.column_stack([modes.rigid_shape, modes.shapes])
-    n = model.n_dof
-    assert phi.shape == (n, n)
-    assert np.abs(phi.T @ model.mass @ phi - np.eye(n)).max() < 1e-12
-    m_inv = np.linalg.inv(model.mass)
-    assert np.abs(phi @ phi.T - m_inv).max() < 1e-10 * np.abs(m_inv).max()
+    orthonormal = val.modal_mass_orthonormality(dof_model, article)
+    assert orthonormal.detail('complete basis')
+    assert orthonormal.tolerance == 1e-12
+    assert orthonormal.measured < orthonormal.tolerance
+    inverse = val.modal_inverse_mass(dof_model, article)
+    assert inverse.tolerance == 1e-10
+    assert inverse.measured < inverse.tolerance
     # K Phi = M Phi diag(w^2), and the rigid mode has zero stiffness.
-    k_phi = model.stiffness @ modes.shapes
-    m_phi = model.mass @ modes.shapes * modes.omegas_rad_s ** 2
-    assert np.abs(k_phi - m_phi).max() < 1e-8 * np.abs(model.stiffness).max()
-    assert np.abs(model.stiffness @ modes.rigid_shape).max() < 1e-9 * np.abs(
-        model.stiffness).max()
-    assert modes.frequencies_hz.min() > 1.0
+    eigen = val.modal_eigen_equation(dof_model, article)
+    assert eigen.tolerance == 1e-8
+    assert eigen.measured < eigen.tolerance
+    rigid = val.modal_rigid_mode(dof_model, article)
+    assert rigid.tolerance == 1e-9
+    assert rigid.measured < rigid.tolerance
+    assert rigid.detail('lowest elastic frequency Hz') > 1.0
+    assert all(r.passed for r in (orthonormal, inverse, eigen, rigid))
 
 
 def test_modal_sum_equals_direct_solve_with_proportional_damping(article):
-    model = mdl.build_model(article, 'drive', '14dof', 'modal')
-    modes = mds.modes(model)
-    zeta = model.damping_ratio
-    for omega in (50.0, 2 * math.pi * 300.0, modes.omegas_rad_s[-1], 3.0e4):
-        direct = np.linalg.inv(model.stiffness - omega ** 2 * model.mass
-                               + 1j * omega * model.damping)
-        w_r = modes.omegas_rad_s
-        modal = (modes.shapes / (w_r ** 2 - omega ** 2 + 2j * zeta * w_r * omega)) @ \
-            modes.shapes.T
-        modal -= np.outer(modes.rigid_shape, modes.rigid_shape) / omega ** 2
-        assert np.abs(modal - direct).max() < 1e-9 * np.abs(direct).max()
+    result = val.modal_sum_vs_direct(article)
+    assert len(result.detail('errors')) == 4
+    assert result.tolerance == 1e-9
+    assert all(error < 1e-9 for error in result.detail('errors'))
+    assert result.measured < result.tolerance
+    assert result.passed
 
 
 def test_modal_damping_gives_each_elastic_mode_the_ratio(article):

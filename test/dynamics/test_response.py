@@ -22,6 +22,7 @@ from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import excitation as exc
 from hypoid_ros.dynamics import geometry as geo
 from hypoid_ros.dynamics import response as rsp
+from hypoid_ros.dynamics import validation as val
 import numpy as np
 import pytest
 
@@ -46,73 +47,54 @@ def default(article):
 
 def test_sdof_transmission_error_oracle(article):
     """Validation 1: one torsional DOF against m_e y'' + c y' + k y = -m_e e''."""
-    pair = _analysis(article, dof_model='2dof')
-    model = pair.model()
-    p, g = article.pinion, article.gear
-    lam_p = p.mean_radius_m * math.cos(p.pressure_angle_rad) * math.cos(p.spiral_angle_rad)
-    lam_g = g.mean_radius_m * math.cos(g.pressure_angle_rad) * math.cos(g.spiral_angle_rad)
-    m_e = 1.0 / (lam_p ** 2 / p.polar_inertia_kg_m2 + lam_g ** 2 / g.polar_inertia_kg_m2)
-    k = article.mesh_stiffness_n_per_m
-    zeta = article.damping_ratio
-    c = 2.0 * zeta * math.sqrt(k * m_e)
-    w_n = math.sqrt(k / m_e)
-    e_1 = 1.0e-6
-    excitation = exc.make_excitation(te=[e_1])
-    # Sweep through the resonance: mesh frequency from 0.05 w_n to 3 w_n.
-    speeds = np.linspace(0.05, 3.0, 400) * w_n / p.teeth
-    speeds = np.append(speeds, w_n / p.teeth)
-    result = rsp.mesh_force_harmonics(model, excitation, speeds)
-    w = p.teeth * speeds
-    z = k + 1j * c * w
-    oracle = m_e * w ** 2 * z * e_1 / (z - m_e * w ** 2)
-    assert np.abs(result.te[:, 0] / oracle - 1.0).max() <= 1e-6
-    amplitude = m_e * w ** 2 * e_1 * np.abs(z) / np.abs(k - m_e * w ** 2 + 1j * c * w)
-    assert np.abs(np.abs(result.te[:, 0]) / amplitude - 1.0).max() <= 1e-6
-    at_resonance = k * e_1 * math.sqrt(1.0 + 4.0 * zeta ** 2) / (2.0 * zeta)
-    assert abs(result.te[-1, 0]) == pytest.approx(at_resonance, rel=1e-6)
+    result = val.sdof_transmission_error_oracle(article)
+    assert result.tolerance == 1e-6
+    assert result.measured <= result.tolerance
+    assert result.detail('complex error') <= 1e-6
+    assert result.detail('amplitude error') <= 1e-6
+    assert result.detail('resonance amplitude error') <= 1e-6
+    assert result.passed
 
 
-@pytest.mark.parametrize('dof_model', ['14dof', '10dof'])
-@pytest.mark.parametrize('damping_model', ['element', 'modal'])
+@pytest.mark.parametrize('dof_model', val.RECEPTANCE_DOF_MODELS)
+@pytest.mark.parametrize('damping_model', val.RECEPTANCE_DAMPING_MODELS)
 @pytest.mark.parametrize('flank', geo.FLANKS)
 def test_diagonalised_receptance_equals_dense_solve(article, dof_model, damping_model, flank):
-    model = _analysis(article, dof_model=dof_model, damping_model=damping_model).model(flank)
-    response = rsp.frequency_response(model)
-    # From 30 rad/s up: below that the dense matrix is nearly singular (the rigid mode's
-    # -w^2 M against K ~ 1e8) and the reference itself loses digits.
-    omega = np.geomspace(30.0, 3.0e5, 1500)
-    g_direct, b_direct = rsp.direct_receptance(model, omega)
-    g = response.mesh_receptance(omega)
-    b = response.bearing_receptance(omega)
-    assert np.abs(g / g_direct - 1.0).max() <= 1e-9
-    scale = np.abs(b_direct).max(axis=(1, 2))[:, None, None]
-    assert np.abs(b - b_direct).max() <= 1e-9 * scale.max()
-    assert (np.abs(b - b_direct) / scale).max() <= 1e-9
+    result = val.diagonalised_receptance(dof_model, damping_model, flank, article)
+    assert result.tolerance == 1e-9
+    assert result.measured <= result.tolerance
+    assert result.detail('mesh error') <= 1e-9
+    assert result.detail('bearing error vs global scale') <= 1e-9
+    assert result.detail('bearing error') <= 1e-9
+    assert result.passed
 
 
-def test_kv_tends_to_one_at_low_speed(default):
+def test_kv_tends_to_one_at_low_speed(article):
     """Validation 3: the free rigid-body mode carries the excitation at low speed."""
-    speeds_rpm = np.array([100.0, 10.0, 1.0, 0.1])
-    excess = default.kv(speeds_rpm) - 1.0
+    result = val.kv_tends_to_one_at_low_speed(article)
+    excess = np.array(result.detail('excess'))
+    assert result.tolerance == 1e-6
+    assert result.measured < result.tolerance
     assert np.all(excess >= -1e-12)
     assert np.all(np.diff(excess) < 0.0)
     assert excess[-1] < 1e-6
-    assert default.kv([0.0])[0] == pytest.approx(1.0, abs=1e-12)
+    assert result.detail('K_v at rest') == pytest.approx(1.0, abs=1e-12)
+    assert result.passed
 
 
 def test_stiffness_variation_alone_vanishes_at_low_speed(article):
     """Validation 6: quasi-static stiffness variation does not change the mesh force."""
-    base = _analysis(article)
-    pair = _analysis(article, excitation=base.excitation.stiffness_only())
-    speeds = np.array([100.0, 10.0, 1.0, 0.1]) * RPM
-    harmonics = pair.harmonics(speeds)
-    assert np.abs(harmonics.te).max() == 0.0
-    force = float(pair.static_force(100.0))
-    dynamic = np.abs(harmonics.stiffness).max(axis=1) * force
+    result = val.stiffness_variation_alone(article)
+    force = float(_analysis(article).static_force(val.TORQUE))
+    dynamic = np.array(result.detail('dynamic force N'))
+    assert result.detail('TE harmonic max') == 0.0
     assert np.all(np.diff(dynamic) < 0.0)
+    assert result.tolerance == 1e-6
+    assert result.measured < result.tolerance
     assert dynamic[-1] < 1e-6 * force
     # ... while it does act at speed (the test above is not vacuous).
-    assert np.abs(pair.harmonics([5000.0 * RPM]).stiffness).max() * force > 1.0
+    assert result.detail('force at 5000 rpm N') > 1.0
+    assert result.passed
 
 
 def test_harmonics_are_linear_in_static_force(default):

@@ -1,0 +1,90 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The ``validation_report`` command: sections, every case passing, and no stale report."""
+
+from pathlib import Path
+import re
+
+from hypoid_ros import validation_report
+from hypoid_ros.dynamics import validation as val
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+COMMITTED = ROOT / 'docs' / 'validation.md'
+
+
+@pytest.fixture(scope='module')
+def generated(tmp_path_factory):
+    # One generation (surface build included, several seconds) serves every test here.
+    base = tmp_path_factory.mktemp('validation')
+    # Same layout as docs/validation.md and docs/img, so the relative plot links match.
+    output, plots = base / 'validation.md', base / 'img'
+    code = validation_report.main(['--output', str(output), '--plots', str(plots)])
+    return code, output.read_text(encoding='utf-8'), plots
+
+
+def test_report_has_every_section(generated):
+    code, text, _ = generated
+    assert code == 0
+    for heading in ('# Validation report', '## Configuration',
+                    '## Validation cases of the dynamics core', '## Response surface accuracy',
+                    "## K_v against the article's table",
+                    '## Natural frequencies and critical speeds', '## Plots'):
+        assert re.search('^{}$'.format(re.escape(heading)), text, re.M), heading
+    assert 'do not edit' in text and '`validation_report`' in text
+    assert re.search(r'SHA-256 `[0-9a-f]{64}`', text)
+    assert 'docs/theory.md section 10' in text
+    for rpm, kv in validation_report.ARTICLE_KV:
+        assert re.search(r'^\| {:.0f} \| {:.2f} \| \d\.\d{{3}} \|'.format(rpm, kv), text, re.M)
+    for statistic in ('K_v relative error, max', 'K_v relative error, 99th percentile',
+                      'K_v relative error, mean', 'worst point',
+                      'contact-loss flag disagreements'):
+        assert '| {} |'.format(statistic) in text
+
+
+def test_every_case_is_listed_and_passed(generated):
+    _, text, _ = generated
+    section = text.split('## Validation cases of the dynamics core')[1].split('\n## ')[0]
+    rows = [line for line in section.splitlines() if line.startswith('| ')][1:]
+    titles = {r.title for r in val.all_cases()}
+    assert len(rows) == len(titles)
+    for title in titles:
+        assert any(row.startswith('| {} |'.format(title.replace('|', '\\|'))) for row in rows)
+    assert all(row.endswith('| pass |') for row in rows)
+    count = re.search(r'^(\d+) of (\d+) case variants pass\.$', section, re.M)
+    assert count and count.group(1) == count.group(2)
+
+
+def test_plots_are_written_and_linked(generated):
+    _, text, plots = generated
+    total = 0
+    for name in validation_report.PLOT_FILES:
+        data = (plots / name).read_bytes()
+        assert data[:8] == b'\x89PNG\r\n\x1a\n' and len(data) > 10000
+        total += len(data)
+        assert '](img/{})'.format(name) in text
+    assert total < 1.5e6
+
+
+def test_committed_report_is_current(generated):
+    """docs/validation.md is what the code produces now: regenerate with validation_report."""
+    _, text, _ = generated
+    assert COMMITTED.read_text(encoding='utf-8') == text, (
+        'docs/validation.md is stale: run `validation_report` from the repository root')
+
+
+def test_help_exits_zero(capsys):
+    assert validation_report.main(['--help']) == 0
+    assert '--output' in capsys.readouterr().out
