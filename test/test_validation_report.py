@@ -78,11 +78,24 @@ def test_plots_are_written_and_linked(generated):
     assert total < 1.5e6
 
 
+# Errors at round-off level (1e-6 and below) depend on the BLAS build and the CPU; every
+# other figure must match exactly.
+ROUND_OFF = re.compile(r'\b\d(?:\.\d+)?e-(?:0[6-9]|[1-9]\d)\b')
+
+
 def test_committed_report_is_current(generated):
     """docs/validation.md is what the code produces now: regenerate with validation_report."""
     _, text, _ = generated
-    assert COMMITTED.read_text(encoding='utf-8') == text, (
+    committed = COMMITTED.read_text(encoding='utf-8')
+    assert ROUND_OFF.sub('<round-off>', committed) == ROUND_OFF.sub('<round-off>', text), (
         'docs/validation.md is stale: run `validation_report` from the repository root')
+    assert ROUND_OFF.search(text), 'the round-off mask no longer matches the report'
+
+
+def test_round_off_mask_keeps_other_figures():
+    assert ROUND_OFF.sub('x', '| 1.84e-13 | 1e-06 | 3.82e-07 |') == '| x | x | x |'
+    assert ROUND_OFF.sub('x', '| 0.00148 | 7.31e-05 | 1.05 | 2625.3 |') == (
+        '| 0.00148 | 7.31e-05 | 1.05 | 2625.3 |')
 
 
 def test_help_exits_zero(capsys):

@@ -57,11 +57,17 @@ def _jsonable(value):
     return value
 
 
+# Dynamics modules that report on the model but do not change its results.
+_NOT_MODEL_SOURCE = frozenset({'plots.py', 'report_cli.py', 'timedomain.py', 'validation.py'})
+
+
 def _dynamics_source_digest():
-    """SHA-256 of the dynamics package's source: a code change is an input change."""
+    """SHA-256 of the dynamics model's source: a change of the model is an input change."""
     digest = hashlib.sha256()
     folder = Path(dyn_config.__file__).resolve().parent
     for path in sorted(folder.glob('*.py')):
+        if path.name in _NOT_MODEL_SOURCE:
+            continue
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()
