@@ -24,6 +24,12 @@ package_name = 'hypoid_ros'
 # Executables, each reachable as `ros2 run hypoid_ros <name>` once installed.
 CONSOLE_SCRIPTS = {
     'report': 'hypoid_ros.dynamics.report_cli:main',
+    'build_surface': 'hypoid_ros.surface.build_cli:main',
+    'monitor': 'hypoid_ros.ros.monitor_node:main',
+    'replay': 'hypoid_ros.ros.replay_cli:main',
+    'recover': 'hypoid_ros.ros.recover_cli:main',
+    'make_sample_bags': 'hypoid_ros.ros.make_sample_bags:main',
+    'validation_report': 'hypoid_ros.validation_report:main',
 }
 
 
@@ -41,6 +47,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         share('config', '*.yaml'),
+        share('config', '*.npz'),
         share('launch', '*.launch.py'),
         share('bags', '*'),
     ],
