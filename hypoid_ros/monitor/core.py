@@ -396,14 +396,26 @@ class MonitorCore:
         return WarningEvent(t_s, level, self._message, state, self.values(t_s), periodic)
 
     def diagnostics(self, t_s: float) -> DiagnosticReport:
-        """Status for /diagnostics at time ``t_s`` (re-evaluates staleness first)."""
-        if self._state is None or self._input_state(t_s) is not None:
-            self.tick(t_s)
+        """
+        Status for /diagnostics at time ``t_s``; changes no state.
+
+        Staleness is judged at ``t_s`` even when no ``tick`` has run since the inputs
+        stopped; the state change itself (and its WarningEvent) is left to ``tick``.
+        """
+        blocked = self._input_state(t_s)
+        if blocked is not None:
+            level, code, message = blocked
+            return DiagnosticReport(level, message, (code,), self.values(t_s, (code,)))
+        if self._state is None:
+            return DiagnosticReport(Level.STALE, 'not evaluated yet', (STATE_NO_INPUT,),
+                                    self.values(t_s, (STATE_NO_INPUT,)))
         level, state = self._state
         return DiagnosticReport(level, self._message, state, self.values(t_s))
 
-    def values(self, t_s: float) -> KeyValues:
+    def values(self, t_s: float, state: Optional[Tuple[str, ...]] = None) -> KeyValues:
         """Key/value pairs with units in the keys, from the latest sample."""
+        if state is None:
+            state = self._state[1] if self._state else (STATE_NO_INPUT,)
         s = self._sample
         speed = self._speed
         speed_abs = abs(speed) if speed is not None else None
@@ -411,7 +423,7 @@ class MonitorCore:
         kv = s.kv if ok and not self._light_load else None
         nearest = self.index.nearest(speed_abs) if speed_abs is not None else None
         v = [
-            ('state', ','.join(self._state[1]) if self._state else STATE_NO_INPUT),
+            ('state', ','.join(state)),
             ('pinion speed [rad/s]', _fmt(speed)),
             ('pinion speed [rpm]', _fmt(None if speed is None else speed / RPM_TO_RAD_S)),
             ('pinion torque [N*m]', _fmt(self._torque)),

@@ -310,3 +310,15 @@ def test_deterministic():
         return [(o.level, o.state, o.kv, o.publish,
                  o.warning.message if o.warning else None) for o in outs]
     assert run() == run()
+
+
+def test_diagnostics_changes_no_state_and_tick_reports_the_change():
+    core = make_core(input_timeout_s=0.5)
+    ramp(core, 0.0, 0.5, 50.0, 50.0)
+    report = core.diagnostics(2.0)
+    assert report.level == Level.STALE and report.state == (STATE_STALE,)
+    assert dict(report.values)['state'] == STATE_STALE
+    assert core.level == Level.OK
+    event = core.tick(2.0)
+    assert event is not None and event.level == Level.STALE and not event.periodic
+    assert core.diagnostics(2.1).level == Level.STALE
