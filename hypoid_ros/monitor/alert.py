@@ -156,6 +156,7 @@ class CriticalIndex:
             sorted(criticals, key=lambda c: c.speed_rad_s))
         self.speeds = [c.speed_rad_s for c in self.criticals]
         self.zeta = zeta
+        self._band_cache = {}
 
     def nearest(self, speed_abs: float) -> Optional[CriticalSpeed]:
         """Critical speed nearest to ``speed_abs`` [rad/s], None when there are none."""
@@ -175,17 +176,32 @@ class CriticalIndex:
         """Critical speeds whose predicted K_v peak reaches ``kv_warn``."""
         return [c for c in self.criticals if c.kv_peak >= kv_warn]
 
+    def _bands(self, kv_warn: float, multiple: float):
+        key = (kv_warn, multiple)
+        bands = self._band_cache.get(key)
+        if bands is None:
+            dangerous = self.dangerous(kv_warn)
+            # Half-widths grow with omega_c, so both edges ascend with the critical speeds.
+            highs = [c.speed_rad_s + band_half_width(c, self.zeta, multiple) for c in dangerous]
+            lows = [c.speed_rad_s - band_half_width(c, self.zeta, multiple) for c in dangerous]
+            bands = (dangerous, lows, highs)
+            if len(self._band_cache) > 16:
+                self._band_cache.clear()
+            self._band_cache[key] = bands
+        return bands
+
     def in_band(self, speed_abs: float, kv_warn: float,
                 multiple: float) -> Optional[CriticalSpeed]:
         """Return the dangerous critical whose band holds ``speed_abs`` (closest of several)."""
+        dangerous, lows, highs = self._bands(kv_warn, multiple)
         hit = None
-        for c in self.criticals:
-            if c.kv_peak < kv_warn:
-                continue
-            d = abs(speed_abs - c.speed_rad_s)
-            if d <= band_half_width(c, self.zeta, multiple):
-                if hit is None or d < abs(speed_abs - hit.speed_rad_s):
-                    hit = c
+        # Bands at and after the first one whose upper edge reaches the speed.
+        for i in range(bisect_left(highs, speed_abs), len(dangerous)):
+            if lows[i] > speed_abs:
+                break
+            c = dangerous[i]
+            if hit is None or abs(speed_abs - c.speed_rad_s) < abs(speed_abs - hit.speed_rad_s):
+                hit = c
         return hit
 
     def approach(self, speed_abs: float, rate: Optional[float], kv_warn: float,

@@ -123,3 +123,16 @@ def test_time_to_reach():
     assert time_to_reach(90.0, -5.0, 100.0) == math.inf
     assert time_to_reach(90.0, None, 100.0) == math.inf
     assert time_to_reach(90.0, 0.0, 100.0) == math.inf
+
+
+def test_in_band_matches_a_full_scan_with_overlapping_bands():
+    rng = random.Random(5)
+    crits = [crit(rng.uniform(50.0, 1000.0), rng.uniform(1.0, 3.0), i) for i in range(40)]
+    idx = CriticalIndex(crits, 0.05)
+    for _ in range(2000):
+        speed = rng.uniform(0.0, 1100.0)
+        for kv_warn, multiple in ((1.5, 1.0), (1.2, 2.5)):
+            inside = [c for c in crits if c.kv_peak >= kv_warn and
+                      abs(speed - c.speed_rad_s) <= multiple * 0.05 * c.speed_rad_s]
+            best = min(inside, key=lambda c: abs(speed - c.speed_rad_s)) if inside else None
+            assert idx.in_band(speed, kv_warn, multiple) == best
