@@ -25,7 +25,7 @@ is within 1/sqrt(2) of its peak. Raising uses ``band_set_zeta_multiple``, cleari
 from bisect import bisect_left
 from collections import deque
 import math
-from typing import Iterable, NamedTuple, Optional, Sequence, Tuple
+from typing import Callable, Iterable, NamedTuple, Optional, Sequence, Tuple
 
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.surface.sample import CriticalSpeed
@@ -190,9 +190,16 @@ class CriticalIndex:
             self._band_cache[key] = bands
         return bands
 
-    def in_band(self, speed_abs: float, kv_warn: float,
-                multiple: float) -> Optional[CriticalSpeed]:
-        """Return the dangerous critical whose band holds ``speed_abs`` (closest of several)."""
+    def in_band(self, speed_abs: float, kv_warn: float, multiple: float,
+                predicted: Optional[Callable[[CriticalSpeed], float]] = None,
+                ) -> Optional[CriticalSpeed]:
+        """
+        Return the dangerous critical whose band holds ``speed_abs`` (closest of several).
+
+        A band is dangerous when its K_v peak over all torques reaches ``kv_warn`` and, when
+        ``predicted`` is given (K_v the surface predicts at the critical speed for the
+        current torque), that prediction reaches it too.
+        """
         dangerous, lows, highs = self._bands(kv_warn, multiple)
         hit = None
         # Bands at and after the first one whose upper edge reaches the speed.
@@ -200,16 +207,24 @@ class CriticalIndex:
             if lows[i] > speed_abs:
                 break
             c = dangerous[i]
+            if predicted is not None and predicted(c) < kv_warn:
+                continue
             if hit is None or abs(speed_abs - c.speed_rad_s) < abs(speed_abs - hit.speed_rad_s):
                 hit = c
         return hit
 
     def approach(self, speed_abs: float, rate: Optional[float], kv_warn: float,
-                 multiple: float) -> Optional[Approach]:
-        """First dangerous band the speed reaches at constant ``rate`` [rad/s^2], or None."""
+                 multiple: float,
+                 predicted: Optional[Callable[[CriticalSpeed], float]] = None,
+                 horizon_s: float = math.inf) -> Optional[Approach]:
+        """
+        First dangerous band the speed reaches at constant ``rate`` [rad/s^2], or None.
+
+        Dangerous as in :meth:`in_band`; bands reached later than ``horizon_s`` are ignored.
+        """
         if rate is None or rate == 0.0:
             return None
-        first = None
+        ahead = []
         for c in self.criticals:
             if c.kv_peak < kv_warn:
                 continue
@@ -220,9 +235,13 @@ class CriticalIndex:
             if distance * rate <= 0.0:
                 continue
             t = distance / rate
-            if first is None or t < first.time_s:
-                first = Approach(c, t)
-        return first
+            if t <= horizon_s:
+                ahead.append((t, c.speed_rad_s, c))
+        # The prediction costs a surface query: ask in order of arrival, stop at the first.
+        for t, _, c in sorted(ahead, key=lambda item: item[:2]):
+            if predicted is None or predicted(c) >= kv_warn:
+                return Approach(c, t)
+        return None
 
 
 def time_to_reach(speed_abs: float, rate: Optional[float], target_rad_s: float) -> float:
@@ -240,6 +259,9 @@ class AlertInputs(NamedTuple):
     kv: Optional[float]
     contact_loss: bool
     rate: Optional[float]
+    # K_v predicted at a critical speed for the current torque (None: judge bands by their
+    # peak over all torques).
+    predicted: Optional[Callable[[CriticalSpeed], float]] = None
 
 
 class AlertStateMachine:
@@ -277,15 +299,16 @@ class AlertStateMachine:
         """Evaluate at time ``t_s``; return True when any latch changed."""
         cfg = self.config
         idx = self.index
-        in_set = idx.in_band(x.speed_abs, cfg.kv_warn, cfg.band_set_zeta_multiple)
-        in_clear = in_set or idx.in_band(x.speed_abs, cfg.kv_warn, cfg.band_clear_zeta_multiple)
+        in_set = idx.in_band(x.speed_abs, cfg.kv_warn, cfg.band_set_zeta_multiple,
+                             x.predicted)
+        in_clear = in_set or idx.in_band(x.speed_abs, cfg.kv_warn, cfg.band_clear_zeta_multiple,
+                                         x.predicted)
         self.band_critical = in_clear
         if cfg.trend_horizon_s > 0.0 and x.rate is not None and \
                 abs(x.rate) >= cfg.trend_min_rate_rad_s2:
             approach = idx.approach(x.speed_abs, x.rate, cfg.kv_warn,
-                                    cfg.band_set_zeta_multiple)
-            if approach is not None and approach.time_s > cfg.trend_horizon_s:
-                approach = None
+                                    cfg.band_set_zeta_multiple, x.predicted,
+                                    cfg.trend_horizon_s)
         else:
             approach = None
         self.approach = approach

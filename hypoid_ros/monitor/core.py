@@ -284,9 +284,15 @@ class MonitorCore:
         kv_defined = status == STATUS_OK and not self._light_load
         # At light load contact loss is what rattle is; it is reported as that state.
         contact_loss = status == STATUS_OK and not self._light_load and sample.contact_loss
+        query = self.surface.query
+
+        def predicted(critical):
+            # A band is judged at the torque now applied, on the flank now loaded.
+            return query(math.copysign(critical.speed_rad_s, speed), torque).kv
         self.alerts.update(t_s, AlertInputs(
             speed_abs=speed_abs, kv=sample.kv if kv_defined else None,
-            contact_loss=contact_loss, rate=self._rate))
+            contact_loss=contact_loss, rate=self._rate,
+            predicted=predicted if status == STATUS_OK else None))
         state = []
         level = Level.OK
         for latch, code, lvl in _LATCH_STATE:

@@ -41,29 +41,47 @@ def test_kv_and_forces_equal_the_surface(real_surface):
             assert dict(core.values(t))['flank'] == ref.flank
 
 
+def _ramp(surface, cfg, torque):
+    """360 -> 470 rad/s at 20 rad/s^2 and constant ``torque``; the core's outputs."""
+    core = MonitorCore(surface, cfg)
+    outs = []
+    for k in range(int(5.5 * RATE_HZ) + 1):
+        t = k / RATE_HZ
+        core.on_torque(t, torque)
+        core.on_speed(t, 360.0 + 20.0 * t)
+        outs.append(core.step(t))
+    return outs
+
+
 def test_ramp_through_a_real_critical_speed(real_surface):
     _, surface = real_surface
     cfg = MonitorConfig().with_values(trend_horizon_s=0.0, raise_dwell_s=0.05,
                                       clear_dwell_s=0.3)
     (crit,) = dangerous_critical(surface, cfg.kv_warn, 360.0, 470.0)
     half = surface.zeta * crit.speed_rad_s
-    core = MonitorCore(surface, cfg)
-    # 360 -> 470 rad/s at 20 rad/s^2, 100 N*m.
-    n = int(5.5 * RATE_HZ)
-    outs = []
-    for k in range(n + 1):
-        t = k / RATE_HZ
-        core.on_torque(t, 100.0)
-        core.on_speed(t, 360.0 + 20.0 * t)
-        outs.append(core.step(t))
+    # At 10 N*m the surface predicts K_v above kv_warn at this critical speed.
+    torque = 10.0
+    assert surface.query(crit.speed_rad_s, torque).kv >= cfg.kv_warn
+    outs = _ramp(surface, cfg, torque)
     band = [o for o in outs if STATE_CRITICAL_BAND in o.state]
     assert band
     assert crit.speed_rad_s - half <= band[0].speed_rad_s <= crit.speed_rad_s - half + 2.0
     assert band[-1].speed_rad_s >= crit.speed_rad_s + cfg.band_clear_zeta_multiple * half
-    assert outs[-1].state == (STATE_OK,)
+    assert STATE_CRITICAL_BAND not in outs[-1].state
     raised = next(o.warning for o in band if o.warning is not None)
     assert f'harmonic {crit.harmonic}' in raised.message
     assert crit.mode_label in raised.message
+
+
+def test_band_is_judged_at_the_current_torque(real_surface):
+    """The same band at 100 N*m, where the predicted K_v stays below kv_warn: no WARN."""
+    _, surface = real_surface
+    cfg = MonitorConfig().with_values(trend_horizon_s=0.0, raise_dwell_s=0.05,
+                                      clear_dwell_s=0.3)
+    (crit,) = dangerous_critical(surface, cfg.kv_warn, 360.0, 470.0)
+    assert surface.query(crit.speed_rad_s, 100.0).kv < cfg.kv_warn
+    outs = _ramp(surface, cfg, 100.0)
+    assert all(o.state == (STATE_OK,) for o in outs)
 
 
 def test_standstill_light_load_and_beyond_range(real_surface):

@@ -76,7 +76,11 @@ def test_ramp_through_a_real_critical_speed_over_dds(harness, real_surface):
     h = harness(raise_dwell_s=0.05, clear_dwell_s=0.2, trend_horizon_s=0.0)
     (crit,) = dangerous_critical(surface, 1.5, 360.0, 470.0)
     half = surface.zeta * crit.speed_rad_s
-    h.probe.prime(100.0)
+    # A light torque, at which the surface predicts K_v above kv_warn in this band (at
+    # 100 N*m it does not, and the band raises nothing).
+    torque = 13.0
+    assert surface.query(crit.speed_rad_s, torque).kv >= 1.5
+    h.probe.prime(torque)
     sent = []
     t0 = time.monotonic()
     for k in range(int(200.0 * 3.0) + 1):
@@ -84,17 +88,19 @@ def test_ramp_through_a_real_critical_speed_over_dds(harness, real_surface):
         if delay > 0:
             time.sleep(delay)
         speed = 380.0 + 25.0 * k / 200.0
-        h.probe.send(speed, 100.0)
+        h.probe.send(speed, torque)
         sent.append((time.monotonic(), speed))
     time.sleep(0.3)
 
     def speed_at(t):
         return [s for ts, s in sent if ts <= t][-1]
     warnings = h.probe.snapshot('warnings')
-    raised = [(t, m) for t, m in warnings if m.level == DiagnosticStatus.WARN]
+    # K_v itself may reach kv_warn just before the band starts (the peak is wider than the
+    # band of the least damped mode); the band's own WARN names the harmonic.
+    raised = [(t, m) for t, m in warnings if m.level == DiagnosticStatus.WARN
+              and f'harmonic {crit.harmonic}' in m.message]
     assert raised, [m.message for _, m in warnings]
     assert abs(speed_at(raised[0][0]) - crit.speed_rad_s) <= half
-    assert f'harmonic {crit.harmonic}' in raised[0][1].message
     cleared = [t for t, m in warnings if t > raised[0][0] and m.level == DiagnosticStatus.OK]
     assert cleared
     assert speed_at(cleared[0]) >= crit.speed_rad_s + 1.5 * half
