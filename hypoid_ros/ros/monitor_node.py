@@ -452,8 +452,35 @@ def run(args=None, *, surface=None) -> int:
     return code
 
 
+def usage() -> str:
+    """Return the ``monitor --help`` text: invocation and every parameter with its default."""
+    from dataclasses import fields, MISSING
+    from hypoid_ros.monitor.config import MonitorConfig, NodeConfig
+    lines = [
+        'usage: monitor [-h] [--ros-args -p NAME:=VALUE ... | --params-file FILE]',
+        '',
+        'Live K_v, dynamic mesh force and resonance warnings from pinion speed and torque.',
+        'Subscribes to pinion_speed, pinion_torque (std_msgs/Float64) or joint_states;',
+        'publishes dynamic_load_factor, dynamic_mesh_force, pinion_mesh_force,',
+        'resonance_warning and /diagnostics. Parameters (ros2 run hypoid_ros monitor',
+        '--ros-args --params-file config/monitor.yaml):',
+    ]
+    for cls in (NodeConfig, MonitorConfig):
+        for f in fields(cls):
+            default = f.default if f.default is not MISSING else ''
+            description = f.metadata.get('description', '')
+            lines.append('  {:<28s} {!r:<14} {}'.format(f.name, default, description))
+    return '\n'.join(lines)
+
+
 def main(args=None) -> int:
     """Console script ``monitor``."""
+    argv = list(sys.argv[1:] if args is None else args)
+    # Before --ros-args only the help flags are ours; everything after belongs to ROS.
+    ours = argv[:argv.index('--ros-args')] if '--ros-args' in argv else argv
+    if '-h' in ours or '--help' in ours:
+        print(usage())
+        return 0
     return run(args)
 
 
