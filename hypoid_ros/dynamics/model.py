@@ -265,3 +265,23 @@ def static_solution(model, torque_n_m):
     q = np.zeros(model.n_dof)
     q[free] = np.linalg.solve(model.stiffness[np.ix_(free, free)], force[free])
     return q
+
+
+def elastic_state_system(model):
+    """
+    First-order form of the elastic equations in the M-orthonormal elastic basis (7.3).
+
+    Returns ``(A, b, n)``: state matrix ``A = [[0, I], [-K_r, -C_r]]`` of the state
+    ``[x, x']`` with ``q = basis x``, the mesh direction ``b = basis^T h`` and the number of
+    elastic coordinates ``n``. Shared by the frequency-domain solution and the time
+    integration that checks it, so both solve the same equations.
+    """
+    basis = model.elastic_basis
+    k_r = basis.T @ model.stiffness @ basis
+    c_r = basis.T @ model.damping @ basis
+    n = k_r.shape[0]
+    state = np.zeros((2 * n, 2 * n))
+    state[:n, n:] = np.eye(n)
+    state[n:, :n] = -k_r
+    state[n:, n:] = -c_r
+    return state, basis.T @ model.h, n

@@ -71,15 +71,8 @@ def frequency_response(model):
     subsystem has distinct complex poles, so its eigenvectors diagonalise it.
     """
     basis = model.elastic_basis
-    k_r = basis.T @ model.stiffness @ basis
-    c_r = basis.T @ model.damping @ basis
-    n = k_r.shape[0]
-    state = np.zeros((2 * n, 2 * n))
-    state[:n, n:] = np.eye(n)
-    state[n:, :n] = -k_r
-    state[n:, n:] = -c_r
+    state, b, n = mdl.elastic_state_system(model)
     poles, vectors = np.linalg.eig(state)
-    b = basis.T @ model.h
     forcing = np.linalg.solve(vectors, np.concatenate([np.zeros(n), b]))
     displacement = vectors[:n]
     mesh = (b @ displacement) * forcing

@@ -29,6 +29,7 @@ The same equations ``M q'' + C q' + K_bar q = h u(t)``, with
 
 import math
 
+from hypoid_ros.dynamics import model as mdl
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -48,19 +49,6 @@ def _forcing(model, excitation, mesh_rate, static_force):
     return parts
 
 
-def _elastic_system(model):
-    basis = model.elastic_basis
-    k_r = basis.T @ model.stiffness @ basis
-    c_r = basis.T @ model.damping @ basis
-    n = k_r.shape[0]
-    state = np.zeros((2 * n, 2 * n))
-    state[:n, n:] = np.eye(n)
-    state[n:, :n] = -k_r
-    state[n:, n:] = -c_r
-    b = basis.T @ model.h
-    return state, b, n
-
-
 def _mesh_force(model, b, n, y, e, e_dot, parametric):
     """Dynamic mesh force from states y (2n, m) (theory eq. 7.2)."""
     delta = b @ y[:n] - e
@@ -77,7 +65,7 @@ def periodic_steady_state(model, excitation, speed_rad_s, static_force, samples=
         dynamic mesh force there (N), and the relative periodicity residual
         |x(T) - x(0)| / |x(0)| of the final integration.
     """
-    state, b, n = _elastic_system(model)
+    state, b, n = mdl.elastic_state_system(model)
     rate = model.config.pinion.teeth * abs(speed_rad_s)
     period = 2.0 * math.pi / rate
     parts = _forcing(model, excitation, rate, static_force)
