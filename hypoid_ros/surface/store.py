@@ -75,9 +75,12 @@ def _dynamics_source_digest():
 
 def input_hash(gear_pair_config, options):
     """Return the SHA-256 identifying what a surface is built from."""
+    gear_pair = _jsonable(gear_pair_config)
+    # Where the file was read from does not change the model; its contents do.
+    gear_pair.pop('source', None)
     payload = {
         'format_version': FORMAT_VERSION,
-        'gear_pair': _jsonable(gear_pair_config),
+        'gear_pair': gear_pair,
         'options': options.as_dict(),
         'dynamics_source': _dynamics_source_digest(),
     }

@@ -53,10 +53,13 @@ def test_round_trip_is_exact(example_surface, saved):
     assert os.stat(saved).st_mode & 0o644 == 0o644
 
 
-def test_input_hash_tracks_configuration_and_options():
+def test_input_hash_tracks_configuration_and_options(tmp_path):
     config = dyn_config.load_gear_pair(GEAR_PAIR)
     base = store.input_hash(config, SurfaceOptions())
     assert base == store.input_hash(dyn_config.load_gear_pair(GEAR_PAIR), SurfaceOptions())
+    moved = tmp_path / 'elsewhere.yaml'
+    moved.write_bytes(GEAR_PAIR.read_bytes())
+    assert store.input_hash(dyn_config.load_gear_pair(moved), SurfaceOptions()) == base
     stiffer = dataclasses.replace(config, mesh_stiffness_n_per_m=6.0e8)
     assert store.input_hash(stiffer, SurfaceOptions()) != base
     assert store.input_hash(config, SurfaceOptions(torque_nodes=17)) != base
