@@ -12,15 +12,354 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The main job of `bash run.sh demo`: the model report for the bundled example gear pair."""
+"""
+The main job of ``bash run.sh demo``: the whole chain on the bundled example gear pair.
 
+1. a short model summary (mesh mode, its critical speeds, the main resonance);
+2. the monitor node as a subprocess, on simulated time, recording to MCAP;
+3. a bundled bag replayed into it faster than real time;
+4. every change of ``resonance_warning`` printed as it arrives;
+5. the node stopped with SIGINT, and its MCAP log read back (topics, message counts);
+6. the offline analysis (``analyze``) of the recorded log: summary, CSV and plots.
+
+Outputs go to ``out/demo/`` of the repository (``--output-dir`` to change it): ``mcap/``
+(the node's log), ``report/`` (the offline analysis), ``monitor.log`` and ``replay.log``.
+"""
+
+import argparse
+import glob
+import importlib.util
+import os
+import signal
+import subprocess
 import sys
+import time
+
+_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# Bag seconds per wall second: the run-up passes four critical bands in 20 s of wall time.
+DEFAULT_RATE = 10.0
+# /clock ticks per wall second: at the default rate one tick per 20 ms of bag time, so the
+# node stamps each 50 Hz sample with its own time (the trend and dwell times need that).
+CLOCK_TICKS_PER_BAG_SECOND = 50.0
+# Longest waits (s): start-up includes a surface build when the bundled file is stale.
+NODE_START_TIMEOUT_S = 60.0
+NODE_STOP_TIMEOUT_S = 15.0
+_LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
+# Alert thresholds of the demo, given to the node and to the offline analysis alike. The
+# shipped kv_warn (1.5) is above every K_v of the example pair at the bags' 100 N*m (the
+# main resonance peaks at about 1.13), so nothing would be raised.
+DEMO_PARAMS = (('kv_warn', 1.1), ('kv_warn_clear', 1.08))
+
+
+class DemoError(RuntimeError):
+    """A step of the demo failed; the message says which and why."""
+
+
+def _parse(argv):
+    parser = argparse.ArgumentParser(
+        prog='demo', description='End-to-end demo: model summary, live monitor on a replayed '
+        'bag, its MCAP log and the offline analysis.')
+    parser.add_argument('--output-dir', default=os.path.join(_ROOT, 'out', 'demo'),
+                        help='where the MCAP log and the report go (default: out/demo)')
+    parser.add_argument('--bag', default=None,
+                        help='bag to replay (default: the bundled bags/runup.mcap)')
+    parser.add_argument('--rate', type=float, default=DEFAULT_RATE,
+                        help=f'replay speed factor (default {DEFAULT_RATE:g})')
+    args = parser.parse_args(argv)
+    if not args.rate > 0:
+        parser.error('--rate must be > 0')
+    return args
+
+
+def ros_environment():
+    """Keep DDS on loopback in a private domain, and make the venv an ament prefix."""
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    # A domain of its own, so a demo next to other runs on the machine does not cross-talk.
+    os.environ.setdefault('ROS_DOMAIN_ID', str(10 + os.getpid() % 90))
+    prefixes = [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+    if sys.prefix not in prefixes:
+        os.environ['AMENT_PREFIX_PATH'] = os.pathsep.join([sys.prefix] + prefixes)
+    os.environ.setdefault('MPLBACKEND', 'Agg')
+
+
+def model_summary(out=sys.stdout):
+    """Print the mesh mode, its critical speeds with K_v, and the main resonance."""
+    from hypoid_ros.dynamics.analysis import GearPairAnalysis
+    from hypoid_ros.ros.make_sample_bags import main_resonance
+    analysis = GearPairAnalysis(warn=False)
+    torque = analysis.config.load_torque_n_m
+    modes = analysis.modes()
+    mesh_share = modes.energy['mesh']
+    mesh = max(range(modes.count), key=lambda r: mesh_share[r])
+    criticals = [c for c in analysis.critical_speeds((0.0, 10000.0)) if c.mode_index == mesh]
+    kv = analysis.kv([c.speed_rpm for c in criticals], torque)
+    main = main_resonance(torque)
+    out.write(f'Model: {analysis.source_config.source} ({analysis.dof_model}, '
+              f'{analysis.damping_model} damping)\n')
+    out.write(f'  mesh mode: {modes.frequencies_hz[mesh]:.1f} Hz ({modes.labels[mesh]}, '
+              f'{mesh_share[mesh]:.0%} of its strain energy in the mesh)\n')
+    out.write(f'  its critical speeds in 0-10,000 rpm, K_v at {torque:g} N*m:\n')
+    for c, k in zip(criticals, kv):
+        out.write(f'    h={c.harmonic:<2d} {c.speed_rpm:8.1f} rpm ({c.speed_rad_s:6.1f} rad/s)  '
+                  f'K_v {k:.3f}\n')
+    out.write(f'  main resonance: {main.speed_rpm:.1f} rpm (mesh harmonic {main.harmonic})\n')
+    out.flush()
+
+
+def write_params(path):
+    """Write DEMO_PARAMS as a ROS 2 params file (the node's and analyze's format)."""
+    lines = ['/**:', '  ros__parameters:'] + [f'    {k}: {v!r}' for k, v in DEMO_PARAMS]
+    with open(path, 'w') as f:
+        f.write('\n'.join(lines) + '\n')
+    return path
+
+
+def _child_env():
+    env = dict(os.environ)
+    env['PYTHONPATH'] = os.pathsep.join(
+        [_ROOT] + [p for p in [env.get('PYTHONPATH')] if p])
+    env['PYTHONUNBUFFERED'] = '1'
+    env['RCUTILS_LOGGING_BUFFERED_STREAM'] = '0'
+    return env
+
+
+def _tail(path, lines=15):
+    try:
+        with open(path, errors='replace') as f:
+            return ''.join(f.readlines()[-lines:])
+    except OSError:
+        return ''
+
+
+class Child:
+    """A subprocess whose output goes to a log file; stopped by signal, never left behind."""
+
+    def __init__(self, name, cmd, log_path):
+        self.name = name
+        self.log_path = log_path
+        self._log = open(log_path, 'w')
+        self.proc = subprocess.Popen(cmd, env=_child_env(), stdout=self._log,
+                                     stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+
+    def running(self):
+        return self.proc.poll() is None
+
+    def stop(self, timeout_s=NODE_STOP_TIMEOUT_S):
+        """SIGINT (a node finishes its MCAP file on it), SIGKILL if that is not enough."""
+        if self.running():
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout_s)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self._log.close()
+        return self.proc.returncode
+
+    def failure(self, what):
+        return DemoError(f'{what} (exit code {self.proc.returncode}); last lines of '
+                         f'{self.log_path}:\n{_tail(self.log_path)}')
+
+
+def _bag_start_ns(bag):
+    from hypoid_ros.ros.mcap_reading import read_summary
+    _, summary = read_summary(bag)
+    return summary.statistics.message_start_time
+
+
+class WarningPrinter:
+    """Subscribes to resonance_warning and prints one line per state change."""
+
+    def __init__(self, node, origin_ns, out=sys.stdout):
+        from diagnostic_msgs.msg import DiagnosticStatus
+        from hypoid_ros.ros.monitor_node import WARNING_QOS
+        self.node = node
+        self.origin_ns = origin_ns
+        self.out = out
+        self.changes = []
+        # The node's QoS (reliable, transient local): the current state arrives on joining.
+        self.sub = node.create_subscription(
+            DiagnosticStatus, 'resonance_warning', self._on_warning, WARNING_QOS)
+
+    def _on_warning(self, msg):
+        values = {kv.key: kv.value for kv in msg.values}
+        if values.get('repeat') == 'true':
+            return
+        level = msg.level[0] if isinstance(msg.level, bytes) else int(msg.level)
+        t_s = (self.node.get_clock().now().nanoseconds - self.origin_ns) * 1e-9
+        name = _LEVELS.get(level, str(level))
+        self.changes.append((t_s, name, msg.message))
+        speed = values.get('pinion speed [rpm]', 'n/a')
+        kv = values.get('K_v [-]', 'n/a')
+        # The state before the first /clock tick (the node's start-up) has no bag time.
+        when = f'{t_s:7.2f}' if t_s >= 0.0 else f'{"-":>7}'
+        self.out.write(f'  [sim {when} s] {name:<5} {msg.message}  '
+                       f'(speed {speed} rpm, K_v {kv})\n')
+        self.out.flush()
+
+
+def summarize_log(path, out=sys.stdout):
+    """Print the topics of a finished MCAP log with their message counts; return them."""
+    from mcap.reader import make_reader
+    with open(path, 'rb') as f:
+        summary = make_reader(f).get_summary()
+    if summary is None or summary.statistics is None:
+        raise DemoError(f'{path}: MCAP log without summary (not finished)')
+    stats = summary.statistics
+    counts = {}
+    for cid, channel in summary.channels.items():
+        counts[channel.topic] = stats.channel_message_counts.get(cid, 0)
+    span = (stats.message_end_time - stats.message_start_time) * 1e-9
+    out.write(f'MCAP log: {path}\n  {stats.message_count} messages over {span:.1f} s of '
+              'sim time:\n')
+    for topic in sorted(counts):
+        channel = next(c for c in summary.channels.values() if c.topic == topic)
+        schema = summary.schemas[channel.schema_id].name
+        out.write(f'    {topic:<22} {schema:<38} {counts[topic]:>7}\n')
+    out.flush()
+    return counts
+
+
+def offline_report(log_path, report_dir, params, out=sys.stdout):
+    """Run the offline analysis (``analyze``) on the recorded log into ``report_dir``."""
+    out.write(f'Offline analysis of {log_path} (analyze):\n')
+    out.flush()
+    if importlib.util.find_spec('hypoid_ros.ros.analyze_cli') is None:
+        out.write('  the offline step is unavailable: hypoid_ros.ros.analyze_cli is not '
+                  'installed\n')
+        return
+    from hypoid_ros.ros import analyze_cli
+    code = analyze_cli.main([log_path, '--output-dir', report_dir, '--params', params])
+    sys.stdout.flush()
+    if code != 0:
+        raise DemoError(f'analyze exited with {code}')
+    files = sorted(os.listdir(report_dir)) if os.path.isdir(report_dir) else []
+    out.write(f'Report files in {report_dir}: {", ".join(files) or "none"}\n')
+
+
+def _spin_until(executor, done, timeout_s, what):
+    deadline = time.monotonic() + timeout_s
+    while not done():
+        if time.monotonic() > deadline:
+            raise DemoError(f'timed out after {timeout_s:g} s: {what}')
+        executor.spin_once(timeout_sec=0.05)
+
+
+def live_run(args, out_dir, out=sys.stdout):
+    """Run steps 2-5 (node, replay, warnings, stop); return the path of the node's log."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from rclpy.signals import SignalHandlerOptions
+
+    bag = args.bag
+    mcap_dir = os.path.join(out_dir, 'mcap')
+    os.makedirs(mcap_dir, exist_ok=True)
+    # Logs of earlier runs would be mistaken for this run's.
+    for old in glob.glob(os.path.join(mcap_dir, '*.mcap')):
+        os.remove(old)
+    origin_ns = _bag_start_ns(bag)
+    clock_hz = CLOCK_TICKS_PER_BAG_SECOND * args.rate
+    children = []
+    # Signals stay with Python (KeyboardInterrupt), so the children are always stopped below.
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    try:
+        node = rclpy.create_node('hypoid_demo', parameter_overrides=[
+            Parameter('use_sim_time', Parameter.Type.BOOL, True)])
+        printer = WarningPrinter(node, origin_ns, out)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        monitor = Child('monitor', [
+            sys.executable, '-m', 'hypoid_ros.ros.monitor_node', '--ros-args',
+            '-p', 'use_sim_time:=true', '-p', 'mcap_enabled:=true',
+            '--params-file', args.params, '-p', f'mcap_directory:={mcap_dir}',
+            '-p', 'mcap_prefix:=demo'],
+            os.path.join(out_dir, 'monitor.log'))
+        children.append(monitor)
+        thresholds = ', '.join(f'{k} {v:g}' for k, v in DEMO_PARAMS)
+        out.write(f'\nMonitor node started (pid {monitor.proc.pid}, ROS_DOMAIN_ID '
+                  f'{os.environ["ROS_DOMAIN_ID"]}, log {monitor.log_path}); waiting for it\n')
+        out.flush()
+
+        def ready():
+            if not monitor.running():
+                raise monitor.failure('the monitor node stopped during start-up')
+            return printer.sub.get_publisher_count() > 0 and node.count_subscribers(
+                '/pinion_speed') > 0
+        _spin_until(executor, ready, NODE_START_TIMEOUT_S, 'monitor node start-up')
+
+        out.write(f'Replaying {bag} at {args.rate:g}x (/clock at {clock_hz:g} Hz; alert '
+                  f'thresholds of the demo: {thresholds}); resonance_warning changes:\n')
+        out.flush()
+        replay = Child('replay', [
+            sys.executable, '-m', 'hypoid_ros.ros.replay_cli', bag, '--rate', str(args.rate),
+            '--clock', str(clock_hz), '--wait-for-subscribers', '10'],
+            os.path.join(out_dir, 'replay.log'))
+        children.append(replay)
+        t0 = time.monotonic()
+
+        def replay_done():
+            if not monitor.running():
+                raise monitor.failure('the monitor node stopped during the replay')
+            return not replay.running()
+        _spin_until(executor, replay_done, 600.0, 'replay')
+        if replay.proc.returncode != 0:
+            raise replay.failure('replay failed')
+        # The last state change can still be on its way.
+        end = time.monotonic() + 0.5
+        _spin_until(executor, lambda: time.monotonic() > end, 1.0, 'last warnings')
+        out.write(f'Replay finished in {time.monotonic() - t0:.1f} s wall time; '
+                  f'{len(printer.changes)} state changes\n')
+        if not any(level in ('WARN', 'ERROR') for _, level, _ in printer.changes):
+            raise DemoError('no resonance warning was raised during the replay')
+
+        code = monitor.stop()
+        if code != 0:
+            raise monitor.failure('the monitor node did not stop cleanly')
+        out.write('Monitor node stopped with SIGINT\n\n')
+    finally:
+        for child in reversed(children):
+            child.stop()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    logs = sorted(glob.glob(os.path.join(mcap_dir, '*.mcap')))
+    if len(logs) != 1:
+        raise DemoError(f'expected one MCAP log in {mcap_dir}, found {len(logs)}')
+    return logs[0]
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
 
 
 def main(argv=None):
-    """Print the dynamics report of the bundled gear pair; return the exit code."""
-    from hypoid_ros.dynamics import report_cli
-    return report_cli.main(argv)
+    """Run the demo; return the exit code (0 ok, 1 a step failed, 130 interrupted)."""
+    args = _parse(argv)
+    ros_environment()
+    from hypoid_ros.paths import share_path
+    args.bag = os.path.abspath(args.bag or share_path('bags', 'runup.mcap'))
+    out_dir = os.path.abspath(args.output_dir)
+    os.makedirs(out_dir, exist_ok=True)
+    args.params = write_params(os.path.join(out_dir, 'demo_params.yaml'))
+    # SIGTERM takes the same way out as Ctrl-C: children stopped, MCAP log finished.
+    signal.signal(signal.SIGTERM, _raise_interrupt)
+    t0 = time.monotonic()
+    try:
+        model_summary()
+        log_path = live_run(args, out_dir)
+        summarize_log(log_path)
+        print()
+        offline_report(log_path, os.path.join(out_dir, 'report'), args.params)
+    except KeyboardInterrupt:
+        print('demo: interrupted', file=sys.stderr)
+        return 130
+    except DemoError as exc:
+        print(f'demo: {exc}', file=sys.stderr)
+        return 1
+    print(f'\nDemo finished in {time.monotonic() - t0:.1f} s; outputs in {out_dir}')
+    return 0
 
 
 if __name__ == '__main__':
