@@ -47,8 +47,11 @@ NODE_STOP_TIMEOUT_S = 15.0
 _LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
 # Alert thresholds of the demo, given to the node and to the offline analysis alike. The
 # shipped kv_warn (1.5) is above every K_v of the example pair at the bags' 100 N*m (the
-# main resonance peaks at about 1.13), so nothing would be raised.
-DEMO_PARAMS = (('kv_warn', 1.1), ('kv_warn_clear', 1.08))
+# main resonance peaks at about 1.13), so nothing would be raised. At 10x a scheduling
+# hiccup of 5 ms is 50 ms of simulated time between a torque and its speed: the pairing
+# age is widened so that it does not show up as unpaired samples (the bag's pairs are
+# simultaneous, so the offline result is the same).
+DEMO_PARAMS = (('kv_warn', 1.1), ('kv_warn_clear', 1.08), ('max_pairing_age_s', 0.2))
 
 
 class DemoError(RuntimeError):
@@ -297,6 +300,8 @@ def live_run(args, out_dir, out=sys.stdout):
             '--clock', str(clock_hz), '--wait-for-subscribers', '10'],
             os.path.join(out_dir, 'replay.log'))
         children.append(replay)
+        out.write(f'  (replay pid {replay.proc.pid}, log {replay.log_path})\n')
+        out.flush()
         t0 = time.monotonic()
 
         def replay_done():
@@ -343,8 +348,10 @@ def main(argv=None):
     out_dir = os.path.abspath(args.output_dir)
     os.makedirs(out_dir, exist_ok=True)
     args.params = write_params(os.path.join(out_dir, 'demo_params.yaml'))
-    # SIGTERM takes the same way out as Ctrl-C: children stopped, MCAP log finished.
+    # SIGTERM takes the same way out as Ctrl-C: children stopped, MCAP log finished. SIGINT
+    # too when started in the background of a script (it then begins ignored).
     signal.signal(signal.SIGTERM, _raise_interrupt)
+    signal.signal(signal.SIGINT, _raise_interrupt)
     t0 = time.monotonic()
     try:
         model_summary()
