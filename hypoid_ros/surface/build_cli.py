@@ -113,7 +113,7 @@ def summary(surface):
     for c in surface.critical_speeds:
         lines.append(
             '  {:7.0f} rpm  harmonic {:2d}  mode {:2d} {:<28s} {:8.1f} Hz  band K_v max {:.3f}'
-            .format(c.speed_rad_s / RPM_TO_RAD_S, c.harmonic, c.mode_index, c.mode_label,
+            .format(c.speed_rad_s / RPM_TO_RAD_S, c.harmonic, c.mode_index + 1, c.mode_label,
                     c.frequency_hz, c.kv_peak))
     return lines
 

@@ -34,7 +34,12 @@ FLANK_NONE = 'none'
 
 @dataclass(frozen=True)
 class CriticalSpeed:
-    """A pinion speed at which mesh harmonic ``harmonic`` excites mode ``mode_index``."""
+    """
+    A pinion speed at which mesh harmonic ``harmonic`` excites mode ``mode_index``.
+
+    ``mode_index`` counts the elastic modes from 0 in ascending frequency; reports and
+    messages number them from 1 (``mode_index + 1``), as the mode tables do.
+    """
 
     speed_rad_s: float
     frequency_hz: float
