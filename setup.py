@@ -30,6 +30,7 @@ CONSOLE_SCRIPTS = {
     'recover': 'hypoid_ros.ros.recover_cli:main',
     'make_sample_bags': 'hypoid_ros.ros.make_sample_bags:main',
     'validation_report': 'hypoid_ros.validation_report:main',
+    'analyze': 'hypoid_ros.ros.analyze_cli:main',
 }
 
 

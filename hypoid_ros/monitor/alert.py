@@ -62,6 +62,11 @@ class Latch:
             return True
         return False
 
+    @property
+    def pending_since(self) -> Optional[float]:
+        """Start of the pending change, None when none is pending."""
+        return self._pending_since
+
     def reset(self) -> None:
         """Back to inactive with nothing pending."""
         self.active = False
@@ -334,3 +339,18 @@ class AlertStateMachine:
     def active(self, name: str) -> bool:
         """Whether latch ``name`` is raised."""
         return self.latches[name].active
+
+    def pending(self) -> Tuple[Tuple[float, float], ...]:
+        """
+        (since, dwell) of each latch with a change pending.
+
+        While the conditions stay as they are, nothing changes until ``t - since >= dwell``
+        holds for one of these (the test ``Latch.update`` applies).
+        """
+        cfg = self.config
+        out = []
+        for latch in self.latches.values():
+            since = latch.pending_since
+            if since is not None:
+                out.append((since, cfg.clear_dwell_s if latch.active else cfg.raise_dwell_s))
+        return tuple(out)

@@ -202,6 +202,24 @@ class MonitorCore:
         self._sample_level = Level.OK
         self.resets += 1
 
+    def set_counts(self, samples: int, paired: int, unpaired: int,
+                   last_ok_t_s: Optional[float]) -> None:
+        """
+        Set the sample counters and the time of the newest paired sample.
+
+        Offline analysis (hypoid_ros.monitor.offline) steps the core only at the samples
+        that can change its state and accounts for the samples in between with this.
+        """
+        self.samples = samples
+        self.paired = paired
+        self.unpaired = unpaired
+        self._last_ok_t = last_ok_t_s
+
+    @property
+    def last_warning_t(self) -> Optional[float]:
+        """Time of the latest resonance_warning (change or repeat), None before the first."""
+        return self._last_warning_t
+
     def _advance(self, t_s: float) -> None:
         # Callbacks of two topics can be a little out of order; a jump back by more than
         # the pairing age is a restarted clock (a replay that loops), not reordering.
