@@ -27,8 +27,8 @@ Outputs go to ``out/demo/`` of the repository (``--output-dir`` to change it): `
 """
 
 import argparse
+import datetime
 import glob
-import importlib.util
 import os
 import signal
 import subprocess
@@ -189,14 +189,19 @@ class WarningPrinter:
         if values.get('repeat') == 'true':
             return
         level = msg.level[0] if isinstance(msg.level, bytes) else int(msg.level)
-        t_s = (self.node.get_clock().now().nanoseconds - self.origin_ns) * 1e-9
+        now_ns = self.node.get_clock().now().nanoseconds
+        t_s = (now_ns - self.origin_ns) * 1e-9
         name = _LEVELS.get(level, str(level))
         self.changes.append((t_s, name, msg.message))
         speed = values.get('pinion speed [rpm]', 'n/a')
         kv = values.get('K_v [-]', 'n/a')
         # The state before the first /clock tick (the node's start-up) has no bag time.
-        when = f'{t_s:7.2f}' if t_s >= 0.0 else f'{"-":>7}'
-        self.out.write(f'  [sim {when} s] {name:<5} {msg.message}  '
+        # The UTC time of day is what the offline summary prints next to its times.
+        when = f'{"-":>7} s {"":12}'
+        if t_s >= 0.0:
+            day = datetime.datetime.fromtimestamp(now_ns * 1e-9, datetime.timezone.utc)
+            when = f'{t_s:7.2f} s {day.strftime("%H:%M:%S.%f")[:12]}'
+        self.out.write(f'  [sim {when}] {name:<5} {msg.message}  '
                        f'(speed {speed} rpm, K_v {kv})\n')
         self.out.flush()
 
@@ -225,13 +230,9 @@ def summarize_log(path, out=sys.stdout):
 
 def offline_report(log_path, report_dir, params, out=sys.stdout):
     """Run the offline analysis (``analyze``) on the recorded log into ``report_dir``."""
+    from hypoid_ros.ros import analyze_cli
     out.write(f'Offline analysis of {log_path} (analyze):\n')
     out.flush()
-    if importlib.util.find_spec('hypoid_ros.ros.analyze_cli') is None:
-        out.write('  the offline step is unavailable: hypoid_ros.ros.analyze_cli is not '
-                  'installed\n')
-        return
-    from hypoid_ros.ros import analyze_cli
     code = analyze_cli.main([log_path, '--output-dir', report_dir, '--params', params])
     sys.stdout.flush()
     if code != 0:

@@ -1,0 +1,137 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The demo end to end, as `bash run.sh demo` runs it: exit 0, warnings, MCAP log, report."""
+
+import glob
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+from mcap.reader import make_reader
+from mcap_ros2.reader import read_ros2_messages
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# A domain of the 71..79 block kept for the end-to-end tests, away from the other tests'.
+DOMAIN_ID = '71'
+EXPECTED_TOPICS = {'/pinion_speed', '/pinion_torque', '/dynamic_load_factor',
+                   '/dynamic_mesh_force', '/pinion_mesh_force', '/resonance_warning',
+                   '/diagnostics'}
+
+
+def _env():
+    env = dict(os.environ)
+    env['PYTHONPATH'] = os.pathsep.join([ROOT] + [p for p in [env.get('PYTHONPATH')] if p])
+    env['ROS_DOMAIN_ID'] = DOMAIN_ID
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env['PYTHONUNBUFFERED'] = '1'
+    return env
+
+
+def test_help_exits_zero():
+    proc = subprocess.run([sys.executable, '-m', 'hypoid_ros.demo', '--help'], env=_env(),
+                          capture_output=True, text=True, timeout=30)
+    assert proc.returncode == 0, proc.stderr
+    assert '--output-dir' in proc.stdout
+
+
+def test_demo_end_to_end(tmp_path):
+    out_dir = tmp_path / 'demo'
+    proc = subprocess.run([sys.executable, '-m', 'hypoid_ros.demo', '--output-dir', str(out_dir)],
+                          env=_env(), capture_output=True, text=True, timeout=180)
+    text = proc.stdout + proc.stderr
+    assert proc.returncode == 0, text
+
+    # The model summary, then at least one warning raised and cleared again while the
+    # run-up crosses a critical band.
+    assert 'mesh mode: ' in proc.stdout and 'main resonance:' in proc.stdout, text
+    lines = re.findall(r'^  \[sim +([0-9.]+) s [0-9:.]+\] (\w+) ', proc.stdout, re.MULTILINE)
+    levels = [level for _, level in lines]
+    assert 'WARN' in levels, text
+    assert 'OK' in levels[levels.index('WARN'):], text
+    times = [float(t) for t, _ in lines]
+    assert times == sorted(times) and times[-1] <= 200.0, text
+
+    # The node's log is finished and readable: every output topic, with the warnings the
+    # demo printed.
+    logs = glob.glob(str(out_dir / 'mcap' / '*.mcap'))
+    assert len(logs) == 1, (logs, text)
+    assert f'MCAP log: {logs[0]}' in proc.stdout
+    topics = set()
+    warnings = []
+    for message in read_ros2_messages(logs[0], topics=['/resonance_warning']):
+        values = {kv.key: kv.value for kv in message.ros_msg.values}
+        if values['repeat'] == 'false':
+            warnings.append(message.ros_msg.message)
+    for message in read_ros2_messages(logs[0]):
+        topics.add(message.channel.topic)
+        if topics >= EXPECTED_TOPICS:
+            break
+    assert topics >= EXPECTED_TOPICS, topics
+    printed = re.findall(r'^  \[sim +[-0-9.]+ s [0-9:. ]*\] \w+ +(.*)  \(speed ', proc.stdout,
+                         re.MULTILINE)
+    # The demo subscribes before the replay starts: it sees every recorded state change
+    # but perhaps the node's first (transient local then hands it the latest one).
+    assert len(printed) >= len(warnings) - 1 and warnings[-len(printed):] == printed, (
+        printed, warnings)
+
+    # The offline report of the recorded log: a CSV and a plot.
+    report = out_dir / 'report'
+    assert glob.glob(str(report / '*.csv')), text
+    assert glob.glob(str(report / '*.png')), text
+
+
+def _gone(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
+def test_ctrl_c_stops_children_and_finishes_the_log(tmp_path):
+    out_dir = tmp_path / 'demo'
+    proc = subprocess.Popen(
+        [sys.executable, '-m', 'hypoid_ros.demo', '--output-dir', str(out_dir)], env=_env(),
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    seen = []
+    try:
+        for line in proc.stdout:
+            seen.append(line)
+            if '(replay pid ' in line:
+                break
+        # Into the replay, with messages recorded.
+        time.sleep(3.0)
+        text = ''.join(seen)
+        monitor_pid = int(re.search(r'Monitor node started \(pid (\d+)', text).group(1))
+        replay_pid = int(re.search(r'\(replay pid (\d+)', text).group(1))
+        proc.send_signal(signal.SIGINT)
+        rest, _ = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    text += rest
+    assert proc.returncode == 130, text
+    assert 'demo: interrupted' in text
+    assert _gone(monitor_pid) and _gone(replay_pid), text
+    # SIGINT reached the node, which finished its file (summary and statistics written).
+    logs = glob.glob(str(out_dir / 'mcap' / '*.mcap'))
+    assert len(logs) == 1, logs
+    with open(logs[0], 'rb') as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None and summary.statistics is not None
