@@ -259,8 +259,9 @@ def live_run(args, out_dir, out=sys.stdout):
     bag = args.bag
     mcap_dir = os.path.join(out_dir, 'mcap')
     os.makedirs(mcap_dir, exist_ok=True)
-    # Logs of earlier runs would be mistaken for this run's.
-    for old in glob.glob(os.path.join(mcap_dir, '*.mcap')):
+    # Logs and reports of earlier runs would be mistaken for this run's.
+    for old in glob.glob(os.path.join(mcap_dir, '*.mcap')) + glob.glob(
+            os.path.join(out_dir, 'report', 'demo_*_analysis.*')):
         os.remove(old)
     origin_ns = _bag_start_ns(bag)
     clock_hz = CLOCK_TICKS_PER_BAG_SECOND * args.rate

@@ -91,8 +91,11 @@ def test_demo_end_to_end(tmp_path):
 
     # The offline report of the recorded log: a CSV and a plot.
     report = out_dir / 'report'
-    assert glob.glob(str(report / '*.csv')), text
-    assert glob.glob(str(report / '*.png')), text
+    stem = os.path.splitext(os.path.basename(logs[0]))[0]
+    assert sorted(os.listdir(report)) == [f'{stem}_analysis.csv', f'{stem}_analysis.png'], text
+    with open(report / f'{stem}_analysis.csv') as f:
+        assert f.readline().startswith('time_s,'), text
+        assert sum(1 for _ in f) > 1000, text
 
 
 def _gone(pid):
