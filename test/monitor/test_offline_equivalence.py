@@ -151,6 +151,10 @@ def _synthetic(surface, config, seed, n=6000):
     speed = np.concatenate(pieces)
     speed = np.resize(speed, n) * np.where(rng.random(n) < 0.1, -1.0, 1.0)
     torque = np.where(rng.random(n) < 0.5, 100.0, 40.0) + rng.normal(0.0, 30.0, n)
+    # Near the main resonance at low torque the surface predicts contact loss.
+    a = int(rng.integers(0, n - 400))
+    speed[a:a + 300] = rng.uniform(800.0, 830.0, 300)
+    torque[a:a + 300] = rng.uniform(3.0, 16.0, 300) * rng.choice([-1.0, 1.0], 300, p=[0.8, 0.2])
     # Light load, sign changes, out of range and beyond the sensor limits.
     torque[rng.random(n) < 0.1] = rng.normal(0.0, config.light_load_torque_nm * 1.5)
     speed[rng.random(n) < 0.01] = 1500.0
@@ -228,7 +232,8 @@ def test_synthetic_signals_reach_every_alert(real_surface):
         ref = reference(surface, config, st, sv, tt, tv)
         seen |= {code for o in ref[0] for code in o.state}
         assert_identical(analyze_samples(surface, config, st, sv, tt, tv), ref)
-    assert {'critical_band', 'approaching_critical', 'kv_warn', 'kv_error'} <= seen
+    assert {'critical_band', 'approaching_critical', 'kv_warn', 'kv_error',
+            'contact_loss'} <= seen
 
 
 def test_rpm_input_and_explicit_order(real_surface):
