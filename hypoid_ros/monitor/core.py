@@ -142,7 +142,7 @@ def _finite(*xs: float) -> bool:
 
 def _describe(c: CriticalSpeed) -> str:
     return (f'critical speed {c.speed_rad_s:.4g} rad/s ({c.frequency_hz:.4g} Hz, mode '
-            f'{c.mode_index} "{c.mode_label}", harmonic {c.harmonic})')
+            f'{c.mode_index + 1} "{c.mode_label}", harmonic {c.harmonic})')
 
 
 class MonitorCore:
@@ -471,7 +471,7 @@ class MonitorCore:
                 ('nearest critical speed [rad/s]', _fmt(nearest.speed_rad_s)),
                 ('nearest critical speed [rpm]', _fmt(nearest.speed_rad_s / RPM_TO_RAD_S)),
                 ('nearest critical frequency [Hz]', _fmt(nearest.frequency_hz)),
-                ('nearest critical mode', f'{nearest.mode_index} {nearest.mode_label}'),
+                ('nearest critical mode', f'{nearest.mode_index + 1} {nearest.mode_label}'),
                 ('nearest critical harmonic', str(nearest.harmonic)),
                 ('nearest critical K_v peak [-]', _fmt(nearest.kv_peak)),
                 ('margin to critical [rad/s]', _fmt(margin)),

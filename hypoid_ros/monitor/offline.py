@@ -732,7 +732,7 @@ def format_summary(summary: Summary, title: str = '') -> str:
     lines.append('time in resonance bands (raise band; * dangerous at kv_warn):')
     for b in s.bands:
         lines.append(f'  {"*" if b.dangerous else " "} {b.speed_rad_s:9.2f} rad/s '
-                     f'{b.speed_rad_s / RPM_TO_RAD_S:8.1f} rpm  mode {b.mode_index} '
+                     f'{b.speed_rad_s / RPM_TO_RAD_S:8.1f} rpm  mode {b.mode_index + 1} '
                      f'"{b.mode_label}" harmonic {b.harmonic}: {b.seconds:.2f} s')
     if s.kv_max is None:
         lines.append('maximum K_v: none defined')

@@ -89,7 +89,7 @@ def test_ramp_through_critical_warns_in_band_and_clears_after():
     events = [o.warning for o in outs if o.warning is not None and not o.warning.periodic]
     levels = [e.level for e in events]
     assert levels[0] == Level.OK and Level.WARN in levels and levels[-1] == Level.OK
-    assert any('mode 0 "pinion bending", harmonic 1' in e.message for e in events)
+    assert any('mode 1 "pinion bending", harmonic 1' in e.message for e in events)
 
 
 def test_kv_warn_and_band_reasons_and_diagnostic_values():
