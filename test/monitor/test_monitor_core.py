@@ -101,7 +101,7 @@ def test_kv_warn_and_band_reasons_and_diagnostic_values():
     values = dict(report.values)
     assert float(values['K_v [-]']) == pytest.approx(SdofSurface().kv_at(100.0), rel=1e-5)
     assert float(values['nearest critical speed [rad/s]']) == 100.0
-    assert values['nearest critical mode'] == '0 pinion bending'
+    assert values['nearest critical mode'] == '1 pinion bending'
     assert values['nearest critical harmonic'] == '1'
     assert float(values['margin to critical [rad/s]']) == pytest.approx(0.0, abs=1e-9)
     assert float(values['mesh frequency [Hz]']) == pytest.approx(
