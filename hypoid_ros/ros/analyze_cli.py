@@ -252,7 +252,8 @@ def main(argv=None) -> int:
 
 
 def _run(args) -> int:
-    from hypoid_ros.monitor.offline import analyze_samples, format_summary, summarize
+    from hypoid_ros.monitor.offline import analyze_samples
+    from hypoid_ros.monitor.offline_summary import format_summary, summarize
     monitor_config, node_config = MonitorConfig(), NodeConfig()
     if args.params:
         monitor_config, node_config = load_params(args.params)

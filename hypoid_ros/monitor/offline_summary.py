@@ -1,0 +1,184 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Summary of an offline analysis: warning spans, time in resonance bands, maximum K_v.
+
+Works on the per-sample arrays of :class:`~hypoid_ros.monitor.offline.AnalysisResult`;
+``format_summary`` gives the text the ``analyze`` command prints.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import List, Optional, Tuple
+
+from hypoid_ros.monitor.alert import band_half_width, CriticalIndex
+from hypoid_ros.monitor.config import MonitorConfig
+from hypoid_ros.monitor.core import Level
+from hypoid_ros.monitor.input_pairing import RPM_TO_RAD_S
+from hypoid_ros.monitor.offline import AnalysisResult
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Interval:
+    """A span of one monitor state (bag time, seconds)."""
+
+    start_s: float
+    end_s: float
+    level: Level
+    state: Tuple[str, ...]
+    message: str
+
+
+@dataclass(frozen=True)
+class BandTime:
+    """Time the pinion speed spent inside the (raise) band of one critical speed."""
+
+    speed_rad_s: float
+    mode_label: str
+    mode_index: int
+    harmonic: int
+    dangerous: bool
+    seconds: float
+
+
+@dataclass(frozen=True)
+class Summary:
+    """What an analysis found, in numbers."""
+
+    start_s: float
+    end_s: float
+    samples: int
+    paired: int
+    bands: List[BandTime]
+    kv_max: Optional[Tuple[float, float, float, float]]   # K_v, time, speed, torque
+    warnings: List[Interval]
+    contact_loss: List[Interval]
+    light_load_s: float
+    invalid_samples: int
+    stale_samples: int
+    out_of_range_samples: int
+    unpaired_samples: int
+    invalid_speed_messages: int
+    invalid_torque_messages: int
+
+
+def sample_durations(result: AnalysisResult, config: MonitorConfig) -> np.ndarray:
+    """Time each sample stands for: up to the next one (gaps beyond the timeout count 0)."""
+    t = result.t_s
+    if t.size == 0:
+        return np.zeros(0)
+    dt = np.diff(t, append=t[-1])
+    dt[dt > config.input_timeout_s] = 0.0
+    return dt
+
+
+def _runs(mask: np.ndarray):
+    """(first, last) index pairs of the runs of True in ``mask``."""
+    if mask.size == 0:
+        return []
+    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(edges == 1).tolist(),
+                    (np.flatnonzero(edges == -1) - 1).tolist()))
+
+
+def summarize(result: AnalysisResult, surface, config: MonitorConfig) -> Summary:
+    """Time in each band, the K_v maximum, warning and contact-loss spans, and counts."""
+    t = result.t_s
+    n = len(result)
+    start = float(t[0]) if n else math.nan
+    end = float(t[-1]) if n else math.nan
+    dt = sample_durations(result, config)
+    speed_abs = np.abs(result.speed_rad_s)
+    index = CriticalIndex(surface.critical_speeds, float(surface.zeta))
+    bands = []
+    for c in index.criticals:
+        hw = band_half_width(c, index.zeta, config.band_set_zeta_multiple)
+        with np.errstate(invalid='ignore'):
+            inside = (speed_abs >= c.speed_rad_s - hw) & (speed_abs <= c.speed_rad_s + hw)
+        bands.append(BandTime(c.speed_rad_s, c.mode_label, c.mode_index, c.harmonic,
+                              c.kv_peak >= config.kv_warn, float(dt[inside].sum())))
+    kv_max = None
+    if n and np.isfinite(result.kv).any():
+        k = int(np.nanargmax(result.kv))
+        kv_max = (float(result.kv[k]), float(t[k]), float(result.speed_rad_s[k]),
+                  float(result.torque_nm[k]))
+    changes = [w for w in result.warnings if not w.periodic]
+    warnings = []
+    for i, w in enumerate(changes):
+        if w.level in (Level.WARN, Level.ERROR):
+            stop = changes[i + 1].t_s if i + 1 < len(changes) else end
+            warnings.append(Interval(w.t_s, stop, w.level, w.state, w.message))
+    contact = []
+    loss = result.has_state('contact_loss')
+    for a, b in _runs(loss):
+        stop = float(t[b + 1]) if b + 1 < n else end
+        message = next((w.message for w in changes if w.t_s == t[a]), '')
+        contact.append(Interval(float(t[a]), stop, Level.ERROR, result.state(a), message))
+    pairing = result.core.pairing
+    return Summary(
+        start_s=start, end_s=end, samples=n, paired=int(np.isfinite(result.speed_rad_s).sum()),
+        bands=bands, kv_max=kv_max, warnings=warnings, contact_loss=contact,
+        light_load_s=float(dt[result.has_state('light_load')].sum()),
+        invalid_samples=int(result.has_state('invalid_input').sum()),
+        stale_samples=int((result.has_state('stale') | result.has_state('no_input')).sum()),
+        out_of_range_samples=int(result.has_state('out_of_range').sum()),
+        unpaired_samples=int(result.core.unpaired),
+        invalid_speed_messages=int(pairing.speed.invalid_count),
+        invalid_torque_messages=int(pairing.torque.invalid_count))
+
+
+def _clock(t_s: float, start_s: float) -> str:
+    import datetime
+    stamp = datetime.datetime.fromtimestamp(t_s, tz=datetime.timezone.utc)
+    return f'{t_s - start_s:10.3f} s ({stamp.isoformat(timespec="milliseconds")})'
+
+
+def format_summary(summary: Summary, title: str = '') -> str:
+    """Plain-text report of a Summary."""
+    s = summary
+    lines = []
+    if title:
+        lines.append(title)
+    if not s.samples:
+        lines.append('no samples')
+        return '\n'.join(lines)
+    lines.append(f'samples: {s.samples} ({s.paired} paired), bag time {s.end_s - s.start_s:.3f} '
+                 f's from {_clock(s.start_s, s.start_s).split("(")[1][:-1]}')
+    lines.append('time in resonance bands (raise band; * dangerous at kv_warn):')
+    for b in s.bands:
+        lines.append(f'  {"*" if b.dangerous else " "} {b.speed_rad_s:9.2f} rad/s '
+                     f'{b.speed_rad_s / RPM_TO_RAD_S:8.1f} rpm  mode {b.mode_index + 1} '
+                     f'"{b.mode_label}" harmonic {b.harmonic}: {b.seconds:.2f} s')
+    if s.kv_max is None:
+        lines.append('maximum K_v: none defined')
+    else:
+        kv, t, w, q = s.kv_max
+        lines.append(f'maximum K_v: {kv:.4f} at {_clock(t, s.start_s)}, speed {w:.2f} rad/s '
+                     f'({w / RPM_TO_RAD_S:.1f} rpm), torque {q:.2f} N*m')
+    lines.append(f'warnings: {len(s.warnings)}')
+    for i in s.warnings:
+        lines.append(f'  {i.level.name:5} {_clock(i.start_s, s.start_s)} to '
+                     f'{i.end_s - s.start_s:.3f} s ({i.end_s - i.start_s:.3f} s): {i.message}')
+    lines.append(f'contact-loss events: {len(s.contact_loss)}')
+    for i in s.contact_loss:
+        lines.append(f'  {_clock(i.start_s, s.start_s)} to {i.end_s - s.start_s:.3f} s '
+                     f'({i.end_s - i.start_s:.3f} s)')
+    lines.append(f'light load: {s.light_load_s:.2f} s')
+    lines.append(f'samples invalid: {s.invalid_samples}, stale or no input: {s.stale_samples}, '
+                 f'out of range: {s.out_of_range_samples}, unpaired: {s.unpaired_samples}')
+    lines.append(f'invalid messages: speed {s.invalid_speed_messages}, torque '
+                 f'{s.invalid_torque_messages}')
+    return '\n'.join(lines)
