@@ -53,6 +53,13 @@ ros_environment() {
   export MPLBACKEND=Agg
 }
 
+if [ -n "${ROS_DISTRO:-}" ]; then
+  # A sourced ROS puts its own rclpy and libraries ahead of the venv's wheels.
+  log "ROS_DISTRO=$ROS_DISTRO is sourced: its paths are set aside for the venv;"
+  log "to use your ROS install instead, colcon build this package (README: With a ROS 2 Jazzy install)"
+  unset PYTHONPATH AMENT_PREFIX_PATH LD_LIBRARY_PATH
+fi
+
 job=${1:-demo}
 [ $# -gt 0 ] && shift
 case "$job" in
