@@ -25,6 +25,11 @@
     # --- alerts ---
     # Below this |torque| the mesh is lightly loaded: rattle risk, K_v not defined.
     light_load_torque_nm: 2.0
+    # Light load WARNs (rattle risk) only while the pinion turns faster than this [rad/s]
+    # and only once it has lasted light_load_dwell_s: torque crosses zero at every change
+    # between drive and overrun.
+    light_load_min_speed_rad_s: 10.0
+    light_load_dwell_s: 2.0
     # K_v thresholds: set / clear (clear <= set) for WARN and ERROR.
     kv_warn: 1.5
     kv_warn_clear: 1.4

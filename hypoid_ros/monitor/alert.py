@@ -267,6 +267,8 @@ class AlertInputs(NamedTuple):
     # K_v predicted at a critical speed for the current torque (None: judge bands by their
     # peak over all torques).
     predicted: Optional[Callable[[CriticalSpeed], float]] = None
+    # Lightly loaded while turning: the teeth may rattle.
+    light_load: bool = False
 
 
 class AlertStateMachine:
@@ -277,10 +279,11 @@ class AlertStateMachine:
     - ``kv_warn``: K_v reaches kv_warn (WARN),
     - ``approach``: the speed trend reaches a dangerous band within the horizon (WARN),
     - ``kv_error``: K_v reaches kv_error (ERROR),
-    - ``contact_loss``: the surface predicts loss of contact over the mesh cycle (ERROR).
+    - ``contact_loss``: the surface predicts loss of contact over the mesh cycle (ERROR),
+    - ``light_load``: lightly loaded while turning, for ``light_load_dwell_s`` (WARN, rattle).
     """
 
-    NAMES = ('band', 'kv_warn', 'approach', 'kv_error', 'contact_loss')
+    NAMES = ('band', 'kv_warn', 'approach', 'kv_error', 'contact_loss', 'light_load')
 
     def __init__(self, config: MonitorConfig, index: CriticalIndex):
         self.config = config
@@ -334,7 +337,15 @@ class AlertStateMachine:
             rd, cd)
         changed |= self.latches['contact_loss'].update(
             t_s, x.contact_loss, not x.contact_loss, rd, cd)
+        changed |= self.latches['light_load'].update(
+            t_s, x.light_load, not x.light_load, self._raise_dwell('light_load'), cd)
         return changed
+
+    def _raise_dwell(self, name: str) -> float:
+        # Torque passes through zero at every change between drive and overrun: only a light
+        # load that lasts is a rattle risk.
+        cfg = self.config
+        return cfg.light_load_dwell_s if name == 'light_load' else cfg.raise_dwell_s
 
     def active(self, name: str) -> bool:
         """Whether latch ``name`` is raised."""
@@ -349,8 +360,9 @@ class AlertStateMachine:
         """
         cfg = self.config
         out = []
-        for latch in self.latches.values():
+        for name, latch in self.latches.items():
             since = latch.pending_since
             if since is not None:
-                out.append((since, cfg.clear_dwell_s if latch.active else cfg.raise_dwell_s))
+                out.append((since, cfg.clear_dwell_s if latch.active else
+                            self._raise_dwell(name)))
         return tuple(out)

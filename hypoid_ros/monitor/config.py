@@ -151,6 +151,12 @@ class MonitorConfig(_Validated):
     light_load_torque_nm: float = _param(
         2.0, 'Below this |pinion torque| [N*m] the mesh is lightly loaded (rattle risk) and '
         'K_v is not defined', low=0.0, high=1e5)
+    light_load_min_speed_rad_s: float = _param(
+        10.0, 'Light load is a rattle risk only while the pinion turns faster than this '
+        '[rad/s]; at standstill it raises nothing', low=0.0, high=1e5)
+    light_load_dwell_s: float = _param(
+        2.0, 'Light load must last this long [s] while turning before its WARN is raised '
+        '(torque crosses zero at every change between drive and overrun)', low=0.0, high=600.0)
     kv_warn: float = _param(
         1.5, 'K_v [-] at which WARN is raised (also marks a critical speed as dangerous)',
         low=1.0, high=100.0)

@@ -73,6 +73,7 @@ _LATCH_STATE = (
     ('kv_warn', STATE_KV_WARN, Level.WARN),
     ('band', STATE_CRITICAL_BAND, Level.WARN),
     ('approach', STATE_APPROACHING, Level.WARN),
+    ('light_load', STATE_LIGHT_LOAD, Level.WARN),
 )
 
 KeyValues = Tuple[Tuple[str, str], ...]
@@ -310,7 +311,8 @@ class MonitorCore:
         self.alerts.update(t_s, AlertInputs(
             speed_abs=speed_abs, kv=sample.kv if kv_defined else None,
             contact_loss=contact_loss, rate=self._rate,
-            predicted=predicted if status == STATUS_OK else None))
+            predicted=predicted if status == STATUS_OK else None,
+            light_load=self._light_load and speed_abs >= cfg.light_load_min_speed_rad_s))
         state = []
         level = Level.OK
         for latch, code, lvl in _LATCH_STATE:
@@ -323,9 +325,6 @@ class MonitorCore:
         elif status != STATUS_OK:
             state.append(STATE_SURFACE_INVALID)
             level = max(level, Level.ERROR)
-        elif self._light_load:
-            state.append(STATE_LIGHT_LOAD)
-            level = max(level, Level.WARN)
         self._sample_state = tuple(state)
         self._sample_level = level
         return sample if status != STATUS_INVALID else None

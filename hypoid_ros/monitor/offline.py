@@ -487,7 +487,8 @@ def analyze_samples(surface, config: MonitorConfig, speed_times, speeds, torque_
             (~kv_known | (kv < cfg.kv_warn_clear)).astype(np.int64) << 10 |
             (kv_known & (kv >= cfg.kv_error)).astype(np.int64) << 11 |
             (~kv_known | (kv < cfg.kv_error_clear)).astype(np.int64) << 12 |
-            contact.astype(np.int64) << 13)
+            contact.astype(np.int64) << 13 |
+            (light & (speed_abs >= cfg.light_load_min_speed_rad_s)).astype(np.int64) << 15)
     key = block.astype(np.int64) | ((pair == _PAIR_UNPAIRED).astype(np.int64) << 2)
     key[ok_idx] |= bits | (1 << 14)
     changes = np.flatnonzero(key[1:] != key[:-1]) + 1

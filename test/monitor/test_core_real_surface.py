@@ -90,8 +90,14 @@ def test_standstill_light_load_and_beyond_range(real_surface):
     core.on_torque(0.0, 0.0)
     core.on_speed(0.0, 0.0)
     out = core.step(0.0)
-    assert STATE_LIGHT_LOAD in out.state and out.kv is None
+    # At standstill nothing rattles: no WARN, but K_v is not defined without load.
+    assert out.state == (STATE_OK,) and out.kv is None
     assert math.isfinite(out.peak_force_n)
+    turning = MonitorCore(surface, MonitorConfig().with_values(light_load_dwell_s=0.0))
+    turning.on_torque(0.0, 0.0)
+    turning.on_speed(0.0, 300.0)
+    out = turning.step(0.0)
+    assert STATE_LIGHT_LOAD in out.state and out.kv is None
     core.on_torque(0.01, 100.0)
     core.on_speed(0.01, surface.speed_range_rad_s[1] * 1.1)
     out = core.step(0.01)

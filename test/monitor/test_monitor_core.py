@@ -229,7 +229,7 @@ def test_out_of_range_speed_warns_without_values():
 
 
 def test_light_load_is_a_defined_state_without_kv():
-    core = make_core(light_load_torque_nm=2.0)
+    core = make_core(light_load_torque_nm=2.0, light_load_dwell_s=0.0)
     for torque in (0.0, 1.5, -1.9):
         out = feed(core, 0.0, 100.0, torque)
         assert out.kv is None
@@ -237,6 +237,40 @@ def test_light_load_is_a_defined_state_without_kv():
         assert out.level == Level.WARN and STATE_LIGHT_LOAD in out.state
         assert STATE_KV_ERROR not in out.state and STATE_CONTACT_LOSS not in out.state
         assert 'rattle risk' in core.diagnostics(0.0).message
+
+
+def _hold(core, t0, t1, speed, torque):
+    outs = []
+    for k in range(int(round((t1 - t0) * RATE_HZ))):
+        outs.append(feed(core, t0 + k / RATE_HZ, speed, torque))
+    return outs
+
+
+def test_light_load_warns_only_when_it_lasts_while_turning():
+    core = make_core(light_load_torque_nm=2.0, light_load_dwell_s=2.0, clear_dwell_s=1.0)
+    # Torque through zero for 1 s (drive to overrun): K_v undefined, but no WARN.
+    outs = _hold(core, 0.0, 1.0, 50.0, 0.5)
+    assert all(o.kv is None and o.level == Level.OK for o in outs)
+    outs = _hold(core, 1.0, 2.0, 50.0, 200.0)
+    assert all(o.kv is not None and o.level == Level.OK for o in outs)
+    # A light load that lasts while turning raises WARN after the dwell, not before.
+    outs = _hold(core, 2.0, 5.0, 50.0, 0.5)
+    raised = [o.t_s for o in outs if STATE_LIGHT_LOAD in o.state]
+    assert raised and raised[0] == pytest.approx(4.0, abs=2.0 / RATE_HZ)
+    # It clears after clear_dwell_s of load.
+    outs = _hold(core, 5.0, 7.0, 50.0, 200.0)
+    cleared = [o.t_s for o in outs if STATE_LIGHT_LOAD not in o.state]
+    assert cleared and cleared[0] == pytest.approx(6.0, abs=2.0 / RATE_HZ)
+
+
+def test_no_rattle_warning_below_the_turning_speed():
+    # (The test surface starts at 10 rad/s; standstill itself is checked on the real one.)
+    core = make_core(light_load_dwell_s=0.0, light_load_min_speed_rad_s=30.0,
+                     trend_horizon_s=0.0)
+    outs = _hold(core, 0.0, 3.0, 15.0, 0.0) + _hold(core, 3.0, 4.0, 29.0, 0.0)
+    assert all(o.kv is None and o.level == Level.OK for o in outs)
+    out = _hold(core, 4.0, 4.1, 40.0, 0.0)[-1]
+    assert STATE_LIGHT_LOAD in out.state
 
 
 def test_negative_torque_coast_flank_and_reverse_speed():
