@@ -52,3 +52,20 @@ def real_surface(tmp_path_factory):
     """(path, Surface) of the bundled gear pair, built once per session."""
     from real_surface import build_once
     return build_once(tmp_path_factory.mktemp('surface'))
+
+
+@pytest.fixture
+def harness_factory(ros_context, namespace):
+    """Make monitor-node harnesses (surface: the analytic double unless given); close them."""
+    from node_harness import Harness
+    from surface_double import SdofSurface
+    made = []
+
+    def make(surface=None, **params):
+        h = Harness(ros_context, namespace, surface or SdofSurface(), **params)
+        made.append(h)
+        h.wait_connected()
+        return h
+    yield make
+    for h in made:
+        h.close()

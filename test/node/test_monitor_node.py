@@ -18,23 +18,8 @@ import math
 import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
-from node_harness import Harness
 import pytest
 from surface_double import SdofSurface
-
-
-@pytest.fixture
-def harness_factory(ros_context, namespace):
-    made = []
-
-    def make(surface=None, **params):
-        h = Harness(ros_context, namespace, surface or SdofSurface(), **params)
-        made.append(h)
-        h.wait_connected()
-        return h
-    yield make
-    for h in made:
-        h.close()
 
 
 def test_kv_equals_surface(harness_factory):

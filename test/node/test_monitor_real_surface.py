@@ -20,7 +20,6 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
-from node_harness import Harness
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -45,17 +44,11 @@ def _monitor(*ros_args):
 
 
 @pytest.fixture
-def harness(ros_context, namespace, real_surface):
-    made = []
-
+def harness(harness_factory, real_surface):
+    """Monitor-node harnesses on the real surface of the bundled gear pair."""
     def make(**params):
-        h = Harness(ros_context, namespace, real_surface[1], **params)
-        made.append(h)
-        h.wait_connected()
-        return h
-    yield make
-    for h in made:
-        h.close()
+        return harness_factory(real_surface[1], **params)
+    return make
 
 
 def test_kv_equals_the_real_surface_over_dds(harness, real_surface):
