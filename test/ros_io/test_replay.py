@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""replay over real DDS (loopback, private domains 42-44): order, timing, /clock, errors."""
+"""replay over real DDS (loopback, private domains 42-45): order, timing, /clock, errors."""
 
 import signal
 import subprocess
@@ -168,3 +168,48 @@ def test_unknown_topic_and_type_rejected(tmp_path, small_bag, ros_io):
     player = _replay(ros_io, 44, str(small_bag), '--topics', '/nope')
     _, err = player.communicate(timeout=30)
     assert player.returncode == 1 and '/nope' in err and 'Traceback' not in err
+
+
+def test_replays_a_log_written_by_the_recorder(tmp_path, ros_io):
+    """Files the node records (McapRecorder) play back like the sample bags."""
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from hypoid_ros.ros.mcap_recorder import McapRecorder
+    recorder = McapRecorder(str(tmp_path), prefix='node_log', flush_period_s=0.1)
+    recorder.add_topic('/dynamic_load_factor', Float64)
+    recorder.add_topic('/resonance_warning', DiagnosticStatus)
+    start = msb.EPOCH_NS
+    for k in range(50):
+        t = start + k * 20_000_000
+        assert recorder.write('/dynamic_load_factor', Float64(data=1.0 + k / 100.0), t, t)
+        if k % 10 == 0:
+            status = DiagnosticStatus(level=DiagnosticStatus.WARN, name='hypoid_monitor',
+                                      message=f'warning {k}')
+            assert recorder.write('/resonance_warning', status, t, t)
+    recorder.close()
+    (log,) = recorder.stats.files
+    context = rclpy.context.Context()
+    rclpy.init(context=context, domain_id=45)
+    received = {'kv': [], 'warnings': []}
+    try:
+        node = rclpy.create_node('recorded_listener', context=context)
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+        node.create_subscription(Float64, '/dynamic_load_factor',
+                                 lambda m: received['kv'].append(m.data), qos)
+        node.create_subscription(DiagnosticStatus, '/resonance_warning',
+                                 lambda m: received['warnings'].append(m.message), qos)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        player = _replay(ros_io, 45, log, '--rate', '5', '--wait-for-subscribers', '20')
+        deadline = time.monotonic() + 60.0
+        while player.poll() is None and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.02)
+        for _ in range(20):
+            executor.spin_once(timeout_sec=0.02)
+        out, err = player.communicate(timeout=10)
+        executor.shutdown()
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+    assert player.returncode == 0, err
+    assert received['kv'] == [1.0 + k / 100.0 for k in range(50)]
+    assert received['warnings'] == [f'warning {k}' for k in range(0, 50, 10)]
