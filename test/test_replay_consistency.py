@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Live and offline agree (issue 6): same warning intervals, same K_v.
+Live and offline agree: same warning intervals, same K_v.
 
 A bag replayed through the node on simulated time gives the warning intervals and the K_v
 that ``analyze`` finds in the same bag.
