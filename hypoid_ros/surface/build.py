@@ -126,18 +126,13 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
 def _with_band_peaks(critical, speeds, tables, zeta):
     """Attach to each critical speed the highest K_v in its half-power band (any torque)."""
     items = []
+    loaded_kv = [table.loaded_kv()[1] for table in tables.values()]
     for c in critical:
         band = (speeds >= c.speed_rad_s * (1.0 - zeta)) & (speeds <= c.speed_rad_s * (1.0 + zeta))
         peak = 1.0
-        for table in tables.values():
-            loaded = table.static_force_per_torque * table.torques_n_m >= table.floor_force_n
-            if not band.any() or not loaded.any():
-                continue
-            static = table.static_force_per_torque * table.torques_n_m[loaded]
-            f_max = table.force_max_n[band][:, loaded]
-            f_min = table.force_min_n[band][:, loaded]
-            kv = np.maximum(f_max, -f_min) / static[None, :]
-            peak = max(peak, float(kv.max()))
+        for kv in loaded_kv:
+            if band.any() and kv.size:
+                peak = max(peak, float(kv[band].max()))
         items.append(CriticalSpeed(
             speed_rad_s=float(c.speed_rad_s), frequency_hz=float(c.frequency_hz),
             mode_index=int(c.mode_index), mode_label=str(c.mode_label),

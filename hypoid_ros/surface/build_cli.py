@@ -89,10 +89,7 @@ def summary(surface):
         lines.append('build time: {:.2f} s'.format(surface.metadata['build_seconds']))
     for flank in FLANKS:
         table = surface.tables[flank]
-        static = table.static_force_per_torque * table.torques_n_m
-        loaded = static >= table.floor_force_n
-        kv = (np.maximum(table.force_max_n, -table.force_min_n)[:, loaded]
-              / static[None, loaded])
+        loaded, kv = table.loaded_kv()
         i, j = np.unravel_index(np.argmax(kv), kv.shape)
         lines.append('{}: max K_v {:.3f} at {:.0f} rpm, {:.1f} N*m'.format(
             flank, kv[i, j], surface.speeds_rad_s[i] / RPM_TO_RAD_S,

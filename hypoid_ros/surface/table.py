@@ -52,6 +52,18 @@ class FlankTable:
     # Pinion mesh-force components per unit normal force: tangential, radial, axial.
     pinion_direction: tuple
 
+    def loaded_kv(self):
+        """
+        K_v at the grid nodes above the light-load torque (F_bar >= F_floor).
+
+        Returns ``(loaded, kv)``: the torque-node mask and K_v [speed, loaded torque node].
+        """
+        static = self.static_force_per_torque * self.torques_n_m
+        loaded = static >= self.floor_force_n
+        kv = (np.maximum(self.force_max_n[:, loaded], -self.force_min_n[:, loaded])
+              / static[None, loaded])
+        return loaded, kv
+
 
 @dataclass(frozen=True)
 class SurfaceArrays:
