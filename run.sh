@@ -35,11 +35,32 @@ ensure_venv() {
       || { log "requirements did not install"; exit 1; }
     echo "$want" > "$stamp"
   fi
+  install_package
+}
+
+package_sources() {
+  # Everything the package install copies into the venv (setup.py's packages and data_files).
+  (cd "$here" && printf '%s\n' hypoid_ros config launch bags resource setup.py setup.cfg package.xml)
+}
+
+install_package() {
   # A regular (not editable) install: it is the only kind that also installs the data files
   # (config, launch, bags, the ament index marker) into $venv/share like a colcon install.
+  # Skipped when no source file or folder changed since the last install (find -newer also
+  # sees added and removed files through their folder's mtime), so `exec` starts at once.
+  local stamp="$venv/.hypoid_package.stamp" changed
+  if [ -f "$stamp" ] && [ -d "$venv/share/hypoid_ros" ]; then
+    changed=$(cd "$here" && find $(package_sources) -newer "$stamp" -not -name '*.pyc' \
+      -not -path '*/__pycache__*' -not -path '*.egg-info*' -print -quit 2>/dev/null)
+    [ -z "$changed" ] && return 0
+  fi
+  local started="$stamp.new"
+  touch "$started"
   (cd "$here" && "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
     --no-deps --no-build-isolation . 2>&1 | grep -v '^WARNING: Location' >&2 || true)
   "$venv/bin/python" -c 'import hypoid_ros' || { log "hypoid_ros did not install"; exit 1; }
+  # The stamp takes the time the install started: an edit during the install is seen next time.
+  mv "$started" "$stamp"
 }
 
 ros_environment() {
