@@ -13,26 +13,34 @@
 # limitations under the License.
 
 """
-In-process MCAP recorder writing files as rosbag2's MCAP storage does.
+In-process MCAP recorder writing bag folders as rosbag2's MCAP storage does.
 
-Files carry profile ``ros2``, one ``ros2msg`` schema per type (``pkg/msg/Type``, full
-definition text), ``cdr`` channels with ``offered_qos_profiles`` metadata and log/publish
-times in nanoseconds, so ``ros2 bag play``/``info``, ``mcap_ros2`` and ``rosbags`` read them.
+A recording is a rosbag2 bag folder ``<directory>/<prefix>_<date-time>/`` holding
+``<folder name>_<n>.mcap`` files and a ``metadata.yaml`` (``bag_metadata``), so
+``ros2 bag info``/``play`` and ``rosbags.rosbag2.Reader`` open the folder. Files carry
+profile ``ros2``, one ``ros2msg`` schema per type (``pkg/msg/Type``, full definition text),
+``cdr`` channels with ``offered_qos_profiles`` and ``topic_type_hash`` metadata and
+log/publish times in nanoseconds, so ``mcap_ros2`` and ``rosbags`` read each file too.
 
-``McapRecorder.write`` only serializes and appends to a bounded queue; a writer thread does
-the file work, ends a chunk at least every ``flush_period_s`` (``mcap.writer.Writer.flush``
-finishes the open chunk), rotates files by size and duration and turns I/O failures into
+``McapRecorder.write_serialized`` only appends the CDR bytes (as a raw subscription hands
+them over, or as a publisher sent them) to a bounded queue; a writer thread does the file
+work, ends a chunk at least every ``flush_period_s`` (``mcap.writer.Writer.flush`` finishes
+the open chunk), rotates files by size and duration and turns I/O failures into
 ``stats.error`` instead of exceptions, so a monitoring node keeps running on a full disk.
 """
 
 import atexit
 import collections
 import dataclasses
+import functools
+import math
 import os
 import threading
 import time
 
-from hypoid_ros.ros.ros2msg_schema import cdr_length, definition_text, is_fixed_size, type_name
+from hypoid_ros.ros.bag_metadata import FileSummary, write_metadata
+from hypoid_ros.ros.ros2msg_schema import (
+    cdr_length, definition_text, is_fixed_size, type_hash, type_name)
 from mcap.writer import CompressionType, Writer
 from rclpy.serialization import serialize_message
 
@@ -116,21 +124,57 @@ def default_qos_profile():
     return QoSProfile(depth=10)
 
 
+@functools.lru_cache(maxsize=None)
+def _may_pad(msg_type) -> bool:
+    return not is_fixed_size(msg_type)
+
+
+def serialize(msg) -> bytes:
+    """
+    Return the CDR bytes of ``msg`` as a subscription receives them.
+
+    ``serialize_message`` may return a buffer longer than the CDR stream for types with
+    sequences or strings (see ros2msg_schema.cdr_length); the extra bytes are cut, so what
+    is published and what is recorded is exactly the message.
+    """
+    data = serialize_message(msg)
+    if _may_pad(type(msg)):
+        length = cdr_length(msg)
+        if length is not None and length < len(data):
+            data = data[:length]
+    return data
+
+
 @dataclasses.dataclass(frozen=True)
 class TopicInfo:
-    """What an MCAP file needs to know about a topic: its type, schema text and QoS."""
+    """What an MCAP file needs to know about a topic: type, schema text, QoS, type hash."""
 
     topic: str
     type_name: str
     definition: str
     offered_qos_profiles: str
+    type_hash: str = ''
 
     @classmethod
-    def for_type(cls, topic: str, msg_type, qos_profile=None) -> 'TopicInfo':
-        """Describe ``topic`` carrying ``msg_type``, resolving the installed .msg text."""
+    def for_type(cls, topic: str, msg_type, qos_profile=None, *, hashed: bool = False
+                 ) -> 'TopicInfo':
+        """
+        Describe ``topic`` carrying ``msg_type``, resolving the installed .msg text.
+
+        ``qos_profile``: one rclpy QoS profile or a list of them (one per publisher);
+        ``hashed``: also look up the RIHS01 type hash (``topic_type_hash``).
+        """
         name = type_name(msg_type)
         qos = default_qos_profile() if qos_profile is None else qos_profile
-        return cls(topic, name, definition_text(name), offered_qos_yaml(qos))
+        return cls(topic, name, definition_text(name), offered_qos_yaml(qos),
+                   type_hash(name) if hashed else '')
+
+    def channel_metadata(self) -> dict:
+        """Return the channel metadata map as rosbag2's MCAP storage writes it."""
+        metadata = {'offered_qos_profiles': self.offered_qos_profiles}
+        if self.type_hash:
+            metadata['topic_type_hash'] = self.type_hash
+        return metadata
 
 
 class Ros2McapWriter:
@@ -148,6 +192,11 @@ class Ros2McapWriter:
         self._pending_bytes = 0
         self.message_count = 0
 
+    @property
+    def mcap_writer(self) -> Writer:
+        """Return the underlying ``mcap.writer.Writer`` (for callers adding many messages)."""
+        return self._writer
+
     def add_topic(self, info: TopicInfo) -> int:
         """Register the schema (once per type) and the channel of a topic; return its id."""
         channel_id = self._channel_ids.get(info.topic)
@@ -159,8 +208,7 @@ class Ros2McapWriter:
                 info.type_name, SCHEMA_ENCODING, info.definition.encode('utf-8'))
             self._schema_ids[info.type_name] = schema_id
         channel_id = self._writer.register_channel(
-            info.topic, MESSAGE_ENCODING, schema_id,
-            {'offered_qos_profiles': info.offered_qos_profiles})
+            info.topic, MESSAGE_ENCODING, schema_id, info.channel_metadata())
         self._channel_ids[info.topic] = channel_id
         return channel_id
 
@@ -194,6 +242,7 @@ class RecorderStats:
 
     ``written`` counts messages handed to the OS (flushed), ``dropped`` those lost to a full
     queue, a closed recorder or a failed file; ``error`` is None while recording works.
+    ``bag_directory`` is the bag folder (None until it could be created).
     """
 
     written: int
@@ -201,10 +250,28 @@ class RecorderStats:
     files: list
     error: str | None
     current_file: str | None
+    bag_directory: str | None = None
+
+
+class _OpenFile:
+    """Writer-thread state of the file being written."""
+
+    def __init__(self, path, stream, writer: Ros2McapWriter, max_bytes):
+        self.path = path
+        self.stream = stream
+        self.writer = writer
+        # Bytes (uncompressed, so an upper bound) the file may still take, and the log
+        # time [ns] from which the next message goes into a new file.
+        self.budget = max_bytes - stream.tell()
+        self.deadline = math.inf
+        self.channels = {}
+        self.summary = FileSummary(path)
+        # What reached the OS at the last flush: a failed file keeps only that.
+        self.flushed = FileSummary(path)
 
 
 class McapRecorder:
-    """Record ROS 2 messages into rosbag2-compatible MCAP files off the caller's thread."""
+    """Record ROS 2 messages into rosbag2-compatible bag folders off the caller's thread."""
 
     #: Seconds between attempts to open a new file after an I/O failure.
     retry_period_s = 2.0
@@ -213,12 +280,15 @@ class McapRecorder:
                  max_file_bytes=None, max_file_duration_s=None, chunk_size=1024 * 1024,
                  compression='zstd'):
         """
-        Start the writer thread; the first file opens in ``directory`` right away.
+        Open the first file of a new bag folder in ``directory``, start the writer thread.
 
+        A failure to create the folder or the file is not raised: it shows in
+        ``stats.error`` at once and the writer thread retries every ``retry_period_s``.
+
+        :param prefix: the bag folder is ``<prefix>_<date-time>`` (a plain name).
         :param flush_period_s: longest time (s) written data stays in memory; a killed
             process loses at most this much (``recover`` restores the rest).
-        :param queue_size: messages waiting for the writer thread beyond which ``write``
-            drops.
+        :param queue_size: messages waiting for the writer thread beyond which writes drop.
         :param max_file_bytes: start a new file once a file reaches about this size.
         :param max_file_duration_s: start a new file once the log times in a file span
             this long (s).
@@ -235,43 +305,42 @@ class McapRecorder:
             raise ValueError(f'max_file_duration_s must be > 0, got {max_file_duration_s}')
         if compression not in _COMPRESSION:
             raise ValueError(f'compression must be one of {sorted(_COMPRESSION)}')
+        if not prefix or os.path.basename(prefix) != prefix or prefix in ('.', '..'):
+            raise ValueError(f'prefix must be a plain file name, got {prefix!r}')
         self._directory = os.fspath(directory)
         self._prefix = prefix
         self._flush_period_s = float(flush_period_s)
         self._queue_size = int(queue_size)
-        self._max_file_bytes = max_file_bytes
-        self._max_file_ns = (None if max_file_duration_s is None
+        self._max_file_bytes = math.inf if max_file_bytes is None else int(max_file_bytes)
+        self._max_file_ns = (math.inf if max_file_duration_s is None
                              else int(max_file_duration_s * 1e9))
-        self._rotates = max_file_bytes is not None or max_file_duration_s is not None
         self._chunk_size = int(chunk_size)
         self._compression = compression
         self._stamp = time.strftime('%Y_%m_%d-%H_%M_%S')
+        self._bag = None
         self._base = None
         self._file_index = 0
 
         self._queue = collections.deque()
         self._topics = {}
-        # topic -> (message class, whether serialize_message may return more bytes than
-        # the CDR stream of that class, see ros2msg_schema.cdr_length).
         self._types = {}
         self._topics_lock = threading.Lock()
         self._counter_lock = threading.Lock()
         self._dropped = 0
         self._written = 0
         self._files = []
+        self._summaries = []
         self._error = None
         self._accepting = True
         self._closed = False
 
-        # Writer-thread state.
-        self._stream = None
-        self._file = None
-        self._file_path = None
-        self._file_start_ns = None
+        # Writer-thread state (the first file opens on the caller's thread, before it).
+        self._open = None
         self._unflushed = 0
         self._next_open = 0.0
 
         self._closing = threading.Event()
+        self._open_next()
         self._thread = threading.Thread(target=self._run, name='mcap_recorder', daemon=True)
         self._thread.start()
         atexit.register(self.close)
@@ -280,26 +349,51 @@ class McapRecorder:
 
     def add_topic(self, topic: str, msg_type, qos_profile=None) -> None:
         """
-        Declare a topic: its schema and channel go into every file from now on.
+        Declare a topic: its schema and channel go into the files from its first message on.
 
-        Raises TypeError for a class that is not a ROS 2 message and LookupError when its
-        .msg definition is not installed; re-adding a topic with another type is a
-        ValueError.
+        ``qos_profile``: the offered QoS (one profile or one per publisher); see
+        ``set_offered_qos`` to replace it once the publishers are known. Raises TypeError
+        for a class that is not a ROS 2 message and LookupError when its .msg definition
+        is not installed; re-adding a topic with another type is a ValueError.
         """
         with self._topics_lock:
             known = self._types.get(topic)
             if known is not None:
-                if known[0] is not msg_type:
-                    raise ValueError(f'topic {topic} already recorded as {known[0].__name__}')
+                if known is not msg_type:
+                    raise ValueError(f'topic {topic} already recorded as {known.__name__}')
                 return
-            info = TopicInfo.for_type(topic, msg_type, qos_profile)
-            self._topics[topic] = info
-            self._types[topic] = (msg_type, not is_fixed_size(msg_type))
+            self._topics[topic] = TopicInfo.for_type(topic, msg_type, qos_profile, hashed=True)
+            self._types[topic] = msg_type
+
+    def set_offered_qos(self, topic: str, qos_profiles, type_hash: str = '') -> None:
+        """
+        Record ``qos_profiles`` (the publishers' offered QoS) for ``topic`` from now on.
+
+        Files whose channel of ``topic`` is already written keep the previous profiles;
+        ``type_hash`` (RIHS01 string, e.g. as the graph reports it) replaces the installed
+        one when given.
+        """
+        with self._topics_lock:
+            info = self._topics[topic]
+            self._topics[topic] = dataclasses.replace(
+                info, offered_qos_profiles=offered_qos_yaml(qos_profiles),
+                type_hash=type_hash or info.type_hash)
+
+    def write_serialized(self, topic: str, data: bytes, log_time_ns: int,
+                         publish_time_ns: int | None = None) -> bool:
+        """Queue CDR ``data`` of the declared ``topic``; return False if dropped. Never raises."""
+        if (not self._accepting or len(self._queue) >= self._queue_size or
+                topic not in self._types):
+            self._count_dropped(1)
+            return False
+        self._queue.append((topic, data, log_time_ns,
+                            log_time_ns if publish_time_ns is None else publish_time_ns))
+        return True
 
     def write(self, topic: str, msg, log_time_ns: int, publish_time_ns: int | None = None
               ) -> bool:
         """
-        Queue ``msg`` for ``topic``; return False if it was dropped. Never raises.
+        Serialize ``msg`` and queue it for ``topic``; return False if dropped. Never raises.
 
         An undeclared topic is declared with the message's type and the default QoS.
         """
@@ -307,25 +401,21 @@ class McapRecorder:
             if not self._accepting or len(self._queue) >= self._queue_size:
                 self._count_dropped(1)
                 return False
-            entry = self._types.get(topic)
-            if entry is None or entry[0] is not type(msg):
+            known = self._types.get(topic)
+            if known is None:
                 self.add_topic(topic, type(msg))
-                entry = self._types[topic]
-            data = serialize_message(msg)
-            if entry[1]:
-                length = cdr_length(msg)
-                if length is not None and length < len(data):
-                    data = data[:length]
-            log_time_ns = int(log_time_ns)
-            publish_time_ns = log_time_ns if publish_time_ns is None else int(publish_time_ns)
-            self._queue.append((topic, data, log_time_ns, publish_time_ns))
-            return True
+            elif known is not type(msg):
+                self._count_dropped(1)
+                return False
+            return self.write_serialized(topic, serialize(msg), int(log_time_ns),
+                                         None if publish_time_ns is None
+                                         else int(publish_time_ns))
         except Exception:  # noqa: B902 - write must never raise into a callback
             self._count_dropped(1)
             return False
 
     def close(self) -> None:
-        """Write what is queued, finish the file (summary, statistics) and stop the thread."""
+        """Write what is queued, finish the file and the bag's metadata, stop the thread."""
         if self._closed:
             return
         self._closed = True
@@ -347,8 +437,9 @@ class McapRecorder:
     def stats(self) -> RecorderStats:
         """Counters, files written so far, the current file and the last error (or None)."""
         with self._counter_lock:
+            current = self._open.path if self._open is not None else None
             return RecorderStats(self._written, self._dropped, list(self._files),
-                                 self._error, self._file_path)
+                                 self._error, current, self._bag)
 
     def _count_dropped(self, count: int) -> None:
         with self._counter_lock:
@@ -362,41 +453,95 @@ class McapRecorder:
         queue = self._queue
         while True:
             now = time.monotonic()
-            if (self._file is None and now >= self._next_open and
+            if (self._open is None and now >= self._next_open and
                     not self._closing.is_set()):
                 self._open_next()
-            batch = 0
-            while queue:
-                item = queue.popleft()
-                batch += 1
-                if self._file is None:
-                    self._count_dropped(1)
-                    continue
-                self._write_item(item)
+            busy = bool(queue)
+            if busy:
+                if self._open is None:
+                    self._drop_queued()
+                else:
+                    self._drain()
             now = time.monotonic()
-            if self._file is not None and now - last_flush >= self._flush_period_s:
+            if self._open is not None and now - last_flush >= self._flush_period_s:
                 self._flush()
                 last_flush = now
             if self._closing.is_set() and not queue:
                 break
-            if batch == 0:
+            if not busy:
                 self._closing.wait(poll_s)
         self._finish_file()
-        with self._counter_lock:
-            self._file_path = None
+        self._write_metadata()
+
+    def _drop_queued(self) -> None:
+        count = 0
+        queue = self._queue
+        while queue:
+            queue.popleft()
+            count += 1
+        self._count_dropped(count)
+
+    def _drain(self) -> None:
+        """Add every queued message to the open file, rotating files as the limits say."""
+        queue = self._queue
+        open_file = self._open
+        add = open_file.writer.mcap_writer.add_message
+        item = None
+        try:
+            while queue:
+                item = queue.popleft()
+                topic, data, log_time_ns, publish_time_ns = item
+                size = len(data) + _MESSAGE_OVERHEAD
+                summary = open_file.summary
+                if ((size > open_file.budget or log_time_ns >= open_file.deadline) and
+                        summary.message_count):
+                    if not self._rotate():
+                        self._count_dropped(1)
+                        return
+                    open_file = self._open
+                    add = open_file.writer.mcap_writer.add_message
+                    summary = open_file.summary
+                open_file.budget -= size
+                channel_id = open_file.channels.get(topic)
+                if channel_id is None:
+                    channel_id = self._register(open_file, topic)
+                add(channel_id, log_time_ns, data, publish_time_ns, 0)
+                if not summary.message_count:
+                    open_file.deadline = log_time_ns + self._max_file_ns
+                summary.add(topic, log_time_ns)
+                self._unflushed += 1
+                item = None
+        except Exception as exc:  # noqa: B902 - the thread must outlive any file failure
+            if item is not None:
+                self._count_dropped(1)
+            self._fail(self._open.path if self._open is not None else None, exc)
+
+    def _register(self, open_file, topic: str) -> int:
+        with self._topics_lock:
+            info = self._topics[topic]
+        channel_id = open_file.writer.add_topic(info)
+        open_file.channels[topic] = channel_id
+        return channel_id
+
+    def _rotate(self) -> bool:
+        if not self._finish_file():
+            return False
+        self._write_metadata()
+        return self._open_next()
 
     def _next_path(self) -> str:
         if self._base is None:
             suffix = 0
             while True:
                 base = f'{self._prefix}_{self._stamp}' + (f'-{suffix}' if suffix else '')
-                if not os.path.exists(os.path.join(self._directory, base + '_0.mcap')):
+                if not os.path.exists(os.path.join(self._directory, base)):
                     break
                 suffix += 1
+            os.makedirs(os.path.join(self._directory, base))
             self._base = base
-        path = os.path.join(self._directory, f'{self._base}_{self._file_index}.mcap')
-        self._file_index += 1
-        return path
+            with self._counter_lock:
+                self._bag = os.path.join(self._directory, base)
+        return os.path.join(self._bag, f'{self._base}_{self._file_index}.mcap')
 
     def _open_stream(self, path: str):
         """Create the file; its own method so a test can point it at a failing device."""
@@ -404,65 +549,51 @@ class McapRecorder:
 
     def _open_next(self) -> bool:
         path = None
+        stream = None
         try:
             os.makedirs(self._directory, exist_ok=True)
             path = self._next_path()
             stream = self._open_stream(path)
-        except OSError as exc:
-            self._fail(path or self._directory, exc)
-            return False
-        try:
             writer = Ros2McapWriter(stream, chunk_size=self._chunk_size,
                                     compression=self._compression)
-            with self._topics_lock:
-                topics = list(self._topics.values())
-            for info in topics:
-                writer.add_topic(info)
+            # The header reaches the disk now: a full disk shows before any message is
+            # accepted, and a file that cannot take its header is removed again.
+            stream.flush()
         except Exception as exc:  # noqa: B902 - any failure here means no usable file
-            self._fail(path, exc)
-            stream.close()
+            self._discard(path, stream)
+            self._fail(path or self._directory, exc)
             return False
-        self._stream = stream
-        self._file = writer
-        self._file_start_ns = None
-        self._accepting = not self._closed
+        self._file_index += 1
         with self._counter_lock:
+            self._open = _OpenFile(path, stream, writer, self._max_file_bytes)
             self._files.append(path)
-            self._file_path = path
+            self._summaries.append(self._open.summary)
+        self._accepting = not self._closed
+        self._write_metadata()
         return True
 
-    def _write_item(self, item) -> None:
-        topic, data, log_time_ns, publish_time_ns = item
-        try:
-            if self._file_start_ns is None:
-                self._file_start_ns = log_time_ns
-            elif self._rotates and self._rotation_due(len(data), log_time_ns):
-                if not self._finish_file() or not self._open_next():
-                    self._count_dropped(1)
-                    return
-                self._file_start_ns = log_time_ns
-            channel_id = self._file.add_topic(self._topics[topic])
-            self._file.add_message(channel_id, data, log_time_ns, publish_time_ns)
-            self._unflushed += 1
-        except Exception as exc:  # noqa: B902 - the thread must outlive any file failure
-            self._count_dropped(1)
-            self._fail(self._file_path, exc)
-
-    def _rotation_due(self, size: int, log_time_ns: int) -> bool:
-        if self._file.message_count == 0:
-            return False
-        if (self._max_file_bytes is not None and
-                self._file.size_estimate() + size + _MESSAGE_OVERHEAD > self._max_file_bytes):
-            return True
-        return (self._max_file_ns is not None and
-                log_time_ns - self._file_start_ns >= self._max_file_ns)
+    def _discard(self, path, stream) -> None:
+        """Close and remove a file that holds no message (its name is used again)."""
+        if stream is not None:
+            try:
+                stream.close()
+            except OSError:
+                pass
+        if path is not None and os.path.isfile(path):
+            try:
+                os.remove(path)
+            except OSError:
+                pass
 
     def _flush(self) -> None:
+        open_file = self._open
         try:
-            self._file.flush()
-        except Exception as exc:  # noqa: B902 - see _write_item
-            self._fail(self._file_path, exc)
+            open_file.writer.flush()
+        except Exception as exc:  # noqa: B902 - see _drain
+            self._fail(open_file.path, exc)
             return
+        open_file.flushed = open_file.summary.copy()
+        open_file.budget = self._max_file_bytes - open_file.stream.tell()
         with self._counter_lock:
             self._written += self._unflushed
             # Data reaches the disk again: the failure that was reported is over.
@@ -470,36 +601,62 @@ class McapRecorder:
         self._unflushed = 0
 
     def _finish_file(self) -> bool:
-        if self._file is None:
+        open_file = self._open
+        if open_file is None:
             return True
         try:
-            self._file.finish()
-            self._stream.close()
-        except Exception as exc:  # noqa: B902 - see _write_item
-            self._fail(self._file_path, exc)
+            open_file.writer.finish()
+            open_file.stream.close()
+        except Exception as exc:  # noqa: B902 - see _drain
+            self._fail(open_file.path, exc)
             return False
         with self._counter_lock:
             self._written += self._unflushed
+            self._open = None
         self._unflushed = 0
-        self._file = None
-        self._stream = None
         return True
+
+    def _write_metadata(self) -> None:
+        if self._bag is None:
+            return
+        with self._topics_lock:
+            topics = list(self._topics.values())
+        try:
+            write_metadata(self._bag, topics, list(self._summaries))
+        except OSError:
+            # A full disk: the next rotation or the close writes it again.
+            pass
 
     def _fail(self, path, exc: Exception) -> None:
         """Give up the current file: count what it held as dropped, report, retry later."""
         reason = getattr(exc, 'strerror', None) or str(exc) or type(exc).__name__
+        open_file = self._open
         with self._counter_lock:
             self._error = f'cannot write {path}: {reason}'
             self._dropped += self._unflushed
+            self._open = None
         self._unflushed = 0
         self._accepting = False
         self._next_open = time.monotonic() + self.retry_period_s
-        if self._stream is not None:
-            try:
-                self._stream.close()
-            except OSError:
-                pass
-        self._stream = None
-        self._file = None
+        if open_file is None:
+            return
+        if open_file.flushed.message_count == 0:
+            # Nothing of it reached the disk: remove it and write its name again later,
+            # so a full disk does not leave an empty file per retry.
+            self._discard(open_file.path, open_file.stream)
+            with self._counter_lock:
+                self._files.remove(open_file.path)
+                self._summaries = [summary for summary in self._summaries
+                                   if summary is not open_file.summary]
+            self._file_index -= 1
+            return
+        # What was flushed stays readable through ``recover``; the bag lists only that.
+        index = next(i for i, summary in enumerate(self._summaries)
+                     if summary is open_file.summary)
         with self._counter_lock:
-            self._file_path = None
+            self._summaries[index] = open_file.flushed
+        try:
+            open_file.stream.close()
+        except OSError:
+            pass
+        self._write_metadata()

@@ -22,6 +22,7 @@ rebuild the message layout from this text, so it has to follow the same rules.
 """
 
 import importlib
+import json
 import os
 import re
 import sys
@@ -129,6 +130,27 @@ def definition_text(name: str) -> str:
         return text
 
     return resolve(package, kind, base, 0)
+
+
+def type_hash(name: str) -> str:
+    """
+    Return the RIHS01 type description hash of ``pkg/msg/Type`` ('' when not installed).
+
+    rosidl installs ``share/<pkg>/msg/<Type>.json`` (the type description and its hashes)
+    next to the .msg file; rosbag2 stores the same string as ``topic_type_hash``.
+    """
+    package, kind, base = split_type_name(name)
+    try:
+        path = os.path.join(_share_directory(package), kind, base + '.json')
+        with open(path, encoding='utf-8') as stream:
+            hashes = json.load(stream).get('type_hashes', [])
+    except (DefinitionNotFoundError, OSError, ValueError, AttributeError):
+        return ''
+    wanted = f'{package}/{kind}/{base}'
+    for entry in hashes:
+        if entry.get('type_name') == wanted:
+            return str(entry.get('hash_string', ''))
+    return ''
 
 
 # CDR length ---------------------------------------------------------------------------------

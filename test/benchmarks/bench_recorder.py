@@ -13,15 +13,17 @@
 # limitations under the License.
 
 """
-Throughput of McapRecorder.write (until close) against a bare mcap Writer, same run.
+Throughput of McapRecorder (until close) against a bare mcap Writer, same run, same messages.
 
-Both sides start from the same message objects and produce the same file content: the bare
-writer serializes each message and adds it to an mcap Writer on the calling thread; the
-recorder serializes in ``write`` and leaves the file work to its writer thread. The third
-figure, a bare writer fed bytes serialized beforehand, bounds what any Python recorder
-built on the mcap Writer can reach.
+The node records the CDR bytes a raw subscription hands over (inputs) or that it publishes
+(outputs), so the main figure starts from bytes on both sides: the bare writer adds them to
+an mcap Writer on the calling thread; the recorder's ``write_serialized`` queues them and its
+writer thread does the file work (schemas, channels, rosbag2 metadata.yaml included). The
+second pair starts from message objects: the bare writer serializes each one, the recorder's
+``write`` does the same before queueing. Both recorders run with the node's default
+rotation limits, which these runs never reach.
 
-Run: AMENT_PREFIX_PATH=/tmp/v1 PYTHONPATH=. python test/benchmarks/bench_recorder.py [N]
+Run: bash run.sh exec python test/benchmarks/bench_recorder.py [N]
 """
 
 import os
@@ -29,6 +31,7 @@ import sys
 import tempfile
 import time
 
+from hypoid_ros.monitor.config import NodeConfig
 from hypoid_ros.ros.mcap_recorder import default_qos_profile, McapRecorder, offered_qos_yaml
 from hypoid_ros.ros.ros2msg_schema import definition_text
 from mcap.writer import CompressionType, Writer
@@ -56,41 +59,53 @@ def _bare(path, messages, serialized):
     return time.perf_counter() - start
 
 
-def _recorder(directory, messages):
+def _recorder(directory, messages, serialized):
+    defaults = NodeConfig()
     start = time.perf_counter()
-    recorder = McapRecorder(directory, queue_size=len(messages) + 1)
+    recorder = McapRecorder(directory, queue_size=len(messages) + 1,
+                            max_file_bytes=defaults.mcap_max_file_bytes or None,
+                            max_file_duration_s=defaults.mcap_max_file_duration_s or None)
     recorder.add_topic('/pinion_speed', Float64)
-    for stamp, msg in messages:
-        recorder.write('/pinion_speed', msg, stamp)
+    if serialized:
+        write = recorder.write_serialized
+        for stamp, data in messages:
+            write('/pinion_speed', data, stamp, stamp)
+    else:
+        for stamp, msg in messages:
+            recorder.write('/pinion_speed', msg, stamp)
     recorder.close()
     elapsed = time.perf_counter() - start
     stats = recorder.stats
-    if stats.written != len(messages) or stats.dropped or stats.error:
-        raise RuntimeError(f'recorder lost messages: {stats}')
+    if stats.written != len(messages) or stats.dropped or stats.error or len(stats.files) != 1:
+        raise RuntimeError(f'recorder lost messages or rotated: {stats}')
     return elapsed
 
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     count = int(argv[0]) if argv else 200000
+    # 1 kHz samples: 200 s of log time, well inside the default rotation period.
     messages = [(1_000_000_000 + i * 1_000_000, Float64(data=0.001 * i)) for i in range(count)]
     serialized = [(stamp, serialize_message(msg)) for stamp, msg in messages]
-    best = {'bare': float('inf'), 'bare_preserialized': float('inf'), 'recorder': float('inf')}
+    runs = {
+        'bare, bytes': lambda d, r: _bare(os.path.join(d, f'b{r}.mcap'), serialized, True),
+        'recorder, bytes': lambda d, r: _recorder(os.path.join(d, f'r{r}'), serialized, True),
+        'bare, messages': lambda d, r: _bare(os.path.join(d, f'm{r}.mcap'), messages, False),
+        'recorder, messages': lambda d, r: _recorder(os.path.join(d, f's{r}'), messages,
+                                                     False),
+    }
+    best = {name: float('inf') for name in runs}
     with tempfile.TemporaryDirectory() as tmp:
-        # Interleaved repeats, best of each, so machine load affects both sides alike.
+        # Interleaved repeats, best of each, so machine load affects every side alike.
         for repeat in range(3):
-            best['bare'] = min(best['bare'], _bare(os.path.join(tmp, f'b{repeat}.mcap'),
-                                                   messages, False))
-            best['bare_preserialized'] = min(
-                best['bare_preserialized'],
-                _bare(os.path.join(tmp, f'p{repeat}.mcap'), serialized, True))
-            best['recorder'] = min(best['recorder'],
-                                   _recorder(os.path.join(tmp, f'r{repeat}'), messages))
+            for name, run in runs.items():
+                best[name] = min(best[name], run(tmp, repeat))
     for name, seconds in best.items():
         print(f'{name:20s} {count / seconds:10.0f} messages/s')
-    print(f'ratio recorder / bare writer:              {best["bare"] / best["recorder"]:.2f}x')
-    print(f'ratio recorder / bare, bytes serialized before: '
-          f'{best["bare_preserialized"] / best["recorder"]:.2f}x')
+    print(f'ratio recorder / bare writer, CDR bytes (raw subscriptions): '
+          f'{best["bare, bytes"] / best["recorder, bytes"]:.2f}x')
+    print(f'ratio recorder / bare writer, message objects:              '
+          f'{best["bare, messages"] / best["recorder, messages"]:.2f}x')
     return 0
 
 

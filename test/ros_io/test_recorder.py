@@ -251,3 +251,168 @@ def test_write_rejects_without_raising(tmp_path):
     assert not recorder.write('/pinion_speed', Float64(data=2.0), T0 + 3)
     stats = recorder.stats
     assert (stats.written, stats.dropped, stats.error) == (1, 3, None)
+
+
+def _graph_type_hash(msg_type, domain_id=22):
+    """Return the RIHS01 hash the rmw reports for a publisher of ``msg_type`` (typesupport C)."""
+    import rclpy
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain_id)
+    try:
+        node = rclpy.create_node('type_hash_probe', context=context)
+        node.create_publisher(msg_type, '/type_hash_probe', 1)
+        (info,) = _wait_for(lambda: node.get_publishers_info_by_topic('/type_hash_probe'))
+        return str(info.topic_type_hash)
+    finally:
+        context.try_shutdown()
+
+
+def test_bag_folder_opens_with_rosbag2_reader(tmp_path, ros_io):
+    from rosbags.rosbag2 import Reader
+    messages = _messages()
+    recorder = McapRecorder(tmp_path, prefix='node_log', max_file_bytes=3000,
+                            flush_period_s=0.05)
+    recorder.add_topic('/pinion_speed', Float64, qos_profile_sensor_data)
+    for topic, msg, log_time, publish_time in messages:
+        assert recorder.write(topic, msg, log_time, publish_time)
+    recorder.close()
+    stats = recorder.stats
+    bag = pathlib.Path(stats.bag_directory)
+    assert bag.parent == tmp_path and re.fullmatch(r'node_log_[\d_-]+', bag.name)
+    assert len(stats.files) >= 2 and all(pathlib.Path(f).parent == bag for f in stats.files)
+    assert sorted(p.name for p in bag.iterdir()) == sorted(
+        [pathlib.Path(f).name for f in stats.files] + ['metadata.yaml'])
+
+    with Reader(bag) as reader:
+        assert reader.message_count == len(messages) == stats.written
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        by_type = {c.topic: c for c in reader.connections}
+        read = [(c.topic, t) for c, t, _ in reader.messages()]
+    assert counts == {t: sum(1 for m in messages if m[0] == t) for t in counts}
+    assert set(counts) == {m[0] for m in messages}
+    assert read == [(t, lt) for t, _, lt, _ in sorted(messages, key=lambda m: m[2])]
+    speed = by_type['/pinion_speed']
+    assert speed.ext.offered_qos_profiles[0].reliability.name == 'BEST_EFFORT'
+    assert speed.ext.offered_qos_profiles[0].depth == 5
+    # The hash the bag names is the one the rmw computes from the type support.
+    assert speed.digest == _graph_type_hash(Float64)
+    assert by_type['/mesh_force'].digest == _graph_type_hash(Vector3Stamped)
+    metadata = yaml.safe_load((bag / 'metadata.yaml').read_text())
+    assert metadata['rosbag2_bagfile_information']['version'] == 9
+    assert metadata['rosbag2_bagfile_information']['storage_identifier'] == 'mcap'
+    assert metadata['rosbag2_bagfile_information']['relative_file_paths'] == [
+        pathlib.Path(f).name for f in stats.files]
+    # The folder as a whole reads like its files.
+    assert [(t, lt) for t, lt, _ in ros_io.read_with_rosbags(bag)] == read
+    with open(stats.files[0], 'rb') as stream:
+        channels = make_reader(stream).get_summary().channels.values()
+        assert {c.topic: c.metadata['topic_type_hash'] for c in channels}[
+            '/pinion_speed'] == speed.digest
+
+
+def test_offered_qos_can_follow_the_publishers(tmp_path):
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    recorder = McapRecorder(tmp_path)
+    recorder.add_topic('/pinion_speed', Float64, qos_profile_sensor_data)
+    publishers = [QoSProfile(depth=7, reliability=ReliabilityPolicy.RELIABLE),
+                  QoSProfile(depth=3, reliability=ReliabilityPolicy.BEST_EFFORT)]
+    recorder.set_offered_qos('/pinion_speed', publishers)
+    recorder.write('/pinion_speed', Float64(data=1.0), T0)
+    recorder.close()
+    with open(recorder.stats.files[0], 'rb') as stream:
+        (channel,) = make_reader(stream).get_summary().channels.values()
+    profiles = yaml.safe_load(channel.metadata['offered_qos_profiles'])
+    assert [(p['depth'], p['reliability']) for p in profiles] == [
+        (7, 'reliable'), (3, 'best_effort')]
+    metadata = yaml.safe_load(
+        (pathlib.Path(recorder.stats.bag_directory) / 'metadata.yaml').read_text())
+    (topic,) = metadata['rosbag2_bagfile_information']['topics_with_message_count']
+    assert topic['topic_metadata']['offered_qos_profiles'] == profiles
+
+
+class _Disk:
+    """A file system that can run full: writes raise ENOSPC while ``full`` is set."""
+
+    def __init__(self):
+        self.full = threading.Event()
+
+
+class _DiskStream:
+    def __init__(self, raw, disk):
+        self._raw = raw
+        self._disk = disk
+
+    def write(self, data):
+        if self._disk.full.is_set():
+            raise OSError(28, 'No space left on device')
+        return self._raw.write(data)
+
+    def flush(self):
+        if self._disk.full.is_set():
+            raise OSError(28, 'No space left on device')
+        self._raw.flush()
+
+    def tell(self):
+        return self._raw.tell()
+
+    def close(self):
+        self._raw.close()
+
+
+class _FillingDiskRecorder(McapRecorder):
+    retry_period_s = 0.05
+
+    def __init__(self, *args, disk, **kwargs):
+        self.disk = disk
+        super().__init__(*args, **kwargs)
+
+    def _open_stream(self, path):
+        return _DiskStream(open(path, 'xb'), self.disk)
+
+
+def test_disk_full_mid_recording_counts_match_what_readers_find(tmp_path, ros_io):
+    from hypoid_ros.ros.recover_cli import recover
+    disk = _Disk()
+    recorder = _FillingDiskRecorder(tmp_path, disk=disk, flush_period_s=0.05)
+    write = [0]
+
+    def send(count):
+        for _ in range(count):
+            assert recorder.write('/pinion_speed', Float64(data=float(write[0])),
+                                  T0 + write[0] * 1000)
+            write[0] += 1
+    send(100)
+    assert _wait_for(lambda: recorder.stats.written == 100)
+    disk.full.set()
+    send(50)
+    assert _wait_for(lambda: recorder.stats.error is not None)
+    bag = pathlib.Path(recorder.stats.bag_directory)
+    # Retries while the disk is full leave no empty file behind.
+    time.sleep(0.3)
+    assert sorted(p.suffix for p in bag.iterdir()) == ['.mcap', '.yaml']
+    assert not recorder.write('/pinion_speed', Float64(data=-1.0), T0 - 1)
+    disk.full.clear()
+    assert _wait_for(lambda: recorder.stats.error is None and
+                     recorder.stats.current_file is not None)
+    send(30)
+    recorder.close()
+    stats = recorder.stats
+    assert (stats.written, stats.dropped) == (130, 51)
+    first, second = stats.files
+    # The file open at the failure keeps what was flushed; recover makes it readable.
+    fixed = tmp_path / 'fixed.mcap'
+    assert recover(first, str(fixed))['messages'] == 100
+    values = [m.data for *_, m in ros_io.read_with_mcap_ros2(fixed)]
+    values += [m.data for *_, m in ros_io.read_with_mcap_ros2(second)]
+    assert values == [float(i) for i in range(100)] + [float(i) for i in range(150, 180)]
+    metadata = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert [f['message_count'] for f in metadata['files']] == [100, 30]
+    assert metadata['message_count'] == stats.written
+
+
+def test_prefix_must_stay_inside_the_directory(tmp_path):
+    import pytest
+    for prefix in ('../escape', 'a/b', '', '..'):
+        with pytest.raises(ValueError, match='prefix'):
+            McapRecorder(tmp_path, prefix=prefix)
+    assert list(tmp_path.iterdir()) == []
