@@ -52,7 +52,12 @@
     # --- outputs ---
     # Publish every n-th sample (alerts still see every one).
     decimation: 1
+    # Frame of pinion_mesh_force: origin at the mean mesh point, x tangential (pinion
+    # rotation), y radial (out of the pinion axis), z axial (pinion axis, towards the apex).
+    # launch/monitor.launch.py can publish it as a static transform (publish_mesh_frame).
     frame_id: pinion_mesh
+    # hardware_id of the /diagnostics and resonance_warning statuses.
+    hardware_id: hypoid_gear_pair
     # /diagnostics period [s] (at most 1.0).
     diagnostics_period_s: 0.5
     log_throttle_s: 1.0
@@ -71,8 +76,12 @@
     allow_build: true
 
     # --- MCAP recording inside the node (read-only) ---
-    mcap_enabled: false
-    mcap_directory: mcap
+    # One rosbag2 bag folder per run, <mcap_directory>/<mcap_prefix>_<date-time>/, with
+    # metadata.yaml and <folder>_<n>.mcap files (ros2 bag info / play open the folder).
+    mcap_enabled: true
+    # Empty: $ROS_HOME/hypoid_ros/mcap (ROS_HOME defaults to ~/.ros).
+    mcap_directory: ''
+    # A plain name (no '/'): the bag folder stays inside mcap_directory.
     mcap_prefix: hypoid_monitor
     mcap_topics:
       - pinion_speed
@@ -85,6 +94,7 @@
       - /diagnostics
     mcap_flush_period_s: 1.0
     mcap_queue_size: 10000
-    # 0: no rotation by size / by duration.
-    mcap_max_file_bytes: 0
-    mcap_max_file_duration_s: 0.0
+    # A new file past 256 MiB or 10 min of log time (0: no rotation by size / by duration);
+    # rotation keeps the in-memory chunk index of the open file bounded.
+    mcap_max_file_bytes: 268435456
+    mcap_max_file_duration_s: 600.0

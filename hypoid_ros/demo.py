@@ -30,6 +30,7 @@ import argparse
 import datetime
 import glob
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -259,7 +260,9 @@ def live_run(args, out_dir, out=sys.stdout):
     bag = args.bag
     mcap_dir = os.path.join(out_dir, 'mcap')
     os.makedirs(mcap_dir, exist_ok=True)
-    # Logs and reports of earlier runs would be mistaken for this run's.
+    # Logs (bag folders) and reports of earlier runs would be mistaken for this run's.
+    for old in glob.glob(os.path.join(mcap_dir, 'demo_*', '')):
+        shutil.rmtree(old)
     for old in glob.glob(os.path.join(mcap_dir, '*.mcap')) + glob.glob(
             os.path.join(out_dir, 'report', 'demo_*_analysis.*')):
         os.remove(old)
@@ -331,7 +334,7 @@ def live_run(args, out_dir, out=sys.stdout):
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-    logs = sorted(glob.glob(os.path.join(mcap_dir, '*.mcap')))
+    logs = sorted(glob.glob(os.path.join(mcap_dir, '*', '*.mcap')))
     if len(logs) != 1:
         raise DemoError(f'expected one MCAP log in {mcap_dir}, found {len(logs)}')
     return logs[0]

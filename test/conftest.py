@@ -16,6 +16,7 @@
 
 import os
 import sys
+import tempfile
 
 # Set before any test imports rclpy: DDS discovery reads these when a context starts, and
 # subprocesses inherit them through os.environ.
@@ -26,3 +27,5 @@ _prefixes = os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)
 if sys.prefix not in _prefixes:
     os.environ['AMENT_PREFIX_PATH'] = os.pathsep.join([sys.prefix] + [p for p in _prefixes if p])
 os.environ.setdefault('MPLBACKEND', 'Agg')
+# The monitor node records into $ROS_HOME by default: never into the real home from tests.
+os.environ['ROS_HOME'] = tempfile.mkdtemp(prefix='hypoid_ros_test_home_')

@@ -68,7 +68,7 @@ def test_demo_end_to_end(tmp_path):
 
     # The node's log is finished and readable: every output topic, with the warnings the
     # demo printed.
-    logs = glob.glob(str(out_dir / 'mcap' / '*.mcap'))
+    logs = glob.glob(str(out_dir / 'mcap' / '*' / '*.mcap'))
     assert len(logs) == 1, (logs, text)
     assert f'MCAP log: {logs[0]}' in proc.stdout
     topics = set()
@@ -133,7 +133,7 @@ def test_ctrl_c_stops_children_and_finishes_the_log(tmp_path):
     assert 'demo: interrupted' in text
     assert _gone(monitor_pid) and _gone(replay_pid), text
     # SIGINT reached the node, which finished its file (summary and statistics written).
-    logs = glob.glob(str(out_dir / 'mcap' / '*.mcap'))
+    logs = glob.glob(str(out_dir / 'mcap' / '*' / '*.mcap'))
     assert len(logs) == 1, logs
     with open(logs[0], 'rb') as f:
         summary = make_reader(f).get_summary()

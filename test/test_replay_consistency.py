@@ -209,7 +209,7 @@ def live_run(tmp_path, params):
         if probe is not None:
             probe.close()
         context.try_shutdown()
-    logs = glob.glob(str(mcap_dir / '*.mcap'))
+    logs = glob.glob(str(mcap_dir / '*' / '*.mcap'))
     assert len(logs) == 1, logs
     # The node's own record of each state change, stamped with its clock: the live times.
     recorded = []

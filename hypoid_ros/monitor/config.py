@@ -24,6 +24,7 @@ range.
 
 from dataclasses import dataclass, field, fields, replace
 import math
+import os
 from typing import Any, Mapping, Optional, Tuple
 
 SPEED_UNIT_RAD_S = 'rad_s'
@@ -225,7 +226,12 @@ class NodeConfig(_Validated):
         'pinion', 'Joint whose velocity and effort are the pinion speed and torque '
         '(joint_state mode)', read_only=True)
     frame_id: str = _param(
-        'pinion_mesh', 'frame_id of pinion_mesh_force (x tangential, y radial, z axial)')
+        'pinion_mesh', 'frame_id of pinion_mesh_force: origin at the mean mesh point, x '
+        'tangential (pinion rotation), y radial (out of the pinion axis), z axial (pinion '
+        'axis, towards the apex)')
+    hardware_id: str = _param(
+        'hypoid_gear_pair', 'hardware_id of the /diagnostics and resonance_warning statuses '
+        '(the monitored gear set)')
     gear_pair_path: str = _param(
         '', 'Gear pair YAML; empty: config/gear_pair.yaml of the package share',
         read_only=True)
@@ -246,10 +252,14 @@ class NodeConfig(_Validated):
         0.5, 'Period [s] of /diagnostics (at most 1 s so aggregators never see it stale)',
         low=0.05, high=1.0, read_only=True)
     mcap_enabled: bool = _param(
-        False, 'Record topics to MCAP files from inside the node', read_only=True)
+        True, 'Record topics to a rosbag2 MCAP bag folder from inside the node',
+        read_only=True)
     mcap_directory: str = _param(
-        'mcap', 'Directory of the MCAP files (created if missing)', read_only=True)
-    mcap_prefix: str = _param('hypoid_monitor', 'MCAP file name prefix', read_only=True)
+        '', 'Directory of the bag folders (created if missing); empty: '
+        '$ROS_HOME/hypoid_ros/mcap, ROS_HOME defaulting to ~/.ros', read_only=True)
+    mcap_prefix: str = _param(
+        'hypoid_monitor', 'Bag folder name prefix (<prefix>_<date-time>; a plain name)',
+        read_only=True)
     mcap_topics: Tuple[str, ...] = _param(
         list(RECORDABLE_TOPICS), 'Topics to record (relative names, plus /diagnostics)',
         read_only=True, subset_of=RECORDABLE_TOPICS)
@@ -260,17 +270,20 @@ class NodeConfig(_Validated):
         10000, 'Messages the recorder queues before it drops (never blocks the node)',
         low=1, high=10000000, read_only=True)
     mcap_max_file_bytes: int = _param(
-        0, 'Rotate to a new MCAP file past this size [bytes]; 0: no size rotation',
-        low=0, high=2 ** 62, read_only=True)
+        256 * 1024 * 1024, 'Rotate to a new MCAP file past this size [bytes]; 0: no size '
+        'rotation', low=0, high=2 ** 62, read_only=True)
     mcap_max_file_duration_s: float = _param(
-        0.0, 'Rotate to a new MCAP file after this time [s]; 0: no time rotation',
+        600.0, 'Rotate to a new MCAP file after this time [s]; 0: no time rotation',
         low=0.0, high=1e7, read_only=True)
 
     def _check_relations(self) -> None:
         if self.input_mode == INPUT_MODE_JOINT_STATE and not self.joint_name:
             raise ConfigError('joint_name', 'must name a joint in joint_state mode')
-        if self.mcap_enabled and not self.mcap_directory:
-            raise ConfigError('mcap_directory', 'must be set when mcap_enabled is true')
+        prefix = self.mcap_prefix
+        if not prefix or prefix in ('.', '..') or '/' in prefix or os.sep in prefix:
+            raise ConfigError(
+                'mcap_prefix', f'{prefix!r} must be a plain file name (no path separator, '
+                'not "." or ".."), so the bag folder stays inside mcap_directory')
 
 
 def config_field_names(cls) -> Tuple[str, ...]:

@@ -29,12 +29,22 @@ Topics (relative names, so namespaces and remapping apply):
   (std_msgs/Float64, peak total normal mesh force over a mesh cycle, N),
   ``pinion_mesh_force`` (geometry_msgs/Vector3Stamped, N: x tangential, y radial, z axial,
   frame ``frame_id``), ``resonance_warning`` (diagnostic_msgs/DiagnosticStatus, on every
-  state change and every ``warning_period_s`` while WARN or ERROR), ``/diagnostics``.
+  state change and every ``warning_period_s`` while WARN or ERROR), ``/diagnostics``
+  (statuses ``<node name>: mesh dynamics`` and ``<node name>: mcap recorder``, hardware_id
+  ``hardware_id``).
+
+Inputs come from raw subscriptions: each message is deserialized once for the monitor and
+its CDR bytes are recorded as received; outputs are serialized once and the same bytes are
+published and recorded. Recording (on by default) writes a rosbag2 bag folder per run under
+``mcap_directory`` (empty: ``$ROS_HOME/hypoid_ros/mcap``). The first SIGINT, SIGTERM or
+SIGHUP ends the node; further signals are ignored until the bag is finished (exit 0).
 
 Run: ``ros2 run hypoid_ros monitor --ros-args --params-file config/monitor.yaml``.
 """
 
+import math
 import os
+import signal
 import sys
 import threading
 import time
@@ -47,18 +57,24 @@ from hypoid_ros.monitor.config import (
 from hypoid_ros.monitor.core import Level, MonitorCore, WarningEvent
 from hypoid_ros.paths import share_path
 from hypoid_ros.ros import diagnostics as diag
+from hypoid_ros.ros.mcap_recorder import serialize
 from hypoid_ros.ros.parameters import declare_config, split_updates
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 NODE_NAME = 'hypoid_monitor'
+# Longest period of the node's one timer: staleness and warning repeats are checked this
+# often, /diagnostics goes out on every n-th tick.
 TICK_PERIOD_S = 0.1
+# Graph look-ups for the publishers' QoS of an input topic before the subscription's is kept.
+QOS_LOOKUPS = 20
 
 OUTPUT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 # A late subscriber (a dashboard started after the fact) still gets the current state.
@@ -95,6 +111,12 @@ def default_surface_path(gear_pair_path: str, bundled: bool) -> str:
         return candidate
     cache = os.environ.get('XDG_CACHE_HOME') or os.path.join(os.path.expanduser('~'), '.cache')
     return os.path.join(cache, 'hypoid_ros', os.path.basename(candidate))
+
+
+def default_mcap_directory() -> str:
+    """Return ``$ROS_HOME/hypoid_ros/mcap`` (``ROS_HOME`` defaults to ``~/.ros``)."""
+    ros_home = os.environ.get('ROS_HOME') or os.path.join(os.path.expanduser('~'), '.ros')
+    return os.path.join(ros_home, 'hypoid_ros', 'mcap')
 
 
 def load_surface(config: NodeConfig, logger=None):
@@ -151,6 +173,7 @@ class MonitorNode(Node):
         super().__init__(node_name, **node_kwargs)
         self._recorder = None
         self._recorder_failure: Optional[str] = None
+        self._recorder_error: Optional[str] = None
         try:
             self._setup(surface)
         except BaseException:
@@ -172,6 +195,7 @@ class MonitorNode(Node):
         self._status_name = diag.status_name(self.get_name(), diag.TASK_MESH_DYNAMICS)
         self._recorder_status_name = diag.status_name(self.get_name(), diag.TASK_RECORDER)
         self.joint_missing = 0
+        self.undecodable = 0
 
         self._kv_pub = self.create_publisher(Float64, 'dynamic_load_factor', OUTPUT_QOS)
         self._force_pub = self.create_publisher(Float64, 'dynamic_mesh_force', OUTPUT_QOS)
@@ -180,33 +204,40 @@ class MonitorNode(Node):
         self._warning_pub = self.create_publisher(
             DiagnosticStatus, 'resonance_warning', WARNING_QOS)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
-        # Reused messages: publish() serialises at once, so refilling them is safe.
+        # Reused messages: they are serialized at once, so refilling them is safe.
         self._kv_msg = Float64()
         self._force_msg = Float64()
         self._vector_msg = Vector3Stamped()
 
+        # Raw subscriptions: the CDR bytes as received, decoded once here and recorded as
+        # they are (ros2 bag record stores the same bytes).
         subs = []
         if self.node_config.input_mode == INPUT_MODE_JOINT_STATE:
             self._joint_sub = self.create_subscription(
-                JointState, 'joint_states', self._on_joint_state, qos_profile_sensor_data)
+                JointState, 'joint_states', self._on_joint_state, qos_profile_sensor_data,
+                raw=True)
             subs.append(('joint_states', self._joint_sub))
         else:
             self._speed_sub = self.create_subscription(
-                Float64, 'pinion_speed', self._on_speed, qos_profile_sensor_data)
+                Float64, 'pinion_speed', self._on_speed, qos_profile_sensor_data, raw=True)
             self._torque_sub = self.create_subscription(
-                Float64, 'pinion_torque', self._on_torque, qos_profile_sensor_data)
+                Float64, 'pinion_torque', self._on_torque, qos_profile_sensor_data, raw=True)
             subs += [('pinion_speed', self._speed_sub), ('pinion_torque', self._torque_sub)]
         self._record = {}
+        # Input topic -> graph look-ups left for its publishers' offered QoS.
+        self._qos_lookups = {}
         if self.node_config.mcap_enabled:
             self._start_recorder(subs)
 
-        self._diag_timer = self.create_timer(
-            self.node_config.diagnostics_period_s, self._on_diagnostics_timer)
-        # Staleness and warning repeats are checked more often than /diagnostics is sent,
-        # so STALE is raised within about 0.1 s of the timeout.
-        self._tick_timer = self.create_timer(
-            min(TICK_PERIOD_S, self.node_config.diagnostics_period_s), self._on_tick_timer)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        # One timer: /diagnostics on every n-th tick, n chosen so that the ticks divide the
+        # diagnostics period and come at least every TICK_PERIOD_S (STALE within ~0.1 s).
+        period = self.node_config.diagnostics_period_s
+        self._ticks_per_diagnostics = max(1, math.ceil(period / TICK_PERIOD_S - 1e-9))
+        self._ticks = 0
+        self._timer = self.create_timer(period / self._ticks_per_diagnostics, self._on_timer)
+        # Validate before the parameters change, apply once they have.
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
         mode = self.node_config.input_mode
         inputs = ', '.join(s.topic_name for _, s in subs)
         self.get_logger().info(f'monitoring {inputs} ({mode}); K_v warn/error at '
@@ -237,10 +268,12 @@ class MonitorNode(Node):
             ('resonance_warning', self._warning_pub),
             ('/diagnostics', self._diag_pub),
         ]
+        inputs = {name for name, _ in subs}
+        directory = cfg.mcap_directory or default_mcap_directory()
         try:
             from hypoid_ros.ros.mcap_recorder import McapRecorder
             recorder = McapRecorder(
-                cfg.mcap_directory, prefix=cfg.mcap_prefix,
+                directory, prefix=cfg.mcap_prefix,
                 flush_period_s=cfg.mcap_flush_period_s, queue_size=cfg.mcap_queue_size,
                 max_file_bytes=cfg.mcap_max_file_bytes or None,
                 max_file_duration_s=cfg.mcap_max_file_duration_s or None)
@@ -249,19 +282,72 @@ class MonitorNode(Node):
                     qos = getattr(endpoint, 'qos_profile', None)
                     recorder.add_topic(endpoint.topic_name, endpoint.msg_type, qos)
                     self._record[name] = endpoint.topic_name
+                    if name in inputs:
+                        self._qos_lookups[endpoint.topic_name] = QOS_LOOKUPS
         except Exception as exc:  # noqa: B902 - recording must never stop the monitoring
             self._recorder_failure = f'{type(exc).__name__}: {exc}'
             self.get_logger().error(f'MCAP recording disabled: {self._recorder_failure}')
             self._record = {}
             return
         self._recorder = recorder
-        self.get_logger().info(f'recording {", ".join(sorted(self._record.values()))} to '
-                               f'{cfg.mcap_directory}')
+        stats = recorder.stats
+        self._recorder_error = stats.error
+        if stats.error:
+            self.get_logger().error(
+                f'MCAP recording cannot start: {stats.error} (retrying every '
+                f'{recorder.retry_period_s:g} s; the monitoring goes on)')
+        else:
+            self.get_logger().info(
+                f'recording {", ".join(sorted(self._record.values()))} to '
+                f'{stats.bag_directory}')
 
-    def _write(self, name: str, msg, t_ns: int) -> None:
+    def _check_recorder(self) -> None:
+        """Log a recording failure once when it starts and once when recording resumes."""
+        stats = self._recorder.stats
+        if stats.error == self._recorder_error:
+            return
+        if stats.error:
+            self.get_logger().error(
+                f'MCAP recording failed: {stats.error} ({stats.dropped} messages dropped so '
+                f'far; retrying every {self._recorder.retry_period_s:g} s)')
+        else:
+            self.get_logger().info(f'MCAP recording resumed: writing {stats.current_file}')
+        self._recorder_error = stats.error
+
+    def _record_input(self, name: str, data: bytes, t_ns: int) -> None:
+        topic = self._record.get(name)
+        if topic is None:
+            return
+        lookups = self._qos_lookups.get(topic)
+        if lookups:
+            # The offered QoS of the publishers, as ros2 bag record stores it, so that a
+            # playback reaches the same (e.g. reliable) subscribers.
+            publishers = self.get_publishers_info_by_topic(topic)
+            if publishers:
+                self._recorder.set_offered_qos(
+                    topic, [p.qos_profile for p in publishers],
+                    str(publishers[0].topic_type_hash))
+                lookups = 0
+            else:
+                lookups -= 1
+            self._qos_lookups[topic] = lookups
+        self._recorder.write_serialized(topic, data, t_ns, t_ns)
+
+    def _publish(self, name: str, publisher, msg, t_ns: int) -> None:
+        """Serialize ``msg`` once; publish and record the same bytes."""
+        data = serialize(msg)
+        publisher.publish(data)
         topic = self._record.get(name)
         if topic is not None:
-            self._recorder.write(topic, msg, t_ns, t_ns)
+            self._recorder.write_serialized(topic, data, t_ns, t_ns)
+
+    def _decode(self, data: bytes, msg_type):
+        try:
+            return deserialize_message(data, msg_type)
+        except Exception as exc:  # noqa: B902 - a bad sample must not stop the node
+            self.undecodable += 1
+            self._log(Level.WARN, f'undecodable {msg_type.__name__} message dropped: {exc}')
+            return None
 
     # -- inputs ----------------------------------------------------------------------------
 
@@ -269,25 +355,36 @@ class MonitorNode(Node):
         now = self.get_clock().now()
         return now, now.nanoseconds
 
-    def _on_speed(self, msg: Float64) -> None:
+    def _on_speed(self, data: bytes) -> None:
         now, t_ns = self._now()
-        t_s = t_ns * 1e-9
-        with self._lock:
-            self.core.on_speed(t_s, msg.data)
-            out = self.core.step(t_s)
-        self._emit(out, now, t_ns)
+        msg = self._decode(data, Float64)
+        if msg is not None:
+            t_s = t_ns * 1e-9
+            with self._lock:
+                self.core.on_speed(t_s, msg.data)
+                out = self.core.step(t_s)
+            self._emit(out, now, t_ns)
         if self._record:
-            self._write('pinion_speed', msg, t_ns)
+            self._record_input('pinion_speed', data, t_ns)
 
-    def _on_torque(self, msg: Float64) -> None:
+    def _on_torque(self, data: bytes) -> None:
         now, t_ns = self._now()
-        with self._lock:
-            self.core.on_torque(t_ns * 1e-9, msg.data)
+        msg = self._decode(data, Float64)
+        if msg is not None:
+            with self._lock:
+                self.core.on_torque(t_ns * 1e-9, msg.data)
         if self._record:
-            self._write('pinion_torque', msg, t_ns)
+            self._record_input('pinion_torque', data, t_ns)
 
-    def _on_joint_state(self, msg: JointState) -> None:
+    def _on_joint_state(self, data: bytes) -> None:
         now, t_ns = self._now()
+        msg = self._decode(data, JointState)
+        if msg is not None:
+            self._joint_state(msg, now, t_ns)
+        if self._record:
+            self._record_input('joint_states', data, t_ns)
+
+    def _joint_state(self, msg: JointState, now, t_ns: int) -> None:
         t_s = t_ns * 1e-9
         try:
             i = msg.name.index(self.node_config.joint_name)
@@ -295,8 +392,6 @@ class MonitorNode(Node):
             self.joint_missing += 1
             self._log(Level.WARN, f'joint_states without joint '
                       f'{self.node_config.joint_name!r} (joints: {list(msg.name)})')
-            if self._record:
-                self._write('joint_states', msg, t_ns)
             return
         velocity = msg.velocity[i] if i < len(msg.velocity) else None
         effort = msg.effort[i] if i < len(msg.effort) else None
@@ -304,8 +399,6 @@ class MonitorNode(Node):
             self.core.on_joint_state(t_s, velocity, effort)
             out = self.core.step(t_s)
         self._emit(out, now, t_ns)
-        if self._record:
-            self._write('joint_states', msg, t_ns)
 
     # -- outputs ---------------------------------------------------------------------------
 
@@ -316,31 +409,22 @@ class MonitorNode(Node):
             # K_v first: it is what latency-sensitive consumers wait for.
             if out.kv is not None:
                 self._kv_msg.data = out.kv
-                self._kv_pub.publish(self._kv_msg)
+                self._publish('dynamic_load_factor', self._kv_pub, self._kv_msg, t_ns)
             if out.peak_force_n is not None:
                 self._force_msg.data = out.peak_force_n
-                self._force_pub.publish(self._force_msg)
+                self._publish('dynamic_mesh_force', self._force_pub, self._force_msg, t_ns)
             if out.pinion_force_n is not None:
                 v = self._vector_msg
                 v.header.stamp = now.to_msg()
                 v.header.frame_id = self.node_config.frame_id
                 v.vector.x, v.vector.y, v.vector.z = out.pinion_force_n
-                self._vector_pub.publish(v)
-            if self._record:
-                if out.kv is not None:
-                    self._write('dynamic_load_factor', self._kv_msg, t_ns)
-                if out.peak_force_n is not None:
-                    self._write('dynamic_mesh_force', self._force_msg, t_ns)
-                if out.pinion_force_n is not None:
-                    self._write('pinion_mesh_force', self._vector_msg, t_ns)
+                self._publish('pinion_mesh_force', self._vector_pub, v, t_ns)
         if out.warning is not None:
             self._publish_warning(out.warning, t_ns)
 
     def _publish_warning(self, event: WarningEvent, t_ns: int) -> None:
-        msg = diag.warning_status(self._status_name, self.node_config.frame_id, event)
-        self._warning_pub.publish(msg)
-        if self._record:
-            self._write('resonance_warning', msg, t_ns)
+        msg = diag.warning_status(self._status_name, self.node_config.hardware_id, event)
+        self._publish('resonance_warning', self._warning_pub, msg, t_ns)
         if not event.periodic:
             self._log(event.level, f'{event.level.name}: {event.message}')
 
@@ -359,22 +443,24 @@ class MonitorNode(Node):
         else:
             logger.info(text, **kw)
 
-    def _on_tick_timer(self) -> None:
-        now, t_ns = self._now()
-        with self._lock:
-            event = self.core.tick(t_ns * 1e-9)
-        if event is not None:
-            self._publish_warning(event, t_ns)
-
-    def _on_diagnostics_timer(self) -> None:
+    def _on_timer(self) -> None:
         now, t_ns = self._now()
         t_s = t_ns * 1e-9
+        self._ticks += 1
+        send = self._ticks % self._ticks_per_diagnostics == 0
         with self._lock:
             event = self.core.tick(t_s)
-            report = self.core.diagnostics(t_s)
+            report = self.core.diagnostics(t_s) if send else None
         if event is not None:
             self._publish_warning(event, t_ns)
-        status = diag.report_status(self._status_name, self.node_config.frame_id, report)
+        if self._recorder is not None:
+            self._check_recorder()
+        if send:
+            self._publish_diagnostics(report, now, t_ns)
+
+    def _publish_diagnostics(self, report, now, t_ns: int) -> None:
+        hardware_id = self.node_config.hardware_id
+        status = diag.report_status(self._status_name, hardware_id, report)
         status.values += diag.key_values((
             ('input mode', self.node_config.input_mode),
             ('speed unit', self.monitor_config.speed_unit),
@@ -382,31 +468,42 @@ class MonitorNode(Node):
         if self.node_config.input_mode == INPUT_MODE_JOINT_STATE:
             status.values += diag.key_values(
                 (('joint_states without joint', str(self.joint_missing)),))
+        if self.undecodable:
+            status.values += diag.key_values((('undecodable messages', str(self.undecodable)),))
         statuses = [status]
         if self.node_config.mcap_enabled:
             stats = self._recorder.stats if self._recorder is not None else None
             statuses.append(diag.recorder_status(
-                self._recorder_status_name, self.node_config.frame_id, stats,
-                self._recorder_failure))
+                self._recorder_status_name, hardware_id, stats, self._recorder_failure))
         msg = diag.diagnostic_array(now.to_msg(), statuses)
-        self._diag_pub.publish(msg)
-        if self._record:
-            self._write('/diagnostics', msg, t_ns)
+        self._publish('/diagnostics', self._diag_pub, msg, t_ns)
 
     # -- parameters ------------------------------------------------------------------------
 
-    def _on_set_parameters(self, parameters) -> SetParametersResult:
+    def _configs_with(self, parameters):
         monitor_updates, node_updates = split_updates(parameters, (MonitorConfig, NodeConfig))
+        return (self.monitor_config.with_values(**monitor_updates),
+                self.node_config.with_values(**node_updates))
+
+    def _validate_parameters(self, parameters) -> SetParametersResult:
+        """Refuse a set of updates that breaks a range or a relation (nothing applied)."""
         try:
-            monitor_config = self.monitor_config.with_values(**monitor_updates)
-            node_config = self.node_config.with_values(**node_updates)
+            self._configs_with(parameters)
         except ConfigError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, parameters) -> None:
+        """Apply updates the validation accepted, once rclpy has stored them."""
+        try:
+            monitor_config, node_config = self._configs_with(parameters)
+        except ConfigError as exc:  # validated before; only a concurrent change gets here
+            self.get_logger().error(f'parameter update not applied: {exc}')
+            return
         with self._lock:
             self.monitor_config = monitor_config
             self.node_config = node_config
             self.core.configure(monitor_config)
-        return SetParametersResult(successful=True)
 
     # -- shutdown --------------------------------------------------------------------------
 
@@ -430,17 +527,45 @@ def _spin_until_shutdown(node: Node) -> None:
             raise
 
 
+SHUTDOWN_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+class _ShutdownSignals:
+    """
+    Python-level handlers of SIGINT, SIGTERM and SIGHUP, set before rclpy installs its own.
+
+    rclpy's handlers (SIGINT, SIGTERM) shut the context down and then call the handler that
+    was there before them: Python's default SIGINT handler would raise KeyboardInterrupt
+    wherever the main thread is, for instance inside the recorder's close() when a second
+    SIGINT arrives (the terminal's and ``ros2 launch``'s). These handlers never raise:
+    the first SIGHUP is turned into a SIGTERM (so it shuts down the same way), and every
+    other signal is only counted while the node finishes its bag.
+    """
+
+    def __init__(self):
+        self.received = []
+        for signum in SHUTDOWN_SIGNALS:
+            signal.signal(signum, self._handle)
+
+    def _handle(self, signum, frame) -> None:
+        first = not self.received
+        self.received.append(signum)
+        if first and signum == signal.SIGHUP:
+            os.kill(os.getpid(), signal.SIGTERM)
+
+
 def run(args=None, *, surface=None) -> int:
     """Init rclpy, spin a MonitorNode until shutdown; return the process exit code."""
+    _ShutdownSignals()
     # SIGINT and SIGTERM both shut the context down, so spin returns and the recorder's
-    # file is finished in destroy_node().
+    # bag is finished in destroy_node().
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
     node = None
     code = 0
     try:
         node = MonitorNode(surface=surface)
         _spin_until_shutdown(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
     except (ConfigError, StartupError) as exc:
         rclpy.logging.get_logger(NODE_NAME).fatal(f'start-up failed: {exc}')
@@ -449,6 +574,11 @@ def run(args=None, *, surface=None) -> int:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+        # The bag is finished; what is left is the interpreter's exit, which puts Python
+        # handlers back to the default action (a late SIGINT would then end the process
+        # with -2). Ignored signals stay ignored.
+        for signum in SHUTDOWN_SIGNALS:
+            signal.signal(signum, signal.SIG_IGN)
     return code
 
 

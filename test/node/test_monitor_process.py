@@ -12,10 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The monitor as a process: bad configuration exits non-zero, signals close the MCAP file."""
+"""The monitor as a process: bad configuration exits non-zero, signals finish the bag."""
 
-import glob
 import os
+import pathlib
+import shutil
 import signal
 import subprocess
 import sys
@@ -24,6 +25,7 @@ import time
 from mcap.reader import make_reader
 import pytest
 import rclpy
+from rosbags.rosbag2 import Reader
 from std_msgs.msg import Float64
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -39,11 +41,12 @@ def _env():
     return env
 
 
-def _start(*ros_args, module=None):
+def _start(*ros_args, module=None, own_group=False):
     cmd = [sys.executable] + (['-m', module] if module else [RUNNER]) + ['--ros-args'] + list(
         ros_args)
+    # own_group: a process group of its own, like a terminal's foreground job.
     return subprocess.Popen(cmd, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True)
+                            text=True, start_new_session=own_group)
 
 
 @pytest.mark.parametrize('args,field', [
@@ -52,6 +55,7 @@ def _start(*ros_args, module=None):
     (['-p', 'decimation:=2.5'], 'decimation'),
     (['-p', 'input_mode:=twist'], 'input_mode'),
     (['-p', 'mcap_topics:=[pinion_speed,cmd_vel]'], 'mcap_topics'),
+    (['-p', 'mcap_prefix:=../outside'], 'mcap_prefix'),
 ])
 def test_bad_config_names_field_and_exits_non_zero(args, field):
     proc = _start(*args)
@@ -91,25 +95,10 @@ def _publish_some(namespace, count=50):
         context.try_shutdown()
 
 
-@pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT])
-def test_signal_shuts_down_cleanly_and_finishes_mcap(tmp_path, sig):
-    namespace = f'/proc_{os.getpid()}_{sig.name.lower()}'
-    # The shipped params file first: later overrides win.
-    proc = _start('--params-file', os.path.join(ROOT, 'config', 'monitor.yaml'),
-                  '-r', f'__ns:={namespace}', '-p', 'mcap_enabled:=true',
-                  '-p', f'mcap_directory:={tmp_path}', '-p', 'mcap_flush_period_s:=0.2')
-    try:
-        _publish_some(namespace)
-        time.sleep(0.7)  # at least one /diagnostics
-        proc.send_signal(sig)
-        out, _ = proc.communicate(timeout=20)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 0, out
-    # Every key of the shipped params file is a parameter of the node.
-    assert 'not used by this node' not in out
-    files = glob.glob(str(tmp_path / '**' / '*.mcap'), recursive=True)
+def _check_bag(tmp_path, namespace, out):
+    """Check the run's bag folder (a finished MCAP file, rosbags opens it); return counts."""
+    (bag,) = [p for p in tmp_path.iterdir() if p.is_dir()]
+    files = sorted(bag.glob('*.mcap'))
     assert len(files) == 1, (files, out)
     with open(files[0], 'rb') as f:
         reader = make_reader(f)
@@ -123,10 +112,123 @@ def test_signal_shuts_down_cleanly_and_finishes_mcap(tmp_path, sig):
         assert f'{namespace}/{rel}' in topics
         assert counts.get(f'{namespace}/{rel}', 0) > 0, (rel, counts)
     assert counts.get('/diagnostics', 0) > 0
+    with Reader(bag) as bag_reader:
+        assert {c.topic: c.msgcount for c in bag_reader.connections} == counts
+        assert sum(1 for _ in bag_reader.messages()) == sum(counts.values())
+    return counts
+
+
+@pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
+def test_signal_shuts_down_cleanly_and_finishes_the_bag(tmp_path, sig):
+    namespace = f'/proc_{os.getpid()}_{sig.name.lower()}'
+    # The shipped params file first: later overrides win.
+    proc = _start('--params-file', os.path.join(ROOT, 'config', 'monitor.yaml'),
+                  '-r', f'__ns:={namespace}', '-p', f'mcap_directory:={tmp_path}',
+                  '-p', 'mcap_flush_period_s:=0.2')
+    try:
+        _publish_some(namespace)
+        time.sleep(0.7)  # at least one /diagnostics
+        proc.send_signal(sig)
+        out, _ = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, out
+    # Every key of the shipped params file is a parameter of the node.
+    assert 'not used by this node' not in out
+    counts = _check_bag(tmp_path, namespace, out)
     # Outputs are recorded on publish: one per paired speed sample (the first speed may
     # arrive before any torque, topics are not ordered with respect to each other).
     n_speed = counts[f'{namespace}/pinion_speed']
     assert n_speed - 2 <= counts[f'{namespace}/dynamic_load_factor'] <= n_speed
+
+
+@pytest.mark.parametrize('gap_s', [0.0, 0.05, 0.2])
+def test_second_sigint_to_the_process_group_does_not_interrupt_finishing(tmp_path, gap_s):
+    # A terminal's Ctrl-C reaches the whole foreground group; ros2 launch forwards another
+    # SIGINT to its child: two signals, the second while the bag is being finished.
+    namespace = f'/proc_{os.getpid()}_double_{int(gap_s * 1000)}'
+    proc = _start('-r', f'__ns:={namespace}', '-p', f'mcap_directory:={tmp_path}',
+                  own_group=True)
+    try:
+        _publish_some(namespace)
+        time.sleep(0.7)
+        os.killpg(proc.pid, signal.SIGINT)
+        time.sleep(gap_s)
+        os.killpg(proc.pid, signal.SIGINT)
+        out, _ = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, out
+    assert 'Traceback' not in out and 'KeyboardInterrupt' not in out, out
+    _check_bag(tmp_path, namespace, out)
+
+
+def _wait_for_line(proc, text, timeout=20.0):
+    """Read the process's output until a line containing ``text``; return what was read."""
+    lines = []
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()
+        if not line:
+            break
+        lines.append(line)
+        if text in line:
+            return ''.join(lines)
+    raise AssertionError(f'no line with {text!r} in:\n' + ''.join(lines))
+
+
+def test_recording_failure_and_recovery_are_logged_once_each(tmp_path):
+    blocker = tmp_path / 'bags'
+    blocker.write_text('a file where the directory should be')
+    proc = _start('-p', f'mcap_directory:={blocker}', '-p', 'mcap_flush_period_s:=0.1')
+    try:
+        head = _wait_for_line(proc, 'MCAP recording cannot start')
+        assert 'recording /' not in head, head
+        # Long enough for several retries (one per 2 s): none of them is logged again.
+        time.sleep(4.5)
+        blocker.unlink()
+        rest = _wait_for_line(proc, 'MCAP recording resumed')
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGINT)
+        tail, _ = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    out = head + rest + tail
+    assert proc.returncode == 0, out
+    assert out.count('MCAP recording cannot start') == 1, out
+    assert out.count('MCAP recording failed') == 0, out
+    assert out.count('MCAP recording resumed') == 1, out
+    (bag,) = [p for p in blocker.iterdir() if p.is_dir()]
+    with Reader(bag) as reader:
+        assert any(c.topic == '/diagnostics' and c.msgcount > 0 for c in reader.connections)
+
+
+@pytest.mark.skipif(shutil.which('ros2') is None, reason='ros2 launch is not installed')
+def test_ctrl_c_under_ros2_launch_exits_zero_and_finishes_the_bag(tmp_path):
+    pytest.importorskip('launch')
+    params = tmp_path / 'params.yaml'
+    params.write_text('/**:\n  ros__parameters:\n'
+                      f'    mcap_directory: {tmp_path / "bags"}\n')
+    proc = subprocess.Popen(
+        ['ros2', 'launch', 'hypoid_ros', 'monitor.launch.py', f'params_file:={params}'],
+        env=_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+        start_new_session=True)
+    try:
+        _wait_for_line(proc, 'monitoring ', timeout=60.0)
+        time.sleep(1.0)
+        os.killpg(proc.pid, signal.SIGINT)
+        out, _ = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 0, out
+    assert 'process has died' not in out, out
+    (bag,) = pathlib.Path(tmp_path / 'bags').iterdir()
+    with Reader(bag) as reader:
+        assert reader.message_count > 0
 
 
 def test_unknown_parameter_in_params_file_is_named(tmp_path):
