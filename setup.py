@@ -49,6 +49,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         share('config', '*.yaml'),
         share('config', '*.npz'),
+        share('config', '*.json'),
         share('launch', '*.launch.py'),
         share('bags', '*'),
     ],

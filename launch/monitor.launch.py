@@ -17,6 +17,13 @@ Launch the hypoid_ros monitor node with its parameters file.
 
 ros2 launch hypoid_ros monitor.launch.py [params_file:=<yaml>] [namespace:=<ns>]
     [use_sim_time:=true] [log_level:=info]
+    [publish_mesh_frame:=true mesh_frame_parent:=<frame> mesh_frame_x:=<m> ...]
+
+``pinion_mesh_force`` is expressed in the node's ``frame_id`` (default ``pinion_mesh``):
+origin at the mean mesh point, x tangential, y radial, z along the pinion axis. Where a TF
+tree exists, ``publish_mesh_frame:=true`` adds a tf2_ros static_transform_publisher from
+``mesh_frame_parent`` to ``mesh_frame_id`` (translation in m, rotation in rad, REP-103);
+``mesh_frame_id`` must then equal the node's ``frame_id``.
 """
 
 import os
@@ -24,14 +31,50 @@ import os
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
+from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
+
+# Static transform of the mesh frame: launch argument, default, description.
+MESH_FRAME_ARGUMENTS = (
+    ('mesh_frame_parent', 'pinion_link', 'Parent frame of the mesh frame (e.g. the pinion '
+     'carrier or the axle housing)'),
+    ('mesh_frame_id', 'pinion_mesh', 'Child frame: the frame_id of pinion_mesh_force'),
+    ('mesh_frame_x', '0.0', 'Mesh point in the parent frame, x [m]'),
+    ('mesh_frame_y', '0.0', 'Mesh point in the parent frame, y [m]'),
+    ('mesh_frame_z', '0.0', 'Mesh point in the parent frame, z [m]'),
+    ('mesh_frame_roll', '0.0', 'Rotation of the mesh frame, roll [rad]'),
+    ('mesh_frame_pitch', '0.0', 'Rotation of the mesh frame, pitch [rad]'),
+    ('mesh_frame_yaw', '0.0', 'Rotation of the mesh frame, yaw [rad]'),
+)
+
+
+def _static_mesh_frame():
+    arguments = []
+    for option, name in (('--x', 'mesh_frame_x'), ('--y', 'mesh_frame_y'),
+                         ('--z', 'mesh_frame_z'), ('--roll', 'mesh_frame_roll'),
+                         ('--pitch', 'mesh_frame_pitch'), ('--yaw', 'mesh_frame_yaw'),
+                         ('--frame-id', 'mesh_frame_parent'),
+                         ('--child-frame-id', 'mesh_frame_id')):
+        arguments += [option, LaunchConfiguration(name)]
+    return Node(
+        package='tf2_ros',
+        executable='static_transform_publisher',
+        name='hypoid_mesh_frame',
+        namespace=LaunchConfiguration('namespace'),
+        arguments=arguments,
+        condition=IfCondition(LaunchConfiguration('publish_mesh_frame')),
+        output='screen',
+    )
 
 
 def generate_launch_description():
     default_params = os.path.join(
         get_package_share_directory('hypoid_ros'), 'config', 'monitor.yaml')
+    mesh_frame_arguments = [
+        DeclareLaunchArgument(name, default_value=default, description=description)
+        for name, default, description in MESH_FRAME_ARGUMENTS]
     return LaunchDescription([
         DeclareLaunchArgument(
             'params_file', default_value=default_params,
@@ -44,6 +87,10 @@ def generate_launch_description():
             description='Follow /clock (replayed bags) instead of the system clock'),
         DeclareLaunchArgument(
             'log_level', default_value='info', description='Logger level of the node'),
+        DeclareLaunchArgument(
+            'publish_mesh_frame', default_value='false',
+            description='Publish a static transform mesh_frame_parent -> mesh_frame_id'),
+        *mesh_frame_arguments,
         Node(
             package='hypoid_ros',
             executable='monitor',
@@ -58,4 +105,5 @@ def generate_launch_description():
             output='screen',
             emulate_tty=True,
         ),
+        _static_mesh_frame(),
     ])

@@ -71,6 +71,7 @@ def launch_stubs(monkeypatch, tmp_path):
     for module, names in {
         'launch': ['LaunchDescription'],
         'launch.actions': ['DeclareLaunchArgument'],
+        'launch.conditions': ['IfCondition'],
         'launch.substitutions': ['LaunchConfiguration'],
         'launch_ros': [],
         'launch_ros.actions': ['Node'],
@@ -120,7 +121,8 @@ def test_launch_description_starts_the_monitor_with_the_shared_params(launch_stu
             if isinstance(e, made['DeclareLaunchArgument'])}
     assert args['params_file'].kwargs['default_value'] == str(share / 'config' / 'monitor.yaml')
     assert args['use_sim_time'].kwargs['default_value'] == 'false'
-    (node,) = [e for e in entities if isinstance(e, made['Node'])]
+    (node,) = [e for e in entities if isinstance(e, made['Node']) and
+               e.kwargs['package'] == 'hypoid_ros']
     kw = node.kwargs
     assert kw['package'] == 'hypoid_ros' and kw['executable'] == 'monitor'
     params = kw['parameters']
@@ -129,3 +131,29 @@ def test_launch_description_starts_the_monitor_with_the_shared_params(launch_stu
     sim = params[1]['use_sim_time']
     assert isinstance(sim, made['ParameterValue']) and sim.kwargs['value_type'] is bool
     assert kw['namespace'].args == ('namespace',)
+
+
+def test_launch_can_publish_the_mesh_frame_as_a_static_transform(launch_stubs):
+    made, _ = launch_stubs
+    namespace = {'__file__': LAUNCH, '__name__': 'monitor_launch'}
+    with open(LAUNCH) as f:
+        exec(compile(f.read(), LAUNCH, 'exec'), namespace)
+    (entities,) = namespace['generate_launch_description']().args
+    args = {e.args[0] if e.args else e.kwargs['name']: e for e in entities
+            if isinstance(e, made['DeclareLaunchArgument'])}
+    assert args['publish_mesh_frame'].kwargs['default_value'] == 'false'
+    # The child frame defaults to the frame the node stamps pinion_mesh_force with.
+    assert args['mesh_frame_id'].kwargs['default_value'] == NodeConfig().frame_id
+    (tf,) = [e for e in entities if isinstance(e, made['Node']) and
+             e.kwargs['package'] == 'tf2_ros']
+    assert tf.kwargs['executable'] == 'static_transform_publisher'
+    condition = tf.kwargs['condition']
+    assert isinstance(condition, made['IfCondition'])
+    assert condition.args[0].args == ('publish_mesh_frame',)
+    options = tf.kwargs['arguments']
+    pairs = dict(zip(options[::2], (a.args[0] for a in options[1::2])))
+    assert pairs == {
+        '--x': 'mesh_frame_x', '--y': 'mesh_frame_y', '--z': 'mesh_frame_z',
+        '--roll': 'mesh_frame_roll', '--pitch': 'mesh_frame_pitch', '--yaw': 'mesh_frame_yaw',
+        '--frame-id': 'mesh_frame_parent', '--child-frame-id': 'mesh_frame_id'}
+    assert all(name in args for name in pairs.values())
