@@ -83,6 +83,7 @@ def recorder_status(name: str, hardware_id: str, stats, failure: Optional[str] =
         ('messages written', str(stats.written)),
         ('messages dropped', str(stats.dropped)),
         ('files', str(len(stats.files))),
+        ('bag folder', getattr(stats, 'bag_directory', None) or ''),
         ('current file', stats.current_file or ''),
         ('error', error or ''),
     )

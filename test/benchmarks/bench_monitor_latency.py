@@ -249,12 +249,15 @@ def main(argv=None):
     spinner = threading.Thread(target=_spin, args=(executor,), daemon=True)
     spinner.start()
     results = {'echo': ([], 0, 0, []), 'monitor': ([], 0, 0, [])}
+    mcap_directory = os.path.join(os.path.dirname(surface_path), 'mcap')
     runs = [
         ('echo', [sys.executable, os.path.abspath(__file__), '--echo-node', '--ros-args'],
          speeds),
         ('monitor', [sys.executable, '-m', 'hypoid_ros.ros.monitor_node', '--ros-args',
                      '-p', f'surface_path:={surface_path}', '-p', 'allow_build:=true',
-                     '-p', 'input_timeout_s:=2.0', '-p', 'log_throttle_s:=5.0'], answers),
+                     '-p', 'input_timeout_s:=2.0', '-p', 'log_throttle_s:=5.0',
+                     # Recording on, as by default, into the temp directory.
+                     '-p', f'mcap_directory:={mcap_directory}'], answers),
     ]
     per_round = []
     try:
