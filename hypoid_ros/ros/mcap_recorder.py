@@ -330,6 +330,8 @@ class McapRecorder:
         self._written = 0
         self._files = []
         self._summaries = []
+        # Files given up after an I/O failure with flushed data in them (no summary yet).
+        self._unfinished = []
         self._error = None
         self._accepting = True
         self._closed = False
@@ -471,7 +473,19 @@ class McapRecorder:
             if not busy:
                 self._closing.wait(poll_s)
         self._finish_file()
+        self._finish_unfinished()
         self._write_metadata()
+
+    def _finish_unfinished(self) -> None:
+        """Give the files left by I/O failures a summary, so the whole bag reads back."""
+        from hypoid_ros.ros.recover_cli import recover
+        for path in self._unfinished:
+            try:
+                # Everything up to the last complete chunk: what was flushed and counted.
+                recover(path, path)
+            except Exception:  # noqa: B902 - the file stays for the recover command
+                pass
+        self._unfinished = []
 
     def _drop_queued(self) -> None:
         count = 0
@@ -650,7 +664,9 @@ class McapRecorder:
                                    if summary is not open_file.summary]
             self._file_index -= 1
             return
-        # What was flushed stays readable through ``recover``; the bag lists only that.
+        # What was flushed stays; close() (or the recover command) finishes the file, and
+        # the bag lists only that.
+        self._unfinished.append(open_file.path)
         index = next(i for i, summary in enumerate(self._summaries)
                      if summary is open_file.summary)
         with self._counter_lock:

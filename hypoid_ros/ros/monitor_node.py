@@ -57,14 +57,13 @@ from hypoid_ros.monitor.config import (
 from hypoid_ros.monitor.core import Level, MonitorCore, WarningEvent
 from hypoid_ros.paths import share_path
 from hypoid_ros.ros import diagnostics as diag
-from hypoid_ros.ros.mcap_recorder import serialize
 from hypoid_ros.ros.parameters import declare_config, split_updates
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
-from rclpy.serialization import deserialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
@@ -335,7 +334,7 @@ class MonitorNode(Node):
 
     def _publish(self, name: str, publisher, msg, t_ns: int) -> None:
         """Serialize ``msg`` once; publish and record the same bytes."""
-        data = serialize(msg)
+        data = serialize_message(msg)
         publisher.publish(data)
         topic = self._record.get(name)
         if topic is not None:

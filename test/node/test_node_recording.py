@@ -22,6 +22,7 @@ import time
 from hypoid_ros.monitor.config import ConfigError, NodeConfig
 import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader
 from std_msgs.msg import Float64
 
@@ -95,6 +96,13 @@ def test_bag_holds_publisher_qos_and_the_bytes_on_the_wire(harness_factory, tmp_
     with lock:
         assert recorded == wire
     assert len(speeds) == 20
+    # Every recorded message decodes with an independent reader (rosbags' strict CDR).
+    with AnyReader([bag]) as reader:
+        decoded = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages()]
+    assert len(decoded) == sum(c.msgcount for c in connections.values())
+    assert {type(m).__name__ for m in decoded} >= {
+        'std_msgs__msg__Float64', 'geometry_msgs__msg__Vector3Stamped',
+        'diagnostic_msgs__msg__DiagnosticArray', 'diagnostic_msgs__msg__DiagnosticStatus'}
 
 
 @pytest.mark.parametrize('prefix', ['../escape', 'a/b', '..', ''])

@@ -371,7 +371,6 @@ class _FillingDiskRecorder(McapRecorder):
 
 
 def test_disk_full_mid_recording_counts_match_what_readers_find(tmp_path, ros_io):
-    from hypoid_ros.ros.recover_cli import recover
     disk = _Disk()
     recorder = _FillingDiskRecorder(tmp_path, disk=disk, flush_period_s=0.05)
     write = [0]
@@ -399,12 +398,11 @@ def test_disk_full_mid_recording_counts_match_what_readers_find(tmp_path, ros_io
     stats = recorder.stats
     assert (stats.written, stats.dropped) == (130, 51)
     first, second = stats.files
-    # The file open at the failure keeps what was flushed; recover makes it readable.
-    fixed = tmp_path / 'fixed.mcap'
-    assert recover(first, str(fixed))['messages'] == 100
-    values = [m.data for *_, m in ros_io.read_with_mcap_ros2(fixed)]
+    # The file open at the failure keeps what was flushed, finished at close.
+    values = [m.data for *_, m in ros_io.read_with_mcap_ros2(first)]
     values += [m.data for *_, m in ros_io.read_with_mcap_ros2(second)]
     assert values == [float(i) for i in range(100)] + [float(i) for i in range(150, 180)]
+    assert [m.data for *_, m in ros_io.read_with_rosbags(bag)] == values
     metadata = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     assert [f['message_count'] for f in metadata['files']] == [100, 30]
     assert metadata['message_count'] == stats.written
