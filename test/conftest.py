@@ -12,17 +12,41 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Test harness: every ROS process the suite starts stays on loopback in a private domain."""
 
-import os
-import sys
+"""
+Suite-wide set-up: the ROS environment, one surface build per session, test categories.
 
-# Set before any test imports rclpy: DDS discovery reads these when a context starts, and
+Every test carries one category marker (setup.cfg lists them): a test file without one
+fails collection here, so ``-m unit`` always selects exactly the pure tests.
+"""
+
+from hypoid_testing.env import setup_process_environment
+import pytest
+
+# Before any test imports rclpy: DDS discovery reads these when a context starts, and
 # subprocesses inherit them through os.environ.
-os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-os.environ.setdefault('ROS_DOMAIN_ID', str(10 + os.getpid() % 90))
-# The interpreter's prefix is an ament prefix (message definitions, this package's share).
-_prefixes = os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)
-if sys.prefix not in _prefixes:
-    os.environ['AMENT_PREFIX_PATH'] = os.pathsep.join([sys.prefix] + [p for p in _prefixes if p])
-os.environ.setdefault('MPLBACKEND', 'Agg')
+setup_process_environment()
+
+CATEGORIES = ('unit', 'dds', 'process', 'golden', 'linter')
+
+
+def pytest_collection_modifyitems(config, items):
+    missing = sorted({item.nodeid.split('::')[0] for item in items
+                      if not any(item.get_closest_marker(c) for c in CATEGORIES)})
+    if missing:
+        raise pytest.UsageError(
+            'test files without a category marker (one of ' + ', '.join(CATEGORIES) +
+            '): ' + ', '.join(missing))
+
+
+@pytest.fixture(scope='session')
+def real_surface(tmp_path_factory):
+    """(path, Surface) of the bundled gear pair, built once per session."""
+    from hypoid_testing.real_surface import build_once
+    return build_once(tmp_path_factory.mktemp('surface'))
+
+
+@pytest.fixture(scope='session')
+def example_surface(real_surface):
+    """Return the bundled gear pair's Surface (the session's one build)."""
+    return real_surface[1]

@@ -24,6 +24,8 @@ import sysconfig
 
 import pytest
 
+pytestmark = pytest.mark.process
+
 ROOT = Path(__file__).resolve().parents[1]
 PKG = 'hypoid_ros'
 COPY_IGNORE = shutil.ignore_patterns(

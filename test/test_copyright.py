@@ -25,6 +25,8 @@ import re
 
 import pytest
 
+pytestmark = pytest.mark.linter
+
 ROOT = Path(__file__).resolve().parents[1]
 SOURCE_DIRS = ('hypoid_ros', 'test', 'launch')
 COPYRIGHT = re.compile(r'^# Copyright (\d{4}) The hypoid_ros Authors$')

@@ -24,6 +24,9 @@ import time
 
 from mcap.reader import make_reader
 from mcap_ros2.reader import read_ros2_messages
+import pytest
+
+pytestmark = [pytest.mark.dds, pytest.mark.process]
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # A domain of the 71..79 block kept for the end-to-end tests, away from the other tests'.

@@ -19,6 +19,8 @@ from pathlib import Path
 from ament_pep257.main import main
 import pytest
 
+pytestmark = pytest.mark.linter
+
 ROOT = Path(__file__).resolve().parents[1]
 
 

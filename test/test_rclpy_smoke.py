@@ -20,9 +20,12 @@ import sys
 import textwrap
 import time
 
+import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import Float64
+
+pytestmark = [pytest.mark.dds, pytest.mark.process]
 
 TALKER = textwrap.dedent("""
     import sys, time

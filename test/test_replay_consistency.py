@@ -35,10 +35,13 @@ import time
 from diagnostic_msgs.msg import DiagnosticStatus
 from hypoid_ros.ros.monitor_node import WARNING_QOS
 from mcap_ros2.reader import read_ros2_messages
+import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64
+
+pytestmark = [pytest.mark.dds, pytest.mark.process]
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BAG = os.path.join(ROOT, 'bags', 'resonance_dwell.mcap')

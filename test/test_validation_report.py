@@ -35,6 +35,7 @@ def generated(tmp_path_factory):
     return code, output.read_text(encoding='utf-8'), plots
 
 
+@pytest.mark.unit
 def test_report_has_every_section(generated):
     code, text, _ = generated
     assert code == 0
@@ -54,6 +55,7 @@ def test_report_has_every_section(generated):
         assert '| {} |'.format(statistic) in text
 
 
+@pytest.mark.unit
 def test_every_case_is_listed_and_passed(generated):
     _, text, _ = generated
     section = text.split('## Validation cases of the dynamics core')[1].split('\n## ')[0]
@@ -67,6 +69,7 @@ def test_every_case_is_listed_and_passed(generated):
     assert count and count.group(1) == count.group(2)
 
 
+@pytest.mark.unit
 def test_plots_are_written_and_linked(generated):
     _, text, plots = generated
     total = 0
@@ -83,6 +86,7 @@ def test_plots_are_written_and_linked(generated):
 ROUND_OFF = re.compile(r'\b\d(?:\.\d+)?e-(?:0[6-9]|[1-9]\d)\b')
 
 
+@pytest.mark.golden
 def test_committed_report_is_current(generated):
     """docs/validation.md is what the code produces now: regenerate with validation_report."""
     _, text, _ = generated
@@ -92,12 +96,14 @@ def test_committed_report_is_current(generated):
     assert ROUND_OFF.search(text), 'the round-off mask no longer matches the report'
 
 
+@pytest.mark.unit
 def test_round_off_mask_keeps_other_figures():
     assert ROUND_OFF.sub('x', '| 1.84e-13 | 1e-06 | 3.82e-07 |') == '| x | x | x |'
     assert ROUND_OFF.sub('x', '| 0.00148 | 7.31e-05 | 1.05 | 2625.3 |') == (
         '| 0.00148 | 7.31e-05 | 1.05 | 2625.3 |')
 
 
+@pytest.mark.unit
 def test_help_exits_zero(capsys):
     assert validation_report.main(['--help']) == 0
     assert '--output' in capsys.readouterr().out

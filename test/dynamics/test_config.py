@@ -21,6 +21,8 @@ from hypoid_ros.dynamics import config as cfg
 import pytest
 import yaml
 
+pytestmark = pytest.mark.unit
+
 
 @pytest.fixture(scope='module')
 def raw():

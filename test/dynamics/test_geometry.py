@@ -24,6 +24,8 @@ from hypoid_ros.dynamics import validation as val
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.unit
+
 TORQUE = 100.0
 
 

@@ -21,6 +21,8 @@ import re
 from hypoid_ros.dynamics import report_cli
 import pytest
 
+pytestmark = pytest.mark.unit
+
 
 @pytest.fixture(scope='module')
 def default_output():

@@ -26,6 +26,8 @@ from hypoid_ros.dynamics import validation as val
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.unit
+
 RPM = math.pi / 30.0
 
 

@@ -17,6 +17,8 @@
 from hypoid_ros.dynamics import validation as val
 import pytest
 
+pytestmark = pytest.mark.unit
+
 
 @pytest.mark.parametrize('damping_model', val.TIME_DAMPING_MODELS)
 @pytest.mark.parametrize('where', val.TIME_WHERE)

@@ -21,6 +21,8 @@ from hypoid_ros.monitor.alert import CriticalIndex, Latch, SpeedTrend, time_to_r
 from hypoid_ros.surface.sample import CriticalSpeed
 import pytest
 
+pytestmark = pytest.mark.unit
+
 
 def crit(speed, kv_peak, index=0):
     return CriticalSpeed(speed, speed * 2.0, index, f'mode {index}', 1, kv_peak)

@@ -19,7 +19,10 @@ import math
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import (
     Level, MonitorCore, STATE_CRITICAL_BAND, STATE_LIGHT_LOAD, STATE_OK, STATE_OUT_OF_RANGE)
-from real_surface import dangerous_critical
+from hypoid_testing.real_surface import dangerous_critical
+import pytest
+
+pytestmark = pytest.mark.unit
 
 RATE_HZ = 500.0
 

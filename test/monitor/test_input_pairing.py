@@ -21,6 +21,8 @@ from hypoid_ros.monitor.input_pairing import (
     InputPairing, PAIR_INVALID, PAIR_NO_INPUT, PAIR_OK, PAIR_STALE, PAIR_UNPAIRED)
 import pytest
 
+pytestmark = pytest.mark.unit
+
 
 def make(**kw):
     return InputPairing(MonitorConfig().with_values(**kw))

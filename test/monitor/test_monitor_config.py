@@ -19,6 +19,8 @@ from dataclasses import fields
 from hypoid_ros.monitor.config import ConfigError, MonitorConfig, NodeConfig
 import pytest
 
+pytestmark = pytest.mark.unit
+
 
 def test_defaults_are_valid_and_frozen():
     cfg = MonitorConfig()

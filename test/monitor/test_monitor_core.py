@@ -22,8 +22,10 @@ from hypoid_ros.monitor.core import (
     Level, MonitorCore, STATE_APPROACHING, STATE_CONTACT_LOSS, STATE_CRITICAL_BAND,
     STATE_INVALID_INPUT, STATE_KV_ERROR, STATE_KV_WARN, STATE_LIGHT_LOAD, STATE_NO_INPUT,
     STATE_OK, STATE_OUT_OF_RANGE, STATE_STALE)
+from hypoid_testing.surface_double import SdofSurface
 import pytest
-from surface_double import SdofSurface
+
+pytestmark = pytest.mark.unit
 
 RATE_HZ = 200.0
 

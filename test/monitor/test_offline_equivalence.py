@@ -34,6 +34,8 @@ from mcap.reader import make_reader
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.unit
+
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BAGS = ('wltc_class3b', 'runup', 'resonance_dwell')
 

@@ -16,15 +16,8 @@
 
 import itertools
 import os
-import sys
 
 import pytest
-
-_HERE = os.path.dirname(os.path.abspath(__file__))
-_MONITOR_TESTS = os.path.join(os.path.dirname(_HERE), 'monitor')
-for _path in (_HERE, _MONITOR_TESTS):
-    if _path not in sys.path:
-        sys.path.insert(0, _path)
 
 _counter = itertools.count()
 
@@ -47,18 +40,11 @@ def namespace():
     return f'/hypoid_test_{os.getpid()}_{next(_counter)}'
 
 
-@pytest.fixture(scope='session')
-def real_surface(tmp_path_factory):
-    """(path, Surface) of the bundled gear pair, built once per session."""
-    from real_surface import build_once
-    return build_once(tmp_path_factory.mktemp('surface'))
-
-
 @pytest.fixture
 def harness_factory(ros_context, namespace):
     """Make monitor-node harnesses (surface: the analytic double unless given); close them."""
-    from node_harness import Harness
-    from surface_double import SdofSurface
+    from hypoid_testing.node_harness import Harness
+    from hypoid_testing.surface_double import SdofSurface
     made = []
 
     def make(surface=None, **params):

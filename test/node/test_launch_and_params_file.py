@@ -30,6 +30,8 @@ from hypoid_ros.monitor.config import MonitorConfig, NodeConfig
 import pytest
 import yaml
 
+pytestmark = pytest.mark.unit
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 PARAMS = os.path.join(ROOT, 'config', 'monitor.yaml')
 LAUNCH = os.path.join(ROOT, 'launch', 'monitor.launch.py')

@@ -18,8 +18,10 @@ import math
 import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
+from hypoid_testing.surface_double import SdofSurface
 import pytest
-from surface_double import SdofSurface
+
+pytestmark = pytest.mark.dds
 
 
 def test_kv_equals_surface(harness_factory):

@@ -21,29 +21,21 @@ import subprocess
 import sys
 import time
 
+from hypoid_testing.env import REPO_ROOT, ros_env
 from mcap.reader import make_reader
 import pytest
 import rclpy
 from std_msgs.msg import Float64
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(os.path.dirname(HERE))
-RUNNER = os.path.join(HERE, 'run_monitor_double.py')
+pytestmark = pytest.mark.process
+
+RUNNER = 'hypoid_testing.run_monitor_double'
 
 
-def _env():
-    env = dict(os.environ)
-    env['PYTHONPATH'] = os.pathsep.join([ROOT] + [p for p in [env.get('PYTHONPATH')] if p])
-    env['PYTHONUNBUFFERED'] = '1'
-    env['RCUTILS_LOGGING_BUFFERED_STREAM'] = '0'
-    return env
-
-
-def _start(*ros_args, module=None):
-    cmd = [sys.executable] + (['-m', module] if module else [RUNNER]) + ['--ros-args'] + list(
-        ros_args)
-    return subprocess.Popen(cmd, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True)
+def _start(*ros_args, module=RUNNER):
+    cmd = [sys.executable, '-m', module, '--ros-args'] + list(ros_args)
+    return subprocess.Popen(cmd, env=ros_env(RCUTILS_LOGGING_BUFFERED_STREAM='0'),
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
 @pytest.mark.parametrize('args,field', [
@@ -95,7 +87,7 @@ def _publish_some(namespace, count=50):
 def test_signal_shuts_down_cleanly_and_finishes_mcap(tmp_path, sig):
     namespace = f'/proc_{os.getpid()}_{sig.name.lower()}'
     # The shipped params file first: later overrides win.
-    proc = _start('--params-file', os.path.join(ROOT, 'config', 'monitor.yaml'),
+    proc = _start('--params-file', str(REPO_ROOT / 'config' / 'monitor.yaml'),
                   '-r', f'__ns:={namespace}', '-p', 'mcap_enabled:=true',
                   '-p', f'mcap_directory:={tmp_path}', '-p', 'mcap_flush_period_s:=0.2')
     try:

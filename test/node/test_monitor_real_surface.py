@@ -20,11 +20,13 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
+from hypoid_testing.real_surface import dangerous_critical
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-from real_surface import dangerous_critical
 from std_msgs.msg import Float64
+
+pytestmark = [pytest.mark.dds, pytest.mark.process]
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))

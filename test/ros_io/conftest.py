@@ -12,78 +12,19 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""
-Fixtures shared by the MCAP recorder, bag and replay tests.
 
-The suite runs with ``--import-mode=importlib``, where test modules cannot import this file;
-the helpers reach them through the ``ros_io`` fixture instead.
-"""
+"""The ``ros_io`` fixture: the shared test helpers under the names the ros_io tests use."""
 
-import array
-import os
-import pathlib
-import sys
 import types
 
-from mcap.reader import make_reader
-from mcap_ros2.decoder import DecoderFactory
+from hypoid_testing import readers
+from hypoid_testing.env import REPO_ROOT, ros_env
 import pytest
-from rosbags.highlevel import AnyReader
-
-REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
-
-
-def ros_env(domain_id: int) -> dict:
-    """Environment for a child process: loopback-only DDS on a private domain."""
-    env = dict(os.environ)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env['ROS_DOMAIN_ID'] = str(domain_id)
-    env.setdefault('AMENT_PREFIX_PATH', sys.prefix)
-    paths = [str(REPO_ROOT)] + [p for p in env.get('PYTHONPATH', '').split(os.pathsep) if p]
-    env['PYTHONPATH'] = os.pathsep.join(paths)
-    env['PYTHONUNBUFFERED'] = '1'
-    return env
-
-
-def read_with_mcap_ros2(path):
-    """Return [(topic, log_time, publish_time, decoded message)] in log-time order."""
-    with open(path, 'rb') as stream:
-        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
-        return [(channel.topic, message.log_time, message.publish_time, decoded)
-                for _, channel, message, decoded in reader.iter_decoded_messages()]
-
-
-def read_with_rosbags(path):
-    """Return [(topic, log_time, message)] in log-time order, read by rosbags."""
-    with AnyReader([pathlib.Path(path)]) as reader:
-        return [(connection.topic, stamp, reader.deserialize(raw, connection.msgtype))
-                for connection, stamp, raw in reader.messages()]
-
-
-def plain(value, like=None):
-    """
-    Turn a message from rclpy, mcap_ros2 or rosbags into comparable plain data.
-
-    Field names come from ``like``, an rclpy message of the same type (default: ``value``
-    itself), because the readers' message classes differ in how they list their fields.
-    """
-    like = value if like is None else like
-    if isinstance(value, (bool, int, float, str)):
-        return value
-    if isinstance(value, bytes):
-        # rclpy gives byte fields as bytes of length 1, the readers as ints.
-        return value[0] if len(value) == 1 else list(value)
-    if isinstance(value, (list, tuple, array.array)) or hasattr(value, 'tolist'):
-        items = value.tolist() if hasattr(value, 'tolist') else list(value)
-        templates = list(like) if len(like) == len(items) else items
-        return [plain(item, template) for item, template in zip(items, templates)]
-    return {name: plain(getattr(value, name), getattr(like, name))
-            for name in like.get_fields_and_field_types()}
 
 
 @pytest.fixture
 def ros_io():
-    """Helpers: ros_env, read_with_mcap_ros2, read_with_rosbags, plain, REPO_ROOT."""
-    return types.SimpleNamespace(ros_env=ros_env, read_with_mcap_ros2=read_with_mcap_ros2,
-                                 read_with_rosbags=read_with_rosbags, plain=plain,
+    """Helpers: ros_env, read_with_mcap_ros2, read_with_rosbags, plain, repo_root."""
+    return types.SimpleNamespace(ros_env=ros_env, read_with_mcap_ros2=readers.read_with_mcap_ros2,
+                                 read_with_rosbags=readers.read_with_rosbags, plain=readers.plain,
                                  repo_root=REPO_ROOT)

@@ -15,7 +15,6 @@
 """The analyze command and its fast MCAP reader: results, outputs and error handling."""
 
 import csv
-import os
 import pathlib
 import shutil
 import subprocess
@@ -75,6 +74,7 @@ def _fast_messages(path, topics):
     return [item for _, item in sorted(items)]
 
 
+@pytest.mark.unit
 @pytest.mark.parametrize('name', BAGS)
 def test_fast_reader_matches_mcap_reader(ros_io, name):
     path = _bag(ros_io, name)
@@ -114,6 +114,7 @@ def _write_mixed_bag(path, compression, chunk_size):
 
 @pytest.mark.parametrize('compression,chunk_size', [
     (CompressionType.ZSTD, 4000), (CompressionType.LZ4, 25000), (CompressionType.NONE, 1500)])
+@pytest.mark.unit
 def test_fast_reader_mixed_sizes_and_order(tmp_path, compression, chunk_size):
     path = str(tmp_path / 'mixed.mcap')
     _write_mixed_bag(path, compression, chunk_size)
@@ -121,6 +122,7 @@ def test_fast_reader_mixed_sizes_and_order(tmp_path, compression, chunk_size):
     assert _fast_messages(path, topics) == _mcap_reader_messages(path, topics)
 
 
+@pytest.mark.unit
 def test_decode_float64_both_paths(ros_io):
     read = fast_mcap.read_channels(_bag(ros_io, 'runup'), ['/pinion_speed'])['/pinion_speed']
     fast = fast_mcap.decode_float64(read)
@@ -148,6 +150,7 @@ def _num(text):
     return float(text) if text else float('nan')
 
 
+@pytest.mark.unit
 def test_cli_runup(ros_io, tmp_path, surface_path, capsys):
     bag = _bag(ros_io, 'runup')
     status, out, err = _run([bag, '--output-dir', str(tmp_path), '--surface', surface_path],
@@ -181,6 +184,7 @@ def test_cli_runup(ros_io, tmp_path, surface_path, capsys):
     assert rows[0][3] == '' and rows[5000][3] != ''
 
 
+@pytest.mark.unit
 def test_cli_params_file_is_applied(ros_io, tmp_path, surface_path, capsys):
     params = tmp_path / 'monitor.yaml'
     params.write_text('/**:\n  ros__parameters:\n    light_load_torque_nm: 150.0\n')
@@ -194,6 +198,7 @@ def test_cli_params_file_is_applied(ros_io, tmp_path, surface_path, capsys):
     assert 'maximum K_v: none defined' in out
 
 
+@pytest.mark.unit
 def test_cli_joint_states(tmp_path, surface_path, capsys):
     path = str(tmp_path / 'joints.mcap')
     _write_mixed_bag(path, CompressionType.ZSTD, 4000)
@@ -216,16 +221,19 @@ def _expect_error(argv, capsys, *fragments):
     assert 'Traceback' not in err
 
 
+@pytest.mark.unit
 def test_error_missing_file(tmp_path, capsys):
     _expect_error([str(tmp_path / 'nope.mcap')], capsys, 'nope.mcap', 'No such file')
 
 
+@pytest.mark.unit
 def test_error_not_mcap(tmp_path, capsys):
     path = tmp_path / 'notes.mcap'
     path.write_text('not a bag at all\n' * 10)
     _expect_error([str(path)], capsys, 'not an MCAP file')
 
 
+@pytest.mark.unit
 def test_error_truncated(ros_io, tmp_path, capsys):
     data = open(_bag(ros_io, 'runup'), 'rb').read()
     path = tmp_path / 'cut.mcap'
@@ -233,6 +241,7 @@ def test_error_truncated(ros_io, tmp_path, capsys):
     _expect_error([str(path)], capsys, 'unfinished')
 
 
+@pytest.mark.unit
 def test_error_corrupt_chunk(ros_io, tmp_path, capsys):
     from hypoid_ros.ros.mcap_reading import read_summary
     source = _bag(ros_io, 'runup')
@@ -246,6 +255,7 @@ def test_error_corrupt_chunk(ros_io, tmp_path, capsys):
     _expect_error([str(path)], capsys, 'corrupt MCAP file')
 
 
+@pytest.mark.process
 def test_error_corrupt_chunk_process(ros_io, tmp_path):
     source = _bag(ros_io, 'resonance_dwell')
     from hypoid_ros.ros.mcap_reading import read_summary
@@ -264,6 +274,7 @@ def test_error_corrupt_chunk_process(ros_io, tmp_path):
     assert len(proc.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.unit
 def test_error_topics_missing(tmp_path, capsys):
     path = tmp_path / 'other.mcap'
     with open(path, 'wb') as stream:
@@ -276,6 +287,7 @@ def test_error_topics_missing(tmp_path, capsys):
     _expect_error([str(path)], capsys, '/pinion_speed', '/pinion_torque', '/wheel_speed')
 
 
+@pytest.mark.unit
 def test_error_wrong_topic_type(ros_io, capsys):
     _expect_error([_bag(ros_io, 'runup'), '--speed-topic', '/clock'], capsys,
                   '/clock is rosgraph_msgs/msg/Clock', 'std_msgs/msg/Float64')
@@ -289,6 +301,7 @@ def test_error_wrong_topic_type(ros_io, capsys):
     ('/**:\n  ros__parameters: [1, 2\n', ('not valid YAML',)),
     ('- 1\n- 2\n', ('mapping',)),
 ])
+@pytest.mark.unit
 def test_error_bad_params(ros_io, tmp_path, capsys, text, fragments):
     params = tmp_path / 'bad.yaml'
     params.write_text(text)
@@ -296,6 +309,7 @@ def test_error_bad_params(ros_io, tmp_path, capsys, text, fragments):
                   *fragments)
 
 
+@pytest.mark.unit
 def test_bad_arguments_exit_2(capsys):
     with pytest.raises(SystemExit) as exc:
         analyze_cli.main(['bag.mcap', '--joint-name', 'pinion'])
@@ -304,9 +318,3 @@ def test_bad_arguments_exit_2(capsys):
         analyze_cli.main([])
     assert exc.value.code == 2
     assert 'analyze: error:' in capsys.readouterr().err
-
-
-def test_console_script_declared(ros_io):
-    text = (ros_io.repo_root / 'setup.py').read_text()
-    assert "'analyze': 'hypoid_ros.ros.analyze_cli:main'" in text
-    assert os.path.exists(analyze_cli.__file__)

@@ -39,6 +39,7 @@ def regenerated(tmp_path_factory):
     return out
 
 
+@pytest.mark.golden
 @pytest.mark.parametrize('name', NAMES)
 def test_committed_bag_is_what_the_script_writes(regenerated, name):
     committed = (BAGS / f'{name}.mcap').read_bytes()
@@ -52,6 +53,7 @@ def _summary(name):
         return reader.get_header(), reader.get_summary()
 
 
+@pytest.mark.unit
 @pytest.mark.parametrize('name', NAMES)
 def test_bag_topics_rates_and_times(name):
     header, summary = _summary(name)
@@ -80,6 +82,7 @@ def _series(name, end_s):
     return series
 
 
+@pytest.mark.unit
 def test_clock_carries_the_log_time():
     clock = _series('runup', 50.0)['/clock']
     assert len(clock) == 501
@@ -87,6 +90,7 @@ def test_clock_carries_the_log_time():
         assert log_time == publish_time == msg.clock.sec * 10**9 + msg.clock.nanosec
 
 
+@pytest.mark.unit
 def test_wltc_bag_holds_the_vehicle_model_values():
     series = _series('wltc_class3b', 300.0)
     cycle = dc.load_drive_cycle(BAGS / msb.DRIVE_CYCLE, dc.WLTC_CLASS3B_SHA256)
@@ -101,6 +105,7 @@ def test_wltc_bag_holds_the_vehicle_model_values():
     assert torque.min() < -50.0 < 50.0 < torque.max()
 
 
+@pytest.mark.unit
 def test_runup_is_linear_at_constant_torque():
     series = _series('runup', 200.0)
     speed = np.array([m.data for *_, m in series['/pinion_speed']])
@@ -111,6 +116,7 @@ def test_runup_is_linear_at_constant_torque():
     assert np.all(torque == 100.0)
 
 
+@pytest.mark.unit
 def test_dwell_holds_the_main_resonance_for_60_s():
     from hypoid_ros.dynamics.analysis import GearPairAnalysis
     series = _series('resonance_dwell', 100.0)

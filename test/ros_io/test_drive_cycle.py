@@ -21,6 +21,8 @@ from hypoid_ros.monitor import drive_cycle as dc
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.unit
+
 CYCLE = pathlib.Path(__file__).resolve().parents[2] / 'bags' / 'drive_cycles' / 'wltc_class3b.csv'
 BRZ = dc.VehicleModel()
 

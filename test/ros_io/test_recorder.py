@@ -27,10 +27,13 @@ from geometry_msgs.msg import Vector3Stamped
 from hypoid_ros.ros.mcap_recorder import McapRecorder, offered_qos_yaml
 from hypoid_ros.ros.ros2msg_schema import definition_text, SEPARATOR
 from mcap.reader import make_reader
+import pytest
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 import yaml
+
+pytestmark = pytest.mark.unit
 
 T0 = 1_700_000_000_000_000_000
 

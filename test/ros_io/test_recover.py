@@ -24,6 +24,8 @@ from mcap.reader import make_reader
 import pytest
 from std_msgs.msg import Float64
 
+pytestmark = pytest.mark.process
+
 T0 = 1_700_000_000_000_000_000
 
 CHILD = """

@@ -29,6 +29,8 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
+pytestmark = [pytest.mark.dds, pytest.mark.process]
+
 SAMPLES = 101  # 2 s of bag time at 50 Hz
 
 

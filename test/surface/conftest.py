@@ -12,24 +12,14 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Shared fixtures: one surface of the example gear pair, built once per session."""
 
-from pathlib import Path
+"""Surface test fixtures; the surface itself is the session's one build (test/conftest.py)."""
 
-from hypoid_ros.surface import store
+from hypoid_ros.paths import share_path
 from hypoid_ros.surface.options import load_surface_options
 import pytest
-
-ROOT = Path(__file__).resolve().parents[2]
-GEAR_PAIR = ROOT / 'config' / 'gear_pair.yaml'
-OPTIONS = ROOT / 'config' / 'surface.yaml'
 
 
 @pytest.fixture(scope='session')
 def surface_options():
-    return load_surface_options(OPTIONS)
-
-
-@pytest.fixture(scope='session')
-def example_surface(surface_options):
-    return store.build_for(GEAR_PAIR, surface_options)
+    return load_surface_options(share_path('config', 'surface.yaml'))

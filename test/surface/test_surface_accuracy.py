@@ -25,6 +25,9 @@ from pathlib import Path
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.surface.accuracy import surface_accuracy
 import numpy as np
+import pytest
+
+pytestmark = pytest.mark.unit
 
 GEAR_PAIR = Path(__file__).resolve().parents[2] / 'config' / 'gear_pair.yaml'
 TOLERANCE = 0.005

@@ -22,6 +22,8 @@ from hypoid_ros.surface.table import FLANK_OF_CODE, STATUS_OF_CODE
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.unit
+
 
 def _numbers(sample):
     return (sample.kv, sample.peak_force_n, sample.min_force_n, sample.static_force_n,

@@ -38,6 +38,7 @@ def saved(example_surface, tmp_path_factory):
     return path
 
 
+@pytest.mark.unit
 def test_round_trip_is_exact(example_surface, saved):
     loaded = store.load_surface(saved, expected_hash=example_surface.metadata['input_hash'])
     assert np.array_equal(loaded.speeds_rad_s, example_surface.speeds_rad_s)
@@ -53,6 +54,7 @@ def test_round_trip_is_exact(example_surface, saved):
     assert os.stat(saved).st_mode & 0o644 == 0o644
 
 
+@pytest.mark.unit
 def test_input_hash_tracks_configuration_and_options(tmp_path):
     config = dyn_config.load_gear_pair(GEAR_PAIR)
     base = store.input_hash(config, SurfaceOptions())
@@ -65,11 +67,13 @@ def test_input_hash_tracks_configuration_and_options(tmp_path):
     assert store.input_hash(config, SurfaceOptions(torque_nodes=17)) != base
 
 
+@pytest.mark.unit
 def test_stale_surface_is_never_used_silently(saved):
     with pytest.raises(store.SurfaceError, match='built from other inputs'):
         store.load_surface(saved, expected_hash='0' * 64)
 
 
+@pytest.mark.unit
 def test_truncated_corrupt_and_foreign_files(saved, tmp_path):
     data = saved.read_bytes()
     truncated = tmp_path / 'truncated.npz'
@@ -88,6 +92,7 @@ def test_truncated_corrupt_and_foreign_files(saved, tmp_path):
         store.load_surface(tmp_path / 'missing.npz')
 
 
+@pytest.mark.unit
 def test_tampered_values_fail_the_checksum(example_surface, tmp_path):
     path = tmp_path / 'tampered.npz'
     store.save_surface(example_surface, path)
@@ -100,6 +105,7 @@ def test_tampered_values_fail_the_checksum(example_surface, tmp_path):
         store.load_surface(path)
 
 
+@pytest.mark.unit
 def test_load_or_build(saved, tmp_path):
     options = load_surface_options(ROOT / 'config' / 'surface.yaml')
     target = tmp_path / 'built.npz'
@@ -119,6 +125,7 @@ def test_load_or_build(saved, tmp_path):
     assert len(rebuilt.tables['drive'].torques_n_m) == 9
 
 
+@pytest.mark.golden
 def test_bundled_surface_is_current():
     """The surface shipped in config/ was built from the shipped configuration and code."""
     options = load_surface_options(ROOT / 'config' / 'surface.yaml')
@@ -135,6 +142,7 @@ def test_bundled_surface_is_current():
     ('points_per_damping_width', 'dense', 'surface.points_per_damping_width'),
     ('grid', 3, 'surface.grid'),
 ])
+@pytest.mark.unit
 def test_option_errors_name_the_field(field, value, message):
     with pytest.raises(SurfaceOptionsError, match=message):
         surface_options_from_dict({field: value})
@@ -145,6 +153,7 @@ def _cli(*args):
                           capture_output=True, text=True, timeout=300)
 
 
+@pytest.mark.process
 def test_build_command_summary_and_plots(tmp_path):
     result = _cli(str(GEAR_PAIR), '-o', str(tmp_path / 's.npz'), '--plot', str(tmp_path))
     assert result.returncode == 0, result.stderr
@@ -157,6 +166,7 @@ def test_build_command_summary_and_plots(tmp_path):
     assert reuse.returncode == 0 and '(loaded)' in reuse.stdout
 
 
+@pytest.mark.process
 def test_build_command_bad_input(tmp_path):
     bad = tmp_path / 'bad.yaml'
     bad.write_text('pinion: {teeth: 3}\n')

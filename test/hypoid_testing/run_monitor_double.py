@@ -12,20 +12,12 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Test helpers importable (the suite runs in importlib import mode); the real surface."""
+"""Run the monitor node with the analytic surface double (``python -m`` this module)."""
 
-import os
 import sys
 
-import pytest
+from hypoid_ros.ros.monitor_node import run
+from hypoid_testing.surface_double import SdofSurface
 
-_HERE = os.path.dirname(os.path.abspath(__file__))
-if _HERE not in sys.path:
-    sys.path.insert(0, _HERE)
-
-
-@pytest.fixture(scope='session')
-def real_surface(tmp_path_factory):
-    """(path, Surface) of the bundled gear pair, built once per session."""
-    from real_surface import build_once
-    return build_once(tmp_path_factory.mktemp('surface'))
+if __name__ == '__main__':
+    sys.exit(run(sys.argv, surface=SdofSurface()))

@@ -12,13 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The bundled gear pair's real response surface, built once per test session."""
+"""The bundled gear pair's real response surface (the session fixture builds it once)."""
 
 import os
 
 from hypoid_ros.paths import share_path
-
-_BUILT = {}
 
 
 def gear_pair_path():
@@ -30,16 +28,12 @@ def options_path():
 
 
 def build_once(directory):
-    """Build (first call) or reuse the surface file; return (path, Surface)."""
-    if 'path' not in _BUILT:
-        from hypoid_ros.surface.options import load_surface_options
-        from hypoid_ros.surface.store import load_or_build
-        path = os.path.join(str(directory), 'gear_pair_surface.npz')
-        surface = load_or_build(gear_pair_path(), path, True,
-                                load_surface_options(options_path()))
-        _BUILT['path'] = path
-        _BUILT['surface'] = surface
-    return _BUILT['path'], _BUILT['surface']
+    """Build the surface file in ``directory``; return (path, Surface) (once per session)."""
+    from hypoid_ros.surface.options import load_surface_options
+    from hypoid_ros.surface.store import load_or_build
+    path = os.path.join(str(directory), 'gear_pair_surface.npz')
+    surface = load_or_build(gear_pair_path(), path, True, load_surface_options(options_path()))
+    return path, surface
 
 
 def dangerous_critical(surface, kv_warn, low, high):

@@ -1,0 +1,59 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""Independent MCAP readers (mcap_ros2, rosbags) and a comparison form of their messages."""
+
+import array
+import pathlib
+
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.highlevel import AnyReader
+
+
+def read_with_mcap_ros2(path):
+    """Return [(topic, log_time, publish_time, decoded message)] in log-time order."""
+    with open(path, 'rb') as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        return [(channel.topic, message.log_time, message.publish_time, decoded)
+                for _, channel, message, decoded in reader.iter_decoded_messages()]
+
+
+def read_with_rosbags(path):
+    """Return [(topic, log_time, message)] in log-time order, read by rosbags."""
+    with AnyReader([pathlib.Path(path)]) as reader:
+        return [(connection.topic, stamp, reader.deserialize(raw, connection.msgtype))
+                for connection, stamp, raw in reader.messages()]
+
+
+def plain(value, like=None):
+    """
+    Turn a message from rclpy, mcap_ros2 or rosbags into comparable plain data.
+
+    Field names come from ``like``, an rclpy message of the same type (default: ``value``
+    itself), because the readers' message classes differ in how they list their fields.
+    """
+    like = value if like is None else like
+    if isinstance(value, (bool, int, float, str)):
+        return value
+    if isinstance(value, bytes):
+        # rclpy gives byte fields as bytes of length 1, the readers as ints.
+        return value[0] if len(value) == 1 else list(value)
+    if isinstance(value, (list, tuple, array.array)) or hasattr(value, 'tolist'):
+        items = value.tolist() if hasattr(value, 'tolist') else list(value)
+        templates = list(like) if len(like) == len(items) else items
+        return [plain(item, template) for item, template in zip(items, templates)]
+    return {name: plain(getattr(value, name), getattr(like, name))
+            for name in like.get_fields_and_field_types()}

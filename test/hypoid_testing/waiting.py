@@ -1,0 +1,51 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Waiting for events.
+
+A test waits until what it expects has happened, with a timeout far above any plausible
+delay on a loaded machine: the timeout only bounds how long a broken build takes to fail,
+it never decides a passing run.
+"""
+
+import time
+
+# Long enough for a busy 2-core machine (DDS discovery, a Python process start-up).
+EVENT_TIMEOUT_S = 60.0
+
+
+def wait_for(condition, timeout_s: float = EVENT_TIMEOUT_S, poll_s: float = 0.02):
+    """Return condition()'s first truthy value, or its last value after ``timeout_s``."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        value = condition()
+        if value or time.monotonic() >= deadline:
+            return value
+        time.sleep(poll_s)
+
+
+def wait_until_quiet(count, settle_s: float = 1.0, timeout_s: float = EVENT_TIMEOUT_S):
+    """Wait until ``count()`` stops changing for ``settle_s``; return its value."""
+    deadline = time.monotonic() + timeout_s
+    value = count()
+    quiet_since = time.monotonic()
+    while time.monotonic() < deadline:
+        time.sleep(min(0.1, settle_s))
+        now = count()
+        if now != value:
+            value, quiet_since = now, time.monotonic()
+        elif time.monotonic() - quiet_since >= settle_s:
+            break
+    return value
