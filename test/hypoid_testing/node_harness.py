@@ -19,10 +19,22 @@ Both nodes talk over DDS like separate processes do; the probe publishes inputs 
 records every output with its receive time. A SingleThreadedExecutor: rclpy's
 MultiThreadedExecutor spends so much time contending for the GIL that the test's own
 publishing thread falls behind by an order of magnitude.
+
+Tests that must not depend on how fast a loaded machine delivers use the synchronised
+calls: ``send_synced`` publishes the torque, waits until the node has taken it, then the
+speed, and waits until the node has evaluated it; ``set_sim_time`` publishes /clock and waits
+until the node's clock shows it. Samples on two topics then pair exactly as sent, and dwell
+times and timeouts run on the test's clock, whatever the scheduling.
+
+``published_warnings`` is every resonance_warning the node published, in order, recorded in
+process: the topic keeps only the latest state (depth 1, transient local), so a subscriber may
+miss a state that is replaced at once, by design.
 """
 
 import threading
 import time
+
+from builtin_interfaces.msg import Time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
@@ -30,7 +42,9 @@ from hypoid_ros.ros.monitor_node import MonitorNode, WARNING_QOS
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from hypoid_testing.waiting import EVENT_TIMEOUT_S, wait_for
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -51,6 +65,7 @@ class Probe(Node):
         self.speed_pub = self.create_publisher(Float64, 'pinion_speed', RELIABLE)
         self.torque_pub = self.create_publisher(Float64, 'pinion_torque', RELIABLE)
         self.joint_pub = self.create_publisher(JointState, 'joint_states', RELIABLE)
+        self.clock_pub = self.create_publisher(Clock, '/clock', RELIABLE)
         self.create_subscription(Float64, 'dynamic_load_factor',
                                  self._store(self.kv, lambda m: m.data), RELIABLE)
         self.create_subscription(Float64, 'dynamic_mesh_force',
@@ -118,6 +133,13 @@ class Harness:
         self.node = MonitorNode(surface=surface, namespace=namespace, context=context,
                                 parameter_overrides=overrides)
         self.probe = Probe(context, namespace)
+        self.published_warnings = []
+        publish = self.node._warning_pub.publish
+
+        def record_and_publish(msg):
+            self.published_warnings.append(msg)
+            publish(msg)
+        self.node._warning_pub.publish = record_and_publish
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
         self.executor.add_node(self.probe)
@@ -130,27 +152,71 @@ class Harness:
         except Exception:  # noqa: B902 - the context shuts down under the spin at the end
             pass
 
-    def wait_connected(self, timeout=5.0):
+    def wait_connected(self, timeout=EVENT_TIMEOUT_S):
         """Wait until the monitor sees the probe's publishers and vice versa."""
-        deadline = time.monotonic() + timeout
-        subs = [self.probe.speed_pub, self.probe.torque_pub] \
-            if self.node.node_config.input_mode == 'float64' else [self.probe.joint_pub]
-        while time.monotonic() < deadline:
-            if all(p.get_subscription_count() > 0 for p in subs) and \
-                    self.node._kv_pub.get_subscription_count() > 0 and \
-                    self.node._warning_pub.get_subscription_count() > 0:
-                return
-            time.sleep(0.02)
-        raise TimeoutError('monitor and probe did not discover each other')
+        node = self.node
+        inputs = [self.probe.speed_pub, self.probe.torque_pub] \
+            if node.node_config.input_mode == 'float64' else [self.probe.joint_pub]
+        outputs = [node._kv_pub, node._force_pub, node._vector_pub, node._warning_pub,
+                   node._diag_pub]
+        if not wait_for(lambda: all(p.get_subscription_count() > 0 for p in inputs + outputs),
+                        timeout):
+            raise TimeoutError('monitor and probe did not discover each other')
 
-    def wait_for(self, predicate, timeout=5.0, period=0.01):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            value = predicate()
-            if value:
-                return value
-            time.sleep(period)
-        return predicate()
+    def wait_for(self, predicate, timeout=EVENT_TIMEOUT_S):
+        """Return predicate()'s first truthy value (its last value after ``timeout``)."""
+        return wait_for(predicate, timeout)
+
+    def _await(self, condition, what):
+        if not wait_for(condition):
+            raise TimeoutError(f'the monitor node did not {what}')
+
+    def send_synced(self, speed, torque):
+        """Publish torque, wait until the node has it; publish speed, wait for its step."""
+        core = self.node.core
+        torques, samples = core.pairing.torque.count, core.samples
+        self.probe.torque_pub.publish(Float64(data=float(torque)))
+        self._await(lambda: core.pairing.torque.count > torques, 'take the torque sample')
+        self.probe.speed_pub.publish(Float64(data=float(speed)))
+        self._await(lambda: core.samples > samples, 'evaluate the speed sample')
+
+    def send_joint_synced(self, names, velocity, effort):
+        """Publish a joint state and wait until the node has evaluated or counted it."""
+        core = self.node.core
+        samples, missing = core.samples, self.node.joint_missing
+        self.probe.send_joint(names, velocity, effort)
+        self._await(lambda: core.samples > samples or self.node.joint_missing > missing,
+                    'take the joint state')
+
+    def set_sim_time(self, t_s):
+        """
+        Publish /clock at ``t_s`` and wait until the node's clock shows it.
+
+        Return the time as the node stamps its inputs with it (``nanoseconds * 1e-9``).
+        """
+        sec = int(t_s // 1)
+        nanosec = int(round((t_s - sec) * 1e9))
+        if nanosec >= 1_000_000_000:
+            sec, nanosec = sec + 1, nanosec - 1_000_000_000
+        target = sec * 1_000_000_000 + nanosec
+        self.probe.clock_pub.publish(Clock(clock=Time(sec=sec, nanosec=nanosec)))
+        self._await(lambda: self.node.get_clock().now().nanoseconds >= target,
+                    f'reach sim time {t_s}')
+        return target * 1e-9
+
+    def wait_sim_clock_connected(self):
+        """Wait until the node subscribes to the probe's /clock."""
+        self._await(lambda: self.probe.clock_pub.get_subscription_count() > 0,
+                    'subscribe to /clock')
+
+    def published_states(self):
+        """[(level, state, message)] of the state changes published, in order."""
+        out = []
+        for msg in self.published_warnings:
+            values = {kv.key: kv.value for kv in msg.values}
+            if values['repeat'] == 'false':
+                out.append((msg.level, values['state'], msg.message))
+        return out
 
     def close(self):
         self.executor.shutdown(timeout_sec=2.0)

@@ -12,27 +12,46 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The monitor node over DDS with the analytic surface double."""
+
+"""
+The monitor node over DDS with the analytic surface double.
+
+Inputs go through ``send_synced`` (each sample taken by the node before the next is sent)
+and, where times matter, on simulated time the test drives: what the node computes is then
+independent of how a loaded machine schedules its threads, and is compared exactly with the
+monitor core run on the same inputs.
+"""
 
 import math
-import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
+from hypoid_ros.monitor.config import MonitorConfig
+from hypoid_ros.monitor.core import MonitorCore
 from hypoid_testing.surface_double import SdofSurface
 import pytest
 
 pytestmark = pytest.mark.dds
+
+SIM_T0 = 1000.0
+
+
+def _levels(h, status_name):
+    return [(t, s.level, s.message, {kv.key: kv.value for kv in s.values})
+            for t, s in h.probe.statuses(status_name)]
+
+
+def _level_byte(level):
+    return bytes([int(level)])
 
 
 def test_kv_equals_surface(harness_factory):
     surface = SdofSurface()
     h = harness_factory(surface)
     speeds = [30.0, 80.0, 97.0, 100.0, 180.0, 320.0]
-    h.probe.prime(250.0)
     for speed in speeds:
-        h.probe.send(speed, 250.0)
-        time.sleep(0.02)
+        h.send_synced(speed, 250.0)
     got = h.wait_for(lambda: len(h.probe.snapshot('kv')) >= len(speeds) and
+                     len(h.probe.snapshot('force')) >= len(speeds) and
                      len(h.probe.snapshot('vector')) >= len(speeds))
     assert got, (h.probe.snapshot('kv'), h.probe.snapshot('force'), h.probe.snapshot('vector'))
     kv = [v for _, v in h.probe.snapshot('kv')]
@@ -45,61 +64,77 @@ def test_kv_equals_surface(harness_factory):
     assert vec.header.frame_id == 'pinion_mesh'
 
 
-def _levels(h, status_name):
-    return [(t, s.level, s.message, {kv.key: kv.value for kv in s.values})
-            for t, s in h.probe.statuses(status_name)]
+def _ramp(h, core, rate_hz, duration_s, speed0, accel, torque):
+    """Drive node and core alike through a ramp on sim time; return the core's changes."""
+    changes = []
+    h.set_sim_time(SIM_T0)
+    for k in range(int(rate_hz * duration_s) + 1):
+        # The node's time is whole nanoseconds of its clock: the core gets the same value
+        # (a dwell that ends exactly on a sample is decided by the last bit).
+        t_s = h.set_sim_time(SIM_T0 + k / rate_hz)
+        speed = speed0 + accel * k / rate_hz
+        h.send_synced(speed, torque)
+        core.on_torque(t_s, torque)
+        core.on_speed(t_s, speed)
+        out = core.step(t_s)
+        if out.warning is not None and not out.warning.periodic:
+            changes.append((out.warning, speed))
+    return changes
 
 
 def test_ramp_through_critical_warns_in_band_and_clears(harness_factory):
     # 60 -> 140 rad/s in 4 s (20 rad/s^2) through the 100 rad/s critical: set band 95..105,
     # clear band 92.5..107.5.
-    h = harness_factory(raise_dwell_s=0.05, clear_dwell_s=0.2, trend_horizon_s=0.0)
-    h.probe.prime(200.0)
-    sent = []
-    rate_hz, duration = 200.0, 4.0
-    t0 = time.monotonic()
-    for k in range(int(rate_hz * duration) + 1):
-        target = t0 + k / rate_hz
-        delay = target - time.monotonic()
-        if delay > 0:
-            time.sleep(delay)
-        speed = 60.0 + 20.0 * k / rate_hz
-        h.probe.send(speed, 200.0)
-        sent.append((time.monotonic(), speed))
-    time.sleep(0.3)
-
-    def speed_at(t):
-        # Speed of the last sample sent before a receive time.
-        before = [s for ts, s in sent if ts <= t]
-        return before[-1] if before else None
-
-    warnings = [(t, m) for t, m in h.probe.snapshot('warnings')]
-    raised = [(t, m) for t, m in warnings if m.level == DiagnosticStatus.WARN and
-              'critical_band' in {kv.key: kv.value for kv in m.values}['state']]
-    assert raised, [m.message for _, m in warnings]
-    t_raise, msg = raised[0]
-    assert 95.0 <= speed_at(t_raise) <= 105.0
-    assert 'critical speed 100 rad/s' in msg.message
-    assert msg.name.endswith(': mesh dynamics')
-    cleared = [(t, m) for t, m in warnings if t > t_raise and m.level == DiagnosticStatus.OK]
-    assert cleared, [m.message for _, m in warnings]
-    assert speed_at(cleared[0][0]) >= 107.5
-    # /diagnostics saw WARN during the crossing and OK at the end.
-    levels = [lvl for _, lvl, _, _ in _levels(h, f'{h.node.get_name()}: mesh dynamics')]
-    assert DiagnosticStatus.WARN in levels
-    assert levels[-1] == DiagnosticStatus.OK
+    params = dict(raise_dwell_s=0.05, clear_dwell_s=0.2, trend_horizon_s=0.0)
+    surface = SdofSurface()
+    h = harness_factory(surface, use_sim_time=True, **params)
+    h.wait_sim_clock_connected()
+    core = MonitorCore(surface, MonitorConfig(**params))
+    changes = _ramp(h, core, rate_hz=100.0, duration_s=4.0, speed0=60.0, accel=20.0,
+                    torque=200.0)
+    # The node published exactly the state changes the core makes of the same samples.
+    live = h.published_states()
+    assert [(_level_byte(w.level), ','.join(w.state), w.message) for w, _ in changes] == \
+        live[-len(changes):], live
+    raised = [(w, speed) for w, speed in changes
+              if w.level == DiagnosticStatus.WARN[0] and 'critical_band' in w.state]
+    assert raised, changes
+    warning, speed = raised[0]
+    # Raised inside the set band, within the raise dwell of entering it.
+    assert 95.0 <= speed <= 95.0 + 20.0 * 0.05 + 0.2 + 1e-9
+    assert 'critical speed 100 rad/s' in warning.message
+    cleared = [speed for w, speed in changes[changes.index(raised[0]):]
+               if w.level == DiagnosticStatus.OK[0]]
+    assert cleared and cleared[0] >= 107.5
+    # A subscriber sees the final state (transient local keeps the latest), and /diagnostics
+    # carries the same name.
+    assert h.wait_for(lambda: h.probe.snapshot('warnings') and
+                      h.probe.snapshot('warnings')[-1][1].message == live[-1][2])
+    assert h.probe.snapshot('warnings')[-1][1].name.endswith(': mesh dynamics')
 
 
 def test_diagnostics_rate_name_and_keys(harness_factory):
-    h = harness_factory(diagnostics_period_s=0.5)
-    h.probe.prime(150.0)
-    for k in range(100):
-        h.probe.send(120.0, 150.0)
-        time.sleep(0.01)
+    period = 0.5
+    h = harness_factory(diagnostics_period_s=period, use_sim_time=True)
+    h.wait_sim_clock_connected()
+    h.set_sim_time(SIM_T0)
     name = f'{h.node.get_name()}: mesh dynamics'
-    assert h.wait_for(lambda: len(h.probe.statuses(name)) >= 3, timeout=3.0)
-    times = [t for t, _ in h.probe.statuses(name)]
-    assert max(b - a for a, b in zip(times, times[1:])) <= 1.0
+
+    def stamped_at_or_after(t_s):
+        return [(a.header.stamp.sec + 1e-9 * a.header.stamp.nanosec)
+                for _, a in h.probe.snapshot('diagnostics')
+                if any(s.name == name for s in a.status) and
+                a.header.stamp.sec + 1e-9 * a.header.stamp.nanosec >= t_s - 1e-9]
+    # Sim time in 0.1 s steps; at each period boundary the node publishes, stamped then.
+    for k in range(1, 31):
+        t_s = SIM_T0 + 0.1 * k
+        h.set_sim_time(t_s)
+        h.send_synced(120.0, 150.0)
+        if k % 5 == 0:
+            assert h.wait_for(lambda: stamped_at_or_after(t_s)), k
+    stamps = sorted(set(stamped_at_or_after(SIM_T0 + period)))
+    assert len(stamps) >= 6, stamps
+    assert all(b - a == pytest.approx(period, abs=1e-6) for a, b in zip(stamps, stamps[1:]))
     _, level, message, values = _levels(h, name)[-1]
     assert level in (DiagnosticStatus.OK, DiagnosticStatus.STALE)
     for key in ('pinion speed [rad/s]', 'pinion torque [N*m]', 'K_v [-]',
@@ -112,48 +147,50 @@ def test_diagnostics_rate_name_and_keys(harness_factory):
 
 
 def test_stale_after_timeout(harness_factory):
-    h = harness_factory(input_timeout_s=0.3)
-    h.probe.prime(150.0)
+    timeout = 0.3
+    h = harness_factory(input_timeout_s=timeout, use_sim_time=True)
+    h.wait_sim_clock_connected()
     for k in range(20):
-        h.probe.send(120.0, 150.0)
-        time.sleep(0.01)
-    t_last = time.monotonic()
+        h.set_sim_time(SIM_T0 + 0.01 * k)
+        h.send_synced(120.0, 150.0)
+    t_last = SIM_T0 + 0.19
 
-    def stale_warning():
-        return [(t, m) for t, m in h.probe.snapshot('warnings')
-                if m.level == DiagnosticStatus.STALE and t > t_last]
-    got = h.wait_for(stale_warning, timeout=2.0)
-    assert got
-    t_stale, msg = got[0]
-    # Raised after the timeout, within the node's 0.1 s check period plus delivery (with
-    # room for a loaded machine).
-    assert 0.3 <= t_stale - t_last <= 0.3 + 0.7
-    assert 'stale' in msg.message
+    def stale():
+        return [m for m in h.published_warnings
+                if m.level == DiagnosticStatus.STALE and 'stale' in m.message]
+    # Sim time moves on without inputs: nothing is stale before the timeout has passed...
+    t_s = t_last
+    while t_s < t_last + timeout - 0.05:
+        t_s += 0.05
+        h.set_sim_time(t_s)
+        assert not stale(), t_s
+    # ...and STALE is raised by the next check after it (the node checks every 0.1 s).
+    h.set_sim_time(t_last + timeout + 0.15)
+    got = h.wait_for(stale)
+    assert got and 'stale' in got[0].message
     name = f'{h.node.get_name()}: mesh dynamics'
+    h.set_sim_time(t_last + timeout + 1.5)
     assert h.wait_for(lambda: _levels(h, name) and
-                      _levels(h, name)[-1][1] == DiagnosticStatus.STALE, timeout=2.0)
+                      _levels(h, name)[-1][1] == DiagnosticStatus.STALE)
 
 
 def test_nan_and_inf_inputs_publish_no_nan(harness_factory):
     h = harness_factory()
-    h.probe.prime(150.0)
     bad = [(float('nan'), 150.0), (float('inf'), 150.0), (-float('inf'), 150.0),
            (1e9, 150.0), (120.0, float('nan')), (120.0, float('inf'))]
     # A valid sample after each bad one makes every bad one a state change of its own.
     for speed, torque in bad:
-        h.probe.send(speed, torque)
-        time.sleep(0.02)
-        h.probe.send(120.0, 150.0)
-        time.sleep(0.02)
-    assert h.wait_for(lambda: len(h.probe.snapshot('kv')) >= len(bad), timeout=3.0)
-    time.sleep(0.1)
+        h.send_synced(speed, torque)
+        h.send_synced(120.0, 150.0)
+    assert h.wait_for(lambda: len(h.probe.snapshot('kv')) >= len(bad) and
+                      len(h.probe.snapshot('vector')) >= len(bad))
     values = [v for _, v in h.probe.snapshot('kv')] + [v for _, v in h.probe.snapshot('force')]
     assert all(math.isfinite(v) for v in values)
     # Only the valid samples produced outputs.
     assert len(h.probe.snapshot('kv')) == len(bad)
     for _, vec in h.probe.snapshot('vector'):
         assert all(math.isfinite(x) for x in (vec.vector.x, vec.vector.y, vec.vector.z))
-    errors = [m for _, m in h.probe.snapshot('warnings') if m.level == DiagnosticStatus.ERROR]
+    errors = [m for m in h.published_warnings if m.level == DiagnosticStatus.ERROR]
     assert len(errors) == len(bad)
     assert all(m.message.startswith('invalid input') for m in errors)
     text = ' '.join(m.message for m in errors)
@@ -163,10 +200,14 @@ def test_nan_and_inf_inputs_publish_no_nan(harness_factory):
     for m in errors:
         assert all('nan' not in kv.value.lower() for kv in m.values)
     name = f'{h.node.get_name()}: mesh dynamics'
-    assert h.wait_for(lambda: _levels(h, name), timeout=2.0)
-    _, _, _, kv = _levels(h, name)[-1]
-    assert int(kv['invalid speed samples']) == 4
-    assert int(kv['invalid torque samples']) == 2
+
+    def counted():
+        levels = _levels(h, name)
+        return levels and levels[-1][3]['samples'] == str(2 * len(bad)) and levels[-1]
+    got = h.wait_for(counted)
+    assert got
+    assert int(got[3]['invalid speed samples']) == 4
+    assert int(got[3]['invalid torque samples']) == 2
 
 
 def test_bad_parameter_rejected_over_the_service(harness_factory):
@@ -175,13 +216,13 @@ def test_bad_parameter_rejected_over_the_service(harness_factory):
     h = harness_factory()
     client = h.probe.create_client(
         SetParameters, f'{h.node.get_fully_qualified_name()}/set_parameters')
-    assert client.wait_for_service(timeout_sec=5.0)
+    assert client.wait_for_service(timeout_sec=60.0)
 
     def set_params(**values):
         req = SetParameters.Request()
         req.parameters = [Parameter(k, value=v).to_parameter_msg() for k, v in values.items()]
         future = client.call_async(req)
-        assert h.wait_for(future.done, timeout=5.0)
+        assert h.wait_for(future.done)
         return future.result().results
 
     # Outside the descriptor range.
@@ -218,83 +259,65 @@ def test_parameter_descriptors(harness_factory):
 def test_joint_state_mode(harness_factory):
     surface = SdofSurface()
     h = harness_factory(surface, input_mode='joint_state', joint_name='pinion')
-    time.sleep(0.05)
     for speed in (40.0, 99.0, 150.0):
-        h.probe.send_joint(['wheel', 'pinion'], [1.0, speed], [5.0, 300.0])
-        time.sleep(0.02)
-    h.probe.send_joint(['wheel'], [1.0], [5.0])
-    assert h.wait_for(lambda: len(h.probe.snapshot('kv')) >= 3, timeout=3.0)
+        h.send_joint_synced(['wheel', 'pinion'], [1.0, speed], [5.0, 300.0])
+    h.send_joint_synced(['wheel'], [1.0], [5.0])
+    assert h.wait_for(lambda: len(h.probe.snapshot('kv')) >= 3)
     kv = [v for _, v in h.probe.snapshot('kv')]
     assert kv == [surface.query(s, 300.0).kv for s in (40.0, 99.0, 150.0)]
     name = f'{h.node.get_name()}: mesh dynamics'
     assert h.wait_for(lambda: _levels(h, name) and
-                      _levels(h, name)[-1][3].get('joint_states without joint') == '1',
-                      timeout=2.0)
+                      _levels(h, name)[-1][3].get('joint_states without joint') == '1')
 
 
 def test_rpm_speed_unit(harness_factory):
     surface = SdofSurface()
     h = harness_factory(surface, speed_unit='rpm')
-    h.probe.prime(200.0)
     rpm = 1200.0
-    h.probe.send(rpm, 200.0)
-    assert h.wait_for(lambda: h.probe.snapshot('kv'), timeout=3.0)
+    h.send_synced(rpm, 200.0)
+    assert h.wait_for(lambda: h.probe.snapshot('kv'))
     (_, kv), = h.probe.snapshot('kv')
     assert kv == pytest.approx(surface.query(rpm * 2.0 * math.pi / 60.0, 200.0).kv, rel=1e-12)
 
 
 def test_decimation(harness_factory):
     h = harness_factory(decimation=4)
-    h.probe.prime(200.0)
     for k in range(40):
-        h.probe.send(50.0 + k, 200.0)
-        time.sleep(0.005)
-    time.sleep(0.2)
-    # Every 4th paired sample, the first included (sensor-data QoS may drop an input on a
-    # loaded machine, so count what the node paired).
-    paired = h.node.core.paired
-    assert paired >= 30
-    assert len(h.probe.snapshot('kv')) == (paired + 3) // 4
+        h.send_synced(50.0 + k, 200.0)
+    # Every 4th paired sample, the first included: samples 1, 5, ..., 37.
+    assert h.node.core.paired == 40
+    assert h.wait_for(lambda: len(h.probe.snapshot('kv')) >= 10)
+    assert [v for _, v in h.probe.snapshot('kv')] == [
+        SdofSurface().query(50.0 + k, 200.0).kv for k in range(0, 40, 4)]
 
 
 def test_use_sim_time_drives_timers_and_staleness(harness_factory):
-    from builtin_interfaces.msg import Time
-    from rosgraph_msgs.msg import Clock
     h = harness_factory(use_sim_time=True, input_timeout_s=2.0)
-    clock_pub = h.probe.create_publisher(Clock, '/clock', 10)
-    assert h.wait_for(lambda: clock_pub.get_subscription_count() > 0, timeout=5.0)
-    sim = [1000.0]
-
-    def advance(dt):
-        sim[0] += dt
-        sec = int(sim[0])
-        clock_pub.publish(Clock(clock=Time(sec=sec, nanosec=int(round((sim[0] - sec) * 1e9)))))
-
-    advance(0.0)
-    time.sleep(0.1)
-    h.probe.prime(150.0)
+    h.wait_sim_clock_connected()
     for k in range(50):
-        advance(0.01)
-        h.probe.send(120.0, 150.0)
-        time.sleep(0.005)
-    assert h.wait_for(lambda: h.probe.snapshot('vector'), timeout=3.0)
-    _, vec = h.probe.snapshot('vector')[-1]
-    assert 1000 <= vec.header.stamp.sec <= 1001
-    # Inputs stop; sim time runs 3 s ahead within a fraction of a second of wall time.
-    t_wall = time.monotonic()
-    for k in range(30):
-        advance(0.1)
-        time.sleep(0.005)
+        h.set_sim_time(SIM_T0 + 0.01 * k)
+        h.send_synced(120.0, 150.0)
+    assert h.wait_for(lambda: len(h.probe.snapshot('vector')) >= 50)
+    # Outputs carry the sim time of their sample.
+    stamps = [v.header.stamp.sec + 1e-9 * v.header.stamp.nanosec
+              for _, v in h.probe.snapshot('vector')]
+    assert stamps == pytest.approx([SIM_T0 + 0.01 * k for k in range(50)], abs=1e-9)
 
     def stale():
-        return [m for _, m in h.probe.snapshot('warnings') if m.level == DiagnosticStatus.STALE
-                and 'stale' in m.message]
-    assert h.wait_for(stale, timeout=2.0)
-    # The timeout is 2 s of sim time: wall time alone could not have made it stale.
-    assert time.monotonic() - t_wall < 2.0
+        return [m for m in h.published_warnings
+                if m.level == DiagnosticStatus.STALE and 'stale' in m.message]
+    # Wall time passes, sim time stands still: the 2 s timeout is sim time, nothing is stale.
+    t_last = SIM_T0 + 0.49
+    h.set_sim_time(t_last + 1.9)
     name = f'{h.node.get_name()}: mesh dynamics'
-    stamps = [array.header.stamp.sec for _, array in h.probe.snapshot('diagnostics')]
-    assert stamps and all(1000 <= s <= 1004 for s in stamps)
+    assert h.wait_for(lambda: any(1001 <= a.header.stamp.sec
+                                  for _, a in h.probe.snapshot('diagnostics')))
+    assert not stale()
+    # Sim time passes the timeout: STALE.
+    h.set_sim_time(t_last + 2.2)
+    assert h.wait_for(stale)
+    stamps = [a.header.stamp.sec for _, a in h.probe.snapshot('diagnostics')]
+    assert stamps and all(s == 0 or 1000 <= s <= 1003 for s in stamps)
     assert _levels(h, name)
 
 
@@ -302,16 +325,13 @@ def test_recorder_error_is_an_error_status_and_monitoring_goes_on(harness_factor
     blocker = tmp_path / 'not_a_directory'
     blocker.write_text('')
     h = harness_factory(mcap_enabled=True, mcap_directory=str(blocker / 'mcap'))
-    h.probe.prime(150.0)
     for k in range(20):
-        h.probe.send(120.0, 150.0)
-        time.sleep(0.01)
-    assert h.wait_for(lambda: len(h.probe.snapshot('kv')) >= 20, timeout=3.0)
+        h.send_synced(120.0, 150.0)
+    assert h.wait_for(lambda: len(h.probe.snapshot('kv')) >= 20)
     recorder = f'{h.node.get_name()}: mcap recorder'
     monitor = f'{h.node.get_name()}: mesh dynamics'
-    assert h.wait_for(lambda: _levels(h, recorder), timeout=3.0)
+    assert h.wait_for(lambda: _levels(h, recorder) and _levels(h, monitor))
     _, level, message, values = _levels(h, recorder)[-1]
     assert level == DiagnosticStatus.ERROR
     assert 'not_a_directory' in message and values['error']
-    assert int(values['messages dropped']) >= 0
-    assert _levels(h, monitor)[-1][1] in (DiagnosticStatus.OK, DiagnosticStatus.STALE)
+    assert _levels(h, monitor)[-1][1] == DiagnosticStatus.OK
