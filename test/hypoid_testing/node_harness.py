@@ -35,14 +35,13 @@ import threading
 import time
 
 from builtin_interfaces.msg import Time
-
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
 from hypoid_ros.ros.monitor_node import MonitorNode, WARNING_QOS
+from hypoid_testing.waiting import EVENT_TIMEOUT_S, wait_for
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from hypoid_testing.waiting import EVENT_TIMEOUT_S, wait_for
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
