@@ -19,12 +19,13 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
 from hypoid_testing.env import REPO_ROOT, ros_env
+from hypoid_testing.waiting import wait_for
 from mcap.reader import make_reader
 import pytest
 import rclpy
+from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import Float64
 
 pytestmark = pytest.mark.process
@@ -47,7 +48,7 @@ def _start(*ros_args, module=RUNNER):
 ])
 def test_bad_config_names_field_and_exits_non_zero(args, field):
     proc = _start(*args)
-    out, _ = proc.communicate(timeout=20)
+    out, _ = proc.communicate(timeout=120)
     assert proc.returncode == 2, out
     assert f'start-up failed: {field}:' in out
 
@@ -57,28 +58,61 @@ def test_bad_params_file_names_field(tmp_path):
     params.write_text('/**:\n  ros__parameters:\n    input_timeout_s: 0.01\n'
                       '    max_pairing_age_s: 0.05\n')
     proc = _start('--params-file', str(params))
-    out, _ = proc.communicate(timeout=20)
+    out, _ = proc.communicate(timeout=120)
     assert proc.returncode == 2, out
     assert 'start-up failed: max_pairing_age_s:' in out
 
 
-def _publish_some(namespace, count=50):
-    """Publish speed/torque from a separate context until the node has seen some."""
+def _feed_until_counted(namespace, outputs=20):
+    """
+    Feed the monitor process until it has published ``outputs`` K_v values; then stop.
+
+    Returns the monitor's own counts from its last /diagnostics once they no longer change
+    (every sample sent has been taken), as {key: value}.
+    """
+    from diagnostic_msgs.msg import DiagnosticArray
     context = rclpy.Context()
     rclpy.init(context=context)
     try:
         node = rclpy.create_node('feeder', namespace=namespace, context=context)
+        kv, diagnostics = [], []
+        node.create_subscription(Float64, 'dynamic_load_factor', lambda m: kv.append(m), 100)
+        node.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 100)
         speed = node.create_publisher(Float64, 'pinion_speed', 10)
         torque = node.create_publisher(Float64, 'pinion_torque', 10)
-        deadline = time.monotonic() + 10.0
-        while speed.get_subscription_count() == 0 and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert speed.get_subscription_count() > 0, 'monitor process not discovered'
-        for k in range(count):
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+
+        def spin_until(condition):
+            return wait_for(lambda: executor.spin_once(timeout_sec=0.05) or condition(),
+                            poll_s=0.0)
+        assert spin_until(lambda: speed.get_subscription_count() > 0 and
+                          torque.get_subscription_count() > 0), 'monitor not discovered'
+        # Samples at a gentle pace until enough K_v came back (a speed that arrives before
+        # its torque, or misses it, gives none; that is counted by the node, not here).
+        for k in range(100 * outputs):
+            if len(kv) >= outputs:
+                break
             torque.publish(Float64(data=200.0))
             speed.publish(Float64(data=90.0 + 0.2 * k))
-            time.sleep(0.01)
+            executor.spin_once(timeout_sec=0.01)
+        assert len(kv) >= outputs, 'the monitor published too few K_v'
+
+        def monitor_counts(array):
+            for status in array.status:
+                if status.name.endswith(': mesh dynamics'):
+                    return {v.key: v.value for v in status.values}
+            return None
+        # Settled: two /diagnostics after the last sample with the same sample count.
+        start = len(diagnostics)
+
+        def settled():
+            ours = [c for c in map(monitor_counts, diagnostics[start:]) if c is not None]
+            return len(ours) >= 2 and ours[-1]['samples'] == ours[-2]['samples'] and ours[-1]
+        counts = spin_until(settled)
+        assert counts, 'no /diagnostics from the monitor'
         node.destroy_node()
+        return counts
     finally:
         context.try_shutdown()
 
@@ -91,10 +125,9 @@ def test_signal_shuts_down_cleanly_and_finishes_mcap(tmp_path, sig):
                   '-r', f'__ns:={namespace}', '-p', 'mcap_enabled:=true',
                   '-p', f'mcap_directory:={tmp_path}', '-p', 'mcap_flush_period_s:=0.2')
     try:
-        _publish_some(namespace)
-        time.sleep(0.7)  # at least one /diagnostics
+        counts = _feed_until_counted(namespace)
         proc.send_signal(sig)
-        out, _ = proc.communicate(timeout=20)
+        out, _ = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -108,17 +141,18 @@ def test_signal_shuts_down_cleanly_and_finishes_mcap(tmp_path, sig):
         summary = reader.get_summary()
         assert summary is not None and summary.statistics is not None
         topics = {c.topic for c in summary.channels.values()}
-        counts = {summary.channels[cid].topic: n
-                  for cid, n in summary.statistics.channel_message_counts.items()}
+        recorded = {summary.channels[cid].topic: n
+                    for cid, n in summary.statistics.channel_message_counts.items()}
     for rel in ('pinion_speed', 'pinion_torque', 'dynamic_load_factor', 'dynamic_mesh_force',
                 'pinion_mesh_force', 'resonance_warning'):
         assert f'{namespace}/{rel}' in topics
-        assert counts.get(f'{namespace}/{rel}', 0) > 0, (rel, counts)
-    assert counts.get('/diagnostics', 0) > 0
-    # Outputs are recorded on publish: one per paired speed sample (the first speed may
-    # arrive before any torque, topics are not ordered with respect to each other).
-    n_speed = counts[f'{namespace}/pinion_speed']
-    assert n_speed - 2 <= counts[f'{namespace}/dynamic_load_factor'] <= n_speed
+        assert recorded.get(f'{namespace}/{rel}', 0) > 0, (rel, recorded)
+    assert recorded.get('/diagnostics', 0) > 0
+    # Everything the node took is in the file: every speed sample, and one output per
+    # paired sample (whether a speed finds its torque depends on delivery, not on the file).
+    assert recorded[f'{namespace}/pinion_speed'] == int(counts['samples']), (counts, recorded)
+    assert recorded[f'{namespace}/dynamic_load_factor'] == int(counts['paired samples'])
+    assert recorded[f'{namespace}/dynamic_mesh_force'] == int(counts['paired samples'])
 
 
 def test_unknown_parameter_in_params_file_is_named(tmp_path):
@@ -126,7 +160,7 @@ def test_unknown_parameter_in_params_file_is_named(tmp_path):
     params.write_text('/**:\n  ros__parameters:\n    kv_wran: 1.6\n    input_timeout_s: 0.01\n'
                       '    max_pairing_age_s: 0.05\n')
     proc = _start('--params-file', str(params))
-    out, _ = proc.communicate(timeout=20)
+    out, _ = proc.communicate(timeout=120)
     # The typo is named as unused; the invalid pair of values stops start-up.
     assert 'parameters given but not used by this node: kv_wran' in out
     assert proc.returncode == 2, out

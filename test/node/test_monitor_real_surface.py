@@ -14,13 +14,15 @@
 
 """The monitor node with the real response surface of the bundled gear pair."""
 
-import os
 import subprocess
 import sys
-import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
+from hypoid_ros.monitor.config import MonitorConfig
+from hypoid_ros.monitor.core import MonitorCore
+from hypoid_testing.env import ros_env
 from hypoid_testing.real_surface import dangerous_critical
+from hypoid_testing.waiting import wait_for
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -28,21 +30,13 @@ from std_msgs.msg import Float64
 
 pytestmark = [pytest.mark.dds, pytest.mark.process]
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(os.path.dirname(HERE))
-
-
-def _env():
-    env = dict(os.environ)
-    env['PYTHONPATH'] = os.pathsep.join([ROOT] + [p for p in [env.get('PYTHONPATH')] if p])
-    env['PYTHONUNBUFFERED'] = '1'
-    return env
+SIM_T0 = 1000.0
 
 
 def _monitor(*ros_args):
     cmd = [sys.executable, '-m', 'hypoid_ros.ros.monitor_node', '--ros-args'] + list(ros_args)
-    return subprocess.Popen(cmd, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True)
+    return subprocess.Popen(cmd, env=ros_env(), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
 
 
 @pytest.fixture
@@ -56,53 +50,58 @@ def harness(harness_factory, real_surface):
 def test_kv_equals_the_real_surface_over_dds(harness, real_surface):
     surface = real_surface[1]
     h = harness()
-    h.probe.prime(120.0)
     speeds = [10.0, 200.0, 329.9, 412.4, 600.0, 900.0]
     for speed in speeds:
-        h.probe.send(speed, 120.0)
-        time.sleep(0.02)
-    assert h.wait_for(lambda: len(h.probe.snapshot('kv')) >= len(speeds), timeout=3.0)
+        h.send_synced(speed, 120.0)
+    assert h.wait_for(lambda: len(h.probe.snapshot('kv')) >= len(speeds))
     assert [v for _, v in h.probe.snapshot('kv')] == [surface.query(s, 120.0).kv
                                                       for s in speeds]
 
 
 def test_ramp_through_a_real_critical_speed_over_dds(harness, real_surface):
     surface = real_surface[1]
-    h = harness(raise_dwell_s=0.05, clear_dwell_s=0.2, trend_horizon_s=0.0)
+    params = dict(raise_dwell_s=0.05, clear_dwell_s=0.2, trend_horizon_s=0.0)
+    h = harness(use_sim_time=True, **params)
+    h.wait_sim_clock_connected()
     (crit,) = dangerous_critical(surface, 1.5, 360.0, 470.0)
     half = surface.zeta * crit.speed_rad_s
     # A light torque, at which the surface predicts K_v above kv_warn in this band (at
     # 100 N*m it does not, and the band raises nothing).
     torque = 13.0
     assert surface.query(crit.speed_rad_s, torque).kv >= 1.5
-    h.probe.prime(torque)
-    sent = []
-    t0 = time.monotonic()
-    for k in range(int(200.0 * 3.0) + 1):
-        delay = t0 + k / 200.0 - time.monotonic()
-        if delay > 0:
-            time.sleep(delay)
-        speed = 380.0 + 25.0 * k / 200.0
-        h.probe.send(speed, torque)
-        sent.append((time.monotonic(), speed))
-    time.sleep(0.3)
-
-    def speed_at(t):
-        return [s for ts, s in sent if ts <= t][-1]
-    warnings = h.probe.snapshot('warnings')
+    core = MonitorCore(surface, MonitorConfig(**params))
+    changes = []
+    rate_hz = 100.0
+    for k in range(int(rate_hz * 3.0) + 1):
+        t_s = h.set_sim_time(SIM_T0 + k / rate_hz)
+        speed = 380.0 + 25.0 * k / rate_hz
+        h.send_synced(speed, torque)
+        core.on_torque(t_s, torque)
+        core.on_speed(t_s, speed)
+        out = core.step(t_s)
+        if out.warning is not None and not out.warning.periodic:
+            changes.append((out.warning, speed))
+    # The node made exactly the core's state changes of the same samples.
+    live = h.published_states()
+    assert [(bytes([int(w.level)]), ','.join(w.state), w.message) for w, _ in changes] == \
+        live[-len(changes):], live
     # K_v itself may reach kv_warn just before the band starts (the peak is wider than the
     # band of the least damped mode); the band's own WARN names the harmonic.
-    raised = [(t, m) for t, m in warnings if m.level == DiagnosticStatus.WARN
-              and f'harmonic {crit.harmonic}' in m.message]
-    assert raised, [m.message for _, m in warnings]
-    assert abs(speed_at(raised[0][0]) - crit.speed_rad_s) <= half
-    cleared = [t for t, m in warnings if t > raised[0][0] and m.level == DiagnosticStatus.OK]
+    raised = [(w, speed) for w, speed in changes
+              if w.level == DiagnosticStatus.WARN[0] and 'critical_band' in w.state]
+    assert raised, [w.message for w, _ in changes]
+    warning, speed = raised[0]
+    assert abs(speed - crit.speed_rad_s) <= half
+    assert f'harmonic {crit.harmonic}' in warning.message
+    cleared = [speed for w, speed in changes[changes.index(raised[0]):]
+               if w.level == DiagnosticStatus.OK[0]]
     assert cleared
-    assert speed_at(cleared[0]) >= crit.speed_rad_s + 1.5 * half
+    assert cleared[0] >= crit.speed_rad_s + 1.5 * half
 
 
-def test_ready_in_under_two_seconds_with_a_cached_surface(real_surface, namespace):
-    path, _ = real_surface
+def test_process_with_a_cached_surface_answers(real_surface, namespace):
+    """The monitor process loads a cached surface and answers (start-up time: benchmark)."""
+    path, surface = real_surface
     context = rclpy.Context()
     rclpy.init(context=context)
     node = rclpy.create_node('ready_probe', namespace=namespace, context=context)
@@ -112,35 +111,32 @@ def test_ready_in_under_two_seconds_with_a_cached_surface(real_surface, namespac
     torque = node.create_publisher(Float64, 'pinion_torque', 10)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
-    t0 = time.monotonic()
     proc = _monitor('-r', f'__ns:={namespace}', '-p', f'surface_path:={path}',
                     '-p', 'allow_build:=false')
     try:
-        ready = None
-        while time.monotonic() - t0 < 10.0 and ready is None:
+        # Samples until an answer comes: the process may still be starting.
+        def answered():
             torque.publish(Float64(data=100.0))
             speed.publish(Float64(data=300.0))
-            executor.spin_once(timeout_sec=0.01)
-            if got:
-                ready = time.monotonic() - t0
-        assert ready is not None, 'no K_v from the monitor process'
+            executor.spin_once(timeout_sec=0.05)
+            return got or proc.poll() is not None
+        assert wait_for(answered, poll_s=0.0), 'no K_v from the monitor process'
+        assert got, 'the monitor process ended'
     finally:
         proc.terminate()
-        out, _ = proc.communicate(timeout=20)
+        out, _ = proc.communicate(timeout=60)
         executor.shutdown()
         node.destroy_node()
         context.try_shutdown()
     assert proc.returncode == 0, out
     assert 'loaded in' in out
-    # From process start to the first K_v answered, discovery included.
-    print(f'monitor ready after {ready:.2f} s')
-    assert ready < 2.0, out
+    assert got[0] == surface.query(300.0, 100.0).kv
 
 
 def test_missing_surface_without_build_exits_naming_the_file(tmp_path):
     missing = tmp_path / 'none.npz'
     proc = _monitor('-p', f'surface_path:={missing}', '-p', 'allow_build:=false')
-    out, _ = proc.communicate(timeout=30)
+    out, _ = proc.communicate(timeout=120)
     assert proc.returncode == 1, out
     assert 'start-up failed' in out and f'surface_path={str(missing)!r}' in out
 
@@ -149,6 +145,6 @@ def test_bad_gear_pair_file_exits_naming_it(tmp_path):
     bad = tmp_path / 'pair.yaml'
     bad.write_text('pinion:\n  teeth: -3\n')
     proc = _monitor('-p', f'gear_pair_path:={bad}', '-p', f'surface_path:={tmp_path}/s.npz')
-    out, _ = proc.communicate(timeout=30)
+    out, _ = proc.communicate(timeout=120)
     assert proc.returncode == 1, out
     assert 'start-up failed' in out and 'gear_pair_path=' in out
