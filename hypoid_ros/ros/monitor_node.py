@@ -228,12 +228,14 @@ class MonitorNode(Node):
         if self.node_config.mcap_enabled:
             self._start_recorder(subs)
 
-        # One timer: /diagnostics on every n-th tick, n chosen so that the ticks divide the
-        # diagnostics period and come at least every TICK_PERIOD_S (STALE within ~0.1 s).
+        # One timer, ticking at a whole fraction of the diagnostics period and at least
+        # every TICK_PERIOD_S (STALE within ~0.1 s). /diagnostics goes out on the first tick
+        # in each period of the node clock, so a sim clock that jumps ahead still gets one.
         period = self.node_config.diagnostics_period_s
-        self._ticks_per_diagnostics = max(1, math.ceil(period / TICK_PERIOD_S - 1e-9))
-        self._ticks = 0
-        self._timer = self.create_timer(period / self._ticks_per_diagnostics, self._on_timer)
+        ticks_per_period = max(1, math.ceil(period / TICK_PERIOD_S - 1e-9))
+        self._diagnostics_period_ns = int(round(period * 1e9))
+        self._diagnostics_slot = None
+        self._timer = self.create_timer(period / ticks_per_period, self._on_timer)
         # Validate before the parameters change, apply once they have.
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
@@ -445,8 +447,9 @@ class MonitorNode(Node):
     def _on_timer(self) -> None:
         now, t_ns = self._now()
         t_s = t_ns * 1e-9
-        self._ticks += 1
-        send = self._ticks % self._ticks_per_diagnostics == 0
+        slot = t_ns // self._diagnostics_period_ns
+        send = slot != self._diagnostics_slot
+        self._diagnostics_slot = slot
         with self._lock:
             event = self.core.tick(t_s)
             report = self.core.diagnostics(t_s) if send else None

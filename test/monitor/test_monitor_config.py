@@ -19,6 +19,8 @@ from dataclasses import fields
 from hypoid_ros.monitor.config import ConfigError, MonitorConfig, NodeConfig
 import pytest
 
+pytestmark = pytest.mark.unit
+
 
 def test_defaults_are_valid_and_frozen():
     cfg = MonitorConfig()
@@ -92,3 +94,9 @@ def test_every_field_documented_and_ranged():
             assert f.metadata['description'], f.name
             if f.type in (float, int, 'float', 'int'):
                 assert f.metadata['low'] is not None and f.metadata['high'] is not None, f.name
+
+
+@pytest.mark.parametrize('prefix', ['../escape', 'a/b', '..', ''])
+def test_mcap_prefix_cannot_leave_the_directory(prefix):
+    with pytest.raises(ConfigError, match='mcap_prefix'):
+        NodeConfig(mcap_prefix=prefix)

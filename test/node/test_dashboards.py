@@ -18,7 +18,10 @@ import importlib
 import json
 import os
 
+import pytest
 import yaml
+
+pytestmark = pytest.mark.dds
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 

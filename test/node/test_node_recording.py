@@ -19,12 +19,13 @@ import pathlib
 import threading
 import time
 
-from hypoid_ros.monitor.config import ConfigError, NodeConfig
 import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader
 from std_msgs.msg import Float64
+
+pytestmark = pytest.mark.dds
 
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -91,6 +92,9 @@ def test_bag_holds_publisher_qos_and_the_bytes_on_the_wire(harness_factory, tmp_
         assert (own.reliability.name, own.depth) == ('RELIABLE', 10)
         assert speed.digest.startswith('RIHS01_') and len(speed.digest) == 7 + 64
         kv = connections[f'{ns}/dynamic_load_factor']
+        # The node's own topics carry the hash the rmw reports for its publisher.
+        (graph,) = h.probe.get_publishers_info_by_topic(f'{ns}/dynamic_load_factor')
+        assert kv.digest == str(graph.topic_type_hash)
         recorded = [bytes(raw) for c, _, raw in reader.messages(connections=[kv])]
         speeds = [c for c, _, _ in reader.messages(connections=[speed])]
     with lock:
@@ -103,9 +107,3 @@ def test_bag_holds_publisher_qos_and_the_bytes_on_the_wire(harness_factory, tmp_
     assert {type(m).__name__ for m in decoded} >= {
         'std_msgs__msg__Float64', 'geometry_msgs__msg__Vector3Stamped',
         'diagnostic_msgs__msg__DiagnosticArray', 'diagnostic_msgs__msg__DiagnosticStatus'}
-
-
-@pytest.mark.parametrize('prefix', ['../escape', 'a/b', '..', ''])
-def test_prefix_cannot_leave_the_directory(prefix):
-    with pytest.raises(ConfigError, match='mcap_prefix'):
-        NodeConfig(mcap_prefix=prefix)

@@ -27,10 +27,13 @@ from geometry_msgs.msg import Vector3Stamped
 from hypoid_ros.ros.mcap_recorder import McapRecorder, offered_qos_yaml
 from hypoid_ros.ros.ros2msg_schema import definition_text, SEPARATOR
 from mcap.reader import make_reader
+import pytest
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 import yaml
+
+pytestmark = pytest.mark.unit
 
 T0 = 1_700_000_000_000_000_000
 
@@ -253,18 +256,10 @@ def test_write_rejects_without_raising(tmp_path):
     assert (stats.written, stats.dropped, stats.error) == (1, 3, None)
 
 
-def _graph_type_hash(msg_type, domain_id=22):
-    """Return the RIHS01 hash the rmw reports for a publisher of ``msg_type`` (typesupport C)."""
-    import rclpy
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain_id)
-    try:
-        node = rclpy.create_node('type_hash_probe', context=context)
-        node.create_publisher(msg_type, '/type_hash_probe', 1)
-        (info,) = _wait_for(lambda: node.get_publishers_info_by_topic('/type_hash_probe'))
-        return str(info.topic_type_hash)
-    finally:
-        context.try_shutdown()
+def _rihs01(type_name):
+    """Return the RIHS01 type hash as rosbags computes it from its own type store."""
+    from rosbags.typesys import get_typestore, Stores
+    return get_typestore(Stores.ROS2_JAZZY).hash_rihs01(type_name)
 
 
 def test_bag_folder_opens_with_rosbag2_reader(tmp_path, ros_io):
@@ -294,9 +289,9 @@ def test_bag_folder_opens_with_rosbag2_reader(tmp_path, ros_io):
     speed = by_type['/pinion_speed']
     assert speed.ext.offered_qos_profiles[0].reliability.name == 'BEST_EFFORT'
     assert speed.ext.offered_qos_profiles[0].depth == 5
-    # The hash the bag names is the one the rmw computes from the type support.
-    assert speed.digest == _graph_type_hash(Float64)
-    assert by_type['/mesh_force'].digest == _graph_type_hash(Vector3Stamped)
+    # The hash the bag names is the one rosbags computes from the type definition.
+    assert speed.digest == _rihs01('std_msgs/msg/Float64')
+    assert by_type['/mesh_force'].digest == _rihs01('geometry_msgs/msg/Vector3Stamped')
     metadata = yaml.safe_load((bag / 'metadata.yaml').read_text())
     assert metadata['rosbag2_bagfile_information']['version'] == 9
     assert metadata['rosbag2_bagfile_information']['storage_identifier'] == 'mcap'
@@ -409,7 +404,6 @@ def test_disk_full_mid_recording_counts_match_what_readers_find(tmp_path, ros_io
 
 
 def test_prefix_must_stay_inside_the_directory(tmp_path):
-    import pytest
     for prefix in ('../escape', 'a/b', '', '..'):
         with pytest.raises(ValueError, match='prefix'):
             McapRecorder(tmp_path, prefix=prefix)
