@@ -35,25 +35,17 @@ FILE_NAME = 'metadata.yaml'
 
 @dataclasses.dataclass(eq=False)
 class FileSummary:
-    """What one storage file holds: its name, message times [ns] and counts per topic."""
+    """
+    What one storage file holds: its name, first and last log time [ns], counts per topic.
+
+    The recorder's writer thread keeps it up to date as it adds messages.
+    """
 
     path: str
     start_ns: int = 0
     end_ns: int = 0
     message_count: int = 0
     counts: Dict[str, int] = dataclasses.field(default_factory=dict)
-
-    def add(self, topic: str, log_time_ns: int) -> None:
-        """Count one message of ``topic`` logged at ``log_time_ns``."""
-        if not self.message_count:
-            self.start_ns = self.end_ns = log_time_ns
-        elif log_time_ns > self.end_ns:
-            self.end_ns = log_time_ns
-        elif log_time_ns < self.start_ns:
-            self.start_ns = log_time_ns
-        self.message_count += 1
-        counts = self.counts
-        counts[topic] = counts.get(topic, 0) + 1
 
     def copy(self) -> 'FileSummary':
         """Return an independent snapshot."""

@@ -500,35 +500,56 @@ class McapRecorder:
         queue = self._queue
         open_file = self._open
         add = open_file.writer.mcap_writer.add_message
+        channels = open_file.channels
+        summary = open_file.summary
+        counts = summary.counts
+        added = 0
         item = None
         try:
             while queue:
                 item = queue.popleft()
                 topic, data, log_time_ns, publish_time_ns = item
                 size = len(data) + _MESSAGE_OVERHEAD
-                summary = open_file.summary
-                if ((size > open_file.budget or log_time_ns >= open_file.deadline) and
-                        summary.message_count):
-                    if not self._rotate():
-                        self._count_dropped(1)
-                        return
-                    open_file = self._open
-                    add = open_file.writer.mcap_writer.add_message
-                    summary = open_file.summary
+                if size > open_file.budget or log_time_ns >= open_file.deadline:
+                    self._settle(summary, added)
+                    added = 0
+                    if summary.message_count:
+                        if not self._rotate():
+                            self._count_dropped(1)
+                            return
+                        open_file = self._open
+                        add = open_file.writer.mcap_writer.add_message
+                        channels = open_file.channels
+                        summary = open_file.summary
+                        counts = summary.counts
                 open_file.budget -= size
-                channel_id = open_file.channels.get(topic)
+                channel_id = channels.get(topic)
                 if channel_id is None:
                     channel_id = self._register(open_file, topic)
                 add(channel_id, log_time_ns, data, publish_time_ns, 0)
-                if not summary.message_count:
+                if not summary.message_count and not added:
+                    summary.start_ns = summary.end_ns = log_time_ns
                     open_file.deadline = log_time_ns + self._max_file_ns
-                summary.add(topic, log_time_ns)
-                self._unflushed += 1
+                elif log_time_ns > summary.end_ns:
+                    summary.end_ns = log_time_ns
+                elif log_time_ns < summary.start_ns:
+                    summary.start_ns = log_time_ns
+                counts[topic] = counts.get(topic, 0) + 1
+                added += 1
                 item = None
         except Exception as exc:  # noqa: B902 - the thread must outlive any file failure
             if item is not None:
                 self._count_dropped(1)
+            self._settle(summary, added)
+            added = 0
             self._fail(self._open.path if self._open is not None else None, exc)
+        finally:
+            self._settle(summary, added)
+
+    def _settle(self, summary: FileSummary, added: int) -> None:
+        """Count ``added`` messages (already in ``summary.counts``) as written, unflushed."""
+        summary.message_count += added
+        self._unflushed += added
 
     def _register(self, open_file, topic: str) -> int:
         with self._topics_lock:

@@ -83,8 +83,8 @@ def _recorder(directory, messages, serialized):
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    count = int(argv[0]) if argv else 200000
-    # 1 kHz samples: 200 s of log time, well inside the default rotation period.
+    count = int(argv[0]) if argv else 100000
+    # 1 kHz samples: 100 s of log time, well inside the default rotation period.
     messages = [(1_000_000_000 + i * 1_000_000, Float64(data=0.001 * i)) for i in range(count)]
     serialized = [(stamp, serialize_message(msg)) for stamp, msg in messages]
     runs = {
@@ -97,7 +97,7 @@ def main(argv=None) -> int:
     best = {name: float('inf') for name in runs}
     with tempfile.TemporaryDirectory() as tmp:
         # Interleaved repeats, best of each, so machine load affects every side alike.
-        for repeat in range(3):
+        for repeat in range(5):
             for name, run in runs.items():
                 best[name] = min(best[name], run(tmp, repeat))
     for name, seconds in best.items():
