@@ -12,7 +12,11 @@
   <maintainer email="maintainers@hypoid-ros.invalid">hypoid_ros maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- Every key resolves in rosdistro for Jazzy on Ubuntu Noble (test/test_package_xml.py). -->
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>rosidl_parser</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
@@ -25,13 +29,15 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- The mcap Python library (PyPI: mcap); requirements.txt pins it for venv installs. -->
-  <exec_depend>python3-mcap</exec_depend>
+  <!-- The mcap Python library (PyPI: mcap, with zstandard) has no rosdep key: README,
+       "Installing with rosdep", installs it with pip; requirements.txt pins it. -->
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-rosbags-pip</test_depend>
+  <test_depend>mcap-ros2-support</test_depend>
 
   <export>
     <build_type>ament_python</build_type>
