@@ -24,7 +24,8 @@ from dataclasses import dataclass
 import math
 import os
 
-import yaml
+from hypoid_ros import safe_yaml
+from hypoid_ros.cli_errors import quote
 
 DOF_MODELS = ('14dof', '10dof', '2dof')
 DAMPING_MODELS = ('element', 'modal')
@@ -42,7 +43,7 @@ class ConfigError(ValueError):
         self.accepted = accepted
         self.source = source
         where = '{}: '.format(source) if source else ''
-        super().__init__('{}{} = {!r}: expected {}'.format(where, field, value, accepted))
+        super().__init__('{}{} = {}: expected {}'.format(where, field, quote(value), accepted))
 
 
 @dataclass(frozen=True)
@@ -357,10 +358,8 @@ def load_gear_pair(path=None):
     :raises OSError: the file cannot be read.
     """
     path = default_config_path() if path is None else os.fspath(path)
-    with open(path, 'r', encoding='utf-8') as stream:
-        try:
-            data = yaml.safe_load(stream)
-        except yaml.YAMLError as exc:
-            raise ConfigError('<file>', str(exc).replace('\n', ' '), 'valid YAML',
-                              path) from None
+    try:
+        data = safe_yaml.load_file(path)
+    except safe_yaml.YamlError as exc:
+        raise ConfigError('<file>', exc.problem, 'valid YAML', path) from None
     return gear_pair_from_dict(data, source=path)

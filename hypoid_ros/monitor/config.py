@@ -26,6 +26,8 @@ from dataclasses import dataclass, field, fields, replace
 import math
 from typing import Any, Mapping, Optional, Tuple
 
+from hypoid_ros.cli_errors import quote
+
 SPEED_UNIT_RAD_S = 'rad_s'
 SPEED_UNIT_RPM = 'rpm'
 
@@ -80,26 +82,26 @@ def _check_field(obj: Any, f) -> None:
         object.__setattr__(obj, f.name, value)
     if expected is tuple:
         if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
-            raise ConfigError(f.name, f'expected a list of strings, got {value!r}')
+            raise ConfigError(f.name, f'expected a list of strings, got {quote(value)}')
         value = tuple(value)
         object.__setattr__(obj, f.name, value)
     elif not isinstance(value, expected) or (expected is not bool and isinstance(value, bool)):
         raise ConfigError(
-            f.name, f'expected {expected.__name__}, got {type(value).__name__} {value!r}')
+            f.name, f'expected {expected.__name__}, got {type(value).__name__} {quote(value)}')
     if isinstance(value, float) and not math.isfinite(value):
-        raise ConfigError(f.name, f'must be finite, got {value!r}')
+        raise ConfigError(f.name, f'must be finite, got {quote(value)}')
     low, high = meta.get('low'), meta.get('high')
     if low is not None and high is not None and not (low <= value <= high):
-        raise ConfigError(f.name, f'{value!r} is outside the accepted range [{low}, {high}]')
+        raise ConfigError(f.name, f'{quote(value)} is outside the accepted range [{low}, {high}]')
     choices = meta.get('choices')
     if choices is not None and value not in choices:
-        raise ConfigError(f.name, f'{value!r} is not one of {", ".join(choices)}')
+        raise ConfigError(f.name, f'{quote(value)} is not one of {", ".join(choices)}')
     subset = meta.get('subset_of')
     if subset is not None:
         unknown = [v for v in value if v not in subset]
         if unknown:
             raise ConfigError(
-                f.name, f'unknown entries {unknown!r}; accepted: {", ".join(subset)}')
+                f.name, f'unknown entries {quote(unknown)}; accepted: {", ".join(subset)}')
 
 
 class _Validated:

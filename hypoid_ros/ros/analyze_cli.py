@@ -77,16 +77,13 @@ def _parse(argv):
 
 def load_params(path: str):
     """Return (MonitorConfig, NodeConfig) from a params YAML; AnalyzeError names the field."""
-    import yaml
+    from hypoid_ros import safe_yaml
     try:
-        with open(path, encoding='utf-8') as stream:
-            data = yaml.safe_load(stream)
+        data = safe_yaml.load_file(path)
     except OSError as exc:
         raise AnalyzeError(f'{path}: {exc.strerror or exc}') from None
-    except yaml.YAMLError as exc:
-        where = getattr(exc, 'problem_mark', None)
-        line = f' (line {where.line + 1})' if where is not None else ''
-        raise AnalyzeError(f'{path}: not valid YAML{line}') from None
+    except safe_yaml.YamlError as exc:
+        raise AnalyzeError(str(exc)) from None
     if not isinstance(data, dict):
         raise AnalyzeError(f'{path}: expected a mapping of node names to ros__parameters')
     values = {}

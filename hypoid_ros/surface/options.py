@@ -22,7 +22,8 @@ never taken for the current one (docs/theory.md section 12).
 from dataclasses import asdict, dataclass
 import math
 
-import yaml
+from hypoid_ros import safe_yaml
+from hypoid_ros.cli_errors import quote
 
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 
@@ -33,7 +34,7 @@ class SurfaceOptionsError(ValueError):
     def __init__(self, field, value, accepted, source=None):
         self.field = field
         where = '{}: '.format(source) if source else ''
-        super().__init__('{}{} = {!r}: expected {}'.format(where, field, value, accepted))
+        super().__init__('{}{} = {}: expected {}'.format(where, field, quote(value), accepted))
 
 
 @dataclass(frozen=True)
@@ -114,13 +115,12 @@ def surface_options_from_dict(data, source='<dict>'):
 def load_surface_options(path):
     """Load options from the ``surface`` mapping of a YAML file (missing file: an error)."""
     try:
-        with open(path, encoding='utf-8') as stream:
-            data = yaml.safe_load(stream)
+        data = safe_yaml.load_file(path)
     except OSError as error:
         raise SurfaceOptionsError('file', str(path), 'a readable YAML file ({})'.format(
             error.strerror), None) from None
-    except yaml.YAMLError as error:
-        raise SurfaceOptionsError('file', str(path), 'valid YAML ({})'.format(error),
+    except safe_yaml.YamlError as error:
+        raise SurfaceOptionsError('file', str(path), 'valid YAML ({})'.format(error.problem),
                                   None) from None
     if not isinstance(data, dict) or 'surface' not in data:
         raise SurfaceOptionsError('surface', None, 'a top-level `surface:` mapping', str(path))
