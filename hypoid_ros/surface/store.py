@@ -31,6 +31,7 @@ import tempfile
 import zipfile
 
 from hypoid_ros.dynamics import config as dyn_config
+from hypoid_ros.surface import file_checks
 from hypoid_ros.surface.options import SurfaceOptions
 from hypoid_ros.surface.table import critical_speed_items, FLANKS, FlankTable, Surface
 import numpy as np
@@ -147,7 +148,11 @@ def load_surface(path, expected_hash=None):
     if not path.is_file():
         raise SurfaceError('surface file {} does not exist'.format(path))
     try:
-        with np.load(path, allow_pickle=False) as archive:
+        archive = np.load(path, allow_pickle=False)
+        if not isinstance(archive, np.lib.npyio.NpzFile):
+            raise SurfaceError('{} holds a single numpy array (.npy), not a surface archive'
+                               .format(path))
+        with archive:
             if 'header' not in archive.files:
                 raise SurfaceError('{} is not a hypoid_ros surface file'.format(path))
             header = json.loads(str(archive['header']))
@@ -160,13 +165,24 @@ def load_surface(path, expected_hash=None):
     except (zipfile.BadZipFile, OSError, ValueError, EOFError, KeyError) as error:
         raise SurfaceError('{} is not a readable surface file (truncated or corrupt: {})'
                            .format(path, error)) from None
+    if not isinstance(header, dict):
+        raise SurfaceError('{}: header is a JSON {}, not an object'.format(
+            path, type(header).__name__))
     if header.get('format') != FORMAT_NAME:
         raise SurfaceError('{} is not a hypoid_ros surface file'.format(path))
     if header.get('format_version') != FORMAT_VERSION:
         raise SurfaceError('{} has surface format version {}; this version reads {}'.format(
             path, header.get('format_version'), FORMAT_VERSION))
-    if _array_digest(arrays) != header.get('array_sha256'):
-        raise SurfaceError('{} is corrupt: its data do not match their checksum'.format(path))
+    try:
+        file_checks.check_header(header, FLANKS)
+        file_checks.check_numeric(arrays)
+        if _array_digest(arrays) != header['array_sha256']:
+            raise SurfaceError('{} is corrupt: its data do not match their checksum'
+                               .format(path))
+        # Checked even when the checksum matches: a writer can save a broken surface.
+        file_checks.check_arrays(arrays, FLANKS)
+    except file_checks.ContentError as error:
+        raise SurfaceError('{}: {}'.format(path, error)) from None
     metadata = header['metadata']
     if expected_hash is not None and metadata.get('input_hash') != expected_hash:
         raise SurfaceError(

@@ -1,0 +1,120 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""A surface file is checked on load even when its checksum matches (theory 12.3)."""
+
+import json
+
+from hypoid_ros.surface import store
+import numpy as np
+import pytest
+
+
+@pytest.fixture(scope='module')
+def parts(example_surface, tmp_path_factory):
+    """Header (dict) and arrays of a valid saved surface."""
+    path = tmp_path_factory.mktemp('surface') / 'surface.npz'
+    store.save_surface(example_surface, path)
+    with np.load(path, allow_pickle=False) as archive:
+        arrays = {name: archive[name] for name in archive.files if name != 'header'}
+        header = json.loads(str(archive['header']))
+    return header, arrays
+
+
+def write(path, header, arrays, fix_checksum=True):
+    """Save a surface file from parts; with a checksum matching the arrays by default."""
+    if fix_checksum and isinstance(header, dict):
+        header = dict(header, array_sha256=store._array_digest(arrays))
+    np.savez(path, header=np.array(json.dumps(header)), **arrays)
+    return path
+
+
+def refused(path):
+    with pytest.raises(store.SurfaceError) as info:
+        store.load_surface(path)
+    message = str(info.value)
+    assert str(path) in message and '\n' not in message
+    return message
+
+
+def test_valid_parts_load(parts, tmp_path):
+    header, arrays = parts
+    surface = store.load_surface(write(tmp_path / 'ok.npz', header, arrays))
+    assert np.array_equal(surface.speeds_rad_s, arrays['speeds_rad_s'])
+
+
+def test_decreasing_speed_axis_with_matching_checksum(parts, tmp_path):
+    header, arrays = parts
+    bad = dict(arrays, speeds_rad_s=arrays['speeds_rad_s'][::-1].copy())
+    assert 'speeds_rad_s is not strictly increasing' in refused(
+        write(tmp_path / 'speeds.npz', header, bad))
+
+
+def test_repeated_torque_node(parts, tmp_path):
+    header, arrays = parts
+    torques = arrays['drive_torques_n_m'].copy()
+    torques[2] = torques[1]
+    bad = dict(arrays, drive_torques_n_m=torques)
+    assert 'drive_torques_n_m is not strictly increasing' in refused(
+        write(tmp_path / 'torques.npz', header, bad))
+
+
+def test_non_finite_force(parts, tmp_path):
+    header, arrays = parts
+    forces = arrays['coast_force_min_n'].copy()
+    forces[3, 4] = np.nan
+    message = refused(write(tmp_path / 'nan.npz', header, dict(arrays, coast_force_min_n=forces)))
+    assert 'coast_force_min_n holds a non-finite value' in message and '(3, 4)' in message
+
+
+def test_table_shape_mismatch(parts, tmp_path):
+    header, arrays = parts
+    bad = dict(arrays, drive_force_max_n=arrays['drive_force_max_n'][:, :-1].copy())
+    assert 'drive_force_max_n has shape' in refused(write(tmp_path / 'shape.npz', header, bad))
+
+
+def test_text_array(parts, tmp_path):
+    header, arrays = parts
+    bad = dict(arrays, speeds_rad_s=np.array(['a', 'b']))
+    assert 'speeds_rad_s holds' in refused(write(tmp_path / 'text.npz', header, bad, False))
+
+
+@pytest.mark.parametrize('field', ['zeta', 'pinion_teeth', 'flanks', 'critical_speeds',
+                                   'metadata', 'array_sha256'])
+def test_missing_header_field_is_named(parts, tmp_path, field):
+    header, arrays = parts
+    bad = {k: v for k, v in header.items() if k != field}
+    path = write(tmp_path / 'header.npz', bad, arrays, fix_checksum=(field != 'array_sha256'))
+    assert 'header lacks field ' + field in refused(path)
+
+
+def test_missing_flank_field_is_named(parts, tmp_path):
+    header, arrays = parts
+    flanks = json.loads(json.dumps(header['flanks']))
+    del flanks['coast']['floor_force_n']
+    path = write(tmp_path / 'flank.npz', dict(header, flanks=flanks), arrays)
+    assert 'flanks.coast lacks field floor_force_n' in refused(path)
+
+
+@pytest.mark.parametrize('header', [[1, 2, 3], 'text', 7])
+def test_non_object_header(parts, tmp_path, header):
+    _, arrays = parts
+    assert 'header is a JSON' in refused(write(tmp_path / 'list.npz', header, arrays))
+
+
+def test_npy_renamed_npz(tmp_path):
+    path = tmp_path / 'array.npz'
+    with open(path, 'wb') as stream:
+        np.save(stream, np.arange(5.0))
+    assert 'single numpy array' in refused(path)
