@@ -15,8 +15,8 @@
 """
 Reading MCAP files for replay and recovery, with one-line errors instead of tracebacks.
 
-A finished file (footer and summary) is read through its index; an unfinished one, left by a
-killed process, is read record by record up to the last complete, CRC-checked chunk.
+A finished file (footer and summary) is read through its index; an unfinished or damaged
+one is walked record by record by :mod:`hypoid_ros.ros.mcap_salvage`.
 """
 
 import os
@@ -24,8 +24,6 @@ import struct
 
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
-from mcap.records import Channel, Header, Message, Schema
-from mcap.stream_reader import StreamReader
 
 MAGIC = struct.pack('<8B', 137, 77, 67, 65, 80, 48, 13, 10)
 
@@ -90,32 +88,6 @@ def iter_messages(path: str, topics=None):
                 yield item
     except _DECODE_ERRORS as exc:
         raise BagError(f'{path}: corrupt MCAP file ({_describe(exc)})') from None
-
-
-class LenientScan:
-    """
-    Records of a possibly unfinished file, up to the first one that does not decode.
-
-    After iterating, ``stopped`` says why the scan ended (None when the file was complete).
-    """
-
-    def __init__(self, path: str):
-        """Prepare a scan of ``path`` (checked to start with the MCAP magic)."""
-        self.finished = check_mcap(path)
-        self.path = path
-        self.stopped = None
-
-    def __iter__(self):
-        """Yield Header, Schema, Channel and Message records in file order."""
-        wanted = (Header, Schema, Channel, Message)
-        with open(self.path, 'rb') as stream:
-            reader = StreamReader(stream, validate_crcs=True)
-            try:
-                for record in reader.records:
-                    if isinstance(record, wanted):
-                        yield record
-            except _DECODE_ERRORS as exc:
-                self.stopped = _describe(exc)
 
 
 def _describe(exc: Exception) -> str:

@@ -13,11 +13,18 @@
 # limitations under the License.
 
 """
-Rewrite an unfinished MCAP file (process killed) into a finished one.
+Rewrite an unfinished (process killed) or damaged MCAP file into a finished one.
 
-Everything up to the last complete chunk, that is up to the recorder's last flush, is
-copied with its schemas, channels, times and sequence numbers; the output gets a summary,
-statistics and indexes so that ``ros2 bag play`` and indexed readers accept it.
+Everything readable is copied with its schemas, channels, times and sequence numbers: up
+to the last complete chunk of a file cut short (the recorder's last flush), and every good
+chunk before and after a damaged one (CRC or decompression failure), which is skipped and
+reported. The output gets a summary, statistics and indexes so that ``ros2 bag play`` and
+indexed readers accept it.
+
+Exit status (README, "Exit codes"): 0 when nothing readable was lost (a file cut short
+after its last complete chunk counts as complete up to there), 1 when a damaged record was
+skipped, when messages had no readable channel, or when the input is not MCAP, 2 on a
+usage error.
 
     recover hypoid_2026_01_01-12_00_00_0.mcap [-o fixed.mcap] [--force]
 """
@@ -25,8 +32,10 @@ statistics and indexes so that ``ros2 bag play`` and indexed readers accept it.
 import argparse
 import os
 import sys
+import tempfile
 
-from hypoid_ros.ros.mcap_reading import BagError, LenientScan
+from hypoid_ros.cli_errors import fail, FAILURE, OK, USAGE
+from hypoid_ros.ros.mcap_salvage import BagError, Salvage
 from mcap.records import Channel, Header, Message, Schema
 from mcap.writer import CompressionType, Writer
 
@@ -37,87 +46,135 @@ def default_output(path: str) -> str:
     return stem + '.recovered.mcap'
 
 
+def _schemas_and_channels(salvage):
+    """First pass: every readable Schema and Channel, wherever it is in the file."""
+    header = None
+    schemas = {}
+    channels = {}
+    for record in salvage.records():
+        if isinstance(record, Header) and header is None:
+            header = record
+        elif isinstance(record, Schema):
+            schemas.setdefault(record.id, record)
+        elif isinstance(record, Channel):
+            channels.setdefault(record.id, record)
+    return header, schemas, channels
+
+
+def _exclusive_temp(target: str):
+    """Create a new file next to ``target`` (never an existing path, so no symlink)."""
+    folder = os.path.dirname(os.path.abspath(target))
+    handle, temp = tempfile.mkstemp(prefix=os.path.basename(target) + '.', suffix='.part',
+                                    dir=folder)
+    os.chmod(temp, 0o644)
+    return os.fdopen(handle, 'wb'), temp
+
+
 def recover(source: str, target: str) -> dict:
     """
     Copy the readable part of ``source`` into a finished MCAP file ``target``.
 
-    Returns counts and the reason the scan stopped (None if ``source`` was complete).
-    Raises BagError when ``source`` is not MCAP or holds no readable header.
+    Returns counts, the skipped records (``skipped``: list of Skipped), the messages left
+    out for want of a readable channel (``orphaned``) and why the walk stopped before a
+    footer (``stopped``, None if it reached one). Raises BagError when ``source`` is not
+    MCAP or holds no readable header.
     """
-    scan = LenientScan(source)
-    records = iter(scan)
-    header = next(records, None)
-    if not isinstance(header, Header):
-        raise BagError(f'{source}: no readable MCAP header ({scan.stopped or "empty"})')
+    salvage = Salvage(source)
+    header, schemas, channels = _schemas_and_channels(salvage)
+    if header is None:
+        raise BagError(f'{source}: no readable MCAP header '
+                       f'({salvage.report.stopped or "damaged"})')
     schema_ids = {}
     channel_ids = {}
-    count = 0
+    count = orphaned = 0
     first = last = None
-    tmp = target + '.part'
+    stream, temp = _exclusive_temp(target)
     try:
-        with open(tmp, 'wb') as stream:
+        with stream:
             writer = Writer(stream, compression=CompressionType.ZSTD)
             writer.start(profile=header.profile, library=header.library)
-            for record in records:
-                if isinstance(record, Schema):
-                    if record.id not in schema_ids:
-                        schema_ids[record.id] = writer.register_schema(
-                            record.name, record.encoding, record.data)
-                elif isinstance(record, Channel):
-                    if record.id not in channel_ids:
-                        channel_ids[record.id] = writer.register_channel(
-                            record.topic, record.message_encoding,
-                            schema_ids.get(record.schema_id, 0), record.metadata)
-                elif isinstance(record, Message) and record.channel_id in channel_ids:
-                    writer.add_message(channel_ids[record.channel_id], record.log_time,
-                                       record.data, record.publish_time, record.sequence)
-                    count += 1
-                    first = record.log_time if first is None else min(first, record.log_time)
-                    last = record.log_time if last is None else max(last, record.log_time)
+            for record in salvage.records():
+                if not isinstance(record, Message):
+                    continue
+                channel = channels.get(record.channel_id)
+                if channel is None:
+                    orphaned += 1
+                    continue
+                if channel.id not in channel_ids:
+                    schema = schemas.get(channel.schema_id)
+                    if schema is not None and schema.id not in schema_ids:
+                        schema_ids[schema.id] = writer.register_schema(
+                            schema.name, schema.encoding, schema.data)
+                    channel_ids[channel.id] = writer.register_channel(
+                        channel.topic, channel.message_encoding,
+                        schema_ids.get(channel.schema_id, 0), channel.metadata)
+                writer.add_message(channel_ids[channel.id], record.log_time, record.data,
+                                   record.publish_time, record.sequence)
+                count += 1
+                first = record.log_time if first is None else min(first, record.log_time)
+                last = record.log_time if last is None else max(last, record.log_time)
             writer.finish()
     except BaseException:
         # A half-written output would look like another file needing recovery.
-        if os.path.exists(tmp):
-            os.remove(tmp)
+        os.remove(temp)
         raise
-    os.replace(tmp, target)
+    os.replace(temp, target)
+    report = salvage.report
     return {'messages': count, 'channels': len(channel_ids), 'first_ns': first,
-            'last_ns': last, 'stopped': scan.stopped, 'finished': scan.finished}
+            'last_ns': last, 'stopped': report.stopped, 'finished': report.finished,
+            'skipped': report.skipped, 'orphaned': orphaned}
+
+
+def _lost(result) -> list:
+    """One phrase per kind of loss; empty when everything readable was kept."""
+    lost = []
+    if result['skipped']:
+        where = ', '.join(f'byte {s.offset} ({s.length} B: {s.reason})'
+                          for s in result['skipped'][:5])
+        more = len(result['skipped']) - 5
+        lost.append(f'skipped {len(result["skipped"])} damaged records at {where}'
+                    + (f' and {more} more' if more > 0 else ''))
+    if result['orphaned']:
+        lost.append(f'{result["orphaned"]} messages left out: their channel is unreadable')
+    if result['finished'] and result['stopped'] is not None:
+        # A finished file has a footer: ending before it is damage, not a killed recorder.
+        lost.append(f'lost everything after: {result["stopped"]}')
+    return lost
 
 
 def main(argv=None) -> int:
     """Command line entry point; returns the exit status."""
     parser = argparse.ArgumentParser(
-        prog='recover', description='Rewrite an unfinished MCAP file (killed recorder) into '
-        'a finished one holding everything up to the last flush.')
-    parser.add_argument('input', help='unfinished .mcap file')
+        prog='recover', description='Rewrite an unfinished (killed recorder) or damaged '
+        'MCAP file into a finished one holding every readable chunk; damaged chunks are '
+        'skipped and reported (exit status 1).')
+    parser.add_argument('input', help='unfinished or damaged .mcap file')
     parser.add_argument('-o', '--output', help='output file (default: INPUT.recovered.mcap)')
     parser.add_argument('-f', '--force', action='store_true',
                         help='overwrite the output file if it exists')
     args = parser.parse_args(argv)
     output = args.output or default_output(args.input)
     if os.path.abspath(output) == os.path.abspath(args.input):
-        print('recover: output must differ from input', file=sys.stderr)
-        return 1
-    if os.path.exists(output) and not args.force:
-        print(f'recover: {output} exists (use --force to overwrite)', file=sys.stderr)
-        return 1
+        return fail('recover', 'output must differ from input', USAGE)
+    if os.path.lexists(output) and not args.force:
+        return fail('recover', f'{output} exists (use --force to overwrite)', USAGE)
     try:
         result = recover(args.input, output)
     except BagError as exc:
-        print(f'recover: {exc}', file=sys.stderr)
-        return 1
+        return fail('recover', exc)
     except OSError as exc:
-        print(f'recover: {output}: {exc.strerror or exc}', file=sys.stderr)
-        return 1
+        return fail('recover', f'{exc.filename or output}: {exc.strerror or exc}')
     span = ''
     if result['messages']:
         span = f', log time {result["first_ns"]} .. {result["last_ns"]} ns'
-    state = ('input was already complete' if result['stopped'] is None
+    state = ('input was complete' if result['stopped'] is None
              else f'input stops: {result["stopped"]}')
     print(f'recover: {result["messages"]} messages on {result["channels"]} channels{span} '
           f'written to {output} ({state})')
-    return 0
+    lost = _lost(result)
+    if lost:
+        return fail('recover', f'{args.input}: data lost: ' + '; '.join(lost), FAILURE)
+    return OK
 
 
 if __name__ == '__main__':
