@@ -20,7 +20,14 @@ node's own recordings, rosbag2's. Messages go out as recorded (serialized CDR, n
 each at its log time scaled by ``--rate``; ``--clock`` publishes ``/clock`` from the bag
 time (and then leaves a recorded ``/clock`` out, so there is one time source).
 
-    replay bags/wltc_class3b.mcap --rate 10 --clock 50 --topics /pinion_speed /pinion_torque
+Message types are resolved only through installed interface packages (``pkg/msg/Type``,
+:mod:`hypoid_ros.ros.interface_types`); each payload is checked to deserialize as its type
+before it is published, and one that does not is left out and reported (exit status 1).
+Arguments after ``--ros-args`` go to rcl: remapping (``-r /pinion_speed:=/speed``), a
+namespace (``-r __ns:=/vehicle``), parameters (``-p use_sim_time:=true``), log levels.
+
+    replay bags/wltc_class3b.mcap --rate 10 --clock 50 --topics /pinion_speed /pinion_torque \
+        --ros-args -r __ns:=/vehicle
 """
 
 import argparse
@@ -28,8 +35,10 @@ import math
 import sys
 import time
 
+from hypoid_ros.cli_errors import fail, FAILURE, OK, USAGE
+from hypoid_ros.ros import ros_args
+from hypoid_ros.ros.interface_types import resolve_message_type
 from hypoid_ros.ros.mcap_reading import BagError, iter_messages, read_summary
-from hypoid_ros.ros.ros2msg_schema import import_message_type
 
 CLOCK_TOPIC = '/clock'
 # Longest sleep between checks for shutdown (s): keeps Ctrl-C and SIGTERM prompt.
@@ -65,8 +74,8 @@ class Playlist:
             if channel.message_encoding != 'cdr' or schema is None:
                 raise BagError(f'{path}: {channel.topic} is not a ROS 2 (cdr) channel')
             try:
-                msg_type = import_message_type(schema.name)
-            except (LookupError, ValueError) as exc:
+                msg_type = resolve_message_type(schema.name)
+            except LookupError as exc:
                 raise BagError(f'{path}: {channel.topic}: {exc}') from None
             count = stats.channel_message_counts.get(channel.id, 0)
             self.topics[channel.topic] = (msg_type, count / duration_s,
@@ -107,6 +116,9 @@ class Player:
             self.clock_publisher = node.create_publisher(
                 Clock, CLOCK_TOPIC, publisher_qos('', clock_hz, 1.0))
         self.published = 0
+        # Payloads that do not deserialize as their type: count, and the first one's place.
+        self.invalid = 0
+        self.first_invalid = None
 
     def wait_for_subscribers(self, timeout_s: float) -> bool:
         """Wait until every topic has a subscriber, up to ``timeout_s``; return success."""
@@ -153,9 +165,23 @@ class Player:
             target = wall_start + (message.log_time - start_ns) / 1e9 / self.rate
             if not self._sleep_until(target, wall_start):
                 return False
+            if not self._valid(channel.topic, message):
+                continue
             self.publishers[channel.topic].publish(message.data)
             self.published += 1
         return True
+
+    def _valid(self, topic, message) -> bool:
+        """Whether the payload deserializes as the topic's type; counted when not."""
+        from rclpy.serialization import deserialize_message
+        try:
+            deserialize_message(message.data, self.playlist.topics[topic][0])
+            return True
+        except Exception:  # noqa: B902 - rclpy raises RMWError or other runtime errors
+            self.invalid += 1
+            if self.first_invalid is None:
+                self.first_invalid = (topic, message.log_time)
+            return False
 
     def wait_for_acks(self, timeout_s: float) -> None:
         """Give reliable subscribers time to receive the last messages."""
@@ -169,9 +195,12 @@ class Player:
 
 def _parse(argv):
     parser = argparse.ArgumentParser(
-        prog='replay', description='Play an MCAP bag with its recorded timing.')
+        prog='replay', description='Play an MCAP bag with its recorded timing.',
+        usage='%(prog)s [options] bag [--ros-args ROS_ARGS ...]',
+        epilog='Arguments after --ros-args go to ROS: -r FROM:=TO remaps a topic, '
+        '-r __ns:=/NS sets the namespace, -p NAME:=VALUE sets a parameter.')
     parser.add_argument('bag', help='.mcap file (ros2msg schemas, cdr messages)')
-    parser.add_argument('-r', '--rate', type=float, default=1.0,
+    parser.add_argument('--rate', type=float, default=1.0,
                         help='playback speed factor (default 1.0)')
     parser.add_argument('--clock', type=float, nargs='?', const=40.0, default=None,
                         metavar='HZ', help='publish /clock from the bag time at HZ '
@@ -195,22 +224,29 @@ def _parse(argv):
 
 
 def main(argv=None) -> int:
-    """Command line entry point; returns the exit status."""
-    args = _parse(argv)
+    """Command line entry point; returns the exit status (README, "Exit codes")."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        own = ros_args.split_ros_args('replay', argv)
+    except ros_args.RosArgsError as exc:
+        return fail('replay', f'--ros-args: {exc}', USAGE)
+    args = _parse(own)
     exclude = (CLOCK_TOPIC,) if args.clock else ()
     try:
         playlist = Playlist(args.bag, args.topics, exclude)
     except BagError as exc:
-        print(f'replay: {exc}', file=sys.stderr)
-        return 1
+        return fail('replay', exc)
 
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.node import Node
 
-    rclpy.init()
+    try:
+        ros_args.init('replay', argv)
+    except ros_args.RosArgsError as exc:
+        return fail('replay', f'--ros-args: {exc}', USAGE)
     node = None
-    status = 0
+    status = OK
     try:
         node = Node('hypoid_replay')
         player = Player(node, playlist, args.rate, args.clock)
@@ -226,9 +262,13 @@ def main(argv=None) -> int:
             pass
         player.wait_for_acks(2.0)
         print(f'replay: {player.published} messages published', flush=True)
+        if player.invalid:
+            topic, log_time = player.first_invalid
+            status = fail('replay', f'{args.bag}: {player.invalid} messages left out: their '
+                          f'payload is not valid CDR of the topic type (first: {topic} at log '
+                          f'time {log_time} ns)', FAILURE)
     except BagError as exc:
-        print(f'replay: {exc}', file=sys.stderr)
-        status = 1
+        status = fail('replay', exc)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

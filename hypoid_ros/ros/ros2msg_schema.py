@@ -61,17 +61,6 @@ def split_type_name(name: str) -> tuple:
     return package, kind or 'msg', base
 
 
-def import_message_type(name: str):
-    """Import the message class named ``pkg/msg/Type`` (as a schema names it)."""
-    package, kind, base = split_type_name(name)
-    try:
-        module = importlib.import_module(f'{package}.{kind}')
-        msg_type = getattr(module, base)
-    except (ImportError, AttributeError) as exc:
-        raise LookupError(f'message type {name} is not installed ({exc})') from None
-    return msg_type
-
-
 def _share_directory(package: str) -> str:
     try:
         from ament_index_python.packages import get_package_share_directory

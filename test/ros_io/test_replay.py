@@ -26,6 +26,7 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
@@ -213,3 +214,86 @@ def test_replays_a_log_written_by_the_recorder(tmp_path, ros_io):
     assert player.returncode == 0, err
     assert received['kv'] == [1.0 + k / 100.0 for k in range(50)]
     assert received['warnings'] == [f'warning {k}' for k in range(0, 50, 10)]
+
+
+def _one_line_failure(player, code):
+    out, err = player.communicate(timeout=30)
+    assert player.returncode == code, err
+    assert 'Traceback' not in err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith('replay: '), err
+    return out, lines[0]
+
+
+def test_ros_args_remap_topic_and_node_name(small_bag, ros_io):
+    listener = Listener(45)
+    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    listener.received['/remapped_speed'] = []
+    listener.node.create_subscription(
+        Float64, '/remapped_speed', listener._saver('/remapped_speed', 'data'), qos)
+    names = set()
+    try:
+        # --rate before --ros-args is replay's; -r after it is a ROS remapping rule.
+        player = _replay(ros_io, 45, str(small_bag), '--rate', '4', '--topics',
+                         '/pinion_speed', '--wait-for-subscribers', '20', '--ros-args',
+                         '-r', '/pinion_speed:=/remapped_speed', '-r', '__node:=renamed_player')
+        deadline = time.monotonic() + 60
+        while player.poll() is None and time.monotonic() < deadline:
+            names.update(listener.node.get_node_names())
+            time.sleep(0.05)
+        out, err = player.communicate(timeout=30)
+        time.sleep(0.2)
+    finally:
+        listener.close()
+    assert player.returncode == 0, err
+    assert [v for _, v in listener.received['/remapped_speed']] == [
+        float(i) for i in range(SAMPLES)]
+    assert listener.received['/pinion_speed'] == []
+    assert 'renamed_player' in names and 'hypoid_replay' not in names
+
+
+@pytest.mark.parametrize('ros_args', [['-r', 'nonsense'], ['-p', 'no_value'],
+                                      ['--params-file', '/nonexistent/params.yaml']])
+def test_malformed_ros_args_give_one_line_and_exit_2(small_bag, ros_io, ros_args):
+    player = _replay(ros_io, 44, str(small_bag), '--ros-args', *ros_args)
+    _, line = _one_line_failure(player, 2)
+    assert line.startswith('replay: --ros-args: ') and ' at /' not in line
+
+
+def _bag_with_schema(path, schema_name, payloads):
+    from mcap.writer import Writer
+    with open(path, 'wb') as stream:
+        writer = Writer(stream)
+        writer.start('ros2', 'test')
+        schema = writer.register_schema(schema_name, 'ros2msg', b'float64 data')
+        channel = writer.register_channel('/pinion_speed', 'cdr', schema)
+        for k, payload in enumerate(payloads):
+            writer.add_message(channel, msb.EPOCH_NS + k, payload, msb.EPOCH_NS + k)
+        writer.finish()
+    return path
+
+
+def test_schema_names_never_import_arbitrary_modules(tmp_path, ros_io):
+    payload = serialize_message(Float64(data=1.0))
+    for name in ('this/msg/Foo', 'this/Foo', 'os/msg/path', 'std_msgs/msg/NoSuchType',
+                 'std_msgs/srv/Float64'):
+        bag = _bag_with_schema(tmp_path / 'foreign.mcap', name, [payload])
+        out, line = _one_line_failure(_replay(ros_io, 44, str(bag)), 1)
+        assert 'Zen of Python' not in out + line  # `import this` prints it
+        assert str(bag) in line and name.split('/')[0] in line
+
+
+def test_invalid_cdr_payload_is_left_out_and_reported(tmp_path, ros_io):
+    good = serialize_message(Float64(data=7.5))
+    bag = _bag_with_schema(tmp_path / 'short.mcap', 'std_msgs/msg/Float64',
+                           [good[:6], good, b''])
+    listener = Listener(46)
+    try:
+        player = _replay(ros_io, 46, str(bag), '--wait-for-subscribers', '20')
+        out, line = _one_line_failure(player, 1)
+        time.sleep(0.2)
+    finally:
+        listener.close()
+    assert '2 messages left out' in line and 'not valid CDR' in line and str(bag) in line
+    assert '1 messages published' in out
+    assert [v for _, v in listener.received['/pinion_speed']] == [7.5]
