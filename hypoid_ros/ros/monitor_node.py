@@ -42,11 +42,13 @@ from typing import Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
+from hypoid_ros.cli_errors import fail, USAGE
 from hypoid_ros.monitor.config import (
     config_field_names, ConfigError, INPUT_MODE_JOINT_STATE, MonitorConfig, NodeConfig)
 from hypoid_ros.monitor.core import Level, MonitorCore, WarningEvent
 from hypoid_ros.paths import share_path
 from hypoid_ros.ros import diagnostics as diag
+from hypoid_ros.ros import ros_args
 from hypoid_ros.ros.parameters import declare_config, split_updates
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
@@ -434,7 +436,12 @@ def run(args=None, *, surface=None) -> int:
     """Init rclpy, spin a MonitorNode until shutdown; return the process exit code."""
     # SIGINT and SIGTERM both shut the context down, so spin returns and the recorder's
     # file is finished in destroy_node().
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
+    try:
+        # Parsed first: rcl would log its own error line before rclpy.init raises.
+        ros_args.split_ros_args('monitor', sys.argv[1:] if args is None else args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
+    except (ros_args.RosArgsError, RuntimeError) as exc:
+        return fail('monitor', f'--ros-args: {ros_args.describe_rcl_error(exc)}', USAGE)
     node = None
     code = 0
     try:
