@@ -115,6 +115,16 @@ def _channel_types(summary):
     return out
 
 
+def _decoded(path, topic, decode, messages, *decode_args):
+    """``decode(messages, *decode_args)``; AnalyzeError when a payload is not valid CDR."""
+    try:
+        return decode(messages, *decode_args)
+    except RuntimeError as exc:  # rclpy's RMWError from the CDR deserializer
+        from hypoid_ros.ros.ros_args import describe_rcl_error
+        raise AnalyzeError(f'{path}: {topic}: a message payload is not valid CDR of '
+                           f'{messages.schema_name} ({describe_rcl_error(exc)})') from None
+
+
 def read_inputs(path: str, args, node_config: NodeConfig):
     """
     Read the inputs of the monitor from a bag.
@@ -149,7 +159,8 @@ def read_inputs(path: str, args, node_config: NodeConfig):
         m = messages[topic]
         name = args.joint_name or node_config.joint_name
         times, velocity, effort, v_missing, e_missing = [], [], [], [], []
-        for t_ns, msg in zip(m.log_time_ns.tolist(), fast_mcap.decode_messages(m, JointState)):
+        decoded = _decoded(path, topic, fast_mcap.decode_messages, m, JointState)
+        for t_ns, msg in zip(m.log_time_ns.tolist(), decoded):
             if name not in msg.name:
                 # The node skips such a message (and counts it); so does the analysis.
                 continue
@@ -172,8 +183,10 @@ def read_inputs(path: str, args, node_config: NodeConfig):
         torque_times = q.log_time_ns.astype(np.float64) * 1e-9
         ranks = np.concatenate([s.rank, q.rank])
         kinds = np.concatenate([np.zeros(s.rank.size, np.int8), np.ones(q.rank.size, np.int8)])
-        inputs = dict(speed_times=speed_times, speeds=fast_mcap.decode_float64(s),
-                      torque_times=torque_times, torques=fast_mcap.decode_float64(q),
+        speeds = _decoded(path, args.speed_topic, fast_mcap.decode_float64, s)
+        torques = _decoded(path, args.torque_topic, fast_mcap.decode_float64, q)
+        inputs = dict(speed_times=speed_times, speeds=speeds,
+                      torque_times=torque_times, torques=torques,
                       order=kinds[np.argsort(ranks, kind='stable')])
     return inputs, time.perf_counter() - t0
 

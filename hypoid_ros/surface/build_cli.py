@@ -18,6 +18,7 @@ import argparse
 import sys
 import time
 
+from hypoid_ros.cli_errors import fail, FAILURE, USAGE
 from hypoid_ros.dynamics.config import ConfigError
 from hypoid_ros.paths import share_path
 from hypoid_ros.surface import store
@@ -138,9 +139,10 @@ def main(argv=None):
             from hypoid_ros.surface import plots
             for path in plots.write_surface_plots(surface, args.plot):
                 print('wrote', path)
-    except (ConfigError, SurfaceOptionsError, store.SurfaceError) as error:
-        print('build_surface: error: {}'.format(error), file=sys.stderr)
-        return 1
+    except (ConfigError, SurfaceOptionsError) as error:
+        return fail('build_surface', 'error: {}'.format(error), USAGE)
+    except store.SurfaceError as error:
+        return fail('build_surface', 'error: {}'.format(error), FAILURE)
     except OSError as error:
         print('build_surface: error: {}: {}'.format(error.filename or '', error.strerror),
               file=sys.stderr)

@@ -310,3 +310,21 @@ def test_console_script_declared(ros_io):
     text = (ros_io.repo_root / 'setup.py').read_text()
     assert "'analyze': 'hypoid_ros.ros.analyze_cli:main'" in text
     assert os.path.exists(analyze_cli.__file__)
+
+
+@pytest.mark.parametrize('cut', [2, 6, 11])
+def test_error_short_float64_payload(tmp_path, capsys, cut):
+    path = tmp_path / 'short.mcap'
+    with open(path, 'wb') as stream:
+        writer = Writer(stream)
+        writer.start('ros2', 'test')
+        schema = writer.register_schema('std_msgs/msg/Float64', 'ros2msg', b'float64 data')
+        speed = writer.register_channel('/pinion_speed', 'cdr', schema)
+        torque = writer.register_channel('/pinion_torque', 'cdr', schema)
+        for k in range(5):
+            payload = serialize_message(Float64(data=100.0 + k))
+            writer.add_message(speed, k * 10**7, payload[:cut] if k == 3 else payload, k)
+            writer.add_message(torque, k * 10**7, serialize_message(Float64(data=50.0)), k)
+        writer.finish()
+    _expect_error([str(path)], capsys, 'short.mcap', '/pinion_speed', 'not valid CDR',
+                  'std_msgs/msg/Float64')
