@@ -51,6 +51,7 @@ setup(
         share('config', '*.npz'),
         share('launch', '*.launch.py'),
         share('bags', '*'),
+        share('bags/drive_cycles', '*'),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -44,7 +44,7 @@ from scipy.interpolate import PchipInterpolator
 GRAVITY_M_S2 = 9.80665
 KMH = 1.0 / 3.6  # m/s per km/h
 
-#: SHA-256 of the WLTC class 3b file in shared/data/drive_cycles (see its SOURCES.md).
+#: SHA-256 of the bundled WLTC class 3b file, bags/drive_cycles (source: bags/README.md).
 WLTC_CLASS3B_SHA256 = 'd6f960e2fded87cfc272b756c462d78f531b82bb9e4dd6c87530429a64dcb2f2'
 
 
@@ -107,10 +107,26 @@ def load_drive_cycle(path, sha256: str | None = None) -> DriveCycle:
         raw = stream.read()
     if sha256 is not None and hashlib.sha256(raw).hexdigest() != sha256:
         raise ValueError(f'{path}: SHA-256 differs from the documented {sha256}')
-    rows = list(csv.reader(raw.decode('utf-8').splitlines()))
+    try:
+        rows = list(csv.reader(raw.decode('utf-8').splitlines()))
+    except UnicodeDecodeError:
+        raise ValueError(f'{path}: not a UTF-8 text file') from None
     if not rows or [c.strip() for c in rows[0]] != ['time_s', 'speed_kmh']:
         raise ValueError(f'{path}: expected header time_s,speed_kmh')
-    data = np.array([[float(c) for c in row] for row in rows[1:] if row], dtype=float)
+    values = []
+    for line, row in enumerate(rows[1:], start=2):
+        if not row:
+            continue
+        try:
+            if len(row) != 2:
+                raise ValueError
+            values.append([float(c) for c in row])
+        except ValueError:
+            raise ValueError(f'{path}: line {line}: expected two numbers time_s,speed_kmh') \
+                from None
+    data = np.array(values, dtype=float).reshape(-1, 2)
+    if not np.isfinite(data).all():
+        raise ValueError(f'{path}: non-finite time or speed')
     time_s, speed_kmh = data[:, 0], data[:, 1]
     if len(time_s) < 2 or not np.all(np.diff(time_s) > 0):
         raise ValueError(f'{path}: times must increase')

@@ -21,8 +21,13 @@ times, so a node with ``use_sim_time`` follows the replay. Times start at a fixe
 the files are written in one pass with fixed chunking, so a rerun gives the same bytes.
 
     make_sample_bags [--output-dir bags] [--only runup ...] [--dwell-speed-rpm RPM]
+                     [--drive-cycle FILE.csv]
 
-The dwell speed defaults to the example pair's main resonance (see main_resonance).
+The drive-cycle bag is named after its CSV: ``wltc_class3b.mcap`` from the bundled WLTC
+class 3b trace (installed with the package, its SHA-256 checked), or ``NAME.mcap`` from
+any ``--drive-cycle NAME.csv`` in the same format (header ``time_s,speed_kmh``, times in s
+increasing, speeds in km/h >= 0). The dwell speed defaults to the example pair's main
+resonance (see main_resonance).
 """
 
 import argparse
@@ -31,7 +36,9 @@ import math
 import os
 import sys
 
+from hypoid_ros.cli_errors import fail, FAILURE, OK
 from hypoid_ros.monitor import drive_cycle as dc
+from hypoid_ros.paths import share_path
 from hypoid_ros.ros.mcap_recorder import Ros2McapWriter, TopicInfo
 import numpy as np
 from rclpy.serialization import serialize_message
@@ -50,6 +57,9 @@ QUANTUM = 2.0 ** -10
 RPM = math.pi / 30.0  # rad/s per rpm
 CHUNK_SIZE = 1024 * 1024
 DRIVE_CYCLE = os.path.join('drive_cycles', 'wltc_class3b.csv')
+# --only name of the drive-cycle bag; its older name, from the bundled cycle, also selects it.
+DRIVE_CYCLE_BAG = 'drive_cycle'
+BAG_CHOICES = (DRIVE_CYCLE_BAG, 'wltc_class3b', 'runup', 'resonance_dwell')
 
 RUNUP_END_RPM = 10000.0
 RUNUP_DURATION_S = 200.0
@@ -68,9 +78,14 @@ class Trace:
     torque_nm: np.ndarray
 
 
-def wltc_trace(cycle_path: str) -> Trace:
-    """WLTC class 3b through the default VehicleModel (see hypoid_ros.monitor.drive_cycle)."""
-    cycle = dc.load_drive_cycle(cycle_path, dc.WLTC_CLASS3B_SHA256)
+def bundled_drive_cycle() -> str:
+    """Path of the bundled WLTC class 3b CSV (installed share, or the source tree)."""
+    return share_path('bags', DRIVE_CYCLE)
+
+
+def drive_cycle_trace(cycle_path: str, sha256=None) -> Trace:
+    """Run a drive cycle through the default VehicleModel (hypoid_ros.monitor.drive_cycle)."""
+    cycle = dc.load_drive_cycle(cycle_path, sha256)
     times = dc.sample_times(cycle.time_s[-1] - cycle.time_s[0], RATE_HZ) + cycle.time_s[0]
     load = dc.pinion_load(cycle, times)
     return Trace(load.pinion_speed_rad_s, load.pinion_torque_nm)
@@ -148,26 +163,35 @@ def write_bag(path: str, trace: Trace) -> int:
 
 
 def main(argv=None) -> int:
-    """Command line entry point; returns the exit status."""
+    """Command line entry point; returns the exit status (README, "Exit codes")."""
     parser = argparse.ArgumentParser(prog='make_sample_bags', description=__doc__.split(
         '\n\n')[0].strip(), formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--output-dir', default='bags',
                         help='directory to write into (default: bags)')
-    parser.add_argument('--drive-cycle', default=None,
-                        help=f'WLTC class 3b CSV (default: OUTPUT_DIR/{DRIVE_CYCLE})')
-    parser.add_argument('--only', nargs='+', choices=('wltc_class3b', 'runup',
-                                                      'resonance_dwell'),
-                        help='write only these bags')
+    parser.add_argument('--drive-cycle', default=None, metavar='FILE.csv',
+                        help='drive cycle CSV (time_s,speed_kmh) of the drive-cycle bag, '
+                        'written as FILE.mcap (default: the bundled WLTC class 3b)')
+    parser.add_argument('--only', nargs='+', choices=BAG_CHOICES,
+                        help='write only these bags (drive_cycle: the one from the CSV)')
     parser.add_argument('--dwell-speed-rpm', type=float, default=None,
                         help='pinion speed of the resonance dwell (rpm; default: the main '
                         'resonance from hypoid_ros.dynamics)')
     args = parser.parse_args(argv)
-    names = args.only or ['wltc_class3b', 'runup', 'resonance_dwell']
-    cycle_path = args.drive_cycle or os.path.join(args.output_dir, DRIVE_CYCLE)
+    names = {DRIVE_CYCLE_BAG if n == 'wltc_class3b' else n
+             for n in (args.only or BAG_CHOICES)}
     try:
         traces = {}
-        if 'wltc_class3b' in names:
-            traces['wltc_class3b'] = wltc_trace(cycle_path)
+        if DRIVE_CYCLE_BAG in names:
+            # The checksum guards the bundled file only; any other CSV is the user's data.
+            if args.drive_cycle is None:
+                cycle_path, sha256 = bundled_drive_cycle(), dc.WLTC_CLASS3B_SHA256
+            else:
+                cycle_path, sha256 = args.drive_cycle, None
+            stem = os.path.splitext(os.path.basename(cycle_path))[0]
+            if stem in names:
+                raise ValueError(f'{cycle_path}: the drive-cycle bag would overwrite the '
+                                 f'{stem} bag; rename the CSV')
+            traces[stem] = drive_cycle_trace(cycle_path, sha256)
         if 'runup' in names:
             traces['runup'] = runup_trace()
         if 'resonance_dwell' in names:
@@ -185,10 +209,12 @@ def main(argv=None) -> int:
             path = os.path.join(args.output_dir, name + '.mcap')
             count = write_bag(path, trace)
             print(f'{path}: {count} messages, {os.path.getsize(path)} bytes')
-    except (OSError, ValueError) as exc:
-        print(f'make_sample_bags: {exc}', file=sys.stderr)
-        return 1
-    return 0
+    except OSError as exc:
+        return fail('make_sample_bags', f'{exc.filename or args.output_dir}: '
+                    f'{exc.strerror or exc}', FAILURE)
+    except ValueError as exc:
+        return fail('make_sample_bags', exc, FAILURE)
+    return OK
 
 
 if __name__ == '__main__':
