@@ -16,7 +16,10 @@
 Launch the hypoid_ros monitor node with its parameters file.
 
 ros2 launch hypoid_ros monitor.launch.py [params_file:=<yaml>] [namespace:=<ns>]
-    [use_sim_time:=true] [log_level:=info]
+    [use_sim_time:=true] [log_level:=info] [mcap:=true]
+
+``mcap`` turns MCAP recording on or off (parameter ``mcap_enabled``); it overrides the value
+in the params file, and is off unless given, like the shipped config/monitor.yaml.
 """
 
 import os
@@ -44,6 +47,9 @@ def generate_launch_description():
             description='Follow /clock (replayed bags) instead of the system clock'),
         DeclareLaunchArgument(
             'log_level', default_value='info', description='Logger level of the node'),
+        DeclareLaunchArgument(
+            'mcap', default_value='false', choices=['true', 'false'],
+            description='Record the monitor topics to MCAP (overrides mcap_enabled)'),
         Node(
             package='hypoid_ros',
             executable='monitor',
@@ -52,7 +58,8 @@ def generate_launch_description():
             parameters=[
                 LaunchConfiguration('params_file'),
                 {'use_sim_time': ParameterValue(
-                    LaunchConfiguration('use_sim_time'), value_type=bool)},
+                    LaunchConfiguration('use_sim_time'), value_type=bool),
+                 'mcap_enabled': ParameterValue(LaunchConfiguration('mcap'), value_type=bool)},
             ],
             arguments=['--ros-args', '--log-level', LaunchConfiguration('log_level')],
             output='screen',

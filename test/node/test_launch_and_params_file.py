@@ -128,4 +128,11 @@ def test_launch_description_starts_the_monitor_with_the_shared_params(launch_stu
     assert params[0].args == ('params_file',)
     sim = params[1]['use_sim_time']
     assert isinstance(sim, made['ParameterValue']) and sim.kwargs['value_type'] is bool
+    # The mcap argument switches recording, off unless given (as in the shipped params).
+    assert args['mcap'].kwargs['default_value'] == 'false'
+    assert args['mcap'].kwargs['choices'] == ['true', 'false']
+    assert str(_params()['mcap_enabled']).lower() == args['mcap'].kwargs['default_value']
+    recording = params[1]['mcap_enabled']
+    assert isinstance(recording, made['ParameterValue'])
+    assert recording.args[0].args == ('mcap',) and recording.kwargs['value_type'] is bool
     assert kw['namespace'].args == ('namespace',)
