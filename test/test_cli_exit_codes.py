@@ -19,6 +19,8 @@ import sys
 
 import pytest
 
+pytestmark = pytest.mark.process
+
 BOMB = '\n'.join(['a0: &a0 [lol, lol, lol, lol, lol, lol, lol, lol, lol]'] +
                  ['a{}: &a{} [{}]'.format(k, k, ', '.join(['*a{}'.format(k - 1)] * 9))
                   for k in range(1, 9)] + ['pinion: *a8']) + '\n'

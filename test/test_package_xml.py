@@ -33,6 +33,8 @@ import xml.etree.ElementTree as ElementTree
 import pytest
 import yaml
 
+pytestmark = pytest.mark.linter
+
 ROOT = Path(__file__).resolve().parents[1]
 UBUNTU_RELEASE = 'noble'
 ROS_DISTRO = 'jazzy'
@@ -90,7 +92,8 @@ def runtime_imports():
 
 def imports_of_tests():
     files = list((ROOT / 'test').rglob('*.py'))
-    return imported_modules(files, local={'hypoid_ros'} | {f.stem for f in files})
+    helpers = {f.parent.name for f in files if f.name == '__init__.py'}
+    return imported_modules(files, local={'hypoid_ros'} | helpers | {f.stem for f in files})
 
 
 def _missing(modules, allowed):

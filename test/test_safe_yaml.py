@@ -22,6 +22,8 @@ from hypoid_ros.surface.options import load_surface_options, SurfaceOptionsError
 import pytest
 import yaml
 
+pytestmark = pytest.mark.unit
+
 
 def alias_bomb(levels=9, key='pinion'):
     """Billion laughs: 9 levels of 9 aliases describe 9**9 (387 million) strings."""

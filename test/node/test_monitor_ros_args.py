@@ -19,6 +19,8 @@ import sys
 
 import pytest
 
+pytestmark = pytest.mark.process
+
 ALIAS_BOMB = '\n'.join(
     ['/**:', '  ros__parameters:', '    a0: &a0 [lol, lol, lol, lol, lol, lol, lol, lol, lol]'] +
     ['    a{}: &a{} [{}]'.format(k, k, ', '.join(['*a{}'.format(k - 1)] * 9))

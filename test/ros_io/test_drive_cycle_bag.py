@@ -22,6 +22,8 @@ from hypoid_ros.ros import make_sample_bags as msb
 from mcap_ros2.reader import read_ros2_messages
 import pytest
 
+pytestmark = pytest.mark.unit
+
 # A steady 72 km/h (20 m/s) between 20 s and 40 s, from standstill and back to it.
 CYCLE = 'time_s,speed_kmh\n' + ''.join(
     f'{t},{min(72.0, 3.6 * t, 3.6 * (60 - t)) if 0 < t < 60 else 0.0}\n' for t in range(61))

@@ -30,6 +30,8 @@ from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
+pytestmark = [pytest.mark.dds, pytest.mark.process]
+
 SAMPLES = 101  # 2 s of bag time at 50 Hz
 
 

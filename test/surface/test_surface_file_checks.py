@@ -20,6 +20,8 @@ from hypoid_ros.surface import store
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.unit
+
 
 @pytest.fixture(scope='module')
 def parts(example_surface, tmp_path_factory):
