@@ -32,6 +32,7 @@ import os
 import sys
 import time
 
+from hypoid_ros.cli_errors import fail, FAILURE, USAGE
 from hypoid_ros.monitor.config import (
     ConfigError, INPUT_MODE_JOINT_STATE, MonitorConfig, NodeConfig)
 from hypoid_ros.monitor.core import Level
@@ -46,6 +47,10 @@ CSV_COLUMNS = ('time_s', 'speed_rad_s', 'torque_nm', 'kv', 'peak_force_n', 'leve
 
 class AnalyzeError(Exception):
     """A user-facing failure: ``str()`` is the one-line message."""
+
+
+class ParamsError(AnalyzeError):
+    """An invalid params file or parameter value: a configuration error (exit status 2)."""
 
 
 def _parse(argv):
@@ -81,16 +86,16 @@ def load_params(path: str):
     try:
         data = safe_yaml.load_file(path)
     except OSError as exc:
-        raise AnalyzeError(f'{path}: {exc.strerror or exc}') from None
+        raise ParamsError(f'{path}: {exc.strerror or exc}') from None
     except safe_yaml.YamlError as exc:
-        raise AnalyzeError(str(exc)) from None
+        raise ParamsError(str(exc)) from None
     if not isinstance(data, dict):
-        raise AnalyzeError(f'{path}: expected a mapping of node names to ros__parameters')
+        raise ParamsError(f'{path}: expected a mapping of node names to ros__parameters')
     values = {}
     for node, section in data.items():
         if not isinstance(section, dict) or not isinstance(
                 section.get('ros__parameters'), dict):
-            raise AnalyzeError(f'{path}: {node}: no ros__parameters mapping')
+            raise ParamsError(f'{path}: {node}: no ros__parameters mapping')
         values.update(section['ros__parameters'])
     monitor_names = {f.name for f in fields(MonitorConfig)}
     node_names = {f.name for f in fields(NodeConfig)}
@@ -98,13 +103,13 @@ def load_params(path: str):
     node = {k: v for k, v in values.items() if k in node_names}
     unknown = sorted(str(k) for k in values if k not in monitor_names | node_names)
     if unknown:
-        raise AnalyzeError(f'{path}: {unknown[0]}: not a parameter of the monitor node')
+        raise ParamsError(f'{path}: {unknown[0]}: not a parameter of the monitor node')
     try:
         return MonitorConfig.from_mapping(monitor), NodeConfig.from_mapping(node)
     except ConfigError as exc:
-        raise AnalyzeError(f'{path}: {exc}') from None
+        raise ParamsError(f'{path}: {exc}') from None
     except TypeError as exc:
-        raise AnalyzeError(f'{path}: {exc}') from None
+        raise ParamsError(f'{path}: {exc}') from None
 
 
 def _channel_types(summary):
@@ -254,9 +259,10 @@ def main(argv=None) -> int:
     args = _parse(argv)
     try:
         return _run(args)
+    except ParamsError as exc:
+        return fail('analyze', f'error: {exc}', USAGE)
     except (AnalyzeError, BagError) as exc:
-        print(f'analyze: error: {exc}', file=sys.stderr)
-        return 1
+        return fail('analyze', f'error: {exc}', FAILURE)
     except KeyboardInterrupt:
         return 130
 
@@ -277,7 +283,7 @@ def _run(args) -> int:
                 input_mode=INPUT_MODE_JOINT_STATE,
                 joint_name=args.joint_name or node_config.joint_name)
     except ConfigError as exc:
-        raise AnalyzeError(str(exc)) from None
+        raise ParamsError(str(exc)) from None
     if not os.path.isfile(args.bag):
         # check_mcap gives the same answer; saying it before building a surface is kinder.
         read_summary(args.bag)

@@ -211,9 +211,9 @@ def test_cli_joint_states(tmp_path, surface_path, capsys):
     assert 'speed missing' not in out
 
 
-def _expect_error(argv, capsys, *fragments):
+def _expect_error(argv, capsys, *fragments, code=1):
     status, out, err = _run(argv, capsys)
-    assert status == 1
+    assert status == code
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith('analyze: error: '), err
     for fragment in fragments:
@@ -305,8 +305,9 @@ def test_error_wrong_topic_type(ros_io, capsys):
 def test_error_bad_params(ros_io, tmp_path, capsys, text, fragments):
     params = tmp_path / 'bad.yaml'
     params.write_text(text)
+    # An invalid params file is a configuration error (README, "Exit codes").
     _expect_error([_bag(ros_io, 'runup'), '--params', str(params)], capsys, 'bad.yaml',
-                  *fragments)
+                  *fragments, code=2)
 
 
 @pytest.mark.unit
