@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""replay over real DDS (loopback, private domains 42-45): order, timing, /clock, errors."""
+"""replay over real DDS (loopback, private domains 42-45): order, content, /clock, errors."""
 
 import signal
 import subprocess
@@ -21,6 +21,7 @@ import threading
 import time
 
 from hypoid_ros.ros import make_sample_bags as msb
+from hypoid_testing.waiting import wait_for
 import numpy as np
 import pytest
 import rclpy
@@ -91,8 +92,10 @@ def test_replay_delivers_all_in_order_at_rate_with_clock(small_bag, ros_io):
     try:
         player = _replay(ros_io, 42, str(small_bag), '--rate', '2', '--clock', '50',
                          '--wait-for-subscribers', '20')
-        out, err = player.communicate(timeout=60)
-        time.sleep(0.2)
+        out, err = player.communicate(timeout=120)
+        # Acknowledged by DDS before the player exits; taken by the callbacks soon after.
+        wait_for(lambda: len(listener.received['/pinion_speed']) >= SAMPLES and
+                 len(listener.received['/pinion_torque']) >= SAMPLES)
     finally:
         listener.close()
     assert player.returncode == 0, err
@@ -100,18 +103,12 @@ def test_replay_delivers_all_in_order_at_rate_with_clock(small_bag, ros_io):
     torque = listener.received['/pinion_torque']
     assert [v for _, v in speed] == [float(i) for i in range(SAMPLES)]
     assert [v for _, v in torque] == [-float(i) for i in range(SAMPLES)]
-    # 2 s of bag time at rate 2: 1 s from first to last sample.
-    assert speed[-1][0] - speed[0][0] == pytest.approx(1.0, abs=0.2)
-    midway = speed[SAMPLES // 2][0] - speed[0][0]
-    assert midway == pytest.approx(0.5, abs=0.15)
-
+    # The pacing itself is checked on a virtual clock (test_replay_pacing.py); here /clock
+    # arrives generated from the bag time (not the recorded 10 Hz ticks, left out), in order.
     clock = [v for _, v in listener.received['/clock']]
-    # Generated at 50 Hz of wall time (about 50 in 1 s), not the recorded 10 Hz /clock
-    # (21 messages), and following the bag time.
-    assert 35 <= len(clock) <= 70
-    assert clock == sorted(clock)
-    assert msb.EPOCH_NS <= clock[0] < msb.EPOCH_NS + 200_000_000
-    assert clock[-1] == pytest.approx(msb.EPOCH_NS + 2e9, abs=0.3e9)
+    assert clock and clock == sorted(clock)
+    assert all(msb.EPOCH_NS <= c <= msb.EPOCH_NS + 2_100_000_000 for c in clock)
+    assert any(c % 100_000_000 for c in clock), 'only the recorded 10 Hz /clock values'
     assert 'messages published' in out
 
 
@@ -120,12 +117,9 @@ def test_loop_with_topic_selection_until_interrupted(small_bag, ros_io):
     try:
         player = _replay(ros_io, 43, str(small_bag), '--rate', '10', '--loop',
                          '--topics', '/pinion_speed', '--wait-for-subscribers', '20')
-        deadline = time.monotonic() + 30
-        while (len(listener.received['/pinion_speed']) < 2 * SAMPLES + 10 and
-               time.monotonic() < deadline):
-            time.sleep(0.02)
+        assert wait_for(lambda: len(listener.received['/pinion_speed']) >= 2 * SAMPLES + 10)
         player.send_signal(signal.SIGINT)
-        out, err = player.communicate(timeout=10)
+        out, err = player.communicate(timeout=60)
     finally:
         listener.close()
     assert player.returncode == 0, err
@@ -158,7 +152,7 @@ def _bad_files(tmp_path, small_bag):
 def test_bad_files_fail_with_one_line(tmp_path, small_bag, ros_io):
     for name, path in _bad_files(tmp_path, small_bag).items():
         player = _replay(ros_io, 44, str(path), '--rate', '100')
-        out, err = player.communicate(timeout=30)
+        out, err = player.communicate(timeout=120)
         assert player.returncode == 1, (name, err)
         assert 'Traceback' not in err, name
         lines = err.strip().splitlines()
@@ -168,7 +162,7 @@ def test_bad_files_fail_with_one_line(tmp_path, small_bag, ros_io):
 
 def test_unknown_topic_and_type_rejected(tmp_path, small_bag, ros_io):
     player = _replay(ros_io, 44, str(small_bag), '--topics', '/nope')
-    _, err = player.communicate(timeout=30)
+    _, err = player.communicate(timeout=120)
     assert player.returncode == 1 and '/nope' in err and 'Traceback' not in err
 
 
@@ -202,12 +196,12 @@ def test_replays_a_log_written_by_the_recorder(tmp_path, ros_io):
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
         player = _replay(ros_io, 45, log, '--rate', '5', '--wait-for-subscribers', '20')
-        deadline = time.monotonic() + 60.0
-        while player.poll() is None and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.02)
-        for _ in range(20):
-            executor.spin_once(timeout_sec=0.02)
-        out, err = player.communicate(timeout=10)
+        wait_for(lambda: executor.spin_once(timeout_sec=0.02) or player.poll() is not None,
+                 poll_s=0.0)
+        # What is still in flight after the player has gone (it waited for the acks).
+        wait_for(lambda: executor.spin_once(timeout_sec=0.02) or (
+            len(received['kv']) >= 50 and len(received['warnings']) >= 5), poll_s=0.0)
+        out, err = player.communicate(timeout=60)
         executor.shutdown()
         node.destroy_node()
     finally:

@@ -1,0 +1,109 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+replay's pacing on a virtual clock: when each message and each /clock tick goes out.
+
+The player reads ``time.monotonic`` and sleeps with ``time.sleep``; here both run on a clock
+the test owns, so the schedule is checked exactly, whatever the machine's load (delivery
+over real DDS is tested in test_replay.py).
+"""
+
+import copy
+import types
+
+from hypoid_ros.ros import make_sample_bags as msb
+from hypoid_ros.ros import replay_cli
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.unit
+
+SAMPLES = 101  # 2 s of bag time at 50 Hz
+
+
+class VirtualTime:
+    """monotonic() and sleep() on a clock that only sleep() advances."""
+
+    def __init__(self):
+        self.now = 100.0
+
+    def monotonic(self):
+        return self.now
+
+    def sleep(self, seconds):
+        assert seconds >= 0.0
+        self.now += seconds
+
+
+class RecordingPublisher:
+    def __init__(self, clock, topic):
+        self.clock, self.topic, self.sent = clock, topic, []
+
+    def publish(self, msg):
+        # The player reuses its /clock message: keep what it was when sent.
+        self.sent.append((self.clock.now, copy.deepcopy(msg)))
+
+    def get_subscription_count(self):
+        return 1
+
+
+class StubNode:
+    """The part of an rclpy node the player uses."""
+
+    def __init__(self, clock):
+        self.clock = clock
+        self.context = types.SimpleNamespace(ok=lambda: True)
+        self.publishers = {}
+
+    def create_publisher(self, msg_type, topic, qos):
+        self.publishers[topic] = RecordingPublisher(self.clock, topic)
+        return self.publishers[topic]
+
+
+@pytest.fixture
+def small_bag(tmp_path):
+    path = tmp_path / 'small.mcap'
+    values = np.arange(SAMPLES, dtype=float)
+    msb.write_bag(str(path), msb.Trace(values, -values))
+    return path
+
+
+@pytest.mark.parametrize('rate', [0.5, 2.0, 10.0])
+def test_messages_leave_at_their_bag_time_over_rate(small_bag, monkeypatch, rate):
+    clock = VirtualTime()
+    monkeypatch.setattr(replay_cli, 'time', clock)
+    playlist = replay_cli.Playlist(str(small_bag), exclude=(replay_cli.CLOCK_TOPIC,))
+    node = StubNode(clock)
+    player = replay_cli.Player(node, playlist, rate, clock_hz=50.0)
+    start = clock.now
+    assert player.play_once()
+    speed = node.publishers['/pinion_speed'].sent
+    assert len(speed) == SAMPLES and player.published == 2 * SAMPLES
+    # Sample k of the bag is at k * 20 ms of bag time: on the wall it leaves at k * 20 ms
+    # / rate after the start, never early and never later than the next check.
+    for k, (t_s, _) in enumerate(speed):
+        target = start + k * 0.02 / rate
+        assert target - 1e-9 <= t_s <= target + 1e-9, (k, t_s - start)
+    # /clock: 50 ticks per wall second, each carrying the bag time of its wall time.
+    ticks = node.publishers[replay_cli.CLOCK_TOPIC].sent
+    duration_s = 2.0 / rate
+    assert len(ticks) == pytest.approx(50.0 * duration_s, abs=1.0)
+    for t_s, msg in ticks:
+        bag_ns = msg.clock.sec * 10**9 + msg.clock.nanosec
+        expected = playlist.start_ns + (t_s - start) * rate * 1e9
+        assert abs(bag_ns - expected) <= 1.0
+    gaps = np.diff([t for t, _ in ticks])
+    assert np.allclose(gaps, 0.02, atol=1e-9)
