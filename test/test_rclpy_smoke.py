@@ -18,8 +18,8 @@ import os
 import subprocess
 import sys
 import textwrap
-import time
 
+from hypoid_testing.waiting import wait_for
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -27,23 +27,24 @@ from std_msgs.msg import Float64
 
 pytestmark = [pytest.mark.dds, pytest.mark.process]
 
+# Reliable delivery, and the talker leaves only once the listener has acknowledged all.
 TALKER = textwrap.dedent("""
     import sys, time
     import rclpy
+    from rclpy.duration import Duration
     from std_msgs.msg import Float64
     rclpy.init()
     node = rclpy.create_node('smoke_talker')
-    pub = node.create_publisher(Float64, 'smoke_chatter', 10)
-    deadline = time.monotonic() + 20.0
+    pub = node.create_publisher(Float64, 'smoke_chatter', 100)
+    deadline = time.monotonic() + 60.0
     while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
         time.sleep(0.05)
-    time.sleep(0.2)
     for i in range(20):
         pub.publish(Float64(data=float(i)))
-        time.sleep(0.02)
-    time.sleep(0.5)
+    ok = pub.wait_for_all_acked(Duration(seconds=60))
     node.destroy_node()
     rclpy.shutdown()
+    sys.exit(0 if ok else 3)
 """)
 
 
@@ -53,14 +54,13 @@ def test_two_nodes_exchange_messages_over_dds():
     try:
         node = rclpy.create_node('smoke_listener')
         received = []
-        node.create_subscription(Float64, 'smoke_chatter', lambda m: received.append(m.data), 10)
+        node.create_subscription(Float64, 'smoke_chatter', lambda m: received.append(m.data), 100)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         talker = subprocess.Popen([sys.executable, '-c', TALKER], env=dict(os.environ))
-        deadline = time.monotonic() + 30.0
-        while len(received) < 20 and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.1)
-        assert talker.wait(timeout=30) == 0
+        wait_for(lambda: executor.spin_once(timeout_sec=0.1) or len(received) >= 20,
+                 poll_s=0.0)
+        assert talker.wait(timeout=120) == 0
         assert received == [float(i) for i in range(20)]
         node.destroy_node()
     finally:

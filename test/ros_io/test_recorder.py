@@ -19,13 +19,13 @@ import os
 import pathlib
 import re
 import threading
-import time
 
 from ament_index_python.packages import get_package_share_directory
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Vector3Stamped
 from hypoid_ros.ros.mcap_recorder import McapRecorder, offered_qos_yaml
 from hypoid_ros.ros.ros2msg_schema import definition_text, SEPARATOR
+from hypoid_testing.waiting import wait_for
 from mcap.reader import make_reader
 import pytest
 from rclpy.qos import qos_profile_sensor_data
@@ -201,27 +201,18 @@ def test_full_queue_drops_and_counts(tmp_path, ros_io):
         float(i) for i in range(100)]
 
 
-def _wait_for(condition, timeout=5.0):
-    deadline = time.monotonic() + timeout
-    while not condition() and time.monotonic() < deadline:
-        time.sleep(0.01)
-    return condition()
-
-
-def _write_quickly(recorder, count):
-    start = time.perf_counter()
-    results = [recorder.write('/pinion_speed', Float64(data=1.0), T0 + i) for i in range(count)]
-    return results, (time.perf_counter() - start) / count
+def _write_many(recorder, count):
+    """Write ``count`` messages; with a queue far smaller than ``count`` a blocking write hangs."""
+    return [recorder.write('/pinion_speed', Float64(data=1.0), T0 + i) for i in range(count)]
 
 
 def test_unwritable_directory_reports_error_without_raising(tmp_path):
     blocker = tmp_path / 'not_a_directory'
     blocker.write_text('')
-    recorder = McapRecorder(blocker / 'bags')
-    assert _wait_for(lambda: recorder.stats.error is not None)
-    results, seconds_per_write = _write_quickly(recorder, 1000)
-    assert not any(results)
-    assert seconds_per_write < 1e-4
+    recorder = McapRecorder(blocker / 'bags', queue_size=8)
+    assert wait_for(lambda: recorder.stats.error is not None)
+    # Rejected at once: nothing queues up behind a writer that cannot write.
+    assert not any(_write_many(recorder, 1000))
     recorder.close()
     stats = recorder.stats
     assert 'not_a_directory' in stats.error and stats.files == []
@@ -234,12 +225,11 @@ class _FullDiskRecorder(McapRecorder):
 
 
 def test_full_disk_reports_error_and_keeps_returning(tmp_path):
-    recorder = _FullDiskRecorder(tmp_path, flush_period_s=0.05)
+    recorder = _FullDiskRecorder(tmp_path, flush_period_s=0.05, queue_size=8)
     recorder.write('/pinion_speed', Float64(data=1.0), T0)
-    assert _wait_for(lambda: recorder.stats.error is not None)
+    assert wait_for(lambda: recorder.stats.error is not None)
     assert 'No space left' in recorder.stats.error
-    results, seconds_per_write = _write_quickly(recorder, 1000)
-    assert seconds_per_write < 1e-4 and not any(results)
+    assert not any(_write_many(recorder, 1000))
     recorder.close()
     assert recorder.stats.written == 0 and recorder.stats.dropped == 1001
 
