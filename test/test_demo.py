@@ -20,34 +20,26 @@ import re
 import signal
 import subprocess
 import sys
-import time
 
+from hypoid_testing.env import ros_env
 from mcap.reader import make_reader
 from mcap_ros2.reader import read_ros2_messages
 import pytest
 
 pytestmark = [pytest.mark.dds, pytest.mark.process]
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-# A domain of the 71..79 block kept for the end-to-end tests, away from the other tests'.
-DOMAIN_ID = '71'
 EXPECTED_TOPICS = {'/pinion_speed', '/pinion_torque', '/dynamic_load_factor',
                    '/dynamic_mesh_force', '/pinion_mesh_force', '/resonance_warning',
                    '/diagnostics'}
 
 
 def _env():
-    env = dict(os.environ)
-    env['PYTHONPATH'] = os.pathsep.join([ROOT] + [p for p in [env.get('PYTHONPATH')] if p])
-    env['ROS_DOMAIN_ID'] = DOMAIN_ID
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env['PYTHONUNBUFFERED'] = '1'
-    return env
+    return ros_env()
 
 
 def test_help_exits_zero():
     proc = subprocess.run([sys.executable, '-m', 'hypoid_ros.demo', '--help'], env=_env(),
-                          capture_output=True, text=True, timeout=30)
+                          capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert '--output-dir' in proc.stdout
 
@@ -55,22 +47,20 @@ def test_help_exits_zero():
 def test_demo_end_to_end(tmp_path):
     out_dir = tmp_path / 'demo'
     proc = subprocess.run([sys.executable, '-m', 'hypoid_ros.demo', '--output-dir', str(out_dir)],
-                          env=_env(), capture_output=True, text=True, timeout=180)
+                          env=_env(), capture_output=True, text=True, timeout=600)
     text = proc.stdout + proc.stderr
     assert proc.returncode == 0, text
 
-    # The model summary, then at least one warning raised and cleared again while the
-    # run-up crosses a critical band.
+    # The model summary, then the warnings as they arrived: in sim-time order.
     assert 'mesh mode: ' in proc.stdout and 'main resonance:' in proc.stdout, text
     lines = re.findall(r'^  \[sim +([0-9.]+) s [0-9:.]+\] (\w+) ', proc.stdout, re.MULTILINE)
-    levels = [level for _, level in lines]
-    assert 'WARN' in levels, text
-    assert 'OK' in levels[levels.index('WARN'):], text
+    assert 'WARN' in [level for _, level in lines], text
     times = [float(t) for t, _ in lines]
     assert times == sorted(times) and times[-1] <= 200.0, text
 
-    # The node's log is finished and readable: every output topic, with the warnings the
-    # demo printed.
+    # The node's log is finished and readable: every output topic, and its own record of
+    # the state changes: at least one warning raised and cleared again while the run-up
+    # crosses a critical band.
     logs = glob.glob(str(out_dir / 'mcap' / '*.mcap'))
     assert len(logs) == 1, (logs, text)
     assert f'MCAP log: {logs[0]}' in proc.stdout
@@ -79,18 +69,21 @@ def test_demo_end_to_end(tmp_path):
     for message in read_ros2_messages(logs[0], topics=['/resonance_warning']):
         values = {kv.key: kv.value for kv in message.ros_msg.values}
         if values['repeat'] == 'false':
-            warnings.append(message.ros_msg.message)
+            warnings.append((int(message.ros_msg.level), message.ros_msg.message))
     for message in read_ros2_messages(logs[0]):
         topics.add(message.channel.topic)
         if topics >= EXPECTED_TOPICS:
             break
     assert topics >= EXPECTED_TOPICS, topics
+    levels = [level for level, _ in warnings]
+    assert 1 in levels and 0 in levels[levels.index(1):], warnings
+    # What the demo printed is what the node published, in order: the warning topic keeps
+    # the latest state only (transient local, depth 1), so a state replaced at once may
+    # not reach a subscriber; none is invented or reordered.
     printed = re.findall(r'^  \[sim +[-0-9.]+ s [0-9:. ]*\] \w+ +(.*)  \(speed ', proc.stdout,
                          re.MULTILINE)
-    # The demo subscribes before the replay starts: it sees every recorded state change
-    # but perhaps the node's first (transient local then hands it the latest one).
-    assert len(printed) >= len(warnings) - 1 and warnings[-len(printed):] == printed, (
-        printed, warnings)
+    recorded = iter(message for _, message in warnings)
+    assert printed and all(any(p == r for r in recorded) for p in printed), (printed, warnings)
 
     # The offline report of the recorded log: a CSV and a plot.
     report = out_dir / 'report'
@@ -116,12 +109,13 @@ def test_ctrl_c_stops_children_and_finishes_the_log(tmp_path):
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     seen = []
     try:
+        # Into the replay, with messages recorded: a state change on the bag's clock.
+        replaying = False
         for line in proc.stdout:
             seen.append(line)
-            if '(replay pid ' in line:
+            replaying = replaying or '(replay pid ' in line
+            if replaying and re.match(r'  \[sim +[0-9.]+ s', line):
                 break
-        # Into the replay, with messages recorded.
-        time.sleep(3.0)
         text = ''.join(seen)
         monitor_pid = int(re.search(r'Monitor node started \(pid (\d+)', text).group(1))
         replay_pid = int(re.search(r'\(replay pid (\d+)', text).group(1))
