@@ -31,6 +31,7 @@ CONSOLE_SCRIPTS = {
     'make_sample_bags': 'hypoid_ros.ros.make_sample_bags:main',
     'validation_report': 'hypoid_ros.validation_report:main',
     'analyze': 'hypoid_ros.ros.analyze_cli:main',
+    'rating': 'hypoid_ros.rating.cli:main',
 }
 
 
@@ -49,6 +50,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         share('config', '*.yaml'),
         share('config', '*.npz'),
+        share(os.path.join('config', 'rating'), '*.yaml'),
         share('launch', '*.launch.py'),
         share('bags', '*'),
     ],

@@ -1,0 +1,208 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Rating data: read a YAML file once, check every value, freeze it (docs/rating.md section 2).
+
+Keys are named after the symbols of ISO 10300 with the unit in the name (``d_m_mm``,
+``beta_m_deg``, ``T_1_N_m``). The standard works in mm, N and N/mm^2 (MPa), so lengths stay
+in mm here; angles are converted to radians once, at load. Any problem raises
+:class:`RatingDataError`, whose message names the key, the value and the accepted range.
+"""
+
+from dataclasses import dataclass
+import math
+import os
+
+from hypoid_ros.dynamics.config import _Reader, ConfigError
+import yaml
+
+# One error type for every bad value: the gear pair loader's, so that the message format
+# (``file: key = value: expected range``) is the same across the package.
+RatingDataError = ConfigError
+
+MOUNTINGS = ('both_straddle', 'one_cantilever', 'both_cantilever')
+CONTACT_PATTERNS = ('full_load', 'light_load', 'not_checked')
+CROWNINGS = ('low', 'high')
+REDUCED_MASS = ('solid_blanks', 'inertias')
+_DEG = math.pi / 180.0
+
+
+@dataclass(frozen=True)
+class MemberRating:
+    """Pinion or wheel data, mm / rad / um; ISO 10300-1 Table 1 symbols."""
+
+    d_m_mm: float
+    delta_rad: float
+    beta_m_rad: float
+    h_am_mm: float
+    h_fm_mm: float
+    x_hm: float
+    x_sm: float
+    rho_a0_mm: float
+    s_pr_mm: float
+    f_pt_um: float
+    N_L_cycles: float
+    # Polar mass moment of inertia (kg m^2); only read when reduced_mass = inertias.
+    J_kg_m2: float
+
+
+@dataclass(frozen=True)
+class RatingData:
+    """The whole rating data set (docs/rating.md section 2)."""
+
+    z_1: int
+    z_2: int
+    Sigma_rad: float
+    a_mm: float
+    T_1_N_m: float
+    n_1_rpm: float
+    R_e2_mm: float
+    b_mm: float
+    b_eff_to_b: float
+    m_mn_mm: float
+    alpha_nD_rad: float
+    alpha_nC_rad: float
+    alpha_lim_rad: float
+    r_c0_mm: float
+    k_hfp: float
+    pinion: MemberRating
+    wheel: MemberRating
+    K_A: float
+    mounting: str
+    contact_pattern: str
+    profile_crowning: str
+    reduced_mass: str
+    # ISO 17485 accuracy grade (K_v Method C) and AGMA transmission accuracy number
+    # (AGMA 2003 K_v); None when the data set does not give them.
+    B_ISO17485: object
+    Q_v_AGMA: object
+    rho_kg_per_mm3: float
+    E_MPa: float
+    nu: float
+    sigma_Hlim_MPa: float
+    sigma_Flim_MPa: float
+    nu_40_mm2_per_s: float
+    Rz_flank_um: float
+    Rz_root_um: float
+    S_Hmin: float
+    S_Fmin: float
+    # True: Z_NT, Y_NT stay 1.0 beyond their knee (optimum material, lubrication and
+    # manufacturing); False: they fall to 0.85 at 1e10 cycles (docs/rating.md section 6).
+    life_optimum: bool
+    source: str
+
+    @property
+    def u(self):
+        """Gear ratio z_2 / z_1."""
+        return self.z_2 / self.z_1
+
+
+def _optional(reader, key, read):
+    return read(key) if key in reader.data else None
+
+
+def _member(reader, need_inertia):
+    member = MemberRating(
+        d_m_mm=reader.number('d_m_mm', 0.0, 5000.0, unit='mm'),
+        delta_rad=reader.number('delta_deg', 0.0, 90.0, unit='deg') * _DEG,
+        beta_m_rad=reader.number('beta_m_deg', 0.0, 60.0, lo_open=False, unit='deg') * _DEG,
+        h_am_mm=reader.number('h_am_mm', 0.0, 100.0, unit='mm'),
+        h_fm_mm=reader.number('h_fm_mm', 0.0, 100.0, unit='mm'),
+        x_hm=reader.number('x_hm', -1.0, 1.0, lo_open=False, hi_open=False),
+        x_sm=reader.number('x_sm', -0.5, 0.5, lo_open=False, hi_open=False),
+        rho_a0_mm=reader.number('rho_a0_mm', 0.0, 50.0, lo_open=False, unit='mm'),
+        s_pr_mm=reader.number('s_pr_mm', 0.0, 5.0, lo_open=False, hi_open=False, unit='mm'),
+        f_pt_um=reader.number('f_pt_um', 0.0, 500.0, lo_open=False, unit='um'),
+        N_L_cycles=reader.number('N_L_cycles', 1.0, 1.0e+12, lo_open=False, hi_open=False),
+        J_kg_m2=(reader.number('J_kg_m2', 0.0, unit='kg m^2') if need_inertia
+                 else _optional(reader, 'J_kg_m2',
+                                lambda k: reader.number(k, 0.0, unit='kg m^2'))))
+    reader.finish()
+    return member
+
+
+def load_rating_data(path):
+    """
+    Load and check a rating YAML file; return a frozen :class:`RatingData`.
+
+    :raises RatingDataError: a key is missing, unknown or out of range (the message names
+        it and the accepted range).
+    :raises OSError: the file cannot be read.
+    """
+    source = os.path.basename(path)
+    with open(path, 'r', encoding='utf-8') as stream:
+        try:
+            raw = yaml.safe_load(stream)
+        except yaml.YAMLError as exc:
+            raise RatingDataError('<file>', str(exc).splitlines()[0], 'valid YAML', source)
+    return rating_data_from_dict(raw, source)
+
+
+def rating_data_from_dict(raw, source='<dict>'):
+    """Check a parsed rating mapping (the YAML structure) and freeze it."""
+    root = _Reader(raw, '', source)
+    pair = root.child('pair')
+    factors = root.child('factors')
+    material = root.child('material')
+    lubrication = root.child('lubrication')
+    safety = root.child('safety')
+    reduced_mass = factors.choice('reduced_mass', REDUCED_MASS)
+    need_inertia = reduced_mass == 'inertias'
+    pinion = _member(root.child('pinion'), need_inertia)
+    wheel = _member(root.child('wheel'), need_inertia)
+    b_grade = _optional(factors, 'B_ISO17485', lambda k: factors.integer(k, 5, 11))
+    q_v = _optional(factors, 'Q_v_AGMA', lambda k: factors.integer(k, 5, 12))
+    life = root.child('life')
+    optimum = life._raw('optimum')
+    if not isinstance(optimum, bool):
+        raise RatingDataError('life.optimum', optimum, 'true or false', source)
+    data = RatingData(
+        z_1=pair.integer('z_1', 5, 200),
+        z_2=pair.integer('z_2', 5, 400),
+        Sigma_rad=pair.number('Sigma_deg', 0.0, 180.0, unit='deg') * _DEG,
+        a_mm=pair.number('a_mm', 0.0, 1000.0, lo_open=False, unit='mm'),
+        T_1_N_m=pair.number('T_1_N_m', 0.0, unit='N m'),
+        n_1_rpm=pair.number('n_1_rpm', 0.0, 100000.0, unit='rpm'),
+        R_e2_mm=pair.number('R_e2_mm', 0.0, 5000.0, unit='mm'),
+        b_mm=pair.number('b_mm', 0.0, 1000.0, unit='mm'),
+        b_eff_to_b=pair.number('b_eff_to_b', 0.0, 1.0, hi_open=False),
+        m_mn_mm=pair.number('m_mn_mm', 0.0, 100.0, unit='mm'),
+        alpha_nD_rad=pair.number('alpha_nD_deg', 0.0, 45.0, unit='deg') * _DEG,
+        alpha_nC_rad=pair.number('alpha_nC_deg', 0.0, 45.0, unit='deg') * _DEG,
+        alpha_lim_rad=pair.number('alpha_lim_deg', -15.0, 15.0, lo_open=False,
+                                  hi_open=False, unit='deg') * _DEG,
+        r_c0_mm=pair.number('r_c0_mm', 0.0, 5000.0, unit='mm'),
+        k_hfp=pair.number('k_hfp', 0.8, 1.6, lo_open=False, hi_open=False),
+        pinion=pinion, wheel=wheel,
+        K_A=factors.number('K_A', 1.0, 5.0, lo_open=False, hi_open=False),
+        mounting=factors.choice('mounting', MOUNTINGS),
+        contact_pattern=factors.choice('contact_pattern', CONTACT_PATTERNS),
+        profile_crowning=factors.choice('profile_crowning', CROWNINGS),
+        reduced_mass=reduced_mass, B_ISO17485=b_grade, Q_v_AGMA=q_v,
+        rho_kg_per_mm3=material.number('rho_kg_per_mm3', 1.0e-6, 2.0e-5, unit='kg/mm^3'),
+        E_MPa=material.number('E_MPa', 1.0e+4, 1.0e+6, unit='MPa'),
+        nu=material.number('nu', 0.0, 0.5),
+        sigma_Hlim_MPa=material.number('sigma_Hlim_MPa', 100.0, 3000.0, unit='MPa'),
+        sigma_Flim_MPa=material.number('sigma_Flim_MPa', 50.0, 1500.0, unit='MPa'),
+        nu_40_mm2_per_s=lubrication.number('nu_40_mm2_per_s', 1.0, 10000.0, unit='mm^2/s'),
+        Rz_flank_um=lubrication.number('Rz_flank_um', 0.0, 100.0, unit='um'),
+        Rz_root_um=lubrication.number('Rz_root_um', 1.0, 40.0, lo_open=False,
+                                      hi_open=False, unit='um'),
+        S_Hmin=safety.number('S_Hmin', 0.5, 5.0, lo_open=False, hi_open=False),
+        S_Fmin=safety.number('S_Fmin', 0.5, 5.0, lo_open=False, hi_open=False),
+        life_optimum=optimum, source=source)
+    for reader in (pair, factors, material, lubrication, safety, life, root):
+        reader.finish()
+    return data
