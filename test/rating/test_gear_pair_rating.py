@@ -1,0 +1,132 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+The bundled hypoid pair (45 mm offset): hypoid terms by hand, and agreement with the model.
+
+The rating file config/rating/gear_pair_rating.yaml and the model's config/gear_pair.yaml
+carry the article's geometry twice; these tests hold them to the same numbers, and the
+model's static mesh force to the rating's normal force F_mt1 / (cos alpha_n cos beta_m1).
+"""
+
+from dataclasses import replace
+import math
+
+from hypoid_ros.dynamics import config as model_config, geometry
+from hypoid_ros.paths import share_path
+from hypoid_ros.rating import load_rating_data, rate, stresses
+import pytest
+
+DEG = math.pi / 180.0
+
+
+@pytest.fixture(scope='module')
+def data():
+    return load_rating_data(share_path('config', 'rating', 'gear_pair_rating.yaml'))
+
+
+def _trace(data):
+    summary, trace = rate(data)
+    return summary, {entry.symbol: entry.value for entry in trace.entries}
+
+
+def test_hypoid_virtual_gears_by_hand(data):
+    _, v = _trace(data)
+    # beta_m1 = 50 deg, beta_m2 = 30 deg: the virtual gears' helix angle is the mean.
+    assert v['beta_v'] == pytest.approx(40.0 * DEG)
+    # d_v1 = d_m1 cos(beta_m1) / (cos(delta_1) cos(beta_v)) = 36.9603 / 0.739942.
+    assert v['d_v1'] == pytest.approx(49.9504, abs=1e-3)
+    assert v['z_v1'] == pytest.approx(10.3528, abs=1e-4)
+    assert v['z_v2'] == pytest.approx(158.412, abs=1e-3)
+    # rho_t: R_m1 = 111.081, R_m2 = 121.645 mm; cos50 cos30 / (cos22.5 tan22.5) = 1.454651.
+    assert v['rho_t'] == pytest.approx(19.202, abs=2e-3)
+
+
+def test_hypoid_forces_by_hand(data):
+    summary, v = _trace(data)
+    f_mt1 = 2000.0 * 100.0 / 57.5
+    assert summary['F_mt1_N'] == pytest.approx(3478.26, abs=0.01)
+    # Offset: pinion and wheel spiral angles differ, so do their tangential forces; the
+    # virtual gears carry F_mt1 cos(beta_v) / cos(beta_m1) = 3478.26 * 1.191754.
+    assert v['F_mt2'] == pytest.approx(f_mt1 * 0.866025 / 0.642788, rel=1e-5)
+    assert summary['F_vmt_N'] == pytest.approx(4145.23, abs=0.02)
+    assert summary['F_n_N'] == pytest.approx(5857.06, abs=0.02)
+
+
+def test_limit_pressure_angle_splits_the_flanks(data):
+    shifted = replace(data, alpha_lim_rad=2.0 * DEG)
+    _, v = _trace(shifted)
+    assert v['alpha_eD'] == pytest.approx(24.5 * DEG)
+    assert v['alpha_eC'] == pytest.approx(20.5 * DEG)
+    # 1/rho_t scales with 1 / (tan(alpha_nD) - tan(alpha_lim)).
+    _, base = _trace(data)
+    ratio = (math.tan(22.5 * DEG) - math.tan(2.0 * DEG)) / math.tan(22.5 * DEG)
+    assert v['rho_t'] == pytest.approx(base['rho_t'] * ratio, rel=1e-12)
+
+
+def test_method_b_with_the_article_inertias_by_hand(data):
+    summary, v = _trace(replace(data, reduced_mass='inertias'))
+    # m* = J / (b r^2 cos^2 alpha): 2.3623 and 2.26287 kg/mm, m_red = 1.15577 kg/mm.
+    assert v['m_red'] == pytest.approx(1.15577, rel=1e-4)
+    assert summary['n_E1_rpm'] == pytest.approx(3972.3, abs=0.5)
+    solid, _ = _trace(data)
+    # Fifty times a solid pinion's inertia puts the resonance ten times lower.
+    assert solid['n_E1_rpm'] > 10.0 * summary['n_E1_rpm']
+
+
+def test_rating_and_model_files_carry_the_same_geometry(data):
+    model = model_config.load_gear_pair(share_path('config', 'gear_pair.yaml'))
+    assert (data.z_1, data.z_2) == (model.pinion.teeth, model.gear.teeth)
+    assert data.a_mm == pytest.approx(model.offset_m * 1e3)
+    assert data.Sigma_rad == pytest.approx(model.shaft_angle_rad)
+    assert data.T_1_N_m == pytest.approx(model.load_torque_n_m)
+    assert data.B_ISO17485 == model.pinion.accuracy_grade == model.gear.accuracy_grade
+    for ours, theirs in ((data.pinion, model.pinion), (data.wheel, model.gear)):
+        assert ours.d_m_mm == pytest.approx(2e3 * theirs.mean_radius_m)
+        assert ours.delta_rad == pytest.approx(theirs.pitch_cone_angle_rad)
+        assert ours.beta_m_rad == pytest.approx(theirs.spiral_angle_rad)
+        assert ours.J_kg_m2 == pytest.approx(theirs.polar_inertia_kg_m2)
+        assert data.alpha_nD_rad == pytest.approx(theirs.pressure_angle_rad)
+        assert data.b_mm == pytest.approx(theirs.face_width_m * 1e3)
+        assert data.r_c0_mm == pytest.approx(theirs.cutter_diameter_m * 0.5e3)
+
+
+def test_model_static_mesh_force_equals_rating_normal_force(data):
+    model = model_config.load_gear_pair(share_path('config', 'gear_pair.yaml'))
+    summary, _ = _trace(data)
+    for torque in (model.load_torque_n_m, 37.0, 400.0):
+        f_model = float(geometry.static_mesh_force(model, torque))
+        f_mt1 = 2000.0 * torque / data.pinion.d_m_mm
+        f_n = f_mt1 / (math.cos(data.alpha_nD_rad) * math.cos(data.pinion.beta_m_rad))
+        assert f_model == pytest.approx(f_n, rel=1e-12)
+    assert summary['F_n_N'] == pytest.approx(
+        float(geometry.static_mesh_force(model, model.load_torque_n_m)), rel=1e-12)
+
+
+def test_stresses_for_a_given_force(data):
+    summary, _ = _trace(data)
+    same = stresses(data, summary['F_mt1_N'])
+    for key in ('sigma_H_MPa', 'sigma_F1_MPa', 'sigma_F2_MPa', 'S_H', 'S_F1', 'S_F2'):
+        assert same[key] == pytest.approx(summary[key], rel=1e-12)
+    # A dynamic force with K_v = 1: the root stress per unit K_H-alpha is linear in the
+    # force, the contact stress per sqrt(K_H-alpha) goes with its square root.
+    one = stresses(data, 3000.0, K_v=1.0)
+    two = stresses(data, 6000.0, K_v=1.0)
+    assert two['sigma_F1_MPa'] / two['K_H_alpha'] == pytest.approx(
+        2.0 * one['sigma_F1_MPa'] / one['K_H_alpha'], rel=1e-12)
+    assert two['sigma_H_MPa'] / math.sqrt(two['K_H_alpha']) == pytest.approx(
+        math.sqrt(2.0) * one['sigma_H_MPa'] / math.sqrt(one['K_H_alpha']), rel=1e-12)
+    with pytest.raises(ValueError, match='F_mt1_N'):
+        stresses(data, float('nan'))
