@@ -26,12 +26,14 @@ def _pyplot():
     return pyplot
 
 
-def plot_kv(path, speeds_rpm, kv, critical=(), article=None, title=''):
+def plot_kv(path, speeds_rpm, kv, critical=(), article=None, title='', standards=None):
     """
     Write K_v against pinion speed to ``path`` (PNG).
 
     :param critical: :class:`~hypoid_ros.dynamics.modes.CriticalSpeed` items to mark.
     :param article: optional ((rpm, ...), (K_v, ...)) reference points.
+    :param standards: optional {name: K_v at ``speeds_rpm``} curves of the rating standards
+        (ISO 10300-1, AGMA 2003), drawn dashed.
     """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(9, 5))
@@ -42,6 +44,8 @@ def plot_kv(path, speeds_rpm, kv, critical=(), article=None, title=''):
         ax.annotate('m{} h{}'.format(item.mode_index + 1, item.harmonic),
                     (item.speed_rpm, top), rotation=90, fontsize=7, va='top', ha='right',
                     color='0.4')
+    for i, (name, curve) in enumerate((standards or {}).items()):
+        ax.plot(speeds_rpm, curve, ls='--', lw=1.2, color='C{}'.format(i + 4), label=name)
     if article is not None:
         ax.plot(article[0], article[1], 'o', color='C3', label='article table')
     ax.set_xlabel('pinion speed (rpm)')

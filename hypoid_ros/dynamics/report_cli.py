@@ -17,8 +17,9 @@
 
 Prints the geometry checks, static loads, natural frequencies with labels, critical
 speeds, K_v at the article's speeds side by side with its table, contact-loss flags and
-the assumptions in use; ``--plot DIR`` writes K_v against speed and a Campbell diagram.
-Every number traces to docs/theory.md (section numbers in the headings).
+the assumptions in use, and the model's K_v beside ISO 10300-1 Methods B and C and AGMA
+2003 (docs/rating.md); ``--plot DIR`` writes K_v against speed and a Campbell diagram.
+Every number traces to docs/theory.md or docs/rating.md (section numbers in the headings).
 """
 
 import argparse
@@ -29,11 +30,19 @@ import sys
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import geometry as geo
 from hypoid_ros.dynamics.analysis import GearPairAnalysis, RPM
+from hypoid_ros.paths import share_path
 import numpy as np
 
 # The article's table: pinion speed (rpm) -> K_v.
 ARTICLE_KV = ((1000.0, 1.05), (2000.0, 1.50), (5000.0, 2.20), (8000.0, 1.80),
               (10000.0, 1.30))
+# The standards' K_v are tabulated at the article's speeds.
+STANDARD_SPEEDS_RPM = tuple(rpm for rpm, _ in ARTICLE_KV)
+# The model counts as above the standards' envelope only by more than this (K_v units):
+# at standstill both are 1 and round-off must not read as an exceedance.
+_ENVELOPE_MARGIN = 1e-3
+# The bundled pair's rating data, used with the bundled gear pair file.
+DEFAULT_RATING = ('config', 'rating', 'gear_pair_rating.yaml')
 # Modes whose mesh strain-energy share is below this are listed but not marked on plots.
 _MARK_MESH_SHARE = 0.01
 # Only the strongest harmonics are marked on the K_v plot (the higher ones crowd it).
@@ -69,6 +78,10 @@ def _parser():
                         help='upper end of the speed range (rpm, default 10000)')
     parser.add_argument('--plot', metavar='DIR', default=None,
                         help='write kv_vs_speed.png and campbell.png into DIR')
+    parser.add_argument('--rating', metavar='FILE', default=None,
+                        help='rating YAML for the ISO 10300 / AGMA 2003 K_v comparison '
+                             '(default: config/rating/gear_pair_rating.yaml with the '
+                             'default gear pair, none otherwise)')
     return parser
 
 
@@ -218,6 +231,53 @@ def _kv_section(out, analysis, torque, speed_max):
     return sweep, kv, marked
 
 
+def _envelope_bands(sweep, kv, envelope):
+    """Yield (start, stop) index ranges where the model's K_v exceeds the envelope."""
+    above = np.asarray(kv) > np.asarray(envelope) + _ENVELOPE_MARGIN
+    j = 0
+    while j < len(above):
+        if above[j]:
+            start = j
+            while j < len(above) and above[j]:
+                j += 1
+            yield start, j
+        j += 1
+
+
+def _standards_section(out, analysis, rating_data, torque, sweep, kv, marked):
+    """Print the model's K_v beside ISO 10300-1 B and C and AGMA 2003 (docs/rating.md 11)."""
+    from hypoid_ros.rating import speed_curves
+    _heading(out, 'K_v beside ISO 10300-1 and AGMA 2003 at {:.1f} N m (docs/rating.md '
+             'section 11)'.format(torque))
+    _line(out, 'rating data: {}'.format(rating_data.source))
+    for name, rpm in speed_curves.resonance_speeds_rpm(rating_data, torque).items():
+        _line(out, '  {} resonance speed n_E1 = {:.0f} rpm'.format(name, rpm))
+    speeds = np.array(STANDARD_SPEEDS_RPM)
+    at = speed_curves.kv_over_speed(rating_data, speeds, torque)
+    model = analysis.kv(speeds, torque)
+    names = list(at)
+    _line(out, '{:>7} {:>9} '.format('rpm', 'model') + ' '.join(
+        '{:>16}'.format(n) for n in names))
+    for i, speed in enumerate(speeds):
+        _line(out, '{:>7.0f} {:>9.3f} '.format(speed, model[i]) + ' '.join(
+            '{:>16.3f}'.format(at[n][i]) for n in names))
+    curves = speed_curves.kv_over_speed(rating_data, sweep, torque)
+    envelope = np.max(np.vstack(list(curves.values())), axis=0)
+    bands = list(_envelope_bands(sweep, kv, envelope))
+    if not bands:
+        _line(out, 'the model stays within the envelope of the standards over 0..{:.0f} '
+              'rpm'.format(sweep[-1]))
+    for start, stop in bands:
+        peak = start + int(np.argmax(kv[start:stop]))
+        near = _nearest_critical(marked, sweep[peak])
+        _line(out, 'model above the envelope of the standards at {:.0f}..{:.0f} rpm: K_v {:.3f}'
+              ' against {:.3f} at {:.0f} rpm{}'.format(
+                  sweep[start], sweep[stop - 1], kv[peak], envelope[peak], sweep[peak],
+                  '' if near is None else ' <- mode {} h={} at {:.0f} rpm ({})'.format(
+                      near.mode_index + 1, near.harmonic, near.speed_rpm, near.mode_label)))
+    return curves
+
+
 def _assumption_section(out, analysis):
     _heading(out, 'Assumptions in use (not given by the article; theory 11)')
     for item in analysis.source_config.assumptions:
@@ -229,8 +289,14 @@ def _assumption_section(out, analysis):
         analysis.dof_model, analysis.damping_model, analysis.ratio.choice))
 
 
-def write_report(out, analysis, torque, speed_max):
-    """Write the whole report for ``analysis`` to the text stream ``out``."""
+def write_report(out, analysis, torque, speed_max, rating_data=None):
+    """
+    Write the whole report for ``analysis`` to the text stream ``out``.
+
+    With ``rating_data`` (:class:`hypoid_ros.rating.data.RatingData`) the model's K_v is
+    set beside the standards' (returned as the last item: {curve name: K_v over the sweep},
+    else None).
+    """
     _line(out, 'Hypoid gear pair dynamic load report')
     _line(out, 'source: {}'.format(analysis.source_config.source))
     _geometry_section(out, analysis)
@@ -238,21 +304,35 @@ def write_report(out, analysis, torque, speed_max):
     modes = _modes_section(out, analysis)
     _critical_section(out, analysis, modes, speed_max)
     sweep, kv, marked = _kv_section(out, analysis, torque, speed_max)
+    standards = None
+    if rating_data is not None:
+        standards = _standards_section(out, analysis, rating_data, torque, sweep, kv, marked)
     _assumption_section(out, analysis)
-    return modes, sweep, kv, marked
+    return modes, sweep, kv, marked, standards
 
 
-def _plots(directory, analysis, modes, sweep, kv, marked, speed_max):
+def _plots(directory, analysis, modes, sweep, kv, marked, standards, speed_max):
     from hypoid_ros.dynamics import plots
     os.makedirs(directory, exist_ok=True)
     marked = [c for c in marked if c.harmonic <= _MARK_HARMONICS]
     kv_path = plots.plot_kv(
         os.path.join(directory, 'kv_vs_speed.png'), sweep, kv, marked,
-        article=([s for s, _ in ARTICLE_KV], [k for _, k in ARTICLE_KV]))
+        article=([s for s, _ in ARTICLE_KV], [k for _, k in ARTICLE_KV]),
+        standards=standards)
     campbell = plots.plot_campbell(
         os.path.join(directory, 'campbell.png'), modes.frequencies_hz, modes.labels,
         analysis.pinion_teeth, [int(h) for h in analysis.excitation.orders], speed_max)
     return kv_path, campbell
+
+
+def _rating_data(args):
+    """Load the rating data the comparison uses, or None (see the --rating help)."""
+    from hypoid_ros.rating.data import load_rating_data
+    if args.rating:
+        return load_rating_data(args.rating)
+    if args.config is None:
+        return load_rating_data(share_path(*DEFAULT_RATING))
+    return None
 
 
 def main(argv=None):
@@ -279,7 +359,11 @@ def main(argv=None):
         torque = config.load_torque_n_m if args.torque is None else args.torque
         if torque == 0.0:
             raise _UsageError('--torque must be non-zero (K_v is referenced to the load)')
-        result = write_report(sys.stdout, analysis, torque, args.speed_max)
+        try:
+            rating_data = _rating_data(args)
+        except cfg.ConfigError as exc:
+            raise _UsageError('invalid rating data: {}'.format(exc))
+        result = write_report(sys.stdout, analysis, torque, args.speed_max, rating_data)
         if args.plot:
             paths = _plots(args.plot, analysis, *result, speed_max=args.speed_max)
             _line(sys.stdout)

@@ -79,3 +79,49 @@ def test_bad_file_content(tmp_path, capsys):
     assert report_cli.main([str(path)]) == 2
     err = capsys.readouterr().err
     assert err.count('\n') == 1 and 'invalid gear pair data' in err
+
+
+def test_standards_beside_the_model(default_output):
+    code, text = default_output
+    assert code == 0
+    section = text.split('K_v beside ISO 10300-1 and AGMA 2003')[1].split('Assumptions')[0]
+    header = re.search(r'^\s*rpm\s+model\s+(.*)$', section, re.M).group(1)
+    assert header.split() == ['ISO', 'B', '(solid)', 'ISO', 'B', '(inertias)', 'ISO', 'C',
+                              'AGMA', '2003']
+    rows = re.findall(r'^\s*(\d+)\s+(\d\.\d{3})\s+(\d\.\d{3})\s+(\d\.\d{3})\s+(\d\.\d{3})'
+                      r'\s+(\d\.\d{3})\s*$', section, re.M)
+    assert [float(r[0]) for r in rows] == list(report_cli.STANDARD_SPEEDS_RPM)
+    for row in rows:
+        solid, inertias = float(row[2]), float(row[3])
+        # The article's pinion inertia is 50 times a solid disc's: Method B's resonance
+        # speed falls into the speed range and lifts K_v far above the solid-blank value.
+        assert 1.0 < solid < inertias
+    assert 'resonance speed n_E1' in section
+    assert ('model stays within the envelope' in section
+            or 'model above the envelope' in section)
+
+
+def test_standards_comparison_needs_rating_data_for_another_pair(tmp_path):
+    from hypoid_ros.paths import share_path
+    copy = tmp_path / 'pair.yaml'
+    copy.write_text(open(share_path('config', 'gear_pair.yaml'), encoding='utf-8').read(),
+                    encoding='utf-8')
+    buffer = io.StringIO()
+    with contextlib.redirect_stdout(buffer):
+        assert report_cli.main([str(copy), '--dof', '2dof']) == 0
+    assert 'K_v beside ISO 10300-1' not in buffer.getvalue()
+    buffer = io.StringIO()
+    rating = share_path('config', 'rating', 'gear_pair_rating.yaml')
+    with contextlib.redirect_stdout(buffer):
+        assert report_cli.main([str(copy), '--dof', '2dof', '--rating', rating]) == 0
+    # The 2-DOF model's mesh mode near 2800 rpm rises above every standard's curve.
+    assert 'model above the envelope' in buffer.getvalue()
+    assert '<- mode 1 h=1' in buffer.getvalue()
+
+
+def test_bad_rating_file_is_one_line(tmp_path, capsys):
+    bad = tmp_path / 'rating.yaml'
+    bad.write_text('pair: {z_1: 3}\n')
+    assert report_cli.main(['--rating', str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1 and 'invalid rating data' in err
