@@ -21,6 +21,8 @@ from hypoid_ros.rating import dynamic_factor as dyn
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.unit
+
 
 def test_method_c_by_hand():
     # Grade B = 8 at 10 m/s: X = 0.25 * 4^0.667, A = 50 + 56 (1 - X).

@@ -29,6 +29,8 @@ from hypoid_ros.paths import share_path
 from hypoid_ros.rating import load_rating_data, rate, stresses
 import pytest
 
+pytestmark = pytest.mark.unit
+
 DEG = math.pi / 180.0
 
 

@@ -19,6 +19,8 @@ from hypoid_ros.rating import y_nt, z_nt
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.unit
+
 
 def test_corner_points():
     assert z_nt(1.0e+4) == 1.6 and z_nt(5.0e+7) == pytest.approx(1.0)

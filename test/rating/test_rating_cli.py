@@ -24,6 +24,8 @@ from hypoid_ros.rating import cli
 import pytest
 import yaml
 
+pytestmark = pytest.mark.unit
+
 JSON_KEYS = ('K_v_method_b', 'K_v_method_c', 'K_v_agma', 'n_E1_rpm', 'N', 'F_mt1_N',
              'sigma_H_MPa', 'sigma_F1_MPa', 'sigma_F2_MPa', 'S_H', 'S_F1', 'S_F2')
 

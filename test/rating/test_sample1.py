@@ -21,6 +21,8 @@ from hypoid_ros.paths import share_path
 from hypoid_ros.rating import load_rating_data, rate
 import pytest
 
+pytestmark = pytest.mark.unit
+
 # Published results of Sample 1 (docs/rating.md section 10): trace symbol -> value.
 # Angles in degrees (the trace holds radians).
 PUBLISHED = {

@@ -24,6 +24,8 @@ from hypoid_ros.rating.speed_curves import (
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.unit
+
 
 @pytest.fixture(scope='module')
 def data():
