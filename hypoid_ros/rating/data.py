@@ -19,13 +19,19 @@ Keys are named after the symbols of ISO 10300 with the unit in the name (``d_m_m
 ``beta_m_deg``, ``T_1_N_m``). The standard works in mm, N and N/mm^2 (MPa), so lengths stay
 in mm here; angles are converted to radians once, at load. Any problem raises
 :class:`RatingDataError`, whose message names the key, the value and the accepted range.
+
+A top-level ``gear_pair: FILE`` (relative to the rating file) takes the geometry the
+dynamic model also uses -- teeth, mean diameters, pitch-cone, spiral and pressure angles,
+face width, cutter radius, offset, shaft angle, load torque, inertias, accuracy grade --
+from that gear pair file, so it is entered once; the rating file then must not repeat it.
 """
 
+import copy
 from dataclasses import dataclass
 import math
 import os
 
-from hypoid_ros.dynamics.config import _Reader, ConfigError
+from hypoid_ros.dynamics.config import _Reader, ConfigError, load_gear_pair
 import yaml
 
 # One error type for every bad value: the gear pair loader's, so that the message format
@@ -138,20 +144,86 @@ def load_rating_data(path):
     Load and check a rating YAML file; return a frozen :class:`RatingData`.
 
     :raises RatingDataError: a key is missing, unknown or out of range (the message names
-        it and the accepted range).
-    :raises OSError: the file cannot be read.
+        it and the accepted range), also in a linked gear pair file.
+    :raises OSError: a file cannot be read.
     """
+    path = os.fspath(path)
     source = os.path.basename(path)
     with open(path, 'r', encoding='utf-8') as stream:
         try:
             raw = yaml.safe_load(stream)
         except yaml.YAMLError as exc:
             raise RatingDataError('<file>', str(exc).splitlines()[0], 'valid YAML', source)
-    return rating_data_from_dict(raw, source)
+    return rating_data_from_dict(raw, source, os.path.dirname(os.path.abspath(path)))
 
 
-def rating_data_from_dict(raw, source='<dict>'):
-    """Check a parsed rating mapping (the YAML structure) and freeze it."""
+def _mm(metres):
+    return metres * 1e3
+
+
+def _deg(radians):
+    return math.degrees(radians)
+
+
+def shared_geometry(model):
+    """
+    Return {block: {key: value}} of the rating keys a gear pair file gives (YAML units).
+
+    :param model: :class:`hypoid_ros.dynamics.config.GearPairConfig`, data as given (the
+        ``ratio_identity: derive`` choice of the model is not applied here).
+    """
+    p, g = model.pinion, model.gear
+    if p.pressure_angle_rad != g.pressure_angle_rad:
+        raise RatingDataError('gear.pressure_angle_deg', _deg(g.pressure_angle_rad),
+                              'equal to the pinion pressure angle (one normal pressure '
+                              'angle per flank in the rating)', model.source)
+
+    def member(m):
+        return dict(d_m_mm=_mm(2.0 * m.mean_radius_m), delta_deg=_deg(m.pitch_cone_angle_rad),
+                    beta_m_deg=_deg(m.spiral_angle_rad), J_kg_m2=m.polar_inertia_kg_m2)
+
+    pressure = _deg(p.pressure_angle_rad)
+    return {
+        'pair': dict(z_1=p.teeth, z_2=g.teeth, Sigma_deg=_deg(model.shaft_angle_rad),
+                     a_mm=_mm(model.offset_m), T_1_N_m=model.load_torque_n_m,
+                     b_mm=_mm(g.face_width_m), alpha_nD_deg=pressure, alpha_nC_deg=pressure,
+                     r_c0_mm=_mm(g.cutter_diameter_m) / 2.0),
+        'pinion': member(p),
+        'wheel': member(g),
+        # The coarser of the two grades governs.
+        'factors': dict(B_ISO17485=max(p.accuracy_grade, g.accuracy_grade)),
+    }
+
+
+def _merge_gear_pair(raw, source, base_dir):
+    """Fill the geometry a linked gear pair file gives into the raw rating mapping."""
+    if not isinstance(raw, dict) or 'gear_pair' not in raw:
+        return raw
+    raw = copy.deepcopy(raw)
+    link = raw.pop('gear_pair')
+    if not isinstance(link, str) or not link:
+        raise RatingDataError('gear_pair', link, 'the path of a gear pair YAML file', source)
+    path = link if os.path.isabs(link) else os.path.join(base_dir or '.', link)
+    for block, values in shared_geometry(load_gear_pair(path)).items():
+        target = raw.setdefault(block, {})
+        if not isinstance(target, dict):
+            continue  # the reader reports the malformed block
+        for key, value in values.items():
+            if key in target:
+                raise RatingDataError('{}.{}'.format(block, key), target[key],
+                                      'not given here: the gear pair file {} gives it'
+                                      .format(link), source)
+            target[key] = value
+    return raw
+
+
+def rating_data_from_dict(raw, source='<dict>', base_dir=None):
+    """
+    Check a parsed rating mapping (the YAML structure) and freeze it.
+
+    :param base_dir: folder a relative ``gear_pair`` link is resolved against.
+    """
+    raw = _merge_gear_pair(raw, source, base_dir)
     root = _Reader(raw, '', source)
     pair = root.child('pair')
     factors = root.child('factors')

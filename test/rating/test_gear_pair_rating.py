@@ -16,9 +16,10 @@
 """
 The bundled hypoid pair (45 mm offset): hypoid terms by hand, and agreement with the model.
 
-The rating file config/rating/gear_pair_rating.yaml and the model's config/gear_pair.yaml
-carry the article's geometry twice; these tests hold them to the same numbers, and the
-model's static mesh force to the rating's normal force F_mt1 / (cos alpha_n cos beta_m1).
+The rating file config/rating/gear_pair_rating.yaml takes the article's geometry from the
+model's config/gear_pair.yaml (entered once); these tests hold the two to the same numbers,
+and the model's static mesh force to the rating's normal force
+F_mt1 / (cos alpha_n cos beta_m1).
 """
 
 from dataclasses import replace
@@ -26,8 +27,9 @@ import math
 
 from hypoid_ros.dynamics import config as model_config, geometry
 from hypoid_ros.paths import share_path
-from hypoid_ros.rating import load_rating_data, rate, stresses
+from hypoid_ros.rating import load_rating_data, rate, RatingDataError, stresses
 import pytest
+import yaml
 
 pytestmark = pytest.mark.unit
 
@@ -132,3 +134,45 @@ def test_stresses_for_a_given_force(data):
         math.sqrt(2.0) * one['sigma_H_MPa'] / math.sqrt(one['K_H_alpha']), rel=1e-12)
     with pytest.raises(ValueError, match='F_mt1_N'):
         stresses(data, float('nan'))
+
+
+def _linked_copy(tmp_path, edit_pair=None, edit_rating=None):
+    """Copy the bundled gear pair and rating files into tmp_path, editing either."""
+    with open(share_path('config', 'gear_pair.yaml'), encoding='utf-8') as stream:
+        pair = yaml.safe_load(stream)
+    with open(share_path('config', 'rating', 'gear_pair_rating.yaml'), encoding='utf-8') as s:
+        rating = yaml.safe_load(s)
+    (edit_pair or (lambda d: None))(pair)
+    (edit_rating or (lambda d: None))(rating)
+    (tmp_path / 'pair.yaml').write_text(yaml.safe_dump(pair), encoding='utf-8')
+    rating['gear_pair'] = 'pair.yaml'
+    (tmp_path / 'rating.yaml').write_text(yaml.safe_dump(rating), encoding='utf-8')
+    return tmp_path / 'rating.yaml'
+
+
+def test_geometry_comes_from_the_gear_pair_file(tmp_path):
+    def edit(pair):
+        pair['pair']['load_torque_N_m'] = 250.0
+        pair['gear']['spiral_angle_deg'] = 32.0
+
+    data = load_rating_data(_linked_copy(tmp_path, edit_pair=edit))
+    assert data.T_1_N_m == 250.0
+    assert data.wheel.beta_m_rad == pytest.approx(32.0 * DEG)
+    summary, _ = rate(data)
+    assert summary['F_mt1_N'] == pytest.approx(2000.0 * 250.0 / 57.5)
+
+
+def test_geometry_given_twice_is_rejected(tmp_path):
+    def edit(rating):
+        rating['pinion']['d_m_mm'] = 60.0
+
+    with pytest.raises(RatingDataError, match=r'pinion\.d_m_mm .*gear pair file'):
+        load_rating_data(_linked_copy(tmp_path, edit_rating=edit))
+
+
+def test_bad_gear_pair_file_names_its_field(tmp_path):
+    def edit(pair):
+        pair['pinion']['teeth'] = 2
+
+    with pytest.raises(RatingDataError, match=r'pinion\.teeth'):
+        load_rating_data(_linked_copy(tmp_path, edit_pair=edit))
