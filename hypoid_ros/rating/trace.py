@@ -15,6 +15,7 @@
 """A calculation trace: every intermediate value with its symbol, unit and equation."""
 
 from dataclasses import dataclass
+import math
 
 
 @dataclass(frozen=True)
@@ -41,7 +42,17 @@ class Trace:
         self.part = part
 
     def add(self, symbol, value, unit, equation, description):
-        """Record ``value`` and return it, so a formula can be traced where it is computed."""
+        """
+        Record ``value`` and return it, so a formula can be traced where it is computed.
+
+        :raises ArithmeticError: the value is not a finite real number (data outside the
+            standard's geometry, e.g. a negative root under a fractional power): no NaN or
+            complex value ever leaves the rating.
+        """
+        if isinstance(value, complex) or not math.isfinite(value):
+            raise ArithmeticError('{} ({}) = {}: not a finite real number'.format(
+                symbol, equation, value))
+        value = float(value)
         self.entries.append(Entry(self.part, symbol, value, unit, equation, description))
         return value
 
@@ -58,9 +69,5 @@ class Trace:
                 part = e.part
                 yield ''
                 yield '== {}'.format(part)
-            if isinstance(e.value, str):
-                shown = e.value
-            else:
-                shown = '{:.6g}'.format(e.value)
-            yield '  {:<14} {:<16} = {:>12} {:<10} {}'.format(
-                e.equation, e.symbol, shown, e.unit, e.description)
+            yield '  {:<14} {:<16} = {:>12.6g} {:<10} {}'.format(
+                e.equation, e.symbol, e.value, e.unit, e.description)

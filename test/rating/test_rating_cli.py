@@ -98,3 +98,19 @@ def test_unknown_key_and_missing_file(tmp_path):
 def test_help_exits_zero():
     code, out, _ = _run(['--help'])
     assert code == 0 and '--json' in out
+
+
+def test_data_without_a_valid_tooth_form_exit_2(tmp_path):
+    # A tool edge radius of 20 mm on a 3.2 mm module: no root fillet exists.
+    code, out, err = _run([_bad_file(tmp_path, 'pinion', 'rho_a0_mm', 20.0)])
+    assert code == 2 and out == ''
+    assert err.count('\n') == 1 and 'no valid gear geometry' in err
+
+
+def test_trace_refuses_values_that_are_not_finite_reals():
+    from hypoid_ros.rating.trace import Trace
+    trace = Trace()
+    for bad in (float('nan'), float('inf'), (-1.0) ** 0.5):
+        with pytest.raises(ArithmeticError, match='Y_Sa1'):
+            trace.add('Y_Sa1', bad, '-', '3:24', 'stress correction factor')
+    assert trace.entries == []
