@@ -56,7 +56,8 @@ def prepare(data, trace):
                     sigma_FP=root.permissible_root(data, root_geometry, trace))
 
 
-def _forces(data, F_mt1_N, trace):
+def virtual_tangential_force(data, F_mt1_N, trace):
+    """Trace F_mt1 and F_mt2 and return F_vmt (N), the virtual gears' force (1:1-1:3)."""
     t = trace.add
     trace.section('ISO 10300-1 clause 6: forces')
     F_mt1 = t('F_mt1', F_mt1_N, 'N', '1:1', 'pinion tangential force at the mean point')
@@ -70,7 +71,7 @@ def _forces(data, F_mt1_N, trace):
 def _loaded(prep, F_mt1_N, K_v, trace):
     """Stresses and safety factors for one force and dynamic factor (the load part)."""
     data, vg, t = prep.data, prep.vg, trace.add
-    F_vmt = _forces(data, F_mt1_N, trace)
+    F_vmt = virtual_tangential_force(data, F_mt1_N, trace)
     mb = dyn.method_b(data, vg, F_vmt, trace)
     if K_v is None:
         K_v = mb.kv(data.n_1_rpm)
