@@ -69,5 +69,7 @@ class Trace:
                 part = e.part
                 yield ''
                 yield '== {}'.format(part)
-            yield '  {:<14} {:<16} = {:>12.6g} {:<10} {}'.format(
-                e.equation, e.symbol, e.value, e.unit, e.description)
+            # Angles are kept in rad; the standard states them in degrees.
+            extra = ' ({:.4f} deg)'.format(math.degrees(e.value)) if e.unit == 'rad' else ''
+            yield '  {:<14} {:<16} = {:>12.6g} {:<10} {}{}'.format(
+                e.equation, e.symbol, e.value, e.unit, e.description, extra)
