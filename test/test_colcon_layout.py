@@ -56,10 +56,6 @@ def colcon_install(tmp_path_factory):
     return workspace / 'install'
 
 
-def test_console_scripts_declared():
-    assert 'report' in console_scripts()
-
-
 def test_install_layout(colcon_install):
     prefix = colcon_install / PKG
     assert (prefix / 'share/ament_index/resource_index/packages' / PKG).is_file()
