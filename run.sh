@@ -26,8 +26,20 @@ ensure_venv() {
   local want stamp
   want=$(sha256sum "$here/requirements.txt" | cut -d' ' -f1)
   stamp="$venv/.hypoid_requirements.sha256"
-  if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ] \
-      || ! "$venv/bin/python" -c 'import rclpy, std_msgs, numpy, scipy, mcap, pytest' 2>/dev/null; then
+  # The import check costs half a second; it is skipped while nothing was installed into or
+  # removed from site-packages since it last passed (the stamp is newer than the folder).
+  local site need_install=
+  site=$(ls -d "$venv"/lib/python3*/site-packages 2>/dev/null | head -n 1)
+  if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+    need_install=1
+  elif [ -z "$site" ] || [ "$site" -nt "$stamp" ]; then
+    if "$venv/bin/python" -c 'import rclpy, std_msgs, numpy, scipy, mcap, pytest' 2>/dev/null; then
+      touch "$stamp"
+    else
+      need_install=1
+    fi
+  fi
+  if [ -n "$need_install" ]; then
     log "installing pinned requirements (ROS 2 Jazzy wheels, numpy, scipy, mcap, test tools)"
     "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
       -r "$here/requirements.txt" 2>&1 | grep -v '^WARNING: Location' >&2 || true

@@ -15,7 +15,7 @@
 """
 Benchmark: K_v at 2,000 speeds x 10 harmonics, vectorised against a naive dense loop.
 
-Run as ``python test/benchmarks/bench_kv.py``. The vectorised path diagonalises the
+Run as ``bash run.sh exec python test/benchmarks/bench_kv.py``. The vectorised path diagonalises the
 first-order elastic system once (docs/theory.md section 7.3) and evaluates every
 (speed, harmonic) pair as a sum over poles; the reference solves
 ``[-w^2 M + i w C + K_bar] x = F`` densely for each pair in a Python loop. Both give the
@@ -24,17 +24,13 @@ that they agree to a relative 1e-9 and prints the speed-up.
 """
 
 import math
-import os
-import sys
 import time
 import warnings
 
-sys.path.insert(0, os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..')))
-
-from hypoid_ros.dynamics import geometry as geo  # noqa: E402
-from hypoid_ros.dynamics import response as rsp  # noqa: E402
-from hypoid_ros.dynamics.analysis import GearPairAnalysis, RPM  # noqa: E402
-import numpy as np  # noqa: E402
+from hypoid_ros.dynamics import geometry as geo
+from hypoid_ros.dynamics import response as rsp
+from hypoid_ros.dynamics.analysis import GearPairAnalysis, RPM
+import numpy as np
 
 N_SPEEDS = 2000
 TORQUE = 100.0
