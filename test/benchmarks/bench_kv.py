@@ -15,8 +15,8 @@
 """
 Benchmark: K_v at 2,000 speeds x 10 harmonics, vectorised against a naive dense loop.
 
-Run as ``bash run.sh exec python test/benchmarks/bench_kv.py``. The vectorised path diagonalises the
-first-order elastic system once (docs/theory.md section 7.3) and evaluates every
+Run as ``bash run.sh exec python test/benchmarks/bench_kv.py``. The vectorised path
+diagonalises the first-order elastic system once (docs/theory.md section 7.3) and evaluates every
 (speed, harmonic) pair as a sum over poles; the reference solves
 ``[-w^2 M + i w C + K_bar] x = F`` densely for each pair in a Python loop. Both give the
 mesh-force harmonics, then K_v through the same cycle reconstruction; the script checks
@@ -24,6 +24,7 @@ that they agree to a relative 1e-9 and prints the speed-up.
 """
 
 import math
+import sys
 import time
 import warnings
 
