@@ -18,6 +18,7 @@ from hypoid_ros import safe_yaml
 from hypoid_ros.cli_errors import one_line, quote
 from hypoid_ros.dynamics import config as dyn_config
 from hypoid_ros.monitor.config import ConfigError as MonitorConfigError, MonitorConfig
+from hypoid_ros.rating.data import load_rating_data, RatingDataError
 from hypoid_ros.surface.options import load_surface_options, SurfaceOptionsError
 import pytest
 import yaml
@@ -88,6 +89,18 @@ def test_gear_pair_alias_bomb_and_binary_file(tmp_path):
     binary.write_bytes(b'\x89PNG\r\n\x1a\n\xff\xd8\xff')
     with pytest.raises(dyn_config.ConfigError) as info:
         dyn_config.load_gear_pair(binary)
+    assert 'not a UTF-8 text file' in str(info.value)
+
+
+def test_rating_file_alias_bomb_and_binary_file(tmp_path):
+    bomb = tmp_path / 'rating.yaml'
+    bomb.write_text(alias_bomb(key='rating'))
+    with pytest.raises(RatingDataError) as info:
+        load_rating_data(bomb)
+    assert 'refused' in str(info.value) and len(str(info.value)) < 300
+    bomb.write_bytes(b'rating:\n  name: \xe9\n')
+    with pytest.raises(RatingDataError) as info:
+        load_rating_data(bomb)
     assert 'not a UTF-8 text file' in str(info.value)
 
 

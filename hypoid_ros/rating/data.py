@@ -31,8 +31,8 @@ from dataclasses import dataclass
 import math
 import os
 
+from hypoid_ros import safe_yaml
 from hypoid_ros.dynamics.config import _Reader, ConfigError, load_gear_pair
-import yaml
 
 # One error type for every bad value: the gear pair loader's, so that the message format
 # (``file: key = value: expected range``) is the same across the package.
@@ -149,11 +149,10 @@ def load_rating_data(path):
     """
     path = os.fspath(path)
     source = os.path.basename(path)
-    with open(path, 'r', encoding='utf-8') as stream:
-        try:
-            raw = yaml.safe_load(stream)
-        except yaml.YAMLError as exc:
-            raise RatingDataError('<file>', str(exc).splitlines()[0], 'valid YAML', source)
+    try:
+        raw = safe_yaml.load_file(path)
+    except safe_yaml.YamlError as exc:
+        raise RatingDataError('<file>', exc.problem, 'valid YAML', source) from None
     return rating_data_from_dict(raw, source, os.path.dirname(os.path.abspath(path)))
 
 
