@@ -31,6 +31,7 @@ CONSOLE_SCRIPTS = {
     'make_sample_bags': 'hypoid_ros.ros.make_sample_bags:main',
     'validation_report': 'hypoid_ros.validation_report:main',
     'analyze': 'hypoid_ros.ros.analyze_cli:main',
+    'rating': 'hypoid_ros.rating.cli:main',
 }
 
 
@@ -50,8 +51,10 @@ setup(
         share('config', '*.yaml'),
         share('config', '*.npz'),
         share('config', '*.json'),
+        share(os.path.join('config', 'rating'), '*.yaml'),
         share('launch', '*.launch.py'),
         share('bags', '*'),
+        share('bags/drive_cycles', '*'),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -16,8 +16,11 @@
 Launch the hypoid_ros monitor node with its parameters file.
 
 ros2 launch hypoid_ros monitor.launch.py [params_file:=<yaml>] [namespace:=<ns>]
-    [use_sim_time:=true] [log_level:=info]
+    [use_sim_time:=true] [log_level:=info] [mcap:=false]
     [publish_mesh_frame:=true mesh_frame_parent:=<frame> mesh_frame_x:=<m> ...]
+
+``mcap`` turns MCAP recording on or off (parameter ``mcap_enabled``); it overrides the value
+in the params file, and is on unless given, like the shipped config/monitor.yaml.
 
 ``pinion_mesh_force`` is expressed in the node's ``frame_id`` (default ``pinion_mesh``):
 origin at the mean mesh point, x tangential, y radial, z along the pinion axis. Where a TF
@@ -88,6 +91,9 @@ def generate_launch_description():
         DeclareLaunchArgument(
             'log_level', default_value='info', description='Logger level of the node'),
         DeclareLaunchArgument(
+            'mcap', default_value='true', choices=['true', 'false'],
+            description='Record the monitor topics to MCAP (overrides mcap_enabled)'),
+        DeclareLaunchArgument(
             'publish_mesh_frame', default_value='false',
             description='Publish a static transform mesh_frame_parent -> mesh_frame_id'),
         *mesh_frame_arguments,
@@ -99,7 +105,8 @@ def generate_launch_description():
             parameters=[
                 LaunchConfiguration('params_file'),
                 {'use_sim_time': ParameterValue(
-                    LaunchConfiguration('use_sim_time'), value_type=bool)},
+                    LaunchConfiguration('use_sim_time'), value_type=bool),
+                 'mcap_enabled': ParameterValue(LaunchConfiguration('mcap'), value_type=bool)},
             ],
             arguments=['--ros-args', '--log-level', LaunchConfiguration('log_level')],
             output='screen',

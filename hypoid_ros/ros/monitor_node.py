@@ -52,11 +52,13 @@ from typing import Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
+from hypoid_ros.cli_errors import fail, USAGE
 from hypoid_ros.monitor.config import (
     config_field_names, ConfigError, INPUT_MODE_JOINT_STATE, MonitorConfig, NodeConfig)
 from hypoid_ros.monitor.core import Level, MonitorCore, WarningEvent
 from hypoid_ros.paths import share_path
 from hypoid_ros.ros import diagnostics as diag
+from hypoid_ros.ros import ros_args
 from hypoid_ros.ros.parameters import declare_config, split_updates
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
@@ -70,7 +72,7 @@ from std_msgs.msg import Float64
 
 NODE_NAME = 'hypoid_monitor'
 # Longest period of the node's one timer: staleness and warning repeats are checked this
-# often, /diagnostics goes out on every n-th tick.
+# often; /diagnostics goes out on the first tick of each diagnostics period.
 TICK_PERIOD_S = 0.1
 # Graph look-ups for the publishers' QoS of an input topic before the subscription's is kept.
 QOS_LOOKUPS = 20
@@ -561,7 +563,12 @@ def run(args=None, *, surface=None) -> int:
     _ShutdownSignals()
     # SIGINT and SIGTERM both shut the context down, so spin returns and the recorder's
     # bag is finished in destroy_node().
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
+    try:
+        # Parsed first: rcl would log its own error line before rclpy.init raises.
+        ros_args.split_ros_args('monitor', sys.argv[1:] if args is None else args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
+    except (ros_args.RosArgsError, RuntimeError) as exc:
+        return fail('monitor', f'--ros-args: {ros_args.describe_rcl_error(exc)}', USAGE)
     node = None
     code = 0
     try:
