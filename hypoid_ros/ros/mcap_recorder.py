@@ -510,6 +510,11 @@ class McapRecorder:
                 item = queue.popleft()
                 topic, data, log_time_ns, publish_time_ns = item
                 size = len(data) + _MESSAGE_OVERHEAD
+                if (log_time_ns >= open_file.deadline and size <= open_file.budget and
+                        log_time_ns - summary.end_ns > self._max_file_ns):
+                    # A clock jump (a sim clock starting, a pause longer than a whole file),
+                    # not recorded time: the file's period starts again from here.
+                    open_file.deadline = log_time_ns + self._max_file_ns
                 if size > open_file.budget or log_time_ns >= open_file.deadline:
                     self._settle(summary, added)
                     added = 0

@@ -174,6 +174,18 @@ def test_rotation_by_duration_keeps_every_message(tmp_path, ros_io):
     assert _read_all(ros_io, files) == [(t, lt, m.data) for t, m, lt, _ in messages]
 
 
+def test_a_clock_jump_does_not_start_a_new_file(tmp_path, ros_io):
+    # A node on sim time logs at 0 until /clock arrives, then at the bag's epoch.
+    times = [0, 1_000_000] + [T0 + i * 10_000_000 for i in range(150)]
+    messages = [('/pinion_speed', Float64(data=float(i)), t, None) for i, t in enumerate(times)]
+    recorder = _record(tmp_path, messages, max_file_duration_s=1.0)
+    files = recorder.stats.files
+    # 0 and 1 ms, then 1.0 s of recorded time from T0 in the first file, the rest after.
+    assert len(files) == 2
+    assert [lt for _, lt, _, _ in ros_io.read_with_mcap_ros2(files[1])][0] == T0 + 1_000_000_000
+    assert _read_all(ros_io, files) == [(t, lt, m.data) for t, m, lt, _ in messages]
+
+
 class _StalledRecorder(McapRecorder):
     """Recorder whose file opening waits for a signal, so the queue cannot drain."""
 
