@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Resonance alert logic: hysteresis latches with dwell, speed trend and time to a critical band.
+Resonance alerts: hysteresis latches with dwell over the conditions of monitor.conditions.
 
 A critical speed omega_c is *dangerous* when the surface predicts a K_v peak in its band of at
 least ``kv_warn``. Its band is omega_c +/- m * zeta * omega_c: m = 1 is the half-power band of
@@ -22,11 +22,10 @@ is within 1/sqrt(2) of its peak. Raising uses ``band_set_zeta_multiple``, cleari
 ``band_clear_zeta_multiple``, so a speed hovering at the band edge does not chatter.
 """
 
-from bisect import bisect_left
-from collections import deque
-import math
-from typing import Callable, Iterable, NamedTuple, Optional, Sequence, Tuple
+from typing import NamedTuple, Optional, Tuple
 
+from hypoid_ros.monitor.conditions import (
+    Approach, CriticalIndex, kv_below, kv_reached, Predicted, trend_usable)
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.surface.sample import CriticalSpeed
 
@@ -73,190 +72,6 @@ class Latch:
         self._pending_since = None
 
 
-class SpeedTrend:
-    """
-    Least-squares slope d|omega|/dt [rad/s^2] over a sliding time window.
-
-    Running sums keep each update O(1) at kHz input rates; times are taken relative to a
-    reference that is moved forward now and then, so the sums never lose precision.
-    """
-
-    def __init__(self, window_s: float):
-        self.window_s = window_s
-        self._samples: deque = deque()
-        self._t0 = 0.0
-        self._clear_sums()
-
-    def _clear_sums(self) -> None:
-        self._n = 0
-        self._st = 0.0
-        self._sy = 0.0
-        self._stt = 0.0
-        self._sty = 0.0
-
-    def _rebase(self, t0: float) -> None:
-        self._t0 = t0
-        self._clear_sums()
-        for t, y in self._samples:
-            self._add_sums(t - t0, y, 1.0)
-
-    def _add_sums(self, x: float, y: float, sign: float) -> None:
-        self._n += int(sign)
-        self._st += sign * x
-        self._sy += sign * y
-        self._stt += sign * x * x
-        self._sty += sign * x * y
-
-    def add(self, t_s: float, speed_abs: float) -> None:
-        """Add a sample of |speed| [rad/s] at time ``t_s``."""
-        if not self._samples:
-            self._t0 = t_s
-        self._samples.append((t_s, speed_abs))
-        self._add_sums(t_s - self._t0, speed_abs, 1.0)
-        while self._samples and t_s - self._samples[0][0] > self.window_s:
-            t_old, y_old = self._samples.popleft()
-            self._add_sums(t_old - self._t0, y_old, -1.0)
-        if t_s - self._t0 > 8.0 * self.window_s:
-            self._rebase(self._samples[0][0])
-
-    def rate(self) -> Optional[float]:
-        """Slope [rad/s^2], None until the window holds enough spread in time."""
-        n = self._n
-        if n < 3:
-            return None
-        span = self._samples[-1][0] - self._samples[0][0]
-        # A slope over a small part of the window is mostly noise.
-        if span < 0.5 * self.window_s:
-            return None
-        den = n * self._stt - self._st * self._st
-        if den <= 0.0:
-            return None
-        return (n * self._sty - self._st * self._sy) / den
-
-    def reset(self, window_s: Optional[float] = None) -> None:
-        """Drop all samples (and optionally change the window)."""
-        if window_s is not None:
-            self.window_s = window_s
-        self._samples.clear()
-        self._clear_sums()
-
-
-def band_half_width(critical: CriticalSpeed, zeta: float, multiple: float) -> float:
-    """Half-width [rad/s] of the band of ``critical``: multiple * zeta * omega_c."""
-    return multiple * zeta * critical.speed_rad_s
-
-
-class Approach(NamedTuple):
-    """A dangerous critical band the speed trend reaches, and when."""
-
-    critical: CriticalSpeed
-    time_s: float
-
-
-class CriticalIndex:
-    """The critical speeds of a surface, sorted, with their bands; lookups by |speed|."""
-
-    def __init__(self, criticals: Iterable[CriticalSpeed], zeta: float):
-        self.criticals: Tuple[CriticalSpeed, ...] = tuple(
-            sorted(criticals, key=lambda c: c.speed_rad_s))
-        self.speeds = [c.speed_rad_s for c in self.criticals]
-        self.zeta = zeta
-        self._band_cache = {}
-
-    def nearest(self, speed_abs: float) -> Optional[CriticalSpeed]:
-        """Critical speed nearest to ``speed_abs`` [rad/s], None when there are none."""
-        if not self.criticals:
-            return None
-        i = bisect_left(self.speeds, speed_abs)
-        best = None
-        for j in (i - 1, i):
-            if 0 <= j < len(self.criticals):
-                c = self.criticals[j]
-                if best is None or abs(c.speed_rad_s - speed_abs) < abs(
-                        best.speed_rad_s - speed_abs):
-                    best = c
-        return best
-
-    def dangerous(self, kv_warn: float) -> Sequence[CriticalSpeed]:
-        """Critical speeds whose predicted K_v peak reaches ``kv_warn``."""
-        return [c for c in self.criticals if c.kv_peak >= kv_warn]
-
-    def _bands(self, kv_warn: float, multiple: float):
-        key = (kv_warn, multiple)
-        bands = self._band_cache.get(key)
-        if bands is None:
-            dangerous = self.dangerous(kv_warn)
-            # Half-widths grow with omega_c, so both edges ascend with the critical speeds.
-            highs = [c.speed_rad_s + band_half_width(c, self.zeta, multiple) for c in dangerous]
-            lows = [c.speed_rad_s - band_half_width(c, self.zeta, multiple) for c in dangerous]
-            bands = (dangerous, lows, highs)
-            if len(self._band_cache) > 16:
-                self._band_cache.clear()
-            self._band_cache[key] = bands
-        return bands
-
-    def in_band(self, speed_abs: float, kv_warn: float, multiple: float,
-                predicted: Optional[Callable[[CriticalSpeed], float]] = None,
-                ) -> Optional[CriticalSpeed]:
-        """
-        Return the dangerous critical whose band holds ``speed_abs`` (closest of several).
-
-        A band is dangerous when its K_v peak over all torques reaches ``kv_warn`` and, when
-        ``predicted`` is given (K_v the surface predicts at the critical speed for the
-        current torque), that prediction reaches it too.
-        """
-        dangerous, lows, highs = self._bands(kv_warn, multiple)
-        hit = None
-        # Bands at and after the first one whose upper edge reaches the speed.
-        for i in range(bisect_left(highs, speed_abs), len(dangerous)):
-            if lows[i] > speed_abs:
-                break
-            c = dangerous[i]
-            if predicted is not None and predicted(c) < kv_warn:
-                continue
-            if hit is None or abs(speed_abs - c.speed_rad_s) < abs(speed_abs - hit.speed_rad_s):
-                hit = c
-        return hit
-
-    def approach(self, speed_abs: float, rate: Optional[float], kv_warn: float,
-                 multiple: float,
-                 predicted: Optional[Callable[[CriticalSpeed], float]] = None,
-                 horizon_s: float = math.inf) -> Optional[Approach]:
-        """
-        First dangerous band the speed reaches at constant ``rate`` [rad/s^2], or None.
-
-        Dangerous as in :meth:`in_band`; bands reached later than ``horizon_s`` are ignored.
-        """
-        if rate is None or rate == 0.0:
-            return None
-        ahead = []
-        for c in self.criticals:
-            if c.kv_peak < kv_warn:
-                continue
-            hw = band_half_width(c, self.zeta, multiple)
-            edge = c.speed_rad_s - hw if rate > 0.0 else c.speed_rad_s + hw
-            distance = edge - speed_abs
-            # Only bands ahead in the direction of travel (already inside is "in band").
-            if distance * rate <= 0.0:
-                continue
-            t = distance / rate
-            if t <= horizon_s:
-                ahead.append((t, c.speed_rad_s, c))
-        # The prediction costs a surface query: ask in order of arrival, stop at the first.
-        for t, _, c in sorted(ahead, key=lambda item: item[:2]):
-            if predicted is None or predicted(c) >= kv_warn:
-                return Approach(c, t)
-        return None
-
-
-def time_to_reach(speed_abs: float, rate: Optional[float], target_rad_s: float) -> float:
-    """Time [s] to reach ``target_rad_s`` at constant ``rate``; inf when moving away or still."""
-    if rate is None or rate == 0.0:
-        return math.inf
-    t = (target_rad_s - speed_abs) / rate
-    return t if t >= 0.0 else math.inf
-
-
 class AlertInputs(NamedTuple):
     """What one evaluation of the alert logic looks at (all SI)."""
 
@@ -266,7 +81,7 @@ class AlertInputs(NamedTuple):
     rate: Optional[float]
     # K_v predicted at a critical speed for the current torque (None: judge bands by their
     # peak over all torques).
-    predicted: Optional[Callable[[CriticalSpeed], float]] = None
+    predicted: Optional[Predicted] = None
     # Lightly loaded while turning: the teeth may rattle.
     light_load: bool = False
 
@@ -312,8 +127,7 @@ class AlertStateMachine:
         in_clear = in_set or idx.in_band(x.speed_abs, cfg.kv_warn, cfg.band_clear_zeta_multiple,
                                          x.predicted)
         self.band_critical = in_clear
-        if cfg.trend_horizon_s > 0.0 and x.rate is not None and \
-                abs(x.rate) >= cfg.trend_min_rate_rad_s2:
+        if trend_usable(x.rate, cfg.trend_horizon_s, cfg.trend_min_rate_rad_s2):
             approach = idx.approach(x.speed_abs, x.rate, cfg.kv_warn,
                                     cfg.band_set_zeta_multiple, x.predicted,
                                     cfg.trend_horizon_s)
@@ -322,19 +136,17 @@ class AlertStateMachine:
         self.approach = approach
 
         kv = x.kv
-        kv_known = kv is not None
         rd, cd = cfg.raise_dwell_s, cfg.clear_dwell_s
         changed = False
         changed |= self.latches['band'].update(
             t_s, in_set is not None, in_clear is None, rd, cd)
         changed |= self.latches['kv_warn'].update(
-            t_s, kv_known and kv >= cfg.kv_warn, not kv_known or kv < cfg.kv_warn_clear, rd, cd)
+            t_s, kv_reached(kv, cfg.kv_warn), kv_below(kv, cfg.kv_warn_clear), rd, cd)
         # Once inside a band the band alert takes over; the early warning has done its job.
         changed |= self.latches['approach'].update(
             t_s, approach is not None, approach is None, rd, cd)
         changed |= self.latches['kv_error'].update(
-            t_s, kv_known and kv >= cfg.kv_error, not kv_known or kv < cfg.kv_error_clear,
-            rd, cd)
+            t_s, kv_reached(kv, cfg.kv_error), kv_below(kv, cfg.kv_error_clear), rd, cd)
         changed |= self.latches['contact_loss'].update(
             t_s, x.contact_loss, not x.contact_loss, rd, cd)
         changed |= self.latches['light_load'].update(

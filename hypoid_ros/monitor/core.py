@@ -26,19 +26,26 @@ The live node, offline bag analysis and the tests run this same code::
 
 ``step`` produces one output per new speed sample (or joint state), so the output rate
 follows the input rate; ``MonitorOutput.publish`` applies the decimation. Everything is
-deterministic in the time values given.
+deterministic in the time values given. The conditions samples are judged by are those of
+hypoid_ros.monitor.conditions; the core holds the latches and the state built on them.
+
+Offline analysis (hypoid_ros.monitor.offline) evaluates those conditions on whole arrays and
+steps the core only at the samples where its state can change: ``carry`` accounts for the
+samples in between, ``step_at_change`` steps with the speed trend computed on the arrays.
 """
 
 from dataclasses import dataclass
 from enum import IntEnum
 import math
-from typing import Optional, Protocol, Sequence, Tuple
+from typing import NamedTuple, Optional, Protocol, Sequence, Tuple
 
-from hypoid_ros.monitor.alert import (
-    AlertInputs, AlertStateMachine, CriticalIndex, SpeedTrend, time_to_reach)
+from hypoid_ros.monitor.alert import AlertInputs, AlertStateMachine
+from hypoid_ros.monitor.conditions import (
+    BLOCK_INVALID, BLOCK_NO_INPUT, BLOCK_NONE, blocking, CriticalIndex, light_load,
+    PAIR_OK, PAIR_UNPAIRED, rattle, sample_finite, time_to_reach)
 from hypoid_ros.monitor.config import MonitorConfig
-from hypoid_ros.monitor.input_pairing import (
-    InputPairing, PAIR_INVALID, PAIR_NO_INPUT, PAIR_OK, PAIR_STALE, RPM_TO_RAD_S)
+from hypoid_ros.monitor.input_pairing import InputPairing, Pair, RPM_TO_RAD_S
+from hypoid_ros.monitor.trend import SpeedTrend
 from hypoid_ros.surface.sample import (
     CriticalSpeed, STATUS_INVALID, STATUS_OK, STATUS_OUT_OF_RANGE, SurfaceSample)
 
@@ -111,6 +118,19 @@ class DiagnosticReport:
     values: KeyValues
 
 
+class Carried(NamedTuple):
+    """Samples received but not stepped since the previous step (``MonitorCore.carry``)."""
+
+    speed_samples: int = 0
+    invalid_speed_samples: int = 0
+    torque_samples: int = 0
+    invalid_torque_samples: int = 0
+    paired: int = 0
+    unpaired: int = 0
+    # Time [s] of the newest paired sample among them, None when none was paired.
+    last_paired_t_s: Optional[float] = None
+
+
 @dataclass(frozen=True)
 class MonitorOutput:
     """Result of one sample. Published values are None when they are not defined."""
@@ -135,10 +155,6 @@ def _fmt(x: Optional[float]) -> str:
     if math.isinf(x):
         return 'inf' if x > 0 else '-inf'
     return f'{x:.6g}'
-
-
-def _finite(*xs: float) -> bool:
-    return all(math.isfinite(x) for x in xs)
 
 
 def _describe(c: CriticalSpeed) -> str:
@@ -203,18 +219,26 @@ class MonitorCore:
         self._sample_level = Level.OK
         self.resets += 1
 
-    def set_counts(self, samples: int, paired: int, unpaired: int,
-                   last_ok_t_s: Optional[float]) -> None:
+    def carry(self, carried: Carried) -> None:
         """
-        Set the sample counters and the time of the newest paired sample.
+        Account for samples that were received but whose steps were left out.
 
-        Offline analysis (hypoid_ros.monitor.offline) steps the core only at the samples
-        that can change its state and accounts for the samples in between with this.
+        For stepping at change points only (offline analysis): the caller has established,
+        with the array forms of hypoid_ros.monitor.conditions, that stepping those samples
+        would have changed no latch, no state and sent no warning. Their counts are added
+        and the time of the newest paired one is kept (it decides when unpaired samples
+        turn stale); their values are not stored, the next ``on_speed``/``on_torque``
+        brings the latest. Call ``step_at_change`` for the next stepped sample.
         """
-        self.samples = samples
-        self.paired = paired
-        self.unpaired = unpaired
-        self._last_ok_t = last_ok_t_s
+        self.samples += carried.speed_samples
+        self.paired += carried.paired
+        self.unpaired += carried.unpaired
+        self.pairing.speed.count += carried.speed_samples
+        self.pairing.speed.invalid_count += carried.invalid_speed_samples
+        self.pairing.torque.count += carried.torque_samples
+        self.pairing.torque.invalid_count += carried.invalid_torque_samples
+        if carried.last_paired_t_s is not None:
+            self._last_ok_t = carried.last_paired_t_s
 
     @property
     def last_warning_t(self) -> Optional[float]:
@@ -254,6 +278,20 @@ class MonitorCore:
 
     def step(self, t_s: float) -> Optional[MonitorOutput]:
         """Process the newest speed sample at time ``t_s``; None if there was none."""
+        return self._step(t_s, None, own_trend=True)
+
+    def step_at_change(self, t_s: float, rate: Optional[float]) -> Optional[MonitorOutput]:
+        """
+        ``step``, with the speed trend [rad/s^2] at this sample given (None: no trend).
+
+        For stepping at change points after ``carry``: the trend over the samples that were
+        carried over is computed by the caller (hypoid_ros.monitor.trend.speed_trend_array
+        gives exactly what ``step`` would); the core's own trend is not fed.
+        """
+        return self._step(t_s, rate, own_trend=False)
+
+    def _step(self, t_s: float, rate: Optional[float],
+              own_trend: bool) -> Optional[MonitorOutput]:
         if not self._new_speed:
             return None
         self._new_speed = False
@@ -262,7 +300,8 @@ class MonitorCore:
         kv = peak = forces = sample = None
         publish = False
         if pair.status == PAIR_OK:
-            sample = self._evaluate_sample(t_s, pair.speed_rad_s, pair.torque_nm)
+            sample = self._evaluate_sample(t_s, pair.speed_rad_s, pair.torque_nm, rate,
+                                           own_trend)
             if sample is not None:
                 if sample.status == STATUS_OK:
                     peak = sample.peak_force_n
@@ -270,9 +309,9 @@ class MonitorCore:
                     if not self._light_load:
                         kv = sample.kv
                 publish = (self.paired - 1) % self.config.decimation == 0
-        elif pair.status not in (PAIR_NO_INPUT, PAIR_STALE, PAIR_INVALID):
+        elif pair.status == PAIR_UNPAIRED:
             self.unpaired += 1
-        warning = self._update_state(t_s)
+        warning = self._update_state(t_s, pair)
         level, state = self._state
         return MonitorOutput(
             t_s=t_s, level=level, state=state, speed_rad_s=pair.speed_rad_s,
@@ -280,29 +319,30 @@ class MonitorCore:
             sample=sample, publish=publish and (kv is not None or peak is not None),
             warning=warning)
 
-    def _evaluate_sample(self, t_s: float, speed: float,
-                         torque: float) -> Optional[SurfaceSample]:
+    def _evaluate_sample(self, t_s: float, speed: float, torque: float,
+                         rate: Optional[float], own_trend: bool) -> Optional[SurfaceSample]:
         cfg = self.config
         self.paired += 1
         self._last_ok_t = t_s
         speed_abs = abs(speed)
-        self.trend.add(t_s, speed_abs)
-        self._rate = self.trend.rate()
+        if own_trend:
+            self.trend.add(t_s, speed_abs)
+            rate = self.trend.rate()
+        self._rate = rate
         self._speed = speed
         self._torque = torque
         sample = self.surface.query(speed, torque)
         status = sample.status
-        if status == STATUS_OK and not _finite(
-                sample.kv, sample.peak_force_n, sample.min_force_n, sample.static_force_n,
-                *sample.pinion_force_n):
+        if status == STATUS_OK and not sample_finite(sample):
             # The surface contract says never NaN; a broken cache must still not leak one.
             status = STATUS_INVALID
         self._sample = sample
-        self._light_load = status == STATUS_OK and (
-            sample.light_load or abs(torque) < cfg.light_load_torque_nm)
-        kv_defined = status == STATUS_OK and not self._light_load
+        judged = status == STATUS_OK
+        self._light_load = light_load(judged, sample.light_load, torque,
+                                      cfg.light_load_torque_nm)
+        kv_defined = judged and not self._light_load
         # At light load contact loss is what rattle is; it is reported as that state.
-        contact_loss = status == STATUS_OK and not self._light_load and sample.contact_loss
+        contact_loss = kv_defined and sample.contact_loss
         query = self.surface.query
 
         def predicted(critical):
@@ -310,9 +350,9 @@ class MonitorCore:
             return query(math.copysign(critical.speed_rad_s, speed), torque).kv
         self.alerts.update(t_s, AlertInputs(
             speed_abs=speed_abs, kv=sample.kv if kv_defined else None,
-            contact_loss=contact_loss, rate=self._rate,
-            predicted=predicted if status == STATUS_OK else None,
-            light_load=self._light_load and speed_abs >= cfg.light_load_min_speed_rad_s))
+            contact_loss=contact_loss, rate=rate,
+            predicted=predicted if judged else None,
+            light_load=rattle(self._light_load, speed_abs, cfg.light_load_min_speed_rad_s)))
         state = []
         level = Level.OK
         for latch, code, lvl in _LATCH_STATE:
@@ -329,23 +369,21 @@ class MonitorCore:
         self._sample_level = level
         return sample if status != STATUS_INVALID else None
 
-    def _input_state(self, t_s: float) -> Optional[Tuple[Level, str, str]]:
+    def _input_state(self, t_s: float, pair: Pair) -> Optional[Tuple[Level, str, str]]:
         """Level, code and message when the inputs prevent monitoring, else None."""
-        pair = self.pairing.pair(t_s)
-        if pair.status == PAIR_NO_INPUT:
+        block = blocking(pair.status, t_s, self._last_ok_t, self.config.input_timeout_s)
+        if block == BLOCK_NONE:
+            return None
+        if block == BLOCK_NO_INPUT:
             return Level.STALE, STATE_NO_INPUT, f'waiting for input: {pair.reason}'
-        if pair.status == PAIR_STALE:
-            return Level.STALE, STATE_STALE, f'input stale: {pair.reason}'
-        if pair.status == PAIR_INVALID:
+        if block == BLOCK_INVALID:
             return Level.ERROR, STATE_INVALID_INPUT, f'invalid input: {pair.reason}'
-        if pair.status != PAIR_OK and (
-                self._last_ok_t is None or
-                t_s - self._last_ok_t > self.config.input_timeout_s):
+        if pair.status == PAIR_UNPAIRED:
             return Level.STALE, STATE_STALE, f'no paired sample: {pair.reason}'
-        return None
+        return Level.STALE, STATE_STALE, f'input stale: {pair.reason}'
 
-    def _update_state(self, t_s: float) -> Optional[WarningEvent]:
-        blocked = self._input_state(t_s)
+    def _update_state(self, t_s: float, pair: Pair) -> Optional[WarningEvent]:
+        blocked = self._input_state(t_s, pair)
         if blocked is not None:
             level, code, message = blocked
             state = (code,)
@@ -405,7 +443,7 @@ class MonitorCore:
     def tick(self, t_s: float) -> Optional[WarningEvent]:
         """Advance without a sample: staleness and periodic warning repeats."""
         self._advance(t_s)
-        return self._update_state(t_s)
+        return self._update_state(t_s, self.pairing.pair(t_s))
 
     # -- reporting -------------------------------------------------------------------------
 
@@ -425,7 +463,7 @@ class MonitorCore:
         Staleness is judged at ``t_s`` even when no ``tick`` has run since the inputs
         stopped; the state change itself (and its WarningEvent) is left to ``tick``.
         """
-        blocked = self._input_state(t_s)
+        blocked = self._input_state(t_s, self.pairing.pair(t_s))
         if blocked is not None:
             level, code, message = blocked
             return DiagnosticReport(level, message, (code,), self.values(t_s, (code,)))

@@ -23,15 +23,14 @@ from dataclasses import dataclass
 import math
 from typing import Optional
 
+from hypoid_ros.monitor.conditions import (
+    PAIR_INVALID, PAIR_NO_INPUT, PAIR_OK, PAIR_STALE, pair_status, PAIR_UNPAIRED, value_valid)
 from hypoid_ros.monitor.config import MonitorConfig, SPEED_UNIT_RPM
 
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 
-PAIR_OK = 'ok'
-PAIR_NO_INPUT = 'no_input'
-PAIR_STALE = 'stale'
-PAIR_INVALID = 'invalid'
-PAIR_UNPAIRED = 'unpaired'
+__all__ = ('Channel', 'InputPairing', 'Pair', 'PAIR_INVALID', 'PAIR_NO_INPUT', 'PAIR_OK',
+           'PAIR_STALE', 'PAIR_UNPAIRED', 'RPM_TO_RAD_S')
 
 
 class Channel:
@@ -57,20 +56,20 @@ class Channel:
         self.t_s = t_s
         self.raw = raw
         self.count += 1
+        if value_valid(value_si, self.limit):
+            self.value = value_si
+            self.valid = True
+            self.reason = ''
+            return True
         if value_si is None:
             reason = f'{self.name} missing'
         elif math.isnan(value_si):
             reason = f'{self.name} is NaN'
         elif math.isinf(value_si):
             reason = f'{self.name} is infinite'
-        elif abs(value_si) > self.limit:
+        else:
             reason = (f'{self.name} {value_si:.6g} {self.unit} beyond the sensor limit '
                       f'{self.limit:.6g} {self.unit}')
-        else:
-            self.value = value_si
-            self.valid = True
-            self.reason = ''
-            return True
         # An invalid sample replaces the last valid one: reusing an older value would
         # report a speed the sensor no longer vouches for.
         self.value = None
@@ -140,22 +139,28 @@ class InputPairing:
     def pair(self, t_s: float) -> Pair:
         """Pair the latest samples at time ``t_s`` (usually the time of the newest speed)."""
         cfg = self._config
-        for ch in (self.speed, self.torque):
-            if ch.t_s is None:
-                return Pair(PAIR_NO_INPUT, f'no {ch.name} received')
-        for ch in (self.speed, self.torque):
-            age = t_s - ch.t_s
-            if age > cfg.input_timeout_s:
-                return Pair(PAIR_STALE, f'{ch.name} {age:.3f} s old (timeout '
-                            f'{cfg.input_timeout_s:g} s)')
-        for ch in (self.speed, self.torque):
-            if not ch.valid:
-                return Pair(PAIR_INVALID, ch.reason)
+        speed, torque = self.speed, self.torque
+        status = pair_status(t_s, speed.t_s, torque.t_s, speed.valid, torque.valid,
+                             cfg.input_timeout_s, cfg.max_pairing_age_s)
+        if status == PAIR_OK:
+            return Pair(PAIR_OK, '', speed.value, torque.value)
+        return Pair(status, self._reason(status, t_s))
+
+    def _reason(self, status: str, t_s: float) -> str:
+        cfg = self._config
+        channels = (self.speed, self.torque)
+        if status == PAIR_NO_INPUT:
+            ch = next(ch for ch in channels if ch.t_s is None)
+            return f'no {ch.name} received'
+        if status == PAIR_STALE:
+            ch = next(ch for ch in channels if t_s - ch.t_s > cfg.input_timeout_s)
+            return (f'{ch.name} {t_s - ch.t_s:.3f} s old (timeout '
+                    f'{cfg.input_timeout_s:g} s)')
+        if status == PAIR_INVALID:
+            return next(ch for ch in channels if not ch.valid).reason
         gap = abs(self.speed.t_s - self.torque.t_s)
-        if gap > cfg.max_pairing_age_s:
-            return Pair(PAIR_UNPAIRED, f'speed and torque {gap:.3f} s apart (max '
-                        f'{cfg.max_pairing_age_s:g} s)')
-        return Pair(PAIR_OK, '', self.speed.value, self.torque.value)
+        return (f'speed and torque {gap:.3f} s apart (max '
+                f'{cfg.max_pairing_age_s:g} s)')
 
     def reset(self) -> None:
         """Forget the stored samples (e.g. when the clock jumps back in a replay)."""

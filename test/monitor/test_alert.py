@@ -17,7 +17,9 @@
 import math
 import random
 
-from hypoid_ros.monitor.alert import CriticalIndex, Latch, SpeedTrend, time_to_reach
+from hypoid_ros.monitor.alert import Latch
+from hypoid_ros.monitor.conditions import CriticalIndex, time_to_reach
+from hypoid_ros.monitor.trend import SpeedTrend
 from hypoid_ros.surface.sample import CriticalSpeed
 import pytest
 

@@ -1,0 +1,399 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The conditions the monitor judges samples by, each defined once, in two forms.
+
+Each condition has a scalar form (one sample: the live core, hypoid_ros.monitor.core) and an
+array form (many samples, suffix ``_array``: offline analysis, hypoid_ros.monitor.offline)
+that give the same answer for the same inputs; test/monitor/test_conditions.py holds them
+against each other. The core latches on these conditions, offline evaluates them over whole
+bags and steps the core only where one of them changes. A new condition belongs here, as a
+pair of small functions.
+
+In array forms an unknown value (no torque yet, K_v not defined, no speed trend) is NaN where
+the scalar form takes None. Units are SI (rad/s, N*m, s).
+"""
+
+from bisect import bisect_left
+import math
+from typing import Callable, Iterable, NamedTuple, Optional, Sequence, Tuple
+
+from hypoid_ros.surface.sample import CriticalSpeed
+import numpy as np
+
+# -- input samples and their pairing ---------------------------------------------------------
+
+# Pairing outcomes (InputPairing.pair); the array form gives their index in PAIR_CODES.
+PAIR_OK = 'ok'
+PAIR_UNPAIRED = 'unpaired'
+PAIR_NO_INPUT = 'no_input'
+PAIR_STALE = 'stale'
+PAIR_INVALID = 'invalid'
+PAIR_CODES = (PAIR_OK, PAIR_UNPAIRED, PAIR_NO_INPUT, PAIR_STALE, PAIR_INVALID)
+
+# Whether the inputs keep the monitor from judging samples (MonitorCore reports these).
+BLOCK_NONE, BLOCK_NO_INPUT, BLOCK_STALE, BLOCK_INVALID = range(4)
+_BLOCK_OF_PAIR = {PAIR_NO_INPUT: BLOCK_NO_INPUT, PAIR_STALE: BLOCK_STALE,
+                  PAIR_INVALID: BLOCK_INVALID}
+
+
+def value_valid(value_si: Optional[float], limit: float) -> bool:
+    """Whether a sensor value [SI] is usable: present, finite and within +/- ``limit``."""
+    return value_si is not None and math.isfinite(value_si) and abs(value_si) <= limit
+
+
+def value_valid_array(values_si: np.ndarray, limit: float,
+                      missing: Optional[np.ndarray] = None) -> np.ndarray:
+    """Array form of :func:`value_valid`; ``missing`` marks values absent from a message."""
+    with np.errstate(invalid='ignore'):
+        ok = np.isfinite(values_si) & ~(np.abs(values_si) > limit)
+    return ok if missing is None else ok & ~missing
+
+
+def pair_status(t_s: float, speed_t_s: Optional[float], torque_t_s: Optional[float],
+                speed_valid: bool, torque_valid: bool, timeout_s: float,
+                max_pairing_age_s: float) -> str:
+    """
+    Pair the latest speed and torque at time ``t_s``: one of PAIR_CODES.
+
+    ``*_t_s``: times of the latest samples (None before the first). In order: a channel
+    without samples, one older than ``timeout_s``, one invalid, samples further apart than
+    ``max_pairing_age_s``; otherwise paired.
+    """
+    if speed_t_s is None or torque_t_s is None:
+        return PAIR_NO_INPUT
+    if t_s - speed_t_s > timeout_s or t_s - torque_t_s > timeout_s:
+        return PAIR_STALE
+    if not (speed_valid and torque_valid):
+        return PAIR_INVALID
+    if abs(speed_t_s - torque_t_s) > max_pairing_age_s:
+        return PAIR_UNPAIRED
+    return PAIR_OK
+
+
+def pair_status_array(t_s, speed_t_s, torque_t_s, speed_valid, torque_valid,
+                      timeout_s: float, max_pairing_age_s: float) -> np.ndarray:
+    """Array form of :func:`pair_status`: indices into PAIR_CODES (NaN time: no sample)."""
+    with np.errstate(invalid='ignore'):
+        status = np.select(
+            [np.isnan(speed_t_s) | np.isnan(torque_t_s),
+             (t_s - speed_t_s > timeout_s) | (t_s - torque_t_s > timeout_s),
+             ~(speed_valid & torque_valid),
+             np.abs(speed_t_s - torque_t_s) > max_pairing_age_s],
+            [PAIR_CODES.index(PAIR_NO_INPUT), PAIR_CODES.index(PAIR_STALE),
+             PAIR_CODES.index(PAIR_INVALID), PAIR_CODES.index(PAIR_UNPAIRED)],
+            PAIR_CODES.index(PAIR_OK))
+    return status.astype(np.int8)
+
+
+def blocking(status: str, t_s: float, last_paired_t_s: Optional[float],
+             timeout_s: float) -> int:
+    """
+    Whether the inputs keep the monitor from judging (BLOCK_*), from a pairing ``status``.
+
+    Missing, stale and invalid inputs block; unpaired samples block (as stale) once no
+    sample has been paired for ``timeout_s``.
+    """
+    block = _BLOCK_OF_PAIR.get(status, BLOCK_NONE)
+    if block == BLOCK_NONE and status != PAIR_OK and (
+            last_paired_t_s is None or t_s - last_paired_t_s > timeout_s):
+        return BLOCK_STALE
+    return block
+
+
+def blocking_array(status, t_s, last_paired_t_s, timeout_s: float) -> np.ndarray:
+    """Array form of :func:`blocking` (``status`` from pair_status_array; NaN: never paired)."""
+    block = np.full(np.shape(status), BLOCK_NONE, dtype=np.int8)
+    for pair, code in _BLOCK_OF_PAIR.items():
+        block[status == PAIR_CODES.index(pair)] = code
+    with np.errstate(invalid='ignore'):
+        timed_out = (status == PAIR_CODES.index(PAIR_UNPAIRED)) & (
+            np.isnan(last_paired_t_s) | (t_s - last_paired_t_s > timeout_s))
+    block[timed_out] = BLOCK_STALE
+    return block
+
+
+# -- judging a paired sample -----------------------------------------------------------------
+
+def sample_finite(sample) -> bool:
+    """Whether every number of a SurfaceSample is finite (else it is judged invalid)."""
+    return all(math.isfinite(x) for x in (
+        sample.kv, sample.peak_force_n, sample.min_force_n, sample.static_force_n,
+        *sample.pinion_force_n))
+
+
+def sample_finite_array(arrays, pinion_force_n: np.ndarray) -> np.ndarray:
+    """Array form of :func:`sample_finite`: SurfaceArrays and the (n, 3) pinion forces [N]."""
+    return (np.isfinite(arrays.kv) & np.isfinite(arrays.peak_force_n) &
+            np.isfinite(arrays.min_force_n) & np.isfinite(arrays.static_force_n) &
+            np.isfinite(pinion_force_n).all(axis=1))
+
+
+def light_load(judged: bool, surface_light: bool, torque_nm: float,
+               light_load_torque_nm: float) -> bool:
+    """
+    Whether a judged sample is lightly loaded (K_v not defined, rattle risk).
+
+    Light when the surface says the static mesh force is below its floor, or |torque| is
+    below ``light_load_torque_nm``; ``judged``: the surface query is valid and in range.
+    """
+    return judged and (surface_light or abs(torque_nm) < light_load_torque_nm)
+
+
+def light_load_array(judged, surface_light, torque_nm, light_load_torque_nm: float):
+    """Array form of :func:`light_load`."""
+    return judged & (surface_light | (np.abs(torque_nm) < light_load_torque_nm))
+
+
+def rattle(light: bool, speed_abs: float, min_speed_rad_s: float) -> bool:
+    """Whether a light load is a rattle risk: only while the pinion turns."""
+    return light and speed_abs >= min_speed_rad_s
+
+
+def rattle_array(light, speed_abs, min_speed_rad_s: float):
+    """Array form of :func:`rattle`."""
+    return light & (speed_abs >= min_speed_rad_s)
+
+
+def kv_reached(kv: Optional[float], threshold: float) -> bool:
+    """Whether K_v is defined and at least ``threshold`` (the raise condition)."""
+    return kv is not None and kv >= threshold
+
+
+def kv_reached_array(kv, threshold: float):
+    """Array form of :func:`kv_reached` (NaN: K_v not defined)."""
+    with np.errstate(invalid='ignore'):
+        return kv >= threshold
+
+
+def kv_below(kv: Optional[float], threshold: float) -> bool:
+    """Whether K_v is undefined or below ``threshold`` (the clear condition)."""
+    return kv is None or kv < threshold
+
+
+def kv_below_array(kv, threshold: float):
+    """Array form of :func:`kv_below` (NaN: K_v not defined)."""
+    with np.errstate(invalid='ignore'):
+        return np.isnan(kv) | (kv < threshold)
+
+
+def trend_usable(rate: Optional[float], horizon_s: float, min_rate_rad_s2: float) -> bool:
+    """Whether the speed trend [rad/s^2] is looked at for an approach warning."""
+    return horizon_s > 0.0 and rate is not None and abs(rate) >= min_rate_rad_s2
+
+
+def trend_usable_array(rate, horizon_s: float, min_rate_rad_s2: float):
+    """Array form of :func:`trend_usable` (NaN: no trend)."""
+    if horizon_s <= 0.0:
+        return np.zeros(np.shape(rate), dtype=bool)
+    with np.errstate(invalid='ignore'):
+        return np.abs(rate) >= min_rate_rad_s2
+
+
+def time_to_reach(speed_abs: float, rate: Optional[float], target_rad_s: float) -> float:
+    """Time [s] to reach ``target_rad_s`` at constant ``rate``; inf when moving away or still."""
+    if rate is None or rate == 0.0:
+        return math.inf
+    t = (target_rad_s - speed_abs) / rate
+    return t if t >= 0.0 else math.inf
+
+
+# -- critical speeds and their bands ---------------------------------------------------------
+
+def band_half_width(critical: CriticalSpeed, zeta: float, multiple: float) -> float:
+    """Half-width [rad/s] of the band of ``critical``: multiple * zeta * omega_c."""
+    return multiple * zeta * critical.speed_rad_s
+
+
+class Approach(NamedTuple):
+    """A dangerous critical band the speed trend reaches, and when."""
+
+    critical: CriticalSpeed
+    time_s: float
+
+
+# K_v the surface predicts at a critical speed for the torque now applied (scalar form), or
+# for the samples of a mask (array form, NaN elsewhere).
+Predicted = Callable[[CriticalSpeed], float]
+PredictedArray = Callable[[CriticalSpeed, np.ndarray], np.ndarray]
+
+
+class CriticalIndex:
+    """
+    The critical speeds of a surface, sorted, with their bands; lookups by |speed|.
+
+    A critical speed is *dangerous* when its K_v peak reaches ``kv_warn``; its band is
+    omega_c +/- m * zeta * omega_c (docs/theory.md, steady-state response: m = 1 is the
+    half-power band).
+    """
+
+    def __init__(self, criticals: Iterable[CriticalSpeed], zeta: float):
+        self.criticals: Tuple[CriticalSpeed, ...] = tuple(
+            sorted(criticals, key=lambda c: c.speed_rad_s))
+        self.speeds = [c.speed_rad_s for c in self.criticals]
+        self.zeta = zeta
+        self._band_cache = {}
+
+    # nearest -------------------------------------------------------------------------------
+
+    def nearest(self, speed_abs: float) -> Optional[CriticalSpeed]:
+        """Critical speed nearest to ``speed_abs`` [rad/s] (the lower on a tie), or None."""
+        if not self.criticals:
+            return None
+        i = bisect_left(self.speeds, speed_abs)
+        if i == 0:
+            return self.criticals[0]
+        if i == len(self.speeds) or speed_abs - self.speeds[i - 1] <= self.speeds[i] - speed_abs:
+            return self.criticals[i - 1]
+        return self.criticals[i]
+
+    def nearest_array(self, speed_abs: np.ndarray) -> np.ndarray:
+        """Array form of :meth:`nearest`: indices into ``criticals``, -1 when there are none."""
+        speed_abs = np.asarray(speed_abs, dtype=float)
+        if not self.criticals:
+            return np.full(speed_abs.shape, -1, dtype=np.int64)
+        crit = np.asarray(self.speeds)
+        i = np.searchsorted(crit, speed_abs, side='left')
+        lower = np.clip(i - 1, 0, crit.size - 1)
+        upper = np.clip(i, 0, crit.size - 1)
+        pick_lower = (i == crit.size) | (
+            (i > 0) & (speed_abs - crit[lower] <= crit[upper] - speed_abs))
+        return np.where(pick_lower, lower, upper).astype(np.int64)
+
+    # bands ---------------------------------------------------------------------------------
+
+    def dangerous(self, kv_warn: float) -> Sequence[CriticalSpeed]:
+        """Critical speeds whose predicted K_v peak reaches ``kv_warn``."""
+        return [c for c in self.criticals if c.kv_peak >= kv_warn]
+
+    def bands(self, kv_warn: float, multiple: float):
+        """Dangerous criticals and the lower and upper edges [rad/s] of their bands."""
+        key = (kv_warn, multiple)
+        bands = self._band_cache.get(key)
+        if bands is None:
+            dangerous = self.dangerous(kv_warn)
+            # Half-widths grow with omega_c, so both edges ascend with the critical speeds.
+            highs = [c.speed_rad_s + band_half_width(c, self.zeta, multiple) for c in dangerous]
+            lows = [c.speed_rad_s - band_half_width(c, self.zeta, multiple) for c in dangerous]
+            bands = (dangerous, lows, highs)
+            if len(self._band_cache) > 16:
+                self._band_cache.clear()
+            self._band_cache[key] = bands
+        return bands
+
+    def in_band(self, speed_abs: float, kv_warn: float, multiple: float,
+                predicted: Optional[Predicted] = None) -> Optional[CriticalSpeed]:
+        """
+        Return the dangerous critical whose band holds ``speed_abs`` (closest of several).
+
+        When ``predicted`` is given, a band counts only if the K_v it predicts at the
+        critical speed for the current torque reaches ``kv_warn`` too.
+        """
+        dangerous, lows, highs = self.bands(kv_warn, multiple)
+        hit = None
+        # Bands at and after the first one whose upper edge reaches the speed.
+        for i in range(bisect_left(highs, speed_abs), len(dangerous)):
+            if lows[i] > speed_abs:
+                break
+            c = dangerous[i]
+            if predicted is not None and predicted(c) < kv_warn:
+                continue
+            if hit is None or abs(speed_abs - c.speed_rad_s) < abs(speed_abs - hit.speed_rad_s):
+                hit = c
+        return hit
+
+    def in_band_array(self, speed_abs: np.ndarray, kv_warn: float, multiple: float,
+                      judged: np.ndarray, predicted: PredictedArray) -> np.ndarray:
+        """
+        Array form of :meth:`in_band`: whether a band holds each speed.
+
+        ``judged``: the samples whose bands are judged by the predicted K_v (the scalar form
+        is given ``predicted`` for them, None for the others).
+        """
+        dangerous, lows, highs = self.bands(kv_warn, multiple)
+        hit = np.zeros(speed_abs.size, dtype=bool)
+        if not dangerous:
+            return hit
+        first = np.searchsorted(np.asarray(highs), speed_abs, side='left')
+        alive = np.ones(speed_abs.size, dtype=bool)
+        for i, c in enumerate(dangerous):
+            reached = first <= i
+            alive &= ~(reached & (lows[i] > speed_abs))
+            candidate = reached & alive
+            below = _predicted_below(predicted, c, candidate & judged, kv_warn)
+            hit |= candidate & ~(judged & below)
+        return hit
+
+    # approach ------------------------------------------------------------------------------
+
+    def _ahead(self, speed_abs, rate, direction, kv_warn: float, multiple: float,
+               horizon_s: float):
+        """
+        Yield each dangerous critical, the time [s] to its band, and whether it is ahead.
+
+        Ahead: in the direction of travel and reached within ``horizon_s``; ``direction``:
+        the sign of ``rate`` (+1.0 or -1.0).
+
+        Plain arithmetic, so that one expression serves floats and arrays alike.
+        """
+        for c in self.dangerous(kv_warn):
+            edge = c.speed_rad_s - direction * band_half_width(c, self.zeta, multiple)
+            distance = edge - speed_abs
+            t = distance / rate
+            # Only bands ahead in the direction of travel (already inside is "in band").
+            yield c, t, (distance * rate > 0.0) & (t <= horizon_s)
+
+    def approach(self, speed_abs: float, rate: Optional[float], kv_warn: float,
+                 multiple: float, predicted: Optional[Predicted] = None,
+                 horizon_s: float = math.inf) -> Optional[Approach]:
+        """
+        First dangerous band the speed reaches at constant ``rate`` [rad/s^2], or None.
+
+        Dangerous as in :meth:`in_band`; bands reached later than ``horizon_s`` are ignored.
+        """
+        if rate is None or rate == 0.0:
+            return None
+        ahead = [(t, c.speed_rad_s, c) for c, t, is_ahead in self._ahead(
+            speed_abs, rate, math.copysign(1.0, rate), kv_warn, multiple, horizon_s)
+            if is_ahead]
+        # The prediction costs a surface query: ask in order of arrival, stop at the first.
+        for t, _, c in sorted(ahead, key=lambda item: item[:2]):
+            if predicted is None or predicted(c) >= kv_warn:
+                return Approach(c, t)
+        return None
+
+    def approach_array(self, speed_abs: np.ndarray, rate: np.ndarray, kv_warn: float,
+                       multiple: float, judged: np.ndarray, predicted: PredictedArray,
+                       horizon_s: float = math.inf) -> np.ndarray:
+        """Array form of :meth:`approach`: whether a band is reached (NaN rate: no trend)."""
+        found = np.zeros(speed_abs.size, dtype=bool)
+        moving = np.isfinite(rate) & (rate != 0.0)
+        if not moving.any():
+            return found
+        r = np.where(moving, rate, 1.0)
+        for c, _, ahead in self._ahead(speed_abs, r, np.copysign(1.0, r), kv_warn, multiple,
+                                       horizon_s):
+            candidate = moving & ahead
+            below = _predicted_below(predicted, c, candidate & judged, kv_warn)
+            found |= candidate & ~(judged & below)
+        return found
+
+
+def _predicted_below(predicted: PredictedArray, critical: CriticalSpeed, mask: np.ndarray,
+                     kv_warn: float) -> np.ndarray:
+    """Where ``mask``: whether the predicted K_v at ``critical`` is below ``kv_warn``."""
+    if not mask.any():
+        return np.zeros(mask.size, dtype=bool)
+    return mask & ~(predicted(critical, mask) >= kv_warn)
