@@ -28,7 +28,7 @@ the scalar form takes None. Units are SI (rad/s, N*m, s).
 
 from bisect import bisect_left
 import math
-from typing import Callable, Iterable, NamedTuple, Optional, Sequence, Tuple
+from typing import Callable, Iterable, List, NamedTuple, Optional, Sequence, Tuple
 
 from hypoid_ros.surface.sample import CriticalSpeed
 import numpy as np
@@ -224,10 +224,11 @@ class Approach(NamedTuple):
     time_s: float
 
 
-# K_v the surface predicts at a critical speed for the torque now applied (scalar form), or
-# for the samples of a mask (array form, NaN elsewhere).
+# K_v the surface predicts at a critical speed for the torque now applied (scalar form); the
+# array form takes (critical, mask) requests, all at once so that the surface is queried
+# once, and gives for each the predictions where its mask is set (NaN elsewhere).
 Predicted = Callable[[CriticalSpeed], float]
-PredictedArray = Callable[[CriticalSpeed, np.ndarray], np.ndarray]
+PredictedArray = Callable[[Sequence[Tuple[CriticalSpeed, np.ndarray]]], List[np.ndarray]]
 
 
 class CriticalIndex:
@@ -328,13 +329,12 @@ class CriticalIndex:
             return hit
         first = np.searchsorted(np.asarray(highs), speed_abs, side='left')
         alive = np.ones(speed_abs.size, dtype=bool)
-        for i, c in enumerate(dangerous):
+        candidates = []
+        for i in range(len(dangerous)):
             reached = first <= i
             alive &= ~(reached & (lows[i] > speed_abs))
-            candidate = reached & alive
-            below = _predicted_below(predicted, c, candidate & judged, kv_warn)
-            hit |= candidate & ~(judged & below)
-        return hit
+            candidates.append(reached & alive)
+        return _any_confirmed(dangerous, candidates, judged, predicted, kv_warn)
 
     # approach ------------------------------------------------------------------------------
 
@@ -383,17 +383,27 @@ class CriticalIndex:
         if not moving.any():
             return found
         r = np.where(moving, rate, 1.0)
+        criticals, candidates = [], []
         for c, _, ahead in self._ahead(speed_abs, r, np.copysign(1.0, r), kv_warn, multiple,
                                        horizon_s):
-            candidate = moving & ahead
-            below = _predicted_below(predicted, c, candidate & judged, kv_warn)
-            found |= candidate & ~(judged & below)
+            criticals.append(c)
+            candidates.append(moving & ahead)
+        return _any_confirmed(criticals, candidates, judged, predicted, kv_warn)
+
+
+def _any_confirmed(criticals, candidates, judged, predicted: PredictedArray,
+                   kv_warn: float) -> np.ndarray:
+    """
+    Whether any candidate critical holds at each sample.
+
+    A candidate holds unless the sample is ``judged`` and the K_v predicted at the critical
+    is below ``kv_warn`` (the scalar forms skip such a critical).
+    """
+    found = np.zeros(judged.size, dtype=bool)
+    if not criticals:
         return found
-
-
-def _predicted_below(predicted: PredictedArray, critical: CriticalSpeed, mask: np.ndarray,
-                     kv_warn: float) -> np.ndarray:
-    """Where ``mask``: whether the predicted K_v at ``critical`` is below ``kv_warn``."""
-    if not mask.any():
-        return np.zeros(mask.size, dtype=bool)
-    return mask & ~(predicted(critical, mask) >= kv_warn)
+    kvs = predicted([(c, m & judged) for c, m in zip(criticals, candidates)])
+    with np.errstate(invalid='ignore'):
+        for m, kv in zip(candidates, kvs):
+            found |= m & ~(judged & ~(kv >= kv_warn))
+    return found

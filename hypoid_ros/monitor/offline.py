@@ -119,7 +119,7 @@ def _arrival(speed_times, torque_times, order, joint_state):
 
 
 class _Predicted:
-    """K_v the surface predicts at each dangerous critical speed for the sample's torque."""
+    """K_v the surface predicts at dangerous critical speeds for the samples' torques."""
 
     def __init__(self, surface, speeds, torques):
         self.surface = surface
@@ -127,20 +127,30 @@ class _Predicted:
         self.torques = torques
         self.cache = {}
 
-    def kv(self, critical, mask):
-        """Predictions where ``mask`` (NaN elsewhere), computed once per sample."""
-        key = critical.speed_rad_s
-        values, done = self.cache.get(key, (None, None))
-        if values is None:
-            values = np.full(self.speeds.size, np.nan)
-            done = np.zeros(self.speeds.size, dtype=bool)
-            self.cache[key] = (values, done)
-        todo = np.flatnonzero(mask & ~done)
-        if todo.size:
-            values[todo] = self.surface.query_arrays(
-                np.copysign(critical.speed_rad_s, self.speeds[todo]), self.torques[todo]).kv
-            done[todo] = True
-        return values
+    def kv(self, requests):
+        """Predictions per (critical, mask) where the mask is set, each computed once."""
+        pending = []
+        for critical, mask in requests:
+            values, done = self.cache.get(critical.speed_rad_s, (None, None))
+            if values is None:
+                values = np.full(self.speeds.size, np.nan)
+                done = np.zeros(self.speeds.size, dtype=bool)
+                self.cache[critical.speed_rad_s] = (values, done)
+            todo = np.flatnonzero(mask & ~done)
+            if todo.size:
+                done[todo] = True
+                pending.append((critical, values, todo))
+        if pending:
+            # One surface query for all of them.
+            todo = np.concatenate([p[2] for p in pending])
+            speed = np.concatenate([np.full(p[2].size, p[0].speed_rad_s) for p in pending])
+            kv = self.surface.query_arrays(np.copysign(speed, self.speeds[todo]),
+                                           self.torques[todo]).kv
+            at = 0
+            for _, values, idx in pending:
+                values[idx] = kv[at:at + idx.size]
+                at += idx.size
+        return [self.cache[c.speed_rad_s][0] for c, _ in requests]
 
 
 def _stepped_all(surface, config, st, sv, tt, tv, kinds, joint_state, s_missing, t_missing):
@@ -262,10 +272,12 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx) -> _Judged:
                              cfg.trend_window_s)
     index = cond.CriticalIndex(surface.critical_speeds, float(surface.zeta))
     predicted = _Predicted(surface, speed, torque).kv
+    # The clear band is the wider: its predictions serve the set band too.
+    in_clear = index.in_band_array(speed_abs, cfg.kv_warn, cfg.band_clear_zeta_multiple,
+                                   judged, predicted)
     in_set = index.in_band_array(speed_abs, cfg.kv_warn, cfg.band_set_zeta_multiple, judged,
                                  predicted)
-    in_clear = in_set | index.in_band_array(
-        speed_abs, cfg.kv_warn, cfg.band_clear_zeta_multiple, judged, predicted)
+    in_clear |= in_set
     usable = cond.trend_usable_array(rate, cfg.trend_horizon_s, cfg.trend_min_rate_rad_s2)
     approach = index.approach_array(
         speed_abs, np.where(usable, rate, np.nan), cfg.kv_warn, cfg.band_set_zeta_multiple,

@@ -171,7 +171,6 @@ def _run_rates(times, speeds, window):
         block[1:] = reb - lo[reb] + 1
     ev_per_seg = np.bincount(ev_seg, minlength=n_seg)
     seg_len = 1 + block + ev_per_seg
-    seg_off = np.cumsum(seg_len) - seg_len
     ev_first = np.cumsum(ev_per_seg) - ev_per_seg
     ev_pos = 1 + block[ev_seg] + (np.arange(n_events) - ev_first[ev_seg])
     n_block = int(block.sum())
@@ -180,21 +179,31 @@ def _run_rates(times, speeds, window):
     blk_within = np.arange(n_block) - blk_first[blk_seg]
     blk_idx = (lo[reb][blk_seg - 1] if reb.size else np.zeros(0, np.int64)) + blk_within
     seg_all = np.concatenate([blk_seg, ev_seg])
-    flat_at = seg_off[seg_all] + np.concatenate([1 + blk_within, ev_pos])
+    pos_all = np.concatenate([1 + blk_within, ev_pos])
     idx_all = np.concatenate([blk_idx, ev_idx])
     sign = np.concatenate([np.ones(n_block), np.where(is_add, 1.0, -1.0)])
     x = times[idx_all] - seg_t0[seg_all]
     y = speeds[idx_all]
     sx = sign * x
-    terms = np.zeros((4, int(seg_len.sum())))
+    # Each stretch is a cumulative sum from 0.0, as SpeedTrend's cleared sums. Laid out as
+    # rows of equal width (zero-padded at the end), one call sums them all; stretches of very
+    # unequal length are laid end to end and summed one by one instead.
+    width = int(seg_len.max())
+    padded = n_seg * width <= 4 * int(seg_len.sum())
+    seg_off = np.arange(n_seg) * width if padded else np.cumsum(seg_len) - seg_len
+    terms = np.zeros((4, n_seg * width if padded else int(seg_len.sum())))
+    flat_at = seg_off[seg_all] + pos_all
     terms[0, flat_at] = sx
     terms[1, flat_at] = sign * y
     terms[2, flat_at] = sx * x
     terms[3, flat_at] = sx * y
-    # Each stretch starts from 0.0, as SpeedTrend's cleared sums do.
-    for s in range(n_seg):
-        a = seg_off[s]
-        np.cumsum(terms[:, a:a + seg_len[s]], axis=1, out=terms[:, a:a + seg_len[s]])
+    if padded:
+        rows = terms.reshape(4, n_seg, width)
+        np.cumsum(rows, axis=2, out=rows)
+    else:
+        for s in range(n_seg):
+            a = seg_off[s]
+            np.cumsum(terms[:, a:a + seg_len[s]], axis=1, out=terms[:, a:a + seg_len[s]])
     end_seg = seg_of_step.copy()
     end_pos = ev_pos[add_at + counts - 1]
     if reb.size:

@@ -1,0 +1,223 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Each condition's array form equals its scalar form, element for element.
+
+Inputs are random, concentrated on the thresholds (values exactly at them included), with
+NaN for unknown values; the scalar form gets None for those. The speed trend's array form
+is compared with SpeedTrend added one sample at a time, bit for bit.
+"""
+
+import math
+
+from hypoid_ros.monitor import conditions as cond
+from hypoid_ros.monitor.trend import speed_trend_array, SpeedTrend
+from hypoid_ros.surface.sample import CriticalSpeed
+import numpy as np
+import pytest
+
+N = 4000
+
+
+def _none(x):
+    return None if math.isnan(x) else float(x)
+
+
+def _near(rng, centre, spread, n=N):
+    """Values around ``centre``: a third exactly on it, the rest within +/- spread."""
+    x = centre + rng.uniform(-spread, spread, n)
+    x[rng.random(n) < 0.3] = centre
+    return x
+
+
+def test_value_valid():
+    rng = np.random.default_rng(1)
+    limit = 50.0
+    values = _near(rng, limit, 5.0) * rng.choice([-1.0, 1.0], N)
+    values[rng.random(N) < 0.05] = np.nan
+    values[rng.random(N) < 0.05] = np.inf
+    missing = rng.random(N) < 0.05
+    got = cond.value_valid_array(values, limit, missing)
+    want = [cond.value_valid(None if m else float(v), limit) for v, m in zip(values, missing)]
+    assert got.tolist() == want
+    assert 0 < sum(want) < N
+
+
+def test_pair_status_and_blocking():
+    rng = np.random.default_rng(2)
+    timeout, max_age = 0.5, 0.05
+    t = np.sort(rng.uniform(0.0, 100.0, N))
+    speed_t = t - np.where(rng.random(N) < 0.1, _near(rng, timeout, 0.01), 0.0)
+    torque_t = t - rng.choice([0.0, max_age, timeout, 0.02, 0.07, 0.6], N)
+    torque_t[rng.random(N) < 0.05] = np.nan
+    speed_t[rng.random(N) < 0.02] = np.nan
+    speed_valid = rng.random(N) > 0.1
+    torque_valid = rng.random(N) > 0.1
+    got = cond.pair_status_array(t, speed_t, torque_t, speed_valid, torque_valid, timeout,
+                                 max_age)
+    want = [cond.pair_status(a, _none(b), _none(c), bool(d), bool(e), timeout, max_age)
+            for a, b, c, d, e in zip(t, speed_t, torque_t, speed_valid, torque_valid)]
+    assert [cond.PAIR_CODES[g] for g in got] == want
+    assert set(want) == set(cond.PAIR_CODES)
+    last = t - rng.choice([0.0, 0.2, timeout, 0.8], N)
+    last[rng.random(N) < 0.1] = np.nan
+    got = cond.blocking_array(got, t, last, timeout)
+    want = [cond.blocking(s, a, _none(b), timeout) for s, a, b in zip(want, t, last)]
+    assert got.tolist() == want
+    assert len(set(want)) == 4
+
+
+def test_load_and_kv_conditions():
+    rng = np.random.default_rng(3)
+    judged = rng.random(N) > 0.2
+    surface_light = rng.random(N) < 0.2
+    torque = _near(rng, 2.0, 1.0) * rng.choice([-1.0, 1.0], N)
+    speed_abs = _near(rng, 10.0, 3.0)
+    light = cond.light_load_array(judged, surface_light, torque, 2.0)
+    assert light.tolist() == [cond.light_load(bool(j), bool(s), float(q), 2.0)
+                              for j, s, q in zip(judged, surface_light, torque)]
+    assert cond.rattle_array(light, speed_abs, 10.0).tolist() == [
+        cond.rattle(bool(a), float(w), 10.0) for a, w in zip(light, speed_abs)]
+    kv = _near(rng, 1.5, 0.2)
+    kv[rng.random(N) < 0.2] = np.nan
+    for threshold in (1.4, 1.5):
+        assert cond.kv_reached_array(kv, threshold).tolist() == [
+            cond.kv_reached(_none(x), threshold) for x in kv]
+        assert cond.kv_below_array(kv, threshold).tolist() == [
+            cond.kv_below(_none(x), threshold) for x in kv]
+    rate = _near(rng, 5.0, 2.0) * rng.choice([-1.0, 1.0], N)
+    rate[rng.random(N) < 0.2] = np.nan
+    for horizon in (0.0, 3.0):
+        assert cond.trend_usable_array(rate, horizon, 5.0).tolist() == [
+            cond.trend_usable(_none(r), horizon, 5.0) for r in rate]
+
+
+class _FakeArrays:
+    def __init__(self, kv, peak, fmin, static):
+        self.kv, self.peak_force_n, self.min_force_n, self.static_force_n = (
+            kv, peak, fmin, static)
+
+
+class _FakeSample:
+    def __init__(self, kv, peak, fmin, static, forces):
+        self.kv, self.peak_force_n, self.min_force_n, self.static_force_n = (
+            kv, peak, fmin, static)
+        self.pinion_force_n = tuple(forces)
+
+
+def test_sample_finite():
+    rng = np.random.default_rng(4)
+    columns = rng.normal(size=(4, N))
+    forces = rng.normal(size=(N, 3))
+    for a in (columns, forces):
+        a[rng.random(a.shape) < 0.02] = np.nan
+        a[rng.random(a.shape) < 0.02] = -np.inf
+    got = cond.sample_finite_array(_FakeArrays(*columns), forces)
+    want = [cond.sample_finite(_FakeSample(*columns[:, k], forces[k])) for k in range(N)]
+    assert got.tolist() == want
+    assert 0 < sum(want) < N
+
+
+def _criticals(rng, n):
+    return [CriticalSpeed(float(s), float(s) / 10.0, i % 3, f'mode {i}', 1 + i % 2, float(p))
+            for i, (s, p) in enumerate(zip(rng.uniform(50.0, 1000.0, n),
+                                           rng.uniform(1.0, 3.0, n)))]
+
+
+def _predictions(rng, index, speed_abs):
+    """Make up a predicted K_v per (critical, sample); return both forms of its lookup."""
+    table = {c.speed_rad_s: rng.uniform(1.0, 2.5, speed_abs.size) for c in index.criticals}
+    asked = []
+
+    def array_form(requests):
+        asked.append(len(requests))
+        return [np.where(mask, table[c.speed_rad_s], np.nan) for c, mask in requests]
+
+    def scalar_form(k):
+        return lambda c: float(table[c.speed_rad_s][k])
+    return array_form, scalar_form, asked
+
+
+@pytest.mark.parametrize('multiple', [1.0, 1.5, 4.0])
+def test_nearest_and_in_band(multiple):
+    rng = np.random.default_rng(5)
+    index = cond.CriticalIndex(_criticals(rng, 30), 0.05)
+    speeds = np.concatenate([rng.uniform(0.0, 1100.0, N // 2),
+                             np.array(index.speeds), np.array(index.speeds) * 1.05,
+                             rng.choice(index.speeds, N // 4) * (1.0 + 0.05 * multiple)])
+    nearest = index.nearest_array(speeds)
+    assert [index.criticals[i] for i in nearest] == [index.nearest(float(s)) for s in speeds]
+    judged = rng.random(speeds.size) > 0.3
+    array_form, scalar_form, asked = _predictions(rng, index, speeds)
+    for kv_warn in (1.5, 2.2):
+        got = index.in_band_array(speeds, kv_warn, multiple, judged, array_form)
+        want = [index.in_band(float(s), kv_warn, multiple,
+                              scalar_form(k) if judged[k] else None) is not None
+                for k, s in enumerate(speeds)]
+        assert got.tolist() == want
+        assert 0 < sum(want) < speeds.size
+    # All predictions of one call are asked for at once.
+    assert asked == [len(index.dangerous(1.5)), len(index.dangerous(2.2))]
+
+
+def test_nearest_without_criticals():
+    index = cond.CriticalIndex([], 0.05)
+    assert index.nearest(10.0) is None
+    assert index.nearest_array(np.array([10.0])).tolist() == [-1]
+
+
+def test_approach():
+    rng = np.random.default_rng(6)
+    index = cond.CriticalIndex(_criticals(rng, 12), 0.05)
+    speeds = rng.uniform(0.0, 1100.0, N)
+    rate = rng.uniform(-200.0, 200.0, N)
+    rate[rng.random(N) < 0.1] = np.nan
+    rate[rng.random(N) < 0.05] = 0.0
+    judged = rng.random(N) > 0.3
+    array_form, scalar_form, _ = _predictions(rng, index, speeds)
+    for horizon in (0.5, 3.0, math.inf):
+        got = index.approach_array(speeds, rate, 1.5, 1.0, judged, array_form, horizon)
+        want = [index.approach(float(s), _none(r), 1.5, 1.0,
+                               scalar_form(k) if judged[k] else None, horizon) is not None
+                for k, (s, r) in enumerate(zip(speeds, rate))]
+        assert got.tolist() == want
+        assert 0 < sum(want) < N
+
+
+@pytest.mark.parametrize('case', ['even', 'bursts'])
+def test_speed_trend_array_is_speed_trend(case):
+    rng = np.random.default_rng(7)
+    n = 20000
+    if case == 'even':
+        dt = np.full(n, 0.01)
+    else:
+        # Stretches of 1 kHz among 20 Hz: the rebuilds of the sums fall unevenly.
+        dt = np.where((np.arange(n) // 2000) % 3 == 0, 0.001, 0.05)
+    dt[rng.random(n) < 0.01] = 0.0
+    times = np.cumsum(dt)
+    speeds = np.abs(300.0 + np.cumsum(rng.normal(0.0, 1.0, n)))
+    run_id = np.cumsum(rng.random(n) < 0.0005)
+    window = 0.5
+    got = speed_trend_array(times, speeds, run_id, window)
+    trend = SpeedTrend(window)
+    want = []
+    for k in range(n):
+        if k and run_id[k] != run_id[k - 1]:
+            trend.reset()
+        trend.add(float(times[k]), float(speeds[k]))
+        r = trend.rate()
+        want.append(math.nan if r is None else r)
+    np.testing.assert_array_equal(got, np.array(want))
+    assert np.isfinite(got).sum() > n // 2
