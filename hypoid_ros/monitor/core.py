@@ -188,7 +188,8 @@ class MonitorCore:
         self._sample_state: Tuple[str, ...] = ()
         self._sample_level = Level.OK
         self._state: Optional[Tuple[Level, Tuple[str, ...]]] = None
-        self._message = ''
+        # None: the alert message of the current state, composed when it is read.
+        self._message: Optional[str] = ''
         self._last_warning_t: Optional[float] = None
         self.samples = 0
         self.paired = 0
@@ -199,6 +200,7 @@ class MonitorCore:
 
     def configure(self, config: MonitorConfig) -> None:
         """Apply a new validated configuration at run time, keeping the current state."""
+        self._compose_message()
         if config.trend_window_s != self.config.trend_window_s:
             self.trend.reset(config.trend_window_s)
         self.config = config
@@ -207,6 +209,7 @@ class MonitorCore:
 
     def reset(self) -> None:
         """Forget inputs, trend and alerts (e.g. when a replay's clock jumps back)."""
+        self._compose_message()
         self.pairing.reset()
         self.trend.reset()
         self.alerts.reset()
@@ -393,7 +396,8 @@ class MonitorCore:
                 self.trend.reset()
         else:
             level, state = self._sample_level, self._sample_state or (STATE_OK,)
-            message = self._alert_message(state)
+            # Composed only when a warning or a report needs it, not at every sample.
+            message = None
         self._message = message
         new = (level, state)
         if new != self._state:
@@ -406,6 +410,17 @@ class MonitorCore:
             self._last_warning_t = t_s
             return self._warning(t_s, periodic=True)
         return None
+
+    def _compose_message(self) -> None:
+        # Before what the message is composed of changes.
+        if self._message is None:
+            self._message = self._alert_message(self._state[1])
+
+    @property
+    def message(self) -> str:
+        """Text of the current state (as in its resonance_warning and /diagnostics)."""
+        self._compose_message()
+        return self._message
 
     def _alert_message(self, state: Tuple[str, ...]) -> str:
         cfg = self.config
@@ -454,7 +469,7 @@ class MonitorCore:
 
     def _warning(self, t_s: float, periodic: bool) -> WarningEvent:
         level, state = self._state
-        return WarningEvent(t_s, level, self._message, state, self.values(t_s), periodic)
+        return WarningEvent(t_s, level, self.message, state, self.values(t_s), periodic)
 
     def diagnostics(self, t_s: float) -> DiagnosticReport:
         """
@@ -471,7 +486,7 @@ class MonitorCore:
             return DiagnosticReport(Level.STALE, 'not evaluated yet', (STATE_NO_INPUT,),
                                     self.values(t_s, (STATE_NO_INPUT,)))
         level, state = self._state
-        return DiagnosticReport(level, self._message, state, self.values(t_s))
+        return DiagnosticReport(level, self.message, state, self.values(t_s))
 
     def values(self, t_s: float, state: Optional[Tuple[str, ...]] = None) -> KeyValues:
         """Key/value pairs with units in the keys, from the latest sample."""
