@@ -3,8 +3,8 @@
 #
 # Every key is a declared parameter with a description and a range: `ros2 param describe
 # /hypoid_monitor <name>` shows them. SI units unless the key says otherwise. Doubles are
-# written with a decimal point (rclpy refuses 2 for a double parameter); large numbers with
-# an explicit exponent sign (1.0e+4): YAML 1.1 reads 1.0e4 as text.
+# written with a decimal point or an exponent (2.0, 1.0e4): the node refuses 2 for a double
+# parameter. `analyze --params` reads this file as the node does.
 /**:
   ros__parameters:
     # --- inputs (read-only: fixed at start-up) ---

@@ -27,7 +27,6 @@ and exit status 1 (2 for bad arguments).
 
 import argparse
 import csv
-from dataclasses import fields
 import os
 import sys
 import time
@@ -37,6 +36,8 @@ from hypoid_ros.monitor.config import (
 from hypoid_ros.monitor.core import Level
 from hypoid_ros.monitor.input_pairing import RPM_TO_RAD_S
 from hypoid_ros.ros.mcap_reading import BagError, read_summary
+from hypoid_ros.ros.params_file import (
+    fully_qualified_name, load_node_configs, MONITOR_NODE_NAME, ParamsFileError)
 import numpy as np
 
 FLOAT64_TYPE = 'std_msgs/msg/Float64'
@@ -54,8 +55,12 @@ def _parse(argv):
     parser.add_argument('bag', help='.mcap file (ros2msg schemas, cdr messages)')
     parser.add_argument('--output-dir', default='.', help='where the CSV and PNG go '
                         '(default: the current directory)')
-    parser.add_argument('--params', metavar='FILE', help='monitor params YAML '
-                        '(ros__parameters, the keys the node takes)')
+    parser.add_argument('--params', metavar='FILE', help='params file, as the node takes '
+                        'it with --params-file (entries for --node-name in --namespace)')
+    parser.add_argument('--node-name', default=MONITOR_NODE_NAME, help='node name the '
+                        f'params file is read for (default {MONITOR_NODE_NAME})')
+    parser.add_argument('--namespace', default='/', help='node namespace the params file '
+                        'is read for (default /)')
     parser.add_argument('--speed-topic', default='/pinion_speed', help='std_msgs/Float64 '
                         'pinion speed (default /pinion_speed)')
     parser.add_argument('--torque-topic', default='/pinion_torque', help='std_msgs/Float64 '
@@ -75,39 +80,25 @@ def _parse(argv):
     return args
 
 
-def load_params(path: str):
-    """Return (MonitorConfig, NodeConfig) from a params YAML; AnalyzeError names the field."""
-    import yaml
+def load_params(path: str, node_name: str = MONITOR_NODE_NAME, namespace: str = '/'):
+    """
+    Return (MonitorConfig, NodeConfig) from a params file, as the node takes them.
+
+    The entries for this node (by name and namespace, ``/**`` and other wildcards) apply
+    in file order; keys the node does not know are warned about on stderr (a stack-wide
+    file carries other nodes' keys). AnalyzeError names the file and the field.
+    """
     try:
-        with open(path, encoding='utf-8') as stream:
-            data = yaml.safe_load(stream)
-    except OSError as exc:
-        raise AnalyzeError(f'{path}: {exc.strerror or exc}') from None
-    except yaml.YAMLError as exc:
-        where = getattr(exc, 'problem_mark', None)
-        line = f' (line {where.line + 1})' if where is not None else ''
-        raise AnalyzeError(f'{path}: not valid YAML{line}') from None
-    if not isinstance(data, dict):
-        raise AnalyzeError(f'{path}: expected a mapping of node names to ros__parameters')
-    values = {}
-    for node, section in data.items():
-        if not isinstance(section, dict) or not isinstance(
-                section.get('ros__parameters'), dict):
-            raise AnalyzeError(f'{path}: {node}: no ros__parameters mapping')
-        values.update(section['ros__parameters'])
-    monitor_names = {f.name for f in fields(MonitorConfig)}
-    node_names = {f.name for f in fields(NodeConfig)}
-    monitor = {k: v for k, v in values.items() if k in monitor_names}
-    node = {k: v for k, v in values.items() if k in node_names}
-    unknown = sorted(str(k) for k in values if k not in monitor_names | node_names)
-    if unknown:
-        raise AnalyzeError(f'{path}: {unknown[0]}: not a parameter of the monitor node')
-    try:
-        return MonitorConfig.from_mapping(monitor), NodeConfig.from_mapping(node)
+        monitor, node, unknown = load_node_configs(path, node_name, namespace)
+    except ParamsFileError as exc:
+        raise AnalyzeError(str(exc)) from None
     except ConfigError as exc:
         raise AnalyzeError(f'{path}: {exc}') from None
-    except TypeError as exc:
-        raise AnalyzeError(f'{path}: {exc}') from None
+    if unknown:
+        print(f'analyze: warning: {path}: parameters given but not used by '
+              f'{fully_qualified_name(node_name, namespace)}: {", ".join(unknown)}',
+              file=sys.stderr)
+    return monitor, node
 
 
 def _channel_types(summary):
@@ -256,7 +247,8 @@ def _run(args) -> int:
     from hypoid_ros.monitor.offline_summary import format_summary, summarize
     monitor_config, node_config = MonitorConfig(), NodeConfig()
     if args.params:
-        monitor_config, node_config = load_params(args.params)
+        monitor_config, node_config = load_params(args.params, args.node_name,
+                                                  args.namespace)
     try:
         if args.gear_pair:
             node_config = node_config.with_values(gear_pair_path=args.gear_pair)

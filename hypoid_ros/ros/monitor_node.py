@@ -48,6 +48,7 @@ from hypoid_ros.monitor.core import Level, MonitorCore, WarningEvent
 from hypoid_ros.paths import share_path
 from hypoid_ros.ros import diagnostics as diag
 from hypoid_ros.ros.parameters import declare_config, split_updates
+from hypoid_ros.ros.params_file import is_builtin, MONITOR_NODE_NAME
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -57,7 +58,7 @@ from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-NODE_NAME = 'hypoid_monitor'
+NODE_NAME = MONITOR_NODE_NAME
 TICK_PERIOD_S = 0.1
 
 OUTPUT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -220,7 +221,7 @@ class MonitorNode(Node):
         known = set(config_field_names(MonitorConfig)) | set(config_field_names(NodeConfig))
         unknown = sorted(name for name in overrides
                          if name not in known and not self.has_parameter(name) and
-                         not name.startswith('qos_overrides.'))
+                         not is_builtin(name))
         if unknown:
             self.get_logger().warning(
                 f'parameters given but not used by this node: {", ".join(unknown)}')

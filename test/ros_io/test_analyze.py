@@ -194,6 +194,21 @@ def test_cli_params_file_is_applied(ros_io, tmp_path, surface_path, capsys):
     assert 'maximum K_v: none defined' in out
 
 
+def test_cli_params_file_of_a_stack(ros_io, tmp_path, surface_path, capsys):
+    # Other nodes' sections are not applied; keys the monitor does not know are warned of.
+    params = tmp_path / 'stack.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    kv_wran: 1.5\n'
+                      'other:\n  ros__parameters:\n    light_load_torque_nm: 150.0\n'
+                      'hypoid_monitor:\n  ros__parameters:\n    light_load_torque_nm: 1.0e+3\n')
+    status, out, err = _run([_bag(ros_io, 'resonance_dwell'), '--output-dir', str(tmp_path),
+                             '--surface', surface_path, '--params', str(params), '--no-plot'],
+                            capsys)
+    assert status == 0, err
+    assert 'warning' in err and 'kv_wran' in err and 'light_load_torque_nm' not in err
+    _, rows = _read_csv(tmp_path / 'resonance_dwell_analysis.csv')
+    assert all(r[3] == '' for r in rows)
+
+
 def test_cli_joint_states(tmp_path, surface_path, capsys):
     path = str(tmp_path / 'joints.mcap')
     _write_mixed_bag(path, CompressionType.ZSTD, 4000)
@@ -284,7 +299,7 @@ def test_error_wrong_topic_type(ros_io, capsys):
 @pytest.mark.parametrize('text,fragments', [
     ('/**:\n  ros__parameters:\n    kv_warn: high\n', ('kv_warn', 'float')),
     ('/**:\n  ros__parameters:\n    kv_warn: 3.0\n', ('kv_error',)),
-    ('/**:\n  ros__parameters:\n    kv_wran: 1.5\n', ('kv_wran',)),
+    ('/**:\n  ros__parameters:\n    kv_warn: 2\n', ('kv_warn', 'double', 'integer')),
     ('/**:\n  ros__parameters:\n    input_mode: can_bus\n', ('input_mode',)),
     ('/**:\n  ros__parameters: [1, 2\n', ('not valid YAML',)),
     ('- 1\n- 2\n', ('mapping',)),
