@@ -316,7 +316,7 @@ def generate(output, plot_directory):
     config = cfg.load_gear_pair(gear_pair_path)
     analysis = val.quiet_analysis(config)
     results = val.all_cases(config)
-    surface = store.build_for(gear_pair_path, options)
+    surface = store.build_for(config, options)
     accuracy = surface_accuracy(surface, val.quiet_analysis(config))
     sweep_rpm = np.linspace(0.0, options.speed_max_rpm, SWEEP_POINTS)
     kv_sweep = analysis.kv(sweep_rpm)

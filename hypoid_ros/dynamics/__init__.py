@@ -13,3 +13,8 @@
 # limitations under the License.
 
 """Lumped-parameter hypoid gear pair dynamics (pure numpy/scipy, no ROS)."""
+
+# Version of what the model computes. Raise it with any change that alters its results
+# (equations, defaults, numerical method): response surfaces record it in their input hash
+# and are rebuilt; edits that change no number (documentation, reports) leave it.
+MODEL_VERSION = 1

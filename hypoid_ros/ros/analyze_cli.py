@@ -174,10 +174,13 @@ def read_inputs(path: str, args, node_config: NodeConfig):
 
 def load_surface_for(node_config: NodeConfig):
     """Load the surface the node would use with this configuration (built where allowed)."""
-    from hypoid_ros.ros.monitor_node import load_surface, StartupError
+    from hypoid_ros.surface.location import (
+        load_configured_surface, surface_files, SurfaceLoadError)
+    files = surface_files(node_config.gear_pair_path, node_config.surface_path,
+                          node_config.surface_options_path)
     try:
-        return load_surface(node_config)
-    except StartupError as exc:
+        return load_configured_surface(files, node_config.allow_build)
+    except SurfaceLoadError as exc:
         raise AnalyzeError(str(exc)) from None
 
 

@@ -18,17 +18,12 @@ import argparse
 import sys
 import time
 
-from hypoid_ros.dynamics.config import ConfigError
-from hypoid_ros.paths import share_path
+from hypoid_ros.dynamics.config import ConfigError, load_gear_pair
 from hypoid_ros.surface import store
+from hypoid_ros.surface.location import surface_files
 from hypoid_ros.surface.options import load_surface_options, RPM_TO_RAD_S, SurfaceOptionsError
 from hypoid_ros.surface.table import FLANKS
 import numpy as np
-
-
-def default_surface_path():
-    """Return the bundled surface of the example gear pair."""
-    return share_path('config', 'gear_pair_surface.npz')
 
 
 def _parser():
@@ -41,7 +36,8 @@ def _parser():
     parser.add_argument('--options', default=None,
                         help='YAML file with a `surface:` block (default: config/surface.yaml)')
     parser.add_argument('-o', '--output', default=None,
-                        help='surface file to write (default: the bundled surface path)')
+                        help='surface file to write (default: where the monitor node '
+                        'looks for the surface of this gear pair)')
     parser.add_argument('--force', action='store_true',
                         help='rebuild even when the file is current')
     parser.add_argument('--plot', metavar='DIR', default=None,
@@ -118,11 +114,12 @@ def summary(surface):
 def main(argv=None):
     """Build (or reuse) a surface file and print its summary; return the exit code."""
     args = _parser().parse_args(argv)
-    gear_pair = args.gear_pair or share_path('config', 'gear_pair.yaml')
-    output = args.output or default_surface_path()
+    files = surface_files(args.gear_pair or '', args.output or '', args.options or '')
+    output = files.surface_path
     try:
-        options = load_surface_options(args.options or share_path('config', 'surface.yaml'))
+        options = load_surface_options(files.options_path)
         started = time.perf_counter()
+        gear_pair = load_gear_pair(files.gear_pair_path)
         if args.force:
             surface = store.build_for(gear_pair, options, progress=ProgressBar())
             store.save_surface(surface, output)

@@ -17,12 +17,15 @@ Surface files: save, load with integrity and input checks, load-or-build (theory
 
 A surface file is a numpy ``.npz`` archive (no pickles) holding the grid, the tabulated
 values, the full gear pair and surface options it was built from, a SHA-256 of those inputs
-(with the dynamics source code, so a change of model invalidates it), a SHA-256 of the
-arrays, and a format version. A file whose input hash differs from the current
-configuration is never used silently.
+(with the dynamics model version, ``hypoid_ros.dynamics.MODEL_VERSION``, and the code of
+the surface build, so a change of either invalidates it), a SHA-256 of the arrays, and a
+format version. A file whose input hash differs from the current configuration is never
+used silently.
 """
 
+import ast
 import dataclasses
+import functools
 import hashlib
 import json
 import os
@@ -30,7 +33,7 @@ from pathlib import Path
 import tempfile
 import zipfile
 
-from hypoid_ros.dynamics import config as dyn_config
+from hypoid_ros.dynamics import MODEL_VERSION
 from hypoid_ros.surface.options import SurfaceOptions
 from hypoid_ros.surface.table import critical_speed_items, FLANKS, FlankTable, Surface
 import numpy as np
@@ -57,20 +60,27 @@ def _jsonable(value):
     return value
 
 
-# Dynamics modules that report on the model but do not change its results.
-_NOT_MODEL_SOURCE = frozenset({'plots.py', 'report_cli.py', 'timedomain.py', 'validation.py'})
+def code_digest(source: str) -> str:
+    """
+    Return the SHA-256 of Python source as code: comments, docstrings and layout aside.
+
+    The abstract syntax tree without docstrings is hashed, so that an edit of the prose
+    keeps a surface current and an edit of what is computed does not.
+    """
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        body = getattr(node, 'body', None)
+        if isinstance(body, list) and body and isinstance(body[0], ast.Expr) and isinstance(
+                getattr(body[0], 'value', None), ast.Constant) and isinstance(
+                body[0].value.value, str):
+            node.body = body[1:] or [ast.Pass()]
+    return hashlib.sha256(ast.dump(tree, annotate_fields=False).encode()).hexdigest()
 
 
-def _dynamics_source_digest():
-    """SHA-256 of the dynamics model's source: a change of the model is an input change."""
-    digest = hashlib.sha256()
-    folder = Path(dyn_config.__file__).resolve().parent
-    for path in sorted(folder.glob('*.py')):
-        if path.name in _NOT_MODEL_SOURCE:
-            continue
-        digest.update(path.name.encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()
+@functools.lru_cache(maxsize=1)
+def _build_code_digest() -> str:
+    """SHA-256 of the code that turns the dynamics results into a surface (build.py)."""
+    return code_digest(Path(__file__).with_name('build.py').read_text(encoding='utf-8'))
 
 
 def input_hash(gear_pair_config, options):
@@ -82,7 +92,8 @@ def input_hash(gear_pair_config, options):
         'format_version': FORMAT_VERSION,
         'gear_pair': gear_pair,
         'options': options.as_dict(),
-        'dynamics_source': _dynamics_source_digest(),
+        'model_version': MODEL_VERSION,
+        'build_code': _build_code_digest(),
     }
     text = json.dumps(payload, sort_keys=True, separators=(',', ':'))
     return hashlib.sha256(text.encode()).hexdigest()
@@ -187,29 +198,27 @@ def load_surface(path, expected_hash=None):
                    critical_speed_items(header['critical_speeds']), header['zeta'], metadata)
 
 
-def build_for(gear_pair_path, options=None, progress=None):
-    """Build the surface of a gear pair file, with its input hash and sources recorded."""
+def build_for(gear_pair, options=None, progress=None):
+    """Build the surface of a parsed gear pair, with its input hash and source recorded."""
     from hypoid_ros.surface.build import build_surface
     options = SurfaceOptions() if options is None else options
-    config = dyn_config.load_gear_pair(gear_pair_path)
-    metadata = {'input_hash': input_hash(config, options),
-                'gear_pair_file': str(gear_pair_path),
-                'gear_pair': _jsonable(config)}
-    return build_surface(config, options, metadata=metadata, progress=progress)
+    metadata = {'input_hash': input_hash(gear_pair, options),
+                'gear_pair_file': str(gear_pair.source),
+                'gear_pair': _jsonable(gear_pair)}
+    return build_surface(gear_pair, options, metadata=metadata, progress=progress)
 
 
-def load_or_build(gear_pair_path, surface_path, allow_build, options=None, log=None,
+def load_or_build(gear_pair, surface_path, allow_build, options=None, log=None,
                   progress=None):
     """
-    Return the surface for a gear pair file, reusing ``surface_path`` when it is current.
+    Return the surface for a parsed gear pair, reusing ``surface_path`` when it is current.
 
-    A missing, unreadable or stale file is rebuilt (and saved) when ``allow_build``;
-    otherwise :class:`SurfaceError` says what is wrong. ``log``: callable(str) told what
-    happened. Configuration errors (dynamics ConfigError) propagate as they are.
+    ``gear_pair``: a GearPairConfig (hypoid_ros.dynamics.config.load_gear_pair). A missing,
+    unreadable or stale file is rebuilt (and saved) when ``allow_build``; otherwise
+    :class:`SurfaceError` says what is wrong. ``log``: callable(str) told what happened.
     """
     options = SurfaceOptions() if options is None else options
-    config = dyn_config.load_gear_pair(gear_pair_path)
-    expected = input_hash(config, options)
+    expected = input_hash(gear_pair, options)
     try:
         surface = load_surface(surface_path, expected_hash=expected)
         surface.metadata['origin'] = 'loaded'
@@ -219,7 +228,7 @@ def load_or_build(gear_pair_path, surface_path, allow_build, options=None, log=N
             raise
         if log:
             log('{}; building a new surface'.format(error))
-    surface = build_for(gear_pair_path, options, progress=progress)
+    surface = build_for(gear_pair, options, progress=progress)
     save_surface(surface, surface_path)
     surface.metadata['origin'] = 'built'
     return surface

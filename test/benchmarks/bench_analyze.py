@@ -32,6 +32,7 @@ import shutil
 import tempfile
 import time
 
+from hypoid_ros.dynamics.config import load_gear_pair
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.offline import analyze_samples, step_samples
 from hypoid_ros.paths import share_path
@@ -53,7 +54,7 @@ def load_surface():
     bundled = os.path.join(REPO, 'config', 'gear_pair_surface.npz')
     if not os.path.exists(path) and os.path.exists(bundled):
         shutil.copy(bundled, path)
-    return load_or_build(share_path('config', 'gear_pair.yaml'), path, True,
+    return load_or_build(load_gear_pair(share_path('config', 'gear_pair.yaml')), path, True,
                          load_surface_options(share_path('config', 'surface.yaml')))
 
 

@@ -186,6 +186,7 @@ def _spin(executor):
 
 
 def _surface():
+    from hypoid_ros.dynamics.config import load_gear_pair
     from hypoid_ros.paths import share_path
     from hypoid_ros.surface.options import load_surface_options
     from hypoid_ros.surface.store import load_or_build
@@ -193,7 +194,7 @@ def _surface():
     directory = os.path.join(tempfile.gettempdir(), 'hypoid_ros_bench')
     os.makedirs(directory, exist_ok=True)
     path = os.path.join(directory, 'gear_pair_surface.npz')
-    surface = load_or_build(share_path('config', 'gear_pair.yaml'), path, True,
+    surface = load_or_build(load_gear_pair(share_path('config', 'gear_pair.yaml')), path, True,
                             load_surface_options(share_path('config', 'surface.yaml')))
     return path, surface
 

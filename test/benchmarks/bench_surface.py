@@ -34,6 +34,7 @@ import time
 import timeit
 
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
+from hypoid_ros.dynamics.config import load_gear_pair
 from hypoid_ros.dynamics.response import cycle_extrema
 from hypoid_ros.surface import store
 from hypoid_ros.surface.options import load_surface_options
@@ -73,7 +74,7 @@ def best_of(function, repeat=3):
 
 def main():
     options = load_surface_options(ROOT / 'config' / 'surface.yaml')
-    build_time, surface = best_of(lambda: store.build_for(GEAR_PAIR, options))
+    build_time, surface = best_of(lambda: store.build_for(load_gear_pair(GEAR_PAIR), options))
     speeds = surface.speeds_rad_s
     grid_points = sum(len(speeds) * len(surface.tables[f].torques_n_m) for f in FLANKS)
 

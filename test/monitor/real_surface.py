@@ -32,10 +32,11 @@ def options_path():
 def build_once(directory):
     """Build (first call) or reuse the surface file; return (path, Surface)."""
     if 'path' not in _BUILT:
+        from hypoid_ros.dynamics.config import load_gear_pair
         from hypoid_ros.surface.options import load_surface_options
         from hypoid_ros.surface.store import load_or_build
         path = os.path.join(str(directory), 'gear_pair_surface.npz')
-        surface = load_or_build(gear_pair_path(), path, True,
+        surface = load_or_build(load_gear_pair(gear_pair_path()), path, True,
                                 load_surface_options(options_path()))
         _BUILT['path'] = path
         _BUILT['surface'] = surface

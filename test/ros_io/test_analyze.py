@@ -39,6 +39,7 @@ REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
 @pytest.fixture(scope='module')
 def surface_path(tmp_path_factory):
     """Return a current surface file of the bundled gear pair (private copy)."""
+    from hypoid_ros.dynamics.config import load_gear_pair
     from hypoid_ros.paths import share_path
     from hypoid_ros.surface.options import load_surface_options
     from hypoid_ros.surface.store import load_or_build
@@ -46,7 +47,7 @@ def surface_path(tmp_path_factory):
     bundled = REPO_ROOT / 'config' / 'gear_pair_surface.npz'
     if bundled.exists():
         shutil.copy(bundled, path)
-    load_or_build(share_path('config', 'gear_pair.yaml'), str(path), True,
+    load_or_build(load_gear_pair(share_path('config', 'gear_pair.yaml')), str(path), True,
                   load_surface_options(share_path('config', 'surface.yaml')))
     return str(path)
 

@@ -16,6 +16,7 @@
 
 from pathlib import Path
 
+from hypoid_ros.dynamics.config import load_gear_pair
 from hypoid_ros.surface import store
 from hypoid_ros.surface.options import load_surface_options
 import pytest
@@ -32,4 +33,4 @@ def surface_options():
 
 @pytest.fixture(scope='session')
 def example_surface(surface_options):
-    return store.build_for(GEAR_PAIR, surface_options)
+    return store.build_for(load_gear_pair(GEAR_PAIR), surface_options)

@@ -29,6 +29,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 GEAR_PAIR = ROOT / 'config' / 'gear_pair.yaml'
+PAIR = dyn_config.load_gear_pair(GEAR_PAIR)
 
 
 @pytest.fixture(scope='module')
@@ -105,16 +106,16 @@ def test_load_or_build(saved, tmp_path):
     target = tmp_path / 'built.npz'
     messages = []
     with pytest.raises(store.SurfaceError, match='does not exist'):
-        store.load_or_build(GEAR_PAIR, target, allow_build=False, options=options)
-    built = store.load_or_build(GEAR_PAIR, target, True, options, log=messages.append)
+        store.load_or_build(PAIR, target, allow_build=False, options=options)
+    built = store.load_or_build(PAIR, target, True, options, log=messages.append)
     assert built.metadata['origin'] == 'built' and target.is_file() and messages
-    again = store.load_or_build(GEAR_PAIR, target, False, options)
+    again = store.load_or_build(PAIR, target, False, options)
     assert again.metadata['origin'] == 'loaded'
     # Other options make the stored file stale: refused, or rebuilt when allowed.
     other = dataclasses.replace(options, torque_nodes=9)
     with pytest.raises(store.SurfaceError, match='other inputs'):
-        store.load_or_build(GEAR_PAIR, target, False, other)
-    rebuilt = store.load_or_build(GEAR_PAIR, target, True, other)
+        store.load_or_build(PAIR, target, False, other)
+    rebuilt = store.load_or_build(PAIR, target, True, other)
     assert rebuilt.metadata['origin'] == 'built'
     assert len(rebuilt.tables['drive'].torques_n_m) == 9
 
@@ -165,3 +166,22 @@ def test_build_command_bad_input(tmp_path):
         result = _cli(*args, '-o', str(tmp_path / 'x.npz'))
         assert result.returncode != 0
         assert 'error' in result.stderr and 'Traceback' not in result.stderr
+
+
+def test_input_hash_follows_build_code_and_model_version_not_prose(monkeypatch):
+    build = Path(store.__file__).with_name('build.py').read_text(encoding='utf-8')
+    base = store.code_digest(build)
+    # Documentation and comments of the build code keep a surface current...
+    prose = build.replace('"""\nBuild a response surface', '"""\nBuild the response surface')
+    prose = prose.replace('# Speed nodes per dynamics call', '# Speed nodes in one call')
+    assert prose != build and store.code_digest(prose) == base
+    # ...what it computes does not.
+    code = build.replace('_CHUNK = 256', '_CHUNK = 128')
+    assert code != build and store.code_digest(code) != base
+    config = dyn_config.load_gear_pair(GEAR_PAIR)
+    current = store.input_hash(config, SurfaceOptions())
+    monkeypatch.setattr(store, '_build_code_digest', lambda: store.code_digest(code))
+    assert store.input_hash(config, SurfaceOptions()) != current
+    monkeypatch.undo()
+    monkeypatch.setattr(store, 'MODEL_VERSION', store.MODEL_VERSION + 1)
+    assert store.input_hash(config, SurfaceOptions()) != current
