@@ -23,6 +23,8 @@ from hypoid_ros.monitor.trend import SpeedTrend
 from hypoid_ros.surface.sample import CriticalSpeed
 import pytest
 
+pytestmark = pytest.mark.unit
+
 
 def crit(speed, kv_peak, index=0):
     return CriticalSpeed(speed, speed * 2.0, index, f'mode {index}', 1, kv_peak)

@@ -28,6 +28,8 @@ from hypoid_ros.surface.sample import CriticalSpeed
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.unit
+
 N = 4000
 
 

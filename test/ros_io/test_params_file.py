@@ -32,6 +32,9 @@ from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import parameter_dict_from_yaml_file, parameter_value_to_python
 
+# rclpy nodes (DDS participants) are the reference.
+pytestmark = pytest.mark.dds
+
 NAME = 'hypoid_monitor'
 
 # Node selection: exact names, namespaces written nested or in the name, wildcards, order.

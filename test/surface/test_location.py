@@ -29,6 +29,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 
 
+@pytest.mark.unit
 def test_bundled_files():
     files = surface_files()
     assert files.gear_pair_path == share_path('config', 'gear_pair.yaml')
@@ -36,6 +37,7 @@ def test_bundled_files():
     assert os.path.basename(files.surface_path) == 'gear_pair_surface.npz'
 
 
+@pytest.mark.unit
 def test_build_surface_writes_where_the_node_looks(tmp_path, capsys):
     gear_pair = tmp_path / 'axle.yaml'
     shutil.copy(ROOT / 'config' / 'gear_pair.yaml', gear_pair)
@@ -48,6 +50,7 @@ def test_build_surface_writes_where_the_node_looks(tmp_path, capsys):
     assert surface.metadata['origin'] == 'loaded' and 'loaded' in messages[0]
 
 
+@pytest.mark.unit
 def test_errors_name_the_file(tmp_path):
     missing = str(tmp_path / 'none.npz')
     with pytest.raises(SurfaceLoadError, match='surface_path=.*none.npz'):
@@ -56,6 +59,7 @@ def test_errors_name_the_file(tmp_path):
         load_configured_surface(surface_files(options_path=str(tmp_path / 'no.yaml')), False)
 
 
+@pytest.mark.process
 def test_analyze_reads_params_and_surface_without_rclpy(tmp_path):
     params = tmp_path / 'p.yaml'
     params.write_text('/**:\n  ros__parameters:\n    kv_warn: 1.6\n')
