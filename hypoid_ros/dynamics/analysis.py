@@ -21,8 +21,8 @@ over (speeds x torques) from the two building blocks of :mod:`response`
 (docs/theory.md sections 7 and 8).
 """
 
-import math
 
+from hypoid_ros.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import excitation as exc
 from hypoid_ros.dynamics import geometry as geo
@@ -30,8 +30,6 @@ from hypoid_ros.dynamics import model as mdl
 from hypoid_ros.dynamics import modes as mds
 from hypoid_ros.dynamics import response as rsp
 import numpy as np
-
-RPM = math.pi / 30.0  # rad/s per rpm
 
 
 class GearPairAnalysis:

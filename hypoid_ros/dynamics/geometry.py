@@ -24,12 +24,8 @@ from dataclasses import dataclass, replace
 import math
 import warnings
 
+from hypoid_ros.conventions import FLANK_COAST, FLANK_DRIVE, FLANK_NONE, FLANKS
 import numpy as np
-
-FLANK_DRIVE = 'drive'
-FLANK_COAST = 'coast'
-FLANK_NONE = 'none'
-FLANKS = (FLANK_DRIVE, FLANK_COAST)
 
 
 class RatioIdentityWarning(UserWarning):

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import math
 import warnings
 
+from hypoid_ros.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
 from hypoid_ros.dynamics import analysis as ana
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import excitation as exc
@@ -37,7 +38,6 @@ from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.dynamics import timedomain as td
 import numpy as np
 
-RPM = math.pi / 30.0  # rad/s per rpm
 # Pinion torque of the static-load, time-domain and stiffness-variation cases (N m).
 TORQUE = 100.0
 # The 0.37 factor keeps the off-resonance speed away from every critical speed of the

@@ -39,12 +39,13 @@ from enum import IntEnum
 import math
 from typing import NamedTuple, Optional, Protocol, Sequence, Tuple
 
+from hypoid_ros.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor.alert import AlertInputs, AlertStateMachine
 from hypoid_ros.monitor.conditions import (
     BLOCK_INVALID, BLOCK_NO_INPUT, BLOCK_NONE, blocking, CriticalIndex, light_load,
     PAIR_OK, PAIR_UNPAIRED, rattle, sample_finite, time_to_reach)
 from hypoid_ros.monitor.config import MonitorConfig
-from hypoid_ros.monitor.input_pairing import InputPairing, Pair, RPM_TO_RAD_S
+from hypoid_ros.monitor.input_pairing import InputPairing, Pair
 from hypoid_ros.monitor.trend import SpeedTrend
 from hypoid_ros.surface.sample import (
     CriticalSpeed, STATUS_INVALID, STATUS_OK, STATUS_OUT_OF_RANGE, SurfaceSample)

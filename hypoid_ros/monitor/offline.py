@@ -41,10 +41,10 @@ from dataclasses import dataclass, field
 import math
 from typing import Dict, List, NamedTuple, Optional, Sequence, Tuple
 
+from hypoid_ros.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.config import MonitorConfig, SPEED_UNIT_RPM
 from hypoid_ros.monitor.core import Carried, Level, MonitorCore, WarningEvent
-from hypoid_ros.monitor.input_pairing import RPM_TO_RAD_S
 from hypoid_ros.monitor.trend import first_at, speed_trend_array
 import numpy as np
 

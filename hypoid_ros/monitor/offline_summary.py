@@ -23,10 +23,10 @@ from dataclasses import dataclass
 import math
 from typing import List, Optional, Tuple
 
+from hypoid_ros.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor.conditions import band_half_width, CriticalIndex
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import Level
-from hypoid_ros.monitor.input_pairing import RPM_TO_RAD_S
 from hypoid_ros.monitor.offline import AnalysisResult
 import numpy as np
 

@@ -31,10 +31,10 @@ import os
 import sys
 import time
 
+from hypoid_ros.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor.config import (
     ConfigError, INPUT_MODE_JOINT_STATE, MonitorConfig, NodeConfig)
 from hypoid_ros.monitor.core import Level
-from hypoid_ros.monitor.input_pairing import RPM_TO_RAD_S
 from hypoid_ros.ros.mcap_reading import BagError, read_summary
 from hypoid_ros.ros.params_file import (
     fully_qualified_name, load_node_configs, MONITOR_NODE_NAME, ParamsFileError)

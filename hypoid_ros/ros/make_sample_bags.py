@@ -27,10 +27,10 @@ The dwell speed defaults to the example pair's main resonance (see main_resonanc
 
 import argparse
 import dataclasses
-import math
 import os
 import sys
 
+from hypoid_ros.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
 from hypoid_ros.monitor import drive_cycle as dc
 from hypoid_ros.ros.mcap_recorder import Ros2McapWriter, TopicInfo
 import numpy as np
@@ -47,7 +47,6 @@ CLOCK_RATE_HZ = 10
 # Values are stored on a 2**-10 grid (about 0.001 rad/s and 0.001 N*m, finer than any
 # speed or torque sensor): the low mantissa bits become zeros that compress well.
 QUANTUM = 2.0 ** -10
-RPM = math.pi / 30.0  # rad/s per rpm
 CHUNK_SIZE = 1024 * 1024
 DRIVE_CYCLE = os.path.join('drive_cycles', 'wltc_class3b.csv')
 

@@ -21,11 +21,10 @@ prints the statistics), so both speak of the same numbers.
 
 from dataclasses import dataclass
 
+from hypoid_ros.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
 from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.surface.table import CODE_OK
 import numpy as np
-
-RPM = np.pi / 30.0
 
 
 @dataclass(frozen=True)

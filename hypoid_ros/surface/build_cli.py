@@ -18,10 +18,11 @@ import argparse
 import sys
 import time
 
+from hypoid_ros.conventions import RPM_TO_RAD_S
 from hypoid_ros.dynamics.config import ConfigError, load_gear_pair
 from hypoid_ros.surface import store
 from hypoid_ros.surface.location import surface_files
-from hypoid_ros.surface.options import load_surface_options, RPM_TO_RAD_S, SurfaceOptionsError
+from hypoid_ros.surface.options import load_surface_options, SurfaceOptionsError
 from hypoid_ros.surface.table import FLANKS
 import numpy as np
 

@@ -22,9 +22,8 @@ never taken for the current one (docs/theory.md section 12).
 from dataclasses import asdict, dataclass
 import math
 
+from hypoid_ros.conventions import RPM_TO_RAD_S
 import yaml
-
-RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 
 
 class SurfaceOptionsError(ValueError):

@@ -23,13 +23,12 @@ says why.
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
+# The flank a sample is on is part of the query contract; the names are the project's.
+from hypoid_ros.conventions import FLANK_COAST, FLANK_DRIVE, FLANK_NONE  # noqa: F401
+
 STATUS_OK = 'ok'
 STATUS_OUT_OF_RANGE = 'out_of_range'
 STATUS_INVALID = 'invalid'
-
-FLANK_DRIVE = 'drive'
-FLANK_COAST = 'coast'
-FLANK_NONE = 'none'
 
 
 @dataclass(frozen=True)

@@ -27,12 +27,11 @@ from bisect import bisect_right
 from dataclasses import dataclass
 import math
 
+from hypoid_ros.conventions import FLANK_COAST, FLANK_DRIVE, FLANK_NONE, FLANKS
 from hypoid_ros.surface.sample import (
-    CriticalSpeed, FLANK_COAST, FLANK_DRIVE, FLANK_NONE, STATUS_INVALID, STATUS_OK,
-    STATUS_OUT_OF_RANGE, SurfaceSample)
+    CriticalSpeed, STATUS_INVALID, STATUS_OK, STATUS_OUT_OF_RANGE, SurfaceSample)
 import numpy as np
 
-FLANKS = (FLANK_DRIVE, FLANK_COAST)
 # Integer codes of the array query.
 CODE_OK, CODE_OUT_OF_RANGE, CODE_INVALID = 0, 1, 2
 CODE_DRIVE, CODE_COAST, CODE_NONE = 0, 1, 2
