@@ -31,6 +31,7 @@ import math
 from typing import Callable, Iterable, List, NamedTuple, Optional, Sequence, Tuple
 
 from hypoid_ros.surface.sample import CriticalSpeed
+from hypoid_ros.surface.table import nearest_critical_index, nearest_critical_index_array
 import numpy as np
 
 # -- input samples and their pairing ---------------------------------------------------------
@@ -251,27 +252,12 @@ class CriticalIndex:
 
     def nearest(self, speed_abs: float) -> Optional[CriticalSpeed]:
         """Critical speed nearest to ``speed_abs`` [rad/s] (the lower on a tie), or None."""
-        if not self.criticals:
-            return None
-        i = bisect_left(self.speeds, speed_abs)
-        if i == 0:
-            return self.criticals[0]
-        if i == len(self.speeds) or speed_abs - self.speeds[i - 1] <= self.speeds[i] - speed_abs:
-            return self.criticals[i - 1]
-        return self.criticals[i]
+        i = nearest_critical_index(self.speeds, speed_abs)
+        return self.criticals[i] if i >= 0 else None
 
     def nearest_array(self, speed_abs: np.ndarray) -> np.ndarray:
         """Array form of :meth:`nearest`: indices into ``criticals``, -1 when there are none."""
-        speed_abs = np.asarray(speed_abs, dtype=float)
-        if not self.criticals:
-            return np.full(speed_abs.shape, -1, dtype=np.int64)
-        crit = np.asarray(self.speeds)
-        i = np.searchsorted(crit, speed_abs, side='left')
-        lower = np.clip(i - 1, 0, crit.size - 1)
-        upper = np.clip(i, 0, crit.size - 1)
-        pick_lower = (i == crit.size) | (
-            (i > 0) & (speed_abs - crit[lower] <= crit[upper] - speed_abs))
-        return np.where(pick_lower, lower, upper).astype(np.int64)
+        return nearest_critical_index_array(self.speeds, speed_abs)
 
     # bands ---------------------------------------------------------------------------------
 

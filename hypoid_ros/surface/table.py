@@ -80,6 +80,37 @@ class SurfaceArrays:
     nearest_critical: np.ndarray     # index into Surface.critical_speeds, -1 when none
 
 
+def nearest_critical_index(critical_speeds, speed_abs):
+    """
+    Return the index of the critical speed nearest to ``speed_abs`` [rad/s], else -1.
+
+    ``critical_speeds``: ascending speeds [rad/s]; of two equally near, the lower.
+    """
+    if not critical_speeds:
+        return -1
+    i = bisect_right(critical_speeds, speed_abs)
+    if i == 0:
+        return 0
+    if i == len(critical_speeds) or (
+            speed_abs - critical_speeds[i - 1] <= critical_speeds[i] - speed_abs):
+        return i - 1
+    return i
+
+
+def nearest_critical_index_array(critical_speeds, speed_abs):
+    """Array form of :func:`nearest_critical_index` (same comparisons, element-wise)."""
+    speed_abs = np.asarray(speed_abs, dtype=float)
+    if not len(critical_speeds):
+        return np.full(speed_abs.shape, -1, dtype=np.int64)
+    crit = np.asarray(critical_speeds, dtype=float)
+    k = np.searchsorted(crit, speed_abs, side='right')
+    lower = np.clip(k - 1, 0, crit.size - 1)
+    upper = np.clip(k, 0, crit.size - 1)
+    pick_lower = (k == crit.size) | (
+        (k > 0) & (speed_abs - crit[lower] <= crit[upper] - speed_abs))
+    return np.where(pick_lower, lower, upper).astype(np.int64)
+
+
 def _flank_code(speed, torque):
     """Drive when power flows from pinion to gear (torque and speed of one sign)."""
     if torque == 0.0:
@@ -130,16 +161,10 @@ class Surface:
 
     def nearest_critical(self, speed_rad_s):
         """Return the critical speed nearest to |speed_rad_s|, or None when there is none."""
-        crit = self._critical
-        if not crit or not math.isfinite(speed_rad_s):
+        if not math.isfinite(speed_rad_s):
             return None
-        a = abs(speed_rad_s)
-        i = bisect_right(crit, a)
-        if i == 0:
-            return self.critical_speeds[0]
-        if i == len(crit) or a - crit[i - 1] <= crit[i] - a:
-            return self.critical_speeds[i - 1]
-        return self.critical_speeds[i]
+        i = nearest_critical_index(self._critical, abs(speed_rad_s))
+        return self.critical_speeds[i] if i >= 0 else None
 
     def query(self, speed_rad_s, torque_n_m):
         """Return the SurfaceSample at one (speed rad/s, torque N*m); never NaN."""
@@ -224,15 +249,8 @@ class Surface:
             out['static'][idx] = static
             light[idx] = static < table.floor_force_n
             loss[idx] = f_min < 0.0
-        nearest = np.full(n, -1, dtype=np.int64)
-        if self._critical:
-            crit = np.asarray(self._critical)
-            k = np.searchsorted(crit, a, side='right')
-            lower = np.clip(k - 1, 0, crit.size - 1)
-            upper = np.clip(k, 0, crit.size - 1)
-            pick_lower = (k == crit.size) | ((k > 0) & (a - crit[lower] <= crit[upper] - a))
-            nearest = np.where(pick_lower, lower, upper)
-            nearest[~valid] = -1
+        nearest = nearest_critical_index_array(self._critical, a)
+        nearest[~valid] = -1
         mesh = np.where(status == CODE_OK, self.pinion_teeth * a / (2.0 * math.pi), 0.0)
         flank[~valid] = CODE_NONE
         return SurfaceArrays(
