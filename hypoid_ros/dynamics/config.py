@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import math
 import os
 
+from hypoid_ros.errors import ConfigError
 import yaml
 
 DOF_MODELS = ('14dof', '10dof', '2dof')
@@ -31,18 +32,6 @@ DAMPING_MODELS = ('element', 'modal')
 RATIO_CHOICES = ('keep', 'derive')
 THRUST_CHOICES = ('away_from_apex', 'toward_apex')
 MAX_HARMONICS = 10
-
-
-class ConfigError(ValueError):
-    """Invalid gear pair data: ``field``, ``value`` and ``accepted`` say what and why."""
-
-    def __init__(self, field, value, accepted, source=None):
-        self.field = field
-        self.value = value
-        self.accepted = accepted
-        self.source = source
-        where = '{}: '.format(source) if source else ''
-        super().__init__('{}{} = {!r}: expected {}'.format(where, field, value, accepted))
 
 
 @dataclass(frozen=True)

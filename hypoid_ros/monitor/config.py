@@ -26,6 +26,8 @@ from dataclasses import dataclass, field, fields, replace
 import math
 from typing import Any, Mapping, Optional, Tuple
 
+from hypoid_ros.errors import ConfigError
+
 SPEED_UNIT_RAD_S = 'rad_s'
 SPEED_UNIT_RPM = 'rpm'
 
@@ -43,14 +45,6 @@ RECORDABLE_TOPICS = (
     'resonance_warning',
     '/diagnostics',
 )
-
-
-class ConfigError(ValueError):
-    """A configuration value is invalid; the message names the field."""
-
-    def __init__(self, field_name: str, message: str):
-        super().__init__(f'{field_name}: {message}')
-        self.field_name = field_name
 
 
 def _param(default: Any, description: str, *, low: Optional[float] = None,
@@ -80,26 +74,26 @@ def _check_field(obj: Any, f) -> None:
         object.__setattr__(obj, f.name, value)
     if expected is tuple:
         if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
-            raise ConfigError(f.name, f'expected a list of strings, got {value!r}')
+            raise ConfigError(f.name, value, 'a list of strings')
         value = tuple(value)
         object.__setattr__(obj, f.name, value)
     elif not isinstance(value, expected) or (expected is not bool and isinstance(value, bool)):
-        raise ConfigError(
-            f.name, f'expected {expected.__name__}, got {type(value).__name__} {value!r}')
+        raise ConfigError(f.name, value, f'a value of type {expected.__name__} (got '
+                          f'{type(value).__name__})')
     if isinstance(value, float) and not math.isfinite(value):
-        raise ConfigError(f.name, f'must be finite, got {value!r}')
+        raise ConfigError(f.name, value, 'a finite number')
     low, high = meta.get('low'), meta.get('high')
     if low is not None and high is not None and not (low <= value <= high):
-        raise ConfigError(f.name, f'{value!r} is outside the accepted range [{low}, {high}]')
+        raise ConfigError(f.name, value, f'a value in the range [{low}, {high}]')
     choices = meta.get('choices')
     if choices is not None and value not in choices:
-        raise ConfigError(f.name, f'{value!r} is not one of {", ".join(choices)}')
+        raise ConfigError(f.name, value, f'one of {", ".join(choices)}')
     subset = meta.get('subset_of')
     if subset is not None:
         unknown = [v for v in value if v not in subset]
         if unknown:
-            raise ConfigError(
-                f.name, f'unknown entries {unknown!r}; accepted: {", ".join(subset)}')
+            raise ConfigError(f.name, value, f'entries from {", ".join(subset)} (unknown: '
+                              f'{", ".join(unknown)})')
 
 
 class _Validated:
@@ -119,7 +113,8 @@ class _Validated:
         names = {f.name for f in fields(cls)}
         for key in values:
             if key not in names:
-                raise ConfigError(str(key), f'unknown {cls.__name__} field')
+                raise ConfigError(str(key), values[key], f'a {cls.__name__} field name '
+                                  '(unknown field)')
         return cls(**dict(values))
 
     def with_values(self, **values):
@@ -127,7 +122,8 @@ class _Validated:
         names = {f.name for f in fields(self)}
         for key in values:
             if key not in names:
-                raise ConfigError(key, f'unknown {type(self).__name__} field')
+                raise ConfigError(key, values[key], f'a {type(self).__name__} field name '
+                                  '(unknown field)')
         return replace(self, **values)
 
 
@@ -193,24 +189,20 @@ class MonitorConfig(_Validated):
 
     def _check_relations(self) -> None:
         if self.kv_warn_clear > self.kv_warn:
-            raise ConfigError(
-                'kv_warn_clear', f'{self.kv_warn_clear} must be <= kv_warn ({self.kv_warn})')
+            raise ConfigError('kv_warn_clear', self.kv_warn_clear,
+                              f'a value <= kv_warn ({self.kv_warn})')
         if self.kv_error <= self.kv_warn:
-            raise ConfigError(
-                'kv_error', f'{self.kv_error} must be > kv_warn ({self.kv_warn})')
+            raise ConfigError('kv_error', self.kv_error, f'a value > kv_warn ({self.kv_warn})')
         if self.kv_error_clear > self.kv_error:
-            raise ConfigError(
-                'kv_error_clear',
-                f'{self.kv_error_clear} must be <= kv_error ({self.kv_error})')
+            raise ConfigError('kv_error_clear', self.kv_error_clear,
+                              f'a value <= kv_error ({self.kv_error})')
         if self.band_clear_zeta_multiple < self.band_set_zeta_multiple:
-            raise ConfigError(
-                'band_clear_zeta_multiple',
-                f'{self.band_clear_zeta_multiple} must be >= band_set_zeta_multiple '
-                f'({self.band_set_zeta_multiple})')
+            raise ConfigError('band_clear_zeta_multiple', self.band_clear_zeta_multiple,
+                              f'a value >= band_set_zeta_multiple '
+                              f'({self.band_set_zeta_multiple})')
         if self.max_pairing_age_s > self.input_timeout_s:
-            raise ConfigError(
-                'max_pairing_age_s',
-                f'{self.max_pairing_age_s} must be <= input_timeout_s ({self.input_timeout_s})')
+            raise ConfigError('max_pairing_age_s', self.max_pairing_age_s,
+                              f'a value <= input_timeout_s ({self.input_timeout_s})')
 
 
 @dataclass(frozen=True)
@@ -268,9 +260,10 @@ class NodeConfig(_Validated):
 
     def _check_relations(self) -> None:
         if self.input_mode == INPUT_MODE_JOINT_STATE and not self.joint_name:
-            raise ConfigError('joint_name', 'must name a joint in joint_state mode')
+            raise ConfigError('joint_name', self.joint_name, 'a joint name in joint_state mode')
         if self.mcap_enabled and not self.mcap_directory:
-            raise ConfigError('mcap_directory', 'must be set when mcap_enabled is true')
+            raise ConfigError('mcap_directory', self.mcap_directory,
+                              'a directory when mcap_enabled is true')
 
 
 def config_field_names(cls) -> Tuple[str, ...]:

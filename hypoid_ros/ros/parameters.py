@@ -77,14 +77,20 @@ def declare_config(node, cls):
     wrong type, is outside its range or breaks a relation between fields.
     """
     values: Dict[str, Any] = {}
+    # The refused value, for the message: rclpy's exceptions carry it only in their text.
+    overrides = getattr(node, '_parameter_overrides', {}) or {}
     for f in fields(cls):
         try:
             param = node.declare_parameter(f.name, _default_value(f), descriptor_for(f))
         except InvalidParameterTypeException as exc:
             kind = _TYPES[type(f.default)].name.lower()
-            raise ConfigError(f.name, f'expected a value of type {kind} ({exc})') from exc
+            given = overrides.get(f.name)
+            raise ConfigError(f.name, given.value if given is not None else None,
+                              f'a value of type {kind} ({exc})') from exc
         except (InvalidParameterValueException, ParameterException) as exc:
-            raise ConfigError(f.name, str(exc)) from exc
+            given = overrides.get(f.name)
+            raise ConfigError(f.name, given.value if given is not None else None,
+                              f'an accepted value ({exc})') from exc
         values[f.name] = param.value
     return cls.from_mapping(values)
 

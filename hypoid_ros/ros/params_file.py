@@ -255,9 +255,8 @@ def _checked(cls, values: Dict[str, Any]):
         expected = TYPE_NAMES[type(f.default)]
         got = parameter_type_name(value)
         if got != expected:
-            raise ConfigError(f.name, f'expected a value of type {expected}'
-                              f'{" (a float)" if expected == "double" else ""}, got {got} '
-                              f'{value!r}')
+            raise ConfigError(f.name, value, f'a value of type {expected}'
+                              f'{" (a float)" if expected == "double" else ""} (got {got})')
         typed[f.name] = value
     return cls.from_mapping(typed)
 

@@ -23,16 +23,12 @@ from dataclasses import asdict, dataclass
 import math
 
 from hypoid_ros.conventions import RPM_TO_RAD_S
+from hypoid_ros.errors import ConfigError
 import yaml
 
 
-class SurfaceOptionsError(ValueError):
+class SurfaceOptionsError(ConfigError):
     """An invalid surface option; the message names the field, the value and the range."""
-
-    def __init__(self, field, value, accepted, source=None):
-        self.field = field
-        where = '{}: '.format(source) if source else ''
-        super().__init__('{}{} = {!r}: expected {}'.format(where, field, value, accepted))
 
 
 @dataclass(frozen=True)

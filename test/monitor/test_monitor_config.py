@@ -42,8 +42,10 @@ def test_defaults_are_valid_and_frozen():
 def test_out_of_range_value_names_field(name, value):
     with pytest.raises(ConfigError) as err:
         MonitorConfig().with_values(**{name: value})
-    assert err.value.field_name == name
-    assert str(err.value).startswith(name + ':')
+    assert err.value.field_name == name and err.value.value is value
+    # The message names the field, the value and what is accepted.
+    assert str(err.value).startswith(f'{name} = {value!r}: expected ')
+    assert err.value.accepted in str(err.value)
 
 
 @pytest.mark.parametrize('values,field_name', [

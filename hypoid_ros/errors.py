@@ -1,0 +1,38 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The project's configuration error: one class naming the field, the value and the range."""
+
+
+class ConfigError(ValueError):
+    """
+    An invalid configuration value: ``field``, ``value`` and ``accepted`` say what and why.
+
+    ``source``: where the value came from (a file), when known. The message reads
+    ``[source: ]field = value: expected accepted``. Gear pair data, surface options and the
+    monitor and node configuration all raise this (or a subclass of it).
+    """
+
+    def __init__(self, field, value, accepted, source=None):
+        self.field = field
+        self.value = value
+        self.accepted = accepted
+        self.source = source
+        where = '{}: '.format(source) if source else ''
+        super().__init__('{}{} = {!r}: expected {}'.format(where, field, value, accepted))
+
+    @property
+    def field_name(self):
+        """Return the name of the field at fault (as ``field``)."""
+        return self.field
