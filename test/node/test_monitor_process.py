@@ -49,7 +49,7 @@ def test_bad_config_names_field_and_exits_non_zero(args, field):
     proc = _start(*args)
     out, _ = proc.communicate(timeout=20)
     assert proc.returncode == 2, out
-    assert f'start-up failed: {field}:' in out
+    assert f'start-up failed: {field} = ' in out
 
 
 def test_bad_params_file_names_field(tmp_path):
@@ -59,7 +59,7 @@ def test_bad_params_file_names_field(tmp_path):
     proc = _start('--params-file', str(params))
     out, _ = proc.communicate(timeout=20)
     assert proc.returncode == 2, out
-    assert 'start-up failed: max_pairing_age_s:' in out
+    assert 'start-up failed: max_pairing_age_s = 0.05: expected' in out
 
 
 def _publish_some(namespace, count=50):
