@@ -14,6 +14,8 @@
 
 """The project's configuration error: one class naming the field, the value and the range."""
 
+from hypoid_ros.cli_errors import quote
+
 
 class ConfigError(ValueError):
     """
@@ -30,7 +32,8 @@ class ConfigError(ValueError):
         self.accepted = accepted
         self.source = source
         where = '{}: '.format(source) if source else ''
-        super().__init__('{}{} = {!r}: expected {}'.format(where, field, value, accepted))
+        # quote: a long or multi-line value stays one bounded line.
+        super().__init__('{}{} = {}: expected {}'.format(where, field, quote(value), accepted))
 
     @property
     def field_name(self):

@@ -42,6 +42,7 @@ import math
 import re
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
+from hypoid_ros import safe_yaml
 from hypoid_ros.monitor.config import ConfigError, MonitorConfig, NodeConfig
 import yaml
 
@@ -179,10 +180,15 @@ def _entries(node: yaml.MappingNode, prefix: str, out: List[Tuple[str, Dict[str,
 def node_entries(path: str) -> List[Tuple[str, Dict[str, Any]]]:
     """Return each (node name pattern, parameters) entry of a params file, in file order."""
     try:
+        # The bounded loader first: alias bombs, non-UTF-8 and invalid YAML are refused
+        # with its messages before the document is composed again for rcl's typing.
+        safe_yaml.load_file(path)
         with open(path, encoding='utf-8') as stream:
             root = yaml.compose(stream, Loader=_Loader)
     except OSError as exc:
         raise ParamsFileError(f'{path}: {exc.strerror or exc}') from None
+    except safe_yaml.YamlError as exc:
+        raise ParamsFileError(str(exc)) from None
     except yaml.YAMLError as exc:
         where = getattr(exc, 'problem_mark', None)
         line = f' (line {where.line + 1})' if where is not None else ''
