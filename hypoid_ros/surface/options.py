@@ -23,18 +23,12 @@ from dataclasses import asdict, dataclass
 import math
 
 from hypoid_ros import safe_yaml
-from hypoid_ros.cli_errors import quote
+from hypoid_ros.conventions import RPM_TO_RAD_S
+from hypoid_ros.errors import ConfigError
 
-RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 
-
-class SurfaceOptionsError(ValueError):
+class SurfaceOptionsError(ConfigError):
     """An invalid surface option; the message names the field, the value and the range."""
-
-    def __init__(self, field, value, accepted, source=None):
-        self.field = field
-        where = '{}: '.format(source) if source else ''
-        super().__init__('{}{} = {}: expected {}'.format(where, field, quote(value), accepted))
 
 
 @dataclass(frozen=True)
