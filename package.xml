@@ -27,6 +27,8 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- The mcap Python library (PyPI: mcap); requirements.txt pins it for venv installs. -->
   <exec_depend>python3-mcap</exec_depend>
+  <!-- Durability: rosdep has no key for rainflow (PyPI: rainflow) or pyarrow;
+       requirements.txt pins them (rainflow, pyarrow) for pip. -->
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>

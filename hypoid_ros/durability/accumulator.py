@@ -1,0 +1,217 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The load spectrum and damage sums of a sample stream, docs/durability.md sections 1-5.
+
+One definition serves the live monitor and the offline analysis: sample k's values hold
+from its time t_k to the next sample's t_{k+1} (zero-order hold of the earlier sample),
+so the interval is known when the later sample arrives. :meth:`Accumulator.update` takes
+a chunk of any length (1 for the live node, the whole bag offline) and keeps the last
+sample, so any split of a stream into chunks gives the same sums; :func:`intervals` is
+the per-interval arithmetic both use.
+"""
+
+from dataclasses import dataclass
+import math
+
+from hypoid_ros.durability.damage import MODE_NAMES
+from hypoid_ros.durability.rainflow_count import RainflowCounter
+import numpy as np
+
+RAD_S_TO_RPM = 30.0 / math.pi
+FLANK_NAMES = ('drive', 'coast')
+NO_BAND = -1
+
+
+@dataclass
+class Intervals:
+    """Per-interval contributions (interval k runs from sample k to sample k + 1)."""
+
+    end_time_s: np.ndarray
+    duration_s: np.ndarray       # counted running time (0 for gaps and invalid samples)
+    gap_s: np.ndarray
+    invalid_s: np.ndarray
+    uncovered_s: np.ndarray      # counted in the LDD, without a dynamic force for damage
+    revolutions: np.ndarray
+    flank: np.ndarray            # 0 drive, 1 coast
+    speed_bin: np.ndarray
+    torque_bin: np.ndarray
+    band: np.ndarray
+    damage_dynamic: np.ndarray   # [interval, mode]
+    damage_static: np.ndarray    # [interval, mode]
+
+
+def _bin(edges, values):
+    return np.clip(np.searchsorted(edges, values, side='right') - 1, 0, edges.size - 2)
+
+
+def intervals(model, config, t, speed, torque, peak_force, band):
+    """
+    Return the :class:`Intervals` between consecutive samples of the arrays.
+
+    :param model: :class:`hypoid_ros.durability.damage.DamageModel`.
+    :param t: times (s); speed: pinion speed (rad/s); torque: pinion torque (N*m, > 0
+        drive); peak_force: the dynamic peak normal mesh force of the sample (N, NaN where
+        undefined); band: critical band index per sample (-1 none).
+    """
+    t0, t1 = t[:-1], t[1:]
+    dt = t1 - t0
+    w, q, f = speed[:-1], torque[:-1], peak_force[:-1]
+    valid = np.isfinite(w) & np.isfinite(q)
+    forward = np.isfinite(dt) & (dt > 0.0)
+    gap = forward & (dt > config.max_gap_s)
+    counted = forward & ~gap & valid
+    duration = np.where(counted, dt, 0.0)
+    revolutions = np.abs(np.where(counted, w, 0.0)) * duration / (2.0 * math.pi)
+    q_abs = np.abs(np.where(valid, q, 0.0))
+    with_force = counted & np.isfinite(f)
+    n = dt.size
+    dyn = np.zeros((n, len(MODE_NAMES)))
+    static = np.zeros((n, len(MODE_NAMES)))
+    if np.any(with_force):
+        idx = np.flatnonzero(with_force)
+        cycles = revolutions[idx, None] * np.asarray(model.cycles_per_revolution)[None, :]
+        dyn[idx] = cycles * model.damage_per_cycle(f[idx] * model.tangential_per_normal)
+        static[idx] = cycles * model.damage_per_cycle(q_abs[idx] * model.tangential_per_torque)
+    return Intervals(
+        end_time_s=t1, duration_s=duration, gap_s=np.where(gap, dt, 0.0),
+        invalid_s=np.where(forward & ~gap & ~valid, dt, 0.0),
+        uncovered_s=np.where(counted & ~with_force, dt, 0.0), revolutions=revolutions,
+        flank=np.where(valid & (q < 0.0), 1, 0),
+        speed_bin=_bin(np.asarray(config.speed_edges_rpm), np.abs(np.where(valid, w, 0.0))
+                       * RAD_S_TO_RPM),
+        torque_bin=_bin(np.asarray(config.torque_edges_n_m), q_abs),
+        band=np.asarray(band[:-1], dtype=np.int64), damage_dynamic=dyn, damage_static=static)
+
+
+class Accumulator:
+    """
+    Cumulative load spectrum, rainflow counts and damage of one asset.
+
+    :param model: the damage model; :param config: :class:`DurabilityConfig`.
+    """
+
+    def __init__(self, model, config):
+        self.model, self.config = model, config
+        shape = (2, len(config.speed_edges_rpm) - 1, len(config.torque_edges_n_m) - 1)
+        self.ldd_time_s = np.zeros(shape)
+        self.ldd_revolutions = np.zeros(shape)
+        self.damage_dynamic = np.zeros((len(MODE_NAMES), 2))    # [mode, flank]
+        self.damage_static = np.zeros((len(MODE_NAMES), 2))
+        self.band_damage_dynamic = {}                           # band -> [mode]
+        self.band_damage_static = {}
+        self.rainflow = RainflowCounter(config.rainflow_range_edges_n_m,
+                                        config.rainflow_mean_edges_n_m)
+        self.totals = dict(samples=0, time_s=0.0, gap_s=0.0, invalid_s=0.0, uncovered_s=0.0,
+                           revolutions=0.0)
+        self.last = None            # (t, speed, torque, peak_force, band) of the last sample
+
+    def update(self, t, speed, torque, peak_force, band=None):
+        """
+        Add a chunk of samples (arrays of equal length, time order); return its Intervals.
+
+        The interval from the previous chunk's last sample to this chunk's first is added
+        too. ``band`` defaults to no band.
+        """
+        arrays = [np.atleast_1d(np.asarray(a, dtype=float))
+                  for a in (t, speed, torque, peak_force)]
+        n = arrays[0].size
+        if band is None:
+            band = np.full(n, NO_BAND)
+        band = np.atleast_1d(np.asarray(band, dtype=np.int64))
+        if n == 0:
+            return None
+        if self.last is not None:
+            arrays = [np.concatenate([[v], a]) for v, a in zip(self.last[:4], arrays)]
+            band = np.concatenate([[self.last[4]], band])
+        self.totals['samples'] += n
+        finite_torque = arrays[2][np.isfinite(arrays[2])]
+        if self.last is not None and np.isfinite(self.last[2]):
+            finite_torque = finite_torque[1:]
+        self.rainflow.update(finite_torque)
+        self.last = tuple(float(a[-1]) for a in arrays) + (int(band[-1]),)
+        if arrays[0].size < 2:
+            return None
+        iv = intervals(self.model, self.config, *arrays, band)
+        self._add(iv)
+        return iv
+
+    def _add(self, iv):
+        index = (iv.flank, iv.speed_bin, iv.torque_bin)
+        np.add.at(self.ldd_time_s, index, iv.duration_s)
+        np.add.at(self.ldd_revolutions, index, iv.revolutions)
+        for flank in (0, 1):
+            on = iv.flank == flank
+            self.damage_dynamic[:, flank] += iv.damage_dynamic[on].sum(axis=0)
+            self.damage_static[:, flank] += iv.damage_static[on].sum(axis=0)
+        for b in np.unique(iv.band):
+            on = iv.band == b
+            key = int(b)
+            self.band_damage_dynamic[key] = (self.band_damage_dynamic.get(key, 0.0)
+                                             + iv.damage_dynamic[on].sum(axis=0))
+            self.band_damage_static[key] = (self.band_damage_static.get(key, 0.0)
+                                            + iv.damage_static[on].sum(axis=0))
+        for key, values in (('time_s', iv.duration_s), ('gap_s', iv.gap_s),
+                            ('invalid_s', iv.invalid_s), ('uncovered_s', iv.uncovered_s),
+                            ('revolutions', iv.revolutions)):
+            self.totals[key] += float(values.sum())
+
+    def damage(self, dynamic=True):
+        """Miner sums per mode (drive + coast flank), dict by mode name."""
+        d = self.damage_dynamic if dynamic else self.damage_static
+        return dict(zip(MODE_NAMES, d.sum(axis=1).tolist()))
+
+    def to_dict(self):
+        """Return the whole state as plain Python values (for the persistent state)."""
+        return {
+            'config': self.config.to_mapping(),
+            'ldd_time_s': self.ldd_time_s.tolist(),
+            'ldd_revolutions': self.ldd_revolutions.tolist(),
+            'damage_dynamic': self.damage_dynamic.tolist(),
+            'damage_static': self.damage_static.tolist(),
+            'band_damage_dynamic': {str(k): np.asarray(v).tolist()
+                                    for k, v in self.band_damage_dynamic.items()},
+            'band_damage_static': {str(k): np.asarray(v).tolist()
+                                   for k, v in self.band_damage_static.items()},
+            'rainflow': self.rainflow.to_dict(),
+            'totals': dict(self.totals),
+            'last': list(self.last) if self.last is not None else None,
+        }
+
+    def load_dict(self, state):
+        """
+        Restore :meth:`to_dict`'s state; ValueError names what does not fit the config.
+
+        The bins and damage options must equal this accumulator's configuration: sums over
+        other bins cannot be continued.
+        """
+        if state.get('config') != self.config.to_mapping():
+            raise ValueError('the state was accumulated with another durability '
+                             'configuration')
+        for name in ('ldd_time_s', 'ldd_revolutions', 'damage_dynamic', 'damage_static'):
+            value = np.asarray(state[name], dtype=float)
+            if value.shape != getattr(self, name).shape:
+                raise ValueError(f'{name}: shape {value.shape}, expected '
+                                 f'{getattr(self, name).shape}')
+            setattr(self, name, value)
+        for name in ('band_damage_dynamic', 'band_damage_static'):
+            setattr(self, name, {int(k): np.asarray(v, dtype=float)
+                                 for k, v in state[name].items()})
+        self.rainflow.load_dict(state['rainflow'])
+        self.totals = {k: (int(v) if k == 'samples' else float(v))
+                       for k, v in state['totals'].items()}
+        last = state['last']
+        self.last = None if last is None else tuple(float(v) for v in last[:4]) + (
+            int(last[4]),)

@@ -1,0 +1,166 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Damage per load cycle of the four failure modes, docs/durability.md sections 2 and 3.
+
+The stresses come from the rating module (:func:`hypoid_ros.rating.rate.stresses` with
+K_v = 1 and the force itself), tabulated once over the pinion tangential force F_mt1. The
+transverse load factor K_H-alpha is the only load-dependent factor: constant at its upper
+limit for small forces, 1 for large ones, smooth in between. The kinks where it leaves the
+limit and where it reaches 1 are found by bisection; outside them the stresses are exact
+power laws of the force (sigma_H ~ F^0.5, sigma_F ~ F), which linear interpolation in
+log-log reproduces exactly; between them a cubic spline in log-log over 400 nodes
+(tested against direct evaluation to 1e-9).
+"""
+
+from dataclasses import dataclass
+import math
+
+from hypoid_ros.durability.sn_curve import SNCurve
+from hypoid_ros.rating.life import y_nt, Y_NT_POINTS, z_nt, Z_NT_POINTS
+from hypoid_ros.rating.rate import prepare, stresses
+from hypoid_ros.rating.trace import Trace
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+# Failure modes: (name, stress key of rating.stresses, member index 0 pinion / 1 wheel).
+MODES = (('pitting_pinion', 'sigma_H_MPa', 0), ('pitting_wheel', 'sigma_H_MPa', 1),
+         ('bending_pinion', 'sigma_F1_MPa', 0), ('bending_wheel', 'sigma_F2_MPa', 1))
+MODE_NAMES = tuple(m[0] for m in MODES)
+# Force range of the table (N of pinion tangential force); beyond it the stresses are
+# evaluated directly.
+TABLE_MIN_N, TABLE_MAX_N = 1.0, 1.0e+6
+_TRANSITION_NODES = 400
+_OUTER_NODES = 25
+
+
+def _kh_alpha(data, force_n):
+    return stresses(data, float(force_n), K_v=1.0)['K_H_alpha']
+
+
+def _bisect(data, lo, hi, inside):
+    """Return the bracket in [lo, hi] where ``inside(K_H_alpha)`` turns False."""
+    for _ in range(60):
+        mid = math.sqrt(lo * hi)
+        if inside(_kh_alpha(data, mid)):
+            lo = mid
+        else:
+            hi = mid
+    return lo, hi
+
+
+def _kinks(data):
+    """Return forces bracketing where K_H-alpha leaves its upper limit and reaches 1."""
+    k_top = _kh_alpha(data, TABLE_MIN_N)
+    top = _bisect(data, TABLE_MIN_N, TABLE_MAX_N, lambda k: k >= k_top)
+    one = _bisect(data, TABLE_MIN_N, TABLE_MAX_N, lambda k: k > 1.0)
+    return sorted(top + one)
+
+
+@dataclass(frozen=True)
+class StressTable:
+    """Stresses (MPa) over the pinion tangential force F_mt1 (N), log-log interpolated."""
+
+    data: object
+    log_force: np.ndarray          # log10 F_mt1 at the nodes
+    log_stress: np.ndarray         # [node, mode] log10 sigma
+    transition: CubicSpline        # log10 sigma [mode] over log10 F between the kinks
+
+    @classmethod
+    def build(cls, data):
+        """Tabulate the rating module's stresses for ``data`` (a RatingData)."""
+        kinks = _kinks(data)
+        lo, hi = kinks[1], kinks[2]
+        inner = np.geomspace(lo, hi, _TRANSITION_NODES)
+        nodes = np.unique(np.concatenate([
+            np.geomspace(TABLE_MIN_N, kinks[0], _OUTER_NODES), np.array(kinks),
+            np.geomspace(kinks[3], TABLE_MAX_N, _OUTER_NODES)]))
+
+        def log_stresses(forces):
+            return np.log10([[stresses(data, float(f), K_v=1.0)[key] for _, key, _ in MODES]
+                             for f in forces])
+        return cls(data=data, log_force=np.log10(nodes), log_stress=log_stresses(nodes),
+                   transition=CubicSpline(np.log10(inner), log_stresses(inner), axis=0))
+
+    def stress(self, force_n):
+        """Return sigma [sample, mode] (MPa) for tangential forces F_mt1 (N); 0 at F <= 0."""
+        force = np.atleast_1d(np.asarray(force_n, dtype=float))
+        out = np.zeros((force.size, len(MODES)))
+        loaded = force > 0.0
+        log_f = np.log10(np.where(loaded, force, 1.0))
+        for j in range(len(MODES)):
+            out[:, j] = 10.0 ** np.interp(log_f, self.log_force, self.log_stress[:, j])
+        lo, hi = self.transition.x[0], self.transition.x[-1]
+        inside = loaded & (log_f > lo) & (log_f < hi)
+        if np.any(inside):
+            out[inside] = 10.0 ** self.transition(log_f[inside])
+        for i in np.flatnonzero(loaded & ((force < TABLE_MIN_N) | (force > TABLE_MAX_N))):
+            direct = stresses(self.data, float(force[i]), K_v=1.0)
+            out[i] = [direct[key] for _, key, _ in MODES]
+        out[~loaded] = 0.0
+        return out
+
+
+def endurance_stresses(data):
+    """
+    Return the permissible stresses at life factor 1 (MPa) per mode.
+
+    sigma_HP and sigma_FP of the rating include Z_NT and Y_NT at the data's N_L; dividing
+    by those factors gives the S-N curves' reference values.
+    """
+    prep = prepare(data, Trace())
+    members = (data.pinion, data.wheel)
+    out = []
+    for name, _, member in MODES:
+        n_l = members[member].N_L_cycles
+        if name.startswith('pitting'):
+            out.append(prep.sigma_HP[member] / z_nt(n_l, data.life_optimum))
+        else:
+            out.append(prep.sigma_FP[member] / y_nt(n_l, data.life_optimum))
+    return tuple(out)
+
+
+class DamageModel:
+    """
+    Damage per tooth load cycle for each mode, from a pinion tangential force.
+
+    :param data: :class:`hypoid_ros.rating.data.RatingData` (geometry, material, life).
+    :param below_endurance: 'haibach' or 'none' (docs/durability.md section 3).
+    """
+
+    def __init__(self, data, below_endurance='haibach'):
+        self.data = data
+        self.table = StressTable.build(data)
+        ends = endurance_stresses(data)
+        self.curves = tuple(
+            SNCurve(Z_NT_POINTS if name.startswith('pitting') else Y_NT_POINTS, end,
+                    data.life_optimum, below_endurance)
+            for (name, _, _), end in zip(MODES, ends))
+        # Pinion tangential force per normal mesh force (docs/rating.md section 9) and per
+        # pinion torque (F_mt1 = 2000 T / d_m1, d_m1 in mm).
+        self.tangential_per_normal = math.cos(data.alpha_nD_rad) * math.cos(
+            data.pinion.beta_m_rad)
+        self.tangential_per_torque = 2000.0 / data.pinion.d_m_mm
+        # Load cycles of one tooth per pinion revolution: pinion 1, wheel z_1 / z_2.
+        self.cycles_per_revolution = tuple(
+            1.0 if member == 0 else data.z_1 / data.z_2 for _, _, member in MODES)
+
+    def damage_per_cycle(self, tangential_force_n):
+        """Return 1 / N_f [sample, mode] for pinion tangential forces F_mt1 (N)."""
+        sigma = self.table.stress(tangential_force_n)
+        out = np.empty_like(sigma)
+        for j, curve in enumerate(self.curves):
+            out[:, j] = curve.damage_per_cycle(sigma[:, j])
+        return out

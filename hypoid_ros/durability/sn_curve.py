@@ -1,0 +1,89 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+S-N curves from the ISO 10300 life factors and their inverse, docs/durability.md section 3.
+
+The permissible stress at N_L cycles is sigma_end * f(N_L), with f = Z_NT (pitting) or Y_NT
+(root) as :mod:`hypoid_ros.rating.life` defines them (log-linear in N_L between the
+corners) and sigma_end the permissible stress at factor 1. :meth:`SNCurve.cycles_to_failure`
+inverts that function exactly: N_f(sigma) is the N_L at which sigma is permissible.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SNCurve:
+    """
+    A life-factor curve as an S-N curve.
+
+    :param points: ((N_L, factor), ...) corners, N_L ascending, factor non-increasing.
+    :param sigma_end_mpa: permissible stress at factor 1 (MPa).
+    :param optimum: the curve stays at 1.0 beyond its knee (rating.life's ``optimum``).
+    :param below_endurance: 'haibach' or 'none' (section 3).
+    """
+
+    points: tuple
+    sigma_end_mpa: float
+    optimum: bool
+    below_endurance: str
+
+    def _corners(self):
+        corners = np.array(self.points, dtype=float)
+        if self.optimum:
+            corners[-1, 1] = 1.0
+        # The sloped part ends where the factor first reaches its lowest value.
+        last = int(np.argmax(corners[:, 1] <= corners[:, 1].min()))
+        return np.log10(corners[:last + 1, 0]), corners[:last + 1, 1]
+
+    @property
+    def haibach_exponent(self):
+        """2k - 1, k the log-log slope of the last sloped segment (Haibach)."""
+        log_n, f = self._corners()
+        k = (log_n[-1] - log_n[-2]) / (math.log10(f[-2]) - math.log10(f[-1]))
+        return 2.0 * k - 1.0
+
+    def cycles_to_failure(self, sigma_mpa):
+        """
+        Return N_f (cycles) at which ``sigma_mpa`` is permissible; inf where no damage.
+
+        Above the static factor the first segment is extended (shorter lives than the flat
+        static limit would give; N_f >= 1). Below the lowest factor: inf ('none') or
+        N_end (f_end / r)^(2k - 1) ('haibach'). Zero stress gives inf.
+        """
+        log_n, f = self._corners()
+        r = np.asarray(sigma_mpa, dtype=float) / self.sigma_end_mpa
+        # np.interp needs ascending abscissae: the factor reversed.
+        out = np.interp(r, f[::-1], log_n[::-1])
+        slope = (log_n[1] - log_n[0]) / (f[1] - f[0])
+        above = r > f[0]
+        out = np.where(above, log_n[0] + (r - f[0]) * slope, out)
+        n_f = 10.0 ** np.maximum(out, 0.0)
+        below = r < f[-1]
+        with np.errstate(divide='ignore', over='ignore'):
+            if self.below_endurance == 'haibach':
+                tail = 10.0 ** log_n[-1] * (f[-1] / r) ** self.haibach_exponent
+            else:
+                tail = np.inf
+        n_f = np.where(below, tail, n_f)
+        n_f = np.where(r > 0.0, n_f, np.inf)
+        return float(n_f) if n_f.ndim == 0 else n_f
+
+    def damage_per_cycle(self, sigma_mpa):
+        """Return 1 / N_f: Miner's damage of one cycle at ``sigma_mpa``."""
+        return 1.0 / np.asarray(self.cycles_to_failure(sigma_mpa))
