@@ -1,0 +1,169 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Persistent durability state per asset, docs/durability.md section 6.
+
+One JSON file per asset id (``vehicle/axle`` -> ``<state_dir>/vehicle/axle.durability.json``)
+holds the accumulator's state, the asset id and a SHA-256 of the payload. A save writes a
+temporary file in the same folder, fsyncs it and renames it over the old one (atomic on
+POSIX), then fsyncs the folder: a process killed at any moment leaves either the previous
+or the new complete file. A file that does not parse, fails its checksum, belongs to
+another asset or does not fit the configuration is moved aside to ``*.corrupt-<n>`` and
+reported in :class:`RestoreResult`; it is never silently replaced.
+"""
+
+from dataclasses import dataclass
+import hashlib
+import json
+import os
+import re
+from typing import Optional
+
+FORMAT = 'hypoid_ros.durability/1'
+_ASSET_PART = re.compile(r'^[A-Za-z0-9][A-Za-z0-9_.-]*$')
+
+
+class AssetIdError(ValueError):
+    """The asset id is not usable as a file name."""
+
+
+def state_path(state_dir, asset_id):
+    """
+    Return the state file of ``asset_id`` below ``state_dir``.
+
+    The id is one or more '/'-separated parts of letters, digits, '_', '.', '-' (each
+    starting with a letter or digit), e.g. ``truck_0042/rear``.
+    """
+    parts = str(asset_id).split('/')
+    if not all(_ASSET_PART.match(p) for p in parts):
+        raise AssetIdError(f'asset_id: {asset_id!r}: expected parts of [A-Za-z0-9_.-] '
+                           "separated by '/', each starting with a letter or digit")
+    return os.path.join(state_dir, *parts[:-1], parts[-1] + '.durability.json')
+
+
+def _digest(payload_text):
+    return hashlib.sha256(payload_text.encode('utf-8')).hexdigest()
+
+
+def save_state(path, asset_id, payload):
+    """Write ``payload`` (JSON-able) for ``asset_id`` to ``path`` atomically."""
+    folder = os.path.dirname(path) or '.'
+    os.makedirs(folder, exist_ok=True)
+    text = json.dumps(payload, sort_keys=True, separators=(',', ':'))
+    document = json.dumps({'format': FORMAT, 'asset_id': asset_id, 'sha256': _digest(text),
+                           'payload': text})
+    tmp = f'{path}.tmp-{os.getpid()}'
+    with open(tmp, 'w', encoding='utf-8') as stream:
+        stream.write(document)
+        stream.flush()
+        os.fsync(stream.fileno())
+    os.replace(tmp, path)
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+@dataclass(frozen=True)
+class RestoreResult:
+    """What :func:`restore_state` found: ``status`` 'restored', 'new' or 'corrupt'."""
+
+    status: str
+    payload: Optional[dict] = None
+    message: str = ''
+    moved_to: Optional[str] = None
+
+
+class _Corrupt(Exception):
+    pass
+
+
+def _read(path, asset_id):
+    try:
+        with open(path, encoding='utf-8') as stream:
+            document = json.load(stream)
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise _Corrupt(f'not a valid state file ({exc.__class__.__name__})') from None
+    if not isinstance(document, dict) or document.get('format') != FORMAT:
+        raise _Corrupt(f'not a {FORMAT} file')
+    if document.get('asset_id') != asset_id:
+        raise _Corrupt(f'belongs to asset {document.get("asset_id")!r}, not {asset_id!r}')
+    text = document.get('payload')
+    if not isinstance(text, str) or _digest(text) != document.get('sha256'):
+        raise _Corrupt('checksum mismatch')
+    return json.loads(text)
+
+
+def _set_aside(path):
+    n = 1
+    while os.path.exists(f'{path}.corrupt-{n}'):
+        n += 1
+    target = f'{path}.corrupt-{n}'
+    os.replace(path, target)
+    return target
+
+
+def restore_state(path, asset_id, check=None):
+    """
+    Read the state of ``asset_id`` from ``path``.
+
+    :param check: optional callable taking the payload; a ValueError it raises (e.g. the
+        accumulator's configuration check) marks the file as not usable, like corruption.
+    :returns: :class:`RestoreResult`: 'new' when there is no file; 'restored' with the
+        payload; 'corrupt' with the reason and where the file was moved.
+    """
+    if not os.path.exists(path):
+        return RestoreResult('new', message=f'{path}: no state yet')
+    try:
+        payload = _read(path, asset_id)
+        if check is not None:
+            try:
+                check(payload)
+            except (KeyError, TypeError, ValueError) as exc:
+                raise _Corrupt(f'does not fit: {exc}') from None
+    except _Corrupt as exc:
+        moved = _set_aside(path)
+        return RestoreResult('corrupt', message=f'{path}: {exc}; moved to {moved}',
+                             moved_to=moved)
+    return RestoreResult('restored', payload=payload, message=f'{path}: restored')
+
+
+class PeriodicSaver:
+    """
+    Save a state every ``interval_s`` of the caller's clock, and on demand.
+
+    :param path: the state file; :param asset_id: the asset; :param snapshot: callable
+        returning the payload to save.
+    """
+
+    def __init__(self, path, asset_id, snapshot, interval_s):
+        if not (interval_s >= 0.0):
+            raise ValueError(f'interval_s: {interval_s!r}: expected a number >= 0 s')
+        self.path, self.asset_id, self.snapshot = path, asset_id, snapshot
+        self.interval_s = float(interval_s)
+        self.last_save = None
+
+    def maybe_save(self, now_s):
+        """Save when ``interval_s`` has passed since the last save; return whether it did."""
+        if self.last_save is not None and now_s - self.last_save < self.interval_s:
+            return False
+        self.save(now_s)
+        return True
+
+    def save(self, now_s=None):
+        """Save now (at shutdown, for instance)."""
+        save_state(self.path, self.asset_id, self.snapshot())
+        self.last_save = now_s
