@@ -32,6 +32,7 @@ CONSOLE_SCRIPTS = {
     'validation_report': 'hypoid_ros.validation_report:main',
     'analyze': 'hypoid_ros.ros.analyze_cli:main',
     'rating': 'hypoid_ros.rating.cli:main',
+    'durability': 'hypoid_ros.durability.cli:main',
 }
 
 

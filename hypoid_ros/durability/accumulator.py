@@ -57,14 +57,21 @@ def _bin(edges, values):
     return np.clip(np.searchsorted(edges, values, side='right') - 1, 0, edges.size - 2)
 
 
+def _coast(speed, torque):
+    """Coast flank: power from gear to pinion (torque against speed; at rest, T < 0)."""
+    return np.where(speed == 0.0, torque < 0.0, (torque > 0.0) != (speed > 0.0)) & (
+        torque != 0.0)
+
+
 def intervals(model, config, t, speed, torque, peak_force, band):
     """
     Return the :class:`Intervals` between consecutive samples of the arrays.
 
     :param model: :class:`hypoid_ros.durability.damage.DamageModel`.
-    :param t: times (s); speed: pinion speed (rad/s); torque: pinion torque (N*m, > 0
-        drive); peak_force: the dynamic peak normal mesh force of the sample (N, NaN where
-        undefined); band: critical band index per sample (-1 none).
+    :param t: times (s); speed: pinion speed (rad/s); torque: pinion torque (N*m), on the
+        drive flank when of the speed's sign (as the surface reads it); peak_force: the
+        dynamic peak normal mesh force of the sample (N, NaN where undefined); band:
+        critical band index per sample (-1 none).
     """
     t0, t1 = t[:-1], t[1:]
     dt = t1 - t0
@@ -89,7 +96,7 @@ def intervals(model, config, t, speed, torque, peak_force, band):
         end_time_s=t1, duration_s=duration, gap_s=np.where(gap, dt, 0.0),
         invalid_s=np.where(forward & ~gap & ~valid, dt, 0.0),
         uncovered_s=np.where(counted & ~with_force, dt, 0.0), revolutions=revolutions,
-        flank=np.where(valid & (q < 0.0), 1, 0),
+        flank=_coast(np.where(valid, w, 0.0), np.where(valid, q, 0.0)).astype(np.int64),
         speed_bin=_bin(np.asarray(config.speed_edges_rpm), np.abs(np.where(valid, w, 0.0))
                        * RAD_S_TO_RPM),
         torque_bin=_bin(np.asarray(config.torque_edges_n_m), q_abs),

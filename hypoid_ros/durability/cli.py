@@ -1,0 +1,172 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Durability of the gear pair over a bag: load spectrum, rainflow matrix and fatigue damage.
+
+    durability bags/wltc_class3b.mcap --output-dir out
+
+Reads the bag and runs the monitor's offline analysis as ``analyze`` does (same options),
+then writes the tables and plots of :func:`hypoid_ros.durability.report.durability_report`
+and prints the damage sums, dynamic and with K_v = 1, and per km of the vehicle's travel
+(pinion revolutions / axle ratio x rolling circumference). Errors are one line on stderr,
+exit status 1 (2 for bad arguments).
+"""
+
+import argparse
+import math
+import os
+import sys
+
+from hypoid_ros.durability.config import DurabilityConfig, DurabilityConfigError
+from hypoid_ros.durability.damage import MODE_NAMES
+from hypoid_ros.monitor.config import MonitorConfig, NodeConfig
+from hypoid_ros.monitor.drive_cycle import VehicleModel
+from hypoid_ros.ros.analyze_cli import (
+    AnalyzeError, load_params, load_surface_for, read_inputs)
+from hypoid_ros.ros.mcap_reading import BagError
+import numpy as np
+
+DEFAULT_RATING = ('config', 'rating', 'gear_pair_rating.yaml')
+
+
+def _parse(argv):
+    vehicle = VehicleModel()
+    parser = argparse.ArgumentParser(
+        prog='durability', description='Load spectrum and fatigue damage over an MCAP bag.')
+    parser.add_argument('bag', help='.mcap file (ros2msg schemas, cdr messages)')
+    parser.add_argument('--output-dir', default='.', help='where the tables and plots go')
+    parser.add_argument('--params', metavar='FILE', help='monitor params YAML')
+    parser.add_argument('--durability', metavar='FILE', help='YAML mapping of durability '
+                        'options (bins, max_gap_s, below_endurance)')
+    parser.add_argument('--rating', metavar='FILE', help='rating data YAML (default: '
+                        'config/rating/gear_pair_rating.yaml)')
+    parser.add_argument('--speed-topic', default='/pinion_speed')
+    parser.add_argument('--torque-topic', default='/pinion_torque')
+    parser.add_argument('--joint-states', metavar='TOPIC')
+    parser.add_argument('--joint-name', metavar='NAME')
+    parser.add_argument('--axle-ratio', type=float, default=vehicle.axle_ratio,
+                        help='pinion per wheel revolutions (default %(default).3f)')
+    parser.add_argument('--rolling-radius', type=float, default=vehicle.rolling_radius_m,
+                        help='tyre rolling radius, m (default %(default).2f)')
+    parser.add_argument('--no-plot', action='store_true', help='do not write the PNGs')
+    args = parser.parse_args(argv)
+    for name in ('axle_ratio', 'rolling_radius'):
+        value = getattr(args, name)
+        if not (value > 0.0 and math.isfinite(value)):
+            parser.error(f'--{name.replace("_", "-")}: {value!r}: expected a number > 0')
+    return args
+
+
+def _durability_config(path):
+    if path is None:
+        return DurabilityConfig()
+    import yaml
+    try:
+        with open(path, encoding='utf-8') as stream:
+            values = yaml.safe_load(stream) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise AnalyzeError(f'{path}: {exc}') from None
+    if not isinstance(values, dict):
+        raise AnalyzeError(f'{path}: expected a mapping of durability options')
+    try:
+        return DurabilityConfig.from_mapping(values)
+    except DurabilityConfigError as exc:
+        raise AnalyzeError(f'{path}: {exc}') from None
+
+
+def band_per_sample(surface, speeds_rad_s, torques_n_m):
+    """
+    Return (band index per sample, band names): the half-power band of a critical speed.
+
+    A sample is in the band of its nearest critical speed omega_c when
+    | |omega| - omega_c | <= zeta omega_c (docs/theory.md, the monitor's band with m = 1).
+    """
+    criticals = surface.critical_speeds
+    names = [f'mode {c.mode_index + 1} x{c.harmonic} at {c.speed_rad_s * 30 / math.pi:.0f} rpm'
+             for c in criticals]
+    if not criticals:
+        return np.full(speeds_rad_s.size, -1), names
+    w = np.abs(np.where(np.isfinite(speeds_rad_s), speeds_rad_s, 0.0))
+    q = np.where(np.isfinite(torques_n_m), torques_n_m, 0.0)
+    nearest = surface.query_arrays(w, q).nearest_critical
+    omega = np.array([c.speed_rad_s for c in criticals])[np.maximum(nearest, 0)]
+    inside = (nearest >= 0) & (np.abs(w - omega) <= surface.zeta * omega)
+    return np.where(inside, nearest, -1), names
+
+
+def _run(args):
+    from hypoid_ros.durability.damage import DamageModel
+    from hypoid_ros.durability.report import durability_report
+    from hypoid_ros.monitor.offline import analyze_samples
+    from hypoid_ros.paths import share_path
+    from hypoid_ros.rating.data import load_rating_data, RatingDataError
+    monitor_config, node_config = MonitorConfig(), NodeConfig()
+    if args.params:
+        monitor_config, node_config = load_params(args.params)
+    config = _durability_config(args.durability)
+    rating_path = args.rating or share_path(*DEFAULT_RATING)
+    try:
+        data = load_rating_data(rating_path)
+    except (OSError, RatingDataError) as exc:
+        raise AnalyzeError(f'{rating_path}: {exc}') from None
+    inputs, _ = read_inputs(args.bag, args, node_config)
+    surface = load_surface_for(node_config)
+    result = analyze_samples(surface, monitor_config, **inputs)
+    band, names = band_per_sample(surface, result.speed_rad_s, result.torque_nm)
+    km_per_rev = 2.0 * math.pi * args.rolling_radius / args.axle_ratio / 1000.0
+    stem = os.path.splitext(os.path.basename(args.bag))[0]
+    try:
+        out = durability_report(
+            args.output_dir, stem, DamageModel(data, config.below_endurance), config,
+            result.t_s, result.speed_rad_s, result.torque_nm, result.peak_force_n, band,
+            names, km_per_revolution=km_per_rev, plots=not args.no_plot)
+    except OSError as exc:
+        raise AnalyzeError(f'{args.output_dir}: {exc.strerror or exc}') from None
+    print(format_summary(out, args.bag))
+    return 0
+
+
+def format_summary(out, title):
+    """Return the printed summary of a :func:`durability_report` result."""
+    acc = out['accumulator']
+    t = acc.totals
+    lines = [f'durability of {title}',
+             f'  running time {t["time_s"]:.1f} s, {t["revolutions"]:.0f} pinion revolutions, '
+             f'{out["distance_km"]:.3f} km; gaps {t["gap_s"]:.1f} s, invalid '
+             f'{t["invalid_s"]:.1f} s, without dynamic force {t["uncovered_s"]:.1f} s',
+             '  mode              damage (dynamic)  damage (K_v = 1)  per km (dynamic)  '
+             'per km (K_v = 1)']
+    for mode in MODE_NAMES:
+        lines.append(f'  {mode:<16}  {out["damage"][mode]:16.4e}  '
+                     f'{out["damage_kv1"][mode]:16.4e}  {out["damage_per_km"][mode]:16.4e}  '
+                     f'{out["damage_kv1_per_km"][mode]:16.4e}')
+    lines.append('wrote ' + ', '.join(out['files']))
+    return '\n'.join(lines)
+
+
+def main(argv=None):
+    """Command line entry point; returns the exit status."""
+    args = _parse(argv)
+    try:
+        return _run(args)
+    except (AnalyzeError, BagError) as exc:
+        print(f'durability: error: {exc}', file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == '__main__':
+    sys.exit(main())
