@@ -156,20 +156,20 @@ class Accumulator:
         return iv
 
     def _add(self, iv):
-        index = (iv.flank, iv.speed_bin, iv.torque_bin)
-        np.add.at(self.ldd_time_s, index, iv.duration_s)
-        np.add.at(self.ldd_revolutions, index, iv.revolutions)
-        for flank in (0, 1):
-            on = iv.flank == flank
-            self.damage_dynamic[:, flank] += iv.damage_dynamic[on].sum(axis=0)
-            self.damage_static[:, flank] += iv.damage_static[on].sum(axis=0)
-        for b in np.unique(iv.band):
-            on = iv.band == b
-            key = int(b)
-            self.band_damage_dynamic[key] = (self.band_damage_dynamic.get(key, 0.0)
-                                             + iv.damage_dynamic[on].sum(axis=0))
-            self.band_damage_static[key] = (self.band_damage_static.get(key, 0.0)
-                                            + iv.damage_static[on].sum(axis=0))
+        shape = self.ldd_time_s.shape
+        flat = np.ravel_multi_index((iv.flank, iv.speed_bin, iv.torque_bin), shape)
+        size = self.ldd_time_s.size
+        self.ldd_time_s += np.bincount(flat, iv.duration_s, size).reshape(shape)
+        self.ldd_revolutions += np.bincount(flat, iv.revolutions, size).reshape(shape)
+        bands, band_index = np.unique(iv.band, return_inverse=True)
+        for m in range(len(MODE_NAMES)):
+            for sums, per_band, values in (
+                    (self.damage_dynamic, self.band_damage_dynamic, iv.damage_dynamic[:, m]),
+                    (self.damage_static, self.band_damage_static, iv.damage_static[:, m])):
+                sums[m] += np.bincount(iv.flank, values, 2)
+                for b, total in zip(bands.tolist(),
+                                    np.bincount(band_index, values, bands.size).tolist()):
+                    per_band.setdefault(b, np.zeros(len(MODE_NAMES)))[m] += total
         for key, values in (('time_s', iv.duration_s), ('gap_s', iv.gap_s),
                             ('invalid_s', iv.invalid_s), ('uncovered_s', iv.uncovered_s),
                             ('revolutions', iv.revolutions)):

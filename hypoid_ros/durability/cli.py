@@ -86,7 +86,7 @@ def _durability_config(path):
         raise AnalyzeError(f'{path}: {exc}') from None
 
 
-def band_per_sample(surface, speeds_rad_s, torques_n_m):
+def band_per_sample(surface, speeds_rad_s):
     """
     Return (band index per sample, band names): the half-power band of a critical speed.
 
@@ -99,10 +99,13 @@ def band_per_sample(surface, speeds_rad_s, torques_n_m):
     if not criticals:
         return np.full(speeds_rad_s.size, -1), names
     w = np.abs(np.where(np.isfinite(speeds_rad_s), speeds_rad_s, 0.0))
-    q = np.where(np.isfinite(torques_n_m), torques_n_m, 0.0)
-    nearest = surface.query_arrays(w, q).nearest_critical
-    omega = np.array([c.speed_rad_s for c in criticals])[np.maximum(nearest, 0)]
-    inside = (nearest >= 0) & (np.abs(w - omega) <= surface.zeta * omega)
+    speeds = np.array([c.speed_rad_s for c in criticals])      # sorted by the surface
+    upper = np.clip(np.searchsorted(speeds, w), 1, speeds.size - 1) if speeds.size > 1 else (
+        np.zeros(w.size, np.int64))
+    lower = np.maximum(upper - 1, 0)
+    nearest = np.where(np.abs(speeds[upper] - w) < np.abs(w - speeds[lower]), upper, lower)
+    omega = speeds[nearest]
+    inside = np.abs(w - omega) <= surface.zeta * omega
     return np.where(inside, nearest, -1), names
 
 
@@ -124,7 +127,7 @@ def _run(args):
     inputs, _ = read_inputs(args.bag, args, node_config)
     surface = load_surface_for(node_config)
     result = analyze_samples(surface, monitor_config, **inputs)
-    band, names = band_per_sample(surface, result.speed_rad_s, result.torque_nm)
+    band, names = band_per_sample(surface, result.speed_rad_s)
     km_per_rev = 2.0 * math.pi * args.rolling_radius / args.axle_ratio / 1000.0
     stem = os.path.splitext(os.path.basename(args.bag))[0]
     try:

@@ -39,8 +39,11 @@ from scipy.interpolate import CubicSpline
 MODES = (('pitting_pinion', 'sigma_H_MPa', 0), ('pitting_wheel', 'sigma_H_MPa', 1),
          ('bending_pinion', 'sigma_F1_MPa', 0), ('bending_wheel', 'sigma_F2_MPa', 1))
 MODE_NAMES = tuple(m[0] for m in MODES)
-# Force range of the table (N of pinion tangential force); beyond it the stresses are
-# evaluated directly.
+# The distinct stresses (pinion and wheel share the contact stress) and each mode's column.
+STRESS_KEYS = ('sigma_H_MPa', 'sigma_F1_MPa', 'sigma_F2_MPa')
+MODE_COLUMN = tuple(STRESS_KEYS.index(key) for _, key, _ in MODES)
+# Force range of the table (N of pinion tangential force); beyond it the power laws of the
+# first and last segments continue (the stresses are exact power laws there).
 TABLE_MIN_N, TABLE_MAX_N = 1.0, 1.0e+6
 _TRANSITION_NODES = 400
 _OUTER_NODES = 25
@@ -75,8 +78,8 @@ class StressTable:
 
     data: object
     log_force: np.ndarray          # log10 F_mt1 at the nodes
-    log_stress: np.ndarray         # [node, mode] log10 sigma
-    transition: CubicSpline        # log10 sigma [mode] over log10 F between the kinks
+    log_stress: np.ndarray         # [node, stress] log10 sigma, columns STRESS_KEYS
+    transition: CubicSpline        # log10 sigma [stress] over log10 F between the kinks
 
     @classmethod
     def build(cls, data):
@@ -89,26 +92,29 @@ class StressTable:
             np.geomspace(kinks[3], TABLE_MAX_N, _OUTER_NODES)]))
 
         def log_stresses(forces):
-            return np.log10([[stresses(data, float(f), K_v=1.0)[key] for _, key, _ in MODES]
+            return np.log10([[stresses(data, float(f), K_v=1.0)[key] for key in STRESS_KEYS]
                              for f in forces])
         return cls(data=data, log_force=np.log10(nodes), log_stress=log_stresses(nodes),
                    transition=CubicSpline(np.log10(inner), log_stresses(inner), axis=0))
 
     def stress(self, force_n):
-        """Return sigma [sample, mode] (MPa) for tangential forces F_mt1 (N); 0 at F <= 0."""
+        """Return sigma [sample, stress] (MPa), columns STRESS_KEYS, for F_mt1 (N); 0 at F <= 0."""
         force = np.atleast_1d(np.asarray(force_n, dtype=float))
-        out = np.zeros((force.size, len(MODES)))
         loaded = force > 0.0
         log_f = np.log10(np.where(loaded, force, 1.0))
-        for j in range(len(MODES)):
-            out[:, j] = 10.0 ** np.interp(log_f, self.log_force, self.log_stress[:, j])
+        x = self.log_force
+        out = np.empty((force.size, len(STRESS_KEYS)))
+        # Linear in log-log, the end segments extended (power laws beyond the kinks).
+        i = np.clip(np.searchsorted(x, log_f) - 1, 0, x.size - 2)
+        u = (log_f - x[i]) / (x[i + 1] - x[i])
+        for j in range(len(STRESS_KEYS)):
+            y = self.log_stress[:, j]
+            out[:, j] = y[i] + u * (y[i + 1] - y[i])
         lo, hi = self.transition.x[0], self.transition.x[-1]
-        inside = loaded & (log_f > lo) & (log_f < hi)
+        inside = (log_f > lo) & (log_f < hi)
         if np.any(inside):
-            out[inside] = 10.0 ** self.transition(log_f[inside])
-        for i in np.flatnonzero(loaded & ((force < TABLE_MIN_N) | (force > TABLE_MAX_N))):
-            direct = stresses(self.data, float(force[i]), K_v=1.0)
-            out[i] = [direct[key] for _, key, _ in MODES]
+            out[inside] = self.transition(log_f[inside])
+        out = 10.0 ** out
         out[~loaded] = 0.0
         return out
 
@@ -160,7 +166,7 @@ class DamageModel:
     def damage_per_cycle(self, tangential_force_n):
         """Return 1 / N_f [sample, mode] for pinion tangential forces F_mt1 (N)."""
         sigma = self.table.stress(tangential_force_n)
-        out = np.empty_like(sigma)
+        out = np.empty((sigma.shape[0], len(MODES)))
         for j, curve in enumerate(self.curves):
-            out[:, j] = curve.damage_per_cycle(sigma[:, j])
+            out[:, j] = curve.damage_per_cycle(sigma[:, MODE_COLUMN[j]])
         return out

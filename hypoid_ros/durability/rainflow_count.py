@@ -28,6 +28,25 @@ import numpy as np
 import rainflow
 
 
+def _reversals(values):
+    """
+    Return the reversals of ``values`` (numpy; first and last point included).
+
+    The same points as ``rainflow.reversals``, which the library would find itself, found
+    in numpy first because the library's per-point Python loop dominates the cost on long
+    bags; equal neighbours are one point, as the library reads them.
+    """
+    x = np.asarray(values, dtype=float)
+    if x.size == 0:
+        return []
+    u = x[np.concatenate([[True], x[1:] != x[:-1]])]
+    if u.size < 3:
+        return u.tolist()
+    d = np.diff(u)
+    turn = np.concatenate([[True], d[:-1] * d[1:] < 0.0, [True]])
+    return u[turn].tolist()
+
+
 def _split_residue(cycles):
     """
     Split the library's cycles into (final cycles, residue reversal values).
@@ -79,11 +98,11 @@ class RainflowCounter:
         values = np.asarray(torque_n_m, dtype=float)
         if values.size == 0:
             return
-        series = self.residue + values.tolist()
+        series = _reversals(np.concatenate([self.residue, values]))
         if len(series) < 3:
             # The library reads a two-point series as one reversal and counts nothing;
-            # two points are their own residue (one, if equal).
-            self.residue = series[:1] if series[0] == series[-1] else series
+            # two points are their own residue.
+            self.residue = series
             return
         final, residue = _split_residue(list(rainflow.extract_cycles(series)))
         self._add(final, self.matrix)

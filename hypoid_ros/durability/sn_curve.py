@@ -58,32 +58,38 @@ class SNCurve:
         k = (log_n[-1] - log_n[-2]) / (math.log10(f[-2]) - math.log10(f[-1]))
         return 2.0 * k - 1.0
 
-    def cycles_to_failure(self, sigma_mpa):
+    def log_cycles_to_failure(self, sigma_mpa):
         """
-        Return N_f (cycles) at which ``sigma_mpa`` is permissible; inf where no damage.
+        Return log10 N_f, N_f the cycles at which ``sigma_mpa`` is permissible (inf: none).
 
         Above the static factor the first segment is extended (shorter lives than the flat
         static limit would give; N_f >= 1). Below the lowest factor: inf ('none') or
         N_end (f_end / r)^(2k - 1) ('haibach'). Zero stress gives inf.
         """
         log_n, f = self._corners()
-        r = np.asarray(sigma_mpa, dtype=float) / self.sigma_end_mpa
+        r = np.atleast_1d(np.asarray(sigma_mpa, dtype=float)) / self.sigma_end_mpa
         # np.interp needs ascending abscissae: the factor reversed.
         out = np.interp(r, f[::-1], log_n[::-1])
-        slope = (log_n[1] - log_n[0]) / (f[1] - f[0])
         above = r > f[0]
-        out = np.where(above, log_n[0] + (r - f[0]) * slope, out)
-        n_f = 10.0 ** np.maximum(out, 0.0)
+        if np.any(above):
+            slope = (log_n[1] - log_n[0]) / (f[1] - f[0])
+            out[above] = np.maximum(log_n[0] + (r[above] - f[0]) * slope, 0.0)
         below = r < f[-1]
-        with np.errstate(divide='ignore', over='ignore'):
+        if np.any(below):
             if self.below_endurance == 'haibach':
-                tail = 10.0 ** log_n[-1] * (f[-1] / r) ** self.haibach_exponent
+                with np.errstate(divide='ignore'):
+                    out[below] = log_n[-1] + self.haibach_exponent * (
+                        math.log10(f[-1]) - np.log10(r[below]))
             else:
-                tail = np.inf
-        n_f = np.where(below, tail, n_f)
-        n_f = np.where(r > 0.0, n_f, np.inf)
-        return float(n_f) if n_f.ndim == 0 else n_f
+                out[below] = np.inf
+        return out
+
+    def cycles_to_failure(self, sigma_mpa):
+        """Return N_f (cycles) at ``sigma_mpa`` (inf where no damage), as above."""
+        with np.errstate(over='ignore'):
+            n_f = 10.0 ** self.log_cycles_to_failure(sigma_mpa)
+        return float(n_f[0]) if np.ndim(sigma_mpa) == 0 else n_f
 
     def damage_per_cycle(self, sigma_mpa):
         """Return 1 / N_f: Miner's damage of one cycle at ``sigma_mpa``."""
-        return 1.0 / np.asarray(self.cycles_to_failure(sigma_mpa))
+        return 10.0 ** -self.log_cycles_to_failure(sigma_mpa)

@@ -18,7 +18,7 @@ import math
 
 from hypoid_ros.durability.accumulator import Accumulator
 from hypoid_ros.durability.config import DurabilityConfig, DurabilityConfigError
-from hypoid_ros.durability.damage import DamageModel, MODE_NAMES, MODES
+from hypoid_ros.durability.damage import DamageModel, MODE_NAMES, MODES, STRESS_KEYS
 from hypoid_ros.durability.rainflow_count import RainflowCounter
 from hypoid_ros.durability.sn_curve import SNCurve
 from hypoid_ros.paths import share_path
@@ -99,9 +99,10 @@ def test_haibach_tail_continues_from_the_endurance_corner():
 
 
 def test_stress_table_matches_the_rating(data, model):
-    forces = np.geomspace(30.0, 3.0e+5, 41)
+    # Beyond the table's 1 N .. 1e6 N the end segments' power laws continue.
+    forces = np.concatenate([np.geomspace(1e-3, 1e7, 41), np.geomspace(800.0, 2e4, 41)])
     table = model.table.stress(forces)
-    direct = np.array([[stresses(data, f, K_v=1.0)[key] for _, key, _ in MODES]
+    direct = np.array([[stresses(data, f, K_v=1.0)[key] for key in STRESS_KEYS]
                        for f in forces])
     # Exact power laws outside the K_H-alpha transition, a cubic spline inside it.
     np.testing.assert_allclose(table, direct, rtol=1e-9)

@@ -110,8 +110,15 @@ def _bag_samples(surface, name):
 
 def test_live_sample_by_sample_equals_offline_on_a_bag(model, surface, tmp_path):
     result = _bag_samples(surface, 'resonance_dwell')
-    band, names = band_per_sample(surface, result.speed_rad_s, result.torque_nm)
+    band, names = band_per_sample(surface, result.speed_rad_s)
     assert np.any(band >= 0), 'the dwell bag runs inside a critical band'
+    # The band index is the surface's nearest critical speed, inside its half-power band.
+    finite = np.flatnonzero(np.isfinite(result.speed_rad_s))
+    assert np.all(band[np.isnan(result.speed_rad_s)] == -1)
+    for k in finite[::97]:
+        c = surface.nearest_critical(abs(result.speed_rad_s[k]))
+        inside = abs(abs(result.speed_rad_s[k]) - c.speed_rad_s) <= surface.zeta * c.speed_rad_s
+        assert band[k] == (surface.critical_speeds.index(c) if inside else -1)
     config = DurabilityConfig()
     offline = durability_report(str(tmp_path), 'bag', model, config, result.t_s,
                                 result.speed_rad_s, result.torque_nm, result.peak_force_n,
