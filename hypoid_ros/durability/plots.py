@@ -71,19 +71,24 @@ def damage_by_band(path, acc, band_names):
 
 
 def damage_over_time(path, iv):
-    """Cumulative damage per mode over time, dynamic (solid) and K_v = 1 (dashed)."""
+    """
+    Cumulative damage per mode over time as a fraction of the dynamic total (linear).
+
+    Solid: with the dynamic force; dashed: K_v = 1, on the same scale, so the gap at the
+    end is the share the dynamics add. Absolute values are in the damage table.
+    """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(11, 4.5))
-    t = iv.end_time_s - iv.end_time_s[0] if iv is not None and iv.end_time_s.size else []
-    for m, mode in enumerate(MODE_NAMES):
-        if iv is None:
-            break
-        line, = ax.plot(t, np.cumsum(iv.damage_dynamic[:, m]), lw=1.0, label=mode)
-        ax.plot(t, np.cumsum(iv.damage_static[:, m]), lw=1.0, ls='--',
-                color=line.get_color())
-    ax.set_yscale('log')
+    if iv is not None and iv.end_time_s.size:
+        t = iv.end_time_s - iv.end_time_s[0]
+        for m, mode in enumerate(MODE_NAMES):
+            dyn = np.cumsum(iv.damage_dynamic[:, m])
+            total = dyn[-1] if dyn[-1] > 0.0 else 1.0
+            line, = ax.plot(t, dyn / total, lw=1.0, label=f'{mode} (total {dyn[-1]:.3g})')
+            ax.plot(t, np.cumsum(iv.damage_static[:, m]) / total, lw=1.0, ls='--',
+                    color=line.get_color())
     ax.set_xlabel('time [s]')
-    ax.set_ylabel('cumulative Miner damage (dashed: K_v = 1)')
+    ax.set_ylabel('damage / dynamic total (dashed: K_v = 1)')
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
