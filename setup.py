@@ -54,6 +54,7 @@ setup(
         share(os.path.join('config', 'rating'), '*.yaml'),
         share('launch', '*.launch.py'),
         share('bags', '*'),
+        share('bags/drive_cycles', '*'),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

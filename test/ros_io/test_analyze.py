@@ -211,9 +211,9 @@ def test_cli_joint_states(tmp_path, surface_path, capsys):
     assert 'speed missing' not in out
 
 
-def _expect_error(argv, capsys, *fragments):
+def _expect_error(argv, capsys, *fragments, code=1):
     status, out, err = _run(argv, capsys)
-    assert status == 1
+    assert status == code
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith('analyze: error: '), err
     for fragment in fragments:
@@ -305,8 +305,9 @@ def test_error_wrong_topic_type(ros_io, capsys):
 def test_error_bad_params(ros_io, tmp_path, capsys, text, fragments):
     params = tmp_path / 'bad.yaml'
     params.write_text(text)
+    # An invalid params file is a configuration error (README, "Exit codes").
     _expect_error([_bag(ros_io, 'runup'), '--params', str(params)], capsys, 'bad.yaml',
-                  *fragments)
+                  *fragments, code=2)
 
 
 @pytest.mark.unit
@@ -318,3 +319,22 @@ def test_bad_arguments_exit_2(capsys):
         analyze_cli.main([])
     assert exc.value.code == 2
     assert 'analyze: error:' in capsys.readouterr().err
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize('cut', [2, 6, 11])
+def test_error_short_float64_payload(tmp_path, capsys, cut):
+    path = tmp_path / 'short.mcap'
+    with open(path, 'wb') as stream:
+        writer = Writer(stream)
+        writer.start('ros2', 'test')
+        schema = writer.register_schema('std_msgs/msg/Float64', 'ros2msg', b'float64 data')
+        speed = writer.register_channel('/pinion_speed', 'cdr', schema)
+        torque = writer.register_channel('/pinion_torque', 'cdr', schema)
+        for k in range(5):
+            payload = serialize_message(Float64(data=100.0 + k))
+            writer.add_message(speed, k * 10**7, payload[:cut] if k == 3 else payload, k)
+            writer.add_message(torque, k * 10**7, serialize_message(Float64(data=50.0)), k)
+        writer.finish()
+    _expect_error([str(path)], capsys, 'short.mcap', '/pinion_speed', 'not valid CDR',
+                  'std_msgs/msg/Float64')
