@@ -20,8 +20,9 @@ Durability of the gear pair over a bag: load spectrum, rainflow matrix and fatig
 Reads the bag and runs the monitor's offline analysis as ``analyze`` does (same options),
 then writes the tables and plots of :func:`hypoid_ros.durability.report.durability_report`
 and prints the damage sums, dynamic and with K_v = 1, and per km of the vehicle's travel
-(pinion revolutions / axle ratio x rolling circumference). Errors are one line on stderr,
-exit status 1 (2 for bad arguments).
+(pinion revolutions / axle ratio x rolling circumference). Errors are one line on stderr;
+exit status 2 for a bad command line, params, durability options or rating data, 1 for a
+bag that cannot be read (hypoid_ros.cli_errors).
 """
 
 import argparse
@@ -29,12 +30,13 @@ import math
 import os
 import sys
 
+from hypoid_ros.cli_errors import fail, FAILURE, USAGE
 from hypoid_ros.durability.config import DurabilityConfig, DurabilityConfigError
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.monitor.config import MonitorConfig, NodeConfig
 from hypoid_ros.monitor.drive_cycle import VehicleModel
 from hypoid_ros.ros.analyze_cli import (
-    AnalyzeError, load_params, load_surface_for, read_inputs)
+    AnalyzeError, load_params, load_surface_for, ParamsError, read_inputs)
 from hypoid_ros.ros.mcap_reading import BagError
 import numpy as np
 
@@ -72,18 +74,19 @@ def _parse(argv):
 def _durability_config(path):
     if path is None:
         return DurabilityConfig()
-    import yaml
+    from hypoid_ros import safe_yaml
     try:
-        with open(path, encoding='utf-8') as stream:
-            values = yaml.safe_load(stream) or {}
-    except (OSError, yaml.YAMLError) as exc:
-        raise AnalyzeError(f'{path}: {exc}') from None
+        values = safe_yaml.load_file(path) or {}
+    except OSError as exc:
+        raise ParamsError(f'{path}: {exc.strerror or exc}') from None
+    except safe_yaml.YamlError as exc:
+        raise ParamsError(str(exc)) from None
     if not isinstance(values, dict):
-        raise AnalyzeError(f'{path}: expected a mapping of durability options')
+        raise ParamsError(f'{path}: expected a mapping of durability options')
     try:
         return DurabilityConfig.from_mapping(values)
     except DurabilityConfigError as exc:
-        raise AnalyzeError(f'{path}: {exc}') from None
+        raise ParamsError(f'{path}: {exc}') from None
 
 
 def band_per_sample(surface, speeds_rad_s):
@@ -122,8 +125,10 @@ def _run(args):
     rating_path = args.rating or share_path(*DEFAULT_RATING)
     try:
         data = load_rating_data(rating_path)
-    except (OSError, RatingDataError) as exc:
-        raise AnalyzeError(f'{rating_path}: {exc}') from None
+    except OSError as exc:
+        raise ParamsError(f'{rating_path}: {exc.strerror or exc}') from None
+    except RatingDataError as exc:
+        raise ParamsError(f'{rating_path}: {exc}') from None
     inputs, _ = read_inputs(args.bag, args, node_config)
     surface = load_surface_for(node_config)
     result = analyze_samples(surface, monitor_config, **inputs)
@@ -164,9 +169,10 @@ def main(argv=None):
     args = _parse(argv)
     try:
         return _run(args)
+    except ParamsError as exc:
+        return fail('durability', f'error: {exc}', USAGE)
     except (AnalyzeError, BagError) as exc:
-        print(f'durability: error: {exc}', file=sys.stderr)
-        return 1
+        return fail('durability', f'error: {exc}', FAILURE)
     except KeyboardInterrupt:
         return 130
 

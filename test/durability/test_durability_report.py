@@ -146,5 +146,8 @@ def test_cli_on_a_bag(tmp_path, capsys):
     assert (tmp_path / 'runup_damage.csv').is_file()
     bad = tmp_path / 'bad.yaml'
     bad.write_text('max_gap_s: -2\n')
-    assert main([str(REPO_ROOT / 'bags' / 'runup.mcap'), '--durability', str(bad)]) == 1
+    assert main([str(REPO_ROOT / 'bags' / 'runup.mcap'), '--durability', str(bad)]) == 2
     assert 'max_gap_s: -2' in capsys.readouterr().err
+    missing = str(tmp_path / 'missing.mcap')
+    assert main([missing, '--output-dir', str(tmp_path)]) == 1
+    assert 'missing.mcap' in capsys.readouterr().err
