@@ -184,6 +184,7 @@ class Accumulator:
         """Return the whole state as plain Python values (for the persistent state)."""
         return {
             'config': self.config.to_mapping(),
+            'model': self.model.fingerprint(),
             'ldd_time_s': self.ldd_time_s.tolist(),
             'ldd_revolutions': self.ldd_revolutions.tolist(),
             'damage_dynamic': self.damage_dynamic.tolist(),
@@ -201,12 +202,16 @@ class Accumulator:
         """
         Restore :meth:`to_dict`'s state; ValueError names what does not fit the config.
 
-        The bins and damage options must equal this accumulator's configuration: sums over
-        other bins cannot be continued.
+        The bins and damage options must equal this accumulator's configuration, and the
+        S-N curves and tooth numbers its damage model's: sums over other bins or another
+        material cannot be continued.
         """
         if state.get('config') != self.config.to_mapping():
             raise ValueError('the state was accumulated with another durability '
                              'configuration')
+        if state.get('model') != self.model.fingerprint():
+            raise ValueError('the state was accumulated with other rating data (S-N curves '
+                             'or gear teeth)')
         for name in ('ldd_time_s', 'ldd_revolutions', 'damage_dynamic', 'damage_static'):
             value = np.asarray(state[name], dtype=float)
             if value.shape != getattr(self, name).shape:

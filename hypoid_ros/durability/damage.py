@@ -163,6 +163,16 @@ class DamageModel:
         self.cycles_per_revolution = tuple(
             1.0 if member == 0 else data.z_1 / data.z_2 for _, _, member in MODES)
 
+    def fingerprint(self):
+        """Return what a stored damage sum depends on: S-N curves, teeth, force factors."""
+        return {
+            'curves': [[list(map(list, c.points)), c.sigma_end_mpa, c.optimum,
+                        c.below_endurance] for c in self.curves],
+            'teeth': [self.data.z_1, self.data.z_2],
+            'tangential_per_normal': self.tangential_per_normal,
+            'tangential_per_torque': self.tangential_per_torque,
+        }
+
     def damage_per_cycle(self, tangential_force_n):
         """Return 1 / N_f [sample, mode] for pinion tangential forces F_mt1 (N)."""
         sigma = self.table.stress(tangential_force_n)

@@ -22,6 +22,7 @@ import sys
 
 from hypoid_ros.durability.accumulator import Accumulator
 from hypoid_ros.durability.config import DurabilityConfig
+from hypoid_ros.durability.damage import DamageModel
 from hypoid_ros.durability.state import (
     AssetIdError, PeriodicSaver, restore_state, save_state, state_path)
 from hypoid_testing import durability_writer as writer
@@ -126,6 +127,10 @@ def test_corrupt_files_are_set_aside_and_reported(model, tmp_path):
     other = Accumulator(model, DurabilityConfig(max_gap_s=2.0))
     result = restore_state(path, 'truck_7/front', check=other.load_dict)
     assert result.status == 'corrupt' and 'configuration' in result.message
+    spoil(good)
+    other = Accumulator(DamageModel(model.data, 'none'), DurabilityConfig())
+    result = restore_state(path, 'truck_7/front', check=other.load_dict)
+    assert result.status == 'corrupt' and 'other rating data' in result.message
     spoil(good)
     restored = _fresh(model)
     result = restore_state(path, 'truck_7/front', check=restored.load_dict)
