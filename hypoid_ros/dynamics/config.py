@@ -25,25 +25,13 @@ import math
 import os
 
 from hypoid_ros import safe_yaml
-from hypoid_ros.cli_errors import quote
+from hypoid_ros.errors import ConfigError
 
 DOF_MODELS = ('14dof', '10dof', '2dof')
 DAMPING_MODELS = ('element', 'modal')
 RATIO_CHOICES = ('keep', 'derive')
 THRUST_CHOICES = ('away_from_apex', 'toward_apex')
 MAX_HARMONICS = 10
-
-
-class ConfigError(ValueError):
-    """Invalid gear pair data: ``field``, ``value`` and ``accepted`` say what and why."""
-
-    def __init__(self, field, value, accepted, source=None):
-        self.field = field
-        self.value = value
-        self.accepted = accepted
-        self.source = source
-        where = '{}: '.format(source) if source else ''
-        super().__init__('{}{} = {}: expected {}'.format(where, field, quote(value), accepted))
 
 
 @dataclass(frozen=True)

@@ -32,11 +32,11 @@ resonance (see main_resonance).
 
 import argparse
 import dataclasses
-import math
 import os
 import sys
 
 from hypoid_ros.cli_errors import fail, FAILURE, OK
+from hypoid_ros.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
 from hypoid_ros.monitor import drive_cycle as dc
 from hypoid_ros.paths import share_path
 from hypoid_ros.ros.mcap_recorder import Ros2McapWriter, TopicInfo
@@ -54,7 +54,6 @@ CLOCK_RATE_HZ = 10
 # Values are stored on a 2**-10 grid (about 0.001 rad/s and 0.001 N*m, finer than any
 # speed or torque sensor): the low mantissa bits become zeros that compress well.
 QUANTUM = 2.0 ** -10
-RPM = math.pi / 30.0  # rad/s per rpm
 CHUNK_SIZE = 1024 * 1024
 DRIVE_CYCLE = os.path.join('drive_cycles', 'wltc_class3b.csv')
 # --only name of the drive-cycle bag; its older name, from the bundled cycle, also selects it.
