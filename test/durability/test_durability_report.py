@@ -45,12 +45,13 @@ def model():
 
 @pytest.fixture(scope='module')
 def surface(tmp_path_factory):
+    from hypoid_ros.dynamics.config import load_gear_pair
     from hypoid_ros.surface.options import load_surface_options
     from hypoid_ros.surface.store import load_or_build
     path = tmp_path_factory.mktemp('surface') / 'gear_pair_surface.npz'
     shutil.copy(REPO_ROOT / 'config' / 'gear_pair_surface.npz', path)
-    return load_or_build(share_path('config', 'gear_pair.yaml'), str(path), True,
-                         load_surface_options(share_path('config', 'surface.yaml')))
+    return load_or_build(load_gear_pair(share_path('config', 'gear_pair.yaml')), str(path),
+                         True, load_surface_options(share_path('config', 'surface.yaml')))
 
 
 def _rows(path):
