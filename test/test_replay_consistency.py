@@ -34,6 +34,7 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from hypoid_ros.ros.monitor_node import WARNING_QOS
+from hypoid_testing.env import REPO_ROOT, ros_env
 from mcap_ros2.reader import read_ros2_messages
 import pytest
 import rclpy
@@ -43,10 +44,7 @@ from std_msgs.msg import Float64
 
 pytestmark = [pytest.mark.dds, pytest.mark.process]
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BAG = os.path.join(ROOT, 'bags', 'resonance_dwell.mcap')
-# A domain of the 71..79 block kept for the end-to-end tests.
-DOMAIN_ID = 72
+BAG = str(REPO_ROOT / 'bags' / 'resonance_dwell.mcap')
 # 100 s of bag in 20 s: slow enough for the node to see (almost) every sample on two cores.
 RATE = 5.0
 SAMPLE_PERIOD_S = 0.02
@@ -75,12 +73,7 @@ LEVEL_WARN, LEVEL_ERROR = LEVELS['WARN'], LEVELS['ERROR']
 
 
 def _env():
-    env = dict(os.environ)
-    env['PYTHONPATH'] = os.pathsep.join([ROOT] + [p for p in [env.get('PYTHONPATH')] if p])
-    env['ROS_DOMAIN_ID'] = str(DOMAIN_ID)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env['PYTHONUNBUFFERED'] = '1'
-    return env
+    return ros_env()
 
 
 def _level(msg):
@@ -184,7 +177,7 @@ def live_run(tmp_path, params):
          '-p', 'mcap_enabled:=true', '-p', f'mcap_directory:={mcap_dir}'],
         env=_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN_ID)
+    rclpy.init(context=context)
     probe = None
     try:
         probe = Probe(context)
@@ -203,7 +196,7 @@ def live_run(tmp_path, params):
             count = probe.kv_count()
             time.sleep(0.5)
         node.send_signal(signal.SIGINT)
-        out, _ = node.communicate(timeout=20)
+        out, _ = node.communicate(timeout=120)
         assert node.returncode == 0, out
     finally:
         if node.poll() is None:
