@@ -80,7 +80,7 @@ class GearPairAnalysis:
         return self._models[flank]
 
     def response(self, flank=geo.FLANK_DRIVE):
-        """Return the diagonalised receptances of ``flank`` (cached), theory 7.3."""
+        """Return the stationary (Omega = 0) diagonalised receptances of ``flank`` (7.3)."""
         if flank not in self._responses:
             self._responses[flank] = rsp.frequency_response(self.model(flank))
         return self._responses[flank]
@@ -103,9 +103,15 @@ class GearPairAnalysis:
                                    orders, min_mesh_energy_fraction)
 
     def harmonics(self, speeds_rad_s, flank=geo.FLANK_DRIVE):
-        """Compute mesh and bearing force harmonics over pinion speeds (theory 7.4, 7.5)."""
-        return rsp.mesh_force_harmonics(self.model(flank), self.excitation, speeds_rad_s,
-                                        self.response(flank))
+        """
+        Compute mesh and bearing force harmonics over pinion speeds (theory 7.4, 7.5).
+
+        With gyroscopic terms (14dof) the receptances are solved at each speed (4.8);
+        otherwise the cached stationary decomposition serves every speed.
+        """
+        model = self.model(flank)
+        response = None if model.has_gyroscopics else self.response(flank)
+        return rsp.mesh_force_harmonics(model, self.excitation, speeds_rad_s, response)
 
     def steady_state(self, speeds_rad_s, torques_n_m, n_phase=None):
         """

@@ -19,6 +19,8 @@ Coordinates (docs/theory.md section 4.1), global frame of :mod:`geometry`:
 ``q = [theta_in, u_p(x, y, z), theta_p(x, y, z), u_g(x, y, z), theta_g(x, y, z),
 theta_out]``; the pinion spin is theta_p,x and the gear spin theta_g,z. ``10dof`` keeps
 the translations and spins, ``2dof`` only the two spins (mesh alone, for validation).
+The gyroscopic matrix of the spinning bodies (theory 4.8) is stored per unit pinion speed:
+the equations at pinion speed Omega are ``M q'' + (C + Omega G_1) q' + K_bar q = f``.
 """
 
 from dataclasses import dataclass
@@ -61,6 +63,9 @@ class LinearModel:
     mass: np.ndarray
     stiffness: np.ndarray
     damping: np.ndarray
+    # Gyroscopic matrix per rad/s of pinion speed (skew-symmetric, N m s^2/rad per rad/s
+    # on the tilts; zero without tilt DOFs), theory eq. 4.11.
+    gyroscopic_per_speed: np.ndarray
     h: np.ndarray
     group_stiffness: dict
     mesh_stiffness: float
@@ -86,6 +91,15 @@ class LinearModel:
     def index(self, name):
         """Position of DOF ``name`` (see :data:`DOF_NAMES`) in the kept vector."""
         return self.dof_names.index(name)
+
+    @property
+    def has_gyroscopics(self):
+        """Whether the response depends on speed through G (tilt DOFs kept)."""
+        return bool(np.any(self.gyroscopic_per_speed))
+
+    def gyroscopic(self, speed_rad_s):
+        """Gyroscopic matrix G(Omega) at pinion speed ``speed_rad_s`` (theory eq. 4.11)."""
+        return float(speed_rad_s) * self.gyroscopic_per_speed
 
 
 def _inertia_tensor(polar, transverse, axis):
@@ -145,6 +159,36 @@ def _mass_matrix(config, geometry):
     return mass
 
 
+def cross_matrix(axis):
+    """[a]x, the matrix of v -> a x v."""
+    x, y, z = axis
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def body_gyroscopic(polar_inertia, axis, spin_rate):
+    """
+    Gyroscopic matrix of one body on its rotation vector theta (theory eq. 4.11).
+
+    A body of polar inertia ``polar_inertia`` (kg m^2) spinning at ``spin_rate`` (rad/s)
+    about the unit ``axis`` has angular momentum I_p Omega (a + theta x a) + J theta';
+    its rate of change adds ``-I_p Omega [a]x theta'`` to the moment balance, so the
+    equations carry ``G theta'`` with this skew-symmetric G. It has no spin component
+    (G a = 0, a^T G = 0).
+    """
+    return -polar_inertia * spin_rate * cross_matrix(axis)
+
+
+def _gyroscopic_per_speed(config, geometry):
+    """G_1 over the 14 DOFs: pinion at Omega, gear at Omega z_p / z_g (theory 4.8)."""
+    p, g = config.pinion, config.gear
+    matrix = np.zeros((14, 14))
+    matrix[_TH_P, _TH_P] = body_gyroscopic(p.polar_inertia_kg_m2, geometry.frame_pinion[2],
+                                           1.0)
+    matrix[_TH_G, _TH_G] = body_gyroscopic(g.polar_inertia_kg_m2, geometry.frame_gear[2],
+                                           p.teeth / g.teeth)
+    return matrix
+
+
 def build_model(config, flank=geo.FLANK_DRIVE, dof_model=None, damping_model=None):
     """
     Assemble M, K_bar, C, h for the loaded ``flank`` (docs/theory.md section 4).
@@ -200,7 +244,8 @@ def build_model(config, flank=geo.FLANK_DRIVE, dof_model=None, damping_model=Non
     return LinearModel(
         dof_model=dof_model, damping_model=damping_model, flank=flank,
         dof_names=tuple(DOF_NAMES[i] for i in keep), mass=mass, stiffness=stiffness,
-        damping=damping, h=h, group_stiffness=groups,
+        damping=damping, gyroscopic_per_speed=_gyroscopic_per_speed(config, geometry)[sub],
+        h=h, group_stiffness=groups,
         mesh_stiffness=config.mesh_stiffness_n_per_m, mesh_damping=mesh_damping,
         mesh_force_damping=force_damping, equivalent_mesh_mass=m_e, damping_ratio=zeta,
         rigid_mode=rigid, elastic_basis=basis, bearing_map=bearing_map,
@@ -267,21 +312,30 @@ def static_solution(model, torque_n_m):
     return q
 
 
-def elastic_state_system(model):
+def elastic_state_system(model, speeds_rad_s=None):
     """
     First-order form of the elastic equations in the M-orthonormal elastic basis (7.3).
 
-    Returns ``(A, b, n)``: state matrix ``A = [[0, I], [-K_r, -C_r]]`` of the state
-    ``[x, x']`` with ``q = basis x``, the mesh direction ``b = basis^T h`` and the number of
-    elastic coordinates ``n``. Shared by the frequency-domain solution and the time
-    integration that checks it, so both solve the same equations.
+    Returns ``(A, b, n)``: state matrix ``A = [[0, I], [-K_r, -(C_r + G_r(Omega))]]`` of
+    the state ``[x, x']`` with ``q = basis x``, the mesh direction ``b = basis^T h`` and the
+    number of elastic coordinates ``n``. Without ``speeds_rad_s`` A is the stationary
+    (Omega = 0) matrix; with an array of pinion speeds A has a leading speed axis
+    (theory 4.8: the gyroscopic matrix does not couple the rigid mode, so the reduction
+    stays exact). The time integration of :mod:`timedomain` assembles its equations on
+    its own, so an error here does not pass both.
     """
     basis = model.elastic_basis
     k_r = basis.T @ model.stiffness @ basis
     c_r = basis.T @ model.damping @ basis
     n = k_r.shape[0]
-    state = np.zeros((2 * n, 2 * n))
-    state[:n, n:] = np.eye(n)
-    state[n:, :n] = -k_r
-    state[n:, n:] = -c_r
+    if speeds_rad_s is None:
+        damping = c_r
+    else:
+        g_r = basis.T @ model.gyroscopic_per_speed @ basis
+        speeds = np.asarray(speeds_rad_s, dtype=float)
+        damping = c_r + speeds[..., None, None] * g_r
+    state = np.zeros(damping.shape[:-2] + (2 * n, 2 * n))
+    state[..., :n, n:] = np.eye(n)
+    state[..., n:, :n] = -k_r
+    state[..., n:, n:] = -damping
     return state, basis.T @ model.h, n

@@ -16,14 +16,19 @@
 Natural modes, strain-energy fractions, labels and critical speeds (theory section 5).
 
 The rigid-body rotation of the free-free driveline (0 Hz) is excluded from every list:
-the elastic modes are computed on the M-orthogonal complement of the rigid mode.
+the elastic modes are computed on the M-orthogonal complement of the rigid mode. With
+gyroscopic terms the modes depend on the pinion speed (theory 5.4): the Campbell diagram
+and the critical speeds at its intersections with the mesh orders.
 """
 
 from dataclasses import dataclass
 import math
+from typing import Optional
 
+from hypoid_ros.dynamics import model as mdl
 import numpy as np
 import scipy.linalg
+import scipy.optimize
 
 _GROUP_LABELS = {
     'mesh': 'gear-pair mesh',
@@ -71,6 +76,10 @@ class CriticalSpeed:
     harmonic: int
     # Share of the mode's strain energy in the mesh: how strongly the mesh excites it.
     mesh_energy_fraction: float
+    # Flank whose line of action (hence stiffness matrix) the mode belongs to.
+    flank: str = 'drive'
+    # The mode's own damping ratio -Re(s)/|s| at the critical speed (None: not computed).
+    damping_ratio: Optional[float] = None
 
 
 def modes(model):
@@ -96,7 +105,8 @@ def _body_share(model, shape, group):
     best, best_energy = '', -1.0
     for body in _bodies(group):
         matrix = _body_matrix(model, group, body)
-        value = float(shape @ matrix @ shape)
+        # Real shapes: phi^T K phi; complex (gyroscopic) shapes: the time-averaged energy.
+        value = float(np.real(np.conj(shape) @ matrix @ shape))
         if value > best_energy:
             best, best_energy = body, value
     return best
@@ -164,3 +174,107 @@ def critical_speeds(mode_set, pinion_teeth, speed_range_rpm=(0.0, 10000.0),
                     mode_index=r, mode_label=mode_set.labels[r], harmonic=int(h),
                     mesh_energy_fraction=share))
     return sorted(items, key=lambda item: item.speed_rpm)
+
+
+@dataclass(frozen=True, eq=False)
+class SpeedModes:
+    """
+    Speed-dependent elastic modes (theory 5.4): one row per pinion speed.
+
+    ``frequencies_hz[i, r]`` = |s_r| / 2 pi of the r-th pole pair at ``speeds_rad_s[i]``,
+    ascending in r (sorted branches are continuous in speed); ``damping_ratios`` =
+    -Re(s_r)/|s_r|; ``mesh_energy`` the share of the mode's time-averaged strain energy
+    in the mesh; ``shapes[i, :, r]`` the complex displacement shape over the kept DOFs.
+    """
+
+    speeds_rad_s: np.ndarray
+    frequencies_hz: np.ndarray
+    damping_ratios: np.ndarray
+    mesh_energy: np.ndarray
+    shapes: np.ndarray
+
+
+def pole_pairs(poles, count):
+    """
+    Return the indices of the ``count`` poles of largest imaginary part, ascending in |s|.
+
+    For an underdamped system these are the upper half-plane member of each conjugate pair.
+    """
+    upper = np.argsort(-poles.imag, axis=-1)[..., :count]
+    magnitude = np.take_along_axis(np.abs(poles), upper, axis=-1)
+    return np.take_along_axis(upper, np.argsort(magnitude, axis=-1), axis=-1)
+
+
+def speed_dependent_modes(model, speeds_rad_s):
+    """
+    Modes of ``M q'' + (C + G(Omega)) q' + K q = 0`` at each pinion speed (theory 5.4).
+
+    The complex, non-symmetric first-order eigenproblem of the elastic subsystem
+    (:func:`~hypoid_ros.dynamics.model.elastic_state_system`), batched over speeds.
+    """
+    speeds = np.atleast_1d(np.asarray(speeds_rad_s, dtype=float))
+    state, _, n = mdl.elastic_state_system(model, np.abs(speeds))
+    poles, vectors = np.linalg.eig(state)
+    pick = pole_pairs(poles, n)
+    poles = np.take_along_axis(poles, pick, axis=-1)
+    elastic = np.take_along_axis(vectors[:, :n, :], pick[:, None, :], axis=-1)
+    shapes = np.einsum('qr,srk->sqk', model.elastic_basis, elastic)
+    total = _energy(shapes, model.stiffness)
+    mesh = np.clip(_energy(shapes, model.group_stiffness['mesh']) / total, 0.0, None)
+    magnitude = np.abs(poles)
+    return SpeedModes(speeds_rad_s=speeds, frequencies_hz=magnitude / (2.0 * math.pi),
+                      damping_ratios=-poles.real / magnitude, mesh_energy=mesh,
+                      shapes=shapes)
+
+
+def _energy(shapes, matrix):
+    return np.einsum('sqk,qp,spk->sk', np.conj(shapes), matrix, shapes).real
+
+
+def campbell_critical_speeds(model, pinion_teeth, speed_range_rpm=(0.0, 10000.0),
+                             harmonics=range(1, 11), min_mesh_energy_fraction=0.0,
+                             samples=129):
+    """
+    Critical speeds at the Campbell intersections f_r(Omega) = h z_p Omega / 2 pi (5.4).
+
+    For each speed-dependent mode branch r and mesh order h the intersection is bracketed
+    on ``samples`` speeds over the range and refined by Brent's method on the sorted
+    branch. Each critical speed carries its flank (the model's) and the mode's damping
+    ratio and mesh energy share at that speed; modes with less than
+    ``min_mesh_energy_fraction`` of their strain energy in the mesh there are dropped.
+    """
+    lo, hi = (v * math.pi / 30.0 for v in speed_range_rpm)
+    grid = np.linspace(0.0, hi, samples)
+    table = speed_dependent_modes(model, grid)
+    orders = [int(h) for h in harmonics]
+    items = []
+    for r in range(table.frequencies_hz.shape[1]):
+        def branch(speed, r=r):
+            return float(speed_dependent_modes(model, [speed]).frequencies_hz[0, r])
+        for h in orders:
+            rate = h * pinion_teeth / (2.0 * math.pi)
+            gap = table.frequencies_hz[:, r] - rate * grid
+            for i in np.flatnonzero((gap[:-1] > 0.0) & (gap[1:] <= 0.0)):
+                speed = scipy.optimize.brentq(
+                    lambda w: branch(w) - rate * w, grid[i], grid[i + 1], xtol=1e-10,
+                    rtol=1e-12)
+                if not lo <= speed <= hi:
+                    continue
+                item = _critical_at(model, speed, r, h)
+                if item.mesh_energy_fraction >= min_mesh_energy_fraction:
+                    items.append(item)
+    return sorted(items, key=lambda item: item.speed_rpm)
+
+
+def _critical_at(model, speed, r, harmonic):
+    at = speed_dependent_modes(model, [speed])
+    shape = at.shapes[0, :, r]
+    total = float(np.real(np.conj(shape) @ model.stiffness @ shape))
+    fractions = {g: max(0.0, float(np.real(np.conj(shape) @ k @ shape)) / total)
+                 for g, k in model.group_stiffness.items()}
+    return CriticalSpeed(
+        speed_rad_s=float(speed), speed_rpm=float(speed) * 30.0 / math.pi,
+        frequency_hz=float(at.frequencies_hz[0, r]), mode_index=int(r),
+        mode_label=_label(model, shape, fractions), harmonic=int(harmonic),
+        mesh_energy_fraction=float(at.mesh_energy[0, r]), flank=model.flank,
+        damping_ratio=float(at.damping_ratios[0, r]))

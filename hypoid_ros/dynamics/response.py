@@ -43,55 +43,84 @@ class FrequencyResponse:
     With poles ``s_k`` of the first-order form of the elastic equations,
     ``g(w) = h^T G(w) h = sum_k mesh_residues_k / (i w - s_k)`` (m/N) and the bearing
     deflections per unit force along h are ``sum_k bearing_residues[..., k] / (i w - s_k)``
-    (shape (2 members, 3 directions), m/N). G(w) = [K_bar - w^2 M + i w C]^-1 restricted
-    to forces with no rigid-body component (h is one: h^T phi_0 = 0).
+    (shape (2 members, 3 directions), m/N). G(w) = [K_bar - w^2 M + i w (C + G(Omega))]^-1
+    restricted to forces with no rigid-body component (h is one: h^T phi_0 = 0).
+
+    Stationary (``speeds_rad_s`` None): one set of poles, shape (2n,), valid for any
+    forcing frequency. Speed-dependent (theory 4.8): poles (n_speed, 2n) at the pinion
+    speeds ``speeds_rad_s``; the receptance methods then take frequencies with a leading
+    speed axis, ``omega[i, ...]`` evaluated at speed ``i``.
     """
 
     poles: np.ndarray
     mesh_residues: np.ndarray
     bearing_residues: np.ndarray
+    speeds_rad_s: np.ndarray = None
+
+    def _per_speed(self, array, omega):
+        """Insert axes so ``array`` (speeds..., [trailing...], k) lines up with omega."""
+        if self.speeds_rad_s is None:
+            return array
+        lead = self.poles.ndim - 1
+        extra = omega.ndim - lead
+        shape = array.shape
+        return array.reshape(shape[:lead] + (1,) * extra + shape[lead:])
 
     def mesh_receptance(self, omega):
-        """h^T G(omega) h for any array of angular frequencies (rad/s), m/N."""
+        """h^T G(omega) h for an array of angular frequencies (rad/s), m/N."""
         omega = np.asarray(omega, dtype=float)
-        return (self.mesh_residues / (1j * omega[..., None] - self.poles)).sum(axis=-1)
+        poles = self._per_speed(self.poles, omega)
+        residues = self._per_speed(self.mesh_residues, omega)
+        return (residues / (1j * omega[..., None] - poles)).sum(axis=-1)
 
     def bearing_receptance(self, omega):
         """Bearing deflections per unit mesh force along h, shape omega.shape + (2, 3)."""
         omega = np.asarray(omega, dtype=float)
-        poles = 1.0 / (1j * omega[..., None] - self.poles)
-        return np.einsum('...k,mdk->...md', poles, self.bearing_residues)
+        poles = 1.0 / (1j * omega[..., None] - self._per_speed(self.poles, omega))
+        residues = self._per_speed(self.bearing_residues, omega)
+        if self.speeds_rad_s is None:
+            return np.einsum('...k,mdk->...md', poles, residues)
+        return np.einsum('...k,...mdk->...md', poles, residues)
 
 
-def frequency_response(model):
+def frequency_response(model, speeds_rad_s=None):
     """
-    Diagonalise the first-order form of the elastic equations once (theory 7.3).
+    Diagonalise the first-order form of the elastic equations (theory 7.3, 4.8).
 
-    Exact for any damping matrix (proportional or not): the state matrix of the elastic
-    subsystem has distinct complex poles, so its eigenvectors diagonalise it.
+    Exact for any damping matrix (proportional or not) and any gyroscopic matrix: the
+    state matrix of the elastic subsystem has distinct complex poles, so its eigenvectors
+    diagonalise it. Without ``speeds_rad_s`` the stationary (Omega = 0) system is
+    decomposed once; with pinion speeds, one decomposition per speed (batched).
     """
     basis = model.elastic_basis
-    state, b, n = mdl.elastic_state_system(model)
+    speeds = None if speeds_rad_s is None else np.abs(np.atleast_1d(
+        np.asarray(speeds_rad_s, dtype=float)))
+    state, b, n = mdl.elastic_state_system(model, speeds)
     poles, vectors = np.linalg.eig(state)
-    forcing = np.linalg.solve(vectors, np.concatenate([np.zeros(n), b]))
-    displacement = vectors[:n]
-    mesh = (b @ displacement) * forcing
+    load = np.concatenate([np.zeros(n), b])
+    forcing = np.linalg.solve(vectors, np.broadcast_to(load, poles.shape)[..., None])[..., 0]
+    displacement = vectors[..., :n, :]
+    mesh = np.einsum('r,...rk->...k', b, displacement) * forcing
     bearing_map = np.einsum('mdq,qr->mdr', model.bearing_map, basis)
-    bearing = np.einsum('mdr,rk->mdk', bearing_map, displacement) * forcing
-    return FrequencyResponse(poles=poles, mesh_residues=mesh, bearing_residues=bearing)
+    bearing = (np.einsum('mdr,...rk->...mdk', bearing_map, displacement)
+               * forcing[..., None, None, :])
+    return FrequencyResponse(poles=poles, mesh_residues=mesh, bearing_residues=bearing,
+                             speeds_rad_s=speeds)
 
 
-def direct_receptance(model, omega):
+def direct_receptance(model, omega, speed_rad_s=0.0):
     """
-    Solve [K - w^2 M + i w C] x = h densely, batched: the reference (theory 7.2).
+    Solve [K - w^2 M + i w (C + G(Omega))] x = h densely, batched: the reference (7.2).
 
-    Returns ``(g, bearing)`` like :class:`FrequencyResponse`; omega must be > 0 (the
-    free-free matrix is singular at 0). Used to check the diagonalised form.
+    Returns ``(g, bearing)`` like :class:`FrequencyResponse` at one pinion speed
+    ``speed_rad_s``; omega must be > 0 (the free-free matrix is singular at 0). Used to
+    check the diagonalised form.
     """
     omega = np.asarray(omega, dtype=float)
     flat = omega.reshape(-1)
     w = flat[:, None, None]
-    matrix = model.stiffness - w ** 2 * model.mass + 1j * w * model.damping
+    damping = model.damping + model.gyroscopic(abs(speed_rad_s))
+    matrix = model.stiffness - w ** 2 * model.mass + 1j * w * damping
     rhs = np.broadcast_to(model.h.astype(complex), (len(flat), model.n_dof))[..., None]
     x = np.linalg.solve(matrix, rhs)[..., 0]
     g = x @ model.h
@@ -142,10 +171,13 @@ def mesh_force_harmonics(model, excitation, speeds_rad_s, response=None):
     :param model: :class:`~hypoid_ros.dynamics.model.LinearModel` of the loaded flank.
     :param excitation: :class:`~hypoid_ros.dynamics.excitation.Excitation`.
     :param speeds_rad_s: pinion speeds (rad/s); the sign is ignored (w_m = z_p |speed|).
-    :param response: a :class:`FrequencyResponse` of ``model`` to reuse (optional).
+    :param response: a :class:`FrequencyResponse` of ``model`` to reuse (optional; a
+        speed-dependent one must be at these speeds). By default the response is solved at
+        each speed when the model has gyroscopic terms (theory 4.8), once otherwise.
     """
     speeds = np.atleast_1d(np.asarray(speeds_rad_s, dtype=float))
-    response = frequency_response(model) if response is None else response
+    if response is None:
+        response = frequency_response(model, speeds if model.has_gyroscopics else None)
     z_p = model.config.pinion.teeth
     omega = np.abs(speeds)[:, None] * (z_p * excitation.orders)[None, :]
     g = response.mesh_receptance(omega)

@@ -292,6 +292,53 @@ def march_from_rest(config=None):
                  details=(('K_v time', kv_time), ('K_v frequency', kv_freq)))
 
 
+def _without_gyroscopics(model):
+    return dataclasses.replace(model, gyroscopic_per_speed=np.zeros_like(
+        model.gyroscopic_per_speed))
+
+
+def gyroscopic_speed(pair, speeds_rpm=np.linspace(500.0, 10000.0, 951)):
+    """Pinion speed (rad/s) where the gyroscopic terms change the mesh force most (4.8)."""
+    model = pair.model()
+    force = float(pair.static_force(TORQUE))
+    speeds = speeds_rpm * RPM
+    with_g = rsp.mesh_force_harmonics(model, pair.excitation, speeds).coefficients([force])
+    without = rsp.mesh_force_harmonics(_without_gyroscopics(model), pair.excitation,
+                                       speeds).coefficients([force])
+    change = np.abs(with_g - without).sum(axis=-1) / np.abs(without).sum(axis=-1)
+    return float(speeds[int(np.argmax(change[:, 0]))])
+
+
+def gyroscopic_time_vs_frequency(config=None):
+    """
+    Case 4c: where G matters, shooting (own assembly) reproduces the harmonic force cycle.
+
+    The measure is the largest difference over the cycle between the two dynamic mesh
+    forces relative to the force swing; the side condition is that leaving the gyroscopic
+    terms out of the frequency domain changes the cycle by at least ten times that much,
+    so the agreement could not hold without them.
+    """
+    pair = quiet_analysis(_config(config))
+    speed = gyroscopic_speed(pair)
+    cycle = force_cycle(pair, speed)
+    swing = float(cycle.frequency_domain.max() - cycle.frequency_domain.min())
+    error = float(np.abs(cycle.time_domain - cycle.frequency_domain).max()) / swing
+    force = cycle.static_force
+    coefficients = rsp.mesh_force_harmonics(
+        _without_gyroscopics(pair.model()), pair.excitation, [speed]).coefficients([force])
+    orders = pair.excitation.orders
+    plain = force + (coefficients[0, 0] * np.exp(
+        1j * np.multiply.outer(cycle.phase_rad, orders))).real.sum(axis=1)
+    effect = float(np.abs(plain - cycle.frequency_domain).max()) / swing
+    return _case('gyroscopic_time_vs_frequency',
+                 'Time integration with gyroscopic moments vs frequency domain with G',
+                 error, 1e-4, 'relative to the force swing', variant='14dof element',
+                 conditions=(cycle.residual < 1e-8, effect > 10.0 * error),
+                 details=(('speed rpm', speed / RPM), ('periodicity residual', cycle.residual),
+                          ('gyroscopic effect on the cycle', effect),
+                          ('K_v time', cycle.kv_time), ('K_v frequency', cycle.kv_frequency)))
+
+
 def _static(config, dof_model, flank):
     torque = TORQUE if flank == geo.FLANK_DRIVE else -TORQUE
     model = mdl.build_model(config, flank, dof_model)
@@ -409,6 +456,7 @@ def all_cases(config=None):
     results += [time_vs_frequency(damping, where, config)
                 for damping in TIME_DAMPING_MODELS for where in TIME_WHERE]
     results.append(march_from_rest(config))
+    results.append(gyroscopic_time_vs_frequency(config))
     for case in (static_mesh_force, static_support_balance):
         results += [case(dof, flank, config)
                     for dof in STATIC_DOF_MODELS for flank in geo.FLANKS]

@@ -51,3 +51,17 @@ def test_force_cycle_curves_agree_over_the_whole_cycle():
     assert swing > 0.1 * cycle.static_force
     assert (abs(cycle.time_domain - cycle.frequency_domain).max()
             <= 1e-3 * swing)
+
+
+def test_time_integration_with_gyroscopic_moments_where_they_matter():
+    """Own assembly (physical DOFs, moments from I_p W theta' x a) against G in 7.3."""
+    result = val.gyroscopic_time_vs_frequency()
+    assert result.detail('periodicity residual') < 1e-8
+    assert result.tolerance == 1e-4
+    assert result.measured <= result.tolerance
+    # Without G the frequency-domain cycle would be off by far more than the agreement.
+    assert result.detail('gyroscopic effect on the cycle') > 10.0 * result.measured
+    assert result.detail('gyroscopic effect on the cycle') > 1e-3
+    assert result.detail('K_v time') == pytest.approx(result.detail('K_v frequency'),
+                                                      rel=1e-4)
+    assert result.passed
