@@ -60,6 +60,7 @@ class GearPairAnalysis:
         self._models = {}
         self._responses = {}
         self._modes = {}
+        self._critical = {}
 
     @property
     def pinion_teeth(self):
@@ -97,10 +98,25 @@ class GearPairAnalysis:
 
     def critical_speeds(self, speed_range_rpm=(0.0, 10000.0), harmonics=None,
                         flank=geo.FLANK_DRIVE, min_mesh_energy_fraction=0.0):
-        """List critical pinion speeds (theory 5.3); harmonics default to the excitation's."""
-        orders = self.excitation.orders if harmonics is None else harmonics
-        return mds.critical_speeds(self.modes(flank), self.pinion_teeth, speed_range_rpm,
-                                   orders, min_mesh_energy_fraction)
+        """
+        List critical pinion speeds of ``flank`` at the Campbell intersections (theory 5.4).
+
+        Each carries its flank and the mode's own damping ratio at that speed; harmonics
+        default to the excitation's. ``flank`` may also be a tuple of flanks (the lists
+        are merged in speed order). Cached per arguments.
+        """
+        orders = tuple(int(h) for h in (self.excitation.orders if harmonics is None
+                                        else harmonics))
+        flanks = (flank,) if isinstance(flank, str) else tuple(flank)
+        items = []
+        for name in flanks:
+            key = (tuple(speed_range_rpm), orders, name, float(min_mesh_energy_fraction))
+            if key not in self._critical:
+                self._critical[key] = tuple(mds.campbell_critical_speeds(
+                    self.model(name), self.pinion_teeth, speed_range_rpm, orders,
+                    min_mesh_energy_fraction))
+            items.extend(self._critical[key])
+        return sorted(items, key=lambda item: item.speed_rpm)
 
     def harmonics(self, speeds_rad_s, flank=geo.FLANK_DRIVE):
         """

@@ -28,7 +28,6 @@ from typing import Optional
 from hypoid_ros.dynamics import model as mdl
 import numpy as np
 import scipy.linalg
-import scipy.optimize
 
 _GROUP_LABELS = {
     'mesh': 'gear-pair mesh',
@@ -233,36 +232,50 @@ def _energy(shapes, matrix):
 
 def campbell_critical_speeds(model, pinion_teeth, speed_range_rpm=(0.0, 10000.0),
                              harmonics=range(1, 11), min_mesh_energy_fraction=0.0,
-                             samples=129):
+                             samples=129, tolerance=1e-11):
     """
     Critical speeds at the Campbell intersections f_r(Omega) = h z_p Omega / 2 pi (5.4).
 
     For each speed-dependent mode branch r and mesh order h the intersection is bracketed
-    on ``samples`` speeds over the range and refined by Brent's method on the sorted
-    branch. Each critical speed carries its flank (the model's) and the mode's damping
+    on ``samples`` speeds over the range and refined on the sorted branch by the Illinois
+    (modified regula falsi) method, all brackets at once, to ``tolerance`` relative in
+    speed. Each critical speed carries its flank (the model's) and the mode's damping
     ratio and mesh energy share at that speed; modes with less than
     ``min_mesh_energy_fraction`` of their strain energy in the mesh there are dropped.
     """
     lo, hi = (v * math.pi / 30.0 for v in speed_range_rpm)
     grid = np.linspace(0.0, hi, samples)
-    table = speed_dependent_modes(model, grid)
-    orders = [int(h) for h in harmonics]
+    frequencies = speed_dependent_modes(model, grid).frequencies_hz
+    brackets = []
+    for h in harmonics:
+        rate = int(h) * pinion_teeth / (2.0 * math.pi)
+        gap = frequencies - rate * grid[:, None]
+        for i, r in zip(*np.nonzero((gap[:-1] > 0.0) & (gap[1:] <= 0.0))):
+            brackets.append((r, int(h), rate, grid[i], grid[i + 1], gap[i, r], gap[i + 1, r]))
+    if not brackets:
+        return []
+    branch, order, rate, a, b, f_a, f_b = (np.array(v) for v in zip(*brackets))
+    rows = np.arange(len(branch))
+    side = np.zeros(len(branch))
+    for _ in range(100):
+        c = b - f_b * (b - a) / (f_b - f_a)
+        f_c = speed_dependent_modes(model, c).frequencies_hz[rows, branch] - rate * c
+        # Keep the root bracketed; halve the stale end's value when one end is retained
+        # twice in a row (Illinois), which restores superlinear convergence.
+        same = np.sign(f_c) == np.sign(f_b)
+        a, f_a = np.where(same, a, b), np.where(same, f_a, f_b)
+        f_a = np.where(same & (side > 0), 0.5 * f_a, f_a)
+        side = np.where(same, side + 1, 0)
+        b, f_b = c, f_c
+        if np.all((np.abs(b - a) <= tolerance * np.abs(b)) | (f_b == 0.0)):
+            break
     items = []
-    for r in range(table.frequencies_hz.shape[1]):
-        def branch(speed, r=r):
-            return float(speed_dependent_modes(model, [speed]).frequencies_hz[0, r])
-        for h in orders:
-            rate = h * pinion_teeth / (2.0 * math.pi)
-            gap = table.frequencies_hz[:, r] - rate * grid
-            for i in np.flatnonzero((gap[:-1] > 0.0) & (gap[1:] <= 0.0)):
-                speed = scipy.optimize.brentq(
-                    lambda w: branch(w) - rate * w, grid[i], grid[i + 1], xtol=1e-10,
-                    rtol=1e-12)
-                if not lo <= speed <= hi:
-                    continue
-                item = _critical_at(model, speed, r, h)
-                if item.mesh_energy_fraction >= min_mesh_energy_fraction:
-                    items.append(item)
+    for speed, r, h in zip(b, branch, order):
+        if not lo <= speed <= hi:
+            continue
+        item = _critical_at(model, float(speed), int(r), int(h))
+        if item.mesh_energy_fraction >= min_mesh_energy_fraction:
+            items.append(item)
     return sorted(items, key=lambda item: item.speed_rpm)
 
 

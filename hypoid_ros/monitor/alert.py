@@ -16,19 +16,21 @@
 Resonance alert logic: hysteresis latches with dwell, speed trend and time to a critical band.
 
 A critical speed omega_c is *dangerous* when the surface predicts a K_v peak in its band of at
-least ``kv_warn``. Its band is omega_c +/- m * zeta * omega_c: m = 1 is the half-power band of
-a mode with damping ratio zeta (docs/theory.md, steady-state response), where the response
-is within 1/sqrt(2) of its peak. Raising uses ``band_set_zeta_multiple``, clearing the wider
+least ``kv_warn``. Its band is omega_c +/- m * zeta_c * omega_c: m = 1 is the half-power band
+of its mode, whose own damping ratio is zeta_c (docs/theory.md section 5.4), where the
+response is within 1/sqrt(2) of its peak. Only the critical speeds of the loaded flank's
+modes count. Raising uses ``band_set_zeta_multiple``, clearing the wider
 ``band_clear_zeta_multiple``, so a speed hovering at the band edge does not chatter.
 """
 
 from bisect import bisect_left
 from collections import deque
+import itertools
 import math
 from typing import Callable, Iterable, NamedTuple, Optional, Sequence, Tuple
 
 from hypoid_ros.monitor.config import MonitorConfig
-from hypoid_ros.surface.sample import CriticalSpeed
+from hypoid_ros.surface.sample import CriticalSpeed, FLANK_DRIVE, FLANK_NONE
 
 
 class Latch:
@@ -142,8 +144,13 @@ class SpeedTrend:
 
 
 def band_half_width(critical: CriticalSpeed, zeta: float, multiple: float) -> float:
-    """Half-width [rad/s] of the band of ``critical``: multiple * zeta * omega_c."""
-    return multiple * zeta * critical.speed_rad_s
+    """
+    Half-width [rad/s] of the band of ``critical``: multiple * zeta_c * omega_c.
+
+    zeta_c is the critical's own modal damping ratio; ``zeta`` stands in when it has none.
+    """
+    own = critical.damping_ratio
+    return multiple * (zeta if own is None else own) * critical.speed_rad_s
 
 
 class Approach(NamedTuple):
@@ -162,6 +169,24 @@ class CriticalIndex:
         self.speeds = [c.speed_rad_s for c in self.criticals]
         self.zeta = zeta
         self._band_cache = {}
+        self._flank_cache = {}
+
+    def for_flank(self, flank: Optional[str]) -> 'CriticalIndex':
+        """
+        Return the index of the critical speeds of ``flank``'s modes (or of either flank).
+
+        'none' (zero torque) is evaluated on the drive flank, as the surface does; None
+        keeps every critical speed.
+        """
+        if flank is None:
+            return self
+        sub = self._flank_cache.get(flank)
+        if sub is None:
+            loaded = FLANK_DRIVE if flank == FLANK_NONE else flank
+            sub = CriticalIndex([c for c in self.criticals if c.flank in (None, loaded)],
+                                self.zeta)
+            self._flank_cache[flank] = sub
+        return sub
 
     def nearest(self, speed_abs: float) -> Optional[CriticalSpeed]:
         """Critical speed nearest to ``speed_abs`` [rad/s], None when there are none."""
@@ -186,10 +211,17 @@ class CriticalIndex:
         bands = self._band_cache.get(key)
         if bands is None:
             dangerous = self.dangerous(kv_warn)
-            # Half-widths grow with omega_c, so both edges ascend with the critical speeds.
             highs = [c.speed_rad_s + band_half_width(c, self.zeta, multiple) for c in dangerous]
             lows = [c.speed_rad_s - band_half_width(c, self.zeta, multiple) for c in dangerous]
-            bands = (dangerous, lows, highs)
+            # Each band has its own zeta, so the edges need not ascend with omega_c. The
+            # running maximum of the upper edges does: bands before the first one reaching
+            # the speed cannot hold it. omega_c (1 - widest relative half-width) ascends
+            # too: once it passes the speed, no later band can hold it.
+            reach = list(itertools.accumulate(highs, max))
+            widest = max([(c.speed_rad_s - lo) / c.speed_rad_s
+                          for c, lo in zip(dangerous, lows) if c.speed_rad_s > 0.0] + [0.0])
+            floor = [c.speed_rad_s * (1.0 - widest) for c in dangerous]
+            bands = (dangerous, lows, highs, reach, floor)
             if len(self._band_cache) > 16:
                 self._band_cache.clear()
             self._band_cache[key] = bands
@@ -205,12 +237,14 @@ class CriticalIndex:
         ``predicted`` is given (K_v the surface predicts at the critical speed for the
         current torque), that prediction reaches it too.
         """
-        dangerous, lows, highs = self._bands(kv_warn, multiple)
+        dangerous, lows, highs, reach, floor = self._bands(kv_warn, multiple)
         hit = None
         # Bands at and after the first one whose upper edge reaches the speed.
-        for i in range(bisect_left(highs, speed_abs), len(dangerous)):
-            if lows[i] > speed_abs:
+        for i in range(bisect_left(reach, speed_abs), len(dangerous)):
+            if floor[i] > speed_abs:
                 break
+            if lows[i] > speed_abs or highs[i] < speed_abs:
+                continue
             c = dangerous[i]
             if predicted is not None and predicted(c) < kv_warn:
                 continue
@@ -269,6 +303,9 @@ class AlertInputs(NamedTuple):
     predicted: Optional[Callable[[CriticalSpeed], float]] = None
     # Lightly loaded while turning: the teeth may rattle.
     light_load: bool = False
+    # Loaded flank ('drive', 'coast', 'none'): only its modes' critical speeds count
+    # (None: all of them).
+    flank: Optional[str] = None
 
 
 class AlertStateMachine:
@@ -306,7 +343,7 @@ class AlertStateMachine:
     def update(self, t_s: float, x: AlertInputs) -> bool:
         """Evaluate at time ``t_s``; return True when any latch changed."""
         cfg = self.config
-        idx = self.index
+        idx = self.index.for_flank(x.flank)
         in_set = idx.in_band(x.speed_abs, cfg.kv_warn, cfg.band_set_zeta_multiple,
                              x.predicted)
         in_clear = in_set or idx.in_band(x.speed_abs, cfg.kv_warn, cfg.band_clear_zeta_multiple,

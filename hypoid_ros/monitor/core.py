@@ -312,7 +312,8 @@ class MonitorCore:
             speed_abs=speed_abs, kv=sample.kv if kv_defined else None,
             contact_loss=contact_loss, rate=self._rate,
             predicted=predicted if status == STATUS_OK else None,
-            light_load=self._light_load and speed_abs >= cfg.light_load_min_speed_rad_s))
+            light_load=self._light_load and speed_abs >= cfg.light_load_min_speed_rad_s,
+            flank=sample.flank))
         state = []
         level = Level.OK
         for latch, code, lvl in _LATCH_STATE:

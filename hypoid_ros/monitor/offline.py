@@ -285,21 +285,20 @@ class _Predicted:
         return values
 
 
-def _in_band(index, speed_abs, kv_warn, multiple, judged, predicted):
+def _of_flank(critical, coast):
+    """Mark the samples whose loaded flank has ``critical`` among its critical speeds."""
+    if critical.flank is None:
+        return np.ones(coast.size, dtype=bool)
+    return coast if critical.flank == 'coast' else ~coast
+
+
+def _in_band(index, speed_abs, kv_warn, multiple, judged, predicted, coast):
     """CriticalIndex.in_band on arrays: whether a dangerous band holds each speed."""
-    dangerous = index.dangerous(kv_warn)
-    highs = np.array([c.speed_rad_s + band_half_width(c, index.zeta, multiple)
-                      for c in dangerous])
-    lows = [c.speed_rad_s - band_half_width(c, index.zeta, multiple) for c in dangerous]
     hit = np.zeros(speed_abs.size, dtype=bool)
-    if not dangerous:
-        return hit
-    first = np.searchsorted(highs, speed_abs, side='left')
-    alive = np.ones(speed_abs.size, dtype=bool)
-    for i, c in enumerate(dangerous):
-        reached = first <= i
-        alive &= ~(reached & (lows[i] > speed_abs))
-        cand = reached & alive
+    for c in index.dangerous(kv_warn):
+        hw = band_half_width(c, index.zeta, multiple)
+        cand = ((speed_abs >= c.speed_rad_s - hw) & (speed_abs <= c.speed_rad_s + hw)
+                & _of_flank(c, coast))
         if judged.any():
             check = cand & judged
             if check.any():
@@ -309,7 +308,7 @@ def _in_band(index, speed_abs, kv_warn, multiple, judged, predicted):
     return hit
 
 
-def _approach(index, speed_abs, rate, cfg, judged, predicted):
+def _approach(index, speed_abs, rate, cfg, judged, predicted, coast):
     """Whether CriticalIndex.approach (as AlertStateMachine calls it) finds a band."""
     found = np.zeros(speed_abs.size, dtype=bool)
     active = np.isfinite(rate) & (rate != 0.0)
@@ -327,7 +326,8 @@ def _approach(index, speed_abs, rate, cfg, judged, predicted):
         distance = edge - speed_abs
         with np.errstate(divide='ignore', invalid='ignore'):
             t = distance / r
-        cand = active & ~(distance * r <= 0.0) & (t <= cfg.trend_horizon_s)
+        cand = (active & ~(distance * r <= 0.0) & (t <= cfg.trend_horizon_s)
+                & _of_flank(c, coast))
         check = cand & judged
         if check.any():
             kv = predicted.kv(c, check)
@@ -475,11 +475,13 @@ def analyze_samples(surface, config: MonitorConfig, speed_times, speeds, torque_
     rate = _trend_rates(st[ok_idx], speed_abs, resets[ok_idx], cfg.trend_window_s)
     index = CriticalIndex(surface.critical_speeds, float(surface.zeta))
     predicted = _Predicted(surface, speed_ok, torque_ok)
+    # Bands of the loaded flank's modes only (zero torque: drive), as the core judges them.
+    coast = q.flank == 1
     in_set = _in_band(index, speed_abs, cfg.kv_warn, cfg.band_set_zeta_multiple, judged,
-                      predicted)
+                      predicted, coast)
     in_clear = in_set | _in_band(index, speed_abs, cfg.kv_warn, cfg.band_clear_zeta_multiple,
-                                 judged, predicted)
-    approach = _approach(index, speed_abs, rate, cfg, judged, predicted)
+                                 judged, predicted, coast)
+    approach = _approach(index, speed_abs, rate, cfg, judged, predicted, coast)
     bits = (status.astype(np.int64) << 3 | light.astype(np.int64) << 5 |
             in_set.astype(np.int64) << 6 | in_clear.astype(np.int64) << 7 |
             approach.astype(np.int64) << 8 |

@@ -81,11 +81,14 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
     started = time.perf_counter()
     analysis = (gear_pair if isinstance(gear_pair, GearPairAnalysis)
                 else GearPairAnalysis(gear_pair, warn=False))
-    zeta = smallest_modal_damping(analysis)
     speed_max = options.speed_max_rad_s()
+    # Both flanks' modes: the coast line of action changes the stiffness matrix and shifts
+    # the modes by several percent (theory 5.4).
     critical = analysis.critical_speeds(
-        (0.0, options.speed_max_rpm), flank=geo.FLANK_DRIVE,
+        (0.0, options.speed_max_rpm), flank=FLANKS,
         min_mesh_energy_fraction=options.min_mesh_energy_fraction)
+    # The grid resolves the narrowest band: the least damped pole at rest or at a critical.
+    zeta = min([smallest_modal_damping(analysis)] + [c.damping_ratio for c in critical])
     speeds = speed_grid(speed_max, zeta, options.points_per_damping_width,
                         options.low_speed_fraction, [c.speed_rad_s for c in critical])
     per_torque = float(analysis.static_force(1.0))
@@ -112,7 +115,7 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
             torques_n_m=torques, force_max_n=np.concatenate(f_max),
             force_min_n=np.concatenate(f_min), static_force_per_torque=per_torque,
             floor_force_n=floor, pinion_direction=direction)
-    items = _with_band_peaks(critical, speeds, tables, zeta)
+    items = _with_band_peaks(critical, speeds, tables)
     info = dict(metadata or {})
     info.update({
         'build_seconds': time.perf_counter() - started,
@@ -123,18 +126,23 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
     return Surface(speeds, tables, analysis.pinion_teeth, items, zeta, info)
 
 
-def _with_band_peaks(critical, speeds, tables, zeta):
-    """Attach to each critical speed the highest K_v in its half-power band (any torque)."""
+def _with_band_peaks(critical, speeds, tables):
+    """
+    Attach to each critical speed the highest K_v in its own half-power band (any torque).
+
+    The band is ``n_c (1 +/- zeta_c)`` with the mode's own damping ratio, on the table of
+    the flank the critical speed belongs to.
+    """
     items = []
-    loaded_kv = [table.loaded_kv()[1] for table in tables.values()]
+    loaded_kv = {flank: table.loaded_kv()[1] for flank, table in tables.items()}
     for c in critical:
+        zeta = c.damping_ratio
         band = (speeds >= c.speed_rad_s * (1.0 - zeta)) & (speeds <= c.speed_rad_s * (1.0 + zeta))
-        peak = 1.0
-        for kv in loaded_kv:
-            if band.any() and kv.size:
-                peak = max(peak, float(kv[band].max()))
+        kv = loaded_kv[c.flank]
+        peak = max(1.0, float(kv[band].max())) if band.any() and kv.size else 1.0
         items.append(CriticalSpeed(
             speed_rad_s=float(c.speed_rad_s), frequency_hz=float(c.frequency_hz),
             mode_index=int(c.mode_index), mode_label=str(c.mode_label),
-            harmonic=int(c.harmonic), kv_peak=peak))
+            harmonic=int(c.harmonic), kv_peak=peak, flank=str(c.flank),
+            damping_ratio=float(zeta)))
     return items

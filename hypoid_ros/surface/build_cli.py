@@ -106,12 +106,14 @@ def summary(surface):
                              table.torques_n_m[loaded][cols[-1]], int(loss.sum())))
         else:
             lines.append('  no contact loss above the light-load torque')
-    lines.append('critical speeds (drive flank):')
+    lines.append('critical speeds (both flanks; band +/- zeta of the mode):')
     for c in surface.critical_speeds:
+        zeta = surface.zeta if c.damping_ratio is None else c.damping_ratio
         lines.append(
-            '  {:7.0f} rpm  harmonic {:2d}  mode {:2d} {:<28s} {:8.1f} Hz  band K_v max {:.3f}'
-            .format(c.speed_rad_s / RPM_TO_RAD_S, c.harmonic, c.mode_index + 1, c.mode_label,
-                    c.frequency_hz, c.kv_peak))
+            '  {:7.0f} rpm  {:<5s} harmonic {:2d}  mode {:2d} {:<32s} {:8.1f} Hz  '
+            'zeta {:.4f}  band K_v max {:.3f}'.format(
+                c.speed_rad_s / RPM_TO_RAD_S, c.flank or 'any', c.harmonic, c.mode_index + 1,
+                c.mode_label, c.frequency_hz, zeta, c.kv_peak))
     return lines
 
 

@@ -38,7 +38,11 @@ class CriticalSpeed:
     A pinion speed at which mesh harmonic ``harmonic`` excites mode ``mode_index``.
 
     ``mode_index`` counts the elastic modes from 0 in ascending frequency; reports and
-    messages number them from 1 (``mode_index + 1``), as the mode tables do.
+    messages number them from 1 (``mode_index + 1``), as the mode tables do. ``flank`` is
+    the loaded flank whose modes give this critical speed (None: valid for either), and
+    ``damping_ratio`` that mode's own damping ratio at the critical speed, which sets its
+    half-power band ``speed_rad_s * (1 +/- damping_ratio)`` (None: not known, the
+    surface's smallest modal damping ratio applies).
     """
 
     speed_rad_s: float
@@ -49,6 +53,8 @@ class CriticalSpeed:
     # Highest K_v the surface predicts inside the half-power band of this critical speed,
     # over the torque range of the surface (used to decide whether the band is dangerous).
     kv_peak: float
+    flank: Optional[str] = None
+    damping_ratio: Optional[float] = None
 
 
 @dataclass(frozen=True)

@@ -110,6 +110,13 @@ class Surface:
         self.metadata = dict(metadata)
         self._speeds = self.speeds_rad_s.tolist()
         self._critical = [c.speed_rad_s for c in self.critical_speeds]
+        # Per loaded flank (zero torque: drive), the criticals of that flank's modes
+        # (and those valid for either): positions in critical_speeds and their speeds.
+        self._critical_of = {}
+        for code, flank in enumerate(FLANKS):
+            where = [k for k, c in enumerate(self.critical_speeds) if c.flank in (None, flank)]
+            self._critical_of[code] = (where, [self._critical[k] for k in where])
+        self._critical_of[CODE_NONE] = self._critical_of[CODE_DRIVE]
         self._flat = {}
         for code, flank in enumerate(FLANKS):
             table = self.tables[flank]
@@ -129,18 +136,26 @@ class Surface:
         return (-float(self.tables[FLANK_COAST].torques_n_m[-1]),
                 float(self.tables[FLANK_DRIVE].torques_n_m[-1]))
 
-    def nearest_critical(self, speed_rad_s):
-        """Return the critical speed nearest to |speed_rad_s|, or None when there is none."""
-        crit = self._critical
+    def nearest_critical(self, speed_rad_s, flank=None):
+        """
+        Return the critical speed nearest to |speed_rad_s|, or None when there is none.
+
+        With ``flank`` ('drive', 'coast'; 'none' counts as drive) only the critical speeds
+        of that flank's modes are considered.
+        """
+        if flank is None:
+            where, crit = range(len(self._critical)), self._critical
+        else:
+            where, crit = self._critical_of[FLANK_OF_CODE.index(flank)]
         if not crit or not math.isfinite(speed_rad_s):
             return None
         a = abs(speed_rad_s)
         i = bisect_right(crit, a)
         if i == 0:
-            return self.critical_speeds[0]
+            return self.critical_speeds[where[0]]
         if i == len(crit) or a - crit[i - 1] <= crit[i] - a:
-            return self.critical_speeds[i - 1]
-        return self.critical_speeds[i]
+            return self.critical_speeds[where[i - 1]]
+        return self.critical_speeds[where[i]]
 
     def query(self, speed_rad_s, torque_n_m):
         """Return the SurfaceSample at one (speed rad/s, torque N*m); never NaN."""
@@ -153,7 +168,7 @@ class Surface:
         a = abs(speed)
         t = abs(torque)
         speeds = self._speeds
-        nearest = self.nearest_critical(a)
+        nearest = self.nearest_critical(a, FLANK_OF_CODE[code])
         if a > speeds[-1] or t > torques[-1]:
             return _empty(STATUS_OUT_OF_RANGE, FLANK_OF_CODE[code], nearest)
         i = min(bisect_right(speeds, a), len(speeds) - 1) - 1
@@ -226,14 +241,19 @@ class Surface:
             light[idx] = static < table.floor_force_n
             loss[idx] = f_min < 0.0
         nearest = np.full(n, -1, dtype=np.int64)
-        if self._critical:
-            crit = np.asarray(self._critical)
-            k = np.searchsorted(crit, a, side='right')
+        for code in (CODE_DRIVE, CODE_COAST):
+            where, crit = self._critical_of[code]
+            members = (flank == code) | ((flank == CODE_NONE) & (code == CODE_DRIVE))
+            if not crit or not members.any():
+                continue
+            crit = np.asarray(crit)
+            k = np.searchsorted(crit, a[members], side='right')
             lower = np.clip(k - 1, 0, crit.size - 1)
             upper = np.clip(k, 0, crit.size - 1)
-            pick_lower = (k == crit.size) | ((k > 0) & (a - crit[lower] <= crit[upper] - a))
-            nearest = np.where(pick_lower, lower, upper)
-            nearest[~valid] = -1
+            gap = a[members]
+            pick_lower = (k == crit.size) | ((k > 0) & (gap - crit[lower] <= crit[upper] - gap))
+            nearest[members] = np.asarray(where)[np.where(pick_lower, lower, upper)]
+        nearest[~valid] = -1
         mesh = np.where(status == CODE_OK, self.pinion_teeth * a / (2.0 * math.pi), 0.0)
         flank[~valid] = CODE_NONE
         return SurfaceArrays(

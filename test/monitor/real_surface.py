@@ -42,7 +42,13 @@ def build_once(directory):
     return _BUILT['path'], _BUILT['surface']
 
 
-def dangerous_critical(surface, kv_warn, low, high):
-    """Return the dangerous critical speeds between ``low`` and ``high`` rad/s."""
+def dangerous_critical(surface, kv_warn, low, high, flank=None):
+    """Return the dangerous critical speeds between ``low`` and ``high`` rad/s (of ``flank``)."""
     return [c for c in surface.critical_speeds
-            if c.kv_peak >= kv_warn and low <= c.speed_rad_s <= high]
+            if c.kv_peak >= kv_warn and low <= c.speed_rad_s <= high
+            and flank in (None, c.flank)]
+
+
+def loading(critical, torque_magnitude):
+    """Pinion torque (N*m) at positive speed that loads the flank of ``critical``."""
+    return -torque_magnitude if critical.flank == 'coast' else torque_magnitude

@@ -136,3 +136,62 @@ def test_in_band_matches_a_full_scan_with_overlapping_bands():
                       abs(speed - c.speed_rad_s) <= multiple * 0.05 * c.speed_rad_s]
             best = min(inside, key=lambda c: abs(speed - c.speed_rad_s)) if inside else None
             assert idx.in_band(speed, kv_warn, multiple) == best
+
+
+def flank_crit(speed, kv_peak, zeta, flank, index=0):
+    return CriticalSpeed(speed, speed * 2.0, index, f'mode {index}', 1, kv_peak,
+                         flank=flank, damping_ratio=zeta)
+
+
+def test_band_width_is_each_modes_own_damping():
+    # A lightly damped mode above a well damped one: the upper edges do not ascend.
+    wide = flank_crit(100.0, 2.0, 0.20, 'drive', 0)
+    narrow = flank_crit(110.0, 2.0, 0.01, 'drive', 1)
+    idx = CriticalIndex([narrow, wide], 0.05)
+    assert idx.in_band(119.0, 1.5, 1.0) is wide          # 100 +/- 20
+    assert idx.in_band(80.5, 1.5, 1.0) is wide
+    assert idx.in_band(110.5, 1.5, 1.0) is narrow        # closest of the two
+    assert idx.in_band(121.0, 1.5, 1.0) is None
+    assert idx.in_band(112.0, 1.5, 1.0) is wide          # outside 110 +/- 1.1
+    # Approaches use each band's own edges: from 0 at 10 rad/s^2 the wide band's 80 comes
+    # first; from 150 down at -1 rad/s^2 its upper edge 120 comes before the narrow 111.1;
+    # from 112 down (inside the wide band already) the narrow band's 111.1.
+    assert idx.approach(0.0, 10.0, 1.5, 1.0).time_s == pytest.approx(8.0)
+    a = idx.approach(150.0, -1.0, 1.5, 1.0)
+    assert a.critical is wide and a.time_s == pytest.approx(30.0)
+    a = idx.approach(112.0, -1.0, 1.5, 1.0)
+    assert a.critical is narrow and a.time_s == pytest.approx(112.0 - 111.1)
+    # No ratio on the critical: the index's zeta applies.
+    plain = CriticalIndex([crit(100.0, 2.0)], 0.05)
+    assert plain.in_band(104.9, 1.5, 1.0) is not None
+    assert plain.in_band(105.1, 1.5, 1.0) is None
+
+
+def test_in_band_with_own_widths_matches_a_full_scan():
+    rng = random.Random(11)
+    crits = [flank_crit(rng.uniform(50.0, 1000.0), rng.uniform(1.0, 3.0),
+                        rng.uniform(0.005, 0.15), rng.choice(('drive', 'coast', None)), i)
+             for i in range(40)]
+    idx = CriticalIndex(crits, 0.05)
+    for _ in range(2000):
+        speed = rng.uniform(0.0, 1100.0)
+        flank = rng.choice(('drive', 'coast', 'none'))
+        loaded = 'drive' if flank == 'none' else flank
+        for kv_warn, multiple in ((1.5, 1.0), (1.2, 2.5)):
+            inside = [c for c in crits if c.kv_peak >= kv_warn and c.flank in (None, loaded)
+                      and abs(speed - c.speed_rad_s) <= multiple * c.damping_ratio
+                      * c.speed_rad_s]
+            best = min(inside, key=lambda c: abs(speed - c.speed_rad_s)) if inside else None
+            assert idx.for_flank(flank).in_band(speed, kv_warn, multiple) == best
+
+
+def test_only_the_loaded_flanks_criticals_count():
+    drive = flank_crit(100.0, 2.0, 0.05, 'drive', 0)
+    coast = flank_crit(106.0, 2.0, 0.05, 'coast', 1)
+    idx = CriticalIndex([drive, coast], 0.05)
+    assert idx.for_flank('drive').in_band(104.0, 1.5, 1.0) is drive
+    assert idx.for_flank('coast').in_band(104.0, 1.5, 1.0) is coast
+    assert idx.for_flank('none').in_band(104.0, 1.5, 1.0) is drive
+    assert idx.for_flank('coast').in_band(96.0, 1.5, 1.0) is None
+    assert idx.for_flank(None).in_band(104.0, 1.5, 1.0) is coast
+    assert idx.for_flank('coast').approach(50.0, 1.0, 1.5, 1.0).critical is coast

@@ -19,7 +19,7 @@ import math
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import (
     Level, MonitorCore, STATE_CRITICAL_BAND, STATE_LIGHT_LOAD, STATE_OK, STATE_OUT_OF_RANGE)
-from real_surface import dangerous_critical
+from real_surface import dangerous_critical, loading
 
 RATE_HZ = 500.0
 
@@ -58,9 +58,10 @@ def test_ramp_through_a_real_critical_speed(real_surface):
     cfg = MonitorConfig().with_values(trend_horizon_s=0.0, raise_dwell_s=0.05,
                                       clear_dwell_s=0.3)
     (crit,) = dangerous_critical(surface, cfg.kv_warn, 360.0, 470.0)
-    half = surface.zeta * crit.speed_rad_s
-    # At 10 N*m the surface predicts K_v above kv_warn at this critical speed.
-    torque = 10.0
+    # The band of this mode, from its own damping ratio.
+    half = crit.damping_ratio * crit.speed_rad_s
+    # At 10 N*m on its flank the surface predicts K_v above kv_warn at this critical speed.
+    torque = loading(crit, 10.0)
     assert surface.query(crit.speed_rad_s, torque).kv >= cfg.kv_warn
     outs = _ramp(surface, cfg, torque)
     band = [o for o in outs if STATE_CRITICAL_BAND in o.state]
@@ -79,9 +80,21 @@ def test_band_is_judged_at_the_current_torque(real_surface):
     cfg = MonitorConfig().with_values(trend_horizon_s=0.0, raise_dwell_s=0.05,
                                       clear_dwell_s=0.3)
     (crit,) = dangerous_critical(surface, cfg.kv_warn, 360.0, 470.0)
-    assert surface.query(crit.speed_rad_s, 100.0).kv < cfg.kv_warn
-    outs = _ramp(surface, cfg, 100.0)
+    assert surface.query(crit.speed_rad_s, loading(crit, 100.0)).kv < cfg.kv_warn
+    outs = _ramp(surface, cfg, loading(crit, 100.0))
     assert all(o.state == (STATE_OK,) for o in outs)
+
+
+def test_the_other_flanks_band_raises_nothing(real_surface):
+    """Only the loaded flank's modes count: the same ramp on the other flank has no band."""
+    _, surface = real_surface
+    cfg = MonitorConfig().with_values(trend_horizon_s=0.0, raise_dwell_s=0.05,
+                                      clear_dwell_s=0.3)
+    (crit,) = dangerous_critical(surface, cfg.kv_warn, 360.0, 470.0)
+    other = 'drive' if crit.flank == 'coast' else 'coast'
+    assert not dangerous_critical(surface, cfg.kv_warn, 340.0, 490.0, other)
+    outs = _ramp(surface, cfg, -loading(crit, 10.0))
+    assert all(STATE_CRITICAL_BAND not in o.state for o in outs)
 
 
 def test_standstill_light_load_and_beyond_range(real_surface):

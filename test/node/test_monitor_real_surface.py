@@ -23,7 +23,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-from real_surface import dangerous_critical
+from real_surface import dangerous_critical, loading
 from std_msgs.msg import Float64
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -68,11 +68,13 @@ def test_ramp_through_a_real_critical_speed_over_dds(harness, real_surface):
     surface = real_surface[1]
     h = harness(raise_dwell_s=0.05, clear_dwell_s=0.2, trend_horizon_s=0.0)
     (crit,) = dangerous_critical(surface, 1.5, 360.0, 470.0)
-    half = surface.zeta * crit.speed_rad_s
-    # A light torque, at which the surface predicts K_v above kv_warn in this band (at
-    # 100 N*m it does not, and the band raises nothing).
-    torque = 13.0
+    half = crit.damping_ratio * crit.speed_rad_s
+    # A light torque on the critical's flank, at which the surface predicts K_v above
+    # kv_warn in this band (at 100 N*m it does not, and the band raises nothing).
+    torque = loading(crit, 12.0)
     assert surface.query(crit.speed_rad_s, torque).kv >= 1.5
+    # Through the band and past its clearing edge (1.5 half-widths) in 3 s.
+    start, stop = crit.speed_rad_s - 2.5 * half, crit.speed_rad_s + 3.5 * half
     h.probe.prime(torque)
     sent = []
     t0 = time.monotonic()
@@ -80,7 +82,7 @@ def test_ramp_through_a_real_critical_speed_over_dds(harness, real_surface):
         delay = t0 + k / 200.0 - time.monotonic()
         if delay > 0:
             time.sleep(delay)
-        speed = 380.0 + 25.0 * k / 200.0
+        speed = start + (stop - start) * k / 600.0
         h.probe.send(speed, torque)
         sent.append((time.monotonic(), speed))
     time.sleep(0.3)

@@ -49,6 +49,27 @@ def test_scalar_query_equals_array_query(example_surface):
         assert nearest == (example_surface.critical_speeds[index] if index >= 0 else None)
 
 
+def test_critical_speeds_of_both_flanks_with_their_own_damping(example_surface):
+    criticals = example_surface.critical_speeds
+    assert {c.flank for c in criticals} == {FLANK_DRIVE, FLANK_COAST}
+    assert all(0.0 < c.damping_ratio < 0.2 for c in criticals)
+    # Each mode its own band: the mesh mode is damped about three times the pinion support.
+    ratios = [c.damping_ratio for c in criticals]
+    assert max(ratios) > 2.5 * min(ratios)
+    assert example_surface.zeta == pytest.approx(min(ratios), rel=0.05)
+    # The nearest critical of a query belongs to the loaded flank (zero torque: drive).
+    rng = np.random.default_rng(3)
+    for speed, torque in zip(rng.uniform(-1000.0, 1000.0, 300), rng.uniform(-300, 300, 300)):
+        for t in (torque, 0.0):
+            sample = example_surface.query(speed, t)
+            loaded = FLANK_DRIVE if sample.flank == FLANK_NONE else sample.flank
+            assert sample.nearest_critical.flank == loaded
+            same = [c for c in criticals if c.flank == loaded]
+            best = min(same, key=lambda c: abs(c.speed_rad_s - abs(speed)))
+            assert abs(sample.nearest_critical.speed_rad_s - abs(speed)) == abs(
+                best.speed_rad_s - abs(speed))
+
+
 def test_flank_follows_sign_of_torque_relative_to_speed(example_surface):
     assert example_surface.query(300.0, 100.0).flank == FLANK_DRIVE
     assert example_surface.query(-300.0, -100.0).flank == FLANK_DRIVE
