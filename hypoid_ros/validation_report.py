@@ -32,6 +32,8 @@ import os
 import sys
 
 from hypoid_ros.dynamics import config as cfg
+from hypoid_ros.dynamics import geometry as geo
+from hypoid_ros.dynamics import report_cli
 from hypoid_ros.dynamics import validation as val
 from hypoid_ros.dynamics.report_cli import ARTICLE_KV
 from hypoid_ros.paths import share_path
@@ -224,18 +226,24 @@ def _modes(analysis, options):
              '{:.3f}'.format(modes.energy['mesh'][r])) for r in range(modes.count)]
     lines += _table(('mode', 'f (Hz)', 'label', 'mesh strain-energy share'), rows)
     main = [c for c in analysis.critical_speeds(
-        (0.0, options.speed_max_rpm),
+        (0.0, options.speed_max_rpm), flank=geo.FLANKS,
         min_mesh_energy_fraction=options.min_mesh_energy_fraction)
         if c.harmonic <= MAIN_HARMONICS]
-    kv = analysis.kv([c.speed_rpm for c in main]) if main else []
-    lines += ['', 'Main critical speeds 60 f / (z_p h) in 0..{:.0f} rpm: harmonics h <= {} '
-              'of modes with at least {:g} of their strain energy in the mesh:'.format(
+    torque = analysis.config.load_torque_n_m
+    kv = [float(analysis.steady_state([c.speed_rad_s], [
+        torque if c.flank == geo.FLANK_DRIVE else -torque]).kv[0, 0]) for c in main]
+    lines += ['', 'Main critical speeds at the Campbell intersections (speed-dependent modes '
+              'with gyroscopic coupling, both flanks; docs/theory.md section 5.4) in '
+              '0..{:.0f} rpm: harmonics h <= {} of modes with at least {:g} of their strain '
+              'energy in the mesh, each with its own damping ratio (half-power band '
+              'n (1 +/- zeta)) and K_v at the load torque on its flank:'.format(
                   options.speed_max_rpm, MAIN_HARMONICS, options.min_mesh_energy_fraction),
               '']
-    rows = [('{:.0f}'.format(c.speed_rpm), c.mode_index + 1, c.mode_label, c.harmonic,
-             '{:.1f}'.format(c.frequency_hz), '{:.3f}'.format(k)) for c, k in zip(main, kv)]
-    lines += _table(('pinion speed (rpm)', 'mode', 'label', 'harmonic h', 'f (Hz)',
-                     'K_v there'), rows)
+    rows = [('{:.0f}'.format(c.speed_rpm), c.flank, c.mode_index + 1, c.mode_label,
+             c.harmonic, '{:.1f}'.format(c.frequency_hz), '{:.4f}'.format(c.damping_ratio),
+             '{:.3f}'.format(k)) for c, k in zip(main, kv)]
+    lines += _table(('pinion speed (rpm)', 'flank', 'mode', 'label', 'harmonic h', 'f (Hz)',
+                     'zeta', 'K_v there'), rows)
     return lines
 
 
@@ -269,17 +277,14 @@ def _plots(directory, analysis, surface, options, sweep_rpm, kv_sweep, cycle):
     from hypoid_ros.dynamics import plots
     from hypoid_ros.surface.plots import write_surface_plots
     os.makedirs(directory, exist_ok=True)
-    modes = analysis.modes()
     marked = [c for c in analysis.critical_speeds(
         (0.0, options.speed_max_rpm), min_mesh_energy_fraction=options.min_mesh_energy_fraction)
         if c.harmonic <= MAIN_HARMONICS]
     with matplotlib.rc_context(_RC):
         plots.plot_kv(os.path.join(directory, PLOT_FILES[0]), sweep_rpm, kv_sweep, marked,
                       article=([s for s, _ in ARTICLE_KV], [k for _, k in ARTICLE_KV]))
-        plots.plot_campbell(os.path.join(directory, PLOT_FILES[1]), modes.frequencies_hz,
-                            modes.labels, analysis.pinion_teeth,
-                            [int(h) for h in analysis.excitation.orders],
-                            options.speed_max_rpm)
+        report_cli.write_campbell(os.path.join(directory, PLOT_FILES[1]), analysis,
+                                  options.speed_max_rpm)
         write_surface_plots(surface, directory)
         _plot_force_cycle(os.path.join(directory, PLOT_FILES[4]), cycle)
     return [os.path.join(directory, name) for name in PLOT_FILES]
@@ -291,7 +296,8 @@ def _plot_section(output, directory, cycle):
     captions = (
         ('K_v against pinion speed at the load torque, with the article table and the main '
          'critical speeds (dashed)'),
-        'Campbell diagram: mesh harmonics against the natural frequencies',
+        ('Campbell diagram: speed-dependent modes of both flanks (gyroscopic coupling) '
+         'against the mesh orders 1..10, critical speeds marked'),
         'Response surface: K_v over speed x torque',
         'Response surface: K_v at constant torques',
         ('Mesh force over one cycle at {:.0f} rpm: time integration against the '

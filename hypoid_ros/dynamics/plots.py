@@ -14,6 +14,7 @@
 
 """PNG plots of the dynamics report: K_v against speed and a Campbell diagram."""
 
+import math
 import os
 
 import numpy as np
@@ -56,32 +57,64 @@ def plot_kv(path, speeds_rpm, kv, critical=(), article=None, title=''):
     return os.fspath(path)
 
 
-def plot_campbell(path, frequencies_hz, labels, pinion_teeth, harmonics, speed_max_rpm):
-    """Write a Campbell diagram (natural frequencies and mesh-harmonic lines) to ``path``."""
+def plot_campbell(path, campbell, pinion_teeth, harmonics, critical=(), min_mesh_share=0.01,
+                  zoom_hz=1000.0, title=''):
+    """
+    Write a Campbell diagram to ``path`` (PNG), theory 5.4.
+
+    :param campbell: {flank: :class:`~hypoid_ros.dynamics.modes.SpeedModes`} over the same
+        pinion speeds (rad/s); drive solid, coast dashed.
+    :param harmonics: mesh orders h drawn as the lines f = h z_p n / 60.
+    :param critical: :class:`~hypoid_ros.dynamics.modes.CriticalSpeed` items, the
+        intersections: filled markers for modes with at least ``min_mesh_share`` of their
+        strain energy in the mesh (the listed critical speeds), open for the others.
+    :param zoom_hz: upper frequency of the second panel (the crowded low modes).
+    """
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(9, 6))
-    rpm = np.array([0.0, speed_max_rpm])
-    f_top = max(float(np.max(frequencies_hz)) * 1.1,
-                pinion_teeth * speed_max_rpm / 60.0)
-    for h in harmonics:
-        ax.plot(rpm, h * pinion_teeth * rpm / 60.0, color='C0', lw=0.8)
-        end = min(speed_max_rpm, 60.0 * f_top / (h * pinion_teeth))
-        ax.annotate('{}x'.format(h), (end, h * pinion_teeth * end / 60.0), fontsize=7,
-                    color='C0')
-    for r, (f, label) in enumerate(zip(frequencies_hz, labels)):
-        ax.axhline(f, color='C3', lw=0.7)
-        ax.annotate('m{} {:.0f} Hz {}'.format(r + 1, f, label), (speed_max_rpm, f),
-                    fontsize=6, ha='right', va='bottom', color='C3')
-        crossings = [60.0 * f / (h * pinion_teeth) for h in harmonics]
-        crossings = [c for c in crossings if c <= speed_max_rpm]
-        ax.plot(crossings, [f] * len(crossings), 'k.', ms=3)
-    ax.set_xlim(0.0, speed_max_rpm)
-    ax.set_ylim(0.0, f_top)
-    ax.set_xlabel('pinion speed (rpm)')
-    ax.set_ylabel('frequency (Hz)')
-    ax.set_title('Campbell diagram: mesh harmonics h z_p n / 60 against natural frequencies')
-    ax.grid(alpha=0.3)
+    fig, axes = plt.subplots(1, 2, figsize=(14, 6.5))
+    f_top = max(float(t.frequencies_hz.max()) for t in campbell.values()) * 1.08
+    for ax, top in zip(axes, (f_top, min(zoom_hz, f_top))):
+        _campbell_panel(ax, campbell, pinion_teeth, harmonics, critical, min_mesh_share, top)
+    axes[1].set_title('low modes (0..{:.0f} Hz)'.format(axes[1].get_ylim()[1]), fontsize=9)
+    axes[0].legend(loc='upper left', fontsize=7)
+    fig.suptitle(title or 'Campbell diagram: speed-dependent modes (gyroscopic coupling) and '
+                 'mesh orders f = h z_p n / 60; markers: critical speeds')
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return os.fspath(path)
+
+
+_CAMPBELL_STYLES = {'drive': ('C3', '-'), 'coast': ('C2', '--')}
+
+
+def _campbell_panel(ax, campbell, pinion_teeth, harmonics, critical, min_mesh_share, f_top):
+    speed_max = 0.0
+    for flank, table in campbell.items():
+        rpm = table.speeds_rad_s * 30.0 / math.pi
+        speed_max = max(speed_max, float(rpm.max()))
+        color, style = _CAMPBELL_STYLES.get(flank, ('C4', ':'))
+        for r in range(table.frequencies_hz.shape[1]):
+            ax.plot(rpm, table.frequencies_hz[:, r], color=color, ls=style, lw=0.9,
+                    label='{} flank modes'.format(flank) if r == 0 else None)
+    line = np.array([0.0, speed_max])
+    for h in harmonics:
+        ax.plot(line, h * pinion_teeth * line / 60.0, color='C0', lw=0.6, alpha=0.7)
+        end = min(speed_max, 60.0 * f_top / (h * pinion_teeth))
+        ax.annotate('{}x'.format(h), (end, h * pinion_teeth * end / 60.0), fontsize=7,
+                    color='C0', ha='right', va='bottom')
+    for flank in campbell:
+        color = _CAMPBELL_STYLES.get(flank, ('C4', ':'))[0]
+        mine = [c for c in critical if c.flank == flank and c.frequency_hz <= f_top]
+        strong = [c for c in mine if c.mesh_energy_fraction >= min_mesh_share]
+        weak = [c for c in mine if c.mesh_energy_fraction < min_mesh_share]
+        ax.plot([c.speed_rpm for c in weak], [c.frequency_hz for c in weak], 'o', ms=3,
+                mfc='none', color=color, lw=0)
+        ax.plot([c.speed_rpm for c in strong], [c.frequency_hz for c in strong], 'o', ms=4.5,
+                color=color, lw=0,
+                label='{} critical speeds (mesh share >= {:g})'.format(flank, min_mesh_share))
+    ax.set_xlim(0.0, speed_max)
+    ax.set_ylim(0.0, f_top)
+    ax.set_xlabel('pinion speed (rpm)')
+    ax.set_ylabel('natural frequency |s| / 2 pi (Hz)')
+    ax.grid(alpha=0.3)

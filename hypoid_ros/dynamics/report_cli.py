@@ -28,6 +28,7 @@ import sys
 
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import geometry as geo
+from hypoid_ros.dynamics import modes as mds
 from hypoid_ros.dynamics.analysis import GearPairAnalysis, RPM
 import numpy as np
 
@@ -157,21 +158,50 @@ def _modes_section(out, analysis):
     return modes
 
 
-def _critical_section(out, analysis, modes, speed_max):
+# Speeds (rpm) at which the report lists the speed-dependent modes.
+_CAMPBELL_RPM = (0.0, 2500.0, 5000.0, 7500.0, 10000.0)
+# Speed samples of the Campbell diagram.
+_CAMPBELL_SAMPLES = 201
+
+
+def _campbell_section(out, analysis, speed_max):
+    speeds = [s for s in _CAMPBELL_RPM if s <= speed_max] or [0.0, speed_max]
+    _heading(out, 'Speed-dependent modes with gyroscopic coupling, {} model (theory 5.4)'.format(
+        analysis.dof_model))
+    _line(out, '|s|/2pi (Hz) and the modal damping ratio zeta at pinion speeds (rpm); modes '
+          'sorted by frequency at each speed')
+    for flank in geo.FLANKS:
+        table = mds.speed_dependent_modes(analysis.model(flank), np.array(speeds) * RPM)
+        _line(out, '{} flank:'.format(flank))
+        _line(out, '{:>4} '.format('mode') + ' '.join(
+            '{:>17}'.format('{:.0f} rpm'.format(s)) for s in speeds) + '   shift')
+        for r in range(table.frequencies_hz.shape[1]):
+            f = table.frequencies_hz[:, r]
+            _line(out, '{:>4} '.format(r + 1) + ' '.join(
+                '{:>9.1f} ({:.4f})'.format(f[i], table.damping_ratios[i, r])
+                for i in range(len(speeds))) + '  {:+6.1f} %'.format(100.0 * (f[-1] / f[0] - 1)))
+
+
+def _critical_section(out, analysis, speed_max):
     orders = [int(h) for h in analysis.excitation.orders]
-    _heading(out, 'Critical pinion speeds 60 f_r / (z_p h), rpm, 0..{:.0f} rpm '
-             '(theory 5.3)'.format(speed_max))
-    _line(out, '{:>4} {:>9}  '.format('mode', 'mesh E') + ' '.join(
-        '{:>7}'.format('h=' + str(h)) for h in orders))
-    z_p = analysis.pinion_teeth
-    for r in range(modes.count):
-        cells = []
-        for h in orders:
-            rpm = 60.0 * modes.frequencies_hz[r] / (z_p * h)
-            cells.append('{:>7.0f}'.format(rpm) if rpm <= speed_max else '{:>7}'.format('-'))
-        _line(out, '{:>4} {:>9.4f}  '.format(r + 1, modes.energy['mesh'][r]) + ' '.join(cells))
+    _heading(out, 'Critical pinion speeds at the Campbell intersections f_r(n) = h z_p n / 60, '
+             'rpm, 0..{:.0f} rpm (theory 5.4)'.format(speed_max))
+    for flank in geo.FLANKS:
+        items = analysis.critical_speeds((0.0, speed_max), flank=flank)
+        by_cell = {(c.mode_index, c.harmonic): c for c in items}
+        modes = sorted({c.mode_index for c in items})
+        _line(out, '{} flank (mesh E and zeta of the mode at its h=1 crossing or the '
+              'lowest order crossed):'.format(flank))
+        _line(out, '{:>4} {:>8} {:>7}  '.format('mode', 'mesh E', 'zeta') + ' '.join(
+            '{:>7}'.format('h=' + str(h)) for h in orders))
+        for r in modes:
+            first = next(by_cell[(r, h)] for h in orders if (r, h) in by_cell)
+            cells = ['{:>7.0f}'.format(by_cell[(r, h)].speed_rpm) if (r, h) in by_cell
+                     else '{:>7}'.format('-') for h in orders]
+            _line(out, '{:>4} {:>8.4f} {:>7.4f}  '.format(
+                r + 1, first.mesh_energy_fraction, first.damping_ratio) + ' '.join(cells))
     _line(out, "(mesh E: share of the mode's strain energy in the mesh; the mesh excites "
-          'a mode in proportion to it)')
+          'a mode in proportion to it. Half-power band of each critical: n (1 +/- zeta).)')
 
 
 def _nearest_critical(items, rpm):
@@ -184,7 +214,7 @@ def _kv_section(out, analysis, torque, speed_max):
     _heading(out, 'Dynamic load factor at {:.1f} N m (theory 8)'.format(torque))
     rpm = np.array([s for s, _ in ARTICLE_KV])
     state = analysis.steady_state(rpm * RPM, [torque])
-    marked = analysis.critical_speeds((0.0, speed_max),
+    marked = analysis.critical_speeds((0.0, speed_max), flank=geo.flank_of(torque, 1.0),
                                       min_mesh_energy_fraction=_MARK_MESH_SHARE)
     _line(out, '{:>7} {:>9} {:>9} {:>11} {:>11}  {:<7} {:<6}  {}'.format(
         'rpm', 'article', 'model', 'F_max (N)', 'F_min (N)', 'contact', 'light',
@@ -236,7 +266,8 @@ def write_report(out, analysis, torque, speed_max):
     _geometry_section(out, analysis)
     _static_section(out, analysis, torque)
     modes = _modes_section(out, analysis)
-    _critical_section(out, analysis, modes, speed_max)
+    _campbell_section(out, analysis, speed_max)
+    _critical_section(out, analysis, speed_max)
     sweep, kv, marked = _kv_section(out, analysis, torque, speed_max)
     _assumption_section(out, analysis)
     return modes, sweep, kv, marked
@@ -249,10 +280,20 @@ def _plots(directory, analysis, modes, sweep, kv, marked, speed_max):
     kv_path = plots.plot_kv(
         os.path.join(directory, 'kv_vs_speed.png'), sweep, kv, marked,
         article=([s for s, _ in ARTICLE_KV], [k for _, k in ARTICLE_KV]))
-    campbell = plots.plot_campbell(
-        os.path.join(directory, 'campbell.png'), modes.frequencies_hz, modes.labels,
-        analysis.pinion_teeth, [int(h) for h in analysis.excitation.orders], speed_max)
+    campbell = write_campbell(os.path.join(directory, 'campbell.png'), analysis, speed_max)
     return kv_path, campbell
+
+
+def write_campbell(path, analysis, speed_max):
+    """Campbell diagram of both flanks with every intersection marked (theory 5.4)."""
+    from hypoid_ros.dynamics import plots
+    speeds = np.linspace(0.0, speed_max, _CAMPBELL_SAMPLES) * RPM
+    campbell = {flank: mds.speed_dependent_modes(analysis.model(flank), speeds)
+                for flank in geo.FLANKS}
+    critical = analysis.critical_speeds((0.0, speed_max), flank=geo.FLANKS)
+    return plots.plot_campbell(path, campbell, analysis.pinion_teeth,
+                               [int(h) for h in analysis.excitation.orders], critical,
+                               _MARK_MESH_SHARE)
 
 
 def main(argv=None):

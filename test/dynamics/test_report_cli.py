@@ -79,3 +79,10 @@ def test_bad_file_content(tmp_path, capsys):
     assert report_cli.main([str(path)]) == 2
     err = capsys.readouterr().err
     assert err.count('\n') == 1 and 'invalid gear pair data' in err
+
+
+def test_report_lists_the_campbell_shifts_and_both_flanks(default_output):
+    _, text = default_output
+    assert 'Speed-dependent modes with gyroscopic coupling' in text
+    section = text.split('Critical pinion speeds at the Campbell intersections')[1]
+    assert 'drive flank' in section and 'coast flank' in section
