@@ -104,8 +104,10 @@ options:
   # article lists: 3 translations and spin per gear + input and output inertias).
   dof_model: 14dof
   # The data violate the hypoid ratio identity z_g/z_p = r_g cos b_g / (r_p cos b_p)
-  # (5.51 against 4.10). `keep` uses the data as given (a warning is issued); `derive`
-  # replaces the pinion mean radius by the value the identity requires.
-  ratio_identity: keep
+  # (5.51 against 4.10): used as given, the output power would be 1.343 times the input.
+  # `derive` (used here) replaces the pinion mean radius by the value the identity requires
+  # (28.75 -> 38.61 mm; the article's value stays in `pinion` above and every report states
+  # the change); `keep` uses the data as given (a warning is issued).
+  ratio_identity: derive
   # Mismatch above this (percent) is reported as a warning.
   ratio_tolerance_percent: 1.0

@@ -91,6 +91,13 @@ def _config(config):
     return cfg.load_gear_pair() if config is None else config
 
 
+def _used(config):
+    """The gear pair with its ``options.ratio_identity`` choice applied (theory 3.1)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', geo.RatioIdentityWarning)
+        return geo.resolve_ratio_identity(_config(config))[0]
+
+
 def quiet_analysis(config, **kwargs):
     # The article's data violate the ratio identity; the warning is reported elsewhere.
     with warnings.catch_warnings():
@@ -108,7 +115,7 @@ def effective_mesh_mass(config):
 
 def sdof_transmission_error_oracle(config=None):
     """Case 1: the 2dof TE harmonic against m_e y'' + c y' + k y = -m_e e''."""
-    config = _config(config)
+    config = _used(config)
     pair = quiet_analysis(config, dof_model='2dof')
     m_e = effective_mesh_mass(config)
     k = config.mesh_stiffness_n_per_m
@@ -137,7 +144,7 @@ def sdof_transmission_error_oracle(config=None):
 
 
 def _modes(config, dof_model):
-    model = mdl.build_model(_config(config), 'drive', dof_model)
+    model = mdl.build_model(_used(config), 'drive', dof_model)
     return model, mds.modes(model)
 
 
@@ -186,7 +193,7 @@ def modal_rigid_mode(dof_model, config=None):
 
 def modal_sum_vs_direct(config=None):
     """Case 2e: the modal sum equals the direct inverse with proportional (modal) damping."""
-    model = mdl.build_model(_config(config), 'drive', '14dof', 'modal')
+    model = mdl.build_model(_used(config), 'drive', '14dof', 'modal')
     modes = mds.modes(model)
     zeta = model.damping_ratio
     w_r = modes.omegas_rad_s
@@ -348,7 +355,7 @@ def _static(config, dof_model, flank):
 
 def static_mesh_force(dof_model, flank, config=None):
     """Case 5a: the static solution's mesh force equals eq. 3.6 at 100 N m."""
-    config = _config(config)
+    config = _used(config)
     _, _, torque, force = _static(config, dof_model, flank)
     expected = float(geo.static_mesh_force(config, torque))
     return _case('static_mesh_force', 'Static solution: mesh force = |T| / lambda_p (eq. 3.6)',
@@ -358,7 +365,7 @@ def static_mesh_force(dof_model, flank, config=None):
 
 def static_support_balance(dof_model, flank, config=None):
     """Case 5b: equal and opposite mesh forces, each carried exactly by its body's supports."""
-    model, q, _, force = _static(_config(config), dof_model, flank)
+    model, q, _, force = _static(_used(config), dof_model, flank)
     g = model.geometry
     bearing = model.bearing_stiffness * np.einsum('mdq,q->md', model.bearing_map, q)
     on_pinion = g.frame_pinion.T @ bearing[0] + force * g.n
@@ -394,10 +401,10 @@ def power_balance_consistent(config=None):
 
 
 def power_imbalance_of_the_data(config=None):
-    """Case 5d: with the article's data the power ratio equals the identity mismatch."""
-    config = _config(config)
+    """Case 5d: with the article's data kept the power ratio equals the identity mismatch."""
+    config = dataclasses.replace(_config(config), ratio_identity='keep')
     check = geo.ratio_check(config)
-    ratio = power_ratio(config)
+    ratio = power_ratio(_used(config))
     expected = check.geometry_ratio / check.teeth_ratio
     return _case('power_imbalance', "Power ratio of the article's data = identity ratio",
                  abs(ratio / expected - 1.0), 1e-10, 'relative',

@@ -55,9 +55,25 @@ def test_ratio_identity_mismatch_of_the_article(article):
 
 
 def test_ratio_choice_keep_warns_and_keeps(article):
+    kept = dataclasses.replace(article, ratio_identity='keep')
     with pytest.warns(geo.RatioIdentityWarning, match='data kept'):
-        used, _ = geo.resolve_ratio_identity(article)
+        used, _ = geo.resolve_ratio_identity(kept)
     assert used.pinion.mean_radius_m == article.pinion.mean_radius_m
+
+
+def test_bundled_pair_derives_the_pinion_radius_and_keeps_the_article_value(article):
+    """Default geometry is consistent: r_p = r_g cos b_g z_p / (z_g cos b_p) = 38.61 mm."""
+    assert article.ratio_identity == 'derive'
+    # The article's value stays in the data (57.5 mm pitch diameter).
+    assert article.pinion.mean_radius_m == pytest.approx(0.02875, rel=1e-15)
+    with pytest.warns(geo.RatioIdentityWarning, match='pinion mean radius set to 38.612 mm'):
+        used, check = geo.resolve_ratio_identity(article)
+    by_hand = 0.1175 * math.cos(math.radians(30.0)) * 10 / (41 * math.cos(math.radians(50.0)))
+    assert used.pinion.mean_radius_m == pytest.approx(by_hand, rel=1e-12)
+    assert round(by_hand * 1e3, 2) == 38.61
+    assert check.pinion_radius_from_identity_m == pytest.approx(by_hand, rel=1e-12)
+    # Power balance holds for the model the analysis builds by default.
+    assert val.power_ratio(used) == pytest.approx(1.0, rel=1e-10)
 
 
 def test_ratio_choice_derive_satisfies_identity(article, derived):
@@ -127,8 +143,11 @@ def test_static_solution_equal_and_opposite_forces(article, dof_model, flank):
     force = val.static_mesh_force(dof_model, flank, article)
     assert force.tolerance == 1e-10
     assert force.measured <= force.tolerance
-    assert force.detail('force N') == pytest.approx(
-        float(geo.static_mesh_force(article, TORQUE)), rel=1e-10)
+    # Eq. 3.6 by hand with the derived pinion radius (the bundled pair's default).
+    r_p = 0.1175 * math.cos(math.radians(30.0)) * 10 / (41 * math.cos(math.radians(50.0)))
+    by_hand = TORQUE / (r_p * math.cos(math.radians(22.5)) * math.cos(math.radians(50.0)))
+    assert round(by_hand, 1) == 4361.1
+    assert force.detail('force N') == pytest.approx(by_hand, rel=1e-10)
     # Each body's supports carry exactly the mesh force acting on it.
     balance = val.static_support_balance(dof_model, flank, article)
     assert balance.tolerance == 1e-9

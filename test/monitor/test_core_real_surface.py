@@ -41,14 +41,14 @@ def test_kv_and_forces_equal_the_surface(real_surface):
             assert dict(core.values(t))['flank'] == ref.flank
 
 
-def _ramp(surface, cfg, torque):
-    """360 -> 470 rad/s at 20 rad/s^2 and constant ``torque``; the core's outputs."""
+def _ramp(surface, cfg, torque, start=360.0, stop=470.0):
+    """``start`` -> ``stop`` rad/s at 20 rad/s^2 and constant ``torque``; the core's outputs."""
     core = MonitorCore(surface, cfg)
     outs = []
-    for k in range(int(5.5 * RATE_HZ) + 1):
+    for k in range(int((stop - start) / 20.0 * RATE_HZ) + 1):
         t = k / RATE_HZ
         core.on_torque(t, torque)
-        core.on_speed(t, 360.0 + 20.0 * t)
+        core.on_speed(t, start + 20.0 * t)
         outs.append(core.step(t))
     return outs
 
@@ -57,7 +57,7 @@ def test_ramp_through_a_real_critical_speed(real_surface):
     _, surface = real_surface
     cfg = MonitorConfig().with_values(trend_horizon_s=0.0, raise_dwell_s=0.05,
                                       clear_dwell_s=0.3)
-    (crit,) = dangerous_critical(surface, cfg.kv_warn, 360.0, 470.0)
+    (crit,) = dangerous_critical(surface, cfg.kv_warn, 360.0, 470.0, 'drive')
     # The band of this mode, from its own damping ratio.
     half = crit.damping_ratio * crit.speed_rad_s
     # At 10 N*m on its flank the surface predicts K_v above kv_warn at this critical speed.
@@ -79,22 +79,29 @@ def test_band_is_judged_at_the_current_torque(real_surface):
     _, surface = real_surface
     cfg = MonitorConfig().with_values(trend_horizon_s=0.0, raise_dwell_s=0.05,
                                       clear_dwell_s=0.3)
-    (crit,) = dangerous_critical(surface, cfg.kv_warn, 360.0, 470.0)
+    (crit,) = dangerous_critical(surface, cfg.kv_warn, 360.0, 470.0, 'drive')
     assert surface.query(crit.speed_rad_s, loading(crit, 100.0)).kv < cfg.kv_warn
     outs = _ramp(surface, cfg, loading(crit, 100.0))
     assert all(o.state == (STATE_OK,) for o in outs)
 
 
 def test_the_other_flanks_band_raises_nothing(real_surface):
-    """Only the loaded flank's modes count: the same ramp on the other flank has no band."""
+    """Only the loaded flank's modes count: a band dangerous on coast only is silent on drive."""
     _, surface = real_surface
     cfg = MonitorConfig().with_values(trend_horizon_s=0.0, raise_dwell_s=0.05,
                                       clear_dwell_s=0.3)
-    (crit,) = dangerous_critical(surface, cfg.kv_warn, 360.0, 470.0)
-    other = 'drive' if crit.flank == 'coast' else 'coast'
-    assert not dangerous_critical(surface, cfg.kv_warn, 340.0, 490.0, other)
-    outs = _ramp(surface, cfg, -loading(crit, 10.0))
-    assert all(STATE_CRITICAL_BAND not in o.state for o in outs)
+    (crit,) = dangerous_critical(surface, cfg.kv_warn, 300.0, 370.0)
+    assert crit.flank == 'coast'
+    # The drive flank's critical of the same mode and harmonic is not dangerous.
+    (twin,) = [c for c in surface.critical_speeds if c.flank == 'drive'
+               and (c.mode_index, c.harmonic) == (crit.mode_index, crit.harmonic)]
+    assert abs(twin.speed_rad_s / crit.speed_rad_s - 1.0) < crit.damping_ratio
+    assert twin.kv_peak < cfg.kv_warn
+    start, stop = crit.speed_rad_s * 0.85, crit.speed_rad_s * 1.15
+    coast = _ramp(surface, cfg, loading(crit, 10.0), start, stop)
+    assert any(STATE_CRITICAL_BAND in o.state for o in coast)
+    drive = _ramp(surface, cfg, -loading(crit, 10.0), start, stop)
+    assert all(STATE_CRITICAL_BAND not in o.state for o in drive)
 
 
 def test_standstill_light_load_and_beyond_range(real_surface):

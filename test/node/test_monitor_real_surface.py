@@ -67,11 +67,11 @@ def test_kv_equals_the_real_surface_over_dds(harness, real_surface):
 def test_ramp_through_a_real_critical_speed_over_dds(harness, real_surface):
     surface = real_surface[1]
     h = harness(raise_dwell_s=0.05, clear_dwell_s=0.2, trend_horizon_s=0.0)
-    (crit,) = dangerous_critical(surface, 1.5, 360.0, 470.0)
+    (crit,) = dangerous_critical(surface, 1.5, 360.0, 470.0, 'drive')
     half = crit.damping_ratio * crit.speed_rad_s
     # A light torque on the critical's flank, at which the surface predicts K_v above
     # kv_warn in this band (at 100 N*m it does not, and the band raises nothing).
-    torque = loading(crit, 12.0)
+    torque = loading(crit, 17.0)
     assert surface.query(crit.speed_rad_s, torque).kv >= 1.5
     # Through the band and past its clearing edge (1.5 half-widths) in 3 s.
     start, stop = crit.speed_rad_s - 2.5 * half, crit.speed_rad_s + 3.5 * half
