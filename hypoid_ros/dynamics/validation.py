@@ -92,7 +92,7 @@ def _config(config):
 
 
 def _used(config):
-    """The gear pair with its ``options.ratio_identity`` choice applied (theory 3.1)."""
+    """Return the gear pair with its ``options.ratio_identity`` choice applied (3.1)."""
     with warnings.catch_warnings():
         warnings.simplefilter('ignore', geo.RatioIdentityWarning)
         return geo.resolve_ratio_identity(_config(config))[0]
