@@ -19,9 +19,9 @@ Run: ``bash run.sh exec python test/benchmarks/bench_surface.py``. Everything is
 in the same run and reported as ratios:
 
 - build of the default surface against a naive loop that, per grid point and harmonic,
-  solves ``[-w^2 M + i w C + K_bar] x = h`` densely and reconstructs the cycle (timed on a
-  random sample of grid points and scaled to the whole grid; its values are checked against
-  the surface's);
+  solves ``[-w^2 M + i w (C + G(Omega)) + K_bar] x = h`` densely and reconstructs the cycle
+  (timed on a random sample of grid points and scaled to the whole grid; its values are
+  checked against the surface's);
 - build against the floor every method pays: reconstructing the cycle extremes from given
   harmonics at every grid point;
 - the scalar query against a bare Python call taking and returning two floats.
@@ -51,7 +51,8 @@ def naive_point(model, excitation, speed, static, n_phase):
     coefficients = np.empty(excitation.count, dtype=complex)
     for k, order in enumerate(excitation.orders):
         w = z_p * order * speed
-        matrix = model.stiffness - w ** 2 * model.mass + 1j * w * model.damping
+        damping = model.damping + model.gyroscopic(abs(speed))
+        matrix = model.stiffness - w ** 2 * model.mass + 1j * w * damping
         x = np.linalg.solve(matrix, model.h.astype(complex))
         g = model.h @ x
         z = model.mesh_stiffness + 1j * w * model.mesh_force_damping
