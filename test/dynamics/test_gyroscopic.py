@@ -27,6 +27,8 @@ from hypoid_ros.dynamics import response as rsp
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.unit
+
 RPM = math.pi / 30.0
 
 

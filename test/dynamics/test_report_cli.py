@@ -123,7 +123,7 @@ def test_standards_comparison_needs_rating_data_for_another_pair(tmp_path):
     rating = share_path('config', 'rating', 'gear_pair_rating.yaml')
     with contextlib.redirect_stdout(buffer):
         assert report_cli.main([str(copy), '--dof', '2dof', '--rating', rating]) == 0
-    # The 2-DOF model's mesh mode near 2800 rpm rises above every standard's curve.
+    # The 2-DOF model's mesh mode near 3100 rpm rises above every standard's curve.
     assert 'model above the envelope' in buffer.getvalue()
     assert '<- mode 1 h=1' in buffer.getvalue()
 
