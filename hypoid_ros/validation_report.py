@@ -294,8 +294,9 @@ def _plot_section(output, directory, cycle):
     rel = os.path.relpath(directory, os.path.dirname(os.path.abspath(output)) or '.')
     rel = rel.replace(os.sep, '/')
     captions = (
-        ('K_v against pinion speed at the load torque, with the article table and the main '
-         'critical speeds (dashed)'),
+        ('K_v against pinion speed at the load torque, with the article table, the main '
+         'critical speeds of the drive flank (dashed) and their half-power bands from each '
+         "mode's own damping (shaded)"),
         ('Campbell diagram: speed-dependent modes of both flanks (gyroscopic coupling) '
          'against the mesh orders 1..10, critical speeds marked'),
         'Response surface: K_v over speed x torque',

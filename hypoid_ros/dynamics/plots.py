@@ -31,7 +31,8 @@ def plot_kv(path, speeds_rpm, kv, critical=(), article=None, title='', standards
     """
     Write K_v against pinion speed to ``path`` (PNG).
 
-    :param critical: :class:`~hypoid_ros.dynamics.modes.CriticalSpeed` items to mark.
+    :param critical: :class:`~hypoid_ros.dynamics.modes.CriticalSpeed` items to mark, each
+        with its half-power band n_c (1 +/- zeta_c) shaded.
     :param article: optional ((rpm, ...), (K_v, ...)) reference points.
     :param standards: optional {name: K_v at ``speeds_rpm``} curves of the rating standards
         (ISO 10300-1, AGMA 2003), drawn dashed.
@@ -42,6 +43,11 @@ def plot_kv(path, speeds_rpm, kv, critical=(), article=None, title='', standards
     top = float(np.nanmax(kv))
     for item in critical:
         ax.axvline(item.speed_rpm, color='0.6', lw=0.7, ls='--')
+        if item.damping_ratio is not None:
+            # The half-power band of this critical from its own mode's damping (5.4).
+            ax.axvspan(item.speed_rpm * (1.0 - item.damping_ratio),
+                       item.speed_rpm * (1.0 + item.damping_ratio), color='C1', alpha=0.12,
+                       lw=0)
         ax.annotate('m{} h{}'.format(item.mode_index + 1, item.harmonic),
                     (item.speed_rpm, top), rotation=90, fontsize=7, va='top', ha='right',
                     color='0.4')
@@ -54,7 +60,8 @@ def plot_kv(path, speeds_rpm, kv, critical=(), article=None, title='', standards
     ax.set_xlim(0.0, float(np.max(speeds_rpm)))
     ax.grid(alpha=0.3)
     ax.legend(loc='upper left')
-    ax.set_title(title or 'Dynamic load factor (dashed: critical speeds, mode m, harmonic h)')
+    ax.set_title(title or 'Dynamic load factor (dashed: critical speeds, mode m, harmonic h; '
+                 'shaded: their half-power bands)')
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
