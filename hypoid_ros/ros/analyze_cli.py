@@ -32,6 +32,7 @@ import os
 import sys
 import time
 
+from hypoid_ros.cli_errors import fail, FAILURE, USAGE
 from hypoid_ros.monitor.config import (
     ConfigError, INPUT_MODE_JOINT_STATE, MonitorConfig, NodeConfig)
 from hypoid_ros.monitor.core import Level
@@ -46,6 +47,10 @@ CSV_COLUMNS = ('time_s', 'speed_rad_s', 'torque_nm', 'kv', 'peak_force_n', 'leve
 
 class AnalyzeError(Exception):
     """A user-facing failure: ``str()`` is the one-line message."""
+
+
+class ParamsError(AnalyzeError):
+    """An invalid params file or parameter value: a configuration error (exit status 2)."""
 
 
 def _parse(argv):
@@ -77,23 +82,20 @@ def _parse(argv):
 
 def load_params(path: str):
     """Return (MonitorConfig, NodeConfig) from a params YAML; AnalyzeError names the field."""
-    import yaml
+    from hypoid_ros import safe_yaml
     try:
-        with open(path, encoding='utf-8') as stream:
-            data = yaml.safe_load(stream)
+        data = safe_yaml.load_file(path)
     except OSError as exc:
-        raise AnalyzeError(f'{path}: {exc.strerror or exc}') from None
-    except yaml.YAMLError as exc:
-        where = getattr(exc, 'problem_mark', None)
-        line = f' (line {where.line + 1})' if where is not None else ''
-        raise AnalyzeError(f'{path}: not valid YAML{line}') from None
+        raise ParamsError(f'{path}: {exc.strerror or exc}') from None
+    except safe_yaml.YamlError as exc:
+        raise ParamsError(str(exc)) from None
     if not isinstance(data, dict):
-        raise AnalyzeError(f'{path}: expected a mapping of node names to ros__parameters')
+        raise ParamsError(f'{path}: expected a mapping of node names to ros__parameters')
     values = {}
     for node, section in data.items():
         if not isinstance(section, dict) or not isinstance(
                 section.get('ros__parameters'), dict):
-            raise AnalyzeError(f'{path}: {node}: no ros__parameters mapping')
+            raise ParamsError(f'{path}: {node}: no ros__parameters mapping')
         values.update(section['ros__parameters'])
     monitor_names = {f.name for f in fields(MonitorConfig)}
     node_names = {f.name for f in fields(NodeConfig)}
@@ -101,13 +103,13 @@ def load_params(path: str):
     node = {k: v for k, v in values.items() if k in node_names}
     unknown = sorted(str(k) for k in values if k not in monitor_names | node_names)
     if unknown:
-        raise AnalyzeError(f'{path}: {unknown[0]}: not a parameter of the monitor node')
+        raise ParamsError(f'{path}: {unknown[0]}: not a parameter of the monitor node')
     try:
         return MonitorConfig.from_mapping(monitor), NodeConfig.from_mapping(node)
     except ConfigError as exc:
-        raise AnalyzeError(f'{path}: {exc}') from None
+        raise ParamsError(f'{path}: {exc}') from None
     except TypeError as exc:
-        raise AnalyzeError(f'{path}: {exc}') from None
+        raise ParamsError(f'{path}: {exc}') from None
 
 
 def _channel_types(summary):
@@ -116,6 +118,16 @@ def _channel_types(summary):
         schema = summary.schemas.get(channel.schema_id)
         out.setdefault(channel.topic, schema.name if schema is not None else '')
     return out
+
+
+def _decoded(path, topic, decode, messages, *decode_args):
+    """``decode(messages, *decode_args)``; AnalyzeError when a payload is not valid CDR."""
+    try:
+        return decode(messages, *decode_args)
+    except RuntimeError as exc:  # rclpy's RMWError from the CDR deserializer
+        from hypoid_ros.ros.ros_args import describe_rcl_error
+        raise AnalyzeError(f'{path}: {topic}: a message payload is not valid CDR of '
+                           f'{messages.schema_name} ({describe_rcl_error(exc)})') from None
 
 
 def read_inputs(path: str, args, node_config: NodeConfig):
@@ -152,7 +164,8 @@ def read_inputs(path: str, args, node_config: NodeConfig):
         m = messages[topic]
         name = args.joint_name or node_config.joint_name
         times, velocity, effort, v_missing, e_missing = [], [], [], [], []
-        for t_ns, msg in zip(m.log_time_ns.tolist(), fast_mcap.decode_messages(m, JointState)):
+        decoded = _decoded(path, topic, fast_mcap.decode_messages, m, JointState)
+        for t_ns, msg in zip(m.log_time_ns.tolist(), decoded):
             if name not in msg.name:
                 # The node skips such a message (and counts it); so does the analysis.
                 continue
@@ -175,8 +188,10 @@ def read_inputs(path: str, args, node_config: NodeConfig):
         torque_times = q.log_time_ns.astype(np.float64) * 1e-9
         ranks = np.concatenate([s.rank, q.rank])
         kinds = np.concatenate([np.zeros(s.rank.size, np.int8), np.ones(q.rank.size, np.int8)])
-        inputs = dict(speed_times=speed_times, speeds=fast_mcap.decode_float64(s),
-                      torque_times=torque_times, torques=fast_mcap.decode_float64(q),
+        speeds = _decoded(path, args.speed_topic, fast_mcap.decode_float64, s)
+        torques = _decoded(path, args.torque_topic, fast_mcap.decode_float64, q)
+        inputs = dict(speed_times=speed_times, speeds=speeds,
+                      torque_times=torque_times, torques=torques,
                       order=kinds[np.argsort(ranks, kind='stable')])
     return inputs, time.perf_counter() - t0
 
@@ -244,9 +259,10 @@ def main(argv=None) -> int:
     args = _parse(argv)
     try:
         return _run(args)
+    except ParamsError as exc:
+        return fail('analyze', f'error: {exc}', USAGE)
     except (AnalyzeError, BagError) as exc:
-        print(f'analyze: error: {exc}', file=sys.stderr)
-        return 1
+        return fail('analyze', f'error: {exc}', FAILURE)
     except KeyboardInterrupt:
         return 130
 
@@ -267,7 +283,7 @@ def _run(args) -> int:
                 input_mode=INPUT_MODE_JOINT_STATE,
                 joint_name=args.joint_name or node_config.joint_name)
     except ConfigError as exc:
-        raise AnalyzeError(str(exc)) from None
+        raise ParamsError(str(exc)) from None
     if not os.path.isfile(args.bag):
         # check_mcap gives the same answer; saying it before building a surface is kinder.
         read_summary(args.bag)
