@@ -346,6 +346,81 @@ def gyroscopic_time_vs_frequency(config=None):
                           ('K_v time', cycle.kv_time), ('K_v frequency', cycle.kv_frequency)))
 
 
+def spinning_disc_whirl(spins_rad_s=(0.0, 300.0, 1500.0, -800.0)):
+    """
+    Case 7a: a spinning disc's whirl against the Jeffcott closed form (theory 4.8).
+
+    A disc of polar inertia I_p and diametral inertia I_d on a tilt stiffness k, its axis
+    oblique to the coordinates: ``w_fb = (+-I_p W + sqrt((I_p W)^2 + 4 I_d k)) / (2 I_d)``
+    from :func:`~hypoid_ros.dynamics.model.body_gyroscopic`; the side condition is that
+    the faster whirl turns with the spin.
+    """
+    axis = np.array([1.0, 2.0, -2.0]) / 3.0
+    i_p, i_d, k_tilt, k_spin = 0.05, 0.025, 2.0e5, 1.0e4
+    outer = np.outer(axis, axis)
+    m_inv = np.linalg.inv(i_p * outer + i_d * (np.eye(3) - outer))
+    stiffness = k_tilt * (np.eye(3) - outer) + k_spin * outer
+    error, forward_turns_with_spin = 0.0, True
+    for spin in spins_rad_s:
+        gyro = mdl.body_gyroscopic(i_p, axis, spin)
+        state = np.block([[np.zeros((3, 3)), np.eye(3)],
+                          [-m_inv @ stiffness, -m_inv @ gyro]])
+        poles, vectors = np.linalg.eig(state)
+        upper = np.flatnonzero(poles.imag > 0.0)
+        root = math.sqrt((i_p * spin) ** 2 + 4.0 * i_d * k_tilt)
+        forward = (i_p * abs(spin) + root) / (2.0 * i_d)
+        expected = np.sort([forward, (root - i_p * abs(spin)) / (2.0 * i_d),
+                            math.sqrt(k_spin / i_p)])
+        error = max(error, float(np.abs(np.sort(poles.imag[upper]) / expected - 1.0).max()))
+        if spin != 0.0:
+            k = upper[np.argmin(np.abs(poles.imag[upper] - forward))]
+            v = vectors[:3, k]
+            sense = -float(np.imag(np.cross(np.conj(v), v)) @ axis)
+            forward_turns_with_spin &= sense * spin > 0.0
+    return _case('disc_whirl', 'Spinning disc: whirl frequencies vs Jeffcott closed form',
+                 error, 1e-10, 'relative', variant='{} spins'.format(len(spins_rad_s)),
+                 conditions=(forward_turns_with_spin,),
+                 details=(('forward whirl turns with the spin', forward_turns_with_spin),))
+
+
+def full_quadratic_frequencies(model, speed_rad_s):
+    """
+    Natural frequencies (Hz) of M q'' + (C + G) q' + K q = 0 in the physical DOFs.
+
+    Assembled from the model's matrices with M^-1, without the elastic basis, the reduction
+    or the pole selection of :mod:`modes`; the two zero poles of the driveline rotation are
+    dropped.
+    """
+    n = model.n_dof
+    m_inv = np.linalg.inv(model.mass)
+    state = np.block([[np.zeros((n, n)), np.eye(n)],
+                      [-m_inv @ model.stiffness,
+                       -m_inv @ (model.damping + model.gyroscopic(speed_rad_s))]])
+    poles = np.linalg.eigvals(state)
+    poles = poles[poles.imag > 1e-6 * np.abs(poles).max()]
+    return np.sort(np.abs(poles)) / (2.0 * math.pi)
+
+
+def campbell_intersections(flank, config=None):
+    """
+    Case 7b: every Campbell critical speed is a mode of the full model at its mesh order.
+
+    At each intersection (theory eq. 5.5) the full quadratic eigenproblem at Omega_c must
+    have a natural frequency at h z_p Omega_c / 2 pi.
+    """
+    pair = quiet_analysis(_config(config))
+    model = pair.model(flank)
+    items = pair.critical_speeds(flank=flank)
+    error = 0.0
+    for c in items:
+        order = c.harmonic * pair.pinion_teeth * c.speed_rad_s / (2.0 * math.pi)
+        frequencies = full_quadratic_frequencies(model, c.speed_rad_s)
+        error = max(error, float(np.abs(frequencies - order).min()) / order)
+    return _case('campbell', 'Campbell critical speeds: full model has a mode at h z_p n / 60',
+                 error, 1e-7, 'relative', variant='14dof {}'.format(flank),
+                 conditions=(len(items) > 50,), details=(('critical speeds', len(items)),))
+
+
 def _static(config, dof_model, flank):
     torque = TORQUE if flank == geo.FLANK_DRIVE else -TORQUE
     model = mdl.build_model(config, flank, dof_model)
@@ -464,6 +539,8 @@ def all_cases(config=None):
                 for damping in TIME_DAMPING_MODELS for where in TIME_WHERE]
     results.append(march_from_rest(config))
     results.append(gyroscopic_time_vs_frequency(config))
+    results.append(spinning_disc_whirl())
+    results += [campbell_intersections(flank, config) for flank in geo.FLANKS]
     for case in (static_mesh_force, static_support_balance):
         results += [case(dof, flank, config)
                     for dof in STATIC_DOF_MODELS for flank in geo.FLANKS]

@@ -24,6 +24,7 @@ from hypoid_ros.dynamics import geometry as geo
 from hypoid_ros.dynamics import model as mdl
 from hypoid_ros.dynamics import modes as mds
 from hypoid_ros.dynamics import response as rsp
+from hypoid_ros.dynamics import validation as val
 import numpy as np
 import pytest
 
@@ -44,21 +45,24 @@ def _analysis(config, **kwargs):
 
 
 def _full_quadratic_frequencies(model, speed):
-    """
-    Natural frequencies (Hz) of M q'' + (C + G) q' + K q = 0 in the physical DOFs.
+    return val.full_quadratic_frequencies(model, speed)
 
-    Assembled here from the model's matrices, without the elastic basis, the reduction or
-    the pole selection of the code under test; the two zero poles of the free-free
-    driveline rotation are dropped.
-    """
-    n = model.n_dof
-    m_inv = np.linalg.inv(model.mass)
-    state = np.block([[np.zeros((n, n)), np.eye(n)],
-                      [-m_inv @ model.stiffness,
-                       -m_inv @ (model.damping + model.gyroscopic(speed))]])
-    poles = np.linalg.eigvals(state)
-    poles = poles[poles.imag > 1e-6 * np.abs(poles).max()]
-    return np.sort(np.abs(poles)) / (2.0 * math.pi)
+
+def test_disc_whirl_case():
+    result = val.spinning_disc_whirl()
+    assert result.tolerance == 1e-10
+    assert result.measured <= result.tolerance
+    assert result.detail('forward whirl turns with the spin')
+    assert result.passed
+
+
+@pytest.mark.parametrize('flank', geo.FLANKS)
+def test_campbell_intersections_case(flank):
+    result = val.campbell_intersections(flank)
+    assert result.tolerance == 1e-7
+    assert result.measured <= result.tolerance
+    assert result.detail('critical speeds') > 50
+    assert result.passed
 
 
 @pytest.mark.parametrize('spin', [0.0, 300.0, 1500.0, -800.0])
