@@ -50,7 +50,7 @@ def test_bad_config_names_field_and_exits_non_zero(args, field):
     proc = _start(*args)
     out, _ = proc.communicate(timeout=120)
     assert proc.returncode == 2, out
-    assert f'start-up failed: {field}:' in out
+    assert f'start-up failed: {field} = ' in out
 
 
 def test_bad_params_file_names_field(tmp_path):
@@ -60,7 +60,7 @@ def test_bad_params_file_names_field(tmp_path):
     proc = _start('--params-file', str(params))
     out, _ = proc.communicate(timeout=120)
     assert proc.returncode == 2, out
-    assert 'start-up failed: max_pairing_age_s:' in out
+    assert 'start-up failed: max_pairing_age_s = 0.05: expected' in out
 
 
 def _feed_until_counted(namespace, outputs=20):
