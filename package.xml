@@ -31,6 +31,8 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- The mcap Python library (PyPI: mcap, with zstandard) has no rosdep key: README,
        "Installing with rosdep", installs it with pip; requirements.txt pins it. -->
+  <!-- Nor have rainflow (PyPI: rainflow) and pyarrow, for the durability outputs: pip
+       installs them too; requirements.txt pins them. -->
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>

@@ -50,8 +50,8 @@ ROSDEP_KEY_OF_MODULE = {
     'mcap_ros2': 'mcap-ros2-support',
 }
 # Modules without a rosdep key, installed by pip as README's "With a ROS 2 Jazzy install"
-# says: mcap, and zstandard, which pip installs with it.
-PIP_ONLY = {'mcap': 'mcap', 'zstandard': 'mcap'}
+# says: mcap, and zstandard, which pip installs with it; rainflow and pyarrow (durability).
+PIP_ONLY = {'mcap': 'mcap', 'zstandard': 'mcap', 'rainflow': 'rainflow', 'pyarrow': 'pyarrow'}
 
 
 def declared():
