@@ -91,6 +91,13 @@ def _config(config):
     return cfg.load_gear_pair() if config is None else config
 
 
+def _used(config):
+    """Return the gear pair with its ``options.ratio_identity`` choice applied (3.1)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', geo.RatioIdentityWarning)
+        return geo.resolve_ratio_identity(_config(config))[0]
+
+
 def quiet_analysis(config, **kwargs):
     # The article's data violate the ratio identity; the warning is reported elsewhere.
     with warnings.catch_warnings():
@@ -108,7 +115,7 @@ def effective_mesh_mass(config):
 
 def sdof_transmission_error_oracle(config=None):
     """Case 1: the 2dof TE harmonic against m_e y'' + c y' + k y = -m_e e''."""
-    config = _config(config)
+    config = _used(config)
     pair = quiet_analysis(config, dof_model='2dof')
     m_e = effective_mesh_mass(config)
     k = config.mesh_stiffness_n_per_m
@@ -137,7 +144,7 @@ def sdof_transmission_error_oracle(config=None):
 
 
 def _modes(config, dof_model):
-    model = mdl.build_model(_config(config), 'drive', dof_model)
+    model = mdl.build_model(_used(config), 'drive', dof_model)
     return model, mds.modes(model)
 
 
@@ -186,7 +193,7 @@ def modal_rigid_mode(dof_model, config=None):
 
 def modal_sum_vs_direct(config=None):
     """Case 2e: the modal sum equals the direct inverse with proportional (modal) damping."""
-    model = mdl.build_model(_config(config), 'drive', '14dof', 'modal')
+    model = mdl.build_model(_used(config), 'drive', '14dof', 'modal')
     modes = mds.modes(model)
     zeta = model.damping_ratio
     w_r = modes.omegas_rad_s
@@ -292,6 +299,128 @@ def march_from_rest(config=None):
                  details=(('K_v time', kv_time), ('K_v frequency', kv_freq)))
 
 
+def _without_gyroscopics(model):
+    return dataclasses.replace(model, gyroscopic_per_speed=np.zeros_like(
+        model.gyroscopic_per_speed))
+
+
+def gyroscopic_speed(pair, speeds_rpm=np.linspace(500.0, 10000.0, 951)):
+    """Pinion speed (rad/s) where the gyroscopic terms change the mesh force most (4.8)."""
+    model = pair.model()
+    force = float(pair.static_force(TORQUE))
+    speeds = speeds_rpm * RPM
+    with_g = rsp.mesh_force_harmonics(model, pair.excitation, speeds).coefficients([force])
+    without = rsp.mesh_force_harmonics(_without_gyroscopics(model), pair.excitation,
+                                       speeds).coefficients([force])
+    change = np.abs(with_g - without).sum(axis=-1) / np.abs(without).sum(axis=-1)
+    return float(speeds[int(np.argmax(change[:, 0]))])
+
+
+def gyroscopic_time_vs_frequency(config=None):
+    """
+    Case 4c: where G matters, shooting (own assembly) reproduces the harmonic force cycle.
+
+    The measure is the largest difference over the cycle between the two dynamic mesh
+    forces relative to the force swing; the side condition is that leaving the gyroscopic
+    terms out of the frequency domain changes the cycle by at least ten times that much,
+    so the agreement could not hold without them.
+    """
+    pair = quiet_analysis(_config(config))
+    speed = gyroscopic_speed(pair)
+    cycle = force_cycle(pair, speed)
+    swing = float(cycle.frequency_domain.max() - cycle.frequency_domain.min())
+    error = float(np.abs(cycle.time_domain - cycle.frequency_domain).max()) / swing
+    force = cycle.static_force
+    coefficients = rsp.mesh_force_harmonics(
+        _without_gyroscopics(pair.model()), pair.excitation, [speed]).coefficients([force])
+    orders = pair.excitation.orders
+    plain = force + (coefficients[0, 0] * np.exp(
+        1j * np.multiply.outer(cycle.phase_rad, orders))).real.sum(axis=1)
+    effect = float(np.abs(plain - cycle.frequency_domain).max()) / swing
+    return _case('gyroscopic_time_vs_frequency',
+                 'Time integration with gyroscopic moments vs frequency domain with G',
+                 error, 1e-4, 'relative to the force swing', variant='14dof element',
+                 conditions=(cycle.residual < 1e-8, effect > 10.0 * error),
+                 details=(('speed rpm', speed / RPM), ('periodicity residual', cycle.residual),
+                          ('gyroscopic effect on the cycle', effect),
+                          ('K_v time', cycle.kv_time), ('K_v frequency', cycle.kv_frequency)))
+
+
+def spinning_disc_whirl(spins_rad_s=(0.0, 300.0, 1500.0, -800.0)):
+    """
+    Case 7a: a spinning disc's whirl against the Jeffcott closed form (theory 4.8).
+
+    A disc of polar inertia I_p and diametral inertia I_d on a tilt stiffness k, its axis
+    oblique to the coordinates: ``w_fb = (+-I_p W + sqrt((I_p W)^2 + 4 I_d k)) / (2 I_d)``
+    from :func:`~hypoid_ros.dynamics.model.body_gyroscopic`; the side condition is that
+    the faster whirl turns with the spin.
+    """
+    axis = np.array([1.0, 2.0, -2.0]) / 3.0
+    i_p, i_d, k_tilt, k_spin = 0.05, 0.025, 2.0e5, 1.0e4
+    outer = np.outer(axis, axis)
+    m_inv = np.linalg.inv(i_p * outer + i_d * (np.eye(3) - outer))
+    stiffness = k_tilt * (np.eye(3) - outer) + k_spin * outer
+    error, forward_turns_with_spin = 0.0, True
+    for spin in spins_rad_s:
+        gyro = mdl.body_gyroscopic(i_p, axis, spin)
+        state = np.block([[np.zeros((3, 3)), np.eye(3)],
+                          [-m_inv @ stiffness, -m_inv @ gyro]])
+        poles, vectors = np.linalg.eig(state)
+        upper = np.flatnonzero(poles.imag > 0.0)
+        root = math.sqrt((i_p * spin) ** 2 + 4.0 * i_d * k_tilt)
+        forward = (i_p * abs(spin) + root) / (2.0 * i_d)
+        expected = np.sort([forward, (root - i_p * abs(spin)) / (2.0 * i_d),
+                            math.sqrt(k_spin / i_p)])
+        error = max(error, float(np.abs(np.sort(poles.imag[upper]) / expected - 1.0).max()))
+        if spin != 0.0:
+            k = upper[np.argmin(np.abs(poles.imag[upper] - forward))]
+            v = vectors[:3, k]
+            sense = -float(np.imag(np.cross(np.conj(v), v)) @ axis)
+            forward_turns_with_spin &= sense * spin > 0.0
+    return _case('disc_whirl', 'Spinning disc: whirl frequencies vs Jeffcott closed form',
+                 error, 1e-10, 'relative', variant='{} spins'.format(len(spins_rad_s)),
+                 conditions=(forward_turns_with_spin,),
+                 details=(('forward whirl turns with the spin', forward_turns_with_spin),))
+
+
+def full_quadratic_frequencies(model, speed_rad_s):
+    """
+    Natural frequencies (Hz) of M q'' + (C + G) q' + K q = 0 in the physical DOFs.
+
+    Assembled from the model's matrices with M^-1, without the elastic basis, the reduction
+    or the pole selection of :mod:`modes`; the two zero poles of the driveline rotation are
+    dropped.
+    """
+    n = model.n_dof
+    m_inv = np.linalg.inv(model.mass)
+    state = np.block([[np.zeros((n, n)), np.eye(n)],
+                      [-m_inv @ model.stiffness,
+                       -m_inv @ (model.damping + model.gyroscopic(speed_rad_s))]])
+    poles = np.linalg.eigvals(state)
+    poles = poles[poles.imag > 1e-6 * np.abs(poles).max()]
+    return np.sort(np.abs(poles)) / (2.0 * math.pi)
+
+
+def campbell_intersections(flank, config=None):
+    """
+    Case 7b: every Campbell critical speed is a mode of the full model at its mesh order.
+
+    At each intersection (theory eq. 5.5) the full quadratic eigenproblem at Omega_c must
+    have a natural frequency at h z_p Omega_c / 2 pi.
+    """
+    pair = quiet_analysis(_config(config))
+    model = pair.model(flank)
+    items = pair.critical_speeds(flank=flank)
+    error = 0.0
+    for c in items:
+        order = c.harmonic * pair.pinion_teeth * c.speed_rad_s / (2.0 * math.pi)
+        frequencies = full_quadratic_frequencies(model, c.speed_rad_s)
+        error = max(error, float(np.abs(frequencies - order).min()) / order)
+    return _case('campbell', 'Campbell critical speeds: full model has a mode at h z_p n / 60',
+                 error, 1e-7, 'relative', variant='14dof {}'.format(flank),
+                 conditions=(len(items) > 50,), details=(('critical speeds', len(items)),))
+
+
 def _static(config, dof_model, flank):
     torque = TORQUE if flank == geo.FLANK_DRIVE else -TORQUE
     model = mdl.build_model(config, flank, dof_model)
@@ -301,7 +430,7 @@ def _static(config, dof_model, flank):
 
 def static_mesh_force(dof_model, flank, config=None):
     """Case 5a: the static solution's mesh force equals eq. 3.6 at 100 N m."""
-    config = _config(config)
+    config = _used(config)
     _, _, torque, force = _static(config, dof_model, flank)
     expected = float(geo.static_mesh_force(config, torque))
     return _case('static_mesh_force', 'Static solution: mesh force = |T| / lambda_p (eq. 3.6)',
@@ -311,7 +440,7 @@ def static_mesh_force(dof_model, flank, config=None):
 
 def static_support_balance(dof_model, flank, config=None):
     """Case 5b: equal and opposite mesh forces, each carried exactly by its body's supports."""
-    model, q, _, force = _static(_config(config), dof_model, flank)
+    model, q, _, force = _static(_used(config), dof_model, flank)
     g = model.geometry
     bearing = model.bearing_stiffness * np.einsum('mdq,q->md', model.bearing_map, q)
     on_pinion = g.frame_pinion.T @ bearing[0] + force * g.n
@@ -347,10 +476,10 @@ def power_balance_consistent(config=None):
 
 
 def power_imbalance_of_the_data(config=None):
-    """Case 5d: with the article's data the power ratio equals the identity mismatch."""
-    config = _config(config)
+    """Case 5d: with the article's data kept the power ratio equals the identity mismatch."""
+    config = dataclasses.replace(_config(config), ratio_identity='keep')
     check = geo.ratio_check(config)
-    ratio = power_ratio(config)
+    ratio = power_ratio(_used(config))
     expected = check.geometry_ratio / check.teeth_ratio
     return _case('power_imbalance', "Power ratio of the article's data = identity ratio",
                  abs(ratio / expected - 1.0), 1e-10, 'relative',
@@ -409,6 +538,9 @@ def all_cases(config=None):
     results += [time_vs_frequency(damping, where, config)
                 for damping in TIME_DAMPING_MODELS for where in TIME_WHERE]
     results.append(march_from_rest(config))
+    results.append(gyroscopic_time_vs_frequency(config))
+    results.append(spinning_disc_whirl())
+    results += [campbell_intersections(flank, config) for flank in geo.FLANKS]
     for case in (static_mesh_force, static_support_balance):
         results += [case(dof, flank, config)
                     for dof in STATIC_DOF_MODELS for flank in geo.FLANKS]

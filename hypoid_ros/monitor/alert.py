@@ -84,6 +84,9 @@ class AlertInputs(NamedTuple):
     predicted: Optional[Predicted] = None
     # Lightly loaded while turning: the teeth may rattle.
     light_load: bool = False
+    # Loaded flank ('drive', 'coast', 'none'): only its modes' critical speeds count
+    # (None: all of them).
+    flank: Optional[str] = None
 
 
 class AlertStateMachine:
@@ -121,7 +124,7 @@ class AlertStateMachine:
     def update(self, t_s: float, x: AlertInputs) -> bool:
         """Evaluate at time ``t_s``; return True when any latch changed."""
         cfg = self.config
-        idx = self.index
+        idx = self.index.for_flank(x.flank)
         in_set = idx.in_band(x.speed_abs, cfg.kv_warn, cfg.band_set_zeta_multiple,
                              x.predicted)
         in_clear = in_set or idx.in_band(x.speed_abs, cfg.kv_warn, cfg.band_clear_zeta_multiple,

@@ -27,10 +27,11 @@ the scalar form takes None. Units are SI (rad/s, N*m, s).
 """
 
 from bisect import bisect_left
+import itertools
 import math
 from typing import Callable, Iterable, List, NamedTuple, Optional, Sequence, Tuple
 
-from hypoid_ros.surface.sample import CriticalSpeed
+from hypoid_ros.surface.sample import CriticalSpeed, FLANK_COAST, FLANK_DRIVE, FLANK_NONE
 from hypoid_ros.surface.table import nearest_critical_index, nearest_critical_index_array
 import numpy as np
 
@@ -214,8 +215,26 @@ def time_to_reach(speed_abs: float, rate: Optional[float], target_rad_s: float) 
 # -- critical speeds and their bands ---------------------------------------------------------
 
 def band_half_width(critical: CriticalSpeed, zeta: float, multiple: float) -> float:
-    """Half-width [rad/s] of the band of ``critical``: multiple * zeta * omega_c."""
-    return multiple * zeta * critical.speed_rad_s
+    """
+    Half-width [rad/s] of the band of ``critical``: multiple * zeta_c * omega_c.
+
+    zeta_c is the critical's own modal damping ratio (docs/theory.md section 5.4); ``zeta``
+    stands in when it has none.
+    """
+    own = critical.damping_ratio
+    return multiple * (zeta if own is None else own) * critical.speed_rad_s
+
+
+def of_flank_array(critical: CriticalSpeed, coast: Optional[np.ndarray]):
+    """
+    Whether ``critical`` counts for each sample: it belongs to the loaded flank's modes.
+
+    ``coast``: True where the coast flank is loaded (zero torque counts as drive); None
+    counts every critical for every sample. A critical of no flank counts for both.
+    """
+    if coast is None or critical.flank is None:
+        return True
+    return coast if critical.flank == FLANK_COAST else ~coast
 
 
 class Approach(NamedTuple):
@@ -237,8 +256,9 @@ class CriticalIndex:
     The critical speeds of a surface, sorted, with their bands; lookups by |speed|.
 
     A critical speed is *dangerous* when its K_v peak reaches ``kv_warn``; its band is
-    omega_c +/- m * zeta * omega_c (docs/theory.md, steady-state response: m = 1 is the
-    half-power band).
+    omega_c +/- m * zeta_c * omega_c with its own mode's damping ratio zeta_c
+    (docs/theory.md section 5.4: m = 1 is the half-power band). :meth:`for_flank` gives the
+    index of the loaded flank's critical speeds.
     """
 
     def __init__(self, criticals: Iterable[CriticalSpeed], zeta: float):
@@ -247,6 +267,24 @@ class CriticalIndex:
         self.speeds = [c.speed_rad_s for c in self.criticals]
         self.zeta = zeta
         self._band_cache = {}
+        self._flank_cache = {}
+
+    def for_flank(self, flank: Optional[str]) -> 'CriticalIndex':
+        """
+        Return the index of the critical speeds of ``flank``'s modes (or of either flank).
+
+        'none' (zero torque) is evaluated on the drive flank, as the surface does; None
+        keeps every critical speed.
+        """
+        if flank is None:
+            return self
+        sub = self._flank_cache.get(flank)
+        if sub is None:
+            loaded = FLANK_DRIVE if flank == FLANK_NONE else flank
+            sub = CriticalIndex([c for c in self.criticals if c.flank in (None, loaded)],
+                                self.zeta)
+            self._flank_cache[flank] = sub
+        return sub
 
     # nearest -------------------------------------------------------------------------------
 
@@ -271,7 +309,6 @@ class CriticalIndex:
         bands = self._band_cache.get(key)
         if bands is None:
             dangerous = self.dangerous(kv_warn)
-            # Half-widths grow with omega_c, so both edges ascend with the critical speeds.
             highs = [c.speed_rad_s + band_half_width(c, self.zeta, multiple) for c in dangerous]
             lows = [c.speed_rad_s - band_half_width(c, self.zeta, multiple) for c in dangerous]
             bands = (dangerous, lows, highs)
@@ -289,11 +326,14 @@ class CriticalIndex:
         critical speed for the current torque reaches ``kv_warn`` too.
         """
         dangerous, lows, highs = self.bands(kv_warn, multiple)
+        reach, floor = self._search(kv_warn, multiple)
         hit = None
         # Bands at and after the first one whose upper edge reaches the speed.
-        for i in range(bisect_left(highs, speed_abs), len(dangerous)):
-            if lows[i] > speed_abs:
+        for i in range(bisect_left(reach, speed_abs), len(dangerous)):
+            if floor[i] > speed_abs:
                 break
+            if lows[i] > speed_abs or highs[i] < speed_abs:
+                continue
             c = dangerous[i]
             if predicted is not None and predicted(c) < kv_warn:
                 continue
@@ -301,25 +341,39 @@ class CriticalIndex:
                 hit = c
         return hit
 
+    def _search(self, kv_warn: float, multiple: float):
+        """
+        Ascending search keys of the bands: running maximum of the upper edges, and floors.
+
+        Each band has its own zeta, so its edges need not ascend with omega_c. The running
+        maximum of the upper edges does: bands before the first one reaching a speed cannot
+        hold it. omega_c (1 - widest relative half-width) ascends too: once it passes the
+        speed, no later band can hold it.
+        """
+        key = ('search', kv_warn, multiple)
+        found = self._band_cache.get(key)
+        if found is None:
+            dangerous, lows, highs = self.bands(kv_warn, multiple)
+            widest = max([(c.speed_rad_s - lo) / c.speed_rad_s
+                          for c, lo in zip(dangerous, lows) if c.speed_rad_s > 0.0] + [0.0])
+            found = (list(itertools.accumulate(highs, max)),
+                     [c.speed_rad_s * (1.0 - widest) for c in dangerous])
+            self._band_cache[key] = found
+        return found
+
     def in_band_array(self, speed_abs: np.ndarray, kv_warn: float, multiple: float,
-                      judged: np.ndarray, predicted: PredictedArray) -> np.ndarray:
+                      judged: np.ndarray, predicted: PredictedArray,
+                      coast: Optional[np.ndarray] = None) -> np.ndarray:
         """
         Array form of :meth:`in_band`: whether a band holds each speed.
 
         ``judged``: the samples whose bands are judged by the predicted K_v (the scalar form
-        is given ``predicted`` for them, None for the others).
+        is given ``predicted`` for them, None for the others); ``coast``: the samples on the
+        coast flank, whose index is ``for_flank('coast')`` (None: one index for all).
         """
         dangerous, lows, highs = self.bands(kv_warn, multiple)
-        hit = np.zeros(speed_abs.size, dtype=bool)
-        if not dangerous:
-            return hit
-        first = np.searchsorted(np.asarray(highs), speed_abs, side='left')
-        alive = np.ones(speed_abs.size, dtype=bool)
-        candidates = []
-        for i in range(len(dangerous)):
-            reached = first <= i
-            alive &= ~(reached & (lows[i] > speed_abs))
-            candidates.append(reached & alive)
+        candidates = [(speed_abs >= lo) & (speed_abs <= hi) & of_flank_array(c, coast)
+                      for c, lo, hi in zip(dangerous, lows, highs)]
         return _any_confirmed(dangerous, candidates, judged, predicted, kv_warn)
 
     # approach ------------------------------------------------------------------------------
@@ -362,8 +416,13 @@ class CriticalIndex:
 
     def approach_array(self, speed_abs: np.ndarray, rate: np.ndarray, kv_warn: float,
                        multiple: float, judged: np.ndarray, predicted: PredictedArray,
-                       horizon_s: float = math.inf) -> np.ndarray:
-        """Array form of :meth:`approach`: whether a band is reached (NaN rate: no trend)."""
+                       horizon_s: float = math.inf,
+                       coast: Optional[np.ndarray] = None) -> np.ndarray:
+        """
+        Array form of :meth:`approach`: whether a band is reached (NaN rate: no trend).
+
+        ``coast`` as in :meth:`in_band_array`.
+        """
         found = np.zeros(speed_abs.size, dtype=bool)
         moving = np.isfinite(rate) & (rate != 0.0)
         if not moving.any():
@@ -373,7 +432,7 @@ class CriticalIndex:
         for c, _, ahead in self._ahead(speed_abs, r, np.copysign(1.0, r), kv_warn, multiple,
                                        horizon_s):
             criticals.append(c)
-            candidates.append(moving & ahead)
+            candidates.append(moving & ahead & of_flank_array(c, coast))
         return _any_confirmed(criticals, candidates, judged, predicted, kv_warn)
 
 

@@ -356,7 +356,8 @@ class MonitorCore:
             speed_abs=speed_abs, kv=sample.kv if kv_defined else None,
             contact_loss=contact_loss, rate=rate,
             predicted=predicted if judged else None,
-            light_load=rattle(self._light_load, speed_abs, cfg.light_load_min_speed_rad_s)))
+            light_load=rattle(self._light_load, speed_abs, cfg.light_load_min_speed_rad_s),
+            flank=sample.flank))
         state = []
         level = Level.OK
         for latch, code, lvl in _LATCH_STATE:

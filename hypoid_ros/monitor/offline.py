@@ -272,16 +272,18 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx) -> _Judged:
                              cfg.trend_window_s)
     index = cond.CriticalIndex(surface.critical_speeds, float(surface.zeta))
     predicted = _Predicted(surface, speed, torque).kv
+    # Bands of the loaded flank's modes only (zero torque: drive), as the core judges them.
+    coast = q.flank == 1
     # The clear band is the wider: its predictions serve the set band too.
     in_clear = index.in_band_array(speed_abs, cfg.kv_warn, cfg.band_clear_zeta_multiple,
-                                   judged, predicted)
+                                   judged, predicted, coast)
     in_set = index.in_band_array(speed_abs, cfg.kv_warn, cfg.band_set_zeta_multiple, judged,
-                                 predicted)
+                                 predicted, coast)
     in_clear |= in_set
     usable = cond.trend_usable_array(rate, cfg.trend_horizon_s, cfg.trend_min_rate_rad_s2)
     approach = index.approach_array(
         speed_abs, np.where(usable, rate, np.nan), cfg.kv_warn, cfg.band_set_zeta_multiple,
-        judged, predicted, cfg.trend_horizon_s)
+        judged, predicted, cfg.trend_horizon_s, coast)
     bits = (status, light, in_set, in_clear, approach,
             cond.kv_reached_array(kv, cfg.kv_warn), cond.kv_below_array(kv, cfg.kv_warn_clear),
             cond.kv_reached_array(kv, cfg.kv_error),

@@ -83,6 +83,13 @@ def test_bad_file_content(tmp_path, capsys):
     assert err.count('\n') == 1 and 'invalid gear pair data' in err
 
 
+def test_report_lists_the_campbell_shifts_and_both_flanks(default_output):
+    _, text = default_output
+    assert 'Speed-dependent modes with gyroscopic coupling' in text
+    section = text.split('Critical pinion speeds at the Campbell intersections')[1]
+    assert 'drive flank' in section and 'coast flank' in section
+
+
 def test_standards_beside_the_model(default_output):
     code, text = default_output
     assert code == 0
@@ -116,7 +123,7 @@ def test_standards_comparison_needs_rating_data_for_another_pair(tmp_path):
     rating = share_path('config', 'rating', 'gear_pair_rating.yaml')
     with contextlib.redirect_stdout(buffer):
         assert report_cli.main([str(copy), '--dof', '2dof', '--rating', rating]) == 0
-    # The 2-DOF model's mesh mode near 2800 rpm rises above every standard's curve.
+    # The 2-DOF model's mesh mode near 3100 rpm rises above every standard's curve.
     assert 'model above the envelope' in buffer.getvalue()
     assert '<- mode 1 h=1' in buffer.getvalue()
 

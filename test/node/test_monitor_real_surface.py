@@ -21,7 +21,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import MonitorCore
 from hypoid_testing.env import ros_env
-from hypoid_testing.real_surface import dangerous_critical
+from hypoid_testing.real_surface import dangerous_critical, loading
 from hypoid_testing.waiting import wait_for
 import pytest
 import rclpy
@@ -63,18 +63,21 @@ def test_ramp_through_a_real_critical_speed_over_dds(harness, real_surface):
     params = dict(raise_dwell_s=0.05, clear_dwell_s=0.2, trend_horizon_s=0.0)
     h = harness(use_sim_time=True, **params)
     h.wait_sim_clock_connected()
-    (crit,) = dangerous_critical(surface, 1.5, 360.0, 470.0)
-    half = surface.zeta * crit.speed_rad_s
-    # A light torque, at which the surface predicts K_v above kv_warn in this band (at
-    # 100 N*m it does not, and the band raises nothing).
-    torque = 13.0
+    (crit,) = dangerous_critical(surface, 1.5, 360.0, 470.0, 'drive')
+    # The band of this mode, from its own damping ratio.
+    half = crit.damping_ratio * crit.speed_rad_s
+    # A light torque on the critical's flank, at which the surface predicts K_v above
+    # kv_warn in this band (at 100 N*m it does not, and the band raises nothing).
+    torque = loading(crit, 17.0)
     assert surface.query(crit.speed_rad_s, torque).kv >= 1.5
+    # Through the band and past its clearing edge (1.5 half-widths) in 3 s.
+    start, stop = crit.speed_rad_s - 2.5 * half, crit.speed_rad_s + 3.5 * half
     core = MonitorCore(surface, MonitorConfig(**params))
     changes = []
     rate_hz = 100.0
     for k in range(int(rate_hz * 3.0) + 1):
         t_s = h.set_sim_time(SIM_T0 + k / rate_hz)
-        speed = 380.0 + 25.0 * k / rate_hz
+        speed = start + (stop - start) * k / (3.0 * rate_hz)
         h.send_synced(speed, torque)
         core.on_torque(t_s, torque)
         core.on_speed(t_s, speed)
