@@ -27,10 +27,10 @@ CONSOLE_SCRIPTS = {
     'build_surface': 'hypoid_ros.surface.build_cli:main',
     'monitor': 'hypoid_ros.ros.monitor_node:main',
     'replay': 'hypoid_ros.ros.replay_cli:main',
-    'recover': 'hypoid_ros.ros.recover_cli:main',
+    'recover': 'hypoid_ros.cli.recover_cli:main',
     'make_sample_bags': 'hypoid_ros.ros.make_sample_bags:main',
     'validation_report': 'hypoid_ros.validation_report:main',
-    'analyze': 'hypoid_ros.ros.analyze_cli:main',
+    'analyze': 'hypoid_ros.cli.analyze_cli:main',
 }
 
 

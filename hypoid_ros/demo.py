@@ -165,7 +165,7 @@ class Child:
 
 
 def _bag_start_ns(bag):
-    from hypoid_ros.ros.mcap_reading import read_summary
+    from hypoid_ros.bagio.mcap_reading import read_summary
     _, summary = read_summary(bag)
     return summary.statistics.message_start_time
 
@@ -230,7 +230,7 @@ def summarize_log(path, out=sys.stdout):
 
 def offline_report(log_path, report_dir, params, out=sys.stdout):
     """Run the offline analysis (``analyze``) on the recorded log into ``report_dir``."""
-    from hypoid_ros.ros import analyze_cli
+    from hypoid_ros.cli import analyze_cli
     out.write(f'Offline analysis of {log_path} (analyze):\n')
     out.flush()
     code = analyze_cli.main([log_path, '--output-dir', report_dir, '--params', params])

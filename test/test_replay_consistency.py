@@ -228,7 +228,7 @@ def offline_analysis(tmp_path, params):
     State changes are [(t_s, level, state)] at the samples where the level or the state
     differs from the sample before, as the node publishes them.
     """
-    from hypoid_ros.ros import analyze_cli
+    from hypoid_ros.cli import analyze_cli
     out_dir = tmp_path / 'analysis'
     assert analyze_cli.main([BAG, '--output-dir', str(out_dir), '--params', str(params),
                              '--no-plot']) == 0

@@ -12,4 +12,4 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""rclpy adapters: the monitor node, the MCAP logger, bag replay."""
+"""rclpy adapters: the monitor node, the MCAP logger, bag replay, sample bags."""

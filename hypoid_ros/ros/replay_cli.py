@@ -28,7 +28,7 @@ import math
 import sys
 import time
 
-from hypoid_ros.ros.mcap_reading import BagError, iter_messages, read_summary
+from hypoid_ros.bagio.mcap_reading import BagError, iter_messages, read_summary
 from hypoid_ros.ros.ros2msg_schema import import_message_type
 
 CLOCK_TOPIC = '/clock'

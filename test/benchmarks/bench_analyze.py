@@ -32,10 +32,10 @@ import shutil
 import tempfile
 import time
 
+from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.offline import analyze_samples, step_samples
 from hypoid_ros.paths import share_path
-from hypoid_ros.ros import fast_mcap
 from hypoid_ros.surface.options import load_surface_options
 from hypoid_ros.surface.store import load_or_build
 from mcap.reader import make_reader

@@ -21,9 +21,10 @@ import shutil
 import subprocess
 import sys
 
+from hypoid_ros.bagio import fast_mcap
+from hypoid_ros.cli import analyze_cli
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.offline import analyze_samples
-from hypoid_ros.ros import analyze_cli, fast_mcap
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 import numpy as np
@@ -234,7 +235,7 @@ def test_error_truncated(ros_io, tmp_path, capsys):
 
 
 def test_error_corrupt_chunk(ros_io, tmp_path, capsys):
-    from hypoid_ros.ros.mcap_reading import read_summary
+    from hypoid_ros.bagio.mcap_reading import read_summary
     source = _bag(ros_io, 'runup')
     _, summary = read_summary(source)
     chunk = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)[-1]
@@ -248,7 +249,7 @@ def test_error_corrupt_chunk(ros_io, tmp_path, capsys):
 
 def test_error_corrupt_chunk_process(ros_io, tmp_path):
     source = _bag(ros_io, 'resonance_dwell')
-    from hypoid_ros.ros.mcap_reading import read_summary
+    from hypoid_ros.bagio.mcap_reading import read_summary
     _, summary = read_summary(source)
     chunk = summary.chunk_indexes[0]
     data = bytearray(open(source, 'rb').read())
@@ -256,7 +257,7 @@ def test_error_corrupt_chunk_process(ros_io, tmp_path):
     data[at] ^= 0xFF
     path = tmp_path / 'corrupt.mcap'
     path.write_bytes(bytes(data))
-    proc = subprocess.run([sys.executable, '-m', 'hypoid_ros.ros.analyze_cli', str(path)],
+    proc = subprocess.run([sys.executable, '-m', 'hypoid_ros.cli.analyze_cli', str(path)],
                           capture_output=True, text=True, env=ros_io.ros_env(83),
                           cwd=str(tmp_path), timeout=120)
     assert proc.returncode == 1
@@ -308,5 +309,5 @@ def test_bad_arguments_exit_2(capsys):
 
 def test_console_script_declared(ros_io):
     text = (ros_io.repo_root / 'setup.py').read_text()
-    assert "'analyze': 'hypoid_ros.ros.analyze_cli:main'" in text
+    assert "'analyze': 'hypoid_ros.cli.analyze_cli:main'" in text
     assert os.path.exists(analyze_cli.__file__)

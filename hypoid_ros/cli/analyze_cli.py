@@ -32,11 +32,12 @@ import os
 import sys
 import time
 
+from hypoid_ros.bagio import cdr, fast_mcap
+from hypoid_ros.bagio.mcap_reading import BagError, read_summary
 from hypoid_ros.monitor.config import (
     ConfigError, INPUT_MODE_JOINT_STATE, MonitorConfig, NodeConfig)
 from hypoid_ros.monitor.core import Level
 from hypoid_ros.monitor.input_pairing import RPM_TO_RAD_S
-from hypoid_ros.ros.mcap_reading import BagError, read_summary
 import numpy as np
 
 FLOAT64_TYPE = 'std_msgs/msg/Float64'
@@ -124,7 +125,6 @@ def read_inputs(path: str, args, node_config: NodeConfig):
 
     Returns (kwargs for analyze_samples, reading time [s]).
     """
-    from hypoid_ros.ros import fast_mcap
     t0 = time.perf_counter()
     _, summary = read_summary(path)
     types = _channel_types(summary)
@@ -148,26 +148,21 @@ def read_inputs(path: str, args, node_config: NodeConfig):
         if len(m.log_time_ns) == 0:
             raise AnalyzeError(f'{path}: no messages on {topic}')
     if joint_mode:
-        from sensor_msgs.msg import JointState
         m = messages[topic]
         name = args.joint_name or node_config.joint_name
-        times, velocity, effort, v_missing, e_missing = [], [], [], [], []
-        for t_ns, msg in zip(m.log_time_ns.tolist(), fast_mcap.decode_messages(m, JointState)):
-            if name not in msg.name:
-                # The node skips such a message (and counts it); so does the analysis.
-                continue
-            i = msg.name.index(name)
-            times.append(t_ns * 1e-9)
-            v_missing.append(i >= len(msg.velocity))
-            e_missing.append(i >= len(msg.effort))
-            velocity.append(msg.velocity[i] if i < len(msg.velocity) else np.nan)
-            effort.append(msg.effort[i] if i < len(msg.effort) else np.nan)
-        if not times:
+        try:
+            kept, velocity, effort, v_missing, e_missing = cdr.joint_samples(
+                [m.payload(i) for i in range(len(m.log_time_ns))], name)
+        except (cdr.CdrError, UnicodeDecodeError) as exc:
+            raise AnalyzeError(f'{path}: {topic}: a message does not decode as '
+                               f'{JOINT_STATE_TYPE} ({exc})') from None
+        if not kept.size:
             raise AnalyzeError(f'{path}: no joint {name!r} in {topic}')
-        times = np.array(times)
-        inputs = dict(speed_times=times, speeds=np.array(velocity), torque_times=times,
-                      torques=np.array(effort), joint_state=True,
-                      speed_missing=np.array(v_missing), torque_missing=np.array(e_missing))
+        # The node skips a message without the joint (and counts it); so does the analysis.
+        times = m.log_time_ns[kept].astype(np.float64) * 1e-9
+        inputs = dict(speed_times=times, speeds=velocity, torque_times=times,
+                      torques=effort, joint_state=True,
+                      speed_missing=v_missing, torque_missing=e_missing)
     else:
         s, q = messages[args.speed_topic], messages[args.torque_topic]
         # The node's clock: integer nanoseconds times 1e-9, as MonitorNode computes it.
@@ -183,7 +178,7 @@ def read_inputs(path: str, args, node_config: NodeConfig):
 
 def load_surface_for(node_config: NodeConfig):
     """Load the surface the node would use with this configuration (built where allowed)."""
-    from hypoid_ros.ros.monitor_node import load_surface, StartupError
+    from hypoid_ros.monitor.surface_loading import load_surface, StartupError
     try:
         return load_surface(node_config)
     except StartupError as exc:

@@ -26,7 +26,7 @@ import argparse
 import os
 import sys
 
-from hypoid_ros.ros.mcap_reading import BagError, LenientScan
+from hypoid_ros.bagio.mcap_reading import BagError, LenientScan
 from mcap.records import Channel, Header, Message, Schema
 from mcap.writer import CompressionType, Writer
 

@@ -1,0 +1,141 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Decoding of the two message types offline analysis reads, without rclpy.
+
+Payloads are plain CDR (XCDR1) as ROS 2's rmw writes them: a 4-byte encapsulation header
+(``00 01`` little-endian, ``00 00`` big-endian, then two option bytes), then the fields,
+each aligned to its own size counted from the end of the header (OMG DDS-XTypes 1.3, 7.4.3;
+doubles on 8). A payload that does not decode raises CdrError.
+"""
+
+import struct
+from typing import List, NamedTuple, Sequence
+
+import numpy as np
+
+CDR_LE_HEADER = bytes((0, 1, 0, 0))
+_HEADER = 4
+
+
+class CdrError(ValueError):
+    """A payload that is not a valid CDR encoding of the expected type."""
+
+
+def _byte_order(payload: bytes) -> str:
+    if len(payload) < _HEADER or payload[0] != 0 or payload[1] not in (0, 1):
+        raise CdrError('not a plain CDR payload (encapsulation header)')
+    return '<' if payload[1] == 1 else '>'
+
+
+def decode_float64(payloads) -> np.ndarray:
+    """
+    Values of std_msgs/msg/Float64 payloads.
+
+    ``payloads``: a (count, 12) uint8 array of little-endian CDR (one vectorised view) or
+    any sequence of bytes (either byte order).
+    """
+    if isinstance(payloads, np.ndarray) and payloads.ndim == 2 and payloads.shape[1] == 12 and (
+            payloads.shape[0] == 0
+            or (payloads[:, :_HEADER] == np.frombuffer(CDR_LE_HEADER, np.uint8)).all()):
+        return payloads[:, _HEADER:12].copy().view('<f8').ravel().astype(np.float64)
+    values = np.empty(len(payloads), dtype=np.float64)
+    for i, payload in enumerate(payloads):
+        payload = bytes(payload)
+        order = _byte_order(payload)
+        if len(payload) < 12:
+            raise CdrError('Float64 payload shorter than 12 bytes')
+        values[i] = struct.unpack_from(order + 'd', payload, _HEADER)[0]
+    return values
+
+
+class _Cursor:
+    """Reads CDR primitives from one payload, keeping the alignment rules."""
+
+    def __init__(self, payload: bytes):
+        self.data = payload
+        self.order = _byte_order(payload)
+        self.pos = _HEADER
+
+    def _align(self, size: int) -> None:
+        self.pos += (-(self.pos - _HEADER)) % size
+
+    def take(self, fmt: str, size: int, count: int = 1) -> tuple:
+        self._align(size)
+        end = self.pos + size * count
+        if end > len(self.data):
+            raise CdrError('payload cut short')
+        values = struct.unpack_from(f'{self.order}{count}{fmt}', self.data, self.pos)
+        self.pos = end
+        return values
+
+    def string(self) -> str:
+        (length,) = self.take('I', 4)
+        end = self.pos + length
+        if length == 0 or end > len(self.data):
+            raise CdrError('bad string length')
+        text = self.data[self.pos:end - 1].decode('utf-8')
+        self.pos = end
+        return text
+
+    def doubles(self) -> tuple:
+        (count,) = self.take('I', 4)
+        return self.take('d', 8, count) if count else ()
+
+
+class JointStateFields(NamedTuple):
+    """The fields of a sensor_msgs/msg/JointState that analysis uses."""
+
+    name: List[str]
+    position: tuple
+    velocity: tuple
+    effort: tuple
+
+
+def decode_joint_state(payload: bytes) -> JointStateFields:
+    """Decode one sensor_msgs/msg/JointState CDR payload (header skipped)."""
+    cursor = _Cursor(bytes(payload))
+    cursor.take('i', 4)          # header.stamp.sec
+    cursor.take('I', 4)          # header.stamp.nanosec
+    cursor.string()              # header.frame_id
+    (count,) = cursor.take('I', 4)
+    if count > len(cursor.data):
+        raise CdrError('bad sequence length')
+    names = [cursor.string() for _ in range(count)]
+    return JointStateFields(names, cursor.doubles(), cursor.doubles(), cursor.doubles())
+
+
+def joint_samples(payloads: Sequence[bytes], joint: str):
+    """
+    Velocity [rad/s] and effort [N*m] of ``joint`` in each JointState payload.
+
+    Returns (kept, velocity, effort, velocity_missing, effort_missing): ``kept`` indexes the
+    payloads that name the joint (the node skips the others); a value the message does not
+    carry is NaN and flagged missing.
+    """
+    kept, velocity, effort, v_missing, e_missing = [], [], [], [], []
+    for k, payload in enumerate(payloads):
+        msg = decode_joint_state(payload)
+        if joint not in msg.name:
+            continue
+        i = msg.name.index(joint)
+        kept.append(k)
+        v_missing.append(i >= len(msg.velocity))
+        e_missing.append(i >= len(msg.effort))
+        velocity.append(msg.velocity[i] if i < len(msg.velocity) else np.nan)
+        effort.append(msg.effort[i] if i < len(msg.effort) else np.nan)
+    return (np.array(kept, dtype=np.int64), np.array(velocity, dtype=np.float64),
+            np.array(effort, dtype=np.float64), np.array(v_missing, dtype=bool),
+            np.array(e_missing, dtype=bool))

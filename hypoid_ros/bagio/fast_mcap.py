@@ -1,0 +1,306 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Bulk reading of selected MCAP channels into numpy arrays, for offline analysis.
+
+The ``mcap`` reader builds a Python object per message (about 10 us each). Here the summary's
+chunk indexes say which chunks hold the wanted channels; only those are read and, by the
+``mcap`` library (one call per chunk), decompressed and CRC-checked. Inside a chunk, the
+message index records (one per channel, right after the chunk) give each message's offset,
+and the fixed-size record heads and payloads are gathered at those offsets in one numpy
+pass per channel, whether or not the channels' records interleave. A chunk without message
+indexes is walked record by record instead. Memory: one chunk and the output arrays.
+
+Messages come out in the order ``mcap.reader.make_reader(...).iter_messages(
+log_time_order=True)`` yields them: by log time, ties in file order (chunk, then position).
+A file without chunk indexes is read through ``hypoid_ros.bagio.mcap_reading.iter_messages``
+instead; the results are the same.
+"""
+
+import io
+import struct
+from typing import Dict, Iterable, NamedTuple
+
+from hypoid_ros.bagio import cdr
+from hypoid_ros.bagio.mcap_reading import (
+    _DECODE_ERRORS, _describe, BagError, iter_messages, read_summary)
+from mcap.data_stream import ReadDataStream
+from mcap.records import Chunk
+from mcap.stream_reader import get_chunk_data_stream
+import numpy as np
+
+try:
+    from zstandard import ZstdError
+except ImportError:  # pragma: no cover - zstandard is a dependency of mcap
+    ZstdError = RuntimeError
+
+_OP_MESSAGE = 0x05
+_OP_CHUNK = 0x06
+_OP_MESSAGE_INDEX = 0x07
+_RECORD_HEAD = 1 + 8
+# Message record body before the payload: channel u16, sequence u32, log and publish u64.
+_MESSAGE_HEAD = 2 + 4 + 8 + 8
+_HEAD = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
+                  ('sequence', '<u4'), ('log_time', '<u8'), ('publish_time', '<u8')])
+_HEAD_STEPS = np.arange(_HEAD.itemsize, dtype=np.int64)
+_INDEX_ENTRY = np.dtype([('log_time', '<u8'), ('offset', '<u8')])
+# A message's place in file order: chunk ordinal above, offset in the chunk below.
+_OFFSET_BITS = 40
+_ERRORS = _DECODE_ERRORS + (ZstdError,)
+CDR_LE_HEADER = cdr.CDR_LE_HEADER
+
+
+class ChannelMessages(NamedTuple):
+    """The messages of one channel in log-time order."""
+
+    topic: str
+    schema_name: str
+    log_time_ns: np.ndarray       # uint64
+    publish_time_ns: np.ndarray   # uint64
+    sequence: np.ndarray          # uint32
+    # Position of each message in the merged log-time order of all channels read.
+    rank: np.ndarray              # int64
+    # Payloads: a (count, size) uint8 array when all have one size, else a list of bytes.
+    payloads: object
+
+    def payload(self, i: int) -> bytes:
+        """Return the serialized message ``i``."""
+        p = self.payloads
+        return bytes(p[i]) if isinstance(p, np.ndarray) else p[i]
+
+
+class _Gathered:
+    """Messages of one channel collected chunk by chunk (file order)."""
+
+    def __init__(self):
+        self.heads = []
+        self.keys = []
+        self.payloads = []
+
+    def add(self, heads: np.ndarray, keys: np.ndarray, payloads) -> None:
+        self.heads.append(heads)
+        self.keys.append(keys)
+        self.payloads.append(payloads)
+
+
+def _message_index(blob: bytes, pos: int, channel: int) -> np.ndarray:
+    """Return the (log_time, offset) entries of the message index record at ``pos``."""
+    if pos < 0 or pos + _RECORD_HEAD + 6 > len(blob):
+        raise BagError("message index offset outside the chunk's indexes")
+    opcode, length, cid, size = struct.unpack_from('<BQHI', blob, pos)
+    start = pos + _RECORD_HEAD + 6
+    if (opcode != _OP_MESSAGE_INDEX or cid != channel or size % _INDEX_ENTRY.itemsize
+            or size + 6 > length or start + size > len(blob)):
+        raise BagError(f'bad message index record for channel {channel}')
+    return np.frombuffer(blob, dtype=_INDEX_ENTRY, count=size // _INDEX_ENTRY.itemsize,
+                         offset=start)
+
+
+def _walk_offsets(data: bytes, channels: frozenset) -> Dict[int, list]:
+    """Offsets of the Message records of ``channels`` in a chunk without message indexes."""
+    out = {c: [] for c in channels}
+    end = len(data)
+    pos = 0
+    unpack = struct.unpack_from
+    while pos < end:
+        if end - pos < _RECORD_HEAD:
+            raise BagError('record cut short inside a chunk')
+        opcode, length = unpack('<BQ', data, pos)
+        if pos + _RECORD_HEAD + length > end:
+            raise BagError('record cut short inside a chunk')
+        if opcode == _OP_MESSAGE:
+            if length < _MESSAGE_HEAD:
+                raise BagError('message record shorter than its header')
+            (cid,) = unpack('<H', data, pos + _RECORD_HEAD)
+            if cid in out:
+                out[cid].append(pos)
+        pos += _RECORD_HEAD + length
+    return out
+
+
+def _gather(data: bytes, buf: np.ndarray, offsets: np.ndarray, channel: int, log_time):
+    """
+    Record heads and payloads of one channel's messages at ``offsets`` of a chunk.
+
+    ``log_time``: the message index's times (checked against the records) or None.
+    """
+    if offsets.size and int(offsets.max()) + _HEAD.itemsize > len(data):
+        raise BagError('message index points past the end of its chunk')
+    heads = buf[offsets[:, None] + _HEAD_STEPS].view(_HEAD).ravel()
+    lengths = heads['length']
+    if ((heads['opcode'] != _OP_MESSAGE).any() or (heads['channel'] != channel).any()
+            or (lengths < _MESSAGE_HEAD).any()
+            or (offsets.size and int((offsets + _RECORD_HEAD + lengths).max()) > len(data))
+            or (log_time is not None and (heads['log_time'] != log_time).any())):
+        raise BagError(f'message index of channel {channel} does not match its records')
+    starts = offsets + _HEAD.itemsize
+    sizes = lengths - _MESSAGE_HEAD
+    if sizes.size == 0 or bool((sizes == sizes[0]).all()):
+        width = int(sizes[0]) if sizes.size else 0
+        payloads = buf[starts[:, None] + np.arange(width, dtype=np.int64)]
+    else:
+        payloads = [data[s:s + n] for s, n in zip(starts.tolist(), sizes.tolist())]
+    return heads, payloads
+
+
+def _chunk_messages(data: bytes, blob: bytes, index, ordinal: int, wanted: frozenset,
+                    out: Dict[int, _Gathered]) -> None:
+    """Add the wanted channels' messages of one decompressed chunk to ``out``."""
+    buf = np.frombuffer(data, dtype=np.uint8)
+    if index.message_index_offsets:
+        located = {}
+        for cid in wanted.intersection(index.message_index_offsets):
+            entries = _message_index(
+                blob, index.message_index_offsets[cid] - index.chunk_start_offset, cid)
+            located[cid] = (entries['offset'].astype(np.int64), entries['log_time'])
+    else:
+        located = {cid: (np.array(offs, dtype=np.int64), None)
+                   for cid, offs in _walk_offsets(data, wanted).items()}
+    base = np.int64(ordinal) << _OFFSET_BITS
+    for cid, (offsets, log_time) in located.items():
+        if offsets.size > 1 and not bool((offsets[1:] > offsets[:-1]).all()):
+            order = np.argsort(offsets, kind='stable')
+            offsets = offsets[order]
+            log_time = None if log_time is None else log_time[order]
+        heads, payloads = _gather(data, buf, offsets, cid, log_time)
+        out[cid].add(heads, base + offsets, payloads)
+
+
+def _read_chunks(path: str, summary, wanted: frozenset) -> Dict[int, _Gathered]:
+    out = {cid: _Gathered() for cid in wanted}
+    indexes = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
+    with open(path, 'rb') as stream:
+        for ordinal, index in enumerate(indexes):
+            if index.message_index_offsets and wanted.isdisjoint(index.message_index_offsets):
+                continue
+            stream.seek(index.chunk_start_offset)
+            # The chunk record and, right after it, its message index records: one read.
+            blob = stream.read(index.chunk_length + index.message_index_length)
+            if len(blob) < _RECORD_HEAD:
+                raise BagError('chunk index points past the end of the file')
+            opcode, _ = struct.unpack_from('<BQ', blob)
+            if opcode != _OP_CHUNK:
+                raise BagError(f'no chunk at offset {index.chunk_start_offset}')
+            chunk = Chunk.read(ReadDataStream(io.BytesIO(memoryview(blob)[_RECORD_HEAD:])))
+            # Decompression and the CRC check are the mcap library's own (the same as
+            # mcap_reading.iter_messages with validate_crcs).
+            reader, length = get_chunk_data_stream(chunk, validate_crc=True)
+            _chunk_messages(reader.read(length), blob, index, ordinal, wanted, out)
+    return out
+
+
+def _payload_column(pieces: list, order: np.ndarray):
+    arrays = [p for p in pieces if isinstance(p, np.ndarray)]
+    if len(arrays) == len(pieces) and len({p.shape[1] for p in arrays}) <= 1:
+        joined = np.concatenate(arrays) if arrays else np.zeros((0, 0), np.uint8)
+        return joined if order is None else joined[order]
+    flat = [bytes(r) if isinstance(p, np.ndarray) else r for p in pieces for r in p]
+    return flat if order is None else [flat[i] for i in order.tolist()]
+
+
+def _assemble(gathered: Dict[int, _Gathered]) -> Dict[int, tuple]:
+    """
+    Put each channel's messages into log-time order and rank them across channels.
+
+    Returns {channel id: (log, publish, sequence, rank, payloads)}.
+    """
+    columns = {}
+    for cid, g in gathered.items():
+        heads = np.concatenate(g.heads) if g.heads else np.zeros(0, _HEAD)
+        keys = np.concatenate(g.keys) if g.keys else np.zeros(0, np.int64)
+        log_time = heads['log_time']
+        order = None
+        if log_time.size > 1 and not bool((log_time[1:] >= log_time[:-1]).all()):
+            order = np.argsort(log_time, kind='stable')   # keys are in file order already
+            heads, keys = heads[order], keys[order]
+        columns[cid] = (heads, keys, _payload_column(g.payloads, order))
+    # Rank: the position in the merged order (log time, then file position) of all channels.
+    log_all = np.concatenate([c[0]['log_time'] for c in columns.values()] or [np.zeros(0)])
+    key_all = np.concatenate([c[1] for c in columns.values()] or [np.zeros(0, np.int64)])
+    merged = np.lexsort((key_all, log_all))
+    rank_all = np.empty(merged.size, dtype=np.int64)
+    rank_all[merged] = np.arange(merged.size, dtype=np.int64)
+    result = {}
+    start = 0
+    for cid, (heads, keys, payloads) in columns.items():
+        n = heads.size
+        result[cid] = (heads['log_time'].copy(), heads['publish_time'].copy(),
+                       heads['sequence'].copy(), rank_all[start:start + n], payloads)
+        start += n
+    return result
+
+
+def _general(path: str, summary, topics: Dict[str, int]) -> Dict[str, ChannelMessages]:
+    """Read through the mcap library's reader (files without chunk indexes)."""
+    gathered = {t: [] for t in topics}
+    for rank, (_, channel, message) in enumerate(iter_messages(path, list(topics))):
+        gathered[channel.topic].append((message.log_time, message.publish_time,
+                                        message.sequence, rank, message.data))
+    out = {}
+    for topic, items in gathered.items():
+        schema = summary.schemas.get(summary.channels[topics[topic]].schema_id)
+        out[topic] = ChannelMessages(
+            topic, schema.name if schema else '',
+            np.array([i[0] for i in items], dtype=np.uint64),
+            np.array([i[1] for i in items], dtype=np.uint64),
+            np.array([i[2] for i in items], dtype=np.uint32),
+            np.array([i[3] for i in items], dtype=np.int64), [i[4] for i in items])
+    return out
+
+
+def topic_channels(summary) -> Dict[str, int]:
+    """Map each topic of a bag summary to its channel id (the first one, by id)."""
+    out: Dict[str, int] = {}
+    for channel in sorted(summary.channels.values(), key=lambda c: c.id):
+        out.setdefault(channel.topic, channel.id)
+    return out
+
+
+def read_channels(path: str, topics: Iterable[str], summary=None) -> Dict[str, ChannelMessages]:
+    """
+    Read the messages of ``topics`` from a finished MCAP file.
+
+    Raises BagError (one line, naming the file) for a missing, non-MCAP, unfinished or
+    corrupt file and for a topic the bag does not have.
+    """
+    if summary is None:
+        _, summary = read_summary(path)
+    available = topic_channels(summary)
+    topics = list(dict.fromkeys(topics))
+    missing = [t for t in topics if t not in available]
+    if missing:
+        raise BagError(f'{path}: no topic {", ".join(missing)} in the bag (topics: '
+                       f'{", ".join(sorted(available)) or "none"})')
+    wanted = {available[t]: t for t in topics}
+    if not summary.chunk_indexes:
+        return _general(path, summary, {t: available[t] for t in topics})
+    try:
+        assembled = _assemble(_read_chunks(path, summary, frozenset(wanted)))
+    except BagError as exc:
+        raise BagError(f'{path}: corrupt MCAP file ({exc})') from None
+    except _ERRORS as exc:
+        raise BagError(f'{path}: corrupt MCAP file ({_describe(exc)})') from None
+    out = {}
+    for cid, topic in wanted.items():
+        log_time, publish, sequence, rank, payloads = assembled[cid]
+        schema = summary.schemas.get(summary.channels[cid].schema_id)
+        out[topic] = ChannelMessages(topic, schema.name if schema else '', log_time, publish,
+                                     sequence, rank, payloads)
+    return out
+
+
+def decode_float64(messages: ChannelMessages) -> np.ndarray:
+    """Values of std_msgs/msg/Float64 messages (vectorised for little-endian CDR)."""
+    return cdr.decode_float64(messages.payloads)

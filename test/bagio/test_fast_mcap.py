@@ -1,0 +1,196 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""The chunk-indexed MCAP reader against the mcap library's reader, and its CDR decoders."""
+
+import pathlib
+import struct
+
+from hypoid_ros.bagio import cdr, fast_mcap
+from hypoid_ros.bagio.mcap_reading import BagError, read_summary
+from mcap.reader import make_reader
+from mcap.writer import CompressionType, IndexType, Writer
+import numpy as np
+import pytest
+from rclpy.serialization import deserialize_message, serialize_message
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, String
+
+REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
+TOPICS = ['/pinion_speed', '/pinion_torque', '/joint_states', '/text']
+
+
+def mcap_reader_messages(path, topics):
+    """(topic, log, publish, sequence, payload) in the mcap reader's log-time order."""
+    with open(path, 'rb') as stream:
+        return [(c.topic, m.log_time, m.publish_time, m.sequence, bytes(m.data))
+                for _, c, m in make_reader(stream, validate_crcs=True).iter_messages(
+                    topics=topics, log_time_order=True)]
+
+
+def fast_messages(path, topics):
+    """Return the same tuples from fast_mcap, merged by the ranks it reports."""
+    read = fast_mcap.read_channels(path, topics)
+    items = []
+    for topic, m in read.items():
+        for i in range(len(m.log_time_ns)):
+            items.append((int(m.rank[i]), (topic, int(m.log_time_ns[i]),
+                                           int(m.publish_time_ns[i]), int(m.sequence[i]),
+                                           m.payload(i))))
+    assert sorted(r for r, _ in items) == list(range(len(items)))
+    return [item for _, item in sorted(items)]
+
+
+def write_interleaved(path, *, index_types=IndexType.ALL, compression=CompressionType.ZSTD,
+                      chunk_size=20000, count=2500):
+    """Seven topics interleaved message by message, as the node's own log has them."""
+    rng = np.random.default_rng(11)
+    with open(path, 'wb') as stream:
+        writer = Writer(stream, chunk_size=chunk_size, compression=compression,
+                        index_types=index_types)
+        writer.start('ros2', 'test')
+        f64 = writer.register_schema('std_msgs/msg/Float64', 'ros2msg', b'float64 data')
+        js = writer.register_schema('sensor_msgs/msg/JointState', 'ros2msg', b'')
+        text = writer.register_schema('std_msgs/msg/String', 'ros2msg', b'string data')
+        ids = {t: writer.register_channel(t, 'cdr', f64) for t in
+               ('/pinion_speed', '/pinion_torque', '/kv', '/mesh_force')}
+        ids['/joint_states'] = writer.register_channel('/joint_states', 'cdr', js)
+        ids['/text'] = writer.register_channel('/text', 'cdr', text)
+        ids['/silent'] = writer.register_channel('/silent', 'cdr', f64)
+        base = 5_000_000_000
+        for k in range(count):
+            t = base + k * 1_000_000 + int(rng.integers(-3_000_000, 3_000_000))
+            for topic in ('/pinion_speed', '/kv', '/pinion_torque', '/mesh_force'):
+                if topic == '/kv' and k % 4:
+                    continue
+                data = serialize_message(Float64(data=float(rng.normal())))
+                writer.add_message(ids[topic], t, data, t + 7, k)
+            if k % 5 == 0:
+                n = int(rng.integers(1, 4))
+                msg = JointState(name=['pinion', 'ring', 'axle'][:n], velocity=[k * 0.5] * n,
+                                 effort=[2.0] * int(rng.integers(0, n + 1)))
+                writer.add_message(ids['/joint_states'], t, serialize_message(msg), t, k)
+            if k % 9 == 0:
+                msg = String(data='x' * int(rng.integers(0, 40)))
+                writer.add_message(ids['/text'], t - 2_000_000, serialize_message(msg), t, k)
+        writer.finish()
+
+
+@pytest.mark.parametrize('compression', [CompressionType.ZSTD, CompressionType.LZ4,
+                                         CompressionType.NONE])
+@pytest.mark.parametrize('index_types', [IndexType.ALL, IndexType.CHUNK],
+                         ids=['message-indexes', 'chunk-indexes-only'])
+def test_interleaved_topics_match_mcap_reader(tmp_path, compression, index_types):
+    path = str(tmp_path / 'interleaved.mcap')
+    write_interleaved(path, compression=compression, index_types=index_types)
+    if index_types == IndexType.CHUNK:
+        _, summary = read_summary(path)
+        assert summary.chunk_indexes and not any(
+            c.message_index_offsets for c in summary.chunk_indexes)
+    for topics in (TOPICS[:2], TOPICS, ['/text'], ['/pinion_torque', '/silent']):
+        assert fast_messages(path, topics) == mcap_reader_messages(path, topics)
+
+
+def test_chunks_without_wanted_channels_are_not_decompressed(tmp_path, monkeypatch):
+    path = str(tmp_path / 'split.mcap')
+    with open(path, 'wb') as stream:
+        writer = Writer(stream, chunk_size=10**6, compression=CompressionType.ZSTD)
+        writer.start('ros2', 'test')
+        f64 = writer.register_schema('std_msgs/msg/Float64', 'ros2msg', b'float64 data')
+        a = writer.register_channel('/pinion_speed', 'cdr', f64)
+        b = writer.register_channel('/other', 'cdr', f64)
+        for block, channel in enumerate((a, b, b, a, b)):
+            for k in range(100):
+                t = (block * 100 + k) * 1000
+                writer.add_message(channel, t, serialize_message(Float64(data=float(k))), t, k)
+            writer.flush()   # one chunk per block
+        writer.finish()
+    decompressed = []
+    original = fast_mcap.get_chunk_data_stream
+
+    def counting(chunk, validate_crc=False):
+        decompressed.append(chunk.message_start_time)
+        return original(chunk, validate_crc=validate_crc)
+
+    monkeypatch.setattr(fast_mcap, 'get_chunk_data_stream', counting)
+    read = fast_mcap.read_channels(path, ['/pinion_speed'])['/pinion_speed']
+    assert decompressed == [0, 300_000]
+    np.testing.assert_array_equal(fast_mcap.decode_float64(read),
+                                  np.concatenate([np.arange(100.0), np.arange(100.0)]))
+
+
+def _first_message_index_offset(path, channel_topic):
+    _, summary = read_summary(path)
+    cid = fast_mcap.topic_channels(summary)[channel_topic]
+    index = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)[0]
+    return index.message_index_offsets[cid]
+
+
+def test_damaged_message_index_is_a_corrupt_file(tmp_path):
+    path = tmp_path / 'interleaved.mcap'
+    write_interleaved(str(path))
+    data = bytearray(path.read_bytes())
+    at = _first_message_index_offset(str(path), '/pinion_torque')
+    # The offset of the second entry: it now points into the middle of another record.
+    entry = at + 1 + 8 + 2 + 4 + 16 + 8
+    struct.pack_into('<Q', data, entry, struct.unpack_from('<Q', data, entry)[0] + 3)
+    damaged = tmp_path / 'damaged.mcap'
+    damaged.write_bytes(bytes(data))
+    with pytest.raises(BagError, match='corrupt MCAP file .*message index'):
+        fast_mcap.read_channels(str(damaged), ['/pinion_torque'])
+
+
+def test_bundled_bags_match_mcap_reader():
+    for name in ('wltc_class3b', 'runup', 'resonance_dwell'):
+        path = str(REPO_ROOT / 'bags' / (name + '.mcap'))
+        topics = ['/pinion_speed', '/pinion_torque']
+        assert fast_messages(path, topics) == mcap_reader_messages(path, topics)
+
+
+def test_joint_state_decoder_matches_rclpy(tmp_path):
+    path = str(tmp_path / 'interleaved.mcap')
+    write_interleaved(path)
+    m = fast_mcap.read_channels(path, ['/joint_states'])['/joint_states']
+    payloads = [m.payload(i) for i in range(len(m.log_time_ns))]
+    assert len(payloads) == 500
+    for payload in payloads:
+        ours = cdr.decode_joint_state(payload)
+        ref = deserialize_message(payload, JointState)
+        assert ours.name == list(ref.name)
+        assert ours.velocity == tuple(ref.velocity)
+        assert ours.effort == tuple(ref.effort)
+        assert ours.position == tuple(ref.position)
+    kept, velocity, effort, v_missing, e_missing = cdr.joint_samples(payloads, 'ring')
+    refs = [deserialize_message(payloads[k], JointState) for k in kept.tolist()]
+    assert kept.size == sum('ring' in deserialize_message(p, JointState).name
+                            for p in payloads) > 0
+    np.testing.assert_array_equal(velocity, [r.velocity[1] for r in refs])
+    assert e_missing.tolist() == [len(r.effort) < 2 for r in refs]
+    assert not v_missing.any()
+    assert np.isnan(effort[e_missing]).all()
+
+
+def test_float64_decoder_both_byte_orders():
+    values = [0.0, -1.5, 1234.5678, 1e300]
+    little = [serialize_message(Float64(data=v)) for v in values]
+    big = [bytes((0, 0, 0, 0)) + struct.pack('>d', v) for v in values]
+    array = np.frombuffer(b''.join(little), np.uint8).reshape(len(values), 12)
+    np.testing.assert_array_equal(cdr.decode_float64(array), values)
+    np.testing.assert_array_equal(cdr.decode_float64(little), values)
+    np.testing.assert_array_equal(cdr.decode_float64(big), values)
+    with pytest.raises(cdr.CdrError):
+        cdr.decode_float64([b'\x01\x02'])
+    with pytest.raises(cdr.CdrError):
+        cdr.decode_joint_state(little[0])

@@ -1,0 +1,113 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""The offline tools run where rclpy cannot be imported, and load no hypoid_ros.ros module."""
+
+import json
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+REPO_ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+# Run in a child interpreter: a meta-path finder refuses rclpy (and the ROS message packages
+# it would bring), then the tools run and report which modules got loaded.
+_CHILD = r"""
+import importlib.abc, json, sys
+
+BLOCKED = ('rclpy', 'rosidl_runtime_py', 'std_msgs', 'sensor_msgs')
+
+
+class Refuse(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name.split('.')[0] in BLOCKED:
+            raise ImportError(f'{name} is not installed here')
+        return None
+
+
+sys.meta_path.insert(0, Refuse())
+try:
+    import rclpy  # noqa: F401
+    raise SystemExit('the import hook did not work')
+except ImportError:
+    pass
+statuses = {}
+for name, argv in json.loads(sys.argv[1]):
+    module = __import__(f'hypoid_ros.cli.{name}', fromlist=['main'])
+    statuses[' '.join([name] + argv)] = module.main(argv)
+loaded = sorted(m for m in sys.modules
+                if m.startswith('hypoid_ros.ros') or m.split('.')[0] in BLOCKED)
+print(json.dumps({'statuses': statuses, 'loaded': loaded}))
+"""
+
+
+@pytest.fixture(scope='module')
+def surface_copy(tmp_path_factory):
+    """Return a current surface file of the bundled gear pair (private copy, already built)."""
+    from hypoid_ros.paths import share_path
+    from hypoid_ros.surface.options import load_surface_options
+    from hypoid_ros.surface.store import load_or_build
+    path = tmp_path_factory.mktemp('surface') / 'gear_pair_surface.npz'
+    shutil.copy(REPO_ROOT / 'config' / 'gear_pair_surface.npz', path)
+    load_or_build(share_path('config', 'gear_pair.yaml'), str(path), True,
+                  load_surface_options(share_path('config', 'surface.yaml')))
+    return str(path)
+
+
+def _joint_state_bag(path):
+    from mcap.writer import Writer
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import JointState
+    with open(path, 'wb') as stream:
+        writer = Writer(stream, chunk_size=4000)
+        writer.start('ros2', 'test')
+        schema = writer.register_schema('sensor_msgs/msg/JointState', 'ros2msg', b'')
+        channel = writer.register_channel('/joint_states', 'cdr', schema)
+        for k in range(400):
+            t = 10**9 + k * 10**7
+            msg = JointState(name=['pinion'], velocity=[100.0 + k], effort=[200.0])
+            writer.add_message(channel, t, serialize_message(msg), t, k)
+        writer.finish()
+
+
+def test_offline_tools_without_rclpy(tmp_path, surface_copy):
+    bag = str(REPO_ROOT / 'bags' / 'runup.mcap')
+    joints = str(tmp_path / 'joints.mcap')
+    _joint_state_bag(joints)
+    cut = tmp_path / 'cut.mcap'
+    data = pathlib.Path(bag).read_bytes()
+    cut.write_bytes(data[:len(data) // 2])
+    out = str(tmp_path / 'out')
+    runs = [
+        ('analyze_cli', [bag, '--output-dir', out, '--surface', surface_copy]),
+        ('analyze_cli', [joints, '--output-dir', out, '--surface', surface_copy,
+                         '--joint-states', '/joint_states', '--no-plot']),
+        ('recover_cli', [str(cut), '-o', str(tmp_path / 'fixed.mcap')]),
+    ]
+    env = dict(os.environ)
+    proc = subprocess.run([sys.executable, '-c', _CHILD, json.dumps(runs)],
+                          capture_output=True, text=True, env=env, cwd=str(tmp_path),
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert report['loaded'] == []
+    assert list(report['statuses'].values()) == [0, 0, 0], proc.stdout + proc.stderr
+    assert (tmp_path / 'out' / 'runup_analysis.csv').stat().st_size > 100_000
+    assert (tmp_path / 'out' / 'joints_analysis.csv').read_text().count('\n') == 401
+    assert (tmp_path / 'fixed.mcap').stat().st_size > 0
