@@ -27,6 +27,9 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- The mcap Python library (PyPI: mcap); requirements.txt pins it for venv installs. -->
   <exec_depend>python3-mcap</exec_depend>
+  <!-- Fleet analysis. rosdep has no key for dask, distributed or pyarrow (rosdistro
+       rosdep/python.yaml); requirements.txt pins them (dask[distributed], pyarrow) for pip. -->
+  <exec_depend>python3-tqdm</exec_depend>
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>

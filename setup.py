@@ -31,6 +31,7 @@ CONSOLE_SCRIPTS = {
     'make_sample_bags': 'hypoid_ros.ros.make_sample_bags:main',
     'validation_report': 'hypoid_ros.validation_report:main',
     'analyze': 'hypoid_ros.cli.analyze_cli:main',
+    'make_fleet': 'hypoid_ros.fleet.synthetic:main',
 }
 
 

@@ -99,6 +99,9 @@ def test_offline_tools_without_rclpy(tmp_path, surface_copy):
         ('analyze_cli', [joints, '--output-dir', out, '--surface', surface_copy,
                          '--joint-states', '/joint_states', '--no-plot']),
         ('recover_cli', [str(cut), '-o', str(tmp_path / 'fixed.mcap')]),
+        # Fleet mode: the LocalCluster's worker processes import only what a task needs.
+        ('analyze_cli', [bag, joints, '--output-dir', str(tmp_path / 'fleet'), '--surface',
+                         surface_copy, '--no-plot', '--workers', '1', '--no-progress']),
     ]
     env = dict(os.environ)
     proc = subprocess.run([sys.executable, '-c', _CHILD, json.dumps(runs)],
@@ -107,7 +110,10 @@ def test_offline_tools_without_rclpy(tmp_path, surface_copy):
     assert proc.returncode == 0, proc.stderr
     report = json.loads(proc.stdout.strip().splitlines()[-1])
     assert report['loaded'] == []
-    assert list(report['statuses'].values()) == [0, 0, 0], proc.stdout + proc.stderr
+    assert list(report['statuses'].values()) == [0, 0, 0, 1], proc.stdout + proc.stderr
     assert (tmp_path / 'out' / 'runup_analysis.csv').stat().st_size > 100_000
     assert (tmp_path / 'out' / 'joints_analysis.csv').read_text().count('\n') == 401
     assert (tmp_path / 'fixed.mcap').stat().st_size > 0
+    # The JointState bag fails in fleet mode (no /pinion_speed): reported, not fatal.
+    assert 'fleet: 2 bags, 1 analysed, 1 failed' in proc.stdout
+    assert (tmp_path / 'fleet' / 'fleet.parquet').exists()

@@ -13,9 +13,11 @@
 # limitations under the License.
 
 """
-Offline analysis of a bag: the monitor core over its speed and torque, without DDS.
+Offline analysis of bags: the monitor core over their speed and torque, without DDS.
 
     analyze bags/wltc_class3b.mcap --output-dir out --params config/monitor.yaml
+    analyze fleet/ 'logs/*/*.mcap' --output-dir out --workers 2
+    analyze fleet/ --output-dir out --scheduler tcp://scheduler-host:8786
 
 Prints a summary (time in each resonance band, maximum K_v, warnings, contact-loss events,
 light-load time, invalid/stale/out-of-range counts) and writes ``<stem>_analysis.csv`` (one
@@ -27,7 +29,7 @@ and exit status 1 (2 for bad arguments).
 
 import argparse
 import csv
-from dataclasses import fields
+from dataclasses import dataclass, fields
 import os
 import sys
 import time
@@ -51,10 +53,12 @@ class AnalyzeError(Exception):
 
 def _parse(argv):
     parser = argparse.ArgumentParser(
-        prog='analyze', description='Run the resonance monitor over an MCAP bag, offline.')
-    parser.add_argument('bag', help='.mcap file (ros2msg schemas, cdr messages)')
-    parser.add_argument('--output-dir', default='.', help='where the CSV and PNG go '
-                        '(default: the current directory)')
+        prog='analyze', description='Run the resonance monitor over MCAP bags, offline.')
+    parser.add_argument('bags', nargs='+', metavar='BAG', help='.mcap files (ros2msg '
+                        'schemas, cdr messages), directories of them or glob patterns; '
+                        'more than one file is analysed as a fleet on Dask')
+    parser.add_argument('--output-dir', default='.', help='where the CSV, Parquet and PNG '
+                        'go (default: the current directory)')
     parser.add_argument('--params', metavar='FILE', help='monitor params YAML '
                         '(ros__parameters, the keys the node takes)')
     parser.add_argument('--speed-topic', default='/pinion_speed', help='std_msgs/Float64 '
@@ -70,7 +74,23 @@ def _parse(argv):
     parser.add_argument('--surface', metavar='FILE', help='response surface file (built '
                         'there when missing or stale)')
     parser.add_argument('--no-plot', action='store_true', help='do not write the PNG')
+    parser.add_argument('--no-parquet', action='store_true', help='do not write the '
+                        'per-sample Parquet table')
+    fleet = parser.add_argument_group('fleet (several inputs, on dask.distributed)')
+    fleet.add_argument('--scheduler', metavar='ADDRESS', help='address of a running Dask '
+                       'scheduler (e.g. tcp://10.0.0.5:8786); default: an in-process '
+                       'LocalCluster. Its workers need hypoid_ros installed and the bags at '
+                       'the same paths')
+    fleet.add_argument('--workers', type=int, metavar='N', help='LocalCluster worker '
+                       'processes (default: the CPU count)')
+    fleet.add_argument('--fleet', action='store_true', help='fleet outputs even for a '
+                       'single file')
+    fleet.add_argument('--no-progress', action='store_true', help='no progress bar')
     args = parser.parse_args(argv)
+    if args.workers is not None and args.workers < 1:
+        parser.error(f'--workers {args.workers}: must be at least 1')
+    if args.workers is not None and args.scheduler:
+        parser.error('--workers applies to the LocalCluster, not to --scheduler')
     if args.joint_name is not None and not args.joint_states:
         parser.error('--joint-name needs --joint-states')
     return args
@@ -234,21 +254,35 @@ def write_plot(path: str, result, title: str) -> None:
     plt.close(fig)
 
 
-def main(argv=None) -> int:
-    """Command line entry point; returns the exit status."""
-    args = _parse(argv)
-    try:
-        return _run(args)
-    except (AnalyzeError, BagError) as exc:
-        print(f'analyze: error: {exc}', file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        return 130
+@dataclass(frozen=True)
+class FileJob:
+    """Everything the analysis of one file needs (picklable: it travels to Dask workers)."""
+
+    monitor_config: MonitorConfig
+    node_config: NodeConfig
+    output_dir: str
+    speed_topic: str = '/pinion_speed'
+    torque_topic: str = '/pinion_torque'
+    joint_states: str = ''
+    joint_name: str = ''
+    plot: bool = True
+    parquet: bool = True
 
 
-def _run(args) -> int:
-    from hypoid_ros.monitor.offline import analyze_samples
-    from hypoid_ros.monitor.offline_summary import format_summary, summarize
+@dataclass
+class FileReport:
+    """What ``analyze_file`` found and wrote for one bag."""
+
+    path: str
+    result: object            # hypoid_ros.monitor.offline.AnalysisResult
+    summary: object           # hypoid_ros.monitor.offline_summary.Summary
+    read_s: float
+    core_s: float
+    written: list
+
+
+def job_from_args(args) -> FileJob:
+    """Build the FileJob of the command line (params file, gear pair, surface, topics)."""
     monitor_config, node_config = MonitorConfig(), NodeConfig()
     if args.params:
         monitor_config, node_config = load_params(args.params)
@@ -263,32 +297,104 @@ def _run(args) -> int:
                 joint_name=args.joint_name or node_config.joint_name)
     except ConfigError as exc:
         raise AnalyzeError(str(exc)) from None
-    if not os.path.isfile(args.bag):
-        # check_mcap gives the same answer; saying it before building a surface is kinder.
-        read_summary(args.bag)
-    inputs, read_s = read_inputs(args.bag, args, node_config)
-    surface = load_surface_for(node_config)
+    return FileJob(monitor_config, node_config, args.output_dir, args.speed_topic,
+                   args.torque_topic, args.joint_states or '', args.joint_name or '',
+                   not args.no_plot, not args.no_parquet)
+
+
+def write_parquet(path: str, result) -> None:
+    """Write the per-sample table of write_csv, typed (NaN where a value is undefined)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    names = {int(v): Level(v).name for v in Level}
+    state_text = [','.join(s) for s in result.states]
+    table = pa.table({
+        'time_s': result.t_s, 'speed_rad_s': result.speed_rad_s,
+        'torque_nm': result.torque_nm, 'kv': result.kv, 'peak_force_n': result.peak_force_n,
+        'level': pa.array([names[v] for v in result.level.tolist()]).dictionary_encode(),
+        'state': pa.array([state_text[i] for i in result.state_index.tolist()]
+                          ).dictionary_encode()})
+    pq.write_table(table, path)
+
+
+def analyze_file(path: str, job: FileJob, get_surface) -> FileReport:
+    """
+    Analyse one bag and write its outputs; the single path of serial and fleet analysis.
+
+    ``get_surface()`` returns the response surface; it is called after the bag is read, so
+    a bag that cannot be analysed is reported before any surface build. Raises
+    AnalyzeError or BagError (one line, naming the file) for a file that cannot be analysed.
+    """
+    from hypoid_ros.monitor.offline import analyze_samples
+    from hypoid_ros.monitor.offline_summary import summarize
+    inputs, read_s = read_inputs(path, job, job.node_config)
+    surface = get_surface()
     t0 = time.perf_counter()
-    result = analyze_samples(surface, monitor_config, **inputs)
+    result = analyze_samples(surface, job.monitor_config, **inputs)
     core_s = time.perf_counter() - t0
-    summary = summarize(result, surface, monitor_config)
-    stem = os.path.splitext(os.path.basename(args.bag))[0]
+    summary = summarize(result, surface, job.monitor_config)
+    stem = os.path.splitext(os.path.basename(path))[0]
+    written = []
     try:
-        os.makedirs(args.output_dir, exist_ok=True)
-        csv_path = os.path.join(args.output_dir, f'{stem}_analysis.csv')
-        write_csv(csv_path, result)
-        png_path = os.path.join(args.output_dir, f'{stem}_analysis.png')
-        if not args.no_plot:
-            write_plot(png_path, result, os.path.basename(args.bag))
+        os.makedirs(job.output_dir, exist_ok=True)
+        base = os.path.join(job.output_dir, f'{stem}_analysis')
+        write_csv(base + '.csv', result)
+        written.append(base + '.csv')
+        if job.parquet:
+            write_parquet(base + '.parquet', result)
+            written.append(base + '.parquet')
+        if job.plot:
+            write_plot(base + '.png', result, os.path.basename(path))
+            written.append(base + '.png')
     except OSError as exc:
-        raise AnalyzeError(f'{args.output_dir}: {exc.strerror or exc}') from None
-    print(format_summary(summary, f'analysis of {args.bag}'))
+        raise AnalyzeError(f'{job.output_dir}: {exc.strerror or exc}') from None
+    return FileReport(path, result, summary, read_s, core_s, written)
+
+
+def main(argv=None) -> int:
+    """Command line entry point; returns the exit status."""
+    args = _parse(argv)
+    try:
+        return _run(args)
+    except (AnalyzeError, BagError) as exc:
+        print(f'analyze: error: {exc}', file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
+
+
+def _run(args) -> int:
+    from hypoid_ros.fleet.inputs import expand_inputs, InputError
+    try:
+        paths = expand_inputs(args.bags)
+    except InputError as exc:
+        raise AnalyzeError(str(exc)) from None
+    job = job_from_args(args)
+    # One plain file: the serial analysis with its printed summary; anything else a fleet.
+    single = len(args.bags) == 1 and len(paths) == 1 and paths[0] == os.path.normpath(
+        args.bags[0]) and not os.path.isdir(args.bags[0])
+    fleet_mode = not single or args.fleet or args.scheduler or args.workers
+    if fleet_mode:
+        from hypoid_ros.fleet.runner import run_fleet_cli
+        return run_fleet_cli(paths, job, args)
+    bag = paths[0]
+    if not os.path.isfile(bag):
+        # check_mcap gives the same answer; saying it before building a surface is kinder.
+        read_summary(bag)
+    report = analyze_file(bag, job, lambda: load_surface_for(job.node_config))
+    _print_report(report)
+    return 0
+
+
+def _print_report(report: FileReport) -> None:
+    from hypoid_ros.monitor.offline_summary import format_summary
+    summary, read_s, core_s = report.summary, report.read_s, report.core_s
+    print(format_summary(summary, f'analysis of {report.path}'))
     duration = summary.end_s - summary.start_s
     speed = f', {duration / (read_s + core_s):.0f}x real time' if read_s + core_s > 0 else ''
     print(f'analysis: reading {read_s * 1e3:.1f} ms, monitor core {core_s * 1e3:.1f} ms'
           f'{speed}')
-    print(f'wrote {csv_path}' + ('' if args.no_plot else f' and {png_path}'))
-    return 0
+    print('wrote ' + ', '.join(report.written))
 
 
 if __name__ == '__main__':

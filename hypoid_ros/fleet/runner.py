@@ -1,0 +1,170 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Many bags on dask.distributed: one task per bag, each running ``analyze_file``.
+
+The tasks are ``analyze_task(path, job)``: the same ``hypoid_ros.cli.analyze_cli
+.analyze_file`` serial ``analyze`` runs, then the bag's fleet-table row
+(hypoid_ros.fleet.rows). A bag that cannot be analysed (missing, corrupt, foreign) gives a
+failed row with its one-line error; the others go on. By default the tasks run on an
+in-process ``LocalCluster`` (worker processes on 127.0.0.1, no dashboard); ``scheduler``
+points them at a running Dask scheduler instead, whose workers need hypoid_ros installed
+and the bags (and output directory) at the same paths.
+"""
+
+import dataclasses
+import os
+import sys
+import threading
+import time
+from typing import List, Optional
+
+from hypoid_ros.fleet import rows as fleet_rows
+from hypoid_ros.fleet import table as fleet_table
+
+# One surface per worker process and configuration: loaded by the first task that needs it.
+_SURFACES = {}
+_SURFACE_LOCK = threading.Lock()
+
+
+def _surface_for(node_config):
+    from hypoid_ros.cli.analyze_cli import load_surface_for
+    with _SURFACE_LOCK:
+        if node_config not in _SURFACES:
+            _SURFACES[node_config] = load_surface_for(node_config)
+        return _SURFACES[node_config]
+
+
+def output_dirs(paths: List[str], output_dir: str) -> List[str]:
+    """Per-bag output directories under ``output_dir/files`` mirroring the input tree."""
+    parents = [os.path.dirname(os.path.abspath(p)) for p in paths]
+    root = os.path.commonpath(parents) if parents else ''
+    return [os.path.join(output_dir, 'files', os.path.relpath(d, root)) for d in parents]
+
+
+def analyze_task(path: str, job) -> dict:
+    """Analyse one bag (outputs into ``job.output_dir``); return its fleet row, never raise."""
+    from hypoid_ros.bagio.mcap_reading import BagError
+    from hypoid_ros.cli.analyze_cli import analyze_file, AnalyzeError
+    t0 = time.perf_counter()
+    try:
+        report = analyze_file(path, job, lambda: _surface_for(job.node_config))
+        row = fleet_rows.fleet_row(report, job.monitor_config)
+    except (AnalyzeError, BagError) as exc:
+        row = fleet_rows.failed_row(path, str(exc))
+    except Exception as exc:  # a bug on one bag must not stop the fleet: report it there
+        text = str(exc).strip().splitlines()
+        row = fleet_rows.failed_row(
+            path, f'{type(exc).__name__}: {text[0]}' if text else type(exc).__name__)
+    row['task_s'] = time.perf_counter() - t0
+    return row
+
+
+@dataclasses.dataclass
+class FleetRun:
+    """Rows in input order and what the run took."""
+
+    rows: List[dict]
+    wall_s: float
+    workers: int
+
+    @property
+    def failed(self) -> List[dict]:
+        """Return the rows of the bags that could not be analysed."""
+        return [r for r in self.rows if r['status'] != 'ok']
+
+
+def local_cluster(workers: Optional[int] = None, processes: bool = True):
+    """
+    Start a LocalCluster of ``workers`` single-threaded workers, no dashboard.
+
+    Worker processes talk to the scheduler over loopback (127.0.0.1); with ``processes``
+    False the workers are threads of this process on Dask's in-process transport.
+    """
+    from distributed import LocalCluster
+    network = {'host': '127.0.0.1'} if processes else {}
+    return LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                        processes=processes, dashboard_address=None, **network)
+
+
+def run_fleet(paths: List[str], job, client, progress: bool = True) -> FleetRun:
+    """
+    Analyse ``paths`` on the Dask ``client``; outputs under ``job.output_dir``.
+
+    Per-bag outputs go to ``job.output_dir/files/<the bag's directory relative to the
+    inputs' common directory>``; the rows come back in the order of ``paths``.
+    """
+    from distributed import as_completed
+    from tqdm import tqdm
+    jobs = [dataclasses.replace(job, output_dir=d) for d in output_dirs(paths, job.output_dir)]
+    workers = len(client.scheduler_info(n_workers=-1).get('workers', {}))
+    t0 = time.perf_counter()
+    futures = client.map(analyze_task, paths, jobs, pure=False)
+    index = {f.key: i for i, f in enumerate(futures)}
+    rows: List[Optional[dict]] = [None] * len(paths)
+    with tqdm(total=len(paths), unit='bag', disable=not progress, file=sys.stderr) as bar:
+        for future in as_completed(futures):
+            row = future.result()
+            rows[index[future.key]] = row
+            bar.update(1)
+            if row['status'] != 'ok':
+                bar.write(f'analyze: {row["error"]}', file=sys.stderr)
+    return FleetRun(rows, time.perf_counter() - t0, workers)
+
+
+def write_fleet_outputs(run: FleetRun, output_dir: str, plot: bool = True) -> List[str]:
+    """Write the fleet table (Parquet, CSV) and, unless ``plot`` is False, the summary plot."""
+    os.makedirs(output_dir, exist_ok=True)
+    base = os.path.join(output_dir, fleet_table.FLEET_STEM)
+    written = fleet_table.write_table(run.rows, base)
+    if plot:
+        fleet_table.write_plot(run.rows, base + '_summary.png')
+        written.append(base + '_summary.png')
+    return written
+
+
+def run_fleet_cli(paths: List[str], job, args) -> int:
+    """``analyze`` with several inputs: exit status 1 when any bag failed."""
+    from distributed import Client
+    # The surface once, before any task: a build (stale or missing file) happens here and
+    # not in every worker at once.
+    _surface_for(job.node_config)
+    cluster = None
+    try:
+        if args.scheduler:
+            try:
+                client = Client(args.scheduler, timeout='30s')
+            except (OSError, TimeoutError, ValueError) as exc:
+                from hypoid_ros.cli.analyze_cli import AnalyzeError
+                raise AnalyzeError(f'--scheduler {args.scheduler}: cannot connect '
+                                   f'({type(exc).__name__}: {exc})') from None
+        else:
+            cluster = local_cluster(args.workers)
+            client = Client(cluster)
+        with client:
+            run = run_fleet(paths, job, client, progress=not args.no_progress)
+    finally:
+        if cluster is not None:
+            cluster.close()
+    written = write_fleet_outputs(run, job.output_dir)
+    ok = len(run.rows) - len(run.failed)
+    bag_s = sum(r.get('duration_s') or 0.0 for r in run.rows if r['status'] == 'ok')
+    print(f'fleet: {len(run.rows)} bags, {ok} analysed, {len(run.failed)} failed; '
+          f'{bag_s:.0f} s of bag time in {run.wall_s:.1f} s on {run.workers} workers '
+          f'({len(run.rows) / run.wall_s:.2f} bags/s)')
+    for row in run.failed:
+        print(f'  failed: {row["error"]}')
+    print('wrote ' + ', '.join(written))
+    return 1 if run.failed else 0
