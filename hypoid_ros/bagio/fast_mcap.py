@@ -54,7 +54,6 @@ _RECORD_HEAD = 1 + 8
 _MESSAGE_HEAD = 2 + 4 + 8 + 8
 _HEAD = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
                   ('sequence', '<u4'), ('log_time', '<u8'), ('publish_time', '<u8')])
-_HEAD_STEPS = np.arange(_HEAD.itemsize, dtype=np.int64)
 _INDEX_ENTRY = np.dtype([('log_time', '<u8'), ('offset', '<u8')])
 # A message's place in file order: chunk ordinal above, offset in the chunk below.
 _OFFSET_BITS = 40
@@ -82,17 +81,22 @@ class ChannelMessages(NamedTuple):
 
 
 class _Gathered:
-    """Messages of one channel collected chunk by chunk (file order)."""
+    """Messages of one channel collected chunk by chunk (file order), field by field."""
 
     def __init__(self):
-        self.heads = []
-        self.keys = []
-        self.payloads = []
+        self.log_time, self.publish_time, self.sequence = [], [], []
+        self.keys, self.payloads = [], []
 
-    def add(self, heads: np.ndarray, keys: np.ndarray, payloads) -> None:
-        self.heads.append(heads)
+    def add(self, records, keys: np.ndarray) -> None:
+        self.log_time.append(records.log_time)
+        self.publish_time.append(records.publish_time)
+        self.sequence.append(records.sequence)
         self.keys.append(keys)
-        self.payloads.append(payloads)
+        self.payloads.append(records.payloads)
+
+    def column(self, name: str, dtype) -> np.ndarray:
+        pieces = getattr(self, name)
+        return np.concatenate(pieces) if pieces else np.zeros(0, dtype)
 
 
 def _message_index(blob: bytes, pos: int, channel: int) -> np.ndarray:
@@ -130,35 +134,69 @@ def _walk_offsets(data: bytes, channels: frozenset) -> Dict[int, list]:
     return out
 
 
-def _gather(data: bytes, buf: np.ndarray, offsets: np.ndarray, channel: int, log_time):
-    """
-    Record heads and payloads of one channel's messages at ``offsets`` of a chunk.
+def _at_every_byte(data: bytes, dtype: np.dtype) -> np.ndarray:
+    """Return a read-only view of ``data`` with a ``dtype`` item at every byte."""
+    count = len(data) - dtype.itemsize + 1
+    if count <= 0:
+        return np.zeros(0, dtype)
+    return np.ndarray(shape=(count,), dtype=dtype, buffer=data, strides=(1,))
 
-    ``log_time``: the message index's times (checked against the records) or None.
+
+def _field(data: bytes, starts: np.ndarray, dtype: str) -> np.ndarray:
+    """
+    Return the ``dtype`` values at byte offsets ``starts`` of ``data``, contiguous.
+
+    One fancy index over a view with an item at every byte copies them out in a single C
+    loop, whatever lies between them; the items are opaque (``V<size>``), which numpy
+    copies with memcpy, then viewed as ``dtype``.
+    """
+    dtype = np.dtype(dtype)
+    raw = _at_every_byte(data, np.dtype(f'V{dtype.itemsize}'))[starts]
+    return raw.view(dtype)
+
+
+class _Records(NamedTuple):
+    """The fields of some Message records of one chunk."""
+
+    log_time: np.ndarray
+    publish_time: np.ndarray
+    sequence: np.ndarray
+    payloads: object
+
+
+def _gather(data: bytes, offsets: np.ndarray, channel: int, log_time) -> _Records:
+    """
+    Gather one channel's Message records at ``offsets`` of a decompressed chunk.
+
+    ``log_time``: the message index's times, checked against the records, or None. Raises
+    BagError where the records are not what the index says.
     """
     if offsets.size and int(offsets.max()) + _HEAD.itemsize > len(data):
         raise BagError('message index points past the end of its chunk')
-    heads = buf[offsets[:, None] + _HEAD_STEPS].view(_HEAD).ravel()
-    lengths = heads['length']
-    if ((heads['opcode'] != _OP_MESSAGE).any() or (heads['channel'] != channel).any()
+    opcode = np.frombuffer(data, np.uint8)[offsets]
+    lengths = _field(data, offsets + 1, '<u8')
+    channels = _field(data, offsets + 9, '<u2')
+    times = _field(data, offsets + 15, '<u8')
+    if ((opcode != _OP_MESSAGE).any() or (channels != channel).any()
             or (lengths < _MESSAGE_HEAD).any()
             or (offsets.size and int((offsets + _RECORD_HEAD + lengths).max()) > len(data))
-            or (log_time is not None and (heads['log_time'] != log_time).any())):
+            or (log_time is not None and (times != log_time).any())):
         raise BagError(f'message index of channel {channel} does not match its records')
-    starts = offsets + _HEAD.itemsize
     sizes = lengths - _MESSAGE_HEAD
+    starts = offsets + _HEAD.itemsize
     if sizes.size == 0 or bool((sizes == sizes[0]).all()):
         width = int(sizes[0]) if sizes.size else 0
-        payloads = buf[starts[:, None] + np.arange(width, dtype=np.int64)]
+        payloads = (_field(data, starts, f'V{width}').view(np.uint8).reshape(-1, width)
+                    if width else np.zeros((offsets.size, 0), np.uint8))
     else:
         payloads = [data[s:s + n] for s, n in zip(starts.tolist(), sizes.tolist())]
-    return heads, payloads
+    return _Records(times, _field(data, offsets + 23, '<u8'), _field(data, offsets + 11, '<u4'),
+                    payloads)
 
 
 def _chunk_messages(data: bytes, blob: bytes, index, ordinal: int, wanted: frozenset,
                     out: Dict[int, _Gathered]) -> None:
     """Add the wanted channels' messages of one decompressed chunk to ``out``."""
-    buf = np.frombuffer(data, dtype=np.uint8)
     if index.message_index_offsets:
         located = {}
         for cid in wanted.intersection(index.message_index_offsets):
@@ -174,8 +212,7 @@ def _chunk_messages(data: bytes, blob: bytes, index, ordinal: int, wanted: froze
             order = np.argsort(offsets, kind='stable')
             offsets = offsets[order]
             log_time = None if log_time is None else log_time[order]
-        heads, payloads = _gather(data, buf, offsets, cid, log_time)
-        out[cid].add(heads, base + offsets, payloads)
+        out[cid].add(_gather(data, offsets, cid, log_time), base + offsets)
 
 
 def _read_chunks(path: str, summary, wanted: frozenset) -> Dict[int, _Gathered]:
@@ -218,26 +255,33 @@ def _assemble(gathered: Dict[int, _Gathered]) -> Dict[int, tuple]:
     """
     columns = {}
     for cid, g in gathered.items():
-        heads = np.concatenate(g.heads) if g.heads else np.zeros(0, _HEAD)
-        keys = np.concatenate(g.keys) if g.keys else np.zeros(0, np.int64)
-        log_time = heads['log_time']
+        log_time = g.column('log_time', np.uint64)
+        publish = g.column('publish_time', np.uint64)
+        sequence = g.column('sequence', np.uint32)
+        keys = g.column('keys', np.int64)
         order = None
         if log_time.size > 1 and not bool((log_time[1:] >= log_time[:-1]).all()):
             order = np.argsort(log_time, kind='stable')   # keys are in file order already
-            heads, keys = heads[order], keys[order]
-        columns[cid] = (heads, keys, _payload_column(g.payloads, order))
+            log_time, publish, sequence, keys = (
+                log_time[order], publish[order], sequence[order], keys[order])
+        columns[cid] = (log_time, publish, sequence, keys,
+                        _payload_column(g.payloads, order))
     # Rank: the position in the merged order (log time, then file position) of all channels.
-    log_all = np.concatenate([c[0]['log_time'] for c in columns.values()] or [np.zeros(0)])
-    key_all = np.concatenate([c[1] for c in columns.values()] or [np.zeros(0, np.int64)])
-    merged = np.lexsort((key_all, log_all))
+    log_all = np.concatenate([c[0] for c in columns.values()] or [np.zeros(0, np.uint64)])
+    key_all = np.concatenate([c[3] for c in columns.values()] or [np.zeros(0, np.int64)])
+    # File order first (a merge of per-channel sorted runs, which a stable sort does in
+    # linear time), then a stable sort by log time, skipped when already in order.
+    merged = np.argsort(key_all, kind='stable')
+    log_file = log_all[merged]
+    if log_file.size > 1 and not bool((log_file[1:] >= log_file[:-1]).all()):
+        merged = merged[np.argsort(log_file, kind='stable')]
     rank_all = np.empty(merged.size, dtype=np.int64)
     rank_all[merged] = np.arange(merged.size, dtype=np.int64)
     result = {}
     start = 0
-    for cid, (heads, keys, payloads) in columns.items():
-        n = heads.size
-        result[cid] = (heads['log_time'].copy(), heads['publish_time'].copy(),
-                       heads['sequence'].copy(), rank_all[start:start + n], payloads)
+    for cid, (log_time, publish, sequence, _, payloads) in columns.items():
+        n = log_time.size
+        result[cid] = (log_time, publish, sequence, rank_all[start:start + n], payloads)
         start += n
     return result
 

@@ -1,0 +1,225 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Reading speed and torque from MCAP: the chunk-indexed reader against the floor and baselines.
+
+For each file, in the same run (best of ``--repeat``):
+
+- floor: the summary read, then the chunks that hold /pinion_speed or /pinion_torque read
+  and decompressed (zstd/lz4 as the mcap library does it), nothing parsed, no CRC;
+- new: ``hypoid_ros.bagio.fast_mcap.read_channels`` and ``decode_float64`` (CRC-checked);
+- old: the run-slicing reader this package had before (legacy_fast_mcap.py);
+- mcap: ``mcap.reader.make_reader(..., validate_crcs=True).iter_messages`` over the two
+  topics, keeping log times, a digest of the payloads and the topic order, against which
+  the new reader's output is checked (same values, same order).
+
+Files: the bundled bags (one topic per run of records), a node log recorded by the demo
+(topics interleaved; ``--node-log``, else the newest ``out/demo/mcap/*.mcap``, else the
+demo is run into a temporary directory) and a synthetic 1 kHz node log (``--hours``,
+default 1; written once to the temporary directory, see node_log.py). The peak RSS of a
+process that only reads the synthetic log with the new reader is measured in a child.
+
+Run from the repository root: ``bash run.sh exec python test/benchmarks/bench_reader.py``
+"""
+
+import argparse
+import array
+import glob
+import hashlib
+import io
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from hypoid_ros.bagio import fast_mcap  # noqa: E402
+from hypoid_ros.bagio.mcap_reading import read_summary  # noqa: E402
+import legacy_fast_mcap  # noqa: E402, I100
+from mcap.data_stream import ReadDataStream  # noqa: E402
+from mcap.reader import make_reader  # noqa: E402
+from mcap.records import Chunk  # noqa: E402
+import numpy as np  # noqa: E402
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+TOPICS = ('/pinion_speed', '/pinion_torque')
+CACHE = os.path.join(tempfile.gettempdir(), 'hypoid_ros_bench')
+TARGET = 2.0
+
+
+def floor_seconds(path):
+    """Read the summary and the wanted chunks, decompress them; return the seconds."""
+    import lz4.frame
+    import zstandard
+    t0 = time.perf_counter()
+    _, summary = read_summary(path)
+    channels = fast_mcap.topic_channels(summary)
+    wanted = {channels[t] for t in TOPICS}
+    with open(path, 'rb') as stream:
+        for index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
+            if index.message_index_offsets and wanted.isdisjoint(index.message_index_offsets):
+                continue
+            stream.seek(index.chunk_start_offset)
+            blob = stream.read(index.chunk_length + index.message_index_length)
+            chunk = Chunk.read(ReadDataStream(io.BytesIO(memoryview(blob)[9:])))
+            if chunk.compression == 'zstd':
+                zstandard.decompress(chunk.data, chunk.uncompressed_size)
+            elif chunk.compression == 'lz4':
+                lz4.frame.decompress(chunk.data)
+    return time.perf_counter() - t0
+
+
+def read_with(module, path):
+    """Speed and torque values and the arrival order (0 speed, 1 torque) via ``module``."""
+    read = module.read_channels(path, TOPICS)
+    s, q = read[TOPICS[0]], read[TOPICS[1]]
+    kinds = np.concatenate([np.zeros(s.rank.size, np.int8), np.ones(q.rank.size, np.int8)])
+    order = kinds[np.argsort(np.concatenate([s.rank, q.rank]), kind='stable')]
+    return read, fast_mcap.decode_float64(s), fast_mcap.decode_float64(q), order
+
+
+def mcap_reference(path):
+    """Log times, payload digests and topic order from the mcap library's reader."""
+    times = {t: array.array('Q') for t in TOPICS}
+    digests = {t: hashlib.sha256() for t in TOPICS}
+    order = array.array('b')
+    kind = {t: i for i, t in enumerate(TOPICS)}
+    t0 = time.perf_counter()
+    with open(path, 'rb') as stream:
+        for _, channel, message in make_reader(stream, validate_crcs=True).iter_messages(
+                topics=list(TOPICS), log_time_order=True):
+            times[channel.topic].append(message.log_time)
+            digests[channel.topic].update(message.data)
+            order.append(kind[channel.topic])
+    return time.perf_counter() - t0, times, digests, order
+
+
+def check_same(read, order, reference):
+    """Assert the new reader gave the mcap reader's messages, in its order."""
+    _, times, digests, ref_order = reference
+    for topic in TOPICS:
+        m = read[topic]
+        assert np.array_equal(m.log_time_ns, np.frombuffer(times[topic], np.uint64)), topic
+        payloads = m.payloads if isinstance(m.payloads, np.ndarray) else None
+        digest = hashlib.sha256(payloads.tobytes() if payloads is not None
+                                else b''.join(m.payloads))
+        assert digest.digest() == digests[topic].digest(), topic
+    assert np.array_equal(order, np.frombuffer(ref_order, np.int8))
+
+
+def best(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def node_log_path(given):
+    if given:
+        return given
+    found = sorted(glob.glob(os.path.join(REPO, 'out', 'demo', 'mcap', '*.mcap')),
+                   key=os.path.getmtime)
+    if found:
+        return found[-1]
+    out = os.path.join(CACHE, 'demo')
+    subprocess.run([sys.executable, '-m', 'hypoid_ros.demo', '--output-dir', out],
+                   check=True, stdout=subprocess.DEVNULL)
+    return sorted(glob.glob(os.path.join(out, 'mcap', '*.mcap')))[-1]
+
+
+def synthetic_log(hours):
+    import node_log
+    path = os.path.join(CACHE, f'node_log_1000hz_{hours * 3600:.0f}s.mcap')
+    if not os.path.exists(path):
+        os.makedirs(CACHE, exist_ok=True)
+        print(f'writing {path} (once) ...', flush=True)
+        node_log.write_node_log(path, hours * 3600.0)
+    return path
+
+
+def peak_rss_mib():
+    """Return the VmHWM of this process (ru_maxrss keeps the parent's across exec)."""
+    with open('/proc/self/status') as stream:
+        for line in stream:
+            if line.startswith('VmHWM:'):
+                return int(line.split()[1]) / 1024.0
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def rss_child(path):
+    """Print the peak RSS [MiB] after the imports and after reading, and the output size."""
+    before = peak_rss_mib()
+    read, speeds, torques, order = read_with(fast_mcap, path)
+    after = peak_rss_mib()
+    arrays = [speeds, torques, order] + [a for m in read.values() for a in (
+        m.log_time_ns, m.publish_time_ns, m.sequence, m.rank, m.payloads)]
+    print(f'{before:.1f} {after:.1f} {sum(a.nbytes for a in arrays) / 2**20:.1f}')
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
+    parser.add_argument('--repeat', type=int, default=3)
+    parser.add_argument('--node-log', help='a node log to use (default: see above)')
+    parser.add_argument('--hours', type=float, default=1.0, help='synthetic log length')
+    parser.add_argument('--full', action='store_true', help='also time the old and the mcap '
+                        'reader on files over 50 MB (about 15 min each on the 1-hour log)')
+    parser.add_argument('--rss-child', help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.rss_child:
+        rss_child(args.rss_child)
+        return
+    files = [('bag ' + n, os.path.join(REPO, 'bags', n + '.mcap'))
+             for n in ('wltc_class3b', 'runup', 'resonance_dwell')]
+    files.append(('node log (demo)', node_log_path(args.node_log)))
+    files.append(('node log 1 kHz 3 min', synthetic_log(0.05)))
+    files.append((f'node log 1 kHz {args.hours:g} h', synthetic_log(args.hours)))
+    print(f'{"file":24} {"MB":>7} {"messages":>9} {"floor s":>8} {"new s":>8} '
+          f'{"old s":>8} {"mcap s":>8} {"new/floor":>9} {"old/new":>8} {"mcap/new":>8}')
+    worst = 0.0
+    for label, path in files:
+        big = os.path.getsize(path) > 50e6
+        repeat = 1 if big else args.repeat
+        floor_s = min(floor_seconds(path) for _ in range(repeat))
+        new_s = best(lambda: read_with(fast_mcap, path), repeat)
+        read, speeds, torques, order = read_with(fast_mcap, path)
+        count = speeds.size + torques.size
+        worst = max(worst, new_s / floor_s)
+        line = (f'{label:24} {os.path.getsize(path) / 1e6:7.1f} {count:9d} {floor_s:8.3f} '
+                f'{new_s:8.3f}')
+        if big and not args.full:
+            print(line + f' {"--full":>8} {"--full":>8} {new_s / floor_s:9.2f}', flush=True)
+            continue
+        old_s = best(lambda: read_with(legacy_fast_mcap, path), 1 if big else repeat)
+        reference = mcap_reference(path)
+        check_same(read, order, reference)
+        print(line + f' {old_s:8.3f} {reference[0]:8.3f} {new_s / floor_s:9.2f} '
+              f'{old_s / new_s:8.1f} {reference[0] / new_s:8.1f}', flush=True)
+    proc = subprocess.run([sys.executable, __file__, '--rss-child', files[-1][1]],
+                          capture_output=True, text=True, check=True)
+    before, after, output = (float(x) for x in proc.stdout.split())
+    print(f'peak RSS reading {files[-1][0]}: {after:.0f} MiB ({before:.0f} MiB after the '
+          f'imports; output arrays {output:.0f} MiB)')
+    print(f'worst new/floor: {worst:.2f} (target <= {TARGET:g}): '
+          f'{"met" if worst <= TARGET else "NOT met"}; messages: speed + torque read; '
+          "new results checked equal to the mcap reader's where it ran")
+
+
+if __name__ == '__main__':
+    main()
