@@ -32,6 +32,7 @@ CONSOLE_SCRIPTS = {
     'validation_report': 'hypoid_ros.validation_report:main',
     'analyze': 'hypoid_ros.cli.analyze_cli:main',
     'make_fleet': 'hypoid_ros.fleet.synthetic:main',
+    'rating': 'hypoid_ros.rating.cli:main',
 }
 
 
@@ -50,6 +51,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         share('config', '*.yaml'),
         share('config', '*.npz'),
+        share(os.path.join('config', 'rating'), '*.yaml'),
         share('launch', '*.launch.py'),
         share('bags', '*'),
     ],

@@ -24,6 +24,8 @@ import sysconfig
 
 import pytest
 
+pytestmark = pytest.mark.process
+
 ROOT = Path(__file__).resolve().parents[1]
 PKG = 'hypoid_ros'
 COPY_IGNORE = shutil.ignore_patterns(
@@ -52,10 +54,6 @@ def colcon_install(tmp_path_factory):
         cwd=workspace, capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stdout + result.stderr
     return workspace / 'install'
-
-
-def test_console_scripts_declared():
-    assert 'report' in console_scripts()
 
 
 def test_install_layout(colcon_install):

@@ -24,6 +24,7 @@ import sys
 
 import pytest
 
+pytestmark = pytest.mark.process
 REPO_ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 # Run in a child interpreter: a meta-path finder refuses rclpy (and the ROS message packages

@@ -28,6 +28,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 
+pytestmark = pytest.mark.unit
 REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
 TOPICS = ['/pinion_speed', '/pinion_torque', '/joint_states', '/text']
 

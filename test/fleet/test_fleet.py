@@ -70,6 +70,7 @@ def _args(argv):
     return analyze_cli._parse(argv)
 
 
+@pytest.mark.unit
 def test_expand_inputs(fleet_dir, tmp_path):
     bags, paths = fleet_dir
     found = inputs.expand_inputs([str(bags)])
@@ -85,6 +86,7 @@ def test_expand_inputs(fleet_dir, tmp_path):
         inputs.expand_inputs([str(tmp_path / '*.mcap')])
 
 
+@pytest.mark.unit
 def test_synthetic_fleet_scales_the_bundled_cycles(fleet_dir):
     bags, paths = fleet_dir
     assert [os.path.relpath(p, bags) for p in paths] == [
@@ -126,6 +128,7 @@ def _same_row(a, b):
         assert x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y)), key
 
 
+@pytest.mark.unit
 def test_fleet_equals_serial_analyze(fleet_dir, surface_path, tmp_path):
     from distributed import Client
     bags, paths = fleet_dir
@@ -165,6 +168,7 @@ def test_fleet_equals_serial_analyze(fleet_dir, surface_path, tmp_path):
                 repr(kv) == csv_rows[k]['kv'])
 
 
+@pytest.mark.unit
 def test_runup_distance_and_row(fleet_dir, surface_path, tmp_path):
     row = _serial(share_path('bags', 'runup.mcap'), tmp_path, surface_path)
     # 0 -> 10,000 rpm linearly in 200 s: 200 s * 523.6 rad/s mean * r / i, less half a
@@ -181,6 +185,8 @@ def test_runup_distance_and_row(fleet_dir, surface_path, tmp_path):
     assert sum(v for k, v in row.items() if k.startswith('band_')) > 30.0
 
 
+# Worker processes of a LocalCluster on 127.0.0.1.
+@pytest.mark.process
 def test_cli_fleet_outputs_and_exit_status(fleet_dir, surface_path, tmp_path, capsys):
     bags, paths = fleet_dir
     out = tmp_path / 'out'
@@ -201,6 +207,7 @@ def test_cli_fleet_outputs_and_exit_status(fleet_dir, surface_path, tmp_path, ca
     assert status == 0
 
 
+@pytest.mark.unit
 def test_bad_fleet_arguments(capsys):
     with pytest.raises(SystemExit) as exc:
         analyze_cli.main(['a.mcap', '--workers', '0'])
