@@ -15,10 +15,11 @@
 """
 Decoding of the two message types offline analysis reads, without rclpy.
 
-Payloads are plain CDR (XCDR1) as ROS 2's rmw writes them: a 4-byte encapsulation header
-(``00 01`` little-endian, ``00 00`` big-endian, then two option bytes), then the fields,
-each aligned to its own size counted from the end of the header (OMG DDS-XTypes 1.3, 7.4.3;
-doubles on 8). A payload that does not decode raises CdrError.
+Payloads are plain CDR (XCDR version 1) as ROS 2's rmw writes them: a 4-byte encapsulation
+header, the representation identifier (``00 01`` CDR little-endian, ``00 00`` CDR
+big-endian; OMG DDSI-RTPS 2.5, section 10) and two option bytes, then the fields, each
+aligned to its own size counted from the end of that header (doubles on 8; OMG DDS-XTypes
+1.3, section 7.4, data representation). A payload that does not decode raises CdrError.
 """
 
 import struct

@@ -55,8 +55,6 @@ _MESSAGE_HEAD = 2 + 4 + 8 + 8
 _HEAD = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
                   ('sequence', '<u4'), ('log_time', '<u8'), ('publish_time', '<u8')])
 _INDEX_ENTRY = np.dtype([('log_time', '<u8'), ('offset', '<u8')])
-# A message's place in file order: chunk ordinal above, offset in the chunk below.
-_OFFSET_BITS = 40
 _ERRORS = _DECODE_ERRORS + (ZstdError,)
 CDR_LE_HEADER = cdr.CDR_LE_HEADER
 
@@ -80,18 +78,27 @@ class ChannelMessages(NamedTuple):
         return bytes(p[i]) if isinstance(p, np.ndarray) else p[i]
 
 
+class _FileOrder:
+    """How many wanted messages came before (file order); whether log times kept up."""
+
+    def __init__(self):
+        self.count = 0
+        self.last_log_time = 0
+        self.log_ordered = True
+
+
 class _Gathered:
     """Messages of one channel collected chunk by chunk (file order), field by field."""
 
     def __init__(self):
         self.log_time, self.publish_time, self.sequence = [], [], []
-        self.keys, self.payloads = [], []
+        self.file_rank, self.payloads = [], []
 
-    def add(self, records, keys: np.ndarray) -> None:
+    def add(self, records, file_rank: np.ndarray) -> None:
         self.log_time.append(records.log_time)
         self.publish_time.append(records.publish_time)
         self.sequence.append(records.sequence)
-        self.keys.append(keys)
+        self.file_rank.append(file_rank)
         self.payloads.append(records.payloads)
 
     def column(self, name: str, dtype) -> np.ndarray:
@@ -194,8 +201,8 @@ def _gather(data: bytes, offsets: np.ndarray, channel: int, log_time) -> _Record
                     payloads)
 
 
-def _chunk_messages(data: bytes, blob: bytes, index, ordinal: int, wanted: frozenset,
-                    out: Dict[int, _Gathered]) -> None:
+def _chunk_messages(data: bytes, blob: bytes, index, wanted: frozenset,
+                    out: Dict[int, _Gathered], seen: _FileOrder) -> None:
     """Add the wanted channels' messages of one decompressed chunk to ``out``."""
     if index.message_index_offsets:
         located = {}
@@ -206,20 +213,38 @@ def _chunk_messages(data: bytes, blob: bytes, index, ordinal: int, wanted: froze
     else:
         located = {cid: (np.array(offs, dtype=np.int64), None)
                    for cid, offs in _walk_offsets(data, wanted).items()}
-    base = np.int64(ordinal) << _OFFSET_BITS
+    gathered = {}
     for cid, (offsets, log_time) in located.items():
         if offsets.size > 1 and not bool((offsets[1:] > offsets[:-1]).all()):
             order = np.argsort(offsets, kind='stable')
             offsets = offsets[order]
             log_time = None if log_time is None else log_time[order]
-        out[cid].add(_gather(data, offsets, cid, log_time), base + offsets)
+        gathered[cid] = (offsets, _gather(data, offsets, cid, log_time))
+    # File-order ranks of this chunk's wanted messages: a sort of a chunk's offsets, in
+    # cache; and whether log times still rise in file order (then no global sort is due).
+    offsets = np.concatenate([o for o, _ in gathered.values()] or [np.zeros(0, np.int64)])
+    order = np.argsort(offsets, kind='stable')
+    local = np.empty(order.size, dtype=np.int64)
+    local[order] = np.arange(seen.count, seen.count + order.size, dtype=np.int64)
+    if order.size:
+        log_file = np.concatenate([r.log_time for _, r in gathered.values()])[order]
+        if seen.log_ordered and (int(log_file[0]) < seen.last_log_time or not bool(
+                (log_file[1:] >= log_file[:-1]).all())):
+            seen.log_ordered = False
+        seen.last_log_time = int(log_file[-1])
+    start = 0
+    for cid, (chunk_offsets, records) in gathered.items():
+        out[cid].add(records, local[start:start + chunk_offsets.size])
+        start += chunk_offsets.size
+    seen.count += order.size
 
 
 def _read_chunks(path: str, summary, wanted: frozenset) -> Dict[int, _Gathered]:
     out = {cid: _Gathered() for cid in wanted}
+    seen = _FileOrder()
     indexes = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
     with open(path, 'rb') as stream:
-        for ordinal, index in enumerate(indexes):
+        for index in indexes:
             if index.message_index_offsets and wanted.isdisjoint(index.message_index_offsets):
                 continue
             stream.seek(index.chunk_start_offset)
@@ -234,8 +259,8 @@ def _read_chunks(path: str, summary, wanted: frozenset) -> Dict[int, _Gathered]:
             # Decompression and the CRC check are the mcap library's own (the same as
             # mcap_reading.iter_messages with validate_crcs).
             reader, length = get_chunk_data_stream(chunk, validate_crc=True)
-            _chunk_messages(reader.read(length), blob, index, ordinal, wanted, out)
-    return out
+            _chunk_messages(reader.read(length), blob, index, wanted, out, seen)
+    return out, seen
 
 
 def _payload_column(pieces: list, order: np.ndarray):
@@ -247,10 +272,12 @@ def _payload_column(pieces: list, order: np.ndarray):
     return flat if order is None else [flat[i] for i in order.tolist()]
 
 
-def _assemble(gathered: Dict[int, _Gathered]) -> Dict[int, tuple]:
+def _assemble(gathered: Dict[int, _Gathered], seen: _FileOrder) -> Dict[int, tuple]:
     """
     Put each channel's messages into log-time order and rank them across channels.
 
+    The rank is the position in the merged order: log time, ties in file order. When log
+    times rise in file order (the usual recording) that is the file-order rank itself.
     Returns {channel id: (log, publish, sequence, rank, payloads)}.
     """
     columns = {}
@@ -258,32 +285,22 @@ def _assemble(gathered: Dict[int, _Gathered]) -> Dict[int, tuple]:
         log_time = g.column('log_time', np.uint64)
         publish = g.column('publish_time', np.uint64)
         sequence = g.column('sequence', np.uint32)
-        keys = g.column('keys', np.int64)
+        file_rank = g.column('file_rank', np.int64)
         order = None
         if log_time.size > 1 and not bool((log_time[1:] >= log_time[:-1]).all()):
-            order = np.argsort(log_time, kind='stable')   # keys are in file order already
-            log_time, publish, sequence, keys = (
-                log_time[order], publish[order], sequence[order], keys[order])
-        columns[cid] = (log_time, publish, sequence, keys,
+            order = np.argsort(log_time, kind='stable')   # file order within the channel
+            log_time, publish, sequence, file_rank = (
+                log_time[order], publish[order], sequence[order], file_rank[order])
+        columns[cid] = (log_time, publish, sequence, file_rank,
                         _payload_column(g.payloads, order))
-    # Rank: the position in the merged order (log time, then file position) of all channels.
-    log_all = np.concatenate([c[0] for c in columns.values()] or [np.zeros(0, np.uint64)])
-    key_all = np.concatenate([c[3] for c in columns.values()] or [np.zeros(0, np.int64)])
-    # File order first (a merge of per-channel sorted runs, which a stable sort does in
-    # linear time), then a stable sort by log time, skipped when already in order.
-    merged = np.argsort(key_all, kind='stable')
-    log_file = log_all[merged]
-    if log_file.size > 1 and not bool((log_file[1:] >= log_file[:-1]).all()):
-        merged = merged[np.argsort(log_file, kind='stable')]
-    rank_all = np.empty(merged.size, dtype=np.int64)
-    rank_all[merged] = np.arange(merged.size, dtype=np.int64)
-    result = {}
-    start = 0
-    for cid, (log_time, publish, sequence, _, payloads) in columns.items():
-        n = log_time.size
-        result[cid] = (log_time, publish, sequence, rank_all[start:start + n], payloads)
-        start += n
-    return result
+    if not seen.log_ordered:
+        log_file = np.empty(seen.count, dtype=np.uint64)
+        for log_time, _, _, file_rank, _ in columns.values():
+            log_file[file_rank] = log_time
+        rank_of = np.empty(seen.count, dtype=np.int64)
+        rank_of[np.argsort(log_file, kind='stable')] = np.arange(seen.count, dtype=np.int64)
+        columns = {cid: (c[0], c[1], c[2], rank_of[c[3]], c[4]) for cid, c in columns.items()}
+    return columns
 
 
 def _general(path: str, summary, topics: Dict[str, int]) -> Dict[str, ChannelMessages]:
@@ -331,7 +348,7 @@ def read_channels(path: str, topics: Iterable[str], summary=None) -> Dict[str, C
     if not summary.chunk_indexes:
         return _general(path, summary, {t: available[t] for t in topics})
     try:
-        assembled = _assemble(_read_chunks(path, summary, frozenset(wanted)))
+        assembled = _assemble(*_read_chunks(path, summary, frozenset(wanted)))
     except BagError as exc:
         raise BagError(f'{path}: corrupt MCAP file ({exc})') from None
     except _ERRORS as exc:
@@ -343,6 +360,19 @@ def read_channels(path: str, topics: Iterable[str], summary=None) -> Dict[str, C
         out[topic] = ChannelMessages(topic, schema.name if schema else '', log_time, publish,
                                      sequence, rank, payloads)
     return out
+
+
+def arrival_kinds(*channels: ChannelMessages) -> np.ndarray:
+    """
+    Return which channel (0, 1, ...) each message of the merged log-time order came from.
+
+    ``channels``: all the channels one ``read_channels`` call returned (their ranks are a
+    permutation of 0..N-1), so one scatter gives the order, no sort.
+    """
+    kinds = np.empty(sum(c.rank.size for c in channels), dtype=np.int8)
+    for k, c in enumerate(channels):
+        kinds[c.rank] = k
+    return kinds
 
 
 def decode_float64(messages: ChannelMessages) -> np.ndarray:

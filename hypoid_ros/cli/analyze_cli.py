@@ -188,11 +188,9 @@ def read_inputs(path: str, args, node_config: NodeConfig):
         # The node's clock: integer nanoseconds times 1e-9, as MonitorNode computes it.
         speed_times = s.log_time_ns.astype(np.float64) * 1e-9
         torque_times = q.log_time_ns.astype(np.float64) * 1e-9
-        ranks = np.concatenate([s.rank, q.rank])
-        kinds = np.concatenate([np.zeros(s.rank.size, np.int8), np.ones(q.rank.size, np.int8)])
         inputs = dict(speed_times=speed_times, speeds=fast_mcap.decode_float64(s),
                       torque_times=torque_times, torques=fast_mcap.decode_float64(q),
-                      order=kinds[np.argsort(ranks, kind='stable')])
+                      order=fast_mcap.arrival_kinds(s, q))
     return inputs, time.perf_counter() - t0
 
 

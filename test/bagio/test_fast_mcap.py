@@ -195,3 +195,16 @@ def test_float64_decoder_both_byte_orders():
         cdr.decode_float64([b'\x01\x02'])
     with pytest.raises(cdr.CdrError):
         cdr.decode_joint_state(little[0])
+
+
+def test_arrival_kinds_is_the_merged_order(tmp_path):
+    path = str(tmp_path / 'interleaved.mcap')
+    write_interleaved(path)
+    read = fast_mcap.read_channels(path, ['/pinion_speed', '/text', '/pinion_torque'])
+    channels = list(read.values())
+    ranks = np.concatenate([c.rank for c in channels])
+    kinds = np.concatenate([np.full(c.rank.size, k, np.int8) for k, c in enumerate(channels)])
+    expected = kinds[np.argsort(ranks, kind='stable')]
+    np.testing.assert_array_equal(fast_mcap.arrival_kinds(*channels), expected)
+    reference = [t for t, *_ in mcap_reader_messages(path, list(read))]
+    assert [channels[k].topic for k in expected.tolist()] == reference

@@ -88,9 +88,8 @@ def read_with(module, path):
     """Speed and torque values and the arrival order (0 speed, 1 torque) via ``module``."""
     read = module.read_channels(path, TOPICS)
     s, q = read[TOPICS[0]], read[TOPICS[1]]
-    kinds = np.concatenate([np.zeros(s.rank.size, np.int8), np.ones(q.rank.size, np.int8)])
-    order = kinds[np.argsort(np.concatenate([s.rank, q.rank]), kind='stable')]
-    return read, fast_mcap.decode_float64(s), fast_mcap.decode_float64(q), order
+    return read, fast_mcap.decode_float64(s), fast_mcap.decode_float64(q), \
+        fast_mcap.arrival_kinds(s, q)
 
 
 def mcap_reference(path):
@@ -206,7 +205,8 @@ def main():
         if big and not args.full:
             print(line + f' {"--full":>8} {"--full":>8} {new_s / floor_s:9.2f}', flush=True)
             continue
-        old_s = best(lambda: read_with(legacy_fast_mcap, path), 1 if big else repeat)
+        slow = os.path.getsize(path) > 10e6   # the old reader takes ~1 s per MB there
+        old_s = best(lambda: read_with(legacy_fast_mcap, path), 1 if slow else repeat)
         reference = mcap_reference(path)
         check_same(read, order, reference)
         print(line + f' {old_s:8.3f} {reference[0]:8.3f} {new_s / floor_s:9.2f} '
