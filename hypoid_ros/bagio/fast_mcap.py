@@ -102,8 +102,11 @@ class _Gathered:
         self.payloads.append(records.payloads)
 
     def column(self, name: str, dtype) -> np.ndarray:
+        """Join the pieces of one field and let them go (peak memory: one field twice)."""
         pieces = getattr(self, name)
-        return np.concatenate(pieces) if pieces else np.zeros(0, dtype)
+        joined = np.concatenate(pieces) if pieces else np.zeros(0, dtype)
+        pieces.clear()
+        return joined
 
 
 def _message_index(blob: bytes, pos: int, channel: int) -> np.ndarray:
@@ -291,8 +294,9 @@ def _assemble(gathered: Dict[int, _Gathered], seen: _FileOrder) -> Dict[int, tup
             order = np.argsort(log_time, kind='stable')   # file order within the channel
             log_time, publish, sequence, file_rank = (
                 log_time[order], publish[order], sequence[order], file_rank[order])
-        columns[cid] = (log_time, publish, sequence, file_rank,
-                        _payload_column(g.payloads, order))
+        payloads = _payload_column(g.payloads, order)
+        g.payloads.clear()
+        columns[cid] = (log_time, publish, sequence, file_rank, payloads)
     if not seen.log_ordered:
         log_file = np.empty(seen.count, dtype=np.uint64)
         for log_time, _, _, file_rank, _ in columns.values():
