@@ -85,10 +85,11 @@ def test_demo_end_to_end(tmp_path):
     recorded = iter(message for _, message in warnings)
     assert printed and all(any(p == r for r in recorded) for p in printed), (printed, warnings)
 
-    # The offline report of the recorded log: a CSV and a plot.
+    # The offline report of the recorded log: a CSV, its Parquet twin and a plot.
     report = out_dir / 'report'
     stem = os.path.splitext(os.path.basename(logs[0]))[0]
-    assert sorted(os.listdir(report)) == [f'{stem}_analysis.csv', f'{stem}_analysis.png'], text
+    assert sorted(os.listdir(report)) == [f'{stem}_analysis.{ext}' for ext in (
+        'csv', 'parquet', 'png')], text
     with open(report / f'{stem}_analysis.csv') as f:
         assert f.readline().startswith('time_s,'), text
         assert sum(1 for _ in f) > 1000, text
