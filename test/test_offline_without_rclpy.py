@@ -13,12 +13,11 @@
 # limitations under the License.
 
 
-"""The offline tools run where rclpy cannot be imported, and load no hypoid_ros.ros module."""
+"""The offline tools run where rclpy cannot be imported, and load no node module."""
 
 import json
 import os
 import pathlib
-import shutil
 import subprocess
 import sys
 
@@ -60,15 +59,9 @@ print(json.dumps({'statuses': statuses, 'loaded': loaded}))
 
 @pytest.fixture(scope='module')
 def surface_copy(tmp_path_factory):
-    """Return a current surface file of the bundled gear pair (private copy, already built)."""
-    from hypoid_ros.paths import share_path
-    from hypoid_ros.surface.options import load_surface_options
-    from hypoid_ros.surface.store import load_or_build
-    path = tmp_path_factory.mktemp('surface') / 'gear_pair_surface.npz'
-    shutil.copy(REPO_ROOT / 'config' / 'gear_pair_surface.npz', path)
-    load_or_build(share_path('config', 'gear_pair.yaml'), str(path), True,
-                  load_surface_options(share_path('config', 'surface.yaml')))
-    return str(path)
+    """Return a current surface file of the bundled gear pair (private copy)."""
+    from hypoid_testing.real_surface import bundled_copy
+    return bundled_copy(tmp_path_factory.mktemp('surface'))
 
 
 def _joint_state_bag(path):
@@ -110,7 +103,10 @@ def test_offline_tools_without_rclpy(tmp_path, surface_copy):
                           timeout=300)
     assert proc.returncode == 0, proc.stderr
     report = json.loads(proc.stdout.strip().splitlines()[-1])
-    assert report['loaded'] == []
+    # The one module of hypoid_ros/ros an offline tool uses: the params-file reader (plain
+    # YAML, no rclpy); no node module, nothing of rclpy or the message packages.
+    assert set(report['loaded']) <= {'hypoid_ros.ros', 'hypoid_ros.ros.params_file'}, \
+        report['loaded']
     assert list(report['statuses'].values()) == [0, 0, 0, 1], proc.stdout + proc.stderr
     assert (tmp_path / 'out' / 'runup_analysis.csv').stat().st_size > 100_000
     assert (tmp_path / 'out' / 'joints_analysis.csv').read_text().count('\n') == 401

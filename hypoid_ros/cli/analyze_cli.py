@@ -24,22 +24,26 @@ light-load time, invalid/stale/out-of-range counts) and writes ``<stem>_analysis
 row per output sample) and ``<stem>_analysis.png`` (speed, torque and K_v over time, WARN
 spans yellow, ERROR red). Samples reach the core in the bag's log-time order with their log
 times, as the node receives a replay with ``use_sim_time``. Errors are one line on stderr
-and exit status 1 (2 for bad arguments).
+and exit status 1 (2 for bad arguments or an invalid params file).
 """
 
 import argparse
 import csv
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 import os
 import sys
 import time
 
 from hypoid_ros.bagio import cdr, fast_mcap
 from hypoid_ros.bagio.mcap_reading import BagError, read_summary
+from hypoid_ros.cli_errors import fail, FAILURE, USAGE
+from hypoid_ros.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor.config import (
     ConfigError, INPUT_MODE_JOINT_STATE, MonitorConfig, NodeConfig)
 from hypoid_ros.monitor.core import Level
-from hypoid_ros.monitor.input_pairing import RPM_TO_RAD_S
+# Params files are read as the node reads them (no rclpy: a YAML reader of its own).
+from hypoid_ros.ros.params_file import (
+    fully_qualified_name, load_node_configs, MONITOR_NODE_NAME, ParamsFileError)
 import numpy as np
 
 FLOAT64_TYPE = 'std_msgs/msg/Float64'
@@ -51,6 +55,10 @@ class AnalyzeError(Exception):
     """A user-facing failure: ``str()`` is the one-line message."""
 
 
+class ParamsError(AnalyzeError):
+    """An invalid params file or parameter value: a configuration error (exit status 2)."""
+
+
 def _parse(argv):
     parser = argparse.ArgumentParser(
         prog='analyze', description='Run the resonance monitor over MCAP bags, offline.')
@@ -59,8 +67,12 @@ def _parse(argv):
                         'more than one file is analysed as a fleet on Dask')
     parser.add_argument('--output-dir', default='.', help='where the CSV, Parquet and PNG '
                         'go (default: the current directory)')
-    parser.add_argument('--params', metavar='FILE', help='monitor params YAML '
-                        '(ros__parameters, the keys the node takes)')
+    parser.add_argument('--params', metavar='FILE', help='params file, as the node takes '
+                        'it with --params-file (entries for --node-name in --namespace)')
+    parser.add_argument('--node-name', default=MONITOR_NODE_NAME, help='node name the '
+                        f'params file is read for (default {MONITOR_NODE_NAME})')
+    parser.add_argument('--namespace', default='/', help='node namespace the params file '
+                        'is read for (default /)')
     parser.add_argument('--speed-topic', default='/pinion_speed', help='std_msgs/Float64 '
                         'pinion speed (default /pinion_speed)')
     parser.add_argument('--torque-topic', default='/pinion_torque', help='std_msgs/Float64 '
@@ -96,39 +108,25 @@ def _parse(argv):
     return args
 
 
-def load_params(path: str):
-    """Return (MonitorConfig, NodeConfig) from a params YAML; AnalyzeError names the field."""
-    import yaml
+def load_params(path: str, node_name: str = MONITOR_NODE_NAME, namespace: str = '/'):
+    """
+    Return (MonitorConfig, NodeConfig) from a params file, as the node takes them.
+
+    The entries for this node (by name and namespace, ``/**`` and other wildcards) apply
+    in file order; keys the node does not know are warned about on stderr (a stack-wide
+    file carries other nodes' keys). AnalyzeError names the file and the field.
+    """
     try:
-        with open(path, encoding='utf-8') as stream:
-            data = yaml.safe_load(stream)
-    except OSError as exc:
-        raise AnalyzeError(f'{path}: {exc.strerror or exc}') from None
-    except yaml.YAMLError as exc:
-        where = getattr(exc, 'problem_mark', None)
-        line = f' (line {where.line + 1})' if where is not None else ''
-        raise AnalyzeError(f'{path}: not valid YAML{line}') from None
-    if not isinstance(data, dict):
-        raise AnalyzeError(f'{path}: expected a mapping of node names to ros__parameters')
-    values = {}
-    for node, section in data.items():
-        if not isinstance(section, dict) or not isinstance(
-                section.get('ros__parameters'), dict):
-            raise AnalyzeError(f'{path}: {node}: no ros__parameters mapping')
-        values.update(section['ros__parameters'])
-    monitor_names = {f.name for f in fields(MonitorConfig)}
-    node_names = {f.name for f in fields(NodeConfig)}
-    monitor = {k: v for k, v in values.items() if k in monitor_names}
-    node = {k: v for k, v in values.items() if k in node_names}
-    unknown = sorted(str(k) for k in values if k not in monitor_names | node_names)
-    if unknown:
-        raise AnalyzeError(f'{path}: {unknown[0]}: not a parameter of the monitor node')
-    try:
-        return MonitorConfig.from_mapping(monitor), NodeConfig.from_mapping(node)
+        monitor, node, unknown = load_node_configs(path, node_name, namespace)
+    except ParamsFileError as exc:
+        raise ParamsError(str(exc)) from None
     except ConfigError as exc:
-        raise AnalyzeError(f'{path}: {exc}') from None
-    except TypeError as exc:
-        raise AnalyzeError(f'{path}: {exc}') from None
+        raise ParamsError(f'{path}: {exc}') from None
+    if unknown:
+        print(f'analyze: warning: {path}: parameters given but not used by '
+              f'{fully_qualified_name(node_name, namespace)}: {", ".join(unknown)}',
+              file=sys.stderr)
+    return monitor, node
 
 
 def _channel_types(summary):
@@ -137,6 +135,15 @@ def _channel_types(summary):
         schema = summary.schemas.get(channel.schema_id)
         out.setdefault(channel.topic, schema.name if schema is not None else '')
     return out
+
+
+def _decoded(path, topic, decode, messages):
+    """Return ``decode(messages)``; AnalyzeError when a payload is not valid CDR."""
+    try:
+        return decode(messages)
+    except cdr.CdrError as exc:
+        raise AnalyzeError(f'{path}: {topic}: a message payload is not valid CDR of '
+                           f'{messages.schema_name} ({exc})') from None
 
 
 def read_inputs(path: str, args, node_config: NodeConfig):
@@ -174,7 +181,7 @@ def read_inputs(path: str, args, node_config: NodeConfig):
             kept, velocity, effort, v_missing, e_missing = cdr.joint_samples(
                 [m.payload(i) for i in range(len(m.log_time_ns))], name)
         except (cdr.CdrError, UnicodeDecodeError) as exc:
-            raise AnalyzeError(f'{path}: {topic}: a message does not decode as '
+            raise AnalyzeError(f'{path}: {topic}: a message payload is not valid CDR of '
                                f'{JOINT_STATE_TYPE} ({exc})') from None
         if not kept.size:
             raise AnalyzeError(f'{path}: no joint {name!r} in {topic}')
@@ -188,18 +195,23 @@ def read_inputs(path: str, args, node_config: NodeConfig):
         # The node's clock: integer nanoseconds times 1e-9, as MonitorNode computes it.
         speed_times = s.log_time_ns.astype(np.float64) * 1e-9
         torque_times = q.log_time_ns.astype(np.float64) * 1e-9
-        inputs = dict(speed_times=speed_times, speeds=fast_mcap.decode_float64(s),
-                      torque_times=torque_times, torques=fast_mcap.decode_float64(q),
+        inputs = dict(speed_times=speed_times,
+                      speeds=_decoded(path, args.speed_topic, fast_mcap.decode_float64, s),
+                      torque_times=torque_times,
+                      torques=_decoded(path, args.torque_topic, fast_mcap.decode_float64, q),
                       order=fast_mcap.arrival_kinds(s, q))
     return inputs, time.perf_counter() - t0
 
 
 def load_surface_for(node_config: NodeConfig):
     """Load the surface the node would use with this configuration (built where allowed)."""
-    from hypoid_ros.monitor.surface_loading import load_surface, StartupError
+    from hypoid_ros.surface.location import (
+        load_configured_surface, surface_files, SurfaceLoadError)
+    files = surface_files(node_config.gear_pair_path, node_config.surface_path,
+                          node_config.surface_options_path)
     try:
-        return load_surface(node_config)
-    except StartupError as exc:
+        return load_configured_surface(files, node_config.allow_build)
+    except SurfaceLoadError as exc:
         raise AnalyzeError(str(exc)) from None
 
 
@@ -283,7 +295,8 @@ def job_from_args(args) -> FileJob:
     """Build the FileJob of the command line (params file, gear pair, surface, topics)."""
     monitor_config, node_config = MonitorConfig(), NodeConfig()
     if args.params:
-        monitor_config, node_config = load_params(args.params)
+        monitor_config, node_config = load_params(args.params, args.node_name,
+                                                  args.namespace)
     try:
         if args.gear_pair:
             node_config = node_config.with_values(gear_pair_path=args.gear_pair)
@@ -294,7 +307,7 @@ def job_from_args(args) -> FileJob:
                 input_mode=INPUT_MODE_JOINT_STATE,
                 joint_name=args.joint_name or node_config.joint_name)
     except ConfigError as exc:
-        raise AnalyzeError(str(exc)) from None
+        raise ParamsError(str(exc)) from None
     return FileJob(monitor_config, node_config, args.output_dir, args.speed_topic,
                    args.torque_topic, args.joint_states or '', args.joint_name or '',
                    not args.no_plot, not args.no_parquet)
@@ -354,9 +367,10 @@ def main(argv=None) -> int:
     args = _parse(argv)
     try:
         return _run(args)
+    except ParamsError as exc:
+        return fail('analyze', f'error: {exc}', USAGE)
     except (AnalyzeError, BagError) as exc:
-        print(f'analyze: error: {exc}', file=sys.stderr)
-        return 1
+        return fail('analyze', f'error: {exc}', FAILURE)
     except KeyboardInterrupt:
         return 130
 

@@ -40,14 +40,15 @@ from typing import Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
+from hypoid_ros.cli_errors import fail, USAGE
 from hypoid_ros.monitor.config import (
     config_field_names, ConfigError, INPUT_MODE_JOINT_STATE, MonitorConfig, NodeConfig)
 from hypoid_ros.monitor.core import Level, MonitorCore, WarningEvent
-# Surface loading lives beside the monitor core so offline tools use it without rclpy.
-from hypoid_ros.monitor.surface_loading import (  # noqa: F401 (part of this interface)
-    default_surface_path, load_surface, StartupError)
 from hypoid_ros.ros import diagnostics as diag
+from hypoid_ros.ros import ros_args
 from hypoid_ros.ros.parameters import declare_config, split_updates
+from hypoid_ros.ros.params_file import is_builtin, MONITOR_NODE_NAME
+from hypoid_ros.surface.location import load_configured_surface, surface_files, SurfaceLoadError
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -57,7 +58,7 @@ from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-NODE_NAME = 'hypoid_monitor'
+NODE_NAME = MONITOR_NODE_NAME
 TICK_PERIOD_S = 0.1
 
 OUTPUT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -65,6 +66,21 @@ OUTPUT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 WARNING_QOS = QoSProfile(
     depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DIAGNOSTICS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class StartupError(RuntimeError):
+    """Start-up cannot complete (configuration, gear pair or surface); the message says why."""
+
+
+def load_surface(config: NodeConfig, logger=None):
+    """Load the response surface named by ``config`` (building it where allowed)."""
+    files = surface_files(config.gear_pair_path, config.surface_path,
+                          config.surface_options_path)
+    try:
+        return load_configured_surface(files, config.allow_build,
+                                       log=logger.info if logger is not None else None)
+    except SurfaceLoadError as exc:
+        raise StartupError(str(exc)) from exc
 
 
 class MonitorNode(Node):
@@ -151,7 +167,7 @@ class MonitorNode(Node):
         known = set(config_field_names(MonitorConfig)) | set(config_field_names(NodeConfig))
         unknown = sorted(name for name in overrides
                          if name not in known and not self.has_parameter(name) and
-                         not name.startswith('qos_overrides.'))
+                         not is_builtin(name))
         if unknown:
             self.get_logger().warning(
                 f'parameters given but not used by this node: {", ".join(unknown)}')
@@ -365,7 +381,12 @@ def run(args=None, *, surface=None) -> int:
     """Init rclpy, spin a MonitorNode until shutdown; return the process exit code."""
     # SIGINT and SIGTERM both shut the context down, so spin returns and the recorder's
     # file is finished in destroy_node().
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
+    try:
+        # Parsed first: rcl would log its own error line before rclpy.init raises.
+        ros_args.split_ros_args('monitor', sys.argv[1:] if args is None else args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
+    except (ros_args.RosArgsError, RuntimeError) as exc:
+        return fail('monitor', f'--ros-args: {ros_args.describe_rcl_error(exc)}', USAGE)
     node = None
     code = 0
     try:

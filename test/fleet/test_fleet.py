@@ -18,7 +18,6 @@ import csv
 import math
 import os
 import pathlib
-import shutil
 
 from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.cli import analyze_cli
@@ -35,13 +34,8 @@ TIMING = ('read_s', 'core_s', 'task_s')
 @pytest.fixture(scope='module')
 def surface_path(tmp_path_factory):
     """Return a current surface file of the bundled gear pair (private copy)."""
-    from hypoid_ros.surface.options import load_surface_options
-    from hypoid_ros.surface.store import load_or_build
-    path = tmp_path_factory.mktemp('surface') / 'gear_pair_surface.npz'
-    shutil.copy(REPO_ROOT / 'config' / 'gear_pair_surface.npz', path)
-    load_or_build(share_path('config', 'gear_pair.yaml'), str(path), True,
-                  load_surface_options(share_path('config', 'surface.yaml')))
-    return str(path)
+    from hypoid_testing.real_surface import bundled_copy
+    return bundled_copy(tmp_path_factory.mktemp('surface'))
 
 
 @pytest.fixture(scope='module')

@@ -39,6 +39,7 @@ REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
 @pytest.fixture(scope='module')
 def surface_path(tmp_path_factory):
     """Return a current surface file of the bundled gear pair (private copy)."""
+    from hypoid_ros.dynamics.config import load_gear_pair
     from hypoid_ros.paths import share_path
     from hypoid_ros.surface.options import load_surface_options
     from hypoid_ros.surface.store import load_or_build
@@ -46,7 +47,7 @@ def surface_path(tmp_path_factory):
     bundled = REPO_ROOT / 'config' / 'gear_pair_surface.npz'
     if bundled.exists():
         shutil.copy(bundled, path)
-    load_or_build(share_path('config', 'gear_pair.yaml'), str(path), True,
+    load_or_build(load_gear_pair(share_path('config', 'gear_pair.yaml')), str(path), True,
                   load_surface_options(share_path('config', 'surface.yaml')))
     return str(path)
 
@@ -200,6 +201,22 @@ def test_cli_params_file_is_applied(ros_io, tmp_path, surface_path, capsys):
 
 
 @pytest.mark.unit
+def test_cli_params_file_of_a_stack(ros_io, tmp_path, surface_path, capsys):
+    # Other nodes' sections are not applied; keys the monitor does not know are warned of.
+    params = tmp_path / 'stack.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    kv_wran: 1.5\n'
+                      'other:\n  ros__parameters:\n    light_load_torque_nm: 150.0\n'
+                      'hypoid_monitor:\n  ros__parameters:\n    light_load_torque_nm: 1.0e+3\n')
+    status, out, err = _run([_bag(ros_io, 'resonance_dwell'), '--output-dir', str(tmp_path),
+                             '--surface', surface_path, '--params', str(params), '--no-plot'],
+                            capsys)
+    assert status == 0, err
+    assert 'warning' in err and 'kv_wran' in err and 'light_load_torque_nm' not in err
+    _, rows = _read_csv(tmp_path / 'resonance_dwell_analysis.csv')
+    assert all(r[3] == '' for r in rows)
+
+
+@pytest.mark.unit
 def test_cli_joint_states(tmp_path, surface_path, capsys):
     path = str(tmp_path / 'joints.mcap')
     _write_mixed_bag(path, CompressionType.ZSTD, 4000)
@@ -212,9 +229,9 @@ def test_cli_joint_states(tmp_path, surface_path, capsys):
     assert 'speed missing' not in out
 
 
-def _expect_error(argv, capsys, *fragments):
+def _expect_error(argv, capsys, *fragments, code=1):
     status, out, err = _run(argv, capsys)
-    assert status == 1
+    assert status == code
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith('analyze: error: '), err
     for fragment in fragments:
@@ -297,7 +314,7 @@ def test_error_wrong_topic_type(ros_io, capsys):
 @pytest.mark.parametrize('text,fragments', [
     ('/**:\n  ros__parameters:\n    kv_warn: high\n', ('kv_warn', 'float')),
     ('/**:\n  ros__parameters:\n    kv_warn: 3.0\n', ('kv_error',)),
-    ('/**:\n  ros__parameters:\n    kv_wran: 1.5\n', ('kv_wran',)),
+    ('/**:\n  ros__parameters:\n    kv_warn: 2\n', ('kv_warn', 'double', 'integer')),
     ('/**:\n  ros__parameters:\n    input_mode: can_bus\n', ('input_mode',)),
     ('/**:\n  ros__parameters: [1, 2\n', ('not valid YAML',)),
     ('- 1\n- 2\n', ('mapping',)),
@@ -306,8 +323,9 @@ def test_error_wrong_topic_type(ros_io, capsys):
 def test_error_bad_params(ros_io, tmp_path, capsys, text, fragments):
     params = tmp_path / 'bad.yaml'
     params.write_text(text)
+    # An invalid params file is a configuration error (README, "Exit codes").
     _expect_error([_bag(ros_io, 'runup'), '--params', str(params)], capsys, 'bad.yaml',
-                  *fragments)
+                  *fragments, code=2)
 
 
 @pytest.mark.unit
@@ -319,3 +337,22 @@ def test_bad_arguments_exit_2(capsys):
         analyze_cli.main([])
     assert exc.value.code == 2
     assert 'analyze: error:' in capsys.readouterr().err
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize('cut', [2, 6, 11])
+def test_error_short_float64_payload(tmp_path, capsys, cut):
+    path = tmp_path / 'short.mcap'
+    with open(path, 'wb') as stream:
+        writer = Writer(stream)
+        writer.start('ros2', 'test')
+        schema = writer.register_schema('std_msgs/msg/Float64', 'ros2msg', b'float64 data')
+        speed = writer.register_channel('/pinion_speed', 'cdr', schema)
+        torque = writer.register_channel('/pinion_torque', 'cdr', schema)
+        for k in range(5):
+            payload = serialize_message(Float64(data=100.0 + k))
+            writer.add_message(speed, k * 10**7, payload[:cut] if k == 3 else payload, k)
+            writer.add_message(torque, k * 10**7, serialize_message(Float64(data=50.0)), k)
+        writer.finish()
+    _expect_error([str(path)], capsys, 'short.mcap', '/pinion_speed', 'not valid CDR',
+                  'std_msgs/msg/Float64')
