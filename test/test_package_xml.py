@@ -48,10 +48,12 @@ ROSDEP_KEY_OF_MODULE = {
     'pytest': 'python3-pytest',
     'rosbags': 'python3-rosbags-pip',
     'mcap_ros2': 'mcap-ros2-support',
+    'tqdm': 'python3-tqdm',
 }
 # Modules without a rosdep key, installed by pip as README's "With a ROS 2 Jazzy install"
-# says: mcap, and zstandard, which pip installs with it.
-PIP_ONLY = {'mcap': 'mcap', 'zstandard': 'mcap'}
+# says: mcap, and zstandard and lz4, which pip installs with it; distributed and pyarrow.
+PIP_ONLY = {'mcap': 'mcap', 'zstandard': 'mcap', 'lz4': 'mcap', 'distributed': 'distributed',
+            'pyarrow': 'pyarrow'}
 
 
 def declared():
