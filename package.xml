@@ -31,8 +31,10 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- The mcap Python library (PyPI: mcap, with zstandard) has no rosdep key: README,
        "Installing with rosdep", installs it with pip; requirements.txt pins it. -->
-  <!-- Fleet analysis. rosdep has no key for dask, distributed or pyarrow (rosdistro
-       rosdep/python.yaml); requirements.txt pins them (dask[distributed], pyarrow) for pip. -->
+  <!-- Nor have rainflow (PyPI: rainflow) and pyarrow, for the durability outputs: pip
+       installs them too; requirements.txt pins them. -->
+  <!-- Fleet analysis: Dask's distributed (PyPI: dask[distributed]) has no rosdep key
+       either (rosdistro rosdep/python.yaml): pip, pinned in requirements.txt. -->
   <exec_depend>python3-tqdm</exec_depend>
 
   <test_depend>ament_copyright</test_depend>

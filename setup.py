@@ -33,6 +33,7 @@ CONSOLE_SCRIPTS = {
     'analyze': 'hypoid_ros.cli.analyze_cli:main',
     'make_fleet': 'hypoid_ros.fleet.synthetic:main',
     'rating': 'hypoid_ros.rating.cli:main',
+    'durability': 'hypoid_ros.durability.cli:main',
 }
 
 

@@ -51,9 +51,10 @@ ROSDEP_KEY_OF_MODULE = {
     'tqdm': 'python3-tqdm',
 }
 # Modules without a rosdep key, installed by pip as README's "With a ROS 2 Jazzy install"
-# says: mcap, and zstandard and lz4, which pip installs with it; distributed and pyarrow.
-PIP_ONLY = {'mcap': 'mcap', 'zstandard': 'mcap', 'lz4': 'mcap', 'distributed': 'distributed',
-            'pyarrow': 'pyarrow'}
+# says: mcap, and zstandard and lz4, which pip installs with it; rainflow and pyarrow
+# (durability, Parquet outputs); distributed (fleet analysis).
+PIP_ONLY = {'mcap': 'mcap', 'zstandard': 'mcap', 'lz4': 'mcap', 'rainflow': 'rainflow',
+            'pyarrow': 'pyarrow', 'distributed': 'distributed'}
 
 
 def declared():
