@@ -35,6 +35,9 @@
        "Installing with rosdep", installs it with pip; requirements.txt pins it. -->
   <!-- Nor have rainflow (PyPI: rainflow) and pyarrow, for the durability outputs: pip
        installs them too; requirements.txt pins them. -->
+  <!-- Fleet analysis: Dask's distributed (PyPI: dask[distributed]) has no rosdep key
+       either (rosdistro rosdep/python.yaml): pip, pinned in requirements.txt. -->
+  <exec_depend>python3-tqdm</exec_depend>
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>

@@ -48,10 +48,13 @@ ROSDEP_KEY_OF_MODULE = {
     'pytest': 'python3-pytest',
     'rosbags': 'python3-rosbags-pip',
     'mcap_ros2': 'mcap-ros2-support',
+    'tqdm': 'python3-tqdm',
 }
 # Modules without a rosdep key, installed by pip as README's "With a ROS 2 Jazzy install"
-# says: mcap, and zstandard, which pip installs with it; rainflow and pyarrow (durability).
-PIP_ONLY = {'mcap': 'mcap', 'zstandard': 'mcap', 'rainflow': 'rainflow', 'pyarrow': 'pyarrow'}
+# says: mcap, and zstandard and lz4, which pip installs with it; rainflow and pyarrow
+# (durability, Parquet outputs); distributed (fleet analysis).
+PIP_ONLY = {'mcap': 'mcap', 'zstandard': 'mcap', 'lz4': 'mcap', 'rainflow': 'rainflow',
+            'pyarrow': 'pyarrow', 'distributed': 'distributed'}
 
 
 def declared():

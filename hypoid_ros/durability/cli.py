@@ -30,14 +30,14 @@ import math
 import os
 import sys
 
+from hypoid_ros.bagio.mcap_reading import BagError
+from hypoid_ros.cli.analyze_cli import (
+    AnalyzeError, load_params, load_surface_for, ParamsError, read_inputs)
 from hypoid_ros.cli_errors import fail, FAILURE, USAGE
 from hypoid_ros.durability.config import DurabilityConfig, DurabilityConfigError
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.monitor.config import MonitorConfig, NodeConfig
 from hypoid_ros.monitor.drive_cycle import VehicleModel
-from hypoid_ros.ros.analyze_cli import (
-    AnalyzeError, load_params, load_surface_for, ParamsError, read_inputs)
-from hypoid_ros.ros.mcap_reading import BagError
 import numpy as np
 
 DEFAULT_RATING = ('config', 'rating', 'gear_pair_rating.yaml')

@@ -35,10 +35,10 @@ import math
 import sys
 import time
 
+from hypoid_ros.bagio.mcap_reading import BagError, iter_messages, read_summary
 from hypoid_ros.cli_errors import fail, FAILURE, OK, USAGE
 from hypoid_ros.ros import ros_args
 from hypoid_ros.ros.interface_types import resolve_message_type
-from hypoid_ros.ros.mcap_reading import BagError, iter_messages, read_summary
 
 CLOCK_TOPIC = '/clock'
 # Longest sleep between checks for shutdown (s): keeps Ctrl-C and SIGTERM prompt.

@@ -16,7 +16,7 @@
 Offline analysis speed, as a multiple of real time, against per-sample MonitorCore stepping.
 
 For each bundled bag: the wall time of ``analyze`` without its outputs (reading the speed
-and torque with hypoid_ros.ros.fast_mcap, then hypoid_ros.monitor.offline.analyze_samples),
+and torque with hypoid_ros.bagio.fast_mcap, then hypoid_ros.monitor.offline.analyze_samples),
 split into reading and core, best of ``--repeat`` runs; the bag's duration over that time is
 the multiple of real time (target: 10,000). In the same run, the baseline: the same samples
 stepped through MonitorCore one by one as the node does (``step_samples``), and the ratio.
@@ -32,11 +32,11 @@ import shutil
 import tempfile
 import time
 
+from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.dynamics.config import load_gear_pair
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.offline import analyze_samples, step_samples
 from hypoid_ros.paths import share_path
-from hypoid_ros.ros import fast_mcap
 from hypoid_ros.surface.options import load_surface_options
 from hypoid_ros.surface.store import load_or_build
 from mcap.reader import make_reader

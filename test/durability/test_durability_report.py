@@ -19,6 +19,7 @@ import math
 import pathlib
 import shutil
 
+from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.durability.accumulator import Accumulator
 from hypoid_ros.durability.cli import band_per_sample, main
 from hypoid_ros.durability.config import DurabilityConfig
@@ -27,7 +28,6 @@ from hypoid_ros.durability.report import durability_report
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.offline import analyze_samples
 from hypoid_ros.paths import share_path
-from hypoid_ros.ros import fast_mcap
 from hypoid_testing import durability_writer as writer
 import numpy as np
 import pyarrow.parquet as pq

@@ -38,6 +38,14 @@ def build_once(directory):
     return path, surface
 
 
+def bundled_copy(directory):
+    """Copy the bundled surface file into ``directory``; return its path (current, built)."""
+    import shutil
+    shutil.copy(share_path('config', 'gear_pair_surface.npz'),
+                os.path.join(str(directory), 'gear_pair_surface.npz'))
+    return build_once(directory)[0]
+
+
 def dangerous_critical(surface, kv_warn, low, high, flank=None):
     """Return the dangerous critical speeds between ``low`` and ``high`` rad/s (of ``flank``)."""
     return [c for c in surface.critical_speeds

@@ -20,9 +20,10 @@ import shutil
 import subprocess
 import sys
 
+from hypoid_ros.bagio import fast_mcap
+from hypoid_ros.cli import analyze_cli
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.offline import analyze_samples
-from hypoid_ros.ros import analyze_cli, fast_mcap
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 import numpy as np
@@ -260,7 +261,7 @@ def test_error_truncated(ros_io, tmp_path, capsys):
 
 @pytest.mark.unit
 def test_error_corrupt_chunk(ros_io, tmp_path, capsys):
-    from hypoid_ros.ros.mcap_reading import read_summary
+    from hypoid_ros.bagio.mcap_reading import read_summary
     source = _bag(ros_io, 'runup')
     _, summary = read_summary(source)
     chunk = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)[-1]
@@ -275,7 +276,7 @@ def test_error_corrupt_chunk(ros_io, tmp_path, capsys):
 @pytest.mark.process
 def test_error_corrupt_chunk_process(ros_io, tmp_path):
     source = _bag(ros_io, 'resonance_dwell')
-    from hypoid_ros.ros.mcap_reading import read_summary
+    from hypoid_ros.bagio.mcap_reading import read_summary
     _, summary = read_summary(source)
     chunk = summary.chunk_indexes[0]
     data = bytearray(open(source, 'rb').read())
@@ -283,7 +284,7 @@ def test_error_corrupt_chunk_process(ros_io, tmp_path):
     data[at] ^= 0xFF
     path = tmp_path / 'corrupt.mcap'
     path.write_bytes(bytes(data))
-    proc = subprocess.run([sys.executable, '-m', 'hypoid_ros.ros.analyze_cli', str(path)],
+    proc = subprocess.run([sys.executable, '-m', 'hypoid_ros.cli.analyze_cli', str(path)],
                           capture_output=True, text=True, env=ros_io.ros_env(83),
                           cwd=str(tmp_path), timeout=120)
     assert proc.returncode == 1

@@ -65,7 +65,7 @@ def test_analyze_reads_params_and_surface_without_rclpy(tmp_path):
     params.write_text('/**:\n  ros__parameters:\n    kv_warn: 1.6\n')
     code = (
         'import sys\n'
-        'from hypoid_ros.ros import analyze_cli as a\n'
+        'from hypoid_ros.cli import analyze_cli as a\n'
         f'monitor, node = a.load_params({str(params)!r})\n'
         f'node = node.with_values(surface_path={str(tmp_path / "none.npz")!r}, '
         'allow_build=False)\n'

@@ -16,7 +16,7 @@
 Reading MCAP files for replay and recovery, with one-line errors instead of tracebacks.
 
 A finished file (footer and summary) is read through its index; an unfinished or damaged
-one is walked record by record by :mod:`hypoid_ros.ros.mcap_salvage`.
+one is walked record by record by :mod:`hypoid_ros.bagio.mcap_salvage`.
 """
 
 import os

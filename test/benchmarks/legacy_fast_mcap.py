@@ -13,24 +13,19 @@
 # limitations under the License.
 
 """
-Bulk reading of selected MCAP channels into numpy arrays, for offline analysis.
+The channel reader hypoid_ros had before the chunk-indexed one: bench_reader's baseline.
 
-The ``mcap`` reader builds a Python object per message (about 10 us each); here each chunk
-is decompressed and CRC-checked by the ``mcap`` library (one call per chunk) and its records
-are walked in runs: consecutive records of one opcode and length (fixed-size messages such
-as std_msgs/Float64) are sliced out of the buffer as one numpy array. Messages come out in
-the order ``mcap.reader.make_reader(...).iter_messages(log_time_order=True)`` yields them:
-by log time, ties in file order.
-
-A file without chunk indexes (unchunked, or a reader-unfriendly layout) is read through
-``hypoid_ros.ros.mcap_reading.iter_messages`` instead; the results are the same.
+Kept here unchanged in its reading logic (records walked in runs of one
+opcode and length; a run breaks at every change of record size, so interleaved topics cost
+a Python step per run). Not used by the package.
 """
 
 import struct
-from typing import Dict, Iterable, NamedTuple
+from typing import Dict, Iterable
 
-from hypoid_ros.ros.mcap_reading import (
-    _DECODE_ERRORS, _describe, BagError, iter_messages, read_summary)
+from hypoid_ros.bagio.fast_mcap import _general, ChannelMessages, topic_channels
+from hypoid_ros.bagio.mcap_reading import (
+    _DECODE_ERRORS, _describe, BagError, read_summary)
 from mcap.data_stream import ReadDataStream
 from mcap.records import Chunk
 from mcap.stream_reader import get_chunk_data_stream
@@ -49,25 +44,6 @@ _RECORD_HEAD = 1 + 8
 _ERRORS = _DECODE_ERRORS + (ZstdError,)
 # CDR encapsulation of a little-endian plain CDR payload.
 CDR_LE_HEADER = bytes((0, 1, 0, 0))
-
-
-class ChannelMessages(NamedTuple):
-    """The messages of one channel in log-time order."""
-
-    topic: str
-    schema_name: str
-    log_time_ns: np.ndarray       # uint64
-    publish_time_ns: np.ndarray   # uint64
-    sequence: np.ndarray          # uint32
-    # Position of each message in the merged log-time order of all channels read.
-    rank: np.ndarray              # int64
-    # Payloads: a (count, size) uint8 array when all have one size, else a list of bytes.
-    payloads: object
-
-    def payload(self, i: int) -> bytes:
-        """Return the serialized message ``i``."""
-        p = self.payloads
-        return bytes(p[i]) if isinstance(p, np.ndarray) else p[i]
 
 
 def _record_dtype(size: int) -> np.dtype:
@@ -184,32 +160,6 @@ def _assemble(pieces: list, wanted: Dict[int, str]) -> Dict[int, tuple]:
     return result
 
 
-def _general(path: str, summary, topics: Dict[str, int]) -> Dict[str, ChannelMessages]:
-    """Read through the mcap library's reader (files without chunk indexes)."""
-    gathered = {t: [] for t in topics}
-    for rank, (_, channel, message) in enumerate(iter_messages(path, list(topics))):
-        gathered[channel.topic].append((message.log_time, message.publish_time,
-                                        message.sequence, rank, message.data))
-    out = {}
-    for topic, items in gathered.items():
-        schema = summary.schemas.get(summary.channels[topics[topic]].schema_id)
-        out[topic] = ChannelMessages(
-            topic, schema.name if schema else '',
-            np.array([i[0] for i in items], dtype=np.uint64),
-            np.array([i[1] for i in items], dtype=np.uint64),
-            np.array([i[2] for i in items], dtype=np.uint32),
-            np.array([i[3] for i in items], dtype=np.int64), [i[4] for i in items])
-    return out
-
-
-def topic_channels(summary) -> Dict[str, int]:
-    """Map each topic of a bag summary to its channel id (the first one, by id)."""
-    out: Dict[str, int] = {}
-    for channel in sorted(summary.channels.values(), key=lambda c: c.id):
-        out.setdefault(channel.topic, channel.id)
-    return out
-
-
 def read_channels(path: str, topics: Iterable[str], summary=None) -> Dict[str, ChannelMessages]:
     """
     Read the messages of ``topics`` from a finished MCAP file.
@@ -241,30 +191,3 @@ def read_channels(path: str, topics: Iterable[str], summary=None) -> Dict[str, C
         out[topic] = ChannelMessages(topic, schema.name if schema else '', log_time, publish,
                                      sequence, rank, payloads)
     return out
-
-
-def decode_float64(messages: ChannelMessages) -> np.ndarray:
-    """
-    Values of std_msgs/msg/Float64 messages.
-
-    Little-endian CDR payloads of 12 bytes are read with numpy; anything else (big-endian,
-    padded) goes through rclpy's deserializer.
-    """
-    p = messages.payloads
-    if isinstance(p, np.ndarray) and p.ndim == 2 and p.shape[1] == 12 and (
-            p.shape[0] == 0 or (p[:, :4] == np.frombuffer(CDR_LE_HEADER, np.uint8)).all()):
-        return p[:, 4:12].copy().view('<f8').ravel().astype(np.float64)
-    from rclpy.serialization import deserialize_message
-    from std_msgs.msg import Float64
-    n = len(messages.log_time_ns)
-    values = np.empty(n, dtype=np.float64)
-    for i in range(n):
-        values[i] = deserialize_message(messages.payload(i), Float64).data
-    return values
-
-
-def decode_messages(messages: ChannelMessages, msg_type) -> list:
-    """Deserialize every message with rclpy (the general path, e.g. JointState)."""
-    from rclpy.serialization import deserialize_message
-    return [deserialize_message(messages.payload(i), msg_type)
-            for i in range(len(messages.log_time_ns))]

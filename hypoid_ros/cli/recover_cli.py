@@ -34,8 +34,8 @@ import os
 import sys
 import tempfile
 
+from hypoid_ros.bagio.mcap_salvage import BagError, Salvage
 from hypoid_ros.cli_errors import fail, FAILURE, OK, USAGE
-from hypoid_ros.ros.mcap_salvage import BagError, Salvage
 from mcap.records import Channel, Header, Message, Schema
 from mcap.writer import CompressionType, Writer
 

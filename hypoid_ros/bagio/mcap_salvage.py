@@ -31,7 +31,7 @@ import os
 import struct
 from typing import List, Optional
 
-from hypoid_ros.ros.mcap_reading import _describe, BagError, check_mcap, MAGIC
+from hypoid_ros.bagio.mcap_reading import _describe, BagError, check_mcap, MAGIC
 from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
 from mcap.records import Channel, Chunk, Footer, Header, Message, Schema
