@@ -68,6 +68,8 @@ install_package() {
   fi
   local started="$stamp.new"
   touch "$started"
+  # setuptools reuses build/lib: a module moved or deleted since would be installed again.
+  rm -rf "$here/build"
   (cd "$here" && "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
     --no-deps --no-build-isolation . 2>&1 | grep -v '^WARNING: Location' >&2 || true)
   "$venv/bin/python" -c 'import hypoid_ros' || { log "hypoid_ros did not install"; exit 1; }

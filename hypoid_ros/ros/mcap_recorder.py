@@ -478,7 +478,7 @@ class McapRecorder:
 
     def _finish_unfinished(self) -> None:
         """Give the files left by I/O failures a summary, so the whole bag reads back."""
-        from hypoid_ros.ros.recover_cli import recover
+        from hypoid_ros.cli.recover_cli import recover
         for path in self._unfinished:
             try:
                 # Everything up to the last complete chunk: what was flushed and counted.
