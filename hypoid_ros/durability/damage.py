@@ -22,15 +22,19 @@ limit for small forces, 1 for large ones, smooth in between. The kinks where it 
 limit and where it reaches 1 are found by bisection; outside them the stresses are exact
 power laws of the force (sigma_H ~ F^0.5, sigma_F ~ F), which linear interpolation in
 log-log reproduces exactly; between them a cubic spline in log-log over 400 nodes
-(tested against direct evaluation to 1e-9).
+(tested against direct evaluation to 1e-9). K_H-alpha has one more kink where the line load
+reaches 100 N/mm and the mesh stiffness correction C_F reaches 1 (ISO 10300-1 (1:12)); when
+it lies inside the transition the spline is split there, since a cubic spline cannot follow
+a jump in slope.
 """
 
 from dataclasses import dataclass
 import math
 
 from hypoid_ros.durability.sn_curve import SNCurve
+from hypoid_ros.rating.dynamic_factor import mesh_stiffness_correction
 from hypoid_ros.rating.life import y_nt, Y_NT_POINTS, z_nt, Z_NT_POINTS
-from hypoid_ros.rating.rate import prepare, stresses
+from hypoid_ros.rating.rate import prepare, stresses, virtual_tangential_force
 from hypoid_ros.rating.trace import Trace
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -53,11 +57,11 @@ def _kh_alpha(data, force_n):
     return stresses(data, float(force_n), K_v=1.0)['K_H_alpha']
 
 
-def _bisect(data, lo, hi, inside):
-    """Return the bracket in [lo, hi] where ``inside(K_H_alpha)`` turns False."""
+def _bisect(lo, hi, inside):
+    """Return the bracket in [lo, hi] (N) where ``inside(F_mt1)`` turns False."""
     for _ in range(60):
         mid = math.sqrt(lo * hi)
-        if inside(_kh_alpha(data, mid)):
+        if inside(mid):
             lo = mid
         else:
             hi = mid
@@ -65,11 +69,30 @@ def _bisect(data, lo, hi, inside):
 
 
 def _kinks(data):
-    """Return forces bracketing where K_H-alpha leaves its upper limit and reaches 1."""
+    """
+    Return the force brackets (N) of K_H-alpha's kinks.
+
+    :returns: ``(transition, stiffness)``: the four forces bracketing where K_H-alpha leaves
+        its upper limit and where it reaches 1, ascending, and the pair bracketing where
+        C_F reaches 1.
+    """
     k_top = _kh_alpha(data, TABLE_MIN_N)
-    top = _bisect(data, TABLE_MIN_N, TABLE_MAX_N, lambda k: k >= k_top)
-    one = _bisect(data, TABLE_MIN_N, TABLE_MAX_N, lambda k: k > 1.0)
-    return sorted(top + one)
+    top = _bisect(TABLE_MIN_N, TABLE_MAX_N, lambda f: _kh_alpha(data, f) >= k_top)
+    one = _bisect(TABLE_MIN_N, TABLE_MAX_N, lambda f: _kh_alpha(data, f) > 1.0)
+    b_v_eff = prepare(data, Trace()).vg.b_v_eff
+
+    def light(force_n):
+        f_vmt = virtual_tangential_force(data, force_n, Trace())
+        return mesh_stiffness_correction(f_vmt, data.K_A, b_v_eff) < 1.0
+    return sorted(top + one), _bisect(TABLE_MIN_N, TABLE_MAX_N, light)
+
+
+def _transition_pieces(transition, stiffness):
+    """Return the (start, end) force intervals (N) a spline each covers."""
+    lo, hi = transition[1], transition[2]
+    if lo < stiffness[0] and stiffness[1] < hi:
+        return ((lo, stiffness[0]), (stiffness[1], hi))
+    return ((lo, hi),)
 
 
 @dataclass(frozen=True)
@@ -79,23 +102,29 @@ class StressTable:
     data: object
     log_force: np.ndarray          # log10 F_mt1 at the nodes
     log_stress: np.ndarray         # [node, stress] log10 sigma, columns STRESS_KEYS
-    transition: CubicSpline        # log10 sigma [stress] over log10 F between the kinks
+    # log10 sigma [stress] over log10 F between the kinks: one spline per piece.
+    transition: tuple
 
     @classmethod
     def build(cls, data):
         """Tabulate the rating module's stresses for ``data`` (a RatingData)."""
-        kinks = _kinks(data)
-        lo, hi = kinks[1], kinks[2]
-        inner = np.geomspace(lo, hi, _TRANSITION_NODES)
+        kinks, stiffness = _kinks(data)
+        pieces = _transition_pieces(kinks, stiffness)
+        # The stiffness kink's bracket is a node too: a force between its two ends (within
+        # rounding of each other) is interpolated linearly.
         nodes = np.unique(np.concatenate([
             np.geomspace(TABLE_MIN_N, kinks[0], _OUTER_NODES), np.array(kinks),
-            np.geomspace(kinks[3], TABLE_MAX_N, _OUTER_NODES)]))
+            np.array(stiffness), np.geomspace(kinks[3], TABLE_MAX_N, _OUTER_NODES)]))
 
         def log_stresses(forces):
             return np.log10([[stresses(data, float(f), K_v=1.0)[key] for key in STRESS_KEYS]
                              for f in forces])
+
+        def spline(lo, hi):
+            inner = np.geomspace(lo, hi, _TRANSITION_NODES)
+            return CubicSpline(np.log10(inner), log_stresses(inner), axis=0)
         return cls(data=data, log_force=np.log10(nodes), log_stress=log_stresses(nodes),
-                   transition=CubicSpline(np.log10(inner), log_stresses(inner), axis=0))
+                   transition=tuple(spline(lo, hi) for lo, hi in pieces))
 
     def stress(self, force_n):
         """Return sigma [sample, stress] (MPa), columns STRESS_KEYS, for F_mt1 (N); 0 at F <= 0."""
@@ -110,10 +139,10 @@ class StressTable:
         for j in range(len(STRESS_KEYS)):
             y = self.log_stress[:, j]
             out[:, j] = y[i] + u * (y[i + 1] - y[i])
-        lo, hi = self.transition.x[0], self.transition.x[-1]
-        inside = (log_f > lo) & (log_f < hi)
-        if np.any(inside):
-            out[inside] = self.transition(log_f[inside])
+        for piece in self.transition:
+            inside = (log_f > piece.x[0]) & (log_f < piece.x[-1])
+            if np.any(inside):
+                out[inside] = piece(log_f[inside])
         out = 10.0 ** out
         out[~loaded] = 0.0
         return out

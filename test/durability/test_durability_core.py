@@ -99,8 +99,11 @@ def test_haibach_tail_continues_from_the_endurance_corner():
 
 
 def test_stress_table_matches_the_rating(data, model):
-    # Beyond the table's 1 N .. 1e6 N the end segments' power laws continue.
-    forces = np.concatenate([np.geomspace(1e-3, 1e7, 41), np.geomspace(800.0, 2e4, 41)])
+    # Beyond the table's 1 N .. 1e6 N the end segments' power laws continue. Around
+    # 2139.7 N = 100 N/mm * 25.5 mm * cos 50 / cos 40 the line load reaches 100 N/mm and
+    # C_F reaches 1, a kink inside K_H-alpha's transition for the bundled pair.
+    forces = np.concatenate([np.geomspace(1e-3, 1e7, 41), np.geomspace(800.0, 2e4, 41),
+                             np.geomspace(2100.0, 2180.0, 41)])
     table = model.table.stress(forces)
     direct = np.array([[stresses(data, f, K_v=1.0)[key] for key in STRESS_KEYS]
                        for f in forces])
