@@ -22,10 +22,11 @@ pair:
   # ISO/TR 10300-30 Sample 1).
   b_eff_to_b: 0.85
   # ASSUMED: the article's data violate the hypoid ratio identity (docs/theory.md 3.1),
-  # so the pinion (d_m1 cos beta_m1 / z_1 = 3.696 mm) and the wheel (4.964 mm) give
-  # different normal modules. The pinion's is used: the rating's forces then equal the
-  # dynamic model's (which keeps the pinion radius as given) and the weaker member's tooth
-  # form is the consistent one.
+  # so its pinion (d_m1 cos beta_m1 / z_1 = 3.696 mm with d_m1 = 57.5 mm) and wheel
+  # (4.964 mm) give different normal modules. The tooth proportions below are those of the
+  # article's pinion value. The forces do not depend on it: the rating takes d_m1 from the
+  # model's `ratio_identity` choice (derive: 77.22 mm, for which both members give
+  # 4.964 mm), so its forces equal the dynamic model's.
   m_mn_mm: 3.696
   # ASSUMED: one pressure angle per flank in the article, read as the effective angle, so
   # the limit pressure angle is 0.
@@ -71,7 +72,8 @@ factors:
   profile_crowning: low
   # solid_blanks: Method B's reduced mass from solid discs of the mean diameters (the
   # standard's default); `inertias` uses the article's polar inertias from the gear pair
-  # file, whose pinion value is 50 times a solid disc's.
+  # file, whose pinion value is about 60 times that of a solid disc of the face width and
+  # the derived mean diameter.
   reduced_mass: solid_blanks
   # ASSUMED: AGMA transmission accuracy number of grade 6 by the usual conversion
   # Q_v = 17 - ISO grade.

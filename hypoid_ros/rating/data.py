@@ -24,6 +24,9 @@ A top-level ``gear_pair: FILE`` (relative to the rating file) takes the geometry
 dynamic model also uses -- teeth, mean diameters, pitch-cone, spiral and pressure angles,
 face width, cutter radius, offset, shaft angle, load torque, inertias, accuracy grade --
 from that gear pair file, so it is entered once; the rating file then must not repeat it.
+The model's ``options.ratio_identity`` choice is applied first (docs/theory.md 3.1): with
+``derive`` the rating uses the pinion mean radius the hypoid ratio identity requires, the
+one the model's mesh forces come from, while the gear pair file keeps the data value.
 """
 
 import copy
@@ -33,6 +36,7 @@ import os
 
 from hypoid_ros import safe_yaml
 from hypoid_ros.dynamics.config import _Reader, ConfigError, load_gear_pair
+from hypoid_ros.dynamics.geometry import resolve_ratio_identity
 
 # One error type for every bad value: the gear pair loader's, so that the message format
 # (``file: key = value: expected range``) is the same across the package.
@@ -168,8 +172,9 @@ def shared_geometry(model):
     """
     Return {block: {key: value}} of the rating keys a gear pair file gives (YAML units).
 
-    :param model: :class:`hypoid_ros.dynamics.config.GearPairConfig`, data as given (the
-        ``ratio_identity: derive`` choice of the model is not applied here).
+    :param model: :class:`hypoid_ros.dynamics.config.GearPairConfig` as the model uses it,
+        i.e. after :func:`hypoid_ros.dynamics.geometry.resolve_ratio_identity` (this function
+        copies what it is given and applies no choice of its own).
     """
     p, g = model.pinion, model.gear
     if p.pressure_angle_rad != g.pressure_angle_rad:
@@ -195,7 +200,12 @@ def shared_geometry(model):
 
 
 def _merge_gear_pair(raw, source, base_dir):
-    """Fill the geometry a linked gear pair file gives into the raw rating mapping."""
+    """
+    Fill the geometry a linked gear pair file gives into the raw rating mapping.
+
+    The geometry is the model's (``ratio_identity`` applied, docs/theory.md 3.1), so that
+    the rating's stresses and the model's mesh forces come from one pinion mean radius.
+    """
     if not isinstance(raw, dict) or 'gear_pair' not in raw:
         return raw
     raw = copy.deepcopy(raw)
@@ -203,7 +213,10 @@ def _merge_gear_pair(raw, source, base_dir):
     if not isinstance(link, str) or not link:
         raise RatingDataError('gear_pair', link, 'the path of a gear pair YAML file', source)
     path = link if os.path.isabs(link) else os.path.join(base_dir or '.', link)
-    for block, values in shared_geometry(load_gear_pair(path)).items():
+    # One geometry for the model's forces and the rating's stresses; the warning about the
+    # data as given is the model's to issue, not repeated by every rating load.
+    model, _ = resolve_ratio_identity(load_gear_pair(path), warn=False)
+    for block, values in shared_geometry(model).items():
         target = raw.setdefault(block, {})
         if not isinstance(target, dict):
             continue  # the reader reports the malformed block

@@ -16,10 +16,12 @@
 """
 The bundled hypoid pair (45 mm offset): hypoid terms by hand, and agreement with the model.
 
-The rating file config/rating/gear_pair_rating.yaml takes the article's geometry from the
-model's config/gear_pair.yaml (entered once); these tests hold the two to the same numbers,
-and the model's static mesh force to the rating's normal force
-F_mt1 / (cos alpha_n cos beta_m1).
+The rating file config/rating/gear_pair_rating.yaml takes the geometry from the model's
+config/gear_pair.yaml (entered once) with the model's ratio-identity choice applied: the
+article's pinion mean diameter 57.5 mm violates z_2/z_1 = r_2 cos beta_m2 / (r_1 cos beta_m1)
+(docs/theory.md 3.1), and with ``derive`` both use d_m1 = 2 r_2 cos beta_m2 z_1 /
+(z_2 cos beta_m1) = 77.2231 mm. These tests hold the two to the same numbers, and the
+model's static mesh force to the rating's normal force F_mt1 / (cos alpha_n cos beta_m1).
 """
 
 from dataclasses import replace
@@ -36,6 +38,16 @@ pytestmark = pytest.mark.unit
 DEG = math.pi / 180.0
 
 
+def _identity_pinion_diameter_mm(d_m2_mm, beta_m2_deg, beta_m1_deg=50.0, z_1=10, z_2=41):
+    """d_m1 (mm) the hypoid ratio identity requires (docs/theory.md 3.1)."""
+    return (d_m2_mm * math.cos(beta_m2_deg * DEG) * z_1
+            / (z_2 * math.cos(beta_m1_deg * DEG)))
+
+
+# 235 * 0.866025 * 10 / (41 * 0.642788): the article's wheel, the identity's pinion.
+D_M1_MM = _identity_pinion_diameter_mm(235.0, 30.0)
+
+
 @pytest.fixture(scope='module')
 def data():
     return load_rating_data(share_path('config', 'rating', 'gear_pair_rating.yaml'))
@@ -49,24 +61,29 @@ def _trace(data):
 def test_hypoid_virtual_gears_by_hand(data):
     _, v = _trace(data)
     # beta_m1 = 50 deg, beta_m2 = 30 deg: the virtual gears' helix angle is the mean.
+    assert D_M1_MM == pytest.approx(77.2231, abs=1e-4)
     assert v['beta_v'] == pytest.approx(40.0 * DEG)
-    # d_v1 = d_m1 cos(beta_m1) / (cos(delta_1) cos(beta_v)) = 36.9603 / 0.739942.
-    assert v['d_v1'] == pytest.approx(49.9504, abs=1e-3)
+    # d_v1 = d_m1 cos(beta_m1) / (cos(delta_1) cos(beta_v)) = 49.6380 / 0.739942.
+    assert v['d_v1'] == pytest.approx(67.0837, abs=1e-3)
+    # Tooth numbers z / cos(delta) do not depend on the diameters.
     assert v['z_v1'] == pytest.approx(10.3528, abs=1e-4)
     assert v['z_v2'] == pytest.approx(158.412, abs=1e-3)
-    # rho_t: R_m1 = 111.081, R_m2 = 121.645 mm; cos50 cos30 / (cos22.5 tan22.5) = 1.454651.
-    assert v['rho_t'] == pytest.approx(19.202, abs=2e-3)
+    # rho_t: R_m1 = 77.2231 / (2 sin 15) = 149.184, R_m2 = 235 / (2 sin 75) = 121.645 mm;
+    # cos50 cos30 / (cos22.5 tan22.5) = 1.454650;
+    # 1 / (1.454650 (1 / (149.184 tan 15) + 1 / (121.645 tan 75))) = 25.256.
+    assert v['rho_t'] == pytest.approx(25.256, abs=2e-3)
 
 
 def test_hypoid_forces_by_hand(data):
     summary, v = _trace(data)
-    f_mt1 = 2000.0 * 100.0 / 57.5
-    assert summary['F_mt1_N'] == pytest.approx(3478.26, abs=0.01)
+    f_mt1 = 2000.0 * 100.0 / D_M1_MM
+    assert summary['F_mt1_N'] == pytest.approx(2589.90, abs=0.01)
     # Offset: pinion and wheel spiral angles differ, so do their tangential forces; the
-    # virtual gears carry F_mt1 cos(beta_v) / cos(beta_m1) = 3478.26 * 1.191754.
+    # virtual gears carry F_mt1 cos(beta_v) / cos(beta_m1) = 2589.90 * 1.191754.
     assert v['F_mt2'] == pytest.approx(f_mt1 * 0.866025 / 0.642788, rel=1e-5)
-    assert summary['F_vmt_N'] == pytest.approx(4145.23, abs=0.02)
-    assert summary['F_n_N'] == pytest.approx(5857.06, abs=0.02)
+    assert summary['F_vmt_N'] == pytest.approx(3086.52, abs=0.02)
+    # F_n = 2589.90 / (cos 22.5 cos 50) = 2589.90 / 0.593858.
+    assert summary['F_n_N'] == pytest.approx(4361.14, abs=0.02)
 
 
 def test_limit_pressure_angle_splits_the_flanks(data):
@@ -82,16 +99,33 @@ def test_limit_pressure_angle_splits_the_flanks(data):
 
 def test_method_b_with_the_article_inertias_by_hand(data):
     summary, v = _trace(replace(data, reduced_mass='inertias'))
-    # m* = J / (b r^2 cos^2 alpha): 2.3623 and 2.26287 kg/mm, m_red = 1.15577 kg/mm.
-    assert v['m_red'] == pytest.approx(1.15577, rel=1e-4)
-    assert summary['n_E1_rpm'] == pytest.approx(3972.3, abs=0.5)
-    solid, _ = _trace(data)
-    # Fifty times a solid pinion's inertia puts the resonance ten times lower.
-    assert solid['n_E1_rpm'] > 10.0 * summary['n_E1_rpm']
+    # m* = J / (b r^2 cos^2 alpha): 0.05 / (30 * 0.0386115^2 * 0.853553) = 1.30974 and
+    # 0.80 / (30 * 0.1175^2 * 0.853553) = 2.26288 kg/mm, m_red = 0.829582 kg/mm.
+    assert v['m*_1'] == pytest.approx(1.30974, rel=1e-5)
+    assert v['m*_2'] == pytest.approx(2.26288, rel=1e-5)
+    assert v['m_red'] == pytest.approx(0.829582, rel=1e-5)
+    # Line load 3086.52 / 25.5 = 121 N/mm >= 100: C_F = 1, c_gamma = 20 N/(mm um);
+    # n_E1 = 30000 / (pi 10) sqrt(20 / 0.829582) = 4688.7 rpm.
+    assert summary['n_E1_rpm'] == pytest.approx(4688.7, abs=0.5)
+    solid, v_solid = _trace(data)
+    # Solid blanks: m* = pi rho d^2 / (8 cos^2 alpha) = 0.0215374 and 0.199450 kg/mm,
+    # m_red = 0.0194384 kg/mm, n_E1 = 30000 / (pi 10) sqrt(20 / 0.0194384) = 30631 rpm.
+    assert v_solid['m_red'] == pytest.approx(0.0194384, rel=1e-5)
+    assert solid['n_E1_rpm'] == pytest.approx(30630.7, abs=0.5)
+
+
+def _model_as_used():
+    """Return the bundled gear pair as given and with the model's ratio-identity choice."""
+    given = model_config.load_gear_pair(share_path('config', 'gear_pair.yaml'))
+    return given, geometry.resolve_ratio_identity(given, warn=False)[0]
 
 
 def test_rating_and_model_files_carry_the_same_geometry(data):
-    model = model_config.load_gear_pair(share_path('config', 'gear_pair.yaml'))
+    given, model = _model_as_used()
+    # The file keeps the article's value; model and rating both use the derived one.
+    assert given.ratio_identity == 'derive'
+    assert 2e3 * given.pinion.mean_radius_m == pytest.approx(57.5)
+    assert data.pinion.d_m_mm == pytest.approx(D_M1_MM, rel=1e-12)
     assert (data.z_1, data.z_2) == (model.pinion.teeth, model.gear.teeth)
     assert data.a_mm == pytest.approx(model.offset_m * 1e3)
     assert data.Sigma_rad == pytest.approx(model.shaft_angle_rad)
@@ -108,8 +142,10 @@ def test_rating_and_model_files_carry_the_same_geometry(data):
 
 
 def test_model_static_mesh_force_equals_rating_normal_force(data):
-    model = model_config.load_gear_pair(share_path('config', 'gear_pair.yaml'))
+    _, model = _model_as_used()
     summary, _ = _trace(data)
+    # 100 / (0.0386115 cos 22.5 cos 50) = 4361.14 N.
+    assert float(geometry.static_mesh_force(model, 100.0)) == pytest.approx(4361.14, abs=0.01)
     for torque in (model.load_torque_n_m, 37.0, 400.0):
         f_model = float(geometry.static_mesh_force(model, torque))
         f_mt1 = 2000.0 * torque / data.pinion.d_m_mm
@@ -158,8 +194,20 @@ def test_geometry_comes_from_the_gear_pair_file(tmp_path):
     data = load_rating_data(_linked_copy(tmp_path, edit_pair=edit))
     assert data.T_1_N_m == 250.0
     assert data.wheel.beta_m_rad == pytest.approx(32.0 * DEG)
+    # The derived pinion diameter follows the wheel's spiral angle: 75.6201 mm.
+    d_m1 = _identity_pinion_diameter_mm(235.0, 32.0)
+    assert data.pinion.d_m_mm == pytest.approx(d_m1, rel=1e-12)
     summary, _ = rate(data)
-    assert summary['F_mt1_N'] == pytest.approx(2000.0 * 250.0 / 57.5)
+    assert summary['F_mt1_N'] == pytest.approx(2000.0 * 250.0 / d_m1)
+    assert summary['F_mt1_N'] == pytest.approx(6612.00, abs=0.01)
+
+
+def test_kept_data_leave_the_article_diameter(tmp_path):
+    def edit(pair):
+        pair.setdefault('options', {})['ratio_identity'] = 'keep'
+
+    data = load_rating_data(_linked_copy(tmp_path, edit_pair=edit))
+    assert data.pinion.d_m_mm == pytest.approx(57.5)
 
 
 def test_geometry_given_twice_is_rejected(tmp_path):

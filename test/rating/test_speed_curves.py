@@ -16,6 +16,7 @@
 """The standards' K_v over speed agree with the single-speed rating at every speed."""
 
 from dataclasses import replace
+import math
 
 from hypoid_ros.paths import share_path
 from hypoid_ros.rating import load_rating_data, rate
@@ -49,8 +50,24 @@ def test_torque_enters_method_b_only(data):
     # The pitch-deviation term of K is per unit load: a lighter load gives a larger K_v.
     assert np.all(light[ISO_B_SOLID] > heavy[ISO_B_SOLID])
     np.testing.assert_array_equal(light[ISO_C], heavy[ISO_C])
+
+
+def test_article_inertias_lower_the_resonance_by_their_mass_ratios(data):
+    # n_E1 goes with 1 / sqrt(m_red), and each member's m* with its polar inertia over
+    # r^2: the article's inertias are k_i = J_i / J_solid,i times those of solid blanks
+    # (J_solid = pi rho b d^4 / 32), so m_red grows by a factor between min k_i and max k_i
+    # and the resonance speed falls by one between their square roots.
+    def solid_inertia_kg_m2(member):
+        d_m = member.d_m_mm * 1e-3
+        return math.pi * data.rho_kg_per_mm3 * 1e9 * data.b_mm * 1e-3 * d_m ** 4 / 32.0
+
+    k = [m.J_kg_m2 / solid_inertia_kg_m2(m) for m in (data.pinion, data.wheel)]
+    # Pinion d_m1 = 77.22 mm (the model's derived radius): 0.05 / 8.222e-4 = 60.8;
+    # wheel d_m2 = 235 mm: 0.80 / 0.07051 = 11.3.
+    assert k == pytest.approx([60.81, 11.35], abs=0.01)
     speeds = resonance_speeds_rpm(data)
-    assert speeds[ISO_B_SOLID] > 10.0 * speeds[ISO_B_INERTIA]
+    drop = speeds[ISO_B_SOLID] / speeds[ISO_B_INERTIA]
+    assert math.sqrt(min(k)) < drop < math.sqrt(max(k))
 
 
 def test_absent_data_leave_curves_out(data):
