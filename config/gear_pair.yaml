@@ -98,6 +98,13 @@ assumed:
   # Light load: K_v is referenced to max(F_bar, floor), floor = this fraction of the static
   # mesh force at the load torque above (physics-notes 2.7, docs/theory.md section 8.3).
   light_load_floor_fraction: 0.05
+  # Normal backlash along the line of action between the drive and the coast flank (the
+  # article gives none). The usual bevel and hypoid backlash tables (Gleason; ANSI/AGMA
+  # 2005-D03) recommend 0.15 to 0.20 mm (0.006 to 0.008 in) for outer transverse modules
+  # of 5 to 6.4 mm (diametral pitch 4 to 5); this gear's module is 5.7 mm (235 mm / 41) at
+  # the mean point. The lower end, 0.15 mm, is taken. It matters only when the teeth
+  # swing across the gap to the back flank (double-sided impact, theory 13.1).
+  backlash_normal_um: 150.0
 
 options:
   # `14dof` (6 DOFs per gear body + input and output inertias) or `10dof` (the DOFs the

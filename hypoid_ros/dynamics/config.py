@@ -114,6 +114,8 @@ class GearPairConfig:
     spiral_sign: int
     excitation: ExcitationData
     light_load_floor_fraction: float
+    # Assumed normal backlash along the line of action (m), theory 13.1.
+    backlash_m: float
     dof_model: str
     ratio_identity: str
     ratio_tolerance_percent: float
@@ -323,6 +325,7 @@ def gear_pair_from_dict(data, source='<dict>'):
     damping_model = assumed.choice('damping_model', DAMPING_MODELS)
     excitation = _excitation(assumed.child('excitation'))
     floor = assumed.number('light_load_floor_fraction', 0.0, 1.0)
+    backlash = assumed.number('backlash_normal_um', 0.0, 5000.0, unit='um') * _UM
     assumed.finish()
     options = root.child('options')
     dof_model = options.choice('dof_model', DOF_MODELS)
@@ -339,7 +342,8 @@ def gear_pair_from_dict(data, source='<dict>'):
         mesh_stiffness_n_per_m=mesh, damping_ratio=zeta, load_torque_n_m=torque,
         damping_model=damping_model, spiral_sign=1 if thrust == THRUST_CHOICES[0] else -1,
         excitation=excitation,
-        light_load_floor_fraction=floor, dof_model=dof_model, ratio_identity=ratio,
+        light_load_floor_fraction=floor, backlash_m=backlash, dof_model=dof_model,
+        ratio_identity=ratio,
         ratio_tolerance_percent=tolerance, assumptions=assumptions, source=source)
 
 

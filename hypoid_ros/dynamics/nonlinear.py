@@ -1,0 +1,287 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Nonlinear mesh with backlash: periodic response by harmonic balance (theory section 13).
+
+The mesh force acts only while the teeth touch (docs/theory.md eq. 13.1): drive-side
+contact ``k(t) delta + c delta'`` for ``delta > 0``, nothing in the backlash gap
+``-b <= delta <= 0``, back-side contact ``k(t) (delta + b) + c delta'`` for
+``delta < -b``. The nonlinearity is scalar, so the linear model condenses onto the mesh
+deflection through its receptance g(w) = h^T G(w) h (theory 13.2): per harmonic n,
+
+    D_n = L_n + g(n w_m) R_n,    R(t) = k_m delta + c_f delta' - F(delta, delta', t)
+
+with ``L`` the linear deflection (static plus transmission error) and R the part of the
+linear mesh force that the real mesh does not deliver. The harmonic coefficients D are
+found by Newton's method with the alternating frequency/time (AFT) evaluation of R and its
+analytic Jacobian; :func:`sweep` continues the solution in speed (natural parameter, the
+previous speed's solution as the start), up or down, so jumps and coexisting solutions
+show.
+"""
+
+from dataclasses import dataclass
+import math
+
+from hypoid_ros.dynamics import response as rsp
+import numpy as np
+
+# Impact codes of a periodic solution (Wang & Lim's classification).
+IMPACT_NONE, IMPACT_SINGLE, IMPACT_DOUBLE = 0, 1, 2
+DEFAULT_HARMONICS = 32
+
+
+@dataclass(frozen=True)
+class MeshLaw:
+    """
+    Piecewise-linear mesh force law (theory eq. 13.1); SI units.
+
+    ``stiffness`` k_m (N/m), ``damping`` the mesh dashpot c (N s/m), ``backlash`` b (m,
+    along the line of action). ``parametric``: the stiffness variation multiplies the
+    actual deflection (k(t) delta, the physical law); False keeps the linearised form of
+    theory eq. 7.1 on the drive side (``k_m delta + dk delta_bar``), which makes the
+    nonlinear solution equal the linear one while contact holds.
+    """
+
+    stiffness: float
+    damping: float
+    backlash: float
+    parametric: bool = True
+
+    def force(self, delta, rate, relative_stiffness, static_deflection):
+        """
+        Return the mesh force in N with its slopes by delta (N/m) and by delta' (N s/m).
+
+        :param delta: total mesh deflection (m), compression positive.
+        :param rate: its time derivative (m/s).
+        :param relative_stiffness: (k(t) - k_m) / k_m at the same instants.
+        :param static_deflection: delta_bar = F_bar / k_m (m), used by the linearised law.
+        """
+        k_m, c = self.stiffness, self.damping
+        k_t = k_m * (1.0 + relative_stiffness)
+        drive = delta > 0.0
+        back = delta < -self.backlash
+        if self.parametric:
+            f_drive = k_t * delta + c * rate
+            k_drive = k_t
+        else:
+            f_drive = k_m * delta + c * rate + k_m * relative_stiffness * static_deflection
+            k_drive = np.full_like(delta, k_m)
+        f_back = k_t * (delta + self.backlash) + c * rate
+        force = np.where(drive, f_drive, np.where(back, f_back, 0.0))
+        tangent = np.where(drive, k_drive, np.where(back, k_t, 0.0))
+        damping = np.where(drive | back, c, 0.0)
+        return force, tangent, damping
+
+
+def mesh_law(model, backlash_m, parametric=True):
+    """Return the mesh law of ``model`` (k_m and the force-law dashpot c_f, theory 4.6)."""
+    return MeshLaw(stiffness=model.mesh_stiffness, damping=model.mesh_force_damping,
+                   backlash=float(backlash_m), parametric=parametric)
+
+
+@dataclass(frozen=True, eq=False)
+class PeriodicSolution:
+    """
+    One periodic (mesh-period) solution of the nonlinear mesh (theory 13).
+
+    ``coefficients``: harmonics D_0 (real mean) .. D_H of the mesh deflection (m);
+    ``phase_rad``, ``force_n``: the total mesh force over one cycle on a fine phase grid;
+    ``force_max_n``, ``force_min_n`` its extremes; ``separation_fraction``: the part of the
+    cycle with the teeth apart (delta <= 0); ``impact``: IMPACT_NONE (contact throughout),
+    IMPACT_SINGLE (separation, drive side only), IMPACT_DOUBLE (back-side contact);
+    ``converged`` with ``residual`` (relative) and ``iterations`` of Newton's method.
+    """
+
+    speed_rad_s: float
+    static_force_n: float
+    coefficients: np.ndarray
+    phase_rad: np.ndarray
+    force_n: np.ndarray
+    force_max_n: float
+    force_min_n: float
+    separation_fraction: float
+    impact: int
+    converged: bool
+    residual: float
+    iterations: int
+
+
+class HarmonicBalance:
+    """
+    Harmonic balance with AFT on the mesh coordinate of one linear model (theory 13.2).
+
+    :param model: the :class:`~hypoid_ros.dynamics.model.LinearModel` of the loaded flank.
+    :param excitation: the :class:`~hypoid_ros.dynamics.excitation.Excitation`.
+    :param law: the :class:`MeshLaw`.
+    :param harmonics: H, harmonics of the mesh frequency kept in the deflection.
+    :param samples: time samples per cycle of the AFT (>= 4 H).
+    :param response: the model's :class:`~hypoid_ros.dynamics.response.FrequencyResponse`.
+    """
+
+    def __init__(self, model, excitation, law, harmonics=DEFAULT_HARMONICS, samples=None,
+                 response=None):
+        self.model = model
+        self.excitation = excitation
+        self.law = law
+        self.harmonics = int(harmonics)
+        if self.harmonics < excitation.count:
+            raise ValueError('harmonics must be >= the excitation harmonics {}, got {}'.format(
+                excitation.count, harmonics))
+        self.samples = int(samples) if samples else 8 * self.harmonics
+        self.response = rsp.frequency_response(model) if response is None else response
+        self.z_p = model.config.pinion.teeth
+        n, h = self.samples, self.harmonics
+        theta = 2.0 * math.pi * np.arange(n) / n
+        orders = np.arange(1, h + 1)
+        cos = np.cos(np.outer(theta, orders))
+        sin = np.sin(np.outer(theta, orders))
+        size = 2 * h + 1
+        # Real unknowns x = [D_0, Re D_1, Im D_1, ...]: delta = basis @ x and
+        # d delta / d theta = slope @ x; coefficients of samples = projection @ samples.
+        self._basis = np.zeros((n, size))
+        self._basis[:, 0] = 1.0
+        self._basis[:, 1::2] = cos
+        self._basis[:, 2::2] = -sin
+        self._slope = np.zeros((n, size))
+        self._slope[:, 1::2] = -sin * orders
+        self._slope[:, 2::2] = -cos * orders
+        self._projection = np.zeros((size, n))
+        self._projection[0] = 1.0 / n
+        self._projection[1::2] = 2.0 / n * cos.T
+        self._projection[2::2] = -2.0 / n * sin.T
+        self._orders = orders
+        self._theta = theta
+        self._relative_stiffness = excitation.stiffness_at(theta)[0]
+
+    def _operators(self, speed_rad_s, static_force):
+        """Linear part L (real vector) and the real block operator of g(n w_m)."""
+        rate = self.z_p * abs(speed_rad_s)
+        omega = rate * self._orders
+        g = self.response.mesh_receptance(omega)
+        g0 = float(self.response.mesh_receptance(np.array([0.0]))[0].real)
+        k_m = self.model.mesh_stiffness
+        z = k_m + 1j * omega[:self.excitation.count] * self.model.mesh_force_damping
+        linear = np.zeros(2 * self.harmonics + 1)
+        linear[0] = static_force / k_m
+        te = (z * g[:self.excitation.count] - 1.0) * self.excitation.te
+        linear[1:2 * self.excitation.count:2] = te.real
+        linear[2:2 * self.excitation.count + 1:2] = te.imag
+        operator = np.zeros((2 * self.harmonics + 1,) * 2)
+        operator[0, 0] = g0
+        idx = np.arange(self.harmonics)
+        re, im = 1 + 2 * idx, 2 + 2 * idx
+        operator[re, re] = g.real
+        operator[re, im] = -g.imag
+        operator[im, re] = g.imag
+        operator[im, im] = g.real
+        return rate, linear, operator
+
+    def _remainder(self, x, rate, static_force):
+        """R samples, delta, delta', force and the R derivatives (theory eq. 13.3)."""
+        law = self.law
+        delta = self._basis @ x
+        velocity = rate * (self._slope @ x)
+        force, tangent, damping = law.force(delta, velocity, self._relative_stiffness,
+                                            static_force / law.stiffness)
+        remainder = law.stiffness * delta + self.model.mesh_force_damping * velocity - force
+        d_delta = law.stiffness - tangent
+        d_rate = self.model.mesh_force_damping - damping
+        return remainder, d_delta, d_rate
+
+    def solve(self, speed_rad_s, static_force, start=None, tol=1e-10, max_iterations=60):
+        """
+        Periodic solution at one pinion speed (rad/s) and static mesh force (N).
+
+        :param start: initial coefficients (default: the linear solution).
+        :returns: :class:`PeriodicSolution` (``converged`` False when Newton fails).
+        """
+        rate, linear, operator = self._operators(speed_rad_s, static_force)
+        x = linear.copy() if start is None else np.array(start, dtype=float)
+        scale = max(np.abs(linear).max(), 1e-30)
+        residual = math.inf
+        iterations = 0
+        for iterations in range(1, max_iterations + 1):
+            rem, d_delta, d_rate = self._remainder(x, rate, static_force)
+            res = x - linear - operator @ (self._projection @ rem)
+            norm = np.abs(res).max() / scale
+            residual = norm
+            if norm < tol:
+                break
+            local = d_delta[:, None] * self._basis + (rate * d_rate)[:, None] * self._slope
+            jacobian = np.eye(len(x)) - operator @ (self._projection @ local)
+            try:
+                step = np.linalg.solve(jacobian, -res)
+            except np.linalg.LinAlgError:
+                break
+            # Backtracking: accept the first step fraction that lowers the residual.
+            for fraction in (1.0, 0.5, 0.25, 0.125, 0.0625):
+                trial = x + fraction * step
+                rem_t = self._remainder(trial, rate, static_force)[0]
+                res_t = trial - linear - operator @ (self._projection @ rem_t)
+                if np.abs(res_t).max() / scale < norm:
+                    break
+            x = trial
+        return self._solution(speed_rad_s, static_force, x, residual < tol, residual,
+                              iterations)
+
+    def _solution(self, speed_rad_s, static_force, x, converged, residual, iterations):
+        """Evaluate the force on a 4x finer phase grid from the deflection harmonics."""
+        fine = 4 * self.samples
+        theta = 2.0 * math.pi * np.arange(fine) / fine
+        rotor = np.exp(1j * np.outer(theta, self._orders))
+        coeff = x[1::2] + 1j * x[2::2]
+        rate = self.z_p * abs(speed_rad_s)
+        delta = x[0] + (rotor @ coeff).real
+        velocity = rate * (rotor @ (1j * self._orders * coeff)).real
+        relative = self.excitation.stiffness_at(theta)[0]
+        force = self.law.force(delta, velocity, relative, static_force / self.law.stiffness)[0]
+        apart = delta <= 0.0
+        if (delta < -self.law.backlash).any():
+            impact = IMPACT_DOUBLE
+        elif apart.any():
+            impact = IMPACT_SINGLE
+        else:
+            impact = IMPACT_NONE
+        return PeriodicSolution(
+            speed_rad_s=float(speed_rad_s), static_force_n=float(static_force),
+            coefficients=x.copy(), phase_rad=theta, force_n=force,
+            force_max_n=float(force.max()), force_min_n=float(force.min()),
+            separation_fraction=float(apart.mean()), impact=impact,
+            converged=bool(converged), residual=float(residual), iterations=int(iterations))
+
+
+def sweep(balance, speeds_rad_s, static_force, direction='up'):
+    """
+    Continue the periodic solution in speed (natural parameter, theory 13.4).
+
+    ``direction`` 'up' visits the speeds in ascending order, 'down' in descending order;
+    each solve starts from the previous converged solution, so a branch is followed until
+    it ends (a fold), where the solution jumps. When Newton fails from the previous
+    solution it is retried from the linear solution; if that fails too, the point is
+    returned unconverged. Returns the solutions in ascending speed order.
+    """
+    speeds = np.sort(np.asarray(speeds_rad_s, dtype=float))
+    order = speeds if direction == 'up' else speeds[::-1]
+    if direction not in ('up', 'down'):
+        raise ValueError("direction must be 'up' or 'down', got {!r}".format(direction))
+    results = []
+    start = None
+    for speed in order:
+        solution = balance.solve(speed, static_force, start=start)
+        if not solution.converged and start is not None:
+            solution = balance.solve(speed, static_force)
+        results.append(solution)
+        start = solution.coefficients if solution.converged else None
+    return results if direction == 'up' else results[::-1]
