@@ -36,6 +36,7 @@ import math
 
 from hypoid_ros.dynamics import response as rsp
 import numpy as np
+import scipy.optimize
 
 # Impact codes of a periodic solution (Wang & Lim's classification).
 IMPACT_NONE, IMPACT_SINGLE, IMPACT_DOUBLE = 0, 1, 2
@@ -131,8 +132,9 @@ class HarmonicBalance:
     """
 
     def __init__(self, model, excitation, law, harmonics=DEFAULT_HARMONICS, samples=None,
-                 response=None):
+                 response=None, alternate=None):
         self.model = model
+        self._alternate = alternate
         self.excitation = excitation
         self.law = law
         self.harmonics = int(harmonics)
@@ -143,6 +145,7 @@ class HarmonicBalance:
         self.response = rsp.frequency_response(model) if response is None else response
         self.z_p = model.config.pinion.teeth
         n, h = self.samples, self.harmonics
+        # Odd sample counts work as well: the projection below is exact for |order| < n / 2.
         theta = 2.0 * math.pi * np.arange(n) / n
         orders = np.arange(1, h + 1)
         cos = np.cos(np.outer(theta, orders))
@@ -200,7 +203,7 @@ class HarmonicBalance:
         d_rate = self.model.mesh_force_damping - damping
         return remainder, d_delta, d_rate
 
-    def solve(self, speed_rad_s, static_force, start=None, tol=1e-10, max_iterations=60):
+    def solve(self, speed_rad_s, static_force, start=None, tol=1e-10, max_iterations=40):
         """
         Periodic solution at one pinion speed (rad/s) and static mesh force (N).
 
@@ -210,29 +213,34 @@ class HarmonicBalance:
         rate, linear, operator = self._operators(speed_rad_s, static_force)
         x = linear.copy() if start is None else np.array(start, dtype=float)
         scale = max(np.abs(linear).max(), 1e-30)
-        residual = math.inf
-        iterations = 0
-        for iterations in range(1, max_iterations + 1):
-            rem, d_delta, d_rate = self._remainder(x, rate, static_force)
-            res = x - linear - operator @ (self._projection @ rem)
-            norm = np.abs(res).max() / scale
-            residual = norm
-            if norm < tol:
-                break
+
+        def residual_and_jacobian(trial):
+            rem, d_delta, d_rate = self._remainder(trial, rate, static_force)
+            res = trial - linear - operator @ (self._projection @ rem)
             local = d_delta[:, None] * self._basis + (rate * d_rate)[:, None] * self._slope
-            jacobian = np.eye(len(x)) - operator @ (self._projection @ local)
-            try:
-                step = np.linalg.solve(jacobian, -res)
-            except np.linalg.LinAlgError:
-                break
-            # Backtracking: accept the first step fraction that lowers the residual.
-            for fraction in (1.0, 0.5, 0.25, 0.125, 0.0625):
-                trial = x + fraction * step
-                rem_t = self._remainder(trial, rate, static_force)[0]
-                res_t = trial - linear - operator @ (self._projection @ rem_t)
-                if np.abs(res_t).max() / scale < norm:
-                    break
-            x = trial
+            jacobian = np.eye(len(trial)) - operator @ (self._projection @ local)
+            return res / scale, jacobian / scale
+
+        x, residual, iterations = _newton(residual_and_jacobian, x, tol, max_iterations)
+        if residual >= tol:
+            # Plain Newton can cycle between contact patterns of the sampled cycle; MINPACK's
+            # trust-region (Powell hybrid) method with the same Jacobian is the fallback.
+            found = scipy.optimize.root(residual_and_jacobian, x, jac=True, method='hybr',
+                                        options={'xtol': 1e-13})
+            res = np.abs(residual_and_jacobian(found.x)[0]).max()
+            if res < residual:
+                x, residual = found.x, res
+                iterations += int(found.nfev)
+        if residual >= tol and self._alternate is not False:
+            # A contact instant that sits on a sample can make the sampled residual cycle;
+            # the same coefficients on a shifted, finer grid usually settle it.
+            if self._alternate is None:
+                self._alternate = HarmonicBalance(
+                    self.model, self.excitation, self.law, self.harmonics,
+                    self.samples * 3 // 2 + 1, self.response, alternate=False)
+            other = self._alternate.solve(speed_rad_s, static_force, x, tol, max_iterations)
+            if other.residual < residual:
+                return other
         return self._solution(speed_rad_s, static_force, x, residual < tol, residual,
                               iterations)
 
@@ -254,12 +262,42 @@ class HarmonicBalance:
             impact = IMPACT_SINGLE
         else:
             impact = IMPACT_NONE
+        high, low = float(force.max()), float(force.min())
+        if impact == IMPACT_NONE:
+            # In contact throughout the force is a smooth series of at most H + N harmonics
+            # (the product k(t) delta): its extremes to round-off as in theory 8.1.
+            orders = self.harmonics + self.excitation.count
+            series = np.fft.rfft(force)[1:orders + 1] * (2.0 / fine)
+            extrema = rsp.cycle_extrema(series, force.mean())
+            high, low = float(extrema.peak), float(extrema.minimum)
         return PeriodicSolution(
             speed_rad_s=float(speed_rad_s), static_force_n=float(static_force),
             coefficients=x.copy(), phase_rad=theta, force_n=force,
-            force_max_n=float(force.max()), force_min_n=float(force.min()),
+            force_max_n=high, force_min_n=low,
             separation_fraction=float(apart.mean()), impact=impact,
             converged=bool(converged), residual=float(residual), iterations=int(iterations))
+
+
+def _newton(function, x, tol, max_iterations):
+    """Newton's method with backtracking on max|residual|; returns (x, residual, steps)."""
+    residual = math.inf
+    iterations = 0
+    for iterations in range(1, max_iterations + 1):
+        res, jacobian = function(x)
+        residual = np.abs(res).max()
+        if residual < tol:
+            break
+        try:
+            step = np.linalg.solve(jacobian, -res)
+        except np.linalg.LinAlgError:
+            break
+        # Accept the first step fraction that lowers the residual.
+        for fraction in (1.0, 0.5, 0.25, 0.125, 0.0625):
+            trial = x + fraction * step
+            if np.abs(function(trial)[0]).max() < residual:
+                break
+        x = trial
+    return x, residual, iterations
 
 
 def sweep(balance, speeds_rad_s, static_force, direction='up'):
@@ -272,10 +310,10 @@ def sweep(balance, speeds_rad_s, static_force, direction='up'):
     solution it is retried from the linear solution; if that fails too, the point is
     returned unconverged. Returns the solutions in ascending speed order.
     """
-    speeds = np.sort(np.asarray(speeds_rad_s, dtype=float))
-    order = speeds if direction == 'up' else speeds[::-1]
     if direction not in ('up', 'down'):
         raise ValueError("direction must be 'up' or 'down', got {!r}".format(direction))
+    speeds = np.sort(np.asarray(speeds_rad_s, dtype=float))
+    order = speeds if direction == 'up' else speeds[::-1]
     results = []
     start = None
     for speed in order:

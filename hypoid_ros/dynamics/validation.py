@@ -418,4 +418,7 @@ def all_cases(config=None):
     results += [diagonalised_receptance(dof, damping, flank, config)
                 for dof in RECEPTANCE_DOF_MODELS for damping in RECEPTANCE_DAMPING_MODELS
                 for flank in geo.FLANKS]
+    # Imported here: the nonlinear cases build on this module's helpers.
+    from hypoid_ros.dynamics import nonlinear_validation
+    results += nonlinear_validation.all_nonlinear_cases(config)
     return results
