@@ -267,7 +267,7 @@ class MonitorCore:
                 if sample.status == STATUS_OK:
                     peak = sample.peak_force_n
                     forces = tuple(sample.pinion_force_n)
-                    if not self._light_load:
+                    if not self._light_load and math.isfinite(sample.kv):
                         kv = sample.kv
                 publish = (self.paired - 1) % self.config.decimation == 0
         elif pair.status not in (PAIR_NO_INPUT, PAIR_STALE, PAIR_INVALID):
@@ -292,22 +292,25 @@ class MonitorCore:
         self._torque = torque
         sample = self.surface.query(speed, torque)
         status = sample.status
+        # K_v is NaN, by contract, where the surface knows no solution (validity undefined).
         if status == STATUS_OK and not _finite(
-                sample.kv, sample.peak_force_n, sample.min_force_n, sample.static_force_n,
+                sample.peak_force_n, sample.min_force_n, sample.static_force_n,
                 *sample.pinion_force_n):
             # The surface contract says never NaN; a broken cache must still not leak one.
             status = STATUS_INVALID
         self._sample = sample
         self._light_load = status == STATUS_OK and (
             sample.light_load or abs(torque) < cfg.light_load_torque_nm)
-        kv_defined = status == STATUS_OK and not self._light_load
+        kv_defined = status == STATUS_OK and not self._light_load and math.isfinite(sample.kv)
         # At light load contact loss is what rattle is; it is reported as that state.
         contact_loss = status == STATUS_OK and not self._light_load and sample.contact_loss
         query = self.surface.query
 
         def predicted(critical):
             # A band is judged at the torque now applied, on the flank now loaded.
-            return query(math.copysign(critical.speed_rad_s, speed), torque).kv
+            kv = query(math.copysign(critical.speed_rad_s, speed), torque).kv
+            # No solution known there at this torque: the band's own peak judges it.
+            return kv if math.isfinite(kv) else critical.kv_peak
         self.alerts.update(t_s, AlertInputs(
             speed_abs=speed_abs, kv=sample.kv if kv_defined else None,
             contact_loss=contact_loss, rate=self._rate,
@@ -443,7 +446,7 @@ class MonitorCore:
         speed = self._speed
         speed_abs = abs(speed) if speed is not None else None
         ok = s is not None and s.status == STATUS_OK
-        kv = s.kv if ok and not self._light_load else None
+        kv = s.kv if ok and not self._light_load and math.isfinite(s.kv) else None
         nearest = self.index.nearest(speed_abs) if speed_abs is not None else None
         v = [
             ('state', ','.join(state)),

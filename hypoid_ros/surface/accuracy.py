@@ -13,7 +13,10 @@
 # limitations under the License.
 
 """
-Accuracy of a surface against the direct frequency-domain computation (theory 12.2).
+Accuracy of a surface against the direct frequency-domain computation (theory 12.2, 12.4).
+
+K_v and F_min are compared at the query points the surface answers from the linear model
+(validity linear: contact holds); the counts of nonlinear and undefined points are reported.
 
 Used by the test suite (which asserts the bound) and by the validation report (which
 prints the statistics), so both speak of the same numbers.
@@ -22,6 +25,7 @@ prints the statistics), so both speak of the same numbers.
 from dataclasses import dataclass
 
 from hypoid_ros.dynamics import response as rsp
+from hypoid_ros.surface import nonlinear_nodes as nln
 from hypoid_ros.surface.table import CODE_OK
 import numpy as np
 
@@ -30,7 +34,7 @@ RPM = np.pi / 30.0
 
 @dataclass(frozen=True)
 class AccuracyReport:
-    """Relative errors of K_v and of the minimum force (vs max(F_bar, F_floor))."""
+    """Relative errors of K_v and of the minimum force (vs max(F_bar, F_sep)), linear points."""
 
     points: int
     points_near_critical: int
@@ -44,15 +48,24 @@ class AccuracyReport:
     # Largest |F_min| / reference among points whose contact-loss flags disagree.
     contact_disagreement_margin: float
     all_in_range: bool
+    linear_points: int = 0
+    nonlinear_points: int = 0
+    undefined_points: int = 0
 
 
 def direct(analysis, speeds, torques):
-    """K_v and cycle extremes from the dynamics core at each (speed, torque) point."""
+    """
+    K_v, cycle extremes and F_sep (N) from the dynamics core at each (speed, torque) point.
+
+    K_v is referenced to max(F_bar, F_sep), F_sep the static force at the separation
+    torque of that speed (theory 12.4), as the surface does.
+    """
     speeds = np.asarray(speeds, dtype=float)
     torques = np.asarray(torques, dtype=float)
     kv = np.empty(len(speeds))
     f_min = np.empty(len(speeds))
     f_max = np.empty(len(speeds))
+    f_sep = np.empty(len(speeds))
     coast = (torques * speeds < 0.0) | ((speeds == 0.0) & (torques < 0.0))
     for flank, mask in (('drive', ~coast), ('coast', coast)):
         if not mask.any():
@@ -61,10 +74,14 @@ def direct(analysis, speeds, torques):
         static = analysis.static_force(np.abs(torques[mask]))
         extrema = rsp.cycle_extrema(harmonics.te + static[:, None] * harmonics.stiffness,
                                     static)
-        kv[mask] = rsp.load_factor(extrema, static, analysis.floor_force)
+        per_torque = float(analysis.static_force(1.0))
+        f_sep[mask] = per_torque * nln.separation_torque(harmonics, per_torque)
+        reference = np.maximum(static, f_sep[mask])
+        with np.errstate(divide='ignore', invalid='ignore'):
+            kv[mask] = extrema.max_abs / reference
         f_min[mask] = extrema.minimum
         f_max[mask] = extrema.peak
-    return kv, f_max, f_min
+    return kv, f_max, f_min, f_sep
 
 
 def random_points(surface, zeta, rng, count):
@@ -95,19 +112,23 @@ def surface_accuracy(surface, analysis, count=10000, seed=20261213):
     rng = np.random.default_rng(seed)
     speeds, torques, near = random_points(surface, analysis.config.damping_ratio, rng, count)
     result = surface.query_arrays(speeds, torques)
-    kv, _, f_min = direct(analysis, speeds, torques)
-    kv_error = np.abs(result.kv - kv) / kv
+    kv, _, f_min, f_sep = direct(analysis, speeds, torques)
+    linear = result.validity == nln.VALID_LINEAR
+    kv_error = np.where(linear, np.abs(result.kv - kv) / kv, 0.0)
     worst = int(np.argmax(kv_error))
-    reference = np.maximum(analysis.static_force(np.abs(torques)), analysis.floor_force)
-    min_error = np.abs(result.min_force_n - f_min) / reference
-    disagree = (result.min_force_n < 0.0) != (f_min < 0.0)
+    reference = np.maximum(analysis.static_force(np.abs(torques)), f_sep)
+    min_error = np.where(linear, np.abs(result.min_force_n - f_min) / reference, 0.0)
+    disagree = result.contact_loss != (f_min < 0.0)
     margin = float((np.abs(f_min[disagree]) / reference[disagree]).max()) if (
         disagree.any()) else 0.0
     return AccuracyReport(
         points=count, points_near_critical=near, kv_error_max=float(kv_error.max()),
-        kv_error_p99=float(np.quantile(kv_error, 0.99)),
-        kv_error_mean=float(kv_error.mean()),
+        kv_error_p99=float(np.quantile(kv_error[linear], 0.99)),
+        kv_error_mean=float(kv_error[linear].mean()),
         worst_speed_rpm=float(abs(speeds[worst]) / RPM), worst_torque_n_m=float(torques[worst]),
         min_force_error_max=float(min_error.max()),
         contact_flag_disagreements=int(disagree.sum()), contact_disagreement_margin=margin,
-        all_in_range=bool((result.status == CODE_OK).all()))
+        all_in_range=bool((result.status == CODE_OK).all()),
+        linear_points=int(linear.sum()),
+        nonlinear_points=int((result.validity == nln.VALID_NONLINEAR).sum()),
+        undefined_points=int((result.validity == nln.VALID_UNDEFINED).sum()))

@@ -18,7 +18,9 @@ Build a response surface from the dynamics core (docs/theory.md section 12).
 The dynamic solve runs once per speed node and flank: in the linear model the mesh-force
 harmonics are ``te_n + F_bar * stiffness_n`` (a transmission-error part independent of
 torque plus a stiffness part proportional to the static force), so every torque node is
-evaluated exactly from the same harmonics; only the cycle extremes are tabulated.
+evaluated exactly from the same harmonics; only the cycle extremes are tabulated. Nodes
+where that linear solution separates are then solved with the nonlinear mesh
+(:mod:`hypoid_ros.surface.nonlinear_nodes`, theory 12.4).
 """
 
 import math
@@ -27,6 +29,7 @@ import time
 from hypoid_ros.dynamics import geometry as geo
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.response import cycle_extrema
+from hypoid_ros.surface import nonlinear_nodes as nln
 from hypoid_ros.surface.options import SurfaceOptions
 from hypoid_ros.surface.sample import CriticalSpeed
 from hypoid_ros.surface.table import FLANKS, FlankTable, Surface
@@ -98,20 +101,25 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
     for flank in FLANKS:
         torques = np.linspace(0.0, options.torque_max_n_m(flank), options.torque_nodes)
         static = per_torque * torques
-        f_max, f_min = [], []
+        f_max, f_min, t_sep = [], [], []
         for chunk in chunks:
             harmonics = analysis.harmonics(chunk, flank)
             extrema = cycle_extrema(harmonics.coefficients(static), static[None, :],
                                     n_phase=options.phase_samples)
             f_max.append(extrema.peak)
             f_min.append(extrema.minimum)
+            t_sep.append(nln.separation_torque(harmonics, per_torque))
             done += 1
             if progress:
                 progress(done, total)
+        f_max, f_min = np.concatenate(f_max), np.concatenate(f_min)
+        nodes = nln.nonlinear_nodes(analysis, flank, speeds, torques, f_max, f_min)
         tables[flank] = FlankTable(
-            torques_n_m=torques, force_max_n=np.concatenate(f_max),
-            force_min_n=np.concatenate(f_min), static_force_per_torque=per_torque,
-            floor_force_n=floor, pinion_direction=direction)
+            torques_n_m=torques, force_max_n=f_max, force_min_n=f_min,
+            static_force_per_torque=per_torque, floor_force_n=floor, pinion_direction=direction,
+            nonlinear_force_max_n=nodes.force_max_n, nonlinear_force_min_n=nodes.force_min_n,
+            validity=nodes.validity, separation_fraction=nodes.separation_fraction,
+            impact=nodes.impact, separation_torque_n_m=np.concatenate(t_sep))
     items = _with_band_peaks(critical, speeds, tables, zeta)
     info = dict(metadata or {})
     info.update({
@@ -124,15 +132,20 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
 
 
 def _with_band_peaks(critical, speeds, tables, zeta):
-    """Attach to each critical speed the highest K_v in its half-power band (any torque)."""
+    """
+    Attach to each critical speed the highest K_v in its half-power band (any torque).
+
+    Only linear-valid loaded nodes count (theory 12.4): a node where the linear solution
+    separates, or where nothing is known, never makes a band dangerous.
+    """
     items = []
-    loaded_kv = [table.loaded_kv()[1] for table in tables.values()]
+    loaded_kv = [table.loaded_kv() for table in tables.values()]
     for c in critical:
         band = (speeds >= c.speed_rad_s * (1.0 - zeta)) & (speeds <= c.speed_rad_s * (1.0 + zeta))
         peak = 1.0
-        for kv in loaded_kv:
-            if band.any() and kv.size:
-                peak = max(peak, float(kv[band].max()))
+        for valid, kv in loaded_kv:
+            if band.any() and valid[band].any():
+                peak = max(peak, float(np.nanmax(kv[band])))
         items.append(CriticalSpeed(
             speed_rad_s=float(c.speed_rad_s), frequency_hz=float(c.frequency_hz),
             mode_index=int(c.mode_index), mode_label=str(c.mode_label),

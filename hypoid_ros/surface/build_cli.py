@@ -21,6 +21,7 @@ import time
 from hypoid_ros.dynamics.config import ConfigError
 from hypoid_ros.paths import share_path
 from hypoid_ros.surface import store
+from hypoid_ros.surface.nonlinear_nodes import VALIDITY_NAMES
 from hypoid_ros.surface.options import load_surface_options, RPM_TO_RAD_S, SurfaceOptionsError
 from hypoid_ros.surface.table import FLANKS
 import numpy as np
@@ -89,23 +90,16 @@ def summary(surface):
         lines.append('build time: {:.2f} s'.format(surface.metadata['build_seconds']))
     for flank in FLANKS:
         table = surface.tables[flank]
-        loaded, kv = table.loaded_kv()
-        i, j = np.unravel_index(np.argmax(kv), kv.shape)
-        lines.append('{}: max K_v {:.3f} at {:.0f} rpm, {:.1f} N*m'.format(
-            flank, kv[i, j], surface.speeds_rad_s[i] / RPM_TO_RAD_S,
-            table.torques_n_m[loaded][j]))
-        loss = table.force_min_n[:, loaded] < 0.0
-        if loss.any():
-            rows = np.flatnonzero(loss.any(axis=1))
-            cols = np.flatnonzero(loss.any(axis=0))
-            lines.append('  contact loss predicted between {:.0f} and {:.0f} rpm for torques '
-                         '{:.1f} .. {:.1f} N*m ({} grid points)'.format(
-                             surface.speeds_rad_s[rows[0]] / RPM_TO_RAD_S,
-                             surface.speeds_rad_s[rows[-1]] / RPM_TO_RAD_S,
-                             table.torques_n_m[loaded][cols[0]],
-                             table.torques_n_m[loaded][cols[-1]], int(loss.sum())))
-        else:
-            lines.append('  no contact loss above the light-load torque')
+        valid, kv = table.loaded_kv()
+        i, j = np.unravel_index(np.nanargmax(kv), kv.shape)
+        lines.append('{}: max K_v {:.3f} at {:.0f} rpm, {:.1f} N*m (linear-valid nodes)'.format(
+            flank, kv[i, j], surface.speeds_rad_s[i] / RPM_TO_RAD_S, table.torques_n_m[j]))
+        k = int(np.argmax(table.separation_torque_n_m))
+        lines.append('  separation torque up to {:.1f} N*m (at {:.0f} rpm)'.format(
+            table.separation_torque_n_m[k], surface.speeds_rad_s[k] / RPM_TO_RAD_S))
+        counts = [int((table.validity == code).sum()) for code in range(len(VALIDITY_NAMES))]
+        lines.append('  nodes: ' + ', '.join('{} {}'.format(n, name)
+                                             for n, name in zip(counts, VALIDITY_NAMES)))
     lines.append('critical speeds (drive flank):')
     for c in surface.critical_speeds:
         lines.append(

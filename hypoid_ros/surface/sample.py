@@ -15,9 +15,9 @@
 """
 What a response-surface query returns: the contract between surface and monitor.
 
-Units are SI (REP-103): rad/s, N*m, N, Hz. A query never returns NaN: when the
-input is invalid or outside the surface, every number is 0.0 and ``status``
-says why.
+Units are SI (REP-103): rad/s, N*m, N, Hz. When the input is invalid or outside the
+surface, every number is 0.0 and ``status`` says why. The only NaN a query returns is K_v
+where ``validity`` is 'undefined' (no model describes that point).
 """
 
 from dataclasses import dataclass
@@ -26,6 +26,11 @@ from typing import Optional, Tuple
 STATUS_OK = 'ok'
 STATUS_OUT_OF_RANGE = 'out_of_range'
 STATUS_INVALID = 'invalid'
+
+# Which model a sample's numbers come from (docs/theory.md section 12.4).
+VALIDITY_LINEAR = 'linear'
+VALIDITY_NONLINEAR = 'nonlinear'
+VALIDITY_UNDEFINED = 'undefined'
 
 FLANK_DRIVE = 'drive'
 FLANK_COAST = 'coast'
@@ -67,6 +72,14 @@ class SurfaceSample:
     # Pinion mesh-force components at the peak of the cycle: tangential, radial, axial (N).
     pinion_force_n: Tuple[float, float, float]
     nearest_critical: Optional[CriticalSpeed]
+    # 'linear' (contact holds), 'nonlinear' (teeth separate; forces from the mesh with
+    # backlash) or 'undefined' (no periodic solution known: K_v is NaN, the only NaN a
+    # query returns; forces are the linear ones, for information).
+    validity: str = VALIDITY_LINEAR
+    # Part of the mesh cycle with the teeth apart, and the impact code (0 none, 1 single
+    # sided, 2 back-side contact), from the nonlinear solution.
+    separation_fraction: float = 0.0
+    impact: int = 0
 
     @property
     def ok(self) -> bool:

@@ -36,9 +36,14 @@ from hypoid_ros.surface.table import critical_speed_items, FLANKS, FlankTable, S
 import numpy as np
 
 FORMAT_NAME = 'hypoid_ros.surface'
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+# Per flank: node arrays [speed, torque] and the separation torque per speed.
+_TABLE_ARRAYS = ('torques_n_m', 'force_max_n', 'force_min_n', 'nonlinear_force_max_n',
+                 'nonlinear_force_min_n', 'validity', 'separation_fraction', 'impact',
+                 'separation_torque_n_m')
+_CODES = ('validity', 'impact')
 _ARRAYS = ('speeds_rad_s',) + tuple(
-    '{}_{}'.format(f, k) for f in FLANKS for k in ('torques_n_m', 'force_max_n', 'force_min_n'))
+    '{}_{}'.format(f, k) for f in FLANKS for k in _TABLE_ARRAYS)
 
 
 class SurfaceError(ValueError):
@@ -92,9 +97,8 @@ def _arrays_of(surface):
     arrays = {'speeds_rad_s': surface.speeds_rad_s}
     for flank in FLANKS:
         table = surface.tables[flank]
-        arrays[flank + '_torques_n_m'] = table.torques_n_m
-        arrays[flank + '_force_max_n'] = table.force_max_n
-        arrays[flank + '_force_min_n'] = table.force_min_n
+        for name in _TABLE_ARRAYS:
+            arrays[flank + '_' + name] = getattr(table, name)
     return {k: np.ascontiguousarray(v, dtype=np.float64) for k, v in arrays.items()}
 
 
@@ -176,10 +180,11 @@ def load_surface(path, expected_hash=None):
     tables = {}
     for flank in FLANKS:
         scalars = header['flanks'][flank]
+        named = {name: arrays[flank + '_' + name] for name in _TABLE_ARRAYS}
+        for name in _CODES:
+            named[name] = named[name].astype(np.int8)
         tables[flank] = FlankTable(
-            torques_n_m=arrays[flank + '_torques_n_m'],
-            force_max_n=arrays[flank + '_force_max_n'],
-            force_min_n=arrays[flank + '_force_min_n'],
+            **named,
             static_force_per_torque=float(scalars['static_force_per_torque']),
             floor_force_n=float(scalars['floor_force_n']),
             pinion_direction=tuple(float(v) for v in scalars['pinion_direction']))

@@ -16,17 +16,22 @@
 The response surface in memory and its queries (docs/theory.md section 12).
 
 For each flank the surface holds, on a (speed, torque magnitude) grid, the largest and the
-smallest total mesh force over one mesh cycle. A query interpolates both bilinearly and
-derives the rest exactly: K_v = max(F_max, -F_min) / max(F_bar, F_floor), contact loss when
-F_min < 0, light load when F_bar < F_floor. The scalar query is pure Python (a few
-microseconds); the array query is the same arithmetic in numpy, so the node and the offline
-analysis get the same numbers.
+smallest total mesh force over one mesh cycle, linear and (where the linear solution
+separates) nonlinear, a validity code per node and the separation torque per speed
+(section 12.4). Above the separation torque a query interpolates the linear extremes
+bilinearly; below it the nonlinear ones when all four corner nodes hold a result, and
+otherwise it is undefined (K_v NaN). The rest is exact: K_v = max(F_max, -F_min) /
+max(F_bar, F_sep), contact loss and light load below the separation torque. The scalar query
+is pure Python (a few microseconds); the array query is the same arithmetic in numpy, so the
+node and the offline analysis get the same numbers.
 """
 
 from bisect import bisect_right
 from dataclasses import dataclass
 import math
 
+from hypoid_ros.surface.nonlinear_nodes import (
+    VALID_LINEAR, VALID_NONLINEAR, VALID_UNDEFINED, VALIDITY_NAMES)
 from hypoid_ros.surface.sample import (
     CriticalSpeed, FLANK_COAST, FLANK_DRIVE, FLANK_NONE, STATUS_INVALID, STATUS_OK,
     STATUS_OUT_OF_RANGE, SurfaceSample)
@@ -48,21 +53,28 @@ class FlankTable:
     force_max_n: np.ndarray          # [speed, torque] largest total mesh force in a cycle
     force_min_n: np.ndarray          # [speed, torque] smallest total mesh force in a cycle
     static_force_per_torque: float   # F_bar / |T| (N per N*m)
-    floor_force_n: float             # light-load reference force F_floor
+    floor_force_n: float             # the gear pair's light-load floor (dynamics reports)
     # Pinion mesh-force components per unit normal force: tangential, radial, axial.
     pinion_direction: tuple
+    nonlinear_force_max_n: np.ndarray    # [speed, torque] nonlinear where it applies
+    nonlinear_force_min_n: np.ndarray    # (linear values at the other nodes)
+    validity: np.ndarray                 # [speed, torque] VALID_* codes (int8)
+    separation_fraction: np.ndarray      # [speed, torque] part of the cycle apart
+    impact: np.ndarray                   # [speed, torque] impact code (int8)
+    separation_torque_n_m: np.ndarray    # [speed] linear contact-loss torque T_sep
 
     def loaded_kv(self):
         """
-        K_v at the grid nodes above the light-load torque (F_bar >= F_floor).
+        K_v at the linear-valid nodes with load (contact holds, F_bar > 0), theory 12.4.
 
-        Returns ``(loaded, kv)``: the torque-node mask and K_v [speed, loaded torque node].
+        Returns ``(valid, kv)``, both [speed, torque]: the mask of those nodes and K_v,
+        NaN at every other node (separating or undefined nodes never enter a K_v peak).
         """
         static = self.static_force_per_torque * self.torques_n_m
-        loaded = static >= self.floor_force_n
-        kv = (np.maximum(self.force_max_n[:, loaded], -self.force_min_n[:, loaded])
-              / static[None, loaded])
-        return loaded, kv
+        valid = (self.validity == VALID_LINEAR) & (static[None, :] > 0.0)
+        with np.errstate(divide='ignore', invalid='ignore'):
+            kv = np.maximum(self.force_max_n, -self.force_min_n) / static[None, :]
+        return valid, np.where(valid, kv, np.nan)
 
 
 @dataclass(frozen=True)
@@ -79,6 +91,9 @@ class SurfaceArrays:
     light_load: np.ndarray
     contact_loss: np.ndarray
     nearest_critical: np.ndarray     # index into Surface.critical_speeds, -1 when none
+    validity: np.ndarray             # VALID_* codes, index VALIDITY_NAMES
+    separation_fraction: np.ndarray
+    impact: np.ndarray
 
 
 def _flank_code(speed, torque):
@@ -115,7 +130,10 @@ class Surface:
             table = self.tables[flank]
             self._flat[code] = (table.torques_n_m.tolist(), table.force_max_n.tolist(),
                                 table.force_min_n.tolist(), table.static_force_per_torque,
-                                table.floor_force_n, table.pinion_direction)
+                                table.separation_torque_n_m.tolist(), table.pinion_direction,
+                                table.nonlinear_force_max_n.tolist(),
+                                table.nonlinear_force_min_n.tolist(), table.validity.tolist(),
+                                table.separation_fraction.tolist(), table.impact.tolist())
         self._flat[CODE_NONE] = self._flat[CODE_DRIVE]
 
     @property
@@ -143,13 +161,14 @@ class Surface:
         return self.critical_speeds[i]
 
     def query(self, speed_rad_s, torque_n_m):
-        """Return the SurfaceSample at one (speed rad/s, torque N*m); never NaN."""
+        """Return the SurfaceSample at one (speed rad/s, torque N*m); NaN only as undefined K_v."""
         speed = float(speed_rad_s)
         torque = float(torque_n_m)
         if not (math.isfinite(speed) and math.isfinite(torque)):
             return _empty(STATUS_INVALID, FLANK_NONE, None)
         code = _flank_code(speed, torque)
-        torques, fmax, fmin, per_torque, floor, direction = self._flat[code]
+        (torques, fmax, fmin, per_torque, t_sep, direction, nl_max, nl_min, validity,
+         apart, impact) = self._flat[code]
         a = abs(speed)
         t = abs(torque)
         speeds = self._speeds
@@ -160,22 +179,34 @@ class Surface:
         j = min(bisect_right(torques, t), len(torques) - 1) - 1
         ws = (a - speeds[i]) / (speeds[i + 1] - speeds[i])
         wt = (t - torques[j]) / (torques[j + 1] - torques[j])
-        lo, hi = fmax[i], fmax[i + 1]
-        f_max = ((1.0 - wt) * ((1.0 - ws) * lo[j] + ws * hi[j])
-                 + wt * ((1.0 - ws) * lo[j + 1] + ws * hi[j + 1]))
-        lo, hi = fmin[i], fmin[i + 1]
-        f_min = ((1.0 - wt) * ((1.0 - ws) * lo[j] + ws * hi[j])
-                 + wt * ((1.0 - ws) * lo[j + 1] + ws * hi[j + 1]))
+        separation_torque = (1.0 - ws) * t_sep[i] + ws * t_sep[i + 1]
+        corners = (validity[i][j], validity[i][j + 1], validity[i + 1][j],
+                   validity[i + 1][j + 1])
+        kind = _kind(t < separation_torque, max(corners))
+        if kind == VALID_NONLINEAR:
+            fmax, fmin = nl_max, nl_min
+        f_max = _bilinear_scalar(fmax, i, j, ws, wt)
+        f_min = _bilinear_scalar(fmin, i, j, ws, wt)
         static = per_torque * t
         peak = f_max if f_max >= -f_min else -f_min
+        floor = per_torque * separation_torque
         reference = static if static >= floor else floor
+        if kind == VALID_UNDEFINED or reference <= 0.0:
+            kind, kv = VALID_UNDEFINED, math.nan
+        else:
+            kv = peak / reference
+        nonlinear = kind == VALID_NONLINEAR
         return SurfaceSample(
-            status=STATUS_OK, kv=peak / reference, peak_force_n=peak, min_force_n=f_min,
+            status=STATUS_OK, kv=kv, peak_force_n=peak, min_force_n=f_min,
             static_force_n=static,
             mesh_frequency_hz=self.pinion_teeth * a / (2.0 * math.pi),
-            flank=FLANK_OF_CODE[code], light_load=static < floor, contact_loss=f_min < 0.0,
+            flank=FLANK_OF_CODE[code], light_load=t < separation_torque,
+            contact_loss=t < separation_torque,
             pinion_force_n=(peak * direction[0], peak * direction[1], peak * direction[2]),
-            nearest_critical=nearest)
+            nearest_critical=nearest, validity=VALIDITY_NAMES[kind],
+            separation_fraction=(_bilinear_scalar(apart, i, j, ws, wt) if nonlinear else 0.0),
+            impact=max(impact[i][j], impact[i][j + 1], impact[i + 1][j],
+                       impact[i + 1][j + 1]) if nonlinear else 0)
 
     def query_arrays(self, speeds_rad_s, torques_n_m):
         """Query many points at once (same arithmetic as :meth:`query`)."""
@@ -195,10 +226,12 @@ class Surface:
         flank[(q != 0.0) & ~drive] = CODE_COAST
         a = np.abs(s)
         t = np.abs(q)
-        out = {k: np.zeros(n) for k in ('kv', 'peak', 'fmin', 'static')}
+        out = {k: np.zeros(n) for k in ('kv', 'peak', 'fmin', 'static', 'apart')}
         status = np.where(valid, CODE_OK, CODE_INVALID).astype(np.int8)
         light = np.zeros(n, dtype=bool)
         loss = np.zeros(n, dtype=bool)
+        kind = np.zeros(n, dtype=np.int8)
+        impact = np.zeros(n, dtype=np.int8)
         speeds = self.speeds_rad_s
         for code, flank_name in enumerate(FLANKS):
             table = self.tables[flank_name]
@@ -214,17 +247,36 @@ class Surface:
             j = np.minimum(np.searchsorted(torques, tt, side='right'), torques.size - 1) - 1
             ws = (aa - speeds[i]) / (speeds[i + 1] - speeds[i])
             wt = (tt - torques[j]) / (torques[j + 1] - torques[j])
-            f_max = _bilinear(table.force_max_n, i, j, ws, wt)
-            f_min = _bilinear(table.force_min_n, i, j, ws, wt)
+            sep = table.separation_torque_n_m
+            t_sep = (1.0 - ws) * sep[i] + ws * sep[i + 1]
+            v = table.validity
+            corners = np.maximum(np.maximum(v[i, j], v[i, j + 1]),
+                                 np.maximum(v[i + 1, j], v[i + 1, j + 1]))
+            k = _kinds(tt < t_sep, corners)
+            nonlinear = k == VALID_NONLINEAR
+            f_max = np.where(nonlinear, _bilinear(table.nonlinear_force_max_n, i, j, ws, wt),
+                             _bilinear(table.force_max_n, i, j, ws, wt))
+            f_min = np.where(nonlinear, _bilinear(table.nonlinear_force_min_n, i, j, ws, wt),
+                             _bilinear(table.force_min_n, i, j, ws, wt))
             static = table.static_force_per_torque * tt
             peak = np.where(f_max >= -f_min, f_max, -f_min)
-            reference = np.where(static >= table.floor_force_n, static, table.floor_force_n)
-            out['kv'][idx] = peak / reference
+            floor = table.static_force_per_torque * t_sep
+            reference = np.where(static >= floor, static, floor)
+            k = np.where(reference <= 0.0, VALID_UNDEFINED, k).astype(np.int8)
+            with np.errstate(divide='ignore', invalid='ignore'):
+                out['kv'][idx] = np.where(k == VALID_UNDEFINED, np.nan, peak / reference)
             out['peak'][idx] = peak
             out['fmin'][idx] = f_min
             out['static'][idx] = static
-            light[idx] = static < table.floor_force_n
-            loss[idx] = f_min < 0.0
+            out['apart'][idx] = np.where(
+                nonlinear, _bilinear(table.separation_fraction, i, j, ws, wt), 0.0)
+            im = table.impact
+            impact[idx] = np.where(nonlinear, np.maximum(np.maximum(im[i, j], im[i, j + 1]),
+                                                         np.maximum(im[i + 1, j],
+                                                                    im[i + 1, j + 1])), 0)
+            kind[idx] = k
+            light[idx] = tt < t_sep
+            loss[idx] = tt < t_sep
         nearest = np.full(n, -1, dtype=np.int64)
         if self._critical:
             crit = np.asarray(self._critical)
@@ -241,7 +293,30 @@ class Surface:
             peak_force_n=out['peak'].reshape(shape), min_force_n=out['fmin'].reshape(shape),
             static_force_n=out['static'].reshape(shape), mesh_frequency_hz=mesh.reshape(shape),
             flank=flank.reshape(shape), light_load=light.reshape(shape),
-            contact_loss=loss.reshape(shape), nearest_critical=nearest.reshape(shape))
+            contact_loss=loss.reshape(shape), nearest_critical=nearest.reshape(shape),
+            validity=kind.reshape(shape), separation_fraction=out['apart'].reshape(shape),
+            impact=impact.reshape(shape))
+
+
+def _kind(separating, worst_corner):
+    """Return the validity of a query point: linear above T_sep, else from its corners."""
+    if not separating:
+        return VALID_LINEAR
+    return VALID_UNDEFINED if worst_corner == VALID_UNDEFINED else VALID_NONLINEAR
+
+
+def _kinds(separating, worst_corner):
+    """Array form of :func:`_kind`."""
+    return np.where(~separating, VALID_LINEAR,
+                    np.where(worst_corner == VALID_UNDEFINED, VALID_UNDEFINED,
+                             VALID_NONLINEAR)).astype(np.int8)
+
+
+def _bilinear_scalar(values, i, j, ws, wt):
+    """Bilinear interpolation on nested lists (the scalar query's plain-Python path)."""
+    lo, hi = values[i], values[i + 1]
+    return ((1.0 - wt) * ((1.0 - ws) * lo[j] + ws * hi[j])
+            + wt * ((1.0 - ws) * lo[j + 1] + ws * hi[j + 1]))
 
 
 def _bilinear(values, i, j, ws, wt):

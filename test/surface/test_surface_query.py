@@ -12,13 +12,15 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Surface queries: scalar and array agree, edge cases have defined answers, never NaN."""
+"""Surface queries: scalar and array agree, edge cases have defined answers, NaN only as K_v."""
 
 import math
 
 from hypoid_ros.surface.sample import (
     FLANK_COAST, FLANK_DRIVE, FLANK_NONE, STATUS_INVALID, STATUS_OK, STATUS_OUT_OF_RANGE)
-from hypoid_ros.surface.table import FLANK_OF_CODE, STATUS_OF_CODE
+from hypoid_ros.surface.sample import (
+    VALIDITY_LINEAR, VALIDITY_NONLINEAR, VALIDITY_UNDEFINED)
+from hypoid_ros.surface.table import FLANK_OF_CODE, STATUS_OF_CODE, VALIDITY_NAMES
 import numpy as np
 import pytest
 
@@ -32,6 +34,9 @@ def test_scalar_query_equals_array_query(example_surface):
     rng = np.random.default_rng(7)
     speeds = rng.uniform(-1100.0, 1100.0, 2000)
     torques = rng.uniform(-300.0, 550.0, 2000)
+    # Around the mesh mode's second harmonic, at torques where the teeth separate.
+    speeds[5:400] = rng.uniform(780.0, 880.0, 395)
+    torques[5:400] = rng.uniform(-25.0, 35.0, 395)
     speeds[:5] = [0.0, 0.0, 0.0, 500.0, -500.0]
     torques[:5] = [0.0, 10.0, -10.0, 0.0, 0.0]
     result = example_surface.query_arrays(speeds, torques)
@@ -39,7 +44,11 @@ def test_scalar_query_equals_array_query(example_surface):
         sample = example_surface.query(speeds[k], torques[k])
         assert sample.status == STATUS_OF_CODE[result.status[k]]
         assert sample.flank == FLANK_OF_CODE[result.flank[k]]
-        assert sample.kv == pytest.approx(result.kv[k], rel=1e-12, abs=1e-12)
+        assert sample.kv == pytest.approx(result.kv[k], rel=1e-12, abs=1e-12, nan_ok=True)
+        assert sample.validity == VALIDITY_NAMES[result.validity[k]]
+        assert sample.separation_fraction == pytest.approx(result.separation_fraction[k],
+                                                           abs=1e-12)
+        assert sample.impact == result.impact[k]
         assert sample.min_force_n == pytest.approx(result.min_force_n[k], rel=1e-12,
                                                    abs=1e-9)
         assert sample.light_load == bool(result.light_load[k])
@@ -78,14 +87,35 @@ def test_invalid_and_out_of_range_inputs(example_surface):
     assert example_surface.query(-top, lo).status == STATUS_OK
 
 
-def test_light_load_is_defined_and_flagged(example_surface):
-    floor = example_surface.tables['drive'].floor_force_n
+def test_light_load_is_below_the_separation_torque_of_that_speed(example_surface):
+    table = example_surface.tables['drive']
+    speeds = example_surface.speeds_rad_s
+    i = int(np.argmax(table.separation_torque_n_m))
+    speed, t_sep = float(speeds[i]), float(table.separation_torque_n_m[i])
+    assert 10.0 < t_sep < 20.0
+    above = example_surface.query(speed, 1.05 * t_sep)
+    assert above.ok and not above.light_load and not above.contact_loss
+    assert above.validity == VALIDITY_LINEAR
+    assert above.kv == pytest.approx(above.peak_force_n / above.static_force_n)
+    below = example_surface.query(speed, 0.95 * t_sep)
+    assert below.light_load and below.contact_loss
+    assert below.validity in (VALIDITY_NONLINEAR, VALIDITY_UNDEFINED)
+    if below.validity == VALIDITY_NONLINEAR:
+        # Referenced to the static force at the separation torque, not to F_bar.
+        reference = table.static_force_per_torque * t_sep
+        assert below.kv == pytest.approx(below.peak_force_n / reference, rel=1e-9)
+    # At 1000 rpm the teeth separate only below a fraction of a newton metre.
+    slow = example_surface.query(1000.0 * math.pi / 30.0, 1.0)
+    assert not slow.light_load and slow.validity == VALIDITY_LINEAR
+
+
+def test_zero_torque_is_undefined_and_its_kv_nan(example_surface):
     sample = example_surface.query(550.0, 0.0)
-    assert sample.ok and sample.light_load
-    assert math.isfinite(sample.kv) and sample.kv > 1.0
-    assert sample.kv == pytest.approx(sample.peak_force_n / floor)
+    assert sample.ok and sample.light_load and sample.contact_loss
+    assert sample.validity == VALIDITY_UNDEFINED and math.isnan(sample.kv)
+    assert math.isfinite(sample.peak_force_n) and sample.peak_force_n > 0.0
     loaded = example_surface.query(550.0, 100.0)
-    assert not loaded.light_load
+    assert not loaded.light_load and loaded.validity == VALIDITY_LINEAR
     assert loaded.kv == pytest.approx(loaded.peak_force_n / loaded.static_force_n)
 
 
@@ -97,17 +127,24 @@ def test_low_speed_limit_and_mesh_frequency(example_surface):
     assert sample.mesh_frequency_hz == pytest.approx(10 * 100.0 / (2 * math.pi))
 
 
-def test_no_nan_anywhere(example_surface):
+def test_nan_only_as_kv_where_undefined(example_surface):
     rng = np.random.default_rng(3)
     values = np.concatenate([rng.normal(0, 1e3, 4000), rng.normal(0, 1e6, 1000),
                              [0.0, -0.0, 1e308, -1e308, 5e-324, math.nan, math.inf]])
     speeds = rng.permutation(np.resize(values, 5000))
     torques = rng.permutation(np.resize(values, 5000))
     result = example_surface.query_arrays(speeds, torques)
-    for name in ('kv', 'peak_force_n', 'min_force_n', 'static_force_n', 'mesh_frequency_hz'):
+    for name in ('peak_force_n', 'min_force_n', 'static_force_n', 'mesh_frequency_hz',
+                 'separation_fraction'):
         assert np.isfinite(getattr(result, name)).all(), name
+    undefined = result.validity == VALIDITY_NAMES.index(VALIDITY_UNDEFINED)
+    assert undefined.any() and not undefined.all()
+    assert np.isnan(result.kv[undefined]).all()
+    assert np.isfinite(result.kv[~undefined]).all()
     for speed, torque in zip(speeds[:500], torques[:500]):
-        assert all(math.isfinite(v) for v in _numbers(example_surface.query(speed, torque)))
+        sample = example_surface.query(speed, torque)
+        assert all(math.isfinite(v) for v in _numbers(sample)[1:])
+        assert math.isfinite(sample.kv) == (sample.validity != VALIDITY_UNDEFINED)
 
 
 def test_critical_speeds_carry_band_peaks(example_surface):

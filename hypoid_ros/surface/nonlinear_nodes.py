@@ -1,0 +1,119 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Validity of every surface node, and the nonlinear result where the teeth separate.
+
+docs/theory.md section 12.4. Per node: linear-valid (the linear F_min >= 0: contact holds
+over the whole cycle), nonlinear (the linear solution separates; the harmonic balance of
+the mesh with backlash converged, section 13) or undefined (it did not, or there is no
+static load to hold the teeth: at zero torque the gear floats in the backlash, rattle).
+The separation torque per speed, below which the linear solution loses contact, is exact
+from the two harmonic parts of eq. 7.8.
+"""
+
+from dataclasses import dataclass
+import math
+
+from hypoid_ros.dynamics import nonlinear as nl
+import numpy as np
+
+VALID_LINEAR, VALID_NONLINEAR, VALID_UNDEFINED = 0, 1, 2
+VALIDITY_NAMES = ('linear', 'nonlinear', 'undefined')
+# Phases per cycle of the separation-torque evaluation.
+_PHASES = 1024
+
+
+def separation_torque(harmonics, per_torque):
+    """
+    Torque (N m) per speed below which the linear solution loses contact (theory 12.4).
+
+    With ``F(t) = F_bar (1 + S(t)) + A(t)`` (eq. 7.8: A the TE part, S the stiffness part
+    per newton), F_min >= 0 holds exactly when ``F_bar >= -A(t) / (1 + S(t))`` at every
+    phase: T_sep = max_t max(0, -A / (1 + S)) / g, with g = F_bar per N m.
+    """
+    theta = 2.0 * math.pi * np.arange(_PHASES) / _PHASES
+    rotor = np.exp(1j * np.outer(harmonics.orders, theta))
+    te = (harmonics.te @ rotor).real
+    stiffness = 1.0 + (harmonics.stiffness @ rotor).real
+    # 1 + S > 0 for any physical stiffness variation; guard the ratio all the same.
+    ratio = np.where(stiffness > 0.0, -te / np.where(stiffness > 0.0, stiffness, 1.0), np.inf)
+    return np.maximum(ratio.max(axis=1), 0.0) / per_torque
+
+
+@dataclass(frozen=True, eq=False)
+class NodeResults:
+    """Per node [speed, torque]: forces (N), validity code, separation fraction, impact."""
+
+    force_max_n: np.ndarray
+    force_min_n: np.ndarray
+    validity: np.ndarray
+    separation_fraction: np.ndarray
+    impact: np.ndarray
+
+    @property
+    def nonlinear_count(self):
+        """Return the number of nodes that hold a nonlinear result."""
+        return int((self.validity == VALID_NONLINEAR).sum())
+
+
+def _runs(mask):
+    """Contiguous runs of True in a 1-D mask, as (start, stop) index pairs."""
+    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)))
+
+
+def nonlinear_nodes(analysis, flank, speeds, torques, force_max, force_min):
+    """
+    Solve the nodes where the linear solution separates (theory 12.4).
+
+    :param analysis: the :class:`~hypoid_ros.dynamics.analysis.GearPairAnalysis`.
+    :param speeds: speed nodes (rad/s); ``torques``: torque nodes (N m), first 0.
+    :param force_max: linear F_max [speed, torque] (N); ``force_min`` linear F_min.
+    :returns: :class:`NodeResults`; linear values are kept where the node is linear-valid
+        or undefined.
+    """
+    model = analysis.model(flank)
+    law = nl.mesh_law(model, analysis.config.backlash_m)
+    balance = nl.HarmonicBalance(model, analysis.excitation, law,
+                                 response=analysis.response(flank))
+    f_max = np.array(force_max, dtype=float)
+    f_min = np.array(force_min, dtype=float)
+    validity = np.where(f_min < 0.0, VALID_UNDEFINED, VALID_LINEAR).astype(np.int8)
+    separation = np.zeros_like(f_max)
+    impact = np.zeros(f_max.shape, dtype=np.int8)
+    for j, torque in enumerate(torques):
+        if torque <= 0.0:
+            continue  # no static load: rattle in the backlash, left undefined
+        static = float(analysis.static_force(torque))
+        for start, stop in _runs(f_min[:, j] < 0.0):
+            # Continue up and down through the run (both ends start from the linear
+            # solution, which is near contact there); where two solutions coexist the
+            # node keeps the larger peak (and the lower minimum), a conservative envelope.
+            run = speeds[start:stop]
+            up = nl.sweep(balance, run, static, 'up')
+            down = nl.sweep(balance, run, static, 'down')
+            for k, (a, b) in enumerate(zip(up, down)):
+                good = [s for s in (a, b) if s.converged]
+                if not good:
+                    continue
+                i = start + k
+                peak = max(good, key=lambda s: s.force_max_n)
+                f_max[i, j] = peak.force_max_n
+                f_min[i, j] = min(s.force_min_n for s in good)
+                separation[i, j] = peak.separation_fraction
+                impact[i, j] = max(s.impact for s in good)
+                validity[i, j] = VALID_NONLINEAR
+    return NodeResults(force_max_n=f_max, force_min_n=f_min, validity=validity,
+                       separation_fraction=separation, impact=impact)
