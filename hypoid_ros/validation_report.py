@@ -31,6 +31,7 @@ import math
 import os
 import sys
 
+from hypoid_ros import nonlinear_report
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import validation as val
 from hypoid_ros.dynamics.report_cli import ARTICLE_KV
@@ -51,6 +52,8 @@ _PNG_METADATA = {'Software': None}
 
 PLOT_FILES = ('kv_vs_speed.png', 'campbell.png', 'surface_kv_heatmap.png',
               'surface_kv_curves.png', 'time_vs_frequency.png')
+# Linked from the nonlinear-mesh section rather than the plot list.
+ALL_PLOT_FILES = PLOT_FILES + nonlinear_report.PLOT_FILES
 
 
 def _parser():
@@ -122,8 +125,11 @@ def _configuration(analysis, gear_pair_path, options):
              '- ratio identity: `{}` (z_g/z_p = {:.3f}, r_g cos b_g / (r_p cos b_p) = {:.3f}, '
              'mismatch {:+.1f} %)'.format(ratio.choice, ratio.teeth_ratio,
                                           ratio.geometry_ratio, ratio.mismatch_percent),
-             '- load torque: {:g} N*m; light-load floor: {:g} of F_bar'.format(
-                 config.load_torque_n_m, config.light_load_floor_fraction),
+             '- load torque: {:g} N*m; light-load floor of the dynamics reports: {:g} of '
+             'F_bar (the surface uses the separation torque per speed, section 12.4); '
+             'backlash {:g} um (assumed)'.format(
+                 config.load_torque_n_m, config.light_load_floor_fraction,
+                 config.backlash_m * 1e6),
              '- surface options (`{}`): {}'.format('/'.join(SURFACE_OPTIONS), ', '.join(
                  '{} = {:g}'.format(k, v) for k, v in options.as_dict().items())),
              '',
@@ -166,6 +172,7 @@ def _surface(report, surface):
              'The surface built from the configuration above against the direct '
              'frequency-domain computation at random points '
              '(`hypoid_ros.surface.accuracy.surface_accuracy`, docs/theory.md section 12.2; '
+             'K_v errors over the points the surface answers from the linear model; '
              'the same function backs `test/surface/test_surface_accuracy.py`).', '']
     rows = [
         ('points', '{} ({} within +/- 2 zeta n_crit of a critical speed)'.format(
@@ -178,7 +185,9 @@ def _surface(report, surface):
         ('K_v relative error, mean', _error(report.kv_error_mean)),
         ('worst point', '{:.0f} rpm, {:.1f} N*m{}'.format(
             report.worst_speed_rpm, report.worst_torque_n_m, near_text)),
-        ('minimum force error, max (vs max(F_bar, F_floor))',
+        ('points answered linear / nonlinear / undefined', '{} / {} / {}'.format(
+            report.linear_points, report.nonlinear_points, report.undefined_points)),
+        ('minimum force error, max (vs max(F_bar, F_sep), linear points)',
          _error(report.min_force_error_max)),
         ('contact-loss flag disagreements', '{}{}'.format(
             report.contact_flag_disagreements,
@@ -282,12 +291,19 @@ def _plots(directory, analysis, surface, options, sweep_rpm, kv_sweep, cycle):
                             options.speed_max_rpm)
         write_surface_plots(surface, directory)
         _plot_force_cycle(os.path.join(directory, PLOT_FILES[4]), cycle)
-    return [os.path.join(directory, name) for name in PLOT_FILES]
+        nonlinear_report.write_plots(
+            directory, surface, lambda fig, path: fig.savefig(path, dpi=DPI,
+                                                              metadata=_PNG_METADATA))
+    return [os.path.join(directory, name) for name in ALL_PLOT_FILES]
+
+
+def _plot_dir(output, directory):
+    rel = os.path.relpath(directory, os.path.dirname(os.path.abspath(output)) or '.')
+    return rel.replace(os.sep, '/')
 
 
 def _plot_section(output, directory, cycle):
-    rel = os.path.relpath(directory, os.path.dirname(os.path.abspath(output)) or '.')
-    rel = rel.replace(os.sep, '/')
+    rel = _plot_dir(output, directory)
     captions = (
         ('K_v against pinion speed at the load torque, with the article table and the main '
          'critical speeds (dashed)'),
@@ -330,7 +346,11 @@ def generate(output, plot_directory):
              'and regenerate. `test/test_validation_report.py` fails when this file differs '
              'from what the code produces.', '']
     for section in (_configuration(analysis, gear_pair_path, options), _cases(results),
-                    _surface(accuracy, surface), _article(analysis, sweep_rpm, kv_sweep),
+                    _surface(accuracy, surface),
+                    nonlinear_report.section(
+                        analysis, surface,
+                        lambda name: '{}/{}'.format(_plot_dir(output, plot_directory), name)),
+                    _article(analysis, sweep_rpm, kv_sweep),
                     _modes(analysis, options), _plot_section(output, plot_directory, cycle)):
         lines += section + ['']
     text = '\n'.join(lines[:-1]) + '\n'
@@ -352,7 +372,7 @@ def main(argv=None):
         return int(exc.code or 0)
     _, results = generate(args.output, args.plots)
     failed = [r for r in results if not r.passed]
-    sys.stdout.write('wrote {} and {} plots in {}\n'.format(args.output, len(PLOT_FILES),
+    sys.stdout.write('wrote {} and {} plots in {}\n'.format(args.output, len(ALL_PLOT_FILES),
                                                             args.plots))
     for result in failed:
         sys.stdout.write('FAILED: {} {}\n'.format(result.title, result.variant))

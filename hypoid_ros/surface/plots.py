@@ -45,9 +45,11 @@ def write_surface_plots(surface, directory, torques_n_m=(25.0, 100.0, 250.0, -10
     fig.colorbar(mesh, ax=ax, label='K_v')
     for c in surface.critical_speeds:
         ax.axvline(c.speed_rad_s / RPM_TO_RAD_S, color='w', lw=0.6, alpha=0.5)
-    floor = surface.tables['drive']
-    light = floor.floor_force_n / floor.static_force_per_torque
-    ax.axhspan(-light, light, color='r', alpha=0.25, label='light load (K_v vs floor force)')
+    # Below the separation torque (drive up, coast down) the linear solution separates.
+    ax.plot(surface.speeds_rad_s / RPM_TO_RAD_S, surface.tables['drive'].separation_torque_n_m,
+            color='r', lw=0.8, label='separation torque (light load below)')
+    ax.plot(surface.speeds_rad_s / RPM_TO_RAD_S, -surface.tables['coast'].separation_torque_n_m,
+            color='r', lw=0.8)
     ax.set_xlabel('pinion speed (rpm)')
     ax.set_ylabel('pinion torque (N*m), drive > 0 > coast')
     ax.set_title('Dynamic load factor K_v (white lines: critical speeds)')
