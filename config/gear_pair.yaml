@@ -83,9 +83,11 @@ assumed:
   excitation:
     # Mesh harmonics n = 1..N (the article truncates at 10; at most 10 accepted).
     harmonics: 10
-    # Loaded transmission-error amplitude c_n along the line of action. Accuracy grade 6
-    # (ISO 17485) hypoid pairs show a first mesh harmonic of about 1 micron; higher
-    # harmonics fall off roughly as 1/n^2. Phases are unknown: zero.
+    # Unloaded (kinematic) transmission-error amplitude c_n along the line of action: the
+    # geometric error of the flanks, which the mesh-stiffness variation below completes
+    # (docs/theory.md section 6.4; loaded TE would already contain the stiffness part).
+    # Accuracy grade 6 (ISO 17485) hypoid pairs show a first mesh harmonic of about 1
+    # micron; higher harmonics fall off roughly as 1/n^2. Phases are unknown: zero.
     transmission_error_um: [1.0, 0.25, 0.111, 0.0625, 0.04, 0.0278, 0.0204, 0.0156, 0.0123,
                             0.01]
     transmission_error_phase_deg: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
