@@ -40,7 +40,8 @@ from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.input_pairing import (
     InputPairing, PAIR_INVALID, PAIR_NO_INPUT, PAIR_OK, PAIR_STALE, RPM_TO_RAD_S)
 from hypoid_ros.surface.sample import (
-    CriticalSpeed, STATUS_INVALID, STATUS_OK, STATUS_OUT_OF_RANGE, SurfaceSample)
+    CriticalSpeed, STATUS_INVALID, STATUS_OK, STATUS_OUT_OF_RANGE, SurfaceSample,
+    VALIDITY_NONLINEAR)
 
 
 class Level(IntEnum):
@@ -302,8 +303,10 @@ class MonitorCore:
         self._light_load = status == STATUS_OK and (
             sample.light_load or abs(torque) < cfg.light_load_torque_nm)
         kv_defined = status == STATUS_OK and not self._light_load and math.isfinite(sample.kv)
-        # At light load contact loss is what rattle is; it is reported as that state.
-        contact_loss = status == STATUS_OK and not self._light_load and sample.contact_loss
+        # At light load contact loss is what rattle is; it is reported as that state, unless
+        # the surface's nonlinear mesh describes the separation there (a defined result).
+        contact_loss = status == STATUS_OK and sample.contact_loss and (
+            not self._light_load or sample.validity == VALIDITY_NONLINEAR)
         query = self.surface.query
 
         def predicted(critical):

@@ -43,6 +43,7 @@ from hypoid_ros.monitor.alert import band_half_width, CriticalIndex
 from hypoid_ros.monitor.config import MonitorConfig, SPEED_UNIT_RPM
 from hypoid_ros.monitor.core import Level, MonitorCore, WarningEvent
 from hypoid_ros.monitor.input_pairing import RPM_TO_RAD_S
+from hypoid_ros.surface.nonlinear_nodes import VALID_NONLINEAR as _VALID_NONLINEAR
 import numpy as np
 
 KIND_SPEED = 0
@@ -279,8 +280,10 @@ class _Predicted:
             self.cache[key] = (values, done)
         todo = np.flatnonzero(mask & ~done)
         if todo.size:
-            values[todo] = self.surface.query_arrays(
+            kv = self.surface.query_arrays(
                 np.copysign(critical.speed_rad_s, self.speeds[todo]), self.torques[todo]).kv
+            # As the core: no solution known there, the band's own peak judges it.
+            values[todo] = np.where(np.isfinite(kv), kv, critical.kv_peak)
             done[todo] = True
         return values
 
@@ -464,13 +467,15 @@ def analyze_samples(surface, config: MonitorConfig, speed_times, speeds, torque_
         for d in direction:
             with np.errstate(invalid='ignore', over='ignore'):
                 forces_finite &= ~members | np.isfinite(q.peak_force_n * d)
-    finite = (np.isfinite(q.kv) & np.isfinite(q.peak_force_n) & np.isfinite(q.min_force_n) &
+    # K_v is NaN, by contract, where the surface knows no solution (validity undefined).
+    finite = (np.isfinite(q.peak_force_n) & np.isfinite(q.min_force_n) &
               np.isfinite(q.static_force_n) & forces_finite)
     status[(status == _CODE_OK) & ~finite] = _CODE_INVALID
     judged = status == _CODE_OK
     light = judged & (q.light_load | (np.abs(torque_ok) < cfg.light_load_torque_nm))
-    kv_known = judged & ~light
-    contact = kv_known & q.contact_loss
+    kv_known = judged & ~light & np.isfinite(q.kv)
+    # As the core: at light load only where the nonlinear mesh describes the separation.
+    contact = judged & q.contact_loss & (~light | (q.validity == _VALID_NONLINEAR))
     kv = q.kv
     rate = _trend_rates(st[ok_idx], speed_abs, resets[ok_idx], cfg.trend_window_s)
     index = CriticalIndex(surface.critical_speeds, float(surface.zeta))

@@ -19,6 +19,8 @@ from hypoid_ros.dynamics import nonlinear_validation as nv
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.unit
+
 
 def test_mesh_law_pieces():
     law = nl.MeshLaw(stiffness=2.0e8, damping=1.0e3, backlash=1.0e-4)
