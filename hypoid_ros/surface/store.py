@@ -31,6 +31,7 @@ import tempfile
 import zipfile
 
 from hypoid_ros.dynamics import config as dyn_config
+from hypoid_ros.surface.nonlinear_nodes import VALID_NONLINEAR
 from hypoid_ros.surface.options import SurfaceOptions
 from hypoid_ros.surface.table import critical_speed_items, FLANKS, FlankTable, Surface
 import numpy as np
@@ -42,6 +43,7 @@ _TABLE_ARRAYS = ('torques_n_m', 'force_max_n', 'force_min_n', 'nonlinear_force_m
                  'nonlinear_force_min_n', 'validity', 'separation_fraction', 'impact',
                  'separation_torque_n_m')
 _CODES = ('validity', 'impact')
+_NONLINEAR = ('nonlinear_force_max_n', 'nonlinear_force_min_n')
 _ARRAYS = ('speeds_rad_s',) + tuple(
     '{}_{}'.format(f, k) for f in FLANKS for k in _TABLE_ARRAYS)
 
@@ -99,6 +101,11 @@ def _arrays_of(surface):
         table = surface.tables[flank]
         for name in _TABLE_ARRAYS:
             arrays[flank + '_' + name] = getattr(table, name)
+        # Nonlinear forces are stored only where they apply (zeros compress to nothing);
+        # elsewhere they equal the linear ones and are restored from them on load.
+        nonlinear = table.validity == VALID_NONLINEAR
+        for name in _NONLINEAR:
+            arrays[flank + '_' + name] = np.where(nonlinear, getattr(table, name), 0.0)
     return {k: np.ascontiguousarray(v, dtype=np.float64) for k, v in arrays.items()}
 
 
@@ -183,6 +190,9 @@ def load_surface(path, expected_hash=None):
         named = {name: arrays[flank + '_' + name] for name in _TABLE_ARRAYS}
         for name in _CODES:
             named[name] = named[name].astype(np.int8)
+        nonlinear = named['validity'] == VALID_NONLINEAR
+        for name, linear in zip(_NONLINEAR, ('force_max_n', 'force_min_n')):
+            named[name] = np.where(nonlinear, named[name], named[linear])
         tables[flank] = FlankTable(
             **named,
             static_force_per_torque=float(scalars['static_force_per_torque']),

@@ -47,6 +47,10 @@ def test_round_trip_is_exact(example_surface, saved):
         assert np.array_equal(other.force_max_n, table.force_max_n)
         assert np.array_equal(other.force_min_n, table.force_min_n)
         assert other.floor_force_n == table.floor_force_n
+        for name in ('nonlinear_force_max_n', 'nonlinear_force_min_n', 'validity',
+                     'separation_fraction', 'impact', 'separation_torque_n_m'):
+            assert np.array_equal(getattr(other, name), getattr(table, name)), name
+        assert other.validity.dtype == table.validity.dtype
     assert loaded.critical_speeds == example_surface.critical_speeds
     assert loaded.query(400.0, 120.0) == example_surface.query(400.0, 120.0)
     # The file carries the full model parameters it was built from.
