@@ -129,6 +129,8 @@ class HarmonicBalance:
     :param harmonics: H, harmonics of the mesh frequency kept in the deflection.
     :param samples: time samples per cycle of the AFT (>= 4 H).
     :param response: the model's :class:`~hypoid_ros.dynamics.response.FrequencyResponse`.
+    :param alternate: the solver on a shifted grid tried when Newton fails (built on first
+        use); False for none.
     """
 
     def __init__(self, model, excitation, law, harmonics=DEFAULT_HARMONICS, samples=None,
@@ -297,6 +299,8 @@ def _newton(function, x, tol, max_iterations):
             if np.abs(function(trial)[0]).max() < residual:
                 break
         x = trial
+    else:
+        residual = np.abs(function(x)[0]).max()
     return x, residual, iterations
 
 
