@@ -27,16 +27,18 @@ and exit status 1 (2 for bad arguments).
 
 import argparse
 import csv
-from dataclasses import fields
 import os
 import sys
 import time
 
+from hypoid_ros.cli_errors import fail, FAILURE, USAGE
+from hypoid_ros.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor.config import (
     ConfigError, INPUT_MODE_JOINT_STATE, MonitorConfig, NodeConfig)
 from hypoid_ros.monitor.core import Level
-from hypoid_ros.monitor.input_pairing import RPM_TO_RAD_S
 from hypoid_ros.ros.mcap_reading import BagError, read_summary
+from hypoid_ros.ros.params_file import (
+    fully_qualified_name, load_node_configs, MONITOR_NODE_NAME, ParamsFileError)
 import numpy as np
 
 FLOAT64_TYPE = 'std_msgs/msg/Float64'
@@ -48,14 +50,22 @@ class AnalyzeError(Exception):
     """A user-facing failure: ``str()`` is the one-line message."""
 
 
+class ParamsError(AnalyzeError):
+    """An invalid params file or parameter value: a configuration error (exit status 2)."""
+
+
 def _parse(argv):
     parser = argparse.ArgumentParser(
         prog='analyze', description='Run the resonance monitor over an MCAP bag, offline.')
     parser.add_argument('bag', help='.mcap file (ros2msg schemas, cdr messages)')
     parser.add_argument('--output-dir', default='.', help='where the CSV and PNG go '
                         '(default: the current directory)')
-    parser.add_argument('--params', metavar='FILE', help='monitor params YAML '
-                        '(ros__parameters, the keys the node takes)')
+    parser.add_argument('--params', metavar='FILE', help='params file, as the node takes '
+                        'it with --params-file (entries for --node-name in --namespace)')
+    parser.add_argument('--node-name', default=MONITOR_NODE_NAME, help='node name the '
+                        f'params file is read for (default {MONITOR_NODE_NAME})')
+    parser.add_argument('--namespace', default='/', help='node namespace the params file '
+                        'is read for (default /)')
     parser.add_argument('--speed-topic', default='/pinion_speed', help='std_msgs/Float64 '
                         'pinion speed (default /pinion_speed)')
     parser.add_argument('--torque-topic', default='/pinion_torque', help='std_msgs/Float64 '
@@ -75,39 +85,25 @@ def _parse(argv):
     return args
 
 
-def load_params(path: str):
-    """Return (MonitorConfig, NodeConfig) from a params YAML; AnalyzeError names the field."""
-    import yaml
+def load_params(path: str, node_name: str = MONITOR_NODE_NAME, namespace: str = '/'):
+    """
+    Return (MonitorConfig, NodeConfig) from a params file, as the node takes them.
+
+    The entries for this node (by name and namespace, ``/**`` and other wildcards) apply
+    in file order; keys the node does not know are warned about on stderr (a stack-wide
+    file carries other nodes' keys). AnalyzeError names the file and the field.
+    """
     try:
-        with open(path, encoding='utf-8') as stream:
-            data = yaml.safe_load(stream)
-    except OSError as exc:
-        raise AnalyzeError(f'{path}: {exc.strerror or exc}') from None
-    except yaml.YAMLError as exc:
-        where = getattr(exc, 'problem_mark', None)
-        line = f' (line {where.line + 1})' if where is not None else ''
-        raise AnalyzeError(f'{path}: not valid YAML{line}') from None
-    if not isinstance(data, dict):
-        raise AnalyzeError(f'{path}: expected a mapping of node names to ros__parameters')
-    values = {}
-    for node, section in data.items():
-        if not isinstance(section, dict) or not isinstance(
-                section.get('ros__parameters'), dict):
-            raise AnalyzeError(f'{path}: {node}: no ros__parameters mapping')
-        values.update(section['ros__parameters'])
-    monitor_names = {f.name for f in fields(MonitorConfig)}
-    node_names = {f.name for f in fields(NodeConfig)}
-    monitor = {k: v for k, v in values.items() if k in monitor_names}
-    node = {k: v for k, v in values.items() if k in node_names}
-    unknown = sorted(str(k) for k in values if k not in monitor_names | node_names)
-    if unknown:
-        raise AnalyzeError(f'{path}: {unknown[0]}: not a parameter of the monitor node')
-    try:
-        return MonitorConfig.from_mapping(monitor), NodeConfig.from_mapping(node)
+        monitor, node, unknown = load_node_configs(path, node_name, namespace)
+    except ParamsFileError as exc:
+        raise ParamsError(str(exc)) from None
     except ConfigError as exc:
-        raise AnalyzeError(f'{path}: {exc}') from None
-    except TypeError as exc:
-        raise AnalyzeError(f'{path}: {exc}') from None
+        raise ParamsError(f'{path}: {exc}') from None
+    if unknown:
+        print(f'analyze: warning: {path}: parameters given but not used by '
+              f'{fully_qualified_name(node_name, namespace)}: {", ".join(unknown)}',
+              file=sys.stderr)
+    return monitor, node
 
 
 def _channel_types(summary):
@@ -116,6 +112,16 @@ def _channel_types(summary):
         schema = summary.schemas.get(channel.schema_id)
         out.setdefault(channel.topic, schema.name if schema is not None else '')
     return out
+
+
+def _decoded(path, topic, decode, messages, *decode_args):
+    """``decode(messages, *decode_args)``; AnalyzeError when a payload is not valid CDR."""
+    try:
+        return decode(messages, *decode_args)
+    except RuntimeError as exc:  # rclpy's RMWError from the CDR deserializer
+        from hypoid_ros.ros.ros_args import describe_rcl_error
+        raise AnalyzeError(f'{path}: {topic}: a message payload is not valid CDR of '
+                           f'{messages.schema_name} ({describe_rcl_error(exc)})') from None
 
 
 def read_inputs(path: str, args, node_config: NodeConfig):
@@ -152,7 +158,8 @@ def read_inputs(path: str, args, node_config: NodeConfig):
         m = messages[topic]
         name = args.joint_name or node_config.joint_name
         times, velocity, effort, v_missing, e_missing = [], [], [], [], []
-        for t_ns, msg in zip(m.log_time_ns.tolist(), fast_mcap.decode_messages(m, JointState)):
+        decoded = _decoded(path, topic, fast_mcap.decode_messages, m, JointState)
+        for t_ns, msg in zip(m.log_time_ns.tolist(), decoded):
             if name not in msg.name:
                 # The node skips such a message (and counts it); so does the analysis.
                 continue
@@ -175,18 +182,23 @@ def read_inputs(path: str, args, node_config: NodeConfig):
         torque_times = q.log_time_ns.astype(np.float64) * 1e-9
         ranks = np.concatenate([s.rank, q.rank])
         kinds = np.concatenate([np.zeros(s.rank.size, np.int8), np.ones(q.rank.size, np.int8)])
-        inputs = dict(speed_times=speed_times, speeds=fast_mcap.decode_float64(s),
-                      torque_times=torque_times, torques=fast_mcap.decode_float64(q),
+        speeds = _decoded(path, args.speed_topic, fast_mcap.decode_float64, s)
+        torques = _decoded(path, args.torque_topic, fast_mcap.decode_float64, q)
+        inputs = dict(speed_times=speed_times, speeds=speeds,
+                      torque_times=torque_times, torques=torques,
                       order=kinds[np.argsort(ranks, kind='stable')])
     return inputs, time.perf_counter() - t0
 
 
 def load_surface_for(node_config: NodeConfig):
     """Load the surface the node would use with this configuration (built where allowed)."""
-    from hypoid_ros.ros.monitor_node import load_surface, StartupError
+    from hypoid_ros.surface.location import (
+        load_configured_surface, surface_files, SurfaceLoadError)
+    files = surface_files(node_config.gear_pair_path, node_config.surface_path,
+                          node_config.surface_options_path)
     try:
-        return load_surface(node_config)
-    except StartupError as exc:
+        return load_configured_surface(files, node_config.allow_build)
+    except SurfaceLoadError as exc:
         raise AnalyzeError(str(exc)) from None
 
 
@@ -244,9 +256,10 @@ def main(argv=None) -> int:
     args = _parse(argv)
     try:
         return _run(args)
+    except ParamsError as exc:
+        return fail('analyze', f'error: {exc}', USAGE)
     except (AnalyzeError, BagError) as exc:
-        print(f'analyze: error: {exc}', file=sys.stderr)
-        return 1
+        return fail('analyze', f'error: {exc}', FAILURE)
     except KeyboardInterrupt:
         return 130
 
@@ -256,7 +269,8 @@ def _run(args) -> int:
     from hypoid_ros.monitor.offline_summary import format_summary, summarize
     monitor_config, node_config = MonitorConfig(), NodeConfig()
     if args.params:
-        monitor_config, node_config = load_params(args.params)
+        monitor_config, node_config = load_params(args.params, args.node_name,
+                                                  args.namespace)
     try:
         if args.gear_pair:
             node_config = node_config.with_values(gear_pair_path=args.gear_pair)
@@ -267,7 +281,7 @@ def _run(args) -> int:
                 input_mode=INPUT_MODE_JOINT_STATE,
                 joint_name=args.joint_name or node_config.joint_name)
     except ConfigError as exc:
-        raise AnalyzeError(str(exc)) from None
+        raise ParamsError(str(exc)) from None
     if not os.path.isfile(args.bag):
         # check_mcap gives the same answer; saying it before building a surface is kinder.
         read_summary(args.bag)

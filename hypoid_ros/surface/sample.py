@@ -23,6 +23,9 @@ where ``validity`` is 'undefined' (no model describes that point).
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
+# The flank a sample is on is part of the query contract; the names are the project's.
+from hypoid_ros.conventions import FLANK_COAST, FLANK_DRIVE, FLANK_NONE  # noqa: F401
+
 STATUS_OK = 'ok'
 STATUS_OUT_OF_RANGE = 'out_of_range'
 STATUS_INVALID = 'invalid'
@@ -31,10 +34,6 @@ STATUS_INVALID = 'invalid'
 VALIDITY_LINEAR = 'linear'
 VALIDITY_NONLINEAR = 'nonlinear'
 VALIDITY_UNDEFINED = 'undefined'
-
-FLANK_DRIVE = 'drive'
-FLANK_COAST = 'coast'
-FLANK_NONE = 'none'
 
 
 @dataclass(frozen=True)

@@ -30,14 +30,13 @@ from bisect import bisect_right
 from dataclasses import dataclass
 import math
 
+from hypoid_ros.conventions import FLANK_COAST, FLANK_DRIVE, FLANK_NONE, FLANKS
 from hypoid_ros.surface.nonlinear_nodes import (
     VALID_LINEAR, VALID_NONLINEAR, VALID_UNDEFINED, VALIDITY_NAMES)
 from hypoid_ros.surface.sample import (
-    CriticalSpeed, FLANK_COAST, FLANK_DRIVE, FLANK_NONE, STATUS_INVALID, STATUS_OK,
-    STATUS_OUT_OF_RANGE, SurfaceSample)
+    CriticalSpeed, STATUS_INVALID, STATUS_OK, STATUS_OUT_OF_RANGE, SurfaceSample)
 import numpy as np
 
-FLANKS = (FLANK_DRIVE, FLANK_COAST)
 # Integer codes of the array query.
 CODE_OK, CODE_OUT_OF_RANGE, CODE_INVALID = 0, 1, 2
 CODE_DRIVE, CODE_COAST, CODE_NONE = 0, 1, 2
@@ -96,6 +95,37 @@ class SurfaceArrays:
     impact: np.ndarray
 
 
+def nearest_critical_index(critical_speeds, speed_abs):
+    """
+    Return the index of the critical speed nearest to ``speed_abs`` [rad/s], else -1.
+
+    ``critical_speeds``: ascending speeds [rad/s]; of two equally near, the lower.
+    """
+    if not critical_speeds:
+        return -1
+    i = bisect_right(critical_speeds, speed_abs)
+    if i == 0:
+        return 0
+    if i == len(critical_speeds) or (
+            speed_abs - critical_speeds[i - 1] <= critical_speeds[i] - speed_abs):
+        return i - 1
+    return i
+
+
+def nearest_critical_index_array(critical_speeds, speed_abs):
+    """Array form of :func:`nearest_critical_index` (same comparisons, element-wise)."""
+    speed_abs = np.asarray(speed_abs, dtype=float)
+    if not len(critical_speeds):
+        return np.full(speed_abs.shape, -1, dtype=np.int64)
+    crit = np.asarray(critical_speeds, dtype=float)
+    k = np.searchsorted(crit, speed_abs, side='right')
+    lower = np.clip(k - 1, 0, crit.size - 1)
+    upper = np.clip(k, 0, crit.size - 1)
+    pick_lower = (k == crit.size) | (
+        (k > 0) & (speed_abs - crit[lower] <= crit[upper] - speed_abs))
+    return np.where(pick_lower, lower, upper).astype(np.int64)
+
+
 def _flank_code(speed, torque):
     """Drive when power flows from pinion to gear (torque and speed of one sign)."""
     if torque == 0.0:
@@ -149,16 +179,10 @@ class Surface:
 
     def nearest_critical(self, speed_rad_s):
         """Return the critical speed nearest to |speed_rad_s|, or None when there is none."""
-        crit = self._critical
-        if not crit or not math.isfinite(speed_rad_s):
+        if not math.isfinite(speed_rad_s):
             return None
-        a = abs(speed_rad_s)
-        i = bisect_right(crit, a)
-        if i == 0:
-            return self.critical_speeds[0]
-        if i == len(crit) or a - crit[i - 1] <= crit[i] - a:
-            return self.critical_speeds[i - 1]
-        return self.critical_speeds[i]
+        i = nearest_critical_index(self._critical, abs(speed_rad_s))
+        return self.critical_speeds[i] if i >= 0 else None
 
     def query(self, speed_rad_s, torque_n_m):
         """Return the SurfaceSample at one (speed rad/s, torque N*m); NaN only as undefined K_v."""
@@ -277,15 +301,8 @@ class Surface:
             kind[idx] = k
             light[idx] = tt < t_sep
             loss[idx] = tt < t_sep
-        nearest = np.full(n, -1, dtype=np.int64)
-        if self._critical:
-            crit = np.asarray(self._critical)
-            k = np.searchsorted(crit, a, side='right')
-            lower = np.clip(k - 1, 0, crit.size - 1)
-            upper = np.clip(k, 0, crit.size - 1)
-            pick_lower = (k == crit.size) | ((k > 0) & (a - crit[lower] <= crit[upper] - a))
-            nearest = np.where(pick_lower, lower, upper)
-            nearest[~valid] = -1
+        nearest = nearest_critical_index_array(self._critical, a)
+        nearest[~valid] = -1
         mesh = np.where(status == CODE_OK, self.pinion_teeth * a / (2.0 * math.pi), 0.0)
         flank[~valid] = CODE_NONE
         return SurfaceArrays(
