@@ -83,9 +83,11 @@ assumed:
   excitation:
     # Mesh harmonics n = 1..N (the article truncates at 10; at most 10 accepted).
     harmonics: 10
-    # Loaded transmission-error amplitude c_n along the line of action. Accuracy grade 6
-    # (ISO 17485) hypoid pairs show a first mesh harmonic of about 1 micron; higher
-    # harmonics fall off roughly as 1/n^2. Phases are unknown: zero.
+    # Unloaded (kinematic) transmission-error amplitude c_n along the line of action: the
+    # geometric error of the flanks, which the mesh-stiffness variation below completes
+    # (docs/theory.md section 6.4; loaded TE would already contain the stiffness part).
+    # Accuracy grade 6 (ISO 17485) hypoid pairs show a first mesh harmonic of about 1
+    # micron; higher harmonics fall off roughly as 1/n^2. Phases are unknown: zero.
     transmission_error_um: [1.0, 0.25, 0.111, 0.0625, 0.04, 0.0278, 0.0204, 0.0156, 0.0123,
                             0.01]
     transmission_error_phase_deg: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
@@ -96,8 +98,15 @@ assumed:
                              0.000469, 0.00037, 0.0003]
     stiffness_sin_fraction: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
   # Light load: K_v is referenced to max(F_bar, floor), floor = this fraction of the static
-  # mesh force at the load torque above (physics-notes 2.7, docs/theory.md section 8.3).
+  # mesh force at the load torque above (docs/theory.md section 8.3).
   light_load_floor_fraction: 0.05
+  # Normal backlash along the line of action between the drive and the coast flank (the
+  # article gives none). The usual bevel and hypoid backlash tables (Gleason; ANSI/AGMA
+  # 2005-D03) recommend 0.15 to 0.20 mm (0.006 to 0.008 in) for outer transverse modules
+  # of 5 to 6.4 mm (diametral pitch 4 to 5); this gear's module is 5.7 mm (235 mm / 41) at
+  # the mean point. The lower end, 0.15 mm, is taken. It matters only when the teeth
+  # swing across the gap to the back flank (double-sided impact, theory 13.1).
+  backlash_normal_um: 150.0
 
 options:
   # `14dof` (6 DOFs per gear body + input and output inertias) or `10dof` (the DOFs the

@@ -17,4 +17,4 @@
 # Version of what the model computes. Raise it with any change that alters its results
 # (equations, defaults, numerical method): response surfaces record it in their input hash
 # and are rebuilt; edits that change no number (documentation, reports) leave it.
-MODEL_VERSION = 1
+MODEL_VERSION = 2

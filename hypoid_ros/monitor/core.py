@@ -48,7 +48,8 @@ from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.input_pairing import InputPairing, Pair
 from hypoid_ros.monitor.trend import SpeedTrend
 from hypoid_ros.surface.sample import (
-    CriticalSpeed, STATUS_INVALID, STATUS_OK, STATUS_OUT_OF_RANGE, SurfaceSample)
+    CriticalSpeed, STATUS_INVALID, STATUS_OK, STATUS_OUT_OF_RANGE, SurfaceSample,
+    VALIDITY_NONLINEAR)
 
 
 class Level(IntEnum):
@@ -310,7 +311,7 @@ class MonitorCore:
                 if sample.status == STATUS_OK:
                     peak = sample.peak_force_n
                     forces = tuple(sample.pinion_force_n)
-                    if not self._light_load:
+                    if not self._light_load and math.isfinite(sample.kv):
                         kv = sample.kv
                 publish = (self.paired - 1) % self.config.decimation == 0
         elif pair.status == PAIR_UNPAIRED:
@@ -344,14 +345,18 @@ class MonitorCore:
         judged = status == STATUS_OK
         self._light_load = light_load(judged, sample.light_load, torque,
                                       cfg.light_load_torque_nm)
-        kv_defined = judged and not self._light_load
-        # At light load contact loss is what rattle is; it is reported as that state.
-        contact_loss = kv_defined and sample.contact_loss
+        kv_defined = judged and not self._light_load and math.isfinite(sample.kv)
+        # At light load contact loss is what rattle is; it is reported as that state, unless
+        # the surface's nonlinear mesh describes the separation there (a defined result).
+        contact_loss = judged and sample.contact_loss and (
+            not self._light_load or sample.validity == VALIDITY_NONLINEAR)
         query = self.surface.query
 
         def predicted(critical):
             # A band is judged at the torque now applied, on the flank now loaded.
-            return query(math.copysign(critical.speed_rad_s, speed), torque).kv
+            kv = query(math.copysign(critical.speed_rad_s, speed), torque).kv
+            # No solution known there at this torque: the band's own peak judges it.
+            return kv if math.isfinite(kv) else critical.kv_peak
         self.alerts.update(t_s, AlertInputs(
             speed_abs=speed_abs, kv=sample.kv if kv_defined else None,
             contact_loss=contact_loss, rate=rate,
@@ -498,7 +503,7 @@ class MonitorCore:
         speed = self._speed
         speed_abs = abs(speed) if speed is not None else None
         ok = s is not None and s.status == STATUS_OK
-        kv = s.kv if ok and not self._light_load else None
+        kv = s.kv if ok and not self._light_load and math.isfinite(s.kv) else None
         nearest = self.index.nearest(speed_abs) if speed_abs is not None else None
         v = [
             ('state', ','.join(state)),

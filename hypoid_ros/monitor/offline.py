@@ -46,6 +46,7 @@ from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.config import MonitorConfig, SPEED_UNIT_RPM
 from hypoid_ros.monitor.core import Carried, Level, MonitorCore, WarningEvent
 from hypoid_ros.monitor.trend import first_at, speed_trend_array
+from hypoid_ros.surface.nonlinear_nodes import VALID_NONLINEAR
 import numpy as np
 
 KIND_SPEED = 0
@@ -147,8 +148,10 @@ class _Predicted:
             kv = self.surface.query_arrays(np.copysign(speed, self.speeds[todo]),
                                            self.torques[todo]).kv
             at = 0
-            for _, values, idx in pending:
-                values[idx] = kv[at:at + idx.size]
+            for critical, values, idx in pending:
+                part = kv[at:at + idx.size]
+                # As the core: no solution known there, the band's own peak judges it.
+                values[idx] = np.where(np.isfinite(part), part, critical.kv_peak)
                 at += idx.size
         return [self.cache[c.speed_rad_s][0] for c, _ in requests]
 
@@ -263,9 +266,10 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx) -> _Judged:
     status[(status == _CODE_OK) & ~cond.sample_finite_array(q, forces)] = _CODE_INVALID
     judged = status == _CODE_OK
     light = cond.light_load_array(judged, q.light_load, torque, cfg.light_load_torque_nm)
-    kv_known = judged & ~light
+    kv_known = judged & ~light & np.isfinite(q.kv)
     kv = np.where(kv_known, q.kv, np.nan)
-    contact = kv_known & q.contact_loss
+    # As the core: at light load only where the nonlinear mesh describes the separation.
+    contact = judged & q.contact_loss & (~light | (q.validity == VALID_NONLINEAR))
     # A STALE or missing input resets the trend (and the alerts) at its step.
     blind = (inputs.block == cond.BLOCK_STALE) | (inputs.block == cond.BLOCK_NO_INPUT)
     rate = speed_trend_array(st[ok_idx], speed_abs, np.cumsum(blind)[ok_idx],
