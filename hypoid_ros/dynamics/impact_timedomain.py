@@ -33,6 +33,7 @@ a null direction). Each period is integrated with :func:`scipy.integrate.solve_i
 from dataclasses import dataclass
 import math
 
+from hypoid_ros.dynamics.timedomain import spinning_bodies
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -79,10 +80,27 @@ class ImpactOscillator:
         damping = model.damping - law.damping * np.outer(self.h, self.h)
         m_inv = np.linalg.inv(model.mass)
         self.n = len(self.h)
+        self._model = model
+        self._m_inv = m_inv
         self._stiffness = m_inv @ structure
-        self._damping = m_inv @ damping
+        self._structure_damping = m_inv @ damping
+        self._damping = self._structure_damping
         self._load = m_inv @ self.h
         self.z_p = model.config.pinion.teeth
+
+    def _at_speed(self, speed_rad_s):
+        """Add the gyroscopic moments of the spinning bodies at this speed (theory 4.8)."""
+        n = self.n
+        gyroscopic = np.zeros((n, n))
+        for kept, where, momentum, axis in spinning_bodies(self._model, abs(speed_rad_s)):
+            # The moment I_p W theta' x a a tilting body needs, from its definition: column
+            # by column of the tilt rates (linear in them).
+            for column, index in zip(kept, where):
+                rate = np.zeros(3)
+                rate[column] = 1.0
+                moment = momentum * np.cross(rate, axis)
+                gyroscopic[where, index] += moment[kept]
+        self._damping = self._structure_damping + self._m_inv @ gyroscopic
 
     def _mesh(self, t, y, rate, static_force):
         n = self.n
@@ -168,6 +186,7 @@ class ImpactOscillator:
         Returns ``(y_end, monodromy or None, pieces)``; ``pieces`` holds
         ``(t_start, t_end, contact, dense solution)`` when ``dense``.
         """
+        self._at_speed(speed_rad_s)
         rate = self.z_p * abs(speed_rad_s)
         period = 2.0 * math.pi / rate
         size = 2 * self.n

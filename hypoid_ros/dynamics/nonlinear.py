@@ -174,7 +174,13 @@ class HarmonicBalance:
         """Linear part L (real vector) and the real block operator of g(n w_m)."""
         rate = self.z_p * abs(speed_rad_s)
         omega = rate * self._orders
-        g = self.response.mesh_receptance(omega)
+        if getattr(self.model, 'has_gyroscopics', False):
+            # The receptance at this speed (theory 4.8): G(Omega) moves the tilt modes.
+            at_speed = rsp.frequency_response(self.model, np.array([abs(speed_rad_s)]))
+            g = at_speed.mesh_receptance(omega[None, :])[0]
+        else:
+            g = self.response.mesh_receptance(omega)
+        # At zero frequency the gyroscopic term (i w G) vanishes: the stationary value holds.
         g0 = float(self.response.mesh_receptance(np.array([0.0]))[0].real)
         k_m = self.model.mesh_stiffness
         z = k_m + 1j * omega[:self.excitation.count] * self.model.mesh_force_damping

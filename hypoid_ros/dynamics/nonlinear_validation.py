@@ -34,9 +34,10 @@ import numpy as np
 CONTACT_SPEEDS_RPM = (1000.0, 5000.0, 7876.0, 10000.0)
 # Pinion torque of the separating case (N m): the linear F_min is about -430 N there.
 SEPARATING_TORQUE = 10.0
-# The jump case: 2dof pair, one TE harmonic of 1 um, 50 N m, through the mesh mode.
-JUMP_TORQUE = 50.0
-JUMP_SPEEDS_RPM = tuple(float(v) for v in np.arange(2450.0, 2751.0, 10.0))
+# The jump case: 2dof pair, one TE harmonic of 1 um, 20 N m, below the mesh mode's first
+# harmonic (3136 rpm), where the separating branch bends down in speed (softening).
+JUMP_TORQUE = 20.0
+JUMP_SPEEDS_RPM = tuple(float(v) for v in np.arange(2200.0, 2701.0, 10.0))
 
 
 def _balance(pair, flank='drive', parametric=True, excitation=None):
@@ -173,9 +174,12 @@ class JumpSweep:
                   if u.converged and d.converged]
         gap = max(ratios) - 1.0 if ratios else 0.0
         index = {float(s): k for k, s in enumerate(self.speeds_rpm)}
-        contact_up = all(self.up[index[s]].separation_fraction == 0.0 for s in both)
-        apart_down = all(self.down[index[s]].separation_fraction > 0.2 for s in both)
-        passed = len(both) >= 2 and contact_up and apart_down
+        # Coexistence proper: at the same speed one solution keeps contact all cycle and the
+        # other separates for more than a fifth of it (near its fold the lower branch starts
+        # to separate too; those speeds show two solutions but not this pair).
+        pairs = [s for s in both if self.up[index[s]].separation_fraction == 0.0 and
+                 self.down[index[s]].separation_fraction > 0.2]
+        passed = len(pairs) >= 2
         return val.CaseResult(
             key='nonlinear_jump', title='Sweep up vs down through the 2dof mesh mode: '
             'coexisting solutions', measured=float(gap), tolerance=0.2,
@@ -183,7 +187,8 @@ class JumpSweep:
             variant='{:.0f} N m'.format(JUMP_TORQUE),
             details=(('coexisting from rpm', min(both) if both else math.nan),
                      ('coexisting to rpm', max(both) if both else math.nan),
-                     ('coexisting speeds', len(both))))
+                     ('coexisting speeds', len(both)),
+                     ('contact / separated pairs', len(pairs))))
 
 
 def all_nonlinear_cases(config=None):

@@ -59,7 +59,7 @@ def _mesh_force(model, y, e, e_dot, parametric):
     return model.mesh_stiffness * delta + model.mesh_force_damping * rate + parametric
 
 
-def _spinning_bodies(model, speed_rad_s):
+def spinning_bodies(model, speed_rad_s):
     """(kept indices of theta, polar inertia x spin rate, spin axis) of each body."""
     config, geometry = model.config, model.geometry
     spin_gear = speed_rad_s * config.pinion.teeth / config.gear.teeth
@@ -82,7 +82,7 @@ def _dynamics(model, speed_rad_s):
     """
     n = model.n_dof
     m_inv = np.linalg.inv(model.mass)
-    bodies = _spinning_bodies(model, abs(speed_rad_s))
+    bodies = spinning_bodies(model, abs(speed_rad_s))
 
     def apply(y):
         q, v = y[:n], y[n:]
