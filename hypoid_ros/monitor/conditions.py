@@ -130,15 +130,20 @@ def blocking_array(status, t_s, last_paired_t_s, timeout_s: float) -> np.ndarray
 # -- judging a paired sample -----------------------------------------------------------------
 
 def sample_finite(sample) -> bool:
-    """Whether every number of a SurfaceSample is finite (else it is judged invalid)."""
+    """
+    Whether the forces of a SurfaceSample are finite (else it is judged invalid).
+
+    K_v is not checked: it is NaN, by contract, where the surface knows no solution
+    (validity undefined); that sample has no K_v but is otherwise judged.
+    """
     return all(math.isfinite(x) for x in (
-        sample.kv, sample.peak_force_n, sample.min_force_n, sample.static_force_n,
+        sample.peak_force_n, sample.min_force_n, sample.static_force_n,
         *sample.pinion_force_n))
 
 
 def sample_finite_array(arrays, pinion_force_n: np.ndarray) -> np.ndarray:
     """Array form of :func:`sample_finite`: SurfaceArrays and the (n, 3) pinion forces [N]."""
-    return (np.isfinite(arrays.kv) & np.isfinite(arrays.peak_force_n) &
+    return (np.isfinite(arrays.peak_force_n) &
             np.isfinite(arrays.min_force_n) & np.isfinite(arrays.static_force_n) &
             np.isfinite(pinion_force_n).all(axis=1))
 
