@@ -175,7 +175,12 @@ def test_runup_distance_and_row(fleet_dir, surface_path, tmp_path):
     assert row['duration_s'] == pytest.approx(200.0)
     assert row['start_time'] == '2026-01-01T00:00:00.000+00:00'
     assert row['warnings'] == 0 and row['separation_events'] == 0
-    assert 1.12 < row['kv_max'] < 1.14
+    # The surface's highest K_v over the run-up's speeds at its 100 N*m, queried directly.
+    from hypoid_ros.surface.store import load_surface
+    surface = load_surface(surface_path)
+    speeds = np.linspace(0.0, top, 10001)
+    kv = surface.query_arrays(speeds, np.full_like(speeds, 100.0)).kv
+    assert row['kv_max'] == pytest.approx(float(np.nanmax(kv)), rel=2e-3)
     assert sum(v for k, v in row.items() if k.startswith('band_')) > 30.0
 
 

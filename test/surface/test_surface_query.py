@@ -115,7 +115,11 @@ def test_light_load_is_below_the_separation_torque_of_that_speed(example_surface
     speeds = example_surface.speeds_rad_s
     i = int(np.argmax(table.separation_torque_n_m))
     speed, t_sep = float(speeds[i]), float(table.separation_torque_n_m[i])
-    assert 10.0 < t_sep < 20.0
+    # The separation torque is where the linear cycle minimum crosses zero (theory 12.4):
+    # the tabulated linear F_min, interpolated in torque, vanishes there.
+    f_min = float(np.interp(t_sep, table.torques_n_m, table.force_min_n[i]))
+    assert t_sep > 1.0
+    assert abs(f_min) < 1e-3 * table.static_force_per_torque * t_sep
     above = example_surface.query(speed, 1.05 * t_sep)
     assert above.ok and not above.light_load and not above.contact_loss
     assert above.validity == VALIDITY_LINEAR
@@ -127,8 +131,12 @@ def test_light_load_is_below_the_separation_torque_of_that_speed(example_surface
         # Referenced to the static force at the separation torque, not to F_bar.
         reference = table.static_force_per_torque * t_sep
         assert below.kv == pytest.approx(below.peak_force_n / reference, rel=1e-9)
-    # At 1000 rpm the teeth separate only below a fraction of a newton metre.
-    slow = example_surface.query(1000.0 * math.pi / 30.0, 1.0)
+    # Far from resonance (1000 rpm) the teeth separate only at a small fraction of that
+    # torque; twice the local separation torque is linear-valid.
+    slow_speed = 1000.0 * math.pi / 30.0
+    t_sep_slow = float(np.interp(slow_speed, speeds, table.separation_torque_n_m))
+    assert 0.0 < t_sep_slow < 0.1 * t_sep
+    slow = example_surface.query(slow_speed, 2.0 * t_sep_slow)
     assert not slow.light_load and slow.validity == VALIDITY_LINEAR
 
 

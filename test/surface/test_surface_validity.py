@@ -84,20 +84,21 @@ def test_a_nonlinear_node_against_time_integration(example_surface, analysis):
 
 def test_band_peaks_come_from_linear_valid_nodes_only(example_surface):
     speeds = example_surface.speeds_rad_s
-    zeta = example_surface.zeta
     excluded_matters = False
     for c in example_surface.critical_speeds:
+        # The critical's own half-power band, on its own flank's table.
+        zeta = c.damping_ratio
         band = (speeds >= c.speed_rad_s * (1.0 - zeta)) & (speeds <= c.speed_rad_s * (1.0 + zeta))
         expected, with_invalid = 1.0, 1.0
-        for table in example_surface.tables.values():
-            valid, kv = table.loaded_kv()
-            assert not np.isfinite(kv[~valid]).any()
-            if valid[band].any():
-                expected = max(expected, float(np.nanmax(kv[band])))
-            static = table.static_force_per_torque * table.torques_n_m[1:]
-            every = (np.maximum(table.force_max_n[band, 1:], -table.force_min_n[band, 1:])
-                     / static)
-            with_invalid = max(with_invalid, float(every.max()))
+        table = example_surface.tables[c.flank]
+        valid, kv = table.loaded_kv()
+        assert not np.isfinite(kv[~valid]).any()
+        if valid[band].any():
+            expected = max(expected, float(np.nanmax(kv[band])))
+        static = table.static_force_per_torque * table.torques_n_m[1:]
+        every = (np.maximum(table.force_max_n[band, 1:], -table.force_min_n[band, 1:])
+                 / static)
+        with_invalid = max(with_invalid, float(every.max()))
         assert c.kv_peak == pytest.approx(expected, rel=1e-12)
         excluded_matters |= with_invalid > c.kv_peak + 0.1
     # Separating nodes would have raised some band (the old 3.44 at 7876 rpm).
