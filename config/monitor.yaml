@@ -12,6 +12,10 @@
     # joint_state: velocity and effort of joint_name on joint_states (sensor_msgs/JointState).
     input_mode: float64
     joint_name: pinion
+    # Time of a joint state: its header stamp (header) when set and within
+    # max_stamp_offset_s [s] of the clock at arrival, else its arrival (arrival).
+    stamp_source: header
+    max_stamp_offset_s: 1.0
     # rad_s (REP-103) or rpm, for stacks that publish rpm.
     speed_unit: rad_s
     # Oldest torque [s] paired with a new speed sample.

@@ -103,30 +103,33 @@ class JointStateFields(NamedTuple):
     position: tuple
     velocity: tuple
     effort: tuple
+    stamp_ns: int = 0
 
 
 def decode_joint_state(payload: bytes) -> JointStateFields:
-    """Decode one sensor_msgs/msg/JointState CDR payload (header skipped)."""
+    """Decode one sensor_msgs/msg/JointState CDR payload (the header's frame_id skipped)."""
     cursor = _Cursor(bytes(payload))
-    cursor.take('i', 4)          # header.stamp.sec
-    cursor.take('I', 4)          # header.stamp.nanosec
-    cursor.string()              # header.frame_id
+    (sec,) = cursor.take('i', 4)          # header.stamp.sec
+    (nanosec,) = cursor.take('I', 4)      # header.stamp.nanosec
+    cursor.string()                       # header.frame_id
     (count,) = cursor.take('I', 4)
     if count > len(cursor.data):
         raise CdrError('bad sequence length')
     names = [cursor.string() for _ in range(count)]
-    return JointStateFields(names, cursor.doubles(), cursor.doubles(), cursor.doubles())
+    return JointStateFields(names, cursor.doubles(), cursor.doubles(), cursor.doubles(),
+                            sec * 1_000_000_000 + nanosec)
 
 
 def joint_samples(payloads: Sequence[bytes], joint: str):
     """
     Velocity [rad/s] and effort [N*m] of ``joint`` in each JointState payload.
 
-    Returns (kept, velocity, effort, velocity_missing, effort_missing): ``kept`` indexes the
-    payloads that name the joint (the node skips the others); a value the message does not
-    carry is NaN and flagged missing.
+    Returns (kept, velocity, effort, velocity_missing, effort_missing, stamp_ns): ``kept``
+    indexes the payloads that name the joint (the node skips the others); a value the
+    message does not carry is NaN and flagged missing; ``stamp_ns`` is each kept message's
+    header stamp (0 where not set).
     """
-    kept, velocity, effort, v_missing, e_missing = [], [], [], [], []
+    kept, velocity, effort, v_missing, e_missing, stamps = [], [], [], [], [], []
     for k, payload in enumerate(payloads):
         msg = decode_joint_state(payload)
         if joint not in msg.name:
@@ -137,6 +140,7 @@ def joint_samples(payloads: Sequence[bytes], joint: str):
         e_missing.append(i >= len(msg.effort))
         velocity.append(msg.velocity[i] if i < len(msg.velocity) else np.nan)
         effort.append(msg.effort[i] if i < len(msg.effort) else np.nan)
+        stamps.append(msg.stamp_ns)
     return (np.array(kept, dtype=np.int64), np.array(velocity, dtype=np.float64),
             np.array(effort, dtype=np.float64), np.array(v_missing, dtype=bool),
-            np.array(e_missing, dtype=bool))
+            np.array(e_missing, dtype=bool), np.array(stamps, dtype=np.int64))

@@ -41,6 +41,7 @@ from hypoid_ros.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor.config import (
     ConfigError, INPUT_MODE_JOINT_STATE, MonitorConfig, NodeConfig)
 from hypoid_ros.monitor.core import Level
+from hypoid_ros.monitor.sample_time import sample_times_ns
 # Params files are read as the node reads them (no rclpy: a YAML reader of its own).
 from hypoid_ros.ros.params_file import (
     fully_qualified_name, load_node_configs, MONITOR_NODE_NAME, ParamsFileError)
@@ -178,7 +179,7 @@ def read_inputs(path: str, args, node_config: NodeConfig):
         m = messages[topic]
         name = args.joint_name or node_config.joint_name
         try:
-            kept, velocity, effort, v_missing, e_missing = cdr.joint_samples(
+            kept, velocity, effort, v_missing, e_missing, stamps = cdr.joint_samples(
                 [m.payload(i) for i in range(len(m.log_time_ns))], name)
         except (cdr.CdrError, UnicodeDecodeError) as exc:
             raise AnalyzeError(f'{path}: {topic}: a message payload is not valid CDR of '
@@ -186,7 +187,11 @@ def read_inputs(path: str, args, node_config: NodeConfig):
         if not kept.size:
             raise AnalyzeError(f'{path}: no joint {name!r} in {topic}')
         # The node skips a message without the joint (and counts it); so does the analysis.
-        times = m.log_time_ns[kept].astype(np.float64) * 1e-9
+        # The time the node gives each sample: its header stamp where set and plausible
+        # against the clock at arrival (the log time), as the node's stamp_source says.
+        times_ns, _ = sample_times_ns(stamps, m.log_time_ns[kept], node_config.stamp_source,
+                                      node_config.max_stamp_offset_s)
+        times = times_ns.astype(np.float64) * 1e-9
         inputs = dict(speed_times=times, speeds=velocity, torque_times=times,
                       torques=effort, joint_state=True,
                       speed_missing=v_missing, torque_missing=e_missing)

@@ -28,6 +28,7 @@ import os
 from typing import Any, Mapping, Optional, Tuple
 
 from hypoid_ros.errors import ConfigError
+from hypoid_ros.monitor.sample_time import STAMP_SOURCES
 
 SPEED_UNIT_RAD_S = 'rad_s'
 SPEED_UNIT_RPM = 'rpm'
@@ -224,6 +225,13 @@ class NodeConfig(_Validated):
     hardware_id: str = _param(
         'hypoid_gear_pair', 'hardware_id of the /diagnostics and resonance_warning statuses '
         '(the monitored gear set)')
+    stamp_source: str = _param(
+        'header', 'Time of a joint_states sample: its header stamp (header, when set and '
+        'within max_stamp_offset_s of the clock) or its arrival (arrival); float64 inputs '
+        'have no stamp and always use arrival', read_only=True, choices=STAMP_SOURCES)
+    max_stamp_offset_s: float = _param(
+        1.0, 'Largest accepted |header stamp - clock at arrival| (s); beyond it the arrival '
+        'time is used and counted on /diagnostics', low=1e-3, high=3600.0)
     gear_pair_path: str = _param(
         '', 'Gear pair YAML; empty: config/gear_pair.yaml of the package share',
         read_only=True)

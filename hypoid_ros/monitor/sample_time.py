@@ -27,6 +27,8 @@ is used and the reason is returned, for /diagnostics.
 
 from typing import Optional, Tuple
 
+import numpy as np
+
 STAMP_SOURCE_HEADER = 'header'
 STAMP_SOURCE_ARRIVAL = 'arrival'
 STAMP_SOURCES = (STAMP_SOURCE_HEADER, STAMP_SOURCE_ARRIVAL)
@@ -53,3 +55,19 @@ def sample_time_ns(header_ns: int, arrival_ns: int, source: str,
         return arrival_ns, (f'header stamp {offset_s:+.3g} s from the clock, beyond '
                             f'max_stamp_offset_s {max_offset_s:g}')
     return header_ns, None
+
+
+def sample_times_ns(header_ns, arrival_ns, source: str, max_offset_s: float):
+    """
+    Array form of :func:`sample_time_ns`: (times [ns], stamp used [bool]) per sample.
+
+    :param header_ns: header stamps [ns] (int64 array; 0 where not set).
+    :param arrival_ns: arrival times [ns] (int64 array, e.g. MCAP log times).
+    """
+    header_ns = np.asarray(header_ns, dtype=np.int64)
+    arrival_ns = np.asarray(arrival_ns, dtype=np.int64)
+    if source != STAMP_SOURCE_HEADER:
+        return arrival_ns.copy(), np.zeros(arrival_ns.shape, dtype=bool)
+    offset_s = (header_ns - arrival_ns) * 1e-9
+    used = (header_ns != 0) & (np.abs(offset_s) <= max_offset_s)
+    return np.where(used, header_ns, arrival_ns), used

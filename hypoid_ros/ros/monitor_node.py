@@ -16,8 +16,13 @@
 The monitor node: pinion speed and torque in, K_v, mesh forces and resonance alerts out.
 
 A thin adapter around hypoid_ros.monitor.core.MonitorCore: it declares the parameters,
-subscribes, stamps each input with the node clock (so ``use_sim_time`` and replayed bags
-drive it), calls the core and publishes what the core returns.
+subscribes, gives each input its time (a joint state its header stamp when set and within
+``max_stamp_offset_s`` of the node clock, ``stamp_source: header``; everything else the node
+clock at arrival, so ``use_sim_time`` and replayed bags drive it), calls the core and
+publishes what the core returns. Every output carries the time of the input sample it came
+from: ``pinion_mesh_force`` in its header, and every recorded output as its log time (the
+Float64 outputs have no stamp; they are published with the same sample as
+``pinion_mesh_force``).
 
 Topics (relative names, so namespaces and remapping apply):
 
@@ -55,6 +60,7 @@ from hypoid_ros.cli_errors import fail, USAGE
 from hypoid_ros.monitor.config import (
     config_field_names, ConfigError, INPUT_MODE_JOINT_STATE, MonitorConfig, NodeConfig)
 from hypoid_ros.monitor.core import Level, MonitorCore, WarningEvent
+from hypoid_ros.monitor.sample_time import sample_time_ns, STAMP_SOURCE_HEADER
 from hypoid_ros.ros import diagnostics as diag
 from hypoid_ros.ros import ros_args
 from hypoid_ros.ros.parameters import declare_config, split_updates
@@ -67,6 +73,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.signals import SignalHandlerOptions
+from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -142,6 +149,8 @@ class MonitorNode(Node):
         self._status_name = diag.status_name(self.get_name(), diag.TASK_MESH_DYNAMICS)
         self._recorder_status_name = diag.status_name(self.get_name(), diag.TASK_RECORDER)
         self.joint_missing = 0
+        self.stamps_not_used = 0
+        self.stamp_reason = ''
         self.undecodable = 0
 
         self._kv_pub = self.create_publisher(Float64, 'dynamic_load_factor', OUTPUT_QOS)
@@ -333,7 +342,18 @@ class MonitorNode(Node):
         if self._record:
             self._record_input('joint_states', data, t_ns)
 
-    def _joint_state(self, msg: JointState, now, t_ns: int) -> None:
+    def _joint_state(self, msg: JointState, now, arrival_ns: int) -> None:
+        # The measurement time where the header has a plausible one (monitor/sample_time.py):
+        # a burst delivered late together keeps its sample times.
+        stamp = msg.header.stamp
+        t_ns, reason = sample_time_ns(
+            stamp.sec * 1_000_000_000 + stamp.nanosec, arrival_ns,
+            self.node_config.stamp_source, self.node_config.max_stamp_offset_s)
+        if reason is not None and self.node_config.stamp_source == STAMP_SOURCE_HEADER:
+            self.stamps_not_used += 1
+            self.stamp_reason = reason
+        if t_ns != arrival_ns:
+            now = Time(nanoseconds=t_ns, clock_type=now.clock_type)
         t_s = t_ns * 1e-9
         try:
             i = msg.name.index(self.node_config.joint_name)
@@ -416,8 +436,11 @@ class MonitorNode(Node):
             ('speed unit', self.monitor_config.speed_unit),
         ))
         if self.node_config.input_mode == INPUT_MODE_JOINT_STATE:
-            status.values += diag.key_values(
-                (('joint_states without joint', str(self.joint_missing)),))
+            status.values += diag.key_values((
+                ('joint_states without joint', str(self.joint_missing)),
+                ('sample time', self.node_config.stamp_source),
+                ('header stamps not used', str(self.stamps_not_used)),
+                ('header stamp last refused', self.stamp_reason or 'n/a')))
         if self.undecodable:
             status.values += diag.key_values((('undecodable messages', str(self.undecodable)),))
         statuses = [status]

@@ -173,7 +173,8 @@ def test_joint_state_decoder_matches_rclpy(tmp_path):
         assert ours.velocity == tuple(ref.velocity)
         assert ours.effort == tuple(ref.effort)
         assert ours.position == tuple(ref.position)
-    kept, velocity, effort, v_missing, e_missing = cdr.joint_samples(payloads, 'ring')
+        assert ours.stamp_ns == ref.header.stamp.sec * 10**9 + ref.header.stamp.nanosec
+    kept, velocity, effort, v_missing, e_missing, stamps = cdr.joint_samples(payloads, 'ring')
     refs = [deserialize_message(payloads[k], JointState) for k in kept.tolist()]
     assert kept.size == sum('ring' in deserialize_message(p, JointState).name
                             for p in payloads) > 0

@@ -98,9 +98,13 @@ class Probe(Node):
         self.torque_pub.publish(Float64(data=float(torque)))
         self.speed_pub.publish(Float64(data=float(speed)))
 
-    def send_joint(self, names, velocity, effort):
+    def send_joint(self, names, velocity, effort, stamp_ns=None):
+        """Publish a joint state stamped ``stamp_ns`` (default: the probe's clock now)."""
         msg = JointState()
-        msg.header.stamp = self.get_clock().now().to_msg()
+        if stamp_ns is None:
+            msg.header.stamp = self.get_clock().now().to_msg()
+        else:
+            msg.header.stamp = Time(sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9)
         msg.name = list(names)
         msg.velocity = [float(v) for v in velocity]
         msg.effort = [float(e) for e in effort]
@@ -182,11 +186,11 @@ class Harness:
         self.probe.speed_pub.publish(Float64(data=float(speed)))
         self._await(lambda: core.samples > samples, 'evaluate the speed sample')
 
-    def send_joint_synced(self, names, velocity, effort):
+    def send_joint_synced(self, names, velocity, effort, stamp_ns=None):
         """Publish a joint state and wait until the node has evaluated or counted it."""
         core = self.node.core
         samples, missing = core.samples, self.node.joint_missing
-        self.probe.send_joint(names, velocity, effort)
+        self.probe.send_joint(names, velocity, effort, stamp_ns)
         self._await(lambda: core.samples > samples or self.node.joint_missing > missing,
                     'take the joint state')
 

@@ -16,7 +16,8 @@
 """The time of a sample: header stamp where plausible, else arrival."""
 
 from hypoid_ros.monitor.sample_time import (
-    REASON_NO_STAMP, sample_time_ns, STAMP_SOURCE_ARRIVAL, STAMP_SOURCE_HEADER)
+    REASON_NO_STAMP, sample_time_ns, sample_times_ns, STAMP_SOURCE_ARRIVAL, STAMP_SOURCE_HEADER)
+import numpy as np
 import pytest
 
 pytestmark = pytest.mark.unit
@@ -36,3 +37,17 @@ def test_arrival_when_chosen_unset_or_implausible():
     assert sample_time_ns(0, ARRIVAL, STAMP_SOURCE_HEADER, 0.5) == (ARRIVAL, REASON_NO_STAMP)
     t_ns, reason = sample_time_ns(ARRIVAL - 2_000_000_000, ARRIVAL, STAMP_SOURCE_HEADER, 0.5)
     assert t_ns == ARRIVAL and '-2 s from the clock' in reason and 'max_stamp_offset_s' in reason
+
+
+@pytest.mark.parametrize('source', [STAMP_SOURCE_HEADER, STAMP_SOURCE_ARRIVAL])
+def test_array_form_is_the_scalar_rule(source):
+    rng = np.random.default_rng(3)
+    arrival = ARRIVAL + rng.integers(0, 10**9, 500)
+    header = arrival + rng.integers(-800_000_000, 800_000_000, 500)
+    header[::7] = 0
+    times, used = sample_times_ns(header, arrival, source, 0.5)
+    scalar = [sample_time_ns(int(h), int(a), source, 0.5) for h, a in zip(header, arrival)]
+    assert times.tolist() == [t for t, _ in scalar]
+    assert used.tolist() == [source == STAMP_SOURCE_HEADER and reason is None
+                             for _, reason in scalar]
+    assert 0 < used.sum() < used.size or source == STAMP_SOURCE_ARRIVAL

@@ -335,3 +335,34 @@ def test_recorder_error_is_an_error_status_and_monitoring_goes_on(harness_factor
     assert level == DiagnosticStatus.ERROR
     assert 'not_a_directory' in message and values['error']
     assert _levels(h, monitor)[-1][1] == DiagnosticStatus.OK
+
+
+def test_joint_states_take_their_header_stamp(harness_factory):
+    """A joint state's time is its header stamp when plausible; outputs carry it."""
+    h = harness_factory(input_mode='joint_state', joint_name='pinion', use_sim_time=True,
+                        max_stamp_offset_s=1.0)
+    h.wait_sim_clock_connected()
+    h.set_sim_time(SIM_T0)
+    clock_ns = int(SIM_T0 * 1e9)
+    # Measured 0.3 s before it arrived (a delayed burst): the stamp is the sample's time.
+    h.send_joint_synced(['pinion'], [120.0], [150.0], stamp_ns=clock_ns - 300_000_000)
+    # 5 s off the clock (another clock): the arrival time is used, and counted.
+    h.send_joint_synced(['pinion'], [121.0], [150.0], stamp_ns=clock_ns - 5_000_000_000)
+    # No stamp at all: arrival.
+    h.send_joint_synced(['pinion'], [122.0], [150.0], stamp_ns=0)
+    assert h.wait_for(lambda: len(h.probe.snapshot('vector')) >= 3)
+    stamps = [v.header.stamp.sec * 10**9 + v.header.stamp.nanosec
+              for _, v in h.probe.snapshot('vector')]
+    assert stamps == [clock_ns - 300_000_000, clock_ns, clock_ns]
+    name = f'{h.node.get_name()}: mesh dynamics'
+    # /diagnostics follows the sim clock: the next period publishes the counts.
+    h.set_sim_time(SIM_T0 + 1.0)
+
+    def counted():
+        levels = _levels(h, name)
+        return levels and levels[-1][3].get('header stamps not used') == '2' and levels[-1]
+    got = h.wait_for(counted)
+    assert got, _levels(h, name)[-1:]
+    assert got[3]['sample time'] == 'header'
+    assert 'max_stamp_offset_s' in got[3]['header stamp last refused'] or \
+        'not set' in got[3]['header stamp last refused']
