@@ -37,7 +37,7 @@ samples in between, ``step_at_change`` steps with the speed trend computed on th
 from dataclasses import dataclass
 from enum import IntEnum
 import math
-from typing import NamedTuple, Optional, Protocol, Sequence, Tuple
+from typing import Dict, NamedTuple, Optional, Protocol, Sequence, Tuple
 
 from hypoid_ros.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor.alert import AlertInputs, AlertStateMachine
@@ -180,7 +180,7 @@ class MonitorCore:
         self.alerts = AlertStateMachine(self.config, self.index)
         self.trend = SpeedTrend(self.config.trend_window_s)
         self._new_speed = False
-        self._last_t: Optional[float] = None
+        self._last_t: Dict[str, float] = {}
         self._last_ok_t: Optional[float] = None
         self._sample: Optional[SurfaceSample] = None
         self._speed: Optional[float] = None
@@ -216,7 +216,7 @@ class MonitorCore:
         self.trend.reset()
         self.alerts.reset()
         self._new_speed = False
-        self._last_t = None
+        self._last_t = {}
         self._last_ok_t = None
         self._sample = None
         self._speed = self._torque = self._rate = None
@@ -250,13 +250,18 @@ class MonitorCore:
         """Time of the latest resonance_warning (change or repeat), None before the first."""
         return self._last_warning_t
 
-    def _advance(self, t_s: float) -> None:
+    def _advance(self, t_s: float, source: str = 'sample') -> None:
         # Callbacks of two topics can be a little out of order; a jump back by more than
-        # the pairing age is a restarted clock (a replay that loops), not reordering.
-        if self._last_t is not None and t_s < self._last_t - self.config.max_pairing_age_s:
+        # the pairing age is a restarted clock (a replay that loops), not reordering. Sample
+        # times and tick times are compared each with their own kind: a sample taken at its
+        # header stamp may lag the clock the ticks read (a delayed burst) without any
+        # restart.
+        last = self._last_t.get(source)
+        if last is not None and t_s < last - self.config.max_pairing_age_s:
             self.reset()
-        if self._last_t is None or t_s > self._last_t:
-            self._last_t = t_s
+            last = None
+        if last is None or t_s > last:
+            self._last_t[source] = t_s
 
     # -- inputs ----------------------------------------------------------------------------
 
@@ -464,7 +469,7 @@ class MonitorCore:
 
     def tick(self, t_s: float) -> Optional[WarningEvent]:
         """Advance without a sample: staleness and periodic warning repeats."""
-        self._advance(t_s)
+        self._advance(t_s, 'tick')
         return self._update_state(t_s, self.pairing.pair(t_s))
 
     # -- reporting -------------------------------------------------------------------------

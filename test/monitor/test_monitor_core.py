@@ -337,6 +337,22 @@ def test_clock_jump_back_resets():
     out = feed(core, 0.0, 50.0)
     assert core.resets == 1
     assert out.level == Level.OK
+    # A tick clock running back restarts the core too.
+    core.tick(200.0)
+    core.tick(10.0)
+    assert core.resets == 2
+
+
+def test_samples_lagging_the_tick_clock_are_no_restart():
+    """Samples at their header stamps may lag the clock the ticks read (a delayed burst)."""
+    core = make_core(raise_dwell_s=0.0, trend_horizon_s=0.0, input_timeout_s=5.0)
+    ramp(core, 100.0, 101.0, 100.0, 100.0)
+    assert core.level == Level.WARN
+    core.tick(103.0)
+    # The burst measured from 101.02 s arrives after the 103 s tick: no restart.
+    out = ramp(core, 101.02, 101.5, 100.0, 100.0)[-1]
+    assert core.resets == 0
+    assert out.level == Level.WARN
 
 
 def test_deterministic():
