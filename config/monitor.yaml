@@ -15,6 +15,8 @@
     # Time of a joint state: its header stamp (header) when set and within
     # max_stamp_offset_s [s] of the clock at arrival, else its arrival (arrival).
     stamp_source: header
+    # sensor_data (best effort) or reliable (nothing lost while the node keeps up).
+    input_qos: sensor_data
     max_stamp_offset_s: 1.0
     # rad_s (REP-103) or rpm, for stacks that publish rpm.
     speed_unit: rad_s

@@ -30,6 +30,8 @@ from typing import Any, Mapping, Optional, Tuple
 from hypoid_ros.errors import ConfigError
 from hypoid_ros.monitor.sample_time import STAMP_SOURCES
 
+INPUT_QOS_SENSOR_DATA = 'sensor_data'
+INPUT_QOS_RELIABLE = 'reliable'
 SPEED_UNIT_RAD_S = 'rad_s'
 SPEED_UNIT_RPM = 'rpm'
 
@@ -225,6 +227,10 @@ class NodeConfig(_Validated):
     hardware_id: str = _param(
         'hypoid_gear_pair', 'hardware_id of the /diagnostics and resonance_warning statuses '
         '(the monitored gear set)')
+    input_qos: str = _param(
+        'sensor_data', 'QoS of the input subscriptions: sensor_data (best effort, keeps the '
+        'latest few) or reliable (a queue of 1000 samples, nothing lost while the node keeps '
+        'up within it)', read_only=True, choices=(INPUT_QOS_SENSOR_DATA, INPUT_QOS_RELIABLE))
     stamp_source: str = _param(
         'header', 'Time of a joint_states sample: its header stamp (header, when set and '
         'within max_stamp_offset_s of the clock) or its arrival (arrival); float64 inputs '

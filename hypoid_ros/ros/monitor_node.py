@@ -58,7 +58,8 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
 from hypoid_ros.cli_errors import fail, USAGE
 from hypoid_ros.monitor.config import (
-    config_field_names, ConfigError, INPUT_MODE_JOINT_STATE, MonitorConfig, NodeConfig)
+    config_field_names, ConfigError, INPUT_MODE_JOINT_STATE, INPUT_QOS_RELIABLE, MonitorConfig,
+    NodeConfig)
 from hypoid_ros.monitor.core import Level, MonitorCore, WarningEvent
 from hypoid_ros.monitor.sample_time import sample_time_ns, STAMP_SOURCE_HEADER
 from hypoid_ros.ros import diagnostics as diag
@@ -84,6 +85,8 @@ TICK_PERIOD_S = 0.1
 # Graph look-ups for the publishers' QoS of an input topic before the subscription's is kept.
 QOS_LOOKUPS = 20
 
+# Queue of a reliable input subscription: a second of samples at 1 kHz.
+RELIABLE_INPUT_DEPTH = 1000
 OUTPUT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 # A late subscriber (a dashboard started after the fact) still gets the current state.
 WARNING_QOS = QoSProfile(
@@ -170,14 +173,14 @@ class MonitorNode(Node):
         subs = []
         if self.node_config.input_mode == INPUT_MODE_JOINT_STATE:
             self._joint_sub = self.create_subscription(
-                JointState, 'joint_states', self._on_joint_state, qos_profile_sensor_data,
+                JointState, 'joint_states', self._on_joint_state, self._input_qos(),
                 raw=True)
             subs.append(('joint_states', self._joint_sub))
         else:
             self._speed_sub = self.create_subscription(
-                Float64, 'pinion_speed', self._on_speed, qos_profile_sensor_data, raw=True)
+                Float64, 'pinion_speed', self._on_speed, self._input_qos(), raw=True)
             self._torque_sub = self.create_subscription(
-                Float64, 'pinion_torque', self._on_torque, qos_profile_sensor_data, raw=True)
+                Float64, 'pinion_torque', self._on_torque, self._input_qos(), raw=True)
             subs += [('pinion_speed', self._speed_sub), ('pinion_torque', self._torque_sub)]
         self._record = {}
         # Input topic -> graph look-ups left for its publishers' offered QoS.
@@ -308,6 +311,13 @@ class MonitorNode(Node):
             return None
 
     # -- inputs ----------------------------------------------------------------------------
+
+    def _input_qos(self):
+        # Sensor data by default (best effort: matches every publisher, never blocks it);
+        # reliable for a stack that must not lose a sample, e.g. a bag replayed for testing.
+        if self.node_config.input_qos == INPUT_QOS_RELIABLE:
+            return QoSProfile(depth=RELIABLE_INPUT_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
+        return qos_profile_sensor_data
 
     def _now(self):
         now = self.get_clock().now()
