@@ -27,6 +27,7 @@ Error messages quote user values through :func:`quote`, so a huge value (a YAML 
 bomb, a binary file) can never turn into a huge error line.
 """
 
+import argparse
 import sys
 
 OK = 0
@@ -62,3 +63,14 @@ def fail(prog: str, message, code: int = FAILURE) -> int:
     """Print ``prog: message`` as one line on stderr; return ``code`` for ``main``."""
     print('{}: {}'.format(prog, one_line(message)), file=sys.stderr, flush=True)
     return code
+
+
+class UsageError(Exception):
+    """A command line the executable refuses (exit ``USAGE``), said in one line."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """Argument errors as :class:`UsageError` (one line on stderr, no usage dump)."""
+
+    def error(self, message):
+        raise UsageError(message)

@@ -22,11 +22,11 @@ the assumptions in use, and the model's K_v beside ISO 10300-1 Methods B and C a
 Every number traces to docs/theory.md or docs/rating.md (section numbers in the headings).
 """
 
-import argparse
 import math
 import os
 import sys
 
+from hypoid_ros.cli_errors import OneLineParser, UsageError
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import geometry as geo
 from hypoid_ros.dynamics import modes as mds
@@ -50,19 +50,8 @@ _MARK_MESH_SHARE = 0.01
 _MARK_HARMONICS = 3
 
 
-class _Parser(argparse.ArgumentParser):
-    """Argument errors as one line on stderr (no usage dump)."""
-
-    def error(self, message):
-        raise _UsageError(message)
-
-
-class _UsageError(Exception):
-    pass
-
-
 def _parser():
-    parser = _Parser(
+    parser = OneLineParser(
         prog='report',
         description='Dynamic load report of a hypoid gear pair (docs/theory.md).')
     parser.add_argument('config', nargs='?', default=None,
@@ -383,14 +372,14 @@ def main(argv=None):
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help
         return int(exc.code or 0)
-    except _UsageError as exc:
+    except UsageError as exc:
         sys.stderr.write('report: error: {}\n'.format(exc))
         return 2
     try:
         if not args.speed_max > 0.0 or not math.isfinite(args.speed_max):
-            raise _UsageError('--speed-max must be a positive number of rpm')
+            raise UsageError('--speed-max must be a positive number of rpm')
         if args.torque is not None and not math.isfinite(args.torque):
-            raise _UsageError('--torque must be a finite number')
+            raise UsageError('--torque must be a finite number')
         config = cfg.load_gear_pair(args.config)
         if args.ratio:
             from dataclasses import replace
@@ -399,18 +388,18 @@ def main(argv=None):
                                     warn=False)
         torque = config.load_torque_n_m if args.torque is None else args.torque
         if torque == 0.0:
-            raise _UsageError('--torque must be non-zero (K_v is referenced to the load)')
+            raise UsageError('--torque must be non-zero (K_v is referenced to the load)')
         try:
             rating_data = _rating_data(args)
         except cfg.ConfigError as exc:
-            raise _UsageError('invalid rating data: {}'.format(exc))
+            raise UsageError('invalid rating data: {}'.format(exc))
         result = write_report(sys.stdout, analysis, torque, args.speed_max, rating_data)
         if args.plot:
             paths = _plots(args.plot, analysis, *result, speed_max=args.speed_max)
             _line(sys.stdout)
             for path in paths:
                 _line(sys.stdout, 'wrote {}'.format(path))
-    except _UsageError as exc:
+    except UsageError as exc:
         sys.stderr.write('report: error: {}\n'.format(exc))
         return 2
     except cfg.ConfigError as exc:

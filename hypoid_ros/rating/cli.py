@@ -21,11 +21,11 @@ Exit codes: 0 ok, 2 bad arguments or bad rating data (one line on stderr naming 
 and the accepted range).
 """
 
-import argparse
 import json
 import math
 import sys
 
+from hypoid_ros.cli_errors import OneLineParser, UsageError
 from hypoid_ros.paths import share_path
 from hypoid_ros.rating.data import load_rating_data, RatingDataError
 from hypoid_ros.rating.rate import rate
@@ -37,19 +37,8 @@ _SUMMARY_KEYS = ('F_mt1_N', 'n_E1_rpm', 'N', 'speed_range', 'K_v_method_b', 'K_v
                  'S_F2')
 
 
-class _Parser(argparse.ArgumentParser):
-    """Argument errors as one line on stderr (no usage dump)."""
-
-    def error(self, message):
-        raise _UsageError(message)
-
-
-class _UsageError(Exception):
-    pass
-
-
 def _parser():
-    parser = _Parser(
+    parser = OneLineParser(
         prog='rating',
         description='ISO 10300 Method B1 and AGMA 2003 rating of a bevel or hypoid gear '
                     'pair (docs/rating.md).')
@@ -74,7 +63,7 @@ def main(argv=None):
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help
         return int(exc.code or 0)
-    except _UsageError as exc:
+    except UsageError as exc:
         sys.stderr.write('rating: error: {}\n'.format(exc))
         return 2
     path = args.file or share_path(*DEFAULT_FILE)

@@ -20,7 +20,7 @@ import struct
 
 from hypoid_ros.bagio import cdr, fast_mcap
 from hypoid_ros.bagio.mcap_reading import BagError, read_summary
-from mcap.reader import make_reader
+from hypoid_testing.readers import fast_messages, mcap_reader_messages
 from mcap.writer import CompressionType, IndexType, Writer
 import numpy as np
 import pytest
@@ -31,27 +31,6 @@ from std_msgs.msg import Float64, String
 pytestmark = pytest.mark.unit
 REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
 TOPICS = ['/pinion_speed', '/pinion_torque', '/joint_states', '/text']
-
-
-def mcap_reader_messages(path, topics):
-    """(topic, log, publish, sequence, payload) in the mcap reader's log-time order."""
-    with open(path, 'rb') as stream:
-        return [(c.topic, m.log_time, m.publish_time, m.sequence, bytes(m.data))
-                for _, c, m in make_reader(stream, validate_crcs=True).iter_messages(
-                    topics=topics, log_time_order=True)]
-
-
-def fast_messages(path, topics):
-    """Return the same tuples from fast_mcap, merged by the ranks it reports."""
-    read = fast_mcap.read_channels(path, topics)
-    items = []
-    for topic, m in read.items():
-        for i in range(len(m.log_time_ns)):
-            items.append((int(m.rank[i]), (topic, int(m.log_time_ns[i]),
-                                           int(m.publish_time_ns[i]), int(m.sequence[i]),
-                                           m.payload(i))))
-    assert sorted(r for r, _ in items) == list(range(len(items)))
-    return [item for _, item in sorted(items)]
 
 
 def write_interleaved(path, *, index_types=IndexType.ALL, compression=CompressionType.ZSTD,

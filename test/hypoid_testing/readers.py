@@ -57,3 +57,25 @@ def plain(value, like=None):
         return [plain(item, template) for item, template in zip(items, templates)]
     return {name: plain(getattr(value, name), getattr(like, name))
             for name in like.get_fields_and_field_types()}
+
+
+def mcap_reader_messages(path, topics):
+    """(topic, log, publish, sequence, payload) in the mcap reader's log-time order."""
+    with open(path, 'rb') as stream:
+        return [(c.topic, m.log_time, m.publish_time, m.sequence, bytes(m.data))
+                for _, c, m in make_reader(stream, validate_crcs=True).iter_messages(
+                    topics=topics, log_time_order=True)]
+
+
+def fast_messages(path, topics):
+    """Return the same tuples from the package bulk reader, merged by the ranks it reports."""
+    from hypoid_ros.bagio import fast_mcap
+    read = fast_mcap.read_channels(path, topics)
+    items = []
+    for topic, m in read.items():
+        for i in range(len(m.log_time_ns)):
+            items.append((int(m.rank[i]), (topic, int(m.log_time_ns[i]),
+                                           int(m.publish_time_ns[i]), int(m.sequence[i]),
+                                           m.payload(i))))
+    assert sorted(r for r, _ in items) == list(range(len(items)))
+    return [item for _, item in sorted(items)]

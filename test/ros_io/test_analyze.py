@@ -24,7 +24,7 @@ from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.cli import analyze_cli
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.offline import analyze_samples
-from mcap.reader import make_reader
+from hypoid_testing.readers import fast_messages, mcap_reader_messages
 from mcap.writer import CompressionType, Writer
 import numpy as np
 import pytest
@@ -56,32 +56,12 @@ def _bag(ros_io, name):
     return str(ros_io.repo_root / 'bags' / (name + '.mcap'))
 
 
-def _mcap_reader_messages(path, topics):
-    with open(path, 'rb') as stream:
-        return [(c.topic, m.log_time, m.publish_time, m.sequence, bytes(m.data))
-                for _, c, m in make_reader(stream, validate_crcs=True).iter_messages(
-                    topics=topics, log_time_order=True)]
-
-
-def _fast_messages(path, topics):
-    read = fast_mcap.read_channels(path, topics)
-    items = []
-    for topic, m in read.items():
-        for i in range(len(m.log_time_ns)):
-            items.append((int(m.rank[i]), (topic, int(m.log_time_ns[i]),
-                                           int(m.publish_time_ns[i]), int(m.sequence[i]),
-                                           m.payload(i))))
-    ranks = sorted(r for r, _ in items)
-    assert ranks == list(range(len(items)))
-    return [item for _, item in sorted(items)]
-
-
 @pytest.mark.unit
 @pytest.mark.parametrize('name', BAGS)
 def test_fast_reader_matches_mcap_reader(ros_io, name):
     path = _bag(ros_io, name)
     topics = ['/pinion_speed', '/pinion_torque', '/clock']
-    assert _fast_messages(path, topics) == _mcap_reader_messages(path, topics)
+    assert fast_messages(path, topics) == mcap_reader_messages(path, topics)
 
 
 def _write_mixed_bag(path, compression, chunk_size):
@@ -121,7 +101,7 @@ def test_fast_reader_mixed_sizes_and_order(tmp_path, compression, chunk_size):
     path = str(tmp_path / 'mixed.mcap')
     _write_mixed_bag(path, compression, chunk_size)
     topics = ['/pinion_speed', '/pinion_torque', '/joint_states']
-    assert _fast_messages(path, topics) == _mcap_reader_messages(path, topics)
+    assert fast_messages(path, topics) == mcap_reader_messages(path, topics)
 
 
 @pytest.mark.unit
