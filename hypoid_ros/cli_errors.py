@@ -74,3 +74,18 @@ class OneLineParser(argparse.ArgumentParser):
 
     def error(self, message):
         raise UsageError(message)
+
+    def parse_or_code(self, argv):
+        """
+        Parse ``argv``: ``(args, None)``, or ``(None, exit code)`` when there is nothing to run.
+
+        The exit code is 0 after ``--help`` and ``USAGE`` for a refused command line, which
+        is said in one line on stderr.
+        """
+        try:
+            return self.parse_args(argv), None
+        except SystemExit as exc:  # --help
+            return None, int(exc.code or 0)
+        except UsageError as exc:
+            sys.stderr.write('{}: error: {}\n'.format(self.prog, one_line(exc)))
+            return None, USAGE

@@ -367,14 +367,9 @@ def _rating_data(args):
 
 def main(argv=None):
     """Run the report; returns the process exit code (0 ok, 2 bad arguments or input)."""
-    parser = _parser()
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:  # --help
-        return int(exc.code or 0)
-    except UsageError as exc:
-        sys.stderr.write('report: error: {}\n'.format(exc))
-        return 2
+    args, code = _parser().parse_or_code(argv)
+    if args is None:
+        return code
     try:
         if not args.speed_max > 0.0 or not math.isfinite(args.speed_max):
             raise UsageError('--speed-max must be a positive number of rpm')

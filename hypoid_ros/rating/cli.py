@@ -25,7 +25,7 @@ import json
 import math
 import sys
 
-from hypoid_ros.cli_errors import OneLineParser, UsageError
+from hypoid_ros.cli_errors import OneLineParser
 from hypoid_ros.paths import share_path
 from hypoid_ros.rating.data import load_rating_data, RatingDataError
 from hypoid_ros.rating.rate import rate
@@ -58,14 +58,9 @@ def _jsonable(value):
 
 def main(argv=None):
     """Run the rating; return the process exit code (0 ok, 2 bad arguments or data)."""
-    parser = _parser()
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:  # --help
-        return int(exc.code or 0)
-    except UsageError as exc:
-        sys.stderr.write('rating: error: {}\n'.format(exc))
-        return 2
+    args, code = _parser().parse_or_code(argv)
+    if args is None:
+        return code
     path = args.file or share_path(*DEFAULT_FILE)
     try:
         summary, trace = rate(load_rating_data(path))
