@@ -110,9 +110,14 @@ def test_tampered_values_fail_the_checksum(example_surface, tmp_path):
         store.load_surface(path)
 
 
+# A coarse surface for the tests of file handling and of the command (what is built does
+# not matter there, only when and where): a tenth of the speed range, fewer nodes.
+COARSE = dict(speed_max_rpm=1000.0, points_per_damping_width=2.0, torque_nodes=9)
+
+
 @pytest.mark.unit
 def test_load_or_build(saved, tmp_path):
-    options = load_surface_options(ROOT / 'config' / 'surface.yaml')
+    options = surface_options_from_dict(COARSE)
     target = tmp_path / 'built.npz'
     messages = []
     with pytest.raises(store.SurfaceError, match='does not exist'):
@@ -122,12 +127,12 @@ def test_load_or_build(saved, tmp_path):
     again = store.load_or_build(PAIR, target, False, options)
     assert again.metadata['origin'] == 'loaded'
     # Other options make the stored file stale: refused, or rebuilt when allowed.
-    other = dataclasses.replace(options, torque_nodes=9)
+    other = dataclasses.replace(options, torque_nodes=5)
     with pytest.raises(store.SurfaceError, match='other inputs'):
         store.load_or_build(PAIR, target, False, other)
     rebuilt = store.load_or_build(PAIR, target, True, other)
     assert rebuilt.metadata['origin'] == 'built'
-    assert len(rebuilt.tables['drive'].torques_n_m) == 9
+    assert len(rebuilt.tables['drive'].torques_n_m) == 5
 
 
 @pytest.mark.golden
@@ -160,14 +165,17 @@ def _cli(*args):
 
 @pytest.mark.process
 def test_build_command_summary_and_plots(tmp_path):
-    result = _cli(str(GEAR_PAIR), '-o', str(tmp_path / 's.npz'), '--plot', str(tmp_path))
+    options = tmp_path / 'coarse.yaml'
+    options.write_text('surface:\n' + ''.join(f'  {k}: {v}\n' for k, v in COARSE.items()))
+    result = _cli(str(GEAR_PAIR), '-o', str(tmp_path / 's.npz'), '--options', str(options),
+                  '--plot', str(tmp_path))
     assert result.returncode == 0, result.stderr
     assert 'grid: drive' in result.stdout and 'max K_v' in result.stdout
     assert 'critical speeds' in result.stdout and 'build time' in result.stdout
     assert 'building surface: 100 %' in result.stderr
     for name in ('surface_kv_heatmap.png', 'surface_kv_curves.png'):
         assert (tmp_path / name).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
-    reuse = _cli(str(GEAR_PAIR), '-o', str(tmp_path / 's.npz'))
+    reuse = _cli(str(GEAR_PAIR), '-o', str(tmp_path / 's.npz'), '--options', str(options))
     assert reuse.returncode == 0 and '(loaded)' in reuse.stdout
 
 
