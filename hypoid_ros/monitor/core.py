@@ -151,6 +151,11 @@ class MonitorOutput:
     warning: Optional[WarningEvent]
 
 
+def bool_text(flag: bool) -> str:
+    """Spell a boolean diagnostics value the one way every value uses: 'true' / 'false'."""
+    return 'true' if flag else 'false'
+
+
 def _fmt(x: Optional[float]) -> str:
     if x is None:
         return 'n/a'
@@ -518,7 +523,7 @@ class MonitorCore:
             ('speed rate [rad/s^2]', _fmt(self._rate)),
             ('surface status', s.status if s is not None else 'n/a'),
             ('flank', s.flank if ok else 'n/a'),
-            ('light load', str(bool(self._light_load)) if ok else 'n/a'),
+            ('light load', bool_text(self._light_load) if ok else 'n/a'),
             ('K_v [-]', _fmt(kv)),
             ('peak mesh force [N]', _fmt(s.peak_force_n if ok else None)),
             ('static mesh force [N]', _fmt(s.static_force_n if ok else None)),

@@ -17,7 +17,7 @@
 from typing import Iterable, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from hypoid_ros.monitor.core import DiagnosticReport, Level, WarningEvent
+from hypoid_ros.monitor.core import bool_text, DiagnosticReport, Level, WarningEvent
 
 LEVEL_BYTES = {
     Level.OK: DiagnosticStatus.OK,
@@ -55,7 +55,7 @@ def report_status(name: str, hardware_id: str, report: DiagnosticReport) -> Diag
 def warning_status(name: str, hardware_id: str, event: WarningEvent) -> DiagnosticStatus:
     """Build the resonance_warning DiagnosticStatus of a core WarningEvent."""
     values = (('state', ','.join(event.state)),
-              ('repeat', str(event.periodic).lower())) + tuple(
+              ('repeat', bool_text(event.periodic))) + tuple(
         kv for kv in event.values if kv[0] != 'state')
     return _status(name, hardware_id, event.level, event.message, values)
 
