@@ -256,6 +256,11 @@ Predicted = Callable[[CriticalSpeed], float]
 PredictedArray = Callable[[Sequence[Tuple[CriticalSpeed, np.ndarray]]], List[np.ndarray]]
 
 
+def is_dangerous(critical: CriticalSpeed, kv_warn: float) -> bool:
+    """Whether a critical speed is dangerous: its predicted K_v peak reaches ``kv_warn``."""
+    return critical.kv_peak >= kv_warn
+
+
 class CriticalIndex:
     """
     The critical speeds of a surface, sorted, with their bands; lookups by |speed|.
@@ -306,7 +311,7 @@ class CriticalIndex:
 
     def dangerous(self, kv_warn: float) -> Sequence[CriticalSpeed]:
         """Critical speeds whose predicted K_v peak reaches ``kv_warn``."""
-        return [c for c in self.criticals if c.kv_peak >= kv_warn]
+        return [c for c in self.criticals if is_dangerous(c, kv_warn)]
 
     def bands(self, kv_warn: float, multiple: float):
         """Dangerous criticals and the lower and upper edges [rad/s] of their bands."""

@@ -24,7 +24,7 @@ import math
 from typing import List, Optional, Tuple
 
 from hypoid_ros.conventions import RPM_TO_RAD_S
-from hypoid_ros.monitor.conditions import band_half_width, CriticalIndex
+from hypoid_ros.monitor.conditions import band_half_width, CriticalIndex, is_dangerous
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import Level
 from hypoid_ros.monitor.offline import AnalysisResult
@@ -109,7 +109,7 @@ def summarize(result: AnalysisResult, surface, config: MonitorConfig) -> Summary
         with np.errstate(invalid='ignore'):
             inside = (speed_abs >= c.speed_rad_s - hw) & (speed_abs <= c.speed_rad_s + hw)
         bands.append(BandTime(c.speed_rad_s, c.mode_label, c.mode_index, c.harmonic,
-                              c.kv_peak >= config.kv_warn, float(dt[inside].sum())))
+                              is_dangerous(c, config.kv_warn), float(dt[inside].sum())))
     kv_max = None
     if n and np.isfinite(result.kv).any():
         k = int(np.nanargmax(result.kv))
