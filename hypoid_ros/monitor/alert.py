@@ -37,16 +37,21 @@ class Latch:
     Between the two conditions (inside the hysteresis) the latch keeps its state; a pending
     change is abandoned as soon as its condition stops holding, so the dwell has to be met
     without interruption.
+
+    ``raised_value``: the value (e.g. K_v) given to the update that raised the latch, kept
+    while it stays raised so that a held alert can name what raised it.
     """
 
-    __slots__ = ('active', '_pending_since')
+    __slots__ = ('active', '_pending_since', 'raised_value')
 
     def __init__(self):
         self.active = False
         self._pending_since: Optional[float] = None
+        self.raised_value: Optional[float] = None
 
     def update(self, t_s: float, set_cond: bool, clear_cond: bool,
-               raise_dwell_s: float, clear_dwell_s: float) -> bool:
+               raise_dwell_s: float, clear_dwell_s: float,
+               value: Optional[float] = None) -> bool:
         """Advance to time ``t_s``; return True when the state changed."""
         want = set_cond if not self.active else clear_cond
         if not want:
@@ -58,6 +63,7 @@ class Latch:
         if t_s - self._pending_since >= dwell:
             self.active = not self.active
             self._pending_since = None
+            self.raised_value = value if self.active else None
             return True
         return False
 
@@ -70,6 +76,7 @@ class Latch:
         """Back to inactive with nothing pending."""
         self.active = False
         self._pending_since = None
+        self.raised_value = None
 
 
 class AlertInputs(NamedTuple):
@@ -144,12 +151,12 @@ class AlertStateMachine:
         changed |= self.latches['band'].update(
             t_s, in_set is not None, in_clear is None, rd, cd)
         changed |= self.latches['kv_warn'].update(
-            t_s, kv_reached(kv, cfg.kv_warn), kv_below(kv, cfg.kv_warn_clear), rd, cd)
+            t_s, kv_reached(kv, cfg.kv_warn), kv_below(kv, cfg.kv_warn_clear), rd, cd, kv)
         # Once inside a band the band alert takes over; the early warning has done its job.
         changed |= self.latches['approach'].update(
             t_s, approach is not None, approach is None, rd, cd)
         changed |= self.latches['kv_error'].update(
-            t_s, kv_reached(kv, cfg.kv_error), kv_below(kv, cfg.kv_error_clear), rd, cd)
+            t_s, kv_reached(kv, cfg.kv_error), kv_below(kv, cfg.kv_error_clear), rd, cd, kv)
         changed |= self.latches['contact_loss'].update(
             t_s, x.contact_loss, not x.contact_loss, rd, cd)
         changed |= self.latches['light_load'].update(
@@ -165,6 +172,10 @@ class AlertStateMachine:
     def active(self, name: str) -> bool:
         """Whether latch ``name`` is raised."""
         return self.latches[name].active
+
+    def raised_value(self, name: str) -> Optional[float]:
+        """The value that raised latch ``name`` (None when it is not raised)."""
+        return self.latches[name].raised_value
 
     def pending(self) -> Tuple[Tuple[float, float], ...]:
         """

@@ -42,8 +42,8 @@ from typing import Dict, NamedTuple, Optional, Protocol, Sequence, Tuple
 from hypoid_ros.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor.alert import AlertInputs, AlertStateMachine
 from hypoid_ros.monitor.conditions import (
-    BLOCK_INVALID, BLOCK_NO_INPUT, BLOCK_NONE, blocking, CriticalIndex, light_load,
-    PAIR_OK, PAIR_UNPAIRED, rattle, sample_finite, time_to_reach)
+    BLOCK_INVALID, BLOCK_NO_INPUT, BLOCK_NONE, blocking, CriticalIndex, kv_reached,
+    light_load, PAIR_OK, PAIR_UNPAIRED, rattle, sample_finite, time_to_reach)
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.input_pairing import InputPairing, Pair
 from hypoid_ros.monitor.trend import SpeedTrend
@@ -449,9 +449,9 @@ class MonitorCore:
             elif code == STATE_CONTACT_LOSS:
                 parts.append(f'contact loss predicted (min mesh force {s.min_force_n:.4g} N)')
             elif code == STATE_KV_ERROR:
-                parts.append(f'K_v {s.kv:.3f} reached kv_error {cfg.kv_error:g}')
+                parts.append(self._kv_message('kv_error', cfg.kv_error))
             elif code == STATE_KV_WARN:
-                parts.append(f'K_v {s.kv:.3f} reached kv_warn {cfg.kv_warn:g}')
+                parts.append(self._kv_message('kv_warn', cfg.kv_warn))
             elif code == STATE_CRITICAL_BAND:
                 c = self.alerts.band_critical
                 parts.append('in the band of ' + _describe(c) if c else 'leaving a critical band')
@@ -471,6 +471,22 @@ class MonitorCore:
             elif code == STATE_SURFACE_INVALID:
                 parts.append('surface query invalid')
         return '; '.join(parts)
+
+    def _kv_message(self, latch: str, threshold: float) -> str:
+        """
+        Describe a raised K_v latch: the K_v now while it reaches ``threshold``, else both.
+
+        Held in its hysteresis or clear dwell, the latch is named with the K_v that raised
+        it and the current one ('n/a' when K_v is not defined now, e.g. at light load).
+        """
+        s = self._sample
+        now = s.kv if s is not None and s.status == STATUS_OK and not self._light_load else None
+        if now is not None and math.isfinite(now) and kv_reached(now, threshold):
+            return f'K_v {now:.3f} reached {latch} {threshold:g}'
+        raised = self.alerts.raised_value(latch)
+        raised_text = f'{raised:.3f}' if raised is not None else 'n/a'
+        now_text = f'{now:.3f}' if now is not None and math.isfinite(now) else 'n/a'
+        return f'K_v {raised_text} raised {latch} {threshold:g}; now {now_text}'
 
     def tick(self, t_s: float) -> Optional[WarningEvent]:
         """Advance without a sample: staleness and periodic warning repeats."""
