@@ -174,7 +174,7 @@ class AlertStateMachine:
         return self.latches[name].active
 
     def raised_value(self, name: str) -> Optional[float]:
-        """The value that raised latch ``name`` (None when it is not raised)."""
+        """Return the value that raised latch ``name`` (None when it is not raised)."""
         return self.latches[name].raised_value
 
     def pending(self) -> Tuple[Tuple[float, float], ...]:
