@@ -27,6 +27,7 @@ Error messages quote user values through :func:`quote`, so a huge value (a YAML 
 bomb, a binary file) can never turn into a huge error line.
 """
 
+import argparse
 import sys
 
 OK = 0
@@ -62,3 +63,29 @@ def fail(prog: str, message, code: int = FAILURE) -> int:
     """Print ``prog: message`` as one line on stderr; return ``code`` for ``main``."""
     print('{}: {}'.format(prog, one_line(message)), file=sys.stderr, flush=True)
     return code
+
+
+class UsageError(Exception):
+    """A command line the executable refuses (exit ``USAGE``), said in one line."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """Argument errors as :class:`UsageError` (one line on stderr, no usage dump)."""
+
+    def error(self, message):
+        raise UsageError(message)
+
+    def parse_or_code(self, argv):
+        """
+        Parse ``argv``: ``(args, None)``, or ``(None, exit code)`` when there is nothing to run.
+
+        The exit code is 0 after ``--help`` and ``USAGE`` for a refused command line, which
+        is said in one line on stderr.
+        """
+        try:
+            return self.parse_args(argv), None
+        except SystemExit as exc:  # --help
+            return None, int(exc.code or 0)
+        except UsageError as exc:
+            sys.stderr.write('{}: error: {}\n'.format(self.prog, one_line(exc)))
+            return None, USAGE
