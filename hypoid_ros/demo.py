@@ -149,14 +149,18 @@ class Child:
         return self.proc.poll() is None
 
     def stop(self, timeout_s=NODE_STOP_TIMEOUT_S):
-        """SIGINT (a node finishes its MCAP file on it), SIGKILL if that is not enough."""
-        if self.running():
-            self.proc.send_signal(signal.SIGINT)
+        """SIGINT (a node finishes its MCAP file on it), then SIGTERM, SIGKILL at the last."""
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            if not self.running():
+                break
+            self.proc.send_signal(sig)
             try:
                 self.proc.wait(timeout_s)
             except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
+                continue
+        if self.running():
+            self.proc.kill()
+            self.proc.wait()
         self._log.close()
         return self.proc.returncode
 

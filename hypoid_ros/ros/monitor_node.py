@@ -69,7 +69,7 @@ from hypoid_ros.ros.params_file import is_builtin, MONITOR_NODE_NAME
 from hypoid_ros.surface.location import load_configured_surface, surface_files, SurfaceLoadError
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message, serialize_message
@@ -499,9 +499,17 @@ class MonitorNode(Node):
         return super().destroy_node()
 
 
+# Longest wait of the executor before it looks at the context again (s): a shutdown whose
+# wake-up of the wait set is lost (a signal racing the executor) still ends the spin.
+SPIN_WAIT_S = 0.5
+
+
 def _spin_until_shutdown(node: Node) -> None:
+    executor = SingleThreadedExecutor(context=node.context)
+    executor.add_node(node)
     try:
-        rclpy.spin(node)
+        while node.context.ok():
+            executor.spin_once(timeout_sec=SPIN_WAIT_S)
     except Exception:  # noqa: B902 - re-raised unless it is the shutdown race below
         # A signal can shut the context down while the executor builds its next wait set;
         # rclpy then raises an RCLError ("context is not valid") instead of
