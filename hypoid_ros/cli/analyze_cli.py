@@ -367,17 +367,21 @@ def analyze_file(path: str, job: FileJob, get_surface) -> FileReport:
     return FileReport(path, result, summary, read_s, core_s, written)
 
 
-def main(argv=None) -> int:
-    """Command line entry point; returns the exit status."""
-    args = _parse(argv)
+def run_tool(prog, run, args) -> int:
+    """Run an offline tool's job; its errors as one line and the exit-code policy."""
     try:
-        return _run(args)
+        return run(args)
     except ParamsError as exc:
-        return fail('analyze', f'error: {exc}', USAGE)
+        return fail(prog, f'error: {exc}', USAGE)
     except (AnalyzeError, BagError) as exc:
-        return fail('analyze', f'error: {exc}', FAILURE)
+        return fail(prog, f'error: {exc}', FAILURE)
     except KeyboardInterrupt:
         return 130
+
+
+def main(argv=None) -> int:
+    """Command line entry point; returns the exit status."""
+    return run_tool('analyze', _run, _parse(argv))
 
 
 def _run(args) -> int:

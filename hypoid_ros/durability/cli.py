@@ -30,10 +30,8 @@ import math
 import os
 import sys
 
-from hypoid_ros.bagio.mcap_reading import BagError
 from hypoid_ros.cli.analyze_cli import (
-    AnalyzeError, load_params, load_surface_for, ParamsError, read_inputs)
-from hypoid_ros.cli_errors import fail, FAILURE, USAGE
+    AnalyzeError, load_params, load_surface_for, ParamsError, read_inputs, run_tool)
 from hypoid_ros.durability.config import DurabilityConfig, DurabilityConfigError
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.monitor.config import MonitorConfig, NodeConfig
@@ -166,15 +164,7 @@ def format_summary(out, title):
 
 def main(argv=None):
     """Command line entry point; returns the exit status."""
-    args = _parse(argv)
-    try:
-        return _run(args)
-    except ParamsError as exc:
-        return fail('durability', f'error: {exc}', USAGE)
-    except (AnalyzeError, BagError) as exc:
-        return fail('durability', f'error: {exc}', FAILURE)
-    except KeyboardInterrupt:
-        return 130
+    return run_tool('durability', _run, _parse(argv))
 
 
 if __name__ == '__main__':

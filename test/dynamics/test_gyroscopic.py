@@ -16,9 +16,8 @@
 
 import dataclasses
 import math
-import warnings
 
-from hypoid_ros.dynamics import analysis as ana
+from hypoid_ros.conventions import RPM_TO_RAD_S
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import geometry as geo
 from hypoid_ros.dynamics import model as mdl
@@ -30,7 +29,7 @@ import pytest
 
 pytestmark = pytest.mark.unit
 
-RPM = math.pi / 30.0
+RPM = RPM_TO_RAD_S
 
 
 @pytest.fixture(scope='module')
@@ -38,10 +37,7 @@ def article():
     return cfg.load_gear_pair()
 
 
-def _analysis(config, **kwargs):
-    with warnings.catch_warnings():
-        warnings.simplefilter('ignore', geo.RatioIdentityWarning)
-        return ana.GearPairAnalysis(config, **kwargs)
+_analysis = val.quiet_analysis
 
 
 def _full_quadratic_frequencies(model, speed):
