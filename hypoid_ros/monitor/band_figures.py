@@ -32,6 +32,7 @@ force) can be judged the same way.
 """
 
 import dataclasses
+import weakref
 from typing import Mapping, Optional, Sequence, Tuple
 
 from hypoid_ros.monitor.conditions import force_amplitude
@@ -52,7 +53,7 @@ def band_figures(criticals: Sequence[CriticalSpeed], speeds_rad_s, tables: Mappi
     critical without its own.
     """
     speeds = np.asarray(speeds_rad_s, dtype=float)
-    out = []
+    bands = []
     for c in criticals:
         table = tables[c.flank or FLANK_DRIVE]
         z = zeta if c.damping_ratio is None else c.damping_ratio
@@ -60,24 +61,32 @@ def band_figures(criticals: Sequence[CriticalSpeed], speeds_rad_s, tables: Mappi
         validity = np.asarray(table.validity)[band]
         torques = np.broadcast_to(np.asarray(table.torques_n_m, dtype=float), validity.shape)
         known = ((validity == VALID_LINEAR) | (validity == VALID_NONLINEAR)) & (torques > 0.0)
-        peak = np.asarray(table.nonlinear_force_max_n)[band][known]
-        low = np.asarray(table.nonlinear_force_min_n)[band][known]
         apart = (validity == VALID_NONLINEAR) & (
             np.asarray(table.separation_fraction)[band] > 0.0) & known
-        out.append(dataclasses.replace(
-            c, **_figures(peak, low, torques[apart], safety)))
+        bands.append((np.asarray(table.nonlinear_force_max_n)[band][known],
+                      np.asarray(table.nonlinear_force_min_n)[band][known], torques[apart]))
+    # The safety factors of all bands' nodes in one call: per band, a call costs more
+    # than its arithmetic.
+    s = None
+    if safety is not None and bands:
+        s = safety.safety_array(np.concatenate([peak for peak, _, _ in bands]))
+    out = []
+    at = 0
+    for c, (peak, low, separating) in zip(criticals, bands):
+        part = None if s is None else s[at:at + peak.size]
+        at += peak.size
+        out.append(dataclasses.replace(c, **_figures(peak, low, separating, part)))
     return tuple(out)
 
 
-def _figures(peak, low, separating_torques, safety) -> dict:
+def _figures(peak, low, separating_torques, safety_factors) -> dict:
     if not peak.size:
         return {}
     figures = {'amplitude_max_n': float(np.max(force_amplitude(peak, low))),
                'separation_torque_n_m': float(separating_torques.max(initial=0.0))}
-    if safety is not None:
-        s = safety.safety_array(peak)
-        figures['s_h_min'] = float(s[:, 0].min())
-        figures['s_f_min'] = float(np.minimum(s[:, 1], s[:, 2]).min())
+    if safety_factors is not None:
+        figures['s_h_min'] = float(safety_factors[:, 0].min())
+        figures['s_f_min'] = float(np.minimum(safety_factors[:, 1], safety_factors[:, 2]).min())
     return figures
 
 
@@ -85,10 +94,28 @@ def surface_criticals(surface, safety: Optional[object]) -> Tuple[CriticalSpeed,
     """
     Return the surface's critical speeds with band figures, where it has force tables.
 
-    A surface without tables (a test double) keeps its records as they are.
+    A surface without tables (a test double) keeps its records as they are. The figures
+    of one surface and one ToothSafety are computed once per process (a fleet worker
+    builds a monitor core per file; the figures cost more than a short bag's analysis).
     """
     tables = getattr(surface, 'tables', None)
     speeds = getattr(surface, 'speeds_rad_s', None)
     if tables is None or speeds is None:
         return tuple(surface.critical_speeds)
-    return band_figures(surface.critical_speeds, speeds, tables, safety, float(surface.zeta))
+    try:
+        memo = _MEMO.setdefault(surface, {})
+    except TypeError:          # not weakly referenceable: computed each time
+        memo = {}
+    key = id(safety)
+    hit = memo.get(key)
+    if hit is not None and hit[0] is safety and hit[1] is surface.critical_speeds:
+        return hit[2]
+    figures = band_figures(surface.critical_speeds, speeds, tables, safety,
+                           float(surface.zeta))
+    # The safety object is held so that its id cannot be reused by another one.
+    memo[key] = (safety, surface.critical_speeds, figures)
+    return figures
+
+
+# {surface: {id(safety): (safety, the surface's critical speeds, their figures)}}
+_MEMO = weakref.WeakKeyDictionary()
