@@ -108,6 +108,16 @@ case "$job" in
     cd "$here"
     # The console script, not `python -m pytest`: the tests import the installed package.
     # With no path arguments pytest runs setup.cfg's testpaths (the whole suite).
+    # The pure tests (`-m unit`) are independent of each other: they run on two processes
+    # (pytest-xdist) unless -n is given. Everything else runs in one process: DDS and
+    # child-process tests wait for events and should not compete for the cores.
+    prev= unit= workers=
+    for arg in "$@"; do
+      [ "$prev" = -m ] && [ "$arg" = unit ] && unit=1
+      case "$arg" in -n|-n*|--numprocesses*) workers=1 ;; esac
+      prev=$arg
+    done
+    if [ -n "$unit" ] && [ -z "$workers" ]; then set -- "$@" -n 2; fi
     exec "$venv/bin/pytest" "$@"
     ;;
   exec)

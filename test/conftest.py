@@ -50,3 +50,10 @@ def real_surface(tmp_path_factory):
 def example_surface(real_surface):
     """Return the bundled gear pair's Surface (the session's one build)."""
     return real_surface[1]
+
+
+@pytest.fixture(scope='session')
+def coarse_surface():
+    """Return a small Surface of the bundled gear pair (hypoid_testing.real_surface)."""
+    from hypoid_testing.real_surface import build_coarse
+    return build_coarse()

@@ -32,8 +32,8 @@ force) can be judged the same way.
 """
 
 import dataclasses
+from typing import Dict, Mapping, Optional, Sequence, Tuple
 import weakref
-from typing import Mapping, Optional, Sequence, Tuple
 
 from hypoid_ros.monitor.conditions import force_amplitude
 from hypoid_ros.surface.nonlinear_nodes import VALID_LINEAR, VALID_NONLINEAR
@@ -52,6 +52,11 @@ def band_figures(criticals: Sequence[CriticalSpeed], speeds_rad_s, tables: Mappi
     ``safety``: a ToothSafety, or None (no stress figures); ``zeta``: the damping ratio of a
     critical without its own.
     """
+    return _with_figures(criticals, speeds_rad_s, tables, safety, zeta)[0]
+
+
+def _with_figures(criticals, speeds_rad_s, tables, safety, zeta):
+    """Return the criticals with their band figures, and with those below separation."""
     speeds = np.asarray(speeds_rad_s, dtype=float)
     bands = []
     for c in criticals:
@@ -59,12 +64,20 @@ def band_figures(criticals: Sequence[CriticalSpeed], speeds_rad_s, tables: Mappi
         z = zeta if c.damping_ratio is None else c.damping_ratio
         band = (speeds >= c.speed_rad_s * (1.0 - z)) & (speeds <= c.speed_rad_s * (1.0 + z))
         validity = np.asarray(table.validity)[band]
-        torques = np.broadcast_to(np.asarray(table.torques_n_m, dtype=float), validity.shape)
+        knots = np.asarray(table.torques_n_m, dtype=float)
+        torques = np.broadcast_to(knots, validity.shape)
         known = ((validity == VALID_LINEAR) | (validity == VALID_NONLINEAR)) & (torques > 0.0)
         apart = (validity == VALID_NONLINEAR) & (
             np.asarray(table.separation_fraction)[band] > 0.0) & known
-        bands.append((np.asarray(table.nonlinear_force_max_n)[band][known],
-                      np.asarray(table.nonlinear_force_min_n)[band][known], torques[apart]))
+        # Below separation: the torques up to the first node at or above the band's highest
+        # separation torque, where a prediction can be undefined.
+        t_sep = float(np.max(np.asarray(table.separation_torque_n_m)[band], initial=0.0))
+        top = knots[min(int(np.searchsorted(knots, t_sep)), knots.size - 1)]
+        below = known & (torques <= top)
+        peak = np.asarray(table.nonlinear_force_max_n)[band]
+        low = np.asarray(table.nonlinear_force_min_n)[band]
+        bands.append((peak[known], low[known], torques[apart]))
+        bands.append((peak[below], low[below], torques[apart & below]))
     # The safety factors of all bands' nodes in one call: per band, a call costs more
     # than its arithmetic.
     s = None
@@ -72,11 +85,15 @@ def band_figures(criticals: Sequence[CriticalSpeed], speeds_rad_s, tables: Mappi
         s = safety.safety_array(np.concatenate([peak for peak, _, _ in bands]))
     out = []
     at = 0
-    for c, (peak, low, separating) in zip(criticals, bands):
+    for k, (peak, low, separating) in enumerate(bands):
         part = None if s is None else s[at:at + peak.size]
         at += peak.size
-        out.append(dataclasses.replace(c, **_figures(peak, low, separating, part)))
-    return tuple(out)
+        c = criticals[k // 2]
+        if k % 2 == 0 or peak.size:
+            out.append(dataclasses.replace(c, **_figures(peak, low, separating, part)))
+        else:       # nothing known below separation: the whole band's figures
+            out.append(out[-1])
+    return tuple(out[0::2]), tuple(out[1::2])
 
 
 def _figures(peak, low, separating_torques, safety_factors) -> dict:
@@ -98,10 +115,27 @@ def surface_criticals(surface, safety: Optional[object]) -> Tuple[CriticalSpeed,
     of one surface and one ToothSafety are computed once per process (a fleet worker
     builds a monitor core per file; the figures cost more than a short bag's analysis).
     """
+    return _memo(surface, safety)[0]
+
+
+def figures_below_separation(surface, safety: Optional[object]) -> Dict[int, CriticalSpeed]:
+    """
+    Return {id of a critical of surface_criticals: its figures below separation}.
+
+    The figures over the band's known nodes at torques up to the first node at or above
+    the band's highest separation torque (all of the band where nothing is known there).
+    They judge a prediction that has no solution (conditions.breach): such a prediction
+    lies below the separation torque, where the stresses at the top of the torque range
+    say nothing. Empty for a surface without tables.
+    """
+    return _memo(surface, safety)[1]
+
+
+def _memo(surface, safety):
     tables = getattr(surface, 'tables', None)
     speeds = getattr(surface, 'speeds_rad_s', None)
     if tables is None or speeds is None:
-        return tuple(surface.critical_speeds)
+        return tuple(surface.critical_speeds), {}
     try:
         memo = _MEMO.setdefault(surface, {})
     except TypeError:          # not weakly referenceable: computed each time
@@ -110,12 +144,13 @@ def surface_criticals(surface, safety: Optional[object]) -> Tuple[CriticalSpeed,
     hit = memo.get(key)
     if hit is not None and hit[0] is safety and hit[1] is surface.critical_speeds:
         return hit[2]
-    figures = band_figures(surface.critical_speeds, speeds, tables, safety,
-                           float(surface.zeta))
+    figured, below = _with_figures(surface.critical_speeds, speeds, tables, safety,
+                                   float(surface.zeta))
+    result = (figured, {id(c): b for c, b in zip(figured, below)})
     # The safety object is held so that its id cannot be reused by another one.
-    memo[key] = (safety, surface.critical_speeds, figures)
-    return figures
+    memo[key] = (safety, surface.critical_speeds, result)
+    return result
 
 
-# {surface: {id(safety): (safety, the surface's critical speeds, their figures)}}
+# {surface: {id(safety): (safety, the surface's critical speeds, (figured, below))}}
 _MEMO = weakref.WeakKeyDictionary()

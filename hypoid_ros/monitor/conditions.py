@@ -503,15 +503,16 @@ def is_dangerous(critical: CriticalSpeed, limits: Limits) -> bool:
 
 
 def breach(critical: CriticalSpeed, limits: Limits, defined: bool, kv: float, safety: Safety,
-           amplitude_n: float, sep: bool) -> bool:
+           amplitude_n: float, sep: bool, below: Optional[CriticalSpeed] = None) -> bool:
     """
     Whether a prediction at ``critical`` (for the current torque) breaches a WARN criterion.
 
     ``defined``: the prediction has a solution (validity not undefined); where it has none,
-    the band's own figures judge (:func:`is_dangerous`).
+    the band's figures below separation judge (``below``, band_figures.
+    figures_below_separation; None: the band's own figures) by :func:`is_dangerous`.
     """
     if not defined:
-        return is_dangerous(critical, limits)
+        return is_dangerous(critical if below is None else below, limits)
     return (kv_reached(kv, limits.kv_warn, limits.kv_warn > 0.0) or
             safety_below(safety, limits.s_h_warn, limits.s_f_warn) or
             amplitude_above(amplitude_n, limits.amplitude_warn_n) or
@@ -520,7 +521,7 @@ def breach(critical: CriticalSpeed, limits: Limits, defined: bool, kv: float, sa
 
 
 def breach_array(critical: CriticalSpeed, limits: Limits, defined, kv, safety, amplitude_n,
-                 sep) -> np.ndarray:
+                 sep, below: Optional[CriticalSpeed] = None) -> np.ndarray:
     """Array form of :func:`breach` (``safety`` [sample, 3])."""
     out = (kv_reached_array(kv, limits.kv_warn, limits.kv_warn > 0.0) |
            safety_below_array(safety, limits.s_h_warn, limits.s_f_warn) |
@@ -528,7 +529,7 @@ def breach_array(critical: CriticalSpeed, limits: Limits, defined, kv, safety, a
            separation_array(np.ones(np.shape(sep), dtype=bool), sep,
                             np.full(np.shape(sep), critical.speed_rad_s), limits.separation,
                             limits.separation_min_speed_rad_s))
-    return np.where(defined, out, is_dangerous(critical, limits))
+    return np.where(defined, out, is_dangerous(critical if below is None else below, limits))
 
 
 class CriticalIndex:

@@ -41,7 +41,8 @@ from typing import Dict, NamedTuple, Optional, Protocol, Sequence, Tuple
 
 from hypoid_ros.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor.alert import AlertInputs, AlertStateMachine
-from hypoid_ros.monitor.band_figures import surface_criticals
+from hypoid_ros.monitor.band_figures import figures_below_separation, surface_criticals
+from hypoid_ros.monitor.breach_screen import screen_for
 from hypoid_ros.monitor.conditions import (
     BLOCK_INVALID, BLOCK_NO_INPUT, BLOCK_NONE, BLOCK_STALE, blocking, breach, CriticalIndex,
     force_amplitude, governing, kv_reached, light_load, PAIR_INVALID, PAIR_OK, PAIR_UNPAIRED,
@@ -206,6 +207,8 @@ class MonitorCore:
         self.config = config if config is not None else MonitorConfig()
         self.safety = safety
         self.index = CriticalIndex(surface_criticals(surface, safety), float(surface.zeta))
+        # What judges a prediction without a solution (below the separation torque).
+        self.below_separation = figures_below_separation(surface, safety)
         nan2 = (math.nan, math.nan)
         self._speed_range = tuple(getattr(surface, 'speed_range_rad_s', nan2))
         # hypoid_ros.surface.Surface spells it torque_range_n_m.
@@ -229,6 +232,8 @@ class MonitorCore:
         # Breach predictions per (id of the core's critical record, sign of the speed,
         # torque); see _evaluate_sample.
         self._breaches: Dict[Tuple[int, float, float], bool] = {}
+        # Torques at which a band's prediction cannot breach (monitor.breach_screen).
+        self._screen = None
         self._sample_state: Tuple[str, ...] = ()
         self._sample_level = Level.OK
         self._state: Optional[Tuple[Level, Tuple[str, ...]]] = None
@@ -440,7 +445,15 @@ class MonitorCore:
                 hit = cache[key] = _predicted_breach(critical, speed, torque)
             return hit
 
+        screen = self._screen
+        if screen is None or screen.limits is not limits:
+            screen = self._screen = screen_for(self.surface, limits, rating)
+
+        below = self.below_separation
+
         def _predicted_breach(critical, speed, torque):
+            if not screen.may_breach(critical.speed_rad_s, speed, torque):
+                return False
             p = query(math.copysign(critical.speed_rad_s, speed), torque)
             defined = math.isfinite(p.kv)
             light = light_load(True, p.light_load, torque, cfg.light_load_torque_n_m)
@@ -450,7 +463,8 @@ class MonitorCore:
                 rating.safety(predicted_peak_force(p, statistic))
                 if defined and rating is not None else None,
                 force_amplitude(p.peak_force_n, p.min_force_n),
-                separating(p.contact_loss, light, p.validity == VALIDITY_NONLINEAR))
+                separating(p.contact_loss, light, p.validity == VALIDITY_NONLINEAR),
+                below.get(id(critical)))
         self.alerts.update(t_s, AlertInputs(
             speed_abs=speed_abs, kv=sample.kv if kv_defined else None,
             contact_loss=contact_loss, rate=rate,

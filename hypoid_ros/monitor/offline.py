@@ -43,6 +43,7 @@ from typing import Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 from hypoid_ros.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor import conditions as cond
+from hypoid_ros.monitor.breach_screen import screen_for
 from hypoid_ros.monitor.config import KV_OFF, MonitorConfig, SPEED_UNIT_RPM
 from hypoid_ros.monitor.core import Carried, Level, MonitorCore, WarningEvent
 from hypoid_ros.monitor.trend import first_at, speed_trend_array
@@ -126,7 +127,8 @@ def _arrival(speed_times, torque_times, order, joint_state):
 class _Predicted:
     """Whether the surface predicts a breach at dangerous critical speeds for the torques."""
 
-    def __init__(self, surface, speeds, torques, limits, safety, light_load_torque_n_m):
+    def __init__(self, surface, speeds, torques, limits, safety, light_load_torque_n_m,
+                 below_separation):
         self.surface = surface
         self.speeds = speeds
         self.torques = torques
@@ -134,6 +136,15 @@ class _Predicted:
         self.safety = safety
         self.light_load_torque_n_m = light_load_torque_n_m
         self.cache = {}
+        self.below = below_separation
+        self.screen = screen_for(surface, limits, safety)
+        # The flank and torque cell each sample's prediction query finds (its speed has
+        # the sample's sign), for the screen.
+        self.query_flank, self.cell = self.screen.cells_of(speeds, torques)
+
+    def _may_breach(self, speed_rad_s, todo):
+        """Whether the query at the critical speed may breach, at samples ``todo``."""
+        return ~self.screen.passing(speed_rad_s)[self.query_flank[todo], self.cell[todo]]
 
     def breaches(self, requests):
         """Predictions per (critical, mask) where the mask is set, each computed once."""
@@ -147,6 +158,10 @@ class _Predicted:
             todo = np.flatnonzero(mask & ~done)
             if todo.size:
                 done[todo] = True
+                # Where no torque of its cell can breach, the answer is False without a
+                # query (breach_screen: the screen never changes a result).
+                todo = todo[self._may_breach(critical.speed_rad_s, todo)]
+            if todo.size:
                 pending.append((critical, values, todo))
         if pending:
             # One surface query for all of them.
@@ -171,7 +186,7 @@ class _Predicted:
                 # As the core: where no solution is known, the band's own figures judge.
                 values[idx] = cond.breach_array(
                     critical, self.limits, defined[part], kv[part], safety[part],
-                    amplitude[part], sep[part])
+                    amplitude[part], sep[part], self.below.get(id(critical)))
                 at += idx.size
         return [self.cache[c.speed_rad_s][0] for c, _ in requests]
 
@@ -312,7 +327,7 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore)
     index = core.index
     limits = core.alerts.limits
     predicted = _Predicted(surface, speed, torque, limits, core.safety,
-                           cfg.light_load_torque_n_m).breaches
+                           cfg.light_load_torque_n_m, core.below_separation).breaches
     # Bands of the loaded flank's modes only (zero torque: drive), as the core judges them.
     coast = q.flank == 1
     # The clear band is the wider: its predictions serve the set band too.

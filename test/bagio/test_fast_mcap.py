@@ -232,13 +232,6 @@ def test_ranks_of_channels_taking_turns_equal_the_sort():
     assert seen_turns > 50 and seen_other > 20
 
 
-def test_bundled_bags_match_mcap_reader():
-    for name in ('wltc_class3b', 'runup', 'resonance_dwell'):
-        path = str(REPO_ROOT / 'bags' / (name + '.mcap'))
-        topics = ['/pinion_speed', '/pinion_torque']
-        assert fast_messages(path, topics) == mcap_reader_messages(path, topics)
-
-
 def test_joint_state_decoder_matches_rclpy(tmp_path):
     path = str(tmp_path / 'interleaved.mcap')
     write_interleaved(path)

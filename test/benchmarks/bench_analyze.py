@@ -17,8 +17,9 @@ Offline analysis speed, as a multiple of real time, against per-sample MonitorCo
 
 For each bundled bag: the wall time of ``analyze`` without its outputs (reading the speed
 and torque with hypoid_ros.bagio.fast_mcap, then hypoid_ros.monitor.offline.analyze_samples),
-split into reading and core, best of ``--repeat`` runs; the bag's duration over that time is
-the multiple of real time (target: 10,000). In the same run, the baseline: the same samples
+split into reading and core, best of ``--repeat`` runs, with the bundled rating's stress
+criteria as ``analyze`` runs them; the bag's duration over that time is the multiple of
+real time (target: 10,000). In the same run, the baseline: the same samples
 stepped through MonitorCore one by one as the node does (``step_samples``), and the ratio.
 Also the mcap library's reader for the same messages, for the reading part.
 
@@ -36,6 +37,7 @@ from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.dynamics.config import load_gear_pair
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.offline import analyze_samples, step_samples
+from hypoid_ros.monitor.tooth_safety import DEFAULT_RATING, load_tooth_safety
 from hypoid_ros.paths import share_path
 from hypoid_ros.surface.options import load_surface_options
 from hypoid_ros.surface.store import load_or_build
@@ -68,6 +70,11 @@ def read(path):
                 order=kinds[np.argsort(np.concatenate([s.rank, q.rank]), kind='stable')])
 
 
+def load_safety(surface):
+    """Return the bundled rating's ToothSafety, as ``analyze`` gives it to the core."""
+    return load_tooth_safety(share_path(*DEFAULT_RATING), surface)
+
+
 def mcap_reader_seconds(path):
     t0 = time.perf_counter()
     with open(path, 'rb') as stream:
@@ -82,6 +89,7 @@ def main():
     args = parser.parse_args()
     surface = load_surface()
     config = MonitorConfig()
+    safety = load_safety(surface)
     print(f'{"bag":16} {"samples":>8} {"bag s":>7} {"read ms":>8} {"core ms":>8} '
           f'{"total ms":>9} {"x real":>8} {"stepped":>8} {"step ms":>8} {"x real":>7} '
           f'{"speedup":>8} {"mcap ms":>8}')
@@ -93,14 +101,14 @@ def main():
             t0 = time.perf_counter()
             inputs = read(path)
             t1 = time.perf_counter()
-            result = analyze_samples(surface, config, **inputs)
+            result = analyze_samples(surface, config, safety=safety, **inputs)
             t2 = time.perf_counter()
             if best is None or t2 - t0 < best[0]:
                 best = (t2 - t0, t1 - t0, t2 - t1)
         total, read_s, core_s = best
         duration = float(result.t_s[-1] - result.t_s[0])
         t0 = time.perf_counter()
-        baseline = step_samples(surface, config, **inputs)
+        baseline = step_samples(surface, config, safety=safety, **inputs)
         step_s = time.perf_counter() - t0
         same = (np.array_equal(baseline.level, result.level) and
                 baseline.warnings == result.warnings and

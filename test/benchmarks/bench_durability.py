@@ -38,7 +38,8 @@ from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.offline import analyze_samples
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_analyze import BAGS, load_surface, read, REPO, TARGET  # noqa: E402, I100
+from bench_analyze import (  # noqa: E402, I100
+    BAGS, load_safety, load_surface, read, REPO, TARGET)
 sys.path.insert(0, os.path.join(REPO, 'test'))
 from hypoid_testing.durability_writer import bundled_model  # noqa: E402, I100
 
@@ -49,6 +50,7 @@ def main():
     args = parser.parse_args()
     surface = load_surface()
     config = MonitorConfig()
+    safety = load_safety(surface)
     model = bundled_model()
     durability = DurabilityConfig()
     print(f'{"bag":16} {"samples":>8} {"bag s":>7} {"analyze ms":>10} {"damage ms":>9} '
@@ -59,7 +61,7 @@ def main():
         best = None
         for _ in range(args.repeat):
             t0 = time.perf_counter()
-            result = analyze_samples(surface, config, **read(path))
+            result = analyze_samples(surface, config, safety=safety, **read(path))
             t1 = time.perf_counter()
             band, _ = band_per_sample(surface, result.speed_rad_s)
             Accumulator(model, durability).update(result.t_s, result.speed_rad_s,

@@ -79,3 +79,25 @@ def fast_messages(path, topics):
                                            m.payload(i))))
     assert sorted(r for r, _ in items) == list(range(len(items)))
     return [item for _, item in sorted(items)]
+
+
+def bag_inputs(path):
+    """
+    Speed and torque of a bag as analyze_samples takes them, read with the mcap library.
+
+    An independent reader (not the package's fast one); the order is the bag's arrival
+    order of the two topics.
+    """
+    import numpy as np
+    data = {'/pinion_speed': ([], []), '/pinion_torque': ([], [])}
+    order = []
+    with open(path, 'rb') as stream:
+        for _, channel, message in make_reader(stream).iter_messages(topics=list(data)):
+            times, values = data[channel.topic]
+            times.append(message.log_time * 1e-9)
+            # std_msgs/Float64 in little-endian CDR: 4-byte header, then the value.
+            values.append(np.frombuffer(message.data[4:12], '<f8')[0])
+            order.append(0 if channel.topic == '/pinion_speed' else 1)
+    (st, sv), (tt, tv) = data['/pinion_speed'], data['/pinion_torque']
+    return dict(speed_times=np.array(st), speeds=np.array(sv), torque_times=np.array(tt),
+                torques=np.array(tv), order=np.array(order))

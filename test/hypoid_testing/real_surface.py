@@ -48,6 +48,28 @@ def build_once(directory):
     return path, surface
 
 
+# A small surface of the bundled gear pair (up to 1000 rpm, coarse grids, few uncertainty
+# samples; about a second to build): for the tests of the file format, the store and the
+# build command, which need a real surface but not the bundled one's size (a save and a
+# checked load of that take most of a second each).
+COARSE_OPTIONS = dict(speed_max_rpm=1000.0, points_per_damping_width=2.0, torque_nodes=9,
+                      coast_torque_nodes=0, uncertainty_samples=8, damping_levels=2,
+                      bound_phase_samples=16, phase_samples=64)
+
+
+def coarse_options(**changes):
+    """Return the SurfaceOptions of COARSE_OPTIONS with ``changes``."""
+    from hypoid_ros.surface.options import surface_options_from_dict
+    return surface_options_from_dict(dict(COARSE_OPTIONS, **changes))
+
+
+def build_coarse():
+    """Build and return the coarse Surface of the bundled gear pair."""
+    from hypoid_ros.dynamics.config import load_gear_pair
+    from hypoid_ros.surface.build import build_surface
+    return build_surface(load_gear_pair(gear_pair_path()), coarse_options())
+
+
 def bundled_copy(directory):
     """Copy the bundled surface file into ``directory``; return its path (current, built)."""
     return build_once(directory)[0]

@@ -35,6 +35,7 @@ from hypoid_ros.monitor.tooth_safety import ToothSafety
 from hypoid_ros.paths import share_path
 from hypoid_ros.rating.rate import stresses
 from hypoid_testing.criteria_surface import criteria_surface, STATIC_PER_TORQUE
+from hypoid_testing.readers import bag_inputs
 from hypoid_testing.surface_double import SdofSurface
 import numpy as np
 import pytest
@@ -281,20 +282,7 @@ def bundled_surface():
 
 
 def _bag_inputs(name):
-    from mcap.reader import make_reader
-    data = {'/pinion_speed': ([], []), '/pinion_torque': ([], [])}
-    order = []
-    path = share_path('bags', name + '.mcap')
-    with open(path, 'rb') as stream:
-        for _, channel, message in make_reader(stream).iter_messages(topics=list(data)):
-            times, values = data[channel.topic]
-            times.append(message.log_time * 1e-9)
-            # std_msgs/Float64 in little-endian CDR: 4-byte header, then the value.
-            values.append(np.frombuffer(message.data[4:12], '<f8')[0])
-            order.append(0 if channel.topic == '/pinion_speed' else 1)
-    (st, sv), (tt, tv) = data['/pinion_speed'], data['/pinion_torque']
-    return dict(speed_times=np.array(st), speeds=np.array(sv), torque_times=np.array(tt),
-                torques=np.array(tv), order=np.array(order))
+    return bag_inputs(share_path('bags', name + '.mcap'))
 
 
 def test_runup_bag_at_the_shipped_defaults(bundled_surface, safety):

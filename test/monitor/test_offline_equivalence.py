@@ -38,7 +38,6 @@ import pytest
 pytestmark = pytest.mark.unit
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-BAGS = ('wltc_class3b', 'runup', 'resonance_dwell')
 
 
 def _arg(values, missing, i):
@@ -117,7 +116,10 @@ def read_bag_reference(path):
     return np.array(st), np.array(sv), np.array(tt), np.array(tv), np.array(order)
 
 
-@pytest.mark.parametrize('name', BAGS)
+# Without a rating (K_v and separation only). The WLTC bag is stepped through once, with
+# the rating's stress criteria (test_gear_criteria.py): a second whole-cycle reference run
+# here would add seconds and no path the short bags do not take.
+@pytest.mark.parametrize('name', ['runup', 'resonance_dwell'])
 def test_bundled_bags(real_surface, name):
     _, surface = real_surface
     st, sv, tt, tv, order = read_bag_reference(os.path.join(REPO, 'bags', name + '.mcap'))

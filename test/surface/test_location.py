@@ -24,6 +24,7 @@ from hypoid_ros.paths import share_path
 from hypoid_ros.surface import build_cli
 from hypoid_ros.surface.location import (
     load_configured_surface, surface_files, SurfaceLoadError)
+from hypoid_testing.real_surface import COARSE_OPTIONS
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -44,8 +45,8 @@ def test_build_surface_writes_where_the_node_looks(tmp_path, capsys):
     assert surface_files(str(gear_pair)).surface_path == str(tmp_path / 'axle_surface.npz')
     # A coarse surface: where it goes is the point here, not its resolution.
     options = tmp_path / 'coarse.yaml'
-    options.write_text('surface:\n  speed_max_rpm: 1000.0\n  points_per_damping_width: 2.0\n'
-                       '  torque_nodes: 9\n  coast_torque_nodes: 0\n')
+    lines = ''.join(f'  {k}: {v}\n' for k, v in COARSE_OPTIONS.items())
+    options.write_text('surface:\n' + lines)
     files = surface_files(str(gear_pair), options_path=str(options))
     assert build_cli.main([str(gear_pair), '--options', str(options)]) == 0
     assert os.path.isfile(files.surface_path)

@@ -24,10 +24,10 @@ pytestmark = pytest.mark.unit
 
 
 @pytest.fixture(scope='module')
-def parts(example_surface, tmp_path_factory):
+def parts(coarse_surface, tmp_path_factory):
     """Header (dict) and arrays of a valid saved surface."""
     path = tmp_path_factory.mktemp('surface') / 'surface.npz'
-    store.save_surface(example_surface, path)
+    store.save_surface(coarse_surface, path)
     with np.load(path, allow_pickle=False) as archive:
         arrays = {name: archive[name] for name in archive.files if name != 'header'}
         header = json.loads(str(archive['header']))

@@ -24,6 +24,7 @@ from hypoid_ros.dynamics import config as dyn_config
 from hypoid_ros.surface import store
 from hypoid_ros.surface.options import (
     load_surface_options, surface_options_from_dict, SurfaceOptions, SurfaceOptionsError)
+from hypoid_testing.real_surface import COARSE_OPTIONS, coarse_options
 import numpy as np
 import pytest
 
@@ -98,27 +99,21 @@ def test_truncated_corrupt_and_foreign_files(saved, tmp_path):
 
 
 @pytest.mark.unit
-def test_tampered_values_fail_the_checksum(example_surface, tmp_path):
+def test_tampered_values_fail_the_checksum(coarse_surface, tmp_path):
     path = tmp_path / 'tampered.npz'
-    store.save_surface(example_surface, path)
+    store.save_surface(coarse_surface, path)
     with np.load(path, allow_pickle=False) as archive:
         arrays = {name: archive[name] for name in archive.files}
     arrays['drive_force_max_n'] = arrays['drive_force_max_n'].copy()
-    arrays['drive_force_max_n'][10, 10] *= 1.01
+    arrays['drive_force_max_n'][10, 5] *= 1.01
     np.savez(path, **arrays)
     with pytest.raises(store.SurfaceError, match='checksum'):
         store.load_surface(path)
 
 
-# A coarse surface for the tests of file handling and of the command (what is built does
-# not matter there, only when and where): a tenth of the speed range, fewer nodes.
-COARSE = dict(speed_max_rpm=1000.0, points_per_damping_width=2.0, torque_nodes=9,
-              coast_torque_nodes=0)
-
-
 @pytest.mark.unit
 def test_load_or_build(saved, tmp_path):
-    options = surface_options_from_dict(COARSE)
+    options = coarse_options()
     target = tmp_path / 'built.npz'
     messages = []
     with pytest.raises(store.SurfaceError, match='does not exist'):
@@ -139,7 +134,7 @@ def test_load_or_build(saved, tmp_path):
 
 @pytest.mark.unit
 def test_a_damaged_file_is_rebuilt_with_a_warning_a_stale_one_without(tmp_path):
-    options = surface_options_from_dict(COARSE)
+    options = coarse_options()
     target = tmp_path / 'built.npz'
     logs, warns = [], []
     # Missing: the first build, nothing to warn about.
@@ -222,7 +217,7 @@ def _cli(*args):
 @pytest.mark.process
 def test_build_command_summary_and_plots(tmp_path):
     options = tmp_path / 'coarse.yaml'
-    options.write_text('surface:\n' + ''.join(f'  {k}: {v}\n' for k, v in COARSE.items()))
+    options.write_text('surface:\n' + ''.join(f'  {k}: {v}\n' for k, v in COARSE_OPTIONS.items()))
     result = _cli(str(GEAR_PAIR), '-o', str(tmp_path / 's.npz'), '--options', str(options),
                   '--plot', str(tmp_path))
     assert result.returncode == 0, result.stderr
