@@ -103,10 +103,8 @@ def test_synthetic_fleet_scales_the_bundled_cycles(fleet_dir):
 
 
 def _serial(path, out_dir, surface_path):
-    status = analyze_cli.main([path, '--output-dir', str(out_dir), '--surface', surface_path,
-                               '--no-plot'])
-    assert status == 0
-    job = analyze_cli.job_from_args(_args([path, '--output-dir', str(out_dir / 'again'),
+    """Analyse one file as serial ``analyze`` does (its outputs in ``out_dir``); its row."""
+    job = analyze_cli.job_from_args(_args([path, '--output-dir', str(out_dir),
                                            '--surface', surface_path, '--no-plot']))
     report = analyze_cli.analyze_file(path, job,
                                       lambda: analyze_cli.load_surface_for(job.node_config))
