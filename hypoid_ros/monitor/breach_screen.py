@@ -76,9 +76,9 @@ def passing_cells(surface, table, speed_rad_s: float, limits, safety) -> np.ndar
         v = np.asarray(values)[rows]
         return np.maximum(np.max(v[:, :-1], axis=0), np.max(v[:, 1:], axis=0))
 
-    f_max = corner_max(table.force_max_n)
     f_min = -corner_max(-np.asarray(table.force_min_n))
-    peak = np.maximum(f_max, -f_min)
+    nominal = np.maximum(corner_max(table.force_max_n), -f_min)
+    peak = nominal
     if limits.band_statistic == BAND_P95:
         peak = corner_max(table.peak_abs_bounds_n[P95])
     peak = peak * (1.0 + _MARGIN)
@@ -86,7 +86,8 @@ def passing_cells(surface, table, speed_rad_s: float, limits, safety) -> np.ndar
         with np.errstate(divide='ignore'):
             ok &= peak / (per_torque * low) < limits.kv_warn * (1.0 - _MARGIN)
     if limits.amplitude_warn_n > 0.0:
-        ok &= (f_max - f_min) * 0.5 * (1.0 + _MARGIN) <= limits.amplitude_warn_n
+        # The amplitude is (peak - F_min) / 2 with the nominal peak max(F_max, -F_min).
+        ok &= (nominal - f_min) * 0.5 * (1.0 + _MARGIN) <= limits.amplitude_warn_n
     if safety is not None and (limits.s_h_warn > 0.0 or limits.s_f_warn > 0.0):
         s = safety.safety_array(peak)
         ok &= (s[:, 0] >= limits.s_h_warn * (1.0 + _MARGIN)) & (

@@ -86,7 +86,7 @@ def bag_inputs(path):
     Speed and torque of a bag as analyze_samples takes them, read with the mcap library.
 
     An independent reader (not the package's fast one); the order is the bag's arrival
-    order of the two topics.
+    order of the two topics as KIND_SPEED (0) / KIND_TORQUE (1) codes.
     """
     import numpy as np
     data = {'/pinion_speed': ([], []), '/pinion_torque': ([], [])}

@@ -30,8 +30,8 @@ import os
 from hypoid_ros.monitor.conditions import band_kv_peak
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import MonitorCore
-from hypoid_ros.monitor.offline import analyze_samples, KIND_SPEED, KIND_TORQUE
-from mcap.reader import make_reader
+from hypoid_ros.monitor.offline import analyze_samples, KIND_TORQUE
+from hypoid_testing.readers import bag_inputs
 import numpy as np
 import pytest
 
@@ -101,28 +101,15 @@ def assert_identical(result, ref):
             b.count, b.invalid_count, b.t_s, b.raw, b.valid)
 
 
-def read_bag_reference(path):
-    """Speed and torque of a bag, and their arrival order, via make_reader (not fast_mcap)."""
-    data = {'/pinion_speed': ([], []), '/pinion_torque': ([], [])}
-    order = []
-    with open(path, 'rb') as stream:
-        for _, channel, message in make_reader(stream).iter_messages(topics=list(data)):
-            times, values = data[channel.topic]
-            times.append(message.log_time * 1e-9)
-            # std_msgs/Float64 in little-endian CDR: 4-byte header, then the value.
-            values.append(np.frombuffer(message.data[4:12], '<f8')[0])
-            order.append(KIND_SPEED if channel.topic == '/pinion_speed' else KIND_TORQUE)
-    (st, sv), (tt, tv) = data['/pinion_speed'], data['/pinion_torque']
-    return np.array(st), np.array(sv), np.array(tt), np.array(tv), np.array(order)
-
-
 # Without a rating (K_v and separation only). The WLTC bag is stepped through once, with
 # the rating's stress criteria (test_gear_criteria.py): a second whole-cycle reference run
 # here would add seconds and no path the short bags do not take.
 @pytest.mark.parametrize('name', ['runup', 'resonance_dwell'])
 def test_bundled_bags(real_surface, name):
     _, surface = real_surface
-    st, sv, tt, tv, order = read_bag_reference(os.path.join(REPO, 'bags', name + '.mcap'))
+    bag = bag_inputs(os.path.join(REPO, 'bags', name + '.mcap'))
+    st, sv, tt, tv, order = (bag[k] for k in ('speed_times', 'speeds', 'torque_times',
+                                              'torques', 'order'))
     config = MonitorConfig()
     result = analyze_samples(surface, config, st, sv, tt, tv, order=order)
     assert_identical(result, reference(surface, config, st, sv, tt, tv, order))
