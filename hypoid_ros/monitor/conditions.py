@@ -428,9 +428,9 @@ class Approach(NamedTuple):
 
 
 # Whether the surface predicts a criterion breach at a critical speed for the torque now
-# applied (scalar form); the array form takes (critical, mask) requests, all at once so that
-# the surface is queried once, and gives for each a boolean array (meaningful where its mask
-# is set).
+# applied (scalar form); the array form takes (critical, sample indices) requests, all at
+# once so that the surface is queried once, and gives for each a boolean array, one value
+# per index.
 Predicted = Callable[[CriticalSpeed], bool]
 PredictedArray = Callable[[Sequence[Tuple[CriticalSpeed, np.ndarray]]], List[np.ndarray]]
 
@@ -645,16 +645,19 @@ class CriticalIndex:
 
     def in_band_array(self, speed_abs: np.ndarray, limits: Limits, multiple: float,
                       judged: np.ndarray, predicted: PredictedArray,
-                      coast: Optional[np.ndarray] = None) -> np.ndarray:
+                      coast: Optional[np.ndarray] = None,
+                      order: Optional['SpeedOrder'] = None) -> np.ndarray:
         """
         Array form of :meth:`in_band`: whether a band holds each speed.
 
         ``judged``: the samples whose bands are judged by the predicted K_v (the scalar form
         is given ``predicted`` for them, None for the others); ``coast``: the samples on the
-        coast flank, whose index is ``for_flank('coast')`` (None: one index for all).
+        coast flank, whose index is ``for_flank('coast')`` (None: one index for all);
+        ``order``: the SpeedOrder of ``speed_abs`` when already made.
         """
         dangerous, lows, highs = self.bands(limits, multiple)
-        candidates = [(speed_abs >= lo) & (speed_abs <= hi) & of_flank_array(c, coast)
+        order = order if order is not None else SpeedOrder(speed_abs)
+        candidates = [_of_flank(c, coast, order.between(lo, hi))
                       for c, lo, hi in zip(dangerous, lows, highs)]
         return _any_confirmed(dangerous, candidates, judged, predicted)
 
@@ -705,28 +708,76 @@ class CriticalIndex:
     def approach_array(self, speed_abs: np.ndarray, rate: np.ndarray, limits: Limits,
                        multiple: float, judged: np.ndarray, predicted: PredictedArray,
                        horizon_s: float = math.inf,
-                       coast: Optional[np.ndarray] = None) -> np.ndarray:
+                       coast: Optional[np.ndarray] = None,
+                       order: Optional['SpeedOrder'] = None) -> np.ndarray:
         """
         Array form of :meth:`approach`: whether a band is reached (NaN rate: no trend).
 
-        ``coast`` as in :meth:`in_band_array`.
+        ``coast`` and ``order`` as in :meth:`in_band_array`.
         """
         found = np.zeros(speed_abs.size, dtype=bool)
         moving = np.isfinite(rate) & (rate != 0.0)
         if not moving.any():
             return found
         r = np.where(moving, rate, 1.0)
+        rising = r > 0.0
+        order = order if order is not None else SpeedOrder(speed_abs)
+        # A band is ahead of a sample only within horizon * |rate| of its edge: the samples
+        # of that speed range (with a margin for rounding) are the only candidates, and the
+        # expression of _ahead decides for each of them.
+        reach = horizon_s * float(np.max(np.abs(r[moving]))) * (1.0 + 1e-6)
+        key = ('ahead', limits, multiple)
+        widths = self._band_cache.get(key)
+        if widths is None:
+            self._band_cache[key] = widths = [(c, band_half_width(c, self.zeta, multiple))
+                                              for c in self.bands(limits, multiple)[0]]
         criticals, candidates = [], []
-        for c, _, ahead in self._ahead(speed_abs, r, np.copysign(1.0, r), limits, multiple,
-                                       horizon_s):
+        for c, half_width in widths:
+            low, high = c.speed_rad_s - half_width, c.speed_rad_s + half_width
+            slack = 1e-9 * max(1.0, abs(high))
+            up = order.between(low - reach - slack, low + slack)
+            down = order.between(high - slack, high + reach + slack)
+            idx = np.concatenate([up[rising[up]], down[~rising[down]]])
+            direction = np.where(rising[idx], 1.0, -1.0)
+            edge = c.speed_rad_s - direction * half_width
+            distance = edge - speed_abs[idx]
+            t = distance / r[idx]
+            ahead = moving[idx] & (distance * r[idx] > 0.0) & (t <= horizon_s)
             criticals.append(c)
-            candidates.append(moving & ahead & of_flank_array(c, coast))
+            candidates.append(_of_flank(c, coast, idx[ahead]))
         return _any_confirmed(criticals, candidates, judged, predicted)
+
+
+class SpeedOrder:
+    """
+    Sample |speeds| sorted once, so that the samples of a speed range come by bisection.
+
+    The array forms of the band and approach conditions ask for the samples near each
+    dangerous band; a mask over all samples per band costs more than the band's samples.
+    """
+
+    def __init__(self, speed_abs: np.ndarray):
+        self.order = np.argsort(speed_abs, kind='stable')
+        self.sorted = np.asarray(speed_abs)[self.order]
+
+    def between(self, low: float, high: float) -> np.ndarray:
+        """Return the indices of the samples with low <= |speed| <= high (any order)."""
+        a = int(np.searchsorted(self.sorted, low, side='left'))
+        b = int(np.searchsorted(self.sorted, high, side='right'))
+        return self.order[a:b]
+
+
+def _of_flank(critical: CriticalSpeed, coast: Optional[np.ndarray], idx: np.ndarray):
+    """The samples of ``idx`` for which ``critical`` counts (as :func:`of_flank_array`)."""
+    if coast is None or critical.flank is None:
+        return idx
+    on_coast = coast[idx]
+    return idx[on_coast if critical.flank == FLANK_COAST else ~on_coast]
 
 
 def _any_confirmed(criticals, candidates, judged, predicted: PredictedArray) -> np.ndarray:
     """
-    Whether any candidate critical holds at each sample.
+    Whether any candidate critical holds at each sample (``candidates``: index arrays).
 
     A candidate holds unless the sample is ``judged`` and the surface predicts no breach at
     the critical (the scalar forms skip such a critical).
@@ -734,7 +785,9 @@ def _any_confirmed(criticals, candidates, judged, predicted: PredictedArray) -> 
     found = np.zeros(judged.size, dtype=bool)
     if not criticals:
         return found
-    breaches = predicted([(c, m & judged) for c, m in zip(criticals, candidates)])
-    for m, hit in zip(candidates, breaches):
-        found |= m & ~(judged & ~hit)
+    asked = [idx[judged[idx]] for idx in candidates]
+    breaches = predicted(list(zip(criticals, asked)))
+    for idx, ask, hit in zip(candidates, asked, breaches):
+        found[idx[~judged[idx]]] = True
+        found[ask[hit]] = True
     return found

@@ -147,15 +147,15 @@ class _Predicted:
         return ~self.screen.passing(speed_rad_s)[self.query_flank[todo], self.cell[todo]]
 
     def breaches(self, requests):
-        """Predictions per (critical, mask) where the mask is set, each computed once."""
+        """Predictions per (critical, sample indices), each computed once."""
         pending = []
-        for critical, mask in requests:
+        for critical, idx in requests:
             values, done = self.cache.get(critical.speed_rad_s, (None, None))
             if values is None:
                 values = np.zeros(self.speeds.size, dtype=bool)
                 done = np.zeros(self.speeds.size, dtype=bool)
                 self.cache[critical.speed_rad_s] = (values, done)
-            todo = np.flatnonzero(mask & ~done)
+            todo = idx[~done[idx]]
             if todo.size:
                 done[todo] = True
                 # Where no torque of its cell can breach, the answer is False without a
@@ -188,7 +188,7 @@ class _Predicted:
                     critical, self.limits, defined[part], kv[part], safety[part],
                     amplitude[part], sep[part], self.below.get(id(critical)))
                 at += idx.size
-        return [self.cache[c.speed_rad_s][0] for c, _ in requests]
+        return [self.cache[c.speed_rad_s][0][idx] for c, idx in requests]
 
 
 def _stepped_all(surface, config, st, sv, tt, tv, kinds, joint_state, s_missing, t_missing,
@@ -331,15 +331,16 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore)
     # Bands of the loaded flank's modes only (zero torque: drive), as the core judges them.
     coast = q.flank == 1
     # The clear band is the wider: its predictions serve the set band too.
+    order = cond.SpeedOrder(speed_abs)
     in_clear = index.in_band_array(speed_abs, limits, cfg.band_clear_zeta_multiple,
-                                   judged, predicted, coast)
+                                   judged, predicted, coast, order)
     in_set = index.in_band_array(speed_abs, limits, cfg.band_set_zeta_multiple, judged,
-                                 predicted, coast)
+                                 predicted, coast, order)
     in_clear |= in_set
     usable = cond.trend_usable_array(rate, cfg.trend_horizon_s, cfg.trend_min_rate_rad_s2)
     approach = index.approach_array(
         speed_abs, np.where(usable, rate, np.nan), limits, cfg.band_set_zeta_multiple,
-        judged, predicted, cfg.trend_horizon_s, coast)
+        judged, predicted, cfg.trend_horizon_s, coast, order)
     warn_on, error_on = cfg.kv_warn != KV_OFF, cfg.kv_error != KV_OFF
     cf = cfg.criteria_clear_fraction
     bits = (status, light, in_set, in_clear, approach,

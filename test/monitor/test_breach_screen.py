@@ -70,7 +70,7 @@ def test_screened_predictions_equal_the_queried_ones(example_surface, safety, st
     screened = _Predicted(*args)
     queried = _Predicted(*args)
     queried.screen = _NoScreen(example_surface, limits, safety)
-    everywhere = np.ones(speeds.size, dtype=bool)
+    everywhere = np.arange(speeds.size)
     criticals = core.index.criticals
     fast = screened.breaches([(c, everywhere) for c in criticals])
     slow = queried.breaches([(c, everywhere) for c in criticals])

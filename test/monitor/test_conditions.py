@@ -146,7 +146,7 @@ def _predictions(rng, index, speed_abs):
 
     def array_form(requests):
         asked.append(len(requests))
-        return [np.where(mask, table[c.speed_rad_s], False) for c, mask in requests]
+        return [table[c.speed_rad_s][idx] for c, idx in requests]
 
     def scalar_form(k):
         return lambda c: bool(table[c.speed_rad_s][k])
