@@ -768,7 +768,7 @@ class SpeedOrder:
 
 
 def _of_flank(critical: CriticalSpeed, coast: Optional[np.ndarray], idx: np.ndarray):
-    """The samples of ``idx`` for which ``critical`` counts (as :func:`of_flank_array`)."""
+    """Return the samples of ``idx`` for which ``critical`` counts (as of_flank_array)."""
     if coast is None or critical.flank is None:
         return idx
     on_coast = coast[idx]
