@@ -87,8 +87,10 @@ def intervals(model, config, t, speed, torque, peak_force, band):
     n = dt.size
     dyn = np.zeros((n, len(MODE_NAMES)))
     static = np.zeros((n, len(MODE_NAMES)))
-    if np.any(with_force):
-        idx = np.flatnonzero(with_force)
+    # An interval without revolutions adds no cycles (1 / N_f <= 1 is finite): 0 as it is.
+    turning = with_force & (revolutions > 0.0)
+    if np.any(turning):
+        idx = np.flatnonzero(turning)
         cycles = revolutions[idx, None] * np.asarray(model.cycles_per_revolution)[None, :]
         # One evaluation for both forces: its cost is mostly per call on short chunks.
         per_cycle = model.damage_per_cycle(np.concatenate([
@@ -164,14 +166,16 @@ class Accumulator:
         size = self.ldd_time_s.size
         self.ldd_time_s += np.bincount(flat, iv.duration_s, size).reshape(shape)
         self.ldd_revolutions += np.bincount(flat, iv.revolutions, size).reshape(shape)
-        bands, band_index = np.unique(iv.band, return_inverse=True)
+        # Band indices are small integers from NO_BAND (-1) up: bins of band + 1.
+        codes = iv.band - NO_BAND
+        present = np.flatnonzero(np.bincount(codes))
+        bands = (present + NO_BAND).tolist()
         for m in range(len(MODE_NAMES)):
             for sums, per_band, values in (
                     (self.damage_dynamic, self.band_damage_dynamic, iv.damage_dynamic[:, m]),
                     (self.damage_static, self.band_damage_static, iv.damage_static[:, m])):
                 sums[m] += np.bincount(iv.flank, values, 2)
-                for b, total in zip(bands.tolist(),
-                                    np.bincount(band_index, values, bands.size).tolist()):
+                for b, total in zip(bands, np.bincount(codes, values)[present].tolist()):
                     per_band.setdefault(b, np.zeros(len(MODE_NAMES)))[m] += total
         for key, values in (('time_s', iv.duration_s), ('gap_s', iv.gap_s),
                             ('invalid_s', iv.invalid_s), ('uncovered_s', iv.uncovered_s),

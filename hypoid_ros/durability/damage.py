@@ -246,5 +246,9 @@ class DamageModel:
         sigma = self.table.stress(tangential_force_n)
         out = np.empty((sigma.shape[0], len(MODES)))
         for j, curve in enumerate(self.curves):
-            out[:, j] = curve.damage_per_cycle(sigma[:, MODE_COLUMN[j]])
+            # Pinion and wheel share the contact stress: of the same material, one curve.
+            same = [i for i in range(j) if MODE_COLUMN[i] == MODE_COLUMN[j] and
+                    self.curves[i] == curve]
+            out[:, j] = out[:, same[0]] if same else curve.damage_per_cycle(
+                sigma[:, MODE_COLUMN[j]])
         return out

@@ -663,6 +663,16 @@ class CriticalIndex:
 
     # approach ------------------------------------------------------------------------------
 
+    def _half_widths(self, limits: Limits, multiple: float):
+        """Return [(critical, band half width [rad/s])] of the dangerous criticals."""
+        key = ('ahead', limits, multiple)
+        widths = self._band_cache.get(key)
+        if widths is None:
+            widths = [(c, band_half_width(c, self.zeta, multiple))
+                      for c in self.bands(limits, multiple)[0]]
+            self._band_cache[key] = widths
+        return widths
+
     def _ahead(self, speed_abs, rate, direction, limits: Limits, multiple: float,
                horizon_s: float):
         """
@@ -673,13 +683,7 @@ class CriticalIndex:
 
         Plain arithmetic, so that one expression serves floats and arrays alike.
         """
-        key = ('ahead', limits, multiple)
-        widths = self._band_cache.get(key)
-        if widths is None:
-            widths = [(c, band_half_width(c, self.zeta, multiple))
-                      for c in self.bands(limits, multiple)[0]]
-            self._band_cache[key] = widths
-        for c, half_width in widths:
+        for c, half_width in self._half_widths(limits, multiple):
             edge = c.speed_rad_s - direction * half_width
             distance = edge - speed_abs
             t = distance / rate
@@ -708,43 +712,36 @@ class CriticalIndex:
     def approach_array(self, speed_abs: np.ndarray, rate: np.ndarray, limits: Limits,
                        multiple: float, judged: np.ndarray, predicted: PredictedArray,
                        horizon_s: float = math.inf,
-                       coast: Optional[np.ndarray] = None,
-                       order: Optional['SpeedOrder'] = None) -> np.ndarray:
+                       coast: Optional[np.ndarray] = None) -> np.ndarray:
         """
         Array form of :meth:`approach`: whether a band is reached (NaN rate: no trend).
 
-        ``coast`` and ``order`` as in :meth:`in_band_array`.
+        ``coast`` as in :meth:`in_band_array`.
         """
         found = np.zeros(speed_abs.size, dtype=bool)
         moving = np.isfinite(rate) & (rate != 0.0)
         if not moving.any():
             return found
         r = np.where(moving, rate, 1.0)
-        rising = r > 0.0
-        order = order if order is not None else SpeedOrder(speed_abs)
-        # A band is ahead of a sample only within horizon * |rate| of its edge: the samples
-        # of that speed range (with a margin for rounding) are the only candidates, and the
-        # expression of _ahead decides for each of them.
-        reach = horizon_s * float(np.max(np.abs(r[moving]))) * (1.0 + 1e-6)
-        key = ('ahead', limits, multiple)
-        widths = self._band_cache.get(key)
-        if widths is None:
-            self._band_cache[key] = widths = [(c, band_half_width(c, self.zeta, multiple))
-                                              for c in self.bands(limits, multiple)[0]]
-        criticals, candidates = [], []
-        for c, half_width in widths:
-            low, high = c.speed_rad_s - half_width, c.speed_rad_s + half_width
-            slack = 1e-9 * max(1.0, abs(high))
-            up = order.between(low - reach - slack, low + slack)
-            down = order.between(high - slack, high + reach + slack)
-            idx = np.concatenate([up[rising[up]], down[~rising[down]]])
-            direction = np.where(rising[idx], 1.0, -1.0)
-            edge = c.speed_rad_s - direction * half_width
-            distance = edge - speed_abs[idx]
-            t = distance / r[idx]
-            ahead = moving[idx] & (distance * r[idx] > 0.0) & (t <= horizon_s)
-            criticals.append(c)
-            candidates.append(_of_flank(c, coast, idx[ahead]))
+        widths = self._half_widths(limits, multiple)
+        criticals = [c for c, _ in widths]
+        if not criticals:
+            return found
+        samples, which = _ahead_pairs(speed_abs, r, moving, widths, horizon_s)
+        # The expression of _ahead on each (sample, band) pair that can hold.
+        half = np.array([h for _, h in widths])[which]
+        direction = np.where(r[samples] > 0.0, 1.0, -1.0)
+        edge = np.array([c.speed_rad_s for c in criticals])[which] - direction * half
+        distance = edge - speed_abs[samples]
+        t = distance / r[samples]
+        ahead = (distance * r[samples] > 0.0) & (t <= horizon_s)
+        samples, which = samples[ahead], which[ahead]
+        by_band = np.argsort(which, kind='stable')
+        ends = np.cumsum(np.bincount(which, minlength=len(criticals)))
+        starts = ends - np.bincount(which, minlength=len(criticals))
+        samples = samples[by_band]
+        candidates = [_of_flank(c, coast, samples[a:b])
+                      for c, a, b in zip(criticals, starts.tolist(), ends.tolist())]
         return _any_confirmed(criticals, candidates, judged, predicted)
 
 
@@ -765,6 +762,43 @@ class SpeedOrder:
         a = int(np.searchsorted(self.sorted, low, side='left'))
         b = int(np.searchsorted(self.sorted, high, side='right'))
         return self.order[a:b]
+
+
+def _ahead_pairs(speed_abs, rate, moving, widths, horizon_s):
+    """
+    Return (sample, band) index pairs where a band may lie ahead within ``horizon_s``.
+
+    A rising sample reaches a band's lower edge e in time when s < e <= s + horizon * rate,
+    a falling one its upper edge when s - horizon * |rate| <= e < s: each sample's edges
+    form one run of the sorted edges, found by bisection. The ranges are widened for
+    rounding (relative 1e-6 on the reach, 1e-9 of the speed scale on the ends); the caller
+    decides each pair with the exact expression.
+    """
+    centre = np.array([c.speed_rad_s for c, _ in widths])
+    half = np.array([h for _, h in widths])
+    idx = np.flatnonzero(moving)
+    s, r = speed_abs[idx], rate[idx]
+    with np.errstate(invalid='ignore'):
+        reach = horizon_s * np.abs(r) * (1.0 + 1e-6)
+    slack = 1e-9 * max(1.0, float(np.max(centre + half)))
+    pairs = []
+    rising = r > 0.0
+    for members, edges in ((rising, centre - half), (~rising, centre + half)):
+        if not members.any():
+            continue
+        sm, rm = s[members], reach[members]
+        lo, hi = ((sm - slack, sm + rm + slack) if members is rising else
+                  (sm - rm - slack, sm + slack))
+        order = np.argsort(edges, kind='stable')
+        sorted_edges = edges[order]
+        a = np.searchsorted(sorted_edges, lo, side='left')
+        b = np.searchsorted(sorted_edges, hi, side='right')
+        counts = b - a
+        run = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
+        pairs.append((np.repeat(idx[members], counts), order[np.repeat(a, counts) + run]))
+    if not pairs:
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+    return (np.concatenate([p[0] for p in pairs]), np.concatenate([p[1] for p in pairs]))
 
 
 def _of_flank(critical: CriticalSpeed, coast: Optional[np.ndarray], idx: np.ndarray):

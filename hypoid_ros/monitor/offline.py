@@ -340,7 +340,7 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore)
     usable = cond.trend_usable_array(rate, cfg.trend_horizon_s, cfg.trend_min_rate_rad_s2)
     approach = index.approach_array(
         speed_abs, np.where(usable, rate, np.nan), limits, cfg.band_set_zeta_multiple,
-        judged, predicted, cfg.trend_horizon_s, coast, order)
+        judged, predicted, cfg.trend_horizon_s, coast)
     warn_on, error_on = cfg.kv_warn != KV_OFF, cfg.kv_error != KV_OFF
     cf = cfg.criteria_clear_fraction
     bits = (status, light, in_set, in_clear, approach,

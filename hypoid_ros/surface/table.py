@@ -351,17 +351,22 @@ class Surface:
                                  np.maximum(v[i + 1, j], v[i + 1, j + 1]))
             k = _kinds(tt < t_sep, corners)
             nonlinear = k == VALID_NONLINEAR
-            f_max = np.where(nonlinear, _bilinear(table.nonlinear_force_max_n, i, j, ws, wt),
-                             _bilinear(table.force_max_n, i, j, ws, wt))
-            f_min = np.where(nonlinear, _bilinear(table.nonlinear_force_min_n, i, j, ws, wt),
-                             _bilinear(table.force_min_n, i, j, ws, wt))
+            # The nonlinear tables only where they apply (few points): the same arithmetic
+            # per point as interpolating them everywhere and choosing.
+            nl = np.flatnonzero(nonlinear)
+            nl_at = (i[nl], j[nl], ws[nl], wt[nl])
+            f_max = _bilinear(table.force_max_n, i, j, ws, wt)
+            f_min = _bilinear(table.force_min_n, i, j, ws, wt)
+            if nl.size:
+                f_max[nl] = _bilinear(table.nonlinear_force_max_n, *nl_at)
+                f_min[nl] = _bilinear(table.nonlinear_force_min_n, *nl_at)
             static = table.static_force_per_torque * tt
             peak = np.where(f_max >= -f_min, f_max, -f_min)
             floor = table.static_force_per_torque * t_sep
             reference = np.where(static >= floor, static, floor)
             k = np.where(reference <= 0.0, VALID_UNDEFINED, k).astype(np.int8)
-            bound = np.where(nonlinear, peak,
-                             _bilinear(table.peak_abs_bounds_n[P95], i, j, ws, wt))
+            bound = _bilinear(table.peak_abs_bounds_n[P95], i, j, ws, wt)
+            bound[nl] = peak[nl]
             with np.errstate(divide='ignore', invalid='ignore'):
                 out['kv'][idx] = np.where(k == VALID_UNDEFINED, np.nan, peak / reference)
                 out['kv_p95'][idx] = np.where(k == VALID_UNDEFINED, np.nan, bound / reference)
@@ -369,12 +374,11 @@ class Surface:
             out['peak_p95'][idx] = bound
             out['fmin'][idx] = f_min
             out['static'][idx] = static
-            out['apart'][idx] = np.where(
-                nonlinear, _bilinear(table.separation_fraction, i, j, ws, wt), 0.0)
+            out['apart'][idx[nl]] = _bilinear(table.separation_fraction, *nl_at)
             im = table.impact
-            impact[idx] = np.where(nonlinear, np.maximum(np.maximum(im[i, j], im[i, j + 1]),
-                                                         np.maximum(im[i + 1, j],
-                                                                    im[i + 1, j + 1])), 0)
+            i_nl, j_nl = nl_at[0], nl_at[1]
+            impact[idx[nl]] = np.maximum(np.maximum(im[i_nl, j_nl], im[i_nl, j_nl + 1]),
+                                         np.maximum(im[i_nl + 1, j_nl], im[i_nl + 1, j_nl + 1]))
             kind[idx] = k
             light[idx] = tt < t_sep
             loss[idx] = tt < t_sep
