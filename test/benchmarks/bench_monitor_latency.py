@@ -95,7 +95,10 @@ def run_echo():
     rclpy.init()
     node = EchoNode()
     try:
-        rclpy.spin(node)
+        # Spin with a timeout, as the monitor node does: a shutdown whose wake-up of the
+        # wait set is lost still ends the process.
+        while rclpy.ok():
+            rclpy.spin_once(node, timeout_sec=0.5)
     except Exception:  # noqa: B902 - SIGTERM ends the benchmark's echo process
         pass
     finally:
