@@ -114,7 +114,7 @@ case "$job" in
     prev= unit= workers=
     for arg in "$@"; do
       [ "$prev" = -m ] && [ "$arg" = unit ] && unit=1
-      case "$arg" in -n|-n*|--numprocesses*) workers=1 ;; esac
+      case "$arg" in -n|-n*|--numprocesses*|no:xdist) workers=1 ;; esac
       prev=$arg
     done
     if [ -n "$unit" ] && [ -z "$workers" ]; then set -- "$@" -n 2; fi

@@ -30,6 +30,7 @@ a jump in slope.
 
 from bisect import bisect_right
 from dataclasses import dataclass
+import functools
 import math
 
 from hypoid_ros.durability.sn_curve import SNCurve
@@ -206,6 +207,17 @@ def endurance_stresses(data):
     return tuple(out)
 
 
+@functools.lru_cache(maxsize=8)
+def stress_table(data) -> StressTable:
+    """
+    Return the StressTable of a RatingData, built once per process for equal data.
+
+    Its build takes about two seconds; the monitor's tooth safety and the damage model of
+    one rating file share it (RatingData is frozen: equal files give equal keys).
+    """
+    return StressTable.build(data)
+
+
 class DamageModel:
     """
     Damage per tooth load cycle for each mode, from a pinion tangential force.
@@ -216,7 +228,7 @@ class DamageModel:
 
     def __init__(self, data, below_endurance='haibach'):
         self.data = data
-        self.table = StressTable.build(data)
+        self.table = stress_table(data)
         ends = endurance_stresses(data)
         self.curves = tuple(
             SNCurve(Z_NT_POINTS if name.startswith('pitting') else Y_NT_POINTS, end,

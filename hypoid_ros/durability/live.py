@@ -35,7 +35,7 @@ import math
 from hypoid_ros.durability.accumulator import Accumulator
 from hypoid_ros.durability.bands import band_per_sample
 from hypoid_ros.durability.damage import MODE_NAMES
-from hypoid_ros.durability.state import PeriodicSaver, restore_state
+from hypoid_ros.durability.state import PeriodicSaver, restore_state, save_state
 from hypoid_ros.monitor.core import Level
 import numpy as np
 
@@ -60,11 +60,15 @@ class LiveDamage:
         monitor's surface (its critical speeds give the bands); :param state_file: the
         asset's state file (:func:`~hypoid_ros.durability.state.state_path`);
         :param save_period_s: seconds of the caller's clock between saves (> 0);
-        :param rate_window_s: window of the damage rate (s, > 0).
+        :param rate_window_s: window of the damage rate (s, > 0); :param background: write
+        the periodic saves on a thread of their own (the node: a save's fsync takes tens of
+        milliseconds, which would hold up the samples behind it). The state is taken when
+        the save is due; the write's outcome shows at the next tick; :meth:`finish` waits
+        for it and saves in the caller's thread.
     """
 
     def __init__(self, model, config, surface, state_file, asset_id, save_period_s,
-                 rate_window_s):
+                 rate_window_s, background=False):
         if not (rate_window_s > 0.0):
             raise ValueError(f'rate_window_s: {rate_window_s!r}: expected a number > 0 s')
         self.surface = surface
@@ -80,6 +84,9 @@ class LiveDamage:
                                    save_period_s)
         self.save_error = ''
         self.saves = 0
+        self.background = bool(background)
+        self._writer = None            # ThreadPoolExecutor of the background writes
+        self._writing = None           # the write in flight (a Future)
         self._pending = ([], [], [], [])
         self._history = deque()        # (t, damage [2, mode]) at the ticks in the window
         self._rate = np.zeros((2, len(MODE_NAMES)))
@@ -118,18 +125,57 @@ class LiveDamage:
         Flush, update the damage rate at ``now_s`` (s) and save when the period is due.
 
         A save that fails (disk full, read-only) is kept in :attr:`save_error` and retried
-        at the next tick; the accumulation goes on. Returns whether it saved.
+        at the next tick; the accumulation goes on. Returns whether it saved (in the
+        background mode: whether a save was started; its outcome is taken at a later tick).
         """
         self.flush()
         self._update_rate(now_s)
-        if self.save_error or self.saver.due(now_s):
+        self._collect(wait=False)
+        if self._writing is None and (self.save_error or self.saver.due(now_s)):
+            if self.background:
+                return self._save_in_background(now_s)
             return self._save(now_s)
         return False
 
     def finish(self, now_s=None):
         """Flush and save (at shutdown); return whether the save succeeded."""
         self.flush()
+        self.wait_saved()
+        if self._writer is not None:
+            self._writer.shutdown(wait=True)
+            self._writer = None
         return self._save(now_s)
+
+    def _save_in_background(self, now_s):
+        from concurrent.futures import ThreadPoolExecutor
+        if self._writer is None:
+            self._writer = ThreadPoolExecutor(max_workers=1,
+                                              thread_name_prefix='damage_state')
+        saver = self.saver
+        # The state as of now, as plain values: the accumulation goes on meanwhile.
+        payload = saver.snapshot()
+        self._writing = self._writer.submit(save_state, saver.path, saver.asset_id, payload)
+        saver.last_save = now_s
+        return True
+
+    def wait_saved(self):
+        """Wait for a background write in flight and take its outcome."""
+        self._collect(wait=True)
+
+    def _collect(self, wait):
+        """Take the outcome of the background write once it has ended (``wait``: wait)."""
+        writing = self._writing
+        if writing is None or not (wait or writing.done()):
+            return
+        self._writing = None
+        exc = writing.exception()
+        if exc is None:
+            self.save_error = ''
+            self.saves += 1
+        elif isinstance(exc, OSError):
+            self.save_error = f'{self.state_file}: {exc.strerror or exc}'
+        else:
+            raise exc
 
     def _save(self, now_s):
         try:

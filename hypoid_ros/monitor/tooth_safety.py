@@ -65,11 +65,11 @@ class ToothSafety:
     """
 
     def __init__(self, data, table=None):
-        from hypoid_ros.durability.damage import StressTable
+        from hypoid_ros.durability.damage import stress_table
         from hypoid_ros.rating.rate import prepare
         from hypoid_ros.rating.trace import Trace
         self.data = data
-        self.table = table if table is not None else StressTable.build(data)
+        self.table = table if table is not None else stress_table(data)
         prep = prepare(data, Trace())
         self.sigma_hp_mpa = float(min(prep.sigma_HP))
         self.sigma_fp_mpa = (float(prep.sigma_FP[0]), float(prep.sigma_FP[1]))

@@ -100,8 +100,10 @@ def _live_damage(node_config, surface):
     except OSError as exc:
         raise ConfigError('rating_path', rating_path,
                           f'a readable rating file ({exc.strerror or exc})') from None
+    # Periodic saves on a thread of their own: a save's fsync would hold up the samples.
     return LiveDamage(model, config, surface, path, asset_id,
-                      node_config.damage_save_period_s, node_config.damage_rate_window_s)
+                      node_config.damage_save_period_s, node_config.damage_rate_window_s,
+                      background=True)
 
 
 @functools.lru_cache(maxsize=4)

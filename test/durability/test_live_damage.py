@@ -69,9 +69,9 @@ def _joint_samples(name):
             np.array([torques[t] for t in times]))
 
 
-def _live(model, surface, path, save_period_s=1.0, rate_window_s=10.0):
+def _live(model, surface, path, save_period_s=1.0, rate_window_s=10.0, background=False):
     return LiveDamage(model, DurabilityConfig(), surface, path, ASSET, save_period_s,
-                      rate_window_s)
+                      rate_window_s, background)
 
 
 def _offline(model, surface, config, t, w, q):
@@ -184,6 +184,40 @@ def test_failing_saves_are_errors_and_retried(model, surface, tmp_path):
     blocker.unlink()
     assert live.tick(0.1)
     assert live.report()[0] == Level.OK and live.saves == 1
+
+
+def test_background_saves_hold_the_state_when_due_and_report_their_errors(
+        model, surface, tmp_path):
+    """As the node saves: on a thread of their own, the outcome at the next tick."""
+    blocker = tmp_path / 'blocked'
+    blocker.write_text('a file where the state directory should be')
+    path = state_path(str(blocker), ASSET)
+    live = _live(model, surface, path, save_period_s=100.0, background=True)
+    t, w, q, f = writer.stream(model, 0, 600)
+    for k in range(300):
+        live.add(t[k], w[k], q[k], f[k])
+    assert live.tick(t[299])                     # started; it fails on the thread
+    live.wait_saved()
+    assert live.report()[0] == Level.ERROR and live.saves == 0
+    blocker.unlink()
+    assert live.tick(t[299])                     # a failed save is retried at the next tick
+    for k in range(300, 600):
+        live.add(t[k], w[k], q[k], f[k])
+    live.wait_saved()
+    assert not live.tick(t[599])                 # not due again within the period
+    assert live.report()[0] == Level.OK and live.saves == 1
+    # The file holds the state of when the save was due, not of when it was written.
+    assert _restored_samples(path) == 300
+    # finish waits for the thread and saves everything.
+    assert live.finish(t[599])
+    assert live.saves == 2 and _restored_samples(path) == 600
+
+
+def _restored_samples(path):
+    from hypoid_ros.durability.state import restore_state
+    acc = Accumulator(writer.bundled_model(), DurabilityConfig())
+    assert restore_state(path, ASSET, check=acc.load_dict).status == 'restored'
+    return acc.totals['samples']
 
 
 def test_damage_rate_is_the_damage_added_over_the_window(model, surface, tmp_path):
