@@ -408,18 +408,6 @@ def band_half_width(critical: CriticalSpeed, zeta: float, multiple: float) -> fl
     return multiple * (zeta if own is None else own) * critical.speed_rad_s
 
 
-def of_flank_array(critical: CriticalSpeed, coast: Optional[np.ndarray]):
-    """
-    Whether ``critical`` counts for each sample: it belongs to the loaded flank's modes.
-
-    ``coast``: True where the coast flank is loaded (zero torque counts as drive); None
-    counts every critical for every sample. A critical of no flank counts for both.
-    """
-    if coast is None or critical.flank is None:
-        return True
-    return coast if critical.flank == FLANK_COAST else ~coast
-
-
 class Approach(NamedTuple):
     """A dangerous critical band the speed trend reaches, and when."""
 
@@ -802,7 +790,13 @@ def _ahead_pairs(speed_abs, rate, moving, widths, horizon_s):
 
 
 def _of_flank(critical: CriticalSpeed, coast: Optional[np.ndarray], idx: np.ndarray):
-    """Return the samples of ``idx`` for which ``critical`` counts (as of_flank_array)."""
+    """
+    Return the samples of ``idx`` for which ``critical`` counts.
+
+    It counts when it belongs to the loaded flank's modes. ``coast``: True where the coast
+    flank is loaded (zero torque counts as drive); None counts every critical for every
+    sample. A critical of no flank counts for both.
+    """
     if coast is None or critical.flank is None:
         return idx
     on_coast = coast[idx]
