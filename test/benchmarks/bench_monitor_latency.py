@@ -60,8 +60,10 @@ TORQUE_N_M = 120.0
 N_VALUES = 97
 # echo: a bare node; monitor: damage_enabled false; damage: the monitor as shipped.
 NAMES = ('echo', 'plain', 'monitor', 'damage')
-TARGET_RATIO = 1.25
-DAMAGE_TARGET_RATIO = 1.10
+# (label, numerator, denominator, target or None) of the p99 ratios printed.
+RATIOS = (('monitor / echo', 'monitor', 'echo', 1.25),
+          ('monitor with damage / without', 'damage', 'monitor', 1.10),
+          ('monitor / plain (the stress and amplitude criteria)', 'monitor', 'plain', None))
 
 
 class EchoNode(Node):
@@ -220,12 +222,14 @@ def _surface():
     return path, surface
 
 
-def _start(cmd, namespace):
+def _start(cmd, namespace, cpus=None):
     env = dict(os.environ)
     env['PYTHONPATH'] = os.pathsep.join(
         [os.getcwd()] + [p for p in [env.get('PYTHONPATH')] if p])
+    pin = None if cpus is None else (lambda: os.sched_setaffinity(0, cpus))
     return subprocess.Popen(cmd + ['-r', f'__ns:={namespace}'], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=pin)
 
 
 def _report(name, lat, sent, answered, cpu):
@@ -243,9 +247,16 @@ def main(argv=None):
                         help='unmeasured start of each round (s)')
     parser.add_argument('--rounds', type=int, default=3,
                         help='echo/monitor alternations sharing the measured time')
+    parser.add_argument('--nodes', type=lambda text: text.split(','), default=list(NAMES),
+                        help=f'comma-separated nodes to run, of {",".join(NAMES)}')
+    parser.add_argument('--pin', action=argparse.BooleanOptionalAction, default=True,
+                        help='node under test on a CPU of its own, the driver on the others')
     parser.add_argument('--echo-node', action='store_true', help=argparse.SUPPRESS)
     parser.add_argument('--plain-node', metavar='SURFACE', help=argparse.SUPPRESS)
     args, _ = parser.parse_known_args(argv)
+    unknown = set(args.nodes) - set(NAMES)
+    if unknown:
+        parser.error(f'--nodes: {",".join(sorted(unknown))}: expected some of {",".join(NAMES)}')
     if args.echo_node:
         return run_echo()
     if args.plain_node:
@@ -266,6 +277,11 @@ def main(argv=None):
             answers.append(kv)
         k += 1
 
+    node_cpus = None
+    if args.pin and len(os.sched_getaffinity(0)) >= 2:
+        cpus = sorted(os.sched_getaffinity(0))
+        node_cpus = {cpus[-1]}
+        os.sched_setaffinity(0, set(cpus[:-1]))
     rclpy.init()
     namespace = f'/bench_{os.getpid()}'
     driver = Driver(namespace)
@@ -292,14 +308,15 @@ def main(argv=None):
         ('monitor', monitor + ['-p', 'damage_enabled:=false'], answers),
         ('damage', monitor + ['-p', 'damage_enabled:=true'], answers),
     ]
+    runs = [run for run in runs if run[0] in args.nodes]
     per_round = []
     try:
-        # Echo and monitor alternate in rounds, so load from other processes on the machine
-        # falls on both alike.
-        for _ in range(args.rounds):
+        # The nodes alternate in rounds, in reverse order every other round, so that load
+        # from other processes and drift fall on all alike.
+        for k in range(args.rounds):
             p99 = {}
-            for name, cmd, expected in runs:
-                proc = _start(cmd, namespace)
+            for name, cmd, expected in (runs if k % 2 == 0 else runs[::-1]):
+                proc = _start(cmd, namespace, node_cpus)
                 try:
                     if not driver.wait_matched():
                         raise RuntimeError(f'{name} did not come up: {proc.stderr.read()}')
@@ -316,8 +333,7 @@ def main(argv=None):
                 p99[name] = _percentile(lat, 99)
                 # Let the graph forget the node before the next one starts.
                 time.sleep(1.0)
-            per_round.append((p99['monitor'] / p99['echo'], p99['damage'] / p99['monitor'],
-                              p99['monitor'] / p99['plain']))
+            per_round.append(p99)
     finally:
         executor.shutdown()
         spinner.join(timeout=5.0)
@@ -325,26 +341,24 @@ def main(argv=None):
         rclpy.try_shutdown()
     for name in results:
         lat, sent, answered, cpus = results[name]
-        results[name] = (sorted(lat), sent, answered, sum(cpus) / len(cpus))
+        results[name] = (sorted(lat), sent, answered, sum(cpus) / max(1, len(cpus)))
 
-    print(f'input {args.rate:g} Hz speed + torque, {args.seconds:g} s measured, '
-          f'{os.cpu_count()} CPUs')
-    for name in NAMES:
+    print(f'input {args.rate:g} Hz speed + torque, {args.seconds:g} s measured in '
+          f'{args.rounds} rounds, {os.cpu_count()} CPUs, node under test '
+          f'{"on CPU " + str(min(node_cpus)) + " of its own" if node_cpus else "not pinned"}')
+    for name in args.nodes:
         _report(name, *results[name])
-    p99_echo = _percentile(results['echo'][0], 99)
-    p99_monitor = _percentile(results['monitor'][0], 99)
-    ratio = p99_monitor / p99_echo
-    verdict = 'meets' if ratio <= TARGET_RATIO else 'misses'
-    print(f'p99 monitor / echo = {ratio:.2f} ({verdict} the <= {TARGET_RATIO:g} target); '
-          f'per round: {", ".join(f"{r[0]:.2f}" for r in per_round)}')
-    damage_ratio = _percentile(results['damage'][0], 99) / p99_monitor
-    verdict = 'meets' if damage_ratio <= DAMAGE_TARGET_RATIO else 'misses'
-    print(f'p99 monitor with damage / without = {damage_ratio:.2f} ({verdict} the <= '
-          f'{DAMAGE_TARGET_RATIO:g} target); per round: '
-          f'{", ".join(f"{r[1]:.2f}" for r in per_round)}')
-    print(f'p99 monitor / plain (the stress and amplitude criteria) = '
-          f'{p99_monitor / _percentile(results["plain"][0], 99):.2f}; per round: '
-          f'{", ".join(f"{r[2]:.2f}" for r in per_round)}')
+    for label, num, den, target in RATIOS:
+        if num not in args.nodes or den not in args.nodes:
+            continue
+        pooled = _percentile(results[num][0], 99) / _percentile(results[den][0], 99)
+        rounds = sorted(r[num] / r[den] for r in per_round)
+        median = rounds[len(rounds) // 2] if len(rounds) % 2 else 0.5 * (
+            rounds[len(rounds) // 2 - 1] + rounds[len(rounds) // 2])
+        verdict = '' if target is None else (
+            f' ({"meets" if pooled <= target else "misses"} the <= {target:g} target)')
+        print(f'p99 {label} = {pooled:.2f}{verdict}; median of rounds {median:.2f}; '
+              f'per round: {", ".join(f"{r[num] / r[den]:.2f}" for r in per_round)}')
     return 0
 
 
