@@ -38,11 +38,15 @@ def band_per_sample(surface, speeds_rad_s):
 
     :param speeds_rad_s: pinion speeds (rad/s, NaN where not known: no band).
     """
+    return band_index(surface, speeds_rad_s), band_names(surface)
+
+
+def band_index(surface, speeds_rad_s):
+    """Return the band index per sample (-1 outside every band), without the names."""
     speeds_rad_s = np.asarray(speeds_rad_s, dtype=float)
     criticals = surface.critical_speeds
-    names = band_names(surface)
     if not criticals:
-        return np.full(speeds_rad_s.size, NO_BAND), names
+        return np.full(speeds_rad_s.size, NO_BAND)
     w = np.abs(np.where(np.isfinite(speeds_rad_s), speeds_rad_s, 0.0))
     speeds = np.array([c.speed_rad_s for c in criticals])      # sorted by the surface
     upper = np.clip(np.searchsorted(speeds, w), 1, speeds.size - 1) if speeds.size > 1 else (
@@ -51,4 +55,4 @@ def band_per_sample(surface, speeds_rad_s):
     nearest = np.where(np.abs(speeds[upper] - w) < np.abs(w - speeds[lower]), upper, lower)
     omega = speeds[nearest]
     inside = np.abs(w - omega) <= surface.zeta * omega
-    return np.where(inside, nearest, NO_BAND), names
+    return np.where(inside, nearest, NO_BAND)

@@ -15,10 +15,11 @@
 """
 Live damage accumulation for the monitor node, docs/durability.md section 6.1 (no ROS).
 
-The node hands every output sample of the monitor core to :meth:`LiveDamage.add` (a list
-append: the per-sample cost stays tiny); its timer calls :meth:`LiveDamage.tick`, which
-feeds the samples gathered since the last tick to the one :class:`Accumulator` as a block,
-with their critical bands from :func:`hypoid_ros.durability.bands.band_per_sample`, and
+The node hands every output sample of the monitor core to :meth:`LiveDamage.add` (one
+tuple appended to a list: the per-sample cost stays tiny); its timer calls
+:meth:`LiveDamage.tick`, which feeds the samples gathered since the last tick to the one
+:class:`Accumulator` as a block,
+with their critical bands from :func:`hypoid_ros.durability.bands.band_index`, and
 saves the state every save period. The accumulator keeps the last sample and the rainflow
 residue across blocks, so the live sums over a stream equal one offline pass over it (to
 rounding), whatever the block boundaries.
@@ -30,10 +31,9 @@ reported (:attr:`LiveDamage.restore`), never silently replaced.
 """
 
 from collections import deque
-import math
 
 from hypoid_ros.durability.accumulator import Accumulator
-from hypoid_ros.durability.bands import band_per_sample
+from hypoid_ros.durability.bands import band_index
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.durability.state import PeriodicSaver, restore_state, save_state
 from hypoid_ros.monitor.core import Level
@@ -45,10 +45,6 @@ QUANTITIES = ('damage_dynamic', 'damage_kv1', 'rate_dynamic_per_h', 'rate_kv1_pe
 # Diagnostics labels of the modes.
 MODE_LABELS = dict(zip(MODE_NAMES, ('pitting pinion', 'pitting wheel', 'bending pinion',
                                     'bending wheel')))
-
-
-def _value(x):
-    return math.nan if x is None else float(x)
 
 
 class LiveDamage:
@@ -87,7 +83,7 @@ class LiveDamage:
         self.background = bool(background)
         self._writer = None            # ThreadPoolExecutor of the background writes
         self._writing = None           # the write in flight (a Future)
-        self._pending = ([], [], [], [])
+        self._pending = []             # (t, speed, torque, peak force) since the flush
         self._history = deque()        # (t, damage [2, mode]) at the ticks in the window
         self._rate = np.zeros((2, len(MODE_NAMES)))
 
@@ -99,19 +95,16 @@ class LiveDamage:
         peak force the surface's (None where it gives none), as the offline analysis
         records them.
         """
-        t, w, q, f = self._pending
-        t.append(t_s)
-        w.append(_value(speed_rad_s))
-        q.append(_value(torque_n_m))
-        f.append(_value(peak_force_n))
+        self._pending.append((t_s, speed_rad_s, torque_n_m, peak_force_n))
 
     def flush(self):
         """Accumulate the samples taken since the last flush; return how many."""
-        pending, self._pending = self._pending, ([], [], [], [])
-        n = len(pending[0])
+        pending, self._pending = self._pending, []
+        n = len(pending)
         if n:
-            t, w, q, f = (np.array(a, dtype=float) for a in pending)
-            band, _ = band_per_sample(self.surface, w)
+            # One conversion for the block; None (not defined) becomes NaN.
+            t, w, q, f = np.array(pending, dtype=float).T
+            band = band_index(self.surface, w)
             self.accumulator.update(t, w, q, f, band)
         return n
 

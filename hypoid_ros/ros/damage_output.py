@@ -18,9 +18,9 @@ The monitor node's live fatigue damage: spectrum and Miner sums per asset, persi
 Wraps :class:`hypoid_ros.durability.live.LiveDamage` (the accumulation shared with the
 offline ``durability`` tool) for the node. Every output sample of the monitor core is
 taken (:meth:`DamageOutput.add`, a list append); the node's timer flushes them into the
-accumulator as a block, updates the damage rate, saves the state every
-``damage_save_period_s`` of the node clock, and with each /diagnostics (the flush runs once
-per ``diagnostics_period_s``) also publishes:
+accumulator as a block at its ticks (every 0.1 s at most), updates the damage rate, saves
+the state every ``damage_save_period_s`` of the node clock, and with each /diagnostics
+also publishes (the values as of the last flush, at most one tick old):
 
 - ``fatigue_damage`` (std_msgs/Float64MultiArray): 4 x 4 values, row-major; rows
   ``damage_dynamic``, ``damage_kv1`` (Miner sums, dynamic mesh force and K_v = 1),
@@ -49,6 +49,7 @@ from hypoid_ros.durability.state import AssetIdError, state_path
 from hypoid_ros.errors import ConfigError
 from hypoid_ros.monitor.core import DiagnosticReport
 from hypoid_ros.ros import diagnostics as diag
+from hypoid_ros.ros.graph_check import NO_PUBLISHER_EVENTS
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
@@ -138,7 +139,10 @@ class DamageOutput:
         self._msg = Float64MultiArray()
         self._msg.layout.dim = damage_layout()
         self._logged_error = ''
-        self.publisher = node.create_publisher(Float64MultiArray, TOPIC, DAMAGE_QOS)
+        self._flushed_last = False
+        # No default QoS event handlers: the node's graph check reports what they would.
+        self.publisher = node.create_publisher(Float64MultiArray, TOPIC, DAMAGE_QOS,
+                                               event_callbacks=NO_PUBLISHER_EVENTS)
         restore = self.live.restore
         logger = node.get_logger()
         if restore.status == 'corrupt':
@@ -159,18 +163,25 @@ class DamageOutput:
 
     def tick(self, t_ns: int, diagnostics_due: bool) -> None:
         """
-        At the node's timer: once per diagnostics period, accumulate, save when due, publish.
+        At the node's timer: accumulate, save when due; once per diagnostics period, publish.
 
-        Flushing once per diagnostics period rather than at every tick keeps the cost of a
-        block (about a millisecond, mostly per call) off most ticks; the state is saved at
-        the first flush at least ``damage_save_period_s`` after the last save.
+        A block is accumulated at every tick but a diagnostics tick that follows one which
+        accumulated: that tick publishes the values of the previous one and leaves its
+        samples to the next. A block costs about half a millisecond, mostly per call, and
+        the diagnostics about as much; apart, they never hold up the same input samples
+        together. At most two ticks' samples wait.
         """
-        if self.live is None or not diagnostics_due:
+        if self.live is None:
             return
-        with self._lock:
-            self.live.tick(t_ns * 1e-9)
-        self._log_save_error()
-        self._publish(t_ns)
+        if diagnostics_due and self._flushed_last:
+            self._flushed_last = False
+        else:
+            with self._lock:
+                self.live.tick(t_ns * 1e-9)
+            self._log_save_error()
+            self._flushed_last = True
+        if diagnostics_due:
+            self._publish(t_ns)
 
     def finish(self) -> None:
         """Accumulate what is left, save and publish the final values (at shutdown)."""

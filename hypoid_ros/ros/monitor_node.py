@@ -43,7 +43,9 @@ Topics (relative names, so namespaces and remapping apply):
 
 Inputs come from raw subscriptions: each message is deserialized once for the monitor and
 its CDR bytes are recorded as received; outputs are serialized once and the same bytes are
-published and recorded. Recording (on by default) writes a rosbag2 bag folder per run under
+published and recorded. Peers that never match (another type, incompatible QoS) are
+logged once from the ROS graph (hypoid_ros/ros/graph_check.py) rather than by rclpy's
+default event handlers, which cost every executor wake-up. Recording (on by default) writes a rosbag2 bag folder per run under
 ``mcap_directory`` (empty: ``$ROS_HOME/hypoid_ros/mcap``). The first SIGINT, SIGTERM or
 SIGHUP ends the node; further signals are ignored until the bag is finished (exit 0).
 
@@ -69,11 +71,10 @@ from hypoid_ros.monitor.tooth_safety import load_tooth_safety, RatingLoadError
 from hypoid_ros.ros import diagnostics as diag
 from hypoid_ros.ros import ros_args
 from hypoid_ros.ros.damage_output import DamageOutput
+from hypoid_ros.ros.graph_check import GraphCheck, NO_PUBLISHER_EVENTS, NO_SUBSCRIPTION_EVENTS
 from hypoid_ros.ros.node_config import INPUT_MODE_JOINT_STATE, INPUT_QOS_RELIABLE, NodeConfig
 from hypoid_ros.ros.parameters import declare_config, split_updates
 from hypoid_ros.ros.params_file import is_builtin, MONITOR_NODE_NAME
-from hypoid_ros.ros.ros2msg_schema import type_name
-from hypoid_ros.ros.topic_types import type_mismatch
 from hypoid_ros.surface.location import load_configured_surface, surface_files, SurfaceLoadError
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
@@ -185,13 +186,11 @@ class MonitorNode(Node):
         self.stamp_reason = ''
         self.undecodable = 0
 
-        self._kv_pub = self.create_publisher(Float64, 'dynamic_load_factor', OUTPUT_QOS)
-        self._force_pub = self.create_publisher(Float64, 'dynamic_mesh_force', OUTPUT_QOS)
-        self._vector_pub = self.create_publisher(
-            Vector3Stamped, 'pinion_mesh_force', OUTPUT_QOS)
-        self._warning_pub = self.create_publisher(
-            DiagnosticStatus, 'resonance_warning', WARNING_QOS)
-        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
+        self._kv_pub = self._publisher(Float64, 'dynamic_load_factor', OUTPUT_QOS)
+        self._force_pub = self._publisher(Float64, 'dynamic_mesh_force', OUTPUT_QOS)
+        self._vector_pub = self._publisher(Vector3Stamped, 'pinion_mesh_force', OUTPUT_QOS)
+        self._warning_pub = self._publisher(DiagnosticStatus, 'resonance_warning', WARNING_QOS)
+        self._diag_pub = self._publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
         self._damage = DamageOutput(self)
 
         # Raw subscriptions: the CDR bytes as received, decoded once here and recorded as
@@ -200,16 +199,16 @@ class MonitorNode(Node):
         if self.node_config.input_mode == INPUT_MODE_JOINT_STATE:
             self._joint_sub = self.create_subscription(
                 JointState, 'joint_states', self._draining(self._on_joint_state),
-                self._input_qos(), raw=True)
+                self._input_qos(), raw=True, event_callbacks=NO_SUBSCRIPTION_EVENTS)
             subs.append(('joint_states', self._joint_sub))
             self._drain_order = ((self._joint_sub, self._on_joint_state),)
         else:
             self._speed_sub = self.create_subscription(
                 Float64, 'pinion_speed', self._draining(self._on_speed), self._input_qos(),
-                raw=True)
+                raw=True, event_callbacks=NO_SUBSCRIPTION_EVENTS)
             self._torque_sub = self.create_subscription(
                 Float64, 'pinion_torque', self._draining(self._on_torque), self._input_qos(),
-                raw=True)
+                raw=True, event_callbacks=NO_SUBSCRIPTION_EVENTS)
             subs += [('pinion_speed', self._speed_sub), ('pinion_torque', self._torque_sub)]
             # A torque before the speed it goes with, as publishers usually send them.
             self._drain_order = ((self._torque_sub, self._on_torque),
@@ -218,9 +217,12 @@ class MonitorNode(Node):
         # Rate and loss per input topic (publisher sequence gaps), on /diagnostics.
         self._input_loss = {name: InputLoss(self.node_config.input_rate_window_s)
                             for name, _ in subs}
-        self._input_subs = [sub for _, sub in subs]
-        # Input topic -> the type mismatch last logged (None: none).
-        self._type_mismatch = {}
+        # Peers that can never match (type, QoS), one topic per tick (graph_check.py).
+        self._graph_check = GraphCheck(
+            self, [sub for _, sub in subs],
+            [self._kv_pub, self._force_pub, self._vector_pub, self._warning_pub,
+             self._diag_pub] + [pub for _, pub in self._damage.endpoints()],
+            lambda line: self.get_logger().error(line))
         # Input topic -> graph look-ups left for its publishers' offered QoS.
         self._qos_lookups = {}
         if self.node_config.mcap_enabled:
@@ -241,6 +243,10 @@ class MonitorNode(Node):
         inputs = ', '.join(s.topic_name for _, s in subs)
         self.get_logger().info(f'monitoring {inputs} ({mode}); K_v warn/error at '
                                f'{self.monitor_config.kv_warn:g}/{self.monitor_config.kv_error:g}')
+
+    def _publisher(self, msg_type, topic, qos):
+        # No default QoS event handlers: _graph_check reports what they would.
+        return self.create_publisher(msg_type, topic, qos, event_callbacks=NO_PUBLISHER_EVENTS)
 
     def _warn_unknown_overrides(self) -> None:
         # A misspelt key in a params file is otherwise ignored without a word. Only a
@@ -521,18 +527,8 @@ class MonitorNode(Node):
             self._check_recorder()
         self._damage.tick(t_ns, send)
         if send:
-            self._check_input_types()
             self._publish_diagnostics(report, now, t_ns)
-
-    def _check_input_types(self) -> None:
-        """Log once when an input topic is offered only in another type (never matched)."""
-        for sub in self._input_subs:
-            topic = sub.topic_name
-            text = type_mismatch(topic, type_name(sub.msg_type), [
-                p.topic_type for p in self.get_publishers_info_by_topic(topic)])
-            if text is not None and text != self._type_mismatch.get(topic):
-                self.get_logger().error(text)
-            self._type_mismatch[topic] = text
+        self._graph_check.step()
 
     def _publish_diagnostics(self, report, now, t_ns: int) -> None:
         hardware_id = self.node_config.hardware_id

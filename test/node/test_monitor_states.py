@@ -102,3 +102,41 @@ def test_input_offered_in_another_type_is_logged_once(
     # The torque topic, offered in its own type, is not named.
     assert not any(h.node._torque_sub.topic_name in text for _, text in lines.snapshot()
                    if 'never matches' in text)
+
+
+def test_subscriber_with_incompatible_qos_is_logged_once(
+        harness_factory, namespace, other_participant):
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Float64
+    h = harness_factory()
+    # The node's endpoints carry no default QoS event handlers (waitables at every
+    # wake-up); the graph check reports instead.
+    node = h.node
+    for endpoint in [node._kv_pub, node._diag_pub, node._speed_sub, node._torque_sub,
+                     node._damage.publisher]:
+        assert endpoint is None or endpoint.event_handlers == [], endpoint.topic_name
+    lines = _Lines()
+    node.get_logger = lambda: lines
+    # A subscriber asking for transient local durability of a volatile output never
+    # matches.
+    other_participant('latched_view', namespace).create_subscription(
+        Float64, 'dynamic_load_factor', lambda msg: None,
+        QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                   durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    topic = node._kv_pub.topic_name
+
+    def logged():
+        return [text for level, text in lines.snapshot()
+                if level == 'error' and text.startswith(f'{topic}: QoS incompatible')]
+    got = h.wait_for(logged)
+    assert got, lines.snapshot()
+    assert f'{namespace}/latched_view' in got[0] and 'transient local' in got[0], got
+    # Once: the next rounds over every endpoint find the same and say nothing more.
+    diagnostics = len(h.probe.snapshot('diagnostics'))
+    assert h.wait_for(lambda: len(h.probe.snapshot('diagnostics')) >= diagnostics + 3)
+    assert len(logged()) == 1
+    # The probe's own subscribers match: no other topic of the namespace is named
+    # (/diagnostics is shared with whatever else runs in the domain).
+    others = [text for level, text in lines.snapshot()
+              if level == 'error' and text.startswith(namespace) and not text.startswith(topic)]
+    assert not others, others
