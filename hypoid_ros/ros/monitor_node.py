@@ -45,8 +45,9 @@ Inputs come from raw subscriptions: each message is deserialized once for the mo
 its CDR bytes are recorded as received; outputs are serialized once and the same bytes are
 published and recorded. Peers that never match (another type, incompatible QoS) are
 logged once from the ROS graph (hypoid_ros/ros/graph_check.py) rather than by rclpy's
-default event handlers, which cost every executor wake-up. Recording (on by default) writes a rosbag2 bag folder per run under
-``mcap_directory`` (empty: ``$ROS_HOME/hypoid_ros/mcap``). The first SIGINT, SIGTERM or
+default event handlers, which cost every executor wake-up. Recording (on by default)
+writes a rosbag2 bag folder per run under ``mcap_directory`` (empty:
+``$ROS_HOME/hypoid_ros/mcap``). The first SIGINT, SIGTERM or
 SIGHUP ends the node; further signals are ignored until the bag is finished (exit 0).
 
 Run: ``ros2 run hypoid_ros monitor --ros-args --params-file config/monitor.yaml``.
