@@ -17,10 +17,10 @@ The monitor node's live fatigue damage: spectrum and Miner sums per asset, persi
 
 Wraps :class:`hypoid_ros.durability.live.LiveDamage` (the accumulation shared with the
 offline ``durability`` tool) for the node. Every output sample of the monitor core is
-taken (:meth:`DamageOutput.add`, a list append); the node's timer flushes them into the
-accumulator as a block at its ticks (every 0.1 s at most), updates the damage rate, saves
-the state every ``damage_save_period_s`` of the node clock, and with each /diagnostics
-also publishes (the values as of the last flush, at most one tick old):
+taken (:meth:`DamageOutput.add`, a list append); once per ``diagnostics_period_s``, at the
+tick after the diagnostics, the node's timer flushes them into the accumulator as a block,
+updates the damage rate and saves the state every ``damage_save_period_s`` of the node
+clock; with each /diagnostics it also publishes (the values as of the last flush):
 
 - ``fatigue_damage`` (std_msgs/Float64MultiArray): 4 x 4 values, row-major; rows
   ``damage_dynamic``, ``damage_kv1`` (Miner sums, dynamic mesh force and K_v = 1),
@@ -41,6 +41,7 @@ moved aside (``*.corrupt-<n>``), logged and reported WARN on /diagnostics for th
 import functools
 import os
 import threading
+from typing import NamedTuple
 
 from hypoid_ros.durability.config import DurabilityConfigError, load_durability_config
 from hypoid_ros.durability.damage import DamageModel, MODE_NAMES
@@ -51,6 +52,7 @@ from hypoid_ros.monitor.core import DiagnosticReport
 from hypoid_ros.ros import diagnostics as diag
 from hypoid_ros.ros.graph_check import NO_PUBLISHER_EVENTS
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 TOPIC = 'fatigue_damage'
@@ -119,6 +121,13 @@ def _damage_model(path, mtime_ns, size, below_endurance):
     return DamageModel(load_rating_data(path), below_endurance)
 
 
+class _Latest(NamedTuple):
+    """The values of the last flush as the node publishes them."""
+
+    data: bytes                     # fatigue_damage, serialized
+    status: object                  # the /diagnostics DiagnosticStatus
+
+
 class DamageOutput:
     """The node's damage publisher, diagnostics status and persistence (or nothing)."""
 
@@ -139,7 +148,8 @@ class DamageOutput:
         self._msg = Float64MultiArray()
         self._msg.layout.dim = damage_layout()
         self._logged_error = ''
-        self._flushed_last = False
+        self._periods_unflushed = 0
+        self._latest = self._values()
         # No default QoS event handlers: the node's graph check reports what they would.
         self.publisher = node.create_publisher(Float64MultiArray, TOPIC, DAMAGE_QOS,
                                                event_callbacks=NO_PUBLISHER_EVENTS)
@@ -163,23 +173,26 @@ class DamageOutput:
 
     def tick(self, t_ns: int, diagnostics_due: bool) -> None:
         """
-        At the node's timer: accumulate, save when due; once per diagnostics period, publish.
+        At the node's timer: accumulate once per diagnostics period, save when due, publish.
 
-        A block is accumulated at every tick but a diagnostics tick that follows one which
-        accumulated: that tick publishes the values of the previous one and leaves its
-        samples to the next. A block costs about half a millisecond, mostly per call, and
-        the diagnostics about as much; apart, they never hold up the same input samples
-        together. At most two ticks' samples wait.
+        The samples of a period go as one block at the first tick after its diagnostics
+        tick, not at that tick itself: the block (about a millisecond, mostly per call) and
+        the /diagnostics never hold up the input samples behind them together. A
+        diagnostics tick publishes the values of the last block (at most a period and a
+        tick behind), prepared when the block was accumulated: the status built, the
+        message serialized. Where every tick is a diagnostics tick, every other one
+        accumulates.
         """
         if self.live is None:
             return
-        if diagnostics_due and self._flushed_last:
-            self._flushed_last = False
-        else:
+        if diagnostics_due:
+            self._periods_unflushed += 1
+        if self._periods_unflushed >= (2 if diagnostics_due else 1):
             with self._lock:
                 self.live.tick(t_ns * 1e-9)
+                self._latest = self._values()
             self._log_save_error()
-            self._flushed_last = True
+            self._periods_unflushed = 0
         if diagnostics_due:
             self._publish(t_ns)
 
@@ -190,6 +203,7 @@ class DamageOutput:
         t_ns = self.node.get_clock().now().nanoseconds
         with self._lock:
             saved = self.live.finish(t_ns * 1e-9)
+            self._latest = self._values()
         logger = self.node.get_logger()
         if saved:
             logger.info(f'fatigue damage state saved to {self.live.state_file}')
@@ -198,10 +212,16 @@ class DamageOutput:
         self._publish(t_ns)
         self.live = None
 
+    def _values(self) -> '_Latest':
+        live = self.live
+        self._msg.data = live.vector()
+        level, message, values = live.report()
+        status = diag.report_status(self._status_name, self.node.node_config.hardware_id,
+                                    DiagnosticReport(level, message, (), values))
+        return _Latest(serialize_message(self._msg), status)
+
     def _publish(self, t_ns: int) -> None:
-        with self._lock:
-            self._msg.data = self.live.vector()
-        self.node._publish(TOPIC, self.publisher, self._msg, t_ns)
+        self.node._publish_bytes(TOPIC, self.publisher, self._latest.data, t_ns)
 
     def _log_save_error(self) -> None:
         # Once when saving starts failing and once when it works again.
@@ -216,11 +236,8 @@ class DamageOutput:
                                         f'{self.live.state_file}')
         self._logged_error = error
 
-    def statuses(self, hardware_id: str) -> list:
+    def statuses(self) -> list:
         """Return the damage status for /diagnostics in a list (empty when the damage is off)."""
         if self.live is None:
             return []
-        with self._lock:
-            level, message, values = self.live.report()
-        return [diag.report_status(self._status_name, hardware_id,
-                                   DiagnosticReport(level, message, (), values))]
+        return [self._latest.status]

@@ -96,6 +96,10 @@ TICK_PERIOD_S = 0.1
 # Graph look-ups for the publishers' QoS of an input topic before the subscription's is kept.
 QOS_LOOKUPS = 20
 
+# The node process's GIL switch interval (Python's default: 5 ms). The MCAP recorder's
+# writer thread holds the GIL while it encodes a chunk; the executor thread, woken by an
+# input sample, gets the GIL within this interval instead of up to 5 ms later.
+SWITCH_INTERVAL_S = 2e-5
 # Input samples taken per executor wake-up at most (see MonitorNode._drain).
 DRAIN_LIMIT = 200
 # Queue of a reliable input subscription: a second of samples at 1 kHz.
@@ -557,7 +561,7 @@ class MonitorNode(Node):
             stats = self._recorder.stats if self._recorder is not None else None
             statuses.append(diag.recorder_status(
                 self._recorder_status_name, hardware_id, stats, self._recorder_failure))
-        statuses += self._damage.statuses(hardware_id)
+        statuses += self._damage.statuses()
         msg = diag.diagnostic_array(now.to_msg(), statuses)
         self._publish('/diagnostics', self._diag_pub, msg, t_ns)
 
@@ -658,6 +662,7 @@ def run(args=None, *, surface=None) -> int:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
     except (ros_args.RosArgsError, RuntimeError) as exc:
         return fail('monitor', f'--ros-args: {ros_args.describe_rcl_error(exc)}', USAGE)
+    sys.setswitchinterval(SWITCH_INTERVAL_S)
     node = None
     code = 0
     try:

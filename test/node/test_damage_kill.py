@@ -21,7 +21,7 @@ states one at a time, each only after the node has answered the previous one, so
 sample stamped before a clock value has been taken when the node's timer sees that value:
 what a save holds follows from the test's clock, not from how fast the machine is. After
 the kill the state file must hold every sample up to at most one save interval (plus the
-two timer ticks a flush can wait and one sample) before the last one
+diagnostics period the flush runs at, one timer tick and one sample) before the last one
 answered; a restarted node restores it, takes more samples, and its state at SIGINT equals
 one offline accumulation of the samples it kept and the new ones (1e-9).
 """
@@ -206,7 +206,7 @@ def test_sigkill_loses_at_most_one_interval_and_the_restart_resumes(tmp_path):
         assert 0 < kept <= sent
         assert saved.last[0] == (T0_NS + (kept - 1) * DT_NS) * 1e-9
         lost_s = last_answered_s - saved.last[0]
-        bound_s = SAVE_PERIOD_S + 2 * TICK_PERIOD_S + 2 * DT_NS * 1e-9
+        bound_s = SAVE_PERIOD_S + DIAGNOSTICS_PERIOD_S + TICK_PERIOD_S + 2 * DT_NS * 1e-9
         assert lost_s <= bound_s, (lost_s, bound_s)
         # The restarted node resumes from the file and goes on.
         second = _start(state_dir)
