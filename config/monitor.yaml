@@ -113,6 +113,8 @@
     damage_state_directory: ''
     # Save period [s] of the node clock (also saved at shutdown).
     damage_save_period_s: 5.0
+    # The samples are accumulated as one block every this many s of the node clock.
+    damage_flush_period_s: 1.0
     # Damage rate (per hour) over this window [s] of the node clock.
     damage_rate_window_s: 60.0
     # ISO 10300 rating data of the gear pair (tooth stress alerts and the damage's S-N

@@ -17,10 +17,10 @@ The monitor node's live fatigue damage: spectrum and Miner sums per asset, persi
 
 Wraps :class:`hypoid_ros.durability.live.LiveDamage` (the accumulation shared with the
 offline ``durability`` tool) for the node. Every output sample of the monitor core is
-taken (:meth:`DamageOutput.add`, a list append); once per ``diagnostics_period_s``, at the
-tick after the diagnostics, the node's timer flushes them into the accumulator as a block,
-updates the damage rate and saves the state every ``damage_save_period_s`` of the node
-clock; with each /diagnostics it also publishes (the values as of the last flush):
+taken (:meth:`DamageOutput.add`, a list append); every ``damage_flush_period_s`` of the
+node clock (not at a diagnostics tick) the node's timer flushes them into the accumulator
+as a block, updates the damage rate and saves the state every ``damage_save_period_s``;
+with each /diagnostics it also publishes (the values as of the last flush):
 
 - ``fatigue_damage`` (std_msgs/Float64MultiArray): 4 x 4 values, row-major; rows
   ``damage_dynamic``, ``damage_kv1`` (Miner sums, dynamic mesh force and K_v = 1),
@@ -148,7 +148,9 @@ class DamageOutput:
         self._msg = Float64MultiArray()
         self._msg.layout.dim = damage_layout()
         self._logged_error = ''
-        self._periods_unflushed = 0
+        self._flush_period_s = node.node_config.damage_flush_period_s
+        self._last_flush_s = None
+        self._deferred = False
         self._latest = self._values()
         # No default QoS event handlers: the node's graph check reports what they would.
         self.publisher = node.create_publisher(Float64MultiArray, TOPIC, DAMAGE_QOS,
@@ -173,26 +175,32 @@ class DamageOutput:
 
     def tick(self, t_ns: int, diagnostics_due: bool) -> None:
         """
-        At the node's timer: accumulate once per diagnostics period, save when due, publish.
+        At the node's timer: accumulate every ``damage_flush_period_s``; publish when due.
 
-        The samples of a period go as one block at the first tick after its diagnostics
-        tick, not at that tick itself: the block (about a millisecond, mostly per call) and
-        the /diagnostics never hold up the input samples behind them together. A
-        diagnostics tick publishes the values of the last block (at most a period and a
-        tick behind), prepared when the block was accumulated: the status built, the
-        message serialized. Where every tick is a diagnostics tick, every other one
-        accumulates.
+        The samples taken go as one block: a block costs about a millisecond in the node,
+        mostly per call, during which the input samples behind it wait, so a few long
+        blocks hold up fewer of them than many short ones. A block due at a diagnostics
+        tick waits for the next tick (unless it already waited one), so that it and the
+        /diagnostics never hold up the same samples together. The values a diagnostics
+        tick publishes are prepared when the block is accumulated (the status built, the
+        message serialized). The state is saved at a block when ``damage_save_period_s``
+        has passed since the last save.
         """
         if self.live is None:
             return
-        if diagnostics_due:
-            self._periods_unflushed += 1
-        if self._periods_unflushed >= (2 if diagnostics_due else 1):
+        now_s = t_ns * 1e-9
+        last = self._last_flush_s
+        # Due after the period, and when the clock went back (a replay started again).
+        due = last is None or not (0.0 <= now_s - last < self._flush_period_s)
+        if due and diagnostics_due and not self._deferred:
+            self._deferred = True
+        elif due:
             with self._lock:
-                self.live.tick(t_ns * 1e-9)
+                self.live.tick(now_s)
                 self._latest = self._values()
             self._log_save_error()
-            self._periods_unflushed = 0
+            self._last_flush_s = now_s
+            self._deferred = False
         if diagnostics_due:
             self._publish(t_ns)
 

@@ -53,6 +53,7 @@ SIGHUP ends the node; further signals are ignored until the bag is finished (exi
 Run: ``ros2 run hypoid_ros monitor --ros-args --params-file config/monitor.yaml``.
 """
 
+import gc
 import math
 import os
 import signal
@@ -667,6 +668,10 @@ def run(args=None, *, surface=None) -> int:
     code = 0
     try:
         node = MonitorNode(surface=surface)
+        # What start-up built (surface, rating stress table, modules: some 10^5 objects)
+        # lives as long as the node: out of the collector's passes, a full collection
+        # takes a few milliseconds instead of 60-80 ms with the input samples waiting.
+        gc.freeze()
         _spin_until_shutdown(node)
     except ExternalShutdownException:
         pass

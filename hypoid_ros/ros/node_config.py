@@ -141,6 +141,10 @@ class NodeConfig(ValidatedConfig):
         5.0, 'Period [s] of the node clock between saves of the damage state (also saved at '
         'shutdown; a killed node loses at most this much)', low=0.1, high=3600.0,
         read_only=True)
+    damage_flush_period_s: float = config_param(
+        1.0, 'Period [s] of the node clock between accumulations of the samples taken, as '
+        'one block each (a block costs about a millisecond whatever its length; the input '
+        'samples behind it wait)', low=0.1, high=60.0, read_only=True)
     damage_rate_window_s: float = config_param(
         60.0, 'Window [s] of the node clock over which the damage rate (per hour) is taken',
         low=1.0, high=1e6, read_only=True)

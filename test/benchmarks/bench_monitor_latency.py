@@ -42,6 +42,7 @@ ROS_DOMAIN_ID (and AMENT_PREFIX_PATH, PYTHONPATH=. as for the tests):
 """
 
 import argparse
+import gc
 import os
 import shutil
 import subprocess
@@ -251,6 +252,8 @@ def main(argv=None):
                         help=f'comma-separated nodes to run, of {",".join(NAMES)}')
     parser.add_argument('--pin', action=argparse.BooleanOptionalAction, default=True,
                         help='node under test on a CPU of its own, the driver on the others')
+    parser.add_argument('--damage-flush-period', type=float, metavar='S',
+                        help="the damage node's damage_flush_period_s (default: its own)")
     parser.add_argument('--echo-node', action='store_true', help=argparse.SUPPRESS)
     parser.add_argument('--plain-node', metavar='SURFACE', help=argparse.SUPPRESS)
     args, _ = parser.parse_known_args(argv)
@@ -306,7 +309,9 @@ def main(argv=None):
                    '-p', f'mcap_directory:={mcap_directory}', '-p', 'damage_enabled:=false'],
          answers),
         ('monitor', monitor + ['-p', 'damage_enabled:=false'], answers),
-        ('damage', monitor + ['-p', 'damage_enabled:=true'], answers),
+        ('damage', monitor + ['-p', 'damage_enabled:=true'] + (
+            [] if args.damage_flush_period is None else
+            ['-p', f'damage_flush_period_s:={args.damage_flush_period}']), answers),
     ]
     runs = [run for run in runs if run[0] in args.nodes]
     per_round = []
@@ -321,10 +326,16 @@ def main(argv=None):
                     if not driver.wait_matched():
                         raise RuntimeError(f'{name} did not come up: {proc.stderr.read()}')
                     time.sleep(0.5)
+                    # The driver's own garbage collection would stop its receipts for
+                    # tens of milliseconds (a full collection over the samples so far),
+                    # which would count against whichever node runs then.
+                    gc.collect()
+                    gc.disable()
                     lat, sent, answered, cpu = measure(
                         driver, proc.pid, speeds, expected, args.rate,
                         args.seconds / args.rounds, args.warmup)
                 finally:
+                    gc.enable()
                     proc.terminate()
                     proc.wait(timeout=20)
                 pooled = results[name]

@@ -21,7 +21,7 @@ states one at a time, each only after the node has answered the previous one, so
 sample stamped before a clock value has been taken when the node's timer sees that value:
 what a save holds follows from the test's clock, not from how fast the machine is. After
 the kill the state file must hold every sample up to at most one save interval (plus the
-diagnostics period the flush runs at, one timer tick and one sample) before the last one
+flush period, two timer ticks and one sample) before the last one
 answered; a restarted node restores it, takes more samples, and its state at SIGINT equals
 one offline accumulation of the samples it kept and the new ones (1e-9).
 """
@@ -61,6 +61,7 @@ ASSET = 'kill_test/rear'
 NAMESPACE = f'/damage_kill_{os.getpid()}'
 SAVE_PERIOD_S = 1.0
 DIAGNOSTICS_PERIOD_S = 0.5
+FLUSH_PERIOD_S = 0.5
 DT_NS = 10_000_000
 T0_NS = 1_000 * 10**9
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
@@ -76,7 +77,8 @@ def _start(state_dir):
               'stamp_source:=header', 'max_stamp_offset_s:=600.0', 'input_timeout_s:=60.0',
               'mcap_enabled:=false', f'damage_state_directory:={state_dir}',
               f'asset_id:={ASSET}', f'damage_save_period_s:={SAVE_PERIOD_S}',
-              f'diagnostics_period_s:={DIAGNOSTICS_PERIOD_S}']
+              f'diagnostics_period_s:={DIAGNOSTICS_PERIOD_S}',
+              f'damage_flush_period_s:={FLUSH_PERIOD_S}']
     cmd = [sys.executable, '-m', 'hypoid_testing.run_monitor_double', '--ros-args',
            '-r', f'__ns:={NAMESPACE}']
     for p in params:
@@ -206,7 +208,7 @@ def test_sigkill_loses_at_most_one_interval_and_the_restart_resumes(tmp_path):
         assert 0 < kept <= sent
         assert saved.last[0] == (T0_NS + (kept - 1) * DT_NS) * 1e-9
         lost_s = last_answered_s - saved.last[0]
-        bound_s = SAVE_PERIOD_S + DIAGNOSTICS_PERIOD_S + TICK_PERIOD_S + 2 * DT_NS * 1e-9
+        bound_s = SAVE_PERIOD_S + FLUSH_PERIOD_S + 2 * TICK_PERIOD_S + 2 * DT_NS * 1e-9
         assert lost_s <= bound_s, (lost_s, bound_s)
         # The restarted node resumes from the file and goes on.
         second = _start(state_dir)
