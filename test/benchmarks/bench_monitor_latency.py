@@ -35,6 +35,11 @@ A fourth node, ``plain``, is the monitor node given the surface without the gear
 rating (no tooth-stress or amplitude criteria, damage off): ``monitor / plain`` is the cost
 of those criteria in the same run.
 The bundled surface is copied to a private directory of the run (nothing is rebuilt).
+By default (``--pin``) the node under test runs on a CPU of its own and the driver on the
+others, and the driver's garbage collector is off while it measures: a full collection
+over the samples recorded stops its receipts for 60-95 ms, which would count against
+whichever node runs then. ``--damage-flush-period`` sets the damage node's
+``damage_flush_period_s``.
 
 Run from the repository root, with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a private
 ROS_DOMAIN_ID (and AMENT_PREFIX_PATH, PYTHONPATH=. as for the tests):
