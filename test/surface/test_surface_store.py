@@ -175,7 +175,10 @@ def test_bundled_surface_equals_a_fresh_build():
 
     The tests start from the bundled file when its input hash matches, so this build is what
     keeps that shortcut honest. Tolerance: the build is deterministic; 1e-9 relative leaves
-    room for another BLAS summing in another order.
+    room for another BLAS (or another CPU's kernels) summing in another order. An element
+    near zero is a difference of terms of the array's size and carries their rounding, so
+    the absolute part is 1e-9 of the array's largest magnitude (a minimum force of -0.19 N
+    among forces up to 3e4 N differed by 2e-9 N between two machines).
     """
     from hypoid_ros.surface.build import build_surface
     options = load_surface_options(ROOT / 'config' / 'surface.yaml')
@@ -184,7 +187,11 @@ def test_bundled_surface_equals_a_fresh_build():
     expected, got = store._arrays_of(bundled), store._arrays_of(fresh)
     assert sorted(expected) == sorted(got)
     for name in expected:
-        np.testing.assert_allclose(got[name], expected[name], rtol=1e-9, atol=1e-9, err_msg=name)
+        finite = np.abs(np.asarray(expected[name], dtype=float))
+        finite = finite[np.isfinite(finite)]
+        scale = float(finite.max()) if finite.size else 0.0
+        np.testing.assert_allclose(got[name], expected[name], rtol=1e-9,
+                                   atol=1e-9 * max(scale, 1.0), err_msg=name)
     assert len(fresh.critical_speeds) == len(bundled.critical_speeds)
     for new, old in zip(fresh.critical_speeds, bundled.critical_speeds):
         for f in dataclasses.fields(old):
