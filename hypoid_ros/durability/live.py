@@ -18,11 +18,11 @@ Live damage accumulation for the monitor node, docs/durability.md section 6.1 (n
 The node hands every output sample of the monitor core to :meth:`LiveDamage.add` (one
 tuple appended to a list: the per-sample cost stays tiny); its timer calls
 :meth:`LiveDamage.tick`, which feeds the samples gathered since the last tick to the one
-:class:`Accumulator` as a block,
-with their critical bands from :func:`hypoid_ros.durability.bands.band_index`, and
-saves the state every save period. The accumulator keeps the last sample and the rainflow
-residue across blocks, so the live sums over a stream equal one offline pass over it (to
-rounding), whatever the block boundaries.
+:class:`Accumulator` as a block, with their critical bands from
+:func:`hypoid_ros.durability.bands.band_index`, and saves the state every save period.
+The accumulator keeps the last sample and the rainflow residue across blocks, so the live
+sums over a stream equal one offline pass over it (to rounding), whatever the block
+boundaries.
 
 The damage rate is the damage added over the last ``rate_window_s`` of the caller's clock
 (since the start when that is shorter), per hour. The state is persisted per asset id

@@ -29,7 +29,7 @@ import copy
 from typing import Iterable, Optional, Tuple
 
 from hypoid_ros.ros.ros2msg_schema import type_name
-from hypoid_ros.ros.topic_types import type_mismatch
+from hypoid_ros.ros.topic_types import subscriber_type_mismatch, type_mismatch
 from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.qos import qos_check_compatible, QoSCompatibility
@@ -81,15 +81,6 @@ def _reason(text: str) -> str:
                      for part in parts if part)
 
 
-def subscriber_type_mismatch(topic: str, own_type: str, taken: Iterable[str]) -> Optional[str]:
-    """Return the log line when ``topic`` has subscribers of a type other than ours."""
-    others = sorted(set(taken) - {own_type})
-    if not others:
-        return None
-    return (f'{topic}: subscribed to as {", ".join(others)}, which never matches (this node '
-            f'publishes {own_type})')
-
-
 class GraphCheck:
     """
     Round-robin check of a node's endpoints against the ROS graph; logs each finding once.
@@ -121,13 +112,11 @@ class GraphCheck:
         own_type = type_name(endpoint.msg_type)
         if is_publisher:
             peers = node.get_subscriptions_info_by_topic(topic)
-        else:
-            peers = node.get_publishers_info_by_topic(topic)
-        same_type = [p for p in peers if p.topic_type == own_type]
-        if is_publisher:
             type_line = subscriber_type_mismatch(topic, own_type, [p.topic_type for p in peers])
         else:
+            peers = node.get_publishers_info_by_topic(topic)
             type_line = type_mismatch(topic, own_type, [p.topic_type for p in peers])
+        same_type = [p for p in peers if p.topic_type == own_type]
         qos_line = qos_mismatch(
             topic, endpoint.qos_profile,
             [(_full_name(p), p.qos_profile) for p in same_type], is_publisher)

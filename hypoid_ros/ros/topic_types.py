@@ -13,12 +13,13 @@
 # limitations under the License.
 
 """
-An input topic offered only in another message type: the subscription never matches.
+A topic offered or taken only in another message type: the endpoints never match.
 
 DDS matches a subscription only with publishers of its own type; a publisher of, say,
 ``std_msgs/msg/Float32`` on ``pinion_speed`` is never matched and never heard from, and
-without this check the node would only report its input as missing. Pure: the node gives
-the types the ROS graph lists for the topic's publishers.
+without this check the node would only report its input as missing. The same holds for a
+subscriber of an output in another type. Pure: the node gives the types the ROS graph
+lists for the topic's publishers or subscribers.
 """
 
 from typing import Iterable, Optional
@@ -35,3 +36,12 @@ def type_mismatch(topic: str, expected: str, offered: Iterable[str]) -> Optional
         return None
     return (f'{topic}: no publisher of {expected} (this node subscribes with it); offered '
             f'only as {", ".join(types)}, which never matches')
+
+
+def subscriber_type_mismatch(topic: str, own_type: str, taken: Iterable[str]) -> Optional[str]:
+    """Return the log line when ``topic`` has subscribers of a type other than ours."""
+    others = sorted(set(taken) - {own_type})
+    if not others:
+        return None
+    return (f'{topic}: subscribed to as {", ".join(others)}, which never matches (this node '
+            f'publishes {own_type})')

@@ -16,7 +16,8 @@
 
 from types import SimpleNamespace
 
-from hypoid_ros.ros.graph_check import GraphCheck, qos_mismatch, subscriber_type_mismatch
+from hypoid_ros.ros.graph_check import GraphCheck, qos_mismatch
+from hypoid_ros.ros.topic_types import subscriber_type_mismatch
 import pytest
 from rclpy.qos import (DurabilityPolicy, qos_profile_sensor_data, QoSProfile,
                        ReliabilityPolicy)
