@@ -50,6 +50,7 @@ import argparse
 import gc
 import os
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -368,9 +369,7 @@ def main(argv=None):
         if num not in args.nodes or den not in args.nodes:
             continue
         pooled = _percentile(results[num][0], 99) / _percentile(results[den][0], 99)
-        rounds = sorted(r[num] / r[den] for r in per_round)
-        median = rounds[len(rounds) // 2] if len(rounds) % 2 else 0.5 * (
-            rounds[len(rounds) // 2 - 1] + rounds[len(rounds) // 2])
+        median = statistics.median(r[num] / r[den] for r in per_round)
         verdict = '' if target is None else (
             f' ({"meets" if pooled <= target else "misses"} the <= {target:g} target)')
         print(f'p99 {label} = {pooled:.2f}{verdict}; median of rounds {median:.2f}; '
