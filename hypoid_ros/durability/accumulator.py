@@ -166,17 +166,21 @@ class Accumulator:
         size = self.ldd_time_s.size
         self.ldd_time_s += np.bincount(flat, iv.duration_s, size).reshape(shape)
         self.ldd_revolutions += np.bincount(flat, iv.revolutions, size).reshape(shape)
-        # Band indices are small integers from NO_BAND (-1) up: bins of band + 1.
+        # Band indices are small integers from NO_BAND (-1) up: bins of band + 1. Each
+        # damage matrix is summed in one bincount over (flank, band, mode) cells.
         codes = iv.band - NO_BAND
-        present = np.flatnonzero(np.bincount(codes))
-        bands = (present + NO_BAND).tolist()
-        for m in range(len(MODE_NAMES)):
-            for sums, per_band, values in (
-                    (self.damage_dynamic, self.band_damage_dynamic, iv.damage_dynamic[:, m]),
-                    (self.damage_static, self.band_damage_static, iv.damage_static[:, m])):
-                sums[m] += np.bincount(iv.flank, values, 2)
-                for b, total in zip(bands, np.bincount(codes, values)[present].tolist()):
-                    per_band.setdefault(b, np.zeros(len(MODE_NAMES)))[m] += total
+        n_codes = int(codes.max()) + 1 if codes.size else 1
+        modes = len(MODE_NAMES)
+        cell = ((iv.flank * n_codes + codes) * modes)[:, None] + np.arange(modes)
+        for sums, per_band, values in (
+                (self.damage_dynamic, self.band_damage_dynamic, iv.damage_dynamic),
+                (self.damage_static, self.band_damage_static, iv.damage_static)):
+            cells = np.bincount(cell.ravel(), values.ravel(), 2 * n_codes * modes).reshape(
+                2, n_codes, modes)
+            sums += cells.sum(axis=1).T
+            by_band = cells.sum(axis=0)
+            for code in np.flatnonzero(np.bincount(codes, minlength=n_codes)).tolist():
+                per_band.setdefault(code + NO_BAND, np.zeros(modes))[:] += by_band[code]
         for key, values in (('time_s', iv.duration_s), ('gap_s', iv.gap_s),
                             ('invalid_s', iv.invalid_s), ('uncovered_s', iv.uncovered_s),
                             ('revolutions', iv.revolutions)):

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import functools
 import math
 
-from hypoid_ros.durability.sn_curve import SNCurve
+from hypoid_ros.durability.sn_curve import LN10, SNCurve
 from hypoid_ros.rating.dynamic_factor import mesh_stiffness_correction
 from hypoid_ros.rating.life import y_nt, Y_NT_POINTS, z_nt, Z_NT_POINTS
 from hypoid_ros.rating.rate import prepare, stresses, virtual_tangential_force
@@ -99,13 +99,20 @@ def _transition_pieces(transition, stiffness):
 
 @dataclass(frozen=True)
 class StressTable:
-    """Stresses (MPa) over the pinion tangential force F_mt1 (N), log-log interpolated."""
+    """
+    Stresses (MPa) over the pinion tangential force F_mt1 (N), log-log interpolated.
+
+    One piecewise cubic in log10 F holds both forms: the linear segments between the outer
+    nodes (their quadratic and cubic coefficients 0) and the transition splines' intervals.
+    An evaluation is then one bisection and one Horner sum for all three stresses, in the
+    array and the scalar form alike.
+    """
 
     data: object
-    log_force: np.ndarray          # log10 F_mt1 at the nodes
-    log_stress: np.ndarray         # [node, stress] log10 sigma, columns STRESS_KEYS
-    # log10 sigma [stress] over log10 F between the kinks: one spline per piece.
-    transition: tuple
+    breaks: np.ndarray             # log10 F_mt1 at the interval starts (and the last end)
+    # coef[k, stress, interval]: coefficient of dx^(3-k), dx = log10 F - breaks[interval],
+    # of log10 sigma (stresses STRESS_KEYS). Intervals last: a gather of them is contiguous.
+    coef: np.ndarray
 
     @classmethod
     def build(cls, data):
@@ -122,32 +129,48 @@ class StressTable:
             return np.log10([[stresses(data, float(f), K_v=1.0)[key] for key in STRESS_KEYS]
                              for f in forces])
 
-        def spline(lo, hi):
-            inner = np.geomspace(lo, hi, _TRANSITION_NODES)
-            return CubicSpline(np.log10(inner), log_stresses(inner), axis=0)
-        return cls(data=data, log_force=np.log10(nodes), log_stress=log_stresses(nodes),
-                   transition=tuple(spline(lo, hi) for lo, hi in pieces))
+        x, y = np.log10(nodes), log_stresses(nodes)
+        # Distinct forces may round to one log10 (the stiffness bracket): such an interval
+        # is never found by the bisection, and is left out.
+        width = np.diff(x)
+        outside = width > 0.0
+        linear = np.zeros((x.size - 1, 4, len(STRESS_KEYS)))
+        linear[outside, 2] = np.diff(y, axis=0)[outside] / width[outside, None]
+        linear[:, 3] = y[:-1]
+        splines = [CubicSpline(np.log10(inner), log_stresses(inner), axis=0) for inner in (
+            np.geomspace(lo, hi, _TRANSITION_NODES) for lo, hi in pieces)]
+        # The splines replace the linear segments between their ends (nodes themselves).
+        for s in splines:
+            outside &= (x[1:] <= s.x[0]) | (x[:-1] >= s.x[-1])
+        starts = np.concatenate([x[:-1][outside]] + [s.x[:-1] for s in splines])
+        coef = np.concatenate([linear[outside]] + [np.moveaxis(s.c, 0, 1) for s in splines])
+        order = np.argsort(starts, kind='stable')
+        return cls(data=data, breaks=np.append(starts[order], x[-1]),
+                   coef=np.ascontiguousarray(coef[order].transpose(1, 2, 0)))
 
-    def stress(self, force_n):
-        """Return sigma [sample, stress] (MPa), columns STRESS_KEYS, for F_mt1 (N); 0 at F <= 0."""
+    def log_stress(self, force_n):
+        """Return log10 sigma [sample, stress] (MPa), columns STRESS_KEYS; -inf at F <= 0."""
         force = np.atleast_1d(np.asarray(force_n, dtype=float))
         loaded = force > 0.0
         log_f = np.log10(np.where(loaded, force, 1.0))
-        x = self.log_force
-        out = np.empty((force.size, len(STRESS_KEYS)))
-        # Linear in log-log, the end segments extended (power laws beyond the kinks).
-        i = np.clip(np.searchsorted(x, log_f) - 1, 0, x.size - 2)
-        u = (log_f - x[i]) / (x[i + 1] - x[i])
-        for j in range(len(STRESS_KEYS)):
-            y = self.log_stress[:, j]
-            out[:, j] = y[i] + u * (y[i + 1] - y[i])
-        for piece in self.transition:
-            inside = (log_f > piece.x[0]) & (log_f < piece.x[-1])
-            if np.any(inside):
-                out[inside] = piece(log_f[inside])
-        out = 10.0 ** out
-        out[~loaded] = 0.0
-        return out
+        # The first and last intervals extended: power laws beyond the table.
+        i = np.clip(np.searchsorted(self.breaks, log_f, side='right') - 1, 0,
+                    self.coef.shape[2] - 1)
+        c = self.coef.take(i, axis=2)
+        dx = log_f - self.breaks.take(i)
+        # Horner in place, on [stress, sample] rows.
+        out = c[0] * dx
+        for k in (1, 2):
+            out += c[k]
+            out *= dx
+        out += c[3]
+        if not loaded.all():
+            out[:, ~loaded] = -np.inf
+        return out.T
+
+    def stress(self, force_n):
+        """Return sigma [sample, stress] (MPa), columns STRESS_KEYS, for F_mt1 (N); 0 at F <= 0."""
+        return np.exp(self.log_stress(force_n) * LN10)
 
     def stress_scalar(self, force_n: float):
         """
@@ -158,32 +181,19 @@ class StressTable:
         """
         if not force_n > 0.0:
             return (0.0, 0.0, 0.0)
-        lists = self._scalar_lists()
+        breaks, coef = self._scalar_lists()
         log_f = math.log10(force_n)
-        for lo, hi, xs, coef in lists[2]:
-            if lo < log_f < hi:
-                i = min(max(bisect_right(xs, log_f) - 1, 0), len(xs) - 2)
-                dx = log_f - xs[i]
-                return tuple(10.0 ** (((c3 * dx + c2) * dx + c1) * dx + c0)
-                             for c3, c2, c1, c0 in coef[i])
-        x, y = lists[0], lists[1]
-        i = min(max(bisect_right(x, log_f) - 1, 0), len(x) - 2)
-        u = (log_f - x[i]) / (x[i + 1] - x[i])
-        return tuple(10.0 ** (a + u * (b - a)) for a, b in zip(y[i], y[i + 1]))
+        i = min(max(bisect_right(breaks, log_f) - 1, 0), len(coef) - 1)
+        dx = log_f - breaks[i]
+        return tuple(math.exp((((c3 * dx + c2) * dx + c1) * dx + c0) * LN10)
+                     for c3, c2, c1, c0 in coef[i])
 
     def _scalar_lists(self):
-        """Nodes and spline coefficients as Python lists (built once, on first use)."""
+        """Return the breaks and coefficients as Python lists (built once, on first use)."""
         cached = self.__dict__.get('_lists')
         if cached is None:
-            # searchsorted(side='left') - 1 of the array form equals bisect_right - 1 except
-            # on a node itself, where both segments give the node's value.
-            pieces = []
-            for piece in self.transition:
-                # c[k, i, j]: coefficient of dx^(3-k) on interval i for stress j.
-                coef = [[tuple(float(piece.c[k, i, j]) for k in range(4))
-                         for j in range(len(STRESS_KEYS))] for i in range(piece.c.shape[1])]
-                pieces.append((float(piece.x[0]), float(piece.x[-1]), piece.x.tolist(), coef))
-            cached = (self.log_force.tolist(), self.log_stress.tolist(), pieces)
+            # coef[i][j]: the four coefficients of stress j on interval i.
+            cached = (self.breaks.tolist(), self.coef.transpose(2, 1, 0).tolist())
             object.__setattr__(self, '_lists', cached)
         return cached
 
@@ -255,12 +265,12 @@ class DamageModel:
 
     def damage_per_cycle(self, tangential_force_n):
         """Return 1 / N_f [sample, mode] for pinion tangential forces F_mt1 (N)."""
-        sigma = self.table.stress(tangential_force_n)
-        out = np.empty((sigma.shape[0], len(MODES)))
+        log_sigma = self.table.log_stress(tangential_force_n)
+        log_n = np.empty((log_sigma.shape[0], len(MODES)))
         for j, curve in enumerate(self.curves):
             # Pinion and wheel share the contact stress: of the same material, one curve.
             same = [i for i in range(j) if MODE_COLUMN[i] == MODE_COLUMN[j] and
                     self.curves[i] == curve]
-            out[:, j] = out[:, same[0]] if same else curve.damage_per_cycle(
-                sigma[:, MODE_COLUMN[j]])
-        return out
+            log_n[:, j] = log_n[:, same[0]] if same else curve.log_cycles_at_log_stress(
+                log_sigma[:, MODE_COLUMN[j]])
+        return np.exp(log_n * -LN10)

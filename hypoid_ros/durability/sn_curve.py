@@ -27,6 +27,8 @@ import math
 
 import numpy as np
 
+LN10 = math.log(10.0)
+
 
 @dataclass(frozen=True)
 class SNCurve:
@@ -69,30 +71,40 @@ class SNCurve:
         static limit would give; N_f >= 1). Below the lowest factor: inf ('none') or
         N_end (f_end / r)^(2k - 1) ('haibach'). Zero stress gives inf.
         """
+        with np.errstate(divide='ignore'):
+            return self.log_cycles_at_log_stress(
+                np.log10(np.atleast_1d(np.asarray(sigma_mpa, dtype=float))))
+
+    def log_cycles_at_log_stress(self, log_sigma):
+        """
+        :meth:`log_cycles_to_failure` of log10 sigma (an array; -inf for zero stress).
+
+        Below the lowest factor (Haibach) the result is linear in log sigma, so there the
+        stress itself is never formed; the damage of a whole drive cycle mostly lies there.
+        """
         log_n, f = self._corners
-        r = np.atleast_1d(np.asarray(sigma_mpa, dtype=float)) / self.sigma_end_mpa
-        # np.interp needs ascending abscissae: the factor reversed.
-        out = np.interp(r, f[::-1], log_n[::-1])
-        above = r > f[0]
-        if np.any(above):
+        log_r = log_sigma - math.log10(self.sigma_end_mpa)
+        below = log_r < math.log10(f[-1])
+        if self.below_endurance == 'haibach':
+            out = log_n[-1] + self.haibach_exponent * (math.log10(f[-1]) - log_r)
+        else:
+            out = np.full(log_r.shape, np.inf)
+        sloped = np.flatnonzero(~below)
+        if sloped.size:
+            r = np.exp(log_r[sloped] * LN10)
+            # np.interp needs ascending abscissae: the factor reversed.
+            on_curve = np.interp(r, f[::-1], log_n[::-1])
             slope = (log_n[1] - log_n[0]) / (f[1] - f[0])
-            out[above] = np.maximum(log_n[0] + (r[above] - f[0]) * slope, 0.0)
-        below = r < f[-1]
-        if np.any(below):
-            if self.below_endurance == 'haibach':
-                with np.errstate(divide='ignore'):
-                    out[below] = log_n[-1] + self.haibach_exponent * (
-                        math.log10(f[-1]) - np.log10(r[below]))
-            else:
-                out[below] = np.inf
+            out[sloped] = np.where(r > f[0], np.maximum(log_n[0] + (r - f[0]) * slope, 0.0),
+                                   on_curve)
         return out
 
     def cycles_to_failure(self, sigma_mpa):
         """Return N_f (cycles) at ``sigma_mpa`` (inf where no damage), as above."""
         with np.errstate(over='ignore'):
-            n_f = 10.0 ** self.log_cycles_to_failure(sigma_mpa)
+            n_f = np.exp(self.log_cycles_to_failure(sigma_mpa) * LN10)
         return float(n_f[0]) if np.ndim(sigma_mpa) == 0 else n_f
 
     def damage_per_cycle(self, sigma_mpa):
         """Return 1 / N_f: Miner's damage of one cycle at ``sigma_mpa``."""
-        return 10.0 ** -self.log_cycles_to_failure(sigma_mpa)
+        return np.exp(-self.log_cycles_to_failure(sigma_mpa) * LN10)
