@@ -641,13 +641,12 @@ class CriticalIndex:
         ``judged``: the samples whose bands are judged by the predicted K_v (the scalar form
         is given ``predicted`` for them, None for the others); ``coast``: the samples on the
         coast flank, whose index is ``for_flank('coast')`` (None: one index for all);
-        ``order``: the SpeedOrder of ``speed_abs`` when already made.
+        ``order``: ``SpeedOrder(speed_abs, coast)`` when already made.
         """
         dangerous, lows, highs = self.bands(limits, multiple)
-        order = order if order is not None else SpeedOrder(speed_abs)
-        candidates = [_of_flank(c, coast, order.between(lo, hi))
-                      for c, lo, hi in zip(dangerous, lows, highs)]
-        return _any_confirmed(dangerous, candidates, judged, predicted)
+        order = order if order is not None else SpeedOrder(speed_abs, coast)
+        return _any_confirmed(dangerous, order.in_ranges(dangerous, lows, highs), judged,
+                              predicted)
 
     # approach ------------------------------------------------------------------------------
 
@@ -723,13 +722,18 @@ class CriticalIndex:
         distance = edge - speed_abs[samples]
         t = distance / r[samples]
         ahead = (distance * r[samples] > 0.0) & (t <= horizon_s)
+        if coast is not None:
+            # Only the pairs of a band of the sample's loaded flank (or of no flank).
+            flank = np.array([_flank_code(c) for c in criticals])[which]
+            on_coast = coast[samples]
+            ahead &= ((flank == _ANY_FLANK) | ((flank == _COAST) & on_coast) |
+                      ((flank == _DRIVE) & ~on_coast))
         samples, which = samples[ahead], which[ahead]
         by_band = np.argsort(which, kind='stable')
         ends = np.cumsum(np.bincount(which, minlength=len(criticals)))
         starts = ends - np.bincount(which, minlength=len(criticals))
         samples = samples[by_band]
-        candidates = [_of_flank(c, coast, samples[a:b])
-                      for c, a, b in zip(criticals, starts.tolist(), ends.tolist())]
+        candidates = [samples[a:b] for a, b in zip(starts.tolist(), ends.tolist())]
         return _any_confirmed(criticals, candidates, judged, predicted)
 
 
@@ -739,17 +743,35 @@ class SpeedOrder:
 
     The array forms of the band and approach conditions ask for the samples near each
     dangerous band; a mask over all samples per band costs more than the band's samples.
+    ``coast``: True where the coast flank is loaded (None: flanks not told apart). The
+    samples of each flank are kept in the same sorted order, so a band of one flank finds
+    its samples by bisection too.
     """
 
-    def __init__(self, speed_abs: np.ndarray):
-        self.order = np.argsort(speed_abs, kind='stable')
-        self.sorted = np.asarray(speed_abs)[self.order]
+    def __init__(self, speed_abs: np.ndarray, coast: Optional[np.ndarray] = None):
+        order = np.argsort(speed_abs, kind='stable')
+        values = np.asarray(speed_abs)[order]
+        self._orders = [(order, values)]
+        if coast is not None:
+            on_coast = coast[order]
+            self._orders += [(order[on_coast], values[on_coast]),
+                             (order[~on_coast], values[~on_coast])]
 
-    def between(self, low: float, high: float) -> np.ndarray:
-        """Return the indices of the samples with low <= |speed| <= high (any order)."""
-        a = int(np.searchsorted(self.sorted, low, side='left'))
-        b = int(np.searchsorted(self.sorted, high, side='right'))
-        return self.order[a:b]
+    def in_ranges(self, criticals: Sequence[CriticalSpeed], lows, highs) -> List[np.ndarray]:
+        """
+        Return, per critical, the samples of its flank with low <= |speed| <= high.
+
+        A critical counts for the samples of the loaded flank's modes; one of no flank, or
+        any when the flanks are not told apart, for all (in sorted |speed| order).
+        """
+        ranges = [(order, np.searchsorted(values, lows, side='left').tolist(),
+                   np.searchsorted(values, highs, side='right').tolist())
+                  for order, values in self._orders]
+        out = []
+        for i, c in enumerate(criticals):
+            order, a, b = ranges[_flank_code(c) if len(ranges) > 1 else _ANY_FLANK]
+            out.append(order[a[i]:b[i]])
+        return out
 
 
 def _ahead_pairs(speed_abs, rate, moving, widths, horizon_s):
@@ -789,18 +811,19 @@ def _ahead_pairs(speed_abs, rate, moving, widths, horizon_s):
     return (np.concatenate([p[0] for p in pairs]), np.concatenate([p[1] for p in pairs]))
 
 
-def _of_flank(critical: CriticalSpeed, coast: Optional[np.ndarray], idx: np.ndarray):
-    """
-    Return the samples of ``idx`` for which ``critical`` counts.
+# A critical's flank as SpeedOrder keeps its samples: any flank, coast, drive.
+_ANY_FLANK, _COAST, _DRIVE = 0, 1, 2
 
-    It counts when it belongs to the loaded flank's modes. ``coast``: True where the coast
-    flank is loaded (zero torque counts as drive); None counts every critical for every
-    sample. A critical of no flank counts for both.
+
+def _flank_code(critical: CriticalSpeed) -> int:
     """
-    if coast is None or critical.flank is None:
-        return idx
-    on_coast = coast[idx]
-    return idx[on_coast if critical.flank == FLANK_COAST else ~on_coast]
+    Return which samples ``critical`` counts for: those of the loaded flank's modes.
+
+    Zero torque counts as drive; a critical of no flank counts for both.
+    """
+    if critical.flank is None:
+        return _ANY_FLANK
+    return _COAST if critical.flank == FLANK_COAST else _DRIVE
 
 
 def _any_confirmed(criticals, candidates, judged, predicted: PredictedArray) -> np.ndarray:
@@ -813,9 +836,14 @@ def _any_confirmed(criticals, candidates, judged, predicted: PredictedArray) -> 
     found = np.zeros(judged.size, dtype=bool)
     if not criticals:
         return found
-    asked = [idx[judged[idx]] for idx in candidates]
-    breaches = predicted(list(zip(criticals, asked)))
-    for idx, ask, hit in zip(candidates, asked, breaches):
-        found[idx[~judged[idx]]] = True
-        found[ask[hit]] = True
+    # All candidates in one array: one mask for all, each critical's asked samples a slice.
+    every = np.concatenate(candidates)
+    asking = judged[every]
+    found[every[~asking]] = True
+    ends = np.cumsum(np.concatenate([[0], asking]))[
+        np.cumsum([0] + [idx.size for idx in candidates])].tolist()
+    asked = every[asking]
+    breaches = predicted([(c, asked[a:b]) for c, a, b in zip(criticals, ends, ends[1:])])
+    if asked.size:
+        found[asked[np.concatenate(breaches)]] = True
     return found

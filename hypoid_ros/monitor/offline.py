@@ -331,7 +331,7 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore)
     # Bands of the loaded flank's modes only (zero torque: drive), as the core judges them.
     coast = q.flank == 1
     # The clear band is the wider: its predictions serve the set band too.
-    order = cond.SpeedOrder(speed_abs)
+    order = cond.SpeedOrder(speed_abs, coast)
     in_clear = index.in_band_array(speed_abs, limits, cfg.band_clear_zeta_multiple,
                                    judged, predicted, coast, order)
     in_set = index.in_band_array(speed_abs, limits, cfg.band_set_zeta_multiple, judged,
