@@ -478,7 +478,9 @@ def main(argv=None) -> int:
 
 
 def _run(args) -> int:
+    from hypoid_ros.allocator import retain_freed_memory
     from hypoid_ros.fleet.inputs import expand_inputs, InputError
+    retain_freed_memory()
     try:
         paths = expand_inputs(args.bags)
     except InputError as exc:

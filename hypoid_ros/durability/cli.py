@@ -127,7 +127,9 @@ def file_durability(output_dir: str, stem: str, result, surface, model, config,
 
 
 def _run(args):
+    from hypoid_ros.allocator import retain_freed_memory
     from hypoid_ros.monitor.offline import analyze_samples
+    retain_freed_memory()
     monitor_config, node_config = MonitorConfig(), NodeConfig()
     if args.params:
         monitor_config, node_config = load_params(args.params)

@@ -75,9 +75,12 @@ def analyze_task(path: str, job, parts=None, summary=None) -> dict:
     ``summary`` its MCAP summary (a large bag read in parallel): joined, they are what one
     read of the whole bag gives, and the monitor runs once over them.
     """
+    from hypoid_ros.allocator import retain_freed_memory
     from hypoid_ros.bagio.chunk_ranges import join_parts
     from hypoid_ros.bagio.mcap_reading import BagError
     from hypoid_ros.cli.analyze_cli import analyze_file, AnalyzeError
+    # In the worker process, as the serial analysis does (hypoid_ros.allocator).
+    retain_freed_memory()
     t0, cpu0 = time.perf_counter(), time.process_time()
     try:
         messages = None

@@ -21,7 +21,9 @@ split into reading and core, best of ``--repeat`` runs, with the bundled rating'
 criteria as ``analyze`` runs them; the bag's duration over that time is the multiple of
 real time (target: 10,000). In the same run, the baseline: the same samples
 stepped through MonitorCore one by one as the node does (``step_samples``), and the ratio.
-Also the mcap library's reader for the same messages, for the reading part.
+Also the mcap library's reader for the same messages, for the reading part. The process
+keeps freed memory for reuse as ``analyze`` does (hypoid_ros.allocator); with
+``--system-allocator`` it runs on glibc's default settings instead.
 
 Run from the repository root (AMENT_PREFIX_PATH and PYTHONPATH=. as for the tests):
 ``python test/benchmarks/bench_analyze.py [--repeat 5]``
@@ -33,6 +35,7 @@ import shutil
 import tempfile
 import time
 
+from hypoid_ros.allocator import retain_freed_memory
 from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.dynamics.config import load_gear_pair
 from hypoid_ros.monitor.config import MonitorConfig
@@ -70,6 +73,18 @@ def read(path):
                 order=kinds[np.argsort(np.concatenate([s.rank, q.rank]), kind='stable')])
 
 
+def add_allocator_option(parser):
+    parser.add_argument('--system-allocator', action='store_true',
+                        help="glibc's default malloc settings, not analyze's")
+
+
+def set_allocator(args):
+    """Set up the allocator as ``analyze`` does, unless --system-allocator; print which."""
+    applied = not args.system_allocator and retain_freed_memory()
+    print('allocator: ' + ('freed memory retained (as analyze)' if applied else
+                           'system defaults'))
+
+
 def load_safety(surface):
     """Return the bundled rating's ToothSafety, as ``analyze`` gives it to the core."""
     return load_tooth_safety(share_path(*DEFAULT_RATING), surface)
@@ -86,7 +101,9 @@ def mcap_reader_seconds(path):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--repeat', type=int, default=5)
+    add_allocator_option(parser)
     args = parser.parse_args()
+    set_allocator(args)
     surface = load_surface()
     config = MonitorConfig()
     safety = load_safety(surface)

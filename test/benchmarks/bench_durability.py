@@ -20,7 +20,8 @@ bench_analyze.py) and then of the durability accumulation over its output sample
 per sample, load spectrum, rainflow, damage; no file output), best of ``--repeat`` runs.
 Prints the multiple of real time with damage (target: 10,000), without it, and the ratio
 (the cost the damage adds). The damage model's one-time stress table is built before the
-timing.
+timing. The allocator is set up as ``analyze`` does (``--system-allocator``: glibc's
+defaults), as in bench_analyze.py.
 
 Run from the repository root (AMENT_PREFIX_PATH and PYTHONPATH=. as for the tests):
 ``python test/benchmarks/bench_durability.py [--repeat 5]``
@@ -39,7 +40,7 @@ from hypoid_ros.monitor.offline import analyze_samples
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_analyze import (  # noqa: E402, I100
-    BAGS, load_safety, load_surface, read, REPO, TARGET)
+    add_allocator_option, BAGS, load_safety, load_surface, read, REPO, set_allocator, TARGET)
 sys.path.insert(0, os.path.join(REPO, 'test'))
 from hypoid_testing.durability_writer import bundled_model  # noqa: E402, I100
 
@@ -47,7 +48,9 @@ from hypoid_testing.durability_writer import bundled_model  # noqa: E402, I100
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--repeat', type=int, default=5)
+    add_allocator_option(parser)
     args = parser.parse_args()
+    set_allocator(args)
     surface = load_surface()
     config = MonitorConfig()
     safety = load_safety(surface)

@@ -65,12 +65,14 @@ from std_msgs.msg import Float64
 
 TORQUE_N_M = 120.0
 N_VALUES = 97
-# echo: a bare node; monitor: damage_enabled false; damage: the monitor as shipped.
-NAMES = ('echo', 'plain', 'monitor', 'damage')
+# echo: a bare node; monitor: damage_enabled false; damage: the monitor as shipped; again:
+# the monitor once more (monitor against itself: the spread of the measurement).
+NAMES = ('echo', 'plain', 'monitor', 'damage', 'again')
 # (label, numerator, denominator, target or None) of the p99 ratios printed.
 RATIOS = (('monitor / echo', 'monitor', 'echo', 1.25),
           ('monitor with damage / without', 'damage', 'monitor', 1.10),
-          ('monitor / plain (the stress and amplitude criteria)', 'monitor', 'plain', None))
+          ('monitor / plain (the stress and amplitude criteria)', 'monitor', 'plain', None),
+          ('monitor again / monitor (the same node: the spread)', 'again', 'monitor', None))
 
 
 class EchoNode(Node):
@@ -315,6 +317,7 @@ def main(argv=None):
                    '-p', f'mcap_directory:={mcap_directory}', '-p', 'damage_enabled:=false'],
          answers),
         ('monitor', monitor + ['-p', 'damage_enabled:=false'], answers),
+        ('again', monitor + ['-p', 'damage_enabled:=false'], answers),
         ('damage', monitor + ['-p', 'damage_enabled:=true'] + (
             [] if args.damage_flush_period is None else
             ['-p', f'damage_flush_period_s:={args.damage_flush_period}']), answers),
@@ -365,6 +368,8 @@ def main(argv=None):
           f'{"on CPU " + str(min(node_cpus)) + " of its own" if node_cpus else "not pinned"}')
     for name in args.nodes:
         _report(name, *results[name])
+    print('p99 per round (us): ' + '; '.join(
+        f'{name} ' + ', '.join(f'{r[name]:.0f}' for r in per_round) for name in args.nodes))
     for label, num, den, target in RATIOS:
         if num not in args.nodes or den not in args.nodes:
             continue
