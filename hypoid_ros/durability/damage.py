@@ -266,11 +266,14 @@ class DamageModel:
     def damage_per_cycle(self, tangential_force_n):
         """Return 1 / N_f [sample, mode] for pinion tangential forces F_mt1 (N)."""
         log_sigma = self.table.log_stress(tangential_force_n)
-        log_n = np.empty((log_sigma.shape[0], len(MODES)))
+        out = np.empty((log_sigma.shape[0], len(MODES)))
         for j, curve in enumerate(self.curves):
             # Pinion and wheel share the contact stress: of the same material, one curve.
             same = [i for i in range(j) if MODE_COLUMN[i] == MODE_COLUMN[j] and
                     self.curves[i] == curve]
-            log_n[:, j] = log_n[:, same[0]] if same else curve.log_cycles_at_log_stress(
-                log_sigma[:, MODE_COLUMN[j]])
-        return np.exp(log_n * -LN10)
+            if same:
+                out[:, j] = out[:, same[0]]
+            else:
+                log_n = curve.log_cycles_at_log_stress(log_sigma[:, MODE_COLUMN[j]])
+                out[:, j] = np.exp(log_n * -LN10)
+        return out
