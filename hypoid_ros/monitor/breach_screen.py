@@ -151,6 +151,12 @@ class Screen:
         j = min(bisect_right(knots, t), len(knots) - 1) - 1
         return not self.passing(critical_speed_rad_s)[code, j]
 
+    @property
+    def passing_width(self) -> int:
+        """Columns of :meth:`passing`: the most torque cells of a flank, and one more."""
+        return 1 if self.tables is None else 1 + max(
+            t.torques_n_m.size - 1 for t in self.tables)
+
     def passing(self, speed_rad_s: float) -> np.ndarray:
         """
         Return [flank, cell] whether no torque of the cell can breach at the speed.
@@ -160,9 +166,7 @@ class Screen:
         """
         hit = self._passing.get(speed_rad_s)
         if hit is None:
-            width = 1 if self.tables is None else 1 + max(
-                t.torques_n_m.size - 1 for t in self.tables)
-            hit = np.zeros((2, width), dtype=bool)
+            hit = np.zeros((2, self.passing_width), dtype=bool)
             if self.tables is not None:
                 for code, table in enumerate(self.tables):
                     cells = passing_cells(self.surface, table, speed_rad_s, self.limits,

@@ -139,12 +139,15 @@ class _Predicted:
         self.below = below_separation
         self.screen = screen_for(surface, limits, safety)
         # The flank and torque cell each sample's prediction query finds (its speed has
-        # the sample's sign), for the screen.
-        self.query_flank, self.cell = self.screen.cells_of(speeds, torques)
+        # the sample's sign), for the screen: as one index into its flattened [flank, cell]
+        # table (cell -1, the last column).
+        query_flank, cell = self.screen.cells_of(speeds, torques)
+        width = self.screen.passing_width
+        self.screen_at = query_flank * width + np.where(cell < 0, width + cell, cell)
 
     def _may_breach(self, speed_rad_s, todo):
         """Whether the query at the critical speed may breach, at samples ``todo``."""
-        return ~self.screen.passing(speed_rad_s)[self.query_flank[todo], self.cell[todo]]
+        return ~self.screen.passing(speed_rad_s).ravel().take(self.screen_at[todo])
 
     def breaches(self, requests):
         """Predictions per (critical, sample indices), each computed once."""

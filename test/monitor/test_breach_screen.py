@@ -80,8 +80,8 @@ def test_screened_predictions_equal_the_queried_ones(example_surface, safety, st
     if not kv_warn:
         # At the shipped limits the screen does its job: most predictions need no query
         # (with K_v on, its bound over a whole cell is loose at low torque).
-        queried = sum(int((~screened.screen.passing(c.speed_rad_s)[
-            screened.query_flank, screened.cell]).sum()) for c in criticals)
+        queried = sum(int((~screened.screen.passing(c.speed_rad_s).ravel()[
+            screened.screen_at]).sum()) for c in criticals)
         assert queried < 0.5 * len(criticals) * speeds.size
 
 
