@@ -20,8 +20,9 @@ The offline analysis runs hundreds of numpy operations over arrays of a bag's le
 above the mmap threshold is mapped fresh and unmapped when freed, and a free heap top above
 the trim threshold is given back to the system, so the next operation faults the same
 memory in again, page by page. Keeping freed memory in the heap for reuse made the analysis
-of the bundled bags 10-25 % faster (docs/durability.md section 10). The cost is memory
-the process keeps after a peak, bounded by the trim threshold.
+of the 30-minute WLTC bag 15-20 % faster, of the short bundled bags 0-4 %
+(docs/durability.md section 10). The cost is memory the process keeps after a peak,
+bounded by the trim threshold.
 """
 
 import ctypes
