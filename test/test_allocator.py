@@ -25,7 +25,7 @@ pytestmark = pytest.mark.unit
 
 # In a fresh interpreter: allocate and free arrays of a bag's size in a mixed pattern, as
 # the analysis does, and count the minor page faults that costs.
-_FAULTS = '''
+_FAULTS = """
 import json, resource, sys
 import numpy as np
 from hypoid_ros.allocator import retain_freed_memory
@@ -41,7 +41,7 @@ for k in range(80):
     del a, b
 faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before
 print(json.dumps({'applied': applied, 'faults': faults}))
-'''
+"""
 
 
 def _run(mode):
