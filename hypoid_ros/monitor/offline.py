@@ -153,6 +153,9 @@ class _Predicted:
         """Predictions per (critical, sample indices), each computed once."""
         pending = []
         for critical, idx in requests:
+            if not idx.size:
+                # Half the bands hold no sample of a short bag: nothing to look up.
+                continue
             values, done = self.cache.get(critical.speed_rad_s, (None, None))
             if values is None:
                 values = np.zeros(self.speeds.size, dtype=bool)
@@ -191,7 +194,9 @@ class _Predicted:
                     critical, self.limits, defined[part], kv[part], safety[part],
                     amplitude[part], sep[part], self.below.get(id(critical)))
                 at += idx.size
-        return [self.cache[c.speed_rad_s][0][idx] for c, idx in requests]
+        none = np.zeros(0, dtype=bool)
+        return [self.cache[c.speed_rad_s][0][idx] if idx.size else none
+                for c, idx in requests]
 
 
 def _stepped_all(surface, config, st, sv, tt, tv, kinds, joint_state, s_missing, t_missing,
