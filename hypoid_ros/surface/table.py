@@ -347,8 +347,8 @@ class Surface:
             sep = table.separation_torque_n_m
             t_sep = (1.0 - ws) * sep[i] + ws * sep[i + 1]
             v = table.validity
-            corners = np.maximum(np.maximum(v[i, j], v[i, j + 1]),
-                                 np.maximum(v[i + 1, j], v[i + 1, j + 1]))
+            v_lo_lo, v_hi_lo, v_lo_hi, v_hi_hi = _corners(v, i, j)
+            corners = np.maximum(np.maximum(v_lo_lo, v_lo_hi), np.maximum(v_hi_lo, v_hi_hi))
             k = _kinds(tt < t_sep, corners)
             nonlinear = k == VALID_NONLINEAR
             # The nonlinear tables only where they apply (few points): the same arithmetic
@@ -377,8 +377,9 @@ class Surface:
             out['apart'][idx[nl]] = _bilinear(table.separation_fraction, *nl_at)
             im = table.impact
             i_nl, j_nl = nl_at[0], nl_at[1]
-            impact[idx[nl]] = np.maximum(np.maximum(im[i_nl, j_nl], im[i_nl, j_nl + 1]),
-                                         np.maximum(im[i_nl + 1, j_nl], im[i_nl + 1, j_nl + 1]))
+            m_lo_lo, m_hi_lo, m_lo_hi, m_hi_hi = _corners(im, i_nl, j_nl)
+            impact[idx[nl]] = np.maximum(np.maximum(m_lo_lo, m_lo_hi),
+                                         np.maximum(m_hi_lo, m_hi_hi))
             kind[idx] = k
             light[idx] = tt < t_sep
             loss[idx] = tt < t_sep
@@ -457,9 +458,21 @@ def _bilinear_scalar(values, i, j, ws, wt):
             + wt * ((1.0 - ws) * lo[j + 1] + ws * hi[j + 1]))
 
 
+def _corners(values, i, j):
+    """
+    Return values[i, j], values[i + 1, j], values[i, j + 1], values[i + 1, j + 1].
+
+    Gathered from the flattened table (a view of a C-ordered one): four ``take`` calls cost
+    half of four two-dimensional fancy indexes.
+    """
+    width = values.shape[1]
+    flat = np.ravel(values)
+    at = i * width + j
+    return flat.take(at), flat.take(at + width), flat.take(at + 1), flat.take(at + (width + 1))
+
+
 def _bilinear(values, i, j, ws, wt):
-    lo_lo, hi_lo = values[i, j], values[i + 1, j]
-    lo_hi, hi_hi = values[i, j + 1], values[i + 1, j + 1]
+    lo_lo, hi_lo, lo_hi, hi_hi = _corners(values, i, j)
     return ((1.0 - wt) * ((1.0 - ws) * lo_lo + ws * hi_lo)
             + wt * ((1.0 - ws) * lo_hi + ws * hi_hi))
 
