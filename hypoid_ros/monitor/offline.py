@@ -363,10 +363,13 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore)
             cond.safety_clear_array(safety, cfg.s_h_error, cfg.s_f_error, cf),
             cond.amplitude_above_array(amplitude, limits.amplitude_warn_n),
             cond.amplitude_clear_array(amplitude, limits.amplitude_warn_n, cf))
-    key = np.zeros(ok_idx.size, dtype=np.int64)
-    # status takes two bits; each condition one more.
-    for shift, bit in enumerate(bits):
-        key |= bit.astype(np.int64) << (shift + 1 if shift else 0)
+    # status takes two bits; each condition one more, from bit 2 up (packed eight to a
+    # byte, the first condition in the lowest bit).
+    packed = np.packbits(np.stack(bits[1:]).astype(bool, copy=False), axis=0,
+                         bitorder='little').astype(np.int64)
+    key = status.astype(np.int64)
+    for byte, row in enumerate(packed):
+        key |= row << (2 + 8 * byte)
     peak = np.where(judged, q.peak_force_n, np.nan)
     return _Judged(kv, peak, rate, key, safety)
 
