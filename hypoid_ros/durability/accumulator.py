@@ -81,29 +81,33 @@ def intervals(model, config, t, speed, torque, peak_force, band):
     gap = forward & (dt > config.max_gap_s)
     counted = forward & ~gap & valid
     duration = np.where(counted, dt, 0.0)
-    revolutions = np.abs(np.where(counted, w, 0.0)) * duration / (2.0 * math.pi)
-    q_abs = np.abs(np.where(valid, q, 0.0))
+    # Speed and torque where valid, else 0 (they count in no bin of time).
+    w_valid, q_valid = np.where(valid, w, 0.0), np.where(valid, q, 0.0)
+    w_abs, q_abs = np.abs(w_valid), np.abs(q_valid)
+    revolutions = np.where(counted, w_abs, 0.0) * duration / (2.0 * math.pi)
     with_force = counted & np.isfinite(f)
-    n = dt.size
-    dyn = np.zeros((n, len(MODE_NAMES)))
-    static = np.zeros((n, len(MODE_NAMES)))
     # An interval without revolutions adds no cycles (1 / N_f <= 1 is finite): 0 as it is.
     turning = with_force & (revolutions > 0.0)
-    if np.any(turning):
-        idx = np.flatnonzero(turning)
-        cycles = revolutions[idx, None] * np.asarray(model.cycles_per_revolution)[None, :]
-        # One evaluation for both forces: its cost is mostly per call on short chunks.
-        per_cycle = model.damage_per_cycle(np.concatenate([
-            f[idx] * model.tangential_per_normal, q_abs[idx] * model.tangential_per_torque]))
-        dyn[idx] = cycles * per_cycle[:idx.size]
-        static[idx] = cycles * per_cycle[idx.size:]
+    every = bool(turning.all())
+    idx = slice(None) if every else np.flatnonzero(turning)
+    cycles = revolutions[idx, None] * np.asarray(model.cycles_per_revolution)[None, :]
+    # One evaluation for both forces: its cost is mostly per call on short chunks.
+    per_cycle = model.damage_per_cycle(np.concatenate([
+        f[idx] * model.tangential_per_normal, q_abs[idx] * model.tangential_per_torque]))
+    k = cycles.shape[0]
+    if every:
+        dyn, static = cycles * per_cycle[:k], cycles * per_cycle[k:]
+    else:
+        dyn = np.zeros((dt.size, len(MODE_NAMES)))
+        static = np.zeros((dt.size, len(MODE_NAMES)))
+        dyn[idx] = cycles * per_cycle[:k]
+        static[idx] = cycles * per_cycle[k:]
     return Intervals(
         end_time_s=t1, duration_s=duration, gap_s=np.where(gap, dt, 0.0),
         invalid_s=np.where(forward & ~gap & ~valid, dt, 0.0),
         uncovered_s=np.where(counted & ~with_force, dt, 0.0), revolutions=revolutions,
-        flank=_coast(np.where(valid, w, 0.0), np.where(valid, q, 0.0)).astype(np.int64),
-        speed_bin=_bin(np.asarray(config.speed_edges_rpm), np.abs(np.where(valid, w, 0.0))
-                       * RAD_S_TO_RPM),
+        flank=_coast(w_valid, q_valid).astype(np.int64),
+        speed_bin=_bin(np.asarray(config.speed_edges_rpm), w_abs * RAD_S_TO_RPM),
         torque_bin=_bin(np.asarray(config.torque_edges_n_m), q_abs),
         band=np.asarray(band[:-1], dtype=np.int64), damage_dynamic=dyn, damage_static=static)
 
