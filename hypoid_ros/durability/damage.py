@@ -271,9 +271,6 @@ class DamageModel:
             # Pinion and wheel share the contact stress: of the same material, one curve.
             same = [i for i in range(j) if MODE_COLUMN[i] == MODE_COLUMN[j] and
                     self.curves[i] == curve]
-            if same:
-                out[:, j] = out[:, same[0]]
-            else:
-                log_n = curve.log_cycles_at_log_stress(log_sigma[:, MODE_COLUMN[j]])
-                out[:, j] = np.exp(log_n * -LN10)
+            out[:, j] = out[:, same[0]] if same else curve.damage_at_log_stress(
+                log_sigma[:, MODE_COLUMN[j]])
         return out

@@ -105,6 +105,6 @@ class SNCurve:
             n_f = np.exp(self.log_cycles_to_failure(sigma_mpa) * LN10)
         return float(n_f[0]) if np.ndim(sigma_mpa) == 0 else n_f
 
-    def damage_per_cycle(self, sigma_mpa):
-        """Return 1 / N_f: Miner's damage of one cycle at ``sigma_mpa``."""
-        return np.exp(-self.log_cycles_to_failure(sigma_mpa) * LN10)
+    def damage_at_log_stress(self, log_sigma):
+        """Return 1 / N_f, Miner's damage of one cycle, at log10 sigma (an array)."""
+        return np.exp(self.log_cycles_at_log_stress(log_sigma) * -LN10)
