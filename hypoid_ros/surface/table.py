@@ -346,10 +346,7 @@ class Surface:
             wt = (tt - torques[j]) / (torques[j + 1] - torques[j])
             sep = table.separation_torque_n_m
             t_sep = (1.0 - ws) * sep[i] + ws * sep[i + 1]
-            v = table.validity
-            v_lo_lo, v_hi_lo, v_lo_hi, v_hi_hi = _corners(v, i, j)
-            corners = np.maximum(np.maximum(v_lo_lo, v_lo_hi), np.maximum(v_hi_lo, v_hi_hi))
-            k = _kinds(tt < t_sep, corners)
+            k = _kinds(tt < t_sep, _corner_max(table.validity, i, j))
             nonlinear = k == VALID_NONLINEAR
             # The nonlinear tables only where they apply (few points): the same arithmetic
             # per point as interpolating them everywhere and choosing.
@@ -375,11 +372,7 @@ class Surface:
             out['fmin'][idx] = f_min
             out['static'][idx] = static
             out['apart'][idx[nl]] = _bilinear(table.separation_fraction, *nl_at)
-            im = table.impact
-            i_nl, j_nl = nl_at[0], nl_at[1]
-            m_lo_lo, m_hi_lo, m_lo_hi, m_hi_hi = _corners(im, i_nl, j_nl)
-            impact[idx[nl]] = np.maximum(np.maximum(m_lo_lo, m_lo_hi),
-                                         np.maximum(m_hi_lo, m_hi_hi))
+            impact[idx[nl]] = _corner_max(table.impact, nl_at[0], nl_at[1])
             kind[idx] = k
             light[idx] = tt < t_sep
             loss[idx] = tt < t_sep
@@ -469,6 +462,12 @@ def _corners(values, i, j):
     flat = np.ravel(values)
     at = i * width + j
     return flat.take(at), flat.take(at + width), flat.take(at + 1), flat.take(at + (width + 1))
+
+
+def _corner_max(values, i, j):
+    """Return the largest of the four corners of each cell (i, j)."""
+    lo_lo, hi_lo, lo_hi, hi_hi = _corners(values, i, j)
+    return np.maximum(np.maximum(lo_lo, lo_hi), np.maximum(hi_lo, hi_hi))
 
 
 def _bilinear(values, i, j, ws, wt):

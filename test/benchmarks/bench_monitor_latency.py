@@ -33,7 +33,9 @@ alternate in ``--rounds`` rounds so that load from other processes falls on all 
 figures pool the rounds, and the p99 ratios of each round are printed too.
 A fourth node, ``plain``, is the monitor node given the surface without the gear pair's
 rating (no tooth-stress or amplitude criteria, damage off): ``monitor / plain`` is the cost
-of those criteria in the same run.
+of those criteria in the same run. A fifth, ``again``, is the monitor without damage once
+more: ``monitor again / monitor`` is the same node against itself, the spread a ratio of
+this benchmark has (the p99 of every round is printed as well).
 The bundled surface is copied to a private directory of the run (nothing is rebuilt).
 By default (``--pin``) the node under test runs on a CPU of its own and the driver on the
 others, and the driver's garbage collector is off while it measures: a full collection
