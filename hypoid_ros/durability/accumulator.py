@@ -86,22 +86,18 @@ def intervals(model, config, t, speed, torque, peak_force, band):
     w_abs, q_abs = np.abs(w_valid), np.abs(q_valid)
     revolutions = np.where(counted, w_abs, 0.0) * duration / (2.0 * math.pi)
     with_force = counted & np.isfinite(f)
-    # An interval without revolutions adds no cycles (1 / N_f <= 1 is finite): 0 as it is.
+    # An interval without revolutions or without a dynamic force adds no damage. Its cycles
+    # and its force are set to 0 (1 / N_f <= 1 is finite, and 0 at zero force), so all
+    # intervals are evaluated alike: a gather of the others costs more than a few values.
     turning = with_force & (revolutions > 0.0)
-    every = bool(turning.all())
-    idx = slice(None) if every else np.flatnonzero(turning)
-    cycles = revolutions[idx, None] * np.asarray(model.cycles_per_revolution)[None, :]
+    cycles = np.where(turning, revolutions, 0.0)[:, None] * np.asarray(
+        model.cycles_per_revolution)[None, :]
     # One evaluation for both forces: its cost is mostly per call on short chunks.
     per_cycle = model.damage_per_cycle(np.concatenate([
-        f[idx] * model.tangential_per_normal, q_abs[idx] * model.tangential_per_torque]))
+        np.where(turning, f, 0.0) * model.tangential_per_normal,
+        q_abs * model.tangential_per_torque]))
     k = cycles.shape[0]
-    if every:
-        dyn, static = cycles * per_cycle[:k], cycles * per_cycle[k:]
-    else:
-        dyn = np.zeros((dt.size, len(MODE_NAMES)))
-        static = np.zeros((dt.size, len(MODE_NAMES)))
-        dyn[idx] = cycles * per_cycle[:k]
-        static[idx] = cycles * per_cycle[k:]
+    dyn, static = cycles * per_cycle[:k], cycles * per_cycle[k:]
     return Intervals(
         end_time_s=t1, duration_s=duration, gap_s=np.where(gap, dt, 0.0),
         invalid_s=np.where(forward & ~gap & ~valid, dt, 0.0),
@@ -126,8 +122,10 @@ class Accumulator:
         self.ldd_revolutions = np.zeros(shape)
         self.damage_dynamic = np.zeros((len(MODE_NAMES), 2))    # [mode, flank]
         self.damage_static = np.zeros((len(MODE_NAMES), 2))
-        self.band_damage_dynamic = {}                           # band -> [mode]
-        self.band_damage_static = {}
+        # Damage per band: [dynamic / K_v = 1, band - NO_BAND, mode], and which bands have
+        # had an interval (those the band_damage_* dicts list).
+        self._band_damage = np.zeros((2, 0, len(MODE_NAMES)))
+        self._band_seen = np.zeros(0, dtype=bool)
         self.rainflow = RainflowCounter(config.rainflow_range_edges_n_m,
                                         config.rainflow_mean_edges_n_m)
         self.totals = dict(samples=0, time_s=0.0, gap_s=0.0, invalid_s=0.0, uncovered_s=0.0,
@@ -173,22 +171,44 @@ class Accumulator:
         # Band indices are small integers from NO_BAND (-1) up: bins of band + 1. Each
         # damage matrix is summed in one bincount over (flank, band, mode) cells.
         codes = iv.band - NO_BAND
-        n_codes = int(codes.max()) + 1 if codes.size else 1
+        n_codes = max(int(codes.max()) + 1 if codes.size else 1, self._band_seen.size)
         modes = len(MODE_NAMES)
         cell = ((iv.flank * n_codes + codes) * modes)[:, None] + np.arange(modes)
-        for sums, per_band, values in (
-                (self.damage_dynamic, self.band_damage_dynamic, iv.damage_dynamic),
-                (self.damage_static, self.band_damage_static, iv.damage_static)):
+        self._grow_bands(n_codes)
+        for which, (sums, values) in enumerate(((self.damage_dynamic, iv.damage_dynamic),
+                                                (self.damage_static, iv.damage_static))):
             cells = np.bincount(cell.ravel(), values.ravel(), 2 * n_codes * modes).reshape(
                 2, n_codes, modes)
             sums += cells.sum(axis=1).T
-            by_band = cells.sum(axis=0)
-            for code in np.flatnonzero(np.bincount(codes, minlength=n_codes)).tolist():
-                per_band.setdefault(code + NO_BAND, np.zeros(modes))[:] += by_band[code]
+            self._band_damage[which] += cells.sum(axis=0)
+        self._band_seen |= np.bincount(codes, minlength=n_codes) > 0
         for key, values in (('time_s', iv.duration_s), ('gap_s', iv.gap_s),
                             ('invalid_s', iv.invalid_s), ('uncovered_s', iv.uncovered_s),
                             ('revolutions', iv.revolutions)):
             self.totals[key] += float(values.sum())
+
+    def _grow_bands(self, n_codes):
+        """Make room in the band sums for band codes below ``n_codes``."""
+        more = n_codes - self._band_seen.size
+        if more > 0:
+            self._band_damage = np.concatenate(
+                [self._band_damage, np.zeros((2, more, len(MODE_NAMES)))], axis=1)
+            self._band_seen = np.concatenate([self._band_seen, np.zeros(more, dtype=bool)])
+
+    def _bands(self, which):
+        """Return {band: damage per mode} of the bands that have had an interval."""
+        return {code + NO_BAND: self._band_damage[which, code].copy()
+                for code in np.flatnonzero(self._band_seen).tolist()}
+
+    @property
+    def band_damage_dynamic(self):
+        """Dynamic damage per band: {band index (NO_BAND: none): [mode]}."""
+        return self._bands(0)
+
+    @property
+    def band_damage_static(self):
+        """Damage with K_v = 1 per band: {band index (NO_BAND: none): [mode]}."""
+        return self._bands(1)
 
     def damage(self, dynamic=True):
         """Miner sums per mode (drive + coast flank), dict by mode name."""
@@ -233,9 +253,22 @@ class Accumulator:
                 raise ValueError(f'{name}: shape {value.shape}, expected '
                                  f'{getattr(self, name).shape}')
             setattr(self, name, value)
-        for name in ('band_damage_dynamic', 'band_damage_static'):
-            setattr(self, name, {int(k): np.asarray(v, dtype=float)
-                                 for k, v in state[name].items()})
+        names = ('band_damage_dynamic', 'band_damage_static')
+        bands = [{int(k): np.asarray(v, dtype=float) for k, v in state[name].items()}
+                 for name in names]
+        codes = sorted(set(bands[0]) | set(bands[1]))
+        if codes and codes[0] < NO_BAND:
+            raise ValueError(f'{names[0]}: band {codes[0]} below {NO_BAND}')
+        self._band_damage = np.zeros((2, 0, len(MODE_NAMES)))
+        self._band_seen = np.zeros(0, dtype=bool)
+        self._grow_bands(codes[-1] - NO_BAND + 1 if codes else 0)
+        for which, (name, per_band) in enumerate(zip(names, bands)):
+            for band, value in per_band.items():
+                if value.shape != (len(MODE_NAMES),):
+                    raise ValueError(f'{name} of band {band}: shape {value.shape}, expected '
+                                     f'({len(MODE_NAMES)},)')
+                self._band_damage[which, band - NO_BAND] = value
+                self._band_seen[band - NO_BAND] = True
         self.rainflow.load_dict(state['rainflow'])
         self.totals = {k: (int(v) if k == 'samples' else float(v))
                        for k, v in state['totals'].items()}

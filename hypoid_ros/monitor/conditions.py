@@ -729,7 +729,10 @@ class CriticalIndex:
             ahead &= ((flank == _ANY_FLANK) | ((flank == _COAST) & on_coast) |
                       ((flank == _DRIVE) & ~on_coast))
         samples, which = samples[ahead], which[ahead]
-        by_band = np.argsort(which, kind='stable')
+        # Band numbers in the smallest integer type: numpy sorts those of 16 bits or less
+        # by radix, in one pass.
+        by_band = np.argsort(which.astype(np.min_scalar_type(len(criticals))),
+                             kind='stable')
         ends = np.cumsum(np.bincount(which, minlength=len(criticals)))
         starts = ends - np.bincount(which, minlength=len(criticals))
         samples = samples[by_band]

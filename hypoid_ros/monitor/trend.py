@@ -20,6 +20,7 @@ gives the same rates for a whole series at once (offline analysis), performing t
 floating-point operations in the same order.
 """
 
+from bisect import bisect_left, bisect_right
 from collections import deque
 from typing import Optional
 
@@ -95,12 +96,17 @@ class SpeedTrend:
 
 
 def first_at(times, start, base, span, strict=False):
-    """Return the first j >= start with ``times[j] - base >= span`` (``>``: strict), or None."""
-    n = times.size
+    """
+    Return the first j >= start with ``times[j] - base >= span`` (``>``: strict), or None.
+
+    ``times``: ascending (a list or an array). The bisection finds ``base + span``; the
+    steps after it settle the comparison of the difference, which can round differently.
+    A scalar bisection: a numpy call costs more than its dozen comparisons.
+    """
+    n = len(times)
     if start >= n:
         return None
-    j = int(np.searchsorted(times, base + span, side='right' if strict else 'left'))
-    j = max(j, start)
+    j = (bisect_right if strict else bisect_left)(times, base + span, start)
 
     def holds(i):
         d = times[i] - base
