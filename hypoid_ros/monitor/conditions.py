@@ -142,9 +142,13 @@ def surface_judged(status: str) -> bool:
     return status in JUDGED_STATUSES
 
 
+# Whether each status code is judged: a lookup, cheaper than np.isin on a few codes.
+_JUDGED_OF_CODE = np.isin(np.arange(len(STATUS_OF_CODE)), _JUDGED_CODES)
+
+
 def surface_judged_array(status_codes: np.ndarray) -> np.ndarray:
     """Array form of :func:`surface_judged` (codes index table.STATUS_OF_CODE)."""
-    return np.isin(status_codes, _JUDGED_CODES)
+    return _JUDGED_OF_CODE.take(status_codes)
 
 
 def sample_finite(sample) -> bool:
@@ -159,11 +163,20 @@ def sample_finite(sample) -> bool:
         *sample.pinion_force_n))
 
 
-def sample_finite_array(arrays, pinion_force_n: np.ndarray) -> np.ndarray:
-    """Array form of :func:`sample_finite`: SurfaceArrays and the (n, 3) pinion forces [N]."""
-    return (np.isfinite(arrays.peak_force_n) &
-            np.isfinite(arrays.min_force_n) & np.isfinite(arrays.static_force_n) &
-            np.isfinite(pinion_force_n).all(axis=1))
+def sample_finite_array(arrays, directions: np.ndarray) -> np.ndarray:
+    """
+    Array form of :func:`sample_finite`, of SurfaceArrays.
+
+    ``directions``: [flank code, 3] the pinion force direction a point of that flank code
+    has (its pinion force: the peak force times it). The components are formed and checked
+    one by one: a mask over an (n, 3) array costs several times more.
+    """
+    ok = (np.isfinite(arrays.peak_force_n) & np.isfinite(arrays.min_force_n) &
+          np.isfinite(arrays.static_force_n))
+    with np.errstate(invalid='ignore', over='ignore'):
+        for component in np.asarray(directions, dtype=float).T:
+            ok &= np.isfinite(arrays.peak_force_n * component.take(arrays.flank))
+    return ok
 
 
 def light_load(judged: bool, surface_light: bool, torque_n_m: float,

@@ -174,7 +174,8 @@ class _Predicted:
             todo = np.concatenate([p[2] for p in pending])
             speed = np.concatenate([np.full(p[2].size, p[0].speed_rad_s) for p in pending])
             torque = self.torques[todo]
-            q = self.surface.query_arrays(np.copysign(speed, self.speeds[todo]), torque)
+            q = self.surface.query_arrays(np.copysign(speed, self.speeds[todo]), torque,
+                                          nearest=False)
             defined = np.isfinite(q.kv)
             statistic = self.limits.band_statistic
             peak = cond.predicted_peak_force_array(q, statistic)
@@ -305,14 +306,12 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore)
     speed = inputs.speed_si[ok_idx]
     torque = inputs.torque[ok_idx]
     speed_abs = np.abs(speed)
-    q = surface.query_arrays(speed, torque)
+    q = surface.query_arrays(speed, torque, nearest=False)
     # Pinion force directions by flank code (drive, coast, none: as drive).
     directions = np.array([surface.tables[f].pinion_direction
                            for f in ('drive', 'coast', 'drive')], dtype=float)
-    with np.errstate(invalid='ignore', over='ignore'):
-        forces = q.peak_force_n[:, None] * directions[q.flank]
     status = q.status.astype(np.int8)
-    status[cond.surface_judged_array(status) & ~cond.sample_finite_array(q, forces)] = (
+    status[cond.surface_judged_array(status) & ~cond.sample_finite_array(q, directions)] = (
         _CODE_INVALID)
     judged = cond.surface_judged_array(status)
     light = cond.light_load_array(judged, q.light_load, torque, cfg.light_load_torque_n_m)

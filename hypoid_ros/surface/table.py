@@ -31,6 +31,7 @@ node and the offline analysis get the same numbers.
 from bisect import bisect_right
 from dataclasses import dataclass
 import math
+from typing import Optional
 
 from hypoid_ros.conventions import FLANK_COAST, FLANK_DRIVE, FLANK_NONE, FLANKS
 from hypoid_ros.surface.beyond_range import bound_forces
@@ -109,7 +110,8 @@ class SurfaceArrays:
     flank: np.ndarray
     light_load: np.ndarray
     contact_loss: np.ndarray
-    nearest_critical: np.ndarray     # index into Surface.critical_speeds, -1 when none
+    # Index into Surface.critical_speeds, -1 when none (None: not asked for).
+    nearest_critical: Optional[np.ndarray]
     validity: np.ndarray             # VALID_* codes, index VALIDITY_NAMES
     separation_fraction: np.ndarray
     impact: np.ndarray
@@ -300,8 +302,13 @@ class Surface:
                        impact[i + 1][j + 1]) if nonlinear else 0,
             kv_p95=kv_p95, peak_force_p95_n=bound)
 
-    def query_arrays(self, speeds_rad_s, torques_n_m):
-        """Query many points at once (same arithmetic as :meth:`query`)."""
+    def query_arrays(self, speeds_rad_s, torques_n_m, nearest=True):
+        """
+        Query many points at once (same arithmetic as :meth:`query`).
+
+        ``nearest``: find each point's nearest critical speed (False: ``nearest_critical``
+        is None; a caller that does not use it saves a bisection per point).
+        """
         speed = np.asarray(speeds_rad_s, dtype=float)
         torque = np.asarray(torques_n_m, dtype=float)
         speed, torque = np.broadcast_arrays(speed, torque)
@@ -380,15 +387,7 @@ class Surface:
                 self._bound_arrays(table, idx[beyond], i[beyond], ws[beyond],
                                    t_query[beyond], t_sep[beyond], out, kind, light, loss)
                 impact[idx[beyond]] = 0
-        nearest = np.full(n, -1, dtype=np.int64)
-        for code in (CODE_DRIVE, CODE_COAST):
-            where, crit = self._critical_of[code]
-            members = (flank == code) | ((flank == CODE_NONE) & (code == CODE_DRIVE))
-            if not crit or not members.any():
-                continue
-            pick = nearest_critical_index_array(crit, a[members])
-            nearest[members] = np.asarray(where)[pick]
-        nearest[~valid] = -1
+        nearest = self._nearest_arrays(flank, a, valid) if nearest else None
         carries = (status == CODE_OK) | (status == CODE_BEYOND_RANGE)
         mesh = np.where(carries, self.pinion_teeth * a / (2.0 * math.pi), 0.0)
         flank[~valid] = CODE_NONE
@@ -397,10 +396,24 @@ class Surface:
             peak_force_n=out['peak'].reshape(shape), min_force_n=out['fmin'].reshape(shape),
             static_force_n=out['static'].reshape(shape), mesh_frequency_hz=mesh.reshape(shape),
             flank=flank.reshape(shape), light_load=light.reshape(shape),
-            contact_loss=loss.reshape(shape), nearest_critical=nearest.reshape(shape),
+            contact_loss=loss.reshape(shape),
+            nearest_critical=None if nearest is None else nearest.reshape(shape),
             validity=kind.reshape(shape), separation_fraction=out['apart'].reshape(shape),
             impact=impact.reshape(shape), kv_p95=out['kv_p95'].reshape(shape),
             peak_force_p95_n=out['peak_p95'].reshape(shape))
+
+    def _nearest_arrays(self, flank, speed_abs, valid):
+        """Index of each point's nearest critical speed of its flank (-1: none, invalid)."""
+        nearest = np.full(flank.size, -1, dtype=np.int64)
+        for code in (CODE_DRIVE, CODE_COAST):
+            where, crit = self._critical_of[code]
+            members = (flank == code) | ((flank == CODE_NONE) & (code == CODE_DRIVE))
+            if not crit or not members.any():
+                continue
+            pick = nearest_critical_index_array(crit, speed_abs[members])
+            nearest[members] = np.asarray(where)[pick]
+        nearest[~valid] = -1
+        return nearest
 
     @staticmethod
     def _bound_arrays(table, idx, i, ws, tt, t_sep, out, kind, light, loss):

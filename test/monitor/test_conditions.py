@@ -107,9 +107,10 @@ def test_load_and_kv_conditions():
 
 
 class _FakeArrays:
-    def __init__(self, kv, peak, fmin, static):
+    def __init__(self, kv, peak, fmin, static, flank):
         self.kv, self.peak_force_n, self.min_force_n, self.static_force_n = (
             kv, peak, fmin, static)
+        self.flank = flank
 
 
 class _FakeSample:
@@ -122,14 +123,20 @@ class _FakeSample:
 def test_sample_finite():
     rng = np.random.default_rng(4)
     columns = rng.normal(size=(4, N))
-    forces = rng.normal(size=(N, 3))
-    for a in (columns, forces):
-        a[rng.random(a.shape) < 0.02] = np.nan
-        a[rng.random(a.shape) < 0.02] = -np.inf
-    got = cond.sample_finite_array(_FakeArrays(*columns), forces)
+    columns[1] *= rng.choice([1.0, 1e10], N)
+    columns[rng.random(columns.shape) < 0.02] = np.nan
+    columns[rng.random(columns.shape) < 0.02] = -np.inf
+    flank = rng.integers(0, 3, N).astype(np.int8)
+    # Per flank code; a component of 1e300 overflows for the peaks of 1e10.
+    directions = np.array([[0.6, -0.8, 0.0], [1e300, 0.5, -0.5], [0.0, 0.0, 1.0]])
+    got = cond.sample_finite_array(_FakeArrays(*columns, flank), directions)
+    with np.errstate(over='ignore', invalid='ignore'):
+        forces = columns[1][:, None] * directions[flank]
     want = [cond.sample_finite(_FakeSample(*columns[:, k], forces[k])) for k in range(N)]
     assert got.tolist() == want
     assert 0 < sum(want) < N
+    overflow = np.isfinite(columns).all(axis=0) & (flank == 1) & (np.abs(columns[1]) > 1e9)
+    assert overflow.any() and not got[overflow].any()
 
 
 def _criticals(rng, n):
