@@ -429,11 +429,11 @@ class Approach(NamedTuple):
 
 
 # Whether the surface predicts a criterion breach at a critical speed for the torque now
-# applied (scalar form); the array form takes (critical, sample indices) requests, all at
-# once so that the surface is queried once, and gives for each a boolean array, one value
-# per index.
+# applied (scalar form). The array form is asked about many criticals at once, so that
+# the surface is queried once: ``predicted(criticals, samples, bounds)``, critical i for
+# the samples ``samples[bounds[i]:bounds[i + 1]]``; it returns one boolean per sample.
 Predicted = Callable[[CriticalSpeed], bool]
-PredictedArray = Callable[[Sequence[Tuple[CriticalSpeed, np.ndarray]]], List[np.ndarray]]
+PredictedArray = Callable[[Sequence[CriticalSpeed], np.ndarray, np.ndarray], np.ndarray]
 
 
 # Which K_v judges a critical band (MonitorConfig.band_statistic): the nominal one or the
@@ -658,7 +658,9 @@ class CriticalIndex:
         """
         dangerous, lows, highs = self.bands(limits, multiple)
         order = order if order is not None else SpeedOrder(speed_abs, coast)
-        return _any_confirmed(dangerous, order.in_ranges(dangerous, lows, highs), judged,
+        ranges = order.in_ranges(dangerous, lows, highs)
+        return _any_confirmed(dangerous, np.concatenate(ranges) if ranges else _NO_SAMPLES,
+                              np.cumsum([0] + [idx.size for idx in ranges]), judged,
                               predicted)
 
     # approach ------------------------------------------------------------------------------
@@ -747,10 +749,8 @@ class CriticalIndex:
         by_band = np.argsort(which.astype(np.min_scalar_type(len(criticals))),
                              kind='stable')
         ends = np.cumsum(np.bincount(which, minlength=len(criticals)))
-        starts = ends - np.bincount(which, minlength=len(criticals))
-        samples = samples[by_band]
-        candidates = [samples[a:b] for a, b in zip(starts.tolist(), ends.tolist())]
-        return _any_confirmed(criticals, candidates, judged, predicted)
+        return _any_confirmed(criticals, samples[by_band], np.concatenate([[0], ends]),
+                              judged, predicted)
 
 
 class SpeedOrder:
@@ -827,6 +827,8 @@ def _ahead_pairs(speed_abs, rate, moving, widths, horizon_s):
     return (np.concatenate([p[0] for p in pairs]), np.concatenate([p[1] for p in pairs]))
 
 
+_NO_SAMPLES = np.zeros(0, dtype=np.intp)
+
 # A critical's flank as SpeedOrder keeps its samples: any flank, coast, drive.
 _ANY_FLANK, _COAST, _DRIVE = 0, 1, 2
 
@@ -842,24 +844,22 @@ def _flank_code(critical: CriticalSpeed) -> int:
     return _COAST if critical.flank == FLANK_COAST else _DRIVE
 
 
-def _any_confirmed(criticals, candidates, judged, predicted: PredictedArray) -> np.ndarray:
+def _any_confirmed(criticals, candidates, bounds, judged,
+                   predicted: PredictedArray) -> np.ndarray:
     """
-    Whether any candidate critical holds at each sample (``candidates``: index arrays).
+    Whether any candidate critical holds at each sample.
 
-    A candidate holds unless the sample is ``judged`` and the surface predicts no breach at
+    ``candidates[bounds[i]:bounds[i + 1]]``: the samples critical i may hold at. A
+    candidate holds unless the sample is ``judged`` and the surface predicts no breach at
     the critical (the scalar forms skip such a critical).
     """
     found = np.zeros(judged.size, dtype=bool)
     if not criticals:
         return found
-    # All candidates in one array: one mask for all, each critical's asked samples a slice.
-    every = np.concatenate(candidates)
-    asking = judged[every]
-    found[every[~asking]] = True
-    ends = np.cumsum(np.concatenate([[0], asking]))[
-        np.cumsum([0] + [idx.size for idx in candidates])].tolist()
-    asked = every[asking]
-    breaches = predicted([(c, asked[a:b]) for c, a, b in zip(criticals, ends, ends[1:])])
-    if asked.size:
-        found[asked[np.concatenate(breaches)]] = True
+    asking = judged[candidates]
+    found[candidates[~asking]] = True
+    # Each critical's asked samples stay one run of them.
+    ends = np.concatenate([[0], np.cumsum(asking)])[bounds]
+    asked = candidates[asking]
+    found[asked[predicted(criticals, asked, ends)]] = True
     return found

@@ -136,6 +136,7 @@ class _Predicted:
         self.safety = safety
         self.light_load_torque_n_m = light_load_torque_n_m
         self.cache = {}
+        self.rows = {}
         self.below = below_separation
         self.screen = screen_for(surface, limits, safety)
         # The flank and torque cell each sample's prediction query finds (its speed has
@@ -145,17 +146,38 @@ class _Predicted:
         width = self.screen.passing_width
         self.screen_at = query_flank * width + np.where(cell < 0, width + cell, cell)
 
-    def _may_breach(self, speed_rad_s, todo):
-        """Whether the query at the critical speed may breach, at samples ``todo``."""
-        return ~self.screen.passing(speed_rad_s).ravel().take(self.screen_at[todo])
+    def _passing_rows(self, criticals):
+        """Return the screen's flattened passing table of each critical, stacked."""
+        key = tuple(c.speed_rad_s for c in criticals)
+        rows = self.rows.get(key)
+        if rows is None:
+            rows = self.rows[key] = np.stack(
+                [self.screen.passing(speed).ravel() for speed in key])
+        return rows
 
-    def breaches(self, requests):
-        """Predictions per (critical, sample indices), each computed once."""
+    def breaches(self, criticals, samples, bounds):
+        """
+        Predictions of critical i at ``samples[bounds[i]:bounds[i + 1]]``, one per sample.
+
+        The screen answers most pairs at once (breach_screen: no torque of the cell can
+        breach; it never changes a result); the rest are queried, each pair once.
+        """
+        out = np.zeros(samples.size, dtype=bool)
+        if not samples.size:
+            return out
+        rows = self._passing_rows(criticals)
+        which = np.repeat(np.arange(len(criticals)), np.diff(bounds))
+        may = np.flatnonzero(~rows.ravel().take(which * rows.shape[1] +
+                                               self.screen_at[samples]))
+        if not may.size:
+            return out
+        # The pairs that may breach, critical by critical (``which`` ascends).
+        cuts = np.searchsorted(which[may], np.arange(len(criticals) + 1)).tolist()
         pending = []
-        for critical, idx in requests:
-            if not idx.size:
-                # Half the bands hold no sample of a short bag: nothing to look up.
+        for i, critical in enumerate(criticals):
+            if cuts[i] == cuts[i + 1]:
                 continue
+            idx = samples[may[cuts[i]:cuts[i + 1]]]
             values, done = self.cache.get(critical.speed_rad_s, (None, None))
             if values is None:
                 values = np.zeros(self.speeds.size, dtype=bool)
@@ -164,40 +186,40 @@ class _Predicted:
             todo = idx[~done[idx]]
             if todo.size:
                 done[todo] = True
-                # Where no torque of its cell can breach, the answer is False without a
-                # query (breach_screen: the screen never changes a result).
-                todo = todo[self._may_breach(critical.speed_rad_s, todo)]
-            if todo.size:
                 pending.append((critical, values, todo))
         if pending:
-            # One surface query for all of them.
-            todo = np.concatenate([p[2] for p in pending])
-            speed = np.concatenate([np.full(p[2].size, p[0].speed_rad_s) for p in pending])
-            torque = self.torques[todo]
-            q = self.surface.query_arrays(np.copysign(speed, self.speeds[todo]), torque,
-                                          nearest=False)
-            defined = np.isfinite(q.kv)
-            statistic = self.limits.band_statistic
-            peak = cond.predicted_peak_force_array(q, statistic)
-            safety = np.full((todo.size, 3), np.nan)
-            if self.safety is not None and defined.any():
-                safety[defined] = self.safety.safety_array(peak[defined])
-            kv = cond.predicted_kv_array(q, statistic)
-            amplitude = cond.force_amplitude(q.peak_force_n, q.min_force_n)
-            light = cond.light_load_array(True, q.light_load, torque,
-                                          self.light_load_torque_n_m)
-            sep = cond.separating(q.contact_loss, light, q.validity == VALID_NONLINEAR)
-            at = 0
-            for critical, values, idx in pending:
-                part = slice(at, at + idx.size)
-                # As the core: where no solution is known, the band's own figures judge.
-                values[idx] = cond.breach_array(
-                    critical, self.limits, defined[part], kv[part], safety[part],
-                    amplitude[part], sep[part], self.below.get(id(critical)))
-                at += idx.size
-        none = np.zeros(0, dtype=bool)
-        return [self.cache[c.speed_rad_s][0][idx] if idx.size else none
-                for c, idx in requests]
+            self._query(pending)
+        for i, critical in enumerate(criticals):
+            if cuts[i] < cuts[i + 1]:
+                part = may[cuts[i]:cuts[i + 1]]
+                out[part] = self.cache[critical.speed_rad_s][0][samples[part]]
+        return out
+
+    def _query(self, pending):
+        """Fill in the predictions of (critical, values, sample indices): one query."""
+        todo = np.concatenate([p[2] for p in pending])
+        speed = np.concatenate([np.full(p[2].size, p[0].speed_rad_s) for p in pending])
+        torque = self.torques[todo]
+        q = self.surface.query_arrays(np.copysign(speed, self.speeds[todo]), torque,
+                                      nearest=False)
+        defined = np.isfinite(q.kv)
+        statistic = self.limits.band_statistic
+        peak = cond.predicted_peak_force_array(q, statistic)
+        safety = np.full((todo.size, 3), np.nan)
+        if self.safety is not None and defined.any():
+            safety[defined] = self.safety.safety_array(peak[defined])
+        kv = cond.predicted_kv_array(q, statistic)
+        amplitude = cond.force_amplitude(q.peak_force_n, q.min_force_n)
+        light = cond.light_load_array(True, q.light_load, torque, self.light_load_torque_n_m)
+        sep = cond.separating(q.contact_loss, light, q.validity == VALID_NONLINEAR)
+        at = 0
+        for critical, values, idx in pending:
+            part = slice(at, at + idx.size)
+            # As the core: where no solution is known, the band's own figures judge.
+            values[idx] = cond.breach_array(
+                critical, self.limits, defined[part], kv[part], safety[part],
+                amplitude[part], sep[part], self.below.get(id(critical)))
+            at += idx.size
 
 
 def _stepped_all(surface, config, st, sv, tt, tv, kinds, joint_state, s_missing, t_missing,

@@ -72,8 +72,10 @@ def test_screened_predictions_equal_the_queried_ones(example_surface, safety, st
     queried.screen = _NoScreen(example_surface, limits, safety)
     everywhere = np.arange(speeds.size)
     criticals = core.index.criticals
-    fast = screened.breaches([(c, everywhere) for c in criticals])
-    slow = queried.breaches([(c, everywhere) for c in criticals])
+    samples = np.tile(everywhere, len(criticals))
+    bounds = np.arange(len(criticals) + 1) * speeds.size
+    fast = screened.breaches(criticals, samples, bounds).reshape(len(criticals), -1)
+    slow = queried.breaches(criticals, samples, bounds).reshape(len(criticals), -1)
     for c, a, b in zip(criticals, fast, slow):
         assert np.array_equal(a, b), c
     assert any(b.any() for b in slow)

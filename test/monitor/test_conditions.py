@@ -151,9 +151,11 @@ def _predictions(rng, index, speed_abs):
     table = {c.speed_rad_s: rng.random(speed_abs.size) < 0.6 for c in index.criticals}
     asked = []
 
-    def array_form(requests):
-        asked.append(len(requests))
-        return [table[c.speed_rad_s][idx] for c, idx in requests]
+    def array_form(criticals, samples, bounds):
+        asked.append(len(criticals))
+        assert len(bounds) == len(criticals) + 1 and bounds[-1] == samples.size
+        return np.concatenate([table[c.speed_rad_s][samples[a:b]]
+                               for c, a, b in zip(criticals, bounds, bounds[1:])])
 
     def scalar_form(k):
         return lambda c: bool(table[c.speed_rad_s][k])
