@@ -167,8 +167,8 @@ class _Predicted:
             return out
         rows = self._passing_rows(criticals)
         which = np.repeat(np.arange(len(criticals)), np.diff(bounds))
-        may = np.flatnonzero(~rows.ravel().take(which * rows.shape[1] +
-                                               self.screen_at[samples]))
+        at = which * rows.shape[1] + self.screen_at[samples]
+        may = np.flatnonzero(~rows.ravel().take(at))
         if not may.size:
             return out
         # The pairs that may breach, critical by critical (``which`` ascends).
