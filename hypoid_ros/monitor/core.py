@@ -37,7 +37,7 @@ samples in between, ``step_at_change`` steps with the speed trend computed on th
 from dataclasses import dataclass
 from enum import IntEnum
 import math
-from typing import Dict, NamedTuple, Optional, Protocol, Sequence, Tuple
+from typing import Callable, Dict, NamedTuple, Optional, Protocol, Sequence, Tuple
 
 from hypoid_ros.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor.alert import AlertInputs, AlertStateMachine
@@ -234,6 +234,11 @@ class MonitorCore:
         self._breaches: Dict[Tuple[int, float, float], bool] = {}
         # Torques at which a band's prediction cannot breach (monitor.breach_screen).
         self._screen = None
+        # The predictions already known for the sample being stepped, by critical: None,
+        # or a function giving a prediction as a bool, None where it has none. For the
+        # offline pass, which has evaluated the array form of the same predictions for
+        # every sample; the node leaves it None.
+        self.known_breach: Optional[Callable[[CriticalSpeed], Optional[bool]]] = None
         self._sample_state: Tuple[str, ...] = ()
         self._sample_level = Level.OK
         self._state: Optional[Tuple[Level, Tuple[str, ...]]] = None
@@ -450,8 +455,13 @@ class MonitorCore:
             screen = self._screen = screen_for(self.surface, limits, rating)
 
         below = self.below_separation
+        known = self.known_breach
 
         def _predicted_breach(critical, speed, torque):
+            if known is not None:
+                hit = known(critical)
+                if hit is not None:
+                    return hit
             if not screen.may_breach(critical.speed_rad_s, speed, torque):
                 return False
             p = query(math.copysign(critical.speed_rad_s, speed), torque)

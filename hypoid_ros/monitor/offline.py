@@ -38,6 +38,7 @@ sample is stepped.
 """
 
 from dataclasses import dataclass, field
+import functools
 import math
 from typing import Dict, List, NamedTuple, Optional, Sequence, Tuple
 
@@ -135,6 +136,8 @@ class _Predicted:
         self.limits = limits
         self.safety = safety
         self.light_load_torque_n_m = light_load_torque_n_m
+        # id(critical) -> (predictions per sample, whether queried), of the pairs the screen
+        # passed on to the query.
         self.cache = {}
         self.rows = {}
         self.below = below_separation
@@ -178,11 +181,11 @@ class _Predicted:
             if cuts[i] == cuts[i + 1]:
                 continue
             idx = samples[may[cuts[i]:cuts[i + 1]]]
-            values, done = self.cache.get(critical.speed_rad_s, (None, None))
+            values, done = self.cache.get(id(critical), (None, None))
             if values is None:
                 values = np.zeros(self.speeds.size, dtype=bool)
                 done = np.zeros(self.speeds.size, dtype=bool)
-                self.cache[critical.speed_rad_s] = (values, done)
+                self.cache[id(critical)] = (values, done)
             todo = idx[~done[idx]]
             if todo.size:
                 done[todo] = True
@@ -192,8 +195,13 @@ class _Predicted:
         for i, critical in enumerate(criticals):
             if cuts[i] < cuts[i + 1]:
                 part = may[cuts[i]:cuts[i + 1]]
-                out[part] = self.cache[critical.speed_rad_s][0][samples[part]]
+                out[part] = self.cache[id(critical)][0][samples[part]]
         return out
+
+    def known(self, critical, at: int) -> Optional[bool]:
+        """Return the prediction of ``critical`` at sample ``at`` if it was queried, else None."""
+        values, done = self.cache.get(id(critical), (None, None))
+        return bool(values[at]) if done is not None and done[at] else None
 
     def _query(self, pending):
         """Fill in the predictions of (critical, values, sample indices): one query."""
@@ -322,6 +330,7 @@ class _Judged(NamedTuple):
     rate: np.ndarray            # speed trend, NaN where none
     key: np.ndarray             # the conditions, one bit each
     safety: np.ndarray          # [sample, 3] S_H, S_F1, S_F2, NaN where not judged
+    predictions: '_Predicted'   # the band predictions queried, for the core's steps
 
 
 def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore) -> _Judged:
@@ -355,8 +364,9 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore)
                              cfg.trend_window_s)
     index = core.index
     limits = core.alerts.limits
-    predicted = _Predicted(surface, speed, torque, limits, core.safety,
-                           cfg.light_load_torque_n_m, core.below_separation).breaches
+    predictions = _Predicted(surface, speed, torque, limits, core.safety,
+                             cfg.light_load_torque_n_m, core.below_separation)
+    predicted = predictions.breaches
     # Bands of the loaded flank's modes only (zero torque: drive), as the core judges them.
     coast = q.flank == 1
     # The clear band is the wider: its predictions serve the set band too.
@@ -392,14 +402,14 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore)
     for byte, row in enumerate(packed):
         key |= row << (2 + 8 * byte)
     peak = np.where(judged, q.peak_force_n, np.nan)
-    return _Judged(kv, peak, rate, key, safety)
+    return _Judged(kv, peak, rate, key, safety, predictions)
 
 
 class _Stepper:
     """Steps a MonitorCore at chosen samples, carrying the counts of those in between."""
 
     def __init__(self, surface, cfg, st, sv, tt, tv, joint_state, s_missing, t_missing,
-                 inputs: _Inputs, rate_at, core: MonitorCore):
+                 inputs: _Inputs, rate_at, core: MonitorCore, predictions=None):
         self.core = core
         self.st, self.sv, self.tt, self.tv = st, sv, tt, tv
         self.t_list = st.tolist()
@@ -408,6 +418,9 @@ class _Stepper:
         self.inputs = inputs
         self.rate_at = rate_at
         ok = inputs.pair == _PAIR_OK
+        # At a paired sample the core is told the predictions the array pass queried there
+        # (_Predicted holds them by position among the paired samples: paired_upto - 1).
+        self.predictions = predictions
         self.paired_upto = np.cumsum(ok)
         self.unpaired_upto = np.cumsum(inputs.pair == _PAIR_UNPAIRED)
         self.s_invalid_upto = np.cumsum(~inputs.speed_ok)
@@ -460,7 +473,11 @@ class _Stepper:
                 self.applied = j
             core.on_speed(self.t_list[k], _arg(self.sv, self.s_missing, k))
         r = self.rate_at[k]
+        if self.predictions is not None:
+            core.known_breach = functools.partial(self.predictions.known,
+                                                  at=int(self.paired_upto[k]) - 1)
         out = core.step_at_change(self.t_list[k], None if math.isnan(r) else float(r))
+        core.known_breach = None
         self.last = k
         self.stepped.append(k)
         self.levels.append(int(out.level))
@@ -547,7 +564,7 @@ def analyze_samples(surface, config: MonitorConfig, speed_times, speeds, torque_
     rate_at = np.full(n, np.nan)
     rate_at[ok_idx] = judged.rate
     stepper = _Stepper(surface, cfg, st, sv, tt, tv, joint_state, s_missing, t_missing,
-                       inputs, rate_at, core)
+                       inputs, rate_at, core, judged.predictions)
     ci = 0
     k = 0
     while k is not None:
