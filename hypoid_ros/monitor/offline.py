@@ -354,7 +354,7 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore)
         speed_abs, cfg.separation_alert, cfg.separation_min_speed_rad_s)
     # The forces are judged where the surface knows a solution, as the core judges them.
     solved = judged & np.isfinite(q.kv)
-    safety = np.full((ok_idx.size, 3), np.nan)
+    safety = np.full((speed.size, 3), np.nan)
     if core.safety is not None and solved.any():
         safety[solved] = core.safety.safety_array(q.peak_force_n[solved])
     amplitude = np.where(solved, cond.force_amplitude(q.peak_force_n, q.min_force_n), np.nan)
@@ -526,6 +526,19 @@ def _next_step(stepper: _Stepper, out, k: int, changes: np.ndarray, ci: int, cfg
     return nxt, ci
 
 
+def _paired_indices(ok: np.ndarray):
+    """
+    Return the indices of the paired samples: a slice when they are one run.
+
+    They usually are (all samples but those before the first torque), and then the
+    gathers and scatters by them are copies of a block, not fancy indexing.
+    """
+    idx = np.flatnonzero(ok)
+    if idx.size and int(idx[-1]) - int(idx[0]) + 1 == idx.size:
+        return slice(int(idx[0]), int(idx[-1]) + 1)
+    return idx
+
+
 def analyze_samples(surface, config: MonitorConfig, speed_times, speeds, torque_times,
                     torques, *, order: Optional[Sequence[int]] = None,
                     joint_state: bool = False, speed_missing=None,
@@ -554,7 +567,7 @@ def analyze_samples(surface, config: MonitorConfig, speed_times, speeds, torque_
     n = st.size
     inputs = _judge_inputs(cfg, st, sv, tt, tv, kinds, joint_state, s_missing, t_missing)
     ok = inputs.pair == _PAIR_OK
-    ok_idx = np.flatnonzero(ok)
+    ok_idx = _paired_indices(ok)
     core = MonitorCore(surface, cfg, safety)
     judged = _judge_samples(surface, cfg, st, inputs, ok_idx, core)
     key = inputs.block.astype(np.int64) | (
