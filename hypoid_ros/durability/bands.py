@@ -21,15 +21,33 @@ band, the monitor's band with multiple 1.
 """
 
 import math
+import weakref
 
 from hypoid_ros.durability.accumulator import NO_BAND
 import numpy as np
 
 
 def band_names(surface):
-    """Return the names of the surface's critical speeds, in the order of their indices."""
-    return [f'mode {c.mode_index + 1} x{c.harmonic} at {c.speed_rad_s * 30 / math.pi:.0f} rpm'
-            for c in surface.critical_speeds]
+    """
+    Return the names of the surface's critical speeds, in the order of their indices.
+
+    Composed once per surface (a short bag's analysis would spend a percent on them).
+    """
+    try:
+        names = _NAMES.get(surface)
+    except TypeError:              # not weakly referenceable: composed each time
+        names = None
+    if names is None:
+        names = tuple(f'mode {c.mode_index + 1} x{c.harmonic} at '
+                      f'{c.speed_rad_s * 30 / math.pi:.0f} rpm' for c in surface.critical_speeds)
+        try:
+            _NAMES[surface] = names
+        except TypeError:
+            pass
+    return list(names)
+
+
+_NAMES = weakref.WeakKeyDictionary()
 
 
 def band_per_sample(surface, speeds_rad_s):

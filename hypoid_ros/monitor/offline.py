@@ -337,7 +337,8 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore)
     speed = inputs.speed_si[ok_idx]
     torque = inputs.torque[ok_idx]
     speed_abs = np.abs(speed)
-    q = surface.query_arrays(speed, torque, nearest=False)
+    # The samples are judged by their nominal figures (the P95 ones judge the bands).
+    q = surface.query_arrays(speed, torque, nearest=False, bounds=False)
     # Pinion force directions by flank code (drive, coast, none: as drive).
     directions = np.array([surface.tables[f].pinion_direction
                            for f in ('drive', 'coast', 'drive')], dtype=float)

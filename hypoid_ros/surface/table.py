@@ -115,8 +115,9 @@ class SurfaceArrays:
     validity: np.ndarray             # VALID_* codes, index VALIDITY_NAMES
     separation_fraction: np.ndarray
     impact: np.ndarray
-    kv_p95: np.ndarray               # as kv, from the P95 of max |F| (theory 14.3)
-    peak_force_p95_n: np.ndarray
+    # As kv and peak_force_n, from the P95 of max |F| (theory 14.3); None: not asked for.
+    kv_p95: Optional[np.ndarray]
+    peak_force_p95_n: Optional[np.ndarray]
 
 
 def nearest_critical_index(critical_speeds, speed_abs):
@@ -302,12 +303,14 @@ class Surface:
                        impact[i + 1][j + 1]) if nonlinear else 0,
             kv_p95=kv_p95, peak_force_p95_n=bound)
 
-    def query_arrays(self, speeds_rad_s, torques_n_m, nearest=True):
+    def query_arrays(self, speeds_rad_s, torques_n_m, nearest=True, bounds=True):
         """
         Query many points at once (same arithmetic as :meth:`query`).
 
-        ``nearest``: find each point's nearest critical speed (False: ``nearest_critical``
-        is None; a caller that does not use it saves a bisection per point).
+        For a caller that does not use them, two parts can be left out: ``nearest``, each
+        point's nearest critical speed (False: ``nearest_critical`` is None; a bisection
+        per point), and ``bounds``, the P95 figures (False: ``kv_p95`` and
+        ``peak_force_p95_n`` are None; an interpolation per point).
         """
         speed = np.asarray(speeds_rad_s, dtype=float)
         torque = np.asarray(torques_n_m, dtype=float)
@@ -325,8 +328,8 @@ class Surface:
         flank[(q != 0.0) & ~drive] = CODE_COAST
         a = np.abs(s)
         t = np.abs(q)
-        out = {k: np.zeros(n) for k in ('kv', 'peak', 'fmin', 'static', 'apart', 'kv_p95',
-                                        'peak_p95')}
+        out = {k: np.zeros(n) for k in ('kv', 'peak', 'fmin', 'static', 'apart') + (
+            ('kv_p95', 'peak_p95') if bounds else ())}
         status = np.where(valid, CODE_OK, CODE_INVALID).astype(np.int8)
         light = np.zeros(n, dtype=bool)
         loss = np.zeros(n, dtype=bool)
@@ -369,13 +372,16 @@ class Surface:
             floor = table.static_force_per_torque * t_sep
             reference = np.where(static >= floor, static, floor)
             k = np.where(reference <= 0.0, VALID_UNDEFINED, k).astype(np.int8)
-            bound = _bilinear(table.peak_abs_bounds_n[P95], i, j, ws, wt)
-            bound[nl] = peak[nl]
             with np.errstate(divide='ignore', invalid='ignore'):
                 out['kv'][idx] = np.where(k == VALID_UNDEFINED, np.nan, peak / reference)
-                out['kv_p95'][idx] = np.where(k == VALID_UNDEFINED, np.nan, bound / reference)
+            if bounds:
+                bound = _bilinear(table.peak_abs_bounds_n[P95], i, j, ws, wt)
+                bound[nl] = peak[nl]
+                with np.errstate(divide='ignore', invalid='ignore'):
+                    out['kv_p95'][idx] = np.where(k == VALID_UNDEFINED, np.nan,
+                                                  bound / reference)
+                out['peak_p95'][idx] = bound
             out['peak'][idx] = peak
-            out['peak_p95'][idx] = bound
             out['fmin'][idx] = f_min
             out['static'][idx] = static
             out['apart'][idx[nl]] = _bilinear(table.separation_fraction, *nl_at)
@@ -399,8 +405,9 @@ class Surface:
             contact_loss=loss.reshape(shape),
             nearest_critical=None if nearest is None else nearest.reshape(shape),
             validity=kind.reshape(shape), separation_fraction=out['apart'].reshape(shape),
-            impact=impact.reshape(shape), kv_p95=out['kv_p95'].reshape(shape),
-            peak_force_p95_n=out['peak_p95'].reshape(shape))
+            impact=impact.reshape(shape),
+            kv_p95=out['kv_p95'].reshape(shape) if bounds else None,
+            peak_force_p95_n=out['peak_p95'].reshape(shape) if bounds else None)
 
     def _nearest_arrays(self, flank, speed_abs, valid):
         """Index of each point's nearest critical speed of its flank (-1: none, invalid)."""
@@ -432,9 +439,10 @@ class Surface:
         separating = tt < t_sep
         out['kv'][idx] = np.where(separating, np.nan, peak / static)
         out['peak'][idx] = peak
-        # No bounds were sampled beyond the range: the conservative bound stands for them.
-        out['kv_p95'][idx] = out['kv'][idx]
-        out['peak_p95'][idx] = peak
+        if 'kv_p95' in out:
+            # No bounds were sampled beyond the range: the conservative bound stands for them.
+            out['kv_p95'][idx] = out['kv'][idx]
+            out['peak_p95'][idx] = peak
         out['fmin'][idx] = f_min
         out['static'][idx] = static
         out['apart'][idx] = 0.0

@@ -65,6 +65,25 @@ def test_scalar_query_equals_array_query(example_surface):
         assert nearest == (example_surface.critical_speeds[index] if index >= 0 else None)
 
 
+def test_array_query_without_its_optional_parts(example_surface):
+    """Leaving out the nearest critical and the P95 figures changes no other field."""
+    rng = np.random.default_rng(8)
+    speeds = rng.uniform(-1100.0, 1100.0, 3000)
+    # Beyond the torque range too (the bound of theory 12.5 sets the P95 figures there).
+    torques = rng.uniform(-1500.0, 2500.0, 3000)
+    speeds[:600] = rng.uniform(780.0, 880.0, 600)
+    torques[:600] = rng.uniform(-25.0, 35.0, 600)
+    whole = example_surface.query_arrays(speeds, torques)
+    part = example_surface.query_arrays(speeds, torques, nearest=False, bounds=False)
+    assert part.nearest_critical is None
+    assert part.kv_p95 is None and part.peak_force_p95_n is None
+    assert (whole.status == STATUS_OF_CODE.index(STATUS_BEYOND_RANGE)).any()
+    for name in whole.__dataclass_fields__:
+        if name not in ('nearest_critical', 'kv_p95', 'peak_force_p95_n'):
+            np.testing.assert_array_equal(getattr(part, name), getattr(whole, name),
+                                          err_msg=name)
+
+
 def test_p95_at_the_nodes_and_where_the_teeth_separate(example_surface):
     """The P95 at a node is its table value over the reference; nonlinear: the nominal."""
     table = example_surface.tables['drive']
