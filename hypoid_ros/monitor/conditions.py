@@ -725,24 +725,32 @@ class CriticalIndex:
         if not moving.any():
             return found
         r = np.where(moving, rate, 1.0)
-        widths = self._half_widths(limits, multiple)
-        criticals = [c for c, _ in widths]
+        criticals, centre, half, flank = self._ahead_arrays(limits, multiple)
         if not criticals:
             return found
-        samples, which = _ahead_pairs(speed_abs, r, moving, widths, horizon_s)
+        # Only the pairs of a band of the sample's loaded flank (or of no flank): the
+        # samples of each flank with those bands.
+        if coast is None:
+            groups = [(moving, np.arange(len(criticals)))]
+        else:
+            groups = [(moving & ~coast, np.flatnonzero(flank != _COAST)),
+                      (moving & coast, np.flatnonzero(flank != _DRIVE))]
+        # 1e-9 of the speed scale: the rounding of the ends.
+        slack = 1e-9 * max(1.0, float(np.max(centre + half)))
+        pairs = []
+        for members, bands in groups:
+            if bands.size:
+                samples, which = _ahead_pairs(speed_abs, r, members, centre[bands],
+                                              half[bands], horizon_s, slack)
+                pairs.append((samples, bands[which]))
+        samples = np.concatenate([p[0] for p in pairs]) if pairs else _NO_SAMPLES
+        which = np.concatenate([p[1] for p in pairs]) if pairs else _NO_SAMPLES
         # The expression of _ahead on each (sample, band) pair that can hold.
-        half = np.array([h for _, h in widths])[which]
         direction = np.where(r[samples] > 0.0, 1.0, -1.0)
-        edge = np.array([c.speed_rad_s for c in criticals])[which] - direction * half
+        edge = centre[which] - direction * half[which]
         distance = edge - speed_abs[samples]
         t = distance / r[samples]
         ahead = (distance * r[samples] > 0.0) & (t <= horizon_s)
-        if coast is not None:
-            # Only the pairs of a band of the sample's loaded flank (or of no flank).
-            flank = np.array([_flank_code(c) for c in criticals])[which]
-            on_coast = coast[samples]
-            ahead &= ((flank == _ANY_FLANK) | ((flank == _COAST) & on_coast) |
-                      ((flank == _DRIVE) & ~on_coast))
         samples, which = samples[ahead], which[ahead]
         # Band numbers in the smallest integer type: numpy sorts those of 16 bits or less
         # by radix, in one pass.
@@ -751,6 +759,19 @@ class CriticalIndex:
         ends = np.cumsum(np.bincount(which, minlength=len(criticals)))
         return _any_confirmed(criticals, samples[by_band], np.concatenate([[0], ends]),
                               judged, predicted)
+
+    def _ahead_arrays(self, limits: Limits, multiple: float):
+        """Return the dangerous criticals and their speeds, band half widths, flank codes."""
+        key = ('ahead arrays', limits, multiple)
+        found = self._band_cache.get(key)
+        if found is None:
+            widths = self._half_widths(limits, multiple)
+            criticals = [c for c, _ in widths]
+            found = (criticals, np.array([c.speed_rad_s for c in criticals]),
+                     np.array([h for _, h in widths]),
+                     np.array([_flank_code(c) for c in criticals], dtype=np.int8))
+            self._band_cache[key] = found
+        return found
 
 
 class SpeedOrder:
@@ -790,23 +811,21 @@ class SpeedOrder:
         return out
 
 
-def _ahead_pairs(speed_abs, rate, moving, widths, horizon_s):
+def _ahead_pairs(speed_abs, rate, moving, centre, half, horizon_s, slack):
     """
     Return (sample, band) index pairs where a band may lie ahead within ``horizon_s``.
 
-    A rising sample reaches a band's lower edge e in time when s < e <= s + horizon * rate,
-    a falling one its upper edge when s - horizon * |rate| <= e < s: each sample's edges
+    ``centre``, ``half``: the bands' critical speeds and half widths [rad/s]. A rising
+    sample reaches a band's lower edge e in time when s < e <= s + horizon * rate, a
+    falling one its upper edge when s - horizon * |rate| <= e < s: each sample's edges
     form one run of the sorted edges, found by bisection. The ranges are widened for
-    rounding (relative 1e-6 on the reach, 1e-9 of the speed scale on the ends); the caller
+    rounding (relative 1e-6 on the reach, ``slack`` [rad/s] on the ends); the caller
     decides each pair with the exact expression.
     """
-    centre = np.array([c.speed_rad_s for c, _ in widths])
-    half = np.array([h for _, h in widths])
     idx = np.flatnonzero(moving)
     s, r = speed_abs[idx], rate[idx]
     with np.errstate(invalid='ignore'):
         reach = horizon_s * np.abs(r) * (1.0 + 1e-6)
-    slack = 1e-9 * max(1.0, float(np.max(centre + half)))
     pairs = []
     rising = r > 0.0
     for members, edges in ((rising, centre - half), (~rising, centre + half)):
