@@ -117,11 +117,14 @@ def blocking(status: str, t_s: float, last_paired_t_s: Optional[float],
     return block
 
 
+# The blocking of each pairing status code (index into PAIR_CODES), for a lookup.
+_BLOCK_OF_PAIR_CODE = np.array([_BLOCK_OF_PAIR.get(pair, BLOCK_NONE) for pair in PAIR_CODES],
+                               dtype=np.int8)
+
+
 def blocking_array(status, t_s, last_paired_t_s, timeout_s: float) -> np.ndarray:
     """Array form of :func:`blocking` (``status`` from pair_status_array; NaN: never paired)."""
-    block = np.full(np.shape(status), BLOCK_NONE, dtype=np.int8)
-    for pair, code in _BLOCK_OF_PAIR.items():
-        block[status == PAIR_CODES.index(pair)] = code
+    block = _BLOCK_OF_PAIR_CODE.take(status)
     with np.errstate(invalid='ignore'):
         timed_out = (status == PAIR_CODES.index(PAIR_UNPAIRED)) & (
             np.isnan(last_paired_t_s) | (t_s - last_paired_t_s > timeout_s))

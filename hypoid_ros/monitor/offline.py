@@ -413,7 +413,6 @@ class _Stepper:
                  inputs: _Inputs, rate_at, core: MonitorCore, predictions=None):
         self.core = core
         self.st, self.sv, self.tt, self.tv = st, sv, tt, tv
-        self.t_list = st.tolist()
         self.joint_state = joint_state
         self.s_missing, self.t_missing = s_missing, t_missing
         self.inputs = inputs
@@ -455,16 +454,17 @@ class _Stepper:
                                     pairing.torque.invalid_count),
             paired=_upto(self.paired_upto, k) - core.paired,
             unpaired=_upto(self.unpaired_upto, k) - core.unpaired,
-            last_paired_t_s=self.t_list[newest] if newest > self.last else None,
-            last_invalid_t_s=self.t_list[invalid] if invalid > self.last else None,
-            last_valid_t_s=self.t_list[valid] if valid > self.last else None))
+            last_paired_t_s=float(self.st[newest]) if newest > self.last else None,
+            last_invalid_t_s=float(self.st[invalid]) if invalid > self.last else None,
+            last_valid_t_s=float(self.st[valid]) if valid > self.last else None))
 
     def step(self, k: int):
         core = self.core
+        t = float(self.st[k])
         j = int(self.inputs.latest[k])
         if self.joint_state:
             self._carry(k, k)
-            core.on_joint_state(self.t_list[k], _arg(self.sv, self.s_missing, k),
+            core.on_joint_state(t, _arg(self.sv, self.s_missing, k),
                                 _arg(self.tv, self.t_missing, k))
         else:
             new_torque = j >= 0 and j != self.applied
@@ -472,12 +472,12 @@ class _Stepper:
             if new_torque:
                 core.on_torque(float(self.tt[j]), _arg(self.tv, self.t_missing, j))
                 self.applied = j
-            core.on_speed(self.t_list[k], _arg(self.sv, self.s_missing, k))
+            core.on_speed(t, _arg(self.sv, self.s_missing, k))
         r = self.rate_at[k]
         if self.predictions is not None:
             core.known_breach = functools.partial(self.predictions.known,
                                                   at=int(self.paired_upto[k]) - 1)
-        out = core.step_at_change(self.t_list[k], None if math.isnan(r) else float(r))
+        out = core.step_at_change(t, None if math.isnan(r) else float(r))
         core.known_breach = None
         self.last = k
         self.stepped.append(k)
