@@ -217,6 +217,13 @@ def endurance_stresses(data):
     return tuple(out)
 
 
+# Runs of equal forces are looked for in arrays of this size and more, and taken when there
+# are at most this many of them per value (the search and the expansion cost about a fifth
+# of an evaluation).
+_RUNS_FROM = 64
+_RUNS_AT_MOST = 0.8
+
+
 @functools.lru_cache(maxsize=8)
 def stress_table(data) -> StressTable:
     """
@@ -264,7 +271,21 @@ class DamageModel:
         }
 
     def damage_per_cycle(self, tangential_force_n):
-        """Return 1 / N_f [sample, mode] for pinion tangential forces F_mt1 (N)."""
+        """
+        Return 1 / N_f [sample, mode] for pinion tangential forces F_mt1 (N).
+
+        A force held over consecutive samples (a torque signal slower than the samples, a
+        test rig's constant torque) is evaluated once per run of equal values.
+        """
+        force = np.atleast_1d(np.asarray(tangential_force_n, dtype=float))
+        if force.size >= _RUNS_FROM:
+            starts = np.flatnonzero(np.concatenate([[True], force[1:] != force[:-1]]))
+            if starts.size <= _RUNS_AT_MOST * force.size:
+                return np.repeat(self._per_cycle(force[starts]),
+                                 np.diff(np.append(starts, force.size)), axis=0)
+        return self._per_cycle(force)
+
+    def _per_cycle(self, tangential_force_n):
         log_sigma = self.table.log_stress(tangential_force_n)
         out = np.empty((log_sigma.shape[0], len(MODES)))
         for j, curve in enumerate(self.curves):

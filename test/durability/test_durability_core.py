@@ -111,6 +111,20 @@ def test_stress_table_matches_the_rating(data, model):
     np.testing.assert_allclose(table, direct, rtol=1e-9)
 
 
+def test_held_forces_are_evaluated_once_per_run(model):
+    """Runs of equal forces (held signals) give what evaluating each value gives."""
+    rng = np.random.default_rng(11)
+    held = np.repeat(rng.uniform(-5e3, 4e4, 300), rng.integers(1, 30, 300))
+    held[rng.random(held.size) < 0.02] = np.nan
+    held[:40] = 0.0
+    varying = rng.uniform(1e2, 4e4, held.size)
+    assert model.damage_per_cycle(held)[:40].max() == 0.0
+    for forces in (held, np.concatenate([varying, held]), varying, held[:50]):
+        # The evaluation of every value as it is, without looking for runs.
+        np.testing.assert_array_equal(model.damage_per_cycle(forces),
+                                      model._per_cycle(forces))
+
+
 @pytest.mark.parametrize('torque', [300.0, 600.0])
 def test_constant_torque_gives_n_over_n_f(data, model, torque):
     revolutions = 2000.0
