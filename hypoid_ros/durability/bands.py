@@ -21,9 +21,9 @@ band, the monitor's band with multiple 1.
 """
 
 import math
-import weakref
 
 from hypoid_ros.durability.accumulator import NO_BAND
+from hypoid_ros.surface.memo import memo_of, surface_memo
 import numpy as np
 
 
@@ -33,21 +33,16 @@ def band_names(surface):
 
     Composed once per surface (a short bag's analysis would spend a percent on them).
     """
-    try:
-        names = _NAMES.get(surface)
-    except TypeError:              # not weakly referenceable: composed each time
-        names = None
+    memo = memo_of(_NAMES, surface)
+    names = memo.get('names')
     if names is None:
-        names = tuple(f'mode {c.mode_index + 1} x{c.harmonic} at '
-                      f'{c.speed_rad_s * 30 / math.pi:.0f} rpm' for c in surface.critical_speeds)
-        try:
-            _NAMES[surface] = names
-        except TypeError:
-            pass
+        names = memo['names'] = tuple(
+            f'mode {c.mode_index + 1} x{c.harmonic} at {c.speed_rad_s * 30 / math.pi:.0f} rpm'
+            for c in surface.critical_speeds)
     return list(names)
 
 
-_NAMES = weakref.WeakKeyDictionary()
+_NAMES = surface_memo()
 
 
 def band_per_sample(surface, speeds_rad_s):

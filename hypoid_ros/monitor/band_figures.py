@@ -33,9 +33,9 @@ force) can be judged the same way.
 
 import dataclasses
 from typing import Dict, Mapping, Optional, Sequence, Tuple
-import weakref
 
 from hypoid_ros.monitor.conditions import force_amplitude
+from hypoid_ros.surface.memo import memo_of, surface_memo
 from hypoid_ros.surface.nonlinear_nodes import VALID_LINEAR, VALID_NONLINEAR
 from hypoid_ros.surface.sample import CriticalSpeed, FLANK_DRIVE
 import numpy as np
@@ -136,10 +136,7 @@ def _memo(surface, safety):
     speeds = getattr(surface, 'speeds_rad_s', None)
     if tables is None or speeds is None:
         return tuple(surface.critical_speeds), {}
-    try:
-        memo = _MEMO.setdefault(surface, {})
-    except TypeError:          # not weakly referenceable: computed each time
-        memo = {}
+    memo = memo_of(_MEMO, surface)
     key = id(safety)
     hit = memo.get(key)
     if hit is not None and hit[0] is safety and hit[1] is surface.critical_speeds:
@@ -153,4 +150,4 @@ def _memo(surface, safety):
 
 
 # {surface: {id(safety): (safety, the surface's critical speeds, (figured, below))}}
-_MEMO = weakref.WeakKeyDictionary()
+_MEMO = surface_memo()

@@ -40,10 +40,10 @@ checks that against the query on dense torques.
 
 from bisect import bisect_right
 import math
-import weakref
 
 from hypoid_ros.conventions import FLANK_COAST, FLANK_DRIVE
 from hypoid_ros.monitor.conditions import BAND_P95
+from hypoid_ros.surface.memo import memo_of, surface_memo
 from hypoid_ros.surface.table import P95
 import numpy as np
 
@@ -178,10 +178,7 @@ class Screen:
 
 def screen_for(surface, limits, safety) -> Screen:
     """Return the Screen of a surface, limits and rating, kept for the surface's life."""
-    try:
-        memo = _MEMO.setdefault(surface, {})
-    except TypeError:          # not weakly referenceable: a new one each time
-        return Screen(surface, limits, safety)
+    memo = memo_of(_MEMO, surface)
     key = (limits, id(safety))
     hit = memo.get(key)
     if hit is None or hit.safety is not safety:
@@ -189,4 +186,4 @@ def screen_for(surface, limits, safety) -> Screen:
     return hit
 
 
-_MEMO = weakref.WeakKeyDictionary()
+_MEMO = surface_memo()
