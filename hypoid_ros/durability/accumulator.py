@@ -33,6 +33,9 @@ import numpy as np
 RAD_S_TO_RPM = 30.0 / math.pi
 FLANK_NAMES = ('drive', 'coast')
 NO_BAND = -1
+# Band indices a restored state may hold without a surface to say how many there are: far
+# more critical speeds than any surface lists (the bundled one has 58).
+MAX_BANDS = 4096
 
 
 @dataclass
@@ -233,13 +236,16 @@ class Accumulator:
             'last': list(self.last) if self.last is not None else None,
         }
 
-    def load_dict(self, state):
+    def load_dict(self, state, band_count=MAX_BANDS):
         """
         Restore :meth:`to_dict`'s state; ValueError names what does not fit the config.
 
         The bins and damage options must equal this accumulator's configuration, and the
         S-N curves and tooth numbers its damage model's: sums over other bins or another
-        material cannot be continued.
+        material cannot be continued. Every value is checked before any is taken: times,
+        revolutions, counts and damage finite and not negative, band indices below
+        ``band_count`` (the surface's critical speeds), so a file with a valid checksum but
+        impossible content is refused like a corrupt one.
         """
         if state.get('config') != self.config.to_mapping():
             raise ValueError('the state was accumulated with another durability '
@@ -247,31 +253,70 @@ class Accumulator:
         if state.get('model') != self.model.fingerprint():
             raise ValueError('the state was accumulated with other rating data (S-N curves '
                              'or gear teeth)')
-        for name in ('ldd_time_s', 'ldd_revolutions', 'damage_dynamic', 'damage_static'):
-            value = np.asarray(state[name], dtype=float)
-            if value.shape != getattr(self, name).shape:
-                raise ValueError(f'{name}: shape {value.shape}, expected '
-                                 f'{getattr(self, name).shape}')
-            setattr(self, name, value)
+        sums = {name: _amounts(name, state[name], getattr(self, name).shape)
+                for name in ('ldd_time_s', 'ldd_revolutions', 'damage_dynamic',
+                             'damage_static')}
         names = ('band_damage_dynamic', 'band_damage_static')
-        bands = [{int(k): np.asarray(v, dtype=float) for k, v in state[name].items()}
-                 for name in names]
+        bands = [{_band_code(name, k, band_count): _amounts(f'{name} of band {k}', v,
+                                                            (len(MODE_NAMES),))
+                  for k, v in _mapping(name, state[name]).items()} for name in names]
+        totals = _mapping('totals', state['totals'])
+        if set(totals) != set(self.totals):
+            raise ValueError(f'totals: keys {sorted(totals)}, expected {sorted(self.totals)}')
+        totals = {k: float(_amounts(f'totals {k}', v, ())) for k, v in totals.items()}
+        if totals['samples'] != int(totals['samples']):
+            raise ValueError(f"totals samples: {totals['samples']!r}: expected a whole number")
+        last = state['last']
+        if last is not None:
+            if not isinstance(last, list) or len(last) != 5:
+                raise ValueError(f'last: {last!r}: expected [t, speed, torque, force, band]')
+            t_last = float(last[0])
+            if not math.isfinite(t_last):
+                raise ValueError(f'last: time {t_last!r}: expected a finite number')
+            last = (t_last,) + tuple(float(v) for v in last[1:4]) + (
+                _band_code('last', last[4], band_count),)
+        self.rainflow.load_dict(state['rainflow'])
+        for name, value in sums.items():
+            setattr(self, name, value)
         codes = sorted(set(bands[0]) | set(bands[1]))
-        if codes and codes[0] < NO_BAND:
-            raise ValueError(f'{names[0]}: band {codes[0]} below {NO_BAND}')
         self._band_damage = np.zeros((2, 0, len(MODE_NAMES)))
         self._band_seen = np.zeros(0, dtype=bool)
         self._grow_bands(codes[-1] - NO_BAND + 1 if codes else 0)
-        for which, (name, per_band) in enumerate(zip(names, bands)):
+        for which, per_band in enumerate(bands):
             for band, value in per_band.items():
-                if value.shape != (len(MODE_NAMES),):
-                    raise ValueError(f'{name} of band {band}: shape {value.shape}, expected '
-                                     f'({len(MODE_NAMES)},)')
                 self._band_damage[which, band - NO_BAND] = value
                 self._band_seen[band - NO_BAND] = True
-        self.rainflow.load_dict(state['rainflow'])
-        self.totals = {k: (int(v) if k == 'samples' else float(v))
-                       for k, v in state['totals'].items()}
-        last = state['last']
-        self.last = None if last is None else tuple(float(v) for v in last[:4]) + (
-            int(last[4]),)
+        self.totals = {k: (int(v) if k == 'samples' else v) for k, v in totals.items()}
+        self.last = last
+
+
+def _mapping(name, value):
+    if not isinstance(value, dict):
+        raise ValueError(f'{name}: a {type(value).__name__}, expected an object')
+    return value
+
+
+def _amounts(name, value, shape):
+    """Return ``value`` as floats of ``shape``; ValueError unless finite and >= 0."""
+    if isinstance(value, (str, bytes, dict)):
+        raise ValueError(f'{name}: a {type(value).__name__}, expected numbers')
+    array = np.asarray(value, dtype=float)
+    if array.shape != tuple(shape):
+        raise ValueError(f'{name}: shape {array.shape}, expected {tuple(shape)}')
+    bad = ~(np.isfinite(array) & (array >= 0.0))
+    if bad.any():
+        raise ValueError(f'{name}: {array[bad].flat[0]!r}: expected finite values >= 0')
+    return array
+
+
+def _band_code(name, value, band_count):
+    """Return a band index from a state file; ValueError outside NO_BAND .. band_count - 1."""
+    if isinstance(value, bool) or not isinstance(value, (int, str)):
+        raise ValueError(f'{name}: band {value!r}: expected a whole number')
+    try:
+        code = int(value)
+    except ValueError:
+        raise ValueError(f'{name}: band {value!r}: expected a whole number') from None
+    if not NO_BAND <= code < band_count:
+        raise ValueError(f'{name}: band {code} outside {NO_BAND} .. {band_count - 1}')
+    return code

@@ -72,7 +72,10 @@ class LiveDamage:
         self.state_file = state_file
         self.rate_window_s = float(rate_window_s)
         self.accumulator = Accumulator(model, config)
-        self.restore = restore_state(state_file, asset_id, check=self.accumulator.load_dict)
+        bands = len(surface.critical_speeds)
+        self.restore = restore_state(
+            state_file, asset_id,
+            check=lambda state: self.accumulator.load_dict(state, band_count=bands))
         if self.restore.status != 'restored':
             # A state that failed its check may have been loaded in part.
             self.accumulator = Accumulator(model, config)
@@ -225,6 +228,7 @@ class LiveDamage:
         damage, rate = self.totals(), self._rate
         values = [('asset id', self.asset_id), ('state file', self.state_file),
                   ('state at start', restore.status), ('state at start detail', restore.message),
+                  ('stale temporaries removed', str(restore.stale_removed)),
                   ('state saves', str(self.saves)),
                   ('last save [s]', _text(self.saver.last_save)),
                   ('save error', self.save_error or 'none')]

@@ -24,6 +24,8 @@ the library reports as half cycles of the residue are provisional; :meth:`cycles
 at half count, as the standard counts a residue.
 """
 
+import math
+
 import numpy as np
 import rainflow
 
@@ -132,5 +134,9 @@ class RainflowCounter:
         if matrix.shape != self.matrix.shape:
             raise ValueError(f'rainflow matrix shape {matrix.shape}, expected '
                              f'{self.matrix.shape}')
-        self.matrix = matrix
-        self.residue = [float(x) for x in state['residue']]
+        if not (np.isfinite(matrix) & (matrix >= 0.0)).all():
+            raise ValueError('rainflow matrix: expected finite cycle counts >= 0')
+        residue = [float(x) for x in state['residue']]
+        if not all(math.isfinite(x) for x in residue):
+            raise ValueError('rainflow residue: expected finite torques')
+        self.matrix, self.residue = matrix, residue

@@ -19,9 +19,13 @@ One JSON file per asset id (``vehicle/axle`` -> ``<state_dir>/vehicle/axle.durab
 holds the accumulator's state, the asset id and a SHA-256 of the payload. A save writes a
 temporary file in the same folder, fsyncs it and renames it over the old one (atomic on
 POSIX), then fsyncs the folder: a process killed at any moment leaves either the previous
-or the new complete file. A file that does not parse, fails its checksum, belongs to
-another asset or does not fit the configuration is moved aside to ``*.corrupt-<n>`` and
-reported in :class:`RestoreResult`; it is never silently replaced.
+or the new complete file. The temporary is created exclusively (never through a link that
+stands at its name) and is named after the writing process, so that the temporaries a
+killed process left behind are removed at the next start. A file that does not parse
+(a folder, a list, JSON nested too deep), fails its checksum, belongs to another asset or
+does not fit the configuration is moved aside to ``*.corrupt-<n>`` and reported in
+:class:`RestoreResult`; it is never silently replaced. Where it cannot be moved (a
+read-only folder) the result says so and the sums start from zero all the same.
 """
 
 from dataclasses import dataclass
@@ -29,6 +33,7 @@ import hashlib
 import json
 import os
 import re
+import tempfile
 from typing import Optional
 
 FORMAT = 'hypoid_ros.durability/1'
@@ -53,6 +58,54 @@ def state_path(state_dir, asset_id):
     return os.path.join(state_dir, *parts[:-1], parts[-1] + '.durability.json')
 
 
+_TMP = '.tmp-'
+
+
+def _remove_quietly(path):
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
+
+
+def _process_alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True         # another user's process
+    return True
+
+
+def remove_stale_temporaries(path):
+    """
+    Remove the save temporaries of ``path`` that processes no longer running left behind.
+
+    A writer killed during a save leaves ``<path>.tmp-<pid>-<random>``; a temporary of a
+    process that is still running (another writer's save in flight) is kept. Returns the
+    removed paths.
+    """
+    folder = os.path.dirname(path) or '.'
+    prefix = os.path.basename(path) + _TMP
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return []
+    removed = []
+    for name in names:
+        pid_text = name[len(prefix):].split('-', 1)[0] if name.startswith(prefix) else ''
+        if not pid_text.isdigit() or _process_alive(int(pid_text)):
+            continue
+        stale = os.path.join(folder, name)
+        try:
+            os.unlink(stale)
+        except OSError:
+            continue
+        removed.append(stale)
+    return removed
+
+
 def _digest(payload_text):
     return hashlib.sha256(payload_text.encode('utf-8')).hexdigest()
 
@@ -64,12 +117,20 @@ def save_state(path, asset_id, payload):
     text = json.dumps(payload, sort_keys=True, separators=(',', ':'))
     document = json.dumps({'format': FORMAT, 'asset_id': asset_id, 'sha256': _digest(text),
                            'payload': text})
-    tmp = f'{path}.tmp-{os.getpid()}'
-    with open(tmp, 'w', encoding='utf-8') as stream:
-        stream.write(document)
-        stream.flush()
-        os.fsync(stream.fileno())
-    os.replace(tmp, path)
+    # mkstemp opens with O_CREAT | O_EXCL (and O_NOFOLLOW): nothing at the name is written
+    # through. The pid in the name lets a later start remove what a killed writer left.
+    fd, tmp = tempfile.mkstemp(prefix=f'{os.path.basename(path)}{_TMP}{os.getpid()}-',
+                               dir=folder)
+    try:
+        with open(fd, 'w', encoding='utf-8') as stream:
+            stream.write(document)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        # A full disk or a failed rename leaves no temporary behind.
+        _remove_quietly(tmp)
+        raise
     fd = os.open(folder, os.O_RDONLY)
     try:
         os.fsync(fd)
@@ -85,18 +146,29 @@ class RestoreResult:
     payload: Optional[dict] = None
     message: str = ''
     moved_to: Optional[str] = None
+    stale_removed: int = 0
 
 
 class _Corrupt(Exception):
     pass
 
 
+def _parse(text):
+    try:
+        return json.loads(text)
+    except (json.JSONDecodeError, RecursionError) as exc:
+        raise _Corrupt(f'not a valid state file ({exc.__class__.__name__})') from None
+
+
 def _read(path, asset_id):
     try:
-        with open(path, encoding='utf-8') as stream:
-            document = json.load(stream)
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        with open(path, 'rb') as stream:
+            text = stream.read().decode('utf-8')
+    except UnicodeDecodeError as exc:
         raise _Corrupt(f'not a valid state file ({exc.__class__.__name__})') from None
+    except OSError as exc:
+        raise _Corrupt(f'not readable as a state file ({exc.strerror or exc})') from None
+    document = _parse(text)
     if not isinstance(document, dict) or document.get('format') != FORMAT:
         raise _Corrupt(f'not a {FORMAT} file')
     if document.get('asset_id') != asset_id:
@@ -104,7 +176,10 @@ def _read(path, asset_id):
     text = document.get('payload')
     if not isinstance(text, str) or _digest(text) != document.get('sha256'):
         raise _Corrupt('checksum mismatch')
-    return json.loads(text)
+    payload = _parse(text)
+    if not isinstance(payload, dict):
+        raise _Corrupt(f'payload is a {type(payload).__name__}, expected an object')
+    return payload
 
 
 def _set_aside(path):
@@ -125,20 +200,28 @@ def restore_state(path, asset_id, check=None):
     :returns: :class:`RestoreResult`: 'new' when there is no file; 'restored' with the
         payload; 'corrupt' with the reason and where the file was moved.
     """
-    if not os.path.exists(path):
-        return RestoreResult('new', message=f'{path}: no state yet')
+    stale = len(remove_stale_temporaries(path))
+    if not os.path.lexists(path):
+        return RestoreResult('new', message=f'{path}: no state yet', stale_removed=stale)
     try:
         payload = _read(path, asset_id)
         if check is not None:
             try:
                 check(payload)
-            except (KeyError, TypeError, ValueError) as exc:
+            except (KeyError, TypeError, ValueError, IndexError) as exc:
                 raise _Corrupt(f'does not fit: {exc}') from None
     except _Corrupt as exc:
-        moved = _set_aside(path)
+        try:
+            moved = _set_aside(path)
+        except OSError as move_error:
+            return RestoreResult(
+                'corrupt', stale_removed=stale,
+                message=f'{path}: {exc}; could not be moved aside '
+                        f'({move_error.strerror or move_error}): remove it by hand')
         return RestoreResult('corrupt', message=f'{path}: {exc}; moved to {moved}',
-                             moved_to=moved)
-    return RestoreResult('restored', payload=payload, message=f'{path}: restored')
+                             moved_to=moved, stale_removed=stale)
+    return RestoreResult('restored', payload=payload, message=f'{path}: restored',
+                         stale_removed=stale)
 
 
 class PeriodicSaver:

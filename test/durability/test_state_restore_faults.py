@@ -1,0 +1,221 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+A damage state file that cannot be trusted is refused, whatever is wrong with it.
+
+Restored garbage (a valid checksum over NaN or negative damage, a band index of 1e12), a
+state file that is a folder, a list or JSON nested 100,000 deep, a corrupt file in a folder
+where it cannot be moved aside: each gives a defined 'corrupt' result and a fresh start,
+never an exception. Saves create their temporary exclusively (a link standing at the old
+temporary name is not written through), leave none behind when they fail, and the
+temporaries of killed writers are removed at the next start.
+"""
+
+import json
+import os
+import subprocess
+import sys
+
+from hypoid_ros.durability.accumulator import Accumulator, MAX_BANDS
+from hypoid_ros.durability.config import DurabilityConfig
+from hypoid_ros.durability.live import LiveDamage
+from hypoid_ros.durability.state import (
+    remove_stale_temporaries, restore_state, save_state, state_path)
+from hypoid_testing import durability_writer as writer
+from hypoid_testing.surface_double import SdofSurface
+import pytest
+
+pytestmark = pytest.mark.unit
+ASSET = 'truck_9/rear'
+
+
+@pytest.fixture(scope='module')
+def model():
+    return writer.bundled_model()
+
+
+@pytest.fixture()
+def saved(model, tmp_path):
+    """(path, payload) of a real state after 200 samples."""
+    acc = Accumulator(model, DurabilityConfig())
+    acc.update(*writer.stream(model, 0, 200))
+    path = state_path(str(tmp_path), ASSET)
+    return path, acc.to_dict()
+
+
+def _restore(model, path, band_count=MAX_BANDS):
+    acc = Accumulator(model, DurabilityConfig())
+    return restore_state(path, ASSET,
+                         check=lambda state: acc.load_dict(state, band_count=band_count))
+
+
+def _spoiled(payload, edit):
+    state = json.loads(json.dumps(payload))
+    edit(state)
+    return state
+
+
+@pytest.mark.parametrize('edit, reason', [
+    (lambda s: s['damage_dynamic'][0].__setitem__(0, float('nan')), 'damage_dynamic'),
+    (lambda s: s['damage_static'][1].__setitem__(1, -1e-9), 'damage_static'),
+    (lambda s: s['ldd_time_s'][0][0].__setitem__(0, float('inf')), 'ldd_time_s'),
+    (lambda s: s['totals'].__setitem__('time_s', -5.0), 'totals time_s'),
+    (lambda s: s['totals'].__setitem__('samples', 2.5), 'totals samples'),
+    (lambda s: s['totals'].pop('gap_s'), 'totals: keys'),
+    (lambda s: s['band_damage_dynamic'].__setitem__('1000000000000', [0.0] * 4), 'band'),
+    (lambda s: s['band_damage_static'].__setitem__('-2', [0.0] * 4), 'band -2'),
+    (lambda s: s['band_damage_dynamic'].__setitem__('0', [float('nan')] * 4), 'of band 0'),
+    (lambda s: s['rainflow']['matrix'][0].__setitem__(0, -1.0), 'rainflow matrix'),
+    (lambda s: s['rainflow'].__setitem__('residue', [float('nan')]), 'rainflow residue'),
+    (lambda s: s.__setitem__('last', [float('nan'), 0.0, 0.0, 0.0, -1]), 'last: time'),
+    (lambda s: s.__setitem__('last', [1.0, 0.0, 0.0, 0.0, 10 ** 12]), 'last: band'),
+    (lambda s: s.__setitem__('totals', [1, 2]), 'totals: a list'),
+])
+def test_a_checksummed_state_with_impossible_values_is_refused(model, saved, edit, reason):
+    path, payload = saved
+    # save_state writes a valid checksum over whatever it is given.
+    save_state(path, ASSET, _spoiled(payload, edit))
+    result = _restore(model, path)
+    assert result.status == 'corrupt', result.message
+    assert reason in result.message
+    assert result.moved_to and os.path.exists(result.moved_to) and not os.path.exists(path)
+
+
+def test_the_band_bound_is_the_surfaces_number_of_critical_speeds(model, saved):
+    path, payload = saved
+    state = _spoiled(payload, lambda s: s['band_damage_dynamic'].__setitem__('5', [0.0] * 4))
+    save_state(path, ASSET, state)
+    assert _restore(model, path, band_count=6).status == 'restored'
+    save_state(path, ASSET, state)
+    result = _restore(model, path, band_count=5)
+    assert result.status == 'corrupt' and 'band 5 outside -1 .. 4' in result.message
+
+
+def test_the_unspoiled_state_restores_to_the_same_sums(model, saved):
+    path, payload = saved
+    save_state(path, ASSET, payload)
+    acc = Accumulator(model, DurabilityConfig())
+    result = restore_state(path, ASSET, check=acc.load_dict)
+    assert result.status == 'restored'
+    assert acc.to_dict() == payload
+
+
+def _write(path, text):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, 'w', encoding='utf-8') as stream:
+        stream.write(text)
+
+
+def _document(payload_text):
+    import hashlib
+    return json.dumps({'format': 'hypoid_ros.durability/1', 'asset_id': ASSET,
+                       'sha256': hashlib.sha256(payload_text.encode()).hexdigest(),
+                       'payload': payload_text})
+
+
+@pytest.mark.parametrize('make, reason', [
+    (lambda p: os.makedirs(p), 'not readable as a state file'),
+    (lambda p: _write(p, '[1, 2, 3]'), 'not a hypoid_ros.durability/1 file'),
+    (lambda p: _write(p, _document('[1, 2, 3]')), 'payload is a list'),
+    (lambda p: _write(p, '[' * 100_000 + ']' * 100_000), 'RecursionError'),
+    (lambda p: _write(p, _document('{"a":' * 100_000 + '1' + '}' * 100_000)),
+     'RecursionError'),
+    (lambda p: _write(p, '\xff\xfe not text'), 'not a valid state file'),
+])
+def test_a_state_file_of_the_wrong_kind_is_set_aside(model, tmp_path, make, reason):
+    path = state_path(str(tmp_path), ASSET)
+    make(path)
+    result = _restore(model, path)
+    assert result.status == 'corrupt' and reason in result.message, result.message
+    assert result.moved_to and os.path.lexists(result.moved_to)
+    assert not os.path.lexists(path)
+    # The next start finds no file and begins anew.
+    assert _restore(model, path).status == 'new'
+
+
+def test_a_corrupt_file_that_cannot_be_moved_gives_a_fresh_start(
+        model, tmp_path, monkeypatch):
+    # A read-only folder: root ignores the permission bits, so the refusal of the rename is
+    # what is reproduced.
+    path = state_path(str(tmp_path), ASSET)
+    _write(path, 'not json')
+
+    def refuse(src, dst):
+        raise PermissionError(13, 'Permission denied', src)
+
+    monkeypatch.setattr(os, 'replace', refuse)
+    result = _restore(model, path)
+    assert result.status == 'corrupt' and result.moved_to is None
+    assert 'could not be moved aside (Permission denied)' in result.message
+    live = LiveDamage(model, DurabilityConfig(), SdofSurface(), path, ASSET,
+                      save_period_s=10.0, rate_window_s=10.0)
+    assert live.restore.status == 'corrupt'
+    assert live.accumulator.totals['samples'] == 0
+    level, message, _ = live.report()
+    assert 'state file not usable' in message
+
+
+def test_a_link_at_the_old_temporary_name_is_not_written_through(saved, tmp_path):
+    path, payload = saved
+    target = tmp_path / 'elsewhere.txt'
+    target.write_text('keep me')
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    os.symlink(target, f'{path}.tmp-{os.getpid()}')
+    save_state(path, ASSET, payload)
+    assert target.read_text() == 'keep me'
+    assert json.loads(open(path, encoding='utf-8').read())['asset_id'] == ASSET
+
+
+def test_a_failed_save_leaves_no_temporary(saved, monkeypatch):
+    path, payload = saved
+    save_state(path, ASSET, payload)
+    before = open(path, encoding='utf-8').read()
+
+    def disk_full(fd):
+        raise OSError(28, 'No space left on device')
+
+    monkeypatch.setattr(os, 'fsync', disk_full)
+    with pytest.raises(OSError, match='No space left'):
+        save_state(path, ASSET, dict(payload, extra=1))
+    monkeypatch.undo()
+    folder = os.path.dirname(path)
+    assert sorted(os.listdir(folder)) == [os.path.basename(path)]
+    assert open(path, encoding='utf-8').read() == before
+
+
+def _dead_pid():
+    proc = subprocess.Popen([sys.executable, '-c', 'pass'])
+    proc.wait()
+    return proc.pid
+
+
+def test_temporaries_of_dead_writers_are_removed_at_start(model, saved):
+    path, payload = saved
+    save_state(path, ASSET, payload)
+    dead = _dead_pid()
+    stale = [f'{path}.tmp-{dead}', f'{path}.tmp-{dead}-k3j_x9']
+    for name in stale:
+        _write(name, '')
+    # A save in flight in a running process (pid 1 is always running) is left alone, and
+    # so is a file that only looks alike.
+    alive = f'{path}.tmp-1-abcdef'
+    other = f'{path}.tmp-notes'
+    for name in (alive, other):
+        _write(name, '{}')
+    result = _restore(model, path)
+    assert result.status == 'restored' and result.stale_removed == 2
+    assert not any(os.path.exists(name) for name in stale)
+    assert os.path.exists(alive) and os.path.exists(other)
+    assert remove_stale_temporaries(path) == []
