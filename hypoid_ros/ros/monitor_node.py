@@ -678,6 +678,9 @@ def run(args=None, *, surface=None) -> int:
     except (ConfigError, StartupError) as exc:
         rclpy.logging.get_logger(NODE_NAME).fatal(f'start-up failed: {exc}')
         code = 2 if isinstance(exc, ConfigError) else 1
+    except ros_args.node_argument_errors() as exc:
+        # Refused by the node, not by rcl's parser: said like the parser's refusals.
+        code = fail('monitor', f'--ros-args: {ros_args.describe_rcl_error(exc)}', USAGE)
     finally:
         if node is not None:
             node.destroy_node()

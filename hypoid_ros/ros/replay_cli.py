@@ -269,6 +269,8 @@ def main(argv=None) -> int:
                           f'time {log_time} ns)', FAILURE)
     except BagError as exc:
         status = fail('replay', exc)
+    except ros_args.node_argument_errors() as exc:
+        status = fail('replay', f'--ros-args: {ros_args.describe_rcl_error(exc)}', USAGE)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

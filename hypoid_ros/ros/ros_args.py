@@ -18,7 +18,9 @@
 rcl parses the ROS arguments (remapping, namespace, parameters, params files, log levels);
 a malformed rule or an unreadable params file becomes :class:`RosArgsError`, whose text is
 rcl's explanation without its source locations, instead of a traceback from
-``rclpy.init``.
+``rclpy.init``. What rcl accepts but a node refuses when it is created (``-p
+use_sim_time:=abc``, a node name remapped to an invalid one) is in
+:func:`node_argument_errors`, for the executables to report in one line as well.
 """
 
 import re
@@ -38,6 +40,17 @@ def describe_rcl_error(exc) -> str:
     """Return the rcl message of ``exc`` as one line, without file:line locations."""
     text = _PREFIX.sub('', _LOCATION.sub('', str(exc)).strip())
     return one_line(text)
+
+
+def node_argument_errors():
+    """
+    Return the rclpy exceptions a Node raises at creation for ROS arguments it refuses.
+
+    A parameter override of the wrong type (``use_sim_time:=abc``, which every node
+    declares) and remapped names that are not valid.
+    """
+    from rclpy.exceptions import NameValidationException, ParameterException
+    return (ParameterException, NameValidationException)
 
 
 def split_ros_args(prog: str, argv):

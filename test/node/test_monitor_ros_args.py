@@ -30,6 +30,7 @@ ALIAS_BOMB = '\n'.join(
 @pytest.mark.parametrize('name,content,ros_args', [
     ('remap', None, ['-r', 'nonsense']),
     ('param', None, ['-p', 'kv_warn']),
+    ('sim_time', None, ['-p', 'use_sim_time:=abc']),
     ('missing', None, ['--params-file', '/nonexistent/monitor.yaml']),
     ('broken', '/**:\n  ros__parameters:\n    kv_warn: [\n', None),
     ('bomb', ALIAS_BOMB, None),

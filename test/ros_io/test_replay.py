@@ -249,7 +249,8 @@ def test_ros_args_remap_topic_and_node_name(small_bag, ros_io):
 
 
 @pytest.mark.parametrize('ros_args', [['-r', 'nonsense'], ['-p', 'no_value'],
-                                      ['--params-file', '/nonexistent/params.yaml']])
+                                      ['--params-file', '/nonexistent/params.yaml'],
+                                      ['-p', 'use_sim_time:=abc']])
 def test_malformed_ros_args_give_one_line_and_exit_2(small_bag, ros_io, ros_args):
     player = _replay(ros_io, 44, str(small_bag), '--ros-args', *ros_args)
     _, line = _one_line_failure(player, 2)
