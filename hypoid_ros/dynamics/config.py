@@ -168,6 +168,10 @@ class _Reader:
             raise ConfigError(self._name(key), value, accepted, self.source)
         return value
 
+    def within(self, key, bounds, unit):
+        """Return the number at ``key``, which must lie in the closed range ``bounds``."""
+        return self.number(key, *bounds, lo_open=False, hi_open=False, unit=unit)
+
     def integer(self, key, lo, hi):
         value = self._raw(key)
         accepted = 'an integer in [{}, {}]'.format(lo, hi)
@@ -235,6 +239,18 @@ _DEG = math.pi / 180.0
 _UM = 1e-6
 
 
+# Physical envelopes of the lumped values (closed ranges). They span gear pairs from an
+# instrument drive to a mill's ring gear several times over, and keep the ratio of the
+# stiffest spring to the lightest body (which sets the condition of the eigenproblem and of
+# the harmonic-balance solve) inside what double precision resolves: a value outside is a
+# typing error (1e300 kg, a stiffness in the wrong unit), refused with its field.
+MASS_KG = (1.0e-3, 1.0e5)
+INERTIA_KG_M2 = (1.0e-6, 1.0e5)
+SUPPORT_N_PER_M = (1.0e3, 1.0e12)
+SHAFT_N_M_PER_RAD = (1.0, 1.0e10)
+MESH_N_PER_M = (1.0e5, 1.0e11)
+
+
 def _member(reader, assumed):
     teeth = reader.integer('teeth', 5, 200)
     diameter = reader.number('pitch_diameter_mm', 0.0, 5000.0, unit='mm')
@@ -249,17 +265,17 @@ def _member(reader, assumed):
     if root_cone > face_cone:
         raise ConfigError(reader._name('root_cone_angle_deg'), root_cone,
                           '<= the face cone angle ({} deg)'.format(face_cone), reader.source)
-    cutter = reader.number('cutter_diameter_mm', 0.0, unit='mm')
-    width = reader.number('face_width_mm', 0.0, unit='mm')
+    cutter = reader.number('cutter_diameter_mm', 0.0, 5000.0, unit='mm')
+    width = reader.number('face_width_mm', 0.0, 1000.0, unit='mm')
     grade = reader.integer('accuracy_grade', 1, 12)
-    mass = reader.number('mass_kg', 0.0, unit='kg')
-    polar = reader.number('polar_inertia_kg_m2', 0.0, unit='kg m^2')
+    mass = reader.within('mass_kg', MASS_KG, 'kg')
+    polar = reader.within('polar_inertia_kg_m2', INERTIA_KG_M2, 'kg m^2')
     supports = tuple(
-        reader.number('support_stiffness_{}_N_per_m'.format(d), 0.0, unit='N/m')
+        reader.within('support_stiffness_{}_N_per_m'.format(d), SUPPORT_N_PER_M, 'N/m')
         for d in ('tangential', 'radial', 'axial'))
-    shaft = reader.number('shaft_torsional_stiffness_N_m_per_rad', 0.0, unit='N m/rad')
+    shaft = reader.within('shaft_torsional_stiffness_N_m_per_rad', SHAFT_N_M_PER_RAD, 'N m/rad')
     reader.finish()
-    transverse = assumed.number('transverse_inertia_kg_m2', 0.0, unit='kg m^2')
+    transverse = assumed.within('transverse_inertia_kg_m2', INERTIA_KG_M2, 'kg m^2')
     span = assumed.number('bearing_span_mm', 0.0, 10000.0, unit='mm')
     assumed.finish()
     return MemberData(
@@ -349,11 +365,11 @@ def gear_pair_from_dict(data, source='<dict>'):
                           'less than the gear mean radius {} mm'.format(
                               gear.mean_radius_m / _MM), source)
     shaft_angle = pair.number('shaft_angle_deg', 90.0, 90.0, False, False, unit='deg')
-    input_inertia = pair.number('input_inertia_kg_m2', 0.0, unit='kg m^2')
-    output_inertia = pair.number('output_inertia_kg_m2', 0.0, unit='kg m^2')
-    mesh = pair.number('mesh_stiffness_N_per_m', 0.0, unit='N/m')
+    input_inertia = pair.within('input_inertia_kg_m2', INERTIA_KG_M2, 'kg m^2')
+    output_inertia = pair.within('output_inertia_kg_m2', INERTIA_KG_M2, 'kg m^2')
+    mesh = pair.within('mesh_stiffness_N_per_m', MESH_N_PER_M, 'N/m')
     zeta = pair.number('damping_ratio', 0.0, 1.0, lo_open=False)
-    torque = pair.number('load_torque_N_m', 0.0, unit='N m')
+    torque = pair.number('load_torque_N_m', 0.0, 1.0e6, hi_open=False, unit='N m')
     pair.finish()
     thrust = assumed.choice('drive_flank_pinion_thrust', THRUST_CHOICES)
     damping_model = assumed.choice('damping_model', DAMPING_MODELS)

@@ -60,7 +60,7 @@ def test_config_is_frozen():
 
 
 @pytest.mark.parametrize('path, value, field, accepted', [
-    (('pinion', 'mass_kg'), -2.5, 'pinion.mass_kg', '> 0.0'),
+    (('pinion', 'mass_kg'), -2.5, 'pinion.mass_kg', '[0.001, 100000.0] kg'),
     (('gear', 'pressure_angle_deg'), 45.0, 'gear.pressure_angle_deg', '(0.0, 45.0)'),
     (('pinion', 'pressure_angle_deg'), 0.0, 'pinion.pressure_angle_deg', '(0.0, 45.0)'),
     (('pinion', 'teeth'), 4, 'pinion.teeth', '[5, 200]'),

@@ -134,3 +134,64 @@ def test_bad_rating_file_is_one_line(tmp_path, capsys):
     assert report_cli.main(['--rating', str(bad)]) == 2
     err = capsys.readouterr().err
     assert err.count('\n') == 1 and 'invalid rating data' in err
+
+
+# Every lumped value the physical envelope bounds (hypoid_ros.dynamics.config), by path.
+ENVELOPE = [
+    (('pinion', 'mass_kg'), 'MASS_KG'), (('gear', 'mass_kg'), 'MASS_KG'),
+    (('pinion', 'polar_inertia_kg_m2'), 'INERTIA_KG_M2'),
+    (('gear', 'polar_inertia_kg_m2'), 'INERTIA_KG_M2'),
+    (('assumed', 'pinion', 'transverse_inertia_kg_m2'), 'INERTIA_KG_M2'),
+    (('assumed', 'gear', 'transverse_inertia_kg_m2'), 'INERTIA_KG_M2'),
+    (('pair', 'input_inertia_kg_m2'), 'INERTIA_KG_M2'),
+    (('pair', 'output_inertia_kg_m2'), 'INERTIA_KG_M2'),
+    (('pinion', 'support_stiffness_tangential_N_per_m'), 'SUPPORT_N_PER_M'),
+    (('pinion', 'support_stiffness_radial_N_per_m'), 'SUPPORT_N_PER_M'),
+    (('gear', 'support_stiffness_axial_N_per_m'), 'SUPPORT_N_PER_M'),
+    (('pinion', 'shaft_torsional_stiffness_N_m_per_rad'), 'SHAFT_N_M_PER_RAD'),
+    (('gear', 'shaft_torsional_stiffness_N_m_per_rad'), 'SHAFT_N_M_PER_RAD'),
+    (('pair', 'mesh_stiffness_N_per_m'), 'MESH_N_PER_M'),
+]
+
+
+def _gear_pair_with(tmp_path, values):
+    import copy
+    from hypoid_ros.dynamics.config import default_config_path
+    import yaml
+    with open(default_config_path(), encoding='utf-8') as stream:
+        data = copy.deepcopy(yaml.safe_load(stream))
+    for path, value in values.items():
+        node = data
+        for key in path[:-1]:
+            node = node[key]
+        node[path[-1]] = value
+    out = tmp_path / 'pair.yaml'
+    out.write_text(yaml.safe_dump(data))
+    return str(out)
+
+
+@pytest.mark.parametrize('path, bounds', ENVELOPE)
+@pytest.mark.parametrize('value', [1e300, 1e-300, -1.0])
+def test_values_outside_the_physical_envelope_are_refused_by_name(tmp_path, capsys, path,
+                                                                  bounds, value):
+    assert report_cli.main([_gear_pair_with(tmp_path, {path: value})]) == 2
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1 and '.'.join(path) in err and 'expected in [' in err
+
+
+@pytest.mark.parametrize('corner', ['light_and_stiff', 'heavy_and_soft'])
+def test_the_corners_of_the_envelope_give_finite_reports(tmp_path, corner):
+    # The two extremes of the eigenproblem's condition: the lightest bodies on the
+    # stiffest springs, and the heaviest on the softest.
+    from hypoid_ros.dynamics import config
+    end = 0 if corner == 'light_and_stiff' else 1
+    values = {}
+    for path, bounds in ENVELOPE:
+        lo, hi = getattr(config, bounds)
+        mass_like = bounds in ('MASS_KG', 'INERTIA_KG_M2')
+        values[path] = (lo, hi)[end] if mass_like else (hi, lo)[end]
+    buffer = io.StringIO()
+    with contextlib.redirect_stdout(buffer):
+        code = report_cli.main([_gear_pair_with(tmp_path, values)])
+    text = buffer.getvalue()
+    assert code == 0 and 'nan' not in text.lower() and 'inf' not in text.split()
