@@ -37,7 +37,7 @@ from typing import Dict, Iterable, NamedTuple
 
 from hypoid_ros.bagio import cdr
 from hypoid_ros.bagio.mcap_reading import (
-    _DECODE_ERRORS, _describe, BagError, iter_messages, read_summary)
+    _DECODE_ERRORS, BagError, damaged_index, iter_messages, read_summary)
 import lz4.frame
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import UnsupportedCompressionError
@@ -502,10 +502,8 @@ def read_channels(path: str, topics: Iterable[str], summary=None,
         return _general(path, summary, {t: available[t] for t in topics})
     try:
         assembled = _assemble(*_read_chunks(path, summary, frozenset(wanted), chunks))
-    except BagError as exc:
-        raise BagError(f'{path}: corrupt MCAP file ({exc})') from None
-    except _ERRORS as exc:
-        raise BagError(f'{path}: corrupt MCAP file ({_describe(exc)})') from None
+    except (BagError,) + _ERRORS as exc:
+        raise damaged_index(path, exc) from None
     out = {}
     for cid, topic in wanted.items():
         log_time, publish, sequence, rank, payloads = assembled[cid]

@@ -128,8 +128,11 @@ def test_damaged_message_index_is_a_corrupt_file(tmp_path):
     struct.pack_into('<Q', data, entry, struct.unpack_from('<Q', data, entry)[0] + 3)
     damaged = tmp_path / 'damaged.mcap'
     damaged.write_bytes(bytes(data))
-    with pytest.raises(BagError, match='corrupt MCAP file .*message index'):
+    with pytest.raises(BagError, match='corrupt MCAP file .*message index') as info:
         fast_mcap.read_channels(str(damaged), ['/pinion_torque'])
+    # The data section is whole: the line says that recover gets every message back.
+    assert 'data section is intact' in str(info.value)
+    assert f'`recover {damaged}` rebuilds the summary and indexes' in str(info.value)
 
 
 def test_damaged_chunk_fails_its_crc(tmp_path):
@@ -143,8 +146,10 @@ def test_damaged_chunk_fails_its_crc(tmp_path):
     data[first.chunk_start_offset + first.chunk_length - 3] ^= 0x40
     damaged = tmp_path / 'damaged.mcap'
     damaged.write_bytes(bytes(data))
-    with pytest.raises(BagError, match='corrupt MCAP file .*crc validation failed'):
+    with pytest.raises(BagError, match='corrupt MCAP file .*crc validation failed') as info:
         fast_mcap.read_channels(str(damaged), TOPICS)
+    # Damaged data: nothing promises that recover would get it back.
+    assert 'recover' not in str(info.value)
 
 
 @pytest.mark.parametrize('use_statistics', [True, False], ids=['counts', 'no-statistics'])
