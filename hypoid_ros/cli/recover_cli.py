@@ -21,9 +21,13 @@ chunk before and after a damaged one (CRC or decompression failure), which is sk
 reported. The output gets a summary, statistics and indexes so that ``ros2 bag play`` and
 indexed readers accept it.
 
-Exit status (README, "Exit codes"): 0 when nothing readable was lost (a file cut short
-after its last complete chunk counts as complete up to there), 1 when a damaged record was
-skipped, when messages had no readable channel, or when the input is not MCAP, 2 on a
+Damaged framing (a zeroed range, a damaged record length) is skipped up to the next valid
+chunk, and a chunk whose opcode byte is damaged is recognised by its CRC and kept
+(:mod:`hypoid_ros.bagio.mcap_salvage`).
+
+Exit status (README, "Exit codes"): 0 when the input was intact (a file cut short after
+its last complete chunk counts as intact up to there), 1 when a damaged record was skipped
+or repaired, when messages had no readable channel, or when the input is not MCAP, 2 on a
 usage error.
 
     recover hypoid_2026_01_01-12_00_00_0.mcap [-o fixed.mcap] [--force]
@@ -64,6 +68,8 @@ def _schemas_and_channels(salvage):
 def _exclusive_temp(target: str):
     """Create a new file next to ``target`` (never an existing path, so no symlink)."""
     folder = os.path.dirname(os.path.abspath(target))
+    if not os.path.isdir(folder):
+        raise OSError(2, 'no such folder for the output', folder)
     handle, temp = tempfile.mkstemp(prefix=os.path.basename(target) + '.', suffix='.part',
                                     dir=folder)
     os.chmod(temp, 0o644)
@@ -122,18 +128,22 @@ def recover(source: str, target: str) -> dict:
     report = salvage.report
     return {'messages': count, 'channels': len(channel_ids), 'first_ns': first,
             'last_ns': last, 'stopped': report.stopped, 'finished': report.finished,
-            'skipped': report.skipped, 'orphaned': orphaned}
+            'skipped': report.skipped, 'repaired': report.repaired, 'orphaned': orphaned}
+
+
+def _places(records) -> str:
+    """The first five (offset, length, reason) of ``records``, and how many more."""
+    where = ', '.join(f'byte {s.offset} ({s.length} B: {s.reason})' for s in records[:5])
+    more = len(records) - 5
+    return where + (f' and {more} more' if more > 0 else '')
 
 
 def _lost(result) -> list:
     """One phrase per kind of loss; empty when everything readable was kept."""
     lost = []
     if result['skipped']:
-        where = ', '.join(f'byte {s.offset} ({s.length} B: {s.reason})'
-                          for s in result['skipped'][:5])
-        more = len(result['skipped']) - 5
-        lost.append(f'skipped {len(result["skipped"])} damaged records at {where}'
-                    + (f' and {more} more' if more > 0 else ''))
+        lost.append(f'skipped {len(result["skipped"])} damaged records at '
+                    f'{_places(result["skipped"])}')
     if result['orphaned']:
         lost.append(f'{result["orphaned"]} messages left out: their channel is unreadable')
     if result['finished'] and result['stopped'] is not None:
@@ -172,8 +182,13 @@ def main(argv=None) -> int:
     print(f'recover: {result["messages"]} messages on {result["channels"]} channels{span} '
           f'written to {output} ({state})')
     lost = _lost(result)
+    repaired = result['repaired'] and (f'kept {len(result["repaired"])} chunks with a '
+                                       f'damaged opcode at {_places(result["repaired"])}')
     if lost:
-        return fail('recover', f'{args.input}: data lost: ' + '; '.join(lost), FAILURE)
+        return fail('recover', f'{args.input}: data lost: ' + '; '.join(
+            lost + [repaired] if repaired else lost), FAILURE)
+    if repaired:
+        return fail('recover', f'{args.input}: damaged, nothing lost: {repaired}', FAILURE)
     return OK
 
 

@@ -99,10 +99,12 @@ def test_damaged_length_of_a_finished_file_is_a_loss(finished, tmp_path, ros_io)
     damaged.write_bytes(bytes(data))
     result = _recover(ros_io, str(damaged), '-o', str(tmp_path / 'out.mcap'))
     assert result.returncode == 1
-    assert 'lost everything after' in result.stderr
+    # The walk resumes at chunk 6: only chunk 5's messages are lost.
+    assert f'skipped 1 damaged records at byte {chunks[5].chunk_start_offset}' in result.stderr
+    assert f'resumed at the next valid chunk at byte {chunks[6].chunk_start_offset}' in (
+        result.stderr)
     kept = ros_io.read_with_mcap_ros2(tmp_path / 'out.mcap')
-    assert [m.data for *_, m in kept] == [float(i) for i in range(len(kept))]
-    assert 0 < len(kept) < COUNT
+    assert [m.data for *_, m in kept] == _values_outside(chunks[5])
 
 
 def test_symlink_at_the_temporary_or_output_path_is_not_written_through(
@@ -125,3 +127,66 @@ def test_symlink_at_the_temporary_or_output_path_is_not_written_through(
     assert victim.read_text() == 'keep me\n' and not os.path.islink(linked)
     leftovers = [p for p in os.listdir(tmp_path) if p.endswith('.part')]
     assert leftovers == ['out.mcap.part']  # only the planted symlink
+
+
+def _unfinished(path, chunks):
+    """The bytes of ``path`` up to the end of its data (no summary, no footer)."""
+    data = bytearray(open(path, 'rb').read())
+    last = chunks[-1]
+    return data[:last.chunk_start_offset + last.chunk_length + last.message_index_length]
+
+
+@pytest.mark.parametrize('damage', ['length', 'zeroed'])
+def test_damaged_framing_inside_an_unfinished_file_resynchronises(finished, tmp_path, ros_io,
+                                                                  damage):
+    path, chunks = finished
+    data = _unfinished(path, chunks)
+    if damage == 'length':
+        # Chunk 4's record length now runs past the end of the file.
+        data[chunks[4].chunk_start_offset + 8] = 0x7F
+        lost = [chunks[4]]
+    else:
+        # 4 KB of zeros from the middle of chunk 4 on.
+        start = chunks[4].chunk_start_offset + chunks[4].chunk_length // 2
+        data[start:start + 4096] = bytes(4096)
+        lost = [c for c in chunks if c.chunk_start_offset + c.chunk_length > start
+                and c.chunk_start_offset < start + 4096]
+    damaged = tmp_path / f'{damage}.mcap'
+    damaged.write_bytes(bytes(data))
+    out = tmp_path / f'{damage}.out.mcap'
+    result = _recover(ros_io, str(damaged), '-o', str(out))
+    assert result.returncode == 1, result.stdout + result.stderr
+    assert 'data lost: skipped' in result.stderr and 'damaged record framing' in result.stderr
+    assert f'byte {lost[0].chunk_start_offset}' in result.stderr or damage == 'zeroed'
+    kept = [m.data for *_, m in ros_io.read_with_mcap_ros2(out)]
+    lost_values = {v for chunk in lost for v in range(COUNT)
+                   if chunk.message_start_time <= T0 + v * 1000 <= chunk.message_end_time}
+    # Every chunk after the damage is back: only the damaged chunks' values are missing.
+    assert kept == [float(i) for i in range(COUNT) if i not in lost_values]
+    assert 0 < len(lost_values) < COUNT // 5
+
+
+@pytest.mark.parametrize('opcode', [0x07, 0x0E, 0x80])
+def test_a_chunk_with_a_damaged_opcode_is_kept_and_reported(finished, tmp_path, ros_io,
+                                                            opcode):
+    path, chunks = finished
+    data = bytearray(open(path, 'rb').read())
+    data[chunks[3].chunk_start_offset] = opcode
+    damaged = tmp_path / f'opcode_{opcode}.mcap'
+    damaged.write_bytes(bytes(data))
+    out = tmp_path / f'opcode_{opcode}.out.mcap'
+    result = _recover(ros_io, str(damaged), '-o', str(out))
+    assert result.returncode == 1, result.stdout
+    assert 'damaged, nothing lost: kept 1 chunks with a damaged opcode at byte ' \
+        f'{chunks[3].chunk_start_offset}' in result.stderr
+    assert f'opcode 0x{opcode:02x} where a chunk was' in result.stderr
+    assert [m.data for *_, m in ros_io.read_with_mcap_ros2(out)] == [
+        float(i) for i in range(COUNT)]
+
+
+def test_output_into_a_missing_folder_names_the_folder(finished, tmp_path, ros_io):
+    path, _ = finished
+    missing = tmp_path / 'no' / 'such'
+    result = _recover(ros_io, path, '-o', str(missing / 'out.mcap'))
+    assert result.returncode == 1
+    assert result.stderr.strip() == f'recover: {missing}: no such folder for the output'
