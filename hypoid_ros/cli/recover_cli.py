@@ -132,7 +132,7 @@ def recover(source: str, target: str) -> dict:
 
 
 def _places(records) -> str:
-    """The first five (offset, length, reason) of ``records``, and how many more."""
+    """Return the first five (offset, length, reason) of ``records`` and how many more."""
     where = ', '.join(f'byte {s.offset} ({s.length} B: {s.reason})' for s in records[:5])
     more = len(records) - 5
     return where + (f' and {more} more' if more > 0 else '')

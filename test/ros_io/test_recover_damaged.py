@@ -130,7 +130,7 @@ def test_symlink_at_the_temporary_or_output_path_is_not_written_through(
 
 
 def _unfinished(path, chunks):
-    """The bytes of ``path`` up to the end of its data (no summary, no footer)."""
+    """Return the bytes of ``path`` up to the end of its data (no summary, no footer)."""
     data = bytearray(open(path, 'rb').read())
     last = chunks[-1]
     return data[:last.chunk_start_offset + last.chunk_length + last.message_index_length]
