@@ -189,6 +189,8 @@ class MonitorNode(Node):
         self._recorder_status_name = diag.status_name(self.get_name(), diag.TASK_RECORDER)
         self.joint_missing = 0
         self.stamps_not_used = 0
+        # Samples that arrived with use_sim_time before the first /clock (ROS time 0).
+        self.before_clock = 0
         self.stamp_reason = ''
         self.undecodable = 0
 
@@ -409,13 +411,28 @@ class MonitorNode(Node):
             # The node is being destroyed under the executor.
             return
 
-    def _count_input(self, name: str, t_ns: int, info) -> None:
+    def _arrival(self, name: str, info):
+        """
+        Return (now, t [ns]) of a sample arriving on input ``name``, counted for its loss.
+
+        None before the clock runs: with use_sim_time ROS time is 0 until the first
+        /clock, and a sample stamped 0 would put decades between it and the next one
+        (into the dwell times, the trends and the persisted damage). Such samples are
+        dropped and counted (/diagnostics: samples before the clock started).
+        """
+        now, t_ns = self._now()
+        if t_ns <= 0:
+            self.before_clock += 1
+            return None
         self._input_loss[name].add(t_ns, info['publication_sequence_number'],
                                    info['source_timestamp'])
+        return now, t_ns
 
     def _on_speed(self, data: bytes, info) -> None:
-        now, t_ns = self._now()
-        self._count_input('pinion_speed', t_ns, info)
+        arrived = self._arrival('pinion_speed', info)
+        if arrived is None:
+            return
+        now, t_ns = arrived
         value = self._decode(data, Float64)
         if value is not None:
             t_s = t_ns * 1e-9
@@ -427,8 +444,10 @@ class MonitorNode(Node):
             self._record_input('pinion_speed', data, t_ns)
 
     def _on_torque(self, data: bytes, info) -> None:
-        now, t_ns = self._now()
-        self._count_input('pinion_torque', t_ns, info)
+        arrived = self._arrival('pinion_torque', info)
+        if arrived is None:
+            return
+        _, t_ns = arrived
         value = self._decode(data, Float64)
         if value is not None:
             with self._lock:
@@ -437,8 +456,10 @@ class MonitorNode(Node):
             self._record_input('pinion_torque', data, t_ns)
 
     def _on_joint_state(self, data: bytes, info) -> None:
-        now, t_ns = self._now()
-        self._count_input('joint_states', t_ns, info)
+        arrived = self._arrival('joint_states', info)
+        if arrived is None:
+            return
+        now, t_ns = arrived
         msg = self._decode(data, JointState)
         if msg is not None:
             self._joint_state(msg, now, t_ns)
@@ -520,6 +541,8 @@ class MonitorNode(Node):
 
     def _on_timer(self) -> None:
         now, t_ns = self._now()
+        if t_ns <= 0:
+            return      # use_sim_time before the first /clock: no time to judge at
         t_s = t_ns * 1e-9
         slot = t_ns // self._diagnostics_period_ns
         send = slot != self._diagnostics_slot
@@ -551,6 +574,9 @@ class MonitorNode(Node):
                 ('header stamp last refused', self.stamp_reason or 'n/a')))
         if self.undecodable:
             status.values += diag.key_values((('undecodable messages', str(self.undecodable)),))
+        if self.before_clock:
+            status.values += diag.key_values((
+                ('samples before the clock started', str(self.before_clock)),))
         diag.add_warning(status, self._surface_warning)
         for name, loss in self._input_loss.items():
             loss_report = loss.report(t_ns)

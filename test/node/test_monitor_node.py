@@ -416,3 +416,27 @@ def test_diagnostics_show_safety_factors_and_the_governing_criterion(harness_fac
     assert values['governing criterion'] == 'S_H'
     assert float(values['governing margin [-]']) == pytest.approx(expected[0] / 1.1, rel=1e-5)
     assert 'tooth stress at the dynamic mesh force' in message
+
+
+def test_samples_before_the_first_clock_are_dropped_and_counted(harness_factory):
+    # With use_sim_time, ROS time is 0 until the first /clock: a sample stamped 0 would put
+    # decades between it and the next one (dwell times, trends, persisted damage).
+    h = harness_factory(use_sim_time=True, input_qos='reliable', diagnostics_period_s=0.5)
+    h.wait_sim_clock_connected()
+    node, core = h.node, h.node.core
+    assert node.get_clock().now().nanoseconds == 0
+    for _ in range(5):
+        h.probe.send(120.0, 150.0)
+    assert h.wait_for(lambda: node.before_clock == 10), node.before_clock
+    assert core.samples == 0 and core.pairing.torque.count == 0
+    assert all(loss.received == 0 for loss in node._input_loss.values())
+    # Once the clock runs, samples are taken at its time, and /diagnostics counts the
+    # dropped ones.
+    h.set_sim_time(SIM_T0)
+    h.send_synced(120.0, 150.0)
+    assert core.samples == 1 and node.before_clock == 10
+    name = f'{node.get_name()}: mesh dynamics'
+    h.set_sim_time(SIM_T0 + 0.6)
+    assert h.wait_for(lambda: any(
+        values.get('samples before the clock started') == '10'
+        for *_, values in _levels(h, name))), _levels(h, name)[-1:]
