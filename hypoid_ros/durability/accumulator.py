@@ -51,6 +51,11 @@ class Intervals:
     band: np.ndarray
     damage_dynamic: np.ndarray   # [interval, mode]
     damage_static: np.ndarray    # [interval, mode]
+    # Tooth load cycles [interval, mode] and the pinion tangential forces F_mt1 (N), dynamic
+    # and with K_v = 1, the damage was evaluated at (0 where an interval adds none).
+    cycles: np.ndarray
+    force_dynamic_n: np.ndarray
+    force_static_n: np.ndarray
 
 
 def _bin(edges, values):
@@ -93,10 +98,10 @@ def intervals(model, config, t, speed, torque, peak_force, band):
     cycles = np.where(turning, revolutions, 0.0)[:, None] * np.asarray(
         model.cycles_per_revolution)[None, :]
     # One evaluation for both forces: its cost is mostly per call on short chunks.
-    per_cycle = model.damage_per_cycle(np.concatenate([
-        np.where(turning, f, 0.0) * model.tangential_per_normal,
-        q_abs * model.tangential_per_torque]))
     k = cycles.shape[0]
+    forces = np.concatenate([np.where(turning, f, 0.0) * model.tangential_per_normal,
+                             np.where(turning, q_abs, 0.0) * model.tangential_per_torque])
+    per_cycle = model.damage_per_cycle(forces)
     dyn, static = cycles * per_cycle[:k], cycles * per_cycle[k:]
     return Intervals(
         end_time_s=t1, duration_s=duration, gap_s=np.where(gap, dt, 0.0),
@@ -105,7 +110,8 @@ def intervals(model, config, t, speed, torque, peak_force, band):
         flank=_coast(w_valid, q_valid).astype(np.int64),
         speed_bin=_bin(np.asarray(config.speed_edges_rpm), w_abs * RAD_S_TO_RPM),
         torque_bin=_bin(np.asarray(config.torque_edges_n_m), q_abs),
-        band=np.asarray(band[:-1], dtype=np.int64), damage_dynamic=dyn, damage_static=static)
+        band=np.asarray(band[:-1], dtype=np.int64), damage_dynamic=dyn, damage_static=static,
+        cycles=cycles, force_dynamic_n=forces[:k], force_static_n=forces[k:])
 
 
 class Accumulator:

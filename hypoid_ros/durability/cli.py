@@ -20,13 +20,17 @@ Durability of the gear pair over a bag: load spectrum, rainflow matrix and fatig
 Reads the bag and runs the monitor's offline analysis as ``analyze`` does (same options),
 then writes the tables and plots of :func:`hypoid_ros.durability.report.durability_report`
 and prints the damage sums, dynamic and with K_v = 1, and per km of the vehicle's travel
-(pinion revolutions / axle ratio x rolling circumference). Errors are one line on stderr;
-exit status 2 for a bad command line, params, durability options or rating data, 1 for a
-bag that cannot be read (hypoid_ros.cli_errors).
+(pinion revolutions / axle ratio x rolling circumference), the life at the observed duty by
+three readings of the S-N curve with its sensitivity to a 5 % stress error, the duty's
+equivalent constant torques, and what lay beyond the surface's ranges (``--json``: the same
+as one JSON document). Errors are one line on stderr; exit status 2 for a bad command line,
+params, durability options or rating data (another gear pair's included), 1 for a bag that
+cannot be read (hypoid_ros.cli_errors).
 """
 
 import argparse
 import functools
+import json
 import math
 import os
 import sys
@@ -63,6 +67,7 @@ def _parse(argv):
     parser.add_argument('--rolling-radius', type=float, default=vehicle.rolling_radius_m,
                         help='tyre rolling radius, m (default %(default).2f)')
     parser.add_argument('--no-plot', action='store_true', help='do not write the PNGs')
+    parser.add_argument('--json', action='store_true', help='print the summary as JSON')
     args = parser.parse_args(argv)
     for name in ('axle_ratio', 'rolling_radius'):
         value = getattr(args, name)
@@ -115,13 +120,16 @@ def file_durability(output_dir: str, stem: str, result, surface, model, config,
     ``vehicle`` (2 pi r / i). AnalyzeError names ``output_dir`` when it cannot be written.
     """
     from hypoid_ros.durability.report import durability_report
+    from hypoid_ros.durability.speed_bound import with_speed_bound
     band, names = band_per_sample(surface, result.speed_rad_s)
     km_per_rev = 2.0 * math.pi * vehicle.rolling_radius_m / vehicle.axle_ratio / 1000.0
+    peak_force, above = with_speed_bound(surface, result.speed_rad_s, result.torque_n_m,
+                                         result.peak_force_n)
     try:
         return durability_report(
             output_dir, stem, model, config, result.t_s, result.speed_rad_s,
-            result.torque_n_m, result.peak_force_n, band, names,
-            km_per_revolution=km_per_rev, plots=plots)
+            result.torque_n_m, peak_force, band, names,
+            km_per_revolution=km_per_rev, plots=plots, above_speed_range=above)
     except OSError as exc:
         raise AnalyzeError(f'{output_dir}: {exc.strerror or exc}') from None
 
@@ -134,16 +142,99 @@ def _run(args):
     if args.params:
         monitor_config, node_config = load_params(args.params)
     config = durability_config(args.durability)
-    model = damage_model_for(args.rating or default_rating_path(), config.below_endurance)
+    rating_path = args.rating or default_rating_path()
+    model = damage_model_for(rating_path, config.below_endurance)
     inputs, _ = read_inputs(args.bag, args, node_config)
     surface = load_surface_for(node_config)
+    check_same_pair(rating_path, surface)
     result = analyze_samples(surface, monitor_config, **inputs)
     vehicle = VehicleModel(axle_ratio=args.axle_ratio, rolling_radius_m=args.rolling_radius)
     stem = os.path.splitext(os.path.basename(args.bag))[0]
     out = file_durability(args.output_dir, stem, result, surface, model, config, vehicle,
                           plots=not args.no_plot)
-    print(format_summary(out, args.bag))
+    print(json.dumps(summary_document(out, args.bag), indent=1) if args.json
+          else format_summary(out, args.bag))
     return 0
+
+
+def check_same_pair(rating_path, surface):
+    """
+    Refuse rating data of another gear pair than the surface's: ParamsError, one line.
+
+    The node's and ``analyze``'s rule (hypoid_ros.monitor.tooth_safety.load_tooth_safety:
+    the static mesh force per torque of the rating against the surface's).
+    """
+    from hypoid_ros.monitor.tooth_safety import load_tooth_safety, RatingLoadError
+    try:
+        load_tooth_safety(rating_path, surface)
+    except RatingLoadError as exc:
+        raise ParamsError(str(exc)) from None
+
+
+def summary_document(out, title):
+    """
+    Return the summary of a :func:`durability_report` result as plain values (``--json``).
+
+    Keys: ``bag``, ``totals`` (the accumulator's), ``distance_km``, ``damage``,
+    ``damage_kv1``, ``damage_per_km``, ``damage_kv1_per_km`` (per mode), ``lives`` (per
+    reading and mode, :func:`hypoid_ros.durability.duty_life.duty_lives`; null lives are
+    infinite), ``above_speed_range``, ``torque_overflow``, ``files``.
+    """
+    keys = ('distance_km', 'damage', 'damage_kv1', 'damage_per_km', 'damage_kv1_per_km',
+            'lives', 'above_speed_range', 'torque_overflow', 'files')
+    return dict(bag=title, totals=dict(out['accumulator'].totals),
+                **{k: out[k] for k in keys})
+
+
+def _life_text(value):
+    return f'{"no damage":>11}' if value is None else f'{value:11.4g}'
+
+
+def format_lives(out):
+    """Return the lines of the lives at the duty (three readings, sensitivity, T_eq)."""
+    from hypoid_ros.durability.duty_life import READINGS
+    lives = out['lives']
+    if lives is None:
+        return []
+    unit, key = ('km', 'km_at') if out['distance_km'] else ('h', 'hours_at')
+    lines = ['life at this duty to D = 1, dynamic force (at stresses x0.95 and x1.05: a 5 % '
+             'stress error); T_eq: the constant pinion torque of the same damage (K_v = 1)',
+             f'  reading           mode                       {unit:>2}            h  '
+             f'{unit:>2} (x0.95)  {unit:>2} (x1.05)  T_eq (N*m)']
+    for name, _ in READINGS:
+        for mode in MODE_NAMES:
+            life = lives[name][mode]
+            torque = life['equivalent_torque_n_m']
+            lines.append(
+                f'  {name:<16}  {mode:<16}  {_life_text(life[key]["1"])}  '
+                f'{_life_text(life["hours"])}  {_life_text(life[key]["0.95"])}  '
+                f'{_life_text(life[key]["1.05"])}  '
+                + (f'{"-":>10}' if torque is None else f'{torque:10.1f}'))
+    first = lives[READINGS[0][0]]
+    lines.append('  highest stress / lowest permissible stress of the S-N curve: ' + ', '.join(
+        f'{mode} {first[mode]["highest_stress_ratio"]:.3f}' for mode in MODE_NAMES))
+    return lines
+
+
+def format_flags(out):
+    """Return the lines flagging samples beyond the surface's ranges and the LDD's bins."""
+    lines = []
+    above = out['above_speed_range']
+    if above['samples']:
+        # The mode the bound matters most for: its largest share of a total.
+        shares = {m: above['damage'][m] / out['damage'][m] for m in MODE_NAMES
+                  if out['damage'][m] > 0.0}
+        mode = max(shares, key=shares.get) if shares else MODE_NAMES[0]
+        lines.append(f'  above the surface speed range: {above["samples"]} samples, '
+                     f'{above["time_s"]:.1f} s running, charged with the envelope bound: '
+                     f'{mode} {above["damage"][mode]:.4e} there '
+                     f'({100.0 * shares.get(mode, 0.0):.1f} % of its damage)')
+    over = out['torque_overflow']
+    if over['time_s'] > 0.0:
+        lines.append(f'  LDD overflow above the last torque edge: {over["time_s"]:.1f} s, '
+                     f'{over["revolutions"]:.0f} revolutions, up to '
+                     f'{over["largest_n_m"]:.1f} N*m')
+    return lines
 
 
 def format_summary(out, title):
@@ -160,6 +251,7 @@ def format_summary(out, title):
         lines.append(f'  {mode:<16}  {out["damage"][mode]:16.4e}  '
                      f'{out["damage_kv1"][mode]:16.4e}  {out["damage_per_km"][mode]:16.4e}  '
                      f'{out["damage_kv1_per_km"][mode]:16.4e}')
+    lines += format_flags(out) + format_lives(out)
     lines.append('wrote ' + ', '.join(out['files']))
     return '\n'.join(lines)
 

@@ -23,7 +23,9 @@ from dataclasses import asdict, dataclass, fields
 import math
 from typing import Tuple
 
-BELOW_ENDURANCE_CHOICES = ('haibach', 'none')
+# Readings of the S-N curve below its lowest life factor (docs/durability.md section 3):
+# Haibach's modified Miner rule, the elementary Miner rule, ISO 10300's curve alone.
+BELOW_ENDURANCE_CHOICES = ('haibach', 'elementary', 'none')
 
 
 class DurabilityConfigError(ValueError):
@@ -39,7 +41,9 @@ def _default_speed_edges():
 
 
 def _default_torque_edges():
-    return tuple(float(x) for x in range(0, 401, 20))
+    # Up to the bundled surface's torque range (703.125 N*m on both flanks, docs/theory.md
+    # section 12.5); what lies above the last edge is the report's overflow row.
+    return tuple(float(x) for x in range(0, 721, 20))
 
 
 def _default_range_edges():
@@ -73,7 +77,8 @@ class DurabilityConfig:
     # not as running at the previous sample's load.
     max_gap_s: float = 1.0
     # Cycles below the S-N curve's lowest permissible stress: 'haibach' (slope 2k - 1,
-    # Haibach's modified Miner rule) or 'none' (no damage below the endurance limit).
+    # Haibach's modified Miner rule), 'elementary' (slope k continued, the elementary Miner
+    # rule) or 'none' (ISO 10300's curve: no damage below its lowest factor).
     below_endurance: str = 'haibach'
 
     def __post_init__(self):

@@ -240,7 +240,8 @@ class DamageModel:
     Damage per tooth load cycle for each mode, from a pinion tangential force.
 
     :param data: :class:`hypoid_ros.rating.data.RatingData` (geometry, material, life).
-    :param below_endurance: 'haibach' or 'none' (docs/durability.md section 3).
+    :param below_endurance: 'haibach', 'elementary' or 'none' (docs/durability.md
+        section 3).
     """
 
     def __init__(self, data, below_endurance='haibach'):
@@ -286,7 +287,10 @@ class DamageModel:
         return self._per_cycle(force)
 
     def _per_cycle(self, tangential_force_n):
-        log_sigma = self.table.log_stress(tangential_force_n)
+        return self.damage_at_log_stress(self.table.log_stress(tangential_force_n))
+
+    def damage_at_log_stress(self, log_sigma):
+        """Return 1 / N_f [sample, mode] for log10 sigma [sample, stress] (STRESS_KEYS)."""
         out = np.empty((log_sigma.shape[0], len(MODES)))
         for j, curve in enumerate(self.curves):
             # Pinion and wheel share the contact stress: of the same material, one curve.

@@ -19,7 +19,8 @@ The node hands every output sample of the monitor core to :meth:`LiveDamage.add`
 tuple appended to a list: the per-sample cost stays tiny); its timer calls
 :meth:`LiveDamage.tick`, which feeds the samples gathered since the last tick to the one
 :class:`Accumulator` as a block, with their critical bands from
-:func:`hypoid_ros.durability.bands.band_index`, and saves the state every save period.
+:func:`hypoid_ros.durability.bands.band_index` and the peak-force bound above the speed
+range of :mod:`hypoid_ros.durability.speed_bound`, and saves the state every save period.
 The accumulator keeps the last sample and the rainflow residue across blocks, so the live
 sums over a stream equal one offline pass over it (to rounding), whatever the block
 boundaries.
@@ -35,6 +36,7 @@ from collections import deque
 from hypoid_ros.durability.accumulator import Accumulator
 from hypoid_ros.durability.bands import band_index
 from hypoid_ros.durability.damage import MODE_NAMES
+from hypoid_ros.durability.speed_bound import with_speed_bound
 from hypoid_ros.durability.state import PeriodicSaver, restore_state, save_state
 from hypoid_ros.monitor.core import Level
 import numpy as np
@@ -105,6 +107,8 @@ class LiveDamage:
             # One conversion for the block; None (not defined) becomes NaN.
             t, w, q, f = np.array(pending, dtype=float).T
             band = band_index(self.surface, w)
+            # Above the speed range, the bound `durability` charges (speed_bound).
+            f, _ = with_speed_bound(self.surface, w, q, f)
             self.accumulator.update(t, w, q, f, band)
         return n
 

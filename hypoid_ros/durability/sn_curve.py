@@ -38,7 +38,9 @@ class SNCurve:
     :param points: ((N_L, factor), ...) corners, N_L ascending, factor non-increasing.
     :param sigma_end_mpa: permissible stress at factor 1 (MPa).
     :param optimum: the curve stays at 1.0 beyond its knee (rating.life's ``optimum``).
-    :param below_endurance: 'haibach' or 'none' (section 3).
+    :param below_endurance: the reading below the lowest factor (section 3): 'none' (ISO
+        10300's curve: no damage there), 'elementary' (the last sloped segment continued,
+        exponent k) or 'haibach' (exponent 2k - 1).
     """
 
     points: tuple
@@ -56,20 +58,36 @@ class SNCurve:
         last = int(np.argmax(corners[:, 1] <= corners[:, 1].min()))
         return np.log10(corners[:last + 1, 0]), corners[:last + 1, 1]
 
+    @property
+    def lowest_factor(self):
+        """f_end, the lowest life factor of the curve (1.0 at the knee with ``optimum``)."""
+        return float(self._corners[1][-1])
+
+    @cached_property
+    def slope_exponent(self):
+        """k, the log-log slope of the last sloped segment: N ~ sigma^-k there."""
+        log_n, f = self._corners
+        return (log_n[-1] - log_n[-2]) / (math.log10(f[-2]) - math.log10(f[-1]))
+
     @cached_property
     def haibach_exponent(self):
         """2k - 1, k the log-log slope of the last sloped segment (Haibach)."""
-        log_n, f = self._corners
-        k = (log_n[-1] - log_n[-2]) / (math.log10(f[-2]) - math.log10(f[-1]))
-        return 2.0 * k - 1.0
+        return 2.0 * self.slope_exponent - 1.0
+
+    @cached_property
+    def tail_exponent(self):
+        """The exponent of this reading below the lowest factor (None: no damage there)."""
+        return {'haibach': self.haibach_exponent, 'elementary': self.slope_exponent}.get(
+            self.below_endurance)
 
     def log_cycles_to_failure(self, sigma_mpa):
         """
         Return log10 N_f, N_f the cycles at which ``sigma_mpa`` is permissible (inf: none).
 
         Above the static factor the first segment is extended (shorter lives than the flat
-        static limit would give; N_f >= 1). Below the lowest factor: inf ('none') or
-        N_end (f_end / r)^(2k - 1) ('haibach'). Zero stress gives inf.
+        static limit would give; N_f >= 1). Below the lowest factor: inf ('none'),
+        N_end (f_end / r)^k ('elementary') or N_end (f_end / r)^(2k - 1) ('haibach'). Zero
+        stress gives inf.
         """
         with np.errstate(divide='ignore'):
             return self.log_cycles_at_log_stress(
@@ -79,14 +97,15 @@ class SNCurve:
         """
         :meth:`log_cycles_to_failure` of log10 sigma (an array; -inf for zero stress).
 
-        Below the lowest factor (Haibach) the result is linear in log sigma, so there the
-        stress itself is never formed; the damage of a whole drive cycle mostly lies there.
+        Below the lowest factor the result is linear in log sigma, so there the stress
+        itself is never formed; the damage of a whole drive cycle mostly lies there.
         """
         log_n, f = self._corners
         log_r = log_sigma - math.log10(self.sigma_end_mpa)
         below = log_r < math.log10(f[-1])
-        if self.below_endurance == 'haibach':
-            out = log_n[-1] + self.haibach_exponent * (math.log10(f[-1]) - log_r)
+        exponent = self.tail_exponent
+        if exponent is not None:
+            out = log_n[-1] + exponent * (math.log10(f[-1]) - log_r)
         else:
             out = np.full(log_r.shape, np.inf)
         sloped = np.flatnonzero(~below)
