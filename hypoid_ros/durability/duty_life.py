@@ -98,16 +98,18 @@ def duty_lives(models, iv, distance_km, running_h):
         has damage).
     """
     table = next(iter(models.values())).table
-    log_dyn = table.log_stress(iv.force_dynamic_n)
-    log_static = table.log_stress(iv.force_static_n)
-    cycles = iv.cycles.sum(axis=0)
+    # Only the intervals that add damage; their cycles per mode as contiguous rows.
     loaded = iv.cycles.max(axis=1, initial=0.0) > 0.0
-    highest = log_dyn[loaded].max(axis=0, initial=-np.inf)
+    cycles_of = np.ascontiguousarray(iv.cycles[loaded].T)
+    cycles = cycles_of.sum(axis=1)
+    log_dyn = table.log_stress(iv.force_dynamic_n[loaded]).T
+    log_static = table.log_stress(iv.force_static_n[loaded]).T
+    highest = log_dyn.max(axis=1, initial=-np.inf)
     out = {}
     for name, model in models.items():
-        per_factor = {factor: (iv.cycles * model.damage_at_log_stress(
-            log_dyn + math.log10(factor))).sum(axis=0) for factor in STRESS_FACTORS}
-        static = (iv.cycles * model.damage_at_log_stress(log_static)).sum(axis=0)
+        per_factor = {factor: _sums(model, cycles_of, log_dyn + math.log10(factor))
+                      for factor in STRESS_FACTORS}
+        static = _sums(model, cycles_of, log_static)
         modes = {}
         for j, mode in enumerate(MODE_NAMES):
             damage = {f'{f:g}': float(d[j]) for f, d in per_factor.items()}
@@ -126,8 +128,17 @@ def duty_lives(models, iv, distance_km, running_h):
     return out
 
 
+def _sums(model, cycles_of, log_sigma):
+    """Return the Miner sum per mode: cycles [mode, k] and log10 sigma [stress, k]."""
+    sums = np.empty(len(MODE_NAMES))
+    for j, curve in enumerate(model.curves):
+        # A product and a sum: a BLAS dot product waits for its threads on a busy machine.
+        sums[j] = (cycles_of[j] * curve.damage_at_log_stress(log_sigma[MODE_COLUMN[j]])).sum()
+    return sums
+
+
 def _stress_ratio(curve, log_sigma):
-    """sigma / (sigma_end f_end), f_end the lowest life factor of the curve."""
+    """Return sigma / (sigma_end f_end), f_end the lowest life factor of the curve."""
     return float(10.0 ** log_sigma / (curve.sigma_end_mpa * curve.lowest_factor))
 
 

@@ -76,7 +76,7 @@ class SNCurve:
 
     @cached_property
     def tail_exponent(self):
-        """The exponent of this reading below the lowest factor (None: no damage there)."""
+        """Return the exponent of this reading below the lowest factor (None: no damage)."""
         return {'haibach': self.haibach_exponent, 'elementary': self.slope_exponent}.get(
             self.below_endurance)
 

@@ -36,17 +36,6 @@ pytestmark = pytest.mark.unit
 REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
-@pytest.fixture(scope='module')
-def model():
-    return writer.bundled_model()
-
-
-@pytest.fixture(scope='module')
-def surface(example_surface):
-    # The session's bundled surface (copied when current, else built: test/conftest.py).
-    return example_surface
-
-
 def _rows(path):
     with open(path, newline='', encoding='utf-8') as stream:
         return list(csv.DictReader(stream))

@@ -30,11 +30,6 @@ import numpy as np
 import pytest
 
 
-@pytest.fixture(scope='module')
-def model():
-    return writer.bundled_model()
-
-
 def _run_and_kill(path, interval_s, samples):
     """Start the writer, SIGKILL it once it printed ``samples``; return the last count."""
     proc = subprocess.Popen([sys.executable, '-m', 'hypoid_testing.durability_writer', path,

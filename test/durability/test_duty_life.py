@@ -20,7 +20,7 @@ from hypoid_ros.durability.accumulator import Accumulator
 from hypoid_ros.durability.config import DurabilityConfig
 from hypoid_ros.durability.damage import DamageModel, MODE_COLUMN, MODE_NAMES
 from hypoid_ros.durability.duty_life import (
-    duty_lives, equivalent_torque, READINGS, reading_models)
+    duty_lives, equivalent_torque, reading_models, READINGS)
 from hypoid_ros.durability.sn_curve import SNCurve
 from hypoid_ros.rating.life import Y_NT_POINTS, Z_NT_POINTS
 from hypoid_testing import durability_writer as writer
@@ -29,11 +29,6 @@ import pytest
 from scipy.special import logsumexp
 
 pytestmark = pytest.mark.unit
-
-
-@pytest.fixture(scope='module')
-def model():
-    return writer.bundled_model()
 
 
 @pytest.fixture(scope='module')

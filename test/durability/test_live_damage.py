@@ -46,17 +46,6 @@ pytestmark = pytest.mark.unit
 ASSET = 'truck_7/rear'
 
 
-@pytest.fixture(scope='module')
-def model():
-    return writer.bundled_model()
-
-
-@pytest.fixture(scope='module')
-def surface(example_surface):
-    # The session's bundled surface (copied when current, else built: test/conftest.py).
-    return example_surface
-
-
 def _joint_samples(name):
     """Return the bag's speed and torque as joint states: (times, speeds, torques)."""
     speeds, torques = {}, {}
