@@ -107,7 +107,7 @@ def permissible_contact(data, vg, trace):
     z_x = t('Z_X', 1.0, '-', '2:8.5', 'size factor')
     z_w = t('Z_W', 1.0, '-', '2:8.3', 'work hardening factor (both surface hardened)')
     z_k = t('Z_K', Z_K_BEVEL, '-', '2:6.5', 'bevel gear factor')
-    z_hyp = t('Z_hyp', 1.0, '-', '2:12', 'hypoid factor (taken 1.0, docs/rating.md)')
+    z_hyp = hypoid_factor(data, vg, trace)
     common = data.sigma_Hlim_MPa * z_x * z_l * z_v * z_r * z_w * z_k * z_hyp
     results = []
     for index, member in ((1, data.pinion), (2, data.wheel)):
@@ -116,6 +116,33 @@ def permissible_contact(data, vg, trace):
         results.append(t('sigma_HP{}'.format(index), common * life, 'MPa', '2:4',
                          'permissible contact stress'))
     return tuple(results)
+
+
+def hypoid_factor(data, vg, trace):
+    """
+    Hypoid factor Z_hyp (2:12) from the sliding along the contact line at the mean point.
+
+    Both flanks' velocities in the common tangent plane, split into lengthwise (s) and
+    profile (h) parts: sliding v_g,s = v_mt1 sin beta_m1 - v_mt2 sin beta_m2 (lengthwise only
+    at the pitch point), sum v_Sigma,s = v_mt1 sin beta_m1 + v_mt2 sin beta_m2, v_Sigma,h =
+    2 v_mt1 cos beta_m1 sin alpha_nD; the sliding parallel to the contact line (inclined at
+    beta_B) and the sum velocity across it set Z_hyp = 1 - 0.3 (v_g,par / v_Sigma,vert - 0.15),
+    at most 1 (docs/rating.md section 7). Without offset v_g,s = 0 and Z_hyp = 1.
+    """
+    t = trace.add
+    p, w = data.pinion, data.wheel
+    v1 = v_mt_m_s(p.d_m_mm, data.n_1_rpm)
+    v2 = t('v_mt2', v_mt_m_s(w.d_m_mm, data.n_1_rpm / data.u), 'm/s', '1:5',
+           'tangential speed at the mean point, wheel')
+    s1, s2 = v1 * math.sin(p.beta_m_rad), v2 * math.sin(w.beta_m_rad)
+    beta_b = vg.beta_B
+    v_par = t('v_g,par', abs(s1 - s2) * math.cos(beta_b), 'm/s', '2:12',
+              'sliding velocity parallel to the contact line')
+    v_vert = t('v_Sigma,vert', 2.0 * v1 * math.cos(p.beta_m_rad) * math.sin(data.alpha_nD_rad)
+               * math.cos(beta_b) + (s1 + s2) * math.sin(beta_b), 'm/s', '2:12',
+               'sum velocity perpendicular to the contact line')
+    return t('Z_hyp', min(1.0, 1.0 - 0.3 * (v_par / v_vert - 0.15)), '-', '2:12',
+             'hypoid factor')
 
 
 def contact_stress(geometry, vg, F_mt1_N, data, load_factor_product, trace):

@@ -37,6 +37,7 @@ import os
 from hypoid_ros import safe_yaml
 from hypoid_ros.dynamics.config import _Reader, ConfigError, load_gear_pair
 from hypoid_ros.dynamics.geometry import resolve_ratio_identity
+from hypoid_ros.rating import hypoid_inputs
 
 # One error type for every bad value: the gear pair loader's, so that the message format
 # (``file: key = value: expected range``) is the same across the package.
@@ -78,7 +79,16 @@ class RatingData:
     a_mm: float
     T_1_N_m: float
     n_1_rpm: float
+    # Outer cone distance, outer pitch diameter and outer transverse module of the wheel:
+    # any of them given, the others derived (hypoid_inputs.outer_wheel_size).
     R_e2_mm: float
+    d_e2_mm: float
+    m_et2_mm: float
+    # Offset angles in the pitch plane and the axial plane (derived from the spiral angles,
+    # a given value checked) and in the root plane (only as given, None when absent).
+    zeta_mp_rad: float
+    zeta_m_rad: float
+    zeta_R_rad: object
     b_mm: float
     b_eff_to_b: float
     m_mn_mm: float
@@ -117,6 +127,18 @@ class RatingData:
     def u(self):
         """Gear ratio z_2 / z_1."""
         return self.z_2 / self.z_1
+
+    @property
+    def alpha_eD_rad(self):
+        """Effective pressure angle of the drive flank, alpha_nD - alpha_lim (rad)."""
+        return hypoid_inputs.effective_pressure_angles(
+            self.alpha_nD_rad, self.alpha_nC_rad, self.alpha_lim_rad)[0]
+
+    @property
+    def alpha_eC_rad(self):
+        """Effective pressure angle of the coast flank, alpha_nC + alpha_lim (rad)."""
+        return hypoid_inputs.effective_pressure_angles(
+            self.alpha_nD_rad, self.alpha_nC_rad, self.alpha_lim_rad)[1]
 
 
 def _optional(reader, key, read):
@@ -252,21 +274,29 @@ def rating_data_from_dict(raw, source='<dict>', base_dir=None):
     optimum = life._raw('optimum')
     if not isinstance(optimum, bool):
         raise RatingDataError('life.optimum', optimum, 'true or false', source)
+    z_2 = pair.integer('z_2', 5, 400)
+    sigma = pair.number('Sigma_deg', 0.0, 180.0, unit='deg') * _DEG
+    a_mm = pair.number('a_mm', 0.0, 1000.0, lo_open=False, unit='mm')
+    alpha_nD = pair.number('alpha_nD_deg', 0.0, 45.0, unit='deg') * _DEG
+    alpha_nC = pair.number('alpha_nC_deg', 0.0, 45.0, unit='deg') * _DEG
+    R_e2, d_e2, m_et2 = hypoid_inputs.outer_wheel_size(pair, z_2, wheel.delta_rad)
+    zeta_mp, zeta_m, zeta_R = hypoid_inputs.offset_angles(
+        pair, pinion.beta_m_rad, wheel.beta_m_rad, wheel.delta_rad, sigma, a_mm)
     data = RatingData(
         z_1=pair.integer('z_1', 5, 200),
-        z_2=pair.integer('z_2', 5, 400),
-        Sigma_rad=pair.number('Sigma_deg', 0.0, 180.0, unit='deg') * _DEG,
-        a_mm=pair.number('a_mm', 0.0, 1000.0, lo_open=False, unit='mm'),
+        z_2=z_2,
+        Sigma_rad=sigma,
+        a_mm=a_mm,
         T_1_N_m=pair.number('T_1_N_m', 0.0, unit='N m'),
         n_1_rpm=pair.number('n_1_rpm', 0.0, 100000.0, unit='rpm'),
-        R_e2_mm=pair.number('R_e2_mm', 0.0, 5000.0, unit='mm'),
+        R_e2_mm=R_e2, d_e2_mm=d_e2, m_et2_mm=m_et2,
+        zeta_mp_rad=zeta_mp, zeta_m_rad=zeta_m, zeta_R_rad=zeta_R,
         b_mm=pair.number('b_mm', 0.0, 1000.0, unit='mm'),
         b_eff_to_b=pair.number('b_eff_to_b', 0.0, 1.0, hi_open=False),
         m_mn_mm=pair.number('m_mn_mm', 0.0, 100.0, unit='mm'),
-        alpha_nD_rad=pair.number('alpha_nD_deg', 0.0, 45.0, unit='deg') * _DEG,
-        alpha_nC_rad=pair.number('alpha_nC_deg', 0.0, 45.0, unit='deg') * _DEG,
-        alpha_lim_rad=pair.number('alpha_lim_deg', -15.0, 15.0, lo_open=False,
-                                  hi_open=False, unit='deg') * _DEG,
+        alpha_nD_rad=alpha_nD,
+        alpha_nC_rad=alpha_nC,
+        alpha_lim_rad=hypoid_inputs.limit_pressure_angle(pair, alpha_nD, alpha_nC),
         r_c0_mm=pair.number('r_c0_mm', 0.0, 5000.0, unit='mm'),
         k_hfp=pair.number('k_hfp', 0.8, 1.6, lo_open=False, hi_open=False),
         pinion=pinion, wheel=wheel,

@@ -104,26 +104,29 @@ def mesh_stiffness_correction(F_vmt_N, K_A, b_v_eff_mm):
     return 1.0 if load >= 100.0 else load / 100.0
 
 
-def reduced_mass_kg_per_mm(data, trace):
+def reduced_mass_kg_per_mm(data, vg, trace):
     """
-    Reduced mass per unit face width m_red (kg/mm) of the pair on the line of action (1:10).
+    Reduced mass per unit face width m_red (kg/mm) of the virtual gears (1:10).
 
-    ``solid_blanks``: each member a solid disc of its mean diameter, m* = pi rho d_m^2 /
-    (8 cos^2 alpha_n) (1:14). ``inertias``: the members' own polar moments of inertia J
-    over the face width, m* = J / (b (d_m/2)^2 cos^2 alpha_n) -- the same expression, since
-    a solid disc has J = pi rho b d^4 / 32.
+    Method B's resonance is that of the virtual cylindrical pair, so each member's mass per
+    face width on the line of action is that of its virtual gear: ``solid_blanks``, a solid
+    disc of the virtual reference diameter, m* = pi rho d_v^2 / (8 cos^2 alpha_n) (1:14,
+    d_v = d_m / cos delta, docs/rating.md section 4); ``inertias``, the member's own polar
+    inertia J in place of the solid disc of its mean diameter, m* = J / (b (d_m/2)^2 cos^2
+    alpha_n cos^2 delta) -- the same value for a solid disc, J = pi rho b d_m^4 / 32.
     """
     t = trace.add
     cos2 = math.cos((data.alpha_nD_rad + data.alpha_nC_rad) / 2.0) ** 2
     members = []
-    for index, member in ((1, data.pinion), (2, data.wheel)):
+    for index, member, d_v in ((1, data.pinion, vg.d_v1), (2, data.wheel, vg.d_v2)):
         if data.reduced_mass == 'inertias':
             radius_m = member.d_m_mm / 2000.0
-            value = member.J_kg_m2 / (data.b_mm * radius_m ** 2 * cos2)
+            value = member.J_kg_m2 / (data.b_mm * radius_m ** 2 * cos2
+                                      * math.cos(member.delta_rad) ** 2)
             how = 'from the polar inertia'
         else:
-            value = math.pi * data.rho_kg_per_mm3 * member.d_m_mm ** 2 / (8.0 * cos2)
-            how = 'solid blank'
+            value = math.pi * data.rho_kg_per_mm3 * d_v ** 2 / (8.0 * cos2)
+            how = 'solid virtual blank'
         members.append(t('m*_{}'.format(index), value, 'kg/mm', '1:14',
                          'mass per face width on the line of action, ' + how))
     m1, m2 = members
@@ -142,7 +145,7 @@ def method_b(data, vg, F_vmt_N, trace):
             'correction for light line loads')
     c_gamma = t('c_gamma', 20.0 * C_F, 'N/(mm um)', '1:11', 'mesh stiffness per face width')
     c_single = t("c'", 14.0 * C_F, 'N/(mm um)', '1:18', 'single stiffness per face width')
-    m_red = reduced_mass_kg_per_mm(data, trace)
+    m_red = reduced_mass_kg_per_mm(data, vg, trace)
     # c_gamma / m_red in N/(um kg) = 1e6 s^-2; 30000 / pi turns rad/ms into rpm.
     n_E1 = t('n_E1', 30000.0 / (math.pi * data.z_1) * math.sqrt(c_gamma / m_red), 'rpm',
              '1:9', 'resonance speed of the pinion')

@@ -49,11 +49,20 @@ def face_load_factors(data, vg, trace):
                        'face load factor, root stress')
 
 
-def transverse_load_factor(vg, F_vmt_N, K_A, K_v, K_H_beta, f_p_eff_um, c_gamma, Z_LS, trace):
-    """
-    Return K_H-alpha = K_F-alpha by Method B (1:46-1:48).
+# Relative offset a_rel = 2 a / d_m2 beyond which the offset's lengthwise sliding has taken
+# the transverse load factor down to 1 (1:40).
+_A_REL_FULL = 0.1
 
-    The value is limited to [1, eps_v-gamma / (eps_v-alpha Z_LS^2)].
+
+def transverse_load_factor(vg, F_vmt_N, K_A, K_v, K_H_beta, f_p_eff_um, c_gamma, Z_LS,
+                           a_rel, trace):
+    """
+    Return K_H-alpha = K_F-alpha by Method B (1:40, 1:46-1:48).
+
+    K*_H-alpha of the virtual cylindrical gears (1:46-1:48) is limited to [1, eps_v-gamma /
+    (eps_v-alpha Z_LS^2)]; the relative offset ``a_rel`` = 2 a / d_m2 then blends it towards
+    1, K_H-alpha = K* - (K* - 1) min(a_rel, 0.1) / 0.1 (1:40): without offset K_H-alpha = K*,
+    from a_rel = 0.1 on 1.
 
     ``f_p_eff_um`` is f_pt - y_alpha (um), ``c_gamma`` the mesh stiffness (N/(mm um)).
     """
@@ -68,5 +77,8 @@ def transverse_load_factor(vg, F_vmt_N, K_A, K_v, K_H_beta, f_p_eff_um, c_gamma,
     else:
         value = 0.9 + 0.4 * math.sqrt(2.0 * (e - 1.0) / e) * bracket
     upper = e / (vg.eps_v_alpha * Z_LS ** 2)
-    return t('K_H-alpha', min(max(value, 1.0), upper), '-', '1:46',
-             'transverse load factor (= K_F-alpha)')
+    star = t('K*_H-alpha', min(max(value, 1.0), upper), '-', '1:46',
+             'transverse load factor of the virtual cylindrical gears')
+    t('a_rel', a_rel, '-', '1:40', 'relative hypoid offset 2 a / d_m2')
+    return t('K_H-alpha', star - (star - 1.0) * min(a_rel, _A_REL_FULL) / _A_REL_FULL, '-',
+             '1:40', 'transverse load factor (= K_F-alpha)')

@@ -80,7 +80,8 @@ def _loaded(prep, F_mt1_N, K_v, trace):
     f_p_eff = max(f_pt - dyn.running_in_allowance_um(f_pt), 0.0)
     c_gamma = 20.0 * dyn.mesh_stiffness_correction(F_vmt, data.K_A, vg.b_v_eff)
     K_H_alpha = load_factors.transverse_load_factor(
-        vg, F_vmt, data.K_A, K_v, prep.K_H_beta, f_p_eff, c_gamma, prep.contact.Z_LS, trace)
+        vg, F_vmt, data.K_A, K_v, prep.K_H_beta, f_p_eff, c_gamma, prep.contact.Z_LS,
+        2.0 * data.a_mm / data.wheel.d_m_mm, trace)
     f_n, _, sigma_h = contact.contact_stress(prep.contact, vg, F_mt1_N, data,
                                              data.K_A * K_v * prep.K_H_beta * K_H_alpha, trace)
     _, sigma_f = root.root_stresses(prep.root, vg, data, F_vmt,
@@ -117,8 +118,7 @@ def stresses(data, F_mt1_N, K_v=None):
 
 def outer_pitch_speed_m_s(data, vg, n_1_rpm):
     """Wheel outer pitch-line speed v_et2 (m/s) at pinion speed n_1 (1:23)."""
-    d_e2 = data.wheel.d_m_mm * data.R_e2_mm / vg.R_m2
-    return math.pi * d_e2 * n_1_rpm / data.u / 60000.0
+    return math.pi * data.d_e2_mm * n_1_rpm / data.u / 60000.0
 
 
 def rate(data):

@@ -63,15 +63,21 @@ def test_hypoid_virtual_gears_by_hand(data):
     # beta_m1 = 50 deg, beta_m2 = 30 deg: the virtual gears' helix angle is the mean.
     assert D_M1_MM == pytest.approx(77.2231, abs=1e-4)
     assert v['beta_v'] == pytest.approx(40.0 * DEG)
-    # d_v1 = d_m1 cos(beta_m1) / (cos(delta_1) cos(beta_v)) = 49.6380 / 0.739942.
-    assert v['d_v1'] == pytest.approx(67.0837, abs=1e-3)
-    # Tooth numbers z / cos(delta) do not depend on the diameters.
-    assert v['z_v1'] == pytest.approx(10.3528, abs=1e-4)
-    assert v['z_v2'] == pytest.approx(158.412, abs=1e-3)
+    # Offset angle in the pitch plane zeta_mp = beta_m1 - beta_m2 = 20 deg (ISO 23509).
+    assert v['zeta_mp'] == pytest.approx(20.0 * DEG)
+    # d_v = d_m / cos(delta): 77.2231 / cos 15 and 235 / cos 75 (1:A.1).
+    assert v['d_v1'] == pytest.approx(79.9472, abs=1e-3)
+    assert v['d_v2'] == pytest.approx(907.970, abs=1e-2)
+    # z_v = d_v / m_vt, m_vt = 3.696 / cos 40 = 4.82479 mm: the rating file's normal module
+    # is the article pinion's, not the one the derived diameter gives (4.964 mm), so these
+    # are not z / cos(delta) = 10.353 and 158.41.
+    assert v['z_v1'] == pytest.approx(16.5701, abs=1e-3)
+    assert v['z_v2'] == pytest.approx(188.189, abs=1e-2)
     # rho_t: R_m1 = 77.2231 / (2 sin 15) = 149.184, R_m2 = 235 / (2 sin 75) = 121.645 mm;
-    # cos50 cos30 / (cos22.5 tan22.5) = 1.454650;
-    # 1 / (1.454650 (1 / (149.184 tan 15) + 1 / (121.645 tan 75))) = 25.256.
-    assert v['rho_t'] == pytest.approx(25.256, abs=2e-3)
+    # tan beta_B = tan 40 sin 22.5 = 0.321110; cos50 cos30 / (cos 20 (cos22.5 tan22.5
+    # + tan 20 * 0.321110)) = 0.556670 / (0.939693 * 0.499558) = 1.185841;
+    # 1 / (1.185841 (1 / (149.184 tan 15) + 1 / (121.645 tan 75))) = 30.981.
+    assert v['rho_t'] == pytest.approx(30.981, abs=2e-3)
 
 
 def test_hypoid_forces_by_hand(data):
@@ -89,29 +95,39 @@ def test_hypoid_forces_by_hand(data):
 def test_limit_pressure_angle_splits_the_flanks(data):
     shifted = replace(data, alpha_lim_rad=2.0 * DEG)
     _, v = _trace(shifted)
-    assert v['alpha_eD'] == pytest.approx(24.5 * DEG)
-    assert v['alpha_eC'] == pytest.approx(20.5 * DEG)
-    # 1/rho_t scales with 1 / (tan(alpha_nD) - tan(alpha_lim)).
+    # alpha_eD = alpha_nD - alpha_lim, alpha_eC = alpha_nC + alpha_lim (ISO 23509).
+    assert v['alpha_eD'] == pytest.approx(20.5 * DEG)
+    assert v['alpha_eC'] == pytest.approx(24.5 * DEG)
+    # 1/rho_t goes with 1 / (cos alpha_nD (tan alpha_nD - tan alpha_lim) + tan zeta_mp
+    # tan beta_B), beta_B from alpha_eD (1:A.38, A.39).
     _, base = _trace(data)
-    ratio = (math.tan(22.5 * DEG) - math.tan(2.0 * DEG)) / math.tan(22.5 * DEG)
+
+    def bracket(alpha_lim, alpha_e):
+        tan_b = math.tan(40.0 * DEG) * math.sin(alpha_e * DEG)
+        return (math.cos(22.5 * DEG) * (math.tan(22.5 * DEG) - math.tan(alpha_lim * DEG))
+                + math.tan(20.0 * DEG) * tan_b)
+
+    ratio = bracket(2.0, 20.5) / bracket(0.0, 22.5)
     assert v['rho_t'] == pytest.approx(base['rho_t'] * ratio, rel=1e-12)
 
 
 def test_method_b_with_the_article_inertias_by_hand(data):
     summary, v = _trace(replace(data, reduced_mass='inertias'))
-    # m* = J / (b r^2 cos^2 alpha): 0.05 / (30 * 0.0386115^2 * 0.853553) = 1.30974 and
-    # 0.80 / (30 * 0.1175^2 * 0.853553) = 2.26288 kg/mm, m_red = 0.829582 kg/mm.
-    assert v['m*_1'] == pytest.approx(1.30974, rel=1e-5)
-    assert v['m*_2'] == pytest.approx(2.26288, rel=1e-5)
-    assert v['m_red'] == pytest.approx(0.829582, rel=1e-5)
-    # Line load 3086.52 / 25.5 = 121 N/mm >= 100: C_F = 1, c_gamma = 20 N/(mm um);
-    # n_E1 = 30000 / (pi 10) sqrt(20 / 0.829582) = 4688.7 rpm.
-    assert summary['n_E1_rpm'] == pytest.approx(4688.7, abs=0.5)
+    # m* = J / (b r^2 cos^2 alpha cos^2 delta): 0.05 / (30 * 0.0386115^2 * 0.853553
+    # * cos^2 15) = 1.40377 and 0.80 / (30 * 0.1175^2 * 0.853553 * cos^2 75) = 33.7808 kg/mm,
+    # m_red = 1.34777 kg/mm.
+    assert v['m*_1'] == pytest.approx(1.40377, rel=1e-5)
+    assert v['m*_2'] == pytest.approx(33.7808, rel=1e-5)
+    assert v['m_red'] == pytest.approx(1.34777, rel=1e-5)
+    # Line load 3086.52 / 24.382 = 127 N/mm >= 100: C_F = 1, c_gamma = 20 N/(mm um);
+    # n_E1 = 30000 / (pi 10) sqrt(20 / 1.34777) = 3678.6 rpm.
+    assert summary['n_E1_rpm'] == pytest.approx(3678.6, abs=0.5)
     solid, v_solid = _trace(data)
-    # Solid blanks: m* = pi rho d^2 / (8 cos^2 alpha) = 0.0215374 and 0.199450 kg/mm,
-    # m_red = 0.0194384 kg/mm, n_E1 = 30000 / (pi 10) sqrt(20 / 0.0194384) = 30631 rpm.
-    assert v_solid['m_red'] == pytest.approx(0.0194384, rel=1e-5)
-    assert solid['n_E1_rpm'] == pytest.approx(30630.7, abs=0.5)
+    # Solid virtual blanks: m* = pi rho d_v^2 / (8 cos^2 alpha), d_v = 79.9472 and
+    # 907.970 mm: 0.0230837 and 2.97743 kg/mm, m_red = 0.0229061 kg/mm,
+    # n_E1 = 30000 / (pi 10) sqrt(20 / 0.0229061) = 28217 rpm.
+    assert v_solid['m_red'] == pytest.approx(0.0229061, rel=1e-5)
+    assert solid['n_E1_rpm'] == pytest.approx(28217.0, abs=0.5)
 
 
 def _model_as_used():

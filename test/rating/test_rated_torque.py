@@ -36,29 +36,31 @@ def test_safety_factor_meets_its_minimum_at_the_rated_torque(flank):
     ratios, out = safety_ratios(data, rated.torque_n_m)
     assert ratios[rated.governing] == pytest.approx(1.0, abs=1e-6)
     assert min(ratios.values()) == pytest.approx(1.0, abs=1e-6)
-    # The bundled pair: pitting governs (S_H = 1.88 at 100 N*m, S_F1 / S_Fmin = 3.7).
-    assert rated.governing == 'S_H'
-    assert out['S_H'] == pytest.approx(data.S_Hmin, rel=1e-6)
-    assert out['S_F1'] > data.S_Fmin and out['S_F2'] > data.S_Fmin
+    # The bundled pair: pinion root bending governs, pitting close behind (at 100 N*m
+    # S_F1 / S_Fmin = 5.66 and S_H = 2.39, and S_H falls only with the square root of T).
+    assert rated.governing == 'S_F1'
+    assert out['S_F1'] == pytest.approx(data.S_Fmin, rel=1e-6)
+    assert out['S_H'] > data.S_Hmin and out['S_F2'] > data.S_Fmin
 
 
-def test_rated_torque_by_hand_from_the_contact_stress_law():
+def test_rated_torque_by_hand_from_the_root_stress_law():
     """
-    sigma_H = sigma_H0 sqrt(K_A K_v K_H-beta K_H-alpha) with sigma_H0 ~ sqrt(F_n) (2:1, 2:2).
+    sigma_F = sigma_F0 K_A K_v K_F-beta K_F-alpha with sigma_F0 ~ F_vmt (3:1, 3:2).
 
-    Between the data's T_1 and T_R only F, K_v and K_H-alpha change, so
-    S_H(T_1) / S_H(T_R) = sqrt(T_R K_v(T_R) K_H-alpha(T_R) / (T_1 K_v(T_1) K_H-alpha(T_1))),
-    and with S_H(T_R) = S_Hmin that fixes T_R from the T_1 rating alone.
+    Between the data's T_1 and T_R only F, K_v and K_F-alpha (= K_H-alpha) change, so
+    S_F1(T_1) / S_F1(T_R) = T_R K_v(T_R) K_H-alpha(T_R) / (T_1 K_v(T_1) K_H-alpha(T_1)),
+    and with S_F1(T_R) = S_Fmin that fixes T_R from the T_1 rating alone.
     """
     data = _bundled()
     rated = rated_torque(data)
     _, at_t1 = safety_ratios(data, data.T_1_N_m)
     at_tr = rated.stresses
-    by_hand = data.T_1_N_m * (at_t1['S_H'] / data.S_Hmin) ** 2 * (
+    by_hand = data.T_1_N_m * (at_t1['S_F1'] / data.S_Fmin) * (
         at_t1['K_v'] * at_t1['K_H_alpha'] / (at_tr['K_v'] * at_tr['K_H_alpha']))
     assert rated.torque_n_m == pytest.approx(by_hand, rel=1e-9)
-    # About 554 N*m (S_H = 1.88 at 100 N*m, K_v falls from 1.094 to 1.026 with the load).
-    assert rated.torque_n_m == pytest.approx(553.73, abs=0.01)
+    # About 606 N*m (S_F1 = 7.36 at 100 N*m, K_v falls from 1.100 to 1.027 with the load;
+    # the 45 mm offset holds K_H-alpha at 1).
+    assert rated.torque_n_m == pytest.approx(606.44, abs=0.01)
 
 
 def test_coast_flank_is_the_drive_flank_of_the_mirrored_data():

@@ -13,15 +13,17 @@
 # limitations under the License.
 
 
-"""ISO/TR 10300-30:2024 Annex A Sample 1: every published intermediate within 1 %."""
+"""
+ISO/TR 10300-30:2024 Annex A Sample 1: every published intermediate within 1 %.
 
-import math
+Spiral bevel pair without offset (z 14/39), inputs and published results as transcribed in
+afuentesaz/AGMAStandards (ISO10300Calc), config/rating/iso_tr_10300_30_sample1.yaml.
+"""
 
-from hypoid_ros.paths import share_path
-from hypoid_ros.rating import load_rating_data, rate
+from hypoid_testing.literature import rated_example
 import pytest
 
-pytestmark = pytest.mark.unit
+pytestmark = pytest.mark.literature
 
 # Published results of Sample 1 (docs/rating.md section 10): trace symbol -> value.
 # Angles in degrees (the trace holds radians).
@@ -37,26 +39,30 @@ PUBLISHED = {
     'sigma_FP1': 942.0, 'S_F1': 1.385, 'Y_Fa2': 2.480, 'Y_Sa2': 1.706, 'sigma_F02': 325.9,
     'sigma_F2': 700.1, 'sigma_FP2': 929.8, 'S_F2': 1.328,
 }
-ANGLES = {'beta_v', 'alpha_vet'}
 
 
 @pytest.fixture(scope='module')
 def sample():
-    path = share_path('config', 'rating', 'iso_tr_10300_30_sample1.yaml')
-    summary, trace = rate(load_rating_data(path))
-    values = {}
-    for entry in trace.entries:
-        values[entry.symbol] = entry.value
+    _, summary, values = rated_example('iso_tr_10300_30_sample1.yaml')
     return summary, values
 
 
 @pytest.mark.parametrize('symbol', sorted(PUBLISHED))
 def test_published_value_within_one_percent(sample, symbol):
     _, values = sample
-    value = values[symbol]
-    if symbol in ANGLES:
-        value = math.degrees(value)
-    assert value == pytest.approx(PUBLISHED[symbol], rel=0.01)
+    assert values[symbol] == pytest.approx(PUBLISHED[symbol], rel=0.01)
+
+
+def test_dynamic_increment_within_five_percent(sample):
+    # K_v - 1 = 0.020 is what the dynamic factor adds; 1 % of K_v would hide half of it.
+    _, values = sample
+    assert values['K_v-B'] - 1.0 == pytest.approx(0.020, rel=0.05)
+
+
+def test_sample1_stays_within_half_a_percent(sample):
+    _, values = sample
+    worst = max(abs(values[s] / PUBLISHED[s] - 1.0) for s in PUBLISHED if s != 'K_v-B')
+    assert worst < 0.005
 
 
 def test_summary_keys_carry_the_same_numbers(sample):
