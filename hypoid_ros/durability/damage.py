@@ -18,7 +18,8 @@ Damage per load cycle of the four failure modes, docs/durability.md sections 2 a
 The stresses come from the rating module (:func:`hypoid_ros.rating.rate.stresses` with
 K_v = 1 and the force itself), tabulated once over the pinion tangential force F_mt1. The
 transverse load factor K_H-alpha is the only load-dependent factor: constant at its upper
-limit for small forces, 1 for large ones, smooth in between. The kinks where it leaves the
+limit for small forces, 1 for large ones, smooth in between (or 1 throughout, for a hypoid
+offset of a_rel >= 0.1). The kinks where it leaves the
 limit and where it reaches 1 are found by bisection; outside them the stresses are exact
 power laws of the force (sigma_H ~ F^0.5, sigma_F ~ F), which linear interpolation in
 log-log reproduces exactly; between them a cubic spline in log-log over 400 nodes
@@ -118,7 +119,10 @@ class StressTable:
     def build(cls, data):
         """Tabulate the rating module's stresses for ``data`` (a RatingData)."""
         kinks, stiffness = _kinks(data)
-        pieces = _transition_pieces(kinks, stiffness)
+        # K_H-alpha may not vary at all (a hypoid offset of a_rel >= 0.1 holds it at 1,
+        # ISO 10300-1 (1:40)): then the stresses are power laws throughout, and no spline.
+        varies = _kh_alpha(data, TABLE_MIN_N) != _kh_alpha(data, TABLE_MAX_N)
+        pieces = _transition_pieces(kinks, stiffness) if varies else ()
         # The stiffness kink's bracket is a node too: a force between its two ends (within
         # rounding of each other) is interpolated linearly.
         nodes = np.unique(np.concatenate([

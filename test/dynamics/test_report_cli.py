@@ -123,8 +123,10 @@ def test_standards_comparison_needs_rating_data_for_another_pair(tmp_path):
     rating = share_path('config', 'rating', 'gear_pair_rating.yaml')
     with contextlib.redirect_stdout(buffer):
         assert report_cli.main([str(copy), '--dof', '2dof', '--rating', rating]) == 0
-    # The 2-DOF model's mesh mode near 3100 rpm rises above every standard's curve.
-    assert 'model above the envelope' in buffer.getvalue()
+    # The 2-DOF model's mesh mode near 3100 rpm (K_v 1.88) stays under ISO 10300-1 Method B
+    # with the article's inertias, whose main resonance starts at 2759 rpm.
+    assert 'K_v beside ISO 10300-1' in buffer.getvalue()
+    assert 'the model stays within the envelope of the standards' in buffer.getvalue()
     assert '<- mode 1 h=1' in buffer.getvalue()
 
 

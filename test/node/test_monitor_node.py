@@ -398,9 +398,13 @@ def test_diagnostics_show_safety_factors_and_the_governing_criterion(harness_fac
     surface = criteria_surface(resonances=((550.0, 3000.0),), torque_max=800.0)
     # The shipped thresholds (K_v off), as the node runs without overrides.
     h = harness_factory(surface, safety, kv_warn=0.0, kv_error=0.0, raise_dwell_s=0.0)
-    torque = 480.0
+    # S_H and S_F1 below their WARN minima 1.1 and 1.56, above the ERROR ones 1.0 and 1.3:
+    # the pinion root's margin S_F1 / 1.56 is the smaller (the bundled pair's rated torque
+    # is bending-governed, docs/rating.md section 12).
+    torque = 560.0
     expected = safety.safety(surface.query(100.0, torque).peak_force_n)
-    assert 1.0 < expected[0] < 1.1 and min(expected[1:]) > 1.3
+    assert 1.0 < expected[0] < 1.1 and 1.3 < expected[1] < 1.56 and expected[2] > 1.3
+    assert expected[1] / 1.56 < expected[0] / 1.1
     for _ in range(5):
         h.send_synced(100.0, torque)
     name = f'{h.node.get_name()}: mesh dynamics'
@@ -413,6 +417,6 @@ def test_diagnostics_show_safety_factors_and_the_governing_criterion(harness_fac
     assert level == DiagnosticStatus.WARN
     for key, value in zip(('S_H [-]', 'S_F1 [-]', 'S_F2 [-]'), expected):
         assert float(values[key]) == pytest.approx(value, rel=1e-5)
-    assert values['governing criterion'] == 'S_H'
-    assert float(values['governing margin [-]']) == pytest.approx(expected[0] / 1.1, rel=1e-5)
+    assert values['governing criterion'] == 'S_F1'
+    assert float(values['governing margin [-]']) == pytest.approx(expected[1] / 1.56, rel=1e-5)
     assert 'tooth stress at the dynamic mesh force' in message
