@@ -47,7 +47,7 @@ def test_left_out_quantities_are_derived_as_given(sample2):
     derived = _load(sample2, zeta_mp_deg=None, zeta_m_deg=None, zeta_R_deg=None,
                     m_et2_mm=None, alpha_lim_deg=None, alpha_eC_deg=None)
     assert math.degrees(derived.zeta_mp_rad) == pytest.approx(11.390, abs=1e-9)
-    # tan zeta_m = tan 11.390 sin 68.321 (Sigma = 90 deg): 10.602 deg, the report's 10.603.
+    # tan zeta_m = tan 11.390 sin 68.321 (Sigma = 90 deg) = 10.6033 deg, the report's 10.603.
     assert math.degrees(derived.zeta_m_rad) == pytest.approx(10.603, abs=2e-3)
     # alpha_lim from alpha_eD: 17.748 - 20 = -2.252 deg, so alpha_eC = 22.252 - 2.252 = 20.
     assert math.degrees(derived.alpha_lim_rad) == pytest.approx(-2.252, abs=1e-9)
