@@ -21,13 +21,13 @@ pair:
   # ASSUMED: effective face width 85 % of b, the usual contact pattern (as in
   # ISO/TR 10300-30 Sample 1).
   b_eff_to_b: 0.85
-  # ASSUMED: the article's data violate the hypoid ratio identity (docs/theory.md 3.1),
-  # so its pinion (d_m1 cos beta_m1 / z_1 = 3.696 mm with d_m1 = 57.5 mm) and wheel
-  # (4.964 mm) give different normal modules. The tooth proportions below are those of the
-  # article's pinion value. The forces do not depend on it: the rating takes d_m1 from the
-  # model's `ratio_identity` choice (derive: 77.22 mm, for which both members give
-  # 4.964 mm), so its forces equal the dynamic model's.
-  m_mn_mm: 3.696
+  # Normal module at the mean point, which both members share (ISO 23509; checked by
+  # hypoid_ros.rating.consistency to 0.5 %): d_m cos beta_m / z of the geometry the rating
+  # takes from the gear pair file after its `ratio_identity` choice. With `derive` the
+  # pinion's d_m1 = 77.223 mm gives 77.223 cos 50 / 10 and the wheel's 235 cos 30 / 41 the
+  # same 4.96380 mm. (The article's pinion diameter, 57.5 mm, would give 3.696 mm: the
+  # article's data violate the hypoid ratio identity, docs/theory.md 3.1.)
+  m_mn_mm: 4.9638
   # ASSUMED: one pressure angle per flank in the article, read as the effective angle, so
   # the limit pressure angle is 0.
   alpha_lim_deg: 0.0
@@ -36,29 +36,33 @@ pair:
 
 # ASSUMED (tooth depth): the usual hypoid proportions for a 10-tooth pinion: working depth
 # 2 m_mn split by the profile shift x_hm1 = -x_hm2 = 0.35 (h_am1 = 1.35 m_mn,
-# h_am2 = 0.65 m_mn), clearance 0.25 m_mn (h_fm = mating h_am + 0.25 m_mn), no thickness
-# modification, tool edge radius 0.25 m_mn, no protuberance.
+# h_am2 = 0.65 m_mn), clearance 0.25 m_mn (h_fm = mating h_am + 0.25 m_mn, i.e.
+# h_fm = (k_hfp - x_hm) m_mn with k_hfp = 1.25), no thickness modification, tool edge
+# radius 0.25 m_mn, no protuberance. With m_mn = 4.9638 mm: h_am1 = 6.701, h_am2 = 3.226,
+# h_fm1 = 0.9 m_mn = 4.467, h_fm2 = 1.6 m_mn = 7.942, rho_a0 = 1.241 mm.
 # ASSUMED (accuracy): single pitch deviation of ISO 17485 grade 6 (the article's grade),
-# f_pt = (0.003 d_m + 0.3 m_mn + 5) 2^((B-4)/2) um.
+# f_pt = (0.003 d_m + 0.3 m_mn + 5) 2^((B-4)/2) um with the rating's d_m:
+# pinion 2 (0.003 x 77.223 + 0.3 x 4.9638 + 5) = 13.44 um,
+# wheel 2 (0.003 x 235 + 0.3 x 4.9638 + 5) = 14.39 um.
 # ASSUMED (life): 1e8 pinion cycles (about 560 h at 3000 rpm), the wheel's u times fewer.
 pinion:
-  h_am_mm: 4.990
-  h_fm_mm: 3.326
+  h_am_mm: 6.701
+  h_fm_mm: 4.467
   x_hm: 0.35
   x_sm: 0.0
-  rho_a0_mm: 0.924
+  rho_a0_mm: 1.241
   s_pr_mm: 0.0
-  f_pt_um: 12.6
+  f_pt_um: 13.44
   N_L_cycles: 1.0e+8
 
 wheel:
-  h_am_mm: 2.402
-  h_fm_mm: 5.914
+  h_am_mm: 3.226
+  h_fm_mm: 7.942
   x_hm: -0.35
   x_sm: 0.0
-  rho_a0_mm: 0.924
+  rho_a0_mm: 1.241
   s_pr_mm: 0.0
-  f_pt_um: 13.6
+  f_pt_um: 14.39
   N_L_cycles: 2.44e+7
 
 factors:

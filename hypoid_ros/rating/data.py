@@ -37,6 +37,7 @@ import os
 from hypoid_ros import safe_yaml
 from hypoid_ros.dynamics.config import _Reader, ConfigError, load_gear_pair
 from hypoid_ros.dynamics.geometry import resolve_ratio_identity
+from hypoid_ros.rating.consistency import check_consistency
 
 # One error type for every bad value: the gear pair loader's, so that the message format
 # (``file: key = value: expected range``) is the same across the package.
@@ -289,4 +290,6 @@ def rating_data_from_dict(raw, source='<dict>', base_dir=None):
         life_optimum=optimum, source=source)
     for reader in (pair, factors, material, lubrication, safety, life, root):
         reader.finish()
+    # The values also have to describe one gear pair (ISO 23509 relations).
+    check_consistency(data)
     return data

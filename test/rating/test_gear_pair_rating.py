@@ -187,27 +187,21 @@ def _linked_copy(tmp_path, edit_pair=None, edit_rating=None):
 
 
 def test_geometry_comes_from_the_gear_pair_file(tmp_path):
+    # The pinion's spiral angle: the derived d_m1 follows it and keeps the wheel's normal
+    # module, so the rating file's module and depths stay consistent (test_consistency.py).
     def edit(pair):
         pair['pair']['load_torque_N_m'] = 250.0
-        pair['gear']['spiral_angle_deg'] = 32.0
+        pair['pinion']['spiral_angle_deg'] = 48.0
 
     data = load_rating_data(_linked_copy(tmp_path, edit_pair=edit))
     assert data.T_1_N_m == 250.0
-    assert data.wheel.beta_m_rad == pytest.approx(32.0 * DEG)
-    # The derived pinion diameter follows the wheel's spiral angle: 75.6201 mm.
-    d_m1 = _identity_pinion_diameter_mm(235.0, 32.0)
+    assert data.pinion.beta_m_rad == pytest.approx(48.0 * DEG)
+    # The derived pinion diameter follows the pinion's spiral angle: 74.1829 mm.
+    d_m1 = _identity_pinion_diameter_mm(235.0, 30.0, beta_m1_deg=48.0)
     assert data.pinion.d_m_mm == pytest.approx(d_m1, rel=1e-12)
     summary, _ = rate(data)
     assert summary['F_mt1_N'] == pytest.approx(2000.0 * 250.0 / d_m1)
-    assert summary['F_mt1_N'] == pytest.approx(6612.00, abs=0.01)
-
-
-def test_kept_data_leave_the_article_diameter(tmp_path):
-    def edit(pair):
-        pair.setdefault('options', {})['ratio_identity'] = 'keep'
-
-    data = load_rating_data(_linked_copy(tmp_path, edit_pair=edit))
-    assert data.pinion.d_m_mm == pytest.approx(57.5)
+    assert summary['F_mt1_N'] == pytest.approx(6740.10, abs=0.01)
 
 
 def test_geometry_given_twice_is_rejected(tmp_path):

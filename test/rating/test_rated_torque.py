@@ -36,7 +36,7 @@ def test_safety_factor_meets_its_minimum_at_the_rated_torque(flank):
     ratios, out = safety_ratios(data, rated.torque_n_m)
     assert ratios[rated.governing] == pytest.approx(1.0, abs=1e-6)
     assert min(ratios.values()) == pytest.approx(1.0, abs=1e-6)
-    # The bundled pair: pitting governs (S_H = 1.88 at 100 N*m, S_F1 / S_Fmin = 3.7).
+    # The bundled pair: pitting governs (S_H = 2.16 at 100 N*m, S_F1 / S_Fmin = 5.1).
     assert rated.governing == 'S_H'
     assert out['S_H'] == pytest.approx(data.S_Hmin, rel=1e-6)
     assert out['S_F1'] > data.S_Fmin and out['S_F2'] > data.S_Fmin
@@ -57,8 +57,9 @@ def test_rated_torque_by_hand_from_the_contact_stress_law():
     by_hand = data.T_1_N_m * (at_t1['S_H'] / data.S_Hmin) ** 2 * (
         at_t1['K_v'] * at_t1['K_H_alpha'] / (at_tr['K_v'] * at_tr['K_H_alpha']))
     assert rated.torque_n_m == pytest.approx(by_hand, rel=1e-9)
-    # About 554 N*m (S_H = 1.88 at 100 N*m, K_v falls from 1.094 to 1.026 with the load).
-    assert rated.torque_n_m == pytest.approx(553.73, abs=0.01)
+    # 100 x 2.159774^2 x 1.115678 x 1.470796 / (1.031757 x 1.0) = 741.88 N*m: S_H = 2.16
+    # at 100 N*m, K_v falls from 1.116 to 1.032 and K_H-alpha from 1.471 to its floor 1.0.
+    assert rated.torque_n_m == pytest.approx(741.88, abs=0.01)
 
 
 def test_coast_flank_is_the_drive_flank_of_the_mirrored_data():
