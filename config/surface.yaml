@@ -5,9 +5,11 @@ surface:
   # Pinion speed magnitudes 0 .. speed_max_rpm; above it a query is out of range.
   speed_max_rpm: 10000.0
   # Pinion torque magnitudes per flank (drive: power from pinion to gear; coast: overrun).
-  # At least 1.25 times the pair's rated torque on each flank (553.7 N*m, from
-  # config/rating/gear_pair_rating.yaml; docs/theory.md section 12.5). Beyond the range a
-  # query returns a conservative bound flagged beyond_range_bound.
+  # At least 1.25 times the pair's rated torque on each flank (docs/theory.md section 12.5).
+  # The rated torque from config/rating/gear_pair_rating.yaml is 741.9 N*m, so the rule asks
+  # for 927.3 N*m; the values below were set for the former rating data (553.7 N*m) and
+  # cover 0.95 times it until the surface is rebuilt. Beyond the range a query returns a
+  # conservative bound flagged beyond_range_bound.
   # 703.125 = 45 x 15.625 (drive) = 90 x 7.8125 (coast): the former 500 / 250 N*m tables'
   # node spacings, so every former node stays a node and in-range answers are unchanged.
   drive_torque_max_n_m: 703.125

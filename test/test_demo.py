@@ -56,7 +56,7 @@ def test_demo_end_to_end(tmp_path):
     assert 'mesh mode: ' in proc.stdout and 'main resonance:' in proc.stdout, text
     lines = re.findall(r'^  \[sim +([0-9.]+) s [0-9:.]+\] (\w+) ', proc.stdout, re.MULTILINE)
     # At the shipped thresholds no criterion is breached on the run-up (README: smallest
-    # S_H 1.83 at 8038 rpm): the node reports OK once it has input, and no WARN or ERROR.
+    # S_H 2.11 at 8038 rpm): the node reports OK once it has input, and no WARN or ERROR.
     # (A state the node publishes before the bag's first sample has no sim time: '-'.)
     printed_levels = re.findall(r'^  \[sim +[-0-9.]+ s [-0-9:. ]*\] (\w+) ', proc.stdout,
                                 re.MULTILINE)

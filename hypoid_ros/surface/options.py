@@ -38,8 +38,9 @@ class SurfaceOptions:
     # Pinion speed range, 0 .. speed_max_rpm; |speed| above it is out of range.
     speed_max_rpm: float = 10000.0
     # Torque magnitude ranges per flank (drive: power flows pinion to gear; coast: reverse).
-    # The defaults cover 1.25 times the bundled pair's rated torque on both flanks
-    # (553.7 N*m, docs/theory.md section 12.5); beyond them a query returns a bound.
+    # The defaults are to cover 1.25 times the bundled pair's rated torque on both flanks
+    # (docs/theory.md section 12.5: 741.9 N*m, so 927.3 N*m; they were set for the former
+    # 553.7 N*m); beyond them a query returns a bound.
     drive_torque_max_n_m: float = 703.125
     coast_torque_max_n_m: float = 703.125
     # Speed nodes per damping width zeta * n: each resonance peak has a half-power width of

@@ -60,11 +60,11 @@ def test_safety_factors_are_the_ratings_own(safety):
         direct = stresses(safety.data, force * safety.tangential_per_normal, K_v=1.0)
         np.testing.assert_allclose(safety.safety(force),
                                    (direct['S_H'], direct['S_F1'], direct['S_F2']), rtol=1e-9)
-    # docs/rating.md section 11: at K_v 1.094 times the static force of 100 N*m, S_H 1.88,
-    # S_F1 4.87, S_F2 5.04; the rated force is that static force, 4361.1 N.
+    # docs/rating.md section 11: at K_v 1.116 times the static force of 100 N*m, S_H 2.16,
+    # S_F1 6.62, S_F2 6.85; the rated force is that static force, 4361.1 N.
     assert safety.rated_normal_force_n == pytest.approx(4361.1, abs=0.1)
-    s = safety.safety(1.094 * safety.rated_normal_force_n)
-    assert s == pytest.approx((1.88, 4.87, 5.04), abs=0.006)
+    s = safety.safety(1.116 * safety.rated_normal_force_n)
+    assert s == pytest.approx((2.16, 6.62, 6.85), abs=0.006)
     assert safety.safety(0.0) == (math.inf, math.inf, math.inf)
 
 
@@ -251,7 +251,8 @@ def _synthetic(seed, n=10000):
     t = np.cumsum(rng.uniform(0.002, 0.008, n))
     speed = np.clip(295.0 + 290.0 * np.sin(2.0 * np.pi * t / 20.0) + rng.normal(0.0, 2.0, n),
                     0.0, 590.0)
-    levels = np.array([4.0, 100.0, 470.0, 640.0, -100.0, 10.0, 250.0])
+    # 700 N*m: S_H < 1 (ERROR) on the 5000 N resonance, S_H < 1.1 (WARN) beside it.
+    levels = np.array([4.0, 100.0, 470.0, 700.0, -100.0, 10.0, 250.0])
     torque = levels[(t / 1.3).astype(int) % levels.size] + rng.normal(0.0, 3.0, n)
     return t, speed, np.clip(torque, -780.0, 780.0)
 
@@ -289,7 +290,7 @@ def test_runup_bag_at_the_shipped_defaults(bundled_surface, safety):
     """
     The run-up at 100 N*m through the main resonance raises nothing at the shipped defaults.
 
-    No criterion says so: the smallest S_H is 1.83 and S_F1 4.60 (at 8038 rpm, the model's
+    No criterion says so: the smallest S_H is 2.11 and S_F1 6.33 (at 8038 rpm, the model's
     K_v maximum 1.20), far above their WARN minima 1.1 and 1.56; the largest force amplitude
     is 832 N against the 2181 N limit; the teeth never separate. The README states these
     numbers.
@@ -303,10 +304,10 @@ def test_runup_bag_at_the_shipped_defaults(bundled_surface, safety):
     assert int(result.level.max()) == int(Level.STALE)   # only before the first sample
     minima = dict(summary.safety_min)
     s_h, t_h, w_h, q_h = minima['S_H']
-    assert s_h == pytest.approx(1.827, abs=0.002)
+    assert s_h == pytest.approx(2.111, abs=0.002)
     assert w_h * 30.0 / math.pi == pytest.approx(8038.0, abs=1.0) and q_h == 100.0
-    assert minima['S_F1'][0] == pytest.approx(4.603, abs=0.005)
-    assert minima['S_F2'][0] == pytest.approx(4.762, abs=0.005)
+    assert minima['S_F1'][0] == pytest.approx(6.327, abs=0.005)
+    assert minima['S_F2'][0] == pytest.approx(6.545, abs=0.005)
     kv, _, w_kv, _ = summary.kv_max
     assert kv == pytest.approx(1.200, abs=0.001) and w_kv == w_h
     # The amplitude stays below its limit: the largest over the bag.
@@ -315,11 +316,11 @@ def test_runup_bag_at_the_shipped_defaults(bundled_surface, safety):
     limit = config.amplitude_warn_fraction * safety.rated_normal_force_n
     assert amplitude.max() == pytest.approx(832.0, abs=1.0)
     assert limit == pytest.approx(2180.6, abs=0.1)
-    # ISO 10300-1 Method B beside the model: 1.25 at 8038 rpm and 100 N*m (docs/rating.md
-    # section 11 lists 1.251 at 8000 rpm), from 1.00 at rest to 1.31 at the top speed.
+    # ISO 10300-1 Method B beside the model: 1.31 at 8038 rpm and 100 N*m (docs/rating.md
+    # section 11 lists 1.309 at 8000 rpm), from 1.00 at rest to 1.39 at the top speed.
     at, lo, hi, torque = summary.iso_kv
-    assert at == pytest.approx(1.2518, abs=5e-4) and torque == 100.0
-    assert lo == pytest.approx(1.0, abs=1e-3) and hi == pytest.approx(1.3132, abs=5e-4)
+    assert at == pytest.approx(1.3099, abs=5e-4) and torque == 100.0
+    assert lo == pytest.approx(1.0, abs=1e-3) and hi == pytest.approx(1.3856, abs=5e-4)
 
 
 @pytest.mark.parametrize('name', ['runup', 'wltc_class3b', 'resonance_dwell'])

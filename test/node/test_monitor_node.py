@@ -398,7 +398,8 @@ def test_diagnostics_show_safety_factors_and_the_governing_criterion(harness_fac
     surface = criteria_surface(resonances=((550.0, 3000.0),), torque_max=800.0)
     # The shipped thresholds (K_v off), as the node runs without overrides.
     h = harness_factory(surface, safety, kv_warn=0.0, kv_error=0.0, raise_dwell_s=0.0)
-    torque = 480.0
+    # 700 N*m: about 30.6 kN, between the forces of S_H = 1.1 and 1.0 (27.6 and 33.4 kN).
+    torque = 700.0
     expected = safety.safety(surface.query(100.0, torque).peak_force_n)
     assert 1.0 < expected[0] < 1.1 and min(expected[1:]) > 1.3
     for _ in range(5):
