@@ -93,8 +93,8 @@ def relations(data):
     out.append(Relation(
         'pinion.h_am_mm', p.h_am_mm, required,
         'h_am1 = h_am2 + (x_hm1 - x_hm2) m_mn with h_am2 = {:.5g} mm, x_hm1 = {:.4g}, '
-        'x_hm2 = {:.4g}, m_mn = {:.5g} mm: {:.4f} mm'.format(w.h_am_mm, p.x_hm, w.x_hm, m,
-                                                           required), m))
+        'x_hm2 = {:.4g}, m_mn = {:.5g} mm: {:.4f} mm'.format(
+            w.h_am_mm, p.x_hm, w.x_hm, m, required), m))
     for name, member in (('pinion', p), ('wheel', w)):
         required = (data.k_hfp - member.x_hm) * m
         out.append(Relation(

@@ -148,9 +148,10 @@ def test_kept_article_data_are_refused_by_the_ratio_identity(tmp_path):
     def article_module(rating):
         rating['pair']['m_mn_mm'] = 3.696
 
+    refusal = (r'pinion\.d_m_mm = 57\.5: .*ratio identity .*4\.1000 .*= 5\.5063; '
+               r'it requires d_m1 = 77\.2231 mm')
     for edit in (None, article_module):
-        with pytest.raises(RatingDataError, match=r'pinion\.d_m_mm = 57\.5: .*ratio identity '
-                                                  r'.*4\.1000 .*= 5\.5063; it requires d_m1 = 77\.2231 mm'):
+        with pytest.raises(RatingDataError, match=refusal):
             load_rating_data(_linked(tmp_path, _keep, edit))
 
 
