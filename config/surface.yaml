@@ -5,13 +5,14 @@ surface:
   # Pinion speed magnitudes 0 .. speed_max_rpm; above it a query is out of range.
   speed_max_rpm: 10000.0
   # Pinion torque magnitudes per flank (drive: power from pinion to gear; coast: overrun).
-  # At least 1.25 times the pair's rated torque on each flank (553.7 N*m, from
-  # config/rating/gear_pair_rating.yaml; docs/theory.md section 12.5). Beyond the range a
-  # query returns a conservative bound flagged beyond_range_bound.
-  # 703.125 = 45 x 15.625 (drive) = 90 x 7.8125 (coast): the former 500 / 250 N*m tables'
-  # node spacings, so every former node stays a node and in-range answers are unchanged.
-  drive_torque_max_n_m: 703.125
-  coast_torque_max_n_m: 703.125
+  # At least 1.25 times the pair's rated torque on each flank (docs/theory.md section 12.5):
+  # 635.5 N*m from config/rating/gear_pair_rating.yaml, so 794.4 N*m at least. Beyond the
+  # range a query returns a conservative bound flagged beyond_range_bound.
+  # 812.5 = 52 x 15.625 (drive) = 104 x 7.8125 (coast): the node spacings of the former
+  # 500 / 250 N*m tables, so every former node stays a node and in-range answers are
+  # unchanged (1.28 times the rated torque).
+  drive_torque_max_n_m: 812.5
+  coast_torque_max_n_m: 812.5
   # Speed nodes per damping width zeta_min * n (zeta_min: the least damped mode). Peaks are
   # 2 zeta n_crit wide, so a geometric grid with this density resolves each of them.
   points_per_damping_width: 8.0
@@ -19,8 +20,8 @@ surface:
   low_speed_fraction: 0.001
   # Torque nodes from 0 to the maximum: drive (and coast when coast_torque_nodes is 0),
   # and coast (the former spacings, above).
-  torque_nodes: 46
-  coast_torque_nodes: 91
+  torque_nodes: 53
+  coast_torque_nodes: 105
   # Phase samples per mesh cycle before the Newton refinement of the cycle extremes.
   phase_samples: 256
   # Critical speeds of modes with less than this share of strain energy in the mesh are not

@@ -253,6 +253,7 @@ class Accumulator:
         ``band_count`` (the surface's critical speeds), so a file with a valid checksum but
         impossible content is refused like a corrupt one.
         """
+        state = _with_widened_torque_bins(state, self.config.to_mapping())
         if state.get('config') != self.config.to_mapping():
             raise ValueError('the state was accumulated with another durability '
                              'configuration')
@@ -326,3 +327,30 @@ def _band_code(name, value, band_count):
     if not NO_BAND <= code < band_count:
         raise ValueError(f'{name}: band {code} outside {NO_BAND} .. {band_count - 1}')
     return code
+
+
+def _with_widened_torque_bins(state, config):
+    """
+    Return ``state`` carried over to torque bins that extend its own, else ``state`` as is.
+
+    A state accumulated over fewer torque bins (the former default ended at 400 N m) whose
+    configuration is otherwise this one continues: its LDD gets zero columns for the new
+    bins. What it counted above its last edge stays in its last bin (the outer bins are
+    open), so the carried LDD is that of the old bins; the damage sums do not depend on the
+    bins at all.
+    """
+    saved = state.get('config') if isinstance(state, dict) else None
+    if not isinstance(saved, dict) or saved == config or set(saved) != set(config) or any(
+            saved[k] != config[k] for k in config if k != 'torque_edges_n_m'):
+        return state
+    old, new = saved['torque_edges_n_m'], config['torque_edges_n_m']
+    if not (isinstance(old, list) and 2 <= len(old) < len(new) and new[:len(old)] == old):
+        return state
+    widened = dict(state, config=config)
+    more = len(new) - len(old)
+    for name in ('ldd_time_s', 'ldd_revolutions'):
+        ldd = np.asarray(state[name], dtype=float)
+        if ldd.ndim != 3 or ldd.shape[2] != len(old) - 1:
+            return state
+        widened[name] = np.pad(ldd, ((0, 0), (0, 0), (0, more))).tolist()
+    return widened

@@ -41,9 +41,9 @@ def _default_speed_edges():
 
 
 def _default_torque_edges():
-    # Up to the bundled surface's torque range (703.125 N*m on both flanks, docs/theory.md
+    # Up to the bundled surface's torque range (812.5 N*m on both flanks, docs/theory.md
     # section 12.5); what lies above the last edge is the report's overflow row.
-    return tuple(float(x) for x in range(0, 721, 20))
+    return tuple(float(x) for x in range(0, 821, 20))
 
 
 def _default_range_edges():

@@ -39,9 +39,10 @@ class SurfaceOptions:
     speed_max_rpm: float = 10000.0
     # Torque magnitude ranges per flank (drive: power flows pinion to gear; coast: reverse).
     # The defaults cover 1.25 times the bundled pair's rated torque on both flanks
-    # (553.7 N*m, docs/theory.md section 12.5); beyond them a query returns a bound.
-    drive_torque_max_n_m: float = 703.125
-    coast_torque_max_n_m: float = 703.125
+    # (docs/theory.md section 12.5: 635.5 N*m, so 794.4 N*m at least); beyond them a query
+    # returns a bound.
+    drive_torque_max_n_m: float = 812.5
+    coast_torque_max_n_m: float = 812.5
     # Speed nodes per damping width zeta * n: each resonance peak has a half-power width of
     # about 2 zeta n_crit, so a geometric grid with ratio 1 + zeta_min / points resolves
     # every peak equally well wherever it sits.
@@ -50,8 +51,8 @@ class SurfaceOptions:
     low_speed_fraction: float = 0.001
     # Torque nodes between 0 and the flank's maximum: drive (and coast unless
     # coast_torque_nodes is set, > 0). Defaults: 15.625 N*m apart on drive, 7.8125 on coast.
-    torque_nodes: int = 46
-    coast_torque_nodes: int = 91
+    torque_nodes: int = 53
+    coast_torque_nodes: int = 105
     # Phase samples per mesh cycle when reconstructing the peak force from the harmonics
     # (the peak is then refined by Newton steps, so this only needs to find the right lobe).
     phase_samples: int = 256

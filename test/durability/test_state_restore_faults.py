@@ -219,3 +219,27 @@ def test_temporaries_of_dead_writers_are_removed_at_start(model, saved):
     assert not any(os.path.exists(name) for name in stale)
     assert os.path.exists(alive) and os.path.exists(other)
     assert remove_stale_temporaries(path) == []
+
+
+def test_a_state_over_fewer_torque_bins_continues_with_its_sums(model, tmp_path):
+    # The former default torque bins ended at 400 N m: such a state is carried over to the
+    # wider bins, not set aside (its damage does not depend on the bins).
+    narrow = DurabilityConfig(torque_edges_n_m=tuple(float(x) for x in range(0, 401, 20)))
+    old = Accumulator(model, narrow)
+    old.update(*writer.stream(model, 0, 300))
+    path = state_path(str(tmp_path), ASSET)
+    save_state(path, ASSET, old.to_dict())
+    wide = Accumulator(model, DurabilityConfig())
+    result = restore_state(path, ASSET, check=wide.load_dict)
+    assert result.status == 'restored', result.message
+    assert wide.damage_dynamic.tolist() == old.damage_dynamic.tolist()
+    assert wide.totals == old.totals
+    columns = old.ldd_time_s.shape[2]
+    assert wide.ldd_time_s[:, :, :columns].tolist() == old.ldd_time_s.tolist()
+    assert not wide.ldd_time_s[:, :, columns:].any()
+    # Bins that do not extend the state's (another spacing) still refuse it.
+    save_state(path, ASSET, old.to_dict())
+    other = Accumulator(model, DurabilityConfig(
+        torque_edges_n_m=tuple(float(x) for x in range(0, 821, 10))))
+    result = restore_state(path, ASSET, check=other.load_dict)
+    assert result.status == 'corrupt' and 'another durability configuration' in result.message

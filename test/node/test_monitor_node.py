@@ -398,13 +398,12 @@ def test_diagnostics_show_safety_factors_and_the_governing_criterion(harness_fac
     surface = criteria_surface(resonances=((550.0, 3000.0),), torque_max=800.0)
     # The shipped thresholds (K_v off), as the node runs without overrides.
     h = harness_factory(surface, safety, kv_warn=0.0, kv_error=0.0, raise_dwell_s=0.0)
-    # S_H and S_F1 below their WARN minima 1.1 and 1.56, above the ERROR ones 1.0 and 1.3:
-    # the pinion root's margin S_F1 / 1.56 is the smaller (the bundled pair's rated torque
-    # is bending-governed, docs/rating.md section 12).
-    torque = 560.0
+    # 600 N*m: S_H 1.05, between its WARN and ERROR minima 1.1 and 1.0; the roots' S_F1 1.70
+    # and S_F2 1.75 above their WARN minimum 1.56 (pitting governs the bundled pair's rated
+    # torque, docs/rating.md section 12).
+    torque = 600.0
     expected = safety.safety(surface.query(100.0, torque).peak_force_n)
-    assert 1.0 < expected[0] < 1.1 and 1.3 < expected[1] < 1.56 and expected[2] > 1.3
-    assert expected[1] / 1.56 < expected[0] / 1.1
+    assert 1.0 < expected[0] < 1.1 and min(expected[1:]) > 1.56
     for _ in range(5):
         h.send_synced(100.0, torque)
     name = f'{h.node.get_name()}: mesh dynamics'

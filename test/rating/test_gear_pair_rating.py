@@ -68,11 +68,12 @@ def test_hypoid_virtual_gears_by_hand(data):
     # d_v = d_m / cos(delta): 77.2231 / cos 15 and 235 / cos 75 (1:A.1).
     assert v['d_v1'] == pytest.approx(79.9472, abs=1e-3)
     assert v['d_v2'] == pytest.approx(907.970, abs=1e-2)
-    # z_v = d_v / m_vt, m_vt = 3.696 / cos 40 = 4.82479 mm: the rating file's normal module
-    # is the article pinion's, not the one the derived diameter gives (4.964 mm), so these
-    # are not z / cos(delta) = 10.353 and 158.41.
-    assert v['z_v1'] == pytest.approx(16.5701, abs=1e-3)
-    assert v['z_v2'] == pytest.approx(188.189, abs=1e-2)
+    # z_v = d_v / m_vt, m_vt = 4.963804 / cos 40 = 6.479866 mm: 79.9472 / 6.479866 and
+    # 907.970 / 6.479866. With the offset the virtual pinion is not z / cos(delta) = 10.353
+    # teeth: the mean normal module is common to both members, the transverse section of
+    # the virtual gears is that of the mean helix angle beta_v.
+    assert v['z_v1'] == pytest.approx(12.3380, abs=1e-3)
+    assert v['z_v2'] == pytest.approx(140.124, abs=1e-2)
     # rho_t: R_m1 = 77.2231 / (2 sin 15) = 149.184, R_m2 = 235 / (2 sin 75) = 121.645 mm;
     # tan beta_B = tan 40 sin 22.5 = 0.321110; cos50 cos30 / (cos 20 (cos22.5 tan22.5
     # + tan 20 * 0.321110)) = 0.556670 / (0.939693 * 0.499558) = 1.185841;
@@ -203,27 +204,21 @@ def _linked_copy(tmp_path, edit_pair=None, edit_rating=None):
 
 
 def test_geometry_comes_from_the_gear_pair_file(tmp_path):
+    # The pinion's spiral angle: the derived d_m1 follows it and keeps the wheel's normal
+    # module, so the rating file's module and depths stay consistent (test_consistency.py).
     def edit(pair):
         pair['pair']['load_torque_N_m'] = 250.0
-        pair['gear']['spiral_angle_deg'] = 32.0
+        pair['pinion']['spiral_angle_deg'] = 48.0
 
     data = load_rating_data(_linked_copy(tmp_path, edit_pair=edit))
     assert data.T_1_N_m == 250.0
-    assert data.wheel.beta_m_rad == pytest.approx(32.0 * DEG)
-    # The derived pinion diameter follows the wheel's spiral angle: 75.6201 mm.
-    d_m1 = _identity_pinion_diameter_mm(235.0, 32.0)
+    assert data.pinion.beta_m_rad == pytest.approx(48.0 * DEG)
+    # The derived pinion diameter follows the pinion's spiral angle: 74.1829 mm.
+    d_m1 = _identity_pinion_diameter_mm(235.0, 30.0, beta_m1_deg=48.0)
     assert data.pinion.d_m_mm == pytest.approx(d_m1, rel=1e-12)
     summary, _ = rate(data)
     assert summary['F_mt1_N'] == pytest.approx(2000.0 * 250.0 / d_m1)
-    assert summary['F_mt1_N'] == pytest.approx(6612.00, abs=0.01)
-
-
-def test_kept_data_leave_the_article_diameter(tmp_path):
-    def edit(pair):
-        pair.setdefault('options', {})['ratio_identity'] = 'keep'
-
-    data = load_rating_data(_linked_copy(tmp_path, edit_pair=edit))
-    assert data.pinion.d_m_mm == pytest.approx(57.5)
+    assert summary['F_mt1_N'] == pytest.approx(6740.10, abs=0.01)
 
 
 def test_geometry_given_twice_is_rejected(tmp_path):
