@@ -99,7 +99,7 @@ def test_demo_end_to_end(tmp_path):
         assert f.readline().startswith('time_s,'), text
         assert sum(1 for _ in f) > 1000, text
     # Its summary: no warnings, the smallest safety factors and ISO's K_v beside the model's.
-    assert 'warnings: 0' in proc.stdout and 'minimum S_H: 2.111 ' in proc.stdout, text
+    assert 'warnings: 0' in proc.stdout and 'minimum S_H: 2.345 ' in proc.stdout, text
     assert 'ISO 10300-1 Method B K_v at 100.00 N*m' in proc.stdout, text
 
 

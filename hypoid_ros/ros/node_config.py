@@ -30,6 +30,9 @@ from hypoid_ros.monitor.sample_time import STAMP_SOURCES
 
 INPUT_QOS_SENSOR_DATA = 'sensor_data'
 INPUT_QOS_RELIABLE = 'reliable'
+# Least rotation size and time of the MCAP files: four of the recorder's 1 MiB chunks, 10 s.
+MIN_FILE_BYTES = 4 * 1024 * 1024
+MIN_FILE_DURATION_S = 10
 INPUT_MODE_FLOAT64 = 'float64'
 INPUT_MODE_JOINT_STATE = 'joint_state'
 
@@ -122,10 +125,10 @@ class NodeConfig(ValidatedConfig):
         low=1, high=10000000, read_only=True)
     mcap_max_file_bytes: int = config_param(
         256 * 1024 * 1024, 'Rotate to a new MCAP file past this size [bytes]; 0: no size '
-        'rotation', low=0, high=2 ** 62, read_only=True)
+        f'rotation, else at least {MIN_FILE_BYTES}', low=0, high=2 ** 62, read_only=True)
     mcap_max_file_duration_s: float = config_param(
-        600.0, 'Rotate to a new MCAP file after this time [s]; 0: no time rotation',
-        low=0.0, high=1e7, read_only=True)
+        600.0, 'Rotate to a new MCAP file after this time [s]; 0: no time rotation, else at '
+        f'least {MIN_FILE_DURATION_S:g}', low=0.0, high=1e7, read_only=True)
 
     damage_enabled: bool = config_param(
         True, 'Accumulate the load spectrum and fatigue damage (docs/durability.md), publish '
@@ -157,6 +160,14 @@ class NodeConfig(ValidatedConfig):
         'docs/durability.md section 8); empty: the defaults', read_only=True)
 
     def _check_relations(self) -> None:
+        # Every rotation finishes a file and rewrites the bag's metadata.yaml, which lists
+        # every file: a file of a few chunks, or a few seconds, at the least, so that the
+        # files stay few and the rotations, also those of the shutdown's drain, cheap.
+        for name, least, unit in (('mcap_max_file_bytes', MIN_FILE_BYTES, ' bytes'),
+                                  ('mcap_max_file_duration_s', MIN_FILE_DURATION_S, ' s')):
+            value = getattr(self, name)
+            if 0 < value < least:
+                raise ConfigError(name, value, f'0 (no rotation) or at least {least}{unit}')
         if self.input_mode == INPUT_MODE_JOINT_STATE and not self.joint_name:
             raise ConfigError('joint_name', self.joint_name, 'a joint name in joint_state mode')
         prefix = self.mcap_prefix

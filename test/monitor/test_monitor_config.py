@@ -114,3 +114,17 @@ def test_every_field_documented_and_ranged():
 def test_mcap_prefix_cannot_leave_the_directory(prefix):
     with pytest.raises(ConfigError, match='mcap_prefix'):
         NodeConfig(mcap_prefix=prefix)
+
+
+@pytest.mark.parametrize('name, value, least', [
+    ('mcap_max_file_bytes', 1, '4194304 bytes'),
+    ('mcap_max_file_bytes', 4 * 1024 * 1024 - 1, '4194304 bytes'),
+    ('mcap_max_file_duration_s', 0.5, '10 s'),
+])
+def test_mcap_rotation_has_a_lower_bound(name, value, least):
+    # A 1-byte rotation made one file per message (700 files and a metadata.yaml rewrite
+    # each); 0 still switches the rotation off.
+    with pytest.raises(ConfigError, match=f'{name}.*0 \\(no rotation\\) or at least {least}'):
+        NodeConfig(**{name: value})
+    assert getattr(NodeConfig(**{name: 0}), name) == 0
+    assert NodeConfig(mcap_max_file_bytes=4 * 1024 * 1024).mcap_max_file_bytes == 4194304
