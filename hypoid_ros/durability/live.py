@@ -37,7 +37,7 @@ from hypoid_ros.durability.accumulator import Accumulator
 from hypoid_ros.durability.bands import band_index
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.durability.speed_bound import with_speed_bound
-from hypoid_ros.durability.state import PeriodicSaver, restore_state, save_state
+from hypoid_ros.durability.state import PeriodicSaver, restore_state, save_state, StateLock
 from hypoid_ros.monitor.core import Level
 import numpy as np
 
@@ -62,13 +62,24 @@ class LiveDamage:
         the periodic saves on a thread of their own (the node: a save's fsync takes tens of
         milliseconds, which would hold up the samples behind it). The state is taken when
         the save is due; the write's outcome shows at the next tick; :meth:`finish` waits
-        for it and saves in the caller's thread.
+        for it and saves in the caller's thread. :param exclusive: hold the state file
+        (:class:`~hypoid_ros.durability.state.StateLock`) until :meth:`finish`, so that a
+        second process on the same asset is refused instead of overwriting its sums
+        (StateLockedError).
     """
 
     def __init__(self, model, config, surface, state_file, asset_id, save_period_s,
-                 rate_window_s, background=False):
+                 rate_window_s, background=False, exclusive=False):
         if not (rate_window_s > 0.0):
             raise ValueError(f'rate_window_s: {rate_window_s!r}: expected a number > 0 s')
+        self.lock = None
+        if exclusive:
+            try:
+                self.lock = StateLock(state_file)
+            except OSError:
+                # The folder cannot be made or written: the saves fail too, and say so
+                # (save_error, ERROR on /diagnostics) while the monitor goes on.
+                pass
         self.surface = surface
         self.asset_id = asset_id
         self.state_file = state_file
@@ -138,13 +149,16 @@ class LiveDamage:
         return False
 
     def finish(self, now_s=None):
-        """Flush and save (at shutdown); return whether the save succeeded."""
+        """Flush and save (at shutdown), give up the state file; return whether it saved."""
         self.flush()
         self.wait_saved()
         if self._writer is not None:
             self._writer.shutdown(wait=True)
             self._writer = None
-        return self._save(now_s)
+        saved = self._save(now_s)
+        if self.lock is not None:
+            self.lock.release()
+        return saved
 
     def _save_in_background(self, now_s):
         from concurrent.futures import ThreadPoolExecutor

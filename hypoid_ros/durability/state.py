@@ -32,30 +32,88 @@ from dataclasses import dataclass
 import hashlib
 import json
 import os
-import re
 import tempfile
 from typing import Optional
 
 FORMAT = 'hypoid_ros.durability/1'
-_ASSET_PART = re.compile(r'^[A-Za-z0-9][A-Za-z0-9_.-]*$')
+# Characters a state file name keeps as they are; every other one is written %XX (its UTF-8
+# bytes), as are a leading '.' (no '.', '..' or hidden file) and '%' itself.
+_KEPT = frozenset('ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-.')
 
 
 class AssetIdError(ValueError):
-    """The asset id is not usable as a file name."""
+    """The asset id cannot name a state file (it is empty)."""
+
+
+class StateLockedError(RuntimeError):
+    """Another running process holds the asset's state; ``str()`` is one line."""
+
+
+def _safe_part(part):
+    """Return one '/'-separated part of an asset id as a file name ('%' for an empty one)."""
+    if not part:
+        return '%'
+    out = []
+    for k, char in enumerate(part):
+        if char in _KEPT and not (k == 0 and char == '.'):
+            out.append(char)
+        else:
+            out.extend(f'%{byte:02X}' for byte in char.encode('utf-8'))
+    return ''.join(out)
 
 
 def state_path(state_dir, asset_id):
     """
     Return the state file of ``asset_id`` below ``state_dir``.
 
-    The id is one or more '/'-separated parts of letters, digits, '_', '.', '-' (each
-    starting with a letter or digit), e.g. ``truck_0042/rear``.
+    The id is kept as given (in the file and on /diagnostics); its file name is derived:
+    each '/'-separated part is a folder (the last one the file name), with letters, digits,
+    '_', '-' and '.' kept and every other character written %XX, so that any id gives a
+    file inside ``state_dir`` and two ids never share one: ``truck_0042/rear`` ->
+    ``truck_0042/rear.durability.json``, ``axle 1`` -> ``axle%201.durability.json``,
+    ``../x`` -> ``%2E./x.durability.json``.
     """
-    parts = str(asset_id).split('/')
-    if not all(_ASSET_PART.match(p) for p in parts):
-        raise AssetIdError(f'asset_id: {asset_id!r}: expected parts of [A-Za-z0-9_.-] '
-                           "separated by '/', each starting with a letter or digit")
+    asset_id = str(asset_id)
+    if not asset_id:
+        raise AssetIdError('asset_id: empty: expected the name of the asset whose damage '
+                           'is accumulated')
+    parts = [_safe_part(p) for p in asset_id.split('/')]
     return os.path.join(state_dir, *parts[:-1], parts[-1] + '.durability.json')
+
+
+class StateLock:
+    """
+    An exclusive hold on a state file for as long as a process uses it.
+
+    ``flock`` on ``<state file>.lock``: the operating system releases it when the holder
+    ends, killed or not, so a lock file left behind never blocks a later start. The holder
+    writes its pid into the file for the refusal's message.
+    """
+
+    def __init__(self, path):
+        """Take the lock of state file ``path``; StateLockedError while another holds it."""
+        import fcntl
+        self.path = f'{path}.lock'
+        os.makedirs(os.path.dirname(self.path) or '.', exist_ok=True)
+        self._fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+        try:
+            fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(self._fd, 32, 0).decode('ascii', 'replace').strip()
+            os.close(self._fd)
+            self._fd = None
+            raise StateLockedError(
+                f'{path}: the damage state is held by another running process'
+                f'{f" (pid {holder})" if holder.isdigit() else ""}: one process per '
+                'asset (set asset_id, or stop the other node)') from None
+        os.ftruncate(self._fd, 0)
+        os.pwrite(self._fd, f'{os.getpid()}\n'.encode('ascii'), 0)
+
+    def release(self):
+        """Give the lock up (closing the file releases it)."""
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
 
 
 _TMP = '.tmp-'

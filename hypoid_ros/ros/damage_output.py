@@ -88,8 +88,7 @@ def _live_damage(node_config, surface):
         path = state_path(directory, asset_id)
     except AssetIdError:
         field = 'asset_id' if node_config.asset_id else 'hardware_id (as asset_id)'
-        raise ConfigError(field, asset_id, "parts of letters, digits, '_', '.', '-' "
-                          "separated by '/', each starting with a letter or digit") from None
+        raise ConfigError(field, asset_id, 'a name of the asset (not empty)') from None
     try:
         config = load_durability_config(node_config.damage_options_path)
     except DurabilityConfigError as exc:
@@ -106,7 +105,7 @@ def _live_damage(node_config, surface):
     # Periodic saves on a thread of their own: a save's fsync would hold up the samples.
     return LiveDamage(model, config, surface, path, asset_id,
                       node_config.damage_save_period_s, node_config.damage_rate_window_s,
-                      background=True)
+                      background=True, exclusive=True)
 
 
 @functools.lru_cache(maxsize=4)
@@ -204,10 +203,10 @@ class DamageOutput:
         if diagnostics_due:
             self._publish(t_ns)
 
-    def finish(self) -> None:
-        """Accumulate what is left, save and publish the final values (at shutdown)."""
+    def finish(self) -> bool:
+        """Accumulate what is left, save, publish the final values; return whether it saved."""
         if self.live is None:
-            return
+            return True
         t_ns = self.node.get_clock().now().nanoseconds
         with self._lock:
             saved = self.live.finish(t_ns * 1e-9)
@@ -219,6 +218,7 @@ class DamageOutput:
             logger.error(f'fatigue damage state not saved: {self.live.save_error}')
         self._publish(t_ns)
         self.live = None
+        return saved
 
     def _values(self) -> '_Latest':
         live = self.live

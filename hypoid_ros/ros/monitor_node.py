@@ -64,7 +64,8 @@ from typing import Optional
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
 from hypoid_ros.bagio.cdr import encode_float64, encode_vector3_stamped, float64_value
-from hypoid_ros.cli_errors import fail, USAGE
+from hypoid_ros.cli_errors import fail, FAILURE, USAGE
+from hypoid_ros.durability.state import StateLockedError
 from hypoid_ros.monitor.config import config_field_names, ConfigError, MonitorConfig
 from hypoid_ros.monitor.core import Level, MonitorCore, WarningEvent
 from hypoid_ros.monitor.input_loss import InputLoss, loss_values, loss_warning
@@ -151,6 +152,8 @@ class MonitorNode(Node):
         :raises StartupError: the surface cannot be loaded or built.
         """
         super().__init__(node_name, **node_kwargs)
+        # Set when the damage state could not be saved at shutdown: the exit code says so.
+        self.final_save_failed = False
         self._recorder = None
         self._recorder_failure: Optional[str] = None
         self._recorder_error: Optional[str] = None
@@ -199,7 +202,10 @@ class MonitorNode(Node):
         self._vector_pub = self._publisher(Vector3Stamped, 'pinion_mesh_force', OUTPUT_QOS)
         self._warning_pub = self._publisher(DiagnosticStatus, 'resonance_warning', WARNING_QOS)
         self._diag_pub = self._publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
-        self._damage = DamageOutput(self)
+        try:
+            self._damage = DamageOutput(self)
+        except StateLockedError as exc:
+            raise StartupError(str(exc)) from None
 
         # Raw subscriptions: the CDR bytes as received, decoded once here and recorded as
         # they are (ros2 bag record stores the same bytes).
@@ -623,8 +629,8 @@ class MonitorNode(Node):
 
     def destroy_node(self):
         """Save the damage state, finish the MCAP file (summary, statistics), destroy the node."""
-        if self._damage is not None:
-            self._damage.finish()
+        if self._damage is not None and not self._damage.finish():
+            self.final_save_failed = True
         recorder, self._recorder = self._recorder, None
         self._record = {}
         if recorder is not None:
@@ -710,6 +716,8 @@ def run(args=None, *, surface=None) -> int:
     finally:
         if node is not None:
             node.destroy_node()
+            if node.final_save_failed and code == 0:
+                code = FAILURE      # recorded damage lost: the node's log line says where
         rclpy.try_shutdown()
         # The bag is finished; what is left is the interpreter's exit, which puts Python
         # handlers back to the default action (a late SIGINT would then end the process

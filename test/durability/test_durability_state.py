@@ -139,9 +139,22 @@ def test_assets_have_their_own_files_and_saver_interval(model, tmp_path):
     a = state_path(str(tmp_path), 'v1/rear')
     b = state_path(str(tmp_path), 'v1/front')
     assert a != b
-    for bad in ('', '../x', 'v1//rear', 'v 1', '/abs'):
-        with pytest.raises(AssetIdError, match='asset_id'):
-            state_path(str(tmp_path), bad)
+    with pytest.raises(AssetIdError, match='asset_id'):
+        state_path(str(tmp_path), '')
+    # Any other id names a file inside the folder, each its own: the id is kept as given,
+    # the file name derived from it.
+    odd = ('../x', 'v1//rear', 'v 1', '/abs', '..', '.', 'a%20b', 'a b', 'π/axle', 'a/')
+    paths = [state_path(str(tmp_path), asset) for asset in odd]
+    assert len(set(paths)) == len(odd)
+    for path in paths:
+        inside = os.path.relpath(os.path.realpath(path), os.path.realpath(tmp_path))
+        assert not inside.startswith('..') and not os.path.isabs(inside), path
+        assert all(part not in ('', '.', '..') for part in inside.split(os.sep)), path
+    assert paths[2] == os.path.join(str(tmp_path), 'v%201.durability.json')
+    assert paths[0] == os.path.join(str(tmp_path), '%2E.', 'x.durability.json')
+    # The ids of the former rule keep their file names.
+    assert state_path(str(tmp_path), 'truck_0042/rear.v2') == os.path.join(
+        str(tmp_path), 'truck_0042', 'rear.v2.durability.json')
     saves = []
     saver = PeriodicSaver(a, 'v1/rear', lambda: saves.append(1) or {'n': len(saves)}, 2.0)
     done = [saver.maybe_save(t) for t in (0.0, 1.0, 1.9, 2.0, 3.9, 4.1)]

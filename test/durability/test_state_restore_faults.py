@@ -25,25 +25,18 @@ temporaries of killed writers are removed at the next start.
 
 import json
 import os
-import subprocess
-import sys
 
 from hypoid_ros.durability.accumulator import Accumulator, MAX_BANDS
 from hypoid_ros.durability.config import DurabilityConfig
 from hypoid_ros.durability.live import LiveDamage
 from hypoid_ros.durability.state import (
-    remove_stale_temporaries, restore_state, save_state, state_path)
+    restore_state, save_state, state_path, StateLockedError)
 from hypoid_testing import durability_writer as writer
 from hypoid_testing.surface_double import SdofSurface
 import pytest
 
 pytestmark = pytest.mark.unit
 ASSET = 'truck_9/rear'
-
-
-@pytest.fixture(scope='module')
-def model():
-    return writer.bundled_model()
 
 
 @pytest.fixture()
@@ -195,32 +188,6 @@ def test_a_failed_save_leaves_no_temporary(saved, monkeypatch):
     assert open(path, encoding='utf-8').read() == before
 
 
-def _dead_pid():
-    proc = subprocess.Popen([sys.executable, '-c', 'pass'])
-    proc.wait()
-    return proc.pid
-
-
-def test_temporaries_of_dead_writers_are_removed_at_start(model, saved):
-    path, payload = saved
-    save_state(path, ASSET, payload)
-    dead = _dead_pid()
-    stale = [f'{path}.tmp-{dead}', f'{path}.tmp-{dead}-k3j_x9']
-    for name in stale:
-        _write(name, '')
-    # A save in flight in a running process (pid 1 is always running) is left alone, and
-    # so is a file that only looks alike.
-    alive = f'{path}.tmp-1-abcdef'
-    other = f'{path}.tmp-notes'
-    for name in (alive, other):
-        _write(name, '{}')
-    result = _restore(model, path)
-    assert result.status == 'restored' and result.stale_removed == 2
-    assert not any(os.path.exists(name) for name in stale)
-    assert os.path.exists(alive) and os.path.exists(other)
-    assert remove_stale_temporaries(path) == []
-
-
 def test_a_state_over_fewer_torque_bins_continues_with_its_sums(model, tmp_path):
     # The former default torque bins ended at 400 N m: such a state is carried over to the
     # wider bins, not set aside (its damage does not depend on the bins).
@@ -243,3 +210,18 @@ def test_a_state_over_fewer_torque_bins_continues_with_its_sums(model, tmp_path)
         torque_edges_n_m=tuple(float(x) for x in range(0, 821, 10))))
     result = restore_state(path, ASSET, check=other.load_dict)
     assert result.status == 'corrupt' and 'another durability configuration' in result.message
+
+
+def test_the_node_side_takes_the_lock_and_gives_it_up_at_finish(model, tmp_path):
+    path = state_path(str(tmp_path), 'axle 1')
+    first = LiveDamage(model, DurabilityConfig(), SdofSurface(), path, 'axle 1',
+                       save_period_s=10.0, rate_window_s=10.0, exclusive=True)
+    with pytest.raises(StateLockedError):
+        LiveDamage(model, DurabilityConfig(), SdofSurface(), path, 'axle 1',
+                   save_period_s=10.0, rate_window_s=10.0, exclusive=True)
+    assert first.finish(1.0)
+    second = LiveDamage(model, DurabilityConfig(), SdofSurface(), path, 'axle 1',
+                        save_period_s=10.0, rate_window_s=10.0, exclusive=True)
+    assert second.restore.status == 'restored'
+    assert json.loads(open(path, encoding='utf-8').read())['asset_id'] == 'axle 1'
+    second.finish(2.0)
