@@ -20,7 +20,8 @@ flank's table and the table's whole torque range, at the nodes with a known solu
 (linear-valid or nonlinear, loaded; never undefined ones, docs/theory.md section 12.4):
 
 - ``s_h_min``, ``s_f_min``: the smallest pitting and root safety factors at the node's
-  peak mesh force (hypoid_ros.monitor.tooth_safety),
+  peak mesh force and speed, at the fatigue strength (hypoid_ros.monitor.tooth_safety;
+  what a dwell in the band meets),
 - ``amplitude_max_n``: the largest force amplitude (F_max - F_min) / 2 [N],
 - ``separation_torque_n_m``: the highest torque [N*m] of a node where the teeth separate
   (nonlinear, part of the cycle apart; 0 where none does).
@@ -76,16 +77,18 @@ def _with_figures(criticals, speeds_rad_s, tables, safety, zeta):
         below = known & (torques <= top)
         peak = np.asarray(table.nonlinear_force_max_n)[band]
         low = np.asarray(table.nonlinear_force_min_n)[band]
-        bands.append((peak[known], low[known], torques[apart]))
-        bands.append((peak[below], low[below], torques[apart & below]))
+        at_speed = np.broadcast_to(speeds[band][:, None], validity.shape)
+        bands.append((peak[known], low[known], torques[apart], at_speed[known]))
+        bands.append((peak[below], low[below], torques[apart & below], at_speed[below]))
     # The safety factors of all bands' nodes in one call: per band, a call costs more
     # than its arithmetic.
     s = None
     if safety is not None and bands:
-        s = safety.safety_array(np.concatenate([peak for peak, _, _ in bands]))
+        s = safety.safety_array(np.concatenate([b[0] for b in bands]),
+                                np.concatenate([b[3] for b in bands]))
     out = []
     at = 0
-    for k, (peak, low, separating) in enumerate(bands):
+    for k, (peak, low, separating, _) in enumerate(bands):
         part = None if s is None else s[at:at + peak.size]
         at += peak.size
         c = criticals[k // 2]

@@ -29,7 +29,8 @@ bounds that hold for every torque in the cell:
   P95), F_max and F_min are bounded by the corners' extremes, and K_v by the largest peak
   over the static force at the cell's lower torque;
 - the tooth stresses grow with the force (ISO 10300-2/-3), so the safety factors are
-  bounded below by those at the largest peak.
+  bounded below by those at the largest peak (at the critical speed, where the query is,
+  and the fatigue strength, as the prediction judges them).
 
 A cell passes when none of these bounds breaches a WARN limit (with a relative margin of
 1e-9 for rounding): no torque in it can give a breach, and the query is skipped. Every
@@ -89,7 +90,7 @@ def passing_cells(surface, table, speed_rad_s: float, limits, safety) -> np.ndar
         # The amplitude is (peak - F_min) / 2 with the nominal peak max(F_max, -F_min).
         ok &= (nominal - f_min) * 0.5 * (1.0 + _MARGIN) <= limits.amplitude_warn_n
     if safety is not None and (limits.s_h_warn > 0.0 or limits.s_f_warn > 0.0):
-        s = safety.safety_array(peak)
+        s = safety.safety_array(peak, np.full(peak.shape, speed_rad_s))
         ok &= (s[:, 0] >= limits.s_h_warn * (1.0 + _MARGIN)) & (
             np.minimum(s[:, 1], s[:, 2]) >= limits.s_f_warn * (1.0 + _MARGIN))
     return ok

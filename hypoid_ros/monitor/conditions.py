@@ -37,6 +37,8 @@ from hypoid_ros.surface.table import (
     nearest_critical_index, nearest_critical_index_array, STATUS_OF_CODE)
 import numpy as np
 
+TWO_PI = 2.0 * math.pi
+
 # -- input samples and their pairing ---------------------------------------------------------
 
 # Pairing outcomes (InputPairing.pair); the array form gives their index in PAIR_CODES.
@@ -278,6 +280,71 @@ def safety_clear_array(safety: np.ndarray, s_h_min: float, s_f_min: float,
     with np.errstate(invalid='ignore'):
         return np.isnan(safety[:, 0]) | ((safety[:, 0] >= s_h_min * k) & (
             np.fmin(safety[:, 1], safety[:, 2]) >= s_f_min * k))
+
+
+# -- stress runs: the load cycles run at a stress level (docs/rating.md section 14) ----------
+#
+# A stress is judged against the permissible stress at the load cycles it has been run for:
+# a short overload against the static (low-cycle) strength, a sustained one against the
+# fatigue strength. The pinion revolutions are counted over the paired samples (each adds
+# |speed| times the time since the previous one, at most the input timeout, over 2 pi); a
+# run of the contact (of the root) lasts while the safety factor at the fatigue strength
+# (design life, ToothSafety.with_life without cycles) stays below the run level, and its
+# cycles are the pinion revolutions since the run began (each pinion tooth is loaded once
+# per revolution; ToothSafety gives the wheel its share 1/u).
+
+def run_levels(config) -> Tuple[float, float]:
+    """
+    Return the levels (S_H, S_F) below which the fatigue-strength safety starts a run.
+
+    The larger of the WARN and ERROR minima: the lowest stress at which either acts. (An
+    ERROR is judged with the cycles run above the WARN level: conservative, one count.)
+    """
+    return (max(config.s_h_warn, config.s_h_error), max(config.s_f_warn, config.s_f_error))
+
+
+def run_revolutions(speed_abs: float, dt_s: float, timeout_s: float) -> float:
+    """Pinion revolutions at |speed| [rad/s] over ``dt_s`` clipped to [0, ``timeout_s``]."""
+    return speed_abs * min(max(dt_s, 0.0), timeout_s) / TWO_PI
+
+
+def revolutions_array(t_s: np.ndarray, speed_abs: np.ndarray, timeout_s: float) -> np.ndarray:
+    """
+    Cumulative pinion revolutions at each paired sample (array form of summing
+    :func:`run_revolutions` sample by sample from 0 at the first).
+    """
+    step = np.zeros(np.shape(t_s))
+    if step.size > 1:
+        step[1:] = speed_abs[1:] * np.clip(np.diff(t_s), 0.0, timeout_s) / TWO_PI
+    # Sequential sums, as the core adds them one sample at a time.
+    return np.cumsum(step)
+
+
+def in_stress_run(fatigue: Safety, s_h_level: float, s_f_level: float) -> Tuple[bool, bool]:
+    """Whether the contact and the root are in a run: fatigue safety below the levels."""
+    if fatigue is None:
+        return (False, False)
+    return (fatigue[0] < s_h_level, min(fatigue[1], fatigue[2]) < s_f_level)
+
+
+def in_stress_run_array(fatigue: np.ndarray, s_h_level: float, s_f_level: float):
+    """Array form of :func:`in_stress_run` (``fatigue`` [sample, 3], NaN rows: none)."""
+    with np.errstate(invalid='ignore'):
+        return (fatigue[:, 0] < s_h_level,
+                np.fmin(fatigue[:, 1], fatigue[:, 2]) < s_f_level)
+
+
+def run_cycles_array(in_run: np.ndarray, revolutions: np.ndarray) -> np.ndarray:
+    """
+    Pinion cycles of the run at each sample: revolutions since its first sample (0 outside).
+
+    The scalar form is the core's: it keeps the revolutions at the start of each run.
+    """
+    index = np.arange(in_run.size)
+    begins = in_run.copy()
+    begins[1:] &= ~in_run[:-1]
+    start = np.maximum.accumulate(np.where(begins, index, -1))
+    return np.where(in_run, revolutions - revolutions[np.maximum(start, 0)], 0.0)
 
 
 def amplitude_above(amplitude_n: Optional[float], limit_n: float) -> bool:

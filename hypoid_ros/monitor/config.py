@@ -156,12 +156,15 @@ class MonitorConfig(ValidatedConfig):
     kv_error_clear: float = config_param(
         1.9, 'K_v [-] below which a K_v ERROR clears (<= kv_error)', low=1.0, high=100.0)
     band_statistic: str = config_param(
-        'p95', 'Which K_v judges a critical band dangerous: nominal, or p95 (the 95th '
-        'percentile over the assumed ranges, docs/theory.md section 14)',
+        'p95', 'Which statistic of the model judges: the peak mesh force of the tooth '
+        'stresses (of every sample and of a band prediction) and the K_v of a band: '
+        'nominal, or p95 (the 95th percentile over the assumed ranges, docs/theory.md '
+        'section 14)',
         choices=('nominal', 'p95'), read_only=True)
     s_h_warn: float = config_param(
-        1.1, 'Pitting safety S_H [-] (ISO 10300-2 at the dynamic mesh force) below which '
-        'WARN is raised; 0 = off', low=0.0, high=10.0)
+        1.1, 'Pitting safety S_H [-] (ISO 10300-2 at the dynamic mesh force, with the life '
+        'factor at the load cycles run, docs/rating.md section 14) below which WARN is '
+        'raised; 0 = off', low=0.0, high=10.0)
     s_h_error: float = config_param(
         1.0, 'Pitting safety S_H [-] below which ERROR is raised (<= s_h_warn); 0 = off',
         low=0.0, high=10.0)

@@ -45,9 +45,9 @@ from hypoid_ros.monitor.band_figures import figures_below_separation, surface_cr
 from hypoid_ros.monitor.breach_screen import screen_for
 from hypoid_ros.monitor.conditions import (
     BLOCK_INVALID, BLOCK_NO_INPUT, BLOCK_NONE, BLOCK_STALE, blocking, breach, CriticalIndex,
-    force_amplitude, governing, kv_reached, light_load, PAIR_INVALID, PAIR_OK, PAIR_UNPAIRED,
-    predicted_kv, predicted_peak_force, rattle, sample_finite, separating, separation,
-    surface_judged, time_to_reach)
+    force_amplitude, governing, in_stress_run, kv_reached, light_load, PAIR_INVALID, PAIR_OK,
+    PAIR_UNPAIRED, predicted_kv, predicted_peak_force, rattle, run_levels, run_revolutions,
+    sample_finite, separating, separation, surface_judged, time_to_reach)
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.input_pairing import InputPairing, Pair
 from hypoid_ros.monitor.trend import SpeedTrend
@@ -152,6 +152,9 @@ class Carried(NamedTuple):
     # invalid (the invalid-input alert's runs), None when there was none.
     last_invalid_t_s: Optional[float] = None
     last_valid_t_s: Optional[float] = None
+    # Pinion revolutions counted up to the newest paired sample among them (the stress
+    # runs' count), None when none was paired.
+    revolutions: Optional[float] = None
 
 
 @dataclass(frozen=True)
@@ -170,7 +173,8 @@ class MonitorOutput:
     sample: Optional[SurfaceSample]
     publish: bool
     warning: Optional[WarningEvent]
-    # (S_H, S_F1, S_F2) at the peak mesh force, None where not judged (no rating, no
+    # (S_H, S_F1, S_F2) as judged: at the peak mesh force of the configured statistic, the
+    # speed and the load cycles of the stress runs; None where not judged (no rating, no
     # solution known).
     safety: Optional[Tuple[float, float, float]] = None
 
@@ -229,6 +233,11 @@ class MonitorCore:
         self._light_load = False
         self._safety = None
         self._amplitude: Optional[float] = None
+        # Pinion revolutions over the paired samples, the revolutions at the start of the
+        # current contact and root stress runs (None: not in one), and their cycles.
+        self._revolutions = 0.0
+        self._run_start: list = [None, None]
+        self._run_cycles = (0.0, 0.0)
         # Breach predictions per (id of the core's critical record, sign of the speed,
         # torque); see _evaluate_sample.
         self._breaches: Dict[Tuple[int, float, float], bool] = {}
@@ -276,6 +285,9 @@ class MonitorCore:
         self._sample = None
         self._speed = self._torque = self._rate = None
         self._safety = self._amplitude = None
+        self._revolutions = 0.0
+        self._run_start = [None, None]
+        self._run_cycles = (0.0, 0.0)
         self._sample_state = ()
         self._sample_level = Level.OK
         self._joint_missing = None
@@ -301,6 +313,8 @@ class MonitorCore:
         self.pairing.torque.invalid_count += carried.invalid_torque_samples
         if carried.last_paired_t_s is not None:
             self._last_ok_t = carried.last_paired_t_s
+        if carried.revolutions is not None:
+            self._revolutions = carried.revolutions
         self.alerts.carry_input(carried.last_invalid_t_s, carried.last_valid_t_s)
 
     @property
@@ -404,8 +418,11 @@ class MonitorCore:
                          rate: Optional[float], own_trend: bool) -> Optional[SurfaceSample]:
         cfg = self.config
         self.paired += 1
-        self._last_ok_t = t_s
         speed_abs = abs(speed)
+        if self._last_ok_t is not None:
+            self._revolutions += run_revolutions(speed_abs, t_s - self._last_ok_t,
+                                                 cfg.input_timeout_s)
+        self._last_ok_t = t_s
         if own_trend:
             self.trend.add(t_s, speed_abs)
             rate = self.trend.rate()
@@ -424,8 +441,9 @@ class MonitorCore:
         kv_defined = judged and not self._light_load and math.isfinite(sample.kv)
         # The forces are judged where the surface knows a solution (docs/theory.md 12.4).
         solved = judged and math.isfinite(sample.kv)
-        self._safety = (self.safety.safety(sample.peak_force_n)
-                        if solved and self.safety is not None else None)
+        self._safety = self._judge_stress(sample, speed) if solved else None
+        if not solved:
+            self._end_runs()
         self._amplitude = (force_amplitude(sample.peak_force_n, sample.min_force_n)
                            if solved else None)
         contact_loss = separation(
@@ -467,10 +485,11 @@ class MonitorCore:
             p = query(math.copysign(critical.speed_rad_s, speed), torque)
             defined = math.isfinite(p.kv)
             light = light_load(True, p.light_load, torque, cfg.light_load_torque_n_m)
-            # K_v and the tooth stresses by the band statistic (nominal or P95).
+            # K_v and the tooth stresses by the band statistic (nominal or P95); the
+            # stresses at the fatigue strength and the critical speed (a dwell there).
             return breach(
                 critical, limits, defined, predicted_kv(p, statistic),
-                rating.safety(predicted_peak_force(p, statistic))
+                rating.safety(predicted_peak_force(p, statistic), critical.speed_rad_s)
                 if defined and rating is not None else None,
                 force_amplitude(p.peak_force_n, p.min_force_n),
                 separating(p.contact_loss, light, p.validity == VALIDITY_NONLINEAR),
@@ -499,6 +518,37 @@ class MonitorCore:
         self._sample_state = tuple(state)
         self._sample_level = level
         return sample if status != STATUS_INVALID else None
+
+    def _judge_stress(self, sample: SurfaceSample, speed: float):
+        """
+        (S_H, S_F1, S_F2) of a solved sample as judged (docs/rating.md section 14).
+
+        At the peak force of the configured statistic and the operating speed; each stress
+        with the life factors at the cycles of its run (none: the static strength).
+        """
+        rating = self.safety
+        if rating is None:
+            return None
+        statistic = self.alerts.limits.band_statistic
+        ratios = rating.ratios(predicted_peak_force(sample, statistic), speed)
+        runs = in_stress_run(rating.with_life(ratios) if ratios is not None else None,
+                             *run_levels(self.config))
+        start = self._run_start
+        cycles = [0.0, 0.0]
+        for k, running in enumerate(runs):
+            if not running:
+                start[k] = None
+                continue
+            if start[k] is None:
+                start[k] = self._revolutions
+            cycles[k] = self._revolutions - start[k]
+        self._run_cycles = (cycles[0], cycles[1])
+        return rating.with_life(ratios, cycles[0], cycles[1])
+
+    def _end_runs(self) -> None:
+        """A sample without a judged stress ends the stress runs."""
+        self._run_start = [None, None]
+        self._run_cycles = (0.0, 0.0)
 
     def _input_state(self, t_s: float, pair: Pair):
         """
@@ -633,7 +683,10 @@ class MonitorCore:
         s_h, s_f = (cfg.s_h_error, cfg.s_f_error) if error else (cfg.s_h_warn, cfg.s_f_warn)
         now = ('n/a' if self._safety is None else
                'S_H {:.3f}, S_F1 {:.3f}, S_F2 {:.3f}'.format(*self._safety))
-        return (f'tooth stress at the dynamic mesh force: {now}; '
+        statistic = 'P95' if cfg.band_statistic == 'p95' else 'nominal'
+        pitting, root = self._run_cycles
+        return (f'tooth stress at the dynamic mesh force ({statistic}) for the load cycles '
+                f'run ({pitting:.3g} contact, {root:.3g} root): {now}; '
                 f'{"ERROR" if error else "WARN"} below S_H {s_h:g} or S_F {s_f:g}')
 
     def _kv_message(self, latch: str, threshold: float) -> str:
@@ -695,10 +748,22 @@ class MonitorCore:
         limit = self.alerts.limits.amplitude_warn_n
         gov = governing(safety, cfg.s_h_warn, cfg.s_f_warn, amplitude, limit,
                         s.min_force_n if ok else None, s.static_force_n if ok else None)
-        return [
-            ('S_H [-]', _fmt(safety[0] if safety else None)),
-            ('S_F1 [-]', _fmt(safety[1] if safety else None)),
-            ('S_F2 [-]', _fmt(safety[2] if safety else None)),
+        judged = 'P95' if cfg.band_statistic == 'p95' else 'nominal'
+        values = [('stress statistic', judged)]
+        for name, k in (('S_H', 0), ('S_F1', 1), ('S_F2', 2)):
+            values.append((f'{name} [-]', _fmt(safety[k] if safety else None)))
+        # The fatigue strength (design life) at the operating speed, by either statistic.
+        for label, force in (('nominal', s.peak_force_n if safety else None),
+                             ('P95', s.peak_force_p95_n if safety else None)):
+            fatigue = (self.safety.safety(force, self._speed)
+                       if force is not None else None)
+            for name, k in (('S_H', 0), ('S_F1', 1), ('S_F2', 2)):
+                values.append((f'{name} {label} at design life [-]',
+                               _fmt(fatigue[k] if fatigue else None)))
+        pitting, root = self._run_cycles if safety else (None, None)
+        return values + [
+            ('contact load cycles run [-]', _fmt(pitting)),
+            ('root load cycles run [-]', _fmt(root)),
             ('force amplitude [N]', _fmt(amplitude)),
             ('force amplitude limit [N]', _fmt(limit if limit > 0.0 else None)),
             ('governing criterion', gov[0] if gov else 'n/a'),

@@ -215,7 +215,8 @@ class _Predicted:
         peak = cond.predicted_peak_force_array(q, statistic)
         safety = np.full((todo.size, 3), np.nan)
         if self.safety is not None and defined.any():
-            safety[defined] = self.safety.safety_array(peak[defined])
+            # As the core: at the fatigue strength and the critical speed.
+            safety[defined] = self.safety.safety_array(peak[defined], speed[defined])
         kv = cond.predicted_kv_array(q, statistic)
         amplitude = cond.force_amplitude(q.peak_force_n, q.min_force_n)
         light = cond.light_load_array(True, q.light_load, torque, self.light_load_torque_n_m)
@@ -329,16 +330,20 @@ class _Judged(NamedTuple):
     peak: np.ndarray            # NaN where the sample is not judged
     rate: np.ndarray            # speed trend, NaN where none
     key: np.ndarray             # the conditions, one bit each
-    safety: np.ndarray          # [sample, 3] S_H, S_F1, S_F2, NaN where not judged
+    safety: np.ndarray          # [sample, 3] S_H, S_F1, S_F2 as judged, NaN where not
     predictions: '_Predicted'   # the band predictions queried, for the core's steps
+    revolutions: np.ndarray     # pinion revolutions counted up to each paired sample
 
 
 def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore) -> _Judged:
     speed = inputs.speed_si[ok_idx]
     torque = inputs.torque[ok_idx]
     speed_abs = np.abs(speed)
-    # The samples are judged by their nominal figures (the P95 ones judge the bands).
-    q = surface.query_arrays(speed, torque, nearest=False, bounds=False)
+    # The stresses are judged at the configured statistic's peak force (the P95 bounds
+    # are interpolated only for it).
+    statistic = core.alerts.limits.band_statistic
+    q = surface.query_arrays(speed, torque, nearest=False,
+                             bounds=statistic == cond.BAND_P95)
     # Pinion force directions by flank code (drive, coast, none: as drive).
     directions = np.array([surface.tables[f].pinion_direction
                            for f in ('drive', 'coast', 'drive')], dtype=float)
@@ -355,9 +360,9 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore)
         speed_abs, cfg.separation_alert, cfg.separation_min_speed_rad_s)
     # The forces are judged where the surface knows a solution, as the core judges them.
     solved = judged & np.isfinite(q.kv)
-    safety = np.full((speed.size, 3), np.nan)
-    if core.safety is not None and solved.any():
-        safety[solved] = core.safety.safety_array(q.peak_force_n[solved])
+    revolutions = cond.revolutions_array(st[ok_idx], speed_abs, cfg.input_timeout_s)
+    safety, runs = _judged_stress(core.safety, cond.predicted_peak_force_array(q, statistic),
+                                  speed, solved, revolutions, cfg)
     amplitude = np.where(solved, cond.force_amplitude(q.peak_force_n, q.min_force_n), np.nan)
     # A STALE or missing input resets the trend (and the alerts) at its step.
     blind = (inputs.block == cond.BLOCK_STALE) | (inputs.block == cond.BLOCK_NO_INPUT)
@@ -389,6 +394,7 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore)
             cond.kv_reached_array(kv, cfg.kv_error, error_on),
             cond.kv_below_array(kv, cfg.kv_error_clear, error_on), contact,
             cond.rattle_array(light, speed_abs, cfg.light_load_min_speed_rad_s),
+            runs[0], runs[1],
             cond.safety_below_array(safety, cfg.s_h_warn, cfg.s_f_warn),
             cond.safety_clear_array(safety, cfg.s_h_warn, cfg.s_f_warn, cf),
             cond.safety_below_array(safety, cfg.s_h_error, cfg.s_f_error),
@@ -403,20 +409,46 @@ def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore)
     for byte, row in enumerate(packed):
         key |= row << (2 + 8 * byte)
     peak = np.where(judged, q.peak_force_n, np.nan)
-    return _Judged(kv, peak, rate, key, safety, predictions)
+    return _Judged(kv, peak, rate, key, safety, predictions, revolutions)
+
+
+def _judged_stress(rating, peak, speed, solved, revolutions, cfg):
+    """
+    Array form of MonitorCore._judge_stress: the safety factors as judged, and the runs.
+
+    ``peak``: the configured statistic's peak force of each paired sample; ``solved``:
+    those whose stresses are judged. Returns ([sample, 3] NaN where not judged, (contact,
+    root) whether each sample is in a run).
+    """
+    n = speed.size
+    safety = np.full((n, 3), np.nan)
+    if rating is None or not solved.any():
+        return safety, (np.zeros(n, dtype=bool), np.zeros(n, dtype=bool))
+    ratios = np.full((n, 4), np.nan)
+    ratios[solved] = rating.ratios_array(peak[solved], speed[solved])
+    fatigue = rating.with_life_array(ratios)
+    fatigue[~solved] = np.nan
+    runs = cond.in_stress_run_array(fatigue, *cond.run_levels(cfg))
+    cycles = [cond.run_cycles_array(running, revolutions) for running in runs]
+    judged = rating.with_life_array(ratios, cycles[0], cycles[1])
+    safety[solved] = judged[solved]
+    return safety, runs
 
 
 class _Stepper:
     """Steps a MonitorCore at chosen samples, carrying the counts of those in between."""
 
     def __init__(self, surface, cfg, st, sv, tt, tv, joint_state, s_missing, t_missing,
-                 inputs: _Inputs, rate_at, core: MonitorCore, predictions=None):
+                 inputs: _Inputs, rate_at, core: MonitorCore, predictions=None,
+                 revolutions=None):
         self.core = core
         self.st, self.sv, self.tt, self.tv = st, sv, tt, tv
         self.joint_state = joint_state
         self.s_missing, self.t_missing = s_missing, t_missing
         self.inputs = inputs
         self.rate_at = rate_at
+        # Pinion revolutions counted up to each step (paired samples; NaN elsewhere).
+        self.revolutions = revolutions
         ok = inputs.pair == _PAIR_OK
         # At a paired sample the core is told the predictions the array pass queried there
         # (_Predicted holds them by position among the paired samples: paired_upto - 1).
@@ -455,6 +487,8 @@ class _Stepper:
             paired=_upto(self.paired_upto, k) - core.paired,
             unpaired=_upto(self.unpaired_upto, k) - core.unpaired,
             last_paired_t_s=float(self.st[newest]) if newest > self.last else None,
+            revolutions=(float(self.revolutions[newest])
+                         if newest > self.last and self.revolutions is not None else None),
             last_invalid_t_s=float(self.st[invalid]) if invalid > self.last else None,
             last_valid_t_s=float(self.st[valid]) if valid > self.last else None))
 
@@ -577,8 +611,10 @@ def analyze_samples(surface, config: MonitorConfig, speed_times, speeds, torque_
     changes = np.flatnonzero(key[1:] != key[:-1]) + 1
     rate_at = np.full(n, np.nan)
     rate_at[ok_idx] = judged.rate
+    revolutions = np.full(n, np.nan)
+    revolutions[ok_idx] = judged.revolutions
     stepper = _Stepper(surface, cfg, st, sv, tt, tv, joint_state, s_missing, t_missing,
-                       inputs, rate_at, core, judged.predictions)
+                       inputs, rate_at, core, judged.predictions, revolutions)
     ci = 0
     k = 0
     while k is not None:

@@ -27,6 +27,7 @@ import math
 
 from hypoid_ros.rating.life import z_nt
 from hypoid_ros.rating.virtual_gears import contact_line_length
+import numpy as np
 
 # Bevel gear factor of Method B1 (2: 6.5): the larger permissible stress of bevel gears,
 # whose contact pattern is localised, against cylindrical test gears.
@@ -86,20 +87,42 @@ def v_mt_m_s(d_m_mm, n_rpm):
     return math.pi * d_m_mm * n_rpm / 60000.0
 
 
+def _film_sigma_hlim(data):
+    """sigma_Hlim as the film factors take it: their constants hold for 850..1200 MPa."""
+    return min(max(data.sigma_Hlim_MPa, 850.0), 1200.0)
+
+
+def _c_zl(data):
+    """Material constant C_ZL of the lubricant factor (2:55)."""
+    return 0.08 * (_film_sigma_hlim(data) - 850.0) / 350.0 + 0.83
+
+
+def speed_factor(data, n_1_rpm):
+    """
+    Speed factor Z_v (2:56) at the pinion speed ``n_1_rpm`` (a number or a numpy array).
+
+    Z_v = C_Zv + 2 (1 - C_Zv) / sqrt(0.8 + 32 / v_mt), C_Zv = C_ZL + 0.02 (2:57), v_mt
+    [m/s] at the mean point (1:5) of that speed; at standstill the limit C_Zv. The
+    rating takes it at the data's n_1; the monitor at the speed the pair runs at.
+    """
+    c_zv = _c_zl(data) + 0.02
+    v_mt = np.abs(np.asarray(v_mt_m_s(data.pinion.d_m_mm, n_1_rpm), dtype=float))
+    with np.errstate(divide='ignore'):
+        z_v = c_zv + 2.0 * (1.0 - c_zv) / np.sqrt(0.8 + 32.0 / v_mt)
+    return float(z_v) if z_v.ndim == 0 else z_v
+
+
 def permissible_contact(data, vg, trace):
     """Return (sigma_HP1, sigma_HP2), pinion and wheel (2:4), with film and life factors."""
     t = trace.add
     trace.section('ISO 10300-2: permissible contact stress')
-    # The film factors' material constants are stated for 850..1200 MPa (2:55, 2:57, 2:60).
-    s_lim = min(max(data.sigma_Hlim_MPa, 850.0), 1200.0)
-    c_zl = 0.08 * (s_lim - 850.0) / 350.0 + 0.83
+    s_lim = _film_sigma_hlim(data)
+    c_zl = _c_zl(data)
     z_l = t('Z_L', c_zl + 4.0 * (1.0 - c_zl) / (1.2 + 134.0 / data.nu_40_mm2_per_s) ** 2, '-',
             '2:54', 'lubricant factor')
-    c_zv = c_zl + 0.02
-    v_mt = t('v_mt', v_mt_m_s(data.pinion.d_m_mm, data.n_1_rpm), 'm/s', '1:5',
-             'tangential speed at the mean point')
-    z_v = t('Z_v', c_zv + 2.0 * (1.0 - c_zv) / math.sqrt(0.8 + 32.0 / v_mt), '-', '2:56',
-            'speed factor')
+    t('v_mt', v_mt_m_s(data.pinion.d_m_mm, data.n_1_rpm), 'm/s', '1:5',
+      'tangential speed at the mean point')
+    z_v = t('Z_v', speed_factor(data, data.n_1_rpm), '-', '2:56', 'speed factor')
     rz10 = t('Rz_10', data.Rz_flank_um * (10.0 / vg.rho_rel) ** (1.0 / 3.0), 'um', '2:58',
              'mean relative roughness')
     c_zr = 0.12 + (1000.0 - s_lim) / 5000.0

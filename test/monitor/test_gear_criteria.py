@@ -33,6 +33,7 @@ from hypoid_ros.monitor.core import (
 from hypoid_ros.monitor.offline import analyze_samples, step_samples
 from hypoid_ros.monitor.tooth_safety import ToothSafety
 from hypoid_ros.paths import share_path
+from hypoid_ros.rating.life import z_nt
 from hypoid_ros.rating.rate import stresses
 from hypoid_testing.criteria_surface import criteria_surface, STATIC_PER_TORQUE
 from hypoid_testing.readers import bag_inputs
@@ -128,10 +129,22 @@ def _hold(core, t0, seconds, speed, torque):
     return outs
 
 
-def _torque_where(safety, predicate, low=50.0, high=800.0, base_n=100.0):
+# A hold of a second at 100 rad/s runs 16 load cycles: the stress alerts judge it by the
+# static strength (life factors at no cycles run, docs/rating.md section 14), so the torques
+# that breach it lie above the table's usual 600 N*m.
+SPEED = 100.0
+TORQUE_MAX = 1600.0
+
+
+def _static(safety, force_n):
+    """Safety factors of a short hold at SPEED: the static strength."""
+    return safety.safety(force_n, SPEED, 0.0, 0.0)
+
+
+def _torque_where(safety, predicate, low=50.0, high=TORQUE_MAX, base_n=100.0):
     """Smallest torque on a 1 N*m grid whose peak force (F_bar + base) meets ``predicate``."""
     for torque in np.arange(low, high, 1.0):
-        if predicate(safety.safety(STATIC_PER_TORQUE * torque + base_n)):
+        if predicate(_static(safety, STATIC_PER_TORQUE * torque + base_n)):
             return float(torque)
     raise AssertionError('no torque meets the predicate')
 
@@ -146,13 +159,15 @@ def _run_case(core, speed, raise_torque, clear_torque, seconds=1.0):
 def test_stress_warn_raises_and_clears_alone(safety):
     cfg = MonitorConfig()
     torque = _torque_where(safety, lambda s: cond.safety_below(s, cfg.s_h_warn, cfg.s_f_warn))
-    s = safety.safety(STATIC_PER_TORQUE * torque + 100.0)
+    s = _static(safety, STATIC_PER_TORQUE * torque + 100.0)
     assert not cond.safety_below(s, cfg.s_h_error, cfg.s_f_error)
-    core = MonitorCore(criteria_surface(resonances=((550.0, 3000.0),), torque_max=800.0),
+    core = MonitorCore(criteria_surface(resonances=((550.0, 3000.0),), torque_max=TORQUE_MAX),
                        cfg, safety)
-    raised = _hold(core, 0.0, 1.0, 100.0, torque)[-1]
+    raised = _hold(core, 0.0, 1.0, SPEED, torque)[-1]
     assert raised.state == (STATE_STRESS_WARN,) and raised.level == Level.WARN
-    assert core.message.startswith('tooth stress at the dynamic mesh force: S_H 1.')
+    assert core.message.startswith('tooth stress at the dynamic mesh force (P95) for the '
+                                   'load cycles run (')
+    assert ': S_H 1.' in core.message
     assert core.message.endswith('WARN below S_H 1.1 or S_F 1.56')
     cleared = _hold(core, 1.0, 2.0, 100.0, 100.0)[-1]
     assert cleared.state == (STATE_OK,) and cleared.level == Level.OK
@@ -161,17 +176,20 @@ def test_stress_warn_raises_and_clears_alone(safety):
 def test_stress_error_raises_and_clears_alone(safety):
     cfg = MonitorConfig()
     torque = _torque_where(safety, lambda s: cond.safety_below(s, cfg.s_h_error, cfg.s_f_error))
-    core = MonitorCore(criteria_surface(resonances=((550.0, 3000.0),), torque_max=800.0),
+    core = MonitorCore(criteria_surface(resonances=((550.0, 3000.0),), torque_max=TORQUE_MAX),
                        cfg, safety)
-    raised = _hold(core, 0.0, 1.0, 100.0, torque)[-1]
+    raised = _hold(core, 0.0, 1.0, SPEED, torque)[-1]
     # The ERROR minima lie below the WARN minima: the WARN of the same criterion holds too.
     assert raised.state == (STATE_STRESS_ERROR, STATE_STRESS_WARN)
     assert raised.level == Level.ERROR
     values = dict(core.values(1.0))
     assert values['governing criterion'] in ('S_H', 'S_F1', 'S_F2')
     assert float(values['governing margin [-]']) < 1.0
+    # 16 cycles run: still the static strength (Z_NT is flat up to 1e5 cycles).
+    assert float(values['contact load cycles run [-]']) == pytest.approx(
+        SPEED / (2.0 * math.pi) * (1.0 - 1.0 / RATE_HZ), rel=1e-5)
     assert float(values['S_H [-]']) == pytest.approx(
-        safety.safety(STATIC_PER_TORQUE * torque + 100.0)[0], rel=1e-3)
+        _static(safety, STATIC_PER_TORQUE * torque + 100.0)[0], rel=1e-3)
     cleared = _hold(core, 1.0, 2.0, 100.0, 100.0)[-1]
     assert cleared.state == (STATE_OK,)
 
@@ -251,15 +269,17 @@ def _synthetic(seed, n=10000):
     t = np.cumsum(rng.uniform(0.002, 0.008, n))
     speed = np.clip(295.0 + 290.0 * np.sin(2.0 * np.pi * t / 20.0) + rng.normal(0.0, 2.0, n),
                     0.0, 590.0)
-    levels = np.array([4.0, 100.0, 470.0, 640.0, -100.0, 10.0, 250.0])
+    # Above 1000 N*m the static strength is breached (a step lasts 1.3 s: a few hundred
+    # load cycles at most).
+    levels = np.array([4.0, 100.0, 470.0, 1150.0, -100.0, 10.0, 250.0, 1500.0])
     torque = levels[(t / 1.3).astype(int) % levels.size] + rng.normal(0.0, 3.0, n)
-    return t, speed, np.clip(torque, -780.0, 780.0)
+    return t, speed, np.clip(torque, -TORQUE_MAX + 20.0, TORQUE_MAX - 20.0)
 
 
 @pytest.mark.parametrize('seed', [1, 2])
 def test_offline_equals_stepping_with_the_criteria(safety, seed):
     surface = criteria_surface(base_n=300.0, resonances=((200.0, 4000.0), (420.0, 5000.0)),
-                               torque_max=800.0)
+                               torque_max=TORQUE_MAX)
     config = MonitorConfig().with_values(light_load_dwell_s=0.2)
     t, speed, torque = _synthetic(seed)
     fast = analyze_samples(surface, config, t, speed, t, torque, safety=safety)
@@ -289,10 +309,12 @@ def test_runup_bag_at_the_shipped_defaults(bundled_surface, safety):
     """
     The run-up at 100 N*m through the main resonance raises nothing at the shipped defaults.
 
-    No criterion says so: the smallest S_H is 1.83 and S_F1 4.60 (at 8038 rpm, the model's
-    K_v maximum 1.20), far above their WARN minima 1.1 and 1.56; the largest force amplitude
-    is 832 N against the 2181 N limit; the teeth never separate. The README states these
-    numbers.
+    No criterion says so: at the fatigue strength (design life) and the P95 force the
+    smallest S_H is 1.722 and S_F1 3.860 (at 8037 rpm, next to the model's K_v maximum
+    1.20), above their WARN minima 1.1 and 1.56, so no stress run starts and every sample
+    is judged by the static strength (S_H 2.810 = 1.722 x Z_NT(0) / Z_NT(N_L)); the largest
+    force amplitude is 832 N against the 2181 N limit; the teeth never separate. The README
+    states these numbers.
     """
     from hypoid_ros.monitor.offline_summary import summarize
     config = MonitorConfig()
@@ -303,12 +325,22 @@ def test_runup_bag_at_the_shipped_defaults(bundled_surface, safety):
     assert int(result.level.max()) == int(Level.STALE)   # only before the first sample
     minima = dict(summary.safety_min)
     s_h, t_h, w_h, q_h = minima['S_H']
-    assert s_h == pytest.approx(1.827, abs=0.002)
-    assert w_h * 30.0 / math.pi == pytest.approx(8038.0, abs=1.0) and q_h == 100.0
-    assert minima['S_F1'][0] == pytest.approx(4.603, abs=0.005)
-    assert minima['S_F2'][0] == pytest.approx(4.762, abs=0.005)
+    assert s_h == pytest.approx(2.810, abs=0.002)
+    assert w_h * 30.0 / math.pi == pytest.approx(8037.0, abs=1.0) and q_h == 100.0
+    assert minima['S_F1'][0] == pytest.approx(10.32, abs=0.01)
+    assert minima['S_F2'][0] == pytest.approx(10.39, abs=0.01)
+    # The fatigue strength at the P95 force and the operating speed (the run level).
+    paired = np.isfinite(result.peak_force_n)
+    speed = result.speed_rad_s[paired]
+    q = bundled_surface.query_arrays(speed, result.torque_n_m[paired])
+    fatigue = safety.safety_array(q.peak_force_p95_n, speed)
+    assert fatigue.min(axis=0) == pytest.approx((1.722, 3.860, 3.993), abs=0.002)
+    assert speed[np.argmin(fatigue[:, 0])] == w_h
+    assert s_h == pytest.approx(
+        fatigue[:, 0].min() * 1.6 / z_nt(safety.design_life[0], safety.data.life_optimum),
+        rel=1e-9)
     kv, _, w_kv, _ = summary.kv_max
-    assert kv == pytest.approx(1.200, abs=0.001) and w_kv == w_h
+    assert kv == pytest.approx(1.200, abs=0.001) and abs(w_kv - w_h) < 2.0
     # The amplitude stays below its limit: the largest over the bag.
     q = bundled_surface.query_arrays(result.speed_rad_s[1:], result.torque_n_m[1:])
     amplitude = cond.force_amplitude(q.peak_force_n, q.min_force_n)
