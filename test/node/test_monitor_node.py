@@ -395,12 +395,17 @@ def test_diagnostics_show_safety_factors_and_the_governing_criterion(harness_fac
     from hypoid_ros.paths import share_path
     from hypoid_testing.criteria_surface import criteria_surface
     safety = ToothSafety.from_file(share_path('config', 'rating', 'gear_pair_rating.yaml'))
-    surface = criteria_surface(resonances=((550.0, 3000.0),), torque_max=800.0)
+    surface = criteria_surface(resonances=((550.0, 3000.0),), torque_max=1600.0)
     # The shipped thresholds (K_v off), as the node runs without overrides.
     h = harness_factory(surface, safety, kv_warn=0.0, kv_error=0.0, raise_dwell_s=0.0)
-    torque = 480.0
-    expected = safety.safety(surface.query(100.0, torque).peak_force_n)
+
+    def static(torque):
+        # A few samples run a few load cycles: the static strength (docs/rating.md 14).
+        return safety.safety(surface.query(100.0, torque).peak_force_n, 100.0, 0.0, 0.0)
+    torque = next(float(t) for t in range(400, 1600, 10) if static(t)[0] < 1.1)
+    expected = static(torque)
     assert 1.0 < expected[0] < 1.1 and min(expected[1:]) > 1.3
+    fatigue = safety.safety(surface.query(100.0, torque).peak_force_n, 100.0)
     for _ in range(5):
         h.send_synced(100.0, torque)
     name = f'{h.node.get_name()}: mesh dynamics'
@@ -413,6 +418,12 @@ def test_diagnostics_show_safety_factors_and_the_governing_criterion(harness_fac
     assert level == DiagnosticStatus.WARN
     for key, value in zip(('S_H [-]', 'S_F1 [-]', 'S_F2 [-]'), expected):
         assert float(values[key]) == pytest.approx(value, rel=1e-5)
+    # Beside them the fatigue strength at both statistics (equal on this surface).
+    assert values['stress statistic'] == 'P95'
+    for name, value in zip(('S_H', 'S_F1', 'S_F2'), fatigue):
+        for statistic in ('nominal', 'P95'):
+            assert float(values[f'{name} {statistic} at design life [-]']) == pytest.approx(
+                value, rel=1e-5)
     assert values['governing criterion'] == 'S_H'
     assert float(values['governing margin [-]']) == pytest.approx(expected[0] / 1.1, rel=1e-5)
     assert 'tooth stress at the dynamic mesh force' in message
