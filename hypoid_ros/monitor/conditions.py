@@ -310,8 +310,9 @@ def run_revolutions(speed_abs: float, dt_s: float, timeout_s: float) -> float:
 
 def revolutions_array(t_s: np.ndarray, speed_abs: np.ndarray, timeout_s: float) -> np.ndarray:
     """
-    Cumulative pinion revolutions at each paired sample (array form of summing
-    :func:`run_revolutions` sample by sample from 0 at the first).
+    Return the pinion revolutions counted up to each paired sample (0 at the first).
+
+    The array form of adding :func:`run_revolutions` sample by sample.
     """
     step = np.zeros(np.shape(t_s))
     if step.size > 1:

@@ -546,7 +546,7 @@ class MonitorCore:
         return rating.with_life(ratios, cycles[0], cycles[1])
 
     def _end_runs(self) -> None:
-        """A sample without a judged stress ends the stress runs."""
+        """End the stress runs: a sample without a judged stress."""
         self._run_start = [None, None]
         self._run_cycles = (0.0, 0.0)
 

@@ -59,7 +59,7 @@ def surface():
 
 @pytest.fixture(scope='module')
 def rated(safety):
-    """The drive flank's rated torque (hypoid_ros.rating.rated_torque) [N*m]."""
+    """Return the drive flank's rated torque (hypoid_ros.rating.rated_torque) [N*m]."""
     return rated_torque(safety.data).torque_n_m
 
 
@@ -180,8 +180,8 @@ def test_short_overload_on_the_resonance_raises_no_error(surface, safety, rated,
     np.testing.assert_allclose(result.safety, slow.safety, rtol=1e-12)
 
 
-def test_held_overload_raises_warn_then_error_at_the_life_curve(surface, safety, rated,
-                                                                 resonance):
+def test_held_overload_raises_warn_then_error_at_the_life_curve(
+        surface, safety, rated, resonance):
     cfg = MonitorConfig()
     q = surface.query(resonance, OVERLOAD * rated)
     force = q.peak_force_p95_n
