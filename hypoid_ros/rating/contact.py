@@ -103,13 +103,21 @@ def speed_factor(data, n_1_rpm):
 
     Z_v = C_Zv + 2 (1 - C_Zv) / sqrt(0.8 + 32 / v_mt), C_Zv = C_ZL + 0.02 (2:57), v_mt
     [m/s] at the mean point (1:5) of that speed; at standstill the limit C_Zv. The
-    rating takes it at the data's n_1; the monitor at the speed the pair runs at.
+    rating takes it at the data's n_1; the monitor at the speed the pair runs at, per
+    sample (a number: plain Python, the same arithmetic as the array form).
     """
     c_zv = _c_zl(data) + 0.02
-    v_mt = np.abs(np.asarray(v_mt_m_s(data.pinion.d_m_mm, n_1_rpm), dtype=float))
+    if np.ndim(n_1_rpm) == 0:
+        v_mt = abs(v_mt_m_s(data.pinion.d_m_mm, float(n_1_rpm)))
+        return c_zv if v_mt == 0.0 else _z_v(c_zv, v_mt, math.sqrt)
+    v_mt = np.abs(v_mt_m_s(data.pinion.d_m_mm, np.asarray(n_1_rpm, dtype=float)))
     with np.errstate(divide='ignore'):
-        z_v = c_zv + 2.0 * (1.0 - c_zv) / np.sqrt(0.8 + 32.0 / v_mt)
-    return float(z_v) if z_v.ndim == 0 else z_v
+        return _z_v(c_zv, v_mt, np.sqrt)
+
+
+def _z_v(c_zv, v_mt, sqrt):
+    """Return 2:56 for v_mt > 0 (a float or an array; at 0 the array form gives C_Zv)."""
+    return c_zv + 2.0 * (1.0 - c_zv) / sqrt(0.8 + 32.0 / v_mt)
 
 
 def permissible_contact(data, vg, trace):
