@@ -16,7 +16,8 @@
 Summary of an offline analysis: warning spans, time in resonance bands, maximum K_v.
 
 With the gear pair's rating (a ToothSafety) also the smallest safety factors S_H, S_F1, S_F2
-at the dynamic mesh force and where, and ISO 10300-1 Method B's K_v beside the model's: at
+as the monitor judged them (the configured statistic's force, the load cycles run,
+docs/rating.md section 14) and where, and ISO 10300-1 Method B's K_v beside the model's: at
 the speed of the model's K_v maximum and over the bag's speed range, both for the torque of
 that maximum (docs/rating.md section 13).
 
