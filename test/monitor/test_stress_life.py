@@ -211,22 +211,31 @@ def test_held_overload_raises_warn_then_error_at_the_life_curve(
     np.testing.assert_allclose(result.safety, slow.safety, rtol=1e-12)
 
 
-def test_us06_overload_meets_the_static_strength(surface, safety):
+@pytest.mark.parametrize('peak_per_rated', [None, OVERLOAD])
+def test_us06_overload_meets_the_static_strength(surface, safety, rated, peak_per_rated):
+    """US06 as driven (peak 573 N*m), and scaled so that its peak is 1.2 x the rated torque."""
     cycle = load_drive_cycle(share_path('bags', 'drive_cycles', 'us06.csv'), US06_SHA256)
     load = pinion_load(cycle, sample_times(float(cycle.time_s[-1]), 100))
+    speed, torque = load.pinion_speed_rad_s, load.pinion_torque_n_m
+    if peak_per_rated is not None:
+        torque = torque * (peak_per_rated * rated / torque.max())
     cfg = MonitorConfig()
-    result = analyze_samples(surface, cfg, load.time_s, load.pinion_speed_rad_s, load.time_s,
-                             load.pinion_torque_n_m, joint_state=True, safety=safety)
+    result = analyze_samples(surface, cfg, load.time_s, speed, load.time_s, torque,
+                             joint_state=True, safety=safety)
     assert not result.has_state(STATE_STRESS_ERROR).any()
-    # The 573 N*m peak: its fatigue-strength safety at the P95 force lies below the ERROR
-    # minimum for 0.45 s (longer than the raise dwell).
-    q = surface.query_arrays(load.pinion_speed_rad_s, load.pinion_torque_n_m)
-    fatigue = safety.safety_array(q.peak_force_p95_n, load.pinion_speed_rad_s)
+    # At the fatigue strength (the former rule) the peak breaches the ERROR minima for
+    # longer than the raise dwell (as driven: 0.45 s at 290 rpm, pulling away).
+    q = surface.query_arrays(speed, torque)
+    fatigue = safety.safety_array(q.peak_force_p95_n, speed)
     below = cond.safety_below_array(fatigue, cfg.s_h_error, cfg.s_f_error)
-    assert below.sum() / 100.0 == pytest.approx(0.45, abs=0.005)
-    # Cycles over the whole drive cycle's runs stay far inside Z_NT's static range.
-    revolutions = np.sum(load.pinion_speed_rad_s[below]) / 100.0 / (2.0 * math.pi)
-    assert revolutions < 1.0e3
+    assert below.sum() / 100.0 > 2.0 * cfg.raise_dwell_s
+    # A few pinion revolutions, far inside the life factors' static range, and a negligible
+    # share of the life by the damage model.
+    revolutions = speed[below] / 100.0 / (2.0 * math.pi)
+    assert revolutions.sum() < 100.0
+    damage = DamageModel(safety.data).damage_per_cycle(
+        q.peak_force_p95_n[below] * safety.tangential_per_normal)
+    assert float((damage * revolutions[:, None]).sum(axis=0).max()) < 1e-6
 
 
 def test_dwell_at_rated_torque_is_judged_at_p95(surface, safety, rated, resonance):
