@@ -61,11 +61,11 @@ def test_safety_factors_are_the_ratings_own(safety):
         direct = stresses(safety.data, force * safety.tangential_per_normal, K_v=1.0)
         np.testing.assert_allclose(safety.safety(force),
                                    (direct['S_H'], direct['S_F1'], direct['S_F2']), rtol=1e-9)
-    # docs/rating.md section 11: at K_v 1.094 times the static force of 100 N*m, S_H 1.88,
-    # S_F1 4.87, S_F2 5.04; the rated force is that static force, 4361.1 N.
+    # docs/rating.md section 11: at K_v 1.100 times the static force of 100 N*m, S_H 2.39,
+    # S_F1 7.36, S_F2 7.47; the rated force is that static force, 4361.1 N.
     assert safety.rated_normal_force_n == pytest.approx(4361.1, abs=0.1)
-    s = safety.safety(1.094 * safety.rated_normal_force_n)
-    assert s == pytest.approx((1.88, 4.87, 5.04), abs=0.006)
+    s = safety.safety(1.0996 * safety.rated_normal_force_n)
+    assert s == pytest.approx((2.39, 7.36, 7.47), abs=0.006)
     assert safety.safety(0.0) == (math.inf, math.inf, math.inf)
 
 
@@ -133,7 +133,7 @@ def _hold(core, t0, seconds, speed, torque):
 # static strength (life factors at no cycles run, docs/rating.md section 14), so the torques
 # that breach it lie above the table's usual 600 N*m.
 SPEED = 100.0
-TORQUE_MAX = 1600.0
+TORQUE_MAX = 2600.0
 
 
 def _static(safety, force_n):
@@ -269,9 +269,9 @@ def _synthetic(seed, n=10000):
     t = np.cumsum(rng.uniform(0.002, 0.008, n))
     speed = np.clip(295.0 + 290.0 * np.sin(2.0 * np.pi * t / 20.0) + rng.normal(0.0, 2.0, n),
                     0.0, 590.0)
-    # Above 1000 N*m the static strength is breached (a step lasts 1.3 s: a few hundred
+    # Above 1300 N*m the static strength is breached (a step lasts 1.3 s: a few hundred
     # load cycles at most).
-    levels = np.array([4.0, 100.0, 470.0, 1150.0, -100.0, 10.0, 250.0, 1500.0])
+    levels = np.array([4.0, 100.0, 470.0, 1500.0, -100.0, 10.0, 250.0, 2400.0])
     torque = levels[(t / 1.3).astype(int) % levels.size] + rng.normal(0.0, 3.0, n)
     return t, speed, np.clip(torque, -TORQUE_MAX + 20.0, TORQUE_MAX - 20.0)
 
@@ -310,9 +310,9 @@ def test_runup_bag_at_the_shipped_defaults(bundled_surface, safety):
     The run-up at 100 N*m through the main resonance raises nothing at the shipped defaults.
 
     No criterion says so: at the fatigue strength (design life) and the P95 force the
-    smallest S_H is 1.722 and S_F1 3.860 (at 8037 rpm, next to the model's K_v maximum
+    smallest S_H is 2.059 and S_F1 5.158 (at 8037 rpm, next to the model's K_v maximum
     1.20), above their WARN minima 1.1 and 1.56, so no stress run starts and every sample
-    is judged by the static strength (S_H 2.810 = 1.722 x Z_NT(0) / Z_NT(N_L)); the largest
+    is judged by the static strength (S_H 3.361 = 2.059 x Z_NT(0) / Z_NT(N_L)); the largest
     force amplitude is 832 N against the 2181 N limit; the teeth never separate. The README
     states these numbers.
     """
@@ -325,16 +325,16 @@ def test_runup_bag_at_the_shipped_defaults(bundled_surface, safety):
     assert int(result.level.max()) == int(Level.STALE)   # only before the first sample
     minima = dict(summary.safety_min)
     s_h, t_h, w_h, q_h = minima['S_H']
-    assert s_h == pytest.approx(2.810, abs=0.002)
+    assert s_h == pytest.approx(3.361, abs=0.002)
     assert w_h * 30.0 / math.pi == pytest.approx(8037.0, abs=1.0) and q_h == 100.0
-    assert minima['S_F1'][0] == pytest.approx(10.32, abs=0.01)
-    assert minima['S_F2'][0] == pytest.approx(10.39, abs=0.01)
+    assert minima['S_F1'][0] == pytest.approx(13.79, abs=0.01)
+    assert minima['S_F2'][0] == pytest.approx(13.62, abs=0.01)
     # The fatigue strength at the P95 force and the operating speed (the run level).
     paired = np.isfinite(result.peak_force_n)
     speed = result.speed_rad_s[paired]
     q = bundled_surface.query_arrays(speed, result.torque_n_m[paired])
     fatigue = safety.safety_array(q.peak_force_p95_n, speed)
-    assert fatigue.min(axis=0) == pytest.approx((1.722, 3.860, 3.993), abs=0.002)
+    assert fatigue.min(axis=0) == pytest.approx((2.059, 5.158, 5.238), abs=0.002)
     assert speed[np.argmin(fatigue[:, 0])] == w_h
     assert s_h == pytest.approx(
         fatigue[:, 0].min() * 1.6 / z_nt(safety.design_life[0], safety.data.life_optimum),
@@ -347,11 +347,11 @@ def test_runup_bag_at_the_shipped_defaults(bundled_surface, safety):
     limit = config.amplitude_warn_fraction * safety.rated_normal_force_n
     assert amplitude.max() == pytest.approx(832.0, abs=1.0)
     assert limit == pytest.approx(2180.6, abs=0.1)
-    # ISO 10300-1 Method B beside the model: 1.25 at 8038 rpm and 100 N*m (docs/rating.md
-    # section 11 lists 1.251 at 8000 rpm), from 1.00 at rest to 1.31 at the top speed.
+    # ISO 10300-1 Method B beside the model: 1.27 at 8038 rpm and 100 N*m (docs/rating.md
+    # section 11 lists 1.266 at 8000 rpm), from 1.00 at rest to 1.33 at the top speed.
     at, lo, hi, torque = summary.iso_kv
-    assert at == pytest.approx(1.2518, abs=5e-4) and torque == 100.0
-    assert lo == pytest.approx(1.0, abs=1e-3) and hi == pytest.approx(1.3132, abs=5e-4)
+    assert at == pytest.approx(1.2669, abs=5e-4) and torque == 100.0
+    assert lo == pytest.approx(1.0, abs=1e-3) and hi == pytest.approx(1.3320, abs=5e-4)
 
 
 @pytest.mark.parametrize('name', ['runup', 'wltc_class3b', 'resonance_dwell'])

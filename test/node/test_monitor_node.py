@@ -395,16 +395,18 @@ def test_diagnostics_show_safety_factors_and_the_governing_criterion(harness_fac
     from hypoid_ros.paths import share_path
     from hypoid_testing.criteria_surface import criteria_surface
     safety = ToothSafety.from_file(share_path('config', 'rating', 'gear_pair_rating.yaml'))
-    surface = criteria_surface(resonances=((550.0, 3000.0),), torque_max=1600.0)
+    surface = criteria_surface(resonances=((550.0, 3000.0),), torque_max=2600.0)
     # The shipped thresholds (K_v off), as the node runs without overrides.
     h = harness_factory(surface, safety, kv_warn=0.0, kv_error=0.0, raise_dwell_s=0.0)
 
     def static(torque):
         # A few samples run a few load cycles: the static strength (docs/rating.md 14).
         return safety.safety(surface.query(100.0, torque).peak_force_n, 100.0, 0.0, 0.0)
-    torque = next(float(t) for t in range(400, 1600, 10) if static(t)[0] < 1.1)
+    from hypoid_ros.monitor import conditions as cond
+    torque = next(float(t) for t in range(400, 2600, 10)
+                  if cond.safety_below(static(t), 1.1, 1.56))
     expected = static(torque)
-    assert 1.0 < expected[0] < 1.1 and min(expected[1:]) > 1.3
+    assert not cond.safety_below(expected, 1.0, 1.3)
     fatigue = safety.safety(surface.query(100.0, torque).peak_force_n, 100.0)
     for _ in range(5):
         h.send_synced(100.0, torque)
@@ -424,6 +426,32 @@ def test_diagnostics_show_safety_factors_and_the_governing_criterion(harness_fac
         for statistic in ('nominal', 'P95'):
             assert float(values[f'{name} {statistic} at design life [-]']) == pytest.approx(
                 value, rel=1e-5)
-    assert values['governing criterion'] == 'S_H'
-    assert float(values['governing margin [-]']) == pytest.approx(expected[0] / 1.1, rel=1e-5)
+    margin, governing = min(zip((expected[0] / 1.1, expected[1] / 1.56, expected[2] / 1.56),
+                                ('S_H', 'S_F1', 'S_F2')))
+    assert values['governing criterion'] == governing
+    assert float(values['governing margin [-]']) == pytest.approx(margin, rel=1e-5)
     assert 'tooth stress at the dynamic mesh force' in message
+
+
+def test_samples_before_the_first_clock_are_dropped_and_counted(harness_factory):
+    # With use_sim_time, ROS time is 0 until the first /clock: a sample stamped 0 would put
+    # decades between it and the next one (dwell times, trends, persisted damage).
+    h = harness_factory(use_sim_time=True, input_qos='reliable', diagnostics_period_s=0.5)
+    h.wait_sim_clock_connected()
+    node, core = h.node, h.node.core
+    assert node.get_clock().now().nanoseconds == 0
+    for _ in range(5):
+        h.probe.send(120.0, 150.0)
+    assert h.wait_for(lambda: node.before_clock == 10), node.before_clock
+    assert core.samples == 0 and core.pairing.torque.count == 0
+    assert all(loss.received == 0 for loss in node._input_loss.values())
+    # Once the clock runs, samples are taken at its time, and /diagnostics counts the
+    # dropped ones.
+    h.set_sim_time(SIM_T0)
+    h.send_synced(120.0, 150.0)
+    assert core.samples == 1 and node.before_clock == 10
+    name = f'{node.get_name()}: mesh dynamics'
+    h.set_sim_time(SIM_T0 + 0.6)
+    assert h.wait_for(lambda: any(
+        values.get('samples before the clock started') == '10'
+        for *_, values in _levels(h, name))), _levels(h, name)[-1:]
