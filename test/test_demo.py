@@ -56,8 +56,8 @@ def test_demo_end_to_end(tmp_path):
     assert 'mesh mode: ' in proc.stdout and 'main resonance:' in proc.stdout, text
     lines = re.findall(r'^  \[sim +([0-9.]+) s [0-9:.]+\] (\w+) ', proc.stdout, re.MULTILINE)
     # At the shipped thresholds no criterion is breached on the run-up (README: at the
-    # fatigue strength and the P95 force the smallest S_H is 1.72 at 8037 rpm, so no stress
-    # run starts and the samples meet the static strength, S_H 2.81 as judged): the node
+    # fatigue strength and the P95 force the smallest S_H is 2.06 at 8037 rpm, so no stress
+    # run starts and the samples meet the static strength, S_H 3.36 as judged): the node
     # reports OK once it has input, and no WARN or ERROR.
     # (A state the node publishes before the bag's first sample has no sim time: '-'.)
     printed_levels = re.findall(r'^  \[sim +[-0-9.]+ s [-0-9:. ]*\] (\w+) ', proc.stdout,
@@ -101,7 +101,7 @@ def test_demo_end_to_end(tmp_path):
         assert f.readline().startswith('time_s,'), text
         assert sum(1 for _ in f) > 1000, text
     # Its summary: no warnings, the smallest safety factors and ISO's K_v beside the model's.
-    assert 'warnings: 0' in proc.stdout and 'minimum S_H: 2.8' in proc.stdout, text
+    assert 'warnings: 0' in proc.stdout and 'minimum S_H: 3.36' in proc.stdout, text
     assert 'ISO 10300-1 Method B K_v at 100.00 N*m' in proc.stdout, text
 
 
