@@ -20,13 +20,30 @@ _PACKAGE = 'hypoid_ros'
 _SOURCE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
+def _installed_share():
+    """
+    Return ``<prefix>/share/hypoid_ros`` of the prefix the package is installed in, or None.
+
+    pip and colcon put the package in ``<prefix>/lib/python3.X/site-packages`` and the data
+    files in ``<prefix>/share/hypoid_ros``: the share directory is found from the package's
+    own location, so an activated venv works without AMENT_PREFIX_PATH.
+    """
+    site = _SOURCE_ROOT
+    prefix = os.path.dirname(os.path.dirname(os.path.dirname(site)))
+    share = os.path.join(prefix, 'share', _PACKAGE)
+    if os.path.basename(site) in ('site-packages', 'dist-packages') and os.path.isdir(share):
+        return share
+    return None
+
+
 def share_path(*parts):
     """
     Return the path of a package data file given its parts below the package root.
 
     Example: ``share_path('config', 'gear_pair.yaml')``.
 
-    The installed share directory (ament index) is preferred; when the package is not
+    The installed share directory is preferred: the ament index's, else the one beside the
+    installed package (a venv activated without AMENT_PREFIX_PATH); when the package is not
     installed, or the file is not in the share directory, the source tree is used.
     """
     try:
@@ -38,4 +55,7 @@ def share_path(*parts):
         # Not installed (PackageNotFoundError is a KeyError), no AMENT_PREFIX_PATH
         # (OSError), or no ament_index_python.
         pass
+    share = _installed_share()
+    if share is not None and os.path.exists(os.path.join(share, *parts)):
+        return os.path.join(share, *parts)
     return os.path.join(_SOURCE_ROOT, *parts)

@@ -336,3 +336,20 @@ def test_error_short_float64_payload(tmp_path, capsys, cut):
         writer.finish()
     _expect_error([str(path)], capsys, 'short.mcap', '/pinion_speed', 'not valid CDR',
                   'std_msgs/msg/Float64')
+
+
+@pytest.mark.process
+def test_analyze_from_an_activated_venv_without_the_ament_prefix(ros_io, tmp_path):
+    # `source .venv/bin/activate; analyze BAG` sets no AMENT_PREFIX_PATH: the share
+    # directory (configuration, surface, rating) is found beside the installed package.
+    import os
+    script = os.path.join(os.path.dirname(sys.executable), 'analyze')
+    env = ros_io.ros_env(84)
+    env.pop('AMENT_PREFIX_PATH', None)
+    env.pop('PYTHONPATH', None)
+    env['PATH'] = os.path.dirname(sys.executable) + os.pathsep + env.get('PATH', '')
+    proc = subprocess.run([script, _bag(ros_io, 'runup'), '--output-dir', str(tmp_path)],
+                          capture_output=True, text=True, env=env, cwd='/', timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert 'surface_options_path' not in proc.stderr
+    assert (tmp_path / 'runup_analysis.csv').exists()
