@@ -63,14 +63,19 @@ class ParamsError(AnalyzeError):
     """An invalid params file or parameter value: a configuration error (exit status 2)."""
 
 
+# Default output folder, below the current directory.
+DEFAULT_OUTPUT = 'analysis'
+
+
 def _parse(argv):
     parser = argparse.ArgumentParser(
         prog='analyze', description='Run the resonance monitor over MCAP bags, offline.')
     parser.add_argument('bags', nargs='+', metavar='BAG', help='.mcap files (ros2msg '
                         'schemas, cdr messages), directories of them or glob patterns; '
                         'more than one file is analysed as a fleet on Dask')
-    parser.add_argument('--output-dir', default='.', help='where the CSV, Parquet and PNG '
-                        'go (default: the current directory)')
+    parser.add_argument('--output-dir', help='where the CSV, Parquet and PNG go (default: '
+                        f'{DEFAULT_OUTPUT}/<bag stem> for one bag, {DEFAULT_OUTPUT} for a '
+                        'fleet)')
     parser.add_argument('--params', metavar='FILE', help='params file, as the node takes '
                         'it with --params-file (entries for --node-name in --namespace)')
     parser.add_argument('--node-name', default=MONITOR_NODE_NAME, help='node name the '
@@ -485,11 +490,15 @@ def _run(args) -> int:
         paths = expand_inputs(args.bags)
     except InputError as exc:
         raise AnalyzeError(str(exc)) from None
-    job = job_from_args(args)
     # One plain file: the serial analysis with its printed summary; anything else a fleet.
     single = len(args.bags) == 1 and len(paths) == 1 and paths[0] == os.path.normpath(
         args.bags[0]) and not os.path.isdir(args.bags[0])
     fleet_mode = not single or args.fleet or args.scheduler or args.workers
+    if args.output_dir is None:
+        # Never loose files in the current directory: a folder per bag below ./analysis.
+        stem = os.path.splitext(os.path.basename(paths[0]))[0] if paths else ''
+        args.output_dir = DEFAULT_OUTPUT if fleet_mode else os.path.join(DEFAULT_OUTPUT, stem)
+    job = job_from_args(args)
     if fleet_mode:
         from hypoid_ros.fleet.runner import run_fleet_cli
         return run_fleet_cli(paths, job, args)

@@ -353,3 +353,16 @@ def test_analyze_from_an_activated_venv_without_the_ament_prefix(ros_io, tmp_pat
     assert proc.returncode == 0, proc.stderr
     assert 'surface_options_path' not in proc.stderr
     assert (tmp_path / 'runup_analysis.csv').exists()
+
+
+@pytest.mark.unit
+def test_the_default_output_is_a_folder_per_bag_below_analysis(ros_io, tmp_path, monkeypatch,
+                                                              surface_path, capsys):
+    monkeypatch.chdir(tmp_path)
+    bag = _bag(ros_io, 'runup')
+    assert analyze_cli.main([bag, '--surface', surface_path]) == 0
+    # Nothing loose in the current directory.
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['analysis']
+    assert sorted(p.name for p in (tmp_path / 'analysis' / 'runup').iterdir()) == [
+        'runup_analysis.csv', 'runup_analysis.parquet', 'runup_analysis.png']
+    assert 'analysis/runup/runup_analysis.csv' in capsys.readouterr().out
