@@ -59,3 +59,14 @@ def share_path(*parts):
     if share is not None and os.path.exists(os.path.join(share, *parts)):
         return os.path.join(share, *parts)
     return os.path.join(_SOURCE_ROOT, *parts)
+
+
+# Where the offline tools write by default, below the current directory.
+ANALYSIS_DIR = 'analysis'
+
+
+def default_output_dir(bag_path=None):
+    """Return ``analysis/<bag stem>`` (``analysis`` without a bag): never loose files."""
+    if bag_path is None:
+        return ANALYSIS_DIR
+    return os.path.join(ANALYSIS_DIR, os.path.splitext(os.path.basename(bag_path))[0])

@@ -43,6 +43,7 @@ from hypoid_ros.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor.config import ConfigError, MonitorConfig
 from hypoid_ros.monitor.core import Level
 from hypoid_ros.monitor.sample_time import sample_times_ns
+from hypoid_ros.paths import ANALYSIS_DIR, default_output_dir
 # Params files are read as the node reads them (no rclpy: a YAML reader of its own).
 from hypoid_ros.ros.node_config import INPUT_MODE_JOINT_STATE, NodeConfig
 from hypoid_ros.ros.params_file import (
@@ -63,10 +64,6 @@ class ParamsError(AnalyzeError):
     """An invalid params file or parameter value: a configuration error (exit status 2)."""
 
 
-# Default output folder, below the current directory.
-DEFAULT_OUTPUT = 'analysis'
-
-
 def _parse(argv):
     parser = argparse.ArgumentParser(
         prog='analyze', description='Run the resonance monitor over MCAP bags, offline.')
@@ -74,8 +71,7 @@ def _parse(argv):
                         'schemas, cdr messages), directories of them or glob patterns; '
                         'more than one file is analysed as a fleet on Dask')
     parser.add_argument('--output-dir', help='where the CSV, Parquet and PNG go (default: '
-                        f'{DEFAULT_OUTPUT}/<bag stem> for one bag, {DEFAULT_OUTPUT} for a '
-                        'fleet)')
+                        f'{ANALYSIS_DIR}/<bag stem> for one bag, {ANALYSIS_DIR} for a fleet)')
     parser.add_argument('--params', metavar='FILE', help='params file, as the node takes '
                         'it with --params-file (entries for --node-name in --namespace)')
     parser.add_argument('--node-name', default=MONITOR_NODE_NAME, help='node name the '
@@ -496,8 +492,7 @@ def _run(args) -> int:
     fleet_mode = not single or args.fleet or args.scheduler or args.workers
     if args.output_dir is None:
         # Never loose files in the current directory: a folder per bag below ./analysis.
-        stem = os.path.splitext(os.path.basename(paths[0]))[0] if paths else ''
-        args.output_dir = DEFAULT_OUTPUT if fleet_mode else os.path.join(DEFAULT_OUTPUT, stem)
+        args.output_dir = default_output_dir(None if fleet_mode or not paths else paths[0])
     job = job_from_args(args)
     if fleet_mode:
         from hypoid_ros.fleet.runner import run_fleet_cli

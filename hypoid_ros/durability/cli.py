@@ -42,6 +42,7 @@ from hypoid_ros.durability.config import DurabilityConfigError, load_durability_
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.drive_cycle import VehicleModel
+from hypoid_ros.paths import default_output_dir
 from hypoid_ros.ros.node_config import NodeConfig
 
 DEFAULT_RATING = ('config', 'rating', 'gear_pair_rating.yaml')
@@ -52,7 +53,8 @@ def _parse(argv):
     parser = argparse.ArgumentParser(
         prog='durability', description='Load spectrum and fatigue damage over an MCAP bag.')
     parser.add_argument('bag', help='.mcap file (ros2msg schemas, cdr messages)')
-    parser.add_argument('--output-dir', default='.', help='where the tables and plots go')
+    parser.add_argument('--output-dir', help='where the tables and plots go (default: '
+                        'analysis/<bag stem>, as analyze)')
     parser.add_argument('--params', metavar='FILE', help='monitor params YAML')
     parser.add_argument('--durability', metavar='FILE', help='YAML mapping of durability '
                         'options (bins, max_gap_s, below_endurance)')
@@ -150,7 +152,8 @@ def _run(args):
     result = analyze_samples(surface, monitor_config, **inputs)
     vehicle = VehicleModel(axle_ratio=args.axle_ratio, rolling_radius_m=args.rolling_radius)
     stem = os.path.splitext(os.path.basename(args.bag))[0]
-    out = file_durability(args.output_dir, stem, result, surface, model, config, vehicle,
+    output_dir = args.output_dir or default_output_dir(args.bag)
+    out = file_durability(output_dir, stem, result, surface, model, config, vehicle,
                           plots=not args.no_plot)
     print(json.dumps(summary_document(out, args.bag), indent=1) if args.json
           else format_summary(out, args.bag))
