@@ -231,6 +231,7 @@ class MonitorCore:
         self._torque: Optional[float] = None
         self._rate: Optional[float] = None
         self._light_load = False
+        self._separation_judged = False
         self._safety = None
         self._amplitude: Optional[float] = None
         # Pinion revolutions over the paired samples, the revolutions at the start of the
@@ -449,6 +450,13 @@ class MonitorCore:
         contact_loss = separation(
             judged, separating(sample.contact_loss, self._light_load,
                                sample.validity == VALIDITY_NONLINEAR),
+            speed_abs, cfg.separation_alert, cfg.separation_min_speed_rad_s)
+        # Whether separation is a criterion of this sample at all (the same rule, with the
+        # teeth taken as separating): not at light load where the surface has no nonlinear
+        # result, not below the speed or with the alert off. Its margin is reported only
+        # then: at a subnormal torque F_bar / (F_bar - F_min) is 1e-310 and means nothing.
+        self._separation_judged = separation(
+            judged, separating(True, self._light_load, sample.validity == VALIDITY_NONLINEAR),
             speed_abs, cfg.separation_alert, cfg.separation_min_speed_rad_s)
         query = self.surface.query
         rating = self.safety
@@ -746,8 +754,10 @@ class MonitorCore:
         safety = self._safety if ok else None
         amplitude = self._amplitude if ok else None
         limit = self.alerts.limits.amplitude_warn_n
+        contact = ok and self._separation_judged
         gov = governing(safety, cfg.s_h_warn, cfg.s_f_warn, amplitude, limit,
-                        s.min_force_n if ok else None, s.static_force_n if ok else None)
+                        s.min_force_n if contact else None,
+                        s.static_force_n if contact else None)
         judged = 'P95' if cfg.band_statistic == 'p95' else 'nominal'
         values = [('stress statistic', judged)]
         for name, k in (('S_H', 0), ('S_F1', 1), ('S_F2', 2)):
@@ -803,7 +813,7 @@ class MonitorCore:
             ('contact margin [N]', _fmt(s.min_force_n if ok else None)),
             ('contact margin [%]', _fmt(
                 100.0 * s.min_force_n / s.static_force_n
-                if ok and s.static_force_n > 0.0 else None)),
+                if ok and not self._light_load and s.static_force_n > 0.0 else None)),
             ('mesh frequency [Hz]', _fmt(s.mesh_frequency_hz if ok else None)),
         ]
         v += self._criteria_values(ok)

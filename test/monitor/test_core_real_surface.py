@@ -173,3 +173,29 @@ def test_standstill_light_load_and_beyond_range(real_surface):
     assert out.level == Level.WARN and out.state == (STATE_BEYOND_RANGE,)
     assert out.kv == surface.query(300.0, torque).kv and out.kv >= 1.0
     assert out.peak_force_n == surface.query(300.0, torque).peak_force_n
+
+
+@pytest.mark.parametrize('torque', [5e-310, -5e-310, 1e-12, 0.0])
+def test_margins_at_a_vanishing_torque_are_not_reported(real_surface, torque):
+    # At a subnormal torque F_bar is 1e-306 N: the contact margin in per cent of it and the
+    # separation ratio F_bar / (F_bar - F_min) (1e-310) mean nothing; the sample is light
+    # load and says so (8017 rpm is in the mesh mode's band: its band alert stands).
+    from hypoid_ros.monitor.tooth_safety import ToothSafety
+    from hypoid_ros.paths import share_path
+    _, surface = real_surface
+    safety = ToothSafety.from_file(share_path('config', 'rating', 'gear_pair_rating.yaml'))
+    core = MonitorCore(surface, MonitorConfig(), safety)
+    speed = 8017.0 * math.pi / 30.0
+    for k in range(20):
+        core.on_joint_state(0.01 * k, speed, torque)
+        core.step(0.01 * k)
+    report = core.diagnostics(0.2)
+    values = dict(report.values)
+    assert report.level != Level.ERROR, report.message
+    assert values['light load'] == 'true'
+    assert values['contact margin [%]'] == 'n/a'
+    for key, value in values.items():
+        if 'margin' in key:
+            assert value not in ('inf', '-inf', 'nan'), (key, value)
+    margin = values['governing margin [-]']
+    assert margin == 'n/a' or float(margin) > 1e-3, (values['governing criterion'], margin)

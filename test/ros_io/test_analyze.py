@@ -356,8 +356,8 @@ def test_analyze_from_an_activated_venv_without_the_ament_prefix(ros_io, tmp_pat
 
 
 @pytest.mark.unit
-def test_the_default_output_is_a_folder_per_bag_below_analysis(ros_io, tmp_path, monkeypatch,
-                                                              surface_path, capsys):
+def test_the_default_output_is_a_folder_per_bag_below_analysis(
+        ros_io, tmp_path, monkeypatch, surface_path, capsys):
     monkeypatch.chdir(tmp_path)
     bag = _bag(ros_io, 'runup')
     assert analyze_cli.main([bag, '--surface', surface_path]) == 0
