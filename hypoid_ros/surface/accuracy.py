@@ -56,8 +56,8 @@ def direct(analysis, speeds, torques):
     """
     K_v, cycle extremes and F_sep (N) from the dynamics core at each (speed, torque) point.
 
-    K_v is referenced to max(F_bar, F_sep), F_sep the static force at the separation
-    torque of that speed (theory 12.4), as the surface does.
+    K_v is referenced to F_bar, as the surface does (theory 12.4); F_sep is the static force
+    at the separation torque of that speed.
     """
     speeds = np.asarray(speeds, dtype=float)
     torques = np.asarray(torques, dtype=float)
@@ -75,9 +75,8 @@ def direct(analysis, speeds, torques):
                                     static)
         per_torque = float(analysis.static_force(1.0))
         f_sep[mask] = per_torque * nln.separation_torque(harmonics, per_torque)
-        reference = np.maximum(static, f_sep[mask])
         with np.errstate(divide='ignore', invalid='ignore'):
-            kv[mask] = extrema.max_abs / reference
+            kv[mask] = extrema.max_abs / static
         f_min[mask] = extrema.minimum
         f_max[mask] = extrema.peak
     return kv, f_max, f_min, f_sep

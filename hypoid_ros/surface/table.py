@@ -20,8 +20,9 @@ smallest total mesh force over one mesh cycle, linear and (where the linear solu
 separates) nonlinear, a validity code per node and the separation torque per speed
 (section 12.4). Above the separation torque a query interpolates the linear extremes
 bilinearly; below it the nonlinear ones when all four corner nodes hold a result, and
-otherwise it is undefined (K_v NaN). The rest is exact: K_v = max(F_max, -F_min) /
-max(F_bar, F_sep), contact loss and light load below the separation torque. A torque beyond
+otherwise it is undefined (K_v NaN). The rest is exact: K_v = max(F_max, -F_min) / F_bar
+(never below 1: the cycle maximum is at least the cycle mean, F_bar), contact loss and
+light load below the separation torque. A torque beyond
 the range (speed inside it) gives the bound of section 12.5 from the edge column and the
 stored stiffness factors, status ``beyond_range_bound``. The scalar query
 is pure Python (a few microseconds); the array query is the same arithmetic in numpy, so the
@@ -282,13 +283,11 @@ class Surface:
         peak = f_max if f_max >= -f_min else -f_min
         # Bounds come from the linear model; where the teeth separate the nominal stands.
         bound = peak if kind == VALID_NONLINEAR else _bilinear_scalar(peak_p95, i, j, ws, wt)
-        floor = per_torque * separation_torque
-        reference = static if static >= floor else floor
-        if kind == VALID_UNDEFINED or reference <= 0.0:
+        if kind == VALID_UNDEFINED or static <= 0.0:
             kind, kv, kv_p95 = VALID_UNDEFINED, math.nan, math.nan
         else:
-            kv = peak / reference
-            kv_p95 = bound / reference
+            kv = peak / static
+            kv_p95 = bound / static
         nonlinear = kind == VALID_NONLINEAR
         return SurfaceSample(
             status=STATUS_OK, kv=kv, peak_force_n=peak, min_force_n=f_min,
@@ -369,17 +368,15 @@ class Surface:
                 f_min[nl] = _bilinear(table.nonlinear_force_min_n, *nl_at)
             static = table.static_force_per_torque * tt
             peak = np.where(f_max >= -f_min, f_max, -f_min)
-            floor = table.static_force_per_torque * t_sep
-            reference = np.where(static >= floor, static, floor)
-            k = np.where(reference <= 0.0, VALID_UNDEFINED, k).astype(np.int8)
+            k = np.where(static <= 0.0, VALID_UNDEFINED, k).astype(np.int8)
             with np.errstate(divide='ignore', invalid='ignore'):
-                out['kv'][idx] = np.where(k == VALID_UNDEFINED, np.nan, peak / reference)
+                out['kv'][idx] = np.where(k == VALID_UNDEFINED, np.nan, peak / static)
             if bounds:
                 bound = _bilinear(table.peak_abs_bounds_n[P95], i, j, ws, wt)
                 bound[nl] = peak[nl]
                 with np.errstate(divide='ignore', invalid='ignore'):
                     out['kv_p95'][idx] = np.where(k == VALID_UNDEFINED, np.nan,
-                                                  bound / reference)
+                                                  bound / static)
                 out['peak_p95'][idx] = bound
             out['peak'][idx] = peak
             out['fmin'][idx] = f_min

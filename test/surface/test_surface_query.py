@@ -93,8 +93,7 @@ def test_p95_at_the_nodes_and_where_the_teeth_separate(example_surface):
         if i % 97 or j == len(torques) - 1 or i == len(speeds) - 1:
             continue
         sample = example_surface.query(speeds[i], torques[j])
-        if sample.validity != 'linear' or sample.static_force_n < table.static_force_per_torque \
-                * table.separation_torque_n_m[i]:
+        if sample.validity != 'linear':
             continue
         assert sample.kv_p95 == pytest.approx(kv_p95[i, j], rel=1e-12)
         assert sample.peak_force_p95_n == table.peak_abs_bounds_n[2, i, j]
@@ -180,9 +179,9 @@ def test_light_load_is_below_the_separation_torque_of_that_speed(example_surface
     assert below.light_load and below.contact_loss
     assert below.validity in (VALIDITY_NONLINEAR, VALIDITY_UNDEFINED)
     if below.validity == VALIDITY_NONLINEAR:
-        # Referenced to the static force at the separation torque, not to F_bar.
-        reference = table.static_force_per_torque * t_sep
-        assert below.kv == pytest.approx(below.peak_force_n / reference, rel=1e-9)
+        # Referenced to F_bar as everywhere: the peak over the static force of the query.
+        assert below.kv == pytest.approx(below.peak_force_n / below.static_force_n, rel=1e-12)
+        assert below.kv >= 1.0
     # Far from resonance (1000 rpm) the teeth separate only at a small fraction of that
     # torque; twice the local separation torque is linear-valid.
     slow_speed = 1000.0 * math.pi / 30.0
@@ -237,3 +236,43 @@ def test_critical_speeds_carry_band_peaks(example_surface):
         assert 1 <= c.harmonic <= 10 and c.kv_peak >= 1.0 and c.mode_label
         s = example_surface.query(c.speed_rad_s, 100.0)
         assert s.kv <= c.kv_peak + 1e-9
+
+
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_kv_never_below_the_static_ratio_where_the_teeth_separate(example_surface, flank):
+    """
+    K_v = max |F| / F_bar >= 1 below the separation torque (theory 12.4, point 4).
+
+    The cycle maximum is at least the cycle mean, and the mean mesh force of a periodic
+    solution is F_bar exactly (theory 13.2); bilinear interpolation keeps F_max >= F_bar
+    because F_bar is linear in torque. The former reference max(F_bar, g T_sep) gave 0.959
+    at 8098 rpm, -7.9 N*m.
+    """
+    table = example_surface.tables[flank]
+    speeds = example_surface.speeds_rad_s
+    rng = np.random.default_rng(20261223)
+    speed = rng.uniform(0.0, speeds[-1], 4000)
+    t_sep = np.interp(speed, speeds, table.separation_torque_n_m)
+    torque = rng.uniform(0.0, 1.0, speed.size) * t_sep
+    if flank == 'coast':
+        torque = -torque
+    result = example_surface.query_arrays(speed, torque)
+    nonlinear = result.validity == VALIDITY_NAMES.index('nonlinear')
+    assert nonlinear.sum() > 50
+    assert result.contact_loss[nonlinear].all()
+    kv = result.kv[nonlinear]
+    assert (kv >= 1.0 - 1e-12).all()
+    np.testing.assert_allclose(kv, result.peak_force_n[nonlinear]
+                               / result.static_force_n[nonlinear], rtol=1e-12)
+    np.testing.assert_array_equal(result.kv_p95[nonlinear], kv)
+    for k in np.flatnonzero(nonlinear)[:40]:
+        sample = example_surface.query(speed[k], torque[k])
+        assert sample.kv == pytest.approx(result.kv[k], rel=1e-12)
+
+
+def test_kv_of_the_former_case_below_one(example_surface):
+    """8098 rpm, -7.9 N*m (coast, teeth apart): K_v is the peak over F_bar, above 1."""
+    sample = example_surface.query(8098.0 * math.pi / 30.0, -7.9)
+    assert sample.contact_loss and sample.validity == VALIDITY_NONLINEAR
+    assert sample.kv == pytest.approx(sample.peak_force_n / sample.static_force_n, rel=1e-12)
+    assert sample.kv > 1.0
