@@ -19,7 +19,8 @@ For each flank the surface holds, on a (speed, torque magnitude) grid, the large
 smallest total mesh force over one mesh cycle, linear and (where the linear solution
 separates) nonlinear, a validity code per node and the separation torque per speed
 (section 12.4). Above the separation torque a query interpolates the linear extremes
-bilinearly; below it the nonlinear ones when all four corner nodes hold a result, and
+bilinearly; below it the nonlinear ones, with the separation boundary as a torque node
+(:mod:`hypoid_ros.surface.separating`), when the separating nodes used hold a result, and
 otherwise it is undefined (K_v NaN). The rest is exact: K_v = max(F_max, -F_min) / F_bar
 (never below 1: the cycle maximum is at least the cycle mean, F_bar), contact loss and
 light load below the separation torque. A torque beyond
@@ -41,6 +42,7 @@ from hypoid_ros.surface.nonlinear_nodes import (
 from hypoid_ros.surface.sample import (
     CriticalSpeed, STATUS_BEYOND_RANGE, STATUS_INVALID, STATUS_OK, STATUS_OUT_OF_RANGE,
     SurfaceSample)
+from hypoid_ros.surface.separating import separating_values
 import numpy as np
 
 # Percentiles of the bound tables (theory 14) and the position of the P95 among them.
@@ -194,9 +196,7 @@ class Surface:
             self._flat[code] = (table.torques_n_m.tolist(), table.force_max_n.tolist(),
                                 table.force_min_n.tolist(), table.static_force_per_torque,
                                 table.separation_torque_n_m.tolist(), table.pinion_direction,
-                                table.nonlinear_force_max_n.tolist(),
-                                table.nonlinear_force_min_n.tolist(), table.validity.tolist(),
-                                table.separation_fraction.tolist(), table.impact.tolist(),
+                                table,
                                 table.stiffness_factor_max.tolist(),
                                 table.stiffness_factor_min.tolist(),
                                 table.peak_abs_bounds_n[P95].tolist())
@@ -236,8 +236,8 @@ class Surface:
         if not (math.isfinite(speed) and math.isfinite(torque)):
             return _empty(STATUS_INVALID, FLANK_NONE, None)
         code = _flank_code(speed, torque)
-        (torques, fmax, fmin, per_torque, t_sep, direction, nl_max, nl_min, validity,
-         apart, impact, factor_max, factor_min, peak_p95) = self._flat[code]
+        (torques, fmax, fmin, per_torque, t_sep, direction, table, factor_max, factor_min,
+         peak_p95) = self._flat[code]
         a = abs(speed)
         t = abs(torque)
         speeds = self._speeds
@@ -272,13 +272,17 @@ class Surface:
                 kv_p95=math.nan if separating else peak / static, peak_force_p95_n=peak)
         j = min(bisect_right(torques, t), len(torques) - 1) - 1
         wt = (t - torques[j]) / (torques[j + 1] - torques[j])
-        corners = (validity[i][j], validity[i][j + 1], validity[i + 1][j],
-                   validity[i + 1][j + 1])
-        kind = _kind(t < separation_torque, max(corners))
-        if kind == VALID_NONLINEAR:
-            fmax, fmin = nl_max, nl_min
+        kind, separated, hit = VALID_LINEAR, 0.0, 0
         f_max = _bilinear_scalar(fmax, i, j, ws, wt)
         f_min = _bilinear_scalar(fmin, i, j, ws, wt)
+        if t < separation_torque:
+            values = separating_values(table, i, j, ws, t)
+            if values[4]:
+                kind = VALID_UNDEFINED  # the linear forces stand, for information
+            else:
+                kind = VALID_NONLINEAR
+                f_max, f_min, separated, hit = (float(values[0]), float(values[1]),
+                                                float(values[2]), int(values[3]))
         static = per_torque * t
         peak = f_max if f_max >= -f_min else -f_min
         # Bounds come from the linear model; where the teeth separate the nominal stands.
@@ -297,9 +301,8 @@ class Surface:
             contact_loss=t < separation_torque,
             pinion_force_n=(peak * direction[0], peak * direction[1], peak * direction[2]),
             nearest_critical=nearest, validity=VALIDITY_NAMES[kind],
-            separation_fraction=(_bilinear_scalar(apart, i, j, ws, wt) if nonlinear else 0.0),
-            impact=max(impact[i][j], impact[i][j + 1], impact[i + 1][j],
-                       impact[i + 1][j + 1]) if nonlinear else 0,
+            separation_fraction=separated if nonlinear else 0.0,
+            impact=hit if nonlinear else 0,
             kv_p95=kv_p95, peak_force_p95_n=bound)
 
     def query_arrays(self, speeds_rad_s, torques_n_m, nearest=True, bounds=True):
@@ -355,17 +358,17 @@ class Surface:
             wt = (tt - torques[j]) / (torques[j + 1] - torques[j])
             sep = table.separation_torque_n_m
             t_sep = (1.0 - ws) * sep[i] + ws * sep[i + 1]
-            k = _kinds(tt < t_sep, _corner_max(table.validity, i, j))
-            nonlinear = k == VALID_NONLINEAR
-            # The nonlinear tables only where they apply (few points): the same arithmetic
-            # per point as interpolating them everywhere and choosing.
-            nl = np.flatnonzero(nonlinear)
-            nl_at = (i[nl], j[nl], ws[nl], wt[nl])
             f_max = _bilinear(table.force_max_n, i, j, ws, wt)
             f_min = _bilinear(table.force_min_n, i, j, ws, wt)
-            if nl.size:
-                f_max[nl] = _bilinear(table.nonlinear_force_max_n, *nl_at)
-                f_min[nl] = _bilinear(table.nonlinear_force_min_n, *nl_at)
+            # Below the separation torque (few points) the boundary-node interpolation.
+            below = np.flatnonzero(tt < t_sep)
+            k = np.full(idx.size, VALID_LINEAR, dtype=np.int8)
+            sep_max, sep_min, sep_apart, sep_impact, undefined = separating_values(
+                table, i[below], j[below], ws[below], tt[below])
+            k[below] = np.where(undefined, VALID_UNDEFINED, VALID_NONLINEAR)
+            nl = below[~undefined]
+            f_max[nl] = sep_max[~undefined]
+            f_min[nl] = sep_min[~undefined]
             static = table.static_force_per_torque * tt
             peak = np.where(f_max >= -f_min, f_max, -f_min)
             k = np.where(static <= 0.0, VALID_UNDEFINED, k).astype(np.int8)
@@ -381,8 +384,8 @@ class Surface:
             out['peak'][idx] = peak
             out['fmin'][idx] = f_min
             out['static'][idx] = static
-            out['apart'][idx[nl]] = _bilinear(table.separation_fraction, *nl_at)
-            impact[idx[nl]] = _corner_max(table.impact, nl_at[0], nl_at[1])
+            out['apart'][idx[nl]] = sep_apart[~undefined]
+            impact[idx[nl]] = sep_impact[~undefined]
             kind[idx] = k
             light[idx] = tt < t_sep
             loss[idx] = tt < t_sep
@@ -448,20 +451,6 @@ class Surface:
         loss[idx] = separating
 
 
-def _kind(separating, worst_corner):
-    """Return the validity of a query point: linear above T_sep, else from its corners."""
-    if not separating:
-        return VALID_LINEAR
-    return VALID_UNDEFINED if worst_corner == VALID_UNDEFINED else VALID_NONLINEAR
-
-
-def _kinds(separating, worst_corner):
-    """Array form of :func:`_kind`."""
-    return np.where(~separating, VALID_LINEAR,
-                    np.where(worst_corner == VALID_UNDEFINED, VALID_UNDEFINED,
-                             VALID_NONLINEAR)).astype(np.int8)
-
-
 def _bilinear_scalar(values, i, j, ws, wt):
     """Bilinear interpolation on nested lists (the scalar query's plain-Python path)."""
     lo, hi = values[i], values[i + 1]
@@ -480,12 +469,6 @@ def _corners(values, i, j):
     flat = np.ravel(values)
     at = i * width + j
     return flat.take(at), flat.take(at + width), flat.take(at + 1), flat.take(at + (width + 1))
-
-
-def _corner_max(values, i, j):
-    """Return the largest of the four corners of each cell (i, j)."""
-    lo_lo, hi_lo, lo_hi, hi_hi = _corners(values, i, j)
-    return np.maximum(np.maximum(lo_lo, lo_hi), np.maximum(hi_lo, hi_hi))
 
 
 def _bilinear(values, i, j, ws, wt):

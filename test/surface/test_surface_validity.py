@@ -103,3 +103,88 @@ def test_band_peaks_come_from_linear_valid_nodes_only(example_surface):
         excluded_matters |= with_invalid > c.kv_peak + 0.1
     # Separating nodes would have raised some band (the old 3.44 at 7876 rpm).
     assert excluded_matters
+
+
+def _direct_balance(analysis, flank):
+    model = analysis.model(flank)
+    return nl.HarmonicBalance(model, analysis.excitation,
+                              nl.mesh_law(model, analysis.config.backlash_m),
+                              response=analysis.response(flank))
+
+
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_the_separation_boundary_is_a_node(example_surface, flank):
+    """Just below T_sep at a speed node: the linear F_max there, F_min 0, no separation."""
+    table = example_surface.tables[flank]
+    speeds = example_surface.speeds_rad_s
+    sign = 1.0 if flank == 'drive' else -1.0
+    i = int(np.argmax(table.separation_torque_n_m))
+    t_sep = float(table.separation_torque_n_m[i])
+    linear = example_surface.query(speeds[i], sign * t_sep * (1.0 + 1e-12))
+    below = example_surface.query(speeds[i], sign * t_sep * (1.0 - 1e-9))
+    assert linear.validity == 'linear' and below.validity == 'nonlinear'
+    assert below.peak_force_n == pytest.approx(linear.peak_force_n, rel=1e-6)
+    assert abs(below.min_force_n) < 1e-6 * linear.peak_force_n
+    assert below.separation_fraction < 1e-6
+
+
+def test_between_nodes_the_sign_of_the_minimum_force_is_kept(example_surface, analysis):
+    """
+    8037 rpm, 20 N*m (drive): teeth apart 8.9 % of the cycle (direct harmonic balance).
+
+    Interpolating across the cell [15.625, 31.25] N*m mixed a nonlinear and a linear node:
+    F_max 1913.8 N (4.5 % low) and F_min +63 N (contact). With the boundary as a node the
+    minimum force is negative and F_max within 3 % of the direct solve (2004.2 N).
+    """
+    speed = 8037.0 * np.pi / 30.0
+    sample = example_surface.query(speed, 20.0)
+    direct = _direct_balance(analysis, 'drive').solve(speed, float(analysis.static_force(20.0)))
+    assert direct.converged and direct.separation_fraction > 0.05 and direct.force_min_n < 0.0
+    assert sample.validity == 'nonlinear' and sample.contact_loss
+    assert sample.min_force_n < 0.0
+    assert sample.peak_force_n == pytest.approx(direct.force_max_n, rel=0.03)
+    assert sample.separation_fraction == pytest.approx(direct.separation_fraction, abs=0.02)
+
+
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_separating_queries_against_direct_harmonic_balance(example_surface, analysis, flank):
+    """
+    Random defined points below T_sep near the main resonance against direct solves.
+
+    Measured (seed 7, 15 points per flank): mean |F_max error| 1.5 % (drive) and 3.6 %
+    (coast) against 3.1 % and 4.5 % of the former corner interpolation; worst 2.4 % (drive,
+    formerly 5.8 %) and 17 % (coast, formerly 25 %; 7510 rpm, 12.7 N*m, where the solution
+    bends between nodes 7.8 N*m apart: only more nodes fix that). Every F_min
+    is negative where the direct solution separates for more than 2 % of the cycle.
+    """
+    table = example_surface.tables[flank]
+    speeds, torques = example_surface.speeds_rad_s, table.torques_n_m
+    sign = 1.0 if flank == 'drive' else -1.0
+    balance = _direct_balance(analysis, flank)
+    rng = np.random.default_rng(7)
+    new, former = [], []
+    while len(new) < 15:
+        speed = rng.uniform(7000.0, 9000.0) * np.pi / 30.0
+        t_sep = float(np.interp(speed, speeds, table.separation_torque_n_m))
+        torque = t_sep - rng.uniform(0.0, min(8.0, t_sep))
+        sample = example_surface.query(speed, sign * torque)
+        if sample.validity != 'nonlinear':
+            continue
+        direct = balance.solve(speed, float(analysis.static_force(torque)))
+        if not direct.converged:
+            continue
+        i = int(np.searchsorted(speeds, speed)) - 1
+        j = int(np.searchsorted(torques, torque)) - 1
+        ws = (speed - speeds[i]) / (speeds[i + 1] - speeds[i])
+        wt = (torque - torques[j]) / (torques[j + 1] - torques[j])
+        corners = table.nonlinear_force_max_n[i:i + 2, j:j + 2]
+        corner = ((1 - ws) * ((1 - wt) * corners[0, 0] + wt * corners[0, 1])
+                  + ws * ((1 - wt) * corners[1, 0] + wt * corners[1, 1]))
+        new.append(abs(sample.peak_force_n / direct.force_max_n - 1.0))
+        former.append(abs(corner / direct.force_max_n - 1.0))
+        if direct.separation_fraction > 0.02:
+            assert sample.min_force_n < 0.0
+    mean_limit, worst_limit = (0.02, 0.03) if flank == 'drive' else (0.045, 0.2)
+    assert np.mean(new) < mean_limit
+    assert np.mean(new) < 0.85 * np.mean(former)
+    assert max(new) < worst_limit
