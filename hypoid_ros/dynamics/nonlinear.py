@@ -169,6 +169,12 @@ class HarmonicBalance:
         self._orders = orders
         self._theta = theta
         self._relative_stiffness = excitation.stiffness_at(theta)[0]
+        # Index tables of the local Jacobian from the Fourier coefficients (see _local).
+        rows = np.arange(h + 1)[:, None]
+        cols = orders[None, :]
+        self._sum_at = (rows + cols) % n
+        self._difference_at = (rows - cols) % n
+        self._fine = None
 
     def _operators(self, speed_rad_s, static_force):
         """Linear part L (real vector) and the real block operator of g(n w_m)."""
@@ -211,6 +217,41 @@ class HarmonicBalance:
         d_rate = self.model.mesh_force_damping - damping
         return remainder, d_delta, d_rate
 
+    def _multiplication(self, samples):
+        """
+        Return P diag(samples) B: the harmonics of ``samples * delta`` per unknown of x.
+
+        Exact for the sampled cycle (the discrete transform of ``samples``, indices modulo
+        the sample count), O(H^2) where the product of the sampled matrices is O(N H^2):
+        with c the transform, the product of ``samples`` with the mean has harmonics
+        2 c_n, with ``cos k theta`` the coefficients c_{n-k} + c_{n+k}, with
+        ``-sin k theta`` i (c_{n-k} - c_{n+k}) (mean: half of harmonic 0).
+        """
+        c = np.fft.fft(samples) / self.samples
+        plus, minus = c[self._sum_at], c[self._difference_at]
+        cos_column, sin_column = minus + plus, 1j * (minus - plus)
+        size = 2 * self.harmonics + 1
+        out = np.empty((size, size))
+        out[0, 0] = c[0].real
+        out[1::2, 0] = 2.0 * c[1:self.harmonics + 1].real
+        out[2::2, 0] = 2.0 * c[1:self.harmonics + 1].imag
+        out[0, 1::2] = 0.5 * cos_column[0].real
+        out[0, 2::2] = 0.5 * sin_column[0].real
+        out[1::2, 1::2] = cos_column[1:].real
+        out[2::2, 1::2] = cos_column[1:].imag
+        out[1::2, 2::2] = sin_column[1:].real
+        out[2::2, 2::2] = sin_column[1:].imag
+        return out
+
+    def _local(self, d_delta, d_rate_scaled):
+        """P [diag(d_delta) B + diag(d_rate_scaled) B']: the remainder's Jacobian (13.4)."""
+        local = self._multiplication(d_delta)
+        rate_part = self._multiplication(d_rate_scaled)
+        # B' = B D: d/d theta of cos k theta is k (-sin k theta), of -sin k theta -k cos.
+        local[:, 1::2] += self._orders * rate_part[:, 2::2]
+        local[:, 2::2] -= self._orders * rate_part[:, 1::2]
+        return local
+
     def solve(self, speed_rad_s, static_force, start=None, tol=1e-10, max_iterations=40):
         """
         Periodic solution at one pinion speed (rad/s) and static mesh force (N).
@@ -222,14 +263,18 @@ class HarmonicBalance:
         x = linear.copy() if start is None else np.array(start, dtype=float)
         scale = max(np.abs(linear).max(), 1e-30)
 
+        def residual(trial):
+            rem = self._remainder(trial, rate, static_force)[0]
+            return (trial - linear - operator @ (self._projection @ rem)) / scale
+
         def residual_and_jacobian(trial):
             rem, d_delta, d_rate = self._remainder(trial, rate, static_force)
             res = trial - linear - operator @ (self._projection @ rem)
-            local = d_delta[:, None] * self._basis + (rate * d_rate)[:, None] * self._slope
-            jacobian = np.eye(len(trial)) - operator @ (self._projection @ local)
+            jacobian = np.eye(len(trial)) - operator @ self._local(d_delta, rate * d_rate)
             return res / scale, jacobian / scale
 
-        x, residual, iterations = _newton(residual_and_jacobian, x, tol, max_iterations)
+        x, residual, iterations = _newton(residual_and_jacobian, x, tol, max_iterations,
+                                          residual)
         if residual >= tol:
             # Plain Newton can cycle between contact patterns of the sampled cycle; MINPACK's
             # trust-region (Powell hybrid) method with the same Jacobian is the fallback.
@@ -254,14 +299,18 @@ class HarmonicBalance:
 
     def _solution(self, speed_rad_s, static_force, x, converged, residual, iterations):
         """Evaluate the force on a 4x finer phase grid from the deflection harmonics."""
-        fine = 4 * self.samples
-        theta = 2.0 * math.pi * np.arange(fine) / fine
-        rotor = np.exp(1j * np.outer(theta, self._orders))
+        if self._fine is None:
+            # The same grid for every solution: built once.
+            fine = 4 * self.samples
+            theta = 2.0 * math.pi * np.arange(fine) / fine
+            self._fine = (theta, np.exp(1j * np.outer(theta, self._orders)),
+                          self.excitation.stiffness_at(theta)[0])
+        theta, rotor, relative = self._fine
+        fine = theta.size
         coeff = x[1::2] + 1j * x[2::2]
         rate = self.z_p * abs(speed_rad_s)
         delta = x[0] + (rotor @ coeff).real
         velocity = rate * (rotor @ (1j * self._orders * coeff)).real
-        relative = self.excitation.stiffness_at(theta)[0]
         force = self.law.force(delta, velocity, relative, static_force / self.law.stiffness)[0]
         apart = delta <= 0.0
         if (delta < -self.law.backlash).any():
@@ -286,8 +335,13 @@ class HarmonicBalance:
             converged=bool(converged), residual=float(residual), iterations=int(iterations))
 
 
-def _newton(function, x, tol, max_iterations):
-    """Newton's method with backtracking on max|residual|; returns (x, residual, steps)."""
+def _newton(function, x, tol, max_iterations, residual_only):
+    """
+    Newton's method with backtracking on max|residual|; returns (x, residual, steps).
+
+    ``function`` returns the residual and its Jacobian, ``residual_only`` the residual
+    (the trial steps of the backtracking need no Jacobian).
+    """
     residual = math.inf
     iterations = 0
     for iterations in range(1, max_iterations + 1):
@@ -302,11 +356,11 @@ def _newton(function, x, tol, max_iterations):
         # Accept the first step fraction that lowers the residual.
         for fraction in (1.0, 0.5, 0.25, 0.125, 0.0625):
             trial = x + fraction * step
-            if np.abs(function(trial)[0]).max() < residual:
+            if np.abs(residual_only(trial)).max() < residual:
                 break
         x = trial
     else:
-        residual = np.abs(function(x)[0]).max()
+        residual = np.abs(residual_only(x)).max()
     return x, residual, iterations
 
 

@@ -83,3 +83,29 @@ def test_sweeps_up_and_down_show_coexisting_solutions_and_a_jump():
 def test_sweep_direction_is_checked():
     with pytest.raises(ValueError, match='direction'):
         nl.sweep(None, [1.0], 1.0, 'sideways')
+
+
+@pytest.mark.parametrize('samples', [256, 385])
+def test_jacobian_from_the_transform_equals_the_sampled_product(samples):
+    """
+    P [diag(a) B + diag(b) B'] from the discrete transform of a and b (theory 13.3).
+
+    The Newton Jacobian is formed from the Fourier coefficients of the law's slopes in
+    O(H^2) instead of the product of the sampled matrices, O(N H^2); both are exact for the
+    sampled cycle, so they agree to round-off (also on the odd grid of the fallback).
+    """
+    from hypoid_ros.dynamics.analysis import GearPairAnalysis
+    from hypoid_ros.paths import share_path
+    analysis = GearPairAnalysis(share_path('config', 'gear_pair.yaml'), warn=False)
+    model = analysis.model('drive')
+    balance = nl.HarmonicBalance(model, analysis.excitation,
+                                 nl.mesh_law(model, analysis.config.backlash_m),
+                                 samples=samples, response=analysis.response('drive'))
+    rng = np.random.default_rng(13)
+    for _ in range(3):
+        a, b = rng.normal(size=samples), rng.normal(size=samples)
+        # A contact pattern: slopes that vanish over part of the cycle, as in the gap.
+        a[rng.uniform(size=samples) < 0.3] = 0.0
+        dense = balance._projection @ (a[:, None] * balance._basis + b[:, None] * balance._slope)
+        np.testing.assert_allclose(balance._local(a, b), dense, rtol=0.0,
+                                   atol=1e-12 * np.abs(dense).max())
