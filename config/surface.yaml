@@ -26,6 +26,13 @@ surface:
   # Critical speeds of modes with less than this share of strain energy in the mesh are not
   # listed (the mesh hardly excites them).
   min_mesh_energy_fraction: 0.01
+  # Separating regime (docs/theory.md section 12.4): below the largest separation torque a
+  # torque cell is split at its midpoint while the interpolated F_max or F_min there differs
+  # from the harmonic balance by more than max(fraction x F_max, force) at any speed node;
+  # cells narrower than the smallest step are not split.
+  separating_tolerance_fraction: 0.005
+  separating_tolerance_n: 22.0
+  separating_min_step_n_m: 1.0
   # K_v bounds P5/P50/P95 (docs/theory.md section 14): Latin-hypercube samples of the
   # assumed ranges (gear_pair.yaml, assumed.uncertainty), damping-ratio levels they are
   # solved at, and phase samples per cycle of each sample's extremes.

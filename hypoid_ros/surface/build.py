@@ -33,7 +33,7 @@ from hypoid_ros.dynamics import geometry as geo
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.response import cycle_extrema
 from hypoid_ros.dynamics.uncertainty import BoundsSolver
-from hypoid_ros.surface import beyond_range, nonlinear_nodes as nln
+from hypoid_ros.surface import beyond_range, nonlinear_nodes as nln, refine
 from hypoid_ros.surface.options import SurfaceOptions
 from hypoid_ros.surface.table import FLANKS, FlankTable, P95, Surface
 import numpy as np
@@ -106,20 +106,28 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
     chunks = [speeds[i:i + _CHUNK] for i in range(0, len(speeds), _CHUNK)]
     total = len(FLANKS) * len(chunks)
     done = 0
+    refined = {}
     for flank in FLANKS:
-        torques = np.linspace(0.0, options.torque_max_n_m(flank),
-                              options.torque_node_count(flank))
+        every = [analysis.harmonics(chunk, flank) for chunk in chunks]
+        t_sep = np.concatenate([nln.separation_torque(h, per_torque) for h in every])
+        balance = nln.balance_of(analysis, flank)
+        refinement = refine.refine_torques(
+            balance, per_torque, speeds, t_sep,
+            refine.boundary_force_max(every, t_sep, per_torque),
+            np.linspace(0.0, options.torque_max_n_m(flank), options.torque_node_count(flank)),
+            options.separating_tolerance_fraction, options.separating_tolerance_n,
+            options.separating_min_step_n_m)
+        refined[flank] = refinement
+        torques = refinement.torques_n_m
         static = per_torque * torques
-        f_max, f_min, t_sep, s_max, s_min, bounds = [], [], [], [], [], []
-        for chunk in chunks:
-            harmonics = analysis.harmonics(chunk, flank)
+        f_max, f_min, s_max, s_min, bounds = [], [], [], [], []
+        for chunk, harmonics in zip(chunks, every):
             extrema = cycle_extrema(harmonics.coefficients(static), static[None, :],
                                     n_phase=options.phase_samples)
             f_max.append(extrema.peak)
             f_min.append(extrema.minimum)
             bounds.append(solver.bounds(flank, chunk, static, harmonics, extrema.peak,
                                         extrema.minimum))
-            t_sep.append(nln.separation_torque(harmonics, per_torque))
             factors = beyond_range.stiffness_factors(harmonics, options.phase_samples)
             s_max.append(factors[0])
             s_min.append(factors[1])
@@ -127,13 +135,14 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
             if progress:
                 progress(done, total)
         f_max, f_min = np.concatenate(f_max), np.concatenate(f_min)
-        nodes = nln.nonlinear_nodes(analysis, flank, speeds, torques, f_max, f_min)
+        nodes = nln.nonlinear_nodes(analysis, flank, speeds, torques, f_max, f_min,
+                                    solved=refinement.solved)
         tables[flank] = FlankTable(
             torques_n_m=torques, force_max_n=f_max, force_min_n=f_min,
             static_force_per_torque=per_torque, floor_force_n=floor, pinion_direction=direction,
             nonlinear_force_max_n=nodes.force_max_n, nonlinear_force_min_n=nodes.force_min_n,
             validity=nodes.validity, separation_fraction=nodes.separation_fraction,
-            impact=nodes.impact, separation_torque_n_m=np.concatenate(t_sep),
+            impact=nodes.impact, separation_torque_n_m=t_sep,
             stiffness_factor_max=np.concatenate(s_max),
             stiffness_factor_min=np.concatenate(s_min),
             force_max_bounds_n=np.concatenate([b.force_max_n for b in bounds], axis=1),
@@ -148,6 +157,12 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
         'damping_model': analysis.damping_model,
         'bound_samples': solver.design.count,
         'bound_damping_cases': len(list(solver.design.cases())),
+        # The achieved interpolation error of the separating regime (theory 12.4).
+        'separating_error': {flank: {
+            'worst_over_tolerance': r.error_ratio, 'worst_n': r.error_n,
+            'midpoint_checks': r.checks, 'unchecked_cells': r.unchecked,
+            'torque_nodes': int(r.torques_n_m.size)}
+            for flank, r in refined.items()},
     })
     return Surface(speeds, tables, analysis.pinion_teeth, items, zeta, info)
 

@@ -98,6 +98,14 @@ def summary(surface):
         counts = [int((table.validity == code).sum()) for code in range(len(VALIDITY_NAMES))]
         lines.append('  nodes: ' + ', '.join('{} {}'.format(n, name)
                                              for n, name in zip(counts, VALIDITY_NAMES)))
+        achieved = surface.metadata.get('separating_error', {}).get(flank)
+        if achieved:
+            lines.append('  separating regime: {} torque nodes, worst midpoint error {:.2f} of '
+                         'the tolerance ({:.1f} N) over {} checks, {} cells at the smallest '
+                         'step'.format(achieved['torque_nodes'],
+                                       achieved['worst_over_tolerance'], achieved['worst_n'],
+                                       achieved['midpoint_checks'],
+                                       achieved['unchecked_cells']))
     lines.append('critical speeds (both flanks; band +/- zeta of the mode):')
     for c in surface.critical_speeds:
         zeta = surface.zeta if c.damping_ratio is None else c.damping_ratio

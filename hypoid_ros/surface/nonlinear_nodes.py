@@ -74,20 +74,57 @@ def _runs(mask):
     return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)))
 
 
-def nonlinear_nodes(analysis, flank, speeds, torques, force_max, force_min):
+def balance_of(analysis, flank):
+    """Return the harmonic balance of ``flank``'s mesh with backlash (theory 13)."""
+    model = analysis.model(flank)
+    law = nl.mesh_law(model, analysis.config.backlash_m)
+    return nl.HarmonicBalance(model, analysis.excitation, law,
+                              response=analysis.response(flank))
+
+
+def solve_runs(balance, speeds, mask, static):
+    """
+    Nonlinear F_max, F_min, separation fraction, impact per speed where ``mask`` holds.
+
+    Each run of masked speeds is swept up and down (both ends start from the linear
+    solution, which is near contact there); where two solutions coexist the node keeps the
+    larger peak (and the lower minimum), a conservative envelope. NaN forces (and
+    separation) where no sweep converged or the mask is off; last, the mask itself.
+    """
+    f_max = np.full(len(speeds), np.nan)
+    f_min = np.full(len(speeds), np.nan)
+    separation = np.full(len(speeds), np.nan)
+    impact = np.zeros(len(speeds), dtype=np.int8)
+    for start, stop in _runs(mask):
+        run = speeds[start:stop]
+        up = nl.sweep(balance, run, static, 'up')
+        down = nl.sweep(balance, run, static, 'down')
+        for k, (a, b) in enumerate(zip(up, down)):
+            good = [s for s in (a, b) if s.converged]
+            if not good:
+                continue
+            i = start + k
+            peak = max(good, key=lambda s: s.force_max_n)
+            f_max[i] = peak.force_max_n
+            f_min[i] = min(s.force_min_n for s in good)
+            separation[i] = peak.separation_fraction
+            impact[i] = max(s.impact for s in good)
+    return f_max, f_min, separation, impact, np.asarray(mask, dtype=bool)
+
+
+def nonlinear_nodes(analysis, flank, speeds, torques, force_max, force_min, solved=None):
     """
     Solve the nodes where the linear solution separates (theory 12.4).
 
     :param analysis: the :class:`~hypoid_ros.dynamics.analysis.GearPairAnalysis`.
     :param speeds: speed nodes (rad/s); ``torques``: torque nodes (N m), first 0.
     :param force_max: linear F_max [speed, torque] (N); ``force_min`` linear F_min.
+    :param solved: {torque: solve_runs result} already solved (the torque refinement).
     :returns: :class:`NodeResults`; linear values are kept where the node is linear-valid
         or undefined.
     """
-    model = analysis.model(flank)
-    law = nl.mesh_law(model, analysis.config.backlash_m)
-    balance = nl.HarmonicBalance(model, analysis.excitation, law,
-                                 response=analysis.response(flank))
+    balance = balance_of(analysis, flank)
+    solved = solved or {}
     f_max = np.array(force_max, dtype=float)
     f_min = np.array(force_min, dtype=float)
     validity = np.where(f_min < 0.0, VALID_UNDEFINED, VALID_LINEAR).astype(np.int8)
@@ -97,23 +134,19 @@ def nonlinear_nodes(analysis, flank, speeds, torques, force_max, force_min):
         if torque <= 0.0:
             continue  # no static load: rattle in the backlash, left undefined
         static = float(analysis.static_force(torque))
-        for start, stop in _runs(f_min[:, j] < 0.0):
-            # Continue up and down through the run (both ends start from the linear
-            # solution, which is near contact there); where two solutions coexist the
-            # node keeps the larger peak (and the lower minimum), a conservative envelope.
-            run = speeds[start:stop]
-            up = nl.sweep(balance, run, static, 'up')
-            down = nl.sweep(balance, run, static, 'down')
-            for k, (a, b) in enumerate(zip(up, down)):
-                good = [s for s in (a, b) if s.converged]
-                if not good:
-                    continue
-                i = start + k
-                peak = max(good, key=lambda s: s.force_max_n)
-                f_max[i, j] = peak.force_max_n
-                f_min[i, j] = min(s.force_min_n for s in good)
-                separation[i, j] = peak.separation_fraction
-                impact[i, j] = max(s.impact for s in good)
-                validity[i, j] = VALID_NONLINEAR
+        separating = f_min[:, j] < 0.0
+        known = solved.get(float(torque))
+        if known is None:
+            known = solve_runs(balance, speeds, separating, static)
+        elif (separating & ~known[4]).any():
+            # Nodes the refinement did not take as separating (round-off at T_sep).
+            extra = solve_runs(balance, speeds, separating & ~known[4], static)
+            known = tuple(np.where(extra[4], e, k) for e, k in zip(extra, known))
+        done = separating & np.isfinite(known[0])
+        f_max[done, j] = known[0][done]
+        f_min[done, j] = known[1][done]
+        separation[done, j] = known[2][done]
+        impact[done, j] = known[3][done]
+        validity[done, j] = VALID_NONLINEAR
     return NodeResults(force_max_n=f_max, force_min_n=f_min, validity=validity,
                        separation_fraction=separation, impact=impact)

@@ -61,6 +61,13 @@ class SurfaceOptions:
     # K_v bounds (docs/theory.md section 14): samples of the assumed ranges (a Latin
     # hypercube), levels of the damping ratio they are solved at (the middles of equal
     # strata), and phase samples of each sample's cycle extremes.
+    # Separating regime (docs/theory.md section 12.4): below the largest separation torque
+    # a torque cell is split at its midpoint while the interpolated F_max or F_min there
+    # differs from the harmonic balance by more than max(fraction x F_max, force) at any
+    # speed node; no cell narrower than the smallest step is split.
+    separating_tolerance_fraction: float = 0.005
+    separating_tolerance_n: float = 22.0
+    separating_min_step_n_m: float = 1.0
     uncertainty_samples: int = 64
     damping_levels: int = 8
     bound_phase_samples: int = 32
@@ -94,6 +101,9 @@ _LIMITS = {
     'coast_torque_nodes': (0, 1001),
     'phase_samples': (32, 8192),
     'min_mesh_energy_fraction': (0.0, 1.0),
+    'separating_tolerance_fraction': (1.0e-4, 1.0),
+    'separating_tolerance_n': (0.0, 1.0e5),
+    'separating_min_step_n_m': (1.0e-3, 1.0e3),
     'uncertainty_samples': (8, 4096),
     'damping_levels': (1, 64),
     'bound_phase_samples': (16, 1024),

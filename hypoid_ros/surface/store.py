@@ -42,7 +42,7 @@ from hypoid_ros.surface.table import critical_speed_items, FLANKS, FlankTable, S
 import numpy as np
 
 FORMAT_NAME = 'hypoid_ros.surface'
-FORMAT_VERSION = 4
+FORMAT_VERSION = 5
 # Per flank: node arrays [speed, torque]; per speed the separation torque and the
 # stiffness factors of the bound beyond the torque range (theory 12.5); the bounds
 # [percentile, speed, torque] with their separating share [speed, torque] (theory 14).

@@ -15,6 +15,7 @@
 """Surface files: round trip, integrity, input hash, load-or-build, bad files."""
 
 import dataclasses
+import json
 import os
 from pathlib import Path
 import subprocess
@@ -128,8 +129,11 @@ def test_load_or_build(saved, tmp_path):
         store.load_or_build(PAIR, target, False, other)
     rebuilt = store.load_or_build(PAIR, target, True, other)
     assert rebuilt.metadata['origin'] == 'built'
-    assert len(rebuilt.tables['drive'].torques_n_m) == 5
-    assert len(rebuilt.tables['coast'].torques_n_m) == 5
+    # Five uniform nodes, and those the separating regime adds below T_sep (theory 12.4).
+    for flank, table in rebuilt.tables.items():
+        base = np.linspace(0.0, other.torque_max_n_m(flank), 5)
+        assert np.isin(base, table.torques_n_m).all()
+        assert (np.setdiff1d(table.torques_n_m, base) < table.separation_torque_n_m.max()).all()
 
 
 @pytest.mark.unit
@@ -266,3 +270,26 @@ def test_input_hash_follows_build_code_and_model_version_not_prose(monkeypatch):
     monkeypatch.undo()
     monkeypatch.setattr(store, 'MODEL_VERSION', store.MODEL_VERSION + 1)
     assert store.input_hash(config, SurfaceOptions()) != current
+
+
+@pytest.mark.unit
+def test_a_file_of_the_former_format_is_refused_in_one_line_and_rebuilt(tmp_path):
+    options = coarse_options()
+    target = tmp_path / 'built.npz'
+    store.load_or_build(PAIR, target, True, options)
+    with np.load(target) as data:
+        arrays = {name: data[name] for name in data.files}
+    header = json.loads(str(arrays['header']))
+    header['format_version'] = store.FORMAT_VERSION - 1
+    arrays['header'] = np.array(json.dumps(header, sort_keys=True))
+    np.savez_compressed(target, **arrays)
+    with pytest.raises(store.StaleSurfaceError) as refused:
+        store.load_surface(target)
+    message = str(refused.value)
+    assert '\n' not in message
+    assert 'format version {}; this version reads {}'.format(
+        store.FORMAT_VERSION - 1, store.FORMAT_VERSION) in message
+    logs = []
+    rebuilt = store.load_or_build(PAIR, target, True, options, log=logs.append)
+    assert rebuilt.metadata['origin'] == 'built'
+    assert set(store.load_surface(target).tables) == {'drive', 'coast'}

@@ -112,6 +112,22 @@ def _direct_balance(analysis, flank):
                               response=analysis.response(flank))
 
 
+def _upper_branch(balance, speed, static):
+    """
+    The direct harmonic balance on the upper (larger force) branch, as the nodes keep it.
+
+    From the linear start and at the end of sweeps up and down over +/- 3 % of speed (the
+    sweep down stays on the separating branch where two solutions coexist, theory 13.4):
+    the converged solution with the largest F_max.
+    """
+    span = speed * np.linspace(0.97, 1.03, 13)
+    near = [balance.solve(speed, static)]
+    near.append(nl.sweep(balance, span[span <= speed].tolist() + [speed], static, 'up')[-1])
+    near.append(nl.sweep(balance, [speed] + span[span >= speed].tolist(), static, 'down')[0])
+    good = [s for s in near if s.converged]
+    return max(good, key=lambda s: s.force_max_n) if good else near[0]
+
+
 @pytest.mark.parametrize('flank', ['drive', 'coast'])
 def test_the_separation_boundary_is_a_node(example_surface, flank):
     """Just below T_sep at a speed node: the linear F_max there, F_min 0, no separation."""
@@ -151,40 +167,85 @@ def test_separating_queries_against_direct_harmonic_balance(example_surface, ana
     """
     Random defined points below T_sep near the main resonance against direct solves.
 
-    Measured (seed 7, 15 points per flank): mean |F_max error| 1.5 % (drive) and 3.6 %
-    (coast) against 3.1 % and 4.5 % of the former corner interpolation; worst 2.4 % (drive,
-    formerly 5.8 %) and 17 % (coast, formerly 25 %; 7510 rpm, 12.7 N*m, where the solution
-    bends between nodes 7.8 N*m apart: only more nodes fix that). Every F_min
-    is negative where the direct solution separates for more than 2 % of the cycle.
+    On the upper branch (_upper_branch), as the nodes keep it. Measured (seed 7, 15 points
+    per flank): |F_max error| median 0.12 % (drive) and 0.14 % (coast), worst 0.92 %
+    (drive) and 21 % (coast, one point whose cell spans a fold of the branch); with the
+    uniform torque nodes of the former surface the mean was 3.1 % and 4.5 %, and the
+    interpolation across the separation boundary without the boundary node worse still.
     """
     table = example_surface.tables[flank]
-    speeds, torques = example_surface.speeds_rad_s, table.torques_n_m
+    speeds = example_surface.speeds_rad_s
     sign = 1.0 if flank == 'drive' else -1.0
-    balance = _direct_balance(analysis, flank)
+    balance = nln.balance_of(analysis, flank)
     rng = np.random.default_rng(7)
-    new, former = [], []
-    while len(new) < 15:
+    errors = []
+    while len(errors) < 15:
         speed = rng.uniform(7000.0, 9000.0) * np.pi / 30.0
         t_sep = float(np.interp(speed, speeds, table.separation_torque_n_m))
         torque = t_sep - rng.uniform(0.0, min(8.0, t_sep))
         sample = example_surface.query(speed, sign * torque)
         if sample.validity != 'nonlinear':
             continue
-        direct = balance.solve(speed, float(analysis.static_force(torque)))
+        direct = _upper_branch(balance, speed, float(analysis.static_force(torque)))
         if not direct.converged:
             continue
-        i = int(np.searchsorted(speeds, speed)) - 1
-        j = int(np.searchsorted(torques, torque)) - 1
-        ws = (speed - speeds[i]) / (speeds[i + 1] - speeds[i])
-        wt = (torque - torques[j]) / (torques[j + 1] - torques[j])
-        corners = table.nonlinear_force_max_n[i:i + 2, j:j + 2]
-        corner = ((1 - ws) * ((1 - wt) * corners[0, 0] + wt * corners[0, 1])
-                  + ws * ((1 - wt) * corners[1, 0] + wt * corners[1, 1]))
-        new.append(abs(sample.peak_force_n / direct.force_max_n - 1.0))
-        former.append(abs(corner / direct.force_max_n - 1.0))
+        errors.append(abs(sample.peak_force_n / direct.force_max_n - 1.0))
         if direct.separation_fraction > 0.02:
             assert sample.min_force_n < 0.0
-    mean_limit, worst_limit = (0.02, 0.03) if flank == 'drive' else (0.045, 0.2)
-    assert np.mean(new) < mean_limit
-    assert np.mean(new) < 0.85 * np.mean(former)
-    assert max(new) < worst_limit
+    assert np.median(errors) < 0.003
+    assert max(errors) < (0.012 if flank == 'drive' else 0.25)
+
+
+def test_torque_nodes_are_refined_in_the_separating_regime(example_surface, surface_options):
+    """Nodes added below the largest separation torque only; the achieved error stored."""
+    for flank, table in example_surface.tables.items():
+        base = np.linspace(0.0, surface_options.torque_max_n_m(flank),
+                           surface_options.torque_node_count(flank))
+        added = np.setdiff1d(table.torques_n_m, base)
+        assert np.isin(base, table.torques_n_m).all()
+        assert added.size > 0
+        assert added.max() < table.separation_torque_n_m.max()
+        achieved = example_surface.metadata['separating_error'][flank]
+        assert achieved['torque_nodes'] == table.torques_n_m.size
+        assert 0.0 < achieved['worst_over_tolerance'] <= 1.0
+
+
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_refined_separating_regime_against_direct_harmonic_balance(
+        example_surface, analysis, surface_options, flank):
+    """
+    Random points anywhere in the separating regime (speed 200-10,000 rpm, torque uniform
+    in [0, T_sep]) against a direct harmonic balance from the linear start.
+
+    On the upper branch (_upper_branch). Measured with the bundled surface (seed 7, 16
+    points per flank): the sign of F_min agrees at every defined point, F_max and F_min
+    within the tolerance max(0.5 %, 22 N) at 13/16 (drive) and 14/16 (coast); 13 of 29
+    (drive) and 14 of 30 (coast) points drawn are undefined (below the first node,
+    1.95 N*m, or where the harmonic balance does not converge).
+    """
+    table = example_surface.tables[flank]
+    speeds = example_surface.speeds_rad_s
+    sign = 1.0 if flank == 'drive' else -1.0
+    balance = nln.balance_of(analysis, flank)
+    fraction = surface_options.separating_tolerance_fraction
+    force = surface_options.separating_tolerance_n
+    rng = np.random.default_rng(7)
+    within, checked, tried = 0, 0, 0
+    while checked < 16:
+        speed = rng.uniform(200.0, 10000.0) * np.pi / 30.0
+        t_sep = float(np.interp(speed, speeds, table.separation_torque_n_m))
+        torque = t_sep * rng.uniform(0.0, 1.0)
+        sample = example_surface.query(speed, sign * torque)
+        tried += 1
+        if sample.validity != 'nonlinear':
+            continue
+        direct = _upper_branch(balance, speed, float(analysis.static_force(torque)))
+        if not direct.converged:
+            continue
+        checked += 1
+        assert (sample.min_force_n < 0.0) == (direct.force_min_n < 0.0)
+        error = max(abs(sample.peak_force_n - direct.force_max_n),
+                    abs(sample.min_force_n - direct.force_min_n))
+        within += error <= max(fraction * direct.force_max_n, force)
+    assert within >= 12
+    assert checked >= 0.5 * tried
