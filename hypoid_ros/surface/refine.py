@@ -61,7 +61,7 @@ def boundary_force_max(harmonics_chunks, separation_torque, per_torque):
 
 
 def _predicted(t, low, high, lo_t, hi_t, t_sep, boundary_max):
-    """The query's row interpolation at speed nodes (surface/separating.py)."""
+    """Return the query's row interpolation at speed nodes (surface/separating.py)."""
     node_above = hi_t < t_sep
     top = np.where(node_above, hi_t, t_sep)
     hi_max = np.where(node_above, high[0], boundary_max)

@@ -38,7 +38,7 @@ def _lerp(lo, hi, w):
 
 
 def _row(table, row, j, t):
-    """Forces, separated part, impact code and undefined flag of one speed row at ``t``."""
+    """Return forces, separated part, impact, undefined flag of one speed row at ``t``."""
     torques = table.torques_n_m
     lo_t, hi_t = torques[j], torques[j + 1]
     width = hi_t - lo_t

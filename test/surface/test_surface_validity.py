@@ -114,7 +114,7 @@ def _direct_balance(analysis, flank):
 
 def _upper_branch(balance, speed, static):
     """
-    The direct harmonic balance on the upper (larger force) branch, as the nodes keep it.
+    Return the direct harmonic balance on the upper (larger force) branch, as nodes keep it.
 
     From the linear start and at the end of sweeps up and down over +/- 3 % of speed (the
     sweep down stays on the separating branch where two solutions coexist, theory 13.4):
@@ -214,8 +214,9 @@ def test_torque_nodes_are_refined_in_the_separating_regime(example_surface, surf
 def test_refined_separating_regime_against_direct_harmonic_balance(
         example_surface, analysis, surface_options, flank):
     """
-    Random points anywhere in the separating regime (speed 200-10,000 rpm, torque uniform
-    in [0, T_sep]) against a direct harmonic balance from the linear start.
+    Random points anywhere in the separating regime against a direct harmonic balance.
+
+    Speed 200-10,000 rpm, torque uniform in [0, T_sep].
 
     On the upper branch (_upper_branch). Measured with the bundled surface (seed 7, 16
     points per flank): the sign of F_min agrees at every defined point, F_max and F_min
