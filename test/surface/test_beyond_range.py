@@ -135,11 +135,19 @@ def test_default_range_covers_the_rated_torque_on_both_flanks():
 
 
 def test_the_former_torque_nodes_stay_nodes(example_surface):
-    """0..500 N*m every 15.625 (drive) and 0..250 every 7.8125 (coast) are still nodes."""
+    """
+    0..500 N*m every 15.625 (drive) and 0..250 every 7.8125 (coast) are still nodes.
+
+    The separating regime adds nodes between them (theory 12.4), below the separation
+    torque only.
+    """
     for flank, top, count in (('drive', 500.0, 33), ('coast', 250.0, 33)):
-        torques = example_surface.tables[flank].torques_n_m
+        table = example_surface.tables[flank]
+        torques = table.torques_n_m
         former = np.linspace(0.0, top, count)
-        assert np.array_equal(torques[:count], former), flank
+        assert np.isin(former, torques).all(), flank
+        added = np.setdiff1d(torques[torques <= top], former)
+        assert (added < table.separation_torque_n_m.max()).all(), flank
 
 
 def _narrow(surface, flank, nodes):
