@@ -116,7 +116,7 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
             refine.boundary_force_max(every, t_sep, per_torque),
             np.linspace(0.0, options.torque_max_n_m(flank), options.torque_node_count(flank)),
             options.separating_tolerance_fraction, options.separating_tolerance_n,
-            options.separating_min_step_n_m)
+            options.separating_min_step_n_m, options.separating_max_depth)
         refined[flank] = refinement
         torques = refinement.torques_n_m
         static = per_torque * torques

@@ -64,10 +64,12 @@ class SurfaceOptions:
     # Separating regime (docs/theory.md section 12.4): below the largest separation torque
     # a torque cell is split at its midpoint while the interpolated F_max or F_min there
     # differs from the harmonic balance by more than max(fraction x F_max, force) at any
-    # speed node; no cell narrower than the smallest step is split.
+    # speed node; no cell narrower than the smallest step is split, and a cell of the
+    # uniform grid at most ``separating_max_depth`` times (0: the uniform grid is kept).
     separating_tolerance_fraction: float = 0.005
     separating_tolerance_n: float = 22.0
     separating_min_step_n_m: float = 1.0
+    separating_max_depth: int = 0
     uncertainty_samples: int = 64
     damping_levels: int = 8
     bound_phase_samples: int = 32
@@ -104,6 +106,7 @@ _LIMITS = {
     'separating_tolerance_fraction': (1.0e-4, 1.0),
     'separating_tolerance_n': (0.0, 1.0e5),
     'separating_min_step_n_m': (1.0e-3, 1.0e3),
+    'separating_max_depth': (0, 16),
     'uncertainty_samples': (8, 4096),
     'damping_levels': (1, 64),
     'bound_phase_samples': (16, 1024),

@@ -71,7 +71,7 @@ def _predicted(t, low, high, lo_t, hi_t, t_sep, boundary_max):
 
 
 def refine_torques(balance, static_per_torque, speeds, separation_torque, boundary_max,
-                   base, fraction, force_n, min_step):
+                   base, fraction, force_n, min_step, max_depth):
     """
     Refine the torque axis ``base`` (N*m, first 0) in the separating regime.
 
@@ -81,6 +81,7 @@ def refine_torques(balance, static_per_torque, speeds, separation_torque, bounda
     :param fraction: relative tolerance of F_max and F_min (of the direct F_max);
         ``force_n`` the absolute one (N): the larger applies.
     :param min_step: no cell narrower than this (N*m) is split.
+    :param max_depth: halvings allowed per cell of ``base`` (0: ``base`` is kept as it is).
     :returns: :class:`Refinement`.
     """
     top = float(separation_torque.max())
@@ -94,12 +95,14 @@ def refine_torques(balance, static_per_torque, speeds, separation_torque, bounda
 
     zero = (np.full(len(speeds), np.nan),) * 2
     nodes = [float(t) for t in base]
-    cells = [(a, b) for a, b in zip(nodes[:-1], nodes[1:]) if a < top]
+    cells = [(a, b, 0) for a, b in zip(nodes[:-1], nodes[1:]) if a < top]
+    if max_depth <= 0:
+        cells = []
     worst_ratio, worst_n, checks, unchecked = 0.0, 0.0, 0, 0
     while cells:
-        a, b = cells.pop()
+        a, b, depth = cells.pop()
         m = 0.5 * (a + min(b, top))
-        if m - a < min_step:
+        if m - a < min_step or depth >= max_depth:
             unchecked += 1
             continue
         direct = solve(m)
@@ -114,7 +117,7 @@ def refine_torques(balance, static_per_torque, speeds, separation_torque, bounda
         ratio = np.where(np.isfinite(error), error / tolerance, np.inf)
         if ratio.size and ratio.max() > 1.0:
             nodes.append(m)
-            cells += [(a, m), (m, b)]
+            cells += [(a, m, depth + 1), (m, b, depth + 1)]
         elif ratio.size:
             worst_ratio = max(worst_ratio, float(ratio.max()))
             worst_n = max(worst_n, float(error.max()))

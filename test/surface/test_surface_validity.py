@@ -19,7 +19,7 @@ from hypoid_ros.dynamics import nonlinear as nl
 from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.paths import share_path
-from hypoid_ros.surface import nonlinear_nodes as nln
+from hypoid_ros.surface import nonlinear_nodes as nln, refine
 import numpy as np
 import pytest
 
@@ -167,11 +167,12 @@ def test_separating_queries_against_direct_harmonic_balance(example_surface, ana
     """
     Random defined points below T_sep near the main resonance against direct solves.
 
-    On the upper branch (_upper_branch), as the nodes keep it. Measured (seed 7, 15 points
-    per flank): |F_max error| median 0.12 % (drive) and 0.14 % (coast), worst 0.92 %
-    (drive) and 21 % (coast, one point whose cell spans a fold of the branch); with the
-    uniform torque nodes of the former surface the mean was 3.1 % and 4.5 %, and the
-    interpolation across the separation boundary without the boundary node worse still.
+    On the upper branch (_upper_branch), as the nodes keep it. Measured with the bundled
+    (uniform) torque grid (seed 7, 15 points per flank): |F_max error| median 1.5 % (drive)
+    and 1.2 % (coast), worst 2.4 % (drive) and 24 % (coast, cells 7.8 N*m wide spanning a
+    bend of the solution); built with separating_max_depth 3 the medians were 0.12 % and
+    0.14 %, the worst 0.92 % and 21 %. Without the boundary node of surface/separating.py
+    the drive worst was 5.8 %.
     """
     table = example_surface.tables[flank]
     speeds = example_surface.speeds_rad_s
@@ -192,61 +193,46 @@ def test_separating_queries_against_direct_harmonic_balance(example_surface, ana
         errors.append(abs(sample.peak_force_n / direct.force_max_n - 1.0))
         if direct.separation_fraction > 0.02:
             assert sample.min_force_n < 0.0
-    assert np.median(errors) < 0.003
-    assert max(errors) < (0.012 if flank == 'drive' else 0.25)
+    assert np.median(errors) < (0.02 if flank == 'drive' else 0.015)
+    assert max(errors) < (0.03 if flank == 'drive' else 0.25)
 
 
-def test_torque_nodes_are_refined_in_the_separating_regime(example_surface, surface_options):
-    """Nodes added below the largest separation torque only; the achieved error stored."""
-    for flank, table in example_surface.tables.items():
-        base = np.linspace(0.0, surface_options.torque_max_n_m(flank),
-                           surface_options.torque_node_count(flank))
-        added = np.setdiff1d(table.torques_n_m, base)
-        assert np.isin(base, table.torques_n_m).all()
-        assert added.size > 0
-        assert added.max() < table.separation_torque_n_m.max()
-        achieved = example_surface.metadata['separating_error'][flank]
-        assert achieved['torque_nodes'] == table.torques_n_m.size
-        assert 0.0 < achieved['worst_over_tolerance'] <= 1.0
-
-
-@pytest.mark.parametrize('flank', ['drive', 'coast'])
-def test_refined_separating_regime_against_direct_harmonic_balance(
-        example_surface, analysis, surface_options, flank):
+def test_refinement_splits_cells_until_the_midpoints_meet_the_tolerance(analysis):
     """
-    Random points anywhere in the separating regime against a direct harmonic balance.
+    refine.refine_torques on 24 speed nodes at the main resonance, drive, depth 3.
 
-    Speed 200-10,000 rpm, torque uniform in [0, T_sep].
-
-    On the upper branch (_upper_branch). Measured with the bundled surface (seed 7, 16
-    points per flank): the sign of F_min agrees at every defined point, F_max and F_min
-    within the tolerance max(0.5 %, 22 N) at 13/16 (drive) and 14/16 (coast); 13 of 29
-    (drive) and 14 of 30 (coast) points drawn are undefined (below the first node,
-    1.95 N*m, or where the harmonic balance does not converge).
+    Every accepted midpoint meets max(0.5 %, 22 N) at every speed node (re-solved here and
+    compared with the row interpolation of the query), the inserted nodes carry their
+    solutions, and depth 0 leaves the uniform grid untouched.
     """
-    table = example_surface.tables[flank]
-    speeds = example_surface.speeds_rad_s
-    sign = 1.0 if flank == 'drive' else -1.0
+    flank = 'drive'
+    speeds = np.linspace(7800.0, 8300.0, 24) * np.pi / 30.0
+    harmonics = analysis.harmonics(speeds, flank)
+    per_torque = float(analysis.static_force(1.0))
+    t_sep = nln.separation_torque(harmonics, per_torque)
+    boundary = refine.boundary_force_max([harmonics], t_sep, per_torque)
     balance = nln.balance_of(analysis, flank)
-    fraction = surface_options.separating_tolerance_fraction
-    force = surface_options.separating_tolerance_n
-    rng = np.random.default_rng(7)
-    within, checked, tried = 0, 0, 0
-    while checked < 16:
-        speed = rng.uniform(200.0, 10000.0) * np.pi / 30.0
-        t_sep = float(np.interp(speed, speeds, table.separation_torque_n_m))
-        torque = t_sep * rng.uniform(0.0, 1.0)
-        sample = example_surface.query(speed, sign * torque)
-        tried += 1
-        if sample.validity != 'nonlinear':
+    base = np.array([0.0, 15.625, 31.25])
+    kept = refine.refine_torques(balance, per_torque, speeds, t_sep, boundary, base,
+                                 0.005, 22.0, 1.0, 0)
+    assert np.array_equal(kept.torques_n_m, base) and kept.checks == 0
+    result = refine.refine_torques(balance, per_torque, speeds, t_sep, boundary, base,
+                                   0.005, 22.0, 1.0, 3)
+    nodes = result.torques_n_m
+    assert np.isin(base, nodes).all() and nodes.size > base.size
+    assert set(np.setdiff1d(nodes, base).tolist()) <= set(result.solved)
+    assert 0.0 < result.error_ratio <= 1.0
+    failing = 0
+    for a, b in zip(nodes[:-1], nodes[1:]):
+        if a <= 0.0 or a >= t_sep.max():
             continue
-        direct = _upper_branch(balance, speed, float(analysis.static_force(torque)))
-        if not direct.converged:
-            continue
-        checked += 1
-        assert (sample.min_force_n < 0.0) == (direct.force_min_n < 0.0)
-        error = max(abs(sample.peak_force_n - direct.force_max_n),
-                    abs(sample.min_force_n - direct.force_min_n))
-        within += error <= max(fraction * direct.force_max_n, force)
-    assert within >= 12
-    assert checked >= 0.5 * tried
+        m = 0.5 * (a + min(b, t_sep.max()))
+        direct = nln.solve_runs(balance, speeds, m < t_sep, per_torque * m)
+        low = result.solved[a]
+        high = result.solved[b] if b < t_sep.max() else (np.full(speeds.size, np.nan),) * 2
+        p_max, p_min = refine._predicted(m, low, high, a, b, t_sep, boundary)
+        rows = direct[4] & np.isfinite(direct[0])
+        error = np.maximum(np.abs(p_max - direct[0]), np.abs(p_min - direct[1]))[rows]
+        failing += not (error <= np.maximum(0.005 * direct[0][rows], 22.0)).all()
+    # Only the cells the build left unjudged (depth limit, smallest step) may fail.
+    assert failing <= result.unchecked
