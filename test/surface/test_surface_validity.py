@@ -19,7 +19,7 @@ from hypoid_ros.dynamics import nonlinear as nl
 from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.paths import share_path
-from hypoid_ros.surface import nonlinear_nodes as nln
+from hypoid_ros.surface import nonlinear_nodes as nln, refine
 import numpy as np
 import pytest
 
@@ -103,3 +103,136 @@ def test_band_peaks_come_from_linear_valid_nodes_only(example_surface):
         excluded_matters |= with_invalid > c.kv_peak + 0.1
     # Separating nodes would have raised some band (the old 3.44 at 7876 rpm).
     assert excluded_matters
+
+
+def _direct_balance(analysis, flank):
+    model = analysis.model(flank)
+    return nl.HarmonicBalance(model, analysis.excitation,
+                              nl.mesh_law(model, analysis.config.backlash_m),
+                              response=analysis.response(flank))
+
+
+def _upper_branch(balance, speed, static):
+    """
+    Return the direct harmonic balance on the upper (larger force) branch, as nodes keep it.
+
+    From the linear start and at the end of sweeps up and down over +/- 3 % of speed (the
+    sweep down stays on the separating branch where two solutions coexist, theory 13.4):
+    the converged solution with the largest F_max.
+    """
+    span = speed * np.linspace(0.97, 1.03, 13)
+    near = [balance.solve(speed, static)]
+    near.append(nl.sweep(balance, span[span <= speed].tolist() + [speed], static, 'up')[-1])
+    near.append(nl.sweep(balance, [speed] + span[span >= speed].tolist(), static, 'down')[0])
+    good = [s for s in near if s.converged]
+    return max(good, key=lambda s: s.force_max_n) if good else near[0]
+
+
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_the_separation_boundary_is_a_node(example_surface, flank):
+    """Just below T_sep at a speed node: the linear F_max there, F_min 0, no separation."""
+    table = example_surface.tables[flank]
+    speeds = example_surface.speeds_rad_s
+    sign = 1.0 if flank == 'drive' else -1.0
+    i = int(np.argmax(table.separation_torque_n_m))
+    t_sep = float(table.separation_torque_n_m[i])
+    linear = example_surface.query(speeds[i], sign * t_sep * (1.0 + 1e-12))
+    below = example_surface.query(speeds[i], sign * t_sep * (1.0 - 1e-9))
+    assert linear.validity == 'linear' and below.validity == 'nonlinear'
+    assert below.peak_force_n == pytest.approx(linear.peak_force_n, rel=1e-6)
+    assert abs(below.min_force_n) < 1e-6 * linear.peak_force_n
+    assert below.separation_fraction < 1e-6
+
+
+def test_between_nodes_the_sign_of_the_minimum_force_is_kept(example_surface, analysis):
+    """
+    8037 rpm, 20 N*m (drive): teeth apart 8.9 % of the cycle (direct harmonic balance).
+
+    Interpolating across the cell [15.625, 31.25] N*m mixed a nonlinear and a linear node:
+    F_max 1913.8 N (4.5 % low) and F_min +63 N (contact). With the boundary as a node the
+    minimum force is negative and F_max within 3 % of the direct solve (2004.2 N).
+    """
+    speed = 8037.0 * np.pi / 30.0
+    sample = example_surface.query(speed, 20.0)
+    direct = _direct_balance(analysis, 'drive').solve(speed, float(analysis.static_force(20.0)))
+    assert direct.converged and direct.separation_fraction > 0.05 and direct.force_min_n < 0.0
+    assert sample.validity == 'nonlinear' and sample.contact_loss
+    assert sample.min_force_n < 0.0
+    assert sample.peak_force_n == pytest.approx(direct.force_max_n, rel=0.03)
+    assert sample.separation_fraction == pytest.approx(direct.separation_fraction, abs=0.02)
+
+
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_separating_queries_against_direct_harmonic_balance(example_surface, analysis, flank):
+    """
+    Random defined points below T_sep near the main resonance against direct solves.
+
+    On the upper branch (_upper_branch), as the nodes keep it. Measured with the bundled
+    (uniform) torque grid (seed 7, 15 points per flank): |F_max error| median 1.5 % (drive)
+    and 1.2 % (coast), worst 2.4 % (drive) and 24 % (coast, cells 7.8 N*m wide spanning a
+    bend of the solution); built with separating_max_depth 3 the medians were 0.12 % and
+    0.14 %, the worst 0.92 % and 21 %. Without the boundary node of surface/separating.py
+    the drive worst was 5.8 %.
+    """
+    table = example_surface.tables[flank]
+    speeds = example_surface.speeds_rad_s
+    sign = 1.0 if flank == 'drive' else -1.0
+    balance = nln.balance_of(analysis, flank)
+    rng = np.random.default_rng(7)
+    errors = []
+    while len(errors) < 15:
+        speed = rng.uniform(7000.0, 9000.0) * np.pi / 30.0
+        t_sep = float(np.interp(speed, speeds, table.separation_torque_n_m))
+        torque = t_sep - rng.uniform(0.0, min(8.0, t_sep))
+        sample = example_surface.query(speed, sign * torque)
+        if sample.validity != 'nonlinear':
+            continue
+        direct = _upper_branch(balance, speed, float(analysis.static_force(torque)))
+        if not direct.converged:
+            continue
+        errors.append(abs(sample.peak_force_n / direct.force_max_n - 1.0))
+        if direct.separation_fraction > 0.02:
+            assert sample.min_force_n < 0.0
+    assert np.median(errors) < (0.02 if flank == 'drive' else 0.015)
+    assert max(errors) < (0.03 if flank == 'drive' else 0.25)
+
+
+def test_refinement_splits_cells_until_the_midpoints_meet_the_tolerance(analysis):
+    """
+    refine.refine_torques on 24 speed nodes at the main resonance, drive, depth 3.
+
+    Every accepted midpoint meets max(0.5 %, 22 N) at every speed node (re-solved here and
+    compared with the row interpolation of the query), the inserted nodes carry their
+    solutions, and depth 0 leaves the uniform grid untouched.
+    """
+    flank = 'drive'
+    speeds = np.linspace(7800.0, 8300.0, 24) * np.pi / 30.0
+    harmonics = analysis.harmonics(speeds, flank)
+    per_torque = float(analysis.static_force(1.0))
+    t_sep = nln.separation_torque(harmonics, per_torque)
+    boundary = refine.boundary_force_max([harmonics], t_sep, per_torque)
+    balance = nln.balance_of(analysis, flank)
+    base = np.array([0.0, 15.625, 31.25])
+    kept = refine.refine_torques(balance, per_torque, speeds, t_sep, boundary, base,
+                                 0.005, 22.0, 1.0, 0)
+    assert np.array_equal(kept.torques_n_m, base) and kept.checks == 0
+    result = refine.refine_torques(balance, per_torque, speeds, t_sep, boundary, base,
+                                   0.005, 22.0, 1.0, 3)
+    nodes = result.torques_n_m
+    assert np.isin(base, nodes).all() and nodes.size > base.size
+    assert set(np.setdiff1d(nodes, base).tolist()) <= set(result.solved)
+    assert 0.0 < result.error_ratio <= 1.0
+    failing = 0
+    for a, b in zip(nodes[:-1], nodes[1:]):
+        if a <= 0.0 or a >= t_sep.max():
+            continue
+        m = 0.5 * (a + min(b, t_sep.max()))
+        direct = nln.solve_runs(balance, speeds, m < t_sep, per_torque * m)
+        low = result.solved[a]
+        high = result.solved[b] if b < t_sep.max() else (np.full(speeds.size, np.nan),) * 2
+        p_max, p_min = refine._predicted(m, low, high, a, b, t_sep, boundary)
+        rows = direct[4] & np.isfinite(direct[0])
+        error = np.maximum(np.abs(p_max - direct[0]), np.abs(p_min - direct[1]))[rows]
+        failing += not (error <= np.maximum(0.005 * direct[0][rows], 22.0)).all()
+    # Only the cells the build left unjudged (depth limit, smallest step) may fail.
+    assert failing <= result.unchecked
