@@ -145,7 +145,7 @@ class GearPairAnalysis:
         needed |= set(np.unique(flank)) - {geo.FLANK_NONE}
         by_flank = {name: self.harmonics(speeds, name) for name in sorted(needed)}
         return rsp.steady_state(by_flank, torques, static, flank, self.floor_force,
-                                self.config.pinion, n_phase=n_phase)
+                                self.config, n_phase=n_phase)
 
     def kv(self, speeds_rpm, torque_n_m=None):
         """Compute K_v at pinion speeds in rpm and one torque (default: the load torque)."""

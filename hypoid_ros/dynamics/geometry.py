@@ -263,6 +263,22 @@ def article_split(member, normal_force):
             normal_force * math.cos(a) * math.sin(b))
 
 
+def pinion_flank_split(config, normal_force, flank):
+    """
+    Return the pinion's share of F on ``flank``: (tangential, radial, axial along the tooth).
+
+    The article's split (F cos a cos b, F sin a, F cos a sin b) with the axial part signed
+    positive away from the pinion's apex, as :func:`member_forces`: the spiral's part of the
+    normal force points along the generator by the hand of spiral (``spiral_sign``, +1 when
+    the drive flank thrusts the pinion away from its apex) and changes sign with the flank,
+    the normal force meeting the coast flank from the other side (tested against the tooth
+    components of :func:`member_forces` on both flanks and both hands).
+    """
+    tangential, radial, axial = article_split(config.pinion, normal_force)
+    side = 1.0 if flank == FLANK_DRIVE else -1.0
+    return tangential, radial, side * config.spiral_sign * axial
+
+
 def gleason_bearing_forces(member, pitch_cone_rad, normal_force, thrust_sign):
     """
     Compute the standard bevel/hypoid bearing-frame components (theory eq. 3.8), N.

@@ -312,7 +312,7 @@ class SteadyState:
     pinion_force_at_peak: np.ndarray
 
 
-def steady_state(harmonics_by_flank, torques_n_m, static_force, flank, floor_force, pinion,
+def steady_state(harmonics_by_flank, torques_n_m, static_force, flank, floor_force, config,
                  n_phase=None):
     """
     Combine flank harmonics and static forces into the steady state (theory section 8).
@@ -324,8 +324,8 @@ def steady_state(harmonics_by_flank, torques_n_m, static_force, flank, floor_for
     :param flank: (n_speed, n_torque) array of 'drive', 'coast' or 'none' ('none': zero
         torque, evaluated on the drive flank with F_bar = 0).
     :param floor_force: light-load reference force (N), theory 8.3.
-    :param pinion: the pinion's :class:`~hypoid_ros.dynamics.config.MemberData` (for the
-        tooth-frame split of the peak force).
+    :param config: the :class:`~hypoid_ros.dynamics.config.GearPairConfig` (for the pinion's
+        tooth-frame split of the peak force on each flank).
     """
     any_h = next(iter(harmonics_by_flank.values()))
     shape = static_force.shape
@@ -350,7 +350,10 @@ def steady_state(harmonics_by_flank, torques_n_m, static_force, flank, floor_for
     b_coeff = np.moveaxis(bearing, -3, -1)
     b_extrema = cycle_extrema(b_coeff, bearing_static, n_phase=n_phase)
     b_peak = b_extrema.max_abs
-    split = np.array(geo.article_split(pinion, 1.0))
+    # The split of each element's flank (the axial part changes sign on the coast flank).
+    split = np.where((flank == geo.FLANK_COAST)[..., None],
+                     np.array(geo.pinion_flank_split(config, 1.0, geo.FLANK_COAST)),
+                     np.array(geo.pinion_flank_split(config, 1.0, geo.FLANK_DRIVE)))
     return SteadyState(
         speeds_rad_s=any_h.speeds_rad_s,
         torques_n_m=np.asarray(torques_n_m, dtype=float), flank=flank,

@@ -99,7 +99,6 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
                         options.low_speed_fraction, [c.speed_rad_s for c in critical])
     per_torque = float(analysis.static_force(1.0))
     floor = float(analysis.floor_force)
-    direction = tuple(float(v) for v in geo.article_split(analysis.config.pinion, 1.0))
     solver = BoundsSolver(analysis, options.uncertainty_samples, options.damping_levels,
                           options.bound_phase_samples)
     tables = {}
@@ -139,7 +138,9 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
                                     solved=refinement.solved)
         tables[flank] = FlankTable(
             torques_n_m=torques, force_max_n=f_max, force_min_n=f_min,
-            static_force_per_torque=per_torque, floor_force_n=floor, pinion_direction=direction,
+            static_force_per_torque=per_torque, floor_force_n=floor,
+            pinion_direction=tuple(float(v) for v in geo.pinion_flank_split(
+                analysis.config, 1.0, flank)),
             nonlinear_force_max_n=nodes.force_max_n, nonlinear_force_min_n=nodes.force_min_n,
             validity=nodes.validity, separation_fraction=nodes.separation_fraction,
             impact=nodes.impact, separation_torque_n_m=t_sep,

@@ -99,6 +99,15 @@ def test_line_of_action_is_a_unit_normal_with_article_split(article, flank):
         assert parts.tooth_tangential == pytest.approx(t, rel=1e-12)
         assert parts.tooth_radial == pytest.approx(r, rel=1e-12)
         assert abs(parts.tooth_axial) == pytest.approx(a, rel=1e-12)
+    # The pinion's axial part changes sign with the flank and the hand: the split the
+    # surface stores for pinion_mesh_force.
+    for hand in (1, -1):
+        pair = dataclasses.replace(article, spiral_sign=hand)
+        parts = geo.member_forces(geo.mesh_geometry(pair, flank), 'pinion', force)
+        assert (parts.tooth_tangential, parts.tooth_radial, parts.tooth_axial) == (
+            pytest.approx(geo.pinion_flank_split(pair, force, flank), rel=1e-12))
+        assert math.copysign(1.0, parts.tooth_axial) == hand * (
+            1.0 if flank == geo.FLANK_DRIVE else -1.0)
     # lambda . axis are the spin radii r cos(a) cos(b), signed by the flank.
     side = 1.0 if flank == geo.FLANK_DRIVE else -1.0
     p = article.pinion

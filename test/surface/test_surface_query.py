@@ -137,6 +137,21 @@ def test_flank_follows_sign_of_torque_relative_to_speed(example_surface):
     assert example_surface.query(-300.0, -100.0).kv == example_surface.query(300.0, 100.0).kv
 
 
+def test_the_pinion_force_thrust_changes_sign_with_the_flank(example_surface):
+    # pinion_mesh_force: (tangential, radial, axial away from the pinion's apex). The
+    # bundled pair's drive flank thrusts the pinion away from its apex, the coast flank
+    # towards it (docs/theory.md 3.5); tangential and radial keep their sense.
+    for torque in (100.0, 400.0):
+        drive = example_surface.query(300.0, torque)
+        coast = example_surface.query(300.0, -torque)
+        for sample in (drive, coast):
+            split = np.array(sample.pinion_force_n) / sample.peak_force_n
+            assert split[:2] == pytest.approx([0.593858, 0.382683], abs=1e-6)
+        assert drive.pinion_force_n[2] / drive.peak_force_n == pytest.approx(0.707733, abs=1e-6)
+        assert coast.pinion_force_n[2] / coast.peak_force_n == pytest.approx(
+            -0.707733, abs=1e-6)
+
+
 def test_invalid_and_out_of_range_inputs(example_surface):
     top = example_surface.speed_range_rad_s[1]
     lo, hi = example_surface.torque_range_n_m
