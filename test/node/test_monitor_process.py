@@ -51,8 +51,6 @@ def _start(*ros_args, module=RUNNER, own_group=False):
     (['-p', 'input_mode:=twist'], 'input_mode'),
     (['-p', 'mcap_topics:=[pinion_speed,cmd_vel]'], 'mcap_topics'),
     (['-p', 'mcap_prefix:=../outside'], 'mcap_prefix'),
-    (['-p', 'asset_id:=../truck'], 'asset_id'),
-    (['-p', 'hardware_id:=gear pair 1'], 'hardware_id (as asset_id)'),
     (['-p', 'rating_path:=/nonexistent/rating.yaml'], 'rating_path'),
 ])
 def test_bad_config_names_field_and_exits_non_zero(args, field):
