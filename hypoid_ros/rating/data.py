@@ -171,8 +171,9 @@ def load_rating_data(path):
     Load and check a rating YAML file; return a frozen :class:`RatingData`.
 
     :raises RatingDataError: a key is missing, unknown or out of range (the message names
-        it and the accepted range), also in a linked gear pair file.
-    :raises OSError: a file cannot be read.
+        it and the accepted range), also in a linked gear pair file, or that linked file
+        cannot be read (the message names the ``gear_pair`` key and the file).
+    :raises OSError: the rating file cannot be read.
     """
     path = os.fspath(path)
     source = os.path.basename(path)
@@ -236,9 +237,15 @@ def _merge_gear_pair(raw, source, base_dir):
     if not isinstance(link, str) or not link:
         raise RatingDataError('gear_pair', link, 'the path of a gear pair YAML file', source)
     path = link if os.path.isabs(link) else os.path.join(base_dir or '.', link)
+    try:
+        given = load_gear_pair(path)
+    except OSError as exc:
+        # The file at fault is the linked one, not the rating file that names it.
+        raise RatingDataError('gear_pair', link, 'a readable gear pair YAML file ({}: {})'
+                              .format(path, exc.strerror or exc), source) from None
     # One geometry for the model's forces and the rating's stresses; the warning about the
     # data as given is the model's to issue, not repeated by every rating load.
-    model, _ = resolve_ratio_identity(load_gear_pair(path), warn=False)
+    model, _ = resolve_ratio_identity(given, warn=False)
     for block, values in shared_geometry(model).items():
         target = raw.setdefault(block, {})
         if not isinstance(target, dict):
