@@ -18,9 +18,9 @@ Surface files: save, load with integrity and input checks, load-or-build (theory
 A surface file is a numpy ``.npz`` archive (no pickles) holding the grid, the tabulated
 values, the full gear pair and surface options it was built from, a SHA-256 of those inputs
 (with the dynamics model version, ``hypoid_ros.dynamics.MODEL_VERSION``, and the code of
-the surface build, so a change of either invalidates it), a SHA-256 of the arrays, and a
-format version. A file whose input hash differs from the current configuration is never
-used silently.
+the surface build, so a change of either invalidates it), a SHA-256 of the arrays, a
+SHA-256 of the header (which holds the array one), and a format version. A file whose input
+hash differs from the current configuration is never used silently.
 """
 
 import ast
@@ -33,6 +33,7 @@ from pathlib import Path
 import tempfile
 import zipfile
 
+from hypoid_ros.cli_errors import quote
 from hypoid_ros.dynamics import MODEL_VERSION
 from hypoid_ros.dynamics.critical_speed import STORED_FIELDS
 from hypoid_ros.surface import file_checks
@@ -42,7 +43,8 @@ from hypoid_ros.surface.table import critical_speed_items, FLANKS, FlankTable, S
 import numpy as np
 
 FORMAT_NAME = 'hypoid_ros.surface'
-FORMAT_VERSION = 5
+# Version 6: the header carries a SHA-256 of itself (``header_sha256``).
+FORMAT_VERSION = 6
 # Per flank: node arrays [speed, torque]; per speed the separation torque and the
 # stiffness factors of the bound beyond the torque range (theory 12.5); the bounds
 # [percentile, speed, torque] with their separating share [speed, torque] (theory 14).
@@ -155,6 +157,13 @@ def _array_digest(arrays):
     return digest.hexdigest()
 
 
+def _header_digest(header):
+    """SHA-256 of the header's fields but its own digest, as canonical JSON."""
+    fields = {k: v for k, v in header.items() if k != 'header_sha256'}
+    return hashlib.sha256(json.dumps(fields, sort_keys=True, separators=(',', ':'))
+                          .encode()).hexdigest()
+
+
 def save_surface(surface, path):
     """Write ``surface`` to ``path`` atomically (a crash never leaves half a file)."""
     path = Path(path)
@@ -173,6 +182,7 @@ def save_surface(surface, path):
                    for f in FLANKS},
         'metadata': _jsonable(surface.metadata),
     }
+    header['header_sha256'] = _header_digest(header)
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temp = tempfile.mkstemp(prefix=path.name, suffix='.tmp', dir=path.parent)
     try:
@@ -214,15 +224,23 @@ def load_surface(path, expected_hash=None):
     except (zipfile.BadZipFile, OSError, ValueError, EOFError, KeyError) as error:
         raise SurfaceError('{} is not a readable surface file (truncated or corrupt: {})'
                            .format(path, error)) from None
+    except RecursionError:
+        raise SurfaceError('{}: header nests too deeply to be read: expected a surface '
+                           'header'.format(path)) from None
     if not isinstance(header, dict):
         raise SurfaceError('{}: header is a JSON {}, not an object'.format(
             path, type(header).__name__))
     if header.get('format') != FORMAT_NAME:
         raise SurfaceError('{} is not a hypoid_ros surface file'.format(path))
-    if header.get('format_version') != FORMAT_VERSION:
+    version = header.get('format_version')
+    if isinstance(version, bool) or not isinstance(version, int) or version != FORMAT_VERSION:
         raise StaleSurfaceError('{} has surface format version {}; this version reads {}'
-                                .format(path, header.get('format_version'), FORMAT_VERSION))
+                                .format(path, quote(version), FORMAT_VERSION))
     try:
+        file_checks.check_depth(header)
+        if _header_digest(header) != header.get('header_sha256'):
+            raise SurfaceError('{} is corrupt: its header does not match its checksum'
+                               .format(path))
         file_checks.check_header(header, FLANKS)
         file_checks.check_numeric(arrays)
         if _array_digest(arrays) != header['array_sha256']:

@@ -23,23 +23,10 @@ import pytest
 pytestmark = pytest.mark.unit
 
 
-@pytest.fixture(scope='module')
-def parts(coarse_surface, tmp_path_factory):
-    """Header (dict) and arrays of a valid saved surface."""
-    path = tmp_path_factory.mktemp('surface') / 'surface.npz'
-    store.save_surface(coarse_surface, path)
-    with np.load(path, allow_pickle=False) as archive:
-        arrays = {name: archive[name] for name in archive.files if name != 'header'}
-        header = json.loads(str(archive['header']))
-    return header, arrays
-
-
-def write(path, header, arrays, fix_checksum=True):
-    """Save a surface file from parts; with a checksum matching the arrays by default."""
-    if fix_checksum and isinstance(header, dict):
-        header = dict(header, array_sha256=store._array_digest(arrays))
-    np.savez(path, header=np.array(json.dumps(header)), **arrays)
-    return path
+@pytest.fixture
+def write(write_parts):
+    """Save a surface file from parts (test/surface/conftest.py)."""
+    return write_parts
 
 
 def refused(path):
@@ -50,20 +37,20 @@ def refused(path):
     return message
 
 
-def test_valid_parts_load(parts, tmp_path):
+def test_valid_parts_load(parts, write, tmp_path):
     header, arrays = parts
     surface = store.load_surface(write(tmp_path / 'ok.npz', header, arrays))
     assert np.array_equal(surface.speeds_rad_s, arrays['speeds_rad_s'])
 
 
-def test_decreasing_speed_axis_with_matching_checksum(parts, tmp_path):
+def test_decreasing_speed_axis_with_matching_checksum(parts, write, tmp_path):
     header, arrays = parts
     bad = dict(arrays, speeds_rad_s=arrays['speeds_rad_s'][::-1].copy())
     assert 'speeds_rad_s is not strictly increasing' in refused(
         write(tmp_path / 'speeds.npz', header, bad))
 
 
-def test_repeated_torque_node(parts, tmp_path):
+def test_repeated_torque_node(parts, write, tmp_path):
     header, arrays = parts
     torques = arrays['drive_torques_n_m'].copy()
     torques[2] = torques[1]
@@ -72,7 +59,7 @@ def test_repeated_torque_node(parts, tmp_path):
         write(tmp_path / 'torques.npz', header, bad))
 
 
-def test_non_finite_force(parts, tmp_path):
+def test_non_finite_force(parts, write, tmp_path):
     header, arrays = parts
     forces = arrays['coast_force_min_n'].copy()
     forces[3, 4] = np.nan
@@ -80,13 +67,13 @@ def test_non_finite_force(parts, tmp_path):
     assert 'coast_force_min_n holds a non-finite value' in message and '(3, 4)' in message
 
 
-def test_table_shape_mismatch(parts, tmp_path):
+def test_table_shape_mismatch(parts, write, tmp_path):
     header, arrays = parts
     bad = dict(arrays, drive_force_max_n=arrays['drive_force_max_n'][:, :-1].copy())
     assert 'drive_force_max_n has shape' in refused(write(tmp_path / 'shape.npz', header, bad))
 
 
-def test_bounds_out_of_order(parts, tmp_path):
+def test_bounds_out_of_order(parts, write, tmp_path):
     header, arrays = parts
     bounds = arrays['coast_force_max_bounds_n'].copy()
     bounds[0, 5, 6] = bounds[1, 5, 6] + 1.0
@@ -96,7 +83,7 @@ def test_bounds_out_of_order(parts, tmp_path):
     assert '(5, 6)' in message
 
 
-def test_bounds_shape_and_share(parts, tmp_path):
+def test_bounds_shape_and_share(parts, write, tmp_path):
     header, arrays = parts
     bad = dict(arrays, drive_force_max_bounds_n=arrays['drive_force_max_bounds_n'][:2].copy())
     assert 'drive_force_max_bounds_n has shape' in refused(
@@ -107,7 +94,7 @@ def test_bounds_shape_and_share(parts, tmp_path):
         write(tmp_path / 'share.npz', header, dict(arrays, drive_bound_separating=share)))
 
 
-def test_text_array(parts, tmp_path):
+def test_text_array(parts, write, tmp_path):
     header, arrays = parts
     bad = dict(arrays, speeds_rad_s=np.array(['a', 'b']))
     assert 'speeds_rad_s holds' in refused(write(tmp_path / 'text.npz', header, bad, False))
@@ -115,14 +102,17 @@ def test_text_array(parts, tmp_path):
 
 @pytest.mark.parametrize('field', ['zeta', 'pinion_teeth', 'flanks', 'critical_speeds',
                                    'metadata', 'array_sha256'])
-def test_missing_header_field_is_named(parts, tmp_path, field):
+def test_missing_header_field_is_named(parts, write, tmp_path, field):
     header, arrays = parts
     bad = {k: v for k, v in header.items() if k != field}
+    if field == 'array_sha256':
+        # A header checksum over the header without it: the field check finds it missing.
+        bad['header_sha256'] = store._header_digest(bad)
     path = write(tmp_path / 'header.npz', bad, arrays, fix_checksum=(field != 'array_sha256'))
     assert 'header lacks field ' + field in refused(path)
 
 
-def test_missing_flank_field_is_named(parts, tmp_path):
+def test_missing_flank_field_is_named(parts, write, tmp_path):
     header, arrays = parts
     flanks = json.loads(json.dumps(header['flanks']))
     del flanks['coast']['floor_force_n']
@@ -131,7 +121,7 @@ def test_missing_flank_field_is_named(parts, tmp_path):
 
 
 @pytest.mark.parametrize('header', [[1, 2, 3], 'text', 7])
-def test_non_object_header(parts, tmp_path, header):
+def test_non_object_header(parts, write, tmp_path, header):
     _, arrays = parts
     assert 'header is a JSON' in refused(write(tmp_path / 'list.npz', header, arrays))
 
@@ -143,7 +133,7 @@ def test_npy_renamed_npz(tmp_path):
     assert 'single numpy array' in refused(path)
 
 
-def test_missing_stiffness_factors_are_refused(parts, tmp_path):
+def test_missing_stiffness_factors_are_refused(parts, write, tmp_path):
     """Format version 3 carries the stiffness factors of the bound beyond the range (12.5)."""
     header, arrays = parts
     bad = {k: v for k, v in arrays.items() if k != 'coast_stiffness_factor_max'}
@@ -151,7 +141,7 @@ def test_missing_stiffness_factors_are_refused(parts, tmp_path):
         write(tmp_path / 'factors.npz', header, bad, fix_checksum=False))
 
 
-def test_non_positive_stiffness_factor_is_refused(parts, tmp_path):
+def test_non_positive_stiffness_factor_is_refused(parts, write, tmp_path):
     header, arrays = parts
     low = arrays['drive_stiffness_factor_min'].copy()
     low[5] = 0.0
@@ -165,7 +155,7 @@ def test_non_positive_stiffness_factor_is_refused(parts, tmp_path):
     assert 'expected 0 < min <= max' in message and 'index 7' in message
 
 
-def test_stiffness_factor_of_the_wrong_shape_is_refused(parts, tmp_path):
+def test_stiffness_factor_of_the_wrong_shape_is_refused(parts, write, tmp_path):
     header, arrays = parts
     bad = dict(arrays, coast_stiffness_factor_min=arrays['coast_stiffness_factor_min'][:-1])
     assert 'coast_stiffness_factor_min has shape' in refused(
