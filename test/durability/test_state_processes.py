@@ -24,36 +24,18 @@ import os
 import subprocess
 import sys
 
-from hypoid_ros.durability.accumulator import Accumulator, MAX_BANDS
-from hypoid_ros.durability.config import DurabilityConfig
 from hypoid_ros.durability.state import (
-    remove_stale_temporaries, restore_state, save_state, state_path, StateLock,
-    StateLockedError)
-from hypoid_testing import durability_writer as writer
+    remove_stale_temporaries, save_state, state_path, StateLock, StateLockedError)
+from hypoid_testing.state_files import ASSET, restore_checked, saved_state, write_text
 import pytest
 
 pytestmark = pytest.mark.process
-ASSET = 'truck_9/rear'
 
 
 @pytest.fixture()
 def saved(model, tmp_path):
     """(path, payload) of a real state after 200 samples."""
-    acc = Accumulator(model, DurabilityConfig())
-    acc.update(*writer.stream(model, 0, 200))
-    return state_path(str(tmp_path), ASSET), acc.to_dict()
-
-
-def _restore(model, path):
-    acc = Accumulator(model, DurabilityConfig())
-    return restore_state(path, ASSET,
-                         check=lambda state: acc.load_dict(state, band_count=MAX_BANDS))
-
-
-def _write(path, text):
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    with open(path, 'w', encoding='utf-8') as stream:
-        stream.write(text)
+    return saved_state(model, tmp_path)
 
 
 def _dead_pid():
@@ -68,14 +50,14 @@ def test_temporaries_of_dead_writers_are_removed_at_start(model, saved):
     dead = _dead_pid()
     stale = [f'{path}.tmp-{dead}', f'{path}.tmp-{dead}-k3j_x9']
     for name in stale:
-        _write(name, '')
+        write_text(name, '')
     # A save in flight in a running process (pid 1 is always running) is left alone, and
     # so is a file that only looks alike.
     alive = f'{path}.tmp-1-abcdef'
     other = f'{path}.tmp-notes'
     for name in (alive, other):
-        _write(name, '{}')
-    result = _restore(model, path)
+        write_text(name, '{}')
+    result = restore_checked(model, path)
     assert result.status == 'restored' and result.stale_removed == 2
     assert not any(os.path.exists(name) for name in stale)
     assert os.path.exists(alive) and os.path.exists(other)

@@ -26,32 +26,23 @@ temporaries of killed writers are removed at the next start.
 import json
 import os
 
-from hypoid_ros.durability.accumulator import Accumulator, MAX_BANDS
+from hypoid_ros.durability.accumulator import Accumulator
 from hypoid_ros.durability.config import DurabilityConfig
 from hypoid_ros.durability.live import LiveDamage
 from hypoid_ros.durability.state import (
     restore_state, save_state, state_path, StateLockedError)
 from hypoid_testing import durability_writer as writer
+from hypoid_testing.state_files import ASSET, restore_checked, saved_state, write_text
 from hypoid_testing.surface_double import SdofSurface
 import pytest
 
 pytestmark = pytest.mark.unit
-ASSET = 'truck_9/rear'
 
 
 @pytest.fixture()
 def saved(model, tmp_path):
     """(path, payload) of a real state after 200 samples."""
-    acc = Accumulator(model, DurabilityConfig())
-    acc.update(*writer.stream(model, 0, 200))
-    path = state_path(str(tmp_path), ASSET)
-    return path, acc.to_dict()
-
-
-def _restore(model, path, band_count=MAX_BANDS):
-    acc = Accumulator(model, DurabilityConfig())
-    return restore_state(path, ASSET,
-                         check=lambda state: acc.load_dict(state, band_count=band_count))
+    return saved_state(model, tmp_path)
 
 
 def _spoiled(payload, edit):
@@ -80,7 +71,7 @@ def test_a_checksummed_state_with_impossible_values_is_refused(model, saved, edi
     path, payload = saved
     # save_state writes a valid checksum over whatever it is given.
     save_state(path, ASSET, _spoiled(payload, edit))
-    result = _restore(model, path)
+    result = restore_checked(model, path)
     assert result.status == 'corrupt', result.message
     assert reason in result.message
     assert result.moved_to and os.path.exists(result.moved_to) and not os.path.exists(path)
@@ -90,9 +81,9 @@ def test_the_band_bound_is_the_surfaces_number_of_critical_speeds(model, saved):
     path, payload = saved
     state = _spoiled(payload, lambda s: s['band_damage_dynamic'].__setitem__('5', [0.0] * 4))
     save_state(path, ASSET, state)
-    assert _restore(model, path, band_count=6).status == 'restored'
+    assert restore_checked(model, path, band_count=6).status == 'restored'
     save_state(path, ASSET, state)
-    result = _restore(model, path, band_count=5)
+    result = restore_checked(model, path, band_count=5)
     assert result.status == 'corrupt' and 'band 5 outside -1 .. 4' in result.message
 
 
@@ -105,12 +96,6 @@ def test_the_unspoiled_state_restores_to_the_same_sums(model, saved):
     assert acc.to_dict() == payload
 
 
-def _write(path, text):
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    with open(path, 'w', encoding='utf-8') as stream:
-        stream.write(text)
-
-
 def _document(payload_text):
     import hashlib
     return json.dumps({'format': 'hypoid_ros.durability/1', 'asset_id': ASSET,
@@ -120,22 +105,22 @@ def _document(payload_text):
 
 @pytest.mark.parametrize('make, reason', [
     (lambda p: os.makedirs(p), 'not readable as a state file'),
-    (lambda p: _write(p, '[1, 2, 3]'), 'not a hypoid_ros.durability/1 file'),
-    (lambda p: _write(p, _document('[1, 2, 3]')), 'payload is a list'),
-    (lambda p: _write(p, '[' * 100_000 + ']' * 100_000), 'RecursionError'),
-    (lambda p: _write(p, _document('{"a":' * 100_000 + '1' + '}' * 100_000)),
+    (lambda p: write_text(p, '[1, 2, 3]'), 'not a hypoid_ros.durability/1 file'),
+    (lambda p: write_text(p, _document('[1, 2, 3]')), 'payload is a list'),
+    (lambda p: write_text(p, '[' * 100_000 + ']' * 100_000), 'RecursionError'),
+    (lambda p: write_text(p, _document('{"a":' * 100_000 + '1' + '}' * 100_000)),
      'RecursionError'),
-    (lambda p: _write(p, '\xff\xfe not text'), 'not a valid state file'),
+    (lambda p: write_text(p, '\xff\xfe not text'), 'not a valid state file'),
 ])
 def test_a_state_file_of_the_wrong_kind_is_set_aside(model, tmp_path, make, reason):
     path = state_path(str(tmp_path), ASSET)
     make(path)
-    result = _restore(model, path)
+    result = restore_checked(model, path)
     assert result.status == 'corrupt' and reason in result.message, result.message
     assert result.moved_to and os.path.lexists(result.moved_to)
     assert not os.path.lexists(path)
     # The next start finds no file and begins anew.
-    assert _restore(model, path).status == 'new'
+    assert restore_checked(model, path).status == 'new'
 
 
 def test_a_corrupt_file_that_cannot_be_moved_gives_a_fresh_start(
@@ -143,13 +128,13 @@ def test_a_corrupt_file_that_cannot_be_moved_gives_a_fresh_start(
     # A read-only folder: root ignores the permission bits, so the refusal of the rename is
     # what is reproduced.
     path = state_path(str(tmp_path), ASSET)
-    _write(path, 'not json')
+    write_text(path, 'not json')
 
     def refuse(src, dst):
         raise PermissionError(13, 'Permission denied', src)
 
     monkeypatch.setattr(os, 'replace', refuse)
-    result = _restore(model, path)
+    result = restore_checked(model, path)
     assert result.status == 'corrupt' and result.moved_to is None
     assert 'could not be moved aside (Permission denied)' in result.message
     live = LiveDamage(model, DurabilityConfig(), SdofSurface(), path, ASSET,
