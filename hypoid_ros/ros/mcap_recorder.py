@@ -56,6 +56,13 @@ _INFINITE_NSEC = 854775807
 # sequence, two times) plus its message-index entry: keeps the file-size estimate honest.
 _MESSAGE_OVERHEAD = 1 + 8 + 2 + 4 + 8 + 8 + 16
 
+# Files the queue may still start once close() was called. Each rotation rewrites
+# metadata.yaml, which lists every file: without a bound a tiny size limit and a full
+# queue make the shutdown finish a file per message and rewrite a growing metadata.yaml
+# for each. The last queue at the sizes NodeConfig allows (>= 4 MiB, >= 10 s) needs one
+# or two; beyond the bound the rest goes into the last file, over the limits.
+CLOSE_ROTATIONS = 8
+
 _COMPRESSION = {
     'zstd': CompressionType.ZSTD,
     'lz4': CompressionType.LZ4,
@@ -291,7 +298,8 @@ class McapRecorder:
         :param queue_size: messages waiting for the writer thread beyond which writes drop.
         :param max_file_bytes: start a new file once a file reaches about this size.
         :param max_file_duration_s: start a new file once the log times in a file span
-            this long (s).
+            this long (s). What ``close`` drains from the queue starts at most
+            ``CLOSE_ROTATIONS`` more files; the rest goes into the last one.
         :param chunk_size: chunk size (bytes, uncompressed) at which a chunk ends early.
         :param compression: chunk compression, ``zstd`` (as rosbag2), ``lz4`` or ``none``.
         """
@@ -340,6 +348,7 @@ class McapRecorder:
         self._open = None
         self._unflushed = 0
         self._next_open = 0.0
+        self._close_rotations = 0
 
         self._closing = threading.Event()
         self._open_next()
@@ -417,7 +426,15 @@ class McapRecorder:
             return False
 
     def close(self) -> None:
-        """Write what is queued, finish the file and the bag's metadata, stop the thread."""
+        """
+        Write what is queued, finish the file and the bag's metadata, stop the thread.
+
+        Bounded work whatever the file limits: the queue (at most ``queue_size`` messages)
+        starts at most ``CLOSE_ROTATIONS`` more files (the rest goes into the last one), so
+        ``metadata.yaml`` is written at most ``CLOSE_ROTATIONS + 2`` times (once per file
+        opened, a rotation under way included, and once at the end). Each write lists the
+        files finished so far, whenever a crash comes.
+        """
         if self._closed:
             return
         self._closed = True
@@ -518,7 +535,7 @@ class McapRecorder:
                 if size > open_file.budget or log_time_ns >= open_file.deadline:
                     self._settle(summary, added)
                     added = 0
-                    if summary.message_count:
+                    if summary.message_count and self._may_rotate():
                         if not self._rotate():
                             self._count_dropped(1)
                             return
@@ -563,11 +580,22 @@ class McapRecorder:
         open_file.channels[topic] = channel_id
         return channel_id
 
+    def _may_rotate(self) -> bool:
+        """Whether the queue may start another file (always, until close's budget is spent)."""
+        if not self._closing.is_set():
+            return True
+        if self._close_rotations >= CLOSE_ROTATIONS:
+            return False
+        self._close_rotations += 1
+        return True
+
     def _rotate(self) -> bool:
         if not self._finish_file():
             return False
+        if self._open_next():
+            return True     # its metadata.yaml lists the finished file as well
         self._write_metadata()
-        return self._open_next()
+        return False
 
     def _next_path(self) -> str:
         if self._base is None:

@@ -23,7 +23,7 @@ import threading
 from ament_index_python.packages import get_package_share_directory
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Vector3Stamped
-from hypoid_ros.ros.mcap_recorder import McapRecorder, offered_qos_yaml
+from hypoid_ros.ros.mcap_recorder import CLOSE_ROTATIONS, McapRecorder, offered_qos_yaml
 from hypoid_ros.ros.ros2msg_schema import definition_text, SEPARATOR
 from hypoid_testing.waiting import wait_for
 from mcap.reader import make_reader
@@ -414,3 +414,57 @@ def test_prefix_must_stay_inside_the_directory(tmp_path):
         with pytest.raises(ValueError, match='prefix'):
             McapRecorder(tmp_path, prefix=prefix)
     assert list(tmp_path.iterdir()) == []
+
+
+class _HeldAtRotationRecorder(McapRecorder):
+    """Recorder whose writer thread, at its first rotation, waits until close() is called."""
+
+    def __init__(self, *args, **kwargs):
+        self.held = threading.Event()
+        super().__init__(*args, **kwargs)
+
+    def _open_stream(self, path):
+        if self._file_index:
+            # The queue fills behind the held thread; close() finds it full.
+            self.held.set()
+            self._closing.wait(60)
+        return super()._open_stream(path)
+
+
+def test_close_with_a_full_queue_and_a_tiny_file_size_is_bounded(
+        tmp_path, ros_io, monkeypatch):
+    from hypoid_ros.ros import mcap_recorder
+    metadata_writes = []
+
+    def counted(*args, **kwargs):
+        metadata_writes.append(args[0])
+        return write_metadata(*args, **kwargs)
+    write_metadata = mcap_recorder.write_metadata
+    monkeypatch.setattr(mcap_recorder, 'write_metadata', counted)
+    queue_size = 300
+    # One byte: every message would go into a file of its own.
+    recorder = _HeldAtRotationRecorder(tmp_path, max_file_bytes=1, queue_size=queue_size)
+    sent = [recorder.write('/pinion_speed', Float64(data=float(i)), T0 + i)
+            for i in range(2)]
+    assert wait_for(lambda: recorder.held.is_set())
+    sent += [recorder.write('/pinion_speed', Float64(data=float(i)), T0 + i)
+             for i in range(2, queue_size + 3)]
+    # The queue is full: the last write is refused.
+    assert sent == [True] * (queue_size + 2) + [False]
+    before_close = len(metadata_writes)
+    closing = threading.Thread(target=recorder.close)
+    closing.start()
+    closing.join(120)       # a guard against a hang, not a timing assertion
+    assert not closing.is_alive()
+    stats = recorder.stats
+    assert (stats.written, stats.dropped, stats.error) == (queue_size + 2, 1, None)
+    # The rotation under way when close() came opens its file, the queue starts
+    # CLOSE_ROTATIONS more and the rest goes into the last one; metadata.yaml is written
+    # when each of them opens and once at the end (not once or twice per message).
+    assert len(stats.files) == 2 + CLOSE_ROTATIONS
+    assert len(metadata_writes) - before_close == CLOSE_ROTATIONS + 2
+    values = [m.data for *_, m in ros_io.read_with_rosbags(stats.bag_directory)]
+    assert values == [float(i) for i in range(queue_size + 2)]
+    assert _read_all(ros_io, stats.files) == [
+        ('/pinion_speed', T0 + i, float(i)) for i in range(queue_size + 2)]
+
