@@ -111,12 +111,26 @@ def metadata_document(topics, files: List[FileSummary]) -> dict:
 
 
 def write_metadata(directory: str, topics, files: List[FileSummary]) -> str:
-    """Write ``metadata.yaml`` into the bag folder ``directory`` atomically; return its path."""
+    """
+    Write ``metadata.yaml`` into the bag folder ``directory`` atomically; return its path.
+
+    The text goes to ``metadata.yaml.partial`` first, which then replaces the file, so a
+    reader finds the previous complete version or the new one. A write that fails (a full
+    disk: the partial file is empty or cut short) removes the partial file before the
+    OSError propagates; ``metadata.yaml`` stays as it was.
+    """
     path = os.path.join(directory, FILE_NAME)
     partial = path + '.partial'
     text = yaml.safe_dump(metadata_document(topics, files), default_flow_style=False,
                           sort_keys=False)
-    with open(partial, 'w', encoding='utf-8') as stream:
-        stream.write(text)
-    os.replace(partial, path)
+    try:
+        with open(partial, 'w', encoding='utf-8') as stream:
+            stream.write(text)
+        os.replace(partial, path)
+    except OSError:
+        try:
+            os.remove(partial)
+        except OSError:
+            pass        # never created, or the folder itself is gone
+        raise
     return path

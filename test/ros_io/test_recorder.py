@@ -14,6 +14,7 @@
 
 """McapRecorder: files as rosbag2 writes them, read back by two independent readers."""
 
+import errno
 import math
 import os
 import pathlib
@@ -468,3 +469,43 @@ def test_close_with_a_full_queue_and_a_tiny_file_size_is_bounded(
     assert _read_all(ros_io, stats.files) == [
         ('/pinion_speed', T0 + i, float(i)) for i in range(queue_size + 2)]
 
+
+class _FullDiskText:
+    """A text file on a full disk: it is created empty and every write raises ENOSPC."""
+
+    def __init__(self, path):
+        self._raw = open(path, 'w', encoding='utf-8')
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc_info):
+        self._raw.close()
+
+    def write(self, text):
+        raise OSError(errno.ENOSPC, 'No space left on device')
+
+
+@pytest.mark.parametrize('failing', ['write', 'replace'])
+def test_a_failed_metadata_write_leaves_no_partial_file(tmp_path, monkeypatch, failing):
+    from hypoid_ros.ros import bag_metadata
+    recorder = McapRecorder(tmp_path)
+    bag = pathlib.Path(recorder.stats.bag_directory)
+    assert recorder.write('/pinion_speed', Float64(data=1.0), T0)
+    if failing == 'write':
+        monkeypatch.setattr(bag_metadata, 'open',
+                            lambda path, *args, **kwargs: _FullDiskText(path), raising=False)
+    else:
+        def replace(source, target):
+            raise OSError(errno.ENOSPC, 'No space left on device')
+        monkeypatch.setattr(bag_metadata.os, 'replace', replace)
+    with pytest.raises(OSError, match='No space'):
+        bag_metadata.write_metadata(str(bag), [], [])
+    assert sorted(p.name for p in bag.iterdir()) == [
+        pathlib.Path(recorder.stats.files[0]).name, 'metadata.yaml']
+    # The final write at close fails the same way: no error, and still no partial file.
+    recorder.close()
+    assert recorder.stats.error is None
+    # The metadata.yaml written when the file opened stays as it was.
+    assert sorted(p.name for p in bag.iterdir()) == [
+        pathlib.Path(recorder.stats.files[0]).name, 'metadata.yaml']
