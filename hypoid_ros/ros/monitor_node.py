@@ -643,16 +643,18 @@ class MonitorNode(Node):
 SPIN_WAIT_S = 0.5
 
 
-def _spin_until_shutdown(node: Node) -> None:
+def _spin_until_shutdown(node: Node, signals: '_ShutdownSignals') -> None:
     executor = SingleThreadedExecutor(context=node.context)
     executor.add_node(node)
     try:
-        while node.context.ok():
+        # A signal's handler runs when spin_once returns (SPIN_WAIT_S at the latest).
+        while node.context.ok() and not signals.received:
             executor.spin_once(timeout_sec=SPIN_WAIT_S)
     except Exception:  # noqa: B902 - re-raised unless it is the shutdown race below
-        # A signal can shut the context down while the executor builds its next wait set;
-        # rclpy then raises an RCLError ("context is not valid") instead of
-        # ExternalShutdownException. After a shutdown that is the normal way out.
+        # A shutdown of the context from outside the node can come while the executor
+        # builds its next wait set; rclpy then raises an RCLError ("context is not
+        # valid") instead of ExternalShutdownException. After a shutdown that is the
+        # normal way out.
         if node.context.ok():
             raise
 
@@ -662,14 +664,16 @@ SHUTDOWN_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 class _ShutdownSignals:
     """
-    Python-level handlers of SIGINT, SIGTERM and SIGHUP, set before rclpy installs its own.
+    Handlers of SIGINT, SIGTERM and SIGHUP that end the spin and leave the context alone.
 
-    rclpy's handlers (SIGINT, SIGTERM) shut the context down and then call the handler that
-    was there before them: Python's default SIGINT handler would raise KeyboardInterrupt
-    wherever the main thread is, for instance inside the recorder's close() when a second
-    SIGINT arrives (the terminal's and ``ros2 launch``'s). These handlers never raise:
-    the first SIGHUP is turned into a SIGTERM (so it shuts down the same way), and every
-    other signal is only counted while the node finishes its bag.
+    rclpy's own handlers (not installed: ``SignalHandlerOptions.NO``) shut the context down
+    at once, so everything the node logs while it finishes (the saved damage state) would
+    fail to reach /rosout ("publisher's context is invalid") and its final values could not
+    be published; Python's default SIGINT handler would raise KeyboardInterrupt wherever
+    the main thread is, for instance inside the recorder's close() when a second SIGINT
+    arrives (the terminal's and ``ros2 launch``'s). These handlers never raise: they count
+    the signals, the spin ends at the first, and the node finishes its damage state and
+    its bag with a valid context before ``run`` shuts the context down.
     """
 
     def __init__(self):
@@ -678,21 +682,18 @@ class _ShutdownSignals:
             signal.signal(signum, self._handle)
 
     def _handle(self, signum, frame) -> None:
-        first = not self.received
         self.received.append(signum)
-        if first and signum == signal.SIGHUP:
-            os.kill(os.getpid(), signal.SIGTERM)
 
 
 def run(args=None, *, surface=None) -> int:
     """Init rclpy, spin a MonitorNode until shutdown; return the process exit code."""
-    _ShutdownSignals()
-    # SIGINT and SIGTERM both shut the context down, so spin returns and the recorder's
-    # bag is finished in destroy_node().
+    signals = _ShutdownSignals()
+    # SIGINT, SIGTERM and SIGHUP end the spin; the damage state and the recorder's bag are
+    # finished in destroy_node(), then the context is shut down.
     try:
         # Parsed first: rcl would log its own error line before rclpy.init raises.
         ros_args.split_ros_args('monitor', sys.argv[1:] if args is None else args)
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except (ros_args.RosArgsError, RuntimeError) as exc:
         return fail('monitor', f'--ros-args: {ros_args.describe_rcl_error(exc)}', USAGE)
     sys.setswitchinterval(SWITCH_INTERVAL_S)
@@ -704,7 +705,7 @@ def run(args=None, *, surface=None) -> int:
         # lives as long as the node: out of the collector's passes, a full collection
         # takes a few milliseconds instead of 60-80 ms with the input samples waiting.
         gc.freeze()
-        _spin_until_shutdown(node)
+        _spin_until_shutdown(node, signals)
     except ExternalShutdownException:
         pass
     except (ConfigError, StartupError) as exc:
