@@ -25,7 +25,7 @@ package_name = 'hypoid_ros'
 CONSOLE_SCRIPTS = {
     'report': 'hypoid_ros.dynamics.report_cli:main',
     'build_surface': 'hypoid_ros.surface.build_cli:main',
-    'monitor': 'hypoid_ros.ros.monitor_node:main',
+    'monitor': 'hypoid_ros.ros.monitor_entry:main',
     'replay': 'hypoid_ros.ros.replay_cli:main',
     'recover': 'hypoid_ros.cli.recover_cli:main',
     'make_sample_bags': 'hypoid_ros.ros.make_sample_bags:main',

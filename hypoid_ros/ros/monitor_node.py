@@ -676,8 +676,10 @@ class _ShutdownSignals:
     its bag with a valid context before ``run`` shuts the context down.
     """
 
-    def __init__(self):
-        self.received = []
+    def __init__(self, received=None):
+        # ``received``: the signals noted before these handlers were set (the executable's
+        # start, hypoid_ros.ros.monitor_entry), kept in the same list.
+        self.received = [] if received is None else received
         for signum in SHUTDOWN_SIGNALS:
             signal.signal(signum, self._handle)
 
@@ -685,9 +687,16 @@ class _ShutdownSignals:
         self.received.append(signum)
 
 
-def run(args=None, *, surface=None) -> int:
-    """Init rclpy, spin a MonitorNode until shutdown; return the process exit code."""
-    signals = _ShutdownSignals()
+def run(args=None, *, surface=None, received=None) -> int:
+    """
+    Init rclpy, spin a MonitorNode until shutdown; return the process exit code.
+
+    :param received: a list of the shutdown signals that arrived before this call (the
+        executable notes them while the modules load); one there stops the start-up.
+    """
+    signals = _ShutdownSignals(received)
+    if signals.received:
+        return _stopped_early(signals.received)
     # SIGINT, SIGTERM and SIGHUP end the spin; the damage state and the recorder's bag are
     # finished in destroy_node(), then the context is shut down.
     try:
@@ -700,6 +709,8 @@ def run(args=None, *, surface=None) -> int:
     node = None
     code = 0
     try:
+        if signals.received:
+            return _stopped_early(signals.received)
         node = MonitorNode(surface=surface)
         # What start-up built (surface, rating stress table, modules: some 10^5 objects)
         # lives as long as the node: out of the collector's passes, a full collection
@@ -728,6 +739,13 @@ def run(args=None, *, surface=None) -> int:
     return code
 
 
+def _stopped_early(received) -> int:
+    """Say in one line that a signal stopped the start-up; nothing was started or recorded."""
+    print(f'monitor: {signal.Signals(received[0]).name} during start-up: stopped before the '
+          'node started', file=sys.stderr, flush=True)
+    return 0
+
+
 def usage() -> str:
     """Return the ``monitor --help`` text: invocation and every parameter with its default."""
     from dataclasses import fields, MISSING
@@ -748,15 +766,15 @@ def usage() -> str:
     return '\n'.join(lines)
 
 
-def main(args=None) -> int:
-    """Console script ``monitor``."""
+def main(args=None, received=None) -> int:
+    """Console script ``monitor`` (``received``: see :func:`run`)."""
     argv = list(sys.argv[1:] if args is None else args)
     # Before --ros-args only the help flags are ours; everything after belongs to ROS.
     ours = argv[:argv.index('--ros-args')] if '--ros-args' in argv else argv
     if '-h' in ours or '--help' in ours:
         print(usage())
         return 0
-    return run(args)
+    return run(args, received=received)
 
 
 if __name__ == '__main__':

@@ -1,0 +1,67 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+A signal at any moment of the monitor's start-up ends it with exit 0 and no traceback.
+
+As ``ros2 launch`` stops a node: SIGINT, then SIGTERM if it still runs 5 s later. The
+moments are spread over the start-up (imports, rclpy, surface and rating, first spin) with
+a fixed seed; the executable is the installed console script, as ``ros2 run`` starts it.
+"""
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+
+from hypoid_testing.env import ros_env
+import pytest
+
+pytestmark = pytest.mark.process
+
+RUNS = 20
+
+
+def _stop_as_launch_does(proc):
+    proc.send_signal(signal.SIGINT)
+    try:
+        return proc.communicate(timeout=5.0)[0]
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGTERM)
+    try:
+        return proc.communicate(timeout=60.0)[0]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
+def test_signals_at_random_moments_of_start_up_exit_0_without_a_traceback(tmp_path):
+    script = os.path.join(os.path.dirname(sys.executable), 'monitor')
+    moments = random.Random(20).sample([0.1 + 0.2 * k for k in range(RUNS)], RUNS)
+    outcomes = []
+    for k, moment in enumerate(moments):
+        proc = subprocess.Popen(
+            [script, '--ros-args', '-r', f'__ns:=/startup_{os.getpid()}_{k}',
+             '-p', 'mcap_enabled:=false', '-p', f'damage_state_directory:={tmp_path / str(k)}'],
+            env=ros_env(RCUTILS_LOGGING_BUFFERED_STREAM='0'), stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT, text=True)
+        time.sleep(moment)
+        out = _stop_as_launch_does(proc)
+        outcomes.append((round(moment, 1), proc.returncode))
+        assert proc.returncode == 0, (moment, out)
+        assert 'Traceback' not in out and 'KeyboardInterrupt' not in out, (moment, out)
+        assert 'Failed to publish log message to rosout' not in out, (moment, out)
+    assert len(outcomes) == RUNS
