@@ -80,11 +80,14 @@
     # Publish every n-th sample (alerts still see every one).
     decimation: 1
     # Frame of pinion_mesh_force: origin at the mean mesh point, x tangential (pinion
-    # rotation), y radial (out of the pinion axis), z axial (pinion axis, towards the apex).
-    # launch/monitor.launch.py can publish it as a static transform (publish_mesh_frame).
+    # rotation), y radial (out of the pinion axis), z along the pitch-cone generator, away
+    # from the pinion's apex. launch/monitor.launch.py can publish it as a static transform
+    # (publish_mesh_frame).
     frame_id: pinion_mesh
-    # hardware_id of the /diagnostics and resonance_warning statuses.
-    hardware_id: hypoid_gear_pair
+    # hardware_id of the /diagnostics and resonance_warning statuses; empty: the node's
+    # fully qualified name without the leading '/' (rear/hypoid_monitor), also the default
+    # asset of the damage state, so that monitors in namespaces of their own differ.
+    hardware_id: ""
     # /diagnostics period [s] (at most 1.0).
     diagnostics_period_s: 0.5
     log_throttle_s: 1.0

@@ -282,6 +282,35 @@ def restore_state(path, asset_id, check=None):
                          stale_removed=stale)
 
 
+def adopt_state(old_path, old_asset, new_path, new_asset):
+    """
+    Carry ``old_asset``'s state over to ``new_asset`` when the new file does not exist yet.
+
+    For a renamed default asset: the state is rewritten under the new id and the old file
+    removed, so a restart does not begin from zero with the old sums orphaned. Nothing is
+    done while a running process holds the old file, or when the old file is not a valid
+    state of ``old_asset`` (its own restore sets it aside). Returns what was done ('' when
+    nothing).
+    """
+    if os.path.lexists(new_path) or not os.path.isfile(old_path):
+        return ''
+    try:
+        lock = StateLock(old_path)
+    except (StateLockedError, OSError):
+        return ''
+    try:
+        try:
+            payload = _read(old_path, old_asset)
+        except _Corrupt:
+            return ''
+        save_state(new_path, new_asset, payload)
+        os.unlink(old_path)
+    finally:
+        lock.release()
+    return (f'{old_path}: the state of the former default asset {old_asset!r} continues '
+            f'as {new_asset!r} in {new_path}')
+
+
 class PeriodicSaver:
     """
     Save a state every ``interval_s`` of the caller's clock, and on demand.

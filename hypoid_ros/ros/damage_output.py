@@ -46,11 +46,12 @@ from typing import NamedTuple
 from hypoid_ros.durability.config import DurabilityConfigError, load_durability_config
 from hypoid_ros.durability.damage import DamageModel, MODE_NAMES
 from hypoid_ros.durability.live import LiveDamage, QUANTITIES
-from hypoid_ros.durability.state import AssetIdError, state_path
+from hypoid_ros.durability.state import adopt_state, AssetIdError, state_path
 from hypoid_ros.errors import ConfigError
 from hypoid_ros.monitor.core import DiagnosticReport
 from hypoid_ros.ros import diagnostics as diag
 from hypoid_ros.ros.graph_check import NO_PUBLISHER_EVENTS
+from hypoid_ros.ros.node_config import default_hardware_id
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
@@ -79,8 +80,18 @@ def damage_layout():
             MultiArrayDimension(label='mode: ' + ' '.join(MODE_NAMES), size=n, stride=n)]
 
 
-def _live_damage(node_config, surface):
-    """Build the LiveDamage of the node's parameters; ConfigError names the field."""
+# The asset every node accumulated for before the hardware_id defaulted to the node's name.
+FORMER_DEFAULT_ASSET = 'hypoid_gear_pair'
+
+
+def _live_damage(node_config, surface, default_asset):
+    """
+    Build the LiveDamage of the node's parameters; ConfigError names the field.
+
+    ``default_asset``: the asset id a node of default parameters has (its name); such a
+    node whose state file does not exist yet continues the state of the former default
+    asset. Returns (LiveDamage, what was adopted or '').
+    """
     from hypoid_ros.paths import share_path
     asset_id = asset_id_of(node_config)
     directory = node_config.damage_state_directory or default_state_directory()
@@ -89,6 +100,10 @@ def _live_damage(node_config, surface):
     except AssetIdError:
         field = 'asset_id' if node_config.asset_id else 'hardware_id (as asset_id)'
         raise ConfigError(field, asset_id, 'a name of the asset (not empty)') from None
+    adopted = ''
+    if asset_id == default_asset and asset_id != FORMER_DEFAULT_ASSET:
+        adopted = adopt_state(state_path(directory, FORMER_DEFAULT_ASSET),
+                              FORMER_DEFAULT_ASSET, path, asset_id)
     try:
         config = load_durability_config(node_config.damage_options_path)
     except DurabilityConfigError as exc:
@@ -105,7 +120,7 @@ def _live_damage(node_config, surface):
     # Periodic saves on a thread of their own: a save's fsync would hold up the samples.
     return LiveDamage(model, config, surface, path, asset_id,
                       node_config.damage_save_period_s, node_config.damage_rate_window_s,
-                      background=True, exclusive=True)
+                      background=True, exclusive=True), adopted
 
 
 @functools.lru_cache(maxsize=4)
@@ -141,7 +156,9 @@ class DamageOutput:
         self.publisher = None
         if not node.node_config.damage_enabled:
             return
-        self.live = _live_damage(node.node_config, node.surface)
+        self.live, adopted = _live_damage(
+            node.node_config, node.surface,
+            default_hardware_id(node.get_fully_qualified_name()))
         self._lock = threading.Lock()
         self._status_name = diag.status_name(node.get_name(), diag.TASK_FATIGUE_DAMAGE)
         self._msg = Float64MultiArray()
@@ -156,6 +173,8 @@ class DamageOutput:
                                                event_callbacks=NO_PUBLISHER_EVENTS)
         restore = self.live.restore
         logger = node.get_logger()
+        if adopted:
+            logger.info(f'fatigue damage: {adopted}')
         if restore.status == 'corrupt':
             logger.error(f'fatigue damage of {self.live.asset_id}: {restore.message}; the '
                          'sums start from zero')

@@ -75,7 +75,8 @@ from hypoid_ros.ros import diagnostics as diag
 from hypoid_ros.ros import ros_args
 from hypoid_ros.ros.damage_output import DamageOutput
 from hypoid_ros.ros.graph_check import GraphCheck, NO_PUBLISHER_EVENTS, NO_SUBSCRIPTION_EVENTS
-from hypoid_ros.ros.node_config import INPUT_MODE_JOINT_STATE, INPUT_QOS_RELIABLE, NodeConfig
+from hypoid_ros.ros.node_config import (
+    hardware_id_of, INPUT_MODE_JOINT_STATE, INPUT_QOS_RELIABLE, NodeConfig)
 from hypoid_ros.ros.parameters import declare_config, split_updates
 from hypoid_ros.ros.params_file import is_builtin, MONITOR_NODE_NAME
 from hypoid_ros.surface.location import load_configured_surface, surface_files, SurfaceLoadError
@@ -168,7 +169,7 @@ class MonitorNode(Node):
         # Before the declarations: one of them may fail, and a typo is often the reason.
         self._warn_unknown_overrides()
         self.monitor_config: MonitorConfig = declare_config(self, MonitorConfig)
-        self.node_config: NodeConfig = declare_config(self, NodeConfig)
+        self.node_config: NodeConfig = self._with_ids(declare_config(self, NodeConfig))
         if surface is None:
             surface = load_surface(self.node_config, self.get_logger())
             try:
@@ -600,10 +601,15 @@ class MonitorNode(Node):
 
     # -- parameters ------------------------------------------------------------------------
 
+    def _with_ids(self, node_config):
+        """Return ``node_config`` with an empty hardware_id taken from the node's name."""
+        return node_config.with_values(
+            hardware_id=hardware_id_of(node_config, self.get_fully_qualified_name()))
+
     def _configs_with(self, parameters):
         monitor_updates, node_updates = split_updates(parameters, (MonitorConfig, NodeConfig))
         return (self.monitor_config.with_values(**monitor_updates),
-                self.node_config.with_values(**node_updates))
+                self._with_ids(self.node_config.with_values(**node_updates)))
 
     def _validate_parameters(self, parameters) -> SetParametersResult:
         """Refuse a set of updates that breaks a range or a relation (nothing applied)."""

@@ -63,11 +63,12 @@ class NodeConfig(ValidatedConfig):
         '(joint_state mode)', read_only=True)
     frame_id: str = config_param(
         'pinion_mesh', 'frame_id of pinion_mesh_force: origin at the mean mesh point, x '
-        'tangential (pinion rotation), y radial (out of the pinion axis), z axial (pinion '
-        'axis, towards the apex)')
+        'tangential (pinion rotation), y radial (out of the pinion axis), z along the '
+        "pitch-cone generator, away from the pinion's apex")
     hardware_id: str = config_param(
-        'hypoid_gear_pair', 'hardware_id of the /diagnostics and resonance_warning statuses '
-        '(the monitored gear set)')
+        '', 'hardware_id of the /diagnostics and resonance_warning statuses (the monitored '
+        "gear set); empty: the node's fully qualified name without the leading '/', e.g. "
+        'rear/hypoid_monitor, so that namespaced monitors differ')
     input_qos: str = config_param(
         'sensor_data', 'QoS of the input subscriptions: sensor_data (best effort, keeps the '
         'latest few) or reliable (a queue of 1000 samples, nothing lost while the node keeps '
@@ -175,3 +176,13 @@ class NodeConfig(ValidatedConfig):
             raise ConfigError(
                 'mcap_prefix', prefix, 'a plain file name (no path separator, not "." or '
                 '".."), so the bag folder stays inside mcap_directory')
+
+
+def default_hardware_id(fully_qualified_name):
+    """Return the hardware_id (and asset) of a node of default parameters: its name, no '/'."""
+    return fully_qualified_name.lstrip('/')
+
+
+def hardware_id_of(config, fully_qualified_name):
+    """Return ``config``'s hardware_id, or the default of the node if it is empty."""
+    return config.hardware_id or default_hardware_id(fully_qualified_name)

@@ -210,3 +210,29 @@ def test_the_node_side_takes_the_lock_and_gives_it_up_at_finish(model, tmp_path)
     assert second.restore.status == 'restored'
     assert json.loads(open(path, encoding='utf-8').read())['asset_id'] == 'axle 1'
     second.finish(2.0)
+
+
+def test_the_former_default_state_is_adopted_once_and_never_over_a_state(
+        model, saved, tmp_path):
+    from hypoid_ros.durability.state import adopt_state, StateLock
+    _, payload = saved
+    old = state_path(str(tmp_path), 'hypoid_gear_pair')
+    new = state_path(str(tmp_path), 'rear/hypoid_monitor')
+    save_state(old, 'hypoid_gear_pair', payload)
+    # Held by a running process (here: this one's lock): left alone.
+    lock = StateLock(old)
+    assert adopt_state(old, 'hypoid_gear_pair', new, 'rear/hypoid_monitor') == ''
+    lock.release()
+    message = adopt_state(old, 'hypoid_gear_pair', new, 'rear/hypoid_monitor')
+    assert "continues as 'rear/hypoid_monitor'" in message
+    assert not os.path.exists(old)
+    acc = Accumulator(model, DurabilityConfig())
+    assert restore_state(new, 'rear/hypoid_monitor', check=acc.load_dict).status == 'restored'
+    assert acc.to_dict() == payload
+    # Never over an existing state, and never from a file that is not the old asset's.
+    save_state(old, 'hypoid_gear_pair', payload)
+    assert adopt_state(old, 'hypoid_gear_pair', new, 'rear/hypoid_monitor') == ''
+    other = state_path(str(tmp_path), 'front/hypoid_monitor')
+    write_text(old, 'not a state')
+    assert adopt_state(old, 'hypoid_gear_pair', other, 'front/hypoid_monitor') == ''
+    assert os.path.exists(old) and not os.path.exists(other)

@@ -15,6 +15,7 @@
 
 """The node's fatigue damage over DDS: one state file per asset, the topic and its layout."""
 
+import os
 import threading
 
 from hypoid_ros.durability.accumulator import Accumulator
@@ -101,3 +102,58 @@ def test_each_asset_has_its_own_state_and_the_topic_is_labelled(ros_context, nam
                               'bending wheel')):
         assert float(front_values[f'damage {mode} (dynamic) [-]']) == data[0, m] > 0.0
         assert float(front_values[f'damage {mode} (K_v = 1) [-]']) == data[1, m] > 0.0
+
+
+def test_monitors_of_default_parameters_in_two_namespaces_keep_apart(ros_context, namespace,
+                                                                     tmp_path):
+    # A front and a rear axle's monitor with default parameters: the hardware_id and the
+    # asset are the node's name, so the statuses differ and each has its own state; the
+    # state of the former shared default asset is continued by the first, not orphaned.
+    from hypoid_ros.durability.state import save_state
+    model = bundled_model()
+    former = Accumulator(model, DurabilityConfig())
+    t = np.arange(5) * 0.01
+    former.update(t, np.full(5, 200.0), np.full(5, 150.0), np.full(5, 2000.0))
+    old_path = state_path(str(tmp_path), 'hypoid_gear_pair')
+    save_state(old_path, 'hypoid_gear_pair', former.to_dict())
+    harnesses = {}
+    try:
+        for axle in ('front', 'rear'):
+            h = Harness(ros_context, f'{namespace}/{axle}', SdofSurface(),
+                        damage_state_directory=str(tmp_path), damage_save_period_s=0.1)
+            harnesses[axle] = h
+            h.wait_connected()
+        ids = {axle: f'{namespace.lstrip("/")}/{axle}/hypoid_monitor' for axle in harnesses}
+        sent = {'front': 8, 'rear': 3}
+        expected = {'front': 5 + 8, 'rear': 3}
+        for axle, h in harnesses.items():
+            for k in range(sent[axle]):
+                h.send_synced(200.0 + k, 150.0)
+
+        def latest(h, name, axle):
+            # /diagnostics is one topic for both nodes: this node's statuses by hardware_id.
+            ours = [s for _, s in h.probe.statuses(name) if s.hardware_id == ids[axle]]
+            return ours and {v.key: v.value for v in ours[-1].values}
+
+        values = {}
+        for axle, h in harnesses.items():
+            values[axle] = h.wait_for(lambda: (
+                (v := latest(h, 'hypoid_monitor: fatigue damage', axle))
+                and v['damage samples'] == str(expected[axle]) and v))
+            assert values[axle], latest(h, 'hypoid_monitor: fatigue damage', axle)
+            assert h.wait_for(lambda: latest(h, 'hypoid_monitor: mesh dynamics', axle))
+            assert h.wait_for(lambda: _saved_samples(tmp_path, ids[axle]) == expected[axle])
+    finally:
+        for h in harnesses.values():
+            h.close()
+    # The status names stay those the shipped aggregator file groups; the ids tell them apart.
+    for axle in harnesses:
+        assert values[axle]['asset id'] == ids[axle]
+        assert values[axle]['state file'] == state_path(str(tmp_path), ids[axle])
+    # The front node started first and continued the former default's 5 samples.
+    assert values['front']['state at start'] == 'restored'
+    assert values['front']['damage samples'] == str(5 + 8)
+    assert values['rear']['state at start'] == 'new'
+    assert not os.path.exists(old_path)
+    assert _saved_samples(tmp_path, ids['front']) == 13
+    assert _saved_samples(tmp_path, ids['rear']) == 3
