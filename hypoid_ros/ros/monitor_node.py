@@ -612,11 +612,22 @@ class MonitorNode(Node):
                 self._with_ids(self.node_config.with_values(**node_updates)))
 
     def _validate_parameters(self, parameters) -> SetParametersResult:
-        """Refuse a set of updates that breaks a range or a relation (nothing applied)."""
+        """
+        Refuse a set of updates that breaks a range or a relation (nothing applied).
+
+        A relation is judged over the whole set, so a consistent pair (kv_warn with
+        kv_warn_clear) is accepted in one atomic set; set one at a time, the refusal says
+        which parameter to change with it or first.
+        """
         try:
             self._configs_with(parameters)
         except ConfigError as exc:
-            return SetParametersResult(successful=False, reason=str(exc))
+            reason = str(exc)
+            names = [p.name for p in parameters]
+            if exc.field not in names:
+                reason += (f' (this set changes {", ".join(names)}: set {exc.field} in the '
+                           'same atomic set, or first)')
+            return SetParametersResult(successful=False, reason=reason)
         return SetParametersResult(successful=True)
 
     def _apply_parameters(self, parameters) -> None:

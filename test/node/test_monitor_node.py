@@ -235,6 +235,25 @@ def test_bad_parameter_rejected_over_the_service(harness_factory):
     # Inside the range but breaking the relation to kv_warn.
     (res,) = set_params(kv_warn_clear=1.8)
     assert not res.successful and 'kv_warn_clear' in res.reason
+    # kv_warn below the present kv_warn_clear (1.4), set alone: the refusal names the
+    # order; the same pair in one atomic set is accepted.
+    (res,) = set_params(kv_warn=1.3)
+    assert not res.successful
+    assert 'this set changes kv_warn: set kv_warn_clear in the same atomic set, or first' in (
+        res.reason)
+    from rcl_interfaces.srv import SetParametersAtomically
+    atomic = h.probe.create_client(
+        SetParametersAtomically,
+        f'{h.node.get_fully_qualified_name()}/set_parameters_atomically')
+    assert atomic.wait_for_service(timeout_sec=60.0)
+    req = SetParametersAtomically.Request()
+    req.parameters = [Parameter('kv_warn', value=1.3).to_parameter_msg(),
+                      Parameter('kv_warn_clear', value=1.25).to_parameter_msg()]
+    future = atomic.call_async(req)
+    assert h.wait_for(future.done)
+    assert future.result().result.successful, future.result().result.reason
+    assert (h.node.core.config.kv_warn, h.node.core.config.kv_warn_clear) == (1.3, 1.25)
+    assert all(r.successful for r in set_params(kv_warn=1.5, kv_warn_clear=1.45))
     # Wrong type.
     (res,) = set_params(decimation='two')
     assert not res.successful
