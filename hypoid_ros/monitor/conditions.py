@@ -514,6 +514,11 @@ BAND_P95 = 'p95'
 BAND_STATISTICS = (BAND_NOMINAL, BAND_P95)
 
 
+def statistic_label(statistic: str) -> str:
+    """Return how messages and /diagnostics name a band statistic: 'P95' or 'nominal'."""
+    return 'P95' if statistic == BAND_P95 else 'nominal'
+
+
 def band_kv_peak(critical: CriticalSpeed, statistic: str = BAND_NOMINAL) -> float:
     """K_v peak of a critical's band by ``statistic`` (no P95 known: the nominal)."""
     if statistic == BAND_P95 and critical.kv_peak_p95 is not None:

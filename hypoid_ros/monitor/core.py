@@ -47,7 +47,7 @@ from hypoid_ros.monitor.conditions import (
     BLOCK_INVALID, BLOCK_NO_INPUT, BLOCK_NONE, BLOCK_STALE, blocking, breach, CriticalIndex,
     force_amplitude, governing, in_stress_run, kv_reached, light_load, PAIR_INVALID, PAIR_OK,
     PAIR_UNPAIRED, predicted_kv, predicted_peak_force, rattle, run_levels, run_revolutions,
-    sample_finite, separating, separation, surface_judged, time_to_reach)
+    sample_finite, separating, separation, statistic_label, surface_judged, time_to_reach)
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.input_pairing import InputPairing, Pair
 from hypoid_ros.monitor.trend import SpeedTrend
@@ -231,7 +231,6 @@ class MonitorCore:
         self._torque: Optional[float] = None
         self._rate: Optional[float] = None
         self._light_load = False
-        self._separation_judged = False
         self._safety = None
         self._amplitude: Optional[float] = None
         # Pinion revolutions over the paired samples, the revolutions at the start of the
@@ -450,13 +449,6 @@ class MonitorCore:
         contact_loss = separation(
             judged, separating(sample.contact_loss, self._light_load,
                                sample.validity == VALIDITY_NONLINEAR),
-            speed_abs, cfg.separation_alert, cfg.separation_min_speed_rad_s)
-        # Whether separation is a criterion of this sample at all (the same rule, with the
-        # teeth taken as separating): not at light load where the surface has no nonlinear
-        # result, not below the speed or with the alert off. Its margin is reported only
-        # then: at a subnormal torque F_bar / (F_bar - F_min) is 1e-310 and means nothing.
-        self._separation_judged = separation(
-            judged, separating(True, self._light_load, sample.validity == VALIDITY_NONLINEAR),
             speed_abs, cfg.separation_alert, cfg.separation_min_speed_rad_s)
         query = self.surface.query
         rating = self.safety
@@ -691,7 +683,7 @@ class MonitorCore:
         s_h, s_f = (cfg.s_h_error, cfg.s_f_error) if error else (cfg.s_h_warn, cfg.s_f_warn)
         now = ('n/a' if self._safety is None else
                'S_H {:.3f}, S_F1 {:.3f}, S_F2 {:.3f}'.format(*self._safety))
-        statistic = 'P95' if cfg.band_statistic == 'p95' else 'nominal'
+        statistic = statistic_label(cfg.band_statistic)
         pitting, root = self._run_cycles
         return (f'tooth stress at the dynamic mesh force ({statistic}) for the load cycles '
                 f'run ({pitting:.3g} contact, {root:.3g} root): {now}; '
@@ -754,11 +746,17 @@ class MonitorCore:
         safety = self._safety if ok else None
         amplitude = self._amplitude if ok else None
         limit = self.alerts.limits.amplitude_warn_n
-        contact = ok and self._separation_judged
+        # Whether separation is a criterion of this sample at all (the alert's rule, with the
+        # teeth taken as separating): not at light load where the surface has no nonlinear
+        # result, not below the speed or with the alert off. Its margin is reported only
+        # then: at a subnormal torque F_bar / (F_bar - F_min) is 1e-310 and means nothing.
+        contact = ok and separation(
+            True, separating(True, self._light_load, s.validity == VALIDITY_NONLINEAR),
+            abs(self._speed), cfg.separation_alert, cfg.separation_min_speed_rad_s)
         gov = governing(safety, cfg.s_h_warn, cfg.s_f_warn, amplitude, limit,
                         s.min_force_n if contact else None,
                         s.static_force_n if contact else None)
-        judged = 'P95' if cfg.band_statistic == 'p95' else 'nominal'
+        judged = statistic_label(cfg.band_statistic)
         values = [('stress statistic', judged)]
         for name, k in (('S_H', 0), ('S_F1', 1), ('S_F2', 2)):
             values.append((f'{name} [-]', _fmt(safety[k] if safety else None)))

@@ -43,6 +43,7 @@ import math
 import os
 from typing import Optional, Tuple
 
+from hypoid_ros.conventions import RPM_TO_RAD_S
 import numpy as np
 
 # The bundled pair's rating data, below the package root (hypoid_ros.paths.share_path).
@@ -127,10 +128,10 @@ class ToothSafety:
         return (z(h1), z(h2), y(f1), y(f2))
 
     def _z_v_ratio(self, speed_rad_s):
+        """Z_v at a pinion speed [rad/s] (a number or an array) over the rating's Z_v."""
         if speed_rad_s is None:
             return 1.0
-        rpm = speed_rad_s * (30.0 / math.pi)
-        return self._speed_factor(rpm) / self._z_v_rating
+        return self._speed_factor(speed_rad_s / RPM_TO_RAD_S) / self._z_v_rating
 
     def ratios(self, peak_force_n: float, speed_rad_s: Optional[float] = None):
         """
@@ -176,11 +177,8 @@ class ToothSafety:
         loaded = force > 0.0
         sigma = self.table.stress(np.where(loaded, force, 1.0) * self.tangential_per_normal)
         out = np.empty((force.size, 4))
-        if speed_rad_s is None:
-            zv = 1.0
-        else:
-            rpm = np.asarray(speed_rad_s, dtype=float) * (30.0 / math.pi)
-            zv = self._speed_factor(rpm) / self._z_v_rating
+        zv = self._z_v_ratio(None if speed_rad_s is None else
+                             np.asarray(speed_rad_s, dtype=float))
         b = self._base
         out[:, 0] = b[0] * zv / sigma[:, 0]
         out[:, 1] = b[1] * zv / sigma[:, 0]
