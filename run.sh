@@ -101,7 +101,7 @@ case "$job" in
   demo)
     ensure_venv; ros_environment
     cd "$here"
-    exec "$venv/bin/python" -m hypoid_ros.demo "$@"
+    exec "$venv/bin/python" -m hypoid_ros.cli.demo "$@"
     ;;
   test)
     ensure_venv; ros_environment

@@ -23,17 +23,17 @@ package_name = 'hypoid_ros'
 
 # Executables, each reachable as `ros2 run hypoid_ros <name>` once installed.
 CONSOLE_SCRIPTS = {
-    'report': 'hypoid_ros.dynamics.report_cli:main',
-    'build_surface': 'hypoid_ros.surface.build_cli:main',
-    'monitor': 'hypoid_ros.ros.monitor_entry:main',
-    'replay': 'hypoid_ros.ros.replay_cli:main',
-    'recover': 'hypoid_ros.cli.recover_cli:main',
-    'make_sample_bags': 'hypoid_ros.ros.make_sample_bags:main',
-    'validation_report': 'hypoid_ros.validation_report:main',
-    'analyze': 'hypoid_ros.cli.analyze_cli:main',
+    'report': 'hypoid_ros.cli.report:main',
+    'build_surface': 'hypoid_ros.cli.build_surface:main',
+    'monitor': 'hypoid_ros.cli.monitor:main',
+    'replay': 'hypoid_ros.cli.replay:main',
+    'recover': 'hypoid_ros.cli.recover:main',
+    'make_sample_bags': 'hypoid_ros.cli.make_sample_bags:main',
+    'validation_report': 'hypoid_ros.validation.report:main',
+    'analyze': 'hypoid_ros.cli.analyze:main',
     'make_fleet': 'hypoid_ros.fleet.synthetic:main',
-    'rating': 'hypoid_ros.rating.cli:main',
-    'durability': 'hypoid_ros.durability.cli:main',
+    'rating': 'hypoid_ros.cli.rating:main',
+    'durability': 'hypoid_ros.cli.durability:main',
 }
 
 

@@ -28,7 +28,7 @@ pytestmark = pytest.mark.unit
 _FAULTS = """
 import json, resource, sys
 import numpy as np
-from hypoid_ros.allocator import retain_freed_memory
+from hypoid_ros.common.allocator import retain_freed_memory
 applied = [retain_freed_memory(), retain_freed_memory()] if sys.argv[1] == 'retain' else []
 sizes = [90001, 180002, 360004, 90001 * 12]
 work = [np.ones(n) for n in sizes]

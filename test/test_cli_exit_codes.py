@@ -30,8 +30,8 @@ FILES = {
     'bomb.yaml': BOMB.encode(),
 }
 TOOLS = {
-    'report': ['hypoid_ros.dynamics.report_cli'],
-    'build_surface': ['hypoid_ros.surface.build_cli', '-o', 'unused.npz'],
+    'report': ['hypoid_ros.cli.report'],
+    'build_surface': ['hypoid_ros.cli.build_surface', '-o', 'unused.npz'],
 }
 
 

@@ -39,7 +39,7 @@ def _env():
 
 
 def test_help_exits_zero():
-    proc = subprocess.run([sys.executable, '-m', 'hypoid_ros.demo', '--help'], env=_env(),
+    proc = subprocess.run([sys.executable, '-m', 'hypoid_ros.cli.demo', '--help'], env=_env(),
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert '--output-dir' in proc.stdout
@@ -47,8 +47,9 @@ def test_help_exits_zero():
 
 def test_demo_end_to_end(tmp_path):
     out_dir = tmp_path / 'demo'
-    proc = subprocess.run([sys.executable, '-m', 'hypoid_ros.demo', '--output-dir', str(out_dir)],
-                          env=_env(), capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        [sys.executable, '-m', 'hypoid_ros.cli.demo', '--output-dir', str(out_dir)],
+        env=_env(), capture_output=True, text=True, timeout=600)
     text = proc.stdout + proc.stderr
     assert proc.returncode == 0, text
 
@@ -116,7 +117,7 @@ def _gone(pid):
 def test_ctrl_c_stops_children_and_finishes_the_log(tmp_path):
     out_dir = tmp_path / 'demo'
     proc = subprocess.Popen(
-        [sys.executable, '-m', 'hypoid_ros.demo', '--output-dir', str(out_dir)], env=_env(),
+        [sys.executable, '-m', 'hypoid_ros.cli.demo', '--output-dir', str(out_dir)], env=_env(),
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     seen = []
     try:

@@ -106,8 +106,8 @@ def test_offline_tools_without_rclpy(tmp_path, surface_copy):
     # The modules of hypoid_ros/ros an offline tool uses: the params-file reader (plain
     # YAML, no rclpy) and the node's configuration it reads into (rclpy-free); no node
     # module, nothing of rclpy or the message packages.
-    assert set(report['loaded']) <= {'hypoid_ros.ros', 'hypoid_ros.ros.params_file',
-                                     'hypoid_ros.ros.node_config'}, report['loaded']
+    assert set(report['loaded']) <= {'hypoid_ros.ros', 'hypoid_ros.params.params_file',
+                                     'hypoid_ros.params.node_config'}, report['loaded']
     assert list(report['statuses'].values()) == [0, 0, 0, 1], proc.stdout + proc.stderr
     assert (tmp_path / 'out' / 'runup_analysis.csv').stat().st_size > 100_000
     assert (tmp_path / 'out' / 'joints_analysis.csv').read_text().count('\n') == 401

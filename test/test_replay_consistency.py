@@ -83,7 +83,7 @@ def live_run(log):
 
 def offline_analysis(tmp_path, bag, params):
     """Run ``analyze`` on ``bag``; return its state changes [(t_ns, level, state)] and K_v."""
-    from hypoid_ros.cli import analyze_cli
+    from hypoid_ros.cli import analyze as analyze_cli
     out_dir = tmp_path / 'analysis'
     assert analyze_cli.main([bag, '--output-dir', str(out_dir), '--params', str(params),
                              '--no-plot']) == 0
@@ -128,7 +128,7 @@ def _csv_rows(path):
 
 def test_live_damage_matches_durability(replayed):
     """The node's saved state and last fatigue_damage equal ``durability`` on the bag."""
-    from hypoid_ros.durability import cli as durability_cli
+    from hypoid_ros.cli import durability as durability_cli
     from hypoid_ros.durability.accumulator import Accumulator, FLANK_NAMES
     from hypoid_ros.durability.config import DurabilityConfig
     from hypoid_ros.durability.damage import MODE_NAMES

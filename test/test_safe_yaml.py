@@ -14,8 +14,8 @@
 
 """Bounded YAML loading and bounded error quoting, for every configuration reader."""
 
-from hypoid_ros import safe_yaml
-from hypoid_ros.cli_errors import one_line, quote
+from hypoid_ros.common import safe_yaml
+from hypoid_ros.common.messages import one_line, quote
 from hypoid_ros.dynamics import config as dyn_config
 from hypoid_ros.monitor.config import ConfigError as MonitorConfigError, MonitorConfig
 from hypoid_ros.rating.data import load_rating_data, RatingDataError

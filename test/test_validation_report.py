@@ -17,8 +17,8 @@
 from pathlib import Path
 import re
 
-from hypoid_ros import validation_report
-from hypoid_ros.dynamics import validation as val
+from hypoid_ros.validation import linear as val
+from hypoid_ros.validation import report as validation_report
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -13,4 +13,4 @@
 # limitations under the License.
 
 
-"""Offline command-line tools: they run without rclpy and without a ROS graph."""
+"""Every executable's ``main()`` and the one exit-code policy; nothing imports this layer."""

@@ -127,7 +127,7 @@ def load_durability_config(path):
     """
     if not path:
         return DurabilityConfig()
-    from hypoid_ros import safe_yaml
+    from hypoid_ros.common import safe_yaml
     try:
         values = safe_yaml.load_file(path) or {}
     except OSError as exc:

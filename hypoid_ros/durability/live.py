@@ -33,12 +33,12 @@ reported (:attr:`LiveDamage.restore`), never silently replaced.
 
 from collections import deque
 
+from hypoid_ros.common.levels import Level
 from hypoid_ros.durability.accumulator import Accumulator
 from hypoid_ros.durability.bands import band_index
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.durability.speed_bound import with_speed_bound
 from hypoid_ros.durability.state import PeriodicSaver, restore_state, save_state, StateLock
-from hypoid_ros.monitor.core import Level
 import numpy as np
 
 SECONDS_PER_HOUR = 3600.0

@@ -30,7 +30,7 @@ pair does inside it, an assumption (no critical speed lies above the range to ra
 which the outputs flag by the samples and time it was used for.
 """
 
-from hypoid_ros.conventions import FLANK_COAST, FLANK_DRIVE
+from hypoid_ros.common.conventions import FLANK_COAST, FLANK_DRIVE
 from hypoid_ros.surface.memo import memo_of, surface_memo
 import numpy as np
 

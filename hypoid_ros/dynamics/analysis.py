@@ -22,7 +22,7 @@ over (speeds x torques) from the two building blocks of :mod:`response`
 """
 
 
-from hypoid_ros.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
+from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import excitation as exc
 from hypoid_ros.dynamics import geometry as geo

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import math
 import os
 
-from hypoid_ros import safe_yaml
-from hypoid_ros.errors import ConfigError
+from hypoid_ros.common import safe_yaml
+from hypoid_ros.common.errors import ConfigError
 
 DOF_MODELS = ('14dof', '10dof', '2dof')
 DAMPING_MODELS = ('element', 'modal')
@@ -400,7 +400,7 @@ def gear_pair_from_dict(data, source='<dict>'):
 
 def default_config_path():
     """Path of the package's ``config/gear_pair.yaml`` (installed share or source tree)."""
-    from hypoid_ros.paths import share_path
+    from hypoid_ros.common.paths import share_path
     return share_path('config', 'gear_pair.yaml')
 
 

@@ -21,7 +21,7 @@ Kept free of numpy/scipy so that the monitor node can import it without the mode
 from dataclasses import dataclass, fields
 from typing import Optional
 
-from hypoid_ros.conventions import RPM_TO_RAD_S
+from hypoid_ros.common.conventions import RPM_TO_RAD_S
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ from dataclasses import dataclass, replace
 import math
 import warnings
 
-from hypoid_ros.conventions import FLANK_COAST, FLANK_DRIVE, FLANK_NONE, FLANKS
+from hypoid_ros.common.conventions import FLANK_COAST, FLANK_DRIVE, FLANK_NONE, FLANKS
 import numpy as np
 
 

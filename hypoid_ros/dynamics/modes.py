@@ -24,7 +24,7 @@ and the critical speeds at its intersections with the mesh orders.
 from dataclasses import dataclass
 import math
 
-from hypoid_ros.conventions import FLANK_DRIVE
+from hypoid_ros.common.conventions import FLANK_DRIVE
 from hypoid_ros.dynamics import model as mdl
 from hypoid_ros.dynamics.critical_speed import CriticalSpeed  # noqa: F401 (re-export)
 import numpy as np

@@ -23,10 +23,10 @@ Columns (SI units, times in seconds of bag time):
 - ``start_time`` (ISO 8601, UTC), ``start_s``, ``duration_s``, ``samples``;
 - ``distance_m``: the vehicle distance, the integral of ``|w_p| r / i`` over the samples
   with a speed (r, i: rolling radius and axle ratio of
-  ``hypoid_ros.monitor.drive_cycle.VehicleModel``); empty when no sample has one;
+  ``hypoid_ros.analysis.drive_cycle.VehicleModel``); empty when no sample has one;
 - ``kv_max`` and where: ``kv_max_time_s``, ``kv_max_speed_rad_s``, ``kv_max_torque_n_m``;
 - ``band_m<mode>_h<harmonic>_s``: time in the raise band of each critical speed (as the
-  summary of ``analyze`` counts it, hypoid_ros.monitor.offline_summary);
+  summary of ``analyze`` counts it, hypoid_ros.analysis.summary);
 - ``warnings`` and ``warnings_<state>``: WARN/ERROR spans, in total and by the state that
   raised them (``stress_warn``, ``stress_error``, ``force_amplitude``, ``kv_warn``,
   ``kv_error``, ``critical_band``, ``approaching_critical``, ``light_load``,
@@ -37,7 +37,7 @@ Columns (SI units, times in seconds of bag time):
   sums with the dynamic mesh force and with K_v = 1, for each mode ``pitting_pinion``,
   ``pitting_wheel``, ``bending_pinion``, ``bending_wheel``; ``damage_per_km_<mode>`` and
   ``damage_kv1_per_km_<mode>`` over ``durability_km``, the distance of the pinion's
-  revolutions (as ``durability`` reports them, hypoid_ros.durability.cli.file_durability);
+  revolutions (as ``durability`` reports them, hypoid_ros.cli.durability.file_durability);
 - ``read_s``, ``core_s``: reading and monitor-core time of the analysis; ``task_s`` and
   ``task_cpu_s``: wall and CPU time of the whole task in its worker.
 """
@@ -46,8 +46,8 @@ import datetime
 import math
 import os
 
-from hypoid_ros.monitor.drive_cycle import VehicleModel
-from hypoid_ros.monitor.offline_summary import sample_durations
+from hypoid_ros.analysis.drive_cycle import VehicleModel
+from hypoid_ros.analysis.summary import sample_durations
 
 ASSET_KEY = 'asset_id'
 WARNING_STATES = ('stress_warn', 'stress_error', 'force_amplitude', 'kv_warn', 'kv_error',

@@ -35,8 +35,8 @@ from typing import List
 
 from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.bagio.cdr import CDR_LE_HEADER
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.fleet.rows import ASSET_KEY
-from hypoid_ros.paths import share_path
 import numpy as np
 
 CYCLES = ('wltc_class3b', 'runup', 'resonance_dwell')

@@ -42,7 +42,7 @@ checks that against the query on dense torques.
 from bisect import bisect_right
 import math
 
-from hypoid_ros.conventions import FLANK_COAST, FLANK_DRIVE
+from hypoid_ros.common.conventions import FLANK_COAST, FLANK_DRIVE
 from hypoid_ros.monitor.conditions import BAND_P95
 from hypoid_ros.surface.memo import memo_of, surface_memo
 from hypoid_ros.surface.table import P95

@@ -16,7 +16,7 @@
 The conditions the monitor judges samples by, each defined once, in two forms.
 
 Each condition has a scalar form (one sample: the live core, hypoid_ros.monitor.core) and an
-array form (many samples, suffix ``_array``: offline analysis, hypoid_ros.monitor.offline)
+array form (many samples, suffix ``_array``: offline analysis, hypoid_ros.analysis.offline)
 that give the same answer for the same inputs; test/monitor/test_conditions.py holds them
 against each other. The core latches on these conditions, offline evaluates them over whole
 bags and steps the core only where one of them changes. A new condition belongs here, as a

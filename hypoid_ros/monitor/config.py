@@ -18,7 +18,7 @@ Monitor configuration: typed, frozen, validated once, shared by the node and off
 Every field carries its description, unit, accepted range and whether it may change at run
 time in the dataclass field metadata. The node turns that metadata into ROS parameter
 descriptors (hypoid_ros/ros/parameters.py; the node's own fields are in
-hypoid_ros/ros/node_config.py, declared with :func:`config_param`); offline analysis builds
+hypoid_ros/params/node_config.py, declared with :func:`config_param`); offline analysis builds
 the same objects from a mapping (``from_mapping``). Validation errors name the field, the
 value and the accepted range.
 """
@@ -27,7 +27,7 @@ from dataclasses import dataclass, field, fields, replace
 import math
 from typing import Any, Mapping, Optional, Tuple
 
-from hypoid_ros.errors import ConfigError
+from hypoid_ros.common.errors import ConfigError
 
 SPEED_UNIT_RAD_S = 'rad_s'
 SPEED_UNIT_RPM = 'rpm'

@@ -29,17 +29,17 @@ follows the input rate; ``MonitorOutput.publish`` applies the decimation. Everyt
 deterministic in the time values given. The conditions samples are judged by are those of
 hypoid_ros.monitor.conditions; the core holds the latches and the state built on them.
 
-Offline analysis (hypoid_ros.monitor.offline) evaluates those conditions on whole arrays and
+Offline analysis (hypoid_ros.analysis.offline) evaluates those conditions on whole arrays and
 steps the core only at the samples where its state can change: ``carry`` accounts for the
 samples in between, ``step_at_change`` steps with the speed trend computed on the arrays.
 """
 
 from dataclasses import dataclass
-from enum import IntEnum
 import math
 from typing import Callable, Dict, NamedTuple, Optional, Protocol, Sequence, Tuple
 
-from hypoid_ros.conventions import RPM_TO_RAD_S
+from hypoid_ros.common.conventions import RPM_TO_RAD_S
+from hypoid_ros.common.levels import Level
 from hypoid_ros.monitor.alert import AlertInputs, AlertStateMachine
 from hypoid_ros.monitor.band_figures import figures_below_separation, surface_criticals
 from hypoid_ros.monitor.breach_screen import screen_for
@@ -54,15 +54,6 @@ from hypoid_ros.monitor.trend import SpeedTrend
 from hypoid_ros.surface.sample import (
     CriticalSpeed, STATUS_BEYOND_RANGE, STATUS_INVALID, STATUS_OUT_OF_RANGE, SurfaceSample,
     VALIDITY_NONLINEAR)
-
-
-class Level(IntEnum):
-    """Diagnostic level; the values are those of diagnostic_msgs/DiagnosticStatus."""
-
-    OK = 0
-    WARN = 1
-    ERROR = 2
-    STALE = 3
 
 
 # State codes: which conditions are active. A change of the set (or of the level) is a

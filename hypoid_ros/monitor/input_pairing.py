@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import math
 from typing import Optional
 
-from hypoid_ros.conventions import RPM_TO_RAD_S
+from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor.conditions import (
     PAIR_INVALID, PAIR_NO_INPUT, PAIR_OK, PAIR_STALE, pair_status, PAIR_UNPAIRED, value_valid)
 from hypoid_ros.monitor.config import MonitorConfig, SPEED_UNIT_RPM

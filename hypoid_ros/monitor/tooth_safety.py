@@ -18,7 +18,7 @@ Safety factors of the teeth at the model's dynamic mesh force (docs/rating.md se
 The peak total normal mesh force of a mesh cycle (the surface's F_max, N) is rated as the
 load itself: F_mt1 = F cos(alpha_n) cos(beta_m1) into ISO 10300-2/-3 Method B1 with
 K_v = 1 (docs/rating.md section 9), through the durability module's stress table
-(:class:`hypoid_ros.durability.damage.StressTable`), so that no ISO formula is written twice.
+(:class:`hypoid_ros.rating.stress_table.StressTable`), so that no ISO formula is written twice.
 The permissible stresses are the rating's, with the two factors the standard ties to the
 operating point taken there: the speed factor Z_v at the pinion speed the pair runs at
 (hypoid_ros.rating.contact.speed_factor) and the life factors at a number of load cycles
@@ -43,10 +43,10 @@ import math
 import os
 from typing import Optional, Tuple
 
-from hypoid_ros.conventions import RPM_TO_RAD_S
+from hypoid_ros.common.conventions import RPM_TO_RAD_S
 import numpy as np
 
-# The bundled pair's rating data, below the package root (hypoid_ros.paths.share_path).
+# The bundled pair's rating data, below the package root (hypoid_ros.common.paths.share_path).
 DEFAULT_RATING = ('config', 'rating', 'gear_pair_rating.yaml')
 # Largest relative difference between the rating's and the surface's static mesh force per
 # torque for the two to describe one gear pair.
@@ -77,10 +77,10 @@ class ToothSafety:
     """
 
     def __init__(self, data, table=None):
-        from hypoid_ros.durability.damage import stress_table
         from hypoid_ros.rating.contact import speed_factor
         from hypoid_ros.rating.life import y_nt, z_nt
         from hypoid_ros.rating.rate import prepare
+        from hypoid_ros.rating.stress_table import stress_table
         from hypoid_ros.rating.trace import Trace
         self.data = data
         self.table = table if table is not None else stress_table(data)
@@ -216,7 +216,7 @@ def rating_file(rating_path: str) -> str:
     """Return the rating data file of a ``rating_path`` parameter (empty: the bundled one)."""
     if rating_path:
         return rating_path
-    from hypoid_ros.paths import share_path
+    from hypoid_ros.common.paths import share_path
     return share_path(*DEFAULT_RATING)
 
 

@@ -35,7 +35,7 @@ the rating uses them, i.e. after a linked gear pair file's ``ratio_identity`` ch
 import math
 from typing import NamedTuple
 
-from hypoid_ros.errors import ConfigError
+from hypoid_ros.common.errors import ConfigError
 
 # Relative tolerance of every relation (module docstring).
 TOLERANCE = 0.005

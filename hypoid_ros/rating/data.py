@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import math
 import os
 
-from hypoid_ros import safe_yaml
+from hypoid_ros.common import safe_yaml
 from hypoid_ros.dynamics.config import _Reader, ConfigError, load_gear_pair
 from hypoid_ros.dynamics.geometry import resolve_ratio_identity
 from hypoid_ros.rating import hypoid_inputs

@@ -33,7 +33,7 @@ when the two differ by more than :data:`ANGLE_TOL_DEG` (angles) or :data:`LENGTH
 
 import math
 
-from hypoid_ros.errors import ConfigError as RatingDataError
+from hypoid_ros.common.errors import ConfigError as RatingDataError
 
 ANGLE_TOL_DEG = 0.05
 LENGTH_TOL_REL = 0.005

@@ -31,7 +31,7 @@ pressure angles alpha_eD and alpha_eC trade places).
 import dataclasses
 from typing import NamedTuple
 
-from hypoid_ros.conventions import FLANK_COAST, FLANK_DRIVE
+from hypoid_ros.common.conventions import FLANK_COAST, FLANK_DRIVE
 from hypoid_ros.rating.rate import stresses
 from scipy.optimize import brentq
 

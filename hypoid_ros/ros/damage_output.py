@@ -43,15 +43,15 @@ import os
 import threading
 from typing import NamedTuple
 
+from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.durability.config import DurabilityConfigError, load_durability_config
 from hypoid_ros.durability.damage import DamageModel, MODE_NAMES
 from hypoid_ros.durability.live import LiveDamage, QUANTITIES
 from hypoid_ros.durability.state import adopt_state, AssetIdError, state_path
-from hypoid_ros.errors import ConfigError
 from hypoid_ros.monitor.core import DiagnosticReport
+from hypoid_ros.params.node_config import default_hardware_id
 from hypoid_ros.ros import diagnostics as diag
 from hypoid_ros.ros.graph_check import NO_PUBLISHER_EVENTS
-from hypoid_ros.ros.node_config import default_hardware_id
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
@@ -92,7 +92,7 @@ def _live_damage(node_config, surface, default_asset):
     node whose state file does not exist yet continues the state of the former default
     asset. Returns (LiveDamage, what was adopted or '').
     """
-    from hypoid_ros.paths import share_path
+    from hypoid_ros.common.paths import share_path
     asset_id = asset_id_of(node_config)
     directory = node_config.damage_state_directory or default_state_directory()
     try:

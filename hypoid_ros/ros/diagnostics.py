@@ -17,7 +17,8 @@
 from typing import Iterable, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from hypoid_ros.monitor.core import bool_text, DiagnosticReport, Level, WarningEvent
+from hypoid_ros.common.levels import Level
+from hypoid_ros.monitor.core import bool_text, DiagnosticReport, WarningEvent
 
 LEVEL_BYTES = {
     Level.OK: DiagnosticStatus.OK,

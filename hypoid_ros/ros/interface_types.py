@@ -27,7 +27,7 @@ import os
 import re
 import sys
 
-from hypoid_ros.cli_errors import quote
+from hypoid_ros.common.messages import quote
 
 _NAME = r'[A-Za-z][A-Za-z0-9_]*'
 _MESSAGE_TYPE = re.compile(rf'({_NAME})/msg/({_NAME})')

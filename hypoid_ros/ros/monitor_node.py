@@ -64,21 +64,22 @@ from typing import Optional
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Vector3Stamped
 from hypoid_ros.bagio.cdr import encode_float64, encode_vector3_stamped, float64_value
-from hypoid_ros.cli_errors import fail, FAILURE, USAGE
+from hypoid_ros.cli.exit_codes import fail, FAILURE, USAGE
+from hypoid_ros.common.levels import Level
 from hypoid_ros.durability.state import StateLockedError
 from hypoid_ros.monitor.config import config_field_names, ConfigError, MonitorConfig
-from hypoid_ros.monitor.core import Level, MonitorCore, WarningEvent
+from hypoid_ros.monitor.core import MonitorCore, WarningEvent
 from hypoid_ros.monitor.input_loss import InputLoss, loss_values, loss_warning
 from hypoid_ros.monitor.sample_time import sample_time_ns, STAMP_SOURCE_HEADER
 from hypoid_ros.monitor.tooth_safety import load_tooth_safety, RatingLoadError
+from hypoid_ros.params.node_config import (
+    hardware_id_of, INPUT_MODE_JOINT_STATE, INPUT_QOS_RELIABLE, NodeConfig)
+from hypoid_ros.params.params_file import is_builtin, MONITOR_NODE_NAME
 from hypoid_ros.ros import diagnostics as diag
 from hypoid_ros.ros import ros_args
 from hypoid_ros.ros.damage_output import DamageOutput
 from hypoid_ros.ros.graph_check import GraphCheck, NO_PUBLISHER_EVENTS, NO_SUBSCRIPTION_EVENTS
-from hypoid_ros.ros.node_config import (
-    hardware_id_of, INPUT_MODE_JOINT_STATE, INPUT_QOS_RELIABLE, NodeConfig)
 from hypoid_ros.ros.parameters import declare_config, split_updates
-from hypoid_ros.ros.params_file import is_builtin, MONITOR_NODE_NAME
 from hypoid_ros.surface.location import load_configured_surface, surface_files, SurfaceLoadError
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
@@ -695,7 +696,7 @@ class _ShutdownSignals:
 
     def __init__(self, received=None):
         # ``received``: the signals noted before these handlers were set (the executable's
-        # start, hypoid_ros.ros.monitor_entry), kept in the same list.
+        # start, hypoid_ros.cli.monitor), kept in the same list.
         self.received = [] if received is None else received
         for signum in SHUTDOWN_SIGNALS:
             signal.signal(signum, self._handle)

@@ -25,7 +25,7 @@ use_sim_time:=abc``, a node name remapped to an invalid one) is in
 
 import re
 
-from hypoid_ros.cli_errors import one_line
+from hypoid_ros.common.messages import one_line
 
 # rcl appends ", at /path/file.c:123" for each frame of its error stack.
 _LOCATION = re.compile(r',? at [^,]*\.[ch](?:pp)?:\d+')

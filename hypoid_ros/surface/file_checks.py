@@ -28,7 +28,7 @@ failure is one message naming the field (the store adds the file).
 
 import math
 
-from hypoid_ros.cli_errors import quote
+from hypoid_ros.common.messages import quote
 from hypoid_ros.dynamics.critical_speed import STORED_FIELDS
 from hypoid_ros.dynamics.nonlinear import IMPACT_DOUBLE, IMPACT_NONE, IMPACT_SINGLE
 from hypoid_ros.surface.nonlinear_nodes import VALID_LINEAR, VALID_NONLINEAR, VALID_UNDEFINED

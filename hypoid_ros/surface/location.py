@@ -26,7 +26,7 @@ import os
 import time
 from typing import Callable, NamedTuple, Optional
 
-from hypoid_ros.paths import share_path
+from hypoid_ros.common.paths import share_path
 
 BUNDLED_GEAR_PAIR = ('config', 'gear_pair.yaml')
 BUNDLED_SURFACE = ('config', 'gear_pair_surface.npz')

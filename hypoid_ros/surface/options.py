@@ -22,9 +22,9 @@ never taken for the current one (docs/theory.md section 12).
 from dataclasses import asdict, dataclass
 import math
 
-from hypoid_ros import safe_yaml
-from hypoid_ros.conventions import RPM_TO_RAD_S
-from hypoid_ros.errors import ConfigError
+from hypoid_ros.common import safe_yaml
+from hypoid_ros.common.conventions import RPM_TO_RAD_S
+from hypoid_ros.common.errors import ConfigError
 
 
 class SurfaceOptionsError(ConfigError):

@@ -16,7 +16,7 @@
 
 import os
 
-from hypoid_ros.conventions import RPM_TO_RAD_S
+from hypoid_ros.common.conventions import RPM_TO_RAD_S
 import matplotlib
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402  (the backend is chosen first)

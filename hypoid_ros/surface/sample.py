@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from typing import Optional, Tuple
 
 # The flank a sample is on is part of the query contract; the names are the project's.
-from hypoid_ros.conventions import FLANK_COAST, FLANK_DRIVE, FLANK_NONE  # noqa: F401
+from hypoid_ros.common.conventions import FLANK_COAST, FLANK_DRIVE, FLANK_NONE  # noqa: F401
 from hypoid_ros.dynamics.critical_speed import CriticalSpeed  # noqa: F401 (re-export)
 
 STATUS_OK = 'ok'

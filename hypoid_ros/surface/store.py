@@ -33,7 +33,7 @@ from pathlib import Path
 import tempfile
 import zipfile
 
-from hypoid_ros.cli_errors import quote
+from hypoid_ros.common.messages import quote
 from hypoid_ros.dynamics import MODEL_VERSION
 from hypoid_ros.dynamics.critical_speed import STORED_FIELDS
 from hypoid_ros.surface import file_checks

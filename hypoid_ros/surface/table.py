@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import math
 from typing import Optional
 
-from hypoid_ros.conventions import FLANK_COAST, FLANK_DRIVE, FLANK_NONE, FLANKS
+from hypoid_ros.common.conventions import FLANK_COAST, FLANK_DRIVE, FLANK_NONE, FLANKS
 from hypoid_ros.surface.beyond_range import bound_forces
 from hypoid_ros.surface.nonlinear_nodes import (
     VALID_LINEAR, VALID_NONLINEAR, VALID_UNDEFINED, VALIDITY_NAMES)

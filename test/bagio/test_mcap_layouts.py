@@ -30,8 +30,8 @@ import struct
 
 from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.bagio.mcap_reading import iter_messages, read_summary
-from hypoid_ros.cli import analyze_cli
-from hypoid_ros.paths import share_path
+from hypoid_ros.cli import analyze as analyze_cli
+from hypoid_ros.common.paths import share_path
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, IndexType, Writer
 import pytest

@@ -16,13 +16,13 @@
 Offline analysis speed, as a multiple of real time, against per-sample MonitorCore stepping.
 
 For each bundled bag: the wall time of ``analyze`` without its outputs (reading the speed
-and torque with hypoid_ros.bagio.fast_mcap, then hypoid_ros.monitor.offline.analyze_samples),
+and torque with hypoid_ros.bagio.fast_mcap, then hypoid_ros.analysis.offline.analyze_samples),
 split into reading and core, best of ``--repeat`` runs, with the bundled rating's stress
 criteria as ``analyze`` runs them; the bag's duration over that time is the multiple of
 real time (target: 10,000). In the same run, the baseline: the same samples
 stepped through MonitorCore one by one as the node does (``step_samples``), and the ratio.
 Also the mcap library's reader for the same messages, for the reading part. The process
-keeps freed memory for reuse as ``analyze`` does (hypoid_ros.allocator); with
+keeps freed memory for reuse as ``analyze`` does (hypoid_ros.common.allocator); with
 ``--system-allocator`` it runs on glibc's default settings instead.
 
 Run from the repository root (AMENT_PREFIX_PATH and PYTHONPATH=. as for the tests):
@@ -35,13 +35,13 @@ import shutil
 import tempfile
 import time
 
-from hypoid_ros.allocator import retain_freed_memory
+from hypoid_ros.analysis.offline import analyze_samples, step_samples
 from hypoid_ros.bagio import fast_mcap
+from hypoid_ros.common.allocator import retain_freed_memory
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.dynamics.config import load_gear_pair
 from hypoid_ros.monitor.config import MonitorConfig
-from hypoid_ros.monitor.offline import analyze_samples, step_samples
 from hypoid_ros.monitor.tooth_safety import DEFAULT_RATING, load_tooth_safety
-from hypoid_ros.paths import share_path
 from hypoid_ros.surface.options import load_surface_options
 from hypoid_ros.surface.store import load_or_build
 from mcap.reader import make_reader

@@ -32,11 +32,11 @@ import os
 import sys
 import time
 
+from hypoid_ros.analysis.offline import analyze_samples
+from hypoid_ros.cli.durability import band_per_sample
 from hypoid_ros.durability.accumulator import Accumulator
-from hypoid_ros.durability.cli import band_per_sample
 from hypoid_ros.durability.config import DurabilityConfig
 from hypoid_ros.monitor.config import MonitorConfig
-from hypoid_ros.monitor.offline import analyze_samples
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_analyze import (  # noqa: E402, I100

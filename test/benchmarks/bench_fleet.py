@@ -44,7 +44,7 @@ import tempfile
 import time
 
 from distributed import Client
-from hypoid_ros.cli import analyze_cli
+from hypoid_ros.cli import analyze as analyze_cli
 from hypoid_ros.fleet import inputs, runner, synthetic
 
 CACHE = os.path.join(tempfile.gettempdir(), 'hypoid_ros_bench')

@@ -218,8 +218,8 @@ def _spin(executor):
 
 
 def _surface():
+    from hypoid_ros.common.paths import share_path
     from hypoid_ros.dynamics.config import load_gear_pair
-    from hypoid_ros.paths import share_path
     from hypoid_ros.surface.options import load_surface_options
     from hypoid_ros.surface.store import load_or_build
     # A private copy of the bundled (current) surface in a directory of this run: the

@@ -157,7 +157,7 @@ def node_log_path(given):
                                       recursive=True), key=os.path.getmtime)
     if found:
         return found[-1]
-    subprocess.run([sys.executable, '-m', 'hypoid_ros.demo', '--output-dir', out],
+    subprocess.run([sys.executable, '-m', 'hypoid_ros.cli.demo', '--output-dir', out],
                    check=True, stdout=subprocess.DEVNULL)
     return sorted(glob.glob(os.path.join(out, 'mcap', '**', '*.mcap'), recursive=True),
                   key=os.path.getmtime)[-1]

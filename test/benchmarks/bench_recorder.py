@@ -31,8 +31,8 @@ import sys
 import tempfile
 import time
 
+from hypoid_ros.params.node_config import NodeConfig
 from hypoid_ros.ros.mcap_recorder import default_qos_profile, McapRecorder, offered_qos_yaml
-from hypoid_ros.ros.node_config import NodeConfig
 from hypoid_ros.ros.ros2msg_schema import definition_text
 from mcap.writer import CompressionType, Writer
 from rclpy.serialization import serialize_message

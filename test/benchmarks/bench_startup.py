@@ -52,7 +52,7 @@ except (KeyboardInterrupt, ExternalShutdownException):
 
 
 def _surface_path(directory):
-    from hypoid_ros.paths import share_path
+    from hypoid_ros.common.paths import share_path
     from hypoid_ros.surface.options import load_surface_options
     from hypoid_ros.surface.store import load_or_build
     path = os.path.join(directory, 'gear_pair_surface.npz')

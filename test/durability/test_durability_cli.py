@@ -19,9 +19,9 @@ import pathlib
 import subprocess
 import sys
 
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.durability.duty_life import READINGS
-from hypoid_ros.paths import share_path
 import pytest
 
 pytestmark = pytest.mark.process
@@ -34,7 +34,7 @@ OLD_KEYS = ('damage', 'damage_kv1', 'damage_per_km', 'damage_kv1_per_km', 'dista
 
 
 def _durability(*args, cwd):
-    return subprocess.run([sys.executable, '-m', 'hypoid_ros.durability.cli', *args],
+    return subprocess.run([sys.executable, '-m', 'hypoid_ros.cli.durability', *args],
                           capture_output=True, text=True, timeout=300, cwd=cwd)
 
 
@@ -82,7 +82,7 @@ def test_a_bag_above_the_speed_range_is_flagged(tmp_path):
     cycle = tmp_path / 'fast.csv'
     speeds = [min(8.0 * t, 320.0) for t in range(61)]
     cycle.write_text('time_s,speed_kmh\n' + ''.join(f'{t},{v}\n' for t, v in enumerate(speeds)))
-    made = subprocess.run([sys.executable, '-m', 'hypoid_ros.ros.make_sample_bags',
+    made = subprocess.run([sys.executable, '-m', 'hypoid_ros.cli.make_sample_bags',
                            '--output-dir', str(tmp_path), '--drive-cycle', str(cycle),
                            '--only', 'drive_cycle'], capture_output=True, text=True,
                           timeout=300, cwd=tmp_path)

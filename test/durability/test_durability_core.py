@@ -16,12 +16,12 @@
 
 import math
 
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.durability.accumulator import Accumulator
 from hypoid_ros.durability.config import DurabilityConfig, DurabilityConfigError
 from hypoid_ros.durability.damage import DamageModel, MODE_NAMES, MODES, STRESS_KEYS
 from hypoid_ros.durability.rainflow_count import RainflowCounter
 from hypoid_ros.durability.sn_curve import SNCurve
-from hypoid_ros.paths import share_path
 from hypoid_ros.rating.data import load_rating_data
 from hypoid_ros.rating.life import y_nt, Y_NT_POINTS, z_nt, Z_NT_POINTS
 from hypoid_ros.rating.rate import rate, stresses

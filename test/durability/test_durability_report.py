@@ -18,14 +18,14 @@ import csv
 import math
 import pathlib
 
+from hypoid_ros.analysis.offline import analyze_samples
 from hypoid_ros.bagio import fast_mcap
+from hypoid_ros.cli.durability import band_per_sample, main
 from hypoid_ros.durability.accumulator import Accumulator
-from hypoid_ros.durability.cli import band_per_sample, main
 from hypoid_ros.durability.config import DurabilityConfig
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.durability.report import durability_report
 from hypoid_ros.monitor.config import MonitorConfig
-from hypoid_ros.monitor.offline import analyze_samples
 from hypoid_testing import durability_writer as writer
 import numpy as np
 import pyarrow.parquet as pq

@@ -26,6 +26,8 @@ against the damage added over the window.
 import math
 import os
 
+from hypoid_ros.analysis.offline import analyze_samples
+from hypoid_ros.common.levels import Level
 from hypoid_ros.durability.accumulator import Accumulator
 from hypoid_ros.durability.bands import band_per_sample
 from hypoid_ros.durability.config import DurabilityConfig
@@ -33,8 +35,7 @@ from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.durability.live import LiveDamage, QUANTITIES, SECONDS_PER_HOUR
 from hypoid_ros.durability.state import state_path
 from hypoid_ros.monitor.config import MonitorConfig
-from hypoid_ros.monitor.core import Level, MonitorCore
-from hypoid_ros.monitor.offline import analyze_samples
+from hypoid_ros.monitor.core import MonitorCore
 from hypoid_testing import durability_writer as writer
 from hypoid_testing.env import REPO_ROOT
 from mcap_ros2.reader import read_ros2_messages

@@ -16,15 +16,15 @@
 
 import csv
 
-from hypoid_ros.durability.cli import file_durability
+from hypoid_ros.analysis.drive_cycle import load_drive_cycle, pinion_load, sample_times
+from hypoid_ros.analysis.offline import analyze_samples
+from hypoid_ros.cli.durability import file_durability
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.durability.config import DurabilityConfig
 from hypoid_ros.durability.live import LiveDamage
 from hypoid_ros.durability.report import durability_report
 from hypoid_ros.durability.speed_bound import envelope_peak_force, with_speed_bound
 from hypoid_ros.monitor.config import MonitorConfig
-from hypoid_ros.monitor.drive_cycle import load_drive_cycle, pinion_load, sample_times
-from hypoid_ros.monitor.offline import analyze_samples
-from hypoid_ros.paths import share_path
 import numpy as np
 import pytest
 

@@ -20,7 +20,7 @@ import warnings
 
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import geometry as geo
-from hypoid_ros.dynamics import validation as val
+from hypoid_ros.validation import linear as val
 import numpy as np
 import pytest
 

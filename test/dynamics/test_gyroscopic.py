@@ -17,13 +17,13 @@
 import dataclasses
 import math
 
-from hypoid_ros.conventions import RPM_TO_RAD_S
+from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import geometry as geo
 from hypoid_ros.dynamics import model as mdl
 from hypoid_ros.dynamics import modes as mds
 from hypoid_ros.dynamics import response as rsp
-from hypoid_ros.dynamics import validation as val
+from hypoid_ros.validation import linear as val
 import numpy as np
 import pytest
 

@@ -15,7 +15,7 @@
 """Nonlinear mesh with backlash: harmonic balance against its references (theory 13.6)."""
 
 from hypoid_ros.dynamics import nonlinear as nl
-from hypoid_ros.dynamics import nonlinear_validation as nv
+from hypoid_ros.validation import nonlinear as nv
 import numpy as np
 import pytest
 
@@ -94,8 +94,8 @@ def test_jacobian_from_the_transform_equals_the_sampled_product(samples):
     O(H^2) instead of the product of the sampled matrices, O(N H^2); both are exact for the
     sampled cycle, so they agree to round-off (also on the odd grid of the fallback).
     """
+    from hypoid_ros.common.paths import share_path
     from hypoid_ros.dynamics.analysis import GearPairAnalysis
-    from hypoid_ros.paths import share_path
     analysis = GearPairAnalysis(share_path('config', 'gear_pair.yaml'), warn=False)
     model = analysis.model('drive')
     balance = nl.HarmonicBalance(model, analysis.excitation,

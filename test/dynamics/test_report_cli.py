@@ -18,7 +18,7 @@ import contextlib
 import io
 import re
 
-from hypoid_ros.dynamics import report_cli
+from hypoid_ros.cli import report as report_cli
 import pytest
 
 pytestmark = pytest.mark.unit
@@ -111,7 +111,7 @@ def test_standards_beside_the_model(default_output):
 
 
 def test_standards_comparison_needs_rating_data_for_another_pair(tmp_path):
-    from hypoid_ros.paths import share_path
+    from hypoid_ros.common.paths import share_path
     copy = tmp_path / 'pair.yaml'
     copy.write_text(open(share_path('config', 'gear_pair.yaml'), encoding='utf-8').read(),
                     encoding='utf-8')

@@ -22,7 +22,7 @@ from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import excitation as exc
 from hypoid_ros.dynamics import geometry as geo
 from hypoid_ros.dynamics import response as rsp
-from hypoid_ros.dynamics import validation as val
+from hypoid_ros.validation import linear as val
 import numpy as np
 import pytest
 

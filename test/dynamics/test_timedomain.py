@@ -14,7 +14,7 @@
 
 """Validation 4: time integration reproduces the frequency-domain K_v (theory 9.4)."""
 
-from hypoid_ros.dynamics import validation as val
+from hypoid_ros.validation import linear as val
 import pytest
 
 pytestmark = pytest.mark.unit

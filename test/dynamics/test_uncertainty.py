@@ -17,13 +17,13 @@
 
 import copy
 
-from hypoid_ros.conventions import RPM_TO_RAD_S as RPM
+from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM
+from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.dynamics import uncertainty as unc
-from hypoid_ros.dynamics import uncertainty_checks as checks
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
-from hypoid_ros.errors import ConfigError
+from hypoid_ros.validation import uncertainty as checks
 import numpy as np
 import pytest
 import yaml

@@ -20,9 +20,9 @@ import os
 import pathlib
 
 from hypoid_ros.bagio import fast_mcap
-from hypoid_ros.cli import analyze_cli
+from hypoid_ros.cli import analyze as analyze_cli
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.fleet import inputs, rows, runner, synthetic
-from hypoid_ros.paths import share_path
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
@@ -194,7 +194,7 @@ def _damage_csv(path):
 @pytest.mark.unit
 def test_fleet_damage_columns_equal_durability(fleet_dir, surface_path, tmp_path, capsys):
     from distributed import Client
-    from hypoid_ros.durability import cli as durability_cli
+    from hypoid_ros.cli import durability as durability_cli
     from hypoid_ros.durability.damage import MODE_NAMES
     bags, paths = fleet_dir
     job = analyze_cli.job_from_args(_args(

@@ -44,8 +44,8 @@ def stream(model, start, stop):
 
 def bundled_model():
     """Return the damage model of the bundled gear pair."""
+    from hypoid_ros.common.paths import share_path
     from hypoid_ros.durability.damage import DamageModel
-    from hypoid_ros.paths import share_path
     from hypoid_ros.rating.data import load_rating_data
     return DamageModel(load_rating_data(share_path('config', 'rating',
                                                    'gear_pair_rating.yaml')))

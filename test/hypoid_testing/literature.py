@@ -16,7 +16,7 @@
 
 import math
 
-from hypoid_ros.paths import share_path
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.rating import load_rating_data, rate
 
 

@@ -75,7 +75,7 @@ def replay_through_node(tmp_path, bag, params, *extra_params):
         env=ros_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         replay = subprocess.run(
-            [sys.executable, '-m', 'hypoid_ros.ros.replay_cli', bag, '--rate', str(RATE),
+            [sys.executable, '-m', 'hypoid_ros.cli.replay', bag, '--rate', str(RATE),
              '--clock', str(CLOCK_HZ), '--wait-for-subscribers', '120'],
             env=ros_env(), capture_output=True, text=True, timeout=600)
         assert replay.returncode == 0, replay.stdout + replay.stderr

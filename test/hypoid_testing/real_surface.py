@@ -23,7 +23,7 @@ is a golden test of its own (test/surface/test_surface_store.py).
 
 import os
 
-from hypoid_ros.paths import share_path
+from hypoid_ros.common.paths import share_path
 
 
 def gear_pair_path():

@@ -20,14 +20,14 @@ dense torques of both flanks, computed with a screen that passes nothing (every 
 queried) against the screened ones.
 """
 
+from hypoid_ros.analysis.offline import _Predicted, analyze_samples
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.band_figures import figures_below_separation, surface_criticals
 from hypoid_ros.monitor.breach_screen import Screen
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import MonitorCore
-from hypoid_ros.monitor.offline import _Predicted, analyze_samples
 from hypoid_ros.monitor.tooth_safety import ToothSafety
-from hypoid_ros.paths import share_path
 import numpy as np
 import pytest
 

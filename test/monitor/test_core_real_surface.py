@@ -16,9 +16,10 @@
 
 import math
 
+from hypoid_ros.common.levels import Level
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import (
-    Level, MonitorCore, STATE_BEYOND_RANGE, STATE_CRITICAL_BAND, STATE_LIGHT_LOAD, STATE_OK,
+    MonitorCore, STATE_BEYOND_RANGE, STATE_CRITICAL_BAND, STATE_LIGHT_LOAD, STATE_OK,
     STATE_OUT_OF_RANGE)
 from hypoid_testing.kv_config import KV_ON
 from hypoid_testing.real_surface import dangerous_critical, loading
@@ -177,11 +178,11 @@ def test_standstill_light_load_and_beyond_range(real_surface):
 
 @pytest.mark.parametrize('torque', [5e-310, -5e-310, 1e-12, 0.0])
 def test_margins_at_a_vanishing_torque_are_not_reported(real_surface, torque):
+    from hypoid_ros.common.paths import share_path
     # At a subnormal torque F_bar is 1e-306 N: the contact margin in per cent of it and the
     # separation ratio F_bar / (F_bar - F_min) (1e-310) mean nothing; the sample is light
     # load and says so (8017 rpm is in the mesh mode's band: its band alert stands).
     from hypoid_ros.monitor.tooth_safety import ToothSafety
-    from hypoid_ros.paths import share_path
     _, surface = real_surface
     safety = ToothSafety.from_file(share_path('config', 'rating', 'gear_pair_rating.yaml'))
     core = MonitorCore(surface, MonitorConfig(), safety)

@@ -24,15 +24,16 @@ safety factors equal the rating module's own evaluation.
 
 import math
 
+from hypoid_ros.analysis.offline import analyze_samples, step_samples
+from hypoid_ros.common.levels import Level
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.band_figures import surface_criticals
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import (
-    Level, MonitorCore, STATE_AMPLITUDE, STATE_APPROACHING, STATE_CONTACT_LOSS,
-    STATE_CRITICAL_BAND, STATE_OK, STATE_STRESS_ERROR, STATE_STRESS_WARN)
-from hypoid_ros.monitor.offline import analyze_samples, step_samples
+    MonitorCore, STATE_AMPLITUDE, STATE_APPROACHING, STATE_CONTACT_LOSS, STATE_CRITICAL_BAND,
+    STATE_OK, STATE_STRESS_ERROR, STATE_STRESS_WARN)
 from hypoid_ros.monitor.tooth_safety import ToothSafety
-from hypoid_ros.paths import share_path
 from hypoid_ros.rating.life import z_nt
 from hypoid_ros.rating.rate import stresses
 from hypoid_testing.criteria_surface import criteria_surface, STATIC_PER_TORQUE
@@ -316,7 +317,7 @@ def test_runup_bag_at_the_shipped_defaults(bundled_surface, safety):
     force amplitude is 832 N against the 2181 N limit; the teeth never separate. The README
     states these numbers.
     """
-    from hypoid_ros.monitor.offline_summary import summarize
+    from hypoid_ros.analysis.summary import summarize
     config = MonitorConfig()
     inputs = _bag_inputs('runup')
     result = analyze_samples(bundled_surface, config, safety=safety, **inputs)

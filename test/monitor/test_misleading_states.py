@@ -14,10 +14,10 @@
 
 """States that say what is wrong: a missing joint, an input flapping between valid and not."""
 
+from hypoid_ros.common.levels import Level
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import (
-    Level, MonitorCore, STATE_INVALID_INPUT, STATE_JOINT_MISSING, STATE_NO_INPUT, STATE_OK,
-    STATE_STALE)
+    MonitorCore, STATE_INVALID_INPUT, STATE_JOINT_MISSING, STATE_NO_INPUT, STATE_OK, STATE_STALE)
 from hypoid_testing.surface_double import SdofSurface
 import pytest
 

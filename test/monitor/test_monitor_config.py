@@ -17,7 +17,7 @@
 from dataclasses import fields
 
 from hypoid_ros.monitor.config import ConfigError, KV_OFF, MonitorConfig
-from hypoid_ros.ros.node_config import NodeConfig
+from hypoid_ros.params.node_config import NodeConfig
 import pytest
 
 pytestmark = pytest.mark.unit

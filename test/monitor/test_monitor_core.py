@@ -17,11 +17,12 @@
 import math
 import random
 
+from hypoid_ros.common.levels import Level
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import (
-    Level, MonitorCore, STATE_APPROACHING, STATE_CONTACT_LOSS, STATE_CRITICAL_BAND,
-    STATE_INVALID_INPUT, STATE_KV_ERROR, STATE_KV_WARN, STATE_LIGHT_LOAD, STATE_NO_INPUT,
-    STATE_OK, STATE_OUT_OF_RANGE, STATE_STALE)
+    MonitorCore, STATE_APPROACHING, STATE_CONTACT_LOSS, STATE_CRITICAL_BAND, STATE_INVALID_INPUT,
+    STATE_KV_ERROR, STATE_KV_WARN, STATE_LIGHT_LOAD, STATE_NO_INPUT, STATE_OK, STATE_OUT_OF_RANGE,
+    STATE_STALE)
 from hypoid_testing.kv_config import KV_ON
 from hypoid_testing.surface_double import SdofSurface
 import pytest

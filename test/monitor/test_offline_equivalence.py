@@ -27,10 +27,10 @@ and beyond-limit values, sign changes, uneven and coinciding times, sparse torqu
 import math
 import os
 
+from hypoid_ros.analysis.offline import analyze_samples, KIND_TORQUE
 from hypoid_ros.monitor.conditions import band_kv_peak
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import MonitorCore
-from hypoid_ros.monitor.offline import analyze_samples, KIND_TORQUE
 from hypoid_testing.readers import bag_inputs
 import numpy as np
 import pytest

@@ -14,10 +14,10 @@
 
 """The offline summary marks a band dangerous exactly when the live core raises in it."""
 
+from hypoid_ros.analysis.offline import analyze_samples
+from hypoid_ros.analysis.summary import summarize
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import MonitorCore, STATE_CRITICAL_BAND
-from hypoid_ros.monitor.offline import analyze_samples
-from hypoid_ros.monitor.offline_summary import summarize
 from hypoid_testing.surface_double import DEFAULT_MODES, SdofSurface
 import numpy as np
 import pytest

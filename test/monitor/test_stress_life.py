@@ -24,14 +24,14 @@ ISO 10300 life-factor curves give. The samples are judged at the configured stat
 
 import math
 
+from hypoid_ros.analysis.drive_cycle import load_drive_cycle, pinion_load, sample_times
+from hypoid_ros.analysis.offline import analyze_samples, step_samples
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.durability.damage import DamageModel
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import MonitorCore, STATE_STRESS_ERROR, STATE_STRESS_WARN
-from hypoid_ros.monitor.drive_cycle import load_drive_cycle, pinion_load, sample_times
-from hypoid_ros.monitor.offline import analyze_samples, step_samples
 from hypoid_ros.monitor.tooth_safety import ToothSafety
-from hypoid_ros.paths import share_path
 from hypoid_ros.rating.life import y_nt, z_nt
 from hypoid_ros.rating.rated_torque import rated_torque
 from hypoid_testing.readers import bag_inputs

@@ -17,12 +17,13 @@
 
 import math
 
+from hypoid_ros.analysis.drive_cycle import load_drive_cycle, pinion_load, sample_times
+from hypoid_ros.analysis.offline import analyze_samples
+from hypoid_ros.analysis.summary import format_summary, summarize
+from hypoid_ros.common.levels import Level
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.monitor.config import MonitorConfig
-from hypoid_ros.monitor.core import Level, MonitorCore, STATE_BEYOND_RANGE, STATE_OUT_OF_RANGE
-from hypoid_ros.monitor.drive_cycle import load_drive_cycle, pinion_load, sample_times
-from hypoid_ros.monitor.offline import analyze_samples
-from hypoid_ros.monitor.offline_summary import format_summary, summarize
-from hypoid_ros.paths import share_path
+from hypoid_ros.monitor.core import MonitorCore, STATE_BEYOND_RANGE, STATE_OUT_OF_RANGE
 import numpy as np
 import pytest
 

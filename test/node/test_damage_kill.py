@@ -35,12 +35,12 @@ import threading
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
+from hypoid_ros.analysis.offline import analyze_samples
 from hypoid_ros.durability.accumulator import Accumulator
 from hypoid_ros.durability.bands import band_per_sample
 from hypoid_ros.durability.config import DurabilityConfig
 from hypoid_ros.durability.state import restore_state, state_path
 from hypoid_ros.monitor.config import MonitorConfig
-from hypoid_ros.monitor.offline import analyze_samples
 from hypoid_ros.ros.monitor_node import TICK_PERIOD_S
 from hypoid_testing.durability_writer import bundled_model
 from hypoid_testing.env import ros_env

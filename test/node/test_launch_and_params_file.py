@@ -27,7 +27,7 @@ import sys
 import types
 
 from hypoid_ros.monitor.config import MonitorConfig
-from hypoid_ros.ros.node_config import NodeConfig
+from hypoid_ros.params.node_config import NodeConfig
 import pytest
 import yaml
 

@@ -409,9 +409,9 @@ def test_a_surface_rebuilt_from_a_damaged_file_is_a_warning(harness_factory):
 
 def test_diagnostics_show_safety_factors_and_the_governing_criterion(harness_factory):
     """At a stress WARN on the criteria surface /diagnostics names S_H, S_F1, S_F2, governs."""
+    from hypoid_ros.common.paths import share_path
     from hypoid_ros.monitor.core import STATE_STRESS_WARN
     from hypoid_ros.monitor.tooth_safety import ToothSafety
-    from hypoid_ros.paths import share_path
     from hypoid_testing.criteria_surface import criteria_surface
     safety = ToothSafety.from_file(share_path('config', 'rating', 'gear_pair_rating.yaml'))
     surface = criteria_surface(resonances=((550.0, 3000.0),), torque_max=2600.0)

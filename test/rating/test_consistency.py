@@ -23,8 +23,9 @@ with it (docs/rating.md section 2).
 
 import math
 
-from hypoid_ros.paths import share_path
-from hypoid_ros.rating import cli, load_rating_data, RatingDataError
+from hypoid_ros.cli import rating as cli
+from hypoid_ros.common.paths import share_path
+from hypoid_ros.rating import load_rating_data, RatingDataError
 from hypoid_ros.rating.consistency import relations, TOLERANCE
 from hypoid_ros.rating.data import rating_data_from_dict
 import pytest

@@ -27,8 +27,8 @@ model's static mesh force to the rating's normal force F_mt1 / (cos alpha_n cos 
 from dataclasses import replace
 import math
 
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.dynamics import config as model_config, geometry
-from hypoid_ros.paths import share_path
 from hypoid_ros.rating import load_rating_data, rate, RatingDataError, stresses
 import pytest
 import yaml

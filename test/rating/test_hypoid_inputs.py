@@ -18,8 +18,8 @@
 import copy
 import math
 
-from hypoid_ros import safe_yaml
-from hypoid_ros.paths import share_path
+from hypoid_ros.common import safe_yaml
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.rating import load_rating_data, RatingDataError
 from hypoid_ros.rating.data import rating_data_from_dict
 import pytest

@@ -18,7 +18,7 @@
 from dataclasses import replace
 import math
 
-from hypoid_ros.paths import share_path
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.rating import load_rating_data, rate
 import pytest
 

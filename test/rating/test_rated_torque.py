@@ -16,8 +16,8 @@
 
 import math
 
-from hypoid_ros import safe_yaml
-from hypoid_ros.paths import share_path
+from hypoid_ros.common import safe_yaml
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.rating.data import load_rating_data, rating_data_from_dict
 from hypoid_ros.rating.rated_torque import rated_torque, safety_ratios
 import pytest

@@ -19,8 +19,8 @@ import contextlib
 import io
 import json
 
-from hypoid_ros.paths import share_path
-from hypoid_ros.rating import cli
+from hypoid_ros.cli import rating as cli
+from hypoid_ros.common.paths import share_path
 import pytest
 import yaml
 

@@ -18,8 +18,8 @@
 from pathlib import Path
 import re
 
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
-from hypoid_ros.paths import share_path
 from hypoid_ros.rating import load_rating_data
 from hypoid_ros.rating.speed_curves import AGMA, ISO_B_INERTIA, ISO_B_SOLID, ISO_C, \
     kv_over_speed

@@ -18,7 +18,7 @@
 from dataclasses import replace
 import math
 
-from hypoid_ros.paths import share_path
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.rating import load_rating_data, rate
 from hypoid_ros.rating.speed_curves import (
     AGMA, ISO_B_INERTIA, ISO_B_SOLID, ISO_C, kv_over_speed, resonance_speeds_rpm)

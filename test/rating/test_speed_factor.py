@@ -22,8 +22,8 @@ carries Z_v at the operating speed while the root stresses carry no speed factor
 
 import math
 
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.monitor.tooth_safety import ToothSafety
-from hypoid_ros.paths import share_path
 from hypoid_ros.rating import load_rating_data, rate
 from hypoid_ros.rating.contact import speed_factor
 import numpy as np

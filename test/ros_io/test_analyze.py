@@ -20,10 +20,10 @@ import shutil
 import subprocess
 import sys
 
+from hypoid_ros.analysis.offline import analyze_samples
 from hypoid_ros.bagio import fast_mcap
-from hypoid_ros.cli import analyze_cli
+from hypoid_ros.cli import analyze as analyze_cli
 from hypoid_ros.monitor.config import MonitorConfig
-from hypoid_ros.monitor.offline import analyze_samples
 from hypoid_testing.readers import fast_messages, mcap_reader_messages
 from mcap.writer import CompressionType, Writer
 import numpy as np
@@ -39,8 +39,8 @@ REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
 @pytest.fixture(scope='module')
 def surface_path(tmp_path_factory):
     """Return a current surface file of the bundled gear pair (private copy)."""
+    from hypoid_ros.common.paths import share_path
     from hypoid_ros.dynamics.config import load_gear_pair
-    from hypoid_ros.paths import share_path
     from hypoid_ros.surface.options import load_surface_options
     from hypoid_ros.surface.store import load_or_build
     path = tmp_path_factory.mktemp('surface') / 'gear_pair_surface.npz'
@@ -264,7 +264,7 @@ def test_error_corrupt_chunk_process(ros_io, tmp_path):
     data[at] ^= 0xFF
     path = tmp_path / 'corrupt.mcap'
     path.write_bytes(bytes(data))
-    proc = subprocess.run([sys.executable, '-m', 'hypoid_ros.cli.analyze_cli', str(path)],
+    proc = subprocess.run([sys.executable, '-m', 'hypoid_ros.cli.analyze', str(path)],
                           capture_output=True, text=True, env=ros_io.ros_env(83),
                           cwd=str(tmp_path), timeout=120)
     assert proc.returncode == 1

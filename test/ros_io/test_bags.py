@@ -16,8 +16,8 @@
 
 import pathlib
 
-from hypoid_ros.monitor import drive_cycle as dc
-from hypoid_ros.ros import make_sample_bags as msb
+from hypoid_ros.analysis import drive_cycle as dc
+from hypoid_ros.cli import make_sample_bags as msb
 from mcap.reader import make_reader
 import numpy as np
 import pytest

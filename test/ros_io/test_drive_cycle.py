@@ -17,7 +17,7 @@
 import math
 import pathlib
 
-from hypoid_ros.monitor import drive_cycle as dc
+from hypoid_ros.analysis import drive_cycle as dc
 import numpy as np
 import pytest
 

@@ -17,8 +17,8 @@
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from hypoid_ros.monitor import drive_cycle as dc
-from hypoid_ros.ros import make_sample_bags as msb
+from hypoid_ros.analysis import drive_cycle as dc
+from hypoid_ros.cli import make_sample_bags as msb
 from mcap_ros2.reader import read_ros2_messages
 import pytest
 

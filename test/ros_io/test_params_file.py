@@ -24,9 +24,9 @@ declaration of the monitor parameters (hypoid_ros.ros.parameters.declare_config)
 import math
 
 from hypoid_ros.monitor.config import ConfigError, MonitorConfig
-from hypoid_ros.ros.node_config import NodeConfig
+from hypoid_ros.params.node_config import NodeConfig
+from hypoid_ros.params.params_file import load_node_configs, node_parameters, ParamsFileError
 from hypoid_ros.ros.parameters import declare_config
-from hypoid_ros.ros.params_file import load_node_configs, node_parameters, ParamsFileError
 import pytest
 import rclpy
 from rclpy.context import Context

@@ -488,7 +488,7 @@ class _FullDiskText:
 
 @pytest.mark.parametrize('failing', ['write', 'replace'])
 def test_a_failed_metadata_write_leaves_no_partial_file(tmp_path, monkeypatch, failing):
-    from hypoid_ros.ros import bag_metadata
+    from hypoid_ros.bagio import bag_metadata
     recorder = McapRecorder(tmp_path)
     bag = pathlib.Path(recorder.stats.bag_directory)
     assert recorder.write('/pinion_speed', Float64(data=1.0), T0)

@@ -47,7 +47,7 @@ while True:
 
 
 def _recover(ros_io, *args):
-    return subprocess.run([sys.executable, '-m', 'hypoid_ros.cli.recover_cli', *args],
+    return subprocess.run([sys.executable, '-m', 'hypoid_ros.cli.recover', *args],
                           env=ros_io.ros_env(41), capture_output=True, text=True, timeout=60)
 
 

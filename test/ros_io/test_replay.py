@@ -20,7 +20,7 @@ import sys
 import threading
 import time
 
-from hypoid_ros.ros import make_sample_bags as msb
+from hypoid_ros.cli import make_sample_bags as msb
 from hypoid_testing.waiting import wait_for
 import numpy as np
 import pytest
@@ -83,7 +83,7 @@ class Listener:
 
 
 def _replay(ros_io, domain_id, *args, **popen):
-    return subprocess.Popen([sys.executable, '-m', 'hypoid_ros.ros.replay_cli', *args],
+    return subprocess.Popen([sys.executable, '-m', 'hypoid_ros.cli.replay', *args],
                             env=ros_io.ros_env(domain_id), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, **popen)
 

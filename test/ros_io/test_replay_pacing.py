@@ -24,8 +24,8 @@ over real DDS is tested in test_replay.py).
 import copy
 import types
 
-from hypoid_ros.ros import make_sample_bags as msb
-from hypoid_ros.ros import replay_cli
+from hypoid_ros.cli import make_sample_bags as msb
+from hypoid_ros.cli import replay as replay_cli
 import numpy as np
 import pytest
 

@@ -17,7 +17,7 @@
 
 import json
 
-from hypoid_ros.paths import share_path
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.surface import store
 from hypoid_ros.surface.options import load_surface_options
 import numpy as np

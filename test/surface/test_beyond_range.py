@@ -18,9 +18,9 @@
 import dataclasses
 import math
 
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.response import cycle_extrema
-from hypoid_ros.paths import share_path
 from hypoid_ros.rating.data import load_rating_data
 from hypoid_ros.rating.rated_torque import rated_torque
 from hypoid_ros.surface.options import load_surface_options, SurfaceOptions

@@ -20,8 +20,8 @@ import shutil
 import subprocess
 import sys
 
-from hypoid_ros.paths import share_path
-from hypoid_ros.surface import build_cli
+from hypoid_ros.cli import build_surface as build_cli
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.surface.location import (
     load_configured_surface, surface_files, SurfaceLoadError)
 from hypoid_testing.real_surface import COARSE_OPTIONS
@@ -70,7 +70,7 @@ def test_analyze_reads_params_and_surface_without_rclpy(tmp_path):
     params.write_text('/**:\n  ros__parameters:\n    kv_warn: 1.6\n')
     code = (
         'import sys\n'
-        'from hypoid_ros.cli import analyze_cli as a\n'
+        'from hypoid_ros.cli import analyze as a\n'
         f'monitor, node = a.load_params({str(params)!r})\n'
         f'node = node.with_values(surface_path={str(tmp_path / "none.npz")!r}, '
         'allow_build=False)\n'

@@ -23,7 +23,7 @@ within +/- 2 zeta n_crit of a critical speed, where the response changes fastest
 from pathlib import Path
 
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
-from hypoid_ros.surface.accuracy import surface_accuracy
+from hypoid_ros.validation.surface_accuracy import surface_accuracy
 import numpy as np
 import pytest
 

@@ -24,11 +24,11 @@ import copy
 import json
 import math
 
-from hypoid_ros.cli.analyze_cli import AnalyzeError, load_surface_for
+from hypoid_ros.cli.analyze import AnalyzeError, load_surface_for
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.dynamics import config as dyn_config
 from hypoid_ros.dynamics.critical_speed import STORED_FIELDS
-from hypoid_ros.paths import share_path
-from hypoid_ros.ros.node_config import NodeConfig
+from hypoid_ros.params.node_config import NodeConfig
 from hypoid_ros.surface import file_checks, store
 from hypoid_ros.surface.location import load_configured_surface, surface_files, SurfaceLoadError
 from hypoid_testing.real_surface import COARSE_OPTIONS, coarse_options

@@ -221,7 +221,7 @@ def test_option_errors_name_the_field(field, value, message):
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, '-m', 'hypoid_ros.surface.build_cli', *args],
+    return subprocess.run([sys.executable, '-m', 'hypoid_ros.cli.build_surface', *args],
                           capture_output=True, text=True, timeout=300)
 
 

@@ -36,7 +36,7 @@ import subprocess
 import sys
 import time
 
-_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 # Bag seconds per wall second: the run-up passes four critical bands in 20 s of wall time.
 DEFAULT_RATE = 10.0
 # /clock ticks per wall second: at the default rate one tick per 20 ms of bag time, so the
@@ -87,8 +87,8 @@ def ros_environment():
 
 def model_summary(out=sys.stdout):
     """Print the mesh mode, its critical speeds with K_v, and the main resonance."""
+    from hypoid_ros.cli.make_sample_bags import main_resonance
     from hypoid_ros.dynamics.analysis import GearPairAnalysis
-    from hypoid_ros.ros.make_sample_bags import main_resonance
     analysis = GearPairAnalysis(warn=False)
     torque = analysis.config.load_torque_n_m
     modes = analysis.modes()
@@ -234,7 +234,7 @@ def summarize_log(path, out=sys.stdout):
 
 def offline_report(log_path, report_dir, params, out=sys.stdout):
     """Run the offline analysis (``analyze``) on the recorded log into ``report_dir``."""
-    from hypoid_ros.cli import analyze_cli
+    from hypoid_ros.cli import analyze as analyze_cli
     out.write(f'Offline analysis of {log_path} (analyze):\n')
     out.flush()
     code = analyze_cli.main([log_path, '--output-dir', report_dir, '--params', params])
@@ -307,7 +307,7 @@ def live_run(args, out_dir, out=sys.stdout):
                   f'alert thresholds; {demo_params}); resonance_warning changes:\n')
         out.flush()
         replay = Child('replay', [
-            sys.executable, '-m', 'hypoid_ros.ros.replay_cli', bag, '--rate', str(args.rate),
+            sys.executable, '-m', 'hypoid_ros.cli.replay', bag, '--rate', str(args.rate),
             '--clock', str(clock_hz), '--wait-for-subscribers', '10'],
             os.path.join(out_dir, 'replay.log'))
         children.append(replay)
@@ -357,7 +357,7 @@ def main(argv=None):
     """Run the demo; return the exit code (0 ok, 1 a step failed, 130 interrupted)."""
     args = _parse(argv)
     ros_environment()
-    from hypoid_ros.paths import share_path
+    from hypoid_ros.common.paths import share_path
     args.bag = os.path.abspath(args.bag or share_path('bags', 'runup.mcap'))
     out_dir = os.path.abspath(args.output_dir)
     os.makedirs(out_dir, exist_ok=True)

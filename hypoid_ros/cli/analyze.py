@@ -38,15 +38,15 @@ from typing import Optional
 
 from hypoid_ros.bagio import cdr, fast_mcap
 from hypoid_ros.bagio.mcap_reading import BagError, read_summary
-from hypoid_ros.cli_errors import fail, FAILURE, USAGE
-from hypoid_ros.conventions import RPM_TO_RAD_S
+from hypoid_ros.cli.exit_codes import fail, FAILURE, USAGE
+from hypoid_ros.common.conventions import RPM_TO_RAD_S
+from hypoid_ros.common.levels import Level
+from hypoid_ros.common.paths import ANALYSIS_DIR, default_output_dir
 from hypoid_ros.monitor.config import ConfigError, MonitorConfig
-from hypoid_ros.monitor.core import Level
 from hypoid_ros.monitor.sample_time import sample_times_ns
-from hypoid_ros.paths import ANALYSIS_DIR, default_output_dir
 # Params files are read as the node reads them (no rclpy: a YAML reader of its own).
-from hypoid_ros.ros.node_config import INPUT_MODE_JOINT_STATE, NodeConfig
-from hypoid_ros.ros.params_file import (
+from hypoid_ros.params.node_config import INPUT_MODE_JOINT_STATE, NodeConfig
+from hypoid_ros.params.params_file import (
     fully_qualified_name, load_node_configs, MONITOR_NODE_NAME, ParamsFileError)
 import numpy as np
 
@@ -323,7 +323,7 @@ class DurabilityJob:
 
     def damage_model(self):
         """Return the DamageModel (built once per process)."""
-        from hypoid_ros.durability.cli import damage_model_for
+        from hypoid_ros.cli.durability import damage_model_for
         return damage_model_for(self.rating_path, self.config.below_endurance)
 
 
@@ -351,8 +351,8 @@ class FileReport:
     """What ``analyze_file`` found and wrote for one bag."""
 
     path: str
-    result: object            # hypoid_ros.monitor.offline.AnalysisResult
-    summary: object           # hypoid_ros.monitor.offline_summary.Summary
+    result: object            # hypoid_ros.analysis.offline.AnalysisResult
+    summary: object           # hypoid_ros.analysis.summary.Summary
     read_s: float
     core_s: float
     written: list
@@ -381,7 +381,7 @@ def job_from_args(args) -> FileJob:
         raise ParamsError(str(exc)) from None
     durability = None
     if args.durability:
-        from hypoid_ros.durability.cli import default_rating_path, durability_config
+        from hypoid_ros.cli.durability import default_rating_path, durability_config
         durability = DurabilityJob(durability_config(args.durability_options),
                                    os.path.abspath(args.rating or default_rating_path()))
         durability.damage_model()   # a bad rating file is a usage error, before any bag
@@ -416,8 +416,8 @@ def analyze_file(path: str, job: FileJob, get_surface, mcap_summary=None,
     and ``messages``: see read_inputs (a large file read in parts). Raises AnalyzeError or
     BagError (one line, naming the file) for a file that cannot be analysed.
     """
-    from hypoid_ros.monitor.offline import analyze_samples
-    from hypoid_ros.monitor.offline_summary import summarize
+    from hypoid_ros.analysis.offline import analyze_samples
+    from hypoid_ros.analysis.summary import summarize
     from hypoid_ros.monitor.tooth_safety import load_tooth_safety, RatingLoadError
     t0 = time.perf_counter()
     if mcap_summary is None:
@@ -452,7 +452,7 @@ def analyze_file(path: str, job: FileJob, get_surface, mcap_summary=None,
         raise AnalyzeError(f'{job.output_dir}: {exc.strerror or exc}') from None
     durability = None
     if job.durability is not None:
-        from hypoid_ros.durability.cli import file_durability
+        from hypoid_ros.cli.durability import file_durability
         durability = file_durability(job.output_dir, stem, result, surface,
                                      job.durability.damage_model(), job.durability.config,
                                      plots=job.plot)
@@ -479,7 +479,7 @@ def main(argv=None) -> int:
 
 
 def _run(args) -> int:
-    from hypoid_ros.allocator import retain_freed_memory
+    from hypoid_ros.common.allocator import retain_freed_memory
     from hypoid_ros.fleet.inputs import expand_inputs, InputError
     retain_freed_memory()
     try:
@@ -507,11 +507,11 @@ def _run(args) -> int:
 
 
 def _print_report(report: FileReport) -> None:
-    from hypoid_ros.monitor.offline_summary import format_summary
+    from hypoid_ros.analysis.summary import format_summary
     summary, read_s, core_s = report.summary, report.read_s, report.core_s
     print(format_summary(summary, f'analysis of {report.path}'))
     if report.durability is not None:
-        from hypoid_ros.durability.cli import format_summary as durability_summary
+        from hypoid_ros.cli.durability import format_summary as durability_summary
         # Without the list of files: the line below names them all.
         print(durability_summary(report.durability, report.path).rsplit('\n', 1)[0])
     duration = summary.end_s - summary.start_s

@@ -25,7 +25,7 @@ three readings of the S-N curve with its sensitivity to a 5 % stress error, the 
 equivalent constant torques, and what lay beyond the surface's ranges (``--json``: the same
 as one JSON document). Errors are one line on stderr; exit status 2 for a bad command line,
 params, durability options or rating data (another gear pair's included), 1 for a bag that
-cannot be read (hypoid_ros.cli_errors).
+cannot be read (hypoid_ros.cli.exit_codes).
 """
 
 import argparse
@@ -35,15 +35,15 @@ import math
 import os
 import sys
 
-from hypoid_ros.cli.analyze_cli import (
+from hypoid_ros.analysis.drive_cycle import VehicleModel
+from hypoid_ros.cli.analyze import (
     AnalyzeError, load_params, load_surface_for, ParamsError, read_inputs, run_tool)
+from hypoid_ros.common.paths import default_output_dir
 from hypoid_ros.durability.bands import band_per_sample
 from hypoid_ros.durability.config import DurabilityConfigError, load_durability_config
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.monitor.config import MonitorConfig
-from hypoid_ros.monitor.drive_cycle import VehicleModel
-from hypoid_ros.paths import default_output_dir
-from hypoid_ros.ros.node_config import NodeConfig
+from hypoid_ros.params.node_config import NodeConfig
 
 DEFAULT_RATING = ('config', 'rating', 'gear_pair_rating.yaml')
 
@@ -107,7 +107,7 @@ def damage_model_for(rating_path: str, below_endurance: str):
 
 def default_rating_path() -> str:
     """Return the bundled rating data file."""
-    from hypoid_ros.paths import share_path
+    from hypoid_ros.common.paths import share_path
     return share_path(*DEFAULT_RATING)
 
 
@@ -117,7 +117,7 @@ def file_durability(output_dir: str, stem: str, result, surface, model, config,
     Write the durability outputs of one analysed bag; return durability_report's result.
 
     The one path of ``durability`` and ``analyze --durability``: ``result`` is the
-    monitor's offline analysis (hypoid_ros.monitor.offline.AnalysisResult) of the bag, the
+    monitor's offline analysis (hypoid_ros.analysis.offline.AnalysisResult) of the bag, the
     critical bands are those of ``surface``, the distance per pinion revolution that of
     ``vehicle`` (2 pi r / i). AnalyzeError names ``output_dir`` when it cannot be written.
     """
@@ -137,8 +137,8 @@ def file_durability(output_dir: str, stem: str, result, surface, model, config,
 
 
 def _run(args):
-    from hypoid_ros.allocator import retain_freed_memory
-    from hypoid_ros.monitor.offline import analyze_samples
+    from hypoid_ros.analysis.offline import analyze_samples
+    from hypoid_ros.common.allocator import retain_freed_memory
     retain_freed_memory()
     monitor_config, node_config = MonitorConfig(), NodeConfig()
     if args.params:

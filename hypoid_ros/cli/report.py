@@ -27,12 +27,12 @@ import math
 import os
 import sys
 
-from hypoid_ros.cli_errors import OneLineParser, UsageError
+from hypoid_ros.cli.exit_codes import OneLineParser, UsageError
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import geometry as geo
 from hypoid_ros.dynamics import modes as mds
 from hypoid_ros.dynamics.analysis import GearPairAnalysis, RPM
-from hypoid_ros.paths import share_path
 import numpy as np
 
 # The article's table: pinion speed (rpm) -> K_v.

@@ -25,8 +25,8 @@ import json
 import math
 import sys
 
-from hypoid_ros.cli_errors import OneLineParser
-from hypoid_ros.paths import share_path
+from hypoid_ros.cli.exit_codes import OneLineParser
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.rating.data import load_rating_data, RatingDataError
 from hypoid_ros.rating.rate import rate
 

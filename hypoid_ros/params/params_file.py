@@ -42,9 +42,9 @@ import math
 import re
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-from hypoid_ros import safe_yaml
+from hypoid_ros.common import safe_yaml
 from hypoid_ros.monitor.config import ConfigError, MonitorConfig
-from hypoid_ros.ros.node_config import NodeConfig
+from hypoid_ros.params.node_config import NodeConfig
 import yaml
 
 PARAMETERS_KEY = 'ros__parameters'

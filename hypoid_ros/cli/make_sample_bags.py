@@ -35,10 +35,10 @@ import dataclasses
 import os
 import sys
 
-from hypoid_ros.cli_errors import fail, FAILURE, OK
-from hypoid_ros.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
-from hypoid_ros.monitor import drive_cycle as dc
-from hypoid_ros.paths import share_path
+from hypoid_ros.analysis import drive_cycle as dc
+from hypoid_ros.cli.exit_codes import fail, FAILURE, OK
+from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
+from hypoid_ros.common.paths import share_path
 from hypoid_ros.ros.mcap_recorder import Ros2McapWriter, TopicInfo
 import numpy as np
 from rclpy.serialization import serialize_message
@@ -83,7 +83,7 @@ def bundled_drive_cycle() -> str:
 
 
 def drive_cycle_trace(cycle_path: str, sha256=None) -> Trace:
-    """Run a drive cycle through the default VehicleModel (hypoid_ros.monitor.drive_cycle)."""
+    """Run a drive cycle through the default VehicleModel (hypoid_ros.analysis.drive_cycle)."""
     cycle = dc.load_drive_cycle(cycle_path, sha256)
     times = dc.sample_times(cycle.time_s[-1] - cycle.time_s[0], RATE_HZ) + cycle.time_s[0]
     load = dc.pinion_load(cycle, times)

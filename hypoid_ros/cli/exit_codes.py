@@ -23,40 +23,17 @@ Exit codes (README, "Exit codes"):
 * 2 ``USAGE``: a usage or configuration error: bad command line or ``--ros-args``, a
   parameter, gear pair, surface options or params file that is refused.
 
-Error messages quote user values through :func:`quote`, so a huge value (a YAML alias
-bomb, a binary file) can never turn into a huge error line.
+Error messages are one line (:mod:`hypoid_ros.common.messages`).
 """
 
 import argparse
 import sys
 
+from hypoid_ros.common.messages import one_line
+
 OK = 0
 FAILURE = 1
 USAGE = 2
-
-# Longest quoted value in an error message (characters of its repr).
-QUOTE_LIMIT = 80
-# Longest error line; anything longer is cut (it stays one line).
-LINE_LIMIT = 500
-
-
-def quote(value, limit: int = QUOTE_LIMIT) -> str:
-    """``repr(value)`` cut to ``limit`` characters, computed without building a huge string."""
-    if isinstance(value, (list, tuple, dict, set)) and len(value) > limit:
-        return '<{} of {} items>'.format(type(value).__name__, len(value))
-    if isinstance(value, (str, bytes)) and len(value) > limit:
-        value = value[:limit]
-    try:
-        text = repr(value)
-    except Exception:  # noqa: B902 - a value whose repr fails is still described
-        text = '<{}>'.format(type(value).__name__)
-    return text if len(text) <= limit else text[:limit - 3] + '...'
-
-
-def one_line(message, limit: int = LINE_LIMIT) -> str:
-    """``message`` as one line of at most ``limit`` characters."""
-    text = ' '.join(str(message).split())
-    return text if len(text) <= limit else text[:limit - 3] + '...'
 
 
 def fail(prog: str, message, code: int = FAILURE) -> int:

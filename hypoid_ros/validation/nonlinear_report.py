@@ -21,8 +21,8 @@ down with its jump, and the separation torque per flank.
 """
 
 from hypoid_ros.dynamics import nonlinear as nl
-from hypoid_ros.dynamics import nonlinear_validation as nv
 from hypoid_ros.dynamics import response as rsp
+from hypoid_ros.validation import nonlinear as nv
 import numpy as np
 
 RPM = np.pi / 30.0

@@ -18,8 +18,8 @@ import argparse
 import sys
 import time
 
-from hypoid_ros.cli_errors import fail, FAILURE, USAGE
-from hypoid_ros.conventions import RPM_TO_RAD_S
+from hypoid_ros.cli.exit_codes import fail, FAILURE, USAGE
+from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.dynamics.config import ConfigError, load_gear_pair
 from hypoid_ros.surface import store
 from hypoid_ros.surface.location import surface_files

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import math
 import warnings
 
-from hypoid_ros.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
+from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
 from hypoid_ros.dynamics import analysis as ana
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import excitation as exc
@@ -551,6 +551,6 @@ def all_cases(config=None):
                 for dof in RECEPTANCE_DOF_MODELS for damping in RECEPTANCE_DAMPING_MODELS
                 for flank in geo.FLANKS]
     # Imported here: the nonlinear cases build on this module's helpers.
-    from hypoid_ros.dynamics import nonlinear_validation
+    from hypoid_ros.validation import nonlinear as nonlinear_validation
     results += nonlinear_validation.all_nonlinear_cases(config)
     return results

@@ -21,7 +21,7 @@ docs/rating.md section 14) and where, and ISO 10300-1 Method B's K_v beside the 
 the speed of the model's K_v maximum and over the bag's speed range, both for the torque of
 that maximum (docs/rating.md section 13).
 
-Works on the per-sample arrays of :class:`~hypoid_ros.monitor.offline.AnalysisResult`;
+Works on the per-sample arrays of :class:`~hypoid_ros.analysis.offline.AnalysisResult`;
 ``format_summary`` gives the text the ``analyze`` command prints.
 """
 
@@ -29,11 +29,11 @@ from dataclasses import dataclass
 import math
 from typing import List, Optional, Tuple
 
-from hypoid_ros.conventions import RPM_TO_RAD_S
+from hypoid_ros.analysis.offline import AnalysisResult
+from hypoid_ros.common.conventions import RPM_TO_RAD_S
+from hypoid_ros.common.levels import Level
 from hypoid_ros.monitor.conditions import band_half_width, is_dangerous
 from hypoid_ros.monitor.config import MonitorConfig
-from hypoid_ros.monitor.core import Level
-from hypoid_ros.monitor.offline import AnalysisResult
 import numpy as np
 
 

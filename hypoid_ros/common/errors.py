@@ -14,7 +14,7 @@
 
 """The project's configuration error: one class naming the field, the value and the range."""
 
-from hypoid_ros.cli_errors import quote
+from hypoid_ros.common.messages import quote
 
 
 class ConfigError(ValueError):

@@ -24,7 +24,7 @@ prints the statistics), so both speak of the same numbers.
 
 from dataclasses import dataclass
 
-from hypoid_ros.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
+from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
 from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.surface import nonlinear_nodes as nln
 from hypoid_ros.surface.table import CODE_OK

@@ -17,7 +17,8 @@
 import os
 
 _PACKAGE = 'hypoid_ros'
-_SOURCE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# hypoid_ros/common/paths.py -> the folder that holds the hypoid_ros package.
+_SOURCE_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def _installed_share():

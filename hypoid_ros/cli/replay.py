@@ -36,7 +36,7 @@ import sys
 import time
 
 from hypoid_ros.bagio.mcap_reading import BagError, iter_messages, read_summary
-from hypoid_ros.cli_errors import fail, FAILURE, OK, USAGE
+from hypoid_ros.cli.exit_codes import fail, FAILURE, OK, USAGE
 from hypoid_ros.ros import ros_args
 from hypoid_ros.ros.interface_types import resolve_message_type
 

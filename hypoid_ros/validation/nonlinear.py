@@ -15,7 +15,7 @@
 """
 Validation cases of the nonlinear mesh with backlash (docs/theory.md section 13.6).
 
-Each returns a :class:`~hypoid_ros.dynamics.validation.CaseResult`, like the linear cases.
+Each returns a :class:`~hypoid_ros.validation.linear.CaseResult`, like the linear cases.
 The independent reference of the harmonic balance is the shooting time integrator of
 :mod:`impact_timedomain`, which assembles its equations from the model's parts in physical
 coordinates (not from the elastic state matrix the receptances use).
@@ -27,7 +27,7 @@ from hypoid_ros.dynamics import excitation as exc
 from hypoid_ros.dynamics import impact_timedomain as itd
 from hypoid_ros.dynamics import nonlinear as nl
 from hypoid_ros.dynamics import response as rsp
-from hypoid_ros.dynamics import validation as val
+from hypoid_ros.validation import linear as val
 import numpy as np
 
 # Speeds of the contact-holds cases (rpm): low, mid, the mesh mode's 2nd harmonic, top.

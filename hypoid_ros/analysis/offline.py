@@ -42,11 +42,12 @@ import functools
 import math
 from typing import Dict, List, NamedTuple, Optional, Sequence, Tuple
 
-from hypoid_ros.conventions import RPM_TO_RAD_S
+from hypoid_ros.common.conventions import RPM_TO_RAD_S
+from hypoid_ros.common.levels import Level
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.breach_screen import screen_for
 from hypoid_ros.monitor.config import KV_OFF, MonitorConfig, SPEED_UNIT_RPM
-from hypoid_ros.monitor.core import Carried, Level, MonitorCore, WarningEvent
+from hypoid_ros.monitor.core import Carried, MonitorCore, WarningEvent
 from hypoid_ros.monitor.trend import first_at, speed_trend_array
 from hypoid_ros.surface.nonlinear_nodes import VALID_NONLINEAR
 import numpy as np

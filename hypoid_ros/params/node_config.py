@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import os
 from typing import Tuple
 
-from hypoid_ros.errors import ConfigError
+from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.monitor.config import config_param, ValidatedConfig
 from hypoid_ros.monitor.sample_time import STAMP_SOURCES
 

@@ -39,7 +39,7 @@ import sys
 import tempfile
 
 from hypoid_ros.bagio.mcap_salvage import BagError, Salvage
-from hypoid_ros.cli_errors import fail, FAILURE, OK, USAGE
+from hypoid_ros.cli.exit_codes import fail, FAILURE, OK, USAGE
 from mcap.records import Channel, Header, Message, Schema
 from mcap.writer import CompressionType, Writer
 
