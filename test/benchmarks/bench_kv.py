@@ -13,91 +13,94 @@
 # limitations under the License.
 
 """
-Benchmark: K_v at 2,000 speeds x 10 harmonics, vectorised against a naive dense loop.
+Benchmark: K_v at 2,000 speeds x 10 harmonics, vectorised against a dense loop.
 
-Run as ``bash run.sh exec python test/benchmarks/bench_kv.py``. The vectorised path
-diagonalises the first-order elastic system once (docs/theory.md section 7.3) and evaluates every
-(speed, harmonic) pair as a sum over poles; the reference solves
-``[-w^2 M + i w C + K_bar] x = F`` densely for each pair in a Python loop. Both give the
-mesh-force harmonics, then K_v through the same cycle reconstruction; the script checks
-that they agree to a relative 1e-9 and prints the speed-up.
+Run as ``bash run.sh exec python test/benchmarks/bench_kv.py [--quick]``. The reference
+(dense_reference.py) solves ``[K_bar - w^2 M + i w (C + G(Omega))] x = h`` with numpy for
+each (speed, harmonic) pair in a Python loop, from the model's public matrices: the same
+physics as the package's path, gyroscopic terms included, without its eigen-decomposition.
+The package's path (``GearPairAnalysis.harmonics``, a fresh analysis, nothing cached)
+diagonalises the first-order elastic system (docs/theory.md section 7.3): once for every
+speed when the model has no gyroscopic terms, once per speed (batched) when it has
+(section 4.8: the 14dof default, whose poles move with the speed). Both models are timed;
+both give the mesh-force harmonics, then K_v through the same cycle reconstruction. The
+script exits 1 unless both paths agree to a relative 1e-9; the speed-ups are printed
+against their targets, never asserted. ``--quick``: 100 speeds.
 """
 
-import math
+import argparse
+import os
 import sys
 import time
-import warnings
 
-from hypoid_ros.dynamics import geometry as geo
 from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.dynamics.analysis import GearPairAnalysis, RPM
 import numpy as np
 
-N_SPEEDS = 2000
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from dense_reference import dense_harmonics_over  # noqa: E402, I100
+
 TORQUE = 100.0
+LIMIT = 1e-9
+# Speed-up targets of the harmonic solution: with one decomposition for all speeds
+# (docs/theory.md 9.5, about 18x measured), and with one per speed (the gyroscopic
+# default): no slower than the loop.
+TARGETS = {False: 18.0, True: 1.0}
 
 
-def naive_harmonics(model, excitation, speeds):
-    """Mesh-force harmonics by one dense complex solve per (speed, harmonic)."""
-    k_m, c_f = model.mesh_stiffness, model.mesh_force_damping
-    delta = 1.0 / k_m
-    te = np.zeros((len(speeds), excitation.count), dtype=complex)
-    stiffness = np.zeros_like(te)
-    z_p = model.config.pinion.teeth
-    for i, speed in enumerate(speeds):
-        for j, order in enumerate(excitation.orders):
-            w = order * z_p * speed
-            matrix = -w ** 2 * model.mass + 1j * w * model.damping + model.stiffness
-            z = k_m + 1j * w * c_f
-            # TE part and stiffness part (per newton of static force) as two right-hand
-            # sides of one solve (theory 7.4).
-            rhs = np.column_stack([model.h * (z * excitation.te[j]),
-                                   -model.h * (excitation.stiffness[j] * k_m * delta)])
-            x = model.h @ np.linalg.solve(matrix, rhs)
-            te[i, j] = z * (x[0] - excitation.te[j])
-            stiffness[i, j] = z * x[1] + excitation.stiffness[j] * k_m * delta
-    return te, stiffness
-
-
-def main():
-    with warnings.catch_warnings():
-        warnings.simplefilter('ignore', geo.RatioIdentityWarning)
-        pair = GearPairAnalysis()
-    # 5 rpm to 10,000 rpm: the dense matrix is singular at 0 (free rigid-body mode).
-    speeds = np.linspace(5.0, 10000.0, N_SPEEDS) * RPM
+def compare(dof_model, speeds):
+    """Time both paths for ``dof_model``; return the timings, differences and K_v."""
+    pair = GearPairAnalysis(dof_model=dof_model, warn=False)
     model = pair.model()
     force = float(pair.static_force(TORQUE))
-
     start = time.perf_counter()
-    # Includes building the diagonalised receptance (a fresh analysis, nothing cached).
-    fast = GearPairAnalysis(pair.source_config, warn=False).harmonics(speeds)
+    fast = GearPairAnalysis(pair.source_config, dof_model=dof_model,
+                            warn=False).harmonics(speeds)
     t_fast = time.perf_counter() - start
-    kv_fast = rsp.cycle_extrema(fast.coefficients([force]), force).max_abs[:, 0] / force
-
     start = time.perf_counter()
-    te, stiffness = naive_harmonics(model, pair.excitation, speeds)
+    te, stiffness = dense_harmonics_over(model, pair.excitation, speeds)
     t_naive = time.perf_counter() - start
     coeff = te[:, None, :] + force * stiffness[:, None, :]
     start = time.perf_counter()
     kv_naive = rsp.cycle_extrema(coeff, force).max_abs[:, 0] / force
     t_cycle = time.perf_counter() - start
-
     coeff_fast = fast.coefficients([force])
-    diff_coeff = np.abs(coeff_fast - coeff).max() / np.abs(coeff).max()
-    diff_kv = np.abs(kv_fast / kv_naive - 1.0).max()
-    print('K_v at {} speeds x {} harmonics ({}, {} damping)'.format(
-        N_SPEEDS, pair.excitation.count, pair.dof_model, pair.damping_model))
-    print('  harmonics, vectorised (one eigen-decomposition): {:8.4f} s'.format(t_fast))
-    print('  harmonics, naive dense loop ({} solves):      {:8.4f} s'.format(
-        N_SPEEDS * pair.excitation.count, t_naive))
-    print('  cycle reconstruction and K_v (shared by both):   {:8.4f} s'.format(t_cycle))
-    print('  speed-up of the harmonic solution: {:.0f}x; end to end: {:.1f}x'.format(
-        t_naive / t_fast, (t_naive + t_cycle) / (t_fast + t_cycle)))
-    print('  max relative difference: harmonics {:.2e}, K_v {:.2e} (limit 1e-9)'.format(
-        diff_coeff, diff_kv))
-    print('  K_v range {:.4f} .. {:.4f}'.format(kv_fast.min(), kv_fast.max()))
-    ok = diff_coeff <= 1e-9 and diff_kv <= 1e-9 and math.isfinite(t_naive / t_fast)
-    print('PASS' if ok else 'FAIL')
+    kv_fast = rsp.cycle_extrema(coeff_fast, force).max_abs[:, 0] / force
+    diff_coeff = float(np.abs(coeff_fast - coeff).max() / np.abs(coeff).max())
+    diff_kv = float(np.abs(kv_fast / kv_naive - 1.0).max())
+    return (model.has_gyroscopics, pair.excitation.count, t_fast, t_naive, t_cycle, diff_coeff,
+            diff_kv, kv_fast)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
+    parser.add_argument('--quick', action='store_true', help='100 speeds')
+    args = parser.parse_args(argv)
+    count = 100 if args.quick else 2000
+    # 5 rpm to 10,000 rpm: the dense matrix is singular at 0 (free rigid-body mode).
+    speeds = np.linspace(5.0, 10000.0, count) * RPM
+    ok = True
+    for dof_model in ('14dof', '10dof'):
+        gyro, harmonics, t_fast, t_naive, t_cycle, diff_coeff, diff_kv, kv = compare(
+            dof_model, speeds)
+        ratio = t_naive / t_fast
+        target = TARGETS[gyro]
+        print('{}: K_v at {} speeds x {} harmonics ({})'.format(
+            dof_model, count, harmonics, 'gyroscopic: one decomposition per speed' if gyro
+            else 'no gyroscopic terms: one decomposition for all speeds'))
+        print('  harmonics, vectorised:                {:8.4f} s'.format(t_fast))
+        print('  harmonics, dense loop ({:5d} solves):  {:8.4f} s'.format(
+            count * harmonics, t_naive))
+        print('  cycle reconstruction (shared by both): {:8.4f} s'.format(t_cycle))
+        print('  speed-up of the harmonic solution {:.1f}x (target >= {:g}x: {}); end to '
+              'end {:.1f}x'.format(ratio, target, 'met' if ratio >= target else 'NOT met',
+                                   (t_naive + t_cycle) / (t_fast + t_cycle)))
+        agree = diff_coeff <= LIMIT and diff_kv <= LIMIT
+        print('  max relative difference: harmonics {:.2e}, K_v {:.2e} (limit {:g}): {}'
+              .format(diff_coeff, diff_kv, LIMIT, 'agree' if agree else 'DIFFER'))
+        print('  K_v range {:.4f} .. {:.4f}'.format(kv.min(), kv.max()))
+        ok = ok and agree
+    print('results agree with the dense reference' if ok else 'FAIL: results differ')
     return 0 if ok else 1
 
 

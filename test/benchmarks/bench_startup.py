@@ -16,15 +16,21 @@
 """
 Benchmark: monitor process start-up with a cached surface, against a bare rclpy node.
 
-Run as ``bash run.sh exec python test/benchmarks/bench_startup.py [ROUNDS]``. Each round
-starts, in alternation, the monitor (``surface_path`` of a built surface, no build allowed)
-and a bare rclpy echo node that answers every pinion_speed with a Float64; the time is from
-process start to the first answer received by the benchmark's own node, DDS discovery
-included. The ratio of the medians is the start-up cost of the monitor itself (imports,
-surface load, parameter declarations); the target is a monitor ready within 2 s.
+Run as ``bash run.sh exec python test/benchmarks/bench_startup.py [--rounds 5] [--quick]``
+(ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a private ROS_DOMAIN_ID). Each round starts,
+in alternation, the ``monitor`` executable as ``ros2 run`` starts it (``surface_path`` of a
+private copy of the bundled surface, no build allowed) and a bare rclpy echo node that
+answers every pinion_speed with a Float64; the time is from process start to the first
+answer received by the benchmark's own node, DDS discovery included: what a user waits
+for. The ratio of the medians is the start-up cost of the monitor itself (imports, surface
+load, parameter declarations); the target is a monitor ready within 2 s. The monitor's
+answer is checked against the surface's K_v at the speed and torque sent (exit 1 if it
+differs or a node never answers). ``--quick``: one round.
 """
 
+import argparse
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -51,18 +57,25 @@ except (KeyboardInterrupt, ExternalShutdownException):
 """
 
 
-def _surface_path(directory):
+SPEED_RAD_S = 300.0
+TORQUE_N_M = 100.0
+
+
+def _surface(directory):
+    """Return (path, Surface): a current copy of the bundled surface in ``directory``."""
     from hypoid_ros.common.paths import share_path
+    from hypoid_ros.dynamics.config import load_gear_pair
     from hypoid_ros.surface.options import load_surface_options
     from hypoid_ros.surface.store import load_or_build
     path = os.path.join(directory, 'gear_pair_surface.npz')
-    load_or_build(share_path('config', 'gear_pair.yaml'), path, True,
-                  load_surface_options(share_path('config', 'surface.yaml')))
-    return path
+    shutil.copy(share_path('config', 'gear_pair_surface.npz'), path)
+    surface = load_or_build(load_gear_pair(share_path('config', 'gear_pair.yaml')), path,
+                            True, load_surface_options(share_path('config', 'surface.yaml')))
+    return path, surface
 
 
 def time_to_first_answer(cmd, namespace, timeout_s=60.0):
-    """Start ``cmd`` in ``namespace``; return seconds until its first dynamic_load_factor."""
+    """Start ``cmd`` in ``namespace``; return (seconds, value) of its first answer."""
     context = rclpy.Context()
     rclpy.init(context=context)
     node = rclpy.create_node('startup_probe', namespace=namespace, context=context)
@@ -73,14 +86,14 @@ def time_to_first_answer(cmd, namespace, timeout_s=60.0):
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     t0 = time.monotonic()
-    proc = subprocess.Popen(cmd + ['--ros-args', '-r', f'__ns:={namespace}'],
+    proc = subprocess.Popen(cmd + ['-r', f'__ns:={namespace}'],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         while not got and time.monotonic() - t0 < timeout_s:
-            torque.publish(Float64(data=100.0))
-            speed.publish(Float64(data=300.0))
+            torque.publish(Float64(data=TORQUE_N_M))
+            speed.publish(Float64(data=SPEED_RAD_S))
             executor.spin_once(timeout_sec=0.005)
-        return time.monotonic() - t0 if got else float('nan')
+        return (time.monotonic() - t0, got[0].data) if got else (float('nan'), None)
     finally:
         proc.terminate()
         proc.wait(timeout=30)
@@ -90,25 +103,37 @@ def time_to_first_answer(cmd, namespace, timeout_s=60.0):
 
 
 def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    rounds = int(argv[0]) if argv else 5
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
+    parser.add_argument('--rounds', type=int, default=5)
+    parser.add_argument('--quick', action='store_true', help='one round')
+    args = parser.parse_args(argv)
+    rounds = 1 if args.quick else args.rounds
+    ok = True
     with tempfile.TemporaryDirectory() as directory:
-        surface = _surface_path(directory)
-        monitor = [sys.executable, '-m', 'hypoid_ros.ros.monitor_node']
-        monitor_args = ['-p', f'surface_path:={surface}', '-p', 'allow_build:=false']
-        echo = [sys.executable, '-c', ECHO]
+        path, surface = _surface(directory)
+        expected = {'echo': 1.0, 'monitor': surface.query(SPEED_RAD_S, TORQUE_N_M).kv}
+        monitor = [sys.executable, '-m', 'hypoid_ros.cli.monitor', '--ros-args',
+                   '-p', f'surface_path:={path}', '-p', 'allow_build:=false',
+                   '-p', f'mcap_directory:={os.path.join(directory, "mcap")}',
+                   '-p', f'damage_state_directory:={os.path.join(directory, "state")}']
+        echo = [sys.executable, '-c', ECHO, '--ros-args']
         times = {'monitor': [], 'echo': []}
         for k in range(rounds):
-            for name, cmd, extra in (('echo', echo, []), ('monitor', monitor, monitor_args)):
+            for name, cmd in (('echo', echo), ('monitor', monitor)):
                 ns = f'/startup_{os.getpid()}_{name}_{k}'
-                t = time_to_first_answer(cmd + (['--ros-args'] + extra if extra else []), ns)
+                t, value = time_to_first_answer(cmd, ns)
+                same = value is not None and abs(value - expected[name]) <= 1e-9
+                ok = ok and same
                 times[name].append(t)
-                print(f'round {k + 1}: {name:<8} {t:6.2f} s', flush=True)
+                print(f'round {k + 1}: {name:<8} {t:6.2f} s, answer {value} '
+                      f'(expected {expected[name]:.6f}: {"same" if same else "DIFFERS"})',
+                      flush=True)
     med = {name: statistics.median(v) for name, v in times.items()}
     print(f'median: monitor {med["monitor"]:.2f} s, bare echo node {med["echo"]:.2f} s, '
           f'ratio {med["monitor"] / med["echo"]:.2f}; target: monitor ready < 2 s '
-          f'({"met" if med["monitor"] < 2.0 else "not met"})')
-    return 0
+          f'({"met" if med["monitor"] < 2.0 else "NOT met"})')
+    print('answers as expected' if ok else 'FAIL: a node did not answer, or answered wrong')
+    return 0 if ok else 1
 
 
 if __name__ == '__main__':
