@@ -21,7 +21,6 @@ repeated to about 0.5 s of floor time):
 - floor: the summary read, then the chunks that hold /pinion_speed or /pinion_torque read
   and decompressed (zstd/lz4 as the mcap library does it), nothing parsed, no CRC;
 - new: ``hypoid_ros.bagio.fast_mcap.read_channels`` and ``decode_float64`` (CRC-checked);
-- old: the run-slicing reader this package had before (legacy_fast_mcap.py);
 - mcap: ``mcap.reader.make_reader(..., validate_crcs=True).iter_messages`` over the two
   topics, keeping log times, a digest of the payloads and the topic order, against which
   the new reader's output is checked (same values, same order).
@@ -31,6 +30,9 @@ Files: the bundled bags (one topic per run of records), a node log recorded by t
 demo is run into a temporary directory) and a synthetic 1 kHz node log (``--hours``,
 default 1; written once to the temporary directory, see node_log.py). The peak RSS of a
 process that only reads the synthetic log with the new reader is measured in a child.
+Exit 1 if the new reader's output differs from the mcap reader's; the new/floor target
+(<= 2) is printed, never asserted. ``--quick``: the bundled bags and a 5 s synthetic node
+log, one repeat, no demo log.
 
 Run from the repository root: ``bash run.sh exec python test/benchmarks/bench_reader.py``
 """
@@ -47,15 +49,12 @@ import sys
 import tempfile
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-
-from hypoid_ros.bagio import fast_mcap  # noqa: E402
-from hypoid_ros.bagio.mcap_reading import read_summary  # noqa: E402
-import legacy_fast_mcap  # noqa: E402, I100
-from mcap.data_stream import ReadDataStream  # noqa: E402
-from mcap.reader import make_reader  # noqa: E402
-from mcap.records import Chunk  # noqa: E402
-import numpy as np  # noqa: E402
+from hypoid_ros.bagio import fast_mcap
+from hypoid_ros.bagio.mcap_reading import read_summary
+from mcap.data_stream import ReadDataStream
+from mcap.reader import make_reader
+from mcap.records import Chunk
+import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 TOPICS = ('/pinion_speed', '/pinion_torque')
@@ -85,9 +84,9 @@ def floor_seconds(path):
     return time.perf_counter() - t0
 
 
-def read_with(module, path):
-    """Speed and torque values and the arrival order (0 speed, 1 torque) via ``module``."""
-    read = module.read_channels(path, TOPICS)
+def read_new(path):
+    """Speed and torque values and the arrival order (0 speed, 1 torque), new reader."""
+    read = fast_mcap.read_channels(path, TOPICS)
     s, q = read[TOPICS[0]], read[TOPICS[1]]
     return read, fast_mcap.decode_float64(s), fast_mcap.decode_float64(q), \
         fast_mcap.arrival_kinds(s, q)
@@ -109,17 +108,19 @@ def mcap_reference(path):
     return time.perf_counter() - t0, times, digests, order
 
 
-def check_same(read, order, reference):
-    """Assert the new reader gave the mcap reader's messages, in its order."""
+def same_as(read, order, reference):
+    """Whether the new reader gave the mcap reader's messages, in its order."""
     _, times, digests, ref_order = reference
     for topic in TOPICS:
         m = read[topic]
-        assert np.array_equal(m.log_time_ns, np.frombuffer(times[topic], np.uint64)), topic
+        if not np.array_equal(m.log_time_ns, np.frombuffer(times[topic], np.uint64)):
+            return False
         payloads = m.payloads if isinstance(m.payloads, np.ndarray) else None
         digest = hashlib.sha256(payloads.tobytes() if payloads is not None
                                 else b''.join(m.payloads))
-        assert digest.digest() == digests[topic].digest(), topic
-    assert np.array_equal(order, np.frombuffer(ref_order, np.int8))
+        if digest.digest() != digests[topic].digest():
+            return False
+    return bool(np.array_equal(order, np.frombuffer(ref_order, np.int8)))
 
 
 def best(fn, repeat):
@@ -142,7 +143,7 @@ def floor_and_new(path, repeat):
     floor, new = [], []
     while len(floor) < repeat or (sum(floor) < 0.5 and len(floor) < 200):
         floor.append(floor_seconds(path))
-        new.append(best(lambda: read_with(fast_mcap, path), 1))
+        new.append(best(lambda: read_new(path), 1))
     return min(floor), min(new)
 
 
@@ -163,11 +164,11 @@ def node_log_path(given):
                   key=os.path.getmtime)[-1]
 
 
-def synthetic_log(hours):
+def synthetic_log(hours, directory=CACHE):
     import node_log
-    path = os.path.join(CACHE, f'node_log_1000hz_{hours * 3600:.0f}s.mcap')
+    path = os.path.join(directory, f'node_log_1000hz_{hours * 3600:.0f}s.mcap')
     if not os.path.exists(path):
-        os.makedirs(CACHE, exist_ok=True)
+        os.makedirs(directory, exist_ok=True)
         print(f'writing {path} (once) ...', flush=True)
         node_log.write_node_log(path, hours * 3600.0)
     return path
@@ -185,59 +186,69 @@ def peak_rss_mib():
 def rss_child(path):
     """Print the peak RSS [MiB] after the imports and after reading, and the output size."""
     before = peak_rss_mib()
-    read, speeds, torques, order = read_with(fast_mcap, path)
+    read, speeds, torques, order = read_new(path)
     after = peak_rss_mib()
     arrays = [speeds, torques, order] + [a for m in read.values() for a in (
         m.log_time_ns, m.publish_time_ns, m.sequence, m.rank, m.payloads)]
     print(f'{before:.1f} {after:.1f} {sum(a.nbytes for a in arrays) / 2**20:.1f}')
 
 
-def main():
+def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--repeat', type=int, default=3)
     parser.add_argument('--node-log', help='a node log to use (default: see above)')
     parser.add_argument('--hours', type=float, default=1.0, help='synthetic log length')
-    parser.add_argument('--full', action='store_true', help='also time the old and the mcap '
-                        'reader on files over 50 MB (about 15 min each on the 1-hour log)')
+    parser.add_argument('--full', action='store_true', help='also time the mcap reader on '
+                        'files over 50 MB (about 15 min on the 1-hour log)')
+    parser.add_argument('--quick', action='store_true',
+                        help='bundled bags and a 5 s synthetic log, one repeat')
     parser.add_argument('--rss-child', help=argparse.SUPPRESS)
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     if args.rss_child:
         rss_child(args.rss_child)
-        return
+        return 0
     files = [('bag ' + n, os.path.join(REPO, 'bags', n + '.mcap'))
              for n in ('wltc_class3b', 'runup', 'resonance_dwell')]
-    files.append(('node log (demo)', node_log_path(args.node_log)))
-    files.append(('node log 1 kHz 3 min', synthetic_log(0.05)))
-    files.append((f'node log 1 kHz {args.hours:g} h', synthetic_log(args.hours)))
+    if args.quick:
+        repeat = 1
+        files.append(('node log 1 kHz 5 s', synthetic_log(
+            5.0 / 3600.0, tempfile.mkdtemp(prefix='hypoid_ros_bench_'))))
+    else:
+        repeat = args.repeat
+        files.append(('node log (demo)', node_log_path(args.node_log)))
+        files.append(('node log 1 kHz 3 min', synthetic_log(0.05)))
+        files.append((f'node log 1 kHz {args.hours:g} h', synthetic_log(args.hours)))
     print(f'{"file":24} {"MB":>7} {"messages":>9} {"floor s":>8} {"new s":>8} '
-          f'{"old s":>8} {"mcap s":>8} {"new/floor":>9} {"old/new":>8} {"mcap/new":>8}')
+          f'{"mcap s":>8} {"new/floor":>9} {"mcap/new":>8}')
     worst = 0.0
+    ok = True
     for label, path in files:
         big = os.path.getsize(path) > 50e6
-        floor_s, new_s = floor_and_new(path, args.repeat)
-        read, speeds, torques, order = read_with(fast_mcap, path)
+        floor_s, new_s = floor_and_new(path, repeat)
+        read, speeds, torques, order = read_new(path)
         count = speeds.size + torques.size
         worst = max(worst, new_s / floor_s)
         line = (f'{label:24} {os.path.getsize(path) / 1e6:7.1f} {count:9d} {floor_s:8.4f} '
                 f'{new_s:8.4f}')
         if big and not args.full:
-            print(line + f' {"--full":>8} {"--full":>8} {new_s / floor_s:9.2f}', flush=True)
+            print(line + f' {"--full":>8} {new_s / floor_s:9.2f}', flush=True)
             continue
-        slow = os.path.getsize(path) > 10e6   # the old reader takes ~1 s per MB there
-        old_s = best(lambda: read_with(legacy_fast_mcap, path), 1 if slow else args.repeat)
         reference = mcap_reference(path)
-        check_same(read, order, reference)
-        print(line + f' {old_s:8.4f} {reference[0]:8.3f} {new_s / floor_s:9.2f} '
-              f'{old_s / new_s:8.1f} {reference[0] / new_s:8.1f}', flush=True)
+        same = same_as(read, order, reference)
+        ok = ok and same
+        print(line + f' {reference[0]:8.3f} {new_s / floor_s:9.2f} '
+              f'{reference[0] / new_s:8.1f}' + ('' if same else '  DIFFERS'), flush=True)
     proc = subprocess.run([sys.executable, __file__, '--rss-child', files[-1][1]],
                           capture_output=True, text=True, check=True)
     before, after, output = (float(x) for x in proc.stdout.split())
     print(f'peak RSS reading {files[-1][0]}: {after:.0f} MiB ({before:.0f} MiB after the '
           f'imports; output arrays {output:.0f} MiB)')
     print(f'worst new/floor: {worst:.2f} (target <= {TARGET:g}): '
-          f'{"met" if worst <= TARGET else "NOT met"}; messages: speed + torque read; '
-          "new results checked equal to the mcap reader's where it ran")
+          f'{"met" if worst <= TARGET else "NOT met"}; messages: speed + torque read')
+    print("new reader's messages equal to the mcap reader's where it ran" if ok else
+          "FAIL: the new reader's messages differ from the mcap reader's")
+    return 0 if ok else 1
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

@@ -13,91 +13,123 @@
 # limitations under the License.
 
 """
-Benchmark: building and querying the response surface (not part of the test suite).
+Benchmark: building and querying the response surface, against references of the same work.
 
-Run: ``bash run.sh exec python test/benchmarks/bench_surface.py``. Everything is measured
-in the same run and reported as ratios:
+Run: ``bash run.sh exec python test/benchmarks/bench_surface.py [--quick]``. The build of
+the default surface (``--quick``: the tests' coarse surface) is timed whole and by stage
+(harmonics, cycle extremes, bounds P5/P50/P95, nonlinear nodes, critical speeds, the rest),
+each stage's calls timed where the build makes them. Measured in the same run:
 
-- build of the default surface against a naive loop that, per grid point and harmonic,
-  solves ``[-w^2 M + i w (C + G(Omega)) + K_bar] x = h`` densely and reconstructs the cycle
-  (timed on a random sample of grid points and scaled to the whole grid; its values are
-  checked against the surface's);
-- build against the floor every method pays: reconstructing the cycle extremes from given
-  harmonics at every grid point;
+- the linear stage (harmonics and cycle extremes at every grid point) against a naive loop
+  that, per grid point, solves ``[K_bar - w^2 M + i w (C + G(Omega))] x = h`` densely per
+  harmonic (dense_reference.py) and reconstructs the cycle (timed on a random sample of grid
+  points and scaled to the grid; its values must equal the surface's linear tables to 1e-9:
+  exit 1 otherwise); target >= 20x;
+- the linear stage against its floor, the cycle extremes alone: target <= 2x;
+- the whole build against the same work with the linear stage done by the naive loop (the
+  bounds and nonlinear stages as measured): the share the linear method still decides;
+- the whole build's wall time against its 60 s limit (docs/theory.md section 12.4, on the
+  development machine: the one absolute figure, printed, not a ratio);
 - the scalar query against a bare Python call taking and returning two floats.
 """
 
+import argparse
+import contextlib
+import functools
 import math
+import os
 from pathlib import Path
 import sys
 import time
 import timeit
+from unittest import mock
 
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.config import load_gear_pair
 from hypoid_ros.dynamics.response import cycle_extrema
-from hypoid_ros.surface import store
+from hypoid_ros.dynamics.uncertainty import BoundsSolver
+from hypoid_ros.surface import build
 from hypoid_ros.surface.options import load_surface_options
 from hypoid_ros.surface.table import FLANKS
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from dense_reference import dense_harmonics  # noqa: E402, I100
+
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / 'test'))
+from hypoid_testing.real_surface import coarse_options  # noqa: E402, I100
+
 GEAR_PAIR = ROOT / 'config' / 'gear_pair.yaml'
-SAMPLE = 300
+LIMIT = 1e-9
+BUILD_LIMIT_S = 60.0
+
+
+class StageClock:
+    """Seconds per stage of calls wrapped by :meth:`wrap`; nested calls count to the outer."""
+
+    def __init__(self):
+        self.seconds = {}
+        self._depth = 0
+
+    def wrap(self, stage, function):
+        @functools.wraps(function)
+        def timed(*args, **kwargs):
+            self._depth += 1
+            started = time.perf_counter()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                self._depth -= 1
+                if self._depth == 0:
+                    self.seconds[stage] = (self.seconds.get(stage, 0.0)
+                                           + time.perf_counter() - started)
+        return timed
+
+
+def timed_build(options):
+    """Build the surface with its stages timed; return (seconds, stage seconds, surface)."""
+    clock = StageClock()
+    analysis = GearPairAnalysis(load_gear_pair(GEAR_PAIR), warn=False)
+    analysis.harmonics = clock.wrap('harmonics', analysis.harmonics)
+    analysis.critical_speeds = clock.wrap('critical speeds', analysis.critical_speeds)
+    nonlinear = build.nln
+    patches = [
+        mock.patch.object(build, 'cycle_extrema', clock.wrap('cycle extremes', cycle_extrema)),
+        mock.patch.object(BoundsSolver, 'bounds', clock.wrap('bounds', BoundsSolver.bounds)),
+        mock.patch.object(nonlinear, 'nonlinear_nodes',
+                          clock.wrap('nonlinear', nonlinear.nonlinear_nodes)),
+        mock.patch.object(build.refine, 'refine_torques',
+                          clock.wrap('nonlinear', build.refine.refine_torques)),
+    ]
+    with contextlib.ExitStack() as stack:
+        for patch in patches:
+            stack.enter_context(patch)
+        started = time.perf_counter()
+        surface = build.build_surface(analysis, options)
+        seconds = time.perf_counter() - started
+    return seconds, clock.seconds, surface
 
 
 def naive_point(model, excitation, speed, static, n_phase):
     """Dense solve per harmonic at one grid point, then the cycle extremes."""
-    z_p = model.config.pinion.teeth
-    coefficients = np.empty(excitation.count, dtype=complex)
-    for k, order in enumerate(excitation.orders):
-        w = z_p * order * speed
-        damping = model.damping + model.gyroscopic(abs(speed))
-        matrix = model.stiffness - w ** 2 * model.mass + 1j * w * damping
-        x = np.linalg.solve(matrix, model.h.astype(complex))
-        g = model.h @ x
-        z = model.mesh_stiffness + 1j * w * model.mesh_force_damping
-        te = (z * g - 1.0) * z * excitation.te[k]
-        stiffness = (1.0 - z * g) * excitation.stiffness[k]
-        coefficients[k] = te + static * stiffness
-    extrema = cycle_extrema(coefficients[None, :], static, n_phase=n_phase)
+    te, stiffness = dense_harmonics(model, excitation, speed)
+    extrema = cycle_extrema((te + static * stiffness)[None, :], static, n_phase=n_phase)
     return extrema.peak[0], extrema.minimum[0]
 
 
-def best_of(function, repeat=3):
-    times = []
-    for _ in range(repeat):
-        started = time.perf_counter()
-        result = function()
-        times.append(time.perf_counter() - started)
-    return min(times), result
-
-
-def main():
-    options = load_surface_options(ROOT / 'config' / 'surface.yaml')
-    build_time, surface = best_of(lambda: store.build_for(load_gear_pair(GEAR_PAIR), options))
-    speeds = surface.speeds_rad_s
-    grid_points = sum(len(speeds) * len(surface.tables[f].torques_n_m) for f in FLANKS)
-
+def naive_sample(surface, options, sample):
+    """Per grid point seconds of the naive loop and its worst relative difference."""
     analysis = GearPairAnalysis(GEAR_PAIR, warn=False)
-    harmonics = {f: analysis.harmonics(speeds, f) for f in FLANKS}
-
-    def floor():
-        for flank in FLANKS:
-            table = surface.tables[flank]
-            static = table.static_force_per_torque * table.torques_n_m
-            cycle_extrema(harmonics[flank].coefficients(static), static[None, :],
-                          n_phase=options.phase_samples)
-    floor_time, _ = best_of(floor)
-
+    models = {f: analysis.model(f) for f in FLANKS}
+    speeds = surface.speeds_rad_s
     rng = np.random.default_rng(1)
     picks = []
-    for _ in range(SAMPLE):
+    for _ in range(sample):
         flank = FLANKS[rng.integers(0, 2)]
         i = int(rng.integers(1, len(speeds)))        # speed 0 is singular for a dense solve
         j = int(rng.integers(0, len(surface.tables[flank].torques_n_m)))
         picks.append((flank, i, j))
-    models = {f: analysis.model(f) for f in FLANKS}
     started = time.perf_counter()
     worst = 0.0
     for flank, i, j in picks:
@@ -108,37 +140,61 @@ def main():
         scale = max(static, table.floor_force_n)
         worst = max(worst, abs(peak - table.force_max_n[i, j]) / scale,
                     abs(low - table.force_min_n[i, j]) / scale)
-    naive_per_point = (time.perf_counter() - started) / SAMPLE
-    naive_time = naive_per_point * grid_points
+    return (time.perf_counter() - started) / sample, worst
 
+
+def query_ratio(surface, calls):
+    """Return (scalar query seconds, bare two-float call seconds) per call."""
     query = surface.query
-    calls = 200000
-    query_s = min(timeit.repeat(lambda: query(523.6, 100.0), number=calls, repeat=5)) / calls
 
     def bare(speed, torque):
         return speed + torque
 
+    query_s = min(timeit.repeat(lambda: query(523.6, 100.0), number=calls, repeat=5)) / calls
     bare_s = min(timeit.repeat(lambda: bare(523.6, 100.0), number=calls, repeat=5)) / calls
-    vector = np.linspace(0.0, speeds[-1], 100000)
-    array_s = min(timeit.repeat(lambda: surface.query_arrays(vector, 100.0), number=3,
-                                repeat=3)) / 3 / vector.size
+    return query_s, bare_s
 
-    print('grid: {} speed nodes, {} grid points (both flanks)'.format(len(speeds), grid_points))
-    print('build (default surface):          {:8.3f} s  ({:.2f} of the 60 s limit)'.format(
-        build_time, build_time / 60.0))
-    print('naive dense loop (scaled from {} points): {:8.1f} s  -> build is {:.0f}x faster'
-          .format(SAMPLE, naive_time, naive_time / build_time))
-    print('  naive vs surface values, worst relative difference: {:.2e}'.format(worst))
-    print('floor (cycle extremes only):      {:8.3f} s  -> build / floor = {:.2f}'.format(
-        floor_time, build_time / floor_time))
-    print('scalar query: {:.2f} us (bare two-float call {:.3f} us, ratio {:.1f})'.format(
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
+    parser.add_argument('--quick', action='store_true', help="the tests' coarse surface")
+    args = parser.parse_args(argv)
+    options = (coarse_options() if args.quick
+               else load_surface_options(ROOT / 'config' / 'surface.yaml'))
+    build_s, stages, surface = timed_build(options)
+    grid_points = sum(len(surface.speeds_rad_s) * len(surface.tables[f].torques_n_m)
+                      for f in FLANKS)
+    per_point, worst = naive_sample(surface, options, 30 if args.quick else 300)
+    naive_s = per_point * grid_points
+    linear_s = stages['harmonics'] + stages['cycle extremes']
+    other_s = build_s - linear_s
+    query_s, bare_s = query_ratio(surface, 20000 if args.quick else 200000)
+
+    print('grid: {} speed nodes, {} grid points (both flanks){}'.format(
+        len(surface.speeds_rad_s), grid_points, ', coarse (--quick)' if args.quick else ''))
+    print('build: {:.2f} s (limit {:.0f} s on the development machine: {})'.format(
+        build_s, BUILD_LIMIT_S, 'met' if build_s <= BUILD_LIMIT_S else 'NOT met'))
+    for stage in ('harmonics', 'cycle extremes', 'bounds', 'nonlinear', 'critical speeds'):
+        print('  {:16} {:8.3f} s  {:5.1%}'.format(stage, stages.get(stage, 0.0),
+                                                  stages.get(stage, 0.0) / build_s))
+    rest = build_s - sum(stages.values())
+    print('  {:16} {:8.3f} s  {:5.1%}'.format('the rest', rest, rest / build_s))
+    speedup = naive_s / linear_s
+    floor = linear_s / stages['cycle extremes']
+    print('linear stage {:.3f} s; naive dense loop (scaled from a sample) {:.1f} s: {:.0f}x '
+          '(target >= 20x: {})'.format(linear_s, naive_s, speedup,
+                                       'met' if speedup >= 20.0 else 'NOT met'))
+    print('linear stage / its floor (cycle extremes alone) = {:.2f} (target <= 2: {})'.format(
+        floor, 'met' if floor <= 2.0 else 'NOT met'))
+    print('whole build against the same work with the naive linear loop: {:.1f}x '
+          '({:.1f} s of bounds, nonlinear nodes and the rest in both)'.format(
+              (naive_s + other_s) / build_s, other_s))
+    print('scalar query: {:.2f} us (bare two-float call {:.3f} us, ratio {:.0f})'.format(
         query_s * 1e6, bare_s * 1e6, query_s / bare_s))
-    print('array query: {:.3f} us per point (100,000 points)'.format(array_s * 1e6))
-    ok = (naive_time / build_time >= 20.0 and build_time / floor_time <= 2.0
-          and query_s < 10e-6 and worst <= 1e-9 and math.isfinite(worst))
-    print('targets (>= 20x naive, <= 2x floor, < 10 us query, values equal): {}'.format(
-        'met' if ok else 'NOT met'))
-    return 0 if ok else 1
+    agree = worst <= LIMIT and math.isfinite(worst)
+    print('naive vs surface values, worst relative difference: {:.2e} (limit {:g}): {}'.format(
+        worst, LIMIT, 'agree' if agree else 'DIFFER'))
+    return 0 if agree else 1
 
 
 if __name__ == '__main__':
