@@ -13,25 +13,42 @@
 # limitations under the License.
 
 """
-Offline analysis speed, as a multiple of real time, against per-sample MonitorCore stepping.
+Offline analysis speed: the whole ``analyze`` process, and its core against per-sample stepping.
 
-For each bundled bag: the wall time of ``analyze`` without its outputs (reading the speed
-and torque with hypoid_ros.bagio.fast_mcap, then hypoid_ros.analysis.offline.analyze_samples),
-split into reading and core, best of ``--repeat`` runs, with the bundled rating's stress
-criteria as ``analyze`` runs them; the bag's duration over that time is the multiple of
-real time (target: 10,000). In the same run, the baseline: the same samples
-stepped through MonitorCore one by one as the node does (``step_samples``), and the ratio.
-Also the mcap library's reader for the same messages, for the reading part. The process
-keeps freed memory for reuse as ``analyze`` does (hypoid_ros.common.allocator); with
-``--system-allocator`` it runs on glibc's default settings instead.
+Whole process (what a user waits for): ``analyze BAG --output-dir DIR`` (CSV, Parquet and
+PNG, as by default) started as a child process, from its start to its exit, on a private
+copy of the bundled surface, best of ``--repeat`` runs per bag. With ``--baseline-tree
+PATH`` (a checkout or worktree of another commit, e.g. ``git worktree add ../base
+f25cccf``) the same command of that tree runs in alternation with the current one, with
+PYTHONPATH at that tree's package and its own bundled surface (its console entry is
+``hypoid_ros.cli.analyze_cli`` before the package's reorganisation into layers,
+``hypoid_ros.cli.analyze`` after); the ratio current / baseline is printed against the
+target (within 10 %: <= 1.10) and their CSV outputs are compared.
 
-Run from the repository root (AMENT_PREFIX_PATH and PYTHONPATH=. as for the tests):
-``python test/benchmarks/bench_analyze.py [--repeat 5]``
+In process, for each bundled bag: reading the speed and torque with
+hypoid_ros.bagio.fast_mcap, then hypoid_ros.analysis.offline.analyze_samples with the
+bundled rating's stress criteria as ``analyze`` runs them, best of ``--repeat`` runs; the
+bag's duration over that time is the multiple of real time (target: 10,000). In the same
+run, the baseline: the same samples stepped through MonitorCore one by one as the node does
+(``step_samples``), and the ratio; also the mcap library's reader for the same messages,
+for the reading part. The process keeps freed memory for reuse as ``analyze`` does
+(hypoid_ros.common.allocator); with ``--system-allocator`` it runs on glibc's default
+settings instead.
+
+Exit 1 if ``analyze_samples`` and per-sample stepping differ, the mcap reader counts other
+messages, an ``analyze`` process fails, or the two trees' CSV outputs differ; the speed
+targets are printed, never asserted. ``--quick``: the smallest bag, one run each.
+
+Run from the repository root: ``bash run.sh exec python test/benchmarks/bench_analyze.py
+[--repeat 5] [--baseline-tree PATH]``
 """
 
 import argparse
+import filecmp
 import os
 import shutil
+import subprocess
+import sys
 import tempfile
 import time
 
@@ -51,6 +68,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 BAGS = ('wltc_class3b', 'runup', 'resonance_dwell')
 TOPICS = ('/pinion_speed', '/pinion_torque')
 TARGET = 10000.0
+BASELINE_TARGET = 1.10
 
 
 def load_surface():
@@ -98,11 +116,94 @@ def mcap_reader_seconds(path):
     return time.perf_counter() - t0, count
 
 
-def main():
+def analyze_command(tree):
+    """Return (argv prefix, environment) of ``analyze`` from ``tree`` (None: installed)."""
+    env = {k: v for k, v in os.environ.items() if k != 'PYTHONPATH'}
+    if tree is None:
+        return [sys.executable, '-m', 'hypoid_ros.cli.analyze'], env
+    package = os.path.join(tree, 'hypoid_ros')
+    if not os.path.isdir(package):
+        raise SystemExit(f'--baseline-tree: no hypoid_ros package in {tree}')
+    old = os.path.isfile(os.path.join(package, 'cli', 'analyze_cli.py'))
+    env['PYTHONPATH'] = os.path.abspath(tree)
+    return [sys.executable, '-m', 'hypoid_ros.cli.analyze_cli' if old
+            else 'hypoid_ros.cli.analyze'], env
+
+
+def process_seconds(command, bag, work):
+    """Run ``analyze`` on ``bag`` into a fresh folder of ``work``; return (seconds, csv)."""
+    prefix, env, surface = command
+    out = tempfile.mkdtemp(dir=work)
+    argv = prefix + [bag, '--output-dir', out, '--surface', surface]
+    t0 = time.perf_counter()
+    # The work folder as the current directory: no package source on sys.path but the
+    # one chosen (python -m puts the current directory first).
+    proc = subprocess.run(argv, env=env, cwd=work, stdout=subprocess.DEVNULL,
+                          stderr=subprocess.PIPE, text=True)
+    seconds = time.perf_counter() - t0
+    if proc.returncode != 0:
+        print(f'FAIL: {" ".join(argv)} exited {proc.returncode}: {proc.stderr.strip()}')
+        return None, None
+    name = os.path.splitext(os.path.basename(bag))[0] + '_analysis.csv'
+    return seconds, os.path.join(out, name)
+
+
+def whole_process(bags, repeat, baseline_tree):
+    """Time the ``analyze`` process per bag (and the baseline tree's); return whether ok."""
+    work = tempfile.mkdtemp(prefix='hypoid_ros_bench_')
+    sources = {'current': share_path('config', 'gear_pair_surface.npz')}
+    if baseline_tree:
+        sources['baseline'] = os.path.join(baseline_tree, 'config', 'gear_pair_surface.npz')
+    commands = {}
+    for name, source in sources.items():
+        surface = os.path.join(work, name + '_surface.npz')
+        shutil.copy(source, surface)
+        commands[name] = analyze_command(None if name == 'current' else baseline_tree) + (
+            surface,)
+    print(f'whole analyze process, best of {repeat}' + (
+        f'; baseline: {baseline_tree} ({" ".join(commands["baseline"][0][1:])})'
+        if baseline_tree else ''))
+    ok = True
+    totals = {name: 0.0 for name in commands}
+    for bag_name in bags:
+        bag = os.path.join(REPO, 'bags', bag_name + '.mcap')
+        best = {name: float('inf') for name in commands}
+        csv = {}
+        for _ in range(repeat):
+            for name, command in commands.items():
+                seconds, csv[name] = process_seconds(command, bag, work)
+                if seconds is None:
+                    return False
+                best[name] = min(best[name], seconds)
+        line = f'  {bag_name:16} current {best["current"]:6.2f} s'
+        if baseline_tree:
+            same = filecmp.cmp(csv['current'], csv['baseline'], shallow=False)
+            ok = ok and same
+            line += (f', baseline {best["baseline"]:6.2f} s, current / baseline '
+                     f'{best["current"] / best["baseline"]:.3f}, CSV '
+                     + ('same' if same else 'DIFFERS'))
+        for name in commands:
+            totals[name] += best[name]
+        print(line, flush=True)
+    if baseline_tree:
+        ratio = totals['current'] / totals['baseline']
+        print(f'  all bags: current / baseline = {ratio:.3f} (target <= '
+              f'{BASELINE_TARGET:g}: {"met" if ratio <= BASELINE_TARGET else "NOT met"})')
+    shutil.rmtree(work, ignore_errors=True)
+    return ok
+
+
+def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--repeat', type=int, default=5)
+    parser.add_argument('--baseline-tree', metavar='PATH',
+                        help='also time the analyze process of this source tree')
+    parser.add_argument('--quick', action='store_true', help='the smallest bag, one run each')
     add_allocator_option(parser)
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
+    bags = ('resonance_dwell',) if args.quick else BAGS
+    repeat = 1 if args.quick else args.repeat
+    ok = whole_process(bags, repeat, args.baseline_tree)
     set_allocator(args)
     surface = load_surface()
     config = MonitorConfig()
@@ -111,10 +212,10 @@ def main():
           f'{"total ms":>9} {"x real":>8} {"stepped":>8} {"step ms":>8} {"x real":>7} '
           f'{"speedup":>8} {"mcap ms":>8}')
     worst = float('inf')
-    for name in BAGS:
+    for name in bags:
         path = os.path.join(REPO, 'bags', name + '.mcap')
         best = None
-        for _ in range(args.repeat):
+        for _ in range(repeat):
             t0 = time.perf_counter()
             inputs = read(path)
             t1 = time.perf_counter()
@@ -131,6 +232,8 @@ def main():
                 baseline.warnings == result.warnings and
                 np.array_equal(baseline.kv, result.kv, equal_nan=True))
         mcap_s, count = mcap_reader_seconds(path)
+        same = same and count == len(inputs['speeds']) + len(inputs['torques'])
+        ok = ok and same
         multiple = duration / total
         worst = min(worst, multiple)
         print(f'{name:16} {len(result):8d} {duration:7.1f} {read_s * 1e3:8.1f} '
@@ -138,12 +241,13 @@ def main():
               f'{step_s * 1e3:8.0f} {duration / (read_s + step_s):7.0f} '
               f'{(read_s + step_s) / total:7.1f}x {mcap_s * 1e3:8.0f}'
               + ('' if same else '  RESULTS DIFFER'))
-        assert count == len(inputs['speeds']) + len(inputs['torques'])
     print(f'slowest bag: {worst:.0f}x real time (target {TARGET:.0f}x): '
           f'{"met" if worst >= TARGET else "NOT met"}')
     print('x real (first): read + analyze_samples; x real (second): read + per-sample '
           'stepping; speedup: their ratio; mcap ms: mcap reader for the same messages')
+    print('results agree' if ok else 'FAIL: results differ or a process failed')
+    return 0 if ok else 1
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

@@ -24,8 +24,11 @@ diagnostics period at the input rate; a save every 5 s, the node's defaults). Be
 ``--repeat`` runs each, interleaved; prints microseconds per sample of each and their
 ratio. No DDS: the node-level figure is bench_monitor_latency.py's p99 ratio.
 
-Run from the repository root (AMENT_PREFIX_PATH and PYTHONPATH=. as for the tests):
-``python test/benchmarks/bench_damage_cost.py [--samples 40000] [--rate 1000] [--block 500]``
+The ratio is printed, never asserted (docs/durability.md section 10: 0.038 with blocks of
+1000). ``--quick``: 2,000 samples, one run.
+
+Run from the repository root: ``bash run.sh exec python test/benchmarks/bench_damage_cost.py
+[--samples 40000] [--rate 1000] [--block 500] [--quick]``
 """
 
 import argparse
@@ -68,13 +71,16 @@ def run_damage(live, outs, block):
     return time.perf_counter() - t0
 
 
-def main():
+def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--samples', type=int, default=40000)
     parser.add_argument('--rate', type=float, default=1000.0, help='input rate (Hz)')
     parser.add_argument('--block', type=int, default=500)
     parser.add_argument('--repeat', type=int, default=3)
-    args = parser.parse_args()
+    parser.add_argument('--quick', action='store_true', help='2,000 samples, one run')
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.samples, args.repeat = 2000, 1
     surface = load_surface()
     bag = read(os.path.join(REPO, 'bags', 'runup.mcap'))
     # The bag's values at the node's input rate, so that blocks and saves come as often as
@@ -97,7 +103,8 @@ def main():
         print(f'{name:8} {seconds / n * 1e6:7.2f} us per sample')
     print(f'damage / core = {best["damage"] / best["core"]:.3f}, blocks of {args.block}; '
           f'load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs')
+    return 0
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

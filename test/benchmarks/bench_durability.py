@@ -23,8 +23,10 @@ Prints the multiple of real time with damage (target: 10,000), without it, and t
 timing. The allocator is set up as ``analyze`` does (``--system-allocator``: glibc's
 defaults), as in bench_analyze.py.
 
-Run from the repository root (AMENT_PREFIX_PATH and PYTHONPATH=. as for the tests):
-``python test/benchmarks/bench_durability.py [--repeat 5]``
+The speed target is printed, never asserted. ``--quick``: the smallest bag, one run.
+
+Run from the repository root: ``bash run.sh exec python test/benchmarks/bench_durability.py
+[--repeat 5] [--quick]``
 """
 
 import argparse
@@ -45,11 +47,13 @@ sys.path.insert(0, os.path.join(REPO, 'test'))
 from hypoid_testing.durability_writer import bundled_model  # noqa: E402, I100
 
 
-def main():
+def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--repeat', type=int, default=5)
+    parser.add_argument('--quick', action='store_true', help='the smallest bag, one run')
     add_allocator_option(parser)
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
+    bags, repeat = (('resonance_dwell',), 1) if args.quick else (BAGS, args.repeat)
     set_allocator(args)
     surface = load_surface()
     config = MonitorConfig()
@@ -59,10 +63,10 @@ def main():
     print(f'{"bag":16} {"samples":>8} {"bag s":>7} {"analyze ms":>10} {"damage ms":>9} '
           f'{"x real":>8} {"x real w/o":>10} {"ratio":>6}')
     worst = float('inf')
-    for name in BAGS:
+    for name in bags:
         path = os.path.join(REPO, 'bags', name + '.mcap')
         best = None
-        for _ in range(args.repeat):
+        for _ in range(repeat):
             t0 = time.perf_counter()
             result = analyze_samples(surface, config, safety=safety, **read(path))
             t1 = time.perf_counter()
@@ -81,7 +85,8 @@ def main():
               f'{total / analyze_s:6.2f}')
     print(f'slowest bag with damage: {worst:.0f}x real time (target {TARGET:.0f}x): '
           f'{"met" if worst >= TARGET else "NOT met"}')
+    return 0
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

@@ -16,12 +16,15 @@
 """
 Benchmark: set-up overhead of ``bash run.sh exec CMD`` when nothing changed.
 
-Run as ``python3 test/benchmarks/bench_exec_overhead.py [ROUNDS]`` from the repository (the
-environment must exist: run ``bash run.sh exec true`` once first). Alternates
-``bash run.sh exec true`` with the bare command (``bash -c true``) and prints the median
-overhead; the target is under 1 s.
+Run as ``python3 test/benchmarks/bench_exec_overhead.py [--rounds 10] [--quick]`` from the
+repository (the environment must exist: run ``bash run.sh exec true`` once first).
+Alternates ``bash run.sh exec true`` with the bare command (``bash -c true``), each a whole
+process from start to exit, and prints the median overhead; the target is under 1 s (the
+difference of two medians measured in the same run, printed, never asserted).
+``--quick``: 3 rounds.
 """
 
+import argparse
 import os
 import statistics
 import subprocess
@@ -39,8 +42,11 @@ def _seconds(cmd):
 
 
 def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    rounds = int(argv[0]) if argv else 10
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
+    parser.add_argument('--rounds', type=int, default=10)
+    parser.add_argument('--quick', action='store_true', help='3 rounds')
+    args = parser.parse_args(argv)
+    rounds = 3 if args.quick else args.rounds
     _seconds(['bash', 'run.sh', 'exec', 'true'])  # installs if anything changed
     wrapped, bare = [], []
     for _ in range(rounds):

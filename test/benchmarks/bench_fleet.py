@@ -34,12 +34,18 @@ The 2-worker speed-up over 1 worker is printed on wall time (target >= 1.6x on a
 machine) and on the CPU-bound estimate, which shows whether the work parallelises when the
 cores are free.
 
+Every bag's fleet row (its results; the timing columns aside) must be the same on 1 and on
+2 workers (and serially with ``--serial``): exit 1 otherwise. The speed-up is printed, never
+asserted. ``--quick``: 2 bags written afresh to a temporary directory, serially and on 2
+workers only (no speed-up: the rows compared).
+
 Run from the repository root: ``bash run.sh exec python test/benchmarks/bench_fleet.py``
 """
 
 import argparse
 import os
 import shutil
+import sys
 import tempfile
 import time
 
@@ -49,10 +55,11 @@ from hypoid_ros.fleet import inputs, runner, synthetic
 
 CACHE = os.path.join(tempfile.gettempdir(), 'hypoid_ros_bench')
 TARGET = 1.6
+TIMING = ('task_s', 'task_cpu_s', 'read_s', 'core_s')
 
 
-def fleet_paths(count):
-    root = os.path.join(CACHE, f'fleet_{count}')
+def fleet_paths(count, cache=CACHE):
+    root = os.path.join(cache, f'fleet_{count}')
     if not os.path.isdir(root):
         print(f'writing {count} synthetic bags to {root} (once) ...', flush=True)
         synthetic.write_fleet(root + '.part', count)
@@ -102,18 +109,31 @@ def on_cluster(paths, job, workers):
     worker_cpu = sorted(cpu_after[w] - cpu_before[w] for w in cpu_after)
     n = len(paths)
     return dict(
-        wall=run.wall_s, load=(load_before, load_after), worker_cpu=worker_cpu,
+        rows=run.rows, wall=run.wall_s, load=(load_before, load_after), worker_cpu=worker_cpu,
         task_cpu=sum(r['task_cpu_s'] for r in run.rows),
         overhead=(workers * run.wall_s - sum(r['task_s'] for r in run.rows)) / n,
         scheduler_cpu=own_cpu / n, noop=noop_s, cpu_bound=n / max(worker_cpu))
 
 
-def main():
+def differences(rows, other):
+    """Return the columns (timing aside) whose values differ between two runs' rows."""
+    by_file = {row['file']: row for row in other}
+    if sorted(by_file) != sorted(row['file'] for row in rows):
+        return ['file']
+    return sorted({key for row in rows for key in set(row) | set(by_file[row['file']])
+                   if key not in TIMING
+                   and repr(row.get(key)) != repr(by_file[row['file']].get(key))})
+
+
+def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--bags', type=int, default=40)
     parser.add_argument('--serial', action='store_true', help='also run without Dask')
-    args = parser.parse_args()
-    paths = fleet_paths(args.bags)
+    parser.add_argument('--quick', action='store_true', help='2 fresh bags, serial and 2 workers')
+    args = parser.parse_args(argv)
+    paths = (fleet_paths(2, tempfile.mkdtemp(prefix='hypoid_ros_bench_')) if args.quick
+             else fleet_paths(args.bags))
+    args.serial = args.serial or args.quick
     n = len(paths)
     out = tempfile.mkdtemp(prefix='bench_fleet_')
     runs = {}
@@ -127,7 +147,8 @@ def main():
             serial_s, serial_cpu = time.perf_counter() - t0, time.process_time() - c0
             loads.append(load())
             assert all(r['status'] == 'ok' for r in rows)
-        for workers in (1, 2):
+            serial_rows = rows
+        for workers in (2,) if args.quick else (1, 2):
             runs[workers] = on_cluster(paths, job, workers)
     finally:
         shutil.rmtree(out, ignore_errors=True)
@@ -147,14 +168,24 @@ def main():
               f'{r["load"][0]:5.2f}-{r["load"][1]:<5.2f} {cpu:>13} {share:>11} '
               f'{r["cpu_bound"]:10.2f} {r["overhead"] * 1e3:6.1f} ms '
               f'{r["scheduler_cpu"] * 1e3:6.1f} ms {r["noop"] * 1e3:4.1f} ms')
-    one, two = runs[1], runs[2]
-    speedup = one['wall'] / two['wall']
-    cpu_speedup = two['cpu_bound'] / one['cpu_bound']
-    print(f"tasks' own CPU: {one['task_cpu']:.2f} s on 1 worker, {two['task_cpu']:.2f} s on 2")
-    print(f'2 workers / 1 worker: {speedup:.2f}x throughput on wall time (target >= '
-          f'{TARGET:g}x): {"met" if speedup >= TARGET else "NOT met"}; {cpu_speedup:.2f}x '
-          "with a core per worker (from the workers' CPU time)")
-
+    if 1 in runs:
+        one, two = runs[1], runs[2]
+        speedup = one['wall'] / two['wall']
+        cpu_speedup = two['cpu_bound'] / one['cpu_bound']
+        print(f"tasks' own CPU: {one['task_cpu']:.2f} s on 1 worker, {two['task_cpu']:.2f} s "
+              'on 2')
+        print(f'2 workers / 1 worker: {speedup:.2f}x throughput on wall time (target >= '
+              f'{TARGET:g}x): {"met" if speedup >= TARGET else "NOT met"}; {cpu_speedup:.2f}x '
+              "with a core per worker (from the workers' CPU time)")
+    differ = differences(runs[2]['rows'], runs[1]['rows']) if 1 in runs else []
+    if args.serial:
+        differ += differences(serial_rows, runs[2]['rows'])
+    if differ:
+        print('FAIL: the fleet rows differ between runs in ' + ', '.join(differ))
+        return 1
+    print('fleet rows the same: ' + ', '.join(
+        [f'{w} worker' + 's' * (w > 1) for w in runs] + ['serial'] * args.serial))
+    return 0
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())
