@@ -27,7 +27,7 @@ import pytest
 # subprocesses inherit them through os.environ.
 setup_process_environment()
 
-CATEGORIES = ('unit', 'dds', 'process', 'golden', 'linter', 'literature')
+CATEGORIES = ('unit', 'dds', 'process', 'golden', 'linter', 'literature', 'benchmark')
 
 
 def pytest_collection_modifyitems(config, items):

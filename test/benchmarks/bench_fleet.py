@@ -187,5 +187,6 @@ def main(argv=None):
         [f'{w} worker' + 's' * (w > 1) for w in runs] + ['serial'] * args.serial))
     return 0
 
+
 if __name__ == '__main__':
     sys.exit(main())
