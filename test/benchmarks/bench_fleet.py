@@ -36,8 +36,8 @@ cores are free.
 
 Every bag's fleet row (its results; the timing columns aside) must be the same on 1 and on
 2 workers (and serially with ``--serial``): exit 1 otherwise. The speed-up is printed, never
-asserted. ``--quick``: 2 bags written afresh to a temporary directory, serially and on 2
-workers only (no speed-up: the rows compared).
+asserted. ``--quick``: a copy of the smallest bundled bag, serially and on 1 worker (no
+speed-up: the rows compared).
 
 Run from the repository root: ``bash run.sh exec python test/benchmarks/bench_fleet.py``
 """
@@ -54,6 +54,7 @@ from hypoid_ros.cli import analyze as analyze_cli
 from hypoid_ros.fleet import inputs, runner, synthetic
 
 CACHE = os.path.join(tempfile.gettempdir(), 'hypoid_ros_bench')
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 TARGET = 1.6
 TIMING = ('task_s', 'task_cpu_s', 'read_s', 'core_s')
 
@@ -64,6 +65,13 @@ def fleet_paths(count, cache=CACHE):
         print(f'writing {count} synthetic bags to {root} (once) ...', flush=True)
         synthetic.write_fleet(root + '.part', count)
         os.replace(root + '.part', root)
+    return inputs.expand_inputs([root])
+
+
+def quick_paths():
+    """Return [a copy of the smallest bundled bag] in a fresh temporary folder."""
+    root = tempfile.mkdtemp(prefix='hypoid_ros_bench_')
+    shutil.copy(os.path.join(REPO, 'bags', 'resonance_dwell.mcap'), root)
     return inputs.expand_inputs([root])
 
 
@@ -129,10 +137,9 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--bags', type=int, default=40)
     parser.add_argument('--serial', action='store_true', help='also run without Dask')
-    parser.add_argument('--quick', action='store_true', help='2 fresh bags, serial and 2 workers')
+    parser.add_argument('--quick', action='store_true', help='1 bag, serial and 1 worker')
     args = parser.parse_args(argv)
-    paths = (fleet_paths(2, tempfile.mkdtemp(prefix='hypoid_ros_bench_')) if args.quick
-             else fleet_paths(args.bags))
+    paths = quick_paths() if args.quick else fleet_paths(args.bags)
     args.serial = args.serial or args.quick
     n = len(paths)
     out = tempfile.mkdtemp(prefix='bench_fleet_')
@@ -148,7 +155,7 @@ def main(argv=None):
             loads.append(load())
             assert all(r['status'] == 'ok' for r in rows)
             serial_rows = rows
-        for workers in (2,) if args.quick else (1, 2):
+        for workers in (1,) if args.quick else (1, 2):
             runs[workers] = on_cluster(paths, job, workers)
     finally:
         shutil.rmtree(out, ignore_errors=True)
@@ -168,7 +175,7 @@ def main(argv=None):
               f'{r["load"][0]:5.2f}-{r["load"][1]:<5.2f} {cpu:>13} {share:>11} '
               f'{r["cpu_bound"]:10.2f} {r["overhead"] * 1e3:6.1f} ms '
               f'{r["scheduler_cpu"] * 1e3:6.1f} ms {r["noop"] * 1e3:4.1f} ms')
-    if 1 in runs:
+    if 2 in runs:
         one, two = runs[1], runs[2]
         speedup = one['wall'] / two['wall']
         cpu_speedup = two['cpu_bound'] / one['cpu_bound']
@@ -177,9 +184,9 @@ def main(argv=None):
         print(f'2 workers / 1 worker: {speedup:.2f}x throughput on wall time (target >= '
               f'{TARGET:g}x): {"met" if speedup >= TARGET else "NOT met"}; {cpu_speedup:.2f}x '
               "with a core per worker (from the workers' CPU time)")
-    differ = differences(runs[2]['rows'], runs[1]['rows']) if 1 in runs else []
+    differ = differences(runs[2]['rows'], runs[1]['rows']) if 2 in runs else []
     if args.serial:
-        differ += differences(serial_rows, runs[2]['rows'])
+        differ += differences(serial_rows, runs[1]['rows'])
     if differ:
         print('FAIL: the fleet rows differ between runs in ' + ', '.join(differ))
         return 1

@@ -30,8 +30,13 @@ Bare and monitor alternate in ``--rounds`` rounds so that load from other proces
 on both alike; the 1-minute load average is printed per round. The driver's achieved send
 rate is printed too: a driver that falls behind catches up in bursts, which both nodes get.
 
+Both nodes must take some of the samples sent and no more than were sent (exit 1
+otherwise); the ratio is printed against its target, never asserted. ``--quick``: one round
+of 0.5 s of the monitor alone (its counts checked, no ratio).
+
 Run from the repository root (``bash run.sh exec python test/benchmarks/bench_input_rate.py
-[--rate 1000] [--seconds 10] [--rounds 3]``, a private ROS_DOMAIN_ID).
+[--rate 1000] [--seconds 10] [--rounds 3] [--quick]``, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+and a private ROS_DOMAIN_ID).
 """
 
 import argparse
@@ -168,8 +173,12 @@ def main(argv=None):
     parser.add_argument('--rate', type=float, default=1000.0, help='input rate (Hz)')
     parser.add_argument('--seconds', type=float, default=10.0, help='sending time per run (s)')
     parser.add_argument('--rounds', type=int, default=3, help='bare/monitor alternations')
+    parser.add_argument('--quick', action='store_true',
+                        help='one round of 0.5 s, the monitor alone')
     parser.add_argument('--count-node', action='store_true', help=argparse.SUPPRESS)
     args, _ = parser.parse_known_args(argv)
+    if args.quick:
+        args.rounds, args.seconds = 1, 0.5
     if args.count_node:
         return run_counter()
     if os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE') != 'LOCALHOST':
@@ -178,9 +187,12 @@ def main(argv=None):
     mcap_directory = tempfile.mkdtemp(prefix='bench_input_rate_')
     runs = [
         ('bare', [sys.executable, os.path.abspath(__file__), '--count-node', '--ros-args']),
-        ('monitor', [sys.executable, '-m', 'hypoid_ros.ros.monitor_node', '--ros-args',
-                     '-p', 'log_throttle_s:=5.0', '-p', f'mcap_directory:={mcap_directory}']),
+        ('monitor', [sys.executable, '-m', 'hypoid_ros.cli.monitor', '--ros-args',
+                     '-p', 'log_throttle_s:=5.0', '-p', f'mcap_directory:={mcap_directory}',
+                     '-p', f'damage_state_directory:={mcap_directory}']),
     ]
+    if args.quick:
+        runs = runs[1:]
     rclpy.init()
     namespace = f'/bench_rate_{os.getpid()}'
     driver = Driver(namespace)
@@ -201,7 +213,7 @@ def main(argv=None):
                 try:
                     if not driver.wait_matched():
                         raise RuntimeError(f'{name} did not come up: {proc.stderr.read()}')
-                    time.sleep(1.0)
+                    time.sleep(0.2 if args.quick else 1.0)
                     load = os.getloadavg()[0]
                     cpu0, wall0 = _cpu_seconds(proc.pid), time.perf_counter()
                     sent, send_rate = drive(driver, args.rate, args.seconds)
@@ -218,20 +230,24 @@ def main(argv=None):
                 print(f'round {r + 1} {name:8s} processed/sent {processed}/{sent} = '
                       f'{shares[name]:.3f}  send rate {send_rate:7.1f} Hz  node CPU '
                       f'{100.0 * cpu:5.1f} %  load {load:.2f}{extra}', flush=True)
-                time.sleep(1.0)
-            per_round.append(shares['monitor'] / shares['bare'])
+                time.sleep(0.2 if args.quick else 1.0)
+            if 'bare' in shares:
+                per_round.append(shares['monitor'] / shares['bare'])
     finally:
         executor.shutdown()
         spinner.join(timeout=5.0)
         driver.destroy_node()
         rclpy.try_shutdown()
     share = {name: p / s for name, (p, s) in totals.items()}
-    ratio = share['monitor'] / share['bare']
-    verdict = 'meets' if ratio >= TARGET_RATIO else 'misses'
-    print(f'processed/sent: bare {share["bare"]:.3f}, monitor {share["monitor"]:.3f}; '
-          f'monitor / bare = {ratio:.3f} ({verdict} the >= {TARGET_RATIO:g} target); '
-          f'per round: {", ".join(f"{x:.3f}" for x in per_round)}')
-    return 0
+    if 'bare' in share:
+        ratio = share['monitor'] / share['bare']
+        verdict = 'meets' if ratio >= TARGET_RATIO else 'misses'
+        print(f'processed/sent: bare {share["bare"]:.3f}, monitor {share["monitor"]:.3f}; '
+              f'monitor / bare = {ratio:.3f} ({verdict} the >= {TARGET_RATIO:g} target); '
+              f'per round: {", ".join(f"{x:.3f}" for x in per_round)}')
+    ok = all(0 < p <= s for p, s in totals.values())
+    print('counts consistent' if ok else 'FAIL: a node took no samples, or more than were sent')
+    return 0 if ok else 1
 
 
 if __name__ == '__main__':

@@ -43,9 +43,14 @@ over the samples recorded stops its receipts for 60-95 ms, which would count aga
 whichever node runs then. ``--damage-flush-period`` sets the damage node's
 ``damage_flush_period_s``.
 
+Every answer must be one the driver expects (the echo's speed, the monitor's surface K_v
+at that speed), and every node must answer: exit 1 otherwise. The ratios are printed
+against their targets, never asserted. ``--quick``: the monitor alone (its answers
+checked, no ratio), one round of 0.5 s after a 0.2 s warm-up.
+
 Run from the repository root, with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a private
-ROS_DOMAIN_ID (and AMENT_PREFIX_PATH, PYTHONPATH=. as for the tests):
-``python test/benchmarks/bench_monitor_latency.py [--rate 1000] [--seconds 12] [--rounds 3]``
+ROS_DOMAIN_ID: ``bash run.sh exec python test/benchmarks/bench_monitor_latency.py
+[--rate 1000] [--seconds 12] [--rounds 3] [--quick]``
 """
 
 import argparse
@@ -158,7 +163,7 @@ class Driver(Node):
 
 
 def measure(driver, pid, speeds, answers, rate_hz, seconds, warmup_s):
-    """Drive one node; return (latencies in us, sent, answered, cpu %)."""
+    """Drive one node; return (latencies in us, sent, answered, cpu %, unexpected)."""
     index_of = {answer: i for i, answer in enumerate(answers)}
     sends = []  # (t_ns, index)
     period_ns = int(1e9 / rate_hz)
@@ -196,6 +201,7 @@ def measure(driver, pid, speeds, answers, rate_hz, seconds, warmup_s):
     j = 0
     t_warm = sends[n_warm][0]
     answered = 0
+    unexpected = sum(1 for _, value in driver.received if value not in index_of)
     for t_recv, value in sorted(driver.received):
         while j < len(sends) and sends[j][0] <= t_recv:
             last_send[sends[j][1]] = sends[j][0]
@@ -207,7 +213,7 @@ def measure(driver, pid, speeds, answers, rate_hz, seconds, warmup_s):
         if t_send >= t_warm:
             latencies.append((t_recv - t_send) / 1000.0)
             answered += 1
-    return sorted(latencies), total - n_warm, answered, cpu
+    return sorted(latencies), total - n_warm, answered, cpu, unexpected
 
 
 def _spin(executor):
@@ -235,8 +241,6 @@ def _surface():
 
 def _start(cmd, namespace, cpus=None):
     env = dict(os.environ)
-    env['PYTHONPATH'] = os.pathsep.join(
-        [os.getcwd()] + [p for p in [env.get('PYTHONPATH')] if p])
     pin = None if cpus is None else (lambda: os.sched_setaffinity(0, cpus))
     return subprocess.Popen(cmd + ['-r', f'__ns:={namespace}'], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
@@ -264,12 +268,16 @@ def main(argv=None):
                         help='node under test on a CPU of its own, the driver on the others')
     parser.add_argument('--damage-flush-period', type=float, metavar='S',
                         help="the damage node's damage_flush_period_s (default: its own)")
+    parser.add_argument('--quick', action='store_true',
+                        help='the monitor alone, one round of 0.5 s')
     parser.add_argument('--echo-node', action='store_true', help=argparse.SUPPRESS)
     parser.add_argument('--plain-node', metavar='SURFACE', help=argparse.SUPPRESS)
     args, _ = parser.parse_known_args(argv)
     unknown = set(args.nodes) - set(NAMES)
     if unknown:
         parser.error(f'--nodes: {",".join(sorted(unknown))}: expected some of {",".join(NAMES)}')
+    if args.quick:
+        args.nodes, args.rounds, args.seconds, args.warmup = ['monitor'], 1, 0.5, 0.2
     if args.echo_node:
         return run_echo()
     if args.plain_node:
@@ -303,9 +311,10 @@ def main(argv=None):
     spinner = threading.Thread(target=_spin, args=(executor,), daemon=True)
     spinner.start()
     results = {name: ([], 0, 0, []) for name in NAMES}
+    unexpected = {name: 0 for name in NAMES}
     mcap_directory = os.path.join(os.path.dirname(surface_path), 'mcap')
     state_directory = os.path.join(os.path.dirname(surface_path), 'durability')
-    monitor = [sys.executable, '-m', 'hypoid_ros.ros.monitor_node', '--ros-args',
+    monitor = [sys.executable, '-m', 'hypoid_ros.cli.monitor', '--ros-args',
                '-p', f'surface_path:={surface_path}', '-p', 'allow_build:=true',
                '-p', 'input_timeout_s:=2.0', '-p', 'log_throttle_s:=5.0',
                # Recording on, as by default, into the temp directory.
@@ -342,9 +351,10 @@ def main(argv=None):
                     # which would count against whichever node runs then.
                     gc.collect()
                     gc.disable()
-                    lat, sent, answered, cpu = measure(
+                    lat, sent, answered, cpu, wrong = measure(
                         driver, proc.pid, speeds, expected, args.rate,
                         args.seconds / args.rounds, args.warmup)
+                    unexpected[name] += wrong
                 finally:
                     gc.enable()
                     proc.terminate()
@@ -354,7 +364,7 @@ def main(argv=None):
                                  pooled[3] + [cpu])
                 p99[name] = _percentile(lat, 99)
                 # Let the graph forget the node before the next one starts.
-                time.sleep(1.0)
+                time.sleep(0.2 if args.quick else 1.0)
             per_round.append(p99)
     finally:
         executor.shutdown()
@@ -381,7 +391,13 @@ def main(argv=None):
             f' ({"meets" if pooled <= target else "misses"} the <= {target:g} target)')
         print(f'p99 {label} = {pooled:.2f}{verdict}; median of rounds {median:.2f}; '
               f'per round: {", ".join(f"{r[num] / r[den]:.2f}" for r in per_round)}')
-    return 0
+    ok = True
+    for name in args.nodes:
+        answered, wrong = results[name][2], unexpected[name]
+        print(f'{name}: {answered} answers matched, {wrong} not among the expected values')
+        ok = ok and answered > 0 and wrong == 0
+    print('answers as expected' if ok else 'FAIL: a node did not answer, or answered wrong')
+    return 0 if ok else 1
 
 
 if __name__ == '__main__':

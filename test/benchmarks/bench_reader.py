@@ -31,8 +31,8 @@ demo is run into a temporary directory) and a synthetic 1 kHz node log (``--hour
 default 1; written once to the temporary directory, see node_log.py). The peak RSS of a
 process that only reads the synthetic log with the new reader is measured in a child.
 Exit 1 if the new reader's output differs from the mcap reader's; the new/floor target
-(<= 2) is printed, never asserted. ``--quick``: the bundled bags and a 5 s synthetic node
-log, one repeat, no demo log.
+(<= 2) is printed, never asserted. ``--quick``: the two smaller bundled bags and a 2 s
+synthetic node log, one repeat, no demo log.
 
 Run from the repository root: ``bash run.sh exec python test/benchmarks/bench_reader.py``
 """
@@ -132,16 +132,16 @@ def best(fn, repeat):
     return min(times)
 
 
-def floor_and_new(path, repeat):
+def floor_and_new(path, repeat, settle_s=0.5):
     """
     Best floor and new-reader seconds, the two measured alternately.
 
     On a shared machine the load drifts: alternating keeps both under the same load, and
-    small files get more repetitions (about 0.5 s of floor in all) since a millisecond
-    read is at the mercy of the scheduler.
+    small files get more repetitions (about ``settle_s`` of floor in all) since a
+    millisecond read is at the mercy of the scheduler.
     """
     floor, new = [], []
-    while len(floor) < repeat or (sum(floor) < 0.5 and len(floor) < 200):
+    while len(floor) < repeat or (sum(floor) < settle_s and len(floor) < 200):
         floor.append(floor_seconds(path))
         new.append(best(lambda: read_new(path), 1))
     return min(floor), min(new)
@@ -201,20 +201,21 @@ def main(argv=None):
     parser.add_argument('--full', action='store_true', help='also time the mcap reader on '
                         'files over 50 MB (about 15 min on the 1-hour log)')
     parser.add_argument('--quick', action='store_true',
-                        help='bundled bags and a 5 s synthetic log, one repeat')
+                        help='small bags and a 2 s synthetic log, one repeat')
     parser.add_argument('--rss-child', help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.rss_child:
         rss_child(args.rss_child)
         return 0
-    files = [('bag ' + n, os.path.join(REPO, 'bags', n + '.mcap'))
-             for n in ('wltc_class3b', 'runup', 'resonance_dwell')]
+    bags = ('runup', 'resonance_dwell') if args.quick else (
+        'wltc_class3b', 'runup', 'resonance_dwell')
+    files = [('bag ' + n, os.path.join(REPO, 'bags', n + '.mcap')) for n in bags]
     if args.quick:
-        repeat = 1
-        files.append(('node log 1 kHz 5 s', synthetic_log(
-            5.0 / 3600.0, tempfile.mkdtemp(prefix='hypoid_ros_bench_'))))
+        repeat, settle_s = 1, 0.0
+        files.append(('node log 1 kHz 2 s', synthetic_log(
+            2.0 / 3600.0, tempfile.mkdtemp(prefix='hypoid_ros_bench_'))))
     else:
-        repeat = args.repeat
+        repeat, settle_s = args.repeat, 0.5
         files.append(('node log (demo)', node_log_path(args.node_log)))
         files.append(('node log 1 kHz 3 min', synthetic_log(0.05)))
         files.append((f'node log 1 kHz {args.hours:g} h', synthetic_log(args.hours)))
@@ -224,7 +225,7 @@ def main(argv=None):
     ok = True
     for label, path in files:
         big = os.path.getsize(path) > 50e6
-        floor_s, new_s = floor_and_new(path, repeat)
+        floor_s, new_s = floor_and_new(path, repeat, settle_s)
         read, speeds, torques, order = read_new(path)
         count = speeds.size + torques.size
         worst = max(worst, new_s / floor_s)

@@ -25,7 +25,8 @@ answer received by the benchmark's own node, DDS discovery included: what a user
 for. The ratio of the medians is the start-up cost of the monitor itself (imports, surface
 load, parameter declarations); the target is a monitor ready within 2 s. The monitor's
 answer is checked against the surface's K_v at the speed and torque sent (exit 1 if it
-differs or a node never answers). ``--quick``: one round.
+differs or a node never answers). ``--quick``: one round of the monitor alone (its answer
+checked, no ratio).
 """
 
 import argparse
@@ -105,7 +106,7 @@ def time_to_first_answer(cmd, namespace, timeout_s=60.0):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--rounds', type=int, default=5)
-    parser.add_argument('--quick', action='store_true', help='one round')
+    parser.add_argument('--quick', action='store_true', help='one round, the monitor alone')
     args = parser.parse_args(argv)
     rounds = 1 if args.quick else args.rounds
     ok = True
@@ -117,9 +118,10 @@ def main(argv=None):
                    '-p', f'mcap_directory:={os.path.join(directory, "mcap")}',
                    '-p', f'damage_state_directory:={os.path.join(directory, "state")}']
         echo = [sys.executable, '-c', ECHO, '--ros-args']
-        times = {'monitor': [], 'echo': []}
+        nodes = [('monitor', monitor)] if args.quick else [('echo', echo), ('monitor', monitor)]
+        times = {name: [] for name, _ in nodes}
         for k in range(rounds):
-            for name, cmd in (('echo', echo), ('monitor', monitor)):
+            for name, cmd in nodes:
                 ns = f'/startup_{os.getpid()}_{name}_{k}'
                 t, value = time_to_first_answer(cmd, ns)
                 same = value is not None and abs(value - expected[name]) <= 1e-9
@@ -129,9 +131,10 @@ def main(argv=None):
                       f'(expected {expected[name]:.6f}: {"same" if same else "DIFFERS"})',
                       flush=True)
     med = {name: statistics.median(v) for name, v in times.items()}
-    print(f'median: monitor {med["monitor"]:.2f} s, bare echo node {med["echo"]:.2f} s, '
-          f'ratio {med["monitor"] / med["echo"]:.2f}; target: monitor ready < 2 s '
-          f'({"met" if med["monitor"] < 2.0 else "NOT met"})')
+    if 'echo' in med:
+        print(f'median: monitor {med["monitor"]:.2f} s, bare echo node {med["echo"]:.2f} s, '
+              f'ratio {med["monitor"] / med["echo"]:.2f}; target: monitor ready < 2 s '
+              f'({"met" if med["monitor"] < 2.0 else "NOT met"})')
     print('answers as expected' if ok else 'FAIL: a node did not answer, or answered wrong')
     return 0 if ok else 1
 
