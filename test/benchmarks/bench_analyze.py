@@ -37,7 +37,7 @@ settings instead.
 
 Exit 1 if ``analyze_samples`` and per-sample stepping differ, the mcap reader counts other
 messages, an ``analyze`` process fails, or the two trees' CSV outputs differ; the speed
-targets are printed, never asserted. ``--quick``: the smallest bag, one run each.
+targets are printed, never asserted. ``--quick``: the smallest bag, one run each, no PNG.
 
 Run from the repository root: ``bash run.sh exec python test/benchmarks/bench_analyze.py
 [--repeat 5] [--baseline-tree PATH]``
@@ -130,11 +130,11 @@ def analyze_command(tree):
             else 'hypoid_ros.cli.analyze'], env
 
 
-def process_seconds(command, bag, work):
+def process_seconds(command, bag, work, extra):
     """Run ``analyze`` on ``bag`` into a fresh folder of ``work``; return (seconds, csv)."""
     prefix, env, surface = command
     out = tempfile.mkdtemp(dir=work)
-    argv = prefix + [bag, '--output-dir', out, '--surface', surface]
+    argv = prefix + [bag, '--output-dir', out, '--surface', surface] + extra
     t0 = time.perf_counter()
     # The work folder as the current directory: no package source on sys.path but the
     # one chosen (python -m puts the current directory first).
@@ -148,7 +148,7 @@ def process_seconds(command, bag, work):
     return seconds, os.path.join(out, name)
 
 
-def whole_process(bags, repeat, baseline_tree):
+def whole_process(bags, repeat, baseline_tree, extra=()):
     """Time the ``analyze`` process per bag (and the baseline tree's); return whether ok."""
     work = tempfile.mkdtemp(prefix='hypoid_ros_bench_')
     sources = {'current': share_path('config', 'gear_pair_surface.npz')}
@@ -160,7 +160,7 @@ def whole_process(bags, repeat, baseline_tree):
         shutil.copy(source, surface)
         commands[name] = analyze_command(None if name == 'current' else baseline_tree) + (
             surface,)
-    print(f'whole analyze process, best of {repeat}' + (
+    print(f'whole analyze process{" " + " ".join(extra) if extra else ""}, best of {repeat}' + (
         f'; baseline: {baseline_tree} ({" ".join(commands["baseline"][0][1:])})'
         if baseline_tree else ''))
     ok = True
@@ -171,7 +171,7 @@ def whole_process(bags, repeat, baseline_tree):
         csv = {}
         for _ in range(repeat):
             for name, command in commands.items():
-                seconds, csv[name] = process_seconds(command, bag, work)
+                seconds, csv[name] = process_seconds(command, bag, work, list(extra))
                 if seconds is None:
                     return False
                 best[name] = min(best[name], seconds)
@@ -203,7 +203,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     bags = ('resonance_dwell',) if args.quick else BAGS
     repeat = 1 if args.quick else args.repeat
-    ok = whole_process(bags, repeat, args.baseline_tree)
+    ok = whole_process(bags, repeat, args.baseline_tree, ['--no-plot'] if args.quick else [])
     set_allocator(args)
     surface = load_surface()
     config = MonitorConfig()

@@ -24,7 +24,7 @@ CPUs (OpenBLAS's default). Prints both medians and their ratio (README: 11x on t
 it on an idle and on a busy machine (e.g. one core kept busy by ``python3 -c 'while True:
 pass'``): the spin-waiting BLAS threads cost most when the cores are taken. Both thread
 counts must give the same sweep (F_max at every speed, both directions, to 1e-9
-relative; exit 1 otherwise). ``--quick``: one round, every tenth speed of the sweep.
+relative; exit 1 otherwise). ``--quick``: one round, every 25th speed of the sweep.
 """
 
 import argparse
@@ -39,7 +39,7 @@ WORK = """
 import json, sys
 from hypoid_ros.validation import nonlinear as nv
 if sys.argv[1] == 'quick':
-    nv.JUMP_SPEEDS_RPM = nv.JUMP_SPEEDS_RPM[::10]
+    nv.JUMP_SPEEDS_RPM = nv.JUMP_SPEEDS_RPM[::25]
 sweep = nv.jump_sweeps()
 print(json.dumps([s.force_max_n for s in sweep.up + sweep.down]))
 """
