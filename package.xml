@@ -48,6 +48,8 @@
   <test_depend>python3-pytest-xdist</test_depend>
   <test_depend>python3-rosbags-pip</test_depend>
   <test_depend>mcap-ros2-support</test_depend>
+  <!-- import-linter (PyPI), the layer contract's check, has no rosdep key: pip, pinned in
+       requirements.txt. -->
 
   <export>
     <build_type>ament_python</build_type>

@@ -29,9 +29,9 @@ CONSOLE_SCRIPTS = {
     'replay': 'hypoid_ros.cli.replay:main',
     'recover': 'hypoid_ros.cli.recover:main',
     'make_sample_bags': 'hypoid_ros.cli.make_sample_bags:main',
-    'validation_report': 'hypoid_ros.validation.report:main',
+    'validation_report': 'hypoid_ros.cli.validation_report:main',
     'analyze': 'hypoid_ros.cli.analyze:main',
-    'make_fleet': 'hypoid_ros.fleet.synthetic:main',
+    'make_fleet': 'hypoid_ros.cli.make_fleet:main',
     'rating': 'hypoid_ros.cli.rating:main',
     'durability': 'hypoid_ros.cli.durability:main',
 }

@@ -53,10 +53,10 @@ ROSDEP_KEY_OF_MODULE = {
 # Modules without a rosdep key, installed by pip as README's "With a ROS 2 Jazzy install"
 # says: mcap, and zstandard and lz4, which pip installs with it; rainflow and pyarrow
 # (durability, Parquet outputs); distributed and the dask it installs (fleet analysis);
-# zlib_ng (the bulk MCAP reader's chunk CRCs).
+# zlib_ng (the bulk MCAP reader's chunk CRCs); importlinter (the layer contract's test).
 PIP_ONLY = {'mcap': 'mcap', 'zstandard': 'mcap', 'lz4': 'mcap', 'rainflow': 'rainflow',
             'pyarrow': 'pyarrow', 'distributed': 'distributed', 'dask': 'distributed',
-            'zlib_ng': 'zlib-ng'}
+            'zlib_ng': 'zlib-ng', 'importlinter': 'import-linter'}
 
 
 def declared():

@@ -17,7 +17,8 @@
 from pathlib import Path
 import re
 
-from hypoid_ros.validation import linear as val
+from hypoid_ros.cli import validation_report as validation_report_cli
+from hypoid_ros.validation import cases
 from hypoid_ros.validation import report as validation_report
 import pytest
 
@@ -33,7 +34,7 @@ def generated(tmp_path_factory):
     base = tmp_path_factory.mktemp('validation')
     # Same layout as docs/validation.md and docs/img, so the relative plot links match.
     output, plots = base / 'validation.md', base / 'img'
-    code = validation_report.main(['--output', str(output), '--plots', str(plots)])
+    code = validation_report_cli.main(['--output', str(output), '--plots', str(plots)])
     return code, output.read_text(encoding='utf-8'), plots
 
 
@@ -62,7 +63,7 @@ def test_every_case_is_listed_and_passed(generated):
     _, text, _ = generated
     section = text.split('## Validation cases of the dynamics core')[1].split('\n## ')[0]
     rows = [line for line in section.splitlines() if line.startswith('| ')][1:]
-    titles = {r.title for r in val.all_cases()}
+    titles = {r.title for r in cases.all_cases()}
     assert len(rows) == len(titles)
     for title in titles:
         assert any(row.startswith('| {} |'.format(title.replace('|', '\\|'))) for row in rows)
@@ -107,5 +108,5 @@ def test_round_off_mask_keeps_other_figures():
 
 @pytest.mark.unit
 def test_help_exits_zero(capsys):
-    assert validation_report.main(['--help']) == 0
+    assert validation_report_cli.main(['--help']) == 0
     assert '--output' in capsys.readouterr().out

@@ -30,6 +30,7 @@ that can, is refused with a line saying that ``recover`` rebuilds it.
 import os
 import struct
 
+from hypoid_ros.common.errors import InputDataError
 from mcap.exceptions import McapError
 from mcap.reader import breakup_chunk, make_reader, NonSeekingReader
 from mcap.records import Attachment, Channel, Chunk, Message, Metadata, Schema, Statistics
@@ -43,7 +44,7 @@ _DECODE_ERRORS = (McapError, EOFError, OSError, ValueError, KeyError, IndexError
                   struct.error, UnicodeDecodeError, RuntimeError, MemoryError)
 
 
-class BagError(Exception):
+class BagError(InputDataError):
     """A file that cannot be read as MCAP; ``str()`` is a one-line explanation."""
 
 

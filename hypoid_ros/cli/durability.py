@@ -29,23 +29,22 @@ cannot be read (hypoid_ros.cli.exit_codes).
 """
 
 import argparse
-import functools
 import json
 import math
 import os
 import sys
 
 from hypoid_ros.analysis.drive_cycle import VehicleModel
-from hypoid_ros.cli.analyze import (
-    AnalyzeError, load_params, load_surface_for, ParamsError, read_inputs, run_tool)
+from hypoid_ros.analysis.durability_run import (
+    check_same_pair, damage_model_for, durability_config, file_durability)
+from hypoid_ros.analysis.inputs import load_params, read_inputs
+from hypoid_ros.analysis.job import load_surface_for
+from hypoid_ros.cli.exit_codes import run_tool
 from hypoid_ros.common.paths import default_output_dir
-from hypoid_ros.durability.bands import band_per_sample
-from hypoid_ros.durability.config import DurabilityConfigError, load_durability_config
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.params.node_config import NodeConfig
-
-DEFAULT_RATING = ('config', 'rating', 'gear_pair_rating.yaml')
+from hypoid_ros.rating.data import rating_file
 
 
 def _parse(argv):
@@ -78,64 +77,6 @@ def _parse(argv):
     return args
 
 
-def durability_config(path):
-    """Return the DurabilityConfig of an options YAML file (None: the defaults)."""
-    try:
-        return load_durability_config(path)
-    except DurabilityConfigError as exc:
-        raise ParamsError(str(exc)) from None
-
-
-@functools.lru_cache(maxsize=8)
-def damage_model_for(rating_path: str, below_endurance: str):
-    """
-    Return the DamageModel of a rating data file, built once per process.
-
-    The stress table behind it is the costly part: a fleet worker builds it for its first
-    bag and reuses it. ParamsError names the file for an unreadable or invalid one.
-    """
-    from hypoid_ros.durability.damage import DamageModel
-    from hypoid_ros.rating.data import load_rating_data, RatingDataError
-    try:
-        data = load_rating_data(rating_path)
-    except OSError as exc:
-        raise ParamsError(f'{rating_path}: {exc.strerror or exc}') from None
-    except RatingDataError as exc:
-        raise ParamsError(f'{rating_path}: {exc}') from None
-    return DamageModel(data, below_endurance)
-
-
-def default_rating_path() -> str:
-    """Return the bundled rating data file."""
-    from hypoid_ros.common.paths import share_path
-    return share_path(*DEFAULT_RATING)
-
-
-def file_durability(output_dir: str, stem: str, result, surface, model, config,
-                    vehicle: VehicleModel = VehicleModel(), plots: bool = True) -> dict:
-    """
-    Write the durability outputs of one analysed bag; return durability_report's result.
-
-    The one path of ``durability`` and ``analyze --durability``: ``result`` is the
-    monitor's offline analysis (hypoid_ros.analysis.offline.AnalysisResult) of the bag, the
-    critical bands are those of ``surface``, the distance per pinion revolution that of
-    ``vehicle`` (2 pi r / i). AnalyzeError names ``output_dir`` when it cannot be written.
-    """
-    from hypoid_ros.durability.report import durability_report
-    from hypoid_ros.durability.speed_bound import with_speed_bound
-    band, names = band_per_sample(surface, result.speed_rad_s)
-    km_per_rev = 2.0 * math.pi * vehicle.rolling_radius_m / vehicle.axle_ratio / 1000.0
-    peak_force, above = with_speed_bound(surface, result.speed_rad_s, result.torque_n_m,
-                                         result.peak_force_n)
-    try:
-        return durability_report(
-            output_dir, stem, model, config, result.t_s, result.speed_rad_s,
-            result.torque_n_m, peak_force, band, names,
-            km_per_revolution=km_per_rev, plots=plots, above_speed_range=above)
-    except OSError as exc:
-        raise AnalyzeError(f'{output_dir}: {exc.strerror or exc}') from None
-
-
 def _run(args):
     from hypoid_ros.analysis.offline import analyze_samples
     from hypoid_ros.common.allocator import retain_freed_memory
@@ -144,7 +85,7 @@ def _run(args):
     if args.params:
         monitor_config, node_config = load_params(args.params)
     config = durability_config(args.durability)
-    rating_path = args.rating or default_rating_path()
+    rating_path = rating_file(args.rating)
     model = damage_model_for(rating_path, config.below_endurance)
     inputs, _ = read_inputs(args.bag, args, node_config)
     surface = load_surface_for(node_config)
@@ -158,20 +99,6 @@ def _run(args):
     print(json.dumps(summary_document(out, args.bag), indent=1) if args.json
           else format_summary(out, args.bag))
     return 0
-
-
-def check_same_pair(rating_path, surface):
-    """
-    Refuse rating data of another gear pair than the surface's: ParamsError, one line.
-
-    The node's and ``analyze``'s rule (hypoid_ros.monitor.tooth_safety.load_tooth_safety:
-    the static mesh force per torque of the rating against the surface's).
-    """
-    from hypoid_ros.monitor.tooth_safety import load_tooth_safety, RatingLoadError
-    try:
-        load_tooth_safety(rating_path, surface)
-    except RatingLoadError as exc:
-        raise ParamsError(str(exc)) from None
 
 
 def summary_document(out, title):

@@ -29,6 +29,7 @@ Error messages are one line (:mod:`hypoid_ros.common.messages`).
 import argparse
 import sys
 
+from hypoid_ros.common.errors import ConfigurationError, InputDataError
 from hypoid_ros.common.messages import one_line
 
 OK = 0
@@ -66,3 +67,20 @@ class OneLineParser(argparse.ArgumentParser):
         except UsageError as exc:
             sys.stderr.write('{}: error: {}\n'.format(self.prog, one_line(exc)))
             return None, USAGE
+
+
+def run_tool(prog, run, args) -> int:
+    """
+    Run a tool's job ``run(args)``; its refusals as one line and an exit status.
+
+    The one policy of the executables: a ConfigurationError exits ``USAGE``, an
+    InputDataError ``FAILURE`` (hypoid_ros.common.errors), Ctrl-C 130.
+    """
+    try:
+        return run(args)
+    except ConfigurationError as exc:
+        return fail(prog, f'error: {exc}', USAGE)
+    except InputDataError as exc:
+        return fail(prog, f'error: {exc}', FAILURE)
+    except KeyboardInterrupt:
+        return 130

@@ -26,11 +26,10 @@ import math
 import sys
 
 from hypoid_ros.cli.exit_codes import OneLineParser
-from hypoid_ros.common.paths import share_path
 from hypoid_ros.rating.data import load_rating_data, RatingDataError
+from hypoid_ros.rating.data import rating_file
 from hypoid_ros.rating.rate import rate
 
-DEFAULT_FILE = ('config', 'rating', 'gear_pair_rating.yaml')
 # The headline values printed at the end of the text trace.
 _SUMMARY_KEYS = ('F_mt1_N', 'n_E1_rpm', 'N', 'speed_range', 'K_v_method_b', 'K_v_method_c',
                  'K_v_agma', 'sigma_H_MPa', 'sigma_F1_MPa', 'sigma_F2_MPa', 'S_H', 'S_F1',
@@ -61,7 +60,7 @@ def main(argv=None):
     args, code = _parser().parse_or_code(argv)
     if args is None:
         return code
-    path = args.file or share_path(*DEFAULT_FILE)
+    path = rating_file(args.file)
     try:
         summary, trace = rate(load_rating_data(path))
     except RatingDataError as exc:

@@ -12,12 +12,28 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The project's configuration error: one class naming the field, the value and the range."""
+"""
+The project's two kinds of refusal, which decide an executable's exit status.
+
+``ConfigurationError``: something the user configured is refused (a command line, a
+parameter, a params, gear pair, rating or options file): exit status 2. ``InputDataError``:
+an input the job reads cannot be used (a damaged or foreign bag, a bag without the topics):
+exit status 1. Every module's own error class derives from one of them, so the one policy
+(hypoid_ros.cli.exit_codes.run_tool) maps any of them without knowing it.
+"""
 
 from hypoid_ros.common.messages import quote
 
 
-class ConfigError(ValueError):
+class ConfigurationError(Exception):
+    """A configuration the user must change (exit status 2); ``str()`` is one line."""
+
+
+class InputDataError(Exception):
+    """An input file or its data cannot be used (exit status 1); ``str()`` is one line."""
+
+
+class ConfigError(ConfigurationError, ValueError):
     """
     An invalid configuration value: ``field``, ``value`` and ``accepted`` say what and why.
 

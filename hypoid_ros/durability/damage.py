@@ -24,7 +24,7 @@ import math
 
 from hypoid_ros.durability.sn_curve import SNCurve
 from hypoid_ros.rating.life import y_nt, Y_NT_POINTS, z_nt, Z_NT_POINTS
-from hypoid_ros.rating.rate import prepare
+from hypoid_ros.rating.rate import prepare, tangential_force_n
 from hypoid_ros.rating.stress_table import STRESS_KEYS, stress_table
 from hypoid_ros.rating.trace import Trace
 import numpy as np
@@ -84,7 +84,7 @@ class DamageModel:
         # pinion torque (F_mt1 = 2000 T / d_m1, d_m1 in mm).
         self.tangential_per_normal = math.cos(data.alpha_nD_rad) * math.cos(
             data.pinion.beta_m_rad)
-        self.tangential_per_torque = 2000.0 / data.pinion.d_m_mm
+        self.tangential_per_torque = tangential_force_n(data, 1.0)
         # Load cycles of one tooth per pinion revolution: pinion 1, wheel z_1 / z_2.
         self.cycles_per_revolution = tuple(
             1.0 if member == 0 else data.z_1 / data.z_2 for _, _, member in MODES)

@@ -119,7 +119,7 @@ def failed_row(path: str, error: str) -> dict:
 
 
 def fleet_row(report, config) -> dict:
-    """Return the row of an analysed bag (``report``: analyze_cli.FileReport)."""
+    """Return the row of an analysed bag (``report``: hypoid_ros.analysis.job.FileReport)."""
     summary, result = report.summary, report.result
     row = base_row(report.path, report.mcap_summary)
     row.update(start_time=_iso(summary.start_s), start_s=summary.start_s,

@@ -15,7 +15,7 @@
 """
 Many bags on dask.distributed: one task per bag, each running ``analyze_file``.
 
-The tasks are ``analyze_task(path, job)``: the same ``hypoid_ros.cli.analyze
+The tasks are ``analyze_task(path, job)``: the same ``hypoid_ros.analysis.job
 .analyze_file`` serial ``analyze`` runs, then the bag's fleet-table row
 (hypoid_ros.fleet.rows). A bag larger than ``job.part_bytes`` is read in chunk ranges,
 one ``read_part`` task each, and its ``analyze_task`` joins them and runs the monitor once
@@ -43,7 +43,7 @@ _SURFACE_LOCK = threading.Lock()
 
 
 def _surface_for(node_config):
-    from hypoid_ros.cli.analyze import load_surface_for
+    from hypoid_ros.analysis.job import load_surface_for
     with _SURFACE_LOCK:
         if node_config not in _SURFACES:
             _SURFACES[node_config] = load_surface_for(node_config)
@@ -75,9 +75,10 @@ def analyze_task(path: str, job, parts=None, summary=None) -> dict:
     ``summary`` its MCAP summary (a large bag read in parallel): joined, they are what one
     read of the whole bag gives, and the monitor runs once over them.
     """
+    from hypoid_ros.analysis.errors import AnalyzeError
+    from hypoid_ros.analysis.job import analyze_file
     from hypoid_ros.bagio.chunk_ranges import join_parts
     from hypoid_ros.bagio.mcap_reading import BagError
-    from hypoid_ros.cli.analyze import analyze_file, AnalyzeError
     from hypoid_ros.common.allocator import retain_freed_memory
     # In the worker process, as the serial analysis does (hypoid_ros.common.allocator).
     retain_freed_memory()
@@ -112,9 +113,10 @@ def plan_parts(path: str, job):
     chunks make more than one range; a bag whose summary or topics do not fit is left to
     its one task, which reports why.
     """
+    from hypoid_ros.analysis.errors import AnalyzeError
+    from hypoid_ros.analysis.inputs import input_topics
     from hypoid_ros.bagio.chunk_ranges import plan_ranges
     from hypoid_ros.bagio.mcap_reading import BagError, read_summary
-    from hypoid_ros.cli.analyze import AnalyzeError, input_topics
     try:
         if not job.part_bytes or os.path.getsize(path) <= job.part_bytes:
             return None
@@ -220,7 +222,7 @@ def run_fleet_cli(paths: List[str], job, args) -> int:
             try:
                 client = Client(args.scheduler, timeout='30s')
             except (OSError, TimeoutError, ValueError) as exc:
-                from hypoid_ros.cli.analyze import AnalyzeError
+                from hypoid_ros.analysis.errors import AnalyzeError
                 raise AnalyzeError(f'--scheduler {args.scheduler}: cannot connect '
                                    f'({type(exc).__name__}: {exc})') from None
         else:

@@ -27,10 +27,8 @@ anywhere but the output directory given.
     make_fleet --output-dir /tmp/fleet --assets 40
 """
 
-import argparse
 import os
 import struct
-import sys
 from typing import List
 
 from hypoid_ros.bagio import fast_mcap
@@ -106,26 +104,3 @@ def write_fleet(output_dir: str, assets: int, seed: int = 0, cycles=CYCLES) -> L
                          'torque_scale': torque_scale})
         paths.append(path)
     return paths
-
-
-def main(argv=None) -> int:
-    """Command line entry point; returns the exit status."""
-    parser = argparse.ArgumentParser(prog='make_fleet', description=__doc__.split(
-        '\n\n')[0].strip())
-    parser.add_argument('--output-dir', required=True, help='directory to write into')
-    parser.add_argument('--assets', type=int, default=40, help='number of bags (default 40)')
-    parser.add_argument('--seed', type=int, default=0, help='seed of the per-asset scales')
-    parser.add_argument('--cycles', nargs='+', choices=CYCLES, default=list(CYCLES),
-                        help='bundled cycles to take in turn (default: all three)')
-    args = parser.parse_args(argv)
-    try:
-        paths = write_fleet(args.output_dir, args.assets, args.seed, tuple(args.cycles))
-    except (OSError, ValueError) as exc:
-        print(f'make_fleet: error: {exc}', file=sys.stderr)
-        return 1
-    print(f'wrote {len(paths)} bags under {args.output_dir}')
-    return 0
-
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -46,8 +46,6 @@ from typing import Optional, Tuple
 from hypoid_ros.common.conventions import RPM_TO_RAD_S
 import numpy as np
 
-# The bundled pair's rating data, below the package root (hypoid_ros.common.paths.share_path).
-DEFAULT_RATING = ('config', 'rating', 'gear_pair_rating.yaml')
 # Largest relative difference between the rating's and the surface's static mesh force per
 # torque for the two to describe one gear pair.
 SAME_PAIR_TOLERANCE = 1e-6
@@ -79,7 +77,7 @@ class ToothSafety:
     def __init__(self, data, table=None):
         from hypoid_ros.rating.contact import speed_factor
         from hypoid_ros.rating.life import y_nt, z_nt
-        from hypoid_ros.rating.rate import prepare
+        from hypoid_ros.rating.rate import prepare, tangential_force_n
         from hypoid_ros.rating.stress_table import stress_table
         from hypoid_ros.rating.trace import Trace
         self.data = data
@@ -104,7 +102,7 @@ class ToothSafety:
         self._static_factors = self._factors(0.0, 0.0)
         self.tangential_per_normal = math.cos(data.alpha_nD_rad) * math.cos(
             data.pinion.beta_m_rad)
-        self.rated_normal_force_n = (2000.0 * data.T_1_N_m / data.pinion.d_m_mm /
+        self.rated_normal_force_n = (tangential_force_n(data, data.T_1_N_m) /
                                      self.tangential_per_normal)
 
     @classmethod
@@ -212,14 +210,6 @@ class ToothSafety:
                                     pitting_cycles, root_cycles)
 
 
-def rating_file(rating_path: str) -> str:
-    """Return the rating data file of a ``rating_path`` parameter (empty: the bundled one)."""
-    if rating_path:
-        return rating_path
-    from hypoid_ros.common.paths import share_path
-    return share_path(*DEFAULT_RATING)
-
-
 @functools.lru_cache(maxsize=4)
 def _cached(path: str, mtime_ns: int) -> ToothSafety:
     return ToothSafety.from_file(path)
@@ -236,7 +226,7 @@ def load_tooth_safety(rating_path: str, surface=None) -> ToothSafety:
 
     :raises RatingLoadError: the file cannot be read, is invalid or describes another pair.
     """
-    from hypoid_ros.rating.data import RatingDataError
+    from hypoid_ros.rating.data import rating_file, RatingDataError
     path = os.path.abspath(rating_file(rating_path))
     try:
         safety = _cached(path, os.stat(path).st_mtime_ns)

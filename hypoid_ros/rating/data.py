@@ -142,6 +142,18 @@ class RatingData:
             self.alpha_nD_rad, self.alpha_nC_rad, self.alpha_lim_rad)[1]
 
 
+# The bundled gear pair's rating data, below the package root (common.paths.share_path).
+BUNDLED_RATING = ('config', 'rating', 'gear_pair_rating.yaml')
+
+
+def rating_file(rating_path: str = '') -> str:
+    """Return the rating data file of a ``rating_path`` (empty: the bundled pair's)."""
+    if rating_path:
+        return rating_path
+    from hypoid_ros.common.paths import share_path
+    return share_path(*BUNDLED_RATING)
+
+
 def _optional(reader, key, read):
     return read(key) if key in reader.data else None
 

@@ -121,6 +121,11 @@ def outer_pitch_speed_m_s(data, vg, n_1_rpm):
     return math.pi * data.d_e2_mm * n_1_rpm / data.u / 60000.0
 
 
+def tangential_force_n(data, torque_n_m):
+    """Pinion tangential force F_mt1 = 2000 T_1 / d_m1 (N) at the mean point, ISO 10300-1 (1:1)."""
+    return 2000.0 * torque_n_m / data.pinion.d_m_mm
+
+
 def rate(data):
     """
     Rate the data's load case; return (summary dict, :class:`Trace`).
@@ -129,7 +134,7 @@ def rate(data):
     """
     trace = Trace()
     prep = prepare(data, trace)
-    F_mt1 = 2000.0 * data.T_1_N_m / data.pinion.d_m_mm
+    F_mt1 = tangential_force_n(data, data.T_1_N_m)
     loaded = _loaded(prep, F_mt1, None, trace)
     mb = loaded.pop('method_b')
     t = trace.add

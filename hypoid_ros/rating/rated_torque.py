@@ -32,7 +32,7 @@ import dataclasses
 from typing import NamedTuple
 
 from hypoid_ros.common.conventions import FLANK_COAST, FLANK_DRIVE
-from hypoid_ros.rating.rate import stresses
+from hypoid_ros.rating.rate import stresses, tangential_force_n
 from scipy.optimize import brentq
 
 # Relative tolerance of the root: far below the 1e-6 the hand check asks of S / S_min.
@@ -58,11 +58,6 @@ def flank_data(data, flank):
     return dataclasses.replace(data, alpha_nD_rad=data.alpha_nC_rad,
                                alpha_nC_rad=data.alpha_nD_rad,
                                alpha_lim_rad=-data.alpha_lim_rad)
-
-
-def tangential_force_n(data, torque_n_m):
-    """Pinion tangential force F_mt1 = 2000 T / d_m1 (N) at the mean point (1:1)."""
-    return 2000.0 * torque_n_m / data.pinion.d_m_mm
 
 
 def safety_ratios(data, torque_n_m):

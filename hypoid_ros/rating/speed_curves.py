@@ -23,7 +23,8 @@ when the data give them), Method C and AGMA 2003, each at the data's pinion torq
 from dataclasses import replace
 
 from hypoid_ros.rating import dynamic_factor as dyn
-from hypoid_ros.rating.rate import outer_pitch_speed_m_s, virtual_tangential_force
+from hypoid_ros.rating.rate import (
+    outer_pitch_speed_m_s, tangential_force_n, virtual_tangential_force)
 from hypoid_ros.rating.trace import Trace
 from hypoid_ros.rating.virtual_gears import virtual_gears
 import numpy as np
@@ -38,7 +39,7 @@ AGMA = 'AGMA 2003'
 def _method_b(data):
     trace = Trace()
     vg = virtual_gears(data, trace)
-    f_vmt = virtual_tangential_force(data, 2000.0 * data.T_1_N_m / data.pinion.d_m_mm, trace)
+    f_vmt = virtual_tangential_force(data, tangential_force_n(data, data.T_1_N_m), trace)
     return vg, dyn.method_b(data, vg, f_vmt, trace)
 
 

@@ -57,7 +57,6 @@ from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 TOPIC = 'fatigue_damage'
-DEFAULT_RATING = ('config', 'rating', 'gear_pair_rating.yaml')
 DAMAGE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
@@ -92,7 +91,7 @@ def _live_damage(node_config, surface, default_asset):
     node whose state file does not exist yet continues the state of the former default
     asset. Returns (LiveDamage, what was adopted or '').
     """
-    from hypoid_ros.common.paths import share_path
+    from hypoid_ros.rating.data import rating_file
     asset_id = asset_id_of(node_config)
     directory = node_config.damage_state_directory or default_state_directory()
     try:
@@ -109,7 +108,7 @@ def _live_damage(node_config, surface, default_asset):
     except DurabilityConfigError as exc:
         raise ConfigError('damage_options_path', node_config.damage_options_path,
                           f'a readable durability options file ({exc})') from None
-    rating_path = node_config.rating_path or share_path(*DEFAULT_RATING)
+    rating_path = rating_file(node_config.rating_path)
     try:
         stat = os.stat(rating_path)
         model = _damage_model(os.path.abspath(rating_path), stat.st_mtime_ns, stat.st_size,

@@ -526,8 +526,8 @@ def diagonalised_receptance(dof_model, damping_model, flank, config=None):
                           ('bearing error vs global scale', bearing_global)))
 
 
-def all_cases(config=None):
-    """Run every case over every variant, in the order of docs/theory.md section 9."""
+def linear_cases(config=None):
+    """Run every linear case over every variant, in the order of docs/theory.md section 9."""
     config = _config(config)
     results = [sdof_transmission_error_oracle(config)]
     for case in (modal_mass_orthonormality, modal_inverse_mass, modal_eigen_equation,
@@ -550,7 +550,4 @@ def all_cases(config=None):
     results += [diagonalised_receptance(dof, damping, flank, config)
                 for dof in RECEPTANCE_DOF_MODELS for damping in RECEPTANCE_DAMPING_MODELS
                 for flank in geo.FLANKS]
-    # Imported here: the nonlinear cases build on this module's helpers.
-    from hypoid_ros.validation import nonlinear as nonlinear_validation
-    results += nonlinear_validation.all_nonlinear_cases(config)
     return results

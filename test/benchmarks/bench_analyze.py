@@ -41,7 +41,8 @@ from hypoid_ros.common.allocator import retain_freed_memory
 from hypoid_ros.common.paths import share_path
 from hypoid_ros.dynamics.config import load_gear_pair
 from hypoid_ros.monitor.config import MonitorConfig
-from hypoid_ros.monitor.tooth_safety import DEFAULT_RATING, load_tooth_safety
+from hypoid_ros.monitor.tooth_safety import load_tooth_safety
+from hypoid_ros.rating.data import rating_file
 from hypoid_ros.surface.options import load_surface_options
 from hypoid_ros.surface.store import load_or_build
 from mcap.reader import make_reader
@@ -87,7 +88,7 @@ def set_allocator(args):
 
 def load_safety(surface):
     """Return the bundled rating's ToothSafety, as ``analyze`` gives it to the core."""
-    return load_tooth_safety(share_path(*DEFAULT_RATING), surface)
+    return load_tooth_safety(rating_file(), surface)
 
 
 def mcap_reader_seconds(path):

@@ -33,8 +33,8 @@ import sys
 import time
 
 from hypoid_ros.analysis.offline import analyze_samples
-from hypoid_ros.cli.durability import band_per_sample
 from hypoid_ros.durability.accumulator import Accumulator
+from hypoid_ros.durability.bands import band_per_sample
 from hypoid_ros.durability.config import DurabilityConfig
 from hypoid_ros.monitor.config import MonitorConfig
 

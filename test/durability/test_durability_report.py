@@ -20,8 +20,9 @@ import pathlib
 
 from hypoid_ros.analysis.offline import analyze_samples
 from hypoid_ros.bagio import fast_mcap
-from hypoid_ros.cli.durability import band_per_sample, main
+from hypoid_ros.cli.durability import main
 from hypoid_ros.durability.accumulator import Accumulator
+from hypoid_ros.durability.bands import band_per_sample
 from hypoid_ros.durability.config import DurabilityConfig
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.durability.report import durability_report

@@ -17,8 +17,8 @@
 import csv
 
 from hypoid_ros.analysis.drive_cycle import load_drive_cycle, pinion_load, sample_times
+from hypoid_ros.analysis.durability_run import file_durability
 from hypoid_ros.analysis.offline import analyze_samples
-from hypoid_ros.cli.durability import file_durability
 from hypoid_ros.common.paths import share_path
 from hypoid_ros.durability.config import DurabilityConfig
 from hypoid_ros.durability.live import LiveDamage

@@ -19,6 +19,7 @@ import io
 import re
 
 from hypoid_ros.cli import report as report_cli
+from hypoid_ros.validation import model_report
 import pytest
 
 pytestmark = pytest.mark.unit
@@ -40,7 +41,7 @@ def test_default_report_sections(default_output):
         assert heading in text
     assert 'z_g/z_p = 4.100' in text and '= 5.506' in text
     # Every article speed appears with the article's value next to the model's.
-    for rpm, kv in report_cli.ARTICLE_KV:
+    for rpm, kv in model_report.ARTICLE_KV:
         row = re.search(r'^\s*{:.0f}\s+{:.2f}\s+(\d+\.\d+)'.format(rpm, kv), text, re.M)
         assert row, 'no K_v row for {} rpm'.format(rpm)
         assert float(row.group(1)) >= 1.0
@@ -99,7 +100,7 @@ def test_standards_beside_the_model(default_output):
                               'AGMA', '2003']
     rows = re.findall(r'^\s*(\d+)\s+(\d\.\d{3})\s+(\d\.\d{3})\s+(\d\.\d{3})\s+(\d\.\d{3})'
                       r'\s+(\d\.\d{3})\s*$', section, re.M)
-    assert [float(r[0]) for r in rows] == list(report_cli.STANDARD_SPEEDS_RPM)
+    assert [float(r[0]) for r in rows] == list(model_report.STANDARD_SPEEDS_RPM)
     for row in rows:
         solid, inertias = float(row[2]), float(row[3])
         # The article's pinion inertia is 50 times a solid disc's: Method B's resonance

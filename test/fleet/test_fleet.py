@@ -19,6 +19,7 @@ import math
 import os
 import pathlib
 
+from hypoid_ros.analysis import job as job_module
 from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.cli import analyze as analyze_cli
 from hypoid_ros.common.paths import share_path
@@ -106,8 +107,8 @@ def _serial(path, out_dir, surface_path):
     """Analyse one file as serial ``analyze`` does (its outputs in ``out_dir``); its row."""
     job = analyze_cli.job_from_args(_args([path, '--output-dir', str(out_dir),
                                            '--surface', surface_path, '--no-plot']))
-    report = analyze_cli.analyze_file(path, job,
-                                      lambda: analyze_cli.load_surface_for(job.node_config))
+    report = job_module.analyze_file(path, job,
+                                     lambda: job_module.load_surface_for(job.node_config))
     return rows.fleet_row(report, job.monitor_config)
 
 

@@ -20,6 +20,7 @@ import shutil
 import subprocess
 import sys
 
+from hypoid_ros.analysis import writers
 from hypoid_ros.analysis.offline import analyze_samples
 from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.cli import analyze as analyze_cli
@@ -142,7 +143,7 @@ def test_cli_runup(ros_io, tmp_path, surface_path, capsys):
                  'light load', 'out of range', 'x real time'):
         assert text in out
     header, rows = _read_csv(tmp_path / 'runup_analysis.csv')
-    assert tuple(header) == analyze_cli.CSV_COLUMNS
+    assert tuple(header) == writers.CSV_COLUMNS
     with open(tmp_path / 'runup_analysis.png', 'rb') as stream:
         assert stream.read(8) == b'\x89PNG\r\n\x1a\n'
     # The CSV holds what analyze_samples gives for the bag's samples.

@@ -24,7 +24,8 @@ import copy
 import json
 import math
 
-from hypoid_ros.cli.analyze import AnalyzeError, load_surface_for
+from hypoid_ros.analysis.errors import AnalyzeError
+from hypoid_ros.analysis.job import load_surface_for
 from hypoid_ros.common.paths import share_path
 from hypoid_ros.dynamics import config as dyn_config
 from hypoid_ros.dynamics.critical_speed import STORED_FIELDS

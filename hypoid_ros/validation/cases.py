@@ -1,0 +1,23 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Every validation case of the dynamics core: the linear ones, then the nonlinear ones."""
+
+from hypoid_ros.validation.linear import linear_cases
+from hypoid_ros.validation.nonlinear import all_nonlinear_cases
+
+
+def all_cases(config=None):
+    """Run every case over every variant, in the order of docs/theory.md sections 9 and 13.6."""
+    return linear_cases(config) + all_nonlinear_cases(config)
