@@ -27,7 +27,6 @@ times, as the node receives a replay with ``use_sim_time``. Errors are one line 
 and exit status 1 (2 for bad arguments or an invalid params file).
 """
 
-import argparse
 import math
 import os
 import sys
@@ -38,7 +37,7 @@ from hypoid_ros.analysis.inputs import load_params
 from hypoid_ros.analysis.job import (
     analyze_file, DEFAULT_PART_MB, DurabilityJob, FileJob, FileReport, load_surface_for)
 from hypoid_ros.bagio.mcap_reading import read_summary
-from hypoid_ros.cli.exit_codes import run_tool
+from hypoid_ros.cli.exit_codes import OneLineParser, run_tool
 from hypoid_ros.common.paths import ANALYSIS_DIR, default_output_dir
 from hypoid_ros.monitor.config import ConfigError, MonitorConfig
 from hypoid_ros.params.node_config import INPUT_MODE_JOINT_STATE, NodeConfig
@@ -46,8 +45,8 @@ from hypoid_ros.params.params_file import MONITOR_NODE_NAME
 from hypoid_ros.rating.data import rating_file
 
 
-def _parse(argv):
-    parser = argparse.ArgumentParser(
+def _parser():
+    parser = OneLineParser(
         prog='analyze', description='Run the resonance monitor over MCAP bags, offline.')
     parser.add_argument('bags', nargs='+', metavar='BAG', help='.mcap files (ros2msg '
                         'schemas, cdr messages), directories of them or glob patterns; '
@@ -100,7 +99,10 @@ def _parse(argv):
                        help='a bag larger than this is read in parts of about MB of '
                        'chunks, one task each, and analysed once (default %(default)g; '
                        '0: one task per bag)')
-    args = parser.parse_args(argv)
+    return parser
+
+
+def _check(parser, args):
     if args.workers is not None and args.workers < 1:
         parser.error(f'--workers {args.workers}: must be at least 1')
     if not (args.part_mb >= 0.0 and math.isfinite(args.part_mb)):
@@ -113,6 +115,13 @@ def _parse(argv):
                         (args.rating, '--rating')):
         if given is not None and not args.durability:
             parser.error(f'{name} needs --durability')
+
+
+def _parse(argv):
+    """Return the arguments of ``argv``; UsageError (one line) for a refused command line."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    _check(parser, args)
     return args
 
 
@@ -148,7 +157,8 @@ def job_from_args(args) -> FileJob:
 
 def main(argv=None) -> int:
     """Command line entry point; returns the exit status."""
-    return run_tool('analyze', _run, _parse(argv))
+    args, code = _parser().parse_or_code(argv, _check)
+    return code if args is None else run_tool('analyze', _run, args)
 
 
 def _run(args) -> int:

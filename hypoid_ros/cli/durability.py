@@ -28,7 +28,6 @@ params, durability options or rating data (another gear pair's included), 1 for 
 cannot be read (hypoid_ros.cli.exit_codes).
 """
 
-import argparse
 import json
 import math
 import os
@@ -39,7 +38,7 @@ from hypoid_ros.analysis.durability_run import (
     check_same_pair, damage_model_for, durability_config, file_durability)
 from hypoid_ros.analysis.inputs import load_params, read_inputs
 from hypoid_ros.analysis.job import load_surface_for
-from hypoid_ros.cli.exit_codes import run_tool
+from hypoid_ros.cli.exit_codes import OneLineParser, run_tool
 from hypoid_ros.common.paths import default_output_dir
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.monitor.config import MonitorConfig
@@ -47,9 +46,9 @@ from hypoid_ros.params.node_config import NodeConfig
 from hypoid_ros.rating.data import rating_file
 
 
-def _parse(argv):
+def _parser():
     vehicle = VehicleModel()
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog='durability', description='Load spectrum and fatigue damage over an MCAP bag.')
     parser.add_argument('bag', help='.mcap file (ros2msg schemas, cdr messages)')
     parser.add_argument('--output-dir', help='where the tables and plots go (default: '
@@ -69,12 +68,14 @@ def _parse(argv):
                         help='tyre rolling radius, m (default %(default).2f)')
     parser.add_argument('--no-plot', action='store_true', help='do not write the PNGs')
     parser.add_argument('--json', action='store_true', help='print the summary as JSON')
-    args = parser.parse_args(argv)
+    return parser
+
+
+def _check(parser, args):
     for name in ('axle_ratio', 'rolling_radius'):
         value = getattr(args, name)
         if not (value > 0.0 and math.isfinite(value)):
             parser.error(f'--{name.replace("_", "-")}: {value!r}: expected a number > 0')
-    return args
 
 
 def _run(args):
@@ -188,7 +189,8 @@ def format_summary(out, title):
 
 def main(argv=None):
     """Command line entry point; returns the exit status."""
-    return run_tool('durability', _run, _parse(argv))
+    args, code = _parser().parse_or_code(argv, _check)
+    return code if args is None else run_tool('durability', _run, args)
 
 
 if __name__ == '__main__':

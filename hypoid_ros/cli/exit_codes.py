@@ -53,15 +53,19 @@ class OneLineParser(argparse.ArgumentParser):
     def error(self, message):
         raise UsageError(message)
 
-    def parse_or_code(self, argv):
+    def parse_or_code(self, argv, check=None):
         """
         Parse ``argv``: ``(args, None)``, or ``(None, exit code)`` when there is nothing to run.
 
-        The exit code is 0 after ``--help`` and ``USAGE`` for a refused command line, which
-        is said in one line on stderr.
+        ``check(parser, args)``, when given, refuses combinations of arguments by
+        ``parser.error``. The exit code is 0 after ``--help`` and ``USAGE`` for a refused
+        command line, which is said in one line on stderr.
         """
         try:
-            return self.parse_args(argv), None
+            args = self.parse_args(argv)
+            if check is not None:
+                check(self, args)
+            return args, None
         except SystemExit as exc:  # --help
             return None, int(exc.code or 0)
         except UsageError as exc:

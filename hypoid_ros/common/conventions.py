@@ -15,7 +15,8 @@
 """
 Conventions every layer shares (dynamics, surface, monitor, ROS adapters): defined once.
 
-- ``RPM_TO_RAD_S``: rad/s per rpm (REP-103 speaks rad/s; gear data and reports use rpm).
+- ``RPM_TO_RAD_S``, ``RAD_S_TO_RPM``: rad/s per rpm and back (REP-103 speaks rad/s; gear
+  data and reports use rpm).
 - Flank names: ``drive`` when power flows from pinion to gear (torque and speed of one
   sign), ``coast`` in overrun, ``none`` at zero torque (docs/theory.md, section 3).
 """
@@ -23,6 +24,7 @@ Conventions every layer shares (dynamics, surface, monitor, ROS adapters): defin
 import math
 
 RPM_TO_RAD_S = math.pi / 30.0
+RAD_S_TO_RPM = 30.0 / math.pi
 
 FLANK_DRIVE = 'drive'
 FLANK_COAST = 'coast'

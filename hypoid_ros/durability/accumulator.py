@@ -26,11 +26,11 @@ the per-interval arithmetic both use.
 from dataclasses import dataclass
 import math
 
+from hypoid_ros.common.conventions import RAD_S_TO_RPM
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.durability.rainflow_count import RainflowCounter
 import numpy as np
 
-RAD_S_TO_RPM = 30.0 / math.pi
 FLANK_NAMES = ('drive', 'coast')
 NO_BAND = -1
 # Band indices a restored state may hold without a surface to say how many there are: far

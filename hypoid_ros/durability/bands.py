@@ -20,8 +20,8 @@ speeds, docs/theory.md section 5) when | |omega| - omega_c | <= zeta omega_c: th
 band, the monitor's band with multiple 1.
 """
 
-import math
 
+from hypoid_ros.common.conventions import RAD_S_TO_RPM
 from hypoid_ros.durability.accumulator import NO_BAND
 from hypoid_ros.surface.memo import memo_of, surface_memo
 import numpy as np
@@ -37,7 +37,7 @@ def band_names(surface):
     names = memo.get('names')
     if names is None:
         names = memo['names'] = tuple(
-            f'mode {c.mode_index + 1} x{c.harmonic} at {c.speed_rad_s * 30 / math.pi:.0f} rpm'
+            f'mode {c.mode_index + 1} x{c.harmonic} at {c.speed_rad_s * RAD_S_TO_RPM:.0f} rpm'
             for c in surface.critical_speeds)
     return list(names)
 

@@ -26,6 +26,7 @@ import os
 
 from hypoid_ros.common import safe_yaml
 from hypoid_ros.common.errors import ConfigError
+from hypoid_ros.common.fields import FieldReader
 
 DOF_MODELS = ('14dof', '10dof', '2dof')
 DAMPING_MODELS = ('element', 'modal')
@@ -130,110 +131,6 @@ class GearPairConfig:
     source: str
 
 
-class _Reader:
-    """Walks one mapping of the file, remembering the dotted path for error messages."""
-
-    def __init__(self, data, path, source):
-        self.source = source
-        self.path = path
-        if not isinstance(data, dict):
-            raise ConfigError(path or '<root>', data, 'a mapping of keys to values', source)
-        self.data = data
-        self.used = set()
-
-    def _name(self, key):
-        return '{}.{}'.format(self.path, key) if self.path else key
-
-    def _raw(self, key):
-        if key not in self.data:
-            raise ConfigError(self._name(key), None, 'a value (the field is missing)',
-                              self.source)
-        self.used.add(key)
-        return self.data[key]
-
-    def child(self, key):
-        return _Reader(self._raw(key), self._name(key), self.source)
-
-    def number(self, key, lo=None, hi=None, lo_open=True, hi_open=True, unit=''):
-        value = self._raw(key)
-        accepted = _range_text(lo, hi, lo_open, hi_open, unit)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            hint = ''
-            if isinstance(value, str):
-                hint = ' (YAML 1.1 reads 5.0e8 as text: write 5.0e+8)'
-            raise ConfigError(self._name(key), value, 'a number ' + accepted + hint,
-                              self.source)
-        value = float(value)
-        if not math.isfinite(value) or not _in_range(value, lo, hi, lo_open, hi_open):
-            raise ConfigError(self._name(key), value, accepted, self.source)
-        return value
-
-    def within(self, key, bounds, unit):
-        """Return the number at ``key``, which must lie in the closed range ``bounds``."""
-        return self.number(key, *bounds, lo_open=False, hi_open=False, unit=unit)
-
-    def integer(self, key, lo, hi):
-        value = self._raw(key)
-        accepted = 'an integer in [{}, {}]'.format(lo, hi)
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(self._name(key), value, accepted, self.source)
-        if not lo <= value <= hi:
-            raise ConfigError(self._name(key), value, accepted, self.source)
-        return value
-
-    def choice(self, key, choices):
-        value = self._raw(key)
-        if value not in choices:
-            raise ConfigError(self._name(key), value, 'one of ' + ', '.join(choices),
-                              self.source)
-        return value
-
-    def number_list(self, key, length, lo=None, hi=None, lo_open=False, hi_open=False,
-                    unit=''):
-        value = self._raw(key)
-        accepted = 'a list of {} numbers, each {}'.format(
-            length, _range_text(lo, hi, lo_open, hi_open, unit))
-        if not isinstance(value, list) or len(value) != length:
-            raise ConfigError(self._name(key), value, accepted, self.source)
-        out = []
-        for i, item in enumerate(value):
-            name = '{}[{}]'.format(self._name(key), i)
-            if isinstance(item, bool) or not isinstance(item, (int, float)):
-                raise ConfigError(name, item, accepted, self.source)
-            item = float(item)
-            if not math.isfinite(item) or not _in_range(item, lo, hi, lo_open, hi_open):
-                raise ConfigError(name, item, accepted, self.source)
-            out.append(item)
-        return tuple(out)
-
-    def finish(self):
-        """Reject keys nobody read: a misspelt key must not silently fall back."""
-        for key in self.data:
-            if key not in self.used:
-                raise ConfigError(self._name(key), self.data[key], 'no such field',
-                                  self.source)
-
-
-def _in_range(value, lo, hi, lo_open, hi_open):
-    if lo is not None and (value < lo or (lo_open and value == lo)):
-        return False
-    if hi is not None and (value > hi or (hi_open and value == hi)):
-        return False
-    return True
-
-
-def _range_text(lo, hi, lo_open, hi_open, unit):
-    suffix = ' ' + unit if unit else ''
-    if lo is not None and hi is not None:
-        return 'in {}{}, {}{}{}'.format('(' if lo_open else '[', lo, hi,
-                                        ')' if hi_open else ']', suffix)
-    if lo is not None:
-        return '{} {}{}'.format('>' if lo_open else '>=', lo, suffix)
-    if hi is not None:
-        return '{} {}{}'.format('<' if hi_open else '<=', hi, suffix)
-    return 'finite' + suffix
-
-
 _MM = 1e-3
 _DEG = math.pi / 180.0
 _UM = 1e-6
@@ -263,7 +160,7 @@ def _member(reader, assumed):
     # a geometry warning (geometry.geometry_checks), not a load error, since the dynamics
     # do not use the face and root cones. Root above face cannot be drawn at all.
     if root_cone > face_cone:
-        raise ConfigError(reader._name('root_cone_angle_deg'), root_cone,
+        raise ConfigError(reader.field_name('root_cone_angle_deg'), root_cone,
                           '<= the face cone angle ({} deg)'.format(face_cone), reader.source)
     cutter = reader.number('cutter_diameter_mm', 0.0, 5000.0, unit='mm')
     width = reader.number('face_width_mm', 0.0, 1000.0, unit='mm')
@@ -309,7 +206,7 @@ def _uncertainty(reader, zeta, damping_model):
     models = reader._raw('damping_models')
     if not (isinstance(models, list) and models and len(set(models)) == len(models)
             and all(m in DAMPING_MODELS for m in models) and damping_model in models):
-        raise ConfigError(reader._name('damping_models'), models,
+        raise ConfigError(reader.field_name('damping_models'), models,
                           'a list of distinct entries from {} holding the nominal {}'.format(
                               ', '.join(DAMPING_MODELS), damping_model), reader.source)
     scale = reader.number_list('transmission_error_scale_range', 2, 0.0, 100.0,
@@ -324,7 +221,7 @@ def _uncertainty(reader, zeta, damping_model):
 
 def _check_range(reader, key, bounds, nominal):
     if not bounds[0] <= nominal <= bounds[1]:
-        raise ConfigError(reader._name(key), list(bounds),
+        raise ConfigError(reader.field_name(key), list(bounds),
                           '[lo, hi] with lo <= {:g} (the nominal value) <= hi'.format(nominal),
                           reader.source)
 
@@ -354,7 +251,7 @@ def gear_pair_from_dict(data, source='<dict>'):
     :param source: a name for error messages (usually the file path).
     :raises ConfigError: on any missing, unknown, mistyped or non-physical field.
     """
-    root = _Reader(data, '', source)
+    root = FieldReader(data, '', source)
     assumed = root.child('assumed')
     pinion = _member(root.child('pinion'), assumed.child('pinion'))
     gear = _member(root.child('gear'), assumed.child('gear'))

@@ -38,10 +38,6 @@ class Excitation:
         """Return the number of harmonics N."""
         return len(self.orders)
 
-    def te_only(self):
-        """Return the same excitation without stiffness variation."""
-        return replace(self, stiffness=np.zeros_like(self.stiffness))
-
     def stiffness_only(self):
         """Return the same excitation without transmission error."""
         return replace(self, te=np.zeros_like(self.te))

@@ -24,7 +24,7 @@ and the critical speeds at its intersections with the mesh orders.
 from dataclasses import dataclass
 import math
 
-from hypoid_ros.common.conventions import FLANK_DRIVE
+from hypoid_ros.common.conventions import FLANK_DRIVE, RPM_TO_RAD_S
 from hypoid_ros.dynamics import model as mdl
 from hypoid_ros.dynamics.critical_speed import CriticalSpeed  # noqa: F401 (re-export)
 import numpy as np
@@ -152,7 +152,7 @@ def critical_speeds(mode_set, pinion_teeth, speed_range_rpm=(0.0, 10000.0),
             rpm = 60.0 * f / (pinion_teeth * h)
             if lo <= rpm <= hi:
                 items.append(CriticalSpeed(
-                    speed_rad_s=rpm * math.pi / 30.0, frequency_hz=float(f),
+                    speed_rad_s=rpm * RPM_TO_RAD_S, frequency_hz=float(f),
                     mode_index=r, mode_label=mode_set.labels[r], harmonic=int(h),
                     flank=FLANK_DRIVE, mesh_energy_fraction=share))
     return sorted(items, key=lambda item: item.speed_rpm)
@@ -226,7 +226,7 @@ def campbell_critical_speeds(model, pinion_teeth, speed_range_rpm=(0.0, 10000.0)
     ratio and mesh energy share at that speed; modes with less than
     ``min_mesh_energy_fraction`` of their strain energy in the mesh there are dropped.
     """
-    lo, hi = (v * math.pi / 30.0 for v in speed_range_rpm)
+    lo, hi = (v * RPM_TO_RAD_S for v in speed_range_rpm)
     grid = np.linspace(0.0, hi, samples)
     frequencies = speed_dependent_modes(model, grid).frequencies_hz
     brackets = []

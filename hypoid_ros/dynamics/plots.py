@@ -14,9 +14,9 @@
 
 """PNG plots of the dynamics report: K_v against speed and a Campbell diagram."""
 
-import math
 import os
 
+from hypoid_ros.common.conventions import RAD_S_TO_RPM
 import numpy as np
 
 
@@ -108,7 +108,7 @@ _CAMPBELL_STYLES = {'drive': ('C3', '-'), 'coast': ('C2', '--')}
 def _campbell_panel(ax, campbell, pinion_teeth, harmonics, critical, min_mesh_share, f_top):
     speed_max = 0.0
     for flank, table in campbell.items():
-        rpm = table.speeds_rad_s * 30.0 / math.pi
+        rpm = table.speeds_rad_s * RAD_S_TO_RPM
         speed_max = max(speed_max, float(rpm.max()))
         color, style = _CAMPBELL_STYLES.get(flank, ('C4', ':'))
         for r in range(table.frequencies_hz.shape[1]):

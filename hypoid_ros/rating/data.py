@@ -35,7 +35,8 @@ import math
 import os
 
 from hypoid_ros.common import safe_yaml
-from hypoid_ros.dynamics.config import _Reader, ConfigError, load_gear_pair
+from hypoid_ros.common.fields import FieldReader
+from hypoid_ros.dynamics.config import ConfigError, load_gear_pair
 from hypoid_ros.dynamics.geometry import resolve_ratio_identity
 from hypoid_ros.rating import hypoid_inputs
 from hypoid_ros.rating.consistency import check_consistency
@@ -278,7 +279,7 @@ def rating_data_from_dict(raw, source='<dict>', base_dir=None):
     :param base_dir: folder a relative ``gear_pair`` link is resolved against.
     """
     raw = _merge_gear_pair(raw, source, base_dir)
-    root = _Reader(raw, '', source)
+    root = FieldReader(raw, '', source)
     pair = root.child('pair')
     factors = root.child('factors')
     material = root.child('material')

@@ -62,11 +62,6 @@ class NodeResults:
     separation_fraction: np.ndarray
     impact: np.ndarray
 
-    @property
-    def nonlinear_count(self):
-        """Return the number of nodes that hold a nonlinear result."""
-        return int((self.validity == VALID_NONLINEAR).sum())
-
 
 def _runs(mask):
     """Contiguous runs of True in a 1-D mask, as (start, stop) index pairs."""

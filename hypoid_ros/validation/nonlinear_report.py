@@ -20,12 +20,12 @@ example pair, the validity counts of the surface nodes, and two plots: the sweep
 down with its jump, and the separation torque per flank.
 """
 
+from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM
 from hypoid_ros.dynamics import nonlinear as nl
 from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.validation import nonlinear as nv
 import numpy as np
 
-RPM = np.pi / 30.0
 PLOT_FILES = ('nonlinear_sweep.png', 'separation_torque.png')
 # (flank, rpm, N m): the mesh mode's second harmonic at light drive and coast load, and a
 # mid speed; all below the separation torque of their speed.

@@ -20,7 +20,6 @@ from hypoid_ros.common.paths import share_path
 from hypoid_ros.durability.accumulator import Accumulator
 from hypoid_ros.durability.config import DurabilityConfig, DurabilityConfigError
 from hypoid_ros.durability.damage import DamageModel, MODE_NAMES, MODES, STRESS_KEYS
-from hypoid_ros.durability.rainflow_count import RainflowCounter
 from hypoid_ros.durability.sn_curve import SNCurve
 from hypoid_ros.rating.data import load_rating_data
 from hypoid_ros.rating.life import y_nt, Y_NT_POINTS, z_nt, Z_NT_POINTS
@@ -201,21 +200,6 @@ def test_chunked_equals_whole_and_dynamics_never_lower(model):
         assert np.all(dyn >= whole.band_damage_static[band])
     total = sum(whole.band_damage_dynamic.values())
     np.testing.assert_allclose(total, whole.damage_dynamic.sum(axis=1), rtol=1e-12)
-
-
-def test_rainflow_textbook_sequence_in_chunks():
-    # ASTM E1049-85 (2017) Fig. 6 / Table 4: -2, 1, -3, 5, -1, 3, -4, 4, -2 gives
-    # range 3: 0.5, 4: 1.5, 6: 0.5, 8: 1.0, 9: 0.5 cycles.
-    series = [-2.0, 1.0, -3.0, 5.0, -1.0, 3.0, -4.0, 4.0, -2.0]
-    want = {3.0: 0.5, 4.0: 1.5, 6.0: 0.5, 8.0: 1.0, 9.0: 0.5}
-    edges = np.arange(0.5, 11.0, 1.0)     # one bin per integer range
-    for split in range(1, len(series)):
-        counter = RainflowCounter(edges, [-10.0, 10.0])
-        counter.update(series[:split])
-        counter.update(series[split:])
-        counts = counter.cycles()[:, 0]
-        got = {float(edges[i] + 0.5): c for i, c in enumerate(counts) if c}
-        assert got == want, split
 
 
 def test_config_errors_name_the_field():

@@ -288,16 +288,12 @@ def test_cli_fleet_outputs_and_exit_status(fleet_dir, surface_path, tmp_path, ca
 
 @pytest.mark.unit
 def test_bad_fleet_arguments(capsys):
-    with pytest.raises(SystemExit) as exc:
-        analyze_cli.main(['a.mcap', '--workers', '0'])
-    assert exc.value.code == 2
+    assert analyze_cli.main(['a.mcap', '--workers', '0']) == 2
     assert '--workers 0' in capsys.readouterr().err
     status = analyze_cli.main(['nothing-here/*.mcap'])
     assert status == 1
     assert 'no file matches' in capsys.readouterr().err
-    with pytest.raises(SystemExit) as exc:
-        analyze_cli.main(['a.mcap', '--rating', 'r.yaml'])
-    assert exc.value.code == 2
+    assert analyze_cli.main(['a.mcap', '--rating', 'r.yaml']) == 2
     assert '--rating needs --durability' in capsys.readouterr().err
     # A rating file that cannot be read is a usage error before any bag is read.
     status = analyze_cli.main(['a.mcap', 'b.mcap', '--durability', '--rating', 'no.yaml'])

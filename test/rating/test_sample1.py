@@ -20,6 +20,9 @@ Spiral bevel pair without offset (z 14/39), inputs and published results as tran
 afuentesaz/AGMAStandards (ISO10300Calc), config/rating/iso_tr_10300_30_sample1.yaml.
 """
 
+from hypoid_ros.common.paths import share_path
+from hypoid_ros.rating import load_rating_data, rate
+from hypoid_ros.rating.contact import speed_factor
 from hypoid_testing.literature import rated_example
 import pytest
 
@@ -81,3 +84,12 @@ def test_published_life_factors_are_one_at_the_endurance_limit(sample):
     _, values = sample
     for symbol in ('Z_NT1', 'Z_NT2', 'Y_NT1', 'Y_NT2'):
         assert values[symbol] == 1.0
+
+
+def test_speed_factor_at_the_rating_speed_is_the_published_one():
+    data = load_rating_data(share_path('config', 'rating', 'iso_tr_10300_30_sample1.yaml'))
+    # ISO/TR 10300-30:2024 Annex A, Sample 1: Z_v = 0.974.
+    assert speed_factor(data, data.n_1_rpm) == pytest.approx(0.974, abs=6e-4)
+    _, trace = rate(data)
+    traced = {e.symbol: e.value for e in trace.entries}
+    assert traced['Z_v'] == speed_factor(data, data.n_1_rpm)

@@ -15,16 +15,16 @@
 """
 The speed factor Z_v (ISO 10300-2 equation 2:56) at the speed the pair runs at.
 
-Checked against the formula written out here, against the value ISO/TR 10300-30 Sample 1
-publishes at its rating speed, and in the monitor's permissible contact stress, which
-carries Z_v at the operating speed while the root stresses carry no speed factor.
+Checked against the formula written out here and in the monitor's permissible contact
+stress, which carries Z_v at the operating speed while the root stresses carry no speed
+factor (the value ISO/TR 10300-30 Sample 1 publishes at its rating speed: test_sample1.py).
 """
 
 import math
 
 from hypoid_ros.common.paths import share_path
 from hypoid_ros.monitor.tooth_safety import ToothSafety
-from hypoid_ros.rating import load_rating_data, rate
+from hypoid_ros.rating import load_rating_data
 from hypoid_ros.rating.contact import speed_factor
 import numpy as np
 import pytest
@@ -63,15 +63,6 @@ def test_speed_factor_grows_with_speed_and_has_its_limit_at_rest(bundled):
     # C_Zv + 2 (1 - C_Zv) / sqrt(0.8) as v_mt grows (4043 m/s at 1e6 rpm: within 1e-3).
     assert z[0] == pytest.approx(0.93, abs=1e-12)
     assert z[-1] == pytest.approx(0.93 + 2.0 * 0.07 / math.sqrt(0.8), rel=1e-3)
-
-
-def test_sample1_publishes_the_factor_at_its_rating_speed():
-    data = load_rating_data(share_path('config', 'rating', 'iso_tr_10300_30_sample1.yaml'))
-    # ISO/TR 10300-30:2024 Annex A, Sample 1: Z_v = 0.974.
-    assert speed_factor(data, data.n_1_rpm) == pytest.approx(0.974, abs=6e-4)
-    _, trace = rate(data)
-    traced = {e.symbol: e.value for e in trace.entries}
-    assert traced['Z_v'] == speed_factor(data, data.n_1_rpm)
 
 
 def test_monitor_takes_z_v_at_the_operating_speed(bundled):

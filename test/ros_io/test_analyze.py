@@ -311,13 +311,11 @@ def test_error_bad_params(ros_io, tmp_path, capsys, text, fragments):
 
 @pytest.mark.unit
 def test_bad_arguments_exit_2(capsys):
-    with pytest.raises(SystemExit) as exc:
-        analyze_cli.main(['bag.mcap', '--joint-name', 'pinion'])
-    assert exc.value.code == 2
-    with pytest.raises(SystemExit) as exc:
-        analyze_cli.main([])
-    assert exc.value.code == 2
-    assert 'analyze: error:' in capsys.readouterr().err
+    assert analyze_cli.main(['bag.mcap', '--joint-name', 'pinion']) == 2
+    assert capsys.readouterr().err == 'analyze: error: --joint-name needs --joint-states\n'
+    assert analyze_cli.main([]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith('analyze: error:') and err.count('\n') == 1
 
 
 @pytest.mark.unit
