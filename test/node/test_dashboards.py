@@ -82,6 +82,9 @@ def test_foxglove_layout_shows_existing_fields_of_the_node_topics(harness_factor
     with open(os.path.join(ROOT, 'config', 'foxglove_layout.json')) as f:
         layout = json.load(f)
     assert sorted(_panel_ids(layout['layout'])) == sorted(layout['configById'])
+    # Panel titles under Foxglove's current key; the bare "title" key is deprecated.
+    for panel, config in layout['configById'].items():
+        assert 'title' not in config and config.get('foxglovePanelTitle'), panel
     h = harness_factory()
     ns = h.node.get_namespace()
     endpoints = {e.topic_name: e.msg_type for e in list(h.node.publishers) +
