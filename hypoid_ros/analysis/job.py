@@ -27,7 +27,7 @@ from typing import Optional
 
 from hypoid_ros.analysis.errors import AnalyzeError
 from hypoid_ros.analysis.inputs import read_inputs
-from hypoid_ros.analysis.writers import write_csv, write_parquet, write_plot
+from hypoid_ros.analysis.writers import sample_table, write_csv, write_parquet, write_plot
 from hypoid_ros.bagio.mcap_reading import read_summary
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.params.node_config import NodeConfig
@@ -127,13 +127,14 @@ def analyze_file(path: str, job: FileJob, get_surface, mcap_summary=None,
     try:
         os.makedirs(job.output_dir, exist_ok=True)
         base = os.path.join(job.output_dir, f'{stem}_analysis')
-        write_csv(base + '.csv', result)
+        table = sample_table(result, surface)
+        write_csv(base + '.csv', table)
         written.append(base + '.csv')
         if job.parquet:
-            write_parquet(base + '.parquet', result)
+            write_parquet(base + '.parquet', table)
             written.append(base + '.parquet')
         if job.plot:
-            write_plot(base + '.png', result, os.path.basename(path))
+            write_plot(base + '.png', table, job.monitor_config, os.path.basename(path))
             written.append(base + '.png')
     except OSError as exc:
         raise AnalyzeError(f'{job.output_dir}: {exc.strerror or exc}') from None

@@ -165,6 +165,37 @@ def test_cli_runup(ros_io, tmp_path, surface_path, capsys):
     assert {r[5] for r in rows} <= {'OK', 'WARN', 'ERROR', 'STALE'}
     # The first speed comes before any torque: nothing is defined; mid-ramp K_v is.
     assert rows[0][3] == '' and rows[5000][3] != ''
+    _check_judged_columns(header, columns, result, surface, s, q, kinds)
+
+
+def _check_judged_columns(header, columns, result, surface, s, q, kinds):
+    # What the monitor judged by, beside what it published: the surface's answer at the
+    # sample, the safety factors of the tooth-stress judging, the flank and the band.
+    from hypoid_ros.durability.bands import band_per_sample
+    from hypoid_ros.monitor.tooth_safety import load_tooth_safety
+    from hypoid_ros.rating.data import rating_file
+    col = {name: columns[i] for i, name in enumerate(header)}
+    judged = analyze_samples(
+        surface, MonitorConfig(), s.log_time_ns.astype(float) * 1e-9,
+        fast_mcap.decode_float64(s), q.log_time_ns.astype(float) * 1e-9,
+        fast_mcap.decode_float64(q), order=kinds[np.argsort(np.concatenate([s.rank, q.rank]))],
+        safety=load_tooth_safety(rating_file(), surface))
+    for i, name in enumerate(('s_h', 's_f1', 's_f2')):
+        np.testing.assert_array_equal([_num(x) for x in col[name]], judged.safety[:, i])
+    answer = surface.query_arrays(result.speed_rad_s, result.torque_n_m, nearest=False,
+                                  bounds=False)
+    defined = np.isfinite(result.peak_force_n)
+    np.testing.assert_array_equal([_num(x) for x in col['min_force_n']],
+                                  np.where(defined, answer.min_force_n, np.nan))
+    np.testing.assert_allclose([_num(x) for x in col['force_amplitude_n']],
+                               0.5 * (result.peak_force_n - answer.min_force_n), rtol=1e-12)
+    # The run-up at 100 N*m: the drive flank, linear throughout, once unpaired at the start.
+    assert col['validity'][0] == 'invalid' and set(col['validity'][1:]) == {'linear'}
+    assert col['flank'][0] == 'none' and set(col['flank'][1:]) == {'drive'}
+    band, names = band_per_sample(surface, result.speed_rad_s)
+    assert list(col['band']) == [names[b] if b >= 0 else '' for b in band]
+    # The run-up passes the critical bands below 10000 rpm: many, each for a while.
+    assert len(set(col['band']) - {''}) >= 10
 
 
 @pytest.mark.unit
