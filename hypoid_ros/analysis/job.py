@@ -27,6 +27,7 @@ from typing import Optional
 
 from hypoid_ros.analysis.errors import AnalyzeError
 from hypoid_ros.analysis.inputs import read_inputs
+from hypoid_ros.analysis.risk_map import write_risk_map
 from hypoid_ros.analysis.writers import sample_table, write_csv, write_parquet, write_plot
 from hypoid_ros.bagio.mcap_reading import read_summary
 from hypoid_ros.monitor.config import MonitorConfig
@@ -136,6 +137,10 @@ def analyze_file(path: str, job: FileJob, get_surface, mcap_summary=None,
         if job.plot:
             write_plot(base + '.png', table, job.monitor_config, os.path.basename(path))
             written.append(base + '.png')
+            if safety is not None:
+                write_risk_map(base + '_risk_map.png', surface, safety, job.monitor_config,
+                               (result.speed_rad_s, result.torque_n_m), os.path.basename(path))
+                written.append(base + '_risk_map.png')
     except OSError as exc:
         raise AnalyzeError(f'{job.output_dir}: {exc.strerror or exc}') from None
     durability = None

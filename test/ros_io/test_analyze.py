@@ -394,5 +394,6 @@ def test_the_default_output_is_a_folder_per_bag_below_analysis(
     # Nothing loose in the current directory.
     assert sorted(p.name for p in tmp_path.iterdir()) == ['analysis']
     assert sorted(p.name for p in (tmp_path / 'analysis' / 'runup').iterdir()) == [
-        'runup_analysis.csv', 'runup_analysis.parquet', 'runup_analysis.png']
+        'runup_analysis.csv', 'runup_analysis.parquet', 'runup_analysis.png',
+        'runup_analysis_risk_map.png']
     assert 'analysis/runup/runup_analysis.csv' in capsys.readouterr().out
