@@ -24,6 +24,7 @@ import time
 
 from hypoid_ros.analysis.errors import AnalyzeError, ParamsError
 from hypoid_ros.bagio import cdr, fast_mcap
+from hypoid_ros.bagio.bag_folder import bag_folder_files, read_folder_channels
 from hypoid_ros.bagio.mcap_reading import read_summary
 from hypoid_ros.monitor.config import ConfigError
 from hypoid_ros.monitor.sample_time import sample_times_ns
@@ -103,6 +104,23 @@ def _joint_mode(args, node_config: NodeConfig) -> bool:
     return bool(args.joint_states) or node_config.input_mode == INPUT_MODE_JOINT_STATE
 
 
+def read_bag(path: str, args, node_config: NodeConfig, summary=None):
+    """
+    Return (MCAP summary, messages of the input topics) of a bag file or a bag folder.
+
+    A rosbag2 bag folder is one run over its files (hypoid_ros.bagio.bag_folder; the
+    summary is its first file's). ``summary``: the file's, when already read.
+    """
+    files = bag_folder_files(path)
+    if files is not None:
+        return read_folder_channels(
+            files, lambda first: input_topics(path, first, args, node_config))
+    if summary is None:
+        _, summary = read_summary(path)
+    wanted = input_topics(path, summary, args, node_config)
+    return summary, fast_mcap.read_channels(path, wanted, summary)
+
+
 def read_inputs(path: str, args, node_config: NodeConfig, summary=None, messages=None):
     """
     Read the inputs of the monitor from a bag.
@@ -113,12 +131,10 @@ def read_inputs(path: str, args, node_config: NodeConfig, summary=None, messages
     analyze_samples, reading time [s]).
     """
     t0 = time.perf_counter()
-    if summary is None:
-        _, summary = read_summary(path)
+    if messages is None:
+        summary, messages = read_bag(path, args, node_config, summary)
     wanted = input_topics(path, summary, args, node_config)
     joint_mode = _joint_mode(args, node_config)
-    if messages is None:
-        messages = fast_mcap.read_channels(path, wanted, summary)
     for topic, m in messages.items():
         if len(m.log_time_ns) == 0:
             raise AnalyzeError(f'{path}: no messages on {topic}')

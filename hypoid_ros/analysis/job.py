@@ -26,10 +26,9 @@ import time
 from typing import Optional
 
 from hypoid_ros.analysis.errors import AnalyzeError
-from hypoid_ros.analysis.inputs import read_inputs
+from hypoid_ros.analysis.inputs import read_bag, read_inputs
 from hypoid_ros.analysis.risk_map import write_risk_map
 from hypoid_ros.analysis.writers import sample_table, write_csv, write_parquet, write_plot
-from hypoid_ros.bagio.mcap_reading import read_summary
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.params.node_config import NodeConfig
 
@@ -108,11 +107,11 @@ def analyze_file(path: str, job: FileJob, get_surface, mcap_summary=None,
     from hypoid_ros.analysis.summary import summarize
     from hypoid_ros.monitor.tooth_safety import load_tooth_safety, RatingLoadError
     t0 = time.perf_counter()
-    if mcap_summary is None:
-        _, mcap_summary = read_summary(path)
-    summary_s = time.perf_counter() - t0
+    if messages is None:
+        mcap_summary, messages = read_bag(path, job, job.node_config, mcap_summary)
+    bag_s = time.perf_counter() - t0
     inputs, read_s = read_inputs(path, job, job.node_config, mcap_summary, messages)
-    read_s += summary_s
+    read_s += bag_s
     surface = get_surface()
     try:
         # As the node: the rating of the gear pair, checked against the surface.

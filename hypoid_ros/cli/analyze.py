@@ -36,6 +36,7 @@ from hypoid_ros.analysis.errors import AnalyzeError, ParamsError
 from hypoid_ros.analysis.inputs import load_params
 from hypoid_ros.analysis.job import (
     analyze_file, DEFAULT_PART_MB, DurabilityJob, FileJob, FileReport, load_surface_for)
+from hypoid_ros.bagio.bag_folder import is_bag_folder
 from hypoid_ros.bagio.mcap_reading import read_summary
 from hypoid_ros.cli.exit_codes import OneLineParser, run_tool
 from hypoid_ros.common.paths import ANALYSIS_DIR, default_output_dir
@@ -49,8 +50,9 @@ def _parser():
     parser = OneLineParser(
         prog='analyze', description='Run the resonance monitor over MCAP bags, offline.')
     parser.add_argument('bags', nargs='+', metavar='BAG', help='.mcap files (ros2msg '
-                        'schemas, cdr messages), directories of them or glob patterns; '
-                        'more than one file is analysed as a fleet on Dask')
+                        'schemas, cdr messages), rosbag2 bag folders (one run over their '
+                        'files), directories of them or glob patterns; more than one bag is '
+                        'analysed as a fleet on Dask')
     parser.add_argument('--output-dir', help='where the CSV, Parquet and PNG go (default: '
                         f'{ANALYSIS_DIR}/<bag stem> for one bag, {ANALYSIS_DIR} for a fleet)')
     parser.add_argument('--params', metavar='FILE', help='params file, as the node takes '
@@ -171,7 +173,7 @@ def _run(args) -> int:
         raise AnalyzeError(str(exc)) from None
     # One plain file: the serial analysis with its printed summary; anything else a fleet.
     single = len(args.bags) == 1 and len(paths) == 1 and paths[0] == os.path.normpath(
-        args.bags[0]) and not os.path.isdir(args.bags[0])
+        args.bags[0]) and (not os.path.isdir(args.bags[0]) or is_bag_folder(args.bags[0]))
     fleet_mode = not single or args.fleet or args.scheduler or args.workers
     if args.output_dir is None:
         # Never loose files in the current directory: a folder per bag below ./analysis.
@@ -181,7 +183,7 @@ def _run(args) -> int:
         from hypoid_ros.fleet.runner import run_fleet_cli
         return run_fleet_cli(paths, job, args)
     bag = paths[0]
-    if not os.path.isfile(bag):
+    if not (os.path.isfile(bag) or is_bag_folder(bag)):
         # check_mcap gives the same answer; saying it before building a surface is kinder.
         read_summary(bag)
     report = analyze_file(bag, job, lambda: load_surface_for(job.node_config))

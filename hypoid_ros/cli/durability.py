@@ -50,7 +50,8 @@ def _parser():
     vehicle = VehicleModel()
     parser = OneLineParser(
         prog='durability', description='Load spectrum and fatigue damage over an MCAP bag.')
-    parser.add_argument('bag', help='.mcap file (ros2msg schemas, cdr messages)')
+    parser.add_argument('bag', help='.mcap file (ros2msg schemas, cdr messages) or a rosbag2 '
+                        'bag folder (one run over its files)')
     parser.add_argument('--output-dir', help='where the tables and plots go (default: '
                         'analysis/<bag stem>, as analyze)')
     parser.add_argument('--params', metavar='FILE', help='monitor params YAML')
@@ -93,8 +94,9 @@ def _run(args):
     check_same_pair(rating_path, surface)
     result = analyze_samples(surface, monitor_config, **inputs)
     vehicle = VehicleModel(axle_ratio=args.axle_ratio, rolling_radius_m=args.rolling_radius)
-    stem = os.path.splitext(os.path.basename(args.bag))[0]
-    output_dir = args.output_dir or default_output_dir(args.bag)
+    bag = os.path.normpath(args.bag)      # a bag folder given with its trailing '/'
+    stem = os.path.splitext(os.path.basename(bag))[0]
+    output_dir = args.output_dir or default_output_dir(bag)
     out = file_durability(output_dir, stem, result, surface, model, config, vehicle,
                           plots=not args.no_plot)
     print(json.dumps(summary_document(out, args.bag), indent=1) if args.json

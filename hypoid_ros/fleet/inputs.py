@@ -12,11 +12,20 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The bags a command line names: files, directories (searched recursively) and globs."""
+"""
+The bags a command line names: files, bag folders, directories (searched) and globs.
+
+A rosbag2 bag folder (a directory with ``metadata.yaml``, hypoid_ros.bagio.bag_folder) is
+one bag however many files its recording was split into; any other directory is searched
+recursively for bags: its .mcap files outside bag folders, and its bag folders.
+"""
 
 import glob
 import os
 from typing import Iterable, List
+
+from hypoid_ros.bagio.bag_folder import is_bag_folder
+from hypoid_ros.bagio.bag_metadata import FILE_NAME
 
 _GLOB_CHARS = set('*?[')
 
@@ -26,18 +35,27 @@ class InputError(ValueError):
 
 
 def _directory_bags(directory: str) -> List[str]:
-    return sorted(glob.glob(os.path.join(glob.escape(directory), '**', '*.mcap'),
-                            recursive=True))
+    if is_bag_folder(directory):
+        return [directory]
+    bags = []
+    for folder, subfolders, names in os.walk(directory):
+        if FILE_NAME in names and folder != directory:
+            bags.append(folder)
+            subfolders[:] = []       # a bag folder's files are its own
+            continue
+        bags.extend(os.path.join(folder, n) for n in names if n.endswith('.mcap'))
+        subfolders.sort()
+    return sorted(bags)
 
 
 def expand_inputs(items: Iterable[str]) -> List[str]:
     """
     Return the .mcap files of ``items`` in a stable order, each once.
 
-    A directory gives its .mcap files (recursively, sorted); a glob its sorted matches (a
-    matching directory its .mcap files); a
-    plain path is kept as it is, existing or not (its analysis then reports the error).
-    Raises InputError for a directory or glob without any .mcap file.
+    A bag folder is one input; another directory gives its bags (recursively, sorted); a
+    glob its sorted matches (a matching directory its bags); a plain path is kept as it
+    is, existing or not (its analysis then reports the error). Raises InputError for a
+    directory or glob without any bag.
     """
     out: List[str] = []
     for item in items:

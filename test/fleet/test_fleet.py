@@ -154,7 +154,8 @@ def test_fleet_equals_serial_analyze(fleet_dir, surface_path, tmp_path):
             csv_rows = list(csv.DictReader(stream))
         assert len(table) == len(csv_rows) > 5000
         for k in (0, len(table) // 2, len(table) - 1):
-            assert repr(table[k]['time_s']) == csv_rows[k]['time_s']
+            # The shortest text that reads back as the same double.
+            assert float(csv_rows[k]['time_s']) == table[k]['time_s']
             assert table[k]['level'] == csv_rows[k]['level']
             kv = table[k]['kv']
             assert (csv_rows[k]['kv'] == '') if math.isnan(kv) else (
