@@ -39,7 +39,6 @@ import hashlib
 import math
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 GRAVITY_M_S2 = 9.80665
 KMH = 1.0 / 3.6  # m/s per km/h
@@ -86,8 +85,11 @@ class DriveCycle:
     time_s: np.ndarray
     speed_kmh: np.ndarray
 
-    def interpolant(self) -> PchipInterpolator:
+    def interpolant(self):
         """Vehicle speed v(t) in m/s, shape-preserving cubic through the trace."""
+        # Imported here: scipy.interpolate costs about a second of every start-up that
+        # reads no drive cycle (analyze, the node).
+        from scipy.interpolate import PchipInterpolator
         return PchipInterpolator(self.time_s, self.speed_kmh * KMH)
 
     def distance_m(self) -> float:

@@ -34,7 +34,6 @@ import math
 
 from hypoid_ros.durability.damage import DamageModel, MODE_COLUMN, MODE_NAMES
 import numpy as np
-from scipy.optimize import brentq
 
 # (output name, SNCurve.below_endurance) of the three readings.
 READINGS = (('iso_10300', 'none'), ('miner_elementary', 'elementary'),
@@ -75,6 +74,7 @@ def equivalent_torque(model, mode, cycles, damage):
         force = 10.0 ** log_torque * model.tangential_per_torque
         per_cycle = float(model.damage_per_cycle(force)[0, j])
         return (math.log10(per_cycle) if per_cycle > 0.0 else _LOG_ZERO) - target
+    from scipy.optimize import brentq    # here: its import costs start-ups that need none
     root = brentq(excess, *_LOG_TORQUE_RANGE, xtol=1e-12, rtol=1e-13)
     # A curve without damage below its endurance stress (the ISO reading) has no torque
     # of a mean damage per cycle below 1 / N_end: the search ends at that jump.

@@ -36,7 +36,6 @@ import math
 
 from hypoid_ros.dynamics import response as rsp
 import numpy as np
-import scipy.optimize
 
 # Impact codes of a periodic solution (Wang & Lim's classification).
 IMPACT_NONE, IMPACT_SINGLE, IMPACT_DOUBLE = 0, 1, 2
@@ -259,6 +258,8 @@ class HarmonicBalance:
         :param start: initial coefficients (default: the linear solution).
         :returns: :class:`PeriodicSolution` (``converged`` False when Newton fails).
         """
+        # Imported here: scipy.optimize costs a start-up that only queries a surface.
+        import scipy.optimize
         rate, linear, operator = self._operators(speed_rad_s, static_force)
         x = linear.copy() if start is None else np.array(start, dtype=float)
         scale = max(np.abs(linear).max(), 1e-30)

@@ -33,7 +33,6 @@ from typing import NamedTuple
 
 from hypoid_ros.common.conventions import FLANK_COAST, FLANK_DRIVE
 from hypoid_ros.rating.rate import stresses, tangential_force_n
-from scipy.optimize import brentq
 
 # Relative tolerance of the root: far below the 1e-6 the hand check asks of S / S_min.
 _RTOL = 1.0e-12
@@ -94,6 +93,7 @@ def rated_torque(data, flank=FLANK_DRIVE):
         low, high = low / 2.0, low
     else:
         raise ValueError('even {:.3g} N*m exceeds the permissible stresses'.format(low))
+    from scipy.optimize import brentq    # here: its import costs start-ups that need none
     torque = brentq(lambda t: _margin(rated, t), low, high, xtol=1e-9 * high, rtol=_RTOL)
     ratios, out = safety_ratios(rated, torque)
     governing = min(ratios, key=ratios.get)

@@ -38,7 +38,6 @@ from hypoid_ros.rating.dynamic_factor import mesh_stiffness_correction
 from hypoid_ros.rating.rate import prepare, stresses, virtual_tangential_force
 from hypoid_ros.rating.trace import Trace
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 LN10 = math.log(10.0)
 # The distinct stresses (pinion and wheel share the contact stress): the table's columns.
@@ -135,6 +134,9 @@ class StressTable:
         linear = np.zeros((x.size - 1, 4, len(STRESS_KEYS)))
         linear[outside, 2] = np.diff(y, axis=0)[outside] / width[outside, None]
         linear[:, 3] = y[:-1]
+        # Imported here: only a K_H-alpha that varies needs splines, and scipy.interpolate
+        # costs about a second of a start-up.
+        from scipy.interpolate import CubicSpline
         splines = [CubicSpline(np.log10(inner), log_stresses(inner), axis=0) for inner in (
             np.geomspace(lo, hi, _TRANSITION_NODES) for lo, hi in pieces)]
         # The splines replace the linear segments between their ends (nodes themselves).
