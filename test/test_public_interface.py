@@ -108,6 +108,13 @@ def test_every_parameter_is_declared():
     assert config_field_names(NodeConfig) == NODE_PARAMETERS
 
 
+def test_readme_lists_every_column():
+    from hypoid_ros.analysis.writers import COLUMNS
+    readme = (Path(__file__).resolve().parents[1] / 'README.md').read_text(encoding='utf-8')
+    for name, unit, meaning in COLUMNS:
+        assert f'| `{name}` | {unit or "text"} | {meaning} |' in readme, name
+
+
 def test_file_formats():
     from hypoid_ros.analysis.writers import CSV_COLUMNS
     from hypoid_ros.durability.state import FORMAT
