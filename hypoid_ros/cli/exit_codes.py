@@ -29,6 +29,7 @@ Error messages are one line (:mod:`hypoid_ros.common.messages`).
 import argparse
 import sys
 
+from hypoid_ros.common.errors import ConfigurationError, InputDataError
 from hypoid_ros.common.messages import one_line
 
 OK = 0
@@ -52,17 +53,38 @@ class OneLineParser(argparse.ArgumentParser):
     def error(self, message):
         raise UsageError(message)
 
-    def parse_or_code(self, argv):
+    def parse_or_code(self, argv, check=None):
         """
         Parse ``argv``: ``(args, None)``, or ``(None, exit code)`` when there is nothing to run.
 
-        The exit code is 0 after ``--help`` and ``USAGE`` for a refused command line, which
-        is said in one line on stderr.
+        ``check(parser, args)``, when given, refuses combinations of arguments by
+        ``parser.error``. The exit code is 0 after ``--help`` and ``USAGE`` for a refused
+        command line, which is said in one line on stderr.
         """
         try:
-            return self.parse_args(argv), None
+            args = self.parse_args(argv)
+            if check is not None:
+                check(self, args)
+            return args, None
         except SystemExit as exc:  # --help
             return None, int(exc.code or 0)
         except UsageError as exc:
             sys.stderr.write('{}: error: {}\n'.format(self.prog, one_line(exc)))
             return None, USAGE
+
+
+def run_tool(prog, run, args) -> int:
+    """
+    Run a tool's job ``run(args)``; its refusals as one line and an exit status.
+
+    The one policy of the executables: a ConfigurationError exits ``USAGE``, an
+    InputDataError ``FAILURE`` (hypoid_ros.common.errors), Ctrl-C 130.
+    """
+    try:
+        return run(args)
+    except ConfigurationError as exc:
+        return fail(prog, f'error: {exc}', USAGE)
+    except InputDataError as exc:
+        return fail(prog, f'error: {exc}', FAILURE)
+    except KeyboardInterrupt:
+        return 130

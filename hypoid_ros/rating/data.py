@@ -35,7 +35,8 @@ import math
 import os
 
 from hypoid_ros.common import safe_yaml
-from hypoid_ros.dynamics.config import _Reader, ConfigError, load_gear_pair
+from hypoid_ros.common.fields import FieldReader
+from hypoid_ros.dynamics.config import ConfigError, load_gear_pair
 from hypoid_ros.dynamics.geometry import resolve_ratio_identity
 from hypoid_ros.rating import hypoid_inputs
 from hypoid_ros.rating.consistency import check_consistency
@@ -140,6 +141,18 @@ class RatingData:
         """Effective pressure angle of the coast flank, alpha_nC + alpha_lim (rad)."""
         return hypoid_inputs.effective_pressure_angles(
             self.alpha_nD_rad, self.alpha_nC_rad, self.alpha_lim_rad)[1]
+
+
+# The bundled gear pair's rating data, below the package root (common.paths.share_path).
+BUNDLED_RATING = ('config', 'rating', 'gear_pair_rating.yaml')
+
+
+def rating_file(rating_path: str = '') -> str:
+    """Return the rating data file of a ``rating_path`` (empty: the bundled pair's)."""
+    if rating_path:
+        return rating_path
+    from hypoid_ros.common.paths import share_path
+    return share_path(*BUNDLED_RATING)
 
 
 def _optional(reader, key, read):
@@ -266,7 +279,7 @@ def rating_data_from_dict(raw, source='<dict>', base_dir=None):
     :param base_dir: folder a relative ``gear_pair`` link is resolved against.
     """
     raw = _merge_gear_pair(raw, source, base_dir)
-    root = _Reader(raw, '', source)
+    root = FieldReader(raw, '', source)
     pair = root.child('pair')
     factors = root.child('factors')
     material = root.child('material')

@@ -19,6 +19,7 @@ import math
 import os
 import pathlib
 
+from hypoid_ros.analysis import job as job_module
 from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.cli import analyze as analyze_cli
 from hypoid_ros.common.paths import share_path
@@ -106,8 +107,8 @@ def _serial(path, out_dir, surface_path):
     """Analyse one file as serial ``analyze`` does (its outputs in ``out_dir``); its row."""
     job = analyze_cli.job_from_args(_args([path, '--output-dir', str(out_dir),
                                            '--surface', surface_path, '--no-plot']))
-    report = analyze_cli.analyze_file(path, job,
-                                      lambda: analyze_cli.load_surface_for(job.node_config))
+    report = job_module.analyze_file(path, job,
+                                     lambda: job_module.load_surface_for(job.node_config))
     return rows.fleet_row(report, job.monitor_config)
 
 
@@ -153,7 +154,8 @@ def test_fleet_equals_serial_analyze(fleet_dir, surface_path, tmp_path):
             csv_rows = list(csv.DictReader(stream))
         assert len(table) == len(csv_rows) > 5000
         for k in (0, len(table) // 2, len(table) - 1):
-            assert repr(table[k]['time_s']) == csv_rows[k]['time_s']
+            # The shortest text that reads back as the same double.
+            assert float(csv_rows[k]['time_s']) == table[k]['time_s']
             assert table[k]['level'] == csv_rows[k]['level']
             kv = table[k]['kv']
             assert (csv_rows[k]['kv'] == '') if math.isnan(kv) else (
@@ -287,16 +289,12 @@ def test_cli_fleet_outputs_and_exit_status(fleet_dir, surface_path, tmp_path, ca
 
 @pytest.mark.unit
 def test_bad_fleet_arguments(capsys):
-    with pytest.raises(SystemExit) as exc:
-        analyze_cli.main(['a.mcap', '--workers', '0'])
-    assert exc.value.code == 2
+    assert analyze_cli.main(['a.mcap', '--workers', '0']) == 2
     assert '--workers 0' in capsys.readouterr().err
     status = analyze_cli.main(['nothing-here/*.mcap'])
     assert status == 1
     assert 'no file matches' in capsys.readouterr().err
-    with pytest.raises(SystemExit) as exc:
-        analyze_cli.main(['a.mcap', '--rating', 'r.yaml'])
-    assert exc.value.code == 2
+    assert analyze_cli.main(['a.mcap', '--rating', 'r.yaml']) == 2
     assert '--rating needs --durability' in capsys.readouterr().err
     # A rating file that cannot be read is a usage error before any bag is read.
     status = analyze_cli.main(['a.mcap', 'b.mcap', '--durability', '--rating', 'no.yaml'])
