@@ -36,8 +36,8 @@ cores are free.
 
 Every bag's fleet row (its results; the timing columns aside) must be the same on 1 and on
 2 workers (and serially with ``--serial``): exit 1 otherwise. The speed-up is printed, never
-asserted. ``--quick``: a copy of the smallest bundled bag, serially and on 1 worker (no
-speed-up: the rows compared).
+asserted. ``--quick``: a copy of the smallest bundled bag, serially and on 1 worker not
+warmed up (no speed-up: the rows compared).
 
 Run from the repository root: ``bash run.sh exec python test/benchmarks/bench_fleet.py``
 """
@@ -98,14 +98,15 @@ def _cpu_seconds():
     return time.process_time()
 
 
-def on_cluster(paths, job, workers):
-    """Return the measurements of one LocalCluster run."""
+def on_cluster(paths, job, workers, warm=True, noops=200):
+    """Return the measurements of one LocalCluster run (``warm``: warmed up first)."""
     with runner.local_cluster(workers) as cluster, Client(cluster) as client:
-        client.run(_warm, paths[0], job)
+        if warm:
+            client.run(_warm, paths[0], job)
         t0 = time.perf_counter()
-        client.gather(client.map(_noop, range(200), pure=False, workers=[
+        client.gather(client.map(_noop, range(noops), pure=False, workers=[
             next(iter(client.scheduler_info()['workers']))]))
-        noop_s = (time.perf_counter() - t0) / 200
+        noop_s = (time.perf_counter() - t0) / noops
         load_before = load()
         cpu_before = client.run(_cpu_seconds)
         own_before = time.process_time()
@@ -156,7 +157,8 @@ def main(argv=None):
             assert all(r['status'] == 'ok' for r in rows)
             serial_rows = rows
         for workers in (1,) if args.quick else (1, 2):
-            runs[workers] = on_cluster(paths, job, workers)
+            runs[workers] = (on_cluster(paths, job, workers, warm=False, noops=20)
+                             if args.quick else on_cluster(paths, job, workers))
     finally:
         shutil.rmtree(out, ignore_errors=True)
     print(f'{n} bags, {os.cpu_count()} CPUs')
