@@ -30,171 +30,18 @@ namespace (``-r __ns:=/vehicle``), parameters (``-p use_sim_time:=true``), log l
         --ros-args -r __ns:=/vehicle
 """
 
-import argparse
-import math
 import sys
 import time
 
-from hypoid_ros.bagio.mcap_reading import BagError, iter_messages, read_summary
-from hypoid_ros.cli.exit_codes import fail, FAILURE, OK, USAGE
+from hypoid_ros.bagio.mcap_reading import BagError
+from hypoid_ros.cli.exit_codes import fail, FAILURE, OK, OneLineParser, USAGE, UsageError
 from hypoid_ros.ros import ros_args
-from hypoid_ros.ros.interface_types import resolve_message_type
-
-CLOCK_TOPIC = '/clock'
-# Longest sleep between checks for shutdown (s): keeps Ctrl-C and SIGTERM prompt.
-_SLICE_S = 0.05
-# Publisher queue: a second of messages at the playback rate, within these bounds.
-_MIN_DEPTH = 10
-_MAX_DEPTH = 1000
-
-
-class Playlist:
-    """What a bag offers for replay: topics, their types and QoS, and its time span."""
-
-    def __init__(self, path: str, topics=None, exclude=()):
-        """Read the summary of ``path``; raise BagError when nothing can be played."""
-        self.path = path
-        _, summary = read_summary(path)
-        stats = summary.statistics
-        if stats is None or stats.message_count == 0:
-            raise BagError(f'{path}: no messages')
-        self.start_ns = stats.message_start_time
-        self.end_ns = stats.message_end_time
-        duration_s = max((self.end_ns - self.start_ns) / 1e9, 1e-9)
-        available = {c.topic for c in summary.channels.values()}
-        if topics:
-            missing = sorted(set(topics) - available)
-            if missing:
-                raise BagError(f'{path}: no topic {", ".join(missing)} in the bag')
-        self.topics = {}
-        for channel in sorted(summary.channels.values(), key=lambda c: c.id):
-            if (topics and channel.topic not in topics) or channel.topic in exclude:
-                continue
-            schema = summary.schemas.get(channel.schema_id)
-            if channel.message_encoding != 'cdr' or schema is None:
-                raise BagError(f'{path}: {channel.topic} is not a ROS 2 (cdr) channel')
-            try:
-                msg_type = resolve_message_type(schema.name)
-            except LookupError as exc:
-                raise BagError(f'{path}: {channel.topic}: {exc}') from None
-            count = stats.channel_message_counts.get(channel.id, 0)
-            self.topics[channel.topic] = (msg_type, count / duration_s,
-                                          channel.metadata.get('offered_qos_profiles', ''))
-        if not self.topics:
-            raise BagError(f'{path}: no topic left to play')
-        self.duration_s = (self.end_ns - self.start_ns) / 1e9
-
-
-def publisher_qos(offered_yaml: str, rate_hz: float, rate: float):
-    """Reliable QoS holding about a second of messages; transient local if so recorded."""
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    depth = int(min(_MAX_DEPTH, max(_MIN_DEPTH, math.ceil(rate_hz * rate))))
-    durability = DurabilityPolicy.VOLATILE
-    if offered_yaml and 'transient_local' in offered_yaml and 'volatile' not in offered_yaml:
-        durability = DurabilityPolicy.TRANSIENT_LOCAL
-    return QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=durability)
-
-
-class Player:
-    """Publishes a Playlist on a node, paced by the monotonic clock."""
-
-    def __init__(self, node, playlist: Playlist, rate: float, clock_hz):
-        """Create one publisher per topic (and for /clock when ``clock_hz`` is set)."""
-        from rosgraph_msgs.msg import Clock
-        self.node = node
-        self.playlist = playlist
-        self.rate = rate
-        self.clock_period_s = None if not clock_hz else 1.0 / clock_hz
-        self.publishers = {
-            topic: node.create_publisher(msg_type, topic,
-                                         publisher_qos(offered, topic_rate, rate))
-            for topic, (msg_type, topic_rate, offered) in playlist.topics.items()}
-        self.clock_publisher = None
-        self.clock_msg = Clock()
-        if self.clock_period_s:
-            self.clock_publisher = node.create_publisher(
-                Clock, CLOCK_TOPIC, publisher_qos('', clock_hz, 1.0))
-        self.published = 0
-        # Payloads that do not deserialize as their type: count, and the first one's place.
-        self.invalid = 0
-        self.first_invalid = None
-
-    def wait_for_subscribers(self, timeout_s: float) -> bool:
-        """Wait until every topic has a subscriber, up to ``timeout_s``; return success."""
-        deadline = time.monotonic() + timeout_s
-        pubs = list(self.publishers.values())
-        while self.node.context.ok():
-            if all(p.get_subscription_count() > 0 for p in pubs):
-                return True
-            if time.monotonic() >= deadline:
-                return False
-            time.sleep(_SLICE_S)
-        return False
-
-    def _publish_clock(self, bag_ns: int) -> None:
-        self.clock_msg.clock.sec, self.clock_msg.clock.nanosec = divmod(int(bag_ns), 10**9)
-        self.clock_publisher.publish(self.clock_msg)
-
-    def _sleep_until(self, wall_target: float, wall_start: float) -> bool:
-        """Sleep until ``wall_target``, publishing /clock ticks on the way; False on shutdown."""
-        while self.node.context.ok():
-            now = time.monotonic()
-            if self.clock_publisher is not None and now >= self._next_tick:
-                self._publish_clock(self.playlist.start_ns +
-                                    (now - wall_start) * self.rate * 1e9)
-                self._next_tick += self.clock_period_s
-                if self._next_tick < now:
-                    self._next_tick = now + self.clock_period_s
-                continue
-            if now >= wall_target:
-                return True
-            wake = wall_target
-            if self.clock_publisher is not None:
-                wake = min(wake, self._next_tick)
-            time.sleep(min(_SLICE_S, max(0.0, wake - now)))
-        return False
-
-    def play_once(self) -> bool:
-        """Play the bag from start to end; False if interrupted by shutdown."""
-        start_ns = self.playlist.start_ns
-        wall_start = time.monotonic()
-        self._next_tick = wall_start
-        topics = list(self.publishers)
-        for _, channel, message in iter_messages(self.playlist.path, topics):
-            target = wall_start + (message.log_time - start_ns) / 1e9 / self.rate
-            if not self._sleep_until(target, wall_start):
-                return False
-            if not self._valid(channel.topic, message):
-                continue
-            self.publishers[channel.topic].publish(message.data)
-            self.published += 1
-        return True
-
-    def _valid(self, topic, message) -> bool:
-        """Whether the payload deserializes as the topic's type; counted when not."""
-        from rclpy.serialization import deserialize_message
-        try:
-            deserialize_message(message.data, self.playlist.topics[topic][0])
-            return True
-        except Exception:  # noqa: B902 - rclpy raises RMWError or other runtime errors
-            self.invalid += 1
-            if self.first_invalid is None:
-                self.first_invalid = (topic, message.log_time)
-            return False
-
-    def wait_for_acks(self, timeout_s: float) -> None:
-        """Give reliable subscribers time to receive the last messages."""
-        from rclpy.duration import Duration
-        for publisher in self.publishers.values():
-            try:
-                publisher.wait_for_all_acked(Duration(seconds=timeout_s))
-            except Exception:  # noqa: B902 - best effort at the end of playback
-                pass
+from hypoid_ros.ros.replay import CLOCK_TOPIC, Playlist, ReplaySession
 
 
 def _parse(argv):
-    parser = argparse.ArgumentParser(
+    """Return ``(args, None)``, or ``(None, exit code)`` after --help or a refused line."""
+    parser = OneLineParser(
         prog='replay', description='Play an MCAP bag with its recorded timing.',
         usage='%(prog)s [options] bag [--ros-args ROS_ARGS ...]',
         epilog='Arguments after --ros-args go to ROS: -r FROM:=TO remaps a topic, '
@@ -213,14 +60,19 @@ def _parse(argv):
                         default=None, metavar='TIMEOUT',
                         help='before playing, wait until each topic has a subscriber '
                         '(at most TIMEOUT s, default 10)')
-    args = parser.parse_args(argv)
-    if not args.rate > 0:
-        parser.error('--rate must be > 0')
-    if args.clock is not None and not args.clock > 0:
-        parser.error('--clock HZ must be > 0')
-    if args.delay < 0:
-        parser.error('--delay must be >= 0')
-    return args
+    args, code = parser.parse_or_code(argv)
+    if args is None:
+        return None, code
+    try:
+        if not args.rate > 0:
+            parser.error('--rate must be > 0')
+        if args.clock is not None and not args.clock > 0:
+            parser.error('--clock HZ must be > 0')
+        if args.delay < 0:
+            parser.error('--delay must be >= 0')
+    except UsageError as exc:
+        return None, fail('replay: error', exc, USAGE)
+    return args, None
 
 
 def main(argv=None) -> int:
@@ -230,53 +82,40 @@ def main(argv=None) -> int:
         own = ros_args.split_ros_args('replay', argv)
     except ros_args.RosArgsError as exc:
         return fail('replay', f'--ros-args: {exc}', USAGE)
-    args = _parse(own)
+    args, code = _parse(own)
+    if args is None:
+        return code
     exclude = (CLOCK_TOPIC,) if args.clock else ()
     try:
         playlist = Playlist(args.bag, args.topics, exclude)
     except BagError as exc:
         return fail('replay', exc)
-
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.node import Node
-
-    try:
-        ros_args.init('replay', argv)
-    except ros_args.RosArgsError as exc:
-        return fail('replay', f'--ros-args: {exc}', USAGE)
-    node = None
     status = OK
     try:
-        node = Node('hypoid_replay')
-        player = Player(node, playlist, args.rate, args.clock)
-        print(f'replay: {args.bag}: {len(playlist.topics)} topics, '
-              f'{playlist.duration_s:.3f} s of bag time at rate {args.rate:g}', flush=True)
-        if args.wait_for_subscribers is not None:
-            if not player.wait_for_subscribers(args.wait_for_subscribers):
-                print('replay: not every topic has a subscriber; playing anyway',
-                      file=sys.stderr, flush=True)
-        if args.delay:
-            time.sleep(args.delay)
-        while player.play_once() and args.loop:
-            pass
-        player.wait_for_acks(2.0)
-        print(f'replay: {player.published} messages published', flush=True)
-        if player.invalid:
-            topic, log_time = player.first_invalid
-            status = fail('replay', f'{args.bag}: {player.invalid} messages left out: their '
-                          f'payload is not valid CDR of the topic type (first: {topic} at log '
-                          f'time {log_time} ns)', FAILURE)
+        with ReplaySession(argv, playlist, args.rate, args.clock) as player:
+            print(f'replay: {args.bag}: {len(playlist.topics)} topics, '
+                  f'{playlist.duration_s:.3f} s of bag time at rate {args.rate:g}', flush=True)
+            if args.wait_for_subscribers is not None:
+                if not player.wait_for_subscribers(args.wait_for_subscribers):
+                    print('replay: not every topic has a subscriber; playing anyway',
+                          file=sys.stderr, flush=True)
+            if args.delay:
+                time.sleep(args.delay)
+            while player.play_once() and args.loop:
+                pass
+            player.wait_for_acks(2.0)
+            print(f'replay: {player.published} messages published', flush=True)
+            if player.invalid:
+                topic, log_time = player.first_invalid
+                status = fail('replay', f'{args.bag}: {player.invalid} messages left out: '
+                              'their payload is not valid CDR of the topic type (first: '
+                              f'{topic} at log time {log_time} ns)', FAILURE)
+    except ros_args.RosArgsError as exc:
+        status = fail('replay', f'--ros-args: {exc}', USAGE)
     except BagError as exc:
         status = fail('replay', exc)
     except ros_args.node_argument_errors() as exc:
         status = fail('replay', f'--ros-args: {ros_args.describe_rcl_error(exc)}', USAGE)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
     return status
 
 

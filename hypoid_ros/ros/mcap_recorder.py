@@ -39,6 +39,7 @@ import threading
 import time
 
 from hypoid_ros.bagio.bag_metadata import FileSummary, write_metadata
+from hypoid_ros.bagio.recover import recover
 from hypoid_ros.ros.ros2msg_schema import (
     cdr_length, definition_text, is_fixed_size, type_hash, type_name)
 from mcap.writer import CompressionType, Writer
@@ -495,7 +496,6 @@ class McapRecorder:
 
     def _finish_unfinished(self) -> None:
         """Give the files left by I/O failures a summary, so the whole bag reads back."""
-        from hypoid_ros.cli.recover import recover
         for path in self._unfinished:
             try:
                 # Everything up to the last complete chunk: what was flushed and counted.

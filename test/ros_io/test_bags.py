@@ -17,7 +17,9 @@
 import pathlib
 
 from hypoid_ros.analysis import drive_cycle as dc
+from hypoid_ros.analysis import sample_traces as traces
 from hypoid_ros.cli import make_sample_bags as msb
+from hypoid_ros.ros.sample_bags import EPOCH_NS
 from mcap.reader import make_reader
 import numpy as np
 import pytest
@@ -35,7 +37,7 @@ def regenerated(tmp_path_factory):
     out = tmp_path_factory.mktemp('bags')
     # Default dwell speed: the main resonance computed by hypoid_ros.dynamics.
     assert msb.main(['--output-dir', str(out), '--drive-cycle',
-                     str(BAGS / msb.DRIVE_CYCLE), '--only', *NAMES]) == 0
+                     str(BAGS / traces.DRIVE_CYCLE), '--only', *NAMES]) == 0
     return out
 
 
@@ -67,15 +69,15 @@ def test_bag_topics_rates_and_times(name):
     samples = int(DURATION_S[name] * 50) + 1
     assert counts == {'/pinion_speed': samples, '/pinion_torque': samples,
                       '/clock': int(DURATION_S[name] * 10) + 1}
-    assert summary.statistics.message_start_time == msb.EPOCH_NS
-    assert summary.statistics.message_end_time == msb.EPOCH_NS + int(DURATION_S[name] * 1e9)
+    assert summary.statistics.message_start_time == EPOCH_NS
+    assert summary.statistics.message_end_time == EPOCH_NS + int(DURATION_S[name] * 1e9)
 
 
 def _series(name, end_s):
     series = {'/pinion_speed': [], '/pinion_torque': [], '/clock': []}
     with open(BAGS / f'{name}.mcap', 'rb') as stream:
         for _, channel, message in make_reader(stream).iter_messages(
-                end_time=msb.EPOCH_NS + int(end_s * 1e9) + 1):
+                end_time=EPOCH_NS + int(end_s * 1e9) + 1):
             kind = Clock if channel.topic == '/clock' else Float64
             msg = deserialize_message(message.data, kind)
             series[channel.topic].append((message.log_time, message.publish_time, msg))
@@ -93,15 +95,15 @@ def test_clock_carries_the_log_time():
 @pytest.mark.unit
 def test_wltc_bag_holds_the_vehicle_model_values():
     series = _series('wltc_class3b', 300.0)
-    cycle = dc.load_drive_cycle(BAGS / msb.DRIVE_CYCLE, dc.WLTC_CLASS3B_SHA256)
+    cycle = dc.load_drive_cycle(BAGS / traces.DRIVE_CYCLE, dc.WLTC_CLASS3B_SHA256)
     times = np.array([t for t, _, _ in series['/pinion_speed']])
     assert np.all(np.diff(times) == 20_000_000)
-    load = dc.pinion_load(cycle, (times - msb.EPOCH_NS) / 1e9)
+    load = dc.pinion_load(cycle, (times - EPOCH_NS) / 1e9)
     speed = np.array([m.data for *_, m in series['/pinion_speed']])
     torque = np.array([m.data for *_, m in series['/pinion_torque']])
     # Stored on the 2**-10 grid: within half a step of the model.
-    assert np.max(np.abs(speed - load.pinion_speed_rad_s)) <= msb.QUANTUM / 2
-    assert np.max(np.abs(torque - load.pinion_torque_n_m)) <= msb.QUANTUM / 2
+    assert np.max(np.abs(speed - load.pinion_speed_rad_s)) <= traces.QUANTUM / 2
+    assert np.max(np.abs(torque - load.pinion_torque_n_m)) <= traces.QUANTUM / 2
     assert torque.min() < -50.0 < 50.0 < torque.max()
 
 
@@ -111,7 +113,7 @@ def test_runup_is_linear_at_constant_torque():
     speed = np.array([m.data for *_, m in series['/pinion_speed']])
     torque = np.array([m.data for *_, m in series['/pinion_torque']])
     assert speed[0] == 0.0
-    assert speed[-1] == pytest.approx(10000 * np.pi / 30, abs=msb.QUANTUM)
+    assert speed[-1] == pytest.approx(10000 * np.pi / 30, abs=traces.QUANTUM)
     assert np.all(np.diff(speed) > 0.0)
     assert np.all(torque == 100.0)
 
@@ -121,14 +123,14 @@ def test_dwell_holds_the_main_resonance_for_60_s():
     from hypoid_ros.dynamics.analysis import GearPairAnalysis
     series = _series('resonance_dwell', 100.0)
     speed = np.array([m.data for *_, m in series['/pinion_speed']])
-    resonance = msb.main_resonance()
-    hold = speed == msb.quantize([resonance.speed_rad_s])[0]
+    resonance = traces.main_resonance()
+    hold = speed == traces.quantize([resonance.speed_rad_s])[0]
     assert hold.sum() == 60 * 50 + 1
     assert np.all(np.diff(np.flatnonzero(hold)) == 1)
     assert resonance.mode_label == 'gear-pair mesh'
     # Independent of how the critical speed was picked: the dwell sits on the K_v peak of a
     # dense sweep over the operating range.
     rpm = np.linspace(100.0, 10000.0, 1981)
-    kv = GearPairAnalysis(warn=False).kv(rpm, msb.DWELL_TORQUE_N_M)
+    kv = GearPairAnalysis(warn=False).kv(rpm, traces.DWELL_TORQUE_N_M)
     assert resonance.speed_rpm == pytest.approx(rpm[np.argmax(kv)], rel=0.01)
     assert all(m.data == 100.0 for *_, m in series['/pinion_torque'])

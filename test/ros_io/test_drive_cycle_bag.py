@@ -18,7 +18,9 @@ import os
 
 from ament_index_python.packages import get_package_share_directory
 from hypoid_ros.analysis import drive_cycle as dc
+from hypoid_ros.analysis import sample_traces as traces
 from hypoid_ros.cli import make_sample_bags as msb
+from hypoid_ros.ros.sample_bags import EPOCH_NS
 from mcap_ros2.reader import read_ros2_messages
 import pytest
 
@@ -39,16 +41,16 @@ def test_custom_drive_cycle_bag_matches_the_road_load_formula(tmp_path, capsys):
     values = {'/pinion_speed': {}, '/pinion_torque': {}}
     for item in read_ros2_messages(str(bag), topics=list(values)):
         values[item.channel.topic][item.log_time_ns] = item.ros_msg.data
-    assert len(values['/pinion_speed']) == 60 * msb.RATE_HZ + 1
+    assert len(values['/pinion_speed']) == 60 * traces.RATE_HZ + 1
     # At 30 s (mid-plateau), independent of the spline: kinematics and the road-load law.
-    t30 = msb.EPOCH_NS + 30 * 10**9
+    t30 = EPOCH_NS + 30 * 10**9
     model = dc.VehicleModel()
     v = 20.0
     speed = model.axle_ratio * v / model.rolling_radius_m
     road = model.f0_n + model.f1_n_per_m_s * v + model.f2_n_per_m2_s2 * v * v
     torque = road * model.rolling_radius_m / (model.axle_ratio * model.axle_efficiency)
-    assert values['/pinion_speed'][t30] == pytest.approx(speed, abs=msb.QUANTUM)
-    assert values['/pinion_torque'][t30] == pytest.approx(torque, abs=msb.QUANTUM)
+    assert values['/pinion_speed'][t30] == pytest.approx(speed, abs=traces.QUANTUM)
+    assert values['/pinion_torque'][t30] == pytest.approx(torque, abs=traces.QUANTUM)
 
 
 @pytest.mark.parametrize('content,fragment', [
@@ -72,7 +74,7 @@ def test_bad_drive_cycle_one_line(tmp_path, capsys, content, fragment):
 
 def test_bundled_drive_cycle_is_installed_and_checked(tmp_path):
     installed = os.path.join(get_package_share_directory('hypoid_ros'), 'bags',
-                             msb.DRIVE_CYCLE)
+                             traces.DRIVE_CYCLE)
     assert os.path.isfile(installed)
-    assert msb.bundled_drive_cycle() == installed
+    assert traces.bundled_drive_cycle() == installed
     dc.load_drive_cycle(installed, dc.WLTC_CLASS3B_SHA256)

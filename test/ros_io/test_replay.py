@@ -20,7 +20,8 @@ import sys
 import threading
 import time
 
-from hypoid_ros.cli import make_sample_bags as msb
+from hypoid_ros.analysis.sample_traces import Trace
+from hypoid_ros.ros.sample_bags import EPOCH_NS, write_bag
 from hypoid_testing.waiting import wait_for
 import numpy as np
 import pytest
@@ -40,7 +41,7 @@ SAMPLES = 101  # 2 s of bag time at 50 Hz
 def small_bag(tmp_path_factory):
     path = tmp_path_factory.mktemp('replay') / 'small.mcap'
     values = np.arange(SAMPLES, dtype=float)
-    msb.write_bag(str(path), msb.Trace(values, -values))
+    write_bag(str(path), Trace(values, -values))
     return path
 
 
@@ -108,7 +109,7 @@ def test_replay_delivers_all_in_order_at_rate_with_clock(small_bag, ros_io):
     # arrives generated from the bag time (not the recorded 10 Hz ticks, left out), in order.
     clock = [v for _, v in listener.received['/clock']]
     assert clock and clock == sorted(clock)
-    assert all(msb.EPOCH_NS <= c <= msb.EPOCH_NS + 2_100_000_000 for c in clock)
+    assert all(EPOCH_NS <= c <= EPOCH_NS + 2_100_000_000 for c in clock)
     assert any(c % 100_000_000 for c in clock), 'only the recorded 10 Hz /clock values'
     assert 'messages published' in out
 
@@ -174,7 +175,7 @@ def test_replays_a_log_written_by_the_recorder(tmp_path, ros_io):
     recorder = McapRecorder(str(tmp_path), prefix='node_log', flush_period_s=0.1)
     recorder.add_topic('/dynamic_load_factor', Float64)
     recorder.add_topic('/resonance_warning', DiagnosticStatus)
-    start = msb.EPOCH_NS
+    start = EPOCH_NS
     for k in range(50):
         t = start + k * 20_000_000
         assert recorder.write('/dynamic_load_factor', Float64(data=1.0 + k / 100.0), t, t)
@@ -265,7 +266,7 @@ def _bag_with_schema(path, schema_name, payloads):
         schema = writer.register_schema(schema_name, 'ros2msg', b'float64 data')
         channel = writer.register_channel('/pinion_speed', 'cdr', schema)
         for k, payload in enumerate(payloads):
-            writer.add_message(channel, msb.EPOCH_NS + k, payload, msb.EPOCH_NS + k)
+            writer.add_message(channel, EPOCH_NS + k, payload, EPOCH_NS + k)
         writer.finish()
     return path
 

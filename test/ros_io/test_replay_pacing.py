@@ -24,8 +24,9 @@ over real DDS is tested in test_replay.py).
 import copy
 import types
 
-from hypoid_ros.cli import make_sample_bags as msb
-from hypoid_ros.cli import replay as replay_cli
+from hypoid_ros.analysis.sample_traces import Trace
+from hypoid_ros.ros import replay
+from hypoid_ros.ros.sample_bags import write_bag
 import numpy as np
 import pytest
 
@@ -77,17 +78,17 @@ class StubNode:
 def small_bag(tmp_path):
     path = tmp_path / 'small.mcap'
     values = np.arange(SAMPLES, dtype=float)
-    msb.write_bag(str(path), msb.Trace(values, -values))
+    write_bag(str(path), Trace(values, -values))
     return path
 
 
 @pytest.mark.parametrize('rate', [0.5, 2.0, 10.0])
 def test_messages_leave_at_their_bag_time_over_rate(small_bag, monkeypatch, rate):
     clock = VirtualTime()
-    monkeypatch.setattr(replay_cli, 'time', clock)
-    playlist = replay_cli.Playlist(str(small_bag), exclude=(replay_cli.CLOCK_TOPIC,))
+    monkeypatch.setattr(replay, 'time', clock)
+    playlist = replay.Playlist(str(small_bag), exclude=(replay.CLOCK_TOPIC,))
     node = StubNode(clock)
-    player = replay_cli.Player(node, playlist, rate, clock_hz=50.0)
+    player = replay.Player(node, playlist, rate, clock_hz=50.0)
     start = clock.now
     assert player.play_once()
     speed = node.publishers['/pinion_speed'].sent
@@ -98,7 +99,7 @@ def test_messages_leave_at_their_bag_time_over_rate(small_bag, monkeypatch, rate
         target = start + k * 0.02 / rate
         assert target - 1e-9 <= t_s <= target + 1e-9, (k, t_s - start)
     # /clock: 50 ticks per wall second, each carrying the bag time of its wall time.
-    ticks = node.publishers[replay_cli.CLOCK_TOPIC].sent
+    ticks = node.publishers[replay.CLOCK_TOPIC].sent
     duration_s = 2.0 / rate
     assert len(ticks) == pytest.approx(50.0 * duration_s, abs=1.0)
     for t_s, msg in ticks:
