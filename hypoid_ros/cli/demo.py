@@ -285,7 +285,7 @@ def live_run(args, out_dir, out=sys.stdout):
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         monitor = Child('monitor', [
-            sys.executable, '-m', 'hypoid_ros.ros.monitor_node', '--ros-args',
+            sys.executable, '-m', 'hypoid_ros.cli.monitor', '--ros-args',
             '-p', 'use_sim_time:=true', '-p', 'mcap_enabled:=true',
             '--params-file', args.params, '-p', f'mcap_directory:={mcap_dir}',
             '-p', 'mcap_prefix:=demo', '-p', f'damage_state_directory:={state_dir}'],

@@ -144,13 +144,17 @@ class _Latest(NamedTuple):
 class DamageOutput:
     """The node's damage publisher, diagnostics status and persistence (or nothing)."""
 
-    def __init__(self, node):
+    def __init__(self, node, publish_bytes):
         """
         Build the accumulation from ``node.node_config`` and restore the asset's state.
+
+        ``publish_bytes(name, publisher, data, t_ns)`` publishes and records serialized
+        output (hypoid_ros.ros.monitor_outputs.MonitorOutputs.publish_bytes).
 
         :raises ConfigError: asset id, options file or rating data not usable.
         """
         self.node = node
+        self._publish_bytes = publish_bytes
         self.live = None
         self.publisher = None
         if not node.node_config.damage_enabled:
@@ -247,7 +251,7 @@ class DamageOutput:
         return _Latest(serialize_message(self._msg), status)
 
     def _publish(self, t_ns: int) -> None:
-        self.node._publish_bytes(TOPIC, self.publisher, self._latest.data, t_ns)
+        self._publish_bytes(TOPIC, self.publisher, self._latest.data, t_ns)
 
     def _log_save_error(self) -> None:
         # Once when saving starts failing and once when it works again.

@@ -178,7 +178,7 @@ def main(argv=None):
     mcap_directory = tempfile.mkdtemp(prefix='bench_input_rate_')
     runs = [
         ('bare', [sys.executable, os.path.abspath(__file__), '--count-node', '--ros-args']),
-        ('monitor', [sys.executable, '-m', 'hypoid_ros.ros.monitor_node', '--ros-args',
+        ('monitor', [sys.executable, '-m', 'hypoid_ros.cli.monitor', '--ros-args',
                      '-p', 'log_throttle_s:=5.0', '-p', f'mcap_directory:={mcap_directory}']),
     ]
     rclpy.init()

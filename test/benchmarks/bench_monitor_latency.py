@@ -99,7 +99,7 @@ class EchoNode(Node):
 
 def run_plain(surface_path, ros_args):
     """Run the monitor node on the surface file, without rating data (no stress criteria)."""
-    from hypoid_ros.ros.monitor_node import run
+    from hypoid_ros.cli.monitor import run
     from hypoid_ros.surface.store import load_surface
     return run(ros_args, surface=load_surface(surface_path))
 
@@ -305,7 +305,7 @@ def main(argv=None):
     results = {name: ([], 0, 0, []) for name in NAMES}
     mcap_directory = os.path.join(os.path.dirname(surface_path), 'mcap')
     state_directory = os.path.join(os.path.dirname(surface_path), 'durability')
-    monitor = [sys.executable, '-m', 'hypoid_ros.ros.monitor_node', '--ros-args',
+    monitor = [sys.executable, '-m', 'hypoid_ros.cli.monitor', '--ros-args',
                '-p', f'surface_path:={surface_path}', '-p', 'allow_build:=true',
                '-p', 'input_timeout_s:=2.0', '-p', 'log_throttle_s:=5.0',
                # Recording on, as by default, into the temp directory.

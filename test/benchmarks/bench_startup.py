@@ -94,7 +94,7 @@ def main(argv=None):
     rounds = int(argv[0]) if argv else 5
     with tempfile.TemporaryDirectory() as directory:
         surface = _surface_path(directory)
-        monitor = [sys.executable, '-m', 'hypoid_ros.ros.monitor_node']
+        monitor = [sys.executable, '-m', 'hypoid_ros.cli.monitor']
         monitor_args = ['-p', f'surface_path:={surface}', '-p', 'allow_build:=false']
         echo = [sys.executable, '-c', ECHO]
         times = {'monitor': [], 'echo': []}

@@ -70,7 +70,7 @@ def replay_through_node(tmp_path, bag, params, *extra_params):
     for p in extra_params:
         args += ['-p', p]
     node = subprocess.Popen(
-        [sys.executable, '-m', 'hypoid_ros.ros.monitor_node', '--ros-args',
+        [sys.executable, '-m', 'hypoid_ros.cli.monitor', '--ros-args',
          '--params-file', str(params)] + args,
         env=ros_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:

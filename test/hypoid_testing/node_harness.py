@@ -138,14 +138,14 @@ class Harness:
                                 context=context, parameter_overrides=overrides)
         self.probe = Probe(context, namespace)
         self.published_warnings = []
-        publish = self.node._warning_pub.publish
+        publish = self.node.outputs.warning_pub.publish
 
         def record_and_publish(msg):
             # The node publishes the serialized bytes (the ones it records).
             self.published_warnings.append(
                 deserialize_message(msg, DiagnosticStatus) if isinstance(msg, bytes) else msg)
             publish(msg)
-        self.node._warning_pub.publish = record_and_publish
+        self.node.outputs.warning_pub.publish = record_and_publish
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
         self.executor.add_node(self.probe)
@@ -163,8 +163,7 @@ class Harness:
         node = self.node
         inputs = [self.probe.speed_pub, self.probe.torque_pub] \
             if node.node_config.input_mode == 'float64' else [self.probe.joint_pub]
-        outputs = [node._kv_pub, node._force_pub, node._vector_pub, node._warning_pub,
-                   node._diag_pub]
+        outputs = [pub for _, pub in node.outputs.endpoints()]
         if not wait_for(lambda: all(p.get_subscription_count() > 0 for p in inputs + outputs),
                         timeout):
             raise TimeoutError('monitor and probe did not discover each other')
@@ -189,9 +188,10 @@ class Harness:
     def send_joint_synced(self, names, velocity, effort, stamp_ns=None):
         """Publish a joint state and wait until the node has evaluated or counted it."""
         core = self.node.core
-        samples, missing = core.samples, self.node.joint_missing
+        samples, missing = core.samples, self.node.inputs.joint_missing
         self.probe.send_joint(names, velocity, effort, stamp_ns)
-        self._await(lambda: core.samples > samples or self.node.joint_missing > missing,
+        inputs = self.node.inputs
+        self._await(lambda: core.samples > samples or inputs.joint_missing > missing,
                     'take the joint state')
 
     def set_sim_time(self, t_s):

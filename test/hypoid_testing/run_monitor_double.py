@@ -16,7 +16,7 @@
 
 import sys
 
-from hypoid_ros.ros.monitor_node import run
+from hypoid_ros.cli.monitor import run
 from hypoid_testing.surface_double import SdofSurface
 
 if __name__ == '__main__':

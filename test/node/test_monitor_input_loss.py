@@ -45,9 +45,9 @@ def test_burst_loss_equals_sent_minus_processed_and_warns(harness_factory):
     for _ in range(3):
         h.send_synced(120.0, 150.0)
     sent0, processed0 = 3, core.pairing.speed.count
-    lost0 = node._input_loss['pinion_speed'].lost
+    lost0 = node.inputs.input_loss['pinion_speed'].lost
     sent = 0
-    with node._lock:
+    with node.lock:
         for k in range(BURST):
             h.probe.speed_pub.publish(Float64(data=100.0 + 0.01 * k))
             sent += 1
@@ -56,13 +56,13 @@ def test_burst_loss_equals_sent_minus_processed_and_warns(harness_factory):
         h.send_synced(120.0, 150.0)
         sent += 1
     processed = core.pairing.speed.count - processed0
-    lost = node._input_loss['pinion_speed'].lost - lost0
+    lost = node.inputs.input_loss['pinion_speed'].lost - lost0
     assert lost == sent - processed
     # The loss is real: the queue kept only a handful of the burst.
     assert lost > BURST // 2, (lost, processed)
-    assert node._input_loss['pinion_torque'].lost == 0
+    assert node.inputs.input_loss['pinion_torque'].lost == 0
     total_lost = lost0 + lost
-    total_received = node._input_loss['pinion_speed'].received
+    total_received = node.inputs.input_loss['pinion_speed'].received
     assert total_received == processed0 + processed and total_received >= sent0
 
     name = f'{node.get_name()}: mesh dynamics'

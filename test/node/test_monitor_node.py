@@ -461,14 +461,14 @@ def test_samples_before_the_first_clock_are_dropped_and_counted(harness_factory)
     assert node.get_clock().now().nanoseconds == 0
     for _ in range(5):
         h.probe.send(120.0, 150.0)
-    assert h.wait_for(lambda: node.before_clock == 10), node.before_clock
+    assert h.wait_for(lambda: node.inputs.before_clock == 10), node.inputs.before_clock
     assert core.samples == 0 and core.pairing.torque.count == 0
-    assert all(loss.received == 0 for loss in node._input_loss.values())
+    assert all(loss.received == 0 for loss in node.inputs.input_loss.values())
     # Once the clock runs, samples are taken at its time, and /diagnostics counts the
     # dropped ones.
     h.set_sim_time(SIM_T0)
     h.send_synced(120.0, 150.0)
-    assert core.samples == 1 and node.before_clock == 10
+    assert core.samples == 1 and node.inputs.before_clock == 10
     name = f'{node.get_name()}: mesh dynamics'
     h.set_sim_time(SIM_T0 + 0.6)
     assert h.wait_for(lambda: any(

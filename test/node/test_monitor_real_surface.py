@@ -36,7 +36,7 @@ SIM_T0 = 1000.0
 
 
 def _monitor(*ros_args):
-    cmd = [sys.executable, '-m', 'hypoid_ros.ros.monitor_node', '--ros-args'] + list(ros_args)
+    cmd = [sys.executable, '-m', 'hypoid_ros.cli.monitor', '--ros-args'] + list(ros_args)
     return subprocess.Popen(cmd, env=ros_env(), stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
 

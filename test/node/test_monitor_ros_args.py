@@ -40,7 +40,7 @@ def test_refused_ros_args_one_line_exit_2(tmp_path, name, content, ros_args):
         params = tmp_path / f'{name}.yaml'
         params.write_text(content)
         ros_args = ['--params-file', str(params)]
-    result = subprocess.run([sys.executable, '-m', 'hypoid_ros.ros.monitor_node', '--ros-args',
+    result = subprocess.run([sys.executable, '-m', 'hypoid_ros.cli.monitor', '--ros-args',
                              *ros_args], capture_output=True, text=True, timeout=60)
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()

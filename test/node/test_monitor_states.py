@@ -87,7 +87,7 @@ def test_input_offered_in_another_type_is_logged_once(
     h.probe.destroy_publisher(h.probe.speed_pub)
     other_participant('float32_source', namespace).create_publisher(
         Float32, 'pinion_speed', 10)
-    topic = h.node._speed_sub.topic_name
+    topic = h.node.inputs.speed_sub.topic_name
 
     def logged():
         return [text for level, text in lines.snapshot()
@@ -100,7 +100,7 @@ def test_input_offered_in_another_type_is_logged_once(
     assert h.wait_for(lambda: len(h.probe.snapshot('diagnostics')) >= diagnostics + 3)
     assert len(logged()) == 1
     # The torque topic, offered in its own type, is not named.
-    assert not any(h.node._torque_sub.topic_name in text for _, text in lines.snapshot()
+    assert not any(h.node.inputs.torque_sub.topic_name in text for _, text in lines.snapshot()
                    if 'never matches' in text)
 
 
@@ -112,8 +112,8 @@ def test_subscriber_with_incompatible_qos_is_logged_once(
     # The node's endpoints carry no default QoS event handlers (waitables at every
     # wake-up); the graph check reports instead.
     node = h.node
-    for endpoint in [node._kv_pub, node._diag_pub, node._speed_sub, node._torque_sub,
-                     node._damage.publisher]:
+    for endpoint in [node.outputs.kv_pub, node.outputs.diag_pub, node.inputs.speed_sub,
+                     node.inputs.torque_sub, node.damage.publisher]:
         assert endpoint is None or endpoint.event_handlers == [], endpoint.topic_name
     lines = _Lines()
     node.get_logger = lambda: lines
@@ -123,7 +123,7 @@ def test_subscriber_with_incompatible_qos_is_logged_once(
         Float64, 'dynamic_load_factor', lambda msg: None,
         QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                    durability=DurabilityPolicy.TRANSIENT_LOCAL))
-    topic = node._kv_pub.topic_name
+    topic = node.outputs.kv_pub.topic_name
 
     def logged():
         return [text for level, text in lines.snapshot()

@@ -40,14 +40,14 @@ def _feed(h, count=20):
 
 def _bag_of(h):
     """Stop the node's recorder (as shutdown does) and return its bag folder."""
-    stats = h.node._recorder.stats
-    h.node._recorder.close()
+    stats = h.node.recording.recorder.stats
+    h.node.recording.recorder.close()
     return pathlib.Path(stats.bag_directory)
 
 
 def test_records_by_default_into_the_ros_home(harness_factory):
     h = harness_factory()
-    stats = h.node._recorder.stats
+    stats = h.node.recording.recorder.stats
     expected = pathlib.Path(os.environ['ROS_HOME'], 'hypoid_ros', 'mcap')
     assert pathlib.Path(stats.bag_directory).parent == expected
     assert stats.error is None and stats.current_file is not None
@@ -55,7 +55,7 @@ def test_records_by_default_into_the_ros_home(harness_factory):
 
 def test_mcap_enabled_false_records_nothing(harness_factory):
     h = harness_factory(mcap_enabled=False)
-    assert h.node._recorder is None
+    assert h.node.recording.recorder is None
     recorder = f'{h.node.get_name()}: mcap recorder'
     assert h.wait_for(lambda: h.probe.statuses(f'{h.node.get_name()}: mesh dynamics'))
     assert not h.probe.statuses(recorder)
@@ -71,7 +71,7 @@ def test_bag_holds_publisher_qos_and_the_bytes_on_the_wire(harness_factory, tmp_
             wire.append(data)
     h.probe.create_subscription(Float64, 'dynamic_load_factor', on_raw, RELIABLE, raw=True)
     deadline = time.monotonic() + 5.0
-    while h.node._kv_pub.get_subscription_count() < 2 and time.monotonic() < deadline:
+    while h.node.outputs.kv_pub.get_subscription_count() < 2 and time.monotonic() < deadline:
         time.sleep(0.02)
     _feed(h)
     assert h.wait_for(lambda: len(wire) >= 20)

@@ -1,0 +1,160 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The monitor node's process: rclpy set up, the node spun until a signal, everything finished.
+
+The first SIGINT, SIGTERM or SIGHUP ends the spin; further signals are ignored until the
+node has saved its damage state and finished its bag with a valid context
+(:class:`ShutdownSignals`), then rclpy is shut down. Refusals are raised for the executable
+(:mod:`hypoid_ros.cli.monitor`) to map to exit codes; start-up failures are logged as the
+node's last line first.
+"""
+
+import dataclasses
+import gc
+import signal
+import sys
+from typing import Optional
+
+from hypoid_ros.monitor.config import ConfigError
+from hypoid_ros.ros import ros_args
+from hypoid_ros.ros.monitor_node import MonitorNode, NODE_NAME
+from hypoid_ros.ros.monitor_startup import StartupError
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+# The node process's GIL switch interval (Python's default: 5 ms). The MCAP recorder's
+# writer thread holds the GIL while it encodes a chunk; the executor thread, woken by an
+# input sample, gets the GIL within this interval instead of up to 5 ms later.
+SWITCH_INTERVAL_S = 2e-5
+# Longest wait of the executor before it looks at the context again (s): a shutdown whose
+# wake-up of the wait set is lost (a signal racing the executor) still ends the spin.
+SPIN_WAIT_S = 0.5
+SHUTDOWN_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+class ShutdownSignals:
+    """
+    Handlers of SIGINT, SIGTERM and SIGHUP that end the spin and leave the context alone.
+
+    rclpy's own handlers (not installed: ``SignalHandlerOptions.NO``) shut the context down
+    at once, so everything the node logs while it finishes (the saved damage state) would
+    fail to reach /rosout ("publisher's context is invalid") and its final values could not
+    be published; Python's default SIGINT handler would raise KeyboardInterrupt wherever
+    the main thread is, for instance inside the recorder's close() when a second SIGINT
+    arrives (the terminal's and ``ros2 launch``'s). These handlers never raise: they count
+    the signals, the spin ends at the first, and the node finishes its damage state and
+    its bag with a valid context before :func:`serve` shuts the context down.
+    """
+
+    def __init__(self, received=None):
+        """Install the handlers; ``received``: signals noted before, kept in the same list."""
+        self.received = [] if received is None else received
+        for signum in SHUTDOWN_SIGNALS:
+            signal.signal(signum, self._handle)
+
+    def _handle(self, signum, frame) -> None:
+        self.received.append(signum)
+
+    @staticmethod
+    def ignore_from_now_on() -> None:
+        """
+        Ignore the shutdown signals for the rest of the process.
+
+        What is left after the node finished is the interpreter's exit, which puts Python
+        handlers back to the default action (a late SIGINT would then end the process with
+        -2). Ignored signals stay ignored.
+        """
+        for signum in SHUTDOWN_SIGNALS:
+            signal.signal(signum, signal.SIG_IGN)
+
+
+def spin_until_shutdown(node: Node, signals: ShutdownSignals) -> None:
+    """Spin ``node`` on its own executor until a shutdown signal or a context shutdown."""
+    executor = SingleThreadedExecutor(context=node.context)
+    executor.add_node(node)
+    try:
+        # A signal's handler runs when spin_once returns (SPIN_WAIT_S at the latest).
+        while node.context.ok() and not signals.received:
+            executor.spin_once(timeout_sec=SPIN_WAIT_S)
+    except Exception:  # noqa: B902 - re-raised unless it is the shutdown race below
+        # A shutdown of the context from outside the node can come while the executor
+        # builds its next wait set; rclpy then raises an RCLError ("context is not
+        # valid") instead of ExternalShutdownException. After a shutdown that is the
+        # normal way out.
+        if node.context.ok():
+            raise
+
+
+@dataclasses.dataclass(frozen=True)
+class Outcome:
+    """
+    How a monitor process ended without a refusal.
+
+    ``stopped_early``: the signal that stopped the start-up before the node started
+    (nothing was started or recorded), else None; ``damage_not_saved``: the damage state
+    could not be saved at shutdown (the node's log line says where).
+    """
+
+    stopped_early: Optional[int] = None
+    damage_not_saved: bool = False
+
+
+def serve(args=None, *, surface=None, received=None) -> Outcome:
+    """
+    Init rclpy, spin a MonitorNode until shutdown, finish it and shut rclpy down.
+
+    :param args: the command line for rclpy (None: ``sys.argv``).
+    :param surface: a Surface to use instead of the configured one (see MonitorNode).
+    :param received: a list of the shutdown signals that arrived before this call (the
+        executable notes them while the modules load); one there stops the start-up.
+    :raises ros_args.RosArgsError: rcl refuses the ROS arguments.
+    :raises ConfigError: a parameter is refused (logged as the node's fatal line).
+    :raises StartupError: the surface or the rating cannot be loaded (logged likewise).
+    :raises: one of :func:`ros_args.node_argument_errors`: the node refuses a ROS argument.
+    """
+    signals = ShutdownSignals(received)
+    if signals.received:
+        return Outcome(stopped_early=signals.received[0])
+    try:
+        # Parsed first: rcl would log its own error line before rclpy.init raises.
+        ros_args.split_ros_args('monitor', sys.argv[1:] if args is None else args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except RuntimeError as exc:
+        raise ros_args.RosArgsError(ros_args.describe_rcl_error(exc)) from None
+    sys.setswitchinterval(SWITCH_INTERVAL_S)
+    node = None
+    try:
+        if signals.received:
+            return Outcome(stopped_early=signals.received[0])
+        node = MonitorNode(surface=surface)
+        # What start-up built (surface, rating stress table, modules: some 10^5 objects)
+        # lives as long as the node: out of the collector's passes, a full collection
+        # takes a few milliseconds instead of 60-80 ms with the input samples waiting.
+        gc.freeze()
+        spin_until_shutdown(node, signals)
+    except ExternalShutdownException:
+        pass
+    except (ConfigError, StartupError) as exc:
+        rclpy.logging.get_logger(NODE_NAME).fatal(f'start-up failed: {exc}')
+        raise
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+        ShutdownSignals.ignore_from_now_on()
+    return Outcome(damage_not_saved=node is not None and node.final_save_failed)
