@@ -25,7 +25,8 @@ The traces are :mod:`hypoid_ros.analysis.sample_traces`.
 import os
 
 from hypoid_ros.analysis.sample_traces import quantize, RATE_HZ, Trace
-from hypoid_ros.ros.mcap_recorder import Ros2McapWriter, TopicInfo
+from hypoid_ros.ros.mcap_topics import TopicInfo
+from hypoid_ros.ros.ros2_mcap_writer import Ros2McapWriter
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64

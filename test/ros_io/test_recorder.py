@@ -24,7 +24,8 @@ import threading
 from ament_index_python.packages import get_package_share_directory
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Vector3Stamped
-from hypoid_ros.ros.mcap_recorder import CLOSE_ROTATIONS, McapRecorder, offered_qos_yaml
+from hypoid_ros.ros.mcap_recorder import CLOSE_ROTATIONS, McapRecorder
+from hypoid_ros.ros.mcap_topics import offered_qos_yaml
 from hypoid_ros.ros.ros2msg_schema import definition_text, SEPARATOR
 from hypoid_testing.waiting import wait_for
 from mcap.reader import make_reader
@@ -425,7 +426,7 @@ class _HeldAtRotationRecorder(McapRecorder):
         super().__init__(*args, **kwargs)
 
     def _open_stream(self, path):
-        if self._file_index:
+        if self._folder.file_index:
             # The queue fills behind the held thread; close() finds it full.
             self.held.set()
             self._closing.wait(60)
@@ -434,14 +435,14 @@ class _HeldAtRotationRecorder(McapRecorder):
 
 def test_close_with_a_full_queue_and_a_tiny_file_size_is_bounded(
         tmp_path, ros_io, monkeypatch):
-    from hypoid_ros.ros import mcap_recorder
+    from hypoid_ros.ros import bag_folder
     metadata_writes = []
 
     def counted(*args, **kwargs):
         metadata_writes.append(args[0])
         return write_metadata(*args, **kwargs)
-    write_metadata = mcap_recorder.write_metadata
-    monkeypatch.setattr(mcap_recorder, 'write_metadata', counted)
+    write_metadata = bag_folder.write_metadata
+    monkeypatch.setattr(bag_folder, 'write_metadata', counted)
     queue_size = 300
     # One byte: every message would go into a file of its own.
     recorder = _HeldAtRotationRecorder(tmp_path, max_file_bytes=1, queue_size=queue_size)
