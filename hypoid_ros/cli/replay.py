@@ -34,7 +34,7 @@ import sys
 import time
 
 from hypoid_ros.bagio.mcap_reading import BagError
-from hypoid_ros.cli.exit_codes import fail, FAILURE, OK, OneLineParser, USAGE, UsageError
+from hypoid_ros.cli.exit_codes import fail, FAILURE, OK, OneLineParser, USAGE
 from hypoid_ros.ros import ros_args
 from hypoid_ros.ros.replay import CLOCK_TOPIC, Playlist, ReplaySession
 
@@ -60,19 +60,17 @@ def _parse(argv):
                         default=None, metavar='TIMEOUT',
                         help='before playing, wait until each topic has a subscriber '
                         '(at most TIMEOUT s, default 10)')
-    args, code = parser.parse_or_code(argv)
-    if args is None:
-        return None, code
-    try:
-        if not args.rate > 0:
-            parser.error('--rate must be > 0')
-        if args.clock is not None and not args.clock > 0:
-            parser.error('--clock HZ must be > 0')
-        if args.delay < 0:
-            parser.error('--delay must be >= 0')
-    except UsageError as exc:
-        return None, fail('replay: error', exc, USAGE)
-    return args, None
+    return parser.parse_or_code(argv, check=_check)
+
+
+def _check(parser, args) -> None:
+    """Refuse values the player cannot use (``parser.error``)."""
+    if not args.rate > 0:
+        parser.error('--rate must be > 0')
+    if args.clock is not None and not args.clock > 0:
+        parser.error('--clock HZ must be > 0')
+    if args.delay < 0:
+        parser.error('--delay must be >= 0')
 
 
 def main(argv=None) -> int:
