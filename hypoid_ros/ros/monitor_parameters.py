@@ -22,7 +22,7 @@ nothing) and applied to the node and its core once it has been stored.
 from hypoid_ros.monitor.config import config_field_names, ConfigError, MonitorConfig
 from hypoid_ros.params.node_config import hardware_id_of, NodeConfig
 from hypoid_ros.params.params_file import is_builtin
-from hypoid_ros.ros.parameters import declare_config, split_updates
+from hypoid_ros.ros.parameters import declare_config, parameter_overrides, split_updates
 from rcl_interfaces.msg import SetParametersResult
 
 
@@ -54,9 +54,8 @@ class MonitorParameters:
     def _warn_unknown_overrides(self) -> None:
         # A misspelt key in a params file is otherwise ignored without a word. Only a
         # warning: a `/**` params file shared by a whole stack carries other nodes' keys.
-        # rclpy keeps the overrides in a private attribute; without it there is no check.
         node = self._node
-        overrides = getattr(node, '_parameter_overrides', {}) or {}
+        overrides = parameter_overrides(node)
         known = set(config_field_names(MonitorConfig)) | set(config_field_names(NodeConfig))
         unknown = sorted(name for name in overrides
                          if name not in known and not node.has_parameter(name) and

@@ -69,6 +69,16 @@ def _default_value(f) -> Any:
     return list(f.default) if isinstance(f.default, tuple) else f.default
 
 
+def parameter_overrides(node) -> Dict[str, Parameter]:
+    """
+    Return the values given to ``node`` (params files, ``-p``, ``parameter_overrides``).
+
+    rclpy 7.1 keeps them only in the private ``Node._parameter_overrides`` (no public
+    accessor); without it the result is empty, and only the checks that use it are lost.
+    """
+    return getattr(node, '_parameter_overrides', {}) or {}
+
+
 def declare_config(node, cls):
     """
     Declare one parameter per field of ``cls`` and return the validated config.
@@ -78,7 +88,7 @@ def declare_config(node, cls):
     """
     values: Dict[str, Any] = {}
     # The refused value, for the message: rclpy's exceptions carry it only in their text.
-    overrides = getattr(node, '_parameter_overrides', {}) or {}
+    overrides = parameter_overrides(node)
     for f in fields(cls):
         try:
             param = node.declare_parameter(f.name, _default_value(f), descriptor_for(f))
