@@ -26,8 +26,34 @@ at half count, as the standard counts a residue.
 
 import math
 
+from hypoid_ros.common.errors import ConfigurationError
 import numpy as np
-import rainflow
+
+# What an install without the library is told (requirements.txt pins it; README).
+MISSING = ('the Python package rainflow is not installed (pip install rainflow==3.2.0, as '
+           'README says)')
+
+
+class RainflowMissing(ConfigurationError):
+    """The rainflow library is not installed: counting is not possible (one line)."""
+
+
+def rainflow_installed() -> bool:
+    """Whether the rainflow library can be imported (a broken install may lack it)."""
+    try:
+        _rainflow()
+    except RainflowMissing:
+        return False
+    return True
+
+
+def _rainflow():
+    # Imported when counting: the node starts without the library, its damage off.
+    try:
+        import rainflow
+    except ImportError:
+        raise RainflowMissing(MISSING) from None
+    return rainflow
 
 
 def _reversals(values):
@@ -76,9 +102,13 @@ class RainflowCounter:
 
     :param range_edges: torque range bin edges (N*m); :param mean_edges: mean edges (N*m).
     The outer bins are open (values beyond the edges land in the first or last bin).
+
+    :raises RainflowMissing: the library is not installed (said before any counting, so a
+        bag without reversals cannot hide it).
     """
 
     def __init__(self, range_edges, mean_edges):
+        _rainflow()
         self.range_edges = np.asarray(range_edges, dtype=float)
         self.mean_edges = np.asarray(mean_edges, dtype=float)
         self.matrix = np.zeros((self.range_edges.size - 1, self.mean_edges.size - 1))
@@ -106,7 +136,7 @@ class RainflowCounter:
             # two points are their own residue.
             self.residue = series
             return
-        final, residue = _split_residue(list(rainflow.extract_cycles(series)))
+        final, residue = _split_residue(list(_rainflow().extract_cycles(series)))
         self._add(final, self.matrix)
         if residue:
             self.residue = [series[residue[0][3]]] + [series[c[4]] for c in residue]

@@ -44,9 +44,11 @@ import threading
 from typing import NamedTuple
 
 from hypoid_ros.common.errors import ConfigError
+from hypoid_ros.common.levels import Level
 from hypoid_ros.durability.config import DurabilityConfigError, load_durability_config
 from hypoid_ros.durability.damage import DamageModel, MODE_NAMES
 from hypoid_ros.durability.live import LiveDamage, QUANTITIES
+from hypoid_ros.durability.rainflow_count import MISSING, rainflow_installed
 from hypoid_ros.durability.state import adopt_state, AssetIdError, state_path
 from hypoid_ros.monitor.core import DiagnosticReport
 from hypoid_ros.params.node_config import default_hardware_id
@@ -157,7 +159,16 @@ class DamageOutput:
         self._publish_bytes = publish_bytes
         self.live = None
         self.publisher = None
+        self._missing = None
         if not node.node_config.damage_enabled:
+            return
+        if not rainflow_installed():
+            # A broken install: the node monitors, with its damage off and saying why.
+            self._missing = diag.report_status(
+                diag.status_name(node.get_name(), diag.TASK_FATIGUE_DAMAGE),
+                node.node_config.hardware_id,
+                DiagnosticReport(Level.WARN, f'fatigue damage off: {MISSING}', (), ()))
+            node.get_logger().warning(f'fatigue damage off: {MISSING}')
             return
         self.live, adopted = _live_damage(
             node.node_config, node.surface,
@@ -268,6 +279,8 @@ class DamageOutput:
 
     def statuses(self) -> list:
         """Return the damage status for /diagnostics in a list (empty when the damage is off)."""
+        if self._missing is not None:
+            return [self._missing]
         if self.live is None:
             return []
         return [self._latest.status]
