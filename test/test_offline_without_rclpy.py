@@ -89,12 +89,12 @@ def test_offline_tools_without_rclpy(tmp_path, surface_copy):
     cut.write_bytes(data[:len(data) // 2])
     out = str(tmp_path / 'out')
     runs = [
-        ('analyze_cli', [bag, '--output-dir', out, '--surface', surface_copy]),
-        ('analyze_cli', [joints, '--output-dir', out, '--surface', surface_copy,
+        ('analyze', [bag, '--output-dir', out, '--surface', surface_copy]),
+        ('analyze', [joints, '--output-dir', out, '--surface', surface_copy,
                          '--joint-states', '/joint_states', '--no-plot']),
-        ('recover_cli', [str(cut), '-o', str(tmp_path / 'fixed.mcap')]),
+        ('recover', [str(cut), '-o', str(tmp_path / 'fixed.mcap')]),
         # Fleet mode: the LocalCluster's worker processes import only what a task needs.
-        ('analyze_cli', [bag, joints, '--output-dir', str(tmp_path / 'fleet'), '--surface',
+        ('analyze', [bag, joints, '--output-dir', str(tmp_path / 'fleet'), '--surface',
                          surface_copy, '--no-plot', '--workers', '1', '--no-progress']),
     ]
     env = dict(os.environ)
