@@ -28,6 +28,7 @@ import os
 import sys
 
 from hypoid_ros.cli.exit_codes import OneLineParser, UsageError
+from hypoid_ros.common.conventions import flank_of
 from hypoid_ros.common.paths import share_path
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import geometry as geo
@@ -217,7 +218,7 @@ def _kv_section(out, analysis, torque, speed_max):
     _heading(out, 'Dynamic load factor at {:.1f} N m (theory 8)'.format(torque))
     rpm = np.array([s for s, _ in ARTICLE_KV])
     state = analysis.steady_state(rpm * RPM, [torque])
-    marked = analysis.critical_speeds((0.0, speed_max), flank=geo.flank_of(torque, 1.0),
+    marked = analysis.critical_speeds((0.0, speed_max), flank=flank_of(1.0, torque),
                                       min_mesh_energy_fraction=_MARK_MESH_SHARE)
     _line(out, '{:>7} {:>9} {:>9} {:>11} {:>11}  {:<7} {:<6}  {}'.format(
         'rpm', 'article', 'model', 'F_max (N)', 'F_min (N)', 'contact', 'light',

@@ -17,10 +17,14 @@ Conventions every layer shares (dynamics, surface, monitor, ROS adapters): defin
 
 - ``RPM_TO_RAD_S``: rad/s per rpm (REP-103 speaks rad/s; gear data and reports use rpm).
 - Flank names: ``drive`` when power flows from pinion to gear (torque and speed of one
-  sign), ``coast`` in overrun, ``none`` at zero torque (docs/theory.md, section 3).
+  sign), ``coast`` in overrun, ``none`` at zero torque (docs/theory.md, section 3);
+  :func:`flank_code` / :func:`flank_of` decide it from the signs, the one rule every layer
+  uses.
 """
 
 import math
+
+import numpy as np
 
 RPM_TO_RAD_S = math.pi / 30.0
 
@@ -28,3 +32,26 @@ FLANK_DRIVE = 'drive'
 FLANK_COAST = 'coast'
 FLANK_NONE = 'none'
 FLANKS = (FLANK_DRIVE, FLANK_COAST)
+# Flank codes, as the surface's arrays and tables number them (index FLANK_OF_CODE).
+CODE_DRIVE, CODE_COAST, CODE_NONE = 0, 1, 2
+FLANK_OF_CODE = (FLANK_DRIVE, FLANK_COAST, FLANK_NONE)
+_FLANK_NAMES = np.array(FLANK_OF_CODE)
+
+
+def flank_code(speed, torque):
+    """
+    Return the loaded flank's code (CODE_*) from the signs of pinion speed and torque.
+
+    Drive when power flows from pinion to gear (torque and speed of one sign), coast when
+    they have opposite signs, none at zero torque. At zero speed (either zero, +0.0 or
+    -0.0) the torque's sign alone decides: positive torque drives. Plain comparisons, so
+    the one expression serves floats (an int comes back) and arrays (an int array).
+    """
+    coast = (torque != 0.0) & ((torque > 0.0) != (speed >= 0.0))
+    return CODE_COAST * coast + CODE_NONE * (torque == 0.0)
+
+
+def flank_of(speed, torque):
+    """Return the loaded flank's name (FLANK_*), of floats or element-wise of arrays."""
+    code = flank_code(speed, torque)
+    return FLANK_OF_CODE[code] if isinstance(code, int) else _FLANK_NAMES[code]

@@ -26,6 +26,7 @@ the per-interval arithmetic both use.
 from dataclasses import dataclass
 import math
 
+from hypoid_ros.common.conventions import CODE_COAST, flank_code
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.durability.rainflow_count import RainflowCounter
 import numpy as np
@@ -66,9 +67,8 @@ def _bin(edges, values):
 
 
 def _coast(speed, torque):
-    """Coast flank: power from gear to pinion (torque against speed; at rest, T < 0)."""
-    return np.where(speed == 0.0, torque < 0.0, (torque > 0.0) != (speed > 0.0)) & (
-        torque != 0.0)
+    """Coast flank: power from gear to pinion (conventions.flank_code)."""
+    return flank_code(speed, torque) == CODE_COAST
 
 
 def intervals(model, config, t, speed, torque, peak_force, band):

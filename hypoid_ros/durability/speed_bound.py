@@ -30,7 +30,7 @@ pair does inside it, an assumption (no critical speed lies above the range to ra
 which the outputs flag by the samples and time it was used for.
 """
 
-from hypoid_ros.common.conventions import FLANK_COAST, FLANK_DRIVE
+from hypoid_ros.common.conventions import CODE_COAST, FLANK_COAST, flank_code, FLANK_DRIVE
 from hypoid_ros.surface.memo import memo_of, surface_memo
 import numpy as np
 
@@ -89,7 +89,7 @@ def with_speed_bound(surface, speed_rad_s, torque_n_m, peak_force_n):
         return force, above
     speed = np.asarray(speed_rad_s, dtype=float)[above]
     torque = np.asarray(torque_n_m, dtype=float)[above]
-    coast = (torque != 0.0) & ((torque > 0.0) != (speed > 0.0))
+    coast = flank_code(speed, torque) == CODE_COAST
     bound = np.empty(torque.size)
     for flank, rows in ((FLANK_DRIVE, ~coast), (FLANK_COAST, coast)):
         bound[rows] = envelope_peak_force(surface, flank, np.abs(torque[rows]))

@@ -22,6 +22,7 @@ over (speeds x torques) from the two building blocks of :mod:`response`
 """
 
 
+from hypoid_ros.common.conventions import flank_of
 from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import excitation as exc
@@ -138,7 +139,7 @@ class GearPairAnalysis:
         """
         speeds = np.atleast_1d(np.asarray(speeds_rad_s, dtype=float))
         torques = np.atleast_1d(np.asarray(torques_n_m, dtype=float))
-        flank = np.asarray(geo.flank_of(torques[None, :], speeds[:, None]))
+        flank = np.asarray(flank_of(speeds[:, None], torques[None, :]))
         flank = np.broadcast_to(flank, (len(speeds), len(torques)))
         static = np.broadcast_to(self.static_force(torques)[None, :], flank.shape)
         needed = {geo.FLANK_DRIVE} if (flank == geo.FLANK_NONE).any() else set()

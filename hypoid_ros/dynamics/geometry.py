@@ -24,7 +24,8 @@ from dataclasses import dataclass, replace
 import math
 import warnings
 
-from hypoid_ros.common.conventions import FLANK_COAST, FLANK_DRIVE, FLANK_NONE, FLANKS
+from hypoid_ros.common.conventions import (  # noqa: F401 (FLANK_* for the callers)
+    FLANK_COAST, FLANK_DRIVE, FLANK_NONE, FLANKS)
 import numpy as np
 
 
@@ -182,21 +183,6 @@ def mesh_geometry(config, flank=FLANK_DRIVE):
         lambda_gear=np.cross(r_g, n), offset_angle_rad=eps, gear_pitch_cone_used_rad=dg,
         implied_offset_m=offset, pitch_normal=rot @ e_n, generator_pinion=rot @ e_g,
         generator_gear=rot @ g_g)
-
-
-def flank_of(torque_n_m, speed_rad_s):
-    """
-    Return the loaded flank from the sign of torque relative to speed (theory 3.3).
-
-    Power into the pinion (torque and speed of the same sign) loads the drive flank; power
-    out of it (coast, engine braking) the coast flank. Zero torque gives ``'none'``. At
-    zero speed the torque sign alone decides (positive: drive).
-    """
-    torque = np.asarray(torque_n_m, dtype=float)
-    speed = np.asarray(speed_rad_s, dtype=float)
-    sign = np.sign(torque) * np.where(speed == 0.0, 1.0, np.sign(speed))
-    out = np.where(sign > 0, FLANK_DRIVE, np.where(sign < 0, FLANK_COAST, FLANK_NONE))
-    return str(out) if out.ndim == 0 else out
 
 
 def static_mesh_force(config, torque_n_m):

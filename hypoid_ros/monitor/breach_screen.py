@@ -42,7 +42,7 @@ checks that against the query on dense torques.
 from bisect import bisect_right
 import math
 
-from hypoid_ros.common.conventions import FLANK_COAST, FLANK_DRIVE
+from hypoid_ros.common.conventions import CODE_COAST, FLANK_COAST, flank_code, FLANK_DRIVE
 from hypoid_ros.monitor.conditions import BAND_P95
 from hypoid_ros.surface.memo import memo_of, surface_memo
 from hypoid_ros.surface.table import P95
@@ -119,10 +119,8 @@ class Screen:
         as the surface does. The cell is -1 beyond the flank's torque range.
         """
         speeds, torques = np.asarray(speeds, dtype=float), np.asarray(torques, dtype=float)
-        negative = np.signbit(speeds)
-        drive = (torques != 0.0) & (((torques > 0.0) & ~negative) |
-                                    ((torques < 0.0) & negative))
-        flank = ((torques != 0.0) & ~drive).astype(np.intp)
+        # The query's speed: the critical speed with the sample's sign (-0.0 negative).
+        flank = (flank_code(np.copysign(1.0, speeds), torques) == CODE_COAST).astype(np.intp)
         cell = np.full(torques.size, -1, dtype=np.intp)
         if self.tables is not None:
             t = np.abs(torques)
@@ -143,8 +141,7 @@ class Screen:
         """
         if self.tables is None:
             return True
-        negative = math.copysign(1.0, speed) < 0.0
-        code = 1 if torque != 0.0 and ((torque > 0.0) == negative) else 0
+        code = 1 if flank_code(math.copysign(1.0, speed), torque) == CODE_COAST else 0
         knots = self._knots[code]
         t = abs(torque)
         if not t <= knots[-1]:

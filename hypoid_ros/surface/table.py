@@ -35,7 +35,9 @@ from dataclasses import dataclass
 import math
 from typing import Optional
 
-from hypoid_ros.common.conventions import FLANK_COAST, FLANK_DRIVE, FLANK_NONE, FLANKS
+from hypoid_ros.common.conventions import (  # noqa: F401 (the codes of the array query)
+    CODE_COAST, CODE_DRIVE, CODE_NONE, FLANK_COAST, flank_code, FLANK_DRIVE, FLANK_NONE,
+    FLANK_OF_CODE, FLANKS)
 from hypoid_ros.surface.beyond_range import bound_forces
 from hypoid_ros.surface.nonlinear_nodes import (
     VALID_LINEAR, VALID_NONLINEAR, VALID_UNDEFINED, VALIDITY_NAMES)
@@ -50,9 +52,7 @@ BOUND_PERCENTILES = (5.0, 50.0, 95.0)
 P95 = 2
 # Integer codes of the array query.
 CODE_OK, CODE_OUT_OF_RANGE, CODE_INVALID, CODE_BEYOND_RANGE = 0, 1, 2, 3
-CODE_DRIVE, CODE_COAST, CODE_NONE = 0, 1, 2
 STATUS_OF_CODE = (STATUS_OK, STATUS_OUT_OF_RANGE, STATUS_INVALID, STATUS_BEYOND_RANGE)
-FLANK_OF_CODE = (FLANK_DRIVE, FLANK_COAST, FLANK_NONE)
 
 
 @dataclass(frozen=True)
@@ -154,15 +154,6 @@ def nearest_critical_index_array(critical_speeds, speed_abs):
     return np.where(pick_lower, lower, upper).astype(np.int64)
 
 
-def _flank_code(speed, torque):
-    """Drive when power flows from pinion to gear (torque and speed of one sign)."""
-    if torque == 0.0:
-        return CODE_NONE
-    if speed == 0.0:
-        return CODE_DRIVE if torque > 0.0 else CODE_COAST
-    return CODE_DRIVE if (torque > 0.0) == (speed > 0.0) else CODE_COAST
-
-
 class Surface:
     """K_v and mesh-force response surface over pinion speed x torque."""
 
@@ -235,7 +226,7 @@ class Surface:
         torque = float(torque_n_m)
         if not (math.isfinite(speed) and math.isfinite(torque)):
             return _empty(STATUS_INVALID, FLANK_NONE, None)
-        code = _flank_code(speed, torque)
+        code = flank_code(speed, torque)
         (torques, fmax, fmin, per_torque, t_sep, direction, table, factor_max, factor_min,
          peak_p95) = self._flat[code]
         a = abs(speed)
@@ -324,10 +315,7 @@ class Surface:
         valid = np.isfinite(speed) & np.isfinite(torque)
         s = np.where(valid, speed, 0.0)
         q = np.where(valid, torque, 0.0)
-        flank = np.full(n, CODE_NONE, dtype=np.int8)
-        drive = (q != 0.0) & (((q > 0.0) & (s >= 0.0)) | ((q < 0.0) & (s < 0.0)))
-        flank[drive] = CODE_DRIVE
-        flank[(q != 0.0) & ~drive] = CODE_COAST
+        flank = flank_code(s, q).astype(np.int8)
         a = np.abs(s)
         t = np.abs(q)
         out = {k: np.zeros(n) for k in ('kv', 'peak', 'fmin', 'static', 'apart') + (

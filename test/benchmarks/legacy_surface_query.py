@@ -20,7 +20,7 @@ import math
 
 from hypoid_ros.surface.sample import STATUS_INVALID, STATUS_OK, STATUS_OUT_OF_RANGE, SurfaceSample
 from hypoid_ros.surface.table import (
-    _bilinear_scalar, _empty, _flank_code, _kind, FLANK_NONE, FLANK_OF_CODE, VALID_NONLINEAR,
+    _bilinear_scalar, _empty, _kind, flank_code, FLANK_NONE, FLANK_OF_CODE, VALID_NONLINEAR,
     VALID_UNDEFINED, VALIDITY_NAMES)
 
 
@@ -30,7 +30,7 @@ def nominal_query(surface, speed_rad_s, torque_n_m):
     torque = float(torque_n_m)
     if not (math.isfinite(speed) and math.isfinite(torque)):
         return _empty(STATUS_INVALID, FLANK_NONE, None)
-    code = _flank_code(speed, torque)
+    code = flank_code(speed, torque)
     (torques, fmax, fmin, per_torque, t_sep, direction, nl_max, nl_min, validity,
      apart, impact) = surface._flat[code][:11]
     a = abs(speed)

@@ -18,6 +18,7 @@ import dataclasses
 import math
 import warnings
 
+from hypoid_ros.common.conventions import flank_of
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import geometry as geo
 from hypoid_ros.validation import linear as val
@@ -187,6 +188,9 @@ def test_power_imbalance_of_the_article_data_equals_the_identity_mismatch(articl
 
 
 def test_flank_from_torque_relative_to_speed():
-    flank = geo.flank_of([100.0, -100.0, 100.0, -100.0, 0.0], [10.0, 10.0, -10.0, -10.0, 5.0])
+    flank = flank_of(np.array([10.0, 10.0, -10.0, -10.0, 5.0]),
+                     np.array([100.0, -100.0, 100.0, -100.0, 0.0]))
     assert list(flank) == ['drive', 'coast', 'coast', 'drive', 'none']
-    assert geo.flank_of(5.0, 0.0) == 'drive'
+    # At rest the torque's sign alone decides, whichever zero the speed is.
+    assert flank_of(0.0, 5.0) == 'drive' and flank_of(-0.0, 5.0) == 'drive'
+    assert flank_of(-0.0, -5.0) == 'coast' and flank_of(3.0, -0.0) == 'none'
