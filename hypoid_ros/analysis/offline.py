@@ -18,38 +18,36 @@ Offline analysis: the monitor core over recorded samples, with the node's result
 ``analyze_samples`` gives, sample for sample, what stepping :class:`MonitorCore` the way the
 node does (``on_torque`` for each torque, ``on_speed`` then ``step`` for each speed, in
 arrival order) gives: levels, states and warnings at the same times, the same K_v and peak
-force. It holds no monitor logic of its own. The conditions the core judges samples by
-(hypoid_ros.monitor.conditions: validity, pairing, light load, K_v thresholds, bands,
-approach) and the speed trend (hypoid_ros.monitor.trend) are evaluated on whole arrays in
-their array forms; the core itself is then stepped only at the samples where something can
-change:
+force. It holds no monitor logic of its own; it composes the core's public pieces. The
+paired samples are judged at once by the functions the core judges each sample with
+(hypoid_ros.monitor.judging, the criteria of hypoid_ros.monitor.criteria, the core's
+breach predictions), the pairing and the bands by the array forms of
+hypoid_ros.monitor.conditions, the speed trend by hypoid_ros.monitor.trend; the core is
+then stepped, with each sample as judged here (``MonitorCore.step(t, given)``), only at the
+samples where something can change:
 
 - a condition differs from the previous sample's,
 - the state changed at the previous sample,
-- a pending dwell completes (``AlertStateMachine.pending``),
-- a warning repeat is due (``warning_period_s`` after the last warning).
+- a pending dwell completes or a warning repeat is due (``MonitorCore.pending``).
 
-Between those samples the core would evaluate the same conditions with nothing pending and
-change nothing; ``MonitorCore.carry`` accounts for them and ``MonitorCore.step_at_change``
-steps the next one.
+Between those samples the core would judge the same conditions with nothing pending and
+change nothing; ``MonitorCore.skip_to`` accounts for them.
 
 Where the shortcut does not apply (a surface without ``query_arrays``, time going back) every
 sample is stepped.
 """
 
 from dataclasses import dataclass, field
-import functools
 import math
 from typing import Dict, List, NamedTuple, Optional, Sequence, Tuple
 
-from hypoid_ros.common.conventions import RPM_TO_RAD_S
-from hypoid_ros.common.levels import Level
+from hypoid_ros.common.conventions import CODE_COAST, FLANK_COAST, FLANK_DRIVE, RPM_TO_RAD_S
 from hypoid_ros.monitor import conditions as cond
-from hypoid_ros.monitor.breach_screen import screen_for
-from hypoid_ros.monitor.config import KV_OFF, MonitorConfig, SPEED_UNIT_RPM
-from hypoid_ros.monitor.core import Carried, MonitorCore, WarningEvent
+from hypoid_ros.monitor.config import MonitorConfig, SPEED_UNIT_RPM
+from hypoid_ros.monitor.core import Given, MonitorCore, Totals, WarningEvent
+from hypoid_ros.monitor.judging import judge, judged_at, JudgeState
+from hypoid_ros.monitor.prediction import SamplePredictions
 from hypoid_ros.monitor.trend import first_at, speed_trend_array
-from hypoid_ros.surface.nonlinear_nodes import VALID_NONLINEAR
 import numpy as np
 
 KIND_SPEED = 0
@@ -58,8 +56,6 @@ KIND_TORQUE = 1
 _PAIR_OK = cond.PAIR_CODES.index(cond.PAIR_OK)
 _PAIR_UNPAIRED = cond.PAIR_CODES.index(cond.PAIR_UNPAIRED)
 _PAIR_INVALID = cond.PAIR_CODES.index(cond.PAIR_INVALID)
-# Surface status code of hypoid_ros.surface.table: invalid.
-_CODE_INVALID = 2
 
 
 @dataclass
@@ -124,112 +120,6 @@ def _arrival(speed_times, torque_times, order, joint_state):
     merged[kinds == KIND_SPEED] = speed_times
     merged[kinds == KIND_TORQUE] = torque_times
     return kinds, merged
-
-
-class _Predicted:
-    """Whether the surface predicts a breach at dangerous critical speeds for the torques."""
-
-    def __init__(self, surface, speeds, torques, limits, safety, light_load_torque_n_m,
-                 below_separation):
-        self.surface = surface
-        self.speeds = speeds
-        self.torques = torques
-        self.limits = limits
-        self.safety = safety
-        self.light_load_torque_n_m = light_load_torque_n_m
-        # id(critical) -> (predictions per sample, whether queried), of the pairs the screen
-        # passed on to the query.
-        self.cache = {}
-        self.rows = {}
-        self.below = below_separation
-        self.screen = screen_for(surface, limits, safety)
-        # The flank and torque cell each sample's prediction query finds (its speed has
-        # the sample's sign), for the screen: as one index into its flattened [flank, cell]
-        # table (cell -1, the last column).
-        query_flank, cell = self.screen.cells_of(speeds, torques)
-        width = self.screen.passing_width
-        self.screen_at = query_flank * width + np.where(cell < 0, width + cell, cell)
-
-    def _passing_rows(self, criticals):
-        """Return the screen's flattened passing table of each critical, stacked."""
-        key = tuple(c.speed_rad_s for c in criticals)
-        rows = self.rows.get(key)
-        if rows is None:
-            rows = self.rows[key] = np.stack(
-                [self.screen.passing(speed).ravel() for speed in key])
-        return rows
-
-    def breaches(self, criticals, samples, bounds):
-        """
-        Predictions of critical i at ``samples[bounds[i]:bounds[i + 1]]``, one per sample.
-
-        The screen answers most pairs at once (breach_screen: no torque of the cell can
-        breach; it never changes a result); the rest are queried, each pair once.
-        """
-        out = np.zeros(samples.size, dtype=bool)
-        if not samples.size:
-            return out
-        rows = self._passing_rows(criticals)
-        which = np.repeat(np.arange(len(criticals)), np.diff(bounds))
-        at = which * rows.shape[1] + self.screen_at[samples]
-        may = np.flatnonzero(~rows.ravel().take(at))
-        if not may.size:
-            return out
-        # The pairs that may breach, critical by critical (``which`` ascends).
-        cuts = np.searchsorted(which[may], np.arange(len(criticals) + 1)).tolist()
-        pending = []
-        for i, critical in enumerate(criticals):
-            if cuts[i] == cuts[i + 1]:
-                continue
-            idx = samples[may[cuts[i]:cuts[i + 1]]]
-            values, done = self.cache.get(id(critical), (None, None))
-            if values is None:
-                values = np.zeros(self.speeds.size, dtype=bool)
-                done = np.zeros(self.speeds.size, dtype=bool)
-                self.cache[id(critical)] = (values, done)
-            todo = idx[~done[idx]]
-            if todo.size:
-                done[todo] = True
-                pending.append((critical, values, todo))
-        if pending:
-            self._query(pending)
-        for i, critical in enumerate(criticals):
-            if cuts[i] < cuts[i + 1]:
-                part = may[cuts[i]:cuts[i + 1]]
-                out[part] = self.cache[id(critical)][0][samples[part]]
-        return out
-
-    def known(self, critical, at: int) -> Optional[bool]:
-        """Return the prediction of ``critical`` at sample ``at`` if it was queried, else None."""
-        values, done = self.cache.get(id(critical), (None, None))
-        return bool(values[at]) if done is not None and done[at] else None
-
-    def _query(self, pending):
-        """Fill in the predictions of (critical, values, sample indices): one query."""
-        todo = np.concatenate([p[2] for p in pending])
-        speed = np.concatenate([np.full(p[2].size, p[0].speed_rad_s) for p in pending])
-        torque = self.torques[todo]
-        q = self.surface.query_arrays(np.copysign(speed, self.speeds[todo]), torque,
-                                      nearest=False)
-        defined = np.isfinite(q.kv)
-        statistic = self.limits.band_statistic
-        peak = cond.predicted_peak_force_array(q, statistic)
-        safety = np.full((todo.size, 3), np.nan)
-        if self.safety is not None and defined.any():
-            # As the core: at the fatigue strength and the critical speed.
-            safety[defined] = self.safety.safety_array(peak[defined], speed[defined])
-        kv = cond.predicted_kv_array(q, statistic)
-        amplitude = cond.force_amplitude(q.peak_force_n, q.min_force_n)
-        light = cond.light_load_array(True, q.light_load, torque, self.light_load_torque_n_m)
-        sep = cond.separating(q.contact_loss, light, q.validity == VALID_NONLINEAR)
-        at = 0
-        for critical, values, idx in pending:
-            part = slice(at, at + idx.size)
-            # As the core: where no solution is known, the band's own figures judge.
-            values[idx] = cond.breach_array(
-                critical, self.limits, defined[part], kv[part], safety[part],
-                amplitude[part], sep[part], self.below.get(id(critical)))
-            at += idx.size
 
 
 def _stepped_all(surface, config, st, sv, tt, tv, kinds, joint_state, s_missing, t_missing,
@@ -324,136 +214,73 @@ def _judge_inputs(cfg, st, sv, tt, tv, kinds, joint_state, s_missing, t_missing)
     return _Inputs(speed_si, speed_ok, torque_ok, latest, torque, pair, block, last_ok)
 
 
-class _Judged(NamedTuple):
-    """The paired samples: surface lookups and the conditions the latches look at."""
+def _judge_paired(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore):
+    """
+    Judge the paired samples on arrays, as the core judges each one.
 
-    kv: np.ndarray              # NaN where K_v is not defined
-    peak: np.ndarray            # NaN where the sample is not judged
-    rate: np.ndarray            # speed trend, NaN where none
-    key: np.ndarray             # the conditions, one bit each
-    safety: np.ndarray          # [sample, 3] S_H, S_F1, S_F2 as judged, NaN where not
-    predictions: '_Predicted'   # the band predictions queried, for the core's steps
-    revolutions: np.ndarray     # pinion revolutions counted up to each paired sample
-
-
-def _judge_samples(surface, cfg, st, inputs: _Inputs, ok_idx, core: MonitorCore) -> _Judged:
+    Returns the judgement, the speed trend, the predictions queried, and at each sample the
+    key of what its state is made of (one bit per condition).
+    """
     speed = inputs.speed_si[ok_idx]
     torque = inputs.torque[ok_idx]
-    speed_abs = np.abs(speed)
-    # The stresses are judged at the configured statistic's peak force (the P95 bounds
-    # are interpolated only for it).
-    statistic = core.alerts.limits.band_statistic
+    limits = core.limits
+    # The P95 bounds are interpolated only when they judge.
     q = surface.query_arrays(speed, torque, nearest=False,
-                             bounds=statistic == cond.BAND_P95)
+                             bounds=limits.band_statistic == cond.BAND_P95)
     # Pinion force directions by flank code (drive, coast, none: as drive).
     directions = np.array([surface.tables[f].pinion_direction
-                           for f in ('drive', 'coast', 'drive')], dtype=float)
-    status = q.status.astype(np.int8)
-    status[cond.surface_judged_array(status) & ~cond.sample_finite_array(q, directions)] = (
-        _CODE_INVALID)
-    judged = cond.surface_judged_array(status)
-    light = cond.light_load_array(judged, q.light_load, torque, cfg.light_load_torque_n_m)
-    kv_known = judged & ~light & np.isfinite(q.kv)
-    kv = np.where(kv_known, q.kv, np.nan)
-    # As the core: at light load only where the nonlinear mesh describes the separation.
-    contact = cond.separation_array(
-        judged, cond.separating(q.contact_loss, light, q.validity == VALID_NONLINEAR),
-        speed_abs, cfg.separation_alert, cfg.separation_min_speed_rad_s)
-    # The forces are judged where the surface knows a solution, as the core judges them.
-    solved = judged & np.isfinite(q.kv)
-    revolutions = cond.revolutions_array(st[ok_idx], speed_abs, cfg.input_timeout_s)
-    safety, runs = _judged_stress(core.safety, cond.predicted_peak_force_array(q, statistic),
-                                  speed, solved, revolutions, cfg)
-    amplitude = np.where(solved, cond.force_amplitude(q.peak_force_n, q.min_force_n), np.nan)
+                           for f in (FLANK_DRIVE, FLANK_COAST, FLANK_DRIVE)], dtype=float)
+    with np.errstate(invalid='ignore', over='ignore'):
+        pinion = [q.peak_force_n * component.take(q.flank) for component in directions.T]
+    judged, _ = judge(q, pinion, st[ok_idx], speed, torque, cfg, limits, core.safety,
+                      JudgeState())
+    speed_abs = np.abs(speed)
     # A STALE or missing input resets the trend (and the alerts) at its step.
     blind = (inputs.block == cond.BLOCK_STALE) | (inputs.block == cond.BLOCK_NO_INPUT)
     rate = speed_trend_array(st[ok_idx], speed_abs, np.cumsum(blind)[ok_idx],
                              cfg.trend_window_s)
-    index = core.index
-    limits = core.alerts.limits
-    predictions = _Predicted(surface, speed, torque, limits, core.safety,
-                             cfg.light_load_torque_n_m, core.below_separation)
+    predictions = SamplePredictions(core.prediction, speed, torque)
     predicted = predictions.breaches
+    index = core.index
     # Bands of the loaded flank's modes only (zero torque: drive), as the core judges them.
-    coast = q.flank == 1
+    coast = q.flank == CODE_COAST
     # The clear band is the wider: its predictions serve the set band too.
     order = cond.SpeedOrder(speed_abs, coast)
     in_clear = index.in_band_array(speed_abs, limits, cfg.band_clear_zeta_multiple,
-                                   judged, predicted, coast, order)
-    in_set = index.in_band_array(speed_abs, limits, cfg.band_set_zeta_multiple, judged,
-                                 predicted, coast, order)
+                                   judged.judged, predicted, coast, order)
+    in_set = index.in_band_array(speed_abs, limits, cfg.band_set_zeta_multiple,
+                                 judged.judged, predicted, coast, order)
     in_clear |= in_set
     usable = cond.trend_usable_array(rate, cfg.trend_horizon_s, cfg.trend_min_rate_rad_s2)
     approach = index.approach_array(
         speed_abs, np.where(usable, rate, np.nan), limits, cfg.band_set_zeta_multiple,
-        judged, predicted, cfg.trend_horizon_s, coast)
-    warn_on, error_on = cfg.kv_warn != KV_OFF, cfg.kv_error != KV_OFF
-    cf = cfg.criteria_clear_fraction
-    bits = (status, light, in_set, in_clear, approach,
-            cond.kv_reached_array(kv, cfg.kv_warn, warn_on),
-            cond.kv_below_array(kv, cfg.kv_warn_clear, warn_on),
-            cond.kv_reached_array(kv, cfg.kv_error, error_on),
-            cond.kv_below_array(kv, cfg.kv_error_clear, error_on), contact,
-            cond.rattle_array(light, speed_abs, cfg.light_load_min_speed_rad_s),
-            runs[0], runs[1],
-            cond.safety_below_array(safety, cfg.s_h_warn, cfg.s_f_warn),
-            cond.safety_clear_array(safety, cfg.s_h_warn, cfg.s_f_warn, cf),
-            cond.safety_below_array(safety, cfg.s_h_error, cfg.s_f_error),
-            cond.safety_clear_array(safety, cfg.s_h_error, cfg.s_f_error, cf),
-            cond.amplitude_above_array(amplitude, limits.amplitude_warn_n),
-            cond.amplitude_clear_array(amplitude, limits.amplitude_warn_n, cf))
-    # status takes two bits; each condition one more, from bit 2 up (packed eight to a
-    # byte, the first condition in the lowest bit).
-    packed = np.packbits(np.stack(bits[1:]).astype(bool, copy=False), axis=0,
+        judged.judged, predicted, cfg.trend_horizon_s, coast)
+    bits = [in_set, in_clear, approach]
+    for raise_cond, clear_cond, _ in judged.conditions.values():
+        bits += [raise_cond, clear_cond]
+    # The surface status takes two bits, each condition one more (packed eight to a byte,
+    # the first condition in the lowest bit).
+    packed = np.packbits(np.stack(bits).astype(bool, copy=False), axis=0,
                          bitorder='little').astype(np.int64)
-    key = status.astype(np.int64)
+    key = judged.status.astype(np.int64)
     for byte, row in enumerate(packed):
         key |= row << (2 + 8 * byte)
-    peak = np.where(judged, q.peak_force_n, np.nan)
-    return _Judged(kv, peak, rate, key, safety, predictions, revolutions)
-
-
-def _judged_stress(rating, peak, speed, solved, revolutions, cfg):
-    """
-    Array form of MonitorCore._judge_stress: the safety factors as judged, and the runs.
-
-    ``peak``: the configured statistic's peak force of each paired sample; ``solved``:
-    those whose stresses are judged. Returns ([sample, 3] NaN where not judged, (contact,
-    root) whether each sample is in a run).
-    """
-    n = speed.size
-    safety = np.full((n, 3), np.nan)
-    if rating is None or not solved.any():
-        return safety, (np.zeros(n, dtype=bool), np.zeros(n, dtype=bool))
-    ratios = np.full((n, 4), np.nan)
-    ratios[solved] = rating.ratios_array(peak[solved], speed[solved])
-    fatigue = rating.with_life_array(ratios)
-    fatigue[~solved] = np.nan
-    runs = cond.in_stress_run_array(fatigue, *cond.run_levels(cfg))
-    cycles = [cond.run_cycles_array(running, revolutions) for running in runs]
-    judged = rating.with_life_array(ratios, cycles[0], cycles[1])
-    safety[solved] = judged[solved]
-    return safety, runs
+    return judged, rate, predictions, key
 
 
 class _Stepper:
-    """Steps a MonitorCore at chosen samples, carrying the counts of those in between."""
+    """Steps a MonitorCore at chosen samples, with the totals of those in between."""
 
-    def __init__(self, surface, cfg, st, sv, tt, tv, joint_state, s_missing, t_missing,
-                 inputs: _Inputs, rate_at, core: MonitorCore, predictions=None,
-                 revolutions=None):
+    def __init__(self, st, sv, tt, tv, joint_state, s_missing, t_missing, inputs: _Inputs,
+                 core: MonitorCore, judged, rate, predictions):
         self.core = core
         self.st, self.sv, self.tt, self.tv = st, sv, tt, tv
         self.joint_state = joint_state
         self.s_missing, self.t_missing = s_missing, t_missing
         self.inputs = inputs
-        self.rate_at = rate_at
-        # Pinion revolutions counted up to each step (paired samples; NaN elsewhere).
-        self.revolutions = revolutions
+        # The judgement of the paired samples, by position among them (paired_upto - 1).
+        self.judged, self.rate, self.predictions = judged, rate, predictions
         ok = inputs.pair == _PAIR_OK
-        # At a paired sample the core is told the predictions the array pass queried there
-        # (_Predicted holds them by position among the paired samples: paired_upto - 1).
-        self.predictions = predictions
         self.paired_upto = np.cumsum(ok)
         self.unpaired_upto = np.cumsum(inputs.pair == _PAIR_UNPAIRED)
         self.s_invalid_upto = np.cumsum(~inputs.speed_ok)
@@ -471,49 +298,53 @@ class _Stepper:
         self.states: Dict[Tuple[str, ...], int] = {}
         self.warnings: List[WarningEvent] = []
 
-    def _carry(self, speeds: int, torques: int) -> None:
-        """Carry samples up to ``speeds`` speed and ``torques`` torque samples received."""
-        core = self.core
-        pairing = core.pairing
+    def _skip_to(self, speeds: int, torques: int) -> None:
+        """Account for ``speeds`` speed and ``torques`` torque samples received."""
         k = speeds - 1
-        newest = int(self.inputs.last_ok[k]) if k >= 0 else -1
-        invalid = int(self.last_invalid[k]) if k >= 0 else -1
-        valid = int(self.last_valid[k]) if k >= 0 else -1
-        core.carry(Carried(
-            speed_samples=speeds - pairing.speed.count,
-            invalid_speed_samples=_upto(self.s_invalid_upto, k) - pairing.speed.invalid_count,
-            torque_samples=torques - pairing.torque.count,
-            invalid_torque_samples=(_upto(self.t_invalid_upto, torques - 1) -
-                                    pairing.torque.invalid_count),
-            paired=_upto(self.paired_upto, k) - core.paired,
-            unpaired=_upto(self.unpaired_upto, k) - core.unpaired,
-            last_paired_t_s=float(self.st[newest]) if newest > self.last else None,
-            revolutions=(float(self.revolutions[newest])
-                         if newest > self.last and self.revolutions is not None else None),
-            last_invalid_t_s=float(self.st[invalid]) if invalid > self.last else None,
-            last_valid_t_s=float(self.st[valid]) if valid > self.last else None))
+
+        def newer(at: np.ndarray) -> Optional[float]:
+            i = int(at[k]) if k >= 0 else -1
+            return float(self.st[i]) if i > self.last else None
+        self.core.skip_to(Totals(
+            samples=speeds, paired=_upto(self.paired_upto, k),
+            unpaired=_upto(self.unpaired_upto, k), speed_samples=speeds,
+            invalid_speed_samples=_upto(self.s_invalid_upto, k), torque_samples=torques,
+            invalid_torque_samples=_upto(self.t_invalid_upto, torques - 1),
+            last_paired_t_s=newer(self.inputs.last_ok), last_invalid_t_s=newer(self.last_invalid),
+            last_valid_t_s=newer(self.last_valid)))
+
+    def _given(self, k: int) -> Optional[Given]:
+        """Return the sample's judgement on the arrays for the core's step (None: unpaired)."""
+        if self.inputs.pair[k] != _PAIR_OK:
+            return None
+        at = int(self.paired_upto[k]) - 1
+        predictions = self.predictions
+        speed, torque = float(predictions.speeds[at]), float(predictions.torques[at])
+
+        def predicted(critical):
+            hit = predictions.known(critical, at)
+            return predictions.prediction.predicted(critical, speed, torque) if (
+                hit is None) else hit
+        r = self.rate[at]
+        return Given(None if math.isnan(r) else float(r), judged_at(self.judged, at),
+                     predicted)
 
     def step(self, k: int):
         core = self.core
         t = float(self.st[k])
         j = int(self.inputs.latest[k])
         if self.joint_state:
-            self._carry(k, k)
+            self._skip_to(k, k)
             core.on_joint_state(t, _arg(self.sv, self.s_missing, k),
                                 _arg(self.tv, self.t_missing, k))
         else:
             new_torque = j >= 0 and j != self.applied
-            self._carry(k, j if new_torque else j + 1)
+            self._skip_to(k, j if new_torque else j + 1)
             if new_torque:
                 core.on_torque(float(self.tt[j]), _arg(self.tv, self.t_missing, j))
                 self.applied = j
             core.on_speed(t, _arg(self.sv, self.s_missing, k))
-        r = self.rate_at[k]
-        if self.predictions is not None:
-            core.known_breach = functools.partial(self.predictions.known,
-                                                  at=int(self.paired_upto[k]) - 1)
-        out = core.step_at_change(t, None if math.isnan(r) else float(r))
-        core.known_breach = None
+        out = core.step(t, self._given(k))
         self.last = k
         self.stepped.append(k)
         self.levels.append(int(out.level))
@@ -526,9 +357,9 @@ class _Stepper:
         """Account for the samples after the last step, torques included."""
         n, nt = self.st.size, self.tt.size
         if self.joint_state or not nt or self.applied == nt - 1:
-            self._carry(n, nt if not self.joint_state else n)
+            self._skip_to(n, nt if not self.joint_state else n)
             return
-        self._carry(n, nt - 1)
+        self._skip_to(n, nt - 1)
         self.core.on_torque(float(self.tt[-1]), _arg(self.tv, self.t_missing, nt - 1))
 
 
@@ -537,21 +368,18 @@ def _upto(cumulative: np.ndarray, k: int) -> int:
     return int(cumulative[k]) if k >= 0 else 0
 
 
-def _next_step(stepper: _Stepper, out, k: int, changes: np.ndarray, ci: int, cfg):
+def _next_step(stepper: _Stepper, out, k: int, changes: np.ndarray, ci: int):
     """Return the next sample where the core can change after step ``k``, and the cursor."""
     st = stepper.st
     n = st.size
-    core = stepper.core
     while ci < changes.size and changes[ci] <= k:
         ci += 1
     nxt = int(changes[ci]) if ci < changes.size else None
     candidates = []
     if out.warning is not None and not out.warning.periodic and k + 1 < n:
         candidates.append(k + 1)
-    for since, dwell in core.alerts.pending():
-        candidates.append(first_at(st, k + 1, since, dwell))
-    if out.level in (Level.WARN, Level.ERROR) and core.last_warning_t is not None:
-        candidates.append(first_at(st, k + 1, core.last_warning_t, cfg.warning_period_s))
+    for since, span in stepper.core.pending():
+        candidates.append(first_at(st, k + 1, since, span))
     for j in candidates:
         if j is not None and (nxt is None or j < nxt):
             nxt = j
@@ -605,17 +433,14 @@ def analyze_samples(surface, config: MonitorConfig, speed_times, speeds, torque_
     ok = inputs.pair == _PAIR_OK
     ok_idx = _paired_indices(ok)
     core = MonitorCore(surface, cfg, safety)
-    judged = _judge_samples(surface, cfg, st, inputs, ok_idx, core)
+    judged, rate, predictions, judged_key = _judge_paired(surface, cfg, st, inputs, ok_idx,
+                                                          core)
     key = inputs.block.astype(np.int64) | (
         (inputs.pair == _PAIR_UNPAIRED).astype(np.int64) << 2)
-    key[ok_idx] |= (judged.key << 4) | (1 << 3)
+    key[ok_idx] |= (judged_key << 4) | (1 << 3)
     changes = np.flatnonzero(key[1:] != key[:-1]) + 1
-    rate_at = np.full(n, np.nan)
-    rate_at[ok_idx] = judged.rate
-    revolutions = np.full(n, np.nan)
-    revolutions[ok_idx] = judged.revolutions
-    stepper = _Stepper(surface, cfg, st, sv, tt, tv, joint_state, s_missing, t_missing,
-                       inputs, rate_at, core, judged.predictions, revolutions)
+    stepper = _Stepper(st, sv, tt, tv, joint_state, s_missing, t_missing, inputs, core,
+                       judged, rate, predictions)
     ci = 0
     k = 0
     while k is not None:
@@ -626,7 +451,7 @@ def analyze_samples(surface, config: MonitorConfig, speed_times, speeds, torque_
                 # the newest paired one; bring the core up to it first.
                 stepper.step(newest)
         out = stepper.step(k)
-        k, ci = _next_step(stepper, out, k, changes, ci, cfg)
+        k, ci = _next_step(stepper, out, k, changes, ci)
     stepper.finish()
     stepped = np.array(stepper.stepped, dtype=np.int64)
     fill = np.searchsorted(stepped, np.arange(n), side='right') - 1

@@ -150,7 +150,7 @@ def summarize(result: AnalysisResult, surface, config: MonitorConfig,
     # The core's index: the critical speeds with their band figures (what makes them
     # dangerous), judged by the core's limits.
     index = result.core.index
-    limits = result.core.alerts.limits
+    limits = result.core.limits
     bands = []
     for c in index.criticals:
         hw = band_half_width(c, index.zeta, config.band_set_zeta_multiple)

@@ -25,12 +25,13 @@ steady-state response), where the response is within 1/sqrt(2) of its peak. Rais
 hovering at the band edge does not chatter.
 """
 
+import math
 from typing import NamedTuple, Optional, Tuple
 
 from hypoid_ros.monitor.conditions import (
-    amplitude_above, amplitude_clear, Approach, CriticalIndex, kv_below, kv_reached, Limits,
-    Predicted, Safety, safety_below, safety_clear, trend_usable)
-from hypoid_ros.monitor.config import KV_OFF, MonitorConfig
+    Approach, CriticalIndex, Limits, Predicted, trend_usable)
+from hypoid_ros.monitor.config import MonitorConfig
+from hypoid_ros.monitor.criteria import BY_NAME, CRITERIA
 from hypoid_ros.surface.sample import CriticalSpeed
 
 
@@ -156,121 +157,84 @@ class RecurringLatch:
         self._raise_dwell_s = 0.0
 
 
-class AlertInputs(NamedTuple):
-    """What one evaluation of the alert logic looks at (all SI)."""
+class BandJudgement(NamedTuple):
+    """The band criteria of one sample: the band it is in, the band it approaches."""
 
-    speed_abs: float
-    kv: Optional[float]
-    # The teeth separate (conditions.separation: predicted, alert on, fast enough).
-    contact_loss: bool
-    rate: Optional[float]
-    # Whether the surface predicts a breach at a critical speed for the current torque
-    # (None: judge bands by their figures over all torques).
-    predicted: Optional[Predicted] = None
-    # Lightly loaded while turning: the teeth may rattle.
-    light_load: bool = False
-    # Loaded flank ('drive', 'coast', 'none'): only its modes' critical speeds count
-    # (None: all of them).
-    flank: Optional[str] = None
-    # (S_H, S_F1, S_F2) at the sample's peak mesh force, None where not defined.
-    safety: Safety = None
-    # Dynamic mesh force amplitude [N], None where not defined.
-    amplitude_n: Optional[float] = None
+    # The dangerous critical whose clear band holds the speed (None: none).
+    critical: Optional[CriticalSpeed]
+    # A dangerous critical's set band holds the speed.
+    in_set: bool
+    approach: Optional[Approach]
+
+    def conditions(self):
+        """Return {criterion: (raise, clear, value)} of the band criteria."""
+        return {'band': (self.in_set, self.critical is None, None),
+                # Once inside a band the band alert takes over; the early warning has
+                # done its job.
+                'approach': (self.approach is not None, self.approach is None, None)}
+
+
+def judge_bands(index: CriticalIndex, config: MonitorConfig, limits: Limits, speed_abs: float,
+                rate: Optional[float], flank: Optional[str],
+                predicted: Optional[Predicted]) -> BandJudgement:
+    """
+    Judge one sample by the bands of the dangerous critical speeds of its loaded flank.
+
+    ``predicted``: whether the surface predicts a breach at a critical speed for the
+    current torque (None: bands judged by their figures over all torques); ``flank``: the
+    loaded flank ('drive', 'coast', 'none'; None: every critical counts).
+    """
+    cfg = config
+    idx = index.for_flank(flank)
+    in_set = idx.in_band(speed_abs, limits, cfg.band_set_zeta_multiple, predicted)
+    in_clear = in_set or idx.in_band(speed_abs, limits, cfg.band_clear_zeta_multiple,
+                                     predicted)
+    approach = None
+    if trend_usable(rate, cfg.trend_horizon_s, cfg.trend_min_rate_rad_s2):
+        approach = idx.approach(speed_abs, rate, limits, cfg.band_set_zeta_multiple,
+                                predicted, cfg.trend_horizon_s)
+    return BandJudgement(in_clear, in_set is not None, approach)
 
 
 class AlertStateMachine:
     """
     The alerts, each a latch with hysteresis and dwell.
 
-    - ``band``: speed inside the band of a dangerous critical speed (WARN),
-    - ``approach``: the speed trend reaches a dangerous band within the horizon (WARN),
-    - ``stress_warn``: S_H below s_h_warn or S_F below s_f_warn (WARN),
-    - ``stress_error``: S_H below s_h_error or S_F below s_f_error (ERROR),
-    - ``amplitude``: the force amplitude exceeds its limit (WARN),
-    - ``kv_warn``: K_v reaches kv_warn (WARN; off by default),
-    - ``kv_error``: K_v reaches kv_error (ERROR; off by default),
-    - ``contact_loss``: the surface predicts that the teeth separate (ERROR),
-    - ``light_load``: lightly loaded while turning, for ``light_load_dwell_s`` (WARN, rattle).
-    - ``invalid_input``: the latest sample is invalid (ERROR; :meth:`update_input`), so an
-      input flapping between valid and invalid raises and clears once, not at every sample.
+    One latch per criterion of monitor.criteria.CRITERIA, and ``invalid_input``.
 
-    ``rated_normal_force_n``: the static mesh force at the rating torque (ToothSafety), the
-    reference of the amplitude limit; None: no rating, no amplitude alert.
+    ``invalid_input``: the latest sample is invalid (ERROR; :meth:`update_input`), so an
+    input flapping between valid and invalid raises and clears once, not at every sample.
     """
 
-    NAMES = ('band', 'kv_warn', 'approach', 'kv_error', 'contact_loss', 'light_load',
-             'stress_warn', 'stress_error', 'amplitude', 'invalid_input')
+    NAMES = tuple(c.name for c in CRITERIA) + ('invalid_input',)
 
-    def __init__(self, config: MonitorConfig, index: CriticalIndex,
-                 rated_normal_force_n: Optional[float] = None):
+    def __init__(self, config: MonitorConfig):
         self.config = config
-        self.index = index
-        self.rated_normal_force_n = rated_normal_force_n
-        self.limits = Limits.of(config, rated_normal_force_n)
-        self.latches = {name: Latch() for name in self.NAMES[:-1]}
+        self.latches = {c.name: Latch() for c in CRITERIA}
         self.latches['invalid_input'] = RecurringLatch()
-        self.band_critical: Optional[CriticalSpeed] = None
-        self.approach: Optional[Approach] = None
 
     def configure(self, config: MonitorConfig) -> None:
         """Apply new thresholds; latched states carry over and re-evaluate next update."""
         self.config = config
-        self.limits = Limits.of(config, self.rated_normal_force_n)
 
     def reset(self) -> None:
         """Clear all latches."""
         for latch in self.latches.values():
             latch.reset()
-        self.band_critical = None
-        self.approach = None
 
-    def update(self, t_s: float, x: AlertInputs) -> bool:
-        """Evaluate at time ``t_s``; return True when any latch changed."""
+    def update(self, t_s: float, conditions) -> bool:
+        """
+        Evaluate one sample at ``t_s``; return True when any latch changed.
+
+        ``conditions``: {criterion name: (raise, clear, value)} of every criterion.
+        """
         cfg = self.config
-        limits = self.limits
-        idx = self.index.for_flank(x.flank)
-        in_set = idx.in_band(x.speed_abs, limits, cfg.band_set_zeta_multiple, x.predicted)
-        in_clear = in_set or idx.in_band(x.speed_abs, limits, cfg.band_clear_zeta_multiple,
-                                         x.predicted)
-        self.band_critical = in_clear
-        if trend_usable(x.rate, cfg.trend_horizon_s, cfg.trend_min_rate_rad_s2):
-            approach = idx.approach(x.speed_abs, x.rate, limits,
-                                    cfg.band_set_zeta_multiple, x.predicted,
-                                    cfg.trend_horizon_s)
-        else:
-            approach = None
-        self.approach = approach
-
-        kv = x.kv
-        rd, cd = cfg.raise_dwell_s, cfg.clear_dwell_s
         changed = False
-        changed |= self.latches['band'].update(
-            t_s, in_set is not None, in_clear is None, rd, cd)
-        warn_on, error_on = cfg.kv_warn != KV_OFF, cfg.kv_error != KV_OFF
-        changed |= self.latches['kv_warn'].update(
-            t_s, kv_reached(kv, cfg.kv_warn, warn_on),
-            kv_below(kv, cfg.kv_warn_clear, warn_on), rd, cd, kv)
-        # Once inside a band the band alert takes over; the early warning has done its job.
-        changed |= self.latches['approach'].update(
-            t_s, approach is not None, approach is None, rd, cd)
-        changed |= self.latches['kv_error'].update(
-            t_s, kv_reached(kv, cfg.kv_error, error_on),
-            kv_below(kv, cfg.kv_error_clear, error_on), rd, cd, kv)
-        s, cf = x.safety, cfg.criteria_clear_fraction
-        changed |= self.latches['stress_warn'].update(
-            t_s, safety_below(s, cfg.s_h_warn, cfg.s_f_warn),
-            safety_clear(s, cfg.s_h_warn, cfg.s_f_warn, cf), rd, cd)
-        changed |= self.latches['stress_error'].update(
-            t_s, safety_below(s, cfg.s_h_error, cfg.s_f_error),
-            safety_clear(s, cfg.s_h_error, cfg.s_f_error, cf), rd, cd)
-        amplitude, limit = x.amplitude_n, limits.amplitude_warn_n
-        changed |= self.latches['amplitude'].update(
-            t_s, amplitude_above(amplitude, limit), amplitude_clear(amplitude, limit, cf),
-            rd, cd, amplitude)
-        changed |= self.latches['contact_loss'].update(
-            t_s, x.contact_loss, not x.contact_loss, rd, cd)
-        changed |= self.latches['light_load'].update(
-            t_s, x.light_load, not x.light_load, self._raise_dwell('light_load'), cd)
+        for c in CRITERIA:
+            raise_cond, clear_cond, value = conditions[c.name]
+            changed |= self.latches[c.name].update(
+                t_s, raise_cond, clear_cond, getattr(cfg, c.raise_dwell), cfg.clear_dwell_s,
+                None if value is None or math.isnan(value) else float(value))
         return changed
 
     def update_input(self, t_s: float, invalid: bool) -> bool:
@@ -290,10 +254,8 @@ class AlertStateMachine:
         return latch.pending_since if latch.active else None
 
     def _raise_dwell(self, name: str) -> float:
-        # Torque passes through zero at every change between drive and overrun: only a light
-        # load that lasts is a rattle risk.
-        cfg = self.config
-        return cfg.light_load_dwell_s if name == 'light_load' else cfg.raise_dwell_s
+        c = BY_NAME.get(name)
+        return getattr(self.config, c.raise_dwell if c else 'raise_dwell_s')
 
     def active(self, name: str) -> bool:
         """Whether latch ``name`` is raised."""

@@ -13,17 +13,16 @@
 # limitations under the License.
 
 """
-The conditions the monitor judges samples by, each defined once, in two forms.
+The conditions the monitor judges samples by, each defined once.
 
-Each condition has a scalar form (one sample: the live core, hypoid_ros.monitor.core) and an
-array form (many samples, suffix ``_array``: offline analysis, hypoid_ros.analysis.offline)
-that give the same answer for the same inputs; test/monitor/test_conditions.py holds them
-against each other. The core latches on these conditions, offline evaluates them over whole
-bags and steps the core only where one of them changes. A new condition belongs here, as a
-pair of small functions.
-
-In array forms an unknown value (no torque yet, K_v not defined, no speed trend) is NaN where
-the scalar form takes None. Units are SI (rad/s, N*m, s).
+The rules of the criteria (hypoid_ros.monitor.criteria), of the judging of a sample
+(hypoid_ros.monitor.judging) and of breach predictions take numpy arrays of samples (the
+live core passes a block of one, offline analysis a whole bag); they are evaluated with
+numpy's invalid-value warnings off, an unknown value (K_v not defined, no safety factor)
+being NaN. The pairing of the inputs and the bands of the critical speeds keep a scalar
+form (``pair_status``, ``CriticalIndex.in_band``, ...; the live core) beside their array
+form (suffix ``_array``: offline analysis), which give the same answer for the same inputs;
+test/monitor/test_conditions.py holds them against each other. Units are SI (rad/s, N*m, s).
 """
 
 from bisect import bisect_left
@@ -156,93 +155,38 @@ def surface_judged_array(status_codes: np.ndarray) -> np.ndarray:
     return _JUDGED_OF_CODE.take(status_codes)
 
 
-def sample_finite(sample) -> bool:
-    """
-    Whether the forces of a SurfaceSample are finite (else it is judged invalid).
-
-    K_v is not checked: it is NaN, by contract, where the surface knows no solution
-    (validity undefined); that sample has no K_v but is otherwise judged.
-    """
-    return all(math.isfinite(x) for x in (
-        sample.peak_force_n, sample.min_force_n, sample.static_force_n,
-        *sample.pinion_force_n))
-
-
-def sample_finite_array(arrays, directions: np.ndarray) -> np.ndarray:
-    """
-    Array form of :func:`sample_finite`, of SurfaceArrays.
-
-    ``directions``: [flank code, 3] the pinion force direction a point of that flank code
-    has (its pinion force: the peak force times it). The components are formed and checked
-    one by one: a mask over an (n, 3) array costs several times more.
-    """
-    ok = (np.isfinite(arrays.peak_force_n) & np.isfinite(arrays.min_force_n) &
-          np.isfinite(arrays.static_force_n))
-    with np.errstate(invalid='ignore', over='ignore'):
-        for component in np.asarray(directions, dtype=float).T:
-            ok &= np.isfinite(arrays.peak_force_n * component.take(arrays.flank))
-    return ok
-
-
-def light_load(judged: bool, surface_light: bool, torque_n_m: float,
-               light_load_torque_n_m: float) -> bool:
+def light_load(judged, surface_light, torque_n_m, light_load_torque_n_m: float):
     """
     Whether a judged sample is lightly loaded (K_v not defined, rattle risk).
 
     Light when the surface says the static mesh force is below its floor, or |torque| is
     below ``light_load_torque_n_m``; ``judged``: the surface query is valid and in range.
     """
-    return judged and (surface_light or abs(torque_n_m) < light_load_torque_n_m)
-
-
-def light_load_array(judged, surface_light, torque_n_m, light_load_torque_n_m: float):
-    """Array form of :func:`light_load`."""
     return judged & (surface_light | (np.abs(torque_n_m) < light_load_torque_n_m))
 
 
-def rattle(light: bool, speed_abs: float, min_speed_rad_s: float) -> bool:
-    """Whether a light load is a rattle risk: only while the pinion turns."""
-    return light and speed_abs >= min_speed_rad_s
-
-
-def rattle_array(light, speed_abs, min_speed_rad_s: float):
-    """Array form of :func:`rattle`."""
-    return light & (speed_abs >= min_speed_rad_s)
-
-
-def kv_reached(kv: Optional[float], threshold: float, on: bool = True) -> bool:
+def kv_reached(kv, threshold: float, on: bool = True):
     """
-    Whether K_v is defined and at least ``threshold`` (the raise condition).
+    Whether K_v is defined (not NaN) and at least ``threshold`` (the raise condition).
 
     ``on``: whether the K_v threshold is in use (MonitorConfig: not KV_OFF); off, never.
     """
-    return on and kv is not None and kv >= threshold
-
-
-def kv_reached_array(kv, threshold: float, on: bool = True):
-    """Array form of :func:`kv_reached` (NaN: K_v not defined)."""
     if not on:
         return np.zeros(np.shape(kv), dtype=bool)
-    with np.errstate(invalid='ignore'):
-        return kv >= threshold
+    return kv >= threshold
 
 
-def kv_below(kv: Optional[float], threshold: float, on: bool = True) -> bool:
-    """Whether K_v is undefined or below ``threshold`` (the clear condition); off, always."""
-    return not on or kv is None or kv < threshold
-
-
-def kv_below_array(kv, threshold: float, on: bool = True):
-    """Array form of :func:`kv_below` (NaN: K_v not defined)."""
+def kv_below(kv, threshold: float, on: bool = True):
+    """Whether K_v is undefined (NaN) or below ``threshold`` (the clear condition); off, always."""
     if not on:
         return np.ones(np.shape(kv), dtype=bool)
-    with np.errstate(invalid='ignore'):
-        return np.isnan(kv) | (kv < threshold)
+    return np.isnan(kv) | (kv < threshold)
 
 
 # -- what harms the gear: tooth stress, separation, force amplitude (docs/rating.md 13) ------
 
-# Safety factors of a sample: (S_H, S_F1, S_F2), None (array form: NaN) where not defined.
+# Safety factors of a sample: (S_H, S_F1, S_F2), None where not defined (in the [sample, 3]
+# arrays the rules take: a NaN row).
 Safety = Optional[Tuple[float, float, float]]
 
 
@@ -255,31 +199,17 @@ def force_amplitude(peak_force_n, min_force_n):
     return 0.5 * (peak_force_n - min_force_n)
 
 
-def safety_below(safety: Safety, s_h_min: float, s_f_min: float) -> bool:
+def safety_below(safety: np.ndarray, s_h_min: float, s_f_min: float) -> np.ndarray:
     """Whether S_H < ``s_h_min`` or S_F1 or S_F2 < ``s_f_min`` (a minimum 0 is off)."""
-    return safety is not None and (safety[0] < s_h_min or min(safety[1], safety[2]) < s_f_min)
+    return (safety[:, 0] < s_h_min) | (np.fmin(safety[:, 1], safety[:, 2]) < s_f_min)
 
 
-def safety_below_array(safety: np.ndarray, s_h_min: float, s_f_min: float) -> np.ndarray:
-    """Array form of :func:`safety_below`: ``safety`` [sample, 3], NaN rows not defined."""
-    with np.errstate(invalid='ignore'):
-        return (safety[:, 0] < s_h_min) | (np.fmin(safety[:, 1], safety[:, 2]) < s_f_min)
-
-
-def safety_clear(safety: Safety, s_h_min: float, s_f_min: float, clear_fraction: float) -> bool:
-    """Whether every safety factor is at least (1 + clear_fraction) times its minimum."""
+def safety_clear(safety: np.ndarray, s_h_min: float, s_f_min: float,
+                 clear_fraction: float) -> np.ndarray:
+    """Whether undefined, or every safety factor is at least (1 + clear_fraction) its minimum."""
     k = 1.0 + clear_fraction
-    return safety is None or (safety[0] >= s_h_min * k and
-                              min(safety[1], safety[2]) >= s_f_min * k)
-
-
-def safety_clear_array(safety: np.ndarray, s_h_min: float, s_f_min: float,
-                       clear_fraction: float) -> np.ndarray:
-    """Array form of :func:`safety_clear`."""
-    k = 1.0 + clear_fraction
-    with np.errstate(invalid='ignore'):
-        return np.isnan(safety[:, 0]) | ((safety[:, 0] >= s_h_min * k) & (
-            np.fmin(safety[:, 1], safety[:, 2]) >= s_f_min * k))
+    return np.isnan(safety[:, 0]) | ((safety[:, 0] >= s_h_min * k) & (
+        np.fmin(safety[:, 1], safety[:, 2]) >= s_f_min * k))
 
 
 # -- stress runs: the load cycles run at a stress level (docs/rating.md section 14) ----------
@@ -303,78 +233,28 @@ def run_levels(config) -> Tuple[float, float]:
     return (max(config.s_h_warn, config.s_h_error), max(config.s_f_warn, config.s_f_error))
 
 
-def run_revolutions(speed_abs: float, dt_s: float, timeout_s: float) -> float:
-    """Pinion revolutions at |speed| [rad/s] over ``dt_s`` clipped to [0, ``timeout_s``]."""
-    return speed_abs * min(max(dt_s, 0.0), timeout_s) / TWO_PI
-
-
-def revolutions_array(t_s: np.ndarray, speed_abs: np.ndarray, timeout_s: float) -> np.ndarray:
+def in_stress_run(fatigue: np.ndarray, s_h_level: float, s_f_level: float):
     """
-    Return the pinion revolutions counted up to each paired sample (0 at the first).
+    Whether the contact and the root are in a run: fatigue safety below the levels.
 
-    The array form of adding :func:`run_revolutions` sample by sample.
+    ``fatigue``: [sample, 3] the safety factors at the fatigue strength, NaN rows: none.
     """
-    step = np.zeros(np.shape(t_s))
-    if step.size > 1:
-        step[1:] = speed_abs[1:] * np.clip(np.diff(t_s), 0.0, timeout_s) / TWO_PI
-    # Sequential sums, as the core adds them one sample at a time.
-    return np.cumsum(step)
+    return (fatigue[:, 0] < s_h_level, np.fmin(fatigue[:, 1], fatigue[:, 2]) < s_f_level)
 
 
-def in_stress_run(fatigue: Safety, s_h_level: float, s_f_level: float) -> Tuple[bool, bool]:
-    """Whether the contact and the root are in a run: fatigue safety below the levels."""
-    if fatigue is None:
-        return (False, False)
-    return (fatigue[0] < s_h_level, min(fatigue[1], fatigue[2]) < s_f_level)
-
-
-def in_stress_run_array(fatigue: np.ndarray, s_h_level: float, s_f_level: float):
-    """Array form of :func:`in_stress_run` (``fatigue`` [sample, 3], NaN rows: none)."""
-    with np.errstate(invalid='ignore'):
-        return (fatigue[:, 0] < s_h_level,
-                np.fmin(fatigue[:, 1], fatigue[:, 2]) < s_f_level)
-
-
-def run_cycles_array(in_run: np.ndarray, revolutions: np.ndarray) -> np.ndarray:
-    """
-    Pinion cycles of the run at each sample: revolutions since its first sample (0 outside).
-
-    The scalar form is the core's: it keeps the revolutions at the start of each run.
-    """
-    index = np.arange(in_run.size)
-    begins = in_run.copy()
-    begins[1:] &= ~in_run[:-1]
-    start = np.maximum.accumulate(np.where(begins, index, -1))
-    return np.where(in_run, revolutions - revolutions[np.maximum(start, 0)], 0.0)
-
-
-def amplitude_above(amplitude_n: Optional[float], limit_n: float) -> bool:
-    """Whether the force amplitude [N] exceeds ``limit_n`` (a limit 0 is off)."""
-    return limit_n > 0.0 and amplitude_n is not None and amplitude_n > limit_n
-
-
-def amplitude_above_array(amplitude_n: np.ndarray, limit_n: float) -> np.ndarray:
-    """Array form of :func:`amplitude_above` (NaN: not defined)."""
+def amplitude_above(amplitude_n: np.ndarray, limit_n: float) -> np.ndarray:
+    """Whether the force amplitude [N] exceeds ``limit_n`` (a limit 0 is off; NaN: undefined)."""
     if not limit_n > 0.0:
         return np.zeros(np.shape(amplitude_n), dtype=bool)
-    with np.errstate(invalid='ignore'):
-        return amplitude_n > limit_n
+    return amplitude_n > limit_n
 
 
-def amplitude_clear(amplitude_n: Optional[float], limit_n: float,
-                    clear_fraction: float) -> bool:
+def amplitude_clear(amplitude_n: np.ndarray, limit_n: float,
+                    clear_fraction: float) -> np.ndarray:
     """Whether the amplitude is undefined or at most (1 - clear_fraction) times the limit."""
-    return not limit_n > 0.0 or amplitude_n is None or (
-        amplitude_n <= limit_n * (1.0 - clear_fraction))
-
-
-def amplitude_clear_array(amplitude_n: np.ndarray, limit_n: float,
-                          clear_fraction: float) -> np.ndarray:
-    """Array form of :func:`amplitude_clear`."""
     if not limit_n > 0.0:
         return np.ones(np.shape(amplitude_n), dtype=bool)
-    with np.errstate(invalid='ignore'):
-        return np.isnan(amplitude_n) | (amplitude_n <= limit_n * (1.0 - clear_fraction))
+    return np.isnan(amplitude_n) | (amplitude_n <= limit_n * (1.0 - clear_fraction))
 
 
 def separating(contact_loss, light, nonlinear):
@@ -390,14 +270,12 @@ def separating(contact_loss, light, nonlinear):
         contact_loss and (not light or nonlinear))
 
 
-def separation(judged: bool, sep: bool, speed_abs: float, on: bool,
-               min_speed_rad_s: float) -> bool:
-    """Whether a judged sample raises separation: predicted, alert on, and fast enough."""
-    return on and judged and sep and speed_abs >= min_speed_rad_s
+def separation(judged, sep, speed_abs, on: bool, min_speed_rad_s: float):
+    """
+    Whether a judged sample raises separation: predicted, alert on, and fast enough.
 
-
-def separation_array(judged, sep, speed_abs, on: bool, min_speed_rad_s: float):
-    """Array form of :func:`separation`."""
+    Of bools or element-wise of arrays.
+    """
     if not on:
         return np.zeros(np.shape(judged), dtype=bool)
     return judged & sep & (speed_abs >= min_speed_rad_s)
@@ -526,28 +404,14 @@ def band_kv_peak(critical: CriticalSpeed, statistic: str = BAND_NOMINAL) -> floa
     return critical.kv_peak
 
 
-def predicted_kv(sample, statistic: str = BAND_NOMINAL) -> float:
-    """K_v of a SurfaceSample by ``statistic`` (a sample without a P95: the nominal)."""
-    if statistic == BAND_P95 and sample.kv_p95 is not None:
-        return sample.kv_p95
-    return sample.kv
-
-
-def predicted_kv_array(arrays, statistic: str = BAND_NOMINAL) -> np.ndarray:
-    """Array form of :func:`predicted_kv` on SurfaceArrays."""
+def predicted_kv(arrays, statistic: str = BAND_NOMINAL) -> np.ndarray:
+    """K_v of SurfaceArrays by ``statistic`` (lookups without a P95: the nominal)."""
     bound = getattr(arrays, 'kv_p95', None)
     return bound if statistic == BAND_P95 and bound is not None else arrays.kv
 
 
-def predicted_peak_force(sample, statistic: str = BAND_NOMINAL) -> float:
-    """Peak mesh force [N] of a SurfaceSample by ``statistic`` (no P95: the nominal)."""
-    if statistic == BAND_P95 and sample.peak_force_p95_n is not None:
-        return sample.peak_force_p95_n
-    return sample.peak_force_n
-
-
-def predicted_peak_force_array(arrays, statistic: str = BAND_NOMINAL) -> np.ndarray:
-    """Array form of :func:`predicted_peak_force` on SurfaceArrays."""
+def predicted_peak_force(arrays, statistic: str = BAND_NOMINAL) -> np.ndarray:
+    """Peak mesh force [N] of SurfaceArrays by ``statistic`` (no P95: the nominal)."""
     bound = getattr(arrays, 'peak_force_p95_n', None)
     return bound if statistic == BAND_P95 and bound is not None else arrays.peak_force_n
 
@@ -579,33 +443,22 @@ def is_dangerous(critical: CriticalSpeed, limits: Limits) -> bool:
             c.separation_torque_n_m > limits.light_load_torque_n_m)
 
 
-def breach(critical: CriticalSpeed, limits: Limits, defined: bool, kv: float, safety: Safety,
-           amplitude_n: float, sep: bool, below: Optional[CriticalSpeed] = None) -> bool:
+def breach(critical: CriticalSpeed, limits: Limits, defined, kv, safety, amplitude_n,
+           sep, below: Optional[CriticalSpeed] = None) -> np.ndarray:
     """
-    Whether a prediction at ``critical`` (for the current torque) breaches a WARN criterion.
+    Whether predictions at ``critical`` (for the current torques) breach a WARN criterion.
 
-    ``defined``: the prediction has a solution (validity not undefined); where it has none,
-    the band's figures below separation judge (``below``, band_figures.
-    figures_below_separation; None: the band's own figures) by :func:`is_dangerous`.
+    Element-wise over lookups at the critical speed: ``defined``, the prediction has a
+    solution (validity not undefined); ``kv`` by the band statistic; ``safety`` [sample, 3];
+    ``amplitude_n``; ``sep``: the teeth separate. Where there is no solution the band's
+    figures below separation judge (``below``, band_figures.figures_below_separation; None:
+    the band's own figures) by :func:`is_dangerous`.
     """
-    if not defined:
-        return is_dangerous(critical if below is None else below, limits)
-    return (kv_reached(kv, limits.kv_warn, limits.kv_warn > 0.0) or
-            safety_below(safety, limits.s_h_warn, limits.s_f_warn) or
-            amplitude_above(amplitude_n, limits.amplitude_warn_n) or
-            separation(True, sep, critical.speed_rad_s, limits.separation,
-                       limits.separation_min_speed_rad_s))
-
-
-def breach_array(critical: CriticalSpeed, limits: Limits, defined, kv, safety, amplitude_n,
-                 sep, below: Optional[CriticalSpeed] = None) -> np.ndarray:
-    """Array form of :func:`breach` (``safety`` [sample, 3])."""
-    out = (kv_reached_array(kv, limits.kv_warn, limits.kv_warn > 0.0) |
-           safety_below_array(safety, limits.s_h_warn, limits.s_f_warn) |
-           amplitude_above_array(amplitude_n, limits.amplitude_warn_n) |
-           separation_array(np.ones(np.shape(sep), dtype=bool), sep,
-                            np.full(np.shape(sep), critical.speed_rad_s), limits.separation,
-                            limits.separation_min_speed_rad_s))
+    out = (kv_reached(kv, limits.kv_warn, limits.kv_warn > 0.0) |
+           safety_below(safety, limits.s_h_warn, limits.s_f_warn) |
+           amplitude_above(amplitude_n, limits.amplitude_warn_n) |
+           separation(True, sep, critical.speed_rad_s, limits.separation,
+                      limits.separation_min_speed_rad_s))
     return np.where(defined, out, is_dangerous(critical if below is None else below, limits))
 
 

@@ -172,8 +172,17 @@ class ToothSafety:
                               root_cycles)
 
     def ratios_array(self, peak_force_n, speed_rad_s=None) -> np.ndarray:
-        """Array form of :meth:`ratios`: [sample, 4], NaN rows where the force is <= 0."""
+        """
+        Array form of :meth:`ratios`: [sample, 4], NaN rows where the force is <= 0.
+
+        A block of one (the live monitor's sample) takes the scalar arithmetic: a numpy call
+        costs more than the interpolation (the stress table's two forms agree to 1.4e-15).
+        """
         force = np.asarray(peak_force_n, dtype=float)
+        if force.size == 1:
+            one = self.ratios(float(force.reshape(-1)[0]), None if speed_rad_s is None else
+                              float(np.reshape(speed_rad_s, -1)[0]))
+            return np.array([one if one is not None else (math.nan,) * 4])
         loaded = force > 0.0
         sigma = self.table.stress(np.where(loaded, force, 1.0) * self.tangential_per_normal)
         out = np.empty((force.size, 4))
@@ -189,19 +198,32 @@ class ToothSafety:
 
     def with_life_array(self, ratios: np.ndarray, pitting_cycles=None,
                         root_cycles=None) -> np.ndarray:
-        """Array form of :meth:`with_life`: [sample, 3], inf on NaN rows of ``ratios``."""
+        """
+        Array form of :meth:`with_life`: [sample, 3], inf on NaN rows of ``ratios``.
+
+        A block of one takes the scalar arithmetic (the same products and minimum).
+        """
+        if ratios.shape[0] == 1:
+            row = ratios[0].tolist()
+            cycles = [None if c is None else float(np.reshape(c, -1)[0])
+                      for c in (pitting_cycles, root_cycles)]
+            return np.array([self.with_life(None if math.isnan(row[0]) else row, *cycles)])
         z, y = self._life
         f = np.empty(ratios.shape)
         for columns, life, cycles in (((0, 1), z, pitting_cycles), ((2, 3), y, root_cycles)):
-            if cycles is None:
-                f[:, columns[0]] = life(self.design_life[0])
-                f[:, columns[1]] = life(self.design_life[1])
+            # The factors at the design life and at no cycles are those computed once.
+            n = None if cycles is None else np.asarray(cycles, dtype=float)
+            if n is None or not n.any():
+                known = self._design_factors if n is None else self._static_factors
+                f[:, columns[0]] = known[columns[0]]
+                f[:, columns[1]] = known[columns[1]]
             else:
-                n = np.asarray(cycles, dtype=float)
                 f[:, columns[0]] = life(np.minimum(n, self.design_life[0]))
                 f[:, columns[1]] = life(np.minimum(n / self.ratio, self.design_life[1]))
         prod = ratios * f
-        out = np.column_stack([np.fmin(prod[:, 0], prod[:, 1]), prod[:, 2], prod[:, 3]])
+        out = np.empty((ratios.shape[0], 3))
+        np.fmin(prod[:, 0], prod[:, 1], out=out[:, 0])
+        out[:, 1:] = prod[:, 2:]
         out[np.isnan(ratios[:, 0])] = math.inf
         return out
 

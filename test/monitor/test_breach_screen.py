@@ -17,16 +17,18 @@ The breach screen never changes a prediction, and the figures below separation.
 
 Reference: the predictions of every band of the bundled surface with the rating, over
 dense torques of both flanks, computed with a screen that passes nothing (every point
-queried) against the screened ones.
+queried) against the screened ones; and the live core's per-sample predictions against the
+offline pass's for all samples at once.
 """
 
-from hypoid_ros.analysis.offline import _Predicted, analyze_samples
+from hypoid_ros.analysis.offline import analyze_samples
 from hypoid_ros.common.paths import share_path
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.band_figures import figures_below_separation, surface_criticals
 from hypoid_ros.monitor.breach_screen import Screen
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import MonitorCore
+from hypoid_ros.monitor.prediction import BreachPrediction, SamplePredictions
 from hypoid_ros.monitor.tooth_safety import ToothSafety
 import numpy as np
 import pytest
@@ -63,13 +65,12 @@ def test_screened_predictions_equal_the_queried_ones(example_surface, safety, st
     on = dict(kv_warn=kv_warn, kv_warn_clear=1.0, kv_error=1.2, kv_error_clear=1.1)
     config = MonitorConfig(band_statistic=statistic, **(on if kv_warn else {}))
     core = MonitorCore(example_surface, config, safety)
-    limits = core.alerts.limits
+    limits = core.limits
     speeds, torques = _dense_samples(example_surface, np.random.default_rng(3))
-    args = (example_surface, speeds, torques, limits, safety, config.light_load_torque_n_m,
-            core.below_separation)
-    screened = _Predicted(*args)
-    queried = _Predicted(*args)
-    queried.screen = _NoScreen(example_surface, limits, safety)
+    screened = SamplePredictions(core.prediction, speeds, torques)
+    unscreened = BreachPrediction(example_surface, limits, safety, core.below_separation)
+    unscreened.screen = _NoScreen(example_surface, limits, safety)
+    queried = SamplePredictions(unscreened, speeds, torques)
     everywhere = np.arange(speeds.size)
     criticals = core.index.criticals
     samples = np.tile(everywhere, len(criticals))
@@ -82,15 +83,33 @@ def test_screened_predictions_equal_the_queried_ones(example_surface, safety, st
     if not kv_warn:
         # At the shipped limits the screen does its job: most predictions need no query
         # (with K_v on, its bound over a whole cell is loose at low torque).
-        queried = sum(int((~screened.screen.passing(c.speed_rad_s).ravel()[
+        queried = sum(int((~core.prediction.screen.passing(c.speed_rad_s).ravel()[
             screened.screen_at]).sum()) for c in criticals)
         assert queried < 0.5 * len(criticals) * speeds.size
+
+
+def test_live_predictions_equal_the_offline_ones(example_surface, safety):
+    # One prediction for both: the core asks it sample by sample (screen, query, memo of a
+    # steady torque), the offline pass for every sample at once.
+    core = MonitorCore(example_surface, MonitorConfig(), safety)
+    speeds, torques = _dense_samples(example_surface, np.random.default_rng(5))
+    speeds, torques = speeds[::7], torques[::7]
+    block = SamplePredictions(core.prediction, speeds, torques)
+    criticals = core.index.criticals[::3]
+    samples = np.tile(np.arange(speeds.size), len(criticals))
+    bounds = np.arange(len(criticals) + 1) * speeds.size
+    offline = block.breaches(criticals, samples, bounds).reshape(len(criticals), -1)
+    for c, row in zip(criticals, offline):
+        live = [core.prediction.predicted(c, float(s), float(t))
+                for s, t in zip(speeds, torques)]
+        assert row.tolist() == live, c
+    assert offline.any() and not offline.all()
 
 
 def test_scalar_screen_equals_the_array_form(example_surface, safety):
     config = MonitorConfig()
     core = MonitorCore(example_surface, config, safety)
-    screen = Screen(example_surface, core.alerts.limits, safety)
+    screen = Screen(example_surface, core.limits, safety)
     speeds, torques = _dense_samples(example_surface, np.random.default_rng(4))
     flank, cell = screen.cells_of(speeds, torques)
     for c in core.index.criticals[::5]:

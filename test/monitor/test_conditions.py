@@ -82,61 +82,29 @@ def test_pair_status_and_blocking():
 
 
 def test_load_and_kv_conditions():
+    # The rules against their statement, sample by sample in plain Python.
     rng = np.random.default_rng(3)
     judged = rng.random(N) > 0.2
     surface_light = rng.random(N) < 0.2
     torque = _near(rng, 2.0, 1.0) * rng.choice([-1.0, 1.0], N)
-    speed_abs = _near(rng, 10.0, 3.0)
-    light = cond.light_load_array(judged, surface_light, torque, 2.0)
-    assert light.tolist() == [cond.light_load(bool(j), bool(s), float(q), 2.0)
+    light = cond.light_load(judged, surface_light, torque, 2.0)
+    assert light.tolist() == [bool(j) and (bool(s) or abs(float(q)) < 2.0)
                               for j, s, q in zip(judged, surface_light, torque)]
-    assert cond.rattle_array(light, speed_abs, 10.0).tolist() == [
-        cond.rattle(bool(a), float(w), 10.0) for a, w in zip(light, speed_abs)]
     kv = _near(rng, 1.5, 0.2)
     kv[rng.random(N) < 0.2] = np.nan
-    for threshold in (1.4, 1.5):
-        assert cond.kv_reached_array(kv, threshold).tolist() == [
-            cond.kv_reached(_none(x), threshold) for x in kv]
-        assert cond.kv_below_array(kv, threshold).tolist() == [
-            cond.kv_below(_none(x), threshold) for x in kv]
+    with np.errstate(invalid='ignore'):
+        for threshold in (1.4, 1.5):
+            assert cond.kv_reached(kv, threshold).tolist() == [
+                _none(x) is not None and x >= threshold for x in kv]
+            assert cond.kv_below(kv, threshold).tolist() == [
+                _none(x) is None or x < threshold for x in kv]
+            assert not cond.kv_reached(kv, threshold, on=False).any()
+            assert cond.kv_below(kv, threshold, on=False).all()
     rate = _near(rng, 5.0, 2.0) * rng.choice([-1.0, 1.0], N)
     rate[rng.random(N) < 0.2] = np.nan
     for horizon in (0.0, 3.0):
         assert cond.trend_usable_array(rate, horizon, 5.0).tolist() == [
             cond.trend_usable(_none(r), horizon, 5.0) for r in rate]
-
-
-class _FakeArrays:
-    def __init__(self, kv, peak, fmin, static, flank):
-        self.kv, self.peak_force_n, self.min_force_n, self.static_force_n = (
-            kv, peak, fmin, static)
-        self.flank = flank
-
-
-class _FakeSample:
-    def __init__(self, kv, peak, fmin, static, forces):
-        self.kv, self.peak_force_n, self.min_force_n, self.static_force_n = (
-            kv, peak, fmin, static)
-        self.pinion_force_n = tuple(forces)
-
-
-def test_sample_finite():
-    rng = np.random.default_rng(4)
-    columns = rng.normal(size=(4, N))
-    columns[1] *= rng.choice([1.0, 1e10], N)
-    columns[rng.random(columns.shape) < 0.02] = np.nan
-    columns[rng.random(columns.shape) < 0.02] = -np.inf
-    flank = rng.integers(0, 3, N).astype(np.int8)
-    # Per flank code; a component of 1e300 overflows for the peaks of 1e10.
-    directions = np.array([[0.6, -0.8, 0.0], [1e300, 0.5, -0.5], [0.0, 0.0, 1.0]])
-    got = cond.sample_finite_array(_FakeArrays(*columns, flank), directions)
-    with np.errstate(over='ignore', invalid='ignore'):
-        forces = columns[1][:, None] * directions[flank]
-    want = [cond.sample_finite(_FakeSample(*columns[:, k], forces[k])) for k in range(N)]
-    assert got.tolist() == want
-    assert 0 < sum(want) < N
-    overflow = np.isfinite(columns).all(axis=0) & (flank == 1) & (np.abs(columns[1]) > 1e9)
-    assert overflow.any() and not got[overflow].any()
 
 
 def _criticals(rng, n):

@@ -70,37 +70,42 @@ def test_safety_factors_are_the_ratings_own(safety):
     assert safety.safety(0.0) == (math.inf, math.inf, math.inf)
 
 
-def test_condition_forms_agree():
+def test_criteria_rules():
+    # The rules against their statement, sample by sample in plain Python.
     rng = np.random.default_rng(11)
     n = 3000
     safety = rng.uniform(0.5, 2.5, (n, 3))
     safety[rng.random(n) < 0.1] = np.nan
     amplitude = rng.uniform(0.0, 4000.0, n)
     amplitude[rng.random(n) < 0.1] = np.nan
-    for s_h, s_f, cf in ((1.1, 1.56, 0.05), (1.0, 1.3, 0.0), (0.0, 1.3, 0.1), (0.0, 0.0, 0.05)):
-        rows = [None if np.isnan(r[0]) else tuple(r) for r in safety]
-        assert cond.safety_below_array(safety, s_h, s_f).tolist() == [
-            cond.safety_below(r, s_h, s_f) for r in rows]
-        assert cond.safety_clear_array(safety, s_h, s_f, cf).tolist() == [
-            cond.safety_clear(r, s_h, s_f, cf) for r in rows]
-    for limit, cf in ((2180.0, 0.05), (0.0, 0.05), (1000.0, 0.0)):
-        values = [None if np.isnan(a) else float(a) for a in amplitude]
-        assert cond.amplitude_above_array(amplitude, limit).tolist() == [
-            cond.amplitude_above(a, limit) for a in values]
-        assert cond.amplitude_clear_array(amplitude, limit, cf).tolist() == [
-            cond.amplitude_clear(a, limit, cf) for a in values]
+    with np.errstate(invalid='ignore'):
+        for s_h, s_f, cf in ((1.1, 1.56, 0.05), (1.0, 1.3, 0.0), (0.0, 1.3, 0.1),
+                             (0.0, 0.0, 0.05)):
+            rows = [None if np.isnan(r[0]) else tuple(r) for r in safety]
+            assert cond.safety_below(safety, s_h, s_f).tolist() == [
+                r is not None and (r[0] < s_h or min(r[1], r[2]) < s_f) for r in rows]
+            k = 1.0 + cf
+            assert cond.safety_clear(safety, s_h, s_f, cf).tolist() == [
+                r is None or (r[0] >= s_h * k and min(r[1], r[2]) >= s_f * k) for r in rows]
+        for limit, cf in ((2180.0, 0.05), (0.0, 0.05), (1000.0, 0.0)):
+            values = [None if np.isnan(a) else float(a) for a in amplitude]
+            assert cond.amplitude_above(amplitude, limit).tolist() == [
+                limit > 0.0 and a is not None and a > limit for a in values]
+            assert cond.amplitude_clear(amplitude, limit, cf).tolist() == [
+                not limit > 0.0 or a is None or a <= limit * (1.0 - cf) for a in values]
     flags = rng.random((4, n)) < 0.5
     speed = rng.uniform(0.0, 30.0, n)
     sep = cond.separating(flags[0], flags[1], flags[2])
     assert sep.tolist() == [cond.separating(bool(a), bool(b), bool(c))
                             for a, b, c in flags[:3].T]
     for on in (True, False):
-        assert cond.separation_array(flags[3], sep, speed, on, 10.0).tolist() == [
-            cond.separation(bool(j), bool(p), float(w), on, 10.0)
-            for j, p, w in zip(flags[3], sep, speed)]
+        assert cond.separation(flags[3], sep, speed, on, 10.0).tolist() == [
+            on and bool(j) and bool(p) and w >= 10.0 for j, p, w in zip(flags[3], sep, speed)]
+        # One form for bools and arrays.
+        assert bool(cond.separation(True, True, 12.0, on, 10.0)) == on
 
 
-def test_breach_forms_agree(safety):
+def test_breach_rule(safety):
     rng = np.random.default_rng(12)
     n = 2000
     critical = surface_criticals(criteria_surface(), safety)[0]
@@ -112,11 +117,22 @@ def test_breach_forms_agree(safety):
     defined = np.isfinite(kv)
     for limits in (cond.Limits.of(MonitorConfig(), safety.rated_normal_force_n),
                    cond.Limits(kv_warn=1.5), cond.Limits(s_h_warn=1.1, separation=True)):
-        got = cond.breach_array(critical, limits, defined, kv, s, amplitude, sep)
-        want = [cond.breach(critical, limits, bool(d), float(k), tuple(r), float(a), bool(p))
-                for d, k, r, a, p in zip(defined, kv, s, amplitude, sep)]
+        with np.errstate(invalid='ignore'):
+            got = cond.breach(critical, limits, defined, kv, s, amplitude, sep)
+        dangerous = cond.is_dangerous(critical, limits)
+        want = [(limits.kv_warn > 0.0 and k >= limits.kv_warn) or r[0] < limits.s_h_warn or
+                min(r[1], r[2]) < limits.s_f_warn or
+                (limits.amplitude_warn_n > 0.0 and a > limits.amplitude_warn_n) or
+                (limits.separation and p and
+                 critical.speed_rad_s >= limits.separation_min_speed_rad_s)
+                if d else dangerous for d, k, r, a, p in zip(defined, kv, s, amplitude, sep)]
         assert got.tolist() == want
         assert 0 < sum(want) < n
+
+
+def _below(s, s_h_min, s_f_min):
+    """Whether one sample's (S_H, S_F1, S_F2) breaches the minima (conditions.safety_below)."""
+    return bool(cond.safety_below(np.array([s]), s_h_min, s_f_min)[0])
 
 
 def _hold(core, t0, seconds, speed, torque):
@@ -159,9 +175,9 @@ def _run_case(core, speed, raise_torque, clear_torque, seconds=1.0):
 
 def test_stress_warn_raises_and_clears_alone(safety):
     cfg = MonitorConfig()
-    torque = _torque_where(safety, lambda s: cond.safety_below(s, cfg.s_h_warn, cfg.s_f_warn))
+    torque = _torque_where(safety, lambda s: _below(s, cfg.s_h_warn, cfg.s_f_warn))
     s = _static(safety, STATIC_PER_TORQUE * torque + 100.0)
-    assert not cond.safety_below(s, cfg.s_h_error, cfg.s_f_error)
+    assert not _below(s, cfg.s_h_error, cfg.s_f_error)
     core = MonitorCore(criteria_surface(resonances=((550.0, 3000.0),), torque_max=TORQUE_MAX),
                        cfg, safety)
     raised = _hold(core, 0.0, 1.0, SPEED, torque)[-1]
@@ -176,7 +192,7 @@ def test_stress_warn_raises_and_clears_alone(safety):
 
 def test_stress_error_raises_and_clears_alone(safety):
     cfg = MonitorConfig()
-    torque = _torque_where(safety, lambda s: cond.safety_below(s, cfg.s_h_error, cfg.s_f_error))
+    torque = _torque_where(safety, lambda s: _below(s, cfg.s_h_error, cfg.s_f_error))
     core = MonitorCore(criteria_surface(resonances=((550.0, 3000.0),), torque_max=TORQUE_MAX),
                        cfg, safety)
     raised = _hold(core, 0.0, 1.0, SPEED, torque)[-1]
@@ -246,7 +262,7 @@ def test_band_dangerous_by_amplitude_warns_ahead_and_inside(safety):
     core = MonitorCore(surface, cfg, safety)
     (critical,) = core.index.criticals
     assert critical.amplitude_max_n == pytest.approx(3100.0)
-    assert cond.is_dangerous(critical, core.alerts.limits)
+    assert cond.is_dangerous(critical, core.limits)
     # Ramp at 10 rad/s^2 from 250 rad/s at 100 N*m: the approach warning comes first.
     states = []
     for k in range(int(6.0 * RATE_HZ)):

@@ -22,6 +22,7 @@ ISO 10300 life-factor curves give. The samples are judged at the configured stat
 (P95 by default) and /diagnostics shows the nominal and P95 values side by side.
 """
 
+import dataclasses
 import math
 
 from hypoid_ros.analysis.drive_cycle import load_drive_cycle, pinion_load, sample_times
@@ -31,6 +32,7 @@ from hypoid_ros.durability.damage import DamageModel
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import MonitorCore, STATE_STRESS_ERROR, STATE_STRESS_WARN
+from hypoid_ros.monitor.judging import judge, JudgeState
 from hypoid_ros.monitor.tooth_safety import ToothSafety
 from hypoid_ros.rating.life import y_nt, z_nt
 from hypoid_ros.rating.rated_torque import rated_torque
@@ -109,27 +111,52 @@ def test_life_factors_at_the_cycles_run(safety):
     np.testing.assert_allclose(array, scalar, rtol=1e-12)
 
 
-def test_run_cycle_forms_agree():
+def test_judging_in_blocks_equals_one_call_and_the_sequential_count(
+        surface, safety, rated, resonance):
+    # The live core judges one sample at a time, the offline pass a whole bag at once: with
+    # the state carried the blocks give the same numbers bit for bit, and the revolutions
+    # and run cycles are those of counting sample by sample.
     rng = np.random.default_rng(5)
     n = 400
     t = np.cumsum(rng.uniform(0.0, 0.3, n))
-    speed = rng.uniform(0.0, 900.0, n)
-    fatigue = rng.uniform(0.8, 1.8, (n, 3))
-    fatigue[rng.random(n) < 0.1] = np.nan
-    revolutions = cond.revolutions_array(t, speed, 0.25)
-    runs = cond.in_stress_run_array(fatigue, 1.1, 1.56)
-    cycles = [cond.run_cycles_array(r, revolutions) for r in runs]
+    speed = resonance * rng.uniform(0.7, 1.1, n) * rng.choice([-1.0, 1.0], n)
+    torque = rated * rng.uniform(0.2, 1.4, n)
+    torque[rng.random(n) < 0.05] = 0.0
+    cfg = MonitorConfig()
+    limits = cond.Limits.of(cfg, safety.rated_normal_force_n)
+    q = surface.query_arrays(speed, torque)
+    pinion = [q.peak_force_n * d for d in np.ones(3)]
+    whole, _ = judge(q, pinion, t, speed, torque, cfg, limits, safety, JudgeState())
+    state, at = JudgeState(), 0
+    while at < n:
+        size = int(rng.integers(1, 8))
+        part = slice(at, min(at + size, n))
+        sub = dataclasses.replace(q, **{f.name: getattr(q, f.name)[part] for f in
+                                        dataclasses.fields(q) if getattr(q, f.name) is not None})
+        block, state = judge(sub, [p[part] for p in pinion], t[part], speed[part],
+                             torque[part], cfg, limits, safety, state)
+        for name, mine, theirs in zip(whole._fields, block, whole):
+            if name != 'conditions':
+                assert np.array_equal(mine, theirs[part], equal_nan=True), name
+        for name, (up, down, _) in block.conditions.items():
+            assert np.array_equal(up, whole.conditions[name][0][part]), name
+            assert np.array_equal(down, whole.conditions[name][1][part]), name
+        at = part.stop
     total, start, prev = 0.0, [None, None], None
+    runs = cond.in_stress_run(
+        np.where(whole.solved[:, None], safety.safety_array(q.peak_force_p95_n, speed),
+                 np.nan), *cond.run_levels(cfg))
     for k in range(n):
         if prev is not None:
-            total += cond.run_revolutions(float(speed[k]), float(t[k] - prev), 0.25)
+            total += abs(speed[k]) * min(max(t[k] - prev, 0.0), cfg.input_timeout_s) / (
+                2.0 * math.pi)
         prev = float(t[k])
-        assert revolutions[k] == total
-        row = None if np.isnan(fatigue[k, 0]) else tuple(fatigue[k])
-        for m, running in enumerate(cond.in_stress_run(row, 1.1, 1.56)):
-            assert running == bool(runs[m][k])
+        assert whole.revolutions[k] == total
+        for m in range(2):
+            running = bool(runs[m][k])
             start[m] = (start[m] if start[m] is not None else total) if running else None
-            assert cycles[m][k] == (total - start[m] if running else 0.0)
+            assert whole.cycles[k, m] == (total - start[m] if running else 0.0)
+    assert 0 < runs[0].sum() < n and (whole.cycles > 0.0).any()
 
 
 def _hold_case(resonance, torques, rate_hz):
@@ -160,7 +187,7 @@ def test_short_overload_on_the_resonance_raises_no_error(surface, safety, rated,
     # At the fatigue strength (the former rule) the overload breaches the ERROR minima ...
     q = surface.query(resonance, OVERLOAD * rated)
     fatigue = safety.safety(q.peak_force_p95_n, resonance)
-    assert cond.safety_below(fatigue, cfg.s_h_error, cfg.s_f_error)
+    assert cond.safety_below(np.array([fatigue]), cfg.s_h_error, cfg.s_f_error)[0]
     # ... but 1.2 s are 160 load cycles: the static strength holds with margin.
     result = analyze_samples(surface, cfg, t, speed, t, torque, joint_state=True,
                              safety=safety)
@@ -189,8 +216,8 @@ def test_held_overload_raises_warn_then_error_at_the_life_curve(
     warn_s = _onset_cycles(safety, force, resonance, cfg.s_h_warn, cfg.s_f_warn) / per_s
     error_s = _onset_cycles(safety, force, resonance, cfg.s_h_error, cfg.s_f_error) / per_s
     # The fatigue-strength safety is below both levels: one run from the first sample.
-    assert cond.in_stress_run(safety.safety(force, resonance), *cond.run_levels(cfg)) == (
-        True, True)
+    assert [bool(r[0]) for r in cond.in_stress_run(
+        np.array([safety.safety(force, resonance)]), *cond.run_levels(cfg))] == [True, True]
     rate_hz = 4.0
     torques = np.full(int((1.1 * error_s) * rate_hz), OVERLOAD * rated)
     t, speed, torque = _hold_case(resonance, torques, rate_hz)
@@ -225,7 +252,7 @@ def test_us06_overload_meets_the_static_strength(surface, safety, rated, peak_pe
     assert not result.has_state(STATE_STRESS_ERROR).any()
     q = surface.query_arrays(speed, torque)
     fatigue = safety.safety_array(q.peak_force_p95_n, speed)
-    below = cond.safety_below_array(fatigue, cfg.s_h_error, cfg.s_f_error)
+    below = cond.safety_below(fatigue, cfg.s_h_error, cfg.s_f_error)
     if peak_per_rated is None:
         # As driven the peak (573 N*m, 0.90 of the rated torque) stays above the ERROR
         # minima even at the fatigue strength and the P95 force.

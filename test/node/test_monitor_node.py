@@ -29,6 +29,7 @@ from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import MonitorCore
 from hypoid_testing.kv_config import KV_ON
 from hypoid_testing.surface_double import SdofSurface
+import numpy as np
 import pytest
 
 pytestmark = pytest.mark.dds
@@ -422,10 +423,12 @@ def test_diagnostics_show_safety_factors_and_the_governing_criterion(harness_fac
         # A few samples run a few load cycles: the static strength (docs/rating.md 14).
         return safety.safety(surface.query(100.0, torque).peak_force_n, 100.0, 0.0, 0.0)
     from hypoid_ros.monitor import conditions as cond
-    torque = next(float(t) for t in range(400, 2600, 10)
-                  if cond.safety_below(static(t), 1.1, 1.56))
+
+    def below(s, s_h_min, s_f_min):
+        return bool(cond.safety_below(np.array([s]), s_h_min, s_f_min)[0])
+    torque = next(float(t) for t in range(400, 2600, 10) if below(static(t), 1.1, 1.56))
     expected = static(torque)
-    assert not cond.safety_below(expected, 1.0, 1.3)
+    assert not below(expected, 1.0, 1.3)
     fatigue = safety.safety(surface.query(100.0, torque).peak_force_n, 100.0)
     for _ in range(5):
         h.send_synced(100.0, torque)
