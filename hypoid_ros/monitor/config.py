@@ -178,9 +178,6 @@ class MonitorConfig(ValidatedConfig):
         0.5, 'WARN when the dynamic mesh force amplitude (F_max - F_min)/2 exceeds this '
         'fraction of the static mesh force at the rating torque T_1 [-]; 0 = off',
         low=0.0, high=100.0)
-    overload_warn_fraction: float = config_param(
-        0.0, 'WARN when |pinion torque| exceeds this fraction of the rating torque T_1 [-]; '
-        '0 = off', low=0.0, high=100.0)
     criteria_clear_fraction: float = config_param(
         0.05, 'Hysteresis of the stress and amplitude alerts [-]: a safety alert clears above '
         '(1 + this) times its minimum, an amplitude alert below (1 - this) times its limit',

@@ -34,7 +34,6 @@ from typing import Callable, NamedTuple, Optional
 from hypoid_ros.common.levels import Level
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.config import KV_OFF
-import numpy as np
 
 
 # State codes of the criteria (published while the criterion is raised).
@@ -47,7 +46,6 @@ STATE_KV_WARN = 'kv_warn'
 STATE_CRITICAL_BAND = 'critical_band'
 STATE_APPROACHING = 'approaching_critical'
 STATE_LIGHT_LOAD = 'light_load'
-STATE_OVERLOAD = 'torque_overload'
 
 
 class Criterion(NamedTuple):
@@ -91,18 +89,6 @@ def _flag(field: str):
         flag = getattr(j, field)
         return flag, ~flag, None
     return conditions
-
-
-def _overload_limit(cfg, rating) -> float:
-    """|Torque| [N*m] above which the overload criterion raises (0: off, or no rating)."""
-    return 0.0 if rating is None else cfg.overload_warn_fraction * rating.data.T_1_N_m
-
-
-def _overload(j, cfg, limits, rating):
-    limit = _overload_limit(cfg, rating)
-    load = np.abs(j.torque)
-    return ((limit > 0.0) & (load > limit),
-            (limit <= 0.0) | (load <= limit * (1.0 - cfg.criteria_clear_fraction)), load)
 
 
 def _n_a(value, fmt: str) -> str:
@@ -173,9 +159,6 @@ CRITERIA = (
     Criterion('stress_warn', STATE_STRESS_WARN, Level.WARN, _stress('s_h_warn', 's_f_warn'),
               _stress_message(False)),
     Criterion('amplitude', STATE_AMPLITUDE, Level.WARN, _amplitude, _amplitude_message),
-    Criterion('overload', STATE_OVERLOAD, Level.WARN, _overload,
-              lambda v: f'torque {v.torque:.4g} N*m above {v.config.overload_warn_fraction:g} '
-              f'of the rating torque ({_overload_limit(v.config, v.rating):.4g} N*m)'),
     Criterion('kv_warn', STATE_KV_WARN, Level.WARN, _kv('kv_warn', 'kv_warn_clear'),
               _kv_message('kv_warn', 'kv_warn')),
     Criterion('band', STATE_CRITICAL_BAND, Level.WARN, None, _band_message),
