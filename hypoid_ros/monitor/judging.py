@@ -127,9 +127,10 @@ def _judge(q, pinion_force_n, t_s, speed, torque, cfg, limits, rating, state):
     revolutions = _revolutions(t_s, speed_abs, cfg.input_timeout_s, state)
     peak = cond.predicted_peak_force(q, limits.band_statistic)
     safety, cycles, run_start = _stress(rating, peak, speed, solved, revolutions, cfg, state)
-    out = Judged(speed, torque, status, judged, light, kv, np.where(judged, q.peak_force_n, np.nan), solved,
-                 amplitude, safety, cycles, contact,
-                 light & (speed_abs >= cfg.light_load_min_speed_rad_s), revolutions, {})
+    out = Judged(speed, torque, status, judged, light, kv,
+                 np.where(judged, q.peak_force_n, np.nan), solved, amplitude, safety, cycles,
+                 contact, light & (speed_abs >= cfg.light_load_min_speed_rad_s), revolutions,
+                 {})
     for criterion in SAMPLE_CRITERIA:
         out.conditions[criterion.name] = criterion.conditions(out, cfg, limits, rating)
     last_t = float(t_s[-1]) if len(t_s) else state.last_t_s
