@@ -14,6 +14,7 @@
 
 """The demo end to end, as `bash run.sh demo` runs it: exit 0, warnings, MCAP log, report."""
 
+import csv
 import glob
 import os
 import re
@@ -65,7 +66,9 @@ def test_demo_end_to_end(tmp_path):
                                 re.MULTILINE)
     assert 'OK' in printed_levels and set(printed_levels) <= {'OK', 'STALE'}, text
     times = [float(t) for t, _ in lines]
-    assert times == sorted(times) and all(t <= 200.0 for t in times), text
+    # Within the bag's 200 s; a STALE after its last sample is the inputs ending.
+    assert times == sorted(times) and all(t <= 200.0 for t, level in zip(times, (
+        level for _, level in lines)) if level != 'STALE'), text
 
     # The node's log is finished and readable: every output topic, and its own record of
     # the state changes: none above OK.
@@ -97,9 +100,9 @@ def test_demo_end_to_end(tmp_path):
     report = out_dir / 'report'
     stem = os.path.splitext(os.path.basename(logs[0]))[0]
     assert sorted(os.listdir(report)) == [f'{stem}_analysis.{ext}' for ext in (
-        'csv', 'parquet', 'png')], text
-    with open(report / f'{stem}_analysis.csv') as f:
-        assert f.readline().startswith('time_s,'), text
+        'csv', 'parquet', 'png')] + [f'{stem}_analysis_risk_map.png'], text
+    with open(report / f'{stem}_analysis.csv', newline='') as f:
+        assert next(csv.reader(f))[0] == 'time_s', text
         assert sum(1 for _ in f) > 1000, text
     # Its summary: no warnings, the smallest safety factors and ISO's K_v beside the model's.
     assert 'warnings: 0' in proc.stdout and 'minimum S_H: 3.445 ' in proc.stdout, text

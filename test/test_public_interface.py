@@ -32,7 +32,8 @@ pytestmark = pytest.mark.process
 
 # Executable -> the options its --help lists.
 EXECUTABLES = {
-    'analyze': ('--durability', '--durability-options', '--fleet', '--gear-pair',
+    'analyze': ('--all-bands', '--durability', '--durability-options', '--fleet',
+                '--gear-pair',
                 '--joint-name', '--joint-states', '--namespace', '--no-parquet', '--no-plot',
                 '--no-progress', '--node-name', '--output-dir', '--params', '--part-mb',
                 '--rating', '--scheduler', '--speed-topic', '--surface', '--torque-topic',

@@ -30,9 +30,11 @@ import math
 from typing import List, Optional, Tuple
 
 from hypoid_ros.analysis.offline import AnalysisResult
-from hypoid_ros.common.conventions import RPM_TO_RAD_S
+from hypoid_ros.common.conventions import (
+    CODE_COAST, CODE_DRIVE, flank_code, FLANK_COAST, FLANK_DRIVE, RPM_TO_RAD_S)
 from hypoid_ros.common.levels import Level
-from hypoid_ros.monitor.conditions import band_half_width, is_dangerous
+from hypoid_ros.analysis.band_risk import band_risk, flank_torques, margin_order
+from hypoid_ros.monitor.conditions import band_half_width
 from hypoid_ros.monitor.config import MonitorConfig
 import numpy as np
 
@@ -56,8 +58,12 @@ class BandTime:
     mode_label: str
     mode_index: int
     harmonic: int
+    # Whether the bag's torques on the band's flank breach a WARN threshold there
+    # (hypoid_ros.analysis.band_risk), the smallest margin over them and its torque.
     dangerous: bool
     seconds: float
+    margin: Optional[float] = None
+    margin_torque_n_m: Optional[float] = None
 
 
 @dataclass(frozen=True)
@@ -69,7 +75,9 @@ class Summary:
     samples: int
     paired: int
     bands: List[BandTime]
-    kv_max: Optional[Tuple[float, float, float, float]]   # K_v, time, speed, torque
+    # The largest K_v where the mesh is loaded (a torque above separation): K_v, time,
+    # speed, torque; below it K_v is a ratio of small forces, reported apart (kv_max_light).
+    kv_max: Optional[Tuple[float, float, float, float]]
     warnings: List[Interval]
     contact_loss: List[Interval]
     light_load_s: float
@@ -87,6 +95,7 @@ class Summary:
     # (K_v at that speed, smallest and largest over the bag's speeds, torque); None without
     # rating or K_v maximum.
     iso_kv: Optional[Tuple[float, float, float, float]] = None
+    kv_max_light: Optional[Tuple[float, float, float, float]] = None
 
 
 def sample_durations(result: AnalysisResult, config: MonitorConfig) -> np.ndarray:
@@ -150,19 +159,18 @@ def summarize(result: AnalysisResult, surface, config: MonitorConfig,
     # The core's index: the critical speeds with their band figures (what makes them
     # dangerous), judged by the core's limits.
     index = result.core.index
-    limits = result.core.limits
+    loads = flank_torques(result.speed_rad_s, result.torque_n_m)
     bands = []
     for c in index.criticals:
         hw = band_half_width(c, index.zeta, config.band_set_zeta_multiple)
         with np.errstate(invalid='ignore'):
             inside = (speed_abs >= c.speed_rad_s - hw) & (speed_abs <= c.speed_rad_s + hw)
+        dangerous, margin, at = band_risk(c, loads, result.core, safety)
         bands.append(BandTime(c.speed_rad_s, c.mode_label, c.mode_index, c.harmonic,
-                              is_dangerous(c, limits), float(dt[inside].sum())))
-    kv_max = None
-    if n and np.isfinite(result.kv).any():
-        k = int(np.nanargmax(result.kv))
-        kv_max = (float(result.kv[k]), float(t[k]), float(result.speed_rad_s[k]),
-                  float(result.torque_n_m[k]))
+                              dangerous, float(dt[inside].sum()), margin, at))
+    above = _above_separation(result, surface)
+    kv_max = _kv_max(result, above & ~result.has_state('light_load'))
+    kv_max_light = _kv_max(result, ~above)
     changes = [w for w in result.warnings if not w.periodic]
     warnings = []
     for i, w in enumerate(changes):
@@ -190,7 +198,36 @@ def summarize(result: AnalysisResult, surface, config: MonitorConfig,
         invalid_speed_messages=int(pairing.speed.invalid_count),
         invalid_torque_messages=int(pairing.torque.invalid_count),
         beyond_range_samples=int(result.has_state('beyond_range_bound').sum()),
-        safety_min=_safety_min(result), iso_kv=iso_kv)
+        safety_min=_safety_min(result), iso_kv=iso_kv, kv_max_light=kv_max_light)
+
+
+def _above_separation(result: AnalysisResult, surface) -> np.ndarray:
+    """
+    Samples whose torque is above separation on their flank, where the mesh is loaded.
+
+    Above separation: beyond the largest torque at which the teeth separate at any speed of
+    the flank (the surface's linear contact-loss torque); below it K_v is a ratio of small
+    forces. A surface without tables (a test double): above the light-load state.
+    """
+    tables = getattr(surface, 'tables', None)
+    if not tables:
+        return ~result.has_state('light_load')
+    code = flank_code(np.nan_to_num(result.speed_rad_s), np.nan_to_num(result.torque_n_m))
+    above = np.zeros(len(result), bool)
+    for flank, wanted in ((FLANK_DRIVE, CODE_DRIVE), (FLANK_COAST, CODE_COAST)):
+        separation = float(np.max(tables[flank].separation_torque_n_m))
+        above |= (code == wanted) & (np.abs(result.torque_n_m) > separation)
+    return above
+
+
+def _kv_max(result: AnalysisResult, mask: np.ndarray):
+    """(K_v, time, speed, torque) of the largest K_v among ``mask``'s samples, or None."""
+    kv = np.where(mask, result.kv, np.nan)
+    if not np.isfinite(kv).any():
+        return None
+    k = int(np.nanargmax(kv))
+    return (float(kv[k]), float(result.t_s[k]), float(result.speed_rad_s[k]),
+            float(result.torque_n_m[k]))
 
 
 def _clock(t_s: float, start_s: float) -> str:
@@ -199,8 +236,29 @@ def _clock(t_s: float, start_s: float) -> str:
     return f'{t_s - start_s:10.3f} s ({stamp.isoformat(timespec="milliseconds")})'
 
 
-def format_summary(summary: Summary, title: str = '') -> str:
-    """Plain-text report of a Summary."""
+# Bands the printed summary lists at most, unless all are asked for.
+LISTED_BANDS = 15
+
+
+def listed_bands(summary: Summary, all_bands: bool = False) -> List[BandTime]:
+    """The bands the bag visited or could breach (all: every band), smallest margin first."""
+    bands = summary.bands if all_bands else [b for b in summary.bands
+                                             if b.seconds > 0.0 or b.dangerous]
+    ranked = sorted(bands, key=lambda b: (not b.dangerous, margin_order(b.margin),
+                                          b.speed_rad_s))
+    return ranked if all_bands else ranked[:LISTED_BANDS]
+
+
+def _band_line(b: BandTime) -> str:
+    margin = ('' if b.margin is None else
+              f', margin {b.margin:.3f} at {b.margin_torque_n_m:.1f} N*m')
+    return (f'  {"*" if b.dangerous else " "} {b.speed_rad_s:9.2f} rad/s '
+            f'{b.speed_rad_s / RPM_TO_RAD_S:8.1f} rpm  mode {b.mode_index + 1} '
+            f'"{b.mode_label}" harmonic {b.harmonic}: {b.seconds:.2f} s{margin}')
+
+
+def format_summary(summary: Summary, title: str = '', all_bands: bool = False) -> str:
+    """Plain-text report of a Summary (``all_bands``: list every critical band)."""
     s = summary
     lines = []
     if title:
@@ -210,16 +268,21 @@ def format_summary(summary: Summary, title: str = '') -> str:
         return '\n'.join(lines)
     lines.append(f'samples: {s.samples} ({s.paired} paired), bag time {s.end_s - s.start_s:.3f} '
                  f's from {_clock(s.start_s, s.start_s).split("(")[1][:-1]}')
-    lines.append('time in resonance bands (raise band; * dangerous by the alert criteria):')
-    for b in s.bands:
-        lines.append(f'  {"*" if b.dangerous else " "} {b.speed_rad_s:9.2f} rad/s '
-                     f'{b.speed_rad_s / RPM_TO_RAD_S:8.1f} rpm  mode {b.mode_index + 1} '
-                     f'"{b.mode_label}" harmonic {b.harmonic}: {b.seconds:.2f} s')
-    if s.kv_max is None:
-        lines.append('maximum K_v: none defined')
-    else:
-        kv, t, w, q = s.kv_max
-        lines.append(f'maximum K_v: {kv:.4f} at {_clock(t, s.start_s)}, speed {w:.2f} rad/s '
+    shown = listed_bands(s, all_bands)
+    visited = sum(b.seconds > 0.0 for b in s.bands)
+    breached = sum(b.dangerous for b in s.bands)
+    lines.append(f'time in resonance bands (raise band): {visited} of {len(s.bands)} visited, '
+                 f'{breached} * dangerous at the bag\'s torques (a WARN breach predicted); '
+                 f'{len(shown)} listed, smallest margin first'
+                 + ('' if all_bands else ' (--all-bands: every band)') + ':')
+    lines.extend(_band_line(b) for b in shown)
+    for label, peak in (('maximum K_v (mesh loaded)', s.kv_max),
+                        ('maximum K_v below separation (light load)', s.kv_max_light)):
+        if peak is None:
+            lines.append(f'{label}: none defined')
+            continue
+        kv, t, w, q = peak
+        lines.append(f'{label}: {kv:.4f} at {_clock(t, s.start_s)}, speed {w:.2f} rad/s '
                      f'({w / RPM_TO_RAD_S:.1f} rpm), torque {q:.2f} N*m')
     if s.iso_kv is not None:
         at, lo, hi, q = s.iso_kv

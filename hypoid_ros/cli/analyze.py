@@ -73,7 +73,10 @@ def _parser():
                         'bundled one)')
     parser.add_argument('--surface', metavar='FILE', help='response surface file (built '
                         'there when missing or stale)')
-    parser.add_argument('--no-plot', action='store_true', help='do not write the PNG')
+    parser.add_argument('--no-plot', action='store_true', help='do not write the PNGs')
+    parser.add_argument('--all-bands', action='store_true', help='list every critical band '
+                        'in the printed summary (default: the bands the bag visited or '
+                        'could breach at its torques, at most 15, smallest margin first)')
     parser.add_argument('--no-parquet', action='store_true', help='do not write the '
                         'per-sample Parquet table')
     durability = parser.add_argument_group('durability (the outputs of the durability command)')
@@ -187,14 +190,14 @@ def _run(args) -> int:
         # check_mcap gives the same answer; saying it before building a surface is kinder.
         read_summary(bag)
     report = analyze_file(bag, job, lambda: load_surface_for(job.node_config))
-    _print_report(report)
+    _print_report(report, args.all_bands)
     return 0
 
 
-def _print_report(report: FileReport) -> None:
+def _print_report(report: FileReport, all_bands: bool = False) -> None:
     from hypoid_ros.analysis.summary import format_summary
     summary, read_s, core_s = report.summary, report.read_s, report.core_s
-    print(format_summary(summary, f'analysis of {report.path}'))
+    print(format_summary(summary, f'analysis of {report.path}', all_bands))
     if report.durability is not None:
         from hypoid_ros.cli.durability import format_summary as durability_summary
         # Without the list of files: the line below names them all.

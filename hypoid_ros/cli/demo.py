@@ -50,8 +50,11 @@ _LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
 # is an alert threshold (the demo runs at the shipped ones, docs/rating.md section 13). At
 # 10x a scheduling hiccup of 5 ms is 50 ms of simulated time between a torque and its
 # speed: the pairing age is widened so that it does not show up as unpaired samples (the
-# bag's pairs are simultaneous, so the offline result is the same).
-DEMO_PARAMS = (('max_pairing_age_s', 0.2),)
+# bag's pairs are simultaneous, so the offline result is the same), and the input timeout,
+# 0.5 s of simulated time being 50 ms of a busy machine's wall time, so that a /clock tick
+# delivered before the samples of its time (another topic: DDS keeps no order between
+# topics) does not read as stale input.
+DEMO_PARAMS = (('max_pairing_age_s', 0.2), ('input_timeout_s', 3.0))
 
 
 class DemoError(RuntimeError):

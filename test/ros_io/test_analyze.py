@@ -209,7 +209,7 @@ def test_cli_params_file_is_applied(ros_io, tmp_path, surface_path, capsys):
     header, rows = _read_csv(tmp_path / 'resonance_dwell_analysis.csv')
     # 100 N*m is below the light-load torque now: K_v is never defined.
     assert all(r[3] == '' for r in rows)
-    assert 'maximum K_v: none defined' in out
+    assert 'maximum K_v (mesh loaded): none defined' in out
 
 
 @pytest.mark.unit
