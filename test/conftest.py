@@ -18,8 +18,15 @@ Suite-wide set-up: the ROS environment, one surface build per session, test cate
 
 Every test carries one category marker (setup.cfg lists them): a test file without one
 fails collection here, so ``-m unit`` always selects exactly the pure tests.
+
+The whole suite runs on two pytest-xdist workers with ``--dist loadgroup`` (run.sh): the
+DDS and child-process tests form one group (``groups.ROS``, marked here), so they run one
+after another on one worker as they would alone, while the other worker takes the pure
+tests; the tests that share the most expensive computations (the fresh surface build, the
+validation cases) carry ``groups.validation`` so that one worker computes them once.
 """
 
+from hypoid_testing import groups
 from hypoid_testing.env import setup_process_environment
 import pytest
 
@@ -28,6 +35,14 @@ import pytest
 setup_process_environment()
 
 CATEGORIES = ('unit', 'dds', 'process', 'golden', 'linter', 'literature')
+# The categories whose tests wait for DDS events or child processes: one worker runs them
+# in turn (they must not compete with each other for the cores nor meet on shared topics).
+ROS_CATEGORIES = ('dds', 'process')
+
+
+def pytest_configure(config):
+    # Registered here too: with `-p no:xdist` (--strict-markers) the marks must stay valid.
+    config.addinivalue_line('markers', 'xdist_group(name): run on the same xdist worker')
 
 
 def pytest_collection_modifyitems(config, items):
@@ -37,6 +52,10 @@ def pytest_collection_modifyitems(config, items):
         raise pytest.UsageError(
             'test files without a category marker (one of ' + ', '.join(CATEGORIES) +
             '): ' + ', '.join(missing))
+    for item in items:
+        if (any(item.get_closest_marker(c) for c in ROS_CATEGORIES)
+                and not item.get_closest_marker('xdist_group')):
+            item.add_marker(pytest.mark.xdist_group(groups.ROS))
 
 
 @pytest.fixture(scope='session')
@@ -53,7 +72,40 @@ def example_surface(real_surface):
 
 
 @pytest.fixture(scope='session')
+def surface(example_surface):
+    """Return the bundled gear pair's Surface (the session's one build, as example_surface)."""
+    return example_surface
+
+
+@pytest.fixture(scope='session')
+def analysis():
+    """Return a GearPairAnalysis of the bundled gear pair (it caches its models and modes)."""
+    from hypoid_ros.dynamics.analysis import GearPairAnalysis
+    return GearPairAnalysis(warn=False)
+
+
+@pytest.fixture(scope='session')
+def safety():
+    """Return the ToothSafety of the bundled gear pair's rating file."""
+    from hypoid_ros.common.paths import share_path
+    from hypoid_ros.monitor.tooth_safety import ToothSafety
+    return ToothSafety.from_file(share_path('config', 'rating', 'gear_pair_rating.yaml'))
+
+
+@pytest.fixture(scope='session')
 def coarse_surface():
     """Return a small Surface of the bundled gear pair (hypoid_testing.real_surface)."""
     from hypoid_testing.real_surface import build_coarse
     return build_coarse()
+
+
+@pytest.fixture(scope='session')
+def fresh_surface():
+    """
+    Return the bundled gear pair's surface as the code builds it now, built once per session.
+
+    The slowest computation of the suite (a full build): the bundled-file golden and the
+    validation report share it; their tests carry ``groups.validation``.
+    """
+    from hypoid_testing.real_surface import build_fresh
+    return build_fresh()

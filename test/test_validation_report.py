@@ -19,21 +19,29 @@ import re
 
 from hypoid_ros.validation import linear as val
 from hypoid_ros.validation import report as validation_report
+from hypoid_testing import groups
 import pytest
+
+# The report reads the session's fresh surface build and the validation cases that the
+# dynamics tests assert: one worker computes both once.
+pytestmark = groups.validation
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMITTED = ROOT / 'docs' / 'validation.md'
 
 
-# Generating the report runs every validation case and builds a surface: the tests that
-# need it are goldens (the report is a golden file), out of the quick `-m unit` loop.
+# Generating the report runs every validation case and needs a fresh surface build: the
+# tests that need it are goldens (the report is a golden file), out of the quick `-m unit`
+# loop.
 @pytest.fixture(scope='module')
-def generated(tmp_path_factory):
-    # One generation (surface build included, several seconds) serves every test here.
+def generated(tmp_path_factory, fresh_surface):
+    # One generation serves every test here; the surface is the session's fresh build (the
+    # one the bundled file is compared with), which `validation_report` would build itself.
     base = tmp_path_factory.mktemp('validation')
     # Same layout as docs/validation.md and docs/img, so the relative plot links match.
     output, plots = base / 'validation.md', base / 'img'
-    code = validation_report.main(['--output', str(output), '--plots', str(plots)])
+    code = validation_report.main(['--output', str(output), '--plots', str(plots)],
+                                  surface=fresh_surface)
     return code, output.read_text(encoding='utf-8'), plots
 
 

@@ -24,6 +24,8 @@ arguments; the tuples below list the variants that the tests and the report cove
 
 import dataclasses
 from dataclasses import dataclass
+import functools
+import inspect
 import math
 import warnings
 
@@ -91,6 +93,37 @@ def _config(config):
     return cfg.load_gear_pair() if config is None else config
 
 
+def computed_once(case):
+    """
+    Compute ``case`` once per process for each variant and gear pair; return that result.
+
+    The test suite asserts the cases one at a time and the validation report lists them all
+    (often in the same process); both read one computation of the same numbers. The key is
+    the variant arguments and the gear pair by value (``config=None`` is the example pair
+    read from its file, a frozen dataclass that compares by content), so an edited pair is
+    computed anew. Results are immutable (:class:`CaseResult` is frozen).
+    """
+    signature = inspect.signature(case)
+
+    @functools.lru_cache(maxsize=None)
+    def computed(*arguments):
+        return case(*arguments)
+
+    @functools.wraps(case)
+    def run(*args, **kwargs):
+        bound = signature.bind(*args, **kwargs)
+        bound.apply_defaults()
+        if 'config' in bound.arguments:
+            bound.arguments['config'] = _config(bound.arguments['config'])
+        arguments = tuple(bound.arguments.values())
+        try:
+            hash(arguments)
+        except TypeError:  # an argument of unhashable content: nothing to share it by
+            return case(*arguments)
+        return computed(*arguments)
+    return run
+
+
 def _used(config):
     """Return the gear pair with its ``options.ratio_identity`` choice applied (3.1)."""
     with warnings.catch_warnings():
@@ -113,6 +146,7 @@ def effective_mesh_mass(config):
     return 1.0 / (lam_p ** 2 / p.polar_inertia_kg_m2 + lam_g ** 2 / g.polar_inertia_kg_m2)
 
 
+@computed_once
 def sdof_transmission_error_oracle(config=None):
     """Case 1: the 2dof TE harmonic against m_e y'' + c y' + k y = -m_e e''."""
     config = _used(config)
@@ -148,6 +182,7 @@ def _modes(config, dof_model):
     return model, mds.modes(model)
 
 
+@computed_once
 def modal_mass_orthonormality(dof_model, config=None):
     """Case 2a: Phi^T M Phi = I with the rigid-body mode included."""
     model, modes = _modes(config, dof_model)
@@ -160,6 +195,7 @@ def modal_mass_orthonormality(dof_model, config=None):
                  details=(('complete basis', square),))
 
 
+@computed_once
 def modal_inverse_mass(dof_model, config=None):
     """Case 2b: Phi Phi^T = M^-1 (completeness of the mass-normalised basis)."""
     model, modes = _modes(config, dof_model)
@@ -170,6 +206,7 @@ def modal_inverse_mass(dof_model, config=None):
                  'relative to max |M^-1|', variant=dof_model, strict=True)
 
 
+@computed_once
 def modal_eigen_equation(dof_model, config=None):
     """Case 2c: K Phi = M Phi diag(w^2) for the elastic modes."""
     model, modes = _modes(config, dof_model)
@@ -180,6 +217,7 @@ def modal_eigen_equation(dof_model, config=None):
                  'relative to max |K|', variant=dof_model, strict=True)
 
 
+@computed_once
 def modal_rigid_mode(dof_model, config=None):
     """Case 2d: the rigid-body mode has zero stiffness; every elastic mode is above 1 Hz."""
     model, modes = _modes(config, dof_model)
@@ -191,6 +229,7 @@ def modal_rigid_mode(dof_model, config=None):
                  conditions=(lowest > 1.0,), details=(('lowest elastic frequency Hz', lowest),))
 
 
+@computed_once
 def modal_sum_vs_direct(config=None):
     """Case 2e: the modal sum equals the direct inverse with proportional (modal) damping."""
     model = mdl.build_model(_used(config), 'drive', '14dof', 'modal')
@@ -210,6 +249,7 @@ def modal_sum_vs_direct(config=None):
                  strict=True, details=(('errors', tuple(errors)),))
 
 
+@computed_once
 def kv_tends_to_one_at_low_speed(config=None):
     """Case 3: K_v -> 1 as speed -> 0 (the free rigid-body mode carries the excitation)."""
     pair = quiet_analysis(_config(config))
@@ -264,6 +304,7 @@ def force_cycle(pair, speed_rad_s, torque_n_m=TORQUE):
                       kv_frequency=kv_freq)
 
 
+@computed_once
 def time_vs_frequency(damping_model, where, config=None):
     """Case 4: K_v of the periodic time-domain solution against the frequency domain."""
     pair = quiet_analysis(_config(config), damping_model=damping_model)
@@ -284,6 +325,7 @@ def time_vs_frequency(damping_model, where, config=None):
                  conditions=conditions, details=details)
 
 
+@computed_once
 def march_from_rest(config=None):
     """Case 4b: plain marching of the 2dof model from rest reaches the same K_v."""
     pair = quiet_analysis(_config(config), dof_model='2dof')
@@ -316,6 +358,7 @@ def gyroscopic_speed(pair, speeds_rpm=np.linspace(500.0, 10000.0, 951)):
     return float(speeds[int(np.argmax(change[:, 0]))])
 
 
+@computed_once
 def gyroscopic_time_vs_frequency(config=None):
     """
     Case 4c: where G matters, shooting (own assembly) reproduces the harmonic force cycle.
@@ -346,6 +389,7 @@ def gyroscopic_time_vs_frequency(config=None):
                           ('K_v time', cycle.kv_time), ('K_v frequency', cycle.kv_frequency)))
 
 
+@computed_once
 def spinning_disc_whirl(spins_rad_s=(0.0, 300.0, 1500.0, -800.0)):
     """
     Case 7a: a spinning disc's whirl against the Jeffcott closed form (theory 4.8).
@@ -401,6 +445,7 @@ def full_quadratic_frequencies(model, speed_rad_s):
     return np.sort(np.abs(poles)) / (2.0 * math.pi)
 
 
+@computed_once
 def campbell_intersections(flank, config=None):
     """
     Case 7b: every Campbell critical speed is a mode of the full model at its mesh order.
@@ -428,6 +473,7 @@ def _static(config, dof_model, flank):
     return model, q, torque, model.mesh_stiffness * model.h @ q
 
 
+@computed_once
 def static_mesh_force(dof_model, flank, config=None):
     """Case 5a: the static solution's mesh force equals eq. 3.6 at 100 N m."""
     config = _used(config)
@@ -438,6 +484,7 @@ def static_mesh_force(dof_model, flank, config=None):
                  variant='{} {}'.format(dof_model, flank), details=(('force N', force),))
 
 
+@computed_once
 def static_support_balance(dof_model, flank, config=None):
     """Case 5b: equal and opposite mesh forces, each carried exactly by its body's supports."""
     model, q, _, force = _static(_used(config), dof_model, flank)
@@ -468,6 +515,7 @@ def derived_config(config=None):
             dataclasses.replace(_config(config), ratio_identity='derive'))[0]
 
 
+@computed_once
 def power_balance_consistent(config=None):
     """Case 5c: power out = power in when the geometry satisfies the ratio identity."""
     ratio = power_ratio(derived_config(config))
@@ -475,6 +523,7 @@ def power_balance_consistent(config=None):
                  abs(ratio - 1.0), 1e-10, 'relative', details=(('power ratio', ratio),))
 
 
+@computed_once
 def power_imbalance_of_the_data(config=None):
     """Case 5d: with the article's data kept the power ratio equals the identity mismatch."""
     config = dataclasses.replace(_config(config), ratio_identity='keep')
@@ -486,6 +535,7 @@ def power_imbalance_of_the_data(config=None):
                  details=(('power ratio', ratio), ('identity ratio', expected)))
 
 
+@computed_once
 def stiffness_variation_alone(config=None):
     """Case 6: stiffness variation alone gives F_dyn -> 0 at low speed, and not at speed."""
     config = _config(config)
@@ -505,6 +555,7 @@ def stiffness_variation_alone(config=None):
                           ('force at 5000 rpm N', at_speed)))
 
 
+@computed_once
 def diagonalised_receptance(dof_model, damping_model, flank, config=None):
     """Diagonalised mesh and bearing receptances against dense solves (theory 7.3)."""
     pair = quiet_analysis(_config(config), dof_model=dof_model, damping_model=damping_model)

@@ -52,6 +52,7 @@ def _linear_extrema(pair, flank, speed, force):
     return rsp.cycle_extrema(coefficients, force)
 
 
+@val.computed_once
 def linear_equivalence(flank, config=None):
     """Nonlinear = linear where contact holds (linearised mesh law), <= 1e-6 of F_max."""
     pair = val.quiet_analysis(val._config(config))
@@ -72,6 +73,7 @@ def linear_equivalence(flank, config=None):
                      variant=flank, conditions=conditions)
 
 
+@val.computed_once
 def parametric_term_size(config=None):
     """Size of the parametric term dk (h^T dq - e) the linear model drops (theory 7.1)."""
     pair = val.quiet_analysis(val._config(config))
@@ -90,6 +92,7 @@ def parametric_term_size(config=None):
                                    for r, s in zip(CONTACT_SPEEDS_RPM, sizes)))
 
 
+@val.computed_once
 def time_vs_linear_in_contact(config=None):
     """Check the independent time integrator against the linear frequency-domain cycle."""
     pair = val.quiet_analysis(val._config(config))
@@ -108,6 +111,7 @@ def time_vs_linear_in_contact(config=None):
                               ('periodicity residual', solution.residual)))
 
 
+@val.computed_once
 def separating_time_vs_harmonic_balance(config=None):
     """HB F_max against time integration where the teeth separate (<= 1 %)."""
     pair = val.quiet_analysis(val._config(config))
@@ -139,6 +143,7 @@ def separating_time_vs_harmonic_balance(config=None):
                  ('periodicity residual', fine.residual)))
 
 
+@val.computed_once
 def jump_sweeps(config=None):
     """Sweep up and down through the 2dof mesh mode: coexisting solutions, a jump."""
     pair = val.quiet_analysis(val._config(config), dof_model='2dof')

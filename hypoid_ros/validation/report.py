@@ -19,10 +19,13 @@ The report lists every validation case of the dynamics core
 (:mod:`hypoid_ros.validation.linear`, the same functions the tests assert), the error
 statistics of the response surface
 (:func:`hypoid_ros.validation.surface_accuracy.surface_accuracy`), the article's K_v table
-beside the model's values, the natural frequencies and main critical speeds, and links to the plots. The output depends only on the code and the
-configuration files: no timestamps or absolute paths, numbers rounded, so regenerating an
-unchanged tree leaves the file unchanged (a test compares the committed file with a fresh
-one).
+beside the model's values, the natural frequencies and main critical speeds, and links to
+the plots. The output depends only on the code and the configuration files: no timestamps
+or absolute paths, numbers rounded, so regenerating an unchanged tree leaves the file
+unchanged (a test compares the committed file with a fresh one). The cases are computed once
+per process (:func:`hypoid_ros.validation.linear.computed_once`), and a surface already
+built from the same configuration may be passed in, so a caller that has them (the test
+suite) does not compute them again.
 """
 
 import argparse
@@ -386,9 +389,27 @@ def _plot_section(output, directory, cycle):
     return lines[:-1]
 
 
-def generate(output, plot_directory):
-    """Write the report to ``output`` and the plots to ``plot_directory``; return the text."""
+def _surface_of(config, options, surface):
+    """Return ``surface`` if it was built from ``config`` and ``options``, else build one."""
     from hypoid_ros.surface import store
+    if surface is None:
+        return store.build_for(config, options)
+    expected = store.input_hash(config, options)
+    if surface.metadata.get('input_hash') != expected:
+        raise ValueError('the surface given to the validation report was built from other '
+                         'inputs than {} and {} (input hash {}, expected {})'.format(
+                             '/'.join(GEAR_PAIR), '/'.join(SURFACE_OPTIONS),
+                             surface.metadata.get('input_hash'), expected))
+    return surface
+
+
+def generate(output, plot_directory, surface=None):
+    """
+    Write the report to ``output`` and the plots to ``plot_directory``; return the text.
+
+    ``surface``: the fresh build of the configuration's surface
+    (:func:`hypoid_ros.surface.store.build_for`) when the caller has one; built here if not.
+    """
     from hypoid_ros.surface.options import load_surface_options
     from hypoid_ros.validation.surface_accuracy import surface_accuracy
     gear_pair_path = share_path(*GEAR_PAIR)
@@ -396,7 +417,7 @@ def generate(output, plot_directory):
     config = cfg.load_gear_pair(gear_pair_path)
     analysis = val.quiet_analysis(config)
     results = val.all_cases(config)
-    surface = store.build_for(config, options)
+    surface = _surface_of(config, options, surface)
     accuracy = surface_accuracy(surface, val.quiet_analysis(config))
     sweep_rpm = np.linspace(0.0, options.speed_max_rpm, SWEEP_POINTS)
     kv_sweep = analysis.kv(sweep_rpm)
@@ -427,14 +448,18 @@ def generate(output, plot_directory):
     return text, results
 
 
-def main(argv=None):
-    """Regenerate the report; return the exit code (0 every case passed, 1 a case failed)."""
+def main(argv=None, surface=None):
+    """
+    Regenerate the report; return the exit code (0 every case passed, 1 a case failed).
+
+    ``surface``: as for :func:`generate`.
+    """
     parser = _parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, or an argument error (argparse's code 2)
         return int(exc.code or 0)
-    _, results = generate(args.output, args.plots)
+    _, results = generate(args.output, args.plots, surface)
     failed = [r for r in results if not r.passed]
     sys.stdout.write('wrote {} and {} plots in {}\n'.format(args.output, len(ALL_PLOT_FILES),
                                                             args.plots))

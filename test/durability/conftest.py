@@ -13,7 +13,7 @@
 # limitations under the License.
 
 
-"""Fixtures of the durability tests: the bundled pair's damage model and surface."""
+"""Fixtures of the durability tests: the bundled pair's damage model (surface: test/conftest)."""
 
 from hypoid_testing import durability_writer as writer
 import pytest
@@ -23,9 +23,3 @@ import pytest
 def model():
     """Return the damage model of the bundled gear pair (default reading)."""
     return writer.bundled_model()
-
-
-@pytest.fixture(scope='module')
-def surface(example_surface):
-    """Return the bundled Surface of the session (copied when current, else built)."""
-    return example_surface

@@ -19,7 +19,7 @@ import math
 from hypoid_ros.common.paths import share_path
 from hypoid_ros.durability.accumulator import Accumulator
 from hypoid_ros.durability.config import DurabilityConfig, DurabilityConfigError
-from hypoid_ros.durability.damage import DamageModel, MODE_NAMES, MODES, STRESS_KEYS
+from hypoid_ros.durability.damage import MODE_NAMES, MODES, STRESS_KEYS
 from hypoid_ros.durability.rainflow_count import RainflowCounter
 from hypoid_ros.durability.sn_curve import SNCurve
 from hypoid_ros.rating.data import load_rating_data
@@ -37,11 +37,6 @@ TWO_PI = 2.0 * math.pi
 @pytest.fixture(scope='module')
 def data():
     return load_rating_data(share_path('config', 'rating', 'gear_pair_rating.yaml'))
-
-
-@pytest.fixture(scope='module')
-def model(data):
-    return DamageModel(data)
 
 
 def _reference_cycles(data, mode, force_n):

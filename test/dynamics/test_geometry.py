@@ -18,20 +18,16 @@ import dataclasses
 import math
 import warnings
 
-from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import geometry as geo
 from hypoid_ros.validation import linear as val
+from hypoid_testing import groups
 import numpy as np
 import pytest
 
-pytestmark = pytest.mark.unit
+# The validation cases are computed once per process and shared with the validation report.
+pytestmark = [pytest.mark.unit, groups.validation]
 
 TORQUE = 100.0
-
-
-@pytest.fixture(scope='module')
-def article():
-    return cfg.load_gear_pair()
 
 
 @pytest.fixture(scope='module')

@@ -24,17 +24,14 @@ from hypoid_ros.dynamics import model as mdl
 from hypoid_ros.dynamics import modes as mds
 from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.validation import linear as val
+from hypoid_testing import groups
 import numpy as np
 import pytest
 
-pytestmark = pytest.mark.unit
+# The validation cases are computed once per process and shared with the validation report.
+pytestmark = [pytest.mark.unit, groups.validation]
 
 RPM = RPM_TO_RAD_S
-
-
-@pytest.fixture(scope='module')
-def article():
-    return cfg.load_gear_pair()
 
 
 _analysis = val.quiet_analysis

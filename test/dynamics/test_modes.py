@@ -17,19 +17,15 @@
 import dataclasses
 import math
 
-from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import model as mdl
 from hypoid_ros.dynamics import modes as mds
 from hypoid_ros.validation import linear as val
+from hypoid_testing import groups
 import numpy as np
 import pytest
 
-pytestmark = pytest.mark.unit
-
-
-@pytest.fixture(scope='module')
-def article():
-    return cfg.load_gear_pair()
+# The validation cases are computed once per process and shared with the validation report.
+pytestmark = [pytest.mark.unit, groups.validation]
 
 
 @pytest.mark.parametrize('dof_model', val.MODAL_DOF_MODELS)

@@ -16,10 +16,12 @@
 
 from hypoid_ros.dynamics import nonlinear as nl
 from hypoid_ros.validation import nonlinear as nv
+from hypoid_testing import groups
 import numpy as np
 import pytest
 
-pytestmark = pytest.mark.unit
+# The validation cases are computed once per process and shared with the validation report.
+pytestmark = [pytest.mark.unit, groups.validation]
 
 
 def test_mesh_law_pieces():

@@ -15,9 +15,11 @@
 """Validation 4: time integration reproduces the frequency-domain K_v (theory 9.4)."""
 
 from hypoid_ros.validation import linear as val
+from hypoid_testing import groups
 import pytest
 
-pytestmark = pytest.mark.unit
+# The validation cases are computed once per process and shared with the validation report.
+pytestmark = [pytest.mark.unit, groups.validation]
 
 
 @pytest.mark.parametrize('damping_model', val.TIME_DAMPING_MODELS)

@@ -22,7 +22,6 @@ from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.dynamics import config as cfg
 from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.dynamics import uncertainty as unc
-from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.validation import uncertainty as checks
 import numpy as np
 import pytest
@@ -33,11 +32,6 @@ pytestmark = pytest.mark.unit
 # The report's table speeds (rpm) and torque (N*m); the checks add resonant speeds.
 REPORT_RPM = (1000.0, 2000.0, 5000.0, 8000.0, 10000.0)
 TORQUE_N_M = 100.0
-
-
-@pytest.fixture(scope='module')
-def analysis():
-    return GearPairAnalysis(warn=False)
 
 
 def _speeds(analysis):

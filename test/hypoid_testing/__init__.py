@@ -22,4 +22,5 @@ Helpers shared by the test suite (importable through setup.cfg's pytest ``python
   file when current, else built).
 - ``node_harness``: the monitor node and a probe node in one process over real DDS.
 - ``waiting``: waiting for events with generous timeouts (never a wall-clock assertion).
+- ``groups``: the pytest-xdist groups (tests sharing a worker).
 """

@@ -48,6 +48,20 @@ def build_once(directory):
     return path, surface
 
 
+def build_fresh():
+    """
+    Build the bundled gear pair's surface now (``store.build_for``, as validation_report does).
+
+    What the bundled file is compared with (test/surface/test_surface_store.py) and what the
+    validation report is generated from (test/test_validation_report.py): one build serves
+    both.
+    """
+    from hypoid_ros.dynamics.config import load_gear_pair
+    from hypoid_ros.surface.options import load_surface_options
+    from hypoid_ros.surface.store import build_for
+    return build_for(load_gear_pair(gear_pair_path()), load_surface_options(options_path()))
+
+
 # A small surface of the bundled gear pair (up to 1000 rpm, coarse grids, few uncertainty
 # samples; about a second to build): for the tests of the file format, the store and the
 # build command, which need a real surface but not the bundled one's size (a save and a

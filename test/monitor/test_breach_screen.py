@@ -27,16 +27,10 @@ from hypoid_ros.monitor.band_figures import figures_below_separation, surface_cr
 from hypoid_ros.monitor.breach_screen import Screen
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import MonitorCore
-from hypoid_ros.monitor.tooth_safety import ToothSafety
 import numpy as np
 import pytest
 
 pytestmark = pytest.mark.unit
-
-
-@pytest.fixture(scope='module')
-def safety():
-    return ToothSafety.from_file(share_path('config', 'rating', 'gear_pair_rating.yaml'))
 
 
 def _dense_samples(surface, rng):

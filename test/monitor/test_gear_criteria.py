@@ -33,7 +33,6 @@ from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import (
     MonitorCore, STATE_AMPLITUDE, STATE_APPROACHING, STATE_CONTACT_LOSS, STATE_CRITICAL_BAND,
     STATE_OK, STATE_STRESS_ERROR, STATE_STRESS_WARN)
-from hypoid_ros.monitor.tooth_safety import ToothSafety
 from hypoid_ros.rating.life import z_nt
 from hypoid_ros.rating.rate import stresses
 from hypoid_testing.criteria_surface import criteria_surface, STATIC_PER_TORQUE
@@ -45,11 +44,6 @@ import pytest
 pytestmark = pytest.mark.unit
 
 RATE_HZ = 200.0
-
-
-@pytest.fixture(scope='module')
-def safety():
-    return ToothSafety.from_file(share_path('config', 'rating', 'gear_pair_rating.yaml'))
 
 
 def test_safety_factors_are_the_ratings_own(safety):
@@ -296,17 +290,11 @@ def test_offline_equals_stepping_with_the_criteria(safety, seed):
     assert fast.stepped < len(fast)
 
 
-@pytest.fixture(scope='module')
-def bundled_surface():
-    from hypoid_ros.surface.store import load_surface
-    return load_surface(share_path('config', 'gear_pair_surface.npz'))
-
-
 def _bag_inputs(name):
     return bag_inputs(share_path('bags', name + '.mcap'))
 
 
-def test_runup_bag_at_the_shipped_defaults(bundled_surface, safety):
+def test_runup_bag_at_the_shipped_defaults(example_surface, safety):
     """
     The run-up at 100 N*m through the main resonance raises nothing at the shipped defaults.
 
@@ -320,8 +308,8 @@ def test_runup_bag_at_the_shipped_defaults(bundled_surface, safety):
     from hypoid_ros.analysis.summary import summarize
     config = MonitorConfig()
     inputs = _bag_inputs('runup')
-    result = analyze_samples(bundled_surface, config, safety=safety, **inputs)
-    summary = summarize(result, bundled_surface, config, safety)
+    result = analyze_samples(example_surface, config, safety=safety, **inputs)
+    summary = summarize(result, example_surface, config, safety)
     assert summary.warnings == [] and summary.contact_loss == []
     assert int(result.level.max()) == int(Level.STALE)   # only before the first sample
     minima = dict(summary.safety_min)
@@ -333,7 +321,7 @@ def test_runup_bag_at_the_shipped_defaults(bundled_surface, safety):
     # The fatigue strength at the P95 force and the operating speed (the run level).
     paired = np.isfinite(result.peak_force_n)
     speed = result.speed_rad_s[paired]
-    q = bundled_surface.query_arrays(speed, result.torque_n_m[paired])
+    q = example_surface.query_arrays(speed, result.torque_n_m[paired])
     fatigue = safety.safety_array(q.peak_force_p95_n, speed)
     assert fatigue.min(axis=0) == pytest.approx((2.111, 6.518, 6.724), abs=0.002)
     assert speed[np.argmin(fatigue[:, 0])] == w_h
@@ -343,7 +331,7 @@ def test_runup_bag_at_the_shipped_defaults(bundled_surface, safety):
     kv, _, w_kv, _ = summary.kv_max
     assert kv == pytest.approx(1.200, abs=0.001) and abs(w_kv - w_h) < 2.0
     # The amplitude stays below its limit: the largest over the bag.
-    q = bundled_surface.query_arrays(result.speed_rad_s[1:], result.torque_n_m[1:])
+    q = example_surface.query_arrays(result.speed_rad_s[1:], result.torque_n_m[1:])
     amplitude = cond.force_amplitude(q.peak_force_n, q.min_force_n)
     limit = config.amplitude_warn_fraction * safety.rated_normal_force_n
     assert amplitude.max() == pytest.approx(832.0, abs=1.0)
@@ -356,11 +344,11 @@ def test_runup_bag_at_the_shipped_defaults(bundled_surface, safety):
 
 
 @pytest.mark.parametrize('name', ['runup', 'wltc_class3b', 'resonance_dwell'])
-def test_bundled_bags_offline_equals_stepping_with_the_rating(bundled_surface, safety, name):
+def test_bundled_bags_offline_equals_stepping_with_the_rating(example_surface, safety, name):
     inputs = _bag_inputs(name)
     config = MonitorConfig()
-    fast = analyze_samples(bundled_surface, config, safety=safety, **inputs)
-    slow = step_samples(bundled_surface, config, safety=safety, **inputs)
+    fast = analyze_samples(example_surface, config, safety=safety, **inputs)
+    slow = step_samples(example_surface, config, safety=safety, **inputs)
     assert fast.level.tolist() == slow.level.tolist()
     assert [fast.state(k) for k in range(len(fast))] == [slow.state(k) for k in range(len(slow))]
     assert fast.warnings == slow.warnings

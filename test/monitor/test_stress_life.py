@@ -31,7 +31,6 @@ from hypoid_ros.durability.damage import DamageModel
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.core import MonitorCore, STATE_STRESS_ERROR, STATE_STRESS_WARN
-from hypoid_ros.monitor.tooth_safety import ToothSafety
 from hypoid_ros.rating.life import y_nt, z_nt
 from hypoid_ros.rating.rated_torque import rated_torque
 from hypoid_testing.readers import bag_inputs
@@ -44,17 +43,6 @@ pytestmark = pytest.mark.unit
 # SHA-256 of bags/drive_cycles/us06.csv (source and checks: bags/README.md).
 US06_SHA256 = 'c8f0beb1fadace09a8fdfc176848e55ddd15ee1d8bd087523a7b6f7f8117a32e'
 OVERLOAD = 1.2
-
-
-@pytest.fixture(scope='module')
-def safety():
-    return ToothSafety.from_file(share_path('config', 'rating', 'gear_pair_rating.yaml'))
-
-
-@pytest.fixture(scope='module')
-def surface():
-    from hypoid_ros.surface.store import load_surface
-    return load_surface(share_path('config', 'gear_pair_surface.npz'))
 
 
 @pytest.fixture(scope='module')

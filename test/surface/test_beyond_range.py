@@ -19,7 +19,6 @@ import dataclasses
 import math
 
 from hypoid_ros.common.paths import share_path
-from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.response import cycle_extrema
 from hypoid_ros.rating.data import load_rating_data
 from hypoid_ros.rating.rated_torque import rated_torque
@@ -35,11 +34,6 @@ MULTIPLES = (1.2, 1.5, 2.0, 3.0)
 SIGN = {'drive': 1.0, 'coast': -1.0}
 # Range margin over the rated torque (theory 12.5).
 MARGIN = 1.25
-
-
-@pytest.fixture(scope='module')
-def analysis():
-    return GearPairAnalysis(share_path('config', 'gear_pair.yaml'), warn=False)
 
 
 def _test_speeds(surface):

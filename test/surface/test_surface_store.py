@@ -25,6 +25,7 @@ from hypoid_ros.dynamics import config as dyn_config
 from hypoid_ros.surface import store
 from hypoid_ros.surface.options import (
     load_surface_options, surface_options_from_dict, SurfaceOptions, SurfaceOptionsError)
+from hypoid_testing import groups
 from hypoid_testing.real_surface import COARSE_OPTIONS, coarse_options
 import numpy as np
 import pytest
@@ -173,7 +174,8 @@ def test_bundled_surface_is_current():
 
 
 @pytest.mark.golden
-def test_bundled_surface_equals_a_fresh_build():
+@groups.validation
+def test_bundled_surface_equals_a_fresh_build(fresh_surface):
     """
     The shipped numbers are what the code computes now, not only stamped as current.
 
@@ -184,9 +186,11 @@ def test_bundled_surface_equals_a_fresh_build():
     the absolute part is 1e-9 of the array's largest magnitude (a minimum force of -0.19 N
     among forces up to 3e4 N differed by 2e-9 N between two machines).
     """
-    from hypoid_ros.surface.build import build_surface
+    # The session's build (store.build_for, shared with the validation report), made from
+    # the installed copies of the configuration: the same inputs as the files here.
     options = load_surface_options(ROOT / 'config' / 'surface.yaml')
-    fresh = build_surface(dyn_config.load_gear_pair(GEAR_PAIR), options)
+    fresh = fresh_surface
+    assert fresh.metadata['input_hash'] == store.input_hash(PAIR, options)
     bundled = store.load_surface(ROOT / 'config' / 'gear_pair_surface.npz')
     expected, got = store._arrays_of(bundled), store._arrays_of(fresh)
     assert sorted(expected) == sorted(got)

@@ -14,22 +14,14 @@
 
 """Validity of surface nodes, nonlinear nodes, separation torque, band peaks (theory 12.4)."""
 
-from hypoid_ros.common.paths import share_path
 from hypoid_ros.dynamics import impact_timedomain as itd
 from hypoid_ros.dynamics import nonlinear as nl
 from hypoid_ros.dynamics import response as rsp
-from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.surface import nonlinear_nodes as nln, refine
 import numpy as np
 import pytest
 
 pytestmark = pytest.mark.unit
-
-
-@pytest.fixture(scope='module')
-def analysis():
-    # The bundled gear pair, which the session's surface is built from.
-    return GearPairAnalysis(share_path('config', 'gear_pair.yaml'), warn=False)
 
 
 def _linear_min(analysis, flank, speed, torque):
