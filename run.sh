@@ -108,16 +108,24 @@ case "$job" in
     cd "$here"
     # The console script, not `python -m pytest`: the tests import the installed package.
     # With no path arguments pytest runs setup.cfg's testpaths (the whole suite).
-    # The pure tests (`-m unit`) are independent of each other: they run on two processes
-    # (pytest-xdist) unless -n is given. Everything else runs in one process: DDS and
-    # child-process tests wait for events and should not compete for the cores.
-    prev= unit= workers=
+    # The whole suite and the pure tests (`-m unit`) run on two processes (pytest-xdist,
+    # --dist loadgroup) unless -n is given: test/conftest.py puts the DDS and child-process
+    # tests into one group, so one worker runs them one after another (they wait for events
+    # and should not compete with each other for the cores) while the other takes the pure
+    # tests. A run of chosen test paths stays in one process.
+    prev= unit= workers= paths=
     for arg in "$@"; do
       [ "$prev" = -m ] && [ "$arg" = unit ] && unit=1
-      case "$arg" in -n|-n*|--numprocesses*|no:xdist) workers=1 ;; esac
+      case "$arg" in
+        -n|-n*|--numprocesses*|no:xdist) workers=1 ;;
+        -*) ;;
+        *) if [ -e "${arg%%::*}" ]; then paths=1; fi ;;
+      esac
       prev=$arg
     done
-    if [ -n "$unit" ] && [ -z "$workers" ]; then set -- "$@" -n 2; fi
+    if [ -z "$workers" ] && { [ -n "$unit" ] || [ -z "$paths" ]; }; then
+      set -- "$@" -n 2 --dist loadgroup
+    fi
     exec "$venv/bin/pytest" "$@"
     ;;
   exec)
