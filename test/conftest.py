@@ -20,10 +20,12 @@ Every test carries one category marker (setup.cfg lists them): a test file witho
 fails collection here, so ``-m unit`` always selects exactly the pure tests.
 
 The whole suite runs on two pytest-xdist workers with ``--dist loadgroup`` (run.sh): the
-DDS and child-process tests form one group (``groups.ROS``, marked here), so they run one
-after another on one worker as they would alone, while the other worker takes the pure
-tests; the tests that share the most expensive computations (the fresh surface build, the
-validation cases) carry ``groups.validation`` so that one worker computes them once.
+DDS and child-process tests form one group (``groups.ROS``, marked here; not the process
+tests of a ``groups.no_dds`` module), so they run one after another on one worker as they
+would alone, while the other worker takes the pure tests; the tests that share the most
+expensive computations (the fresh surface build, the validation cases) carry
+``groups.validation`` so that one worker computes them once; the linters form a group too
+(test/hypoid_testing/groups.py says why).
 """
 
 from hypoid_testing import groups
@@ -35,14 +37,13 @@ import pytest
 setup_process_environment()
 
 CATEGORIES = ('unit', 'dds', 'process', 'golden', 'linter', 'literature')
-# The categories whose tests wait for DDS events or child processes: one worker runs them
-# in turn (they must not compete with each other for the cores nor meet on shared topics).
-ROS_CATEGORIES = ('dds', 'process')
 
 
 def pytest_configure(config):
     # Registered here too: with `-p no:xdist` (--strict-markers) the marks must stay valid.
     config.addinivalue_line('markers', 'xdist_group(name): run on the same xdist worker')
+    config.addinivalue_line('markers', 'no_dds: the child processes open no DDS participant '
+                            '(test/hypoid_testing/groups.py)')
 
 
 def pytest_collection_modifyitems(config, items):
@@ -53,9 +54,13 @@ def pytest_collection_modifyitems(config, items):
             'test files without a category marker (one of ' + ', '.join(CATEGORIES) +
             '): ' + ', '.join(missing))
     for item in items:
-        if (any(item.get_closest_marker(c) for c in ROS_CATEGORIES)
-                and not item.get_closest_marker('xdist_group')):
+        if item.get_closest_marker('xdist_group'):
+            continue
+        if item.get_closest_marker('dds') or (
+                item.get_closest_marker('process') and not item.get_closest_marker('no_dds')):
             item.add_marker(pytest.mark.xdist_group(groups.ROS))
+        elif item.get_closest_marker('linter'):
+            item.add_marker(pytest.mark.xdist_group(groups.LINTER))
 
 
 @pytest.fixture(scope='session')

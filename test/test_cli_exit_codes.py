@@ -17,9 +17,11 @@
 import subprocess
 import sys
 
+from hypoid_testing import groups
 import pytest
 
-pytestmark = pytest.mark.process
+# The child processes are command-line tools without rclpy: spread over the workers.
+pytestmark = [pytest.mark.process, groups.no_dds]
 
 BOMB = '\n'.join(['a0: &a0 [lol, lol, lol, lol, lol, lol, lol, lol, lol]'] +
                  ['a{}: &a{} [{}]'.format(k, k, ', '.join(['*a{}'.format(k - 1)] * 9))

@@ -21,9 +21,11 @@ import pathlib
 import subprocess
 import sys
 
+from hypoid_testing import groups
 import pytest
 
-pytestmark = pytest.mark.process
+# The child processes are command-line tools without rclpy: spread over the workers.
+pytestmark = [pytest.mark.process, groups.no_dds]
 REPO_ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 # Run in a child interpreter: a meta-path finder refuses rclpy (and the ROS message packages

@@ -22,9 +22,11 @@ import sys
 from hypoid_ros.common.paths import share_path
 from hypoid_ros.durability.damage import MODE_NAMES
 from hypoid_ros.durability.duty_life import READINGS
+from hypoid_testing import groups
 import pytest
 
-pytestmark = pytest.mark.process
+# The child processes are command-line tools without rclpy: spread over the workers.
+pytestmark = [pytest.mark.process, groups.no_dds]
 
 REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
 RUNUP = str(REPO_ROOT / 'bags' / 'runup.mcap')

@@ -26,8 +26,12 @@ from hypoid_ros.durability.damage import DamageModel
 from hypoid_ros.durability.state import (
     AssetIdError, PeriodicSaver, restore_state, save_state, state_path)
 from hypoid_testing import durability_writer as writer
+from hypoid_testing import groups
 import numpy as np
 import pytest
+
+# The child processes are command-line tools without rclpy: spread over the workers.
+pytestmark = groups.no_dds
 
 
 def _run_and_kill(path, interval_s, samples):

@@ -26,10 +26,12 @@ import sys
 
 from hypoid_ros.durability.state import (
     remove_stale_temporaries, save_state, state_path, StateLock, StateLockedError)
+from hypoid_testing import groups
 from hypoid_testing.state_files import ASSET, restore_checked, saved_state, write_text
 import pytest
 
-pytestmark = pytest.mark.process
+# The child processes are command-line tools without rclpy: spread over the workers.
+pytestmark = [pytest.mark.process, groups.no_dds]
 
 
 @pytest.fixture()

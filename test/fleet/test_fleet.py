@@ -23,9 +23,13 @@ from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.cli import analyze as analyze_cli
 from hypoid_ros.common.paths import share_path
 from hypoid_ros.fleet import inputs, rows, runner, synthetic
+from hypoid_testing import groups
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
+
+# The child processes are command-line tools without rclpy: spread over the workers.
+pytestmark = groups.no_dds
 
 REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
 TIMING = ('read_s', 'core_s', 'task_s', 'task_cpu_s')

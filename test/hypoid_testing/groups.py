@@ -16,14 +16,23 @@
 """
 The pytest-xdist groups of the suite (test/conftest.py explains how the suite is spread).
 
-``ROS``: every DDS and child-process test (test/conftest.py marks them): one worker runs
-them in turn. ``VALIDATION``: the tests that read the session's fresh surface build or the
-validation cases (computed once per process by ``validation.linear.computed_once``), so
-that one worker computes them once; mark such a test or module with ``validation``.
+``ROS``: every DDS test and every child-process test whose children may open a DDS
+participant (test/conftest.py marks them): one worker runs them in turn. A module whose
+child processes are command-line tools that never start rclpy (analyze, build_surface,
+fleet, the durability tools, ...) carries ``no_dds``: its process tests are spread over the
+workers like the pure tests. ``VALIDATION``: the tests that read the session's fresh
+surface build or the validation cases (computed once per process by
+``validation.linear.computed_once``), so that one worker computes them once; mark such a
+test or module with ``validation``. ``LINTER``: the linters (test/conftest.py marks
+them); they read the whole tree, flake8 is the longest single test: as a group they are
+handed out right after the two larger groups instead of last, where they would be the
+run's tail (xdist hands out larger groups first, single tests in collection order).
 """
 
 import pytest
 
 ROS = 'ros'
+LINTER = 'linter'
+no_dds = pytest.mark.no_dds
 VALIDATION = 'validation'
 validation = pytest.mark.xdist_group(VALIDATION)

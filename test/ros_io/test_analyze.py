@@ -24,6 +24,7 @@ from hypoid_ros.analysis.offline import analyze_samples
 from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.cli import analyze as analyze_cli
 from hypoid_ros.monitor.config import MonitorConfig
+from hypoid_testing import groups
 from hypoid_testing.readers import fast_messages, mcap_reader_messages
 from mcap.writer import CompressionType, Writer
 import numpy as np
@@ -31,6 +32,9 @@ import pytest
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
+
+# The child processes are command-line tools without rclpy: spread over the workers.
+pytestmark = groups.no_dds
 
 BAGS = ('wltc_class3b', 'runup', 'resonance_dwell')
 REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]

@@ -24,8 +24,12 @@ from hypoid_ros.cli import build_surface as build_cli
 from hypoid_ros.common.paths import share_path
 from hypoid_ros.surface.location import (
     load_configured_surface, surface_files, SurfaceLoadError)
+from hypoid_testing import groups
 from hypoid_testing.real_surface import COARSE_OPTIONS
 import pytest
+
+# The child processes are command-line tools without rclpy: spread over the workers.
+pytestmark = groups.no_dds
 
 ROOT = Path(__file__).resolve().parents[2]
 

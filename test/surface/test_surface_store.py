@@ -30,6 +30,9 @@ from hypoid_testing.real_surface import COARSE_OPTIONS, coarse_options
 import numpy as np
 import pytest
 
+# The child processes are command-line tools without rclpy: spread over the workers.
+pytestmark = groups.no_dds
+
 ROOT = Path(__file__).resolve().parents[2]
 GEAR_PAIR = ROOT / 'config' / 'gear_pair.yaml'
 PAIR = dyn_config.load_gear_pair(GEAR_PAIR)
