@@ -18,8 +18,17 @@ Suite-wide set-up: the ROS environment, one surface build per session, test cate
 
 Every test carries one category marker (setup.cfg lists them): a test file without one
 fails collection here, so ``-m unit`` always selects exactly the pure tests.
+
+The whole suite runs on two pytest-xdist workers with ``--dist loadgroup`` (run.sh): the
+DDS and child-process tests form one group (``groups.ROS``, marked here; not the process
+tests of a ``groups.no_dds`` module), so they run one after another on one worker as they
+would alone, while the other worker takes the pure tests; the tests that share the most
+expensive computations (the fresh surface build, the validation cases) carry
+``groups.validation`` so that one worker computes them once; the linters form a group too
+(test/hypoid_testing/groups.py says why).
 """
 
+from hypoid_testing import groups
 from hypoid_testing.env import setup_process_environment
 import pytest
 
@@ -30,6 +39,13 @@ setup_process_environment()
 CATEGORIES = ('unit', 'dds', 'process', 'golden', 'linter', 'literature', 'benchmark')
 
 
+def pytest_configure(config):
+    # Registered here too: with `-p no:xdist` (--strict-markers) the marks must stay valid.
+    config.addinivalue_line('markers', 'xdist_group(name): run on the same xdist worker')
+    config.addinivalue_line('markers', 'no_dds: the child processes open no DDS participant '
+                            '(test/hypoid_testing/groups.py)')
+
+
 def pytest_collection_modifyitems(config, items):
     missing = sorted({item.nodeid.split('::')[0] for item in items
                       if not any(item.get_closest_marker(c) for c in CATEGORIES)})
@@ -37,6 +53,14 @@ def pytest_collection_modifyitems(config, items):
         raise pytest.UsageError(
             'test files without a category marker (one of ' + ', '.join(CATEGORIES) +
             '): ' + ', '.join(missing))
+    for item in items:
+        if item.get_closest_marker('xdist_group'):
+            continue
+        if item.get_closest_marker('dds') or (
+                item.get_closest_marker('process') and not item.get_closest_marker('no_dds')):
+            item.add_marker(pytest.mark.xdist_group(groups.ROS))
+        elif item.get_closest_marker('linter'):
+            item.add_marker(pytest.mark.xdist_group(groups.LINTER))
 
 
 @pytest.fixture(scope='session')
@@ -53,7 +77,40 @@ def example_surface(real_surface):
 
 
 @pytest.fixture(scope='session')
+def surface(example_surface):
+    """Return the bundled gear pair's Surface (the session's one build, as example_surface)."""
+    return example_surface
+
+
+@pytest.fixture(scope='session')
+def analysis():
+    """Return a GearPairAnalysis of the bundled gear pair (it caches its models and modes)."""
+    from hypoid_ros.dynamics.analysis import GearPairAnalysis
+    return GearPairAnalysis(warn=False)
+
+
+@pytest.fixture(scope='session')
+def safety():
+    """Return the ToothSafety of the bundled gear pair's rating file."""
+    from hypoid_ros.common.paths import share_path
+    from hypoid_ros.monitor.tooth_safety import ToothSafety
+    return ToothSafety.from_file(share_path('config', 'rating', 'gear_pair_rating.yaml'))
+
+
+@pytest.fixture(scope='session')
 def coarse_surface():
     """Return a small Surface of the bundled gear pair (hypoid_testing.real_surface)."""
     from hypoid_testing.real_surface import build_coarse
     return build_coarse()
+
+
+@pytest.fixture(scope='session')
+def fresh_surface():
+    """
+    Return the bundled gear pair's surface as the code builds it now, built once per session.
+
+    The slowest computation of the suite (a full build): the bundled-file golden and the
+    validation report share it; their tests carry ``groups.validation``.
+    """
+    from hypoid_testing.real_surface import build_fresh
+    return build_fresh()

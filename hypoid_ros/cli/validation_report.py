@@ -34,12 +34,16 @@ def _parser():
     return parser
 
 
-def main(argv=None):
-    """Regenerate the report; return the exit code (0 every case passed, 1 a case failed)."""
+def main(argv=None, surface=None):
+    """
+    Regenerate the report; return the exit code (0 every case passed, 1 a case failed).
+
+    ``surface``: a surface already built from the bundled configuration (generate's).
+    """
     args, code = _parser().parse_or_code(argv)
     if args is None:
         return code
-    _, results = generate(args.output, args.plots)
+    _, results = generate(args.output, args.plots, surface)
     failed = [r for r in results if not r.passed]
     sys.stdout.write('wrote {} and {} plots in {}\n'.format(args.output, len(ALL_PLOT_FILES),
                                                             args.plots))

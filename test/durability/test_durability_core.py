@@ -19,7 +19,7 @@ import math
 from hypoid_ros.common.paths import share_path
 from hypoid_ros.durability.accumulator import Accumulator
 from hypoid_ros.durability.config import DurabilityConfig, DurabilityConfigError
-from hypoid_ros.durability.damage import DamageModel, MODE_NAMES, MODES, STRESS_KEYS
+from hypoid_ros.durability.damage import MODE_NAMES, MODES, STRESS_KEYS
 from hypoid_ros.durability.sn_curve import SNCurve
 from hypoid_ros.rating.data import load_rating_data
 from hypoid_ros.rating.life import y_nt, Y_NT_POINTS, z_nt, Z_NT_POINTS
@@ -36,11 +36,6 @@ TWO_PI = 2.0 * math.pi
 @pytest.fixture(scope='module')
 def data():
     return load_rating_data(share_path('config', 'rating', 'gear_pair_rating.yaml'))
-
-
-@pytest.fixture(scope='module')
-def model(data):
-    return DamageModel(data)
 
 
 def _reference_cycles(data, mode, force_n):
