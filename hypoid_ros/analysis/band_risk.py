@@ -33,7 +33,7 @@ from typing import Optional, Tuple
 from hypoid_ros.common.conventions import (
     CODE_COAST, CODE_DRIVE, flank_code, FLANK_COAST, FLANK_DRIVE)
 from hypoid_ros.monitor import conditions as cond
-from hypoid_ros.surface.nonlinear_nodes import VALID_NONLINEAR
+from hypoid_ros.monitor.margins import margins
 import numpy as np
 
 # Torques per band at which the breach is predicted (the bag's range on the flank).
@@ -85,48 +85,14 @@ def band_risk(critical, loads: dict, core, safety) -> Tuple[bool, Optional[float
         return bool(breached.any()), None, None     # a test double: the prediction alone
     speed = np.full(torques.size, critical.speed_rad_s)
     q = core.surface.query_arrays(speed, torques, nearest=False, bounds=True)
-    dynamic = _ratios(q, torques, speed, critical, limits, safety, static=False)
-    static = _ratios(q, torques, speed, critical, limits, safety, static=True)
+    dynamic, _ = margins(q, torques, speed, critical, limits, safety)
+    static, _ = margins(q, torques, speed, critical, limits, safety, static=True)
     # Dangerous where a breach is predicted and the load alone (K_v = 1) breaches nothing.
     dangerous = bool((breached & (static >= 1.0)).any())
     if not np.isfinite(dynamic).any():
         return dangerous, None, None
     k = int(np.nanargmin(dynamic))
     return dangerous, float(dynamic[k]), float(torques[k])
-
-
-def _ratios(q, torques, speed, critical, limits, safety, static: bool) -> np.ndarray:
-    """The smallest threshold / predicted value per torque (static: at K_v = 1)."""
-    ratios = []
-    with np.errstate(invalid='ignore', divide='ignore'):
-        if safety is not None:
-            force = (q.static_force_n if static else
-                     cond.predicted_peak_force(q, limits.band_statistic))
-            s = safety.safety_array(force, speed)
-            if limits.s_h_warn > 0.0:
-                ratios.append(s[:, 0] / limits.s_h_warn)
-            if limits.s_f_warn > 0.0:
-                ratios.append(np.minimum(s[:, 1], s[:, 2]) / limits.s_f_warn)
-        if static:
-            if not ratios:
-                return np.full(speed.size, np.inf)
-            return np.min(np.vstack(ratios), axis=0)
-        if limits.kv_warn > 0.0:
-            ratios.append(limits.kv_warn / cond.predicted_kv(q, limits.band_statistic))
-        if limits.amplitude_warn_n > 0.0:
-            ratios.append(limits.amplitude_warn_n /
-                          cond.force_amplitude(q.peak_force_n, q.min_force_n))
-        if limits.separation and critical.speed_rad_s >= limits.separation_min_speed_rad_s:
-            # Separation: 1 + F_min / F_bar, at most 1 where the teeth separate (the rule
-            # of monitor.conditions); at light load the monitor reports light load instead.
-            light = cond.light_load(True, q.light_load, torques, limits.light_load_torque_n_m)
-            apart = cond.separating(q.contact_loss, light, q.validity == VALID_NONLINEAR)
-            ratio = 1.0 + q.min_force_n / q.static_force_n
-            ratios.append(np.where(light, np.inf, np.where(apart, np.minimum(ratio, 1.0),
-                                                           ratio)))
-    if not ratios:
-        return np.full(speed.size, np.nan)
-    return np.min(np.vstack(ratios), axis=0)
 
 
 def margin_order(margin: Optional[float]) -> float:

@@ -17,8 +17,9 @@ The pinion speed and torque traces of the sample bags in bags/ (numpy only, no r
 
 Each trace is sampled at ``RATE_HZ`` from t = 0 and its values go into the bags on the
 ``QUANTUM`` grid: a drive cycle through the default VehicleModel
-(:mod:`hypoid_ros.analysis.drive_cycle`), a linear run-up and a dwell at the example pair's
-main resonance (:func:`main_resonance`). :mod:`hypoid_ros.ros.sample_bags` writes them.
+(:mod:`hypoid_ros.analysis.drive_cycle`), a linear run-up, a dwell at the example pair's
+main resonance (:func:`main_resonance`) and a full-load pass through it;
+:mod:`hypoid_ros.ros.sample_bags` writes them.
 """
 
 import dataclasses
@@ -42,6 +43,14 @@ RUNUP_TORQUE_N_M = 100.0
 DWELL_TORQUE_N_M = 100.0
 DWELL_RAMP_S = 20.0
 DWELL_HOLD_S = 60.0
+
+# A full-load pass through the main resonance, as a sports car at wide-open throttle in top
+# gear near its top speed: 510 N*m at the pinion (0.80 of the pair's rated torque; 428 kW
+# at 8000 rpm) while the speed climbs from 7000 to 9000 rpm in 60 s, held 5 s at each end.
+PASS_TORQUE_N_M = 510.0
+PASS_RPM = (7000.0, 9000.0)
+PASS_RAMP_S = 60.0
+PASS_HOLD_S = 5.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -79,6 +88,14 @@ def dwell_trace(dwell_speed_rad_s: float) -> Trace:
     down = (2 * DWELL_RAMP_S + DWELL_HOLD_S - times) / DWELL_RAMP_S
     speed = dwell_speed_rad_s * np.clip(np.minimum(up, down), 0.0, 1.0)
     return Trace(speed, np.full_like(times, DWELL_TORQUE_N_M))
+
+
+def full_load_pass_trace() -> Trace:
+    """7000 rpm for 5 s, up to 9000 rpm in 60 s, 9000 rpm for 5 s; 510 N*m throughout."""
+    times = dc.sample_times(2 * PASS_HOLD_S + PASS_RAMP_S, RATE_HZ)
+    ramp = np.clip((times - PASS_HOLD_S) / PASS_RAMP_S, 0.0, 1.0)
+    speed = (PASS_RPM[0] + (PASS_RPM[1] - PASS_RPM[0]) * ramp) * RPM
+    return Trace(speed, np.full_like(times, PASS_TORQUE_N_M))
 
 
 def quantize(values: np.ndarray) -> np.ndarray:

@@ -35,14 +35,15 @@ import sys
 
 from hypoid_ros.analysis import drive_cycle as dc
 from hypoid_ros.analysis.sample_traces import (
-    bundled_drive_cycle, drive_cycle_trace, dwell_trace, main_resonance, runup_trace)
+    bundled_drive_cycle, drive_cycle_trace, dwell_trace, full_load_pass_trace, main_resonance,
+    runup_trace)
 from hypoid_ros.cli.exit_codes import fail, FAILURE, OK, OneLineParser
 from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
 from hypoid_ros.ros.sample_bags import write_bag
 
 # --only name of the drive-cycle bag; its older name, from the bundled cycle, also selects it.
 DRIVE_CYCLE_BAG = 'drive_cycle'
-BAG_CHOICES = (DRIVE_CYCLE_BAG, 'wltc_class3b', 'runup', 'resonance_dwell')
+BAG_CHOICES = (DRIVE_CYCLE_BAG, 'wltc_class3b', 'runup', 'resonance_dwell', 'full_load_pass')
 # The first line of --help.
 WHAT = 'Write the sample bags in bags/: pinion speed and torque traces for replay and tests.'
 
@@ -91,6 +92,8 @@ def main(argv=None) -> int:
             else:
                 speed_rad_s = args.dwell_speed_rpm * RPM
             traces['resonance_dwell'] = dwell_trace(speed_rad_s)
+        if 'full_load_pass' in names:
+            traces['full_load_pass'] = full_load_pass_trace()
         os.makedirs(args.output_dir, exist_ok=True)
         for name, trace in traces.items():
             path = os.path.join(args.output_dir, name + '.mcap')

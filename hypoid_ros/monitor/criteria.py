@@ -34,6 +34,7 @@ from typing import Callable, NamedTuple, Optional
 from hypoid_ros.common.levels import Level
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.config import KV_OFF
+from hypoid_ros.monitor.margins import band_margin
 
 
 # State codes of the criteria (published while the criterion is raised).
@@ -139,8 +140,28 @@ def describe(c) -> str:
 
 
 def _band_message(v) -> str:
+    """Name the band, and the criterion its prediction breaches, with the margin."""
     c = v.band_critical
-    return 'in the band of ' + describe(c) if c else 'leaving a critical band'
+    if not c:
+        return 'leaving a critical band'
+    text = 'in the band of ' + describe(c)
+    found = band_margin(v.surface, v.limits, v.rating, c, v.speed, v.torque)
+    if found is None:
+        return text
+    margin, name, predicted = found
+    statistic = cond.statistic_label(v.config.band_statistic)
+    if name in ('S_H', 'S_F'):
+        limit = v.limits.s_h_warn if name == 'S_H' else v.limits.s_f_warn
+        why = (f'{name} {predicted:.3f} predicted at the {statistic} peak force for '
+               f'{v.torque:.4g} N*m, WARN below {limit:g}')
+    elif name == 'K_v':
+        why = f'K_v {predicted:.3f} predicted ({statistic}), WARN at {v.limits.kv_warn:g}'
+    elif name == 'amplitude':
+        why = (f'force amplitude {predicted:.4g} N predicted, WARN above '
+               f'{v.limits.amplitude_warn_n:.4g} N')
+    else:
+        why = f'the teeth separate (min mesh force {predicted:.4g} N predicted)'
+    return f'{text}: {why} (margin {margin:.3f})'
 
 
 def _approach_message(v) -> str:

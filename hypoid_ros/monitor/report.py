@@ -70,6 +70,8 @@ class MessageView:
         self.config = core.config
         self.limits = core.limits
         self.rating = core.safety
+        self.surface = core.surface
+        self.speed = latest.speed
         self.kv = latest.kv
         self.safety = latest.safety
         self.cycles = latest.cycles

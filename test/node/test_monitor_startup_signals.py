@@ -18,6 +18,10 @@ A signal at any moment of the monitor's start-up ends it with exit 0 and no trac
 As ``ros2 launch`` stops a node: SIGINT, then SIGTERM if it still runs 5 s later. The
 moments are spread over the start-up (imports, rclpy, surface and rating, first spin) with
 a fixed seed; the executable is the installed console script, as ``ros2 run`` starts it.
+They count from the moment the package's code runs (its handlers show in the process's
+caught signals): before that the interpreter itself is starting, and a SIGINT then meets
+CPython's own start-up (a fatal error in its site import on a busy machine), which no
+package reaches.
 """
 
 import os
@@ -48,9 +52,24 @@ def _stop_as_launch_does(proc):
             proc.kill()
 
 
+def _wait_until_the_package_runs(proc, timeout_s=60.0):
+    """Wait until ``proc`` catches SIGTERM: the console script's main() has begun."""
+    bit = 1 << (signal.SIGTERM - 1)
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and proc.poll() is None:
+        try:
+            with open(f'/proc/{proc.pid}/status', encoding='ascii') as status:
+                caught = next(line for line in status if line.startswith('SigCgt:'))
+        except (OSError, StopIteration):
+            caught = 'SigCgt: 0'
+        if int(caught.split()[1], 16) & bit:
+            return
+        time.sleep(0.002)
+
+
 def test_signals_at_random_moments_of_start_up_exit_0_without_a_traceback(tmp_path):
     script = os.path.join(os.path.dirname(sys.executable), 'monitor')
-    moments = random.Random(20).sample([0.1 + 0.2 * k for k in range(RUNS)], RUNS)
+    moments = random.Random(20).sample([0.2 * k for k in range(RUNS)], RUNS)
     outcomes = []
     for k, moment in enumerate(moments):
         proc = subprocess.Popen(
@@ -58,6 +77,7 @@ def test_signals_at_random_moments_of_start_up_exit_0_without_a_traceback(tmp_pa
              '-p', 'mcap_enabled:=false', '-p', f'damage_state_directory:={tmp_path / str(k)}'],
             env=ros_env(RCUTILS_LOGGING_BUFFERED_STREAM='0'), stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT, text=True)
+        _wait_until_the_package_runs(proc)
         time.sleep(moment)
         out = _stop_as_launch_does(proc)
         outcomes.append((round(moment, 1), proc.returncode))

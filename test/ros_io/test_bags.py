@@ -28,8 +28,9 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
 BAGS = pathlib.Path(__file__).resolve().parents[2] / 'bags'
-NAMES = ['wltc_class3b', 'runup', 'resonance_dwell']
-DURATION_S = {'wltc_class3b': 1800.0, 'runup': 200.0, 'resonance_dwell': 100.0}
+NAMES = ['wltc_class3b', 'runup', 'resonance_dwell', 'full_load_pass']
+DURATION_S = {'wltc_class3b': 1800.0, 'runup': 200.0, 'resonance_dwell': 100.0,
+              'full_load_pass': 70.0}
 
 
 @pytest.fixture(scope='module')
@@ -134,3 +135,22 @@ def test_dwell_holds_the_main_resonance_for_60_s():
     kv = GearPairAnalysis(warn=False).kv(rpm, traces.DWELL_TORQUE_N_M)
     assert resonance.speed_rpm == pytest.approx(rpm[np.argmax(kv)], rel=0.01)
     assert all(m.data == 100.0 for *_, m in series['/pinion_torque'])
+
+
+@pytest.mark.unit
+def test_full_load_pass_crosses_the_main_resonance_at_full_load():
+    series = _series('full_load_pass', 70.0)
+    speed = np.array([m.data for *_, m in series['/pinion_speed']])
+    torque = np.array([m.data for *_, m in series['/pinion_torque']])
+    rpm = np.pi / 30
+    assert speed[0] == pytest.approx(7000 * rpm, abs=traces.QUANTUM)
+    assert speed[-1] == pytest.approx(9000 * rpm, abs=traces.QUANTUM)
+    assert np.all(np.diff(speed) >= 0.0)
+    assert np.all(torque == traces.PASS_TORQUE_N_M)
+    resonance = traces.main_resonance()
+    assert speed[0] < resonance.speed_rad_s < speed[-1]
+    # Full load: 0.80 of the pair's rated torque (the pitting limit, docs/rating.md).
+    from hypoid_ros.rating.data import load_rating_data, rating_file
+    from hypoid_ros.rating.rated_torque import rated_torque
+    rated = rated_torque(load_rating_data(rating_file()))
+    assert traces.PASS_TORQUE_N_M / rated.torque_n_m == pytest.approx(0.80, abs=0.01)
