@@ -22,8 +22,15 @@ The main job of ``bash run.sh demo``: the whole chain on the bundled example gea
 5. the node stopped with SIGINT, and its MCAP log read back (topics, message counts);
 6. the offline analysis (``analyze``) of the recorded log: summary, CSV and plots.
 
-Outputs go to ``out/demo/`` of the repository (``--output-dir`` to change it): ``mcap/``
-(the node's log), ``report/`` (the offline analysis), ``monitor.log`` and ``replay.log``.
+Steps 2-6 run for two scenarios at the shipped alert thresholds (SCENARIOS): the run-up at
+100 N*m, which raises no alert, and a full-load pass through the main resonance, where the
+dynamics breach the contact-stress WARN threshold in the resonance's band: the node raises
+the alert, says which criterion, band and margin, and clears it past the band. The demo
+ends with what happened in each. ``--bag`` runs one bag instead.
+
+Outputs go to ``out/demo/`` of the repository (``--output-dir`` to change it), a folder
+per scenario: ``mcap/`` (the node's log), ``report/`` (the offline analysis),
+``monitor.log``, ``replay.log`` and ``durability/``.
 """
 
 import argparse
@@ -35,6 +42,7 @@ import signal
 import subprocess
 import sys
 import time
+from typing import NamedTuple
 
 _ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 # Bag seconds per wall second: the run-up passes four critical bands in 20 s of wall time.
@@ -61,6 +69,24 @@ class DemoError(RuntimeError):
     """A step of the demo failed; the message says which and why."""
 
 
+class Scenario(NamedTuple):
+    """A bundled bag the demo replays, and what it shows."""
+
+    name: str
+    bag: str
+    what: str
+
+
+SCENARIOS = (
+    Scenario('runup', 'runup.mcap', 'the run-up 0-10,000 rpm at 100 N*m: a light load for '
+             'this pair, every band passed without an alert'),
+    Scenario('full_load_pass', 'full_load_pass.mcap', 'a full-load pass through the main '
+             'resonance (7000-9000 rpm at 510 N*m, 0.80 of the rated torque, as a sports car '
+             'at wide-open throttle near top speed): the dynamics in its band breach the '
+             'contact-stress WARN threshold that the load alone keeps'),
+)
+
+
 def _parse(argv):
     parser = argparse.ArgumentParser(
         prog='demo', description='End-to-end demo: model summary, live monitor on a replayed '
@@ -68,7 +94,8 @@ def _parse(argv):
     parser.add_argument('--output-dir', default=os.path.join(_ROOT, 'out', 'demo'),
                         help='where the MCAP log and the report go (default: out/demo)')
     parser.add_argument('--bag', default=None,
-                        help='bag to replay (default: the bundled bags/runup.mcap)')
+                        help='one bag to replay instead of the two scenarios (the bundled '
+                        'run-up and full-load pass)')
     parser.add_argument('--rate', type=float, default=DEFAULT_RATE,
                         help=f'replay speed factor (default {DEFAULT_RATE:g})')
     args = parser.parse_args(argv)
@@ -256,14 +283,18 @@ def _spin_until(executor, done, timeout_s, what):
         executor.spin_once(timeout_sec=0.05)
 
 
-def live_run(args, out_dir, out=sys.stdout):
-    """Run steps 2-5 (node, replay, warnings, stop); return the path of the node's log."""
+def live_run(bag, args, out_dir, out=sys.stdout):
+    """
+    Run steps 2-5 (node, replay, warnings, stop) for ``bag``.
+
+    Returns (the path of the node's log, the state changes printed: (sim time, level,
+    message)).
+    """
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
     from rclpy.signals import SignalHandlerOptions
 
-    bag = args.bag
     mcap_dir = os.path.join(out_dir, 'mcap')
     os.makedirs(mcap_dir, exist_ok=True)
     # Logs (bag folders) and reports of earlier runs would be mistaken for this run's.
@@ -349,7 +380,28 @@ def live_run(args, out_dir, out=sys.stdout):
     logs = sorted(glob.glob(os.path.join(mcap_dir, '*', '*.mcap')))
     if len(logs) != 1:
         raise DemoError(f'expected one MCAP log in {mcap_dir}, found {len(logs)}')
-    return logs[0]
+    return logs[0], printer.changes
+
+
+def outcome(changes) -> str:
+    """Say in one line what the node raised and when it cleared, from its state changes."""
+    raised = [(k, c) for k, c in enumerate(changes) if c[1] in ('WARN', 'ERROR')]
+    if not raised:
+        return 'no alert: OK throughout (no criterion breached)'
+    k, (t, level, message) = raised[0]
+    cleared = next((c[0] for c in changes[k + 1:] if c[1] == 'OK'), None)
+    until = ('not cleared by the end' if cleared is None else
+             f'cleared at sim {cleared:.2f} s ({cleared - t:.2f} s later)')
+    return f'{level} raised at sim {t:.2f} s, {until}: {message}'
+
+
+def run_scenario(bag, args, out_dir, out=sys.stdout) -> str:
+    """Run steps 2-6 for one bag into ``out_dir``; return the outcome line."""
+    log_path, changes = live_run(bag, args, out_dir, out)
+    summarize_log(log_path, out)
+    out.write('\n')
+    offline_report(log_path, os.path.join(out_dir, 'report'), args.params, out)
+    return outcome(changes)
 
 
 def _raise_interrupt(signum, frame):
@@ -361,7 +413,6 @@ def main(argv=None):
     args = _parse(argv)
     ros_environment()
     from hypoid_ros.common.paths import share_path
-    args.bag = os.path.abspath(args.bag or share_path('bags', 'runup.mcap'))
     out_dir = os.path.abspath(args.output_dir)
     os.makedirs(out_dir, exist_ok=True)
     args.params = write_params(os.path.join(out_dir, 'demo_params.yaml'))
@@ -370,18 +421,27 @@ def main(argv=None):
     signal.signal(signal.SIGTERM, _raise_interrupt)
     signal.signal(signal.SIGINT, _raise_interrupt)
     t0 = time.monotonic()
+    if args.bag:
+        scenarios = [Scenario(os.path.splitext(os.path.basename(args.bag))[0],
+                              os.path.abspath(args.bag), 'the bag given')]
+    else:
+        scenarios = [s._replace(bag=share_path('bags', s.bag)) for s in SCENARIOS]
+    outcomes = []
     try:
         model_summary()
-        log_path = live_run(args, out_dir)
-        summarize_log(log_path)
-        print()
-        offline_report(log_path, os.path.join(out_dir, 'report'), args.params)
+        for k, scenario in enumerate(scenarios, 1):
+            print(f'\n=== Scenario {k}: {scenario.name}: {scenario.what}')
+            outcomes.append(run_scenario(scenario.bag, args,
+                                         os.path.join(out_dir, scenario.name)))
     except KeyboardInterrupt:
         print('demo: interrupted', file=sys.stderr)
         return 130
     except DemoError as exc:
         print(f'demo: {exc}', file=sys.stderr)
         return 1
+    print('\nWhat happened:')
+    for scenario, line in zip(scenarios, outcomes):
+        print(f'  {scenario.name}: {line}')
     print(f'\nDemo finished in {time.monotonic() - t0:.1f} s; outputs in {out_dir}')
     return 0
 
