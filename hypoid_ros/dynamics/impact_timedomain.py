@@ -49,7 +49,9 @@ class TimeSolution:
     ``force_max_n`` and ``force_min_n`` are the extremes of the total mesh force over the
     cycle, ``separation_fraction`` the part of the cycle with delta <= 0, ``residual`` the
     relative periodicity residual |y(T) - y0| / max|y| after the last Newton step,
-    ``iterations`` the shooting iterations.
+    ``iterations`` the shooting iterations; ``impact`` the code of
+    :mod:`hypoid_ros.dynamics.nonlinear` (0 contact throughout, 1 separation, 2 back-side
+    contact).
     """
 
     phase_rad: np.ndarray
@@ -59,6 +61,7 @@ class TimeSolution:
     separation_fraction: float
     residual: float
     iterations: int
+    impact: int = 0
 
 
 class ImpactOscillator:
@@ -253,6 +256,9 @@ class ImpactOscillator:
         times = period * np.arange(samples) / samples
         force = np.empty(samples)
         apart = np.zeros(samples, dtype=bool)
+        # Codes as IMPACT_* of dynamics.nonlinear (that module imports none of this one).
+        impact = 2 if any(c < 0 for _, _, c, _ in pieces) else int(
+            any(c == 0 for _, _, c, _ in pieces))
         for start, end, contact, sol in pieces:
             inside = np.flatnonzero((times >= start) & (times <= end))
             for k in inside:
@@ -263,4 +269,4 @@ class ImpactOscillator:
         return TimeSolution(
             phase_rad=rate * times, force_n=force, force_max_n=float(force.max()),
             force_min_n=float(force.min()), separation_fraction=float(apart.mean()),
-            residual=float(residual), iterations=int(iterations))
+            residual=float(residual), iterations=int(iterations), impact=impact)

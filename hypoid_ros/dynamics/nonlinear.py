@@ -174,17 +174,13 @@ class HarmonicBalance:
         self._sum_at = (rows + cols) % n
         self._difference_at = (rows - cols) % n
         self._fine = None
+        self._receptances = {}
 
     def _operators(self, speed_rad_s, static_force):
         """Linear part L (real vector) and the real block operator of g(n w_m)."""
         rate = self.z_p * abs(speed_rad_s)
         omega = rate * self._orders
-        if getattr(self.model, 'has_gyroscopics', False):
-            # The receptance at this speed (theory 4.8): G(Omega) moves the tilt modes.
-            at_speed = rsp.frequency_response(self.model, np.array([abs(speed_rad_s)]))
-            g = at_speed.mesh_receptance(omega[None, :])[0]
-        else:
-            g = self.response.mesh_receptance(omega)
+        g = self._receptance(abs(speed_rad_s), omega)
         # At zero frequency the gyroscopic term (i w G) vanishes: the stationary value holds.
         g0 = float(self.response.mesh_receptance(np.array([0.0]))[0].real)
         k_m = self.model.mesh_stiffness
@@ -203,6 +199,24 @@ class HarmonicBalance:
         operator[im, re] = g.imag
         operator[im, im] = g.real
         return rate, linear, operator
+
+    def _receptance(self, speed, omega):
+        """
+        Mesh receptance g(n w_m) at one speed, kept per speed.
+
+        With gyroscopic coupling the receptance needs the model's eigenproblem at that
+        speed, the larger part of a solve; the sweeps up and down and every torque node
+        of a surface solve the same speeds again.
+        """
+        if not getattr(self.model, 'has_gyroscopics', False):
+            return self.response.mesh_receptance(omega)
+        cached = self._receptances.get(speed)
+        if cached is None:
+            # The receptance at this speed (theory 4.8): G(Omega) moves the tilt modes.
+            at_speed = rsp.frequency_response(self.model, np.array([speed]))
+            cached = at_speed.mesh_receptance(omega[None, :])[0]
+            self._receptances[speed] = cached
+        return cached
 
     def _remainder(self, x, rate, static_force):
         """R samples, delta, delta', force and the R derivatives (theory eq. 13.3)."""
@@ -250,6 +264,22 @@ class HarmonicBalance:
         local[:, 1::2] += self._orders * rate_part[:, 2::2]
         local[:, 2::2] -= self._orders * rate_part[:, 1::2]
         return local
+
+    def free_orbit(self):
+        """
+        Coefficients of the force-free orbit touching the drive flank (theory 13.7).
+
+        ``delta = min(e) - e(t)``: apart except at the one instant of the least TE. It is
+        the solution at zero torque and the start of a continuation in torque from there:
+        at light load the contacts are short and the linear solution a poor start.
+        """
+        te = self.excitation.te
+        fine = 2.0 * math.pi * np.arange(16 * self.samples) / (16 * self.samples)
+        x = np.zeros(2 * self.harmonics + 1)
+        x[0] = float(self.excitation.te_at(fine)[0].min())
+        x[1:2 * te.size:2] = -te.real
+        x[2:2 * te.size + 1:2] = -te.imag
+        return x
 
     def solve(self, speed_rad_s, static_force, start=None, tol=1e-10, max_iterations=40):
         """
@@ -334,6 +364,19 @@ class HarmonicBalance:
             force_max_n=high, force_min_n=low,
             separation_fraction=float(apart.mean()), impact=impact,
             converged=bool(converged), residual=float(residual), iterations=int(iterations))
+
+
+def unloaded_orbit_fits(excitation, backlash_m, phases=4096):
+    """
+    Whether the teeth can float in the backlash without contact at zero load (theory 13.7).
+
+    With no static force and no contact there is no mesh force, the structure stays at
+    rest and the deflection is ``delta = c - e(t)``: a periodic solution of eq. 13.6 for
+    some offset c exactly when the peak-to-peak transmission error fits in the backlash.
+    """
+    theta = 2.0 * math.pi * np.arange(int(phases)) / int(phases)
+    e = excitation.te_at(theta)[0]
+    return float(e.max() - e.min()) <= float(backlash_m)
 
 
 def _newton(function, x, tol, max_iterations, residual_only):

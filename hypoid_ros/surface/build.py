@@ -143,7 +143,7 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
                 analysis.config, 1.0, flank)),
             nonlinear_force_max_n=nodes.force_max_n, nonlinear_force_min_n=nodes.force_min_n,
             validity=nodes.validity, separation_fraction=nodes.separation_fraction,
-            impact=nodes.impact, separation_torque_n_m=t_sep,
+            impact=nodes.impact, solver=nodes.solver, separation_torque_n_m=t_sep,
             stiffness_factor_max=np.concatenate(s_max),
             stiffness_factor_min=np.concatenate(s_min),
             force_max_bounds_n=np.concatenate([b.force_max_n for b in bounds], axis=1),

@@ -31,7 +31,8 @@ import math
 from hypoid_ros.common.messages import quote
 from hypoid_ros.dynamics.critical_speed import STORED_FIELDS
 from hypoid_ros.dynamics.nonlinear import IMPACT_DOUBLE, IMPACT_NONE, IMPACT_SINGLE
-from hypoid_ros.surface.nonlinear_nodes import VALID_LINEAR, VALID_NONLINEAR, VALID_UNDEFINED
+from hypoid_ros.surface.nonlinear_nodes import (
+    SOLVER_NAMES, VALID_LINEAR, VALID_NONLINEAR, VALID_UNDEFINED)
 import numpy as np
 
 _HEADER_FIELDS = ('format', 'format_version', 'array_sha256', 'header_sha256',
@@ -82,10 +83,11 @@ _SEPARATING_ERROR_CHECKS = {
     'unchecked_cells': lambda v, w: _integer(v, w, 0),
     'torque_nodes': lambda v, w: _integer(v, w, 2),
 }
-# Node codes: validity (surface.nonlinear_nodes.VALID_*) and impact (dynamics.nonlinear
-# IMPACT_NONE, IMPACT_SINGLE, IMPACT_DOUBLE).
+# Node codes: validity and solver of record (surface.nonlinear_nodes VALID_*, SOLVER_*)
+# and impact (dynamics.nonlinear IMPACT_NONE, IMPACT_SINGLE, IMPACT_DOUBLE).
 CODE_SETS = {'validity': (VALID_LINEAR, VALID_NONLINEAR, VALID_UNDEFINED),
-             'impact': (IMPACT_NONE, IMPACT_SINGLE, IMPACT_DOUBLE)}
+             'impact': (IMPACT_NONE, IMPACT_SINGLE, IMPACT_DOUBLE),
+             'solver': tuple(range(len(SOLVER_NAMES)))}
 # The length of a unit force direction may differ from 1 by the rounding of its three parts.
 _UNIT_TOLERANCE = 1e-9
 

@@ -17,8 +17,8 @@ Validity of every surface node, and the nonlinear result where the teeth separat
 
 docs/theory.md section 12.4. Per node: linear-valid (the linear F_min >= 0: contact holds
 over the whole cycle), nonlinear (the linear solution separates; the harmonic balance of
-the mesh with backlash converged, section 13) or undefined (it did not, or there is no
-static load to hold the teeth: at zero torque the gear floats in the backlash, rattle).
+the mesh with backlash converged, section 13; at zero torque the force-free orbit in the
+backlash, exact, section 13.7) or undefined (no periodic solution is known).
 The separation torque per speed, below which the linear solution loses contact, is exact
 from the two harmonic parts of eq. 7.8.
 """
@@ -26,13 +26,26 @@ from the two harmonic parts of eq. 7.8.
 from dataclasses import dataclass
 import math
 
-from hypoid_ros.dynamics import nonlinear as nl
+from hypoid_ros.dynamics import impact_timedomain, nonlinear as nl
 import numpy as np
 
 VALID_LINEAR, VALID_NONLINEAR, VALID_UNDEFINED = 0, 1, 2
 VALIDITY_NAMES = ('linear', 'nonlinear', 'undefined')
+# The solver of record of a node: the linear model (or none, where undefined), the
+# harmonic balance, the time integration (where no harmonic balance converged), the
+# force-free orbit at zero torque (exact, theory 13.7).
+SOLVER_LINEAR, SOLVER_HARMONIC_BALANCE, SOLVER_TIME_INTEGRATION, SOLVER_FREE_ORBIT = 0, 1, 2, 3
+SOLVER_NAMES = ('linear', 'harmonic_balance', 'time_integration', 'free_orbit')
+# Shooting of the time integration: accepted below this periodicity residual.
+_SHOOTING_TOL = 1e-8
 # Phases per cycle of the separation-torque evaluation.
 _PHASES = 1024
+
+
+def solvers_by_validity(validity):
+    """Solver codes of a table that names none: the harmonic balance where nonlinear."""
+    return np.where(np.asarray(validity) == VALID_NONLINEAR, SOLVER_HARMONIC_BALANCE,
+                    SOLVER_LINEAR).astype(np.int8)
 
 
 def separation_torque(harmonics, per_torque):
@@ -54,13 +67,14 @@ def separation_torque(harmonics, per_torque):
 
 @dataclass(frozen=True, eq=False)
 class NodeResults:
-    """Per node [speed, torque]: forces (N), validity code, separation fraction, impact."""
+    """Per node [speed, torque]: forces (N), codes, separation fraction, impact."""
 
     force_max_n: np.ndarray
     force_min_n: np.ndarray
     validity: np.ndarray
     separation_fraction: np.ndarray
     impact: np.ndarray
+    solver: np.ndarray
 
 
 def _runs(mask):
@@ -109,25 +123,37 @@ def solve_runs(balance, speeds, mask, static):
 
 def nonlinear_nodes(analysis, flank, speeds, torques, force_max, force_min, solved=None):
     """
-    Solve the nodes where the linear solution separates (theory 12.4).
+    Solve the nodes where the linear solution separates (theory 12.4, 13.7).
 
     :param analysis: the :class:`~hypoid_ros.dynamics.analysis.GearPairAnalysis`.
     :param speeds: speed nodes (rad/s); ``torques``: torque nodes (N m), first 0.
     :param force_max: linear F_max [speed, torque] (N); ``force_min`` linear F_min.
     :param solved: {torque: solve_runs result} already solved (the torque refinement).
     :returns: :class:`NodeResults`; linear values are kept where the node is linear-valid
-        or undefined.
+        or undefined. A loaded node where no harmonic balance converged is solved by the
+        time integration (:mod:`hypoid_ros.dynamics.impact_timedomain`), flagged so.
     """
     balance = balance_of(analysis, flank)
     solved = solved or {}
     f_max = np.array(force_max, dtype=float)
     f_min = np.array(force_min, dtype=float)
     validity = np.where(f_min < 0.0, VALID_UNDEFINED, VALID_LINEAR).astype(np.int8)
+    solver = np.full(f_max.shape, SOLVER_LINEAR, dtype=np.int8)
     separation = np.zeros_like(f_max)
     impact = np.zeros(f_max.shape, dtype=np.int8)
+    floats = nl.unloaded_orbit_fits(analysis.excitation, analysis.config.backlash_m)
     for j, torque in enumerate(torques):
         if torque <= 0.0:
-            continue  # no static load: rattle in the backlash, left undefined
+            if floats:
+                # No static load: the only periodic state is the force-free orbit in the
+                # backlash (theory 13.7), exact, and the limit of the solutions as T -> 0.
+                apart = f_min[:, j] < 0.0
+                f_max[apart, j] = 0.0
+                f_min[apart, j] = 0.0
+                separation[apart, j] = 1.0
+                validity[apart, j] = VALID_NONLINEAR
+                solver[apart, j] = SOLVER_FREE_ORBIT
+            continue
         static = float(analysis.static_force(torque))
         separating = f_min[:, j] < 0.0
         known = solved.get(float(torque))
@@ -143,5 +169,30 @@ def nonlinear_nodes(analysis, flank, speeds, torques, force_max, force_min, solv
         separation[done, j] = known[2][done]
         impact[done, j] = known[3][done]
         validity[done, j] = VALID_NONLINEAR
+        solver[done, j] = SOLVER_HARMONIC_BALANCE
+    oscillator = None
+    for i, j in np.argwhere(validity == VALID_UNDEFINED):
+        if oscillator is None:
+            oscillator = impact_timedomain.ImpactOscillator(
+                analysis.model(flank), analysis.excitation, balance.law)
+        found = time_solution(oscillator, speeds[i], float(analysis.static_force(torques[j])))
+        if found is not None:
+            f_max[i, j], f_min[i, j] = found.force_max_n, found.force_min_n
+            separation[i, j], impact[i, j] = found.separation_fraction, found.impact
+            validity[i, j] = VALID_NONLINEAR
+            solver[i, j] = SOLVER_TIME_INTEGRATION
     return NodeResults(force_max_n=f_max, force_min_n=f_min, validity=validity,
-                       separation_fraction=separation, impact=impact)
+                       separation_fraction=separation, impact=impact, solver=solver)
+
+
+def time_solution(oscillator, speed_rad_s, static_force):
+    """
+    The periodic solution by shooting (theory 13.5), or None where it does not converge.
+
+    rtol 1e-8 of the integration: 13.6 case 4 shows 7e-9 between 1e-8 and 1e-10.
+    """
+    try:
+        found = oscillator.periodic(speed_rad_s, static_force, rtol=1e-8, tol=_SHOOTING_TOL)
+    except RuntimeError:
+        return None  # more contact changes than a period can hold: no period-1 orbit
+    return found if found.residual < _SHOOTING_TOL else None

@@ -18,7 +18,8 @@ What a response-surface query returns: the contract between surface and monitor.
 Units are SI (REP-103): rad/s, N*m, N, Hz. When the input is invalid or its speed outside
 the surface, every number is 0.0 and ``status`` says why; a torque beyond the surface's
 range gives conservative bounds with status ``beyond_range_bound``. The only NaN a query
-returns is K_v where ``validity`` is 'undefined' (no model describes that point).
+returns is K_v where ``validity`` is 'undefined' (no model describes that point) or the
+static force is zero (K_v is a ratio to it; the forces are defined there).
 """
 
 from dataclasses import dataclass
@@ -59,7 +60,8 @@ class SurfaceSample:
     nearest_critical: Optional[CriticalSpeed]
     # 'linear' (contact holds), 'nonlinear' (teeth separate; forces from the mesh with
     # backlash) or 'undefined' (no periodic solution known: K_v is NaN, the only NaN a
-    # query returns; forces are the linear ones, for information).
+    # query returns besides K_v at zero torque; forces are the linear ones, for
+    # information).
     validity: str = VALIDITY_LINEAR
     # Part of the mesh cycle with the teeth apart, and the impact code (0 none, 1 single
     # sided, 2 back-side contact), from the nonlinear solution.

@@ -60,8 +60,11 @@ def _row(table, row, j, t):
     top = np.where(node_above, hi_t, t_sep)
     # In a contact row the weight is not used (and top - lo_t may vanish there).
     w = (t - lo_t) / np.where(contact, 1.0, top - lo_t)
+    # The zero-torque node (the force-free orbit, theory 13.7) is the limit T -> 0, not a
+    # value to interpolate from: between it and the next node the solution rises steeply
+    # and jumps between branches (13.7), so a loaded torque in that cell is undefined.
     undefined = ~contact & ((validity[row, j] == VALID_UNDEFINED) | (
-        node_above & (validity[row, j + 1] == VALID_UNDEFINED)))
+        node_above & (validity[row, j + 1] == VALID_UNDEFINED)) | ((lo_t <= 0.0) & (t > 0.0)))
     return (np.where(contact, lin_max, _lerp(nl_max[row, j], hi_max, w)),
             np.where(contact, lin_min, _lerp(nl_min[row, j], hi_min, w)),
             np.where(contact, 0.0, _lerp(apart[row, j], hi_apart, w)),
@@ -76,7 +79,8 @@ def separating_values(table, i, j, ws, t):
     ``table``: the flank's :class:`~hypoid_ros.surface.table.FlankTable`; ``i``, ``j``: the
     cell (speed, torque node indices), ``ws`` the speed weight, ``t`` the torque magnitude
     (N*m); scalars or arrays of one shape. Undefined where a separating node used is
-    undefined (the forces are then not meaningful).
+    undefined, or the cell is the one next to zero torque and the torque is not zero (the
+    forces are then not meaningful).
     """
     with np.errstate(divide='ignore', invalid='ignore'):
         low = _row(table, i, j, t)

@@ -37,22 +37,23 @@ from hypoid_ros.common.messages import quote
 from hypoid_ros.dynamics import MODEL_VERSION
 from hypoid_ros.dynamics.critical_speed import STORED_FIELDS
 from hypoid_ros.surface import file_checks
-from hypoid_ros.surface.nonlinear_nodes import VALID_NONLINEAR
+from hypoid_ros.surface.nonlinear_nodes import solvers_by_validity, VALID_NONLINEAR
 from hypoid_ros.surface.options import SurfaceOptions
 from hypoid_ros.surface.table import critical_speed_items, FLANKS, FlankTable, Surface
 import numpy as np
 
 FORMAT_NAME = 'hypoid_ros.surface'
-# Version 6: the header carries a SHA-256 of itself (``header_sha256``).
-FORMAT_VERSION = 6
+# Version 7: the zero-torque nodes hold the force-free orbit (nonlinear, F = 0), and
+# every node names its solver of record (``solver``, theory 13.7).
+FORMAT_VERSION = 7
 # Per flank: node arrays [speed, torque]; per speed the separation torque and the
 # stiffness factors of the bound beyond the torque range (theory 12.5); the bounds
 # [percentile, speed, torque] with their separating share [speed, torque] (theory 14).
 _TABLE_ARRAYS = ('torques_n_m', 'force_max_n', 'force_min_n', 'nonlinear_force_max_n',
                  'nonlinear_force_min_n', 'validity', 'separation_fraction', 'impact',
                  'separation_torque_n_m', 'stiffness_factor_max', 'stiffness_factor_min',
-                 'force_max_bounds_n', 'peak_abs_bounds_n', 'bound_separating')
-_CODES = ('validity', 'impact')
+                 'force_max_bounds_n', 'peak_abs_bounds_n', 'bound_separating', 'solver')
+_CODES = ('validity', 'impact', 'solver')
 # max |F| bounds equal the F_max bounds wherever contact holds: stored only where they
 # differ (zeros compress to nothing), restored from them on load. max |F| > 0 at every node
 # with any load or excitation, so a stored zero is never a value.
@@ -129,6 +130,8 @@ def _arrays_of(surface):
         table = surface.tables[flank]
         for name in _TABLE_ARRAYS:
             arrays[flank + '_' + name] = getattr(table, name)
+        if table.solver is None:
+            arrays[flank + '_solver'] = solvers_by_validity(table.validity)
         # Nonlinear forces are stored only where they apply (zeros compress to nothing);
         # elsewhere they equal the linear ones and are restored from them on load.
         nonlinear = table.validity == VALID_NONLINEAR

@@ -82,6 +82,9 @@ class FlankTable:
     force_max_bounds_n: np.ndarray
     peak_abs_bounds_n: np.ndarray
     bound_separating: np.ndarray
+    # [speed, torque] solver of record (surface.nonlinear_nodes SOLVER_* codes, int8).
+    # None: the linear model or the harmonic balance, by the validity.
+    solver: Optional[np.ndarray] = None
 
     def loaded_kv(self, bound=None):
         """
@@ -230,7 +233,7 @@ class Surface:
         return self.critical_speeds[where[i]] if i >= 0 else None
 
     def query(self, speed_rad_s, torque_n_m):
-        """Return the SurfaceSample at one (speed rad/s, torque N*m); NaN only as undefined K_v."""
+        """Return the SurfaceSample at one (speed rad/s, torque N*m); NaN only as K_v."""
         speed = float(speed_rad_s)
         torque = float(torque_n_m)
         if not (math.isfinite(speed) and math.isfinite(torque)):
@@ -288,7 +291,8 @@ class Surface:
         # Bounds come from the linear model; where the teeth separate the nominal stands.
         bound = peak if kind == VALID_NONLINEAR else _bilinear_scalar(peak_p95, i, j, ws, wt)
         if kind == VALID_UNDEFINED or static <= 0.0:
-            kind, kv, kv_p95 = VALID_UNDEFINED, math.nan, math.nan
+            # K_v is a ratio to the static force: none without load (theory 13.7).
+            kv, kv_p95 = math.nan, math.nan
         else:
             kv = peak / static
             kv_p95 = bound / static
@@ -371,15 +375,16 @@ class Surface:
             f_min[nl] = sep_min[~undefined]
             static = table.static_force_per_torque * tt
             peak = np.where(f_max >= -f_min, f_max, -f_min)
-            k = np.where(static <= 0.0, VALID_UNDEFINED, k).astype(np.int8)
+            k = k.astype(np.int8)
+            # K_v is a ratio to the static force: none without load (theory 13.7).
+            no_kv = (k == VALID_UNDEFINED) | (static <= 0.0)
             with np.errstate(divide='ignore', invalid='ignore'):
-                out['kv'][idx] = np.where(k == VALID_UNDEFINED, np.nan, peak / static)
+                out['kv'][idx] = np.where(no_kv, np.nan, peak / static)
             if bounds:
                 bound = _bilinear(table.peak_abs_bounds_n[P95], i, j, ws, wt)
                 bound[nl] = peak[nl]
                 with np.errstate(divide='ignore', invalid='ignore'):
-                    out['kv_p95'][idx] = np.where(k == VALID_UNDEFINED, np.nan,
-                                                  bound / static)
+                    out['kv_p95'][idx] = np.where(no_kv, np.nan, bound / static)
                 out['peak_p95'][idx] = bound
             out['peak'][idx] = peak
             out['fmin'][idx] = f_min

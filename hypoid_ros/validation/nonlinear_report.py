@@ -73,7 +73,8 @@ def section(analysis, surface, plot_link):
         rows.append((flank, '{:.1f} N*m at {:.0f} rpm'.format(
             table.separation_torque_n_m[k], surface.speeds_rad_s[k] / RPM), *counts))
     lines += _table(('flank', 'largest separation torque', 'linear-valid nodes',
-                     'nonlinear nodes', 'undefined nodes (zero torque: rattle)'), rows)
+                     'nonlinear nodes (zero torque: the teeth float)', 'undefined nodes'),
+                    rows)
     lines += ['', 'Nonlinear against linear at three points (forces in N; the nonlinear '
               'solution reached by a speed sweep from 0.9 x the speed):', '']
     rows = []

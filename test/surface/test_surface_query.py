@@ -206,11 +206,13 @@ def test_light_load_is_below_the_separation_torque_of_that_speed(example_surface
     assert not slow.light_load and slow.validity == VALIDITY_LINEAR
 
 
-def test_zero_torque_is_undefined_and_its_kv_nan(example_surface):
+def test_zero_torque_is_the_force_free_orbit_and_its_kv_nan(example_surface):
+    """Zero torque: the teeth float in the backlash, no force (theory 13.7); no K_v."""
     sample = example_surface.query(550.0, 0.0)
     assert sample.ok and sample.light_load and sample.contact_loss
-    assert sample.validity == VALIDITY_UNDEFINED and math.isnan(sample.kv)
-    assert math.isfinite(sample.peak_force_n) and sample.peak_force_n > 0.0
+    assert sample.validity == VALIDITY_NONLINEAR and math.isnan(sample.kv)
+    assert (sample.peak_force_n, sample.min_force_n) == (0.0, 0.0)
+    assert sample.separation_fraction == 1.0
     loaded = example_surface.query(550.0, 100.0)
     assert not loaded.light_load and loaded.validity == VALIDITY_LINEAR
     assert loaded.kv == pytest.approx(loaded.peak_force_n / loaded.static_force_n)
@@ -236,12 +238,15 @@ def test_nan_only_as_kv_where_undefined(example_surface):
         assert np.isfinite(getattr(result, name)).all(), name
     undefined = result.validity == VALIDITY_NAMES.index(VALIDITY_UNDEFINED)
     assert undefined.any() and not undefined.all()
-    assert np.isnan(result.kv[undefined]).all()
-    assert np.isfinite(result.kv[~undefined]).all()
+    # K_v is a ratio to the static force: NaN also without load (theory 13.7).
+    no_kv = undefined | ((result.static_force_n == 0.0) & (result.status == STATUS_OF_CODE.index('ok')))
+    assert np.isnan(result.kv[no_kv]).all()
+    assert np.isfinite(result.kv[~no_kv]).all()
     for speed, torque in zip(speeds[:500], torques[:500]):
         sample = example_surface.query(speed, torque)
         assert all(math.isfinite(v) for v in _numbers(sample)[1:])
-        assert math.isfinite(sample.kv) == (sample.validity != VALIDITY_UNDEFINED)
+        assert math.isfinite(sample.kv) == (sample.validity != VALIDITY_UNDEFINED and (
+            sample.static_force_n > 0.0 or not sample.ok))
 
 
 def test_critical_speeds_carry_band_peaks(example_surface):

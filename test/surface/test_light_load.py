@@ -1,0 +1,146 @@
+# Copyright 2026 The hypoid_ros Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The separating regime down to zero torque (docs/theory.md section 13.7).
+
+At zero torque the only periodic state is the force-free orbit in the backlash; the
+harmonic balance and the time integration (independent of each other, 13.5) show the
+loaded solutions tending to it as T -> 0 at the main resonance.
+"""
+
+import math
+
+from hypoid_ros.common.paths import share_path
+from hypoid_ros.dynamics import impact_timedomain as itd
+from hypoid_ros.dynamics import nonlinear as nl
+from hypoid_ros.dynamics.analysis import GearPairAnalysis
+from hypoid_ros.surface import nonlinear_nodes as nln
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.unit
+
+# The drive flank's main resonance: the mesh mode's second harmonic (theory 13.6).
+RESONANCE_RAD_S = 8000.0 * math.pi / 30.0
+
+
+@pytest.fixture(scope='module')
+def analysis():
+    return GearPairAnalysis(share_path('config', 'gear_pair.yaml'), warn=False)
+
+
+def _oscillator(analysis, flank='drive'):
+    model = analysis.model(flank)
+    return itd.ImpactOscillator(model, analysis.excitation,
+                                nl.mesh_law(model, analysis.config.backlash_m))
+
+
+def test_the_teeth_can_float_in_the_backlash(analysis):
+    # Peak-to-peak TE 2.4 um against 150 um of backlash.
+    assert nl.unloaded_orbit_fits(analysis.excitation, analysis.config.backlash_m)
+    assert not nl.unloaded_orbit_fits(analysis.excitation, 2.0e-6)
+
+
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_zero_torque_nodes_hold_the_force_free_orbit(example_surface, flank):
+    table = example_surface.tables[flank]
+    assert table.torques_n_m[0] == 0.0
+    apart = table.force_min_n[:, 0] < 0.0
+    # The linear solution separates at every turning speed without load.
+    assert apart[1:].all()
+    assert (table.validity[apart, 0] == nln.VALID_NONLINEAR).all()
+    assert (table.solver[apart, 0] == nln.SOLVER_FREE_ORBIT).all()
+    assert (table.nonlinear_force_max_n[apart, 0] == 0.0).all()
+    assert (table.nonlinear_force_min_n[apart, 0] == 0.0).all()
+    assert (table.separation_fraction[apart, 0] == 1.0).all()
+    assert (table.impact[apart, 0] == nl.IMPACT_NONE).all()
+
+
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_force_free_orbit_against_time_integration(analysis, flank):
+    """Shooting from rest without load settles on the orbit with no contact at all."""
+    found = _oscillator(analysis, flank).periodic(RESONANCE_RAD_S, 0.0, rtol=1e-8, tol=1e-8)
+    assert found.residual < 1e-8
+    assert found.separation_fraction == 1.0
+    assert found.impact == nl.IMPACT_SINGLE  # apart throughout: no drive-side contact
+    assert np.abs(found.force_n).max() == 0.0
+
+
+def test_light_load_harmonic_balance_against_time_integration(analysis):
+    """
+    At 0.1 and 0.3 N*m at the main resonance both methods find the same orbit.
+
+    128 harmonics: the contacts last a few percent of the cycle. Tolerances: 1 % of F_max
+    (the 13.6 case 4 limit) and 0.01 of the cycle apart (the time samples are 1/4096).
+    The forces tend to the force-free orbit (F = 0) as T -> 0, while K_v = F_max / F_bar
+    grows.
+    """
+    model = analysis.model('drive')
+    law = nl.mesh_law(model, analysis.config.backlash_m)
+    balance = nl.HarmonicBalance(model, analysis.excitation, law, harmonics=128,
+                                 response=analysis.response('drive'))
+    oscillator = itd.ImpactOscillator(model, analysis.excitation, law)
+    peaks, kv = [], []
+    # Continuation in torque from the force-free orbit, up.
+    start = balance.free_orbit()
+    for torque in (0.02, 0.05):
+        start = balance.solve(RESONANCE_RAD_S, analysis.static_force(torque),
+                              start=start).coefficients
+    for torque in (0.1, 0.3):
+        static = float(analysis.static_force(torque))
+        hb = balance.solve(RESONANCE_RAD_S, static, start=start)
+        start = hb.coefficients
+        td = oscillator.periodic(RESONANCE_RAD_S, static, rtol=1e-8, tol=1e-8)
+        assert hb.converged and td.residual < 1e-8
+        assert hb.force_max_n == pytest.approx(td.force_max_n, rel=0.01)
+        assert hb.separation_fraction == pytest.approx(td.separation_fraction, abs=0.01)
+        assert hb.force_min_n < 0.0 and td.force_min_n < 0.0  # the dashpot pulls
+        peaks.append(td.force_max_n)
+        kv.append(td.force_max_n / static)
+    assert peaks[0] < 0.5 * peaks[1]
+    assert kv[0] > kv[1] > 1.0
+
+
+def test_a_time_integration_node_is_periodic_at_a_finer_tolerance(example_surface, analysis):
+    """A node no harmonic balance solved holds the shooting result to 1e-6 at rtol 1e-10."""
+    table = example_surface.tables['drive']
+    nodes = np.argwhere(table.solver == nln.SOLVER_TIME_INTEGRATION)
+    assert len(nodes)
+    i, j = nodes[0]
+    static = float(analysis.static_force(table.torques_n_m[j]))
+    found = _oscillator(analysis).periodic(example_surface.speeds_rad_s[i], static,
+                                           rtol=1e-10, tol=1e-9)
+    assert found.residual < 1e-8
+    assert table.validity[i, j] == nln.VALID_NONLINEAR
+    assert table.nonlinear_force_max_n[i, j] == pytest.approx(found.force_max_n, rel=1e-6)
+    assert table.separation_fraction[i, j] == pytest.approx(found.separation_fraction,
+                                                            abs=1e-3)
+
+
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_queries_at_and_next_to_zero_torque(example_surface, flank):
+    """Zero torque is the force-free orbit; a load below the first node is not interpolated."""
+    table = example_surface.tables[flank]
+    sign = 1.0 if flank == 'drive' else -1.0
+    zero = example_surface.query(RESONANCE_RAD_S, 0.0)
+    assert zero.validity == 'nonlinear'
+    assert (zero.peak_force_n, zero.min_force_n, zero.separation_fraction) == (0.0, 0.0, 1.0)
+    assert math.isnan(zero.kv)
+    light = example_surface.query(RESONANCE_RAD_S, sign * 0.5 * table.torques_n_m[1])
+    assert light.validity == 'undefined' and math.isnan(light.kv)
+    arrays = example_surface.query_arrays([RESONANCE_RAD_S] * 2,
+                                          [0.0, sign * 0.5 * table.torques_n_m[1]])
+    assert arrays.validity.tolist() == [nln.VALID_NONLINEAR, nln.VALID_UNDEFINED]
+    assert arrays.peak_force_n[0] == 0.0 and np.isnan(arrays.kv).all()
