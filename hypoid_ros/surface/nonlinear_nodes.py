@@ -187,7 +187,7 @@ def nonlinear_nodes(analysis, flank, speeds, torques, force_max, force_min, solv
 
 def time_solution(oscillator, speed_rad_s, static_force):
     """
-    The periodic solution by shooting (theory 13.5), or None where it does not converge.
+    Return the periodic solution by shooting (theory 13.5), None where it does not converge.
 
     rtol 1e-8 of the integration: 13.6 case 4 shows 7e-9 between 1e-8 and 1e-10.
     """

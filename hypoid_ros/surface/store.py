@@ -218,10 +218,9 @@ def load_surface(path, expected_hash=None):
             if 'header' not in archive.files:
                 raise SurfaceError('{} is not a hypoid_ros surface file'.format(path))
             header = json.loads(str(archive['header']))
+            # Reported after the format version: another version holds other arrays.
             missing = [n for n in _ARRAYS if n not in archive.files]
-            if missing:
-                raise SurfaceError('{} lacks arrays {}'.format(path, ', '.join(missing)))
-            arrays = {name: archive[name] for name in _ARRAYS}
+            arrays = {name: archive[name] for name in _ARRAYS if name not in missing}
     except SurfaceError:
         raise
     except (zipfile.BadZipFile, OSError, ValueError, EOFError, KeyError) as error:
@@ -239,6 +238,8 @@ def load_surface(path, expected_hash=None):
     if isinstance(version, bool) or not isinstance(version, int) or version != FORMAT_VERSION:
         raise StaleSurfaceError('{} has surface format version {}; this version reads {}'
                                 .format(path, quote(version), FORMAT_VERSION))
+    if missing:
+        raise SurfaceError('{} lacks arrays {}'.format(path, ', '.join(missing)))
     try:
         file_checks.check_depth(header)
         if _header_digest(header) != header.get('header_sha256'):

@@ -26,7 +26,7 @@ from hypoid_ros.common.paths import share_path
 from hypoid_ros.dynamics import impact_timedomain as itd
 from hypoid_ros.dynamics import nonlinear as nl
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
-from hypoid_ros.surface import nonlinear_nodes as nln
+from hypoid_ros.surface import nonlinear_nodes as nln, store
 import numpy as np
 import pytest
 
@@ -144,3 +144,14 @@ def test_queries_at_and_next_to_zero_torque(example_surface, flank):
                                           [0.0, sign * 0.5 * table.torques_n_m[1]])
     assert arrays.validity.tolist() == [nln.VALID_NONLINEAR, nln.VALID_UNDEFINED]
     assert arrays.peak_force_n[0] == 0.0 and np.isnan(arrays.kv).all()
+
+
+def test_a_file_of_the_former_version_is_refused_as_stale(parts, write_parts, tmp_path):
+    """Version 6 held no solver codes: refused in one line by its version, not its arrays."""
+    header, arrays = parts
+    former = {k: v for k, v in arrays.items() if not k.endswith('_solver')}
+    path = write_parts(tmp_path / 'former.npz', dict(header, format_version=6), former,
+                       fix_checksum=False)
+    with pytest.raises(store.StaleSurfaceError) as error:
+        store.load_surface(path)
+    assert 'format version 6' in str(error.value) and '\n' not in str(error.value)

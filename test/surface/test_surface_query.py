@@ -239,7 +239,8 @@ def test_nan_only_as_kv_where_undefined(example_surface):
     undefined = result.validity == VALIDITY_NAMES.index(VALIDITY_UNDEFINED)
     assert undefined.any() and not undefined.all()
     # K_v is a ratio to the static force: NaN also without load (theory 13.7).
-    no_kv = undefined | ((result.static_force_n == 0.0) & (result.status == STATUS_OF_CODE.index('ok')))
+    ok = result.status == STATUS_OF_CODE.index('ok')
+    no_kv = undefined | ((result.static_force_n == 0.0) & ok)
     assert np.isnan(result.kv[no_kv]).all()
     assert np.isfinite(result.kv[~no_kv]).all()
     for speed, torque in zip(speeds[:500], torques[:500]):
