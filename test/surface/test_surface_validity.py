@@ -246,3 +246,36 @@ def test_refinement_splits_cells_until_the_midpoints_meet_the_tolerance(analysis
         failing += not (error <= np.maximum(0.005 * direct[0][rows], 22.0)).all()
     # Only the cells the build left unjudged (depth limit, smallest step) may fail.
     assert failing <= result.unchecked
+
+
+def test_light_load_queries_between_nodes_against_direct_harmonic_balance(
+        example_surface, analysis):
+    """
+    Coast, between the first two loaded nodes (7.8 to 15.6 N*m) below T_sep, any speed.
+
+    Against the direct harmonic balance on the upper branch, as the nodes keep it. Measured (seed 11, 10 points): |F_max error|
+    median 1.2 %, worst 3.4 % (the interpolation is below the bend); limits 2 % and 5 %.
+    """
+    table = example_surface.tables['coast']
+    speeds = example_surface.speeds_rad_s
+    balance = nln.balance_of(analysis, 'coast')
+    rng = np.random.default_rng(11)
+    errors = []
+    while len(errors) < 10:
+        i = rng.integers(1, len(speeds) - 1)
+        if table.separation_torque_n_m[i] <= 9.0:
+            continue
+        speed = rng.uniform(speeds[i], speeds[i + 1])
+        t_sep = float(np.interp(speed, speeds, table.separation_torque_n_m))
+        torque = rng.uniform(table.torques_n_m[1], min(table.torques_n_m[2], t_sep))
+        sample = example_surface.query(speed, -torque)
+        if sample.validity != 'nonlinear':
+            continue
+        direct = _upper_branch(balance, speed, float(analysis.static_force(torque)))
+        if not direct.converged:
+            continue
+        errors.append(abs(sample.peak_force_n / direct.force_max_n - 1.0))
+        assert sample.separation_fraction == pytest.approx(direct.separation_fraction,
+                                                           abs=0.04)
+    assert np.median(errors) < 0.02
+    assert max(errors) < 0.05
