@@ -155,4 +155,3 @@ def test_a_file_of_the_former_version_is_refused_as_stale(parts, write_parts, tm
     with pytest.raises(store.StaleSurfaceError) as error:
         store.load_surface(path)
     assert 'format version 6' in str(error.value) and '\n' not in str(error.value)
-

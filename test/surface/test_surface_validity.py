@@ -253,8 +253,9 @@ def test_light_load_queries_between_nodes_against_direct_harmonic_balance(
     """
     Coast, between the first two loaded nodes (7.8 to 15.6 N*m) below T_sep, any speed.
 
-    Against the direct harmonic balance on the upper branch, as the nodes keep it. Measured (seed 11, 10 points): |F_max error|
-    median 1.2 %, worst 3.4 % (the interpolation is below the bend); limits 2 % and 5 %.
+    Against the direct harmonic balance on the upper branch, as the nodes keep it.
+    Measured (seed 11, 10 points): |F_max error| median 1.2 %, worst 3.4 % (the
+    interpolation is below the bend); limits 2 % and 5 %.
     """
     table = example_surface.tables['coast']
     speeds = example_surface.speeds_rad_s
