@@ -302,7 +302,8 @@ class Surface:
             static_force_n=static,
             mesh_frequency_hz=self.pinion_teeth * a / (2.0 * math.pi),
             flank=FLANK_OF_CODE[code], light_load=t < separation_torque,
-            contact_loss=t < separation_torque,
+            # Without load the teeth float apart (theory 13.7): light load, no contact lost.
+            contact_loss=t < separation_torque and static > 0.0,
             pinion_force_n=(peak * direction[0], peak * direction[1], peak * direction[2]),
             nearest_critical=nearest, validity=VALIDITY_NAMES[kind],
             separation_fraction=separated if nonlinear else 0.0,
@@ -393,7 +394,8 @@ class Surface:
             impact[idx[nl]] = sep_impact[~undefined]
             kind[idx] = k
             light[idx] = tt < t_sep
-            loss[idx] = tt < t_sep
+            # Without load the teeth float apart (theory 13.7): light load, no contact lost.
+            loss[idx] = (tt < t_sep) & (static > 0.0)
             if beyond.any():
                 self._bound_arrays(table, idx[beyond], i[beyond], ws[beyond],
                                    t_query[beyond], t_sep[beyond], out, kind, light, loss)

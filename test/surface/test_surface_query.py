@@ -209,7 +209,8 @@ def test_light_load_is_below_the_separation_torque_of_that_speed(example_surface
 def test_zero_torque_is_the_force_free_orbit_and_its_kv_nan(example_surface):
     """Zero torque: the teeth float in the backlash, no force (theory 13.7); no K_v."""
     sample = example_surface.query(550.0, 0.0)
-    assert sample.ok and sample.light_load and sample.contact_loss
+    # Light load (rattle risk); no contact to lose.
+    assert sample.ok and sample.light_load and not sample.contact_loss
     assert sample.validity == VALIDITY_NONLINEAR and math.isnan(sample.kv)
     assert (sample.peak_force_n, sample.min_force_n) == (0.0, 0.0)
     assert sample.separation_fraction == 1.0
