@@ -46,35 +46,26 @@ def test_help_exits_zero():
     assert '--output-dir' in proc.stdout
 
 
-def test_demo_end_to_end(tmp_path):
-    out_dir = tmp_path / 'demo'
-    proc = subprocess.run(
-        [sys.executable, '-m', 'hypoid_ros.cli.demo', '--output-dir', str(out_dir)],
-        env=_env(), capture_output=True, text=True, timeout=600)
-    text = proc.stdout + proc.stderr
-    assert proc.returncode == 0, text
+def _scenario_output(stdout, name):
+    """The part of the demo's output of one scenario (up to the next one or the end)."""
+    start = stdout.index(f': {name}: ')
+    ends = [k for k in (stdout.find('\n=== Scenario', start), stdout.find('\nWhat happened:'))
+            if k > 0]
+    return stdout[start:min(ends)]
 
-    # The model summary, then the warnings as they arrived: in sim-time order.
-    assert 'mesh mode: ' in proc.stdout and 'main resonance:' in proc.stdout, text
-    lines = re.findall(r'^  \[sim +([0-9.]+) s [0-9:.]+\] (\w+) ', proc.stdout, re.MULTILINE)
-    # At the shipped thresholds no criterion is breached on the run-up (README: at the
-    # fatigue strength and the P95 force the smallest S_H is 2.11 at 8037 rpm, so no stress
-    # run starts and the samples meet the static strength, S_H 3.445 as judged): the node
-    # reports OK once it has input, and no WARN or ERROR.
-    # (A state the node publishes before the bag's first sample has no sim time: '-'.)
-    printed_levels = re.findall(r'^  \[sim +[-0-9.]+ s [-0-9:. ]*\] (\w+) ', proc.stdout,
-                                re.MULTILINE)
-    assert 'OK' in printed_levels and set(printed_levels) <= {'OK', 'STALE'}, text
-    times = [float(t) for t, _ in lines]
-    # Within the bag's 200 s; a STALE after its last sample is the inputs ending.
-    assert times == sorted(times) and all(t <= 200.0 for t, level in zip(times, (
-        level for _, level in lines)) if level != 'STALE'), text
 
-    # The node's log is finished and readable: every output topic, and its own record of
-    # the state changes: none above OK.
-    logs = glob.glob(str(out_dir / 'mcap' / '*' / '*.mcap'))
+def _printed_changes(part):
+    """(sim time or None, level, message) of the state changes the demo printed."""
+    return [(None if t == '-' else float(t), level, message) for t, level, message in
+            re.findall(r'^  \[sim +([-0-9.]+) s [-0-9:. ]*\] (\w+) +(.*)  \(speed ', part,
+                       re.MULTILINE)]
+
+
+def _check_log(folder, part, text):
+    """The node's log is finished, has every output topic and what the demo printed."""
+    logs = glob.glob(str(folder / 'mcap' / '*' / '*.mcap'))
     assert len(logs) == 1, (logs, text)
-    assert f'MCAP log: {logs[0]}' in proc.stdout
+    assert f'MCAP log: {logs[0]}' in part
     topics = set()
     warnings = []
     for message in read_ros2_messages(logs[0], topics=['/resonance_warning']):
@@ -86,27 +77,75 @@ def test_demo_end_to_end(tmp_path):
         if topics >= EXPECTED_TOPICS:
             break
     assert topics >= EXPECTED_TOPICS, topics
-    levels = [level for level, _ in warnings]
-    assert 0 in levels and not {1, 2} & set(levels), warnings
     # What the demo printed is what the node published, in order: the warning topic keeps
     # the latest state only (transient local, depth 1), so a state replaced at once may
     # not reach a subscriber; none is invented or reordered.
-    printed = re.findall(r'^  \[sim +[-0-9.]+ s [0-9:. ]*\] \w+ +(.*)  \(speed ', proc.stdout,
-                         re.MULTILINE)
+    printed = [message for _, _, message in _printed_changes(part)]
     recorded = iter(message for _, message in warnings)
     assert printed and all(any(p == r for r in recorded) for p in printed), (printed, warnings)
-
-    # The offline report of the recorded log: a CSV, its Parquet twin and a plot.
-    report = out_dir / 'report'
+    # The offline report of the recorded log: a CSV, its Parquet twin and the plots.
+    report = folder / 'report'
     stem = os.path.splitext(os.path.basename(logs[0]))[0]
     assert sorted(os.listdir(report)) == [f'{stem}_analysis.{ext}' for ext in (
         'csv', 'parquet', 'png')] + [f'{stem}_analysis_risk_map.png'], text
     with open(report / f'{stem}_analysis.csv', newline='') as f:
         assert next(csv.reader(f))[0] == 'time_s', text
         assert sum(1 for _ in f) > 1000, text
-    # Its summary: no warnings, the smallest safety factors and ISO's K_v beside the model's.
-    assert 'warnings: 0' in proc.stdout and 'minimum S_H: 3.445 ' in proc.stdout, text
-    assert 'ISO 10300-1 Method B K_v at 100.00 N*m' in proc.stdout, text
+    return [level for level, _ in warnings]
+
+
+def test_demo_end_to_end(tmp_path):
+    out_dir = tmp_path / 'demo'
+    proc = subprocess.run(
+        [sys.executable, '-m', 'hypoid_ros.cli.demo', '--output-dir', str(out_dir)],
+        env=_env(), capture_output=True, text=True, timeout=900)
+    text = proc.stdout + proc.stderr
+    assert proc.returncode == 0, text
+    assert 'mesh mode: ' in proc.stdout and 'main resonance:' in proc.stdout, text
+
+    # 1. The run-up, the contrast: at the shipped thresholds no criterion is breached
+    # (README: at the fatigue strength and the P95 force the smallest S_H is 2.11 at 8037
+    # rpm, so no stress run starts and the samples meet the static strength, S_H 3.445 as
+    # judged): OK once it has input, no WARN or ERROR, in sim-time order within the bag's
+    # 200 s (a STALE after its last sample is the inputs ending).
+    runup = _scenario_output(proc.stdout, 'runup')
+    changes = _printed_changes(runup)
+    assert 'OK' in {c[1] for c in changes} and {c[1] for c in changes} <= {'OK', 'STALE'}
+    times = [t for t, level, _ in changes if t is not None]
+    assert times == sorted(times) and all(
+        t <= 200.0 for t, level, _ in changes if t is not None and level != 'STALE'), text
+    levels = _check_log(out_dir / 'runup', runup, text)
+    assert 0 in levels and not {1, 2} & set(levels)
+    assert 'warnings: 0' in runup and 'minimum S_H: 3.445 ' in runup, text
+    assert 'ISO 10300-1 Method B K_v at 100.00 N*m' in runup, text
+
+    # 2. The full-load pass: the band alert of the main resonance, by its contact stress at
+    # the P95 peak force, raised entering the band and cleared past it.
+    full = _scenario_output(proc.stdout, 'full_load_pass')
+    changes = _printed_changes(full)
+    warns = [(t, m) for t, level, m in changes if level == 'WARN']
+    assert warns and not any(level == 'ERROR' for _, level, _ in changes), full
+    t_raise, message = warns[0]
+    found = re.fullmatch(r'in the band of critical speed 839\.8 rad/s \(2673 Hz, mode 13 '
+                         r'"gear-pair mesh", harmonic 2\): S_H ([0-9.]+) predicted at the '
+                         r'P95 peak force for 510 N\*m, WARN below 1\.1 \(margin ([0-9.]+)\)',
+                         message)
+    assert found, message
+    s_h, margin = float(found.group(1)), float(found.group(2))
+    # The margin is S_H over the threshold, below 1: the breach is the dynamics' (the
+    # full-load pass's static S_H is above 1.1 at 510 N*m: test/analysis/test_band_list.py).
+    assert margin == pytest.approx(s_h / 1.1, abs=6e-4) and 0.9 < margin < 1.0
+    cleared = [t for t, level, _ in changes if level == 'OK' and t is not None and t > t_raise]
+    assert cleared, full
+    # Entering and leaving the band: 7000 + 2000 rpm * (t - 5 s) / 60 s around 8020 rpm.
+    assert 10.0 < t_raise < 35.0 < cleared[0] < 65.0
+    levels = _check_log(out_dir / 'full_load_pass', full, text)
+    assert 1 in levels and 2 not in levels
+    # The summary says what happened in both.
+    assert '  runup: no alert: OK throughout' in proc.stdout
+    assert re.search(r'  full_load_pass: WARN raised at sim [0-9.]+ s, cleared at sim '
+                     r'[0-9.]+ s \([0-9.]+ s later\): in the band of critical speed 839\.8',
+                     proc.stdout), proc.stdout
 
 
 def _gone(pid):
@@ -149,7 +188,7 @@ def test_ctrl_c_stops_children_and_finishes_the_log(tmp_path):
     assert 'demo: interrupted' in text
     assert _gone(monitor_pid) and _gone(replay_pid), text
     # SIGINT reached the node, which finished its file (summary and statistics written).
-    logs = glob.glob(str(out_dir / 'mcap' / '*' / '*.mcap'))
+    logs = glob.glob(str(out_dir / 'runup' / 'mcap' / '*' / '*.mcap'))
     assert len(logs) == 1, logs
     with open(logs[0], 'rb') as f:
         summary = make_reader(f).get_summary()
