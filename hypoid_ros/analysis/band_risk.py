@@ -1,17 +1,3 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
-
 """
 The critical bands of a bag's summary: time in each, and whether the bag's torques breach it.
 
@@ -27,11 +13,20 @@ S_F / s_f_warn, kv_warn / K_v, amplitude threshold / amplitude, 1 + F_min / F_ba
 teeth's separation) over those torques; below 1 a WARN threshold is crossed.
 """
 
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
+
 import math
 from typing import Optional, Tuple
 
 from hypoid_ros.common.conventions import (
-    CODE_COAST, CODE_DRIVE, flank_code, FLANK_COAST, FLANK_DRIVE)
+    CODE_COAST, CODE_DRIVE, FLANK_COAST, flank_code, FLANK_DRIVE)
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.margins import margins
 import numpy as np

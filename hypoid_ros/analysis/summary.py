@@ -1,17 +1,3 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
-
 """
 Summary of an offline analysis: warning spans, time in resonance bands, maximum K_v.
 
@@ -25,15 +11,24 @@ Works on the per-sample arrays of :class:`~hypoid_ros.analysis.offline.AnalysisR
 ``format_summary`` gives the text the ``analyze`` command prints.
 """
 
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
+
 from dataclasses import dataclass
 import math
 from typing import List, Optional, Tuple
 
+from hypoid_ros.analysis.band_risk import band_risk, flank_torques, margin_order
 from hypoid_ros.analysis.offline import AnalysisResult
 from hypoid_ros.common.conventions import (
-    CODE_COAST, CODE_DRIVE, flank_code, FLANK_COAST, FLANK_DRIVE, RPM_TO_RAD_S)
+    CODE_COAST, CODE_DRIVE, FLANK_COAST, flank_code, FLANK_DRIVE, RPM_TO_RAD_S)
 from hypoid_ros.common.levels import Level
-from hypoid_ros.analysis.band_risk import band_risk, flank_torques, margin_order
 from hypoid_ros.monitor.conditions import band_half_width
 from hypoid_ros.monitor.config import MonitorConfig
 import numpy as np
@@ -203,7 +198,7 @@ def summarize(result: AnalysisResult, surface, config: MonitorConfig,
 
 def _above_separation(result: AnalysisResult, surface) -> np.ndarray:
     """
-    Samples whose torque is above separation on their flank, where the mesh is loaded.
+    Return the samples whose torque is above separation on their flank (the mesh loaded).
 
     Above separation: beyond the largest torque at which the teeth separate at any speed of
     the flank (the surface's linear contact-loss torque); below it K_v is a ratio of small
@@ -241,7 +236,7 @@ LISTED_BANDS = 15
 
 
 def listed_bands(summary: Summary, all_bands: bool = False) -> List[BandTime]:
-    """The bands the bag visited or could breach (all: every band), smallest margin first."""
+    """Return the bands the bag visited or could breach (all: every band), by margin."""
     bands = summary.bands if all_bands else [b for b in summary.bands
                                              if b.seconds > 0.0 or b.dangerous]
     ranked = sorted(bands, key=lambda b: (not b.dangerous, margin_order(b.margin),
@@ -272,7 +267,7 @@ def format_summary(summary: Summary, title: str = '', all_bands: bool = False) -
     visited = sum(b.seconds > 0.0 for b in s.bands)
     breached = sum(b.dangerous for b in s.bands)
     lines.append(f'time in resonance bands (raise band): {visited} of {len(s.bands)} visited, '
-                 f'{breached} * dangerous at the bag\'s torques (a WARN breach predicted); '
+                 f"{breached} * dangerous at the bag's torques (a WARN breach predicted); "
                  f'{len(shown)} listed, smallest margin first'
                  + ('' if all_bands else ' (--all-bands: every band)') + ':')
     lines.extend(_band_line(b) for b in shown)

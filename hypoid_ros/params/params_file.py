@@ -1,24 +1,10 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
-
 """
 A ROS 2 params file read the way a node started with ``--params-file`` reads it, without rclpy.
 
 Offline tools (``analyze --params``) must take a stack-wide params file and arrive at the
 monitor node's verdict on it, without importing rclpy. The rules are those of rcl's params
 file parser (rcl_yaml_param_parser) and rclpy's node, checked against both in
-test/ros_io/test_params_file.py:
+test/params/test_params_file.py:
 
 - Top-level keys are fully qualified node names (a missing leading ``/`` is added); a key
   whose mapping has no ``ros__parameters`` is a namespace, and the keys under it continue
@@ -36,6 +22,15 @@ test/ros_io/test_params_file.py:
 - The node takes a value only of its parameter's declared type: an integer is no double
   (``2`` for ``kv_warn`` is refused; write ``2.0``).
 """
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
 
 from dataclasses import fields
 import math

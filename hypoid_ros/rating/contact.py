@@ -1,18 +1,3 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
-
-
 """
 Contact stress of ISO 10300-2 Method B1 and its permissible value, docs/rating.md section 7.
 
@@ -21,6 +6,15 @@ mean point, sigma_H = sigma_H0 sqrt(K_A K_v K_H-beta K_H-alpha) (2:1); the permi
 stress sigma_HP = sigma_Hlim Z_NT Z_X Z_L Z_v Z_R Z_W Z_K Z_hyp (2:4) and S_H = sigma_HP /
 sigma_H (2:5). Stresses in N/mm^2 (MPa), forces in N, lengths in mm.
 """
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
 
 from dataclasses import dataclass
 import math

@@ -1,18 +1,3 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
-
-
 """
 Tooth root stress of ISO 10300-3 Method B1 and its permissible value, docs/rating.md section 8.
 
@@ -21,6 +6,15 @@ sigma_F0 K_A K_v K_F-beta K_F-alpha (3:1), sigma_FP = sigma_Flim Y_ST Y_NT Y_del
 Y_R-relT Y_X (3:4), S_F = sigma_FP / sigma_F (3:5). The tooth form of generated gears is
 found in the normal section of the virtual gears (3: 6.4.1.2). N/mm^2, N, mm.
 """
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
 
 from dataclasses import dataclass
 import math

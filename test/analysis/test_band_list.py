@@ -1,17 +1,3 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
-
 """
 The summary's critical bands: starred where the bag's torques breach them, ranked by margin.
 
@@ -23,6 +9,15 @@ S_H / s_h_warn at that torque computed directly from the surface and the tooth s
 printed list holds at most 15 bands unless all are asked for. The headline K_v is at a
 torque above separation.
 """
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
 
 from hypoid_ros.analysis.offline import analyze_samples
 from hypoid_ros.analysis.summary import format_summary, LISTED_BANDS, summarize
@@ -51,7 +46,7 @@ def safety(example_surface):
 
 
 def _main(summary, surface):
-    """The main resonance the pass crosses: the drive flank's band near 8000 rpm."""
+    """Return the main resonance the pass crosses: the drive flank's band near 8000 rpm."""
     main = min((c for c in surface.critical_speeds if c.flank in (None, 'drive')),
                key=lambda c: abs(c.speed_rad_s - 8000.0 * RPM_TO_RAD_S))
     return next(b for b in summary.bands if b.speed_rad_s == main.speed_rad_s), main

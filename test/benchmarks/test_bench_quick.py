@@ -1,17 +1,3 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
-
 """
 Every benchmark of this folder runs to the end in its quick mode, from a fresh process.
 
@@ -21,6 +7,15 @@ against (e.g. K_v of the vectorised path and of the dense loop to 1e-9, the new 
 messages and the mcap library's, the monitor's answers and the surface's K_v), so exit 0 is
 that agreement. Speed ratios and targets are printed, never asserted: no wall-clock check.
 """
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
 
 from pathlib import Path
 import subprocess

@@ -1,18 +1,13 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
-
 """The demo end to end, as `bash run.sh demo` runs it: exit 0, warnings, MCAP log, report."""
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
 
 import csv
 import glob
@@ -47,7 +42,7 @@ def test_help_exits_zero():
 
 
 def _scenario_output(stdout, name):
-    """The part of the demo's output of one scenario (up to the next one or the end)."""
+    """Return the demo's output of one scenario (up to the next one or the end)."""
     start = stdout.index(f': {name}: ')
     ends = [k for k in (stdout.find('\n=== Scenario', start), stdout.find('\nWhat happened:'))
             if k > 0]
@@ -62,7 +57,7 @@ def _printed_changes(part):
 
 
 def _check_log(folder, part, text):
-    """The node's log is finished, has every output topic and what the demo printed."""
+    """Check the node's log: finished, every output topic, what the demo printed."""
     logs = glob.glob(str(folder / 'mcap' / '*' / '*.mcap'))
     assert len(logs) == 1, (logs, text)
     assert f'MCAP log: {logs[0]}' in part

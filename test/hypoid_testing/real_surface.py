@@ -1,17 +1,3 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
-
 """
 The bundled gear pair's real response surface, once per session.
 
@@ -20,6 +6,15 @@ is stale (the build code or the gear pair changed since it was written): what th
 is always the surface the current code computes. Whether the bundled file itself is current
 is a golden test of its own (test/surface/test_surface_store.py).
 """
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
 
 import os
 
@@ -53,7 +48,7 @@ def build_fresh():
     Build the bundled gear pair's surface now (``store.build_for``, as validation_report does).
 
     What the bundled file is compared with (test/surface/test_surface_store.py) and what the
-    validation report is generated from (test/test_validation_report.py): one build serves
+    validation report is generated from (test/validation/test_report.py): one build serves
     both.
     """
     from hypoid_ros.dynamics.config import load_gear_pair

@@ -1,17 +1,3 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
-
 """
 The layer contract of docs/architecture.md holds: import-linter's contracts in setup.cfg.
 
@@ -20,6 +6,15 @@ the bottom), only ros and cli use rclpy and the ROS message packages, and no fol
 has an import cycle between its modules. The contract is also shown to fail: an upward
 import added to a copy of the package breaks it, naming the import.
 """
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
 
 from pathlib import Path
 import shutil
@@ -30,7 +25,7 @@ import pytest
 
 pytestmark = pytest.mark.linter
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 LINT = ('import sys; from importlinter.cli import lint_imports; '
         "sys.exit(lint_imports(config_filename='setup.cfg', no_cache=True, no_logo=True))")
 

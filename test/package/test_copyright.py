@@ -1,17 +1,3 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
-
 """
 Every source file carries the Apache-2.0 notice where ament_copyright finds it.
 
@@ -24,6 +10,15 @@ install, or ``AMENT_COPYRIGHT_PATH`` naming a directory it was pip-installed int
 itself; the same rule is checked here in any case.
 """
 
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
+
 import os
 from pathlib import Path
 import re
@@ -33,7 +28,7 @@ import pytest
 
 pytestmark = pytest.mark.linter
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SOURCE_DIRS = ('hypoid_ros', 'test', 'launch')
 COPYRIGHT = re.compile(r'^Copyright (\d{4}) The hypoid_ros Authors$')
 # ament_copyright's template/apache2_header.txt after its {copyright} line.

@@ -1,19 +1,13 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
-
-
 """The offline tools run where rclpy cannot be imported, and load no node module."""
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
 
 import json
 import os
@@ -26,7 +20,7 @@ import pytest
 
 # The child processes are command-line tools without rclpy: spread over the workers.
 pytestmark = [pytest.mark.process, groups.no_dds]
-REPO_ROOT = pathlib.Path(__file__).resolve().parents[1]
+REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 # Run in a child interpreter: a meta-path finder refuses rclpy (and the ROS message packages
 # it would bring), then the tools run and report which modules got loaded.
@@ -93,11 +87,11 @@ def test_offline_tools_without_rclpy(tmp_path, surface_copy):
     runs = [
         ('analyze', [bag, '--output-dir', out, '--surface', surface_copy]),
         ('analyze', [joints, '--output-dir', out, '--surface', surface_copy,
-                         '--joint-states', '/joint_states', '--no-plot']),
+                     '--joint-states', '/joint_states', '--no-plot']),
         ('recover', [str(cut), '-o', str(tmp_path / 'fixed.mcap')]),
         # Fleet mode: the LocalCluster's worker processes import only what a task needs.
         ('analyze', [bag, joints, '--output-dir', str(tmp_path / 'fleet'), '--surface',
-                         surface_copy, '--no-plot', '--workers', '1', '--no-progress']),
+                     surface_copy, '--no-plot', '--workers', '1', '--no-progress']),
     ]
     env = dict(os.environ)
     proc = subprocess.run([sys.executable, '-c', _CHILD, json.dumps(runs)],

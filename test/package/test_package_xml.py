@@ -1,16 +1,3 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
 """
 package.xml declares what the code imports, with rosdep keys that exist.
 
@@ -22,6 +9,15 @@ also resolve for ROS 2 Jazzy on Ubuntu Noble, the way ``rosdep install`` resolve
 package released in ``jazzy/distribution.yaml``, or a key of ``rosdep/base.yaml`` /
 ``rosdep/python.yaml`` with an Ubuntu (Noble) entry.
 """
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
 
 import ast
 import os
@@ -35,7 +31,7 @@ import yaml
 
 pytestmark = pytest.mark.linter
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 UBUNTU_RELEASE = 'noble'
 ROS_DISTRO = 'jazzy'
 

@@ -1,24 +1,19 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
-
 """
 The public interface, listed: executables and their options, parameters, file formats.
 
 A reorganisation of the code may move anything but these; this list makes a dropped or
 renamed executable, option, parameter or format a failing test. Topics and message types
-are listed where a real node shows them (test/node/test_node_interface.py).
+are listed where a real node shows them (test/ros/test_node_interface.py).
 """
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
 
 import ast
 import importlib
@@ -76,7 +71,7 @@ NODE_PARAMETERS = (
 @pytest.fixture(scope='module')
 def console_scripts():
     """Return setup.py's CONSOLE_SCRIPTS (name -> 'module:function'), read without running it."""
-    tree = ast.parse((Path(__file__).resolve().parents[1] / 'setup.py').read_text())
+    tree = ast.parse((Path(__file__).resolve().parents[2] / 'setup.py').read_text())
     for node in tree.body:
         if isinstance(node, ast.Assign) and node.targets[0].id == 'CONSOLE_SCRIPTS':
             return ast.literal_eval(node.value)
@@ -111,7 +106,7 @@ def test_every_parameter_is_declared():
 
 def test_readme_lists_every_column():
     from hypoid_ros.analysis.writers import COLUMNS
-    readme = (Path(__file__).resolve().parents[1] / 'README.md').read_text(encoding='utf-8')
+    readme = (Path(__file__).resolve().parents[2] / 'README.md').read_text(encoding='utf-8')
     for name, unit, meaning in COLUMNS:
         assert f'| `{name}` | {unit or "text"} | {meaning} |' in readme, name
 

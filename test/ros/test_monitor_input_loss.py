@@ -1,17 +1,3 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
-
 """
 Input loss over real DDS: a burst the node cannot take is lost, counted and warned about.
 
@@ -22,6 +8,15 @@ counted by the test, samples processed by the monitor core (its own input count,
 loss counter); the node's reported loss must equal the difference exactly, since samples
 follow the burst that the node takes (a loss at the very end would not be visible yet).
 """
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from hypoid_testing.waiting import wait_until_quiet

@@ -1,17 +1,3 @@
-# Copyright 2026 The hypoid_ros Authors
-#
-# Licensed under the Apache License, Version 2.0 (the "License");
-# you may not use this file except in compliance with the License.
-# You may obtain a copy of the License at
-#
-#     http://www.apache.org/licenses/LICENSE-2.0
-#
-# Unless required by applicable law or agreed to in writing, software
-# distributed under the License is distributed on an "AS IS" BASIS,
-# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
-# See the License for the specific language governing permissions and
-# limitations under the License.
-
 """
 A broken install without the rainflow library: the node monitors, its damage off, saying why.
 
@@ -19,6 +5,15 @@ The child processes block the import of rainflow (as if pip never installed it).
 still starts and judges samples; /diagnostics carries the fatigue-damage status as WARN
 with the reason in one line; ``durability`` refuses in one line (exit 2), no traceback.
 """
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
 
 import subprocess
 import sys
@@ -29,7 +24,7 @@ import pytest
 pytestmark = pytest.mark.process
 
 BLOCK = "import sys; sys.modules['rainflow'] = None\n"
-NODE = BLOCK + '''
+NODE = BLOCK + """
 import rclpy
 from rclpy.parameter import Parameter
 from hypoid_ros.common.levels import Level
@@ -43,7 +38,7 @@ assert len(statuses) == 1 and statuses[0].level == bytes([int(Level.WARN)]), sta
 print(statuses[0].name, '|', statuses[0].message)
 node.destroy_node()
 rclpy.shutdown()
-'''
+"""
 
 
 def test_node_starts_with_its_damage_off_and_says_why(tmp_path):
