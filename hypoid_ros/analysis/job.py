@@ -22,8 +22,6 @@ from typing import Optional
 
 from hypoid_ros.analysis.errors import AnalyzeError
 from hypoid_ros.analysis.inputs import read_bag, read_inputs
-from hypoid_ros.analysis.risk_map import write_risk_map
-from hypoid_ros.analysis.writers import sample_table, write_csv, write_parquet, write_plot
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.params.node_config import NodeConfig
 
@@ -121,20 +119,9 @@ def analyze_file(path: str, job: FileJob, get_surface, mcap_summary=None,
     written = []
     try:
         os.makedirs(job.output_dir, exist_ok=True)
-        base = os.path.join(job.output_dir, f'{stem}_analysis')
-        table = sample_table(result, surface)
-        write_csv(base + '.csv', table)
-        written.append(base + '.csv')
-        if job.parquet:
-            write_parquet(base + '.parquet', table)
-            written.append(base + '.parquet')
-        if job.plot:
-            write_plot(base + '.png', table, job.monitor_config, os.path.basename(path))
-            written.append(base + '.png')
-            if safety is not None:
-                write_risk_map(base + '_risk_map.png', surface, safety, job.monitor_config,
-                               (result.speed_rad_s, result.torque_n_m), os.path.basename(path))
-                written.append(base + '_risk_map.png')
+        written += result.save(os.path.join(job.output_dir, f'{stem}_analysis'),
+                               parquet=job.parquet, plot=job.plot,
+                               title=os.path.basename(path))
     except OSError as exc:
         raise AnalyzeError(f'{job.output_dir}: {exc.strerror or exc}') from None
     durability = None

@@ -86,6 +86,47 @@ class AnalysisResult:
         with_code = np.array([code in s for s in self.states], dtype=bool)
         return with_code[self.state_index] if self.states else np.zeros(0, bool)
 
+    def to_frame(self):
+        """
+        Return the per-sample table (a pyarrow Table; ``.to_pandas()`` where pandas is).
+
+        What the monitor published and what it judged by, named with units
+        (hypoid_ros.analysis.writers.COLUMNS), from the surface the analysis ran on.
+        """
+        from hypoid_ros.analysis.writers import sample_table
+        return sample_table(self, self.core.surface)
+
+    def plot(self, path: str, title: str = '', table=None) -> str:
+        """Write the plot over time (writers.write_plot) to ``path``; return ``path``."""
+        from hypoid_ros.analysis.writers import write_plot
+        write_plot(path, self.to_frame() if table is None else table, self.core.config,
+                   title)
+        return path
+
+    def save(self, base: str, parquet: bool = True, plot: bool = True,
+             title: str = '') -> List[str]:
+        """
+        Write ``<base>.csv`` (and ``.parquet``, ``.png``, ``_risk_map.png``); return the paths.
+
+        The risk map needs the rating the analysis ran with (none without one).
+        """
+        from hypoid_ros.analysis.risk_map import write_risk_map
+        from hypoid_ros.analysis.writers import write_csv, write_parquet
+        table = self.to_frame()
+        write_csv(base + '.csv', table)
+        written = [base + '.csv']
+        if parquet:
+            write_parquet(base + '.parquet', table)
+            written.append(base + '.parquet')
+        if plot:
+            written.append(self.plot(base + '.png', title, table))
+            safety = self.core.safety
+            if safety is not None:
+                write_risk_map(base + '_risk_map.png', self.core.surface, safety,
+                               self.core.config, (self.speed_rad_s, self.torque_n_m), title)
+                written.append(base + '_risk_map.png')
+        return written
+
 
 def _arg(values: np.ndarray, missing: Optional[np.ndarray], i: int):
     """Return what a message callback hands the core (None when absent in the message)."""

@@ -40,9 +40,9 @@ def _arg(values, missing, i):
 
 
 def reference(surface, config, st, sv, tt, tv, order=None, joint_state=False,
-              speed_missing=None, torque_missing=None):
+              speed_missing=None, torque_missing=None, safety=None):
     """Step a MonitorCore per sample; return (outputs, warnings, core)."""
-    core = MonitorCore(surface, config)
+    core = MonitorCore(surface, config, safety)
     outs = []
     if joint_state:
         for k in range(len(st)):
@@ -99,7 +99,7 @@ def assert_identical(result, ref):
 # Without a rating (K_v and separation only). The WLTC bag is stepped through once, with
 # the rating's stress criteria (test_gear_criteria.py): a second whole-cycle reference run
 # here would add seconds and no path the short bags do not take.
-@pytest.mark.parametrize('name', ['runup', 'resonance_dwell'])
+@pytest.mark.parametrize('name', ['runup', 'resonance_dwell', 'full_load_pass'])
 def test_bundled_bags(real_surface, name):
     _, surface = real_surface
     bag = bag_inputs(os.path.join(REPO, 'bags', name + '.mcap'))
@@ -110,6 +110,23 @@ def test_bundled_bags(real_surface, name):
     assert_identical(result, reference(surface, config, st, sv, tt, tv, order))
     # The shortcut is in use: most samples are carried over, not stepped.
     assert result.stepped < len(result) // 10
+
+
+def test_full_load_pass_with_the_rating(real_surface):
+    # The demo's alert: the contact-stress band WARN at the main resonance, raised and
+    # cleared alike by the node's per-sample stepping and the offline pass.
+    from hypoid_ros.monitor.tooth_safety import load_tooth_safety
+    _, surface = real_surface
+    safety = load_tooth_safety('', surface)
+    bag = bag_inputs(os.path.join(REPO, 'bags', 'full_load_pass.mcap'))
+    st, sv, tt, tv, order = (bag[k] for k in ('speed_times', 'speeds', 'torque_times',
+                                              'torques', 'order'))
+    config = MonitorConfig()
+    result = analyze_samples(surface, config, st, sv, tt, tv, order=order, safety=safety)
+    assert_identical(result, reference(surface, config, st, sv, tt, tv, order,
+                                       safety=safety))
+    raised = [w for w in result.warnings if not w.periodic and int(w.level) == 1]
+    assert raised and 'S_H' in raised[0].message and 'margin' in raised[0].message
 
 
 def _dangerous(surface, config):
