@@ -20,6 +20,7 @@ from hypoid_ros.durability.live import LiveDamage
 from hypoid_ros.durability.report import durability_report
 from hypoid_ros.durability.speed_bound import envelope_peak_force, with_speed_bound
 from hypoid_ros.monitor.config import MonitorConfig
+from hypoid_ros.surface.nonlinear_nodes import VALID_LINEAR
 import numpy as np
 import pytest
 
@@ -47,12 +48,20 @@ def test_the_envelope_bounds_every_query_of_the_speed_range(surface):
         static = surface.tables[flank].static_force_per_torque * torque
         assert np.all(bound >= static)
         nodes = surface.tables[flank].torques_n_m
-        dense = np.linspace(0.0, top, 40001)
-        for t in nodes[nodes > 0.0][::9]:
+        # The speed nodes themselves among the dense speeds: a node solved alone (the time
+        # integration where no harmonic balance converged) may peak above its neighbours.
+        dense = np.union1d(np.linspace(0.0, top, 40001), surface.speeds_rad_s)
+        validity = surface.tables[flank].validity
+        for j in np.flatnonzero(nodes > 0.0)[::9]:
+            t = nodes[j]
             worst = surface.query_arrays(dense, np.full(dense.size, sign * t), nearest=False,
                                          bounds=False).peak_force_n.max()
             assert worst <= envelope_peak_force(surface, flank, [t])[0] * (1.0 + 1e-12)
-            assert worst >= 0.95 * envelope_peak_force(surface, flank, [t])[0]
+            # Where every speed node is linear the query reaches the envelope; where the
+            # teeth separate at some speed the envelope keeps the linear extreme there too,
+            # above the nonlinear answer (a bound, not the answer).
+            if np.all(validity[:, j] == VALID_LINEAR):
+                assert worst >= 0.95 * envelope_peak_force(surface, flank, [t])[0]
 
 
 def test_only_the_samples_above_the_speed_range_get_the_bound(surface):
