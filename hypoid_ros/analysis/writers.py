@@ -142,7 +142,7 @@ def write_plot(path: str, table, config, title: str) -> None:
             safety.axhline(value, ls=style, lw=0.9, color=color, alpha=0.8, label=label)
     if np.isfinite(column['s_h'].to_numpy()).any():
         safety.set_yscale('log')
-    safety.set_ylabel('safety at peak force [-]')
+    safety.set_ylabel('S as judged [-] (cycles run)')
     safety.legend(loc='center right', fontsize='small', ncol=4)
     level.step(t, levels, where='post', lw=0.9, color='black')
     level.set_yticks([int(v) for v in Level], [v.name for v in Level])
