@@ -21,7 +21,7 @@ from the two harmonic parts of eq. 7.8.
 from dataclasses import dataclass
 import math
 
-from hypoid_ros.dynamics import impact_timedomain, nonlinear as nl
+from hypoid_ros.dynamics import nonlinear as nl
 import numpy as np
 
 VALID_LINEAR, VALID_NONLINEAR, VALID_UNDEFINED = 0, 1, 2
@@ -168,6 +168,9 @@ def nonlinear_nodes(analysis, flank, speeds, torques, force_max, force_min, solv
     oscillator = None
     for i, j in np.argwhere(validity == VALID_UNDEFINED):
         if oscillator is None:
+            # Imported here: scipy.integrate costs every start-up that only queries a
+            # surface (the node, analyze) about half a second.
+            from hypoid_ros.dynamics import impact_timedomain
             oscillator = impact_timedomain.ImpactOscillator(
                 analysis.model(flank), analysis.excitation, balance.law)
         found = time_solution(oscillator, speeds[i], float(analysis.static_force(torques[j])))
