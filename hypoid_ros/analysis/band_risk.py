@@ -82,8 +82,10 @@ def band_risk(critical, loads: dict, core, safety) -> Tuple[bool, Optional[float
     q = core.surface.query_arrays(speed, torques, nearest=False, bounds=True)
     dynamic, _ = margins(q, torques, speed, critical, limits, safety)
     static, _ = margins(q, torques, speed, critical, limits, safety, static=True)
-    # Dangerous where a breach is predicted and the load alone (K_v = 1) breaches nothing.
-    dangerous = bool((breached & (static >= 1.0)).any())
+    # Dangerous where a breach is predicted with the surface's solution there (not the
+    # band's figures standing in where it has none) and the load alone (K_v = 1) breaches
+    # nothing.
+    dangerous = bool((breached & (dynamic < 1.0) & (static >= 1.0)).any())
     if not np.isfinite(dynamic).any():
         return dangerous, None, None
     k = int(np.nanargmin(dynamic))
