@@ -195,11 +195,15 @@ def main(argv=None):
     parser.add_argument('--baseline-tree', metavar='PATH',
                         help='also time the analyze process of this source tree')
     parser.add_argument('--quick', action='store_true', help='the smallest bag, one run each')
+    parser.add_argument('--no-plot', action='store_true', help='both trees without their '
+                        'PNGs: the analysis and its tables alike (the current tree also '
+                        'writes a risk map and more panels)')
     add_allocator_option(parser)
     args = parser.parse_args(argv)
     bags = ('resonance_dwell',) if args.quick else BAGS
     repeat = 1 if args.quick else args.repeat
-    ok = whole_process(bags, repeat, args.baseline_tree, ['--no-plot'] if args.quick else [])
+    ok = whole_process(bags, repeat, args.baseline_tree,
+                       ['--no-plot'] if args.quick or args.no_plot else [])
     set_allocator(args)
     surface = load_surface()
     config = MonitorConfig()
