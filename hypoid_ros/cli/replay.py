@@ -41,7 +41,8 @@ def _parse(argv):
         usage='%(prog)s [options] bag [--ros-args ROS_ARGS ...]',
         epilog='Arguments after --ros-args go to ROS: -r FROM:=TO remaps a topic, '
         '-r __ns:=/NS sets the namespace, -p NAME:=VALUE sets a parameter.')
-    parser.add_argument('bag', help='.mcap file (ros2msg schemas, cdr messages)')
+    parser.add_argument('bag', help='.mcap file (ros2msg schemas, cdr messages) or a rosbag2 '
+                        'bag folder (one run over its files)')
     parser.add_argument('--rate', type=float, default=1.0,
                         help='playback speed factor (default 1.0)')
     parser.add_argument('--clock', type=float, nargs='?', const=40.0, default=None,

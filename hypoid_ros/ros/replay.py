@@ -23,6 +23,7 @@ counted. The ``replay`` executable is :mod:`hypoid_ros.cli.replay`.
 import math
 import time
 
+from hypoid_ros.bagio.bag_folder import bag_folder_files
 from hypoid_ros.bagio.mcap_reading import BagError, iter_messages, read_summary
 from hypoid_ros.ros import ros_args
 from hypoid_ros.ros.interface_types import resolve_message_type
@@ -47,34 +48,47 @@ class Playlist:
     """What a bag offers for replay: topics, their types and QoS, and its time span."""
 
     def __init__(self, path: str, topics=None, exclude=()):
-        """Read the summary of ``path``; raise BagError when nothing can be played."""
+        """
+        Read the summary of ``path``; raise BagError when nothing can be played.
+
+        ``path``: an MCAP file, or a rosbag2 bag folder, played as one run over its files in
+        recording order (hypoid_ros.bagio.bag_folder), as ``ros2 bag play`` takes it.
+        """
         self.path = path
-        _, summary = read_summary(path)
-        stats = summary.statistics
-        if stats is None or stats.message_count == 0:
+        self.files = bag_folder_files(path) or [path]
+        summaries = [read_summary(f)[1] for f in self.files]
+        stats = [s.statistics for s in summaries if s.statistics is not None and
+                 s.statistics.message_count]
+        if not stats:
             raise BagError(f'{path}: no messages')
-        self.start_ns = stats.message_start_time
-        self.end_ns = stats.message_end_time
+        self.start_ns = min(s.message_start_time for s in stats)
+        self.end_ns = max(s.message_end_time for s in stats)
         duration_s = max((self.end_ns - self.start_ns) / 1e9, 1e-9)
-        available = {c.topic for c in summary.channels.values()}
+        # Each topic's channel as its first file has it, its messages over all files.
+        channels, counts = {}, {}
+        for summary in summaries:
+            for channel in sorted(summary.channels.values(), key=lambda c: c.id):
+                channels.setdefault(channel.topic, (channel, summary))
+                if summary.statistics is not None:
+                    counts[channel.topic] = counts.get(channel.topic, 0) + (
+                        summary.statistics.channel_message_counts.get(channel.id, 0))
         if topics:
-            missing = sorted(set(topics) - available)
+            missing = sorted(set(topics) - set(channels))
             if missing:
                 raise BagError(f'{path}: no topic {", ".join(missing)} in the bag')
         self.topics = {}
-        for channel in sorted(summary.channels.values(), key=lambda c: c.id):
-            if (topics and channel.topic not in topics) or channel.topic in exclude:
+        for topic, (channel, summary) in channels.items():
+            if (topics and topic not in topics) or topic in exclude:
                 continue
             schema = summary.schemas.get(channel.schema_id)
             if channel.message_encoding != 'cdr' or schema is None:
-                raise BagError(f'{path}: {channel.topic} is not a ROS 2 (cdr) channel')
+                raise BagError(f'{path}: {topic} is not a ROS 2 (cdr) channel')
             try:
                 msg_type = resolve_message_type(schema.name)
             except LookupError as exc:
-                raise BagError(f'{path}: {channel.topic}: {exc}') from None
-            count = stats.channel_message_counts.get(channel.id, 0)
-            self.topics[channel.topic] = (msg_type, count / duration_s,
-                                          channel.metadata.get('offered_qos_profiles', ''))
+                raise BagError(f'{path}: {topic}: {exc}') from None
+            self.topics[topic] = (msg_type, counts.get(topic, 0) / duration_s,
+                                  channel.metadata.get('offered_qos_profiles', ''))
         if not self.topics:
             raise BagError(f'{path}: no topic left to play')
         self.duration_s = (self.end_ns - self.start_ns) / 1e9
@@ -154,7 +168,8 @@ class Player:
         wall_start = time.monotonic()
         self._next_tick = wall_start
         topics = list(self.publishers)
-        for _, channel, message in iter_messages(self.playlist.path, topics):
+        for _, channel, message in (m for f in self.playlist.files
+                                    for m in iter_messages(f, topics)):
             target = wall_start + (message.log_time - start_ns) / 1e9 / self.rate
             if not self._sleep_until(target, wall_start):
                 return False

@@ -24,11 +24,9 @@ from hypoid_ros.bagio.mcap_reading import BagError
 from hypoid_ros.cli import analyze as analyze_cli
 from hypoid_ros.cli import durability as durability_cli
 from hypoid_ros.fleet.inputs import expand_inputs
+from hypoid_testing.bag_split import split_bag
 from hypoid_testing.real_surface import bundled_copy
-from mcap.reader import make_reader
-from mcap.writer import CompressionType, Writer
 import pytest
-import yaml
 
 pytestmark = pytest.mark.unit
 
@@ -43,39 +41,9 @@ def surface_path(tmp_path_factory):
     return bundled_copy(tmp_path_factory.mktemp('surface'))
 
 
-def _split(source: Path, folder: Path, names=NAMES):
-    """Write the messages of source into names by thirds of their log times."""
-    with open(source, 'rb') as stream:
-        reader = make_reader(stream)
-        summary = reader.get_summary()
-        messages = [(channel, message) for _, channel, message in reader.iter_messages()]
-    t0, t1 = messages[0][1].log_time, messages[-1][1].log_time
-    folder.mkdir(parents=True)
-    writers = []
-    for name in names:
-        writer = Writer(str(folder / name), compression=CompressionType.ZSTD)
-        writer.start(profile='ros2', library='test')
-        ids = {}
-        for sid, schema in summary.schemas.items():
-            ids[sid] = writer.register_schema(schema.name, schema.encoding, schema.data)
-        for cid, channel in summary.channels.items():
-            writer.register_channel(channel.topic, channel.message_encoding,
-                                    ids[channel.schema_id], channel.metadata)
-        writers.append(writer)
-    for channel, message in messages:
-        part = min(len(names) - 1, (message.log_time - t0) * len(names) // (t1 - t0 + 1))
-        writers[part].add_message(channel.id, message.log_time, message.data,
-                                  message.publish_time, message.sequence)
-    for writer in writers:
-        writer.finish()
-    (folder / 'metadata.yaml').write_text(yaml.safe_dump({'rosbag2_bagfile_information': {
-        'version': 9, 'storage_identifier': 'mcap', 'relative_file_paths': list(names)}}))
-    return folder
-
-
 @pytest.fixture(scope='module')
 def split_runup(tmp_path_factory):
-    return _split(RUNUP, tmp_path_factory.mktemp('recording') / 'runup')
+    return split_bag(RUNUP, tmp_path_factory.mktemp('recording') / 'runup', NAMES)
 
 
 def test_folder_files_in_recording_order(split_runup):
@@ -110,7 +78,7 @@ def test_durability_of_the_folder_is_that_of_the_whole(split_runup, tmp_path, ca
 
 def test_a_directory_with_a_folder_is_a_fleet_of_runs(split_runup, tmp_path):
     fleet = tmp_path / 'fleet'
-    _split(RUNUP, fleet / 'vehicle_a' / 'run_1', names=('x_0.mcap', 'x_1.mcap'))
+    split_bag(RUNUP, fleet / 'vehicle_a' / 'run_1', names=('x_0.mcap', 'x_1.mcap'))
     (fleet / 'vehicle_b').mkdir()
     (fleet / 'vehicle_b' / 'runup.mcap').write_bytes(RUNUP.read_bytes())
     assert expand_inputs([str(fleet)]) == [str(fleet / 'vehicle_a' / 'run_1'),
@@ -119,7 +87,7 @@ def test_a_directory_with_a_folder_is_a_fleet_of_runs(split_runup, tmp_path):
 
 
 def test_a_folder_listing_a_missing_file_is_refused(split_runup, tmp_path, capsys):
-    broken = _split(RUNUP, tmp_path / 'broken', names=('p.mcap', 'q.mcap'))
+    broken = split_bag(RUNUP, tmp_path / 'broken', names=('p.mcap', 'q.mcap'))
     (broken / 'q.mcap').unlink()
     with pytest.raises(BagError, match='metadata.yaml: lists q.mcap'):
         bag_folder_files(str(broken))

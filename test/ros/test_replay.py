@@ -16,7 +16,9 @@ import threading
 import time
 
 from hypoid_ros.analysis.sample_traces import Trace
+from hypoid_ros.ros.replay import Playlist
 from hypoid_ros.ros.sample_bags import EPOCH_NS, write_bag
+from hypoid_testing.bag_split import split_bag
 from hypoid_testing.waiting import wait_for
 import numpy as np
 import pytest
@@ -107,6 +109,28 @@ def test_replay_delivers_all_in_order_at_rate_with_clock(small_bag, ros_io):
     assert all(EPOCH_NS <= c <= EPOCH_NS + 2_100_000_000 for c in clock)
     assert any(c % 100_000_000 for c in clock), 'only the recorded 10 Hz /clock values'
     assert 'messages published' in out
+
+
+def test_replays_a_bag_folder_as_one_run(small_bag, ros_io, tmp_path):
+    # A recording the rotation split: three files of one folder, named so that their sorted
+    # order is not the recording order (metadata.yaml gives it), played as the whole bag.
+    folder = split_bag(small_bag, tmp_path / 'run', ('c.mcap', 'a.mcap', 'b.mcap'))
+    whole, split = Playlist(str(small_bag)), Playlist(str(folder))
+    assert (split.start_ns, split.end_ns, split.topics) == (
+        whole.start_ns, whole.end_ns, whole.topics)
+    listener = Listener(43)
+    try:
+        player = _replay(ros_io, 43, str(folder), '--rate', '4', '--wait-for-subscribers', '20')
+        out, err = player.communicate(timeout=120)
+        wait_for(lambda: len(listener.received['/pinion_speed']) >= SAMPLES and
+                 len(listener.received['/pinion_torque']) >= SAMPLES)
+    finally:
+        listener.close()
+    assert player.returncode == 0, err
+    assert [v for _, v in listener.received['/pinion_speed']] == [
+        float(i) for i in range(SAMPLES)]
+    assert [v for _, v in listener.received['/pinion_torque']] == [
+        -float(i) for i in range(SAMPLES)]
 
 
 def test_loop_with_topic_selection_until_interrupted(small_bag, ros_io):
