@@ -28,7 +28,7 @@ from typing import Optional, Tuple
 from hypoid_ros.common.conventions import (
     CODE_COAST, CODE_DRIVE, FLANK_COAST, flank_code, FLANK_DRIVE)
 from hypoid_ros.monitor import conditions as cond
-from hypoid_ros.monitor.margins import margins
+from hypoid_ros.monitor.margins import breached_by_dynamics, margins
 import numpy as np
 
 # Torques per band at which the breach is predicted (the bag's range on the flank).
@@ -85,7 +85,7 @@ def band_risk(critical, loads: dict, core, safety) -> Tuple[bool, Optional[float
     # Dangerous where a breach is predicted with the surface's solution there (not the
     # band's figures standing in where it has none) and the load alone (K_v = 1) breaches
     # nothing.
-    dangerous = bool((breached & (dynamic < 1.0) & (static >= 1.0)).any())
+    dangerous = bool((breached & breached_by_dynamics(dynamic, static)).any())
     if not np.isfinite(dynamic).any():
         return dangerous, None, None
     k = int(np.nanargmin(dynamic))

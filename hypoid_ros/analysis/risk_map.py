@@ -19,6 +19,7 @@ shaded, and a bag's samples, when given, are drawn as their density (time spent)
 # the License.
 
 from hypoid_ros.common.conventions import RAD_S_TO_RPM
+from hypoid_ros.monitor.margins import breached_by_dynamics
 import numpy as np
 
 # Grid of the map: speed and torque nodes.
@@ -75,7 +76,7 @@ def write_risk_map(path, surface, safety, config, samples=None, title='risk map'
                        linewidths=[1.6 if v in thresholds else 0.7 for v in levels])
     ax.clabel(lines, fmt='S_H %.2g', fontsize='small')
     if config.s_h_warn > 0.0:
-        by_dynamics = (dynamic < config.s_h_warn) & (static >= config.s_h_warn)
+        by_dynamics = breached_by_dynamics(dynamic / config.s_h_warn, static / config.s_h_warn)
         ax.contourf(rpm, torque, by_dynamics.astype(float), levels=(0.5, 1.5),
                     colors='none', hatches=('//',))
         ax.plot([], [], color='black', lw=0, marker='s', markerfacecolor='none',

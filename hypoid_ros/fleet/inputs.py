@@ -20,7 +20,6 @@ import os
 from typing import Iterable, List
 
 from hypoid_ros.bagio.bag_folder import is_bag_folder
-from hypoid_ros.bagio.bag_metadata import FILE_NAME
 
 _GLOB_CHARS = set('*?[')
 
@@ -34,7 +33,7 @@ def _directory_bags(directory: str) -> List[str]:
         return [directory]
     bags = []
     for folder, subfolders, names in os.walk(directory):
-        if FILE_NAME in names and folder != directory:
+        if folder != directory and is_bag_folder(folder):
             bags.append(folder)
             subfolders[:] = []       # a bag folder's files are its own
             continue

@@ -68,6 +68,16 @@ def margins(q, torques, speed, critical, limits: cond.Limits, safety, static: bo
     return np.where(np.isinf(best), np.nan, best), names
 
 
+def breached_by_dynamics(dynamic, static):
+    """
+    Whether the dynamics, not the load, cross a threshold: margins (threshold / value).
+
+    ``dynamic`` at the peak force below 1 while ``static``, at K_v = 1, stays at or above
+    it; element-wise for arrays.
+    """
+    return (np.asarray(dynamic) < 1.0) & (np.asarray(static) >= 1.0)
+
+
 def band_margin(surface, limits: cond.Limits, safety, critical: CriticalSpeed, speed: float,
                 torque: float):
     """

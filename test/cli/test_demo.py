@@ -120,7 +120,7 @@ def test_demo_end_to_end(tmp_path):
     changes = _printed_changes(full)
     warns = [(t, m) for t, level, m in changes if level == 'WARN']
     assert warns and not any(level == 'ERROR' for _, level, _ in changes), full
-    t_raise, message = warns[0]
+    message = warns[0][1]
     found = re.fullmatch(r'in the band of critical speed 839\.8 rad/s \(2673 Hz, mode 13 '
                          r'"gear-pair mesh", harmonic 2\): S_H ([0-9.]+) predicted at the '
                          r'P95 peak force for 510 N\*m, WARN below 1\.1 \(margin ([0-9.]+)\)',
@@ -130,10 +130,15 @@ def test_demo_end_to_end(tmp_path):
     # The margin is S_H over the threshold, below 1: the breach is the dynamics' (the
     # full-load pass's static S_H is above 1.1 at 510 N*m: test/analysis/test_band_list.py).
     assert margin == pytest.approx(s_h / 1.1, abs=6e-4) and 0.9 < margin < 1.0
-    cleared = [t for t, level, _ in changes if level == 'OK' and t is not None and t > t_raise]
+    # Entering and leaving the band around 8020 rpm: judged by the pinion speed each state
+    # change carries (the sample's), not by when it arrived (a busy machine delays that).
+    speeds = [(level, float(rpm)) for level, rpm in re.findall(
+        r'^  \[sim +[-0-9.]+ s [-0-9:. ]*\] (\w+) +.*  \(speed ([0-9.]+) rpm', full,
+        re.MULTILINE)]
+    first = next(k for k, (level, _) in enumerate(speeds) if level == 'WARN')
+    cleared = [rpm for level, rpm in speeds[first + 1:] if level == 'OK']
     assert cleared, full
-    # Entering and leaving the band: 7000 + 2000 rpm * (t - 5 s) / 60 s around 8020 rpm.
-    assert 10.0 < t_raise < 35.0 < cleared[0] < 65.0
+    assert 7000.0 < speeds[first][1] < 8019.7 < cleared[0] <= 9000.0, speeds
     levels = _check_log(out_dir / 'full_load_pass', full, text)
     assert 1 in levels and 2 not in levels
     # The summary says what happened in both.
