@@ -221,8 +221,8 @@ class WarningPrinter:
         now_ns = self.node.get_clock().now().nanoseconds
         t_s = (now_ns - self.origin_ns) * 1e-9
         name = _LEVELS.get(level, str(level))
-        self.changes.append((t_s, name, msg.message))
         speed = values.get('pinion speed [rpm]', 'n/a')
+        self.changes.append((t_s, name, msg.message, speed))
         kv = values.get('K_v [-]', 'n/a')
         # The state before the first /clock tick (the node's start-up) has no bag time.
         # The UTC time of day is what the offline summary prints next to its times.
@@ -282,8 +282,8 @@ def live_run(bag, args, out_dir, out=sys.stdout):
     """
     Run steps 2-5 (node, replay, warnings, stop) for ``bag``.
 
-    Returns (the path of the node's log, the state changes printed: (sim time, level,
-    message)).
+    Returns (the path of the node's log, the state changes printed: (sim time, level, message,
+    pinion speed [rpm] as text)).
     """
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
@@ -356,7 +356,7 @@ def live_run(bag, args, out_dir, out=sys.stdout):
         _spin_until(executor, lambda: time.monotonic() > end, 1.0, 'last warnings')
         out.write(f'Replay finished in {time.monotonic() - t0:.1f} s wall time; '
                   f'{len(printer.changes)} state changes\n')
-        if not any(level in ('WARN', 'ERROR') for _, level, _ in printer.changes):
+        if not any(level in ('WARN', 'ERROR') for _, level, _, _ in printer.changes):
             # What the shipped criteria say of the run-up (README, "Alerts"): the offline
             # analysis below prints the smallest safety factors.
             out.write('No WARN or ERROR: no alert criterion (tooth stress, separation, force '
@@ -379,15 +379,20 @@ def live_run(bag, args, out_dir, out=sys.stdout):
 
 
 def outcome(changes) -> str:
-    """Say in one line what the node raised and when it cleared, from its state changes."""
+    """
+    Say in one line what the node raised and where it cleared, from its state changes.
+
+    Where: by the pinion speed each change carries (the sample's), not by when it arrived
+    (on a busy machine a change can come before the receiver's first /clock tick).
+    """
     raised = [(k, c) for k, c in enumerate(changes) if c[1] in ('WARN', 'ERROR')]
     if not raised:
         return 'no alert: OK throughout (no criterion breached)'
-    k, (t, level, message) = raised[0]
-    cleared = next((c[0] for c in changes[k + 1:] if c[1] == 'OK'), None)
+    k, (_, level, message, speed) = raised[0]
+    cleared = next((c[3] for c in changes[k + 1:] if c[1] == 'OK'), None)
     until = ('not cleared by the end' if cleared is None else
-             f'cleared at sim {cleared:.2f} s ({cleared - t:.2f} s later)')
-    return f'{level} raised at sim {t:.2f} s, {until}: {message}'
+             f'cleared at {cleared} rpm')
+    return f'{level} raised at {speed} rpm, {until}: {message}'
 
 
 def run_scenario(bag, args, out_dir, out=sys.stdout) -> str:

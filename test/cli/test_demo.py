@@ -143,9 +143,8 @@ def test_demo_end_to_end(tmp_path):
     assert 1 in levels and 2 not in levels
     # The summary says what happened in both.
     assert '  runup: no alert: OK throughout' in proc.stdout
-    assert re.search(r'  full_load_pass: WARN raised at sim [0-9.]+ s, cleared at sim '
-                     r'[0-9.]+ s \([0-9.]+ s later\): in the band of critical speed 839\.8',
-                     proc.stdout), proc.stdout
+    assert re.search(r'  full_load_pass: WARN raised at [0-9.]+ rpm, cleared at [0-9.]+ rpm: '
+                     r'in the band of critical speed 839\.8', proc.stdout), proc.stdout
 
 
 def _gone(pid):
