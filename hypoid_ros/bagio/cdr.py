@@ -45,7 +45,7 @@ def _byte_order(payload: bytes) -> str:
 _FLOAT64_LE = struct.Struct('<4xd')
 _FLOAT64_BE = struct.Struct('>4xd')
 _DOUBLE = struct.Struct('<d')
-_STAMP = struct.Struct('<iI')
+STAMP = struct.Struct('<iI')
 _VECTOR = struct.Struct('<3d')
 
 
@@ -65,20 +65,28 @@ def encode_float64(value: float) -> bytes:
 
 
 @lru_cache(maxsize=8)
-def _frame_field(frame_id: str) -> bytes:
-    # frame_id as a CDR string (length with the NUL, bytes, NUL), then the padding that
-    # brings the doubles to their 8-byte alignment (counted after the encapsulation header:
-    # stamp 8 bytes, length 4, the string).
+def frame_field(frame_id: str, align: int = 8) -> bytes:
+    """
+    Return frame_id as a CDR string and the padding that aligns the next field.
+
+    The string is its length with the NUL, the bytes and the NUL; the padding (counted
+    after the encapsulation header: stamp 8 bytes, length 4, the string) brings the next
+    field to ``align`` bytes (8 before doubles, 4 before floats).
+    """
     name = frame_id.encode('utf-8') + b'\0'
-    return struct.pack('<I', len(name)) + name + bytes((-(12 + len(name))) % 8)
+    return struct.pack('<I', len(name)) + name + bytes((-(12 + len(name))) % align)
+
+
+def encode_header(stamp_ns: int, frame_id: str, align: int = 8) -> bytes:
+    """Return the CDR encapsulation and a std_msgs/Header, padded for the next field."""
+    sec, nanosec = divmod(int(stamp_ns), 1_000_000_000)
+    return CDR_LE_HEADER + STAMP.pack(sec, nanosec) + frame_field(frame_id, align)
 
 
 def encode_vector3_stamped(stamp_ns: int, frame_id: str, x: float, y: float,
                            z: float) -> bytes:
     """Return the little-endian CDR payload of a geometry_msgs/msg/Vector3Stamped."""
-    sec, nanosec = divmod(stamp_ns, 1_000_000_000)
-    return (CDR_LE_HEADER + _STAMP.pack(sec, nanosec) + _frame_field(frame_id) +
-            _VECTOR.pack(x, y, z))
+    return encode_header(stamp_ns, frame_id) + _VECTOR.pack(x, y, z)
 
 
 def decode_float64(payloads) -> np.ndarray:
@@ -105,7 +113,7 @@ def decode_float64(payloads) -> np.ndarray:
     return values
 
 
-class _Cursor:
+class CdrCursor:
     """Reads CDR primitives from one payload, keeping the alignment rules."""
 
     def __init__(self, payload: bytes):
@@ -134,6 +142,12 @@ class _Cursor:
         self.pos = end
         return text
 
+    def header(self) -> int:
+        """Read a std_msgs/Header; return its stamp [ns] (the frame_id is skipped)."""
+        sec, nanosec = self.take('i', 4)[0], self.take('I', 4)[0]
+        self.string()
+        return sec * 1_000_000_000 + nanosec
+
     def doubles(self) -> tuple:
         (count,) = self.take('I', 4)
         return self.take('d', 8, count) if count else ()
@@ -151,16 +165,14 @@ class JointStateFields(NamedTuple):
 
 def decode_joint_state(payload: bytes) -> JointStateFields:
     """Decode one sensor_msgs/msg/JointState CDR payload (the header's frame_id skipped)."""
-    cursor = _Cursor(bytes(payload))
-    (sec,) = cursor.take('i', 4)          # header.stamp.sec
-    (nanosec,) = cursor.take('I', 4)      # header.stamp.nanosec
-    cursor.string()                       # header.frame_id
+    cursor = CdrCursor(bytes(payload))
+    stamp_ns = cursor.header()
     (count,) = cursor.take('I', 4)
     if count > len(cursor.data):
         raise CdrError('bad sequence length')
     names = [cursor.string() for _ in range(count)]
     return JointStateFields(names, cursor.doubles(), cursor.doubles(), cursor.doubles(),
-                            sec * 1_000_000_000 + nanosec)
+                            stamp_ns)
 
 
 def joint_samples(payloads: Sequence[bytes], joint: str):
