@@ -95,4 +95,3 @@ def decode_imu(payload: bytes, axis: str = 'x'):
     cursor.take('d', 8, 4 + 9 + 3 + 9)
     acceleration = cursor.take('d', 8, 3)
     return stamp_ns, acceleration[AXES.index(axis)]
-
