@@ -29,6 +29,7 @@ CONSOLE_SCRIPTS = {
     'make_fleet': 'hypoid_ros.cli.make_fleet:main',
     'rating': 'hypoid_ros.cli.rating:main',
     'durability': 'hypoid_ros.cli.durability:main',
+    'calibrate': 'hypoid_ros.cli.calibrate:main',
 }
 
 

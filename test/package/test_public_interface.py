@@ -34,6 +34,7 @@ EXECUTABLES = {
                 '--rating', '--scheduler', '--speed-topic', '--surface', '--torque-topic',
                 '--workers'),
     'build_surface': ('--force', '--options', '--output', '--plot'),
+    'calibrate': ('--gear-pair', '--no-plot', '--output', '--plot'),
     'durability': ('--axle-ratio', '--durability', '--joint-name', '--joint-states', '--json',
                    '--no-plot', '--output-dir', '--params', '--rating', '--rolling-radius',
                    '--speed-topic', '--torque-topic'),
