@@ -41,6 +41,9 @@ RECORDABLE_TOPICS = (
     'pinion_mesh_force',
     'resonance_warning',
     'fatigue_damage',
+    'housing_vibration',
+    'housing_imu',
+    'vibration_orders',
     '/diagnostics',
 )
 

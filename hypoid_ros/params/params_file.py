@@ -40,6 +40,8 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 from hypoid_ros.common import safe_yaml
 from hypoid_ros.monitor.config import ConfigError, MonitorConfig
 from hypoid_ros.params.node_config import NodeConfig
+from hypoid_ros.params.vibration_config import (
+    tracking_settings, VibrationConfig, vibration_parameter_names)
 import yaml
 
 PARAMETERS_KEY = 'ros__parameters'
@@ -274,8 +276,23 @@ def load_node_configs(path: str, node_name: str,
     values = node_parameters(path, node_name, namespace)
     monitor_names = {f.name for f in fields(MonitorConfig)}
     node_names = {f.name for f in fields(NodeConfig)}
-    unknown = sorted(k for k in values
-                     if k not in monitor_names | node_names and not is_builtin(k))
+    # The housing vibration's parameters are read by load_vibration_config.
+    known = monitor_names | node_names | set(vibration_parameter_names())
+    unknown = sorted(k for k in values if k not in known and not is_builtin(k))
     monitor = _checked(MonitorConfig, {k: v for k, v in values.items() if k in monitor_names})
     node = _checked(NodeConfig, {k: v for k, v in values.items() if k in node_names})
     return monitor, node, unknown
+
+
+def load_vibration_config(path: str, node_name: str, pinion_teeth: int,
+                          namespace: str = '/'):
+    """
+    Return the node's (VibrationConfig, TrackingSettings) from a params file.
+
+    As the node reads them (hypoid_ros/ros/vibration_setup.py), so that offline analysis
+    tracks with the node's settings; ConfigError names the parameter.
+    """
+    values = node_parameters(path, node_name, namespace)
+    names = {f.name for f in fields(VibrationConfig)}
+    config = _checked(VibrationConfig, {k: v for k, v in values.items() if k in names})
+    return config, tracking_settings(values, pinion_teeth)

@@ -64,6 +64,7 @@ from hypoid_ros.params.params_file import MONITOR_NODE_NAME
 from hypoid_ros.ros import diagnostics as diag
 from hypoid_ros.ros.damage_output import DamageOutput
 from hypoid_ros.ros.graph_check import GraphCheck
+from hypoid_ros.ros.housing_vibration import housing_vibration
 from hypoid_ros.ros.monitor_inputs import MonitorInputs
 from hypoid_ros.ros.monitor_outputs import MonitorOutputs, WARNING_QOS
 from hypoid_ros.ros.monitor_parameters import MonitorParameters
@@ -100,6 +101,7 @@ class MonitorNode(Node):
         self.final_save_failed = False
         self.recording = NodeRecording(self)
         self.damage = None
+        self.vibration = None
         try:
             self._setup(surface, safety)
         except BaseException:
@@ -129,13 +131,18 @@ class MonitorNode(Node):
         except StateLockedError as exc:
             raise StartupError(str(exc)) from None
         self.inputs = MonitorInputs(self, self._emit, self.recording)
-        outputs = self.outputs.endpoints() + self.damage.endpoints()
+        # The housing accelerometer (None: vibration_enabled false), housing_vibration.py.
+        self.vibration = housing_vibration(self, self.recording, self.outputs.publish_bytes)
+        inputs = self.inputs.subscriptions + (
+            self.vibration.subscriptions if self.vibration is not None else [])
+        outputs = self.outputs.endpoints() + self.damage.endpoints() + (
+            self.vibration.endpoints() if self.vibration is not None else [])
         # Peers that can never match (type, QoS), one topic per tick (graph_check.py).
         self._graph_check = GraphCheck(
-            self, [sub for _, sub in self.inputs.subscriptions], [pub for _, pub in outputs],
+            self, [sub for _, sub in inputs], [pub for _, pub in outputs],
             lambda line: self.get_logger().error(line))
         if self.node_config.mcap_enabled:
-            self.recording.start(self.inputs.subscriptions, outputs)
+            self.recording.start(inputs, outputs)
 
         # One timer, ticking at a whole fraction of the diagnostics period and at least
         # every TICK_PERIOD_S (STALE within ~0.1 s). /diagnostics goes out on the first tick
@@ -158,6 +165,8 @@ class MonitorNode(Node):
             return
         self.damage.add(out)
         self.outputs.emit(out, now, t_ns)
+        if self.vibration is not None:
+            self.vibration.add_sample(out, t_ns)
 
     def _apply_configs(self, monitor_config: MonitorConfig, node_config: NodeConfig) -> None:
         with self.lock:
@@ -186,7 +195,7 @@ class MonitorNode(Node):
         self._graph_check.step()
 
     def _statuses(self, report, t_ns: int) -> list:
-        """Return the node's statuses for /diagnostics: mesh dynamics, recorder, damage."""
+        """Return the node's statuses for /diagnostics: mesh dynamics, recorder, vibration, damage."""
         status = self.outputs.mesh_status(report)
         values, warnings = self.inputs.diagnostic_values(t_ns)
         status.values += values
@@ -197,6 +206,8 @@ class MonitorNode(Node):
         if self.node_config.mcap_enabled:
             statuses.append(self.recording.status(self._recorder_status_name,
                                                   self.node_config.hardware_id))
+        if self.vibration is not None:
+            statuses.append(self.vibration.status(t_ns))
         return statuses + self.damage.statuses()
 
     def destroy_node(self):

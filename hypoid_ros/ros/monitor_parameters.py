@@ -17,6 +17,7 @@ nothing) and applied to the node and its core once it has been stored.
 from hypoid_ros.monitor.config import config_field_names, ConfigError, MonitorConfig
 from hypoid_ros.params.node_config import hardware_id_of, NodeConfig
 from hypoid_ros.params.params_file import is_builtin
+from hypoid_ros.params.vibration_config import vibration_parameter_names
 from hypoid_ros.ros.parameters import declare_config, parameter_overrides, split_updates
 from rcl_interfaces.msg import SetParametersResult
 
@@ -51,7 +52,8 @@ class MonitorParameters:
         # warning: a `/**` params file shared by a whole stack carries other nodes' keys.
         node = self._node
         overrides = parameter_overrides(node)
-        known = set(config_field_names(MonitorConfig)) | set(config_field_names(NodeConfig))
+        known = set(config_field_names(MonitorConfig)) | set(config_field_names(NodeConfig)) \
+            | set(vibration_parameter_names())
         unknown = sorted(name for name in overrides
                          if name not in known and not node.has_parameter(name) and
                          not is_builtin(name))

@@ -74,30 +74,42 @@ def parameter_overrides(node) -> Dict[str, Parameter]:
     return getattr(node, '_parameter_overrides', {}) or {}
 
 
-def declare_config(node, cls):
+def declare_config(node, cls, prefix: str = '', exclude: Tuple[str, ...] = ()):
     """
     Declare one parameter per field of ``cls`` and return the validated config.
 
     Raises ConfigError naming the field when an override (params file, ``-p``) has the
-    wrong type, is outside its range or breaks a relation between fields.
+    wrong type, is outside its range or breaks a relation between fields. ``prefix``
+    goes before each parameter's name (e.g. ``vibration_tracking.``), and the fields of
+    ``exclude`` are no parameters (they keep their defaults).
     """
     values: Dict[str, Any] = {}
     # The refused value, for the message: rclpy's exceptions carry it only in their text.
     overrides = parameter_overrides(node)
     for f in fields(cls):
+        if f.name in exclude:
+            continue
+        name = prefix + f.name
+        descriptor = descriptor_for(f)
+        descriptor.name = name
         try:
-            param = node.declare_parameter(f.name, _default_value(f), descriptor_for(f))
+            param = node.declare_parameter(name, _default_value(f), descriptor)
         except InvalidParameterTypeException as exc:
             kind = _TYPES[type(f.default)].name.lower()
-            given = overrides.get(f.name)
-            raise ConfigError(f.name, given.value if given is not None else None,
+            given = overrides.get(name)
+            raise ConfigError(name, given.value if given is not None else None,
                               f'a value of type {kind} ({exc})') from exc
         except (InvalidParameterValueException, ParameterException) as exc:
-            given = overrides.get(f.name)
-            raise ConfigError(f.name, given.value if given is not None else None,
+            given = overrides.get(name)
+            raise ConfigError(name, given.value if given is not None else None,
                               f'an accepted value ({exc})') from exc
         values[f.name] = param.value
-    return cls.from_mapping(values)
+    if not prefix:
+        return cls.from_mapping(values)
+    try:
+        return cls.from_mapping(values)
+    except ConfigError as exc:
+        raise ConfigError(prefix + exc.field, exc.value, exc.accepted) from None
 
 
 def split_updates(parameters: Iterable[Parameter],
