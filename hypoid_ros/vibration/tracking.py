@@ -24,12 +24,12 @@ from dataclasses import dataclass
 import math
 from typing import List
 
-from hypoid_ros.common.conventions import flank_of
 from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.common.levels import Level
 from hypoid_ros.vibration import order_spectrum as osp
 from hypoid_ros.vibration.angle import RevolutionProfile
 from hypoid_ros.vibration.records import OrderAmplitudes, VibrationBlock
+from hypoid_ros.vibration.revolution_block import block_orders, BlockPlan, plan_block
 from hypoid_ros.vibration.settings import TrackingSettings
 from hypoid_ros.vibration.stream import Segment, SpeedReference
 import numpy as np
@@ -89,6 +89,9 @@ class OrderTracker:
         self._speed = SpeedReference()
         self._segment = None
         self._start_s = None        # the next revolution block's start (segment seconds)
+        self._plan = None           # the BlockPlan at _start_s once the speed has defined it
+        self._waiting = None        # (start, speed samples held, newest) of a plan waiting
+        self._stale_at_ns = 0       # ... for more speed, until the speed turns stale here
         self._floor_ns = None       # no revolution block starts before this
         self._final_ns = None       # inputs at or before this stamp are decided
         self._vibration_high_ns = None
@@ -210,7 +213,7 @@ class OrderTracker:
             if self._start_s is not None:
                 self.counters.discarded_revolution_blocks += 1
         self._segment = Segment(block.stamp_ns, rate, self._lead_margin(rate))
-        self._start_s = None
+        self._start_s = self._plan = None
         self._segment.append(block.samples)
         self._taken(block)
 
@@ -282,10 +285,46 @@ class OrderTracker:
     def _discard(self, segment, condition, level, message, resume_s):
         self.counters.discarded_revolution_blocks += 1
         self._event = TrackerState(level, condition, message)
-        self._start_s = None
+        self._start_s = self._plan = None
         self._floor_ns = segment.epoch_ns + int(math.ceil(resume_s * 1e9))
 
     def _try_block(self, segment, start):
+        plan = self._plan
+        if plan is None or plan.start_s != start:
+            if self._waiting == (start, len(self._speed), self._speed.last_ns) and (
+                    self._final_ns <= self._stale_at_ns):
+                return _WAIT  # nothing the plan depends on has changed
+            plan = self._plan_from_speed(segment, start)
+            if not isinstance(plan, BlockPlan):
+                return plan
+            self._plan = plan
+        if plan.first < segment.first_held:
+            # Not reachable while lead_margin bounds every block's filter; kept so that a
+            # block can never wait for samples already forgotten.
+            self._discard(segment, GAP, Level.WARN, 'samples before the block forgotten',
+                          (segment.first_held + segment.lead_margin + 1) / segment.rate)
+            return _PROGRESS
+        if not segment.holds(plan.first, plan.last):
+            if segment.closed:
+                self.counters.discarded_revolution_blocks += 1
+                self._start_s = self._plan = None
+                return _SEGMENT_DONE
+            return _WAIT
+        result = block_orders(plan, segment.window(plan.first, plan.last), segment.rate,
+                              segment.epoch_ns, self.orders, self.settings)
+        self._outbox.append(result)
+        self.counters.revolution_blocks += 1
+        self._start_s = plan.end_s
+        if result.observable.all():
+            self._event = TrackerState(Level.OK, OK, OK)
+        else:
+            self.counters.unobservable_blocks += 1
+            self._event = TrackerState(Level.OK, UNOBSERVABLE, '{} above {:.0f} Hz'.format(
+                UNOBSERVABLE, plan.band.pass_hz))
+        return _PROGRESS
+
+    def _plan_from_speed(self, segment, start):
+        """Return the BlockPlan at ``start``, or _WAIT / _PROGRESS (discarded)."""
         s = self.settings
         t_ns, speed, torque = self._speed.arrays(0)
         t = segment.seconds(t_ns)
@@ -294,8 +333,7 @@ class OrderTracker:
             return _WAIT
         t, speed, torque = t[k0:], speed[k0:], torque[k0:]
         profile = RevolutionProfile.build(start, t, speed)
-        revolutions = s.revolutions_per_block
-        reach = int(np.searchsorted(profile.cumulative, revolutions))
+        reach = int(np.searchsorted(profile.cumulative, s.revolutions_per_block))
         last = min(reach, len(t) - 1)
         stale = np.flatnonzero(np.diff(t[:last + 1]) > s.max_speed_interval_s)
         slow = np.flatnonzero((np.abs(speed[:last + 1]) < s.min_speed_rpm)
@@ -315,55 +353,10 @@ class OrderTracker:
                 self._discard(segment, NO_SPEED, Level.STALE, '{}: none since {:.6f} s'.format(
                     NO_SPEED, t_ns[-1] * 1e-9), final)
                 return _PROGRESS
+            self._waiting = (start, len(self._speed), self._speed.last_ns)
+            self._stale_at_ns = int(t_ns[-1]) + int(s.max_speed_interval_s * 1e9)
             return _WAIT
-        return self._compute(segment, start, profile, torque, 1.0 if speed[0] > 0 else -1.0)
-
-    def _compute(self, segment, start, profile, torque, sign):
-        s = self.settings
-        revolutions = s.revolutions_per_block
-        end = float(profile.time_at(revolutions))
-        times = profile.time_at(np.arange(revolutions * s.samples_per_revolution)
-                                / s.samples_per_revolution)
-        inside = profile.rev_per_s[(profile.t_s > start) & (profile.t_s < end)] * 60.0
-        speeds = np.concatenate((profile.speed_at([start, end]), inside))
-        lo, hi = float(speeds.min()), float(speeds.max())
-        band = osp.antialias_band(segment.rate, lo, s)
-        taps = osp.antialias_filter(segment.rate, band, s)
-        margin = osp.margin_samples(taps, s)
-        first = int(math.floor(start * segment.rate)) - margin
-        last = int(math.ceil(end * segment.rate)) + margin
-        if first < segment.first_held:
-            # Not reachable while lead_margin bounds every block's filter; kept so that a
-            # block can never wait for samples already forgotten.
-            self._discard(segment, GAP, Level.WARN, 'samples before the block forgotten',
-                          (segment.first_held + segment.lead_margin + 1) / segment.rate)
-            return _PROGRESS
-        if not segment.holds(first, last):
-            if segment.closed:
-                self.counters.discarded_revolution_blocks += 1
-                self._start_s = None
-                return _SEGMENT_DONE
-            return _WAIT
-        values = osp.resample(segment.window(first, last), times * segment.rate - first, taps, s)
-        amplitude = osp.order_spectrum(values, s)[self._bins]
-        observable = self.orders * hi / 60.0 <= band.pass_hz
-        amplitude[~observable] = np.nan
-        speed = sign * 60.0 * revolutions / (end - start)
-        mean_torque = float(np.interp(times, profile.t_s, torque).mean())
-        self._outbox.append(OrderAmplitudes(
-            t_ns=segment.epoch_ns + int(round(0.5 * (start + end) * 1e9)),
-            speed_rpm=speed, speed_spread_rpm=hi - lo, torque_n_m=mean_torque,
-            flank=str(flank_of(speed, mean_torque)), orders=self.orders.copy(),
-            amplitude=amplitude, observable=observable))
-        self.counters.revolution_blocks += 1
-        self._start_s = end
-        if observable.all():
-            self._event = TrackerState(Level.OK, OK, OK)
-        else:
-            self.counters.unobservable_blocks += 1
-            self._event = TrackerState(Level.OK, UNOBSERVABLE, '{} above {:.0f} Hz'.format(
-                UNOBSERVABLE, band.pass_hz))
-        return _PROGRESS
+        return plan_block(profile, torque, 1.0 if speed[0] > 0 else -1.0, segment.rate, s)
 
     def _trim(self):
         segment = self._segment
