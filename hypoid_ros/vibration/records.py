@@ -81,7 +81,9 @@ class IdentifiedResonance:
     and ``frequency_hz`` = order x speed / 60; ``damping_ratio`` its half-power damping;
     the ``*_ci`` pairs are 95 % confidence intervals. ``matched`` is the model's critical
     speed it belongs to (None: none), ``shift_percent`` = 100 (identified - predicted) /
-    predicted, ``source`` SOURCE_GEAR or SOURCE_PATH.
+    predicted, ``source`` SOURCE_GEAR or SOURCE_PATH. ``also_on_orders``: the other orders
+    whose cuts show a resonance at the same frequency (a housing mode shows on every order,
+    a gear mode on every mesh harmonic that passes it).
     """
 
     order: float
@@ -95,6 +97,7 @@ class IdentifiedResonance:
     source: str
     matched: Optional[CriticalSpeed] = None
     shift_percent: Optional[float] = None
+    also_on_orders: Tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -59,6 +59,11 @@ class Segment:
         """Return the segment index of the oldest sample held."""
         return self._first
 
+    @property
+    def held(self):
+        """Return the number of samples held."""
+        return self._count
+
     def holds(self, first, last):
         """Return whether segment samples first .. last (inclusive) are all held."""
         return first >= self._first and last < self.end_index

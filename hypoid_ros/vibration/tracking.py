@@ -152,6 +152,12 @@ class OrderTracker:
                 NO_INPUT, (speed - vib) * 1e-9))
         return self._event
 
+    @property
+    def held_samples(self) -> int:
+        """Return the vibration samples held (pending and in the stream): bounded."""
+        pending = sum(len(block.samples) for block in self._pending_blocks)
+        return pending + (self._segment.held if self._segment is not None else 0)
+
     # -- ordering -----------------------------------------------------------------------
 
     def _is_late(self, block):
