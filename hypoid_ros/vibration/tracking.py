@@ -368,7 +368,10 @@ class OrderTracker:
         segment = self._segment
         if segment is None:
             if self._final_ns is not None:
-                self._speed.trim_before(self._final_ns)
+                # A new segment starts at a pending block or, later than it, after the
+                # decided stretch.
+                first = self._pending_blocks[0].stamp_ns if self._pending_blocks else None
+                self._speed.trim_before(min(self._final_ns, first or self._final_ns))
             return
         if self._start_s is not None:
             start_ns = segment.epoch_ns + int(math.floor(self._start_s * 1e9))
