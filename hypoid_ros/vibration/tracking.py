@@ -152,6 +152,12 @@ class OrderTracker:
                 NO_INPUT, (speed - vib) * 1e-9))
         return self._event
 
+    @property
+    def held_samples(self) -> int:
+        """Return the vibration samples held (pending and in the stream): bounded."""
+        pending = sum(len(block.samples) for block in self._pending_blocks)
+        return pending + (self._segment.held if self._segment is not None else 0)
+
     # -- ordering -----------------------------------------------------------------------
 
     def _is_late(self, block):
@@ -362,7 +368,10 @@ class OrderTracker:
         segment = self._segment
         if segment is None:
             if self._final_ns is not None:
-                self._speed.trim_before(self._final_ns)
+                # A new segment starts at a pending block or, later than it, after the
+                # decided stretch.
+                first = self._pending_blocks[0].stamp_ns if self._pending_blocks else None
+                self._speed.trim_before(min(self._final_ns, first or self._final_ns))
             return
         if self._start_s is not None:
             start_ns = segment.epoch_ns + int(math.floor(self._start_s * 1e9))
