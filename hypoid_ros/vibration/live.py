@@ -225,7 +225,7 @@ class LiveVibration:
                     continue
                 speed, amplitude = cut.cut(flank)
                 found += list(self._identify(speed, amplitude, cut.order, flank,
-                                             self.criticals))
+                                             self.criticals, pinion_teeth=self.pinion_teeth))
         self._resonances = tuple(found)
         self._resonance_version = version
         return self._resonances

@@ -2,8 +2,8 @@
 Live equals offline: the node's path through LiveVibration gives ``track_orders``' amplitudes.
 
 The same blocks and speed samples of a short run-up, fed to LiveVibration (with the real
-OrderTracker) in arrival orders other than the stamp order (the speed delayed behind its
-blocks, within the tracker's reorder window), give the same mesh-order amplitudes, speeds
+OrderTracker) in arrival orders other than the stamp order (delays of either input within
+the tracker's reorder window, bursts of blocks), give the same mesh-order amplitudes, speeds
 and torques as the offline ``track_orders`` on the stamp-sorted inputs, and they are the
 tones sent (the tracker's accuracy on a clean signal).
 """
@@ -83,10 +83,15 @@ def test_live_in_any_arrival_order_equals_offline_tracking():
                for o in track_orders(blocks, speed_t, speed, torque, SETTINGS)]
     assert len(offline) >= 8
     window_ns = int(SETTINGS.reorder_window_s * 1e9)
+    rng = np.random.default_rng(3)
+    jitter = rng.integers(0, window_ns // 2, size=len(blocks) + len(speed_t))
     orders = {
         'in stamp order': (lambda k: 0, lambda k: 0),
-        'speed late': (lambda k: 0, lambda k: window_ns // 2),
-        'speed later than its blocks': (lambda k: 0, lambda k: window_ns // 2 + 3_000_000),
+        'speed later than its blocks': (lambda k: 0, lambda k: window_ns // 2),
+        # The node's case: a block comes after the speed samples it spans, and later.
+        'blocks later than the speed': (lambda k: window_ns // 2, lambda k: 0),
+        'random delays of both': (lambda k: int(jitter[k]), lambda k: int(jitter[-1 - k])),
+        'bursts of five blocks': (lambda k: (4 - k % 5) * 10_000_000, lambda k: 0),
     }
     expected = _as_rows(offline)
     for name, (block_delay, speed_delay) in orders.items():
@@ -104,9 +109,9 @@ def test_live_in_any_arrival_order_equals_offline_tracking():
 def test_the_running_cut_holds_every_revolution_block_whatever_the_order():
     blocks, speed_t, speed, torque = _run()
     cuts = []
-    for delay in (lambda k: 0, lambda k: 40_000_000):
+    for delay in (lambda k: 0, lambda k: (4 - k % 5) * 10_000_000):
         live = _live()
-        done = _feed(live, _events(blocks, speed_t, speed, torque, lambda k: 0, delay))
+        done = _feed(live, _events(blocks, speed_t, speed, torque, delay, lambda k: 0))
         cut = live.cuts[1]
         assert cut.blocks('drive') == len(done)
         cuts.append(cut.cut('drive'))

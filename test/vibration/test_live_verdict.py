@@ -22,8 +22,8 @@ from hypoid_ros.common.levels import Level
 from hypoid_ros.dynamics.critical_speed import CriticalSpeed
 from hypoid_ros.monitor.conditions import Limits
 from hypoid_ros.vibration.block_checks import REASON_SATURATED, REASON_STAMP
-from hypoid_ros.vibration.prediction import PredictedAmplitude
 from hypoid_ros.vibration.live import LiveVibration, MISMATCH, mesh_orders, path_explains
+from hypoid_ros.vibration.prediction import PredictedAmplitude
 from hypoid_ros.vibration.records import (
     HousingPath, IdentifiedResonance, OrderAmplitudes, SOURCE_GEAR, SOURCE_PATH,
     VibrationBlock)
@@ -201,7 +201,8 @@ def _resonance(speed_rpm, matched=None, source=SOURCE_GEAR, order=20.0):
 def _with_resonances(found, **kwargs):
     calls = []
 
-    def identify(speed, amplitude, order, flank, criticals):
+    def identify(speed, amplitude, order, flank, criticals, pinion_teeth):
+        assert pinion_teeth == TEETH
         calls.append((order, flank, len(speed)))
         return found if order == 20.0 else []
     live = _live(identify=identify, **kwargs)
@@ -245,7 +246,7 @@ def test_a_resonance_where_the_model_has_none_is_a_warn_unless_the_path_explains
 
 def test_too_few_revolution_blocks_are_not_searched_for_resonances():
     calls = []
-    live = _live(identify=lambda *args: calls.append(args) or [])
+    live = _live(identify=lambda *args, **kwargs: calls.append(args) or [])
     live.tracker.queue = [_revolution_block(S + k, 6000.0 + 20.0 * k, {}) for k in range(19)]
     live.add_block(_block(S))
     live.verdict(S, 0.5)
