@@ -24,6 +24,7 @@ import math
 import threading
 
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus
 from hypoid_ros.bagio.vibration_cdr import encode_imu, encode_laser_scan
 from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.common.errors import ConfigError
@@ -140,7 +141,7 @@ def test_steady_speed_gives_the_mesh_order_amplitudes_sent(harness_factory):
     after = h.node.get_clock().now().nanoseconds
     status = wait_for(lambda: probe.status(after))
     values = _values(status)
-    assert status.level == 0, status.message
+    assert status.level == DiagnosticStatus.OK, status.message
     assert float(values['order 20 measured [m/s^2]']) == pytest.approx(2.0, rel=1e-3)
     assert float(values['latest speed [rpm]']) == pytest.approx(SPEED_RPM, abs=0.1)
     assert values['housing_vibration received'] == '250'
@@ -176,18 +177,23 @@ def test_blocks_outside_the_contract_are_counted_and_publish_no_nan(harness_fact
     assert values['blocks refused'] == str(len(bad))
     for reason in bad:
         assert values[f'blocks refused: {reason}'] == '1', reason
-    # The refusals show as a WARN on the first status after them, whatever else it says.
-    warned = wait_for(lambda: any(
-        s.level >= 1 and 'blocks refused: 1 NaN or infinite samples' in s.message
-        for _, a in h.probe.snapshot('diagnostics') for s in a.status if s.name == STATUS))
-    assert warned
+    # Each refusal raises the status after it (WARN, or STALE once the blocks' stamps lie
+    # behind the clock) and is named in its message, whatever else it says.
+    def raised(reason):
+        return any(s.level != DiagnosticStatus.OK and 'blocks refused: ' in s.message and
+                   f'1 {reason}' in s.message for _, a in h.probe.snapshot('diagnostics')
+                   for s in a.status if s.name == STATUS)
+    for reason in bad:
+        assert wait_for(lambda: raised(reason)), reason
     numbers = _published_numbers(probe.snapshot())
     assert numbers and all(math.isfinite(v) for v in numbers)
 
 
 def test_imu_orders_above_its_limit_are_not_published(harness_factory):
-    imu_rate = 1000.0
-    speed = 900.0       # orders 10, 20, 30 at 150, 300, 450 Hz; 450 Hz is above 0.8 x 500 Hz
+    imu_rate = 2000.0
+    # Orders 10, 20, 30 at 333, 667, 1000 Hz: order 30 lies above the trusted band of a
+    # 2 kHz input (0.8 x its Nyquist frequency, 800 Hz).
+    speed = 2000.0
     h = harness_factory(**{**PARAMS, 'vibration_topic': '', 'imu_topic': 'housing_imu',
                            'imu_axis': 'y', 'imu_sample_rate_hz': imu_rate})
     probe = VibrationProbe(h)
@@ -195,15 +201,15 @@ def test_imu_orders_above_its_limit_are_not_published(harness_factory):
     tones = {10.0: 1.5, 20.0: 0.8, 30.0: 0.4}
     core = h.node.core
     joints0 = core.samples
-    samples = _signal(0, 3000, imu_rate, speed, tones)
+    samples = _signal(0, 4000, imu_rate, speed, tones)
     step = int(round(1e9 / imu_rate))
     for k, value in enumerate(samples):
         stamp = probe.t0_ns + k * step
-        if k % 2 == 0:
+        if k % 4 == 0:
             probe.joint(stamp, speed)
         probe.imu_pub.publish(encode_imu(stamp, 'housing', (0.0, value, 9.81)))
-        if k % 20 == 19:
-            probe.wait_taken(joints0 + (k + 2) // 2, 'housing_imu', k + 1)
+        if k % 40 == 39:
+            probe.wait_taken(joints0 + (k + 4) // 4, 'housing_imu', k + 1)
     orders = wait_for(lambda: len(probe.snapshot()) >= 2 and probe.snapshot())
     assert len(orders) >= 2
     for _, data in orders:
