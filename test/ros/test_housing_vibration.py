@@ -7,8 +7,8 @@ amplitudes (the tracker's accuracy on a steady tone, 1e-3 relative here with flo
 samples), its ``housing vibration`` status the same, and blocks outside the input contract
 their counts and a WARN, never a NaN. The probe waits until the node has taken what it
 sent before it sends more (no reliance on delivery order across topics: the tracker pairs
-by stamp); the blocks are stamped on one timeline starting at the node's clock, and
-``max_stamp_offset_s`` is wide because the probe sends faster than real time.
+by stamp); the blocks are stamped on one timeline starting a minute ahead of the node's
+clock (``max_stamp_offset_s`` is wide), so that no status goes STALE while a test sends.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -28,8 +28,13 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from hypoid_ros.bagio.vibration_cdr import encode_imu, encode_laser_scan
 from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.common.errors import ConfigError
+from hypoid_ros.dynamics.analysis import GearPairAnalysis
+from hypoid_ros.dynamics.config import load_gear_pair
 from hypoid_ros.ros.monitor_node import MonitorNode
 from hypoid_ros.vibration import block_checks as bc
+from hypoid_ros.vibration.housing_path_file import write_housing_path
+from hypoid_ros.vibration.prediction import OrderPrediction
+from hypoid_ros.vibration.records import HousingPath
 from hypoid_testing.surface_double import SdofSurface
 from hypoid_testing.waiting import wait_for
 import numpy as np
@@ -51,6 +56,7 @@ TORQUE_N_M = 200.0
 # Order -> amplitude [m/s^2] of the housing acceleration sent.
 TONES = {10.0: 1.0, 20.0: 2.0, 30.0: 0.5}
 RANGE = 50.0
+AHEAD_NS = 60 * 10**9
 PARAMS = dict(input_mode='joint_state', input_qos='reliable', vibration_enabled=True,
               max_stamp_offset_s=3600.0, diagnostics_period_s=0.2)
 
@@ -72,7 +78,9 @@ class VibrationProbe:
         self.scan_pub = probe.create_publisher(LaserScan, 'housing_vibration', RELIABLE)
         self.imu_pub = probe.create_publisher(Imu, 'housing_imu', RELIABLE)
         probe.create_subscription(Float64MultiArray, 'vibration_orders', self._store, RELIABLE)
-        self.t0_ns = h.node.get_clock().now().nanoseconds
+        # Ahead of the node clock (max_stamp_offset_s is wide): the probe's blocks never
+        # lie input_timeout_s behind the clock while a test runs, however slowly it sends.
+        self.t0_ns = h.node.get_clock().now().nanoseconds + AHEAD_NS
 
     def _store(self, msg):
         with self.lock:
@@ -149,6 +157,36 @@ def test_steady_speed_gives_the_mesh_order_amplitudes_sent(harness_factory):
     assert values['amplitude comparison'] == 'off (no vibration_transfer_path)'
 
 
+def test_an_order_far_above_the_model_is_a_warn_naming_it(harness_factory, tmp_path):
+    path = HousingPath(gain=0.02, mode_hz=2000.0, damping_ratio=0.03)
+    path_file = write_housing_path(tmp_path / 'housing_path.yaml', path)
+    # The reference: the model's prediction at the node's band statistic (P95), as the
+    # calibration's OrderPrediction gives it for this operating point.
+    reference = OrderPrediction(GearPairAnalysis(load_gear_pair()), path, 'p95',
+                                mesh_harmonics=3).predict(SPEED_RPM, TORQUE_N_M)
+    predicted = dict(zip(reference.orders.tolist(), reference.band.tolist()))
+    # Orders 10 and 30 as predicted, order 20 at 3 x its prediction (warn above 2 x).
+    tones = {10.0: predicted[10], 20.0: 3.0 * predicted[20], 30.0: predicted[30]}
+    h = harness_factory(**PARAMS, vibration_transfer_path=str(path_file))
+    probe = VibrationProbe(h)
+    assert wait_for(lambda: probe.scan_pub.get_subscription_count() > 0)
+    probe.run_scans(250, tones=tones)
+    assert wait_for(lambda: len(probe.snapshot()) >= 5)
+    after = h.node.get_clock().now().nanoseconds
+    status = wait_for(lambda: probe.status(after))
+    values = _values(status)
+    assert values['amplitude comparison'] == 'on'
+    for order in (10, 20, 30):
+        assert float(values[f'order {order} predicted [m/s^2]']) == pytest.approx(
+            predicted[order], rel=1e-3)
+    assert float(values['order 10 measured / predicted']) == pytest.approx(1.0, rel=2e-3)
+    assert float(values['order 20 measured / predicted']) == pytest.approx(3.0, rel=2e-3)
+    assert status.level == DiagnosticStatus.WARN
+    assert status.message.startswith(
+        'the axle does not behave like its model: order 20 at 3000 rpm')
+    assert 'order 10 at' not in status.message and 'order 30 at' not in status.message
+
+
 def test_blocks_outside_the_contract_are_counted_and_publish_no_nan(harness_factory):
     h = harness_factory(**PARAMS)
     probe = VibrationProbe(h)
@@ -177,10 +215,9 @@ def test_blocks_outside_the_contract_are_counted_and_publish_no_nan(harness_fact
     assert values['blocks refused'] == str(len(bad))
     for reason in bad:
         assert values[f'blocks refused: {reason}'] == '1', reason
-    # Each refusal raises the status after it (WARN, or STALE once the blocks' stamps lie
-    # behind the clock) and is named in its message, whatever else it says.
+    # Each refusal raises the status after it to WARN and is named in its message.
     def raised(reason):
-        return any(s.level != DiagnosticStatus.OK and 'blocks refused: ' in s.message and
+        return any(s.level == DiagnosticStatus.WARN and 'blocks refused: ' in s.message and
                    f'1 {reason}' in s.message for _, a in h.probe.snapshot('diagnostics')
                    for s in a.status if s.name == STATUS)
     for reason in bad:
