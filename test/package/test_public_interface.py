@@ -67,6 +67,9 @@ NODE_PARAMETERS = (
     'mcap_max_file_duration_s', 'damage_enabled', 'asset_id', 'damage_state_directory',
     'damage_save_period_s', 'damage_flush_period_s', 'damage_rate_window_s', 'rating_path',
     'damage_options_path')
+VIBRATION_PARAMETERS = (
+    'vibration_enabled', 'vibration_topic', 'imu_topic', 'imu_axis', 'imu_sample_rate_hz',
+    'vibration_cut_bin_rpm', 'vibration_transfer_path', 'vibration_warn_ratio')
 
 
 @pytest.fixture(scope='module')
@@ -103,6 +106,12 @@ def test_every_parameter_is_declared():
     from hypoid_ros.params.node_config import NodeConfig
     assert config_field_names(MonitorConfig) == MONITOR_PARAMETERS
     assert config_field_names(NodeConfig) == NODE_PARAMETERS
+    from hypoid_ros.params.vibration_config import (
+        TRACKING_PREFIX, tracking_fields, VibrationConfig, vibration_parameter_names)
+    assert config_field_names(VibrationConfig) == VIBRATION_PARAMETERS
+    # The tracker's settings, each under the prefix (the names are the settings' own).
+    assert vibration_parameter_names() == VIBRATION_PARAMETERS + tuple(
+        TRACKING_PREFIX + f.name for f in tracking_fields())
 
 
 def test_readme_lists_every_column():

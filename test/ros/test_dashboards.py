@@ -60,6 +60,7 @@ def _layout_paths(layout):
     out = []
     for panel, config in layout['configById'].items():
         values = [p['value'] for p in config.get('paths', [])]
+        values += [config['xAxisPath']['value']] if config.get('xAxisPath') else []
         values += [config[k] for k in ('topicPath', 'topicToRender') if config.get(k)]
         for value in values:
             topic, _, fields = value.partition('.')
@@ -80,7 +81,8 @@ def test_foxglove_layout_shows_existing_fields_of_the_node_topics(harness_factor
     # Panel titles under Foxglove's current key; the bare "title" key is deprecated.
     for panel, config in layout['configById'].items():
         assert 'title' not in config and config.get('foxglovePanelTitle'), panel
-    h = harness_factory()
+    # With the housing vibration on: its panel plots vibration_orders.
+    h = harness_factory(vibration_enabled=True)
     ns = h.node.get_namespace()
     endpoints = {e.topic_name: e.msg_type for e in list(h.node.publishers) +
                  list(h.node.subscriptions)}
@@ -89,12 +91,15 @@ def test_foxglove_layout_shows_existing_fields_of_the_node_topics(harness_factor
     shown = _layout_paths(layout)
     assert {t for _, t, _ in shown} == {
         '/pinion_speed', '/pinion_torque', '/dynamic_load_factor', '/dynamic_mesh_force',
-        '/pinion_mesh_force', '/resonance_warning', '/diagnostics'}
+        '/pinion_mesh_force', '/resonance_warning', '/diagnostics', '/vibration_orders'}
     for panel, topic, fields in shown:
         msg_type = types[topic]
         for field in filter(None, fields.split('.')):
+            # An element of a sequence: data[1] is a field data of a sequence type.
+            field, _, index = field.partition('[')
             slots = msg_type.get_fields_and_field_types()
             assert field in slots, (panel, topic, fields)
+            assert not index or slots[field].startswith('sequence<'), (panel, fields)
             module, _, name = slots[field].partition('/')
             if name:
                 msg_type = getattr(importlib.import_module(f'{module}.msg'), name)

@@ -4,7 +4,7 @@ The monitor node's topics and message types, as a real node shows them in the RO
 With test/package/test_public_interface.py (executables, options, parameters, file formats) this
 lists the public interface: a reorganisation may move code, never drop a topic or change
 a type. Names are relative to the node's namespace except /diagnostics; fatigue_damage is
-there with damage_enabled (its default).
+there with damage_enabled (its default), the housing vibration's with vibration_enabled.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -34,6 +34,10 @@ SUBSCRIBED = {
     'pinion_torque': 'std_msgs/msg/Float64',
 }
 JOINT_SUBSCRIBED = {'joint_states': 'sensor_msgs/msg/JointState'}
+# With vibration_enabled (off by default) and an imu_topic.
+VIBRATION_PUBLISHED = {'vibration_orders': 'std_msgs/msg/Float64MultiArray'}
+VIBRATION_SUBSCRIBED = {'housing_vibration': 'sensor_msgs/msg/LaserScan',
+                        'housing_imu': 'sensor_msgs/msg/Imu'}
 
 
 def _graph(h, listing, expected, namespace):
@@ -64,4 +68,15 @@ def test_joint_state_input(harness_factory, namespace, tmp_path):
     h = harness_factory(input_mode='joint_state', damage_state_directory=str(tmp_path))
     subscribed, wanted = _graph(h, 'get_subscriber_names_and_types_by_node',
                                 JOINT_SUBSCRIBED, namespace)
+    assert subscribed == wanted
+
+
+def test_housing_vibration_topics(harness_factory, namespace, tmp_path):
+    h = harness_factory(vibration_enabled=True, imu_topic='housing_imu',
+                        damage_state_directory=str(tmp_path))
+    published, wanted = _graph(h, 'get_publisher_names_and_types_by_node',
+                               VIBRATION_PUBLISHED, namespace)
+    assert published == wanted
+    subscribed, wanted = _graph(h, 'get_subscriber_names_and_types_by_node',
+                                VIBRATION_SUBSCRIBED, namespace)
     assert subscribed == wanted
