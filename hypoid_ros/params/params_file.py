@@ -41,7 +41,7 @@ from hypoid_ros.common import safe_yaml
 from hypoid_ros.monitor.config import ConfigError, MonitorConfig
 from hypoid_ros.params.node_config import NodeConfig
 from hypoid_ros.params.vibration_config import (
-    tracking_settings, VibrationConfig, vibration_parameter_names)
+    tracking_settings, vibration_parameter_names, VibrationConfig)
 import yaml
 
 PARAMETERS_KEY = 'ros__parameters'

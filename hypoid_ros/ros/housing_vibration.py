@@ -5,7 +5,8 @@ Off unless ``vibration_enabled`` (hypoid_ros/params/vibration_config.py). Then:
 
 - in: ``vibration_topic`` (sensor_msgs/LaserScan blocks, hypoid_ros/bagio/vibration_cdr.py)
   and/or ``imu_topic`` (sensor_msgs/Imu, one sample per message, axis ``imu_axis``), raw
-  subscriptions with the QoS of the other inputs, decoded without rclpy; a block's time
+  subscriptions with the reliability of the other inputs (sensor data: best effort, with
+  a queue of a second of input), decoded without rclpy; a block's time
   is its header stamp, taken only within ``max_stamp_offset_s`` of the node clock
   (hypoid_ros/monitor/sample_time.py); a block off the clock, undecodable or breaking the
   input contract (hypoid_ros/vibration/block_checks.py) is counted and left out. The
@@ -32,30 +33,46 @@ Off unless ``vibration_enabled`` (hypoid_ros/params/vibration_config.py). Then:
 
 import threading
 
-import numpy as np
-
 from diagnostic_msgs.msg import DiagnosticStatus
 from hypoid_ros.bagio.cdr import CdrError
 from hypoid_ros.bagio.vibration_cdr import decode_imu, decode_laser_scan
 from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor.sample_time import sample_time_ns, STAMP_SOURCE_HEADER
+from hypoid_ros.params.node_config import INPUT_QOS_RELIABLE
 from hypoid_ros.ros import diagnostics as diag
 from hypoid_ros.ros.graph_check import NO_SUBSCRIPTION_EVENTS
-from hypoid_ros.ros.monitor_inputs import input_qos
+from hypoid_ros.ros.monitor_inputs import DRAIN_LIMIT, input_qos
 from hypoid_ros.ros.monitor_outputs import create_publisher, OUTPUT_QOS
+from hypoid_ros.ros.raw_take import take_raw
 from hypoid_ros.ros.vibration_setup import declare_vibration, live_vibration, pinion_teeth_of
 from hypoid_ros.vibration.block_checks import (
     REASON_STAMP, REASON_UNDECODABLE, sample_problem, scan_problem)
 from hypoid_ros.vibration.records import VibrationBlock
-from sensor_msgs.msg import Imu, LaserScan
+import numpy as np
+from rclpy.exceptions import InvalidHandle
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
+from sensor_msgs.msg import Imu, LaserScan
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 
 TASK_HOUSING_VIBRATION = 'housing vibration'
+# Queue of a vibration subscription under the sensor-data QoS (best effort): a second of
+# input, 10 ms blocks or 2 kHz IMU samples, so that a revolution block's computation or a
+# busy core does not overwrite blocks in a queue of 5 (sensor data's) while they wait.
+SCAN_QUEUE = 100
+IMU_QUEUE = 2000
 ORDERS_TOPIC = 'vibration_orders'
 # Recordable names of the inputs and the output (NodeConfig.mcap_topics).
 VIBRATION_INPUT = 'housing_vibration'
 IMU_INPUT = 'housing_imu'
+
+
+def vibration_qos(node_config, depth: int) -> QoSProfile:
+    """Return the QoS of a vibration input: the other inputs', best effort with ``depth``."""
+    if node_config.input_qos == INPUT_QOS_RELIABLE:
+        return input_qos(node_config)
+    return QoSProfile(depth=depth, reliability=ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.VOLATILE)
 
 
 def orders_label(orders) -> str:
@@ -103,12 +120,13 @@ class HousingVibration:
         self.received = {}
         self._status_name = diag.status_name(node.get_name(), TASK_HOUSING_VIBRATION)
         self._label = orders_label([cut.order for cut in self.live.cuts])
-        qos = input_qos(node.node_config)
         self.subscriptions = []
         if config.vibration_topic:
-            self._subscribe(LaserScan, config.vibration_topic, VIBRATION_INPUT, self._scan, qos)
+            self._subscribe(LaserScan, config.vibration_topic, VIBRATION_INPUT, self._scan,
+                            vibration_qos(node.node_config, SCAN_QUEUE))
         if config.imu_topic:
-            self._subscribe(Imu, config.imu_topic, IMU_INPUT, self._imu, qos)
+            self._subscribe(Imu, config.imu_topic, IMU_INPUT, self._imu,
+                            vibration_qos(node.node_config, IMU_QUEUE))
         self.orders_pub = create_publisher(node, Float64MultiArray, ORDERS_TOPIC, OUTPUT_QOS)
 
     def endpoints(self):
@@ -118,12 +136,25 @@ class HousingVibration:
     def _subscribe(self, msg_type, topic, name, handler, qos):
         self.received[name] = 0
 
-        def callback(data: bytes, info) -> None:
+        def take(data: bytes) -> None:
             now_ns = self._node.get_clock().now().nanoseconds
             self.received[name] += 1
             handler(data, now_ns)
             if self._recording.active and now_ns > 0:
                 self._recording.record_input(name, data, now_ns)
+
+        def callback(data: bytes, info) -> None:
+            take(data)
+            # The messages already queued, without a round through the executor each
+            # (as MonitorInputs.drain does for the speed and torque).
+            try:
+                for _ in range(DRAIN_LIMIT):
+                    taken = take_raw(sub)
+                    if taken is None:
+                        return
+                    take(taken[0])
+            except InvalidHandle:
+                return      # the node is being destroyed under the executor
         sub = self._node.create_subscription(msg_type, topic, callback, qos, raw=True,
                                              event_callbacks=NO_SUBSCRIPTION_EVENTS)
         self.subscriptions.append((name, sub))
@@ -199,4 +230,3 @@ class HousingVibration:
             level=diag.LEVEL_BYTES[verdict.level], name=self._status_name,
             message=verdict.message, hardware_id=self._node.node_config.hardware_id,
             values=diag.key_values(values + verdict.values))
-

@@ -195,7 +195,7 @@ class MonitorNode(Node):
         self._graph_check.step()
 
     def _statuses(self, report, t_ns: int) -> list:
-        """Return the node's statuses for /diagnostics: mesh dynamics, recorder, vibration, damage."""
+        """Return the node's /diagnostics statuses: mesh dynamics, recorder, vibration, damage."""
         status = self.outputs.mesh_status(report)
         values, warnings = self.inputs.diagnostic_values(t_ns)
         status.values += values

@@ -39,8 +39,8 @@ class RunningCut:
         if not math.isfinite(amplitude):
             return
         speed = abs(float(speed_rpm))
-        sums = self._bins.setdefault(flank, {}).setdefault(int(speed // self.bin_rpm),
-                                                            [0, 0.0, 0.0])
+        bins = self._bins.setdefault(flank, {})
+        sums = bins.setdefault(int(speed // self.bin_rpm), [0, 0.0, 0.0])
         sums[0] += 1
         sums[1] += speed
         sums[2] += float(amplitude)

@@ -1,14 +1,15 @@
 """
-Does the monitor node keep up with a 20 kHz accelerometer in 10 ms blocks on one core?
+Whether the monitor node keeps up with a 20 kHz accelerometer in 10 ms blocks on one core.
 
 A driver (this process) publishes ``housing_vibration`` (sensor_msgs/LaserScan, 200
 samples of 20 kHz per 10 ms block, 100 blocks/s: three mesh orders and noise at a steady
 ``--speed``) and ``joint_states`` (the pinion's speed and torque, stamped on the blocks'
 timeline, ``--joint-rate`` Hz) for ``--seconds``, with the sensor-data QoS the node
 subscribes with by default. Two processes take them at the same time, in the same run:
-(a) a bare rclpy node that only counts the blocks it takes, (b) the monitor node with
-``vibration_enabled`` (recording on, as by default), pinned with its threads to one CPU of
-its own (the driver and the bare node on the others). Each reports the blocks it took:
+(a) a bare rclpy node that only counts the blocks it takes (sensor-data QoS), (b) the
+monitor node with ``vibration_enabled`` (recording on, as by default). Both are pinned,
+whole processes with their threads, to the same one CPU (as ``taskset -c``), the driver to
+the others, so that both see the load of that core alike. Each reports the blocks it took:
 the bare node on a topic, the monitor on /diagnostics (``housing_vibration received`` of
 its ``housing vibration`` status; every block received is decoded, checked and tracked in
 its callback), read once the counts have settled after the driver stopped. Processed/sent
@@ -224,17 +225,18 @@ def main(argv=None):
     executor.add_node(driver)
     spinner = threading.Thread(target=_spin, args=(executor,), daemon=True)
     spinner.start()
-    pinned = 'not pinned (one CPU)' if node_cpus is None else f'on CPU {min(node_cpus)}'
+    pinned = 'not pinned (one CPU)' if node_cpus is None else \
+        f'monitor and bare node on CPU {min(node_cpus)}'
     print(f'{RATE_HZ / 1000:g} kHz in {BLOCK_NS // 1_000_000} ms blocks, joint_states '
           f'{args.joint_rate:g} Hz, {args.speed:g} rpm, {args.seconds:g} s per round; '
-          f'monitor {pinned}, {os.cpu_count()} CPUs', flush=True)
+          f'{pinned}, {os.cpu_count()} CPUs', flush=True)
     totals = {'bare': 0, 'monitor': 0, 'sent': 0}
     per_round, revolution_blocks, ok = [], 0, True
     try:
         for r in range(args.rounds):
             driver.counts.clear()
             driver.revolution_blocks = 0
-            bare = _start(bare_cmd, namespace)
+            bare = _start(bare_cmd, namespace, node_cpus)
             monitor = _start(monitor_cmd, namespace, node_cpus)
             try:
                 if not driver.wait_matched():

@@ -12,8 +12,8 @@
 from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.params.params_file import load_node_configs, load_vibration_config
 from hypoid_ros.params.vibration_config import (
-    TRACKING_PREFIX, tracking_fields, tracking_settings, VibrationConfig,
-    vibration_parameter_names, with_pinion_teeth)
+    tracking_fields, TRACKING_PREFIX, tracking_settings, vibration_parameter_names,
+    VibrationConfig, with_pinion_teeth)
 from hypoid_ros.vibration.settings import TrackingSettings
 import pytest
 

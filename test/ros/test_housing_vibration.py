@@ -216,6 +216,7 @@ def test_blocks_outside_the_contract_are_counted_and_publish_no_nan(harness_fact
     for reason in bad:
         assert values[f'blocks refused: {reason}'] == '1', reason
     # Each refusal raises the status after it to WARN and is named in its message.
+
     def raised(reason):
         return any(s.level == DiagnosticStatus.WARN and 'blocks refused: ' in s.message and
                    f'1 {reason}' in s.message for _, a in h.probe.snapshot('diagnostics')

@@ -36,7 +36,7 @@ SETTINGS = TrackingSettings()
 
 
 def _run(seconds=2.0, start_rpm=3000.0, end_rpm=3300.0, speed_rate_hz=500.0):
-    """A linear run-up: blocks of the tones in shaft angle, and the speed samples."""
+    """Return a linear run-up: blocks of the tones in shaft angle, and the speed samples."""
     accel = (end_rpm - start_rpm) / 60.0 / seconds      # rev/s^2
     f0 = start_rpm / 60.0
     count = int(seconds * RATE_HZ)
@@ -96,8 +96,8 @@ def test_live_in_any_arrival_order_equals_offline_tracking():
     expected = _as_rows(offline)
     for name, (block_delay, speed_delay) in orders.items():
         live = _live()
-        published = _feed(live, _events(blocks, speed_t, speed, torque, block_delay,
-                                         speed_delay))
+        events = _events(blocks, speed_t, speed, torque, block_delay, speed_delay)
+        published = _feed(live, events)
         assert _as_rows(published) == expected, name
         assert live.tracker.counters.late_blocks == 0, name
     # And the amplitudes are the tones sent (away from the start of the run).

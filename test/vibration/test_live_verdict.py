@@ -22,7 +22,7 @@ from hypoid_ros.common.levels import Level
 from hypoid_ros.dynamics.critical_speed import CriticalSpeed
 from hypoid_ros.monitor.conditions import Limits
 from hypoid_ros.vibration.block_checks import REASON_SATURATED, REASON_STAMP
-from hypoid_ros.vibration.live import LiveVibration, MISMATCH, mesh_orders, path_explains
+from hypoid_ros.vibration.live import LiveVibration, mesh_orders, MISMATCH, path_explains
 from hypoid_ros.vibration.prediction import PredictedAmplitude
 from hypoid_ros.vibration.records import (
     HousingPath, IdentifiedResonance, OrderAmplitudes, SOURCE_GEAR, SOURCE_PATH,
