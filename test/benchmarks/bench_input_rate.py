@@ -75,9 +75,10 @@ class CountingNode(Node):
         self.torque += 1
 
 
-def run_counter():
+def run_counter(node_class=None):
+    """Spin a counting node (``node_class``, default CountingNode) until terminated."""
     rclpy.init()
-    node = CountingNode()
+    node = (node_class or CountingNode)()
     try:
         rclpy.spin(node)
     except Exception:  # noqa: B902 - SIGTERM ends the benchmark's counting process

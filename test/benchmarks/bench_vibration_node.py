@@ -44,6 +44,7 @@ import tempfile
 import threading
 import time
 
+from bench_input_rate import _spin, RELIABLE, run_counter, SETTLE_S
 from bench_monitor_latency import _cpu_seconds, _start
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
@@ -52,7 +53,7 @@ import numpy as np
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState, LaserScan
 from std_msgs.msg import Float64, Float64MultiArray
 
@@ -62,8 +63,6 @@ BLOCK_NS = 10_000_000
 TORQUE_N_M = 150.0
 RANGE = 100.0
 TARGET_RATIO = 0.95
-RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-SETTLE_S = 1.5
 STATUS_SUFFIX = ': housing vibration'
 
 
@@ -80,18 +79,6 @@ class CountingNode(Node):
 
     def on_block(self, msg):
         self.blocks += 1
-
-
-def run_counter():
-    rclpy.init()
-    node = CountingNode()
-    try:
-        rclpy.spin(node)
-    except Exception:  # noqa: B902 - SIGTERM ends the benchmark's counting process
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
 
 
 class Driver(Node):
@@ -183,13 +170,6 @@ def settled(driver, timeout=30.0):
     raise RuntimeError(f'no settled counts (last {last})')
 
 
-def _spin(executor):
-    try:
-        executor.spin()
-    except Exception:  # noqa: B902 - shutdown at the end of the run
-        pass
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--seconds', type=float, default=10.0, help='sending time per round')
@@ -203,7 +183,7 @@ def main(argv=None):
     if args.quick:
         args.rounds, args.seconds = 1, 1.0
     if args.count_node:
-        return run_counter()
+        return run_counter(CountingNode)
     if os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE') != 'LOCALHOST':
         sys.exit('set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (and a private ROS_DOMAIN_ID)')
     node_cpus = None
