@@ -17,7 +17,8 @@ Off unless ``vibration_enabled`` (hypoid_ros/params/vibration_config.py). Then:
   unobservable orders (always the highest) left off the end, so an index always means
   the same order and no NaN is ever published; the layout's one dimension is labelled
   ``vibration_orders: speed_rad_s order_<z> ...`` (all tracked orders). Recorded with the
-  revolution block's middle as log time.
+  revolution block's middle as log time; at shutdown the blocks the tracker still holds
+  (its reorder window) are completed and go out too, as ``analyze`` completes them.
 - /diagnostics: ``<node name>: housing vibration`` (hypoid_ros/vibration/live.py: level,
   message, counts, the latest amplitudes, measured vs predicted).
 """
@@ -46,7 +47,7 @@ from hypoid_ros.ros.monitor_outputs import create_publisher, OUTPUT_QOS
 from hypoid_ros.ros.raw_take import take_raw
 from hypoid_ros.ros.vibration_setup import declare_vibration, live_vibration, pinion_teeth_of
 from hypoid_ros.vibration.block_checks import (
-    REASON_STAMP, REASON_UNDECODABLE, sample_problem, scan_problem)
+    REASON_NO_CLOCK, REASON_STAMP, REASON_UNDECODABLE, sample_problem, scan_problem)
 from hypoid_ros.vibration.records import VibrationBlock
 import numpy as np
 from rclpy.exceptions import InvalidHandle
@@ -160,12 +161,12 @@ class HousingVibration:
         self.subscriptions.append((name, sub))
 
     def _stamp(self, header_ns: int, now_ns: int):
-        """Return the block's time (its header stamp) or None when the clock refutes it."""
+        """Return (the block's time, its header stamp; None) or (None, why it is refused)."""
         if now_ns <= 0:
-            return None     # use_sim_time before the first /clock: nothing to check against
+            return None, REASON_NO_CLOCK
         t_ns, reason = sample_time_ns(header_ns, now_ns, STAMP_SOURCE_HEADER,
                                       self._node.node_config.max_stamp_offset_s)
-        return None if reason is not None else t_ns
+        return (None, REASON_STAMP) if reason is not None else (t_ns, None)
 
     def _scan(self, data: bytes, now_ns: int) -> None:
         try:
@@ -173,9 +174,9 @@ class HousingVibration:
         except CdrError:
             self._refuse(REASON_UNDECODABLE)
             return
-        t_ns = self._stamp(scan.stamp_ns, now_ns)
-        problem = REASON_STAMP if t_ns is None else scan_problem(
-            scan.sample_rate_hz, scan.samples, scan.range_max)
+        t_ns, problem = self._stamp(scan.stamp_ns, now_ns)
+        if problem is None:
+            problem = scan_problem(scan.sample_rate_hz, scan.samples, scan.range_max)
         if problem is not None:
             self._refuse(problem)
             return
@@ -187,8 +188,9 @@ class HousingVibration:
         except CdrError:
             self._refuse(REASON_UNDECODABLE)
             return
-        t_ns = self._stamp(stamp_ns, now_ns)
-        problem = REASON_STAMP if t_ns is None else sample_problem(value)
+        t_ns, problem = self._stamp(stamp_ns, now_ns)
+        if problem is None:
+            problem = sample_problem(value)
         if problem is not None:
             self._refuse(problem)
             return
@@ -218,6 +220,12 @@ class HousingVibration:
             self._publish_bytes(ORDERS_TOPIC, self.orders_pub,
                                 serialize_message(orders_message(self._label, values)),
                                 orders.t_ns)
+
+    def finish(self) -> None:
+        """Complete what the tracker still holds (at shutdown): published and recorded."""
+        with self._lock:
+            done = self.live.flush()
+        self._publish(done)
 
     def status(self, t_ns: int) -> DiagnosticStatus:
         """Return the ``housing vibration`` DiagnosticStatus at node time ``t_ns``."""

@@ -211,8 +211,10 @@ class MonitorNode(Node):
         return statuses + self.damage.statuses()
 
     def destroy_node(self):
-        """Save the damage state, finish the MCAP file (summary, statistics), destroy the node."""
+        """Save the damage state, flush the tracker, finish the MCAP file, destroy the node."""
         if self.damage is not None and not self.damage.finish():
             self.final_save_failed = True
+        if self.vibration is not None:
+            self.vibration.finish()
         self.recording.close()
         return super().destroy_node()

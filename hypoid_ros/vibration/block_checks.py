@@ -37,9 +37,11 @@ REASON_RATE = 'sample rate outside 5-50 kHz'
 REASON_LONG = 'longer than 10 ms'
 REASON_EMPTY = 'no samples'
 REASON_STAMP = 'header stamp off the clock'
+# With use_sim_time, before the first /clock: no time to check a stamp against.
+REASON_NO_CLOCK = 'before the clock started'
 # Every reason a block is refused, in the order /diagnostics lists their counts.
 REASONS = (REASON_UNDECODABLE, REASON_NOT_FINITE, REASON_SATURATED, REASON_NO_RANGE,
-           REASON_RATE, REASON_LONG, REASON_EMPTY, REASON_STAMP)
+           REASON_RATE, REASON_LONG, REASON_EMPTY, REASON_STAMP, REASON_NO_CLOCK)
 
 
 def scan_problem(sample_rate_hz: float, samples: np.ndarray,

@@ -64,4 +64,4 @@ def test_imu_samples_are_refused_only_when_not_finite():
 
 
 def test_every_reason_is_listed_once():
-    assert len(set(bc.REASONS)) == len(bc.REASONS) == 8
+    assert len(set(bc.REASONS)) == len(bc.REASONS) == 9
