@@ -27,7 +27,7 @@ import pytest
 
 pytestmark = pytest.mark.process
 
-PARAMS = '''hypoid_monitor:
+PARAMS = """hypoid_monitor:
   ros__parameters:
     input_mode: joint_state
     input_qos: reliable
@@ -35,7 +35,7 @@ PARAMS = '''hypoid_monitor:
     damage_state_directory: {directory}
     vibration_tracking:
       revolutions_per_block: 8
-'''
+"""
 
 
 def test_the_node_records_the_orders_track_orders_gives_on_the_bag(tmp_path):
