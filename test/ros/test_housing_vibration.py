@@ -101,19 +101,24 @@ class VibrationProbe:
         assert wait_for(lambda: node.core.samples >= joints and
                         node.vibration.received.get(name, 0) >= messages, poll_s=0.002)
 
-    def run_scans(self, blocks, tones=TONES, speed_rpm=SPEED_RPM, joints_per_block=5):
-        """Send ``blocks`` 10 ms blocks with their speed samples; wait for the node each time."""
+    def run_scans(self, blocks, tones=TONES, speed_rpm=SPEED_RPM, joints_per_block=5,
+                  first=0):
+        """
+        Send ``blocks`` 10 ms blocks with their speed samples; wait for the node each time.
+
+        ``first``: the index of the first block on the timeline (blocks before it not sent).
+        """
         core = self.h.node.core
         joints0, scans0 = core.samples, self.h.node.vibration.received['housing_vibration']
-        for k in range(blocks):
+        for n, k in enumerate(range(first, first + blocks)):
             stamp = self.t0_ns + k * 10 * MS
             for j in range(joints_per_block):
                 self.joint(stamp + j * 10 * MS // joints_per_block, speed_rpm)
             samples = _signal(k * BLOCK, BLOCK, RATE_HZ, speed_rpm, tones)
             self.scan_pub.publish(encode_laser_scan(stamp, 'housing', RATE_HZ, samples, RANGE))
-            self.wait_taken(joints0 + (k + 1) * joints_per_block, 'housing_vibration',
-                            scans0 + k + 1)
-        return self.t0_ns + blocks * 10 * MS
+            self.wait_taken(joints0 + (n + 1) * joints_per_block, 'housing_vibration',
+                            scans0 + n + 1)
+        return self.t0_ns + (first + blocks) * 10 * MS
 
     def status(self, after_ns=0):
         """Return the latest housing vibration status stamped after ``after_ns``."""
@@ -185,6 +190,32 @@ def test_an_order_far_above_the_model_is_a_warn_naming_it(harness_factory, tmp_p
     assert status.message.startswith(
         'the axle does not behave like its model: order 20 at 3000 rpm')
     assert 'order 10 at' not in status.message and 'order 30 at' not in status.message
+
+
+def test_a_gap_and_a_late_block_are_the_trackers_states_not_numbers(harness_factory):
+    h = harness_factory(**PARAMS)
+    probe = VibrationProbe(h)
+    assert wait_for(lambda: probe.scan_pub.get_subscription_count() > 0)
+    probe.run_scans(60)
+    # Five blocks never sent, then 150 ms of blocks: past the tracker's reorder window
+    # (0.1 s), short of the next revolution block (10 revolutions at 3000 rpm, 0.2 s).
+    probe.run_scans(15, first=65)
+    after = h.node.get_clock().now().nanoseconds
+    status = wait_for(lambda: probe.status(after))
+    values = _values(status)
+    assert status.level == DiagnosticStatus.WARN
+    assert status.message.startswith('gap of 50.000 ms before'), status.message
+    assert values['tracker: gaps'] == '1'
+    # A block overlapping what the tracker has taken is dropped as late, and said so.
+    received = h.node.vibration.received['housing_vibration']
+    probe.scan_pub.publish(encode_laser_scan(probe.t0_ns + 30 * 10 * MS, 'housing', RATE_HZ,
+                                             np.zeros(BLOCK), RANGE))
+    probe.wait_taken(0, 'housing_vibration', received + 1)
+    after = h.node.get_clock().now().nanoseconds
+    values = _values(wait_for(lambda: probe.status(after)))
+    assert values['tracker: late blocks'] == '1'
+    numbers = _published_numbers(probe.snapshot())
+    assert numbers and all(math.isfinite(v) for v in numbers)
 
 
 def test_blocks_outside_the_contract_are_counted_and_publish_no_nan(harness_factory):
