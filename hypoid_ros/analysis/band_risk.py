@@ -25,8 +25,7 @@ teeth's separation) over those torques; below 1 a WARN threshold is crossed.
 import math
 from typing import Optional, Tuple
 
-from hypoid_ros.common.conventions import (
-    CODE_COAST, CODE_DRIVE, FLANK_COAST, flank_code, FLANK_DRIVE)
+from hypoid_ros.common.conventions import flank_code, FLANK_DRIVE, LOADED_FLANKS
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.margins import breached_by_dynamics, margins
 import numpy as np
@@ -42,7 +41,7 @@ def flank_torques(speeds, torques) -> dict:
     ok = np.isfinite(speeds) & np.isfinite(torques)
     code = flank_code(speeds[ok], torques[ok])
     out = {}
-    for flank, wanted in ((FLANK_DRIVE, CODE_DRIVE), (FLANK_COAST, CODE_COAST)):
+    for flank, wanted in LOADED_FLANKS:
         t = np.abs(torques[ok][code == wanted])
         if t.size:
             out[flank] = (float(t.min()), float(t.max()))

@@ -26,8 +26,7 @@ from typing import List, Optional, Tuple
 
 from hypoid_ros.analysis.band_risk import band_risk, flank_torques, margin_order
 from hypoid_ros.analysis.offline import AnalysisResult
-from hypoid_ros.common.conventions import (
-    CODE_COAST, CODE_DRIVE, FLANK_COAST, flank_code, FLANK_DRIVE, RPM_TO_RAD_S)
+from hypoid_ros.common.conventions import flank_code, LOADED_FLANKS, RPM_TO_RAD_S
 from hypoid_ros.common.levels import Level
 from hypoid_ros.monitor.conditions import band_half_width
 from hypoid_ros.monitor.config import MonitorConfig
@@ -209,7 +208,7 @@ def _above_separation(result: AnalysisResult, surface) -> np.ndarray:
         return ~result.has_state('light_load')
     code = flank_code(np.nan_to_num(result.speed_rad_s), np.nan_to_num(result.torque_n_m))
     above = np.zeros(len(result), bool)
-    for flank, wanted in ((FLANK_DRIVE, CODE_DRIVE), (FLANK_COAST, CODE_COAST)):
+    for flank, wanted in LOADED_FLANKS:
         separation = float(np.max(tables[flank].separation_torque_n_m))
         above |= (code == wanted) & (np.abs(result.torque_n_m) > separation)
     return above

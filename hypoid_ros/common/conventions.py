@@ -32,6 +32,8 @@ FLANKS = (FLANK_DRIVE, FLANK_COAST)
 # Flank codes, as the surface's arrays and tables number them (index FLANK_OF_CODE).
 CODE_DRIVE, CODE_COAST, CODE_NONE = 0, 1, 2
 FLANK_OF_CODE = (FLANK_DRIVE, FLANK_COAST, FLANK_NONE)
+# The loaded flanks with their codes, for loops over both.
+LOADED_FLANKS = ((FLANK_DRIVE, CODE_DRIVE), (FLANK_COAST, CODE_COAST))
 _FLANK_NAMES = np.array(FLANK_OF_CODE)
 
 
