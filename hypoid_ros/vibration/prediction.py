@@ -30,6 +30,7 @@ from hypoid_ros.dynamics import excitation as exc
 from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.dynamics import uncertainty as unc
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 # The sensor's default reading: the pinion bearing force along the pinion's radial direction.
 RADIAL = (0.0, 1.0, 0.0)
@@ -137,19 +138,18 @@ class OrderPrediction:
             projected = [bearing_projection(rsp.mesh_force_harmonics(
                 model, excitation, speeds, unc.DirectResponse(model, speeds)), self.weights)
                 for model in models]
-            # Row 0: the nominal model; rows 1..: the damping cases of the samples.
-            self._tables[flank] = (np.stack([p[0] for p in projected]),
-                                   np.stack([p[1] for p in projected]))
+            # Row 0: the nominal model; rows 1..: the damping cases of the samples. A cubic
+            # spline in speed: near the least damped modes a linear interpolation of the
+            # complex coefficients errs by several percent between nodes (docs/calibration.md).
+            self._tables[flank] = CubicSpline(self.speeds_rpm, np.stack(
+                [np.stack([p[0] for p in projected]), np.stack([p[1] for p in projected])],
+                axis=-1), axis=1)
         self.build_seconds = time.perf_counter() - started
 
     def _coefficients(self, flank, speed_rpm):
         """Interpolated (te, stiffness) projections, (1 + cases, n_harm), at |speed| [rpm]."""
-        te, stiffness = self._tables[flank]
-        nodes = self.speeds_rpm
-        i = int(np.clip(np.searchsorted(nodes, speed_rpm) - 1, 0, len(nodes) - 2))
-        t = (speed_rpm - nodes[i]) / (nodes[i + 1] - nodes[i])
-        return ((1.0 - t) * te[:, i] + t * te[:, i + 1],
-                (1.0 - t) * stiffness[:, i] + t * stiffness[:, i + 1])
+        both = self._tables[flank](speed_rpm)
+        return both[..., 0], both[..., 1]
 
     def predict(self, speed_rpm, torque_n_m):
         """
