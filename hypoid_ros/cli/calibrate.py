@@ -38,6 +38,10 @@ def _parser():
     parser.add_argument('--plot', default=None, metavar='PNG',
                         help='plot to write (default: the output with .png)')
     parser.add_argument('--no-plot', action='store_true', help='write no plot')
+    parser.add_argument('--transfer-gain', type=float, default=None, metavar='GAIN',
+                        help='housing transfer gain [m/s^2 per N] known from elsewhere: '
+                        "the peak amplitudes then fit the TE scale (needs the file's "
+                        '`torques_n_m`)')
     return parser
 
 
@@ -48,14 +52,15 @@ def _run(args):
     from hypoid_ros.vibration.calibration import calibrate
     from hypoid_ros.vibration.calibration_report import plot_calibration, table_lines
     from hypoid_ros.vibration.resonance_file import load_resonance_file, to_resonances
-    entries, listed = load_resonance_file(args.resonances)
-    gear_pair = args.gear_pair or listed or default_config_path()
+    loaded = load_resonance_file(args.resonances)
+    gear_pair = args.gear_pair or loaded.gear_pair_path or default_config_path()
     try:
         config = load_gear_pair(gear_pair)
     except OSError as exc:
         return fail('calibrate', 'error: {}: {}'.format(gear_pair, exc.strerror or exc), 2)
-    resonances = to_resonances(entries, GearPairAnalysis(config, warn=False))
-    calibration = calibrate(config, resonances)
+    resonances = to_resonances(loaded.entries, GearPairAnalysis(config, warn=False))
+    calibration = calibrate(config, resonances, transfer_gain=args.transfer_gain,
+                            torques_n_m=loaded.torques_n_m)
     output = args.output or calibrated_path(gear_pair)
     try:
         written = write_calibrated(calibration, gear_pair, output)

@@ -36,12 +36,17 @@ def calibrated_path(source_path):
 
 
 def new_values(calibration, data):
-    """The fitted keys (dotted paths) and their new values, from the original ``data``."""
+    """Return the fitted keys (dotted paths) and their new values, from the original ``data``."""
     scale = calibration.parameters[STIFFNESS].value
     values = {
         'pair.mesh_stiffness_N_per_m': float(data['pair']['mesh_stiffness_N_per_m']) * scale,
         'pair.damping_ratio': calibration.parameters[DAMPING].value,
     }
+    te = calibration.parameters[TE_SCALE]
+    if te.identifiable:
+        values['assumed.excitation.transmission_error_um'] = [
+            float('{:.6g}'.format(te.value * v))
+            for v in data['assumed']['excitation']['transmission_error_um']]
     if calibration.damping_update is not None:
         values['assumed.uncertainty.damping_ratio_range'] = [
             float(v) for v in calibration.damping_update.posterior_range]
@@ -56,9 +61,15 @@ def _text(value):
 
 
 def _edit_lines(text, values):
-    """Replace the values of dotted keys written on one line; the other lines as they are."""
+    """
+    Replace the values of dotted keys; the other lines as they are.
+
+    A value is one line, or a flow list continued over the following lines (the lines up
+    to its closing bracket are replaced by the new one-line value).
+    """
     stack, lines, done = [], [], set()
-    for line in text.splitlines(keepends=True):
+    source = iter(text.splitlines(keepends=True))
+    for line in source:
         match = _KEY.match(line.rstrip('\n'))
         if match is None:
             lines.append(line)
@@ -69,6 +80,12 @@ def _edit_lines(text, values):
         stack.append((indent, match.group(2)))
         name = '.'.join(key for _, key in stack)
         if name in values and match.group(4):
+            depth = match.group(4).count('[') - match.group(4).count(']')
+            while depth > 0:
+                following = next(source, '').split('#')[0]
+                if not following:
+                    break
+                depth += following.count('[') - following.count(']')
             line = '{}{}:{}{}{}\n'.format(match.group(1), match.group(2), match.group(3),
                                           _text(values[name]), match.group(5) or '')
             done.add(name)
@@ -77,7 +94,7 @@ def _edit_lines(text, values):
 
 
 def _expected(data, values):
-    """``data`` with the new values as the file will read them (at their written digits)."""
+    """Return ``data`` with the new values as the file will read them (written digits)."""
     expected = copy.deepcopy(data)
     for name, value in values.items():
         value = yaml.safe_load(_text(value))

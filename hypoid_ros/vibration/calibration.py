@@ -20,12 +20,15 @@ go to :mod:`hypoid_ros.vibration.transfer_path`, never into the gear parameters.
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+import math
 from typing import Optional, Tuple
 
+from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.dynamics.critical_speed import CriticalSpeed
 from hypoid_ros.vibration import model_fit as fit
 from hypoid_ros.vibration.damping_update import DampingUpdate, update_damping
+from hypoid_ros.vibration.prediction import RADIAL, unit_direction
 from hypoid_ros.vibration.records import IdentifiedResonance
 from hypoid_ros.vibration.transfer_path import estimate_path, HousingPathEstimate
 import numpy as np
@@ -40,11 +43,12 @@ FIELDS = {STIFFNESS: 'pair.mesh_stiffness_N_per_m (factor)', DAMPING: 'pair.damp
 # value and the relative Jacobian is this far from singular (condition number).
 IDENTIFIED_RELATIVE_CI = 0.25
 MAX_CONDITION = 1.0e8
-BOUNDS = ((0.25, 1.0e-3), (4.0, 0.5))
+BOUNDS = ((0.25, 1.0e-3, 0.01), (4.0, 0.5, 100.0))
 # Relative finite-difference step: the critical speeds are solved to 1e-11 (theory 5.4).
 DIFF_STEP = 1.0e-6
 TE_NOTE = ('not identifiable: resonance speeds and widths do not depend on it; the '
-           'amplitudes see it only times the unknown housing transfer gain')
+           'amplitudes see it only times the unknown housing transfer gain (give the gain '
+           'to fit it)')
 
 
 @dataclass(frozen=True)
@@ -90,12 +94,12 @@ class ResonanceComparison:
 
     @property
     def shift_before_percent(self):
-        """100 (identified - predicted) / predicted with the nominal model."""
+        """Return 100 (identified - predicted) / predicted with the nominal model."""
         return self._shift(self.resonance.speed_rpm, self.before)
 
     @property
     def shift_after_percent(self):
-        """The same with the calibrated model."""
+        """Return 100 (identified - predicted) / predicted with the calibrated model."""
         return self._shift(self.resonance.speed_rpm, self.after)
 
 
@@ -139,34 +143,76 @@ def _identifiability(names, x, jac, cov):
     return Identifiability(tuple(names), singular, condition, corr), relative
 
 
-def calibrate(config, resonances, update_samples=None):
+def _amplitude_model(gear, path_items, transfer_gain, torques_n_m, direction,
+                     amplitude_ci_relative):
+    """Return the peak amplitudes' model when a housing gain is given (else None)."""
+    if transfer_gain is None:
+        return None
+    path = estimate_path(path_items).path(gain=transfer_gain)
+    torques = dict(torques_n_m or {})
+    for k, item in enumerate(gear):
+        if item.flank not in torques:
+            raise ConfigError('torques_n_m', torques, 'the pinion torque of the {} run (a '
+                              'housing gain makes the amplitudes count)'.format(item.flank))
+        peak = item.peak_amplitude
+        if not (isinstance(peak, (int, float)) and math.isfinite(peak) and peak > 0.0):
+            raise ConfigError('resonances[{}].peak_amplitude'.format(k), peak,
+                              'a positive amplitude [m/s^2] (a housing gain is given)')
+    if not (math.isfinite(amplitude_ci_relative) and 0.0 < amplitude_ci_relative < 1.0):
+        raise ConfigError('amplitude_ci_relative', amplitude_ci_relative, 'in (0, 1)')
+    sigma_log = math.log1p(amplitude_ci_relative) / fit.Z95
+    return fit.AmplitudeModel(path=path, torques_n_m=torques,
+                              weights=unit_direction(direction), sigma_log=sigma_log)
+
+
+def calibrate(config, resonances, transfer_gain=None, torques_n_m=None, direction=RADIAL,
+              amplitude_ci_relative=0.2, update_samples=None):
     """
-    Fit the mesh stiffness scale and damping ratio to identified resonances.
+    Fit the mesh stiffness scale and damping ratio (and the TE scale) to resonances.
 
     :param config: the nominal :class:`~hypoid_ros.dynamics.config.GearPairConfig`.
     :param resonances: list of :class:`~hypoid_ros.vibration.records.IdentifiedResonance`;
         SOURCE_GEAR ones (with their matched critical speed) enter the fit, SOURCE_PATH
         ones the housing path estimate.
+    :param transfer_gain: the housing transfer gain [m/s^2 per N], when known from
+        elsewhere: the peak amplitudes then enter the fit and make the TE scale observable;
+        ``torques_n_m`` (flank -> the run's pinion torque) and ``direction`` (the sensor's
+        weight over the pinion's tangential, radial, axial force) are then needed, and
+        ``amplitude_ci_relative`` is the peak amplitudes' 95 % relative interval.
     :param update_samples: samples of the Bayesian damping update (default: its own).
-    :raises ConfigError: a record calibration cannot use (the field is named).
+    :raises ConfigError: a record or argument calibration cannot use (the field is named).
     """
     gear, path_items = fit.check_resonances(resonances)
-    x0 = np.array([1.0, config.damping_ratio])
-    names = (STIFFNESS, DAMPING)
+    amplitudes = _amplitude_model(gear, path_items, transfer_gain, torques_n_m, direction,
+                                  amplitude_ci_relative)
+    names = (STIFFNESS, DAMPING) + (() if amplitudes is None else (TE_SCALE,))
+    x0 = np.array([1.0, config.damping_ratio, 1.0][:len(names)])
+    trials = {}
+
+    def trial(x):
+        key = (float(x[0]), float(x[1]))
+        if key not in trials:
+            trials.clear()  # one point and its finite differences at a time
+            trials[key] = fit.TrialModel(config, *key)
+        return trials[key]
+
     if gear:
         def residuals(x):
-            return np.array(fit.weighted_residuals(fit.TrialModel(config, *x), gear))
-        result = least_squares(residuals, x0, bounds=BOUNDS, x_scale=x0,
+            te_scale = x[2] if len(x) > 2 else 1.0
+            return np.array(fit.weighted_residuals(trial(x), gear, te_scale, amplitudes))
+        bounds = tuple(b[:len(names)] for b in BOUNDS)
+        result = least_squares(residuals, x0, bounds=bounds, x_scale=x0,
                                diff_step=DIFF_STEP, method='trf')
         x, jac, r = result.x, result.jac, result.fun
         cov = _covariance(jac, r)
         ident, relative = _identifiability(names, x, jac, cov)
         chi2, dof = float(r @ r), len(r) - len(x)
     else:
-        x, r = x0, np.zeros(0)
-        cov = np.full((2, 2), np.inf)
-        ident = Identifiability(names, np.zeros(0), float('inf'), np.full((2, 2), np.nan))
-        relative, chi2, dof = np.zeros((0, 2)), 0.0, 0
+        x = x0
+        cov = np.full((len(names),) * 2, np.inf)
+        ident = Identifiability(names, np.zeros(0), float('inf'),
+                                np.full((len(names),) * 2, np.nan))
+        relative, chi2, dof = np.zeros((0, len(names))), 0.0, 0
     parameters = {}
     for j, name in enumerate(names):
         half = fit.Z95 * float(np.sqrt(cov[j, j]))
@@ -178,12 +224,13 @@ def calibrate(config, resonances, update_samples=None):
             ci_95=(float(x[j] - half), float(x[j] + half)), identifiable=ok,
             relative_sensitivity=float(np.linalg.norm(relative[:, j])),
             note='' if ok else 'not identifiable from these resonances: left unchanged')
-    parameters[TE_SCALE] = FittedParameter(
-        name=TE_SCALE, field=FIELDS[TE_SCALE], initial=1.0, value=1.0,
-        ci_95=(float('nan'), float('nan')), identifiable=False, relative_sensitivity=0.0,
-        note=TE_NOTE)
+    if amplitudes is None:
+        parameters[TE_SCALE] = FittedParameter(
+            name=TE_SCALE, field=FIELDS[TE_SCALE], initial=1.0, value=1.0,
+            ci_95=(float('nan'), float('nan')), identifiable=False, relative_sensitivity=0.0,
+            note=TE_NOTE)
     scale, zeta = parameters[STIFFNESS].value, parameters[DAMPING].value
-    calibrated = fit.configured(config, scale, zeta)
+    calibrated = scaled_te(fit.configured(config, scale, zeta), parameters[TE_SCALE].value)
     update = None
     if gear and parameters[DAMPING].identifiable:
         update = update_damping(calibrated, gear, **(
@@ -193,6 +240,18 @@ def calibrate(config, resonances, update_samples=None):
     after = fit.TrialModel(config, scale, zeta)
     comparisons = tuple(ResonanceComparison(item, before.critical_of(item),
                                             after.critical_of(item)) for item in gear)
+    path = estimate_path(path_items)
+    if transfer_gain is not None:
+        path = replace(path, gain=float(transfer_gain), gain_ci=(float(transfer_gain),) * 2)
     return Calibration(config=calibrated, parameters=parameters, identifiability=ident,
-                       comparisons=comparisons, path=estimate_path(path_items),
-                       damping_update=update, chi_square=chi2, degrees_of_freedom=dof)
+                       comparisons=comparisons, path=path, damping_update=update,
+                       chi_square=chi2, degrees_of_freedom=dof)
+
+
+def scaled_te(config, factor):
+    """Return ``config`` with every transmission-error amplitude multiplied by ``factor``."""
+    if factor == 1.0:
+        return config
+    excitation = config.excitation
+    return replace(config, excitation=replace(excitation, te_amplitude_m=tuple(
+        factor * v for v in excitation.te_amplitude_m)))

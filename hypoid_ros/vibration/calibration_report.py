@@ -40,9 +40,10 @@ def table_lines(calibration):
     ident = calibration.identifiability
     lines.append('relative Jacobian: singular values {}, condition number {:.3g}'.format(
         ', '.join('{:.4g}'.format(s) for s in ident.singular_values), ident.condition_number))
-    if len(ident.names) == 2 and ident.correlation.shape == (2, 2):
-        lines.append('correlation {} / {}: {:+.3f}'.format(
-            ident.names[0], ident.names[1], ident.correlation[0, 1]))
+    for i in range(len(ident.names)):
+        for j in range(i + 1, len(ident.names)):
+            lines.append('correlation {} / {}: {:+.3f}'.format(
+                ident.names[i], ident.names[j], ident.correlation[i, j]))
     update = calibration.damping_update
     if update is not None:
         lines.append('damping range {:.4g} .. {:.4g} -> {:.4g} .. {:.4g} (posterior mean '

@@ -32,7 +32,7 @@ import numpy as np
 SAMPLES = 256
 CREDIBLE = 0.95
 UNCHANGED = (
-    ('assumed.uncertainty.damping_models', 'kept: one mode\'s damping is met by either '
+    ('assumed.uncertainty.damping_models', "kept: one mode's damping is met by either "
      'reading at another damping ratio (the posterior share of each is reported)'),
     ('assumed.uncertainty.transmission_error_scale_range', 'kept: resonance speeds and '
      'widths do not depend on the TE amplitude'),

@@ -18,6 +18,7 @@ damping with that mode's own modal damping ratio there (docs/calibration.md sect
 # the License.
 
 import dataclasses
+from dataclasses import dataclass
 import math
 
 from hypoid_ros.common.conventions import RPM_TO_RAD_S
@@ -25,6 +26,7 @@ from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.modes import speed_dependent_modes
 from hypoid_ros.vibration.records import SOURCE_GEAR, SOURCE_PATH
+import numpy as np
 
 # A 95 % interval spans +/- this many standard deviations of a normal estimate.
 Z95 = 1.959963984540054
@@ -40,7 +42,7 @@ def configured(config, stiffness_scale, damping_ratio):
 
 
 def sigma_of(interval, field):
-    """Standard deviation of a normal estimate from its 95 % interval (lo, hi)."""
+    """Return the standard deviation of a normal estimate from its 95 % interval (lo, hi)."""
     try:
         lo, hi = (float(v) for v in interval)
     except (TypeError, ValueError):
@@ -92,9 +94,15 @@ class TrialModel:
     def __init__(self, config, stiffness_scale, damping_ratio, damping_model=None):
         self.analysis = GearPairAnalysis(configured(config, stiffness_scale, damping_ratio),
                                          damping_model=damping_model, warn=False)
+        self._critical = {}
 
     def critical_of(self, resonance):
-        """The model's CriticalSpeed of ``resonance``'s flank, mode and harmonic (or None)."""
+        """Return the model's CriticalSpeed of ``resonance``'s flank, mode, harmonic (or None)."""
+        if id(resonance) not in self._critical:
+            self._critical[id(resonance)] = self._find(resonance)
+        return self._critical[id(resonance)]
+
+    def _find(self, resonance):
         wanted = resonance.matched
         top = SEARCH_FACTOR * max(resonance.speed_rpm, wanted.speed_rpm)
         found = [c for c in self.analysis.critical_speeds(
@@ -105,27 +113,61 @@ class TrialModel:
         return min(found, key=lambda c: abs(c.speed_rpm - resonance.speed_rpm))
 
     def modal_damping_at(self, resonance):
-        """The matched mode's own damping ratio at the identified speed (one eigensolve)."""
+        """Return the matched mode's own damping ratio at the identified speed (one eigensolve)."""
         wanted = resonance.matched
         model = self.analysis.model(wanted.flank or resonance.flank)
         at = speed_dependent_modes(model, [resonance.speed_rpm * RPM_TO_RAD_S])
         return float(at.damping_ratios[0, wanted.mode_index])
 
 
-def weighted_residuals(trial, resonances):
+@dataclass(frozen=True, eq=False)
+class AmplitudeModel:
     """
-    (model - identified) / sigma of each resonance's speed and damping, speeds first.
+    The peak amplitudes' side of the model, for a housing path of known gain.
 
-    A mode that no longer crosses the harmonic inside the search window counts as the
-    window's edge (a large, finite residual the least squares steers away from).
+    ``path``: the :class:`~hypoid_ros.vibration.records.HousingPath`; ``torques_n_m``: the
+    pinion torque of each flank's run; ``weights``: the sensor's unit weight over the
+    pinion's tangential, radial and axial bearing force; ``sigma_log``: the standard
+    deviation of a peak amplitude's logarithm (its relative uncertainty).
     """
-    speed, damping = [], []
+
+    path: object
+    torques_n_m: dict
+    weights: np.ndarray
+    sigma_log: float
+
+    def peak(self, trial, resonance, critical, te_scale):
+        """Return the housing acceleration amplitude at the model's critical speed [m/s^2]."""
+        flank = critical.flank
+        harmonics = trial.analysis.harmonics([critical.speed_rad_s], flank)
+        n = critical.harmonic - 1
+        static = trial.analysis.static_force(abs(self.torques_n_m[flank]))
+        force = (te_scale * harmonics.bearing_te[0, n, 0]
+                 + static * harmonics.bearing_stiffness[0, n, 0]) @ self.weights
+        frequency = resonance.order * critical.speed_rpm / 60.0
+        return float(abs(self.path.response(frequency)) * abs(force))
+
+
+def weighted_residuals(trial, resonances, te_scale=1.0, amplitudes=None):
+    """
+    Return (model - identified) / sigma of the speeds, then dampings, then log amplitudes.
+
+    Amplitudes enter only with an :class:`AmplitudeModel` (a known housing gain). A mode
+    that no longer crosses the harmonic inside the search window counts as the window's
+    edge (a large, finite residual the least squares steers away from).
+    """
+    speed, damping, amplitude = [], [], []
     for item in resonances:
         found = trial.critical_of(item)
         model_speed = (found.speed_rpm if found is not None
                        else SEARCH_FACTOR * item.speed_rpm)
         model_zeta = found.damping_ratio if found is not None else 0.0
         speed.append((model_speed - item.speed_rpm) / sigma_of(item.speed_ci_rpm, 'speed'))
-        damping.append((model_zeta - item.damping_ratio) / sigma_of(item.damping_ci,
-                                                                     'damping'))
-    return speed + damping
+        damping.append((model_zeta - item.damping_ratio)
+                       / sigma_of(item.damping_ci, 'damping'))
+        if amplitudes is not None:
+            model_peak = (amplitudes.peak(trial, item, found, te_scale) if found is not None
+                          else 0.0)
+            amplitude.append(math.log(max(model_peak, 1e-300) / item.peak_amplitude)
+                             / amplitudes.sigma_log)
+    return speed + damping + amplitude

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import math
 import time
 
-from hypoid_ros.common.conventions import FLANK_DRIVE, FLANK_NONE, FLANKS, flank_of
+from hypoid_ros.common.conventions import FLANK_DRIVE, FLANK_NONE, flank_of, FLANKS
 from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.dynamics import excitation as exc
@@ -109,7 +109,7 @@ class OrderPrediction:
         count = analysis.excitation.count
         if isinstance(mesh_harmonics, bool) or not 1 <= int(mesh_harmonics) <= count:
             raise ConfigError('mesh_harmonics', mesh_harmonics,
-                              'an integer from 1 to {} (the gear pair file\'s '
+                              "an integer from 1 to {} (the gear pair file's "
                               'harmonics)'.format(count))
         if not (math.isfinite(speed_max_rpm) and speed_max_rpm > MIN_NODE_RPM):
             raise ConfigError('speed_max_rpm', speed_max_rpm,

@@ -4,6 +4,7 @@ Identified resonances from a YAML or JSON file, matched to the model's critical 
 The file (docs/calibration.md section 6)::
 
     gear_pair: gear_pair.yaml        # optional, relative to this file
+    torques_n_m: {drive: 200.0, coast: -150.0}   # optional: each run's pinion torque
     resonances:
       - order: 20                    # pinion order of the cut
         flank: drive
@@ -28,7 +29,9 @@ flank and harmonic (order / pinion teeth). Every refusal names the field.
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+from dataclasses import dataclass
 import os
+from typing import Optional
 
 from hypoid_ros.common import safe_yaml
 from hypoid_ros.common.conventions import FLANKS
@@ -38,9 +41,18 @@ from hypoid_ros.vibration import model_fit as fit
 from hypoid_ros.vibration.records import IdentifiedResonance, SOURCE_GEAR, SOURCE_PATH
 
 
+@dataclass(frozen=True)
+class ResonanceFile:
+    """The file's validated entries (dicts), its gear pair path and run torques (or None)."""
+
+    entries: list
+    gear_pair_path: Optional[str]
+    torques_n_m: Optional[dict]
+
+
 def load_resonance_file(path):
     """
-    Read the file: ``(entries, gear_pair_path or None)``, entries as validated dicts.
+    Read and validate the file into a :class:`ResonanceFile`.
 
     :raises ConfigError: unreadable, not YAML/JSON, or a field missing or out of range.
     """
@@ -59,12 +71,19 @@ def load_resonance_file(path):
         if not isinstance(gear_pair, str) or not gear_pair:
             raise ConfigError('gear_pair', gear_pair, 'a file path', path)
         gear_pair = os.path.join(os.path.dirname(path), gear_pair)
+    torques = None
+    if 'torques_n_m' in root.data:
+        reader = root.child('torques_n_m')
+        torques = {flank: reader.number(flank, unit='N m') for flank in FLANKS
+                   if flank in reader.data}
+        reader.finish()
     items = root._raw('resonances')
     if not isinstance(items, list) or not items:
         raise ConfigError('resonances', items, 'a non-empty list of resonances', path)
     root.finish()
-    return [_entry(FieldReader(item, 'resonances[{}]'.format(k), path))
-            for k, item in enumerate(items)], gear_pair
+    entries = [_entry(FieldReader(item, 'resonances[{}]'.format(k), path))
+               for k, item in enumerate(items)]
+    return ResonanceFile(entries=entries, gear_pair_path=gear_pair, torques_n_m=torques)
 
 
 def _entry(reader):
@@ -105,7 +124,7 @@ def _match(analysis, entry):
 
 
 def to_resonances(entries, analysis):
-    """IdentifiedResonance records of the entries, gear ones matched in ``analysis``."""
+    """Return the entries as IdentifiedResonance records, gear ones matched in ``analysis``."""
     out = []
     for entry in entries:
         matched = _match(analysis, entry) if entry['source'] == SOURCE_GEAR else None

@@ -84,7 +84,7 @@ def estimate_path(resonances):
 
 
 def _away(prediction, estimate, order, speed_rpm, flank):
-    """True when ``order`` at ``speed_rpm`` is outside every resonance band (flank's)."""
+    """Tell whether ``order`` at ``speed_rpm`` is outside every resonance band (flank's)."""
     frequency = order * abs(speed_rpm) / 60.0
     if math.isfinite(estimate.mode_hz) and abs(frequency / estimate.mode_hz - 1.0) <= (
             AWAY_BAND_MULTIPLE * estimate.damping_ratio):
@@ -100,7 +100,7 @@ def _away(prediction, estimate, order, speed_rpm, flank):
 
 def estimate_gain(estimate, prediction, amplitudes):
     """
-    The estimate with its gain from measured / predicted amplitudes away from resonances.
+    Return the estimate with its gain from measured / predicted amplitudes off resonance.
 
     :param prediction: an :class:`~hypoid_ros.vibration.prediction.OrderPrediction` whose
         path has unit gain and this estimate's mode (its nominal amplitudes are divided).

@@ -11,9 +11,13 @@
 
 import dataclasses
 
+from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.config import load_gear_pair
-from hypoid_ros.vibration.records import IdentifiedResonance, SOURCE_GEAR, SOURCE_PATH
+from hypoid_ros.vibration.calibration import scaled_te
+from hypoid_ros.vibration.records import HousingPath, IdentifiedResonance, SOURCE_GEAR
+from hypoid_ros.vibration.records import SOURCE_PATH
+import numpy as np
 
 TRUE_SCALE = 1.06
 TRUE_DAMPING = 0.04
@@ -36,7 +40,7 @@ def truth_config(config):
 
 def truth_resonances(config, flanks=('drive', 'coast'), harmonics=(2, 3), offsets=None):
     """
-    The true pair's mesh-mode critical speeds and modal dampings as identified resonances.
+    Return the true pair's mesh-mode critical speeds and modal dampings as identified resonances.
 
     Each is matched to the nominal model's critical speed of its flank, mode and harmonic.
     ``offsets`` (per resonance: speed and damping shifts in standard deviations) perturb the
@@ -65,8 +69,33 @@ def truth_resonances(config, flanks=('drive', 'coast'), harmonics=(2, 3), offset
 
 
 def housing_resonance():
-    """The housing mode of the rig: 2000 Hz, damping 0.03, on order 20 at 6000 rpm."""
+    """Return the rig's housing mode: 2000 Hz, damping 0.03, on order 20 at 6000 rpm."""
     return IdentifiedResonance(
         order=20.0, flank='drive', speed_rpm=6000.0, speed_ci_rpm=(5988.0, 6012.0),
         frequency_hz=2000.0, damping_ratio=0.03, damping_ci=(0.027, 0.033),
         peak_amplitude=2.0, source=SOURCE_PATH)
+
+
+TRUE_TE_SCALE = 1.3
+TRUE_PATH = HousingPath(gain=0.02, mode_hz=2000.0, damping_ratio=0.03)
+TORQUES = {'drive': 200.0, 'coast': -150.0}
+
+
+def with_peak_amplitudes(config, resonances):
+    """
+    Return ``resonances`` with the truth's peak housing amplitudes (TE x1.3, radial sensor).
+
+    The peak is the largest amplitude of the order cut on a fine speed grid around the
+    resonance, through the rig's housing path, as an identification would read it.
+    """
+    truth = GearPairAnalysis(scaled_te(truth_config(config), TRUE_TE_SCALE), warn=False)
+    out = []
+    for item in resonances:
+        speeds = item.speed_rpm * np.linspace(0.97, 1.03, 601)
+        h = truth.harmonics(speeds * RPM_TO_RAD_S, item.flank)
+        n = int(round(item.order / truth.pinion_teeth)) - 1
+        static = truth.static_force(abs(TORQUES[item.flank]))
+        force = h.bearing_te[:, n, 0, 1] + static * h.bearing_stiffness[:, n, 0, 1]
+        cut = np.abs(TRUE_PATH.response(item.order * speeds / 60.0)) * np.abs(force)
+        out.append(dataclasses.replace(item, peak_amplitude=float(cut.max())))
+    return out

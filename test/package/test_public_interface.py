@@ -34,7 +34,7 @@ EXECUTABLES = {
                 '--rating', '--scheduler', '--speed-topic', '--surface', '--torque-topic',
                 '--workers'),
     'build_surface': ('--force', '--options', '--output', '--plot'),
-    'calibrate': ('--gear-pair', '--no-plot', '--output', '--plot'),
+    'calibrate': ('--gear-pair', '--no-plot', '--output', '--plot', '--transfer-gain'),
     'durability': ('--axle-ratio', '--durability', '--joint-name', '--joint-states', '--json',
                    '--no-plot', '--output-dir', '--params', '--rating', '--rolling-radius',
                    '--speed-topic', '--torque-topic'),

@@ -22,8 +22,8 @@ from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.vibration.calibration import calibrate, DAMPING, STIFFNESS, TE_SCALE
 from hypoid_testing.calibration_truth import (
-    housing_resonance, nominal_config, TRUE_DAMPING, TRUE_SCALE, truth_config,
-    truth_resonances)
+    housing_resonance, nominal_config, TORQUES, TRUE_DAMPING, TRUE_PATH, TRUE_SCALE,
+    TRUE_TE_SCALE, truth_config, truth_resonances, with_peak_amplitudes)
 import numpy as np
 import pytest
 
@@ -169,3 +169,24 @@ def test_only_path_peaks_leave_the_pair_as_it_was(config):
     assert found.config.mesh_stiffness_n_per_m == config.mesh_stiffness_n_per_m
     assert found.config.uncertainty == config.uncertainty
     assert found.path.mode_hz == pytest.approx(2000.0)
+
+
+def test_a_known_housing_gain_makes_the_te_scale_identifiable(config, noisy, fitted):
+    resonances = with_peak_amplitudes(config, noisy) + [housing_resonance()]
+    found = calibrate(config, resonances, transfer_gain=TRUE_PATH.gain, torques_n_m=TORQUES)
+    te = found.parameters[TE_SCALE]
+    assert te.identifiable
+    # The peak of the cut against the model's amplitude at its critical speed: within 2 %.
+    assert te.value == pytest.approx(TRUE_TE_SCALE, rel=0.02)
+    assert te.ci_95[0] < TRUE_TE_SCALE < te.ci_95[1]
+    # The amplitudes hardly move the speed-and-width parameters.
+    assert found.parameters[STIFFNESS].value == pytest.approx(
+        fitted.parameters[STIFFNESS].value, abs=1e-3)
+    assert found.config.excitation.te_amplitude_m == pytest.approx(
+        [te.value * v for v in config.excitation.te_amplitude_m], rel=1e-12)
+    assert found.identifiability.names == (STIFFNESS, DAMPING, TE_SCALE)
+    with pytest.raises(ConfigError, match='torques_n_m'):
+        calibrate(config, resonances, transfer_gain=0.02, torques_n_m={'drive': 200.0})
+    with pytest.raises(ConfigError, match=r'resonances\[0\]\.peak_amplitude'):
+        calibrate(config, [dataclasses.replace(resonances[0], peak_amplitude=float('nan'))],
+                  transfer_gain=0.02, torques_n_m=TORQUES)

@@ -15,6 +15,7 @@ import shutil
 from hypoid_ros.cli.calibrate import main
 from hypoid_ros.dynamics.config import default_config_path, load_gear_pair
 from hypoid_testing.calibration_truth import nominal_config, truth_resonances
+from hypoid_testing.calibration_truth import with_peak_amplitudes
 import pytest
 import yaml
 
@@ -68,3 +69,34 @@ def test_a_bad_field_is_one_line_naming_it_and_exit_2(tmp_path, capsys):
     source.write_text('resonances: [unclosed')
     assert main([str(source)]) == 2
     assert 'valid YAML or JSON' in capsys.readouterr().err
+
+
+def test_a_known_transfer_gain_fits_the_te_scale_into_the_file(tmp_path, capsys):
+    config = nominal_config()
+    shutil.copy(default_config_path(), tmp_path / 'pair.yaml')
+    entries = [e for e in _entries() if e['source'] == 'transfer path']
+    resonances = with_peak_amplitudes(config, truth_resonances(
+        config, flanks=('drive',), harmonics=(2, 3)))
+    for r in resonances:
+        entries.append({'order': r.order, 'flank': r.flank, 'speed_rpm': r.speed_rpm,
+                        'speed_ci_rpm': list(r.speed_ci_rpm), 'damping_ratio': r.damping_ratio,
+                        'damping_ci': list(r.damping_ci), 'source': r.source,
+                        'peak_amplitude': r.peak_amplitude})
+    source = tmp_path / 'resonances.yaml'
+    source.write_text(yaml.safe_dump({'gear_pair': 'pair.yaml', 'resonances': entries,
+                                      'torques_n_m': {'drive': 200.0}}))
+    assert main([str(source), '--no-plot', '--transfer-gain', '0.02']) == 0
+    out = capsys.readouterr().out
+    row = [line for line in out.splitlines() if line.startswith('transmission_error')][0]
+    assert float(row.split()[1]) == pytest.approx(1.3, rel=0.03) and 'yes' in row
+    written = tmp_path / 'pair.calibrated.yaml'
+    loaded = load_gear_pair(written)
+    scale = loaded.excitation.te_amplitude_m[0] / config.excitation.te_amplitude_m[0]
+    assert scale == pytest.approx(1.3, rel=0.03)
+    assert loaded.excitation.te_amplitude_m == pytest.approx(
+        [scale * v for v in config.excitation.te_amplitude_m], rel=1e-5)
+    # The TE list spans two lines in the original: replaced, the comments around it kept.
+    text = written.read_text()
+    assert '# ASSUMPTIONS' in text and '# Mesh-stiffness variation a_n' in text
+    assert main([str(source), '--no-plot', '--transfer-gain', '-1']) == 2
+    assert 'gain' in capsys.readouterr().err
