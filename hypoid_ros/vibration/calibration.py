@@ -21,16 +21,16 @@ go to :mod:`hypoid_ros.vibration.transfer_path`, never into the gear parameters.
 # the License.
 
 from dataclasses import dataclass, replace
-import math
 from typing import Optional, Tuple
 
-from hypoid_ros.common.errors import ConfigError
+from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.critical_speed import CriticalSpeed
 from hypoid_ros.vibration import model_fit as fit
 from hypoid_ros.vibration.damping_update import DampingUpdate, update_damping
-from hypoid_ros.vibration.prediction import RADIAL, unit_direction
+from hypoid_ros.vibration.prediction import OrderPrediction, RADIAL
 from hypoid_ros.vibration.records import IdentifiedResonance
-from hypoid_ros.vibration.transfer_path import estimate_path, HousingPathEstimate
+from hypoid_ros.vibration.transfer_path import estimate_gain, estimate_path
+from hypoid_ros.vibration.transfer_path import HousingPathEstimate
 import numpy as np
 from scipy.optimize import least_squares
 
@@ -143,30 +143,8 @@ def _identifiability(names, x, jac, cov):
     return Identifiability(tuple(names), singular, condition, corr), relative
 
 
-def _amplitude_model(gear, path_items, transfer_gain, torques_n_m, direction,
-                     amplitude_ci_relative):
-    """Return the peak amplitudes' model when a housing gain is given (else None)."""
-    if transfer_gain is None:
-        return None
-    path = estimate_path(path_items).path(gain=transfer_gain)
-    torques = dict(torques_n_m or {})
-    for k, item in enumerate(gear):
-        if item.flank not in torques:
-            raise ConfigError('torques_n_m', torques, 'the pinion torque of the {} run (a '
-                              'housing gain makes the amplitudes count)'.format(item.flank))
-        peak = item.peak_amplitude
-        if not (isinstance(peak, (int, float)) and math.isfinite(peak) and peak > 0.0):
-            raise ConfigError('resonances[{}].peak_amplitude'.format(k), peak,
-                              'a positive amplitude [m/s^2] (a housing gain is given)')
-    if not (math.isfinite(amplitude_ci_relative) and 0.0 < amplitude_ci_relative < 1.0):
-        raise ConfigError('amplitude_ci_relative', amplitude_ci_relative, 'in (0, 1)')
-    sigma_log = math.log1p(amplitude_ci_relative) / fit.Z95
-    return fit.AmplitudeModel(path=path, torques_n_m=torques,
-                              weights=unit_direction(direction), sigma_log=sigma_log)
-
-
 def calibrate(config, resonances, transfer_gain=None, torques_n_m=None, direction=RADIAL,
-              amplitude_ci_relative=0.2, update_samples=None):
+              amplitude_ci_relative=0.2, order_amplitudes=None, update_samples=None):
     """
     Fit the mesh stiffness scale and damping ratio (and the TE scale) to resonances.
 
@@ -179,12 +157,16 @@ def calibrate(config, resonances, transfer_gain=None, torques_n_m=None, directio
         ``torques_n_m`` (flank -> the run's pinion torque) and ``direction`` (the sensor's
         weight over the pinion's tangential, radial, axial force) are then needed, and
         ``amplitude_ci_relative`` is the peak amplitudes' 95 % relative interval.
+    :param order_amplitudes: the runs' :class:`~hypoid_ros.vibration.records.OrderAmplitudes`
+        (without a known gain): the housing path's gain is then estimated from them away
+        from resonance, through the calibrated model (sensor ``direction``).
     :param update_samples: samples of the Bayesian damping update (default: its own).
     :raises ConfigError: a record or argument calibration cannot use (the field is named).
     """
     gear, path_items = fit.check_resonances(resonances)
-    amplitudes = _amplitude_model(gear, path_items, transfer_gain, torques_n_m, direction,
-                                  amplitude_ci_relative)
+    amplitudes = None if transfer_gain is None else fit.amplitude_model(
+        gear, estimate_path(path_items).path(gain=transfer_gain), torques_n_m, direction,
+        amplitude_ci_relative)
     names = (STIFFNESS, DAMPING) + (() if amplitudes is None else (TE_SCALE,))
     x0 = np.array([1.0, config.damping_ratio, 1.0][:len(names)])
     trials = {}
@@ -230,7 +212,7 @@ def calibrate(config, resonances, transfer_gain=None, torques_n_m=None, directio
             ci_95=(float('nan'), float('nan')), identifiable=False, relative_sensitivity=0.0,
             note=TE_NOTE)
     scale, zeta = parameters[STIFFNESS].value, parameters[DAMPING].value
-    calibrated = scaled_te(fit.configured(config, scale, zeta), parameters[TE_SCALE].value)
+    calibrated = fit.scaled_te(fit.configured(config, scale, zeta), parameters[TE_SCALE].value)
     update = None
     if gear and parameters[DAMPING].identifiable:
         update = update_damping(calibrated, gear, **(
@@ -243,15 +225,10 @@ def calibrate(config, resonances, transfer_gain=None, torques_n_m=None, directio
     path = estimate_path(path_items)
     if transfer_gain is not None:
         path = replace(path, gain=float(transfer_gain), gain_ci=(float(transfer_gain),) * 2)
+    elif order_amplitudes:
+        unit = OrderPrediction(GearPairAnalysis(calibrated, warn=False), path.path(gain=1.0),
+                               band_statistic='nominal', direction=direction)
+        path = estimate_gain(path, unit, order_amplitudes)
     return Calibration(config=calibrated, parameters=parameters, identifiability=ident,
                        comparisons=comparisons, path=path, damping_update=update,
                        chi_square=chi2, degrees_of_freedom=dof)
-
-
-def scaled_te(config, factor):
-    """Return ``config`` with every transmission-error amplitude multiplied by ``factor``."""
-    if factor == 1.0:
-        return config
-    excitation = config.excitation
-    return replace(config, excitation=replace(excitation, te_amplitude_m=tuple(
-        factor * v for v in excitation.te_amplitude_m)))

@@ -72,18 +72,24 @@ def table_lines(calibration):
 
 
 def plot_calibration(calibration, png_path):
-    """Write predicted vs measured critical speeds and dampings, before and after."""
+    """
+    Write the before/after plot: the shift of each critical speed, and the dampings.
+
+    Left: 100 (measured - predicted) / predicted per resonance against its measured speed,
+    with the measurement's 95 % interval; right: model against measured modal damping.
+    """
     import matplotlib
     matplotlib.use('Agg')
     from matplotlib import pyplot
-    figure, (speeds, widths) = pyplot.subplots(1, 2, figsize=(11, 4.5))
+    figure, (shifts, widths) = pyplot.subplots(1, 2, figsize=(11, 4.5))
     items = calibration.comparisons
     measured = [c.resonance.speed_rpm for c in items]
-    error = [[c.resonance.speed_rpm - c.resonance.speed_ci_rpm[0] for c in items],
-             [c.resonance.speed_ci_rpm[1] - c.resonance.speed_rpm for c in items]]
-    for label, pick, marker in (('before', lambda c: c.before, 'o'),
-                                ('after', lambda c: c.after, 's')):
-        speeds.errorbar(measured, [_rpm(pick(c)) for c in items], xerr=error, fmt=marker,
+    half = [100.0 * (c.resonance.speed_ci_rpm[1] - c.resonance.speed_ci_rpm[0])
+            / (2.0 * c.resonance.speed_rpm) for c in items]
+    for label, shift, pick, marker in (
+            ('before', lambda c: c.shift_before_percent, lambda c: c.before, 'o'),
+            ('after', lambda c: c.shift_after_percent, lambda c: c.after, 's')):
+        shifts.errorbar(measured, [_known(shift(c)) for c in items], yerr=half, fmt=marker,
                         label=label, capsize=3)
         widths.errorbar([c.resonance.damping_ratio for c in items],
                         [_zeta(pick(c)) for c in items], fmt=marker, label=label, capsize=3,
@@ -91,14 +97,24 @@ def plot_calibration(calibration, png_path):
                                for c in items],
                               [c.resonance.damping_ci[1] - c.resonance.damping_ratio
                                for c in items]])
-    for axes, title, unit in ((speeds, 'critical speed', 'rpm'),
-                              (widths, 'modal damping ratio', '-')):
-        lo, hi = axes.get_xlim()
-        axes.plot([lo, hi], [lo, hi], 'k:', lw=1, label='predicted = measured')
-        axes.set_xlabel('measured {} [{}]'.format(title, unit))
-        axes.set_ylabel('model {} [{}]'.format(title, unit))
-        axes.set_title(title)
-        axes.legend()
+    for item in items:
+        r = item.resonance
+        shifts.annotate('{} {:g}'.format(r.flank, r.order), (r.speed_rpm,
+                        _known(item.shift_before_percent)), textcoords='offset points',
+                        xytext=(6, 4), fontsize=8)
+    shifts.axhspan(-0.5, 0.5, color='0.85', label='+/- 0.5 %')
+    shifts.axhline(0.0, color='k', lw=0.8)
+    shifts.set_xlabel('measured critical speed [rpm]')
+    shifts.set_ylabel('measured vs model critical speed [%]')
+    shifts.set_title('critical speed shift, before and after calibration')
+    lo = min(widths.get_xlim()[0], widths.get_ylim()[0])
+    hi = max(widths.get_xlim()[1], widths.get_ylim()[1])
+    widths.plot([lo, hi], [lo, hi], 'k:', lw=1, label='model = measured')
+    widths.set_xlabel('measured half-power damping ratio [-]')
+    widths.set_ylabel("model's modal damping ratio [-]")
+    widths.set_title('damping of the matched modes')
+    for axes in (shifts, widths):
+        axes.legend(fontsize=8)
         axes.grid(True, alpha=0.3)
     figure.tight_layout()
     figure.savefig(png_path, dpi=110)

@@ -6,6 +6,8 @@ mesh are the mesh stiffness scale (on ``pair.mesh_stiffness_N_per_m``) and the d
 ratio (``pair.damping_ratio``); each identified resonance is compared with the model's
 critical speed of the same flank, mode and mesh harmonic, and the identified half-power
 damping with that mode's own modal damping ratio there (docs/calibration.md section 2).
+With a housing path of known gain the peak amplitudes join them, and with them the
+transmission-error scale (:class:`AmplitudeModel`).
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -25,6 +27,7 @@ from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.modes import speed_dependent_modes
+from hypoid_ros.vibration.prediction import unit_direction
 from hypoid_ros.vibration.records import SOURCE_GEAR, SOURCE_PATH
 import numpy as np
 
@@ -171,3 +174,30 @@ def weighted_residuals(trial, resonances, te_scale=1.0, amplitudes=None):
             amplitude.append(math.log(max(model_peak, 1e-300) / item.peak_amplitude)
                              / amplitudes.sigma_log)
     return speed + damping + amplitude
+
+
+def amplitude_model(gear, path, torques_n_m, direction, amplitude_ci_relative):
+    """Return the peak amplitudes' model through a housing ``path`` of known gain."""
+    torques = dict(torques_n_m or {})
+    for k, item in enumerate(gear):
+        if item.flank not in torques:
+            raise ConfigError('torques_n_m', torques, 'the pinion torque of the {} run (a '
+                              'housing gain makes the amplitudes count)'.format(item.flank))
+        peak = item.peak_amplitude
+        if not (isinstance(peak, (int, float)) and math.isfinite(peak) and peak > 0.0):
+            raise ConfigError('resonances[{}].peak_amplitude'.format(k), peak,
+                              'a positive amplitude [m/s^2] (a housing gain is given)')
+    if not (math.isfinite(amplitude_ci_relative) and 0.0 < amplitude_ci_relative < 1.0):
+        raise ConfigError('amplitude_ci_relative', amplitude_ci_relative, 'in (0, 1)')
+    sigma_log = math.log1p(amplitude_ci_relative) / Z95
+    return AmplitudeModel(path=path, torques_n_m=torques, weights=unit_direction(direction),
+                          sigma_log=sigma_log)
+
+
+def scaled_te(config, factor):
+    """Return ``config`` with every transmission-error amplitude multiplied by ``factor``."""
+    if factor == 1.0:
+        return config
+    excitation = config.excitation
+    return dataclasses.replace(config, excitation=dataclasses.replace(
+        excitation, te_amplitude_m=tuple(factor * v for v in excitation.te_amplitude_m)))

@@ -14,7 +14,7 @@ import dataclasses
 from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.config import load_gear_pair
-from hypoid_ros.vibration.calibration import scaled_te
+from hypoid_ros.vibration.model_fit import scaled_te
 from hypoid_ros.vibration.records import HousingPath, IdentifiedResonance, SOURCE_GEAR
 from hypoid_ros.vibration.records import SOURCE_PATH
 import numpy as np

@@ -15,6 +15,7 @@ from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.config import load_gear_pair
+from hypoid_ros.vibration.calibration import calibrate
 from hypoid_ros.vibration.prediction import OrderPrediction
 from hypoid_ros.vibration.records import HousingPath, OrderAmplitudes
 from hypoid_ros.vibration.transfer_path import estimate_gain, estimate_path
@@ -54,10 +55,7 @@ def test_no_path_peak_is_a_rigid_housing():
         [0.02] * 3, rel=1e-15)
 
 
-def test_the_gain_comes_back_from_amplitudes_away_from_resonance():
-    analysis = GearPairAnalysis(load_gear_pair(), warn=False)
-    estimate = estimate_path([housing_resonance()])
-    unit = OrderPrediction(analysis, estimate.path(gain=1.0), band_statistic='nominal')
+def _blocks(analysis):
     speeds = np.linspace(4500.0, 9500.0, 41)
     harmonics = analysis.harmonics(speeds * RPM_TO_RAD_S, 'drive')
     static = analysis.static_force(200.0)
@@ -76,7 +74,23 @@ def test_the_gain_comes_back_from_amplitudes_away_from_resonance():
             t_ns=k, speed_rpm=speed, speed_spread_rpm=0.0, torque_n_m=200.0, flank='drive',
             orders=orders, amplitude=np.where(near, 10.0 * amplitude, amplitude),
             observable=np.ones(3, dtype=bool)))
+    return blocks
+
+
+def test_the_gain_comes_back_from_amplitudes_away_from_resonance():
+    analysis = GearPairAnalysis(load_gear_pair(), warn=False)
+    estimate = estimate_path([housing_resonance()])
+    unit = OrderPrediction(analysis, estimate.path(gain=1.0), band_statistic='nominal')
+    blocks = _blocks(analysis)
     found = estimate_gain(estimate, unit, blocks)
     assert found.gain == pytest.approx(0.02, rel=2e-3)
     assert found.gain_ci[0] <= found.gain <= found.gain_ci[1]
     assert estimate_gain(estimate, unit, []) is estimate
+
+
+def test_calibrate_estimates_the_gain_from_order_amplitudes():
+    config = load_gear_pair()
+    blocks = _blocks(GearPairAnalysis(config, warn=False))
+    found = calibrate(config, [housing_resonance()], order_amplitudes=blocks)
+    assert found.path.gain == pytest.approx(0.02, rel=2e-3)
+    assert found.path.path().mode_hz == pytest.approx(2000.0)
