@@ -94,19 +94,8 @@ def _dynamics(model, speed_rad_s):
     return apply, m_inv @ model.h
 
 
-def periodic_steady_state(model, excitation, speed_rad_s, static_force, samples=2048,
-                          rtol=1e-10, atol=1e-16):
-    """
-    Periodic steady state by shooting over one mesh period (theory 9.4).
-
-    The free-free driveline rotation is a double eigenvalue 1 of the monodromy matrix; the
-    mesh forcing has no component along it (h^T phi_0 = 0), so the least-squares solution
-    of the shooting equation is the periodic state with that rotation at rest.
-
-    :returns: ``(phase, force, residual)``: mesh phase samples (rad) over one cycle, the
-        dynamic mesh force there (N), and the relative periodicity residual
-        |x(T) - x(0)| / |x(0)| of the final integration.
-    """
+def _periodic_states(model, excitation, speed_rad_s, static_force, samples, rtol, atol):
+    """Shooting over one mesh period: (times, states (2n, samples), forcing, residual, rate)."""
     n = model.n_dof
     size = 2 * n
     apply, load_q = _dynamics(model, speed_rad_s)
@@ -130,11 +119,57 @@ def periodic_steady_state(model, excitation, speed_rad_s, static_force, samples=
     sol = solve_ivp(lambda tt, x: apply(x[:, None])[:, 0] + load * parts(tt)[0],
                     (0.0, period), x0, method='DOP853', rtol=rtol, atol=atol,
                     dense_output=True)
-    y = sol.sol(t)
-    _, e, e_dot, parametric = parts(t)
-    force = _mesh_force(model, y, e, e_dot, parametric)
     residual = np.linalg.norm(sol.y[:, -1] - x0) / np.linalg.norm(x0)
-    return rate * t, force, residual
+    return t, sol.sol(t), parts, residual, rate
+
+
+def periodic_steady_state(model, excitation, speed_rad_s, static_force, samples=2048,
+                          rtol=1e-10, atol=1e-16):
+    """
+    Periodic steady state by shooting over one mesh period (theory 9.4).
+
+    The free-free driveline rotation is a double eigenvalue 1 of the monodromy matrix; the
+    mesh forcing has no component along it (h^T phi_0 = 0), so the least-squares solution
+    of the shooting equation is the periodic state with that rotation at rest.
+
+    :returns: ``(phase, force, residual)``: mesh phase samples (rad) over one cycle, the
+        dynamic mesh force there (N), and the relative periodicity residual
+        |x(T) - x(0)| / |x(0)| of the final integration.
+    """
+    t, y, parts, residual, rate = _periodic_states(model, excitation, speed_rad_s,
+                                                   static_force, samples, rtol, atol)
+    _, e, e_dot, parametric = parts(t)
+    return rate * t, _mesh_force(model, y, e, e_dot, parametric), residual
+
+
+def bearing_forces(model, y):
+    """
+    Dynamic forces the bodies exert on their supports from physical states y = [q, q'].
+
+    Spring plus dashpot per member direction (spring only with modal damping, whose
+    dashpots are not elements), shape (2 members, 3 directions, m); the same definition as
+    the frequency-domain bearing harmonics (theory 7.5).
+    """
+    n = model.n_dof
+    deflection = np.einsum('mdq,qs->mds', model.bearing_map, y[:n])
+    force = model.bearing_stiffness[..., None] * deflection
+    if model.damping_model == 'element':
+        rate = np.einsum('mdq,qs->mds', model.bearing_map, y[n:])
+        force = force + model.bearing_damping[..., None] * rate
+    return force
+
+
+def periodic_bearing_forces(model, excitation, speed_rad_s, static_force, samples=2048,
+                            rtol=1e-10, atol=1e-16):
+    """
+    Bearing forces of the periodic steady state (shooting, as periodic_steady_state).
+
+    :returns: ``(phase, forces, residual)``: mesh phase samples (rad), the dynamic bearing
+        forces (2 members, 3 directions, samples) [N], the periodicity residual.
+    """
+    t, y, _, residual, rate = _periodic_states(model, excitation, speed_rad_s,
+                                               static_force, samples, rtol, atol)
+    return rate * t, bearing_forces(model, y), residual
 
 
 def march(model, excitation, speed_rad_s, static_force, cycles, samples=512, rtol=1e-9,
