@@ -175,6 +175,32 @@ def decode_joint_state(payload: bytes) -> JointStateFields:
                             stamp_ns)
 
 
+def encode_joint_state(stamp_ns: int, frame_id: str, names: Sequence[str],
+                       position=(), velocity=(), effort=()) -> bytes:
+    """
+    Return the little-endian CDR payload of a sensor_msgs/msg/JointState.
+
+    The bytes rclpy writes, except that every alignment padding byte is zero (rclpy leaves
+    them as they were in memory), so that a file of them is the same on every run.
+    """
+    out = bytearray(encode_header(stamp_ns, frame_id, align=4))
+
+    def pad(size):
+        out.extend(bytes((-(len(out) - _HEADER)) % size))
+    out.extend(struct.pack('<I', len(names)))
+    for name in names:
+        pad(4)
+        text = name.encode('utf-8') + b'\0'
+        out.extend(struct.pack('<I', len(text)) + text)
+    for values in (position, velocity, effort):
+        pad(4)
+        out.extend(struct.pack('<I', len(values)))
+        if len(values):
+            pad(8)
+            out.extend(struct.pack(f'<{len(values)}d', *values))
+    return bytes(out)
+
+
 def joint_samples(payloads: Sequence[bytes], joint: str):
     """
     Velocity [rad/s] and effort [N*m] of ``joint`` in each JointState payload.

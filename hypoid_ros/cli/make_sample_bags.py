@@ -12,7 +12,8 @@ The drive-cycle bag is named after its CSV: ``wltc_class3b.mcap`` from the bundl
 class 3b trace (installed with the package, its SHA-256 checked), or ``NAME.mcap`` from
 any ``--drive-cycle NAME.csv`` in the same format (header ``time_s,speed_kmh``, times in s
 increasing, speeds in km/h >= 0). The dwell speed defaults to the example pair's main
-resonance (see main_resonance).
+resonance (see main_resonance). ``rig_runup`` and ``rig_coastdown`` are the virtual rig's
+runs (hypoid_ros.vibration.rig): housing vibration, tacho speed and torque.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -34,13 +35,20 @@ from hypoid_ros.analysis.sample_traces import (
     runup_trace)
 from hypoid_ros.cli.exit_codes import fail, FAILURE, OK, OneLineParser
 from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
-from hypoid_ros.ros.sample_bags import write_bag
+from hypoid_ros.params.node_config import NodeConfig
+from hypoid_ros.ros.sample_bags import EPOCH_NS, write_bag, write_rig_bag
+from hypoid_ros.vibration.rig import rig_run
+from hypoid_ros.vibration.rig_setup import COAST_DOWN, RigSetup, RUN_UP
 
 # --only name of the drive-cycle bag; its older name, from the bundled cycle, also selects it.
 DRIVE_CYCLE_BAG = 'drive_cycle'
-BAG_CHOICES = (DRIVE_CYCLE_BAG, 'wltc_class3b', 'runup', 'resonance_dwell', 'full_load_pass')
+# The virtual rig's runs (docs/virtual_rig.md): housing vibration, tacho speed and torque.
+RIG_BAGS = {'rig_runup': RUN_UP, 'rig_coastdown': COAST_DOWN}
+BAG_CHOICES = (DRIVE_CYCLE_BAG, 'wltc_class3b', 'runup', 'resonance_dwell', 'full_load_pass',
+               *RIG_BAGS)
 # The first line of --help.
-WHAT = 'Write the sample bags in bags/: pinion speed and torque traces for replay and tests.'
+WHAT = ('Write the sample bags in bags/: pinion speed and torque traces and the virtual '
+        "rig's runs for replay and tests.")
 
 
 def main(argv=None) -> int:
@@ -93,6 +101,12 @@ def main(argv=None) -> int:
         for name, trace in traces.items():
             path = os.path.join(args.output_dir, name + '.mcap')
             count = write_bag(path, trace)
+            print(f'{path}: {count} messages, {os.path.getsize(path)} bytes')
+        setup = RigSetup()
+        for name in (n for n in RIG_BAGS if n in names):
+            path = os.path.join(args.output_dir, name + '.mcap')
+            run = rig_run(setup, RIG_BAGS[name], start_ns=EPOCH_NS)
+            count = write_rig_bag(path, run, setup, NodeConfig().joint_name)
             print(f'{path}: {count} messages, {os.path.getsize(path)} bytes')
     except OSError as exc:
         return fail('make_sample_bags', f'{exc.filename or args.output_dir}: '

@@ -139,8 +139,11 @@ def cut_peaks(speeds_rpm, amplitude, order):
 
 
 def _crossing(speeds, values, i, level, step):
-    """Speed where the cut falls below ``level`` going from ``i`` by ``step`` (None: not
-    before the range ends or the cut rises again)."""
+    """
+    Return the speed where the cut falls below ``level`` going from ``i`` by ``step``.
+
+    None: not before the range ends or the cut rises again.
+    """
     j = i
     while 0 <= j + step < len(values) and values[j + step] >= level:
         if values[j + step] > values[j]:

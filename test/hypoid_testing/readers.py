@@ -95,3 +95,14 @@ def bag_inputs(path):
     (st, sv), (tt, tv) = data['/pinion_speed'], data['/pinion_torque']
     return dict(speed_times=np.array(st), speeds=np.array(sv), torque_times=np.array(tt),
                 torques=np.array(tv), order=np.array(order))
+
+
+def bag_overview(path):
+    """Return (header, summary, {topic: type}, {topic: message count}) of an MCAP file."""
+    with open(path, 'rb') as stream:
+        reader = make_reader(stream)
+        header, summary = reader.get_header(), reader.get_summary()
+    topics = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+    counts = {c.topic: summary.statistics.channel_message_counts[c.id]
+              for c in summary.channels.values()}
+    return header, summary, topics, counts

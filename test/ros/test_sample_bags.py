@@ -15,6 +15,7 @@ from hypoid_ros.analysis import drive_cycle as dc
 from hypoid_ros.analysis import sample_traces as traces
 from hypoid_ros.cli import make_sample_bags as msb
 from hypoid_ros.ros.sample_bags import EPOCH_NS
+from hypoid_testing.readers import bag_overview
 from mcap.reader import make_reader
 import numpy as np
 import pytest
@@ -45,23 +46,14 @@ def test_committed_bag_is_what_the_script_writes(regenerated, name):
     assert len(committed) < 5 * 1024 * 1024
 
 
-def _summary(name):
-    with open(BAGS / f'{name}.mcap', 'rb') as stream:
-        reader = make_reader(stream)
-        return reader.get_header(), reader.get_summary()
-
-
 @pytest.mark.unit
 @pytest.mark.parametrize('name', NAMES)
 def test_bag_topics_rates_and_times(name):
-    header, summary = _summary(name)
+    header, summary, topics, counts = bag_overview(BAGS / f'{name}.mcap')
     assert header.profile == 'ros2'
-    topics = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
     assert topics == {'/pinion_speed': 'std_msgs/msg/Float64',
                       '/pinion_torque': 'std_msgs/msg/Float64',
                       '/clock': 'rosgraph_msgs/msg/Clock'}
-    counts = {c.topic: summary.statistics.channel_message_counts[c.id]
-              for c in summary.channels.values()}
     samples = int(DURATION_S[name] * 50) + 1
     assert counts == {'/pinion_speed': samples, '/pinion_torque': samples,
                       '/clock': int(DURATION_S[name] * 10) + 1}

@@ -69,7 +69,9 @@ def test_bearing_force_synthesis_matches_time_integration(flank, torque, rpm):
 @pytest.mark.parametrize('flank', ['drive', 'coast'])
 def test_mesh_mode_moves_with_the_square_root_of_its_stiffness_share(flank):
     """
-    Rayleigh: w^2 = (k_mesh e + rest) / m, so scaling the mesh stiffness by s multiplies
+    Check the mesh mode's shift against Rayleigh's quotient.
+
+    w^2 = (k_mesh e + rest) / m, so scaling the mesh stiffness by s multiplies
     the mesh mode's frequency by sqrt(1 + (s - 1) e), e its share of strain energy in the
     mesh (first order in s - 1; the second-order term, (s-1)^2 e (1-e) / 8, is 2e-5 here).
     """

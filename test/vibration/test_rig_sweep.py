@@ -10,16 +10,12 @@
 # the License.
 
 import dataclasses
-import pathlib
-import sys
 
 from hypoid_ros.vibration.rig import housing_acceleration
 from hypoid_ros.vibration.rig_setup import RigProfile, RigSetup, RUN_UP
+from hypoid_testing.rig_reference import swept_acceleration
 import numpy as np
 import pytest
-
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from rig_reference import swept_acceleration  # noqa: E402, I100
 
 pytestmark = pytest.mark.unit
 
@@ -39,21 +35,30 @@ def test_integration_reproduces_the_steady_state_at_constant_speed():
     assert _rms(reference - synthesis) < 1e-6 * _rms(synthesis)
 
 
-def test_sweep_through_the_mesh_mode_is_quasi_stationary():
+@pytest.mark.parametrize('mode, lo_rpm, hi_rpm, tolerance', [
+    # Order 20 on the gear-pair mesh mode (8241 rpm, 2747 Hz, zeta 0.048): measured 3e-4.
+    ('mesh mode', 7900.0, 8600.0, 1e-3),
+    # Order 20 on the housing mode (6000 rpm, 2000 Hz, zeta 0.03): measured 1.7e-3.
+    ('housing mode', 5900.0, 6100.0, 4e-3),
+    # Order 10 on the pinion support mode (5360 rpm, 893 Hz, zeta 0.038): measured 2.2e-3.
+    ('pinion support mode', 5200.0, 5450.0, 4e-3)])
+def test_sweep_through_a_resonance_is_quasi_stationary(mode, lo_rpm, hi_rpm, tolerance):
     """
-    Run-up at 125 rpm/s through the mesh mode (order 20, 8241 rpm): the sweep crosses the
-    mode's half-power band in 2 zeta n / rate = 6.3 s, against its decay time
-    1 / (zeta w) = 1.2 ms; the synthesis must follow the integrated response within
-    0.1 % of its RMS (docs/virtual_rig.md, measured 3e-4).
+    Check the synthesis against the integrated response through one resonance.
+
+    Run-up at 125 rpm/s: a mode of frequency f and damping zeta is crossed in
+    2 zeta f / (df/dt) (6.3 s for the mesh mode), against its decay time 1 / (2 pi zeta f)
+    (1.2 ms); the synthesis must follow the integrated response within ``tolerance`` of
+    its RMS in every 0.1 s (docs/virtual_rig.md: the error falls with the sweep rate).
     """
     def time_at(rpm):
         return RUN_UP.lead_in_s + (rpm - RUN_UP.start_rpm) / RUN_UP.rate_rpm_s
 
-    t, reference = swept_acceleration(SETUP, RUN_UP, time_at(7900.0), time_at(8600.0))
+    t, reference = swept_acceleration(SETUP, RUN_UP, time_at(lo_rpm), time_at(hi_rpm))
     synthesis = housing_acceleration(SETUP, RUN_UP, t)
-    # The response at the mode differs from the frozen-speed one by the sweep alone.
     window = 2000
-    for start in range(0, len(t) - window, window):
-        part = slice(start, start + window)
-        assert _rms(reference[part] - synthesis[part]) < 1e-3 * _rms(synthesis[part])
-    assert _rms(synthesis) > 0.5
+    worst = max(_rms(reference[k:k + window] - synthesis[k:k + window])
+                / _rms(synthesis[k:k + window]) for k in range(0, len(t) - window, window))
+    assert worst < tolerance
+    # The check can see a difference: the sweep's own lag is resolved (above 1e-6).
+    assert worst > 1e-5

@@ -27,7 +27,7 @@ from scipy.signal import lfilter
 
 
 def _system(model, setup, speed_rad_s):
-    """(A, B, C) of gear pair + housing mode at one pinion speed; output in m/s^2."""
+    """Return (A, B, C) of gear pair + housing mode at one pinion speed (output m/s^2)."""
     state, b, n = mdl.elastic_state_system(model, np.array([speed_rad_s]))
     state = state[0]
     basis = model.elastic_basis
