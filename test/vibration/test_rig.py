@@ -177,3 +177,20 @@ def test_setup_refuses_a_bad_value_naming_the_field(field, value):
 def test_harmonics_above_the_anti_alias_limit_are_refused():
     with pytest.raises(ConfigError, match='mesh_harmonics'):
         rig_run(dataclasses.replace(SETUP, mesh_harmonics=6), RUN_UP)
+
+
+def test_the_docs_state_the_truth():
+    """Check that docs/virtual_rig.md and bags/README.md carry the truth the rig computes."""
+    import pathlib
+    root = pathlib.Path(__file__).resolve().parents[2]
+    texts = [(root / name).read_text(encoding='utf-8')
+             for name in ('docs/virtual_rig.md', 'bags/README.md')]
+    for profile in (RUN_UP, COAST_DOWN):
+        truth = rig_truth(SETUP, profile)
+        for mode in truth.mesh_mode:
+            for text in texts:
+                assert f'{mode.speed_rpm:.2f} rpm' in text
+                assert f'{mode.damping_ratio:.4f}' in text
+        for text in texts:
+            assert f'{truth.mesh_mode[0].frequency_hz:.1f} Hz' in text or \
+                f'{truth.mesh_mode[1].frequency_hz:.1f} Hz' in text
