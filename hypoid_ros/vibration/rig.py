@@ -77,13 +77,18 @@ class CoefficientGrid:
         return self.housing * self.bearing
 
     def at(self, speed_rpm) -> np.ndarray:
-        """Return the coefficients at speeds [rpm], linear in real and imaginary parts."""
+        """
+        Return the coefficients at speeds [rpm], linear in real and imaginary parts.
+
+        NaN outside the grid's speeds (nothing is extrapolated).
+        """
         speed = np.asarray(speed_rpm, dtype=float)
         c = self.coefficients
         out = np.empty(speed.shape + (c.shape[1],), dtype=complex)
         for n in range(c.shape[1]):
-            out[..., n] = (np.interp(speed, self.speeds_rpm, c[:, n].real)
-                           + 1j * np.interp(speed, self.speeds_rpm, c[:, n].imag))
+            out[..., n] = (
+                np.interp(speed, self.speeds_rpm, c[:, n].real, np.nan, np.nan)
+                + 1j * np.interp(speed, self.speeds_rpm, c[:, n].imag, np.nan, np.nan))
         return out
 
 

@@ -162,10 +162,13 @@ class RigProfile:
         revs = np.asarray(angle_rad, dtype=float) / (2.0 * math.pi)
         w0, rate = self.start_rpm / 60.0, self.rate_rpm_s / 60.0
         lead_revs = w0 * self.lead_in_s
-        extra = np.clip(revs - lead_revs, 0.0, None)
+        end_revs = float(self.angle_rad(self.duration_s)) / (2.0 * math.pi)
+        extra = np.clip(revs, None, end_revs) - lead_revs
+        extra = np.clip(extra, 0.0, None)
         # w0 tau + rate tau^2 / 2 = extra, in the cancellation-free form of the root.
         tau = 2.0 * extra / (w0 + np.sqrt(w0 * w0 + 2.0 * rate * extra))
-        return np.where(revs <= lead_revs, revs / w0, self.lead_in_s + tau)
+        after = np.clip(revs - end_revs, 0.0, None) / (self.end_rpm / 60.0)
+        return np.where(revs <= lead_revs, revs / w0, self.lead_in_s + tau + after)
 
 
 #: The run-up: drive flank, +200 N*m, 4500 -> 9500 rpm in 40 s (125 rpm/s).

@@ -194,3 +194,21 @@ def test_the_docs_state_the_truth():
         for text in texts:
             assert f'{truth.mesh_mode[0].frequency_hz:.1f} Hz' in text or \
                 f'{truth.mesh_mode[1].frequency_hz:.1f} Hz' in text
+
+
+@pytest.mark.parametrize('profile', [RUN_UP, COAST_DOWN])
+def test_time_at_angle_inverts_the_angle(profile):
+    t = np.linspace(0.0, profile.duration_s + 2.0, 2001)
+    assert np.allclose(profile.time_at_angle(profile.angle_rad(t)), t, rtol=0, atol=1e-9)
+    # The angle is the speed's integral (trapezoids on a fine grid).
+    fine = np.linspace(0.0, profile.duration_s, 400001)
+    integral = np.trapezoid(profile.speed_rpm(fine), fine) / 60.0 * 2.0 * math.pi
+    assert float(profile.angle_rad(profile.duration_s)) == pytest.approx(integral, rel=1e-9)
+
+
+def test_truth_is_not_extrapolated():
+    truth = rig_truth(SETUP, RUN_UP)
+    assert np.isnan(truth.amplitude_at(20, 4000.0))
+    assert truth.amplitude_at(20, 6000.0) > 1.0
+    with pytest.raises(ValueError, match='order 25'):
+        truth.amplitude_at(25, 6000.0)
