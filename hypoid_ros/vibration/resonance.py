@@ -38,11 +38,11 @@ from scipy import optimize, signal, stats
 HALF_POWER = 1.0 / math.sqrt(2.0)
 
 
-def sdof_response(f, f_n, zeta, amplitude, slope, b0, b1):
-    """Return the fitted model a(f) (module docstring) at frequencies ``f`` [Hz]."""
+def sdof_response(f, f_n, zeta, amplitude, b0_re, b0_im, b1_re, b1_im):
+    """Return the fitted model |a(f)| (module docstring) at frequencies ``f`` [Hz]."""
     r = np.asarray(f, dtype=float) / f_n
-    h = 2.0 * zeta / np.abs(1.0 - r * r + 2j * zeta * r)
-    return amplitude * (1.0 + slope * (r - 1.0)) * h + b0 + b1 * (r - 1.0)
+    h = 2.0 * zeta / (1.0 - r * r + 2j * zeta * r)
+    return np.abs(amplitude * h + (b0_re + 1j * b0_im) + (b1_re + 1j * b1_im) * (r - 1.0))
 
 
 def _noise_level(amplitude):
@@ -83,7 +83,7 @@ def find_peaks(frequency, amplitude, min_prominence_sigma=8.0, min_relative=0.05
     return found
 
 
-def fit_peak(frequency, amplitude, index, zeta0, window_widths=3.0, confidence=0.95):
+def fit_peak(frequency, amplitude, index, zeta0, window_widths=2.0, confidence=0.95):
     """
     Fit the SDOF model around peak ``index``; return (params, ci pairs) or None.
 
@@ -95,13 +95,13 @@ def fit_peak(frequency, amplitude, index, zeta0, window_widths=3.0, confidence=0
     if len(f) < 12:
         return None
     background = float(min(a[0], a[-1]))
-    guess = [f_p, zeta0, max(amplitude[index] - background, 1e-12), 0.0, background, 0.0]
-    lower = [f.min(), 1e-4, 0.0, -10.0, -np.inf, -np.inf]
-    upper = [f.max(), 0.5, np.inf, 10.0, np.inf, np.inf]
+    peak = max(amplitude[index] - background, 1e-12)
+    guess = [f_p, zeta0, peak, 0.0, background, 0.0, 0.0]
+    lower = [f.min(), 1e-4, 0.0, -np.inf, -np.inf, -np.inf, -np.inf]
+    upper = [f.max(), 0.5, np.inf, np.inf, np.inf, np.inf, np.inf]
     try:
         params, cov = optimize.curve_fit(sdof_response, f, a, p0=guess, bounds=(lower, upper),
-                                         x_scale=[f_p * zeta0, zeta0, guess[2], 1.0,
-                                                  guess[2], guess[2]])
+                                         x_scale=[f_p * zeta0, zeta0] + [peak] * 5)
     except (RuntimeError, ValueError):
         return None
     if not np.all(np.isfinite(cov)):
@@ -125,7 +125,7 @@ def match_critical_speed(speed_rpm, order, flank, critical_speeds, pinion_teeth,
 
 def identify_resonances(speed_rpm, amplitude, order, flank, critical_speeds, *,
                         pinion_teeth=None, tolerance=0.10, confidence=0.95,
-                        min_prominence_sigma=8.0, window_widths=3.0):
+                        min_prominence_sigma=8.0, window_widths=2.0):
     """
     Identify the resonances in one order cut; return IdentifiedResonance s by speed.
 

@@ -81,7 +81,7 @@ def sdof(f_n, zeta):
     return response
 
 
-@pytest.fixture
+@pytest.fixture(scope='session')
 def synthetic():
     """Return the helpers: make_runup, sdof, EPOCH_NS."""
     return SimpleNamespace(make_runup=make_runup, sdof=sdof, EPOCH_NS=EPOCH_NS)
