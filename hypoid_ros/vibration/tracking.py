@@ -90,8 +90,10 @@ class OrderTracker:
         self._segment = None
         self._start_s = None        # the next revolution block's start (segment seconds)
         self._plan = None           # the BlockPlan at _start_s once the speed has defined it
-        self._waiting = None        # (start, speed samples held, newest) of a plan waiting
-        self._stale_at_ns = 0       # ... for more speed, until the speed turns stale here
+        # A plan waiting for more speed: its start, the newest speed stamp before which it
+        # cannot be complete yet, and the decided stamp at which its speed turns stale.
+        self._waiting = None
+        self._ready_ns = self._stale_at_ns = 0
         self._floor_ns = None       # no revolution block starts before this
         self._final_ns = None       # inputs at or before this stamp are decided
         self._vibration_high_ns = None
@@ -297,9 +299,11 @@ class OrderTracker:
     def _try_block(self, segment, start):
         plan = self._plan
         if plan is None or plan.start_s != start:
-            if self._waiting == (start, len(self._speed), self._speed.last_ns) and (
+            if self._waiting == start and self._speed.last_ns < self._ready_ns and (
                     self._final_ns <= self._stale_at_ns):
-                return _WAIT  # nothing the plan depends on has changed
+                # Not worth planning again yet (what is planned depends on the data only,
+                # this decides only how often it is tried).
+                return _WAIT
             plan = self._plan_from_speed(segment, start)
             if not isinstance(plan, BlockPlan):
                 return plan
@@ -359,7 +363,10 @@ class OrderTracker:
                 self._discard(segment, NO_SPEED, Level.STALE, '{}: none since {:.6f} s'.format(
                     NO_SPEED, t_ns[-1] * 1e-9), final)
                 return _PROGRESS
-            self._waiting = (start, len(self._speed), self._speed.last_ns)
+            # Try again once the speed has come half the way the last speed needs.
+            remaining = s.revolutions_per_block - profile.cumulative[-1]
+            self._waiting = start
+            self._ready_ns = int(t_ns[-1]) + int(0.5e9 * remaining / profile.rev_per_s[-1])
             self._stale_at_ns = int(t_ns[-1]) + int(s.max_speed_interval_s * 1e9)
             return _WAIT
         return plan_block(profile, torque, 1.0 if speed[0] > 0 else -1.0, segment.rate, s)
