@@ -58,7 +58,7 @@ class TrackingSettings(ValidatedConfig):
         high=1e5)
     max_gap_s: float = config_param(
         20e-6, 'Largest stamp discontinuity [s] between consecutive vibration blocks taken '
-        "as clock jitter; a larger one is a gap (the revolution block in progress is "
+        'as clock jitter; a larger one is a gap (the revolution block in progress is '
         'discarded)', low=0.0, high=1.0)
     max_speed_interval_s: float = config_param(
         0.05, 'Longest interval [s] between speed samples inside a revolution block; a '

@@ -34,8 +34,8 @@ HOUSING_HZ, HOUSING_ZETA = 2000.0, 0.03
 @pytest.fixture(scope='module')
 def critical_speeds():
     """Return the bundled pair's drive-flank critical speeds of mesh harmonics 1-3."""
-    return GearPairAnalysis(warn=False).critical_speeds((0, 10000), harmonics=(1, 2, 3),
-                                                         flank='drive')
+    analysis = GearPairAnalysis(warn=False)
+    return analysis.critical_speeds((0, 10000), harmonics=(1, 2, 3), flank='drive')
 
 
 def _mesh_mode(critical_speeds, harmonic):
@@ -59,8 +59,8 @@ def swept(critical_speeds, synthetic):
         housing = 2.0 * HOUSING_ZETA / (1.0 - rh * rh + 2j * HOUSING_ZETA * rh)
         return gear + 0.5 * np.exp(1j) * housing
 
-    rec = synthetic.make_runup({20: 1.0, 30: 0.6}, n0=4500.0, n1=9500.0, duration=20.0, snr_db=20.0,
-                     seed=5, response=response)
+    rec = synthetic.make_runup({20: 1.0, 30: 0.6}, n0=4500.0, n1=9500.0, duration=20.0,
+                               snr_db=20.0, seed=5, response=response)
     return track_orders(rec.blocks, rec.speed_t_ns, rec.speed_rpm, rec.torque_n_m)
 
 

@@ -97,6 +97,7 @@ def test_a_gap_discards_the_block_in_progress_and_is_never_bridged(synthetic):
     for item in out:
         half = 0.5 * 10 * 60e9 / abs(item.speed_rpm)
         assert item.t_ns + half < gap_from or item.t_ns - half > gap_to
+
     def ends_before_gap(item):
         return item.t_ns + 0.5 * 10 * 60e9 / abs(item.speed_rpm) < gap_from
 
