@@ -1,10 +1,11 @@
 """
-Shaft angle from the pinion speed reference: the exact integral of its linear interpolant.
+Shaft angle from the pinion speed reference, integrated exactly (docs/vibration.md section 1).
 
-Between two speed samples the speed is taken as linear in time, so the angle is quadratic
-there and both the angle at a time and the time at an angle have closed forms
-(docs/vibration.md section 1). Times are float seconds from one origin, speeds rpm; angles
-are counted in revolutions from a start time.
+:class:`RevolutionProfile`: the speed samples linearly interpolated, the angle quadratic
+between them, the time at an angle in closed form. :class:`FittedProfile`: a polynomial
+fitted to the samples of one revolution block, integrated, inverted by Newton's method.
+Times are float seconds from one origin, speeds rpm; angles are counted in revolutions
+from a start time.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -68,6 +69,62 @@ class RevolutionProfile:
     def speed_at(self, t_s):
         """Return |speed| [rpm] at times [s] (linear between samples)."""
         return 60.0 * np.interp(t_s, self.t_s, self.rev_per_s)
+
+    def speed_range(self, end_s):
+        """Return the lowest and highest |speed| [rpm] from the start to ``end_s``."""
+        inside = self.rev_per_s[(self.t_s > self.start_s) & (self.t_s < end_s)] * 60.0
+        speeds = np.concatenate((self.speed_at([self.start_s, end_s]), inside))
+        return float(speeds.min()), float(speeds.max())
+
+
+@dataclass(frozen=True)
+class FittedProfile:
+    """
+    Revolutions since ``start_s`` along a low-degree polynomial fitted to the speed samples.
+
+    The least-squares polynomial in tau = t - start_s (numpy.polynomial) stands for the
+    speed across one revolution block: random errors of the speed samples (tacho jitter)
+    no longer walk the integrated angle away within the block, and a constant acceleration
+    (degree 1) or a constant jerk (degree 2) passes unchanged.
+    """
+
+    start_s: float
+    rev_per_s: np.polynomial.Polynomial
+    revolutions: np.polynomial.Polynomial
+    guide: RevolutionProfile  # the samples' own profile: the first guess of time_at
+
+    @classmethod
+    def fit(cls, guide, t_s, speed_rpm, degree=1):
+        """Fit |speed| over the samples ``t_s`` (which should span the block) from guide's start."""
+        tau = np.asarray(t_s, dtype=float) - guide.start_s
+        v = np.abs(np.asarray(speed_rpm, dtype=float)) / 60.0
+        poly = np.polynomial.Polynomial.fit(tau, v, degree).convert()
+        return cls(guide.start_s, poly, poly.integ(), guide)
+
+    def time_at(self, revolutions, iterations=20):
+        """Return the times [s] at which the revolutions since the start reach the values."""
+        r = np.asarray(revolutions, dtype=float)
+        speed = self.rev_per_s.coef[::-1]  # highest power first, for numpy.polyval
+        angle = self.revolutions.coef[::-1]
+        tau = self.guide.time_at(r) - self.start_s
+        for _ in range(iterations):
+            step = (np.polyval(angle, tau) - r) / np.polyval(speed, tau)
+            tau = tau - step
+            if np.all(np.abs(step) <= 1e-15 + 1e-13 * np.abs(tau)):
+                break
+        return self.start_s + tau
+
+    def speed_at(self, t_s):
+        """Return |speed| [rpm] at times [s]."""
+        return 60.0 * self.rev_per_s(np.asarray(t_s, dtype=float) - self.start_s)
+
+    def speed_range(self, end_s):
+        """Return the lowest and highest |speed| [rpm] from the start to ``end_s``."""
+        span = end_s - self.start_s
+        points = [0.0, span] + [float(x.real) for x in self.rev_per_s.deriv().roots()
+                                if abs(x.imag) < 1e-12 and 0.0 < x.real < span]
+        speeds = 60.0 * self.rev_per_s(np.array(points))
+        return float(speeds.min()), float(speeds.max())
 
 
 def _revolutions_in(v, t, k, tau):

@@ -47,21 +47,20 @@ class BlockPlan:
     last: int
 
 
-def plan_block(profile, torque_n_m, sign, sample_rate_hz, settings):
+def plan_block(profile, t_s, torque_n_m, sign, sample_rate_hz, settings):
     """
     Plan the block that starts at ``profile.start_s``.
 
-    ``profile`` (a RevolutionProfile) must reach revolutions_per_block; ``torque_n_m`` are
-    the torques at its samples and ``sign`` the speed's sign.
+    ``profile`` (a RevolutionProfile or FittedProfile) must reach revolutions_per_block;
+    ``torque_n_m`` are the torques at the speed sample times ``t_s`` and ``sign`` the
+    speed's sign.
     """
     revolutions = settings.revolutions_per_block
     start = profile.start_s
     end = float(profile.time_at(revolutions))
     times = profile.time_at(np.arange(revolutions * settings.samples_per_revolution)
                             / settings.samples_per_revolution)
-    inside = profile.rev_per_s[(profile.t_s > start) & (profile.t_s < end)] * 60.0
-    speeds = np.concatenate((profile.speed_at([start, end]), inside))
-    lo, hi = float(speeds.min()), float(speeds.max())
+    lo, hi = profile.speed_range(end)
     band = osp.antialias_band(sample_rate_hz, lo, settings)
     taps = osp.antialias_filter(sample_rate_hz, band, settings)
     margin = osp.margin_samples(taps, settings)
@@ -70,7 +69,7 @@ def plan_block(profile, torque_n_m, sign, sample_rate_hz, settings):
         speed_rpm=sign * 60.0 * revolutions / (end - start), speed_lo_rpm=lo,
         speed_hi_rpm=hi,
         # The mean over equal angle steps: the torque the block's orders were made at.
-        torque_n_m=float(np.interp(times, profile.t_s, torque_n_m).mean()),
+        torque_n_m=float(np.interp(times, t_s, torque_n_m).mean()),
         band=band, taps=taps,
         first=int(math.floor(start * sample_rate_hz)) - margin,
         last=int(math.ceil(end * sample_rate_hz)) + margin)

@@ -60,6 +60,11 @@ class TrackingSettings(ValidatedConfig):
         20e-6, 'Largest stamp discontinuity [s] between consecutive vibration blocks taken '
         'as clock jitter; a larger one is a gap (the revolution block in progress is '
         'discarded)', low=0.0, high=1.0)
+    speed_fit_degree: int = config_param(
+        1, 'Degree of the polynomial in time fitted to the speed samples of each revolution '
+        'block and integrated to shaft angle (0: the samples linearly interpolated); it '
+        'keeps random speed errors (tacho jitter) from walking the angle away', low=0,
+        high=3)
     max_speed_interval_s: float = config_param(
         0.05, 'Longest interval [s] between speed samples inside a revolution block; a '
         'longer one is a stale speed reference', low=1e-4, high=10.0)

@@ -27,7 +27,7 @@ from typing import List
 from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.common.levels import Level
 from hypoid_ros.vibration import order_spectrum as osp
-from hypoid_ros.vibration.angle import RevolutionProfile
+from hypoid_ros.vibration.angle import FittedProfile, RevolutionProfile
 from hypoid_ros.vibration.records import OrderAmplitudes, VibrationBlock
 from hypoid_ros.vibration.revolution_block import block_orders, BlockPlan, plan_block
 from hypoid_ros.vibration.settings import TrackingSettings
@@ -369,7 +369,12 @@ class OrderTracker:
             self._ready_ns = int(t_ns[-1]) + int(0.5e9 * remaining / profile.rev_per_s[-1])
             self._stale_at_ns = int(t_ns[-1]) + int(s.max_speed_interval_s * 1e9)
             return _WAIT
-        return plan_block(profile, torque, 1.0 if speed[0] > 0 else -1.0, segment.rate, s)
+        if s.speed_fit_degree and reach + 1 > s.speed_fit_degree + 2:
+            # The fit spans the samples from the one at or before the start to the one at
+            # or after the end the samples themselves give.
+            profile = FittedProfile.fit(profile, t[:reach + 1], speed[:reach + 1],
+                                        s.speed_fit_degree)
+        return plan_block(profile, t, torque, 1.0 if speed[0] > 0 else -1.0, segment.rate, s)
 
     def _trim(self):
         segment = self._segment

@@ -155,3 +155,20 @@ def test_single_blocks_of_one_sample_give_the_same_orders(synthetic):
     for a, b in zip(ref, one):
         assert a.t_ns == b.t_ns
         np.testing.assert_allclose(a.amplitude, b.amplitude, rtol=1e-12, atol=1e-12)
+
+
+def test_speed_noise_is_kept_from_walking_the_angle_away(synthetic):
+    # 0.1 % random error on each 1 kHz speed sample (tacho jitter). Integrated as it is,
+    # it walks the angle within a block and order 30 loses amplitude; the per-block
+    # straight-line fit (the default) keeps it within 0.2 % on average, 0.7 % at worst.
+    rec = synthetic.make_runup({10: 1.0, 20: 1.0, 30: 1.0}, duration=4.0)
+    noisy = rec.speed_rpm * (1.0 + 1e-3 * np.random.default_rng(0).normal(
+        size=rec.speed_rpm.size))
+    errors = {}
+    for degree in (0, 1):
+        settings = TrackingSettings(speed_fit_degree=degree)
+        out = track_orders(rec.blocks, rec.speed_t_ns, noisy, rec.torque_n_m, settings)
+        order_30 = _amplitudes(out)[0][:, list(settings.orders).index(30.0)]
+        errors[degree] = order_30 - 1.0
+    assert abs(errors[1].mean()) < 0.002 and np.abs(errors[1]).max() < 0.007
+    assert np.sqrt(np.mean(errors[0] ** 2)) > 2.0 * np.sqrt(np.mean(errors[1] ** 2))
