@@ -95,7 +95,7 @@ class FittedProfile:
 
     @classmethod
     def fit(cls, guide, t_s, speed_rpm, degree=1):
-        """Fit |speed| over the samples ``t_s`` (which should span the block) from guide's start."""
+        """Fit |speed| over the samples ``t_s`` (spanning the block) from guide's start."""
         tau = np.asarray(t_s, dtype=float) - guide.start_s
         v = np.abs(np.asarray(speed_rpm, dtype=float)) / 60.0
         poly = np.polynomial.Polynomial.fit(tau, v, degree).convert()
