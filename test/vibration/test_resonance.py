@@ -32,14 +32,20 @@ HOUSING_HZ, HOUSING_ZETA = 2000.0, 0.03
 
 
 @pytest.fixture(scope='module')
-def critical_speeds():
-    """Return the bundled pair's drive-flank critical speeds of mesh harmonics 1-3."""
+def both_flanks():
+    """Return the bundled pair's critical speeds of mesh harmonics 1-3 on both flanks."""
     analysis = GearPairAnalysis(warn=False)
-    return analysis.critical_speeds((0, 10000), harmonics=(1, 2, 3), flank='drive')
+    return analysis.critical_speeds((0, 10000), harmonics=(1, 2, 3), flank=('drive', 'coast'))
 
 
-def _mesh_mode(critical_speeds, harmonic):
-    return next(cs for cs in critical_speeds if cs.harmonic == harmonic
+@pytest.fixture(scope='module')
+def critical_speeds(both_flanks):
+    """Return the drive-flank critical speeds."""
+    return [cs for cs in both_flanks if cs.flank == 'drive']
+
+
+def _mesh_mode(critical_speeds, harmonic, flank='drive'):
+    return next(cs for cs in critical_speeds if cs.harmonic == harmonic and cs.flank == flank
                 and cs.mode_label == 'gear-pair mesh')
 
 
@@ -107,6 +113,24 @@ def test_the_same_frequency_on_several_orders_is_flagged(swept, critical_speeds)
     assert order_30.matched == _mesh_mode(critical_speeds, 3)
     housing = [item for item in found if item.source == SOURCE_PATH]
     assert [item.also_on_orders for item in housing] == [()]
+
+
+def test_a_coast_down_finds_the_coast_flank_mode(synthetic, both_flanks):
+    # The coast mode (2658 Hz at 7975 rpm on order 20) lies 0.6 % below the drive mode:
+    # within tolerance of both, it must be matched to the coast flank's.
+    coast = _mesh_mode(both_flanks, 2, 'coast')
+    response = synthetic.sdof(coast.frequency_hz, coast.damping_ratio)
+    rec = synthetic.make_runup({20: 1.0}, n0=9500.0, n1=6500.0, duration=12.0, snr_db=20.0,
+                               seed=9, torque=-150.0, response=response)
+    out = track_orders(rec.blocks, rec.speed_t_ns, rec.speed_rpm, rec.torque_n_m)
+    assert all(item.flank == 'coast' for item in out)
+    speed, amplitude = order_cut(out, 20)
+    (item,) = identify_resonances(speed, amplitude, 20, 'coast', both_flanks)
+    assert item.matched == coast and item.source == SOURCE_GEAR
+    assert item.speed_rpm == pytest.approx(coast.speed_rpm, rel=0.002)
+    assert item.damping_ratio == pytest.approx(coast.damping_ratio, rel=0.05)
+    assert _within(coast.speed_rpm, item.speed_ci_rpm)
+    assert _within(coast.damping_ratio, item.damping_ci)
 
 
 def _analytic_cut(f_n, zeta, order=20.0, background=0.0, points=400):
