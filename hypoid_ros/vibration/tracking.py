@@ -20,53 +20,24 @@ vibration, with the anti-alias filter's reach, cover it (docs/vibration.md secti
 # the License.
 
 import bisect
-from dataclasses import dataclass
 import math
 from typing import List
 
 from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.common.levels import Level
 from hypoid_ros.vibration import order_spectrum as osp
-from hypoid_ros.vibration.angle import FittedProfile, RevolutionProfile
 from hypoid_ros.vibration.records import OrderAmplitudes, VibrationBlock
-from hypoid_ros.vibration.revolution_block import block_orders, BlockPlan, plan_block
+from hypoid_ros.vibration.scheduler import RevolutionScheduler
 from hypoid_ros.vibration.settings import TrackingSettings
 from hypoid_ros.vibration.stream import Segment, SpeedReference
+from hypoid_ros.vibration.tracker_state import (GAP, LATE, NO_INPUT, NO_SPEED, OK, Report,
+                                                TOO_SLOW, TrackerCounters, TrackerState,
+                                                UNOBSERVABLE)
 import numpy as np
 
-# Conditions of the tracker (TrackerState.condition).
-OK = 'ok'
-NO_INPUT = 'no vibration input'
-GAP = 'gap'
-LATE = 'late block dropped'
-NO_SPEED = 'no speed reference'
-TOO_SLOW = 'speed too low for tracking'
-UNOBSERVABLE = 'orders unobservable'
-
-_WAIT, _PROGRESS, _SEGMENT_DONE = range(3)
-
-
-@dataclass(frozen=True)
-class TrackerState:
-    """The tracker's diagnostic level, its condition (one of the constants) and one line."""
-
-    level: Level
-    condition: str
-    message: str
-
-
-@dataclass
-class TrackerCounters:
-    """What the tracker took, dropped and produced since it started."""
-
-    blocks: int = 0
-    late_blocks: int = 0
-    gaps: int = 0
-    speed_samples: int = 0
-    late_speed_samples: int = 0
-    revolution_blocks: int = 0
-    discarded_revolution_blocks: int = 0
-    unobservable_blocks: int = 0
+# The conditions a tracker reports, and its records, as the node and analysis use them.
+__all__ = ['GAP', 'LATE', 'NO_INPUT', 'NO_SPEED', 'OK', 'OrderTracker', 'TOO_SLOW',
+           'TrackerCounters', 'TrackerState', 'UNOBSERVABLE', 'track_orders']
 
 
 class OrderTracker:
@@ -82,25 +53,16 @@ class OrderTracker:
     def __init__(self, settings: TrackingSettings = None):
         self.settings = settings if settings is not None else TrackingSettings()
         self.orders = self.settings.orders
-        self._bins = osp.order_bins(self.orders, self.settings)
-        self.counters = TrackerCounters()
+        self._report = Report()
         self._pending_blocks = []
         self._pending_speed = []
         self._speed = SpeedReference()
+        self._blocks = RevolutionScheduler(self.settings, self._speed, self._report)
         self._segment = None
-        self._start_s = None        # the next revolution block's start (segment seconds)
-        self._plan = None           # the BlockPlan at _start_s once the speed has defined it
-        # A plan waiting for more speed: its start, the newest speed stamp before which it
-        # cannot be complete yet, and the decided stamp at which its speed turns stale.
-        self._waiting = None
-        self._ready_ns = self._stale_at_ns = 0
-        self._floor_ns = None       # no revolution block starts before this
         self._final_ns = None       # inputs at or before this stamp are decided
         self._vibration_high_ns = None
         self._speed_high_ns = None
         self._accepted_end_ns = None
-        self._outbox = []
-        self._event = TrackerState(Level.STALE, NO_INPUT, NO_INPUT)
         self._window_ns = int(round(self.settings.reorder_window_s * 1e9))
         self._timeout_ns = int(round(self.settings.speed_timeout_s * 1e9))
         self._jitter_ns = self.settings.max_gap_s * 1e9
@@ -110,9 +72,9 @@ class OrderTracker:
     def add_speed(self, t_ns: int, speed_rpm: float, torque_n_m: float = 0.0) -> None:
         """Take one pinion speed [rpm] and torque [N*m] sample stamped ``t_ns``."""
         t_ns = int(t_ns)
-        self.counters.speed_samples += 1
+        self._report.counters.speed_samples += 1
         if self._final_ns is not None and t_ns <= self._final_ns:
-            self.counters.late_speed_samples += 1
+            self._report.counters.late_speed_samples += 1
             return
         bisect.insort(self._pending_speed, (t_ns, float(speed_rpm), float(torque_n_m)))
         if self._speed_high_ns is None or t_ns > self._speed_high_ns:
@@ -152,7 +114,12 @@ class OrderTracker:
         if speed - vib > self._timeout_ns:
             return TrackerState(Level.STALE, NO_INPUT, '{} for {:.2f} s of speed'.format(
                 NO_INPUT, (speed - vib) * 1e-9))
-        return self._event
+        return self._report.event
+
+    @property
+    def counters(self) -> TrackerCounters:
+        """Return what the tracker took, dropped and produced."""
+        return self._report.counters
 
     @property
     def held_samples(self) -> int:
@@ -167,9 +134,9 @@ class OrderTracker:
         late = (self._final_ns is not None and stamp < self._final_ns) or (
             self._accepted_end_ns is not None and stamp < self._accepted_end_ns - self._jitter_ns)
         if late:
-            self.counters.late_blocks += 1
-            self._event = TrackerState(Level.WARN, LATE, '{}: stamp {:.6f} s is before the '
-                                       'processed stream'.format(LATE, stamp * 1e-9))
+            self._report.counters.late_blocks += 1
+            self._report.set(Level.WARN, LATE, '{}: stamp {:.6f} s is before the '
+                             'processed stream'.format(LATE, stamp * 1e-9))
         return late
 
     def _watermark(self):
@@ -183,12 +150,12 @@ class OrderTracker:
     def _advance(self, watermark):
         if watermark is None or (self._final_ns is not None and watermark <= self._final_ns):
             return
-        self._final_ns = watermark
+        self._final_ns = self._blocks.final_ns = watermark
         count = bisect.bisect_right(self._pending_speed, (watermark, math.inf, math.inf))
         for sample in self._pending_speed[:count]:
             last = self._speed.last_ns
             if last is not None and sample[0] <= last:
-                self.counters.late_speed_samples += 1  # a second sample at one stamp
+                self._report.counters.late_speed_samples += 1  # a second sample at one stamp
             else:
                 self._speed.append(*sample)
         del self._pending_speed[:count]
@@ -196,7 +163,8 @@ class OrderTracker:
             self._accept(self._pending_blocks.pop(0))
             self._process()
         self._process()
-        self._trim()
+        first = self._pending_blocks[0].stamp_ns if self._pending_blocks else None
+        self._blocks.trim(self._segment, first)
 
     def _accept(self, block):
         segment = self._segment
@@ -204,29 +172,28 @@ class OrderTracker:
         if segment is not None:
             step = block.stamp_ns - segment.stamp_of(segment.end_index)
             if step < -self._jitter_ns:
-                self.counters.late_blocks += 1
-                self._event = TrackerState(Level.WARN, LATE, '{}: overlaps the stream at '
-                                           '{:.6f} s'.format(LATE, block.stamp_ns * 1e-9))
+                self._report.counters.late_blocks += 1
+                self._report.set(Level.WARN, LATE, '{}: overlaps the stream at '
+                                 '{:.6f} s'.format(LATE, block.stamp_ns * 1e-9))
                 return
             if step <= self._jitter_ns and rate == segment.rate:
                 segment.append(block.samples)
                 self._taken(block)
                 return
-            self.counters.gaps += 1
-            self._event = TrackerState(Level.WARN, GAP, '{} of {:.3f} ms before {:.6f} s: '
-                                       'revolution block discarded'.format(
-                                           GAP, step * 1e-6, block.stamp_ns * 1e-9))
+            self._report.counters.gaps += 1
+            self._report.set(Level.WARN, GAP, '{} of {:.3f} ms before {:.6f} s: revolution '
+                             'block discarded'.format(GAP, step * 1e-6, block.stamp_ns * 1e-9))
             segment.closed = True
             self._process()
-            if self._start_s is not None:
-                self.counters.discarded_revolution_blocks += 1
+            if self._blocks.start_s is not None:
+                self._report.counters.discarded_revolution_blocks += 1
         self._segment = Segment(block.stamp_ns, rate, self._lead_margin(rate))
-        self._start_s = self._plan = None
+        self._blocks.restart()
         self._segment.append(block.samples)
         self._taken(block)
 
     def _taken(self, block):
-        self.counters.blocks += 1
+        self._report.counters.blocks += 1
         self._accepted_end_ns = block.end_ns
 
     def _lead_margin(self, rate):
@@ -235,165 +202,11 @@ class OrderTracker:
                                   self.settings)
 
     def _take(self):
-        out, self._outbox = self._outbox, []
-        return out
-
-    # -- revolution blocks --------------------------------------------------------------
+        return self._blocks.take()
 
     def _process(self):
-        segment = self._segment
-        while segment is not None:
-            if self._start_s is None:
-                self._start_s = self._find_start(segment)
-                if self._start_s is None:
-                    return
-            outcome = self._try_block(segment, self._start_s)
-            if outcome == _SEGMENT_DONE:
-                self._segment = None
-                return
-            if outcome == _WAIT:
-                return
-
-    def _find_start(self, segment):
-        """Return the earliest start the speed reference allows (None: not known yet)."""
-        lo = (segment.lead_margin + 1) / segment.rate
-        if self._floor_ns is not None:
-            lo = max(lo, float(segment.seconds(self._floor_ns)))
-        speed = self._speed
-        t = segment.seconds(speed.t_ns)
-        k = int(np.searchsorted(t, lo, side='right')) - 1
-        if 0 <= k and k + 1 == len(speed):
-            # The sample after the start has not come yet; past the longest interval it
-            # never will in time: later starts are after everything decided.
-            if self._final_ns - speed.t_ns[k] > self.settings.max_speed_interval_s * 1e9:
-                self._floor_ns = self._final_ns
-                self._event = TrackerState(Level.STALE, NO_SPEED, '{}: none since {:.6f} '
-                                           's'.format(NO_SPEED, speed.t_ns[k] * 1e-9))
-            return None
-        if 0 <= k and self._trackable(k):
-            return lo
-        minimum = self.settings.min_speed_rpm
-        for j in range(k + 1, len(speed)):
-            if abs(speed.speed_rpm[j]) >= minimum:
-                return float(t[j])
-        if len(speed):
-            # Everything held is too slow: later starts are after the newest sample.
-            self._floor_ns = max(self._floor_ns or speed.last_ns, speed.last_ns)
-            self._event = TrackerState(Level.OK, TOO_SLOW, '{} (|speed| < {:g} rpm)'.format(
-                TOO_SLOW, minimum))
-        return None
-
-    def _trackable(self, k):
-        speed = self._speed
-        a, b = speed.speed_rpm[k], speed.speed_rpm[k + 1]
-        minimum = self.settings.min_speed_rpm
-        return (speed.t_ns[k + 1] - speed.t_ns[k] <= self.settings.max_speed_interval_s * 1e9
-                and abs(a) >= minimum and abs(b) >= minimum and (a > 0) == (b > 0))
-
-    def _discard(self, segment, condition, level, message, resume_s):
-        self.counters.discarded_revolution_blocks += 1
-        self._event = TrackerState(level, condition, message)
-        self._start_s = self._plan = None
-        self._floor_ns = segment.epoch_ns + int(math.ceil(resume_s * 1e9))
-
-    def _try_block(self, segment, start):
-        plan = self._plan
-        if plan is None or plan.start_s != start:
-            if self._waiting == start and self._speed.last_ns < self._ready_ns and (
-                    self._final_ns <= self._stale_at_ns):
-                # Not worth planning again yet (what is planned depends on the data only,
-                # this decides only how often it is tried).
-                return _WAIT
-            plan = self._plan_from_speed(segment, start)
-            if not isinstance(plan, BlockPlan):
-                return plan
-            self._plan = plan
-        if plan.first < segment.first_held:
-            # Not reachable while lead_margin bounds every block's filter; kept so that a
-            # block can never wait for samples already forgotten.
-            self._discard(segment, GAP, Level.WARN, 'samples before the block forgotten',
-                          (segment.first_held + segment.lead_margin + 1) / segment.rate)
-            return _PROGRESS
-        if not segment.holds(plan.first, plan.last):
-            if segment.closed:
-                self.counters.discarded_revolution_blocks += 1
-                self._start_s = self._plan = None
-                return _SEGMENT_DONE
-            return _WAIT
-        result = block_orders(plan, segment.window(plan.first, plan.last), segment.rate,
-                              segment.epoch_ns, self.orders, self.settings)
-        self._outbox.append(result)
-        self.counters.revolution_blocks += 1
-        self._start_s = plan.end_s
-        if result.observable.all():
-            self._event = TrackerState(Level.OK, OK, OK)
-        else:
-            self.counters.unobservable_blocks += 1
-            self._event = TrackerState(Level.OK, UNOBSERVABLE, '{} above {:.0f} Hz'.format(
-                UNOBSERVABLE, plan.band.pass_hz))
-        return _PROGRESS
-
-    def _plan_from_speed(self, segment, start):
-        """Return the BlockPlan at ``start``, or _WAIT / _PROGRESS (discarded)."""
-        s = self.settings
-        t_ns, speed, torque = self._speed.arrays(0)
-        t = segment.seconds(t_ns)
-        k0 = int(np.searchsorted(t, start, side='right')) - 1
-        if k0 < 0 or len(t) - k0 < 2:
-            return _WAIT
-        t, speed, torque = t[k0:], speed[k0:], torque[k0:]
-        profile = RevolutionProfile.build(start, t, speed)
-        reach = int(np.searchsorted(profile.cumulative, s.revolutions_per_block))
-        last = min(reach, len(t) - 1)
-        stale = np.flatnonzero(np.diff(t[:last + 1]) > s.max_speed_interval_s)
-        slow = np.flatnonzero((np.abs(speed[:last + 1]) < s.min_speed_rpm)
-                              | ((speed[:last + 1] > 0) != (speed[0] > 0)))
-        if len(slow) and (not len(stale) or slow[0] <= stale[0]):
-            self._discard(segment, TOO_SLOW, Level.OK, '{} (|speed| < {:g} rpm)'.format(
-                TOO_SLOW, s.min_speed_rpm), t[slow[0]])
-            return _PROGRESS
-        if len(stale):
-            gap = t[stale[0] + 1] - t[stale[0]]
-            self._discard(segment, NO_SPEED, Level.STALE, '{}: none for {:.3f} s'.format(
-                NO_SPEED, gap), t[stale[0] + 1])
-            return _PROGRESS
-        if reach >= len(t):
-            final = float(segment.seconds(self._final_ns))
-            if final - t[-1] > s.max_speed_interval_s:
-                self._discard(segment, NO_SPEED, Level.STALE, '{}: none since {:.6f} s'.format(
-                    NO_SPEED, t_ns[-1] * 1e-9), final)
-                return _PROGRESS
-            # Try again once the speed has come half the way the last speed needs.
-            remaining = s.revolutions_per_block - profile.cumulative[-1]
-            self._waiting = start
-            self._ready_ns = int(t_ns[-1]) + int(0.5e9 * remaining / profile.rev_per_s[-1])
-            self._stale_at_ns = int(t_ns[-1]) + int(s.max_speed_interval_s * 1e9)
-            return _WAIT
-        if s.speed_fit_degree and reach + 1 > s.speed_fit_degree + 2:
-            # The fit spans the samples from the one at or before the start to the one at
-            # or after the end the samples themselves give.
-            profile = FittedProfile.fit(profile, t[:reach + 1], speed[:reach + 1],
-                                        s.speed_fit_degree)
-        return plan_block(profile, t, torque, 1.0 if speed[0] > 0 else -1.0, segment.rate, s)
-
-    def _trim(self):
-        segment = self._segment
-        if segment is None:
-            if self._final_ns is not None:
-                # A new segment starts at a pending block or, later than it, after the
-                # decided stretch.
-                first = self._pending_blocks[0].stamp_ns if self._pending_blocks else None
-                self._speed.trim_before(min(self._final_ns, first or self._final_ns))
-            return
-        if self._start_s is not None:
-            start_ns = segment.epoch_ns + int(math.floor(self._start_s * 1e9))
-        else:
-            # Nothing starts before the speed reference held or the floor allows.
-            start_ns = max(self._floor_ns or segment.epoch_ns,
-                           min(self._final_ns, self._speed.last_ns or self._final_ns))
-        self._speed.trim_before(start_ns)
-        index = int(math.floor(float(segment.seconds(start_ns)) * segment.rate))
-        segment.trim_before(index - segment.lead_margin - 1)
+        if self._segment is not None and not self._blocks.process(self._segment):
+            self._segment = None
 
 
 def _stamp(block):
