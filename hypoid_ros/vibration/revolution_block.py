@@ -17,7 +17,6 @@ samples it needs; :func:`block_orders` turns those samples into the block's
 # the License.
 
 from dataclasses import dataclass
-import math
 
 from hypoid_ros.common.conventions import flank_of
 from hypoid_ros.vibration import order_spectrum as osp
@@ -30,8 +29,8 @@ class BlockPlan:
     """
     A revolution block as the speed reference defines it (times: segment seconds).
 
-    ``times_s`` are its constant-angle sample times, ``first`` .. ``last`` the segment
-    samples its filter reaches, ``speed_lo_rpm`` / ``speed_hi_rpm`` its |speed| span.
+    ``times_s`` are its constant-angle sample times, ``margin`` the input samples its
+    filter reaches beyond them, ``speed_lo_rpm`` / ``speed_hi_rpm`` its |speed| span.
     """
 
     start_s: float
@@ -43,8 +42,7 @@ class BlockPlan:
     torque_n_m: float
     band: osp.Band
     taps: np.ndarray
-    first: int
-    last: int
+    margin: int
 
 
 def plan_block(profile, t_s, torque_n_m, sign, sample_rate_hz, settings):
@@ -70,19 +68,17 @@ def plan_block(profile, t_s, torque_n_m, sign, sample_rate_hz, settings):
         speed_hi_rpm=hi,
         # The mean over equal angle steps: the torque the block's orders were made at.
         torque_n_m=float(np.interp(times, t_s, torque_n_m).mean()),
-        band=band, taps=taps,
-        first=int(math.floor(start * sample_rate_hz)) - margin,
-        last=int(math.ceil(end * sample_rate_hz)) + margin)
+        band=band, taps=taps, margin=margin)
 
 
-def block_orders(plan, samples, sample_rate_hz, epoch_ns, orders, settings):
+def block_orders(plan, samples, positions, epoch_ns, orders, settings):
     """
-    Return the block's OrderAmplitudes from segment samples ``plan.first .. plan.last``.
+    Return the block's OrderAmplitudes from input ``samples`` that reach the filter's margin.
 
-    An order whose frequency at the block's highest speed lies above the filter's passband
-    is unobservable: NaN, ``observable`` False.
+    ``positions``: fractional indices into ``samples`` of the constant-angle times. An
+    order whose frequency at the block's highest speed lies above the filter's passband is
+    unobservable: NaN, ``observable`` False.
     """
-    positions = plan.times_s * sample_rate_hz - plan.first
     values = osp.resample(samples, positions, plan.taps, settings)
     amplitude = osp.order_spectrum(values, settings)[osp.order_bins(orders, settings)]
     observable = orders * plan.speed_hi_rpm / 60.0 <= plan.band.pass_hz

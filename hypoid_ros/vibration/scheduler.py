@@ -121,20 +121,23 @@ class RevolutionScheduler:
             if not isinstance(plan, BlockPlan):
                 return plan
             self._plan = plan
-        if plan.first < segment.first_held:
+        first = int(math.floor(float(segment.index_at(plan.start_s)))) - plan.margin
+        last = int(math.ceil(float(segment.index_at(plan.end_s)))) + plan.margin
+        if first < segment.first_held:
             # Not reachable while lead_margin bounds every block's filter; kept so that a
             # block can never wait for samples already forgotten.
             self._discard(segment, GAP, Level.WARN, 'samples before the block forgotten',
                           (segment.first_held + segment.lead_margin + 1) / segment.rate)
             return _PROGRESS
-        if not segment.holds(plan.first, plan.last):
+        if not segment.holds(first, last):
             if segment.closed:
                 self._report.counters.discarded_revolution_blocks += 1
                 self.start_s = self._plan = None
                 return _SEGMENT_DONE
             return _WAIT
-        result = block_orders(plan, segment.window(plan.first, plan.last), segment.rate,
-                              segment.epoch_ns, self.orders, self.settings)
+        result = block_orders(plan, segment.window(first, last),
+                              segment.index_at(plan.times_s) - first, segment.epoch_ns,
+                              self.orders, self.settings)
         self._outbox.append(result)
         self._report.counters.revolution_blocks += 1
         self.start_s = plan.end_s
@@ -204,7 +207,7 @@ class RevolutionScheduler:
             start_ns = max(self._floor_ns or segment.epoch_ns,
                            min(self.final_ns, self._speed.last_ns or self.final_ns))
         self._speed.trim_before(start_ns)
-        index = int(math.floor(float(segment.seconds(start_ns)) * segment.rate))
+        index = int(math.floor(float(segment.index_at(segment.seconds(start_ns)))))
         segment.trim_before(index - segment.lead_margin - 1)
 
     def take(self):

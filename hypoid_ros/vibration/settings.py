@@ -57,9 +57,10 @@ class TrackingSettings(ValidatedConfig):
         500.0, 'Below this |pinion speed| [rpm] the orders are not tracked', low=1.0,
         high=1e5)
     max_gap_s: float = config_param(
-        20e-6, 'Largest stamp discontinuity [s] between consecutive vibration blocks taken '
-        'as clock jitter; a larger one is a gap (the revolution block in progress is '
-        'discarded)', low=0.0, high=1.0)
+        0.0, "Largest deviation [s] of a block's stamp from the previous block's end taken "
+        'as clock jitter (0: half a sample interval, the most that never bridges a missing '
+        'sample); a larger one is a gap (the revolution block in progress is discarded)',
+        low=0.0, high=1.0)
     speed_fit_degree: int = config_param(
         1, 'Degree of the polynomial in time fitted to the speed samples of each revolution '
         'block and integrated to shaft angle (0: the samples linearly interpolated); it '

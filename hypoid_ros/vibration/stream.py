@@ -1,10 +1,11 @@
 """
 The tracker's two input buffers: vibration segments and the speed reference.
 
-A segment is an unbroken run of vibration samples on one grid (sample n at n / rate
-seconds after its first sample's stamp); the speed reference holds the accepted speed and
-torque samples in stamp order. Both are trimmed from the front as the tracker moves on, so
-their memory stays bounded.
+A segment is an unbroken run of vibration samples at one rate; each block's stamp pins its
+first sample's time and the times between follow the rate (a piecewise-linear clock through
+the block stamps, so that a sensor clock drifting against the stamps never accumulates);
+the speed reference holds the accepted speed and torque samples in stamp order. Both are
+trimmed from the front as the tracker moves on, so their memory stays bounded.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -34,17 +35,40 @@ class Segment:
         self._first = 0      # segment index of _buffer[0]
         self._count = 0      # samples held
         self.end_index = 0   # segment index one past the last sample
+        # The clock: (segment index, stamp [ns]) at each block's first sample and one past
+        # the last block's end.
+        self._knot_index = []
+        self._knot_ns = []
 
     def seconds(self, t_ns):
         """Return seconds since the epoch of stamp(s) ``t_ns``."""
         return (np.asarray(t_ns, dtype=np.int64) - self.epoch_ns) * 1e-9
 
-    def stamp_of(self, index):
-        """Return the stamp [ns] of segment sample ``index``."""
-        return self.epoch_ns + int(round(index * 1e9 / self.rate))
+    @property
+    def expected_ns(self):
+        """Return the stamp the next block continues the segment at (the last one's end)."""
+        return self._knot_ns[-1]
 
-    def append(self, samples):
-        """Append samples after the last one."""
+    def index_at(self, t_s):
+        """Return the fractional segment sample index at times [s since the epoch]."""
+        knots_s = (np.array(self._knot_ns, dtype=np.int64) - self.epoch_ns) * 1e-9
+        index = np.array(self._knot_index, dtype=float)
+        t = np.asarray(t_s, dtype=float)
+        inside = np.interp(t, knots_s, index)
+        # Beyond the knots the nominal rate carries on.
+        return np.where(t > knots_s[-1], index[-1] + (t - knots_s[-1]) * self.rate,
+                        np.where(t < knots_s[0], index[0] + (t - knots_s[0]) * self.rate,
+                                 inside))
+
+    def append(self, samples, stamp_ns, end_ns):
+        """Append a block's samples after the last one; ``stamp_ns`` / ``end_ns`` pin them."""
+        if self._knot_ns:
+            self._knot_ns[-1] = int(stamp_ns)
+        else:
+            self._knot_index.append(0)
+            self._knot_ns.append(int(stamp_ns))
+        self._knot_index.append(self.end_index + len(samples))
+        self._knot_ns.append(int(end_ns))
         n = len(samples)
         if self._count + n > len(self._buffer):
             grown = np.empty(max(2 * len(self._buffer), self._count + n))
@@ -81,6 +105,11 @@ class Segment:
         self._buffer[:keep] = self._buffer[drop:self._count]
         self._first += drop
         self._count = keep
+        # Keep the knot at or before the first sample held.
+        old = bisect.bisect_right(self._knot_index, self._first) - 1
+        if old > 0:
+            del self._knot_index[:old]
+            del self._knot_ns[:old]
 
 
 class SpeedReference:

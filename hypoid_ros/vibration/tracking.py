@@ -65,7 +65,6 @@ class OrderTracker:
         self._accepted_end_ns = None
         self._window_ns = int(round(self.settings.reorder_window_s * 1e9))
         self._timeout_ns = int(round(self.settings.speed_timeout_s * 1e9))
-        self._jitter_ns = self.settings.max_gap_s * 1e9
 
     # -- inputs -------------------------------------------------------------------------
 
@@ -132,7 +131,8 @@ class OrderTracker:
     def _is_late(self, block):
         stamp = block.stamp_ns
         late = (self._final_ns is not None and stamp < self._final_ns) or (
-            self._accepted_end_ns is not None and stamp < self._accepted_end_ns - self._jitter_ns)
+            self._accepted_end_ns is not None
+            and stamp < self._accepted_end_ns - self._tolerance_ns(block.sample_rate_hz))
         if late:
             self._report.counters.late_blocks += 1
             self._report.set(Level.WARN, LATE, '{}: stamp {:.6f} s is before the '
@@ -170,14 +170,15 @@ class OrderTracker:
         segment = self._segment
         rate = float(block.sample_rate_hz)
         if segment is not None:
-            step = block.stamp_ns - segment.stamp_of(segment.end_index)
-            if step < -self._jitter_ns:
+            step = block.stamp_ns - segment.expected_ns
+            tolerance = self._tolerance_ns(rate)
+            if step < -tolerance:
                 self._report.counters.late_blocks += 1
                 self._report.set(Level.WARN, LATE, '{}: overlaps the stream at '
                                  '{:.6f} s'.format(LATE, block.stamp_ns * 1e-9))
                 return
-            if step <= self._jitter_ns and rate == segment.rate:
-                segment.append(block.samples)
+            if step <= tolerance and rate == segment.rate:
+                segment.append(block.samples, block.stamp_ns, block.end_ns)
                 self._taken(block)
                 return
             self._report.counters.gaps += 1
@@ -189,8 +190,12 @@ class OrderTracker:
                 self._report.counters.discarded_revolution_blocks += 1
         self._segment = Segment(block.stamp_ns, rate, self._lead_margin(rate))
         self._blocks.restart()
-        self._segment.append(block.samples)
+        self._segment.append(block.samples, block.stamp_ns, block.end_ns)
         self._taken(block)
+
+    def _tolerance_ns(self, rate):
+        """Return the stamp deviation [ns] taken as clock jitter at sample ``rate``."""
+        return self.settings.max_gap_s * 1e9 or 0.5e9 / float(rate)
 
     def _taken(self, block):
         self._report.counters.blocks += 1

@@ -200,3 +200,57 @@ def test_bad_settings_name_the_field(field, value):
 def test_a_bad_block_is_refused():
     with pytest.raises(ConfigError, match='sample_rate_hz'):
         OrderTracker().add_block(VibrationBlock(0, 0.0, np.zeros(3)))
+
+
+def test_a_single_missing_sample_is_a_gap(synthetic):
+    rec = synthetic.make_runup(COMPONENTS, duration=1.0)
+    short = rec.blocks[40]
+    rec.blocks[40] = VibrationBlock(short.stamp_ns, short.sample_rate_hz, short.samples[:-1])
+    tracker = OrderTracker()
+    _feed(tracker, _events(rec))
+    assert tracker.counters.gaps == 1
+
+
+def test_a_sensor_clock_drifting_against_its_rate_is_followed(synthetic):
+    # The sensor samples at 20001 Hz but declares 20000 Hz; its stamps are true. The
+    # stamps drift 50 us per second from the declared grid, 0.5 us per block: no gap, and
+    # the samples are placed on the clock the stamps give.
+    true_rate = 20001.0
+    rec = synthetic.make_runup(COMPONENTS, duration=3.0, rate=true_rate)
+    blocks = [VibrationBlock(b.stamp_ns, 20000.0, b.samples) for b in rec.blocks]
+    tracker = OrderTracker()
+    out = []
+    for block in blocks:
+        out += tracker.add_block(block)
+        for t, n, q in zip(rec.speed_t_ns.tolist(), rec.speed_rpm.tolist(),
+                           rec.torque_n_m.tolist()):
+            if block.stamp_ns - 10_000_000 < t <= block.stamp_ns:
+                tracker.add_speed(t, n, q)
+    out += tracker.flush()
+    assert tracker.counters.gaps == 0 and len(out) > 25
+    amplitude = np.array([item.amplitude for item in out])
+    orders = list(out[0].orders)
+    for order, c in COMPONENTS.items():
+        np.testing.assert_allclose(amplitude[:, orders.index(order)], abs(c), atol=3e-4)
+
+
+def test_imu_stamps_jittering_within_half_a_sample_are_no_gaps(synthetic):
+    rec = synthetic.make_runup({10: 1.0}, n0=3000.0, n1=3200.0, duration=2.0, rate=2000.0,
+                               block=1)
+    jitter = np.random.default_rng(2).uniform(-100e3, 100e3, len(rec.blocks)).astype(int)
+    blocks = [VibrationBlock(b.stamp_ns + int(d), b.sample_rate_hz, b.samples)
+              for b, d in zip(rec.blocks, jitter)]
+    tracker = OrderTracker()
+    out = track_orders(blocks, rec.speed_t_ns, rec.speed_rpm, rec.torque_n_m)
+    _feed(tracker, sorted([(b.stamp_ns, 'block', b) for b in blocks]
+                          + [e for e in _events(rec) if e[1] == 'speed'],
+                          key=lambda e: e[0]))
+    assert tracker.counters.gaps == 0 and tracker.counters.late_blocks == 0
+    assert len(out) > 5
+    # The samples are placed at their stamps, as sampling times: +-100 us uniform jitter
+    # (58 us rms) at 500 Hz is a phase noise of 0.18 rad rms, which costs the coherent
+    # amplitude of independently shifted samples exp(-0.18^2 / 2) = 0.984 (measured 0.988:
+    # the filter sees neighbouring shifts together).
+    phase = 2.0 * np.pi * 500.0 * 200e-6 / np.sqrt(12.0)
+    mean = np.mean([item.amplitude[2] for item in out])
+    assert np.exp(-0.5 * phase ** 2) - 0.002 < mean < 0.995
