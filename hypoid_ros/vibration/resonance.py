@@ -57,29 +57,42 @@ def _smooth(amplitude):
     return signal.savgol_filter(amplitude, window, 2) if window >= 5 else amplitude
 
 
+def _half_power_side(smooth, frequency, index, base, step):
+    """Return the half-power frequency on one side of a peak, or None before its base."""
+    level = smooth[index] * HALF_POWER
+    k = index
+    while k != base and smooth[k + step] >= level:
+        k += step
+    if k == base:
+        return None  # the valley (a neighbouring mode, the background) comes first
+    # Linear between the last point above the level and the first below it.
+    a, b = smooth[k], smooth[k + step]
+    return frequency[k] + (frequency[k + step] - frequency[k]) * (a - level) / (a - b)
+
+
 def find_peaks(frequency, amplitude, min_prominence_sigma=8.0, min_relative=0.05):
     """
     Return indices of resonance peaks and a first damping ratio of each (half-power width).
 
     A peak of the lightly smoothed cut counts when its prominence exceeds
     ``min_prominence_sigma`` times the cut's scatter and ``min_relative`` of its highest
-    value, and both its half-power points lie inside the cut.
+    value, and a half-power point (peak / sqrt 2) lies before the valley or the cut's end
+    on at least one side; a side that has none (a neighbouring mode's tail) is taken as
+    wide as the other.
     """
     smooth = _smooth(amplitude)
     prominence = max(min_prominence_sigma * _noise_level(amplitude),
                      min_relative * float(np.max(smooth)))
     peaks, props = signal.find_peaks(smooth, prominence=prominence, width=3)
     found = []
-    for index, prom in zip(peaks, props['prominences']):
-        drop = smooth[index] * (1.0 - HALF_POWER)
-        if drop > prom:
-            continue  # the background hides the half-power points
-        _, _, left, right = signal.peak_widths(smooth, [index], rel_height=drop / prom)
-        if left[0] <= 0 or right[0] >= len(smooth) - 1:
-            continue
-        grid = np.arange(len(frequency))
-        f1, f2 = np.interp([left[0], right[0]], grid, frequency)
-        found.append((int(index), 0.5 * (f2 - f1) / frequency[index]))
+    for index, left_base, right_base in zip(peaks, props['left_bases'],
+                                            props['right_bases']):
+        f_p = frequency[index]
+        halves = [abs(f - f_p) for f in (
+            _half_power_side(smooth, frequency, index, left_base, -1),
+            _half_power_side(smooth, frequency, index, right_base, 1)) if f is not None]
+        if halves:
+            found.append((int(index), float(np.mean(halves)) / f_p))
     return found
 
 

@@ -181,3 +181,21 @@ def test_bad_identification_options_name_the_field(keyword, value):
         identify_resonances(speed, amplitude, args['order'], 'drive', [],
                             tolerance=args['tolerance'])
     assert caught.value.field == keyword
+
+
+def test_a_mode_on_the_tail_of_a_stronger_one_is_found():
+    # As on the rig: the mesh mode (1 at resonance) sits on the tail of a housing mode
+    # 2.7 times higher, whose valley hides the mesh peak's low-side half-power point.
+    speed = np.linspace(4500.0, 9500.0, 500)
+    f = 20.0 * speed / 60.0
+
+    def mode(f_n, zeta):
+        r = f / f_n
+        return 2.0 * zeta / (1.0 - r * r + 2j * zeta * r)
+
+    amplitude = np.abs(mode(2711.0, 0.048) + 2.7 * np.exp(0.5j) * mode(2000.0, 0.03))
+    found = identify_resonances(speed, amplitude, 20, 'drive', [])
+    assert [round(item.frequency_hz, -1) for item in found] == [2000.0, 2710.0]
+    mesh = found[1]
+    assert mesh.frequency_hz == pytest.approx(2711.0, rel=0.003)
+    assert mesh.damping_ratio == pytest.approx(0.048, rel=0.1)
