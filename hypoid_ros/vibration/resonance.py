@@ -38,11 +38,11 @@ from scipy import optimize, signal, stats
 HALF_POWER = 1.0 / math.sqrt(2.0)
 
 
-def sdof_response(f, f_n, zeta, amplitude, slope, b0, b1):
-    """Return the fitted model a(f) (module docstring) at frequencies ``f`` [Hz]."""
+def sdof_response(f, f_n, zeta, amplitude, b0_re, b0_im, b1_re, b1_im):
+    """Return the fitted model |a(f)| (module docstring) at frequencies ``f`` [Hz]."""
     r = np.asarray(f, dtype=float) / f_n
-    h = 2.0 * zeta / np.abs(1.0 - r * r + 2j * zeta * r)
-    return amplitude * (1.0 + slope * (r - 1.0)) * h + b0 + b1 * (r - 1.0)
+    h = 2.0 * zeta / (1.0 - r * r + 2j * zeta * r)
+    return np.abs(amplitude * h + (b0_re + 1j * b0_im) + (b1_re + 1j * b1_im) * (r - 1.0))
 
 
 def _noise_level(amplitude):
@@ -57,33 +57,46 @@ def _smooth(amplitude):
     return signal.savgol_filter(amplitude, window, 2) if window >= 5 else amplitude
 
 
+def _half_power_side(smooth, frequency, index, base, step):
+    """Return the half-power frequency on one side of a peak, or None before its base."""
+    level = smooth[index] * HALF_POWER
+    k = index
+    while k != base and smooth[k + step] >= level:
+        k += step
+    if k == base:
+        return None  # the valley (a neighbouring mode, the background) comes first
+    # Linear between the last point above the level and the first below it.
+    a, b = smooth[k], smooth[k + step]
+    return frequency[k] + (frequency[k + step] - frequency[k]) * (a - level) / (a - b)
+
+
 def find_peaks(frequency, amplitude, min_prominence_sigma=8.0, min_relative=0.05):
     """
     Return indices of resonance peaks and a first damping ratio of each (half-power width).
 
     A peak of the lightly smoothed cut counts when its prominence exceeds
     ``min_prominence_sigma`` times the cut's scatter and ``min_relative`` of its highest
-    value, and both its half-power points lie inside the cut.
+    value, and a half-power point (peak / sqrt 2) lies before the valley or the cut's end
+    on at least one side; a side that has none (a neighbouring mode's tail) is taken as
+    wide as the other.
     """
     smooth = _smooth(amplitude)
     prominence = max(min_prominence_sigma * _noise_level(amplitude),
                      min_relative * float(np.max(smooth)))
     peaks, props = signal.find_peaks(smooth, prominence=prominence, width=3)
     found = []
-    for index, prom in zip(peaks, props['prominences']):
-        drop = smooth[index] * (1.0 - HALF_POWER)
-        if drop > prom:
-            continue  # the background hides the half-power points
-        _, _, left, right = signal.peak_widths(smooth, [index], rel_height=drop / prom)
-        if left[0] <= 0 or right[0] >= len(smooth) - 1:
-            continue
-        grid = np.arange(len(frequency))
-        f1, f2 = np.interp([left[0], right[0]], grid, frequency)
-        found.append((int(index), 0.5 * (f2 - f1) / frequency[index]))
+    for index, left_base, right_base in zip(peaks, props['left_bases'],
+                                            props['right_bases']):
+        f_p = frequency[index]
+        halves = [abs(f - f_p) for f in (
+            _half_power_side(smooth, frequency, index, left_base, -1),
+            _half_power_side(smooth, frequency, index, right_base, 1)) if f is not None]
+        if halves:
+            found.append((int(index), float(np.mean(halves)) / f_p))
     return found
 
 
-def fit_peak(frequency, amplitude, index, zeta0, window_widths=3.0, confidence=0.95):
+def fit_peak(frequency, amplitude, index, zeta0, window_widths=2.0, confidence=0.95):
     """
     Fit the SDOF model around peak ``index``; return (params, ci pairs) or None.
 
@@ -95,13 +108,13 @@ def fit_peak(frequency, amplitude, index, zeta0, window_widths=3.0, confidence=0
     if len(f) < 12:
         return None
     background = float(min(a[0], a[-1]))
-    guess = [f_p, zeta0, max(amplitude[index] - background, 1e-12), 0.0, background, 0.0]
-    lower = [f.min(), 1e-4, 0.0, -10.0, -np.inf, -np.inf]
-    upper = [f.max(), 0.5, np.inf, 10.0, np.inf, np.inf]
+    peak = max(amplitude[index] - background, 1e-12)
+    guess = [f_p, zeta0, peak, 0.0, background, 0.0, 0.0]
+    lower = [f.min(), 1e-4, 0.0, -np.inf, -np.inf, -np.inf, -np.inf]
+    upper = [f.max(), 0.5, np.inf, np.inf, np.inf, np.inf, np.inf]
     try:
         params, cov = optimize.curve_fit(sdof_response, f, a, p0=guess, bounds=(lower, upper),
-                                         x_scale=[f_p * zeta0, zeta0, guess[2], 1.0,
-                                                  guess[2], guess[2]])
+                                         x_scale=[f_p * zeta0, zeta0] + [peak] * 5)
     except (RuntimeError, ValueError):
         return None
     if not np.all(np.isfinite(cov)):
@@ -125,7 +138,7 @@ def match_critical_speed(speed_rpm, order, flank, critical_speeds, pinion_teeth,
 
 def identify_resonances(speed_rpm, amplitude, order, flank, critical_speeds, *,
                         pinion_teeth=None, tolerance=0.10, confidence=0.95,
-                        min_prominence_sigma=8.0, window_widths=3.0):
+                        min_prominence_sigma=8.0, window_widths=2.0):
     """
     Identify the resonances in one order cut; return IdentifiedResonance s by speed.
 

@@ -17,7 +17,6 @@ samples it needs; :func:`block_orders` turns those samples into the block's
 # the License.
 
 from dataclasses import dataclass
-import math
 
 from hypoid_ros.common.conventions import flank_of
 from hypoid_ros.vibration import order_spectrum as osp
@@ -30,8 +29,8 @@ class BlockPlan:
     """
     A revolution block as the speed reference defines it (times: segment seconds).
 
-    ``times_s`` are its constant-angle sample times, ``first`` .. ``last`` the segment
-    samples its filter reaches, ``speed_lo_rpm`` / ``speed_hi_rpm`` its |speed| span.
+    ``times_s`` are its constant-angle sample times, ``margin`` the input samples its
+    filter reaches beyond them, ``speed_lo_rpm`` / ``speed_hi_rpm`` its |speed| span.
     """
 
     start_s: float
@@ -43,25 +42,23 @@ class BlockPlan:
     torque_n_m: float
     band: osp.Band
     taps: np.ndarray
-    first: int
-    last: int
+    margin: int
 
 
-def plan_block(profile, torque_n_m, sign, sample_rate_hz, settings):
+def plan_block(profile, t_s, torque_n_m, sign, sample_rate_hz, settings):
     """
     Plan the block that starts at ``profile.start_s``.
 
-    ``profile`` (a RevolutionProfile) must reach revolutions_per_block; ``torque_n_m`` are
-    the torques at its samples and ``sign`` the speed's sign.
+    ``profile`` (a RevolutionProfile or FittedProfile) must reach revolutions_per_block;
+    ``torque_n_m`` are the torques at the speed sample times ``t_s`` and ``sign`` the
+    speed's sign.
     """
     revolutions = settings.revolutions_per_block
     start = profile.start_s
     end = float(profile.time_at(revolutions))
     times = profile.time_at(np.arange(revolutions * settings.samples_per_revolution)
                             / settings.samples_per_revolution)
-    inside = profile.rev_per_s[(profile.t_s > start) & (profile.t_s < end)] * 60.0
-    speeds = np.concatenate((profile.speed_at([start, end]), inside))
-    lo, hi = float(speeds.min()), float(speeds.max())
+    lo, hi = profile.speed_range(end)
     band = osp.antialias_band(sample_rate_hz, lo, settings)
     taps = osp.antialias_filter(sample_rate_hz, band, settings)
     margin = osp.margin_samples(taps, settings)
@@ -70,20 +67,18 @@ def plan_block(profile, torque_n_m, sign, sample_rate_hz, settings):
         speed_rpm=sign * 60.0 * revolutions / (end - start), speed_lo_rpm=lo,
         speed_hi_rpm=hi,
         # The mean over equal angle steps: the torque the block's orders were made at.
-        torque_n_m=float(np.interp(times, profile.t_s, torque_n_m).mean()),
-        band=band, taps=taps,
-        first=int(math.floor(start * sample_rate_hz)) - margin,
-        last=int(math.ceil(end * sample_rate_hz)) + margin)
+        torque_n_m=float(np.interp(times, t_s, torque_n_m).mean()),
+        band=band, taps=taps, margin=margin)
 
 
-def block_orders(plan, samples, sample_rate_hz, epoch_ns, orders, settings):
+def block_orders(plan, samples, positions, epoch_ns, orders, settings):
     """
-    Return the block's OrderAmplitudes from segment samples ``plan.first .. plan.last``.
+    Return the block's OrderAmplitudes from input ``samples`` that reach the filter's margin.
 
-    An order whose frequency at the block's highest speed lies above the filter's passband
-    is unobservable: NaN, ``observable`` False.
+    ``positions``: fractional indices into ``samples`` of the constant-angle times. An
+    order whose frequency at the block's highest speed lies above the filter's passband is
+    unobservable: NaN, ``observable`` False.
     """
-    positions = plan.times_s * sample_rate_hz - plan.first
     values = osp.resample(samples, positions, plan.taps, settings)
     amplitude = osp.order_spectrum(values, settings)[osp.order_bins(orders, settings)]
     observable = orders * plan.speed_hi_rpm / 60.0 <= plan.band.pass_hz
