@@ -48,6 +48,8 @@ import numpy as np
 MISMATCH = 'the axle does not behave like its model'
 # Fewest revolution blocks in a flank's cut before resonances are looked for in it.
 MIN_CUT_BLOCKS = 20
+# Shortest time between two searches for resonances in the running cuts (node time).
+RESONANCE_PERIOD_NS = 5_000_000_000
 
 
 class MeshOrders(NamedTuple):
@@ -162,6 +164,7 @@ class LiveVibration:
         self._refused_since_verdict = Counter()
         self._resonances: Tuple = ()
         self._resonance_version = -1
+        self._resonance_t_ns: Optional[int] = None
         self.last_stamp_ns: Optional[int] = None
 
     # -- inputs ---------------------------------------------------------------------------
@@ -213,11 +216,21 @@ class LiveVibration:
                      for order, value in zip(orders.orders, orders.amplitude)
                      if value is not None)
 
-    def resonances(self) -> Tuple:
-        """Return the resonances identified in the running cuts (computed when they grew)."""
+    def resonances(self, t_ns: Optional[int] = None) -> Tuple:
+        """
+        Return the resonances identified in the running cuts.
+
+        Looked for again when the cuts have grown and, given the time ``t_ns``, at most
+        every RESONANCE_PERIOD_NS: a search over every cut costs about 0.1 s of a core
+        on a 5000 rpm run-up's 250 bins, which the node must not spend every period.
+        """
         version = sum(cut.version for cut in self.cuts)
         if self._identify is None or version == self._resonance_version:
             return self._resonances
+        if t_ns is not None and self._resonance_t_ns is not None and (
+                t_ns - self._resonance_t_ns < RESONANCE_PERIOD_NS):
+            return self._resonances
+        self._resonance_t_ns = t_ns
         found = []
         for cut in self.cuts:
             for flank in cut.flanks():
@@ -230,7 +243,7 @@ class LiveVibration:
         self._resonance_version = version
         return self._resonances
 
-    def _mismatches(self) -> List[str]:
+    def _mismatches(self, t_ns: int) -> List[str]:
         out = []
         for c in self.comparisons:
             ratio = c.ratio
@@ -239,7 +252,7 @@ class LiveVibration:
                 out.append(f'order {c.order:g} at {speed:.0f} rpm {c.measured:.3g} m/s^2, '
                            f'{ratio:.2f}x the predicted {c.predicted:.3g} m/s^2 '
                            f'(warn above {self.warn_ratio:g}x)')
-        for r in self.resonances():
+        for r in self.resonances(t_ns):
             where = f'a resonance on order {r.order:g} at {r.speed_rpm:.0f} rpm ' \
                     f'({r.frequency_hz:.0f} Hz, {r.flank})'
             if r.matched is not None:
@@ -271,7 +284,7 @@ class LiveVibration:
             messages.append('blocks refused: ' + ', '.join(
                 f'{refused[r]} {r}' for r in REASONS if refused[r]))
         self._refused_since_verdict = Counter()
-        mismatches = self._mismatches()
+        mismatches = self._mismatches(t_ns)
         if mismatches:
             level = max(level, Level.WARN) if level != Level.STALE else level
             messages.append(f'{MISMATCH}: ' + '; '.join(mismatches))

@@ -2,8 +2,8 @@
 Housing vibration in bags: a synthetic run to replay, and its mesh orders live and offline.
 
 ``write_vibration_bag`` writes a run-up as the virtual rig's bags carry it (LaserScan blocks
-on ``/housing_vibration``, stamped ``/joint_states``); ``offline_vibration_orders`` tracks a
-bag's blocks against its joint states with ``track_orders`` and gives the rows the node
+on ``/housing_vibration``, stamped ``/joint_states``); ``offline_vibration_orders`` reads a
+bag as ``analyze`` does, tracks it with ``track_orders`` and gives the rows the node
 publishes on ``vibration_orders`` (``[speed rad/s, observable mesh orders...]`` at the
 revolution block's middle); ``node_vibration_orders`` reads those rows from the node's own
 recording. Equal rows are live == offline on the same bag.
@@ -20,15 +20,12 @@ recording. Equal rows are live == offline on the same bag.
 
 import math
 
-from hypoid_ros.bagio.cdr import joint_samples
-from hypoid_ros.bagio.vibration_cdr import decode_laser_scan, encode_laser_scan
+from hypoid_ros.analysis.vibration_inputs import read_vibration_inputs, SpeedSource
+from hypoid_ros.bagio.vibration_cdr import encode_laser_scan
 from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.ros.mcap_recorder import McapRecorder
-from hypoid_ros.vibration.block_checks import scan_problem
 from hypoid_ros.vibration.live import mesh_orders
-from hypoid_ros.vibration.records import VibrationBlock
 from hypoid_ros.vibration.tracking import track_orders
-from mcap.reader import make_reader
 from mcap_ros2.reader import read_ros2_messages
 import numpy as np
 from rclpy.serialization import serialize_message
@@ -84,27 +81,17 @@ def write_vibration_bag(directory, start_ns, seconds=3.0, speed_rpm=(3000.0, 360
     return path
 
 
-def bag_vibration_inputs(path, joint='pinion'):
-    """Return (blocks the node accepts, speed stamps [ns], speed [rpm], torque) of a bag."""
-    payloads = {VIBRATION_TOPIC: [], JOINT_TOPIC: []}
-    with open(path, 'rb') as stream:
-        for _, channel, message in make_reader(stream).iter_messages(
-                topics=list(payloads)):
-            payloads[channel.topic].append(bytes(message.data))
-    blocks = []
-    for payload in payloads[VIBRATION_TOPIC]:
-        scan = decode_laser_scan(payload)
-        if scan_problem(scan.sample_rate_hz, scan.samples, scan.range_max) is None:
-            blocks.append(VibrationBlock(scan.stamp_ns, scan.sample_rate_hz, scan.samples))
-    _, velocity, effort, _, _, stamps = joint_samples(payloads[JOINT_TOPIC], joint)[:6]
-    return blocks, stamps, velocity / RPM_TO_RAD_S, effort
+def offline_vibration_orders(path, settings, speed=SpeedSource()):
+    """
+    Return [(t_ns, [speed rad/s, amplitudes...])] as vibration_orders would carry them.
 
-
-def offline_vibration_orders(path, settings):
-    """Return [(t_ns, [speed rad/s, amplitudes...])] as vibration_orders would carry them."""
-    blocks, stamps, speed, torque = bag_vibration_inputs(path)
+    The bag is read as ``analyze`` reads it (hypoid_ros.analysis.vibration_inputs) and
+    tracked by ``track_orders``.
+    """
+    inputs = read_vibration_inputs(path, speed=speed)
     rows = []
-    for block in track_orders(blocks, stamps, speed, torque, settings):
+    for block in track_orders(inputs.blocks, inputs.speed_t_ns, inputs.speed_rpm,
+                              inputs.torque_n_m, settings):
         orders = mesh_orders(block, settings.pinion_teeth, settings.mesh_harmonics)
         rows.append((orders.t_ns, [orders.speed_rpm * RPM_TO_RAD_S] +
                      list(orders.observable_prefix())))

@@ -22,7 +22,8 @@ from hypoid_ros.common.levels import Level
 from hypoid_ros.dynamics.critical_speed import CriticalSpeed
 from hypoid_ros.monitor.conditions import Limits
 from hypoid_ros.vibration.block_checks import REASON_SATURATED, REASON_STAMP
-from hypoid_ros.vibration.live import LiveVibration, mesh_orders, MISMATCH, path_explains
+from hypoid_ros.vibration.live import (
+    LiveVibration, mesh_orders, MISMATCH, path_explains, RESONANCE_PERIOD_NS)
 from hypoid_ros.vibration.prediction import PredictedAmplitude
 from hypoid_ros.vibration.records import (
     HousingPath, IdentifiedResonance, OrderAmplitudes, SOURCE_GEAR, SOURCE_PATH,
@@ -263,3 +264,22 @@ def test_the_running_cut_is_the_mean_per_speed_bin_and_ignores_nan():
     assert cut.blocks('drive') == 3 and cut.flanks() == ('coast', 'drive')
     empty = cut.cut('none')
     assert empty[0].shape == (0,) and empty[1].shape == (0,)
+
+
+def test_resonances_are_looked_for_again_only_after_the_period_and_new_blocks():
+    calls = []
+    live = _live(identify=lambda *args, **kwargs: calls.append(args[2]) or [])
+    live.tracker.queue = [_revolution_block(S + k, 6000.0 + 20.0 * k, {}) for k in range(25)]
+    live.add_block(_block(S))
+    live.verdict(S, 0.5)
+    assert calls == [10.0, 20.0, 30.0]
+    # New blocks within the period: the last search stands; after it: searched again.
+    live.tracker.queue = [_revolution_block(2 * S, 7000.0, {})]
+    live.add_block(_block(2 * S))
+    live.verdict(S + RESONANCE_PERIOD_NS - 1, 0.5e10)
+    assert len(calls) == 3
+    live.verdict(S + RESONANCE_PERIOD_NS, 0.5e10)
+    assert len(calls) == 6
+    # Nothing new: no search, whatever the time.
+    live.verdict(S + 3 * RESONANCE_PERIOD_NS, 0.5e10)
+    assert len(calls) == 6
