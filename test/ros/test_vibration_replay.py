@@ -6,7 +6,8 @@ bags carry them) is replayed in real time through the monitor node (use_sim_time
 reliable input, recording on); the revolution blocks the node recorded, the last ones at
 its shutdown (log time = the block's middle,
 speed and mesh-order amplitudes) equal, to rounding, those of ``track_orders`` run on the
-bag's own messages with the node's tracking settings.
+bag's own messages, read as ``analyze`` reads them, with the node's tracking settings.
+The same holds for the virtual rig's run-up bag with its params file.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -19,6 +20,7 @@ bag's own messages with the node's tracking settings.
 # the License.
 
 from hypoid_ros.params.params_file import load_vibration_config
+from hypoid_testing.env import REPO_ROOT
 from hypoid_testing.live_replay import replay_through_node
 from hypoid_testing.vibration_replay import (
     node_vibration_orders, offline_vibration_orders, write_vibration_bag)
@@ -35,6 +37,12 @@ PARAMS = """hypoid_monitor:
     damage_state_directory: {directory}
     vibration_tracking:
       revolutions_per_block: 8
+"""
+RIG_RUNUP = str(REPO_ROOT / 'bags' / 'rig_runup.mcap')
+# Appended to config/rig_monitor.yaml's parameters (a '/**' entry).
+RIG_EXTRA = """    vibration_enabled: true
+    input_qos: reliable
+    damage_state_directory: {directory}
 """
 
 
@@ -56,3 +64,20 @@ def test_the_node_records_the_orders_track_orders_gives_on_the_bag(tmp_path):
     # The tones sent: orders 10, 20, 30 at 1, 2, 0.5 m/s^2 (20 dB above the noise).
     amplitudes = np.array([row[1:] for _, row in live])
     np.testing.assert_allclose(amplitudes, [[1.0, 2.0, 0.5]] * len(live), rtol=0.02)
+
+
+def test_the_rig_runup_live_equals_the_offline_reading_of_the_bag(tmp_path):
+    # The virtual rig's run-up (41 s, 4100 blocks of 20 kHz) with its params file, the
+    # housing vibration on: every revolution block the node records is the one the bag
+    # gives read as analyze reads it, to rounding.
+    params = tmp_path / 'rig_monitor.yaml'
+    params.write_text((REPO_ROOT / 'config' / 'rig_monitor.yaml').read_text() +
+                      RIG_EXTRA.format(directory=tmp_path / 'damage'))
+    _, settings = load_vibration_config(str(params), 'hypoid_monitor', pinion_teeth=10)
+    offline = offline_vibration_orders(RIG_RUNUP, settings)
+    assert len(offline) > 400
+    log, _ = replay_through_node(tmp_path, RIG_RUNUP, params, rate=1.0)
+    live = node_vibration_orders(log)
+    assert [t for t, _ in live] == [t for t, _ in offline]
+    for (_, got), (_, want) in zip(live, offline):
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=0.0)
