@@ -38,8 +38,10 @@ SIGHUP ends the node; further signals are ignored until the bag is finished (exi
 
 The node is composed of collaborators with one job each: parameters
 (hypoid_ros/ros/monitor_parameters.py), inputs (monitor_inputs.py), outputs
-(monitor_outputs.py), its recording (node_recording.py) and damage output
-(damage_output.py); its process is hypoid_ros/ros/monitor_process.py.
+(monitor_outputs.py), its recording (node_recording.py), damage output
+(damage_output.py) and housing vibration (housing_vibration.py, off by default:
+``vibration_orders`` and the ``housing vibration`` status); its process is
+hypoid_ros/ros/monitor_process.py.
 
 Run: ``ros2 run hypoid_ros monitor --ros-args --params-file config/monitor.yaml``.
 """

@@ -175,7 +175,7 @@ def main(argv=None):
     parser.add_argument('--seconds', type=float, default=10.0, help='sending time per round')
     parser.add_argument('--rounds', type=int, default=3, help='rounds (fresh processes)')
     parser.add_argument('--speed', type=float, default=6000.0, help='pinion speed [rpm]')
-    parser.add_argument('--joint-rate', type=float, default=500.0,
+    parser.add_argument('--joint-rate', type=float, default=100.0,
                         help='joint_states rate [Hz]')
     parser.add_argument('--quick', action='store_true', help='one round of 1 s')
     parser.add_argument('--count-node', action='store_true', help=argparse.SUPPRESS)
