@@ -35,21 +35,32 @@ PARAMS = """hypoid_monitor:
     input_qos: reliable
     vibration_enabled: true
     damage_state_directory: {directory}
-    vibration_tracking:
+{robust}    vibration_tracking:
       revolutions_per_block: 8
-"""
+{robust_tracking}"""
 RIG_RUNUP = str(REPO_ROOT / 'bags' / 'rig_runup.mcap')
 # Appended to config/rig_monitor.yaml's parameters (a '/**' entry).
 RIG_EXTRA = """    vibration_enabled: true
     input_qos: reliable
     damage_state_directory: {directory}
+{robust}    vibration_tracking:
+{robust_tracking}"""
+# A loaded test machine can hold one input of the node back behind the other, and its sim
+# clock, for up to about a second: the tracker waits that long for the other input (its
+# reorder window: any arrival order within it gives the same blocks), and stamps that far
+# from the clock are still taken.
+ROBUST = """    max_stamp_offset_s: 5.0
+"""
+ROBUST_TRACKING = """      reorder_window_s: 3.0
+      speed_timeout_s: 6.0
 """
 
 
 def test_the_node_records_the_orders_track_orders_gives_on_the_bag(tmp_path):
     bag = write_vibration_bag(tmp_path / 'bag', start_ns=1_767_225_600 * 10**9)
     params = tmp_path / 'monitor.yaml'
-    params.write_text(PARAMS.format(directory=tmp_path / 'damage'))
+    params.write_text(PARAMS.format(directory=tmp_path / 'damage', robust=ROBUST,
+                                    robust_tracking=ROBUST_TRACKING))
     _, settings = load_vibration_config(str(params), 'hypoid_monitor', pinion_teeth=10)
     assert settings.revolutions_per_block == 8
     offline = offline_vibration_orders(bag, settings)
@@ -72,7 +83,8 @@ def test_the_rig_runup_live_equals_the_offline_reading_of_the_bag(tmp_path):
     # gives read as analyze reads it, to rounding.
     params = tmp_path / 'rig_monitor.yaml'
     params.write_text((REPO_ROOT / 'config' / 'rig_monitor.yaml').read_text() +
-                      RIG_EXTRA.format(directory=tmp_path / 'damage'))
+                      RIG_EXTRA.format(directory=tmp_path / 'damage', robust=ROBUST,
+                                       robust_tracking=ROBUST_TRACKING))
     _, settings = load_vibration_config(str(params), 'hypoid_monitor', pinion_teeth=10)
     offline = offline_vibration_orders(RIG_RUNUP, settings)
     assert len(offline) > 400
