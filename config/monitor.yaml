@@ -143,6 +143,9 @@
       - pinion_mesh_force
       - resonance_warning
       - fatigue_damage
+      - housing_vibration
+      - housing_imu
+      - vibration_orders
       - /diagnostics
     mcap_flush_period_s: 1.0
     mcap_queue_size: 10000
@@ -150,3 +153,25 @@
     # rotation keeps the in-memory chunk index of the open file bounded.
     mcap_max_file_bytes: 268435456
     mcap_max_file_duration_s: 600.0
+
+    # --- housing vibration (read-only; README, Housing vibration) ---
+    # Order-track a housing accelerometer against the pinion speed: vibration_orders and
+    # the 'housing vibration' status on /diagnostics.
+    vibration_enabled: false
+    # sensor_msgs/LaserScan blocks (5-50 kHz, at most 10 ms); empty: none.
+    vibration_topic: housing_vibration
+    # sensor_msgs/Imu, one sample per message, at imu_sample_rate_hz [Hz]; empty: none.
+    imu_topic: ''
+    imu_axis: x
+    imu_sample_rate_hz: 1000.0
+    # Speed bins [rpm] of the running order cut in which resonances are looked for.
+    vibration_cut_bin_rpm: 20.0
+    # HousingPath YAML (gain, mode_hz, damping_ratio); empty: amplitudes not compared.
+    vibration_transfer_path: ''
+    # WARN when a mesh order exceeds this multiple of the model's prediction.
+    vibration_warn_ratio: 2.0
+    # The tracker's settings, each a parameter vibration_tracking.<field> of
+    # hypoid_ros.vibration.settings.TrackingSettings (defaults there), e.g.:
+    # vibration_tracking:
+    #   revolutions_per_block: 10
+    #   reorder_window_s: 0.1

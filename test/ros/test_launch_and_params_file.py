@@ -23,6 +23,7 @@ import types
 
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.params.node_config import NodeConfig
+from hypoid_ros.params.vibration_config import VibrationConfig
 import pytest
 import yaml
 
@@ -43,7 +44,8 @@ def _params():
 
 def test_params_file_lists_every_parameter_with_its_type_and_default():
     params = _params()
-    declared = {f.name: f for cls in (MonitorConfig, NodeConfig) for f in fields(cls)}
+    declared = {f.name: f for cls in (MonitorConfig, NodeConfig, VibrationConfig)
+                for f in fields(cls)}
     assert set(params) == set(declared)
     for name, value in params.items():
         default = declared[name].default
