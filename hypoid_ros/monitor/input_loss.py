@@ -35,7 +35,7 @@ from collections import deque
 from typing import List, NamedTuple, Optional, Tuple
 
 # The middleware's "no sequence number" values (rmw: 0 or UINT64_MAX; rclpy: None).
-_NO_SEQUENCE = (None, 0, 2 ** 64 - 1)
+NO_SEQUENCE = (None, 0, 2 ** 64 - 1)
 # Streams of sequence numbers kept per topic (publishers on one input topic).
 MAX_STREAMS = 8
 # Periods the timestamp estimate takes its median over, and the least it needs.
@@ -193,7 +193,7 @@ class InputLoss:
             self._start_ns = t_ns
         elif t_ns - start >= self._window_ns:
             self._roll(t_ns)
-        if sequence not in _NO_SEQUENCE:
+        if sequence not in NO_SEQUENCE:
             lost = self._sequences.add(t_ns, sequence)
             self.method = 'sequence'
         elif stamp_ns:

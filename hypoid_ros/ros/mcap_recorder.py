@@ -151,14 +151,21 @@ class McapRecorder:
         self._topics.set_offered_qos(topic, qos_profiles, type_hash)
 
     def write_serialized(self, topic: str, data: bytes, log_time_ns: int,
-                         publish_time_ns: int | None = None) -> bool:
-        """Queue CDR ``data`` of the declared ``topic``; return False if dropped. Never raises."""
+                         publish_time_ns: int | None = None, sequence: int = 0) -> bool:
+        """
+        Queue CDR ``data`` of the declared ``topic``; return False if dropped. Never raises.
+
+        ``sequence``: the Message record's sequence number (MCAP: uint32; 0 when unknown),
+        e.g. the publisher's sequence number of a received sample, so that the file shows
+        which samples never arrived.
+        """
         if (not self._accepting or len(self._queue) >= self._queue_size or
                 self._topics.type_of(topic) is None):
             self._counters.drop(1)
             return False
         self._queue.append((topic, data, log_time_ns,
-                            log_time_ns if publish_time_ns is None else publish_time_ns))
+                            log_time_ns if publish_time_ns is None else publish_time_ns,
+                            sequence & 0xFFFFFFFF))
         return True
 
     def write(self, topic: str, msg, log_time_ns: int, publish_time_ns: int | None = None
@@ -279,7 +286,7 @@ class McapRecorder:
         try:
             while queue:
                 item = queue.popleft()
-                topic, data, log_time_ns, publish_time_ns = item
+                topic, data, log_time_ns, publish_time_ns, sequence = item
                 size = len(data) + MESSAGE_OVERHEAD
                 if (log_time_ns >= open_file.deadline and size <= open_file.budget and
                         log_time_ns - summary.end_ns > self._max_file_ns):
@@ -302,7 +309,7 @@ class McapRecorder:
                 channel_id = channels.get(topic)
                 if channel_id is None:
                     channel_id = self._register(open_file, topic)
-                add(channel_id, log_time_ns, data, publish_time_ns, 0)
+                add(channel_id, log_time_ns, data, publish_time_ns, sequence)
                 if not summary.message_count and not added:
                     summary.start_ns = summary.end_ns = log_time_ns
                     open_file.deadline = log_time_ns + self._max_file_ns

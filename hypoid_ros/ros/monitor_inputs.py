@@ -191,7 +191,8 @@ class MonitorInputs:
             if value is not None:
                 use(value, now, t_ns)
             if self._recording.active:
-                self._recording.record_input(name, data, t_ns)
+                self._recording.record_input(name, data, t_ns,
+                                             info['publication_sequence_number'])
         return on_sample
 
     def _speed(self, value: float, now, t_ns: int) -> None:

@@ -18,8 +18,14 @@ when recording resumes, and shows in the node's recorder status on /diagnostics.
 
 from typing import Optional
 
+from hypoid_ros.monitor.input_loss import NO_SEQUENCE
 from hypoid_ros.ros import diagnostics as diag
 from hypoid_ros.ros.monitor_startup import default_mcap_directory
+
+def sequence_number(sequence) -> int:
+    """Return a publisher sequence number for the recorder (0: none given)."""
+    return 0 if sequence in NO_SEQUENCE else int(sequence)
+
 
 # Graph look-ups for the publishers' QoS of an input topic before the subscription's is kept.
 QOS_LOOKUPS = 20
@@ -87,8 +93,13 @@ class NodeRecording:
                 f'recording {", ".join(sorted(self._topics.values()))} to '
                 f'{stats.bag_directory}')
 
-    def record_input(self, name: str, data: bytes, t_ns: int) -> None:
-        """Record the CDR bytes of an input sample, with its publishers' offered QoS."""
+    def record_input(self, name: str, data: bytes, t_ns: int, sequence=None) -> None:
+        """
+        Record the CDR bytes of an input sample, with its publishers' offered QoS.
+
+        ``sequence``: the publisher's sequence number of the sample (None: not given); the
+        log keeps it as the message's sequence, so its gaps are the samples lost.
+        """
         topic = self._topics.get(name)
         if topic is None:
             return
@@ -105,7 +116,7 @@ class NodeRecording:
             else:
                 lookups -= 1
             self._qos_lookups[topic] = lookups
-        self.recorder.write_serialized(topic, data, t_ns, t_ns)
+        self.recorder.write_serialized(topic, data, t_ns, t_ns, sequence_number(sequence))
 
     def record_output(self, name: str, data: bytes, t_ns: int) -> None:
         """Record the CDR bytes of a published output."""

@@ -52,11 +52,12 @@ def joint_state_bag(source, directory):
     return path, len(speeds)
 
 
-def replay_through_node(tmp_path, bag, params, *extra_params):
+def replay_through_node(tmp_path, bag, params, *extra_params, rate=RATE, clock_hz=CLOCK_HZ):
     """
     Replay ``bag`` through the node with the params file; return (its log, its output).
 
-    ``extra_params``: more ``name:=value`` parameters for the node.
+    ``extra_params``: more ``name:=value`` parameters for the node; ``rate`` and
+    ``clock_hz``: the replay's ``--rate`` and ``--clock``.
     """
     mcap_dir = tmp_path / 'mcap'
     args = ['-p', 'use_sim_time:=true', '-p', 'mcap_enabled:=true',
@@ -69,8 +70,8 @@ def replay_through_node(tmp_path, bag, params, *extra_params):
         env=ros_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         replay = subprocess.run(
-            [sys.executable, '-m', 'hypoid_ros.cli.replay', bag, '--rate', str(RATE),
-             '--clock', str(CLOCK_HZ), '--wait-for-subscribers', '120'],
+            [sys.executable, '-m', 'hypoid_ros.cli.replay', bag, '--rate', str(rate),
+             '--clock', str(clock_hz), '--wait-for-subscribers', '120'],
             env=ros_env(), capture_output=True, text=True, timeout=600)
         assert replay.returncode == 0, replay.stdout + replay.stderr
         assert node.poll() is None, node.communicate()[0]
