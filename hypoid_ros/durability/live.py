@@ -108,9 +108,21 @@ class LiveDamage:
         """
         self._pending.append((t_s, speed_rad_s, torque_n_m, peak_force_n))
 
-    def flush(self):
-        """Accumulate the samples taken since the last flush; return how many."""
+    def take(self):
+        """Return the samples taken since the last flush (a block) and start a new one."""
         pending, self._pending = self._pending, []
+        return pending
+
+    def flush(self, block=None):
+        """
+        Accumulate a block of samples; return how many.
+
+        ``block``: one :meth:`take` returned (None: the samples taken since the last flush).
+        A caller that adds samples on one thread and flushes on another takes the block
+        under its own lock and accumulates it outside (the node: accumulate off the
+        executor's thread).
+        """
+        pending = self.take() if block is None else block
         n = len(pending)
         if n:
             # One conversion for the block; None (not defined) becomes NaN.
@@ -126,15 +138,15 @@ class LiveDamage:
         acc = self.accumulator
         return np.stack([acc.damage_dynamic.sum(axis=1), acc.damage_static.sum(axis=1)])
 
-    def tick(self, now_s):
+    def tick(self, now_s, block=None):
         """
-        Flush, update the damage rate at ``now_s`` (s) and save when the period is due.
+        Flush (``block``: as :meth:`flush`), update the damage rate at ``now_s`` (s), save if due.
 
         A save that fails (disk full, read-only) is kept in :attr:`save_error` and retried
         at the next tick; the accumulation goes on. Returns whether it saved (in the
         background mode: whether a save was started; its outcome is taken at a later tick).
         """
-        self.flush()
+        self.flush(block)
         self._update_rate(now_s)
         self._collect(wait=False)
         if self._writing is None and (self.save_error or self.saver.due(now_s)):

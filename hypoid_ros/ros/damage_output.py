@@ -4,8 +4,9 @@ The monitor node's live fatigue damage: spectrum and Miner sums per asset, persi
 Wraps :class:`hypoid_ros.durability.live.LiveDamage` (the accumulation shared with the
 offline ``durability`` tool) for the node. Every output sample of the monitor core is
 taken (:meth:`DamageOutput.add`, a list append); every ``damage_flush_period_s`` of the
-node clock (not at a diagnostics tick) the node's timer flushes them into the accumulator
-as a block, updates the damage rate and saves the state every ``damage_save_period_s``;
+node clock the node's timer hands them as a block to a thread of the damage's own, which
+accumulates them, updates the damage rate and saves the state every
+``damage_save_period_s`` (the executor does not wait for it);
 with each /diagnostics it also publishes (the values as of the last flush):
 
 - ``fatigue_damage`` (std_msgs/Float64MultiArray): 4 x 4 values, row-major; rows
@@ -33,6 +34,7 @@ moved aside (``*.corrupt-<n>``), logged and reported WARN on /diagnostics for th
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+from concurrent.futures import ThreadPoolExecutor
 import functools
 import os
 import threading
@@ -175,7 +177,9 @@ class DamageOutput:
         self._logged_error = ''
         self._flush_period_s = node.node_config.damage_flush_period_s
         self._last_flush_s = None
-        self._deferred = False
+        # The accumulation runs on a thread of its own (see tick); the flush in flight.
+        self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix='damage_flush')
+        self._flushing = None
         self._latest = self._values()
         # No default QoS event handlers: the node's graph check reports what they would.
         self.publisher = node.create_publisher(Float64MultiArray, TOPIC, DAMAGE_QOS,
@@ -204,38 +208,51 @@ class DamageOutput:
         """
         At the node's timer: accumulate every ``damage_flush_period_s``; publish when due.
 
-        The samples taken go as one block: a block costs about a millisecond in the node,
-        mostly per call, during which the input samples behind it wait, so a few long
-        blocks hold up fewer of them than many short ones. A block due at a diagnostics
-        tick waits for the next tick (unless it already waited one), so that it and the
-        /diagnostics never hold up the same samples together. The values a diagnostics
-        tick publishes are prepared when the block is accumulated (the status built, the
-        message serialized). The state is saved at a block when ``damage_save_period_s``
-        has passed since the last save.
+        The samples taken since the last flush go as one block to a thread of the node's
+        damage, which accumulates them and prepares what the diagnostics ticks publish (the
+        status built, the message serialized): a block costs one to a few milliseconds,
+        mostly per call, and on the executor's thread every input sample behind it would
+        wait that long. Here the executor only hands the block over (under the lock
+        :meth:`add` takes). A block is due after the period, and when the clock went back
+        (a replay started again); while the previous one is still being accumulated the
+        samples wait for the next tick. The state is saved at a block when
+        ``damage_save_period_s`` has passed since the last save.
         """
         if self.live is None:
             return
         now_s = t_ns * 1e-9
         last = self._last_flush_s
-        # Due after the period, and when the clock went back (a replay started again).
         due = last is None or not (0.0 <= now_s - last < self._flush_period_s)
-        if due and diagnostics_due and not self._deferred:
-            self._deferred = True
-        elif due:
+        if self._flushing is not None and self._flushing.done():
+            self._collect()
+        if due and self._flushing is None:
             with self._lock:
-                self.live.tick(now_s)
-                self._latest = self._values()
-            self._log_save_error()
+                block = self.live.take()
+            self._flushing = self._worker.submit(self._flush, block, now_s)
             self._last_flush_s = now_s
-            self._deferred = False
         if diagnostics_due:
             self._publish(t_ns)
+
+    def _flush(self, block, now_s) -> None:
+        """Accumulate ``block`` and prepare the published values (the damage's thread)."""
+        self.live.tick(now_s, block)
+        self._latest = self._values()
+
+    def _collect(self) -> None:
+        """Take the outcome of the last flush: re-raise its failure, log a save error."""
+        flushing, self._flushing = self._flushing, None
+        if flushing is not None:
+            flushing.result()
+            self._log_save_error()
 
     def finish(self) -> bool:
         """Accumulate what is left, save, publish the final values; return whether it saved."""
         if self.live is None:
             return True
         t_ns = self.node.get_clock().now().nanoseconds
+        # The block in flight first: the samples keep their order.
+        self._worker.shutdown(wait=True)
+        self._collect()
         with self._lock:
             saved = self.live.finish(t_ns * 1e-9)
             self._latest = self._values()

@@ -41,7 +41,7 @@ import tempfile
 import threading
 import time
 
-from bench_monitor_latency import _cpu_seconds, _start
+from bench_monitor_latency import _cpu_seconds, start_node
 from diagnostic_msgs.msg import DiagnosticArray
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -204,7 +204,7 @@ def main(argv=None):
             shares = {}
             for name, cmd in runs:
                 driver.counts.pop(name, None)
-                proc = _start(cmd, namespace)
+                proc = start_node(cmd, namespace)
                 try:
                     if not driver.wait_matched():
                         raise RuntimeError(f'{name} did not come up: {proc.stderr.read()}')

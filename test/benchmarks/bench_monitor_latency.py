@@ -218,7 +218,7 @@ def _spin(executor):
         pass
 
 
-def _surface():
+def bench_surface():
     from hypoid_ros.common.paths import share_path
     from hypoid_ros.dynamics.config import load_gear_pair
     from hypoid_ros.surface.options import load_surface_options
@@ -234,7 +234,31 @@ def _surface():
     return path, surface
 
 
-def _start(cmd, namespace, cpus=None):
+def speeds_and_answers(surface):
+    """Return speeds spread over the surface whose K_v answers are all different."""
+    speeds, answers = [], []
+    lo, hi = 20.0, 0.9 * surface.speed_range_rad_s[1]
+    k = 0
+    while len(speeds) < N_VALUES:
+        speed = lo + (hi - lo) * ((k * 0.6180339887) % 1.0)
+        kv = surface.query(speed, TORQUE_N_M).kv
+        if kv not in answers:
+            speeds.append(speed)
+            answers.append(kv)
+        k += 1
+    return speeds, answers
+
+
+def pin_driver():
+    """Keep this process off the last CPU; return {that CPU} for the node (None: one CPU)."""
+    if len(os.sched_getaffinity(0)) < 2:
+        return None
+    cpus = sorted(os.sched_getaffinity(0))
+    os.sched_setaffinity(0, set(cpus[:-1]))
+    return {cpus[-1]}
+
+
+def start_node(cmd, namespace, cpus=None):
     env = dict(os.environ)
     pin = None if cpus is None else (lambda: os.sched_setaffinity(0, cpus))
     return subprocess.Popen(cmd + ['-r', f'__ns:={namespace}'], env=env,
@@ -280,24 +304,9 @@ def main(argv=None):
     if os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE') != 'LOCALHOST':
         sys.exit('set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (and a private ROS_DOMAIN_ID)')
 
-    surface_path, surface = _surface()
-    # Speeds spread over the surface whose K_v answers are all different.
-    speeds, answers = [], []
-    lo, hi = 20.0, 0.9 * surface.speed_range_rad_s[1]
-    k = 0
-    while len(speeds) < N_VALUES:
-        speed = lo + (hi - lo) * ((k * 0.6180339887) % 1.0)
-        kv = surface.query(speed, TORQUE_N_M).kv
-        if kv not in answers:
-            speeds.append(speed)
-            answers.append(kv)
-        k += 1
-
-    node_cpus = None
-    if args.pin and len(os.sched_getaffinity(0)) >= 2:
-        cpus = sorted(os.sched_getaffinity(0))
-        node_cpus = {cpus[-1]}
-        os.sched_setaffinity(0, set(cpus[:-1]))
+    surface_path, surface = bench_surface()
+    speeds, answers = speeds_and_answers(surface)
+    node_cpus = pin_driver() if args.pin else None
     rclpy.init()
     namespace = f'/bench_{os.getpid()}'
     driver = Driver(namespace)
@@ -336,7 +345,7 @@ def main(argv=None):
         for k in range(args.rounds):
             p99 = {}
             for name, cmd, expected in (runs if k % 2 == 0 else runs[::-1]):
-                proc = _start(cmd, namespace, node_cpus)
+                proc = start_node(cmd, namespace, node_cpus)
                 try:
                     if not driver.wait_matched():
                         raise RuntimeError(f'{name} did not come up: {proc.stderr.read()}')

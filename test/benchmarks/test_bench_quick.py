@@ -33,6 +33,7 @@ BENCHMARKS = sorted(p.name for p in HERE.glob('bench_*.py'))
 AGREEMENT = {
     'bench_analyze.py': 'results agree',
     'bench_blas_threads.py': ': agree',
+    'bench_executor_holds.py': 'answers as expected',
     'bench_fleet.py': 'fleet rows the same',
     'bench_input_rate.py': 'counts consistent',
     'bench_kv.py': 'results agree with the dense reference',

@@ -1,0 +1,237 @@
+"""
+How long each callback of the monitor node holds its executor at 1 kHz input, damage off and on.
+
+The monitor node runs as its own process, fed by bench_monitor_latency.py's driver
+(pinion_torque and pinion_speed, std_msgs/Float64, sensor-data QoS, at ``--rate`` Hz),
+with the fatigue damage off (``damage_enabled: false``) and on (the default), alternating
+in ``--rounds`` rounds. In the node's process the callbacks are wrapped: each input
+sample the node takes (by topic), the timer (diagnostics, the damage's flush and saves),
+the services, and the subscription callbacks themselves, which take every sample queued
+at a wake-up (``wake-up drain``: as long as samples keep coming, a node that fell behind
+catches up there). The wall time from a callback's start to its return is the time the
+single-threaded executor was held by it (nothing else of the node runs meanwhile), the
+CPU time of its thread in that span the part spent computing rather than waiting for the
+interpreter lock or the CPU. Per kind the benchmark prints the count, the 99.9th
+percentile, the longest hold and how many held it above 0.5 ms, for each node, after each
+round's warm-up; the target is no hold above 0.5 ms by a sample or the timer.
+
+Every answer on dynamic_load_factor must be the surface's K_v (bench_monitor_latency's
+matching), and each node must answer and report its holds: exit 1 otherwise. Holds are
+printed against the target, never asserted. ``--quick``: one round of 0.5 s each.
+
+Run from the repository root, with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a private
+ROS_DOMAIN_ID: ``bash run.sh exec python test/benchmarks/bench_executor_holds.py
+[--rate 1000] [--seconds 20] [--rounds 4] [--quick]``
+"""
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
+
+import argparse
+import gc
+import inspect
+import json
+import os
+import sys
+import tempfile
+import threading
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import bench_monitor_latency as latency  # noqa: E402, I100
+
+TARGET_MS = 0.5
+VARIANTS = (('damage off', 'false'), ('damage on', 'true'))
+
+
+def _timed(callback, kind, holds):
+    """Return ``callback`` wrapped to append (start, wall, thread CPU) ns to ``holds[kind]``."""
+    clock, cpu = time.perf_counter_ns, time.thread_time_ns
+    spans = holds.setdefault(kind, [])
+
+    def timed(*args):
+        t0, c0 = clock(), cpu()
+        try:
+            return callback(*args)
+        finally:
+            spans.append((t0, clock() - t0, cpu() - c0))
+    # rclpy passes the message info only to a callback that takes two arguments: the
+    # wrapper keeps the callback's signature.
+    timed.__signature__ = inspect.signature(callback)
+    return timed
+
+
+def run_timed_node(out_path, ros_args):
+    """
+    Run the monitor node with its callbacks timed; write the holds to ``out_path``.
+
+    Timed: each input sample the node takes (the handler the subscription's callback and
+    its drain of the queue call per sample), the subscription callbacks themselves (a
+    wake-up's drain: as many samples as were queued), the timer and the services.
+    """
+    from hypoid_ros.cli.monitor import run
+    from hypoid_ros.ros.monitor_inputs import MonitorInputs
+    from rclpy.node import Node
+    holds = {}
+    create_subscription, create_timer, create_service = (
+        Node.create_subscription, Node.create_timer, Node.create_service)
+    sample_handler = MonitorInputs._sample_handler
+
+    def subscription(self, msg_type, topic, callback, *args, **kwargs):
+        return create_subscription(self, msg_type, topic,
+                                   _timed(callback, f'wake-up drain {topic}', holds),
+                                   *args, **kwargs)
+
+    def timer(self, period, callback, *args, **kwargs):
+        return create_timer(self, period, _timed(callback, f'timer {period:g} s', holds),
+                            *args, **kwargs)
+
+    def service(self, srv_type, name, callback, *args, **kwargs):
+        return create_service(self, srv_type, name, _timed(callback, 'service', holds),
+                              *args, **kwargs)
+
+    def handler(self, name, msg_type, use):
+        return _timed(sample_handler(self, name, msg_type, use), f'sample {name}', holds)
+    Node.create_subscription, Node.create_timer, Node.create_service = (
+        subscription, timer, service)
+    MonitorInputs._sample_handler = handler
+    code = run(ros_args)
+    with open(out_path, 'w', encoding='utf-8') as stream:
+        json.dump({kind: spans for kind, spans in holds.items() if spans}, stream)
+    return code
+
+
+def _p999(values):
+    return values[min(len(values) - 1, int(round(0.999 * (len(values) - 1))))]
+
+
+def _summary(spans):
+    """
+    Return the figures of one kind's holds (ms).
+
+    (count, p99.9 wall, max wall, p99.9 CPU, max CPU, count above the target by wall, and
+    by CPU).
+    """
+    wall = sorted(w for _, w, _ in spans)
+    cpu = sorted(c for _, _, c in spans)
+    limit = TARGET_MS * 1e6
+    return (len(wall), _p999(wall) / 1e6, wall[-1] / 1e6, _p999(cpu) / 1e6, cpu[-1] / 1e6,
+            sum(1 for w in wall if w > limit), sum(1 for c in cpu if c > limit))
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--rate', type=float, default=1000.0, help='input rate (Hz)')
+    parser.add_argument('--seconds', type=float, default=20.0,
+                        help='measured time per node (s), shared by the rounds')
+    parser.add_argument('--warmup', type=float, default=1.0,
+                        help='unmeasured start of each round (s)')
+    parser.add_argument('--rounds', type=int, default=4)
+    parser.add_argument('--pin', action=argparse.BooleanOptionalAction, default=True,
+                        help='node under test on a CPU of its own, the driver on the others')
+    parser.add_argument('--quick', action='store_true', help='one round of 0.5 s each')
+    parser.add_argument('--timed-node', metavar='JSON', help=argparse.SUPPRESS)
+    args, _ = parser.parse_known_args(argv)
+    if args.timed_node:
+        return run_timed_node(args.timed_node, sys.argv[sys.argv.index('--ros-args'):])
+    if args.quick:
+        args.rounds, args.seconds, args.warmup = 1, 0.5, 0.2
+    if os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE') != 'LOCALHOST':
+        sys.exit('set ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (and a private ROS_DOMAIN_ID)')
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    surface_path, surface = latency.bench_surface()
+    speeds, answers = latency.speeds_and_answers(surface)
+    node_cpus = latency.pin_driver() if args.pin else None
+    directory = os.path.dirname(surface_path)
+    rclpy.init()
+    namespace = f'/bench_holds_{os.getpid()}'
+    driver = latency.Driver(namespace)
+    executor = SingleThreadedExecutor()
+    executor.add_node(driver)
+    spinner = threading.Thread(target=latency._spin, args=(executor,), daemon=True)
+    spinner.start()
+    holds = {label: {} for label, _ in VARIANTS}
+    answered = {label: 0 for label, _ in VARIANTS}
+    unexpected = {label: 0 for label, _ in VARIANTS}
+    try:
+        for k in range(args.rounds):
+            for label, damage in (VARIANTS if k % 2 == 0 else VARIANTS[::-1]):
+                out = tempfile.mktemp(suffix='.json', dir=directory)
+                cmd = [sys.executable, os.path.abspath(__file__), '--timed-node', out,
+                       '--ros-args', '-p', f'surface_path:={surface_path}',
+                       '-p', 'allow_build:=true', '-p', 'input_timeout_s:=2.0',
+                       '-p', 'log_throttle_s:=5.0',
+                       '-p', f'mcap_directory:={os.path.join(directory, "mcap")}',
+                       '-p', f'damage_state_directory:={os.path.join(directory, "state")}',
+                       '-p', f'damage_enabled:={damage}']
+                proc = latency.start_node(cmd, namespace, node_cpus)
+                try:
+                    if not driver.wait_matched():
+                        raise RuntimeError(f'{label} did not come up: {proc.stderr.read()}')
+                    time.sleep(0.5)
+                    gc.collect()
+                    gc.disable()
+                    # perf_counter is CLOCK_MONOTONIC, the node process's clock too.
+                    measured_from = time.perf_counter_ns() + int(args.warmup * 1e9)
+                    _, _, n, _, wrong = latency.measure(
+                        driver, proc.pid, speeds, answers, args.rate,
+                        args.seconds / args.rounds, args.warmup)
+                finally:
+                    gc.enable()
+                    proc.terminate()
+                    proc.wait(timeout=30)
+                answered[label] += n
+                unexpected[label] += wrong
+                if os.path.exists(out):
+                    with open(out, encoding='utf-8') as stream:
+                        for kind, spans in json.load(stream).items():
+                            holds[label].setdefault(kind, []).extend(
+                                span for span in spans if span[0] >= measured_from)
+                time.sleep(0.2 if args.quick else 1.0)
+    finally:
+        executor.shutdown()
+        spinner.join(timeout=5.0)
+        driver.destroy_node()
+        rclpy.try_shutdown()
+    print(f'input {args.rate:g} Hz speed + torque, {args.seconds:g} s per node in '
+          f'{args.rounds} rounds, node under test '
+          f'{"on CPU " + str(min(node_cpus)) + " of its own" if node_cpus else "not pinned"}; '
+          f'holds of the executor per callback kind (wall; CPU of its thread)')
+    above = '> ' + format(TARGET_MS, 'g')
+    print(f'{"node":10} {"callback":34} {"count":>7} {"wall p99.9":>10} {"max":>8} '
+          f'{"CPU p99.9":>9} {"max":>8} {above + " wall":>10} {"CPU":>5}  (ms)')
+    worst = {}
+    for label, _ in VARIANTS:
+        for kind in sorted(holds[label]):
+            if not holds[label][kind]:
+                continue
+            n, p999, longest, cpu999, cpu_max, above_wall, above_cpu = _summary(
+                holds[label][kind])
+            if not kind.startswith('wake-up'):
+                wall_worst, cpu_worst = worst.get(label, (0.0, 0.0))
+                worst[label] = (max(wall_worst, longest), max(cpu_worst, cpu_max))
+            print(f'{label:10} {kind:34} {n:7d} {p999:10.3f} {longest:8.3f} {cpu999:9.3f} '
+                  f'{cpu_max:8.3f} {above_wall:10d} {above_cpu:5d}')
+    for label, _ in VARIANTS:
+        if label in worst:
+            wall_worst, cpu_worst = worst[label]
+            print(f'{label}: longest hold by a sample or the timer {wall_worst:.3f} ms wall, '
+                  f'{cpu_worst:.3f} ms CPU (target <= {TARGET_MS:g} ms: wall '
+                  f'{"met" if wall_worst <= TARGET_MS else "NOT met"}, CPU '
+                  f'{"met" if cpu_worst <= TARGET_MS else "NOT met"})')
+    ok = all(answered[label] > 0 and unexpected[label] == 0 and holds[label]
+             for label, _ in VARIANTS)
+    print('answers as expected' if ok else
+          'FAIL: a node did not answer, answered wrong or reported no holds')
+    return 0 if ok else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
