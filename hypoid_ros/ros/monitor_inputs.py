@@ -3,8 +3,9 @@ The monitor node's inputs: raw subscriptions, the time of each sample, decoding,
 
 Each input gets its time (a joint state its header stamp when set and within
 ``max_stamp_offset_s`` of the node clock, ``stamp_source: header``; everything else the node
-clock at arrival, so ``use_sim_time`` and replayed bags drive it), is deserialized once for
-the core and its CDR bytes are recorded as received. The rate and loss of each input topic
+clock at arrival, so ``use_sim_time`` and replayed bags drive it; with ``use_sim_time`` the
+node takes /clock in its drain of the queued samples too, so that samples taken in one
+wake-up do not all get its start's time), is deserialized once for the core and its CDR bytes are recorded as received. The rate and loss of each input topic
 (publisher sequence gaps, hypoid_ros/monitor/input_loss.py) go on /diagnostics.
 """
 
@@ -30,6 +31,8 @@ from rclpy.exceptions import InvalidHandle
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.time import Time
+from rclpy.time_source import CLOCK_TOPIC
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -37,6 +40,9 @@ from std_msgs.msg import Float64
 DRAIN_LIMIT = 200
 # Queue of a reliable input subscription: a second of samples at 1 kHz.
 RELIABLE_INPUT_DEPTH = 1000
+# The node's own /clock subscription (with use_sim_time): the newest tick is all it needs,
+# best effort as rclpy's, so that every clock publisher matches.
+CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 
 
 def input_qos(node_config):
@@ -87,6 +93,15 @@ class MonitorInputs:
                                   ('pinion_torque', self.torque_sub)]
             # A torque before the speed it goes with, as publishers usually send them.
             self._drain_order = ((self.torque_sub, on_torque), (self.speed_sub, on_speed))
+        # The newest /clock time taken here [ns] (0: none; see _on_clock).
+        self._clock_ns = 0
+        if node.get_parameter('use_sim_time').value:
+            # The simulated clock advances when rclpy's /clock subscription is taken, only
+            # between wake-ups; a wake-up's drain may take hundreds of samples, which would
+            # all get the time of its start. Taken here too, first in every round, /clock
+            # keeps the samples' times up with them.
+            self.clock_sub = self._subscribe(Clock, CLOCK_TOPIC, self._on_clock, CLOCK_QOS)
+            self._drain_order = ((self.clock_sub, self._on_clock),) + self._drain_order
         self.input_loss = {name: InputLoss(node.node_config.input_rate_window_s)
                            for name, _ in self.subscriptions}
 
@@ -119,6 +134,18 @@ class MonitorInputs:
         except InvalidHandle:
             # The node is being destroyed under the executor.
             return
+
+    def _on_clock(self, data: bytes, info) -> None:
+        """
+        Take a /clock message: the samples after it are at its time at least.
+
+        The node's clock itself is left to rclpy (whose subscription may take a tick this
+        one has taken already, later): a sample's time is the later of the two, so the
+        samples' times never go back while the clock goes forward, and both follow a clock
+        that restarts (a replay played again).
+        """
+        stamp = deserialize_message(data, Clock).clock
+        self._clock_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
 
     def diagnostic_values(self, t_ns: int) -> tuple:
         """Return the inputs' key values and warnings for the mesh dynamics status."""
@@ -161,6 +188,8 @@ class MonitorInputs:
         """
         Return (now, t [ns]) of a sample arriving on input ``name``, counted for its loss.
 
+        The node clock's time, or the newest /clock taken in the drain when that is later.
+
         None before the clock runs: with use_sim_time ROS time is 0 until the first
         /clock, and a sample stamped 0 would put decades between it and the next one
         (into the dwell times, the trends and the persisted damage). Such samples are
@@ -168,6 +197,9 @@ class MonitorInputs:
         """
         now = self._node.get_clock().now()
         t_ns = now.nanoseconds
+        if self._clock_ns > t_ns:
+            t_ns = self._clock_ns
+            now = Time(nanoseconds=t_ns, clock_type=now.clock_type)
         if t_ns <= 0:
             self.before_clock += 1
             return None
