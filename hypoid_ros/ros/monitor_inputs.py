@@ -5,8 +5,10 @@ Each input gets its time (a joint state its header stamp when set and within
 ``max_stamp_offset_s`` of the node clock, ``stamp_source: header``; everything else the node
 clock at arrival, so ``use_sim_time`` and replayed bags drive it; with ``use_sim_time`` the
 node takes /clock in its drain of the queued samples too, so that samples taken in one
-wake-up do not all get its start's time), is deserialized once for the core and its CDR bytes are recorded as received. The rate and loss of each input topic
-(publisher sequence gaps, hypoid_ros/monitor/input_loss.py) go on /diagnostics.
+wake-up do not all get its start's time), is deserialized once for the core and its CDR
+bytes are recorded as received, with the publisher's sequence number. The rate and loss of
+each input topic (publisher sequence gaps, hypoid_ros/monitor/input_loss.py) go on
+/diagnostics.
 """
 
 # Copyright 2026 The hypoid_ros Authors

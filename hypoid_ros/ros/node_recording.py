@@ -22,6 +22,7 @@ from hypoid_ros.monitor.input_loss import NO_SEQUENCE
 from hypoid_ros.ros import diagnostics as diag
 from hypoid_ros.ros.monitor_startup import default_mcap_directory
 
+
 def sequence_number(sequence) -> int:
     """Return a publisher sequence number for the recorder (0: none given)."""
     return 0 if sequence in NO_SEQUENCE else int(sequence)

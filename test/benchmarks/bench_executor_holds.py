@@ -127,14 +127,7 @@ def _summary(spans):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--rate', type=float, default=1000.0, help='input rate (Hz)')
-    parser.add_argument('--seconds', type=float, default=20.0,
-                        help='measured time per node (s), shared by the rounds')
-    parser.add_argument('--warmup', type=float, default=1.0,
-                        help='unmeasured start of each round (s)')
-    parser.add_argument('--rounds', type=int, default=4)
-    parser.add_argument('--pin', action=argparse.BooleanOptionalAction, default=True,
-                        help='node under test on a CPU of its own, the driver on the others')
+    latency.drive_options(parser, seconds=20.0, rounds=4)
     parser.add_argument('--quick', action='store_true', help='one round of 0.5 s each')
     parser.add_argument('--timed-node', metavar='JSON', help=argparse.SUPPRESS)
     args, _ = parser.parse_known_args(argv)

@@ -272,19 +272,24 @@ def _report(name, lat, sent, answered, cpu):
           f'max {lat[-1] if lat else float("nan"):8.1f} us  CPU {cpu:5.1f} %')
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+def drive_options(parser, seconds, rounds):
+    """Add the driver's options (rate, measured time, warm-up, rounds) to ``parser``."""
     parser.add_argument('--rate', type=float, default=1000.0, help='input rate (Hz)')
-    parser.add_argument('--seconds', type=float, default=12.0,
-                        help='measured time per node (s)')
+    parser.add_argument('--seconds', type=float, default=seconds,
+                        help='measured time per node (s), shared by the rounds')
     parser.add_argument('--warmup', type=float, default=1.0,
                         help='unmeasured start of each round (s)')
-    parser.add_argument('--rounds', type=int, default=3,
-                        help='echo/monitor alternations sharing the measured time')
-    parser.add_argument('--nodes', type=lambda text: text.split(','), default=list(NAMES),
-                        help=f'comma-separated nodes to run, of {",".join(NAMES)}')
+    parser.add_argument('--rounds', type=int, default=rounds,
+                        help='alternations of the nodes sharing the measured time')
     parser.add_argument('--pin', action=argparse.BooleanOptionalAction, default=True,
                         help='node under test on a CPU of its own, the driver on the others')
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    drive_options(parser, seconds=12.0, rounds=3)
+    parser.add_argument('--nodes', type=lambda text: text.split(','), default=list(NAMES),
+                        help=f'comma-separated nodes to run, of {",".join(NAMES)}')
     parser.add_argument('--damage-flush-period', type=float, metavar='S',
                         help="the damage node's damage_flush_period_s (default: its own)")
     parser.add_argument('--quick', action='store_true',

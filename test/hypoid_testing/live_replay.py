@@ -17,7 +17,9 @@ stamp, however late a loaded machine delivers it.
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+import csv
 import glob
+import os
 import signal
 import subprocess
 import sys
@@ -25,6 +27,8 @@ import sys
 from hypoid_ros.ros.mcap_recorder import McapRecorder
 from hypoid_testing.env import ros_env
 from mcap_ros2.reader import read_ros2_messages
+import numpy as np
+import pytest
 from sensor_msgs.msg import JointState
 
 RATE = 5.0
@@ -83,3 +87,46 @@ def replay_through_node(tmp_path, bag, params, *extra_params, rate=RATE, clock_h
     logs = glob.glob(str(mcap_dir / '*' / '*.mcap'))
     assert len(logs) == 1, logs
     return logs[0], out
+
+
+def csv_rows(path):
+    """Return the rows of a CSV file as dicts."""
+    with open(path, newline='', encoding='utf-8') as stream:
+        return list(csv.DictReader(stream))
+
+
+def state_matches_durability(state_file, asset, bag, params, out_dir):
+    """
+    Assert the saved damage state equals ``durability`` on ``bag`` with ``params`` (1e-9).
+
+    Per mode and flank, dynamic and K_v = 1, and the LDD's time and revolutions. Returns
+    (the state's Accumulator, durability's damage rows).
+    """
+    from hypoid_ros.cli import durability as durability_cli
+    from hypoid_ros.durability.accumulator import Accumulator, FLANK_NAMES
+    from hypoid_ros.durability.config import DurabilityConfig
+    from hypoid_ros.durability.damage import MODE_NAMES
+    from hypoid_ros.durability.state import restore_state
+    from hypoid_testing.durability_writer import bundled_model
+    assert durability_cli.main([bag, '--params', str(params), '--output-dir', str(out_dir),
+                                '--no-plot']) == 0
+    stem = os.path.splitext(os.path.basename(bag))[0]
+    restored = restore_state(state_file, asset)
+    assert restored.status == 'restored', restored.message
+    live = Accumulator(bundled_model(), DurabilityConfig())
+    live.load_dict(restored.payload)
+    damage = csv_rows(os.path.join(out_dir, f'{stem}_damage.csv'))
+    for row in damage:
+        m = MODE_NAMES.index(row['mode'])
+        flanks = range(2) if row['flank'] == 'both' else [FLANK_NAMES.index(row['flank'])]
+        for column, sums in (('damage_dynamic', live.damage_dynamic),
+                             ('damage_kv1', live.damage_static)):
+            want = float(row[column])
+            assert float(sums[m, list(flanks)].sum()) == pytest.approx(want, rel=1e-9), row
+    assert all(float(r['damage_dynamic']) > 0.0 for r in damage if r['flank'] == 'both')
+    ldd = csv_rows(os.path.join(out_dir, f'{stem}_ldd.csv'))
+    np.testing.assert_allclose(live.ldd_time_s.ravel(), [float(r['time_s']) for r in ldd],
+                               rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(live.ldd_revolutions.ravel(),
+                               [float(r['revolutions']) for r in ldd], rtol=1e-9, atol=1e-9)
+    return live, damage

@@ -21,12 +21,9 @@ kept for the samples received up to then.
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
-import csv
-import os
-
-from hypoid_ros.durability.state import restore_state, state_path
+from hypoid_ros.durability.state import state_path
 from hypoid_testing.env import REPO_ROOT
-from hypoid_testing.live_replay import replay_through_node
+from hypoid_testing.live_replay import replay_through_node, state_matches_durability
 from mcap.reader import make_reader
 from mcap_ros2.reader import read_ros2_messages
 import numpy as np
@@ -56,11 +53,6 @@ def replayed(tmp_path_factory):
                 state_file=state_path(str(state_dir), ASSET))
 
 
-def _csv_rows(path):
-    with open(path, newline='', encoding='utf-8') as stream:
-        return list(csv.DictReader(stream))
-
-
 def _sequences(path):
     """Return the sequence numbers of each input topic's messages, in the log's file order."""
     out = {name: [] for name in INPUTS}
@@ -79,35 +71,9 @@ def _bag_counts():
 
 
 def test_node_damage_is_durability_over_its_own_log(replayed):
-    from hypoid_ros.cli import durability as durability_cli
-    from hypoid_ros.durability.accumulator import Accumulator, FLANK_NAMES
-    from hypoid_ros.durability.config import DurabilityConfig
-    from hypoid_ros.durability.damage import MODE_NAMES
-    from hypoid_testing.durability_writer import bundled_model
-    out_dir = replayed['tmp_path'] / 'durability'
-    assert durability_cli.main([replayed['log'], '--params', str(replayed['params']),
-                                '--output-dir', str(out_dir), '--no-plot']) == 0
-    stem = os.path.splitext(os.path.basename(replayed['log']))[0]
-    restored = restore_state(replayed['state_file'], ASSET)
-    assert restored.status == 'restored', restored.message
-    live = Accumulator(bundled_model(), DurabilityConfig())
-    live.load_dict(restored.payload)
-    received = _sequences(replayed['log'])
-    assert live.totals['samples'] == received['pinion_speed'].size > 0
-    damage = _csv_rows(out_dir / f'{stem}_damage.csv')
-    assert all(float(r['damage_dynamic']) > 0.0 for r in damage if r['flank'] == 'both')
-    for row in damage:
-        m = MODE_NAMES.index(row['mode'])
-        flanks = range(2) if row['flank'] == 'both' else [FLANK_NAMES.index(row['flank'])]
-        for column, sums in (('damage_dynamic', live.damage_dynamic),
-                             ('damage_kv1', live.damage_static)):
-            want = float(row[column])
-            assert float(sums[m, list(flanks)].sum()) == pytest.approx(want, rel=1e-9), row
-    ldd = _csv_rows(out_dir / f'{stem}_ldd.csv')
-    np.testing.assert_allclose(live.ldd_time_s.ravel(), [float(r['time_s']) for r in ldd],
-                               rtol=1e-9, atol=1e-9)
-    np.testing.assert_allclose(live.ldd_revolutions.ravel(),
-                               [float(r['revolutions']) for r in ldd], rtol=1e-9, atol=1e-9)
+    live, _ = state_matches_durability(replayed['state_file'], ASSET, replayed['log'],
+                                       replayed['params'], replayed['tmp_path'] / 'durability')
+    assert live.totals['samples'] == _sequences(replayed['log'])['pinion_speed'].size > 0
 
 
 def test_lost_samples_are_counted_on_diagnostics(replayed):

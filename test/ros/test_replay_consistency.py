@@ -24,9 +24,10 @@ last ``fatigue_damage`` message equal ``durability`` on the same bag (1e-9 relat
 import csv
 import os
 
-from hypoid_ros.durability.state import restore_state, state_path
+from hypoid_ros.durability.state import state_path
 from hypoid_testing.env import REPO_ROOT
-from hypoid_testing.live_replay import joint_state_bag, replay_through_node
+from hypoid_testing.live_replay import (
+    joint_state_bag, replay_through_node, state_matches_durability)
 from mcap_ros2.reader import read_ros2_messages
 import numpy as np
 import pytest
@@ -116,42 +117,14 @@ def test_live_replay_matches_offline_analysis(replayed):
                for a, b in zip(live_kv, offline_kv))
 
 
-def _csv_rows(path):
-    with open(path, newline='', encoding='utf-8') as stream:
-        return list(csv.DictReader(stream))
-
-
 def test_live_damage_matches_durability(replayed):
     """The node's saved state and last fatigue_damage equal ``durability`` on the bag."""
-    from hypoid_ros.cli import durability as durability_cli
-    from hypoid_ros.durability.accumulator import Accumulator, FLANK_NAMES
-    from hypoid_ros.durability.config import DurabilityConfig
     from hypoid_ros.durability.damage import MODE_NAMES
     from hypoid_ros.durability.live import QUANTITIES
-    from hypoid_testing.durability_writer import bundled_model
-    out_dir = replayed['tmp_path'] / 'durability'
-    assert durability_cli.main([replayed['bag'], '--params', str(replayed['params']),
-                                '--output-dir', str(out_dir), '--no-plot']) == 0
-    stem = os.path.splitext(os.path.basename(replayed['bag']))[0]
-    restored = restore_state(replayed['state_file'], ASSET)
-    assert restored.status == 'restored', restored.message
-    live = Accumulator(bundled_model(), DurabilityConfig())
-    live.load_dict(restored.payload)
+    live, damage = state_matches_durability(replayed['state_file'], ASSET, replayed['bag'],
+                                            replayed['params'],
+                                            replayed['tmp_path'] / 'durability')
     assert live.totals['samples'] == replayed['samples']
-    damage = _csv_rows(out_dir / f'{stem}_damage.csv')
-    for row in damage:
-        m = MODE_NAMES.index(row['mode'])
-        flanks = range(2) if row['flank'] == 'both' else [FLANK_NAMES.index(row['flank'])]
-        for column, sums in (('damage_dynamic', live.damage_dynamic),
-                             ('damage_kv1', live.damage_static)):
-            want = float(row[column])
-            assert float(sums[m, list(flanks)].sum()) == pytest.approx(want, rel=1e-9), row
-    assert all(float(r['damage_dynamic']) > 0.0 for r in damage if r['flank'] == 'both')
-    ldd = _csv_rows(out_dir / f'{stem}_ldd.csv')
-    np.testing.assert_allclose(live.ldd_time_s.ravel(), [float(r['time_s']) for r in ldd],
-                               rtol=1e-9, atol=1e-9)
-    np.testing.assert_allclose(live.ldd_revolutions.ravel(),
-                               [float(r['revolutions']) for r in ldd], rtol=1e-9, atol=1e-9)
     # The last fatigue_damage of the log is published at shutdown, after the last sample.
     vectors = [(m.log_time_ns, list(m.ros_msg.data)) for m in read_ros2_messages(
         replayed['log'], topics=['/fatigue_damage'])]
