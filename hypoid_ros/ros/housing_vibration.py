@@ -137,15 +137,16 @@ class HousingVibration:
     def _subscribe(self, msg_type, topic, name, handler, qos):
         self.received[name] = 0
 
-        def take(data: bytes) -> None:
+        def take(data: bytes, info) -> None:
             now_ns = self._node.get_clock().now().nanoseconds
             self.received[name] += 1
             handler(data, now_ns)
             if self._recording.active and now_ns > 0:
-                self._recording.record_input(name, data, now_ns)
+                self._recording.record_input(name, data, now_ns,
+                                             info['publication_sequence_number'])
 
         def callback(data: bytes, info) -> None:
-            take(data)
+            take(data, info)
             # The messages already queued, without a round through the executor each
             # (as MonitorInputs.drain does for the speed and torque).
             try:
@@ -153,7 +154,7 @@ class HousingVibration:
                     taken = take_raw(sub)
                     if taken is None:
                         return
-                    take(taken[0])
+                    take(*taken)
             except InvalidHandle:
                 return      # the node is being destroyed under the executor
         sub = self._node.create_subscription(msg_type, topic, callback, qos, raw=True,
