@@ -63,7 +63,9 @@ def find_peaks(frequency, amplitude, min_prominence_sigma=8.0, min_relative=0.05
 
     A peak of the lightly smoothed cut counts when its prominence exceeds
     ``min_prominence_sigma`` times the cut's scatter and ``min_relative`` of its highest
-    value, and both its half-power points lie inside the cut.
+    value, and its width lies inside the cut: the half-power width, or the width at half
+    the prominence where the background hides the half-power points (a broad mode on a
+    rising or falling cut; the fit then finds the damping).
     """
     smooth = _smooth(amplitude)
     prominence = max(min_prominence_sigma * _noise_level(amplitude),
@@ -72,9 +74,8 @@ def find_peaks(frequency, amplitude, min_prominence_sigma=8.0, min_relative=0.05
     found = []
     for index, prom in zip(peaks, props['prominences']):
         drop = smooth[index] * (1.0 - HALF_POWER)
-        if drop > prom:
-            continue  # the background hides the half-power points
-        _, _, left, right = signal.peak_widths(smooth, [index], rel_height=drop / prom)
+        relative = drop / prom if drop <= prom else 0.5
+        _, _, left, right = signal.peak_widths(smooth, [index], rel_height=relative)
         if left[0] <= 0 or right[0] >= len(smooth) - 1:
             continue
         grid = np.arange(len(frequency))
