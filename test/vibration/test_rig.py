@@ -177,3 +177,38 @@ def test_setup_refuses_a_bad_value_naming_the_field(field, value):
 def test_harmonics_above_the_anti_alias_limit_are_refused():
     with pytest.raises(ConfigError, match='mesh_harmonics'):
         rig_run(dataclasses.replace(SETUP, mesh_harmonics=6), RUN_UP)
+
+
+def test_the_docs_state_the_truth():
+    """Check that docs/virtual_rig.md and bags/README.md carry the truth the rig computes."""
+    import pathlib
+    root = pathlib.Path(__file__).resolve().parents[2]
+    texts = [(root / name).read_text(encoding='utf-8')
+             for name in ('docs/virtual_rig.md', 'bags/README.md')]
+    for profile in (RUN_UP, COAST_DOWN):
+        truth = rig_truth(SETUP, profile)
+        for mode in truth.mesh_mode:
+            for text in texts:
+                assert f'{mode.speed_rpm:.2f} rpm' in text
+                assert f'{mode.damping_ratio:.4f}' in text
+        for text in texts:
+            assert f'{truth.mesh_mode[0].frequency_hz:.1f} Hz' in text or \
+                f'{truth.mesh_mode[1].frequency_hz:.1f} Hz' in text
+
+
+@pytest.mark.parametrize('profile', [RUN_UP, COAST_DOWN])
+def test_time_at_angle_inverts_the_angle(profile):
+    t = np.linspace(0.0, profile.duration_s + 2.0, 2001)
+    assert np.allclose(profile.time_at_angle(profile.angle_rad(t)), t, rtol=0, atol=1e-9)
+    # The angle is the speed's integral (trapezoids on a fine grid).
+    fine = np.linspace(0.0, profile.duration_s, 400001)
+    integral = np.trapezoid(profile.speed_rpm(fine), fine) / 60.0 * 2.0 * math.pi
+    assert float(profile.angle_rad(profile.duration_s)) == pytest.approx(integral, rel=1e-9)
+
+
+def test_truth_is_not_extrapolated():
+    truth = rig_truth(SETUP, RUN_UP)
+    assert np.isnan(truth.amplitude_at(20, 4000.0))
+    assert truth.amplitude_at(20, 6000.0) > 1.0
+    with pytest.raises(ValueError, match='order 25'):
+        truth.amplitude_at(25, 6000.0)
