@@ -3,7 +3,8 @@ The analysis of one bag: what it needs (FileJob), what it found (FileReport), an
 
 ``analyze_file`` is the single path of serial and fleet analysis (hypoid_ros.fleet runs it
 on Dask workers): the bag's inputs, the surface and rating the node would use, the offline
-monitor pass, the per-sample table and plot, and the durability outputs when asked.
+monitor pass, the per-sample table and plot, the durability outputs when asked, and the
+housing vibration's (order tracking, resonances) when the bag has the vibration topic.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -22,6 +23,7 @@ from typing import Optional
 
 from hypoid_ros.analysis.errors import AnalyzeError
 from hypoid_ros.analysis.inputs import read_bag, read_inputs
+from hypoid_ros.analysis.vibration_run import VibrationJob
 from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.params.node_config import NodeConfig
 
@@ -70,6 +72,8 @@ class FileJob:
     # A fleet bag larger than this is read in parts of about this much compressed chunk
     # data, one task each, then analysed once (0: never).
     part_bytes: int = DEFAULT_PART_MB * 2**20
+    # The housing vibration: tracked when the bag has its topic (None: never).
+    vibration: Optional[VibrationJob] = VibrationJob()
 
 
 @dataclass
@@ -84,6 +88,7 @@ class FileReport:
     written: list
     durability: Optional[dict] = None   # durability_report's result with --durability
     mcap_summary: object = None         # the bag's MCAP summary (channels, metadata index)
+    vibration: object = None            # analysis.vibration_run.VibrationResult, or None
 
 
 def analyze_file(path: str, job: FileJob, get_surface, mcap_summary=None,
@@ -131,5 +136,33 @@ def analyze_file(path: str, job: FileJob, get_surface, mcap_summary=None,
                                      job.durability.damage_model(), job.durability.config,
                                      plots=job.plot)
         written.extend(durability['files'])
+    vibration = file_vibration(path, job, mcap_summary, stem, written)
     return FileReport(path, result, summary, read_s, core_s, written, durability,
-                      mcap_summary)
+                      mcap_summary, vibration)
+
+
+def file_vibration(path: str, job: FileJob, mcap_summary, stem: str, written: list):
+    """
+    Track and identify the bag's housing vibration and write its files (None: no topic).
+
+    Run when the bag has the job's vibration topic (or the topic was asked for); the
+    speed reference is the one the monitor read. The paths written are added to
+    ``written``.
+    """
+    from hypoid_ros.analysis.vibration_run import bag_vibration, has_topic, speed_source_of
+    from hypoid_ros.analysis.vibration_writers import write_vibration
+    from hypoid_ros.dynamics.analysis import GearPairAnalysis
+    from hypoid_ros.dynamics.config import load_gear_pair
+    wanted = job.vibration
+    if wanted is None or not (wanted.required or has_topic(mcap_summary, wanted.topic)):
+        return None
+    analysis = GearPairAnalysis(load_gear_pair(job.node_config.gear_pair_path or None),
+                                warn=False)
+    result = bag_vibration(path, wanted, speed_source_of(job, job.node_config), analysis)
+    try:
+        written.extend(write_vibration(job.output_dir, stem, result,
+                                       f'{os.path.basename(path)}: {result.topic}',
+                                       plot=job.plot))
+    except OSError as exc:
+        raise AnalyzeError(f'{job.output_dir}: {exc.strerror or exc}') from None
+    return result

@@ -31,8 +31,11 @@ from hypoid_ros.analysis.errors import AnalyzeError, ParamsError
 from hypoid_ros.analysis.inputs import load_params
 from hypoid_ros.analysis.job import (
     analyze_file, DEFAULT_PART_MB, DurabilityJob, FileJob, FileReport, load_surface_for)
+from hypoid_ros.analysis.vibration_inputs import DEFAULT_VIBRATION_TOPIC
+from hypoid_ros.analysis.vibration_run import VibrationJob
 from hypoid_ros.bagio.bag_folder import is_bag_folder
 from hypoid_ros.bagio.mcap_reading import read_summary
+from hypoid_ros.bagio.vibration_cdr import AXES
 from hypoid_ros.cli.exit_codes import OneLineParser, run_tool
 from hypoid_ros.common.paths import ANALYSIS_DIR, default_output_dir
 from hypoid_ros.monitor.config import ConfigError, MonitorConfig
@@ -74,6 +77,18 @@ def _parser():
                         'could breach at its torques, at most 15, smallest margin first)')
     parser.add_argument('--no-parquet', action='store_true', help='do not write the '
                         'per-sample Parquet table')
+    vibration = parser.add_argument_group(
+        'housing vibration (tracked when the bag has the topic; README, Housing vibration)')
+    vibration.add_argument('--vibration-topic', metavar='TOPIC', help='sensor_msgs/LaserScan '
+                           'blocks of housing acceleration (default '
+                           f'{DEFAULT_VIBRATION_TOPIC}; given: the bag must have it)')
+    vibration.add_argument('--imu-topic', metavar='TOPIC', help='read the housing '
+                           'acceleration from sensor_msgs/Imu on TOPIC instead (one sample '
+                           'per message; orders above its anti-alias limit are NaN)')
+    vibration.add_argument('--imu-axis', choices=AXES, default='x', help='axis of the Imu\'s '
+                           'linear_acceleration (default x)')
+    vibration.add_argument('--no-vibration', action='store_true', help='do not track the '
+                           'housing vibration even when the bag has it')
     durability = parser.add_argument_group('durability (the outputs of the durability command)')
     durability.add_argument('--durability', action='store_true', help='also write each '
                             "bag's load spectrum, rainflow matrix and fatigue damage as "
@@ -111,6 +126,10 @@ def _check(parser, args):
         parser.error('--workers applies to the LocalCluster, not to --scheduler')
     if args.joint_name is not None and not args.joint_states:
         parser.error('--joint-name needs --joint-states')
+    if args.imu_topic and args.vibration_topic:
+        parser.error('--imu-topic and --vibration-topic: give one vibration input')
+    if args.no_vibration and (args.imu_topic or args.vibration_topic):
+        parser.error('--no-vibration with a vibration topic')
     for given, name in ((args.durability_options, '--durability-options'),
                         (args.rating, '--rating')):
         if given is not None and not args.durability:
@@ -152,7 +171,15 @@ def job_from_args(args) -> FileJob:
     return FileJob(monitor_config, node_config, args.output_dir, args.speed_topic,
                    args.torque_topic, args.joint_states or '', args.joint_name or '',
                    not args.no_plot, not args.no_parquet, durability,
-                   int(args.part_mb * 2**20))
+                   int(args.part_mb * 2**20), _vibration_job(args))
+
+
+def _vibration_job(args):
+    if args.no_vibration:
+        return None
+    given = args.imu_topic or args.vibration_topic
+    return VibrationJob(topic=given or DEFAULT_VIBRATION_TOPIC, required=bool(given),
+                        imu_axis=args.imu_axis)
 
 
 def main(argv=None) -> int:
@@ -199,6 +226,9 @@ def _print_report(report: FileReport, all_bands: bool = False) -> None:
         print(durability_summary(report.durability, report.path).rsplit('\n', 1)[0])
     duration = summary.end_s - summary.start_s
     speed = f', {duration / (read_s + core_s):.0f}x real time' if read_s + core_s > 0 else ''
+    if report.vibration is not None:
+        from hypoid_ros.analysis.vibration_run import summary_lines
+        print('\n'.join(summary_lines(report.vibration)))
     print(f'analysis: reading {read_s * 1e3:.1f} ms, monitor core {core_s * 1e3:.1f} ms'
           f'{speed}')
     print('wrote ' + ', '.join(report.written))
