@@ -9,8 +9,8 @@ order amplitudes, critical speeds and modal damping; the housing mode at 2000 Hz
 - mesh-order amplitudes at 20 dB SNR: every block within the half-power band of a peak of
   the true cut within 3 %; away from resonance the blocks of each 500 rpm stretch average
   to the truth within 1 % (a single block carries the sensor noise, 1-2 % of these
-  amplitudes: docs/vibration.md section 3), where the order stands 20 times above that
-  noise (order 30 above about 7000 rpm does not: its amplitude is the noise's);
+  amplitudes: docs/vibration.md section 3), where that noise in the stretch's mean is a
+  quarter of the tolerance or less (order 30 above about 7000 rpm is at the noise floor);
 - the gear-pair mesh mode identified on orders 20 and 30 of both flanks, speeds within
   0.5 % and damping within 20 % of the true pair's;
 - the housing mode left to the transfer path; the calibration's stiffness scale
@@ -50,9 +50,10 @@ BAGS = pathlib.Path(__file__).resolve().parents[2] / 'bags'
 RUNS = {'rig_runup.mcap': RUN_UP, 'rig_coastdown.mcap': COAST_DOWN}
 SPEED = SpeedSource()   # /joint_states, joint pinion, by header stamp
 STRETCH_RPM = 500.0
-# An order is checked away from resonance where it stands this many times above the
-# noise of one block (the in-phase noise amplitude, docs/vibration.md section 3).
-ABOVE_NOISE = 20.0
+# A stretch is checked away from resonance where the sensor noise in its mean (one block's
+# in-phase noise amplitude, docs/vibration.md section 3, over the root of its blocks) is at
+# most this share of the 1 % tolerance: the check resolves 1 % at four standard errors.
+NOISE_SHARE = 0.25
 
 
 @pytest.fixture(scope='module')
@@ -130,18 +131,19 @@ def test_amplitudes_away_from_resonance_average_to_within_1_percent(setup, runs,
                                                                      order):
     result, truth, noise = runs[name]
     speed, measured, true = _cut(result, truth, order)
-    checked = ~_at_peak(truth, order, speed) & (
-        true >= ABOVE_NOISE * _block_noise(setup, result, noise, speed))
+    away = ~_at_peak(truth, order, speed)
+    relative_noise = _block_noise(setup, result, noise, speed) / true
     stretch = np.floor(speed / STRETCH_RPM).astype(int)
     worst, stretches = 0.0, 0
-    for k in np.unique(stretch[checked]):
-        mine = checked & (stretch == k)
-        if mine.sum() < 10:
+    for k in np.unique(stretch[away]):
+        mine = away & (stretch == k)
+        # The noise of the stretch's mean must resolve the tolerance (NOISE_SHARE of it).
+        if math.sqrt(np.mean(relative_noise[mine] ** 2) / mine.sum()) > NOISE_SHARE * 0.01:
             continue
         stretches += 1
         worst = max(worst, abs(float(np.mean(measured[mine] / true[mine])) - 1.0))
     # Orders 10 and 20 everywhere, order 30 below about 7000 rpm.
-    assert stretches >= (3 if order == 30.0 else 8), stretches
+    assert stretches >= (2 if order == 30.0 else 9), stretches
     assert worst <= 0.01, (name, order, worst)
 
 
