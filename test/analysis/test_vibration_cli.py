@@ -1,0 +1,122 @@
+"""
+``analyze`` and ``calibrate`` on bags with housing vibration: what they print and write.
+
+analyze of the rig's run-up prints one line per identified resonance and writes the order
+amplitudes (one CSV row per revolution block, equal to the library's tracking), the
+resonances and the two plots; a bag without the vibration topic gets none of them; a
+vibration topic asked for and missing is one line naming it. calibrate of the two rig bags
+writes the calibrated gear pair, its table and plot.
+"""
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
+
+import csv
+import pathlib
+import shutil
+
+from hypoid_ros.analysis.vibration_inputs import read_vibration_inputs, SpeedSource
+from hypoid_ros.analysis.vibration_run import run_vibration
+from hypoid_ros.analysis.vibration_writers import order_column, RESONANCE_COLUMNS
+from hypoid_ros.cli import analyze, calibrate
+from hypoid_ros.dynamics.analysis import GearPairAnalysis
+from hypoid_ros.dynamics.config import load_gear_pair
+from hypoid_ros.vibration.settings import TrackingSettings
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.unit
+
+REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
+RUNUP = str(REPO_ROOT / 'bags' / 'rig_runup.mcap')
+COASTDOWN = str(REPO_ROOT / 'bags' / 'rig_coastdown.mcap')
+RIG_PARAMS = str(REPO_ROOT / 'config' / 'rig_monitor.yaml')
+PNG = b'\x89PNG\r\n\x1a\n'
+
+
+@pytest.fixture(scope='module')
+def surface_path(tmp_path_factory):
+    """Return a current surface file of the bundled gear pair (private copy)."""
+    from hypoid_ros.common.paths import share_path
+    from hypoid_ros.surface.options import load_surface_options
+    from hypoid_ros.surface.store import load_or_build
+    path = tmp_path_factory.mktemp('surface') / 'gear_pair_surface.npz'
+    bundled = REPO_ROOT / 'config' / 'gear_pair_surface.npz'
+    if bundled.exists():
+        shutil.copy(bundled, path)
+    load_or_build(load_gear_pair(share_path('config', 'gear_pair.yaml')), str(path), True,
+                  load_surface_options(share_path('config', 'surface.yaml')))
+    return str(path)
+
+
+def _rows(path):
+    with open(path, newline='') as stream:
+        rows = list(csv.reader(stream))
+    return rows[0], rows[1:]
+
+
+def test_analyze_writes_the_orders_resonances_and_plots(tmp_path, surface_path, capsys):
+    status = analyze.main([RUNUP, '--params', RIG_PARAMS, '--surface', surface_path,
+                           '--output-dir', str(tmp_path), '--no-parquet'])
+    out = capsys.readouterr().out
+    assert status == 0
+    assert 'housing vibration on /housing_vibration: ' in out
+    lines = [line for line in out.splitlines() if line.startswith('  order ')]
+    assert any('transfer path' in line for line in lines)
+    assert any('mode 13 gear-pair mesh' in line and 'shift +2.' in line for line in lines)
+    # The per-block table is the library's tracking of the same bag, to the digit.
+    analysis = GearPairAnalysis(load_gear_pair(), warn=False)
+    inputs = read_vibration_inputs(RUNUP, speed=SpeedSource())
+    expected = run_vibration(inputs, analysis,
+                             TrackingSettings(pinion_teeth=analysis.pinion_teeth))
+    header, rows = _rows(tmp_path / 'rig_runup_orders.csv')
+    assert len(rows) == len(expected.amplitudes)
+    column = header.index(order_column(20))
+    np.testing.assert_array_equal([float(row[column]) for row in rows],
+                                  [item.amplitude[np.flatnonzero(item.orders == 20)[0]]
+                                   for item in expected.amplitudes])
+    assert {row[header.index('flank')] for row in rows} == {'drive'}
+    header, rows = _rows(tmp_path / 'rig_runup_resonances.csv')
+    assert tuple(header) == RESONANCE_COLUMNS
+    assert len(rows) == len(lines) == len(expected.resonances)
+    for name in ('order_map', 'order_cuts'):
+        with open(tmp_path / f'rig_runup_{name}.png', 'rb') as stream:
+            assert stream.read(8) == PNG
+
+
+def test_a_bag_without_vibration_gets_no_vibration_files(tmp_path, surface_path, capsys):
+    bag = str(REPO_ROOT / 'bags' / 'runup.mcap')
+    assert analyze.main([bag, '--surface', surface_path, '--output-dir', str(tmp_path),
+                         '--no-parquet', '--no-plot']) == 0
+    assert 'housing vibration' not in capsys.readouterr().out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['runup_analysis.csv']
+
+
+def test_a_missing_vibration_topic_asked_for_is_one_line(tmp_path, surface_path, capsys):
+    status = analyze.main([RUNUP, '--params', RIG_PARAMS, '--surface', surface_path,
+                           '--output-dir', str(tmp_path), '--no-parquet', '--no-plot',
+                           '--vibration-topic', '/accelerometer'])
+    err = capsys.readouterr().err.strip()
+    assert status == 1
+    assert len(err.splitlines()) == 1 and 'no topic /accelerometer' in err
+
+
+def test_calibrate_from_the_rig_bags(tmp_path, capsys):
+    status = calibrate.main([RUNUP, COASTDOWN, '--output-dir', str(tmp_path)])
+    out = capsys.readouterr().out
+    assert status == 0
+    assert out.count('housing vibration on /housing_vibration') == 2
+    written = tmp_path / 'gear_pair.calibrated.yaml'
+    scale = load_gear_pair(str(written)).mesh_stiffness_n_per_m / (
+        load_gear_pair().mesh_stiffness_n_per_m)
+    assert abs(scale - 1.06) <= 0.01
+    line = next(x for x in out.splitlines() if x.startswith('mesh_stiffness_scale'))
+    assert float(line.split()[1]) == pytest.approx(scale, rel=1e-4)
+    with open(tmp_path / 'gear_pair.calibrated.png', 'rb') as stream:
+        assert stream.read(8) == PNG
