@@ -95,6 +95,31 @@ def speed_source_of(job, node_config) -> SpeedSource:
                        max_stamp_offset_s=node_config.max_stamp_offset_s)
 
 
+def params_vibration_job(path: str, node_name: str, namespace: str, gear_pair_path=None
+                         ) -> VibrationJob:
+    """
+    Return the VibrationJob of a params file's vibration parameters, as the node reads them.
+
+    The LaserScan topic (else the Imu topic) resolved in ``namespace``, the Imu axis, the
+    tracker's settings (``vibration_tracking.<field>``) for the gear pair's pinion.
+    ParamsError names the file and the parameter.
+    """
+    from hypoid_ros.analysis.errors import ParamsError
+    from hypoid_ros.common.errors import ConfigError
+    from hypoid_ros.dynamics.config import load_gear_pair
+    from hypoid_ros.params.params_file import load_vibration_config, ParamsFileError
+    teeth = load_gear_pair(gear_pair_path or None).pinion.teeth
+    try:
+        config, settings = load_vibration_config(path, node_name, teeth, namespace)
+    except (ConfigError, ParamsFileError) as exc:
+        raise ParamsError(f'{path}: {exc}') from None
+    topic = config.vibration_topic or config.imu_topic
+    if not topic.startswith('/'):
+        topic = namespace.rstrip('/') + '/' + topic
+    return VibrationJob(topic=topic, required=False, imu_axis=config.imu_axis,
+                        settings=settings)
+
+
 def tracking_settings_for(job: VibrationJob, analysis) -> TrackingSettings:
     """Return the job's tracker settings with the gear pair's pinion teeth."""
     settings = job.settings if job.settings is not None else TrackingSettings()

@@ -22,6 +22,7 @@ and exit status 1 (2 for bad arguments or an invalid params file).
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+from dataclasses import replace
 import math
 import os
 import sys
@@ -32,7 +33,7 @@ from hypoid_ros.analysis.inputs import load_params
 from hypoid_ros.analysis.job import (
     analyze_file, DEFAULT_PART_MB, DurabilityJob, FileJob, FileReport, load_surface_for)
 from hypoid_ros.analysis.vibration_inputs import DEFAULT_VIBRATION_TOPIC
-from hypoid_ros.analysis.vibration_run import VibrationJob
+from hypoid_ros.analysis.vibration_run import params_vibration_job, VibrationJob
 from hypoid_ros.bagio.bag_folder import is_bag_folder
 from hypoid_ros.bagio.mcap_reading import read_summary
 from hypoid_ros.bagio.vibration_cdr import AXES
@@ -171,13 +172,21 @@ def job_from_args(args) -> FileJob:
     return FileJob(monitor_config, node_config, args.output_dir, args.speed_topic,
                    args.torque_topic, args.joint_states or '', args.joint_name or '',
                    not args.no_plot, not args.no_parquet, durability,
-                   int(args.part_mb * 2**20), _vibration_job(args))
+                   int(args.part_mb * 2**20), _vibration_job(args, node_config))
 
 
-def _vibration_job(args):
+def _vibration_job(args, node_config):
     if args.no_vibration:
         return None
     given = args.imu_topic or args.vibration_topic
+    if args.params:
+        # The node's vibration parameters (topics, axis, the tracker's settings); the
+        # command line's topic and axis come first.
+        job = params_vibration_job(args.params, args.node_name, args.namespace,
+                                   node_config.gear_pair_path)
+        if given:
+            job = replace(job, topic=given, required=True, imu_axis=args.imu_axis)
+        return job
     return VibrationJob(topic=given or DEFAULT_VIBRATION_TOPIC, required=bool(given),
                         imu_axis=args.imu_axis)
 

@@ -120,3 +120,24 @@ def test_calibrate_from_the_rig_bags(tmp_path, capsys):
     assert float(line.split()[1]) == pytest.approx(scale, rel=1e-4)
     with open(tmp_path / 'gear_pair.calibrated.png', 'rb') as stream:
         assert stream.read(8) == PNG
+
+
+def test_the_params_files_vibration_parameters_are_applied(tmp_path, surface_path, capsys):
+    params = tmp_path / 'params.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    input_mode: joint_state\n'
+                      '    stamp_source: header\n'
+                      '    vibration_tracking.revolutions_per_block: 20\n')
+    assert analyze.main([RUNUP, '--params', str(params), '--surface', surface_path,
+                         '--output-dir', str(tmp_path), '--no-parquet', '--no-plot']) == 0
+    assert 'revolution blocks of 20 revolutions' in capsys.readouterr().out
+    analysis = GearPairAnalysis(load_gear_pair(), warn=False)
+    expected = run_vibration(read_vibration_inputs(RUNUP, speed=SpeedSource()), analysis,
+                             TrackingSettings(pinion_teeth=analysis.pinion_teeth,
+                                              revolutions_per_block=20))
+    _, rows = _rows(tmp_path / 'rig_runup_orders.csv')
+    assert len(rows) == len(expected.amplitudes)
+    params.write_text('/**:\n  ros__parameters:\n    input_mode: joint_state\n'
+                      '    vibration_tracking.window: square\n')
+    assert analyze.main([RUNUP, '--params', str(params), '--surface', surface_path,
+                         '--output-dir', str(tmp_path), '--no-parquet', '--no-plot']) == 2
+    assert 'vibration_tracking.window' in capsys.readouterr().err
