@@ -86,7 +86,7 @@ def _parser():
     vibration.add_argument('--imu-topic', metavar='TOPIC', help='read the housing '
                            'acceleration from sensor_msgs/Imu on TOPIC instead (one sample '
                            'per message; orders above its anti-alias limit are NaN)')
-    vibration.add_argument('--imu-axis', choices=AXES, default='x', help='axis of the Imu\'s '
+    vibration.add_argument('--imu-axis', choices=AXES, default='x', help="axis of the Imu's "
                            'linear_acceleration (default x)')
     vibration.add_argument('--no-vibration', action='store_true', help='do not track the '
                            'housing vibration even when the bag has it')

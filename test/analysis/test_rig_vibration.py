@@ -96,7 +96,7 @@ def _cut(result, truth, order):
 
 
 def _at_peak(truth, order, speed):
-    """Blocks inside the half-power band of a peak of the true cut of ``order``."""
+    """Return the blocks inside the half-power band of a peak of the true cut of ``order``."""
     mesh_zeta = truth.mesh_mode[0].damping_ratio
     inside = np.zeros(len(speed), dtype=bool)
     for peak in truth.peaks:
@@ -109,7 +109,7 @@ def _at_peak(truth, order, speed):
 
 
 def _block_noise(setup, result, noise_rms, speed):
-    """The in-phase noise amplitude of one block: sqrt(sigma^2 / (fs / 2) x 1.5 x df)."""
+    """Return one block's in-phase noise amplitude: sqrt(sigma^2 / (fs / 2) x 1.5 x df)."""
     df = speed / (60.0 * result.settings.revolutions_per_block)
     return np.sqrt(noise_rms ** 2 / (setup.sample_rate_hz / 2.0) * 1.5 * df)
 
@@ -127,8 +127,8 @@ def test_amplitudes_at_the_peaks_are_within_3_percent(runs, name, order):
 
 @pytest.mark.parametrize('name', sorted(RUNS))
 @pytest.mark.parametrize('order', (10.0, 20.0, 30.0))
-def test_amplitudes_away_from_resonance_average_to_within_1_percent(setup, runs, name,
-                                                                     order):
+def test_amplitudes_away_from_resonance_average_to_within_1_percent(
+        setup, runs, name, order):
     result, truth, noise = runs[name]
     speed, measured, true = _cut(result, truth, order)
     away = ~_at_peak(truth, order, speed)

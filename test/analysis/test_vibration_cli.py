@@ -19,7 +19,6 @@ writes the calibrated gear pair, its table and plot.
 
 import csv
 import pathlib
-import shutil
 
 from hypoid_ros.analysis.vibration_inputs import read_vibration_inputs, SpeedSource
 from hypoid_ros.analysis.vibration_run import run_vibration
@@ -41,18 +40,9 @@ PNG = b'\x89PNG\r\n\x1a\n'
 
 
 @pytest.fixture(scope='module')
-def surface_path(tmp_path_factory):
-    """Return a current surface file of the bundled gear pair (private copy)."""
-    from hypoid_ros.common.paths import share_path
-    from hypoid_ros.surface.options import load_surface_options
-    from hypoid_ros.surface.store import load_or_build
-    path = tmp_path_factory.mktemp('surface') / 'gear_pair_surface.npz'
-    bundled = REPO_ROOT / 'config' / 'gear_pair_surface.npz'
-    if bundled.exists():
-        shutil.copy(bundled, path)
-    load_or_build(load_gear_pair(share_path('config', 'gear_pair.yaml')), str(path), True,
-                  load_surface_options(share_path('config', 'surface.yaml')))
-    return str(path)
+def surface_path(real_surface):
+    """Return the path of a current surface file of the bundled gear pair (a private copy)."""
+    return real_surface[0]
 
 
 def _rows(path):
