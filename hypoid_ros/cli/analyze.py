@@ -8,8 +8,12 @@ Offline analysis of bags: the monitor core over their speed and torque, without 
 Prints a summary (time in each resonance band, maximum K_v, warnings, contact-loss events,
 light-load time, invalid/stale/out-of-range counts) and writes ``<stem>_analysis.csv`` (one
 row per output sample) and ``<stem>_analysis.png`` (speed, torque and K_v over time, WARN
-spans yellow, ERROR red). Samples reach the core in the bag's log-time order with their log
-times, as the node receives a replay with ``use_sim_time``. Errors are one line on stderr
+spans yellow, ERROR red). A bag with housing vibration (LaserScan ``/housing_vibration``,
+or ``--vibration-topic`` / ``--imu-topic``) is also order-tracked: ``<stem>_orders.csv``,
+``<stem>_resonances.csv``, ``<stem>_order_map.png``, ``<stem>_order_cuts.png`` and one
+printed line per resonance (README, Housing vibration). Samples reach the core in the
+bag's log-time order with their log times, as the node receives a replay with
+``use_sim_time``. Errors are one line on stderr
 and exit status 1 (2 for bad arguments or an invalid params file).
 """
 
