@@ -21,7 +21,7 @@ layer's convention).
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
 from hypoid_ros.analysis.errors import AnalyzeError
@@ -30,7 +30,9 @@ from hypoid_ros.bagio import cdr, fast_mcap, vibration_cdr
 from hypoid_ros.bagio.bag_folder import bag_folder_files, read_folder_channels
 from hypoid_ros.bagio.mcap_reading import read_summary
 from hypoid_ros.common.conventions import RPM_TO_RAD_S
-from hypoid_ros.monitor.sample_time import sample_times_ns, STAMP_SOURCE_HEADER
+from hypoid_ros.monitor.sample_time import (
+    sample_time_ns, sample_times_ns, STAMP_SOURCE_HEADER)
+from hypoid_ros.vibration import block_checks
 from hypoid_ros.vibration.records import VibrationBlock
 import numpy as np
 
@@ -68,13 +70,20 @@ class SpeedSource:
 
 @dataclass(frozen=True, eq=False)
 class VibrationInputs:
-    """A bag's vibration blocks and speed reference (stamps [ns], rpm, N*m)."""
+    """
+    A bag's vibration blocks and speed reference (stamps [ns], rpm, N*m).
+
+    ``refused``: the blocks outside the input contract left out, counted by reason (the
+    node's, hypoid_ros.vibration.block_checks: saturated, not finite, rate or length
+    outside it, stamp off the log time by more than the speed source's limit).
+    """
 
     topic: str
     blocks: List[VibrationBlock]
     speed_t_ns: np.ndarray
     speed_rpm: np.ndarray
     torque_n_m: np.ndarray
+    refused: Dict[str, int] = field(default_factory=dict)
 
 
 def _types(summary) -> Dict[str, str]:
@@ -134,25 +143,46 @@ def read_vibration_inputs(path: str, topic: str = DEFAULT_VIBRATION_TOPIC,
     for name, m in messages.items():
         if len(m.log_time_ns) == 0:
             raise AnalyzeError(f'{path}: no messages on {name}')
-    blocks = _blocks(path, messages[topic], imu_axis)
+    blocks, refused = _blocks(path, messages[topic], imu_axis, speed.max_stamp_offset_s)
     t_ns, rpm, torque = _speed_reference(path, messages, speed)
     return VibrationInputs(topic=topic, blocks=blocks, speed_t_ns=t_ns, speed_rpm=rpm,
-                           torque_n_m=torque)
+                           torque_n_m=torque, refused=refused)
 
 
-def _blocks(path: str, m, imu_axis: str) -> List[VibrationBlock]:
+def _kept(items, max_stamp_offset_s):
+    """Return the (log time, stamp, rate, samples, problem) items the node would take."""
+    blocks, refused = [], {}
+    for log_ns, stamp_ns, rate, samples, problem in items:
+        # As the node: the header stamp within max_stamp_offset_s of the arrival (the log
+        # time), then the block's own contract.
+        _, off = sample_time_ns(stamp_ns, int(log_ns), STAMP_SOURCE_HEADER,
+                                max_stamp_offset_s)
+        reason = block_checks.REASON_STAMP if off is not None else problem
+        if reason is None:
+            blocks.append(VibrationBlock(stamp_ns, rate, samples))
+        else:
+            refused[reason] = refused.get(reason, 0) + 1
+    return blocks, refused
+
+
+def _blocks(path: str, m, imu_axis: str, max_stamp_offset_s: float):
     payloads = [m.payload(i) for i in range(len(m.log_time_ns))]
     try:
         if m.schema_name == LASER_SCAN_TYPE:
             scans = [vibration_cdr.decode_laser_scan(p) for p in payloads]
-            return [VibrationBlock(s.stamp_ns, s.sample_rate_hz, s.samples) for s in scans]
+            items = [(t, s.stamp_ns, s.sample_rate_hz, s.samples,
+                      block_checks.scan_problem(s.sample_rate_hz, s.samples, s.range_max))
+                     for t, s in zip(m.log_time_ns, scans)]
+            return _kept(items, max_stamp_offset_s)
         samples = [vibration_cdr.decode_imu(p, imu_axis) for p in payloads]
     except cdr.CdrError as exc:
         raise AnalyzeError(f'{path}: {m.topic}: a message payload is not valid CDR of '
                            f'{m.schema_name} ({exc})') from None
     stamps = np.array([s for s, _ in samples], dtype=np.int64)
     rate = imu_rate_hz(path, m.topic, stamps)
-    return [VibrationBlock(int(s), rate, np.array([v], dtype=np.float64)) for s, v in samples]
+    items = [(t, int(s), rate, np.array([v], dtype=np.float64), block_checks.sample_problem(v))
+             for t, (s, v) in zip(m.log_time_ns, samples)]
+    return _kept(items, max_stamp_offset_s)
 
 
 def imu_rate_hz(path: str, topic: str, stamps_ns: np.ndarray) -> float:

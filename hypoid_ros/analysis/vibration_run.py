@@ -18,7 +18,7 @@ flank and harmonic, or left to the housing transfer path. :func:`summary_lines` 
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional, Tuple
 
 from hypoid_ros.analysis.errors import AnalyzeError
@@ -64,8 +64,9 @@ class VibrationResult:
     ``amplitudes``: the OrderAmplitudes of every revolution block; ``mesh_orders`` the
     mesh harmonics' orders searched for resonances; ``resonances`` the identified ones of
     every flank, by flank then speed; ``critical_speeds`` the model's of the flanks the run
-    loaded (mesh harmonics, up to CRITICAL_SPEED_MARGIN x the top speed); ``counters`` the
-    tracker's; ``speed_range_rpm`` the run's |speed| range over the blocks.
+    loaded (mesh harmonics, up to CRITICAL_SPEED_MARGIN x the top speed); ``flanks`` the
+    loaded flanks searched; ``speed_range_rpm`` the run's |speed| range over the blocks;
+    ``refused`` the blocks left out by reason (VibrationInputs).
     """
 
     topic: str
@@ -76,6 +77,7 @@ class VibrationResult:
     critical_speeds: tuple
     flanks: Tuple[str, ...]
     speed_range_rpm: Tuple[float, float]
+    refused: dict = field(default_factory=dict)
 
 
 def has_topic(mcap_summary, topic: str) -> bool:
@@ -160,7 +162,7 @@ def run_vibration(inputs: VibrationInputs, analysis, settings: TrackingSettings
         topic=inputs.topic, settings=settings, amplitudes=tuple(amplitudes),
         mesh_orders=mesh_orders, resonances=tuple(resonances),
         critical_speeds=tuple(critical), flanks=flanks,
-        speed_range_rpm=(float(speeds.min()), top))
+        speed_range_rpm=(float(speeds.min()), top), refused=dict(inputs.refused))
 
 
 def bag_vibration(path: str, job: VibrationJob, speed: SpeedSource, analysis
@@ -198,6 +200,9 @@ def summary_lines(result: VibrationResult) -> list:
                  *result.speed_range_rpm, ', '.join(result.flanks) or 'none loaded',
                  '; {} with orders unobservable (NaN)'.format(unobservable)
                  if unobservable else '')]
+    if result.refused:
+        lines.append('  blocks left out (outside the input contract): {}'.format(', '.join(
+            '{} {}'.format(count, reason) for reason, count in sorted(result.refused.items()))))
     if not result.resonances:
         lines.append('  no resonance identified in the mesh-order cuts ({})'.format(
             ', '.join('{:g}'.format(o) for o in result.mesh_orders)))

@@ -4,8 +4,10 @@
 analyze of the rig's run-up prints one line per identified resonance and writes the order
 amplitudes (one CSV row per revolution block, equal to the library's tracking), the
 resonances and the two plots; a bag without the vibration topic gets none of them; a
-vibration topic asked for and missing is one line naming it. calibrate of the two rig bags
-writes the calibrated gear pair, its table and plot.
+vibration topic asked for and missing is one line naming it; a params file's vibration
+parameters are applied; blocks outside the input contract are left out and counted as the
+node leaves them out. calibrate of the two rig bags writes the calibrated gear pair, its
+table and plot.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -23,12 +25,18 @@ import pathlib
 from hypoid_ros.analysis.vibration_inputs import read_vibration_inputs, SpeedSource
 from hypoid_ros.analysis.vibration_run import run_vibration
 from hypoid_ros.analysis.vibration_writers import order_column, RESONANCE_COLUMNS
+from hypoid_ros.bagio.vibration_cdr import decode_laser_scan, encode_laser_scan
 from hypoid_ros.cli import analyze, calibrate
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.config import load_gear_pair
+from hypoid_ros.ros.mcap_topics import TopicInfo
+from hypoid_ros.ros.ros2_mcap_writer import Ros2McapWriter
+from hypoid_ros.vibration.block_checks import REASON_SATURATED, REASON_STAMP
 from hypoid_ros.vibration.settings import TrackingSettings
+from mcap.reader import make_reader
 import numpy as np
 import pytest
+from sensor_msgs.msg import JointState, LaserScan
 
 pytestmark = pytest.mark.unit
 
@@ -131,3 +139,35 @@ def test_the_params_files_vibration_parameters_are_applied(tmp_path, surface_pat
     assert analyze.main([RUNUP, '--params', str(params), '--surface', surface_path,
                          '--output-dir', str(tmp_path), '--no-parquet', '--no-plot']) == 2
     assert 'vibration_tracking.window' in capsys.readouterr().err
+
+
+def test_blocks_outside_the_input_contract_are_left_out_as_the_node_does(tmp_path):
+    """A saturated block and one stamped 2 s off its log time: counted, never tracked."""
+    path = tmp_path / 'spoilt.mcap'
+    with open(RUNUP, 'rb') as source, open(path, 'wb') as stream:
+        writer = Ros2McapWriter(stream)
+        ids = {'/housing_vibration': writer.add_topic(
+            TopicInfo.for_type('/housing_vibration', LaserScan)),
+            '/joint_states': writer.add_topic(TopicInfo.for_type('/joint_states', JointState))}
+        count = 0
+        for _, channel, message in make_reader(source).iter_messages(topics=list(ids)):
+            data = message.data
+            if channel.topic == '/housing_vibration':
+                count += 1
+                scan = decode_laser_scan(data)
+                if count == 1000:       # one sample at the range limit: saturated
+                    samples = scan.samples.copy()
+                    samples[7] = scan.range_max
+                    data = encode_laser_scan(scan.stamp_ns, 'f', scan.sample_rate_hz, samples,
+                                             scan.range_max)
+                elif count == 2000:     # a stamp 2 s off the clock it arrived by
+                    data = encode_laser_scan(scan.stamp_ns - 2 * 10**9, 'f',
+                                             scan.sample_rate_hz, scan.samples, scan.range_max)
+            writer.add_message(ids[channel.topic], data, message.log_time,
+                               message.publish_time)
+        writer.finish()
+    inputs = read_vibration_inputs(str(path), speed=SpeedSource())
+    assert inputs.refused == {REASON_SATURATED: 1, REASON_STAMP: 1}
+    assert len(inputs.blocks) == 4098
+    whole = read_vibration_inputs(RUNUP, speed=SpeedSource())
+    assert whole.refused == {} and len(whole.blocks) == 4100

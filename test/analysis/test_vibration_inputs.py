@@ -98,7 +98,8 @@ def _tiny_bag(path, with_scan=True, imu=False):
             writer.add_message(torque, encode_float64(10.0 * k), t, t)
             writer.add_message(speed, encode_float64(100.0 + k), t + 1000, t + 1000)
             if with_scan:
-                writer.add_message(scan, encode_laser_scan(t - 5_000_000, 'f', 1000.0,
+                # 5 kHz: the lowest rate of the input contract (vibration.block_checks).
+                writer.add_message(scan, encode_laser_scan(t - 5_000_000, 'f', 5000.0,
                                                            [k, k + 0.5], 50.0), t, t)
         if imu:
             for k in range(50):
