@@ -18,6 +18,7 @@ housing vibration's (order tracking, resonances) when the bag has the vibration 
 
 from dataclasses import dataclass
 import os
+import sys
 import time
 from typing import Optional
 
@@ -147,7 +148,8 @@ def file_vibration(path: str, job: FileJob, mcap_summary, stem: str, written: li
 
     Run when the bag has the job's vibration topic (or the topic was asked for); the
     speed reference is the one the monitor read. The paths written are added to
-    ``written``.
+    ``written``. A vibration that cannot be tracked is an AnalyzeError when the topic was
+    asked for, else a warning on stderr.
     """
     from hypoid_ros.analysis.vibration_run import bag_vibration, has_topic, speed_source_of
     from hypoid_ros.analysis.vibration_writers import write_vibration
@@ -158,7 +160,15 @@ def file_vibration(path: str, job: FileJob, mcap_summary, stem: str, written: li
         return None
     analysis = GearPairAnalysis(load_gear_pair(job.node_config.gear_pair_path or None),
                                 warn=False)
-    result = bag_vibration(path, wanted, speed_source_of(job, job.node_config), analysis)
+    try:
+        result = bag_vibration(path, wanted, speed_source_of(job, job.node_config), analysis)
+    except AnalyzeError as exc:
+        if wanted.required:
+            raise
+        # Found by default, not asked for: the monitor's results stand without it.
+        print(f'analyze: warning: {path}: housing vibration not tracked: {exc}',
+              file=sys.stderr)
+        return None
     try:
         written.extend(write_vibration(job.output_dir, stem, result,
                                        f'{os.path.basename(path)}: {result.topic}',

@@ -111,10 +111,13 @@ def plot_order_map(path: str, result, title: str, critical_speeds=None) -> str:
     for j, order in enumerate(grid.orders):
         cells[int(round(order)), :] = grid.amplitude[:, j]
     positive = cells[np.isfinite(cells) & (cells > 0)]
+    # Four decades below the largest amplitude; an input that observed nothing (an IMU
+    # above its band) draws an empty map.
+    top_value = float(positive.max()) if positive.size else 1.0
+    low_value = max(float(positive.min()), top_value * 1e-4) if positive.size else 1e-4
     figure, axes = pyplot.subplots(figsize=(10, 6))
     mesh = axes.pcolormesh(edges_speed, rows - 0.5, cells, shading='flat', cmap='viridis',
-                           norm=colors.LogNorm(vmin=max(positive.min(), positive.max() * 1e-4),
-                                               vmax=positive.max()))
+                           norm=colors.LogNorm(vmin=low_value, vmax=top_value))
     figure.colorbar(mesh, ax=axes, label='amplitude [m/s^2] (log scale)')
     speed = np.linspace(*result.speed_range_rpm, 200)
     shown = _in_range(result, critical)

@@ -6,7 +6,7 @@ amplitudes (one CSV row per revolution block, equal to the library's tracking), 
 resonances and the two plots; a bag without the vibration topic gets none of them; a
 vibration topic asked for and missing is one line naming it; a params file's vibration
 parameters are applied; blocks outside the input contract are left out and counted as the
-node leaves them out. calibrate of the two rig bags writes the calibrated gear pair, its
+node leaves them out; a vibration that cannot be tracked is a warning unless asked for. calibrate of the two rig bags writes the calibrated gear pair, its
 table and plot.
 """
 
@@ -25,18 +25,21 @@ import pathlib
 from hypoid_ros.analysis.vibration_inputs import read_vibration_inputs, SpeedSource
 from hypoid_ros.analysis.vibration_run import run_vibration
 from hypoid_ros.analysis.vibration_writers import order_column, RESONANCE_COLUMNS
+from hypoid_ros.bagio.cdr import encode_float64
 from hypoid_ros.bagio.vibration_cdr import decode_laser_scan, encode_laser_scan
 from hypoid_ros.cli import analyze, calibrate
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.config import load_gear_pair
 from hypoid_ros.ros.mcap_topics import TopicInfo
 from hypoid_ros.ros.ros2_mcap_writer import Ros2McapWriter
+from hypoid_ros.ros.sample_bags import EPOCH_NS
 from hypoid_ros.vibration.block_checks import REASON_SATURATED, REASON_STAMP
 from hypoid_ros.vibration.settings import TrackingSettings
 from mcap.reader import make_reader
 import numpy as np
 import pytest
 from sensor_msgs.msg import JointState, LaserScan
+from std_msgs.msg import Float64
 
 pytestmark = pytest.mark.unit
 
@@ -171,3 +174,30 @@ def test_blocks_outside_the_input_contract_are_left_out_as_the_node_does(tmp_pat
     assert len(inputs.blocks) == 4098
     whole = read_vibration_inputs(RUNUP, speed=SpeedSource())
     assert whole.refused == {} and len(whole.blocks) == 4100
+
+
+def test_a_vibration_that_cannot_be_tracked_is_a_warning_unless_asked_for(
+        tmp_path, surface_path, capsys):
+    """Below the tracker's minimum speed: the monitor's results stand, one warning line."""
+    path = tmp_path / 'slow.mcap'
+    with open(path, 'wb') as stream:
+        writer = Ros2McapWriter(stream)
+        speed = writer.add_topic(TopicInfo.for_type('/pinion_speed', Float64))
+        torque = writer.add_topic(TopicInfo.for_type('/pinion_torque', Float64))
+        scan = writer.add_topic(TopicInfo.for_type('/housing_vibration', LaserScan))
+        for k in range(100):
+            t = EPOCH_NS + k * 10_000_000
+            writer.add_message(torque, encode_float64(100.0), t, t)
+            writer.add_message(speed, encode_float64(20.0), t + 1000, t + 1000)  # 191 rpm
+            writer.add_message(scan, encode_laser_scan(t - 10_000_000, 'f', 20000.0,
+                                                       np.zeros(200), 50.0), t, t)
+        writer.finish()
+    args = [str(path), '--surface', surface_path, '--output-dir', str(tmp_path / 'out'),
+            '--no-parquet', '--no-plot']
+    assert analyze.main(args) == 0
+    captured = capsys.readouterr()
+    assert 'maximum K_v' in captured.out and 'housing vibration on' not in captured.out
+    warning = [line for line in captured.err.splitlines() if 'not tracked' in line]
+    assert len(warning) == 1 and 'no revolution block could be tracked' in warning[0]
+    assert analyze.main(args + ['--vibration-topic', '/housing_vibration']) == 1
+    assert 'no revolution block could be tracked' in capsys.readouterr().err
