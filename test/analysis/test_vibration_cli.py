@@ -6,8 +6,8 @@ amplitudes (one CSV row per revolution block, equal to the library's tracking), 
 resonances and the two plots; a bag without the vibration topic gets none of them; a
 vibration topic asked for and missing is one line naming it; a params file's vibration
 parameters are applied; blocks outside the input contract are left out and counted as the
-node leaves them out; a vibration that cannot be tracked is a warning unless asked for. calibrate of the two rig bags writes the calibrated gear pair, its
-table and plot.
+node leaves them out; a vibration that cannot be tracked is a warning unless asked for.
+calibrate of the two rig bags writes the calibrated gear pair, its table and plot.
 """
 
 # Copyright 2026 The hypoid_ros Authors
