@@ -201,7 +201,10 @@ class RevolutionScheduler:
                 self._speed.trim_before(min(self.final_ns, first_pending_ns or self.final_ns))
             return
         if self.start_s is not None:
-            start_ns = segment.epoch_ns + int(math.floor(self.start_s * 1e9))
+            # A microsecond early: the start in float seconds and a speed stamp on it in ns
+            # (1000 Hz samples, speed every 2 ms) may round to either side of each other,
+            # and the plan needs the speed sample at or before the start.
+            start_ns = segment.epoch_ns + int(math.floor(self.start_s * 1e9)) - 1000
         else:
             # Nothing starts before the speed reference held or the floor allows.
             start_ns = max(self._floor_ns or segment.epoch_ns,

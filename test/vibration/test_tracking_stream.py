@@ -254,3 +254,22 @@ def test_imu_stamps_jittering_within_half_a_sample_are_no_gaps(synthetic):
     phase = 2.0 * np.pi * 500.0 * 200e-6 / np.sqrt(12.0)
     mean = np.mean([item.amplitude[2] for item in out])
     assert np.exp(-0.5 * phase ** 2) - 0.002 < mean < 0.995
+
+
+@pytest.mark.parametrize('rate_hz', [999.0, 1000.0, 2000.0])
+def test_a_block_start_on_a_speed_stamp_is_tracked(rate_hz):
+    # At 1000 and 2000 Hz the first block's start (lead margin / rate) falls on a speed
+    # stamp every 2 ms: its float seconds and the stamp's ns round to either side, and the
+    # speed sample at or before the start must still be held.
+    n = int(3 * rate_hz)
+    t = np.arange(n) / rate_hz
+    # Order 10 at 1500 rpm: 250 Hz, inside the band of each rate.
+    signal = np.cos(10 * 2 * np.pi * 1500.0 / 60.0 * t)
+    blocks = [VibrationBlock(int(round(k * 1e9 / rate_hz)), rate_hz, signal[k:k + 10])
+              for k in range(0, n, 10)]
+    stamps = np.arange(0, 3_000_000_000, 2_000_000, dtype=np.int64)
+    out = track_orders(blocks, stamps, np.full(len(stamps), 1500.0),
+                       np.full(len(stamps), 50.0), TrackingSettings())
+    # 75 revolutions in blocks of 10, the first one after the filter's lead margin.
+    assert len(out) == 7
+    assert all(abs(o.amplitude[list(o.orders).index(10.0)] - 1.0) < 1e-3 for o in out)
