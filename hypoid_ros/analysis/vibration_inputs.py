@@ -127,11 +127,14 @@ def _read(path: str, wanted):
 
 def read_vibration_inputs(path: str, topic: str = DEFAULT_VIBRATION_TOPIC,
                           speed: SpeedSource = SpeedSource(),
-                          imu_axis: str = 'x') -> VibrationInputs:
+                          imu_axis: str = 'x',
+                          imu_sample_rate_hz: Optional[float] = None) -> VibrationInputs:
     """
     Read the vibration blocks of ``topic`` and the speed reference of a bag (or folder).
 
-    ``topic`` may carry LaserScan blocks or Imu samples (``imu_axis``: x, y or z).
+    ``topic`` may carry LaserScan blocks or Imu samples (``imu_axis``: x, y or z) at
+    ``imu_sample_rate_hz`` (the node's parameter, so that both track alike; None: 1 / the
+    median interval of their stamps).
     AnalyzeError (one line, naming the file and the topic) for a missing topic, a topic of
     another type, a topic without messages or a payload that is not valid CDR.
     """
@@ -143,7 +146,8 @@ def read_vibration_inputs(path: str, topic: str = DEFAULT_VIBRATION_TOPIC,
     for name, m in messages.items():
         if len(m.log_time_ns) == 0:
             raise AnalyzeError(f'{path}: no messages on {name}')
-    blocks, refused = _blocks(path, messages[topic], imu_axis, speed.max_stamp_offset_s)
+    blocks, refused = _blocks(path, messages[topic], imu_axis, speed.max_stamp_offset_s,
+                              imu_sample_rate_hz)
     t_ns, rpm, torque = _speed_reference(path, messages, speed)
     return VibrationInputs(topic=topic, blocks=blocks, speed_t_ns=t_ns, speed_rpm=rpm,
                            torque_n_m=torque, refused=refused)
@@ -165,7 +169,8 @@ def _kept(items, max_stamp_offset_s):
     return blocks, refused
 
 
-def _blocks(path: str, m, imu_axis: str, max_stamp_offset_s: float):
+def _blocks(path: str, m, imu_axis: str, max_stamp_offset_s: float,
+            imu_sample_rate_hz: Optional[float]):
     payloads = [m.payload(i) for i in range(len(m.log_time_ns))]
     try:
         if m.schema_name == LASER_SCAN_TYPE:
@@ -179,7 +184,7 @@ def _blocks(path: str, m, imu_axis: str, max_stamp_offset_s: float):
         raise AnalyzeError(f'{path}: {m.topic}: a message payload is not valid CDR of '
                            f'{m.schema_name} ({exc})') from None
     stamps = np.array([s for s, _ in samples], dtype=np.int64)
-    rate = imu_rate_hz(path, m.topic, stamps)
+    rate = imu_sample_rate_hz or imu_rate_hz(path, m.topic, stamps)
     items = [(t, int(s), rate, np.array([v], dtype=np.float64), block_checks.sample_problem(v))
              for t, (s, v) in zip(m.log_time_ns, samples)]
     return _kept(items, max_stamp_offset_s)

@@ -46,13 +46,16 @@ class VibrationJob:
 
     ``topic``: the LaserScan or Imu topic; ``required``: a bag without it is an error (the
     topic was asked for) rather than a bag without vibration; ``imu_axis``: the
-    linear_acceleration axis of an Imu topic; ``settings``: the tracker's (None: the
-    defaults with the gear pair's pinion teeth).
+    linear_acceleration axis of an Imu topic; ``imu_sample_rate_hz`` its rate as the node's
+    ``imu_sample_rate_hz`` parameter declares it (None, without the node's params: taken
+    from the stamps); ``settings``: the tracker's (None: the defaults with the gear pair's
+    pinion teeth).
     """
 
     topic: str = DEFAULT_VIBRATION_TOPIC
     required: bool = False
     imu_axis: str = 'x'
+    imu_sample_rate_hz: Optional[float] = None
     settings: Optional[TrackingSettings] = None
 
 
@@ -119,7 +122,7 @@ def params_vibration_job(path: str, node_name: str, namespace: str, gear_pair_pa
     if not topic.startswith('/'):
         topic = namespace.rstrip('/') + '/' + topic
     return VibrationJob(topic=topic, required=False, imu_axis=config.imu_axis,
-                        settings=settings)
+                        imu_sample_rate_hz=config.imu_sample_rate_hz, settings=settings)
 
 
 def tracking_settings_for(job: VibrationJob, analysis) -> TrackingSettings:
@@ -168,7 +171,8 @@ def run_vibration(inputs: VibrationInputs, analysis, settings: TrackingSettings
 def bag_vibration(path: str, job: VibrationJob, speed: SpeedSource, analysis
                   ) -> VibrationResult:
     """Read a bag's vibration and speed reference and run :func:`run_vibration` on them."""
-    inputs = read_vibration_inputs(path, job.topic, speed, job.imu_axis)
+    inputs = read_vibration_inputs(path, job.topic, speed, job.imu_axis,
+                                   job.imu_sample_rate_hz)
     return run_vibration(inputs, analysis, tracking_settings_for(job, analysis))
 
 

@@ -137,6 +137,17 @@ def test_imu_samples_are_one_sample_blocks_along_the_axis(tmp_path):
                               speed=SpeedSource(joint_states=None), imu_axis='w')
 
 
+def test_the_declared_imu_rate_is_the_nodes_not_the_stamps(tmp_path):
+    # The node takes imu_sample_rate_hz as declared; offline with the node's params the
+    # same, so live and analyze track one signal at one rate.
+    path = tmp_path / 'imu.mcap'
+    _tiny_bag(path, with_scan=False, imu=True)
+    inputs = read_vibration_inputs(str(path), topic='/housing_imu',
+                                   speed=SpeedSource(joint_states=None), imu_axis='y',
+                                   imu_sample_rate_hz=1999.5)
+    assert {b.sample_rate_hz for b in inputs.blocks} == {1999.5}
+
+
 def test_a_missing_vibration_topic_names_it_and_lists_the_bag(tmp_path):
     path = tmp_path / 'novib.mcap'
     _tiny_bag(path, with_scan=False)
