@@ -111,6 +111,7 @@ def _run(args):
     from hypoid_ros.dynamics.config import default_config_path, load_gear_pair
     from hypoid_ros.vibration.calibrated_file import calibrated_path, write_calibrated
     from hypoid_ros.vibration.calibration_report import plot_calibration, table_lines
+    from hypoid_ros.vibration.housing_path_file import housing_path_path, write_housing_path
     from hypoid_ros.vibration.resonance_file import load_resonance_file
     bags = all(_is_bag(path) for path in args.inputs)
     if not bags and len(args.inputs) > 1:
@@ -135,6 +136,10 @@ def _run(args):
         written = write_calibrated(calibration, gear_pair, output)
         print('\n'.join(table_lines(calibration)))
         print('wrote', written)
+        if calibration.path.gain is not None:
+            # The node's vibration_transfer_path: the measured orders against the model's.
+            print('wrote', write_housing_path(housing_path_path(written),
+                                              calibration.path.path()))
         if not args.no_plot:
             png = args.plot or os.path.splitext(output)[0] + '.png'
             print('wrote', plot_calibration(calibration, png))

@@ -52,9 +52,17 @@ def load_housing_path(path) -> HousingPath:
                    lambda v: math.isfinite(v) and v > 0.0)
     mode = _number(section, 'mode_hz', path, 'a positive frequency [Hz] (.inf: rigid)',
                    lambda v: v > 0.0)
-    zeta = _number(section, 'damping_ratio', path, 'a damping ratio in (0, 1)',
-                   lambda v: 0.0 < v < 1.0)
+    # A rigid housing (no mode) has no damping of its own: 0 is accepted there only.
+    zeta = _number(section, 'damping_ratio', path, 'a damping ratio in (0, 1) (0 with a '
+                   'rigid mode_hz: .inf)', lambda v: 0.0 < v < 1.0 or (
+                       v == 0.0 and math.isinf(mode)))
     return HousingPath(gain=gain, mode_hz=mode, damping_ratio=zeta)
+
+
+def housing_path_path(calibrated_path) -> str:
+    """Return where ``calibrate`` writes the housing path beside a calibrated gear pair."""
+    stem = os.path.splitext(os.fspath(calibrated_path))[0]
+    return stem + '.housing_path.yaml'
 
 
 def write_housing_path(path, housing_path: HousingPath) -> str:

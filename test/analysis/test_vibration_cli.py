@@ -34,6 +34,7 @@ from hypoid_ros.ros.mcap_topics import TopicInfo
 from hypoid_ros.ros.ros2_mcap_writer import Ros2McapWriter
 from hypoid_ros.ros.sample_bags import EPOCH_NS
 from hypoid_ros.vibration.block_checks import REASON_SATURATED, REASON_STAMP
+from hypoid_ros.vibration.housing_path_file import load_housing_path
 from hypoid_ros.vibration.settings import TrackingSettings
 from mcap.reader import make_reader
 import numpy as np
@@ -121,6 +122,13 @@ def test_calibrate_from_the_rig_bags(tmp_path, capsys):
     assert float(line.split()[1]) == pytest.approx(scale, rel=1e-4)
     with open(tmp_path / 'gear_pair.calibrated.png', 'rb') as stream:
         assert stream.read(8) == PNG
+    # The housing path the node's vibration_transfer_path takes: the rig's 2000 Hz mode
+    # (damping 0.03) and its gain 0.1 m/s^2 per N, the gain through the calibrated model
+    # (its TE taken as the model's: 5 % here).
+    path = load_housing_path(tmp_path / 'gear_pair.calibrated.housing_path.yaml')
+    assert path.mode_hz == pytest.approx(2000.0, rel=0.005)
+    assert path.damping_ratio == pytest.approx(0.03, rel=0.1)
+    assert path.gain == pytest.approx(0.1, rel=0.1)
 
 
 def test_the_params_files_vibration_parameters_are_applied(tmp_path, surface_path, capsys):
