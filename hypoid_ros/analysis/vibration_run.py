@@ -4,9 +4,11 @@ The housing vibration of a bag, offline: order tracking, resonances, the model's
 The bag's vibration blocks and speed reference (:mod:`hypoid_ros.analysis.vibration_inputs`)
 go through the same :class:`~hypoid_ros.vibration.tracking.OrderTracker` the node runs
 (``track_orders``); the mesh-harmonic order cuts of each loaded flank are searched for
-resonances (``identify_in_cuts``), matched to the gear pair model's critical speeds of that
-flank and harmonic, or left to the housing transfer path. :func:`summary_lines` is what
-``analyze`` prints; the files are written by :mod:`hypoid_ros.analysis.vibration_writers`.
+resonances (``identify_gear_and_path``: the housing path's peaks from the raw cuts, the
+gear pair's from the cuts with that path taken out), matched to the gear pair model's
+critical speeds of that flank and harmonic, or left to the housing transfer path.
+:func:`summary_lines` is what ``analyze`` prints; the files are written by
+:mod:`hypoid_ros.analysis.vibration_writers`.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -25,8 +27,8 @@ from hypoid_ros.analysis.errors import AnalyzeError
 from hypoid_ros.analysis.vibration_inputs import (
     DEFAULT_VIBRATION_TOPIC, read_vibration_inputs, SpeedSource, VibrationInputs)
 from hypoid_ros.common.conventions import FLANKS
+from hypoid_ros.vibration.path_corrected import identify_gear_and_path
 from hypoid_ros.vibration.records import SOURCE_GEAR
-from hypoid_ros.vibration.resonance import identify_in_cuts
 from hypoid_ros.vibration.settings import TrackingSettings
 from hypoid_ros.vibration.tracking import track_orders
 import numpy as np
@@ -159,8 +161,8 @@ def run_vibration(inputs: VibrationInputs, analysis, settings: TrackingSettings
                                                                + 1)), flank=flank)
         critical.extend(found)
         mine = [item for item in amplitudes if item.flank == flank]
-        resonances.extend(identify_in_cuts(mine, mesh_orders, flank, found,
-                                           pinion_teeth=teeth))
+        resonances.extend(identify_gear_and_path(mine, mesh_orders, flank, found,
+                                                 pinion_teeth=teeth))
     return VibrationResult(
         topic=inputs.topic, settings=settings, amplitudes=tuple(amplitudes),
         mesh_orders=mesh_orders, resonances=tuple(resonances),

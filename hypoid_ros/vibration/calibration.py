@@ -215,8 +215,9 @@ def calibrate(config, resonances, transfer_gain=None, torques_n_m=None, directio
     calibrated = fit.scaled_te(fit.configured(config, scale, zeta), parameters[TE_SCALE].value)
     update = None
     if gear and parameters[DAMPING].identifiable:
-        update = update_damping(calibrated, gear, **(
-            {} if update_samples is None else {'samples': update_samples}))
+        update = update_damping(calibrated, gear, fitted_interval=parameters[DAMPING].ci_95,
+                                **({} if update_samples is None else
+                                   {'samples': update_samples}))
         calibrated = update.apply(calibrated)
     before = fit.TrialModel(config, 1.0, config.damping_ratio)
     after = fit.TrialModel(config, scale, zeta)

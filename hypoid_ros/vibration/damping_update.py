@@ -7,7 +7,9 @@ their modal damping ratios; the identified half-power dampings (normal, sigma fr
 95 % intervals) give each sample a likelihood, hence a posterior weight (importance
 weights: the samples already follow the prior). The weighted central 95 % of the damping
 ratio becomes the narrowed ``damping_ratio_range``; what the dampings do not see (TE scale
-and phases) keeps its range (docs/calibration.md section 4).
+and phases) keeps its range (docs/calibration.md section 4). Where the identified dampings
+are so precise that few samples carry the weight (the rig's: one), the samples no longer
+resolve the posterior, and the range is widened to the fit's own 95 % interval.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -31,6 +33,8 @@ import numpy as np
 # the posterior resolves the damping ratio to 1/SAMPLES of the prior range.
 SAMPLES = 256
 CREDIBLE = 0.95
+# Fewer effective samples than this do not resolve a posterior interval.
+MIN_EFFECTIVE_SAMPLES = 20.0
 UNCHANGED = (
     ('assumed.uncertainty.damping_models', "kept: one mode's damping is met by either "
      'reading at another damping ratio (the posterior share of each is reported)'),
@@ -83,13 +87,16 @@ def _credible_range(zeta, weight, lo, hi, credible):
     return (max(lo, float(zeta[first] - half_width)), min(hi, float(zeta[last] + half_width)))
 
 
-def update_damping(config, resonances, samples=SAMPLES, credible=CREDIBLE):
+def update_damping(config, resonances, samples=SAMPLES, credible=CREDIBLE,
+                   fitted_interval=None):
     """
     Posterior weights of the damping samples given identified gear resonances.
 
     :param config: the calibrated GearPairConfig (its stiffness is the fitted one; its
         ``uncertainty`` the prior).
     :param resonances: SOURCE_GEAR :class:`IdentifiedResonance` s with matched modes.
+    :param fitted_interval: the fitted damping ratio's 95 % interval; the posterior range
+        covers it when fewer than MIN_EFFECTIVE_SAMPLES carry the weight.
     """
     ranges = config.uncertainty
     design = sample_design(ranges, config.excitation.harmonics, samples, samples)
@@ -105,10 +112,14 @@ def update_damping(config, resonances, samples=SAMPLES, credible=CREDIBLE):
     lo, hi = ranges.damping_ratio_range
     low, high = _credible_range(design.damping_ratio, weight, lo, hi, credible)
     nominal = config.damping_ratio
+    effective = float(1.0 / (weight ** 2).sum())
+    if fitted_interval is not None and effective < MIN_EFFECTIVE_SAMPLES:
+        low = max(lo, min(low, float(fitted_interval[0])))
+        high = min(hi, max(high, float(fitted_interval[1])))
     share = {name: float(weight[[m == name for m in design.damping_model]].sum())
              for name in ranges.damping_models}
     return DampingUpdate(
         damping_ratio=design.damping_ratio, damping_model=design.damping_model,
         weight=weight, prior_range=(float(lo), float(hi)),
         posterior_range=(min(low, nominal), max(high, nominal)),
-        effective_samples=float(1.0 / (weight ** 2).sum()), model_share=share)
+        effective_samples=effective, model_share=share)

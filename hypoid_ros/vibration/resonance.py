@@ -195,9 +195,14 @@ def identify_in_cuts(amplitudes, orders, flank, critical_speeds, *,
         speed, amplitude = order_cut(amplitudes, order)
         per_order.extend(identify_resonances(speed, amplitude, order, flank, critical_speeds,
                                              **options))
+    return flag_shared_frequencies(per_order, frequency_tolerance)
+
+
+def flag_shared_frequencies(resonances, frequency_tolerance=0.02):
+    """Return ``resonances``, each with the other orders that resonate at its frequency."""
     flagged = []
-    for item in per_order:
-        others = tuple(sorted({other.order for other in per_order if other.order != item.order
+    for item in resonances:
+        others = tuple(sorted({other.order for other in resonances if other.order != item.order
                                and abs(other.frequency_hz / item.frequency_hz - 1.0)
                                <= frequency_tolerance}))
         flagged.append(replace(item, also_on_orders=others))

@@ -161,6 +161,10 @@ def test_the_mesh_mode_is_identified_on_its_flank(runs, name):
         assert item.flank == truth.flank
         assert abs(item.speed_rpm / true.speed_rpm - 1.0) <= 0.005, (name, order)
         assert abs(item.damping_ratio / true.damping_ratio - 1.0) <= 0.20, (name, order)
+        # With the housing path taken out of the cuts (order 20 sits on its falling tail)
+        # the intervals hold the truth, not only the tolerance.
+        assert item.speed_ci_rpm[0] <= true.speed_rpm <= item.speed_ci_rpm[1], (name, order)
+        assert item.damping_ci[0] <= true.damping_ratio <= item.damping_ci[1], (name, order)
 
 
 @pytest.mark.parametrize('name', sorted(RUNS))
@@ -176,6 +180,7 @@ def test_calibration_recovers_the_stiffness_and_every_critical_speed(calibration
     scale = calibration.parameters[STIFFNESS]
     assert scale.identifiable
     assert abs(scale.value - 1.06) <= 0.01, scale
+    assert scale.ci_95[0] <= 1.06 <= scale.ci_95[1], scale
     # Both flanks, the mesh mode on orders 20 and 30 among them.
     pairs = {(c.resonance.flank, c.resonance.order) for c in calibration.comparisons}
     assert {('drive', 20.0), ('drive', 30.0), ('coast', 20.0), ('coast', 30.0)} <= pairs

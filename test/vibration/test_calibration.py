@@ -21,6 +21,7 @@ import dataclasses
 from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.vibration.calibration import calibrate, DAMPING, STIFFNESS, TE_SCALE
+from hypoid_ros.vibration.damping_update import MIN_EFFECTIVE_SAMPLES, update_damping
 from hypoid_testing.calibration_truth import (
     housing_resonance, nominal_config, TORQUES, TRUE_DAMPING, TRUE_PATH, TRUE_SCALE,
     TRUE_TE_SCALE, truth_config, truth_resonances, with_peak_amplitudes)
@@ -151,6 +152,25 @@ def test_damping_range_narrows_around_the_truth(fitted):
     assert ranges.te_scale_range == prior.te_scale_range
     assert ranges.te_phase_span_rad == prior.te_phase_span_rad
     assert ranges.damping_models == prior.damping_models
+
+
+def test_a_posterior_the_samples_cannot_resolve_keeps_the_fitted_interval(fitted, exact):
+    # Dampings identified to 0.1 %: their likelihood is narrower than one stratum of the
+    # 256 samples, so one sample carries the weight; the range then holds the fit's own
+    # interval rather than one stratum.
+    sharp = [dataclasses.replace(r, damping_ci=(r.damping_ratio * 0.999,
+                                                r.damping_ratio * 1.001)) for r in exact]
+    interval = (0.0395, 0.0405)
+    alone = update_damping(fitted.config, sharp)
+    widened = update_damping(fitted.config, sharp, fitted_interval=interval)
+    assert alone.effective_samples < MIN_EFFECTIVE_SAMPLES
+    assert alone.posterior_range[1] - alone.posterior_range[0] < 0.001
+    assert widened.posterior_range[0] <= interval[0] and widened.posterior_range[1] >= (
+        interval[1])
+    # With enough effective samples the posterior stands as it is.
+    broad = update_damping(fitted.config, exact, fitted_interval=(0.0399, 0.0401))
+    assert broad.effective_samples >= MIN_EFFECTIVE_SAMPLES
+    assert broad.posterior_range == update_damping(fitted.config, exact).posterior_range
 
 
 def test_a_resonance_calibration_cannot_use_is_refused_by_its_field(config, exact):
