@@ -45,7 +45,7 @@ import threading
 import time
 
 from bench_input_rate import _spin, RELIABLE, run_counter, SETTLE_S
-from bench_monitor_latency import _cpu_seconds, _start
+from bench_monitor_latency import _cpu_seconds, start_node
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from hypoid_ros.bagio.vibration_cdr import encode_laser_scan
@@ -216,8 +216,8 @@ def main(argv=None):
         for r in range(args.rounds):
             driver.counts.clear()
             driver.revolution_blocks = 0
-            bare = _start(bare_cmd, namespace, node_cpus)
-            monitor = _start(monitor_cmd, namespace, node_cpus)
+            bare = start_node(bare_cmd, namespace, node_cpus)
+            monitor = start_node(monitor_cmd, namespace, node_cpus)
             try:
                 if not driver.wait_matched():
                     raise RuntimeError(f'nodes did not come up: {monitor.stderr.read()}')
