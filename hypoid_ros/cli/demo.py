@@ -389,10 +389,15 @@ def outcome(changes) -> str:
     if not raised:
         return 'no alert: OK throughout (no criterion breached)'
     k, (_, level, message, speed) = raised[0]
-    cleared = next((c[3] for c in changes[k + 1:] if c[1] == 'OK'), None)
+    last = raised[-1][0]
+    cleared = next((c[3] for c in changes[last + 1:] if c[1] == 'OK'), None)
     until = ('not cleared by the end' if cleared is None else
              f'cleared at {cleared} rpm')
-    return f'{level} raised at {speed} rpm, {until}: {message}'
+    # Inputs lost while the alert stood (a busy machine): the node says STALE, then judges
+    # afresh; the alert is the same one, so it is cleared where it ends, and the loss said.
+    lost = [c[3] for c in changes[k + 1:last] if c[1] == 'STALE']
+    during = f', inputs lost at {", ".join(map(str, lost))} rpm meanwhile' if lost else ''
+    return f'{level} raised at {speed} rpm, {until}{during}: {message}'
 
 
 def run_scenario(bag, args, out_dir, out=sys.stdout) -> str:

@@ -18,6 +18,7 @@ import subprocess
 import sys
 import time
 
+from hypoid_ros.cli import demo
 from hypoid_testing.env import ros_env
 from mcap.reader import make_reader
 from mcap_ros2.reader import read_ros2_messages
@@ -136,15 +137,22 @@ def test_demo_end_to_end(tmp_path):
         r'^  \[sim +[-0-9.]+ s [-0-9:. ]*\] (\w+) +.*  \(speed ([0-9.]+) rpm', full,
         re.MULTILINE)]
     first = next(k for k, (level, _) in enumerate(speeds) if level == 'WARN')
-    cleared = [rpm for level, rpm in speeds[first + 1:] if level == 'OK']
+    last = max(k for k, (level, _) in enumerate(speeds) if level == 'WARN')
+    cleared = [rpm for level, rpm in speeds[last + 1:] if level == 'OK']
     assert cleared, full
     assert 7000.0 < speeds[first][1] < 8019.7 < cleared[0] <= 9000.0, speeds
+    # The alert drops in between only where inputs were lost (STALE, a busy machine), never
+    # to OK on its own: each OK inside the band follows a STALE.
+    inside = speeds[first + 1:last]
+    assert all(level != 'OK' or inside[k - 1][0] == 'STALE' if k else level != 'OK'
+               for k, (level, _) in enumerate(inside)), speeds
     levels = _check_log(out_dir / 'full_load_pass', full, text)
     assert 1 in levels and 2 not in levels
     # The summary says what happened in both.
     assert '  runup: no alert: OK throughout' in proc.stdout
-    assert re.search(r'  full_load_pass: WARN raised at [0-9.]+ rpm, cleared at [0-9.]+ rpm: '
-                     r'in the band of critical speed 839\.8', proc.stdout), proc.stdout
+    assert re.search(r'  full_load_pass: WARN raised at [0-9.]+ rpm, cleared at [0-9.]+ rpm'
+                     r'(, inputs lost at [0-9., ]+ rpm meanwhile)?: in the band of critical '
+                     r'speed 839\.8', proc.stdout), proc.stdout
 
 
 def _gone(pid):
@@ -192,3 +200,16 @@ def test_ctrl_c_stops_children_and_finishes_the_log(tmp_path):
     with open(logs[0], 'rb') as f:
         summary = make_reader(f).get_summary()
     assert summary is not None and summary.statistics is not None
+
+
+def test_the_summary_holds_an_alert_through_lost_inputs():
+    # As a busy machine gave it: inputs lost inside the band (STALE), judged afresh (OK),
+    # the band alert raised again; one alert, cleared past the band, the loss said.
+    changes = [(0.0, 'OK', 'ok', 7000.0), (16.3, 'WARN', 'in the band', 7542.0),
+               (18.3, 'STALE', 'no input', 7611.33), (18.6, 'OK', 'ok', 7619.33),
+               (19.2, 'WARN', 'in the band', 7640.0), (53.4, 'OK', 'ok', 8780.0)]
+    assert demo.outcome(changes) == ('WARN raised at 7542.0 rpm, cleared at 8780.0 rpm, '
+                                     'inputs lost at 7611.33 rpm meanwhile: in the band')
+    assert demo.outcome(changes[:2] + changes[-1:]) == (
+        'WARN raised at 7542.0 rpm, cleared at 8780.0 rpm: in the band')
+    assert demo.outcome(changes[:1]) == 'no alert: OK throughout (no criterion breached)'
