@@ -24,7 +24,7 @@ import csv
 import os
 
 from hypoid_ros.vibration.order_map import order_cut, order_map
-from hypoid_ros.vibration.records import SOURCE_GEAR
+from hypoid_ros.vibration.records import order_of, SOURCE_GEAR
 import numpy as np
 
 ORDER_COLUMNS = ('time_s', 'speed_rpm', 'speed_spread_rpm', 'torque_n_m', 'flank')
@@ -125,12 +125,12 @@ def plot_order_map(path: str, result, title: str, critical_speeds=None) -> str:
     for c in shown:
         modes.setdefault((c.mode_index, c.flank), c)
     for k, ((mode, flank), c) in enumerate(sorted(modes.items(), key=lambda kv: kv[0])):
-        axes.plot(speed, 60.0 * c.frequency_hz / speed, ls='--', lw=1.0, color='white',
+        axes.plot(speed, order_of(c.frequency_hz, speed), ls='--', lw=1.0, color='white',
                   alpha=0.9, label=None if k else 'model mode: order = 60 f / speed')
         # The label where the line enters the drawn orders from above.
-        at = speed[np.argmax(60.0 * c.frequency_hz / speed <= top - 1.0)]
+        at = speed[np.argmax(order_of(c.frequency_hz, speed) <= top - 1.0)]
         axes.annotate('mode {} ({}, {:.0f} Hz)'.format(mode + 1, flank, c.frequency_hz),
-                      (at, 60.0 * c.frequency_hz / at), color='white', fontsize='x-small',
+                      (at, order_of(c.frequency_hz, at)), color='white', fontsize='x-small',
                       ha='left', va='bottom')
     if shown:
         axes.plot([c.speed_rpm for c in shown],

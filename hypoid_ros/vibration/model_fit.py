@@ -28,7 +28,7 @@ from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.modes import speed_dependent_modes
 from hypoid_ros.vibration.prediction import unit_direction
-from hypoid_ros.vibration.records import SOURCE_GEAR, SOURCE_PATH
+from hypoid_ros.vibration.records import order_frequency_hz, SOURCE_GEAR, SOURCE_PATH
 import numpy as np
 
 # A 95 % interval spans +/- this many standard deviations of a normal estimate.
@@ -147,7 +147,7 @@ class AmplitudeModel:
         static = trial.analysis.static_force(abs(self.torques_n_m[flank]))
         force = (te_scale * harmonics.bearing_te[0, n, 0]
                  + static * harmonics.bearing_stiffness[0, n, 0]) @ self.weights
-        frequency = resonance.order * critical.speed_rpm / 60.0
+        frequency = order_frequency_hz(resonance.order, critical.speed_rpm)
         return float(abs(self.path.response(frequency)) * abs(force))
 
 

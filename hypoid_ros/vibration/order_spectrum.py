@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 import math
 
+from hypoid_ros.vibration.records import order_frequency_hz
 import numpy as np
 from scipy import fft, ndimage, signal
 
@@ -51,7 +52,8 @@ def antialias_band(sample_rate_hz, speed_lo_rpm, settings):
     trusted input band or at PASS_TO_STOP of the stopband edge, whichever is lower.
     """
     trusted = settings.antialias_fraction * 0.5 * sample_rate_hz
-    nyquist_order_hz = 0.5 * settings.samples_per_revolution * abs(speed_lo_rpm) / 60.0
+    nyquist_order_hz = order_frequency_hz(0.5 * settings.samples_per_revolution,
+                                          abs(speed_lo_rpm))
     stop = min(sample_rate_hz - trusted, nyquist_order_hz)
     return Band(min(trusted, PASS_TO_STOP * stop), stop)
 

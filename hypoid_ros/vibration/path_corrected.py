@@ -23,7 +23,8 @@ docs/vibration.md, "Identification".
 from dataclasses import replace
 import math
 
-from hypoid_ros.vibration.records import HousingPath, SOURCE_GEAR, SOURCE_PATH
+from hypoid_ros.vibration.records import HousingPath, order_frequency_hz, SOURCE_GEAR
+from hypoid_ros.vibration.records import SOURCE_PATH
 from hypoid_ros.vibration.resonance import flag_shared_frequencies, identify_in_cuts
 from hypoid_ros.vibration.transfer_path import estimate_path
 import numpy as np
@@ -33,7 +34,7 @@ def _without_path(amplitudes, shape):
     """Return the OrderAmplitudes divided by the path's |H(f)| / gain at each order."""
     out = []
     for item in amplitudes:
-        frequency = item.orders * abs(item.speed_rpm) / 60.0
+        frequency = order_frequency_hz(item.orders, abs(item.speed_rpm))
         out.append(replace(item, amplitude=item.amplitude / np.abs(shape.response(frequency))))
     return out
 

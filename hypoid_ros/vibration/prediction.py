@@ -29,12 +29,15 @@ from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.dynamics import excitation as exc
 from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.dynamics import uncertainty as unc
+from hypoid_ros.monitor.conditions import BAND_NOMINAL, BAND_P95
+from hypoid_ros.vibration.records import order_frequency_hz
 import numpy as np
 from scipy.interpolate import CubicSpline
 
 # The sensor's default reading: the pinion bearing force along the pinion's radial direction.
 RADIAL = (0.0, 1.0, 0.0)
-BAND_STATISTICS = {'p95': 95.0, 'nominal': None}
+# The percentile of the samples each band statistic of the monitor stands for.
+BAND_STATISTICS = {BAND_P95: 95.0, BAND_NOMINAL: None}
 # Table nodes: speed 0, then geometric steps of this fraction from MIN_NODE_RPM up. A
 # resonance's half-power band in speed is 2 zeta wide relative to its speed, so a constant
 # relative step resolves every band alike: 1 % gives about four nodes across the band of
@@ -99,7 +102,7 @@ class OrderPrediction:
     :param samples, damping_levels: the uncertainty design (docs/theory.md 14.1).
     """
 
-    def __init__(self, analysis, path, band_statistic='p95', direction=RADIAL,
+    def __init__(self, analysis, path, band_statistic=BAND_P95, direction=RADIAL,
                  mesh_harmonics=3, speed_max_rpm=10000.0, samples=unc.DEFAULT_SAMPLES,
                  damping_levels=unc.DEFAULT_DAMPING_LEVELS):
         started = time.perf_counter()
@@ -167,7 +170,7 @@ class OrderPrediction:
         table_flank = FLANK_DRIVE if flank == FLANK_NONE else flank
         static = float(self.analysis.static_force(abs(float(torque_n_m))))
         te, stiffness = self._coefficients(table_flank, speed)
-        gain = np.abs(self.path.response(self.orders * speed / 60.0))
+        gain = np.abs(self.path.response(order_frequency_hz(self.orders, speed)))
         nominal = gain * np.abs(te[0] + static * stiffness[0])
         percentile = BAND_STATISTICS[self.band_statistic]
         if percentile is None:

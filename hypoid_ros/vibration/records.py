@@ -22,6 +22,22 @@ from typing import Optional, Tuple
 from hypoid_ros.dynamics.critical_speed import CriticalSpeed
 import numpy as np
 
+
+def order_frequency_hz(order, speed_rpm):
+    """Return the frequency [Hz] of pinion order ``order`` at pinion speed ``speed_rpm``."""
+    return order * speed_rpm / 60.0
+
+
+def order_speed_rpm(order, frequency_hz):
+    """Return the pinion speed [rpm] at which pinion order ``order`` has ``frequency_hz``."""
+    return 60.0 * frequency_hz / order
+
+
+def order_of(frequency_hz, speed_rpm):
+    """Return the pinion order that has ``frequency_hz`` at pinion speed ``speed_rpm``."""
+    return 60.0 * frequency_hz / speed_rpm
+
+
 # Where a peak in an order cut comes from: a mode of the gear-pair model, or the housing
 # transfer path (a peak at one frequency on every order and both flanks that no mode of the
 # model explains: calibration leaves it out of the gear parameters).

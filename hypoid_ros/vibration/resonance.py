@@ -30,7 +30,8 @@ import math
 
 from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.vibration.order_map import order_cut
-from hypoid_ros.vibration.records import IdentifiedResonance, SOURCE_GEAR, SOURCE_PATH
+from hypoid_ros.vibration.records import IdentifiedResonance, order_frequency_hz
+from hypoid_ros.vibration.records import order_speed_rpm, SOURCE_GEAR, SOURCE_PATH
 from hypoid_ros.vibration.settings import TrackingSettings
 import numpy as np
 from scipy import optimize, signal, stats
@@ -157,7 +158,7 @@ def identify_resonances(speed_rpm, amplitude, order, flank, critical_speeds, *,
     values = np.asarray(amplitude, dtype=float)
     keep = np.isfinite(speed) & np.isfinite(values)
     by_speed = np.argsort(speed[keep], kind='stable')
-    frequency = order * speed[keep][by_speed] / 60.0
+    frequency = order_frequency_hz(order, speed[keep][by_speed])
     values = values[keep][by_speed]
     found = []
     for index, zeta0 in find_peaks(frequency, values, min_prominence_sigma):
@@ -167,12 +168,12 @@ def identify_resonances(speed_rpm, amplitude, order, flank, critical_speeds, *,
         params, ci = fit
         f_n, zeta = float(params[0]), float(params[1])
         fine = np.linspace(f_n * (1.0 - 3.0 * zeta), f_n * (1.0 + 3.0 * zeta), 601)
-        speed_n = 60.0 * f_n / order
+        speed_n = order_speed_rpm(order, f_n)
         matched = match_critical_speed(speed_n, order, flank, critical_speeds, pinion_teeth,
                                        tolerance)
         found.append(IdentifiedResonance(
             order=float(order), flank=flank, speed_rpm=speed_n,
-            speed_ci_rpm=tuple(60.0 * v / order for v in ci[0]), frequency_hz=f_n,
+            speed_ci_rpm=tuple(order_speed_rpm(order, v) for v in ci[0]), frequency_hz=f_n,
             damping_ratio=zeta, damping_ci=tuple(float(v) for v in ci[1]),
             peak_amplitude=float(sdof_response(fine, *params).max()),
             source=SOURCE_GEAR if matched else SOURCE_PATH, matched=matched,

@@ -38,7 +38,8 @@ from hypoid_ros.common.conventions import FLANKS
 from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.common.fields import FieldReader
 from hypoid_ros.vibration import model_fit as fit
-from hypoid_ros.vibration.records import IdentifiedResonance, SOURCE_GEAR, SOURCE_PATH
+from hypoid_ros.vibration.records import IdentifiedResonance, order_frequency_hz
+from hypoid_ros.vibration.records import SOURCE_GEAR, SOURCE_PATH
 
 
 @dataclass(frozen=True)
@@ -133,7 +134,7 @@ def to_resonances(entries, analysis):
         out.append(IdentifiedResonance(
             order=entry['order'], flank=entry['flank'], speed_rpm=entry['speed_rpm'],
             speed_ci_rpm=entry['speed_ci_rpm'],
-            frequency_hz=entry['order'] * entry['speed_rpm'] / 60.0,
+            frequency_hz=order_frequency_hz(entry['order'], entry['speed_rpm']),
             damping_ratio=entry['damping_ratio'], damping_ci=entry['damping_ci'],
             peak_amplitude=entry['peak_amplitude'], source=entry['source'],
             matched=matched, shift_percent=shift))

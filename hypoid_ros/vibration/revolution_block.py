@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 from hypoid_ros.common.conventions import flank_of
 from hypoid_ros.vibration import order_spectrum as osp
-from hypoid_ros.vibration.records import OrderAmplitudes
+from hypoid_ros.vibration.records import order_frequency_hz, OrderAmplitudes
 import numpy as np
 
 
@@ -81,7 +81,7 @@ def block_orders(plan, samples, positions, epoch_ns, orders, settings):
     """
     values = osp.resample(samples, positions, plan.taps, settings)
     amplitude = osp.order_spectrum(values, settings)[osp.order_bins(orders, settings)]
-    observable = orders * plan.speed_hi_rpm / 60.0 <= plan.band.pass_hz
+    observable = order_frequency_hz(orders, plan.speed_hi_rpm) <= plan.band.pass_hz
     amplitude[~observable] = np.nan
     return OrderAmplitudes(
         t_ns=epoch_ns + int(round(0.5 * (plan.start_s + plan.end_s) * 1e9)),

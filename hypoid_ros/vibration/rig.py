@@ -35,7 +35,7 @@ from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.config import load_gear_pair
 from hypoid_ros.vibration import tacho
-from hypoid_ros.vibration.records import VibrationBlock
+from hypoid_ros.vibration.records import order_frequency_hz, VibrationBlock
 from hypoid_ros.vibration.rig_setup import ANTI_ALIAS_SHARE, RigProfile, RigSetup
 import numpy as np
 
@@ -120,7 +120,7 @@ def _evaluate(setup, flank, torque, speeds_rpm):
              + force * harmonics.bearing_stiffness[:, :count, PINION])
     bearing = total @ np.asarray(setup.sensor_weights, dtype=float)
     orders = analysis.pinion_teeth * harmonics.orders[:count]
-    frequency = np.abs(speeds_rpm)[:, None] / 60.0 * orders[None, :]
+    frequency = order_frequency_hz(orders[None, :], np.abs(speeds_rpm)[:, None])
     return CoefficientGrid(speeds_rpm=speeds_rpm, orders=orders.astype(float),
                            bearing=bearing, housing=setup.housing.response(frequency))
 

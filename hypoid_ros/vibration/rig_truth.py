@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from typing import Tuple
 
 from hypoid_ros.dynamics.critical_speed import CriticalSpeed
+from hypoid_ros.vibration.records import order_frequency_hz
 from hypoid_ros.vibration.rig import coefficient_grid, CoefficientGrid, rig_analysis
 from hypoid_ros.vibration.rig_setup import RigProfile, RigSetup
 import numpy as np
@@ -133,7 +134,7 @@ def cut_peaks(speeds_rpm, amplitude, order):
         damping = (hi - lo) / (2.0 * speeds[i]) if lo is not None and hi is not None \
             else float('nan')
         out.append(CutPeak(order=float(order), speed_rpm=float(speeds[i]),
-                           frequency_hz=float(order * speeds[i] / 60.0),
+                           frequency_hz=float(order_frequency_hz(order, speeds[i])),
                            amplitude=float(values[i]), damping_ratio=float(damping)))
     return out
 

@@ -24,7 +24,7 @@ from typing import Optional, Tuple
 
 from hypoid_ros.common.errors import ConfigError
 from hypoid_ros.vibration import model_fit as fit
-from hypoid_ros.vibration.records import HousingPath
+from hypoid_ros.vibration.records import HousingPath, order_frequency_hz
 import numpy as np
 
 # Order amplitudes count as "away from resonance" outside this multiple of every half-power
@@ -73,7 +73,8 @@ def estimate_path(resonances):
         return HousingPathEstimate(mode_hz=math.inf, mode_ci_hz=(math.inf, math.inf),
                                    damping_ratio=0.0, damping_ci=(0.0, 0.0))
     frequency = np.array([item.frequency_hz for item in resonances])
-    frequency_sigma = [item.order / 60.0 * fit.sigma_of(item.speed_ci_rpm, 'speed_ci_rpm')
+    frequency_sigma = [order_frequency_hz(item.order,
+                                          fit.sigma_of(item.speed_ci_rpm, 'speed_ci_rpm'))
                        for item in resonances]
     damping = np.array([item.damping_ratio for item in resonances])
     damping_sigma = [fit.sigma_of(item.damping_ci, 'damping_ci') for item in resonances]
@@ -85,7 +86,7 @@ def estimate_path(resonances):
 
 def _away(prediction, estimate, order, speed_rpm, flank):
     """Tell whether ``order`` at ``speed_rpm`` is outside every resonance band (flank's)."""
-    frequency = order * abs(speed_rpm) / 60.0
+    frequency = order_frequency_hz(order, abs(speed_rpm))
     if math.isfinite(estimate.mode_hz) and abs(frequency / estimate.mode_hz - 1.0) <= (
             AWAY_BAND_MULTIPLE * estimate.damping_ratio):
         return False
