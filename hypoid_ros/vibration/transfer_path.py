@@ -22,7 +22,9 @@ from dataclasses import dataclass, replace
 import math
 from typing import Optional, Tuple
 
+from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.common.errors import ConfigError
+from hypoid_ros.monitor.conditions import band_half_width
 from hypoid_ros.vibration import model_fit as fit
 from hypoid_ros.vibration.records import HousingPath, order_frequency_hz
 import numpy as np
@@ -93,8 +95,9 @@ def _away(prediction, estimate, order, speed_rpm, flank):
     harmonic = int(round(order / prediction.analysis.pinion_teeth))
     for critical in prediction.analysis.critical_speeds(
             (0.0, prediction.speeds_rpm[-1]), harmonics=(harmonic,), flank=flank):
-        if abs(abs(speed_rpm) / critical.speed_rpm - 1.0) <= (
-                AWAY_BAND_MULTIPLE * critical.damping_ratio):
+        # The monitor's band of that critical speed, AWAY_BAND_MULTIPLE half-widths wide.
+        if abs(abs(speed_rpm) * RPM_TO_RAD_S - critical.speed_rad_s) <= band_half_width(
+                critical, critical.damping_ratio, AWAY_BAND_MULTIPLE):
             return False
     return True
 
