@@ -26,7 +26,6 @@ namespace (``-r __ns:=/vehicle``), parameters (``-p use_sim_time:=true``), log l
 # the License.
 
 import sys
-import time
 
 from hypoid_ros.bagio.mcap_reading import BagError
 from hypoid_ros.cli.exit_codes import fail, FAILURE, OK, OneLineParser, USAGE
@@ -51,7 +50,8 @@ def _parse(argv):
     parser.add_argument('-l', '--loop', action='store_true', help='play again and again')
     parser.add_argument('--topics', nargs='+', metavar='TOPIC', help='play only these topics')
     parser.add_argument('-d', '--delay', type=float, default=0.0,
-                        help='seconds to wait before playing (default 0)')
+                        help='seconds to wait before playing, /clock (with --clock) standing '
+                        'at the bag start meanwhile (default 0)')
     parser.add_argument('--wait-for-subscribers', type=float, nargs='?', const=10.0,
                         default=None, metavar='TIMEOUT',
                         help='before playing, wait until each topic has a subscriber '
@@ -94,7 +94,7 @@ def main(argv=None) -> int:
                     print('replay: not every topic has a subscriber; playing anyway',
                           file=sys.stderr, flush=True)
             if args.delay:
-                time.sleep(args.delay)
+                player.hold(args.delay)
             while player.play_once() and args.loop:
                 pass
             player.wait_for_acks(2.0)

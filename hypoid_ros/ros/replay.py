@@ -162,6 +162,24 @@ class Player:
             time.sleep(min(_SLICE_S, max(0.0, wake - now)))
         return False
 
+    def hold(self, seconds: float) -> bool:
+        """
+        Wait ``seconds`` before playing, /clock (when on) standing at the bag's start.
+
+        Subscribers on simulated time then have a clock before the first message: a
+        sample that comes before any /clock has no time the node can give it.
+        """
+        wall_start = time.monotonic()
+        if self.clock_publisher is None:
+            return self._sleep_until(wall_start + seconds, wall_start)
+        while self.node.context.ok():
+            self._publish_clock(self.playlist.start_ns)
+            now = time.monotonic()
+            if now >= wall_start + seconds:
+                return True
+            time.sleep(min(self.clock_period_s, wall_start + seconds - now))
+        return False
+
     def play_once(self) -> bool:
         """Play the bag from start to end; False if interrupted by shutdown."""
         start_ns = self.playlist.start_ns

@@ -75,7 +75,10 @@ def replay_through_node(tmp_path, bag, params, *extra_params, rate=RATE, clock_h
     try:
         replay = subprocess.run(
             [sys.executable, '-m', 'hypoid_ros.cli.replay', bag, '--rate', str(rate),
-             '--clock', str(clock_hz), '--wait-for-subscribers', '120'],
+             '--clock', str(clock_hz), '--wait-for-subscribers', '120',
+             # The node on sim time needs a /clock before the first sample: a sample before
+             # it has no time and is dropped (counted), whatever order DDS delivers in.
+             '--delay', '1'],
             env=ros_env(), capture_output=True, text=True, timeout=600)
         assert replay.returncode == 0, replay.stdout + replay.stderr
         assert node.poll() is None, node.communicate()[0]

@@ -102,3 +102,24 @@ def test_messages_leave_at_their_bag_time_over_rate(small_bag, monkeypatch, rate
         assert abs(bag_ns - expected) <= 1.0
     gaps = np.diff([t for t, _ in ticks])
     assert np.allclose(gaps, 0.02, atol=1e-9)
+
+
+def test_a_delay_holds_the_clock_at_the_bag_start(small_bag, monkeypatch):
+    # --delay with a clock: a subscriber on sim time has /clock before the first message.
+    clock = VirtualTime()
+    monkeypatch.setattr(replay, 'time', clock)
+    playlist = replay.Playlist(str(small_bag), exclude=(replay.CLOCK_TOPIC,))
+    node = StubNode(clock)
+    player = replay.Player(node, playlist, 1.0, clock_hz=50.0)
+    start = clock.now
+    assert player.hold(1.0)
+    assert clock.now == pytest.approx(start + 1.0)
+    ticks = node.publishers[replay.CLOCK_TOPIC].sent
+    # One at the start and one every 20 ms (float steps may add one at the very end).
+    assert 51 <= len(ticks) <= 52
+    assert {m.clock.sec * 10**9 + m.clock.nanosec for _, m in ticks} == {playlist.start_ns}
+    assert node.publishers['/pinion_speed'].sent == []
+    # Without a clock it only waits.
+    quiet = replay.Player(StubNode(clock), playlist, 1.0, clock_hz=None)
+    before = clock.now
+    assert quiet.hold(0.5) and clock.now == pytest.approx(before + 0.5)
