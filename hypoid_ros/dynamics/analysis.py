@@ -19,6 +19,7 @@ over (speeds x torques) from the two building blocks of :mod:`response`
 from hypoid_ros.common.conventions import flank_of
 from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
 from hypoid_ros.dynamics import config as cfg
+from hypoid_ros.dynamics import contact
 from hypoid_ros.dynamics import excitation as exc
 from hypoid_ros.dynamics import geometry as geo
 from hypoid_ros.dynamics import model as mdl
@@ -121,6 +122,16 @@ class GearPairAnalysis:
         model = self.model(flank)
         response = None if model.has_gyroscopics else self.response(flank)
         return rsp.mesh_force_harmonics(model, self.excitation, speeds_rad_s, response)
+
+    def contact_harmonics(self, speeds_rad_s, flank=geo.FLANK_DRIVE):
+        """
+        Mesh-force harmonics of the physical mesh law while contact holds (theory 13.8).
+
+        The response surface's contact values: they keep the parametric product that
+        :meth:`harmonics` (the linearisation of section 7) drops.
+        """
+        return contact.contact_harmonics(self.model(flank), self.excitation, speeds_rad_s,
+                                         stationary=self.response(flank))
 
     def steady_state(self, speeds_rad_s, torques_n_m, n_phase=None):
         """

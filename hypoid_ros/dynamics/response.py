@@ -135,7 +135,8 @@ class MeshForceHarmonics:
     ``bearing_static`` (2, 3) is the static bearing force per N of static mesh force.
     Dynamic mesh force: ``F_dyn(t) = Re sum_n (te_n + F_bar stiffness_n) exp(i n w_m t)``.
     Bearing forces are the forces each body exerts on its supports (spring plus dashpot;
-    spring only with modal damping).
+    spring only with modal damping); None in the contact solution of the physical law
+    (:mod:`hypoid_ros.dynamics.contact`), which gives the mesh force only.
     """
 
     flank: str
@@ -144,9 +145,13 @@ class MeshForceHarmonics:
     pinion_teeth: int
     te: np.ndarray
     stiffness: np.ndarray
-    bearing_te: np.ndarray
-    bearing_stiffness: np.ndarray
-    bearing_static: np.ndarray
+    bearing_te: np.ndarray = None
+    bearing_stiffness: np.ndarray = None
+    bearing_static: np.ndarray = None
+    # The contact solution's mesh deflection delta = h^T q - e (theory 13.8), orders 0..H
+    # (order 0 the mean): TE part (m) and part per N of F_bar (m/N), as te and stiffness.
+    deflection_te: np.ndarray = None
+    deflection_stiffness: np.ndarray = None
 
     @property
     def mesh_frequency_hz(self):

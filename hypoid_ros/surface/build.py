@@ -1,14 +1,15 @@
 """
 Build a response surface from the dynamics core (docs/theory.md section 12).
 
-The dynamic solve runs once per speed node and flank: in the linear model the mesh-force
-harmonics are ``te_n + F_bar * stiffness_n`` (a transmission-error part independent of
-torque plus a stiffness part proportional to the static force), so every torque node is
-evaluated exactly from the same harmonics; only the cycle extremes are tabulated. Nodes
-where that linear solution separates are then solved with the nonlinear mesh
+The dynamic solve runs once per speed node and flank: while the teeth stay in contact the
+mesh-force harmonics of the physical mesh law are ``te_n + F_bar * stiffness_n`` (a
+transmission-error part independent of torque plus a part proportional to the static force,
+:mod:`hypoid_ros.dynamics.contact`, theory 13.8), so every torque node is evaluated exactly
+from the same harmonics; only the cycle extremes are tabulated. Nodes where that solution
+separates are then solved with the nonlinear mesh
 (:mod:`hypoid_ros.surface.nonlinear_nodes`, theory 12.4). The bounds over the assumed
-ranges (P5/P50/P95, theory 14) are sampled chunk by chunk from the same nominal harmonics
-(:mod:`hypoid_ros.dynamics.uncertainty`).
+ranges (P5/P50/P95, theory 14) add the spread of the samples under the linearised law to
+these nominal values, chunk by chunk (:mod:`hypoid_ros.dynamics.uncertainty`).
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -102,7 +103,9 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
     done = 0
     refined = {}
     for flank in FLANKS:
-        every = [analysis.harmonics(chunk, flank) for chunk in chunks]
+        # Contact values of the physical mesh law (theory 13.8), the same law as the
+        # separating nodes; the linearisation of section 7 gives the bounds' spread (14).
+        every = [analysis.contact_harmonics(chunk, flank) for chunk in chunks]
         t_sep = np.concatenate([nln.separation_torque(h, per_torque) for h in every])
         balance = nln.balance_of(analysis, flank)
         refinement = refine.refine_torques(
@@ -120,8 +123,8 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
                                     n_phase=options.phase_samples)
             f_max.append(extrema.peak)
             f_min.append(extrema.minimum)
-            bounds.append(solver.bounds(flank, chunk, static, harmonics, extrema.peak,
-                                        extrema.minimum))
+            bounds.append(solver.bounds(flank, chunk, static, analysis.harmonics(chunk, flank),
+                                        extrema.peak, extrema.minimum))
             factors = beyond_range.stiffness_factors(harmonics, options.phase_samples)
             s_max.append(factors[0])
             s_min.append(factors[1])

@@ -45,19 +45,38 @@ def solvers_by_validity(validity):
 
 def separation_torque(harmonics, per_torque):
     """
-    Torque (N m) per speed below which the linear solution loses contact (theory 12.4).
+    Torque (N m) per speed below which the contact solution loses contact (theory 12.4).
 
-    With ``F(t) = F_bar (1 + S(t)) + A(t)`` (eq. 7.8: A the TE part, S the stiffness part
-    per newton), F_min >= 0 holds exactly when ``F_bar >= -A(t) / (1 + S(t))`` at every
-    phase: T_sep = max_t max(0, -A / (1 + S)) / g, with g = F_bar per N m.
+    The teeth part where the mesh deflection reaches zero (eq. 13.1). The contact solution
+    of the physical law (theory 13.8) gives the deflection,
+    ``delta(t) = F_bar D(t) + A(t)`` (A its TE part, D its part per newton), and contact
+    holds exactly when ``F_bar >= -A(t) / D(t)`` at every phase: T_sep =
+    max_t max(0, -A / D) / g, with g = F_bar per N m (the maximum over the phase samples,
+    refined by the parabola through the best sample and its neighbours). Harmonics that
+    carry the force only (the linearisation of section 7) take the same form on its
+    contact-loss criterion F_min = 0, ``F(t) = F_bar (1 + S(t)) + A(t)`` (eq. 7.8).
     """
     theta = 2.0 * math.pi * np.arange(_PHASES) / _PHASES
-    rotor = np.exp(1j * np.outer(harmonics.orders, theta))
-    te = (harmonics.te @ rotor).real
-    stiffness = 1.0 + (harmonics.stiffness @ rotor).real
+    if harmonics.deflection_te is not None:
+        orders = np.arange(harmonics.deflection_te.shape[1])
+        rotor = np.exp(1j * np.outer(orders, theta))
+        te = (harmonics.deflection_te @ rotor).real
+        stiffness = (harmonics.deflection_stiffness @ rotor).real
+    else:
+        rotor = np.exp(1j * np.outer(harmonics.orders, theta))
+        te = (harmonics.te @ rotor).real
+        stiffness = 1.0 + (harmonics.stiffness @ rotor).real
     # 1 + S > 0 for any physical stiffness variation; guard the ratio all the same.
     ratio = np.where(stiffness > 0.0, -te / np.where(stiffness > 0.0, stiffness, 1.0), np.inf)
-    return np.maximum(ratio.max(axis=1), 0.0) / per_torque
+    best = ratio.argmax(axis=1)
+    rows = np.arange(len(ratio))
+    left, top, right = (ratio[rows, (best + k) % _PHASES] for k in (-1, 0, 1))
+    curvature = left - 2.0 * top + right
+    with np.errstate(invalid='ignore'):
+        # The vertex of the parabola; a flat or non-peaked neighbourhood keeps the sample.
+        vertex = top - 0.125 * (right - left) ** 2 / np.where(curvature < 0.0, curvature, -1.0)
+    peak = np.where((curvature < 0.0) & np.isfinite(vertex), np.maximum(vertex, top), top)
+    return np.maximum(peak, 0.0) / per_torque
 
 
 @dataclass(frozen=True, eq=False)

@@ -47,6 +47,16 @@ def _linear_extrema(pair, flank, speed, force):
     return rsp.cycle_extrema(coefficients, force)
 
 
+def _time_against(pair, parametric, speed, force, extrema):
+    """Shoot the drive flank's periodic orbit; its error against ``extrema`` (of F_max)."""
+    model = pair.model()
+    law = nl.mesh_law(model, pair.config.backlash_m, parametric)
+    solution = itd.ImpactOscillator(model, pair.excitation, law).periodic(speed, force)
+    peak, low = float(extrema.peak[0, 0]), float(extrema.minimum[0, 0])
+    return solution, max(abs(solution.force_max_n - peak),
+                         abs(solution.force_min_n - low)) / peak
+
+
 @val.computed_once
 def linear_equivalence(flank, config=None):
     """Nonlinear = linear where contact holds (linearised mesh law), <= 1e-6 of F_max."""
@@ -91,18 +101,57 @@ def parametric_term_size(config=None):
 def time_vs_linear_in_contact(config=None):
     """Check the independent time integrator against the linear frequency-domain cycle."""
     pair = val.quiet_analysis(val._config(config))
-    model = pair.model()
     speed = val.mesh_mode_speed(pair, harmonic=2)
     force = float(pair.static_force(val.TORQUE))
-    law = nl.mesh_law(model, pair.config.backlash_m, parametric=False)
-    solution = itd.ImpactOscillator(model, pair.excitation, law).periodic(speed, force)
     linear = _linear_extrema(pair, 'drive', speed, force)
+    solution, error = _time_against(pair, False, speed, force, linear)
     peak, low = float(linear.peak[0, 0]), float(linear.minimum[0, 0])
-    error = max(abs(solution.force_max_n - peak), abs(solution.force_min_n - low)) / peak
     return val._case('time_linear', 'Time integration (own assembly) vs frequency domain, '
                      'contact holds', error, 1e-5, 'relative to F_max',
                      conditions=(solution.residual < 1e-8, low > 0.0),
                      details=(('F_max time', solution.force_max_n), ('F_max linear', peak),
+                              ('periodicity residual', solution.residual)))
+
+
+@val.computed_once
+def contact_solution_equivalence(flank, config=None):
+    """Compare the contact solution (Hill's method, 13.8) with the harmonic balance."""
+    pair = val.quiet_analysis(val._config(config))
+    balance = _balance(pair, flank)
+    force = float(pair.static_force(val.TORQUE))
+    speeds = np.asarray(CONTACT_SPEEDS_RPM) * val.RPM
+    contact = rsp.cycle_extrema(pair.contact_harmonics(speeds, flank).coefficients([force]),
+                                force)
+    errors, conditions = [], []
+    for k, speed in enumerate(speeds):
+        solution = balance.solve(speed, force)
+        scale = float(contact.peak[k, 0])
+        errors.append(max(abs(solution.force_max_n - scale),
+                          abs(solution.force_min_n - float(contact.minimum[k, 0]))) / scale)
+        conditions += [solution.converged, solution.impact == nl.IMPACT_NONE]
+    return val._case('contact_hb', 'Contact solution (one linear solve) = harmonic balance '
+                     'of the physical law (4 speeds, 100 N m)', max(errors), 1e-9,
+                     'relative to F_max', variant=flank, conditions=conditions)
+
+
+@val.computed_once
+def time_vs_contact_solution(config=None):
+    """Check the contact solution (13.8) by the time integrator with the physical law."""
+    pair = val.quiet_analysis(val._config(config))
+    speed = val.mesh_mode_speed(pair, harmonic=2)
+    force = float(pair.static_force(val.TORQUE))
+    contact = rsp.cycle_extrema(
+        pair.contact_harmonics([speed]).coefficients([force]), force)
+    solution, error = _time_against(pair, True, speed, force, contact)
+    linear = _linear_extrema(pair, 'drive', speed, force)
+    peak, low = float(contact.peak[0, 0]), float(contact.minimum[0, 0])
+    # The parametric term must show at this speed, or the check would not tell the laws apart.
+    shows = abs(float(linear.peak[0, 0]) / peak - 1.0)
+    return val._case('time_contact', 'Time integration (own assembly, physical law) vs '
+                     'contact solution', error, 1e-5, 'relative to F_max',
+                     conditions=(solution.residual < 1e-8, low > 0.0, shows > 100 * error),
+                     details=(('F_max time', solution.force_max_n), ('F_max contact', peak),
+                              ('F_max linearised', float(linear.peak[0, 0])),
                               ('periodicity residual', solution.residual)))
 
 
@@ -196,6 +245,8 @@ def all_nonlinear_cases(config=None):
     results = [linear_equivalence(flank, config) for flank in ('drive', 'coast')]
     results.append(parametric_term_size(config))
     results.append(time_vs_linear_in_contact(config))
+    results += [contact_solution_equivalence(flank, config) for flank in ('drive', 'coast')]
+    results.append(time_vs_contact_solution(config))
     results.append(separating_time_vs_harmonic_balance(config))
     results.append(jump_sweeps(config).case())
     return results

@@ -1,7 +1,7 @@
 """
 Accuracy of a surface against the direct frequency-domain computation (theory 12.2, 12.4).
 
-K_v and F_min are compared at the query points the surface answers from the linear model
+K_v and F_min are compared at the query points the surface answers from the contact solution
 (validity linear: contact holds); the counts of nonlinear and undefined points are reported.
 
 Used by the test suite (which asserts the bound) and by the validation report (which
@@ -51,6 +51,7 @@ def direct(analysis, speeds, torques):
     """
     K_v, cycle extremes and F_sep (N) from the dynamics core at each (speed, torque) point.
 
+    The contact solution of the physical mesh law (theory 13.8), as the surface tabulates;
     K_v is referenced to F_bar, as the surface does (theory 12.4); F_sep is the static force
     at the separation torque of that speed.
     """
@@ -64,7 +65,7 @@ def direct(analysis, speeds, torques):
     for flank, mask in (('drive', ~coast), ('coast', coast)):
         if not mask.any():
             continue
-        harmonics = analysis.harmonics(speeds[mask], flank)
+        harmonics = analysis.contact_harmonics(speeds[mask], flank)
         static = analysis.static_force(np.abs(torques[mask]))
         extrema = rsp.cycle_extrema(harmonics.te + static[:, None] * harmonics.stiffness,
                                     static)

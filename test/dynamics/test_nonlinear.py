@@ -51,6 +51,23 @@ def test_time_integration_with_its_own_assembly_reproduces_the_linear_cycle():
     assert result.passed
 
 
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_contact_solution_is_the_harmonic_balance_in_contact(flank):
+    result = nv.contact_solution_equivalence(flank)
+    assert result.tolerance == 1e-9
+    assert result.measured <= 1e-9
+    assert result.passed
+
+
+def test_time_integration_of_the_physical_law_reproduces_the_contact_solution():
+    result = nv.time_vs_contact_solution()
+    assert result.detail('periodicity residual') < 1e-8
+    assert result.measured <= 1e-5
+    # The linearised law is measurably different there (the check tells the laws apart).
+    assert abs(result.detail('F_max linearised') / result.detail('F_max contact') - 1) > 1e-3
+    assert result.passed
+
+
 def test_harmonic_balance_matches_time_integration_when_teeth_separate():
     result = nv.separating_time_vs_harmonic_balance()
     assert result.detail('F_min linear') < 0.0

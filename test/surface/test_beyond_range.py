@@ -40,7 +40,7 @@ def _test_speeds(surface):
 
 def _direct_peak(analysis, speeds, flank, torque_n_m):
     static = float(analysis.static_force(torque_n_m))
-    harmonics = analysis.harmonics(speeds, flank)
+    harmonics = analysis.contact_harmonics(speeds, flank)
     extrema = cycle_extrema(harmonics.coefficients(np.array([static])),
                             np.array([[static]]), n_phase=256)
     return extrema.peak[:, 0], extrema.minimum[:, 0]
@@ -179,7 +179,7 @@ def test_edge_below_the_separation_torque(example_surface, analysis):
 
 
 def test_the_refuted_scaling_case_by_hand(example_surface, analysis):
-    """Drive, 3.46 rad/s, 1.5 x 500 N*m: direct 32708.952 N, scaled 32708.743 N (12.5)."""
+    """Drive, 3.46 rad/s, 1.5 x 500 N*m: direct 32708.895 N, scaled 32708.688 N (12.5)."""
     table = example_surface.tables['drive']
     i = int(np.argmin(np.abs(example_surface.speeds_rad_s - 3.46)))
     j = int(np.flatnonzero(table.torques_n_m == 500.0)[0])
@@ -189,6 +189,8 @@ def test_the_refuted_scaling_case_by_hand(example_surface, analysis):
     # Eq. 12.6 from the 500 N*m node as the edge.
     bound = table.force_max_n[i, j] + (table.static_force_per_torque * 250.0 *
                                        table.stiffness_factor_max[i])
-    assert direct[0] == pytest.approx(32708.952, abs=1e-3)
-    assert scaled == pytest.approx(32708.743, abs=1e-3)
-    assert scaled < direct[0] <= bound <= direct[0] * (1.0 + 1e-9)
+    assert direct[0] == pytest.approx(32708.895, abs=1e-3)
+    assert scaled == pytest.approx(32708.688, abs=1e-3)
+    # 1.3 mN above the direct solve: the peak's phase moves a little between the node and
+    # 1.5 times its torque (the bound's slope is the steepest of any phase).
+    assert scaled < direct[0] <= bound <= direct[0] * (1.0 + 1e-7)

@@ -176,11 +176,12 @@ def test_light_load_is_below_the_separation_torque_of_that_speed(example_surface
     speeds = example_surface.speeds_rad_s
     i = int(np.argmax(table.separation_torque_n_m))
     speed, t_sep = float(speeds[i]), float(table.separation_torque_n_m[i])
-    # The separation torque is where the linear cycle minimum crosses zero (theory 12.4):
-    # the tabulated linear F_min, interpolated in torque, vanishes there.
+    # The separation torque is where the contact solution's deflection reaches zero
+    # (theory 12.4); the contact force there is a few newtons below zero, the mesh dashpot
+    # pulling as the teeth begin to part (theory 13.1).
     f_min = float(np.interp(t_sep, table.torques_n_m, table.force_min_n[i]))
     assert t_sep > 1.0
-    assert abs(f_min) < 1e-3 * table.static_force_per_torque * t_sep
+    assert -0.01 * table.static_force_per_torque * t_sep < f_min < 0.0
     above = example_surface.query(speed, 1.05 * t_sep)
     assert above.ok and not above.light_load and not above.contact_loss
     assert above.validity == VALIDITY_LINEAR

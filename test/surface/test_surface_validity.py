@@ -11,7 +11,6 @@
 
 from hypoid_ros.dynamics import impact_timedomain as itd
 from hypoid_ros.dynamics import nonlinear as nl
-from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.surface import nonlinear_nodes as nln, refine
 import numpy as np
 import pytest
@@ -19,22 +18,32 @@ import pytest
 pytestmark = pytest.mark.unit
 
 
-def _linear_min(analysis, flank, speed, torque):
+def _contact_deflection_min(analysis, flank, speed, torque):
+    """Least mesh deflection over the cycle of the contact solution (m), theory 13.8."""
     static = float(analysis.static_force(torque))
-    harmonics = analysis.harmonics([speed], flank)
-    return float(rsp.cycle_extrema(harmonics.coefficients([static]), static).minimum[0, 0])
+    h = analysis.contact_harmonics([speed], flank)
+    theta = np.linspace(0.0, 2.0 * np.pi, 4096, endpoint=False)
+    rotor = np.exp(1j * np.outer(np.arange(h.deflection_te.shape[1]), theta))
+    return float(((h.deflection_te + static * h.deflection_stiffness) @ rotor).real.min())
 
 
 @pytest.mark.parametrize('flank', ['drive', 'coast'])
-def test_separation_torque_is_where_the_linear_minimum_force_crosses_zero(
+def test_separation_torque_is_where_the_teeth_part_in_the_harmonic_balance(
         example_surface, analysis, flank):
     table = example_surface.tables[flank]
     speeds = example_surface.speeds_rad_s
+    balance = nln.balance_of(analysis, flank)
     for i in (len(speeds) // 3, int(np.argmax(table.separation_torque_n_m)), len(speeds) - 1):
         t_sep = float(table.separation_torque_n_m[i])
         assert t_sep > 0.0
-        assert _linear_min(analysis, flank, speeds[i], 1.001 * t_sep) >= 0.0
-        assert _linear_min(analysis, flank, speeds[i], 0.999 * t_sep) < 0.0
+        # The contact solution's deflection reaches zero there (eq. 13.1) ...
+        assert _contact_deflection_min(analysis, flank, speeds[i], 1.001 * t_sep) > 0.0
+        assert _contact_deflection_min(analysis, flank, speeds[i], 0.999 * t_sep) < 0.0
+        # ... the harmonic balance's own boundary (one mesh law on both sides of it).
+        above = balance.solve(speeds[i], float(analysis.static_force(1.001 * t_sep)))
+        below = balance.solve(speeds[i], float(analysis.static_force(0.999 * t_sep)))
+        assert above.converged and above.separation_fraction == 0.0
+        assert below.converged and below.separation_fraction > 0.0
 
 
 def test_every_node_has_a_validity_and_separating_nodes_are_not_linear(example_surface):
@@ -156,11 +165,10 @@ def test_separating_queries_against_direct_harmonic_balance(example_surface, ana
     Random defined points below T_sep near the main resonance against direct solves.
 
     On the upper branch (_upper_branch), as the nodes keep it. Measured with the bundled
-    (uniform) torque grid (seed 7, 15 points per flank): |F_max error| median 1.5 % (drive)
-    and 1.2 % (coast), worst 2.4 % (drive) and 24 % (coast, cells 7.8 N*m wide spanning a
-    bend of the solution); built with separating_max_depth 3 the medians were 0.12 % and
-    0.14 %, the worst 0.92 % and 21 %. Without the boundary node of surface/separating.py
-    the drive worst was 5.8 %.
+    (uniform) torque grid (seed 7, 15 points per flank): |F_max error| median 1.1 % (drive)
+    and 1.2 % (coast), worst 3.1 % (drive) and 17 % (coast, cells 7.8 N*m wide spanning a
+    bend of the solution). Without the boundary node of surface/separating.py the drive
+    worst was 5.8 %.
     """
     table = example_surface.tables[flank]
     speeds = example_surface.speeds_rad_s
@@ -191,7 +199,7 @@ def test_separating_queries_against_direct_harmonic_balance(example_surface, ana
         if direct.separation_fraction > 0.02:
             assert sample.min_force_n < 0.0
     assert np.median(errors) < (0.02 if flank == 'drive' else 0.015)
-    assert max(errors) < (0.03 if flank == 'drive' else 0.25)
+    assert max(errors) < (0.035 if flank == 'drive' else 0.25)
 
 
 def test_refinement_splits_cells_until_the_midpoints_meet_the_tolerance(analysis):
@@ -204,7 +212,7 @@ def test_refinement_splits_cells_until_the_midpoints_meet_the_tolerance(analysis
     """
     flank = 'drive'
     speeds = np.linspace(7800.0, 8300.0, 24) * np.pi / 30.0
-    harmonics = analysis.harmonics(speeds, flank)
+    harmonics = analysis.contact_harmonics(speeds, flank)
     per_torque = float(analysis.static_force(1.0))
     t_sep = nln.separation_torque(harmonics, per_torque)
     boundary = refine.boundary_force_max([harmonics], t_sep, per_torque)
