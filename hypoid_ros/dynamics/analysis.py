@@ -112,26 +112,38 @@ class GearPairAnalysis:
             items.extend(self._critical[key])
         return sorted(items, key=lambda item: item.speed_rpm)
 
-    def harmonics(self, speeds_rad_s, flank=geo.FLANK_DRIVE):
+    def response_at(self, speeds_rad_s, flank=geo.FLANK_DRIVE):
+        """
+        Return the receptances that serve ``flank`` at these pinion speeds (theory 7.3, 4.8).
+
+        With gyroscopic terms (14dof) one decomposition per speed; otherwise the cached
+        stationary one serves every speed.
+        """
+        model = self.model(flank)
+        if model.has_gyroscopics:
+            return rsp.frequency_response(model, np.abs(np.atleast_1d(speeds_rad_s)))
+        return self.response(flank)
+
+    def harmonics(self, speeds_rad_s, flank=geo.FLANK_DRIVE, response=None):
         """
         Compute mesh and bearing force harmonics over pinion speeds (theory 7.4, 7.5).
 
-        With gyroscopic terms (14dof) the receptances are solved at each speed (4.8);
-        otherwise the cached stationary decomposition serves every speed.
+        ``response``: :meth:`response_at` these speeds, to share (solved when None).
         """
-        model = self.model(flank)
-        response = None if model.has_gyroscopics else self.response(flank)
-        return rsp.mesh_force_harmonics(model, self.excitation, speeds_rad_s, response)
+        response = self.response_at(speeds_rad_s, flank) if response is None else response
+        return rsp.mesh_force_harmonics(self.model(flank), self.excitation, speeds_rad_s,
+                                        response)
 
-    def contact_harmonics(self, speeds_rad_s, flank=geo.FLANK_DRIVE):
+    def contact_harmonics(self, speeds_rad_s, flank=geo.FLANK_DRIVE, response=None):
         """
         Mesh-force harmonics of the physical mesh law while contact holds (theory 13.8).
 
         The response surface's contact values: they keep the parametric product that
-        :meth:`harmonics` (the linearisation of section 7) drops.
+        :meth:`harmonics` (the linearisation of section 7) drops. ``response`` as there.
         """
+        response = self.response_at(speeds_rad_s, flank) if response is None else response
         return contact.contact_harmonics(self.model(flank), self.excitation, speeds_rad_s,
-                                         stationary=self.response(flank))
+                                         stationary=self.response(flank), response=response)
 
     def steady_state(self, speeds_rad_s, torques_n_m, n_phase=None):
         """

@@ -45,7 +45,7 @@ def _two_sided(one_sided, size):
 
 
 def contact_harmonics(model, excitation, speeds_rad_s, harmonics=DEFAULT_HARMONICS,
-                      stationary=None):
+                      stationary=None, response=None):
     """
     Mesh-force harmonics of the physical law in contact, over pinion speeds (theory 13.8).
 
@@ -55,6 +55,8 @@ def contact_harmonics(model, excitation, speeds_rad_s, harmonics=DEFAULT_HARMONI
     :param harmonics: H, harmonics of the mesh deflection kept (the harmonic balance's).
     :param stationary: the model's stationary
         :class:`~hypoid_ros.dynamics.response.FrequencyResponse` (solved when None).
+    :param response: the receptances at these speeds (a speed-dependent one with
+        gyroscopic terms, theory 4.8); solved when None.
     :returns: :class:`~hypoid_ros.dynamics.response.MeshForceHarmonics` of orders
         1 .. H + N without bearing forces: ``te`` (N) and ``stiffness`` (per N of F_bar),
         ``F(t) = F_bar + Re sum_n (te_n + F_bar stiffness_n) exp(i n w_m t)``.
@@ -65,8 +67,13 @@ def contact_harmonics(model, excitation, speeds_rad_s, harmonics=DEFAULT_HARMONI
     if size < count:
         raise ValueError(f'harmonics must be >= the excitation harmonics {count}, got {size}')
     stationary = rsp.frequency_response(model) if stationary is None else stationary
-    parts = [_solve(model, excitation, speeds[i:i + _CHUNK], size, stationary)
-             for i in range(0, max(len(speeds), 1), _CHUNK)]
+    if response is None:
+        response = (rsp.frequency_response(model, speeds) if model.has_gyroscopics
+                    else stationary)
+    positive = response.mesh_receptance(
+        model.config.pinion.teeth * speeds[:, None] * np.arange(1, size + 1)[None, :])
+    parts = [_solve(model, excitation, speeds[i:i + _CHUNK], positive[i:i + _CHUNK], size,
+                    stationary) for i in range(0, max(len(speeds), 1), _CHUNK)]
     force = np.concatenate([p[0] for p in parts])
     deflection = np.concatenate([p[1] for p in parts])
     return rsp.MeshForceHarmonics(
@@ -75,18 +82,18 @@ def contact_harmonics(model, excitation, speeds_rad_s, harmonics=DEFAULT_HARMONI
         deflection_te=deflection[..., 0], deflection_stiffness=deflection[..., 1])
 
 
-def _solve(model, excitation, speeds, size, stationary):
+def _solve(model, excitation, speeds, positive, size, stationary):
     """
     One-sided harmonics [..., (TE part, part per N of F_bar)] of one chunk of speeds.
+
+    ``positive``: the mesh receptance g(n w_m), n = 1 .. H, at each speed of the chunk.
 
     Returns the mesh force's orders 1 .. H + N and the deflection's orders 0 .. H (order 0
     the mean, real).
     """
     count = excitation.count
-    response = rsp.frequency_response(model, speeds) if model.has_gyroscopics else stationary
     rate = model.config.pinion.teeth * speeds
     orders = np.arange(-size, size + 1)
-    positive = response.mesh_receptance(rate[:, None] * np.arange(1, size + 1)[None, :])
     g = np.concatenate([np.conj(positive[:, ::-1]),
                         np.broadcast_to(stationary.mesh_receptance(np.zeros(1)).real,
                                         (len(speeds), 1)), positive], axis=1)

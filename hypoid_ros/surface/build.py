@@ -105,7 +105,9 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
     for flank in FLANKS:
         # Contact values of the physical mesh law (theory 13.8), the same law as the
         # separating nodes; the linearisation of section 7 gives the bounds' spread (14).
-        every = [analysis.contact_harmonics(chunk, flank) for chunk in chunks]
+        responses = [analysis.response_at(chunk, flank) for chunk in chunks]
+        every = [analysis.contact_harmonics(chunk, flank, response)
+                 for chunk, response in zip(chunks, responses)]
         t_sep = np.concatenate([nln.separation_torque(h, per_torque) for h in every])
         balance = nln.balance_of(analysis, flank)
         refinement = refine.refine_torques(
@@ -118,13 +120,14 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
         torques = refinement.torques_n_m
         static = per_torque * torques
         f_max, f_min, s_max, s_min, bounds = [], [], [], [], []
-        for chunk, harmonics in zip(chunks, every):
+        for chunk, harmonics, response in zip(chunks, every, responses):
             extrema = cycle_extrema(harmonics.coefficients(static), static[None, :],
                                     n_phase=options.phase_samples)
             f_max.append(extrema.peak)
             f_min.append(extrema.minimum)
-            bounds.append(solver.bounds(flank, chunk, static, analysis.harmonics(chunk, flank),
-                                        extrema.peak, extrema.minimum))
+            linearised = analysis.harmonics(chunk, flank, response)
+            bounds.append(solver.bounds(flank, chunk, static, linearised, extrema.peak,
+                                        extrema.minimum))
             factors = beyond_range.stiffness_factors(harmonics, options.phase_samples)
             s_max.append(factors[0])
             s_min.append(factors[1])

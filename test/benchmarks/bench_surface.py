@@ -6,11 +6,12 @@ the default surface (``--quick``: the tests' coarse surface) is timed whole and 
 (harmonics, cycle extremes, bounds P5/P50/P95, nonlinear nodes, critical speeds, the rest),
 each stage's calls timed where the build makes them. Measured in the same run:
 
-- the linear stage (harmonics and cycle extremes at every grid point) against a naive loop
-  that, per grid point, solves ``[K_bar - w^2 M + i w (C + G(Omega))] x = h`` densely per
-  harmonic (dense_reference.py) and reconstructs the cycle (timed on a random sample of grid
-  points and scaled to the grid; its values must equal the surface's linear tables to 1e-9:
-  exit 1 otherwise); target >= 20x;
+- the contact stage (the contact solution's harmonics, theory 13.8, and the cycle extremes
+  at every grid point) against a naive loop that, per grid point, solves
+  ``[K_bar - w^2 M + i w (C + G(Omega))] x = h`` densely per harmonic, fills the Hill system
+  of eq. 13.8 entry by entry (dense_reference.py) and reconstructs the cycle (timed on a
+  random sample of grid points and scaled to the grid; its values must equal the surface's
+  contact tables to 1e-9: exit 1 otherwise); target >= 20x;
 - the linear stage against its floor, the cycle extremes alone: target <= 2x;
 - the whole build against the same work with the linear stage done by the naive loop (the
   bounds and nonlinear stages as measured): the share the linear method still decides;
@@ -49,7 +50,7 @@ from hypoid_ros.surface.table import FLANKS
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from dense_reference import dense_harmonics  # noqa: E402, I100
+from dense_reference import dense_contact_harmonics  # noqa: E402, I100
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / 'test'))
@@ -86,7 +87,10 @@ def timed_build(options):
     """Build the surface with its stages timed; return (seconds, stage seconds, surface)."""
     clock = StageClock()
     analysis = GearPairAnalysis(load_gear_pair(GEAR_PAIR), warn=False)
-    analysis.harmonics = clock.wrap('harmonics', analysis.harmonics)
+    analysis.response_at = clock.wrap('harmonics', analysis.response_at)
+    analysis.contact_harmonics = clock.wrap('harmonics', analysis.contact_harmonics)
+    # The linearised harmonics serve the bounds' spread only (theory 14.3).
+    analysis.harmonics = clock.wrap('bounds', analysis.harmonics)
     analysis.critical_speeds = clock.wrap('critical speeds', analysis.critical_speeds)
     nonlinear = build.nln
     patches = [
@@ -107,8 +111,8 @@ def timed_build(options):
 
 
 def naive_point(model, excitation, speed, static, n_phase):
-    """Dense solve per harmonic at one grid point, then the cycle extremes."""
-    te, stiffness = dense_harmonics(model, excitation, speed)
+    """Dense solve per harmonic and the Hill system at one grid point, then the extremes."""
+    te, stiffness = dense_contact_harmonics(model, excitation, speed)
     extrema = cycle_extrema((te + static * stiffness)[None, :], static, n_phase=n_phase)
     return extrema.peak[0], extrema.minimum[0]
 
