@@ -42,6 +42,7 @@ AGREEMENT = {
     'bench_recorder.py': 'every file holds the same messages',
     'bench_startup.py': 'answers as expected',
     'bench_surface.py': ': agree',
+    'bench_surface_accuracy.py': 'status and contact values agree',
     'bench_surface_bounds.py': ': agree',
     'bench_vibration_node.py': 'counts consistent',
 }

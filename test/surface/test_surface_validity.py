@@ -12,6 +12,7 @@
 from hypoid_ros.dynamics import impact_timedomain as itd
 from hypoid_ros.dynamics import nonlinear as nl
 from hypoid_ros.surface import nonlinear_nodes as nln, refine
+from hypoid_ros.validation.separating_accuracy import upper_branch
 import numpy as np
 import pytest
 
@@ -109,22 +110,6 @@ def _direct_balance(analysis, flank):
                               response=analysis.response(flank))
 
 
-def _upper_branch(balance, speed, static):
-    """
-    Return the direct harmonic balance on the upper (larger force) branch, as nodes keep it.
-
-    From the linear start and at the end of sweeps up and down over +/- 3 % of speed (the
-    sweep down stays on the separating branch where two solutions coexist, theory 13.4):
-    the converged solution with the largest F_max.
-    """
-    span = speed * np.linspace(0.97, 1.03, 13)
-    near = [balance.solve(speed, static)]
-    near.append(nl.sweep(balance, span[span <= speed].tolist() + [speed], static, 'up')[-1])
-    near.append(nl.sweep(balance, [speed] + span[span >= speed].tolist(), static, 'down')[0])
-    good = [s for s in near if s.converged]
-    return max(good, key=lambda s: s.force_max_n) if good else near[0]
-
-
 @pytest.mark.parametrize('flank', ['drive', 'coast'])
 def test_the_separation_boundary_is_a_node(example_surface, flank):
     """Just below T_sep at a speed node: the linear F_max there, F_min 0, no separation."""
@@ -164,11 +149,11 @@ def test_separating_queries_against_direct_harmonic_balance(example_surface, ana
     """
     Random defined points below T_sep near the main resonance against direct solves.
 
-    On the upper branch (_upper_branch), as the nodes keep it. Measured with the bundled
-    (uniform) torque grid (seed 7, 15 points per flank): |F_max error| median 1.1 % (drive)
-    and 1.2 % (coast), worst 3.1 % (drive) and 17 % (coast, cells 7.8 N*m wide spanning a
-    bend of the solution). Without the boundary node of surface/separating.py the drive
-    worst was 5.8 %.
+    On the upper branch (validation.separating_accuracy.upper_branch), as the nodes keep
+    it. Measured with the bundled (uniform) torque grid (seed 7, 15 points per flank):
+    |F_max error| median 1.1 % (drive) and 1.2 % (coast), worst 3.1 % (drive) and 17 %
+    (coast, cells 7.8 N*m wide spanning a bend of the solution). Without the boundary node
+    of surface/separating.py the drive worst was 5.8 %.
     """
     table = example_surface.tables[flank]
     speeds = example_surface.speeds_rad_s
@@ -183,7 +168,7 @@ def test_separating_queries_against_direct_harmonic_balance(example_surface, ana
         sample = example_surface.query(speed, sign * torque)
         if sample.validity != 'nonlinear':
             continue
-        direct = _upper_branch(balance, speed, float(analysis.static_force(torque)))
+        direct = upper_branch(balance, speed, float(analysis.static_force(torque)))
         if not direct.converged:
             continue
         error = sample.peak_force_n / direct.force_max_n - 1.0
@@ -267,7 +252,7 @@ def test_light_load_queries_between_nodes_against_direct_harmonic_balance(
         sample = example_surface.query(speed, -torque)
         if sample.validity != 'nonlinear':
             continue
-        direct = _upper_branch(balance, speed, float(analysis.static_force(torque)))
+        direct = upper_branch(balance, speed, float(analysis.static_force(torque)))
         if not direct.converged:
             continue
         errors.append(abs(sample.peak_force_n / direct.force_max_n - 1.0))

@@ -1,0 +1,225 @@
+"""
+The surface against direct solves at random points, the separating regime included.
+
+docs/theory.md section 12.4. Points: both flanks over the whole speed range, a share of
+them inside the separating regime (below the separation torque of their own speed) and a
+share within 1 N*m of the separation boundary, on either side. The references:
+
+- status (contact or separating): the separation torque of the contact solution at the
+  point's own speed (theory 13.8, exact per speed: the harmonic balance's own boundary);
+- forces where contact holds: the contact solution at the point (equal to the harmonic
+  balance in contact to round-off, validation case ``contact_hb``);
+- forces where the teeth separate: the harmonic balance on the upper (larger force)
+  branch, the one the surface keeps: the largest F_max of the solutions from the contact
+  start and at the ends of sweeps up and down over +/- 3 % of speed (theory 13.4).
+
+The tolerance of F_max and F_min is max(fraction x F_max, force) of the direct F_max. A
+sample the surface reports undefined counts as a failure: it gives no forces to judge.
+"""
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
+
+from dataclasses import dataclass
+
+from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
+from hypoid_ros.dynamics import nonlinear as nl
+from hypoid_ros.dynamics import response as rsp
+from hypoid_ros.surface import nonlinear_nodes as nln
+import numpy as np
+
+FLANK_SIGN = {'drive': 1.0, 'coast': -1.0}
+# The tolerance of the check: 0.5 % of the direct F_max, or 22 N, whichever is larger.
+TOLERANCE_FRACTION = 0.005
+TOLERANCE_N = 22.0
+# Half-width of the band around the separation boundary (N*m).
+BOUNDARY_BAND_N_M = 1.0
+# The surface interpolates T_sep linearly between speed nodes: at seven points inside every
+# speed cell of the bundled surface the error is at most 0.015 N*m (drive). A status
+# differing within it from the exact one is that interpolation, not a wrong boundary.
+T_SEP_INTERPOLATION_N_M = 0.015
+
+
+@dataclass(frozen=True)
+class PointSet:
+    """Random points: flank names, speeds (rad/s, > 0), torque magnitudes (N*m), class."""
+
+    flanks: np.ndarray
+    speeds_rad_s: np.ndarray
+    torques_n_m: np.ndarray
+    # 'any' (uniform over the range), 'separating' (below T_sep), 'boundary' (|T - T_sep|
+    # within the band).
+    kinds: np.ndarray
+
+
+@dataclass(frozen=True)
+class SeparatingAccuracy:
+    """Outcome per class of point and the worst case (errors in units of the tolerance)."""
+
+    points: dict
+    status_disagreements: int
+    # The largest |T - T_sep| (N*m, T_sep exact at the point's speed) among them: the
+    # surface interpolates T_sep linearly between its speed nodes.
+    status_margin_n_m: float
+    undefined: dict
+    failures: dict
+    unconverged_references: int
+    worst_ratio: float
+    worst: str
+    # Points where contact holds, and how many of them exceed the tolerance.
+    contact_points: int
+    contact_failures: int
+    # Separating points whose forces were judged (False: status and undefined only).
+    separating_judged: bool
+
+    def summary(self):
+        """Return a few lines for a benchmark or a report."""
+        lines = ['{:10} points {:5d}  undefined {:5d}  over tolerance {:5d}'.format(
+            kind, self.points[kind], self.undefined[kind], self.failures[kind])
+            for kind in self.points]
+        lines.append('contact holds at {} points, {} over tolerance; separating forces {}'
+                     .format(self.contact_points, self.contact_failures,
+                             'judged' if self.separating_judged else 'not judged'))
+        lines.append('status disagreements {} (within {:.2g} N*m of the boundary); '
+                     'references unconverged {}'.format(
+                         self.status_disagreements, self.status_margin_n_m,
+                         self.unconverged_references))
+        lines.append('worst |error| / tolerance {:.3g}: {}'.format(self.worst_ratio, self.worst))
+        return lines
+
+
+def exact_separation_torque(analysis, flank, speeds_rad_s):
+    """Return T_sep (N*m) of the contact solution at each speed (theory 12.4, 13.8)."""
+    per_torque = float(analysis.static_force(1.0))
+    return nln.separation_torque(analysis.contact_harmonics(speeds_rad_s, flank), per_torque)
+
+
+def random_points(surface, analysis, rng, count=2000, separating=500, boundary=200):
+    """
+    Draw ``count`` points: ``separating`` below T_sep, ``boundary`` within 1 N*m of it.
+
+    Flanks alternate; speeds uniform over the surface's range (the separating ones where
+    T_sep exceeds 0.1 N*m, so that the regime has room); the rest uniform in torque up to
+    the flank's maximum.
+    """
+    speed_max = surface.speed_range_rad_s[1]
+    flanks = np.where(np.arange(count) % 2 == 0, 'drive', 'coast')
+    speeds = rng.uniform(0.0, speed_max, count)
+    kinds = np.full(count, 'any', dtype=object)
+    kinds[:separating] = 'separating'
+    kinds[separating:separating + boundary] = 'boundary'
+    torques = np.empty(count)
+    for flank in ('drive', 'coast'):
+        rows = flanks == flank
+        t_max = surface.tables[flank].torques_n_m[-1]
+        t_sep = exact_separation_torque(analysis, flank, speeds[rows])
+        for _ in range(20):
+            # Redraw the separating speeds where the regime is too thin to sample.
+            thin = (kinds[rows] == 'separating') & (t_sep < 0.1)
+            if not thin.any():
+                break
+            redraw = np.flatnonzero(rows)[thin]
+            speeds[redraw] = rng.uniform(0.0, speed_max, redraw.size)
+            t_sep = exact_separation_torque(analysis, flank, speeds[rows])
+        kind = kinds[rows]
+        value = rng.uniform(0.0, t_max, rows.sum())
+        value = np.where(kind == 'separating', rng.uniform(0.0, 1.0, rows.sum()) * t_sep, value)
+        below = np.minimum(BOUNDARY_BAND_N_M, t_sep)
+        near = t_sep + rng.uniform(-1.0, 1.0, rows.sum()) * np.where(
+            rng.uniform(size=rows.sum()) < 0.5, below, BOUNDARY_BAND_N_M)
+        torques[rows] = np.where(kind == 'boundary', near, value)
+    return PointSet(flanks=flanks, speeds_rad_s=speeds, torques_n_m=torques, kinds=kinds)
+
+
+def upper_branch(balance, speed, static):
+    """
+    Return the direct harmonic balance on the upper (larger force) branch.
+
+    From the contact start and at the ends of sweeps up and down over +/- 3 % of speed (the
+    sweep down stays on the separating branch where two solutions coexist, theory 13.4):
+    the converged solution with the largest F_max.
+    """
+    span = speed * np.linspace(0.97, 1.03, 13)
+    near = [balance.solve(speed, static)]
+    near.append(nl.sweep(balance, span[span <= speed].tolist() + [speed], static, 'up')[-1])
+    near.append(nl.sweep(balance, [speed] + span[span >= speed].tolist(), static, 'down')[0])
+    good = [s for s in near if s.converged]
+    return max(good, key=lambda s: s.force_max_n) if good else near[0]
+
+
+def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
+                        force_n=TOLERANCE_N, separating_forces=True):
+    """
+    Compare ``surface`` with the direct solves at ``points`` (a :class:`PointSet`).
+
+    ``separating_forces`` False leaves out the harmonic balance of separating points (the
+    costly part): their status and definedness are still judged.
+    """
+    kinds = ('any', 'separating', 'boundary')
+    counts = {k: int((points.kinds == k).sum()) for k in kinds}
+    undefined = dict.fromkeys(kinds, 0)
+    failures = dict.fromkeys(kinds, 0)
+    disagreements, unconverged, contact_points, contact_failures = 0, 0, 0, 0
+    margin = 0.0
+    worst_ratio, worst = 0.0, 'none'
+    per_torque = float(analysis.static_force(1.0))
+    for flank in ('drive', 'coast'):
+        rows = np.flatnonzero(points.flanks == flank)
+        speeds = points.speeds_rad_s[rows]
+        torques = points.torques_n_m[rows]
+        sample = surface.query_arrays(speeds, FLANK_SIGN[flank] * torques, nearest=False,
+                                      bounds=False)
+        contact = analysis.contact_harmonics(speeds, flank)
+        t_sep = nln.separation_torque(contact, per_torque)
+        apart = torques < t_sep
+        # light_load: below the separation torque (zero torque included, theory 13.7).
+        differ = sample.light_load != apart
+        disagreements += int(differ.sum())
+        if differ.any():
+            margin = max(margin, float(np.abs(torques - t_sep)[differ].max()))
+        static = per_torque * torques
+        extrema = rsp.cycle_extrema(contact.te + static[:, None] * contact.stiffness, static)
+        balance = nln.balance_of(analysis, flank)
+        for k, row in enumerate(rows):
+            kind = points.kinds[row]
+            if sample.validity[k] == nln.VALID_UNDEFINED:
+                undefined[kind] += 1
+                failures[kind] += 1
+                continue
+            if apart[k] and not separating_forces:
+                continue
+            if apart[k]:
+                direct = upper_branch(balance, speeds[k], static[k])
+                if not direct.converged:
+                    unconverged += 1
+                    continue
+                f_max, f_min = direct.force_max_n, direct.force_min_n
+            else:
+                f_max, f_min = float(extrema.peak[k]), float(extrema.minimum[k])
+            tolerance = max(fraction * f_max, force_n)
+            ratio = max(abs(sample.peak_force_n[k] - max(f_max, -f_min)),
+                        abs(sample.min_force_n[k] - f_min)) / tolerance
+            if ratio > 1.0:
+                failures[kind] += 1
+            if not apart[k]:
+                contact_points += 1
+                contact_failures += int(ratio > 1.0)
+            if ratio > worst_ratio:
+                worst_ratio = ratio
+                worst = ('{} {:.1f} rpm {:.3f} N*m ({}): surface F_max {:.1f} F_min {:.1f}, '
+                         'direct {:.1f} / {:.1f} N'.format(
+                             flank, speeds[k] / RPM, torques[k], kind,
+                             sample.peak_force_n[k], sample.min_force_n[k], f_max, f_min))
+    return SeparatingAccuracy(points=counts, status_disagreements=disagreements,
+                              status_margin_n_m=margin,
+                              undefined=undefined, failures=failures,
+                              unconverged_references=unconverged, worst_ratio=worst_ratio,
+                              worst=worst, contact_points=contact_points,
+                              contact_failures=contact_failures,
+                              separating_judged=bool(separating_forces))

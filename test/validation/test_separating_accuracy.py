@@ -1,0 +1,59 @@
+"""The surface at 2,000 random points against direct solves: status and contact values."""
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
+
+from hypoid_ros.validation import separating_accuracy as accuracy
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.unit
+
+
+@pytest.fixture(scope='module')
+def points(example_surface, analysis):
+    return accuracy.random_points(example_surface, analysis, np.random.default_rng(20261223))
+
+
+def test_points_are_drawn_as_asked(points, analysis):
+    kinds = points.kinds
+    assert kinds.size == 2000
+    assert (kinds == 'separating').sum() == 500 and (kinds == 'boundary').sum() == 200
+    assert {'drive', 'coast'} == set(points.flanks)
+    for flank in ('drive', 'coast'):
+        rows = points.flanks == flank
+        t_sep = accuracy.exact_separation_torque(analysis, flank, points.speeds_rad_s[rows])
+        torques = points.torques_n_m[rows]
+        assert (torques[kinds[rows] == 'separating'] < t_sep[kinds[rows] == 'separating']).all()
+        near = kinds[rows] == 'boundary'
+        assert (np.abs(torques[near] - t_sep[near]) <= accuracy.BOUNDARY_BAND_N_M).all()
+        assert (torques >= 0.0).all()
+
+
+def test_status_agrees_everywhere_and_contact_values_are_within_tolerance(
+        example_surface, analysis, points):
+    """
+    Status and contact values at 2,000 points against the contact solution.
+
+    Contact or separation as the contact solution at the point's own speed says, at the
+    2,000 points (200 of them within 1 N*m of the boundary), but within the interpolation
+    error of T_sep between speed nodes; where contact holds, F_max and F_min within
+    max(0.5 %, 22 N) of the direct solve.
+
+    T_sep is interpolated linearly in speed; at seven points inside every speed cell the
+    error is at most 0.015 N*m (drive, measured): one point of this set, 0.0008 N*m below
+    the boundary at 8023 rpm (coast), reads contact.
+    """
+    result = accuracy.separating_accuracy(example_surface, analysis, points,
+                                          separating_forces=False)
+    assert result.status_disagreements <= 1
+    assert result.status_margin_n_m < accuracy.T_SEP_INTERPOLATION_N_M
+    assert result.contact_points > 1200
+    assert result.contact_failures == 0
+    assert result.worst_ratio <= 1.0
