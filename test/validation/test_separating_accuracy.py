@@ -9,6 +9,7 @@
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+from hypoid_ros.surface import nonlinear_nodes as nln
 from hypoid_ros.validation import separating_accuracy as accuracy
 import numpy as np
 import pytest
@@ -57,3 +58,25 @@ def test_status_agrees_everywhere_and_contact_values_are_within_tolerance(
     assert result.contact_points > 1200
     assert result.contact_failures == 0
     assert result.worst_ratio <= 1.0
+
+
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_kv_never_falls_below_one_while_the_teeth_separate(example_surface, flank):
+    """
+    K_v = max |F| / F_bar cannot be below 1 where the mean force is F_bar (theory 13.7).
+
+    At 20,000 random loaded points below T_sep of each flank: every defined sample keeps
+    its peak at or above the static force (K_v >= 1); an undefined one has no K_v (NaN).
+    """
+    rng = np.random.default_rng(5)
+    table = example_surface.tables[flank]
+    speeds = rng.uniform(0.0, example_surface.speed_range_rad_s[1], 20000)
+    t_sep = np.interp(speeds, example_surface.speeds_rad_s, table.separation_torque_n_m)
+    torques = rng.uniform(0.01, 1.0, speeds.size) * t_sep
+    sample = example_surface.query_arrays(speeds, accuracy.FLANK_SIGN[flank] * torques,
+                                          nearest=False, bounds=False)
+    defined = sample.validity != nln.VALID_UNDEFINED
+    assert defined.sum() > 100
+    assert (sample.kv[defined] >= 1.0).all()
+    assert (sample.peak_force_n[defined] >= sample.static_force_n[defined]).all()
+    assert np.isnan(sample.kv[~defined]).all()
