@@ -137,7 +137,7 @@ class _Latest(NamedTuple):
     """The values of the last flush as the node publishes them."""
 
     data: bytes                     # fatigue_damage, serialized
-    status: object                  # the /diagnostics DiagnosticStatus
+    status: diag.StatusReport       # the /diagnostics status
 
 
 class DamageOutput:
@@ -161,7 +161,7 @@ class DamageOutput:
             return
         if not rainflow_installed():
             # A broken install: the node monitors, with its damage off and saying why.
-            self._missing = diag.report_status(
+            self._missing = diag.core_status(
                 diag.status_name(node.get_name(), diag.TASK_FATIGUE_DAMAGE),
                 node.node_config.hardware_id,
                 DiagnosticReport(Level.WARN, f'fatigue damage off: {MISSING}', (), ()))
@@ -210,7 +210,7 @@ class DamageOutput:
 
         The samples taken since the last flush go as one block to a thread of the node's
         damage, which accumulates them and prepares what the diagnostics ticks publish (the
-        status built, the message serialized): a block costs one to a few milliseconds,
+        status report, the message serialized): a block costs one to a few milliseconds,
         mostly per call, and on the executor's thread every input sample behind it would
         wait that long. Here the executor only hands the block over (under the lock
         :meth:`add` takes). A block is due after the period, and when the clock went back
@@ -269,8 +269,8 @@ class DamageOutput:
         live = self.live
         self._msg.data = live.vector()
         level, message, values = live.report()
-        status = diag.report_status(self._status_name, self.node.node_config.hardware_id,
-                                    DiagnosticReport(level, message, (), values))
+        status = diag.StatusReport(self._status_name, self.node.node_config.hardware_id,
+                                   level, message, values)
         return _Latest(serialize_message(self._msg), status)
 
     def _publish(self, t_ns: int) -> None:
@@ -290,7 +290,7 @@ class DamageOutput:
         self._logged_error = error
 
     def statuses(self) -> list:
-        """Return the damage status for /diagnostics in a list (empty when the damage is off)."""
+        """Return the damage StatusReport for /diagnostics in a list (empty when it is off)."""
         if self._missing is not None:
             return [self._missing]
         if self.live is None:

@@ -1,4 +1,10 @@
-"""diagnostic_msgs from the monitor core's plain reports (levels, KeyValues, arrays)."""
+"""
+diagnostic_msgs from the monitor node's plain reports (levels, KeyValues, arrays).
+
+A /diagnostics status is first a :class:`StatusReport` of plain values (strings, a Level),
+which any thread may read: the node's timer gathers them, its diagnostics thread
+(hypoid_ros/ros/diagnostics_thread.py) turns them into messages with :func:`status_message`.
+"""
 
 # Copyright 2026 The hypoid_ros Authors
 # Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
@@ -9,7 +15,7 @@
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
-from typing import Iterable, Optional
+from typing import Iterable, NamedTuple, Optional, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from hypoid_ros.common.levels import Level
@@ -25,6 +31,16 @@ LEVEL_BYTES = {
 TASK_MESH_DYNAMICS = 'mesh dynamics'
 TASK_RECORDER = 'mcap recorder'
 TASK_FATIGUE_DAMAGE = 'fatigue damage'
+
+
+class StatusReport(NamedTuple):
+    """One /diagnostics status as plain values (immutable: safe to hand to another thread)."""
+
+    name: str
+    hardware_id: str
+    level: Level
+    message: str
+    values: Tuple[Tuple[str, str], ...]
 
 
 def status_name(node_name: str, task: str) -> str:
@@ -44,9 +60,15 @@ def _status(name: str, hardware_id: str, level: Level, message: str,
         values=key_values(values))
 
 
-def report_status(name: str, hardware_id: str, report: DiagnosticReport) -> DiagnosticStatus:
-    """Build the DiagnosticStatus of a core DiagnosticReport."""
-    return _status(name, hardware_id, report.level, report.message, report.values)
+def status_message(report: StatusReport) -> DiagnosticStatus:
+    """Build the DiagnosticStatus of a StatusReport."""
+    return _status(report.name, report.hardware_id, report.level, report.message,
+                   report.values)
+
+
+def core_status(name: str, hardware_id: str, report: DiagnosticReport) -> StatusReport:
+    """Return the StatusReport of a core DiagnosticReport."""
+    return StatusReport(name, hardware_id, report.level, report.message, tuple(report.values))
 
 
 def warning_status(name: str, hardware_id: str, event: WarningEvent) -> DiagnosticStatus:
@@ -57,17 +79,17 @@ def warning_status(name: str, hardware_id: str, event: WarningEvent) -> Diagnost
     return _status(name, hardware_id, event.level, event.message, values)
 
 
-def add_warning(status: DiagnosticStatus, warning: Optional[str]) -> None:
-    """Append ``warning`` to the message and raise an OK status to WARN (None: no change)."""
+def with_warning(status: StatusReport, warning: Optional[str]) -> StatusReport:
+    """Return ``status`` with ``warning`` appended to its message, OK raised to WARN."""
     if warning is None:
-        return
-    if status.level == DiagnosticStatus.OK:
-        status.level = DiagnosticStatus.WARN
-    status.message = f'{status.message}; {warning}' if status.message else warning
+        return status
+    level = Level.WARN if status.level == Level.OK else status.level
+    message = f'{status.message}; {warning}' if status.message else warning
+    return status._replace(level=level, message=message)
 
 
 def recorder_status(name: str, hardware_id: str, stats, failure: Optional[str] = None
-                    ) -> DiagnosticStatus:
+                    ) -> StatusReport:
     """
     Status of the in-process MCAP recorder: ERROR on a recorder error, else OK.
 
@@ -75,8 +97,8 @@ def recorder_status(name: str, hardware_id: str, stats, failure: Optional[str] =
     current_file); ``failure`` a start-up error when there is no recorder at all.
     """
     if stats is None:
-        return _status(name, hardware_id, Level.ERROR, f'recorder not running: {failure}',
-                       (('error', failure or ''),))
+        return StatusReport(name, hardware_id, Level.ERROR, f'recorder not running: {failure}',
+                            (('error', failure or ''),))
     error = stats.error
     level = Level.ERROR if error else Level.OK
     if error:
@@ -93,7 +115,7 @@ def recorder_status(name: str, hardware_id: str, stats, failure: Optional[str] =
         ('current file', stats.current_file or ''),
         ('error', error or ''),
     )
-    return _status(name, hardware_id, level, message, values)
+    return StatusReport(name, hardware_id, level, message, values)
 
 
 def diagnostic_array(stamp, statuses: Iterable[DiagnosticStatus]) -> DiagnosticArray:

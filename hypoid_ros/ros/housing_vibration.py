@@ -34,7 +34,6 @@ Off unless ``vibration_enabled`` (hypoid_ros/params/vibration_config.py). Then:
 
 import threading
 
-from diagnostic_msgs.msg import DiagnosticStatus
 from hypoid_ros.bagio.cdr import CdrError
 from hypoid_ros.bagio.vibration_cdr import decode_imu, decode_laser_scan
 from hypoid_ros.common.conventions import RPM_TO_RAD_S
@@ -228,14 +227,12 @@ class HousingVibration:
             done = self.live.flush()
         self._publish(done)
 
-    def status(self, t_ns: int) -> DiagnosticStatus:
-        """Return the ``housing vibration`` DiagnosticStatus at node time ``t_ns``."""
+    def status(self, t_ns: int) -> diag.StatusReport:
+        """Return the ``housing vibration`` StatusReport at node time ``t_ns``."""
         with self._lock:
             # The band figures' thresholds as the monitor's parameters set them now.
             self.live.limits = self._node.core.limits
             verdict = self.live.verdict(t_ns, self._node.monitor_config.input_timeout_s)
         values = tuple((f'{name} received', str(n)) for name, n in self.received.items())
-        return DiagnosticStatus(
-            level=diag.LEVEL_BYTES[verdict.level], name=self._status_name,
-            message=verdict.message, hardware_id=self._node.node_config.hardware_id,
-            values=diag.key_values(values + verdict.values))
+        return diag.StatusReport(self._status_name, self._node.node_config.hardware_id,
+                                 verdict.level, verdict.message, values + verdict.values)

@@ -25,7 +25,6 @@ from hypoid_ros.common.levels import Level
 from hypoid_ros.monitor.input_loss import InputLoss, loss_values, loss_warning
 from hypoid_ros.monitor.sample_time import sample_time_ns, STAMP_SOURCE_HEADER
 from hypoid_ros.params.node_config import INPUT_MODE_JOINT_STATE, INPUT_QOS_RELIABLE
-from hypoid_ros.ros import diagnostics as diag
 from hypoid_ros.ros.graph_check import NO_SUBSCRIPTION_EVENTS
 from hypoid_ros.ros.node_log import log_at
 from hypoid_ros.ros.raw_take import take_raw
@@ -150,27 +149,26 @@ class MonitorInputs:
         self._clock_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
 
     def diagnostic_values(self, t_ns: int) -> tuple:
-        """Return the inputs' key values and warnings for the mesh dynamics status."""
+        """Return the inputs' key/value string pairs and warnings for the mesh dynamics status."""
         cfg = self._node.node_config
-        values = diag.key_values((
+        values = (
             ('input mode', cfg.input_mode),
             ('speed unit', self._node.monitor_config.speed_unit),
-        ))
+        )
         if cfg.input_mode == INPUT_MODE_JOINT_STATE:
-            values += diag.key_values((
+            values += (
                 ('joint_states without joint', str(self.joint_missing)),
                 ('sample time', cfg.stamp_source),
                 ('header stamps not used', str(self.stamps_not_used)),
-                ('header stamp last refused', self.stamp_reason or 'n/a')))
+                ('header stamp last refused', self.stamp_reason or 'n/a'))
         if self.undecodable:
-            values += diag.key_values((('undecodable messages', str(self.undecodable)),))
+            values += (('undecodable messages', str(self.undecodable)),)
         if self.before_clock:
-            values += diag.key_values((
-                ('samples before the clock started', str(self.before_clock)),))
+            values += (('samples before the clock started', str(self.before_clock)),)
         warnings = []
         for name, loss in self.input_loss.items():
             loss_report = loss.report(t_ns)
-            values += diag.key_values(loss_values(name, loss_report))
+            values += loss_values(name, loss_report)
             warnings.append(loss_warning(name, loss_report, cfg.input_loss_warn_percent))
         return values, warnings
 

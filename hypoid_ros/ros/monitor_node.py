@@ -39,9 +39,11 @@ SIGHUP ends the node; further signals are ignored until the bag is finished (exi
 The node is composed of collaborators with one job each: parameters
 (hypoid_ros/ros/monitor_parameters.py), inputs (monitor_inputs.py), outputs
 (monitor_outputs.py), its recording (node_recording.py), damage output
-(damage_output.py) and housing vibration (housing_vibration.py, off by default:
-``vibration_orders`` and the ``housing vibration`` status); its process is
-hypoid_ros/ros/monitor_process.py.
+(damage_output.py), housing vibration (housing_vibration.py, off by default:
+``vibration_orders`` and the ``housing vibration`` status) and /diagnostics
+(diagnostics_thread.py: the timer gathers its plain values, a thread of its own builds and
+serializes the message, the executor publishes it; docs/architecture.md lists the node's
+threads); its process is hypoid_ros/ros/monitor_process.py.
 
 Run: ``ros2 run hypoid_ros monitor --ros-args --params-file config/monitor.yaml``.
 """
@@ -65,6 +67,7 @@ from hypoid_ros.params.node_config import NodeConfig
 from hypoid_ros.params.params_file import MONITOR_NODE_NAME
 from hypoid_ros.ros import diagnostics as diag
 from hypoid_ros.ros.damage_output import DamageOutput
+from hypoid_ros.ros.diagnostics_thread import DiagnosticsThread
 from hypoid_ros.ros.graph_check import GraphCheck
 from hypoid_ros.ros.housing_vibration import housing_vibration
 from hypoid_ros.ros.monitor_inputs import MonitorInputs
@@ -104,6 +107,7 @@ class MonitorNode(Node):
         self.recording = NodeRecording(self)
         self.damage = None
         self.vibration = None
+        self.diagnostics = None
         try:
             self._setup(surface, safety)
         except BaseException:
@@ -139,10 +143,12 @@ class MonitorNode(Node):
             self.vibration.subscriptions if self.vibration is not None else [])
         outputs = self.outputs.endpoints() + self.damage.endpoints() + (
             self.vibration.endpoints() if self.vibration is not None else [])
-        # Peers that can never match (type, QoS), one topic per tick (graph_check.py).
-        self._graph_check = GraphCheck(
-            self, [sub for _, sub in inputs], [pub for _, pub in outputs],
-            lambda line: self.get_logger().error(line))
+        # Peers that can never match (type, QoS), one topic per tick (graph_check.py), and
+        # /diagnostics: built on a thread of their own, published by the executor.
+        self.diagnostics = DiagnosticsThread(
+            self, self.outputs.publish_bytes, self.outputs.diag_pub, GraphCheck(
+                self, [sub for _, sub in inputs], [pub for _, pub in outputs],
+                lambda line: self.get_logger().error(line)))
         if self.node_config.mcap_enabled:
             self.recording.start(inputs, outputs)
 
@@ -177,6 +183,8 @@ class MonitorNode(Node):
             self.core.configure(monitor_config)
 
     def _on_timer(self) -> None:
+        # What must see the node's state at the tick, as plain values; building and
+        # serializing /diagnostics is left to the diagnostics thread (diagnostics_thread.py).
         now = self.get_clock().now()
         t_ns = now.nanoseconds
         if t_ns <= 0:
@@ -192,18 +200,16 @@ class MonitorNode(Node):
             self.outputs.publish_warning(event, t_ns)
         self.recording.check()
         self.damage.tick(t_ns, send)
-        if send:
-            self.outputs.publish_diagnostics(self._statuses(report, t_ns), now, t_ns)
-        self._graph_check.step()
+        self.diagnostics.tick(now, t_ns, self._statuses(report, t_ns) if send else None)
 
     def _statuses(self, report, t_ns: int) -> list:
-        """Return the node's /diagnostics statuses: mesh dynamics, recorder, vibration, damage."""
+        """Return the /diagnostics StatusReports: mesh dynamics, recorder, vibration, damage."""
         status = self.outputs.mesh_status(report)
         values, warnings = self.inputs.diagnostic_values(t_ns)
-        status.values += values
-        diag.add_warning(status, self._surface_warning)
+        status = diag.with_warning(status._replace(values=status.values + values),
+                                   self._surface_warning)
         for warning in warnings:
-            diag.add_warning(status, warning)
+            status = diag.with_warning(status, warning)
         statuses = [status]
         if self.node_config.mcap_enabled:
             statuses.append(self.recording.status(self._recorder_status_name,
@@ -213,7 +219,9 @@ class MonitorNode(Node):
         return statuses + self.damage.statuses()
 
     def destroy_node(self):
-        """Save the damage state, flush the tracker, finish the MCAP file, destroy the node."""
+        """Publish the prepared /diagnostics, save the damage state, finish the MCAP file."""
+        if self.diagnostics is not None:
+            self.diagnostics.close()
         if self.damage is not None and not self.damage.finish():
             self.final_save_failed = True
         if self.vibration is not None:

@@ -3,7 +3,8 @@ The monitor node's outputs: K_v, mesh forces, resonance warnings and /diagnostic
 
 Every output is serialized once; the same bytes are published and recorded
 (:class:`~hypoid_ros.ros.node_recording.NodeRecording`) with the time of the input sample
-it came from.
+it came from. /diagnostics is built and serialized on the node's diagnostics thread
+(hypoid_ros/ros/diagnostics_thread.py) and published here by the executor.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -91,15 +92,10 @@ class MonitorOutputs:
         if not event.periodic:
             log_at(self._node, event.level, f'{event.level.name}: {event.message}')
 
-    def publish_diagnostics(self, statuses, now, t_ns: int) -> None:
-        """Publish ``statuses`` as one DiagnosticArray stamped ``now``."""
-        msg = diag.diagnostic_array(now.to_msg(), statuses)
-        self.publish('/diagnostics', self.diag_pub, msg, t_ns)
-
-    def mesh_status(self, report):
-        """Return the ``<node name>: mesh dynamics`` DiagnosticStatus of a core report."""
-        return diag.report_status(self._status_name, self._node.node_config.hardware_id,
-                                  report)
+    def mesh_status(self, report) -> diag.StatusReport:
+        """Return the ``<node name>: mesh dynamics`` StatusReport of a core report."""
+        return diag.core_status(self._status_name, self._node.node_config.hardware_id,
+                                report)
 
     def publish(self, name: str, publisher, msg, t_ns: int) -> None:
         """Publish ``msg``, serialized once (unless shut down already); record the bytes."""

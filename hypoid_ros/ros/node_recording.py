@@ -141,8 +141,8 @@ class NodeRecording:
                 f'MCAP recording resumed: writing {stats.current_file}')
         self._error = stats.error
 
-    def status(self, name: str, hardware_id: str):
-        """Return the recorder's DiagnosticStatus (``mcap_enabled`` nodes only)."""
+    def status(self, name: str, hardware_id: str) -> diag.StatusReport:
+        """Return the recorder's StatusReport (``mcap_enabled`` nodes only)."""
         stats = self.recorder.stats if self.recorder is not None else None
         return diag.recorder_status(name, hardware_id, stats, self.failure)
 

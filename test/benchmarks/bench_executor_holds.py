@@ -5,9 +5,10 @@ The monitor node runs as its own process, fed by bench_monitor_latency.py's driv
 (pinion_torque and pinion_speed, std_msgs/Float64, sensor-data QoS, at ``--rate`` Hz),
 with the fatigue damage off (``damage_enabled: false``) and on (the default), alternating
 in ``--rounds`` rounds. In the node's process the callbacks are wrapped: each input
-sample the node takes (by topic), the timer (diagnostics, the damage's flush and saves),
-the services, and the subscription callbacks themselves, which take every sample queued
-at a wake-up (``wake-up drain``: as long as samples keep coming, a node that fell behind
+sample the node takes (by topic), the timer (the core's tick, the plain values of
+/diagnostics, the damage's hand-over), the guard condition's callback (publishing the
+/diagnostics its thread prepared), the services, and the subscription callbacks
+themselves, which take every sample queued at a wake-up (``wake-up drain``: as long as samples keep coming, a node that fell behind
 catches up there). The wall time from a callback's start to its return is the time the
 single-threaded executor was held by it (nothing else of the node runs meanwhile), the
 CPU time of its thread in that span the part spent computing rather than waiting for the
@@ -73,14 +74,16 @@ def run_timed_node(out_path, ros_args):
 
     Timed: each input sample the node takes (the handler the subscription's callback and
     its drain of the queue call per sample), the subscription callbacks themselves (a
-    wake-up's drain: as many samples as were queued), the timer and the services.
+    wake-up's drain: as many samples as were queued), the timer, the guard conditions and
+    the services.
     """
     from hypoid_ros.cli.monitor import run
     from hypoid_ros.ros.monitor_inputs import MonitorInputs
     from rclpy.node import Node
     holds = {}
-    create_subscription, create_timer, create_service = (
-        Node.create_subscription, Node.create_timer, Node.create_service)
+    create_subscription, create_timer, create_service, create_guard_condition = (
+        Node.create_subscription, Node.create_timer, Node.create_service,
+        Node.create_guard_condition)
     sample_handler = MonitorInputs._sample_handler
 
     def subscription(self, msg_type, topic, callback, *args, **kwargs):
@@ -96,10 +99,15 @@ def run_timed_node(out_path, ros_args):
         return create_service(self, srv_type, name, _timed(callback, 'service', holds),
                               *args, **kwargs)
 
+    def guard_condition(self, callback, *args, **kwargs):
+        return create_guard_condition(self, _timed(callback, 'guard condition', holds),
+                                      *args, **kwargs)
+
     def handler(self, name, msg_type, use):
         return _timed(sample_handler(self, name, msg_type, use), f'sample {name}', holds)
     Node.create_subscription, Node.create_timer, Node.create_service = (
         subscription, timer, service)
+    Node.create_guard_condition = guard_condition
     MonitorInputs._sample_handler = handler
     code = run(ros_args)
     with open(out_path, 'w', encoding='utf-8') as stream:
@@ -215,7 +223,8 @@ def main(argv=None):
     for label, _ in VARIANTS:
         if label in worst:
             wall_worst, cpu_worst = worst[label]
-            print(f'{label}: longest hold by a sample or the timer {wall_worst:.3f} ms wall, '
+            print(f'{label}: longest hold by a sample, the timer or a guard condition '
+                  f'{wall_worst:.3f} ms wall, '
                   f'{cpu_worst:.3f} ms CPU (target <= {TARGET_MS:g} ms: wall '
                   f'{"met" if wall_worst <= TARGET_MS else "NOT met"}, CPU '
                   f'{"met" if cpu_worst <= TARGET_MS else "NOT met"})')

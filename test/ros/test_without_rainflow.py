@@ -34,7 +34,7 @@ rclpy.init()
 node = MonitorNode(surface=SdofSurface(), parameter_overrides=[
     Parameter('damage_state_directory', value=sys.argv[1])])
 statuses = node.damage.statuses()
-assert len(statuses) == 1 and statuses[0].level == bytes([int(Level.WARN)]), statuses
+assert len(statuses) == 1 and statuses[0].level == Level.WARN, statuses
 print(statuses[0].name, '|', statuses[0].message)
 node.destroy_node()
 rclpy.shutdown()
