@@ -8,13 +8,14 @@ in ``--rounds`` rounds. In the node's process the callbacks are wrapped: each in
 sample the node takes (by topic), the timer (the core's tick, the plain values of
 /diagnostics, the damage's hand-over), the guard condition's callback (publishing the
 /diagnostics its thread prepared), the services, and the subscription callbacks
-themselves, which take every sample queued at a wake-up (``wake-up drain``: as long as samples keep coming, a node that fell behind
-catches up there). The wall time from a callback's start to its return is the time the
-single-threaded executor was held by it (nothing else of the node runs meanwhile), the
-CPU time of its thread in that span the part spent computing rather than waiting for the
-interpreter lock or the CPU. Per kind the benchmark prints the count, the 99.9th
-percentile, the longest hold and how many held it above 0.5 ms, for each node, after each
-round's warm-up; the target is no hold above 0.5 ms by a sample or the timer.
+themselves, which take every sample queued at a wake-up (``wake-up drain``: as long as
+samples keep coming, a node that fell behind catches up there). The wall time from a
+callback's start to its return is the time the single-threaded executor was held by it
+(nothing else of the node runs meanwhile), the CPU time of its thread in that span the
+part spent computing rather than waiting for the interpreter lock or the CPU. Per kind
+the benchmark prints the count, the 99.9th percentile, the longest hold and how many held
+it above 0.5 ms, for each node, after each round's warm-up; the target is no hold above
+0.5 ms by a sample, the timer or the guard condition.
 
 Every answer on dynamic_load_factor must be the surface's K_v (bench_monitor_latency's
 matching), and each node must answer and report its holds: exit 1 otherwise. Holds are
