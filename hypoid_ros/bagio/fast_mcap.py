@@ -53,6 +53,7 @@ _HEAD = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
                   ('sequence', '<u4'), ('log_time', '<u8'), ('publish_time', '<u8')])
 _INDEX_ENTRY = np.dtype([('log_time', '<u8'), ('offset', '<u8')])
 _ERRORS = _DECODE_ERRORS + (zstandard.ZstdError,)
+_SPAN_BYTES = 1 << 20
 CDR_LE_HEADER = cdr.CDR_LE_HEADER
 
 
@@ -160,7 +161,7 @@ class _Column:
             new[:self.size] = old[:self.size]
             setattr(self, name, new)
 
-    def add(self, records: '_Records', file_rank: np.ndarray) -> None:
+    def add(self, records: '_Records', file_rank: np.ndarray, base: int) -> None:
         """Append one chunk's records of the channel (checked by ``_records``)."""
         heads, payloads = records
         count = heads.size
@@ -171,7 +172,7 @@ class _Column:
         self.log_time[a:b] = heads['log_time']
         self.publish_time[a:b] = heads['publish_time']
         self.sequence[a:b] = heads['sequence']
-        self.file_rank[a:b] = file_rank
+        np.add(file_rank, base, out=self.file_rank[a:b])
         if self.width < 0 and isinstance(payloads, np.ndarray):
             self.width = payloads.dtype.itemsize
             self.payloads = np.empty(self.log_time.size, payloads.dtype)
@@ -218,20 +219,23 @@ def _record_dtype(width: int) -> np.dtype:
     return _RECORD_DTYPES[width]
 
 
-def _records(data: bytes, offsets: np.ndarray, channel: int, log_time) -> _Records:
+def _records(data: bytes, offsets: np.ndarray, channel: int, log_time,
+             ends: np.ndarray) -> _Records:
     """
-    Return one channel's Message records at ``offsets`` (ascending) of a decompressed chunk.
+    Return one channel's Message records at ``offsets`` (ascending) of a span's chunks.
 
     The records are checked against the message index: Message records of ``channel``
-    that fit in the chunk, at the index's log times (``log_time``, or None without an
-    index). Raises BagError where they are not. When the records have the first one's
-    length (one message type of fixed size, the usual case) one gather copies them whole
-    out of the chunk; otherwise one gathers the heads and the payloads are sliced.
+    that fit in their chunk (``ends``: where each chunk ends in ``data``; records of the
+    first one's length are known to by ``_check_inside``), at the index's log times
+    (``log_time``, or None without an index). Raises BagError where they are not. When every record has the first one's
+    opcode, length and channel (one message type of fixed size, the usual case) one
+    gather copies them whole out of the chunk; otherwise one gathers the heads and the
+    payloads are sliced.
     """
     if not offsets.size:
         return _Records(np.zeros(0, _HEAD), np.zeros(0, 'V1'))
     end = len(data)
-    if int(offsets[0]) < 0 or int(offsets[-1]) + _HEAD.itemsize > end:
+    if int(offsets[-1]) + _HEAD.itemsize > end:
         raise BagError('message index points outside its chunk')
     (length,) = struct.unpack_from('<Q', data, int(offsets[0]) + 1)
     width = length - _MESSAGE_HEAD
@@ -241,15 +245,17 @@ def _records(data: bytes, offsets: np.ndarray, channel: int, log_time) -> _Recor
         if bool((records['length'] == length).all()):
             _check(records, channel, log_time)
             return _Records(records, records['payload'])
+    offsets = offsets.astype(np.int64)
     heads = _at_every_byte(data, np.dtype(f'V{_HEAD.itemsize}'))[offsets].view(_HEAD)
     lengths = heads['length']
-    if ((lengths < _MESSAGE_HEAD).any() or (lengths > end).any() or int(
-            (offsets + _RECORD_HEAD + lengths.astype(np.int64)).max()) > end):
+    chunk_ends = ends[np.searchsorted(ends, offsets, side='right')]
+    if ((lengths < _MESSAGE_HEAD).any() or (lengths > end).any() or (
+            offsets + _RECORD_HEAD + lengths.astype(np.int64) > chunk_ends).any()):
         raise BagError(f'message index of channel {channel} does not match its records')
     _check(heads, channel, log_time)
     starts = (offsets + _HEAD.itemsize).tolist()
     sizes = (lengths - _MESSAGE_HEAD).tolist()
-    return _Records(heads, [data[s:s + n] for s, n in zip(starts, sizes)])
+    return _Records(heads, [bytes(data[s:s + n]) for s, n in zip(starts, sizes)])
 
 
 def _check(heads: np.ndarray, channel: int, log_time) -> None:
@@ -258,70 +264,200 @@ def _check(heads: np.ndarray, channel: int, log_time) -> None:
         raise BagError(f'message index of channel {channel} does not match its records')
 
 
-def _chunk_messages(data: bytes, blob: bytes, index, wanted: frozenset,
-                    out: Dict[int, _Column], seen: _FileOrder) -> None:
-    """Add the wanted channels' messages of one decompressed chunk to ``out``."""
-    if index.message_index_offsets:
-        located = {}
-        for cid in wanted.intersection(index.message_index_offsets):
-            entries = _message_index(
-                blob, index.message_index_offsets[cid] - index.chunk_start_offset, cid)
-            located[cid] = (entries['offset'].astype(np.int64), entries['log_time'])
+def _locate(data: bytes, blob: bytes, index, wanted: frozenset) -> Dict[int, tuple]:
+    """
+    Return {channel: (offsets, index log times)} of the wanted messages in one chunk.
+
+    From the message index records after the chunk (``blob``); a chunk without them is
+    walked record by record, and has no index log times (None).
+    """
+    if not index.message_index_offsets:
+        return {cid: (np.array(offs, dtype=np.int64), None)
+                for cid, offs in _walk_offsets(data, wanted).items()}
+    located = {}
+    for cid in wanted.intersection(index.message_index_offsets):
+        entries = _message_index(
+            blob, index.message_index_offsets[cid] - index.chunk_start_offset, cid)
+        located[cid] = (entries['offset'], entries['log_time'])
+    return located
+
+
+class _Span:
+    """
+    Consecutive chunks decompressed back to back into one buffer and read as one.
+
+    A chunk of a node's log holds a second of messages (a few thousand); the numpy calls
+    that check and copy them cost about as much per call as per thousand messages, so
+    they are made once per span of up to ``_SPAN_BYTES`` instead of once per chunk. The
+    buffer is kept from span to span (memory: one span, or the largest chunk; a file
+    smaller than a span gets a buffer of its size). Chunks with and without message
+    indexes are not mixed in a span (only the first have index log times to check
+    against).
+    """
+
+    def __init__(self, size: int):
+        self.buffer = bytearray(size)
+        self.clear()
+
+    def clear(self) -> None:
+        """Empty the span (the buffer stays)."""
+        self.size = 0
+        self.ends = []           # where each chunk's data ends in the span
+        self.indexed = None
+        self.located: Dict[int, tuple] = {}
+
+    def takes(self, chunk: Chunk, indexed: bool) -> bool:
+        """Whether ``chunk`` may join the span (an empty span takes any)."""
+        return not self.size or (indexed == self.indexed and (
+            self.size + chunk.uncompressed_size <= len(self.buffer)))
+
+    def add(self, chunk: Chunk, blob: bytes, index, wanted: frozenset,
+            decompress: '_Decompressor') -> None:
+        """Decompress ``chunk`` into the span and locate its wanted messages."""
+        # The room is what the buffer has free, up to the chunk's uncompressed size.
+        data = decompress(chunk, memoryview(self.buffer)[self.size:][:chunk.uncompressed_size])
+        if not isinstance(data, memoryview):   # not decompressed into the buffer
+            self._room(len(data))[:] = data
+        data = memoryview(self.buffer)[self.size:self.size + len(data)]
+        for cid, (offsets, log_time) in _locate(data, blob, index, wanted).items():
+            _check_inside(data, offsets)
+            offsets_of, log_times = self.located.setdefault(cid, ([], []))
+            offsets_of.append(offsets + self.size)
+            log_times.append(log_time)
+        self.size += len(data)
+        self.ends.append(self.size)
+        self.indexed = bool(index.message_index_offsets)
+
+    def _room(self, count: int) -> memoryview:
+        """Return the ``count`` bytes after the span's data (the buffer grown to hold them)."""
+        if self.size + count > len(self.buffer):
+            grown = bytearray(max(self.size + count, 2 * len(self.buffer)))
+            grown[:self.size] = memoryview(self.buffer)[:self.size]
+            self.buffer = grown
+        return memoryview(self.buffer)[self.size:self.size + count]
+
+    def read(self, out: Dict[int, '_Column'], seen: '_FileOrder') -> None:
+        """Add the span's wanted messages to ``out``; empty the span."""
+        if not self.size:
+            return
+        located = {cid: (np.concatenate(offsets),
+                         np.concatenate(log_times) if self.indexed else None)
+                   for cid, (offsets, log_times) in self.located.items()}
+        _span_messages(memoryview(self.buffer)[:self.size], np.array(self.ends), located,
+                       out, seen)
+        self.clear()
+
+
+def _check_inside(data: memoryview, offsets: np.ndarray) -> None:
+    """
+    Check that the last of one channel's records in a chunk's ``data`` lies inside it.
+
+    Then so do the others of the same length (``_records`` reads the records of a span of
+    chunks by the first one's length, and checks the others against it); the offsets are
+    not negative (the index's are unsigned).
+    """
+    if not offsets.size:
+        return
+    last = int(offsets.max())
+    if last + _HEAD.itemsize > len(data) or last + _RECORD_HEAD + struct.unpack_from(
+            '<Q', data, last + 1)[0] > len(data):
+        raise BagError('message index points outside its chunk')
+
+
+def _span_messages(data: memoryview, ends: np.ndarray, located: Dict[int, tuple],
+                   out: Dict[int, _Column], seen: _FileOrder) -> None:
+    """
+    Add the messages at ``located`` of a span's ``data`` (``_Span.read``) to ``out``.
+
+    ``ends``: where each chunk's data ends in the span (no record may cross one).
+    """
+    cids = list(located)
+    offsets = [located[cid][0] for cid in cids]
+    turns = _turn_order(offsets)
+    if turns is None:
+        for j, cid in enumerate(cids):
+            o, log_time = located[cid]
+            if o.size > 1 and not bool((o[1:] > o[:-1]).all()):
+                order = np.argsort(o, kind='stable')
+                located[cid] = (o[order], None if log_time is None else log_time[order])
+        offsets = [located[cid][0] for cid in cids]
+        ranks = _ranks_by_sort(offsets)
     else:
-        located = {cid: (np.array(offs, dtype=np.int64), None)
-                   for cid, offs in _walk_offsets(data, wanted).items()}
-    gathered = []
-    for cid, (offsets, log_time) in located.items():
-        if offsets.size > 1 and not bool((offsets[1:] > offsets[:-1]).all()):
-            order = np.argsort(offsets, kind='stable')
-            offsets = offsets[order]
-            log_time = None if log_time is None else log_time[order]
-        gathered.append((cid, offsets, _records(data, offsets, cid, log_time)))
-    # File-order ranks of this chunk's wanted messages and whether log times still rise in
-    # file order (then no global sort is due).
-    offsets = [g[1] for g in gathered]
-    ranks = _ranks_taking_turns(offsets) or _ranks_by_sort(offsets)
+        ranks = _turn_ranks(offsets, turns)
+    records = [_records(data, o, cid, located[cid][1], ends) for cid, o in zip(cids, offsets)]
     total = sum(o.size for o in offsets)
-    if len(gathered) == 1:
-        log_file = gathered[0][2].heads['log_time']
-    else:
-        log_file = np.empty(total, np.uint64)
-        for (_, _, records), rank in zip(gathered, ranks):
-            log_file[rank] = records.heads['log_time']
     if total:
-        if seen.log_ordered and (int(log_file[0]) < seen.last_log_time or not bool(
-                (log_file[1:] >= log_file[:-1]).all())):
-            seen.log_ordered = False
-        seen.last_log_time = int(log_file[-1])
-    for (cid, _, records), rank in zip(gathered, ranks):
-        out[cid].add(records, rank + seen.count)
+        # Whether log times still rise in file order (then no global sort is due).
+        if turns is None:
+            log_file = np.empty(total, np.uint64)
+            for r, rank in zip(records, ranks):
+                log_file[rank] = r.heads['log_time']
+            first, last = log_file[0], log_file[-1]
+            rising = bool((log_file[1:] >= log_file[:-1]).all())
+        else:
+            in_turns = [records[j].heads['log_time'] for j in turns]
+            first, last = in_turns[0][0], _last_in_turns(in_turns)
+            rising = _rise_in_turns(in_turns, strict=False)
+        seen.log_ordered = seen.log_ordered and rising and int(first) >= seen.last_log_time
+        seen.last_log_time = int(last)
+    for cid, r, rank in zip(cids, records, ranks):
+        out[cid].add(r, rank, seen.count)
     seen.count += total
 
 
-def _ranks_taking_turns(offsets: list):
+def _turn_order(offsets: list):
     """
-    Return each channel's file-order ranks in a chunk whose channels take turns, else None.
+    Return the order in which the channels take turns in a span, else None.
 
-    ``offsets``: each channel's record offsets, ascending. Taking turns (a node's log:
-    speed, torque, speed, torque, ...) means one record of each channel per round in the
-    same order, the last round possibly short; then the ranks are ``round * k + place``
-    and one check of the merged offsets, instead of a sort, shows it.
+    ``offsets``: each channel's record offsets. Taking turns (a node's log: speed, torque,
+    speed, torque, ...) means one record of each channel per round in the same order, the
+    last round possibly short: then the order (indexes into ``offsets``) is that of their
+    first offsets, and the ranks are ``round * k + place`` (``_turn_ranks``). One channel
+    takes turns with itself when its offsets rise.
     """
-    k = len(offsets)
-    if k == 1:
-        return [np.arange(offsets[0].size, dtype=np.int64)]
     if any(o.size == 0 for o in offsets):
-        return None
-    places = sorted(range(k), key=lambda j: int(offsets[j][0]))
-    counts = [offsets[j].size for j in places]
+        return None if len(offsets) > 1 else [0]
+    order = sorted(range(len(offsets)), key=lambda j: int(offsets[j][0]))
+    counts = [offsets[j].size for j in order]
     if counts != sorted(counts, reverse=True) or counts[0] - counts[-1] > 1:
         return None
-    merged = np.empty(sum(counts), np.int64)
+    return order if _rise_in_turns([offsets[j] for j in order], strict=True) else None
+
+
+def _rise_in_turns(values: list, strict: bool) -> bool:
+    """
+    Whether ``values`` (one array per channel, in turn order) rise taken in turns.
+
+    Taken in turns: values[0][0], values[1][0], ..., values[-1][0], values[0][1], ...
+    Each consecutive pair of that sequence is compared once, where it lies: within a
+    round (channel j against j + 1) or across (the last channel against the first's next
+    value); nothing is merged.
+    """
+    less = np.less if strict else np.less_equal
+    pairs = [(a[:b.size], b) for a, b in zip(values, values[1:])]
+    pairs.append((values[-1][:values[0].size - 1], values[0][1:]))
+    return all(bool(less(a, b).all()) for a, b in pairs)
+
+
+def _last_in_turns(values: list):
+    """Return the last value of ``values`` taken in turns (see ``_rise_in_turns``)."""
+    full = sum(v.size == values[0].size for v in values)
+    return values[full - 1][-1]
+
+
+def _turn_ranks(offsets: list, order: list) -> list:
+    """Return each channel's file-order ranks when they take turns in ``order``."""
+    k = len(offsets)
     ranks = [None] * k
-    for place, j in enumerate(places):
-        ranks[j] = np.arange(counts[place], dtype=np.int64) * k + place
-        merged[ranks[j]] = offsets[j]
-    return ranks if bool((merged[1:] > merged[:-1]).all()) else None
+    for place, j in enumerate(order):
+        ranks[j] = np.arange(place, offsets[j].size * k, k, dtype=np.int64)
+    return ranks
+
+
+def _ranks_taking_turns(offsets: list):
+    """Return each channel's file-order ranks if the channels take turns, else None."""
+    order = _turn_order(offsets)
+    return None if order is None else _turn_ranks(offsets, order)
 
 
 def _ranks_by_sort(offsets: list) -> list:
@@ -340,9 +476,16 @@ class _Decompressor:
         # One zstd context for all chunks of a file (the library makes one per chunk).
         self._zstd = zstandard.ZstdDecompressor()
 
-    def __call__(self, chunk: Chunk) -> bytes:
+    def __call__(self, chunk: Chunk, room: memoryview):
+        """
+        Return the data of ``chunk``, CRC-checked.
+
+        A zstd chunk is decompressed into ``room`` (where its uncompressed size fits) and
+        the view of it returned; other chunks, and a zstd chunk that does not fit, as
+        bytes.
+        """
         if chunk.compression == 'zstd':
-            data = self._zstd.decompress(chunk.data, max_output_size=chunk.uncompressed_size)
+            data = self._zstd_into(chunk, room)
         elif chunk.compression == 'lz4':
             data = lz4.frame.decompress(chunk.data)
         elif chunk.compression == '':
@@ -355,6 +498,17 @@ class _Decompressor:
                 raise CRCValidationError(expected=chunk.uncompressed_crc, actual=crc,
                                          record=chunk)
         return data
+
+    def _zstd_into(self, chunk: Chunk, room: memoryview):
+        size = 0
+        with self._zstd.stream_reader(chunk.data) as reader:
+            while size < len(room):
+                count = reader.readinto(room[size:])
+                if not count:
+                    return room[:size]
+                size += count
+            rest = reader.read()   # a chunk larger than it says, or than the room
+        return bytes(room) + rest if rest else room
 
 
 def index_counts(index) -> Dict[int, int]:
@@ -399,10 +553,11 @@ def _read_chunks(path: str, summary, wanted: frozenset, chunks=None):
         summary, indexes, wanted, chunks is None).items()}
     seen = _FileOrder()
     decompress = _Decompressor()
+    reading = [index for index in indexes if not index.message_index_offsets
+               or not wanted.isdisjoint(index.message_index_offsets)]
+    span = _Span(min(_SPAN_BYTES, sum(index.uncompressed_size for index in reading)))
     with open(path, 'rb') as stream:
-        for index in indexes:
-            if index.message_index_offsets and wanted.isdisjoint(index.message_index_offsets):
-                continue
+        for index in reading:
             stream.seek(index.chunk_start_offset)
             # The chunk record and, right after it, its message index records: one read.
             blob = stream.read(index.chunk_length + index.message_index_length)
@@ -412,7 +567,10 @@ def _read_chunks(path: str, summary, wanted: frozenset, chunks=None):
             if opcode != _OP_CHUNK:
                 raise BagError(f'no chunk at offset {index.chunk_start_offset}')
             chunk = Chunk.read(ReadDataStream(io.BytesIO(memoryview(blob)[_RECORD_HEAD:])))
-            _chunk_messages(decompress(chunk), blob, index, wanted, out, seen)
+            if not span.takes(chunk, bool(index.message_index_offsets)):
+                span.read(out, seen)
+            span.add(chunk, blob, index, wanted, decompress)
+    span.read(out, seen)
     return out, seen
 
 

@@ -94,15 +94,52 @@ def test_chunks_without_wanted_channels_are_not_decompressed(tmp_path, monkeypat
     decompressed = []
     original = fast_mcap._Decompressor.__call__
 
-    def counting(self, chunk):
+    def counting(self, chunk, room):
         decompressed.append(chunk.message_start_time)
-        return original(self, chunk)
+        return original(self, chunk, room)
 
     monkeypatch.setattr(fast_mcap._Decompressor, '__call__', counting)
     read = fast_mcap.read_channels(path, ['/pinion_speed'])['/pinion_speed']
     assert decompressed == [0, 300_000]
     np.testing.assert_array_equal(fast_mcap.decode_float64(read),
                                   np.concatenate([np.arange(100.0), np.arange(100.0)]))
+
+
+@pytest.mark.parametrize('compression', [CompressionType.ZSTD, CompressionType.LZ4])
+def test_chunks_larger_than_a_span(tmp_path, monkeypatch, compression):
+    # A span of 3000 bytes: chunks of about 20 kB do not fit (zstd decompresses what fits
+    # into the span, then the rest), the buffer grows to the largest.
+    monkeypatch.setattr(fast_mcap, '_SPAN_BYTES', 3000)
+    path = str(tmp_path / 'interleaved.mcap')
+    write_interleaved(path, compression=compression)
+    for topics in (TOPICS[:2], TOPICS):
+        assert fast_messages(path, topics) == mcap_reader_messages(path, topics)
+
+
+def test_record_crossing_into_the_next_chunk_is_a_corrupt_file(tmp_path):
+    # Chunks joined into one span must not let a record run on into the next chunk: the
+    # last speed record of the first chunk made 12 bytes longer, its chunk's CRC cleared
+    # (a writer may leave it 0) so that only the record check can tell.
+    path = tmp_path / 'interleaved.mcap'
+    write_interleaved(str(path), compression=CompressionType.NONE)
+    _, summary = read_summary(str(path))
+    first = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)[0]
+    data = bytearray(path.read_bytes())
+    cid = fast_mcap.topic_channels(summary)['/pinion_speed']
+    index = first.message_index_offsets[cid]
+    (size,) = struct.unpack_from('<I', data, index + 1 + 8 + 2)
+    (last,) = struct.unpack_from('<Q', data, index + 1 + 8 + 2 + 4 + size - 8)
+    # Chunk record: opcode, length, start and end times, uncompressed size, then the CRC,
+    # compression (u32 length + bytes), records (u64 length + bytes).
+    crc_at = first.chunk_start_offset + 1 + 8 + 8 + 8 + 8
+    struct.pack_into('<I', data, crc_at, 0)
+    records_at = crc_at + 4 + 4 + 8
+    (length,) = struct.unpack_from('<Q', data, records_at + last + 1)
+    struct.pack_into('<Q', data, records_at + last + 1, length + 12)
+    damaged = tmp_path / 'damaged.mcap'
+    damaged.write_bytes(bytes(data))
+    with pytest.raises(BagError, match='corrupt MCAP file .*message index'):
+        fast_mcap.read_channels(str(damaged), ['/pinion_speed'])
 
 
 def _first_message_index_offset(path, channel_topic):
@@ -228,6 +265,9 @@ def test_ranks_of_channels_taking_turns_equal_the_sort():
         seen_turns += 1
         for ours, reference in zip(turns, expected):
             np.testing.assert_array_equal(ours, reference)
+        # The last offset in file order, found without merging.
+        in_turns = [offsets[j] for j in fast_mcap._turn_order(offsets)]
+        assert fast_mcap._last_in_turns(in_turns) == positions[-1]
     assert seen_turns > 50 and seen_other > 20
 
 
