@@ -5,11 +5,13 @@ The ``mcap`` reader builds a Python object per message (about 10 us each). Here 
 chunk indexes say which chunks hold the wanted channels; only those are read, decompressed
 and CRC-checked (as ``mcap.stream_reader.get_chunk_data_stream`` does, with one zstd context
 for the file). Inside a chunk, the message index records (one per channel, right after the
-chunk) give each message's offset; one numpy gather per channel copies the fixed-size
-record heads out (checked against the index) and a second the payloads, straight into the
-output arrays, whether or not the channels' records interleave. The output arrays are sized
-once from the summary's message counts, so memory is one chunk and the outputs. A chunk
-without message indexes is walked record by record instead.
+chunk) give each message's offset; a chunk without them is walked record by record instead.
+Consecutive chunks are decompressed back to back into one buffer and read as one span of up
+to 1 MiB (a node's log has a chunk per second, a few thousand messages): one numpy gather
+per channel and span copies the whole records of one size out (checked against the index),
+and their fields go straight into the output arrays, whether or not the channels' records
+interleave. The output arrays are sized once from the summary's message counts, so memory
+is one span (or the largest chunk) and the outputs.
 
 Messages come out in the order ``mcap.reader.make_reader(...).iter_messages(
 log_time_order=True)`` yields them: by log time, ties in file order (chunk, then position).
@@ -227,10 +229,10 @@ def _records(data: bytes, offsets: np.ndarray, channel: int, log_time,
     The records are checked against the message index: Message records of ``channel``
     that fit in their chunk (``ends``: where each chunk ends in ``data``; records of the
     first one's length are known to by ``_check_inside``), at the index's log times
-    (``log_time``, or None without an index). Raises BagError where they are not. When every record has the first one's
-    opcode, length and channel (one message type of fixed size, the usual case) one
-    gather copies them whole out of the chunk; otherwise one gathers the heads and the
-    payloads are sliced.
+    (``log_time``, or None without an index). Raises BagError where they are not. When
+    every record has the first one's length (one message type of fixed size, the usual
+    case) one gather copies them whole out of the span; otherwise one gathers the heads
+    and the payloads are sliced.
     """
     if not offsets.size:
         return _Records(np.zeros(0, _HEAD), np.zeros(0, 'V1'))

@@ -120,11 +120,7 @@ def test_record_crossing_into_the_next_chunk_is_a_corrupt_file(tmp_path):
     # Chunks joined into one span must not let a record run on into the next chunk: the
     # last speed record of the first chunk made 12 bytes longer, its chunk's CRC cleared
     # (a writer may leave it 0) so that only the record check can tell.
-    path = tmp_path / 'interleaved.mcap'
-    write_interleaved(str(path), compression=CompressionType.NONE)
-    _, summary = read_summary(str(path))
-    first = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)[0]
-    data = bytearray(path.read_bytes())
+    summary, first, data = _uncompressed_file(tmp_path)
     cid = fast_mcap.topic_channels(summary)['/pinion_speed']
     index = first.message_index_offsets[cid]
     (size,) = struct.unpack_from('<I', data, index + 1 + 8 + 2)
@@ -166,12 +162,17 @@ def test_damaged_message_index_is_a_corrupt_file(tmp_path):
     assert f'`recover {damaged}` rebuilds the summary and indexes' in str(info.value)
 
 
-def test_damaged_chunk_fails_its_crc(tmp_path):
+def _uncompressed_file(tmp_path):
+    """Write the interleaved file uncompressed; return its summary, first chunk, bytes."""
     path = tmp_path / 'interleaved.mcap'
     write_interleaved(str(path), compression=CompressionType.NONE)
     _, summary = read_summary(str(path))
     first = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)[0]
-    data = bytearray(path.read_bytes())
+    return summary, first, bytearray(path.read_bytes())
+
+
+def test_damaged_chunk_fails_its_crc(tmp_path):
+    _, first, data = _uncompressed_file(tmp_path)
     # A payload byte near the end of the first chunk's records: still well-formed records,
     # so only the CRC tells.
     data[first.chunk_start_offset + first.chunk_length - 3] ^= 0x40
