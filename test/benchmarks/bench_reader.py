@@ -11,6 +11,11 @@ repeated to about 0.5 s of floor time):
   topics, keeping log times, a digest of the payloads and the topic order, against which
   the new reader's output is checked (same values, same order).
 
+Times are wall clock; the ratios of process CPU time are printed beside them, since on a
+shared machine the wall clock also counts waiting for a core. The process keeps freed
+memory for reuse as ``analyze``, the reader's user, does (hypoid_ros.common.allocator);
+with ``--system-allocator`` it runs on glibc's default settings instead.
+
 Files: the bundled bags (one topic per run of records), a node log recorded by the demo
 (topics interleaved; ``--node-log``, else the newest ``out/demo/mcap/*.mcap``, else the
 demo is run into a temporary directory) and a synthetic 1 kHz node log (``--hours``,
@@ -46,6 +51,7 @@ import time
 
 from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.bagio.mcap_reading import read_summary
+from hypoid_ros.common.allocator import retain_freed_memory
 from mcap.data_stream import ReadDataStream
 from mcap.reader import make_reader
 from mcap.records import Chunk
@@ -118,28 +124,26 @@ def same_as(read, order, reference):
     return bool(np.array_equal(order, np.frombuffer(ref_order, np.int8)))
 
 
-def best(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+def timed(fn):
+    """Return the wall and process CPU seconds of ``fn()``."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    fn()
+    return time.perf_counter() - wall, time.process_time() - cpu
 
 
 def floor_and_new(path, repeat, settle_s=0.5):
     """
-    Best floor and new-reader seconds, the two measured alternately.
+    Best floor and new-reader (wall, CPU) seconds, the two measured alternately.
 
     On a shared machine the load drifts: alternating keeps both under the same load, and
     small files get more repetitions (about ``settle_s`` of floor in all) since a
     millisecond read is at the mercy of the scheduler.
     """
     floor, new = [], []
-    while len(floor) < repeat or (sum(floor) < settle_s and len(floor) < 200):
-        floor.append(floor_seconds(path))
-        new.append(best(lambda: read_new(path), 1))
-    return min(floor), min(new)
+    while len(floor) < repeat or (sum(w for w, _ in floor) < settle_s and len(floor) < 200):
+        floor.append(timed(lambda: floor_seconds(path)))
+        new.append(timed(lambda: read_new(path)))
+    return tuple(min(t) for t in zip(*floor)), tuple(min(t) for t in zip(*new))
 
 
 def node_log_path(given):
@@ -197,8 +201,11 @@ def main(argv=None):
                         'files over 50 MB (about 15 min on the 1-hour log)')
     parser.add_argument('--quick', action='store_true',
                         help='small bags and a 2 s synthetic log, one repeat')
+    parser.add_argument('--system-allocator', action='store_true',
+                        help="glibc's default malloc settings, not analyze's")
     parser.add_argument('--rss-child', help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    retained = not args.system_allocator and retain_freed_memory()
     if args.rss_child:
         rss_child(args.rss_child)
         return 0
@@ -214,28 +221,33 @@ def main(argv=None):
         files.append(('node log (demo)', node_log_path(args.node_log)))
         files.append(('node log 1 kHz 3 min', synthetic_log(0.05)))
         files.append((f'node log 1 kHz {args.hours:g} h', synthetic_log(args.hours)))
+    print('allocator: ' + ('freed memory retained (as analyze)' if retained else
+                           'system defaults'))
     print(f'{"file":24} {"MB":>7} {"messages":>9} {"floor s":>8} {"new s":>8} '
-          f'{"mcap s":>8} {"new/floor":>9} {"mcap/new":>8}')
+          f'{"mcap s":>8} {"new/floor":>9} {"mcap/new":>8} {"cpu new/floor":>13}')
     worst = 0.0
     ok = True
     for label, path in files:
         big = os.path.getsize(path) > 50e6
-        floor_s, new_s = floor_and_new(path, repeat, settle_s)
+        (floor_s, floor_cpu), (new_s, new_cpu) = floor_and_new(path, repeat, settle_s)
         read, speeds, torques, order = read_new(path)
         count = speeds.size + torques.size
         worst = max(worst, new_s / floor_s)
         line = (f'{label:24} {os.path.getsize(path) / 1e6:7.1f} {count:9d} {floor_s:8.4f} '
                 f'{new_s:8.4f}')
+        cpu = f' {new_cpu / floor_cpu:13.2f}'
         if big and not args.full:
-            print(line + f' {"--full":>8} {new_s / floor_s:9.2f}', flush=True)
+            print(line + f' {"--full":>8} {new_s / floor_s:9.2f} {"":>8}' + cpu, flush=True)
             continue
         reference = mcap_reference(path)
         same = same_as(read, order, reference)
         ok = ok and same
         print(line + f' {reference[0]:8.3f} {new_s / floor_s:9.2f} '
-              f'{reference[0] / new_s:8.1f}' + ('' if same else '  DIFFERS'), flush=True)
-    proc = subprocess.run([sys.executable, __file__, '--rss-child', files[-1][1]],
-                          capture_output=True, text=True, check=True)
+              f'{reference[0] / new_s:8.1f}' + cpu + ('' if same else '  DIFFERS'),
+              flush=True)
+    proc = subprocess.run([sys.executable, __file__, '--rss-child', files[-1][1]] + (
+        [] if retained else ['--system-allocator']), capture_output=True, text=True,
+        check=True)
     before, after, output = (float(x) for x in proc.stdout.split())
     print(f'peak RSS reading {files[-1][0]}: {after:.0f} MiB ({before:.0f} MiB after the '
           f'imports; output arrays {output:.0f} MiB)')
