@@ -56,6 +56,7 @@ _HEAD = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
 _INDEX_ENTRY = np.dtype([('log_time', '<u8'), ('offset', '<u8')])
 _ERRORS = _DECODE_ERRORS + (zstandard.ZstdError,)
 _SPAN_BYTES = 1 << 20
+_LARGEST_BUFFER = 256 << 20
 CDR_LE_HEADER = cdr.CDR_LE_HEADER
 
 
@@ -557,7 +558,11 @@ def _read_chunks(path: str, summary, wanted: frozenset, chunks=None):
     decompress = _Decompressor()
     reading = [index for index in indexes if not index.message_index_offsets
                or not wanted.isdisjoint(index.message_index_offsets)]
-    span = _Span(min(_SPAN_BYTES, sum(index.uncompressed_size for index in reading)))
+    sizes = [index.uncompressed_size for index in reading]
+    # One span, or the largest chunk (one that would not fit is copied in, and the buffer
+    # grown); a size beyond reason (a damaged index) is left to that.
+    largest = max([_SPAN_BYTES] + [n for n in sizes if n <= _LARGEST_BUFFER])
+    span = _Span(min(largest, sum(sizes)))
     with open(path, 'rb') as stream:
         for index in reading:
             stream.seek(index.chunk_start_offset)
