@@ -35,6 +35,10 @@ import numpy as np
 # Impact codes of a periodic solution (Wang & Lim's classification).
 IMPACT_NONE, IMPACT_SINGLE, IMPACT_DOUBLE = 0, 1, 2
 DEFAULT_HARMONICS = 32
+# Points per batched Newton: each holds a (2H + 1)^2 Jacobian, 34 kB at H = 32.
+_CHUNK = 128
+# Step fractions of the backtracking, tried in order.
+_FRACTIONS = (1.0, 0.5, 0.25, 0.125, 0.0625)
 
 
 @dataclass(frozen=True)
@@ -113,9 +117,52 @@ class PeriodicSolution:
     iterations: int
 
 
+@dataclass(frozen=True, eq=False)
+class PeriodicBatch:
+    """
+    Periodic solutions of many independent points, as arrays (theory 13.3).
+
+    Per point ``i``: the pinion speed and static force solved, ``coefficients[i]`` (the
+    D_0 .. D_H of :class:`PeriodicSolution`), the force extremes, separation fraction and
+    impact code evaluated exactly as there, ``converged``, ``residual`` and ``iterations``
+    of the solve, and ``alternate_grid`` where the shifted-grid solver gave the answer (its
+    own phase grid evaluated it). :meth:`solution` gives one point as a
+    :class:`PeriodicSolution` with its force over the cycle.
+    """
+
+    balance: object
+    speeds_rad_s: np.ndarray
+    static_forces_n: np.ndarray
+    coefficients: np.ndarray
+    force_max_n: np.ndarray
+    force_min_n: np.ndarray
+    separation_fraction: np.ndarray
+    impact: np.ndarray
+    converged: np.ndarray
+    residual: np.ndarray
+    iterations: np.ndarray
+    alternate_grid: np.ndarray
+
+    def __len__(self):
+        """Return the number of points."""
+        return len(self.speeds_rad_s)
+
+    def solution(self, index):
+        """Return point ``index`` as a :class:`PeriodicSolution` (force on the fine grid)."""
+        i = int(index)
+        grid = self.balance._alternate if self.alternate_grid[i] else self.balance
+        return grid._solution(self.speeds_rad_s[i], self.static_forces_n[i],
+                              self.coefficients[i], self.converged[i], self.residual[i],
+                              self.iterations[i])
+
+
 class HarmonicBalance:
     """
     Harmonic balance with AFT on the mesh coordinate of one linear model (theory 13.2).
+
+    Every operation works on a leading axis of points: :meth:`solve_batch` runs Newton's
+    method on many independent (speed, static force) points at once, and :meth:`solve` is
+    the batch of one point (one Newton, one set of fallbacks, theory 13.3).
 
     :param model: the :class:`~hypoid_ros.dynamics.model.LinearModel` of the loaded flank.
     :param excitation: the :class:`~hypoid_ros.dynamics.excitation.Excitation`.
@@ -163,102 +210,355 @@ class HarmonicBalance:
         self._orders = orders
         self._theta = theta
         self._relative_stiffness = excitation.stiffness_at(theta)[0]
-        # Index tables of the local Jacobian from the Fourier coefficients (see _local).
-        rows = np.arange(h + 1)[:, None]
-        cols = orders[None, :]
-        self._sum_at = (rows + cols) % n
-        self._difference_at = (rows - cols) % n
+        self._local_map = _local_map(h)
+        # At zero frequency the gyroscopic term (i w G) vanishes: the stationary value holds.
+        self._g0 = float(self.response.mesh_receptance(np.array([0.0]))[0].real)
         self._fine = None
         self._receptances = {}
 
-    def _operators(self, speed_rad_s, static_force):
-        """Linear part L (real vector) and the real block operator of g(n w_m)."""
-        rate = self.z_p * abs(speed_rad_s)
-        omega = rate * self._orders
-        g = self._receptance(abs(speed_rad_s), omega)
-        # At zero frequency the gyroscopic term (i w G) vanishes: the stationary value holds.
-        g0 = float(self.response.mesh_receptance(np.array([0.0]))[0].real)
+    @property
+    def size(self):
+        """2 H + 1, the real unknowns of one point."""
+        return 2 * self.harmonics + 1
+
+    def _operators(self, speeds, static_forces):
+        """Mesh rates w_m (n,), linear parts L (n, 2H + 1) and g(k w_m) (n, H) of points."""
+        rate = self.z_p * speeds
+        g = self._receptance(speeds)
+        count = self.excitation.count
         k_m = self.model.mesh_stiffness
-        z = k_m + 1j * omega[:self.excitation.count] * self.model.mesh_force_damping
-        linear = np.zeros(2 * self.harmonics + 1)
-        linear[0] = static_force / k_m
-        te = (z * g[:self.excitation.count] - 1.0) * self.excitation.te
-        linear[1:2 * self.excitation.count:2] = te.real
-        linear[2:2 * self.excitation.count + 1:2] = te.imag
-        operator = np.zeros((2 * self.harmonics + 1,) * 2)
-        operator[0, 0] = g0
-        idx = np.arange(self.harmonics)
-        re, im = 1 + 2 * idx, 2 + 2 * idx
-        operator[re, re] = g.real
-        operator[re, im] = -g.imag
-        operator[im, re] = g.imag
-        operator[im, im] = g.real
-        return rate, linear, operator
+        z = k_m + 1j * (rate[:, None] * self._orders[:count]) * self.model.mesh_force_damping
+        linear = np.zeros((len(speeds), self.size))
+        linear[:, 0] = static_forces / k_m
+        te = (z * g[:, :count] - 1.0) * self.excitation.te
+        linear[:, 1:2 * count:2] = te.real
+        linear[:, 2:2 * count + 1:2] = te.imag
+        return rate, linear, g
 
-    def _receptance(self, speed, omega):
+    def _receptance(self, speeds):
         """
-        Mesh receptance g(n w_m) at one speed, kept per speed.
+        Mesh receptance g(k w_m), k = 1 .. H, per point (speeds >= 0), shape (n, H).
 
-        With gyroscopic coupling the receptance needs the model's eigenproblem at that
-        speed, the larger part of a solve; the sweeps up and down and every torque node
-        of a surface solve the same speeds again.
+        With gyroscopic coupling the receptance needs the model's eigenproblem at each
+        speed, the larger part of a solve; the speeds not seen before are decomposed in one
+        batch and kept per speed, since the sweeps up and down and every torque node of a
+        surface solve the same speeds again.
         """
         if not getattr(self.model, 'has_gyroscopics', False):
-            return self.response.mesh_receptance(omega)
-        cached = self._receptances.get(speed)
-        if cached is None:
-            # The receptance at this speed (theory 4.8): G(Omega) moves the tilt modes.
-            at_speed = rsp.frequency_response(self.model, np.array([speed]))
-            cached = at_speed.mesh_receptance(omega[None, :])[0]
-            self._receptances[speed] = cached
-        return cached
+            return self.response.mesh_receptance((self.z_p * speeds)[:, None] * self._orders)
+        cache = self._receptances
+        missing = np.array(sorted({float(s) for s in speeds} - set(cache)))
+        for part in range(0, len(missing), _CHUNK):
+            new = missing[part:part + _CHUNK]
+            # The receptance at these speeds (theory 4.8): G(Omega) moves the tilt modes.
+            at_speed = rsp.frequency_response(self.model, new)
+            values = at_speed.mesh_receptance((self.z_p * new)[:, None] * self._orders)
+            cache.update(zip(new.tolist(), values))
+        return np.array([cache[s] for s in speeds.tolist()]).reshape(len(speeds), -1)
 
-    def _remainder(self, x, rate, static_force):
-        """R samples, delta, delta', force and the R derivatives (theory eq. 13.3)."""
+    def _apply_receptance(self, g, values, g0=None):
+        """
+        G v: the real 2x2 blocks of g(k w_m) (and g(0)) on the harmonic axis of ``values``.
+
+        ``values`` (2H + 1, ..., n): the harmonic axis first, the points last; g (n, H).
+        """
+        g = g.T.reshape((self.harmonics,) + (1,) * (values.ndim - 2) + (-1,))
+        out = np.empty_like(values)
+        out[0] = (self._g0 if g0 is None else g0) * values[0]
+        re, im = values[1::2], values[2::2]
+        out[1::2] = g.real * re - g.imag * im
+        out[2::2] = g.imag * re + g.real * im
+        return out
+
+    def _remainder(self, x, rate, static_forces):
+        """R samples (n, N) at points x (n, 2H + 1) and R's slopes (theory eq. 13.3)."""
         law = self.law
-        delta = self._basis @ x
-        velocity = rate * (self._slope @ x)
+        delta = x @ self._basis.T
+        velocity = rate[:, None] * (x @ self._slope.T)
         force, tangent, damping = law.force(delta, velocity, self._relative_stiffness,
-                                            static_force / law.stiffness)
+                                            (static_forces / law.stiffness)[:, None])
         remainder = law.stiffness * delta + self.model.mesh_force_damping * velocity - force
         d_delta = law.stiffness - tangent
         d_rate = self.model.mesh_force_damping - damping
         return remainder, d_delta, d_rate
 
-    def _multiplication(self, samples):
-        """
-        Return P diag(samples) B: the harmonics of ``samples * delta`` per unknown of x.
-
-        Exact for the sampled cycle (the discrete transform of ``samples``, indices modulo
-        the sample count), O(H^2) where the product of the sampled matrices is O(N H^2):
-        with c the transform, the product of ``samples`` with the mean has harmonics
-        2 c_n, with ``cos k theta`` the coefficients c_{n-k} + c_{n+k}, with
-        ``-sin k theta`` i (c_{n-k} - c_{n+k}) (mean: half of harmonic 0).
-        """
-        c = np.fft.fft(samples) / self.samples
-        plus, minus = c[self._sum_at], c[self._difference_at]
-        cos_column, sin_column = minus + plus, 1j * (minus - plus)
-        size = 2 * self.harmonics + 1
-        out = np.empty((size, size))
-        out[0, 0] = c[0].real
-        out[1::2, 0] = 2.0 * c[1:self.harmonics + 1].real
-        out[2::2, 0] = 2.0 * c[1:self.harmonics + 1].imag
-        out[0, 1::2] = 0.5 * cos_column[0].real
-        out[0, 2::2] = 0.5 * sin_column[0].real
-        out[1::2, 1::2] = cos_column[1:].real
-        out[2::2, 1::2] = cos_column[1:].imag
-        out[1::2, 2::2] = sin_column[1:].real
-        out[2::2, 2::2] = sin_column[1:].imag
-        return out
-
     def _local(self, d_delta, d_rate_scaled):
-        """P [diag(d_delta) B + diag(d_rate_scaled) B']: the remainder's Jacobian (13.4)."""
-        local = self._multiplication(d_delta)
-        rate_part = self._multiplication(d_rate_scaled)
-        # B' = B D: d/d theta of cos k theta is k (-sin k theta), of -sin k theta -k cos.
-        local[:, 1::2] += self._orders * rate_part[:, 2::2]
-        local[:, 2::2] -= self._orders * rate_part[:, 1::2]
-        return local
+        """
+        P [diag(d_delta) B + diag(d_rate_scaled) B']: the remainder's Jacobian (13.4).
+
+        The slopes (..., N) give (..., 2H + 1, 2H + 1), from their discrete transforms
+        (:func:`_local_map`).
+        """
+        h = self.harmonics
+        lead = np.shape(d_delta)[:-1]
+        slopes = np.stack([np.reshape(d_delta, (-1, self.samples)),
+                           np.reshape(d_rate_scaled, (-1, self.samples))])
+        # c_0 .. c_2H of the real samples; c_-n is the conjugate of c_n.
+        c = np.fft.rfft(slopes, axis=-1)[..., :2 * h + 1] / self.samples
+        real = np.concatenate([c.real[..., h:0:-1], c.real], axis=-1)
+        imag = np.concatenate([-c.imag[..., h:0:-1], c.imag], axis=-1)
+        transforms = np.concatenate([real[0], imag[0], real[1], imag[1]], axis=-1)
+        # Point axis last (rows, columns, points): the layout the receptance's rows take.
+        local = (self._local_map @ transforms.T).reshape(self.size, self.size, -1)
+        return np.moveaxis(local, -1, 0).reshape(lead + (self.size, self.size))
+
+    def _residual(self, x, point):
+        """The residual r(x) = x - L - G P R(x) of points (theory 13.3), unscaled."""
+        rate, linear, g, static, _ = point
+        remainder = self._remainder(x, rate, static)[0]
+        return x - linear - self._apply_receptance(g, self._projection @ remainder.T).T
+
+    def _residual_and_jacobian(self, x, point):
+        """The residual and its Jacobian I - G P [..] (theory eq. 13.4), stacked, unscaled."""
+        rate, linear, g, static, _ = point
+        remainder, d_delta, d_rate = self._remainder(x, rate, static)
+        residual = x - linear - self._apply_receptance(g, self._projection @ remainder.T).T
+        local = np.moveaxis(self._local(d_delta, rate[:, None] * d_rate), 0, -1)
+        jacobian = self._apply_receptance(g, local)
+        np.negative(jacobian, out=jacobian)
+        diagonal = np.arange(self.size)
+        jacobian[diagonal, diagonal] += 1.0
+        return residual, np.moveaxis(jacobian, -1, 0)
+
+    def _newton_system(self, x, point):
+        """
+        The residual r and the Newton system A s = b of points, stacked.
+
+        ``(I - G P [..]) s = -r`` multiplied by G^-1 (2x2 blocks): ``A = G^-1 - P [..]``,
+        ``b = -G^-1 r``, the same step without the product of G with every Jacobian, which
+        would cost as much as the rest of an iteration.
+        """
+        rate, linear, g, static, _ = point
+        remainder, d_delta, d_rate = self._remainder(x, rate, static)
+        residual = x - linear - self._apply_receptance(g, self._projection @ remainder.T).T
+        matrix = self._local(d_delta, rate[:, None] * d_rate)
+        np.negative(matrix, out=matrix)
+        inverse = 1.0 / g
+        re, im = np.arange(1, self.size, 2), np.arange(2, self.size, 2)
+        matrix[:, 0, 0] += 1.0 / self._g0
+        matrix[:, re, re] += inverse.real
+        matrix[:, re, im] -= inverse.imag
+        matrix[:, im, re] += inverse.imag
+        matrix[:, im, im] += inverse.real
+        rhs = -self._apply_receptance(1.0 / g, residual.T, 1.0 / self._g0).T
+        return residual, matrix, rhs
+
+    def _newton(self, x, point, tol, max_iterations):
+        """
+        Newton's method with backtracking on max|residual|, per point of a batch.
+
+        Each point follows its own iteration: the first of the step fractions 1, 1/2 ..
+        1/16 that lowers its residual is taken (the last one if none does); a point stops
+        when its residual is below ``tol``, its Jacobian is singular or it has taken
+        ``max_iterations`` steps (its residual then evaluated where it ended). At most
+        ``_CHUNK`` points iterate together; a point that stops makes room for the next, so
+        the few that need many iterations share their steps with fresh ones. Returns
+        (x, residual, iterations) per point.
+        """
+        x = x.copy()
+        count = len(x)
+        residual = np.full(count, np.inf)
+        iterations = np.zeros(count, dtype=int)
+        queue = np.arange(count)
+        if max_iterations < 1:
+            queue = queue[:0]
+            residual = np.abs(self._residual(x, point)).max(axis=1) / point[4]
+        pool = queue[:0]
+        while pool.size or queue.size:
+            room = _CHUNK - pool.size
+            pool, queue = np.concatenate([pool, queue[:room]]), queue[room:]
+            iterations[pool] += 1
+            sub = tuple(part[pool] for part in point)
+            res, matrix, rhs = self._newton_system(x[pool], sub)
+            now = np.abs(res).max(axis=1) / sub[4]
+            residual[pool] = now
+            going = ~(now < tol)
+            if not going.all():
+                matrix, rhs = matrix[going], rhs[going]
+            step, solvable = _steps(matrix, rhs)
+            going[going] = solvable
+            pool, now, step = pool[going], now[going], step[solvable]
+            sub = tuple(part[going] for part in sub)
+            # Accept the first step fraction that lowers the residual.
+            pending = np.arange(len(pool))
+            for fraction in _FRACTIONS:
+                trial = x[pool[pending]] + fraction * step[pending]
+                if fraction == _FRACTIONS[-1]:
+                    x[pool[pending]] = trial
+                    break
+                lower = np.abs(self._residual(trial, tuple(part[pending] for part in sub))) \
+                    .max(axis=1) / sub[4][pending] < now[pending]
+                x[pool[pending[lower]]] = trial[lower]
+                pending = pending[~lower]
+                if not pending.size:
+                    break
+            done = iterations[pool] >= max_iterations
+            if done.any():
+                last = pool[done]
+                residual[last] = np.abs(self._residual(
+                    x[last], tuple(part[done] for part in sub))).max(axis=1) / sub[4][done]
+                pool = pool[~done]
+        return x, residual, iterations
+
+    def _hybrid(self, x, point):
+        """MINPACK's hybrid method from ``x`` at one point: (x, max|residual|, evaluations)."""
+        # Imported here: scipy.optimize costs a start-up that only queries a surface.
+        import scipy.optimize
+        scale = point[4][0]
+
+        def function(trial):
+            return self._residual(trial[None], point)[0] / scale
+
+        def jacobian(trial):
+            # Asked for only now and then: most of MINPACK's evaluations are residuals.
+            return self._residual_and_jacobian(trial[None], point)[1][0] / scale
+
+        found = scipy.optimize.root(function, x, jac=jacobian, method='hybr',
+                                    options={'xtol': 1e-13})
+        return found.x, np.abs(function(found.x)).max(), int(found.nfev)
+
+    def _solve_points(self, speeds, static_forces, starts, tol, max_iterations):
+        """
+        Newton on the batch, then the fallbacks per failed point (theory 13.3).
+
+        Returns (x, residual, iterations, alternate_grid) per point; speeds >= 0.
+        """
+        rate, linear, g = self._operators(speeds, static_forces)
+        x = linear.copy() if starts is None else starts.copy()
+        scale = np.maximum(np.abs(linear).max(axis=1), 1e-30)
+        point = (rate, linear, g, static_forces, scale)
+        x, residual, iterations = self._newton(x, point, tol, max_iterations)
+        for i in np.flatnonzero(residual >= tol):
+            # Plain Newton can cycle between contact patterns of the sampled cycle; MINPACK's
+            # trust-region (Powell hybrid) method with the same Jacobian is the fallback.
+            found, res, evaluations = self._hybrid(x[i], tuple(p[i:i + 1] for p in point))
+            if res < residual[i]:
+                x[i], residual[i] = found, res
+                iterations[i] += evaluations
+        alternate = np.zeros(len(x), dtype=bool)
+        failed = np.flatnonzero(residual >= tol)
+        if failed.size and self._alternate is not False:
+            # A contact instant that sits on a sample can make the sampled residual cycle;
+            # the same coefficients on a shifted, finer grid usually settle it.
+            if self._alternate is None:
+                self._alternate = HarmonicBalance(
+                    self.model, self.excitation, self.law, self.harmonics,
+                    self.samples * 3 // 2 + 1, self.response, alternate=False)
+                self._alternate._receptances = self._receptances
+            other = self._alternate._solve_points(speeds[failed], static_forces[failed],
+                                                  x[failed], tol, max_iterations)
+            better = other[1] < residual[failed]
+            taken = failed[better]
+            x[taken], residual[taken], iterations[taken] = (part[better] for part in other[:3])
+            alternate[taken] = True
+        return x, residual, iterations, alternate
+
+    def _points(self, speeds_rad_s, static_forces, starts):
+        """Validate a batch: (signed speeds, static forces, starts or None) as float arrays."""
+        speeds, static = np.broadcast_arrays(
+            np.atleast_1d(np.asarray(speeds_rad_s, dtype=float)),
+            np.atleast_1d(np.asarray(static_forces, dtype=float)))
+        if speeds.ndim != 1:
+            raise ValueError('speeds_rad_s and static_forces must be 1-D, got shape {}'.format(
+                speeds.shape))
+        if starts is not None:
+            starts = np.array(starts, dtype=float)
+            if starts.shape != (len(speeds), self.size):
+                raise ValueError('starts must have shape ({}, {}), got {}'.format(
+                    len(speeds), self.size, starts.shape))
+        return speeds.copy(), static.copy(), starts
+
+    def solve(self, speed_rad_s, static_force, start=None, tol=1e-10, max_iterations=40):
+        """
+        Periodic solution at one pinion speed (rad/s) and static mesh force (N).
+
+        :param start: initial coefficients (default: the linear solution).
+        :returns: :class:`PeriodicSolution` (``converged`` False when Newton fails).
+        """
+        speeds, static, starts = self._points([speed_rad_s], [static_force],
+                                              None if start is None else [start])
+        x, residual, iterations, alternate = self._solve_points(np.abs(speeds), static, starts,
+                                                                tol, max_iterations)
+        grid = self._alternate if alternate[0] else self
+        return grid._solution(speed_rad_s, static_force, x[0], residual[0] < tol, residual[0],
+                              iterations[0])
+
+    def solve_batch(self, speeds_rad_s, static_forces, starts=None, tol=1e-10,
+                    max_iterations=40):
+        """
+        Periodic solutions at many independent points at once (theory 13.3).
+
+        The same Newton iteration, backtracking and fallbacks as :meth:`solve`, per point:
+        Newton runs on chunks of points with stacked operators and Jacobians; the points it
+        leaves above ``tol`` go through the hybrid method and the shifted grid one by one,
+        so each answer is the one :meth:`solve` gives from the same start.
+
+        :param speeds_rad_s: pinion speeds (rad/s), 1-D, broadcast with ``static_forces``.
+        :param static_forces: static mesh forces F_bar (N).
+        :param starts: initial coefficients, (n, 2H + 1) (default: the linear solutions).
+        :returns: :class:`PeriodicBatch`.
+        """
+        speeds, static, starts = self._points(speeds_rad_s, static_forces, starts)
+        x, residual, iterations, alternate = self._solve_points(np.abs(speeds), static, starts,
+                                                                tol, max_iterations)
+        values = [np.empty(len(x)) for _ in range(3)] + [np.empty(len(x), dtype=np.int8)]
+        for grid, mask in ((self, ~alternate), (self._alternate, alternate)):
+            chosen = np.flatnonzero(mask)
+            for begin in range(0, len(chosen), _CHUNK):
+                part = chosen[begin:begin + _CHUNK]
+                found = grid._evaluate(speeds[part], static[part], x[part])[1:]
+                for out, value in zip(values, found):
+                    out[part] = value
+        return PeriodicBatch(
+            balance=self, speeds_rad_s=speeds, static_forces_n=static, coefficients=x,
+            force_max_n=values[0], force_min_n=values[1], separation_fraction=values[2],
+            impact=values[3], converged=residual < tol, residual=residual,
+            iterations=iterations, alternate_grid=alternate)
+
+    def _evaluate(self, speeds, static_forces, x):
+        """
+        The force on a 4x finer phase grid from the deflection harmonics, per point.
+
+        Returns (force (n, 4N), F_max, F_min, separation fraction, impact code).
+        """
+        if self._fine is None:
+            # The same grid for every solution: built once.
+            fine = 4 * self.samples
+            theta = 2.0 * math.pi * np.arange(fine) / fine
+            self._fine = (theta, np.exp(1j * np.outer(theta, self._orders)),
+                          self.excitation.stiffness_at(theta)[0])
+        theta, rotor, relative = self._fine
+        fine = theta.size
+        coeff = x[:, 1::2] + 1j * x[:, 2::2]
+        rate = self.z_p * np.abs(speeds)
+        delta = x[:, :1] + (coeff @ rotor.T).real
+        velocity = rate[:, None] * ((1j * self._orders * coeff) @ rotor.T).real
+        force = self.law.force(delta, velocity, relative,
+                               (static_forces / self.law.stiffness)[:, None])[0]
+        apart = delta <= 0.0
+        impact = np.where((delta < -self.law.backlash).any(axis=1), IMPACT_DOUBLE,
+                          np.where(apart.any(axis=1), IMPACT_SINGLE, IMPACT_NONE))
+        high, low = force.max(axis=1), force.min(axis=1)
+        contact = np.flatnonzero(impact == IMPACT_NONE)
+        if contact.size:
+            # In contact throughout the force is a smooth series of at most H + N harmonics
+            # (the product k(t) delta): its extremes to round-off as in theory 8.1.
+            orders = self.harmonics + self.excitation.count
+            series = np.fft.rfft(force[contact], axis=1)[:, 1:orders + 1] * (2.0 / fine)
+            extrema = rsp.cycle_extrema(series, force[contact].mean(axis=1))
+            high[contact], low[contact] = extrema.peak, extrema.minimum
+        return force, high, low, apart.mean(axis=1), impact.astype(np.int8)
+
+    def _solution(self, speed_rad_s, static_force, x, converged, residual, iterations):
+        """One point's :class:`PeriodicSolution`, evaluated as :meth:`_evaluate` does."""
+        force, high, low, separation, impact = self._evaluate(
+            np.array([float(speed_rad_s)]), np.array([float(static_force)]), x[None])
+        return PeriodicSolution(
+            speed_rad_s=float(speed_rad_s), static_force_n=float(static_force),
+            coefficients=np.array(x, dtype=float), phase_rad=self._fine[0], force_n=force[0],
+            force_max_n=float(high[0]), force_min_n=float(low[0]),
+            separation_fraction=float(separation[0]), impact=int(impact[0]),
+            converged=bool(converged), residual=float(residual), iterations=int(iterations))
 
     def free_orbit(self):
         """
@@ -276,89 +576,79 @@ class HarmonicBalance:
         x[2:2 * te.size + 1:2] = -te.imag
         return x
 
-    def solve(self, speed_rad_s, static_force, start=None, tol=1e-10, max_iterations=40):
-        """
-        Periodic solution at one pinion speed (rad/s) and static mesh force (N).
 
-        :param start: initial coefficients (default: the linear solution).
-        :returns: :class:`PeriodicSolution` (``converged`` False when Newton fails).
-        """
-        # Imported here: scipy.optimize costs a start-up that only queries a surface.
-        import scipy.optimize
-        rate, linear, operator = self._operators(speed_rad_s, static_force)
-        x = linear.copy() if start is None else np.array(start, dtype=float)
-        scale = max(np.abs(linear).max(), 1e-30)
+def _local_map(harmonics):
+    """
+    The local Jacobian of theory 13.4 as a sparse map of the slopes' discrete transforms.
 
-        def residual(trial):
-            rem = self._remainder(trial, rate, static_force)[0]
-            return (trial - linear - operator @ (self._projection @ rem)) / scale
+    ``P diag(a) B`` is exact for the sampled cycle from the discrete transform c of ``a``
+    (indices modulo the sample count), O(H^2) where the product of the sampled matrices is
+    O(N H^2): the product of ``a`` with the mean has harmonics 2 c_n, with ``cos k theta``
+    the coefficients c_{n-k} + c_{n+k}, with ``-sin k theta`` i (c_{n-k} - c_{n+k}) (the
+    mean: half of harmonic 0). B' = B D: d/d theta of cos k theta is k (-sin k theta), of
+    -sin k theta -k cos k theta, so the rate slope b enters the column of cos k theta as k
+    times ``P diag(b)`` of -sin k theta and that of -sin k theta as -k times that of
+    cos k theta. Returns the (2H + 1)^2 x 4 (3H + 1) matrix from [Re c, Im c] of a then of
+    b, c_-H .. c_2H each (c_-n the conjugate of c_n), to the flattened Jacobian.
+    """
+    h = harmonics
+    size, span = 2 * h + 1, 3 * h + 1
+    re_a, im_a, re_b, im_b = (part * span for part in range(4))
+    n = np.arange(h + 1)[:, None]
+    k = np.arange(1, h + 1)[None, :]
+    plus, minus = n + k + h, n - k + h
+    one = np.ones_like(plus)
+    # Per block (row of Re D_n or Im D_n, column of cos or -sin): (column of c, weight).
+    blocks = {
+        ('re', 'cos'): ((re_a + minus, one), (re_a + plus, one),
+                        (im_b + plus, k * one), (im_b + minus, -k * one)),
+        ('re', 'sin'): ((im_a + plus, one), (im_a + minus, -one),
+                        (re_b + minus, -k * one), (re_b + plus, -k * one)),
+        ('im', 'cos'): ((im_a + minus, one), (im_a + plus, one),
+                        (re_b + minus, k * one), (re_b + plus, -k * one)),
+        ('im', 'sin'): ((re_a + minus, one), (re_a + plus, -one),
+                        (im_b + minus, -k * one), (im_b + plus, -k * one)),
+    }
+    rows, cols, weights = [], [], []
+    for (row_part, col_part), terms in blocks.items():
+        # Re D_n at 2n - 1 (the mean at 0, with half the weight), Im D_n at 2n (n >= 1).
+        row = np.maximum(2 * n - 1, 0) if row_part == 're' else 2 * n
+        scale = np.where(n == 0, 0.5, 1.0) if row_part == 're' else np.where(n == 0, 0.0, 1.0)
+        column = 2 * k - 1 if col_part == 'cos' else 2 * k
+        for at, weight in terms:
+            rows.append(np.broadcast_to(row * size + column, at.shape).ravel())
+            cols.append(at.ravel())
+            weights.append((weight * scale).ravel())
+    # The mean's column: c_0 for the mean, 2 Re c_n and 2 Im c_n for the harmonics.
+    m = np.arange(1, h + 1)
+    rows += [np.array([0]), (2 * m - 1) * size, 2 * m * size]
+    cols += [np.array([re_a + h]), re_a + m + h, im_a + m + h]
+    weights += [np.array([1.0]), np.full(h, 2.0), np.full(h, 2.0)]
+    import scipy.sparse
+    weights = np.concatenate(weights)
+    keep = weights != 0.0
+    return scipy.sparse.csr_matrix(
+        (weights[keep], (np.concatenate(rows)[keep], np.concatenate(cols)[keep])),
+        shape=(size * size, 4 * span))
 
-        def residual_and_jacobian(trial):
-            rem, d_delta, d_rate = self._remainder(trial, rate, static_force)
-            res = trial - linear - operator @ (self._projection @ rem)
-            jacobian = np.eye(len(trial)) - operator @ self._local(d_delta, rate * d_rate)
-            return res / scale, jacobian / scale
 
-        x, residual, iterations = _newton(residual_and_jacobian, x, tol, max_iterations,
-                                          residual)
-        if residual >= tol:
-            # Plain Newton can cycle between contact patterns of the sampled cycle; MINPACK's
-            # trust-region (Powell hybrid) method with the same Jacobian is the fallback.
-            found = scipy.optimize.root(residual_and_jacobian, x, jac=True, method='hybr',
-                                        options={'xtol': 1e-13})
-            res = np.abs(residual_and_jacobian(found.x)[0]).max()
-            if res < residual:
-                x, residual = found.x, res
-                iterations += int(found.nfev)
-        if residual >= tol and self._alternate is not False:
-            # A contact instant that sits on a sample can make the sampled residual cycle;
-            # the same coefficients on a shifted, finer grid usually settle it.
-            if self._alternate is None:
-                self._alternate = HarmonicBalance(
-                    self.model, self.excitation, self.law, self.harmonics,
-                    self.samples * 3 // 2 + 1, self.response, alternate=False)
-            other = self._alternate.solve(speed_rad_s, static_force, x, tol, max_iterations)
-            if other.residual < residual:
-                return other
-        return self._solution(speed_rad_s, static_force, x, residual < tol, residual,
-                              iterations)
+def _steps(jacobian, rhs):
+    """
+    Newton steps of stacked systems and whether each was solvable (not singular).
 
-    def _solution(self, speed_rad_s, static_force, x, converged, residual, iterations):
-        """Evaluate the force on a 4x finer phase grid from the deflection harmonics."""
-        if self._fine is None:
-            # The same grid for every solution: built once.
-            fine = 4 * self.samples
-            theta = 2.0 * math.pi * np.arange(fine) / fine
-            self._fine = (theta, np.exp(1j * np.outer(theta, self._orders)),
-                          self.excitation.stiffness_at(theta)[0])
-        theta, rotor, relative = self._fine
-        fine = theta.size
-        coeff = x[1::2] + 1j * x[2::2]
-        rate = self.z_p * abs(speed_rad_s)
-        delta = x[0] + (rotor @ coeff).real
-        velocity = rate * (rotor @ (1j * self._orders * coeff)).real
-        force = self.law.force(delta, velocity, relative, static_force / self.law.stiffness)[0]
-        apart = delta <= 0.0
-        if (delta < -self.law.backlash).any():
-            impact = IMPACT_DOUBLE
-        elif apart.any():
-            impact = IMPACT_SINGLE
-        else:
-            impact = IMPACT_NONE
-        high, low = float(force.max()), float(force.min())
-        if impact == IMPACT_NONE:
-            # In contact throughout the force is a smooth series of at most H + N harmonics
-            # (the product k(t) delta): its extremes to round-off as in theory 8.1.
-            orders = self.harmonics + self.excitation.count
-            series = np.fft.rfft(force)[1:orders + 1] * (2.0 / fine)
-            extrema = rsp.cycle_extrema(series, force.mean())
-            high, low = float(extrema.peak), float(extrema.minimum)
-        return PeriodicSolution(
-            speed_rad_s=float(speed_rad_s), static_force_n=float(static_force),
-            coefficients=x.copy(), phase_rad=theta, force_n=force,
-            force_max_n=high, force_min_n=low,
-            separation_fraction=float(apart.mean()), impact=impact,
-            converged=bool(converged), residual=float(residual), iterations=int(iterations))
+    One LAPACK solve per matrix either way; a singular one stops only its own point.
+    """
+    try:
+        return np.linalg.solve(jacobian, rhs[..., None])[..., 0], np.ones(len(rhs), bool)
+    except np.linalg.LinAlgError:
+        step = np.zeros_like(rhs)
+        solvable = np.ones(len(rhs), dtype=bool)
+        for i in range(len(rhs)):
+            try:
+                step[i] = np.linalg.solve(jacobian[i], rhs[i])
+            except np.linalg.LinAlgError:
+                solvable[i] = False
+        return step, solvable
 
 
 def unloaded_orbit_fits(excitation, backlash_m, phases=4096):
@@ -372,35 +662,6 @@ def unloaded_orbit_fits(excitation, backlash_m, phases=4096):
     theta = 2.0 * math.pi * np.arange(int(phases)) / int(phases)
     e = excitation.te_at(theta)[0]
     return float(e.max() - e.min()) <= float(backlash_m)
-
-
-def _newton(function, x, tol, max_iterations, residual_only):
-    """
-    Newton's method with backtracking on max|residual|; returns (x, residual, steps).
-
-    ``function`` returns the residual and its Jacobian, ``residual_only`` the residual
-    (the trial steps of the backtracking need no Jacobian).
-    """
-    residual = math.inf
-    iterations = 0
-    for iterations in range(1, max_iterations + 1):
-        res, jacobian = function(x)
-        residual = np.abs(res).max()
-        if residual < tol:
-            break
-        try:
-            step = np.linalg.solve(jacobian, -res)
-        except np.linalg.LinAlgError:
-            break
-        # Accept the first step fraction that lowers the residual.
-        for fraction in (1.0, 0.5, 0.25, 0.125, 0.0625):
-            trial = x + fraction * step
-            if np.abs(residual_only(trial)).max() < residual:
-                break
-        x = trial
-    else:
-        residual = np.abs(residual_only(x)).max()
-    return x, residual, iterations
 
 
 def sweep(balance, speeds_rad_s, static_force, direction='up'):
