@@ -303,13 +303,13 @@ class HarmonicBalance:
         return np.moveaxis(local, -1, 0).reshape(lead + (self.size, self.size))
 
     def _residual(self, x, point):
-        """The residual r(x) = x - L - G P R(x) of points (theory 13.3), unscaled."""
+        """Return the residual r(x) = x - L - G P R(x) of points (theory 13.3), unscaled."""
         rate, linear, g, static, _ = point
         remainder = self._remainder(x, rate, static)[0]
         return x - linear - self._apply_receptance(g, self._projection @ remainder.T).T
 
     def _residual_and_jacobian(self, x, point):
-        """The residual and its Jacobian I - G P [..] (theory eq. 13.4), stacked, unscaled."""
+        """Return the residual and its Jacobian I - G P [..] (eq. 13.4), stacked, unscaled."""
         rate, linear, g, static, _ = point
         remainder, d_delta, d_rate = self._remainder(x, rate, static)
         residual = x - linear - self._apply_receptance(g, self._projection @ remainder.T).T
@@ -322,7 +322,7 @@ class HarmonicBalance:
 
     def _newton_system(self, x, point):
         """
-        The residual r and the Newton system A s = b of points, stacked.
+        Return the residual r and the Newton system A s = b of points, stacked.
 
         ``(I - G P [..]) s = -r`` multiplied by G^-1 (2x2 blocks): ``A = G^-1 - P [..]``,
         ``b = -G^-1 r``, the same step without the product of G with every Jacobian, which
@@ -401,7 +401,7 @@ class HarmonicBalance:
         return x, residual, iterations
 
     def _hybrid(self, x, point):
-        """MINPACK's hybrid method from ``x`` at one point: (x, max|residual|, evaluations)."""
+        """Run MINPACK's hybrid method from ``x`` at one point: (x, max|residual|, calls)."""
         # Imported here: scipy.optimize costs a start-up that only queries a surface.
         import scipy.optimize
         scale = point[4][0]
@@ -517,7 +517,7 @@ class HarmonicBalance:
 
     def _evaluate(self, speeds, static_forces, x):
         """
-        The force on a 4x finer phase grid from the deflection harmonics, per point.
+        Evaluate the force on a 4x finer phase grid from the deflection harmonics, per point.
 
         Returns (force (n, 4N), F_max, F_min, separation fraction, impact code).
         """
@@ -579,7 +579,7 @@ class HarmonicBalance:
 
 def _local_map(harmonics):
     """
-    The local Jacobian of theory 13.4 as a sparse map of the slopes' discrete transforms.
+    Return the local Jacobian of theory 13.4 as a sparse map of the slopes' transforms.
 
     ``P diag(a) B`` is exact for the sampled cycle from the discrete transform c of ``a``
     (indices modulo the sample count), O(H^2) where the product of the sampled matrices is

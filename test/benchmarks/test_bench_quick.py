@@ -35,6 +35,7 @@ AGREEMENT = {
     'bench_blas_threads.py': ': agree',
     'bench_executor_holds.py': 'answers as expected',
     'bench_fleet.py': 'fleet rows the same',
+    'bench_harmonic_balance.py': 'results agree',
     'bench_input_rate.py': 'counts consistent',
     'bench_kv.py': 'results agree with the dense reference',
     'bench_monitor_latency.py': 'answers as expected',
