@@ -260,7 +260,8 @@ class HarmonicBalance:
         """
         G v: the real 2x2 blocks of g(k w_m) (and g(0)) on the harmonic axis of ``values``.
 
-        ``values`` (2H + 1, ..., n): the harmonic axis first, the points last; g (n, H).
+        ``values`` (2H + 1, ..., n): the harmonic axis first, the points last; g (n, H);
+        ``g0`` the mean's factor (default g(0)).
         """
         g = g.T.reshape((self.harmonics,) + (1,) * (values.ndim - 2) + (-1,))
         out = np.empty_like(values)
@@ -302,19 +303,24 @@ class HarmonicBalance:
         local = (self._local_map @ transforms.T).reshape(self.size, self.size, -1)
         return np.moveaxis(local, -1, 0).reshape(lead + (self.size, self.size))
 
-    def _residual(self, x, point):
+    def _residual(self, x, point, remainder=None):
         """Return the residual r(x) = x - L - G P R(x) of points (theory 13.3), unscaled."""
         rate, linear, g, static, _ = point
-        remainder = self._remainder(x, rate, static)[0]
+        if remainder is None:
+            remainder = self._remainder(x, rate, static)[0]
         return x - linear - self._apply_receptance(g, self._projection @ remainder.T).T
+
+    def _residual_and_local(self, x, point):
+        """Return the residual and the remainder's Jacobian P [..] of points, stacked."""
+        rate, static = point[0], point[3]
+        remainder, d_delta, d_rate = self._remainder(x, rate, static)
+        return (self._residual(x, point, remainder),
+                self._local(d_delta, rate[:, None] * d_rate))
 
     def _residual_and_jacobian(self, x, point):
         """Return the residual and its Jacobian I - G P [..] (eq. 13.4), stacked, unscaled."""
-        rate, linear, g, static, _ = point
-        remainder, d_delta, d_rate = self._remainder(x, rate, static)
-        residual = x - linear - self._apply_receptance(g, self._projection @ remainder.T).T
-        local = np.moveaxis(self._local(d_delta, rate[:, None] * d_rate), 0, -1)
-        jacobian = self._apply_receptance(g, local)
+        residual, local = self._residual_and_local(x, point)
+        jacobian = self._apply_receptance(point[2], np.moveaxis(local, 0, -1))
         np.negative(jacobian, out=jacobian)
         diagonal = np.arange(self.size)
         jacobian[diagonal, diagonal] += 1.0
@@ -328,19 +334,16 @@ class HarmonicBalance:
         ``b = -G^-1 r``, the same step without the product of G with every Jacobian, which
         would cost as much as the rest of an iteration.
         """
-        rate, linear, g, static, _ = point
-        remainder, d_delta, d_rate = self._remainder(x, rate, static)
-        residual = x - linear - self._apply_receptance(g, self._projection @ remainder.T).T
-        matrix = self._local(d_delta, rate[:, None] * d_rate)
+        residual, matrix = self._residual_and_local(x, point)
         np.negative(matrix, out=matrix)
-        inverse = 1.0 / g
+        inverse = 1.0 / point[2]
         re, im = np.arange(1, self.size, 2), np.arange(2, self.size, 2)
         matrix[:, 0, 0] += 1.0 / self._g0
         matrix[:, re, re] += inverse.real
         matrix[:, re, im] -= inverse.imag
         matrix[:, im, re] += inverse.imag
         matrix[:, im, im] += inverse.real
-        rhs = -self._apply_receptance(1.0 / g, residual.T, 1.0 / self._g0).T
+        rhs = -self._apply_receptance(inverse, residual.T, 1.0 / self._g0).T
         return residual, matrix, rhs
 
     def _newton(self, x, point, tol, max_iterations):
