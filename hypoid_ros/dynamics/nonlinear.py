@@ -528,14 +528,18 @@ class HarmonicBalance:
             # The same grid for every solution: built once.
             fine = 4 * self.samples
             theta = 2.0 * math.pi * np.arange(fine) / fine
-            self._fine = (theta, np.exp(1j * np.outer(theta, self._orders)),
-                          self.excitation.stiffness_at(theta)[0])
-        theta, rotor, relative = self._fine
+            self._fine = (theta, self.excitation.stiffness_at(theta)[0])
+        theta, relative = self._fine
         fine = theta.size
-        coeff = x[:, 1::2] + 1j * x[:, 2::2]
-        rate = self.z_p * np.abs(speeds)
-        delta = x[:, :1] + (coeff @ rotor.T).real
-        velocity = rate[:, None] * ((1j * self._orders * coeff) @ rotor.T).real
+        h = self.harmonics
+        # delta = D_0 + Re sum D_n exp(i n theta) and its slope, by inverse transforms.
+        spectrum = np.zeros((len(x), fine // 2 + 1), dtype=complex)
+        spectrum[:, 0] = fine * x[:, 0]
+        spectrum[:, 1:h + 1] = 0.5 * fine * (x[:, 1::2] + 1j * x[:, 2::2])
+        delta = np.fft.irfft(spectrum, n=fine, axis=1)
+        spectrum[:, 0] = 0.0
+        spectrum[:, 1:h + 1] *= 1j * self._orders
+        velocity = self.z_p * np.abs(speeds)[:, None] * np.fft.irfft(spectrum, n=fine, axis=1)
         force = self.law.force(delta, velocity, relative,
                                (static_forces / self.law.stiffness)[:, None])[0]
         apart = delta <= 0.0
