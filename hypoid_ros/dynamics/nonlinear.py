@@ -368,10 +368,11 @@ class HarmonicBalance:
             residual = np.abs(self._residual(x, point)).max(axis=1) / point[4]
         pool = queue[:0]
         while pool.size or queue.size:
-            room = _CHUNK - pool.size
-            pool, queue = np.concatenate([pool, queue[:room]]), queue[room:]
+            if queue.size and pool.size < _CHUNK:
+                room = _CHUNK - pool.size
+                pool, queue = np.concatenate([pool, queue[:room]]), queue[room:]
+                sub = _rows(point, pool)
             iterations[pool] += 1
-            sub = tuple(part[pool] for part in point)
             res, matrix, rhs = self._newton_system(x[pool], sub)
             now = np.abs(res).max(axis=1) / sub[4]
             residual[pool] = now
@@ -380,8 +381,8 @@ class HarmonicBalance:
                 matrix, rhs = matrix[going], rhs[going]
             step, solvable = _steps(matrix, rhs)
             going[going] = solvable
-            pool, now, step = pool[going], now[going], step[solvable]
-            sub = tuple(part[going] for part in sub)
+            if not going.all():
+                pool, now, step, sub = pool[going], now[going], step[solvable], _rows(sub, going)
             # Accept the first step fraction that lowers the residual.
             pending = np.arange(len(pool))
             for fraction in _FRACTIONS:
@@ -389,18 +390,18 @@ class HarmonicBalance:
                 if fraction == _FRACTIONS[-1]:
                     x[pool[pending]] = trial
                     break
-                lower = np.abs(self._residual(trial, tuple(part[pending] for part in sub))) \
-                    .max(axis=1) / sub[4][pending] < now[pending]
+                part = sub if len(pending) == len(pool) else _rows(sub, pending)
+                lower = np.abs(self._residual(trial, part)).max(axis=1) / part[4] \
+                    < now[pending]
                 x[pool[pending[lower]]] = trial[lower]
                 pending = pending[~lower]
                 if not pending.size:
                     break
             done = iterations[pool] >= max_iterations
             if done.any():
-                last = pool[done]
-                residual[last] = np.abs(self._residual(
-                    x[last], tuple(part[done] for part in sub))).max(axis=1) / sub[4][done]
-                pool = pool[~done]
+                last, part = pool[done], _rows(sub, done)
+                residual[last] = np.abs(self._residual(x[last], part)).max(axis=1) / part[4]
+                pool, sub = pool[~done], _rows(sub, ~done)
         return x, residual, iterations
 
     def _hybrid(self, x, point):
@@ -637,6 +638,11 @@ def _local_map(harmonics):
     return scipy.sparse.csr_matrix(
         (weights[keep], (np.concatenate(rows)[keep], np.concatenate(cols)[keep])),
         shape=(size * size, 4 * span))
+
+
+def _rows(point, rows):
+    """Return the per-point arrays of ``point`` at ``rows`` (an index or mask array)."""
+    return tuple(part[rows] for part in point)
 
 
 def _steps(jacobian, rhs):
