@@ -12,9 +12,11 @@ deflection through its receptance g(w) = h^T G(w) h (theory 13.2): per harmonic 
 with ``L`` the linear deflection (static plus transmission error) and R the part of the
 linear mesh force that the real mesh does not deliver. The harmonic coefficients D are
 found by Newton's method with the alternating frequency/time (AFT) evaluation of R and its
-analytic Jacobian; :func:`sweep` continues the solution in speed (natural parameter, the
-previous speed's solution as the start), up or down, so jumps and coexisting solutions
-show.
+analytic Jacobian, at one point or at many independent points at once
+(:meth:`HarmonicBalance.solve_batch`: the same iteration on stacked points, of which one
+point is :meth:`HarmonicBalance.solve`); :func:`sweep` continues the solution in speed
+(natural parameter, the previous speed's solution as the start), up or down, so jumps and
+coexisting solutions show.
 """
 
 # Copyright 2026 The hypoid_ros Authors
