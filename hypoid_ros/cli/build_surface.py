@@ -94,7 +94,12 @@ def summary(surface):
         lines.append('  nodes: ' + ', '.join('{} {}'.format(n, name)
                                              for n, name in zip(counts, VALIDITY_NAMES)))
         achieved = surface.metadata.get('separating_error', {}).get(flank)
-        if achieved:
+        if achieved and not achieved['midpoint_checks']:
+            lines.append('  separating regime: {} torque nodes, not refined '
+                         '(separating_max_depth 0): its interpolation error is not checked '
+                         'here (bench_surface_accuracy measures it)'.format(
+                             achieved['torque_nodes']))
+        elif achieved:
             lines.append('  separating regime: {} torque nodes, worst midpoint error {:.2f} of '
                          'the tolerance ({:.1f} N) over {} checks, {} cells at the smallest '
                          'step'.format(achieved['torque_nodes'],
