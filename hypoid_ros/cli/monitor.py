@@ -26,6 +26,7 @@ refused command line, ``--ros-args`` or parameter.
 # the License.
 
 import argparse
+import os
 import signal
 import sys
 
@@ -35,7 +36,26 @@ def main(args=None) -> int:
     received = []
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda number, frame: received.append(number))
-    return _main(args, received)
+    code = _main(args, received)
+    exit_on_signal(code)
+    return code
+
+
+def exit_on_signal(code):
+    """
+    From here on the process only ends: a signal ends it at once with ``code``.
+
+    After the node has stopped, the interpreter still tears down rclpy, DDS and the modules;
+    on a busy machine that can outlast ``ros2 launch``'s 5 s between SIGINT and SIGTERM,
+    and with the default handler back in place SIGTERM would end an orderly exit with -15.
+    Everything the node writes is written and closed by now; only stdio is flushed.
+    """
+    def finish(number, frame):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, finish)
 
 
 def _main(args, received) -> int:

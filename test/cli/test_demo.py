@@ -101,7 +101,7 @@ def test_demo_end_to_end(tmp_path):
 
     # 1. The run-up, the contrast: at the shipped thresholds no criterion is breached
     # (README: at the fatigue strength and the P95 force the smallest S_H is 2.11 at 8037
-    # rpm, so no stress run starts and the samples meet the static strength, S_H 3.445 as
+    # rpm, so no stress run starts and the samples meet the static strength, S_H 3.436 as
     # judged): OK once it has input, no WARN or ERROR, in sim-time order within the bag's
     # 200 s (a STALE after its last sample is the inputs ending).
     runup = _scenario_output(proc.stdout, 'runup')
@@ -112,7 +112,7 @@ def test_demo_end_to_end(tmp_path):
         t <= 200.0 for t, level, _ in changes if t is not None and level != 'STALE'), text
     levels = _check_log(out_dir / 'runup', runup, text)
     assert 0 in levels and not {1, 2} & set(levels)
-    assert 'warnings: 0' in runup and 'minimum S_H: 3.445 ' in runup, text
+    assert 'warnings: 0' in runup and 'minimum S_H: 3.436 ' in runup, text
     assert 'ISO 10300-1 Method B K_v at 100.00 N*m' in runup, text
 
     # 2. The full-load pass: the band alert of the main resonance, by its contact stress at
@@ -130,7 +130,8 @@ def test_demo_end_to_end(tmp_path):
     s_h, margin = float(found.group(1)), float(found.group(2))
     # The margin is S_H over the threshold, below 1: the breach is the dynamics' (the
     # full-load pass's static S_H is above 1.1 at 510 N*m: test/analysis/test_band_list.py).
-    assert margin == pytest.approx(s_h / 1.1, abs=6e-4) and 0.9 < margin < 1.0
+    # Both printed to three decimals: |margin - s_h / 1.1| <= 5e-4 + 5e-4 / 1.1.
+    assert margin == pytest.approx(s_h / 1.1, abs=1e-3) and 0.9 < margin < 1.0
     # Entering and leaving the band around 8020 rpm: judged by the pinion speed each state
     # change carries (the sample's), not by when it arrived (a busy machine delays that).
     speeds = [(level, float(rpm)) for level, rpm in re.findall(

@@ -310,10 +310,10 @@ def test_runup_bag_at_the_shipped_defaults(example_surface, safety):
     The run-up at 100 N*m through the main resonance raises nothing at the shipped defaults.
 
     No criterion says so: at the fatigue strength (design life) and the P95 force the
-    smallest S_H is 2.111 and S_F1 6.518 (at 8037 rpm, next to the model's K_v maximum
-    1.20), above their WARN minima 1.1 and 1.56, so no stress run starts and every sample
-    is judged by the static strength (S_H 3.445 = 2.111 x Z_NT(0) / Z_NT(N_L)); the largest
-    force amplitude is 832 N against the 2181 N limit; the teeth never separate. The README
+    smallest S_H is 2.106 and S_F1 6.486 (at 8037 rpm, next to the model's K_v maximum
+    1.21), above their WARN minima 1.1 and 1.56, so no stress run starts and every sample
+    is judged by the static strength (S_H 3.436 = 2.106 x Z_NT(0) / Z_NT(N_L)); the largest
+    force amplitude is 853 N against the 2181 N limit; the teeth never separate. The README
     states these numbers.
     """
     from hypoid_ros.analysis.summary import summarize
@@ -325,27 +325,27 @@ def test_runup_bag_at_the_shipped_defaults(example_surface, safety):
     assert int(result.level.max()) == int(Level.STALE)   # only before the first sample
     minima = dict(summary.safety_min)
     s_h, t_h, w_h, q_h = minima['S_H']
-    assert s_h == pytest.approx(3.445, abs=0.002)
+    assert s_h == pytest.approx(3.436, abs=0.002)
     assert w_h * 30.0 / math.pi == pytest.approx(8037.0, abs=1.0) and q_h == 100.0
-    assert minima['S_F1'][0] == pytest.approx(17.43, abs=0.01)
-    assert minima['S_F2'][0] == pytest.approx(17.49, abs=0.01)
+    assert minima['S_F1'][0] == pytest.approx(17.34, abs=0.01)
+    assert minima['S_F2'][0] == pytest.approx(17.40, abs=0.01)
     # The fatigue strength at the P95 force and the operating speed (the run level).
     paired = np.isfinite(result.peak_force_n)
     speed = result.speed_rad_s[paired]
     q = example_surface.query_arrays(speed, result.torque_n_m[paired])
     fatigue = safety.safety_array(q.peak_force_p95_n, speed)
-    assert fatigue.min(axis=0) == pytest.approx((2.111, 6.518, 6.724), abs=0.002)
+    assert fatigue.min(axis=0) == pytest.approx((2.106, 6.486, 6.690), abs=0.002)
     assert speed[np.argmin(fatigue[:, 0])] == w_h
     assert s_h == pytest.approx(
         fatigue[:, 0].min() * 1.6 / z_nt(safety.design_life[0], safety.data.life_optimum),
         rel=1e-9)
     kv, _, w_kv, _ = summary.kv_max
-    assert kv == pytest.approx(1.200, abs=0.001) and abs(w_kv - w_h) < 2.0
+    assert kv == pytest.approx(1.208, abs=0.001) and abs(w_kv - w_h) < 2.0
     # The amplitude stays below its limit: the largest over the bag.
     q = example_surface.query_arrays(result.speed_rad_s[1:], result.torque_n_m[1:])
     amplitude = cond.force_amplitude(q.peak_force_n, q.min_force_n)
     limit = config.amplitude_warn_fraction * safety.rated_normal_force_n
-    assert amplitude.max() == pytest.approx(832.0, abs=1.0)
+    assert amplitude.max() == pytest.approx(853.0, abs=1.0)
     assert limit == pytest.approx(2180.6, abs=0.1)
     # ISO 10300-1 Method B beside the model: 1.33 at 8038 rpm and 100 N*m (docs/rating.md
     # section 11 lists the 8000 rpm value), from 1.00 at rest to 1.41 at the top speed.

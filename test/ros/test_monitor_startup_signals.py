@@ -80,3 +80,24 @@ def test_signals_at_random_moments_of_start_up_exit_0_without_a_traceback(tmp_pa
         assert 'Traceback' not in out and 'KeyboardInterrupt' not in out, (moment, out)
         assert 'Failed to publish log message to rosout' not in out, (moment, out)
     assert len(outcomes) == RUNS
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_after_the_node_stopped_ends_the_exit_with_its_code(signum):
+    """
+    The interpreter's teardown after the node stopped may outlast launch's 5 s.
+
+    A second signal then ends the process at once with the node's exit code, not -15 or a
+    KeyboardInterrupt: here the teardown is a sleep, the code 0 (and 1, a failed save).
+    """
+    for code in (0, 1):
+        script = ('import os, signal, time\n'
+                  'from hypoid_ros.cli import monitor\n'
+                  f'monitor.exit_on_signal({code})\n'
+                  'print("stopped", flush=True)\n'
+                  f'os.kill(os.getpid(), {int(signum)})\n'
+                  'time.sleep(60)\n')
+        proc = subprocess.run([sys.executable, '-c', script], env=ros_env(),
+                              capture_output=True, text=True, timeout=60)
+        assert proc.returncode == code, proc.stderr
+        assert proc.stdout == 'stopped\n' and 'Traceback' not in proc.stderr
