@@ -2,14 +2,15 @@
 Interpolation below the separation torque, with the separation boundary as a node.
 
 docs/theory.md section 12.4. At a speed node the solution bends where the teeth start to
-separate, at the separation torque T_sep of that speed: above it the linear extremes hold
-exactly, below it the nonlinear ones. Interpolating across a torque cell that contains
+separate, at the separation torque T_sep of that speed: above it the contact extremes
+hold exactly, below it the nonlinear ones. Interpolating across a torque cell that contains
 T_sep mixes the two (a nonlinear node below, a linear node above) and misses the bend:
 at 8037 rpm, 20 N*m that gave F_max 4.5 % low and a positive F_min where the teeth
 separate. Here each speed row is interpolated in torque between its separating nodes
-below T_sep and, as the last node, the boundary itself: (T_sep, the linear F_max there,
-F_min = 0 exactly, no separation), then the two rows are blended in speed. A row on which
-the query torque is at or above that row's T_sep uses its linear values.
+below T_sep and, as the last node, the boundary itself: (T_sep, the contact F_max there,
+F_min = 0, no separation; the contact F_min there is a few newtons below zero, the mesh
+dashpot's pull), then the two rows are blended in speed. A row on which the query torque
+is at or above that row's T_sep uses its contact values.
 
 One function for the scalar and the array query (the scalar query calls it with scalars),
 so both give the same numbers.
