@@ -31,20 +31,16 @@ A golden test: the bags are generated (make_sample_bags --only rig_runup rig_coa
 import math
 import pathlib
 
-from hypoid_ros.analysis.bag_calibration import calibrate_bags
 from hypoid_ros.analysis.vibration_inputs import read_vibration_inputs, SpeedSource
-from hypoid_ros.analysis.vibration_run import run_vibration, VibrationJob
-from hypoid_ros.dynamics.analysis import GearPairAnalysis
-from hypoid_ros.dynamics.config import load_gear_pair
 from hypoid_ros.vibration.calibration import STIFFNESS
 from hypoid_ros.vibration.records import SOURCE_GEAR, SOURCE_PATH
 from hypoid_ros.vibration.rig_setup import COAST_DOWN, RigSetup, RUN_UP
 from hypoid_ros.vibration.rig_truth import rig_truth
-from hypoid_ros.vibration.settings import TrackingSettings
+from hypoid_testing import groups
 import numpy as np
 import pytest
 
-pytestmark = pytest.mark.golden
+pytestmark = [pytest.mark.golden, groups.rig_calibration]
 
 BAGS = pathlib.Path(__file__).resolve().parents[2] / 'bags'
 RUNS = {'rig_runup.mcap': RUN_UP, 'rig_coastdown.mcap': COAST_DOWN}
@@ -63,28 +59,30 @@ def setup():
 
 
 @pytest.fixture(scope='module')
-def runs(setup):
-    """Return {bag name: (VibrationResult, RigTruth, noise RMS [m/s^2])} of both rig bags."""
-    analysis = GearPairAnalysis(load_gear_pair(), warn=False)
-    settings = TrackingSettings(pinion_teeth=analysis.pinion_teeth)
+def runs(setup, rig_calibration):
+    """
+    Return {bag name: (VibrationResult, RigTruth, noise RMS [m/s^2])} of both rig bags.
+
+    Each VibrationResult is the library's tracking of the bag (``run_vibration`` with the
+    default tracking of the bundled pair, the speed by header stamp) as the session's
+    ``calibrate`` of both bags computed it (test/analysis/conftest.py checks its call).
+    """
     out = {}
-    for name, profile in RUNS.items():
+    for name, result in zip(RUNS, rig_calibration.found.runs):
         inputs = read_vibration_inputs(str(BAGS / name), speed=SPEED)
         samples = np.concatenate([block.samples for block in inputs.blocks])
         # The rig's noise RMS is the run's signal RMS / 10^(SNR/20); the bag holds signal
         # and noise: rms^2 = signal^2 (1 + share), share = 10^(-SNR/10).
         share = 10.0 ** (-setup.snr_db / 10.0)
         noise = math.sqrt(float(np.mean(samples ** 2)) * share / (1.0 + share))
-        out[name] = (run_vibration(inputs, analysis, settings), rig_truth(setup, profile),
-                     noise)
+        out[name] = (result, rig_truth(setup, RUNS[name]), noise)
     return out
 
 
 @pytest.fixture(scope='module')
-def calibration():
-    """Return the calibration of the nominal pair to both rig bags."""
-    return calibrate_bags([str(BAGS / name) for name in RUNS], load_gear_pair(),
-                          VibrationJob(required=True), SPEED).calibration
+def calibration(rig_calibration):
+    """Return the calibration of the nominal pair to both rig bags (calibrate_bags)."""
+    return rig_calibration.found.calibration
 
 
 def _cut(result, truth, order):

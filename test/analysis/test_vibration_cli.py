@@ -27,7 +27,7 @@ from hypoid_ros.analysis.vibration_run import run_vibration
 from hypoid_ros.analysis.vibration_writers import order_column, RESONANCE_COLUMNS
 from hypoid_ros.bagio.cdr import encode_float64
 from hypoid_ros.bagio.vibration_cdr import decode_laser_scan, encode_laser_scan
-from hypoid_ros.cli import analyze, calibrate
+from hypoid_ros.cli import analyze
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.config import load_gear_pair
 from hypoid_ros.ros.mcap_topics import TopicInfo
@@ -36,6 +36,7 @@ from hypoid_ros.ros.sample_bags import EPOCH_NS
 from hypoid_ros.vibration.block_checks import REASON_SATURATED, REASON_STAMP
 from hypoid_ros.vibration.housing_path_file import load_housing_path
 from hypoid_ros.vibration.settings import TrackingSettings
+from hypoid_testing import groups
 from mcap.reader import make_reader
 import numpy as np
 import pytest
@@ -46,7 +47,6 @@ pytestmark = pytest.mark.unit
 
 REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
 RUNUP = str(REPO_ROOT / 'bags' / 'rig_runup.mcap')
-COASTDOWN = str(REPO_ROOT / 'bags' / 'rig_coastdown.mcap')
 RIG_PARAMS = str(REPO_ROOT / 'config' / 'rig_monitor.yaml')
 PNG = b'\x89PNG\r\n\x1a\n'
 
@@ -63,7 +63,9 @@ def _rows(path):
     return rows[0], rows[1:]
 
 
-def test_analyze_writes_the_orders_resonances_and_plots(tmp_path, surface_path, capsys):
+@groups.rig_calibration
+def test_analyze_writes_the_orders_resonances_and_plots(tmp_path, surface_path, capsys,
+                                                        rig_calibration):
     status = analyze.main([RUNUP, '--params', RIG_PARAMS, '--surface', surface_path,
                            '--output-dir', str(tmp_path), '--no-parquet'])
     out = capsys.readouterr().out
@@ -72,11 +74,10 @@ def test_analyze_writes_the_orders_resonances_and_plots(tmp_path, surface_path, 
     lines = [line for line in out.splitlines() if line.startswith('  order ')]
     assert any('transfer path' in line for line in lines)
     assert any('mode 13 gear-pair mesh' in line and 'shift +2.' in line for line in lines)
-    # The per-block table is the library's tracking of the same bag, to the digit.
-    analysis = GearPairAnalysis(load_gear_pair(), warn=False)
-    inputs = read_vibration_inputs(RUNUP, speed=SpeedSource())
-    expected = run_vibration(inputs, analysis,
-                             TrackingSettings(pinion_teeth=analysis.pinion_teeth))
+    # The per-block table is the library's tracking of the same bag, to the digit: as the
+    # session's calibrate of the rig bags computed it (run_vibration with the default
+    # tracking of the bundled pair, the speed by header stamp; the conftest checks so).
+    expected = rig_calibration.found.runs[0]
     header, rows = _rows(tmp_path / 'rig_runup_orders.csv')
     assert len(rows) == len(expected.amplitudes)
     column = header.index(order_column(20))
@@ -109,23 +110,26 @@ def test_a_missing_vibration_topic_asked_for_is_one_line(tmp_path, surface_path,
     assert len(err.splitlines()) == 1 and 'no topic /accelerometer' in err
 
 
-def test_calibrate_from_the_rig_bags(tmp_path, capsys):
-    status = calibrate.main([RUNUP, COASTDOWN, '--output-dir', str(tmp_path)])
-    out = capsys.readouterr().out
+@groups.rig_calibration
+def test_calibrate_from_the_rig_bags(rig_calibration):
+    # The session's one run of `calibrate RUNUP COASTDOWN --output-dir DIR`
+    # (test/analysis/conftest.py).
+    status, out, directory = (rig_calibration.status, rig_calibration.out,
+                              rig_calibration.directory)
     assert status == 0
     assert out.count('housing vibration on /housing_vibration') == 2
-    written = tmp_path / 'gear_pair.calibrated.yaml'
+    written = directory / 'gear_pair.calibrated.yaml'
     scale = load_gear_pair(str(written)).mesh_stiffness_n_per_m / (
         load_gear_pair().mesh_stiffness_n_per_m)
     assert abs(scale - 1.06) <= 0.01
     line = next(x for x in out.splitlines() if x.startswith('mesh_stiffness_scale'))
     assert float(line.split()[1]) == pytest.approx(scale, rel=1e-4)
-    with open(tmp_path / 'gear_pair.calibrated.png', 'rb') as stream:
+    with open(directory / 'gear_pair.calibrated.png', 'rb') as stream:
         assert stream.read(8) == PNG
     # The housing path the node's vibration_transfer_path takes: the rig's 2000 Hz mode
     # (damping 0.03) and its gain 0.1 m/s^2 per N, the gain through the calibrated model
     # (its TE taken as the model's: 5 % here).
-    path = load_housing_path(tmp_path / 'gear_pair.calibrated.housing_path.yaml')
+    path = load_housing_path(directory / 'gear_pair.calibrated.housing_path.yaml')
     assert path.mode_hz == pytest.approx(2000.0, rel=0.005)
     assert path.damping_ratio == pytest.approx(0.03, rel=0.1)
     assert path.gain == pytest.approx(0.1, rel=0.1)

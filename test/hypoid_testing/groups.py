@@ -8,7 +8,9 @@ fleet, the durability tools, ...) carries ``no_dds``: its process tests are spre
 workers like the pure tests. ``VALIDATION``: the tests that read the session's fresh
 surface build or the validation cases (computed once per process by
 ``validation.linear.computed_once``), so that one worker computes them once; mark such a
-test or module with ``validation``. ``LINTER``: the linters (test/conftest.py marks
+test or module with ``validation``. ``RIG_CALIBRATION``: the tests that share
+the session's one ``calibrate`` of the rig bags (test/analysis/conftest.py).
+``LINTER``: the linters (test/conftest.py marks
 them); they read the whole tree, flake8 is the longest single test: as a group they are
 handed out right after the two larger groups instead of last, where they would be the
 run's tail (xdist hands out larger groups first, single tests in collection order).
@@ -30,3 +32,5 @@ LINTER = 'linter'
 no_dds = pytest.mark.no_dds
 VALIDATION = 'validation'
 validation = pytest.mark.xdist_group(VALIDATION)
+RIG_CALIBRATION = 'rig_calibration'
+rig_calibration = pytest.mark.xdist_group(RIG_CALIBRATION)
