@@ -9,8 +9,9 @@ DDS and child-process tests form one group (``groups.ROS``, marked here; not the
 tests of a ``groups.no_dds`` module), so they run one after another on one worker as they
 would alone, while the other worker takes the pure tests; the tests that share the most
 expensive computations (the fresh surface build, the validation cases) carry
-``groups.validation`` so that one worker computes them once; the linters form a group too
-(test/hypoid_testing/groups.py says why).
+``groups.validation`` so that one worker computes them once; the linters form a group too;
+the other tests of a module that share a module-scoped fixture form one group per module,
+so that one worker makes the fixture (test/hypoid_testing/groups.py says why).
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -55,6 +56,15 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.xdist_group(groups.ROS))
         elif item.get_closest_marker('linter'):
             item.add_marker(pytest.mark.xdist_group(groups.LINTER))
+        elif _uses_module_fixture(item):
+            item.add_marker(pytest.mark.xdist_group(groups.module_group(item.nodeid)))
+
+
+def _uses_module_fixture(item):
+    """Whether ``item`` requests a fixture made once per module (or class)."""
+    info = getattr(item, '_fixtureinfo', None)
+    definitions = info.name2fixturedefs.values() if info is not None else ()
+    return any(defs and defs[-1].scope in ('module', 'class') for defs in definitions)
 
 
 @pytest.fixture(scope='session')

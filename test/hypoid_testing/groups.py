@@ -8,12 +8,14 @@ fleet, the durability tools, ...) carries ``no_dds``: its process tests are spre
 workers like the pure tests. ``VALIDATION``: the tests that read the session's fresh
 surface build or the validation cases (computed once per process by
 ``validation.linear.computed_once``), so that one worker computes them once; mark such a
-test or module with ``validation``. ``RIG_CALIBRATION``: the tests that share
-the session's one ``calibrate`` of the rig bags (test/analysis/conftest.py).
-``LINTER``: the linters (test/conftest.py marks
-them); they read the whole tree, flake8 is the longest single test: as a group they are
-handed out right after the two larger groups instead of last, where they would be the
-run's tail (xdist hands out larger groups first, single tests in collection order).
+test or module with ``validation``. ``RIG_CALIBRATION``: the tests that share the
+session's one ``calibrate`` of the rig bags (test/analysis/conftest.py). ``module_group``:
+the tests of a module that request one of its module-scoped fixtures (test/conftest.py
+groups them): handed out one by one, each worker would make the fixture again. ``LINTER``:
+the linters (test/conftest.py marks them); they read the whole tree, flake8 is the longest
+single test: as a group they are handed out before the single tests instead of last, where
+they would be the run's tail (xdist hands out larger groups first, single tests in
+collection order).
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -34,3 +36,8 @@ VALIDATION = 'validation'
 validation = pytest.mark.xdist_group(VALIDATION)
 RIG_CALIBRATION = 'rig_calibration'
 rig_calibration = pytest.mark.xdist_group(RIG_CALIBRATION)
+
+
+def module_group(nodeid: str) -> str:
+    """Return the group of the tests of ``nodeid``'s module that share its module fixtures."""
+    return 'module:' + nodeid.split('::', 1)[0]
