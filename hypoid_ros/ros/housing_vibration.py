@@ -32,6 +32,7 @@ Off unless ``vibration_enabled`` (hypoid_ros/params/vibration_config.py). Then:
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+import concurrent.futures
 import threading
 
 from hypoid_ros.bagio.cdr import CdrError
@@ -117,6 +118,15 @@ class HousingVibration:
         self._publish_bytes = publish_bytes
         self._lock = threading.Lock()
         self.live = live_vibration(node, config, settings)
+        # The resonance search (about 0.1 s of a core) runs on a thread of its own, not on
+        # the executor: status() hands it a copy of the cuts taken under the lock, the
+        # thread keeps its result under the lock, a later status uses it. One search at a
+        # time: _search_run, the search in flight, is touched by status() and finish()
+        # alone, both on the executor; a search that failed raises there.
+        self.live.background_search = True
+        self._searcher = concurrent.futures.ThreadPoolExecutor(
+            max_workers=1, thread_name_prefix='resonance_search')
+        self._search_run = None
         self.received = {}
         self._status_name = diag.status_name(node.get_name(), TASK_HOUSING_VIBRATION)
         self._label = orders_label([cut.order for cut in self.live.cuts])
@@ -226,13 +236,26 @@ class HousingVibration:
         with self._lock:
             done = self.live.flush()
         self._publish(done)
+        self._searcher.shutdown(wait=True, cancel_futures=True)
+
+    def _search(self, due) -> None:
+        """Search the copied cuts ``due`` (on the search thread) and keep what it found."""
+        found = self.live.search(due)
+        with self._lock:
+            self.live.take_resonances(due, found)
 
     def status(self, t_ns: int) -> diag.StatusReport:
         """Return the ``housing vibration`` StatusReport at node time ``t_ns``."""
+        if self._search_run is not None and self._search_run.done():
+            run, self._search_run = self._search_run, None
+            run.result()        # a search that failed raises here, on the executor
         with self._lock:
             # The band figures' thresholds as the monitor's parameters set them now.
             self.live.limits = self._node.core.limits
             verdict = self.live.verdict(t_ns, self._node.monitor_config.input_timeout_s)
+            due = self.live.search_due(t_ns) if self._search_run is None else None
+        if due is not None:
+            self._search_run = self._searcher.submit(self._search, due)
         values = tuple((f'{name} received', str(n)) for name, n in self.received.items())
         return diag.StatusReport(self._status_name, self._node.node_config.hardware_id,
                                  verdict.level, verdict.message, values + verdict.values)

@@ -126,6 +126,14 @@ def path_explains(path: Optional[HousingPath], frequency_hz: float) -> bool:
     return abs(frequency_hz - path.mode_hz) <= path.damping_ratio * path.mode_hz
 
 
+@dataclasses.dataclass(frozen=True)
+class ResonanceSearch:
+    """A copy of the running cuts to search: (order, flank, speed rpm, amplitude) each."""
+
+    version: int
+    cuts: Tuple
+
+
 class LiveVibration:
     """The node's order tracking, running cut and comparison with the model."""
 
@@ -163,6 +171,8 @@ class LiveVibration:
         self.refused = Counter()
         self._refused_since_verdict = Counter()
         self._resonances: Tuple = ()
+        # The node searches on a thread of its own (hypoid_ros/ros/housing_vibration.py).
+        self.background_search = False
         self._resonance_version = -1
         self._resonance_t_ns: Optional[int] = None
         self.last_stamp_ns: Optional[int] = None
@@ -218,30 +228,51 @@ class LiveVibration:
 
     def resonances(self, t_ns: Optional[int] = None) -> Tuple:
         """
-        Return the resonances identified in the running cuts.
+        Return the resonances identified in the running cuts, searching when one is due.
 
         Looked for again when the cuts have grown and, given the time ``t_ns``, at most
         every RESONANCE_PERIOD_NS: a search over every cut costs about 0.1 s of a core
-        on a 5000 rpm run-up's 250 bins, which the node must not spend every period.
+        on a 5000 rpm run-up's 250 bins, which the node must not spend every period. With
+        ``background_search`` set the search is the caller's (:meth:`search_due`,
+        :meth:`search`, :meth:`take_resonances`, on a thread of its own) and this returns
+        the latest found.
         """
+        if not self.background_search:
+            due = self.search_due(t_ns)
+            if due is not None:
+                self.take_resonances(due, self.search(due))
+        return self._resonances
+
+    def search_due(self, t_ns: Optional[int] = None) -> Optional['ResonanceSearch']:
+        """Return a copy of the cuts to search when a search is due (see resonances)."""
         version = sum(cut.version for cut in self.cuts)
         if self._identify is None or version == self._resonance_version:
-            return self._resonances
+            return None
         if t_ns is not None and self._resonance_t_ns is not None and (
                 t_ns - self._resonance_t_ns < RESONANCE_PERIOD_NS):
-            return self._resonances
+            return None
         self._resonance_t_ns = t_ns
+        cuts = tuple((cut.order, flank) + cut.cut(flank) for cut in self.cuts
+                     for flank in cut.flanks() if cut.blocks(flank) >= MIN_CUT_BLOCKS)
+        return ResonanceSearch(version, cuts)
+
+    def search(self, due: 'ResonanceSearch') -> Tuple:
+        """
+        Identify the resonances of the copied cuts ``due``.
+
+        Reads nothing that changes after construction (the identification, the critical
+        speeds, the tooth count), so a thread may run it while blocks keep coming.
+        """
         found = []
-        for cut in self.cuts:
-            for flank in cut.flanks():
-                if cut.blocks(flank) < MIN_CUT_BLOCKS:
-                    continue
-                speed, amplitude = cut.cut(flank)
-                found += list(self._identify(speed, amplitude, cut.order, flank,
-                                             self.criticals, pinion_teeth=self.pinion_teeth))
+        for order, flank, speed, amplitude in due.cuts:
+            found += list(self._identify(speed, amplitude, order, flank, self.criticals,
+                                         pinion_teeth=self.pinion_teeth))
+        return tuple(found)
+
+    def take_resonances(self, due: 'ResonanceSearch', found: Tuple) -> None:
+        """Keep ``found``, the result of :meth:`search` of ``due``."""
         self._resonances = tuple(found)
-        self._resonance_version = version
-        return self._resonances
+        self._resonance_version = due.version
 
     def _mismatches(self, t_ns: int) -> List[str]:
         out = []

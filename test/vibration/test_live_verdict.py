@@ -226,6 +226,32 @@ def test_a_resonance_in_a_band_the_model_rates_safe_is_a_warn():
     assert dict(verdict.values)['resonances identified'] == '1'
 
 
+def test_a_background_search_gives_the_verdict_the_same_resonances_a_tick_later():
+    """
+    The node's way (hypoid_ros/ros/housing_vibration.py): the verdict itself never searches.
+
+    search_due copies the cuts, search (on a thread of the node's own) identifies them,
+    take_resonances keeps the result: the next verdict says what the synchronous one says.
+    """
+    safe = _critical(8000.0, kv_peak=1.2)
+    inline, _ = _with_resonances([_resonance(8010.0, safe)], criticals=[safe],
+                                 limits=Limits(kv_warn=1.5))
+    live, calls = _with_resonances([_resonance(8010.0, safe)], criticals=[safe],
+                                   limits=Limits(kv_warn=1.5))
+    live.background_search = True
+    assert live.verdict(S, 0.5).level == Level.OK and calls == []
+    due = live.search_due(S)
+    assert due is not None and calls == []
+    # Blocks that come while the search runs do not change the copy it searches.
+    live.cuts[1].add('drive', 9000.0, 5.0)
+    assert [len(speed) for _, _, speed, _ in due.cuts] == [25, 25, 25]
+    live.take_resonances(due, live.search(due))
+    assert sorted(calls) == [(10.0, 'drive', 25), (20.0, 'drive', 25), (30.0, 'drive', 25)]
+    assert live.verdict(S, 0.5) == inline.verdict(S, 0.5)
+    # Not due again within the period, whatever the cuts do.
+    assert live.search_due(S + 1) is None
+
+
 def test_a_resonance_in_a_dangerous_band_is_the_models_own_alert_not_a_mismatch():
     dangerous = _critical(8000.0, kv_peak=1.8)
     live, _ = _with_resonances([_resonance(8010.0, dangerous)], limits=Limits(kv_warn=1.5))
