@@ -119,10 +119,7 @@ class GearPairAnalysis:
         With gyroscopic terms (14dof) one decomposition per speed; otherwise the cached
         stationary one serves every speed.
         """
-        model = self.model(flank)
-        if model.has_gyroscopics:
-            return rsp.frequency_response(model, np.abs(np.atleast_1d(speeds_rad_s)))
-        return self.response(flank)
+        return rsp.response_at(self.model(flank), speeds_rad_s, self.response(flank))
 
     def harmonics(self, speeds_rad_s, flank=geo.FLANK_DRIVE, response=None):
         """

@@ -68,8 +68,7 @@ def contact_harmonics(model, excitation, speeds_rad_s, harmonics=DEFAULT_HARMONI
         raise ValueError(f'harmonics must be >= the excitation harmonics {count}, got {size}')
     stationary = rsp.frequency_response(model) if stationary is None else stationary
     if response is None:
-        response = (rsp.frequency_response(model, speeds) if model.has_gyroscopics
-                    else stationary)
+        response = rsp.response_at(model, speeds, stationary)
     positive = response.mesh_receptance(
         model.config.pinion.teeth * speeds[:, None] * np.arange(1, size + 1)[None, :])
     parts = [_solve(model, excitation, speeds[i:i + _CHUNK], positive[i:i + _CHUNK], size,

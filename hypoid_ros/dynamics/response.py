@@ -103,6 +103,18 @@ def frequency_response(model, speeds_rad_s=None):
                              speeds_rad_s=speeds)
 
 
+def response_at(model, speeds_rad_s, stationary=None):
+    """
+    Return the receptances that serve ``model`` at these pinion speeds (theory 7.3, 4.8).
+
+    With gyroscopic terms (14dof) one decomposition per speed; otherwise the stationary
+    one (``stationary`` when given, solved else) serves every speed.
+    """
+    if model.has_gyroscopics:
+        return frequency_response(model, np.abs(np.atleast_1d(speeds_rad_s)))
+    return frequency_response(model) if stationary is None else stationary
+
+
 def direct_receptance(model, omega, speed_rad_s=0.0):
     """
     Solve [K - w^2 M + i w (C + G(Omega))] x = h densely, batched: the reference (7.2).
@@ -177,7 +189,7 @@ def mesh_force_harmonics(model, excitation, speeds_rad_s, response=None):
     """
     speeds = np.atleast_1d(np.asarray(speeds_rad_s, dtype=float))
     if response is None:
-        response = frequency_response(model, speeds if model.has_gyroscopics else None)
+        response = response_at(model, speeds)
     z_p = model.config.pinion.teeth
     omega = np.abs(speeds)[:, None] * (z_p * excitation.orders)[None, :]
     g = response.mesh_receptance(omega)

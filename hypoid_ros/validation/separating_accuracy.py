@@ -30,8 +30,8 @@ from dataclasses import dataclass
 
 from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
 from hypoid_ros.dynamics import nonlinear as nl
-from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.surface import nonlinear_nodes as nln
+from hypoid_ros.validation.surface_accuracy import direct
 import numpy as np
 
 FLANK_SIGN = {'drive': 1.0, 'coast': -1.0}
@@ -175,8 +175,10 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
         torques = points.torques_n_m[rows]
         sample = surface.query_arrays(speeds, FLANK_SIGN[flank] * torques, nearest=False,
                                       bounds=False)
-        contact = analysis.contact_harmonics(speeds, flank)
-        t_sep = nln.separation_torque(contact, per_torque)
+        # The contact solution's extremes and separation force at each point.
+        _, contact_max, contact_min, f_sep = direct(analysis, speeds,
+                                                    FLANK_SIGN[flank] * torques)
+        t_sep = f_sep / per_torque
         apart = torques < t_sep
         # light_load: below the separation torque (zero torque included, theory 13.7).
         differ = sample.light_load != apart
@@ -184,7 +186,6 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
         if differ.any():
             margin = max(margin, float(np.abs(torques - t_sep)[differ].max()))
         static = per_torque * torques
-        extrema = rsp.cycle_extrema(contact.te + static[:, None] * contact.stiffness, static)
         balance = nln.balance_of(analysis, flank)
         for k, row in enumerate(rows):
             kind = points.kinds[row]
@@ -195,13 +196,13 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             if apart[k] and not separating_forces:
                 continue
             if apart[k]:
-                direct = upper_branch(balance, speeds[k], static[k])
-                if not direct.converged:
+                upper = upper_branch(balance, speeds[k], static[k])
+                if not upper.converged:
                     unconverged += 1
                     continue
-                f_max, f_min = direct.force_max_n, direct.force_min_n
+                f_max, f_min = upper.force_max_n, upper.force_min_n
             else:
-                f_max, f_min = float(extrema.peak[k]), float(extrema.minimum[k])
+                f_max, f_min = float(contact_max[k]), float(contact_min[k])
             tolerance = max(fraction * f_max, force_n)
             ratio = max(abs(sample.peak_force_n[k] - max(f_max, -f_min)),
                         abs(sample.min_force_n[k] - f_min)) / tolerance
