@@ -27,17 +27,18 @@ surface:
   # Critical speeds of modes with less than this share of strain energy in the mesh are not
   # listed (the mesh hardly excites them).
   min_mesh_energy_fraction: 0.01
-  # Separating regime (docs/theory.md section 12.4): below the largest separation torque a
-  # torque cell is split at its midpoint while the interpolated F_max or F_min there differs
-  # from the harmonic balance by more than max(fraction x F_max, force) at any speed node;
-  # cells narrower than the smallest step are not split, and a cell of the uniform grid at
-  # most separating_max_depth times. 0 keeps the uniform grid: the band peaks and the band
-  # figures of the monitor are taken over every torque node, and nodes at light load would
-  # change which bands are dangerous (3 halves the first drive cell down to 1.95 N*m).
+  # Separating regime (docs/theory.md section 12.4): the separating nodes sit at fractions
+  # of each speed's separation torque; a cell between two levels is split at its midpoint
+  # while the interpolated F_max or F_min there differs from the harmonic balance by more
+  # than max(fraction x F_max, force) at any checked speed node (every
+  # separating_check_every-th); cells narrower than the smallest step (a fraction of the
+  # separation torque) are not split, and a cell of the base levels at most
+  # separating_max_depth times.
   separating_tolerance_fraction: 0.005
   separating_tolerance_n: 22.0
-  separating_min_step_n_m: 1.0
-  separating_max_depth: 0
+  separating_min_level_step: 0.0125
+  separating_max_depth: 1
+  separating_check_every: 8
   # K_v bounds P5/P50/P95 (docs/theory.md section 14): Latin-hypercube samples of the
   # assumed ranges (gear_pair.yaml, assumed.uncertainty), damping-ratio levels they are
   # solved at, and phase samples per cycle of each sample's extremes.

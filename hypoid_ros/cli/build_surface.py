@@ -94,18 +94,17 @@ def summary(surface):
         lines.append('  nodes: ' + ', '.join('{} {}'.format(n, name)
                                              for n, name in zip(counts, VALIDITY_NAMES)))
         achieved = surface.metadata.get('separating_error', {}).get(flank)
-        if achieved and not achieved['midpoint_checks']:
-            lines.append('  separating regime: {} torque nodes, not refined '
-                         '(separating_max_depth 0): its interpolation error is not checked '
-                         'here (bench_surface_accuracy measures it)'.format(
-                             achieved['torque_nodes']))
-        elif achieved:
-            lines.append('  separating regime: {} torque nodes, worst midpoint error {:.2f} of '
-                         'the tolerance ({:.1f} N) over {} checks, {} cells at the smallest '
-                         'step'.format(achieved['torque_nodes'],
-                                       achieved['worst_over_tolerance'], achieved['worst_n'],
-                                       achieved['midpoint_checks'],
-                                       achieved['unchecked_cells']))
+        if achieved:
+            found = '  separating regime: {} levels of T_sep, periodic solution found at ' \
+                '{:.1%} of their nodes; '.format(achieved['levels'], achieved['solved_share'])
+            if not achieved['midpoint_checks']:
+                lines.append(found + 'no level cell solved at a checked speed node: its '
+                             'interpolation error is not checked here')
+            else:
+                lines.append(found + 'worst midpoint error {:.2f} of the tolerance ({:.1f} N) '
+                             'over {} checks, {} cells left over it'.format(
+                                 achieved['worst_over_tolerance'], achieved['worst_n'],
+                                 achieved['midpoint_checks'], achieved['unchecked_cells']))
     lines.append('critical speeds (both flanks; band +/- zeta of the mode):')
     for c in surface.critical_speeds:
         zeta = surface.zeta if c.damping_ratio is None else c.damping_ratio

@@ -423,7 +423,8 @@ class HarmonicBalance:
                                     options={'xtol': 1e-13})
         return found.x, np.abs(function(found.x)).max(), int(found.nfev)
 
-    def _solve_points(self, speeds, static_forces, starts, tol, max_iterations):
+    def _solve_points(self, speeds, static_forces, starts, tol, max_iterations,
+                      fallbacks=True):
         """
         Newton on the batch, then the fallbacks per failed point (theory 13.3).
 
@@ -434,6 +435,8 @@ class HarmonicBalance:
         scale = np.maximum(np.abs(linear).max(axis=1), 1e-30)
         point = (rate, linear, g, static_forces, scale)
         x, residual, iterations = self._newton(x, point, tol, max_iterations)
+        if not fallbacks:
+            return x, residual, iterations, np.zeros(len(x), dtype=bool)
         for i in np.flatnonzero(residual >= tol):
             # Plain Newton can cycle between contact patterns of the sampled cycle; MINPACK's
             # trust-region (Powell hybrid) method with the same Jacobian is the fallback.
@@ -490,7 +493,7 @@ class HarmonicBalance:
                               iterations[0])
 
     def solve_batch(self, speeds_rad_s, static_forces, starts=None, tol=1e-10,
-                    max_iterations=40):
+                    max_iterations=40, fallbacks=True):
         """
         Periodic solutions at many independent points at once (theory 13.3).
 
@@ -502,11 +505,13 @@ class HarmonicBalance:
         :param speeds_rad_s: pinion speeds (rad/s), 1-D, broadcast with ``static_forces``.
         :param static_forces: static mesh forces F_bar (N).
         :param starts: initial coefficients, (n, 2H + 1) (default: the linear solutions).
+        :param fallbacks: False leaves a point Newton does not settle unconverged (a
+            continuation from a near start, where the fallbacks' cost buys little).
         :returns: :class:`PeriodicBatch`.
         """
         speeds, static, starts = self._points(speeds_rad_s, static_forces, starts)
         x, residual, iterations, alternate = self._solve_points(np.abs(speeds), static, starts,
-                                                                tol, max_iterations)
+                                                                tol, max_iterations, fallbacks)
         values = [np.empty(len(x)) for _ in range(3)] + [np.empty(len(x), dtype=np.int8)]
         for grid, mask in ((self, ~alternate), (self._alternate, alternate)):
             chosen = np.flatnonzero(mask)

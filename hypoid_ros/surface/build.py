@@ -5,9 +5,9 @@ The dynamic solve runs once per speed node and flank: while the teeth stay in co
 mesh-force harmonics of the physical mesh law are ``te_n + F_bar * stiffness_n`` (a
 transmission-error part independent of torque plus a part proportional to the static force,
 :mod:`hypoid_ros.dynamics.contact`, theory 13.8), so every torque node is evaluated exactly
-from the same harmonics; only the cycle extremes are tabulated. Nodes where that solution
-separates are then solved with the nonlinear mesh
-(:mod:`hypoid_ros.surface.nonlinear_nodes`, theory 12.4). The bounds over the assumed
+from the same harmonics; only the cycle extremes are tabulated. Below each speed's
+separation torque the separating nodes sit at fractions of it, solved with the nonlinear
+mesh (:mod:`hypoid_ros.surface.levels`, theory 12.4). The bounds over the assumed
 ranges (P5/P50/P95, theory 14) add the spread of the samples under the linearised law to
 these nominal values, chunk by chunk (:mod:`hypoid_ros.dynamics.uncertainty`).
 """
@@ -25,11 +25,11 @@ import dataclasses
 import math
 import time
 
-from hypoid_ros.dynamics import geometry as geo
+from hypoid_ros.dynamics import geometry as geo, nonlinear as nl
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.response import cycle_extrema
 from hypoid_ros.dynamics.uncertainty import BoundsSolver
-from hypoid_ros.surface import beyond_range, nonlinear_nodes as nln, refine
+from hypoid_ros.surface import beyond_range, levels as lv, nonlinear_nodes as nln
 from hypoid_ros.surface.options import SurfaceOptions
 from hypoid_ros.surface.table import FLANKS, FlankTable, P95, Surface
 import numpy as np
@@ -101,7 +101,8 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
     chunks = [speeds[i:i + _CHUNK] for i in range(0, len(speeds), _CHUNK)]
     total = len(FLANKS) * len(chunks)
     done = 0
-    refined = {}
+    separating = {}
+    free_orbit_fits = nl.unloaded_orbit_fits(analysis.excitation, analysis.config.backlash_m)
     for flank in FLANKS:
         # Contact values of the physical mesh law (theory 13.8), the same law as the
         # separating nodes; the linearisation of section 7 gives the bounds' spread (14).
@@ -109,15 +110,14 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
         every = [analysis.contact_harmonics(chunk, flank, response)
                  for chunk, response in zip(chunks, responses)]
         t_sep = np.concatenate([nln.separation_torque(h, per_torque) for h in every])
-        balance = nln.balance_of(analysis, flank)
-        refinement = refine.refine_torques(
-            balance, per_torque, speeds, t_sep,
-            refine.boundary_force_max(every, t_sep, per_torque),
-            np.linspace(0.0, options.torque_max_n_m(flank), options.torque_node_count(flank)),
+        levels = lv.solve_levels(
+            nln.balance_of(analysis, flank), speeds, t_sep, per_torque,
             options.separating_tolerance_fraction, options.separating_tolerance_n,
-            options.separating_min_step_n_m, options.separating_max_depth)
-        refined[flank] = refinement
-        torques = refinement.torques_n_m
+            options.separating_min_level_step, options.separating_max_depth,
+            options.separating_check_every)
+        separating[flank] = levels
+        torques = np.linspace(0.0, options.torque_max_n_m(flank),
+                              options.torque_node_count(flank))
         static = per_torque * torques
         f_max, f_min, s_max, s_min, bounds = [], [], [], [], []
         for chunk, harmonics, response in zip(chunks, every, responses):
@@ -135,21 +135,34 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
             if progress:
                 progress(done, total)
         f_max, f_min = np.concatenate(f_max), np.concatenate(f_min)
-        nodes = nln.nonlinear_nodes(analysis, flank, speeds, torques, f_max, f_min,
-                                    solved=refinement.solved)
-        tables[flank] = FlankTable(
+        solved = levels.solved
+        table = FlankTable(
             torques_n_m=torques, force_max_n=f_max, force_min_n=f_min,
             static_force_per_torque=per_torque, floor_force_n=floor,
             pinion_direction=tuple(float(v) for v in geo.pinion_flank_split(
                 analysis.config, 1.0, flank)),
-            nonlinear_force_max_n=nodes.force_max_n, nonlinear_force_min_n=nodes.force_min_n,
-            validity=nodes.validity, separation_fraction=nodes.separation_fraction,
-            impact=nodes.impact, solver=nodes.solver, separation_torque_n_m=t_sep,
+            nonlinear_force_max_n=f_max.copy(), nonlinear_force_min_n=f_min.copy(),
+            validity=np.where(f_min < 0.0, nln.VALID_UNDEFINED, nln.VALID_LINEAR).astype(
+                np.int8),
+            separation_fraction=np.zeros_like(f_max),
+            impact=np.zeros(f_max.shape, dtype=np.int8),
+            solver=np.full(f_max.shape, nln.SOLVER_LINEAR, dtype=np.int8),
+            separation_torque_n_m=t_sep,
             stiffness_factor_max=np.concatenate(s_max),
             stiffness_factor_min=np.concatenate(s_min),
             force_max_bounds_n=np.concatenate([b.force_max_n for b in bounds], axis=1),
             peak_abs_bounds_n=np.concatenate([b.peak_abs_n for b in bounds], axis=1),
-            bound_separating=np.concatenate([b.separating for b in bounds]))
+            bound_separating=np.concatenate([b.separating for b in bounds]),
+            separating_levels=levels.levels,
+            level_force_max_n=np.where(solved, levels.force_max_n, 0.0),
+            level_force_min_n=np.where(solved, levels.force_min_n, 0.0),
+            level_separation_fraction=np.where(solved, levels.separation_fraction, 0.0),
+            level_impact=np.where(solved, levels.impact, 0).astype(np.int8),
+            level_validity=np.where(solved, nln.VALID_NONLINEAR, nln.VALID_UNDEFINED).astype(
+                np.int8),
+            separation_force_max_n=nln.boundary_force_max(every, t_sep, per_torque))
+        table = nln.zero_torque_nodes(table, free_orbit_fits)
+        tables[flank] = lv.torque_nodes_below_separation(table)
     items = _with_band_peaks(critical, speeds, tables)
     info = dict(metadata or {})
     info.update({
@@ -163,8 +176,9 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
         'separating_error': {flank: {
             'worst_over_tolerance': r.error_ratio, 'worst_n': r.error_n,
             'midpoint_checks': r.checks, 'unchecked_cells': r.unchecked,
-            'torque_nodes': int(r.torques_n_m.size)}
-            for flank, r in refined.items()},
+            'levels': int(r.levels.size),
+            'solved_share': float(r.solved.mean())}
+            for flank, r in separating.items()},
     })
     return Surface(speeds, tables, analysis.pinion_teeth, items, zeta, info)
 

@@ -76,7 +76,8 @@ _SEPARATING_ERROR_CHECKS = {
     'worst_n': lambda v, w: _finite_number(v, w, low=0.0),
     'midpoint_checks': lambda v, w: _integer(v, w, 0),
     'unchecked_cells': lambda v, w: _integer(v, w, 0),
-    'torque_nodes': lambda v, w: _integer(v, w, 2),
+    'levels': lambda v, w: _integer(v, w, 1),
+    'solved_share': lambda v, w: _finite_number(v, w, low=0.0, high=1.0),
 }
 # Node codes: validity and solver of record (surface.nonlinear_nodes VALID_*, SOLVER_*)
 # and impact (dynamics.nonlinear IMPACT_NONE, IMPACT_SINGLE, IMPACT_DOUBLE).
@@ -213,6 +214,36 @@ def check_arrays(arrays, flanks):
                 name, quote(float(arrays[name][negative[0]])), int(negative[0])))
         _stiffness_factors(arrays, flank, speeds.size)
         _check_bounds(arrays, flank, shape)
+        _check_levels(arrays, flank, speeds.size)
+
+
+def _check_levels(arrays, flank, n_speed):
+    """Separating nodes (theory 12.4): levels in (0, 1) ascending, [speed, level] tables."""
+    name = flank + '_separating_levels'
+    levels = arrays[name]
+    if levels.ndim != 1 or levels.size < 1:
+        raise ContentError('{} has shape {}: expected at least one level'.format(
+            name, levels.shape))
+    _finite_array(levels, name)
+    if not ((levels > 0.0) & (levels < 1.0)).all() or (np.diff(levels) <= 0.0).any():
+        raise ContentError('{} = {}: expected fractions of the separation torque, ascending '
+                           'in (0, 1)'.format(name, quote(levels.tolist())))
+    shape = (n_speed, levels.size)
+    for kind in ('level_force_max_n', 'level_force_min_n'):
+        _node_table(arrays, '{}_{}'.format(flank, kind), shape)
+    _ordered(arrays, flank, 'level_force_min_n', 'level_force_max_n')
+    _fraction(arrays, flank + '_level_separation_fraction', shape)
+    for kind, codes in (('level_impact', CODE_SETS['impact']),
+                        ('level_validity', (VALID_NONLINEAR, VALID_UNDEFINED))):
+        name = '{}_{}'.format(flank, kind)
+        _node_table(arrays, name, shape)
+        foreign = ~np.isin(arrays[name], codes)
+        if foreign.any():
+            index = tuple(int(i) for i in np.argwhere(foreign)[0])
+            raise ContentError('{} holds code {} at index {}: expected one of {}'.format(
+                name, quote(float(arrays[name][index])), index,
+                ', '.join(str(c) for c in codes)))
+    _node_table(arrays, flank + '_separation_force_max_n', (n_speed,))
 
 
 def _node_table(arrays, name, shape):

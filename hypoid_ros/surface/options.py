@@ -57,15 +57,18 @@ class SurfaceOptions:
     # K_v bounds (docs/theory.md section 14): samples of the assumed ranges (a Latin
     # hypercube), levels of the damping ratio they are solved at (the middles of equal
     # strata), and phase samples of each sample's cycle extremes.
-    # Separating regime (docs/theory.md section 12.4): below the largest separation torque
-    # a torque cell is split at its midpoint while the interpolated F_max or F_min there
-    # differs from the harmonic balance by more than max(fraction x F_max, force) at any
-    # speed node; no cell narrower than the smallest step is split, and a cell of the
-    # uniform grid at most ``separating_max_depth`` times (0: the uniform grid is kept).
+    # Separating regime (docs/theory.md section 12.4): the separating nodes sit at fractions
+    # of each speed's separation torque (surface.levels); a cell between two levels is split
+    # at its midpoint while the interpolated F_max or F_min there differs from the harmonic
+    # balance by more than max(fraction x F_max, force) at any checked speed node (every
+    # ``separating_check_every``-th); no cell narrower than the smallest step (a fraction
+    # of T_sep) is split, and a cell of the base levels at most ``separating_max_depth``
+    # times (0: the base levels are kept, their midpoints still checked).
     separating_tolerance_fraction: float = 0.005
     separating_tolerance_n: float = 22.0
-    separating_min_step_n_m: float = 1.0
-    separating_max_depth: int = 0
+    separating_min_level_step: float = 0.0125
+    separating_max_depth: int = 1
+    separating_check_every: int = 8
     uncertainty_samples: int = 64
     damping_levels: int = 8
     bound_phase_samples: int = 32
@@ -101,8 +104,9 @@ _LIMITS = {
     'min_mesh_energy_fraction': (0.0, 1.0),
     'separating_tolerance_fraction': (1.0e-4, 1.0),
     'separating_tolerance_n': (0.0, 1.0e5),
-    'separating_min_step_n_m': (1.0e-3, 1.0e3),
-    'separating_max_depth': (0, 16),
+    'separating_min_level_step': (1.0e-3, 0.5),
+    'separating_max_depth': (0, 8),
+    'separating_check_every': (1, 1000),
     'uncertainty_samples': (8, 4096),
     'damping_levels': (1, 64),
     'bound_phase_samples': (16, 1024),

@@ -1,16 +1,17 @@
 """
-Interpolation below the separation torque, with the separation boundary as a node.
+Interpolation below the separation torque, in fractions of each speed's T_sep.
 
 docs/theory.md section 12.4. At a speed node the solution bends where the teeth start to
-separate, at the separation torque T_sep of that speed: above it the contact extremes
-hold exactly, below it the nonlinear ones. Interpolating across a torque cell that contains
-T_sep mixes the two (a nonlinear node below, a linear node above) and misses the bend:
-at 8037 rpm, 20 N*m that gave F_max 4.5 % low and a positive F_min where the teeth
-separate. Here each speed row is interpolated in torque between its separating nodes
-below T_sep and, as the last node, the boundary itself: (T_sep, the contact F_max there,
-F_min = 0, no separation; the contact F_min there is a few newtons below zero, the mesh
-dashpot's pull), then the two rows are blended in speed. A row on which the query torque
-is at or above that row's T_sep uses its contact values.
+separate, at the separation torque T_sep of that speed, and below it with the separated
+part of the cycle; T_sep moves from 3 to 23 N*m over the speeds, so the separating nodes of
+a speed sit at fixed fractions s = T / T_sep of its own T_sep (:mod:`surface.levels`), with
+the boundary s = 1 as the top node: (the contact F_max there, F_min = 0, no separation;
+the contact F_min there is a few newtons below zero, the mesh dashpot's pull). Each speed
+row is interpolated linearly in s between its two levels around the query, then the two
+rows are blended in speed. A row on which the query torque is at or above that row's T_sep
+uses its contact values. Below the lowest level, and at a level where the periodic
+solution was not found, the value is undefined; zero torque itself is the zero-torque
+node (the force-free orbit, theory 13.7).
 
 One function for the scalar and the array query (the scalar query calls it with scalars),
 so both give the same numbers.
@@ -35,37 +36,45 @@ def _lerp(lo, hi, w):
 
 def _row(table, row, j, t):
     """Return forces, separated part, impact, undefined flag of one speed row at ``t``."""
-    torques = table.torques_n_m
-    lo_t, hi_t = torques[j], torques[j + 1]
-    width = hi_t - lo_t
     t_sep = table.separation_torque_n_m[row]
     contact = t >= t_sep
-    wt = (t - lo_t) / width
+    lo_t, hi_t = table.torques_n_m[j], table.torques_n_m[j + 1]
+    wt = (t - lo_t) / (hi_t - lo_t)
     lin_max = _lerp(table.force_max_n[row, j], table.force_max_n[row, j + 1], wt)
     lin_min = _lerp(table.force_min_n[row, j], table.force_min_n[row, j + 1], wt)
-    # The upper neighbour: the next node while it still separates, else the boundary.
-    node_above = hi_t < t_sep
-    boundary_max = _lerp(table.force_max_n[row, j], table.force_max_n[row, j + 1],
-                         np.clip((t_sep - lo_t) / width, 0.0, 1.0))
-    nl_max, nl_min = table.nonlinear_force_max_n, table.nonlinear_force_min_n
-    apart, impact, validity = table.separation_fraction, table.impact, table.validity
-    hi_max = np.where(node_above, nl_max[row, j + 1], boundary_max)
-    hi_min = np.where(node_above, nl_min[row, j + 1], 0.0)
-    hi_apart = np.where(node_above, apart[row, j + 1], 0.0)
-    hi_impact = np.where(node_above, impact[row, j + 1], 0)
-    top = np.where(node_above, hi_t, t_sep)
-    # In a contact row the weight is not used (and top - lo_t may vanish there).
-    w = (t - lo_t) / np.where(contact, 1.0, top - lo_t)
-    # The zero-torque node (the force-free orbit, theory 13.7) is the limit T -> 0, not a
-    # value to interpolate from: between it and the next node the solution rises steeply
-    # and jumps between branches (13.7), so a loaded torque in that cell is undefined.
-    undefined = ~contact & ((validity[row, j] == VALID_UNDEFINED) | (
-        node_above & (validity[row, j + 1] == VALID_UNDEFINED)) | ((lo_t <= 0.0) & (t > 0.0)))
-    return (np.where(contact, lin_max, _lerp(nl_max[row, j], hi_max, w)),
-            np.where(contact, lin_min, _lerp(nl_min[row, j], hi_min, w)),
-            np.where(contact, 0.0, _lerp(apart[row, j], hi_apart, w)),
-            np.where(contact, 0, np.maximum(impact[row, j], hi_impact)),
-            undefined)
+    # In a contact row the fraction is not used (and T_sep may vanish there).
+    s = t / np.where(contact, 1.0, t_sep)
+    levels = table.separating_levels
+    top = levels.size
+    above = np.searchsorted(levels, s, side='right')
+    below = above - 1
+    lo = np.maximum(below, 0)
+    at_boundary = above >= top
+    hi = np.minimum(above, top - 1)
+    s_lo = levels[lo]
+    s_hi = np.where(at_boundary, 1.0, levels[hi])
+    valid = table.level_validity
+    lo_values = (table.level_force_max_n[row, lo], table.level_force_min_n[row, lo],
+                 table.level_separation_fraction[row, lo], table.level_impact[row, lo])
+    hi_values = (np.where(at_boundary, table.separation_force_max_n[row],
+                          table.level_force_max_n[row, hi]),
+                 np.where(at_boundary, 0.0, table.level_force_min_n[row, hi]),
+                 np.where(at_boundary, 0.0, table.level_separation_fraction[row, hi]),
+                 np.where(at_boundary, 0, table.level_impact[row, hi]))
+    w = (s - s_lo) / (s_hi - s_lo)
+    # Under the lowest level: zero torque is the zero-torque node (theory 13.7), a loaded
+    # torque there is undefined (the contacts too short for the harmonics kept, 13.7).
+    under = below < 0
+    zero = (table.nonlinear_force_max_n[row, 0], table.nonlinear_force_min_n[row, 0],
+            table.separation_fraction[row, 0], table.impact[row, 0])
+    undefined = ~contact & np.where(
+        under, (t > 0.0) | (table.validity[row, 0] == VALID_UNDEFINED),
+        (valid[row, lo] == VALID_UNDEFINED) | (~at_boundary & (valid[row, hi] == VALID_UNDEFINED)))
+    inside = [_lerp(a, b, w) for a, b in zip(lo_values[:3], hi_values[:3])]
+    inside.append(np.maximum(lo_values[3], hi_values[3]))
+    values = [np.where(under, z, v) for z, v in zip(zero, inside)]
+    return (np.where(contact, lin_max, values[0]), np.where(contact, lin_min, values[1]),
+            np.where(contact, 0.0, values[2]), np.where(contact, 0, values[3]), undefined)
 
 
 def separating_values(table, i, j, ws, t):
@@ -74,9 +83,9 @@ def separating_values(table, i, j, ws, t):
 
     ``table``: the flank's :class:`~hypoid_ros.surface.table.FlankTable`; ``i``, ``j``: the
     cell (speed, torque node indices), ``ws`` the speed weight, ``t`` the torque magnitude
-    (N*m); scalars or arrays of one shape. Undefined where a separating node used is
-    undefined, or the cell is the one next to zero torque and the torque is not zero (the
-    forces are then not meaningful).
+    (N*m);
+    scalars or arrays of one shape. Undefined where a level used is undefined, or the
+    torque is loaded and below the lowest level.
     """
     with np.errstate(divide='ignore', invalid='ignore'):
         low = _row(table, i, j, t)

@@ -39,16 +39,21 @@ import numpy as np
 
 FORMAT_NAME = 'hypoid_ros.surface'
 # Version 7: the zero-torque nodes hold the force-free orbit (nonlinear, F = 0), and
-# every node names its solver of record (``solver``, theory 13.7).
-FORMAT_VERSION = 7
+# every node names its solver of record (``solver``, theory 13.7). Version 8: the
+# separating nodes at fractions of each speed's separation torque (``separating_levels``
+# and the ``level_*`` tables, theory 12.4).
+FORMAT_VERSION = 8
 # Per flank: node arrays [speed, torque]; per speed the separation torque and the
 # stiffness factors of the bound beyond the torque range (theory 12.5); the bounds
 # [percentile, speed, torque] with their separating share [speed, torque] (theory 14).
 _TABLE_ARRAYS = ('torques_n_m', 'force_max_n', 'force_min_n', 'nonlinear_force_max_n',
                  'nonlinear_force_min_n', 'validity', 'separation_fraction', 'impact',
                  'separation_torque_n_m', 'stiffness_factor_max', 'stiffness_factor_min',
-                 'force_max_bounds_n', 'peak_abs_bounds_n', 'bound_separating', 'solver')
-_CODES = ('validity', 'impact', 'solver')
+                 'force_max_bounds_n', 'peak_abs_bounds_n', 'bound_separating', 'solver',
+                 'separating_levels', 'level_force_max_n', 'level_force_min_n',
+                 'level_separation_fraction', 'level_impact', 'level_validity',
+                 'separation_force_max_n')
+_CODES = ('validity', 'impact', 'solver', 'level_impact', 'level_validity')
 # max |F| bounds equal the F_max bounds wherever contact holds: stored only where they
 # differ (zeros compress to nothing), restored from them on load. max |F| > 0 at every node
 # with any load or excitation, so a stored zero is never a value.
@@ -99,7 +104,7 @@ def code_digest(source: str) -> str:
 def _build_code_digest() -> str:
     """SHA-256 of the code that turns the dynamics results into a surface (and its bounds)."""
     here = Path(__file__).parent
-    sources = (here / 'build.py', here.parent / 'dynamics' / 'uncertainty.py')
+    sources = (here / 'build.py', here / 'levels.py', here.parent / 'dynamics' / 'uncertainty.py')
     return code_digest('\n'.join(p.read_text(encoding='utf-8') for p in sources))
 
 

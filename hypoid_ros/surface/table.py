@@ -61,8 +61,11 @@ class FlankTable:
     floor_force_n: float             # the gear pair's light-load floor (dynamics reports)
     # Pinion mesh-force components per unit normal force: tangential, radial, axial.
     pinion_direction: tuple
-    nonlinear_force_max_n: np.ndarray    # [speed, torque] nonlinear where it applies
-    nonlinear_force_min_n: np.ndarray    # (linear values at the other nodes)
+    # [speed, torque] the separating values at the torque nodes below T_sep, as the query
+    # gives them from the separating nodes below (the free orbit at zero torque; the
+    # linear values at the other nodes).
+    nonlinear_force_max_n: np.ndarray
+    nonlinear_force_min_n: np.ndarray
     validity: np.ndarray                 # [speed, torque] VALID_* codes (int8)
     separation_fraction: np.ndarray      # [speed, torque] part of the cycle apart
     impact: np.ndarray                   # [speed, torque] impact code (int8)
@@ -77,6 +80,18 @@ class FlankTable:
     force_max_bounds_n: np.ndarray
     peak_abs_bounds_n: np.ndarray
     bound_separating: np.ndarray
+    # The separating nodes (theory 12.4, surface.levels): fractions s = T / T_sep of each
+    # speed's separation torque, ascending in (0, 1); per [speed, level] the periodic
+    # solution's F_max, F_min (NaN where not found), separated part and impact code, and
+    # VALID_NONLINEAR where found, else VALID_UNDEFINED; per speed the contact F_max at
+    # T_sep (the boundary node s = 1).
+    separating_levels: np.ndarray
+    level_force_max_n: np.ndarray
+    level_force_min_n: np.ndarray
+    level_separation_fraction: np.ndarray
+    level_impact: np.ndarray
+    level_validity: np.ndarray
+    separation_force_max_n: np.ndarray
     # [speed, torque] solver of record (surface.nonlinear_nodes SOLVER_* codes, int8).
     # None: the linear model or the harmonic balance, by the validity.
     solver: Optional[np.ndarray] = None

@@ -19,6 +19,7 @@ from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM
 from hypoid_ros.dynamics import nonlinear as nl
 from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.validation import nonlinear as nv
+from hypoid_ros.validation.separating_accuracy import time_integration_between_nodes
 import numpy as np
 
 PLOT_FILES = ('nonlinear_sweep.png', 'separation_torque.png')
@@ -82,6 +83,18 @@ def section(analysis, surface, plot_link):
     lines += _table(('flank', 'rpm', 'N*m', 'linear F_max', 'linear F_min', 'nonlinear F_max',
                      'nonlinear F_min', 'separated part of cycle', 'impact',
                      'F_max change'), rows)
+    lines += ['', 'The surface between separating nodes (between speed nodes and between '
+              'levels of T_sep, section 12.4) against the time integration from rest '
+              '(section 13.5), drive, at the main resonance; tolerance max(0.5 % of F_max, '
+              '22 N):', '']
+    rows = [('{:.0f}'.format(rpm), '{:.2f}'.format(torque), '{:.1f}'.format(peak),
+             '{:.1f}'.format(shot), '{:.3f}'.format(apart), '{:.3f}'.format(shot_apart),
+             '{:.2f}'.format(ratio), '{:.1e}'.format(residual), validity)
+            for rpm, torque, peak, shot, apart, shot_apart, ratio, residual, validity
+            in time_integration_between_nodes(surface, analysis)]
+    lines += _table(('rpm', 'N*m', 'surface F_max', 'time F_max', 'surface apart',
+                     'time apart', 'error / tolerance', 'periodicity residual',
+                     'surface validity'), rows)
     lines += ['', 'Separation torque against speed (the light-load threshold of the '
               'surface):', '', '![separation_torque]({})'.format(
                   plot_link(PLOT_FILES[1])), '',

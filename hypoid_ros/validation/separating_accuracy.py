@@ -224,3 +224,39 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                               worst=worst, contact_points=contact_points,
                               contact_failures=contact_failures,
                               separating_judged=bool(separating_forces))
+
+
+# Points between separating nodes checked against the time integration (docs/validation.md):
+# near the drive flank's main resonance, between speed nodes and between levels of T_sep.
+BETWEEN_NODES = ((8003.0, 0.42), (8011.0, 0.55), (8029.0, 0.66))
+
+
+def time_integration_between_nodes(surface, analysis, points=BETWEEN_NODES):
+    """
+    Compare the surface between separating nodes with the time integration (theory 13.5).
+
+    At each (rpm, s) of ``points`` (drive): the query at s times the interpolated T_sep
+    against the periodic orbit shot from rest at rtol 1e-8. Returns rows (rpm, torque N*m,
+    surface F_max, time F_max, surface part apart, time part apart, error / tolerance,
+    periodicity residual, the surface's validity); the tolerance is max(0.5 % of the time
+    F_max, 22 N).
+    """
+    from hypoid_ros.dynamics import impact_timedomain as itd
+    model = analysis.model('drive')
+    oscillator = itd.ImpactOscillator(model, analysis.excitation,
+                                      nl.mesh_law(model, analysis.config.backlash_m))
+    table = surface.tables['drive']
+    rows = []
+    for rpm, level in points:
+        speed = rpm * RPM
+        torque = level * float(np.interp(speed, surface.speeds_rad_s,
+                                         table.separation_torque_n_m))
+        sample = surface.query(speed, torque)
+        found = oscillator.periodic(speed, float(analysis.static_force(torque)), rtol=1e-8,
+                                    tol=1e-8)
+        tolerance = max(TOLERANCE_FRACTION * found.force_max_n, TOLERANCE_N)
+        rows.append((rpm, torque, sample.peak_force_n, found.force_max_n,
+                     sample.separation_fraction, found.separation_fraction,
+                     abs(sample.peak_force_n - found.force_max_n) / tolerance, found.residual,
+                     sample.validity))
+    return rows

@@ -92,14 +92,11 @@ def timed_build(options):
     # The linearised harmonics serve the bounds' spread only (theory 14.3).
     analysis.harmonics = clock.wrap('bounds', analysis.harmonics)
     analysis.critical_speeds = clock.wrap('critical speeds', analysis.critical_speeds)
-    nonlinear = build.nln
     patches = [
         mock.patch.object(build, 'cycle_extrema', clock.wrap('cycle extremes', cycle_extrema)),
         mock.patch.object(BoundsSolver, 'bounds', clock.wrap('bounds', BoundsSolver.bounds)),
-        mock.patch.object(nonlinear, 'nonlinear_nodes',
-                          clock.wrap('nonlinear', nonlinear.nonlinear_nodes)),
-        mock.patch.object(build.refine, 'refine_torques',
-                          clock.wrap('nonlinear', build.refine.refine_torques)),
+        mock.patch.object(build.lv, 'solve_levels',
+                          clock.wrap('separating levels', build.lv.solve_levels)),
     ]
     with contextlib.ExitStack() as stack:
         for patch in patches:
@@ -173,7 +170,8 @@ def main(argv=None):
         len(surface.speeds_rad_s), grid_points, ', coarse (--quick)' if args.quick else ''))
     print('build: {:.2f} s (limit {:.0f} s on the development machine: {})'.format(
         build_s, BUILD_LIMIT_S, 'met' if build_s <= BUILD_LIMIT_S else 'NOT met'))
-    for stage in ('harmonics', 'cycle extremes', 'bounds', 'nonlinear', 'critical speeds'):
+    for stage in ('harmonics', 'cycle extremes', 'bounds', 'separating levels',
+                  'critical speeds'):
         print('  {:16} {:8.3f} s  {:5.1%}'.format(stage, stages.get(stage, 0.0),
                                                   stages.get(stage, 0.0) / build_s))
     rest = build_s - sum(stages.values())

@@ -26,11 +26,11 @@ def _with_checks(surface, checks):
     return other
 
 
-def test_an_unrefined_separating_regime_is_not_reported_as_checked(coarse_surface):
+def test_an_unchecked_separating_regime_is_not_reported_as_checked(coarse_surface):
     lines = build_cli.summary(_with_checks(coarse_surface, 0))
     regime = [line for line in lines if 'separating regime' in line]
     assert len(regime) == 2
-    assert all('not refined' in line and 'worst' not in line for line in regime)
+    assert all('not checked' in line and 'worst' not in line for line in regime)
 
 
 def test_a_refined_separating_regime_reports_its_achieved_error(coarse_surface):

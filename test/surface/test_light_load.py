@@ -108,45 +108,32 @@ def test_light_load_harmonic_balance_against_time_integration(analysis):
     assert kv[0] > kv[1] > 1.0
 
 
-def test_a_time_integration_node_is_periodic_at_a_finer_tolerance(example_surface, analysis):
-    """A node no harmonic balance solved holds the shooting result to 1e-6 at rtol 1e-10."""
-    table = example_surface.tables['drive']
-    nodes = np.argwhere(table.solver == nln.SOLVER_TIME_INTEGRATION)
-    assert len(nodes)
-    i, j = nodes[0]
-    static = float(analysis.static_force(table.torques_n_m[j]))
-    found = _oscillator(analysis).periodic(example_surface.speeds_rad_s[i], static,
-                                           rtol=1e-10, tol=1e-9)
-    assert found.residual < 1e-8
-    assert table.validity[i, j] == nln.VALID_NONLINEAR
-    assert table.nonlinear_force_max_n[i, j] == pytest.approx(found.force_max_n, rel=1e-6)
-    assert table.separation_fraction[i, j] == pytest.approx(found.separation_fraction,
-                                                            abs=1e-3)
-
-
 @pytest.mark.parametrize('flank', ['drive', 'coast'])
 def test_queries_at_and_next_to_zero_torque(example_surface, flank):
-    """Zero torque is the force-free orbit; a load below the first node is not interpolated."""
+    """Zero torque is the force-free orbit; a load under the lowest level is not interpolated."""
     table = example_surface.tables[flank]
     sign = 1.0 if flank == 'drive' else -1.0
     zero = example_surface.query(RESONANCE_RAD_S, 0.0)
     assert zero.validity == 'nonlinear'
     assert (zero.peak_force_n, zero.min_force_n, zero.separation_fraction) == (0.0, 0.0, 1.0)
     assert math.isnan(zero.kv)
-    light = example_surface.query(RESONANCE_RAD_S, sign * 0.5 * table.torques_n_m[1])
+    # Half the lowest level of both speed rows around the resonance.
+    i = int(np.searchsorted(example_surface.speeds_rad_s, RESONANCE_RAD_S)) - 1
+    under = 0.5 * table.separating_levels[0] * table.separation_torque_n_m[i:i + 2].min()
+    light = example_surface.query(RESONANCE_RAD_S, sign * under)
     assert light.validity == 'undefined' and math.isnan(light.kv)
-    arrays = example_surface.query_arrays([RESONANCE_RAD_S] * 2,
-                                          [0.0, sign * 0.5 * table.torques_n_m[1]])
+    arrays = example_surface.query_arrays([RESONANCE_RAD_S] * 2, [0.0, sign * under])
     assert arrays.validity.tolist() == [nln.VALID_NONLINEAR, nln.VALID_UNDEFINED]
     assert arrays.peak_force_n[0] == 0.0 and np.isnan(arrays.kv).all()
 
 
 def test_a_file_of_the_former_version_is_refused_as_stale(parts, write_parts, tmp_path):
-    """Version 6 held no solver codes: refused in one line by its version, not its arrays."""
+    """Version 7 held no separating levels: refused in one line by its version."""
     header, arrays = parts
-    former = {k: v for k, v in arrays.items() if not k.endswith('_solver')}
-    path = write_parts(tmp_path / 'former.npz', dict(header, format_version=6), former,
+    former = {k: v for k, v in arrays.items()
+              if 'level' not in k and not k.endswith('separation_force_max_n')}
+    path = write_parts(tmp_path / 'former.npz', dict(header, format_version=7), former,
                        fix_checksum=False)
     with pytest.raises(store.StaleSurfaceError) as error:
         store.load_surface(path)
-    assert 'format version 6' in str(error.value) and '\n' not in str(error.value)
+    assert 'format version 7' in str(error.value) and '\n' not in str(error.value)

@@ -289,8 +289,17 @@ def test_kv_never_below_the_static_ratio_where_the_teeth_separate(example_surfac
 
 
 def test_kv_of_the_former_case_below_one(example_surface):
-    """8098 rpm, -7.9 N*m (coast, teeth apart): K_v is the peak over F_bar, above 1."""
-    sample = example_surface.query(8098.0 * math.pi / 30.0, -7.9)
+    """
+    8098 rpm, -7.9 N*m (coast, teeth apart) and next to it: K_v the peak over F_bar, above 1.
+
+    At -7.9 N*m itself no periodic solution was found (s = 0.35 of T_sep): K_v is marked
+    not defined (NaN) and the peak force kept; at -12 N*m the separating nodes give it.
+    """
+    speed = 8098.0 * math.pi / 30.0
+    former = example_surface.query(speed, -7.9)
+    assert former.contact_loss and former.validity == VALIDITY_UNDEFINED
+    assert math.isnan(former.kv) and former.peak_force_n > former.static_force_n
+    sample = example_surface.query(speed, -12.0)
     assert sample.contact_loss and sample.validity == VALIDITY_NONLINEAR
     assert sample.kv == pytest.approx(sample.peak_force_n / sample.static_force_n, rel=1e-12)
     assert sample.kv > 1.0

@@ -11,7 +11,7 @@
 
 from hypoid_ros.dynamics import impact_timedomain as itd
 from hypoid_ros.dynamics import nonlinear as nl
-from hypoid_ros.surface import nonlinear_nodes as nln, refine
+from hypoid_ros.surface import levels as lv, nonlinear_nodes as nln
 from hypoid_ros.validation.separating_accuracy import upper_branch
 import numpy as np
 import pytest
@@ -62,22 +62,32 @@ def test_every_node_has_a_validity_and_separating_nodes_are_not_linear(example_s
         assert (table.separation_fraction[linear] == 0.0).all()
 
 
-def test_a_nonlinear_node_against_time_integration(example_surface, analysis):
-    """The stored nonlinear F_max of the most separated loaded drive node, within 1 %."""
-    table = example_surface.tables['drive']
-    score = np.where((table.validity == nln.VALID_NONLINEAR) & (table.torques_n_m > 0.0),
-                     table.separation_fraction, -1.0)
-    i, j = np.unravel_index(np.argmax(score), score.shape)
-    assert table.separation_fraction[i, j] > 0.05
-    speed = float(example_surface.speeds_rad_s[i])
-    static = float(analysis.static_force(table.torques_n_m[j]))
-    model = analysis.model('drive')
-    law = nl.mesh_law(model, analysis.config.backlash_m)
-    reference = itd.ImpactOscillator(model, analysis.excitation, law).periodic(speed, static)
-    assert reference.residual < 1e-8
-    assert table.nonlinear_force_max_n[i, j] == pytest.approx(reference.force_max_n, rel=0.01)
-    assert table.separation_fraction[i, j] == pytest.approx(reference.separation_fraction,
-                                                            abs=0.02)
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_separating_level_nodes_against_time_integration(example_surface, analysis, flank):
+    """
+    Three separating nodes at the main resonance (8000 rpm) against the shooting from rest.
+
+    The node holds the harmonic balance's periodic solution continued from contact; the
+    time integration of the same law (independent, theory 13.5) finds that orbit: F_max
+    within 1 % (13.6 case 4), the part of the cycle apart within 0.01. Measured: within
+    0.1 % and 0.001 at every level solved there, both flanks.
+    """
+    table = example_surface.tables[flank]
+    speeds = example_surface.speeds_rad_s
+    model = analysis.model(flank)
+    oscillator = itd.ImpactOscillator(model, analysis.excitation,
+                                      nl.mesh_law(model, analysis.config.backlash_m))
+    i = int(np.searchsorted(speeds, 8000.0 * np.pi / 30.0))
+    for level in (0.3, 0.5, 0.6):
+        k = int(np.flatnonzero(np.isclose(table.separating_levels, level))[0])
+        assert table.level_validity[i, k] == nln.VALID_NONLINEAR
+        assert table.level_separation_fraction[i, k] > 0.2
+        static = float(analysis.static_force(level * table.separation_torque_n_m[i]))
+        reference = oscillator.periodic(speeds[i], static, rtol=1e-8, tol=1e-8)
+        assert reference.residual < 1e-8
+        assert table.level_force_max_n[i, k] == pytest.approx(reference.force_max_n, rel=0.01)
+        assert table.level_separation_fraction[i, k] == pytest.approx(
+            reference.separation_fraction, abs=0.01)
 
 
 def test_band_peaks_come_from_linear_valid_nodes_only(example_surface):
@@ -121,7 +131,9 @@ def test_the_separation_boundary_is_a_node(example_surface, flank):
     linear = example_surface.query(speeds[i], sign * t_sep * (1.0 + 1e-12))
     below = example_surface.query(speeds[i], sign * t_sep * (1.0 - 1e-9))
     assert linear.validity == 'linear' and below.validity == 'nonlinear'
-    assert below.peak_force_n == pytest.approx(linear.peak_force_n, rel=1e-6)
+    # The boundary node is the exact contact F_max at T_sep, the linear query above it the
+    # torque interpolation of the contact table: 1.1e-6 apart at the largest T_sep (drive).
+    assert below.peak_force_n == pytest.approx(linear.peak_force_n, rel=1e-5)
     assert abs(below.min_force_n) < 1e-6 * linear.peak_force_n
     assert below.separation_fraction < 1e-6
 
@@ -149,11 +161,12 @@ def test_separating_queries_against_direct_harmonic_balance(example_surface, ana
     """
     Random defined points below T_sep near the main resonance against direct solves.
 
-    On the upper branch (validation.separating_accuracy.upper_branch), as the nodes keep
-    it. Measured with the bundled (uniform) torque grid (seed 7, 15 points per flank):
-    |F_max error| median 1.1 % (drive) and 1.2 % (coast), worst 3.1 % (drive) and 17 %
-    (coast, cells 7.8 N*m wide spanning a bend of the solution). Without the boundary node
-    of surface/separating.py the drive worst was 5.8 %.
+    On the upper branch (validation.separating_accuracy.upper_branch). Within 3.5 % of it,
+    or, where two periodic solutions coexist, on the other one: the surface's nodes follow
+    the branch continued from contact (surface.levels), the upper branch may be the one
+    reached in speed (theory 12.4). Such a point is confirmed by the direct solve from the
+    contact start landing more than 3.5 % away from the upper branch and within 3.5 % of
+    the surface. Median |F_max error| under 1 %.
     """
     table = example_surface.tables[flank]
     speeds = example_surface.speeds_rad_s
@@ -168,64 +181,69 @@ def test_separating_queries_against_direct_harmonic_balance(example_surface, ana
         sample = example_surface.query(speed, sign * torque)
         if sample.validity != 'nonlinear':
             continue
-        direct = upper_branch(balance, speed, float(analysis.static_force(torque)))
+        static = float(analysis.static_force(torque))
+        direct = upper_branch(balance, speed, static)
         if not direct.converged:
             continue
-        error = sample.peak_force_n / direct.force_max_n - 1.0
-        i = int(np.searchsorted(speeds, speed)) - 1
-        j = int(np.searchsorted(table.torques_n_m, torque)) - 1
-        if (table.solver[i:i + 2, j:j + 2] == nln.SOLVER_TIME_INTEGRATION).any():
-            # A node no harmonic balance solved holds the time integration's orbit, next
-            # to a fold where the direct solve may reach another branch: within 6 %
-            # (measured +5.3 % at 7646 rpm between two such nodes, -3.2 % at 8009 rpm).
-            assert abs(error) < 0.06
-        else:
-            errors.append(abs(error))
-        if direct.separation_fraction > 0.02:
+        error = abs(sample.peak_force_n / direct.force_max_n - 1.0)
+        errors.append(error)
+        if error > 0.035:
+            other = balance.solve(speed, static)
+            assert other.converged
+            assert abs(other.force_max_n / direct.force_max_n - 1.0) > 0.035
+            assert sample.peak_force_n == pytest.approx(other.force_max_n, rel=0.035)
+        elif direct.separation_fraction > 0.02:
             assert sample.min_force_n < 0.0
-    assert np.median(errors) < (0.02 if flank == 'drive' else 0.015)
-    assert max(errors) < (0.035 if flank == 'drive' else 0.25)
+    assert np.median(errors) < 0.01
 
 
-def test_refinement_splits_cells_until_the_midpoints_meet_the_tolerance(analysis):
+def test_levels_are_refined_until_the_midpoints_meet_the_tolerance(analysis):
     """
-    refine.refine_torques on 24 speed nodes at the main resonance, drive, depth 3.
+    surface.levels.solve_levels on 24 speed nodes at the main resonance, drive, depth 2.
 
-    Every accepted midpoint meets max(0.5 %, 22 N) at every speed node (re-solved here and
-    compared with the row interpolation of the query), the inserted nodes carry their
-    solutions, and depth 0 leaves the uniform grid untouched.
+    (At the build's tolerance no cell there splits.) Depth 0 keeps the base levels. With
+    depth 2 the split cells' midpoints become levels; then at every cell midpoint and speed
+    node a direct solve (from the linear solution, with the fallbacks: not the build's
+    continuation) meets max(0.1 %, 5 N) against the
+    row interpolation wherever both ends and it are solved, except in the cells the build
+    reported left over the tolerance.
     """
     flank = 'drive'
     speeds = np.linspace(7800.0, 8300.0, 24) * np.pi / 30.0
-    harmonics = analysis.contact_harmonics(speeds, flank)
     per_torque = float(analysis.static_force(1.0))
-    t_sep = nln.separation_torque(harmonics, per_torque)
-    boundary = refine.boundary_force_max([harmonics], t_sep, per_torque)
+    t_sep = nln.separation_torque(analysis.contact_harmonics(speeds, flank), per_torque)
     balance = nln.balance_of(analysis, flank)
-    base = np.array([0.0, 15.625, 31.25])
-    kept = refine.refine_torques(balance, per_torque, speeds, t_sep, boundary, base,
-                                 0.005, 22.0, 1.0, 0)
-    assert np.array_equal(kept.torques_n_m, base) and kept.checks == 0
-    result = refine.refine_torques(balance, per_torque, speeds, t_sep, boundary, base,
-                                   0.005, 22.0, 1.0, 3)
-    nodes = result.torques_n_m
-    assert np.isin(base, nodes).all() and nodes.size > base.size
-    assert set(np.setdiff1d(nodes, base).tolist()) <= set(result.solved)
-    assert 0.0 < result.error_ratio <= 1.0
+    fraction, force_n = 0.001, 5.0  # tighter than the build's: some cells must split
+    kept = lv.solve_levels(balance, speeds, t_sep, per_torque, fraction, force_n, 0.0125, 0, 1)
+    assert tuple(kept.levels) == lv.BASE_LEVELS and kept.checks > 0
+    result = lv.solve_levels(balance, speeds, t_sep, per_torque, fraction, force_n, 0.0125, 2,
+                             1)
+    levels = result.levels
+    assert set(lv.BASE_LEVELS) < set(levels.tolist())
+    assert result.solved[:, -1].mean() > 0.9  # next to the boundary nearly every speed
     failing = 0
-    for a, b in zip(nodes[:-1], nodes[1:]):
-        if a <= 0.0 or a >= t_sep.max():
-            continue
-        m = 0.5 * (a + min(b, t_sep.max()))
-        direct = nln.solve_runs(balance, speeds, m < t_sep, per_torque * m)
-        low = result.solved[a]
-        high = result.solved[b] if b < t_sep.max() else (np.full(speeds.size, np.nan),) * 2
-        p_max, p_min = refine._predicted(m, low, high, a, b, t_sep, boundary)
-        rows = direct[4] & np.isfinite(direct[0])
-        error = np.maximum(np.abs(p_max - direct[0]), np.abs(p_min - direct[1]))[rows]
-        failing += not (error <= np.maximum(0.005 * direct[0][rows], 22.0)).all()
-    # Only the cells the build left unjudged (depth limit, smallest step) may fail.
+    tops = np.concatenate([levels[1:], [1.0]])
+    for k, (lo, hi) in enumerate(zip(levels, tops)):
+        middle = 0.5 * (lo + hi)
+        direct = balance.solve_batch(speeds, middle * per_torque * t_sep)
+        up = k + 1 < levels.size
+        high_max = result.force_max_n[:, k + 1] if up else _contact_max(analysis, speeds, t_sep)
+        high_min = result.force_min_n[:, k + 1] if up else np.zeros(speeds.size)
+        ends = result.solved[:, k] & (result.solved[:, k + 1] if up else True)
+        rows = ends & direct.converged
+        predicted_max = 0.5 * (result.force_max_n[:, k] + high_max)
+        predicted_min = 0.5 * (result.force_min_n[:, k] + high_min)
+        error = np.maximum(np.abs(predicted_max - direct.force_max_n),
+                           np.abs(predicted_min - direct.force_min_n))[rows]
+        failing += not (error <= np.maximum(fraction * direct.force_max_n[rows], force_n)).all()
     assert failing <= result.unchecked
+
+
+def _contact_max(analysis, speeds, t_sep):
+    """Return the contact F_max at T_sep per speed (the boundary node)."""
+    per_torque = float(analysis.static_force(1.0))
+    return nln.boundary_force_max([analysis.contact_harmonics(speeds, 'drive')], t_sep,
+                                  per_torque)
 
 
 def test_light_load_queries_between_nodes_against_direct_harmonic_balance(

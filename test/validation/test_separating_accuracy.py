@@ -80,3 +80,21 @@ def test_kv_never_falls_below_one_while_the_teeth_separate(example_surface, flan
     assert (sample.kv[defined] >= 1.0).all()
     assert (sample.peak_force_n[defined] >= sample.static_force_n[defined]).all()
     assert np.isnan(sample.kv[~defined]).all()
+
+
+def test_between_separating_nodes_the_surface_meets_the_time_integration(
+        example_surface, analysis):
+    """
+    Three points between speed nodes and between levels at the main resonance (drive).
+
+    The time integration from rest (independent of the harmonic balance, theory 13.5) finds
+    a periodic orbit at each; the surface is defined there and within max(0.5 %, 22 N) of
+    its F_max (measured 0.007, 0.023 and 0.10 of the tolerance), its part apart within 0.01.
+    """
+    rows = accuracy.time_integration_between_nodes(example_surface, analysis)
+    assert len(rows) == 3
+    for rpm, torque, peak, shot, apart, shot_apart, ratio, residual, validity in rows:
+        assert validity == 'nonlinear' and residual < 1e-8
+        assert ratio <= 1.0
+        assert apart == pytest.approx(shot_apart, abs=0.01)
+        assert apart > 0.2  # well inside the separating regime
