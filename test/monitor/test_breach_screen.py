@@ -129,11 +129,21 @@ def test_figures_below_separation(example_surface, safety):
                    for c in figured)
 
 
-def test_wltc_at_light_load_raises_no_band_warning(example_surface, safety):
-    """An undefined prediction at light load is judged by the figures below separation."""
+def test_wltc_at_light_load_warns_of_bands_only_where_the_teeth_separate(example_surface,
+                                                                          safety):
+    """
+    WLTC: below the separation torque a band warning is the teeth separating, never a stress.
+
+    An undefined prediction is judged by the band's figures below separation (no stress
+    breach there); a defined one where the teeth separate raises separation (the rattle the
+    separating nodes describe, docs/rating.md section 12). Every band warning of a sample
+    at light load (below T_sep) is governed by separation, or judges no stress at all.
+    """
     from hypoid_testing.readers import bag_inputs
     result = analyze_samples(example_surface, MonitorConfig(), safety=safety,
                              **bag_inputs(share_path('bags', 'wltc_class3b.mcap')))
-    states = {s for k in range(len(result)) for s in result.state(k)}
-    assert not states & {'critical_band', 'approaching_critical'}
-    assert {w.level.name for w in result.warnings} <= {'OK', 'STALE', 'WARN'}
+    light = [dict(w.values) for w in result.warnings
+             if {'critical_band', 'approaching_critical'} & set(w.state)
+             and dict(w.values)['light load'] == 'true']
+    assert light
+    assert {v['governing criterion'] for v in light} <= {'separation', 'n/a'}
