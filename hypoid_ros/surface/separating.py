@@ -13,8 +13,9 @@ uses its contact values. Below the lowest level, and at a level where the period
 solution was not found, the value is undefined; zero torque itself is the zero-torque
 node (the force-free orbit, theory 13.7).
 
-One function for the scalar and the array query (the scalar query calls it with scalars),
-so both give the same numbers.
+One function for the scalar and the array query (the scalar query calls it with one
+sample's numbers, through the same operations written for numbers), so both give the same
+numbers.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -26,6 +27,8 @@ so both give the same numbers.
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+from bisect import bisect_right
+
 from hypoid_ros.surface.nonlinear_nodes import VALID_UNDEFINED
 import numpy as np
 
@@ -34,8 +37,39 @@ def _lerp(lo, hi, w):
     return (1.0 - w) * lo + w * hi
 
 
-def _row(table, row, j, t):
+class _ArrayOps:
+    """The element-wise operations of :func:`_row` on numpy arrays."""
+
+    where = staticmethod(np.where)
+    maximum = staticmethod(np.maximum)
+    minimum = staticmethod(np.minimum)
+    negation = staticmethod(np.logical_not)
+
+    @staticmethod
+    def above(levels, s):
+        return np.searchsorted(levels, s, side='right')
+
+
+class _NumberOps:
+    """The same operations on one sample's numbers (numpy's per-call costs: 20 x more)."""
+
+    @staticmethod
+    def where(condition, a, b):
+        return a if condition else b
+
+    maximum = staticmethod(max)
+    minimum = staticmethod(min)
+
+    @staticmethod
+    def negation(value):
+        return not value
+
+    above = staticmethod(bisect_right)
+
+
+def _row(table, row, j, t, ops):
     """Return forces, separated part, impact, undefined flag of one speed row at ``t``."""
+    where = ops.where
     t_sep = table.separation_torque_n_m[row]
     contact = t >= t_sep
     lo_t, hi_t = table.torques_n_m[j], table.torques_n_m[j + 1]
@@ -43,38 +77,42 @@ def _row(table, row, j, t):
     lin_max = _lerp(table.force_max_n[row, j], table.force_max_n[row, j + 1], wt)
     lin_min = _lerp(table.force_min_n[row, j], table.force_min_n[row, j + 1], wt)
     # In a contact row the fraction is not used (and T_sep may vanish there).
-    s = t / np.where(contact, 1.0, t_sep)
+    s = t / where(contact, 1.0, t_sep)
     levels = table.separating_levels
     top = levels.size
-    above = np.searchsorted(levels, s, side='right')
+    above = ops.above(levels, s)
     below = above - 1
-    lo = np.maximum(below, 0)
+    lo = ops.maximum(below, 0)
     at_boundary = above >= top
-    hi = np.minimum(above, top - 1)
+    inside_levels = ops.negation(at_boundary)
+    hi = ops.minimum(above, top - 1)
     s_lo = levels[lo]
-    s_hi = np.where(at_boundary, 1.0, levels[hi])
+    s_hi = where(at_boundary, 1.0, levels[hi])
     valid = table.level_validity
     lo_values = (table.level_force_max_n[row, lo], table.level_force_min_n[row, lo],
                  table.level_separation_fraction[row, lo], table.level_impact[row, lo])
-    hi_values = (np.where(at_boundary, table.separation_force_max_n[row],
-                          table.level_force_max_n[row, hi]),
-                 np.where(at_boundary, 0.0, table.level_force_min_n[row, hi]),
-                 np.where(at_boundary, 0.0, table.level_separation_fraction[row, hi]),
-                 np.where(at_boundary, 0, table.level_impact[row, hi]))
-    w = (s - s_lo) / (s_hi - s_lo)
+    hi_values = (where(at_boundary, table.separation_force_max_n[row],
+                       table.level_force_max_n[row, hi]),
+                 where(at_boundary, 0.0, table.level_force_min_n[row, hi]),
+                 where(at_boundary, 0.0, table.level_separation_fraction[row, hi]),
+                 where(at_boundary, 0, table.level_impact[row, hi]))
+    span = s_hi - s_lo
+    # The span is empty only under the lowest level, where the weight is not used.
+    w = (s - s_lo) / where(span > 0.0, span, 1.0)
     # Under the lowest level: zero torque is the zero-torque node (theory 13.7), a loaded
     # torque there is undefined (the contacts too short for the harmonics kept, 13.7).
     under = below < 0
     zero = (table.nonlinear_force_max_n[row, 0], table.nonlinear_force_min_n[row, 0],
             table.separation_fraction[row, 0], table.impact[row, 0])
-    undefined = ~contact & np.where(
+    undefined = ops.negation(contact) & where(
         under, (t > 0.0) | (table.validity[row, 0] == VALID_UNDEFINED),
-        (valid[row, lo] == VALID_UNDEFINED) | (~at_boundary & (valid[row, hi] == VALID_UNDEFINED)))
+        (valid[row, lo] == VALID_UNDEFINED) | (inside_levels & (valid[row, hi] ==
+                                                                 VALID_UNDEFINED)))
     inside = [_lerp(a, b, w) for a, b in zip(lo_values[:3], hi_values[:3])]
-    inside.append(np.maximum(lo_values[3], hi_values[3]))
-    values = [np.where(under, z, v) for z, v in zip(zero, inside)]
-    return (np.where(contact, lin_max, values[0]), np.where(contact, lin_min, values[1]),
-            np.where(contact, 0.0, values[2]), np.where(contact, 0, values[3]), undefined)
+    inside.append(ops.maximum(lo_values[3], hi_values[3]))
+    values = [where(under, z, v) for z, v in zip(zero, inside)]
+    return (where(contact, lin_max, values[0]), where(contact, lin_min, values[1]),
+            where(contact, 0.0, values[2]), where(contact, 0, values[3]), undefined)
 
 
 def separating_values(table, i, j, ws, t):
@@ -83,12 +121,17 @@ def separating_values(table, i, j, ws, t):
 
     ``table``: the flank's :class:`~hypoid_ros.surface.table.FlankTable`; ``i``, ``j``: the
     cell (speed, torque node indices), ``ws`` the speed weight, ``t`` the torque magnitude
-    (N*m);
-    scalars or arrays of one shape. Undefined where a level used is undefined, or the
-    torque is loaded and below the lowest level.
+    (N*m); numbers (one sample) or arrays of one shape. Undefined where a level used is
+    undefined, or the torque is loaded and below the lowest level.
     """
-    with np.errstate(divide='ignore', invalid='ignore'):
-        low = _row(table, i, j, t)
-        high = _row(table, i + 1, j, t)
+    if np.ndim(t) == 0:
+        ops = _NumberOps
+        low = _row(table, i, j, t, ops)
+        high = _row(table, i + 1, j, t, ops)
+    else:
+        ops = _ArrayOps
+        with np.errstate(divide='ignore', invalid='ignore'):
+            low = _row(table, i, j, t, ops)
+            high = _row(table, i + 1, j, t, ops)
     return (_lerp(low[0], high[0], ws), _lerp(low[1], high[1], ws),
-            _lerp(low[2], high[2], ws), np.maximum(low[3], high[3]), low[4] | high[4])
+            _lerp(low[2], high[2], ws), ops.maximum(low[3], high[3]), low[4] | high[4])
