@@ -2,10 +2,10 @@
 The conditions the monitor judges samples by, each defined once.
 
 The rules of the criteria (hypoid_ros.monitor.criteria), of the judging of a sample
-(hypoid_ros.monitor.judging) and of breach predictions take numpy arrays of samples (the
-live core passes a block of one, offline analysis a whole bag); they are evaluated with
-numpy's invalid-value warnings off, an unknown value (K_v not defined, no safety factor)
-being NaN. The pairing of the inputs and the bands of the critical speeds keep a scalar
+(hypoid_ros.monitor.judging) and of breach predictions are each one expression that takes
+either the plain numbers of one sample (the live core) or numpy arrays of samples (offline
+analysis, a whole bag; evaluated with numpy's invalid-value warnings off); an unknown value
+(K_v not defined, no safety factor) is NaN. The pairing of the inputs and the bands of the critical speeds keep a scalar
 form (``pair_status``, ``CriticalIndex.in_band``, ...; the live core) beside their array
 form (suffix ``_array``: offline analysis), which give the same answer for the same inputs;
 test/monitor/test_conditions.py holds them against each other. Units are SI (rad/s, N*m, s).
@@ -32,6 +32,41 @@ from hypoid_ros.surface.table import (
 import numpy as np
 
 TWO_PI = 2.0 * math.pi
+
+# -- one expression for one sample's plain numbers and for arrays of samples -----------------
+#
+# The live core judges its one sample in plain floats and bools (a numpy call on a value of
+# one sample costs more than the arithmetic), the offline pass a whole bag in arrays: the
+# rules below take either, through these helpers.
+
+
+def is_nan(x):
+    """Whether ``x`` is NaN, element-wise for an array (NaN is the one value unequal to itself)."""
+    return x != x
+
+
+def negation(flags):
+    """Logical not of a bool or, element-wise, of a bool array (``~`` of a bool is an int)."""
+    return ~flags if isinstance(flags, np.ndarray) else not flags
+
+
+def fmin(a, b):
+    """The smaller of ``a`` and ``b``, NaN only where both are: numpy.fmin, for floats too."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return np.fmin(a, b)
+    return b if a != a or b < a else a
+
+
+def constant_like(x, value: bool):
+    """``value`` for each sample of ``x``: a bool array for an array, else the bool."""
+    return np.full(np.shape(x), value) if isinstance(x, np.ndarray) else value
+
+
+def safety_columns(safety):
+    """(S_H, S_F1, S_F2): a sample's triple as it is, the columns of a [sample, 3] array."""
+    if isinstance(safety, np.ndarray):
+        return safety[:, 0], safety[:, 1], safety[:, 2]
+    return safety
 
 # -- input samples and their pairing ---------------------------------------------------------
 
@@ -157,7 +192,7 @@ def light_load(judged, surface_light, torque_n_m, light_load_torque_n_m: float):
     Light when the surface says the static mesh force is below its floor, or |torque| is
     below ``light_load_torque_n_m``; ``judged``: the surface query is valid and in range.
     """
-    return judged & (surface_light | (np.abs(torque_n_m) < light_load_torque_n_m))
+    return judged & (surface_light | (abs(torque_n_m) < light_load_torque_n_m))
 
 
 def kv_reached(kv, threshold: float, on: bool = True):
@@ -167,15 +202,15 @@ def kv_reached(kv, threshold: float, on: bool = True):
     ``on``: whether the K_v threshold is in use (MonitorConfig: not KV_OFF); off, never.
     """
     if not on:
-        return np.zeros(np.shape(kv), dtype=bool)
+        return constant_like(kv, False)
     return kv >= threshold
 
 
 def kv_below(kv, threshold: float, on: bool = True):
     """Whether K_v is undefined (NaN) or below ``threshold`` (the clear condition); off, always."""
     if not on:
-        return np.ones(np.shape(kv), dtype=bool)
-    return np.isnan(kv) | (kv < threshold)
+        return constant_like(kv, True)
+    return is_nan(kv) | (kv < threshold)
 
 
 # -- what harms the gear: tooth stress, separation, force amplitude (docs/rating.md 13) ------
@@ -194,17 +229,21 @@ def force_amplitude(peak_force_n, min_force_n):
     return 0.5 * (peak_force_n - min_force_n)
 
 
-def safety_below(safety: np.ndarray, s_h_min: float, s_f_min: float) -> np.ndarray:
-    """Whether S_H < ``s_h_min`` or S_F1 or S_F2 < ``s_f_min`` (a minimum 0 is off)."""
-    return (safety[:, 0] < s_h_min) | (np.fmin(safety[:, 1], safety[:, 2]) < s_f_min)
+def safety_below(safety, s_h_min: float, s_f_min: float):
+    """
+    Whether S_H < ``s_h_min`` or S_F1 or S_F2 < ``s_f_min`` (a minimum 0 is off).
+
+    ``safety``: (S_H, S_F1, S_F2) of a sample, or [sample, 3] (safety_columns).
+    """
+    s_h, s_f1, s_f2 = safety_columns(safety)
+    return (s_h < s_h_min) | (fmin(s_f1, s_f2) < s_f_min)
 
 
-def safety_clear(safety: np.ndarray, s_h_min: float, s_f_min: float,
-                 clear_fraction: float) -> np.ndarray:
+def safety_clear(safety, s_h_min: float, s_f_min: float, clear_fraction: float):
     """Whether undefined, or every safety factor is at least (1 + clear_fraction) its minimum."""
     k = 1.0 + clear_fraction
-    return np.isnan(safety[:, 0]) | ((safety[:, 0] >= s_h_min * k) & (
-        np.fmin(safety[:, 1], safety[:, 2]) >= s_f_min * k))
+    s_h, s_f1, s_f2 = safety_columns(safety)
+    return is_nan(s_h) | ((s_h >= s_h_min * k) & (fmin(s_f1, s_f2) >= s_f_min * k))
 
 
 # -- stress runs: the load cycles run at a stress level (docs/rating.md section 14) ----------
@@ -228,28 +267,29 @@ def run_levels(config) -> Tuple[float, float]:
     return (max(config.s_h_warn, config.s_h_error), max(config.s_f_warn, config.s_f_error))
 
 
-def in_stress_run(fatigue: np.ndarray, s_h_level: float, s_f_level: float):
+def in_stress_run(fatigue, s_h_level: float, s_f_level: float):
     """
     Whether the contact and the root are in a run: fatigue safety below the levels.
 
-    ``fatigue``: [sample, 3] the safety factors at the fatigue strength, NaN rows: none.
+    ``fatigue``: the safety factors at the fatigue strength, (S_H, S_F1, S_F2) of a sample
+    or [sample, 3] (safety_columns); NaN: none.
     """
-    return (fatigue[:, 0] < s_h_level, np.fmin(fatigue[:, 1], fatigue[:, 2]) < s_f_level)
+    s_h, s_f1, s_f2 = safety_columns(fatigue)
+    return (s_h < s_h_level, fmin(s_f1, s_f2) < s_f_level)
 
 
-def amplitude_above(amplitude_n: np.ndarray, limit_n: float) -> np.ndarray:
+def amplitude_above(amplitude_n, limit_n: float):
     """Whether the force amplitude [N] exceeds ``limit_n`` (a limit 0 is off; NaN: undefined)."""
     if not limit_n > 0.0:
-        return np.zeros(np.shape(amplitude_n), dtype=bool)
+        return constant_like(amplitude_n, False)
     return amplitude_n > limit_n
 
 
-def amplitude_clear(amplitude_n: np.ndarray, limit_n: float,
-                    clear_fraction: float) -> np.ndarray:
+def amplitude_clear(amplitude_n, limit_n: float, clear_fraction: float):
     """Whether the amplitude is undefined or at most (1 - clear_fraction) times the limit."""
     if not limit_n > 0.0:
-        return np.ones(np.shape(amplitude_n), dtype=bool)
-    return np.isnan(amplitude_n) | (amplitude_n <= limit_n * (1.0 - clear_fraction))
+        return constant_like(amplitude_n, True)
+    return is_nan(amplitude_n) | (amplitude_n <= limit_n * (1.0 - clear_fraction))
 
 
 def separating(contact_loss, light, nonlinear):
@@ -272,7 +312,7 @@ def separation(judged, sep, speed_abs, on: bool, min_speed_rad_s: float):
     Of bools or element-wise of arrays.
     """
     if not on:
-        return np.zeros(np.shape(judged), dtype=bool)
+        return constant_like(judged, False)
     return judged & sep & (speed_abs >= min_speed_rad_s)
 
 

@@ -47,7 +47,7 @@ from hypoid_ros.monitor.criteria import (  # noqa: F401 (the state codes, for th
     CRITERIA, STATE_AMPLITUDE, STATE_APPROACHING, STATE_CONTACT_LOSS, STATE_CRITICAL_BAND,
     STATE_KV_ERROR, STATE_KV_WARN, STATE_LIGHT_LOAD, STATE_STRESS_ERROR, STATE_STRESS_WARN)
 from hypoid_ros.monitor.input_pairing import InputPairing, Pair
-from hypoid_ros.monitor.judging import arrays_of, judge, Judged, JudgeState
+from hypoid_ros.monitor.judging import judge_sample, Judged, JudgeState
 from hypoid_ros.monitor.prediction import BreachPrediction
 from hypoid_ros.monitor.report import (  # noqa: F401 (the state codes, for the callers)
     bool_text, KeyValues, Latest, STATE_BEYOND_RANGE, STATE_INVALID_INPUT,
@@ -56,7 +56,6 @@ from hypoid_ros.monitor.report import (  # noqa: F401 (the state codes, for the 
 from hypoid_ros.monitor.trend import SpeedTrend
 from hypoid_ros.surface.sample import CriticalSpeed, STATUS_INVALID, SurfaceSample
 from hypoid_ros.surface.table import STATUS_OF_CODE
-import numpy as np
 
 _NO_BANDS = BandJudgement(None, False, None)
 
@@ -119,7 +118,7 @@ class Given(NamedTuple):
     """A sample as the offline pass judged it on its arrays, for ``MonitorCore.step``."""
 
     rate: Optional[float]       # the speed trend [rad/s^2] at the sample (None: none)
-    judged: Judged              # the sample's judgement, a block of one (judging.judged_at)
+    judged: Judged              # the sample's judgement, its numbers (judging.judged_at)
     predicted: Predicted        # whether a breach is predicted at a critical, for it
 
 
@@ -337,27 +336,23 @@ class MonitorCore:
         if given is None:
             self.trend.add(t_s, speed_abs)
             rate = self.trend.rate()
-            # The sample as a block of one: rows of one array each.
-            one = np.array([[t_s], [speed], [torque], *([f] for f in sample.pinion_force_n)])
-            j, self._judging = judge(arrays_of(sample), one[3:], one[0], one[1], one[2],
-                                     self.config, self.limits, self.safety, self._judging)
+            j, self._judging = judge_sample(sample, t_s, speed, torque, self.config,
+                                            self.limits, self.safety, self._judging)
 
             def predicted(critical):
                 return self.prediction.predicted(critical, speed, torque)
         else:
             rate, j, predicted = given
-        judged = bool(j.judged[0])
-        safety = None if math.isnan(j.safety[0, 0]) else tuple(j.safety[0].tolist())
-        self.latest = Latest(sample, speed, torque, rate, judged, bool(j.light[0]),
-                             _none_if_nan(j.kv[0]), safety, tuple(j.cycles[0].tolist()),
-                             _none_if_nan(j.amplitude[0]))
+        judged = j.judged
+        safety = None if math.isnan(j.safety[0]) else j.safety
+        self.latest = Latest(sample, speed, torque, rate, judged, j.light, _none_if_nan(j.kv),
+                             safety, j.cycles, _none_if_nan(j.amplitude))
         self.bands = judge_bands(self.index, self.config, self.limits, speed_abs, rate,
                                  sample.flank, predicted if judged else None)
-        conditions = {name: (up[0], down[0], None if value is None else value[0])
-                      for name, (up, down, value) in j.conditions.items()}
+        conditions = dict(j.conditions)
         conditions.update(self.bands.conditions())
         self.alerts.update(t_s, conditions)
-        status = STATUS_OF_CODE[int(j.status[0])]
+        status = STATUS_OF_CODE[j.status]
         self._sample_level, self._sample_state = report.sample_state(self.alerts, status,
                                                                      judged)
         return sample if status != STATUS_INVALID else None

@@ -4,8 +4,8 @@ The alert criteria, each defined once: its latch, state code, level, rule and me
 A criterion is one :class:`Criterion`: the name of its latch (AlertStateMachine), the state
 code it adds while raised (published on resonance_warning and /diagnostics), its level, the
 config field of its raise dwell, its rule and its message. The rule of a sample criterion
-(evaluated with numpy's invalid-value warnings off: NaN is "not defined") takes the judged
-samples (monitor.judging.Judged, arrays) and gives the raise and clear
+(NaN is "not defined") takes the judged samples (monitor.judging.Judged: arrays, or one
+sample's plain numbers, as the rules of monitor.conditions) and gives the raise and clear
 conditions per sample, and the value that raises it (named in a held alert's message); the
 live core and the offline pass evaluate the same rule, the latches are the one
 AlertStateMachine. The band criteria (``band``, ``approach``) are judged by the critical
@@ -50,8 +50,8 @@ class Criterion(NamedTuple):
     name: str
     state: str
     level: Level
-    # (judged, config, limits, rating) -> (raise, clear, value or None), arrays; None: a
-    # band criterion. ``rating``: the ToothSafety, or None.
+    # (judged, config, limits, rating) -> (raise, clear, value or None), arrays or one
+    # sample's values as the Judged; None: a band criterion. ``rating``: the ToothSafety, or None.
     conditions: Optional[Callable]
     # (the core's MessageView) -> text of the raised alert.
     message: Callable
@@ -83,7 +83,7 @@ def _amplitude(j, cfg, limits, rating):
 def _flag(field: str):
     def conditions(j, cfg, limits, rating):
         flag = getattr(j, field)
-        return flag, ~flag, None
+        return flag, cond.negation(flag), None
     return conditions
 
 

@@ -5,14 +5,19 @@ Judging paired samples, once, on arrays: what the surface says of each and what 
 times, signed speeds and torques) and gives, per sample, the figures the criteria look at
 (K_v where defined, the force amplitude, the tooth safety factors with the life factors at
 the load cycles run, light load, separation) and each criterion's raise and clear
-condition (hypoid_ros.monitor.criteria). The live core calls it on its one sample (the
-SurfaceSample it looked up, as a block of one: :func:`arrays_of`), the offline pass on
-every paired sample of a bag; the state carried from block to block (:class:`JudgeState`:
-pinion revolutions and the stress runs) makes one call on n samples equal to n calls on
-one (the sums are sequential in both; test/monitor/test_stress_life.py holds them equal bit
-for bit).
+condition (hypoid_ros.monitor.criteria). The offline pass calls it on every paired sample
+of a bag; the state carried from block to block (:class:`JudgeState`: pinion revolutions
+and the stress runs) makes one call on n samples equal to n calls on one (the sums are
+sequential in both; test/monitor/test_stress_life.py holds them equal bit for bit).
 
-In the arrays an unknown value (K_v not defined, no safety factor) is NaN. Units are SI.
+The live core judges its one sample with :func:`judge_sample`, the same steps on plain
+numbers (at 1 kHz a numpy call per step on arrays of one cost most of the sample's time):
+the rules are the one expression of monitor.conditions and monitor.criteria, which takes
+numbers and arrays alike, and the arithmetic is the same in the same order, so it gives
+the block of one's numbers bit for bit (test/monitor/test_judge_sample.py);
+:func:`judged_at` gives a sample of a block in that form.
+
+An unknown value (K_v not defined, no safety factor) is NaN. Units are SI.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -34,6 +39,10 @@ from hypoid_ros.surface.table import FLANK_OF_CODE, STATUS_OF_CODE, SurfaceArray
 import numpy as np
 
 _CODE_INVALID = STATUS_OF_CODE.index('invalid')
+_CODE_OF_STATUS = {status: code for code, status in enumerate(STATUS_OF_CODE)}
+_NONLINEAR = VALIDITY_NAMES[VALID_NONLINEAR]
+_NO_SAFETY = (math.nan, math.nan, math.nan)
+_NO_CYCLES = (0.0, 0.0)
 
 
 class JudgeState(NamedTuple):
@@ -48,7 +57,12 @@ class JudgeState(NamedTuple):
 
 
 class Judged(NamedTuple):
-    """The paired samples of one block as judged; arrays of one entry per sample."""
+    """
+    The paired samples of one block as judged; arrays of one entry per sample.
+
+    Of one sample (:func:`judge_sample`, :func:`judged_at`): its plain numbers (float,
+    bool, int; ``safety`` and ``cycles`` tuples), the conditions' bools and floats.
+    """
 
     speed: np.ndarray         # signed pinion speed [rad/s]
     torque: np.ndarray        # pinion torque [N*m]
@@ -188,8 +202,68 @@ def _stress(rating, peak, speed, solved, revolutions, cfg, state: JudgeState):
 
 
 def judged_at(judged: Judged, k: int) -> Judged:
-    """Return sample ``k`` of a judgement as a block of one."""
-    one = slice(k, k + 1)
-    return Judged(*(x[one] for x in judged[:-1]), {
-        name: (up[one], down[one], None if value is None else value[one])
+    """Return sample ``k`` of a judgement in the form of :func:`judge_sample`'s."""
+    return Judged(*(tuple(x[k].tolist()) if x.ndim == 2 else x[k].item()
+                    for x in judged[:-1]), {
+        name: (bool(up[k]), bool(down[k]), None if value is None else float(value[k]))
         for name, (up, down, value) in judged.conditions.items()})
+
+
+def judge_sample(sample, t_s: float, speed: float, torque: float, config, limits, rating,
+                 state: JudgeState) -> Tuple[Judged, JudgeState]:
+    """
+    Judge one paired sample: :func:`judge` of a block of one, on plain numbers.
+
+    ``sample``: its SurfaceSample; ``t_s``, ``speed`` [rad/s, signed], ``torque`` [N*m]:
+    floats; the rest as :func:`judge`. Each step below is the one of ``_judge`` on the
+    sample's numbers (the module doc).
+    """
+    cfg = config
+    speed_abs = abs(speed)
+    status = _CODE_OF_STATUS[sample.status]
+    finite = (math.isfinite(sample.peak_force_n) and math.isfinite(sample.min_force_n) and
+              math.isfinite(sample.static_force_n) and
+              all(math.isfinite(f) for f in sample.pinion_force_n))
+    judged = cond.surface_judged(sample.status)
+    if judged and not finite:
+        # The surface contract says never NaN; a broken cache must still not leak one.
+        status, judged = _CODE_INVALID, False
+    light = cond.light_load(judged, sample.light_load, torque, cfg.light_load_torque_n_m)
+    kv_known = math.isfinite(sample.kv)
+    kv = sample.kv if judged and not light and kv_known else math.nan
+    solved = judged and kv_known
+    amplitude = (cond.force_amplitude(sample.peak_force_n, sample.min_force_n) if solved
+                 else math.nan)
+    contact = cond.separation(
+        judged, cond.separating(sample.contact_loss, light, sample.validity == _NONLINEAR),
+        speed_abs, cfg.separation_alert, cfg.separation_min_speed_rad_s)
+    revolutions = state.revolutions
+    if not math.isnan(state.last_t_s):
+        step = speed_abs * min(max(t_s - state.last_t_s, 0.0), cfg.input_timeout_s) / cond.TWO_PI
+        revolutions = step + state.revolutions
+    peak = cond.predicted_peak_force(sample, limits.band_statistic)
+    safety, cycles, run_start = _stress_sample(rating, peak, speed, solved, revolutions, cfg,
+                                               state)
+    out = Judged(speed, torque, status, judged, light, kv,
+                 sample.peak_force_n if judged else math.nan, solved, amplitude, safety,
+                 cycles, contact, light & (speed_abs >= cfg.light_load_min_speed_rad_s),
+                 revolutions, {})
+    for criterion in SAMPLE_CRITERIA:
+        out.conditions[criterion.name] = criterion.conditions(out, cfg, limits, rating)
+    return out, JudgeState(t_s, revolutions, run_start)
+
+
+def _stress_sample(rating, peak, speed, solved, revolutions, cfg, state: JudgeState):
+    """:func:`_stress` of one sample: its safety, cycles and the runs' starts after it."""
+    if rating is None:
+        return _NO_SAFETY, _NO_CYCLES, state.run_start
+    if not solved:
+        return _NO_SAFETY, _NO_CYCLES, (math.nan, math.nan)
+    ratios = rating.ratios(peak, speed)
+    running = cond.in_stress_run(rating.with_life(ratios), *cond.run_levels(cfg))
+    # A run that was not going on before starts at this sample's revolutions.
+    start = tuple((revolutions if math.isnan(before) else before) if run else before
+                  for run, before in zip(running, state.run_start))
+    cycles = tuple(revolutions - begun if run else 0.0 for run, begun in zip(running, start))
+    return (rating.with_life(ratios, *cycles), cycles,
+            tuple(begun if run else math.nan for run, begun in zip(running, start)))
