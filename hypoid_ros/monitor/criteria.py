@@ -29,7 +29,6 @@ from typing import Callable, NamedTuple, Optional
 from hypoid_ros.common.levels import Level
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.config import KV_OFF
-from hypoid_ros.monitor.margins import band_margin
 
 
 # State codes of the criteria (published while the criterion is raised).
@@ -140,7 +139,7 @@ def _band_message(v) -> str:
     if not c:
         return 'leaving a critical band'
     text = 'in the band of ' + describe(c)
-    found = band_margin(v.surface, v.limits, v.rating, c, v.speed, v.torque)
+    found = v.margin(c, v.speed, v.torque)
     if found is None:
         return text
     margin, name, predicted = found

@@ -28,6 +28,7 @@ from typing import Dict, Optional, Sequence, Tuple
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.breach_screen import screen_for
 from hypoid_ros.monitor.judging import arrays_of
+from hypoid_ros.monitor.margins import band_margin
 from hypoid_ros.surface.nonlinear_nodes import VALID_NONLINEAR
 from hypoid_ros.surface.sample import CriticalSpeed
 import numpy as np
@@ -49,6 +50,8 @@ class BreachPrediction:
         self.screen = screen_for(surface, limits, safety)
         # (id of the critical, sign of the speed, torque) -> prediction, for the live core.
         self._memo: Dict[Tuple[int, float, float], bool] = {}
+        # The same key -> band_margin's answer, for the messages of a band.
+        self._margins: Dict[Tuple[int, float, float], Optional[tuple]] = {}
 
     def judge(self, q, torque, parts: Sequence[Tuple[CriticalSpeed, int, int]]) -> np.ndarray:
         """
@@ -102,6 +105,24 @@ class BreachPrediction:
                                       [(critical, 0, 1)])[0])
             memo[key] = hit
         return hit
+
+
+    def margin(self, critical: CriticalSpeed, speed: float, torque: float) -> Optional[tuple]:
+        """
+        Return margins.band_margin at ``critical`` for one sample; memoised as :meth:`predicted`.
+
+        A held band's message names the margin at every warning repeat, and each answer
+        costs a surface query and the margins' arrays (about a millisecond, on the
+        executor in the node); it depends on the speed's sign and the torque alone.
+        """
+        key = (id(critical), math.copysign(1.0, speed), torque)
+        memo = self._margins
+        if key not in memo:
+            if len(memo) > 4096:
+                memo.clear()
+            memo[key] = band_margin(self.surface, self.limits, self.safety, critical, speed,
+                                    torque)
+        return memo[key]
 
 
 class SamplePredictions:

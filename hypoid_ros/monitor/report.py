@@ -66,6 +66,8 @@ class MessageView:
         self.limits = core.limits
         self.rating = core.safety
         self.surface = core.surface
+        # The band's margin for a sample (prediction.BreachPrediction.margin, memoised).
+        self.margin = core.prediction.margin
         self.speed = latest.speed
         self.kv = latest.kv
         self.safety = latest.safety

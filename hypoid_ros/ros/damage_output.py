@@ -7,7 +7,9 @@ taken (:meth:`DamageOutput.add`, a list append); every ``damage_flush_period_s``
 node clock the node's timer hands them as a block to a thread of the damage's own, which
 accumulates them, updates the damage rate and saves the state every
 ``damage_save_period_s`` (the executor does not wait for it);
-with each /diagnostics it also publishes (the values as of the last flush):
+with each /diagnostics it also publishes (the values as of the last flush; the message
+goes out with /diagnostics, from the diagnostics thread's guard condition:
+:meth:`DamageOutput.prepared`):
 
 - ``fatigue_damage`` (std_msgs/Float64MultiArray): 4 x 4 values, row-major; rows
   ``damage_dynamic``, ``damage_kv1`` (Miner sums, dynamic mesh force and K_v = 1),
@@ -204,9 +206,9 @@ class DamageOutput:
             with self._lock:
                 self.live.add(out.t_s, out.speed_rad_s, out.torque_n_m, out.peak_force_n)
 
-    def tick(self, t_ns: int, diagnostics_due: bool) -> None:
+    def tick(self, t_ns: int) -> None:
         """
-        At the node's timer: accumulate every ``damage_flush_period_s``; publish when due.
+        At the node's timer: accumulate every ``damage_flush_period_s``.
 
         The samples taken since the last flush go as one block to a thread of the node's
         damage, which accumulates them and prepares what the diagnostics ticks publish (the
@@ -230,8 +232,18 @@ class DamageOutput:
                 block = self.live.take()
             self._flushing = self._worker.submit(self._flush, block, now_s)
             self._last_flush_s = now_s
-        if diagnostics_due:
-            self._publish(t_ns)
+
+    def prepared(self) -> tuple:
+        """
+        Return the outputs due with a /diagnostics: ((name, publisher, CDR bytes),) or ().
+
+        The fatigue_damage of the last flush, serialized by the damage's thread; the
+        diagnostics thread's guard condition publishes it after that /diagnostics, so that
+        the node's timer, which gathers the /diagnostics values, does not publish too.
+        """
+        if self.live is None:
+            return ()
+        return ((TOPIC, self.publisher, self._latest.data),)
 
     def _flush(self, block, now_s) -> None:
         """Accumulate ``block`` and prepare the published values (the damage's thread)."""

@@ -17,7 +17,10 @@ the node's state at the tick, and leaves the rest to one thread of its own:
   executor;
 - the executor, in the guard condition's callback: publishes and records the prepared
   bytes (:meth:`~hypoid_ros.ros.monitor_outputs.MonitorOutputs.publish_bytes`), in the
-  order of the ticks. Every publish and every record of the node stays on the executor.
+  order of the ticks, and after each /diagnostics the outputs the timer handed over with
+  it, serialized already (the fatigue_damage of the period): the timer publishes nothing
+  on a diagnostics tick, its busiest. Every publish and every record of the node stays on
+  the executor.
 
 The node's graph check (hypoid_ros/ros/graph_check.py: one endpoint's look-up in the ROS
 graph per tick, 0.1-0.4 ms) runs here too, a step at every tick handed over.
@@ -73,8 +76,8 @@ class DiagnosticsThread:
         # The ticks handed over (a C queue: a put costs the executor a few microseconds);
         # None ends the thread.
         self._ticks = queue.SimpleQueue()
-        # (serialized DiagnosticArray, t_ns) in the order of the ticks, published by the
-        # executor.
+        # (name, publisher, serialized message, t_ns) in the order of the ticks, published
+        # by the executor: each /diagnostics, then the outputs handed over with it.
         self._prepared = deque()
         # A failure of the thread, raised on the executor at its next tick.
         self._failure = None
@@ -83,17 +86,21 @@ class DiagnosticsThread:
         self._thread.start()
 
     def tick(self, now, t_ns: int,
-             statuses: Optional[Sequence[diag.StatusReport]] = None) -> None:
+             statuses: Optional[Sequence[diag.StatusReport]] = None,
+             outputs: Sequence[tuple] = ()) -> None:
         """
         Hand a tick of the node's timer over: a graph check step, /diagnostics if given.
 
         ``statuses``: the StatusReports of the /diagnostics due at ``now`` (an rclpy Time,
-        ``t_ns`` its nanoseconds); None on a tick without /diagnostics.
+        ``t_ns`` its nanoseconds); None on a tick without /diagnostics. ``outputs``:
+        (name, publisher, CDR bytes) published after that /diagnostics, recorded at
+        ``t_ns``.
         """
         failure = self._failure
         if failure is not None:
             raise failure           # a failure of the thread's work ends the spin here
-        self._ticks.put((now, t_ns, None if statuses is None else tuple(statuses)))
+        self._ticks.put((now, t_ns, None if statuses is None else tuple(statuses),
+                         tuple(outputs)))
 
     def _run(self) -> None:
         """Take the ticks handed over until close (this thread)."""
@@ -107,21 +114,23 @@ class DiagnosticsThread:
                 self._failure = exc
                 return
 
-    def _work(self, now, t_ns: int, statuses) -> None:
+    def _work(self, now, t_ns: int, statuses, outputs) -> None:
         if self._graph_check is not None:
             self._graph_check.step()
         if statuses is not None:
             msg = diag.diagnostic_array(now.to_msg(),
                                         [diag.status_message(s) for s in statuses])
-            self._prepared.append((serialize_message(msg), t_ns))
+            self._prepared.append((TOPIC, self._publisher, serialize_message(msg), t_ns))
+        for name, publisher, data in outputs:
+            self._prepared.append((name, publisher, data, t_ns))
+        if statuses is not None or outputs:
             self._guard.trigger()
 
     def publish_prepared(self) -> None:
-        """Publish and record the prepared /diagnostics, oldest first (the executor)."""
+        """Publish and record the prepared messages, oldest first (the executor)."""
         prepared = self._prepared
         while prepared:
-            data, t_ns = prepared.popleft()
-            self._publish_bytes(TOPIC, self._publisher, data, t_ns)
+            self._publish_bytes(*prepared.popleft())
 
     def close(self) -> None:
         """

@@ -199,8 +199,11 @@ class MonitorNode(Node):
         if event is not None:
             self.outputs.publish_warning(event, t_ns)
         self.recording.check()
-        self.damage.tick(t_ns, send)
-        self.diagnostics.tick(now, t_ns, self._statuses(report, t_ns) if send else None)
+        self.damage.tick(t_ns)
+        # The fatigue_damage of the period goes out with /diagnostics, from the guard
+        # condition's callback: this tick, the timer's busiest, publishes nothing itself.
+        self.diagnostics.tick(now, t_ns, self._statuses(report, t_ns) if send else None,
+                              self.damage.prepared() if send else ())
 
     def _statuses(self, report, t_ns: int) -> list:
         """Return the /diagnostics StatusReports: mesh dynamics, recorder, vibration, damage."""
