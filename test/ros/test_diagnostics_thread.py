@@ -4,7 +4,8 @@ The monitor node's timer hands /diagnostics over as plain values; its thread bui
 Counted, not timed: on the thread that runs the timer callback, a diagnostics tick builds
 no KeyValue or DiagnosticStatus message and serializes no DiagnosticArray; the node's
 diagnostics thread does both, and the executor publishes the prepared bytes, whose content
-is the statuses the node reported at the tick.
+is the statuses the node reported at the tick. The fatigue_damage of the period goes out
+after that /diagnostics from the guard condition's callback, not from the timer's tick.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -160,3 +161,43 @@ def test_a_failure_of_the_thread_is_raised_at_the_next_tick(ros_context, namespa
         thread.close()              # logs the failure, does not raise
         node.destroy_node()
     assert published == []
+
+
+def test_fatigue_damage_goes_out_after_its_diagnostics_not_from_the_timer(
+        ros_context, namespace, tmp_path, monkeypatch):
+    from std_msgs.msg import Float64MultiArray
+    node = MonitorNode(surface=SdofSurface(), namespace=namespace, context=ros_context,
+                       parameter_overrides=[
+                           Parameter('damage_state_directory', value=str(tmp_path / 'state')),
+                           Parameter('mcap_directory', value=str(tmp_path / 'mcap'))])
+    node._timer.cancel()                        # the ticks are the test's
+    published = []
+    in_timer = [False]
+
+    def recording(topic, publisher):
+        publish = publisher.publish
+
+        def recording_publish(data):
+            published.append((topic, in_timer[0], data))
+            publish(data)
+        monkeypatch.setattr(publisher, 'publish', recording_publish)
+    recording('/diagnostics', node.outputs.diag_pub)
+    recording('fatigue_damage', node.damage.publisher)
+    executor = SingleThreadedExecutor(context=ros_context)
+    executor.add_node(node)
+    try:
+        node._diagnostics_slot = None            # the next tick is a diagnostics tick
+        in_timer[0] = True
+        node._on_timer()
+        in_timer[0] = False
+        deadline = time.monotonic() + TIMEOUT_S
+        while len(published) < 2 and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.1)
+        # Both from the guard condition's callback, /diagnostics first; none in the tick.
+        assert [(topic, timer) for topic, timer, _ in published] == [
+            ('/diagnostics', False), ('fatigue_damage', False)]
+        damage = rclpy.serialization.deserialize_message(published[1][2], Float64MultiArray)
+        assert len(damage.data) == 16 and damage.layout.dim[0].label.startswith('quantity')
+    finally:
+        executor.shutdown(timeout_sec=2.0)
+        node.destroy_node()
