@@ -62,6 +62,13 @@ def constant_like(x, value: bool):
     return np.full(np.shape(x), value) if isinstance(x, np.ndarray) else value
 
 
+def choose(condition, if_true, if_false):
+    """``if_true`` where ``condition`` holds, else ``if_false``: numpy.where, for a bool too."""
+    if isinstance(condition, np.ndarray):
+        return np.where(condition, if_true, if_false)
+    return if_true if condition else if_false
+
+
 def safety_columns(safety):
     """(S_H, S_F1, S_F2): a sample's triple as it is, the columns of a [sample, 3] array."""
     if isinstance(safety, np.ndarray):
@@ -483,8 +490,9 @@ def breach(critical: CriticalSpeed, limits: Limits, defined, kv, safety, amplitu
     """
     Whether predictions at ``critical`` (for the current torques) breach a WARN criterion.
 
-    Element-wise over lookups at the critical speed: ``defined``, the prediction has a
-    solution (validity not undefined); ``kv`` by the band statistic; ``safety`` [sample, 3];
+    Element-wise over lookups at the critical speed (or of one lookup's plain numbers):
+    ``defined``, the prediction has a solution (validity not undefined); ``kv`` by the band
+    statistic; ``safety`` [sample, 3] (one lookup: its triple);
     ``amplitude_n``; ``sep``: the teeth separate. Where there is no solution the band's
     figures below separation judge (``below``, band_figures.figures_below_separation; None:
     the band's own figures) by :func:`is_dangerous`.
@@ -494,7 +502,7 @@ def breach(critical: CriticalSpeed, limits: Limits, defined, kv, safety, amplitu
            amplitude_above(amplitude_n, limits.amplitude_warn_n) |
            separation(True, sep, critical.speed_rad_s, limits.separation,
                       limits.separation_min_speed_rad_s))
-    return np.where(defined, out, is_dangerous(critical if below is None else below, limits))
+    return choose(defined, out, is_dangerous(critical if below is None else below, limits))
 
 
 class CriticalIndex:

@@ -27,11 +27,13 @@ from typing import Dict, Optional, Sequence, Tuple
 
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.breach_screen import screen_for
-from hypoid_ros.monitor.judging import arrays_of
 from hypoid_ros.monitor.margins import band_margin
-from hypoid_ros.surface.nonlinear_nodes import VALID_NONLINEAR
+from hypoid_ros.surface.nonlinear_nodes import VALID_NONLINEAR, VALIDITY_NAMES
 from hypoid_ros.surface.sample import CriticalSpeed
 import numpy as np
+
+_NONLINEAR = VALIDITY_NAMES[VALID_NONLINEAR]
+_NO_SAFETY = (math.nan, math.nan, math.nan)
 
 
 class BreachPrediction:
@@ -85,6 +87,27 @@ class BreachPrediction:
                                    amplitude[a:b], sep[a:b], self.below.get(id(c)))
         return out
 
+    def judge_one(self, p, torque: float, critical: CriticalSpeed) -> bool:
+        """
+        :meth:`judge` of one lookup ``p`` (a SurfaceSample at ``critical``), on plain numbers.
+
+        The same steps and rule (conditions.breach takes numbers and arrays alike), without
+        the arrays of one that cost the live core most of a prediction's time.
+        """
+        limits = self.limits
+        statistic = limits.band_statistic
+        defined = math.isfinite(p.kv)
+        safety = _NO_SAFETY
+        if self.safety is not None and defined:
+            safety = self.safety.safety(cond.predicted_peak_force(p, statistic),
+                                        critical.speed_rad_s)
+        light = cond.light_load(True, p.light_load, torque, limits.light_load_torque_n_m)
+        return bool(cond.breach(
+            critical, limits, defined, cond.predicted_kv(p, statistic), safety,
+            cond.force_amplitude(p.peak_force_n, p.min_force_n),
+            cond.separating(p.contact_loss, light, p.validity == _NONLINEAR),
+            self.below.get(id(critical))))
+
     def predicted(self, critical: CriticalSpeed, speed: float, torque: float) -> bool:
         """
         Whether a breach is predicted at ``critical`` for one sample (signed speed, torque).
@@ -101,8 +124,7 @@ class BreachPrediction:
             hit = False
             if self.screen.may_breach(critical.speed_rad_s, speed, torque):
                 p = self.surface.query(math.copysign(critical.speed_rad_s, speed), torque)
-                hit = bool(self.judge(arrays_of(p), np.array([torque]),
-                                      [(critical, 0, 1)])[0])
+                hit = self.judge_one(p, torque, critical)
             memo[key] = hit
         return hit
 

@@ -101,3 +101,25 @@ def test_judge_sample_equals_the_block_judgement(surface, safety, rated_pair, kv
         assert whole.conditions['stress_error'][0].any()
     if kv_on:
         assert whole.conditions['kv_warn'][0].any()
+
+
+@pytest.mark.parametrize('statistic', ['p95', 'nominal'])
+def test_a_prediction_on_numbers_equals_the_array_judgement(surface, safety, statistic):
+    """BreachPrediction.judge_one (the live core) answers as judge on the lookup's arrays."""
+    from hypoid_ros.monitor.core import MonitorCore
+    cfg = MonitorConfig().with_values(band_statistic=statistic)
+    core = MonitorCore(surface, cfg, safety)
+    prediction = core.prediction
+    rated = rated_torque(safety.data).torque_n_m
+    torques = [0.0, 1.0, 5.0, 20.0, 60.0] + list(np.linspace(-1.4, 1.4, 29) * rated)
+    answers = []
+    # The core's criticals: with their band figures and those below separation.
+    for critical in core.index.criticals:
+        for sign in (1.0, -1.0):
+            for torque in torques:
+                p = surface.query(math.copysign(critical.speed_rad_s, sign), float(torque))
+                mine = prediction.judge_one(p, float(torque), critical)
+                theirs = prediction.judge(arrays_of(p), np.array([torque]), [(critical, 0, 1)])
+                assert mine is bool(theirs[0]), (critical.speed_rad_s, sign, torque)
+                answers.append(mine)
+    assert any(answers) and not all(answers)
