@@ -5,10 +5,11 @@ The rules of the criteria (hypoid_ros.monitor.criteria), of the judging of a sam
 (hypoid_ros.monitor.judging) and of breach predictions are each one expression that takes
 either the plain numbers of one sample (the live core) or numpy arrays of samples (offline
 analysis, a whole bag; evaluated with numpy's invalid-value warnings off); an unknown value
-(K_v not defined, no safety factor) is NaN. The pairing of the inputs and the bands of the critical speeds keep a scalar
-form (``pair_status``, ``CriticalIndex.in_band``, ...; the live core) beside their array
-form (suffix ``_array``: offline analysis), which give the same answer for the same inputs;
-test/monitor/test_conditions.py holds them against each other. Units are SI (rad/s, N*m, s).
+(K_v not defined, no safety factor) is NaN. The pairing of the inputs and the bands of the
+critical speeds keep a scalar form (``pair_status``, ``CriticalIndex.in_band``, ...; the
+live core) beside their array form (suffix ``_array``: offline analysis), which give the
+same answer for the same inputs; test/monitor/test_conditions.py holds them against each
+other. Units are SI (rad/s, N*m, s).
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -51,7 +52,7 @@ def negation(flags):
 
 
 def fmin(a, b):
-    """The smaller of ``a`` and ``b``, NaN only where both are: numpy.fmin, for floats too."""
+    """Return the smaller of ``a`` and ``b``, NaN only where both are (numpy.fmin, floats too)."""
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         return np.fmin(a, b)
     return b if a != a or b < a else a
@@ -74,6 +75,7 @@ def safety_columns(safety):
     if isinstance(safety, np.ndarray):
         return safety[:, 0], safety[:, 1], safety[:, 2]
     return safety
+
 
 # -- input samples and their pairing ---------------------------------------------------------
 

@@ -128,7 +128,6 @@ class BreachPrediction:
             memo[key] = hit
         return hit
 
-
     def margin(self, critical: CriticalSpeed, speed: float, torque: float) -> Optional[tuple]:
         """
         Return margins.band_margin at ``critical`` for one sample; memoised as :meth:`predicted`.

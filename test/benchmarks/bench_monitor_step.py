@@ -5,10 +5,11 @@ In one process, on a bundled bag's speed and torque samples in their recorded or
 WLTC bag by default; ``--bag``), with the bundled rating's stress criteria as the node
 judges them: each speed sample's ``on_speed`` and ``step`` (what the node's sample callback
 asks of the core), each torque sample's ``on_torque``, timed one by one in the thread's CPU
-time. Prints the mean, median, 99th and 99.9th percentile and the longest step [ms], and
+time, with the start-up's objects frozen out of the garbage collector as the node process
+does. Prints the mean, median, 99th and 99.9th percentile and the longest step [ms], and
 how many steps took more than the executor-hold target of 0.5 ms, after ``--warmup``
-samples; best mean of ``--repeat`` runs. The surface query alone (``Surface.query`` at each
-paired sample) is timed beside it: the part of a step that hypoid_ros.surface owns.
+samples; best mean of ``--repeat`` runs. The surface query alone (``Surface.query`` at
+each paired sample) is timed beside it: the part of a step that hypoid_ros.surface owns.
 
 With ``--baseline-tree PATH`` (a checkout of another commit, e.g. ``git archive main | tar
 -x -C ../base``), the same measurement runs in a child process with PYTHONPATH at that
@@ -31,6 +32,7 @@ Run from the repository root: ``bash run.sh exec python test/benchmarks/bench_mo
 # the License.
 
 import argparse
+import gc
 import json
 import os
 import subprocess
@@ -103,6 +105,9 @@ def measure(bag, limit, repeat, warmup):
     surface = load_surface()
     safety = load_safety(surface)
     samples = _inputs(bag, limit)
+    # As the node process does after start-up (ros/monitor_process.py): what was built
+    # stays out of the collector's passes, whose full collections would time the heap.
+    gc.freeze()
     best = None
     for _ in range(repeat):
         steps, outputs = _run(surface, safety, samples, warmup)
