@@ -84,13 +84,19 @@ def _spin_until_published(executor, published):
     assert published, 'the prepared /diagnostics was not published'
 
 
-def test_a_diagnostics_tick_builds_nothing_on_the_executor(ros_context, namespace, tmp_path,
-                                                           monkeypatch):
+def _node_without_timer(ros_context, namespace, tmp_path):
+    """Return a MonitorNode (damage on) whose timer is cancelled: the ticks are the test's."""
     node = MonitorNode(surface=SdofSurface(), namespace=namespace, context=ros_context,
                        parameter_overrides=[
                            Parameter('damage_state_directory', value=str(tmp_path / 'state')),
                            Parameter('mcap_directory', value=str(tmp_path / 'mcap'))])
-    node._timer.cancel()                        # the ticks are the test's
+    node._timer.cancel()
+    return node
+
+
+def test_a_diagnostics_tick_builds_nothing_on_the_executor(ros_context, namespace, tmp_path,
+                                                           monkeypatch):
+    node = _node_without_timer(ros_context, namespace, tmp_path)
     published = []
     publish = node.outputs.diag_pub.publish
 
@@ -166,11 +172,7 @@ def test_a_failure_of_the_thread_is_raised_at_the_next_tick(ros_context, namespa
 def test_fatigue_damage_goes_out_after_its_diagnostics_not_from_the_timer(
         ros_context, namespace, tmp_path, monkeypatch):
     from std_msgs.msg import Float64MultiArray
-    node = MonitorNode(surface=SdofSurface(), namespace=namespace, context=ros_context,
-                       parameter_overrides=[
-                           Parameter('damage_state_directory', value=str(tmp_path / 'state')),
-                           Parameter('mcap_directory', value=str(tmp_path / 'mcap'))])
-    node._timer.cancel()                        # the ticks are the test's
+    node = _node_without_timer(ros_context, namespace, tmp_path)
     published = []
     in_timer = [False]
 
