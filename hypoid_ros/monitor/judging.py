@@ -83,7 +83,12 @@ class Judged(NamedTuple):
 
 
 def arrays_of(sample) -> SurfaceArrays:
-    """Return a SurfaceSample as SurfaceArrays of one point (what :func:`judge` takes)."""
+    """
+    Return a SurfaceSample as SurfaceArrays of one point (what :func:`judge` takes).
+
+    The array form's input for the lookup the number forms judge (:func:`judge_sample`,
+    prediction.BreachPrediction.judge_one): what holds them against each other.
+    """
     # One array per type, each row a view: a numpy call per field costs more.
     f = np.array([[sample.kv], [sample.peak_force_n], [sample.min_force_n],
                   [sample.static_force_n], [sample.mesh_frequency_hz],
