@@ -197,14 +197,7 @@ def check_arrays(arrays, flanks):
                 _node_table(arrays, '{}_{}'.format(flank, kind), shape)
             _ordered(arrays, flank, low, high)
         for kind, codes in CODE_SETS.items():
-            name = '{}_{}'.format(flank, kind)
-            _node_table(arrays, name, shape)
-            foreign = ~np.isin(arrays[name], codes)
-            if foreign.any():
-                index = tuple(int(i) for i in np.argwhere(foreign)[0])
-                raise ContentError('{} holds code {} at index {}: expected one of {}'.format(
-                    name, quote(float(arrays[name][index])), index,
-                    ', '.join(str(c) for c in codes)))
+            _codes(arrays, '{}_{}'.format(flank, kind), shape, codes)
         _fraction(arrays, flank + '_separation_fraction', shape)
         name = flank + '_separation_torque_n_m'
         _node_table(arrays, name, shape[:1])
@@ -229,28 +222,32 @@ def _check_levels(arrays, flank, n_speed):
         raise ContentError('{} = {}: expected fractions of the separation torque, ascending '
                            'in (0, 1)'.format(name, quote(levels.tolist())))
     shape = (n_speed, levels.size)
+    axes = '(speeds, levels)'
     for kind in ('level_force_max_n', 'level_force_min_n'):
-        _node_table(arrays, '{}_{}'.format(flank, kind), shape)
+        _node_table(arrays, '{}_{}'.format(flank, kind), shape, axes)
     _ordered(arrays, flank, 'level_force_min_n', 'level_force_max_n')
-    _fraction(arrays, flank + '_level_separation_fraction', shape)
+    _fraction(arrays, flank + '_level_separation_fraction', shape, axes)
     for kind, codes in (('level_impact', CODE_SETS['impact']),
                         ('level_validity', (VALID_NONLINEAR, VALID_UNDEFINED))):
-        name = '{}_{}'.format(flank, kind)
-        _node_table(arrays, name, shape)
-        foreign = ~np.isin(arrays[name], codes)
-        if foreign.any():
-            index = tuple(int(i) for i in np.argwhere(foreign)[0])
-            raise ContentError('{} holds code {} at index {}: expected one of {}'.format(
-                name, quote(float(arrays[name][index])), index,
-                ', '.join(str(c) for c in codes)))
+        _codes(arrays, '{}_{}'.format(flank, kind), shape, codes, axes)
     _node_table(arrays, flank + '_separation_force_max_n', (n_speed,))
 
 
-def _node_table(arrays, name, shape):
-    """Check that array ``name`` has ``shape`` ((speeds, torques) or (speeds,)), all finite."""
+def _codes(arrays, name, shape, codes, axes=None):
+    """Check that array ``name`` has ``shape`` and holds only ``codes``."""
+    _node_table(arrays, name, shape, axes)
+    foreign = ~np.isin(arrays[name], codes)
+    if foreign.any():
+        index = tuple(int(i) for i in np.argwhere(foreign)[0])
+        raise ContentError('{} holds code {} at index {}: expected one of {}'.format(
+            name, quote(float(arrays[name][index])), index, ', '.join(str(c) for c in codes)))
+
+
+def _node_table(arrays, name, shape, axes=None):
+    """Check that array ``name`` has ``shape`` (``axes`` names its axes), all finite."""
     table = arrays[name]
     if table.shape != shape:
-        axes = '(speeds, torques)' if len(shape) == 2 else '(speeds,)'
+        axes = axes or ('(speeds, torques)' if len(shape) == 2 else '(speeds,)')
         raise ContentError('{} has shape {}: expected {} = {}'.format(
             name, table.shape, axes, shape))
     _finite_array(table, name)
@@ -264,9 +261,9 @@ def _ordered(arrays, flank, low, high):
             f=flank, lo=low, hi=high, k=tuple(int(i) for i in above[0])))
 
 
-def _fraction(arrays, name, shape):
+def _fraction(arrays, name, shape, axes=None):
     """Check a share of the cycle or of the samples: finite, in [0, 1]."""
-    _node_table(arrays, name, shape)
+    _node_table(arrays, name, shape, axes)
     if ((arrays[name] < 0.0) | (arrays[name] > 1.0)).any():
         raise ContentError('{} holds a share outside [0, 1]'.format(name))
 

@@ -104,10 +104,10 @@ def _row(table, row, j, t, ops):
     under = below < 0
     zero = (table.nonlinear_force_max_n[row, 0], table.nonlinear_force_min_n[row, 0],
             table.separation_fraction[row, 0], table.impact[row, 0])
+    upper_undefined = inside_levels & (valid[row, hi] == VALID_UNDEFINED)
     undefined = ops.negation(contact) & where(
         under, (t > 0.0) | (table.validity[row, 0] == VALID_UNDEFINED),
-        (valid[row, lo] == VALID_UNDEFINED) | (inside_levels & (valid[row, hi] ==
-                                                                 VALID_UNDEFINED)))
+        (valid[row, lo] == VALID_UNDEFINED) | upper_undefined)
     inside = [_lerp(a, b, w) for a, b in zip(lo_values[:3], hi_values[:3])]
     inside.append(ops.maximum(lo_values[3], hi_values[3]))
     values = [where(under, z, v) for z, v in zip(zero, inside)]

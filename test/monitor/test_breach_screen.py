@@ -129,8 +129,8 @@ def test_figures_below_separation(example_surface, safety):
                    for c in figured)
 
 
-def test_wltc_at_light_load_warns_of_bands_only_where_the_teeth_separate(example_surface,
-                                                                          safety):
+def test_wltc_at_light_load_warns_of_bands_only_where_the_teeth_separate(
+        example_surface, safety):
     """
     WLTC: below the separation torque a band warning is the teeth separating, never a stress.
 
