@@ -157,6 +157,26 @@ SPOILED = {
     'nonlinear min above max': (_lower_min_above_max('nonlinear_'),
                                 'coast_nonlinear_force_min_n above coast_nonlinear_force_max_n'),
     'negative speeds': (_speeds_from_below_zero, 'speeds_rad_s starts at -1.0 rad/s'),
+    # Separating levels (theory 12.4, format 8).
+    'level 1': (_node('drive_separating_levels', -1, 1.0),
+                'drive_separating_levels = [0.'),
+    'levels out of order': (_node('coast_separating_levels', 0, 0.99),
+                            'expected fractions of the separation torque, ascending'),
+    'short level table': (_short('drive_level_force_max_n'),
+                          'drive_level_force_max_n has shape'),
+    'level table shape named': (_short('coast_level_validity'), '(speeds, levels)'),
+    'level validity code 0': (_node('coast_level_validity', (2, 1), 0.0),
+                              'coast_level_validity holds code 0.0'),
+    'level impact code 5': (_node('drive_level_impact', (2, 1), 5.0),
+                            'drive_level_impact holds code 5.0'),
+    'level separation 2': (_node('drive_level_separation_fraction', (1, 1), 2.0),
+                           'drive_level_separation_fraction holds a share outside [0, 1]'),
+    'NaN level force': (_node('coast_level_force_min_n', (1, 1), math.nan),
+                        'coast_level_force_min_n holds a non-finite'),
+    'level min above max': (_node('drive_level_force_min_n', (1, 1), 1e9),
+                            'drive_level_force_min_n above drive_level_force_max_n'),
+    'short boundary force': (_short('coast_separation_force_max_n'),
+                             'coast_separation_force_max_n has shape'),
 }
 
 
