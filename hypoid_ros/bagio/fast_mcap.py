@@ -28,7 +28,6 @@ instead; the results are the same.
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
-import io
 import struct
 from typing import Dict, Iterable, NamedTuple
 
@@ -36,7 +35,6 @@ from hypoid_ros.bagio import cdr
 from hypoid_ros.bagio.mcap_reading import (
     _DECODE_ERRORS, BagError, damaged_index, iter_messages, read_summary)
 import lz4.frame
-from mcap.data_stream import ReadDataStream
 from mcap.exceptions import UnsupportedCompressionError
 from mcap.records import Chunk
 from mcap.stream_reader import CRCValidationError
@@ -51,6 +49,9 @@ _OP_MESSAGE_INDEX = 0x07
 _RECORD_HEAD = 1 + 8
 # Message record body before the payload: channel u16, sequence u32, log and publish u64.
 _MESSAGE_HEAD = 2 + 4 + 8 + 8
+# Chunk record body: message start and end times, uncompressed size, uncompressed CRC, the
+# compression's length (its bytes follow, then the records' u64 length and the records).
+_CHUNK_HEAD = struct.Struct('<QQQII')
 _HEAD = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
                   ('sequence', '<u4'), ('log_time', '<u8'), ('publish_time', '<u8')])
 _INDEX_ENTRY = np.dtype([('log_time', '<u8'), ('offset', '<u8')])
@@ -211,45 +212,51 @@ class _Records(NamedTuple):
     payloads: object    # an array of V<size> items when all have one size, else bytes
 
 
-_RECORD_DTYPES: Dict[int, np.dtype] = {}
+_RECORD_DTYPES: Dict[int, tuple] = {}
+_OPAQUE_HEAD = np.dtype(f'V{_HEAD.itemsize}')
 
 
-def _record_dtype(width: int) -> np.dtype:
-    """Layout of a whole Message record with a ``width``-byte payload."""
+def _record_dtype(width: int) -> tuple:
+    """Layout of a whole Message record with a ``width``-byte payload, and its opaque item."""
     if width not in _RECORD_DTYPES:
         fields = [(name, _HEAD.fields[name][0]) for name in _HEAD.names]
-        _RECORD_DTYPES[width] = np.dtype(fields + [('payload', f'V{width}')])
+        dtype = np.dtype(fields + [('payload', f'V{width}')])
+        _RECORD_DTYPES[width] = dtype, np.dtype(f'V{dtype.itemsize}')
     return _RECORD_DTYPES[width]
 
 
 def _records(data: bytes, offsets: np.ndarray, channel: int, log_time,
-             ends: np.ndarray) -> _Records:
+             ends: np.ndarray, lasts: list) -> _Records:
     """
     Return one channel's Message records at ``offsets`` (ascending) of a span's chunks.
 
     The records are checked against the message index: Message records of ``channel``
-    that fit in their chunk (``ends``: where each chunk ends in ``data``; records of the
-    first one's length are known to by ``_check_inside``), at the index's log times
-    (``log_time``, or None without an index). Raises BagError where they are not. When
-    every record has the first one's length (one message type of fixed size, the usual
-    case) one gather copies them whole out of the span; otherwise one gathers the heads
-    and the payloads are sliced.
+    that fit in their chunk, at the index's log times (``log_time``, or None without an
+    index). ``ends``: where each chunk ends in ``data``; ``lasts``: (largest offset, end
+    of its chunk) for each chunk that has records of the channel (``_Span.read``). Raises
+    BagError where they are not. When every record has the first one's length (one
+    message type of fixed size, the usual case) one gather copies them whole out of the
+    span, and they fit in their chunks when each chunk's last one does; otherwise one
+    gathers the heads, checks each record against the end of its chunk and slices the
+    payloads.
     """
     if not offsets.size:
         return _Records(np.zeros(0, _HEAD), np.zeros(0, 'V1'))
-    end = len(data)
-    if int(offsets[-1]) + _HEAD.itemsize > end:
+    # Every record's head inside its own chunk (a chunk's records lie between its start
+    # and its largest offset): what the gathers below may read.
+    if not _fit(lasts, _HEAD.itemsize):
         raise BagError('message index points outside its chunk')
+    end = len(data)
     (length,) = struct.unpack_from('<Q', data, int(offsets[0]) + 1)
     width = length - _MESSAGE_HEAD
-    if width > 0 and int(offsets[-1]) + _RECORD_HEAD + length <= end:
-        dtype = _record_dtype(width)
-        records = _at_every_byte(data, np.dtype(f'V{dtype.itemsize}'))[offsets].view(dtype)
+    if width > 0 and _fit(lasts, _RECORD_HEAD + length):
+        dtype, opaque = _record_dtype(width)
+        records = _at_every_byte(data, opaque)[offsets].view(dtype)
         if bool((records['length'] == length).all()):
             _check(records, channel, log_time)
             return _Records(records, records['payload'])
     offsets = offsets.astype(np.int64)
-    heads = _at_every_byte(data, np.dtype(f'V{_HEAD.itemsize}'))[offsets].view(_HEAD)
+    heads = _at_every_byte(data, _OPAQUE_HEAD)[offsets].view(_HEAD)
     lengths = heads['length']
     chunk_ends = ends[np.searchsorted(ends, offsets, side='right')]
     if ((lengths < _MESSAGE_HEAD).any() or (lengths > end).any() or (
@@ -259,6 +266,11 @@ def _records(data: bytes, offsets: np.ndarray, channel: int, log_time,
     starts = (offsets + _HEAD.itemsize).tolist()
     sizes = (lengths - _MESSAGE_HEAD).tolist()
     return _Records(heads, [bytes(data[s:s + n]) for s, n in zip(starts, sizes)])
+
+
+def _fit(lasts: list, size: int) -> bool:
+    """Whether ``size`` bytes from each chunk's largest offset (``lasts``) stay in it."""
+    return all(last + size <= end for last, end in lasts)
 
 
 def _check(heads: np.ndarray, channel: int, log_time) -> None:
@@ -319,14 +331,16 @@ class _Span:
         """Decompress ``chunk`` into the span and locate its wanted messages."""
         # The room is what the buffer has free, up to the chunk's uncompressed size.
         data = decompress(chunk, memoryview(self.buffer)[self.size:][:chunk.uncompressed_size])
-        if not isinstance(data, memoryview):   # not decompressed into the buffer
-            self._room(len(data))[:] = data
+        if not (isinstance(data, memoryview) and data.obj is self.buffer):
+            self._room(len(data))[:] = data   # not decompressed into the buffer
         data = memoryview(self.buffer)[self.size:self.size + len(data)]
+        chunk = len(self.ends)
         for cid, (offsets, log_time) in _locate(data, blob, index, wanted).items():
-            _check_inside(data, offsets)
-            offsets_of, log_times = self.located.setdefault(cid, ([], []))
-            offsets_of.append(offsets + self.size)
-            log_times.append(log_time)
+            if offsets.size:
+                offsets_of, log_times, chunks = self.located.setdefault(cid, ([], [], []))
+                offsets_of.append(offsets + self.size)
+                log_times.append(log_time)
+                chunks.append(chunk)
         self.size += len(data)
         self.ends.append(self.size)
         self.indexed = bool(index.message_index_offsets)
@@ -343,28 +357,20 @@ class _Span:
         """Add the span's wanted messages to ``out``; empty the span."""
         if not self.size:
             return
-        located = {cid: (np.concatenate(offsets),
-                         np.concatenate(log_times) if self.indexed else None)
-                   for cid, (offsets, log_times) in self.located.items()}
-        _span_messages(memoryview(self.buffer)[:self.size], np.array(self.ends), located,
-                       out, seen)
+        located = {}
+        for cid, (offsets, log_times, chunks) in self.located.items():
+            joined = np.concatenate(offsets)
+            # Each chunk's largest offset (the index orders by log time, not offset) and
+            # the end of that chunk: one reduction for the span, not a call per chunk.
+            firsts = np.cumsum([0] + [o.size for o in offsets[:-1]])
+            lasts = list(zip(np.maximum.reduceat(joined, firsts).tolist(),
+                             [self.ends[k] for k in chunks]))
+            located[cid] = (joined, np.concatenate(log_times) if self.indexed else None,
+                            lasts)
+        if located:
+            _span_messages(memoryview(self.buffer)[:self.size], np.array(self.ends),
+                           located, out, seen)
         self.clear()
-
-
-def _check_inside(data: memoryview, offsets: np.ndarray) -> None:
-    """
-    Check that the last of one channel's records in a chunk's ``data`` lies inside it.
-
-    Then so do the others of the same length (``_records`` reads the records of a span of
-    chunks by the first one's length, and checks the others against it); the offsets are
-    not negative (the index's are unsigned).
-    """
-    if not offsets.size:
-        return
-    last = int(offsets.max())
-    if last + _HEAD.itemsize > len(data) or last + _RECORD_HEAD + struct.unpack_from(
-            '<Q', data, last + 1)[0] > len(data):
-        raise BagError('message index points outside its chunk')
 
 
 def _span_messages(data: memoryview, ends: np.ndarray, located: Dict[int, tuple],
@@ -379,15 +385,17 @@ def _span_messages(data: memoryview, ends: np.ndarray, located: Dict[int, tuple]
     turns = _turn_order(offsets)
     if turns is None:
         for j, cid in enumerate(cids):
-            o, log_time = located[cid]
+            o, log_time, lasts = located[cid]
             if o.size > 1 and not bool((o[1:] > o[:-1]).all()):
                 order = np.argsort(o, kind='stable')
-                located[cid] = (o[order], None if log_time is None else log_time[order])
+                located[cid] = (o[order], None if log_time is None else log_time[order],
+                                lasts)
         offsets = [located[cid][0] for cid in cids]
         ranks = _ranks_by_sort(offsets)
     else:
         ranks = _turn_ranks(offsets, turns)
-    records = [_records(data, o, cid, located[cid][1], ends) for cid, o in zip(cids, offsets)]
+    records = [_records(data, o, cid, located[cid][1], ends, located[cid][2])
+               for cid, o in zip(cids, offsets)]
     total = sum(o.size for o in offsets)
     if total:
         # Whether log times still rise in file order (then no global sort is due).
@@ -484,8 +492,8 @@ class _Decompressor:
         Return the data of ``chunk``, CRC-checked.
 
         A zstd chunk is decompressed into ``room`` (where its uncompressed size fits) and
-        the view of it returned; other chunks, and a zstd chunk that does not fit, as
-        bytes.
+        the view of it returned; other chunks, and a zstd chunk that does not fit, are
+        returned where they are (bytes, or an uncompressed chunk's data as read).
         """
         if chunk.compression == 'zstd':
             data = self._zstd_into(chunk, room)
@@ -548,6 +556,28 @@ def _capacities(summary, indexes, wanted: frozenset, whole: bool) -> Dict[int, i
     return {cid: int(counts.get(cid, 0)) for cid in wanted}
 
 
+def _chunk_record(blob: bytes) -> Chunk:
+    """
+    Return the Chunk record at the start of ``blob``, its data a view into ``blob``.
+
+    What ``mcap.records.Chunk.read`` returns, parsed by one struct call instead of a
+    stream read per field (about 25 us a chunk, a tenth of the floor for a node's log),
+    and the compressed data not copied.
+    """
+    (length,) = struct.unpack_from('<Q', blob, 1)
+    end = min(len(blob), _RECORD_HEAD + length)
+    start_time, end_time, size, crc, name_length = _CHUNK_HEAD.unpack_from(blob, _RECORD_HEAD)
+    at = _RECORD_HEAD + _CHUNK_HEAD.size
+    compression = str(blob[at:at + name_length], 'utf-8')
+    (data_length,) = struct.unpack_from('<Q', blob, at + name_length)
+    at += name_length + 8
+    if at + data_length > end:
+        raise BagError('chunk record cut short')
+    return Chunk(compression=compression, data=memoryview(blob)[at:at + data_length],
+                 message_end_time=end_time, message_start_time=start_time,
+                 uncompressed_crc=crc, uncompressed_size=size)
+
+
 def _read_chunks(path: str, summary, wanted: frozenset, chunks=None):
     indexes = sorted_chunks(summary)
     if chunks is not None:
@@ -570,10 +600,9 @@ def _read_chunks(path: str, summary, wanted: frozenset, chunks=None):
             blob = stream.read(index.chunk_length + index.message_index_length)
             if len(blob) < _RECORD_HEAD:
                 raise BagError('chunk index points past the end of the file')
-            opcode, _ = struct.unpack_from('<BQ', blob)
-            if opcode != _OP_CHUNK:
+            if blob[0] != _OP_CHUNK:
                 raise BagError(f'no chunk at offset {index.chunk_start_offset}')
-            chunk = Chunk.read(ReadDataStream(io.BytesIO(memoryview(blob)[_RECORD_HEAD:])))
+            chunk = _chunk_record(blob)
             if not span.takes(chunk, bool(index.message_index_offsets)):
                 span.read(out, seen)
             span.add(chunk, blob, index, wanted, decompress)
@@ -593,7 +622,9 @@ def _assemble(columns: Dict[int, _Column], seen: _FileOrder) -> Dict[int, tuple]
     assembled = {}
     for cid, column in columns.items():
         log_time, publish, sequence, file_rank, payloads = column.arrays()
-        if log_time.size > 1 and not bool((log_time[1:] >= log_time[:-1]).all()):
+        # When log times rise in file order, so do each channel's (nothing to check).
+        if not seen.log_ordered and log_time.size > 1 and not bool(
+                (log_time[1:] >= log_time[:-1]).all()):
             order = np.argsort(log_time, kind='stable')   # file order within the channel
             log_time, publish, sequence, file_rank = (
                 log_time[order], publish[order], sequence[order], file_rank[order])
