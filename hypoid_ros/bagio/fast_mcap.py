@@ -31,7 +31,7 @@ instead; the results are the same.
 import struct
 from typing import Dict, Iterable, NamedTuple
 
-from hypoid_ros.bagio import cdr
+from hypoid_ros.bagio import cdr, prefault
 from hypoid_ros.bagio.mcap_reading import (
     _DECODE_ERRORS, BagError, damaged_index, iter_messages, read_summary)
 import lz4.frame
@@ -151,6 +151,8 @@ class _Column:
         self.file_rank = np.empty(capacity, np.int64)
         self.width = -1          # payload size, once the first message is in
         self.payloads = None     # 1-D array of V<width> items, or a list of bytes
+        # Large columns: their pages faulted in on another core while chunks decompress.
+        prefault.populate_soon([getattr(self, name) for name in self._FIELDS])
 
     def _reserve(self, count: int) -> None:
         capacity = self.log_time.size
@@ -180,6 +182,7 @@ class _Column:
         if self.width < 0 and isinstance(payloads, np.ndarray):
             self.width = payloads.dtype.itemsize
             self.payloads = np.empty(self.log_time.size, payloads.dtype)
+            prefault.populate_soon([self.payloads])
         elif self.width < 0:
             self.width, self.payloads = 0, []
         if isinstance(self.payloads, np.ndarray) and isinstance(payloads, np.ndarray) and (

@@ -9,12 +9,16 @@
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+import io
 import pathlib
 import struct
+import sys
 
-from hypoid_ros.bagio import cdr, chunk_ranges, fast_mcap
+from hypoid_ros.bagio import cdr, chunk_ranges, fast_mcap, prefault
 from hypoid_ros.bagio.mcap_reading import BagError, read_summary
 from hypoid_testing.readers import fast_messages, mcap_reader_messages
+from mcap.data_stream import ReadDataStream
+from mcap.records import Chunk
 from mcap.writer import CompressionType, IndexType, Writer
 import numpy as np
 import pytest
@@ -136,6 +140,76 @@ def test_record_crossing_into_the_next_chunk_is_a_corrupt_file(tmp_path):
     damaged.write_bytes(bytes(data))
     with pytest.raises(BagError, match='corrupt MCAP file .*message index'):
         fast_mcap.read_channels(str(damaged), ['/pinion_speed'])
+
+
+def test_index_entry_pointing_into_the_next_chunk_is_a_corrupt_file(tmp_path):
+    # The first chunk's last speed entry moved onto the next chunk's first speed record,
+    # with that record's log time: in the span the two chunks share it points at a whole
+    # speed record at the index's log time; only the end of its own chunk tells.
+    summary, first, data = _uncompressed_file(tmp_path)
+    chunks = fast_mcap.sorted_chunks(summary)
+    cid = fast_mcap.topic_channels(summary)['/pinion_speed']
+    assert chunks[1].message_index_offsets[cid]   # the next chunk has speed records
+    entries_at = first.message_index_offsets[cid] + 1 + 8 + 2 + 4
+    (size,) = struct.unpack_from('<I', data, entries_at - 4)
+    last_entry = entries_at + size - 16
+    next_first = struct.unpack_from('<QQ', data, chunks[1].message_index_offsets[cid] + 15)
+    struct.pack_into('<QQ', data, last_entry, next_first[0],
+                     first.uncompressed_size + next_first[1])
+    damaged = tmp_path / 'damaged.mcap'
+    damaged.write_bytes(bytes(data))
+    # The two chunks share a span (the file is far smaller than one).
+    assert sum(c.uncompressed_size for c in chunks) < fast_mcap._SPAN_BYTES
+    with pytest.raises(BagError, match='corrupt MCAP file .*message index points outside'):
+        fast_mcap.read_channels(str(damaged), ['/pinion_speed'])
+
+
+def test_chunk_records_parsed_as_the_mcap_library_parses_them(tmp_path):
+    for compression in (CompressionType.ZSTD, CompressionType.LZ4, CompressionType.NONE):
+        path = tmp_path / f'{compression.value or "none"}.mcap'
+        write_interleaved(str(path), compression=compression)
+        _, summary = read_summary(str(path))
+        data = path.read_bytes()
+        for index in fast_mcap.sorted_chunks(summary):
+            blob = data[index.chunk_start_offset:][:index.chunk_length +
+                                                   index.message_index_length]
+            ours = fast_mcap._chunk_record(blob)
+            theirs = Chunk.read(ReadDataStream(io.BytesIO(blob[9:])))
+            assert ours == theirs and bytes(ours.data) == theirs.data
+
+
+def test_chunk_data_running_past_its_record_is_a_corrupt_file(tmp_path):
+    _, first, data = _uncompressed_file(tmp_path)
+    # Chunk record: opcode, length, start and end times, uncompressed size, CRC, then the
+    # compression (u32 length, here 0 bytes) and the records' u64 length.
+    records_length_at = first.chunk_start_offset + 1 + 8 + 8 + 8 + 8 + 4 + 4
+    (length,) = struct.unpack_from('<Q', data, records_length_at)
+    struct.pack_into('<Q', data, records_length_at, length + 1)
+    damaged = tmp_path / 'damaged.mcap'
+    damaged.write_bytes(bytes(data))
+    with pytest.raises(BagError, match='corrupt MCAP file .*chunk record cut short'):
+        fast_mcap.read_channels(str(damaged), ['/pinion_speed'])
+
+
+def test_columns_faulted_in_ahead_read_the_same(tmp_path, monkeypatch):
+    # Every output column large enough for its pages to be faulted in on a thread.
+    started = []
+    original = prefault.populate_soon
+
+    def recording(arrays):
+        thread = original(arrays)
+        started.append(thread)
+        return thread
+
+    monkeypatch.setattr(prefault, 'SMALLEST_BYTES', 0)
+    monkeypatch.setattr(prefault, 'populate_soon', recording)
+    path = str(tmp_path / 'interleaved.mcap')
+    write_interleaved(path)
+    assert fast_messages(path, TOPICS) == mcap_reader_messages(path, TOPICS)
+    # One call per channel's columns and per fixed-size payload array; on Linux each
+    # started a thread.
+    assert len(started) >= len(TOPICS)
+    assert all(t is not None for t in started) or not sys.platform.startswith('linux')
 
 
 def _first_message_index_offset(path, channel_topic):
