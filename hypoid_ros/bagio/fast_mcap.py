@@ -10,8 +10,16 @@ Consecutive chunks are decompressed back to back into one buffer and read as one
 to 1 MiB (a node's log has a chunk per second, a few thousand messages): one numpy gather
 per channel and span copies the whole records of one size out (checked against the index),
 and their fields go straight into the output arrays, whether or not the channels' records
-interleave. The output arrays are sized once from the summary's message counts, so memory
-is one span (or the largest chunk) and the outputs.
+interleave. A record may not run past its chunk: each chunk's largest offset is checked
+once per span, and records of one size by it (others one by one). The output arrays are
+sized once from the message index sizes (else the summary's message counts), so memory is
+one span (or the largest chunk) and the outputs; a large output's pages are faulted in on
+another thread while the chunks decompress.
+
+Spans, not chunks, because a numpy call costs about as much as a thousand messages: strided
+views per chunk and channel in place of the gather from the span (a node's log has one
+channel's records at a constant stride within a chunk) made the checks and copies 1.6 times
+slower on the 1 kHz node log (0.40 s against 0.25 s for an hour).
 
 Messages come out in the order ``mcap.reader.make_reader(...).iter_messages(
 log_time_order=True)`` yields them: by log time, ties in file order (chunk, then position).
@@ -136,14 +144,17 @@ class _Column:
     """
     One channel's messages, written chunk by chunk into arrays sized once.
 
-    ``capacity``: the channel's message count from the summary's statistics (0 when it has
-    none; the arrays then grow by doubling). Payloads of one size go into one (count, size)
-    array; from the first message of another size on, all payloads are kept as bytes.
+    ``capacity``: the channel's message count from the message index sizes or the summary's
+    statistics (0 when it has none; the arrays then grow by doubling); ``fault_ahead``:
+    whether it is the index sizes (``_capacities``), and the pages of large arrays may be
+    faulted in ahead (``hypoid_ros.bagio.prefault``). Payloads of one size go into one
+    (count, size) array; from the first message of another size on, all payloads are kept
+    as bytes.
     """
 
     _FIELDS = ('log_time', 'publish_time', 'sequence', 'file_rank')
 
-    def __init__(self, capacity: int):
+    def __init__(self, capacity: int, fault_ahead: bool = False):
         self.size = 0
         self.log_time = np.empty(capacity, np.uint64)
         self.publish_time = np.empty(capacity, np.uint64)
@@ -151,8 +162,11 @@ class _Column:
         self.file_rank = np.empty(capacity, np.int64)
         self.width = -1          # payload size, once the first message is in
         self.payloads = None     # 1-D array of V<width> items, or a list of bytes
-        # Large columns: their pages faulted in on another core while chunks decompress.
-        prefault.populate_soon([getattr(self, name) for name in self._FIELDS])
+        # Large columns sized by the message indexes (so no larger than the chunks can
+        # fill) have their pages faulted in on another core while chunks decompress.
+        self.fault_ahead = fault_ahead
+        if fault_ahead:
+            prefault.populate_soon([getattr(self, name) for name in self._FIELDS])
 
     def _reserve(self, count: int) -> None:
         capacity = self.log_time.size
@@ -182,7 +196,8 @@ class _Column:
         if self.width < 0 and isinstance(payloads, np.ndarray):
             self.width = payloads.dtype.itemsize
             self.payloads = np.empty(self.log_time.size, payloads.dtype)
-            prefault.populate_soon([self.payloads])
+            if self.fault_ahead:
+                prefault.populate_soon([self.payloads])
         elif self.width < 0:
             self.width, self.payloads = 0, []
         if isinstance(self.payloads, np.ndarray) and isinstance(payloads, np.ndarray) and (
@@ -546,17 +561,22 @@ def sorted_chunks(summary) -> list:
     return sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
 
 
-def _capacities(summary, indexes, wanted: frozenset, whole: bool) -> Dict[int, int]:
-    """Messages per wanted channel: from the message index sizes, else the statistics."""
+def _capacities(summary, indexes, wanted: frozenset, whole: bool):
+    """
+    Messages per wanted channel: from the message index sizes, else the statistics.
+
+    Returns ({channel: count}, whether the counts are the index sizes: bounded by what the
+    chunks can hold, unlike statistics that a damaged file may give any value).
+    """
     if all(index.message_index_offsets for index in indexes):
         totals = dict.fromkeys(wanted, 0)
         for index in indexes:
             for cid, count in index_counts(index).items():
                 if cid in totals:
                     totals[cid] += count
-        return totals
+        return totals, True
     counts = summary.statistics.channel_message_counts if summary.statistics and whole else {}
-    return {cid: int(counts.get(cid, 0)) for cid in wanted}
+    return {cid: int(counts.get(cid, 0)) for cid in wanted}, False
 
 
 def _chunk_record(blob: bytes) -> Chunk:
@@ -585,8 +605,8 @@ def _read_chunks(path: str, summary, wanted: frozenset, chunks=None):
     indexes = sorted_chunks(summary)
     if chunks is not None:
         indexes = indexes[chunks[0]:chunks[1]]
-    out = {cid: _Column(n) for cid, n in _capacities(
-        summary, indexes, wanted, chunks is None).items()}
+    capacities, bounded = _capacities(summary, indexes, wanted, chunks is None)
+    out = {cid: _Column(n, fault_ahead=bounded) for cid, n in capacities.items()}
     seen = _FileOrder()
     decompress = _Decompressor()
     reading = [index for index in indexes if not index.message_index_offsets
