@@ -352,13 +352,13 @@ class _Span:
         if not (isinstance(data, memoryview) and data.obj is self.buffer):
             self._room(len(data))[:] = data   # not decompressed into the buffer
         data = memoryview(self.buffer)[self.size:self.size + len(data)]
-        chunk = len(self.ends)
+        number = len(self.ends)   # of the chunk in the span
         for cid, (offsets, log_time) in _locate(data, blob, index, wanted).items():
             if offsets.size:
-                offsets_of, log_times, chunks = self.located.setdefault(cid, ([], [], []))
+                offsets_of, log_times, numbers = self.located.setdefault(cid, ([], [], []))
                 offsets_of.append(offsets + self.size)
                 log_times.append(log_time)
-                chunks.append(chunk)
+                numbers.append(number)
         self.size += len(data)
         self.ends.append(self.size)
         self.indexed = bool(index.message_index_offsets)
@@ -376,13 +376,13 @@ class _Span:
         if not self.size:
             return
         located = {}
-        for cid, (offsets, log_times, chunks) in self.located.items():
+        for cid, (offsets, log_times, numbers) in self.located.items():
             joined = np.concatenate(offsets)
-            # Each chunk's largest offset (the index orders by log time, not offset) and
-            # the end of that chunk: one reduction for the span, not a call per chunk.
+            # Each chunk's largest offset (an index need not list them in offset order)
+            # and the end of that chunk: one reduction for the span, not one per chunk.
             firsts = np.cumsum([0] + [o.size for o in offsets[:-1]])
             lasts = list(zip(np.maximum.reduceat(joined, firsts).tolist(),
-                             [self.ends[k] for k in chunks]))
+                             [self.ends[k] for k in numbers]))
             located[cid] = (joined, np.concatenate(log_times) if self.indexed else None,
                             lasts)
         if located:

@@ -12,7 +12,9 @@ repeated to about 0.5 s of floor time):
   the new reader's output is checked (same values, same order).
 
 Times are wall clock; the ratios of process CPU time are printed beside them, since on a
-shared machine the wall clock also counts waiting for a core. The process keeps freed
+shared machine the wall clock also counts waiting for a core. The CPU time includes the
+thread on which the new reader has the pages of its large outputs faulted in
+(hypoid_ros.bagio.prefault), so the two ratios differ by what that thread overlapped. The process keeps freed
 memory for reuse as ``analyze``, the reader's user, does (hypoid_ros.common.allocator);
 with ``--system-allocator`` it runs on glibc's default settings instead.
 
