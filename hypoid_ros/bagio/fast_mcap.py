@@ -183,13 +183,13 @@ class _Column:
 
     def add(self, records: '_Records', file_rank: np.ndarray, base: int) -> None:
         """Append one chunk's records of the channel (checked by ``_records``)."""
-        heads, payloads = records
+        heads, payloads, log_time = records
         count = heads.size
         if not count:
             return
         self._reserve(count)
         a, b = self.size, self.size + count
-        self.log_time[a:b] = heads['log_time']
+        self.log_time[a:b] = log_time
         self.publish_time[a:b] = heads['publish_time']
         self.sequence[a:b] = heads['sequence']
         np.add(file_rank, base, out=self.file_rank[a:b])
@@ -224,10 +224,13 @@ class _Column:
 
 
 class _Records(NamedTuple):
-    """Some Message records of one chunk and channel."""
+    """Some Message records of one span and channel."""
 
     heads: np.ndarray   # _HEAD fields (a structured array or view)
     payloads: object    # an array of V<size> items when all have one size, else bytes
+    # Their log times: the index's once checked equal (contiguous, so faster to read
+    # than the records' field), else the records'.
+    log_time: np.ndarray
 
 
 _RECORD_DTYPES: Dict[int, tuple] = {}
@@ -259,7 +262,7 @@ def _records(data: bytes, offsets: np.ndarray, channel: int, log_time,
     payloads.
     """
     if not offsets.size:
-        return _Records(np.zeros(0, _HEAD), np.zeros(0, 'V1'))
+        return _Records(np.zeros(0, _HEAD), np.zeros(0, 'V1'), np.zeros(0, np.uint64))
     # Every record's head inside its own chunk (a chunk's records lie between its start
     # and its largest offset): what the gathers below may read.
     if not _fit(lasts, _HEAD.itemsize):
@@ -271,8 +274,7 @@ def _records(data: bytes, offsets: np.ndarray, channel: int, log_time,
         dtype, opaque = _record_dtype(width)
         records = _at_every_byte(data, opaque)[offsets].view(dtype)
         if bool((records['length'] == length).all()):
-            _check(records, channel, log_time)
-            return _Records(records, records['payload'])
+            return _Records(records, records['payload'], _check(records, channel, log_time))
     offsets = offsets.astype(np.int64)
     heads = _at_every_byte(data, _OPAQUE_HEAD)[offsets].view(_HEAD)
     lengths = heads['length']
@@ -280,10 +282,10 @@ def _records(data: bytes, offsets: np.ndarray, channel: int, log_time,
     if ((lengths < _MESSAGE_HEAD).any() or (lengths > end).any() or (
             offsets + _RECORD_HEAD + lengths.astype(np.int64) > chunk_ends).any()):
         raise BagError(f'message index of channel {channel} does not match its records')
-    _check(heads, channel, log_time)
+    log_time = _check(heads, channel, log_time)
     starts = (offsets + _HEAD.itemsize).tolist()
     sizes = (lengths - _MESSAGE_HEAD).tolist()
-    return _Records(heads, [bytes(data[s:s + n]) for s, n in zip(starts, sizes)])
+    return _Records(heads, [bytes(data[s:s + n]) for s, n in zip(starts, sizes)], log_time)
 
 
 def _fit(lasts: list, size: int) -> bool:
@@ -291,10 +293,12 @@ def _fit(lasts: list, size: int) -> bool:
     return all(last + size <= end for last, end in lasts)
 
 
-def _check(heads: np.ndarray, channel: int, log_time) -> None:
+def _check(heads: np.ndarray, channel: int, log_time) -> np.ndarray:
+    """Check the records' opcode, channel and log times (if given); return the log times."""
     if ((heads['opcode'] != _OP_MESSAGE).any() or (heads['channel'] != channel).any()
             or (log_time is not None and (heads['log_time'] != log_time).any())):
         raise BagError(f'message index of channel {channel} does not match its records')
+    return heads['log_time'] if log_time is None else log_time
 
 
 def _locate(data: bytes, blob: bytes, index, wanted: frozenset) -> Dict[int, tuple]:
@@ -420,11 +424,11 @@ def _span_messages(data: memoryview, ends: np.ndarray, located: Dict[int, tuple]
         if turns is None:
             log_file = np.empty(total, np.uint64)
             for r, rank in zip(records, ranks):
-                log_file[rank] = r.heads['log_time']
+                log_file[rank] = r.log_time
             first, last = log_file[0], log_file[-1]
             rising = bool((log_file[1:] >= log_file[:-1]).all())
         else:
-            in_turns = [records[j].heads['log_time'] for j in turns]
+            in_turns = [records[j].log_time for j in turns]
             first, last = in_turns[0][0], _last_in_turns(in_turns)
             rising = _rise_in_turns(in_turns, strict=False)
         seen.log_ordered = seen.log_ordered and rising and int(first) >= seen.last_log_time
