@@ -14,9 +14,10 @@ repeated to about 0.5 s of floor time):
 Times are wall clock; the ratios of process CPU time are printed beside them, since on a
 shared machine the wall clock also counts waiting for a core. The CPU time includes the
 thread on which the new reader has the pages of its large outputs faulted in
-(hypoid_ros.bagio.prefault), so the two ratios differ by what that thread overlapped. The process keeps freed
-memory for reuse as ``analyze``, the reader's user, does (hypoid_ros.common.allocator);
-with ``--system-allocator`` it runs on glibc's default settings instead.
+(hypoid_ros.bagio.prefault), so the two ratios differ by what that thread overlapped. The
+process keeps freed memory for reuse as ``analyze``, the reader's user, does
+(hypoid_ros.common.allocator); with ``--system-allocator`` it runs on glibc's default
+settings instead.
 
 Files: the bundled bags (one topic per run of records), a node log recorded by the demo
 (topics interleaved; ``--node-log``, else the newest ``out/demo/mcap/*.mcap``, else the
