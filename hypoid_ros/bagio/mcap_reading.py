@@ -25,7 +25,6 @@ that can, is refused with a line saying that ``recover`` rebuilds it.
 import os
 import struct
 
-from hypoid_ros.bagio.mcap_summary import read_summary_section
 from hypoid_ros.common.errors import InputDataError
 from mcap.exceptions import McapError
 from mcap.reader import breakup_chunk, make_reader, NonSeekingReader
@@ -74,11 +73,7 @@ def read_summary(path: str):
         with open(path, 'rb') as stream:
             reader = make_reader(stream)
             header = reader.get_header()
-            try:
-                summary = read_summary_section(stream)
-            except _DECODE_ERRORS:
-                # What the quick reading does not follow, the library reads (or refuses).
-                summary = reader.get_summary()
+            summary = reader.get_summary()
     except _DECODE_ERRORS as exc:
         raise damaged_index(path, exc) from None
     if not summary_complete(summary):

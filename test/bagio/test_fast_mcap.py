@@ -14,11 +14,10 @@ import pathlib
 import struct
 import sys
 
-from hypoid_ros.bagio import cdr, chunk_ranges, fast_mcap, mcap_summary, prefault
+from hypoid_ros.bagio import cdr, chunk_ranges, fast_mcap, prefault
 from hypoid_ros.bagio.mcap_reading import BagError, read_summary
 from hypoid_testing.readers import fast_messages, mcap_reader_messages
 from mcap.data_stream import ReadDataStream
-from mcap.reader import make_reader
 from mcap.records import Chunk
 from mcap.writer import CompressionType, IndexType, Writer
 import numpy as np
@@ -396,36 +395,3 @@ def test_arrival_kinds_is_the_merged_order(tmp_path):
     np.testing.assert_array_equal(fast_mcap.arrival_kinds(*channels), expected)
     reference = [t for t, *_ in mcap_reader_messages(path, list(read))]
     assert [channels[k].topic for k in expected.tolist()] == reference
-
-
-def test_summary_section_with_a_damaged_chunk_index_is_left_to_the_library(tmp_path):
-    path = tmp_path / 'interleaved.mcap'
-    write_interleaved(str(path))
-    data = bytearray(path.read_bytes())
-    with open(path, 'rb') as stream:
-        ours = mcap_summary.read_summary_section(stream).chunk_indexes
-        stream.seek(0)
-        assert ours == make_reader(stream).get_summary().chunk_indexes
-    # The first chunk index's message index offsets made to end inside an entry (the
-    # footer: summary start, summary offset start, CRC, before the closing magic).
-    (summary_start,) = struct.unpack_from('<Q', data, len(data) - 8 - 20)
-    first = data.index(bytes([0x08]), summary_start)
-    offsets_length_at = first + 9 + 8 * 4
-    (length,) = struct.unpack_from('<I', data, offsets_length_at)
-    assert length == 10 * len(ours[0].message_index_offsets)
-    struct.pack_into('<I', data, offsets_length_at, length - 3)
-    damaged = tmp_path / 'damaged.mcap'
-    damaged.write_bytes(bytes(data))
-    with open(damaged, 'rb') as stream:
-        with pytest.raises(mcap_summary.UnreadSummary, match='partial entry'):
-            mcap_summary.read_summary_section(stream)
-        stream.seek(0)
-        try:
-            library = make_reader(stream).get_summary().chunk_indexes
-        except Exception:   # what the library refuses, read_summary refuses
-            library = None
-    if library is None:
-        with pytest.raises(BagError):
-            read_summary(str(damaged))
-    else:
-        assert read_summary(str(damaged))[1].chunk_indexes == library

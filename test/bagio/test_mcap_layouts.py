@@ -7,8 +7,7 @@ the 128 layouts it offers: chunked (no compression, lz4, zstd) or not, indexes o
 schemas and channels repeated in the summary or not, statistics and summary offsets on or
 off. The bulk reader, the summary and the library-backed message iterator must give the
 same messages from every one of them, and `analyze` of the bundled run-up bag rewritten
-without the repeated channels must give the same analysis as the bag itself. The summary
-section read in one piece (bagio.mcap_summary) must be the library's in every layout.
+without the repeated channels must give the same analysis as the bag itself.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -21,11 +20,10 @@ section read in one piece (bagio.mcap_summary) must be the library's in every la
 # the License.
 
 import itertools
-import pathlib
 import shutil
 import struct
 
-from hypoid_ros.bagio import fast_mcap, mcap_summary
+from hypoid_ros.bagio import fast_mcap
 from hypoid_ros.bagio.mcap_reading import iter_messages, read_summary
 from hypoid_ros.cli import analyze as analyze_cli
 from hypoid_ros.common.paths import share_path
@@ -145,44 +143,3 @@ def test_analyze_of_a_rewritten_bag_is_the_analysis_of_the_bag(tmp_path, capsys,
     assert analysis(rewritten, 'b') == analysis(original, 'a')
     assert (tmp_path / 'b' / 'runup_analysis.csv').read_bytes() == (
         tmp_path / 'a' / 'runup_analysis.csv').read_bytes()
-
-
-def _summary_fields(summary):
-    """Return the records of a ``mcap.summary.Summary`` (None for no summary), to compare."""
-    if summary is None:
-        return None
-    return (summary.statistics, summary.schemas, summary.channels, summary.chunk_indexes,
-            summary.attachment_indexes, summary.metadata_indexes)
-
-
-def _summaries(path):
-    """Return the summary as mcap_summary reads it and as the mcap library does."""
-    with open(path, 'rb') as stream:
-        ours = mcap_summary.read_summary_section(stream)
-        stream.seek(0)
-        theirs = make_reader(stream).get_summary()
-    return _summary_fields(ours), _summary_fields(theirs)
-
-
-def test_summary_section_of_every_layout_equals_the_library_s(tmp_path):
-    paths = sorted((pathlib.Path(share_path('bags'))).glob('*.mcap'))
-    for k, layout in enumerate(LAYOUTS):
-        for spec in SPECS:
-            paths.append(tmp_path / f'{spec}_{k}.mcap')
-            _write_spec(str(paths[-1]), spec, layout)
-    # Metadata and attachment indexes, and no chunk index.
-    paths.append(tmp_path / 'attachments.mcap')
-    with open(paths[-1], 'wb') as stream:
-        writer = Writer(stream)
-        writer.start('ros2', 'test')
-        writer.add_metadata('rig', {'gear': 'hypoid', 'ratio': '41:11'})
-        writer.add_attachment(5, 6, 'notes.txt', 'text/plain', b'run-up')
-        writer.finish()
-    none = 0
-    for path in paths:
-        ours, theirs = _summaries(str(path))
-        assert ours == theirs, path
-        none += theirs is None
-    # Files with a summary and without; summaries with several chunk indexes.
-    assert none and len(paths) - none > 300
-    assert sum(bool(f and len(f[3]) >= 5) for f in (_summaries(str(p))[1] for p in paths)) > 40
