@@ -395,3 +395,17 @@ def test_arrival_kinds_is_the_merged_order(tmp_path):
     np.testing.assert_array_equal(fast_mcap.arrival_kinds(*channels), expected)
     reference = [t for t, *_ in mcap_reader_messages(path, list(read))]
     assert [channels[k].topic for k in expected.tolist()] == reference
+
+
+def test_index_counts_are_the_message_index_sizes(tmp_path):
+    path = tmp_path / 'interleaved.mcap'
+    write_interleaved(str(path))
+    data = path.read_bytes()
+    _, summary = read_summary(str(path))
+    for index in fast_mcap.sorted_chunks(summary):
+        blob = data[index.chunk_start_offset:][:index.chunk_length + index.message_index_length]
+        entries = {cid: fast_mcap._message_index(blob, at - index.chunk_start_offset, cid).size
+                   for cid, at in index.message_index_offsets.items()}
+        assert fast_mcap.index_counts(index) == entries
+        some = [min(entries), 999]   # one the chunk has, one it has not
+        assert fast_mcap.index_counts(index, some) == {min(entries): entries[min(entries)]}
