@@ -22,7 +22,7 @@ shorter where a core is free. Elsewhere than Linux, or on an older kernel, nothi
 # the License.
 
 import ctypes
-import ctypes.util
+import functools
 import mmap
 import sys
 import threading
@@ -35,22 +35,19 @@ MADV_POPULATE_WRITE = 23
 # Below this a thread's start (about 0.1 ms) costs more than the faults it takes over.
 SMALLEST_BYTES = 8 << 20
 
-_madvise = None
 
-
-def _load_madvise():
-    global _madvise
-    if _madvise is None:
-        _madvise = False
-        if sys.platform.startswith('linux'):
-            try:
-                libc = ctypes.CDLL(ctypes.util.find_library('c') or 'libc.so.6')
-                _madvise = libc.madvise
-            except (OSError, AttributeError):
-                return False
-            _madvise.argtypes = (ctypes.c_void_p, ctypes.c_size_t, ctypes.c_int)
-            _madvise.restype = ctypes.c_int
-    return _madvise
+@functools.lru_cache(maxsize=None)
+def _madvise():
+    """Return libc's madvise, found among the process's own symbols; None off Linux."""
+    if not sys.platform.startswith('linux'):
+        return None
+    try:
+        function = ctypes.CDLL(None).madvise
+    except (OSError, AttributeError):
+        return None
+    function.argtypes = (ctypes.c_void_p, ctypes.c_size_t, ctypes.c_int)
+    function.restype = ctypes.c_int
+    return function
 
 
 def _populate(arrays: Sequence[np.ndarray]) -> None:
@@ -62,7 +59,7 @@ def _populate(arrays: Sequence[np.ndarray]) -> None:
         end = (array.ctypes.data + array.nbytes) // page * page
         # An error (EINVAL before Linux 5.14) leaves the pages to fault in as usual.
         if end > start:
-            _madvise(start, end - start, MADV_POPULATE_WRITE)
+            _madvise()(start, end - start, MADV_POPULATE_WRITE)
 
 
 def populate_soon(arrays: Sequence[np.ndarray]) -> Optional[threading.Thread]:
@@ -72,7 +69,7 @@ def populate_soon(arrays: Sequence[np.ndarray]) -> Optional[threading.Thread]:
     Returns the thread (it holds the arrays until done), or None where nothing was
     started: arrays of fewer than ``SMALLEST_BYTES`` in all, or no ``madvise``.
     """
-    if sum(a.nbytes for a in arrays) < SMALLEST_BYTES or not _load_madvise():
+    if sum(a.nbytes for a in arrays) < SMALLEST_BYTES or _madvise() is None:
         return None
     thread = threading.Thread(target=_populate, args=(list(arrays),), daemon=True,
                               name='hypoid-prefault')
