@@ -10,8 +10,16 @@ Consecutive chunks are decompressed back to back into one buffer and read as one
 to 1 MiB (a node's log has a chunk per second, a few thousand messages): one numpy gather
 per channel and span copies the whole records of one size out (checked against the index),
 and their fields go straight into the output arrays, whether or not the channels' records
-interleave. The output arrays are sized once from the summary's message counts, so memory
-is one span (or the largest chunk) and the outputs.
+interleave. A record may not run past its chunk: each chunk's largest offset is checked
+once per span, and records of one size by it (others one by one). The output arrays are
+sized once from the message index sizes (else the summary's message counts), so memory is
+one span (or the largest chunk) and the outputs; a large output's pages are faulted in on
+another thread while the chunks decompress.
+
+Spans, not chunks, because a numpy call costs about as much as a thousand messages: strided
+views per chunk and channel in place of the gather from the span (a node's log has one
+channel's records at a constant stride within a chunk) made the checks and copies 1.6 times
+slower on the 1 kHz node log (0.40 s against 0.25 s for an hour).
 
 Messages come out in the order ``mcap.reader.make_reader(...).iter_messages(
 log_time_order=True)`` yields them: by log time, ties in file order (chunk, then position).
@@ -28,15 +36,14 @@ instead; the results are the same.
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
-import io
+import bisect
 import struct
 from typing import Dict, Iterable, NamedTuple
 
-from hypoid_ros.bagio import cdr
+from hypoid_ros.bagio import cdr, prefault
 from hypoid_ros.bagio.mcap_reading import (
     _DECODE_ERRORS, BagError, damaged_index, iter_messages, read_summary)
 import lz4.frame
-from mcap.data_stream import ReadDataStream
 from mcap.exceptions import UnsupportedCompressionError
 from mcap.records import Chunk
 from mcap.stream_reader import CRCValidationError
@@ -51,6 +58,9 @@ _OP_MESSAGE_INDEX = 0x07
 _RECORD_HEAD = 1 + 8
 # Message record body before the payload: channel u16, sequence u32, log and publish u64.
 _MESSAGE_HEAD = 2 + 4 + 8 + 8
+# Chunk record body: message start and end times, uncompressed size, uncompressed CRC, the
+# compression's length (its bytes follow, then the records' u64 length and the records).
+_CHUNK_HEAD = struct.Struct('<QQQII')
 _HEAD = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
                   ('sequence', '<u4'), ('log_time', '<u8'), ('publish_time', '<u8')])
 _INDEX_ENTRY = np.dtype([('log_time', '<u8'), ('offset', '<u8')])
@@ -135,14 +145,17 @@ class _Column:
     """
     One channel's messages, written chunk by chunk into arrays sized once.
 
-    ``capacity``: the channel's message count from the summary's statistics (0 when it has
-    none; the arrays then grow by doubling). Payloads of one size go into one (count, size)
-    array; from the first message of another size on, all payloads are kept as bytes.
+    ``capacity``: the channel's message count from the message index sizes or the summary's
+    statistics (0 when it has none; the arrays then grow by doubling); ``fault_ahead``:
+    whether it is the index sizes (``_capacities``), and the pages of large arrays may be
+    faulted in ahead (``hypoid_ros.bagio.prefault``). Payloads of one size go into one
+    (count, size) array; from the first message of another size on, all payloads are kept
+    as bytes.
     """
 
     _FIELDS = ('log_time', 'publish_time', 'sequence', 'file_rank')
 
-    def __init__(self, capacity: int):
+    def __init__(self, capacity: int, fault_ahead: bool = False):
         self.size = 0
         self.log_time = np.empty(capacity, np.uint64)
         self.publish_time = np.empty(capacity, np.uint64)
@@ -150,6 +163,11 @@ class _Column:
         self.file_rank = np.empty(capacity, np.int64)
         self.width = -1          # payload size, once the first message is in
         self.payloads = None     # 1-D array of V<width> items, or a list of bytes
+        # Large columns sized by the message indexes (so no larger than the chunks can
+        # fill) have their pages faulted in on another core while chunks decompress.
+        self.fault_ahead = fault_ahead
+        if fault_ahead:
+            prefault.populate_soon([getattr(self, name) for name in self._FIELDS])
 
     def _reserve(self, count: int) -> None:
         capacity = self.log_time.size
@@ -166,19 +184,21 @@ class _Column:
 
     def add(self, records: '_Records', file_rank: np.ndarray, base: int) -> None:
         """Append one chunk's records of the channel (checked by ``_records``)."""
-        heads, payloads = records
+        heads, payloads, log_time = records
         count = heads.size
         if not count:
             return
         self._reserve(count)
         a, b = self.size, self.size + count
-        self.log_time[a:b] = heads['log_time']
+        self.log_time[a:b] = log_time
         self.publish_time[a:b] = heads['publish_time']
         self.sequence[a:b] = heads['sequence']
         np.add(file_rank, base, out=self.file_rank[a:b])
         if self.width < 0 and isinstance(payloads, np.ndarray):
             self.width = payloads.dtype.itemsize
             self.payloads = np.empty(self.log_time.size, payloads.dtype)
+            if self.fault_ahead:
+                prefault.populate_soon([self.payloads])
         elif self.width < 0:
             self.width, self.payloads = 0, []
         if isinstance(self.payloads, np.ndarray) and isinstance(payloads, np.ndarray) and (
@@ -205,66 +225,81 @@ class _Column:
 
 
 class _Records(NamedTuple):
-    """Some Message records of one chunk and channel."""
+    """Some Message records of one span and channel."""
 
     heads: np.ndarray   # _HEAD fields (a structured array or view)
     payloads: object    # an array of V<size> items when all have one size, else bytes
+    # Their log times: the index's once checked equal (contiguous, so faster to read
+    # than the records' field), else the records'.
+    log_time: np.ndarray
 
 
-_RECORD_DTYPES: Dict[int, np.dtype] = {}
+_RECORD_DTYPES: Dict[int, tuple] = {}
+_OPAQUE_HEAD = np.dtype(f'V{_HEAD.itemsize}')
 
 
-def _record_dtype(width: int) -> np.dtype:
-    """Layout of a whole Message record with a ``width``-byte payload."""
+def _record_dtype(width: int) -> tuple:
+    """Layout of a whole Message record with a ``width``-byte payload, and its opaque item."""
     if width not in _RECORD_DTYPES:
         fields = [(name, _HEAD.fields[name][0]) for name in _HEAD.names]
-        _RECORD_DTYPES[width] = np.dtype(fields + [('payload', f'V{width}')])
+        dtype = np.dtype(fields + [('payload', f'V{width}')])
+        _RECORD_DTYPES[width] = dtype, np.dtype(f'V{dtype.itemsize}')
     return _RECORD_DTYPES[width]
 
 
 def _records(data: bytes, offsets: np.ndarray, channel: int, log_time,
-             ends: np.ndarray) -> _Records:
+             ends: np.ndarray, lasts: list) -> _Records:
     """
     Return one channel's Message records at ``offsets`` (ascending) of a span's chunks.
 
     The records are checked against the message index: Message records of ``channel``
-    that fit in their chunk (``ends``: where each chunk ends in ``data``; records of the
-    first one's length are known to by ``_check_inside``), at the index's log times
-    (``log_time``, or None without an index). Raises BagError where they are not. When
-    every record has the first one's length (one message type of fixed size, the usual
-    case) one gather copies them whole out of the span; otherwise one gathers the heads
-    and the payloads are sliced.
+    that fit in their chunk, at the index's log times (``log_time``, or None without an
+    index). ``ends``: where each chunk ends in ``data``; ``lasts``: (largest offset, end
+    of its chunk) for each chunk that has records of the channel (``_Span.read``). Raises
+    BagError where they are not. When every record has the first one's length (one
+    message type of fixed size, the usual case) one gather copies them whole out of the
+    span, and they fit in their chunks when each chunk's last one does; otherwise one
+    gathers the heads, checks each record against the end of its chunk and slices the
+    payloads.
     """
     if not offsets.size:
-        return _Records(np.zeros(0, _HEAD), np.zeros(0, 'V1'))
-    end = len(data)
-    if int(offsets[-1]) + _HEAD.itemsize > end:
+        return _Records(np.zeros(0, _HEAD), np.zeros(0, 'V1'), np.zeros(0, np.uint64))
+    # Every record's head inside its own chunk (a chunk's records lie between its start
+    # and its largest offset): what the gathers below may read.
+    if not _fit(lasts, _HEAD.itemsize):
         raise BagError('message index points outside its chunk')
+    end = len(data)
     (length,) = struct.unpack_from('<Q', data, int(offsets[0]) + 1)
     width = length - _MESSAGE_HEAD
-    if width > 0 and int(offsets[-1]) + _RECORD_HEAD + length <= end:
-        dtype = _record_dtype(width)
-        records = _at_every_byte(data, np.dtype(f'V{dtype.itemsize}'))[offsets].view(dtype)
+    if width > 0 and _fit(lasts, _RECORD_HEAD + length):
+        dtype, opaque = _record_dtype(width)
+        records = _at_every_byte(data, opaque)[offsets].view(dtype)
         if bool((records['length'] == length).all()):
-            _check(records, channel, log_time)
-            return _Records(records, records['payload'])
+            return _Records(records, records['payload'], _check(records, channel, log_time))
     offsets = offsets.astype(np.int64)
-    heads = _at_every_byte(data, np.dtype(f'V{_HEAD.itemsize}'))[offsets].view(_HEAD)
+    heads = _at_every_byte(data, _OPAQUE_HEAD)[offsets].view(_HEAD)
     lengths = heads['length']
     chunk_ends = ends[np.searchsorted(ends, offsets, side='right')]
     if ((lengths < _MESSAGE_HEAD).any() or (lengths > end).any() or (
             offsets + _RECORD_HEAD + lengths.astype(np.int64) > chunk_ends).any()):
         raise BagError(f'message index of channel {channel} does not match its records')
-    _check(heads, channel, log_time)
+    log_time = _check(heads, channel, log_time)
     starts = (offsets + _HEAD.itemsize).tolist()
     sizes = (lengths - _MESSAGE_HEAD).tolist()
-    return _Records(heads, [bytes(data[s:s + n]) for s, n in zip(starts, sizes)])
+    return _Records(heads, [bytes(data[s:s + n]) for s, n in zip(starts, sizes)], log_time)
 
 
-def _check(heads: np.ndarray, channel: int, log_time) -> None:
+def _fit(lasts: list, size: int) -> bool:
+    """Whether ``size`` bytes from each chunk's largest offset (``lasts``) stay in it."""
+    return all(last + size <= end for last, end in lasts)
+
+
+def _check(heads: np.ndarray, channel: int, log_time) -> np.ndarray:
+    """Check the records' opcode, channel and log times (if given); return the log times."""
     if ((heads['opcode'] != _OP_MESSAGE).any() or (heads['channel'] != channel).any()
             or (log_time is not None and (heads['log_time'] != log_time).any())):
         raise BagError(f'message index of channel {channel} does not match its records')
+    return heads['log_time'] if log_time is None else log_time
 
 
 def _locate(data: bytes, blob: bytes, index, wanted: frozenset) -> Dict[int, tuple]:
@@ -319,14 +354,16 @@ class _Span:
         """Decompress ``chunk`` into the span and locate its wanted messages."""
         # The room is what the buffer has free, up to the chunk's uncompressed size.
         data = decompress(chunk, memoryview(self.buffer)[self.size:][:chunk.uncompressed_size])
-        if not isinstance(data, memoryview):   # not decompressed into the buffer
-            self._room(len(data))[:] = data
+        if not (isinstance(data, memoryview) and data.obj is self.buffer):
+            self._room(len(data))[:] = data   # not decompressed into the buffer
         data = memoryview(self.buffer)[self.size:self.size + len(data)]
+        number = len(self.ends)   # of the chunk in the span
         for cid, (offsets, log_time) in _locate(data, blob, index, wanted).items():
-            _check_inside(data, offsets)
-            offsets_of, log_times = self.located.setdefault(cid, ([], []))
-            offsets_of.append(offsets + self.size)
-            log_times.append(log_time)
+            if offsets.size:
+                offsets_of, log_times, numbers = self.located.setdefault(cid, ([], [], []))
+                offsets_of.append(offsets + self.size)
+                log_times.append(log_time)
+                numbers.append(number)
         self.size += len(data)
         self.ends.append(self.size)
         self.indexed = bool(index.message_index_offsets)
@@ -343,28 +380,20 @@ class _Span:
         """Add the span's wanted messages to ``out``; empty the span."""
         if not self.size:
             return
-        located = {cid: (np.concatenate(offsets),
-                         np.concatenate(log_times) if self.indexed else None)
-                   for cid, (offsets, log_times) in self.located.items()}
-        _span_messages(memoryview(self.buffer)[:self.size], np.array(self.ends), located,
-                       out, seen)
+        located = {}
+        for cid, (offsets, log_times, numbers) in self.located.items():
+            joined = np.concatenate(offsets)
+            # Each chunk's largest offset (an index need not list them in offset order)
+            # and the end of that chunk: one reduction for the span, not one per chunk.
+            firsts = np.cumsum([0] + [o.size for o in offsets[:-1]])
+            lasts = list(zip(np.maximum.reduceat(joined, firsts).tolist(),
+                             [self.ends[k] for k in numbers]))
+            located[cid] = (joined, np.concatenate(log_times) if self.indexed else None,
+                            lasts)
+        if located:
+            _span_messages(memoryview(self.buffer)[:self.size], np.array(self.ends),
+                           located, out, seen)
         self.clear()
-
-
-def _check_inside(data: memoryview, offsets: np.ndarray) -> None:
-    """
-    Check that the last of one channel's records in a chunk's ``data`` lies inside it.
-
-    Then so do the others of the same length (``_records`` reads the records of a span of
-    chunks by the first one's length, and checks the others against it); the offsets are
-    not negative (the index's are unsigned).
-    """
-    if not offsets.size:
-        return
-    last = int(offsets.max())
-    if last + _HEAD.itemsize > len(data) or last + _RECORD_HEAD + struct.unpack_from(
-            '<Q', data, last + 1)[0] > len(data):
-        raise BagError('message index points outside its chunk')
 
 
 def _span_messages(data: memoryview, ends: np.ndarray, located: Dict[int, tuple],
@@ -379,26 +408,28 @@ def _span_messages(data: memoryview, ends: np.ndarray, located: Dict[int, tuple]
     turns = _turn_order(offsets)
     if turns is None:
         for j, cid in enumerate(cids):
-            o, log_time = located[cid]
+            o, log_time, lasts = located[cid]
             if o.size > 1 and not bool((o[1:] > o[:-1]).all()):
                 order = np.argsort(o, kind='stable')
-                located[cid] = (o[order], None if log_time is None else log_time[order])
+                located[cid] = (o[order], None if log_time is None else log_time[order],
+                                lasts)
         offsets = [located[cid][0] for cid in cids]
         ranks = _ranks_by_sort(offsets)
     else:
         ranks = _turn_ranks(offsets, turns)
-    records = [_records(data, o, cid, located[cid][1], ends) for cid, o in zip(cids, offsets)]
+    records = [_records(data, o, cid, located[cid][1], ends, located[cid][2])
+               for cid, o in zip(cids, offsets)]
     total = sum(o.size for o in offsets)
     if total:
         # Whether log times still rise in file order (then no global sort is due).
         if turns is None:
             log_file = np.empty(total, np.uint64)
             for r, rank in zip(records, ranks):
-                log_file[rank] = r.heads['log_time']
+                log_file[rank] = r.log_time
             first, last = log_file[0], log_file[-1]
             rising = bool((log_file[1:] >= log_file[:-1]).all())
         else:
-            in_turns = [records[j].heads['log_time'] for j in turns]
+            in_turns = [records[j].log_time for j in turns]
             first, last = in_turns[0][0], _last_in_turns(in_turns)
             rising = _rise_in_turns(in_turns, strict=False)
         seen.log_ordered = seen.log_ordered and rising and int(first) >= seen.last_log_time
@@ -484,8 +515,8 @@ class _Decompressor:
         Return the data of ``chunk``, CRC-checked.
 
         A zstd chunk is decompressed into ``room`` (where its uncompressed size fits) and
-        the view of it returned; other chunks, and a zstd chunk that does not fit, as
-        bytes.
+        the view of it returned; other chunks, and a zstd chunk that does not fit, are
+        returned where they are (bytes, or an uncompressed chunk's data as read).
         """
         if chunk.compression == 'zstd':
             data = self._zstd_into(chunk, room)
@@ -514,20 +545,29 @@ class _Decompressor:
         return bytes(room) + rest if rest else room
 
 
-def index_counts(index) -> Dict[int, int]:
+def index_counts(index, channels: Iterable[int] = None) -> Dict[int, int]:
     """
     Return {channel id: messages} of one chunk from its chunk index alone.
 
     The message index records follow the chunk back to back, in the order of their
-    offsets; each holds 16 bytes per message after its 15-byte head.
+    offsets; each holds 16 bytes per message after its 15-byte head, up to the next one's
+    offset (records at one offset, of a damaged index, each up to the next larger one).
+    ``channels``: only these (those the chunk has), else all; a read of a few channels of
+    a file of thousands of chunks asks for those only (a third of the time).
     """
-    starts = sorted(index.message_index_offsets.items(), key=lambda item: item[1])
-    ends = [offset for _, offset in starts[1:]] + [
-        index.chunk_start_offset + index.chunk_length + index.message_index_length]
+    offsets = index.message_index_offsets
+    ordered = sorted(offsets.values())
+    end = index.chunk_start_offset + index.chunk_length + index.message_index_length
     # A damaged index must not ask for more messages than the chunk can hold.
     most = index.uncompressed_size // _HEAD.itemsize
-    return {cid: min(most, max(0, (end - offset - _RECORD_HEAD - 6) // _INDEX_ENTRY.itemsize))
-            for (cid, offset), end in zip(starts, ends)}
+    counts = {}
+    for cid in offsets if channels is None else [c for c in channels if c in offsets]:
+        start = offsets[cid]
+        k = bisect.bisect_right(ordered, start)
+        stop = ordered[k] if k < len(ordered) else end
+        counts[cid] = min(most, max(0, (stop - start - _RECORD_HEAD - 6) //
+                                    _INDEX_ENTRY.itemsize))
+    return counts
 
 
 def sorted_chunks(summary) -> list:
@@ -535,25 +575,51 @@ def sorted_chunks(summary) -> list:
     return sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
 
 
-def _capacities(summary, indexes, wanted: frozenset, whole: bool) -> Dict[int, int]:
-    """Messages per wanted channel: from the message index sizes, else the statistics."""
+def _capacities(summary, indexes, wanted: frozenset, whole: bool):
+    """
+    Messages per wanted channel: from the message index sizes, else the statistics.
+
+    Returns ({channel: count}, whether the counts are the index sizes: bounded by what the
+    chunks can hold, unlike statistics that a damaged file may give any value).
+    """
     if all(index.message_index_offsets for index in indexes):
         totals = dict.fromkeys(wanted, 0)
         for index in indexes:
-            for cid, count in index_counts(index).items():
-                if cid in totals:
-                    totals[cid] += count
-        return totals
+            for cid, count in index_counts(index, wanted).items():
+                totals[cid] += count
+        return totals, True
     counts = summary.statistics.channel_message_counts if summary.statistics and whole else {}
-    return {cid: int(counts.get(cid, 0)) for cid in wanted}
+    return {cid: int(counts.get(cid, 0)) for cid in wanted}, False
+
+
+def _chunk_record(blob: bytes) -> Chunk:
+    """
+    Return the Chunk record at the start of ``blob``, its data a view into ``blob``.
+
+    What ``mcap.records.Chunk.read`` returns, parsed by one struct call instead of a
+    stream read per field (about 25 us a chunk, a tenth of the floor for a node's log),
+    and the compressed data not copied.
+    """
+    (length,) = struct.unpack_from('<Q', blob, 1)
+    end = min(len(blob), _RECORD_HEAD + length)
+    start_time, end_time, size, crc, name_length = _CHUNK_HEAD.unpack_from(blob, _RECORD_HEAD)
+    at = _RECORD_HEAD + _CHUNK_HEAD.size
+    compression = str(blob[at:at + name_length], 'utf-8')
+    (data_length,) = struct.unpack_from('<Q', blob, at + name_length)
+    at += name_length + 8
+    if at + data_length > end:
+        raise BagError('chunk record cut short')
+    return Chunk(compression=compression, data=memoryview(blob)[at:at + data_length],
+                 message_end_time=end_time, message_start_time=start_time,
+                 uncompressed_crc=crc, uncompressed_size=size)
 
 
 def _read_chunks(path: str, summary, wanted: frozenset, chunks=None):
     indexes = sorted_chunks(summary)
     if chunks is not None:
         indexes = indexes[chunks[0]:chunks[1]]
-    out = {cid: _Column(n) for cid, n in _capacities(
-        summary, indexes, wanted, chunks is None).items()}
+    capacities, bounded = _capacities(summary, indexes, wanted, chunks is None)
+    out = {cid: _Column(n, fault_ahead=bounded) for cid, n in capacities.items()}
     seen = _FileOrder()
     decompress = _Decompressor()
     reading = [index for index in indexes if not index.message_index_offsets
@@ -570,10 +636,9 @@ def _read_chunks(path: str, summary, wanted: frozenset, chunks=None):
             blob = stream.read(index.chunk_length + index.message_index_length)
             if len(blob) < _RECORD_HEAD:
                 raise BagError('chunk index points past the end of the file')
-            opcode, _ = struct.unpack_from('<BQ', blob)
-            if opcode != _OP_CHUNK:
+            if blob[0] != _OP_CHUNK:
                 raise BagError(f'no chunk at offset {index.chunk_start_offset}')
-            chunk = Chunk.read(ReadDataStream(io.BytesIO(memoryview(blob)[_RECORD_HEAD:])))
+            chunk = _chunk_record(blob)
             if not span.takes(chunk, bool(index.message_index_offsets)):
                 span.read(out, seen)
             span.add(chunk, blob, index, wanted, decompress)
@@ -593,7 +658,9 @@ def _assemble(columns: Dict[int, _Column], seen: _FileOrder) -> Dict[int, tuple]
     assembled = {}
     for cid, column in columns.items():
         log_time, publish, sequence, file_rank, payloads = column.arrays()
-        if log_time.size > 1 and not bool((log_time[1:] >= log_time[:-1]).all()):
+        # When log times rise in file order, so do each channel's (nothing to check).
+        if not seen.log_ordered and log_time.size > 1 and not bool(
+                (log_time[1:] >= log_time[:-1]).all()):
             order = np.argsort(log_time, kind='stable')   # file order within the channel
             log_time, publish, sequence, file_rank = (
                 log_time[order], publish[order], sequence[order], file_rank[order])
