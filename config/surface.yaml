@@ -28,12 +28,14 @@ surface:
   # listed (the mesh hardly excites them).
   min_mesh_energy_fraction: 0.01
   # Separating regime (docs/theory.md section 12.4): the separating nodes sit at fractions
-  # of each speed's separation torque; a cell between two levels is split at its midpoint
+  # of each speed's separation torque, [0, 1] in separating_level_cells equal cells to
+  # start with, the two at each end halved; a cell between two levels is split at its midpoint
   # while the interpolated F_max or F_min there differs from the harmonic balance by more
   # than max(fraction x F_max, force) at any checked speed node (every
   # separating_check_every-th); cells narrower than the smallest step (a fraction of the
   # separation torque) are not split, and a cell of the base levels at most
   # separating_max_depth times.
+  separating_level_cells: 10
   separating_tolerance_fraction: 0.005
   separating_tolerance_n: 22.0
   separating_min_level_step: 0.0125

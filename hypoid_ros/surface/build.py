@@ -112,9 +112,9 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
         t_sep = np.concatenate([nln.separation_torque(h, per_torque) for h in every])
         levels = lv.solve_levels(
             nln.balance_of(analysis, flank), speeds, t_sep, per_torque,
-            options.separating_tolerance_fraction, options.separating_tolerance_n,
-            options.separating_min_level_step, options.separating_max_depth,
-            options.separating_check_every)
+            options.separating_level_cells, options.separating_tolerance_fraction,
+            options.separating_tolerance_n, options.separating_min_level_step,
+            options.separating_max_depth, options.separating_check_every)
         separating[flank] = levels
         torques = np.linspace(0.0, options.torque_max_n_m(flank),
                               options.torque_node_count(flank))

@@ -33,9 +33,19 @@ from hypoid_ros.surface import nonlinear_nodes as nln
 from hypoid_ros.surface.separating import separating_values
 import numpy as np
 
-# The levels every surface starts from (fractions of T_sep, ascending): closer near the
-# boundary, where the separated part of the cycle grows fastest with falling torque.
-BASE_LEVELS = (0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95)
+
+def base_levels(cells):
+    """
+    Return the levels a surface starts from: [0, 1] in ``cells`` cells, the end ones halved.
+
+    Fractions of T_sep, ascending in (0, 1); closer near the boundary, where the separated
+    part of the cycle grows fastest with falling torque, and near zero torque, where the
+    contacts shorten. 10 cells: 0.05, 0.1, 0.15, 0.2, 0.3, ..., 0.8, 0.85, 0.9, 0.95.
+    """
+    count = int(cells)
+    uniform = [k / count for k in range(1, count)]
+    halves = [(k + 0.5) / count for k in (0, 1, count - 2, count - 1) if 0 <= k < count]
+    return tuple(sorted({round(v, 12) for v in uniform + halves}))
 
 
 @dataclass(frozen=True)
@@ -151,7 +161,7 @@ class _Continuation:
         return values
 
 
-def solve_levels(balance, speeds, separation_torque, per_torque, fraction, force_n,
+def solve_levels(balance, speeds, separation_torque, per_torque, cells, fraction, force_n,
                  min_step, max_depth, check_every):
     """
     Solve and refine the separating levels of one flank (theory 12.4).
@@ -159,10 +169,11 @@ def solve_levels(balance, speeds, separation_torque, per_torque, fraction, force
     :param balance: the flank's :class:`~hypoid_ros.dynamics.nonlinear.HarmonicBalance`.
     :param speeds: speed nodes (rad/s); ``separation_torque`` T_sep there (N*m);
         ``per_torque`` F_bar per N*m.
+    :param cells: the base levels' cells (:func:`base_levels`).
     :param fraction: relative tolerance of F_max and F_min (of the direct F_max);
         ``force_n`` the absolute one (N): the larger applies.
     :param min_step: no level cell narrower than this (fraction of T_sep) is split;
-        ``max_depth``: halvings allowed per cell of :data:`BASE_LEVELS`.
+        ``max_depth``: halvings allowed per cell of the base levels.
     :param check_every: the midpoints are compared at every ``check_every``-th speed node,
         each solved there from the level above it (in torque only).
     :returns: :class:`LevelNodes`.
@@ -170,8 +181,9 @@ def solve_levels(balance, speeds, separation_torque, per_torque, fraction, force
     run = _Continuation(balance, speeds, separation_torque, per_torque)
     checked = np.zeros(len(run.speeds), dtype=bool)
     checked[::check_every] = True
-    run.solve(BASE_LEVELS)
-    bounds = BASE_LEVELS + (1.0,)
+    base = base_levels(cells)
+    run.solve(base)
+    bounds = base + (1.0,)
     cells = list(zip(bounds[:-1], bounds[1:]))
     worst_ratio, worst_n, checks, unchecked = 0.0, 0.0, 0, 0
     for depth in range(max_depth + 1):

@@ -64,6 +64,9 @@ class SurfaceOptions:
     # ``separating_check_every``-th); no cell narrower than the smallest step (a fraction
     # of T_sep) is split, and a cell of the base levels at most ``separating_max_depth``
     # times (0: the base levels are kept, their midpoints still checked).
+    # The base levels divide [0, 1] of T_sep into this many cells, the two at each end halved
+    # (surface.levels.base_levels: 10 gives 0.05, 0.1, 0.15, 0.2, 0.3, ..., 0.9, 0.95).
+    separating_level_cells: int = 10
     separating_tolerance_fraction: float = 0.005
     separating_tolerance_n: float = 22.0
     separating_min_level_step: float = 0.0125
@@ -102,6 +105,7 @@ _LIMITS = {
     'coast_torque_nodes': (0, 1001),
     'phase_samples': (32, 8192),
     'min_mesh_energy_fraction': (0.0, 1.0),
+    'separating_level_cells': (2, 50),
     'separating_tolerance_fraction': (1.0e-4, 1.0),
     'separating_tolerance_n': (0.0, 1.0e5),
     'separating_min_level_step': (1.0e-3, 0.5),

@@ -63,7 +63,8 @@ def build_fresh():
 # checked load of that take most of a second each).
 COARSE_OPTIONS = dict(speed_max_rpm=1000.0, points_per_damping_width=2.0, torque_nodes=9,
                       coast_torque_nodes=0, uncertainty_samples=8, damping_levels=2,
-                      bound_phase_samples=16, phase_samples=64)
+                      bound_phase_samples=16, phase_samples=64, separating_level_cells=2,
+                      separating_max_depth=0)
 
 
 def coarse_options(**changes):

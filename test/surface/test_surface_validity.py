@@ -214,12 +214,13 @@ def test_levels_are_refined_until_the_midpoints_meet_the_tolerance(analysis):
     t_sep = nln.separation_torque(analysis.contact_harmonics(speeds, flank), per_torque)
     balance = nln.balance_of(analysis, flank)
     fraction, force_n = 0.001, 5.0  # tighter than the build's: some cells must split
-    kept = lv.solve_levels(balance, speeds, t_sep, per_torque, fraction, force_n, 0.0125, 0, 1)
-    assert tuple(kept.levels) == lv.BASE_LEVELS and kept.checks > 0
-    result = lv.solve_levels(balance, speeds, t_sep, per_torque, fraction, force_n, 0.0125, 2,
-                             1)
+    kept = lv.solve_levels(balance, speeds, t_sep, per_torque, 10, fraction, force_n, 0.0125,
+                           0, 1)
+    assert tuple(kept.levels) == lv.base_levels(10) and kept.checks > 0
+    result = lv.solve_levels(balance, speeds, t_sep, per_torque, 10, fraction, force_n,
+                             0.0125, 2, 1)
     levels = result.levels
-    assert set(lv.BASE_LEVELS) < set(levels.tolist())
+    assert set(lv.base_levels(10)) < set(levels.tolist())
     assert result.solved[:, -1].mean() > 0.9  # next to the boundary nearly every speed
     failing = 0
     tops = np.concatenate([levels[1:], [1.0]])
