@@ -30,7 +30,7 @@ def margins(q, torques, speed, critical, limits: cond.Limits, safety, static: bo
     S_H / s_h_warn and S_F / s_f_warn at the band statistic's peak force (``static``: at
     K_v = 1, the load alone), kv_warn / K_v, the amplitude threshold over the amplitude, and
     1 + F_min / F_bar for the teeth's separation (at most 1 where they separate, by
-    conditions.separating; not judged at light load). ``q``: SurfaceArrays of the lookups,
+    conditions.separating; at light load judged only there). ``q``: SurfaceArrays of the lookups,
     ``torques`` and ``speed`` their torques and speeds. NaN where nothing is judged.
     """
     named = []
@@ -55,8 +55,10 @@ def margins(q, torques, speed, critical, limits: cond.Limits, safety, static: bo
                                         limits.light_load_torque_n_m)
                 apart = cond.separating(q.contact_loss, light, q.validity == VALID_NONLINEAR)
                 ratio = 1.0 + q.min_force_n / q.static_force_n
+                # As conditions.separation judges it: at light load only where the
+                # nonlinear mesh describes the separation (then a breach, at most 1).
                 named.append(('separation', np.where(
-                    light, np.inf, np.where(apart, np.minimum(ratio, 1.0), ratio))))
+                    apart, np.minimum(ratio, 1.0), np.where(light, np.inf, ratio))))
     n = np.size(torques)
     if not named:
         return np.full(n, np.nan), np.full(n, '', dtype=object)

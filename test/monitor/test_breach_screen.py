@@ -147,3 +147,7 @@ def test_wltc_at_light_load_warns_of_bands_only_where_the_teeth_separate(
              and dict(w.values)['light load'] == 'true']
     assert light
     assert {v['governing criterion'] for v in light} <= {'separation', 'n/a'}
+    # A band message names the criterion its prediction breaches: the separation.
+    entering = [w.message for w in result.warnings if 'in the band of' in w.message
+                and dict(w.values)['light load'] == 'true']
+    assert entering and all('the teeth separate' in m for m in entering)
