@@ -30,7 +30,7 @@ import dataclasses
 from dataclasses import dataclass
 
 from hypoid_ros.surface import nonlinear_nodes as nln
-from hypoid_ros.surface.separating import separating_values
+from hypoid_ros.surface.separating import BOUNDARY_FORCE_MIN_N, separating_values
 import numpy as np
 
 
@@ -196,8 +196,8 @@ def solve_levels(balance, speeds, separation_torque, per_torque, cells, fraction
             if not rows.any():
                 continue
             checks += 1
-            # The query's boundary node carries F_min = 0 (theory 12.4).
-            top_min = 0.0 if hi == 1.0 else high['force_min_n']
+            # At the boundary the query's node, not the harmonic balance's contact F_min.
+            top_min = BOUNDARY_FORCE_MIN_N if hi == 1.0 else high['force_min_n']
             predicted_max = 0.5 * (low['force_max_n'] + high['force_max_n'])
             predicted_min = 0.5 * (low['force_min_n'] + top_min)
             error = np.maximum(np.abs(predicted_max - direct['force_max_n']),

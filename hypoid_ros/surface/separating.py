@@ -33,6 +33,12 @@ from hypoid_ros.surface.nonlinear_nodes import VALID_UNDEFINED
 import numpy as np
 
 
+# The boundary node s = 1 (theory 12.4), besides the contact F_max there: F_min, the part of
+# the cycle apart and the impact code (the contact F_min there is a few newtons below zero,
+# the mesh dashpot's pull, within the tolerance).
+BOUNDARY_FORCE_MIN_N, BOUNDARY_APART, BOUNDARY_IMPACT = 0.0, 0.0, 0
+
+
 def _lerp(lo, hi, w):
     return (1.0 - w) * lo + w * hi
 
@@ -93,9 +99,9 @@ def _row(table, row, j, t, ops):
                  table.level_separation_fraction[row, lo], table.level_impact[row, lo])
     hi_values = (where(at_boundary, table.separation_force_max_n[row],
                        table.level_force_max_n[row, hi]),
-                 where(at_boundary, 0.0, table.level_force_min_n[row, hi]),
-                 where(at_boundary, 0.0, table.level_separation_fraction[row, hi]),
-                 where(at_boundary, 0, table.level_impact[row, hi]))
+                 where(at_boundary, BOUNDARY_FORCE_MIN_N, table.level_force_min_n[row, hi]),
+                 where(at_boundary, BOUNDARY_APART, table.level_separation_fraction[row, hi]),
+                 where(at_boundary, BOUNDARY_IMPACT, table.level_impact[row, hi]))
     span = s_hi - s_lo
     # The span is empty only under the lowest level, where the weight is not used.
     w = (s - s_lo) / where(span > 0.0, span, 1.0)
