@@ -36,11 +36,21 @@ surface:
   # separation torque) are not split, and a cell of the base levels at most
   # separating_max_depth times.
   separating_level_cells: 10
+  # Below the lowest of those, this many levels more, each half the one above (3: 0.025,
+  # 0.0125, 0.00625): near zero torque the rattle impacts do not fade with the load.
+  separating_low_halvings: 3
   separating_tolerance_fraction: 0.005
   separating_tolerance_n: 22.0
   separating_min_level_step: 0.0125
   separating_max_depth: 1
   separating_check_every: 8
+  # Level nodes where no periodic solution is found take the statistics of the marched
+  # motion (docs/theory.md 13.9): each run of them along a level marched at its ends and
+  # every separating_march_every-th node, for separating_march_periods mesh periods, the
+  # statistics over the last separating_march_window (0 periods: no march, undefined).
+  separating_march_every: 16
+  separating_march_periods: 150
+  separating_march_window: 100
   # K_v bounds P5/P50/P95 (docs/theory.md section 14): Latin-hypercube samples of the
   # assumed ranges (gear_pair.yaml, assumed.uncertainty), damping-ratio levels they are
   # solved at, and phase samples per cycle of each sample's extremes.

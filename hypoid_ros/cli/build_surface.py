@@ -97,6 +97,11 @@ def summary(surface):
         if achieved:
             found = '  separating regime: {} levels of T_sep, periodic solution found at ' \
                 '{:.1%} of their nodes; '.format(achieved['levels'], achieved['solved_share'])
+            if 'defined_share' in achieved:
+                found += "the marched motion's statistics at {:.1%} ({:.1%} of the marched " \
+                    'settled periodic); '.format(
+                        achieved['defined_share'] - achieved['solved_share'],
+                        achieved['marched_periodic_share'])
             if not achieved['midpoint_checks']:
                 lines.append(found + 'no level cell solved at a checked speed node: its '
                              'interpolation error is not checked here')

@@ -29,7 +29,8 @@ from hypoid_ros.dynamics import geometry as geo, nonlinear as nl
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.response import cycle_extrema
 from hypoid_ros.dynamics.uncertainty import BoundsSolver
-from hypoid_ros.surface import beyond_range, levels as lv, nonlinear_nodes as nln
+from hypoid_ros.surface import beyond_range, levels as lv, marched_levels as marched
+from hypoid_ros.surface import nonlinear_nodes as nln
 from hypoid_ros.surface.options import SurfaceOptions
 from hypoid_ros.surface.table import FLANKS, FlankTable, P95, Surface
 import numpy as np
@@ -114,7 +115,12 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
             nln.balance_of(analysis, flank), speeds, t_sep, per_torque,
             options.separating_level_cells, options.separating_tolerance_fraction,
             options.separating_tolerance_n, options.separating_min_level_step,
-            options.separating_max_depth, options.separating_check_every)
+            options.separating_max_depth, options.separating_check_every,
+            options.separating_low_halvings)
+        levels = marched.with_marched(
+            levels, nln.march_of(analysis, flank), speeds, per_torque * t_sep,
+            options.separating_march_every, options.separating_march_periods,
+            options.separating_march_window)
         separating[flank] = levels
         torques = np.linspace(0.0, options.torque_max_n_m(flank),
                               options.torque_node_count(flank))
@@ -135,7 +141,7 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
             if progress:
                 progress(done, total)
         f_max, f_min = np.concatenate(f_max), np.concatenate(f_min)
-        solved = levels.solved
+        solved = levels.solved | levels.marched
         table = FlankTable(
             torques_n_m=torques, force_max_n=f_max, force_min_n=f_min,
             static_force_per_torque=per_torque, floor_force_n=floor,
@@ -160,6 +166,10 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
             level_impact=np.where(solved, levels.impact, 0).astype(np.int8),
             level_validity=np.where(solved, nln.VALID_NONLINEAR, nln.VALID_UNDEFINED).astype(
                 np.int8),
+            level_solver=np.select(
+                [levels.solved, levels.marched],
+                [nln.SOLVER_HARMONIC_BALANCE, nln.SOLVER_TIME_INTEGRATION],
+                nln.SOLVER_LINEAR).astype(np.int8),
             separation_force_max_n=nln.boundary_force_max(every, t_sep, per_torque))
         table = nln.zero_torque_nodes(table, free_orbit_fits)
         tables[flank] = lv.torque_nodes_below_separation(table)
@@ -177,7 +187,9 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
             'worst_over_tolerance': r.error_ratio, 'worst_n': r.error_n,
             'midpoint_checks': r.checks, 'unchecked_cells': r.unchecked,
             'levels': int(r.levels.size),
-            'solved_share': float(r.solved.mean())}
+            'solved_share': float(r.solved.mean()),
+            'marched_share': r.marched_share, 'marched_periodic_share': r.periodic_share,
+            'defined_share': float((r.solved | r.marched).mean())}
             for flank, r in separating.items()},
     })
     return Surface(speeds, tables, analysis.pinion_teeth, items, zeta, info)

@@ -27,7 +27,8 @@ from hypoid_ros.common.messages import quote
 from hypoid_ros.dynamics.critical_speed import STORED_FIELDS
 from hypoid_ros.dynamics.nonlinear import IMPACT_DOUBLE, IMPACT_NONE, IMPACT_SINGLE
 from hypoid_ros.surface.nonlinear_nodes import (
-    SOLVER_NAMES, VALID_LINEAR, VALID_NONLINEAR, VALID_UNDEFINED)
+    SOLVER_HARMONIC_BALANCE, SOLVER_LINEAR, SOLVER_NAMES, SOLVER_TIME_INTEGRATION, VALID_LINEAR,
+    VALID_NONLINEAR, VALID_UNDEFINED)
 import numpy as np
 
 _HEADER_FIELDS = ('format', 'format_version', 'array_sha256', 'header_sha256',
@@ -84,6 +85,8 @@ _SEPARATING_ERROR_CHECKS = {
 CODE_SETS = {'validity': (VALID_LINEAR, VALID_NONLINEAR, VALID_UNDEFINED),
              'impact': (IMPACT_NONE, IMPACT_SINGLE, IMPACT_DOUBLE),
              'solver': tuple(range(len(SOLVER_NAMES)))}
+# A separating node: none (undefined), the harmonic balance or the marched motion (13.9).
+_LEVEL_SOLVERS = (SOLVER_LINEAR, SOLVER_HARMONIC_BALANCE, SOLVER_TIME_INTEGRATION)
 # The length of a unit force direction may differ from 1 by the rounding of its three parts.
 _UNIT_TOLERANCE = 1e-9
 
@@ -228,8 +231,19 @@ def _check_levels(arrays, flank, n_speed):
     _ordered(arrays, flank, 'level_force_min_n', 'level_force_max_n')
     _fraction(arrays, flank + '_level_separation_fraction', shape, axes)
     for kind, codes in (('level_impact', CODE_SETS['impact']),
-                        ('level_validity', (VALID_NONLINEAR, VALID_UNDEFINED))):
+                        ('level_validity', (VALID_NONLINEAR, VALID_UNDEFINED)),
+                        ('level_solver', _LEVEL_SOLVERS)):
         _codes(arrays, '{}_{}'.format(flank, kind), shape, codes, axes)
+    # A separating node has a value exactly where a solver gave it one.
+    name = flank + '_level_solver'
+    mismatch = (arrays[name] == SOLVER_LINEAR) != (
+        arrays[flank + '_level_validity'] == VALID_UNDEFINED)
+    if mismatch.any():
+        index = tuple(int(i) for i in np.argwhere(mismatch)[0])
+        raise ContentError('{} = {} at index {} disagrees with {}_level_validity: expected '
+                           'no solver ({}) exactly where undefined'.format(
+                               name, quote(float(arrays[name][index])), index, flank,
+                               SOLVER_LINEAR))
     _node_table(arrays, flank + '_separation_force_max_n', (n_speed,))
 
 

@@ -28,24 +28,30 @@ tolerance at any checked speed.
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Optional
 
 from hypoid_ros.surface import nonlinear_nodes as nln
 from hypoid_ros.surface.separating import BOUNDARY_FORCE_MIN_N, separating_values
 import numpy as np
 
 
-def base_levels(cells):
+def base_levels(cells, low_halvings=0):
     """
     Return the levels a surface starts from: [0, 1] in ``cells`` cells, the end ones halved.
 
     Fractions of T_sep, ascending in (0, 1); closer near the boundary, where the separated
     part of the cycle grows fastest with falling torque, and near zero torque, where the
-    contacts shorten. 10 cells: 0.05, 0.1, 0.15, 0.2, 0.3, ..., 0.8, 0.85, 0.9, 0.95.
+    contacts shorten. 10 cells: 0.05, 0.1, 0.15, 0.2, 0.3, ..., 0.8, 0.85, 0.9, 0.95. Below
+    the lowest, ``low_halvings`` levels more, each half the one above (3: 0.025, 0.0125,
+    0.00625): towards zero torque the teeth float for most of the time and the rattle
+    impacts do not fade with the load (theory 13.9), so the values there are not the
+    zero-torque node's.
     """
     count = int(cells)
     uniform = [k / count for k in range(1, count)]
     halves = [(k + 0.5) / count for k in (0, 1, count - 2, count - 1) if 0 <= k < count]
-    return tuple(sorted({round(v, 12) for v in uniform + halves}))
+    low = [0.5 / count / 2 ** k for k in range(1, int(low_halvings) + 1)]
+    return tuple(sorted({round(v, 12) for v in uniform + halves + low}))
 
 
 @dataclass(frozen=True)
@@ -57,6 +63,9 @@ class LevelNodes:
     midpoint error of an accepted level cell in units of its tolerance, ``error_n`` the
     largest absolute F_max / F_min error there (N), ``checks`` the midpoints compared and
     ``unchecked`` the cells left over the tolerance at the smallest step or the depth limit.
+    ``marched``: the nodes without a periodic solution set from the marched motion
+    (:mod:`surface.marched_levels`; None: none), ``marched_share`` the part of the unsolved
+    nodes marched, ``periodic_share`` the part of those that settled on a periodic orbit.
     """
 
     levels: np.ndarray
@@ -69,6 +78,9 @@ class LevelNodes:
     error_n: float
     checks: int
     unchecked: int
+    marched: Optional[np.ndarray] = None
+    marched_share: float = 0.0
+    periodic_share: float = 0.0
 
 
 # Newton iterations per point: from the close start of a continuation Newton settles in
@@ -162,14 +174,15 @@ class _Continuation:
 
 
 def solve_levels(balance, speeds, separation_torque, per_torque, cells, fraction, force_n,
-                 min_step, max_depth, check_every):
+                 min_step, max_depth, check_every, low_halvings=0):
     """
     Solve and refine the separating levels of one flank (theory 12.4).
 
     :param balance: the flank's :class:`~hypoid_ros.dynamics.nonlinear.HarmonicBalance`.
     :param speeds: speed nodes (rad/s); ``separation_torque`` T_sep there (N*m);
         ``per_torque`` F_bar per N*m.
-    :param cells: the base levels' cells (:func:`base_levels`).
+    :param cells: the base levels' cells, ``low_halvings`` the levels below them
+        (:func:`base_levels`).
     :param fraction: relative tolerance of F_max and F_min (of the direct F_max);
         ``force_n`` the absolute one (N): the larger applies.
     :param min_step: no level cell narrower than this (fraction of T_sep) is split;
@@ -181,7 +194,7 @@ def solve_levels(balance, speeds, separation_torque, per_torque, cells, fraction
     run = _Continuation(balance, speeds, separation_torque, per_torque)
     checked = np.zeros(len(run.speeds), dtype=bool)
     checked[::check_every] = True
-    base = base_levels(cells)
+    base = base_levels(cells, low_halvings)
     run.solve(base)
     bounds = base + (1.0,)
     cells = list(zip(bounds[:-1], bounds[1:]))
@@ -222,6 +235,25 @@ def solve_levels(balance, speeds, separation_torque, per_torque, cells, fraction
                       unchecked=unchecked, **table)
 
 
+def _solver_between(table, rows, t):
+    """
+    Solver of record of torque nodes at ``rows`` below T_sep: the levels around them.
+
+    The marched statistics (theory 13.9) where either level around the node is one, else
+    the harmonic balance.
+    """
+    levels = table.separating_levels
+    if table.level_solver is None:
+        return nln.SOLVER_HARMONIC_BALANCE
+    above = np.searchsorted(levels, t / table.separation_torque_n_m[rows], side='right')
+    last = levels.size - 1
+    around = table.level_solver[rows, np.clip(above - 1, 0, last)], np.where(
+        above <= last, table.level_solver[rows, np.minimum(above, last)], nln.SOLVER_LINEAR)
+    marched = (around[0] == nln.SOLVER_TIME_INTEGRATION) | (
+        around[1] == nln.SOLVER_TIME_INTEGRATION)
+    return np.where(marched, nln.SOLVER_TIME_INTEGRATION, nln.SOLVER_HARMONIC_BALANCE)
+
+
 def torque_nodes_below_separation(table):
     """
     Return ``table`` with its loaded torque nodes below T_sep set from the separating nodes.
@@ -251,6 +283,6 @@ def torque_nodes_below_separation(table):
     arrays['separation_fraction'][r, c] = apart[done]
     arrays['impact'][r, c] = impact[done]
     arrays['validity'][r, c] = nln.VALID_NONLINEAR
-    arrays['solver'][r, c] = nln.SOLVER_HARMONIC_BALANCE
+    arrays['solver'][r, c] = _solver_between(table, r, t[done])
     arrays['validity'][rows[undefined], columns[undefined]] = nln.VALID_UNDEFINED
     return dataclasses.replace(table, **arrays)

@@ -22,14 +22,15 @@ import dataclasses
 import math
 
 from hypoid_ros.dynamics import nonlinear as nl
+from hypoid_ros.dynamics.marching import MeshMarch
 from hypoid_ros.dynamics.response import cycle_extrema
 import numpy as np
 
 VALID_LINEAR, VALID_NONLINEAR, VALID_UNDEFINED = 0, 1, 2
 VALIDITY_NAMES = ('linear', 'nonlinear', 'undefined')
 # The solver of record of a node: the linear model (or none, where undefined), the
-# harmonic balance, the time integration (a code of earlier surfaces, where no harmonic
-# balance converged), the force-free orbit at zero torque (exact, theory 13.7).
+# harmonic balance, the statistics of the marched motion where no periodic solution is
+# found (theory 13.9), the force-free orbit at zero torque (exact, theory 13.7).
 SOLVER_LINEAR, SOLVER_HARMONIC_BALANCE, SOLVER_TIME_INTEGRATION, SOLVER_FREE_ORBIT = 0, 1, 2, 3
 SOLVER_NAMES = ('linear', 'harmonic_balance', 'time_integration', 'free_orbit')
 # Phases per cycle of the separation-torque evaluation.
@@ -84,6 +85,12 @@ def balance_of(analysis, flank):
     law = nl.mesh_law(model, analysis.config.backlash_m)
     return nl.HarmonicBalance(model, analysis.excitation, law,
                               response=analysis.response(flank))
+
+
+def march_of(analysis, flank):
+    """Return the marching of ``flank``'s mesh with backlash (theory 13.9)."""
+    model = analysis.model(flank)
+    return MeshMarch(model, analysis.excitation, nl.mesh_law(model, analysis.config.backlash_m))
 
 
 def boundary_force_max(harmonics_chunks, separation_torque, per_torque):

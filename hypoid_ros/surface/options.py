@@ -67,11 +67,21 @@ class SurfaceOptions:
     # The base levels divide [0, 1] of T_sep into this many cells, the two at each end halved
     # (surface.levels.base_levels: 10 gives 0.05, 0.1, 0.15, 0.2, 0.3, ..., 0.9, 0.95).
     separating_level_cells: int = 10
+    # Levels below the lowest of those, each half the one above (3: 0.025, 0.0125, 0.00625).
+    separating_low_halvings: int = 3
     separating_tolerance_fraction: float = 0.005
     separating_tolerance_n: float = 22.0
     separating_min_level_step: float = 0.0125
     separating_max_depth: int = 1
     separating_check_every: int = 8
+    # Level nodes where the harmonic balance settles on no periodic solution take the
+    # statistics of the marched motion (theory 13.9, surface.marched_levels): each run of
+    # them along a level is marched at its ends and every ``separating_march_every``-th
+    # node, for ``separating_march_periods`` mesh periods, the statistics over the last
+    # ``separating_march_window``; 0 periods: no march, such nodes stay undefined.
+    separating_march_every: int = 16
+    separating_march_periods: int = 150
+    separating_march_window: int = 100
     uncertainty_samples: int = 64
     damping_levels: int = 8
     bound_phase_samples: int = 32
@@ -106,11 +116,15 @@ _LIMITS = {
     'phase_samples': (32, 8192),
     'min_mesh_energy_fraction': (0.0, 1.0),
     'separating_level_cells': (2, 50),
+    'separating_low_halvings': (0, 10),
     'separating_tolerance_fraction': (1.0e-4, 1.0),
     'separating_tolerance_n': (0.0, 1.0e5),
     'separating_min_level_step': (1.0e-3, 0.5),
     'separating_max_depth': (0, 8),
     'separating_check_every': (1, 1000),
+    'separating_march_every': (1, 100000),
+    'separating_march_periods': (0, 100000),
+    'separating_march_window': (1, 100000),
     'uncertainty_samples': (8, 4096),
     'damping_levels': (1, 64),
     'bound_phase_samples': (16, 1024),

@@ -41,8 +41,9 @@ FORMAT_NAME = 'hypoid_ros.surface'
 # Version 7: the zero-torque nodes hold the force-free orbit (nonlinear, F = 0), and
 # every node names its solver of record (``solver``, theory 13.7). Version 8: the
 # separating nodes at fractions of each speed's separation torque (``separating_levels``
-# and the ``level_*`` tables, theory 12.4).
-FORMAT_VERSION = 8
+# and the ``level_*`` tables, theory 12.4). Version 9: separating nodes without a periodic
+# solution hold the marched motion's statistics (``level_solver``, theory 13.9).
+FORMAT_VERSION = 9
 # Per flank: node arrays [speed, torque]; per speed the separation torque and the
 # stiffness factors of the bound beyond the torque range (theory 12.5); the bounds
 # [percentile, speed, torque] with their separating share [speed, torque] (theory 14).
@@ -52,8 +53,8 @@ _TABLE_ARRAYS = ('torques_n_m', 'force_max_n', 'force_min_n', 'nonlinear_force_m
                  'force_max_bounds_n', 'peak_abs_bounds_n', 'bound_separating', 'solver',
                  'separating_levels', 'level_force_max_n', 'level_force_min_n',
                  'level_separation_fraction', 'level_impact', 'level_validity',
-                 'separation_force_max_n')
-_CODES = ('validity', 'impact', 'solver', 'level_impact', 'level_validity')
+                 'separation_force_max_n', 'level_solver')
+_CODES = ('validity', 'impact', 'solver', 'level_impact', 'level_validity', 'level_solver')
 # max |F| bounds equal the F_max bounds wherever contact holds: stored only where they
 # differ (zeros compress to nothing), restored from them on load. max |F| > 0 at every node
 # with any load or excitation, so a stored zero is never a value.
@@ -104,7 +105,9 @@ def code_digest(source: str) -> str:
 def _build_code_digest() -> str:
     """SHA-256 of the code that turns the dynamics results into a surface (and its bounds)."""
     here = Path(__file__).parent
-    sources = (here / 'build.py', here / 'levels.py', here.parent / 'dynamics' / 'uncertainty.py')
+    dynamics = here.parent / 'dynamics'
+    sources = (here / 'build.py', here / 'levels.py', here / 'marched_levels.py',
+               dynamics / 'uncertainty.py', dynamics / 'marching.py')
     return code_digest('\n'.join(p.read_text(encoding='utf-8') for p in sources))
 
 
@@ -132,6 +135,8 @@ def _arrays_of(surface):
             arrays[flank + '_' + name] = getattr(table, name)
         if table.solver is None:
             arrays[flank + '_solver'] = solvers_by_validity(table.validity)
+        if table.level_solver is None:
+            arrays[flank + '_level_solver'] = solvers_by_validity(table.level_validity)
         # Nonlinear forces are stored only where they apply (zeros compress to nothing);
         # elsewhere they equal the linear ones and are restored from them on load.
         nonlinear = table.validity == VALID_NONLINEAR

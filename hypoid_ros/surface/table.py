@@ -95,6 +95,10 @@ class FlankTable:
     # [speed, torque] solver of record (surface.nonlinear_nodes SOLVER_* codes, int8).
     # None: the linear model or the harmonic balance, by the validity.
     solver: Optional[np.ndarray] = None
+    # [speed, level] solver of record of the separating nodes: the harmonic balance, the
+    # marched motion's statistics (SOLVER_TIME_INTEGRATION, theory 13.9) or none where
+    # undefined. None: the harmonic balance wherever nonlinear.
+    level_solver: Optional[np.ndarray] = None
 
     def loaded_kv(self, bound=None):
         """

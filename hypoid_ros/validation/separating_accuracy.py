@@ -11,7 +11,9 @@ share within 1 N*m of the separation boundary, on either side. The references:
   balance in contact to round-off, validation case ``contact_hb``);
 - forces where the teeth separate: the harmonic balance on the upper (larger force)
   branch, the one the surface keeps: the largest F_max of the solutions from the contact
-  start and at the ends of sweeps up and down over +/- 3 % of speed (theory 13.4).
+  start and at the ends of sweeps up and down over +/- 3 % of speed (theory 13.4);
+- where no harmonic balance settles there: the marched motion at the point itself (theory
+  13.9), with the surface's own march settings (counted apart: ``marched``).
 
 The tolerance of F_max and F_min is max(fraction x F_max, force) of the direct F_max. A
 sample the surface reports undefined counts as a failure: it gives no forces to judge.
@@ -70,6 +72,11 @@ class SeparatingAccuracy:
     undefined: dict
     failures: dict
     unconverged_references: int
+    # Separating points judged against the march at the point (no periodic solution found
+    # there), how many of them exceed the tolerance, and their median error / tolerance.
+    marched: int
+    marched_failures: int
+    marched_median_ratio: float
     worst_ratio: float
     worst: str
     # Points where contact holds, and how many of them exceed the tolerance.
@@ -90,6 +97,9 @@ class SeparatingAccuracy:
                      'references unconverged {}'.format(
                          self.status_disagreements, self.status_margin_n_m,
                          self.unconverged_references))
+        lines.append('no periodic solution at {} points, judged against the march there: {} '
+                     'over tolerance, median |error| / tolerance {:.3g}'.format(
+                         self.marched, self.marched_failures, self.marched_median_ratio))
         lines.append('worst |error| / tolerance {:.3g}: {}'.format(self.worst_ratio, self.worst))
         return lines
 
@@ -168,7 +178,9 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
     disagreements, unconverged, contact_points, contact_failures = 0, 0, 0, 0
     margin = 0.0
     worst_ratio, worst = 0.0, 'none'
+    marched_ratios, marched_failures = [], 0
     per_torque = float(analysis.static_force(1.0))
+    options = surface.metadata.get('options', {})
     for flank in ('drive', 'coast'):
         rows = np.flatnonzero(points.flanks == flank)
         speeds = points.speeds_rad_s[rows]
@@ -187,6 +199,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             margin = max(margin, float(np.abs(torques - t_sep)[differ].max()))
         static = per_torque * torques
         balance = nln.balance_of(analysis, flank)
+        references = {}
         for k, row in enumerate(rows):
             kind = points.kinds[row]
             if sample.validity[k] == nln.VALID_UNDEFINED:
@@ -197,33 +210,59 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                 continue
             if apart[k]:
                 upper = upper_branch(balance, speeds[k], static[k])
-                if not upper.converged:
-                    unconverged += 1
-                    continue
-                f_max, f_min = upper.force_max_n, upper.force_min_n
+                if upper.converged:
+                    references[k] = (upper.force_max_n, upper.force_min_n, False)
+                else:
+                    references[k] = None
             else:
-                f_max, f_min = float(contact_max[k]), float(contact_min[k])
+                references[k] = (float(contact_max[k]), float(contact_min[k]), False)
+        references.update(_marched(analysis, flank, options, speeds, static,
+                                   [k for k, ref in references.items() if ref is None]))
+        for k, reference in references.items():
+            kind = points.kinds[rows[k]]
+            if reference is None:
+                unconverged += 1
+                continue
+            f_max, f_min, marched = reference
             tolerance = max(fraction * f_max, force_n)
             ratio = max(abs(sample.peak_force_n[k] - max(f_max, -f_min)),
                         abs(sample.min_force_n[k] - f_min)) / tolerance
             if ratio > 1.0:
                 failures[kind] += 1
+            if marched:
+                marched_ratios.append(ratio)
+                marched_failures += int(ratio > 1.0)
             if not apart[k]:
                 contact_points += 1
                 contact_failures += int(ratio > 1.0)
             if ratio > worst_ratio:
                 worst_ratio = ratio
                 worst = ('{} {:.1f} rpm {:.3f} N*m ({}): surface F_max {:.1f} F_min {:.1f}, '
-                         'direct {:.1f} / {:.1f} N'.format(
+                         'direct {:.1f} / {:.1f} N{}'.format(
                              flank, speeds[k] / RPM, torques[k], kind,
-                             sample.peak_force_n[k], sample.min_force_n[k], f_max, f_min))
+                             sample.peak_force_n[k], sample.min_force_n[k], f_max, f_min,
+                             ' (marched)' if marched else ''))
     return SeparatingAccuracy(points=counts, status_disagreements=disagreements,
                               status_margin_n_m=margin,
                               undefined=undefined, failures=failures,
                               unconverged_references=unconverged, worst_ratio=worst_ratio,
+                              marched=len(marched_ratios), marched_failures=marched_failures,
+                              marched_median_ratio=float(np.median(marched_ratios))
+                              if marched_ratios else 0.0,
                               worst=worst, contact_points=contact_points,
                               contact_failures=contact_failures,
                               separating_judged=bool(separating_forces))
+
+
+def _marched(analysis, flank, options, speeds, static, which):
+    """March the points ``which`` with the surface's settings: {k: (F_max, F_min, True)}."""
+    periods = options.get('separating_march_periods', 0)
+    if not which or not periods:
+        return {}
+    run = nln.march_of(analysis, flank).run(speeds[which], static[which], periods,
+                                            options['separating_march_window'])
+    return {k: (float(run.force_max_n[i]), float(run.force_min_n[i]), True)
+            for i, k in enumerate(which) if run.finite[i]}
 
 
 # Points between separating nodes checked against the time integration (docs/validation.md):

@@ -128,12 +128,21 @@ def test_queries_at_and_next_to_zero_torque(example_surface, flank):
 
 
 def test_a_file_of_the_former_version_is_refused_as_stale(parts, write_parts, tmp_path):
-    """Version 7 held no separating levels: refused in one line by its version."""
+    """
+    Versions 7 and 8 are refused in one line by their version.
+
+    Version 7 held no separating levels, version 8 no solver of record per level node (its
+    nodes without a periodic solution were undefined, theory 13.9).
+    """
     header, arrays = parts
-    former = {k: v for k, v in arrays.items()
-              if 'level' not in k and not k.endswith('separation_force_max_n')}
-    path = write_parts(tmp_path / 'former.npz', dict(header, format_version=7), former,
-                       fix_checksum=False)
-    with pytest.raises(store.StaleSurfaceError) as error:
-        store.load_surface(path)
-    assert 'format version 7' in str(error.value) and '\n' not in str(error.value)
+    formers = {
+        7: {k: v for k, v in arrays.items()
+            if 'level' not in k and not k.endswith('separation_force_max_n')},
+        8: {k: v for k, v in arrays.items() if not k.endswith('level_solver')}}
+    for version, former in formers.items():
+        path = write_parts(tmp_path / 'former{}.npz'.format(version),
+                           dict(header, format_version=version), former, fix_checksum=False)
+        with pytest.raises(store.StaleSurfaceError) as error:
+            store.load_surface(path)
+        message = str(error.value)
+        assert 'format version {}'.format(version) in message and '\n' not in message

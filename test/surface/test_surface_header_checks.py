@@ -73,6 +73,11 @@ def _short(name):
     return edit
 
 
+def _undefined_level_with_a_solver(header, arrays):
+    solved = np.argwhere(arrays['coast_level_solver'] != 0)[0]
+    arrays['coast_level_validity'][tuple(solved)] = 2.0  # VALID_UNDEFINED
+
+
 def _nested(depth):
     def edit(header, arrays):
         inner = []
@@ -177,6 +182,12 @@ SPOILED = {
                             'drive_level_force_min_n above drive_level_force_max_n'),
     'short boundary force': (_short('coast_separation_force_max_n'),
                              'coast_separation_force_max_n has shape'),
+    # The solver of record of the level nodes (theory 13.9, format 9).
+    'level solver code 3': (_node('drive_level_solver', (2, 1), 3.0),
+                            'drive_level_solver holds code 3.0'),
+    'short level solver': (_short('coast_level_solver'), 'coast_level_solver has shape'),
+    'level solver on an undefined node': (_undefined_level_with_a_solver,
+                                          'disagrees with coast_level_validity'),
 }
 
 

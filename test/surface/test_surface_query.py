@@ -227,8 +227,10 @@ def test_nan_only_as_kv_where_undefined(example_surface):
     rng = np.random.default_rng(3)
     values = np.concatenate([rng.normal(0, 1e3, 4000), rng.normal(0, 1e6, 1000),
                              [0.0, -0.0, 1e308, -1e308, 5e-324, math.nan, math.inf]])
-    speeds = rng.permutation(np.resize(values, 5000))
-    torques = rng.permutation(np.resize(values, 5000))
+    # And a loaded point under the lowest separating level at 8000 rpm, each flank:
+    # undefined (theory 12.4).
+    speeds = np.concatenate([rng.permutation(np.resize(values, 5000)), [837.8, 837.8]])
+    torques = np.concatenate([rng.permutation(np.resize(values, 5000)), [1e-4, -1e-4]])
     result = example_surface.query_arrays(speeds, torques)
     for name in ('peak_force_n', 'min_force_n', 'static_force_n', 'mesh_frequency_hz',
                  'separation_fraction'):
@@ -292,14 +294,14 @@ def test_kv_of_the_former_case_below_one(example_surface):
     """
     8098 rpm, -7.9 N*m (coast, teeth apart) and next to it: K_v the peak over F_bar, above 1.
 
-    At -7.9 N*m itself no periodic solution was found (s = 0.35 of T_sep): K_v is marked
-    not defined (NaN) and the peak force kept; at -12 N*m the separating nodes give it.
+    At -7.9 N*m (s = 0.35 of T_sep) no periodic solution is found: the nodes around it hold
+    the marched motion's statistics (theory 13.9); at -12 N*m the harmonic balance's nodes.
+    Either way the peak over the static force, at least 1.
     """
     speed = 8098.0 * math.pi / 30.0
-    former = example_surface.query(speed, -7.9)
-    assert former.contact_loss and former.validity == VALIDITY_UNDEFINED
-    assert math.isnan(former.kv) and former.peak_force_n > former.static_force_n
-    sample = example_surface.query(speed, -12.0)
-    assert sample.contact_loss and sample.validity == VALIDITY_NONLINEAR
-    assert sample.kv == pytest.approx(sample.peak_force_n / sample.static_force_n, rel=1e-12)
-    assert sample.kv > 1.0
+    for torque in (-7.9, -12.0):
+        sample = example_surface.query(speed, torque)
+        assert sample.contact_loss and sample.validity == VALIDITY_NONLINEAR
+        assert sample.kv == pytest.approx(sample.peak_force_n / sample.static_force_n,
+                                          rel=1e-12)
+        assert sample.kv > 1.0

@@ -11,7 +11,7 @@
 
 from hypoid_ros.dynamics import impact_timedomain as itd
 from hypoid_ros.dynamics import nonlinear as nl
-from hypoid_ros.surface import levels as lv, nonlinear_nodes as nln
+from hypoid_ros.surface import levels as lv, marched_levels as mlv, nonlinear_nodes as nln
 from hypoid_ros.validation.separating_accuracy import upper_branch
 import numpy as np
 import pytest
@@ -90,6 +90,53 @@ def test_separating_level_nodes_against_time_integration(example_surface, analys
             reference.separation_fraction, abs=0.01)
 
 
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_marched_separating_nodes_against_a_ten_times_longer_march(
+        example_surface, analysis, flank):
+    """
+    Nodes without a periodic solution hold the marched motion's statistics (theory 13.9).
+
+    Near the main resonance (8000 rpm), at the four lowest levels, the marched node nearest
+    8000 rpm (a run's end, or every ``separating_march_every``-th node of it): a fresh
+    march of the point with the build's settings gives the node's values (the surface
+    stores what the march gives, the march is deterministic). Against a march over ten
+    times the window the peak of rattle is a statistic of its window, not converged: the
+    median of node / long over the four within 0.75 .. 1.05 (measured 0.98 drive, 0.82
+    coast; at 60 random marched nodes the tenth percentile is 0.2 to 0.8, theory 13.9).
+    A node between two marched ones of its run lies between their values.
+    """
+    options = example_surface.metadata['options']
+    table = example_surface.tables[flank]
+    speeds = example_surface.speeds_rad_s
+    i = int(np.searchsorted(speeds, 8000.0 * np.pi / 30.0))
+    marched = table.level_solver == nln.SOLVER_TIME_INTEGRATION
+    chosen = mlv.marched_nodes(marched, options['separating_march_every'])
+    levels = np.arange(4)
+    rows = np.array([np.flatnonzero(chosen[:, k])[np.argmin(np.abs(
+        np.flatnonzero(chosen[:, k]) - i))] for k in levels])
+    assert (np.abs(speeds[rows] / speeds[i] - 1.0) < 0.1).all()
+    static = (table.separating_levels[levels] * table.static_force_per_torque *
+              table.separation_torque_n_m[rows])
+    periods, window = options['separating_march_periods'], options['separating_march_window']
+    march = nln.march_of(analysis, flank)
+    again = march.run(speeds[rows], static, periods, window)
+    node = table.level_force_max_n[rows, levels]
+    np.testing.assert_allclose(node, again.force_max_n, rtol=1e-9)
+    np.testing.assert_allclose(table.level_separation_fraction[rows, levels],
+                               again.separation_fraction, atol=1e-9)
+    assert (node > static).all()
+    long = march.run(speeds[rows], static, periods + 9 * window, 10 * window)
+    assert 0.75 <= np.median(node / long.force_max_n) <= 1.05
+    # Interpolated nodes: between the marched ends around them, at some level of this flank.
+    between = marched & ~chosen
+    k = int(np.flatnonzero(between.any(axis=0))[0])
+    row = int(np.flatnonzero(between[:, k])[0])
+    lower = int(np.flatnonzero(chosen[:row, k])[-1])
+    upper = row + int(np.flatnonzero(chosen[row:, k])[0])
+    ends = table.level_force_max_n[[lower, upper], k]
+    assert ends.min() - 1e-9 <= table.level_force_max_n[row, k] <= ends.max() + 1e-9
+
+
 def test_band_peaks_come_from_linear_valid_nodes_only(example_surface):
     speeds = example_surface.speeds_rad_s
     excluded_matters = False
@@ -166,12 +213,17 @@ def test_separating_queries_against_direct_harmonic_balance(example_surface, ana
     the branch continued from contact (surface.levels), the upper branch may be the one
     reached in speed (theory 12.4). Such a point is confirmed by the direct solve from the
     contact start landing more than 3.5 % away from the upper branch and within 3.5 % of
-    the surface. Median |F_max error| under 1 %.
+    the surface. Where the nodes around hold the marched motion (no periodic solution
+    found there by the continuation, theory 13.9), the surface may follow the march
+    instead: within max(5 %, 22 N) of the march at the point (the statistic's own scatter
+    and the interpolation between levels 0.1 of T_sep apart). Median |F_max error| against
+    the upper branch under 1 %.
     """
     table = example_surface.tables[flank]
     speeds = example_surface.speeds_rad_s
     sign = 1.0 if flank == 'drive' else -1.0
     balance = nln.balance_of(analysis, flank)
+    options = example_surface.metadata['options']
     rng = np.random.default_rng(7)
     errors = []
     while len(errors) < 15:
@@ -189,9 +241,14 @@ def test_separating_queries_against_direct_harmonic_balance(example_surface, ana
         errors.append(error)
         if error > 0.035:
             other = balance.solve(speed, static)
-            assert other.converged
-            assert abs(other.force_max_n / direct.force_max_n - 1.0) > 0.035
-            assert sample.peak_force_n == pytest.approx(other.force_max_n, rel=0.035)
+            march = nln.march_of(analysis, flank).run(
+                [speed], [static], options['separating_march_periods'],
+                options['separating_march_window']).force_max_n[0]
+            on_other = (other.converged and
+                        abs(other.force_max_n / direct.force_max_n - 1.0) > 0.035 and
+                        sample.peak_force_n == pytest.approx(other.force_max_n, rel=0.035))
+            on_march = abs(sample.peak_force_n - march) <= max(0.05 * march, 22.0)
+            assert on_other or on_march
         elif direct.separation_fraction > 0.02:
             assert sample.min_force_n < 0.0
     assert np.median(errors) < 0.01

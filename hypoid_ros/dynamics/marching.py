@@ -1,0 +1,293 @@
+"""
+Long-run motion of the nonlinear mesh, many points marched at once (docs/theory.md 13.9).
+
+Where the harmonic balance finds no periodic solution the steady motion is often not
+periodic at all (rattle: runs of cycles apart, then impacts). Its peak and minimum force,
+the part of the time apart and whether the back flank is hit are then statistics of the
+motion over a long run, which this module integrates for a stack of independent
+(speed, static force) points in one set of array operations.
+
+It marches the condensed equations of theory 13.2 in the time domain: the mesh deflection
+is the linear contact deflection L(t) plus the response of the elastic subsystem to the
+remainder R(t) = k_m delta + c_f delta' - F(delta, delta', t),
+
+    delta(t) = L(t) + sum_k w_k(t),    w_k' = s_k w_k + r_k R(t)
+
+over the poles s_k and mesh residues r_k of the receptance g (theory 7.3; one
+decomposition per speed with the gyroscopic terms). Each step of dt is exact for the
+modes with R linear over the step (first-order hold), which leaves R at the step's end
+inside the law 13.1; the law is piecewise affine in (delta, delta') and both are affine in
+R there, so R is solved exactly on each branch and the consistent branch is kept: an
+implicit step, stable for the stiff mesh at any dt. The motion starts on the linear
+contact orbit (w = 0, the exact steady state of the contact mesh without its parametric
+term).
+"""
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
+
+from dataclasses import dataclass
+import math
+
+from hypoid_ros.dynamics import response as rsp
+from hypoid_ros.dynamics.nonlinear import IMPACT_DOUBLE, IMPACT_NONE, IMPACT_SINGLE
+import numpy as np
+
+# Steps per mesh period: the mesh mode (2.7 kHz for the bundled pair) takes at least 30
+# steps per cycle up to the top speed, and an impact of half a mesh-mode cycle 15.
+STEPS_PER_PERIOD = 64
+
+
+@dataclass(frozen=True, eq=False)
+class LongRun:
+    """
+    Statistics of the marched motion over the last ``window`` mesh periods, per point.
+
+    ``force_max_n`` / ``force_min_n``: the extremes of the mesh force there (the peak by
+    the parabola through the largest sample and its neighbours); ``separation_fraction``:
+    the part of the time with delta <= 0; ``impact``: the codes of
+    :mod:`hypoid_ros.dynamics.nonlinear` (back-side contact met: IMPACT_DOUBLE);
+    ``periodic``: the peak of every period of the window equals the largest within
+    ``periodic_tolerance`` (the motion settled on a mesh-period orbit); ``finite`` False
+    where the march left the numbers (never seen; kept so that no NaN can pass silently).
+    """
+
+    force_max_n: np.ndarray
+    force_min_n: np.ndarray
+    separation_fraction: np.ndarray
+    impact: np.ndarray
+    periodic: np.ndarray
+    finite: np.ndarray
+
+
+class MeshMarch:
+    """
+    March the condensed nonlinear mesh of one flank for stacks of points (theory 13.9).
+
+    :param model: the flank's :class:`~hypoid_ros.dynamics.model.LinearModel`.
+    :param excitation: the :class:`~hypoid_ros.dynamics.excitation.Excitation`.
+    :param law: the :class:`~hypoid_ros.dynamics.nonlinear.MeshLaw`.
+    :param steps: steps per mesh period.
+    """
+
+    def __init__(self, model, excitation, law, steps=STEPS_PER_PERIOD):
+        self.model = model
+        self.excitation = excitation
+        self.law = law
+        self.steps = int(steps)
+        self.z_p = model.config.pinion.teeth
+        theta = 2.0 * math.pi * np.arange(self.steps) / self.steps
+        # Every point steps through the same mesh phases, each at its own dt.
+        self._theta = theta
+        self._relative_stiffness = excitation.stiffness_at(theta)[0]
+        self._stationary = None if model.has_gyroscopics else rsp.frequency_response(model)
+
+    def _poles(self, speeds):
+        """Poles and mesh residues (n, 2 n_dof) of the receptance at each point's speed."""
+        if self._stationary is not None:
+            shape = (len(speeds),) + self._stationary.poles.shape
+            return (np.broadcast_to(self._stationary.poles, shape),
+                    np.broadcast_to(self._stationary.mesh_residues, shape))
+        unique, inverse = np.unique(np.abs(speeds), return_inverse=True)
+        response = rsp.frequency_response(self.model, unique)
+        return response.poles[inverse], response.mesh_residues[inverse]
+
+    def _linear(self, speeds, static_forces, poles, residues):
+        """L and L' (n, steps) at the step phases: the linear contact deflection (13.3)."""
+        rate = self.z_p * np.abs(speeds)
+        orders = self.excitation.orders
+        omega = rate[:, None] * orders
+        g = (residues[:, None, :] / (1j * omega[..., None] - poles[:, None, :])).sum(-1)
+        z = self.law.stiffness + 1j * omega * self.model.mesh_force_damping
+        te = (z * g - 1.0) * self.excitation.te
+        rotor = np.exp(1j * np.outer(orders, self._theta))
+        deflection = (static_forces / self.law.stiffness)[:, None] + (te @ rotor).real
+        velocity = rate[:, None] * ((1j * orders * te) @ rotor).real
+        return deflection, velocity
+
+    def run(self, speeds_rad_s, static_forces, periods, window, periodic_tolerance=1e-3):
+        """
+        March every point for ``periods`` mesh periods; statistics of the last ``window``.
+
+        :param speeds_rad_s: pinion speeds (rad/s) of the points; ``static_forces`` F_bar
+            (N), the same length.
+        :returns: :class:`LongRun`.
+        """
+        speeds = np.asarray(speeds_rad_s, dtype=float)
+        static = np.asarray(static_forces, dtype=float)
+        poles, residues = self._poles(speeds)
+        line, line_rate = self._linear(speeds, static, poles, residues)
+        poles, residues = _one_per_pair(poles, residues)
+        period = 2.0 * math.pi / (self.z_p * np.abs(speeds))
+        dt = (period / self.steps)[:, None]
+        decay = np.exp(poles * dt)
+        hold = residues * (decay - 1.0) / poles
+        ramp = residues * (decay - 1.0 - poles * dt) / (poles * poles * dt)
+        start_part = hold - ramp
+        # delta and delta' at a step's end: A + alpha R, A' + alpha' R.
+        alpha = ramp.sum(-1).real
+        alpha_rate = (poles * ramp).sum(-1).real + residues.sum(-1).real
+        law = self.law
+        k_m, c_f = law.stiffness, self.model.mesh_force_damping
+        branches = _Branches(law, k_m, c_f, self._relative_stiffness, static / k_m, alpha,
+                             alpha_rate)
+        n = len(speeds)
+        # Phase-major, so that a step reads contiguous rows.
+        line, line_rate = np.ascontiguousarray(line.T), np.ascontiguousarray(line_rate.T)
+        w = np.zeros(poles.shape, dtype=complex)
+        part = np.empty_like(w)
+        remainder = np.zeros(n)
+        stats = _Statistics(n, window, self.steps)
+        first = (periods - window) * self.steps
+        for step in range(periods * self.steps):
+            j = (step + 1) % self.steps
+            # w <- e^(s dt) w + R(t) (phi_1 - phi_2), then + R(t + dt) phi_2 once R is known.
+            np.multiply(decay, w, out=w)
+            np.multiply(start_part, remainder[:, None], out=part)
+            w += part
+            a = line[j] + w.real.sum(axis=-1)
+            a_rate = line_rate[j] + np.einsum('ij,ij->i', poles, w).real
+            remainder, delta, rate = branches.solve(j, a, a_rate, alpha, alpha_rate)
+            np.multiply(ramp, remainder[:, None], out=part)
+            w += part
+            if step >= first:
+                stats.add(k_m * delta + c_f * rate - remainder, delta, rate, c_f, law.backlash)
+        return stats.result(periodic_tolerance)
+
+
+def _one_per_pair(poles, residues):
+    """
+    Return the upper pole of each complex-conjugate pair with twice its residue.
+
+    A real system's poles pair with conjugate residues, so the upper poles alone give the
+    same real deflection (Re sum) in half the work; with a real pole all are kept (the
+    pairing holds only where every pole has a partner).
+    """
+    upper = poles.imag > 0.0
+    pairs = poles.shape[-1] // 2
+    if not (upper.sum(axis=-1) == pairs).all():
+        return poles, residues
+    order = np.argsort(~upper, axis=-1, kind='stable')[:, :pairs]
+    return (np.take_along_axis(poles, order, axis=-1),
+            2.0 * np.take_along_axis(residues, order, axis=-1))
+
+
+class _Branches:
+    """
+    R at a step's end with delta = a + alpha R, delta' = a' + alpha' R (law 13.1).
+
+    On each branch the force is F = k_d delta + c_d delta' + f_0, so R = k_m delta +
+    c_f delta' - F is one linear equation, R = u a + v a' + r with per-phase, per-point
+    coefficients computed once; the branch whose deflection falls in its own range is kept
+    (drive side first, then back side; the gap where neither does, at a contact change).
+    """
+
+    def __init__(self, law, k_m, c_f, relative_stiffness, static_deflection, alpha,
+                 alpha_rate):
+        self.backlash = law.backlash
+        s = relative_stiffness[:, None]
+        k_t = k_m * (1.0 + s)
+        if law.parametric:
+            drive = (k_t, c_f, 0.0)
+        else:
+            drive = (k_m, c_f, k_m * s * static_deflection)
+        self.coefficients = []
+        for k_d, c_d, f_0 in (drive, (k_t, c_f, k_t * law.backlash), (0.0, 0.0, 0.0)):
+            inverse = 1.0 / (1.0 - (k_m - k_d) * alpha - (c_f - c_d) * alpha_rate)
+            shape = (len(relative_stiffness), len(alpha))
+            self.coefficients.append(tuple(np.ascontiguousarray(np.broadcast_to(x, shape))
+                                           for x in ((k_m - k_d) * inverse,
+                                                     (c_f - c_d) * inverse,
+                                                     -f_0 * inverse)))
+
+    def solve(self, j, a, a_rate, alpha, alpha_rate):
+        """Return R, delta and delta' at the end of a step onto phase ``j``."""
+        (drive, back, gap) = (u[j] * a + v[j] * a_rate + r[j] for u, v, r in self.coefficients)
+        remainder = np.where(a + alpha * drive > 0.0, drive,
+                             np.where(a + alpha * back < -self.backlash, back, gap))
+        return remainder, a + alpha * remainder, a_rate + alpha_rate * remainder
+
+
+class _Statistics:
+    """Running extremes, time apart and per-period peaks of the window's samples."""
+
+    def __init__(self, n, window, steps):
+        self.steps = steps
+        self.count = 0
+        self.peak = np.full(n, -np.inf)
+        self.low = np.full(n, np.inf)
+        self.apart = np.zeros(n)
+        self.back = np.zeros(n, dtype=bool)
+        self.period_peak = np.full((n, window), -np.inf)
+        self._last = (np.full(n, -np.inf), np.full(n, -np.inf))
+        self._previous = None
+        self._crossed = np.zeros(n, dtype=bool)
+
+    def add(self, force, delta, rate, damping, backlash):
+        before, middle = self._last
+        crossing, part_apart = self._crossing(delta, rate, damping, backlash)
+        # Where the three last samples lie in one contact state, the parabola through them
+        # at a local extreme (the true extreme lies between samples); across a contact
+        # change the law jumps, and the crossing's own force stands instead.
+        smooth = ~(np.isfinite(crossing) | self._crossed)
+        # The first two samples of the window have no predecessors (-inf): no extreme there.
+        with np.errstate(invalid='ignore', divide='ignore'):
+            curvature = before - 2.0 * middle + force
+            shift = 0.125 * (force - before) ** 2 / curvature
+        is_peak = smooth & (middle >= before) & (middle >= force) & (curvature < 0.0)
+        is_trough = smooth & (middle <= before) & (middle <= force) & (curvature > 0.0)
+        high = np.fmax(np.fmax(force, crossing), np.where(is_peak, middle - shift, -np.inf))
+        low = np.fmin(np.fmin(force, crossing), np.where(is_trough, middle - shift, np.inf))
+        np.maximum(self.peak, high, out=self.peak)
+        column = self.period_peak[:, self.count // self.steps]
+        np.maximum(column, high, out=column)
+        np.minimum(self.low, low, out=self.low)
+        self.apart += part_apart
+        self.back |= delta < -backlash
+        self._last = (middle, force)
+        self._crossed = np.isfinite(crossing)
+        self._previous = (delta, rate)
+        self.count += 1
+
+    def _crossing(self, delta, rate, damping, backlash):
+        """
+        Return the force where delta crossed 0 or -b in the step, and the step's part apart.
+
+        NaN where it did not cross. The law jumps there (13.1: c_f delta' on the contact
+        side, 0 in the gap), and the extremes of F_min sit at these instants: delta' at the
+        crossing by linear interpolation over the step. The part of the step with
+        delta <= 0 follows from the same interpolation.
+        """
+        out = np.full(delta.shape, np.nan)
+        if self._previous is None:
+            return out, (delta <= 0.0).astype(float)
+        old, old_rate = self._previous
+        for edge in (0.0, -backlash):
+            crossed = (old - edge) * (delta - edge) < 0.0
+            if crossed.any():
+                part = (old[crossed] - edge) / (old[crossed] - delta[crossed])
+                out[crossed] = damping * (old_rate[crossed] +
+                                          part * (rate[crossed] - old_rate[crossed]))
+        with np.errstate(invalid='ignore', divide='ignore'):
+            split = (np.maximum(-old, 0.0) + np.maximum(-delta, 0.0)) / np.abs(old - delta)
+        part_apart = np.where((old <= 0.0) == (delta <= 0.0), (delta <= 0.0).astype(float),
+                              split)
+        return out, part_apart
+
+    def result(self, tolerance):
+        finite = np.isfinite(self.peak) & np.isfinite(self.low)
+        with np.errstate(invalid='ignore'):
+            spread = self.period_peak.max(axis=1) - self.period_peak.min(axis=1)
+        apart = self.apart / self.count
+        impact = np.where(self.back, IMPACT_DOUBLE,
+                          np.where(apart > 0.0, IMPACT_SINGLE, IMPACT_NONE)).astype(np.int8)
+        return LongRun(force_max_n=self.peak, force_min_n=self.low, separation_fraction=apart,
+                       impact=impact,
+                       periodic=finite & (spread <= tolerance * np.abs(self.peak)),
+                       finite=finite)

@@ -1,0 +1,110 @@
+"""The marched nonlinear mesh against its references (docs/theory.md 13.9)."""
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
+
+import math
+
+from hypoid_ros.dynamics import nonlinear as nl
+from hypoid_ros.dynamics.impact_timedomain import ImpactOscillator
+from hypoid_ros.dynamics.marching import MeshMarch
+from hypoid_ros.dynamics.response import cycle_extrema
+from hypoid_ros.surface import nonlinear_nodes as nln
+from hypoid_testing import groups
+import numpy as np
+import pytest
+
+pytestmark = [pytest.mark.unit, groups.validation]
+
+RPM = math.pi / 30.0
+# The surface's tolerance of the separating nodes (options separating_tolerance_*): the
+# marched nodes sit in the same tables as the harmonic balance's.
+FRACTION, FORCE_N = 0.005, 22.0
+
+
+def _separation_static(analysis, flank, speeds):
+    """F_bar at the separation torque of each speed (theory 12.4)."""
+    per_torque = float(analysis.static_force(1.0))
+    harmonics = analysis.contact_harmonics(speeds, flank)
+    return per_torque * nln.separation_torque(harmonics, per_torque)
+
+
+def _march(analysis, flank, steps=64):
+    return nln.march_of(analysis, flank) if steps == 64 else MeshMarch(
+        analysis.model(flank), analysis.excitation,
+        nl.mesh_law(analysis.model(flank), analysis.config.backlash_m), steps=steps)
+
+
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_march_keeps_the_contact_solution_where_contact_holds(analysis, flank):
+    # Above T_sep the steady state is the contact solution of the physical law (13.8),
+    # exact by Hill's method; the march starts on the linear orbit, not on it.
+    speeds = np.array([3000.0, 8000.0, 9500.0]) * RPM
+    static = 2.0 * _separation_static(analysis, flank, speeds)
+    run = _march(analysis, flank).run(speeds, static, periods=150, window=50)
+    harmonics = analysis.contact_harmonics(speeds, flank)
+    exact = cycle_extrema(harmonics.te + static[:, None] * harmonics.stiffness, static)
+    # 64 samples per cycle, the extremes refined by parabolas: 0.1 % of the force.
+    np.testing.assert_allclose(run.force_max_n, exact.peak, rtol=2e-3)
+    np.testing.assert_allclose(run.force_min_n, exact.minimum, rtol=2e-3)
+    assert (run.separation_fraction == 0.0).all() and (run.impact == nl.IMPACT_NONE).all()
+    assert run.periodic.all()
+
+
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_march_matches_the_harmonic_balance_where_the_teeth_separate(analysis, flank):
+    speeds = np.array([8000.0, 8000.0, 8000.0, 3000.0, 9500.0]) * RPM
+    fractions = np.array([0.3, 0.6, 0.9, 0.5, 0.5])
+    static = fractions * _separation_static(analysis, flank, speeds)
+    run = _march(analysis, flank).run(speeds, static, periods=300, window=50)
+    balance = nln.balance_of(analysis, flank)
+    for k, (speed, force) in enumerate(zip(speeds, static)):
+        hb = balance.solve(speed, force)
+        assert hb.converged and hb.separation_fraction > 0.05
+        tolerance = max(FRACTION * hb.force_max_n, FORCE_N)
+        assert abs(run.force_max_n[k] - hb.force_max_n) <= tolerance
+        assert abs(run.force_min_n[k] - hb.force_min_n) <= tolerance
+        assert run.separation_fraction[k] == pytest.approx(hb.separation_fraction, abs=0.01)
+        assert run.impact[k] == hb.impact
+
+
+def test_march_matches_the_event_resolved_shooting(analysis):
+    # The independent assembly (13.5), every contact change located: 7999 rpm, 0.6 T_sep.
+    speed, force = 7999.0 * RPM, 591.0
+    model = analysis.model('drive')
+    law = nl.mesh_law(model, analysis.config.backlash_m)
+    shot = ImpactOscillator(model, analysis.excitation, law).periodic(speed, force)
+    assert shot.residual < 1e-8
+    coarse, fine = (_march(analysis, 'drive', steps).run(np.array([speed]), np.array([force]),
+                                                         periods=300, window=50)
+                    for steps in (64, 128))
+    for run, relative in ((coarse, 0.003), (fine, 0.002)):
+        assert run.force_max_n[0] == pytest.approx(shot.force_max_n, rel=relative)
+        assert run.force_min_n[0] == pytest.approx(shot.force_min_n, abs=2.0)
+        assert run.separation_fraction[0] == pytest.approx(shot.separation_fraction, abs=0.005)
+        assert run.periodic[0]
+
+
+def test_long_run_statistics_where_no_periodic_solution_is_found(analysis):
+    # Drive, 8000 rpm, 0.1 T_sep: the harmonic balance does not settle; the motion rattles
+    # (runs of cycles apart, impacts). The window's extremes are statistics: 100 periods
+    # against ten times as many, the part apart and the peak.
+    speed = np.array([8000.0 * RPM])
+    static = 0.1 * _separation_static(analysis, 'drive', speed)
+    balance = nln.balance_of(analysis, 'drive')
+    assert not balance.solve(float(speed[0]), float(static[0]), max_iterations=40).converged
+    march = _march(analysis, 'drive')
+    short = march.run(speed, static, periods=150, window=100)
+    long = march.run(speed, static, periods=1050, window=1000)
+    assert not long.periodic[0]
+    assert long.separation_fraction[0] > 0.5
+    assert short.force_max_n[0] == pytest.approx(long.force_max_n[0], rel=0.05)
+    assert short.separation_fraction[0] == pytest.approx(long.separation_fraction[0], abs=0.03)
+    # Rattle: impacts far above the static force, and a longer run can only see more.
+    assert long.force_max_n[0] >= short.force_max_n[0] > 5.0 * static[0]
