@@ -10,12 +10,16 @@ of a bag; the state carried from block to block (:class:`JudgeState`: pinion rev
 and the stress runs) makes one call on n samples equal to n calls on one (the sums are
 sequential in both; test/monitor/test_stress_life.py holds them equal bit for bit).
 
-The live core judges its one sample with :func:`judge_sample`, the same steps on plain
-numbers (at 1 kHz a numpy call per step on arrays of one cost most of the sample's time):
-the rules are the one expression of monitor.conditions and monitor.criteria, which takes
-numbers and arrays alike, and the arithmetic is the same in the same order, so it gives
-the block of one's numbers bit for bit (test/monitor/test_judge_sample.py);
-:func:`judged_at` gives a sample of a block in that form.
+The live core judges its one sample with :func:`judge_sample`, on plain numbers (at
+1 kHz a numpy call per step on arrays of one cost most of the sample's time). Each step is
+written once, in ``_judge``, over the operations of monitor.judging_ops: on a sample's
+numbers or a block's arrays, the same arithmetic in the same order, so that a sample gives
+the block of one's numbers bit for bit (test/monitor/test_judge_sample.py); the rules are
+the one expression of monitor.conditions and monitor.criteria, which take numbers and
+arrays alike. What follows a block's samples in sequence (the revolutions, the stress
+runs' starts) is written as the recurrence from sample to sample, through operations along
+the samples that a block does at once and a sample as the recurrence's one step.
+:func:`judged_at` gives a sample of a block in the form of :func:`judge_sample`'s.
 
 An unknown value (K_v not defined, no safety factor) is NaN. Units are SI.
 """
@@ -34,15 +38,12 @@ from typing import Dict, NamedTuple, Optional, Tuple
 
 from hypoid_ros.monitor import conditions as cond
 from hypoid_ros.monitor.criteria import SAMPLE_CRITERIA
-from hypoid_ros.surface.nonlinear_nodes import VALID_NONLINEAR, VALIDITY_NAMES
+from hypoid_ros.monitor.judging_ops import ArrayOps, NumberOps
+from hypoid_ros.surface.nonlinear_nodes import VALIDITY_NAMES
 from hypoid_ros.surface.table import FLANK_OF_CODE, STATUS_OF_CODE, SurfaceArrays
 import numpy as np
 
 _CODE_INVALID = STATUS_OF_CODE.index('invalid')
-_CODE_OF_STATUS = {status: code for code, status in enumerate(STATUS_OF_CODE)}
-_NONLINEAR = VALIDITY_NAMES[VALID_NONLINEAR]
-_NO_SAFETY = (math.nan, math.nan, math.nan)
-_NO_CYCLES = (0.0, 0.0)
 
 
 class JudgeState(NamedTuple):
@@ -116,102 +117,8 @@ def judge(q: SurfaceArrays, pinion_force_n, t_s, speed, torque, config, limits, 
     MonitorConfig; ``limits``: its conditions.Limits; ``rating``: a ToothSafety or None.
     """
     with np.errstate(invalid='ignore', over='ignore'):
-        return _judge(q, pinion_force_n, t_s, speed, torque, config, limits, rating, state)
-
-
-def _judge(q, pinion_force_n, t_s, speed, torque, cfg, limits, rating, state):
-    speed_abs = np.abs(speed)
-    status = q.status.astype(np.int8)
-    finite = (np.isfinite(q.peak_force_n) & np.isfinite(q.min_force_n) &
-              np.isfinite(q.static_force_n))
-    for component in pinion_force_n:
-        finite &= np.isfinite(component)
-    # The surface contract says never NaN; a broken cache must still not leak one.
-    status[cond.surface_judged_array(status) & ~finite] = _CODE_INVALID
-    judged = cond.surface_judged_array(status)
-    light = cond.light_load(judged, q.light_load, torque, cfg.light_load_torque_n_m)
-    kv = np.where(judged & ~light & np.isfinite(q.kv), q.kv, np.nan)
-    # The forces are judged where the surface knows a solution (docs/theory.md 12.4).
-    solved = judged & np.isfinite(q.kv)
-    amplitude = np.where(solved, cond.force_amplitude(q.peak_force_n, q.min_force_n), np.nan)
-    # At light load separation counts only where the nonlinear mesh describes it.
-    contact = cond.separation(
-        judged, cond.separating(q.contact_loss, light, q.validity == VALID_NONLINEAR),
-        speed_abs, cfg.separation_alert, cfg.separation_min_speed_rad_s)
-    revolutions = _revolutions(t_s, speed_abs, cfg.input_timeout_s, state)
-    peak = cond.predicted_peak_force(q, limits.band_statistic)
-    safety, cycles, run_start = _stress(rating, peak, speed, solved, revolutions, cfg, state)
-    out = Judged(speed, torque, status, judged, light, kv,
-                 np.where(judged, q.peak_force_n, np.nan), solved, amplitude, safety, cycles,
-                 contact, light & (speed_abs >= cfg.light_load_min_speed_rad_s), revolutions,
-                 {})
-    for criterion in SAMPLE_CRITERIA:
-        out.conditions[criterion.name] = criterion.conditions(out, cfg, limits, rating)
-    last_t = float(t_s[-1]) if len(t_s) else state.last_t_s
-    last_rev = float(revolutions[-1]) if len(t_s) else state.revolutions
-    return out, JudgeState(last_t, last_rev, run_start)
-
-
-def _revolutions(t_s, speed_abs, timeout_s: float, state: JudgeState) -> np.ndarray:
-    """
-    Pinion revolutions counted up to each sample, on from the state's.
-
-    Each sample adds |speed| times the time since the previous paired one, clipped to
-    [0, ``timeout_s``], over 2 pi; sequential sums, so blocks of any size add alike.
-    """
-    previous = np.empty_like(t_s)
-    if previous.size:
-        previous[0] = state.last_t_s
-        previous[1:] = t_s[:-1]
-    step = speed_abs * np.minimum(np.maximum(t_s - previous, 0.0), timeout_s) / cond.TWO_PI
-    step[np.isnan(previous)] = 0.0
-    if step.size:
-        # The first sum: the state's revolutions and the first step.
-        step[0] += state.revolutions
-    return np.cumsum(step)
-
-
-def _stress(rating, peak, speed, solved, revolutions, cfg, state: JudgeState):
-    """
-    Tooth safety factors as judged, the cycles of the stress runs, and the runs' starts.
-
-    At the peak force of the configured statistic and the operating speed; each stress
-    with the life factors at the cycles of its run (docs/rating.md section 14). A run of
-    the contact (of the root) lasts while the safety at the fatigue strength stays below
-    the run level (conditions.run_levels); its cycles are the revolutions since it began.
-    """
-    n = speed.size
-    safety = np.full((n, 3), np.nan)
-    cycles = np.zeros((n, 2))
-    if rating is None or not n:
-        return safety, cycles, state.run_start
-    if not solved.any():
-        # No stress judged: the runs end.
-        return safety, cycles, (math.nan, math.nan)
-    ratios = np.full((n, 4), np.nan)
-    ratios[solved] = rating.ratios_array(peak[solved], speed[solved])
-    fatigue = rating.with_life_array(ratios)
-    fatigue[~solved] = np.nan
-    # [sample, (contact, root)]: in a run, and whether the sample before was.
-    running = np.column_stack(cond.in_stress_run(fatigue, *cond.run_levels(cfg)))
-    before = np.empty_like(running)
-    before[0] = ~np.isnan(state.run_start)
-    before[1:] = running[:-1]
-    first = np.maximum.accumulate(np.where(running & ~before, np.arange(n)[:, None], -1),
-                                  axis=0)
-    start = np.where(first >= 0, revolutions[np.maximum(first, 0)], state.run_start)
-    cycles = np.where(running, revolutions[:, None] - start, 0.0)
-    judged = rating.with_life_array(ratios, cycles[:, 0], cycles[:, 1])
-    safety[solved] = judged[solved]
-    return safety, cycles, tuple(np.where(running[-1], start[-1], math.nan).tolist())
-
-
-def judged_at(judged: Judged, k: int) -> Judged:
-    """Return sample ``k`` of a judgement in the form of :func:`judge_sample`'s."""
-    return Judged(*(tuple(x[k].tolist()) if x.ndim == 2 else x[k].item()
-                    for x in judged[:-1]), {
-        name: (bool(up[k]), bool(down[k]), None if value is None else float(value[k]))
-        for name, (up, down, value) in judged.conditions.items()})
+        return _judge(q, pinion_force_n, t_s, speed, torque, config, limits, rating, state,
+                      ArrayOps)
 
 
 def judge_sample(sample, t_s: float, speed: float, torque: float, config, limits, rating,
@@ -220,55 +127,105 @@ def judge_sample(sample, t_s: float, speed: float, torque: float, config, limits
     Judge one paired sample: :func:`judge` of a block of one, on plain numbers.
 
     ``sample``: its SurfaceSample; ``t_s``, ``speed`` [rad/s, signed], ``torque`` [N*m]:
-    floats; the rest as :func:`judge`. Each step below is the one of ``_judge`` on the
-    sample's numbers (the module doc).
+    floats; the rest as :func:`judge`.
     """
-    cfg = config
+    return _judge(sample, sample.pinion_force_n, t_s, speed, torque, config, limits, rating,
+                  state, NumberOps)
+
+
+def _judge(q, pinion_force_n, t_s, speed, torque, cfg, limits, rating, state, ops):
+    """Judge, step by step, a sample's numbers or a block's arrays (``ops``: their operations)."""
+    where, negation, isfinite = ops.where, ops.negation, ops.isfinite
     speed_abs = abs(speed)
-    status = _CODE_OF_STATUS[sample.status]
-    finite = (math.isfinite(sample.peak_force_n) and math.isfinite(sample.min_force_n) and
-              math.isfinite(sample.static_force_n) and
-              all(math.isfinite(f) for f in sample.pinion_force_n))
-    judged = cond.surface_judged(sample.status)
-    if judged and not finite:
-        # The surface contract says never NaN; a broken cache must still not leak one.
-        status, judged = _CODE_INVALID, False
-    light = cond.light_load(judged, sample.light_load, torque, cfg.light_load_torque_n_m)
-    kv_known = math.isfinite(sample.kv)
-    kv = sample.kv if judged and not light and kv_known else math.nan
-    solved = judged and kv_known
-    amplitude = (cond.force_amplitude(sample.peak_force_n, sample.min_force_n) if solved
-                 else math.nan)
+    finite = (isfinite(q.peak_force_n) & isfinite(q.min_force_n) &
+              isfinite(q.static_force_n))
+    for component in pinion_force_n:
+        finite = finite & isfinite(component)
+    status = ops.status_code(q)
+    surface_judged = ops.surface_judged(status)
+    judged = surface_judged & finite
+    # The surface contract says never NaN; a broken cache must still not leak one.
+    status = where(surface_judged & negation(finite), _CODE_INVALID, status)
+    light = cond.light_load(judged, q.light_load, torque, cfg.light_load_torque_n_m)
+    kv_known = isfinite(q.kv)
+    kv = where(judged & negation(light) & kv_known, q.kv, math.nan)
+    # The forces are judged where the surface knows a solution (docs/theory.md 12.4).
+    solved = judged & kv_known
+    amplitude = where(solved, cond.force_amplitude(q.peak_force_n, q.min_force_n), math.nan)
+    # At light load separation counts only where the nonlinear mesh describes it.
     contact = cond.separation(
-        judged, cond.separating(sample.contact_loss, light, sample.validity == _NONLINEAR),
+        judged, cond.separating(q.contact_loss, light, ops.nonlinear(q)),
         speed_abs, cfg.separation_alert, cfg.separation_min_speed_rad_s)
-    revolutions = state.revolutions
-    if not math.isnan(state.last_t_s):
-        step = speed_abs * min(max(t_s - state.last_t_s, 0.0), cfg.input_timeout_s) / cond.TWO_PI
-        revolutions = step + state.revolutions
-    peak = cond.predicted_peak_force(sample, limits.band_statistic)
-    safety, cycles, run_start = _stress_sample(rating, peak, speed, solved, revolutions, cfg,
-                                               state)
+    revolutions = _revolutions(t_s, speed_abs, cfg.input_timeout_s, state, ops)
+    peak = cond.predicted_peak_force(q, limits.band_statistic)
+    safety, cycles, run_start = _stress(rating, peak, speed, solved, revolutions, cfg, state,
+                                        ops)
     out = Judged(speed, torque, status, judged, light, kv,
-                 sample.peak_force_n if judged else math.nan, solved, amplitude, safety,
-                 cycles, contact, light & (speed_abs >= cfg.light_load_min_speed_rad_s),
-                 revolutions, {})
+                 where(judged, q.peak_force_n, math.nan), solved, amplitude, safety, cycles,
+                 contact, light & (speed_abs >= cfg.light_load_min_speed_rad_s), revolutions,
+                 {})
     for criterion in SAMPLE_CRITERIA:
         out.conditions[criterion.name] = criterion.conditions(out, cfg, limits, rating)
-    return out, JudgeState(t_s, revolutions, run_start)
+    return out, JudgeState(ops.last(t_s, state.last_t_s),
+                           ops.last(revolutions, state.revolutions), run_start)
 
 
-def _stress_sample(rating, peak, speed, solved, revolutions, cfg, state: JudgeState):
-    """:func:`_stress` of one sample: its safety, cycles and the runs' starts after it."""
-    if rating is None:
-        return _NO_SAFETY, _NO_CYCLES, state.run_start
-    if not solved:
-        return _NO_SAFETY, _NO_CYCLES, (math.nan, math.nan)
-    ratios = rating.ratios(peak, speed)
-    running = cond.in_stress_run(rating.with_life(ratios), *cond.run_levels(cfg))
-    # A run that was not going on before starts at this sample's revolutions.
-    start = tuple((revolutions if math.isnan(before) else before) if run else before
-                  for run, before in zip(running, state.run_start))
-    cycles = tuple(revolutions - begun if run else 0.0 for run, begun in zip(running, start))
-    return (rating.with_life(ratios, *cycles), cycles,
-            tuple(begun if run else math.nan for run, begun in zip(running, start)))
+def _revolutions(t_s, speed_abs, timeout_s: float, state: JudgeState, ops):
+    """
+    Pinion revolutions counted up to each sample, on from the state's.
+
+    Each sample adds |speed| times the time since the previous paired one, clipped to
+    [0, ``timeout_s``], over 2 pi (the first paired sample adds none); sequential sums, so
+    blocks of any size add alike.
+    """
+    previous = ops.previous(t_s, state.last_t_s)
+    step = speed_abs * ops.minimum(ops.maximum(t_s - previous, 0.0), timeout_s) / cond.TWO_PI
+    return ops.running_sum(ops.where(cond.is_nan(previous), 0.0, step), state.revolutions)
+
+
+def _stress(rating, peak, speed, solved, revolutions, cfg, state: JudgeState, ops):
+    """
+    Tooth safety factors as judged, the cycles of the stress runs, and the runs' starts.
+
+    At the peak force of the configured statistic and the operating speed; each stress
+    with the life factors at the cycles of its run (docs/rating.md section 14). A run of
+    the contact (of the root) lasts while the safety at the fatigue strength stays below
+    the run level (conditions.run_levels); its cycles are the revolutions since it began.
+    """
+    if rating is None or not ops.any(solved):
+        unknown, none = ops.filled(solved, math.nan), ops.filled(solved, 0.0)
+        safety, cycles = ops.columns(unknown, unknown, unknown), ops.columns(none, none)
+        if rating is None:
+            return safety, cycles, state.run_start
+        # No stress judged: no run goes on (after a block of none, the runs as they were).
+        return safety, cycles, tuple(map(ops.last, (unknown, unknown), state.run_start))
+    ratios = ops.ratios(rating, peak, speed, solved)
+    running = cond.in_stress_run(ops.with_life(rating, ratios, solved), *cond.run_levels(cfg))
+    before_contact, before_root = state.run_start
+    contact_start, contact_cycles = _run(running[0], before_contact, revolutions, ops)
+    root_start, root_cycles = _run(running[1], before_root, revolutions, ops)
+    return (ops.with_life(rating, ratios, solved, contact_cycles, root_cycles),
+            ops.columns(contact_cycles, root_cycles),
+            (ops.last(contact_start, before_contact), ops.last(root_start, before_root)))
+
+
+def _run(running, before: float, revolutions, ops):
+    """
+    Return the start of a stress run at each sample (NaN: none goes on) and its cycles.
+
+    A run starts at the revolutions of its first sample in the run and keeps that start
+    while it lasts; its cycles are the revolutions since. ``before``: the start of the run
+    going on before the first sample (NaN: none). Of one sample, the recurrence's step: a
+    run that did not go on before starts at the sample's revolutions.
+    """
+    begins = running & ops.negation(ops.previous(running, not math.isnan(before)))
+    start = ops.where(running, ops.latest(begins, revolutions, before), math.nan)
+    return start, ops.where(running, revolutions - start, 0.0)
+
+
+def judged_at(judged: Judged, k: int) -> Judged:
+    """Return sample ``k`` of a judgement in the form of :func:`judge_sample`'s."""
+    return Judged(*(tuple(x[k].tolist()) if x.ndim == 2 else x[k].item()
+                    for x in judged[:-1]), {
+        name: (bool(up[k]), bool(down[k]), None if value is None else float(value[k]))
+        for name, (up, down, value) in judged.conditions.items()})

@@ -29,6 +29,7 @@ numbers.
 
 from bisect import bisect_right
 
+from hypoid_ros.common import elementwise
 from hypoid_ros.surface.nonlinear_nodes import VALID_UNDEFINED
 import numpy as np
 
@@ -43,32 +44,16 @@ def _lerp(lo, hi, w):
     return (1.0 - w) * lo + w * hi
 
 
-class _ArrayOps:
+class _ArrayOps(elementwise.ArrayOps):
     """The element-wise operations of :func:`_row` on numpy arrays."""
-
-    where = staticmethod(np.where)
-    maximum = staticmethod(np.maximum)
-    minimum = staticmethod(np.minimum)
-    negation = staticmethod(np.logical_not)
 
     @staticmethod
     def above(levels, s):
         return np.searchsorted(levels, s, side='right')
 
 
-class _NumberOps:
+class _NumberOps(elementwise.NumberOps):
     """The same operations on one sample's numbers (numpy's per-call costs: 20 x more)."""
-
-    @staticmethod
-    def where(condition, a, b):
-        return a if condition else b
-
-    maximum = staticmethod(max)
-    minimum = staticmethod(min)
-
-    @staticmethod
-    def negation(value):
-        return not value
 
     above = staticmethod(bisect_right)
 
