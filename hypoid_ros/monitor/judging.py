@@ -1,5 +1,5 @@
 """
-Judging paired samples, once, on arrays: what the surface says of each and what follows.
+Judging paired samples, each step written once: what the surface says of each and what follows.
 
 :func:`judge` takes a block of paired samples (their surface lookups as SurfaceArrays,
 times, signed speeds and torques) and gives, per sample, the figures the criteria look at

@@ -28,7 +28,7 @@ pytestmark = pytest.mark.unit
 
 
 def _blocks():
-    """(flags, values, state before) of blocks of several sizes, NaN state and a number."""
+    """Return (flags, values, state before) of blocks of several sizes, NaN state or not."""
     rng = np.random.default_rng(7)
     out = []
     for n in (0, 1, 2, 50, 400):
