@@ -93,6 +93,27 @@ class DiagnosticReport:
 
 
 @dataclass(frozen=True)
+class DiagnosticNumbers:
+    """
+    The monitor's status for /diagnostics with its values not formatted yet.
+
+    ``numbers`` are taken from the core at one time and may be formatted on another thread
+    (:func:`hypoid_ros.monitor.report.format_values`): the node's timer gathers them, its
+    diagnostics thread writes the text.
+    """
+
+    level: Level
+    message: str
+    state: Tuple[str, ...]
+    numbers: report.ReportNumbers
+
+    def formatted(self) -> DiagnosticReport:
+        """Return the DiagnosticReport: the numbers written as key/value text."""
+        return DiagnosticReport(self.level, self.message, self.state,
+                                report.format_values(self.numbers))
+
+
+@dataclass(frozen=True)
 class MonitorOutput:
     """Result of one sample. Published values are None when they are not defined."""
 
@@ -430,15 +451,19 @@ class MonitorCore:
         Staleness is judged at ``t_s`` even when no ``tick`` has run since the inputs
         stopped; the state change itself (and its WarningEvent) is left to ``tick``.
         """
+        return self.diagnostic_numbers(t_s).formatted()
+
+    def diagnostic_numbers(self, t_s: float) -> DiagnosticNumbers:
+        """Return :meth:`diagnostics` with its values as numbers, to be formatted later."""
         blocked = report.input_state(self, t_s, self.pairing.pair(t_s))
         if blocked is not None and blocked is not report.HOLD:
             level, code, message = blocked
-            return DiagnosticReport(level, message, (code,), self.values(t_s, (code,)))
-        if self._state is None:
-            return DiagnosticReport(Level.STALE, 'not evaluated yet', (STATE_NO_INPUT,),
-                                    self.values(t_s, (STATE_NO_INPUT,)))
-        level, state = self._state
-        return DiagnosticReport(level, self.message, state, self.values(t_s))
+            state = (code,)
+        elif self._state is None:
+            level, message, state = Level.STALE, 'not evaluated yet', (STATE_NO_INPUT,)
+        else:
+            (level, state), message = self._state, self.message
+        return DiagnosticNumbers(level, message, state, report.numbers(self, t_s, state))
 
     def values(self, t_s: float, state: Optional[Tuple[str, ...]] = None) -> KeyValues:
         """Key/value pairs with units in the keys, from the latest sample."""

@@ -21,8 +21,10 @@ from typing import NamedTuple, Optional, Tuple
 from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.common.levels import Level
 from hypoid_ros.monitor.conditions import (
-    BLOCK_INVALID, BLOCK_NO_INPUT, BLOCK_NONE, BLOCK_STALE, blocking, governing, PAIR_UNPAIRED,
-    separating, separation, statistic_label, surface_judged, time_to_reach)
+    Approach, BLOCK_INVALID, BLOCK_NO_INPUT, BLOCK_NONE, BLOCK_STALE, blocking, CriticalIndex,
+    governing, Limits, PAIR_UNPAIRED, separating, separation, statistic_label, surface_judged,
+    time_to_reach)
+from hypoid_ros.monitor.config import MonitorConfig
 from hypoid_ros.monitor.criteria import CRITERIA
 from hypoid_ros.surface.sample import (
     STATUS_BEYOND_RANGE, STATUS_OUT_OF_RANGE, SurfaceSample, VALIDITY_NONLINEAR)
@@ -174,14 +176,14 @@ def alert_message(core, state: Tuple[str, ...]) -> str:
     return '; '.join(parts)
 
 
-def _criteria_values(core, ok: bool) -> list:
+def _criteria_values(numbers: 'ReportNumbers', ok: bool) -> list:
     """S_H, S_F1, S_F2 now, the force amplitude and the governing criterion."""
-    cfg = core.config
-    latest = core.latest
+    cfg = numbers.config
+    latest = numbers.latest
     s = latest.sample if ok else None
     safety = latest.safety if ok else None
     amplitude = latest.amplitude if ok else None
-    limit = core.limits.amplitude_warn_n
+    limit = numbers.limits.amplitude_warn_n
     # Whether separation is a criterion of this sample at all (the alert's rule, with the
     # teeth taken as separating): not at light load where the surface has no nonlinear
     # result, not below the speed or with the alert off. Its margin is reported only then:
@@ -197,7 +199,7 @@ def _criteria_values(core, ok: bool) -> list:
     # The fatigue strength (design life) at the operating speed, by either statistic.
     for label, force in (('nominal', s.peak_force_n if safety else None),
                          ('P95', s.peak_force_p95_n if safety else None)):
-        fatigue = core.safety.safety(force, latest.speed) if force is not None else None
+        fatigue = numbers.safety.safety(force, latest.speed) if force is not None else None
         for name, k in (('S_H', 0), ('S_F1', 1), ('S_F2', 2)):
             values.append((f'{name} {label} at design life [-]',
                            fmt(fatigue[k] if fatigue else None)))
@@ -212,9 +214,9 @@ def _criteria_values(core, ok: bool) -> list:
     ]
 
 
-def _sample_values(core) -> list:
+def _sample_values(numbers: 'ReportNumbers') -> list:
     """Return the values of the latest sample: inputs, surface figures and the criteria."""
-    latest = core.latest
+    latest = numbers.latest
     s = latest.sample if latest is not None else None
     speed = latest.speed if latest is not None else None
     ok = s is not None and surface_judged(s.status)
@@ -242,13 +244,13 @@ def _sample_values(core) -> list:
             100.0 * s.min_force_n / s.static_force_n
             if ok and not light and s.static_force_n > 0.0 else None)),
         ('mesh frequency [Hz]', fmt(s.mesh_frequency_hz if ok else None)),
-    ] + _criteria_values(core, ok)
+    ] + _criteria_values(numbers, ok)
 
 
-def _nearest_values(core) -> list:
-    latest = core.latest
+def _nearest_values(numbers: 'ReportNumbers') -> list:
+    latest = numbers.latest
     speed_abs = abs(latest.speed) if latest is not None else None
-    nearest = core.index.nearest(speed_abs) if speed_abs is not None else None
+    nearest = numbers.index.nearest(speed_abs) if speed_abs is not None else None
     if nearest is None:
         return [('nearest critical speed [rad/s]', 'n/a'), ('time to critical [s]', 'n/a')]
     margin = speed_abs - nearest.speed_rad_s
@@ -267,17 +269,58 @@ def _nearest_values(core) -> list:
     ]
 
 
+class ReportNumbers(NamedTuple):
+    """
+    What the key/value pairs of a report are made of, taken from the core at one time.
+
+    Every field is a number, a string or an object the core replaces rather than changes
+    (the latest sample, the config, the limits, the band judgement's approach) or never
+    changes (the rating, the critical index): :func:`format_values` may format them on
+    another thread while the core goes on taking samples.
+    """
+
+    state: Tuple[str, ...]
+    latest: Optional[Latest]
+    config: MonitorConfig
+    limits: Limits
+    safety: object                  # the core's ToothSafety (None: no rating)
+    index: CriticalIndex
+    approach: Optional[Approach]
+    speed_age: Optional[float]      # [s]
+    torque_age: Optional[float]     # [s]
+    samples: int
+    paired: int
+    unpaired: int
+    invalid_speed: int
+    invalid_torque: int
+
+
+def numbers(core, t_s: float, state: Tuple[str, ...]) -> ReportNumbers:
+    """Return what the key/value pairs of the core's report at ``t_s`` are formatted from."""
+    pairing = core.pairing
+    return ReportNumbers(
+        state, core.latest, core.config, core.limits, core.safety, core.index,
+        core.bands.approach, pairing.speed.age(t_s), pairing.torque.age(t_s), core.samples,
+        core.paired, core.unpaired, pairing.speed.invalid_count, pairing.torque.invalid_count)
+
+
+def format_values(numbers: ReportNumbers) -> KeyValues:
+    """Key/value pairs with units in the keys, of the core's numbers taken at one time."""
+    approach = numbers.approach
+    return tuple(
+        [('state', ','.join(numbers.state))] + _sample_values(numbers) +
+        _nearest_values(numbers) + [
+            ('time to dangerous band [s]', fmt(approach.time_s if approach else math.inf)),
+            ('speed age [s]', fmt(numbers.speed_age)),
+            ('torque age [s]', fmt(numbers.torque_age)),
+            ('samples', str(numbers.samples)),
+            ('paired samples', str(numbers.paired)),
+            ('unpaired samples', str(numbers.unpaired)),
+            ('invalid speed samples', str(numbers.invalid_speed)),
+            ('invalid torque samples', str(numbers.invalid_torque)),
+        ])
+
+
 def values(core, t_s: float, state: Tuple[str, ...]) -> KeyValues:
     """Key/value pairs with units in the keys, from the core's latest sample, at ``t_s``."""
-    approach = core.bands.approach
-    pairing = core.pairing
-    return tuple([('state', ','.join(state))] + _sample_values(core) + _nearest_values(core) + [
-        ('time to dangerous band [s]', fmt(approach.time_s if approach else math.inf)),
-        ('speed age [s]', fmt(pairing.speed.age(t_s))),
-        ('torque age [s]', fmt(pairing.torque.age(t_s))),
-        ('samples', str(core.samples)),
-        ('paired samples', str(core.paired)),
-        ('unpaired samples', str(core.unpaired)),
-        ('invalid speed samples', str(pairing.speed.invalid_count)),
-        ('invalid torque samples', str(pairing.torque.invalid_count)),
-    ])
+    return format_values(numbers(core, t_s, state))

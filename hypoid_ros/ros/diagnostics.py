@@ -4,6 +4,8 @@ diagnostic_msgs from the monitor node's plain reports (levels, KeyValues, arrays
 A /diagnostics status is first a :class:`StatusReport` of plain values (strings, a Level),
 which any thread may read: the node's timer gathers them, its diagnostics thread
 (hypoid_ros/ros/diagnostics_thread.py) turns them into messages with :func:`status_message`.
+The mesh dynamics status leaves the timer as a :class:`CoreStatusReport`, the core's values
+still numbers: the diagnostics thread writes them as text too.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -19,7 +21,8 @@ from typing import Iterable, NamedTuple, Optional, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from hypoid_ros.common.levels import Level
-from hypoid_ros.monitor.core import bool_text, DiagnosticReport, WarningEvent
+from hypoid_ros.monitor.core import bool_text, DiagnosticNumbers, DiagnosticReport, WarningEvent
+from hypoid_ros.monitor.report import format_values, ReportNumbers
 
 LEVEL_BYTES = {
     Level.OK: DiagnosticStatus.OK,
@@ -42,6 +45,32 @@ class StatusReport(NamedTuple):
     message: str
     values: Tuple[Tuple[str, str], ...]
 
+    def formatted(self) -> 'StatusReport':
+        """Return the status with its values as text: this one."""
+        return self
+
+
+class CoreStatusReport(NamedTuple):
+    """
+    The mesh dynamics status as the node's timer gathers it: the core's values as numbers.
+
+    Formatting them is most of the work of a report (a hundred numbers written as text);
+    :meth:`formatted` does it on the diagnostics thread. ``values``: the key/value text
+    pairs that follow the core's (the inputs').
+    """
+
+    name: str
+    hardware_id: str
+    level: Level
+    message: str
+    numbers: ReportNumbers
+    values: Tuple[Tuple[str, str], ...] = ()
+
+    def formatted(self) -> StatusReport:
+        """Return the StatusReport: the core's numbers as text, then ``values``."""
+        return StatusReport(self.name, self.hardware_id, self.level, self.message,
+                            format_values(self.numbers) + tuple(self.values))
+
 
 def status_name(node_name: str, task: str) -> str:
     """Return the stable status name ``'<node name>: <task>'``."""
@@ -60,8 +89,9 @@ def _status(name: str, hardware_id: str, level: Level, message: str,
         values=key_values(values))
 
 
-def status_message(report: StatusReport) -> DiagnosticStatus:
-    """Build the DiagnosticStatus of a StatusReport."""
+def status_message(report) -> DiagnosticStatus:
+    """Build the DiagnosticStatus of a StatusReport or a CoreStatusReport."""
+    report = report.formatted()
     return _status(report.name, report.hardware_id, report.level, report.message,
                    report.values)
 
@@ -69,6 +99,13 @@ def status_message(report: StatusReport) -> DiagnosticStatus:
 def core_status(name: str, hardware_id: str, report: DiagnosticReport) -> StatusReport:
     """Return the StatusReport of a core DiagnosticReport."""
     return StatusReport(name, hardware_id, report.level, report.message, tuple(report.values))
+
+
+def core_numbers_status(name: str, hardware_id: str, report: DiagnosticNumbers,
+                        values: Tuple[Tuple[str, str], ...] = ()) -> CoreStatusReport:
+    """Return the CoreStatusReport of the core's DiagnosticNumbers, ``values`` after its own."""
+    return CoreStatusReport(name, hardware_id, report.level, report.message, report.numbers,
+                            tuple(values))
 
 
 def warning_status(name: str, hardware_id: str, event: WarningEvent) -> DiagnosticStatus:

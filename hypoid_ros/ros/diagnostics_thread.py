@@ -7,14 +7,17 @@ of the node (a hundred KeyValue messages in three to five statuses, then their
 serialization: about 1-2 ms of a loaded core), so the node's timer does only what must see
 the node's state at the tick, and leaves the rest to one thread of its own:
 
-- the timer, on a diagnostics tick: the core's report (under the node's lock, as every
-  sample takes it), the inputs' counts and loss, the recorder's counters, the vibration
-  verdict and the damage's prepared values, as plain
-  :class:`~hypoid_ros.ros.diagnostics.StatusReport` tuples of strings; hands them with the
-  tick's time to :meth:`DiagnosticsThread.tick` (a put into a queue, once per tick);
-- this thread: the DiagnosticArray of those reports, stamped with the tick's time,
-  serialized; the bytes go to a queue of prepared messages and a guard condition wakes the
-  executor;
+- the timer, on a diagnostics tick: the core's report as numbers (its level, message and
+  state, and what its key/values are made of: hypoid_ros.monitor.report.ReportNumbers,
+  taken under the node's lock, as every sample takes it), the inputs' counts and loss, the
+  recorder's counters, the vibration verdict and the damage's prepared values, as
+  :class:`~hypoid_ros.ros.diagnostics.StatusReport` tuples of strings and one
+  :class:`~hypoid_ros.ros.diagnostics.CoreStatusReport`; hands them with the tick's time to
+  :meth:`DiagnosticsThread.tick` (a put into a queue, once per tick);
+- this thread: the core's numbers written as key/value text (some fifty values
+  formatted, most of a report's cost), the DiagnosticArray of the reports, stamped with
+  the tick's time, serialized; the bytes go to a queue of prepared messages and a guard
+  condition wakes the executor;
 - the executor, in the guard condition's callback: publishes and records the prepared
   bytes (:meth:`~hypoid_ros.ros.monitor_outputs.MonitorOutputs.publish_bytes`), in the
   order of the ticks, and after each /diagnostics the outputs the timer handed over with
@@ -26,8 +29,9 @@ The node's graph check (hypoid_ros/ros/graph_check.py: one endpoint's look-up in
 graph per tick, 0.1-0.4 ms) runs here too, a step at every tick handed over.
 
 Thread safety: what the timer hands over is immutable (tuples of strings, Levels, an
-rclpy Time); nothing this thread reads is written by another thread afterwards, so it
-takes no lock of the node. The ticks go over in a queue.SimpleQueue, the prepared
+rclpy Time, and the core's numbers: the objects the core replaces rather than changes,
+see ReportNumbers); nothing this thread reads is written by another thread afterwards,
+so it takes no lock of the node. The ticks go over in a queue.SimpleQueue, the prepared
 messages come back in a deque (append and popleft are atomic); the guard condition's
 trigger is thread-safe in rcl. A failure of the thread is kept in one attribute, written
 once by the thread and raised by the executor at its next tick. The graph check's state

@@ -41,9 +41,10 @@ The node is composed of collaborators with one job each: parameters
 (monitor_outputs.py), its recording (node_recording.py), damage output
 (damage_output.py), housing vibration (housing_vibration.py, off by default:
 ``vibration_orders`` and the ``housing vibration`` status) and /diagnostics
-(diagnostics_thread.py: the timer gathers its plain values, a thread of its own builds and
-serializes the message, the executor publishes it; docs/architecture.md lists the node's
-threads); its process is hypoid_ros/ros/monitor_process.py.
+(diagnostics_thread.py: the timer gathers its values, the core's as numbers, a thread of
+its own formats them, builds and serializes the message, the executor publishes it;
+docs/architecture.md lists the node's threads); its process is
+hypoid_ros/ros/monitor_process.py.
 
 Run: ``ros2 run hypoid_ros monitor --ros-args --params-file config/monitor.yaml``.
 """
@@ -183,8 +184,9 @@ class MonitorNode(Node):
             self.core.configure(monitor_config)
 
     def _on_timer(self) -> None:
-        # What must see the node's state at the tick, as plain values; building and
-        # serializing /diagnostics is left to the diagnostics thread (diagnostics_thread.py).
+        # What must see the node's state at the tick, as plain values; formatting, building
+        # and serializing /diagnostics is left to the diagnostics thread
+        # (diagnostics_thread.py).
         now = self.get_clock().now()
         t_ns = now.nanoseconds
         if t_ns <= 0:
@@ -195,7 +197,8 @@ class MonitorNode(Node):
         self._diagnostics_slot = slot
         with self.lock:
             event = self.core.tick(t_s)
-            report = self.core.diagnostics(t_s) if send else None
+            # Numbers only: the diagnostics thread writes them as text.
+            report = self.core.diagnostic_numbers(t_s) if send else None
         if event is not None:
             self.outputs.publish_warning(event, t_ns)
         self.recording.check()
@@ -207,9 +210,8 @@ class MonitorNode(Node):
 
     def _statuses(self, report, t_ns: int) -> list:
         """Return the /diagnostics StatusReports: mesh dynamics, recorder, vibration, damage."""
-        status = self.outputs.mesh_status(report)
         values, warnings = self.inputs.diagnostic_values(t_ns)
-        status = diag.with_warning(status._replace(values=status.values + values),
+        status = diag.with_warning(self.outputs.mesh_status(report, values),
                                    self._surface_warning)
         for warning in warnings:
             status = diag.with_warning(status, warning)

@@ -92,10 +92,15 @@ class MonitorOutputs:
         if not event.periodic:
             log_at(self._node, event.level, f'{event.level.name}: {event.message}')
 
-    def mesh_status(self, report) -> diag.StatusReport:
-        """Return the ``<node name>: mesh dynamics`` StatusReport of a core report."""
-        return diag.core_status(self._status_name, self._node.node_config.hardware_id,
-                                report)
+    def mesh_status(self, report, values=()) -> diag.CoreStatusReport:
+        """
+        Return the ``<node name>: mesh dynamics`` status of the core's DiagnosticNumbers.
+
+        ``values``: key/value text pairs after the core's; the core's numbers are formatted
+        by the diagnostics thread (diagnostics.CoreStatusReport).
+        """
+        return diag.core_numbers_status(self._status_name, self._node.node_config.hardware_id,
+                                        report, values)
 
     def publish(self, name: str, publisher, msg, t_ns: int) -> None:
         """Publish ``msg``, serialized once (unless shut down already); record the bytes."""

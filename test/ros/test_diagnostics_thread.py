@@ -1,11 +1,12 @@
 """
 The monitor node's timer hands /diagnostics over as plain values; its thread builds them.
 
-Counted, not timed: on the thread that runs the timer callback, a diagnostics tick builds
-no KeyValue or DiagnosticStatus message and serializes no DiagnosticArray; the node's
-diagnostics thread does both, and the executor publishes the prepared bytes, whose content
-is the statuses the node reported at the tick. The fatigue_damage of the period goes out
-after that /diagnostics from the guard condition's callback, not from the timer's tick.
+Counted, not timed: on the thread that runs the timer callback, a diagnostics tick formats
+none of the core's numbers, builds no KeyValue or DiagnosticStatus message and serializes
+no DiagnosticArray; the node's diagnostics thread does all three, and the executor
+publishes the prepared bytes, whose content is the statuses the node reported at the tick.
+The fatigue_damage of the period goes out after that /diagnostics from the guard
+condition's callback, not from the timer's tick.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -22,6 +23,7 @@ import threading
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from hypoid_ros.monitor import report
 from hypoid_ros.ros import diagnostics as diag
 from hypoid_ros.ros.monitor_node import MonitorNode
 from hypoid_testing.surface_double import SdofSurface
@@ -36,11 +38,17 @@ TIMEOUT_S = 30.0
 
 
 class WorkCounter:
-    """Counts the KeyValue and DiagnosticStatus messages built and the arrays serialized."""
+    """Counts the core's numbers formatted, the messages built and the arrays serialized."""
 
     def __init__(self, monkeypatch):
         self.counts = collections.Counter()     # (thread name, what) -> count
         self._lock = threading.Lock()
+        fmt = report.fmt
+
+        def counted_fmt(x):
+            self._count('formatted number')
+            return fmt(x)
+        monkeypatch.setattr(report, 'fmt', counted_fmt)
         for cls in (KeyValue, DiagnosticStatus):
             monkeypatch.setattr(cls, '__init__', self._counting(cls.__name__, cls.__init__))
         rclpy_impl = rclpy.serialization._rclpy
@@ -127,7 +135,9 @@ def test_a_diagnostics_tick_builds_nothing_on_the_executor(ros_context, namespac
         assert kinds == [diag.TASK_MESH_DYNAMICS, diag.TASK_RECORDER,
                          diag.TASK_FATIGUE_DAMAGE]
         n_values = sum(len(s.values) for s in array.status)
-        # Built and serialized once, on the diagnostics thread.
+        # The core's numbers formatted, the messages built and serialized once, on the
+        # diagnostics thread.
+        assert done.pop('formatted number', 0) > 0, done
         assert done == {'KeyValue': n_values, 'DiagnosticStatus': len(array.status),
                         'serialized DiagnosticArray': 1}, done
         stamp_ns = array.header.stamp.sec * 1_000_000_000 + array.header.stamp.nanosec
