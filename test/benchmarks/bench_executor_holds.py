@@ -15,7 +15,11 @@ callback's start to its return is the time the single-threaded executor was held
 part spent computing rather than waiting for the interpreter lock or the CPU. Per kind
 the benchmark prints the count, the 99.9th percentile, the longest hold and how many held
 it above 0.5 ms, for each node, after each round's warm-up; the target is no hold above
-0.5 ms by a sample, the timer or the guard condition.
+0.5 ms by a sample, the timer or the guard condition. The node's garbage collections are
+timed too (``gc generation <n>``, on whichever thread they ran: each holds the interpreter
+lock), and per kind the benchmark says how many of the holds above 0.5 ms had one start
+in them (``gc in``) and how long the holds without one were at most: what the tail is made
+of. The node's resident set size is read at the start and the end of each round's drive.
 
 Every answer on dynamic_load_factor must be the surface's K_v (bench_monitor_latency's
 matching), and each node must answer and report its holds: exit 1 otherwise. Holds are
@@ -36,6 +40,7 @@ ROS_DOMAIN_ID: ``bash run.sh exec python test/benchmarks/bench_executor_holds.py
 # the License.
 
 import argparse
+import bisect
 import gc
 import inspect
 import json
@@ -49,6 +54,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import bench_monitor_latency as latency  # noqa: E402, I100
 
 TARGET_MS = 0.5
+GC_KIND = 'gc generation '
 VARIANTS = (('damage off', 'false'), ('damage on', 'true'))
 
 
@@ -67,6 +73,25 @@ def _timed(callback, kind, holds):
     # wrapper keeps the callback's signature.
     timed.__signature__ = inspect.signature(callback)
     return timed
+
+
+def _time_collections(holds):
+    """
+    Append each garbage collection's (start, wall, CPU) ns to ``holds['gc generation <n>']``.
+
+    On whichever thread it runs, a collection holds the interpreter lock: a callback it
+    falls into waits for it (or computes it, on the executor's thread).
+    """
+    clock, cpu = time.perf_counter_ns, time.thread_time_ns
+    started = [0, 0]
+
+    def on_collection(phase, info):
+        if phase == 'start':
+            started[:] = clock(), cpu()
+        else:
+            holds.setdefault(f'{GC_KIND}{info["generation"]}', []).append(
+                (started[0], clock() - started[0], cpu() - started[1]))
+    gc.callbacks.append(on_collection)
 
 
 def run_timed_node(out_path, ros_args):
@@ -106,6 +131,7 @@ def run_timed_node(out_path, ros_args):
 
     def handler(self, name, msg_type, use):
         return _timed(sample_handler(self, name, msg_type, use), f'sample {name}', holds)
+    _time_collections(holds)
     Node.create_subscription, Node.create_timer, Node.create_service = (
         subscription, timer, service)
     Node.create_guard_condition = guard_condition
@@ -120,18 +146,40 @@ def _p999(values):
     return values[min(len(values) - 1, int(round(0.999 * (len(values) - 1))))]
 
 
-def _summary(spans):
+def _summary(spans, collections=()):
     """
     Return the figures of one kind's holds (ms).
 
     (count, p99.9 wall, max wall, p99.9 CPU, max CPU, count above the target by wall, and
-    by CPU).
+    by CPU, how many of those above by wall had a garbage collection start in them, and the
+    longest wall and CPU of the holds without one). ``collections``: the sorted start times
+    [ns] of the collections in the node.
     """
     wall = sorted(w for _, w, _ in spans)
     cpu = sorted(c for _, _, c in spans)
     limit = TARGET_MS * 1e6
+
+    def collected(t0, w):
+        i = bisect.bisect_left(collections, t0)
+        return i < len(collections) and collections[i] < t0 + w
+    with_gc = [collected(t0, w) for t0, w, _ in spans]
+    clean = [(w, c) for (_, w, c), g in zip(spans, with_gc) if not g] or [(0, 0)]
     return (len(wall), _p999(wall) / 1e6, wall[-1] / 1e6, _p999(cpu) / 1e6, cpu[-1] / 1e6,
-            sum(1 for w in wall if w > limit), sum(1 for c in cpu if c > limit))
+            sum(1 for w in wall if w > limit), sum(1 for c in cpu if c > limit),
+            sum(1 for (_, w, _), g in zip(spans, with_gc) if g and w > limit),
+            max(w for w, _ in clean) / 1e6, max(c for _, c in clean) / 1e6)
+
+
+def _rss_kib(pid):
+    """Return the resident set size of process ``pid`` [KiB] (0 once it has gone)."""
+    try:
+        with open(f'/proc/{pid}/status', encoding='ascii') as stream:
+            for line in stream:
+                if line.startswith('VmRSS:'):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return 0
 
 
 def main(argv=None):
@@ -162,6 +210,8 @@ def main(argv=None):
     holds = {label: {} for label, _ in VARIANTS}
     answered = {label: 0 for label, _ in VARIANTS}
     unexpected = {label: 0 for label, _ in VARIANTS}
+    # The node's resident set size [KiB] at the start and the end of each round's drive.
+    rss = {label: [] for label, _ in VARIANTS}
     try:
         for k in range(args.rounds):
             for label, damage in (VARIANTS if k % 2 == 0 else VARIANTS[::-1]):
@@ -182,9 +232,11 @@ def main(argv=None):
                     gc.disable()
                     # perf_counter is CLOCK_MONOTONIC, the node process's clock too.
                     measured_from = time.perf_counter_ns() + int(args.warmup * 1e9)
+                    rss_start = _rss_kib(proc.pid)
                     _, _, n, _, wrong = latency.measure(
                         driver, proc.pid, speeds, answers, args.rate,
                         args.seconds / args.rounds, args.warmup)
+                    rss[label].append((rss_start, _rss_kib(proc.pid)))
                 finally:
                     gc.enable()
                     proc.terminate()
@@ -208,19 +260,29 @@ def main(argv=None):
           f'holds of the executor per callback kind (wall; CPU of its thread)')
     above = '> ' + format(TARGET_MS, 'g')
     print(f'{"node":10} {"callback":34} {"count":>7} {"wall p99.9":>10} {"max":>8} '
-          f'{"CPU p99.9":>9} {"max":>8} {above + " wall":>10} {"CPU":>5}  (ms)')
+          f'{"CPU p99.9":>9} {"max":>8} {above + " wall":>10} {"CPU":>5} {"gc in":>5} '
+          f'{"w/o gc: wall":>12} {"CPU":>6}  (ms)')
     worst = {}
     for label, _ in VARIANTS:
+        collections = sorted(t0 for kind, spans in holds[label].items()
+                             if kind.startswith(GC_KIND) for t0, _, _ in spans)
         for kind in sorted(holds[label]):
             if not holds[label][kind]:
                 continue
-            n, p999, longest, cpu999, cpu_max, above_wall, above_cpu = _summary(
-                holds[label][kind])
-            if not kind.startswith('wake-up'):
+            (n, p999, longest, cpu999, cpu_max, above_wall, above_cpu, above_gc, clean_wall,
+             clean_cpu) = _summary(holds[label][kind], collections)
+            if not kind.startswith(('wake-up', GC_KIND)):
                 wall_worst, cpu_worst = worst.get(label, (0.0, 0.0))
                 worst[label] = (max(wall_worst, longest), max(cpu_worst, cpu_max))
             print(f'{label:10} {kind:34} {n:7d} {p999:10.3f} {longest:8.3f} {cpu999:9.3f} '
-                  f'{cpu_max:8.3f} {above_wall:10d} {above_cpu:5d}')
+                  f'{cpu_max:8.3f} {above_wall:10d} {above_cpu:5d} {above_gc:5d} '
+                  f'{clean_wall:12.3f} {clean_cpu:6.3f}')
+    for label, _ in VARIANTS:
+        grown = [end - start for start, end in rss[label]]
+        if grown:
+            print(f'{label}: resident set size {rss[label][0][0] / 1024:.1f} MiB at the start '
+                  'of the first round; growth over the drive of each round '
+                  f'{", ".join(f"{g / 1024:+.1f}" for g in grown)} MiB')
     for label, _ in VARIANTS:
         if label in worst:
             wall_worst, cpu_worst = worst[label]
