@@ -40,6 +40,20 @@ SWITCH_INTERVAL_S = 2e-5
 # wake-up of the wait set is lost (a signal racing the executor) still ends the spin.
 SPIN_WAIT_S = 0.5
 SHUTDOWN_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+# The garbage collector's thresholds in the node's process once start-up is frozen out of it
+# (Python's defaults: 700, 10, 10). At 1 kHz input the node keeps some five new container
+# objects a millisecond alive for a while (the MCAP chunk's message index, a (time, offset)
+# tuple per message recorded; the speed trend's window): each young collection scans about
+# as many as the first threshold, in whichever callback's allocation triggers it: 0.2-0.45
+# ms of CPU at 700 (0.6-0.85 ms on a loaded machine). At 150 a collection scans a fifth of
+# that, five times as often: the same work in shorter pauses (0.22 ms at most on the
+# loaded machine). A full collection also empties the interpreter's free lists (0.5-0.7 ms
+# there, with only two hundred objects not frozen); the third threshold at 50 keeps it as
+# rare as at the defaults (every 75,000 allocations net, against 70,000). Collecting at a
+# moment of the node's choosing instead (the timer, the diagnostics thread) would not
+# shorten a pause: a collection holds the interpreter lock on any thread, and the executor
+# waits for it all the same. Memory stays bounded: every generation is still collected.
+GC_THRESHOLDS = (150, 10, 50)
 
 
 class ShutdownSignals:
@@ -141,6 +155,7 @@ def serve(args=None, *, surface=None, received=None) -> Outcome:
         # lives as long as the node: out of the collector's passes, a full collection
         # takes a few milliseconds instead of 60-80 ms with the input samples waiting.
         gc.freeze()
+        gc.set_threshold(*GC_THRESHOLDS)
         spin_until_shutdown(node, signals)
     except ExternalShutdownException:
         pass
