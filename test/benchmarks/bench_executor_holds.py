@@ -19,7 +19,10 @@ it above 0.5 ms, for each node, after each round's warm-up; the target is no hol
 timed too (``gc generation <n>``, on whichever thread they ran: each holds the interpreter
 lock), and per kind the benchmark says how many of the holds above 0.5 ms had one start
 in them (``gc in``) and how long the holds without one were at most: what the tail is made
-of. The node's resident set size is read at the start and the end of each round's drive.
+of. Every publish is timed as well (inside the callbacks: DDS writes synchronously), and
+for the samples above 0.5 ms of CPU the benchmark gives their median CPU and the median
+of it spent publishing. The node's resident set size is read at the start and the end of
+each round's drive.
 
 Every answer on dynamic_load_factor must be the surface's K_v (bench_monitor_latency's
 matching), and each node must answer and report its holds: exit 1 otherwise. Holds are
@@ -55,6 +58,7 @@ import bench_monitor_latency as latency  # noqa: E402, I100
 
 TARGET_MS = 0.5
 GC_KIND = 'gc generation '
+PUBLISH_KIND = 'publish (inside the callbacks)'
 VARIANTS = (('damage off', 'false'), ('damage on', 'true'))
 
 
@@ -106,6 +110,7 @@ def run_timed_node(out_path, ros_args):
     from hypoid_ros.cli.monitor import run
     from hypoid_ros.ros.monitor_inputs import MonitorInputs
     from rclpy.node import Node
+    from rclpy.publisher import Publisher
     holds = {}
     create_subscription, create_timer, create_service, create_guard_condition = (
         Node.create_subscription, Node.create_timer, Node.create_service,
@@ -136,6 +141,8 @@ def run_timed_node(out_path, ros_args):
         subscription, timer, service)
     Node.create_guard_condition = guard_condition
     MonitorInputs._sample_handler = handler
+    # Every publish of the node (DDS's synchronous write), inside the callbacks above.
+    Publisher.publish = _timed(Publisher.publish, PUBLISH_KIND, holds)
     code = run(ros_args)
     with open(out_path, 'w', encoding='utf-8') as stream:
         json.dump({kind: spans for kind, spans in holds.items() if spans}, stream)
@@ -168,6 +175,22 @@ def _summary(spans, collections=()):
             sum(1 for w in wall if w > limit), sum(1 for c in cpu if c > limit),
             sum(1 for (_, w, _), g in zip(spans, with_gc) if g and w > limit),
             max(w for w, _ in clean) / 1e6, max(c for _, c in clean) / 1e6)
+
+
+def _inside(spans, inner):
+    """
+    Return (CPU, inner CPU) [ms] of each span of ``spans`` above the target by CPU.
+
+    ``inner``: sorted (start, wall, CPU) spans of the same thread nested in them (the
+    publishes), whose CPU is summed per span.
+    """
+    starts = [t0 for t0, _, _ in inner]
+    out = []
+    for t0, w, c in spans:
+        if c > TARGET_MS * 1e6:
+            i, j = bisect.bisect_left(starts, t0), bisect.bisect_left(starts, t0 + w)
+            out.append((c / 1e6, sum(span[2] for span in inner[i:j]) / 1e6))
+    return out
 
 
 def _rss_kib(pid):
@@ -271,12 +294,22 @@ def main(argv=None):
                 continue
             (n, p999, longest, cpu999, cpu_max, above_wall, above_cpu, above_gc, clean_wall,
              clean_cpu) = _summary(holds[label][kind], collections)
-            if not kind.startswith(('wake-up', GC_KIND)):
+            if not kind.startswith(('wake-up', GC_KIND, PUBLISH_KIND)):
                 wall_worst, cpu_worst = worst.get(label, (0.0, 0.0))
                 worst[label] = (max(wall_worst, longest), max(cpu_worst, cpu_max))
             print(f'{label:10} {kind:34} {n:7d} {p999:10.3f} {longest:8.3f} {cpu999:9.3f} '
                   f'{cpu_max:8.3f} {above_wall:10d} {above_cpu:5d} {above_gc:5d} '
                   f'{clean_wall:12.3f} {clean_cpu:6.3f}')
+    for label, _ in VARIANTS:
+        publishes = sorted(holds[label].get(PUBLISH_KIND, ()))
+        for kind in sorted(holds[label]):
+            if kind.startswith('sample'):
+                above = sorted(_inside(holds[label][kind], publishes))
+                if above:
+                    published = sorted(p for _, p in above)
+                    print(f'{label}: {kind} above {TARGET_MS:g} ms of CPU: {len(above)}, '
+                          f'median {above[len(above) // 2][0]:.3f} ms, of it publishing '
+                          f'(median) {published[len(published) // 2]:.3f} ms')
     for label, _ in VARIANTS:
         grown = [end - start for start, end in rss[label]]
         if grown:
