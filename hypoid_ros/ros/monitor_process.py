@@ -41,18 +41,20 @@ SWITCH_INTERVAL_S = 2e-5
 SPIN_WAIT_S = 0.5
 SHUTDOWN_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 # The garbage collector's thresholds in the node's process once start-up is frozen out of it
-# (Python's defaults: 700, 10, 10). At 1 kHz input the node keeps some five new container
-# objects a millisecond alive for a while (the MCAP chunk's message index, a (time, offset)
-# tuple per message recorded; the speed trend's window): each young collection scans about
-# as many as the first threshold, in whichever callback's allocation triggers it: 0.2-0.45
-# ms of CPU at 700 (0.6-0.85 ms on a loaded machine). At 150 a collection scans a fifth of
-# that, five times as often: the same work in shorter pauses (0.22 ms at most on the
-# loaded machine). A full collection also empties the interpreter's free lists (0.5-0.7 ms
-# there, with only two hundred objects not frozen); the third threshold at 50 keeps it as
-# rare as at the defaults (every 75,000 allocations net, against 70,000). Collecting at a
-# moment of the node's choosing instead (the timer, the diagnostics thread) would not
-# shorten a pause: a collection holds the interpreter lock on any thread, and the executor
-# waits for it all the same. Memory stays bounded: every generation is still collected.
+# (Python's defaults: 700, 10, 10). At every sample the node keeps new container objects
+# alive for a while (the MCAP chunk's message index, a (time, offset) tuple per message
+# recorded; the speed trend's window): each young collection scans about
+# as many as the first threshold, in whichever callback's allocation triggers it: up to
+# 0.45 ms of CPU at 700 (the longest of a run 0.5-1.5 ms on a loaded machine). At 150 a
+# collection scans a fifth of that, five times as often: the same work in shorter pauses
+# (the longest of a run 0.16-0.58 ms there). A full collection also empties the
+# interpreter's free lists (0.6-1.3 ms there, with only two hundred objects not frozen);
+# the third threshold at 50 keeps it as rare as at the defaults (every 75,000 allocations
+# net, against 70,000; 4-5 a minute at 1 kHz). Collecting at a moment of the node's
+# choosing instead (the timer, the diagnostics thread) would not shorten a pause: a
+# collection holds the interpreter lock on any thread, and the executor waits for it all
+# the same. Every generation is still collected: the node's memory stays
+# as it was (docs/durability.md, "What the speed rests on").
 GC_THRESHOLDS = (150, 10, 50)
 
 
