@@ -144,12 +144,21 @@ class Harness:
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
         self.executor.add_node(self.probe)
+        self._context = context
+        self._closing = threading.Event()
+        # Notified after every callback the executor ran: the waits below end when what
+        # they wait for has happened, not at their next poll (a 20 ms poll made each
+        # synchronised sample cost 40-60 ms).
+        self.progress = threading.Condition()
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
 
     def _spin(self):
         try:
-            self.executor.spin()
+            while not self._closing.is_set() and self._context.ok():
+                self.executor.spin_once(timeout_sec=0.1)
+                with self.progress:
+                    self.progress.notify_all()
         except Exception:  # noqa: B902 - the context shuts down under the spin at the end
             pass
 
@@ -160,15 +169,15 @@ class Harness:
             if node.node_config.input_mode == 'float64' else [self.probe.joint_pub]
         outputs = [pub for _, pub in node.outputs.endpoints()]
         if not wait_for(lambda: all(p.get_subscription_count() > 0 for p in inputs + outputs),
-                        timeout):
+                        timeout, wake=self.progress):
             raise TimeoutError('monitor and probe did not discover each other')
 
     def wait_for(self, predicate, timeout=EVENT_TIMEOUT_S):
         """Return predicate()'s first truthy value (its last value after ``timeout``)."""
-        return wait_for(predicate, timeout)
+        return wait_for(predicate, timeout, wake=self.progress)
 
     def _await(self, condition, what):
-        if not wait_for(condition):
+        if not wait_for(condition, wake=self.progress):
             raise TimeoutError(f'the monitor node did not {what}')
 
     def send_synced(self, speed, torque):
@@ -220,6 +229,7 @@ class Harness:
         return out
 
     def close(self):
+        self._closing.set()
         self.executor.shutdown(timeout_sec=2.0)
         self._thread.join(timeout=5.0)
         self.node.destroy_node()

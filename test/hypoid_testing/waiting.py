@@ -21,14 +21,31 @@ import time
 EVENT_TIMEOUT_S = 60.0
 
 
-def wait_for(condition, timeout_s: float = EVENT_TIMEOUT_S, poll_s: float = 0.02):
-    """Return condition()'s first truthy value, or its last value after ``timeout_s``."""
+def wait_for(condition, timeout_s: float = EVENT_TIMEOUT_S, poll_s: float = 0.02,
+             wake=None):
+    """
+    Return condition()'s first truthy value, or its last value after ``timeout_s``.
+
+    ``wake``: a ``threading.Condition`` notified whenever what ``condition`` reads may have
+    changed (e.g. after each callback an executor ran): the wait then ends as soon as it
+    holds instead of at the next poll. ``condition`` is evaluated holding ``wake``, so a
+    notification between the check and the wait is never missed; ``poll_s`` still bounds
+    each wait, for changes nobody notifies (DDS discovery).
+    """
     deadline = time.monotonic() + timeout_s
-    while True:
-        value = condition()
-        if value or time.monotonic() >= deadline:
-            return value
-        time.sleep(poll_s)
+    if wake is None:
+        while True:
+            value = condition()
+            if value or time.monotonic() >= deadline:
+                return value
+            time.sleep(poll_s)
+    with wake:
+        while True:
+            value = condition()
+            remaining = deadline - time.monotonic()
+            if value or remaining <= 0.0:
+                return value
+            wake.wait(min(poll_s, remaining))
 
 
 def wait_until_quiet(count, settle_s: float = 1.0, timeout_s: float = EVENT_TIMEOUT_S):

@@ -19,7 +19,7 @@ follow the burst that the node takes (a loss at the very end would not be visibl
 # the License.
 
 from diagnostic_msgs.msg import DiagnosticStatus
-from hypoid_testing.waiting import wait_until_quiet
+from hypoid_testing.waiting import wait_for, wait_until_quiet
 import pytest
 from std_msgs.msg import Float64
 
@@ -70,7 +70,9 @@ def test_burst_loss_equals_sent_minus_processed_and_warns(harness_factory):
                     values.get('pinion_speed lost') == str(total_lost):
                 return status, values
         return None
-    got = h.wait_for(warned)
+    # Polled (not woken by each callback, as h.wait_for is): every check sends a sample,
+    # and samples as fast as the node takes them would dilute the window's loss.
+    got = wait_for(warned)
     assert got, [(s.level, s.message) for _, s in h.probe.statuses(name)[-5:]]
     status, values = got
     assert 'pinion_speed' in status.message and 'lost in the last' in status.message
