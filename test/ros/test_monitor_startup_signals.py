@@ -7,7 +7,10 @@ a fixed seed; the executable is the installed console script, as ``ros2 run`` st
 They count from the moment the package's code runs (its handlers show in the process's
 caught signals): before that the interpreter itself is starting, and a SIGINT then meets
 CPython's own start-up (a fatal error in its site import on a busy machine), which no
-package reaches.
+package reaches. The start-up's length is the machine's of the moment: the first run is
+stopped once its node is up, and the moments of the others are spread over that length
+and a little past it (at most over 3.8 s), so that they fall into the start-up on a fast
+machine too (fixed moments up to 3.8 s spent most of the runs on a node long up there).
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -62,23 +65,52 @@ def _wait_until_the_package_runs(proc, timeout_s=60.0):
         time.sleep(0.002)
 
 
+def _start(script, tmp_path, k):
+    """Start the monitor (run ``k``); return it once the package's code runs."""
+    proc = subprocess.Popen(
+        [script, '--ros-args', '-r', f'__ns:=/startup_{os.getpid()}_{k}',
+         '-p', 'mcap_enabled:=false', '-p', f'damage_state_directory:={tmp_path / str(k)}'],
+        env=ros_env(RCUTILS_LOGGING_BUFFERED_STREAM='0'), stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT, text=True)
+    _wait_until_the_package_runs(proc)
+    return proc
+
+
+def _read_until_up(proc):
+    """Read the node's output up to its 'monitoring ...' line (it is up); return it."""
+    lines = []
+    for line in proc.stdout:
+        lines.append(line)
+        if ': monitoring ' in line:
+            return ''.join(lines)
+    raise AssertionError('the node did not come up:\n' + ''.join(lines))
+
+
+def _check_stopped(proc, moment, out):
+    assert proc.returncode == 0, (moment, out)
+    assert 'Traceback' not in out and 'KeyboardInterrupt' not in out, (moment, out)
+    assert 'Failed to publish log message to rosout' not in out, (moment, out)
+
+
 def test_signals_at_random_moments_of_start_up_exit_0_without_a_traceback(tmp_path):
     script = os.path.join(os.path.dirname(sys.executable), 'monitor')
-    moments = random.Random(20).sample([0.2 * k for k in range(RUNS)], RUNS)
-    outcomes = []
-    for k, moment in enumerate(moments):
-        proc = subprocess.Popen(
-            [script, '--ros-args', '-r', f'__ns:=/startup_{os.getpid()}_{k}',
-             '-p', 'mcap_enabled:=false', '-p', f'damage_state_directory:={tmp_path / str(k)}'],
-            env=ros_env(RCUTILS_LOGGING_BUFFERED_STREAM='0'), stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT, text=True)
-        _wait_until_the_package_runs(proc)
+    proc = _start(script, tmp_path, 0)
+    began = time.monotonic()
+    head = _read_until_up(proc)
+    startup_s = time.monotonic() - began
+    _check_stopped(proc, startup_s, head + _stop_as_launch_does(proc))
+    # The other runs' moments: evenly over 1.2 times the start-up, in a shuffled order; on
+    # a slow machine over at most the 3.8 s that fixed moments (0.2 s apart) covered.
+    span_s = min(1.2 * startup_s, 0.2 * (RUNS - 1))
+    moments = random.Random(20).sample(
+        [span_s * k / (RUNS - 1) for k in range(RUNS - 1)], RUNS - 1)
+    outcomes = [(round(startup_s, 1), proc.returncode)]
+    for k, moment in enumerate(moments, start=1):
+        proc = _start(script, tmp_path, k)
         time.sleep(moment)
         out = _stop_as_launch_does(proc)
         outcomes.append((round(moment, 1), proc.returncode))
-        assert proc.returncode == 0, (moment, out)
-        assert 'Traceback' not in out and 'KeyboardInterrupt' not in out, (moment, out)
-        assert 'Failed to publish log message to rosout' not in out, (moment, out)
+        _check_stopped(proc, moment, out)
     assert len(outcomes) == RUNS
 
 
