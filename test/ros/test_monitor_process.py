@@ -39,7 +39,7 @@ def _start(*ros_args, module=RUNNER, own_group=False):
                             start_new_session=own_group)
 
 
-@pytest.mark.parametrize('args,field', [
+BAD_CONFIG = [
     (['-p', 'kv_warn:=0.5'], 'kv_warn'),
     (['-p', 'kv_warn:=1.5', '-p', 'kv_warn_clear:=1.8'], 'kv_warn_clear'),
     (['-p', 'decimation:=2.5'], 'decimation'),
@@ -47,12 +47,35 @@ def _start(*ros_args, module=RUNNER, own_group=False):
     (['-p', 'mcap_topics:=[pinion_speed,cmd_vel]'], 'mcap_topics'),
     (['-p', 'mcap_prefix:=../outside'], 'mcap_prefix'),
     (['-p', 'rating_path:=/nonexistent/rating.yaml'], 'rating_path'),
-])
-def test_bad_config_names_field_and_exits_non_zero(args, field):
+]
+
+
+def test_bad_config_names_field_and_exits_non_zero():
+    # The process: the refusal is its fatal log line and exit status 2 (cli/monitor.py).
+    args, field = BAD_CONFIG[0]
     proc = _start(*args)
     out, _ = proc.communicate(timeout=120)
     assert proc.returncode == 2, out
     assert f'start-up failed: {field} = ' in out
+
+
+@pytest.mark.dds
+@pytest.mark.parametrize('args,field', BAD_CONFIG)
+def test_bad_config_is_refused_by_the_node_naming_the_field(args, field):
+    # What the process logs as 'start-up failed: <ConfigError>' and exits 2 on: the node
+    # built from the same command line (rcl parses it into the context) refuses it. One
+    # child process start-up each (1.5 s) added nothing to this.
+    from hypoid_ros.monitor.config import ConfigError
+    from hypoid_ros.ros.monitor_node import MonitorNode
+    from hypoid_testing.surface_double import SdofSurface
+    context = rclpy.Context()
+    rclpy.init(args=['monitor', '--ros-args', *args], context=context)
+    try:
+        with pytest.raises(ConfigError) as refused:
+            MonitorNode(surface=SdofSurface(), context=context)
+        assert str(refused.value).startswith(f'{field} = '), refused.value
+    finally:
+        context.try_shutdown()
 
 
 def test_bad_params_file_names_field(tmp_path):
