@@ -9,10 +9,18 @@
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+import os
 import sys
 
 from hypoid_ros.cli.monitor import run
 from hypoid_testing.surface_double import SdofSurface
 
+# How often the recorder tries again to open a file it could not (McapRecorder's 2 s by
+# default): a test of the retries waits for a few of them.
+RETRY_ENV = 'HYPOID_TEST_RECORDER_RETRY_S'
+
 if __name__ == '__main__':
+    if os.environ.get(RETRY_ENV):
+        from hypoid_ros.ros.mcap_recorder import McapRecorder
+        McapRecorder.retry_period_s = float(os.environ[RETRY_ENV])
     sys.exit(run(sys.argv, surface=SdofSurface()))

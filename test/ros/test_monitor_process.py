@@ -18,6 +18,7 @@ import sys
 import time
 
 from hypoid_testing.env import REPO_ROOT, ros_env
+from hypoid_testing.run_monitor_double import RETRY_ENV
 from hypoid_testing.waiting import wait_for
 from mcap.reader import make_reader
 import pytest
@@ -29,12 +30,13 @@ from std_msgs.msg import Float64
 pytestmark = pytest.mark.process
 
 RUNNER = 'hypoid_testing.run_monitor_double'
+RETRY_S = 0.5
 
 
-def _start(*ros_args, module=RUNNER, own_group=False):
+def _start(*ros_args, module=RUNNER, own_group=False, **env):
     cmd = [sys.executable, '-m', module, '--ros-args'] + list(ros_args)
     # own_group: a process group of its own, like a terminal's foreground job.
-    return subprocess.Popen(cmd, env=ros_env(RCUTILS_LOGGING_BUFFERED_STREAM='0'),
+    return subprocess.Popen(cmd, env=ros_env(RCUTILS_LOGGING_BUFFERED_STREAM='0', **env),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                             start_new_session=own_group)
 
@@ -228,12 +230,14 @@ def _wait_for_line(proc, text, timeout=60.0):
 def test_recording_failure_and_recovery_are_logged_once_each(tmp_path):
     blocker = tmp_path / 'bags'
     blocker.write_text('a file where the directory should be')
-    proc = _start('-p', f'mcap_directory:={blocker}', '-p', 'mcap_flush_period_s:=0.1')
+    # A retry every 0.5 s instead of 2 s (how often does not change what is logged).
+    proc = _start('-p', f'mcap_directory:={blocker}', '-p', 'mcap_flush_period_s:=0.1',
+                  **{RETRY_ENV: str(RETRY_S)})
     try:
         head = _wait_for_line(proc, 'MCAP recording cannot start')
         assert 'recording /' not in head, head
-        # Long enough for two retries (one per 2 s): none of them is logged again.
-        time.sleep(4.5)
+        # Long enough for two retries: none of them is logged again.
+        time.sleep(2.25 * RETRY_S)
         blocker.unlink()
         rest = _wait_for_line(proc, 'MCAP recording resumed')
         time.sleep(1.0)
