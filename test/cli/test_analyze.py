@@ -377,22 +377,25 @@ def test_analyze_from_an_activated_venv_without_the_ament_prefix(ros_io, tmp_pat
     env.pop('AMENT_PREFIX_PATH', None)
     env.pop('PYTHONPATH', None)
     env['PATH'] = os.path.dirname(sys.executable) + os.pathsep + env.get('PATH', '')
-    proc = subprocess.run([script, _bag(ros_io, 'runup'), '--output-dir', str(tmp_path)],
+    # The shortest bundled bag: where the share files are found does not depend on it.
+    proc = subprocess.run([script, _bag(ros_io, 'full_load_pass'), '--output-dir',
+                           str(tmp_path)],
                           capture_output=True, text=True, env=env, cwd='/', timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert 'surface_options_path' not in proc.stderr
-    assert (tmp_path / 'runup_analysis.csv').exists()
+    assert (tmp_path / 'full_load_pass_analysis.csv').exists()
 
 
 @pytest.mark.unit
 def test_the_default_output_is_a_folder_per_bag_below_analysis(
         ros_io, tmp_path, monkeypatch, surface_path, capsys):
     monkeypatch.chdir(tmp_path)
-    bag = _bag(ros_io, 'runup')
+    # The shortest bundled bag: the folder layout does not depend on it.
+    bag = _bag(ros_io, 'full_load_pass')
     assert analyze_cli.main([bag, '--surface', surface_path]) == 0
     # Nothing loose in the current directory.
     assert sorted(p.name for p in tmp_path.iterdir()) == ['analysis']
-    assert sorted(p.name for p in (tmp_path / 'analysis' / 'runup').iterdir()) == [
-        'runup_analysis.csv', 'runup_analysis.parquet', 'runup_analysis.png',
-        'runup_analysis_risk_map.png']
-    assert 'analysis/runup/runup_analysis.csv' in capsys.readouterr().out
+    assert sorted(p.name for p in (tmp_path / 'analysis' / 'full_load_pass').iterdir()) == [
+        'full_load_pass_analysis.csv', 'full_load_pass_analysis.parquet',
+        'full_load_pass_analysis.png', 'full_load_pass_analysis_risk_map.png']
+    assert 'analysis/full_load_pass/full_load_pass_analysis.csv' in capsys.readouterr().out
