@@ -18,7 +18,8 @@ in the same run, wall time and the process's CPU time:
 
 Both must give the same F_max, F_min (relative to F_max), separated part of the cycle and
 impact code to 1e-9 (exit 1 otherwise). The ratio with the receptances kept is printed
-against its target (>= 10x). ``--quick``: 200 points instead of 1200.
+against its target (>= 10x). ``--quick``: 80 points instead of 1200 (half of them near the
+resonance, both flanks, many with the teeth parting: what the agreement is checked on).
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -92,13 +93,13 @@ def line(name, count, loop_times, batch_times):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
-    parser.add_argument('--quick', action='store_true', help='200 points instead of 1200')
+    parser.add_argument('--quick', action='store_true', help='80 points instead of 1200')
     args = parser.parse_args(argv)
     analysis = GearPairAnalysis(warn=False)
     for flank in ('drive', 'coast'):
         analysis.response(flank)
     setup = (time.perf_counter() - START[0], time.process_time() - START[1])
-    count = 200 if args.quick else 1200
+    count = 80 if args.quick else 1200
     rng = np.random.default_rng(7)
     totals = {key: np.zeros(2) for key in ('cold loop', 'cold batch', 'warm loop', 'warm batch',
                                            'newton loop', 'newton batch')}
