@@ -31,6 +31,9 @@ pytestmark = pytest.mark.process
 
 RUNNER = 'hypoid_testing.run_monitor_double'
 RETRY_S = 0.5
+# The feeder waits for two /diagnostics with the same counts: at 0.1 s instead of the
+# shipped 0.5 s they come sooner (the counts, which the tests compare, are the same).
+FAST_DIAGNOSTICS = ('-p', 'diagnostics_period_s:=0.1')
 
 
 def _start(*ros_args, module=RUNNER, own_group=False, **env):
@@ -173,7 +176,7 @@ def test_signal_shuts_down_cleanly_and_finishes_the_bag(tmp_path, sig):
     # The shipped params file first: later overrides win.
     proc = _start('--params-file', str(REPO_ROOT / 'config' / 'monitor.yaml'),
                   '-r', f'__ns:={namespace}', '-p', f'mcap_directory:={tmp_path}',
-                  '-p', 'mcap_flush_period_s:=0.2')
+                  '-p', 'mcap_flush_period_s:=0.2', *FAST_DIAGNOSTICS)
     try:
         counts = _feed_until_counted(namespace)
         proc.send_signal(sig)
@@ -198,7 +201,7 @@ def test_second_sigint_to_the_process_group_does_not_interrupt_finishing(tmp_pat
     # SIGINT to its child: two signals, the second while the bag is being finished.
     namespace = f'/proc_{os.getpid()}_double_{int(gap_s * 1000)}'
     proc = _start('-r', f'__ns:={namespace}', '-p', f'mcap_directory:={tmp_path}',
-                  own_group=True)
+                  *FAST_DIAGNOSTICS, own_group=True)
     try:
         _feed_until_counted(namespace)
         os.killpg(proc.pid, signal.SIGINT)
