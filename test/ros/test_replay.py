@@ -170,15 +170,28 @@ def _bad_files(tmp_path, small_bag):
     return paths
 
 
-def test_bad_files_fail_with_one_line(tmp_path, small_bag, ros_io):
-    for name, path in _bad_files(tmp_path, small_bag).items():
-        player = _replay(ros_io, 44, str(path), '--rate', '100')
-        out, err = player.communicate(timeout=120)
-        assert player.returncode == 1, (name, err)
-        assert 'Traceback' not in err, name
-        lines = err.strip().splitlines()
-        assert len(lines) == 1 and lines[0].startswith('replay: '), (name, err)
-        assert str(path) in lines[0], name
+def _refused_in_one_line(name, path, code, err):
+    assert code == 1, (name, err)
+    assert 'Traceback' not in err, name
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith('replay: '), (name, err)
+    assert str(path) in lines[0], name
+
+
+def test_bad_files_fail_with_one_line(tmp_path, small_bag, ros_io, capsys):
+    from hypoid_ros.cli import replay as replay_cli
+    paths = _bad_files(tmp_path, small_bag)
+    # The damaged chunk is found while playing: the executable, its node up.
+    corrupt = paths.pop('corrupt_chunk')
+    player = _replay(ros_io, 44, str(corrupt), '--rate', '100')
+    _, err = player.communicate(timeout=120)
+    _refused_in_one_line('corrupt_chunk', corrupt, player.returncode, err)
+    # The others are refused while the bag is opened, before rclpy starts: replay's main()
+    # here says the same as its process (a start-up each, 0.8 s, added nothing).
+    for name, path in paths.items():
+        code = replay_cli.main([str(path), '--rate', '100'])
+        _refused_in_one_line(name, path, code, capsys.readouterr().err)
+        assert not rclpy.ok(), name
 
 
 def test_unknown_topic_and_type_rejected(tmp_path, small_bag, ros_io):
@@ -290,14 +303,28 @@ def _bag_with_schema(path, schema_name, payloads):
     return path
 
 
-def test_schema_names_never_import_arbitrary_modules(tmp_path, ros_io):
+def test_schema_names_never_import_arbitrary_modules(tmp_path, ros_io, capsys):
+    from hypoid_ros.cli import replay as replay_cli
     payload = serialize_message(Float64(data=1.0))
-    for name in ('this/msg/Foo', 'this/Foo', 'os/msg/path', 'std_msgs/msg/NoSuchType',
-                 'std_msgs/srv/Float64'):
+    names = ('this/msg/Foo', 'this/Foo', 'os/msg/path', 'std_msgs/msg/NoSuchType',
+             'std_msgs/srv/Float64')
+    # The executable, in a fresh interpreter: `import this` would print the Zen.
+    bag = _bag_with_schema(tmp_path / 'foreign.mcap', names[0], [payload])
+    out, line = _one_line_failure(_replay(ros_io, 44, str(bag)), 1)
+    assert 'Zen of Python' not in out + line
+    assert str(bag) in line and 'this' in line
+    # Every name, refused while the bag is opened: replay's main() here, and no module of
+    # that name imported into this process either (a start-up each added nothing).
+    assert 'this' not in sys.modules
+    for name in names:
         bag = _bag_with_schema(tmp_path / 'foreign.mcap', name, [payload])
-        out, line = _one_line_failure(_replay(ros_io, 44, str(bag)), 1)
-        assert 'Zen of Python' not in out + line  # `import this` prints it
-        assert str(bag) in line and name.split('/')[0] in line
+        assert replay_cli.main([str(bag)]) == 1
+        out, err = capsys.readouterr()
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith('replay: '), err
+        assert 'Zen of Python' not in out + err and 'Traceback' not in err
+        assert str(bag) in lines[0] and name.split('/')[0] in lines[0]
+        assert 'this' not in sys.modules and 'os.msg' not in sys.modules
 
 
 def test_invalid_cdr_payload_is_left_out_and_reported(tmp_path, ros_io):
