@@ -5,7 +5,11 @@ DDS stays on loopback (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``) in the run's
 domain: ``ROS_DOMAIN_ID`` as run.sh or the caller exported it, else one derived from the
 pytest process id. Tests keep apart from each other with namespaces of their own and by
 waiting for their child processes; a test that listens on absolute topics (``/clock``,
-``/diagnostics``) of a child may give it a domain of its own.
+``/diagnostics``) of a child may give it a domain of its own. Fast DDS participants
+announce themselves every 0.25 s and reliable writers send heartbeats every 0.1 s
+(``dds_profile.xml``, unless the caller set a profile file): a process starting beside a
+running one is found at once, and the last samples are acknowledged at once, instead of
+at the next 3 s announcement or heartbeat.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -25,12 +29,16 @@ from typing import Optional
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 TEST_ROOT = REPO_ROOT / 'test'
+# Fast DDS participants announce themselves every 0.25 s and reliable writers send a
+# heartbeat every 0.1 s, not every 3 s: the file says why.
+DDS_PROFILE = Path(__file__).resolve().parent / 'dds_profile.xml'
 
 
 def setup_process_environment() -> None:
     """Set the DDS and ament variables in this process (before rclpy is imported)."""
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     os.environ.setdefault('ROS_DOMAIN_ID', str(10 + os.getpid() % 90))
+    os.environ.setdefault('FASTRTPS_DEFAULT_PROFILES_FILE', str(DDS_PROFILE))
     # The interpreter's prefix is an ament prefix (message definitions, this package's share).
     prefixes = [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
     if sys.prefix not in prefixes:
