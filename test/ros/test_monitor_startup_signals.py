@@ -22,6 +22,7 @@ machine too (fixed moments up to 3.8 s spent most of the runs on a node long up 
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+from concurrent.futures import ThreadPoolExecutor
 import os
 import random
 import signal
@@ -39,6 +40,11 @@ RUNS = 20
 
 def _stop_as_launch_does(proc):
     proc.send_signal(signal.SIGINT)
+    return _finish_as_launch_does(proc)
+
+
+def _finish_as_launch_does(proc):
+    """After launch's SIGINT: SIGTERM if still running 5 s later; return the output."""
     try:
         return proc.communicate(timeout=5.0)[0]
     except subprocess.TimeoutExpired:
@@ -104,13 +110,19 @@ def test_signals_at_random_moments_of_start_up_exit_0_without_a_traceback(tmp_pa
     span_s = min(1.2 * startup_s, 0.2 * (RUNS - 1))
     moments = random.Random(20).sample(
         [span_s * k / (RUNS - 1) for k in range(RUNS - 1)], RUNS - 1)
-    outcomes = [(round(startup_s, 1), proc.returncode)]
-    for k, moment in enumerate(moments, start=1):
-        proc = _start(script, tmp_path, k)
-        time.sleep(moment)
-        out = _stop_as_launch_does(proc)
-        outcomes.append((round(moment, 1), proc.returncode))
-        _check_stopped(proc, moment, out)
+    # Each run's exit is awaited on a thread of its own while the next one starts (its
+    # moment counts from its own start): the runs' exits overlap, not their start-ups.
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        stopping = []
+        for k, moment in enumerate(moments, start=1):
+            proc = _start(script, tmp_path, k)
+            time.sleep(moment)
+            proc.send_signal(signal.SIGINT)
+            stopping.append((moment, proc, pool.submit(_finish_as_launch_does, proc)))
+        outcomes = [(round(startup_s, 1), 0)]
+        for moment, proc, out in stopping:
+            _check_stopped(proc, moment, out.result())
+            outcomes.append((round(moment, 1), proc.returncode))
     assert len(outcomes) == RUNS
 
 
