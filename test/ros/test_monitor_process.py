@@ -18,6 +18,7 @@ import sys
 import time
 
 from hypoid_testing.env import REPO_ROOT, ros_env
+from hypoid_testing.run_monitor_double import RETRY_ENV
 from hypoid_testing.waiting import wait_for
 from mcap.reader import make_reader
 import pytest
@@ -29,17 +30,21 @@ from std_msgs.msg import Float64
 pytestmark = pytest.mark.process
 
 RUNNER = 'hypoid_testing.run_monitor_double'
+RETRY_S = 0.5
+# The feeder waits for two /diagnostics with the same counts: at 0.1 s instead of the
+# shipped 0.5 s they come sooner (the counts, which the tests compare, are the same).
+FAST_DIAGNOSTICS = ('-p', 'diagnostics_period_s:=0.1')
 
 
-def _start(*ros_args, module=RUNNER, own_group=False):
+def _start(*ros_args, module=RUNNER, own_group=False, **env):
     cmd = [sys.executable, '-m', module, '--ros-args'] + list(ros_args)
     # own_group: a process group of its own, like a terminal's foreground job.
-    return subprocess.Popen(cmd, env=ros_env(RCUTILS_LOGGING_BUFFERED_STREAM='0'),
+    return subprocess.Popen(cmd, env=ros_env(RCUTILS_LOGGING_BUFFERED_STREAM='0', **env),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                             start_new_session=own_group)
 
 
-@pytest.mark.parametrize('args,field', [
+BAD_CONFIG = [
     (['-p', 'kv_warn:=0.5'], 'kv_warn'),
     (['-p', 'kv_warn:=1.5', '-p', 'kv_warn_clear:=1.8'], 'kv_warn_clear'),
     (['-p', 'decimation:=2.5'], 'decimation'),
@@ -47,12 +52,35 @@ def _start(*ros_args, module=RUNNER, own_group=False):
     (['-p', 'mcap_topics:=[pinion_speed,cmd_vel]'], 'mcap_topics'),
     (['-p', 'mcap_prefix:=../outside'], 'mcap_prefix'),
     (['-p', 'rating_path:=/nonexistent/rating.yaml'], 'rating_path'),
-])
-def test_bad_config_names_field_and_exits_non_zero(args, field):
+]
+
+
+def test_bad_config_names_field_and_exits_non_zero():
+    # The process: the refusal is its fatal log line and exit status 2 (cli/monitor.py).
+    args, field = BAD_CONFIG[0]
     proc = _start(*args)
     out, _ = proc.communicate(timeout=120)
     assert proc.returncode == 2, out
     assert f'start-up failed: {field} = ' in out
+
+
+@pytest.mark.dds
+@pytest.mark.parametrize('args,field', BAD_CONFIG)
+def test_bad_config_is_refused_by_the_node_naming_the_field(args, field):
+    # What the process logs as 'start-up failed: <ConfigError>' and exits 2 on: the node
+    # built from the same command line (rcl parses it into the context) refuses it. One
+    # child process start-up each (1.5 s) added nothing to this.
+    from hypoid_ros.monitor.config import ConfigError
+    from hypoid_ros.ros.monitor_node import MonitorNode
+    from hypoid_testing.surface_double import SdofSurface
+    context = rclpy.Context()
+    rclpy.init(args=['monitor', '--ros-args', *args], context=context)
+    try:
+        with pytest.raises(ConfigError) as refused:
+            MonitorNode(surface=SdofSurface(), context=context)
+        assert str(refused.value).startswith(f'{field} = '), refused.value
+    finally:
+        context.try_shutdown()
 
 
 def test_bad_params_file_names_field(tmp_path):
@@ -148,7 +176,7 @@ def test_signal_shuts_down_cleanly_and_finishes_the_bag(tmp_path, sig):
     # The shipped params file first: later overrides win.
     proc = _start('--params-file', str(REPO_ROOT / 'config' / 'monitor.yaml'),
                   '-r', f'__ns:={namespace}', '-p', f'mcap_directory:={tmp_path}',
-                  '-p', 'mcap_flush_period_s:=0.2')
+                  '-p', 'mcap_flush_period_s:=0.2', *FAST_DIAGNOSTICS)
     try:
         counts = _feed_until_counted(namespace)
         proc.send_signal(sig)
@@ -173,7 +201,7 @@ def test_second_sigint_to_the_process_group_does_not_interrupt_finishing(tmp_pat
     # SIGINT to its child: two signals, the second while the bag is being finished.
     namespace = f'/proc_{os.getpid()}_double_{int(gap_s * 1000)}'
     proc = _start('-r', f'__ns:={namespace}', '-p', f'mcap_directory:={tmp_path}',
-                  own_group=True)
+                  *FAST_DIAGNOSTICS, own_group=True)
     try:
         _feed_until_counted(namespace)
         os.killpg(proc.pid, signal.SIGINT)
@@ -205,12 +233,14 @@ def _wait_for_line(proc, text, timeout=60.0):
 def test_recording_failure_and_recovery_are_logged_once_each(tmp_path):
     blocker = tmp_path / 'bags'
     blocker.write_text('a file where the directory should be')
-    proc = _start('-p', f'mcap_directory:={blocker}', '-p', 'mcap_flush_period_s:=0.1')
+    # A retry every 0.5 s instead of 2 s (how often does not change what is logged).
+    proc = _start('-p', f'mcap_directory:={blocker}', '-p', 'mcap_flush_period_s:=0.1',
+                  **{RETRY_ENV: str(RETRY_S)})
     try:
         head = _wait_for_line(proc, 'MCAP recording cannot start')
         assert 'recording /' not in head, head
-        # Long enough for two retries (one per 2 s): none of them is logged again.
-        time.sleep(4.5)
+        # Long enough for two retries: none of them is logged again.
+        time.sleep(2.25 * RETRY_S)
         blocker.unlink()
         rest = _wait_for_line(proc, 'MCAP recording resumed')
         time.sleep(1.0)
