@@ -32,6 +32,7 @@ term).
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+import dataclasses
 from dataclasses import dataclass
 import math
 
@@ -39,9 +40,17 @@ from hypoid_ros.dynamics import response as rsp
 from hypoid_ros.dynamics.nonlinear import IMPACT_DOUBLE, IMPACT_NONE, IMPACT_SINGLE
 import numpy as np
 
-# Steps per mesh period: the mesh mode (2.7 kHz for the bundled pair) takes at least 30
-# steps per cycle up to the top speed, and an impact of half a mesh-mode cycle 15.
+# Steps per mesh period at least, and per cycle of the fastest mode at least (the mesh mode,
+# 2.7 kHz for the bundled pair): in the gap the remainder cancels the mesh spring, so the
+# step must follow that mode. The steps per period double until both hold (a phase grid
+# shared by the points of a group), up to MAX_STEPS_PER_PERIOD: slower points are not
+# marched (at 24 steps per 2.7 kHz cycle, below about 95 rpm for the bundled pair).
 STEPS_PER_PERIOD = 64
+STEPS_PER_MODE_CYCLE = 24
+MAX_STEPS_PER_PERIOD = 4096
+# Phase-grid samples (steps x points) of one march call: a group of many steps per period
+# is marched in chunks, so that its linear-deflection tables stay within 2 x 32 MiB.
+_GRID_SAMPLES = 2 ** 22
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,7 +64,10 @@ class LongRun:
     :mod:`hypoid_ros.dynamics.nonlinear` (back-side contact met: IMPACT_DOUBLE);
     ``periodic``: the peak of every period of the window equals the largest within
     ``periodic_tolerance`` (the motion settled on a mesh-period orbit); ``finite`` False
-    where the march left the numbers (never seen; kept so that no NaN can pass silently).
+    where the point was not marched (too slow), where the march left the numbers (never
+    seen; kept so that no NaN can pass silently), or where the window's peak stays below
+    F_bar (the teeth floating in the backlash all the window long: not the steady motion,
+    whose mean force is F_bar).
     """
 
     force_max_n: np.ndarray
@@ -73,19 +85,19 @@ class MeshMarch:
     :param model: the flank's :class:`~hypoid_ros.dynamics.model.LinearModel`.
     :param excitation: the :class:`~hypoid_ros.dynamics.excitation.Excitation`.
     :param law: the :class:`~hypoid_ros.dynamics.nonlinear.MeshLaw`.
-    :param steps: steps per mesh period.
+    :param steps: steps per mesh period at least; ``per_mode_cycle`` steps per cycle of the
+        fastest mode at least; ``max_steps`` per period at most.
     """
 
-    def __init__(self, model, excitation, law, steps=STEPS_PER_PERIOD):
+    def __init__(self, model, excitation, law, steps=STEPS_PER_PERIOD,
+                 per_mode_cycle=STEPS_PER_MODE_CYCLE, max_steps=MAX_STEPS_PER_PERIOD):
         self.model = model
         self.excitation = excitation
         self.law = law
         self.steps = int(steps)
+        self.per_mode_cycle = float(per_mode_cycle)
+        self.max_steps = int(max_steps)
         self.z_p = model.config.pinion.teeth
-        theta = 2.0 * math.pi * np.arange(self.steps) / self.steps
-        # Every point steps through the same mesh phases, each at its own dt.
-        self._theta = theta
-        self._relative_stiffness = excitation.stiffness_at(theta)[0]
         self._stationary = None if model.has_gyroscopics else rsp.frequency_response(model)
 
     def _poles(self, speeds):
@@ -98,34 +110,64 @@ class MeshMarch:
         response = rsp.frequency_response(self.model, unique)
         return response.poles[inverse], response.mesh_residues[inverse]
 
-    def _linear(self, speeds, static_forces, poles, residues):
-        """L and L' (n, steps) at the step phases: the linear contact deflection (13.3)."""
-        rate = self.z_p * np.abs(speeds)
-        orders = self.excitation.orders
-        omega = rate[:, None] * orders
-        g = (residues[:, None, :] / (1j * omega[..., None] - poles[:, None, :])).sum(-1)
-        z = self.law.stiffness + 1j * omega * self.model.mesh_force_damping
-        te = (z * g - 1.0) * self.excitation.te
-        rotor = np.exp(1j * np.outer(orders, self._theta))
-        deflection = (static_forces / self.law.stiffness)[:, None] + (te @ rotor).real
-        velocity = rate[:, None] * ((1j * orders * te) @ rotor).real
-        return deflection, velocity
+    def steps_per_period(self, speeds_rad_s, poles):
+        """
+        Return the steps per mesh period of each point (0: not marched).
+
+        ``steps`` doubled until the fastest mode has ``per_mode_cycle`` steps per cycle;
+        0 where that takes more than ``max_steps``.
+        """
+        rate = self.z_p * np.abs(np.asarray(speeds_rad_s, dtype=float))
+        with np.errstate(divide='ignore'):
+            needed = self.per_mode_cycle * np.abs(poles.imag).max(axis=-1) / rate
+        doublings = np.ceil(np.log2(np.maximum(needed / self.steps, 1.0)))
+        steps = self.steps * 2 ** np.minimum(doublings, 60)
+        return np.where(steps <= self.max_steps, steps, 0).astype(int)
 
     def run(self, speeds_rad_s, static_forces, periods, window, periodic_tolerance=1e-3):
         """
-        March every point for ``periods`` mesh periods; statistics of the last ``window``.
+        March every point; statistics over the last part of its run.
+
+        A point of ``steps`` steps per period (:meth:`steps_per_period`) marches
+        ``periods`` and keeps the statistics of the last ``window`` mesh periods when its
+        steps are the base ``steps``; with 2^k times as many, the periods are 2^k times
+        fewer (at least 3, the window at least 1 and short of the run): every point marches
+        the same number of steps, about the same time (the steps follow the fastest mode).
 
         :param speeds_rad_s: pinion speeds (rad/s) of the points; ``static_forces`` F_bar
             (N), the same length.
-        :returns: :class:`LongRun`.
+        :returns: :class:`LongRun` (NaN and ``finite`` False where not marched).
         """
         speeds = np.asarray(speeds_rad_s, dtype=float)
         static = np.asarray(static_forces, dtype=float)
         poles, residues = self._poles(speeds)
-        line, line_rate = self._linear(speeds, static, poles, residues)
+        steps = self.steps_per_period(speeds, poles)
+        n = len(speeds)
+        out = LongRun(force_max_n=np.full(n, np.nan), force_min_n=np.full(n, np.nan),
+                      separation_fraction=np.full(n, np.nan),
+                      impact=np.zeros(n, dtype=np.int8), periodic=np.zeros(n, dtype=bool),
+                      finite=np.zeros(n, dtype=bool))
+        for count in np.unique(steps[steps > 0]):
+            group = np.flatnonzero(steps == count)
+            factor = count // self.steps
+            group_periods = max(3, -(-periods // factor))
+            group_window = min(max(1, -(-window // factor)), group_periods - 1)
+            chunk = max(1, _GRID_SAMPLES // int(count))
+            for rows in (group[k:k + chunk] for k in range(0, group.size, chunk)):
+                part = self._march(speeds[rows], static[rows], poles[rows], residues[rows],
+                                   int(count), group_periods, group_window,
+                                   periodic_tolerance)
+                for field in dataclasses.fields(LongRun):
+                    getattr(out, field.name)[rows] = getattr(part, field.name)
+        return out
+
+    def _march(self, speeds, static, poles, residues, steps, periods, window, tolerance):
+        """March points sharing ``steps`` steps per period (one phase grid)."""
+        theta = 2.0 * math.pi * np.arange(steps) / steps
+        line, line_rate = self._linear(speeds, static, poles, residues, theta)
         poles, residues = _one_per_pair(poles, residues)
         period = 2.0 * math.pi / (self.z_p * np.abs(speeds))
-        dt = (period / self.steps)[:, None]
+        dt = (period / steps)[:, None]
         decay = np.exp(poles * dt)
         hold = residues * (decay - 1.0) / poles
         ramp = residues * (decay - 1.0 - poles * dt) / (poles * poles * dt)
@@ -135,30 +177,45 @@ class MeshMarch:
         alpha_rate = (poles * ramp).sum(-1).real + residues.sum(-1).real
         law = self.law
         k_m, c_f = law.stiffness, self.model.mesh_force_damping
-        branches = _Branches(law, k_m, c_f, self._relative_stiffness, static / k_m, alpha,
-                             alpha_rate)
+        branches = _Branches(law, k_m, c_f, self.excitation.stiffness_at(theta)[0],
+                             static / k_m, alpha, alpha_rate)
         n = len(speeds)
-        # Phase-major, so that a step reads contiguous rows.
-        line, line_rate = np.ascontiguousarray(line.T), np.ascontiguousarray(line_rate.T)
         w = np.zeros(poles.shape, dtype=complex)
         part = np.empty_like(w)
         remainder = np.zeros(n)
-        stats = _Statistics(n, window, self.steps)
-        first = (periods - window) * self.steps
-        for step in range(periods * self.steps):
-            j = (step + 1) % self.steps
+        stats = _Statistics(n, window, steps)
+        first = (periods - window) * steps
+        for step in range(periods * steps):
+            j = (step + 1) % steps
             # w <- e^(s dt) w + R(t) (phi_1 - phi_2), then + R(t + dt) phi_2 once R is known.
             np.multiply(decay, w, out=w)
             np.multiply(start_part, remainder[:, None], out=part)
             w += part
             a = line[j] + w.real.sum(axis=-1)
             a_rate = line_rate[j] + np.einsum('ij,ij->i', poles, w).real
-            remainder, delta, rate = branches.solve(j, a, a_rate, alpha, alpha_rate)
+            remainder, delta, rate = branches.solve(j, a, a_rate)
             np.multiply(ramp, remainder[:, None], out=part)
             w += part
             if step >= first:
                 stats.add(k_m * delta + c_f * rate - remainder, delta, rate, c_f, law.backlash)
-        return stats.result(periodic_tolerance)
+        return stats.result(tolerance, static)
+
+    def _linear(self, speeds, static_forces, poles, residues, theta):
+        """
+        Return L and L' at the step phases ``theta``: the linear contact deflection (13.3).
+
+        Phase-major (steps, n), so that a step reads one contiguous row.
+        """
+        rate = self.z_p * np.abs(speeds)
+        orders = self.excitation.orders
+        omega = rate[:, None] * orders
+        g = (residues[:, None, :] / (1j * omega[..., None] - poles[:, None, :])).sum(-1)
+        z = self.law.stiffness + 1j * omega * self.model.mesh_force_damping
+        te = (z * g - 1.0) * self.excitation.te
+        rotor = np.exp(1j * np.outer(theta, orders))
+        deflection = (static_forces / self.law.stiffness)[None, :] + (rotor @ te.T).real
+        velocity = rate[None, :] * (rotor @ (1j * orders * te).T).real
+        return np.ascontiguousarray(deflection), np.ascontiguousarray(velocity)
 
 
 def _one_per_pair(poles, residues):
@@ -183,35 +240,35 @@ class _Branches:
     R at a step's end with delta = a + alpha R, delta' = a' + alpha' R (law 13.1).
 
     On each branch the force is F = k_d delta + c_d delta' + f_0, so R = k_m delta +
-    c_f delta' - F is one linear equation, R = u a + v a' + r with per-phase, per-point
-    coefficients computed once; the branch whose deflection falls in its own range is kept
-    (drive side first, then back side; the gap where neither does, at a contact change).
+    c_f delta' - F is one linear equation; the branch whose deflection falls in its own
+    range is kept (drive side first, then back side; the gap where neither does, at a
+    contact change).
     """
 
     def __init__(self, law, k_m, c_f, relative_stiffness, static_deflection, alpha,
                  alpha_rate):
-        self.backlash = law.backlash
-        s = relative_stiffness[:, None]
-        k_t = k_m * (1.0 + s)
-        if law.parametric:
-            drive = (k_t, c_f, 0.0)
-        else:
-            drive = (k_m, c_f, k_m * s * static_deflection)
-        self.coefficients = []
-        for k_d, c_d, f_0 in (drive, (k_t, c_f, k_t * law.backlash), (0.0, 0.0, 0.0)):
-            inverse = 1.0 / (1.0 - (k_m - k_d) * alpha - (c_f - c_d) * alpha_rate)
-            shape = (len(relative_stiffness), len(alpha))
-            self.coefficients.append(tuple(np.ascontiguousarray(np.broadcast_to(x, shape))
-                                           for x in ((k_m - k_d) * inverse,
-                                                     (c_f - c_d) * inverse,
-                                                     -f_0 * inverse)))
+        self.law, self.k_m, self.c_f = law, k_m, c_f
+        self.relative_stiffness = relative_stiffness
+        self.static_deflection = static_deflection
+        self.alpha, self.alpha_rate = alpha, alpha_rate
+        # The gap's equation does not depend on the phase.
+        self.gap = 1.0 / (1.0 - k_m * alpha - c_f * alpha_rate)
 
-    def solve(self, j, a, a_rate, alpha, alpha_rate):
+    def solve(self, j, a, a_rate):
         """Return R, delta and delta' at the end of a step onto phase ``j``."""
-        (drive, back, gap) = (u[j] * a + v[j] * a_rate + r[j] for u, v, r in self.coefficients)
+        law, k_m, alpha = self.law, self.k_m, self.alpha
+        s = self.relative_stiffness[j]
+        k_t = k_m * (1.0 + s)
+        # Drive side: k_m delta - k(t) delta (the linearised law: -k_m s delta_bar).
+        if law.parametric:
+            drive = (k_m - k_t) * a / (1.0 - (k_m - k_t) * alpha)
+        else:
+            drive = -k_m * s * self.static_deflection
+        back = ((k_m - k_t) * a - k_t * law.backlash) / (1.0 - (k_m - k_t) * alpha)
+        gap = (k_m * a + self.c_f * a_rate) * self.gap
         remainder = np.where(a + alpha * drive > 0.0, drive,
-                             np.where(a + alpha * back < -self.backlash, back, gap))
-        return remainder, a + alpha * remainder, a_rate + alpha_rate * remainder
+                             np.where(a + alpha * back < -law.backlash, back, gap))
+        return remainder, a + alpha * remainder, a_rate + self.alpha_rate * remainder
 
 
 class _Statistics:
@@ -280,8 +337,11 @@ class _Statistics:
                               split)
         return out, part_apart
 
-    def result(self, tolerance):
-        finite = np.isfinite(self.peak) & np.isfinite(self.low)
+    def result(self, tolerance, static):
+        # In the steady motion the mean force is F_bar (13.2), so its peak is at least F_bar:
+        # a window whose peak stays below it (the teeth floating in the backlash all the
+        # window long) has not seen the steady motion, and gives no statistic.
+        finite = np.isfinite(self.peak) & np.isfinite(self.low) & (self.peak >= static)
         with np.errstate(invalid='ignore'):
             spread = self.period_peak.max(axis=1) - self.period_peak.min(axis=1)
         apart = self.apart / self.count

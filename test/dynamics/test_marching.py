@@ -108,3 +108,66 @@ def test_long_run_statistics_where_no_periodic_solution_is_found(analysis):
     assert short.separation_fraction[0] == pytest.approx(long.separation_fraction[0], abs=0.03)
     # Rattle: impacts far above the static force, and a longer run can only see more.
     assert long.force_max_n[0] >= short.force_max_n[0] > 5.0 * static[0]
+
+
+def _event_resolved_peaks(analysis, speed, static, settle, sampled, samples=256):
+    """Per-period peaks of the event-resolved integration from rest (13.5, own assembly)."""
+    model = analysis.model('drive')
+    oscillator = ImpactOscillator(model, analysis.excitation,
+                                  nl.mesh_law(model, analysis.config.backlash_m))
+    rate = oscillator.z_p * speed
+    times = 2.0 * math.pi / rate * np.arange(samples) / samples
+    y = np.zeros(2 * oscillator.n)
+    peaks = []
+    for period in range(settle + sampled):
+        dense = period >= settle
+        y, _, pieces = oscillator.period(y, speed, static, 1e-8, False, dense=dense)
+        for start, end, contact, solution in pieces:
+            for t in times[(times >= start) & (times <= end)]:
+                delta, velocity, s = oscillator._mesh(t, solution(t), rate, static)
+                force = oscillator._state_force(contact, delta, velocity, s, static)
+                peaks.append((period, force))
+    by_period = {}
+    for period, force in peaks:
+        by_period[period] = max(force, by_period.get(period, -math.inf))
+    return np.array(list(by_period.values()))
+
+
+def test_march_at_low_speed_against_the_event_resolved_integration(analysis):
+    # Drive, 3000 rpm, 0.3 T_sep: the harmonic balance and the shooting find a periodic
+    # orbit of 283.8 N, but the motion does not settle on it. The integration from rest with
+    # every contact change located (13.5) rattles with peaks of 229 to 307 N over its last
+    # 30 periods; the march (256 steps per period here, the fastest mode's 24 per cycle)
+    # gives the same motion's peak within 5 %.
+    speed = np.array([3000.0 * RPM])
+    static = 0.3 * _separation_static(analysis, 'drive', speed)
+    march = _march(analysis, 'drive')
+    assert march.steps_per_period(speed, march._poles(speed)[0])[0] == 256
+    run = march.run(speed, static, periods=150, window=100)
+    assert not run.periodic[0]
+    peaks = _event_resolved_peaks(analysis, float(speed[0]), float(static[0]), 130, 30)
+    assert peaks.max() > 1.05 * peaks.min()  # not periodic there either
+    assert run.force_max_n[0] == pytest.approx(peaks.max(), rel=0.05)
+    periodic = nln.balance_of(analysis, 'drive').solve(float(speed[0]), float(static[0]))
+    assert periodic.converged and periodic.force_max_n < 0.95 * run.force_max_n[0]
+
+
+def test_points_too_slow_for_the_mesh_mode_are_not_marched(analysis):
+    # Below about 95 rpm the fastest mode would take more than 4096 steps per period.
+    speeds = np.array([60.0, 150.0]) * RPM
+    march = _march(analysis, 'drive')
+    assert march.steps_per_period(speeds, march._poles(speeds)[0]).tolist() == [0, 4096]
+    run = march.run(speeds, np.array([5.0, 5.0]), periods=150, window=100)
+    assert run.finite.tolist() == [False, True]
+    assert np.isnan(run.force_max_n[0]) and np.isfinite(run.force_max_n[1])
+
+
+def test_a_window_without_the_steady_motion_gives_no_statistic(analysis):
+    # Drive, 8000 rpm, 0.001 T_sep: started on the contact orbit, the teeth float in the
+    # backlash for the whole window (the peak would be 0 < F_bar, while the steady motion's
+    # mean force is F_bar): no statistic. At 0.0025 T_sep they touch again within it.
+    speed = np.full(2, 8000.0 * RPM)
+    static = np.array([0.001, 0.0025]) * _separation_static(analysis, 'drive', speed)
+    run = _march(analysis, 'drive').run(speed, static, periods=150, window=100)
+    assert run.finite.tolist() == [False, True]
+    assert run.force_max_n[1] >= static[1]
