@@ -48,8 +48,8 @@ import numpy as np
 STEPS_PER_PERIOD = 64
 STEPS_PER_MODE_CYCLE = 24
 MAX_STEPS_PER_PERIOD = 4096
-# Phase-grid samples (steps x points) of one march call: a group of many steps per period
-# is marched in chunks, so that its linear-deflection tables stay within 2 x 32 MiB.
+# Phase-table samples (the points' steps per period, summed) of one march call: many points
+# of many steps per period are marched in chunks, so that the tables stay within 3 x 32 MiB.
 _GRID_SAMPLES = 2 ** 22
 
 
@@ -128,11 +128,11 @@ class MeshMarch:
         """
         March every point; statistics over the last part of its run.
 
-        A point of ``steps`` steps per period (:meth:`steps_per_period`) marches
-        ``periods`` and keeps the statistics of the last ``window`` mesh periods when its
-        steps are the base ``steps``; with 2^k times as many, the periods are 2^k times
-        fewer (at least 3, the window at least 1 and short of the run): every point marches
-        the same number of steps, about the same time (the steps follow the fastest mode).
+        Every point marches ``periods`` x ``steps`` steps, each of its own dt (a point of
+        2^k times the base steps per period, :meth:`steps_per_period`, marches 2^k times
+        fewer periods in the same number of steps: about the same time, as the steps follow
+        the fastest mode), all points in lockstep; the statistics are those of the last
+        ``window`` x ``steps`` steps.
 
         :param speeds_rad_s: pinion speeds (rad/s) of the points; ``static_forces`` F_bar
             (N), the same length.
@@ -147,24 +147,47 @@ class MeshMarch:
                       separation_fraction=np.full(n, np.nan),
                       impact=np.zeros(n, dtype=np.int8), periodic=np.zeros(n, dtype=bool),
                       finite=np.zeros(n, dtype=bool))
-        for count in np.unique(steps[steps > 0]):
-            group = np.flatnonzero(steps == count)
-            factor = count // self.steps
-            group_periods = max(3, -(-periods // factor))
-            group_window = min(max(1, -(-window // factor)), group_periods - 1)
-            chunk = max(1, _GRID_SAMPLES // int(count))
-            for rows in (group[k:k + chunk] for k in range(0, group.size, chunk)):
-                part = self._march(speeds[rows], static[rows], poles[rows], residues[rows],
-                                   int(count), group_periods, group_window,
-                                   periodic_tolerance)
-                for field in dataclasses.fields(LongRun):
-                    getattr(out, field.name)[rows] = getattr(part, field.name)
+        # Ordered by their steps, so that each chunk's phase tables stay within bounds.
+        order = np.flatnonzero(steps > 0)
+        order = order[np.argsort(steps[order], kind='stable')]
+        ends = np.cumsum(steps[order])
+        total, kept = periods * self.steps, min(window, periods) * self.steps
+        start = 0
+        while start < order.size:
+            stop = max(start + 1, int(np.searchsorted(ends, ends[start] - steps[order[start]] +
+                                                      _GRID_SAMPLES, side='right')))
+            rows = order[start:stop]
+            part = self._march(speeds[rows], static[rows], poles[rows], residues[rows],
+                               steps[rows], total, kept, periodic_tolerance)
+            for field in dataclasses.fields(LongRun):
+                getattr(out, field.name)[rows] = getattr(part, field.name)
+            start = stop
         return out
 
-    def _march(self, speeds, static, poles, residues, steps, periods, window, tolerance):
-        """March points sharing ``steps`` steps per period (one phase grid)."""
-        theta = 2.0 * math.pi * np.arange(steps) / steps
-        line, line_rate = self._linear(speeds, static, poles, residues, theta)
+    def _tables(self, speeds, static, poles, residues, steps):
+        """
+        Per point, its phase tables end to end: L, L' and (k - k_m) / k_m at its own steps.
+
+        Returns the three flat tables and each point's offset into them (points grouped by
+        their steps, in the order given).
+        """
+        offsets = np.concatenate([[0], np.cumsum(steps)[:-1]])
+        line, line_rate, stiffness = (np.empty(int(steps.sum())) for _ in range(3))
+        for count in np.unique(steps):
+            rows = np.flatnonzero(steps == count)
+            theta = 2.0 * math.pi * np.arange(count) / count
+            deflection, velocity = self._linear(speeds[rows], static[rows], poles[rows],
+                                                residues[rows], theta)
+            at = (offsets[rows][:, None] + np.arange(count)).ravel()
+            line[at] = deflection.T.ravel()
+            line_rate[at] = velocity.T.ravel()
+            stiffness[at] = np.tile(self.excitation.stiffness_at(theta)[0], rows.size)
+        return line, line_rate, stiffness, offsets
+
+    def _march(self, speeds, static, poles, residues, steps, total, kept, tolerance):
+        """March points for ``total`` steps each, in lockstep; statistics of the last ``kept``."""
+        line, line_rate, stiffness, offsets = self._tables(speeds, static, poles, residues,
+                                                           steps)
         poles, residues = _one_per_pair(poles, residues)
         period = 2.0 * math.pi / (self.z_p * np.abs(speeds))
         dt = (period / steps)[:, None]
@@ -177,27 +200,28 @@ class MeshMarch:
         alpha_rate = (poles * ramp).sum(-1).real + residues.sum(-1).real
         law = self.law
         k_m, c_f = law.stiffness, self.model.mesh_force_damping
-        branches = _Branches(law, k_m, c_f, self.excitation.stiffness_at(theta)[0],
-                             static / k_m, alpha, alpha_rate)
+        branches = _Branches(law, k_m, c_f, static / k_m, alpha, alpha_rate)
         n = len(speeds)
         w = np.zeros(poles.shape, dtype=complex)
         part = np.empty_like(w)
         remainder = np.zeros(n)
-        stats = _Statistics(n, window, steps)
-        first = (periods - window) * steps
-        for step in range(periods * steps):
-            j = (step + 1) % steps
+        stats = _Statistics(n)
+        for step in range(total):
+            # The phase each point steps onto (its own grid of ``steps`` per period).
+            phase = (step + 1) % steps
+            at = offsets + phase
             # w <- e^(s dt) w + R(t) (phi_1 - phi_2), then + R(t + dt) phi_2 once R is known.
             np.multiply(decay, w, out=w)
             np.multiply(start_part, remainder[:, None], out=part)
             w += part
-            a = line[j] + w.real.sum(axis=-1)
-            a_rate = line_rate[j] + np.einsum('ij,ij->i', poles, w).real
-            remainder, delta, rate = branches.solve(j, a, a_rate)
+            a = line[at] + w.real.sum(axis=-1)
+            a_rate = line_rate[at] + np.einsum('ij,ij->i', poles, w).real
+            remainder, delta, rate = branches.solve(stiffness[at], a, a_rate)
             np.multiply(ramp, remainder[:, None], out=part)
             w += part
-            if step >= first:
-                stats.add(k_m * delta + c_f * rate - remainder, delta, rate, c_f, law.backlash)
+            if step >= total - kept:
+                stats.add(k_m * delta + c_f * rate - remainder, delta, rate, c_f, law.backlash,
+                          phase == 0)
         return stats.result(tolerance, static)
 
     def _linear(self, speeds, static_forces, poles, residues, theta):
@@ -245,19 +269,16 @@ class _Branches:
     contact change).
     """
 
-    def __init__(self, law, k_m, c_f, relative_stiffness, static_deflection, alpha,
-                 alpha_rate):
+    def __init__(self, law, k_m, c_f, static_deflection, alpha, alpha_rate):
         self.law, self.k_m, self.c_f = law, k_m, c_f
-        self.relative_stiffness = relative_stiffness
         self.static_deflection = static_deflection
         self.alpha, self.alpha_rate = alpha, alpha_rate
         # The gap's equation does not depend on the phase.
         self.gap = 1.0 / (1.0 - k_m * alpha - c_f * alpha_rate)
 
-    def solve(self, j, a, a_rate):
-        """Return R, delta and delta' at the end of a step onto phase ``j``."""
+    def solve(self, s, a, a_rate):
+        """Return R, delta and delta' at a step's end, (k - k_m) / k_m = ``s`` there."""
         law, k_m, alpha = self.law, self.k_m, self.alpha
-        s = self.relative_stiffness[j]
         k_t = k_m * (1.0 + s)
         # Drive side: k_m delta - k(t) delta (the linearised law: -k_m s delta_bar).
         if law.parametric:
@@ -272,21 +293,25 @@ class _Branches:
 
 
 class _Statistics:
-    """Running extremes, time apart and per-period peaks of the window's samples."""
+    """Running extremes, time apart and the spread of the per-period peaks of a window."""
 
-    def __init__(self, n, window, steps):
-        self.steps = steps
+    def __init__(self, n):
         self.count = 0
         self.peak = np.full(n, -np.inf)
         self.low = np.full(n, np.inf)
         self.apart = np.zeros(n)
         self.back = np.zeros(n, dtype=bool)
-        self.period_peak = np.full((n, window), -np.inf)
+        # The peak of the period going on, and the extremes of the completed periods' peaks.
+        self.period = np.full(n, -np.inf)
+        self.periods_high = np.full(n, -np.inf)
+        self.periods_low = np.full(n, np.inf)
+        self.completed = np.zeros(n, dtype=int)
+        self.started = np.zeros(n, dtype=bool)
         self._last = (np.full(n, -np.inf), np.full(n, -np.inf))
         self._previous = None
         self._crossed = np.zeros(n, dtype=bool)
 
-    def add(self, force, delta, rate, damping, backlash):
+    def add(self, force, delta, rate, damping, backlash, period_ends):
         before, middle = self._last
         crossing, part_apart = self._crossing(delta, rate, damping, backlash)
         # Where the three last samples lie in one contact state, the parabola through them
@@ -302,8 +327,17 @@ class _Statistics:
         high = np.fmax(np.fmax(force, crossing), np.where(is_peak, middle - shift, -np.inf))
         low = np.fmin(np.fmin(force, crossing), np.where(is_trough, middle - shift, np.inf))
         np.maximum(self.peak, high, out=self.peak)
-        column = self.period_peak[:, self.count // self.steps]
-        np.maximum(column, high, out=column)
+        np.maximum(self.period, high, out=self.period)
+        if period_ends.any():
+            # A period wholly within the window: the first end only starts one.
+            whole = period_ends & self.started
+            np.maximum(self.periods_high, np.where(whole, self.period, -np.inf),
+                       out=self.periods_high)
+            np.minimum(self.periods_low, np.where(whole, self.period, np.inf),
+                       out=self.periods_low)
+            self.completed += whole
+            self.period[period_ends] = -np.inf
+            self.started |= period_ends
         np.minimum(self.low, low, out=self.low)
         self.apart += part_apart
         self.back |= delta < -backlash
@@ -343,11 +377,12 @@ class _Statistics:
         # window long) has not seen the steady motion, and gives no statistic.
         finite = np.isfinite(self.peak) & np.isfinite(self.low) & (self.peak >= static)
         with np.errstate(invalid='ignore'):
-            spread = self.period_peak.max(axis=1) - self.period_peak.min(axis=1)
+            spread = self.periods_high - self.periods_low
         apart = self.apart / self.count
         impact = np.where(self.back, IMPACT_DOUBLE,
                           np.where(apart > 0.0, IMPACT_SINGLE, IMPACT_NONE)).astype(np.int8)
         return LongRun(force_max_n=self.peak, force_min_n=self.low, separation_fraction=apart,
                        impact=impact,
-                       periodic=finite & (spread <= tolerance * np.abs(self.peak)),
+                       periodic=finite & (self.completed >= 2) &
+                       (spread <= tolerance * np.abs(self.peak)),
                        finite=finite)
