@@ -96,14 +96,15 @@ def _solve(model, excitation, speeds, positive, size, stationary):
     g = np.concatenate([np.conj(positive[:, ::-1]),
                         np.broadcast_to(stationary.mesh_receptance(np.zeros(1)).real,
                                         (len(speeds), 1)), positive], axis=1)
-    k_m, c_f = model.mesh_stiffness, model.mesh_force_damping
-    z = k_m + 1j * rate[:, None] * orders[None, :] * c_f
+    k_m = model.mesh_stiffness
+    omega = rate[:, None] * orders[None, :]
+    z = rsp.mesh_impedance(model, omega)
     # s_(n-m) for |n|, |m| <= H (zero beyond the excitation's N harmonics).
     s = _two_sided(excitation.stiffness, 2 * size)
     hill = (np.eye(2 * size + 1) + (g * k_m)[:, :, None]
             * s[(orders[:, None] - orders[None, :]) + 2 * size][None])
     rhs = np.zeros((len(speeds), 2 * size + 1, 2), dtype=complex)
-    rhs[:, :, 0] = (z * g - 1.0) * _two_sided(excitation.te, size)
+    rhs[:, :, 0] = rsp.te_deflection(model, omega, g, _two_sided(excitation.te, size))
     rhs[:, size, 1] = 1.0 / k_m
     delta = np.linalg.solve(hill, rhs)
     # Force orders 1 .. H + N: the product k_m s(t) delta reaches N orders beyond H.

@@ -20,7 +20,9 @@ inside the law 13.1; the law is piecewise affine in (delta, delta') and both are
 R there, so R is solved exactly on each branch and the consistent branch is kept: an
 implicit step, stable for the stiff mesh at any dt. The motion starts on the linear
 contact orbit (w = 0, the exact steady state of the contact mesh without its parametric
-term).
+term), or on a periodic orbit of the harmonic balance given by the harmonics of its R
+(each mode's steady response to them): started there, the motion stays on the orbit if it
+is stable and leaves it otherwise.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -124,7 +126,8 @@ class MeshMarch:
         steps = self.steps * 2 ** np.minimum(doublings, 60)
         return np.where(steps <= self.max_steps, steps, 0).astype(int)
 
-    def run(self, speeds_rad_s, static_forces, periods, window, periodic_tolerance=1e-3):
+    def run(self, speeds_rad_s, static_forces, periods, window, periodic_tolerance=1e-3,
+            orbits=None):
         """
         March every point; statistics over the last part of its run.
 
@@ -136,6 +139,9 @@ class MeshMarch:
 
         :param speeds_rad_s: pinion speeds (rad/s) of the points; ``static_forces`` F_bar
             (N), the same length.
+        :param orbits: None (start on the linear contact orbit) or, per point, the complex
+            harmonics R_0 .. R_H of the periodic orbit to start on
+            (:meth:`~hypoid_ros.dynamics.nonlinear.HarmonicBalance.remainder_harmonics`).
         :returns: :class:`LongRun` (NaN and ``finite`` False where not marched).
         """
         speeds = np.asarray(speeds_rad_s, dtype=float)
@@ -158,7 +164,8 @@ class MeshMarch:
                                                       _GRID_SAMPLES, side='right')))
             rows = order[start:stop]
             part = self._march(speeds[rows], static[rows], poles[rows], residues[rows],
-                               steps[rows], total, kept, periodic_tolerance)
+                               steps[rows], total, kept, periodic_tolerance,
+                               None if orbits is None else np.asarray(orbits)[rows])
             for field in dataclasses.fields(LongRun):
                 getattr(out, field.name)[rows] = getattr(part, field.name)
             start = stop
@@ -184,7 +191,7 @@ class MeshMarch:
             stiffness[at] = np.tile(self.excitation.stiffness_at(theta)[0], rows.size)
         return line, line_rate, stiffness, offsets
 
-    def _march(self, speeds, static, poles, residues, steps, total, kept, tolerance):
+    def _march(self, speeds, static, poles, residues, steps, total, kept, tolerance, orbits):
         """March points for ``total`` steps each, in lockstep; statistics of the last ``kept``."""
         line, line_rate, stiffness, offsets = self._tables(speeds, static, poles, residues,
                                                            steps)
@@ -202,9 +209,11 @@ class MeshMarch:
         k_m, c_f = law.stiffness, self.model.mesh_force_damping
         branches = _Branches(law, k_m, c_f, static / k_m, alpha, alpha_rate)
         n = len(speeds)
-        w = np.zeros(poles.shape, dtype=complex)
+        if orbits is None:
+            w, remainder = np.zeros(poles.shape, dtype=complex), np.zeros(n)
+        else:
+            w, remainder = _on_orbit(poles, residues, orbits, self.z_p * np.abs(speeds))
         part = np.empty_like(w)
-        remainder = np.zeros(n)
         stats = _Statistics(n)
         for step in range(total):
             # The phase each point steps onto (its own grid of ``steps`` per period).
@@ -234,12 +243,28 @@ class MeshMarch:
         orders = self.excitation.orders
         omega = rate[:, None] * orders
         g = (residues[:, None, :] / (1j * omega[..., None] - poles[:, None, :])).sum(-1)
-        z = self.law.stiffness + 1j * omega * self.model.mesh_force_damping
-        te = (z * g - 1.0) * self.excitation.te
+        te = rsp.te_deflection(self.model, omega, g, self.excitation.te)
         rotor = np.exp(1j * np.outer(theta, orders))
         deflection = (static_forces / self.law.stiffness)[None, :] + (rotor @ te.T).real
         velocity = rate[None, :] * (rotor @ (1j * orders * te).T).real
         return np.ascontiguousarray(deflection), np.ascontiguousarray(velocity)
+
+
+def _on_orbit(poles, residues, harmonics, rate):
+    """
+    Return the modal states w and R at phase 0 of the periodic orbit with R's ``harmonics``.
+
+    Each mode's steady response to R = Re sum R_k exp(i k rate t): w' = s w + r R gives
+    -r R_0 / s from the mean and r (R_k / 2) / (i k rate - s) with its conjugate's term
+    from each harmonic.
+    """
+    harmonics = np.asarray(harmonics, dtype=complex)
+    s = poles[:, None, :]
+    omega = (1j * rate[:, None] * np.arange(1, harmonics.shape[1]))[..., None]
+    c = harmonics[:, 1:, None]
+    forced = 0.5 * (c / (omega - s) + np.conj(c) / (-omega - s)).sum(axis=1)
+    w = residues * (forced - harmonics[:, :1].real / poles)
+    return w, harmonics[:, 0].real + harmonics[:, 1:].real.sum(axis=1)
 
 
 def _one_per_pair(poles, residues):
@@ -263,30 +288,30 @@ class _Branches:
     """
     R at a step's end with delta = a + alpha R, delta' = a' + alpha' R (law 13.1).
 
-    On each branch the force is F = k_d delta + c_d delta' + f_0, so R = k_m delta +
-    c_f delta' - F is one linear equation; the branch whose deflection falls in its own
-    range is kept (drive side first, then back side; the gap where neither does, at a
-    contact change).
+    On each branch of :meth:`~hypoid_ros.dynamics.nonlinear.MeshLaw.branches` (and the gap,
+    F = 0) the force is F = k delta + c delta' + f_0, so R = k_m delta + c_f delta' - F
+    is one linear equation; the branch whose deflection falls in its own range is kept
+    (drive side first, then back side; the gap where neither does, at a contact change).
     """
 
     def __init__(self, law, k_m, c_f, static_deflection, alpha, alpha_rate):
         self.law, self.k_m, self.c_f = law, k_m, c_f
         self.static_deflection = static_deflection
         self.alpha, self.alpha_rate = alpha, alpha_rate
-        # The gap's equation does not depend on the phase.
-        self.gap = 1.0 / (1.0 - k_m * alpha - c_f * alpha_rate)
+
+    def _remainder(self, a, a_rate, k, c, f_0):
+        """R on the branch F = k delta + c delta' + f_0."""
+        k_part, c_part = self.k_m - k, self.c_f - c
+        return (k_part * a + c_part * a_rate - f_0) / (
+            1.0 - k_part * self.alpha - c_part * self.alpha_rate)
 
     def solve(self, s, a, a_rate):
         """Return R, delta and delta' at a step's end, (k - k_m) / k_m = ``s`` there."""
-        law, k_m, alpha = self.law, self.k_m, self.alpha
-        k_t = k_m * (1.0 + s)
-        # Drive side: k_m delta - k(t) delta (the linearised law: -k_m s delta_bar).
-        if law.parametric:
-            drive = (k_m - k_t) * a / (1.0 - (k_m - k_t) * alpha)
-        else:
-            drive = -k_m * s * self.static_deflection
-        back = ((k_m - k_t) * a - k_t * law.backlash) / (1.0 - (k_m - k_t) * alpha)
-        gap = (k_m * a + self.c_f * a_rate) * self.gap
+        law, alpha = self.law, self.alpha
+        (k_drive, f_drive), (k_back, f_back) = law.branches(s, self.static_deflection)
+        drive = self._remainder(a, a_rate, k_drive, law.damping, f_drive)
+        back = self._remainder(a, a_rate, k_back, law.damping, f_back)
+        gap = self._remainder(a, a_rate, 0.0, 0.0, 0.0)
         remainder = np.where(a + alpha * drive > 0.0, drive,
                              np.where(a + alpha * back < -law.backlash, back, gap))
         return remainder, a + alpha * remainder, a_rate + self.alpha_rate * remainder

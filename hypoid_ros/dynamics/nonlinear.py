@@ -69,21 +69,32 @@ class MeshLaw:
         :param relative_stiffness: (k(t) - k_m) / k_m at the same instants.
         :param static_deflection: delta_bar = F_bar / k_m (m), used by the linearised law.
         """
-        k_m, c = self.stiffness, self.damping
-        k_t = k_m * (1.0 + relative_stiffness)
+        drive_side, back_side = self.branches(relative_stiffness, static_deflection)
+        (k_drive, f_drive), (k_back, f_back) = drive_side, back_side
+        c = self.damping
         drive = delta > 0.0
         back = delta < -self.backlash
-        if self.parametric:
-            f_drive = k_t * delta + c * rate
-            k_drive = k_t
-        else:
-            f_drive = k_m * delta + c * rate + k_m * relative_stiffness * static_deflection
-            k_drive = np.full_like(delta, k_m)
-        f_back = k_t * (delta + self.backlash) + c * rate
-        force = np.where(drive, f_drive, np.where(back, f_back, 0.0))
-        tangent = np.where(drive, k_drive, np.where(back, k_t, 0.0))
+        force = np.where(drive, k_drive * delta + c * rate + f_drive,
+                         np.where(back, k_back * delta + c * rate + f_back, 0.0))
+        tangent = np.where(drive, k_drive, np.where(back, k_back, 0.0))
         damping = np.where(drive | back, c, 0.0)
         return force, tangent, damping
+
+    def branches(self, relative_stiffness, static_deflection):
+        """
+        Return the law's contact branches: ((k, f_0) drive side, (k, f_0) back side).
+
+        On each the force is affine, F = k delta + c delta' + f_0 (c the ``damping``):
+        the drive side for delta > 0, the back side for delta < -b; in the gap F = 0. The
+        march (theory 13.9) solves each branch for its remainder with these coefficients.
+        """
+        k_m = self.stiffness
+        k_t = k_m * (1.0 + np.asarray(relative_stiffness, dtype=float))
+        if self.parametric:
+            drive = (k_t, 0.0)
+        else:
+            drive = (np.full_like(k_t, k_m), k_m * relative_stiffness * static_deflection)
+        return drive, (k_t, k_t * self.backlash)
 
 
 def mesh_law(model, backlash_m, parametric=True):
@@ -228,11 +239,10 @@ class HarmonicBalance:
         rate = self.z_p * speeds
         g = self._receptance(speeds)
         count = self.excitation.count
-        k_m = self.model.mesh_stiffness
-        z = k_m + 1j * (rate[:, None] * self._orders[:count]) * self.model.mesh_force_damping
         linear = np.zeros((len(speeds), self.size))
-        linear[:, 0] = static_forces / k_m
-        te = (z * g[:, :count] - 1.0) * self.excitation.te
+        linear[:, 0] = static_forces / self.model.mesh_stiffness
+        te = rsp.te_deflection(self.model, rate[:, None] * self._orders[:count], g[:, :count],
+                               self.excitation.te)
         linear[:, 1:2 * count:2] = te.real
         linear[:, 2:2 * count + 1:2] = te.imag
         return rate, linear, g
@@ -271,6 +281,23 @@ class HarmonicBalance:
         re, im = values[1::2], values[2::2]
         out[1::2] = g.real * re - g.imag * im
         out[2::2] = g.imag * re + g.real * im
+        return out
+
+    def remainder_harmonics(self, speeds_rad_s, static_forces, x):
+        """
+        Harmonics R_0 .. R_H of the remainder R (theory 13.3) on the orbits ``x`` (n, 2H + 1).
+
+        Complex (n, H + 1): R(theta) = Re sum R_k exp(i k theta), the harmonics the balance
+        equates (its own samples and projection). A march started on the orbit
+        (:class:`~hypoid_ros.dynamics.marching.MeshMarch`, theory 13.9) takes them.
+        """
+        speeds = np.abs(np.asarray(speeds_rad_s, dtype=float))
+        remainder = self._remainder(np.asarray(x, dtype=float), self.z_p * speeds,
+                                    np.asarray(static_forces, dtype=float))[0]
+        real = remainder @ self._projection.T
+        out = np.empty((len(real), self.harmonics + 1), dtype=complex)
+        out[:, 0] = real[:, 0]
+        out[:, 1:] = real[:, 1::2] + 1j * real[:, 2::2]
         return out
 
     def _remainder(self, x, rate, static_forces):

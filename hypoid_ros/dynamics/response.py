@@ -176,6 +176,22 @@ class MeshForceHarmonics:
         return self.te[:, None, :] + f[None, :, None] * self.stiffness[:, None, :]
 
 
+def mesh_impedance(model, omega):
+    """Return z = k_m + i omega c_f: the mesh's force per deflection at omega (theory 7.7)."""
+    return model.mesh_stiffness + 1j * omega * model.mesh_force_damping
+
+
+def te_deflection(model, omega, receptance, te):
+    """
+    Return (z g - 1) e: the mesh deflection a TE harmonic e drives in contact (theory 13.3).
+
+    ``omega`` the harmonic's angular frequency (rad/s), ``receptance`` the mesh receptance
+    g(omega) there; the linear contact deflection of the linear solution (7.7), of the
+    contact solution (13.8), of the harmonic balance and of the march (13.3, 13.9).
+    """
+    return (mesh_impedance(model, omega) * receptance - 1.0) * te
+
+
 def mesh_force_harmonics(model, excitation, speeds_rad_s, response=None):
     """
     Mesh-force harmonics for an array of pinion speeds (theory eq. 7.7, 7.8).
@@ -193,8 +209,8 @@ def mesh_force_harmonics(model, excitation, speeds_rad_s, response=None):
     z_p = model.config.pinion.teeth
     omega = np.abs(speeds)[:, None] * (z_p * excitation.orders)[None, :]
     g = response.mesh_receptance(omega)
-    impedance = model.mesh_stiffness + 1j * omega * model.mesh_force_damping
-    te = (impedance * g - 1.0) * impedance * excitation.te
+    impedance = mesh_impedance(model, omega)
+    te = te_deflection(model, omega, g, excitation.te) * impedance
     stiffness = (1.0 - impedance * g) * excitation.stiffness
     bearing_c = model.bearing_damping if model.damping_model == 'element' else 0.0
     supports = model.bearing_stiffness + 1j * omega[..., None, None] * bearing_c

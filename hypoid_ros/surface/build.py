@@ -111,8 +111,10 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
         every = [analysis.contact_harmonics(chunk, flank, response)
                  for chunk, response in zip(chunks, responses)]
         t_sep = np.concatenate([nln.separation_torque(h, per_torque) for h in every])
+        boundary_max = nln.boundary_force_max(every, t_sep, per_torque)
         levels = lv.solve_levels(
             nln.balance_of(analysis, flank), speeds, t_sep, per_torque,
+            (nln.boundary_coefficients(every, t_sep, per_torque), boundary_max),
             options.separating_level_cells, options.separating_tolerance_fraction,
             options.separating_tolerance_n, options.separating_min_level_step,
             options.separating_max_depth, options.separating_check_every,
@@ -170,7 +172,7 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
                 [levels.solved, levels.marched],
                 [nln.SOLVER_HARMONIC_BALANCE, nln.SOLVER_TIME_INTEGRATION],
                 nln.SOLVER_LINEAR).astype(np.int8),
-            separation_force_max_n=nln.boundary_force_max(every, t_sep, per_torque))
+            separation_force_max_n=boundary_max)
         table = nln.zero_torque_nodes(table, free_orbit_fits)
         tables[flank] = lv.torque_nodes_below_separation(table)
     items = _with_band_peaks(critical, speeds, tables)

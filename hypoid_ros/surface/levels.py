@@ -92,16 +92,20 @@ _FIELDS = ('force_max_n', 'force_min_n', 'separation_fraction', 'impact')
 class _Continuation:
     """Solutions per level of every speed node, continued in torque and then in speed."""
 
-    def __init__(self, balance, speeds, separation_torque, per_torque):
+    def __init__(self, balance, speeds, separation_torque, per_torque, boundary):
         self.balance = balance
         self.speeds = np.asarray(speeds, dtype=float)
         self.static_at_boundary = per_torque * np.asarray(separation_torque, dtype=float)
         self.loaded = self.static_at_boundary > 0.0
         self.found = {}
-        # The boundary: contact holds, so Newton from the linear solution settles at once.
-        boundary = self._empty()
-        self._solve([(1.0, np.flatnonzero(self.loaded), None)], {1.0: boundary})
-        self.found[1.0] = boundary
+        # The boundary: contact holds, and the contact solution there (13.8) is exact.
+        x, force_max = boundary
+        values = self._empty()
+        values['solved'] = self.loaded.copy()
+        values['x'][self.loaded] = x[self.loaded]
+        values['force_max_n'][self.loaded] = force_max[self.loaded]
+        values['separation_fraction'][self.loaded] = 0.0
+        self.found[1.0] = values
 
     def _empty(self):
         n = len(self.speeds)
@@ -173,14 +177,16 @@ class _Continuation:
         return values
 
 
-def solve_levels(balance, speeds, separation_torque, per_torque, cells, fraction, force_n,
-                 min_step, max_depth, check_every, low_halvings=0):
+def solve_levels(balance, speeds, separation_torque, per_torque, boundary, cells, fraction,
+                 force_n, min_step, max_depth, check_every, low_halvings=0):
     """
     Solve and refine the separating levels of one flank (theory 12.4).
 
     :param balance: the flank's :class:`~hypoid_ros.dynamics.nonlinear.HarmonicBalance`.
     :param speeds: speed nodes (rad/s); ``separation_torque`` T_sep there (N*m);
         ``per_torque`` F_bar per N*m.
+    :param boundary: the contact solution at T_sep of each speed node: its coefficients
+        (:func:`~hypoid_ros.surface.nonlinear_nodes.boundary_coefficients`) and F_max (N).
     :param cells: the base levels' cells, ``low_halvings`` the levels below them
         (:func:`base_levels`).
     :param fraction: relative tolerance of F_max and F_min (of the direct F_max);
@@ -191,7 +197,7 @@ def solve_levels(balance, speeds, separation_torque, per_torque, cells, fraction
         each solved there from the level above it (in torque only).
     :returns: :class:`LevelNodes`.
     """
-    run = _Continuation(balance, speeds, separation_torque, per_torque)
+    run = _Continuation(balance, speeds, separation_torque, per_torque, boundary)
     checked = np.zeros(len(run.speeds), dtype=bool)
     checked[::check_every] = True
     base = base_levels(cells, low_halvings)

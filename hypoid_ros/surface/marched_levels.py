@@ -28,19 +28,29 @@ import numpy as np
 _FIELDS = ('force_max_n', 'force_min_n', 'separation_fraction')
 
 
+def runs(unsolved):
+    """
+    Yield (level, first, end) of each run of ``unsolved`` [speed, level] nodes.
+
+    A run is a maximal range first .. end - 1 of consecutive unsolved speed nodes of one
+    level.
+    """
+    for level in range(unsolved.shape[1]):
+        edges = np.diff(np.concatenate([[0], unsolved[:, level].astype(np.int8), [0]]))
+        for first, end in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)):
+            yield level, int(first), int(end)
+
+
 def marched_nodes(unsolved, every):
     """
     Return the [speed, level] nodes to march: both ends of each run of ``unsolved``.
 
-    A run is a maximal range of consecutive unsolved speed nodes of one level; between its
-    ends every ``every``-th node of it is marched too.
+    Between a run's ends every ``every``-th node of it is marched too.
     """
     chosen = np.zeros_like(unsolved)
-    for level in range(unsolved.shape[1]):
-        edges = np.diff(np.concatenate([[0], unsolved[:, level].astype(np.int8), [0]]))
-        for first, end in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)):
-            chosen[first:end:every, level] = True
-            chosen[end - 1, level] = True
+    for level, first, end in runs(unsolved):
+        chosen[first:end:every, level] = True
+        chosen[end - 1, level] = True
     return chosen
 
 
@@ -84,21 +94,19 @@ def with_marched(nodes, march, speeds, static_at_boundary, every, periods, windo
 
 def _between(values, impact, unsolved, marched, speeds):
     """Set the unsolved nodes between two marched nodes of their run, linear in speed."""
-    for level in range(unsolved.shape[1]):
-        edges = np.diff(np.concatenate([[0], unsolved[:, level].astype(np.int8), [0]]))
-        for first, end in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)):
-            known = first + np.flatnonzero(marched[first:end, level])
-            if known.size < 2:
-                continue
-            inside = np.arange(known[0], known[-1] + 1)
-            todo = inside[~marched[inside, level]]
-            for name in _FIELDS:
-                values[name][todo, level] = np.interp(speeds[todo], speeds[known],
-                                                      values[name][known, level])
-            # The impact code of the nearer marched node (a code does not interpolate).
-            upper = np.searchsorted(known, todo)
-            lower = known[upper - 1]
-            upper = known[upper]
-            nearer = np.where(speeds[todo] - speeds[lower] <= speeds[upper] - speeds[todo],
-                              lower, upper)
-            impact[todo, level] = impact[nearer, level]
+    for level, first, end in runs(unsolved):
+        known = first + np.flatnonzero(marched[first:end, level])
+        if known.size < 2:
+            continue
+        inside = np.arange(known[0], known[-1] + 1)
+        todo = inside[~marched[inside, level]]
+        for name in _FIELDS:
+            values[name][todo, level] = np.interp(speeds[todo], speeds[known],
+                                                  values[name][known, level])
+        # The impact code of the nearer marched node (a code does not interpolate).
+        upper = np.searchsorted(known, todo)
+        lower = known[upper - 1]
+        upper = known[upper]
+        nearer = np.where(speeds[todo] - speeds[lower] <= speeds[upper] - speeds[todo],
+                          lower, upper)
+        impact[todo, level] = impact[nearer, level]

@@ -93,6 +93,28 @@ def march_of(analysis, flank):
     return MeshMarch(model, analysis.excitation, nl.mesh_law(model, analysis.config.backlash_m))
 
 
+def boundary_coefficients(harmonics_chunks, separation_torque, per_torque):
+    """
+    Return the contact solution's deflection at each speed node's T_sep as (n, 2H + 1).
+
+    The real unknowns of :class:`~hypoid_ros.dynamics.nonlinear.HarmonicBalance`
+    ([D_0, Re D_1, Im D_1, ...]): contact holds there, so the contact solution (theory
+    13.8, exact) is the periodic solution the levels below continue from.
+    """
+    parts, at = [], 0
+    for harmonics in harmonics_chunks:
+        count = harmonics.te.shape[0]
+        static = per_torque * separation_torque[at:at + count]
+        parts.append(harmonics.deflection_te + static[:, None] * harmonics.deflection_stiffness)
+        at += count
+    deflection = np.concatenate(parts)
+    x = np.empty((len(deflection), 2 * deflection.shape[1] - 1))
+    x[:, 0] = deflection[:, 0].real
+    x[:, 1::2] = deflection[:, 1:].real
+    x[:, 2::2] = deflection[:, 1:].imag
+    return x
+
+
 def boundary_force_max(harmonics_chunks, separation_torque, per_torque):
     """Return the contact F_max (N) at each speed node's separation torque (the boundary)."""
     peaks = []

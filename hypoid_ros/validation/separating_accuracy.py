@@ -9,11 +9,18 @@ share within 1 N*m of the separation boundary, on either side. The references:
   point's own speed (theory 13.8, exact per speed: the harmonic balance's own boundary);
 - forces where contact holds: the contact solution at the point (equal to the harmonic
   balance in contact to round-off, validation case ``contact_hb``);
-- forces where the teeth separate: the harmonic balance on the upper (larger force)
-  branch, the one the surface keeps: the largest F_max of the solutions from the contact
-  start and at the ends of sweeps up and down over +/- 3 % of speed (theory 13.4);
-- where no harmonic balance settles there: the marched motion at the point itself (theory
-  13.9), with the surface's own march settings (counted apart: ``marched``).
+- forces where the teeth separate: the upper steady motion at the point (theory 12.4,
+  13.9), the larger F_max of two: the motion started on the harmonic balance's upper
+  (larger force) branch - the largest F_max of the solutions from the contact start and at
+  the ends of sweeps up and down over +/- 3 % of speed (theory 13.4) - which is that orbit
+  where the march started on it stays on it within the tolerance (a stable orbit) and the
+  marched statistics where it leaves it (an unstable one); and the motion marched from
+  the contact start (rattle where no orbit attracts it). Both marches with the surface's
+  own march settings; where two steady motions differ by more than the tolerance the
+  point is on a two-motion region (counted). The literal check against the harmonic
+  balance's orbit alone is counted beside it (``against_orbit``): where the orbit is
+  unstable, or a rattle of larger force coexists with it, the orbit is not the motion the
+  surface must give.
 
 The tolerance of F_max and F_min is max(fraction x F_max, force) of the direct F_max. A
 sample the surface reports undefined counts as a failure: it gives no forces to judge.
@@ -72,11 +79,19 @@ class SeparatingAccuracy:
     undefined: dict
     failures: dict
     unconverged_references: int
-    # Separating points judged against the march at the point (no periodic solution found
-    # there), how many of them exceed the tolerance, and their median error / tolerance.
+    # Separating points whose upper steady motion is marched statistics (no stable orbit,
+    # or a larger motion than it), how many of them exceed the tolerance, and their median
+    # error / tolerance.
     marched: int
     marched_failures: int
     marched_median_ratio: float
+    # Separating points with a converged orbit: how many of those orbits are unstable (the
+    # march started on it leaves it), at how many points two steady motions differ, and per
+    # class how many exceed the tolerance against the orbit alone.
+    orbits: int
+    unstable_orbits: int
+    two_motions: int
+    against_orbit: dict
     worst_ratio: float
     worst: str
     # Points where contact holds, and how many of them exceed the tolerance.
@@ -97,9 +112,14 @@ class SeparatingAccuracy:
                      'references unconverged {}'.format(
                          self.status_disagreements, self.status_margin_n_m,
                          self.unconverged_references))
-        lines.append('no periodic solution at {} points, judged against the march there: {} '
-                     'over tolerance, median |error| / tolerance {:.3g}'.format(
+        lines.append('upper steady motion marched (no stable orbit, or one below it) at {} '
+                     'points: {} over tolerance, median |error| / tolerance {:.3g}'.format(
                          self.marched, self.marched_failures, self.marched_median_ratio))
+        lines.append('orbits of the harmonic balance {}, unstable {}; two steady motions at {} '
+                     'points; over tolerance against the orbit alone: {}'.format(
+                         self.orbits, self.unstable_orbits, self.two_motions, ', '.join(
+                             '{} {}'.format(kind, count)
+                             for kind, count in self.against_orbit.items())))
         lines.append('worst |error| / tolerance {:.3g}: {}'.format(self.worst_ratio, self.worst))
         return lines
 
@@ -175,6 +195,8 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
     counts = {k: int((points.kinds == k).sum()) for k in kinds}
     undefined = dict.fromkeys(kinds, 0)
     failures = dict.fromkeys(kinds, 0)
+    against_orbit = dict.fromkeys(kinds, 0)
+    orbits, unstable, two_motions = 0, 0, 0
     disagreements, unconverged, contact_points, contact_failures = 0, 0, 0, 0
     margin = 0.0
     worst_ratio, worst = 0.0, 'none'
@@ -199,7 +221,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             margin = max(margin, float(np.abs(torques - t_sep)[differ].max()))
         static = per_torque * torques
         balance = nln.balance_of(analysis, flank)
-        references = {}
+        references, uppers = {}, {}
         for k, row in enumerate(rows):
             kind = points.kinds[row]
             if sample.validity[k] == nln.VALID_UNDEFINED:
@@ -209,24 +231,27 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             if apart[k] and not separating_forces:
                 continue
             if apart[k]:
-                upper = upper_branch(balance, speeds[k], static[k])
-                if upper.converged:
-                    references[k] = (upper.force_max_n, upper.force_min_n, False)
-                else:
-                    references[k] = None
+                uppers[k] = upper_branch(balance, speeds[k], static[k])
             else:
                 references[k] = (float(contact_max[k]), float(contact_min[k]), False)
-        references.update(_marched(analysis, flank, options, speeds, static,
-                                   [k for k, ref in references.items() if ref is None]))
+        motions = upper_motion(analysis, flank, options, speeds, static, uppers, fraction,
+                               force_n)
+        for k, (reference, orbit, is_stable, two) in motions.items():
+            references[k] = reference
+            two_motions += int(two)
+            if orbit is None:
+                continue
+            orbits += 1
+            unstable += int(not is_stable)
+            against_orbit[points.kinds[rows[k]]] += int(
+                _error(sample, k, *orbit) > max(fraction * orbit[0], force_n))
         for k, reference in references.items():
             kind = points.kinds[rows[k]]
             if reference is None:
                 unconverged += 1
                 continue
             f_max, f_min, marched = reference
-            tolerance = max(fraction * f_max, force_n)
-            ratio = max(abs(sample.peak_force_n[k] - max(f_max, -f_min)),
-                        abs(sample.min_force_n[k] - f_min)) / tolerance
+            ratio = _error(sample, k, f_max, f_min) / max(fraction * f_max, force_n)
             if ratio > 1.0:
                 failures[kind] += 1
             if marched:
@@ -249,19 +274,76 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                               marched=len(marched_ratios), marched_failures=marched_failures,
                               marched_median_ratio=float(np.median(marched_ratios))
                               if marched_ratios else 0.0,
+                              orbits=orbits, unstable_orbits=unstable,
+                              two_motions=two_motions, against_orbit=against_orbit,
                               worst=worst, contact_points=contact_points,
                               contact_failures=contact_failures,
                               separating_judged=bool(separating_forces))
 
 
-def _marched(analysis, flank, options, speeds, static, which):
-    """March the points ``which`` with the surface's settings: {k: (F_max, F_min, True)}."""
+def _error(sample, k, f_max, f_min):
+    """Return the larger error (N) of the peak force max |F| and of F_min of sample ``k``."""
+    return max(abs(sample.peak_force_n[k] - max(f_max, -f_min)),
+               abs(sample.min_force_n[k] - f_min))
+
+
+def upper_motion(analysis, flank, options, speeds, static, uppers, fraction=TOLERANCE_FRACTION,
+                 force_n=TOLERANCE_N):
+    """
+    Return the upper steady motion at separating points (see the module's docstring).
+
+    :param uppers: {k: the harmonic balance's upper-branch solution at point k}.
+    :returns: {k: (reference, orbit, stable, two)}: reference (F_max, F_min, marched) or
+        None where no orbit converged and the march gives no statistic; orbit (F_max,
+        F_min) of the converged harmonic balance or None; stable whether the march started
+        on it stays within the tolerance of it (True without march settings); two whether
+        two steady motions differ by more than the tolerance there.
+    """
+    orbits = {k: (u.force_max_n, u.force_min_n) for k, u in uppers.items() if u.converged}
+    from_contact = _marched(analysis, flank, options, speeds, static, sorted(uppers))
+    on_orbit = sorted(orbits)
+    harmonics = nln.balance_of(analysis, flank).remainder_harmonics(
+        speeds[on_orbit], static[on_orbit],
+        np.array([uppers[k].coefficients for k in on_orbit])) if on_orbit else None
+    from_orbit = _marched(analysis, flank, options, speeds, static, on_orbit, harmonics)
+    marching = bool(options.get('separating_march_periods', 0))
+    out = {}
+    for k in sorted(uppers):
+        orbit, left = orbits.get(k), from_orbit.get(k)
+        stable = orbit is not None and (not marching or (left is not None and _within(
+            left, orbit, max(fraction * orbit[0], force_n))))
+        motions = [orbit + (False,)] if stable else [left + (True,)] if left else []
+        if k in from_contact:
+            motions.append(from_contact[k] + (True,))
+        # Two motions within the tolerance of each other are one: the first (the orbit,
+        # exact, or the motion near it) stands for it; else the larger.
+        reference = max(motions, key=lambda m: m[0]) if motions else None
+        two = len(motions) == 2 and not _within(motions[0], motions[1], max(
+            fraction * reference[0], force_n))
+        if motions and not two:
+            reference = motions[0]
+        out[k] = (reference, orbit, stable, two)
+    return out
+
+
+def _within(one, other, tolerance):
+    """Return whether F_max and F_min of ``one`` and ``other`` agree within ``tolerance``."""
+    return max(abs(one[0] - other[0]), abs(one[1] - other[1])) <= tolerance
+
+
+def _marched(analysis, flank, options, speeds, static, which, orbits=None):
+    """
+    March the points ``which`` with the surface's settings: {k: (F_max, F_min)}.
+
+    From the contact start, or on the periodic orbits whose R harmonics ``orbits`` gives
+    (one row per point of ``which``); only the points the march gives a statistic for.
+    """
     periods = options.get('separating_march_periods', 0)
     if not which or not periods:
         return {}
     run = nln.march_of(analysis, flank).run(speeds[which], static[which], periods,
-                                            options['separating_march_window'])
-    return {k: (float(run.force_max_n[i]), float(run.force_min_n[i]), True)
+                                            options['separating_march_window'], orbits=orbits)
+    return {k: (float(run.force_max_n[i]), float(run.force_min_n[i]))
             for i, k in enumerate(which) if run.finite[i]}
 
 

@@ -91,6 +91,26 @@ def test_march_matches_the_event_resolved_shooting(analysis):
         assert run.periodic[0]
 
 
+def test_march_started_on_a_stable_orbit_stays_on_it(analysis):
+    # 7999 rpm, 591 N (drive): the harmonic balance's orbit, the one the event-resolved
+    # shooting finds (above). Started on it (each mode's steady response to the orbit's R),
+    # the march is on the orbit from its first period on: ten periods periodic, at the
+    # orbit's extremes; from the contact start the same ten periods are a transient.
+    speed, force = np.array([7999.0 * RPM]), np.array([591.0])
+    balance = nln.balance_of(analysis, 'drive')
+    orbit = balance.solve(float(speed[0]), float(force[0]))
+    assert orbit.converged and orbit.separation_fraction > 0.2
+    harmonics = balance.remainder_harmonics(speed, force, orbit.coefficients[None])
+    march = _march(analysis, 'drive')
+    on = march.run(speed, force, periods=10, window=10, orbits=harmonics)
+    off = march.run(speed, force, periods=10, window=10)
+    assert on.periodic[0] and not off.periodic[0]
+    tolerance = max(FRACTION * orbit.force_max_n, FORCE_N)
+    assert abs(on.force_max_n[0] - orbit.force_max_n) <= tolerance
+    assert abs(on.force_min_n[0] - orbit.force_min_n) <= tolerance
+    assert on.separation_fraction[0] == pytest.approx(orbit.separation_fraction, abs=0.01)
+
+
 def test_long_run_statistics_where_no_periodic_solution_is_found(analysis):
     # Drive, 8000 rpm, 0.1 T_sep: the harmonic balance does not settle; the motion rattles
     # (runs of cycles apart, impacts). The window's extremes are statistics: 100 periods

@@ -268,14 +268,17 @@ def test_levels_are_refined_until_the_midpoints_meet_the_tolerance(analysis):
     flank = 'drive'
     speeds = np.linspace(7800.0, 8300.0, 24) * np.pi / 30.0
     per_torque = float(analysis.static_force(1.0))
-    t_sep = nln.separation_torque(analysis.contact_harmonics(speeds, flank), per_torque)
+    contact = [analysis.contact_harmonics(speeds, flank)]
+    t_sep = nln.separation_torque(contact[0], per_torque)
+    boundary = (nln.boundary_coefficients(contact, t_sep, per_torque),
+                nln.boundary_force_max(contact, t_sep, per_torque))
     balance = nln.balance_of(analysis, flank)
     fraction, force_n = 0.001, 5.0  # tighter than the build's: some cells must split
-    kept = lv.solve_levels(balance, speeds, t_sep, per_torque, 10, fraction, force_n, 0.0125,
-                           0, 1)
+    kept = lv.solve_levels(balance, speeds, t_sep, per_torque, boundary, 10, fraction, force_n,
+                           0.0125, 0, 1)
     assert tuple(kept.levels) == lv.base_levels(10) and kept.checks > 0
-    result = lv.solve_levels(balance, speeds, t_sep, per_torque, 10, fraction, force_n,
-                             0.0125, 2, 1)
+    result = lv.solve_levels(balance, speeds, t_sep, per_torque, boundary, 10, fraction,
+                             force_n, 0.0125, 2, 1)
     levels = result.levels
     assert set(lv.base_levels(10)) < set(levels.tolist())
     assert result.solved[:, -1].mean() > 0.9  # next to the boundary nearly every speed
@@ -295,6 +298,30 @@ def test_levels_are_refined_until_the_midpoints_meet_the_tolerance(analysis):
                            np.abs(predicted_min - direct.force_min_n))[rows]
         failing += not (error <= np.maximum(fraction * direct.force_max_n[rows], force_n)).all()
     assert failing <= result.unchecked
+
+
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_the_levels_start_from_the_contact_solution_at_the_boundary(analysis, flank):
+    """
+    At T_sep contact holds: the harmonic balance there is the contact solution (13.8).
+
+    The levels start from the contact solution's coefficients; the harmonic balance solved
+    from the linear solution at the same points settles on them to round-off, and its F_max
+    is the boundary's. At T_sep the deflection grazes zero at one instant, and where a
+    sample of the balance's cycle falls a hair apart the two differ most (coast, 9500 rpm:
+    1.4e-6 of the largest coefficient, F_max 2.2e-6; elsewhere 5e-16).
+    """
+    speeds = np.array([1500.0, 5000.0, 8017.0, 9500.0]) * np.pi / 30.0
+    per_torque = float(analysis.static_force(1.0))
+    contact = [analysis.contact_harmonics(speeds, flank)]
+    t_sep = nln.separation_torque(contact[0], per_torque)
+    x = nln.boundary_coefficients(contact, t_sep, per_torque)
+    direct = nln.balance_of(analysis, flank).solve_batch(speeds, per_torque * t_sep)
+    assert direct.converged.all()
+    scale = np.abs(direct.coefficients).max(axis=1, keepdims=True)
+    assert (np.abs(x - direct.coefficients) <= 1e-5 * scale).all()
+    np.testing.assert_allclose(nln.boundary_force_max(contact, t_sep, per_torque),
+                               direct.force_max_n, rtol=1e-5)
 
 
 def _contact_max(analysis, speeds, t_sep):
