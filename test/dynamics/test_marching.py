@@ -111,6 +111,26 @@ def test_march_started_on_a_stable_orbit_stays_on_it(analysis):
     assert on.separation_fraction[0] == pytest.approx(orbit.separation_fraction, abs=0.01)
 
 
+def test_two_steady_motions_coexist_at_low_speed(analysis):
+    # Drive, 600 rpm, 0.3 T_sep: the harmonic balance's orbit (45.8 N) is stable - the march
+    # started on it settles periodic at it - and the motion from the contact start rattles
+    # far above it (63.5 N). Measured with the event-resolved integration (13.5): started
+    # on the shooting's orbit it keeps 45.0 N in each of 80 periods; from rest it rattles
+    # with per-period peaks of 63 to 74 N.
+    speed = np.array([600.0 * RPM])
+    static = 0.3 * _separation_static(analysis, 'drive', speed)
+    balance = nln.balance_of(analysis, 'drive')
+    orbit = balance.solve(float(speed[0]), float(static[0]))
+    assert orbit.converged
+    harmonics = balance.remainder_harmonics(speed, static, orbit.coefficients[None])
+    march = _march(analysis, 'drive')
+    on = march.run(speed, static, periods=150, window=100, orbits=harmonics)
+    rattle = march.run(speed, static, periods=150, window=100)
+    assert on.periodic[0] and not rattle.periodic[0]
+    assert on.force_max_n[0] == pytest.approx(orbit.force_max_n, rel=0.05)
+    assert rattle.force_max_n[0] > 1.3 * on.force_max_n[0]
+
+
 def test_long_run_statistics_where_no_periodic_solution_is_found(analysis):
     # Drive, 8000 rpm, 0.1 T_sep: the harmonic balance does not settle; the motion rattles
     # (runs of cycles apart, impacts). The window's extremes are statistics: 100 periods
