@@ -339,10 +339,16 @@ class HarmonicBalance:
             remainder = self._remainder(x, rate, static)[0]
         return x - linear - self._apply_receptance(g, self._projection @ remainder.T).T
 
-    def _residual_and_local(self, x, point):
-        """Return the residual and the remainder's Jacobian P [..] of points, stacked."""
+    def _residual_and_local(self, x, point, evaluated=None):
+        """
+        Return the residual and the remainder's Jacobian P [..] of points, stacked.
+
+        ``evaluated``: :meth:`_remainder` at ``x`` where already known (None: evaluated).
+        """
         rate, static = point[0], point[3]
-        remainder, d_delta, d_rate = self._remainder(x, rate, static)
+        if evaluated is None:
+            evaluated = self._remainder(x, rate, static)
+        remainder, d_delta, d_rate = evaluated
         return (self._residual(x, point, remainder),
                 self._local(d_delta, rate[:, None] * d_rate))
 
@@ -355,15 +361,16 @@ class HarmonicBalance:
         jacobian[diagonal, diagonal] += 1.0
         return residual, np.moveaxis(jacobian, -1, 0)
 
-    def _newton_system(self, x, point):
+    def _newton_system(self, x, point, evaluated=None):
         """
         Return the residual r and the Newton system A s = b of points, stacked.
 
         ``(I - G P [..]) s = -r`` multiplied by G^-1 (2x2 blocks): ``A = G^-1 - P [..]``,
         ``b = -G^-1 r``, the same step without the product of G with every Jacobian, which
-        would cost as much as the rest of an iteration.
+        would cost as much as the rest of an iteration. ``evaluated`` as in
+        :meth:`_residual_and_local`.
         """
-        residual, matrix = self._residual_and_local(x, point)
+        residual, matrix = self._residual_and_local(x, point, evaluated)
         np.negative(matrix, out=matrix)
         inverse = 1.0 / point[2]
         re, im = np.arange(1, self.size, 2), np.arange(2, self.size, 2)
@@ -384,7 +391,9 @@ class HarmonicBalance:
         when its residual is below ``tol``, its Jacobian is singular or it has taken
         ``max_iterations`` steps (its residual then evaluated where it ended). At most
         ``_CHUNK`` points iterate together; a point that stops makes room for the next, so
-        the few that need many iterations share their steps with fresh ones. Returns
+        the few that need many iterations share their steps with fresh ones. The remainder
+        evaluated at an accepted trial is kept for the point's next iteration (its residual
+        and Jacobian there), so a step costs one evaluation where it is taken whole. Returns
         (x, residual, iterations) per point.
         """
         x = x.copy()
@@ -396,13 +405,15 @@ class HarmonicBalance:
             queue = queue[:0]
             residual = np.abs(self._residual(x, point)).max(axis=1) / point[4]
         pool = queue[:0]
+        known = _Evaluations(self.samples)
         while pool.size or queue.size:
             if queue.size and pool.size < _CHUNK:
                 room = _CHUNK - pool.size
+                known.extend(min(room, queue.size))
                 pool, queue = np.concatenate([pool, queue[:room]]), queue[room:]
                 sub = _rows(point, pool)
             iterations[pool] += 1
-            res, matrix, rhs = self._newton_system(x[pool], sub)
+            res, matrix, rhs = self._newton_system(x[pool], sub, known.at(self, x[pool], sub))
             now = np.abs(res).max(axis=1) / sub[4]
             residual[pool] = now
             going = ~(now < tol)
@@ -412,7 +423,9 @@ class HarmonicBalance:
             going[going] = solvable
             if not going.all():
                 pool, now, step, sub = pool[going], now[going], step[solvable], _rows(sub, going)
+                known.keep(going)
             # Accept the first step fraction that lowers the residual.
+            known.forget()
             pending = np.arange(len(pool))
             for fraction in _FRACTIONS:
                 trial = x[pool[pending]] + fraction * step[pending]
@@ -420,16 +433,22 @@ class HarmonicBalance:
                     x[pool[pending]] = trial
                     break
                 part = sub if len(pending) == len(pool) else _rows(sub, pending)
-                lower = np.abs(self._residual(trial, part)).max(axis=1) / part[4] \
-                    < now[pending]
+                evaluated = self._remainder(trial, part[0], part[3])
+                lower = np.abs(self._residual(trial, part, evaluated[0])).max(axis=1) / \
+                    part[4] < now[pending]
                 x[pool[pending[lower]]] = trial[lower]
+                known.store(pending[lower], [values[lower] for values in evaluated])
                 pending = pending[~lower]
                 if not pending.size:
                     break
             done = iterations[pool] >= max_iterations
             if done.any():
                 last, part = pool[done], _rows(sub, done)
-                residual[last] = np.abs(self._residual(x[last], part)).max(axis=1) / part[4]
+                known.keep(done)
+                remainder = known.at(self, x[last], part)[0]
+                residual[last] = np.abs(self._residual(x[last], part, remainder)).max(
+                    axis=1) / part[4]
+                known.keep_complement()
                 pool, sub = pool[~done], _rows(sub, ~done)
         return x, residual, iterations
 
@@ -617,6 +636,55 @@ class HarmonicBalance:
         x[1:2 * te.size:2] = -te.real
         x[2:2 * te.size + 1:2] = -te.imag
         return x
+
+
+class _Evaluations:
+    """
+    The remainder's samples and slopes (:meth:`HarmonicBalance._remainder`) per pool row.
+
+    Rows of the Newton pool in its order; ``known`` marks the rows evaluated at their
+    current x (an accepted trial), the others are evaluated when asked for.
+    """
+
+    def __init__(self, samples):
+        self.values = [np.empty((0, samples)) for _ in range(3)]
+        self.known = np.zeros(0, dtype=bool)
+        self._kept = None
+
+    def extend(self, count):
+        """Append ``count`` rows, not known (points joining the pool)."""
+        self.values = [np.concatenate([v, np.empty((count, v.shape[1]))]) for v in self.values]
+        self.known = np.concatenate([self.known, np.zeros(count, dtype=bool)])
+
+    def keep(self, rows):
+        """Keep only the rows selected by the mask ``rows`` (the rest saved for later)."""
+        self._kept = (self.values, self.known, rows)
+        self.values = [v[rows] for v in self.values]
+        self.known = self.known[rows]
+
+    def keep_complement(self):
+        """Return to the rows the last :meth:`keep` left out."""
+        values, known, rows = self._kept
+        self.values = [v[~rows] for v in values]
+        self.known = known[~rows]
+
+    def forget(self):
+        """Mark every row unknown (their x are about to move)."""
+        self.known[:] = False
+
+    def store(self, rows, values):
+        """Record ``values`` (remainder, d_delta, d_rate) at the row indices ``rows``."""
+        for into, value in zip(self.values, values):
+            into[rows] = value
+        self.known[rows] = True
+
+    def at(self, balance, x, point):
+        """Return (remainder, d_delta, d_rate) at ``x``, evaluating the rows not known."""
+        if not self.known.all():
+            fresh = ~self.known
+            found = balance._remainder(x[fresh], point[0][fresh], point[3][fresh])
+            self.store(np.flatnonzero(fresh), found)
+        return self.values
 
 
 def _local_map(harmonics):
