@@ -5,11 +5,14 @@ Run: ``bash run.sh exec python test/benchmarks/bench_surface_accuracy.py [--quic
 [--seed N]``. On the bundled surface, 2000 random points of both flanks (``--quick``: 60),
 500 of them inside the separating regime and 200 within 1 N*m of a separation boundary
 (hypoid_ros/validation/separating_accuracy.py), against the contact solution where contact
-holds and the harmonic balance on the upper branch where the teeth separate: F_max and F_min
-within max(0.5 % of the direct F_max, 22 N), and the contact / separation status at every
-point (docs/theory.md section 12.4). Prints per class of point the count, the undefined
-samples and those over the tolerance, and the worst case; the target is none over the
-tolerance and none undefined. Exit 1 when the status disagrees or a point where
+holds and the upper steady motion where the teeth separate (the harmonic balance's orbit on
+its upper branch where the motion keeps it, the marched motion where it leaves it or where
+a larger motion from the contact start coexists): F_max and F_min within max(0.5 % of the
+direct F_max, 22 N), and the contact / separation status at every point (docs/theory.md
+section 12.4). Prints per class of point the count, the undefined samples and those over
+the tolerance, the worst case, and beside them the orbits the motion leaves, the points
+with two steady motions and the count over the tolerance against the orbit alone; the
+target is none over the tolerance and none undefined. Exit 1 when the status disagrees or a point where
 contact holds is over the tolerance (the contact side is exact by construction); the
 separating regime's figures are printed against the target, not judged. A status that
 differs within the interpolation error of T_sep between speed nodes (at most 0.015 N*m) is
