@@ -7,9 +7,12 @@ and CRC-checked (as ``mcap.stream_reader.get_chunk_data_stream`` does, with one 
 for the file). Inside a chunk, the message index records (one per channel, right after the
 chunk) give each message's offset; a chunk without them is walked record by record instead.
 Consecutive chunks are decompressed back to back into one buffer and read as one span of up
-to 1 MiB (a node's log has a chunk per second, a few thousand messages): one numpy gather
-per channel and span copies the whole records of one size out (checked against the index),
-and their fields go straight into the output arrays, whether or not the channels' records
+to 2 MiB (a node's log has a chunk per second: 8 of them, 8000 messages of each channel at
+1 kHz). Where a channel's records of one size lie on a lattice (at a constant stride within
+a chunk, chunks of one layout back to back: a node's log) they are read where they lie,
+through one strided view per channel and span; otherwise one numpy gather per channel and
+span copies the whole records out. Either way they are checked against the index and their
+fields go straight into the output arrays, whether or not the channels' records
 interleave. A record may not run past its chunk: each chunk's largest offset is checked
 once per span, and records of one size by it (others one by one). The output arrays are
 sized once from the message index sizes (else the summary's message counts), so memory is
@@ -19,7 +22,10 @@ another thread while the chunks decompress.
 Spans, not chunks, because a numpy call costs about as much as a thousand messages: strided
 views per chunk and channel in place of the gather from the span (a node's log has one
 channel's records at a constant stride within a chunk) made the checks and copies 1.6 times
-slower on the 1 kHz node log (0.40 s against 0.25 s for an hour).
+slower on the 1 kHz node log (0.40 s against 0.25 s for an hour). Spans of 1, 2 and 4 MiB
+read about alike (the larger ones need fewer calls, but no longer stay in the caches
+between decompression and gathers; 8 MiB was slower); of 2 MiB, one in eight spans of the
+node log holds a chunk of another size (a once-a-minute message) and is gathered.
 
 Messages come out in the order ``mcap.reader.make_reader(...).iter_messages(
 log_time_order=True)`` yields them: by log time, ties in file order (chunk, then position).
@@ -65,7 +71,8 @@ _HEAD = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
                   ('sequence', '<u4'), ('log_time', '<u8'), ('publish_time', '<u8')])
 _INDEX_ENTRY = np.dtype([('log_time', '<u8'), ('offset', '<u8')])
 _ERRORS = _DECODE_ERRORS + (zstandard.ZstdError,)
-_SPAN_BYTES = 1 << 20
+# Sized by the 1 kHz node log's read (module docstring).
+_SPAN_BYTES = 2 << 20
 _LARGEST_BUFFER = 256 << 20
 CDR_LE_HEADER = cdr.CDR_LE_HEADER
 
@@ -190,9 +197,12 @@ class _Column:
             return
         self._reserve(count)
         a, b = self.size, self.size + count
+        # Heads and payloads may be a lattice view (rows, columns) of the span: written
+        # into the same shape of the output slice, row after row.
+        shape = heads.shape
         self.log_time[a:b] = log_time
-        self.publish_time[a:b] = heads['publish_time']
-        self.sequence[a:b] = heads['sequence']
+        self.publish_time[a:b].reshape(shape)[...] = heads['publish_time']
+        self.sequence[a:b].reshape(shape)[...] = heads['sequence']
         np.add(file_rank, base, out=self.file_rank[a:b])
         if self.width < 0 and isinstance(payloads, np.ndarray):
             self.width = payloads.dtype.itemsize
@@ -203,13 +213,13 @@ class _Column:
             self.width, self.payloads = 0, []
         if isinstance(self.payloads, np.ndarray) and isinstance(payloads, np.ndarray) and (
                 payloads.dtype.itemsize == self.width):
-            self.payloads[a:b] = payloads
+            self.payloads[a:b].reshape(shape)[...] = payloads
         else:
             if isinstance(self.payloads, np.ndarray):
                 rows = self.payloads[:a].view(np.uint8).reshape(a, self.width)
                 self.payloads = [row.tobytes() for row in rows]
             self.payloads.extend(payloads if isinstance(payloads, list)
-                                 else [p.tobytes() for p in payloads])
+                                 else [p.tobytes() for p in payloads.reshape(-1)])
         self.size = b
 
     def arrays(self):
@@ -257,10 +267,10 @@ def _records(data: bytes, offsets: np.ndarray, channel: int, log_time,
     index). ``ends``: where each chunk ends in ``data``; ``lasts``: (largest offset, end
     of its chunk) for each chunk that has records of the channel (``_Span.read``). Raises
     BagError where they are not. When every record has the first one's length (one
-    message type of fixed size, the usual case) one gather copies them whole out of the
-    span, and they fit in their chunks when each chunk's last one does; otherwise one
-    gathers the heads, checks each record against the end of its chunk and slices the
-    payloads.
+    message type of fixed size, the usual case) they fit in their chunks when each chunk's
+    last one does, and are read where they lie when their offsets form a lattice
+    (``_lattice``), else copied whole out of the span by one gather; otherwise one gathers
+    the heads, checks each record against the end of its chunk and slices the payloads.
     """
     if not offsets.size:
         return _Records(np.zeros(0, _HEAD), np.zeros(0, 'V1'), np.zeros(0, np.uint64))
@@ -273,7 +283,11 @@ def _records(data: bytes, offsets: np.ndarray, channel: int, log_time,
     width = length - _MESSAGE_HEAD
     if width > 0 and _fit(lasts, _RECORD_HEAD + length):
         dtype, opaque = _record_dtype(width)
-        records = _at_every_byte(data, opaque)[offsets].view(dtype)
+        lattice = _lattice(offsets, len(lasts))
+        if lattice is None:
+            records = _at_every_byte(data, opaque)[offsets].view(dtype)
+        else:
+            records = np.ndarray(buffer=data, dtype=dtype, **lattice)
         if bool((records['length'] == length).all()):
             return _Records(records, records['payload'], _check(records, channel, log_time))
     offsets = offsets.astype(np.int64)
@@ -289,6 +303,31 @@ def _records(data: bytes, offsets: np.ndarray, channel: int, log_time,
     return _Records(heads, [bytes(data[s:s + n]) for s, n in zip(starts, sizes)], log_time)
 
 
+def _lattice(offsets: np.ndarray, rows: int):
+    """
+    Return the strided view that has an item at each of ``offsets``, if there is one.
+
+    A node's log has one channel's records at a constant stride within a chunk, and
+    chunks of one layout back to back: ``rows`` (the span's chunks with records of the
+    channel) rows of as many offsets each, ``offsets[0] + row * rows_apart + column *
+    apart``. Returns ``np.ndarray`` keywords (shape, offset, strides) of the view whose
+    items in C order are at ``offsets``, or None where the offsets are not such a lattice
+    (every offset is compared with its item's). ``offsets`` rise and lie in the span
+    (``_records`` has checked them against their chunks' ends).
+    """
+    columns = offsets.size // max(rows, 1)
+    if offsets.size < 2 or rows * columns != offsets.size:
+        return None
+    first = int(offsets[0])
+    apart = int(offsets[1]) - first if columns > 1 else 0
+    rows_apart = int(offsets[columns]) - first if rows > 1 else 0
+    lattice = (first + rows_apart * np.arange(rows, dtype=offsets.dtype)[:, None]
+               + apart * np.arange(columns, dtype=offsets.dtype))
+    if not np.array_equal(lattice.reshape(-1), offsets):
+        return None
+    return dict(shape=(rows, columns), offset=first, strides=(rows_apart, apart))
+
+
 def _fit(lasts: list, size: int) -> bool:
     """Whether ``size`` bytes from each chunk's largest offset (``lasts``) stay in it."""
     return all(last + size <= end for last, end in lasts)
@@ -297,9 +336,10 @@ def _fit(lasts: list, size: int) -> bool:
 def _check(heads: np.ndarray, channel: int, log_time) -> np.ndarray:
     """Check the records' opcode, channel and log times (if given); return the log times."""
     if ((heads['opcode'] != _OP_MESSAGE).any() or (heads['channel'] != channel).any()
-            or (log_time is not None and (heads['log_time'] != log_time).any())):
+            or (log_time is not None and (
+                heads['log_time'] != log_time.reshape(heads.shape)).any())):
         raise BagError(f'message index of channel {channel} does not match its records')
-    return heads['log_time'] if log_time is None else log_time
+    return heads['log_time'].reshape(-1) if log_time is None else log_time
 
 
 def _locate(data: bytes, blob: bytes, index, wanted: frozenset) -> Dict[int, tuple]:
@@ -326,10 +366,10 @@ class _Span:
 
     A chunk of a node's log holds a second of messages (a few thousand); the numpy calls
     that check and copy them cost about as much per call as per thousand messages, so
-    they are made once per span of up to ``_SPAN_BYTES`` instead of once per chunk. The
-    buffer is kept from span to span (memory: one span, or the largest chunk; a file
-    smaller than a span gets a buffer of its size). Chunks with and without message
-    indexes are not mixed in a span (only the first have index log times to check
+    they are made once per span of up to ``_SPAN_BYTES`` (8 such chunks) instead of once
+    per chunk. The buffer is kept from span to span (memory: one span, or the largest
+    chunk; a file smaller than a span gets a buffer of its size). Chunks with and without
+    message indexes are not mixed in a span (only the first have index log times to check
     against).
     """
 

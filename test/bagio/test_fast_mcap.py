@@ -409,3 +409,118 @@ def test_index_counts_are_the_message_index_sizes(tmp_path):
         assert fast_mcap.index_counts(index) == entries
         some = [min(entries), 999]   # one the chunk has, one it has not
         assert fast_mcap.index_counts(index, some) == {min(entries): entries[min(entries)]}
+
+
+def write_node_like(path, *, chunks=6, rounds=40, break_at=None,
+                    compression=CompressionType.ZSTD):
+    """
+    Write a node's log in miniature: speed, torque and K_v take turns, a chunk per block.
+
+    The first chunk holds the schema and channel records and a status message; every later
+    one the same layout (``rounds`` rounds, then a status message), so each channel's
+    records lie on a lattice across chunks. ``break_at``: (chunk, round) after which one
+    more status message breaks the spacing.
+    """
+    with open(path, 'wb') as stream:
+        writer = Writer(stream, chunk_size=10**7, compression=compression)
+        writer.start('ros2', 'test')
+        f64 = writer.register_schema('std_msgs/msg/Float64', 'ros2msg', b'float64 data')
+        text = writer.register_schema('std_msgs/msg/String', 'ros2msg', b'string data')
+        ids = [writer.register_channel(t, 'cdr', f64)
+               for t in ('/pinion_speed', '/pinion_torque', '/kv')]
+        status = writer.register_channel('/text', 'cdr', text)
+        t = 1_000_000_000
+        writer.add_message(status, t, serialize_message(String(data='up')), t, 0)
+        writer.flush()
+        for c in range(chunks):
+            for r in range(rounds):
+                t += 1_000_000
+                for k, cid in enumerate(ids):
+                    value = serialize_message(Float64(data=t * 1e-9 + k))
+                    writer.add_message(cid, t, value, t + 5, c * rounds + r)
+                if break_at == (c, r):
+                    writer.add_message(status, t, serialize_message(String(data='no')), t, 0)
+            writer.add_message(status, t, serialize_message(String(data='ok')), t, c)
+            writer.flush()
+        writer.finish()
+
+
+def _lattices_taken(monkeypatch):
+    """Record, for each call of ``_lattice``, whether it found a lattice."""
+    taken = []
+    original = fast_mcap._lattice
+
+    def recording(offsets, rows):
+        found = original(offsets, rows)
+        taken.append(found is not None)
+        return found
+
+    monkeypatch.setattr(fast_mcap, '_lattice', recording)
+    return taken
+
+
+def test_lattice_of_offsets():
+    offsets = (7 + 300 * np.arange(3)[:, None] + 43 * np.arange(4)).reshape(-1)
+    offsets = offsets.astype(np.uint64)
+    lattice = fast_mcap._lattice(offsets, 3)
+    assert lattice == dict(shape=(3, 4), offset=7, strides=(300, 43))
+    data = np.arange(1000, dtype=np.uint16).astype(np.uint8)
+    view = np.ndarray(buffer=data, dtype=np.uint8, **lattice)
+    np.testing.assert_array_equal(view.reshape(-1), data[offsets.astype(np.int64)])
+    moved = offsets.copy()
+    moved[6] += 1
+    assert fast_mcap._lattice(moved, 3) is None
+    assert fast_mcap._lattice(offsets[:-1], 3) is None   # the last row one short
+    assert fast_mcap._lattice(offsets, 4) is None        # 4 rows of 3: not a lattice
+    assert fast_mcap._lattice(offsets[:1], 1) is None
+
+
+@pytest.mark.parametrize('break_at', [None, (3, 19)], ids=['even', 'breaking-half-way'])
+def test_lattice_view_reads_what_the_gather_reads(tmp_path, monkeypatch, break_at):
+    # Spans of two chunks: with the spacing broken in the fourth chunk, the first and
+    # last spans are lattices and the middle one is gathered.
+    monkeypatch.setattr(fast_mcap, '_SPAN_BYTES', 12000)
+    path = str(tmp_path / 'node.mcap')
+    write_node_like(path, break_at=break_at)
+    topics = ['/pinion_speed', '/pinion_torque', '/kv', '/text']
+    taken = _lattices_taken(monkeypatch)
+    viewed = fast_mcap.read_channels(path, topics)
+    assert any(taken) and (all(taken) if break_at is None else not all(taken))
+    monkeypatch.setattr(fast_mcap, '_lattice', lambda offsets, rows: None)
+    gathered = fast_mcap.read_channels(path, topics)
+    _same_messages(viewed, gathered)
+    for topic in topics[:3]:
+        assert isinstance(viewed[topic].payloads, np.ndarray)
+        np.testing.assert_array_equal(fast_mcap.decode_float64(viewed[topic]),
+                                      fast_mcap.decode_float64(gathered[topic]))
+    assert fast_messages(path, topics) == mcap_reader_messages(path, topics)
+
+
+def test_damaged_record_on_a_lattice_is_a_corrupt_file(tmp_path, monkeypatch):
+    # A torque record in the middle of a chunk given the speed channel's id, the chunk's
+    # CRC cleared: the offsets still form a lattice, and the record check on the view
+    # must tell.
+    path = tmp_path / 'node.mcap'
+    write_node_like(str(path), compression=CompressionType.NONE)
+    _, summary = read_summary(str(path))
+    ids = fast_mcap.topic_channels(summary)
+    chunk = fast_mcap.sorted_chunks(summary)[3]
+    data = bytearray(path.read_bytes())
+    blob = bytes(data[chunk.chunk_start_offset:][:chunk.chunk_length +
+                                                 chunk.message_index_length])
+    torque = ids['/pinion_torque']
+    entries = fast_mcap._message_index(
+        blob, chunk.message_index_offsets[torque] - chunk.chunk_start_offset, torque)
+    # Chunk record: opcode, length, start and end times, uncompressed size, then the CRC,
+    # compression (u32 length + bytes), records (u64 length + bytes).
+    crc_at = chunk.chunk_start_offset + 1 + 8 + 8 + 8 + 8
+    struct.pack_into('<I', data, crc_at, 0)
+    record_at = crc_at + 4 + 4 + 8 + int(entries['offset'][20])
+    assert struct.unpack_from('<BQH', data, record_at)[2] == torque
+    struct.pack_into('<H', data, record_at + 1 + 8, ids['/pinion_speed'])
+    damaged = tmp_path / 'damaged.mcap'
+    damaged.write_bytes(bytes(data))
+    taken = _lattices_taken(monkeypatch)
+    with pytest.raises(BagError, match='corrupt MCAP file .*does not match its records'):
+        fast_mcap.read_channels(str(damaged), ['/pinion_torque'])
+    assert taken == [True]
