@@ -22,10 +22,13 @@ another thread while the chunks decompress.
 Spans, not chunks, because a numpy call costs about as much as a thousand messages: strided
 views per chunk and channel in place of the gather from the span (a node's log has one
 channel's records at a constant stride within a chunk) made the checks and copies 1.6 times
-slower on the 1 kHz node log (0.40 s against 0.25 s for an hour). Spans of 1, 2 and 4 MiB
-read about alike (the larger ones need fewer calls, but no longer stay in the caches
-between decompression and gathers; 8 MiB was slower); of 2 MiB, one in eight spans of the
-node log holds a chunk of another size (a once-a-minute message) and is gathered.
+slower on the 1 kHz node log (0.40 s against 0.25 s for an hour). One view per span of
+2 MiB where the records lie on a lattice, against a gather per span of 1 MiB, took the
+hour's speed and torque from 1.38 to 1.31 s of CPU (best of 8 reads each, interleaved, on
+a shared 2-core machine; decompressing alone took 0.76 s). Spans of 1, 2 and 4 MiB read
+alike within the scatter of such runs (the larger need fewer calls, but stay less in the
+caches between decompression and gathers); of 2 MiB, one in eight spans of that log holds
+a chunk of another size (a once-a-minute message) and is gathered.
 
 Messages come out in the order ``mcap.reader.make_reader(...).iter_messages(
 log_time_order=True)`` yields them: by log time, ties in file order (chunk, then position).
