@@ -317,13 +317,17 @@ def _lattice(offsets: np.ndarray, rows: int):
     items in C order are at ``offsets``, or None where the offsets are not such a lattice
     (every offset is compared with its item's). ``offsets`` rise and lie in the span
     (``_records`` has checked them against their chunks' ends).
+
+    A span of one chunk is left to the gather: in the bundled bags (a run of records per
+    topic) its records lie back to back, and the gather, a sequential copy then, cost
+    less than this comparison (3-4 % of their read).
     """
     columns = offsets.size // max(rows, 1)
-    if offsets.size < 2 or rows * columns != offsets.size:
+    if rows < 2 or rows * columns != offsets.size:
         return None
     first = int(offsets[0])
     apart = int(offsets[1]) - first if columns > 1 else 0
-    rows_apart = int(offsets[columns]) - first if rows > 1 else 0
+    rows_apart = int(offsets[columns]) - first
     lattice = (first + rows_apart * np.arange(rows, dtype=offsets.dtype)[:, None]
                + apart * np.arange(columns, dtype=offsets.dtype))
     if not np.array_equal(lattice.reshape(-1), offsets):

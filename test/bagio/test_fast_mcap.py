@@ -472,7 +472,7 @@ def test_lattice_of_offsets():
     assert fast_mcap._lattice(moved, 3) is None
     assert fast_mcap._lattice(offsets[:-1], 3) is None   # the last row one short
     assert fast_mcap._lattice(offsets, 4) is None        # 4 rows of 3: not a lattice
-    assert fast_mcap._lattice(offsets[:1], 1) is None
+    assert fast_mcap._lattice(offsets[:4], 1) is None      # one chunk: gathered
 
 
 @pytest.mark.parametrize('break_at', [None, (3, 19)], ids=['even', 'breaking-half-way'])
