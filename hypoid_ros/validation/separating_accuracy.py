@@ -92,6 +92,9 @@ class SeparatingAccuracy:
     unstable_orbits: int
     two_motions: int
     against_orbit: dict
+    # Points over the tolerance whose error is within the scatter of their marched reference
+    # (its F_max from one window to the next: a 100-period peak of rattle is a statistic).
+    within_scatter: int
     worst_ratio: float
     worst: str
     # Points where contact holds, and how many of them exceed the tolerance.
@@ -120,6 +123,8 @@ class SeparatingAccuracy:
                          self.orbits, self.unstable_orbits, self.two_motions, ', '.join(
                              '{} {}'.format(kind, count)
                              for kind, count in self.against_orbit.items())))
+        lines.append('over tolerance but within the scatter of the marched statistic (window '
+                     'to window): {}'.format(self.within_scatter))
         lines.append('worst |error| / tolerance {:.3g}: {}'.format(self.worst_ratio, self.worst))
         return lines
 
@@ -200,7 +205,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
     disagreements, unconverged, contact_points, contact_failures = 0, 0, 0, 0
     margin = 0.0
     worst_ratio, worst = 0.0, 'none'
-    marched_ratios, marched_failures = [], 0
+    marched_ratios, marched_failures, within_scatter = [], 0, 0
     per_torque = float(analysis.static_force(1.0))
     options = surface.metadata.get('options', {})
     for flank in ('drive', 'coast'):
@@ -233,7 +238,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             if apart[k]:
                 uppers[k] = upper_branch(balance, speeds[k], static[k])
             else:
-                references[k] = (float(contact_max[k]), float(contact_min[k]), False)
+                references[k] = (float(contact_max[k]), float(contact_min[k]), False, 0.0)
         motions = upper_motion(analysis, flank, options, speeds, static, uppers, fraction,
                                force_n)
         for k, (reference, orbit, is_stable, two) in motions.items():
@@ -250,10 +255,12 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             if reference is None:
                 unconverged += 1
                 continue
-            f_max, f_min, marched = reference
-            ratio = _error(sample, k, f_max, f_min) / max(fraction * f_max, force_n)
+            f_max, f_min, marched, scatter = reference
+            error = _error(sample, k, f_max, f_min)
+            ratio = error / max(fraction * f_max, force_n)
             if ratio > 1.0:
                 failures[kind] += 1
+                within_scatter += int(error <= scatter)
             if marched:
                 marched_ratios.append(ratio)
                 marched_failures += int(ratio > 1.0)
@@ -275,6 +282,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                               marched_median_ratio=float(np.median(marched_ratios))
                               if marched_ratios else 0.0,
                               orbits=orbits, unstable_orbits=unstable,
+                              within_scatter=within_scatter,
                               two_motions=two_motions, against_orbit=against_orbit,
                               worst=worst, contact_points=contact_points,
                               contact_failures=contact_failures,
@@ -293,28 +301,33 @@ def upper_motion(analysis, flank, options, speeds, static, uppers, fraction=TOLE
     Return the upper steady motion at separating points (see the module's docstring).
 
     :param uppers: {k: the harmonic balance's upper-branch solution at point k}.
-    :returns: {k: (reference, orbit, stable, two)}: reference (F_max, F_min, marched) or
-        None where no orbit converged and the march gives no statistic; orbit (F_max,
+    :returns: {k: (reference, orbit, stable, two)}: reference (F_max, F_min, marched,
+        scatter) or None where no orbit converged and the march gives no statistic (scatter:
+        the change of a marched F_max from its window to the next, the statistic's own
+        spread; 0 for an orbit); orbit (F_max,
         F_min) of the converged harmonic balance or None; stable whether the march started
         on it stays within the tolerance of it (True without march settings); two whether
         two steady motions differ by more than the tolerance there.
     """
     orbits = {k: (u.force_max_n, u.force_min_n) for k, u in uppers.items() if u.converged}
-    from_contact = _marched(analysis, flank, options, speeds, static, sorted(uppers))
     on_orbit = sorted(orbits)
     harmonics = nln.balance_of(analysis, flank).remainder_harmonics(
         speeds[on_orbit], static[on_orbit],
         np.array([uppers[k].coefficients for k in on_orbit])) if on_orbit else None
-    from_orbit = _marched(analysis, flank, options, speeds, static, on_orbit, harmonics)
+    # Each march's window and the window after it (the spread of its statistic).
+    from_contact = [_marched(analysis, flank, options, speeds, static, sorted(uppers),
+                             None, later) for later in (False, True)]
+    from_orbit = [_marched(analysis, flank, options, speeds, static, on_orbit, harmonics,
+                           later) for later in (False, True)]
     marching = bool(options.get('separating_march_periods', 0))
     out = {}
     for k in sorted(uppers):
-        orbit, left = orbits.get(k), from_orbit.get(k)
+        orbit, left = orbits.get(k), _motion(from_orbit, k)
         stable = orbit is not None and (not marching or (left is not None and _within(
             left, orbit, max(fraction * orbit[0], force_n))))
-        motions = [orbit + (False,)] if stable else [left + (True,)] if left else []
-        if k in from_contact:
-            motions.append(from_contact[k] + (True,))
+        motions = [orbit + (False, 0.0)] if stable else [left] if left else []
+        if _motion(from_contact, k):
+            motions.append(_motion(from_contact, k))
         # Two motions within the tolerance of each other are one: the first (the orbit,
         # exact, or the motion near it) stands for it; else the larger.
         reference = max(motions, key=lambda m: m[0]) if motions else None
@@ -326,23 +339,35 @@ def upper_motion(analysis, flank, options, speeds, static, uppers, fraction=TOLE
     return out
 
 
+def _motion(windows, k):
+    """Return (F_max, F_min, True, scatter) of point ``k`` marched (``windows``), or None."""
+    first, later = windows
+    if k not in first:
+        return None
+    scatter = abs(later[k][0] - first[k][0]) if k in later else 0.0
+    return first[k] + (True, scatter)
+
+
 def _within(one, other, tolerance):
     """Return whether F_max and F_min of ``one`` and ``other`` agree within ``tolerance``."""
     return max(abs(one[0] - other[0]), abs(one[1] - other[1])) <= tolerance
 
 
-def _marched(analysis, flank, options, speeds, static, which, orbits=None):
+def _marched(analysis, flank, options, speeds, static, which, orbits=None, later=False):
     """
     March the points ``which`` with the surface's settings: {k: (F_max, F_min)}.
 
     From the contact start, or on the periodic orbits whose R harmonics ``orbits`` gives
     (one row per point of ``which``); only the points the march gives a statistic for.
+    ``later``: the statistics of the window after the settings' one (a window longer run).
     """
     periods = options.get('separating_march_periods', 0)
     if not which or not periods:
         return {}
-    run = nln.march_of(analysis, flank).run(speeds[which], static[which], periods,
-                                            options['separating_march_window'], orbits=orbits)
+    window = options['separating_march_window']
+    run = nln.march_of(analysis, flank).run(speeds[which], static[which],
+                                            periods + (window if later else 0), window,
+                                            orbits=orbits)
     return {k: (float(run.force_max_n[i]), float(run.force_min_n[i]))
             for i, k in enumerate(which) if run.finite[i]}
 
