@@ -21,7 +21,7 @@ other. Units are SI (rad/s, N*m, s).
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
-from bisect import bisect_left
+from bisect import bisect_left, bisect_right
 import itertools
 import math
 from typing import Callable, Iterable, List, NamedTuple, Optional, Sequence, Tuple
@@ -401,6 +401,18 @@ def time_to_reach(speed_abs: float, rate: Optional[float], target_rad_s: float) 
     return t if t >= 0.0 else math.inf
 
 
+def band_ahead(edge, speed_abs, rate, horizon_s: float):
+    """
+    Time [s] to a band's ``edge`` [rad/s] at constant ``rate`` [rad/s^2], and whether ahead.
+
+    Ahead: in the direction of travel (already inside is "in band") and reached within
+    ``horizon_s``. Plain arithmetic: one expression for floats and arrays alike.
+    """
+    distance = edge - speed_abs
+    t = distance / rate
+    return t, (distance * rate > 0.0) & (t <= horizon_s)
+
+
 # -- critical speeds and their bands ---------------------------------------------------------
 
 def band_half_width(critical: CriticalSpeed, zeta: float, multiple: float) -> float:
@@ -649,22 +661,23 @@ class CriticalIndex:
             self._band_cache[key] = widths
         return widths
 
-    def _ahead(self, speed_abs, rate, direction, limits: Limits, multiple: float,
-               horizon_s: float):
+    def _edges(self, limits: Limits, multiple: float, direction: float):
         """
-        Yield each dangerous critical, the time [s] to its band, and whether it is ahead.
+        Return the band edges [rad/s] met travelling in ``direction``, ascending, and theirs.
 
-        Ahead: in the direction of travel and reached within ``horizon_s``; ``direction``:
-        the sign of ``rate`` (+1.0 or -1.0).
-
-        Plain arithmetic, so that one expression serves floats and arrays alike.
+        ``direction`` +1.0 (rising: each dangerous critical's lower edge) or -1.0 (falling:
+        the upper edge); the edges as a list, and the (position among the dangerous
+        criticals, critical) of each.
         """
-        for c, half_width in self._half_widths(limits, multiple):
-            edge = c.speed_rad_s - direction * half_width
-            distance = edge - speed_abs
-            t = distance / rate
-            # Only bands ahead in the direction of travel (already inside is "in band").
-            yield c, t, (distance * rate > 0.0) & (t <= horizon_s)
+        key = ('edges', limits, multiple, direction)
+        found = self._band_cache.get(key)
+        if found is None:
+            rows = sorted((c.speed_rad_s - direction * half_width, k, c)
+                          for k, (c, half_width) in enumerate(self._half_widths(limits,
+                                                                                multiple)))
+            found = ([edge for edge, _, _ in rows], [(k, c) for _, k, c in rows])
+            self._band_cache[key] = found
+        return found
 
     def approach(self, speed_abs: float, rate: Optional[float], limits: Limits,
                  multiple: float, predicted: Optional[Predicted] = None,
@@ -676,11 +689,23 @@ class CriticalIndex:
         """
         if rate is None or rate == 0.0:
             return None
-        ahead = [(t, c.speed_rad_s, c) for c, t, is_ahead in self._ahead(
-            speed_abs, rate, math.copysign(1.0, rate), limits, multiple, horizon_s)
-            if is_ahead]
-        # The prediction costs a surface query: ask in order of arrival, stop at the first.
-        for t, _, c in sorted(ahead, key=lambda item: item[:2]):
+        direction = math.copysign(1.0, rate)
+        edges, bands = self._edges(limits, multiple, direction)
+        # The distance to an edge has the sign of their difference: only the edges beyond
+        # the speed in the direction of travel can be ahead (band_ahead decides each).
+        if direction > 0.0:
+            first, stop = bisect_right(edges, speed_abs), len(edges)
+        else:
+            first, stop = 0, bisect_left(edges, speed_abs)
+        ahead = []
+        for i in range(first, stop):
+            t, is_ahead = band_ahead(edges[i], speed_abs, rate, horizon_s)
+            if is_ahead:
+                k, c = bands[i]
+                ahead.append((t, c.speed_rad_s, k, c))
+        # The prediction costs a surface query: ask in order of arrival, stop at the first
+        # (of equal times the lower critical speed, then the earlier dangerous critical).
+        for t, _, _, c in sorted(ahead, key=lambda item: item[:3]):
             if predicted is None or predicted(c):
                 return Approach(c, t)
         return None
@@ -719,12 +744,10 @@ class CriticalIndex:
                 pairs.append((samples, bands[which]))
         samples = np.concatenate([p[0] for p in pairs]) if pairs else _NO_SAMPLES
         which = np.concatenate([p[1] for p in pairs]) if pairs else _NO_SAMPLES
-        # The expression of _ahead on each (sample, band) pair that can hold.
+        # band_ahead on each (sample, band) pair that can hold, at the edge of its direction.
         direction = np.where(r[samples] > 0.0, 1.0, -1.0)
-        edge = centre[which] - direction * half[which]
-        distance = edge - speed_abs[samples]
-        t = distance / r[samples]
-        ahead = (distance * r[samples] > 0.0) & (t <= horizon_s)
+        _, ahead = band_ahead(centre[which] - direction * half[which], speed_abs[samples],
+                              r[samples], horizon_s)
         samples, which = samples[ahead], which[ahead]
         # Band numbers in the smallest integer type: numpy sorts those of 16 bits or less
         # by radix, in one pass.

@@ -113,9 +113,12 @@ class DiagnosticNumbers:
                                 report.format_values(self.numbers))
 
 
-@dataclass(frozen=True)
-class MonitorOutput:
-    """Result of one sample. Published values are None when they are not defined."""
+class MonitorOutput(NamedTuple):
+    """
+    Result of one sample. Published values are None when they are not defined.
+
+    A named tuple, as SurfaceSample: one per sample, cheaper to build than a dataclass.
+    """
 
     t_s: float
     level: Level

@@ -14,9 +14,8 @@ offline); this module never reads a clock itself.
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
-from dataclasses import dataclass
 import math
-from typing import Optional
+from typing import NamedTuple, Optional
 
 from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.monitor.conditions import (
@@ -85,8 +84,7 @@ class Channel:
         self.reason = f'no {self.name} received'
 
 
-@dataclass(frozen=True)
-class Pair:
+class Pair(NamedTuple):
     """Outcome of pairing at one instant: ``status`` PAIR_*; values only when PAIR_OK."""
 
     status: str

@@ -22,6 +22,7 @@ bag at once, each (critical, sample) pair queried at most once.
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+from collections import OrderedDict
 import math
 from typing import Dict, Optional, Sequence, Tuple
 
@@ -34,6 +35,21 @@ import numpy as np
 
 _NONLINEAR = VALIDITY_NAMES[VALID_NONLINEAR]
 _NO_SAFETY = (math.nan, math.nan, math.nan)
+# Answers a memo of BreachPrediction keeps: a torque that changes at every sample (a drive
+# cycle) asks a new key at every sample.
+MEMO_SIZE = 4096
+
+
+def _remember(memo: OrderedDict, key, value) -> None:
+    """
+    Keep ``value`` under ``key`` in ``memo``; beyond MEMO_SIZE answers the oldest goes.
+
+    One answer per new one: emptying a full memo at once (deallocating thousands of keys)
+    held the live core's sample for about a millisecond.
+    """
+    if len(memo) >= MEMO_SIZE:
+        memo.popitem(last=False)
+    memo[key] = value
 
 
 class BreachPrediction:
@@ -51,9 +67,9 @@ class BreachPrediction:
         self.below = below
         self.screen = screen_for(surface, limits, safety)
         # (id of the critical, sign of the speed, torque) -> prediction, for the live core.
-        self._memo: Dict[Tuple[int, float, float], bool] = {}
+        self._memo: Dict[Tuple[int, float, float], bool] = OrderedDict()
         # The same key -> band_margin's answer, for the messages of a band.
-        self._margins: Dict[Tuple[int, float, float], Optional[tuple]] = {}
+        self._margins: Dict[Tuple[int, float, float], Optional[tuple]] = OrderedDict()
 
     def judge(self, q, torque, parts: Sequence[Tuple[CriticalSpeed, int, int]]) -> np.ndarray:
         """
@@ -116,16 +132,13 @@ class BreachPrediction:
         BreachPrediction): a steady torque asks the surface once per band.
         """
         key = (id(critical), math.copysign(1.0, speed), torque)
-        memo = self._memo
-        hit = memo.get(key)
+        hit = self._memo.get(key)
         if hit is None:
-            if len(memo) > 4096:
-                memo.clear()
             hit = False
             if self.screen.may_breach(critical.speed_rad_s, speed, torque):
                 p = self.surface.query(math.copysign(critical.speed_rad_s, speed), torque)
                 hit = self.judge_one(p, torque, critical)
-            memo[key] = hit
+            _remember(self._memo, key, hit)
         return hit
 
     def margin(self, critical: CriticalSpeed, speed: float, torque: float) -> Optional[tuple]:
@@ -139,10 +152,8 @@ class BreachPrediction:
         key = (id(critical), math.copysign(1.0, speed), torque)
         memo = self._margins
         if key not in memo:
-            if len(memo) > 4096:
-                memo.clear()
-            memo[key] = band_margin(self.surface, self.limits, self.safety, critical, speed,
-                                    torque)
+            _remember(memo, key, band_margin(self.surface, self.limits, self.safety, critical,
+                                             speed, torque))
         return memo[key]
 
 

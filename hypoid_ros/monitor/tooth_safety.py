@@ -70,7 +70,7 @@ class ToothSafety:
     """
 
     def __init__(self, data, table=None):
-        from hypoid_ros.rating.contact import speed_factor
+        from hypoid_ros.rating.contact import SpeedFactor
         from hypoid_ros.rating.life import y_nt, z_nt
         from hypoid_ros.rating.rate import prepare, tangential_force_n
         from hypoid_ros.rating.stress_table import stress_table
@@ -78,8 +78,8 @@ class ToothSafety:
         self.data = data
         self.table = table if table is not None else stress_table(data)
         prep = prepare(data, Trace())
-        self._speed_factor = functools.partial(speed_factor, data)
-        self._z_v_rating = speed_factor(data, data.n_1_rpm)
+        self._speed_factor = SpeedFactor(data)
+        self._z_v_rating = self._speed_factor(data.n_1_rpm)
         self._life = (functools.partial(z_nt, optimum=data.life_optimum),
                       functools.partial(y_nt, optimum=data.life_optimum))
         self.ratio = float(data.u)

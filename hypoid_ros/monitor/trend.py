@@ -44,10 +44,19 @@ class SpeedTrend:
         self._sty = 0.0
 
     def _rebase(self, t0: float) -> None:
+        # The sums of the window's terms from t0 on, each added as _add_sums adds it with
+        # sign 1.0 (the same operations: multiplying by 1.0 changes no value); in one loop
+        # over the window (hundreds of samples at 1 kHz) rather than a call per sample.
         self._t0 = t0
-        self._clear_sums()
+        n, st, sy, stt, sty = 0, 0.0, 0.0, 0.0, 0.0
         for t, y in self._samples:
-            self._add_sums(t - t0, y, 1.0)
+            x = t - t0
+            n += 1
+            st += x
+            sy += y
+            stt += x * x
+            sty += x * y
+        self._n, self._st, self._sy, self._stt, self._sty = n, st, sy, stt, sty
 
     def _add_sums(self, x: float, y: float, sign: float) -> None:
         self._n += int(sign)

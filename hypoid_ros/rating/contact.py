@@ -98,15 +98,30 @@ def speed_factor(data, n_1_rpm):
     Z_v = C_Zv + 2 (1 - C_Zv) / sqrt(0.8 + 32 / v_mt), C_Zv = C_ZL + 0.02 (2:57), v_mt
     [m/s] at the mean point (1:5) of that speed; at standstill the limit C_Zv. The
     rating takes it at the data's n_1; the monitor at the speed the pair runs at, per
-    sample (a number: plain Python, the same arithmetic as the array form).
+    sample (:class:`SpeedFactor`; a number: plain Python, the same arithmetic as the
+    array form).
     """
-    c_zv = _c_zl(data) + 0.02
-    if np.ndim(n_1_rpm) == 0:
-        v_mt = abs(v_mt_m_s(data.pinion.d_m_mm, float(n_1_rpm)))
-        return c_zv if v_mt == 0.0 else _z_v(c_zv, v_mt, math.sqrt)
-    v_mt = np.abs(v_mt_m_s(data.pinion.d_m_mm, np.asarray(n_1_rpm, dtype=float)))
-    with np.errstate(divide='ignore'):
-        return _z_v(c_zv, v_mt, np.sqrt)
+    return SpeedFactor(data)(n_1_rpm)
+
+
+class SpeedFactor:
+    """:func:`speed_factor` of one gear pair's data, its constants taken once."""
+
+    def __init__(self, data):
+        """Take C_Zv (2:57) and the pinion's mean diameter from ``data``."""
+        self.c_zv = _c_zl(data) + 0.02
+        self.d_m_mm = data.pinion.d_m_mm
+
+    def __call__(self, n_1_rpm):
+        """Return Z_v at the pinion speed ``n_1_rpm`` (a number or a numpy array)."""
+        c_zv = self.c_zv
+        # A float (the monitor's sample) is told from an array without numpy's dispatch.
+        if isinstance(n_1_rpm, float) or np.ndim(n_1_rpm) == 0:
+            v_mt = abs(v_mt_m_s(self.d_m_mm, float(n_1_rpm)))
+            return c_zv if v_mt == 0.0 else _z_v(c_zv, v_mt, math.sqrt)
+        v_mt = np.abs(v_mt_m_s(self.d_m_mm, np.asarray(n_1_rpm, dtype=float)))
+        with np.errstate(divide='ignore'):
+            return _z_v(c_zv, v_mt, np.sqrt)
 
 
 def _z_v(c_zv, v_mt, sqrt):

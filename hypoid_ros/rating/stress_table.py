@@ -180,8 +180,9 @@ class StressTable:
         log_f = math.log10(force_n)
         i = min(max(bisect_right(breaks, log_f) - 1, 0), len(coef) - 1)
         dx = log_f - breaks[i]
-        return tuple(math.exp((((c3 * dx + c2) * dx + c1) * dx + c0) * LN10)
-                     for c3, c2, c1, c0 in coef[i])
+        # A list made into the tuple: a generator costs more than the three polynomials.
+        return tuple([math.exp((((c3 * dx + c2) * dx + c1) * dx + c0) * LN10)
+                      for c3, c2, c1, c0 in coef[i]])
 
     def _scalar_lists(self):
         """Return the breaks and coefficients as Python lists (built once, on first use)."""

@@ -72,16 +72,17 @@ class MonitorOutputs:
             # K_v first: it is what latency-sensitive consumers wait for.
             # Encoded here (bagio/cdr.py): rclpy's serialization of a message object costs
             # more than the rest of the sample's path.
+            due = []
             if out.kv is not None:
-                self.publish_bytes('dynamic_load_factor', self.kv_pub,
-                                   encode_float64(out.kv), t_ns)
+                due.append(('dynamic_load_factor', self.kv_pub, encode_float64(out.kv)))
             if out.peak_force_n is not None:
-                self.publish_bytes('dynamic_mesh_force', self.force_pub,
-                                   encode_float64(out.peak_force_n), t_ns)
+                due.append(('dynamic_mesh_force', self.force_pub,
+                            encode_float64(out.peak_force_n)))
             if out.pinion_force_n is not None:
                 x, y, z = out.pinion_force_n
-                self.publish_bytes('pinion_mesh_force', self.vector_pub, encode_vector3_stamped(
-                    now.nanoseconds, self._node.node_config.frame_id, x, y, z), t_ns)
+                due.append(('pinion_mesh_force', self.vector_pub, encode_vector3_stamped(
+                    now.nanoseconds, self._node.node_config.frame_id, x, y, z)))
+            self.publish_all(due, t_ns)
         if out.warning is not None:
             self.publish_warning(out.warning, t_ns)
 
@@ -108,6 +109,17 @@ class MonitorOutputs:
 
     def publish_bytes(self, name: str, publisher, data: bytes, t_ns: int) -> None:
         """Publish CDR ``data`` (unless shut down already) and record it as output ``name``."""
-        if self._node.context.ok():
-            publisher.publish(data)
-        self._recording.record_output(name, data, t_ns)
+        self.publish_all(((name, publisher, data),), t_ns)
+
+    def publish_all(self, outputs, t_ns: int) -> None:
+        """
+        :meth:`publish_bytes` of each (name, publisher, CDR data) of ``outputs``, in order.
+
+        The context is asked once for all (a sample's outputs: its lock and its rcl call
+        cost as much as a publish's Python side).
+        """
+        publishing = self._node.context.ok()
+        for name, publisher, data in outputs:
+            if publishing:
+                publisher.publish(data)
+            self._recording.record_output(name, data, t_ns)

@@ -18,7 +18,7 @@ offline pass's for all samples at once.
 
 from hypoid_ros.analysis.offline import analyze_samples
 from hypoid_ros.common.paths import share_path
-from hypoid_ros.monitor import conditions as cond
+from hypoid_ros.monitor import conditions as cond, prediction
 from hypoid_ros.monitor.band_figures import figures_below_separation, surface_criticals
 from hypoid_ros.monitor.breach_screen import Screen
 from hypoid_ros.monitor.config import MonitorConfig
@@ -93,6 +93,22 @@ def test_live_predictions_equal_the_offline_ones(example_surface, safety):
                 for s, t in zip(speeds, torques)]
         assert row.tolist() == live, c
     assert offline.any() and not offline.all()
+
+
+def test_the_memo_forgets_its_oldest_answers_alone(example_surface, safety, monkeypatch):
+    """Beyond its size the live memo drops the oldest answer per new one; none changes."""
+    monkeypatch.setattr(prediction, 'MEMO_SIZE', 50)
+    core = MonitorCore(example_surface, MonitorConfig(), safety)
+    speeds, torques = _dense_samples(example_surface, np.random.default_rng(6))
+    asked = [(c, float(s), float(t)) for c in core.index.criticals[::4]
+             for s, t in zip(speeds[::40], torques[::40])]
+    first = [core.prediction.predicted(*item) for item in asked]
+    memo = core.prediction._memo
+    assert len(memo) == 50
+    assert list(memo) == [(id(c), np.copysign(1.0, s), t) for c, s, t in asked[-50:]]
+    # Asked again, the forgotten ones judged anew: the same answers.
+    assert [core.prediction.predicted(*item) for item in asked] == first
+    assert any(first) and not all(first)
 
 
 def test_scalar_screen_equals_the_array_form(example_surface, safety):

@@ -173,6 +173,53 @@ def test_approach():
         assert 0 < sum(want) < N
 
 
+def _first_band_ahead(index, speed_abs, rate, limits, multiple, predicted, horizon):
+    """Return the approach by its definition: of every dangerous band, the first reached."""
+    if rate is None or rate == 0.0:
+        return None
+    direction = math.copysign(1.0, rate)
+    found = []
+    for k, c in enumerate(index.dangerous(limits)):
+        edge = c.speed_rad_s - direction * cond.band_half_width(c, index.zeta, multiple)
+        t, ahead = cond.band_ahead(edge, speed_abs, rate, horizon)
+        if ahead and predicted(c):
+            found.append((t, c.speed_rad_s, k, c))
+    return min(found, key=lambda item: item[:3]) if found else None
+
+
+def test_approach_searches_the_bands_ahead_alone():
+    """The bands beyond the speed in the direction of travel give what a scan of all gives."""
+    rng = np.random.default_rng(9)
+    criticals = _criticals(rng, 30)
+    # Twins of some (the same band): of equal times and speeds the first one counts.
+    criticals += [CriticalSpeed(c.speed_rad_s, c.frequency_hz, c.mode_index, 'twin',
+                                c.harmonic, kv_peak=c.kv_peak) for c in criticals[:6]]
+    index = cond.CriticalIndex(criticals, 0.05)
+    limits, multiple = cond.Limits(kv_warn=1.5), 1.0
+    edges = [c.speed_rad_s + sign * cond.band_half_width(c, index.zeta, multiple)
+             for c in index.dangerous(limits) for sign in (-1.0, 1.0)]
+    # On the edges exactly, next to them, and anywhere.
+    speeds = np.concatenate([edges, np.nextafter(edges, 0.0), np.nextafter(edges, 2e3),
+                             rng.uniform(0.0, 1100.0, N)])
+    rates = rng.choice([-1.0, 1.0], speeds.size) * 10.0 ** rng.uniform(-3.0, 4.0, speeds.size)
+    rates[rng.random(speeds.size) < 0.05] = np.nan
+    breach = rng.random((len(index.criticals), speeds.size)) < 0.7
+    position = {id(c): i for i, c in enumerate(index.criticals)}
+    found = 0
+    for horizon in (0.5, 3.0, math.inf):
+        for k, (s, r) in enumerate(zip(speeds.tolist(), rates.tolist())):
+            def predicted(c):
+                return bool(breach[position[id(c)], k])
+            got = index.approach(s, r, limits, multiple, predicted, horizon)
+            want = _first_band_ahead(index, s, r, limits, multiple, predicted, horizon)
+            if want is None:
+                assert got is None
+            else:
+                assert got.critical is want[3] and got.time_s == want[0]
+                found += 1
+    assert 0 < found < 3 * speeds.size
+
+
 @pytest.mark.parametrize('case', ['even', 'bursts'])
 def test_speed_trend_array_is_speed_trend(case):
     rng = np.random.default_rng(7)
