@@ -224,13 +224,19 @@ class AlertStateMachine:
         ``conditions``: {criterion name: (raise, clear, value)} of every criterion.
         """
         cfg = self.config
+        latches, clear_dwell_s = self.latches, cfg.clear_dwell_s
         changed = False
         for c in CRITERIA:
             raise_cond, clear_cond, value = conditions[c.name]
-            changed |= self.latches[c.name].update(
-                t_s, raise_cond, clear_cond, getattr(cfg, c.raise_dwell), cfg.clear_dwell_s,
+            changed |= latches[c.name].update(
+                t_s, raise_cond, clear_cond, getattr(cfg, c.raise_dwell), clear_dwell_s,
                 None if value is None or math.isnan(value) else float(value))
         return changed
+
+    def raised(self):
+        """Return the criteria whose latches are raised, in the order of CRITERIA."""
+        latches = self.latches
+        return [c for c in CRITERIA if latches[c.name].active]
 
     def update_input(self, t_s: float, invalid: bool) -> bool:
         """Judge the pairing of a sample at ``t_s`` (invalid or not); True on a change."""

@@ -121,7 +121,7 @@ def input_state(core, t_s: float, pair):
 
 def sample_state(alerts, status: str, judged: bool) -> Tuple[Level, Tuple[str, ...]]:
     """Level and state codes of a judged sample: the raised criteria, the surface status."""
-    raised = [c for c in CRITERIA if alerts.active(c.name)]
+    raised = alerts.raised()
     state = [c.state for c in raised]
     level = max([c.level for c in raised], default=Level.OK)
     if status in (STATUS_OUT_OF_RANGE, STATUS_BEYOND_RANGE):

@@ -20,7 +20,7 @@ import math
 from hypoid_ros.common.paths import share_path
 from hypoid_ros.monitor.tooth_safety import ToothSafety
 from hypoid_ros.rating import load_rating_data
-from hypoid_ros.rating.contact import speed_factor
+from hypoid_ros.rating.contact import speed_factor, SpeedFactor
 import numpy as np
 import pytest
 
@@ -77,3 +77,16 @@ def test_monitor_takes_z_v_at_the_operating_speed(bundled):
     # 8000 rpm against the rating's 3000 rpm: 2.8 % more permissible contact stress.
     gain = safety.safety(force, 8000.0 * math.pi / 30.0)[0] / at_rating[0]
     assert gain == pytest.approx(1.028, abs=0.001)
+
+
+def test_each_form_of_a_speed_gives_the_array_forms_value_bit_for_bit(bundled):
+    """A float (the monitor's fast path), a numpy scalar, a 0-d array and an int alike."""
+    rng = np.random.default_rng(3)
+    speeds = np.concatenate([[0.0, 1.0, 3000.0], rng.uniform(-9000.0, 9000.0, 500)])
+    want = speed_factor(bundled, speeds)
+    once = SpeedFactor(bundled)
+    for k, n in enumerate(speeds.tolist()):
+        for form in (n, np.float64(n), np.array(n)):
+            assert once(form) == want[k] and speed_factor(bundled, form) == want[k]
+    assert speed_factor(bundled, 3000) == want[2]
+    np.testing.assert_array_equal(once(speeds), want)
