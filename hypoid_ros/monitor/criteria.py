@@ -59,17 +59,19 @@ class Criterion(NamedTuple):
 
 def _kv(threshold: str, clear: str):
     def conditions(j, cfg, limits, rating):
-        on = getattr(cfg, threshold) != KV_OFF
-        return (cond.kv_reached(j.kv, getattr(cfg, threshold), on),
-                cond.kv_below(j.kv, getattr(cfg, clear), on), j.kv)
+        level = getattr(cfg, threshold)
+        on = level != KV_OFF
+        return (cond.kv_reached(j.kv, level, on), cond.kv_below(j.kv, getattr(cfg, clear), on),
+                j.kv)
     return conditions
 
 
 def _stress(s_h: str, s_f: str):
     def conditions(j, cfg, limits, rating):
-        return (cond.safety_below(j.safety, getattr(cfg, s_h), getattr(cfg, s_f)),
-                cond.safety_clear(j.safety, getattr(cfg, s_h), getattr(cfg, s_f),
-                                  cfg.criteria_clear_fraction), None)
+        s_h_min, s_f_min = getattr(cfg, s_h), getattr(cfg, s_f)
+        return (cond.safety_below(j.safety, s_h_min, s_f_min),
+                cond.safety_clear(j.safety, s_h_min, s_f_min, cfg.criteria_clear_fraction),
+                None)
     return conditions
 
 
