@@ -12,8 +12,8 @@ direct F_max, 22 N), and the contact / separation status at every point (docs/th
 section 12.4). Prints per class of point the count, the undefined samples and those over
 the tolerance, the worst case, and beside them the orbits the motion leaves, the points
 with two steady motions and the count over the tolerance against the orbit alone; the
-target is none over the tolerance and none undefined. Exit 1 when the status disagrees or a point where
-contact holds is over the tolerance (the contact side is exact by construction); the
+target is none over the tolerance and none undefined. Exit 1 when the status disagrees or a
+point where contact holds is over the tolerance (the contact side is exact by construction); the
 separating regime's figures are printed against the target, not judged. A status that
 differs within the interpolation error of T_sep between speed nodes (at most 0.015 N*m) is
 counted and printed, not judged.
