@@ -69,8 +69,8 @@ class MeshLaw:
         :param relative_stiffness: (k(t) - k_m) / k_m at the same instants.
         :param static_deflection: delta_bar = F_bar / k_m (m), used by the linearised law.
         """
-        drive_side, back_side = self.branches(relative_stiffness, static_deflection)
-        (k_drive, f_drive), (k_back, f_back) = drive_side, back_side
+        (k_drive, f_drive), (k_back, f_back) = self.branches(
+            relative_stiffness, static_deflection)
         c = self.damping
         drive = delta > 0.0
         back = delta < -self.backlash
@@ -285,7 +285,9 @@ class HarmonicBalance:
 
     def remainder_harmonics(self, speeds_rad_s, static_forces, x):
         """
-        Harmonics R_0 .. R_H of the remainder R (theory 13.3) on the orbits ``x`` (n, 2H + 1).
+        Return the harmonics R_0 .. R_H of the remainder R (13.3) on the orbits ``x``.
+
+        ``x``: the orbits' coefficients (n, 2H + 1).
 
         Complex (n, H + 1): R(theta) = Re sum R_k exp(i k theta), the harmonics the balance
         equates (its own samples and projection). A march started on the orbit
