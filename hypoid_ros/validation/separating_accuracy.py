@@ -238,7 +238,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             if apart[k]:
                 uppers[k] = upper_branch(balance, speeds[k], static[k])
             else:
-                references[k] = (float(contact_max[k]), float(contact_min[k]), False, 0.0)
+                references[k] = (float(contact_max[k]), float(contact_min[k]), None)
         motions = upper_motion(analysis, flank, options, speeds, static, uppers, fraction,
                                force_n)
         for k, (reference, orbit, is_stable, two) in motions.items():
@@ -250,17 +250,20 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             unstable += int(not is_stable)
             against_orbit[points.kinds[rows[k]]] += int(
                 _error(sample, k, *orbit) > max(fraction * orbit[0], force_n))
+        over = {}
         for k, reference in references.items():
             kind = points.kinds[rows[k]]
             if reference is None:
                 unconverged += 1
                 continue
-            f_max, f_min, marched, scatter = reference
+            f_max, f_min, start = reference
+            marched = start is not None
             error = _error(sample, k, f_max, f_min)
             ratio = error / max(fraction * f_max, force_n)
             if ratio > 1.0:
                 failures[kind] += 1
-                within_scatter += int(error <= scatter)
+                if marched:
+                    over[k] = error
             if marched:
                 marched_ratios.append(ratio)
                 marched_failures += int(ratio > 1.0)
@@ -274,6 +277,10 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                              flank, speeds[k] / RPM, torques[k], kind,
                              sample.peak_force_n[k], sample.min_force_n[k], f_max, f_min,
                              ' (marched)' if marched else ''))
+        later = _later_window(analysis, flank, options, speeds, static,
+                              {k: references[k] for k in over})
+        within_scatter += sum(int(error <= abs(later[k] - references[k][0]))
+                              for k, error in over.items() if k in later)
     return SeparatingAccuracy(points=counts, status_disagreements=disagreements,
                               status_margin_n_m=margin,
                               undefined=undefined, failures=failures,
@@ -301,33 +308,31 @@ def upper_motion(analysis, flank, options, speeds, static, uppers, fraction=TOLE
     Return the upper steady motion at separating points (see the module's docstring).
 
     :param uppers: {k: the harmonic balance's upper-branch solution at point k}.
-    :returns: {k: (reference, orbit, stable, two)}: reference (F_max, F_min, marched,
-        scatter) or None where no orbit converged and the march gives no statistic (scatter:
-        the change of a marched F_max from its window to the next, the statistic's own
-        spread; 0 for an orbit); orbit (F_max,
-        F_min) of the converged harmonic balance or None; stable whether the march started
-        on it stays within the tolerance of it (True without march settings); two whether
-        two steady motions differ by more than the tolerance there.
+    :returns: {k: (reference, orbit, stable, two)}: reference (F_max, F_min, start) or
+        None where no orbit converged and the march gives no statistic, start None for the
+        orbit itself, 'contact' for the march from the contact start, the orbit's R
+        harmonics for the march started on it; orbit (F_max, F_min) of the converged
+        harmonic balance or None; stable whether the march started on it stays within the
+        tolerance of it (True without march settings); two whether two steady motions
+        differ by more than the tolerance there.
     """
     orbits = {k: (u.force_max_n, u.force_min_n) for k, u in uppers.items() if u.converged}
     on_orbit = sorted(orbits)
     harmonics = nln.balance_of(analysis, flank).remainder_harmonics(
         speeds[on_orbit], static[on_orbit],
         np.array([uppers[k].coefficients for k in on_orbit])) if on_orbit else None
-    # Each march's window and the window after it (the spread of its statistic).
-    from_contact = [_marched(analysis, flank, options, speeds, static, sorted(uppers),
-                             None, later) for later in (False, True)]
-    from_orbit = [_marched(analysis, flank, options, speeds, static, on_orbit, harmonics,
-                           later) for later in (False, True)]
+    from_contact = _marched(analysis, flank, options, speeds, static, sorted(uppers))
+    from_orbit = _marched(analysis, flank, options, speeds, static, on_orbit, harmonics)
+    start_of = dict(zip(on_orbit, harmonics if on_orbit else []))
     marching = bool(options.get('separating_march_periods', 0))
     out = {}
     for k in sorted(uppers):
-        orbit, left = orbits.get(k), _motion(from_orbit, k)
+        orbit, left = orbits.get(k), from_orbit.get(k)
         stable = orbit is not None and (not marching or (left is not None and _within(
             left, orbit, max(fraction * orbit[0], force_n))))
-        motions = [orbit + (False, 0.0)] if stable else [left] if left else []
-        if _motion(from_contact, k):
-            motions.append(_motion(from_contact, k))
+        motions = [orbit + (None,)] if stable else [left + (start_of[k],)] if left else []
+        if k in from_contact:
+            motions.append(from_contact[k] + ('contact',))
         # Two motions within the tolerance of each other are one: the first (the orbit,
         # exact, or the motion near it) stands for it; else the larger.
         reference = max(motions, key=lambda m: m[0]) if motions else None
@@ -339,13 +344,20 @@ def upper_motion(analysis, flank, options, speeds, static, uppers, fraction=TOLE
     return out
 
 
-def _motion(windows, k):
-    """Return (F_max, F_min, True, scatter) of point ``k`` marched (``windows``), or None."""
-    first, later = windows
-    if k not in first:
-        return None
-    scatter = abs(later[k][0] - first[k][0]) if k in later else 0.0
-    return first[k] + (True, scatter)
+def _later_window(analysis, flank, options, speeds, static, references):
+    """
+    Return {k: F_max} of the window after the reference's own, marched from its start.
+
+    ``references``: {k: (F_max, F_min, start)} of marched references; the change of F_max
+    from one window to the next is the scatter of the statistic (a peak of rattle).
+    """
+    contact = sorted(k for k, ref in references.items() if isinstance(ref[2], str))
+    orbit = sorted(k for k in references if k not in contact)
+    found = _marched(analysis, flank, options, speeds, static, contact, later=True)
+    if orbit:
+        found.update(_marched(analysis, flank, options, speeds, static, orbit,
+                              np.array([references[k][2] for k in orbit]), later=True))
+    return {k: value[0] for k, value in found.items()}
 
 
 def _within(one, other, tolerance):
