@@ -101,13 +101,10 @@ def boundary_coefficients(harmonics_chunks, separation_torque, per_torque):
     ([D_0, Re D_1, Im D_1, ...]): contact holds there, so the contact solution (theory
     13.8, exact) is the periodic solution the levels below continue from.
     """
-    parts, at = [], 0
-    for harmonics in harmonics_chunks:
-        count = harmonics.te.shape[0]
-        static = per_torque * separation_torque[at:at + count]
-        parts.append(harmonics.deflection_te + static[:, None] * harmonics.deflection_stiffness)
-        at += count
-    deflection = np.concatenate(parts)
+    deflection = np.concatenate([
+        harmonics.deflection_te + static[:, None] * harmonics.deflection_stiffness
+        for harmonics, static in _at_separation(harmonics_chunks, separation_torque,
+                                                per_torque)])
     x = np.empty((len(deflection), 2 * deflection.shape[1] - 1))
     x[:, 0] = deflection[:, 0].real
     x[:, 1::2] = deflection[:, 1:].real
@@ -117,15 +114,19 @@ def boundary_coefficients(harmonics_chunks, separation_torque, per_torque):
 
 def boundary_force_max(harmonics_chunks, separation_torque, per_torque):
     """Return the contact F_max (N) at each speed node's separation torque (the boundary)."""
-    peaks = []
+    return np.concatenate([
+        cycle_extrema(harmonics.te + static[:, None] * harmonics.stiffness, static).peak
+        for harmonics, static in _at_separation(harmonics_chunks, separation_torque,
+                                                per_torque)])
+
+
+def _at_separation(harmonics_chunks, separation_torque, per_torque):
+    """Yield each chunk's contact harmonics with F_bar (N) at its speeds' T_sep."""
     at = 0
     for harmonics in harmonics_chunks:
         count = harmonics.te.shape[0]
-        static = per_torque * separation_torque[at:at + count]
-        coefficients = harmonics.te + static[:, None] * harmonics.stiffness
-        peaks.append(cycle_extrema(coefficients, static).peak)
+        yield harmonics, per_torque * separation_torque[at:at + count]
         at += count
-    return np.concatenate(peaks)
 
 
 def zero_torque_nodes(table, free_orbit_fits):

@@ -27,7 +27,7 @@ from hypoid_ros.dynamics.response import cycle_extrema
 from hypoid_ros.dynamics.uncertainty import BoundsSolver
 from hypoid_ros.surface.table import P95
 from hypoid_ros.validation.separating_accuracy import (
-    exact_separation_torque, FLANK_SIGN, TOLERANCE_FRACTION, TOLERANCE_N)
+    exact_separation_torque, FLANK_SIGN, tolerance_n)
 import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 
@@ -88,7 +88,7 @@ def bounds_between_nodes(surface, analysis, rng, count=50):
         direct_n[rows] = found.peak_abs_n[:, np.arange(rows.size), np.arange(rows.size)].T
     sign = np.array([FLANK_SIGN[f] for f in flanks])
     query = surface.query_arrays(speeds, sign * torques, nearest=False).peak_force_p95_n
-    tolerance = np.maximum(TOLERANCE_FRACTION * direct_n, TOLERANCE_N)
+    tolerance = tolerance_n(direct_n)
     ratios = np.maximum((np.abs(surface_n - direct_n) / tolerance).max(axis=1),
                         np.abs(query - direct_n[:, P95]) / tolerance[:, P95])
     return BoundsAccuracy(flanks=flanks, rpm=speeds / RPM, torques_n_m=torques,

@@ -129,6 +129,11 @@ class SeparatingAccuracy:
         return lines
 
 
+def tolerance_n(f_max, fraction=TOLERANCE_FRACTION, force_n=TOLERANCE_N):
+    """Return the check's tolerance (N): max(``fraction`` x F_max, ``force_n``)."""
+    return np.maximum(fraction * np.asarray(f_max, dtype=float), force_n)
+
+
 def exact_separation_torque(analysis, flank, speeds_rad_s):
     """Return T_sep (N*m) of the contact solution at each speed (theory 12.4, 13.8)."""
     per_torque = float(analysis.static_force(1.0))
@@ -239,7 +244,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                 uppers[k] = upper_branch(balance, speeds[k], static[k])
             else:
                 references[k] = (float(contact_max[k]), float(contact_min[k]), None)
-        motions = upper_motion(analysis, flank, options, speeds, static, uppers, fraction,
+        motions = upper_motion(analysis, balance, options, speeds, static, uppers, fraction,
                                force_n)
         for k, (reference, orbit, is_stable, two) in motions.items():
             references[k] = reference
@@ -249,7 +254,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             orbits += 1
             unstable += int(not is_stable)
             against_orbit[points.kinds[rows[k]]] += int(
-                _error(sample, k, *orbit) > max(fraction * orbit[0], force_n))
+                _error(sample, k, *orbit) > tolerance_n(orbit[0], fraction, force_n))
         over = {}
         for k, reference in references.items():
             kind = points.kinds[rows[k]]
@@ -259,7 +264,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             f_max, f_min, start = reference
             marched = start is not None
             error = _error(sample, k, f_max, f_min)
-            ratio = error / max(fraction * f_max, force_n)
+            ratio = error / tolerance_n(f_max, fraction, force_n)
             if ratio > 1.0:
                 failures[kind] += 1
                 if marched:
@@ -302,11 +307,12 @@ def _error(sample, k, f_max, f_min):
                abs(sample.min_force_n[k] - f_min))
 
 
-def upper_motion(analysis, flank, options, speeds, static, uppers, fraction=TOLERANCE_FRACTION,
-                 force_n=TOLERANCE_N):
+def upper_motion(analysis, balance, options, speeds, static, uppers,
+                 fraction=TOLERANCE_FRACTION, force_n=TOLERANCE_N):
     """
     Return the upper steady motion at separating points (see the module's docstring).
 
+    :param balance: the flank's harmonic balance (:func:`nonlinear_nodes.balance_of`).
     :param uppers: {k: the harmonic balance's upper-branch solution at point k}.
     :returns: {k: (reference, orbit, stable, two)}: reference (F_max, F_min, start) or
         None where no orbit converged and the march gives no statistic, start None for the
@@ -318,7 +324,8 @@ def upper_motion(analysis, flank, options, speeds, static, uppers, fraction=TOLE
     """
     orbits = {k: (u.force_max_n, u.force_min_n) for k, u in uppers.items() if u.converged}
     on_orbit = sorted(orbits)
-    harmonics = nln.balance_of(analysis, flank).remainder_harmonics(
+    flank = balance.model.flank
+    harmonics = balance.remainder_harmonics(
         speeds[on_orbit], static[on_orbit],
         np.array([uppers[k].coefficients for k in on_orbit])) if on_orbit else None
     from_contact = _marched(analysis, flank, options, speeds, static, sorted(uppers))
@@ -329,15 +336,15 @@ def upper_motion(analysis, flank, options, speeds, static, uppers, fraction=TOLE
     for k in sorted(uppers):
         orbit, left = orbits.get(k), from_orbit.get(k)
         stable = orbit is not None and (not marching or (left is not None and _within(
-            left, orbit, max(fraction * orbit[0], force_n))))
+            left, orbit, tolerance_n(orbit[0], fraction, force_n))))
         motions = [orbit + (None,)] if stable else [left + (start_of[k],)] if left else []
         if k in from_contact:
             motions.append(from_contact[k] + ('contact',))
         # Two motions within the tolerance of each other are one: the first (the orbit,
         # exact, or the motion near it) stands for it; else the larger.
         reference = max(motions, key=lambda m: m[0]) if motions else None
-        two = len(motions) == 2 and not _within(motions[0], motions[1], max(
-            fraction * reference[0], force_n))
+        two = len(motions) == 2 and not _within(motions[0], motions[1], tolerance_n(
+            reference[0], fraction, force_n))
         if motions and not two:
             reference = motions[0]
         out[k] = (reference, orbit, stable, two)
@@ -412,7 +419,7 @@ def time_integration_between_nodes(surface, analysis, points=BETWEEN_NODES):
         sample = surface.query(speed, torque)
         found = oscillator.periodic(speed, float(analysis.static_force(torque)), rtol=1e-8,
                                     tol=1e-8)
-        tolerance = max(TOLERANCE_FRACTION * found.force_max_n, TOLERANCE_N)
+        tolerance = tolerance_n(found.force_max_n)
         rows.append((rpm, torque, sample.peak_force_n, found.force_max_n,
                      sample.separation_fraction, found.separation_fraction,
                      abs(sample.peak_force_n - found.force_max_n) / tolerance, found.residual,
