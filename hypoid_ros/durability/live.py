@@ -56,11 +56,13 @@ class LiveDamage:
         :param rate_window_s: window of the damage rate (s, > 0); :param background: write
         the periodic saves on a thread of their own (the node: a save's fsync takes tens of
         milliseconds, which would hold up the samples behind it). The state is taken when
-        the save is due; the write's outcome shows at the next tick; :meth:`finish` waits
-        for it and saves in the caller's thread. :param exclusive: hold the state file
-        (:class:`~hypoid_ros.durability.state.StateLock`) until :meth:`finish`, so that a
-        second process on the same asset is refused instead of overwriting its sums
-        (StateLockedError).
+        the save is due; the write's outcome shows at the next tick; a save due while the
+        last write is still in flight waits for it in :meth:`tick` (the node calls it from a
+        thread of its damage's own), so that a slow disk delays a save but never skips one;
+        :meth:`finish` waits for it and saves in the caller's thread. :param exclusive:
+        hold the state file (:class:`~hypoid_ros.durability.state.StateLock`) until
+        :meth:`finish`, so that a second process on the same asset is refused instead of
+        overwriting its sums (StateLockedError).
     """
 
     def __init__(self, model, config, surface, state_file, asset_id, save_period_s,
@@ -149,7 +151,8 @@ class LiveDamage:
         self.flush(block)
         self._update_rate(now_s)
         self._collect(wait=False)
-        if self._writing is None and (self.save_error or self.saver.due(now_s)):
+        if self.save_error or self.saver.due(now_s):
+            self._collect(wait=True)
             if self.background:
                 return self._save_in_background(now_s)
             return self._save(now_s)

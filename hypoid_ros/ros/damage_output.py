@@ -36,6 +36,7 @@ moved aside (``*.corrupt-<n>``), logged and reported WARN on /diagnostics for th
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+import collections
 from concurrent.futures import ThreadPoolExecutor
 import functools
 import os
@@ -179,9 +180,9 @@ class DamageOutput:
         self._logged_error = ''
         self._flush_period_s = node.node_config.damage_flush_period_s
         self._last_flush_s = None
-        # The accumulation runs on a thread of its own (see tick); the flush in flight.
+        # The accumulation runs on a thread of its own (see tick); the flushes in flight.
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix='damage_flush')
-        self._flushing = None
+        self._flushing = collections.deque()
         self._latest = self._values()
         # No default QoS event handlers: the node's graph check reports what they would.
         self.publisher = node.create_publisher(Float64MultiArray, TOPIC, DAMAGE_QOS,
@@ -216,8 +217,9 @@ class DamageOutput:
         mostly per call, and on the executor's thread every input sample behind it would
         wait that long. Here the executor only hands the block over (under the lock
         :meth:`add` takes). A block is due after the period, and when the clock went back
-        (a replay started again); while the previous one is still being accumulated the
-        samples wait for the next tick. The state is saved at a block when
+        (a replay started again); one due while the previous one is still being
+        accumulated queues behind it, so that the blocks and the saves follow the node
+        clock, not the machine's speed. The state is saved at a block when
         ``damage_save_period_s`` has passed since the last save.
         """
         if self.live is None:
@@ -225,12 +227,11 @@ class DamageOutput:
         now_s = t_ns * 1e-9
         last = self._last_flush_s
         due = last is None or not (0.0 <= now_s - last < self._flush_period_s)
-        if self._flushing is not None and self._flushing.done():
-            self._collect()
-        if due and self._flushing is None:
+        self._collect(wait=False)
+        if due:
             with self._lock:
                 block = self.live.take()
-            self._flushing = self._worker.submit(self._flush, block, now_s)
+            self._flushing.append(self._worker.submit(self._flush, block, now_s))
             self._last_flush_s = now_s
 
     def prepared(self) -> tuple:
@@ -250,11 +251,11 @@ class DamageOutput:
         self.live.tick(now_s, block)
         self._latest = self._values()
 
-    def _collect(self) -> None:
-        """Take the outcome of the last flush: re-raise its failure, log a save error."""
-        flushing, self._flushing = self._flushing, None
-        if flushing is not None:
-            flushing.result()
+    def _collect(self, wait) -> None:
+        """Take the outcomes of the ended flushes in order (``wait``: of every one)."""
+        flushing = self._flushing
+        while flushing and (wait or flushing[0].done()):
+            flushing.popleft().result()     # re-raises a failure of the accumulation
             self._log_save_error()
 
     def finish(self) -> bool:
@@ -264,7 +265,7 @@ class DamageOutput:
         t_ns = self.node.get_clock().now().nanoseconds
         # The block in flight first: the samples keep their order.
         self._worker.shutdown(wait=True)
-        self._collect()
+        self._collect(wait=True)
         with self._lock:
             saved = self.live.finish(t_ns * 1e-9)
             self._latest = self._values()

@@ -17,6 +17,8 @@ against the damage added over the window.
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+import concurrent.futures
+import functools
 import math
 import os
 
@@ -195,6 +197,45 @@ def test_background_saves_hold_the_state_when_due_and_report_their_errors(
     # finish waits for the thread and saves everything.
     assert live.finish(t[599])
     assert live.saves == 2 and _restored_samples(path) == 600
+
+
+class _SlowDisk:
+    """A writer of the saves whose writes end only when someone waits for them."""
+
+    def submit(self, fn, *args):
+        return _WriteInFlight(fn, args)
+
+    def shutdown(self, wait=True):
+        pass
+
+
+class _WriteInFlight(concurrent.futures.Future):
+    def __init__(self, fn, args):
+        super().__init__()
+        self._write = functools.partial(fn, *args)
+
+    def exception(self, timeout=None):
+        if not self.done():
+            self.set_result(self._write())
+        return super().exception(timeout)
+
+
+def test_a_save_due_while_the_last_write_is_in_flight_waits_for_it(model, surface, tmp_path):
+    """A disk slower than the save period delays the next save, never skips it."""
+    path = str(tmp_path / 'state.json')
+    live = _live(model, surface, path, save_period_s=1.0, background=True)
+    live._writer = _SlowDisk()
+    t, w, q, f = writer.stream(model, 0, 400)
+    assert t[399] - t[199] >= 1.0
+    for k in range(200):
+        live.add(t[k], w[k], q[k], f[k])
+    assert live.tick(t[199])                     # started; still being written
+    for k in range(200, 400):
+        live.add(t[k], w[k], q[k], f[k])
+    assert live.tick(t[399])                     # due: waits for the first write, saves
+    assert live.saves == 1
+    live.wait_saved()
+    assert live.saves == 2 and _restored_samples(path) == 400
 
 
 def _restored_samples(path):

@@ -4,11 +4,14 @@ The node's damage state survives a SIGKILL: at most one save interval lost, then
 The monitor runs as a process on simulated time; the test drives /clock and stamped joint
 states one at a time, each only after the node has answered the previous one, so every
 sample stamped before a clock value has been taken when the node's timer sees that value:
-what a save holds follows from the test's clock, not from how fast the machine is. After
-the kill the state file must hold every sample up to at most one save interval (plus the
-flush period, two timer ticks and one sample) before the last one
-answered; a restarted node restores it, takes more samples, and its state at SIGINT equals
-one offline accumulation of the samples it kept and the new ones (1e-9).
+what a save holds follows from the test's clock, not from how fast the machine is. The
+node's saves are written on a thread of their own, so a busy disk makes them land later in
+wall time: after each answer the test waits until the state file holds every sample up to
+one save interval (plus the flush period, two timer ticks and two samples) before it - a
+save the node's clock made due, which a node that skipped saves on a slow disk never
+writes. It is killed then; the file must still hold that much; a restarted node restores
+it, takes more samples, and its state at SIGINT equals one offline accumulation of the
+samples it kept and the new ones (1e-9).
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -114,10 +117,11 @@ class Driver:
 
     def _on_diag(self, msg):
         for status in msg.status:
-            if status.name.endswith(': fatigue damage'):
+            values = {v.key: v.value for v in status.values}
+            if status.name.endswith(': fatigue damage') and values.get('asset id') == ASSET:
                 stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
                 with self.lock:
-                    self.damage_status = (stamp, {v.key: v.value for v in status.values})
+                    self.damage_status = (stamp, values)
 
     def clock(self, t_ns):
         self.clock_pub.publish(Clock(clock=Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9)))
@@ -173,6 +177,18 @@ def _reference(indices):
     return acc
 
 
+def _saved_through(path, t_s):
+    """Wait until the state file holds the samples up to ``t_s``; return its last stamp."""
+    def held():
+        acc = Accumulator(bundled_model(), DurabilityConfig())
+        result = restore_state(path, ASSET, check=acc.load_dict)
+        last = acc.last[0] if result.status == 'restored' and acc.last else None
+        return last if last is not None and last >= t_s else None
+    last = wait_for(held, poll_s=0.005)
+    assert last is not None, f'the state file does not hold the samples up to {t_s} s'
+    return last
+
+
 def _restored(path):
     acc = Accumulator(bundled_model(), DurabilityConfig())
     result = restore_state(path, ASSET, check=acc.load_dict)
@@ -191,8 +207,13 @@ def test_sigkill_loses_at_most_one_interval_and_the_restart_resumes(tmp_path):
         assert driver.wait_node_at(T0_NS)['state at start'] == 'new'
         # Killed just before the save at T0 + 5 s is due: nearly a whole interval unsaved.
         sent = 498
+        bound_s = SAVE_PERIOD_S + FLUSH_PERIOD_S + 2 * TICK_PERIOD_S + 2 * DT_NS * 1e-9
+        held_s = T0_NS * 1e-9
         for k in range(sent):
             driver.send(k)
+            due_s = (T0_NS + k * DT_NS) * 1e-9 - bound_s
+            if due_s > held_s:
+                held_s = _saved_through(path, due_s)
         out = _stop(first, signal.SIGKILL)
         assert first.returncode == -signal.SIGKILL, out
         saved = _restored(path)
@@ -202,8 +223,7 @@ def test_sigkill_loses_at_most_one_interval_and_the_restart_resumes(tmp_path):
         assert 0 < kept <= sent
         assert saved.last[0] == (T0_NS + (kept - 1) * DT_NS) * 1e-9
         lost_s = last_answered_s - saved.last[0]
-        bound_s = SAVE_PERIOD_S + FLUSH_PERIOD_S + 2 * TICK_PERIOD_S + 2 * DT_NS * 1e-9
-        assert lost_s <= bound_s, (lost_s, bound_s)
+        assert saved.last[0] >= held_s and lost_s <= bound_s, (lost_s, bound_s)
         # The restarted node resumes from the file and goes on.
         second = _start(state_dir)
         values = driver.wait_node_at(T0_NS + sent * DT_NS)
