@@ -38,6 +38,9 @@ def _parser():
                         'looks for the surface of this gear pair)')
     parser.add_argument('--force', action='store_true',
                         help='rebuild even when the file is current')
+    parser.add_argument('--processes', type=int, choices=(1, 2), default=None,
+                        help='2: build the two flanks side by side (default where two CPUs '
+                        'are free to this process), 1: in this process')
     parser.add_argument('--plot', metavar='DIR', default=None,
                         help='write a K_v heatmap and K_v curves as PNG files into DIR')
     return parser
@@ -132,12 +135,13 @@ def main(argv=None):
         started = time.perf_counter()
         gear_pair = load_gear_pair(files.gear_pair_path)
         if args.force:
-            surface = store.build_for(gear_pair, options, progress=ProgressBar())
+            surface = store.build_for(gear_pair, options, progress=ProgressBar(),
+                                      processes=args.processes)
             store.save_surface(surface, output)
         else:
             surface = store.load_or_build(gear_pair, output, True, options,
                                           log=lambda text: print(text, file=sys.stderr),
-                                          progress=ProgressBar())
+                                          progress=ProgressBar(), processes=args.processes)
         elapsed = time.perf_counter() - started
         print('surface: {} ({})'.format(output, surface.metadata.get('origin', 'built')))
         print('\n'.join(summary(surface)))

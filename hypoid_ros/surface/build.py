@@ -21,8 +21,10 @@ these nominal values, chunk by chunk (:mod:`hypoid_ros.dynamics.uncertainty`).
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+from concurrent.futures import as_completed, ProcessPoolExecutor
 import dataclasses
 import math
+import multiprocessing
 import time
 
 from hypoid_ros.dynamics import geometry as geo, nonlinear as nl
@@ -71,7 +73,7 @@ def speed_grid(speed_max_rad_s, zeta, points_per_width, low_fraction, extra=()):
     return nodes[keep]
 
 
-def build_surface(gear_pair, options=None, metadata=None, progress=None):
+def build_surface(gear_pair, options=None, metadata=None, progress=None, processes=1):
     """
     Build a :class:`~hypoid_ros.surface.table.Surface`.
 
@@ -79,6 +81,8 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
     :param options: :class:`~hypoid_ros.surface.options.SurfaceOptions` (default: defaults).
     :param metadata: extra metadata to store (the input hash, sources).
     :param progress: callable(done, total) called as the build advances.
+    :param processes: 2 builds the two flanks side by side in processes of their own (the
+        same values; about half the time on two CPUs, a second more for a small surface).
     """
     options = SurfaceOptions() if options is None else options
     started = time.perf_counter()
@@ -94,87 +98,10 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
     zeta = min([smallest_modal_damping(analysis)] + [c.damping_ratio for c in critical])
     speeds = speed_grid(speed_max, zeta, options.points_per_damping_width,
                         options.low_speed_fraction, [c.speed_rad_s for c in critical])
-    per_torque = float(analysis.static_force(1.0))
-    floor = float(analysis.floor_force)
-    solver = BoundsSolver(analysis, options.uncertainty_samples, options.damping_levels,
-                          options.bound_phase_samples)
-    tables = {}
-    chunks = [speeds[i:i + _CHUNK] for i in range(0, len(speeds), _CHUNK)]
-    total = len(FLANKS) * len(chunks)
-    done = 0
-    separating = {}
-    free_orbit_fits = nl.unloaded_orbit_fits(analysis.excitation, analysis.config.backlash_m)
-    for flank in FLANKS:
-        # Contact values of the physical mesh law (theory 13.8), the same law as the
-        # separating nodes; the linearisation of section 7 gives the bounds' spread (14).
-        responses = [analysis.response_at(chunk, flank) for chunk in chunks]
-        every = [analysis.contact_harmonics(chunk, flank, response)
-                 for chunk, response in zip(chunks, responses)]
-        t_sep = np.concatenate([nln.separation_torque(h, per_torque) for h in every])
-        boundary_max = nln.boundary_force_max(every, t_sep, per_torque)
-        levels = lv.solve_levels(
-            nln.balance_of(analysis, flank), speeds, t_sep, per_torque,
-            (nln.boundary_coefficients(every, t_sep, per_torque), boundary_max),
-            options.separating_level_cells, options.separating_tolerance_fraction,
-            options.separating_tolerance_n, options.separating_min_level_step,
-            options.separating_max_depth, options.separating_check_every,
-            options.separating_low_halvings)
-        levels = marched.with_marched(
-            levels, nln.march_of(analysis, flank), speeds, per_torque * t_sep,
-            options.separating_march_every, options.separating_march_periods,
-            options.separating_march_window)
-        separating[flank] = levels
-        torques = np.linspace(0.0, options.torque_max_n_m(flank),
-                              options.torque_node_count(flank))
-        static = per_torque * torques
-        f_max, f_min, s_max, s_min, bounds = [], [], [], [], []
-        for chunk, harmonics, response in zip(chunks, every, responses):
-            extrema = cycle_extrema(harmonics.coefficients(static), static[None, :],
-                                    n_phase=options.phase_samples)
-            f_max.append(extrema.peak)
-            f_min.append(extrema.minimum)
-            linearised = analysis.harmonics(chunk, flank, response)
-            bounds.append(solver.bounds(flank, chunk, static, linearised, extrema.peak,
-                                        extrema.minimum))
-            factors = beyond_range.stiffness_factors(harmonics, options.phase_samples)
-            s_max.append(factors[0])
-            s_min.append(factors[1])
-            done += 1
-            if progress:
-                progress(done, total)
-        f_max, f_min = np.concatenate(f_max), np.concatenate(f_min)
-        solved = levels.solved | levels.marched
-        table = FlankTable(
-            torques_n_m=torques, force_max_n=f_max, force_min_n=f_min,
-            static_force_per_torque=per_torque, floor_force_n=floor,
-            pinion_direction=tuple(float(v) for v in geo.pinion_flank_split(
-                analysis.config, 1.0, flank)),
-            nonlinear_force_max_n=f_max.copy(), nonlinear_force_min_n=f_min.copy(),
-            validity=np.where(f_min < 0.0, nln.VALID_UNDEFINED, nln.VALID_LINEAR).astype(
-                np.int8),
-            separation_fraction=np.zeros_like(f_max),
-            impact=np.zeros(f_max.shape, dtype=np.int8),
-            solver=np.full(f_max.shape, nln.SOLVER_LINEAR, dtype=np.int8),
-            separation_torque_n_m=t_sep,
-            stiffness_factor_max=np.concatenate(s_max),
-            stiffness_factor_min=np.concatenate(s_min),
-            force_max_bounds_n=np.concatenate([b.force_max_n for b in bounds], axis=1),
-            peak_abs_bounds_n=np.concatenate([b.peak_abs_n for b in bounds], axis=1),
-            bound_separating=np.concatenate([b.separating for b in bounds]),
-            separating_levels=levels.levels,
-            level_force_max_n=np.where(solved, levels.force_max_n, 0.0),
-            level_force_min_n=np.where(solved, levels.force_min_n, 0.0),
-            level_separation_fraction=np.where(solved, levels.separation_fraction, 0.0),
-            level_impact=np.where(solved, levels.impact, 0).astype(np.int8),
-            level_validity=np.where(solved, nln.VALID_NONLINEAR, nln.VALID_UNDEFINED).astype(
-                np.int8),
-            level_solver=np.select(
-                [levels.solved, levels.marched],
-                [nln.SOLVER_HARMONIC_BALANCE, nln.SOLVER_TIME_INTEGRATION],
-                nln.SOLVER_LINEAR).astype(np.int8),
-            separation_force_max_n=boundary_max)
-        table = nln.zero_torque_nodes(table, free_orbit_fits)
-        tables[flank] = lv.torque_nodes_below_separation(table)
+    solver = bounds_solver(analysis, options)
+    flanks = _build_flanks(analysis, speeds, options, processes, progress)
+    tables = {flank: table for flank, (table, _) in flanks.items()}
+    separating = {flank: levels for flank, (_, levels) in flanks.items()}
     items = _with_band_peaks(critical, speeds, tables)
     info = dict(metadata or {})
     info.update({
@@ -195,6 +122,130 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None):
             for flank, r in separating.items()},
     })
     return Surface(speeds, tables, analysis.pinion_teeth, items, zeta, info)
+
+
+def build_flank(analysis, flank, speeds, options, chunk_done=None):
+    """
+    Return (FlankTable, separating levels) of ``flank`` over ``speeds`` (rad/s).
+
+    A flank's table depends on nothing of the other flank's: the two build side by side.
+    ``chunk_done()`` is called after each chunk of speed nodes.
+    """
+    per_torque = float(analysis.static_force(1.0))
+    floor = float(analysis.floor_force)
+    solver = bounds_solver(analysis, options)
+    free_orbit_fits = nl.unloaded_orbit_fits(analysis.excitation, analysis.config.backlash_m)
+    chunks = speed_chunks(speeds)
+    # Contact values of the physical mesh law (theory 13.8), the same law as the
+    # separating nodes; the linearisation of section 7 gives the bounds' spread (14).
+    responses = [analysis.response_at(chunk, flank) for chunk in chunks]
+    every = [analysis.contact_harmonics(chunk, flank, response)
+             for chunk, response in zip(chunks, responses)]
+    t_sep = np.concatenate([nln.separation_torque(h, per_torque) for h in every])
+    boundary_max = nln.boundary_force_max(every, t_sep, per_torque)
+    levels = lv.solve_levels(
+        nln.balance_of(analysis, flank), speeds, t_sep, per_torque,
+        (nln.boundary_coefficients(every, t_sep, per_torque), boundary_max),
+        options.separating_level_cells, options.separating_tolerance_fraction,
+        options.separating_tolerance_n, options.separating_min_level_step,
+        options.separating_max_depth, options.separating_check_every,
+        options.separating_low_halvings)
+    levels = marched.with_marched(
+        levels, nln.march_of(analysis, flank), speeds, per_torque * t_sep,
+        options.separating_march_every, options.separating_march_periods,
+        options.separating_march_window)
+    torques = np.linspace(0.0, options.torque_max_n_m(flank),
+                          options.torque_node_count(flank))
+    static = per_torque * torques
+    f_max, f_min, s_max, s_min, bounds = [], [], [], [], []
+    for chunk, harmonics, response in zip(chunks, every, responses):
+        extrema = cycle_extrema(harmonics.coefficients(static), static[None, :],
+                                n_phase=options.phase_samples)
+        f_max.append(extrema.peak)
+        f_min.append(extrema.minimum)
+        linearised = analysis.harmonics(chunk, flank, response)
+        bounds.append(solver.bounds(flank, chunk, static, linearised, extrema.peak,
+                                    extrema.minimum))
+        factors = beyond_range.stiffness_factors(harmonics, options.phase_samples)
+        s_max.append(factors[0])
+        s_min.append(factors[1])
+        if chunk_done:
+            chunk_done()
+    f_max, f_min = np.concatenate(f_max), np.concatenate(f_min)
+    solved = levels.solved | levels.marched
+    table = FlankTable(
+        torques_n_m=torques, force_max_n=f_max, force_min_n=f_min,
+        static_force_per_torque=per_torque, floor_force_n=floor,
+        pinion_direction=tuple(float(v) for v in geo.pinion_flank_split(
+            analysis.config, 1.0, flank)),
+        nonlinear_force_max_n=f_max.copy(), nonlinear_force_min_n=f_min.copy(),
+        validity=np.where(f_min < 0.0, nln.VALID_UNDEFINED, nln.VALID_LINEAR).astype(
+            np.int8),
+        separation_fraction=np.zeros_like(f_max),
+        impact=np.zeros(f_max.shape, dtype=np.int8),
+        solver=np.full(f_max.shape, nln.SOLVER_LINEAR, dtype=np.int8),
+        separation_torque_n_m=t_sep,
+        stiffness_factor_max=np.concatenate(s_max),
+        stiffness_factor_min=np.concatenate(s_min),
+        force_max_bounds_n=np.concatenate([b.force_max_n for b in bounds], axis=1),
+        peak_abs_bounds_n=np.concatenate([b.peak_abs_n for b in bounds], axis=1),
+        bound_separating=np.concatenate([b.separating for b in bounds]),
+        separating_levels=levels.levels,
+        level_force_max_n=np.where(solved, levels.force_max_n, 0.0),
+        level_force_min_n=np.where(solved, levels.force_min_n, 0.0),
+        level_separation_fraction=np.where(solved, levels.separation_fraction, 0.0),
+        level_impact=np.where(solved, levels.impact, 0).astype(np.int8),
+        level_validity=np.where(solved, nln.VALID_NONLINEAR, nln.VALID_UNDEFINED).astype(
+            np.int8),
+        level_solver=np.select(
+            [levels.solved, levels.marched],
+            [nln.SOLVER_HARMONIC_BALANCE, nln.SOLVER_TIME_INTEGRATION],
+            nln.SOLVER_LINEAR).astype(np.int8),
+        separation_force_max_n=boundary_max)
+    table = nln.zero_torque_nodes(table, free_orbit_fits)
+    return lv.torque_nodes_below_separation(table), levels
+
+
+def speed_chunks(speeds):
+    """Return the speed nodes in the chunks a dynamics call takes."""
+    return [speeds[i:i + _CHUNK] for i in range(0, len(speeds), _CHUNK)]
+
+
+def bounds_solver(analysis, options):
+    """Return the BoundsSolver of the options' samples and damping levels (theory 14)."""
+    return BoundsSolver(analysis, options.uncertainty_samples, options.damping_levels,
+                        options.bound_phase_samples)
+
+
+def _build_flanks(analysis, speeds, options, processes, progress):
+    """
+    Return {flank: build_flank(...)}: in this process, or one process per flank.
+
+    The processes are spawned (a fresh interpreter, safe beside the threads of a caller
+    such as a ROS node); each reports its chunks when its flank is done.
+    """
+    total = len(FLANKS) * len(speed_chunks(speeds))
+    done = 0
+
+    def chunk_done():
+        nonlocal done
+        done += 1
+        if progress:
+            progress(done, total)
+    if processes < 2:
+        return {flank: build_flank(analysis, flank, speeds, options, chunk_done)
+                for flank in FLANKS}
+    built = {}
+    context = multiprocessing.get_context('spawn')
+    with ProcessPoolExecutor(max_workers=min(processes, len(FLANKS)),
+                             mp_context=context) as pool:
+        futures = {pool.submit(build_flank, analysis, flank, speeds, options): flank
+                   for flank in FLANKS}
+        for future in as_completed(futures):
+            built[futures[future]] = future.result()
+            for _ in speed_chunks(speeds):
+                chunk_done()
+    return {flank: built[flank] for flank in FLANKS}
 
 
 def _with_band_peaks(critical, speeds, tables):

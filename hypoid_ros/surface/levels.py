@@ -177,6 +177,11 @@ class _Continuation:
         return values
 
 
+def tolerance_n(f_max, fraction, force_n):
+    """Return the separating regime's tolerance (N): max(``fraction`` x F_max, ``force_n``)."""
+    return np.maximum(fraction * np.asarray(f_max, dtype=float), force_n)
+
+
 def solve_levels(balance, speeds, separation_torque, per_torque, boundary, cells, fraction,
                  force_n, min_step, max_depth, check_every, low_halvings=0):
     """
@@ -221,7 +226,7 @@ def solve_levels(balance, speeds, separation_torque, per_torque, boundary, cells
             predicted_min = 0.5 * (low['force_min_n'] + top_min)
             error = np.maximum(np.abs(predicted_max - direct['force_max_n']),
                                np.abs(predicted_min - direct['force_min_n']))[rows]
-            ratio = error / np.maximum(fraction * direct['force_max_n'][rows], force_n)
+            ratio = error / tolerance_n(direct['force_max_n'][rows], fraction, force_n)
             if ratio.max() > 1.0 and depth < max_depth and middle - lo >= min_step:
                 split.append((lo, hi))
                 continue

@@ -284,18 +284,26 @@ def load_surface(path, expected_hash=None):
                    critical_speed_items(header['critical_speeds']), header['zeta'], metadata)
 
 
-def build_for(gear_pair, options=None, progress=None):
-    """Build the surface of a parsed gear pair, with its input hash and source recorded."""
+def build_for(gear_pair, options=None, progress=None, processes=None):
+    """
+    Build the surface of a parsed gear pair, with its input hash and source recorded.
+
+    ``processes``: as :func:`~hypoid_ros.surface.build.build_surface`'s; by default the two
+    flanks build side by side where this process may use two CPUs.
+    """
     from hypoid_ros.surface.build import build_surface
     options = SurfaceOptions() if options is None else options
+    if processes is None:
+        processes = min(len(FLANKS), len(os.sched_getaffinity(0)))
     metadata = {'input_hash': input_hash(gear_pair, options),
                 'gear_pair_file': str(gear_pair.source),
                 'gear_pair': _jsonable(gear_pair)}
-    return build_surface(gear_pair, options, metadata=metadata, progress=progress)
+    return build_surface(gear_pair, options, metadata=metadata, progress=progress,
+                         processes=processes)
 
 
 def load_or_build(gear_pair, surface_path, allow_build, options=None, log=None,
-                  progress=None, warn=None):
+                  progress=None, warn=None, processes=None):
     """
     Return the surface for a parsed gear pair, reusing ``surface_path`` when it is current.
 
@@ -305,7 +313,7 @@ def load_or_build(gear_pair, surface_path, allow_build, options=None, log=None,
     ``warn``: callable(str) told instead when an existing file was damaged (unreadable,
     corrupt, failing its checks: a disk or a writer at fault, unlike a missing file or one
     built from other inputs); the built surface then carries the reason in
-    ``metadata['rebuilt_damaged']``.
+    ``metadata['rebuilt_damaged']``. ``processes``: as :func:`build_for`'s.
     """
     options = SurfaceOptions() if options is None else options
     expected = input_hash(gear_pair, options)
@@ -322,7 +330,7 @@ def load_or_build(gear_pair, surface_path, allow_build, options=None, log=None,
         if tell:
             tell('{}; building a new surface'.format(error))
         reason = str(error)
-    surface = build_for(gear_pair, options, progress=progress)
+    surface = build_for(gear_pair, options, progress=progress, processes=processes)
     save_surface(surface, surface_path)
     surface.metadata['origin'] = 'built'
     if damaged:

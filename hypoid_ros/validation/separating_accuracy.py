@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
 from hypoid_ros.dynamics import nonlinear as nl
-from hypoid_ros.surface import nonlinear_nodes as nln
+from hypoid_ros.surface import levels, nonlinear_nodes as nln
 from hypoid_ros.validation.surface_accuracy import direct
 import numpy as np
 
@@ -130,8 +130,8 @@ class SeparatingAccuracy:
 
 
 def tolerance_n(f_max, fraction=TOLERANCE_FRACTION, force_n=TOLERANCE_N):
-    """Return the check's tolerance (N): max(``fraction`` x F_max, ``force_n``)."""
-    return np.maximum(fraction * np.asarray(f_max, dtype=float), force_n)
+    """Return the check's tolerance (N): the surface's rule (levels.tolerance_n), its values."""
+    return levels.tolerance_n(f_max, fraction, force_n)
 
 
 def exact_separation_torque(analysis, flank, speeds_rad_s):
