@@ -51,6 +51,10 @@ surface:
   separating_march_every: 16
   separating_march_periods: 150
   separating_march_window: 100
+  # A marched node whose window never saw the steady motion (the teeth still floating in the
+  # backlash: at low speed a point marches few of its long mesh periods) is marched again
+  # separating_march_retry times longer (1: not again).
+  separating_march_retry: 4
   # K_v bounds P5/P50/P95 (docs/theory.md section 14): Latin-hypercube samples of the
   # assumed ranges (gear_pair.yaml, assumed.uncertainty), damping-ratio levels they are
   # solved at, and phase samples per cycle of each sample's extremes.

@@ -9,8 +9,8 @@ breaches nothing: the dynamics at that band turn a safe load into a breach. A ba
 figures breach only at torques the bag never applies is not, nor one where the load itself
 is too high (the stress criteria judge that at every speed). The margin ranks the bands:
 the smallest ratio of a criterion's threshold to its predicted value (S_H / s_h_warn,
-S_F / s_f_warn, kv_warn / K_v, amplitude threshold / amplitude, 1 + F_min / F_bar for the
-teeth's separation) over those torques; below 1 a WARN threshold is crossed.
+S_F / s_f_warn, kv_warn / K_v, amplitude threshold / amplitude, F_bar / (F_bar - F_min)
+for the teeth's separation) over those torques; below 1 a WARN threshold is crossed.
 """
 
 # Copyright 2026 The hypoid_ros Authors

@@ -325,6 +325,21 @@ def separation(judged, sep, speed_abs, on: bool, min_speed_rad_s: float):
     return judged & sep & (speed_abs >= min_speed_rad_s)
 
 
+def separation_margin(min_force_n, static_force_n):
+    """
+    Return the separation's margin F_bar / (F_bar - F_min): below 1 where F_min < 0.
+
+    The static force over its swing down to the minimum: 1 where F_min reaches 0, towards 0
+    as the load vanishes against the pull apart; infinite (no separation to judge) where
+    F_min >= F_bar or a value is NaN. Of numbers or element-wise of arrays (F_bar > 0).
+    """
+    swing = static_force_n - min_force_n
+    if isinstance(swing, np.ndarray):
+        with np.errstate(divide='ignore', invalid='ignore'):
+            return np.where(swing > 0.0, static_force_n / swing, np.inf)
+    return static_force_n / swing if swing > 0.0 else math.inf
+
+
 def governing(safety: Safety, s_h_min: float, s_f_min: float, amplitude_n: Optional[float],
               amplitude_limit_n: float, min_force_n: Optional[float],
               static_force_n: Optional[float]) -> Optional[Tuple[str, float]]:
@@ -345,8 +360,7 @@ def governing(safety: Safety, s_h_min: float, s_f_min: float, amplitude_n: Optio
         ratios.append((amplitude_limit_n / amplitude_n if amplitude_n > 0.0 else math.inf,
                        'amplitude'))
     if min_force_n is not None and static_force_n is not None and static_force_n > 0.0:
-        swing = static_force_n - min_force_n
-        ratios.append((static_force_n / swing if swing > 0.0 else math.inf, 'separation'))
+        ratios.append((separation_margin(min_force_n, static_force_n), 'separation'))
     if not ratios:
         return None
     ratio, name = min(ratios)

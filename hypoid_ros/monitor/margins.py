@@ -29,7 +29,7 @@ def margins(q, torques, speed, critical, limits: cond.Limits, safety, static: bo
     A margin is a criterion's WARN threshold over its predicted value, below 1 a breach:
     S_H / s_h_warn and S_F / s_f_warn at the band statistic's peak force (``static``: at
     K_v = 1, the load alone), kv_warn / K_v, the amplitude threshold over the amplitude, and
-    1 + F_min / F_bar for the teeth's separation (at most 1 where they separate, by
+    F_bar / (F_bar - F_min) for the teeth's separation (at most 1 where they separate, by
     conditions.separating; at light load judged only there). ``q``: SurfaceArrays of the lookups,
     ``torques`` and ``speed`` their torques and speeds. NaN where nothing is judged.
     """
@@ -54,7 +54,7 @@ def margins(q, torques, speed, critical, limits: cond.Limits, safety, static: bo
                 light = cond.light_load(True, q.light_load, torques,
                                         limits.light_load_torque_n_m)
                 apart = cond.separating(q.contact_loss, light, q.validity == VALID_NONLINEAR)
-                ratio = 1.0 + q.min_force_n / q.static_force_n
+                ratio = cond.separation_margin(q.min_force_n, q.static_force_n)
                 # As conditions.separation judges it: at light load only where the
                 # nonlinear mesh describes the separation (then a breach, at most 1).
                 named.append(('separation', np.where(

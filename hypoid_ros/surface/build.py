@@ -153,7 +153,7 @@ def build_flank(analysis, flank, speeds, options, chunk_done=None):
     levels = marched.with_marched(
         levels, nln.march_of(analysis, flank), speeds, per_torque * t_sep,
         options.separating_march_every, options.separating_march_periods,
-        options.separating_march_window)
+        options.separating_march_window, options.separating_march_retry)
     torques = np.linspace(0.0, options.torque_max_n_m(flank),
                           options.torque_node_count(flank))
     static = per_torque * torques

@@ -54,7 +54,7 @@ def marched_nodes(unsolved, every):
     return chosen
 
 
-def with_marched(nodes, march, speeds, static_at_boundary, every, periods, window):
+def with_marched(nodes, march, speeds, static_at_boundary, every, periods, window, retry=1):
     """
     Return the level nodes ``nodes`` with their loaded unsolved nodes set by ``march``.
 
@@ -63,6 +63,8 @@ def with_marched(nodes, march, speeds, static_at_boundary, every, periods, windo
     :param speeds: the speed nodes (rad/s); ``static_at_boundary`` F_bar at T_sep there.
     :param every: march every ``every``-th node of a run (and its ends).
     :param periods: mesh periods marched; ``window``: the last ones the statistics take.
+    :param retry: a node whose window never saw the steady motion (no statistic) is
+        marched again ``retry`` times as long, window too (1: not again).
     :returns: the nodes with ``marched`` set ([speed, level], True where marched or
         interpolated between marched nodes) and ``marched_share`` / ``periodic_share``:
         the part of the unsolved nodes marched and of those the part settled periodic.
@@ -74,8 +76,14 @@ def with_marched(nodes, march, speeds, static_at_boundary, every, periods, windo
         return dataclasses.replace(nodes, marched=np.zeros_like(unsolved))
     chosen = marched_nodes(unsolved, every)
     rows, columns = np.nonzero(chosen)
-    run = march.run(speeds[rows], nodes.levels[columns] * static_at_boundary[rows],
-                    periods, min(window, periods))
+    forces = nodes.levels[columns] * static_at_boundary[rows]
+    run = march.run(speeds[rows], forces, periods, min(window, periods))
+    again = np.flatnonzero(~run.finite)
+    if retry > 1 and again.size:
+        longer = march.run(speeds[rows[again]], forces[again], retry * periods,
+                           retry * min(window, periods))
+        for field in dataclasses.fields(run):
+            getattr(run, field.name)[again] = getattr(longer, field.name)
     good = run.finite
     values = {name: np.array(getattr(nodes, name)) for name in _FIELDS}
     impact = np.array(nodes.impact)

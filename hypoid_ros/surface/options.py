@@ -82,6 +82,10 @@ class SurfaceOptions:
     separating_march_every: int = 16
     separating_march_periods: int = 150
     separating_march_window: int = 100
+    # A marched node whose window never saw the steady motion (at low speed a point marches
+    # few of its long mesh periods, theory 13.9) is marched again this many times longer
+    # (1: not again).
+    separating_march_retry: int = 4
     uncertainty_samples: int = 64
     damping_levels: int = 8
     bound_phase_samples: int = 32
@@ -125,6 +129,7 @@ _LIMITS = {
     'separating_march_every': (1, 100000),
     'separating_march_periods': (0, 100000),
     'separating_march_window': (1, 100000),
+    'separating_march_retry': (1, 64),
     'uncertainty_samples': (8, 4096),
     'damping_levels': (1, 64),
     'bound_phase_samples': (16, 1024),

@@ -9,9 +9,12 @@ the boundary s = 1 as the top node: (the contact F_max there, F_min = 0, no sepa
 the contact F_min there is a few newtons below zero, the mesh dashpot's pull). Each speed
 row is interpolated linearly in s between its two levels around the query, then the two
 rows are blended in speed. A row on which the query torque is at or above that row's T_sep
-uses its contact values. Below the lowest level, and at a level where the periodic
-solution was not found, the value is undefined; zero torque itself is the zero-torque
-node (the force-free orbit, theory 13.7).
+uses its contact values. Under the lowest level s_1 (s_1 / HELD_DEPTH <= s < s_1) the
+impacts that carry the static force keep their peak and thin out in time (theory 12.4):
+the lowest level's forces and impact code, the part of the cycle in contact linear in s
+from the lowest level's down to none at s = 0. Zero torque itself is the zero-torque node
+(the force-free orbit, theory 13.7). Where a level used has no solution, and under
+s_1 / HELD_DEPTH, the value is undefined.
 
 One function for the scalar and the array query (the scalar query calls it with one
 sample's numbers, through the same operations written for numbers), so both give the same
@@ -38,6 +41,10 @@ import numpy as np
 # the cycle apart and the impact code (the contact F_min there is a few newtons below zero,
 # the mesh dashpot's pull, within the tolerance).
 BOUNDARY_FORCE_MIN_N, BOUNDARY_APART, BOUNDARY_IMPACT = 0.0, 0.0, 0
+# Under the lowest level s_1 its values hold down to s_1 / HELD_DEPTH: as far as the march
+# shows the impacts keeping their peak (theory 12.4); below it, the impacts coming once in
+# thousands of mesh periods, nothing is claimed (undefined) but at zero torque itself.
+HELD_DEPTH = 128.0
 
 
 def _lerp(lo, hi, w):
@@ -90,18 +97,22 @@ def _row(table, row, j, t, ops):
     span = s_hi - s_lo
     # The span is empty only under the lowest level, where the weight is not used.
     w = (s - s_lo) / where(span > 0.0, span, 1.0)
-    # Under the lowest level: zero torque is the zero-torque node (theory 13.7), a loaded
-    # torque there is undefined (the contacts too short for the harmonics kept, 13.7).
+    # Under the lowest level (lo = 0): its forces and impact, the part apart linear in s up
+    # to the whole cycle at s = 0 (theory 12.4); zero torque is the zero-torque node (13.7).
     under = below < 0
+    at_zero = t <= 0.0
     zero = (table.nonlinear_force_max_n[row, 0], table.nonlinear_force_min_n[row, 0],
             table.separation_fraction[row, 0], table.impact[row, 0])
+    thinning = (lo_values[0], lo_values[1], _lerp(1.0, lo_values[2], s / s_lo), lo_values[3])
     upper_undefined = inside_levels & (valid[row, hi] == VALID_UNDEFINED)
+    too_light = under & (s * HELD_DEPTH < s_lo)
     undefined = ops.negation(contact) & where(
-        under, (t > 0.0) | (table.validity[row, 0] == VALID_UNDEFINED),
-        (valid[row, lo] == VALID_UNDEFINED) | upper_undefined)
+        under & at_zero, table.validity[row, 0] == VALID_UNDEFINED,
+        too_light | (valid[row, lo] == VALID_UNDEFINED) | upper_undefined)
     inside = [_lerp(a, b, w) for a, b in zip(lo_values[:3], hi_values[:3])]
     inside.append(ops.maximum(lo_values[3], hi_values[3]))
-    values = [where(under, z, v) for z, v in zip(zero, inside)]
+    values = [where(under, where(at_zero, z, u), v)
+              for z, u, v in zip(zero, thinning, inside)]
     return (where(contact, lin_max, values[0]), where(contact, lin_min, values[1]),
             where(contact, 0.0, values[2]), where(contact, 0, values[3]), undefined)
 
@@ -113,7 +124,8 @@ def separating_values(table, i, j, ws, t):
     ``table``: the flank's :class:`~hypoid_ros.surface.table.FlankTable`; ``i``, ``j``: the
     cell (speed, torque node indices), ``ws`` the speed weight, ``t`` the torque magnitude
     (N*m); numbers (one sample) or arrays of one shape. Undefined where a level used is
-    undefined, or the torque is loaded and below the lowest level.
+    undefined (under the lowest level: the lowest, or s below s_1 / HELD_DEPTH; at zero
+    torque: the zero-torque node).
     """
     if np.ndim(t) == 0:
         ops = _NumberOps

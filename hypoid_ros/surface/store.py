@@ -106,7 +106,9 @@ def _build_code_digest() -> str:
     """SHA-256 of the code that turns the dynamics results into a surface (and its bounds)."""
     here = Path(__file__).parent
     dynamics = here.parent / 'dynamics'
+    # separating.py and nonlinear_nodes.py set the torque nodes below T_sep and at zero.
     sources = (here / 'build.py', here / 'levels.py', here / 'marched_levels.py',
+               here / 'separating.py', here / 'nonlinear_nodes.py',
                dynamics / 'uncertainty.py', dynamics / 'marching.py')
     return code_digest('\n'.join(p.read_text(encoding='utf-8') for p in sources))
 

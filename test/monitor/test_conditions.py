@@ -245,3 +245,17 @@ def test_speed_trend_array_is_speed_trend(case):
         want.append(math.nan if r is None else r)
     np.testing.assert_array_equal(got, np.array(want))
     assert np.isfinite(got).sum() > n // 2
+
+
+def test_the_separation_margin_is_one_rule_for_the_sample_and_the_bands():
+    """F_bar / (F_bar - F_min): 1 at F_min = 0, below 1 apart, to 0 as the load vanishes."""
+    static = np.array([100.0, 100.0, 100.0, 1e-12, 100.0, 100.0])
+    minimum = np.array([0.0, -50.0, 20.0, -51.6, 100.0, np.nan])
+    got = cond.separation_margin(minimum, static)
+    np.testing.assert_allclose(got[:4], [1.0, 2.0 / 3.0, 1.25, 1e-12 / (1e-12 + 51.6)],
+                               rtol=1e-15)
+    assert np.isinf(got[4:]).all()
+    for f_min, f_bar, want in zip(minimum, static, got):
+        assert cond.separation_margin(float(f_min), float(f_bar)) == want
+        assert cond.governing(None, 0.0, 0.0, None, 0.0, float(f_min), float(f_bar)) == (
+            'separation', want)

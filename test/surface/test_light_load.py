@@ -17,6 +17,7 @@ loaded solutions tending to it as T -> 0 at the main resonance.
 
 import math
 
+from hypoid_ros.common.conventions import RPM_TO_RAD_S
 from hypoid_ros.common.paths import share_path
 from hypoid_ros.dynamics import impact_timedomain as itd
 from hypoid_ros.dynamics import nonlinear as nl
@@ -110,21 +111,81 @@ def test_light_load_harmonic_balance_against_time_integration(analysis):
 
 @pytest.mark.parametrize('flank', ['drive', 'coast'])
 def test_queries_at_and_next_to_zero_torque(example_surface, flank):
-    """Zero torque is the force-free orbit; a load under the lowest level is not interpolated."""
+    """
+    Zero torque is the force-free orbit; under the lowest level its values, thinning out.
+
+    At half the lowest level s_1 of both speed rows around the resonance: the peak and the
+    minimum force of the level (the rows blended in speed), and half its part in contact.
+    """
     table = example_surface.tables[flank]
     sign = 1.0 if flank == 'drive' else -1.0
     zero = example_surface.query(RESONANCE_RAD_S, 0.0)
     assert zero.validity == 'nonlinear'
     assert (zero.peak_force_n, zero.min_force_n, zero.separation_fraction) == (0.0, 0.0, 1.0)
     assert math.isnan(zero.kv)
-    # Half the lowest level of both speed rows around the resonance.
-    i = int(np.searchsorted(example_surface.speeds_rad_s, RESONANCE_RAD_S)) - 1
-    under = 0.5 * table.separating_levels[0] * table.separation_torque_n_m[i:i + 2].min()
+    speeds = example_surface.speeds_rad_s
+    i = int(np.searchsorted(speeds, RESONANCE_RAD_S)) - 1
+    ws = (RESONANCE_RAD_S - speeds[i]) / (speeds[i + 1] - speeds[i])
+    rows = slice(i, i + 2)
+    s_1 = table.separating_levels[0]
+    under = 0.5 * s_1 * table.separation_torque_n_m[rows].min()
+    assert (table.level_validity[rows, 0] == nln.VALID_NONLINEAR).all()
+
+    def blended(values):
+        return (1.0 - ws) * values[i] + ws * values[i + 1]
+    s = under / table.separation_torque_n_m[rows]
+    contact = 1.0 - table.level_separation_fraction[rows, 0]
     light = example_surface.query(RESONANCE_RAD_S, sign * under)
-    assert light.validity == 'undefined' and math.isnan(light.kv)
+    assert light.validity == 'nonlinear' and light.light_load
+    assert light.peak_force_n == pytest.approx(blended(table.level_force_max_n[:, 0]), rel=1e-12)
+    assert light.min_force_n == pytest.approx(blended(table.level_force_min_n[:, 0]), rel=1e-12,
+                                              abs=1e-12)
+    assert 1.0 - light.separation_fraction == pytest.approx(
+        (1.0 - ws) * contact[0] * s[0] / s_1 + ws * contact[1] * s[1] / s_1, rel=1e-9)
+    assert light.kv == pytest.approx(light.peak_force_n / light.static_force_n, rel=1e-12)
     arrays = example_surface.query_arrays([RESONANCE_RAD_S] * 2, [0.0, sign * under])
-    assert arrays.validity.tolist() == [nln.VALID_NONLINEAR, nln.VALID_UNDEFINED]
-    assert arrays.peak_force_n[0] == 0.0 and np.isnan(arrays.kv).all()
+    assert arrays.validity.tolist() == [nln.VALID_NONLINEAR, nln.VALID_NONLINEAR]
+    assert arrays.peak_force_n.tolist() == [0.0, light.peak_force_n]
+    assert arrays.separation_fraction[1] == light.separation_fraction
+    assert np.isnan(arrays.kv[0]) and arrays.kv[1] == light.kv
+
+
+# Points of the light-load plateau (flank, rpm): at the main resonance and below it.
+_PLATEAU_POINTS = (('drive', 8000.0), ('drive', 2000.0), ('coast', 8000.0), ('coast', 3500.0))
+
+
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_under_the_lowest_level_the_impacts_keep_their_peak_and_thin_out(
+        analysis, example_surface, flank):
+    """
+    Under the lowest level the surface holds the marched motion's peak (theory 12.4).
+
+    The motion from the contact start, marched 600 mesh periods (the statistics over the
+    last 500: four to five times the build's window, so that the rattle's peak is the
+    largest of many impacts), at a half and a quarter of the lowest level s_1. The peak:
+    within max(35 %, 22 N) of the surface's (measured over s_1 .. s_1 / 8 at 2000-9000 rpm
+    in windows of this length: the peak falls by up to 30 % - the held value is then
+    above it - and scatters by 10-15 % from one window to the next; theory 12.4 gives the
+    longer windows down to s_1 / 128); the part of the cycle in contact: within 0.02 of
+    the cycle (the impacts carry F_bar, so for impacts of one shape their rate, and the
+    time in contact, go as T; measured within 0.018 here, at 8000 rpm coast, where the
+    contact thins out slower than that). The
+    periodic orbit there tends to the force-free one (test above): the motion from contact
+    is the larger, the one an alert is judged on.
+    """
+    table = example_surface.tables[flank]
+    sign = 1.0 if flank == 'drive' else -1.0
+    rpm = np.array([r for f, r in _PLATEAU_POINTS if f == flank])
+    speeds = np.repeat(rpm * RPM_TO_RAD_S, 2)
+    t_sep = np.interp(speeds, example_surface.speeds_rad_s, table.separation_torque_n_m)
+    torques = t_sep * table.separating_levels[0] * np.tile([0.5, 0.25], rpm.size)
+    run = nln.march_of(analysis, flank).run(speeds, analysis.static_force(torques), 600, 500)
+    got = example_surface.query_arrays(speeds, sign * torques)
+    assert run.finite.all() and (got.validity == nln.VALID_NONLINEAR).all()
+    assert (np.abs(got.peak_force_n - run.force_max_n)
+            <= np.maximum(0.35 * run.force_max_n, 22.0)).all(), (got.peak_force_n,
+                                                                 run.force_max_n)
+    np.testing.assert_allclose(got.separation_fraction, run.separation_fraction, atol=0.02)
 
 
 def test_a_file_of_the_former_version_is_refused_as_stale(parts, write_parts, tmp_path):

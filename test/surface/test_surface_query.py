@@ -227,9 +227,9 @@ def test_nan_only_as_kv_where_undefined(example_surface):
     rng = np.random.default_rng(3)
     values = np.concatenate([rng.normal(0, 1e3, 4000), rng.normal(0, 1e6, 1000),
                              [0.0, -0.0, 1e308, -1e308, 5e-324, math.nan, math.inf]])
-    # And a loaded point under the lowest separating level at 8000 rpm, each flank:
-    # undefined (theory 12.4).
-    speeds = np.concatenate([rng.permutation(np.resize(values, 5000)), [837.8, 837.8]])
+    # And a light load at 48 rpm, each flank: undefined (no level marched so slowly, theory
+    # 12.4).
+    speeds = np.concatenate([rng.permutation(np.resize(values, 5000)), [5.0, 5.0]])
     torques = np.concatenate([rng.permutation(np.resize(values, 5000)), [1e-4, -1e-4]])
     result = example_surface.query_arrays(speeds, torques)
     for name in ('peak_force_n', 'min_force_n', 'static_force_n', 'mesh_frequency_hz',

@@ -137,6 +137,49 @@ def test_marched_separating_nodes_against_a_ten_times_longer_march(
     assert ends.min() - 1e-9 <= table.level_force_max_n[row, k] <= ends.max() + 1e-9
 
 
+@pytest.mark.parametrize('flank', ['drive', 'coast'])
+def test_a_march_that_never_saw_the_steady_motion_is_marched_longer(
+        example_surface, analysis, flank):
+    """
+    A marched node with no statistic is marched again, longer (theory 12.4, 13.9).
+
+    At 200-500 rpm a point marches few of its long mesh periods, and at the low levels
+    some windows see the teeth still floating in the backlash (their peak below F_bar:
+    no statistic). Such a node of the build is marched again ``separating_march_retry``
+    times as long: a fresh march of it with the build's settings has no statistic, one
+    that long gives the node's values, a defined nonlinear node.
+    """
+    options = example_surface.metadata['options']
+    table = example_surface.tables[flank]
+    speeds = example_surface.speeds_rad_s
+    loaded = (speeds > 0.0) & (table.separation_torque_n_m > 0.0)
+    unsolved = (table.level_solver != nln.SOLVER_HARMONIC_BALANCE) & loaded[:, None]
+    chosen = mlv.marched_nodes(unsolved, options['separating_march_every'])
+    rpm = speeds * 30.0 / np.pi
+    chosen &= ((rpm > 200.0) & (rpm < 500.0))[:, None]
+    chosen[:, 3:] = False
+    rows, levels = np.nonzero(chosen)
+    static = (table.separating_levels[levels] * table.static_force_per_torque *
+              table.separation_torque_n_m[rows])
+    periods, window = options['separating_march_periods'], options['separating_march_window']
+    march = nln.march_of(analysis, flank)
+    first = march.run(speeds[rows], static, periods, window)
+    blind = np.flatnonzero(~first.finite)[:6]
+    assert blind.size > 0
+    rows, levels, static = rows[blind], levels[blind], static[blind]
+    retry = options['separating_march_retry']
+    longer = march.run(speeds[rows], static, retry * periods, retry * window)
+    seen = longer.finite
+    assert seen.any()
+    rows, levels = rows[seen], levels[seen]
+    peak, apart = longer.force_max_n[seen], longer.separation_fraction[seen]
+    assert (table.level_validity[rows, levels] == nln.VALID_NONLINEAR).all()
+    assert (table.level_solver[rows, levels] == nln.SOLVER_TIME_INTEGRATION).all()
+    np.testing.assert_allclose(table.level_force_max_n[rows, levels], peak, rtol=1e-9)
+    np.testing.assert_allclose(table.level_separation_fraction[rows, levels], apart,
+                               atol=1e-9)
+
+
 def test_band_peaks_come_from_linear_valid_nodes_only(example_surface):
     speeds = example_surface.speeds_rad_s
     excluded_matters = False
