@@ -3,10 +3,10 @@ The monitor node's live fatigue damage: spectrum and Miner sums per asset, persi
 
 Wraps :class:`hypoid_ros.durability.live.LiveDamage` (the accumulation shared with the
 offline ``durability`` tool) for the node. Every output sample of the monitor core is
-taken (:meth:`DamageOutput.add`, a list append); every ``damage_flush_period_s`` of the
-node clock the node's timer hands them as a block to a thread of the damage's own, which
-accumulates them, updates the damage rate and saves the state every
-``damage_save_period_s`` (the executor does not wait for it);
+taken (:meth:`DamageOutput.add`, a list append, on the node's judging thread); every
+``damage_flush_period_s`` of the node clock the node's tick hands them as a block to a
+thread of the damage's own, which accumulates them, updates the damage rate and saves the
+state every ``damage_save_period_s`` (the judging does not wait for it);
 with each /diagnostics it also publishes (the values as of the last flush; the message
 goes out with /diagnostics, from the diagnostics thread's guard condition:
 :meth:`DamageOutput.prepared`):
@@ -209,18 +209,17 @@ class DamageOutput:
 
     def tick(self, t_ns: int) -> None:
         """
-        At the node's timer: accumulate every ``damage_flush_period_s``.
+        Accumulate every ``damage_flush_period_s`` (at the node's tick, its judging thread).
 
         The samples taken since the last flush go as one block to a thread of the node's
         damage, which accumulates them and prepares what the diagnostics ticks publish (the
         status report, the message serialized): a block costs one to a few milliseconds,
-        mostly per call, and on the executor's thread every input sample behind it would
-        wait that long. Here the executor only hands the block over (under the lock
-        :meth:`add` takes). A block is due after the period, and when the clock went back
-        (a replay started again); one due while the previous one is still being
-        accumulated queues behind it, so that the blocks and the saves follow the node
-        clock, not the machine's speed. The state is saved at a block when
-        ``damage_save_period_s`` has passed since the last save.
+        mostly per call, and every input sample behind it would wait that long. Here the
+        tick only hands the block over (under the lock :meth:`add` takes). A block is due
+        after the period, and when the clock went back (a replay started again); one due
+        while the previous one is still being accumulated queues behind it, so that the
+        blocks and the saves follow the node clock, not the machine's speed. The state is
+        saved at a block when ``damage_save_period_s`` has passed since the last save.
         """
         if self.live is None:
             return
@@ -240,7 +239,7 @@ class DamageOutput:
 
         The fatigue_damage of the last flush, serialized by the damage's thread; the
         diagnostics thread's guard condition publishes it after that /diagnostics, so that
-        the node's timer, which gathers the /diagnostics values, does not publish too.
+        the node's tick, which gathers the /diagnostics values, does not publish too.
         """
         if self.live is None:
             return ()

@@ -4,13 +4,15 @@ The monitor node's diagnostics thread: /diagnostics built and serialized off the
 At 1 kHz input no callback may hold the node's single-threaded executor for long: every
 sample queued behind it waits. Building /diagnostics is the largest periodic piece of work
 of the node (a hundred KeyValue messages in three to five statuses, then their
-serialization: about 1-2 ms of a loaded core), so the node's timer does only what must see
+serialization: about 1-2 ms of a loaded core), so the node's tick does only what must see
 the node's state at the tick, and leaves the rest to one thread of its own:
 
-- the timer, on a diagnostics tick: the core's report as numbers (its level, message and
+- the tick, on a diagnostics tick (the timer on the executor takes the inputs' counts
+  and loss, the node's judging thread the rest, after the samples taken before it:
+  hypoid_ros/ros/judging_thread.py): the core's report as numbers (its level, message and
   state, and what its key/values are made of: hypoid_ros.monitor.report.ReportNumbers,
-  taken under the node's lock, as every sample takes it), the inputs' counts and loss, the
-  recorder's counters, the vibration verdict and the damage's prepared values, as
+  taken under the node's lock, as every sample takes it), the recorder's counters, the
+  vibration verdict and the damage's prepared values, as
   :class:`~hypoid_ros.ros.diagnostics.StatusReport` tuples of strings and one
   :class:`~hypoid_ros.ros.diagnostics.CoreStatusReport`; hands them with the tick's time to
   :meth:`DiagnosticsThread.tick` (a put into a queue, once per tick);
@@ -20,24 +22,24 @@ the node's state at the tick, and leaves the rest to one thread of its own:
   condition wakes the executor;
 - the executor, in the guard condition's callback: publishes and records the prepared
   bytes (:meth:`~hypoid_ros.ros.monitor_outputs.MonitorOutputs.publish_bytes`), in the
-  order of the ticks, and after each /diagnostics the outputs the timer handed over with
-  it, serialized already (the fatigue_damage of the period): the timer publishes nothing
-  on a diagnostics tick, its busiest. Every publish and every record of the node stays on
-  the executor.
+  order of the ticks, and after each /diagnostics the outputs the tick handed over with
+  it, serialized already (the fatigue_damage of the period): the tick publishes nothing
+  on a diagnostics tick, its busiest.
 
 The node's graph check (hypoid_ros/ros/graph_check.py: one endpoint's look-up in the ROS
 graph per tick, 0.1-0.4 ms) runs here too, a step at every tick handed over.
 
-Thread safety: what the timer hands over is immutable (tuples of strings, Levels, an
+Thread safety: what the tick hands over is immutable (tuples of strings, Levels, an
 rclpy Time, and the core's numbers: the objects the core replaces rather than changes,
 see ReportNumbers); nothing this thread reads is written by another thread afterwards,
 so it takes no lock of the node. The ticks go over in a queue.SimpleQueue, the prepared
 messages come back in a deque (append and popleft are atomic); the guard condition's
 trigger is thread-safe in rcl. A failure of the thread is kept in one attribute, written
-once by the thread and raised by the executor at its next tick. The graph check's state
+once by the thread and raised at the node's next tick (on the judging thread, which then
+fails and makes the executor raise). The graph check's state
 (its round-robin position, its findings) is touched by this thread only; rclpy's graph
 queries and logging may be called from any thread. The thread shares the interpreter lock
-with the executor, which the node process hands over every 20 us
+with the executor and the judging thread, which the node process hands over every 20 us
 (hypoid_ros/ros/monitor_process.py). :meth:`DiagnosticsThread.close` waits for the ticks
 handed over, then publishes what is prepared (before the node finishes its recording).
 """
@@ -70,20 +72,20 @@ class DiagnosticsThread:
         Start the thread and the guard condition that hands its results to ``node``.
 
         ``publish_bytes(name, publisher, data, t_ns)`` publishes and records serialized
-        output on the executor (MonitorOutputs.publish_bytes); ``publisher``: the
+        output (MonitorOutputs.publish_bytes; called on the executor); ``publisher``: the
         /diagnostics publisher; ``graph_check``: the node's GraphCheck (None: none).
         """
         self._logger = node.get_logger()
         self._publish_bytes = publish_bytes
         self._publisher = publisher
         self._graph_check = graph_check
-        # The ticks handed over (a C queue: a put costs the executor a few microseconds);
+        # The ticks handed over (a C queue: a put costs a few microseconds);
         # None ends the thread.
         self._ticks = queue.SimpleQueue()
         # (name, publisher, serialized message, t_ns) in the order of the ticks, published
         # by the executor: each /diagnostics, then the outputs handed over with it.
         self._prepared = deque()
-        # A failure of the thread, raised on the executor at its next tick.
+        # A failure of the thread, raised at the node's next tick.
         self._failure = None
         self._guard = node.create_guard_condition(self.publish_prepared)
         self._thread = threading.Thread(target=self._run, name='diagnostics', daemon=True)
@@ -93,7 +95,7 @@ class DiagnosticsThread:
              statuses: Optional[Sequence[diag.StatusReport]] = None,
              outputs: Sequence[tuple] = ()) -> None:
         """
-        Hand a tick of the node's timer over: a graph check step, /diagnostics if given.
+        Hand a tick of the node over: a graph check step, /diagnostics if given.
 
         ``statuses``: the StatusReports of the /diagnostics due at ``now`` (an rclpy Time,
         ``t_ns`` its nanoseconds); None on a tick without /diagnostics. ``outputs``:
@@ -102,7 +104,7 @@ class DiagnosticsThread:
         """
         failure = self._failure
         if failure is not None:
-            raise failure           # a failure of the thread's work ends the spin here
+            raise failure           # a failure of the thread's work ends the node
         self._ticks.put((now, t_ns, None if statuses is None else tuple(statuses),
                          tuple(outputs)))
 
@@ -114,7 +116,7 @@ class DiagnosticsThread:
                 return
             try:
                 self._work(*tick)
-            except Exception as exc:  # noqa: B902 - re-raised on the executor
+            except Exception as exc:  # noqa: B902 - re-raised at the next tick
                 self._failure = exc
                 return
 

@@ -11,7 +11,10 @@ Off unless ``vibration_enabled`` (hypoid_ros/params/vibration_config.py). Then:
   (hypoid_ros/monitor/sample_time.py); a block off the clock, undecodable or breaking the
   input contract (hypoid_ros/vibration/block_checks.py) is counted and left out. The
   speed reference is the node's own paired speed/torque samples at their sample times
-  (:meth:`HousingVibration.add_sample`), so blocks pair by stamp, not by arrival.
+  (:meth:`HousingVibration.add_sample`), so blocks pair by stamp, not by arrival. A block
+  is decoded and checked at arrival (the executor); the tracker takes it, and the refusals,
+  on the node's judging thread (hypoid_ros/ros/judging_thread.py), in arrival order with
+  the speed and torque samples.
 - out: ``vibration_orders`` (std_msgs/Float64MultiArray, one message per revolution
   block): ``[pinion speed [rad/s], amplitude of order z, 2z, ... [m/s^2]]``, the
   unobservable orders (always the highest) left off the end, so an index always means
@@ -89,9 +92,11 @@ def orders_message(label: str, values) -> Float64MultiArray:
     return Float64MultiArray(layout=layout, data=[float(v) for v in values])
 
 
-def housing_vibration(node, recording, publish_bytes):
+def housing_vibration(node, recording, publish_bytes, judging):
     """
     Declare the vibration parameters; return the node's HousingVibration, None when off.
+
+    ``judging``: the node's JudgingThread, which the tracker's work is handed to.
 
     :raises ConfigError: a vibration parameter is refused (the message names it).
     """
@@ -99,20 +104,22 @@ def housing_vibration(node, recording, publish_bytes):
         node, pinion_teeth_of(node.surface, node.node_config))
     if not config.vibration_enabled:
         return None
-    return HousingVibration(node, config, settings, recording, publish_bytes)
+    return HousingVibration(node, config, settings, recording, publish_bytes, judging)
 
 
 class HousingVibration:
     """The node's vibration subscriptions, tracking, ``vibration_orders`` and status."""
 
-    def __init__(self, node, config, settings, recording, publish_bytes):
+    def __init__(self, node, config, settings, recording, publish_bytes, judging):
         """
         Subscribe and publish on ``node`` for the VibrationConfig ``config``.
 
         ``settings``: the TrackingSettings; ``publish_bytes(name, publisher, data, t_ns)``
-        publishes and records an output (MonitorOutputs.publish_bytes).
+        publishes and records an output (MonitorOutputs.publish_bytes); ``judging``: the
+        node's JudgingThread.
         """
         self._node = node
+        self._judging = judging
         self.config = config
         self._recording = recording
         self._publish_bytes = publish_bytes
@@ -121,8 +128,8 @@ class HousingVibration:
         # The resonance search (about 0.1 s of a core) runs on a thread of its own, not on
         # the executor: status() hands it a copy of the cuts taken under the lock, the
         # thread keeps its result under the lock, a later status uses it. One search at a
-        # time: _search_run, the search in flight, is touched by status() and finish()
-        # alone, both on the executor; a search that failed raises there.
+        # time: _search_run, the search in flight, is touched by status() (the judging
+        # thread) and finish() (after it stopped) alone; a search that failed raises there.
         self.live.background_search = True
         self._searcher = concurrent.futures.ThreadPoolExecutor(
             max_workers=1, thread_name_prefix='resonance_search')
@@ -208,16 +215,23 @@ class HousingVibration:
                                        np.array([value], dtype=float)))
 
     def _refuse(self, reason: str) -> None:
+        self._judging.put_sample(self._judge_refusal, reason)
+
+    def _add_block(self, block: VibrationBlock) -> None:
+        self._judging.put_sample(self._judge_block, block)
+
+    def _judge_refusal(self, reason: str) -> None:
+        # The judging thread, as _judge_block and add_sample.
         with self._lock:
             self.live.refuse(reason)
 
-    def _add_block(self, block: VibrationBlock) -> None:
+    def _judge_block(self, block: VibrationBlock) -> None:
         with self._lock:
             done = self.live.add_block(block)
         self._publish(done)
 
     def add_sample(self, out, t_ns: int) -> None:
-        """Take a paired speed/torque sample of the monitor core (a MonitorOutput)."""
+        """Take a paired speed/torque sample of the monitor core (a MonitorOutput; judging)."""
         if out.speed_rad_s is None or out.torque_n_m is None:
             return
         with self._lock:
@@ -248,7 +262,7 @@ class HousingVibration:
         """Return the ``housing vibration`` StatusReport at node time ``t_ns``."""
         if self._search_run is not None and self._search_run.done():
             run, self._search_run = self._search_run, None
-            run.result()        # a search that failed raises here, on the executor
+            run.result()        # a search that failed raises here, on the judging thread
         with self._lock:
             # The band figures' thresholds as the monitor's parameters set them now.
             self.live.limits = self._node.core.limits

@@ -8,7 +8,9 @@ node takes /clock in its drain of the queued samples too, so that samples taken 
 wake-up do not all get its start's time), is deserialized once for the core and its CDR
 bytes are recorded as received, with the publisher's sequence number. The rate and loss of
 each input topic (publisher sequence gaps, hypoid_ros/monitor/input_loss.py) go on
-/diagnostics.
+/diagnostics. All of that happens at arrival, on the executor; what a sample does to the
+monitor core is handed in arrival order to the node's judging thread
+(hypoid_ros/ros/judging_thread.py), which runs it under the node's lock.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -19,6 +21,8 @@ each input topic (publisher sequence gaps, hypoid_ros/monitor/input_loss.py) go 
 # is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
+
+import functools
 
 from hypoid_ros.bagio.cdr import float64_value
 from hypoid_ros.common.levels import Level
@@ -61,16 +65,18 @@ def input_qos(node_config):
 class MonitorInputs:
     """The node's input subscriptions and what each sample does to the core."""
 
-    def __init__(self, node, emit, recording):
+    def __init__(self, node, emit, recording, judging):
         """
         Subscribe on ``node`` to the topics of its ``input_mode``.
 
-        ``emit(out, now, t_ns)`` takes the core's result of a sample; ``recording`` records
-        the bytes of each input.
+        ``emit(out, now, t_ns)`` takes the core's result of a sample (on the judging
+        thread); ``recording`` records the bytes of each input; ``judging``: the node's
+        JudgingThread, which each sample's work is handed to.
         """
         self._node = node
         self._emit = emit
         self._recording = recording
+        self._judging = judging
         self.joint_missing = 0
         self.stamps_not_used = 0
         # Samples that arrived with use_sim_time before the first /clock (ROS time 0).
@@ -86,8 +92,10 @@ class MonitorInputs:
             self.subscriptions = [('joint_states', self.joint_sub)]
             self._drain_order = ((self.joint_sub, on_joint_state),)
         else:
-            on_speed = self._sample_handler('pinion_speed', Float64, self._speed)
-            on_torque = self._sample_handler('pinion_torque', Float64, self._torque)
+            on_speed = self._sample_handler('pinion_speed', Float64, functools.partial(
+                judging.put_sample, self._judge_speed))
+            on_torque = self._sample_handler('pinion_torque', Float64, functools.partial(
+                judging.put_sample, self._judge_torque))
             self.speed_sub = self._subscribe(Float64, 'pinion_speed', on_speed, qos)
             self.torque_sub = self._subscribe(Float64, 'pinion_torque', on_torque, qos)
             self.subscriptions = [('pinion_speed', self.speed_sub),
@@ -211,8 +219,9 @@ class MonitorInputs:
         """
         Return the handler of raw samples on input ``name``.
 
-        It times the sample, decodes it, passes the value to ``use(value, now, t_ns)`` and
-        records the bytes as received (also those that do not decode).
+        It times the sample, decodes it, passes the value to ``use(value, now, t_ns)``
+        (which hands it to the judging thread) and records the bytes as received (also
+        those that do not decode).
         """
         def on_sample(data: bytes, info) -> None:
             arrived = self._arrival(name, info)
@@ -227,7 +236,8 @@ class MonitorInputs:
                                              info['publication_sequence_number'])
         return on_sample
 
-    def _speed(self, value: float, now, t_ns: int) -> None:
+    def _judge_speed(self, value: float, now, t_ns: int) -> None:
+        # The judging thread, as every _judge_* method.
         t_s = t_ns * 1e-9
         node = self._node
         with node.lock:
@@ -235,13 +245,14 @@ class MonitorInputs:
             out = node.core.step(t_s)
         self._emit(out, now, t_ns)
 
-    def _torque(self, value: float, now, t_ns: int) -> None:
+    def _judge_torque(self, value: float, now, t_ns: int) -> None:
         with self._node.lock:
             self._node.core.on_torque(t_ns * 1e-9, value)
 
     def _joint_state(self, msg: JointState, now, arrival_ns: int) -> None:
         # The measurement time where the header has a plausible one (monitor/sample_time.py):
-        # a burst delivered late together keeps its sample times.
+        # a burst delivered late together keeps its sample times. At arrival, as the
+        # counts of the stamps refused and of the joint missing; the core's part is judged.
         node = self._node
         cfg = node.node_config
         stamp = msg.header.stamp
@@ -253,18 +264,26 @@ class MonitorInputs:
             self.stamp_reason = reason
         if t_ns != arrival_ns:
             now = Time(nanoseconds=t_ns, clock_type=now.clock_type)
-        t_s = t_ns * 1e-9
         try:
             i = msg.name.index(cfg.joint_name)
         except ValueError:
             self.joint_missing += 1
-            with node.lock:
-                node.core.on_joint_missing(t_s, cfg.joint_name, msg.name)
+            self._judging.put_sample(self._judge_joint_missing, t_ns * 1e-9, cfg.joint_name,
+                                     msg.name)
             log_at(node, Level.WARN, f'joint_states without joint '
                    f'{cfg.joint_name!r} (joints: {list(msg.name)})')
             return
         velocity = msg.velocity[i] if i < len(msg.velocity) else None
         effort = msg.effort[i] if i < len(msg.effort) else None
+        self._judging.put_sample(self._judge_joint_state, velocity, effort, now, t_ns)
+
+    def _judge_joint_missing(self, t_s: float, joint: str, names) -> None:
+        with self._node.lock:
+            self._node.core.on_joint_missing(t_s, joint, names)
+
+    def _judge_joint_state(self, velocity, effort, now, t_ns: int) -> None:
+        t_s = t_ns * 1e-9
+        node = self._node
         with node.lock:
             node.core.on_joint_state(t_s, velocity, effort)
             out = node.core.step(t_s)

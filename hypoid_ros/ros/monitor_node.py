@@ -36,13 +36,18 @@ writes a rosbag2 bag folder per run under ``mcap_directory`` (empty:
 ``$ROS_HOME/hypoid_ros/mcap``). The first SIGINT, SIGTERM or
 SIGHUP ends the node; further signals are ignored until the bag is finished (exit 0).
 
+The executor only takes the samples (their time, loss count, decoding and recording) and
+the timer's ticks; one judging thread of the node (judging_thread.py) runs the core on
+them in the order taken, and publishes and records what follows.
+
 The node is composed of collaborators with one job each: parameters
-(hypoid_ros/ros/monitor_parameters.py), inputs (monitor_inputs.py), outputs
+(hypoid_ros/ros/monitor_parameters.py), inputs (monitor_inputs.py), the judging thread
+(judging_thread.py), outputs
 (monitor_outputs.py), its recording (node_recording.py), damage output
 (damage_output.py), housing vibration (housing_vibration.py, off by default:
 ``vibration_orders`` and the ``housing vibration`` status) and /diagnostics
-(diagnostics_thread.py: the timer gathers its values, the core's as numbers, a thread of
-its own formats them, builds and serializes the message, the executor publishes it;
+(diagnostics_thread.py: the timer's tick gathers its values, the core's as numbers, a
+thread of its own formats them, builds and serializes the message, the executor publishes it;
 docs/architecture.md lists the node's threads); its process is
 hypoid_ros/ros/monitor_process.py.
 
@@ -71,6 +76,7 @@ from hypoid_ros.ros.damage_output import DamageOutput
 from hypoid_ros.ros.diagnostics_thread import DiagnosticsThread
 from hypoid_ros.ros.graph_check import GraphCheck
 from hypoid_ros.ros.housing_vibration import housing_vibration
+from hypoid_ros.ros.judging_thread import JudgingThread
 from hypoid_ros.ros.monitor_inputs import MonitorInputs
 from hypoid_ros.ros.monitor_outputs import MonitorOutputs, WARNING_QOS
 from hypoid_ros.ros.monitor_parameters import MonitorParameters
@@ -109,6 +115,7 @@ class MonitorNode(Node):
         self.damage = None
         self.vibration = None
         self.diagnostics = None
+        self.judging = None
         try:
             self._setup(surface, safety)
         except BaseException:
@@ -127,8 +134,8 @@ class MonitorNode(Node):
         self._surface_warning = f'surface file rebuilt at start-up: {damaged}' \
             if damaged else None
         self.core = MonitorCore(surface, self.monitor_config, safety)
-        # Callbacks of one node share a mutually exclusive group under the usual executors;
-        # the lock also covers parameter updates and executors with more threads.
+        # The core is judged on the judging thread; parameter updates come from the
+        # executor.
         self.lock = threading.Lock()
         self._recorder_status_name = diag.status_name(self.get_name(), diag.TASK_RECORDER)
 
@@ -137,9 +144,11 @@ class MonitorNode(Node):
             self.damage = DamageOutput(self, self.outputs.publish_bytes)
         except StateLockedError as exc:
             raise StartupError(str(exc)) from None
-        self.inputs = MonitorInputs(self, self._emit, self.recording)
+        self.judging = JudgingThread(self.get_logger())
+        self.inputs = MonitorInputs(self, self._emit, self.recording, self.judging)
         # The housing accelerometer (None: vibration_enabled false), housing_vibration.py.
-        self.vibration = housing_vibration(self, self.recording, self.outputs.publish_bytes)
+        self.vibration = housing_vibration(self, self.recording, self.outputs.publish_bytes,
+                                           self.judging)
         inputs = self.inputs.subscriptions + (
             self.vibration.subscriptions if self.vibration is not None else [])
         outputs = self.outputs.endpoints() + self.damage.endpoints() + (
@@ -169,7 +178,7 @@ class MonitorNode(Node):
                                f'{self.monitor_config.kv_warn:g}/{self.monitor_config.kv_error:g}')
 
     def _emit(self, out, now, t_ns: int) -> None:
-        """Take a result of the core: into the damage sums, then out on the topics."""
+        """Take a result of the core: into the damage sums, then out (the judging thread)."""
         if out is None:
             return
         self.damage.add(out)
@@ -184,17 +193,31 @@ class MonitorNode(Node):
             self.core.configure(monitor_config)
 
     def _on_timer(self) -> None:
-        # What must see the node's state at the tick, as plain values; formatting, building
-        # and serializing /diagnostics is left to the diagnostics thread
-        # (diagnostics_thread.py).
+        # The tick's time and what only the executor writes (the inputs' counts and loss,
+        # the samples the judging dropped); the rest is judged after the samples taken
+        # before the tick (judging_thread.py).
         now = self.get_clock().now()
         t_ns = now.nanoseconds
         if t_ns <= 0:
             return      # use_sim_time before the first /clock: no time to judge at
-        t_s = t_ns * 1e-9
         slot = t_ns // self._diagnostics_period_ns
         send = slot != self._diagnostics_slot
         self._diagnostics_slot = slot
+        self.judging.put(self._judge_tick, now, t_ns,
+                         self._input_report(t_ns) if send else None)
+
+    def _input_report(self, t_ns: int) -> tuple:
+        """Return the inputs' key/value pairs and warnings for /diagnostics (the executor)."""
+        values, warnings = self.inputs.diagnostic_values(t_ns)
+        dropped, warning = self.judging.diagnostic_values()
+        return values + dropped, warnings + [warning]
+
+    def _judge_tick(self, now, t_ns: int, inputs) -> None:
+        # The judging thread. What must see the node's state at the tick, as plain values;
+        # formatting, building and serializing /diagnostics (due when the executor gave
+        # ``inputs``) is left to the diagnostics thread (diagnostics_thread.py).
+        t_s = t_ns * 1e-9
+        send = inputs is not None
         with self.lock:
             event = self.core.tick(t_s)
             # Numbers only: the diagnostics thread writes them as text.
@@ -204,13 +227,13 @@ class MonitorNode(Node):
         self.recording.check()
         self.damage.tick(t_ns)
         # The fatigue_damage of the period goes out with /diagnostics, from the guard
-        # condition's callback: this tick, the timer's busiest, publishes nothing itself.
-        self.diagnostics.tick(now, t_ns, self._statuses(report, t_ns) if send else None,
+        # condition's callback on the executor.
+        self.diagnostics.tick(now, t_ns, self._statuses(report, inputs, t_ns) if send else None,
                               self.damage.prepared() if send else ())
 
-    def _statuses(self, report, t_ns: int) -> list:
+    def _statuses(self, report, inputs, t_ns: int) -> list:
         """Return the /diagnostics StatusReports: mesh dynamics, recorder, vibration, damage."""
-        values, warnings = self.inputs.diagnostic_values(t_ns)
+        values, warnings = inputs
         status = diag.with_warning(self.outputs.mesh_status(report, values),
                                    self._surface_warning)
         for warning in warnings:
@@ -224,7 +247,13 @@ class MonitorNode(Node):
         return statuses + self.damage.statuses()
 
     def destroy_node(self):
-        """Publish the prepared /diagnostics, save the damage state, finish the MCAP file."""
+        """
+        Judge what is queued, publish the prepared /diagnostics, save, finish the MCAP file.
+
+        :raises JudgingFailed: the judging thread failed (raised once all that is done).
+        """
+        if self.judging is not None:
+            self.judging.close()
         if self.diagnostics is not None:
             self.diagnostics.close()
         if self.damage is not None and not self.damage.finish():
@@ -232,4 +261,7 @@ class MonitorNode(Node):
         if self.vibration is not None:
             self.vibration.finish()
         self.recording.close()
-        return super().destroy_node()
+        destroyed = super().destroy_node()
+        if self.judging is not None:
+            self.judging.check()
+        return destroyed

@@ -7,10 +7,12 @@ MultiThreadedExecutor spends so much time contending for the GIL that the test's
 publishing thread falls behind by an order of magnitude.
 
 Tests that must not depend on how fast a loaded machine delivers use the synchronised
-calls: ``send_synced`` publishes the torque, waits until the node has taken it, then the
-speed, and waits until the node has evaluated it; ``set_sim_time`` publishes /clock and waits
-until the node's clock shows it. Samples on two topics then pair exactly as sent, and dwell
-times and timeouts run on the test's clock, whatever the scheduling.
+calls: ``send_synced`` publishes the torque, waits until the node has judged it, then the
+speed, and waits until the node has evaluated it (the node judges on a thread of its own,
+hypoid_ros/ros/judging_thread.py: the waits are woken by it too); ``set_sim_time``
+publishes /clock and waits until the node's clock shows it. Samples on two topics then
+pair exactly as sent, and dwell times and timeouts run on the test's clock, whatever the
+scheduling.
 
 ``published_warnings`` is every resonance_warning the node published, in order, recorded in
 process: the topic keeps only the latest state (depth 1, transient local), so a subscriber may
@@ -26,6 +28,7 @@ miss a state that is replaced at once, by design.
 # or implied. See the License for the specific language governing permissions and limitations under
 # the License.
 
+import contextlib
 import threading
 import time
 
@@ -146,21 +149,50 @@ class Harness:
         self.executor.add_node(self.probe)
         self._context = context
         self._closing = threading.Event()
-        # Notified after every callback the executor ran: the waits below end when what
-        # they wait for has happened, not at their next poll (a 20 ms poll made each
-        # synchronised sample cost 40-60 ms).
+        # Notified after every callback the executor ran and every sample the node's
+        # judging thread judged: the waits below end when what they wait for has happened,
+        # not at their next poll (a 20 ms poll made each synchronised sample cost 40-60 ms).
         self.progress = threading.Condition()
+        self.node.judging.on_judged = self._notify
+        # Cleared by paused(): the spin stops after its current spin_once and says so.
+        self._running = threading.Event()
+        self._running.set()
+        self._stopped = threading.Event()
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
+
+    def _notify(self):
+        with self.progress:
+            self.progress.notify_all()
 
     def _spin(self):
         try:
             while not self._closing.is_set() and self._context.ok():
+                while not (self._running.is_set() or self._closing.is_set()):
+                    self._stopped.set()
+                    self._running.wait(0.1)
+                self._stopped.clear()
                 self.executor.spin_once(timeout_sec=0.1)
-                with self.progress:
-                    self.progress.notify_all()
+                self._notify()
         except Exception:  # noqa: B902 - the context shuts down under the spin at the end
             pass
+
+    @contextlib.contextmanager
+    def paused(self):
+        """
+        Stop the executor for the body of a ``with``: the node takes nothing meanwhile.
+
+        Entered once the spin's current wait ends (at most its 0.1 s timeout): the node's
+        input queues then fill as they would behind a callback that holds the executor.
+        """
+        self._stopped.clear()
+        self._running.clear()
+        try:
+            if not self._stopped.wait(EVENT_TIMEOUT_S):
+                raise TimeoutError('the executor did not stop')
+            yield
+        finally:
+            self._running.set()
 
     def wait_connected(self, timeout=EVENT_TIMEOUT_S):
         """Wait until the monitor sees the probe's publishers and vice versa."""

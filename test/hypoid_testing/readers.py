@@ -106,3 +106,11 @@ def bag_overview(path):
     counts = {c.topic: summary.statistics.channel_message_counts[c.id]
               for c in summary.channels.values()}
     return header, summary, topics, counts
+
+
+def folder_counts(root):
+    """Return {topic's last name: message count} of the one bag folder under ``root``."""
+    from rosbags.rosbag2 import Reader
+    (bag,) = [p for p in pathlib.Path(root).iterdir() if p.is_dir()]
+    with Reader(bag) as reader:
+        return {c.topic.rsplit('/', 1)[-1]: c.msgcount for c in reader.connections}

@@ -38,3 +38,11 @@ def write_text(path, text):
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, 'w', encoding='utf-8') as stream:
         stream.write(text)
+
+
+def saved_samples(folder, asset):
+    """Return the sample count of ``asset``'s saved state in ``folder`` (it must restore)."""
+    acc = Accumulator(writer.bundled_model(), DurabilityConfig())
+    result = restore_state(state_path(str(folder), asset), asset, check=acc.load_dict)
+    assert result.status == 'restored', result.message
+    return acc.totals['samples']

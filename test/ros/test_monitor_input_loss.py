@@ -2,8 +2,8 @@
 Input loss over real DDS: a burst the node cannot take is lost, counted and warned about.
 
 The node's input subscriptions are best effort with a queue of 5 (sensor-data QoS). The
-test holds the node's lock while it publishes a burst, so the node takes at most the first
-sample and the 5 newest of it; the rest is overwritten in the queue. Samples sent are
+test stops the node's executor while it publishes a burst, so the node takes the 5 newest
+of it; the rest is overwritten in the queue. Samples sent are
 counted by the test, samples processed by the monitor core (its own input count, not the
 loss counter); the node's reported loss must equal the difference exactly, since samples
 follow the burst that the node takes (a loss at the very end would not be visible yet).
@@ -42,7 +42,7 @@ def test_burst_loss_equals_sent_minus_processed_and_warns(harness_factory):
     sent0, processed0 = 3, core.pairing.speed.count
     lost0 = node.inputs.input_loss['pinion_speed'].lost
     sent = 0
-    with node.lock:
+    with h.paused():
         for k in range(BURST):
             h.probe.speed_pub.publish(Float64(data=100.0 + 0.01 * k))
             sent += 1
