@@ -5,24 +5,30 @@ The monitor node runs as its own process, fed by bench_monitor_latency.py's driv
 (pinion_torque and pinion_speed, std_msgs/Float64, sensor-data QoS, at ``--rate`` Hz),
 with the fatigue damage off (``damage_enabled: false``) and on (the default), alternating
 in ``--rounds`` rounds. In the node's process the callbacks are wrapped: each input
-sample the node takes (by topic), the timer (the core's tick, the plain values of
-/diagnostics, the damage's hand-over), the guard condition's callback (publishing the
-/diagnostics its thread prepared), the services, and the subscription callbacks
-themselves, which take every sample queued at a wake-up (``wake-up drain``: as long as
-samples keep coming, a node that fell behind catches up there). The wall time from a
-callback's start to its return is the time the single-threaded executor was held by it
-(nothing else of the node runs meanwhile), the CPU time of its thread in that span the
-part spent computing rather than waiting for the interpreter lock or the CPU. Per kind
+sample the node takes (by topic: its time, loss count, decoding, recording and hand-over
+to the judging thread), the timer (the tick's time, the inputs' counts for /diagnostics,
+the hand-over), the guard condition's callback (publishing the /diagnostics its thread
+prepared), the services, and the subscription callbacks themselves, which take every
+sample queued at a wake-up (``wake-up drain``: as long as samples keep coming, a node
+that fell behind catches up there). The wall time from a callback's start to its return
+is the time the single-threaded executor was held by it (nothing else of the executor
+runs meanwhile), the CPU time of its thread in that span the part spent computing rather
+than waiting for the interpreter lock or the CPU. The node's judging thread
+(hypoid_ros/ros/judging_thread.py) is timed too, per piece of work (``judging thread:
+...``: a sample's core step, damage and publishes, a tick's core tick, report and damage
+flush): printed beside the holds, as what a sample costs off the executor, never counted
+as one. Per kind
 the benchmark prints the count, the 99.9th percentile, the longest hold and how many held
 it above 0.5 ms, for each node, after each round's warm-up; the target is no hold above
 0.5 ms by a sample, the timer or the guard condition. The node's garbage collections are
 timed too (``gc generation <n>``, on whichever thread they ran: each holds the interpreter
 lock), and per kind the benchmark says how many of the holds above 0.5 ms had one start
 in them (``gc in``) and how long the holds without one were at most: what the tail is made
-of. Every publish is timed as well (inside the callbacks: DDS writes synchronously), and
-for the samples above 0.5 ms of CPU the benchmark gives their median CPU and the median
-of it spent publishing. The node's resident set size is read at the start and the end of
-each round's drive.
+of. Every publish is timed as well, by the thread it runs on (DDS writes synchronously:
+the executor's /diagnostics, the judging thread's outputs), and for the samples above
+0.5 ms of CPU, on the executor and on the judging thread, the benchmark gives their
+median CPU and the median of it spent publishing on that thread. The node's resident set
+size is read at the start and the end of each round's drive.
 
 Every answer on dynamic_load_factor must be the surface's K_v (bench_monitor_latency's
 matching), and each node must answer and report its holds: exit 1 otherwise. Holds are
@@ -58,7 +64,10 @@ import bench_monitor_latency as latency  # noqa: E402, I100
 
 TARGET_MS = 0.5
 GC_KIND = 'gc generation '
-PUBLISH_KIND = 'publish (inside the callbacks)'
+PUBLISH_KIND = 'publish on the '
+PUBLISH_EXECUTOR = PUBLISH_KIND + 'executor'
+PUBLISH_JUDGING = PUBLISH_KIND + 'judging thread'
+JUDGING_KIND = 'judging thread: '
 VARIANTS = (('damage off', 'false'), ('damage on', 'true'))
 
 
@@ -76,6 +85,23 @@ def _timed(callback, kind, holds):
     # rclpy passes the message info only to a callback that takes two arguments: the
     # wrapper keeps the callback's signature.
     timed.__signature__ = inspect.signature(callback)
+    return timed
+
+
+def _timed_publish(publish, holds):
+    """Return ``publish`` wrapped to time each call as the executor's or the judging's."""
+    from hypoid_ros.ros.judging_thread import THREAD_NAME
+    clock, cpu = time.perf_counter_ns, time.thread_time_ns
+    spans = {False: holds.setdefault(PUBLISH_EXECUTOR, []),
+             True: holds.setdefault(PUBLISH_JUDGING, [])}
+
+    def timed(*args):
+        t0, c0 = clock(), cpu()
+        try:
+            return publish(*args)
+        finally:
+            spans[threading.current_thread().name == THREAD_NAME].append(
+                (t0, clock() - t0, cpu() - c0))
     return timed
 
 
@@ -105,10 +131,11 @@ def run_timed_node(out_path, ros_args):
     Timed: each input sample the node takes (the handler the subscription's callback and
     its drain of the queue call per sample), the subscription callbacks themselves (a
     wake-up's drain: as many samples as were queued), the timer, the guard conditions and
-    the services.
+    the services; on the judging thread each sample's and each tick's work.
     """
     from hypoid_ros.cli.monitor import run
     from hypoid_ros.ros.monitor_inputs import MonitorInputs
+    from hypoid_ros.ros.monitor_node import MonitorNode
     from rclpy.node import Node
     from rclpy.publisher import Publisher
     holds = {}
@@ -141,8 +168,14 @@ def run_timed_node(out_path, ros_args):
         subscription, timer, service)
     Node.create_guard_condition = guard_condition
     MonitorInputs._sample_handler = handler
-    # Every publish of the node (DDS's synchronous write), inside the callbacks above.
-    Publisher.publish = _timed(Publisher.publish, PUBLISH_KIND, holds)
+    # The judging thread's work per sample and per tick (not a hold of the executor).
+    for cls, name, kind in ((MonitorInputs, '_judge_speed', 'sample pinion_speed'),
+                            (MonitorInputs, '_judge_torque', 'sample pinion_torque'),
+                            (MonitorInputs, '_judge_joint_state', 'sample joint_states'),
+                            (MonitorNode, '_judge_tick', 'tick')):
+        setattr(cls, name, _timed(getattr(cls, name), JUDGING_KIND + kind, holds))
+    # Every publish of the node (DDS's synchronous write), by the thread it runs on.
+    Publisher.publish = _timed_publish(Publisher.publish, holds)
     code = run(ros_args)
     with open(out_path, 'w', encoding='utf-8') as stream:
         json.dump({kind: spans for kind, spans in holds.items() if spans}, stream)
@@ -280,7 +313,8 @@ def main(argv=None):
     print(f'input {args.rate:g} Hz speed + torque, {args.seconds:g} s per node in '
           f'{args.rounds} rounds, node under test '
           f'{"on CPU " + str(min(node_cpus)) + " of its own" if node_cpus else "not pinned"}; '
-          f'holds of the executor per callback kind (wall; CPU of its thread)')
+          f'holds of the executor per callback kind (wall; CPU of its thread); '
+          f'"{JUDGING_KIND}...": work off the executor, not a hold')
     above = '> ' + format(TARGET_MS, 'g')
     print(f'{"node":10} {"callback":34} {"count":>7} {"wall p99.9":>10} {"max":>8} '
           f'{"CPU p99.9":>9} {"max":>8} {above + " wall":>10} {"CPU":>5} {"gc in":>5} '
@@ -294,17 +328,20 @@ def main(argv=None):
                 continue
             (n, p999, longest, cpu999, cpu_max, above_wall, above_cpu, above_gc, clean_wall,
              clean_cpu) = _summary(holds[label][kind], collections)
-            if not kind.startswith(('wake-up', GC_KIND, PUBLISH_KIND)):
+            if not kind.startswith(('wake-up', GC_KIND, PUBLISH_KIND, JUDGING_KIND)):
                 wall_worst, cpu_worst = worst.get(label, (0.0, 0.0))
                 worst[label] = (max(wall_worst, longest), max(cpu_worst, cpu_max))
             print(f'{label:10} {kind:34} {n:7d} {p999:10.3f} {longest:8.3f} {cpu999:9.3f} '
                   f'{cpu_max:8.3f} {above_wall:10d} {above_cpu:5d} {above_gc:5d} '
                   f'{clean_wall:12.3f} {clean_cpu:6.3f}')
     for label, _ in VARIANTS:
-        publishes = sorted(holds[label].get(PUBLISH_KIND, ()))
+        publishes = {thread: sorted(holds[label].get(thread, ()))
+                     for thread in (PUBLISH_EXECUTOR, PUBLISH_JUDGING)}
         for kind in sorted(holds[label]):
-            if kind.startswith('sample'):
-                above = sorted(_inside(holds[label][kind], publishes))
+            thread = PUBLISH_EXECUTOR if kind.startswith('sample') else \
+                PUBLISH_JUDGING if kind.startswith(JUDGING_KIND + 'sample') else None
+            if thread is not None:
+                above = sorted(_inside(holds[label][kind], publishes[thread]))
                 if above:
                     published = sorted(p for _, p in above)
                     print(f'{label}: {kind} above {TARGET_MS:g} ms of CPU: {len(above)}, '
