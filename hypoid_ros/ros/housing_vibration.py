@@ -162,10 +162,10 @@ class HousingVibration:
                                              info['publication_sequence_number'])
 
         def callback(data: bytes, info) -> None:
-            take(data, info)
-            # The messages already queued, without a round through the executor each
-            # (as MonitorInputs.drain does for the speed and torque).
             try:
+                take(data, info)
+                # The messages already queued, without a round through the executor each
+                # (as MonitorInputs.drain does for the speed and torque).
                 for _ in range(DRAIN_LIMIT):
                     taken = take_raw(sub)
                     if taken is None:
@@ -173,6 +173,8 @@ class HousingVibration:
                     take(*taken)
             except InvalidHandle:
                 return      # the node is being destroyed under the executor
+            finally:
+                self._judging.hand_over()
         sub = self._node.create_subscription(msg_type, topic, callback, qos, raw=True,
                                              event_callbacks=NO_SUBSCRIPTION_EVENTS)
         self.subscriptions.append((name, sub))

@@ -5,15 +5,17 @@ At 1 kHz input no callback may hold the node's single-threaded executor for long
 0.5 ms): every sample queued behind it waits. Judging a speed sample (the surface query,
 the rating, the conditions and latches of hypoid_ros.monitor.core) and sending its results
 (the damage sums, three DDS publishes, their recording) costs 0.2-0.3 ms of CPU with a tail
-above 0.5 ms; taking it costs a tenth of that. So the executor only takes each sample and
+above 0.5 ms; taking it costs a fifth of that. So the executor only takes each sample and
 hands it over, and one thread of the node judges:
 
 - the executor, at a sample's arrival: its time, its loss count, its decoding and the
   recording of its bytes (everything that must see the moment it arrived, so sample times
-  and loss counts are what they were on the executor), then :meth:`JudgingThread.put_sample`
-  of the work that reads or changes the core (a put into a queue);
+  and loss counts are what they were on the executor), then
+  :meth:`JudgingThread.put_sample` of the work that reads or changes the core; at the end
+  of the callback (the samples of one wake-up) :meth:`JudgingThread.hand_over` puts them
+  into the queue as one batch, one wake-up of this thread per wake-up of the executor;
 - the executor, at the node's timer: the tick's time and what only the executor writes
-  (the inputs' counts and loss, the samples dropped here), then :meth:`JudgingThread.put`
+  (the inputs' counts and loss, the hand-overs that waited), then :meth:`JudgingThread.put`
   of the tick's work;
 - this thread: each piece of work in the order it was put, the core under the node's
   lock as on the executor, and what follows from it (damage, outputs published and
@@ -27,11 +29,17 @@ tick cannot find an input stale because samples of it are still waiting: they ar
 before it. Parameter updates are applied on the executor under the node's lock at once
 (a service call has no time to order it by), so they apply to samples still waiting.
 
-Back-pressure: at most ``QUEUE_LIMIT`` samples wait. A sample put while the queue is full
-is dropped and counted (/diagnostics, mesh dynamics: ``input samples dropped (judging
-behind)``, WARN when samples were dropped since the previous report); a tick is never
-dropped (ten a second). At 1 kHz the thread keeps up with a hundredfold margin of queue:
-the limit only bounds the memory and the delay of a node whose judging cannot keep up.
+Back-pressure: at most ``QUEUE_LIMIT`` samples wait. A hand-over that finds the queue
+full waits until there is room (the executor is held, as it was while it judged the
+samples itself), and the samples behind wait in the subscriptions' queues: a best-effort
+one keeps its newest few and loses the oldest, counted as input loss on /diagnostics
+(hypoid_ros/monitor/input_loss.py); a reliable one holds a second of input. The waits are
+counted on /diagnostics too (mesh dynamics: ``hand-overs that waited for the judging``,
+WARN when some waited since the previous report). A tick never waits (ten a second). The
+limit is small on purpose: a node that cannot keep up would turn a long queue into
+latency (with 4000 samples allowed and dropped beyond, the answers of a node on a loaded
+machine came 0.27 s late at the p99, against 0.016 s judged on the executor), so past a
+tenth of a second of input it loses the oldest samples, as the node did before.
 
 A failure of the work is logged at once and kept; the thread stops, and the executor
 raises :class:`JudgingFailed` at its next hand-over (the next sample or, at the latest,
@@ -41,9 +49,12 @@ damage's final save and the recording's close, and raises a failure there once i
 finished (a failure while the last samples are judged still ends the process with an
 error).
 
-The thread shares the interpreter lock with the executor, which the node process hands
-over every 20 us (hypoid_ros/ros/monitor_process.py): the executor woken by a sample while
-this thread judges gets the interpreter within that time.
+The thread shares the interpreter lock with the executor. The node process keeps
+Python's switch interval of 5 ms (hypoid_ros/ros/monitor_process.py gives the
+measurements against 20 us): a sample's judging runs without being cut into slices that
+alternate with the executor's and the recorder's work, and the executor, woken by a sample
+while this thread works, waits for the interpreter at most 5 ms, the five samples a
+best-effort input queue holds at 1 kHz.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -57,11 +68,15 @@ this thread judges gets the interpreter within that time.
 
 import queue
 import threading
+import time
 
-# Samples waiting at most: two seconds of speed and torque at 1 kHz.
-QUEUE_LIMIT = 4000
+# Samples waiting at most: a tenth of a second of speed and torque at 1 kHz, about 30 ms
+# of judging.
+QUEUE_LIMIT = 200
 THREAD_NAME = 'judging'
-DROPPED_KEY = 'input samples dropped (judging behind)'
+WAITED_KEY = 'hand-overs that waited for the judging'
+# How often a hand-over that waits for room looks again [s].
+WAIT_POLL_S = 2e-4
 
 
 class JudgingFailed(RuntimeError):
@@ -75,12 +90,18 @@ class JudgingThread:
         """Start the thread; ``logger`` logs a failure; ``limit``: samples waiting at most."""
         self._logger = logger
         self.limit = limit
-        # (work, args) in the order put; None ends the thread. A C queue: a put costs the
-        # executor a microsecond, and wakes the thread without a Python lock.
+        # Batches of (work, args) in the order handed over; None ends the thread. A C
+        # queue: a put costs the executor a microsecond and wakes the thread.
         self._queue = queue.SimpleQueue()
-        # Samples dropped because the queue was full (the executor's count); the count at
-        # the previous report.
-        self.dropped = 0
+        # The samples of the executor's current callback, not handed over yet.
+        self._pending = []
+        # Samples handed over (written by the executor) and judged (by this thread): their
+        # difference is what waits.
+        self._handed = 0
+        self._judged = 0
+        # Hand-overs that waited for room (the executor's count); the count at the previous
+        # report.
+        self.waited = 0
         self._reported = 0
         # The work's exception (written once by the thread).
         self._failure = None
@@ -92,26 +113,53 @@ class JudgingThread:
 
     def put_sample(self, work, *args) -> None:
         """
-        Hand ``work(*args)`` of an input sample over (the executor); dropped when full.
+        Note ``work(*args)`` of an input sample for the next :meth:`hand_over`.
+
+        Hands over at once when the samples waiting and noted reach ``limit`` (a wake-up's
+        drain may take hundreds).
 
         :raises JudgingFailed: the thread failed (the cause: its exception).
         """
-        if self._failure is not None:
-            self.check()
-        if self._queue.qsize() >= self.limit:
-            self.dropped += 1
+        pending = self._pending
+        pending.append((work, args))
+        if self._handed - self._judged + len(pending) >= self.limit:
+            self.hand_over()
+
+    def hand_over(self) -> None:
+        """
+        Put the samples noted into the queue (the executor, at the end of a callback).
+
+        Waits while ``limit`` samples or more wait already.
+
+        :raises JudgingFailed: the thread failed (the cause: its exception).
+        """
+        pending = self._pending
+        if not pending:
             return
-        self._queue.put((work, args))
+        self.check()
+        if self._handed - self._judged >= self.limit:
+            self._wait_for_room()
+        self._pending = []
+        self._handed += len(pending)
+        self._queue.put(pending)
 
     def put(self, work, *args) -> None:
         """
-        Hand ``work(*args)`` over whatever the queue holds (a tick: never dropped).
+        Hand ``work(*args)`` over after the samples noted, whatever waits (a tick).
 
         :raises JudgingFailed: the thread failed (the cause: its exception).
         """
-        if self._failure is not None:
-            self.check()
-        self._queue.put((work, args))
+        self.check()
+        self._pending.append((work, args))
+        pending, self._pending = self._pending, []
+        self._handed += len(pending)
+        self._queue.put(pending)
+
+    def _wait_for_room(self) -> None:
+        self.waited += 1
+        while self._handed - self._judged >= self.limit and self._thread.is_alive():
+            time.sleep(WAIT_POLL_S)
+        self.check()
 
     def check(self) -> None:
         """Raise :class:`JudgingFailed` from the work's exception if the thread failed."""
@@ -121,48 +169,53 @@ class JudgingThread:
 
     def diagnostic_values(self) -> tuple:
         """
-        Return (key/value pairs, warning or None) of the samples dropped (the executor).
+        Return (key/value pairs, warning or None) of the hand-overs that waited (executor).
 
-        The count shows once a sample was dropped; the warning when some were dropped since
-        the previous call.
+        The count shows once one waited; the warning when some waited since the previous
+        call.
         """
-        dropped, new = self.dropped, self.dropped - self._reported
-        self._reported = dropped
-        values = ((DROPPED_KEY, str(dropped)),) if dropped else ()
-        warning = (f'{new} input samples dropped since the last report: the judging fell '
-                   'behind' if new else None)
+        waited, new = self.waited, self.waited - self._reported
+        self._reported = waited
+        values = ((WAITED_KEY, str(waited)),) if waited else ()
+        warning = (f'the judging fell behind: {new} hand-overs of input samples waited for it '
+                   'since the last report' if new else None)
         return values, warning
 
     def _run(self) -> None:
         """Run the work in order until close or a failure (this thread)."""
         get = self._queue.get
         while True:
-            item = get()
-            if item is None:
+            batch = get()
+            if batch is None:
                 return
-            work, args = item
-            try:
-                work(*args)
-            except Exception as exc:  # noqa: B902 - raised on the executor (check)
-                self._failure = exc
-                self._logger.error(f'the judging thread failed: {exc!r}; the node stops')
-                return
-            done = self.on_judged
-            if done is not None:
-                done()
+            for work, args in batch:
+                try:
+                    work(*args)
+                except Exception as exc:  # noqa: B902 - raised on the executor (check)
+                    self._failure = exc
+                    self._logger.error(f'the judging thread failed: {exc!r}; the node stops')
+                    return
+                self._judged += 1
+                done = self.on_judged
+                if done is not None:
+                    done()
 
     def close(self) -> None:
         """
-        Run the work put so far, then stop the thread (once the executor no longer puts).
+        Run the work handed over so far, then stop the thread (the executor has stopped).
 
         A failure is not raised here (the caller finishes the node first, then
         :meth:`check`); the work left behind it is counted in the log.
         """
         if self._thread.is_alive():
+            if self._pending:
+                self._queue.put(self._pending)
+                self._handed += len(self._pending)
+                self._pending = []
             self._queue.put(None)
             self._thread.join()
         if self._failure is not None:
-            left = self._queue.qsize()
-            if left:
+            left = self._handed - self._judged - 1
+            if left > 0:
                 self._logger.error(f'{left} input samples and ticks not judged after the '
                                    'judging thread failed')

@@ -116,8 +116,12 @@ class MonitorInputs:
 
     def _subscribe(self, msg_type, topic, handler, qos):
         def callback(data: bytes, info) -> None:
-            handler(data, info)
-            self.drain()
+            try:
+                handler(data, info)
+                self.drain()
+            finally:
+                # The wake-up's samples to the judging thread, as one batch.
+                self._judging.hand_over()
         return self._node.create_subscription(
             msg_type, topic, callback, qos, raw=True, event_callbacks=NO_SUBSCRIPTION_EVENTS)
 

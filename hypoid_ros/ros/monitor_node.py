@@ -194,7 +194,7 @@ class MonitorNode(Node):
 
     def _on_timer(self) -> None:
         # The tick's time and what only the executor writes (the inputs' counts and loss,
-        # the samples the judging dropped); the rest is judged after the samples taken
+        # the hand-overs that waited); the rest is judged after the samples taken
         # before the tick (judging_thread.py).
         now = self.get_clock().now()
         t_ns = now.nanoseconds
@@ -209,8 +209,8 @@ class MonitorNode(Node):
     def _input_report(self, t_ns: int) -> tuple:
         """Return the inputs' key/value pairs and warnings for /diagnostics (the executor)."""
         values, warnings = self.inputs.diagnostic_values(t_ns)
-        dropped, warning = self.judging.diagnostic_values()
-        return values + dropped, warnings + [warning]
+        waited, warning = self.judging.diagnostic_values()
+        return values + waited, warnings + [warning]
 
     def _judge_tick(self, now, t_ns: int, inputs) -> None:
         # The judging thread. What must see the node's state at the tick, as plain values;

@@ -3,8 +3,10 @@ The monitor node's outputs: K_v, mesh forces, resonance warnings and /diagnostic
 
 Every output is serialized once; the same bytes are published and recorded
 (:class:`~hypoid_ros.ros.node_recording.NodeRecording`) with the time of the input sample
-it came from. /diagnostics is built and serialized on the node's diagnostics thread
-(hypoid_ros/ros/diagnostics_thread.py) and published here by the executor.
+it came from. A sample's outputs and the warnings go out from the node's judging thread
+(hypoid_ros/ros/judging_thread.py); /diagnostics is built and serialized on the node's
+diagnostics thread (hypoid_ros/ros/diagnostics_thread.py) and published here by the
+executor.
 """
 
 # Copyright 2026 The hypoid_ros Authors

@@ -4,7 +4,8 @@ The monitor node judges on its judging thread: the executor only takes the sampl
 Checked by thread identity and by counts, never by time: the core's methods run on the
 judging thread and the samples' arrival on the executor's; samples held up behind the
 judging are all judged, recorded and in the damage state after the node is destroyed;
-beyond the queue's limit they are dropped and counted on /diagnostics; a tick is judged
+beyond the queue's limit the executor waits for room (counted on /diagnostics) while the
+samples wait in the subscription's queue; a tick is judged
 after the samples taken before it, so a held-up judging never makes a live input stale.
 The node's lock held by the test is what holds the judging up (the thread takes it for
 every sample); the executor goes on taking samples meanwhile.
@@ -23,7 +24,7 @@ import collections
 import threading
 
 from diagnostic_msgs.msg import DiagnosticStatus
-from hypoid_ros.ros.judging_thread import DROPPED_KEY
+from hypoid_ros.ros.judging_thread import WAITED_KEY
 from hypoid_testing.kv_config import KV_ON
 from hypoid_testing.node_harness import Harness
 from hypoid_testing.readers import folder_counts
@@ -88,7 +89,8 @@ def test_destroying_the_node_judges_records_and_saves_every_sample_taken(
     closed = False
     try:
         h.wait_connected()
-        sent = 300
+        sent = 150
+        node.judging.limit = 1000           # all of them wait in the judging's queue
         with node.lock:
             _send_taken(h, [100.0 + 0.1 * k for k in range(sent)])
             # Every sample taken, none judged: they wait for the judging thread.
@@ -118,24 +120,28 @@ def _mesh_values(h):
             for _, s in h.probe.statuses(name)]
 
 
-def test_samples_beyond_the_queue_limit_are_dropped_and_counted_on_diagnostics(
-        harness_factory):
+def test_a_full_queue_holds_the_executor_back_and_the_waits_are_counted(harness_factory):
     h = harness_factory(**JOINT_STATE, diagnostics_period_s=0.1)
     node = h.node
     node.judging.limit = 20
     sent = 100
     with node.lock:
-        _send_taken(h, [100.0 + 0.1 * k for k in range(sent)])
-    assert h.wait_for(lambda: node.core.samples + node.judging.dropped == sent)
-    dropped = node.judging.dropped
-    # The thread took one sample (or tick) before it waited for the lock; the queue held
-    # the limit, ticks included.
-    assert sent - node.judging.limit - 1 <= dropped < sent
-    assert h.wait_for(lambda: any(values.get(DROPPED_KEY) == str(dropped)
+        for k in range(sent):
+            h.probe.send_joint(JOINT, [100.0 + 0.1 * k], [150.0])
+        # The executor took what the queue holds and waits for room; the rest waits in
+        # the reliable subscription's queue.
+        assert h.wait_for(lambda: node.judging.waited == 1)
+        taken = _received(node)
+        assert node.judging.limit <= taken < sent
+    assert h.wait_for(lambda: node.core.samples == sent)
+    # Nothing lost: the samples waited in the subscription's queue.
+    assert node.inputs.input_loss['joint_states'].lost == 0
+    waited = node.judging.waited
+    assert h.wait_for(lambda: any(values.get(WAITED_KEY) == str(waited)
                                   for _, _, values in _mesh_values(h)))
     warned = [message for level, message, _ in _mesh_values(h)
-              if level == DiagnosticStatus.WARN and 'input samples dropped' in message]
-    assert warned and 'the judging fell behind' in warned[0], _mesh_values(h)[-3:]
+              if level == DiagnosticStatus.WARN and 'the judging fell behind' in message]
+    assert warned and 'hand-overs of input samples waited' in warned[0], _mesh_values(h)[-3:]
 
 
 def test_a_tick_is_judged_after_the_samples_taken_before_it_never_stale(harness_factory):
