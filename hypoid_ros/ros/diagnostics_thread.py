@@ -39,8 +39,8 @@ once by the thread and raised at the node's next tick (on the judging thread, wh
 fails and makes the executor raise). The graph check's state
 (its round-robin position, its findings) is touched by this thread only; rclpy's graph
 queries and logging may be called from any thread. The thread shares the interpreter lock
-with the executor and the judging thread, which the node process hands over every 20 us
-(hypoid_ros/ros/monitor_process.py). :meth:`DiagnosticsThread.close` waits for the ticks
+with the executor and the judging thread (its switch interval:
+hypoid_ros/ros/monitor_process.py). :meth:`DiagnosticsThread.close` waits for the ticks
 handed over, then publishes what is prepared (before the node finishes its recording).
 """
 

@@ -32,10 +32,21 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
-# The node process's GIL switch interval (Python's default: 5 ms). The MCAP recorder's
-# writer thread holds the GIL while it encodes a chunk; the executor thread, woken by an
-# input sample, gets the GIL within this interval instead of up to 5 ms later.
-SWITCH_INTERVAL_S = 2e-5
+# The node process's GIL switch interval: Python's default, 5 ms. The executor, the
+# judging thread (ros/judging_thread.py) and the MCAP recorder's writer thread share the
+# GIL; at a short interval a thread that wants it takes it from the one working after that
+# interval, so their work alternates in slices (a context switch each when they share a
+# CPU) and a sample's judging is spread over the executor's and the writer's work. At 5 ms
+# a thread keeps it until it waits (the judging thread for its next batch, the executor
+# in rcl_wait) or 5 ms have passed: the executor waits for it at most the 5 samples a
+# best-effort input queue holds at 1 kHz. Measured at 1 kHz
+# on a loaded 2-core machine, the node on a CPU of its own, 5 ms against 20 us
+# alternating in 4-6 rounds of 8 s, four runs: p99 latency 20 / 45 / 19 / 15 ms against
+# 70 / 89 / 48 / 86 ms, p50 1.8-5.0 against 5.8-9.3 ms; samples answered 92.5 / 93.0 /
+# 91.2 / 94.1 % against 93.2 / 90.7 / 95.0 / 92.6 %; the executor's holds above 0.5 ms
+# (wall) 48 against 1003 of about 28,000 speed samples. The node judging on its executor
+# at 20 us, as before the judging thread, in three of those runs: p99 72 / 91 / 48 ms.
+SWITCH_INTERVAL_S = 5e-3
 # Longest wait of the executor before it looks at the context again (s): a shutdown whose
 # wake-up of the wait set is lost (a signal racing the executor) still ends the spin.
 SPIN_WAIT_S = 0.5
