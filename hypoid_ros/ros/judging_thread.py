@@ -139,9 +139,7 @@ class JudgingThread:
         self.check()
         if self._handed - self._judged >= self.limit:
             self._wait_for_room()
-        self._pending = []
-        self._handed += len(pending)
-        self._queue.put(pending)
+        self._enqueue()
 
     def put(self, work, *args) -> None:
         """
@@ -151,6 +149,10 @@ class JudgingThread:
         """
         self.check()
         self._pending.append((work, args))
+        self._enqueue()
+
+    def _enqueue(self) -> None:
+        """Put the work noted into the queue as one batch (the executor's thread)."""
         pending, self._pending = self._pending, []
         self._handed += len(pending)
         self._queue.put(pending)
@@ -209,9 +211,7 @@ class JudgingThread:
         """
         if self._thread.is_alive():
             if self._pending:
-                self._queue.put(self._pending)
-                self._handed += len(self._pending)
-                self._pending = []
+                self._enqueue()
             self._queue.put(None)
             self._thread.join()
         if self._failure is not None:
