@@ -55,6 +55,11 @@ surface:
   # backlash: at low speed a point marches few of its long mesh periods) is marched again
   # separating_march_retry times longer (1: not again).
   separating_march_retry: 4
+  # Where the harmonic balance settled on an orbit a larger steady motion may coexist (a
+  # rattle): every separating_two_motion_every-th speed node's orbits are marched from the
+  # contact start too, and every orbit node around one where the march is larger (or next
+  # to a marched node); such a node holds the larger motion and is flagged (0: no check).
+  separating_two_motion_every: 8
   # K_v bounds P5/P50/P95 (docs/theory.md section 14): Latin-hypercube samples of the
   # assumed ranges (gear_pair.yaml, assumed.uncertainty), damping-ratio levels they are
   # solved at, and phase samples per cycle of each sample's extremes.

@@ -40,6 +40,8 @@ COLUMNS = (
     ('s_f2', '-', 'wheel root safety factor S_F2 at the peak force'),
     ('validity', '', "the surface's answer: linear, nonlinear (teeth separating), undefined, "
                      'beyond_range_bound, out_of_range or invalid'),
+    ('two_motions', '-', 'true where the teeth separate and two steady motions coexist (a '
+                         'rattle beside a periodic orbit): the forces are the larger motion'),
     ('flank', '', 'drive, coast or none (zero torque)'),
     ('band', '', 'the critical band the speed is in (mode, harmonic, speed); empty outside'),
 )
@@ -82,6 +84,7 @@ def sample_table(result, surface):
         'force_amplitude_n': force_amplitude(result.peak_force_n, min_force),
         's_h': safety[:, 0], 's_f1': safety[:, 1], 's_f2': safety[:, 2],
         'validity': text(validity),
+        'two_motions': np.asarray(answer.two_motions) & (validity == 'nonlinear'),
         'flank': text(np.array(FLANK_OF_CODE, dtype=object)[answer.flank]),
         'band': text(band_text)})
 

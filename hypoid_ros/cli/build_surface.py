@@ -113,6 +113,10 @@ def summary(surface):
                              'over {} checks, {} cells left over it'.format(
                                  achieved['worst_over_tolerance'], achieved['worst_n'],
                                  achieved['midpoint_checks'], achieved['unchecked_cells']))
+            if 'two_motion_nodes' in achieved:
+                lines.append('  two steady motions at {} level nodes (the larger held, the '
+                             'samples on them flagged; {} points marched to find them)'.format(
+                                 achieved['two_motion_nodes'], achieved['two_motion_marches']))
     lines.append('critical speeds (both flanks; band +/- zeta of the mode):')
     for c in surface.critical_speeds:
         zeta = surface.zeta if c.damping_ratio is None else c.damping_ratio

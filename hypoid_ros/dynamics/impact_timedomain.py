@@ -244,6 +244,35 @@ class ImpactOscillator:
         return self._sample(y0, speed_rad_s, static_force, rtol, samples, residual,
                             iterations)
 
+    def long_run(self, speed_rad_s, static_force, periods, window, rtol=1e-6, samples=256):
+        """
+        Statistics of the motion from rest over the last ``window`` of ``periods`` periods.
+
+        The check of the marched motion (theory 13.9) by this independent integrator: the
+        largest and smallest mesh force over the window (``samples`` per period), the part
+        of it apart, the impact code; ``residual`` the change of the state over the last
+        period relative to its size (0: periodic), ``iterations`` the periods run.
+
+        :returns: :class:`TimeSolution` of the window.
+        """
+        y = np.zeros(2 * self.n)
+        for _ in range(periods - window):
+            y, _, _ = self.period(y, speed_rad_s, static_force, rtol, False)
+        cycles = []
+        for _ in range(window):
+            start = y
+            cycles.append(self._sample(start, speed_rad_s, static_force, rtol, samples, 0.0,
+                                       1))
+            y, _, _ = self.period(start, speed_rad_s, static_force, rtol, False)
+        residual = np.abs(y - start).max() / max(np.abs(y).max(), 1e-300)
+        force = np.concatenate([c.force_n for c in cycles])
+        return TimeSolution(
+            phase_rad=np.concatenate([c.phase_rad for c in cycles]), force_n=force,
+            force_max_n=float(force.max()), force_min_n=float(force.min()),
+            separation_fraction=float(np.mean([c.separation_fraction for c in cycles])),
+            residual=float(residual), iterations=int(periods),
+            impact=max(c.impact for c in cycles))
+
     def _sample(self, y0, speed_rad_s, static_force, rtol, samples, residual, iterations):
         rate = self.z_p * abs(speed_rad_s)
         period = 2.0 * math.pi / rate

@@ -96,14 +96,14 @@ def arrays_of(sample) -> SurfaceArrays:
                   [sample.separation_fraction]])
     codes = np.array([[STATUS_OF_CODE.index(sample.status)], [FLANK_OF_CODE.index(sample.flank)],
                       [VALIDITY_NAMES.index(sample.validity)], [sample.impact]], dtype=np.int8)
-    flags = np.array([[sample.light_load], [sample.contact_loss]])
+    flags = np.array([[sample.light_load], [sample.contact_loss], [sample.two_motions]])
     bounds = [None if x is None else np.array([x])
               for x in (sample.kv_p95, sample.peak_force_p95_n)]
     return SurfaceArrays(
         status=codes[0], kv=f[0], peak_force_n=f[1], min_force_n=f[2], static_force_n=f[3],
         mesh_frequency_hz=f[4], flank=codes[1], light_load=flags[0], contact_loss=flags[1],
         nearest_critical=None, validity=codes[2], separation_fraction=f[5], impact=codes[3],
-        kv_p95=bounds[0], peak_force_p95_n=bounds[1])
+        kv_p95=bounds[0], peak_force_p95_n=bounds[1], two_motions=flags[2])
 
 
 def judge(q: SurfaceArrays, pinion_force_n, t_s, speed, torque, config, limits, rating,

@@ -233,6 +233,8 @@ def _sample_values(numbers: 'ReportNumbers') -> list:
          if s is not None else 'n/a'),
         ('flank', s.flank if ok else 'n/a'),
         ('light load', bool_text(light) if ok else 'n/a'),
+        # The teeth separate where two steady motions coexist: the numbers are the larger.
+        ('two steady motions', bool_text(s.two_motions) if ok else 'n/a'),
         ('K_v [-]', fmt(kv)),
         ('K_v P95 [-]', fmt(s.kv_p95 if kv is not None and s.kv_p95 is not None and
                             math.isfinite(s.kv_p95) else None)),

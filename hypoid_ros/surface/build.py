@@ -32,7 +32,7 @@ from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.response import cycle_extrema
 from hypoid_ros.dynamics.uncertainty import BoundsSolver
 from hypoid_ros.surface import beyond_range, levels as lv, marched_levels as marched
-from hypoid_ros.surface import nonlinear_nodes as nln
+from hypoid_ros.surface import nonlinear_nodes as nln, two_motions
 from hypoid_ros.surface.options import SurfaceOptions
 from hypoid_ros.surface.table import FLANKS, FlankTable, P95, Surface
 import numpy as np
@@ -118,7 +118,9 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None, process
             'levels': int(r.levels.size),
             'solved_share': float(r.solved.mean()),
             'marched_share': r.marched_share, 'marched_periodic_share': r.periodic_share,
-            'defined_share': float((r.solved | r.marched).mean())}
+            'defined_share': float((r.solved | r.marched).mean()),
+            'two_motion_nodes': int(r.two_motions.sum()),
+            'two_motion_marches': r.two_motion_marches}
             for flank, r in separating.items()},
     })
     return Surface(speeds, tables, analysis.pinion_teeth, items, zeta, info)
@@ -154,6 +156,11 @@ def build_flank(analysis, flank, speeds, options, chunk_done=None):
         levels, nln.march_of(analysis, flank), speeds, per_torque * t_sep,
         options.separating_march_every, options.separating_march_periods,
         options.separating_march_window, options.separating_march_retry)
+    levels = two_motions.with_two_motions(
+        levels, nln.march_of(analysis, flank), speeds, per_torque * t_sep,
+        options.separating_two_motion_every, options.separating_march_periods,
+        options.separating_march_window, options.separating_tolerance_fraction,
+        options.separating_tolerance_n)
     torques = np.linspace(0.0, options.torque_max_n_m(flank),
                           options.torque_node_count(flank))
     static = per_torque * torques
@@ -198,10 +205,13 @@ def build_flank(analysis, flank, speeds, options, chunk_done=None):
         level_validity=np.where(solved, nln.VALID_NONLINEAR, nln.VALID_UNDEFINED).astype(
             np.int8),
         level_solver=np.select(
-            [levels.solved, levels.marched],
-            [nln.SOLVER_HARMONIC_BALANCE, nln.SOLVER_TIME_INTEGRATION],
-            nln.SOLVER_LINEAR).astype(np.int8),
-        separation_force_max_n=boundary_max)
+            [levels.two_motions, levels.solved, levels.marched],
+            [nln.SOLVER_TIME_INTEGRATION, nln.SOLVER_HARMONIC_BALANCE,
+             nln.SOLVER_TIME_INTEGRATION], nln.SOLVER_LINEAR).astype(np.int8),
+        separation_force_max_n=boundary_max,
+        level_two_motions=levels.two_motions.astype(np.int8),
+        level_lower_force_max_n=np.where(levels.two_motions, levels.lower_force_max_n, 0.0),
+        level_lower_force_min_n=np.where(levels.two_motions, levels.lower_force_min_n, 0.0))
     table = nln.zero_torque_nodes(table, free_orbit_fits)
     return lv.torque_nodes_below_separation(table), levels
 

@@ -245,6 +245,18 @@ def _check_levels(arrays, flank, n_speed):
                                name, quote(float(arrays[name][index])), index, flank,
                                SOLVER_LINEAR))
     _node_table(arrays, flank + '_separation_force_max_n', (n_speed,))
+    # Where two steady motions coexist (theory 12.4): the smaller beside the node's larger.
+    _codes(arrays, flank + '_level_two_motions', shape, (0, 1), axes)
+    for kind in ('level_lower_force_max_n', 'level_lower_force_min_n'):
+        _node_table(arrays, '{}_{}'.format(flank, kind), shape, axes)
+    _ordered(arrays, flank, 'level_lower_force_min_n', 'level_lower_force_max_n')
+    two = arrays[flank + '_level_two_motions'] == 1
+    above = np.argwhere(two & (arrays[flank + '_level_lower_force_max_n'] >
+                               arrays[flank + '_level_force_max_n']))
+    if above.size:
+        raise ContentError('{f}_level_lower_force_max_n above {f}_level_force_max_n at index '
+                           '{k}: expected the smaller of two motions'.format(
+                               f=flank, k=tuple(int(i) for i in above[0])))
 
 
 def _codes(arrays, name, shape, codes, axes=None):

@@ -81,6 +81,10 @@ class LevelNodes:
     marched: Optional[np.ndarray] = None
     marched_share: float = 0.0
     periodic_share: float = 0.0
+    two_motions: Optional[np.ndarray] = None
+    lower_force_max_n: Optional[np.ndarray] = None
+    lower_force_min_n: Optional[np.ndarray] = None
+    two_motion_marches: int = 0
 
 
 # Newton iterations per point: from the close start of a continuation Newton settles in
@@ -283,7 +287,7 @@ def torque_nodes_below_separation(table):
     cell = np.minimum(rows, n_speed - 2)
     weight = (rows - cell).astype(float)
     j = np.minimum(columns, n_torque - 2)
-    f_max, f_min, apart, impact, undefined = separating_values(table, cell, j, weight, t)
+    f_max, f_min, apart, impact, undefined, _ = separating_values(table, cell, j, weight, t)
     arrays = {name: np.array(getattr(table, name)) for name in (
         'nonlinear_force_max_n', 'nonlinear_force_min_n', 'separation_fraction', 'impact',
         'validity', 'solver')}

@@ -86,6 +86,12 @@ class SurfaceOptions:
     # few of its long mesh periods, theory 13.9) is marched again this many times longer
     # (1: not again).
     separating_march_retry: int = 4
+    # Where the harmonic balance settled on an orbit, a larger steady motion may coexist (a
+    # rattle from the contact start, or the motion an unstable orbit leaves for): every
+    # ``separating_two_motion_every``-th speed node's orbits are marched from the contact
+    # start, and around a node where the march is larger by more than the tolerance (or
+    # next to a marched node) every orbit node is (surface.two_motions); 0: not checked.
+    separating_two_motion_every: int = 8
     uncertainty_samples: int = 64
     damping_levels: int = 8
     bound_phase_samples: int = 32
@@ -130,6 +136,7 @@ _LIMITS = {
     'separating_march_periods': (0, 100000),
     'separating_march_window': (1, 100000),
     'separating_march_retry': (1, 64),
+    'separating_two_motion_every': (0, 100000),
     'uncertainty_samples': (8, 4096),
     'damping_levels': (1, 64),
     'bound_phase_samples': (16, 1024),

@@ -66,7 +66,7 @@ class _NumberOps(elementwise.NumberOps):
 
 
 def _row(table, row, j, t, ops):
-    """Return forces, separated part, impact, undefined flag of one speed row at ``t``."""
+    """Return forces, separated part, impact, undefined and two-motion flags of a row."""
     where = ops.where
     t_sep = table.separation_torque_n_m[row]
     contact = t >= t_sep
@@ -113,19 +113,24 @@ def _row(table, row, j, t, ops):
     inside.append(ops.maximum(lo_values[3], hi_values[3]))
     values = [where(under, where(at_zero, z, u), v)
               for z, u, v in zip(zero, thinning, inside)]
+    # Two steady motions at a level node used (theory 12.4): the values are the larger one.
+    flags = table.level_two_motions
+    two = contact & False if flags is None else ops.negation(contact) & ops.negation(
+        under & at_zero) & ((flags[row, lo] != 0) | (inside_levels & (flags[row, hi] != 0)))
     return (where(contact, lin_max, values[0]), where(contact, lin_min, values[1]),
-            where(contact, 0.0, values[2]), where(contact, 0, values[3]), undefined)
+            where(contact, 0.0, values[2]), where(contact, 0, values[3]), undefined, two)
 
 
 def separating_values(table, i, j, ws, t):
     """
-    F_max, F_min (N), separated part, impact code and undefined flag below T_sep.
+    F_max, F_min (N), separated part, impact code, undefined and two-motion flags below T_sep.
 
     ``table``: the flank's :class:`~hypoid_ros.surface.table.FlankTable`; ``i``, ``j``: the
     cell (speed, torque node indices), ``ws`` the speed weight, ``t`` the torque magnitude
     (N*m); numbers (one sample) or arrays of one shape. Undefined where a level used is
     undefined (under the lowest level: the lowest, or s below s_1 / HELD_DEPTH; at zero
-    torque: the zero-torque node).
+    torque: the zero-torque node). Two motions where a level node used holds the larger of
+    two coexisting steady motions.
     """
     if np.ndim(t) == 0:
         ops = _NumberOps
@@ -137,4 +142,5 @@ def separating_values(table, i, j, ws, t):
             low = _row(table, i, j, t, ops)
             high = _row(table, i + 1, j, t, ops)
     return (_lerp(low[0], high[0], ws), _lerp(low[1], high[1], ws),
-            _lerp(low[2], high[2], ws), ops.maximum(low[3], high[3]), low[4] | high[4])
+            _lerp(low[2], high[2], ws), ops.maximum(low[3], high[3]), low[4] | high[4],
+            low[5] | high[5])

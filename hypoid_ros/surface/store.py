@@ -42,8 +42,10 @@ FORMAT_NAME = 'hypoid_ros.surface'
 # every node names its solver of record (``solver``, theory 13.7). Version 8: the
 # separating nodes at fractions of each speed's separation torque (``separating_levels``
 # and the ``level_*`` tables, theory 12.4). Version 9: separating nodes without a periodic
-# solution hold the marched motion's statistics (``level_solver``, theory 13.9).
-FORMAT_VERSION = 9
+# solution hold the marched motion's statistics (``level_solver``, theory 13.9). Version 10:
+# where two steady motions coexist a separating node holds the larger, flagged, and the
+# smaller beside it (``level_two_motions``, ``level_lower_force_*``, theory 12.4).
+FORMAT_VERSION = 10
 # Per flank: node arrays [speed, torque]; per speed the separation torque and the
 # stiffness factors of the bound beyond the torque range (theory 12.5); the bounds
 # [percentile, speed, torque] with their separating share [speed, torque] (theory 14).
@@ -53,8 +55,12 @@ _TABLE_ARRAYS = ('torques_n_m', 'force_max_n', 'force_min_n', 'nonlinear_force_m
                  'force_max_bounds_n', 'peak_abs_bounds_n', 'bound_separating', 'solver',
                  'separating_levels', 'level_force_max_n', 'level_force_min_n',
                  'level_separation_fraction', 'level_impact', 'level_validity',
-                 'separation_force_max_n', 'level_solver')
-_CODES = ('validity', 'impact', 'solver', 'level_impact', 'level_validity', 'level_solver')
+                 'separation_force_max_n', 'level_solver', 'level_two_motions',
+                 'level_lower_force_max_n', 'level_lower_force_min_n')
+_CODES = ('validity', 'impact', 'solver', 'level_impact', 'level_validity', 'level_solver',
+          'level_two_motions')
+# Stored as zeros where a table has none (one steady motion at every node).
+_ONE_MOTION = ('level_two_motions', 'level_lower_force_max_n', 'level_lower_force_min_n')
 # max |F| bounds equal the F_max bounds wherever contact holds: stored only where they
 # differ (zeros compress to nothing), restored from them on load. max |F| > 0 at every node
 # with any load or excitation, so a stored zero is never a value.
@@ -108,7 +114,7 @@ def _build_code_digest() -> str:
     dynamics = here.parent / 'dynamics'
     # separating.py and nonlinear_nodes.py set the torque nodes below T_sep and at zero.
     sources = (here / 'build.py', here / 'levels.py', here / 'marched_levels.py',
-               here / 'separating.py', here / 'nonlinear_nodes.py',
+               here / 'two_motions.py', here / 'separating.py', here / 'nonlinear_nodes.py',
                dynamics / 'uncertainty.py', dynamics / 'marching.py')
     return code_digest('\n'.join(p.read_text(encoding='utf-8') for p in sources))
 
@@ -134,7 +140,10 @@ def _arrays_of(surface):
     for flank in FLANKS:
         table = surface.tables[flank]
         for name in _TABLE_ARRAYS:
-            arrays[flank + '_' + name] = getattr(table, name)
+            value = getattr(table, name)
+            if value is None and name in _ONE_MOTION:
+                value = np.zeros_like(table.level_force_max_n)
+            arrays[flank + '_' + name] = value
         if table.solver is None:
             arrays[flank + '_solver'] = solvers_by_validity(table.validity)
         if table.level_solver is None:

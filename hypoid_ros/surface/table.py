@@ -99,6 +99,12 @@ class FlankTable:
     # marched motion's statistics (SOLVER_TIME_INTEGRATION, theory 13.9) or none where
     # undefined. None: the harmonic balance wherever nonlinear.
     level_solver: Optional[np.ndarray] = None
+    # [speed, level] 1 where two steady motions coexist (surface.two_motions): the level
+    # values are the larger motion, ``level_lower_force_*`` the smaller (the harmonic
+    # balance's orbit; 0 where one motion). None: one motion everywhere.
+    level_two_motions: Optional[np.ndarray] = None
+    level_lower_force_max_n: Optional[np.ndarray] = None
+    level_lower_force_min_n: Optional[np.ndarray] = None
 
     def loaded_kv(self, bound=None):
         """
@@ -138,6 +144,8 @@ class SurfaceArrays:
     # As kv and peak_force_n, from the P95 of max |F| (theory 14.3); None: not asked for.
     kv_p95: Optional[np.ndarray]
     peak_force_p95_n: Optional[np.ndarray]
+    # True where two steady motions coexist and the numbers are the larger (theory 12.4).
+    two_motions: Optional[np.ndarray] = None
 
 
 def nearest_critical_index(critical_speeds, speed_abs):
@@ -280,7 +288,7 @@ class Surface:
                 kv_p95=math.nan if separating else peak / static, peak_force_p95_n=peak)
         j = min(bisect_right(torques, t), len(torques) - 1) - 1
         wt = (t - torques[j]) / (torques[j + 1] - torques[j])
-        kind, separated, hit = VALID_LINEAR, 0.0, 0
+        kind, separated, hit, two = VALID_LINEAR, 0.0, 0, False
         f_max = _bilinear_scalar(fmax, i, j, ws, wt)
         f_min = _bilinear_scalar(fmin, i, j, ws, wt)
         if t < separation_torque:
@@ -289,8 +297,9 @@ class Surface:
                 kind = VALID_UNDEFINED  # the linear forces stand, for information
             else:
                 kind = VALID_NONLINEAR
-                f_max, f_min, separated, hit = (float(values[0]), float(values[1]),
-                                                float(values[2]), int(values[3]))
+                f_max, f_min, separated, hit, two = (
+                    float(values[0]), float(values[1]), float(values[2]), int(values[3]),
+                    bool(values[5]))
         static = per_torque * t
         peak = f_max if f_max >= -f_min else -f_min
         # Bounds come from the linear model; where the teeth separate the nominal stands.
@@ -313,7 +322,7 @@ class Surface:
             nearest_critical=nearest, validity=VALIDITY_NAMES[kind],
             separation_fraction=separated if nonlinear else 0.0,
             impact=hit if nonlinear else 0,
-            kv_p95=kv_p95, peak_force_p95_n=bound)
+            kv_p95=kv_p95, peak_force_p95_n=bound, two_motions=two)
 
     def query_arrays(self, speeds_rad_s, torques_n_m, nearest=True, bounds=True):
         """
@@ -344,6 +353,7 @@ class Surface:
         loss = np.zeros(n, dtype=bool)
         kind = np.zeros(n, dtype=np.int8)
         impact = np.zeros(n, dtype=np.int8)
+        two = np.zeros(n, dtype=bool)
         speeds = self.speeds_rad_s
         for code, flank_name in enumerate(FLANKS):
             table = self.tables[flank_name]
@@ -370,7 +380,7 @@ class Surface:
             # Below the separation torque (few points) the boundary-node interpolation.
             below = np.flatnonzero(tt < t_sep)
             k = np.full(idx.size, VALID_LINEAR, dtype=np.int8)
-            sep_max, sep_min, sep_apart, sep_impact, undefined = separating_values(
+            sep_max, sep_min, sep_apart, sep_impact, undefined, sep_two = separating_values(
                 table, i[below], j[below], ws[below], tt[below])
             k[below] = np.where(undefined, VALID_UNDEFINED, VALID_NONLINEAR)
             nl = below[~undefined]
@@ -394,6 +404,7 @@ class Surface:
             out['static'][idx] = static
             out['apart'][idx[nl]] = sep_apart[~undefined]
             impact[idx[nl]] = sep_impact[~undefined]
+            two[idx[nl]] = sep_two[~undefined]
             kind[idx] = k
             light[idx] = tt < t_sep
             # Without load the teeth float apart (theory 13.7): light load, no contact lost.
@@ -402,6 +413,7 @@ class Surface:
                 self._bound_arrays(table, idx[beyond], i[beyond], ws[beyond],
                                    t_query[beyond], t_sep[beyond], out, kind, light, loss)
                 impact[idx[beyond]] = 0
+                two[idx[beyond]] = False
         nearest = self._nearest_arrays(flank, a, valid) if nearest else None
         carries = (status == CODE_OK) | (status == CODE_BEYOND_RANGE)
         mesh = np.where(carries, self.pinion_teeth * a / (2.0 * math.pi), 0.0)
@@ -416,7 +428,8 @@ class Surface:
             validity=kind.reshape(shape), separation_fraction=out['apart'].reshape(shape),
             impact=impact.reshape(shape),
             kv_p95=out['kv_p95'].reshape(shape) if bounds else None,
-            peak_force_p95_n=out['peak_p95'].reshape(shape) if bounds else None)
+            peak_force_p95_n=out['peak_p95'].reshape(shape) if bounds else None,
+            two_motions=two.reshape(shape))
 
     def _nearest_arrays(self, flank, speed_abs, valid):
         """Index of each point's nearest critical speed of its flank (-1: none, invalid)."""

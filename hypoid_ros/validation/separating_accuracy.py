@@ -92,6 +92,12 @@ class SeparatingAccuracy:
     unstable_orbits: int
     two_motions: int
     against_orbit: dict
+    # Separating points the surface flags as on two steady motions, how many of the
+    # reference's two-motion points are among them, and how many flagged points exceed the
+    # tolerance.
+    flagged: int
+    two_flagged: int
+    flagged_failures: int
     # Points over the tolerance whose error is within the scatter of their marched reference
     # (its F_max from one window to the next: a 100-period peak of rattle is a statistic).
     within_scatter: int
@@ -123,6 +129,10 @@ class SeparatingAccuracy:
                          self.orbits, self.unstable_orbits, self.two_motions, ', '.join(
                              '{} {}'.format(kind, count)
                              for kind, count in self.against_orbit.items())))
+        lines.append('flagged two motions by the surface at {} points ({} of the {} with two '
+                     'steady motions), {} of them over tolerance'.format(
+                         self.flagged, self.two_flagged, self.two_motions,
+                         self.flagged_failures))
         lines.append('over tolerance but within the scatter of the marched statistic (window '
                      'to window): {}'.format(self.within_scatter))
         lines.append('worst |error| / tolerance {:.3g}: {}'.format(self.worst_ratio, self.worst))
@@ -207,6 +217,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
     failures = dict.fromkeys(kinds, 0)
     against_orbit = dict.fromkeys(kinds, 0)
     orbits, unstable, two_motions = 0, 0, 0
+    flagged, two_flagged, flagged_failures = 0, 0, 0
     disagreements, unconverged, contact_points, contact_failures = 0, 0, 0, 0
     margin = 0.0
     worst_ratio, worst = 0.0, 'none'
@@ -249,6 +260,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
         for k, (reference, orbit, is_stable, two) in motions.items():
             references[k] = reference
             two_motions += int(two)
+            two_flagged += int(two and sample.two_motions[k])
             if orbit is None:
                 continue
             orbits += 1
@@ -265,8 +277,10 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             marched = start is not None
             error = _error(sample, k, f_max, f_min)
             ratio = error / tolerance_n(f_max, fraction, force_n)
+            flagged += int(sample.two_motions[k])
             if ratio > 1.0:
                 failures[kind] += 1
+                flagged_failures += int(sample.two_motions[k])
                 if marched:
                     over[k] = error
             if marched:
@@ -296,6 +310,8 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                               orbits=orbits, unstable_orbits=unstable,
                               within_scatter=within_scatter,
                               two_motions=two_motions, against_orbit=against_orbit,
+                              flagged=flagged, two_flagged=two_flagged,
+                              flagged_failures=flagged_failures,
                               worst=worst, contact_points=contact_points,
                               contact_failures=contact_failures,
                               separating_judged=bool(separating_forces))

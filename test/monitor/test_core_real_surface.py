@@ -195,3 +195,26 @@ def test_margins_at_a_vanishing_torque_are_not_reported(real_surface, torque):
             assert value not in ('inf', '-inf', 'nan'), (key, value)
     margin = values['governing margin [-]']
     assert margin == 'n/a' or float(margin) > 1e-3, (values['governing criterion'], margin)
+
+
+def test_a_sample_where_two_steady_motions_coexist_is_judged_on_the_larger_and_says_so(
+        real_surface):
+    """
+    Coast, 8134 rpm, 3.93 N*m: a rattle beside the periodic orbit (theory 12.4).
+
+    The core publishes the surface's peak force there, the larger motion's (about three
+    times the orbit's 542 N), and /diagnostics says that two steady motions coexist; at a
+    torque where contact holds it says they do not.
+    """
+    _, surface = real_surface
+    speed = -8134.0 * math.pi / 30.0
+    for torque, two in ((-3.93, 'true'), (-100.0, 'false')):
+        core = MonitorCore(surface, MonitorConfig())
+        core.on_torque(0.0, torque)
+        core.on_speed(0.0, speed)
+        out = core.step(0.0)
+        sample = surface.query(speed, torque)
+        assert sample.two_motions == (two == 'true')
+        assert out.peak_force_n == sample.peak_force_n
+        assert dict(core.values(0.0))['two steady motions'] == two
+    assert surface.query(speed, -3.93).peak_force_n > 1400.0

@@ -193,13 +193,16 @@ def test_a_file_of_the_former_version_is_refused_as_stale(parts, write_parts, tm
     Versions 7 and 8 are refused in one line by their version.
 
     Version 7 held no separating levels, version 8 no solver of record per level node (its
-    nodes without a periodic solution were undefined, theory 13.9).
+    nodes without a periodic solution were undefined, theory 13.9), version 9 no second
+    steady motion (theory 12.4).
     """
     header, arrays = parts
     formers = {
         7: {k: v for k, v in arrays.items()
             if 'level' not in k and not k.endswith('separation_force_max_n')},
-        8: {k: v for k, v in arrays.items() if not k.endswith('level_solver')}}
+        8: {k: v for k, v in arrays.items() if not k.endswith('level_solver')},
+        9: {k: v for k, v in arrays.items()
+            if 'two_motions' not in k and 'level_lower' not in k}}
     for version, former in formers.items():
         path = write_parts(tmp_path / 'former{}.npz'.format(version),
                            dict(header, format_version=version), former, fix_checksum=False)

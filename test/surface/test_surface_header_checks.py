@@ -78,6 +78,12 @@ def _undefined_level_with_a_solver(header, arrays):
     arrays['coast_level_validity'][tuple(solved)] = 2.0  # VALID_UNDEFINED
 
 
+def _lower_motion_above_the_node(header, arrays):
+    node = tuple(np.argwhere(arrays['coast_level_solver'] != 0)[0])
+    arrays['coast_level_two_motions'][node] = 1.0
+    arrays['coast_level_lower_force_max_n'][node] = arrays['coast_level_force_max_n'][node] + 1.0
+
+
 def _nested(depth):
     def edit(header, arrays):
         inner = []
@@ -188,6 +194,16 @@ SPOILED = {
     'short level solver': (_short('coast_level_solver'), 'coast_level_solver has shape'),
     'level solver on an undefined node': (_undefined_level_with_a_solver,
                                           'disagrees with coast_level_validity'),
+    # Two steady motions at a level node (theory 12.4, format 10).
+    'two motions code 2': (_node('drive_level_two_motions', (2, 1), 2.0),
+                           'drive_level_two_motions holds code 2.0'),
+    'short two motions': (_short('coast_level_two_motions'),
+                          'coast_level_two_motions has shape'),
+    'NaN lower force': (_node('drive_level_lower_force_max_n', (1, 1), math.nan),
+                        'drive_level_lower_force_max_n holds a non-finite'),
+    'lower motion above the node': (_lower_motion_above_the_node,
+                                    'coast_level_lower_force_max_n above '
+                                    'coast_level_force_max_n'),
 }
 
 

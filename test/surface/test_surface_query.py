@@ -38,6 +38,8 @@ def test_scalar_query_equals_array_query(example_surface):
     speeds[:5] = [0.0, 0.0, 0.0, 500.0, -500.0]
     torques[:5] = [0.0, 10.0, -10.0, 0.0, 0.0]
     result = example_surface.query_arrays(speeds, torques)
+    # Samples on nodes with two steady motions among them (theory 12.4).
+    assert result.two_motions.sum() > 20
     for k in range(len(speeds)):
         sample = example_surface.query(speeds[k], torques[k])
         assert sample.status == STATUS_OF_CODE[result.status[k]]
@@ -51,6 +53,7 @@ def test_scalar_query_equals_array_query(example_surface):
         assert sample.separation_fraction == pytest.approx(result.separation_fraction[k],
                                                            abs=1e-12)
         assert sample.impact == result.impact[k]
+        assert sample.two_motions == bool(result.two_motions[k])
         assert sample.min_force_n == pytest.approx(result.min_force_n[k], rel=1e-12,
                                                    abs=1e-9)
         assert sample.light_load == bool(result.light_load[k])

@@ -109,7 +109,9 @@ def test_marched_separating_nodes_against_a_ten_times_longer_march(
     table = example_surface.tables[flank]
     speeds = example_surface.speeds_rad_s
     i = int(np.searchsorted(speeds, 8000.0 * np.pi / 30.0))
-    marched = table.level_solver == nln.SOLVER_TIME_INTEGRATION
+    # The nodes without an orbit (a node holding the larger of two motions has one).
+    marched = (table.level_solver == nln.SOLVER_TIME_INTEGRATION) & (
+        table.level_two_motions == 0)
     chosen = mlv.marched_nodes(marched, options['separating_march_every'])
     levels = np.arange(4)
     rows = np.array([np.flatnonzero(chosen[:, k])[np.argmin(np.abs(
@@ -153,7 +155,8 @@ def test_a_march_that_never_saw_the_steady_motion_is_marched_longer(
     table = example_surface.tables[flank]
     speeds = example_surface.speeds_rad_s
     loaded = (speeds > 0.0) & (table.separation_torque_n_m > 0.0)
-    unsolved = (table.level_solver != nln.SOLVER_HARMONIC_BALANCE) & loaded[:, None]
+    unsolved = ((table.level_solver != nln.SOLVER_HARMONIC_BALANCE) &
+                (table.level_two_motions == 0) & loaded[:, None])
     chosen = mlv.marched_nodes(unsolved, options['separating_march_every'])
     rpm = speeds * 30.0 / np.pi
     chosen &= ((rpm > 200.0) & (rpm < 500.0))[:, None]
@@ -260,7 +263,11 @@ def test_separating_queries_against_direct_harmonic_balance(example_surface, ana
     found there by the continuation, theory 13.9), the surface may follow the march
     instead: within max(5 %, 22 N) of the march at the point (the statistic's own scatter
     and the interpolation between levels 0.1 of T_sep apart). Median |F_max error| against
-    the upper branch under 1 %.
+    the upper branch under 1 %. A sample on nodes with two steady motions (theory 12.4) lies
+    between the motions at the point (the upper branch, the march from contact a window
+    after the build's first): its cell may hold the larger motion at some corners and one
+    motion at others (measured, seed 7: 986 N between 775 N and 1067 N at 8991 rpm, 0.53
+    T_sep; 1436 N between 1301 N and 1641 N at 7431 rpm, 0.91 T_sep).
     """
     table = example_surface.tables[flank]
     speeds = example_surface.speeds_rad_s
@@ -279,6 +286,9 @@ def test_separating_queries_against_direct_harmonic_balance(example_surface, ana
         static = float(analysis.static_force(torque))
         direct = upper_branch(balance, speed, static)
         if not direct.converged:
+            continue
+        if sample.two_motions:
+            _between_the_motions(sample, direct, analysis, flank, options, speed, static)
             continue
         error = abs(sample.peak_force_n / direct.force_max_n - 1.0)
         errors.append(error)
@@ -374,6 +384,16 @@ def _contact_max(analysis, speeds, t_sep):
                                   per_torque)
 
 
+def _between_the_motions(sample, direct, analysis, flank, options, speed, static):
+    """Assert that a sample on two motions lies between the two at its point."""
+    periods, window = options['separating_march_periods'], options['separating_march_window']
+    march = nln.march_of(analysis, flank).run([speed], [static], periods + window,
+                                              window).force_max_n[0]
+    motions = (direct.force_max_n, march)
+    tolerance = lv.tolerance_n(max(motions), 0.005, 22.0)
+    assert min(motions) - tolerance <= sample.peak_force_n <= max(motions) + tolerance
+
+
 def test_light_load_queries_between_nodes_against_direct_harmonic_balance(
         example_surface, analysis):
     """
@@ -381,8 +401,11 @@ def test_light_load_queries_between_nodes_against_direct_harmonic_balance(
 
     Against the direct harmonic balance on the upper branch, as the nodes keep it.
     Measured (seed 11, 10 points): |F_max error| median 1.2 %, worst 3.4 % (the
-    interpolation is below the bend); limits 2 % and 5 %.
+    interpolation is below the bend); limits 2 % and 5 %. A sample on nodes with two
+    steady motions lies between the motions at its point instead (seed 11: 945 N between
+    816 N and 1035 N at 9675 rpm).
     """
+    options = example_surface.metadata['options']
     table = example_surface.tables['coast']
     speeds = example_surface.speeds_rad_s
     balance = nln.balance_of(analysis, 'coast')
@@ -398,8 +421,12 @@ def test_light_load_queries_between_nodes_against_direct_harmonic_balance(
         sample = example_surface.query(speed, -torque)
         if sample.validity != 'nonlinear':
             continue
-        direct = upper_branch(balance, speed, float(analysis.static_force(torque)))
+        static = float(analysis.static_force(torque))
+        direct = upper_branch(balance, speed, static)
         if not direct.converged:
+            continue
+        if sample.two_motions:
+            _between_the_motions(sample, direct, analysis, 'coast', options, speed, static)
             continue
         errors.append(abs(sample.peak_force_n / direct.force_max_n - 1.0))
         assert sample.separation_fraction == pytest.approx(direct.separation_fraction,

@@ -1,0 +1,124 @@
+"""
+Separating nodes where two steady motions coexist: the larger one, flagged (theory 12.4).
+
+The continuation of :mod:`surface.levels` follows one periodic orbit per node, the one it
+reaches from contact. A larger steady motion can coexist with it: a rattle reached from the
+contact start that climbs far above the orbit, or the motion an unstable orbit leaves for.
+An alert must be judged on the larger motion. So at every ``every``-th speed node the
+orbit nodes are marched from the contact start as well (the march of
+:mod:`surface.marched_levels`, the same settings); a node whose march is larger than its
+orbit by more than the tolerance, in its window and in the window after it, has two
+steady motions. Around such a node, and next to
+a node the march already holds (the rattle's edge), every orbit node of the speed cell is
+marched too. A node with two motions holds the marched (larger) one, keeps the orbit as
+its lower motion, and is flagged; the query flags a sample that uses one.
+"""
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
+
+import dataclasses
+
+from hypoid_ros.surface.levels import tolerance_n
+import numpy as np
+
+_FIELDS = ('force_max_n', 'force_min_n', 'separation_fraction', 'impact')
+
+
+def cells_to_march(orbit, marched, two, every):
+    """
+    Return the [speed, level] orbit nodes between the checked speed nodes to march.
+
+    The checked speed nodes are every ``every``-th and the last; a node between two of them
+    is marched where it is an orbit node and either checked node of its cell, at its level,
+    has two motions, or one of them is marched (no orbit) and the other an orbit node.
+    """
+    n = orbit.shape[0]
+    rows = np.arange(n)
+    low = (rows // every) * every
+    high = np.minimum(low + every, n - 1)
+    edge = (marched[low] & orbit[high]) | (orbit[low] & marched[high])
+    between = (rows != low) & (rows != high)
+    return orbit & between[:, None] & (two[low] | two[high] | edge)
+
+
+def with_two_motions(nodes, march, speeds, static_at_boundary, every, periods, window,
+                     fraction, force_n):
+    """
+    Return the level nodes ``nodes`` with their orbits checked for a larger motion.
+
+    :param nodes: :class:`~hypoid_ros.surface.levels.LevelNodes` after the march of the
+        nodes without an orbit (:func:`surface.marched_levels.with_marched`).
+    :param march: the flank's :class:`~hypoid_ros.dynamics.marching.MeshMarch`.
+    :param speeds: the speed nodes (rad/s); ``static_at_boundary`` F_bar at T_sep there.
+    :param every: check every ``every``-th speed node (0: no check).
+    :param periods: mesh periods marched; ``window``: the last ones the statistics take.
+    :param fraction: relative tolerance, ``force_n`` the absolute one (N).
+    :returns: the nodes with ``two_motions`` ([speed, level], True where the node holds the
+        larger of two motions), ``lower_force_max_n`` / ``lower_force_min_n`` (the orbit
+        there, NaN elsewhere) and ``two_motion_marches`` (the points marched).
+    """
+    n, count = nodes.solved.shape
+    two = np.zeros((n, count), dtype=bool)
+    lower = {name: np.full((n, count), np.nan) for name in _FIELDS[:2]}
+    if every == 0 or periods == 0:
+        return dataclasses.replace(nodes, two_motions=two, lower_force_max_n=lower[_FIELDS[0]],
+                                   lower_force_min_n=lower[_FIELDS[1]])
+    loaded = (static_at_boundary > 0.0) & (speeds > 0.0)
+    orbit = nodes.solved & loaded[:, None]
+    marched = nodes.marched if nodes.marched is not None else np.zeros_like(orbit)
+    checked = np.zeros(n, dtype=bool)
+    checked[::every] = True
+    checked[-1] = True
+    values = {name: np.array(getattr(nodes, name)) for name in _FIELDS}
+    first = orbit & checked[:, None]
+    marches = _mark_larger(first, nodes, march, speeds, static_at_boundary, periods, window,
+                           fraction, force_n, two, values)
+    second = cells_to_march(orbit, marched, two, every)
+    marches += _mark_larger(second, nodes, march, speeds, static_at_boundary, periods,
+                            window, fraction, force_n, two, values)
+    for name in _FIELDS[:2]:
+        lower[name][two] = getattr(nodes, name)[two]
+    return dataclasses.replace(
+        nodes, two_motions=two, lower_force_max_n=lower[_FIELDS[0]],
+        lower_force_min_n=lower[_FIELDS[1]], two_motion_marches=marches, **values)
+
+
+def _mark_larger(which, nodes, march, speeds, static_at_boundary, periods, window, fraction,
+                 force_n, two, values):
+    """
+    March the nodes ``which`` from contact; set and flag those above their orbit.
+
+    A march larger than the orbit in its window is marched again a window longer: a slow
+    approach to the orbit (at 8000 rpm, drive, 0.3 T_sep the window's peak falls from 862 N
+    to 850 N and 846 N over two and four windows more, the orbit 840 N) is no second
+    motion. A node is flagged where the later window is larger too, and takes its values.
+    Returns the points marched.
+    """
+    rows, columns = np.nonzero(which)
+    if rows.size == 0:
+        return 0
+    window = min(window, periods)
+    forces = nodes.levels[columns] * static_at_boundary[rows]
+    first = _larger(march.run(speeds[rows], forces, periods, window),
+                    nodes.force_max_n[rows, columns], fraction, force_n)
+    rows, columns, forces = rows[first], columns[first], forces[first]
+    later = march.run(speeds[rows], forces, periods + window, window)
+    larger = _larger(later, nodes.force_max_n[rows, columns], fraction, force_n)
+    r, c = rows[larger], columns[larger]
+    two[r, c] = True
+    for name in _FIELDS:
+        values[name][r, c] = getattr(later, name)[larger]
+    return int(first.size + rows.size)
+
+
+def _larger(run, orbit_max, fraction, force_n):
+    """Return where the marched F_max exceeds the orbit's by more than the tolerance."""
+    tolerance = tolerance_n(run.force_max_n, fraction, force_n)
+    return run.finite & (run.force_max_n - orbit_max > tolerance)
