@@ -9,11 +9,16 @@ the largest peak force the surface gives at its torque and flank at any speed it
 
 tabulated at the torque nodes and interpolated linearly in torque; beyond the torque range
 the edge value continued with the largest stiffness factor max_t (1 + S) of the flank (the
-bound of theory 12.5 at every speed node at once). Every in-range query is a convex
-combination of node values (bilinear interpolation), so F_env(T) is at or above the
-surface's answer at T for every speed of the range; above the range it is the worst the
-pair does inside it, an assumption (no critical speed lies above the range to raise it),
-which the outputs flag by the samples and time it was used for.
+bound of theory 12.5 at every speed node at once). Where contact holds every in-range query
+is a convex combination of torque-node values (bilinear interpolation). Below the
+separation torque a query interpolates between the separating nodes of its speed rows, each
+at its own torque s T_sep(speed) (theory 12.4), and those can peak above every torque node
+(the larger of two steady motions, a rattle): F_env(T) is also at least the largest peak of
+a separating node whose cell on its row can hold T (the torques between its levels below
+and above, on a grid of _STEPS cells up to the largest T_sep, widened to whole cells). So
+F_env(T) is at or above the surface's answer at T for every speed of the range; above the
+range it is the worst the pair does inside it, an assumption (no critical speed lies above
+the range to raise it), which the outputs flag by the samples and time it was used for.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -27,9 +32,12 @@ which the outputs flag by the samples and time it was used for.
 
 from hypoid_ros.common.conventions import CODE_COAST, FLANK_COAST, flank_code, FLANK_DRIVE
 from hypoid_ros.surface.memo import memo_of, surface_memo
+from hypoid_ros.surface.nonlinear_nodes import VALID_NONLINEAR
 import numpy as np
 
 _ENVELOPES = surface_memo()
+# Cells of the separating nodes' envelope from zero torque to the largest T_sep.
+_STEPS = 2048
 
 
 def _envelopes(surface):
@@ -45,8 +53,37 @@ def _envelopes(surface):
                           axis=0).max(axis=0)
             found[flank] = (np.asarray(table.torques_n_m, dtype=float), peak,
                             float(table.static_force_per_torque),
-                            float(np.max(table.stiffness_factor_max)))
+                            float(np.max(table.stiffness_factor_max)),
+                            _separating_steps(table))
     return found
+
+
+def _separating_steps(table):
+    """
+    Return (cell width N*m, the largest separating-node peak whose cell can hold each cell).
+
+    A node at level s_k of a speed row is used by the queries of that row between the
+    levels around it, s_(k-1) T_sep and s_(k+1) T_sep (0 below the lowest, the boundary
+    s = 1 above the highest, whose node is the contact F_max at T_sep); undefined nodes
+    hold no value.
+    """
+    t_sep = np.asarray(table.separation_torque_n_m, dtype=float)
+    width = max(float(t_sep.max()), 1e-300) / _STEPS
+    steps = np.zeros(_STEPS + 1)
+    levels = np.concatenate([[0.0], table.separating_levels, [1.0]])
+    peak = np.column_stack([
+        np.maximum(table.level_force_max_n, -table.level_force_min_n),
+        table.separation_force_max_n])
+    known = np.column_stack([table.level_validity == VALID_NONLINEAR,
+                             np.ones(t_sep.size, dtype=bool)])
+    rows, nodes = np.nonzero(known)
+    first = np.floor(levels[nodes] * t_sep[rows] / width).astype(int)
+    last = np.ceil(levels[np.minimum(nodes + 2, levels.size - 1)] * t_sep[rows] / width)
+    values = peak[rows, nodes]
+    # Painted in ascending order of peak: each cell keeps the largest covering it.
+    for k in np.argsort(values, kind='stable'):
+        steps[first[k]:int(last[k]) + 1] = values[k]
+    return width, steps
 
 
 def envelope_peak_force(surface, flank, torque_abs_n_m):
@@ -56,9 +93,12 @@ def envelope_peak_force(surface, flank, torque_abs_n_m):
     ``flank``: 'drive' or 'coast'. At or above the surface's answer at that torque for
     every speed inside its range (module docstring).
     """
-    torques, peak, per_torque, factor = _envelopes(surface)[flank]
+    torques, peak, per_torque, factor, (width, steps) = _envelopes(surface)[flank]
     t = np.asarray(torque_abs_n_m, dtype=float)
-    inside = np.interp(t, torques, peak)
+    cell = np.floor(t / width)
+    separating = np.where(cell < steps.size, steps[np.clip(cell, 0, steps.size - 1).astype(
+        int)], 0.0)
+    inside = np.maximum(np.interp(t, torques, peak), separating)
     beyond = peak[-1] + (t - torques[-1]) * per_torque * factor
     return np.where(t > torques[-1], beyond, inside)
 

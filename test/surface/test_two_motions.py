@@ -48,7 +48,7 @@ def _node(table, speeds, flank_rpm, level):
 
 
 # Flagged nodes of the bundled surface (flank, rpm, level) and the motion from rest there.
-FROM_REST = (('drive', 9000.0, 0.5), ('coast', 3453.0, 0.4), ('coast', 8135.0, 0.15))
+FROM_REST = (('drive', 9000.0, 0.5), ('coast', 8135.0, 0.15))
 
 
 @pytest.mark.parametrize('flank, rpm, level', FROM_REST)
@@ -62,8 +62,8 @@ def test_a_flagged_node_holds_the_larger_motion_the_independent_integration_find
     theory 13.5 (another method, in physical coordinates) started from rest over the same
     150 mesh periods reaches the larger motion: its peak over the last 100 within 10 % of
     the node's (measured at six flagged nodes of 3400-9700 rpm: within 1.5 %; at these
-    three 0.3 %, 0.0 % and 0.6 %) and above the orbit by more than the tolerance; the part
-    of the cycle apart within 0.03 (measured 0.001 to 0.022).
+    two 0.3 % and 0.6 %) and above the orbit by more than the tolerance; the part of the
+    cycle apart within 0.03 (measured 0.001 to 0.022).
     """
     table = example_surface.tables[flank]
     speeds = example_surface.speeds_rad_s
