@@ -29,21 +29,30 @@ from hypoid_ros.surface.levels import tolerance_n
 import numpy as np
 
 _FIELDS = ('force_max_n', 'force_min_n', 'separation_fraction', 'impact')
+# A march within this factor of the orbit's F_max is confirmed a window later (a slow
+# approach to the orbit reads a few per cent above it; nine in ten of the second motions
+# found lie more than 10 % above their orbit).
+CLOSE = 1.1
 
 
-def cells_to_march(orbit, marched, two, every):
+def cells_to_march(orbit, marched, two, every, force_max_n, fraction, force_n):
     """
     Return the [speed, level] orbit nodes between the checked speed nodes to march.
 
     The checked speed nodes are every ``every``-th and the last; a node between two of them
     is marched where it is an orbit node and either checked node of its cell, at its level,
-    has two motions, or one of them is marched (no orbit) and the other an orbit node.
+    has two motions, or one of them is marched (no orbit) with an F_max (``force_max_n``)
+    above the other's, an orbit, by more than the tolerance (the rattle's edge: a rattle
+    above the orbit next to it).
     """
     n = orbit.shape[0]
     rows = np.arange(n)
     low = (rows // every) * every
     high = np.minimum(low + every, n - 1)
-    edge = (marched[low] & orbit[high]) | (orbit[low] & marched[high])
+    f_low, f_high = force_max_n[low], force_max_n[high]
+    above = tolerance_n(np.fmax(f_low, f_high), fraction, force_n)
+    edge = ((marched[low] & orbit[high] & (f_low - f_high > above)) |
+            (orbit[low] & marched[high] & (f_high - f_low > above)))
     between = (rows != low) & (rows != high)
     return orbit & between[:, None] & (two[low] | two[high] | edge)
 
@@ -80,7 +89,8 @@ def with_two_motions(nodes, march, speeds, static_at_boundary, every, periods, w
     first = orbit & checked[:, None]
     marches = _mark_larger(first, nodes, march, speeds, static_at_boundary, periods, window,
                            fraction, force_n, two, values)
-    second = cells_to_march(orbit, marched, two, every)
+    second = cells_to_march(orbit, marched, two, every, values['force_max_n'], fraction,
+                            force_n)
     marches += _mark_larger(second, nodes, march, speeds, static_at_boundary, periods,
                             window, fraction, force_n, two, values)
     for name in _FIELDS[:2]:
@@ -95,27 +105,30 @@ def _mark_larger(which, nodes, march, speeds, static_at_boundary, periods, windo
     """
     March the nodes ``which`` from contact; set and flag those above their orbit.
 
-    A march larger than the orbit in its window is marched again a window longer: a slow
-    approach to the orbit (at 8000 rpm, drive, 0.3 T_sep the window's peak falls from 862 N
-    to 850 N and 846 N over two and four windows more, the orbit 840 N) is no second
-    motion. A node is flagged where the later window is larger too, and takes its values.
-    Returns the points marched.
+    A march larger than the orbit in its window, but by less than CLOSE, is marched again
+    a window longer: a slow approach to the orbit (at 8000 rpm, drive, 0.3 T_sep the
+    window's peak falls from 862 N to 850 N and 846 N over two and four windows more, the
+    orbit 840 N) is no second motion; the node is flagged where the later window is larger
+    too, and takes its values. Returns the points marched.
     """
     rows, columns = np.nonzero(which)
     if rows.size == 0:
         return 0
     window = min(window, periods)
     forces = nodes.levels[columns] * static_at_boundary[rows]
-    first = _larger(march.run(speeds[rows], forces, periods, window),
-                    nodes.force_max_n[rows, columns], fraction, force_n)
-    rows, columns, forces = rows[first], columns[first], forces[first]
-    later = march.run(speeds[rows], forces, periods + window, window)
-    larger = _larger(later, nodes.force_max_n[rows, columns], fraction, force_n)
+    orbit_max = nodes.force_max_n[rows, columns]
+    run = march.run(speeds[rows], forces, periods, window)
+    larger = _larger(run, orbit_max, fraction, force_n)
+    close = np.flatnonzero(larger & (run.force_max_n < CLOSE * orbit_max))
+    later = march.run(speeds[rows[close]], forces[close], periods + window, window)
+    larger[close] = _larger(later, orbit_max[close], fraction, force_n)
+    for field in dataclasses.fields(later):
+        getattr(run, field.name)[close] = getattr(later, field.name)
     r, c = rows[larger], columns[larger]
     two[r, c] = True
     for name in _FIELDS:
-        values[name][r, c] = getattr(later, name)[larger]
-    return int(first.size + rows.size)
+        values[name][r, c] = getattr(run, name)[larger]
+    return int(rows.size + close.size)
 
 
 def _larger(run, orbit_max, fraction, force_n):

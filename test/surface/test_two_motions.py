@@ -24,20 +24,25 @@ def test_the_cells_around_two_motions_and_the_rattles_edge_are_marched():
     """
     Checked every 4th speed node: the cells with two motions or a rattle's edge at an end.
 
-    A cell is marched where an end has two motions, or is marched while the other is an
-    orbit; only its orbit nodes, never its checked ends.
+    A cell is marched where an end has two motions, or is marched with a peak above the
+    other end's orbit by more than the tolerance; only its orbit nodes, never its checked
+    ends.
     """
     n = 13
-    orbit = np.ones((n, 2), dtype=bool)
-    marched = np.zeros((n, 2), dtype=bool)
-    two = np.zeros((n, 2), dtype=bool)
+    orbit = np.ones((n, 3), dtype=bool)
+    marched = np.zeros((n, 3), dtype=bool)
+    two = np.zeros((n, 3), dtype=bool)
+    force = np.full((n, 3), 500.0)
     two[4, 0] = True            # level 0: cells 0-4 and 4-8
-    marched[12, 1] = True       # level 1: the last node marched, cell 8-12 its edge
-    orbit[12, 1] = False
+    marched[12, 1:] = True      # levels 1, 2: the last node marched, cell 8-12 its edge
+    orbit[12, 1:] = False
+    force[12, 1] = 523.0        # above the orbit at node 8 by more than 22 N
+    force[12, 2] = 521.0        # not
     orbit[10, 1] = False        # no orbit there: nothing to march
-    got = two_motions.cells_to_march(orbit, marched, two, 4)
+    got = two_motions.cells_to_march(orbit, marched, two, 4, force, 0.005, 22.0)
     assert np.flatnonzero(got[:, 0]).tolist() == [1, 2, 3, 5, 6, 7]
     assert np.flatnonzero(got[:, 1]).tolist() == [9, 11]
+    assert not got[:, 2].any()
 
 
 def _node(table, speeds, flank_rpm, level):
@@ -61,9 +66,9 @@ def test_a_flagged_node_holds_the_larger_motion_the_independent_integration_find
     balance's orbit, which it keeps as its lower motion. The event-driven integrator of
     theory 13.5 (another method, in physical coordinates) started from rest over the same
     150 mesh periods reaches the larger motion: its peak over the last 100 within 10 % of
-    the node's (measured at six flagged nodes of 3400-9700 rpm: within 1.5 %; at these
-    two 0.3 % and 0.6 %) and above the orbit by more than the tolerance; the part of the
-    cycle apart within 0.03 (measured 0.001 to 0.022).
+    the node's (measured at six flagged nodes of 3400-9700 rpm: within 1.1 %; at these
+    two 0.9 % and 0.4 %) and above the orbit by more than the tolerance; the part of the
+    cycle apart within 0.03 (measured at most 0.004).
     """
     table = example_surface.tables[flank]
     speeds = example_surface.speeds_rad_s
