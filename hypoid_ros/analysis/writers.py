@@ -84,7 +84,7 @@ def sample_table(result, surface):
         'force_amplitude_n': force_amplitude(result.peak_force_n, min_force),
         's_h': safety[:, 0], 's_f1': safety[:, 1], 's_f2': safety[:, 2],
         'validity': text(validity),
-        'two_motions': np.asarray(answer.two_motions) & (validity == 'nonlinear'),
+        'two_motions': answer.two_motions,
         'flank': text(np.array(FLANK_OF_CODE, dtype=object)[answer.flank]),
         'band': text(band_text)})
 

@@ -241,7 +241,8 @@ class ImpactOscillator:
                 break
             step = np.linalg.lstsq(phi - np.eye(size), -res, rcond=1e-12)[0]
             y0 = y0 + step
-        return self._sample(y0, speed_rad_s, static_force, rtol, samples, residual,
+        _, _, pieces = self.period(y0, speed_rad_s, static_force, rtol, False, dense=True)
+        return self._sample(pieces, speed_rad_s, static_force, samples, residual,
                             iterations)
 
     def long_run(self, speed_rad_s, static_force, periods, window, rtol=1e-6, samples=256):
@@ -261,9 +262,9 @@ class ImpactOscillator:
         cycles = []
         for _ in range(window):
             start = y
-            cycles.append(self._sample(start, speed_rad_s, static_force, rtol, samples, 0.0,
-                                       1))
-            y, _, _ = self.period(start, speed_rad_s, static_force, rtol, False)
+            y, _, pieces = self.period(start, speed_rad_s, static_force, rtol, False,
+                                       dense=True)
+            cycles.append(self._sample(pieces, speed_rad_s, static_force, samples, 0.0, 1))
         residual = np.abs(y - start).max() / max(np.abs(y).max(), 1e-300)
         force = np.concatenate([c.force_n for c in cycles])
         return TimeSolution(
@@ -273,10 +274,10 @@ class ImpactOscillator:
             residual=float(residual), iterations=int(periods),
             impact=max(c.impact for c in cycles))
 
-    def _sample(self, y0, speed_rad_s, static_force, rtol, samples, residual, iterations):
+    def _sample(self, pieces, speed_rad_s, static_force, samples, residual, iterations):
+        """Return the TimeSolution of one period's dense ``pieces`` (:meth:`period`)."""
         rate = self.z_p * abs(speed_rad_s)
         period = 2.0 * math.pi / rate
-        _, _, pieces = self.period(y0, speed_rad_s, static_force, rtol, False, dense=True)
         times = period * np.arange(samples) / samples
         force = np.empty(samples)
         apart = np.zeros(samples, dtype=bool)

@@ -7,11 +7,11 @@ contact start that climbs far above the orbit, or the motion an unstable orbit l
 An alert must be judged on the larger motion. So at every ``every``-th speed node the
 orbit nodes are marched from the contact start as well (the march of
 :mod:`surface.marched_levels`, the same settings); a node whose march is larger than its
-orbit by more than the tolerance, in its window and in the window after it, has two
-steady motions. Around such a node, and next to
-a node the march already holds (the rattle's edge), every orbit node of the speed cell is
-marched too. A node with two motions holds the marched (larger) one, keeps the orbit as
-its lower motion, and is flagged; the query flags a sample that uses one.
+orbit by more than the tolerance (and, where by less than 10 %, in the window after too)
+has two steady motions. Around such a node, and next to a node the march already holds
+whose F_max is above the orbit beside it (the rattle's edge), every orbit node of the
+speed cell is marched too. A node with two motions holds the marched (larger) one, keeps
+the orbit as its lower motion, and is flagged; the query flags a sample that uses one.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -35,15 +35,23 @@ _FIELDS = ('force_max_n', 'force_min_n', 'separation_fraction', 'impact')
 CLOSE = 1.1
 
 
+def checked_speed_nodes(count, every):
+    """Return the mask of the ``count`` speed nodes checked: every ``every``-th and the last."""
+    checked = np.zeros(count, dtype=bool)
+    checked[::every] = True
+    checked[-1] = True
+    return checked
+
+
 def cells_to_march(orbit, marched, two, every, force_max_n, fraction, force_n):
     """
     Return the [speed, level] orbit nodes between the checked speed nodes to march.
 
-    The checked speed nodes are every ``every``-th and the last; a node between two of them
-    is marched where it is an orbit node and either checked node of its cell, at its level,
-    has two motions, or one of them is marched (no orbit) with an F_max (``force_max_n``)
-    above the other's, an orbit, by more than the tolerance (the rattle's edge: a rattle
-    above the orbit next to it).
+    Between two checked speed nodes (:func:`checked_speed_nodes`) a node is marched where
+    it is an orbit node and either checked node of its cell, at its level, has two motions,
+    or one of them is marched (no orbit) with an F_max (``force_max_n``) above the other's,
+    an orbit, by more than the tolerance (the rattle's edge: a rattle above the orbit next
+    to it).
     """
     n = orbit.shape[0]
     rows = np.arange(n)
@@ -53,7 +61,7 @@ def cells_to_march(orbit, marched, two, every, force_max_n, fraction, force_n):
     above = tolerance_n(np.fmax(f_low, f_high), fraction, force_n)
     edge = ((marched[low] & orbit[high] & (f_low - f_high > above)) |
             (orbit[low] & marched[high] & (f_high - f_low > above)))
-    between = (rows != low) & (rows != high)
+    between = ~checked_speed_nodes(n, every)
     return orbit & between[:, None] & (two[low] | two[high] | edge)
 
 
@@ -73,31 +81,29 @@ def with_two_motions(nodes, march, speeds, static_at_boundary, every, periods, w
         larger of two motions), ``lower_force_max_n`` / ``lower_force_min_n`` (the orbit
         there, NaN elsewhere) and ``two_motion_marches`` (the points marched).
     """
-    n, count = nodes.solved.shape
-    two = np.zeros((n, count), dtype=bool)
-    lower = {name: np.full((n, count), np.nan) for name in _FIELDS[:2]}
+    two = np.zeros(nodes.solved.shape, dtype=bool)
     if every == 0 or periods == 0:
-        return dataclasses.replace(nodes, two_motions=two, lower_force_max_n=lower[_FIELDS[0]],
-                                   lower_force_min_n=lower[_FIELDS[1]])
+        return _with_lower(nodes, two, 0)
     loaded = (static_at_boundary > 0.0) & (speeds > 0.0)
     orbit = nodes.solved & loaded[:, None]
     marched = nodes.marched if nodes.marched is not None else np.zeros_like(orbit)
-    checked = np.zeros(n, dtype=bool)
-    checked[::every] = True
-    checked[-1] = True
     values = {name: np.array(getattr(nodes, name)) for name in _FIELDS}
-    first = orbit & checked[:, None]
+    first = orbit & checked_speed_nodes(len(speeds), every)[:, None]
     marches = _mark_larger(first, nodes, march, speeds, static_at_boundary, periods, window,
                            fraction, force_n, two, values)
     second = cells_to_march(orbit, marched, two, every, values['force_max_n'], fraction,
                             force_n)
     marches += _mark_larger(second, nodes, march, speeds, static_at_boundary, periods,
                             window, fraction, force_n, two, values)
-    for name in _FIELDS[:2]:
-        lower[name][two] = getattr(nodes, name)[two]
+    return dataclasses.replace(_with_lower(nodes, two, marches), **values)
+
+
+def _with_lower(nodes, two, marches):
+    """Return ``nodes`` with the flags ``two`` and their orbits as the smaller motions."""
     return dataclasses.replace(
-        nodes, two_motions=two, lower_force_max_n=lower[_FIELDS[0]],
-        lower_force_min_n=lower[_FIELDS[1]], two_motion_marches=marches, **values)
+        nodes, two_motions=two, two_motion_marches=marches,
+        lower_force_max_n=np.where(two, nodes.force_max_n, np.nan),
+        lower_force_min_n=np.where(two, nodes.force_min_n, np.nan))
 
 
 def _mark_larger(which, nodes, march, speeds, static_at_boundary, periods, window, fraction,
