@@ -203,6 +203,10 @@ class Player:
             deserialize_message(message.data, self.playlist.topics[topic][0])
             return True
         except Exception:  # noqa: B902 - rclpy raises RMWError or other runtime errors
+            if not self.node.context.ok():
+                # Ctrl-C inside the call cuts it short with an error of its own (a TypeError
+                # from the binding): a shutdown, not a bad payload; the next wait ends play.
+                return False
             self.invalid += 1
             if self.first_invalid is None:
                 self.first_invalid = (topic, message.log_time)

@@ -123,3 +123,33 @@ def test_a_delay_holds_the_clock_at_the_bag_start(small_bag, monkeypatch):
     quiet = replay.Player(StubNode(clock), playlist, 1.0, clock_hz=None)
     before = clock.now
     assert quiet.hold(0.5) and clock.now == pytest.approx(before + 0.5)
+
+
+def test_a_shutdown_inside_the_payload_check_is_no_bad_payload(small_bag, monkeypatch):
+    # Ctrl-C while a payload deserializes makes the binding raise (a TypeError) after
+    # rclpy's handler shut the context down: play stops, nothing is counted as invalid.
+    clock = VirtualTime()
+    monkeypatch.setattr(replay, 'time', clock)
+    playlist = replay.Playlist(str(small_bag), exclude=(replay.CLOCK_TOPIC,))
+    node = StubNode(clock)
+    player = replay.Player(node, playlist, 10.0, clock_hz=None)
+    running = [True]
+    node.context = types.SimpleNamespace(ok=lambda: running[0])
+    checked = []
+
+    def deserialize(data, msg_type):
+        checked.append(data)
+        if len(checked) == 11:
+            running[0] = False
+            raise TypeError('Unable to convert function return value to a Python type!')
+
+    monkeypatch.setattr(replay, 'deserialize_message', deserialize)
+    assert not player.play_once()
+    assert player.invalid == 0 and player.first_invalid is None
+    assert player.published == 10
+    # A payload that does not deserialize while running is still counted.
+    running[0] = True
+    checked.clear()
+    monkeypatch.setattr(replay, 'deserialize_message', lambda data, msg_type: 1 / 0)
+    assert player.play_once()
+    assert player.invalid == 2 * SAMPLES and player.published == 10
