@@ -1,10 +1,10 @@
 """
-The live core's judging of one sample on plain numbers equals the array judging bit for bit.
+The live core's judging of one sample on plain numbers equals the array judging.
 
 ``judging.judge_sample`` (the live core, one SurfaceSample in floats) and ``judging.judge``
 (the offline pass, arrays) take the same rules; over a sequence of samples with the state
 carried, each sample's judgement by the one equals that sample of the other's on the
-whole block, every figure and every criterion's conditions, exactly: at the main
+whole block, every criterion's conditions and state exactly, every figure to rounding: at the main
 resonance with stress runs that start and end, light load and zero torque, both speed
 signs, time gaps beyond the input timeout and going back, a sample the surface returns
 non-finite, K_v thresholds on, and without a rating.
@@ -33,12 +33,25 @@ import pytest
 pytestmark = pytest.mark.unit
 
 
+# Relative rounding allowed between the scalar and the array arithmetic of one formula.
+ROUNDING = 1e-12
+
+
 def _same(a, b) -> bool:
-    """Equal, NaN equal to NaN, tuples element by element; the types as judge_sample's."""
+    """
+    Equal, NaN equal to NaN, tuples element by element; the types as judge_sample's.
+
+    Floats to rounding (1e-12 relative): the scalar arithmetic of a sample and numpy's of a
+    block are the same formulas, but numpy's vector kernels (pow, log) round otherwise than
+    the C library on some CPUs (2e-15 relative seen on an AMD EPYC); states and conditions
+    are compared exactly.
+    """
     if isinstance(a, tuple):
         return isinstance(b, tuple) and len(a) == len(b) and all(map(_same, a, b))
     if isinstance(a, float) and math.isnan(a):
         return isinstance(b, float) and math.isnan(b)
+    if isinstance(a, float):
+        return type(a) is type(b) and math.isclose(a, b, rel_tol=ROUNDING, abs_tol=0.0)
     return type(a) is type(b) and a == b
 
 

@@ -94,10 +94,25 @@ def test_life_factors_at_the_cycles_run(safety):
     np.testing.assert_allclose(array, scalar, rtol=1e-12)
 
 
+def _same_numbers(mine, theirs):
+    """
+    Equal arrays, floats to rounding (1e-12 relative), NaN equal to NaN.
+
+    A block of one sample takes the scalar arithmetic, longer blocks numpy's: the same
+    formulas, but numpy's vector kernels (pow, log) round otherwise than the C library on
+    some CPUs (1e-15 relative seen on an AMD EPYC).
+    """
+    mine, theirs = np.asarray(mine), np.asarray(theirs)
+    if mine.dtype.kind != 'f':
+        return mine.dtype == theirs.dtype and np.array_equal(mine, theirs)
+    return mine.shape == theirs.shape and np.allclose(mine, theirs, rtol=1e-12, atol=0.0,
+                                                      equal_nan=True)
+
+
 def test_judging_in_blocks_equals_one_call_and_the_sequential_count(
         surface, safety, rated, resonance):
     # The live core judges one sample at a time, the offline pass a whole bag at once: with
-    # the state carried the blocks give the same numbers bit for bit, and the revolutions
+    # the state carried the blocks give the same numbers to rounding, and the revolutions
     # and run cycles are those of counting sample by sample.
     rng = np.random.default_rng(5)
     n = 400
@@ -120,7 +135,7 @@ def test_judging_in_blocks_equals_one_call_and_the_sequential_count(
                              torque[part], cfg, limits, safety, state)
         for name, mine, theirs in zip(whole._fields, block, whole):
             if name != 'conditions':
-                assert np.array_equal(mine, theirs[part], equal_nan=True), name
+                assert _same_numbers(mine, theirs[part]), name
         for name, (up, down, _) in block.conditions.items():
             assert np.array_equal(up, whole.conditions[name][0][part]), name
             assert np.array_equal(down, whole.conditions[name][1][part]), name

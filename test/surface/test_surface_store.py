@@ -17,7 +17,8 @@ import subprocess
 import sys
 
 from hypoid_ros.dynamics import config as dyn_config
-from hypoid_ros.surface import store
+from hypoid_ros.surface import nonlinear_nodes as nln, store
+from hypoid_ros.surface.levels import tolerance_n
 from hypoid_ros.surface.options import (
     load_surface_options, surface_options_from_dict, SurfaceOptions, SurfaceOptionsError)
 from hypoid_testing import groups
@@ -182,7 +183,13 @@ def test_bundled_surface_equals_a_fresh_build(fresh_surface):
     room for another BLAS (or another CPU's kernels) summing in another order. An element
     near zero is a difference of terms of the array's size and carries their rounding, so
     the absolute part is 1e-9 of the array's largest magnitude (a minimum force of -0.19 N
-    among forces up to 3e4 N differed by 2e-9 N between two machines).
+    among forces up to 3e4 N differed by 2e-9 N between two machines). The statistics of a
+    marched motion (theory 13.9) are another matter: another CPU's rounding moves the
+    trajectory, and where the motion is not periodic the difference does not die out (an
+    AMD EPYC against the Intel machine that built the file: 0.2 % of the marched nodes over
+    1e-9, up to 1.7e-5 relative in force and 0.0027 of the cycle apart). There the values
+    must agree within a hundredth of the separating regime's tolerance and 0.01 of the
+    cycle, far below the window-to-window scatter of such a statistic (a few per cent).
     """
     # The session's build (store.build_for, shared with the validation report), made from
     # the installed copies of the configuration: the same inputs as the files here.
@@ -192,12 +199,18 @@ def test_bundled_surface_equals_a_fresh_build(fresh_surface):
     bundled = store.load_surface(ROOT / 'config' / 'gear_pair_surface.npz')
     expected, got = store._arrays_of(bundled), store._arrays_of(fresh)
     assert sorted(expected) == sorted(got)
+    marched = _marched_tolerances(expected, options)
     for name in expected:
         finite = np.abs(np.asarray(expected[name], dtype=float))
         finite = finite[np.isfinite(finite)]
         scale = float(finite.max()) if finite.size else 0.0
-        np.testing.assert_allclose(got[name], expected[name], rtol=1e-9,
-                                   atol=1e-9 * max(scale, 1.0), err_msg=name)
+        atol = np.maximum(1e-9 * max(scale, 1.0), marched.get(name, 0.0))
+        difference = np.abs(np.asarray(got[name], dtype=float) -
+                            np.asarray(expected[name], dtype=float))
+        within = (difference <= atol + 1e-9 * np.abs(expected[name])) | (
+            np.asarray(got[name]) == np.asarray(expected[name]))
+        assert within.all(), (name, int((~within).sum()), np.argwhere(~within)[:5].tolist(),
+                              float(np.nanmax(np.where(within, 0.0, difference))))
     assert len(fresh.critical_speeds) == len(bundled.critical_speeds)
     for new, old in zip(fresh.critical_speeds, bundled.critical_speeds):
         for f in dataclasses.fields(old):
@@ -206,6 +219,30 @@ def test_bundled_surface_equals_a_fresh_build(fresh_surface):
                 assert a == pytest.approx(b, rel=1e-9, abs=1e-12), f.name
             else:
                 assert a == b, f.name
+
+
+def _marched_tolerances(arrays, options):
+    """
+    Return {array name: absolute tolerance per element} at the marched (time-integration) nodes.
+
+    Forces: a hundredth of the separating regime's tolerance of the node's F_max; the part
+    of the cycle apart: 0.01. Zero elsewhere (the 1e-9 of the test applies).
+    """
+    tolerances = {}
+    for flank in ('drive', 'coast'):
+        for solver, f_max, names in (
+                ('level_solver', 'level_force_max_n',
+                 ('level_force_max_n', 'level_force_min_n', 'level_separation_fraction')),
+                ('solver', 'nonlinear_force_max_n',
+                 ('nonlinear_force_max_n', 'nonlinear_force_min_n', 'separation_fraction'))):
+            at = arrays[f'{flank}_{solver}'] == nln.SOLVER_TIME_INTEGRATION
+            force = 0.01 * tolerance_n(np.abs(arrays[f'{flank}_{f_max}']),
+                                       options.separating_tolerance_fraction,
+                                       options.separating_tolerance_n)
+            for name in names:
+                share = 0.01 if name.endswith('fraction') else force
+                tolerances[f'{flank}_{name}'] = np.where(at, share, 0.0)
+    return tolerances
 
 
 @pytest.mark.parametrize('field,value,message', [
