@@ -117,6 +117,10 @@ def summary(surface):
                 lines.append('  two steady motions at {} level nodes (the larger held, the '
                              'samples on them flagged; {} points marched to find them)'.format(
                                  achieved['two_motion_nodes'], achieved['two_motion_marches']))
+            if 'upper_orbit_nodes' in achieved:
+                lines.append('  of them {} on the upper periodic branch of a jump region '
+                             '({} harmonic-balance points solved to find them)'.format(
+                                 achieved['upper_orbit_nodes'], achieved['upper_orbit_solves']))
     lines.append('critical speeds (both flanks; band +/- zeta of the mode):')
     for c in surface.critical_speeds:
         zeta = surface.zeta if c.damping_ratio is None else c.damping_ratio

@@ -63,20 +63,15 @@ def _separating_steps(table):
     Return (cell width N*m, the largest separating-node peak whose cell can hold each cell).
 
     A node at level s_k of a speed row is used by the queries of that row between the
-    levels around it, s_(k-1) T_sep and s_(k+1) T_sep (0 below the lowest, the boundary
-    s = 1 above the highest, whose node is the contact F_max at T_sep); undefined nodes
-    hold no value.
+    levels around it, s_(k-1) T_sep and s_(k+1) T_sep (0 below the lowest; the highest is
+    the boundary s = 1, theory 12.4); undefined nodes hold no value.
     """
     t_sep = np.asarray(table.separation_torque_n_m, dtype=float)
     width = max(float(t_sep.max()), 1e-300) / _STEPS
     steps = np.zeros(_STEPS + 1)
     levels = np.concatenate([[0.0], table.separating_levels, [1.0]])
-    peak = np.column_stack([
-        np.maximum(table.level_force_max_n, -table.level_force_min_n),
-        table.separation_force_max_n])
-    known = np.column_stack([table.level_validity == VALID_NONLINEAR,
-                             np.ones(t_sep.size, dtype=bool)])
-    rows, nodes = np.nonzero(known)
+    peak = np.maximum(table.level_force_max_n, -table.level_force_min_n)
+    rows, nodes = np.nonzero(table.level_validity == VALID_NONLINEAR)
     first = np.floor(levels[nodes] * t_sep[rows] / width).astype(int)
     last = np.ceil(levels[np.minimum(nodes + 2, levels.size - 1)] * t_sep[rows] / width)
     values = peak[rows, nodes]

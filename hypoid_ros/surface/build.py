@@ -32,7 +32,7 @@ from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.response import cycle_extrema
 from hypoid_ros.dynamics.uncertainty import BoundsSolver
 from hypoid_ros.surface import beyond_range, levels as lv, marched_levels as marched
-from hypoid_ros.surface import nonlinear_nodes as nln, two_motions
+from hypoid_ros.surface import nonlinear_nodes as nln, two_motions, upper_orbits
 from hypoid_ros.surface.options import SurfaceOptions
 from hypoid_ros.surface.table import FLANKS, FlankTable, P95, Surface
 import numpy as np
@@ -120,7 +120,9 @@ def build_surface(gear_pair, options=None, metadata=None, progress=None, process
             'marched_share': r.marched_share, 'marched_periodic_share': r.periodic_share,
             'defined_share': float((r.solved | r.marched).mean()),
             'two_motion_nodes': int(r.two_motions.sum()),
-            'two_motion_marches': r.two_motion_marches}
+            'two_motion_marches': r.two_motion_marches,
+            'upper_orbit_nodes': int(r.upper_orbits.sum()),
+            'upper_orbit_solves': r.upper_orbit_solves}
             for flank, r in separating.items()},
     })
     return Surface(speeds, tables, analysis.pinion_teeth, items, zeta, info)
@@ -161,6 +163,11 @@ def build_flank(analysis, flank, speeds, options, chunk_done=None):
         options.separating_two_motion_every, options.separating_march_periods,
         options.separating_march_window, options.separating_tolerance_fraction,
         options.separating_tolerance_n)
+    levels = upper_orbits.with_upper_orbits(
+        levels, nln.balance_of(analysis, flank), nln.march_of(analysis, flank), speeds,
+        per_torque * t_sep, options.separating_two_motion_every,
+        options.separating_march_periods, options.separating_march_window,
+        options.separating_tolerance_fraction, options.separating_tolerance_n)
     torques = np.linspace(0.0, options.torque_max_n_m(flank),
                           options.torque_node_count(flank))
     static = per_torque * torques
@@ -205,9 +212,10 @@ def build_flank(analysis, flank, speeds, options, chunk_done=None):
         level_validity=np.where(solved, nln.VALID_NONLINEAR, nln.VALID_UNDEFINED).astype(
             np.int8),
         level_solver=np.select(
-            [levels.two_motions, levels.solved, levels.marched],
-            [nln.SOLVER_TIME_INTEGRATION, nln.SOLVER_HARMONIC_BALANCE,
-             nln.SOLVER_TIME_INTEGRATION], nln.SOLVER_LINEAR).astype(np.int8),
+            [levels.upper_orbits, levels.two_motions, levels.solved, levels.marched],
+            [nln.SOLVER_HARMONIC_BALANCE, nln.SOLVER_TIME_INTEGRATION,
+             nln.SOLVER_HARMONIC_BALANCE, nln.SOLVER_TIME_INTEGRATION],
+            nln.SOLVER_LINEAR).astype(np.int8),
         separation_force_max_n=boundary_max,
         level_two_motions=levels.two_motions.astype(np.int8),
         level_lower_force_max_n=np.where(levels.two_motions, levels.lower_force_max_n, 0.0),

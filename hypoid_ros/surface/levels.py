@@ -31,7 +31,7 @@ from dataclasses import dataclass
 from typing import Optional
 
 from hypoid_ros.surface import nonlinear_nodes as nln
-from hypoid_ros.surface.separating import BOUNDARY_FORCE_MIN_N, separating_values
+from hypoid_ros.surface.separating import separating_values
 import numpy as np
 
 
@@ -57,8 +57,9 @@ def base_levels(cells, low_halvings=0):
 @dataclass(frozen=True)
 class LevelNodes:
     """
-    The separating nodes of one flank: [speed, level] values, levels ascending in (0, 1).
+    The separating nodes of one flank: [speed, level] values, levels ascending in (0, 1].
 
+    The last level is the boundary s = 1 (the contact solution there, BOUNDARY_FORCE_MIN_N).
     Forces in N; NaN (and impact 0) where ``solved`` is False. ``error_ratio``: the largest
     midpoint error of an accepted level cell in units of its tolerance, ``error_n`` the
     largest absolute F_max / F_min error there (N), ``checks`` the midpoints compared and
@@ -66,6 +67,9 @@ class LevelNodes:
     ``marched``: the nodes without a periodic solution set from the marched motion
     (:mod:`surface.marched_levels`; None: none), ``marched_share`` the part of the unsolved
     nodes marched, ``periodic_share`` the part of those that settled on a periodic orbit.
+    ``two_motions`` and ``lower_force_*``: the nodes holding the larger of two motions and
+    the smaller there (:mod:`surface.two_motions`, :mod:`surface.upper_orbits`);
+    ``upper_orbits`` those holding the upper periodic orbit of a jump region.
     """
 
     levels: np.ndarray
@@ -85,11 +89,17 @@ class LevelNodes:
     lower_force_max_n: Optional[np.ndarray] = None
     lower_force_min_n: Optional[np.ndarray] = None
     two_motion_marches: int = 0
+    upper_orbits: Optional[np.ndarray] = None
+    upper_orbit_solves: int = 0
 
 
 # Newton iterations per point: from the close start of a continuation Newton settles in
 # 2 to 10 where it settles at all (12: 2 % fewer nodes solved than 40, in 40 % of the time).
 NEWTON_ITERATIONS = 12
+# The boundary node s = 1, the top level (theory 12.4): the contact F_max there, no part of
+# the cycle apart, no impact, and F_min 0 (the contact solution's F_min there is a few
+# newtons below zero, the mesh dashpot's pull, within the tolerance).
+BOUNDARY_FORCE_MIN_N = 0.0
 _FIELDS = ('force_max_n', 'force_min_n', 'separation_fraction', 'impact')
 
 
@@ -108,6 +118,7 @@ class _Continuation:
         values['solved'] = self.loaded.copy()
         values['x'][self.loaded] = x[self.loaded]
         values['force_max_n'][self.loaded] = force_max[self.loaded]
+        values['force_min_n'][self.loaded] = BOUNDARY_FORCE_MIN_N
         values['separation_fraction'][self.loaded] = 0.0
         self.found[1.0] = values
 
@@ -224,10 +235,8 @@ def solve_levels(balance, speeds, separation_torque, per_torque, boundary, cells
             if not rows.any():
                 continue
             checks += 1
-            # At the boundary the query's node, not the harmonic balance's contact F_min.
-            top_min = BOUNDARY_FORCE_MIN_N if hi == 1.0 else high['force_min_n']
             predicted_max = 0.5 * (low['force_max_n'] + high['force_max_n'])
-            predicted_min = 0.5 * (low['force_min_n'] + top_min)
+            predicted_min = 0.5 * (low['force_min_n'] + high['force_min_n'])
             error = np.maximum(np.abs(predicted_max - direct['force_max_n']),
                                np.abs(predicted_min - direct['force_min_n']))[rows]
             ratio = error / tolerance_n(direct['force_max_n'][rows], fraction, force_n)
@@ -243,7 +252,7 @@ def solve_levels(balance, speeds, separation_torque, per_torque, boundary, cells
         run.solve([0.5 * (lo + hi) for lo, hi in split])
         cells = [half for lo, hi in split for half in ((lo, 0.5 * (lo + hi)),
                                                        (0.5 * (lo + hi), hi))]
-    ordered = np.array(sorted(k for k in run.found if k < 1.0))
+    ordered = np.array(sorted(run.found))
     table = {name: np.stack([run.found[k][name] for k in ordered], axis=1)
              for name in _FIELDS + ('solved',)}
     return LevelNodes(levels=ordered, error_ratio=worst_ratio, error_n=worst_n, checks=checks,

@@ -151,3 +151,21 @@ def zero_torque_nodes(table, free_orbit_fits):
     else:
         arrays['validity'][apart, 0] = VALID_UNDEFINED
     return dataclasses.replace(table, **arrays)
+
+
+# A march that tests an orbit's stability starts this much off it (theory 12.4).
+ORBIT_PERTURBATION = 0.02
+
+
+def perturbed(harmonics, fraction=ORBIT_PERTURBATION):
+    """
+    Return an orbit's harmonics R_0 .. R_H with the oscillation ``fraction`` larger.
+
+    A march started exactly on a weakly unstable orbit stays on it for hundreds of mesh
+    periods (only the round-off grows, by the Floquet multiplier each period); started a
+    few per cent off, it leaves an unstable orbit within its periods and returns to a
+    stable one.
+    """
+    out = np.array(harmonics, dtype=complex)
+    out[:, 1:] *= 1.0 + fraction
+    return out

@@ -37,10 +37,6 @@ from hypoid_ros.surface.nonlinear_nodes import VALID_UNDEFINED
 import numpy as np
 
 
-# The boundary node s = 1 (theory 12.4), besides the contact F_max there: F_min, the part of
-# the cycle apart and the impact code (the contact F_min there is a few newtons below zero,
-# the mesh dashpot's pull, within the tolerance).
-BOUNDARY_FORCE_MIN_N, BOUNDARY_APART, BOUNDARY_IMPACT = 0.0, 0.0, 0
 # Under the lowest level s_1 its values hold down to s_1 / HELD_DEPTH: as far as the march
 # shows the impacts keeping their peak (theory 12.4); below it, the impacts coming once in
 # thousands of mesh periods, nothing is claimed (undefined) but at zero torque itself.
@@ -76,24 +72,19 @@ def _row(table, row, j, t, ops):
     lin_min = _lerp(table.force_min_n[row, j], table.force_min_n[row, j + 1], wt)
     # In a contact row the fraction is not used (and T_sep may vanish there).
     s = t / where(contact, 1.0, t_sep)
+    # The top level is the boundary s = 1, so below T_sep a query always has a level above.
     levels = table.separating_levels
-    top = levels.size
     above = ops.above(levels, s)
     below = above - 1
     lo = ops.maximum(below, 0)
-    at_boundary = above >= top
-    inside_levels = ops.negation(at_boundary)
-    hi = ops.minimum(above, top - 1)
+    hi = ops.minimum(above, levels.size - 1)
     s_lo = levels[lo]
-    s_hi = where(at_boundary, 1.0, levels[hi])
+    s_hi = levels[hi]
     valid = table.level_validity
     lo_values = (table.level_force_max_n[row, lo], table.level_force_min_n[row, lo],
                  table.level_separation_fraction[row, lo], table.level_impact[row, lo])
-    hi_values = (where(at_boundary, table.separation_force_max_n[row],
-                       table.level_force_max_n[row, hi]),
-                 where(at_boundary, BOUNDARY_FORCE_MIN_N, table.level_force_min_n[row, hi]),
-                 where(at_boundary, BOUNDARY_APART, table.level_separation_fraction[row, hi]),
-                 where(at_boundary, BOUNDARY_IMPACT, table.level_impact[row, hi]))
+    hi_values = (table.level_force_max_n[row, hi], table.level_force_min_n[row, hi],
+                 table.level_separation_fraction[row, hi], table.level_impact[row, hi])
     span = s_hi - s_lo
     # The span is empty only under the lowest level, where the weight is not used.
     w = (s - s_lo) / where(span > 0.0, span, 1.0)
@@ -104,7 +95,7 @@ def _row(table, row, j, t, ops):
     zero = (table.nonlinear_force_max_n[row, 0], table.nonlinear_force_min_n[row, 0],
             table.separation_fraction[row, 0], table.impact[row, 0])
     thinning = (lo_values[0], lo_values[1], _lerp(1.0, lo_values[2], s / s_lo), lo_values[3])
-    upper_undefined = inside_levels & (valid[row, hi] == VALID_UNDEFINED)
+    upper_undefined = valid[row, hi] == VALID_UNDEFINED
     too_light = under & (s * HELD_DEPTH < s_lo)
     undefined = ops.negation(contact) & where(
         under & at_zero, table.validity[row, 0] == VALID_UNDEFINED,
@@ -116,7 +107,7 @@ def _row(table, row, j, t, ops):
     # Two steady motions at a level node used (theory 12.4): the values are the larger one.
     flags = table.level_two_motions
     two = contact & False if flags is None else ops.negation(contact) & ops.negation(
-        under & at_zero) & ((flags[row, lo] != 0) | (inside_levels & (flags[row, hi] != 0)))
+        under & at_zero) & ((flags[row, lo] != 0) | (flags[row, hi] != 0))
     return (where(contact, lin_max, values[0]), where(contact, lin_min, values[1]),
             where(contact, 0.0, values[2]), where(contact, 0, values[3]), undefined, two)
 

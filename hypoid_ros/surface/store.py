@@ -44,8 +44,10 @@ FORMAT_NAME = 'hypoid_ros.surface'
 # and the ``level_*`` tables, theory 12.4). Version 9: separating nodes without a periodic
 # solution hold the marched motion's statistics (``level_solver``, theory 13.9). Version 10:
 # where two steady motions coexist a separating node holds the larger, flagged, and the
-# smaller beside it (``level_two_motions``, ``level_lower_force_*``, theory 12.4).
-FORMAT_VERSION = 10
+# smaller beside it (``level_two_motions``, ``level_lower_force_*``, theory 12.4). Version
+# 11: the boundary s = 1 is the top level, a node like the others (the contact solution, or
+# the upper periodic orbit of a jump region where one coexists with contact there).
+FORMAT_VERSION = 11
 # Per flank: node arrays [speed, torque]; per speed the separation torque and the
 # stiffness factors of the bound beyond the torque range (theory 12.5); the bounds
 # [percentile, speed, torque] with their separating share [speed, torque] (theory 14).
@@ -114,7 +116,8 @@ def _build_code_digest() -> str:
     dynamics = here.parent / 'dynamics'
     # separating.py and nonlinear_nodes.py set the torque nodes below T_sep and at zero.
     sources = (here / 'build.py', here / 'levels.py', here / 'marched_levels.py',
-               here / 'two_motions.py', here / 'separating.py', here / 'nonlinear_nodes.py',
+               here / 'two_motions.py', here / 'upper_orbits.py', here / 'separating.py',
+               here / 'nonlinear_nodes.py',
                dynamics / 'uncertainty.py', dynamics / 'marching.py')
     return code_digest('\n'.join(p.read_text(encoding='utf-8') for p in sources))
 

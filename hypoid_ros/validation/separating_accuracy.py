@@ -10,17 +10,20 @@ share within 1 N*m of the separation boundary, on either side. The references:
 - forces where contact holds: the contact solution at the point (equal to the harmonic
   balance in contact to round-off, validation case ``contact_hb``);
 - forces where the teeth separate: the upper steady motion at the point (theory 12.4,
-  13.9), the larger F_max of two: the motion started on the harmonic balance's upper
-  (larger force) branch - the largest F_max of the solutions from the contact start and at
-  the ends of sweeps up and down over +/- 3 % of speed (theory 13.4) - which is that orbit
-  where the march started on it stays on it within the tolerance (a stable orbit) and the
-  marched statistics where it leaves it (an unstable one); and the motion marched from
-  the contact start (rattle where no orbit attracts it). Both marches with the surface's
-  own march settings; where two steady motions differ by more than the tolerance the
-  point is on a two-motion region (counted). The literal check against the harmonic
-  balance's orbit alone is counted beside it (``against_orbit``): where the orbit is
-  unstable, or a rattle of larger force coexists with it, the orbit is not the motion the
-  surface must give.
+  13.9), the largest F_max of the motions found: the motion started on the harmonic
+  balance's upper (larger force) branch - the largest F_max of the solutions from the
+  contact start, at the ends of sweeps in speed (theory 13.4) and of a continuation up in
+  torque (:func:`branch_ends`) - which is that orbit where the march started 2 % off it
+  stays on it within the tolerance (a stable orbit) and the marched statistics where it
+  leaves it (an unstable one); the motion marched from the contact start (rattle where no
+  orbit attracts it); the motion marched from rest (the start-up); and the motions marched
+  from the last settled states of the paths whose end did not settle (the motion a ramp
+  of speed or load brings to the point). All
+  marches with the surface's own march settings; where two steady motions differ by more
+  than the tolerance the point is on a two-motion region (counted). The literal check
+  against the harmonic balance's orbit alone is counted beside it (``against_orbit``):
+  where the orbit is unstable, or a rattle of larger force coexists with it, the orbit is
+  not the motion the surface must give.
 
 The tolerance of F_max and F_min is max(fraction x F_max, force) of the direct F_max. A
 sample the surface reports undefined counts as a failure: it gives no forces to judge.
@@ -53,6 +56,8 @@ BOUNDARY_BAND_N_M = 1.0
 # speed cell of the bundled surface the error is at most 0.015 N*m (drive). A status
 # differing within it from the exact one is that interpolation, not a wrong boundary.
 T_SEP_INTERPOLATION_N_M = 0.015
+# The step of the reference's sweeps in speed (fraction of the point's speed).
+SWEEP_STEP = 0.005
 
 
 @dataclass(frozen=True)
@@ -187,20 +192,42 @@ def random_points(surface, analysis, rng, count=2000, separating=500, boundary=2
     return PointSet(flanks=flanks, speeds_rad_s=speeds, torques_n_m=torques, kinds=kinds)
 
 
-def upper_branch(balance, speed, static):
+def branch_ends(balance, speed, static):
     """
-    Return the direct harmonic balance on the upper (larger force) branch.
+    Return the ends of the paths to a point: [(solution, last settled coefficients)].
 
-    From the contact start and at the ends of sweeps up and down over +/- 3 % of speed (the
-    sweep down stays on the separating branch where two solutions coexist, theory 13.4):
-    the converged solution with the largest F_max.
+    The paths: the solve from the contact start; sweeps in speed, up from 0.97 and down from
+    1.03 and 1.06 times the speed (the sweep down stays on the separating branch where two
+    solutions coexist, theory 13.4); and a continuation in torque up from 0.7 times the
+    torque (below the jump region's fold only the separating branch is left). Each step
+    starts from the last solution that settled (near the jump Newton now and then stops
+    short of the residual at one step and settles at the next); a path whose end does not
+    settle gives the last state that did (None if none did): the motion a ramp of speed or
+    load along it would bring to the point.
     """
-    span = speed * np.linspace(0.97, 1.03, 13)
-    near = [balance.solve(speed, static)]
-    near.append(nl.sweep(balance, span[span <= speed].tolist() + [speed], static, 'up')[-1])
-    near.append(nl.sweep(balance, [speed] + span[span >= speed].tolist(), static, 'down')[0])
-    good = [s for s in near if s.converged]
-    return max(good, key=lambda s: s.force_max_n) if good else near[0]
+    paths = [[(speed, static)]]
+    for span in (0.97, 1.03, 1.06):
+        paths.append([(w, static) for w in speed * np.linspace(span, 1.0, 1 + int(round(
+            abs(span - 1.0) / SWEEP_STEP)))])
+    paths.append([(speed, f) for f in static * np.linspace(0.7, 1.0, 13)])
+    return [_continued(balance, path) for path in paths]
+
+
+def upper_branch(balance, speed, static):
+    """Return the converged end of :func:`branch_ends` with the largest F_max (else the first)."""
+    ends = [end for end, _ in branch_ends(balance, speed, static)]
+    good = [s for s in ends if s.converged]
+    return max(good, key=lambda s: s.force_max_n) if good else ends[0]
+
+
+def _continued(balance, path):
+    """Return the harmonic balance at the last of ``path`` [(speed, F_bar)] and its start."""
+    start = None
+    for speed, static in path:
+        solution = balance.solve(speed, static, start=start)
+        if solution.converged:
+            start = solution.coefficients
+    return solution, start
 
 
 def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
@@ -242,7 +269,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             margin = max(margin, float(np.abs(torques - t_sep)[differ].max()))
         static = per_torque * torques
         balance = nln.balance_of(analysis, flank)
-        references, uppers = {}, {}
+        references, uppers, ramps = {}, {}, {}
         for k, row in enumerate(rows):
             kind = points.kinds[row]
             if sample.validity[k] == nln.VALID_UNDEFINED:
@@ -252,11 +279,14 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             if apart[k] and not separating_forces:
                 continue
             if apart[k]:
-                uppers[k] = upper_branch(balance, speeds[k], static[k])
+                ends = branch_ends(balance, speeds[k], static[k])
+                good = [end for end, _ in ends if end.converged]
+                uppers[k] = max(good, key=lambda e: e.force_max_n) if good else ends[0][0]
+                ramps[k] = [x for end, x in ends if not end.converged and x is not None]
             else:
                 references[k] = (float(contact_max[k]), float(contact_min[k]), None)
         motions = upper_motion(analysis, balance, options, speeds, static, uppers, fraction,
-                               force_n)
+                               force_n, ramps)
         for k, (reference, orbit, is_stable, two) in motions.items():
             references[k] = reference
             two_motions += int(two)
@@ -324,28 +354,37 @@ def _error(sample, k, f_max, f_min):
 
 
 def upper_motion(analysis, balance, options, speeds, static, uppers,
-                 fraction=TOLERANCE_FRACTION, force_n=TOLERANCE_N):
+                 fraction=TOLERANCE_FRACTION, force_n=TOLERANCE_N, ramps=None):
     """
     Return the upper steady motion at separating points (see the module's docstring).
 
     :param balance: the flank's harmonic balance (:func:`nonlinear_nodes.balance_of`).
     :param uppers: {k: the harmonic balance's upper-branch solution at point k}.
+    :param ramps: {k: [coefficients]}: states the march starts on besides the orbit, the
+        contact start and rest (the last settled states of paths whose end did not settle,
+        :func:`branch_ends`).
     :returns: {k: (reference, orbit, stable, two)}: reference (F_max, F_min, start) or
         None where no orbit converged and the march gives no statistic, start None for the
-        orbit itself, 'contact' for the march from the contact start, the orbit's R
-        harmonics for the march started on it; orbit (F_max, F_min) of the converged
-        harmonic balance or None; stable whether the march started on it stays within the
-        tolerance of it (True without march settings); two whether two steady motions
-        differ by more than the tolerance there.
+        orbit itself, 'contact' for the march from the contact start, the R harmonics the
+        march started on otherwise; orbit (F_max, F_min) of the converged harmonic balance
+        or None; stable whether the march started on it stays within the tolerance of it
+        (True without march settings); two whether two steady motions differ by more than
+        the tolerance there.
     """
     orbits = {k: (u.force_max_n, u.force_min_n) for k, u in uppers.items() if u.converged}
     on_orbit = sorted(orbits)
     flank = balance.model.flank
-    harmonics = balance.remainder_harmonics(
+    # The march that tests an orbit starts a little off it (a weakly unstable orbit holds a
+    # march started exactly on it for hundreds of periods).
+    harmonics = nln.perturbed(balance.remainder_harmonics(
         speeds[on_orbit], static[on_orbit],
-        np.array([uppers[k].coefficients for k in on_orbit])) if on_orbit else None
+        np.array([uppers[k].coefficients for k in on_orbit]))) if on_orbit else None
     from_contact = _marched(analysis, flank, options, speeds, static, sorted(uppers))
     from_orbit = _marched(analysis, flank, options, speeds, static, on_orbit, harmonics)
+    from_ramps = _ramped(analysis, balance, options, speeds, static, ramps or {})
+    # From rest: every state zero (the start-up; R's harmonics all zero).
+    rest = np.zeros((len(uppers), balance.harmonics + 1), dtype=complex)
+    from_rest = _marched(analysis, flank, options, speeds, static, sorted(uppers), rest)
     start_of = dict(zip(on_orbit, harmonics if on_orbit else []))
     marching = bool(options.get('separating_march_periods', 0))
     out = {}
@@ -356,15 +395,39 @@ def upper_motion(analysis, balance, options, speeds, static, uppers,
         motions = [orbit + (None,)] if stable else [left + (start_of[k],)] if left else []
         if k in from_contact:
             motions.append(from_contact[k] + ('contact',))
-        # Two motions within the tolerance of each other are one: the first (the orbit,
-        # exact, or the motion near it) stands for it; else the larger.
+        if k in from_rest:
+            motions.append(from_rest[k] + (rest[0],))
+        motions += from_ramps.get(k, [])
+        # Motions within the tolerance of each other are one: the first (the orbit, exact,
+        # or the motion near it) stands for it; else the largest.
         reference = max(motions, key=lambda m: m[0]) if motions else None
-        two = len(motions) == 2 and not _within(motions[0], motions[1], tolerance_n(
-            reference[0], fraction, force_n))
-        if motions and not two:
+        two = bool(motions) and any(not _within(m, reference, tolerance_n(
+            reference[0], fraction, force_n)) for m in motions)
+        if motions and _within(motions[0], reference, tolerance_n(
+                reference[0], fraction, force_n)):
             reference = motions[0]
         out[k] = (reference, orbit, stable, two)
     return out
+
+
+def _ramped(analysis, balance, options, speeds, static, ramps):
+    """March on the states ``ramps`` {k: [coefficients]}: {k: [(F_max, F_min, start)]}."""
+    periods = options.get('separating_march_periods', 0)
+    which = [(k, x) for k in sorted(ramps) for x in ramps[k]]
+    if not which or not periods:
+        return {}
+    points = np.array([k for k, _ in which])
+    starts = balance.remainder_harmonics(speeds[points], static[points],
+                                         np.array([x for _, x in which]))
+    run = nln.march_of(analysis, balance.model.flank).run(
+        speeds[points], static[points], periods, options['separating_march_window'],
+        orbits=starts)
+    found = {}
+    for i, k in enumerate(points):
+        if run.finite[i]:
+            found.setdefault(int(k), []).append(
+                (float(run.force_max_n[i]), float(run.force_min_n[i]), starts[i]))
+    return found
 
 
 def _later_window(analysis, flank, options, speeds, static, references):

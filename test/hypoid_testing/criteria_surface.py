@@ -33,8 +33,9 @@ import numpy as np
 # F_bar per pinion torque of the bundled pair (N per N*m): 4361.1 N at 100 N*m.
 STATIC_PER_TORQUE = 43.611398
 TEETH = 11
-# Separating levels (fractions of the separation torque).
-LEVELS = np.array([0.05, 0.25, 0.5, 0.75])
+# Separating levels (fractions of the separation torque), the boundary s = 1 the last.
+LEVELS = np.array([0.05, 0.25, 0.5, 0.75, 1.0])
+BOUNDARY = LEVELS == 1.0
 
 
 def amplitude_at(speed_abs, base_n, resonances, zeta):
@@ -72,12 +73,13 @@ def criteria_surface(base_n=100.0, resonances=((300.0, 3000.0),), zeta=0.02,
         peak_abs_bounds_n=np.stack([np.maximum(f_max, -f_min)] * 3),
         bound_separating=np.zeros(f_max.shape),
         # Below T_sep: F_max the contact value at the level's torque, F_min -10 N, the
-        # teeth apart a fifth of the cycle; undefined under the lowest level.
+        # teeth apart a fifth of the cycle (at the boundary node F_min 0, none apart);
+        # undefined under the lowest level.
         separating_levels=LEVELS,
         level_force_max_n=amp * (1.0 + LEVELS[None, :]),
-        level_force_min_n=np.full((speeds.size, LEVELS.size), -10.0),
-        level_separation_fraction=np.full((speeds.size, LEVELS.size), 0.2),
-        level_impact=np.ones((speeds.size, LEVELS.size), dtype=np.int8),
+        level_force_min_n=np.tile(np.where(BOUNDARY, 0.0, -10.0), (speeds.size, 1)),
+        level_separation_fraction=np.tile(np.where(BOUNDARY, 0.0, 0.2), (speeds.size, 1)),
+        level_impact=np.tile(np.where(BOUNDARY, 0, 1), (speeds.size, 1)).astype(np.int8),
         level_validity=np.full((speeds.size, LEVELS.size), VALID_NONLINEAR, dtype=np.int8),
         separation_force_max_n=2.0 * amp[:, 0])
     criticals = []

@@ -169,8 +169,8 @@ SPOILED = {
                                 'coast_nonlinear_force_min_n above coast_nonlinear_force_max_n'),
     'negative speeds': (_speeds_from_below_zero, 'speeds_rad_s starts at -1.0 rad/s'),
     # Separating levels (theory 12.4, format 8).
-    'level 1': (_node('drive_separating_levels', -1, 1.0),
-                'drive_separating_levels = [0.'),
+    'no boundary level': (_node('drive_separating_levels', -1, 0.999),
+                          'the last the boundary 1'),
     'levels out of order': (_node('coast_separating_levels', 0, 0.99),
                             'expected fractions of the separation torque, ascending'),
     'short level table': (_short('drive_level_force_max_n'),

@@ -1,0 +1,245 @@
+"""
+Separating nodes on the upper periodic branch of a jump region (theory 12.4).
+
+Below a resonance that the separation softens, two periodic orbits coexist just under the
+separation torque (and the upper one above it): the lower one, near the contact solution,
+which the continuation down in s from contact follows, and an upper one with the teeth
+apart for a large part of the cycle (coast, 7109 rpm, 0.9 T_sep: 947 N and 1328 N). The
+march from the contact start settles on the lower one, so neither :mod:`surface.levels`
+nor :mod:`surface.two_motions` reaches the upper. Paths from where only the upper branch
+is left do: at every ``every``-th speed node an orbit node whose level below holds a larger
+F_max by more than the tolerance (the jump in s, the sign of a branch the node is not on)
+is reached down in speed from 1.03 times its speed and up in torque from 0.7 times its
+torque, six steps each, and the larger settled end kept. Where that orbit is larger than
+the node by more than the tolerance, the branch is followed to the neighbouring nodes (in
+speed and in s, each from the orbit next to it; a node not reached from one neighbour is
+tried from the next found beside it) until it falls within the tolerance of what they hold
+or ends. An orbit found is kept where a march started 2 % off it (theory 13.9) stays within
+the tolerance of it: an unstable orbit is no motion. Where Newton does not settle at a node
+beside the branch (its 12 iterations from the neighbour's orbit: at coast, 7109 rpm,
+0.925 T_sep between two converged nodes of 1328 N and 1396 N), the march is started on its
+last iterate, and where it stays within the tolerance of it the node takes the march's
+statistics; the branch is followed on from settled orbits only. Such a node holds the
+larger motion, keeps what it held as its lower one, and is flagged, as the nodes of
+:mod:`surface.two_motions` are.
+"""
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
+
+import dataclasses
+
+from hypoid_ros.surface import nonlinear_nodes as nln
+from hypoid_ros.surface.levels import NEWTON_ITERATIONS, tolerance_n
+from hypoid_ros.surface.two_motions import checked_speed_nodes
+import numpy as np
+
+_FIELDS = ('force_max_n', 'force_min_n', 'separation_fraction', 'impact')
+# The sweep down in speed that reaches the upper branch: from 3 % above the node, in six
+# steps (the speed grid's own spacing near the main resonance is about 0.25 %, so each step
+# is a close start; the accuracy reference of theory 12.4 sweeps the same span).
+SWEEP_SPAN = 1.03
+SWEEP_STEPS = 6
+# The continuation up in torque starts from this fraction of the node's torque.
+TORQUE_START = 0.7
+_NEIGHBOURS = ((-1, 0), (1, 0), (0, -1), (0, 1))
+
+
+@dataclasses.dataclass
+class _Orbits:
+    """Upper orbits found, one row per node: where, the solution there, whether it settled."""
+
+    rows: np.ndarray
+    columns: np.ndarray
+    x: np.ndarray
+    values: dict
+    converged: np.ndarray
+
+    def part(self, keep):
+        """Return the rows ``keep`` (a mask or indices)."""
+        return _Orbits(self.rows[keep], self.columns[keep], self.x[keep],
+                       {name: v[keep] for name, v in self.values.items()},
+                       self.converged[keep])
+
+    def joined(self, other):
+        """Return these orbits and ``other`` together."""
+        return _Orbits(*(np.concatenate([a, b]) for a, b in (
+            (self.rows, other.rows), (self.columns, other.columns), (self.x, other.x))),
+            {name: np.concatenate([self.values[name], other.values[name]])
+             for name in _FIELDS},
+            np.concatenate([self.converged, other.converged]))
+
+
+def with_upper_orbits(nodes, balance, march, speeds, static_at_boundary, every, periods,
+                      window, fraction, force_n):
+    """
+    Return the level nodes ``nodes`` with the upper periodic branch where they miss it.
+
+    :param nodes: :class:`~hypoid_ros.surface.levels.LevelNodes` after
+        :func:`surface.two_motions.with_two_motions`.
+    :param balance: the flank's harmonic balance; ``march`` its
+        :class:`~hypoid_ros.dynamics.marching.MeshMarch`.
+    :param speeds: the speed nodes (rad/s); ``static_at_boundary`` F_bar at T_sep there.
+    :param every: seed at every ``every``-th speed node (0: no search).
+    :param periods: mesh periods marched; ``window``: the last ones the statistics take.
+    :param fraction: relative tolerance, ``force_n`` the absolute one (N).
+    :returns: the nodes with ``upper_orbits`` ([speed, level], True where the node holds an
+        upper orbit the march keeps), the nodes set here flagged in ``two_motions`` with
+        what they held as ``lower_force_*``, and ``upper_orbit_solves`` (points solved).
+    """
+    upper = np.zeros(nodes.solved.shape, dtype=bool)
+    if every == 0 or periods == 0:
+        return dataclasses.replace(nodes, upper_orbits=upper)
+    loaded = (static_at_boundary > 0.0) & (speeds > 0.0)
+    marched = nodes.marched if nodes.marched is not None else np.zeros_like(nodes.solved)
+    held = (nodes.solved | marched) & loaded[:, None]
+    forces = nodes.levels[None, :] * static_at_boundary[:, None]
+    f_max = nodes.force_max_n
+    below = np.full_like(f_max, np.nan)
+    below[:, 1:] = f_max[:, :-1]
+    with np.errstate(invalid='ignore'):
+        jump = below - f_max > tolerance_n(below, fraction, force_n)
+    seeds = nodes.solved & loaded[:, None] & checked_speed_nodes(len(speeds), every)[:, None]
+    seeds &= jump
+    found, solves = _reached(balance, speeds, forces, seeds, f_max, fraction, force_n)
+    on_branch = seeds.copy()
+    front = found
+    while front.rows.size:
+        tried, count = _followed(balance, speeds, forces, front, held, on_branch)
+        solves += count
+        larger = _larger(tried.values, f_max[tried.rows, tried.columns], fraction, force_n)
+        front = tried.part(tried.converged & larger)
+        on_branch[front.rows, front.columns] = True
+        # A node not reached from this neighbour is tried again from the next one found
+        # beside it (at most four); the march starts on its last iterate all the same.
+        found = found.joined(front).joined(tried.part(~tried.converged))
+    return _kept(nodes, march, balance, speeds, forces, found, periods, window, fraction,
+                 force_n, solves)
+
+
+def _larger(values, f_max, fraction, force_n):
+    """Return where an orbit's F_max exceeds the node's ``f_max`` by more than the tolerance."""
+    peak = values['force_max_n']
+    with np.errstate(invalid='ignore'):
+        return peak - f_max > tolerance_n(peak, fraction, force_n)
+
+
+def _solved(balance, rows, columns, speeds, forces, starts, **options):
+    """Solve the nodes [rows, columns] at ``speeds`` in one batch: :class:`_Orbits`."""
+    batch = balance.solve_batch(speeds, forces[rows, columns], starts=starts, **options)
+    return _Orbits(rows, columns, batch.coefficients,
+                   {name: np.asarray(getattr(batch, name)) for name in _FIELDS},
+                   np.asarray(batch.converged))
+
+
+def _reached(balance, speeds, forces, seeds, f_max, fraction, force_n):
+    """
+    Reach each seed node along two paths; keep the larger settled end where above the node.
+
+    Down in speed from SWEEP_SPAN times the node's speed, and up in torque from
+    TORQUE_START times its torque, each in SWEEP_STEPS steps (below the jump region's fold
+    only the separating branch is left).
+    """
+    rows, columns = np.nonzero(seeds)
+    steps = np.linspace(0.0, 1.0, SWEEP_STEPS + 1)
+    along_speed = _path_end(balance, rows, columns, [
+        (speeds[rows] * (SWEEP_SPAN + (1.0 - SWEEP_SPAN) * w), forces[rows, columns])
+        for w in steps])
+    along_torque = _path_end(balance, rows, columns, [
+        (speeds[rows], forces[rows, columns] * (TORQUE_START + (1.0 - TORQUE_START) * w))
+        for w in steps])
+    take = along_torque.converged & (~along_speed.converged | (
+        along_torque.values['force_max_n'] > along_speed.values['force_max_n']))
+    best = along_speed
+    best.x[take] = along_torque.x[take]
+    best.converged[take] = True
+    for name in _FIELDS:
+        best.values[name][take] = along_torque.values[name][take]
+    larger = _larger(best.values, f_max[rows, columns], fraction, force_n)
+    return best.part(best.converged & larger), 2 * rows.size * (SWEEP_STEPS + 1)
+
+
+def _path_end(balance, rows, columns, path):
+    """
+    Solve the nodes [rows, columns] along ``path`` [(speeds, forces)]; return the end.
+
+    The first point starts from the linear solution (Newton's fallbacks on, as a direct
+    solve); each step continues from the step before, settled or not (near the jump
+    Newton's 12 iterations now and then stop short of the residual, and the next step
+    settles from there: coast 7126 rpm, 0.875 T_sep); the end must settle.
+    """
+    x = None
+    for speed, force in path:
+        options = {} if x is None else {'max_iterations': NEWTON_ITERATIONS,
+                                        'fallbacks': False}
+        batch = balance.solve_batch(speed, force, starts=x, **options)
+        x = batch.coefficients
+    return _Orbits(rows, columns, x, {name: np.array(getattr(batch, name)) for name in _FIELDS},
+                   np.array(batch.converged))
+
+
+def _followed(balance, speeds, forces, front, held, on_branch):
+    """Solve the neighbours of ``front`` not on the branch yet, each from its orbit."""
+    n, m = on_branch.shape
+    targets = {}
+    for k in range(front.rows.size):
+        for dr, dc in _NEIGHBOURS:
+            r, c = front.rows[k] + dr, front.columns[k] + dc
+            if 0 <= r < n and 0 <= c < m and held[r, c] and not on_branch[r, c]:
+                targets[(r, c)] = k
+    rows = np.array([r for r, _ in targets], dtype=int)
+    columns = np.array([c for _, c in targets], dtype=int)
+    if not targets:
+        return front.part(np.zeros(0, dtype=int)), 0
+    return _solved(balance, rows, columns, speeds[rows], forces,
+                   front.x[list(targets.values())], max_iterations=NEWTON_ITERATIONS,
+                   fallbacks=False), rows.size
+
+
+def _kept(nodes, march, balance, speeds, forces, found, periods, window, fraction, force_n,
+          solves):
+    """March on each orbit found; set the nodes where the march stays beside it."""
+    upper = np.zeros(nodes.solved.shape, dtype=bool)
+    two = np.array(nodes.two_motions) if nodes.two_motions is not None else upper.copy()
+    lower = [np.array(a) if a is not None else np.full(upper.shape, np.nan)
+             for a in (nodes.lower_force_max_n, nodes.lower_force_min_n)]
+    values = {name: np.array(getattr(nodes, name)) for name in _FIELDS}
+    # One start per node: a converged orbit before an iterate.
+    order = np.lexsort((~found.converged, found.rows * upper.shape[1] + found.columns))
+    key = (found.rows * upper.shape[1] + found.columns)[order]
+    found = found.part(order[np.concatenate([[True], key[1:] != key[:-1]])] if key.size
+                       else order)
+    r, c = found.rows, found.columns
+    if r.size:
+        static = forces[r, c]
+        harmonics = balance.remainder_harmonics(speeds[r], static, found.x)
+        run = march.run(speeds[r], static, periods, min(window, periods),
+                        orbits=nln.perturbed(harmonics))
+        orbit = found.values
+        stays = run.finite & (np.maximum(
+            np.abs(run.force_max_n - orbit['force_max_n']),
+            np.abs(run.force_min_n - orbit['force_min_n'])) <= tolerance_n(
+                orbit['force_max_n'], fraction, force_n)) & _larger(
+                    {'force_max_n': run.force_max_n}, values['force_max_n'][r, c], fraction,
+                    force_n)
+        # Where Newton settled, the orbit; where not, the march that stays beside its last
+        # iterate (the steady motion is there; the balance's 32 harmonics do not resolve it).
+        settled, beside = stays & found.converged, stays & ~found.converged
+        fresh = stays & ~two[r, c]
+        # A node that held two motions already keeps its smaller one; else what it held is.
+        lower[0][r[fresh], c[fresh]] = values['force_max_n'][r[fresh], c[fresh]]
+        lower[1][r[fresh], c[fresh]] = values['force_min_n'][r[fresh], c[fresh]]
+        for name in _FIELDS:
+            values[name][r[settled], c[settled]] = orbit[name][settled]
+            values[name][r[beside], c[beside]] = np.asarray(getattr(run, name))[beside]
+        upper[r[settled], c[settled]] = True
+        two[r[stays], c[stays]] = True
+    return dataclasses.replace(
+        nodes, upper_orbits=upper, two_motions=two, lower_force_max_n=lower[0],
+        lower_force_min_n=lower[1], upper_orbit_solves=int(solves), **values)

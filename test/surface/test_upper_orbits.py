@@ -1,0 +1,85 @@
+"""Separating nodes on the upper periodic branch of a jump region (theory 12.4)."""
+
+# Copyright 2026 The hypoid_ros Authors
+# Licensed under the Apache License, Version 2.0 (the "License"); you may not use this file except
+# in compliance with the License. You may obtain a copy of the License at
+# http://www.apache.org/licenses/LICENSE-2.0
+# Unless required by applicable law or agreed to in writing, software distributed under the License
+# is distributed on an "AS IS" BASIS, WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express
+# or implied. See the License for the specific language governing permissions and limitations under
+# the License.
+
+from hypoid_ros.dynamics import impact_timedomain as itd
+from hypoid_ros.dynamics import nonlinear as nl
+from hypoid_ros.surface import levels as lv, nonlinear_nodes as nln
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.unit
+
+RPM = np.pi / 30.0
+
+# Nodes of the bundled surface below the main resonance (flank, rpm, level): the jump
+# region, where the continuation from contact and the march from the contact start settle
+# on the lower orbit; the boundary level s = 1 among them.
+UPPER = (('coast', 7108.8, 0.95), ('drive', 7125.9, 0.95), ('coast', 7108.8, 1.0))
+
+
+def _node(example_surface, flank, rpm, level):
+    """Return (table, row, column) of the node nearest ``rpm`` at ``level``."""
+    table = example_surface.tables[flank]
+    speeds = example_surface.speeds_rad_s
+    row = int(np.argmin(np.abs(speeds - rpm * RPM)))
+    column = int(np.flatnonzero(np.isclose(table.separating_levels, level))[0])
+    assert abs(speeds[row] / (rpm * RPM) - 1.0) < 0.001
+    return table, row, column
+
+
+@pytest.mark.parametrize('flank, rpm, level', UPPER)
+def test_an_upper_orbit_node_holds_the_motion_the_independent_integration_finds(
+        example_surface, analysis, flank, rpm, level):
+    """
+    The node holds the upper orbit, the lower one beside it, and is flagged.
+
+    The harmonic balance's orbit on the upper branch (its solver of record) lies far above
+    the lower orbit the node keeps (coast, 7109 rpm, 0.95 T_sep: 1396 N against 951 N). The
+    event-driven integrator of theory 13.5 (another method, in physical coordinates)
+    started from rest over 150 mesh periods settles on the upper motion: its peak over the
+    last 100 within 1 % of the node's (measured 0.3 % and 0.5 %), the part of the cycle
+    apart within 0.02 (measured at most 0.004).
+    """
+    table, row, k = _node(example_surface, flank, rpm, level)
+    assert table.level_solver[row, k] == nln.SOLVER_HARMONIC_BALANCE
+    assert table.level_two_motions[row, k] == 1
+    upper, lower = table.level_force_max_n[row, k], table.level_lower_force_max_n[row, k]
+    assert upper - lower > 0.3 * upper
+    model = analysis.model(flank)
+    oscillator = itd.ImpactOscillator(model, analysis.excitation,
+                                      nl.mesh_law(model, analysis.config.backlash_m))
+    static = level * table.static_force_per_torque * table.separation_torque_n_m[row]
+    rest = oscillator.long_run(example_surface.speeds_rad_s[row], static, 150, 100)
+    assert rest.force_max_n == pytest.approx(upper, rel=0.01)
+    assert rest.separation_fraction == pytest.approx(table.level_separation_fraction[row, k],
+                                                     abs=0.02)
+
+
+def test_a_query_in_the_jump_region_gives_the_upper_motion_and_says_so(
+        example_surface, analysis):
+    """
+    The worst point of the accuracy check before the upper branch: coast, 7105 rpm, 10.6 N*m.
+
+    The surface gave 957 N there, the harmonic balance swept down in speed 1427 N
+    (validation.separating_accuracy.upper_branch); the query now gives the upper motion
+    within the tolerance of that direct solve and flags two motions.
+    """
+    speed, torque = 7105.0 * RPM, 10.6
+    sample = example_surface.query(-speed, torque)
+    assert sample.flank == 'coast' and sample.validity == 'nonlinear'
+    assert sample.two_motions
+    balance = nln.balance_of(analysis, 'coast')
+    static = float(analysis.static_force(torque))
+    span = speed * np.linspace(1.0, 1.03, 7)
+    direct = nl.sweep(balance, span.tolist(), static, 'down')[0]
+    assert direct.converged
+    assert sample.peak_force_n == pytest.approx(
+        direct.force_max_n, abs=lv.tolerance_n(direct.force_max_n, 0.005, 22.0))
