@@ -256,7 +256,24 @@ class ImpactOscillator:
 
         :returns: :class:`TimeSolution` of the window.
         """
+        return self.ramp(speed_rad_s, [static_force], periods, window, rtol, samples)
+
+    def ramp(self, speed_rad_s, static_forces, periods, window, rtol=1e-6, samples=256):
+        """
+        Statistics of the motion from rest through ``static_forces`` in turn, at the last.
+
+        A load ramp: ``periods`` mesh periods at each static force (N), the state carried
+        from one to the next; the statistics as :meth:`long_run` over the last ``window``
+        periods at the last force. Where two steady motions coexist, the one a rising (or
+        falling) load brings the gear to.
+
+        :returns: :class:`TimeSolution` of the window.
+        """
         y = np.zeros(2 * self.n)
+        for static in static_forces[:-1]:
+            for _ in range(periods):
+                y, _, _ = self.period(y, speed_rad_s, static, rtol, False)
+        static_force = static_forces[-1]
         for _ in range(periods - window):
             y, _, _ = self.period(y, speed_rad_s, static_force, rtol, False)
         cycles = []
@@ -271,7 +288,7 @@ class ImpactOscillator:
             phase_rad=np.concatenate([c.phase_rad for c in cycles]), force_n=force,
             force_max_n=float(force.max()), force_min_n=float(force.min()),
             separation_fraction=float(np.mean([c.separation_fraction for c in cycles])),
-            residual=float(residual), iterations=int(periods),
+            residual=float(residual), iterations=int(periods * len(static_forces)),
             impact=max(c.impact for c in cycles))
 
     def _sample(self, pieces, speed_rad_s, static_force, samples, residual, iterations):

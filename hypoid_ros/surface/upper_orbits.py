@@ -5,23 +5,25 @@ Below a resonance that the separation softens, two periodic orbits coexist just 
 separation torque (and the upper one above it): the lower one, near the contact solution,
 which the continuation down in s from contact follows, and an upper one with the teeth
 apart for a large part of the cycle (coast, 7109 rpm, 0.9 T_sep: 947 N and 1328 N). The
-march from the contact start settles on the lower one, so neither :mod:`surface.levels`
-nor :mod:`surface.two_motions` reaches the upper. Paths from where only the upper branch
-is left do: at every ``every``-th speed node an orbit node whose level below holds a larger
+march from the contact start settles on the lower one, so neither :mod:`surface.levels` nor
+:mod:`surface.two_motions` reaches the upper. Paths from where only the upper branch is
+left do: at every ``every``-th speed node an orbit node whose level below holds a larger
 F_max by more than the tolerance (the jump in s, the sign of a branch the node is not on)
 is reached down in speed from 1.03 times its speed and up in torque from 0.7 times its
 torque, six steps each, and the larger settled end kept. Where that orbit is larger than
 the node by more than the tolerance, the branch is followed to the neighbouring nodes (in
 speed and in s, each from the orbit next to it; a node not reached from one neighbour is
 tried from the next found beside it) until it falls within the tolerance of what they hold
-or ends. An orbit found is kept where a march started 2 % off it (theory 13.9) stays within
-the tolerance of it: an unstable orbit is no motion. Where Newton does not settle at a node
-beside the branch (its 12 iterations from the neighbour's orbit: at coast, 7109 rpm,
-0.925 T_sep between two converged nodes of 1328 N and 1396 N), the march is started on its
-last iterate, and where it stays within the tolerance of it the node takes the march's
-statistics; the branch is followed on from settled orbits only. Such a node holds the
-larger motion, keeps what it held as its lower one, and is flagged, as the nodes of
-:mod:`surface.two_motions` are.
+or ends (the next orbit Newton settles on from a neighbour's may be another larger one:
+coast, 9731 rpm, 0.9 T_sep, 2133 N with the teeth apart 2/3 of the cycle, which a load ramp
+from half the torque reaches too). An orbit found is kept where a march started 2 % off it
+(theory 13.9) stays within the tolerance of it: an unstable orbit is no motion. Where
+Newton does not settle at a node beside the branch (its 12 iterations from the neighbour's
+orbit: at coast, 7109 rpm, 0.925 T_sep between two converged nodes of 1328 N and 1396 N),
+the march is started on its last iterate, and where it stays within the tolerance of it the
+node takes the march's statistics; the branch is followed on from settled orbits only. Such
+a node holds the larger motion, keeps what it held as its lower one, and is flagged, as the
+nodes of :mod:`surface.two_motions` are.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -185,7 +187,11 @@ def _path_end(balance, rows, columns, path):
 
 
 def _followed(balance, speeds, forces, front, held, on_branch):
-    """Solve the neighbours of ``front`` not on the branch yet, each from its orbit."""
+    """
+    Solve the neighbours of ``front`` not on the branch yet, each from its orbit.
+
+    Returns (the solutions, the points solved).
+    """
     n, m = on_branch.shape
     targets = {}
     for k in range(front.rows.size):
@@ -195,11 +201,11 @@ def _followed(balance, speeds, forces, front, held, on_branch):
                 targets[(r, c)] = k
     rows = np.array([r for r, _ in targets], dtype=int)
     columns = np.array([c for _, c in targets], dtype=int)
+    source = np.array(list(targets.values()), dtype=int)
     if not targets:
-        return front.part(np.zeros(0, dtype=int)), 0
-    return _solved(balance, rows, columns, speeds[rows], forces,
-                   front.x[list(targets.values())], max_iterations=NEWTON_ITERATIONS,
-                   fallbacks=False), rows.size
+        return front.part(source), 0
+    return _solved(balance, rows, columns, speeds[rows], forces, front.x[source],
+                   max_iterations=NEWTON_ITERATIONS, fallbacks=False), rows.size
 
 
 def _kept(nodes, march, balance, speeds, forces, found, periods, window, fraction, force_n,

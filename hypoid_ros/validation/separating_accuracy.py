@@ -20,7 +20,10 @@ share within 1 N*m of the separation boundary, on either side. The references:
   from the last settled states of the paths whose end did not settle (the motion a ramp
   of speed or load brings to the point). All
   marches with the surface's own march settings; where two steady motions differ by more
-  than the tolerance the point is on a two-motion region (counted). The literal check
+  than the tolerance the point is on a two-motion region (counted). Where the surface lies
+  above all of them by more than the tolerance, the motion a load ramp brings the gear to
+  (the independent integrator from rest up to the point's torque, :func:`_with_load_ramps`)
+  joins them: a larger motion the paths miss, or none, and the surface is over. The literal check
   against the harmonic balance's orbit alone is counted beside it (``against_orbit``):
   where the orbit is unstable, or a rattle of larger force coexists with it, the orbit is
   not the motion the surface must give.
@@ -41,7 +44,7 @@ sample the surface reports undefined counts as a failure: it gives no forces to 
 from dataclasses import dataclass
 
 from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
-from hypoid_ros.dynamics import nonlinear as nl
+from hypoid_ros.dynamics import impact_timedomain as itd, nonlinear as nl
 from hypoid_ros.surface import levels, nonlinear_nodes as nln
 from hypoid_ros.validation.surface_accuracy import direct
 import numpy as np
@@ -58,6 +61,10 @@ BOUNDARY_BAND_N_M = 1.0
 T_SEP_INTERPOLATION_N_M = 0.015
 # The step of the reference's sweeps in speed (fraction of the point's speed).
 SWEEP_STEP = 0.005
+# The load ramp of _with_load_ramps: fractions of the point's torque, mesh periods at
+# each, and the last periods the statistics take.
+LOAD_RAMP = np.linspace(0.5, 1.0, 6)
+RAMP_PERIODS, RAMP_WINDOW = 40, 20
 
 
 @dataclass(frozen=True)
@@ -113,6 +120,8 @@ class SeparatingAccuracy:
     contact_failures: int
     # Separating points whose forces were judged (False: status and undefined only).
     separating_judged: bool
+    # Separating points whose reference is the motion of a load ramp (_with_load_ramps).
+    ramped: int = 0
 
     def summary(self):
         """Return a few lines for a benchmark or a report."""
@@ -140,6 +149,8 @@ class SeparatingAccuracy:
                          self.flagged_failures))
         lines.append('over tolerance but within the scatter of the marched statistic (window '
                      'to window): {}'.format(self.within_scatter))
+        lines.append('the motion of a load ramp above every other one found (the surface '
+                     'above them): {} points'.format(self.ramped))
         lines.append('worst |error| / tolerance {:.3g}: {}'.format(self.worst_ratio, self.worst))
         return lines
 
@@ -248,7 +259,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
     disagreements, unconverged, contact_points, contact_failures = 0, 0, 0, 0
     margin = 0.0
     worst_ratio, worst = 0.0, 'none'
-    marched_ratios, marched_failures, within_scatter = [], 0, 0
+    marched_ratios, marched_failures, within_scatter, ramped = [], 0, 0, 0
     per_torque = float(analysis.static_force(1.0))
     options = surface.metadata.get('options', {})
     for flank in ('drive', 'coast'):
@@ -297,6 +308,8 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             unstable += int(not is_stable)
             against_orbit[points.kinds[rows[k]]] += int(
                 _error(sample, k, *orbit) > tolerance_n(orbit[0], fraction, force_n))
+        ramped += _with_load_ramps(analysis, flank, sample, speeds, static, apart,
+                                   references, fraction, force_n)
         over = {}
         for k, reference in references.items():
             kind = points.kinds[rows[k]]
@@ -305,13 +318,14 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                 continue
             f_max, f_min, start = reference
             marched = start is not None
+            ramp = isinstance(start, str) and start == 'ramp'
             error = _error(sample, k, f_max, f_min)
             ratio = error / tolerance_n(f_max, fraction, force_n)
             flagged += int(sample.two_motions[k])
             if ratio > 1.0:
                 failures[kind] += 1
                 flagged_failures += int(sample.two_motions[k])
-                if marched:
+                if marched and not ramp:
                     over[k] = error
             if marched:
                 marched_ratios.append(ratio)
@@ -325,7 +339,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                          'direct {:.1f} / {:.1f} N{}'.format(
                              flank, speeds[k] / RPM, torques[k], kind,
                              sample.peak_force_n[k], sample.min_force_n[k], f_max, f_min,
-                             ' (marched)' if marched else ''))
+                             ' (load ramp)' if ramp else ' (marched)' if marched else ''))
         later = _later_window(analysis, flank, options, speeds, static,
                               {k: references[k] for k in over})
         within_scatter += sum(int(error <= abs(later[k] - references[k][0]))
@@ -344,7 +358,42 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                               flagged_failures=flagged_failures,
                               worst=worst, contact_points=contact_points,
                               contact_failures=contact_failures,
-                              separating_judged=bool(separating_forces))
+                              separating_judged=bool(separating_forces), ramped=ramped)
+
+
+def _with_load_ramps(analysis, flank, sample, speeds, static, apart, references, fraction,
+                     force_n):
+    """
+    Add the motion of a load ramp where the surface lies above every motion found.
+
+    At a separating point whose sample exceeds its reference by more than the tolerance,
+    the independent integrator of theory 13.5 is run from rest through LOAD_RAMP of the
+    point's torque (half of it up in tenths, RAMP_PERIODS mesh periods at each): where that
+    motion lies above the reference by more than the tolerance it is a larger steady motion
+    the paths of :func:`branch_ends` miss (coast, 9731 rpm, 0.9 T_sep: 2189 N, the teeth
+    apart 2/3 of the cycle, the other motions 909 N; from 0.7 of the torque the ramp ends
+    on those) and becomes the reference, (F_max, F_min, 'ramp').
+    Where the integrator's contact changes run away in a period (chatter) there is none.
+    Returns the points whose reference it became.
+    """
+    model = analysis.model(flank)
+    oscillator = itd.ImpactOscillator(model, analysis.excitation,
+                                      nl.mesh_law(model, analysis.config.backlash_m))
+    count = 0
+    for k, reference in references.items():
+        if reference is None or not apart[k] or sample.peak_force_n[k] - reference[0] <= \
+                tolerance_n(reference[0], fraction, force_n):
+            continue
+        try:
+            ramp = oscillator.ramp(speeds[k], static[k] * LOAD_RAMP, RAMP_PERIODS,
+                                   RAMP_WINDOW)
+        except RuntimeError:
+            # The integrator's contact changes run away (chatter): no ramp to judge by.
+            continue
+        if ramp.force_max_n - reference[0] > tolerance_n(reference[0], fraction, force_n):
+            references[k] = (ramp.force_max_n, ramp.force_min_n, 'ramp')
+            count += 1
+    return count
 
 
 def _error(sample, k, f_max, f_min):

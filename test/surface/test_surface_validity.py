@@ -12,6 +12,7 @@
 from hypoid_ros.dynamics import impact_timedomain as itd
 from hypoid_ros.dynamics import nonlinear as nl
 from hypoid_ros.surface import levels as lv, marched_levels as mlv, nonlinear_nodes as nln
+from hypoid_ros.validation import separating_accuracy as accuracy
 from hypoid_ros.validation.separating_accuracy import upper_branch
 import numpy as np
 import pytest
@@ -329,24 +330,22 @@ def test_levels_are_refined_until_the_midpoints_meet_the_tolerance(analysis):
     fraction, force_n = 0.001, 5.0  # tighter than the build's: some cells must split
     kept = lv.solve_levels(balance, speeds, t_sep, per_torque, boundary, 10, fraction, force_n,
                            0.0125, 0, 1)
-    assert tuple(kept.levels) == lv.base_levels(10) and kept.checks > 0
+    assert tuple(kept.levels) == lv.base_levels(10) + (1.0,) and kept.checks > 0
     result = lv.solve_levels(balance, speeds, t_sep, per_torque, boundary, 10, fraction,
                              force_n, 0.0125, 2, 1)
     levels = result.levels
-    assert set(lv.base_levels(10)) < set(levels.tolist())
-    assert result.solved[:, -1].mean() > 0.9  # next to the boundary nearly every speed
+    assert set(lv.base_levels(10)) < set(levels.tolist()) and levels[-1] == 1.0
+    # The boundary node is the contact solution at T_sep (F_min 0, none apart).
+    assert result.force_max_n[:, -1] == pytest.approx(_contact_max(analysis, speeds, t_sep))
+    assert (result.force_min_n[:, -1] == 0.0).all()
+    assert result.solved[:, -2].mean() > 0.9  # next to the boundary nearly every speed
     failing = 0
-    tops = np.concatenate([levels[1:], [1.0]])
-    for k, (lo, hi) in enumerate(zip(levels, tops)):
+    for k, (lo, hi) in enumerate(zip(levels[:-1], levels[1:])):
         middle = 0.5 * (lo + hi)
         direct = balance.solve_batch(speeds, middle * per_torque * t_sep)
-        up = k + 1 < levels.size
-        high_max = result.force_max_n[:, k + 1] if up else _contact_max(analysis, speeds, t_sep)
-        high_min = result.force_min_n[:, k + 1] if up else np.zeros(speeds.size)
-        ends = result.solved[:, k] & (result.solved[:, k + 1] if up else True)
-        rows = ends & direct.converged
-        predicted_max = 0.5 * (result.force_max_n[:, k] + high_max)
-        predicted_min = 0.5 * (result.force_min_n[:, k] + high_min)
+        rows = result.solved[:, k] & result.solved[:, k + 1] & direct.converged
+        predicted_max = 0.5 * (result.force_max_n[:, k] + result.force_max_n[:, k + 1])
+        predicted_min = 0.5 * (result.force_min_n[:, k] + result.force_min_n[:, k + 1])
         error = np.maximum(np.abs(predicted_max - direct.force_max_n),
                            np.abs(predicted_min - direct.force_min_n))[rows]
         failing += not (error <= np.maximum(fraction * direct.force_max_n[rows], force_n)).all()
@@ -385,11 +384,24 @@ def _contact_max(analysis, speeds, t_sep):
 
 
 def _between_the_motions(sample, direct, analysis, flank, options, speed, static):
-    """Assert that a sample on two motions lies between the two at its point."""
+    """
+    Assert that a sample on two motions lies between the motions at its point.
+
+    The motions: the upper branch, the march from contact a window after the build's
+    first, and the motion a load ramp brings the gear to (the independent integrator of
+    theory 13.5 from rest at half the torque, 40 periods at each tenth up to it,
+    validation.separating_accuracy.LOAD_RAMP): coast, 9731 rpm, 0.9 T_sep, the branch with
+    the teeth apart 2/3 of the cycle, 2189 N, which neither of the others reaches (909 N).
+    """
     periods, window = options['separating_march_periods'], options['separating_march_window']
     march = nln.march_of(analysis, flank).run([speed], [static], periods + window,
                                               window).force_max_n[0]
-    motions = (direct.force_max_n, march)
+    model = analysis.model(flank)
+    oscillator = itd.ImpactOscillator(model, analysis.excitation,
+                                      nl.mesh_law(model, analysis.config.backlash_m))
+    ramp = oscillator.ramp(speed, static * accuracy.LOAD_RAMP, accuracy.RAMP_PERIODS,
+                           accuracy.RAMP_WINDOW)
+    motions = (direct.force_max_n, march, ramp.force_max_n)
     tolerance = lv.tolerance_n(max(motions), 0.005, 22.0)
     assert min(motions) - tolerance <= sample.peak_force_n <= max(motions) + tolerance
 

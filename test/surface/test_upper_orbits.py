@@ -45,8 +45,8 @@ def test_an_upper_orbit_node_holds_the_motion_the_independent_integration_finds(
     the lower orbit the node keeps (coast, 7109 rpm, 0.95 T_sep: 1396 N against 951 N). The
     event-driven integrator of theory 13.5 (another method, in physical coordinates)
     started from rest over 150 mesh periods settles on the upper motion: its peak over the
-    last 100 within 1 % of the node's (measured 0.3 % and 0.5 %), the part of the cycle
-    apart within 0.02 (measured at most 0.004).
+    last 100 within 1 % of the node's (measured 0.35 %, 0.56 % and 0.13 %), the part of
+    the cycle apart within 0.02 (measured at most 0.001).
     """
     table, row, k = _node(example_surface, flank, rpm, level)
     assert table.level_solver[row, k] == nln.SOLVER_HARMONIC_BALANCE
