@@ -45,7 +45,7 @@ import numpy as np
 _FIELDS = ('force_max_n', 'force_min_n', 'separation_fraction', 'impact')
 # The sweep down in speed that reaches the upper branch: from 3 % above the node, in six
 # steps (the speed grid's own spacing near the main resonance is about 0.25 %, so each step
-# is a close start; the accuracy reference of theory 12.4 sweeps the same span).
+# is a close start; the accuracy reference of theory 12.4 sweeps from 1.03 and 1.06).
 SWEEP_SPAN = 1.03
 SWEEP_STEPS = 6
 # The continuation up in torque starts from this fraction of the node's torque.

@@ -2,11 +2,12 @@
 The monitor process and its judging thread: nothing taken is lost at SIGINT, a failure ends it.
 
 A burst of joint states (each one speed and torque: one output per sample, no pairing
-across topics) is published as fast as the driver can, and SIGINT follows at once, while
-the node's judging thread may still hold many of them. After the exit every sample the
-node took (recorded as received) was judged: its outputs are in the bag and it is in the
-saved damage state, counted. A sample whose judging raises ends the process with exit
-status 1 and the failure in its log, after the node finished its damage state.
+across topics) is published as fast as the driver can, and SIGINT follows as soon as the
+first output arrives, while the node's judging thread may still hold many of them. After
+the exit every sample the node took (recorded as received) was judged: its outputs are in
+the bag and it is in the saved damage state, counted. A sample whose judging raises ends
+the process with exit status 1 and the failure in its log, after the node finished its
+damage state.
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -30,8 +31,10 @@ from hypoid_testing.state_files import saved_samples
 from hypoid_testing.waiting import wait_for
 import pytest
 import rclpy
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 
 pytestmark = pytest.mark.process
 
@@ -63,9 +66,25 @@ class Driver:
         self.pub = self.node.create_publisher(
             JointState, 'joint_states',
             QoSProfile(depth=BURST, reliability=ReliabilityPolicy.RELIABLE))
+        self.outputs = 0
+        self.node.create_subscription(Float64, 'dynamic_mesh_force', self._output, 10)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def _output(self, _msg):
+        self.outputs += 1
+
+    def wait_judged(self):
+        """Wait until the monitor has judged a sample (its first output arrived)."""
+        def judged():
+            self.executor.spin_once(timeout_sec=0.05)
+            return self.outputs > 0
+        assert wait_for(judged), 'no output of the monitor'
 
     def wait_matched(self):
-        assert wait_for(lambda: self.pub.get_subscription_count() > 0), 'monitor not found'
+        assert wait_for(lambda: self.pub.get_subscription_count() > 0 and
+                        self.node.count_publishers('dynamic_mesh_force') > 0), \
+            'monitor not found'
 
     def send(self, speed):
         msg = JointState()
@@ -74,17 +93,25 @@ class Driver:
         self.pub.publish(msg)
 
     def close(self):
+        self.executor.shutdown()
         self.node.destroy_node()
         self.context.try_shutdown()
 
 
 def _run(proc, driver, speeds, sig=None):
-    """Wait for the node, send ``speeds``; signal ``sig`` at once (None: none); return out."""
+    """
+    Wait for the node, send ``speeds``; signal ``sig`` (None: none); return its output.
+
+    The signal follows the burst as soon as the node has judged a sample (its first output:
+    SIGINT before the first delivery would leave nothing taken to check), while its judging
+    thread may still hold many.
+    """
     try:
         driver.wait_matched()
         for speed in speeds:
             driver.send(speed)
         if sig is not None:
+            driver.wait_judged()
             proc.send_signal(sig)
         out, _ = proc.communicate(timeout=120)
     finally:
