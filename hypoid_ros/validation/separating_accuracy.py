@@ -122,6 +122,10 @@ class SeparatingAccuracy:
     separating_judged: bool
     # Separating points whose reference is the motion of a load ramp (_with_load_ramps).
     ramped: int = 0
+    # Points over the tolerance where the surface's peak force lies above the reference's:
+    # a motion the surface holds and no reference path reached (or none), against a larger
+    # motion it misses where below.
+    above_reference: int = 0
 
     def summary(self):
         """Return a few lines for a benchmark or a report."""
@@ -151,6 +155,9 @@ class SeparatingAccuracy:
                      'to window): {}'.format(self.within_scatter))
         lines.append('the motion of a load ramp above every other one found (the surface '
                      'above them): {} points'.format(self.ramped))
+        lines.append('over tolerance with the surface above its reference: {} (below it: {})'
+                     .format(self.above_reference,
+                             sum(self.failures.values()) - self.above_reference))
         lines.append('worst |error| / tolerance {:.3g}: {}'.format(self.worst_ratio, self.worst))
         return lines
 
@@ -260,6 +267,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
     margin = 0.0
     worst_ratio, worst = 0.0, 'none'
     marched_ratios, marched_failures, within_scatter, ramped = [], 0, 0, 0
+    above_reference = 0
     per_torque = float(analysis.static_force(1.0))
     options = surface.metadata.get('options', {})
     for flank in ('drive', 'coast'):
@@ -325,6 +333,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             if ratio > 1.0:
                 failures[kind] += 1
                 flagged_failures += int(sample.two_motions[k])
+                above_reference += int(sample.peak_force_n[k] > max(f_max, -f_min))
                 if marched and not ramp:
                     over[k] = error
             if marched:
@@ -358,7 +367,8 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                               flagged_failures=flagged_failures,
                               worst=worst, contact_points=contact_points,
                               contact_failures=contact_failures,
-                              separating_judged=bool(separating_forces), ramped=ramped)
+                              separating_judged=bool(separating_forces), ramped=ramped,
+                              above_reference=above_reference)
 
 
 def _with_load_ramps(analysis, flank, sample, speeds, static, apart, references, fraction,
