@@ -147,27 +147,28 @@ def build_flank(analysis, flank, speeds, options, chunk_done=None):
              for chunk, response in zip(chunks, responses)]
     t_sep = np.concatenate([nln.separation_torque(h, per_torque) for h in every])
     boundary_max = nln.boundary_force_max(every, t_sep, per_torque)
+    balance, march = nln.balance_of(analysis, flank), nln.march_of(analysis, flank)
     levels = lv.solve_levels(
-        nln.balance_of(analysis, flank), speeds, t_sep, per_torque,
+        balance, speeds, t_sep, per_torque,
         (nln.boundary_coefficients(every, t_sep, per_torque), boundary_max),
         options.separating_level_cells, options.separating_tolerance_fraction,
         options.separating_tolerance_n, options.separating_min_level_step,
         options.separating_max_depth, options.separating_check_every,
         options.separating_low_halvings)
     levels = marched.with_marched(
-        levels, nln.march_of(analysis, flank), speeds, per_torque * t_sep,
+        levels, march, speeds, per_torque * t_sep,
         options.separating_march_every, options.separating_march_periods,
         options.separating_march_window, options.separating_march_retry)
     levels = two_motions.with_two_motions(
-        levels, nln.march_of(analysis, flank), speeds, per_torque * t_sep,
+        levels, march, speeds, per_torque * t_sep,
         options.separating_two_motion_every, options.separating_march_periods,
         options.separating_march_window, options.separating_tolerance_fraction,
         options.separating_tolerance_n)
     levels = upper_orbits.with_upper_orbits(
-        levels, nln.balance_of(analysis, flank), nln.march_of(analysis, flank), speeds,
-        per_torque * t_sep, options.separating_two_motion_every,
-        options.separating_march_periods, options.separating_march_window,
-        options.separating_tolerance_fraction, options.separating_tolerance_n)
+        levels, balance, march, speeds, per_torque * t_sep,
+        options.separating_two_motion_every, options.separating_march_periods,
+        options.separating_march_window, options.separating_tolerance_fraction,
+        options.separating_tolerance_n)
     torques = np.linspace(0.0, options.torque_max_n_m(flank),
                           options.torque_node_count(flank))
     static = per_torque * torques
@@ -216,7 +217,6 @@ def build_flank(analysis, flank, speeds, options, chunk_done=None):
             [nln.SOLVER_HARMONIC_BALANCE, nln.SOLVER_TIME_INTEGRATION,
              nln.SOLVER_HARMONIC_BALANCE, nln.SOLVER_TIME_INTEGRATION],
             nln.SOLVER_LINEAR).astype(np.int8),
-        separation_force_max_n=boundary_max,
         level_two_motions=levels.two_motions.astype(np.int8),
         level_lower_force_max_n=np.where(levels.two_motions, levels.lower_force_max_n, 0.0),
         level_lower_force_min_n=np.where(levels.two_motions, levels.lower_force_min_n, 0.0))

@@ -100,7 +100,9 @@ NEWTON_ITERATIONS = 12
 # the cycle apart, no impact, and F_min 0 (the contact solution's F_min there is a few
 # newtons below zero, the mesh dashpot's pull, within the tolerance).
 BOUNDARY_FORCE_MIN_N = 0.0
-_FIELDS = ('force_max_n', 'force_min_n', 'separation_fraction', 'impact')
+# The values of a separating node (LevelNodes' fields, as the harmonic balance and the
+# march name them).
+NODE_FIELDS = ('force_max_n', 'force_min_n', 'separation_fraction', 'impact')
 
 
 class _Continuation:
@@ -126,7 +128,7 @@ class _Continuation:
         n = len(self.speeds)
         values = {'solved': np.zeros(n, dtype=bool), 'x': np.zeros((n, self.balance.size)),
                   'impact': np.zeros(n, dtype=np.int8)}
-        values.update({name: np.full(n, np.nan) for name in _FIELDS[:3]})
+        values.update({name: np.full(n, np.nan) for name in NODE_FIELDS[:3]})
         return values
 
     def _solve(self, parts, values):
@@ -150,7 +152,7 @@ class _Continuation:
             into = values[level]
             into['solved'][part[good]] = True
             into['x'][part[good]] = batch.coefficients[at:at + part.size][good]
-            for name in _FIELDS:
+            for name in NODE_FIELDS:
                 into[name][part[good]] = getattr(batch, name)[at:at + part.size][good]
             at += part.size
 
@@ -195,6 +197,19 @@ class _Continuation:
 def tolerance_n(f_max, fraction, force_n):
     """Return the separating regime's tolerance (N): max(``fraction`` x F_max, ``force_n``)."""
     return np.maximum(fraction * np.asarray(f_max, dtype=float), force_n)
+
+
+def agree(f_max, f_min, other_max, other_min, tolerance):
+    """Return whether two motions' F_max and F_min (N) each differ by at most ``tolerance``."""
+    return np.maximum(np.abs(np.subtract(f_max, other_max)),
+                      np.abs(np.subtract(f_min, other_min))) <= tolerance
+
+
+def exceeds(peak, reference, fraction, force_n):
+    """Return where ``peak`` lies above ``reference`` by more than the tolerance of ``peak``."""
+    peak = np.asarray(peak, dtype=float)
+    with np.errstate(invalid='ignore'):
+        return peak - reference > tolerance_n(peak, fraction, force_n)
 
 
 def solve_levels(balance, speeds, separation_torque, per_torque, boundary, cells, fraction,
@@ -254,7 +269,7 @@ def solve_levels(balance, speeds, separation_torque, per_torque, boundary, cells
                                                        (0.5 * (lo + hi), hi))]
     ordered = np.array(sorted(run.found))
     table = {name: np.stack([run.found[k][name] for k in ordered], axis=1)
-             for name in _FIELDS + ('solved',)}
+             for name in NODE_FIELDS + ('solved',)}
     return LevelNodes(levels=ordered, error_ratio=worst_ratio, error_n=worst_n, checks=checks,
                       unchecked=unchecked, **table)
 

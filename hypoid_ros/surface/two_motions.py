@@ -25,10 +25,9 @@ the orbit as its lower motion, and is flagged; the query flags a sample that use
 
 import dataclasses
 
-from hypoid_ros.surface.levels import tolerance_n
+from hypoid_ros.surface.levels import exceeds, NODE_FIELDS
 import numpy as np
 
-_FIELDS = ('force_max_n', 'force_min_n', 'separation_fraction', 'impact')
 # A march within this factor of the orbit's F_max is confirmed a window later (a slow
 # approach to the orbit reads a few per cent above it; nine in ten of the second motions
 # found lie more than 10 % above their orbit).
@@ -58,9 +57,8 @@ def cells_to_march(orbit, marched, two, every, force_max_n, fraction, force_n):
     low = (rows // every) * every
     high = np.minimum(low + every, n - 1)
     f_low, f_high = force_max_n[low], force_max_n[high]
-    above = tolerance_n(np.fmax(f_low, f_high), fraction, force_n)
-    edge = ((marched[low] & orbit[high] & (f_low - f_high > above)) |
-            (orbit[low] & marched[high] & (f_high - f_low > above)))
+    edge = ((marched[low] & orbit[high] & exceeds(f_low, f_high, fraction, force_n)) |
+            (orbit[low] & marched[high] & exceeds(f_high, f_low, fraction, force_n)))
     between = ~checked_speed_nodes(n, every)
     return orbit & between[:, None] & (two[low] | two[high] | edge)
 
@@ -87,7 +85,7 @@ def with_two_motions(nodes, march, speeds, static_at_boundary, every, periods, w
     loaded = (static_at_boundary > 0.0) & (speeds > 0.0)
     orbit = nodes.solved & loaded[:, None]
     marched = nodes.marched if nodes.marched is not None else np.zeros_like(orbit)
-    values = {name: np.array(getattr(nodes, name)) for name in _FIELDS}
+    values = {name: np.array(getattr(nodes, name)) for name in NODE_FIELDS}
     first = orbit & checked_speed_nodes(len(speeds), every)[:, None]
     marches = _mark_larger(first, nodes, march, speeds, static_at_boundary, periods, window,
                            fraction, force_n, two, values)
@@ -132,12 +130,11 @@ def _mark_larger(which, nodes, march, speeds, static_at_boundary, periods, windo
         getattr(run, field.name)[close] = getattr(later, field.name)
     r, c = rows[larger], columns[larger]
     two[r, c] = True
-    for name in _FIELDS:
+    for name in NODE_FIELDS:
         values[name][r, c] = getattr(run, name)[larger]
     return int(rows.size + close.size)
 
 
 def _larger(run, orbit_max, fraction, force_n):
     """Return where the marched F_max exceeds the orbit's by more than the tolerance."""
-    tolerance = tolerance_n(run.force_max_n, fraction, force_n)
-    return run.finite & (run.force_max_n - orbit_max > tolerance)
+    return run.finite & exceeds(run.force_max_n, orbit_max, fraction, force_n)

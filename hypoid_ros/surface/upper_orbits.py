@@ -38,11 +38,11 @@ nodes of :mod:`surface.two_motions` are.
 import dataclasses
 
 from hypoid_ros.surface import nonlinear_nodes as nln
-from hypoid_ros.surface.levels import NEWTON_ITERATIONS, tolerance_n
+from hypoid_ros.surface.levels import agree, exceeds, NEWTON_ITERATIONS, NODE_FIELDS
+from hypoid_ros.surface.levels import tolerance_n
 from hypoid_ros.surface.two_motions import checked_speed_nodes
 import numpy as np
 
-_FIELDS = ('force_max_n', 'force_min_n', 'separation_fraction', 'impact')
 # The sweep down in speed that reaches the upper branch: from 3 % above the node, in six
 # steps (the speed grid's own spacing near the main resonance is about 0.25 %, so each step
 # is a close start; the accuracy reference of theory 12.4 sweeps from 1.03 and 1.06).
@@ -74,7 +74,7 @@ class _Orbits:
         return _Orbits(*(np.concatenate([a, b]) for a, b in (
             (self.rows, other.rows), (self.columns, other.columns), (self.x, other.x))),
             {name: np.concatenate([self.values[name], other.values[name]])
-             for name in _FIELDS},
+             for name in NODE_FIELDS},
             np.concatenate([self.converged, other.converged]))
 
 
@@ -105,8 +105,7 @@ def with_upper_orbits(nodes, balance, march, speeds, static_at_boundary, every, 
     f_max = nodes.force_max_n
     below = np.full_like(f_max, np.nan)
     below[:, 1:] = f_max[:, :-1]
-    with np.errstate(invalid='ignore'):
-        jump = below - f_max > tolerance_n(below, fraction, force_n)
+    jump = exceeds(below, f_max, fraction, force_n)
     seeds = nodes.solved & loaded[:, None] & checked_speed_nodes(len(speeds), every)[:, None]
     seeds &= jump
     found, solves = _reached(balance, speeds, forces, seeds, f_max, fraction, force_n)
@@ -115,7 +114,8 @@ def with_upper_orbits(nodes, balance, march, speeds, static_at_boundary, every, 
     while front.rows.size:
         tried, count = _followed(balance, speeds, forces, front, held, on_branch)
         solves += count
-        larger = _larger(tried.values, f_max[tried.rows, tried.columns], fraction, force_n)
+        larger = exceeds(tried.values['force_max_n'], f_max[tried.rows, tried.columns],
+                         fraction, force_n)
         front = tried.part(tried.converged & larger)
         on_branch[front.rows, front.columns] = True
         # A node not reached from this neighbour is tried again from the next one found
@@ -125,18 +125,11 @@ def with_upper_orbits(nodes, balance, march, speeds, static_at_boundary, every, 
                  force_n, solves)
 
 
-def _larger(values, f_max, fraction, force_n):
-    """Return where an orbit's F_max exceeds the node's ``f_max`` by more than the tolerance."""
-    peak = values['force_max_n']
-    with np.errstate(invalid='ignore'):
-        return peak - f_max > tolerance_n(peak, fraction, force_n)
-
-
 def _solved(balance, rows, columns, speeds, forces, starts, **options):
     """Solve the nodes [rows, columns] at ``speeds`` in one batch: :class:`_Orbits`."""
     batch = balance.solve_batch(speeds, forces[rows, columns], starts=starts, **options)
     return _Orbits(rows, columns, batch.coefficients,
-                   {name: np.asarray(getattr(batch, name)) for name in _FIELDS},
+                   {name: np.asarray(getattr(batch, name)) for name in NODE_FIELDS},
                    np.asarray(batch.converged))
 
 
@@ -161,9 +154,9 @@ def _reached(balance, speeds, forces, seeds, f_max, fraction, force_n):
     best = along_speed
     best.x[take] = along_torque.x[take]
     best.converged[take] = True
-    for name in _FIELDS:
+    for name in NODE_FIELDS:
         best.values[name][take] = along_torque.values[name][take]
-    larger = _larger(best.values, f_max[rows, columns], fraction, force_n)
+    larger = exceeds(best.values['force_max_n'], f_max[rows, columns], fraction, force_n)
     return best.part(best.converged & larger), 2 * rows.size * (SWEEP_STEPS + 1)
 
 
@@ -182,7 +175,8 @@ def _path_end(balance, rows, columns, path):
                                         'fallbacks': False}
         batch = balance.solve_batch(speed, force, starts=x, **options)
         x = batch.coefficients
-    return _Orbits(rows, columns, x, {name: np.array(getattr(batch, name)) for name in _FIELDS},
+    return _Orbits(rows, columns, x,
+                   {name: np.array(getattr(batch, name)) for name in NODE_FIELDS},
                    np.array(batch.converged))
 
 
@@ -215,7 +209,7 @@ def _kept(nodes, march, balance, speeds, forces, found, periods, window, fractio
     two = np.array(nodes.two_motions) if nodes.two_motions is not None else upper.copy()
     lower = [np.array(a) if a is not None else np.full(upper.shape, np.nan)
              for a in (nodes.lower_force_max_n, nodes.lower_force_min_n)]
-    values = {name: np.array(getattr(nodes, name)) for name in _FIELDS}
+    values = {name: np.array(getattr(nodes, name)) for name in NODE_FIELDS}
     # One start per node: a converged orbit before an iterate.
     order = np.lexsort((~found.converged, found.rows * upper.shape[1] + found.columns))
     key = (found.rows * upper.shape[1] + found.columns)[order]
@@ -228,12 +222,10 @@ def _kept(nodes, march, balance, speeds, forces, found, periods, window, fractio
         run = march.run(speeds[r], static, periods, min(window, periods),
                         orbits=nln.perturbed(harmonics))
         orbit = found.values
-        stays = run.finite & (np.maximum(
-            np.abs(run.force_max_n - orbit['force_max_n']),
-            np.abs(run.force_min_n - orbit['force_min_n'])) <= tolerance_n(
-                orbit['force_max_n'], fraction, force_n)) & _larger(
-                    {'force_max_n': run.force_max_n}, values['force_max_n'][r, c], fraction,
-                    force_n)
+        stays = run.finite & agree(
+            run.force_max_n, run.force_min_n, orbit['force_max_n'], orbit['force_min_n'],
+            tolerance_n(orbit['force_max_n'], fraction, force_n)) & exceeds(
+                run.force_max_n, values['force_max_n'][r, c], fraction, force_n)
         # Where Newton settled, the orbit; where not, the march that stays beside its last
         # iterate (the steady motion is there; the balance's 32 harmonics do not resolve it).
         settled, beside = stays & found.converged, stays & ~found.converged
@@ -241,7 +233,7 @@ def _kept(nodes, march, balance, speeds, forces, found, periods, window, fractio
         # A node that held two motions already keeps its smaller one; else what it held is.
         lower[0][r[fresh], c[fresh]] = values['force_max_n'][r[fresh], c[fresh]]
         lower[1][r[fresh], c[fresh]] = values['force_min_n'][r[fresh], c[fresh]]
-        for name in _FIELDS:
+        for name in NODE_FIELDS:
             values[name][r[settled], c[settled]] = orbit[name][settled]
             values[name][r[beside], c[beside]] = np.asarray(getattr(run, name))[beside]
         upper[r[settled], c[settled]] = True

@@ -233,9 +233,13 @@ def branch_ends(balance, speed, static):
 
 def upper_branch(balance, speed, static):
     """Return the converged end of :func:`branch_ends` with the largest F_max (else the first)."""
-    ends = [end for end, _ in branch_ends(balance, speed, static)]
-    good = [s for s in ends if s.converged]
-    return max(good, key=lambda s: s.force_max_n) if good else ends[0]
+    return _largest_settled(branch_ends(balance, speed, static))
+
+
+def _largest_settled(ends):
+    """Return the settled solution of ``ends`` (:func:`branch_ends`) of largest F_max."""
+    good = [end for end, _ in ends if end.converged]
+    return max(good, key=lambda s: s.force_max_n) if good else ends[0][0]
 
 
 def _continued(balance, path):
@@ -299,8 +303,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                 continue
             if apart[k]:
                 ends = branch_ends(balance, speeds[k], static[k])
-                good = [end for end, _ in ends if end.converged]
-                uppers[k] = max(good, key=lambda e: e.force_max_n) if good else ends[0][0]
+                uppers[k] = _largest_settled(ends)
                 ramps[k] = [x for end, x in ends if not end.converged and x is not None]
             else:
                 references[k] = (float(contact_max[k]), float(contact_min[k]), None)
@@ -507,7 +510,7 @@ def _later_window(analysis, flank, options, speeds, static, references):
 
 def _within(one, other, tolerance):
     """Return whether F_max and F_min of ``one`` and ``other`` agree within ``tolerance``."""
-    return max(abs(one[0] - other[0]), abs(one[1] - other[1])) <= tolerance
+    return bool(levels.agree(one[0], one[1], other[0], other[1], tolerance))
 
 
 def _marched(analysis, flank, options, speeds, static, which, orbits=None, later=False):
