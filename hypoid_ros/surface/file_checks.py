@@ -246,7 +246,6 @@ def _check_levels(arrays, flank, n_speed):
                            'no solver ({}) exactly where undefined'.format(
                                name, quote(float(arrays[name][index])), index, flank,
                                SOLVER_LINEAR))
-    _node_table(arrays, flank + '_separation_force_max_n', (n_speed,))
     # Where two steady motions coexist (theory 12.4): the smaller beside the node's larger.
     _codes(arrays, flank + '_level_two_motions', shape, (0, 1), axes)
     for kind in ('level_lower_force_max_n', 'level_lower_force_min_n'):

@@ -46,7 +46,8 @@ FORMAT_NAME = 'hypoid_ros.surface'
 # where two steady motions coexist a separating node holds the larger, flagged, and the
 # smaller beside it (``level_two_motions``, ``level_lower_force_*``, theory 12.4). Version
 # 11: the boundary s = 1 is the top level, a node like the others (the contact solution, or
-# the upper periodic orbit of a jump region where one coexists with contact there).
+# the upper periodic orbit of a jump region where one coexists with contact there); the
+# per-speed contact F_max at T_sep that stood for it (``separation_force_max_n``) is gone.
 FORMAT_VERSION = 11
 # Per flank: node arrays [speed, torque]; per speed the separation torque and the
 # stiffness factors of the bound beyond the torque range (theory 12.5); the bounds
@@ -57,7 +58,7 @@ _TABLE_ARRAYS = ('torques_n_m', 'force_max_n', 'force_min_n', 'nonlinear_force_m
                  'force_max_bounds_n', 'peak_abs_bounds_n', 'bound_separating', 'solver',
                  'separating_levels', 'level_force_max_n', 'level_force_min_n',
                  'level_separation_fraction', 'level_impact', 'level_validity',
-                 'separation_force_max_n', 'level_solver', 'level_two_motions',
+                 'level_solver', 'level_two_motions',
                  'level_lower_force_max_n', 'level_lower_force_min_n')
 _CODES = ('validity', 'impact', 'solver', 'level_impact', 'level_validity', 'level_solver',
           'level_two_motions')

@@ -91,7 +91,6 @@ class FlankTable:
     level_separation_fraction: np.ndarray
     level_impact: np.ndarray
     level_validity: np.ndarray
-    separation_force_max_n: np.ndarray
     # [speed, torque] solver of record (surface.nonlinear_nodes SOLVER_* codes, int8).
     # None: the linear model or the harmonic balance, by the validity.
     solver: Optional[np.ndarray] = None

@@ -80,8 +80,7 @@ def criteria_surface(base_n=100.0, resonances=((300.0, 3000.0),), zeta=0.02,
         level_force_min_n=np.tile(np.where(BOUNDARY, 0.0, -10.0), (speeds.size, 1)),
         level_separation_fraction=np.tile(np.where(BOUNDARY, 0.0, 0.2), (speeds.size, 1)),
         level_impact=np.tile(np.where(BOUNDARY, 0, 1), (speeds.size, 1)).astype(np.int8),
-        level_validity=np.full((speeds.size, LEVELS.size), VALID_NONLINEAR, dtype=np.int8),
-        separation_force_max_n=2.0 * amp[:, 0])
+        level_validity=np.full((speeds.size, LEVELS.size), VALID_NONLINEAR, dtype=np.int8))
     criticals = []
     for k, (omega, peak) in enumerate(resonances):
         band = np.abs(speeds - omega) <= zeta * omega

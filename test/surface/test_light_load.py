@@ -198,8 +198,7 @@ def test_a_file_of_the_former_version_is_refused_as_stale(parts, write_parts, tm
     """
     header, arrays = parts
     formers = {
-        7: {k: v for k, v in arrays.items()
-            if 'level' not in k and not k.endswith('separation_force_max_n')},
+        7: {k: v for k, v in arrays.items() if 'level' not in k},
         8: {k: v for k, v in arrays.items() if not k.endswith('level_solver')},
         9: {k: v for k, v in arrays.items()
             if 'two_motions' not in k and 'level_lower' not in k}}

@@ -186,8 +186,6 @@ SPOILED = {
                         'coast_level_force_min_n holds a non-finite'),
     'level min above max': (_node('drive_level_force_min_n', (1, 1), 1e9),
                             'drive_level_force_min_n above drive_level_force_max_n'),
-    'short boundary force': (_short('coast_separation_force_max_n'),
-                             'coast_separation_force_max_n has shape'),
     # The solver of record of the level nodes (theory 13.9, format 9).
     'level solver code 3': (_node('drive_level_solver', (2, 1), 3.0),
                             'drive_level_solver holds code 3.0'),
