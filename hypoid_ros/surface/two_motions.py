@@ -48,19 +48,23 @@ def cells_to_march(orbit, marched, two, every, force_max_n, fraction, force_n):
 
     Between two checked speed nodes (:func:`checked_speed_nodes`) a node is marched where
     it is an orbit node and either checked node of its cell, at its level, has two motions,
-    or one of them is marched (no orbit) with an F_max (``force_max_n``) above the other's,
-    an orbit, by more than the tolerance (the rattle's edge: a rattle above the orbit next
-    to it).
+    or a node of the cell the march holds (no orbit there, its ends included) has an F_max
+    (``force_max_n``) above the node's orbit by more than the tolerance: a rattle beside
+    the orbit, which the march from contact may reach at the orbit node too (coast,
+    5300 rpm, 0.3 T_sep: nodes of 484 N orbits between marched ones of 795-814 N, the
+    march from contact at them 804-809 N).
     """
     n = orbit.shape[0]
     rows = np.arange(n)
     low = (rows // every) * every
     high = np.minimum(low + every, n - 1)
-    f_low, f_high = force_max_n[low], force_max_n[high]
-    edge = ((marched[low] & orbit[high] & exceeds(f_low, f_high, fraction, force_n)) |
-            (orbit[low] & marched[high] & exceeds(f_high, f_low, fraction, force_n)))
+    rattle = np.where(marched & np.isfinite(force_max_n), force_max_n, -np.inf)
+    # The largest marched F_max of each cell [k every, (k + 1) every], both ends included.
+    largest = np.maximum.reduceat(rattle, np.arange(0, n, every), axis=0)
+    largest = np.maximum(largest, rattle[np.minimum(np.arange(0, n, every) + every, n - 1)])
+    beside = exceeds(largest[rows // every], force_max_n, fraction, force_n)
     between = ~checked_speed_nodes(n, every)
-    return orbit & between[:, None] & (two[low] | two[high] | edge)
+    return orbit & between[:, None] & (two[low] | two[high] | beside)
 
 
 def with_two_motions(nodes, march, speeds, static_at_boundary, every, periods, window,

@@ -20,29 +20,35 @@ pytestmark = pytest.mark.unit
 RPM = np.pi / 30.0
 
 
-def test_the_cells_around_two_motions_and_the_rattles_edge_are_marched():
+def test_the_cells_around_two_motions_and_below_a_rattle_are_marched():
     """
-    Checked every 4th speed node: the cells with two motions or a rattle's edge at an end.
+    Checked every 4th speed node: the cells with two motions at an end, and orbits below a rattle.
 
-    A cell is marched where an end has two motions, or is marched with a peak above the
-    other end's orbit by more than the tolerance; only its orbit nodes, never its checked
-    ends.
+    A cell is marched where an end has two motions; an orbit node of it is marched where a
+    node of the cell the march holds (its ends included) peaks above that orbit by more
+    than the tolerance. Only orbit nodes, never the checked ends.
     """
     n = 13
-    orbit = np.ones((n, 3), dtype=bool)
-    marched = np.zeros((n, 3), dtype=bool)
-    two = np.zeros((n, 3), dtype=bool)
-    force = np.full((n, 3), 500.0)
+    orbit = np.ones((n, 4), dtype=bool)
+    marched = np.zeros((n, 4), dtype=bool)
+    two = np.zeros((n, 4), dtype=bool)
+    force = np.full((n, 4), 500.0)
     two[4, 0] = True            # level 0: cells 0-4 and 4-8
-    marched[12, 1:] = True      # levels 1, 2: the last node marched, cell 8-12 its edge
-    orbit[12, 1:] = False
-    force[12, 1] = 523.0        # above the orbit at node 8 by more than 22 N
+    marched[12, 1:3] = True     # levels 1, 2: the last node marched
+    orbit[12, 1:3] = False
+    force[12, 1] = 523.0        # above the orbits of cell 8-12 by more than 22 N
     force[12, 2] = 521.0        # not
     orbit[10, 1] = False        # no orbit there: nothing to march
+    marched[[4, 6, 8], 3] = True  # level 3: both ends of cell 4-8 marched and one inside
+    orbit[[4, 6, 8], 3] = False
+    force[[4, 8], 3] = 510.0
+    force[6, 3] = 600.0         # the rattle inside the cell, above the orbits of 5 and 7
+    force[7, 3] = 590.0         # but not above this one by more than the tolerance
     got = two_motions.cells_to_march(orbit, marched, two, 4, force, 0.005, 22.0)
     assert np.flatnonzero(got[:, 0]).tolist() == [1, 2, 3, 5, 6, 7]
     assert np.flatnonzero(got[:, 1]).tolist() == [9, 11]
     assert not got[:, 2].any()
+    assert np.flatnonzero(got[:, 3]).tolist() == [5]
 
 
 def _node(table, speeds, flank_rpm, level):
