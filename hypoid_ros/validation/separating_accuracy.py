@@ -65,6 +65,11 @@ SWEEP_STEP = 0.005
 # each, and the last periods the statistics take.
 LOAD_RAMP = np.linspace(0.5, 1.0, 6)
 RAMP_PERIODS, RAMP_WINDOW = 40, 20
+# Whether a statistic is defined to the tolerance: a reference that is a marched statistic
+# (or a load ramp's) is marched again at this fraction of its speed either side (4 rpm at
+# 8000 rpm, well inside any speed sensor's error) and over a window this many times as long.
+RESOLVE_SPEED = 5e-4
+RESOLVE_WINDOWS = 4
 
 
 @dataclass(frozen=True)
@@ -126,6 +131,11 @@ class SeparatingAccuracy:
     # a motion the surface holds and no reference path reached (or none), against a larger
     # motion it misses where below.
     above_reference: int = 0
+    # Points over the tolerance whose reference is a statistic (marched, or a load ramp's),
+    # and how many of those statistics are not defined to the tolerance: F_max moves by
+    # more at RESOLVE_SPEED of the speed either side or over RESOLVE_WINDOWS windows.
+    statistic_failures: int = 0
+    unresolved: int = 0
 
     def summary(self):
         """Return a few lines for a benchmark or a report."""
@@ -155,6 +165,11 @@ class SeparatingAccuracy:
                      'to window): {}'.format(self.within_scatter))
         lines.append('the motion of a load ramp above every other one found (the surface '
                      'above them): {} points'.format(self.ramped))
+        lines.append('over tolerance against a statistic (marched or load ramp): {}, of which '
+                     'not defined to the tolerance: {} (F_max moves by more at +-{:g} of the '
+                     'speed or over {} windows)'.format(
+                         self.statistic_failures, self.unresolved, RESOLVE_SPEED,
+                         RESOLVE_WINDOWS))
         lines.append('over tolerance with the surface above its reference: {} (below it: {})'
                      .format(self.above_reference,
                              sum(self.failures.values()) - self.above_reference))
@@ -271,7 +286,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
     margin = 0.0
     worst_ratio, worst = 0.0, 'none'
     marched_ratios, marched_failures, within_scatter, ramped = [], 0, 0, 0
-    above_reference = 0
+    above_reference, statistic_failures, unresolved = 0, 0, 0
     per_torque = float(analysis.static_force(1.0))
     options = surface.metadata.get('options', {})
     for flank in ('drive', 'coast'):
@@ -321,7 +336,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                 _error(sample, k, *orbit) > tolerance_n(orbit[0], fraction, force_n))
         ramped += _with_load_ramps(analysis, flank, sample, speeds, static, apart,
                                    references, fraction, force_n)
-        over = {}
+        over, statistics = {}, {}
         for k, reference in references.items():
             kind = points.kinds[rows[k]]
             if reference is None:
@@ -329,7 +344,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                 continue
             f_max, f_min, start = reference
             marched = start is not None
-            ramp = isinstance(start, str) and start == 'ramp'
+            ramp = _is_ramp(reference)
             error = _error(sample, k, f_max, f_min)
             ratio = error / tolerance_n(f_max, fraction, force_n)
             flagged += int(sample.two_motions[k])
@@ -339,6 +354,8 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                 above_reference += int(sample.peak_force_n[k] > max(f_max, -f_min))
                 if marched and not ramp:
                     over[k] = error
+                if marched:
+                    statistics[k] = reference
             if marched:
                 marched_ratios.append(ratio)
                 marched_failures += int(ratio > 1.0)
@@ -352,10 +369,13 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                              flank, speeds[k] / RPM, torques[k], kind,
                              sample.peak_force_n[k], sample.min_force_n[k], f_max, f_min,
                              ' (load ramp)' if ramp else ' (marched)' if marched else ''))
-        later = _later_window(analysis, flank, options, speeds, static,
-                              {k: references[k] for k in over})
+        later = _remarched(analysis, flank, options, speeds, static,
+                           {k: references[k] for k in over}, later=True)
         within_scatter += sum(int(error <= abs(later[k] - references[k][0]))
                               for k, error in over.items() if k in later)
+        statistic_failures += len(statistics)
+        unresolved += len(_unresolved(analysis, flank, options, speeds, static, statistics,
+                                      fraction, force_n))
     return SeparatingAccuracy(points=counts, status_disagreements=disagreements,
                               status_margin_n_m=margin,
                               undefined=undefined, failures=failures,
@@ -371,7 +391,8 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                               worst=worst, contact_points=contact_points,
                               contact_failures=contact_failures,
                               separating_judged=bool(separating_forces), ramped=ramped,
-                              above_reference=above_reference)
+                              above_reference=above_reference,
+                              statistic_failures=statistic_failures, unresolved=unresolved)
 
 
 def _with_load_ramps(analysis, flank, sample, speeds, static, apart, references, fraction,
@@ -492,20 +513,68 @@ def _ramped(analysis, balance, options, speeds, static, ramps):
     return found
 
 
-def _later_window(analysis, flank, options, speeds, static, references):
+def _remarched(analysis, flank, options, speeds, static, references, later=False, longer=1):
     """
-    Return {k: F_max} of the window after the reference's own, marched from its start.
+    Return {k: F_max} of marched references marched again from the same start.
 
-    ``references``: {k: (F_max, F_min, start)} of marched references; the change of F_max
-    from one window to the next is the scatter of the statistic (a peak of rattle).
+    ``references``: {k: (F_max, F_min, start)} of marched references (start 'contact' or the
+    R harmonics marched on). ``later``: the window after the reference's own (the change
+    of F_max from one window to the next is the scatter of the statistic, a peak of
+    rattle); ``longer``: a window that many times as long, ending as late.
     """
     contact = sorted(k for k, ref in references.items() if isinstance(ref[2], str))
     orbit = sorted(k for k in references if k not in contact)
-    found = _marched(analysis, flank, options, speeds, static, contact, later=True)
+    found = _marched(analysis, flank, options, speeds, static, contact, later=later,
+                     longer=longer)
     if orbit:
         found.update(_marched(analysis, flank, options, speeds, static, orbit,
-                              np.array([references[k][2] for k in orbit]), later=True))
+                              np.array([references[k][2] for k in orbit]), later=later,
+                              longer=longer))
     return {k: value[0] for k, value in found.items()}
+
+
+def _unresolved(analysis, flank, options, speeds, static, references, fraction, force_n):
+    """
+    Return the points of ``references`` whose statistic is not defined to the tolerance.
+
+    ``references``: {k: (F_max, F_min, start)} of statistics (marched, or 'ramp'). Each is
+    taken again the same way at RESOLVE_SPEED of its speed either side and, marched, over
+    RESOLVE_WINDOWS windows; where its F_max moves by more than the tolerance, a surface
+    (or any function of speed and torque) cannot hold it to the tolerance: drive, 9444 to
+    9467 rpm, 0.146 T_sep, the march from contact peaks at 1078, 952 and 867 N over its
+    window, and at 952 N then 1037 N over a window of 100 and of 1,600 periods.
+    """
+    ramps = sorted(k for k, ref in references.items() if _is_ramp(ref))
+    marched = {k: ref for k, ref in references.items() if not _is_ramp(ref)}
+    moved = set()
+
+    def off(k, f_max):
+        return abs(f_max - references[k][0]) > tolerance_n(references[k][0], fraction, force_n)
+
+    for scale, longer in ((1.0 - RESOLVE_SPEED, 1), (1.0 + RESOLVE_SPEED, 1),
+                          (1.0, RESOLVE_WINDOWS)):
+        found = _remarched(analysis, flank, options, speeds * scale, static, marched,
+                           longer=longer)
+        moved.update(k for k, f_max in found.items() if off(k, f_max))
+    if ramps:
+        model = analysis.model(flank)
+        oscillator = itd.ImpactOscillator(model, analysis.excitation,
+                                          nl.mesh_law(model, analysis.config.backlash_m))
+        for k in ramps:
+            for scale in (1.0 - RESOLVE_SPEED, 1.0 + RESOLVE_SPEED):
+                try:
+                    ramp = oscillator.ramp(speeds[k] * scale, static[k] * LOAD_RAMP,
+                                           RAMP_PERIODS, RAMP_WINDOW)
+                except RuntimeError:
+                    continue
+                if off(k, ramp.force_max_n):
+                    moved.add(k)
+    return moved
+
+
+def _is_ramp(reference):
+    """Return whether ``reference`` (F_max, F_min, start) is a load ramp's motion."""
+    return isinstance(reference[2], str) and reference[2] == 'ramp'
 
 
 def _within(one, other, tolerance):
@@ -513,21 +582,23 @@ def _within(one, other, tolerance):
     return bool(levels.agree(one[0], one[1], other[0], other[1], tolerance))
 
 
-def _marched(analysis, flank, options, speeds, static, which, orbits=None, later=False):
+def _marched(analysis, flank, options, speeds, static, which, orbits=None, later=False,
+             longer=1):
     """
     March the points ``which`` with the surface's settings: {k: (F_max, F_min)}.
 
     From the contact start, or on the periodic orbits whose R harmonics ``orbits`` gives
     (one row per point of ``which``); only the points the march gives a statistic for.
-    ``later``: the statistics of the window after the settings' one (a window longer run).
+    ``later``: the statistics of the window after the settings' one (a window longer run);
+    ``longer``: over a window that many times as long, the run longer by as much.
     """
     periods = options.get('separating_march_periods', 0)
     if not which or not periods:
         return {}
     window = options['separating_march_window']
-    run = nln.march_of(analysis, flank).run(speeds[which], static[which],
-                                            periods + (window if later else 0), window,
-                                            orbits=orbits)
+    run = nln.march_of(analysis, flank).run(
+        speeds[which], static[which], periods + (window if later else 0) +
+        (longer - 1) * window, longer * window, orbits=orbits)
     return {k: (float(run.force_max_n[i]), float(run.force_min_n[i]))
             for i, k in enumerate(which) if run.finite[i]}
 

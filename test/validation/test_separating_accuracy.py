@@ -98,3 +98,33 @@ def test_between_separating_nodes_the_surface_meets_the_time_integration(
         assert ratio <= 1.0
         assert apart == pytest.approx(shot_apart, abs=0.01)
         assert apart > 0.2  # well inside the separating regime
+
+
+# The build's march settings (config/surface.yaml).
+MARCH = {'separating_march_periods': 150, 'separating_march_window': 100}
+
+
+def test_a_statistic_that_moves_with_a_small_change_of_speed_is_not_defined(analysis):
+    """
+    A marched F_max that moves by more than the tolerance within +-0.05 % of speed.
+
+    Drive, 9447.7 rpm, 0.146 T_sep: rattle; the march from contact peaks at 952 N over its
+    window, 1078 N at 9443.9 rpm (measured). Coast, 5304.9 rpm, 3.71 N m: a steady rattle
+    of 900 N within 2 N at both speeds and over four windows. Only the first is reported.
+    """
+    speeds = np.array([9447.7, 5304.9]) * np.pi / 30.0
+    flanks = ('drive', 'coast')
+    found = []
+    for k, flank in enumerate(flanks):
+        t_sep = accuracy.exact_separation_torque(analysis, flank, speeds[k:k + 1])[0]
+        torque = 0.146 * t_sep if flank == 'drive' else 3.71
+        static = np.array([float(analysis.static_force(torque))])
+        at = speeds[k:k + 1]
+        marched = accuracy._marched(analysis, flank, MARCH, at, static, [0])
+        reference = {0: marched[0] + ('contact',)}
+        found.append(accuracy._unresolved(analysis, flank, MARCH, at, static, reference,
+                                          accuracy.TOLERANCE_FRACTION,
+                                          accuracy.TOLERANCE_N))
+        if flank == 'coast':
+            assert marched[0][0] == pytest.approx(900.0, abs=22.0)
+    assert found == [{0}, set()]
