@@ -23,7 +23,9 @@ orbit: at coast, 7109 rpm, 0.925 T_sep between two converged nodes of 1328 N and
 the march is started on its last iterate, and where it stays within the tolerance of it the
 node takes the march's statistics; the branch is followed on from settled orbits only. Such
 a node holds the larger motion, keeps what it held as its lower one, and is flagged, as the
-nodes of :mod:`surface.two_motions` are.
+nodes of :mod:`surface.two_motions` are. Last, a node off the branch between two nodes on
+it (in s or in speed), below both by more than the tolerance, is marched on the orbit
+midway between theirs and takes the march where it is larger (a gap Newton left).
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -51,6 +53,8 @@ SWEEP_STEPS = 6
 # The continuation up in torque starts from this fraction of the node's torque.
 TORQUE_START = 0.7
 _NEIGHBOURS = ((-1, 0), (1, 0), (0, -1), (0, 1))
+# Passes of the gap filling (_gaps_filled): a gap filled in one is a neighbour in the next.
+GAP_PASSES = 2
 
 
 @dataclasses.dataclass
@@ -121,8 +125,10 @@ def with_upper_orbits(nodes, balance, march, speeds, static_at_boundary, every, 
         # A node not reached from this neighbour is tried again from the next one found
         # beside it (at most four); the march starts on its last iterate all the same.
         found = found.joined(front).joined(tried.part(~tried.converged))
-    return _kept(nodes, march, balance, speeds, forces, found, periods, window, fraction,
-                 force_n, solves)
+    kept, branch = _kept(nodes, march, balance, speeds, forces, found, periods, window,
+                         fraction, force_n, solves)
+    return _gaps_filled(kept, branch, march, balance, speeds, forces, held, periods, window,
+                        fraction, force_n)
 
 
 def _solved(balance, rows, columns, speeds, forces, starts, **options):
@@ -229,15 +235,98 @@ def _kept(nodes, march, balance, speeds, forces, found, periods, window, fractio
         # Where Newton settled, the orbit; where not, the march that stays beside its last
         # iterate (the steady motion is there; the balance's 32 harmonics do not resolve it).
         settled, beside = stays & found.converged, stays & ~found.converged
-        fresh = stays & ~two[r, c]
-        # A node that held two motions already keeps its smaller one; else what it held is.
-        lower[0][r[fresh], c[fresh]] = values['force_max_n'][r[fresh], c[fresh]]
-        lower[1][r[fresh], c[fresh]] = values['force_min_n'][r[fresh], c[fresh]]
-        for name in NODE_FIELDS:
-            values[name][r[settled], c[settled]] = orbit[name][settled]
-            values[name][r[beside], c[beside]] = np.asarray(getattr(run, name))[beside]
+        _set(values, two, lower, r[settled], c[settled],
+             {name: orbit[name][settled] for name in NODE_FIELDS})
+        _set(values, two, lower, r[beside], c[beside],
+             {name: np.asarray(getattr(run, name))[beside] for name in NODE_FIELDS})
         upper[r[settled], c[settled]] = True
-        two[r[stays], c[stays]] = True
+        found = found.part(stays)
     return dataclasses.replace(
         nodes, upper_orbits=upper, two_motions=two, lower_force_max_n=lower[0],
-        lower_force_min_n=lower[1], upper_orbit_solves=int(solves), **values)
+        lower_force_min_n=lower[1], upper_orbit_solves=int(solves), **values), found
+
+
+def _set(values, two, lower, rows, columns, source):
+    """
+    Set the nodes [rows, columns] to ``source`` {field: values}, flagged as on two motions.
+
+    A node that held two motions already keeps its smaller one; else what it held is.
+    """
+    fresh = ~two[rows, columns]
+    lower[0][rows[fresh], columns[fresh]] = values['force_max_n'][rows[fresh], columns[fresh]]
+    lower[1][rows[fresh], columns[fresh]] = values['force_min_n'][rows[fresh], columns[fresh]]
+    for name in NODE_FIELDS:
+        values[name][rows, columns] = source[name]
+    two[rows, columns] = True
+
+
+def _gaps_filled(nodes, branch, march, balance, speeds, forces, held, periods, window,
+                 fraction, force_n):
+    """
+    March the gaps of the branch; set those where the march is larger than what they held.
+
+    ``branch``: the nodes :func:`_kept` set, with the coefficients their march started on.
+    A gap (:func:`gaps`) is a node where Newton stopped short from both neighbours (drive,
+    7212 rpm, 0.95 T_sep: the lower orbit's 1023 N between upper-branch nodes of 1457 and
+    1489 N at the speed nodes either side; coast, 9862 rpm, 0.85 T_sep: 896 N between
+    1917 and 2103 N at 0.825 and 0.9). It is marched on the orbit midway between its
+    neighbours' (the mean of their coefficients); where the march lies above what it held
+    by more than the tolerance it takes the march's statistics (1468 N and 1982 N there),
+    flagged, what it held kept as its smaller motion.
+    GAP_PASSES times, the nodes set counting as on the branch in the next.
+    """
+    n, m = nodes.solved.shape
+    starts = np.full((n, m, branch.x.shape[1]), np.nan)
+    starts[branch.rows, branch.columns] = branch.x
+    on = np.zeros((n, m), dtype=bool)
+    on[branch.rows, branch.columns] = True
+    values = {name: np.array(getattr(nodes, name)) for name in NODE_FIELDS}
+    two = np.array(nodes.two_motions)
+    lower = [np.array(nodes.lower_force_max_n), np.array(nodes.lower_force_min_n)]
+    for _ in range(GAP_PASSES):
+        rows, columns, x = gaps(on, held, values['force_max_n'], starts, fraction, force_n)
+        if rows.size == 0:
+            break
+        static = forces[rows, columns]
+        run = march.run(speeds[rows], static, periods, min(window, periods),
+                        orbits=balance.remainder_harmonics(speeds[rows], static, x))
+        up = run.finite & exceeds(run.force_max_n, values['force_max_n'][rows, columns],
+                                  fraction, force_n)
+        r, c = rows[up], columns[up]
+        _set(values, two, lower, r, c,
+             {name: np.asarray(getattr(run, name))[up] for name in NODE_FIELDS})
+        on[r, c] = True
+        starts[r, c] = x[up]
+    return dataclasses.replace(nodes, two_motions=two, lower_force_max_n=lower[0],
+                               lower_force_min_n=lower[1], **values)
+
+
+def gaps(on, held, force_max_n, starts, fraction, force_n):
+    """
+    Return (rows, columns, starts) of the gaps of a branch: [speed, level] nodes.
+
+    A gap is a node held (``held``) and not on the branch (``on``) whose two neighbours in
+    s at its speed, or else in speed at its level, are on it, each with an F_max above the
+    node's by more than the tolerance; its start is the mean of their ``starts``
+    ([speed, level, coefficients]).
+    """
+    found = {}
+    for dr, dc in ((0, 1), (1, 0)):
+        rows, columns = np.nonzero(held & ~on)
+        before = (rows - dr, columns - dc)
+        after = (rows + dr, columns + dc)
+        inside = ((before[0] >= 0) & (before[1] >= 0) & (after[0] < on.shape[0]) &
+                  (after[1] < on.shape[1]))
+        rows, columns = rows[inside], columns[inside]
+        before = (before[0][inside], before[1][inside])
+        after = (after[0][inside], after[1][inside])
+        between = on[before] & on[after] & exceeds(
+            np.minimum(force_max_n[before], force_max_n[after]), force_max_n[rows, columns],
+            fraction, force_n)
+        for k in np.flatnonzero(between):
+            found.setdefault((int(rows[k]), int(columns[k])),
+                             0.5 * (starts[before][k] + starts[after][k]))
+    keys = sorted(found)
+    width = starts.shape[2]
+    return (np.array([r for r, _ in keys], dtype=int), np.array([c for _, c in keys], dtype=int),
+            np.array([found[key] for key in keys]).reshape(len(keys), width))

@@ -11,7 +11,7 @@
 
 from hypoid_ros.dynamics import impact_timedomain as itd
 from hypoid_ros.dynamics import nonlinear as nl
-from hypoid_ros.surface import levels as lv, nonlinear_nodes as nln
+from hypoid_ros.surface import levels as lv, nonlinear_nodes as nln, upper_orbits
 import numpy as np
 import pytest
 
@@ -83,3 +83,31 @@ def test_a_query_in_the_jump_region_gives_the_upper_motion_and_says_so(
     assert direct.converged
     assert sample.peak_force_n == pytest.approx(
         direct.force_max_n, abs=lv.tolerance_n(direct.force_max_n, 0.005, 22.0))
+
+
+def test_a_gap_is_a_node_below_both_its_neighbours_on_the_branch():
+    """
+    Gaps: held, off the branch, between two branch nodes in s or else in speed, below both.
+
+    Their start is the mean of the neighbours' coefficients (in s where both apply).
+    """
+    on = np.zeros((4, 5), dtype=bool)
+    held = np.ones((4, 5), dtype=bool)
+    force = np.full((4, 5), 500.0)
+    starts = np.zeros((4, 5, 2))
+    on[1, [1, 3]] = True        # in s around (1, 2)
+    force[1, [1, 3]] = [900.0, 1000.0]
+    starts[1, 1], starts[1, 3] = [1.0, 2.0], [3.0, 6.0]
+    on[[0, 2], 3] = True        # around (1, 3) in speed, but (1, 3) is on the branch
+    force[[0, 2], 3] = 900.0
+    on[[1, 3], 4] = True        # in speed around (2, 4)
+    force[[1, 3], 4] = [900.0, 521.0]   # 521 N: not above 500 N by more than 22 N
+    on[[0, 2], 0] = True        # in speed around (1, 0), which is not held
+    force[[0, 2], 0] = 900.0
+    held[1, 0] = False
+    rows, columns, x = upper_orbits.gaps(on, held, force, starts, 0.005, 22.0)
+    assert list(zip(rows.tolist(), columns.tolist())) == [(1, 2)]
+    assert x.tolist() == [[2.0, 4.0]]
+    force[3, 4] = 600.0         # now above by more than the tolerance
+    rows, columns, x = upper_orbits.gaps(on, held, force, starts, 0.005, 22.0)
+    assert list(zip(rows.tolist(), columns.tolist())) == [(1, 2), (2, 4)]
