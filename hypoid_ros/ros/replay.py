@@ -199,18 +199,21 @@ class Player:
 
     def _valid(self, topic, message) -> bool:
         """Whether the payload deserializes as the topic's type; counted when not."""
-        try:
-            deserialize_message(message.data, self.playlist.topics[topic][0])
-            return True
-        except Exception:  # noqa: B902 - rclpy raises RMWError or other runtime errors
-            if not self.node.context.ok():
-                # Ctrl-C inside the call cuts it short with an error of its own (a TypeError
-                # from the binding): a shutdown, not a bad payload; the next wait ends play.
-                return False
-            self.invalid += 1
-            if self.first_invalid is None:
-                self.first_invalid = (topic, message.log_time)
-            return False
+        # Ctrl-C inside the call cuts it short with an error of its own (a TypeError from
+        # the binding), at times before the context reports the shutdown: a payload is bad
+        # only when refused twice with the context up; after a shutdown the next wait ends
+        # play.
+        for _ in range(2):
+            try:
+                deserialize_message(message.data, self.playlist.topics[topic][0])
+                return True
+            except Exception:  # noqa: B902 - rclpy raises RMWError or other runtime errors
+                if not self.node.context.ok():
+                    return False
+        self.invalid += 1
+        if self.first_invalid is None:
+            self.first_invalid = (topic, message.log_time)
+        return False
 
     def wait_for_acks(self, timeout_s: float) -> None:
         """Give reliable subscribers time to receive the last messages."""

@@ -153,3 +153,25 @@ def test_a_shutdown_inside_the_payload_check_is_no_bad_payload(small_bag, monkey
     monkeypatch.setattr(replay, 'deserialize_message', lambda data, msg_type: 1 / 0)
     assert player.play_once()
     assert player.invalid == 2 * SAMPLES and player.published == 10
+
+
+def test_a_payload_refused_once_then_read_is_played(small_bag, monkeypatch):
+    # The binding's error from a Ctrl-C can come before the context reports the shutdown:
+    # a payload refused once, with the context up, and read on the second try is played.
+    clock = VirtualTime()
+    monkeypatch.setattr(replay, 'time', clock)
+    playlist = replay.Playlist(str(small_bag), exclude=(replay.CLOCK_TOPIC,))
+    node = StubNode(clock)
+    player = replay.Player(node, playlist, 10.0, clock_hz=None)
+    node.context = types.SimpleNamespace(ok=lambda: True)
+    checked = []
+
+    def deserialize(data, msg_type):
+        checked.append(data)
+        if len(checked) == 11:
+            raise TypeError('Unable to convert function return value to a Python type!')
+
+    monkeypatch.setattr(replay, 'deserialize_message', deserialize)
+    assert player.play_once()
+    assert player.invalid == 0 and player.first_invalid is None
+    assert player.published == 2 * SAMPLES and len(checked) == 2 * SAMPLES + 1
