@@ -125,31 +125,42 @@ def test_a_delay_holds_the_clock_at_the_bag_start(small_bag, monkeypatch):
     assert quiet.hold(0.5) and clock.now == pytest.approx(before + 0.5)
 
 
-def test_a_shutdown_inside_the_payload_check_is_no_bad_payload(small_bag, monkeypatch):
-    # Ctrl-C while a payload deserializes makes the binding raise (a TypeError) after
-    # rclpy's handler shut the context down: play stops, nothing is counted as invalid.
+def _checked_player(small_bag, monkeypatch, running, refuse_at):
+    """
+    Return (player, checked): 10 Hz, no clock, the context up while ``running[0]``.
+
+    The payload check records each payload in ``checked`` and raises the binding's
+    TypeError at the ``refuse_at``-th, where ``running[0]`` is set to the second item
+    of ``running`` first (False: the shutdown has reached the context).
+    """
     clock = VirtualTime()
     monkeypatch.setattr(replay, 'time', clock)
     playlist = replay.Playlist(str(small_bag), exclude=(replay.CLOCK_TOPIC,))
     node = StubNode(clock)
     player = replay.Player(node, playlist, 10.0, clock_hz=None)
-    running = [True]
     node.context = types.SimpleNamespace(ok=lambda: running[0])
     checked = []
 
     def deserialize(data, msg_type):
         checked.append(data)
-        if len(checked) == 11:
-            running[0] = False
+        if len(checked) == refuse_at:
+            running[0] = running[1]
             raise TypeError('Unable to convert function return value to a Python type!')
 
     monkeypatch.setattr(replay, 'deserialize_message', deserialize)
+    return player, checked
+
+
+def test_a_shutdown_inside_the_payload_check_is_no_bad_payload(small_bag, monkeypatch):
+    # Ctrl-C while a payload deserializes makes the binding raise (a TypeError) after
+    # rclpy's handler shut the context down: play stops, nothing is counted as invalid.
+    running = [True, False]
+    player, checked = _checked_player(small_bag, monkeypatch, running, 11)
     assert not player.play_once()
     assert player.invalid == 0 and player.first_invalid is None
     assert player.published == 10
     # A payload that does not deserialize while running is still counted.
     running[0] = True
-    checked.clear()
     monkeypatch.setattr(replay, 'deserialize_message', lambda data, msg_type: 1 / 0)
     assert player.play_once()
     assert player.invalid == 2 * SAMPLES and player.published == 10
@@ -158,20 +169,7 @@ def test_a_shutdown_inside_the_payload_check_is_no_bad_payload(small_bag, monkey
 def test_a_payload_refused_once_then_read_is_played(small_bag, monkeypatch):
     # The binding's error from a Ctrl-C can come before the context reports the shutdown:
     # a payload refused once, with the context up, and read on the second try is played.
-    clock = VirtualTime()
-    monkeypatch.setattr(replay, 'time', clock)
-    playlist = replay.Playlist(str(small_bag), exclude=(replay.CLOCK_TOPIC,))
-    node = StubNode(clock)
-    player = replay.Player(node, playlist, 10.0, clock_hz=None)
-    node.context = types.SimpleNamespace(ok=lambda: True)
-    checked = []
-
-    def deserialize(data, msg_type):
-        checked.append(data)
-        if len(checked) == 11:
-            raise TypeError('Unable to convert function return value to a Python type!')
-
-    monkeypatch.setattr(replay, 'deserialize_message', deserialize)
+    player, checked = _checked_player(small_bag, monkeypatch, [True, True], 11)
     assert player.play_once()
     assert player.invalid == 0 and player.first_invalid is None
     assert player.published == 2 * SAMPLES and len(checked) == 2 * SAMPLES + 1
