@@ -410,21 +410,15 @@ def _with_load_ramps(analysis, flank, sample, speeds, static, apart, references,
     Where the integrator's contact changes run away in a period (chatter) there is none.
     Returns the points whose reference it became.
     """
-    model = analysis.model(flank)
-    oscillator = itd.ImpactOscillator(model, analysis.excitation,
-                                      nl.mesh_law(model, analysis.config.backlash_m))
+    oscillator = _oscillator(analysis, flank)
     count = 0
     for k, reference in references.items():
         if reference is None or not apart[k] or sample.peak_force_n[k] - reference[0] <= \
                 tolerance_n(reference[0], fraction, force_n):
             continue
-        try:
-            ramp = oscillator.ramp(speeds[k], static[k] * LOAD_RAMP, RAMP_PERIODS,
-                                   RAMP_WINDOW)
-        except RuntimeError:
-            # The integrator's contact changes run away (chatter): no ramp to judge by.
-            continue
-        if ramp.force_max_n - reference[0] > tolerance_n(reference[0], fraction, force_n):
+        ramp = _load_ramp(oscillator, speeds[k], static[k])
+        if ramp is not None and ramp.force_max_n - reference[0] > tolerance_n(
+                reference[0], fraction, force_n):
             references[k] = (ramp.force_max_n, ramp.force_min_n, 'ramp')
             count += 1
     return count
@@ -557,19 +551,33 @@ def _unresolved(analysis, flank, options, speeds, static, references, fraction, 
                            longer=longer)
         moved.update(k for k, f_max in found.items() if off(k, f_max))
     if ramps:
-        model = analysis.model(flank)
-        oscillator = itd.ImpactOscillator(model, analysis.excitation,
-                                          nl.mesh_law(model, analysis.config.backlash_m))
+        oscillator = _oscillator(analysis, flank)
         for k in ramps:
             for scale in (1.0 - RESOLVE_SPEED, 1.0 + RESOLVE_SPEED):
-                try:
-                    ramp = oscillator.ramp(speeds[k] * scale, static[k] * LOAD_RAMP,
-                                           RAMP_PERIODS, RAMP_WINDOW)
-                except RuntimeError:
-                    continue
-                if off(k, ramp.force_max_n):
+                ramp = _load_ramp(oscillator, speeds[k] * scale, static[k])
+                if ramp is not None and off(k, ramp.force_max_n):
                     moved.add(k)
     return moved
+
+
+def _oscillator(analysis, flank):
+    """Return the independent event-driven integrator of ``flank`` (theory 13.5)."""
+    model = analysis.model(flank)
+    return itd.ImpactOscillator(model, analysis.excitation,
+                                nl.mesh_law(model, analysis.config.backlash_m))
+
+
+def _load_ramp(oscillator, speed, static):
+    """
+    Return the motion of the load ramp LOAD_RAMP x ``static`` at ``speed`` (TimeSolution).
+
+    None where the integrator's contact changes run away in a period (chatter): no ramp to
+    judge by.
+    """
+    try:
+        return oscillator.ramp(speed, static * LOAD_RAMP, RAMP_PERIODS, RAMP_WINDOW)
+    except RuntimeError:
+        return None
 
 
 def _is_ramp(reference):
@@ -618,10 +626,7 @@ def time_integration_between_nodes(surface, analysis, points=BETWEEN_NODES):
     periodicity residual, the surface's validity); the tolerance is max(0.5 % of the time
     F_max, 22 N).
     """
-    from hypoid_ros.dynamics import impact_timedomain as itd
-    model = analysis.model('drive')
-    oscillator = itd.ImpactOscillator(model, analysis.excitation,
-                                      nl.mesh_law(model, analysis.config.backlash_m))
+    oscillator = _oscillator(analysis, 'drive')
     table = surface.tables['drive']
     rows = []
     for rpm, level in points:
