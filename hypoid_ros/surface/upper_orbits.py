@@ -320,12 +320,13 @@ def gaps(on, held, force_max_n, starts, fraction, force_n):
         rows, columns = rows[inside], columns[inside]
         before = (before[0][inside], before[1][inside])
         after = (after[0][inside], after[1][inside])
-        between = on[before] & on[after] & exceeds(
+        between = np.flatnonzero(on[before] & on[after] & exceeds(
             np.minimum(force_max_n[before], force_max_n[after]), force_max_n[rows, columns],
-            fraction, force_n)
-        for k in np.flatnonzero(between):
-            found.setdefault((int(rows[k]), int(columns[k])),
-                             0.5 * (starts[before][k] + starts[after][k]))
+            fraction, force_n))
+        midway = 0.5 * (starts[before[0][between], before[1][between]] +
+                        starts[after[0][between], after[1][between]])
+        for k, x in zip(between, midway):
+            found.setdefault((int(rows[k]), int(columns[k])), x)
     keys = sorted(found)
     width = starts.shape[2]
     return (np.array([r for r, _ in keys], dtype=int), np.array([c for _, c in keys], dtype=int),
