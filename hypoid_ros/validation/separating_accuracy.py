@@ -136,6 +136,9 @@ class SeparatingAccuracy:
     # more at RESOLVE_SPEED of the speed either side or over RESOLVE_WINDOWS windows.
     statistic_failures: int = 0
     unresolved: int = 0
+    # Of those, the points where no force lies within the tolerance of every take of the
+    # statistic: no value, from a surface or any other function, meets them.
+    no_value: int = 0
 
     def summary(self):
         """Return a few lines for a benchmark or a report."""
@@ -167,9 +170,10 @@ class SeparatingAccuracy:
                      'above them): {} points'.format(self.ramped))
         lines.append('over tolerance against a statistic (marched or load ramp): {}, of which '
                      'not defined to the tolerance: {} (F_max moves by more at +-{:g} of the '
-                     'speed or over {} windows)'.format(
+                     'speed or over {} windows), {} of them with no force within the tolerance '
+                     'of every take'.format(
                          self.statistic_failures, self.unresolved, RESOLVE_SPEED,
-                         RESOLVE_WINDOWS))
+                         RESOLVE_WINDOWS, self.no_value))
         lines.append('over tolerance with the surface above its reference: {} (below it: {})'
                      .format(self.above_reference,
                              sum(self.failures.values()) - self.above_reference))
@@ -286,7 +290,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
     margin = 0.0
     worst_ratio, worst = 0.0, 'none'
     marched_ratios, marched_failures, within_scatter, ramped = [], 0, 0, 0
-    above_reference, statistic_failures, unresolved = 0, 0, 0
+    above_reference, statistic_failures, unresolved, no_value = 0, 0, 0, 0
     per_torque = float(analysis.static_force(1.0))
     options = surface.metadata.get('options', {})
     for flank in ('drive', 'coast'):
@@ -374,8 +378,10 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
         within_scatter += sum(int(error <= abs(later[k] - references[k][0]))
                               for k, error in over.items() if k in later)
         statistic_failures += len(statistics)
-        unresolved += len(_unresolved(analysis, flank, options, speeds, static, statistics,
-                                      fraction, force_n))
+        undefined_statistics = _unresolved(analysis, flank, options, speeds, static,
+                                           statistics, fraction, force_n)
+        unresolved += len(undefined_statistics)
+        no_value += sum(how == 'apart' for how in undefined_statistics.values())
     return SeparatingAccuracy(points=counts, status_disagreements=disagreements,
                               status_margin_n_m=margin,
                               undefined=undefined, failures=failures,
@@ -392,7 +398,8 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                               contact_failures=contact_failures,
                               separating_judged=bool(separating_forces), ramped=ramped,
                               above_reference=above_reference,
-                              statistic_failures=statistic_failures, unresolved=unresolved)
+                              statistic_failures=statistic_failures, unresolved=unresolved,
+                              no_value=no_value)
 
 
 def _with_load_ramps(analysis, flank, sample, speeds, static, apart, references, fraction,
@@ -529,35 +536,53 @@ def _remarched(analysis, flank, options, speeds, static, references, later=False
 
 def _unresolved(analysis, flank, options, speeds, static, references, fraction, force_n):
     """
-    Return the points of ``references`` whose statistic is not defined to the tolerance.
+    Return {k: how} for the points of ``references`` whose statistic is not defined.
 
     ``references``: {k: (F_max, F_min, start)} of statistics (marched, or 'ramp'). Each is
     taken again the same way at RESOLVE_SPEED of its speed either side and, marched, over
     RESOLVE_WINDOWS windows; where its F_max moves by more than the tolerance, a surface
     (or any function of speed and torque) cannot hold it to the tolerance: drive, 9444 to
     9467 rpm, 0.146 T_sep, the march from contact peaks at 1078, 952 and 867 N over its
-    window, and at 952 N then 1037 N over a window of 100 and of 1,600 periods.
+    window, and at 952 N then 1037 N over a window of 100 and of 1,600 periods. ``how`` is
+    ``'apart'`` where no force lies within the tolerance of every take (the reference's
+    own included), so that no value at all meets the point, else ``'moved'``.
+    """
+    takes = _takes(analysis, flank, options, speeds, static, references)
+    found = {}
+    for k, values in takes.items():
+        values = np.array([references[k][0]] + values)
+        margins = tolerance_n(values, fraction, force_n)
+        if (np.abs(values - values[0]) > margins[0]).any():
+            apart = (values - margins).max() > (values + margins).min()
+            found[k] = 'apart' if apart else 'moved'
+    return found
+
+
+def _takes(analysis, flank, options, speeds, static, references):
+    """
+    Return {k: [F_max]} of the statistics ``references`` taken again (see _unresolved).
+
+    Marched ones at RESOLVE_SPEED either side and over RESOLVE_WINDOWS windows, load ramps
+    at RESOLVE_SPEED either side; a take that gives no statistic (a march that never saw
+    the steady motion, a ramp that chatters) is left out.
     """
     ramps = sorted(k for k, ref in references.items() if _is_ramp(ref))
     marched = {k: ref for k, ref in references.items() if not _is_ramp(ref)}
-    moved = set()
-
-    def off(k, f_max):
-        return abs(f_max - references[k][0]) > tolerance_n(references[k][0], fraction, force_n)
-
+    takes = {k: [] for k in references}
     for scale, longer in ((1.0 - RESOLVE_SPEED, 1), (1.0 + RESOLVE_SPEED, 1),
                           (1.0, RESOLVE_WINDOWS)):
         found = _remarched(analysis, flank, options, speeds * scale, static, marched,
                            longer=longer)
-        moved.update(k for k, f_max in found.items() if off(k, f_max))
+        for k, f_max in found.items():
+            takes[k].append(f_max)
     if ramps:
         oscillator = _oscillator(analysis, flank)
         for k in ramps:
             for scale in (1.0 - RESOLVE_SPEED, 1.0 + RESOLVE_SPEED):
                 ramp = _load_ramp(oscillator, speeds[k] * scale, static[k])
-                if ramp is not None and off(k, ramp.force_max_n):
-                    moved.add(k)
-    return moved
+                if ramp is not None:
+                    takes[k].append(float(ramp.force_max_n))
+    return takes
 
 
 def _oscillator(analysis, flank):

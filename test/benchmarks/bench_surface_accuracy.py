@@ -14,7 +14,8 @@ the tolerance, the worst case, and beside them the orbits the motion leaves, the
 with two steady motions, the count over the tolerance against the orbit alone, and of the
 points over the tolerance against a statistic (marched, or a load ramp's) those whose
 statistic is not defined to the tolerance (it moves by more at +-0.05 % of the speed or
-over four windows); the target is none over the tolerance and none undefined. Exit 1
+over four windows) and those where no force lies within the tolerance of every take; the
+target is none over the tolerance and none undefined. Exit 1
 when the status disagrees or a point where contact holds is over the tolerance (the
 contact side is exact by construction); the separating regime's figures are printed
 against the target, not judged. A status that

@@ -109,8 +109,9 @@ def test_a_statistic_that_moves_with_a_small_change_of_speed_is_not_defined(anal
     A marched F_max that moves by more than the tolerance within +-0.05 % of speed.
 
     Drive, 9447.7 rpm, 0.146 T_sep: rattle; the march from contact peaks at 952 N over its
-    window, 1078 N at 9443.9 rpm (measured). Coast, 5304.9 rpm, 3.71 N m: a steady rattle
-    of 900 N within 2 N at both speeds and over four windows. Only the first is reported.
+    window, 1078 N at 9443.9 rpm (measured): 126 N apart against a tolerance of 22 N on
+    either, so no force meets both. Coast, 5304.9 rpm, 3.71 N m: a steady rattle of 900 N
+    within 2 N at both speeds and over four windows. Only the first is reported.
     """
     speeds = np.array([9447.7, 5304.9]) * np.pi / 30.0
     flanks = ('drive', 'coast')
@@ -127,4 +128,4 @@ def test_a_statistic_that_moves_with_a_small_change_of_speed_is_not_defined(anal
                                           accuracy.TOLERANCE_N))
         if flank == 'coast':
             assert marched[0][0] == pytest.approx(900.0, abs=22.0)
-    assert found == [{0}, set()]
+    assert found == [{0: 'apart'}, {}]
