@@ -8,7 +8,10 @@ share within 1 N*m of the separation boundary, on either side. The references:
 - status (contact or separating): the separation torque of the contact solution at the
   point's own speed (theory 13.8, exact per speed: the harmonic balance's own boundary);
 - forces where contact holds: the contact solution at the point (equal to the harmonic
-  balance in contact to round-off, validation case ``contact_hb``);
+  balance in contact to round-off, validation case ``contact_hb``), and up to
+  BESIDE_CONTACT times T_sep also a stable separating orbit beside it where the paths of
+  :func:`branch_ends` reach one (:func:`beside_contact`: the upper branch of a jump region
+  reaches above T_sep); the surface must give the larger;
 - forces where the teeth separate: the upper steady motion at the point (theory 12.4,
   13.9), the largest F_max of the motions found: the motion started on the harmonic
   balance's upper (larger force) branch - the largest F_max of the solutions from the
@@ -70,6 +73,12 @@ RAMP_PERIODS, RAMP_WINDOW = 40, 20
 # 8000 rpm, well inside any speed sensor's error) and over a window this many times as long.
 RESOLVE_SPEED = 5e-4
 RESOLVE_WINDOWS = 4
+# Contact points up to this multiple of their T_sep are searched for a separating orbit
+# beside contact: the upper branch of a jump region reaches above T_sep (drive, 6212 rpm:
+# its fold at 1.157 T_sep, found by a continuation through the folds; 6917 rpm, 1.08 T_sep:
+# a stable orbit of 1405 N against the contact solution's 840 N). From 1.3 to 2.5 T_sep no
+# point of the 2,000 has one.
+BESIDE_CONTACT = 1.3
 
 
 @dataclass(frozen=True)
@@ -136,6 +145,10 @@ class SeparatingAccuracy:
     # more at RESOLVE_SPEED of the speed either side or over RESOLVE_WINDOWS windows.
     statistic_failures: int = 0
     unresolved: int = 0
+    # Points where contact holds with a stable separating orbit beside contact
+    # (beside_contact), and how many of them exceed the tolerance against that orbit.
+    beside_contact: int = 0
+    beside_failures: int = 0
     # Of those, the points where no force lies within the tolerance of every take of the
     # statistic: no value, from a surface or any other function, meets them.
     no_value: int = 0
@@ -174,6 +187,9 @@ class SeparatingAccuracy:
                      'of every take'.format(
                          self.statistic_failures, self.unresolved, RESOLVE_SPEED,
                          RESOLVE_WINDOWS, self.no_value))
+        lines.append('contact holds with a stable separating orbit beside it (up to {:g} T_sep) '
+                     'at {} points, {} of them over the tolerance against that orbit'.format(
+                         BESIDE_CONTACT, self.beside_contact, self.beside_failures))
         lines.append('over tolerance with the surface above its reference: {} (below it: {})'
                      .format(self.above_reference,
                              sum(self.failures.values()) - self.above_reference))
@@ -291,6 +307,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
     worst_ratio, worst = 0.0, 'none'
     marched_ratios, marched_failures, within_scatter, ramped = [], 0, 0, 0
     above_reference, statistic_failures, unresolved, no_value = 0, 0, 0, 0
+    beside_count, beside_failures = 0, 0
     per_torque = float(analysis.static_force(1.0))
     options = surface.metadata.get('options', {})
     for flank in ('drive', 'coast'):
@@ -311,7 +328,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             margin = max(margin, float(np.abs(torques - t_sep)[differ].max()))
         static = per_torque * torques
         balance = nln.balance_of(analysis, flank)
-        references, uppers, ramps = {}, {}, {}
+        references, uppers, ramps, near = {}, {}, {}, []
         for k, row in enumerate(rows):
             kind = points.kinds[row]
             if sample.validity[k] == nln.VALID_UNDEFINED:
@@ -326,6 +343,11 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                 ramps[k] = [x for end, x in ends if not end.converged and x is not None]
             else:
                 references[k] = (float(contact_max[k]), float(contact_min[k]), None)
+                if separating_forces and torques[k] < BESIDE_CONTACT * t_sep[k]:
+                    near.append(k)
+        beside = beside_contact(analysis, balance, options, speeds, static, contact_max,
+                                near, fraction, force_n)
+        beside_count += len(beside)
         motions = upper_motion(analysis, balance, options, speeds, static, uppers, fraction,
                                force_n, ramps)
         for k, (reference, orbit, is_stable, two) in motions.items():
@@ -352,6 +374,15 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             error = _error(sample, k, f_max, f_min)
             ratio = error / tolerance_n(f_max, fraction, force_n)
             flagged += int(sample.two_motions[k])
+            if not apart[k]:
+                contact_points += 1
+                contact_failures += int(ratio > 1.0)
+            if k in beside:
+                # The larger motion is the one to give (contact values exact by construction).
+                f_max, f_min = beside[k]
+                error = _error(sample, k, f_max, f_min)
+                ratio = error / tolerance_n(f_max, fraction, force_n)
+                beside_failures += int(ratio > 1.0)
             if ratio > 1.0:
                 failures[kind] += 1
                 flagged_failures += int(sample.two_motions[k])
@@ -363,9 +394,6 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             if marched:
                 marched_ratios.append(ratio)
                 marched_failures += int(ratio > 1.0)
-            if not apart[k]:
-                contact_points += 1
-                contact_failures += int(ratio > 1.0)
             if ratio > worst_ratio:
                 worst_ratio = ratio
                 worst = ('{} {:.1f} rpm {:.3f} N*m ({}): surface F_max {:.1f} F_min {:.1f}, '
@@ -399,7 +427,39 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                               separating_judged=bool(separating_forces), ramped=ramped,
                               above_reference=above_reference,
                               statistic_failures=statistic_failures, unresolved=unresolved,
-                              no_value=no_value)
+                              no_value=no_value, beside_contact=beside_count,
+                              beside_failures=beside_failures)
+
+
+def beside_contact(analysis, balance, options, speeds, static, contact_max, which, fraction,
+                   force_n):
+    """
+    Return {k: (F_max, F_min)} of the stable separating orbits beside contact at ``which``.
+
+    At points where contact holds (``contact_max`` the contact solution's F_max there): the
+    largest settled end of :func:`branch_ends` that separates, where it lies above the
+    contact F_max by more than the tolerance and a march started 2 % off it stays within the
+    tolerance of it (without march settings: every such orbit); a steady motion beside the
+    contact solution, the larger of the two.
+    """
+    found = {}
+    for k in which:
+        ends = [end for end, _ in branch_ends(balance, speeds[k], static[k])
+                if end.converged and end.separation_fraction > 0.0]
+        if ends:
+            upper = max(ends, key=lambda end: end.force_max_n)
+            if upper.force_max_n - contact_max[k] > tolerance_n(upper.force_max_n, fraction,
+                                                                 force_n):
+                found[k] = (float(upper.force_max_n), float(upper.force_min_n),
+                            upper.coefficients)
+    if not found or not options.get('separating_march_periods', 0):
+        return {k: orbit[:2] for k, orbit in found.items()}
+    which = sorted(found)
+    harmonics = nln.perturbed(balance.remainder_harmonics(
+        speeds[which], static[which], np.array([found[k][2] for k in which])))
+    left = _marched(analysis, balance.model.flank, options, speeds, static, which, harmonics)
+    return {k: found[k][:2] for k in which if k in left and _within(
+        left[k], found[k], tolerance_n(found[k][0], fraction, force_n))}
 
 
 def _with_load_ramps(analysis, flank, sample, speeds, static, apart, references, fraction,

@@ -129,3 +129,27 @@ def test_a_statistic_that_moves_with_a_small_change_of_speed_is_not_defined(anal
         if flank == 'coast':
             assert marched[0][0] == pytest.approx(900.0, abs=22.0)
     assert found == [{0: 'apart'}, {}]
+
+
+def test_a_stable_separating_orbit_beside_contact_above_the_separation_torque(analysis):
+    """
+    Drive, 6916.8 rpm, 1.08 T_sep: contact holds, and beside it a stable separating orbit.
+
+    The upper branch of the jump region below the main resonance reaches above T_sep: the
+    sweep down in speed ends on an orbit of 1405 N with the teeth apart 44 % of the cycle
+    (measured), which a march started 2 % off it keeps, against the contact solution's
+    840 N. At 3000 rpm, 1.08 T_sep, far from a resonance the separation softens, contact
+    is the only motion.
+    """
+    flank = 'drive'
+    speeds = np.array([6916.8, 3000.0]) * np.pi / 30.0
+    t_sep = accuracy.exact_separation_torque(analysis, flank, speeds)
+    static = np.array([float(analysis.static_force(1.08 * t)) for t in t_sep])
+    _, contact_max, _, _ = accuracy.direct(analysis, speeds, 1.08 * t_sep)
+    found = accuracy.beside_contact(analysis, nln.balance_of(analysis, flank), MARCH, speeds,
+                                    static, contact_max, [0, 1], accuracy.TOLERANCE_FRACTION,
+                                    accuracy.TOLERANCE_N)
+    assert sorted(found) == [0]
+    assert found[0][0] == pytest.approx(1405.0, rel=0.02)
+    assert found[0][1] < 0.0
+    assert contact_max[0] == pytest.approx(840.0, rel=0.02)
