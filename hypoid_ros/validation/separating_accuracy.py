@@ -448,8 +448,8 @@ def beside_contact(analysis, balance, options, speeds, static, contact_max, whic
                 if end.converged and end.separation_fraction > 0.0]
         if ends:
             upper = max(ends, key=lambda end: end.force_max_n)
-            if upper.force_max_n - contact_max[k] > tolerance_n(upper.force_max_n, fraction,
-                                                                 force_n):
+            margin = tolerance_n(upper.force_max_n, fraction, force_n)
+            if upper.force_max_n - contact_max[k] > margin:
                 found[k] = (float(upper.force_max_n), float(upper.force_min_n),
                             upper.coefficients)
     if not found or not options.get('separating_march_periods', 0):
