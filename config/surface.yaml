@@ -60,6 +60,11 @@ surface:
   # contact start too, and every orbit node around one where the march is larger (or next
   # to a marched node); such a node holds the larger motion and is flagged (0: no check).
   separating_two_motion_every: 8
+  # The upper periodic orbit of a jump region reaches above the separation torque, beside
+  # contact: separating_levels_above levels above the boundary, 1 + k x separating_step_above
+  # of T_sep, where the upper branch is followed (0: none, contact values above T_sep).
+  separating_levels_above: 6
+  separating_step_above: 0.05
   # K_v bounds P5/P50/P95 (docs/theory.md section 14): Latin-hypercube samples of the
   # assumed ranges (gear_pair.yaml, assumed.uncertainty), damping-ratio levels they are
   # solved at, and phase samples per cycle of each sample's extremes.

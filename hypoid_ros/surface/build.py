@@ -31,7 +31,8 @@ from hypoid_ros.dynamics import geometry as geo, nonlinear as nl
 from hypoid_ros.dynamics.analysis import GearPairAnalysis
 from hypoid_ros.dynamics.response import cycle_extrema
 from hypoid_ros.dynamics.uncertainty import BoundsSolver
-from hypoid_ros.surface import beyond_range, levels as lv, marched_levels as marched
+from hypoid_ros.surface import above_boundary, beyond_range, levels as lv
+from hypoid_ros.surface import marched_levels as marched
 from hypoid_ros.surface import nonlinear_nodes as nln, two_motions, upper_orbits
 from hypoid_ros.surface.options import SurfaceOptions
 from hypoid_ros.surface.table import FLANKS, FlankTable, P95, Surface
@@ -164,6 +165,10 @@ def build_flank(analysis, flank, speeds, options, chunk_done=None):
         options.separating_two_motion_every, options.separating_march_periods,
         options.separating_march_window, options.separating_tolerance_fraction,
         options.separating_tolerance_n)
+    levels = above_boundary.with_contact_above(
+        levels, above_boundary.levels_above(options.separating_levels_above,
+                                            options.separating_step_above),
+        every, t_sep, per_torque)
     levels = upper_orbits.with_upper_orbits(
         levels, balance, march, speeds, per_torque * t_sep,
         options.separating_two_motion_every, options.separating_march_periods,

@@ -214,17 +214,17 @@ def check_arrays(arrays, flanks):
 
 
 def _check_levels(arrays, flank, n_speed):
-    """Separating nodes (theory 12.4): levels in (0, 1] ascending to 1, [speed, level] tables."""
+    """Separating nodes (theory 12.4): levels > 0 ascending, the boundary 1 among them."""
     name = flank + '_separating_levels'
     levels = arrays[name]
     if levels.ndim != 1 or levels.size < 2:
         raise ContentError('{} has shape {}: expected at least one level and the boundary'
                            .format(name, levels.shape))
     _finite_array(levels, name)
-    if not ((levels > 0.0) & (levels <= 1.0)).all() or (np.diff(levels) <= 0.0).any() or \
-            levels[-1] != 1.0:
-        raise ContentError('{} = {}: expected fractions of the separation torque, ascending '
-                           'in (0, 1], the last the boundary 1'.format(
+    if not (levels > 0.0).all() or (np.diff(levels) <= 0.0).any() or \
+            not (levels == 1.0).any() or levels[0] >= 1.0:
+        raise ContentError('{} = {}: expected fractions of the separation torque, ascending, '
+                           'positive, the boundary 1 among them with a level below it'.format(
                                name, quote(levels.tolist())))
     shape = (n_speed, levels.size)
     axes = '(speeds, levels)'

@@ -299,23 +299,28 @@ def torque_nodes_below_separation(table):
 
     The values the query gives there (:func:`surface.separating.separating_values` at each
     speed node), so the node tables and the query never disagree: nonlinear where defined
-    (solver: the harmonic balance of the levels), undefined otherwise, linear above T_sep.
+    (solver: the harmonic balance of the levels), undefined otherwise, linear above T_sep
+    but where the upper orbit of a jump region stands beside contact (below the top level).
     """
     n_speed, n_torque = table.force_max_n.shape
     rows, columns = np.meshgrid(np.arange(n_speed), np.arange(1, n_torque), indexing='ij')
     rows, columns = rows.ravel(), columns.ravel()
     t = table.torques_n_m[columns]
-    below = t < table.separation_torque_n_m[rows]
-    rows, columns, t = rows[below], columns[below], t[below]
+    t_sep = table.separation_torque_n_m[rows]
+    near = t < t_sep * table.separating_levels[-1]
+    rows, columns, t, t_sep = rows[near], columns[near], t[near], t_sep[near]
     # A node is the lower end of its speed cell (the last speed: the upper end).
     cell = np.minimum(rows, n_speed - 2)
     weight = (rows - cell).astype(float)
     j = np.minimum(columns, n_torque - 2)
-    f_max, f_min, apart, impact, undefined, _ = separating_values(table, cell, j, weight, t)
+    f_max, f_min, apart, impact, undefined, _, upper = separating_values(table, cell, j,
+                                                                         weight, t)
+    below = t < t_sep
+    undefined &= below
     arrays = {name: np.array(getattr(table, name)) for name in (
         'nonlinear_force_max_n', 'nonlinear_force_min_n', 'separation_fraction', 'impact',
         'validity', 'solver')}
-    done = ~undefined
+    done = (below | upper) & ~undefined
     r, c = rows[done], columns[done]
     arrays['nonlinear_force_max_n'][r, c] = f_max[done]
     arrays['nonlinear_force_min_n'][r, c] = f_min[done]

@@ -114,14 +114,20 @@ def boundary_coefficients(harmonics_chunks, separation_torque, per_torque):
 
 def boundary_force_max(harmonics_chunks, separation_torque, per_torque):
     """Return the contact F_max (N) at each speed node's separation torque (the boundary)."""
-    return np.concatenate([
-        cycle_extrema(harmonics.te + static[:, None] * harmonics.stiffness, static).peak
-        for harmonics, static in _at_separation(harmonics_chunks, separation_torque,
-                                                per_torque)])
+    return contact_extrema(harmonics_chunks, separation_torque, per_torque)[0]
+
+
+def contact_extrema(harmonics_chunks, torque_n_m, per_torque):
+    """Return the contact solution's (F_max, F_min) (N) at one torque per speed node."""
+    extrema = [cycle_extrema(harmonics.te + static[:, None] * harmonics.stiffness, static)
+               for harmonics, static in _at_separation(harmonics_chunks, torque_n_m,
+                                                       per_torque)]
+    return (np.concatenate([e.peak for e in extrema]),
+            np.concatenate([e.minimum for e in extrema]))
 
 
 def _at_separation(harmonics_chunks, separation_torque, per_torque):
-    """Yield each chunk's contact harmonics with F_bar (N) at its speeds' T_sep."""
+    """Yield each chunk's contact harmonics with F_bar (N) at its speeds' T_sep (or torque)."""
     at = 0
     for harmonics in harmonics_chunks:
         count = harmonics.te.shape[0]

@@ -92,6 +92,11 @@ class SurfaceOptions:
     # start, and around a node where the march is larger by more than the tolerance (or
     # next to a marched node) every orbit node is (surface.two_motions); 0: not checked.
     separating_two_motion_every: int = 8
+    # The upper orbit of a jump region reaches above T_sep, beside contact: this many levels
+    # above the boundary, 1 + k x step of T_sep (surface.above_boundary), where the upper
+    # branch is followed (0: none, the torque grid's contact values above T_sep).
+    separating_levels_above: int = 6
+    separating_step_above: float = 0.05
     uncertainty_samples: int = 64
     damping_levels: int = 8
     bound_phase_samples: int = 32
@@ -137,6 +142,8 @@ _LIMITS = {
     'separating_march_window': (1, 100000),
     'separating_march_retry': (1, 64),
     'separating_two_motion_every': (0, 100000),
+    'separating_levels_above': (0, 40),
+    'separating_step_above': (0.005, 0.5),
     'uncertainty_samples': (8, 4096),
     'damping_levels': (1, 64),
     'bound_phase_samples': (16, 1024),

@@ -5,14 +5,16 @@ docs/theory.md section 12.4. At a speed node the solution bends where the teeth 
 separate, at the separation torque T_sep of that speed, and below it with the separated
 part of the cycle; T_sep moves from 3 to 23 N*m over the speeds, so the separating nodes of
 a speed sit at fixed fractions s = T / T_sep of its own T_sep (:mod:`surface.levels`), with
-the boundary s = 1 as the top node: (the contact F_max there, F_min = 0, no separation;
-the contact F_min there is a few newtons below zero, the mesh dashpot's pull). Each speed
-row is interpolated linearly in s between its two levels around the query, then the two
-rows are blended in speed. A row on which the query torque is at or above that row's T_sep
-uses its contact values. Under the lowest level s_1 (s_1 / HELD_DEPTH <= s < s_1) the
-impacts that carry the static force keep their peak and thin out in time (theory 12.4):
-the lowest level's forces and impact code, the part of the cycle in contact linear in s
-from the lowest level's down to none at s = 0. Zero torque itself is the zero-torque node
+the boundary s = 1 a node (the contact F_max there, F_min = 0, no separation; the contact
+F_min there is a few newtons below zero, the mesh dashpot's pull). Each speed row is
+interpolated linearly in s between its two levels around the query, then the two rows are
+blended in speed. A row on which the query torque is at or above that row's T_sep uses its
+contact values, but below the top level where a level node around it holds the upper orbit
+of a jump region (:mod:`surface.above_boundary`, flagged): there the levels' values.
+Under the lowest level s_1 (s_1 / HELD_DEPTH <= s < s_1) the impacts that carry the static
+force keep their peak and thin out in time (theory 12.4): the lowest level's forces and
+impact code, the part of the cycle in contact linear in s from the lowest level's down to
+none at s = 0. Zero torque itself is the zero-torque node
 (the force-free orbit, theory 13.7). Where a level used has no solution, and under
 s_1 / HELD_DEPTH, the value is undefined.
 
@@ -62,7 +64,7 @@ class _NumberOps(elementwise.NumberOps):
 
 
 def _row(table, row, j, t, ops):
-    """Return forces, separated part, impact, undefined and two-motion flags of a row."""
+    """Return forces, separated part, impact, undefined, two-motion and upper flags of a row."""
     where = ops.where
     t_sep = table.separation_torque_n_m[row]
     contact = t >= t_sep
@@ -70,9 +72,9 @@ def _row(table, row, j, t, ops):
     wt = (t - lo_t) / (hi_t - lo_t)
     lin_max = _lerp(table.force_max_n[row, j], table.force_max_n[row, j + 1], wt)
     lin_min = _lerp(table.force_min_n[row, j], table.force_min_n[row, j + 1], wt)
-    # In a contact row the fraction is not used (and T_sep may vanish there).
-    s = t / where(contact, 1.0, t_sep)
-    # The top level is the boundary s = 1, so below T_sep a query always has a level above.
+    # Where T_sep vanishes the row is in contact at every torque (and has no levels used).
+    s = t / where(t_sep > 0.0, t_sep, 1.0)
+    # The boundary s = 1 is a level, so below T_sep a query always has a level above.
     levels = table.separating_levels
     above = ops.above(levels, s)
     below = above - 1
@@ -105,23 +107,33 @@ def _row(table, row, j, t, ops):
     values = [where(under, where(at_zero, z, u), v)
               for z, u, v in zip(zero, thinning, inside)]
     # Two steady motions at a level node used (theory 12.4): the values are the larger one.
+    # Above T_sep too, up to the top level (surface.above_boundary): the upper orbit of a
+    # jump region beside contact.
     flags = table.level_two_motions
-    two = contact & False if flags is None else ops.negation(contact) & ops.negation(
-        under & at_zero) & ((flags[row, lo] != 0) | (flags[row, hi] != 0))
-    return (where(contact, lin_max, values[0]), where(contact, lin_min, values[1]),
-            where(contact, 0.0, values[2]), where(contact, 0, values[3]), undefined, two)
+    if flags is None:
+        two = upper = contact & False
+    else:
+        flagged = (flags[row, lo] != 0) | (flags[row, hi] != 0)
+        two = ops.negation(contact) & ops.negation(under & at_zero) & flagged
+        upper = contact & (t_sep > 0.0) & (s < levels[levels.size - 1]) & flagged
+    linear = contact & ops.negation(upper)
+    return (where(linear, lin_max, values[0]), where(linear, lin_min, values[1]),
+            where(linear, 0.0, values[2]), where(linear, 0, values[3]), undefined,
+            two | upper, upper)
 
 
 def separating_values(table, i, j, ws, t):
     """
-    F_max, F_min (N), separated part, impact code, undefined and two-motion flags below T_sep.
+    F_max, F_min (N), separated part, impact, undefined, two-motion and upper-orbit flags.
 
     ``table``: the flank's :class:`~hypoid_ros.surface.table.FlankTable`; ``i``, ``j``: the
     cell (speed, torque node indices), ``ws`` the speed weight, ``t`` the torque magnitude
     (N*m); numbers (one sample) or arrays of one shape. Undefined where a level used is
     undefined (under the lowest level: the lowest, or s below s_1 / HELD_DEPTH; at zero
     torque: the zero-torque node). Two motions where a level node used holds the larger of
-    two coexisting steady motions.
+    two coexisting steady motions; upper where such a node of a row in contact (at or above
+    its T_sep, below the top level) gives that row the upper orbit of a jump region instead
+    of the contact values.
     """
     if np.ndim(t) == 0:
         ops = _NumberOps
@@ -134,4 +146,4 @@ def separating_values(table, i, j, ws, t):
             high = _row(table, i + 1, j, t, ops)
     return (_lerp(low[0], high[0], ws), _lerp(low[1], high[1], ws),
             _lerp(low[2], high[2], ws), ops.maximum(low[3], high[3]), low[4] | high[4],
-            low[5] | high[5])
+            low[5] | high[5], (low[6] & (ws < 1.0)) | (high[6] & (ws > 0.0)))

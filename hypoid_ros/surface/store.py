@@ -48,7 +48,9 @@ FORMAT_NAME = 'hypoid_ros.surface'
 # 11: the boundary s = 1 is the top level, a node like the others (the contact solution, or
 # the upper periodic orbit of a jump region where one coexists with contact there); the
 # per-speed contact F_max at T_sep that stood for it (``separation_force_max_n``) is gone.
-FORMAT_VERSION = 11
+# Version 12: levels above the boundary (s > 1), holding the contact solution or, flagged,
+# the upper orbit of a jump region beside it (surface.above_boundary).
+FORMAT_VERSION = 12
 # Per flank: node arrays [speed, torque]; per speed the separation torque and the
 # stiffness factors of the bound beyond the torque range (theory 12.5); the bounds
 # [percentile, speed, torque] with their separating share [speed, torque] (theory 14).
@@ -118,7 +120,7 @@ def _build_code_digest() -> str:
     # separating.py and nonlinear_nodes.py set the torque nodes below T_sep and at zero.
     sources = (here / 'build.py', here / 'levels.py', here / 'marched_levels.py',
                here / 'two_motions.py', here / 'upper_orbits.py', here / 'separating.py',
-               here / 'nonlinear_nodes.py',
+               here / 'nonlinear_nodes.py', here / 'above_boundary.py',
                dynamics / 'uncertainty.py', dynamics / 'marching.py')
     return code_digest('\n'.join(p.read_text(encoding='utf-8') for p in sources))
 

@@ -290,11 +290,16 @@ class Surface:
         kind, separated, hit, two = VALID_LINEAR, 0.0, 0, False
         f_max = _bilinear_scalar(fmax, i, j, ws, wt)
         f_min = _bilinear_scalar(fmin, i, j, ws, wt)
-        if t < separation_torque:
+        light = t < separation_torque
+        upper = False
+        if t < separation_torque * table.separating_levels[-1]:
             values = separating_values(table, i, j, ws, t)
-            if values[4]:
+            # Above T_sep the separating values stand where they are the upper orbit of a
+            # jump region beside contact (theory 12.4), else the linear ones.
+            upper = not light and bool(values[6]) and not values[4]
+            if light and values[4]:
                 kind = VALID_UNDEFINED  # the linear forces stand, for information
-            else:
+            elif light or upper:
                 kind = VALID_NONLINEAR
                 f_max, f_min, separated, hit, two = (
                     float(values[0]), float(values[1]), float(values[2]), int(values[3]),
@@ -314,9 +319,10 @@ class Surface:
             status=STATUS_OK, kv=kv, peak_force_n=peak, min_force_n=f_min,
             static_force_n=static,
             mesh_frequency_hz=self.pinion_teeth * a / (2.0 * math.pi),
-            flank=FLANK_OF_CODE[code], light_load=t < separation_torque,
+            flank=FLANK_OF_CODE[code], light_load=light,
             # Without load the teeth float apart (theory 13.7): light load, no contact lost.
-            contact_loss=t < separation_torque and static > 0.0,
+            # On the upper orbit above T_sep the teeth part (the larger motion is judged).
+            contact_loss=(light and static > 0.0) or (upper and f_min < 0.0),
             pinion_force_n=(peak * direction[0], peak * direction[1], peak * direction[2]),
             nearest_critical=nearest, validity=VALIDITY_NAMES[kind],
             separation_fraction=separated if nonlinear else 0.0,
@@ -376,15 +382,21 @@ class Surface:
             t_sep = (1.0 - ws) * sep[i] + ws * sep[i + 1]
             f_max = _bilinear(table.force_max_n, i, j, ws, wt)
             f_min = _bilinear(table.force_min_n, i, j, ws, wt)
-            # Below the separation torque (few points) the boundary-node interpolation.
-            below = np.flatnonzero(tt < t_sep)
+            # Below the separation torque (few points) the level interpolation; above it, up
+            # to the top level, where it is the upper orbit of a jump region beside contact.
+            near = np.flatnonzero(tt < t_sep * table.separating_levels[-1])
             k = np.full(idx.size, VALID_LINEAR, dtype=np.int8)
-            sep_max, sep_min, sep_apart, sep_impact, undefined, sep_two = separating_values(
-                table, i[below], j[below], ws[below], tt[below])
-            k[below] = np.where(undefined, VALID_UNDEFINED, VALID_NONLINEAR)
-            nl = below[~undefined]
-            f_max[nl] = sep_max[~undefined]
-            f_min[nl] = sep_min[~undefined]
+            sep_max, sep_min, sep_apart, sep_impact, undefined, sep_two, sep_upper = \
+                separating_values(table, i[near], j[near], ws[near], tt[near])
+            light_near = tt[near] < t_sep[near]
+            upper = ~light_near & sep_upper & ~undefined
+            k[near[light_near]] = np.where(undefined[light_near], VALID_UNDEFINED,
+                                           VALID_NONLINEAR)
+            used = (light_near & ~undefined) | upper
+            nl = near[used]
+            k[nl] = VALID_NONLINEAR
+            f_max[nl] = sep_max[used]
+            f_min[nl] = sep_min[used]
             static = table.static_force_per_torque * tt
             peak = np.where(f_max >= -f_min, f_max, -f_min)
             k = k.astype(np.int8)
@@ -401,13 +413,15 @@ class Surface:
             out['peak'][idx] = peak
             out['fmin'][idx] = f_min
             out['static'][idx] = static
-            out['apart'][idx[nl]] = sep_apart[~undefined]
-            impact[idx[nl]] = sep_impact[~undefined]
-            two[idx[nl]] = sep_two[~undefined]
+            out['apart'][idx[nl]] = sep_apart[used]
+            impact[idx[nl]] = sep_impact[used]
+            two[idx[nl]] = sep_two[used]
             kind[idx] = k
             light[idx] = tt < t_sep
             # Without load the teeth float apart (theory 13.7): light load, no contact lost.
+            # On the upper orbit above T_sep the teeth part (the larger motion is judged).
             loss[idx] = (tt < t_sep) & (static > 0.0)
+            loss[idx[near[upper]]] = sep_min[upper] < 0.0
             if beyond.any():
                 self._bound_arrays(table, idx[beyond], i[beyond], ws[beyond],
                                    t_query[beyond], t_sep[beyond], out, kind, light, loss)

@@ -47,7 +47,7 @@ sample the surface reports undefined counts as a failure: it gives no forces to 
 from dataclasses import dataclass
 
 from hypoid_ros.common.conventions import RPM_TO_RAD_S as RPM  # rad/s per rpm
-from hypoid_ros.dynamics import impact_timedomain as itd, nonlinear as nl
+from hypoid_ros.dynamics import fold_continuation, impact_timedomain as itd, nonlinear as nl
 from hypoid_ros.surface import levels, nonlinear_nodes as nln
 from hypoid_ros.validation.surface_accuracy import direct
 import numpy as np
@@ -79,6 +79,11 @@ RESOLVE_WINDOWS = 4
 # a stable orbit of 1405 N against the contact solution's 840 N). From 1.3 to 2.5 T_sep no
 # point of the 2,000 has one.
 BESIDE_CONTACT = 1.3
+# The continuation through the folds at a point's speed (fold_orbits): its contact switch
+# smoothed over this width (the folds within 0.007 of T_sep of those over 3 nm, drive,
+# 6212 rpm, in a tenth of the steps), and at most this many steps.
+FOLD_SMOOTHING_M = 1e-7
+FOLD_STEPS = 6000
 
 
 @dataclass(frozen=True)
@@ -129,7 +134,8 @@ class SeparatingAccuracy:
     within_scatter: int
     worst_ratio: float
     worst: str
-    # Points where contact holds, and how many of them exceed the tolerance.
+    # Points where contact holds and the surface gives its contact values, and how many of
+    # them exceed the tolerance against the contact solution (none: exact by construction).
     contact_points: int
     contact_failures: int
     # Separating points whose forces were judged (False: status and undefined only).
@@ -149,6 +155,14 @@ class SeparatingAccuracy:
     # (beside_contact), and how many of them exceed the tolerance against that orbit.
     beside_contact: int = 0
     beside_failures: int = 0
+    # Points whose upper orbit only the continuation through the folds reached (the paths of
+    # branch_ends end below it by more than the tolerance), beside contact included.
+    from_folds: int = 0
+    # Points where contact holds and the surface gives the upper orbit of a jump region
+    # beside it (flagged, theory 12.4), and how many of them exceed the tolerance against
+    # the larger motion found there (that orbit, or the contact solution where none).
+    upper_given: int = 0
+    upper_given_failures: int = 0
     # Of those, the points where no force lies within the tolerance of every take of the
     # statistic: no value, from a surface or any other function, meets them.
     no_value: int = 0
@@ -158,9 +172,13 @@ class SeparatingAccuracy:
         lines = ['{:10} points {:5d}  undefined {:5d}  over tolerance {:5d}'.format(
             kind, self.points[kind], self.undefined[kind], self.failures[kind])
             for kind in self.points]
-        lines.append('contact holds at {} points, {} over tolerance; separating forces {}'
-                     .format(self.contact_points, self.contact_failures,
-                             'judged' if self.separating_judged else 'not judged'))
+        lines.append('contact holds at {} points where the surface gives contact, {} over '
+                     'tolerance; separating forces {}'.format(
+                         self.contact_points, self.contact_failures,
+                         'judged' if self.separating_judged else 'not judged'))
+        lines.append('contact holds where the surface gives the upper orbit beside it at {} '
+                     'points, {} of them over the tolerance against the larger motion found'
+                     .format(self.upper_given, self.upper_given_failures))
         lines.append('status disagreements {} (within {:.2g} N*m of the boundary); '
                      'references unconverged {}'.format(
                          self.status_disagreements, self.status_margin_n_m,
@@ -190,6 +208,9 @@ class SeparatingAccuracy:
         lines.append('contact holds with a stable separating orbit beside it (up to {:g} T_sep) '
                      'at {} points, {} of them over the tolerance against that orbit'.format(
                          BESIDE_CONTACT, self.beside_contact, self.beside_failures))
+        lines.append('upper orbit reached only by the continuation through the folds (the '
+                     'paths in speed and torque end below it): {} points'.format(
+                         self.from_folds))
         lines.append('over tolerance with the surface above its reference: {} (below it: {})'
                      .format(self.above_reference,
                              sum(self.failures.values()) - self.above_reference))
@@ -307,7 +328,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
     worst_ratio, worst = 0.0, 'none'
     marched_ratios, marched_failures, within_scatter, ramped = [], 0, 0, 0
     above_reference, statistic_failures, unresolved, no_value = 0, 0, 0, 0
-    beside_count, beside_failures = 0, 0
+    beside_count, beside_failures, from_folds, upper_given, upper_given_failures = 0, 0, 0, 0, 0
     per_torque = float(analysis.static_force(1.0))
     options = surface.metadata.get('options', {})
     for flank in ('drive', 'coast'):
@@ -339,7 +360,11 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                 continue
             if apart[k]:
                 ends = branch_ends(balance, speeds[k], static[k])
-                uppers[k] = _largest_settled(ends)
+                folded = fold_orbits(analysis, flank, speeds[k], static[k])
+                uppers[k] = _largest_settled(ends + [(orbit, None) for orbit in folded])
+                from_folds += int(bool(folded) and _largest_settled(ends).force_max_n < (
+                    uppers[k].force_max_n - tolerance_n(uppers[k].force_max_n, fraction,
+                                                        force_n)))
                 ramps[k] = [x for end, x in ends if not end.converged and x is not None]
             else:
                 references[k] = (float(contact_max[k]), float(contact_min[k]), None)
@@ -347,6 +372,8 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                     near.append(k)
         beside = beside_contact(analysis, balance, options, speeds, static, contact_max,
                                 near, fraction, force_n)
+        from_folds += sum(int(how == 'folds') for _, how in beside.values())
+        beside = {k: orbit for k, (orbit, _) in beside.items()}
         beside_count += len(beside)
         motions = upper_motion(analysis, balance, options, speeds, static, uppers, fraction,
                                force_n, ramps)
@@ -371,10 +398,13 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
             f_max, f_min, start = reference
             marched = start is not None
             ramp = _is_ramp(reference)
+            given = not apart[k] and sample.two_motions[k]
+            if given and not separating_forces:
+                continue  # an upper orbit, judged with the separating forces
             error = _error(sample, k, f_max, f_min)
             ratio = error / tolerance_n(f_max, fraction, force_n)
-            flagged += int(sample.two_motions[k])
-            if not apart[k]:
+            flagged += int(sample.two_motions[k] and apart[k])
+            if not apart[k] and not given:
                 contact_points += 1
                 contact_failures += int(ratio > 1.0)
             if k in beside:
@@ -383,9 +413,12 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                 error = _error(sample, k, f_max, f_min)
                 ratio = error / tolerance_n(f_max, fraction, force_n)
                 beside_failures += int(ratio > 1.0)
+            if given and separating_forces:
+                upper_given += 1
+                upper_given_failures += int(ratio > 1.0)
             if ratio > 1.0:
                 failures[kind] += 1
-                flagged_failures += int(sample.two_motions[k])
+                flagged_failures += int(sample.two_motions[k] and apart[k])
                 above_reference += int(sample.peak_force_n[k] > max(f_max, -f_min))
                 if marched and not ramp:
                     over[k] = error
@@ -428,37 +461,65 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                               above_reference=above_reference,
                               statistic_failures=statistic_failures, unresolved=unresolved,
                               no_value=no_value, beside_contact=beside_count,
-                              beside_failures=beside_failures)
+                              beside_failures=beside_failures, from_folds=from_folds,
+                              upper_given=upper_given,
+                              upper_given_failures=upper_given_failures)
+
+
+def fold_orbits(analysis, flank, speed, static):
+    """
+    Return the orbits at (``speed``, F_bar ``static``) on the branch connected to contact.
+
+    The continuation through the folds at the point's speed from contact at its T_sep
+    (:mod:`dynamics.fold_continuation`), solved with the exact law where it crosses the
+    point's s = T / T_sep; none where it does not reach there (below s = 0.05, or the
+    contact solution not settling on the smoothed law).
+    """
+    t_sep = exact_separation_torque(analysis, flank, np.array([speed]))[0]
+    if t_sep <= 0.0:
+        return []
+    balance = nln.balance_of(analysis, flank)
+    try:
+        path = fold_continuation.continued(balance, speed, float(analysis.static_force(t_sep)),
+                                           smoothing_m=FOLD_SMOOTHING_M, max_steps=FOLD_STEPS)
+    except RuntimeError:
+        return []
+    return fold_continuation.solutions_at(balance, path, static / path.separation_force_n)
 
 
 def beside_contact(analysis, balance, options, speeds, static, contact_max, which, fraction,
                    force_n):
     """
-    Return {k: (F_max, F_min)} of the stable separating orbits beside contact at ``which``.
+    Return {k: ((F_max, F_min), how)} of the stable separating orbits beside contact.
 
-    At points where contact holds (``contact_max`` the contact solution's F_max there): the
-    largest settled end of :func:`branch_ends` that separates, where it lies above the
-    contact F_max by more than the tolerance and a march started 2 % off it stays within the
-    tolerance of it (without march settings: every such orbit); a steady motion beside the
-    contact solution, the larger of the two.
+    At the points ``which`` where contact holds (``contact_max`` the contact solution's F_max
+    there): the largest settled orbit that separates, of the ends of :func:`branch_ends`
+    and of :func:`fold_orbits`, where it lies above the contact F_max by more than the
+    tolerance and a march started 2 % off it stays within the tolerance of it (without
+    march settings: every such orbit); a steady motion beside the contact solution, the
+    larger of the two. ``how``: 'folds' where only the continuation reached it, else 'paths'.
     """
     found = {}
     for k in which:
         ends = [end for end, _ in branch_ends(balance, speeds[k], static[k])
                 if end.converged and end.separation_fraction > 0.0]
-        if ends:
-            upper = max(ends, key=lambda end: end.force_max_n)
+        folded = [orbit for orbit in fold_orbits(analysis, balance.model.flank, speeds[k],
+                                                 static[k]) if orbit.separation_fraction > 0.0]
+        if ends or folded:
+            upper = max(ends + folded, key=lambda end: end.force_max_n)
             margin = tolerance_n(upper.force_max_n, fraction, force_n)
             if upper.force_max_n - contact_max[k] > margin:
+                how = 'paths' if ends and max(e.force_max_n for e in ends) > \
+                    upper.force_max_n - margin else 'folds'
                 found[k] = (float(upper.force_max_n), float(upper.force_min_n),
-                            upper.coefficients)
+                            upper.coefficients, how)
     if not found or not options.get('separating_march_periods', 0):
-        return {k: orbit[:2] for k, orbit in found.items()}
+        return {k: (orbit[:2], orbit[3]) for k, orbit in found.items()}
     which = sorted(found)
     harmonics = nln.perturbed(balance.remainder_harmonics(
         speeds[which], static[which], np.array([found[k][2] for k in which])))
     left = _marched(analysis, balance.model.flank, options, speeds, static, which, harmonics)
-    return {k: found[k][:2] for k in which if k in left and _within(
+    return {k: (found[k][:2], found[k][3]) for k in which if k in left and _within(
         left[k], found[k], tolerance_n(found[k][0], fraction, force_n))}
 
 

@@ -125,7 +125,7 @@ def test_file_formats():
     from hypoid_ros.analysis.writers import CSV_COLUMNS
     from hypoid_ros.durability.state import FORMAT
     from hypoid_ros.surface.store import FORMAT_VERSION
-    assert FORMAT_VERSION == 11  # the boundary s = 1 the top level (theory 12.3, 12.4)
+    assert FORMAT_VERSION == 12  # levels above the boundary s = 1 (theory 12.3, 12.4)
     assert FORMAT == 'hypoid_ros.durability/1'
     assert CSV_COLUMNS[:7] == ('time_s', 'speed_rad_s', 'torque_n_m', 'kv', 'peak_force_n',
                                'level', 'state')

@@ -73,6 +73,11 @@ def _short(name):
     return edit
 
 
+def _boundary_level_moved(header, arrays):
+    levels = arrays['drive_separating_levels']
+    levels[levels == 1.0] = 0.999
+
+
 def _undefined_level_with_a_solver(header, arrays):
     solved = np.argwhere(arrays['coast_level_solver'] != 0)[0]
     arrays['coast_level_validity'][tuple(solved)] = 2.0  # VALID_UNDEFINED
@@ -169,8 +174,7 @@ SPOILED = {
                                 'coast_nonlinear_force_min_n above coast_nonlinear_force_max_n'),
     'negative speeds': (_speeds_from_below_zero, 'speeds_rad_s starts at -1.0 rad/s'),
     # Separating levels (theory 12.4, format 8).
-    'no boundary level': (_node('drive_separating_levels', -1, 0.999),
-                          'the last the boundary 1'),
+    'no boundary level': (_boundary_level_moved, 'the boundary 1 among them'),
     'levels out of order': (_node('coast_separating_levels', 0, 0.99),
                             'expected fractions of the separation torque, ascending'),
     'short level table': (_short('drive_level_force_max_n'),

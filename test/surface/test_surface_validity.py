@@ -52,7 +52,16 @@ def test_every_node_has_a_validity_and_separating_nodes_are_not_linear(example_s
     for table in example_surface.tables.values():
         codes = set(np.unique(table.validity).tolist())
         assert codes <= {nln.VALID_LINEAR, nln.VALID_NONLINEAR, nln.VALID_UNDEFINED}
-        assert ((table.validity == nln.VALID_LINEAR) == (table.force_min_n >= 0.0)).all()
+        linear = table.validity == nln.VALID_LINEAR
+        assert (table.force_min_n[linear] >= 0.0).all()
+        # Where the linear model keeps contact a node is nonlinear only above T_sep, below the
+        # top level, on the upper orbit of a jump region beside contact (surface.above_boundary):
+        # the larger motion, interpolated from the levels around it.
+        rows, columns = np.nonzero(~linear & (table.force_min_n >= 0.0))
+        t, t_sep = table.torques_n_m[columns], table.separation_torque_n_m[rows]
+        assert ((t >= t_sep) & (t < t_sep * table.separating_levels[-1])).all()
+        assert (table.nonlinear_force_max_n[rows, columns] >
+                table.force_max_n[rows, columns]).all()
         # Zero torque: the force-free orbit (test_light_load.py).
         zero = table.force_min_n[:, 0] < 0.0
         assert (table.validity[zero, 0] == nln.VALID_NONLINEAR).all()

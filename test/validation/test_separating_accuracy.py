@@ -150,6 +150,7 @@ def test_a_stable_separating_orbit_beside_contact_above_the_separation_torque(an
                                     static, contact_max, [0, 1], accuracy.TOLERANCE_FRACTION,
                                     accuracy.TOLERANCE_N)
     assert sorted(found) == [0]
-    assert found[0][0] == pytest.approx(1405.0, rel=0.02)
-    assert found[0][1] < 0.0
+    (peak, least), how = found[0]
+    assert peak == pytest.approx(1405.0, rel=0.02) and least < 0.0
+    assert how == 'paths'
     assert contact_max[0] == pytest.approx(840.0, rel=0.02)
