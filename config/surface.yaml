@@ -65,6 +65,9 @@ surface:
   # of T_sep, where the upper branch is followed (0: none, contact values above T_sep).
   separating_levels_above: 6
   separating_step_above: 0.05
+  # The upper branch is also seeded from the continuation of the periodic solution through
+  # its folds at every separating_fold_every-th speed node above 2000 rpm (0: not).
+  separating_fold_every: 64
   # K_v bounds P5/P50/P95 (docs/theory.md section 14): Latin-hypercube samples of the
   # assumed ranges (gear_pair.yaml, assumed.uncertainty), damping-ratio levels they are
   # solved at, and phase samples per cycle of each sample's extremes.

@@ -40,8 +40,9 @@ COLUMNS = (
     ('s_f2', '-', 'wheel root safety factor S_F2 at the peak force'),
     ('validity', '', "the surface's answer: linear, nonlinear (teeth separating), undefined, "
                      'beyond_range_bound, out_of_range or invalid'),
-    ('two_motions', '-', 'true where the teeth separate and two steady motions coexist (a '
-                         'rattle beside a periodic orbit): the forces are the larger motion'),
+    ('two_motions', '-', 'true where two steady motions coexist (a rattle beside a periodic '
+                         'orbit, or above the separation torque the upper orbit of a jump '
+                         'region beside contact): the forces are the larger motion'),
     ('flank', '', 'drive, coast or none (zero torque)'),
     ('band', '', 'the critical band the speed is in (mode, harmonic, speed); empty outside'),
 )

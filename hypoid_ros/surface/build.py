@@ -173,7 +173,7 @@ def build_flank(analysis, flank, speeds, options, chunk_done=None):
         levels, balance, march, speeds, per_torque * t_sep,
         options.separating_two_motion_every, options.separating_march_periods,
         options.separating_march_window, options.separating_tolerance_fraction,
-        options.separating_tolerance_n)
+        options.separating_tolerance_n, options.separating_fold_every)
     torques = np.linspace(0.0, options.torque_max_n_m(flank),
                           options.torque_node_count(flank))
     static = per_torque * torques

@@ -97,6 +97,10 @@ class SurfaceOptions:
     # branch is followed (0: none, the torque grid's contact values above T_sep).
     separating_levels_above: int = 6
     separating_step_above: float = 0.05
+    # The upper branch is also seeded from the continuation of the periodic solution
+    # through its folds at every ``separating_fold_every``-th speed node above 2000 rpm
+    # (surface.upper_orbits; 0: not).
+    separating_fold_every: int = 64
     uncertainty_samples: int = 64
     damping_levels: int = 8
     bound_phase_samples: int = 32
@@ -144,6 +148,7 @@ _LIMITS = {
     'separating_two_motion_every': (0, 100000),
     'separating_levels_above': (0, 40),
     'separating_step_above': (0.005, 0.5),
+    'separating_fold_every': (0, 100000),
     'uncertainty_samples': (8, 4096),
     'damping_levels': (1, 64),
     'bound_phase_samples': (16, 1024),

@@ -68,8 +68,9 @@ class SurfaceSample:
     # bounds (the nominal stands in).
     kv_p95: Optional[float] = None
     peak_force_p95_n: Optional[float] = None
-    # The teeth separate where two steady motions coexist (a rattle beside a periodic orbit,
-    # docs/theory.md section 12.4): the numbers are those of the larger motion.
+    # Two steady motions coexist (a rattle beside a periodic orbit, or above T_sep the upper
+    # orbit of a jump region beside contact, docs/theory.md section 12.4): the numbers are
+    # those of the larger motion.
     two_motions: bool = False
 
     @property

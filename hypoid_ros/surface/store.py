@@ -121,7 +121,8 @@ def _build_code_digest() -> str:
     sources = (here / 'build.py', here / 'levels.py', here / 'marched_levels.py',
                here / 'two_motions.py', here / 'upper_orbits.py', here / 'separating.py',
                here / 'nonlinear_nodes.py', here / 'above_boundary.py',
-               dynamics / 'uncertainty.py', dynamics / 'marching.py')
+               dynamics / 'uncertainty.py', dynamics / 'marching.py',
+               dynamics / 'fold_continuation.py')
     return code_digest('\n'.join(p.read_text(encoding='utf-8') for p in sources))
 
 

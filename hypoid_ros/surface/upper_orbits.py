@@ -10,14 +10,19 @@ march from the contact start settles on the lower one, so neither :mod:`surface.
 left do: at every ``every``-th speed node an orbit node whose level below holds a larger
 F_max by more than the tolerance (the jump in s, the sign of a branch the node is not on)
 is reached down in speed from 1.03 times its speed and up in torque from 0.7 times its
-torque, six steps each, and the larger settled end kept. Where that orbit is larger than
+torque, six steps each, and the larger settled end kept; and at every ``fold_every``-th
+speed node above 2000 rpm the branch connected to contact is continued through its folds
+(:mod:`dynamics.fold_continuation`), and where it crosses a level with a stable orbit
+larger than the node, that orbit is a seed too (drive, 6212 rpm, 0.7 T_sep: 827 N, where
+the two paths end on the 514 N of the lower orbit). Where that orbit is larger than
 the node by more than the tolerance, the branch is followed to the neighbouring nodes (in
 speed and in s, each from the orbit next to it; a node not reached from one neighbour is
 tried from the next found beside it) until it falls within the tolerance of what they hold
 or ends (the next orbit Newton settles on from a neighbour's may be another larger one:
 coast, 9731 rpm, 0.9 T_sep, 2133 N with the teeth apart 2/3 of the cycle, which a load ramp
 from half the torque reaches too). An orbit found is kept where a march started 2 % off it
-(theory 13.9) stays within the tolerance of it: an unstable orbit is no motion. Where
+(theory 13.9) stays within the tolerance of it: an unstable orbit is no motion (of a node's
+orbits found, the largest that stays). Where
 Newton does not settle at a node beside the branch (its 12 iterations from the neighbour's
 orbit: at coast, 7109 rpm, 0.925 T_sep between two converged nodes of 1328 N and 1396 N),
 the march is started on its last iterate, and where it stays within the tolerance of it the
@@ -39,6 +44,7 @@ midway between theirs and takes the march where it is larger (a gap Newton left)
 
 import dataclasses
 
+from hypoid_ros.dynamics import fold_continuation
 from hypoid_ros.surface import nonlinear_nodes as nln
 from hypoid_ros.surface.levels import agree, exceeds, NEWTON_ITERATIONS, NODE_FIELDS
 from hypoid_ros.surface.levels import tolerance_n
@@ -55,6 +61,15 @@ TORQUE_START = 0.7
 _NEIGHBOURS = ((-1, 0), (1, 0), (0, -1), (0, 1))
 # Passes of the gap filling (_gaps_filled): a gap filled in one is a neighbour in the next.
 GAP_PASSES = 2
+# The continuation through the folds (_folded): its contact switches smoothed over this
+# width (the folds within 0.007 of T_sep of a smoothing of 3 nm: drive, 6212 rpm), at most
+# this many steps per speed node.
+FOLD_SMOOTHING_M = 1e-7
+FOLD_STEPS = 2000
+# Nor below this speed (rad/s, 2000 rpm): there the continuation wanders (100-500 rpm, drive:
+# 2,000 steps and 5-18 folds, 3 s a speed node, against 0.6-1.3 s above 2000 rpm), and the
+# levels there are mostly the marched rattle (theory 12.4).
+FOLD_MIN_SPEED_RAD_S = 2000.0 * np.pi / 30.0
 
 
 @dataclasses.dataclass
@@ -83,7 +98,7 @@ class _Orbits:
 
 
 def with_upper_orbits(nodes, balance, march, speeds, static_at_boundary, every, periods,
-                      window, fraction, force_n):
+                      window, fraction, force_n, fold_every=0):
     """
     Return the level nodes ``nodes`` with the upper periodic branch where they miss it.
 
@@ -95,6 +110,8 @@ def with_upper_orbits(nodes, balance, march, speeds, static_at_boundary, every, 
     :param every: seed at every ``every``-th speed node (0: no search).
     :param periods: mesh periods marched; ``window``: the last ones the statistics take.
     :param fraction: relative tolerance, ``force_n`` the absolute one (N).
+    :param fold_every: seed also at every ``fold_every``-th speed node from the
+        continuation through the folds (:func:`_folded`; 0: none).
     :returns: the nodes with ``upper_orbits`` ([speed, level], True where the node holds an
         upper orbit the march keeps), the nodes set here flagged in ``two_motions`` with
         what they held as ``lower_force_*``, and ``upper_orbit_solves`` (points solved).
@@ -114,6 +131,12 @@ def with_upper_orbits(nodes, balance, march, speeds, static_at_boundary, every, 
     seeds &= jump
     found, solves = _reached(balance, speeds, forces, seeds, f_max, fraction, force_n)
     on_branch = seeds.copy()
+    if fold_every:
+        folded, count = _folded(balance, march, speeds, static_at_boundary, nodes.levels,
+                                f_max, checked_speed_nodes(len(speeds), fold_every) & loaded &
+                                (speeds >= FOLD_MIN_SPEED_RAD_S),
+                                periods, window, fraction, force_n)
+        found, solves = found.joined(folded), solves + count
     front = found
     while front.rows.size:
         tried, count = _followed(balance, speeds, forces, front, held, on_branch)
@@ -166,6 +189,66 @@ def _reached(balance, speeds, forces, seeds, f_max, fraction, force_n):
     return best.part(best.converged & larger), 2 * rows.size * (SWEEP_STEPS + 1)
 
 
+def _folded(balance, march, speeds, static_at_boundary, levels, f_max, which, periods,
+            window, fraction, force_n):
+    """
+    Return the stable orbits above the nodes that the continuation through the folds finds.
+
+    At each speed node ``which`` the branch connected to contact is continued through its
+    folds from T_sep (:mod:`dynamics.fold_continuation`: drive, 6212 rpm, its upper part
+    from 0.63 to 1.157 T_sep, 784 N at 0.66 T_sep, where the seeds' paths reach nothing
+    above the 514 N of the lower orbit); where it crosses a level the exact law is solved
+    from there, and the largest settled orbit larger than the node by more than the
+    tolerance that a march started 2 % off it keeps (the middle part of the branch,
+    between its folds, is unstable) is kept: (:class:`_Orbits`, the points solved).
+    """
+    rows, columns, starts = [], [], []
+    for r in np.flatnonzero(which):
+        try:
+            path = fold_continuation.continued(balance, speeds[r], static_at_boundary[r],
+                                               smoothing_m=FOLD_SMOOTHING_M,
+                                               max_steps=FOLD_STEPS)
+        except RuntimeError:
+            continue
+        for c, level in enumerate(levels):
+            for x in fold_continuation.crossings(path, level):
+                rows.append(r)
+                columns.append(c)
+                starts.append(x)
+    rows, columns = np.array(rows, dtype=int), np.array(columns, dtype=int)
+    if not rows.size:
+        return _Orbits(rows, columns, np.zeros((0, balance.size)),
+                       {name: np.zeros(0) for name in NODE_FIELDS}, np.zeros(0, bool)), 0
+    forces = levels[None, :] * static_at_boundary[:, None]
+    # Near a fold the path's point is not always a close start: a direct solve from it.
+    solved = _solved(balance, rows, columns, speeds[rows], forces, np.array(starts))
+    solved = solved.part(exceeds(solved.values['force_max_n'], f_max[rows, columns],
+                                 fraction, force_n))
+    if solved.rows.size:
+        static = forces[solved.rows, solved.columns]
+        run = march.run(speeds[solved.rows], static, periods, min(window, periods),
+                        orbits=nln.perturbed(balance.remainder_harmonics(
+                            speeds[solved.rows], static, solved.x)))
+        orbit = solved.values
+        stays = run.finite & agree(
+            run.force_max_n, run.force_min_n, orbit['force_max_n'], orbit['force_min_n'],
+            tolerance_n(orbit['force_max_n'], fraction, force_n))
+        # Where Newton stopped short (near the fold: drive, 6212 rpm, 1.05 T_sep) and the
+        # march stays beside its iterate, the march's values, as _kept takes them.
+        for name in NODE_FIELDS:
+            orbit[name] = np.where(solved.converged, orbit[name],
+                                   np.asarray(getattr(run, name)))
+        solved = solved.part(stays & exceeds(orbit['force_max_n'],
+                                             f_max[solved.rows, solved.columns],
+                                             fraction, force_n))
+    # The largest per node.
+    order = np.lexsort((-solved.values['force_max_n'],
+                        solved.rows * levels.size + solved.columns))
+    key = (solved.rows * levels.size + solved.columns)[order]
+    first = order[np.concatenate([[True], key[1:] != key[:-1]])] if key.size else order
+    return solved.part(first), int(rows.size)
+
+
 def _path_end(balance, rows, columns, path):
     """
     Solve the nodes [rows, columns] along ``path`` [(speeds, forces)]; return the end.
@@ -216,11 +299,24 @@ def _kept(nodes, march, balance, speeds, forces, found, periods, window, fractio
     lower = [np.array(a) if a is not None else np.full(upper.shape, np.nan)
              for a in (nodes.lower_force_max_n, nodes.lower_force_min_n)]
     values = {name: np.array(getattr(nodes, name)) for name in NODE_FIELDS}
-    # One start per node: a converged orbit before an iterate.
-    order = np.lexsort((~found.converged, found.rows * upper.shape[1] + found.columns))
-    key = (found.rows * upper.shape[1] + found.columns)[order]
-    found = found.part(order[np.concatenate([[True], key[1:] != key[:-1]])] if key.size
-                       else order)
+    # The starts of a node: its converged orbits (one of those within the tolerance of each
+    # other), else its first iterate; the largest that the march keeps is set.
+    key = found.rows * upper.shape[1] + found.columns
+    settled_at = np.zeros(upper.size, dtype=bool)
+    settled_at[key[found.converged]] = True
+    order = np.lexsort((-found.values['force_max_n'], ~found.converged, key))
+    keep, last = [], {}
+    for i in order:
+        if found.converged[i]:
+            peak = found.values['force_max_n'][i]
+            if key[i] in last and last[key[i]] - peak <= tolerance_n(peak, fraction, force_n):
+                continue
+            last[key[i]] = peak
+            keep.append(i)
+        elif not settled_at[key[i]] and key[i] not in last:
+            last[key[i]] = np.inf
+            keep.append(i)
+    found = found.part(np.array(keep, dtype=int))
     r, c = found.rows, found.columns
     if r.size:
         static = forces[r, c]
@@ -232,6 +328,14 @@ def _kept(nodes, march, balance, speeds, forces, found, periods, window, fractio
             run.force_max_n, run.force_min_n, orbit['force_max_n'], orbit['force_min_n'],
             tolerance_n(orbit['force_max_n'], fraction, force_n)) & exceeds(
                 run.force_max_n, values['force_max_n'][r, c], fraction, force_n)
+        # Of a node's starts the march keeps, the largest.
+        peak = np.where(stays, np.where(found.converged, orbit['force_max_n'], run.force_max_n),
+                        -np.inf)
+        best = np.lexsort((-peak, found.rows * upper.shape[1] + found.columns))
+        node = (found.rows * upper.shape[1] + found.columns)[best]
+        first = np.zeros(stays.size, dtype=bool)
+        first[best[np.concatenate([[True], node[1:] != node[:-1]])] if node.size else best] = True
+        stays &= first
         # Where Newton settled, the orbit; where not, the march that stays beside its last
         # iterate (the steady motion is there; the balance's 32 harmonics do not resolve it).
         settled, beside = stays & found.converged, stays & ~found.converged

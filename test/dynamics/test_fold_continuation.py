@@ -69,3 +69,24 @@ def test_three_orbits_coexist_inside_the_folds(analysis, path):
     kept = [abs(run.force_max_n[k] - o.force_max_n) <= accuracy.tolerance_n(o.force_max_n)
             for k, o in enumerate(chosen)]
     assert kept == [True, False, True]
+
+
+def test_the_bundled_surface_holds_the_upper_orbits_of_the_branch(
+        example_surface, analysis, path):
+    """
+    At 6212 rpm, 0.7 and 0.8 T_sep the surface's nodes hold the branch's upper orbit.
+
+    Seeded by the continuation in the build (surface.upper_orbits), flagged as on two
+    motions, the lower orbit kept beside it: within the tolerance of the largest orbit the
+    continuation gives there (measured 827 and 933 N, the lower 514 and 550 N).
+    """
+    table = example_surface.tables['drive']
+    row = int(np.argmin(np.abs(example_surface.speeds_rad_s - SPEED)))
+    balance = nln.balance_of(analysis, 'drive')
+    for level in (0.7, 0.8):
+        column = int(np.flatnonzero(np.isclose(table.separating_levels, level))[0])
+        upper = fc.solutions_at(balance, path, level)[-1].force_max_n
+        assert table.level_two_motions[row, column] == 1
+        assert table.level_force_max_n[row, column] == pytest.approx(
+            upper, abs=accuracy.tolerance_n(upper))
+        assert table.level_lower_force_max_n[row, column] < 0.7 * upper

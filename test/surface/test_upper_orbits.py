@@ -111,3 +111,34 @@ def test_a_gap_is_a_node_below_both_its_neighbours_on_the_branch():
     force[3, 4] = 600.0         # now above by more than the tolerance
     rows, columns, x = upper_orbits.gaps(on, held, force, starts, 0.005, 22.0)
     assert list(zip(rows.tolist(), columns.tolist())) == [(1, 2), (2, 4)]
+
+
+def test_the_continuation_through_the_folds_seeds_the_stable_upper_orbits(analysis):
+    """
+    Drive, 6212 rpm: the continuation through the folds gives the upper orbits as seeds.
+
+    Where the nodes hold the lower orbit (0.66 and 0.7 T_sep: 503 and 514 N) the branch
+    connected to contact crosses each level three times (lower, unstable middle, upper);
+    the seed is the largest a march 2 % off it keeps: 784 N and 827 N (the middle ones,
+    579 and 638 N, leave). Above the boundary at 1.05 T_sep, beside the contact solution's
+    633 N, the upper motion of about 1210 N (Newton stops short there from the path; the
+    march stays beside its iterate, 1217 N; the middle orbit, 1147 N, leaves); at 1.3 T_sep,
+    past the fold at 1.157, none.
+    """
+    speeds = np.array([6212.32 * RPM])
+    flank = 'drive'
+    from hypoid_ros.validation import separating_accuracy as accuracy
+    t_sep = accuracy.exact_separation_torque(analysis, flank, speeds)
+    static = np.array([float(analysis.static_force(t_sep[0]))])
+    levels = np.array([0.66, 0.7, 1.05, 1.3])
+    held = np.array([[503.0, 514.0, 633.0, 708.0]])
+    orbits, solved = upper_orbits._folded(
+        nln.balance_of(analysis, flank), nln.march_of(analysis, flank), speeds, static,
+        levels, held, np.array([True]), 150, 100, 0.005, 22.0)
+    assert solved >= 7
+    found = dict(zip(orbits.columns.tolist(), orbits.values['force_max_n'].tolist()))
+    assert sorted(found) == [0, 1, 2]
+    assert found[0] == pytest.approx(784.0, abs=22.0)
+    assert found[1] == pytest.approx(827.0, abs=22.0)
+    assert found[2] == pytest.approx(1210.0, abs=22.0)
+    assert orbits.converged[:2].all() and (orbits.rows == 0).all()
