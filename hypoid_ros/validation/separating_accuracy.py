@@ -262,7 +262,9 @@ def random_points(surface, analysis, rng, count=2000, separating=500, boundary=2
         below = np.minimum(BOUNDARY_BAND_N_M, t_sep)
         near = t_sep + rng.uniform(-1.0, 1.0, rows.sum()) * np.where(
             rng.uniform(size=rows.sum()) < 0.5, below, BOUNDARY_BAND_N_M)
-        torques[rows] = np.where(kind == 'boundary', near, value)
+        # Where T_sep is below the band a draw under zero torque is reflected: a torque of
+        # the other sign is the other flank's (still within the band of T_sep).
+        torques[rows] = np.where(kind == 'boundary', np.abs(near), value)
     return PointSet(flanks=flanks, speeds_rad_s=speeds, torques_n_m=torques, kinds=kinds)
 
 

@@ -37,6 +37,22 @@ def test_points_are_drawn_as_asked(points, analysis):
         assert (torques >= 0.0).all()
 
 
+def test_no_point_has_a_torque_of_the_other_flank(example_surface, analysis):
+    """
+    A small set (40 points, 4 near the boundary) where T_sep is below the 1 N*m band.
+
+    Drive, 157.8 rpm: T_sep 0.22 N*m; the draw of -0.38 N*m under zero torque would be a coast
+    torque judged against the drive flank's contact solution; it is reflected instead.
+    """
+    points = accuracy.random_points(example_surface, analysis,
+                                    np.random.default_rng(20261223), 40, 10, 4)
+    assert (points.torques_n_m >= 0.0).all()
+    for flank in ('drive', 'coast'):
+        rows = (points.flanks == flank) & (points.kinds == 'boundary')
+        t_sep = accuracy.exact_separation_torque(analysis, flank, points.speeds_rad_s[rows])
+        assert (np.abs(points.torques_n_m[rows] - t_sep) <= accuracy.BOUNDARY_BAND_N_M).all()
+
+
 def test_status_agrees_everywhere_and_contact_values_are_within_tolerance(
         example_surface, analysis, points):
     """
