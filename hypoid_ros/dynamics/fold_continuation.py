@@ -33,6 +33,10 @@ import numpy as np
 ACCEPT_ANGLE_COS = 0.9
 FIRST_STEP, LARGEST_STEP, SMALLEST_STEP = 2e-3, 0.1, 1e-8
 CORRECTOR_ITERATIONS, CORRECTOR_TOLERANCE = 10, 1e-10
+# The smoothing where orbits are sought (the surface's seeds, the accuracy check's
+# references): the folds within 0.007 of T_sep of those over 3 nm (drive, 6212 rpm), in a
+# tenth of the steps; its orbits are solved again with the exact law.
+COARSE_SMOOTHING_M = 1e-7
 # A fold: s swings back by more than this (the smoothed law and the balance's phase grid
 # leave turns of a few thousandths in s along the upper part).
 FOLD_SWING = 0.02

@@ -61,10 +61,7 @@ TORQUE_START = 0.7
 _NEIGHBOURS = ((-1, 0), (1, 0), (0, -1), (0, 1))
 # Passes of the gap filling (_gaps_filled): a gap filled in one is a neighbour in the next.
 GAP_PASSES = 2
-# The continuation through the folds (_folded): its contact switches smoothed over this
-# width (the folds within 0.007 of T_sep of a smoothing of 3 nm: drive, 6212 rpm), at most
-# this many steps per speed node.
-FOLD_SMOOTHING_M = 1e-7
+# The continuation through the folds (_folded): at most this many steps per speed node.
 FOLD_STEPS = 2000
 # Nor below this speed (rad/s, 2000 rpm): there the continuation wanders (100-500 rpm, drive:
 # 2,000 steps and 5-18 folds, 3 s a speed node, against 0.6-1.3 s above 2000 rpm), and the
@@ -206,7 +203,7 @@ def _folded(balance, march, speeds, static_at_boundary, levels, f_max, which, pe
     for r in np.flatnonzero(which):
         try:
             path = fold_continuation.continued(balance, speeds[r], static_at_boundary[r],
-                                               smoothing_m=FOLD_SMOOTHING_M,
+                                               smoothing_m=fold_continuation.COARSE_SMOOTHING_M,
                                                max_steps=FOLD_STEPS)
         except RuntimeError:
             continue
@@ -225,14 +222,9 @@ def _folded(balance, march, speeds, static_at_boundary, levels, f_max, which, pe
     solved = solved.part(exceeds(solved.values['force_max_n'], f_max[rows, columns],
                                  fraction, force_n))
     if solved.rows.size:
-        static = forces[solved.rows, solved.columns]
-        run = march.run(speeds[solved.rows], static, periods, min(window, periods),
-                        orbits=nln.perturbed(balance.remainder_harmonics(
-                            speeds[solved.rows], static, solved.x)))
+        run, stays = _march_beside(march, balance, speeds, forces, solved, periods, window,
+                                   fraction, force_n)
         orbit = solved.values
-        stays = run.finite & agree(
-            run.force_max_n, run.force_min_n, orbit['force_max_n'], orbit['force_min_n'],
-            tolerance_n(orbit['force_max_n'], fraction, force_n))
         # Where Newton stopped short (near the fold: drive, 6212 rpm, 1.05 T_sep) and the
         # march stays beside its iterate, the march's values, as _kept takes them.
         for name in NODE_FIELDS:
@@ -241,12 +233,36 @@ def _folded(balance, march, speeds, static_at_boundary, levels, f_max, which, pe
         solved = solved.part(stays & exceeds(orbit['force_max_n'],
                                              f_max[solved.rows, solved.columns],
                                              fraction, force_n))
-    # The largest per node.
-    order = np.lexsort((-solved.values['force_max_n'],
-                        solved.rows * levels.size + solved.columns))
-    key = (solved.rows * levels.size + solved.columns)[order]
-    first = order[np.concatenate([[True], key[1:] != key[:-1]])] if key.size else order
-    return solved.part(first), int(rows.size)
+    return solved.part(_largest_per_node(solved.rows, solved.columns,
+                                         solved.values['force_max_n'], levels.size)), \
+        int(rows.size)
+
+
+def _largest_per_node(rows, columns, peak, width):
+    """Return the indices of the largest ``peak`` of each node [rows, columns], by node."""
+    key = rows * width + columns
+    order = np.lexsort((-peak, key))
+    return order[np.concatenate([[True], key[order][1:] != key[order][:-1]])] if key.size \
+        else order
+
+
+def _march_beside(march, balance, speeds, forces, orbits, periods, window, fraction,
+                  force_n):
+    """
+    March 2 % off each of ``orbits`` (:class:`_Orbits`); return (the run, where it stays).
+
+    Stays: its F_max and F_min within the tolerance of the orbit's (a stable orbit, or
+    where Newton stopped short, the steady motion beside its last iterate).
+    """
+    r, c = orbits.rows, orbits.columns
+    static = forces[r, c]
+    run = march.run(speeds[r], static, periods, min(window, periods),
+                    orbits=nln.perturbed(balance.remainder_harmonics(speeds[r], static,
+                                                                     orbits.x)))
+    orbit = orbits.values
+    return run, run.finite & agree(
+        run.force_max_n, run.force_min_n, orbit['force_max_n'], orbit['force_min_n'],
+        tolerance_n(orbit['force_max_n'], fraction, force_n))
 
 
 def _path_end(balance, rows, columns, path):
@@ -319,22 +335,15 @@ def _kept(nodes, march, balance, speeds, forces, found, periods, window, fractio
     found = found.part(np.array(keep, dtype=int))
     r, c = found.rows, found.columns
     if r.size:
-        static = forces[r, c]
-        harmonics = balance.remainder_harmonics(speeds[r], static, found.x)
-        run = march.run(speeds[r], static, periods, min(window, periods),
-                        orbits=nln.perturbed(harmonics))
+        run, stays = _march_beside(march, balance, speeds, forces, found, periods, window,
+                                   fraction, force_n)
+        stays &= exceeds(run.force_max_n, values['force_max_n'][r, c], fraction, force_n)
         orbit = found.values
-        stays = run.finite & agree(
-            run.force_max_n, run.force_min_n, orbit['force_max_n'], orbit['force_min_n'],
-            tolerance_n(orbit['force_max_n'], fraction, force_n)) & exceeds(
-                run.force_max_n, values['force_max_n'][r, c], fraction, force_n)
         # Of a node's starts the march keeps, the largest.
         peak = np.where(stays, np.where(found.converged, orbit['force_max_n'], run.force_max_n),
                         -np.inf)
-        best = np.lexsort((-peak, found.rows * upper.shape[1] + found.columns))
-        node = (found.rows * upper.shape[1] + found.columns)[best]
         first = np.zeros(stays.size, dtype=bool)
-        first[best[np.concatenate([[True], node[1:] != node[:-1]])] if node.size else best] = True
+        first[_largest_per_node(found.rows, found.columns, peak, upper.shape[1])] = True
         stays &= first
         # Where Newton settled, the orbit; where not, the march that stays beside its last
         # iterate (the steady motion is there; the balance's 32 harmonics do not resolve it).

@@ -79,10 +79,8 @@ RESOLVE_WINDOWS = 4
 # a stable orbit of 1405 N against the contact solution's 840 N). From 1.3 to 2.5 T_sep no
 # point of the 2,000 has one.
 BESIDE_CONTACT = 1.3
-# The continuation through the folds at a point's speed (fold_orbits): its contact switch
-# smoothed over this width (the folds within 0.007 of T_sep of those over 3 nm, drive,
-# 6212 rpm, in a tenth of the steps), and at most this many steps.
-FOLD_SMOOTHING_M = 1e-7
+# The continuation through the folds at a point's speed (fold_orbits): at most this many
+# steps.
 FOLD_STEPS = 6000
 
 
@@ -483,7 +481,8 @@ def fold_orbits(analysis, flank, speed, static):
     balance = nln.balance_of(analysis, flank)
     try:
         path = fold_continuation.continued(balance, speed, float(analysis.static_force(t_sep)),
-                                           smoothing_m=FOLD_SMOOTHING_M, max_steps=FOLD_STEPS)
+                                           smoothing_m=fold_continuation.COARSE_SMOOTHING_M,
+                                           max_steps=FOLD_STEPS)
     except RuntimeError:
         return []
     return fold_continuation.solutions_at(balance, path, static / path.separation_force_n)
