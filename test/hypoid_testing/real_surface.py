@@ -57,14 +57,16 @@ def build_fresh():
     return build_for(load_gear_pair(gear_pair_path()), load_surface_options(options_path()))
 
 
-# A small surface of the bundled gear pair (up to 1000 rpm, coarse grids, few uncertainty
-# samples, no second march of the nodes whose window saw no steady motion - at these low
-# speeds most of them - and no check for two motions, which finds none below 1000 rpm here
-# and costs 4 to 6 s, a march's steps being the same for few points as for many; 8 s to
-# build, about half of it the march): for the tests of the file format, the store and the
-# build command, which need a real surface but not the bundled one's size (a save and a
-# checked load of that take most of a second each).
-COARSE_OPTIONS = dict(speed_max_rpm=1000.0, points_per_damping_width=2.0, torque_nodes=9,
+# A small surface of the bundled gear pair (up to 1000 rpm, coarse grids, uniform below
+# 100 rpm, few uncertainty samples, no second march of the nodes whose window saw no steady
+# motion - at these low speeds most of them - and no check for two motions, which finds none
+# below 1000 rpm here and costs 4 to 6 s, a march's steps being the same for few points as
+# for many; 376 speed nodes, 3 s to build in one process, 856 and 5 s with the geometric
+# grid down to 1 rpm): for the tests of the file format, the store and the build command,
+# which need a real surface but not the bundled one's size (a save and a checked load of
+# that take most of a second each).
+COARSE_OPTIONS = dict(speed_max_rpm=1000.0, points_per_damping_width=2.0,
+                      low_speed_fraction=0.1, torque_nodes=9,
                       coast_torque_nodes=0, uncertainty_samples=8, damping_levels=2,
                       bound_phase_samples=16, phase_samples=64, separating_level_cells=2,
                       separating_max_depth=0, separating_march_retry=1,
