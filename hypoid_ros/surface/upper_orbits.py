@@ -20,9 +20,13 @@ speed and in s, each from the orbit next to it; a node not reached from one neig
 tried from the next found beside it) until it falls within the tolerance of what they hold
 or ends (the next orbit Newton settles on from a neighbour's may be another larger one:
 coast, 9731 rpm, 0.9 T_sep, 2133 N with the teeth apart 2/3 of the cycle, which a load ramp
-from half the torque reaches too). An orbit found is kept where a march started 2 % off it
+from half the torque reaches too); where Newton does not settle from the neighbour's orbit,
+it is tried on the law with the contact switches smoothed, and the branch is followed on
+from what settles there. An orbit found is kept where a march started 2 % off it
 (theory 13.9) stays within the tolerance of it: an unstable orbit is no motion (of a node's
-orbits found, the largest that stays). Where
+orbits found, the largest that stays); where the march leaves it for a motion larger than
+the node's, the node takes the march's statistics (the front crosses onto the unstable
+middle orbit where it meets the upper one in speed). Where
 Newton does not settle at a node beside the branch (its 12 iterations from the neighbour's
 orbit: at coast, 7109 rpm, 0.925 T_sep between two converged nodes of 1328 N and 1396 N),
 the march is started on its last iterate, and where it stays within the tolerance of it the
@@ -71,19 +75,29 @@ FOLD_MIN_SPEED_RAD_S = 2000.0 * np.pi / 30.0
 
 @dataclasses.dataclass
 class _Orbits:
-    """Upper orbits found, one row per node: where, the solution there, whether it settled."""
+    """
+    Upper orbits found, one row per node: where, the solution there, whether it settled.
+
+    ``converged``: settled on the exact law; ``smoothed``: settled only on the law with the
+    contact switches smoothed (:func:`_followed`), which the branch is followed on from.
+    """
 
     rows: np.ndarray
     columns: np.ndarray
     x: np.ndarray
     values: dict
     converged: np.ndarray
+    smoothed: np.ndarray = None
+
+    def __post_init__(self):
+        if self.smoothed is None:
+            self.smoothed = np.zeros(self.converged.shape, dtype=bool)
 
     def part(self, keep):
         """Return the rows ``keep`` (a mask or indices)."""
         return _Orbits(self.rows[keep], self.columns[keep], self.x[keep],
                        {name: v[keep] for name, v in self.values.items()},
-                       self.converged[keep])
+                       self.converged[keep], self.smoothed[keep])
 
     def joined(self, other):
         """Return these orbits and ``other`` together."""
@@ -91,7 +105,16 @@ class _Orbits:
             (self.rows, other.rows), (self.columns, other.columns), (self.x, other.x))),
             {name: np.concatenate([self.values[name], other.values[name]])
              for name in NODE_FIELDS},
-            np.concatenate([self.converged, other.converged]))
+            np.concatenate([self.converged, other.converged]),
+            np.concatenate([self.smoothed, other.smoothed]))
+
+    def put(self, at, other):
+        """Set the rows ``at`` (indices) to those of ``other`` (as many rows)."""
+        self.x[at] = other.x
+        for name in NODE_FIELDS:
+            self.values[name][at] = other.values[name]
+        self.converged[at] = other.converged
+        self.smoothed[at] = other.smoothed
 
 
 def with_upper_orbits(nodes, balance, march, speeds, static_at_boundary, every, periods,
@@ -140,11 +163,12 @@ def with_upper_orbits(nodes, balance, march, speeds, static_at_boundary, every, 
         solves += count
         larger = exceeds(tried.values['force_max_n'], f_max[tried.rows, tried.columns],
                          fraction, force_n)
-        front = tried.part(tried.converged & larger)
+        onward = (tried.converged | tried.smoothed) & larger
+        front = tried.part(onward)
         on_branch[front.rows, front.columns] = True
         # A node not reached from this neighbour is tried again from the next one found
         # beside it (at most four); the march starts on its last iterate all the same.
-        found = found.joined(front).joined(tried.part(~tried.converged))
+        found = found.joined(front).joined(tried.part(~tried.converged & ~onward))
     kept, branch = _kept(nodes, march, balance, speeds, forces, found, periods, window,
                          fraction, force_n, solves)
     return _gaps_filled(kept, branch, march, balance, speeds, forces, held, periods, window,
@@ -289,7 +313,12 @@ def _followed(balance, speeds, forces, front, held, on_branch):
     """
     Solve the neighbours of ``front`` not on the branch yet, each from its orbit.
 
-    Returns (the solutions, the points solved).
+    Where Newton does not settle on the exact law (its discontinuous sampled residual:
+    drive, 6073-6135 rpm, 0.9 T_sep, one neighbour in three), it is run from the same start
+    on the law with the contact switches smoothed over
+    fold_continuation.COARSE_SMOOTHING_M, and on the exact law again from there; an orbit
+    settled on the smoothed law only is ``smoothed`` (the march takes its values, and the
+    branch is followed on from it). Returns (the solutions, the points solved).
     """
     n, m = on_branch.shape
     targets = {}
@@ -303,13 +332,32 @@ def _followed(balance, speeds, forces, front, held, on_branch):
     source = np.array(list(targets.values()), dtype=int)
     if not targets:
         return front.part(source), 0
-    return _solved(balance, rows, columns, speeds[rows], forces, front.x[source],
-                   max_iterations=NEWTON_ITERATIONS, fallbacks=False), rows.size
+    options = {'max_iterations': NEWTON_ITERATIONS, 'fallbacks': False}
+    tried = _solved(balance, rows, columns, speeds[rows], forces, front.x[source], **options)
+    left = np.flatnonzero(~tried.converged)
+    if left.size:
+        r, c = rows[left], columns[left]
+        soft = _solved(fold_continuation.smoothed(balance, fold_continuation.COARSE_SMOOTHING_M),
+                       r, c, speeds[r], forces, front.x[source[left]], **options)
+        exact = _solved(balance, r, c, speeds[r], forces, soft.x, **options)
+        only_soft = soft.converged & ~exact.converged
+        soft.smoothed, soft.converged = only_soft, np.zeros_like(only_soft)
+        tried.put(left[exact.converged], exact.part(exact.converged))
+        tried.put(left[only_soft], soft.part(only_soft))
+    return tried, rows.size + 2 * left.size
 
 
 def _kept(nodes, march, balance, speeds, forces, found, periods, window, fraction, force_n,
           solves):
-    """March on each orbit found; set the nodes where the march stays beside it."""
+    """
+    March 2 % off each orbit found; set the nodes where the march stays beside it or leaves.
+
+    Stays: the orbit (where Newton settled) or the march beside it (where not) is set. Leaves
+    for a steady motion larger than the node's by more than the tolerance: the march is set
+    (surface.two_motions sets such a motion too). The front of :func:`_followed` crosses from
+    the upper orbit onto the unstable middle one where the two meet in speed (drive, 6083
+    rpm, 0.9 T_sep: orbits of 595, 985 and 1068 N; the march from 985 N leaves for 1084 N).
+    """
     upper = np.zeros(nodes.solved.shape, dtype=bool)
     two = np.array(nodes.two_motions) if nodes.two_motions is not None else upper.copy()
     lower = [np.array(a) if a is not None else np.full(upper.shape, np.nan)
@@ -337,23 +385,28 @@ def _kept(nodes, march, balance, speeds, forces, found, periods, window, fractio
     if r.size:
         run, stays = _march_beside(march, balance, speeds, forces, found, periods, window,
                                    fraction, force_n)
-        stays &= exceeds(run.force_max_n, values['force_max_n'][r, c], fraction, force_n)
+        larger = exceeds(run.force_max_n, values['force_max_n'][r, c], fraction, force_n)
+        leaves = run.finite & ~stays & larger
+        stays &= larger
         orbit = found.values
-        # Of a node's starts the march keeps, the largest.
-        peak = np.where(stays, np.where(found.converged, orbit['force_max_n'], run.force_max_n),
-                        -np.inf)
+        settled = stays & found.converged
+        # Of a node's motions, the largest.
+        peak = np.where(stays | leaves,
+                        np.where(settled, orbit['force_max_n'], run.force_max_n), -np.inf)
         first = np.zeros(stays.size, dtype=bool)
         first[_largest_per_node(found.rows, found.columns, peak, upper.shape[1])] = True
-        stays &= first
+        settled &= first
         # Where Newton settled, the orbit; where not, the march that stays beside its last
-        # iterate (the steady motion is there; the balance's 32 harmonics do not resolve it).
-        settled, beside = stays & found.converged, stays & ~found.converged
+        # iterate (the steady motion is there; the balance's 32 harmonics do not resolve it),
+        # or that leaves the orbit for the larger motion.
+        marched = (stays | leaves) & first & ~settled
         _set(values, two, lower, r[settled], c[settled],
              {name: orbit[name][settled] for name in NODE_FIELDS})
-        _set(values, two, lower, r[beside], c[beside],
-             {name: np.asarray(getattr(run, name))[beside] for name in NODE_FIELDS})
+        _set(values, two, lower, r[marched], c[marched],
+             {name: np.asarray(getattr(run, name))[marched] for name in NODE_FIELDS})
         upper[r[settled], c[settled]] = True
-        found = found.part(stays)
+        # The branch the gaps are filled from: the orbits the march stays beside.
+        found = found.part(stays & first)
     return dataclasses.replace(
         nodes, upper_orbits=upper, two_motions=two, lower_force_max_n=lower[0],
         lower_force_min_n=lower[1], upper_orbit_solves=int(solves), **values), found
