@@ -12,6 +12,7 @@
 from hypoid_ros.dynamics import impact_timedomain as itd
 from hypoid_ros.dynamics import nonlinear as nl
 from hypoid_ros.surface import levels as lv, nonlinear_nodes as nln, two_motions
+from hypoid_ros.validation import separating_accuracy as accuracy
 import numpy as np
 import pytest
 
@@ -68,13 +69,17 @@ def test_a_flagged_node_holds_the_larger_motion_the_independent_integration_find
     """
     At a node with two motions the larger is the one an independent integration reaches.
 
-    The node holds the march from the contact start (theory 13.9) above the harmonic
-    balance's orbit, which it keeps as its lower motion. The event-driven integrator of
-    theory 13.5 (another method, in physical coordinates) started from rest over the same
-    150 mesh periods reaches the larger motion: its peak over the last 100 within 10 % of
-    the node's (measured at six flagged nodes of 3400-9700 rpm: within 1.1 %; at these
-    two 0.9 % and 0.4 %) and above the orbit by more than the tolerance; the part of the
-    cycle apart within 0.03 (measured at most 0.004).
+    The node holds a marched motion (theory 13.9) above the harmonic balance's orbit, which
+    it keeps as its lower motion. The event-driven integrator of theory 13.5 (another
+    method, in physical coordinates), started from rest over the same 150 mesh periods and
+    brought up by the load ramp of the accuracy check (validation.separating_accuracy:
+    from half the torque), reaches the larger motion: the larger peak of the two over the
+    last periods within 10 % of the node's (a rattle's peak over a window scatters by
+    several per cent) and above the orbit by more than the tolerance; the part of the cycle
+    apart within 0.03.
+    Coast 8135 rpm, 0.15 T_sep: from rest 1576 N against the node's 1569 N. Drive 9000 rpm,
+    0.5 T_sep, where the march 2 % off the unstable middle orbit leaves for the rattle
+    (surface.upper_orbits): from rest 976 N, the ramp 2238 N, the node 2074 N.
     """
     table = example_surface.tables[flank]
     speeds = example_surface.speeds_rad_s
@@ -91,10 +96,13 @@ def test_a_flagged_node_holds_the_larger_motion_the_independent_integration_find
     static = level * table.static_force_per_torque * table.separation_torque_n_m[row]
     rest = oscillator.long_run(speeds[row], static, options['separating_march_periods'],
                                options['separating_march_window'])
-    assert rest.force_max_n == pytest.approx(upper, rel=0.10)
-    assert rest.force_max_n - lower > tolerance
-    assert rest.separation_fraction == pytest.approx(table.level_separation_fraction[row, k],
-                                                     abs=0.03)
+    ramp = oscillator.ramp(speeds[row], static * accuracy.LOAD_RAMP, accuracy.RAMP_PERIODS,
+                           accuracy.RAMP_WINDOW)
+    larger = max((rest, ramp), key=lambda run: run.force_max_n)
+    assert larger.force_max_n == pytest.approx(upper, rel=0.10)
+    assert larger.force_max_n - lower > tolerance
+    assert larger.separation_fraction == pytest.approx(
+        table.level_separation_fraction[row, k], abs=0.03)
 
 
 def test_a_query_on_a_flagged_node_says_so_and_gives_the_larger_motion(example_surface):
