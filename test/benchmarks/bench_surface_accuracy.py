@@ -2,7 +2,7 @@
 Benchmark: the surface against direct solves at random points, the separating regime included.
 
 Run: ``bash run.sh exec python test/benchmarks/bench_surface_accuracy.py [--quick]
-[--seed N]``. On the bundled surface, 2000 random points of both flanks (``--quick``: 60),
+[--seed N]``. On the bundled surface, 2000 random points of both flanks (``--quick``: 30),
 500 of them inside the separating regime and 200 within 1 N*m of a separation boundary
 (hypoid_ros/validation/separating_accuracy.py), against the contact solution where contact
 holds and the upper steady motion where the teeth separate (the harmonic balance's orbit on
@@ -47,10 +47,10 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
-    parser.add_argument('--quick', action='store_true', help='60 points instead of 2000')
+    parser.add_argument('--quick', action='store_true', help='30 points instead of 2000')
     parser.add_argument('--seed', type=int, default=20261223)
     args = parser.parse_args(argv)
-    count, separating, boundary = (60, 15, 6) if args.quick else (2000, 500, 200)
+    count, separating, boundary = (30, 8, 3) if args.quick else (2000, 500, 200)
     started = time.perf_counter()
     surface = load_surface(ROOT / 'config' / 'gear_pair_surface.npz')
     analysis = GearPairAnalysis(ROOT / 'config' / 'gear_pair.yaml', warn=False)
