@@ -254,6 +254,7 @@ def _folded(balance, march, speeds, static_at_boundary, levels, f_max, which, pe
         for name in NODE_FIELDS:
             orbit[name] = np.where(solved.converged, orbit[name],
                                    np.asarray(getattr(run, name)))
+        stays &= solved.converged | _apart(run)
         solved = solved.part(stays & exceeds(orbit['force_max_n'],
                                              f_max[solved.rows, solved.columns],
                                              fraction, force_n))
@@ -268,6 +269,17 @@ def _largest_per_node(rows, columns, peak, width):
     order = np.lexsort((-peak, key))
     return order[np.concatenate([[True], key[order][1:] != key[order][:-1]])] if key.size \
         else order
+
+
+def _apart(run):
+    """
+    Return where a march's window saw the teeth apart: a motion the march may stand for.
+
+    A march in contact all its window is no other motion: in contact the one steady motion
+    is the contact solution (a march that has not quite decayed to it above T_sep lies a
+    tolerance above it: drive, 9744-10000 rpm, 1.3 T_sep, 1147 N against 1123 N).
+    """
+    return np.asarray(run.separation_fraction) > 0.0
 
 
 def _march_beside(march, balance, speeds, forces, orbits, periods, window, fraction,
@@ -386,27 +398,29 @@ def _kept(nodes, march, balance, speeds, forces, found, periods, window, fractio
         run, stays = _march_beside(march, balance, speeds, forces, found, periods, window,
                                    fraction, force_n)
         larger = exceeds(run.force_max_n, values['force_max_n'][r, c], fraction, force_n)
-        leaves = run.finite & ~stays & larger
+        apart = _apart(run)
+        leaves = run.finite & ~stays & larger & apart
         stays &= larger
         orbit = found.values
         settled = stays & found.converged
+        beside = stays & ~found.converged & apart
         # Of a node's motions, the largest.
-        peak = np.where(stays | leaves,
-                        np.where(settled, orbit['force_max_n'], run.force_max_n), -np.inf)
+        peak = np.where(settled, orbit['force_max_n'],
+                        np.where(beside | leaves, run.force_max_n, -np.inf))
         first = np.zeros(stays.size, dtype=bool)
         first[_largest_per_node(found.rows, found.columns, peak, upper.shape[1])] = True
         settled &= first
         # Where Newton settled, the orbit; where not, the march that stays beside its last
         # iterate (the steady motion is there; the balance's 32 harmonics do not resolve it),
         # or that leaves the orbit for the larger motion.
-        marched = (stays | leaves) & first & ~settled
+        marched = (beside | leaves) & first
         _set(values, two, lower, r[settled], c[settled],
              {name: orbit[name][settled] for name in NODE_FIELDS})
         _set(values, two, lower, r[marched], c[marched],
              {name: np.asarray(getattr(run, name))[marched] for name in NODE_FIELDS})
         upper[r[settled], c[settled]] = True
         # The branch the gaps are filled from: the orbits the march stays beside.
-        found = found.part(stays & first)
+        found = found.part((settled | beside) & first)
     return dataclasses.replace(
         nodes, upper_orbits=upper, two_motions=two, lower_force_max_n=lower[0],
         lower_force_min_n=lower[1], upper_orbit_solves=int(solves), **values), found
@@ -456,8 +470,8 @@ def _gaps_filled(nodes, branch, march, balance, speeds, forces, held, periods, w
         static = forces[rows, columns]
         run = march.run(speeds[rows], static, periods, min(window, periods),
                         orbits=balance.remainder_harmonics(speeds[rows], static, x))
-        up = run.finite & exceeds(run.force_max_n, values['force_max_n'][rows, columns],
-                                  fraction, force_n)
+        up = run.finite & _apart(run) & exceeds(
+            run.force_max_n, values['force_max_n'][rows, columns], fraction, force_n)
         r, c = rows[up], columns[up]
         _set(values, two, lower, r, c,
              {name: np.asarray(getattr(run, name))[up] for name in NODE_FIELDS})

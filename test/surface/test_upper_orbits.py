@@ -142,3 +142,55 @@ def test_the_continuation_through_the_folds_seeds_the_stable_upper_orbits(analys
     assert found[1] == pytest.approx(827.0, abs=22.0)
     assert found[2] == pytest.approx(1210.0, abs=22.0)
     assert orbits.converged[:2].all() and (orbits.rows == 0).all()
+
+
+def test_where_the_march_leaves_an_orbit_for_a_larger_motion_the_node_takes_the_march(
+        analysis):
+    """
+    Drive, 6083 rpm, 0.9 T_sep: the node on the lower orbit, the unstable middle one found.
+
+    The branch connected to contact crosses the level three times (continuation through
+    the folds): 595 N (stable, the node's), 985 N (unstable) and 1068 N (stable). Where the
+    following of the branch lands on the middle orbit, the march 2 % off it leaves it for
+    the upper motion: the node takes the march (1084 N, within the tolerance of the upper
+    orbit), flagged on two motions with the lower orbit as its smaller one, and not as an
+    orbit it settled on; nor is it a node the gaps are filled from.
+    """
+    from hypoid_ros.dynamics import fold_continuation
+    from hypoid_ros.validation import separating_accuracy as accuracy
+    flank, level = 'drive', 0.9
+    speeds = np.array([6083.3 * RPM])
+    balance = nln.balance_of(analysis, flank)
+    t_sep = accuracy.exact_separation_torque(analysis, flank, speeds)[0]
+    separation_force = float(analysis.static_force(t_sep))
+    path = fold_continuation.continued(balance, speeds[0], separation_force,
+                                       smoothing_m=fold_continuation.COARSE_SMOOTHING_M,
+                                       max_steps=upper_orbits.FOLD_STEPS)
+    lower, middle, upper = fold_continuation.solutions_at(balance, path, level)
+    np.testing.assert_allclose([lower.force_max_n, middle.force_max_n, upper.force_max_n],
+                               [595.0, 985.0, 1068.0], atol=22.0)
+    fields = lv.NODE_FIELDS
+    nodes = lv.LevelNodes(levels=np.array([level]), solved=np.array([[True]]), error_ratio=0.0,
+                          error_n=0.0, checks=0, unchecked=0,
+                          **{name: np.array([[getattr(lower, name)]]) for name in fields})
+    found = upper_orbits._Orbits(np.array([0]), np.array([0]), middle.coefficients[None],
+                                 {name: np.array([getattr(middle, name)]) for name in fields},
+                                 np.array([True]))
+    kept, branch = upper_orbits._kept(nodes, nln.march_of(analysis, flank), balance, speeds,
+                                      np.array([[level * separation_force]]), found, 150,
+                                      100, 0.005, 22.0, 0)
+    assert kept.two_motions[0, 0] and not kept.upper_orbits[0, 0]
+    assert kept.force_max_n[0, 0] == pytest.approx(upper.force_max_n, abs=22.0)
+    assert kept.separation_fraction[0, 0] > 0.0
+    assert kept.lower_force_max_n[0, 0] == lower.force_max_n
+    assert branch.rows.size == 0
+
+
+def test_no_node_is_flagged_for_a_motion_in_contact(example_surface):
+    # In contact the one steady motion is the contact solution: a flagged node's larger
+    # motion has the teeth apart for part of the cycle (a march not quite decayed to
+    # contact above T_sep lay a tolerance above it at 43 nodes before this rule).
+    for table in example_surface.tables.values():
+        flagged = table.level_two_motions == 1
+        assert flagged.sum() > 1000
+        assert (table.level_separation_fraction[flagged] > 0.0).all()
