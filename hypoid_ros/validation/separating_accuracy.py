@@ -96,6 +96,16 @@ class PointSet:
     kinds: np.ndarray
 
 
+# What is told of each point over the tolerance (SeparatingAccuracy.misses): where, the
+# surface's and the reference's forces, the error in tolerances, what the reference is
+# (orbit, marched, load ramp; beside contact where contact holds with a stable orbit
+# beside it), whether the surface flags two motions, and for a statistic whether it is
+# defined to the tolerance ('' defined, 'moved' or 'apart' as _unresolved says).
+MISS_FIELDS = ('flank', 'speed_rpm', 'torque_n_m', 's', 'kind', 'surface_force_max_n',
+               'surface_force_min_n', 'reference_force_max_n', 'reference_force_min_n',
+               'ratio', 'reference', 'flagged', 'undefined_statistic')
+
+
 @dataclass(frozen=True)
 class SeparatingAccuracy:
     """Outcome per class of point and the worst case (errors in units of the tolerance)."""
@@ -164,6 +174,8 @@ class SeparatingAccuracy:
     # Of those, the points where no force lies within the tolerance of every take of the
     # statistic: no value, from a surface or any other function, meets them.
     no_value: int = 0
+    # Every point over the tolerance: a dict of MISS_FIELDS each.
+    misses: tuple = ()
 
     def summary(self):
         """Return a few lines for a benchmark or a report."""
@@ -329,6 +341,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
     marched_ratios, marched_failures, within_scatter, ramped = [], 0, 0, 0
     above_reference, statistic_failures, unresolved, no_value = 0, 0, 0, 0
     beside_count, beside_failures, from_folds, upper_given, upper_given_failures = 0, 0, 0, 0, 0
+    misses = []
     per_torque = float(analysis.static_force(1.0))
     options = surface.metadata.get('options', {})
     for flank in ('drive', 'coast'):
@@ -389,7 +402,7 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                 _error(sample, k, *orbit) > tolerance_n(orbit[0], fraction, force_n))
         ramped += _with_load_ramps(analysis, flank, sample, speeds, static, apart,
                                    references, fraction, force_n)
-        over, statistics = {}, {}
+        over, statistics, missed = {}, {}, {}
         for k, reference in references.items():
             kind = points.kinds[rows[k]]
             if reference is None:
@@ -417,6 +430,16 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                 upper_given += 1
                 upper_given_failures += int(ratio > 1.0)
             if ratio > 1.0:
+                missed[k] = {
+                    'flank': flank, 'speed_rpm': speeds[k] / RPM, 'torque_n_m': torques[k],
+                    's': torques[k] / t_sep[k], 'kind': kind,
+                    'surface_force_max_n': sample.peak_force_n[k],
+                    'surface_force_min_n': sample.min_force_n[k],
+                    'reference_force_max_n': f_max, 'reference_force_min_n': f_min,
+                    'ratio': ratio, 'flagged': bool(sample.two_motions[k]),
+                    'reference': 'beside contact' if k in beside else 'load ramp' if ramp
+                    else 'marched' if marched else 'orbit' if apart[k] else 'contact',
+                    'undefined_statistic': ''}
                 failures[kind] += 1
                 flagged_failures += int(sample.two_motions[k] and apart[k])
                 above_reference += int(sample.peak_force_n[k] > max(f_max, -f_min))
@@ -443,6 +466,9 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                                            statistics, fraction, force_n)
         unresolved += len(undefined_statistics)
         no_value += sum(how == 'apart' for how in undefined_statistics.values())
+        for k, miss in missed.items():
+            miss['undefined_statistic'] = undefined_statistics.get(k, '')
+            misses.append(miss)
     return SeparatingAccuracy(points=counts, status_disagreements=disagreements,
                               status_margin_n_m=margin,
                               undefined=undefined, failures=failures,
@@ -463,7 +489,8 @@ def separating_accuracy(surface, analysis, points, fraction=TOLERANCE_FRACTION,
                               no_value=no_value, beside_contact=beside_count,
                               beside_failures=beside_failures, from_folds=from_folds,
                               upper_given=upper_given,
-                              upper_given_failures=upper_given_failures)
+                              upper_given_failures=upper_given_failures,
+                              misses=tuple(misses))
 
 
 def fold_orbits(analysis, flank, speed, static):

@@ -2,9 +2,9 @@
 Benchmark: the surface against direct solves at random points, the separating regime included.
 
 Run: ``bash run.sh exec python test/benchmarks/bench_surface_accuracy.py [--quick]
-[--seed N]``. On the bundled surface, 2000 random points of both flanks (``--quick``: 30),
-500 of them inside the separating regime and 200 within 1 N*m of a separation boundary
-(hypoid_ros/validation/separating_accuracy.py), against the contact solution where contact
+[--seed N] [--misses FILE.csv]``. On the bundled surface, 2000 random points of both flanks
+(``--quick``: 30), 500 of them inside the separating regime and 200 within 1 N*m of a
+separation boundary (hypoid_ros/validation/separating_accuracy.py), against the contact solution where contact
 holds and the upper steady motion where the teeth separate (the harmonic balance's orbit on
 its upper branch where the motion keeps it, the marched motion where it leaves it or where
 a larger motion from the contact start coexists): F_max and F_min within max(0.5 % of the
@@ -20,7 +20,9 @@ when the status disagrees or a point where contact holds is over the tolerance (
 contact side is exact by construction); the separating regime's figures are printed
 against the target, not judged. A status that
 differs within the interpolation error of T_sep between speed nodes (at most 0.015 N*m) is
-counted and printed, not judged.
+counted and printed, not judged. ``--misses`` writes every point over the tolerance to a CSV
+file (separating_accuracy.MISS_FIELDS: where, both forces, the error in tolerances, what
+the reference is).
 """
 
 # Copyright 2026 The hypoid_ros Authors
@@ -33,6 +35,7 @@ counted and printed, not judged.
 # the License.
 
 import argparse
+import csv
 from pathlib import Path
 import sys
 import time
@@ -49,6 +52,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--quick', action='store_true', help='30 points instead of 2000')
     parser.add_argument('--seed', type=int, default=20261223)
+    parser.add_argument('--misses', help='write the points over the tolerance to this CSV')
     args = parser.parse_args(argv)
     count, separating, boundary = (30, 8, 3) if args.quick else (2000, 500, 200)
     started = time.perf_counter()
@@ -61,6 +65,13 @@ def main(argv=None):
           .format(count, args.seed, accuracy.TOLERANCE_FRACTION, accuracy.TOLERANCE_N))
     for line in result.summary():
         print('  ' + line)
+    if args.misses:
+        with open(args.misses, 'w', newline='') as out:
+            writer = csv.DictWriter(out, fieldnames=accuracy.MISS_FIELDS)
+            writer.writeheader()
+            writer.writerows(result.misses)
+        print('{} points over the tolerance written to {}'.format(
+            len(result.misses), args.misses))
     met = (result.worst_ratio <= 1.0 and not any(result.undefined.values()))
     print('target (none over the tolerance, none undefined): {}'.format(
         'met' if met else 'NOT met'))

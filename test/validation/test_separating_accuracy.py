@@ -74,6 +74,29 @@ def test_status_agrees_everywhere_and_contact_values_are_within_tolerance(
     assert result.contact_points > 1200
     assert result.contact_failures == 0
     assert result.worst_ratio <= 1.0
+    assert result.misses == ()
+
+
+def test_every_point_over_the_tolerance_is_told(example_surface, analysis):
+    # Drive, 8178 rpm, 4.51 N*m (0.21 T_sep): the surface 1531 N below a marched rattle
+    # whose takes lie too far apart for any value to meet them (the quick benchmark's worst
+    # point: 1734 N there, 1658 N here at the speed rounded to 1e-3 rpm). Beside it, a
+    # point in contact, within the tolerance.
+    points = accuracy.PointSet(flanks=np.array(['drive', 'drive']),
+                               speeds_rad_s=np.array([8178.145, 3000.0]) * np.pi / 30.0,
+                               torques_n_m=np.array([4.512, 300.0]),
+                               kinds=np.array(['separating', 'any']))
+    result = accuracy.separating_accuracy(example_surface, analysis, points)
+    assert len(result.misses) == sum(result.failures.values()) == 1
+    miss = result.misses[0]
+    assert set(miss) == set(accuracy.MISS_FIELDS)
+    assert (miss['flank'], miss['kind'], miss['reference']) == ('drive', 'separating', 'marched')
+    assert miss['speed_rpm'] == pytest.approx(8178.145) and miss['s'] == pytest.approx(0.205,
+                                                                                       abs=0.01)
+    assert miss['ratio'] == pytest.approx(result.worst_ratio) and miss['ratio'] > 1.0
+    assert miss['surface_force_max_n'] == pytest.approx(1531.0, abs=22.0)
+    assert miss['reference_force_max_n'] > miss['surface_force_max_n'] + 22.0
+    assert miss['undefined_statistic'] == 'apart'
 
 
 @pytest.mark.parametrize('flank', ['drive', 'coast'])
