@@ -4,12 +4,12 @@ Benchmark: the surface against direct solves at random points, the separating re
 Run: ``bash run.sh exec python test/benchmarks/bench_surface_accuracy.py [--quick]
 [--seed N] [--misses FILE.csv]``. On the bundled surface, 2000 random points of both flanks
 (``--quick``: 30), 500 of them inside the separating regime and 200 within 1 N*m of a
-separation boundary (hypoid_ros/validation/separating_accuracy.py), against the contact solution where contact
-holds and the upper steady motion where the teeth separate (the harmonic balance's orbit on
-its upper branch where the motion keeps it, the marched motion where it leaves it or where
-a larger motion from the contact start coexists): F_max and F_min within max(0.5 % of the
-direct F_max, 22 N), and the contact / separation status at every point (docs/theory.md
-section 12.4). Prints per class of point the count, the undefined samples and those over
+separation boundary (hypoid_ros/validation/separating_accuracy.py), against the contact
+solution where contact holds and the upper steady motion where the teeth separate (the
+harmonic balance's orbit on its upper branch where the motion keeps it, the marched motion
+where it leaves it or where a larger motion from the contact start coexists): F_max and
+F_min within max(0.5 % of the direct F_max, 22 N), and the contact / separation status at
+every point (docs/theory.md section 12.4). Prints per class of point the count, the undefined samples and those over
 the tolerance, the worst case, and beside them the orbits the motion leaves, the points
 with two steady motions, the count over the tolerance against the orbit alone, and of the
 points over the tolerance against a statistic (marched, or a load ramp's) those whose
