@@ -9,8 +9,8 @@ solution where contact holds and the upper steady motion where the teeth separat
 harmonic balance's orbit on its upper branch where the motion keeps it, the marched motion
 where it leaves it or where a larger motion from the contact start coexists): F_max and
 F_min within max(0.5 % of the direct F_max, 22 N), and the contact / separation status at
-every point (docs/theory.md section 12.4). Prints per class of point the count, the undefined samples and those over
-the tolerance, the worst case, and beside them the orbits the motion leaves, the points
+every point (docs/theory.md section 12.4). Prints per class of point the count, the
+undefined samples and those over the tolerance, the worst case, and beside them the orbits the motion leaves, the points
 with two steady motions, the count over the tolerance against the orbit alone, and of the
 points over the tolerance against a statistic (marched, or a load ramp's) those whose
 statistic is not defined to the tolerance (it moves by more at +-0.05 % of the speed or
