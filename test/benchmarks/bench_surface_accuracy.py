@@ -10,19 +10,18 @@ harmonic balance's orbit on its upper branch where the motion keeps it, the marc
 where it leaves it or where a larger motion from the contact start coexists): F_max and
 F_min within max(0.5 % of the direct F_max, 22 N), and the contact / separation status at
 every point (docs/theory.md section 12.4). Prints per class of point the count, the
-undefined samples and those over the tolerance, the worst case, and beside them the orbits the motion leaves, the points
-with two steady motions, the count over the tolerance against the orbit alone, and of the
-points over the tolerance against a statistic (marched, or a load ramp's) those whose
-statistic is not defined to the tolerance (it moves by more at +-0.05 % of the speed or
-over four windows) and those where no force lies within the tolerance of every take; the
-target is none over the tolerance and none undefined. Exit 1
-when the status disagrees or a point where contact holds is over the tolerance (the
-contact side is exact by construction); the separating regime's figures are printed
-against the target, not judged. A status that
-differs within the interpolation error of T_sep between speed nodes (at most 0.015 N*m) is
-counted and printed, not judged. ``--misses`` writes every point over the tolerance to a CSV
-file (separating_accuracy.MISS_FIELDS: where, both forces, the error in tolerances, what
-the reference is).
+undefined samples and those over the tolerance, the worst case, and beside them the orbits
+the motion leaves, the points with two steady motions, the count over the tolerance against
+the orbit alone, and of the points over the tolerance against a statistic (marched, or a
+load ramp's) those whose statistic is not defined to the tolerance (it moves by more at
++-0.05 % of the speed or over four windows) and those where no force lies within the
+tolerance of every take; the target is none over the tolerance and none undefined. Exit 1
+when the status disagrees or a point where contact holds is over the tolerance (the contact
+side is exact by construction); the separating regime's figures are printed against the
+target, not judged. A status that differs within the interpolation error of T_sep between
+speed nodes (at most 0.015 N*m) is counted and printed, not judged. ``--misses`` writes
+every point over the tolerance to a CSV file (separating_accuracy.MISS_FIELDS: where, both
+forces, the error in tolerances, what the reference is).
 """
 
 # Copyright 2026 The hypoid_ros Authors
