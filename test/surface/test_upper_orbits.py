@@ -194,3 +194,36 @@ def test_no_node_is_flagged_for_a_motion_in_contact(example_surface):
         flagged = table.level_two_motions == 1
         assert flagged.sum() > 1000
         assert (table.level_separation_fraction[flagged] > 0.0).all()
+
+
+def test_a_neighbour_newton_leaves_on_the_exact_law_settles_on_the_smoothed_law(analysis):
+    """
+    Drive, 0.9 T_sep: from the upper orbit at 6083.3 rpm to the speed node 0.17 % below.
+
+    Newton's 12 iterations from the neighbour's orbit stop short on the exact law there
+    (its sampled residual jumps where a sample crosses the contact: the residual stays near
+    2e-3); on the law with the contact switches smoothed over 100 nm they settle, on the
+    upper orbit (1074 N against 1068 N at the node beside): the branch is followed on from
+    it (``smoothed``), its values to be the march's.
+    """
+    from hypoid_ros.dynamics import fold_continuation
+    from hypoid_ros.validation import separating_accuracy as accuracy
+    flank, level = 'drive', 0.9
+    speeds = np.array([6083.3, 6083.3 * (1.0 - 0.0017)]) * RPM
+    balance = nln.balance_of(analysis, flank)
+    t_sep = accuracy.exact_separation_torque(analysis, flank, speeds)
+    static = np.array([float(analysis.static_force(t)) for t in t_sep])
+    path = fold_continuation.continued(balance, speeds[0], static[0],
+                                       smoothing_m=fold_continuation.COARSE_SMOOTHING_M,
+                                       max_steps=upper_orbits.FOLD_STEPS)
+    upper = fold_continuation.solutions_at(balance, path, level)[-1]
+    assert upper.force_max_n == pytest.approx(1068.0, abs=22.0)
+    front = upper_orbits._Orbits(np.array([0]), np.array([0]), upper.coefficients[None],
+                                 {name: np.array([getattr(upper, name)])
+                                  for name in lv.NODE_FIELDS}, np.array([True]))
+    on_branch = np.array([[True], [False]])
+    tried, solved = upper_orbits._followed(balance, speeds, level * static[:, None], front,
+                                           np.ones((2, 1), dtype=bool), on_branch)
+    assert tried.rows.tolist() == [1] and solved == 3
+    assert not tried.converged[0] and tried.smoothed[0]
+    assert tried.values['force_max_n'][0] == pytest.approx(upper.force_max_n, abs=22.0)
