@@ -254,7 +254,6 @@ def _folded(balance, march, speeds, static_at_boundary, levels, f_max, which, pe
         for name in NODE_FIELDS:
             orbit[name] = np.where(solved.converged, orbit[name],
                                    np.asarray(getattr(run, name)))
-        stays &= solved.converged | _apart(run)
         solved = solved.part(stays & exceeds(orbit['force_max_n'],
                                              f_max[solved.rows, solved.columns],
                                              fraction, force_n))
@@ -288,7 +287,8 @@ def _march_beside(march, balance, speeds, forces, orbits, periods, window, fract
     March 2 % off each of ``orbits`` (:class:`_Orbits`); return (the run, where it stays).
 
     Stays: its F_max and F_min within the tolerance of the orbit's (a stable orbit, or
-    where Newton stopped short, the steady motion beside its last iterate).
+    where Newton stopped short, the steady motion beside its last iterate, where the march
+    stands for a motion: :func:`_apart`).
     """
     r, c = orbits.rows, orbits.columns
     static = forces[r, c]
@@ -296,7 +296,7 @@ def _march_beside(march, balance, speeds, forces, orbits, periods, window, fract
                     orbits=nln.perturbed(balance.remainder_harmonics(speeds[r], static,
                                                                      orbits.x)))
     orbit = orbits.values
-    return run, run.finite & agree(
+    return run, run.finite & (orbits.converged | _apart(run)) & agree(
         run.force_max_n, run.force_min_n, orbit['force_max_n'], orbit['force_min_n'],
         tolerance_n(orbit['force_max_n'], fraction, force_n))
 
@@ -398,12 +398,11 @@ def _kept(nodes, march, balance, speeds, forces, found, periods, window, fractio
         run, stays = _march_beside(march, balance, speeds, forces, found, periods, window,
                                    fraction, force_n)
         larger = exceeds(run.force_max_n, values['force_max_n'][r, c], fraction, force_n)
-        apart = _apart(run)
-        leaves = run.finite & ~stays & larger & apart
+        leaves = run.finite & ~stays & larger & _apart(run)
         stays &= larger
         orbit = found.values
         settled = stays & found.converged
-        beside = stays & ~found.converged & apart
+        beside = stays & ~found.converged
         # Of a node's motions, the largest.
         peak = np.where(settled, orbit['force_max_n'],
                         np.where(beside | leaves, run.force_max_n, -np.inf))
