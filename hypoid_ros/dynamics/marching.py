@@ -5,7 +5,8 @@ Where the harmonic balance finds no periodic solution the steady motion is often
 periodic at all (rattle: runs of cycles apart, then impacts). Its peak and minimum force,
 the part of the time apart and whether the back flank is hit are then statistics of the
 motion over a long run, which this module integrates for a stack of independent
-(speed, static force) points in one set of array operations.
+(speed, static force) points: their step coefficients and phase tables in array
+operations, the steps themselves in a compiled loop (:mod:`hypoid_ros.dynamics.march_steps`).
 
 It marches the condensed equations of theory 13.2 in the time domain: the mesh deflection
 is the linear contact deflection L(t) plus the response of the elastic subsystem to the
@@ -51,8 +52,8 @@ STEPS_PER_PERIOD = 64
 STEPS_PER_MODE_CYCLE = 24
 MAX_STEPS_PER_PERIOD = 4096
 # Phase-table samples (the points' steps per period, summed) of one march call: many points
-# of many steps per period are marched in chunks, so that the tables stay within 3 x 32 MiB.
-_GRID_SAMPLES = 2 ** 22
+# of many steps per period are marched in chunks, so that the tables stay within 6 x 16 MiB.
+_GRID_SAMPLES = 2 ** 21
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,8 +135,8 @@ class MeshMarch:
         Every point marches ``periods`` x ``steps`` steps, each of its own dt (a point of
         2^k times the base steps per period, :meth:`steps_per_period`, marches 2^k times
         fewer periods in the same number of steps: about the same time, as the steps follow
-        the fastest mode), all points in lockstep; the statistics are those of the last
-        ``window`` x ``steps`` steps.
+        the fastest mode); the statistics are those of the last ``window`` x ``steps``
+        steps.
 
         :param speeds_rad_s: pinion speeds (rad/s) of the points; ``static_forces`` F_bar
             (N), the same length.
@@ -173,10 +174,11 @@ class MeshMarch:
 
     def _tables(self, speeds, static, poles, residues, steps):
         """
-        Per point, its phase tables end to end: L, L' and (k - k_m) / k_m at its own steps.
+        Per point, its phase tables end to end: L, L' and the law's branches at its steps.
 
-        Returns the three flat tables and each point's offset into them (points grouped by
-        their steps, in the order given).
+        Returns L and L' (flat), the drive side's k and f_0 and the back side's
+        (:meth:`~hypoid_ros.dynamics.nonlinear.MeshLaw.branches`, (4, samples)) and each
+        point's offset into them (points grouped by their steps, in the order given).
         """
         offsets = np.concatenate([[0], np.cumsum(steps)[:-1]])
         line, line_rate, stiffness = (np.empty(int(steps.sum())) for _ in range(3))
@@ -189,49 +191,37 @@ class MeshMarch:
             line[at] = deflection.T.ravel()
             line_rate[at] = velocity.T.ravel()
             stiffness[at] = np.tile(self.excitation.stiffness_at(theta)[0], rows.size)
-        return line, line_rate, stiffness, offsets
+        static_deflection = np.repeat(static / self.law.stiffness, steps)
+        drive, back = self.law.branches(stiffness, static_deflection)
+        branches = np.array(np.broadcast_arrays(*drive, *back))
+        return line, line_rate, branches, offsets
 
     def _march(self, speeds, static, poles, residues, steps, total, kept, tolerance, orbits):
-        """March points for ``total`` steps each, in lockstep; statistics of the last ``kept``."""
-        line, line_rate, stiffness, offsets = self._tables(speeds, static, poles, residues,
-                                                           steps)
+        """March points for ``total`` steps each; statistics of the last ``kept``."""
+        # Imported here: numba's import takes half a second that a process only querying a
+        # surface need not wait for.
+        from hypoid_ros.dynamics import march_steps
+        line, line_rate, branches, offsets = self._tables(speeds, static, poles, residues,
+                                                          steps)
         poles, residues = _one_per_pair(poles, residues)
         period = 2.0 * math.pi / (self.z_p * np.abs(speeds))
         dt = (period / steps)[:, None]
         decay = np.exp(poles * dt)
         hold = residues * (decay - 1.0) / poles
         ramp = residues * (decay - 1.0 - poles * dt) / (poles * poles * dt)
-        start_part = hold - ramp
         # delta and delta' at a step's end: A + alpha R, A' + alpha' R.
         alpha = ramp.sum(-1).real
         alpha_rate = (poles * ramp).sum(-1).real + residues.sum(-1).real
-        law = self.law
-        k_m, c_f = law.stiffness, self.model.mesh_force_damping
-        branches = _Branches(law, k_m, c_f, static / k_m, alpha, alpha_rate)
-        n = len(speeds)
         if orbits is None:
-            w, remainder = np.zeros(poles.shape, dtype=complex), np.zeros(n)
+            w, remainder = np.zeros(poles.shape, dtype=complex), np.zeros(len(speeds))
         else:
             w, remainder = _on_orbit(poles, residues, orbits, self.z_p * np.abs(speeds))
-        part = np.empty_like(w)
-        stats = _Statistics(n)
-        for step in range(total):
-            # The phase each point steps onto (its own grid of ``steps`` per period).
-            phase = (step + 1) % steps
-            at = offsets + phase
-            # w <- e^(s dt) w + R(t) (phi_1 - phi_2), then + R(t + dt) phi_2 once R is known.
-            np.multiply(decay, w, out=w)
-            np.multiply(start_part, remainder[:, None], out=part)
-            w += part
-            a = line[at] + w.real.sum(axis=-1)
-            a_rate = line_rate[at] + np.einsum('ij,ij->i', poles, w).real
-            remainder, delta, rate = branches.solve(stiffness[at], a, a_rate)
-            np.multiply(ramp, remainder[:, None], out=part)
-            w += part
-            if step >= total - kept:
-                stats.add(k_m * delta + c_f * rate - remainder, delta, rate, c_f, law.backlash,
-                          phase == 0)
-        return stats.result(tolerance, static)
+        out = np.empty((len(march_steps.STATISTICS), len(speeds)))
+        march_steps.march_points(
+            decay, hold - ramp, ramp, poles, w, remainder, alpha, alpha_rate, line, line_rate,
+            branches, offsets, steps, self.law.stiffness, self.model.mesh_force_damping,
+            self.law.damping, self.law.backlash, total, kept, out)
+        return _long_run(dict(zip(march_steps.STATISTICS, out)), kept, tolerance, static)
 
     def _linear(self, speeds, static_forces, poles, residues, theta):
         """
@@ -284,130 +274,20 @@ def _one_per_pair(poles, residues):
             2.0 * np.take_along_axis(residues, order, axis=-1))
 
 
-class _Branches:
-    """
-    R at a step's end with delta = a + alpha R, delta' = a' + alpha' R (law 13.1).
-
-    On each branch of :meth:`~hypoid_ros.dynamics.nonlinear.MeshLaw.branches` (and the gap,
-    F = 0) the force is F = k delta + c delta' + f_0, so R = k_m delta + c_f delta' - F
-    is one linear equation; the branch whose deflection falls in its own range is kept
-    (drive side first, then back side; the gap where neither does, at a contact change).
-    """
-
-    def __init__(self, law, k_m, c_f, static_deflection, alpha, alpha_rate):
-        self.law, self.k_m, self.c_f = law, k_m, c_f
-        self.static_deflection = static_deflection
-        self.alpha, self.alpha_rate = alpha, alpha_rate
-
-    def _remainder(self, a, a_rate, k, c, f_0):
-        """R on the branch F = k delta + c delta' + f_0."""
-        k_part, c_part = self.k_m - k, self.c_f - c
-        return (k_part * a + c_part * a_rate - f_0) / (
-            1.0 - k_part * self.alpha - c_part * self.alpha_rate)
-
-    def solve(self, s, a, a_rate):
-        """Return R, delta and delta' at a step's end, (k - k_m) / k_m = ``s`` there."""
-        law, alpha = self.law, self.alpha
-        (k_drive, f_drive), (k_back, f_back) = law.branches(s, self.static_deflection)
-        drive = self._remainder(a, a_rate, k_drive, law.damping, f_drive)
-        back = self._remainder(a, a_rate, k_back, law.damping, f_back)
-        gap = self._remainder(a, a_rate, 0.0, 0.0, 0.0)
-        remainder = np.where(a + alpha * drive > 0.0, drive,
-                             np.where(a + alpha * back < -law.backlash, back, gap))
-        return remainder, a + alpha * remainder, a_rate + self.alpha_rate * remainder
-
-
-class _Statistics:
-    """Running extremes, time apart and the spread of the per-period peaks of a window."""
-
-    def __init__(self, n):
-        self.count = 0
-        self.peak = np.full(n, -np.inf)
-        self.low = np.full(n, np.inf)
-        self.apart = np.zeros(n)
-        self.back = np.zeros(n, dtype=bool)
-        # The peak of the period going on, and the extremes of the completed periods' peaks.
-        self.period = np.full(n, -np.inf)
-        self.periods_high = np.full(n, -np.inf)
-        self.periods_low = np.full(n, np.inf)
-        self.completed = np.zeros(n, dtype=int)
-        self.started = np.zeros(n, dtype=bool)
-        self._last = (np.full(n, -np.inf), np.full(n, -np.inf))
-        self._previous = None
-        self._crossed = np.zeros(n, dtype=bool)
-
-    def add(self, force, delta, rate, damping, backlash, period_ends):
-        before, middle = self._last
-        crossing, part_apart = self._crossing(delta, rate, damping, backlash)
-        # Where the three last samples lie in one contact state, the parabola through them
-        # at a local extreme (the true extreme lies between samples); across a contact
-        # change the law jumps, and the crossing's own force stands instead.
-        smooth = ~(np.isfinite(crossing) | self._crossed)
-        # The first two samples of the window have no predecessors (-inf): no extreme there.
-        with np.errstate(invalid='ignore', divide='ignore'):
-            curvature = before - 2.0 * middle + force
-            shift = 0.125 * (force - before) ** 2 / curvature
-        is_peak = smooth & (middle >= before) & (middle >= force) & (curvature < 0.0)
-        is_trough = smooth & (middle <= before) & (middle <= force) & (curvature > 0.0)
-        high = np.fmax(np.fmax(force, crossing), np.where(is_peak, middle - shift, -np.inf))
-        low = np.fmin(np.fmin(force, crossing), np.where(is_trough, middle - shift, np.inf))
-        np.maximum(self.peak, high, out=self.peak)
-        np.maximum(self.period, high, out=self.period)
-        if period_ends.any():
-            # A period wholly within the window: the first end only starts one.
-            whole = period_ends & self.started
-            np.maximum(self.periods_high, np.where(whole, self.period, -np.inf),
-                       out=self.periods_high)
-            np.minimum(self.periods_low, np.where(whole, self.period, np.inf),
-                       out=self.periods_low)
-            self.completed += whole
-            self.period[period_ends] = -np.inf
-            self.started |= period_ends
-        np.minimum(self.low, low, out=self.low)
-        self.apart += part_apart
-        self.back |= delta < -backlash
-        self._last = (middle, force)
-        self._crossed = np.isfinite(crossing)
-        self._previous = (delta, rate)
-        self.count += 1
-
-    def _crossing(self, delta, rate, damping, backlash):
-        """
-        Return the force where delta crossed 0 or -b in the step, and the step's part apart.
-
-        NaN where it did not cross. The law jumps there (13.1: c_f delta' on the contact
-        side, 0 in the gap), and the extremes of F_min sit at these instants: delta' at the
-        crossing by linear interpolation over the step. The part of the step with
-        delta <= 0 follows from the same interpolation.
-        """
-        out = np.full(delta.shape, np.nan)
-        if self._previous is None:
-            return out, (delta <= 0.0).astype(float)
-        old, old_rate = self._previous
-        for edge in (0.0, -backlash):
-            crossed = (old - edge) * (delta - edge) < 0.0
-            if crossed.any():
-                part = (old[crossed] - edge) / (old[crossed] - delta[crossed])
-                out[crossed] = damping * (old_rate[crossed] +
-                                          part * (rate[crossed] - old_rate[crossed]))
-        with np.errstate(invalid='ignore', divide='ignore'):
-            split = (np.maximum(-old, 0.0) + np.maximum(-delta, 0.0)) / np.abs(old - delta)
-        part_apart = np.where((old <= 0.0) == (delta <= 0.0), (delta <= 0.0).astype(float),
-                              split)
-        return out, part_apart
-
-    def result(self, tolerance, static):
-        # In the steady motion the mean force is F_bar (13.2), so its peak is at least F_bar:
-        # a window whose peak stays below it (the teeth floating in the backlash all the
-        # window long) has not seen the steady motion, and gives no statistic.
-        finite = np.isfinite(self.peak) & np.isfinite(self.low) & (self.peak >= static)
-        with np.errstate(invalid='ignore'):
-            spread = self.periods_high - self.periods_low
-        apart = self.apart / self.count
-        impact = np.where(self.back, IMPACT_DOUBLE,
-                          np.where(apart > 0.0, IMPACT_SINGLE, IMPACT_NONE)).astype(np.int8)
-        return LongRun(force_max_n=self.peak, force_min_n=self.low, separation_fraction=apart,
-                       impact=impact,
-                       periodic=finite & (self.completed >= 2) &
-                       (spread <= tolerance * np.abs(self.peak)),
-                       finite=finite)
+def _long_run(statistics, count, tolerance, static):
+    """Return the :class:`LongRun` of the step loop's ``statistics`` over ``count`` steps."""
+    peak, low = statistics['peak'], statistics['low']
+    # In the steady motion the mean force is F_bar (13.2), so its peak is at least F_bar:
+    # a window whose peak stays below it (the teeth floating in the backlash all the
+    # window long) has not seen the steady motion, and gives no statistic.
+    finite = np.isfinite(peak) & np.isfinite(low) & (peak >= static)
+    with np.errstate(invalid='ignore'):
+        spread = statistics['periods_high'] - statistics['periods_low']
+    apart = statistics['apart'] / count
+    impact = np.where(statistics['back'] > 0.0, IMPACT_DOUBLE,
+                      np.where(apart > 0.0, IMPACT_SINGLE, IMPACT_NONE)).astype(np.int8)
+    return LongRun(force_max_n=peak, force_min_n=low, separation_fraction=apart,
+                   impact=impact,
+                   periodic=finite & (statistics['completed'] >= 2) &
+                   (spread <= tolerance * np.abs(peak)),
+                   finite=finite)

@@ -122,6 +122,7 @@ def _build_code_digest() -> str:
                here / 'two_motions.py', here / 'upper_orbits.py', here / 'separating.py',
                here / 'nonlinear_nodes.py', here / 'above_boundary.py',
                dynamics / 'uncertainty.py', dynamics / 'marching.py',
+               dynamics / 'march_steps.py',
                dynamics / 'fold_continuation.py')
     return code_digest('\n'.join(p.read_text(encoding='utf-8') for p in sources))
 

@@ -211,3 +211,13 @@ def test_a_window_without_the_steady_motion_gives_no_statistic(analysis):
     run = _march(analysis, 'drive').run(speed, static, periods=150, window=100)
     assert run.finite.tolist() == [False, True]
     assert run.force_max_n[1] >= static[1]
+
+
+def test_a_march_that_leaves_the_numbers_gives_no_statistic(analysis):
+    # A point whose march meets a NaN (here in its static force) gives no statistic, so
+    # that none can pass silently; the point beside it in the stack keeps its own.
+    speed = np.full(2, 8000.0 * RPM)
+    static = np.array([math.nan, 0.5]) * _separation_static(analysis, 'drive', speed)
+    run = _march(analysis, 'drive').run(speed, static, periods=150, window=100)
+    assert run.finite.tolist() == [False, True]
+    assert run.force_max_n[1] >= static[1]

@@ -39,6 +39,7 @@ ROS_DISTRO = 'jazzy'
 ROSDEP_KEY_OF_MODULE = {
     'numpy': 'python3-numpy',
     'scipy': 'python3-scipy',
+    'numba': 'python3-numba',
     'yaml': 'python3-yaml',
     'matplotlib': 'python3-matplotlib',
     'pytest': 'python3-pytest',
