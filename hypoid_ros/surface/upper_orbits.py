@@ -14,7 +14,10 @@ torque, six steps each, and the larger settled end kept; and at every ``fold_eve
 speed node above 2000 rpm the branch connected to contact is continued through its folds
 (:mod:`dynamics.fold_continuation`), and where it crosses a level with a stable orbit
 larger than the node, that orbit is a seed too (drive, 6212 rpm, 0.7 T_sep: 827 N, where
-the two paths end on the 514 N of the lower orbit). Where that orbit is larger than
+the two paths end on the 514 N of the lower orbit); and an unstable orbit it crosses, where
+the march 2 % off it leaves for a motion larger than the node's, is the seed of a front of
+its own (drive, 7126 rpm, 0.2 T_sep: the march from the 578 N orbit leaves for a rattle of
+about 1000 N beside the node's stable 396 N). Where that orbit is larger than
 the node by more than the tolerance, the branch is followed to the neighbouring nodes (in
 speed and in s, each from the orbit next to it; a node not reached from one neighbour is
 tried from the next found beside it) until it falls within the tolerance of what they hold
@@ -25,8 +28,9 @@ it is tried on the law with the contact switches smoothed, and the branch is fol
 from what settles there. An orbit found is kept where a march started 2 % off it
 (theory 13.9) stays within the tolerance of it: an unstable orbit is no motion (of a node's
 orbits found, the largest that stays); where the march leaves it for a motion larger than
-the node's, the node takes the march's statistics (the front crosses onto the unstable
-middle orbit where it meets the upper one in speed). Where
+the node's, and than the node's stable orbits found, by more than the tolerance, the node
+takes the march's statistics (the front crosses onto the unstable middle orbit where it
+meets the upper one in speed). Where
 Newton does not settle at a node beside the branch (its 12 iterations from the neighbour's
 orbit: at coast, 7109 rpm, 0.925 T_sep between two converged nodes of 1328 N and 1396 N),
 the march is started on its last iterate, and where it stays within the tolerance of it the
@@ -149,15 +153,41 @@ def with_upper_orbits(nodes, balance, march, speeds, static_at_boundary, every, 
     jump = exceeds(below, f_max, fraction, force_n)
     seeds = nodes.solved & loaded[:, None] & checked_speed_nodes(len(speeds), every)[:, None]
     seeds &= jump
-    found, solves = _reached(balance, speeds, forces, seeds, f_max, fraction, force_n)
-    on_branch = seeds.copy()
+    reached, solves = _reached(balance, speeds, forces, seeds, f_max, fraction, force_n)
+    # The stable upper branch and, apart from it, the unstable orbits the march leaves for a
+    # larger motion: each followed on its own, so that neither takes the other's nodes.
+    fronts = [(reached, seeds)]
     if fold_every:
-        folded, count = _folded(balance, march, speeds, static_at_boundary, nodes.levels,
-                                f_max, checked_speed_nodes(len(speeds), fold_every) & loaded &
-                                (speeds >= FOLD_MIN_SPEED_RAD_S),
-                                periods, window, fraction, force_n)
-        found, solves = found.joined(folded), solves + count
-    front = found
+        stable, leaving, count = _folded(
+            balance, march, speeds, static_at_boundary, nodes.levels, f_max,
+            checked_speed_nodes(len(speeds), fold_every) & loaded &
+            (speeds >= FOLD_MIN_SPEED_RAD_S), periods, window, fraction, force_n)
+        solves += count
+        seeded = np.zeros_like(seeds)
+        seeded[leaving.rows, leaving.columns] = True
+        fronts = [(reached.joined(stable), seeds), (leaving, seeded)]
+    found = reached.part(np.zeros(0, dtype=int))
+    for front, on_branch in fronts:
+        spread, count = _spread(balance, speeds, forces, front, held, on_branch, f_max,
+                                fraction, force_n)
+        found, solves = found.joined(spread), solves + count
+    kept, branch = _kept(nodes, march, balance, speeds, forces, found, periods, window,
+                         fraction, force_n, solves)
+    return _gaps_filled(kept, branch, march, balance, speeds, forces, held, periods, window,
+                        fraction, force_n)
+
+
+def _spread(balance, speeds, forces, front, held, on_branch, f_max, fraction, force_n):
+    """
+    Follow the branch of ``front`` to the neighbouring nodes while it is above them.
+
+    Each step solves the neighbours of the front not ``on_branch`` yet (:func:`_followed`);
+    those settled (or settled on the smoothed law) above what the node holds by more than
+    the tolerance are the next front. Returns (the front's orbits and all found after, the
+    points solved).
+    """
+    on_branch = on_branch.copy()
+    found, solves = front, 0
     while front.rows.size:
         tried, count = _followed(balance, speeds, forces, front, held, on_branch)
         solves += count
@@ -169,10 +199,7 @@ def with_upper_orbits(nodes, balance, march, speeds, static_at_boundary, every, 
         # A node not reached from this neighbour is tried again from the next one found
         # beside it (at most four); the march starts on its last iterate all the same.
         found = found.joined(front).joined(tried.part(~tried.converged & ~onward))
-    kept, branch = _kept(nodes, march, balance, speeds, forces, found, periods, window,
-                         fraction, force_n, solves)
-    return _gaps_filled(kept, branch, march, balance, speeds, forces, held, periods, window,
-                        fraction, force_n)
+    return found, solves
 
 
 def _solved(balance, rows, columns, speeds, forces, starts, **options):
@@ -219,9 +246,13 @@ def _folded(balance, march, speeds, static_at_boundary, levels, f_max, which, pe
     folds from T_sep (:mod:`dynamics.fold_continuation`: drive, 6212 rpm, its upper part
     from 0.63 to 1.157 T_sep, 784 N at 0.66 T_sep, where the seeds' paths reach nothing
     above the 514 N of the lower orbit); where it crosses a level the exact law is solved
-    from there, and the largest settled orbit larger than the node by more than the
-    tolerance that a march started 2 % off it keeps (the middle part of the branch,
-    between its folds, is unstable) is kept: (:class:`_Orbits`, the points solved).
+    from there. Returns (stable, leaving, the points solved), per node at most one of each
+    (:class:`_Orbits`): the largest orbit larger than the node by more than the tolerance
+    that a march started 2 % off it stays beside (the middle part of the branch, between
+    its folds, is unstable), and the orbit the march leaves for the largest motion larger
+    than the node's by more than the tolerance (drive, 7126 rpm, 0.2 T_sep: orbits of 382,
+    578 and 700 N, the march from 578 N leaves for a rattle of about 1000 N; the node holds
+    396 N).
     """
     rows, columns, starts = [], [], []
     for r in np.flatnonzero(which):
@@ -238,28 +269,31 @@ def _folded(balance, march, speeds, static_at_boundary, levels, f_max, which, pe
                 starts.append(x)
     rows, columns = np.array(rows, dtype=int), np.array(columns, dtype=int)
     if not rows.size:
-        return _Orbits(rows, columns, np.zeros((0, balance.size)),
-                       {name: np.zeros(0) for name in NODE_FIELDS}, np.zeros(0, bool)), 0
+        none = _Orbits(rows, columns, np.zeros((0, balance.size)),
+                       {name: np.zeros(0) for name in NODE_FIELDS}, np.zeros(0, bool))
+        return none, none, 0
     forces = levels[None, :] * static_at_boundary[:, None]
     # Near a fold the path's point is not always a close start: a direct solve from it.
     solved = _solved(balance, rows, columns, speeds[rows], forces, np.array(starts))
     solved = solved.part(exceeds(solved.values['force_max_n'], f_max[rows, columns],
                                  fraction, force_n))
-    if solved.rows.size:
-        run, stays = _march_beside(march, balance, speeds, forces, solved, periods, window,
-                                   fraction, force_n)
-        orbit = solved.values
-        # Where Newton stopped short (near the fold: drive, 6212 rpm, 1.05 T_sep) and the
-        # march stays beside its iterate, the march's values, as _kept takes them.
-        for name in NODE_FIELDS:
-            orbit[name] = np.where(solved.converged, orbit[name],
-                                   np.asarray(getattr(run, name)))
-        solved = solved.part(stays & exceeds(orbit['force_max_n'],
-                                             f_max[solved.rows, solved.columns],
-                                             fraction, force_n))
-    return solved.part(_largest_per_node(solved.rows, solved.columns,
-                                         solved.values['force_max_n'], levels.size)), \
-        int(rows.size)
+    if not solved.rows.size:
+        return solved, solved, int(rows.size)
+    run, stays = _march_beside(march, balance, speeds, forces, solved, periods, window,
+                               fraction, force_n)
+    node = f_max[solved.rows, solved.columns]
+    leaves = _leaves(run, stays, node, fraction, force_n)
+    orbit = solved.values
+    # Where Newton stopped short (near the fold: drive, 6212 rpm, 1.05 T_sep) and the
+    # march stays beside its iterate, the march's values, as _kept takes them.
+    for name in NODE_FIELDS:
+        orbit[name] = np.where(solved.converged, orbit[name], np.asarray(getattr(run, name)))
+    stable = solved.part(stays & exceeds(orbit['force_max_n'], node, fraction, force_n))
+    leaving, peak = solved.part(leaves), run.force_max_n[leaves]
+    return (stable.part(_largest_per_node(stable.rows, stable.columns,
+                                          stable.values['force_max_n'], levels.size)),
+            leaving.part(_largest_per_node(leaving.rows, leaving.columns, peak, levels.size)),
+            int(rows.size))
 
 
 def _largest_per_node(rows, columns, peak, width):
@@ -279,6 +313,17 @@ def _apart(run):
     tolerance above it: drive, 9744-10000 rpm, 1.3 T_sep, 1147 N against 1123 N).
     """
     return np.asarray(run.separation_fraction) > 0.0
+
+
+def _leaves(run, stays, node_force_max_n, fraction, force_n):
+    """
+    Return where the march off an orbit leaves it for a motion larger than the node's.
+
+    Larger by more than the tolerance, and a motion (:func:`_apart`); ``stays`` from
+    :func:`_march_beside`.
+    """
+    return run.finite & ~stays & _apart(run) & exceeds(run.force_max_n, node_force_max_n,
+                                                       fraction, force_n)
 
 
 def _march_beside(march, balance, speeds, forces, orbits, periods, window, fraction,
@@ -365,8 +410,9 @@ def _kept(nodes, march, balance, speeds, forces, found, periods, window, fractio
     March 2 % off each orbit found; set the nodes where the march stays beside it or leaves.
 
     Stays: the orbit (where Newton settled) or the march beside it (where not) is set. Leaves
-    for a steady motion larger than the node's by more than the tolerance: the march is set
-    (surface.two_motions sets such a motion too). The front of :func:`_followed` crosses from
+    for a steady motion larger than the node's, and than the stable orbits found at the
+    node, by more than the tolerance: the march is set (surface.two_motions sets such a
+    motion too). The front of :func:`_followed` crosses from
     the upper orbit onto the unstable middle one where the two meet in speed (drive, 6083
     rpm, 0.9 T_sep: orbits of 595, 985 and 1068 N; the march from 985 N leaves for 1084 N).
     """
@@ -397,12 +443,17 @@ def _kept(nodes, march, balance, speeds, forces, found, periods, window, fractio
     if r.size:
         run, stays = _march_beside(march, balance, speeds, forces, found, periods, window,
                                    fraction, force_n)
-        larger = exceeds(run.force_max_n, values['force_max_n'][r, c], fraction, force_n)
-        leaves = run.finite & ~stays & larger & _apart(run)
-        stays &= larger
+        leaves = _leaves(run, stays, values['force_max_n'][r, c], fraction, force_n)
+        stays &= exceeds(run.force_max_n, values['force_max_n'][r, c], fraction, force_n)
         orbit = found.values
         settled = stays & found.converged
         beside = stays & ~found.converged
+        # A march that leaves an orbit stands for a node's motion only where it is larger
+        # than the node's stable orbits by more than the tolerance.
+        at = r * upper.shape[1] + c
+        top = np.full(upper.size, -np.inf)
+        np.maximum.at(top, at[settled], orbit['force_max_n'][settled])
+        leaves &= exceeds(run.force_max_n, top[at], fraction, force_n)
         # Of a node's motions, the largest.
         peak = np.where(settled, orbit['force_max_n'],
                         np.where(beside | leaves, run.force_max_n, -np.inf))

@@ -132,7 +132,7 @@ def test_the_continuation_through_the_folds_seeds_the_stable_upper_orbits(analys
     static = np.array([float(analysis.static_force(t_sep[0]))])
     levels = np.array([0.66, 0.7, 1.05, 1.3])
     held = np.array([[503.0, 514.0, 633.0, 708.0]])
-    orbits, solved = upper_orbits._folded(
+    orbits, _, solved = upper_orbits._folded(
         nln.balance_of(analysis, flank), nln.march_of(analysis, flank), speeds, static,
         levels, held, np.array([True]), 150, 100, 0.005, 22.0)
     assert solved >= 7
@@ -142,6 +142,39 @@ def test_the_continuation_through_the_folds_seeds_the_stable_upper_orbits(analys
     assert found[1] == pytest.approx(827.0, abs=22.0)
     assert found[2] == pytest.approx(1210.0, abs=22.0)
     assert orbits.converged[:2].all() and (orbits.rows == 0).all()
+
+
+def test_the_continuation_seeds_an_unstable_orbit_the_march_leaves_for_a_larger_motion(
+        analysis):
+    """
+    Drive, 7126 rpm, 0.2 and 0.3 T_sep: below the branch's loop a rattle beside the orbit.
+
+    The nodes hold the stable lower orbit (382 and 510 N; the march from contact and from
+    rest settles there). The branch connected to contact crosses 0.2 T_sep three times,
+    382, 578 and 700 N, and 0.3 T_sep at 510, 1042 and 1047 N: no larger orbit is stable,
+    but the march 2 % off the 578 N orbit leaves for a rattle of about 1000 N, and off the
+    1042 N one for about 1100 N. Those orbits are seeds (of a front of their own), their
+    marches larger than the nodes by more than the tolerance.
+    """
+    speeds = np.array([7125.9 * RPM])
+    flank = 'drive'
+    from hypoid_ros.validation import separating_accuracy as accuracy
+    t_sep = accuracy.exact_separation_torque(analysis, flank, speeds)
+    static = np.array([float(analysis.static_force(t_sep[0]))])
+    levels = np.array([0.2, 0.3])
+    held = np.array([[396.0, 556.0]])
+    balance, march = nln.balance_of(analysis, flank), nln.march_of(analysis, flank)
+    stable, orbits, solved = upper_orbits._folded(balance, march, speeds, static, levels,
+                                                  held, np.array([True]), 150, 100, 0.005,
+                                                  22.0)
+    assert solved == 6 and stable.rows.size == 0
+    assert orbits.columns.tolist() == [0, 1] and orbits.converged.all()
+    np.testing.assert_allclose(orbits.values['force_max_n'], [578.0, 1042.0], atol=22.0)
+    forces = levels[None, :] * static[:, None]
+    run, stays = upper_orbits._march_beside(march, balance, speeds, forces, orbits, 150, 100,
+                                            0.005, 22.0)
+    assert not stays.any()
+    assert (run.force_max_n > np.array([900.0, 1000.0])).all()
 
 
 def test_where_the_march_leaves_an_orbit_for_a_larger_motion_the_node_takes_the_march(
