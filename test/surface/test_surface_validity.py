@@ -77,9 +77,11 @@ def test_separating_level_nodes_against_time_integration(example_surface, analys
     """
     Three separating nodes at the main resonance (8000 rpm) against the shooting from rest.
 
-    The node holds the harmonic balance's periodic solution continued from contact; the
-    time integration of the same law (independent, theory 13.5) finds that orbit: F_max
-    within 1 % (13.6 case 4), the part of the cycle apart within 0.01. Measured: within
+    The node holds the harmonic balance's periodic solution continued from contact, as its
+    smaller motion where a larger one coexists (flagged: drive, 8018 rpm, 0.3 T_sep, a
+    rattle beside the orbit, test_upper_orbits.py); the time integration of the same law
+    (independent, theory 13.5) finds that orbit: F_max within 1 % (13.6 case 4), the part
+    of the cycle apart within 0.01 where the node holds the orbit itself. Measured: within
     0.1 % and 0.001 at every level solved there, both flanks.
     """
     table = example_surface.tables[flank]
@@ -95,6 +97,11 @@ def test_separating_level_nodes_against_time_integration(example_surface, analys
         static = float(analysis.static_force(level * table.separation_torque_n_m[i]))
         reference = oscillator.periodic(speeds[i], static, rtol=1e-8, tol=1e-8)
         assert reference.residual < 1e-8
+        if table.level_two_motions[i, k]:
+            assert table.level_lower_force_max_n[i, k] == pytest.approx(
+                reference.force_max_n, rel=0.01)
+            assert table.level_force_max_n[i, k] > 1.1 * reference.force_max_n
+            continue
         assert table.level_force_max_n[i, k] == pytest.approx(reference.force_max_n, rel=0.01)
         assert table.level_separation_fraction[i, k] == pytest.approx(
             reference.separation_fraction, abs=0.01)

@@ -119,13 +119,18 @@ def test_a_query_on_a_flagged_node_says_so_and_gives_the_larger_motion(example_s
     assert sample.flank == 'coast'
     assert 1400.0 < sample.peak_force_n < 1800.0
     assert not example_surface.query(-8134.0 * RPM, 100.0).two_motions
-    # At a node of one motion, an orbit whose neighbours have one motion too: its value.
+    # At a node of one motion below T_sep, an orbit whose neighbours have one motion too
+    # (the four cells around it, whichever the query takes at a node): its value.
     table = example_surface.tables['drive']
     speeds = example_surface.speeds_rad_s
     one = (table.level_solver == nln.SOLVER_HARMONIC_BALANCE) & (table.level_two_motions == 0)
-    alone = one[:-1, :-1] & one[1:, :-1] & one[:-1, 1:] & one[1:, 1:]
-    alone &= (speeds[:-1] > 5000.0 * RPM)[:, None]
-    row, k = np.argwhere(alone)[0]
+    alone = np.ones_like(one[1:-1, 1:-1])
+    for dr in (-1, 0, 1):
+        for dk in (-1, 0, 1):
+            alone &= one[1 + dr:one.shape[0] - 1 + dr, 1 + dk:one.shape[1] - 1 + dk]
+    alone &= (speeds[1:-1] > 5000.0 * RPM)[:, None]
+    alone &= (table.separating_levels[1:-1] < 1.0)[None, :]
+    row, k = np.argwhere(alone)[0] + 1
     torque = table.separating_levels[k] * table.separation_torque_n_m[row]
     sample = example_surface.query(speeds[row], torque)
     assert sample.validity == 'nonlinear' and not sample.two_motions

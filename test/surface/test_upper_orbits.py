@@ -177,6 +177,39 @@ def test_the_continuation_seeds_an_unstable_orbit_the_march_leaves_for_a_larger_
     assert (run.force_max_n > np.array([900.0, 1000.0])).all()
 
 
+def test_at_the_main_resonance_a_node_beside_the_stable_orbit_holds_the_upper_one(
+        example_surface, analysis):
+    """
+    Drive, 8018 rpm, 0.3 T_sep: two stable orbits, 840 N and 1844 N (teeth apart 74 %).
+
+    The march from contact and the shooting from rest settle on 840 N. The march 2 % off
+    the upper orbit reads it 25 N high at 64 steps a period (1869 N), more than the
+    tolerance, so the continuation's seed is the march's motion; at 256 steps the march
+    stays within the tolerance of the orbit (1846 N): a stable motion. The node holds it,
+    flagged, with 840 N as its smaller motion.
+    """
+    from hypoid_ros.dynamics.marching import MeshMarch
+    from hypoid_ros.validation import separating_accuracy as accuracy
+    table, row, column = _node(example_surface, 'drive', 8018.0, 0.3)
+    speed = example_surface.speeds_rad_s[row]
+    static = float(analysis.static_force(0.3 * table.separation_torque_n_m[row]))
+    lower, upper = accuracy.fold_orbits(analysis, 'drive', speed, static)
+    assert lower.force_max_n == pytest.approx(840.0, abs=22.0)
+    assert upper.force_max_n == pytest.approx(1844.0, abs=22.0)
+    assert upper.separation_fraction > 0.7
+    balance, model = nln.balance_of(analysis, 'drive'), analysis.model('drive')
+    fine = MeshMarch(model, analysis.excitation, nl.mesh_law(model, analysis.config.backlash_m),
+                     steps=256)
+    run = fine.run(np.array([speed]), np.array([static]), 150, 100,
+                   orbits=nln.perturbed(balance.remainder_harmonics(
+                       np.array([speed]), np.array([static]), upper.coefficients[None])))
+    assert run.force_max_n[0] == pytest.approx(upper.force_max_n, abs=22.0)
+    assert table.level_two_motions[row, column]
+    assert table.level_lower_force_max_n[row, column] == pytest.approx(lower.force_max_n,
+                                                                       rel=0.01)
+    assert table.level_force_max_n[row, column] == pytest.approx(upper.force_max_n, rel=0.02)
+
+
 def test_where_the_march_leaves_an_orbit_for_a_larger_motion_the_node_takes_the_march(
         analysis):
     """
