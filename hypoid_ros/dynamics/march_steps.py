@@ -28,6 +28,17 @@ import numpy as np
 STATISTICS = ('peak', 'low', 'apart', 'back', 'periods_high', 'periods_low', 'completed')
 
 
+@numba.njit(cache=True, inline='always')
+def _remainder(a, a_rate, alpha, alpha_rate, k_part, c_part, f_0):
+    """
+    R at a step's end on the branch F = k delta + c delta' + f_0 (law 13.1).
+
+    With delta = a + alpha R and delta' = a' + alpha' R, R = k_m delta + c_f delta' - F is
+    one linear equation; ``k_part`` = k_m - k, ``c_part`` = c_f - c.
+    """
+    return (k_part * a + c_part * a_rate - f_0) / (1.0 - k_part * alpha - c_part * alpha_rate)
+
+
 # Compiled with IEEE semantics (no fast-math: no reassociation, no fused multiply-add) and
 # division by zero giving inf or NaN, as in array arithmetic: the parabola's curvature can
 # be 0. The extremes are numpy's: np.maximum keeps a NaN (a march that left the numbers
@@ -70,13 +81,11 @@ def march_points(decay, start_part, ramp, poles, w, remainder, alpha, alpha_rate
                 a_rate += (poles[i, k] * state[i, k]).real
             # R on each branch F = k delta + c delta' + f_0 (the gap: F = 0); the branch
             # whose deflection falls in its own range is kept, drive side first.
-            k_part, c_part = k_m - branches[0, at], c_f - damping
-            drive = (k_part * a + c_part * a_rate - branches[1, at]) / (
-                1.0 - k_part * alpha[i] - c_part * alpha_rate[i])
-            k_part = k_m - branches[2, at]
-            back_side = (k_part * a + c_part * a_rate - branches[3, at]) / (
-                1.0 - k_part * alpha[i] - c_part * alpha_rate[i])
-            gap = (k_m * a + c_f * a_rate) / (1.0 - k_m * alpha[i] - c_f * alpha_rate[i])
+            drive = _remainder(a, a_rate, alpha[i], alpha_rate[i], k_m - branches[0, at],
+                               c_f - damping, branches[1, at])
+            back_side = _remainder(a, a_rate, alpha[i], alpha_rate[i],
+                                   k_m - branches[2, at], c_f - damping, branches[3, at])
+            gap = _remainder(a, a_rate, alpha[i], alpha_rate[i], k_m, c_f, 0.0)
             if a + alpha[i] * drive > 0.0:
                 r = drive
             elif a + alpha[i] * back_side < -backlash:
